@@ -1,0 +1,13 @@
+# Every find_package of the project, in one place.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(Threads REQUIRED)
+find_program(FASTDDSGEN fastddsgen REQUIRED)
+find_package(Python3 COMPONENTS Interpreter)
