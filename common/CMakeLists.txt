@@ -9,3 +9,11 @@ vantage_add_library(core
     core/controller.cpp
     core/angle_aware.cpp
   DEPS Eigen3::Eigen)
+
+# Layer 2: scenario model, run records, the single-process reference run.
+vantage_add_library(support
+  SOURCES
+    scenario.cpp
+    run_record.cpp
+    inprocess.cpp
+  DEPS vantage::core yaml-cpp nlohmann_json::nlohmann_json)

@@ -1,0 +1,97 @@
+#include "common/inprocess.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "common/core/angle_aware.hpp"
+#include "common/run_record.hpp"
+
+namespace vantage::mission {
+
+std::set<std::int64_t> SnapshotTicks(const config::Scenario& s) {
+  std::set<std::int64_t> ticks;
+  for (double t : s.snapshot_times_s) {
+    const auto k = static_cast<std::int64_t>(std::llround(t / s.dt_s()));
+    ticks.insert(std::min<std::int64_t>(k, s.ticks()));
+  }
+  return ticks;
+}
+
+InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::string& out_dir,
+                                       const ProgressFn& progress) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const core::AngleAwareSetup& setup = s.angle_aware;
+  const int n = s.drone_count();
+  core::AngleAwareCoordinatorCore coordinator(setup);
+  std::vector<core::AngleAwareAgentCore> agents;
+  for (int i = 0; i < n; ++i) agents.emplace_back(setup, i + 1);
+  std::vector<core::Vec2> p = setup.starts;     // p_k
+  std::vector<core::Vec2> prev = setup.starts;  // p_{k−1} (p_0 at k = 0): patch centres
+  record::RunRecorder recorder(out_dir, n, coordinator.J0());
+  const auto snapshots = SnapshotTicks(s);
+
+  std::vector<core::Peer> peers;
+  std::vector<core::Vec2> obstacles;
+  record::TickRow row;
+  row.drones.resize(n);
+  for (std::int64_t k = 0; k < setup.ticks; ++k) {
+    const double t = static_cast<double>(k) * setup.dt_s;
+    if (snapshots.count(k)) {
+      recorder.Snapshot(k, t, coordinator.importance().grid(), coordinator.importance().psi(), p);
+    }
+    row.tick = k;
+    row.t_s = t;
+    row.j = coordinator.J();
+    std::vector<core::Vec2> u(n);
+    for (int i = 0; i < n; ++i) {
+      peers.clear();
+      obstacles.clear();
+      for (int j = 0; j < n; ++j) {
+        if (j == i) continue;
+        peers.push_back({j + 1, p[j]});
+        obstacles.push_back(p[j]);
+      }
+      const core::PsiPatch patch = coordinator.PatchAround(prev[i]);
+      const core::ControlResult r = agents[i].Step(p[i], peers, obstacles, patch.view());
+      u[i] = r.u;
+      record::DroneRow& d = row.drones[i];
+      d.p = p[i];
+      d.u = r.u;
+      d.importance = r.terms.I;
+      d.slack = r.w;
+      d.j_near = coordinator.JNear(p[i]);
+      d.active = r.active;
+      d.relaxed = r.relaxed;
+      d.live = true;
+    }
+    recorder.Append(row);
+    coordinator.Fold(p);
+    prev = p;
+    for (int i = 0; i < n; ++i) {
+      p[i] = core::StepKinematics(p[i], u[i], setup.controller.speed_limit_mps, setup.dt_s);
+    }
+    if (progress) progress(k + 1, (k + 1) * setup.dt_s, coordinator.J() / coordinator.J0());
+  }
+  const double t_end = static_cast<double>(setup.ticks) * setup.dt_s;
+  if (snapshots.count(setup.ticks)) {
+    recorder.Snapshot(setup.ticks, t_end, coordinator.importance().grid(),
+                      coordinator.importance().psi(), p);
+  }
+  recorder.Finish(setup.ticks, t_end, coordinator.J(), p);
+  InProcessResult result;
+  result.ticks = setup.ticks;
+  result.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  result.final_j_ratio = coordinator.J() / coordinator.J0();
+  recorder.WriteSummary({{"mode", "in_process"},
+                         {"scenario", s.name},
+                         {"drones", n},
+                         {"ticks", setup.ticks},
+                         {"dt_s", setup.dt_s},
+                         {"completed", true},
+                         {"wall_time_s", result.wall_time_s},
+                         {"ticks_per_second", setup.ticks / std::max(result.wall_time_s, 1e-9)}});
+  return result;
+}
+
+}  // namespace vantage::mission

@@ -1,0 +1,144 @@
+#include "common/run_record.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "common/core/controller.hpp"
+
+namespace vantage::record {
+
+std::string Exact(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+RunRecorder::RunRecorder(const std::string& dir, int drones, double j0)
+    : dir_(dir), drones_(drones), j0_(j0) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir_, ec);
+  if (ec) throw std::runtime_error("cannot create run directory " + dir_ + ": " + ec.message());
+  csv_.open(dir_ + "/metrics.csv", std::ios::out | std::ios::trunc);
+  if (!csv_) throw std::runtime_error("cannot write " + dir_ + "/metrics.csv");
+  csv_ << "tick,t_s,J,J_ratio";
+  for (int i = 1; i <= drones_; ++i) {
+    csv_ << ",x_" << i << ",y_" << i << ",ux_" << i << ",uy_" << i << ",speed_" << i << ",I_" << i
+         << ",w_" << i << ",J_near_" << i << ",active_" << i << ",live_" << i;
+  }
+  csv_ << '\n';
+}
+
+void RunRecorder::TrackSeparation(std::span<const core::Vec2> positions) {
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    for (std::size_t j = i + 1; j < positions.size(); ++j) {
+      min_sep_ = std::min(min_sep_, (positions[i] - positions[j]).norm());
+    }
+  }
+}
+
+void RunRecorder::TrackRatio(double t_s, double j) {
+  const double ratio = j / j0_;
+  for (double thr : kJRatioThresholds) {
+    if (ratio < thr && !first_below_.count(thr)) first_below_[thr] = t_s;
+  }
+}
+
+void RunRecorder::Append(const TickRow& row) {
+  csv_ << row.tick << ',' << Exact(row.t_s) << ',' << Exact(row.j) << ',' << Exact(row.j / j0_);
+  std::vector<core::Vec2> positions;
+  positions.reserve(row.drones.size());
+  for (const DroneRow& d : row.drones) {
+    csv_ << ',' << Exact(d.p.x()) << ',' << Exact(d.p.y()) << ',' << Exact(d.u.x()) << ','
+         << Exact(d.u.y()) << ',' << Exact(d.u.norm()) << ',' << Exact(d.importance) << ','
+         << Exact(d.slack) << ',' << Exact(d.j_near) << ',' << core::ActiveString(d.active)
+         << (d.relaxed ? "R" : "") << ',' << (d.live ? 1 : 0);
+    positions.push_back(d.p);
+    if (d.relaxed) ++relaxed_steps_;
+  }
+  csv_ << '\n';
+  if (++rows_ % 1000 == 0) csv_.flush();
+  TrackSeparation(positions);
+  TrackRatio(row.t_s, row.j);
+}
+
+void RunRecorder::Finish(std::int64_t tick, double t_s, double j,
+                         std::span<const core::Vec2> positions) {
+  csv_.flush();
+  TrackSeparation(positions);
+  TrackRatio(t_s, j);
+  final_j_ = j;
+  final_tick_ = tick;
+  final_t_ = t_s;
+}
+
+void RunRecorder::Snapshot(std::int64_t tick, double t_s, const core::Grid2D& grid,
+                           std::span<const double> psi, std::span<const core::Vec2> positions) {
+  char name[64];
+  std::snprintf(name, sizeof name, "psi_%08lld.npy", static_cast<long long>(tick));
+  const std::string path = dir_ + "/" + name;
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw std::runtime_error("cannot write " + path);
+  // NumPy .npy v1.0: magic, header length, a Python dict literal padded to 64 bytes.
+  std::ostringstream header;
+  header << "{'descr': '<f8', 'fortran_order': False, 'shape': (" << grid.ny() << ", " << grid.nx()
+         << "), }";
+  std::string h = header.str();
+  const std::size_t total = 10 + h.size() + 1;
+  h.append((64 - total % 64) % 64, ' ');
+  h.push_back('\n');
+  const unsigned short len = static_cast<unsigned short>(h.size());
+  out.write("\x93NUMPY\x01\x00", 8);
+  out.put(static_cast<char>(len & 0xff));
+  out.put(static_cast<char>(len >> 8));
+  out.write(h.data(), static_cast<std::streamsize>(h.size()));
+  out.write(reinterpret_cast<const char*>(psi.data()),
+            static_cast<std::streamsize>(psi.size() * sizeof(double)));
+  nlohmann::json pos = nlohmann::json::array();
+  for (const core::Vec2& p : positions) pos.push_back({p.x(), p.y()});
+  snapshots_.push_back({{"tick", tick}, {"t_s", t_s}, {"file", name}, {"positions", pos}});
+  nlohmann::json index = {{"field_x", {grid.x().lo, grid.x().hi}},
+                          {"field_y", {grid.y().lo, grid.y().hi}},
+                          {"nx", grid.nx()},
+                          {"ny", grid.ny()},
+                          {"snapshots", snapshots_}};
+  std::ofstream idx(dir_ + "/snapshots.json", std::ios::trunc);
+  idx << index.dump(2) << '\n';
+}
+
+void RunRecorder::WriteSummary(const nlohmann::json& extra) {
+  nlohmann::json s = extra;
+  s["J0"] = j0_;
+  if (final_j_) {
+    s["final_J"] = *final_j_;
+    s["final_J_ratio"] = *final_j_ / j0_;
+    s["final_tick"] = final_tick_;
+    s["final_t_s"] = final_t_;
+  } else {
+    s["final_J"] = nullptr;
+    s["final_J_ratio"] = nullptr;
+  }
+  nlohmann::json times = nlohmann::json::object();
+  for (double thr : kJRatioThresholds) {
+    std::ostringstream key;
+    key << thr;
+    const auto it = first_below_.find(thr);
+    times[key.str()] = it == first_below_.end() ? nlohmann::json(nullptr) : nlohmann::json(it->second);
+  }
+  s["time_to_J_ratio"] = times;
+  s["min_separation_m"] = std::isfinite(min_sep_) ? nlohmann::json(min_sep_) : nlohmann::json(nullptr);
+  s["rows"] = rows_;
+  s["relaxed_steps"] = relaxed_steps_;
+  const std::string tmp = dir_ + "/summary.json.tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+    out << s.dump(2) << '\n';
+  }
+  std::filesystem::rename(tmp, dir_ + "/summary.json");  // never a half-written summary
+}
+
+}  // namespace vantage::record

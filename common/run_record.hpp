@@ -1,0 +1,88 @@
+// The run directory of a mission: metrics.csv (one row per tick), ψ snapshots (.npy) and
+// summary.json. Written by the coordinator process and by the single-process reference run
+// through this one class, so the two produce byte-identical metrics.csv for the same ticks.
+//
+// Row k describes the step [t_k, t_k + dt]: J_k before p_k is folded in, each drone's p_k and
+// its command u_k (speed ‖u_k‖, I_i, slack w_i, J_near within 2σ, active constraints).
+// Numbers are written with 17 significant digits (exact round trip). Rows are flushed every
+// tick block so that a crash loses at most the rows of the last second.
+#pragma once
+
+#include <cstdint>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "common/core/geometry.hpp"
+
+namespace vantage::record {
+
+struct DroneRow {
+  core::Vec2 p = core::Vec2::Zero();
+  core::Vec2 u = core::Vec2::Zero();
+  double importance = 0.0;  ///< I_i
+  double slack = 0.0;       ///< w_i
+  double j_near = 0.0;
+  std::uint32_t active = 0;  ///< core::ActiveBits
+  bool relaxed = false;
+  bool live = true;
+};
+
+struct TickRow {
+  std::int64_t tick = 0;
+  double t_s = 0.0;
+  double j = 0.0;
+  std::vector<DroneRow> drones;
+};
+
+/// Thresholds of J/J0 whose first crossing times the summary reports.
+inline const std::vector<double> kJRatioThresholds = {0.5, 0.1, 0.05, 0.01, 1e-3, 1e-4};
+
+class RunRecorder {
+ public:
+  /// Creates `dir` if needed and starts metrics.csv there. Throws std::runtime_error when the
+  /// directory or file cannot be written.
+  RunRecorder(const std::string& dir, int drones, double j0);
+
+  /// Appends row k (rows must come in tick order).
+  void Append(const TickRow& row);
+  /// The final state after the last step: J_K and p_K (enters the summary, not the CSV).
+  void Finish(std::int64_t tick, double t_s, double j, std::span<const core::Vec2> positions);
+  /// Writes ψ at `tick` to psi_<tick>.npy (float64, ny × nx, row y) and indexes it in
+  /// snapshots.json with the drone positions.
+  void Snapshot(std::int64_t tick, double t_s, const core::Grid2D& grid, std::span<const double> psi,
+                std::span<const core::Vec2> positions);
+  /// summary.json: the recorder's own figures plus `extra` (ticks per second, wall time, ...).
+  void WriteSummary(const nlohmann::json& extra);
+
+  double j0() const { return j0_; }
+  double min_separation() const { return min_sep_; }
+  const std::string& dir() const { return dir_; }
+
+ private:
+  void TrackSeparation(std::span<const core::Vec2> positions);
+  void TrackRatio(double t_s, double j);
+
+  std::string dir_;
+  int drones_;
+  double j0_;
+  std::ofstream csv_;
+  std::int64_t rows_ = 0;
+  double min_sep_ = std::numeric_limits<double>::infinity();
+  std::map<double, double> first_below_;  // threshold → time
+  std::optional<double> final_j_;
+  std::int64_t final_tick_ = -1;
+  double final_t_ = 0.0;
+  std::int64_t relaxed_steps_ = 0;
+  nlohmann::json snapshots_ = nlohmann::json::array();
+};
+
+/// Formats a double with 17 significant digits ("%.17g").
+std::string Exact(double v);
+
+}  // namespace vantage::record

@@ -1,0 +1,423 @@
+#include "common/scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <numbers>
+#include <regex>
+#include <set>
+#include <sstream>
+
+namespace vantage::config {
+namespace {
+
+std::string Show(const YAML::Node& node) {
+  if (!node.IsDefined() || node.IsNull()) return "(empty)";
+  if (node.IsScalar()) return node.Scalar();
+  YAML::Emitter e;
+  e << YAML::Flow << node;
+  return e.c_str();
+}
+
+// Reads typed values out of the tree and remembers every key it was asked about, so that
+// anything left over is an unknown key.
+class Reader {
+ public:
+  Reader(const YAML::Node& root, std::string source) : root_(std::move(root)), source_(std::move(source)) {}
+
+  [[noreturn]] void Fail(const std::string& key, const YAML::Node& value,
+                         const std::string& why) const {
+    throw ScenarioError(source_ + ": " + key + ": " + Show(value) + ": " + why);
+  }
+  [[noreturn]] void Fail(const std::string& key, const std::string& value,
+                         const std::string& why) const {
+    throw ScenarioError(source_ + ": " + key + ": " + value + ": " + why);
+  }
+
+  YAML::Node Get(const std::string& key) {
+    known_.insert(key);
+    std::vector<std::string> parts;
+    std::stringstream ss(key);
+    std::string part;
+    while (std::getline(ss, part, '.')) parts.push_back(part);
+    return Lookup(root_, parts, 0, "");
+  }
+
+  double Number(const std::string& key, double fallback) {
+    const YAML::Node n = Get(key);
+    if (!n.IsDefined() || n.IsNull()) return fallback;
+    return ToNumber(key, n);
+  }
+
+  double ToNumber(const std::string& key, const YAML::Node& n) const {
+    if (!n.IsScalar()) Fail(key, n, "must be a number");
+    double v = 0.0;
+    if (!ParseNumberOrPi(n.Scalar(), &v)) Fail(key, n, "must be a number (or a multiple of pi)");
+    if (!std::isfinite(v)) Fail(key, n, "must be finite");
+    return v;
+  }
+
+  std::int64_t Integer(const std::string& key, std::int64_t fallback) {
+    const YAML::Node n = Get(key);
+    if (!n.IsDefined() || n.IsNull()) return fallback;
+    if (!n.IsScalar()) Fail(key, n, "must be an integer");
+    static const std::regex kInt(R"(^[+-]?[0-9]+$)");
+    if (!std::regex_match(n.Scalar(), kInt)) Fail(key, n, "must be an integer");
+    try {
+      return std::stoll(n.Scalar());
+    } catch (const std::exception&) {
+      Fail(key, n, "integer out of range");
+    }
+  }
+
+  bool Bool(const std::string& key, bool fallback) {
+    const YAML::Node n = Get(key);
+    if (!n.IsDefined() || n.IsNull()) return fallback;
+    if (!n.IsScalar()) Fail(key, n, "must be true or false");
+    const std::string& s = n.Scalar();
+    if (s == "true" || s == "True" || s == "yes") return true;
+    if (s == "false" || s == "False" || s == "no") return false;
+    Fail(key, n, "must be true or false");
+  }
+
+  std::string String(const std::string& key, const std::string& fallback,
+                     const std::vector<std::string>& allowed = {}) {
+    const YAML::Node n = Get(key);
+    if (!n.IsDefined() || n.IsNull()) return fallback;
+    if (!n.IsScalar()) Fail(key, n, "must be a string");
+    if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), n.Scalar()) == allowed.end()) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      Fail(key, n, "must be one of: " + list);
+    }
+    return n.Scalar();
+  }
+
+  core::Interval Range(const std::string& key, core::Interval fallback) {
+    const YAML::Node n = Get(key);
+    if (!n.IsDefined() || n.IsNull()) return fallback;
+    if (!n.IsSequence() || n.size() != 2) Fail(key, n, "must be a list [low, high]");
+    const core::Interval r{ToNumber(key, n[0]), ToNumber(key, n[1])};
+    if (!(r.lo < r.hi)) Fail(key, n, "low must be below high");
+    return r;
+  }
+
+  std::vector<double> NumberList(const std::string& key, std::vector<double> fallback) {
+    const YAML::Node n = Get(key);
+    if (!n.IsDefined() || n.IsNull()) return fallback;
+    if (!n.IsSequence()) Fail(key, n, "must be a list of numbers");
+    std::vector<double> out;
+    for (const auto& item : n) out.push_back(ToNumber(key, item));
+    return out;
+  }
+
+  std::vector<core::Vec2> PointList(const std::string& key, std::vector<core::Vec2> fallback) {
+    const YAML::Node n = Get(key);
+    if (!n.IsDefined() || n.IsNull()) return fallback;
+    if (!n.IsSequence()) Fail(key, n, "must be a list of [x, y] points");
+    std::vector<core::Vec2> out;
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const std::string item_key = key + "[" + std::to_string(i) + "]";
+      if (!n[i].IsSequence() || n[i].size() != 2) Fail(item_key, n[i], "must be a point [x, y]");
+      out.emplace_back(ToNumber(item_key, n[i][0]), ToNumber(item_key, n[i][1]));
+    }
+    return out;
+  }
+
+  // Every key present in the file must have been asked for.
+  void RejectUnknown() const { Walk(root_, ""); }
+
+  const std::string& source() const { return source_; }
+
+ private:
+  // Const access only: a non-const operator[] of yaml-cpp inserts keys, and operator= on a
+  // node rebinds the tree it came from.
+  YAML::Node Lookup(const YAML::Node& node, const std::vector<std::string>& parts, std::size_t i,
+                    const std::string& prefix) {
+    if (i == parts.size()) return node;
+    if (!node.IsDefined() || node.IsNull()) return YAML::Node(YAML::NodeType::Undefined);
+    if (!node.IsMap()) Fail(prefix.empty() ? "(top level)" : prefix, node, "must be a mapping");
+    const std::string next = prefix.empty() ? parts[i] : prefix + "." + parts[i];
+    known_.insert(next);
+    const YAML::Node child = node[parts[i]];
+    return Lookup(child, parts, i + 1, next);
+  }
+
+  void Walk(const YAML::Node& node, const std::string& prefix) const {
+    if (!node.IsMap()) {
+      if (prefix.empty() && node.IsDefined() && !node.IsNull()) {
+        Fail("(top level)", node, "a scenario must be a mapping of sections");
+      }
+      return;
+    }
+    for (const auto& kv : node) {
+      if (!kv.first.IsScalar()) Fail(prefix.empty() ? "(top level)" : prefix, kv.first, "keys must be strings");
+      const std::string key = prefix.empty() ? kv.first.Scalar() : prefix + "." + kv.first.Scalar();
+      if (!known_.count(key)) {
+        std::string near;
+        for (const auto& k : known_) {
+          const auto dot = k.rfind('.');
+          const std::string parent = dot == std::string::npos ? "" : k.substr(0, dot);
+          if (parent == prefix) near += (near.empty() ? "" : ", ") + k.substr(dot == std::string::npos ? 0 : dot + 1);
+        }
+        Fail(key, kv.second, "unknown key" + (near.empty() ? std::string() : " (known here: " + near + ")"));
+      }
+      // Leaves whose value is itself a mapping are walked only if the schema has children.
+      if (kv.second.IsMap()) Walk(kv.second, key);
+    }
+  }
+
+  const YAML::Node root_;
+  std::string source_;
+  std::set<std::string> known_;
+};
+
+std::string Fmt(double v) {
+  std::ostringstream os;
+  os.precision(12);
+  os << v;
+  return os.str();
+}
+
+void ApplyOverride(YAML::Node& root, const std::string& source, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw ScenarioError(source + ": override '" + assignment + "': must be KEY=VALUE");
+  }
+  const std::string key = assignment.substr(0, eq);
+  const std::string text = assignment.substr(eq + 1);
+  YAML::Node value;
+  try {
+    value = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(source + ": " + key + ": " + text + ": not valid YAML (" + e.msg + ")");
+  }
+  std::vector<std::string> parts;
+  std::stringstream ss(key);
+  std::string part;
+  while (std::getline(ss, part, '.')) {
+    if (part.empty()) throw ScenarioError(source + ": override '" + assignment + "': empty key part");
+    parts.push_back(part);
+  }
+  // Walk with reset() so that assignment never rebinds shared nodes.
+  std::vector<YAML::Node> chain{root};
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node child = chain.back()[parts[i]];
+    if (!child.IsDefined() || child.IsNull()) {
+      chain.back()[parts[i]] = YAML::Node(YAML::NodeType::Map);
+      child.reset(chain.back()[parts[i]]);
+    } else if (!child.IsMap()) {
+      throw ScenarioError(source + ": " + key + ": " + text + ": " + parts[i] + " is not a section");
+    }
+    chain.push_back(child);
+  }
+  chain.back()[parts.back()] = value;
+}
+
+Scenario Build(YAML::Node root, const std::string& source) {
+  using std::numbers::pi;
+  Reader r(root, source);
+  Scenario s;
+  s.source = source;
+  s.name = r.String("name", "unnamed");
+  s.mission = r.String("mission", "angle_aware", {"angle_aware"});
+  const std::int64_t domain = r.Integer("dds.domain", 42);
+  if (domain < 0 || domain > 232) r.Fail("dds.domain", std::to_string(domain), "must be 0..232");
+  s.domain_id = static_cast<int>(domain);
+
+  const std::string mode = r.String("time.mode", "lockstep", {"lockstep", "real_time"});
+  s.time_mode = mode == "lockstep" ? TimeMode::kLockstep : TimeMode::kRealTime;
+  core::AngleAwareSetup& a = s.angle_aware;
+  a.dt_s = r.Number("time.dt_s", 0.05);
+  if (!(a.dt_s > 0.0)) r.Fail("time.dt_s", Fmt(a.dt_s), "must be > 0");
+  const double duration = r.Number("time.duration_s", 200.0);
+  if (!(duration > 0.0)) r.Fail("time.duration_s", Fmt(duration), "must be > 0");
+  const double ticks = std::round(duration / a.dt_s);
+  if (std::abs(ticks * a.dt_s - duration) > 1e-9 * duration || ticks < 1 || ticks > 1e9) {
+    r.Fail("time.duration_s", Fmt(duration), "must be a whole number of steps of time.dt_s = " + Fmt(a.dt_s));
+  }
+  a.ticks = static_cast<std::int64_t>(ticks);
+
+  core::ControllerParams& c = a.controller;
+  c.field_x = r.Range("field.x_m", {-1.5, 1.5});
+  c.field_y = r.Range("field.y_m", {-1.5, 1.5});
+  a.field_cell_m = r.Number("field.cell_m", 0.03);
+  if (!(a.field_cell_m > 0.0)) r.Fail("field.cell_m", Fmt(a.field_cell_m), "must be > 0");
+  try {
+    core::WholeCells(c.field_x.length(), a.field_cell_m, "field.x_m");
+    core::WholeCells(c.field_y.length(), a.field_cell_m, "field.y_m");
+  } catch (const std::invalid_argument& e) {
+    r.Fail("field.cell_m", Fmt(a.field_cell_m), e.what());
+  }
+
+  a.altitude_m = r.Number("drones.altitude_m", 1.0);
+  c.speed_limit_mps = r.Number("drones.speed_limit_mps", 0.5);
+  if (!(c.speed_limit_mps > 0.0)) r.Fail("drones.speed_limit_mps", Fmt(c.speed_limit_mps), "must be > 0");
+  a.starts = r.PointList("drones.start", {{1.0, 0.2}, {-1.0, -0.2}, {0.0, 0.5}});
+  const std::int64_t count = r.Integer("drones.count", static_cast<std::int64_t>(a.starts.size()));
+  if (count < 1) r.Fail("drones.count", std::to_string(count), "need at least one drone");
+  if (a.starts.empty()) r.Fail("drones.start", "[]", "need at least one drone");
+  if (count != static_cast<std::int64_t>(a.starts.size())) {
+    r.Fail("drones.count", std::to_string(count),
+           "does not match the " + std::to_string(a.starts.size()) + " positions in drones.start");
+  }
+  if (a.starts.size() > 1000) r.Fail("drones.count", std::to_string(count), "at most 1000 drones");
+
+  core::VirtualFieldSpec& t = a.target;
+  t.x = r.Range("target.x_m", {-1.0, 1.0});
+  t.y = r.Range("target.y_m", {-1.0, 1.0});
+  t.z = r.Range("target.z_m", {0.0, 0.5});
+  t.theta_h = r.Range("target.theta_h_rad", {-pi, pi});
+  t.theta_v = r.Range("target.theta_v_rad", {pi / 3.0, pi / 2.0});
+  t.cell_x_m = r.Number("target.cell_x_m", 0.02);
+  t.cell_y_m = r.Number("target.cell_y_m", 0.02);
+  t.cell_z_m = r.Number("target.cell_z_m", 0.1);
+  t.cell_theta_h_rad = r.Number("target.cell_theta_h_rad", pi / 30.0);
+  t.cell_theta_v_rad = r.Number("target.cell_theta_v_rad", pi / 30.0);
+
+  core::CoverageParams& cov = c.coverage;
+  cov.sigma_m = r.Number("controller.sigma_m", 0.1);
+  if (!(cov.sigma_m > 0.0)) r.Fail("controller.sigma_m", Fmt(cov.sigma_m), "must be > 0");
+  c.epsilon = r.Number("controller.epsilon", 1e-4);
+  if (!(c.epsilon > 0.0)) r.Fail("controller.epsilon", Fmt(c.epsilon), "must be > 0");
+  cov.gamma = r.Number("controller.gamma", 0.1);
+  if (!(cov.gamma >= 0.0)) r.Fail("controller.gamma", Fmt(cov.gamma), "must be >= 0");
+  cov.delta = r.Number("controller.delta", 5.0);
+  if (!(cov.delta > 0.0)) r.Fail("controller.delta", Fmt(cov.delta), "must be > 0");
+  cov.a = r.Number("controller.a", 5.0);
+  if (!(cov.a > 0.0)) r.Fail("controller.a", Fmt(cov.a), "must be > 0");
+  const double trunc = r.Number("controller.truncation_sigmas", 6.0);
+  if (!(trunc > 0.0)) r.Fail("controller.truncation_sigmas", Fmt(trunc), "must be > 0");
+  cov.truncation_radius_m = trunc * cov.sigma_m;
+
+  c.d_ca_m = r.Number("safety.d_ca_m", 0.5);
+  if (!(c.d_ca_m >= 0.0)) r.Fail("safety.d_ca_m", Fmt(c.d_ca_m), "must be >= 0");
+  c.collision_gain = r.Number("safety.collision_gain", 5.0);
+  if (!(c.collision_gain > 0.0)) r.Fail("safety.collision_gain", Fmt(c.collision_gain), "must be > 0");
+  const std::string cm = r.String("safety.collision_mode", "all_in_range", {"all_in_range", "nearest"});
+  c.collision_mode = cm == "nearest" ? core::CollisionMode::kNearestOnly : core::CollisionMode::kAllInRange;
+  c.collision_range_m = r.Number("safety.collision_range_m", 1.5);
+  if (!(c.collision_range_m >= c.d_ca_m)) {
+    r.Fail("safety.collision_range_m", Fmt(c.collision_range_m), "must be >= safety.d_ca_m");
+  }
+  c.boundary = r.Bool("safety.boundary", true);
+  c.boundary_gain = r.Number("safety.boundary_gain", 5.0);
+  if (!(c.boundary_gain > 0.0)) r.Fail("safety.boundary_gain", Fmt(c.boundary_gain), "must be > 0");
+  if (c.boundary && c.boundary_gain * a.dt_s > 1.0) {
+    r.Fail("safety.boundary_gain", Fmt(c.boundary_gain),
+           "boundary_gain * time.dt_s must be <= 1 so the boundary barrier holds between steps");
+  }
+
+  s.snapshot_times_s = r.NumberList("output.snapshot_times_s", {0.0, 10.0, 25.0, 50.0, 100.0, 200.0});
+  for (double ts : s.snapshot_times_s) {
+    if (!(ts >= 0.0)) r.Fail("output.snapshot_times_s", Fmt(ts), "times must be >= 0");
+  }
+  s.map_period_s = r.Number("output.map_period_s", 1.0);
+  if (!(s.map_period_s > 0.0)) r.Fail("output.map_period_s", Fmt(s.map_period_s), "must be > 0");
+  s.startup_timeout_s = r.Number("run.startup_timeout_s", 30.0);
+  if (!(s.startup_timeout_s > 0.0)) r.Fail("run.startup_timeout_s", Fmt(s.startup_timeout_s), "must be > 0");
+  s.stall_timeout_s = r.Number("run.stall_timeout_s", 10.0);
+  if (!(s.stall_timeout_s > 0.0)) r.Fail("run.stall_timeout_s", Fmt(s.stall_timeout_s), "must be > 0");
+
+  r.RejectUnknown();
+
+  // Cross-field checks, after every key is known to be well-formed.
+  try {
+    const core::VirtualField field(t, a.altitude_m);
+    // ζ of every layer is the target grid shifted: its extent is the grid's extent minus the
+    // layer offset. All of it must lie in the drone field.
+    for (int layer = 0; layer < field.layers(); ++layer) {
+      const core::Vec2 off = field.LayerOffset(layer);
+      const double x0 = field.CentreX(0) - off.x(), x1 = field.CentreX(field.nx() - 1) - off.x();
+      const double y0 = field.CentreY(0) - off.y(), y1 = field.CentreY(field.ny() - 1) - off.y();
+      if (x0 < c.field_x.lo || x1 > c.field_x.hi || y0 < c.field_y.lo || y1 > c.field_y.hi) {
+        int iz, ith, itv;
+        field.LayerIndices(layer, &iz, &ith, &itv);
+        std::ostringstream os;
+        os << "the target seen from z=" << field.CentreZ(iz) << " m, theta_h=" << field.CentreThetaH(ith)
+           << ", theta_v=" << field.CentreThetaV(itv) << " needs drone positions x in [" << x0 << ", " << x1
+           << "], y in [" << y0 << ", " << y1 << "], outside the drone field; enlarge field.x_m/y_m";
+        r.Fail("target", "(box and angles)", os.str());
+      }
+    }
+  } catch (const ScenarioError&) {
+    throw;
+  } catch (const std::invalid_argument& e) {
+    r.Fail("target", "(box and angles)", e.what());
+  }
+  for (std::size_t i = 0; i < a.starts.size(); ++i) {
+    const core::Vec2& p = a.starts[i];
+    const std::string key = "drones.start[" + std::to_string(i) + "]";
+    const std::string val = "[" + Fmt(p.x()) + ", " + Fmt(p.y()) + "]";
+    if (!c.field_x.Contains(p.x()) || !c.field_y.Contains(p.y())) {
+      r.Fail(key, val, "outside the drone field x " + Fmt(c.field_x.lo) + ".." + Fmt(c.field_x.hi) +
+                           ", y " + Fmt(c.field_y.lo) + ".." + Fmt(c.field_y.hi));
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      const double d = (p - a.starts[j]).norm();
+      if (d < c.d_ca_m) {
+        r.Fail(key, val, "only " + Fmt(d) + " m from drone " + std::to_string(j + 1) +
+                             ", closer than safety.d_ca_m = " + Fmt(c.d_ca_m));
+      }
+    }
+  }
+  cov.cell_volume = t.cell_x_m * t.cell_y_m * t.cell_z_m * t.cell_theta_h_rad * t.cell_theta_v_rad;
+  return s;
+}
+
+}  // namespace
+
+bool ParseNumberOrPi(const std::string& text, double* value) {
+  static const std::regex kPi(
+      R"(^\s*([+-])?\s*(([0-9]+(\.[0-9]*)?|\.[0-9]+)\s*\*?\s*)?pi\s*(/\s*([0-9]+(\.[0-9]*)?))?\s*$)");
+  static const std::regex kNum(R"(^\s*[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?\s*$)");
+  std::smatch m;
+  if (std::regex_match(text, kNum)) {
+    *value = std::stod(text);
+    return true;
+  }
+  if (std::regex_match(text, m, kPi)) {
+    double v = std::numbers::pi;
+    if (m[2].matched) v *= std::stod(m[3].str());
+    if (m[5].matched) {
+      const double d = std::stod(m[6].str());
+      if (d == 0.0) return false;
+      v /= d;
+    }
+    if (m[1].matched && m[1].str() == "-") v = -v;
+    *value = v;
+    return true;
+  }
+  return false;
+}
+
+Scenario LoadScenarioText(const std::string& text, const std::string& source,
+                          const std::vector<std::string>& overrides) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(source + ": line " + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+  }
+  if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  if (!root.IsMap()) throw ScenarioError(source + ": (top level): a scenario must be a mapping of sections");
+  for (const std::string& o : overrides) ApplyOverride(root, source, o);
+  Scenario s = Build(root, source);
+  YAML::Emitter out;
+  out << root;
+  s.yaml = out.c_str();
+  return s;
+}
+
+Scenario LoadScenarioFile(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path);
+  if (!in) throw ScenarioError(path + ": cannot open the scenario file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return LoadScenarioText(ss.str(), path, overrides);
+}
+
+}  // namespace vantage::config

@@ -1,0 +1,57 @@
+// The scenario model: what a mission file says, validated before anything starts.
+//
+// A scenario is YAML (deploy/scenarios/*.yaml). Every key is optional and defaults to the
+// paper's Section VI value; an unknown key, a wrong type or a value out of range is refused
+// with ScenarioError, whose message names the file, the key, the value and the reason:
+//   deploy/scenarios/x.yaml: controller.sigma_m: -0.1: must be > 0
+// Numbers may be written as plain numbers or as multiples of pi ("pi/3", "-pi", "2*pi/3").
+// Overrides ("controller.sigma_m=0.2") are applied to the YAML tree before validation, so
+// they are checked exactly like the file.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "common/core/angle_aware.hpp"
+
+namespace vantage::config {
+
+/// Bad scenario input. what() is "SOURCE: KEY: VALUE: reason".
+class ScenarioError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+enum class TimeMode { kLockstep, kRealTime };
+
+struct Scenario {
+  std::string source;        ///< file path, or where the text came from
+  std::string yaml;          ///< the effective text (overrides applied): what `mission` carries
+  std::string name;
+  std::string mission = "angle_aware";
+  int domain_id = 42;
+  TimeMode time_mode = TimeMode::kLockstep;
+  core::AngleAwareSetup angle_aware;  ///< dt, ticks, starts, controller, fields
+  std::vector<double> snapshot_times_s;
+  double map_period_s = 1.0;          ///< importance_map publication period (simulated time)
+  double startup_timeout_s = 30.0;    ///< processes must be up and matched within this
+  double stall_timeout_s = 10.0;      ///< no tick for this long ends the run
+
+  int drone_count() const { return static_cast<int>(angle_aware.starts.size()); }
+  double dt_s() const { return angle_aware.dt_s; }
+  std::int64_t ticks() const { return angle_aware.ticks; }
+};
+
+/// Reads, overrides and validates a scenario file. Throws ScenarioError.
+Scenario LoadScenarioFile(const std::string& path, const std::vector<std::string>& overrides = {});
+
+/// The same for scenario text (e.g. from the mission topic); `source` names it in errors.
+Scenario LoadScenarioText(const std::string& text, const std::string& source,
+                          const std::vector<std::string>& overrides = {});
+
+/// Parses a number or a multiple of pi ("pi/3", "-2*pi", "0.5"). False when it is neither.
+bool ParseNumberOrPi(const std::string& text, double* value);
+
+}  // namespace vantage::config
