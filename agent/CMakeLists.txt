@@ -1,1 +1,3 @@
-# agent
+vantage_add_executable(vantage-agent
+  SOURCES main.cpp agent_node.cpp
+  DEPS vantage::dds CLI11::CLI11)

@@ -16,4 +16,13 @@ vantage_add_library(support
     scenario.cpp
     run_record.cpp
     inprocess.cpp
-  DEPS vantage::core yaml-cpp nlohmann_json::nlohmann_json)
+    process.cpp
+  DEPS vantage::core yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog)
+
+# Layer 3: the middleware glue.
+vantage_add_library(dds
+  SOURCES
+    dds/participant.cpp
+    dds/convert.cpp
+    dds/mission_link.cpp
+  DEPS vantage::core vantage::support vantage::msgs spdlog::spdlog)

@@ -228,7 +228,8 @@ Scenario Build(YAML::Node root, const std::string& source) {
   if (domain < 0 || domain > 232) r.Fail("dds.domain", std::to_string(domain), "must be 0..232");
   s.domain_id = static_cast<int>(domain);
 
-  const std::string mode = r.String("time.mode", "lockstep", {"lockstep", "real_time"});
+  // Real-time stepping (DESIGN.md) is not implemented yet; only lockstep is accepted.
+  const std::string mode = r.String("time.mode", "lockstep", {"lockstep"});
   s.time_mode = mode == "lockstep" ? TimeMode::kLockstep : TimeMode::kRealTime;
   core::AngleAwareSetup& a = s.angle_aware;
   a.dt_s = r.Number("time.dt_s", 0.05);

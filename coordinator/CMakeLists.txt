@@ -1,1 +1,3 @@
-# coordinator
+vantage_add_executable(vantage-coordinator
+  SOURCES main.cpp coordinator_node.cpp
+  DEPS vantage::dds CLI11::CLI11)

@@ -1,0 +1,190 @@
+#include "agent/agent_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <map>
+
+#include "common/core/angle_aware.hpp"
+#include "common/dds/convert.hpp"
+#include "common/dds/mission_link.hpp"
+#include "common/process.hpp"
+#include "vantagePubSubTypes.h"
+
+namespace vantage::agent {
+
+using Clock = std::chrono::steady_clock;
+
+AgentNode::AgentNode(const AgentOptions& options) : options_(options) {}
+
+int AgentNode::Run() {
+  const int id = options_.id;
+  const std::string me = "agent " + std::to_string(id);
+  dds::Participant participant(options_.domain_id, "vantage-agent-" + std::to_string(id),
+                               options_.transport);
+  dds::Notifier notifier;
+  dds::Reader<msg::PosePubSubType> pose_reader(participant, dds::topic::kPose, dds::qos::Lockstep(),
+                                                &notifier);
+  dds::Reader<msg::ImportancePatchPubSubType> patch_reader(
+      participant, dds::topic::kImportancePatch, dds::qos::Lockstep(), &notifier);
+  dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState,
+                                                       dds::qos::AgentState(), &notifier);
+  dds::Writer<msg::AgentStatePubSubType> state_writer(participant, dds::topic::kAgentState,
+                                                       dds::qos::AgentState());
+  dds::Writer<msg::VelocityCmdPubSubType> cmd_writer(participant, dds::topic::kVelocityCmd,
+                                                      dds::qos::Lockstep());
+
+  spdlog::info("domain {}: waiting for the mission", options_.domain_id);
+  const auto mission = dds::WaitForMission(participant, options_.mission_timeout, me);
+  if (!mission) {
+    if (process::StopRequested()) return process::kExitStopped;
+    spdlog::error("no mission received within {} s: is vantage-coordinator running on domain {}?",
+                  options_.mission_timeout.count() / 1000.0, options_.domain_id);
+    return process::kExitTimeout;
+  }
+  const config::Scenario& s = mission->scenario;
+  const int n = s.drone_count();
+  if (id < 1 || id > n) {
+    spdlog::error("--id {}: mission '{}' has drones 1..{}", id, s.name, n);
+    return process::kExitBadInput;
+  }
+  const std::int64_t K = s.ticks();
+  const dds::Limits limits = dds::LimitsFor(s);
+  dds::DropCounter drops(me);
+  core::AngleAwareAgentCore core(s.angle_aware, id);
+
+  dds::AgentStateData state;
+  state.drone_id = id;
+  state.tick = -1;
+  state.status = dds::AgentStatus::kReady;
+  state.p = s.angle_aware.starts[id - 1];
+  state_writer.Write(dds::ToMsg(state));
+  spdlog::info("mission '{}': drone {} of {} ready at ({}, {})", s.name, id, n, state.p.x(), state.p.y());
+
+  std::map<std::int64_t, core::Vec2> poses;                  // tick → own position
+  std::map<std::int64_t, core::PsiPatch> patches;            // tick → patch
+  std::map<int, std::map<std::int64_t, core::Vec2>> others;  // drone → tick → position
+  std::int64_t k = 0;
+  bool published_state = false;
+  std::vector<core::Peer> peers;
+  std::vector<core::Vec2> obstacles;
+  auto last_progress = Clock::now();
+  auto next_note = Clock::now() + std::chrono::seconds(2);
+  const auto stall = std::chrono::duration<double>(s.stall_timeout_s + s.startup_timeout_s);
+
+  while (true) {
+    if (process::StopRequested()) return process::kExitStopped;
+    for (auto& sample : pose_reader.Drain()) {
+      std::string why;
+      const auto d = dds::FromMsg(sample.msg, limits, &why);
+      if (!d || d->drone_id != id) {
+        drops.Drop(dds::topic::kPose, d ? "pose for another drone" : why);
+        continue;
+      }
+      if (d->tick >= k) poses[d->tick] = d->p;
+    }
+    for (auto& sample : patch_reader.Drain()) {
+      std::string why;
+      auto d = dds::FromMsg(sample.msg, limits, &why);
+      if (!d || d->drone_id != id) {
+        drops.Drop(dds::topic::kImportancePatch, d ? "patch for another drone" : why);
+        continue;
+      }
+      if (d->tick >= k) patches[d->tick] = std::move(d->patch);
+    }
+    for (auto& sample : state_reader.Drain()) {
+      std::string why;
+      const auto d = dds::FromMsg(sample.msg, limits, &why);
+      if (!d) {
+        drops.Drop(dds::topic::kAgentState, why);
+        continue;
+      }
+      if (d->drone_id == id || d->tick < k) continue;
+      others[d->drone_id][d->tick] = d->p;
+    }
+
+    bool progressed = false;
+    // Step 1 of tick k: our pose is here → tell the others where we are.
+    if (!published_state) {
+      auto pit = poses.find(k);
+      if (pit != poses.end()) {
+        state.tick = k;
+        state.p = pit->second;
+        state.status = k == K ? dds::AgentStatus::kDone : dds::AgentStatus::kRunning;
+        state_writer.Write(dds::ToMsg(state));
+        published_state = true;
+        progressed = true;
+        if (k == K) {
+          state_writer.WaitForAcks(std::chrono::milliseconds(3000));
+          spdlog::info("mission complete at tick {}; {} samples dropped", k, drops.total());
+          return process::kExitOk;
+        }
+      }
+    }
+    // Step 2: everyone's state k and our patch are here → u_k.
+    if (published_state) {
+      bool all = true;
+      peers.clear();
+      obstacles.clear();
+      for (int j = 1; j <= n && all; ++j) {
+        if (j == id) continue;
+        const auto oj = others.find(j);
+        if (oj == others.end()) {
+          all = false;
+          break;
+        }
+        const auto sj = oj->second.find(k);
+        if (sj == oj->second.end()) {
+          all = false;
+          break;
+        }
+        peers.push_back({j, sj->second});
+        obstacles.push_back(sj->second);
+      }
+      const auto patch = patches.find(k);
+      if (all && patch != patches.end()) {
+        const core::ControlResult r = core.Step(state.p, peers, obstacles, patch->second.view());
+        if (r.patch_missing) {
+          spdlog::warn("tick {}: the importance patch does not cover this drone's window: hovering", k);
+        }
+        cmd_writer.Write(dds::ToMsg(dds::CommandData{id, k, r.u}));
+        state.diag_tick = k;
+        state.u = r.u;
+        state.importance = r.terms.I;
+        state.slack = r.w;
+        state.xi2 = r.terms.xi2;
+        state.active = r.active;
+        state.qp_status = r.status;
+        state.relaxed = r.relaxed;
+        state.patch_missing = r.patch_missing;
+        // Forget what tick k needed.
+        poses.erase(poses.begin(), poses.upper_bound(k));
+        patches.erase(patches.begin(), patches.upper_bound(k));
+        for (auto& [j, m] : others) m.erase(m.begin(), m.upper_bound(k));
+        ++k;
+        published_state = false;
+        progressed = true;
+      }
+    }
+    const auto now = Clock::now();
+    if (progressed) {
+      last_progress = now;
+      continue;
+    }
+    if (now - last_progress > stall) {
+      spdlog::error("tick {}: nothing arrived for {} s ({}): stopping", k,
+                    std::chrono::duration<double>(now - last_progress).count(),
+                    published_state ? "waiting for the other drones' states or the patch"
+                                    : "waiting for the pose");
+      return process::kExitTimeout;
+    }
+    if (now > next_note && now - last_progress > std::chrono::seconds(2)) {
+      spdlog::info("tick {}: waiting for {}", k,
+                   published_state ? "the other drones' states and the importance patch"
+                                   : "the simulator's pose");
+      next_note = now + std::chrono::seconds(2);
+    }
+    notifier.WaitFor(std::chrono::milliseconds(20));
+  }
+}
+
+}  // namespace vantage::agent

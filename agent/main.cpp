@@ -1,0 +1,29 @@
+// vantage-agent --id N: see agent_node.hpp for the topics and the dataflow.
+#include <spdlog/spdlog.h>
+
+#include "agent/agent_node.hpp"
+#include "common/cli.hpp"
+#include "common/process.hpp"
+
+int main(int argc, char** argv) {
+  using namespace vantage;
+  CLI::App app{"vantage-agent: one drone's angle-aware CBF/QP controller"};
+  agent::AgentOptions opt;
+  double mission_timeout_s = 60.0;
+  app.add_option("--id", opt.id, "drone id (1..n)")->required()->check(CLI::Range(1, 65535));
+  app.add_option("--domain", opt.domain_id, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--dds-interface", opt.transport.interfaces, "UDP interface IP (default: loopback only)");
+  app.add_option("--dds-peer", opt.transport.peers, "unicast discovery peer IP");
+  app.add_option("--mission-timeout", mission_timeout_s, "seconds to wait for the mission")
+      ->check(CLI::PositiveNumber);
+  if (const auto rc = process::ParseCommandLine(app, argc, argv)) return *rc;
+  opt.mission_timeout = std::chrono::milliseconds(static_cast<long>(mission_timeout_s * 1000));
+  process::SetupLogging("agent-" + std::to_string(opt.id));
+  process::InstallStopHandler();
+  try {
+    return agent::AgentNode(opt).Run();
+  } catch (const std::exception& e) {
+    spdlog::critical("{}", e.what());
+    return process::kExitFailure;
+  }
+}

@@ -1,0 +1,235 @@
+#include "common/dds/convert.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <sstream>
+
+namespace vantage::dds {
+namespace {
+
+bool Fail(std::string* why, const std::string& text) {
+  if (why) *why = text;
+  return false;
+}
+
+bool CheckId(int id, const Limits& lim, std::string* why) {
+  if (id < 1 || id > lim.drones) {
+    return Fail(why, "drone_id " + std::to_string(id) + " is not a drone of this mission (1.." +
+                         std::to_string(lim.drones) + ")");
+  }
+  return true;
+}
+
+bool CheckTick(std::int64_t tick, std::int64_t lo, const Limits& lim, std::string* why) {
+  if (tick < lo || tick > lim.max_tick) {
+    return Fail(why, "tick " + std::to_string(tick) + " outside " + std::to_string(lo) + ".." +
+                         std::to_string(lim.max_tick));
+  }
+  return true;
+}
+
+bool CheckValue(double v, double bound, const char* name, std::string* why) {
+  if (!std::isfinite(v) || std::abs(v) > bound) {
+    std::ostringstream os;
+    os << name << " = " << v << " is not finite or beyond " << bound;
+    return Fail(why, os.str());
+  }
+  return true;
+}
+
+}  // namespace
+
+msg::Pose ToMsg(const PoseData& d) {
+  msg::Pose m;
+  m.drone_id(static_cast<uint16_t>(d.drone_id));
+  m.tick(d.tick);
+  m.x(d.p.x());
+  m.y(d.p.y());
+  m.z(d.z);
+  return m;
+}
+
+msg::AgentState ToMsg(const AgentStateData& d) {
+  msg::AgentState m;
+  m.drone_id(static_cast<uint16_t>(d.drone_id));
+  m.tick(d.tick);
+  m.status(static_cast<uint8_t>(d.status));
+  m.x(d.p.x());
+  m.y(d.p.y());
+  m.diag_tick(d.diag_tick);
+  m.ux(d.u.x());
+  m.uy(d.u.y());
+  m.importance(d.importance);
+  m.slack(d.slack);
+  m.xi2(d.xi2);
+  m.active(d.active);
+  m.qp_status(static_cast<uint8_t>(d.qp_status));
+  m.relaxed(d.relaxed);
+  m.patch_missing(d.patch_missing);
+  return m;
+}
+
+msg::VelocityCmd ToMsg(const CommandData& d) {
+  msg::VelocityCmd m;
+  m.drone_id(static_cast<uint16_t>(d.drone_id));
+  m.tick(d.tick);
+  m.ux(d.u.x());
+  m.uy(d.u.y());
+  return m;
+}
+
+msg::ImportancePatch ToMsg(const PatchData& d) {
+  msg::ImportancePatch m;
+  m.drone_id(static_cast<uint16_t>(d.drone_id));
+  m.tick(d.tick);
+  m.ix0(d.patch.window.ix0);
+  m.iy0(d.patch.window.iy0);
+  m.nx(d.patch.window.width());
+  m.ny(d.patch.window.height());
+  m.psi(d.patch.values);
+  return m;
+}
+
+msg::Metrics ToMsg(const MetricsData& d) {
+  msg::Metrics m;
+  m.tick(d.tick);
+  m.ticks_total(d.ticks_total);
+  m.t_s(d.t_s);
+  m.j(d.j);
+  m.j_ratio(d.j_ratio);
+  m.ticks_per_second(d.ticks_per_second);
+  m.live_agents(static_cast<uint16_t>(d.live_agents));
+  m.state(static_cast<uint8_t>(d.state));
+  return m;
+}
+
+msg::Clock ToMsg(const ClockData& d) {
+  msg::Clock m;
+  m.tick(d.tick);
+  m.t_s(d.t_s);
+  m.state(static_cast<uint8_t>(d.state));
+  m.live_agents(static_cast<uint16_t>(d.live_agents));
+  return m;
+}
+
+std::optional<PoseData> FromMsg(const msg::Pose& m, const Limits& lim, std::string* why) {
+  if (!CheckId(m.drone_id(), lim, why) || !CheckTick(m.tick(), 0, lim, why) ||
+      !CheckValue(m.x(), lim.reach_m, "x", why) || !CheckValue(m.y(), lim.reach_m, "y", why) ||
+      !CheckValue(m.z(), lim.reach_m, "z", why)) {
+    return std::nullopt;
+  }
+  return PoseData{m.drone_id(), m.tick(), {m.x(), m.y()}, m.z()};
+}
+
+std::optional<AgentStateData> FromMsg(const msg::AgentState& m, const Limits& lim, std::string* why) {
+  if (!CheckId(m.drone_id(), lim, why) || !CheckTick(m.tick(), -1, lim, why) ||
+      !CheckValue(m.x(), lim.reach_m, "x", why) || !CheckValue(m.y(), lim.reach_m, "y", why) ||
+      !CheckValue(m.ux(), 1e6, "ux", why) || !CheckValue(m.uy(), 1e6, "uy", why) ||
+      !CheckValue(m.importance(), 1e300, "importance", why) ||
+      !CheckValue(m.slack(), 1e300, "slack", why) || !CheckValue(m.xi2(), 1e300, "xi2", why)) {
+    return std::nullopt;
+  }
+  if (m.status() > static_cast<uint8_t>(AgentStatus::kDone)) {
+    Fail(why, "status " + std::to_string(m.status()) + " unknown");
+    return std::nullopt;
+  }
+  if (m.diag_tick() != -1 && (m.diag_tick() < 0 || m.diag_tick() >= m.tick())) {
+    Fail(why, "diag_tick " + std::to_string(m.diag_tick()) + " is not before tick " +
+                  std::to_string(m.tick()));
+    return std::nullopt;
+  }
+  if (m.qp_status() > 1) {
+    Fail(why, "qp_status " + std::to_string(m.qp_status()) + " unknown");
+    return std::nullopt;
+  }
+  AgentStateData d;
+  d.drone_id = m.drone_id();
+  d.tick = m.tick();
+  d.status = static_cast<AgentStatus>(m.status());
+  d.p = {m.x(), m.y()};
+  d.diag_tick = m.diag_tick();
+  d.u = {m.ux(), m.uy()};
+  d.importance = m.importance();
+  d.slack = m.slack();
+  d.xi2 = m.xi2();
+  d.active = m.active();
+  d.qp_status = static_cast<core::QpStatus>(m.qp_status());
+  d.relaxed = m.relaxed();
+  d.patch_missing = m.patch_missing();
+  return d;
+}
+
+std::optional<CommandData> FromMsg(const msg::VelocityCmd& m, const Limits& lim, std::string* why) {
+  if (!CheckId(m.drone_id(), lim, why) || !CheckTick(m.tick(), 0, lim, why) ||
+      !CheckValue(m.ux(), 1e6, "ux", why) || !CheckValue(m.uy(), 1e6, "uy", why)) {
+    return std::nullopt;
+  }
+  return CommandData{m.drone_id(), m.tick(), {m.ux(), m.uy()}};
+}
+
+std::optional<PatchData> FromMsg(const msg::ImportancePatch& m, const Limits& lim, std::string* why) {
+  if (!CheckId(m.drone_id(), lim, why) || !CheckTick(m.tick(), 0, lim, why)) return std::nullopt;
+  const std::int64_t nx = m.nx(), ny = m.ny();
+  if (m.ix0() < 0 || m.iy0() < 0 || nx < 0 || ny < 0 || m.ix0() + nx > lim.grid_nx ||
+      m.iy0() + ny > lim.grid_ny) {
+    Fail(why, "window [" + std::to_string(m.ix0()) + "+" + std::to_string(nx) + ", " +
+                  std::to_string(m.iy0()) + "+" + std::to_string(ny) + "] outside the " +
+                  std::to_string(lim.grid_nx) + "x" + std::to_string(lim.grid_ny) + " grid");
+    return std::nullopt;
+  }
+  if (static_cast<std::int64_t>(m.psi().size()) != nx * ny) {
+    Fail(why, "psi has " + std::to_string(m.psi().size()) + " values for a " + std::to_string(nx) +
+                  "x" + std::to_string(ny) + " window");
+    return std::nullopt;
+  }
+  for (double v : m.psi()) {
+    if (!std::isfinite(v) || v < 0.0) {
+      std::ostringstream os;
+      os << "psi value " << v << " is not finite and non-negative";
+      Fail(why, os.str());
+      return std::nullopt;
+    }
+  }
+  PatchData d;
+  d.drone_id = m.drone_id();
+  d.tick = m.tick();
+  d.patch.window = {m.ix0(), m.iy0(), static_cast<int>(m.ix0() + nx), static_cast<int>(m.iy0() + ny)};
+  d.patch.values = m.psi();
+  return d;
+}
+
+std::optional<MetricsData> FromMsg(const msg::Metrics& m, std::string* why) {
+  if (!std::isfinite(m.t_s()) || !std::isfinite(m.j()) || !std::isfinite(m.j_ratio()) ||
+      !std::isfinite(m.ticks_per_second()) || m.state() > 3 || m.tick() < 0) {
+    Fail(why, "non-finite or unknown metrics fields");
+    return std::nullopt;
+  }
+  MetricsData d;
+  d.tick = m.tick();
+  d.ticks_total = m.ticks_total();
+  d.t_s = m.t_s();
+  d.j = m.j();
+  d.j_ratio = m.j_ratio();
+  d.ticks_per_second = m.ticks_per_second();
+  d.live_agents = m.live_agents();
+  d.state = static_cast<RunState>(m.state());
+  return d;
+}
+
+std::optional<ClockData> FromMsg(const msg::Clock& m, std::string* why) {
+  if (!std::isfinite(m.t_s()) || m.state() > 3 || m.tick() < 0) {
+    Fail(why, "non-finite or unknown clock fields");
+    return std::nullopt;
+  }
+  return ClockData{m.tick(), m.t_s(), static_cast<RunState>(m.state()), m.live_agents()};
+}
+
+void DropCounter::Drop(const std::string& topic, const std::string& why) {
+  ++total_;
+  if ((total_ & (total_ - 1)) == 0) {
+    spdlog::warn("{}: dropped a sample on {}: {} ({} dropped so far)", who_, topic, why, total_);
+  }
+}
+
+}  // namespace vantage::dds

@@ -1,0 +1,109 @@
+// The one place that sees both the generated IDL types and the core types: conversions both
+// ways, and the sanitising of every received sample. A sample that is non-finite, out of
+// range, for an unknown drone or malformed comes back as nullopt with the reason; the caller
+// drops it and counts it (DropCounter), and nothing else happens.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "common/core/controller.hpp"
+#include "common/core/importance.hpp"
+#include "vantage.h"
+
+namespace vantage::dds {
+
+enum class AgentStatus : std::uint8_t { kStarting = 0, kReady = 1, kRunning = 2, kDone = 3 };
+enum class RunState : std::uint8_t { kWaiting = 0, kRunning = 1, kDone = 2, kAborted = 3 };
+
+struct PoseData {
+  int drone_id = 0;
+  std::int64_t tick = 0;
+  core::Vec2 p = core::Vec2::Zero();
+  double z = 0.0;
+};
+
+struct AgentStateData {
+  int drone_id = 0;
+  std::int64_t tick = -1;
+  AgentStatus status = AgentStatus::kStarting;
+  core::Vec2 p = core::Vec2::Zero();
+  std::int64_t diag_tick = -1;  ///< the step the diagnostics below belong to; −1 none
+  core::Vec2 u = core::Vec2::Zero();
+  double importance = 0.0;
+  double slack = 0.0;
+  double xi2 = 0.0;
+  std::uint32_t active = 0;
+  core::QpStatus qp_status = core::QpStatus::kOptimal;
+  bool relaxed = false;
+  bool patch_missing = false;
+};
+
+struct CommandData {
+  int drone_id = 0;
+  std::int64_t tick = 0;
+  core::Vec2 u = core::Vec2::Zero();
+};
+
+struct PatchData {
+  int drone_id = 0;
+  std::int64_t tick = 0;
+  core::PsiPatch patch;
+};
+
+struct MetricsData {
+  std::int64_t tick = 0;
+  std::int64_t ticks_total = 0;
+  double t_s = 0.0;
+  double j = 0.0;
+  double j_ratio = 0.0;
+  double ticks_per_second = 0.0;
+  int live_agents = 0;
+  RunState state = RunState::kWaiting;
+};
+
+struct ClockData {
+  std::int64_t tick = 0;
+  double t_s = 0.0;
+  RunState state = RunState::kWaiting;
+  int live_agents = 0;
+};
+
+msg::Pose ToMsg(const PoseData& d);
+msg::AgentState ToMsg(const AgentStateData& d);
+msg::VelocityCmd ToMsg(const CommandData& d);
+msg::ImportancePatch ToMsg(const PatchData& d);
+msg::Metrics ToMsg(const MetricsData& d);
+msg::Clock ToMsg(const ClockData& d);
+
+/// Bounds a sample must respect: drone ids 1..drones, ticks 0..max_tick, positions within
+/// `reach` metres of the origin, patches within the grid.
+struct Limits {
+  int drones = 0;
+  std::int64_t max_tick = 0;
+  double reach_m = 1e6;
+  int grid_nx = 0;
+  int grid_ny = 0;
+};
+
+std::optional<PoseData> FromMsg(const msg::Pose& m, const Limits& lim, std::string* why);
+std::optional<AgentStateData> FromMsg(const msg::AgentState& m, const Limits& lim, std::string* why);
+std::optional<CommandData> FromMsg(const msg::VelocityCmd& m, const Limits& lim, std::string* why);
+std::optional<PatchData> FromMsg(const msg::ImportancePatch& m, const Limits& lim, std::string* why);
+std::optional<MetricsData> FromMsg(const msg::Metrics& m, std::string* why);
+std::optional<ClockData> FromMsg(const msg::Clock& m, std::string* why);
+
+/// Counts dropped samples per topic and logs them rate-limited (the 1st, 2nd, 4th, 8th, …).
+class DropCounter {
+ public:
+  explicit DropCounter(std::string who) : who_(std::move(who)) {}
+  void Drop(const std::string& topic, const std::string& why);
+  std::uint64_t total() const { return total_; }
+
+ private:
+  std::string who_;
+  std::uint64_t total_ = 0;
+};
+
+}  // namespace vantage::dds

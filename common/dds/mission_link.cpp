@@ -1,0 +1,49 @@
+#include "common/dds/mission_link.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include "common/process.hpp"
+#include "vantagePubSubTypes.h"
+
+namespace vantage::dds {
+
+std::optional<MissionInfo> WaitForMission(Participant& participant, std::chrono::milliseconds timeout,
+                                          const std::string& who) {
+  Notifier notifier;
+  Reader<msg::MissionPubSubType> reader(participant, topic::kMission, qos::Mission(), &notifier);
+  DropCounter drops(who);
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  auto next_note = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+  while (!process::StopRequested()) {
+    for (auto& s : reader.Drain()) {
+      try {
+        config::Scenario sc = config::LoadScenarioText(s.msg.scenario_yaml(), "mission topic");
+        return MissionInfo{s.msg.mission_id(), std::move(sc)};
+      } catch (const config::ScenarioError& e) {
+        drops.Drop(topic::kMission, e.what());
+      }
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= deadline) return std::nullopt;
+    if (now >= next_note) {
+      spdlog::info("waiting for the mission from the coordinator ({} publisher(s) matched)",
+                   reader.matched());
+      next_note = now + std::chrono::seconds(2);
+    }
+    notifier.WaitFor(std::chrono::milliseconds(100));
+  }
+  return std::nullopt;
+}
+
+Limits LimitsFor(const config::Scenario& s) {
+  const core::Grid2D grid = core::MakeFieldGrid(s.angle_aware);
+  Limits lim;
+  lim.drones = s.drone_count();
+  lim.max_tick = s.ticks();
+  lim.reach_m = 1e6;
+  lim.grid_nx = grid.nx();
+  lim.grid_ny = grid.ny();
+  return lim;
+}
+
+}  // namespace vantage::dds

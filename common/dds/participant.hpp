@@ -1,0 +1,156 @@
+// The thin middleware layer (layer 3): an RAII DomainParticipant with vantage's discovery and
+// transport settings, and typed writers and readers whose listeners only copy samples into a
+// mailbox and wake the node's loop.
+//
+// Transports: shared memory plus UDPv4. By default UDP is bound to the loopback interface
+// (127.0.0.1) with 127.0.0.1 as the only initial peer, so a mission on one host sends nothing
+// onto any other network. `interfaces` and `peers` open it up for missions across hosts; the
+// environment variable ROS_DISCOVERY_SERVER switches Fast DDS to a discovery server as usual.
+//
+// Discovery: participant announcements every 0.25 s and a 2 s participant lease, so a joiner
+// matches in well under a second even when it misses the first announcement (FASTDDS-NOTES).
+#pragma once
+
+#include <fastdds/dds/core/status/LivelinessChangedStatus.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "common/dds/qos.hpp"
+
+namespace vantage::dds {
+
+struct TransportOptions {
+  std::vector<std::string> interfaces;  ///< UDP interface IPs; empty = loopback only
+  std::vector<std::string> peers;       ///< extra unicast initial peers (other hosts)
+};
+
+/// Wakes a node's loop when any of its readers received something.
+class Notifier {
+ public:
+  void Notify();
+  /// Waits until notified since the last call or `timeout` passes.
+  void WaitFor(std::chrono::microseconds timeout);
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::uint64_t seq_ = 0;
+  std::uint64_t seen_ = 0;
+};
+
+/// Owns a DomainParticipant and everything created from it.
+class Participant {
+ public:
+  /// Throws std::runtime_error when Fast DDS refuses the participant (it seldom says why).
+  Participant(int domain_id, const std::string& name, const TransportOptions& transport = {});
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  eprosima::fastdds::dds::DomainParticipant* get() const { return participant_; }
+  eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
+  eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
+  /// The topic `name` of type PubSub, registering the type on first use.
+  template <typename PubSub>
+  eprosima::fastdds::dds::Topic* TopicFor(const std::string& name);
+
+ private:
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+};
+
+/// A typed DataWriter. Writes never block the loop (KEEP_LAST history).
+template <typename PubSub>
+class Writer : public eprosima::fastdds::dds::DataWriterListener {
+ public:
+  using Msg = typename PubSub::type;
+  Writer(Participant& p, const std::string& topic, const TopicQos& qos);
+  ~Writer() override;
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+
+  /// False when Fast DDS refused the sample (logged by the caller).
+  bool Write(const Msg& m) { return writer_->write(const_cast<Msg*>(&m)); }
+  int matched() const { return matched_.load(); }
+  /// Waits until every matched reliable reader acknowledged all samples; false on timeout.
+  bool WaitForAcks(std::chrono::milliseconds timeout);
+
+  void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
+                              const eprosima::fastdds::dds::PublicationMatchedStatus& s) override {
+    matched_ = s.current_count;
+  }
+
+ private:
+  Participant& participant_;
+  eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+  std::atomic<int> matched_{0};
+};
+
+/// A typed DataReader with a mailbox. The listener takes every sample, stamps it with the
+/// publication handle it came from, queues it and notifies; the node drains on its own thread.
+template <typename PubSub>
+class Reader : public eprosima::fastdds::dds::DataReaderListener {
+ public:
+  using Msg = typename PubSub::type;
+  struct Sample {
+    Msg msg;
+    eprosima::fastdds::dds::InstanceHandle_t publication;
+  };
+  /// Liveliness lost for writer `publication`.
+  struct LivelinessEvent {
+    eprosima::fastdds::dds::InstanceHandle_t publication;
+    bool alive;
+  };
+
+  Reader(Participant& p, const std::string& topic, const TopicQos& qos, Notifier* notifier);
+  ~Reader() override;
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  /// Moves every queued sample out, oldest first.
+  std::vector<Sample> Drain();
+  std::vector<LivelinessEvent> DrainLiveliness();
+  int matched() const { return matched_.load(); }
+
+  void on_data_available(eprosima::fastdds::dds::DataReader* reader) override;
+  void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
+                               const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override {
+    matched_ = s.current_count;
+    if (notifier_) notifier_->Notify();
+  }
+  void on_liveliness_changed(eprosima::fastdds::dds::DataReader*,
+                             const eprosima::fastdds::dds::LivelinessChangedStatus& s) override;
+
+ private:
+  Participant& participant_;
+  Notifier* notifier_;
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  std::mutex mutex_;
+  std::deque<Sample> mailbox_;
+  std::vector<LivelinessEvent> liveliness_;
+  std::atomic<int> matched_{0};
+};
+
+}  // namespace vantage::dds
+
+#include "common/dds/participant_impl.hpp"

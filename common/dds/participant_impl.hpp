@@ -1,0 +1,105 @@
+// Template definitions for participant.hpp.
+#pragma once
+
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+
+#include <stdexcept>
+
+namespace vantage::dds {
+
+namespace detail {
+eprosima::fastdds::dds::DataWriterQos WriterQos(const TopicQos& q);
+eprosima::fastdds::dds::DataReaderQos ReaderQos(const TopicQos& q);
+}  // namespace detail
+
+template <typename PubSub>
+eprosima::fastdds::dds::Topic* Participant::TopicFor(const std::string& name) {
+  auto it = topics_.find(name);
+  if (it != topics_.end()) return it->second;
+  eprosima::fastdds::dds::TypeSupport type(new PubSub());
+  if (participant_->find_type(type.get_type_name()).empty()) type.register_type(participant_);
+  auto* topic = participant_->create_topic(name, type.get_type_name(),
+                                           eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
+  if (topic == nullptr) throw std::runtime_error("cannot create DDS topic " + name);
+  topics_[name] = topic;
+  return topic;
+}
+
+template <typename PubSub>
+Writer<PubSub>::Writer(Participant& p, const std::string& topic, const TopicQos& qos)
+    : participant_(p) {
+  writer_ = p.publisher()->create_datawriter(p.TopicFor<PubSub>(topic), detail::WriterQos(qos), this);
+  if (writer_ == nullptr) throw std::runtime_error("cannot create DDS writer on " + topic);
+}
+
+template <typename PubSub>
+Writer<PubSub>::~Writer() {
+  writer_->set_listener(nullptr);
+  participant_.publisher()->delete_datawriter(writer_);
+}
+
+template <typename PubSub>
+bool Writer<PubSub>::WaitForAcks(std::chrono::milliseconds timeout) {
+  const eprosima::fastrtps::Duration_t d(static_cast<long double>(timeout.count()) / 1000.0L);
+  return writer_->wait_for_acknowledgments(d) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+}
+
+template <typename PubSub>
+Reader<PubSub>::Reader(Participant& p, const std::string& topic, const TopicQos& qos,
+                       Notifier* notifier)
+    : participant_(p), notifier_(notifier) {
+  reader_ = p.subscriber()->create_datareader(p.TopicFor<PubSub>(topic), detail::ReaderQos(qos), this);
+  if (reader_ == nullptr) throw std::runtime_error("cannot create DDS reader on " + topic);
+}
+
+template <typename PubSub>
+Reader<PubSub>::~Reader() {
+  reader_->set_listener(nullptr);
+  participant_.subscriber()->delete_datareader(reader_);
+}
+
+template <typename PubSub>
+void Reader<PubSub>::on_data_available(eprosima::fastdds::dds::DataReader* reader) {
+  Sample s;
+  eprosima::fastdds::dds::SampleInfo info;
+  bool any = false;
+  while (reader->take_next_sample(&s.msg, &info) ==
+         eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+    if (!info.valid_data) continue;
+    s.publication = info.publication_handle;
+    std::lock_guard<std::mutex> lock(mutex_);
+    mailbox_.push_back(s);
+    any = true;
+  }
+  if (any && notifier_) notifier_->Notify();
+}
+
+template <typename PubSub>
+void Reader<PubSub>::on_liveliness_changed(eprosima::fastdds::dds::DataReader*,
+                                           const eprosima::fastdds::dds::LivelinessChangedStatus& s) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    liveliness_.push_back({s.last_publication_handle, s.alive_count_change > 0});
+  }
+  if (notifier_) notifier_->Notify();
+}
+
+template <typename PubSub>
+std::vector<typename Reader<PubSub>::Sample> Reader<PubSub>::Drain() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<Sample> out(std::make_move_iterator(mailbox_.begin()),
+                          std::make_move_iterator(mailbox_.end()));
+  mailbox_.clear();
+  return out;
+}
+
+template <typename PubSub>
+std::vector<typename Reader<PubSub>::LivelinessEvent> Reader<PubSub>::DrainLiveliness() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<LivelinessEvent> out;
+  out.swap(liveliness_);
+  return out;
+}
+
+}  // namespace vantage::dds

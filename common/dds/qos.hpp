@@ -1,0 +1,47 @@
+// QoS presets of vantage's topics (DESIGN.md, Topics), in code.
+//
+// Deviation from DESIGN.md's table, for the lockstep: the per-tick topics (pose, agent_state,
+// velocity_cmd, importance_patch) keep the last 8 samples per drone, not 1. A reader may be up
+// to one tick behind its writer (the coordinator can receive state k+1 before it has taken
+// state k), and with keep-last 1 the older sample would be overwritten and the tick lost.
+// They are also transient-local, so a reader that matches late still gets what it missed.
+#pragma once
+
+#include <chrono>
+#include <string>
+
+namespace vantage::dds {
+
+struct TopicQos {
+  bool reliable = true;
+  bool transient_local = true;
+  int depth = 1;
+  /// AUTOMATIC liveliness lease on the writer (and the reader's requested lease); 0 = infinite.
+  std::chrono::milliseconds liveliness_lease{0};
+};
+
+namespace qos {
+inline constexpr int kLockstepDepth = 8;
+inline TopicQos Mission() { return {true, true, 1, {}}; }
+inline TopicQos Clock() { return {true, true, 1, {}}; }
+inline TopicQos Lockstep() { return {true, true, kLockstepDepth, {}}; }
+/// agent_state: lockstep plus a 0.5 s liveliness lease (a killed agent is noticed in ~0.4 s).
+inline TopicQos AgentState() {
+  return {true, true, kLockstepDepth, std::chrono::milliseconds(500)};
+}
+inline TopicQos ImportanceMap() { return {true, true, 1, {}}; }
+inline TopicQos Metrics() { return {false, false, 1, {}}; }
+}  // namespace qos
+
+namespace topic {
+inline const std::string kMission = "vantage/mission";
+inline const std::string kClock = "vantage/clock";
+inline const std::string kPose = "vantage/pose";
+inline const std::string kAgentState = "vantage/agent_state";
+inline const std::string kVelocityCmd = "vantage/velocity_cmd";
+inline const std::string kImportancePatch = "vantage/importance_patch";
+inline const std::string kImportanceMap = "vantage/importance_map";
+inline const std::string kMetrics = "vantage/metrics";
+}  // namespace topic
+
+}  // namespace vantage::dds

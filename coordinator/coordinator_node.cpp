@@ -1,0 +1,210 @@
+#include "coordinator/coordinator_node.hpp"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <map>
+
+#include "common/core/angle_aware.hpp"
+#include "common/dds/convert.hpp"
+#include "common/dds/mission_link.hpp"
+#include "common/inprocess.hpp"
+#include "common/process.hpp"
+#include "common/run_record.hpp"
+#include "vantagePubSubTypes.h"
+
+namespace vantage::coordinator {
+
+using Clock = std::chrono::steady_clock;
+
+CoordinatorNode::CoordinatorNode(const CoordinatorOptions& options) : options_(options) {}
+
+int CoordinatorNode::Run() {
+  const auto started = Clock::now();
+  config::Scenario s;
+  try {
+    s = config::LoadScenarioFile(options_.scenario_path, options_.overrides);
+  } catch (const config::ScenarioError& e) {
+    spdlog::error("{}", e.what());
+    return process::kExitBadInput;
+  }
+  const int domain = options_.domain_id >= 0 ? options_.domain_id : s.domain_id;
+  const int n = s.drone_count();
+  const std::int64_t K = s.ticks();
+  const double dt = s.dt_s();
+  core::AngleAwareCoordinatorCore core(s.angle_aware);
+  record::RunRecorder recorder(options_.out_dir, n, core.J0());
+  const auto snapshots = mission::SnapshotTicks(s);
+  const std::int64_t map_every = std::max<std::int64_t>(1, std::llround(s.map_period_s / dt));
+
+  dds::Participant participant(domain, "vantage-coordinator", options_.transport);
+  dds::Notifier notifier;
+  dds::Writer<msg::MissionPubSubType> mission_writer(participant, dds::topic::kMission, dds::qos::Mission());
+  dds::Writer<msg::ImportancePatchPubSubType> patch_writer(participant, dds::topic::kImportancePatch,
+                                                           dds::qos::Lockstep());
+  dds::Writer<msg::ImportanceMapPubSubType> map_writer(participant, dds::topic::kImportanceMap,
+                                                       dds::qos::ImportanceMap());
+  dds::Writer<msg::MetricsPubSubType> metrics_writer(participant, dds::topic::kMetrics, dds::qos::Metrics());
+  dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState,
+                                                       dds::qos::AgentState(), &notifier);
+  const dds::Limits limits = dds::LimitsFor(s);
+  dds::DropCounter drops("coordinator");
+
+  msg::Mission m;
+  m.mission_id(s.name + "-" + std::to_string(::getpid()) + "-" +
+               std::to_string(std::chrono::system_clock::now().time_since_epoch().count()));
+  m.scenario_yaml(s.yaml);
+  m.scenario_name(s.name);
+  mission_writer.Write(m);
+  spdlog::info("domain {}: mission '{}' published: {} drones, {} ticks, J0 = {:.6g}", domain, s.name, n,
+               K, core.J0());
+
+  auto publish_patches = [&](std::int64_t tick, const std::vector<core::Vec2>& centres) {
+    for (int i = 0; i < n; ++i) {
+      dds::PatchData d{i + 1, tick, core.PatchAround(centres[i])};
+      if (!patch_writer.Write(dds::ToMsg(d))) {
+        spdlog::warn("patch of drone {} for tick {} was refused by Fast DDS", i + 1, tick);
+      }
+    }
+  };
+  auto publish_map = [&](std::int64_t tick) {
+    msg::ImportanceMap mm;
+    mm.tick(tick);
+    mm.t_s(tick * dt);
+    mm.nx(core.importance().grid().nx());
+    mm.ny(core.importance().grid().ny());
+    mm.psi(std::vector<double>(core.importance().psi().begin(), core.importance().psi().end()));
+    map_writer.Write(mm);
+  };
+  dds::MetricsData metrics;
+  metrics.ticks_total = K;
+  metrics.live_agents = n;
+  auto publish_metrics = [&](std::int64_t tick, dds::RunState state, double tps) {
+    metrics.tick = tick;
+    metrics.t_s = tick * dt;
+    metrics.j = core.J();
+    metrics.j_ratio = core.J() / core.J0();
+    metrics.ticks_per_second = tps;
+    metrics.state = state;
+    metrics_writer.Write(dds::ToMsg(metrics));
+  };
+  publish_patches(0, s.angle_aware.starts);  // p_{−1} := p_0
+  publish_map(0);
+  publish_metrics(0, dds::RunState::kWaiting, 0.0);
+
+  std::map<std::int64_t, std::map<int, dds::AgentStateData>> states;  // tick → drone → state
+  record::TickRow pending;  // row k−1, waiting for the diagnostics of step k−1
+  pending.drones.resize(n);
+  std::int64_t next = 0;
+  std::optional<Clock::time_point> first_tick;
+  auto last_progress = Clock::now();
+  auto last_metrics = Clock::now();
+  auto finish = [&](bool completed, const std::string& reason) {
+    const auto now = Clock::now();
+    const double loop_s = first_tick ? std::chrono::duration<double>(now - *first_tick).count() : 0.0;
+    const double startup_s =
+        std::chrono::duration<double>((first_tick ? *first_tick : now) - started).count();
+    recorder.WriteSummary({{"mode", "multi_process"},
+                           {"scenario", s.name},
+                           {"mission_id", m.mission_id()},
+                           {"drones", n},
+                           {"ticks", K},
+                           {"dt_s", dt},
+                           {"completed", completed},
+                           {"stop_reason", reason},
+                           {"wall_time_s", loop_s},
+                           {"startup_s", startup_s},
+                           {"ticks_per_second", loop_s > 0 ? next / loop_s : 0.0},
+                           {"dropped_samples", drops.total()}});
+    publish_metrics(next, completed ? dds::RunState::kDone : dds::RunState::kAborted,
+                    loop_s > 0 ? next / loop_s : 0.0);
+  };
+
+  const auto startup = std::chrono::duration<double>(s.startup_timeout_s);
+  const auto stall = std::chrono::duration<double>(s.stall_timeout_s);
+  while (true) {
+    if (process::StopRequested()) {
+      finish(false, "stopped by signal");
+      return process::kExitStopped;
+    }
+    for (auto& sample : state_reader.Drain()) {
+      std::string why;
+      const auto st = dds::FromMsg(sample.msg, limits, &why);
+      if (!st) {
+        drops.Drop(dds::topic::kAgentState, why);
+        continue;
+      }
+      if (st->tick < next) continue;  // readiness announcements and repeats
+      states[st->tick][st->drone_id] = *st;
+    }
+    auto it = states.find(next);
+    if (it != states.end() && static_cast<int>(it->second.size()) == n) {
+      const std::int64_t k = next;
+      if (!first_tick) first_tick = Clock::now();
+      std::vector<core::Vec2> p(n);
+      for (int i = 0; i < n; ++i) p[i] = it->second[i + 1].p;
+      if (k >= 1) {  // the diagnostics of step k−1 complete row k−1
+        for (int i = 0; i < n; ++i) {
+          const dds::AgentStateData& st = it->second[i + 1];
+          record::DroneRow& d = pending.drones[i];
+          if (st.diag_tick == k - 1) {
+            d.u = st.u;
+            d.importance = st.importance;
+            d.slack = st.slack;
+            d.active = st.active;
+            d.relaxed = st.relaxed;
+          } else {
+            spdlog::warn("tick {}: drone {} sent no diagnostics for step {}", k, i + 1, k - 1);
+          }
+        }
+        recorder.Append(pending);
+      }
+      if (snapshots.count(k)) {
+        recorder.Snapshot(k, k * dt, core.importance().grid(), core.importance().psi(), p);
+      }
+      if (k == K) {
+        recorder.Finish(K, K * dt, core.J(), p);
+        publish_map(K);
+        next = K;
+        finish(true, "mission complete");
+        metrics_writer.WaitForAcks(std::chrono::milliseconds(200));
+        spdlog::info("mission complete: J/J0 = {:.4g}, min separation {:.4f} m; run record in {}",
+                     core.J() / core.J0(), recorder.min_separation(), options_.out_dir);
+        return process::kExitOk;
+      }
+      pending.tick = k;
+      pending.t_s = k * dt;
+      pending.j = core.J();
+      for (int i = 0; i < n; ++i) {
+        pending.drones[i] = record::DroneRow{};
+        pending.drones[i].p = p[i];
+        pending.drones[i].j_near = core.JNear(p[i]);
+      }
+      core.Fold(p);
+      publish_patches(k + 1, p);
+      if ((k + 1) % map_every == 0) publish_map(k + 1);
+      states.erase(states.begin(), std::next(it));
+      next = k + 1;
+      last_progress = Clock::now();
+      if (last_progress - last_metrics > std::chrono::milliseconds(100)) {
+        const double loop_s = std::chrono::duration<double>(last_progress - *first_tick).count();
+        publish_metrics(next, dds::RunState::kRunning, loop_s > 0 ? next / loop_s : 0.0);
+        last_metrics = last_progress;
+      }
+      continue;
+    }
+    const auto now = Clock::now();
+    if (now - last_progress > (first_tick ? stall : startup + stall)) {
+      std::string missing;
+      for (int i = 1; i <= n; ++i)
+        if (it == states.end() || !it->second.count(i)) missing.append(" ").append(std::to_string(i));
+      spdlog::error("no state from drone(s){} for tick {} within {} s: stopping", missing, next,
+                    std::chrono::duration<double>(now - last_progress).count());
+      finish(false, "stalled at tick " + std::to_string(next));
+      return process::kExitTimeout;
+    }
+    notifier.WaitFor(std::chrono::milliseconds(20));
+  }
+}
+
+}  // namespace vantage::coordinator

@@ -1,0 +1,37 @@
+// vantage-coordinator: owns the importance field ψ, the run record and the mission.
+//
+// Reads:  vantage/agent_state (every drone's p_k and the diagnostics of its step k−1)
+// Writes: vantage/mission (the scenario, transient-local), vantage/importance_patch (per drone),
+//         vantage/importance_map (low rate), vantage/metrics
+//
+// Tick k, once every drone's state k is here: complete metrics row k−1 with the diagnostics;
+// record J_k, p_k, J_near (row k, ψ snapshot if asked); fold p_k into ψ (ψ_{k+1}); publish
+// each drone's patch of ψ_{k+1} around p_k for its step k+1. At k = K: write the summary, leave.
+#pragma once
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "common/dds/participant.hpp"
+
+namespace vantage::coordinator {
+
+struct CoordinatorOptions {
+  std::string scenario_path;
+  std::vector<std::string> overrides;
+  std::string out_dir;
+  int domain_id = -1;  ///< −1: the scenario's dds.domain
+  dds::TransportOptions transport;
+};
+
+class CoordinatorNode {
+ public:
+  explicit CoordinatorNode(const CoordinatorOptions& options);
+  int Run();
+
+ private:
+  CoordinatorOptions options_;
+};
+
+}  // namespace vantage::coordinator

@@ -1,0 +1,145 @@
+#include "simulator/simulator_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <map>
+#include <set>
+
+#include "common/core/angle_aware.hpp"
+#include "common/dds/convert.hpp"
+#include "common/dds/mission_link.hpp"
+#include "common/process.hpp"
+#include "vantagePubSubTypes.h"
+
+namespace vantage::simulator {
+
+using Clock = std::chrono::steady_clock;
+
+SimulatorNode::SimulatorNode(const SimulatorOptions& options) : options_(options) {}
+
+int SimulatorNode::Run() {
+  dds::Participant participant(options_.domain_id, "vantage-simulator", options_.transport);
+  dds::Notifier notifier;
+  dds::Writer<msg::ClockPubSubType> clock_writer(participant, dds::topic::kClock, dds::qos::Clock());
+  dds::Writer<msg::PosePubSubType> pose_writer(participant, dds::topic::kPose, dds::qos::Lockstep());
+  dds::Reader<msg::VelocityCmdPubSubType> cmd_reader(participant, dds::topic::kVelocityCmd,
+                                                      dds::qos::Lockstep(), &notifier);
+  dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState,
+                                                       dds::qos::AgentState(), &notifier);
+  spdlog::info("domain {}: waiting for the mission", options_.domain_id);
+  const auto mission = dds::WaitForMission(participant, options_.mission_timeout, "simulator");
+  if (!mission) {
+    if (process::StopRequested()) return process::kExitStopped;
+    spdlog::error("no mission received within {} s: is vantage-coordinator running on domain {}?",
+                  options_.mission_timeout.count() / 1000.0, options_.domain_id);
+    return process::kExitTimeout;
+  }
+  const config::Scenario& s = mission->scenario;
+  const int n = s.drone_count();
+  const std::int64_t K = s.ticks();
+  const double dt = s.dt_s();
+  const double v = s.angle_aware.controller.speed_limit_mps;
+  const double z = s.angle_aware.altitude_m;
+  const dds::Limits limits = dds::LimitsFor(s);
+  dds::DropCounter drops("simulator");
+  spdlog::info("mission '{}' ({}): {} drones, {} ticks of {} s", s.name, mission->mission_id, n, K, dt);
+
+  auto publish_clock = [&](std::int64_t k, dds::RunState state) {
+    clock_writer.Write(dds::ToMsg(dds::ClockData{k, static_cast<double>(k) * dt, state, n}));
+  };
+  publish_clock(0, dds::RunState::kWaiting);
+
+  // Start-up barrier: every agent has the mission and announced itself.
+  std::set<int> ready;
+  const auto startup_deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                   std::chrono::duration<double>(s.startup_timeout_s));
+  auto next_note = Clock::now() + std::chrono::seconds(2);
+  while (static_cast<int>(ready.size()) < n) {
+    if (process::StopRequested()) return process::kExitStopped;
+    for (auto& sample : state_reader.Drain()) {
+      std::string why;
+      const auto st = dds::FromMsg(sample.msg, limits, &why);
+      if (!st) {
+        drops.Drop(dds::topic::kAgentState, why);
+        continue;
+      }
+      if (st->status != dds::AgentStatus::kStarting) ready.insert(st->drone_id);
+    }
+    if (static_cast<int>(ready.size()) == n) break;
+    const auto now = Clock::now();
+    if (now > startup_deadline) {
+      std::string missing;
+      for (int i = 1; i <= n; ++i)
+        if (!ready.count(i)) missing.append(" ").append(std::to_string(i));
+      spdlog::error("agents{} did not report ready within {} s", missing, s.startup_timeout_s);
+      publish_clock(0, dds::RunState::kAborted);
+      return process::kExitTimeout;
+    }
+    if (now > next_note) {
+      spdlog::info("{} of {} agents ready", ready.size(), n);
+      next_note = now + std::chrono::seconds(2);
+    }
+    notifier.WaitFor(std::chrono::milliseconds(50));
+  }
+
+  std::vector<core::Vec2> p = s.angle_aware.starts;
+  auto publish_poses = [&](std::int64_t k) {
+    for (int i = 0; i < n; ++i) {
+      if (!pose_writer.Write(dds::ToMsg(dds::PoseData{i + 1, k, p[i], z}))) {
+        spdlog::warn("pose of drone {} for tick {} was refused by Fast DDS", i + 1, k);
+      }
+    }
+  };
+  spdlog::info("all {} agents ready: starting", n);
+  std::int64_t k = 0;
+  publish_poses(0);
+  publish_clock(0, dds::RunState::kRunning);
+
+  std::map<std::int64_t, std::map<int, core::Vec2>> commands;  // tick → drone → u
+  auto last_progress = Clock::now();
+  const auto stall = std::chrono::duration<double>(s.stall_timeout_s);
+  while (k < K) {
+    if (process::StopRequested()) {
+      publish_clock(k, dds::RunState::kAborted);
+      return process::kExitStopped;
+    }
+    for (auto& sample : cmd_reader.Drain()) {
+      std::string why;
+      const auto c = dds::FromMsg(sample.msg, limits, &why);
+      if (!c) {
+        drops.Drop(dds::topic::kVelocityCmd, why);
+        continue;
+      }
+      if (c->tick < k) continue;  // a repeat of a tick already stepped
+      commands[c->tick][c->drone_id] = c->u;
+    }
+    state_reader.Drain();  // readiness only matters at start-up
+    auto it = commands.find(k);
+    if (it != commands.end() && static_cast<int>(it->second.size()) == n) {
+      for (int i = 0; i < n; ++i) p[i] = core::StepKinematics(p[i], it->second[i + 1], v, dt);
+      commands.erase(commands.begin(), std::next(it));
+      ++k;
+      publish_poses(k);
+      publish_clock(k, k == K ? dds::RunState::kDone : dds::RunState::kRunning);
+      last_progress = Clock::now();
+      continue;
+    }
+    if (Clock::now() - last_progress > stall) {
+      std::string missing;
+      for (int i = 1; i <= n; ++i)
+        if (it == commands.end() || !it->second.count(i)) missing.append(" ").append(std::to_string(i));
+      spdlog::error("no command from drone(s){} for tick {} within {} s: stopping", missing, k,
+                    s.stall_timeout_s);
+      publish_clock(k, dds::RunState::kAborted);
+      return process::kExitTimeout;
+    }
+    notifier.WaitFor(std::chrono::milliseconds(20));
+  }
+  // Let every agent receive the final pose before the writer goes away.
+  pose_writer.WaitForAcks(std::chrono::milliseconds(3000));
+  clock_writer.WaitForAcks(std::chrono::milliseconds(1000));
+  spdlog::info("mission complete at tick {} (t = {} s); {} samples dropped", k, k * dt, drops.total());
+  return process::kExitOk;
+}
+
+}  // namespace vantage::simulator
