@@ -1,0 +1,371 @@
+#include "deploy/launcher/launcher.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "common/dds/convert.hpp"
+#include "common/inprocess.hpp"
+#include "common/process.hpp"
+#include "vantagePubSubTypes.h"
+
+namespace vantage::launch {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+void Say(const char* fmt, const std::string& a = "", const std::string& b = "") {
+  std::fprintf(stderr, "vantage-launch: ");
+  std::fprintf(stderr, fmt, a.c_str(), b.c_str());
+  std::fprintf(stderr, "\n");
+}
+
+struct Child {
+  std::string role;  // "coordinator", "simulator", "agent 2"
+  pid_t pid = -1;
+  bool running = false;
+  int status = 0;  // waitpid status once exited
+};
+
+std::string Describe(const Child& c) {
+  if (WIFEXITED(c.status)) return c.role + " (pid " + std::to_string(c.pid) + ") exited with code " +
+                                  std::to_string(WEXITSTATUS(c.status));
+  if (WIFSIGNALED(c.status)) return c.role + " (pid " + std::to_string(c.pid) + ") was killed by signal " +
+                                    std::to_string(WTERMSIG(c.status)) + " (" + strsignal(WTERMSIG(c.status)) + ")";
+  return c.role + " (pid " + std::to_string(c.pid) + ") ended";
+}
+
+bool ExitedOk(const Child& c) { return WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0; }
+
+Child Spawn(const std::string& role, const std::vector<std::string>& argv, const std::string& log) {
+  Child c;
+  c.role = role;
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed for " + role);
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      dup2(fd, STDOUT_FILENO);
+      dup2(fd, STDERR_FILENO);
+      close(fd);
+    }
+    const int devnull = ::open("/dev/null", O_RDONLY);
+    if (devnull >= 0) dup2(devnull, STDIN_FILENO);
+    execv(args[0], args.data());
+    std::fprintf(stderr, "cannot execute %s: %s\n", args[0], strerror(errno));
+    _exit(127);
+  }
+  c.pid = pid;
+  c.running = true;
+  return c;
+}
+
+void Reap(std::vector<Child>& children) {
+  for (Child& c : children) {
+    if (!c.running) continue;
+    int st = 0;
+    if (waitpid(c.pid, &st, WNOHANG) == c.pid) {
+      c.running = false;
+      c.status = st;
+    }
+  }
+}
+
+bool AnyRunning(const std::vector<Child>& children) {
+  for (const Child& c : children)
+    if (c.running) return true;
+  return false;
+}
+
+// SIGTERM every child still running, then SIGKILL after `grace`. Only our own pids.
+void StopAll(std::vector<Child>& children, std::chrono::milliseconds grace) {
+  for (Child& c : children)
+    if (c.running) kill(c.pid, SIGTERM);
+  const auto deadline = Clock::now() + grace;
+  while (AnyRunning(children) && Clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    Reap(children);
+  }
+  bool killed = false;
+  for (Child& c : children) {
+    if (!c.running) continue;
+    kill(c.pid, SIGKILL);
+    int st = 0;
+    waitpid(c.pid, &st, 0);
+    c.running = false;
+    c.status = st;
+    killed = true;
+  }
+  if (killed && access("/usr/bin/fastdds", X_OK) == 0) {
+    // Killed processes leave Fast DDS shared-memory files; remove the ones no one holds.
+    if (std::system("/usr/bin/fastdds shm clean > /dev/null 2>&1") != 0) {
+      Say("could not clean Fast DDS shared-memory files");
+    }
+  }
+}
+
+std::string DefaultOutDir(const std::string& name) {
+  char stamp[32];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
+  return "runs/" + name + "-" + stamp;
+}
+
+std::string BinDir() {
+  return fs::canonical("/proc/self/exe").parent_path().string();
+}
+
+void MakePlots(const std::string& dir) {
+  const std::string script = std::string(VANTAGE_SOURCE_DIR) + "/deploy/tools/plot_run.py";
+  const std::string python = access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
+  const std::string cmd = python + " '" + script + "' '" + dir + "' > '" + dir + "/logs/plots.log' 2>&1";
+  if (std::system(cmd.c_str()) != 0) {
+    Say("plots failed (see %s/logs/plots.log); the run record is complete", dir);
+  }
+}
+
+class Progress {
+ public:
+  explicit Progress(double duration_s) : duration_s_(duration_s), tty_(isatty(STDOUT_FILENO)) {}
+  void Show(const dds::MetricsData& m, bool force = false) {
+    const auto now = Clock::now();
+    const auto period = tty_ ? std::chrono::milliseconds(250) : std::chrono::milliseconds(5000);
+    if (!force && now - last_ < period) return;
+    last_ = now;
+    std::printf("%st = %7.2f / %.2f s   J/J0 = %.3e   %6.0f ticks/s   %d agents%s", tty_ ? "\r" : "",
+                m.t_s, duration_s_, m.j_ratio, m.ticks_per_second, m.live_agents, tty_ ? "   " : "\n");
+    std::fflush(stdout);
+    shown_ = true;
+  }
+  void End() {
+    if (tty_ && shown_) std::printf("\n");
+    std::fflush(stdout);
+  }
+
+ private:
+  double duration_s_;
+  bool tty_;
+  bool shown_ = false;
+  Clock::time_point last_{};
+};
+
+int RunInProcess(const config::Scenario& s, const std::string& dir, bool plots) {
+  Progress progress(s.ticks() * s.dt_s());
+  dds::MetricsData m;
+  const auto result = mission::RunAngleAwareInProcess(s, dir, [&](std::int64_t k, double t, double ratio) {
+    m.tick = k;
+    m.t_s = t;
+    m.j_ratio = ratio;
+    m.live_agents = s.drone_count();
+    progress.Show(m, k == s.ticks());
+  });
+  progress.End();
+  if (plots) MakePlots(dir);
+  std::printf("mission complete (in process): J/J0 = %.4g after %.1f s simulated, %.2f s wall; run record: %s\n",
+              result.final_j_ratio, s.ticks() * s.dt_s(), result.wall_time_s, dir.c_str());
+  return process::kExitOk;
+}
+
+}  // namespace
+
+int Launch(const LaunchOptions& options) {
+  config::Scenario s;
+  try {
+    s = config::LoadScenarioFile(options.scenario_path, options.overrides);
+  } catch (const config::ScenarioError& e) {
+    Say("%s", e.what());
+    return process::kExitBadInput;
+  }
+  const std::string dir = options.out_dir.empty() ? DefaultOutDir(s.name) : options.out_dir;
+  std::error_code ec;
+  fs::create_directories(dir + "/logs", ec);
+  if (ec) {
+    Say("cannot create the run directory %s: %s", dir, ec.message());
+    return process::kExitBadInput;
+  }
+  const std::string effective = dir + "/scenario.yaml";
+  {
+    std::ofstream out(effective, std::ios::trunc);
+    out << "# effective scenario of this run (" << options.scenario_path << " with overrides)\n" << s.yaml << "\n";
+  }
+  if (options.in_process) return RunInProcess(s, dir, options.plots);
+
+  const int domain = options.domain_id >= 0 ? options.domain_id : s.domain_id;
+  const std::string bin = BinDir();
+  for (const char* exe : {"vantage-coordinator", "vantage-simulator", "vantage-agent"}) {
+    if (access((bin + "/" + exe).c_str(), X_OK) != 0) {
+      Say("cannot find %s next to vantage-launch in %s", exe, bin);
+      return process::kExitFailure;
+    }
+  }
+  std::vector<std::string> net;
+  for (const auto& ip : options.transport.interfaces) net.insert(net.end(), {"--dds-interface", ip});
+  for (const auto& ip : options.transport.peers) net.insert(net.end(), {"--dds-peer", ip});
+  const std::string dom = std::to_string(domain);
+  const std::string timeout = std::to_string(s.startup_timeout_s);
+
+  // Monitor first, so no early metrics are missed.
+  dds::Participant participant(domain, "vantage-launch", options.transport);
+  dds::Notifier notifier;
+  dds::Reader<msg::MetricsPubSubType> metrics_reader(participant, dds::topic::kMetrics, dds::qos::Metrics(),
+                                                     &notifier);
+  std::vector<Child> children;
+  auto with_net = [&](std::vector<std::string> a) {
+    a.insert(a.end(), net.begin(), net.end());
+    return a;
+  };
+  try {
+    children.push_back(Spawn("coordinator",
+                             with_net({bin + "/vantage-coordinator", "--scenario", effective, "--out", dir,
+                                       "--domain", dom}),
+                             dir + "/logs/coordinator.log"));
+    children.push_back(Spawn("simulator",
+                             with_net({bin + "/vantage-simulator", "--domain", dom, "--mission-timeout", timeout}),
+                             dir + "/logs/simulator.log"));
+    for (int i = 1; i <= s.drone_count(); ++i) {
+      const std::string id = std::to_string(i);
+      children.push_back(Spawn("agent " + id,
+                               with_net({bin + "/vantage-agent", "--id", id, "--domain", dom,
+                                         "--mission-timeout", timeout}),
+                               dir + "/logs/agent_" + id + ".log"));
+    }
+  } catch (const std::exception& e) {
+    Say("%s", e.what());
+    StopAll(children, std::chrono::milliseconds(2000));
+    return process::kExitFailure;
+  }
+  std::printf("vantage-launch: mission '%s' on DDS domain %d: coordinator, simulator and %d agents started; "
+              "run directory %s\n",
+              s.name.c_str(), domain, s.drone_count(), dir.c_str());
+  std::fflush(stdout);
+
+  Progress progress(s.ticks() * s.dt_s());
+  dds::MetricsData latest;
+  std::int64_t last_tick = -1;
+  const auto started = Clock::now();
+  auto last_change = started;
+  const auto startup = std::chrono::duration<double>(s.startup_timeout_s + 10.0);
+  const auto stall = std::chrono::duration<double>(s.stall_timeout_s + 5.0);
+  int code = process::kExitOk;
+  std::string failure;
+  bool complete = false;
+  while (true) {
+    bool heard = false;
+    for (auto& sample : metrics_reader.Drain()) {
+      std::string why;
+      if (auto m = dds::FromMsg(sample.msg, &why)) {
+        latest = *m;
+        heard = true;
+      }
+    }
+    if (heard && latest.tick != last_tick) {
+      last_tick = latest.tick;
+      last_change = Clock::now();
+      progress.Show(latest);
+    }
+    Reap(children);
+    const Child& coordinator = children[0];
+    if (!coordinator.running && ExitedOk(coordinator)) {
+      complete = true;
+      break;
+    }
+    bool died = false;
+    for (const Child& c : children) {
+      if (!c.running && !ExitedOk(c)) {
+        failure = Describe(c) + " at t = " + std::to_string(latest.t_s) + " s (log: " + dir + "/logs/)";
+        code = WIFEXITED(c.status) && WEXITSTATUS(c.status) == process::kExitBadInput ? process::kExitBadInput
+                                                                                       : process::kExitFailure;
+        died = true;
+        break;
+      }
+    }
+    if (died) break;
+    if (process::StopRequested()) {
+      failure = "interrupted";
+      code = process::kExitStopped;
+      break;
+    }
+    const auto now = Clock::now();
+    const bool started_ticking = latest.state == dds::RunState::kRunning || last_tick > 0;
+    if (!started_ticking && now - started > startup) {
+      failure = "the mission did not start within " + std::to_string(s.startup_timeout_s + 10.0) +
+                " s (see " + dir + "/logs/)";
+      code = process::kExitTimeout;
+      break;
+    }
+    if (started_ticking && now - last_change > stall) {
+      failure = "no progress for " + std::to_string(s.stall_timeout_s + 5.0) + " s at t = " +
+                std::to_string(latest.t_s) + " s: the mission hung (see " + dir + "/logs/)";
+      code = process::kExitTimeout;
+      break;
+    }
+    notifier.WaitFor(std::chrono::milliseconds(50));
+  }
+
+  if (!complete) {
+    progress.End();
+    Say("%s; stopping the mission", failure);
+    StopAll(children, std::chrono::milliseconds(3000));
+    for (const Child& c : children)
+      if (!ExitedOk(c)) Say("  %s", Describe(c));
+    return code;
+  }
+  // The coordinator has written the summary; the others finish on their own within seconds.
+  const auto grace_end = Clock::now() + std::chrono::seconds(10);
+  while (AnyRunning(children) && Clock::now() < grace_end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    Reap(children);
+  }
+  if (AnyRunning(children)) {
+    Say("some processes did not finish 10 s after the mission ended; stopping them");
+    StopAll(children, std::chrono::milliseconds(2000));
+  }
+  nlohmann::json summary;
+  try {
+    std::ifstream in(dir + "/summary.json");
+    summary = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    progress.End();
+    Say("the coordinator ended without a readable summary.json: %s", e.what());
+    return process::kExitFailure;
+  }
+  latest.t_s = s.ticks() * s.dt_s();
+  latest.j_ratio = summary.value("final_J_ratio", 0.0);
+  latest.ticks_per_second = summary.value("ticks_per_second", 0.0);
+  progress.Show(latest, true);
+  progress.End();
+  for (const Child& c : children) {
+    if (!ExitedOk(c)) {
+      Say("%s after the mission ended", Describe(c));
+      code = process::kExitFailure;
+    }
+  }
+  if (!summary.value("completed", false)) {
+    Say("the mission did not complete: %s", summary.value("stop_reason", std::string("unknown")));
+    return process::kExitFailure;
+  }
+  if (options.plots) MakePlots(dir);
+  std::printf("mission complete: J/J0 = %.4g, min separation %.4f m, %.0f ticks/s (%.2f s wall); run record: %s\n",
+              summary.value("final_J_ratio", 0.0), summary.value("min_separation_m", 0.0),
+              summary.value("ticks_per_second", 0.0), summary.value("wall_time_s", 0.0), dir.c_str());
+  return code;
+}
+
+}  // namespace vantage::launch

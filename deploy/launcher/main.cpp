@@ -1,0 +1,30 @@
+// vantage-launch SCENARIO.yaml [--out DIR]: see launcher.hpp.
+#include "common/cli.hpp"
+#include "common/process.hpp"
+#include "deploy/launcher/launcher.hpp"
+
+#include <cstdio>
+
+int main(int argc, char** argv) {
+  using namespace vantage;
+  CLI::App app{"vantage-launch: run a vantage mission as separate processes on this host"};
+  launch::LaunchOptions opt;
+  bool no_plots = false;
+  app.add_option("scenario", opt.scenario_path, "scenario YAML file")->required()->check(CLI::ExistingFile);
+  app.add_option("--out", opt.out_dir, "run directory (default: runs/<name>-<time>)");
+  app.add_option("--set", opt.overrides, "override a scenario value: KEY=VALUE (repeatable)");
+  app.add_option("--domain", opt.domain_id, "DDS domain id (default: the scenario's)")->check(CLI::Range(0, 232));
+  app.add_flag("--in-process", opt.in_process, "run the same core code in this one process (reference run)");
+  app.add_flag("--no-plots", no_plots, "skip the PNG plots");
+  app.add_option("--dds-interface", opt.transport.interfaces, "UDP interface IP (default: loopback only)");
+  app.add_option("--dds-peer", opt.transport.peers, "unicast discovery peer IP");
+  if (const auto rc = process::ParseCommandLine(app, argc, argv)) return *rc;
+  opt.plots = !no_plots;
+  process::InstallStopHandler();
+  try {
+    return launch::Launch(opt);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "vantage-launch: %s\n", e.what());
+    return process::kExitFailure;
+  }
+}

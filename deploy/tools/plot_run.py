@@ -1,0 +1,148 @@
+#!/usr/bin/env python3
+"""Plots of a vantage angle-aware run directory, after Shimizu et al. 2022.
+
+  fig2_psi_maps.png   psi over the drone field at the snapshot times, each drone's view circle
+                      (radius 2 sigma, the J_near radius) in red (the paper's Fig. 2)
+  fig3a_J.png         J(t) and J/J0 on a log scale (Fig. 3a)
+  fig3b_speed_jnear.png  ||u_1|| against J_near of drone 1 over time (Fig. 3b)
+  trajectories.png    every drone's path over the field
+
+Usage: plot_run.py RUN_DIR
+Reads metrics.csv, snapshots.json, psi_*.npy and scenario.yaml (for sigma) from RUN_DIR.
+"""
+import csv
+import json
+import os
+import re
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def read_metrics(path):
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        raise SystemExit(f"{path}: no rows")
+    return rows
+
+
+def drone_count(rows):
+    return len([k for k in rows[0] if re.fullmatch(r"x_\d+", k)])
+
+
+def sigma_of(run_dir):
+    path = os.path.join(run_dir, "scenario.yaml")
+    try:
+        with open(path) as f:
+            text = f.read()
+        m = re.search(r"sigma_m:\s*([0-9.eE+-]+)", text)
+        return float(m.group(1)) if m else 0.1
+    except OSError:
+        return 0.1
+
+
+def fig2(run_dir, sigma):
+    index_path = os.path.join(run_dir, "snapshots.json")
+    if not os.path.exists(index_path):
+        return
+    with open(index_path) as f:
+        index = json.load(f)
+    snaps = index["snapshots"]
+    if not snaps:
+        return
+    x0, x1 = index["field_x"]
+    y0, y1 = index["field_y"]
+    cols = min(3, len(snaps))
+    rows = (len(snaps) + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.8 * rows), squeeze=False)
+    psi0 = np.load(os.path.join(run_dir, snaps[0]["file"]))
+    vmax = float(psi0.max()) or 1.0
+    for ax in axes.flat:
+        ax.set_visible(False)
+    for ax, snap in zip(axes.flat, snaps):
+        ax.set_visible(True)
+        psi = np.load(os.path.join(run_dir, snap["file"]))
+        im = ax.imshow(psi, origin="lower", extent=(x0, x1, y0, y1), cmap="jet", vmin=0.0, vmax=vmax)
+        for p in snap["positions"]:
+            ax.add_patch(plt.Circle((p[0], p[1]), 2 * sigma, color="red", fill=False, lw=1.5))
+            ax.plot(p[0], p[1], "r.", ms=4)
+        ax.set_xlim(x0, x1)
+        ax.set_ylim(y0, y1)
+        ax.set_title(f"t = {snap['t_s']:.0f} s")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_aspect("equal")
+    fig.colorbar(im, ax=axes.ravel().tolist(), shrink=0.8, label="importance psi")
+    fig.suptitle("Importance psi over the drone field (cf. Fig. 2)")
+    fig.savefig(os.path.join(run_dir, "fig2_psi_maps.png"), dpi=110)
+    plt.close(fig)
+
+
+def fig3(run_dir, rows):
+    t = np.array([float(r["t_s"]) for r in rows])
+    J = np.array([float(r["J"]) for r in rows])
+    ratio = np.array([float(r["J_ratio"]) for r in rows])
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    ax.plot(t, J, "b-")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("J")
+    ax2 = ax.twinx()
+    ax2.semilogy(t, np.maximum(ratio, 1e-12), "g--", lw=1)
+    ax2.set_ylabel("J / J0 (log)", color="g")
+    ax.set_title("Objective J(t) (cf. Fig. 3a)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(run_dir, "fig3a_J.png"), dpi=110)
+    plt.close(fig)
+
+    speed = np.array([float(r["speed_1"]) for r in rows])
+    jnear = np.array([float(r["J_near_1"]) for r in rows])
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    ax.plot(t, speed, color="tab:blue", lw=0.8, label="||u_1|| [m/s]")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("||u_1|| [m/s]", color="tab:blue")
+    ax2 = ax.twinx()
+    ax2.plot(t, jnear, color="tab:orange", lw=1.2, label="J_near")
+    ax2.set_ylabel("J_near", color="tab:orange")
+    ax.set_title("Speed of drone 1 and J_near (cf. Fig. 3b)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(run_dir, "fig3b_speed_jnear.png"), dpi=110)
+    plt.close(fig)
+
+
+def trajectories(run_dir, rows):
+    n = drone_count(rows)
+    fig, ax = plt.subplots(figsize=(5.0, 5.0))
+    for i in range(1, n + 1):
+        x = [float(r[f"x_{i}"]) for r in rows]
+        y = [float(r[f"y_{i}"]) for r in rows]
+        ax.plot(x, y, lw=0.8, label=f"drone {i}")
+        ax.plot(x[0], y[0], "ko", ms=4)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.legend(fontsize=8)
+    ax.set_title("Paths (start: black dot)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(run_dir, "trajectories.png"), dpi=110)
+    plt.close(fig)
+
+
+def main():
+    if len(sys.argv) != 2:
+        raise SystemExit(__doc__)
+    run_dir = sys.argv[1]
+    rows = read_metrics(os.path.join(run_dir, "metrics.csv"))
+    sigma = sigma_of(run_dir)
+    fig2(run_dir, sigma)
+    fig3(run_dir, rows)
+    trajectories(run_dir, rows)
+    print(f"plots written to {run_dir}")
+
+
+if __name__ == "__main__":
+    main()
