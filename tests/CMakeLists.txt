@@ -1,1 +1,4 @@
 add_subdirectory(unit)
+add_subdirectory(dds)
+add_subdirectory(integration)
+add_subdirectory(bench)

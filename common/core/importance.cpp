@@ -11,6 +11,14 @@ namespace {
 // 2^-60: below this, 1 - x rounds to exactly 1.0 in double precision with a margin of 2^7.
 constexpr double kNegligibleExponent = 0x1p-60;
 
+// ψ_k ← ψ_k·factor, with values below 2⁻⁹⁶⁰ (≈ 10⁻²⁸⁹, some 10⁻²⁹⁶ of a fresh cell) set to 0:
+// a cell a drone has hovered over decays through the subnormal range, where each multiply
+// costs ~100 cycles on x86 and made the fold 3× slower.
+inline void Decay(double& v, double factor) {
+  v *= factor;
+  if (v < 0x1p-960) v = 0.0;
+}
+
 }  // namespace
 
 void SeparableGaussian::Compute(const Grid2D& grid, const Vec2& p, double sigma_m,
@@ -29,7 +37,16 @@ void SeparableGaussian::Compute(const Grid2D& grid, const Vec2& p, double sigma_
   }
 }
 
-double DecayFactor(double rate, double h) { return std::exp(-rate * h); }
+double DecayFactor(double rate, double h) {
+  const double x = rate * h;
+  // Most cells a camera reaches are far from it (x ≪ 1). There exp(−x) is its Taylor
+  // polynomial, cut where the remainder lies far below half an ulp of the result (2⁻⁵⁴):
+  // degree 2 below 2⁻¹⁸ (remainder x³/6 < 2⁻⁵⁶), degree 4 below 2⁻¹¹ (x⁵/120 < 2⁻⁶¹).
+  // Within 1 ulp of std::exp (tested), at a fraction of its cost.
+  if (x < 0x1p-18) return 1.0 - x * (1.0 - x * 0.5);
+  if (x < 0x1p-11) return 1.0 - x * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0))));
+  return std::exp(-x);
+}
 
 double NegligibleRadius(double sigma_m, double delta, double dt_s) {
   // δ·dt·exp(−r²/2σ²) < 2^-60  ⇔  r > σ·sqrt(2·ln(δ·dt·2^60)).
@@ -94,24 +111,30 @@ void CompressedImportance::Fold(std::span<const Vec2> cameras, double sigma_m, d
     row_lo = std::min(row_lo, w.iy0);
     row_hi = std::max(row_hi, w.iy1);
   }
-  // For each row, the column intervals of the drones that can reach it, merged, so that every
-  // cell is decayed once however many windows overlap it.
+  // For each row, the columns each drone can reach in it — where gx·gy ≥ threshold, an
+  // interval around the drone (a chord of its circle) — merged, so that every cell is decayed
+  // once however many drones reach it.
   struct Span {
     int ix0, ix1;
+    std::size_t drone;
   };
   std::vector<Span> spans;
-  std::vector<std::size_t> reaching;
   spans.reserve(cameras.size());
-  reaching.reserve(cameras.size());
+  const double two_sigma2 = 2.0 * sigma_m * sigma_m;
   for (int iy = row_lo; iy < row_hi; ++iy) {
     spans.clear();
-    reaching.clear();
     for (std::size_t i = 0; i < cameras.size(); ++i) {
       const SeparableGaussian& f = factors_[i];
       if (f.window.empty() || iy < f.window.iy0 || iy >= f.window.iy1) continue;
-      if (f.gy[iy - f.window.iy0] < threshold) continue;
-      reaching.push_back(i);
-      spans.push_back({f.window.ix0, f.window.ix1});
+      const double gy = f.gy[iy - f.window.iy0];
+      if (gy < threshold) continue;
+      // gx ≥ threshold/gy ⇔ |dx| ≤ sqrt(2σ²·ln(gy/threshold)); one column of slack each side,
+      // the exact test is below.
+      const double half = std::sqrt(two_sigma2 * std::log(gy / threshold));
+      const int c0 = std::max(f.window.ix0, grid_.ColumnOf(std::max(cameras[i].x() - half, grid_.x().lo)) - 1);
+      const int c1x = grid_.ColumnOf(std::min(cameras[i].x() + half, grid_.x().hi));
+      const int c1 = std::min(f.window.ix1, (c1x < 0 ? f.window.ix1 - 1 : c1x) + 2);
+      if (c0 < c1) spans.push_back({std::max(c0, 0), c1, i});
     }
     if (spans.empty()) continue;
     std::sort(spans.begin(), spans.end(), [](const Span& a, const Span& b) { return a.ix0 < b.ix0; });
@@ -120,12 +143,12 @@ void CompressedImportance::Fold(std::span<const Vec2> cameras, double sigma_m, d
     for (const Span& s : spans) {
       for (int ix = std::max(s.ix0, done); ix < s.ix1; ++ix) {
         double h = 0.0;
-        for (std::size_t i : reaching) {
-          const SeparableGaussian& f = factors_[i];
-          if (ix >= f.window.ix0 && ix < f.window.ix1) h = std::max(h, f.At(ix, iy));
+        for (const Span& t : spans) {
+          if (ix < t.ix0 || ix >= t.ix1) continue;
+          h = std::max(h, factors_[t.drone].At(ix, iy));
         }
         if (h < threshold) continue;
-        line[ix] *= DecayFactor(rate, h);
+        Decay(line[ix], DecayFactor(rate, h));
       }
       done = std::max(done, s.ix1);
     }
@@ -143,7 +166,7 @@ void CompressedImportance::FoldEveryCell(std::span<const Vec2> cameras, double s
     for (int ix = 0; ix < grid_.nx(); ++ix) {
       double h = 0.0;
       for (const SeparableGaussian& f : factors_) h = std::max(h, f.At(ix, iy));
-      psi_[grid_.Index(ix, iy)] *= DecayFactor(rate, h);
+      Decay(psi_[grid_.Index(ix, iy)], DecayFactor(rate, h));
     }
   }
 }

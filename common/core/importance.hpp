@@ -30,7 +30,8 @@ struct SeparableGaussian {
   double At(int ix, int iy) const { return gx[ix - window.ix0] * gy[iy - window.iy0]; }
 };
 
-/// exp(−rate·h), the exact one-step decay factor for a cell whose strongest camera gives h.
+/// exp(−rate·h), the exact one-step decay factor for a cell whose strongest camera gives h
+/// (within 1 ulp of std::exp; a polynomial for small arguments, see importance.cpp).
 double DecayFactor(double rate, double h);
 
 /// A read-only view of ψ over a window of the grid (row-major within the window).

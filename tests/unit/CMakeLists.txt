@@ -16,3 +16,8 @@ vantage_add_test(support_unit_test
   DEPS vantage::support
   LABELS unit)
 target_compile_definitions(support_unit_test PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The core stays pure: no middleware, logging, YAML or generated-message headers (STYLE.md).
+add_test(NAME core_has_no_middleware_includes
+  COMMAND sh -c "! grep -rnE '#include [<\"](fastdds|fastrtps|fastcdr|spdlog|yaml-cpp|nlohmann|CLI|vantage\\.h|vantagePubSubTypes)' '${PROJECT_SOURCE_DIR}/common/core'")
+set_tests_properties(core_has_no_middleware_includes PROPERTIES LABELS unit)

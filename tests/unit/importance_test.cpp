@@ -77,6 +77,19 @@ TEST(Fold, NeverGrowsNeverNegativeAndComposes) {
   }
 }
 
+TEST(Fold, DecayFactorIsTheExponentialToOneUlp) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> e(-80.0, 3.0);
+  for (int i = 0; i < 200000; ++i) {
+    const double x = std::exp(e(rng));  // 1e-35 … 20, both sides of the polynomial's range
+    const double f = DecayFactor(1.0, x), ref = std::exp(-x);
+    ASSERT_LE(std::abs(f - ref), std::nextafter(ref, 2.0) - ref) << "x = " << x;
+    ASSERT_GT(f, 0.0);
+    ASSERT_LE(f, 1.0);
+  }
+  EXPECT_EQ(DecayFactor(0.25, 0.0), 1.0);
+}
+
 TEST(Fold, RefusesBadFields) {
   const Grid2D g({0.0, 1.0}, {0.0, 1.0}, 0.5, 0.5);
   EXPECT_THROW(CompressedImportance(g, {1, 2, 3}, 1.0), std::invalid_argument);

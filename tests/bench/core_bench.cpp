@@ -1,0 +1,98 @@
+// Speed of the angle-aware core on the paper's set-up (l = 10⁴ cells, three drones).
+// Figures go in the README; nothing here is asserted.
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "common/core/angle_aware.hpp"
+#include "tests/unit/paper_setup.hpp"
+
+namespace vantage::core {
+namespace {
+
+// ψ after 40 s of the paper's run would need the whole mission; a field decayed under a few
+// fixed cameras has the same cost profile (every cell non-zero, smooth holes).
+CompressedImportance MidMissionField(const AngleAwareSetup& s) {
+  CompressedImportance psi = MakeInitialImportance(s);
+  for (int k = 0; k < 200; ++k) psi.Fold(s.starts, 0.1, 5.0, 0.05);
+  return psi;
+}
+
+void BM_AgentStep(benchmark::State& state) {
+  const AngleAwareSetup s = vantage::testing::PaperSetup();
+  const CompressedImportance psi = MidMissionField(s);
+  AngleAwareAgentCore agent(s, 1);
+  const std::vector<Peer> peers = {{2, s.starts[1]}, {3, s.starts[2]}};
+  const std::vector<Vec2> obstacles = {s.starts[1], s.starts[2]};
+  const PsiPatch patch = psi.Cut(psi.grid().WindowAround(s.starts[0], PatchRadius(s)));
+  Vec2 p = s.starts[0] + Vec2(0.05, 0.03);
+  for (auto _ : state) {
+    const ControlResult r = agent.Step(p, peers, obstacles, patch.view());
+    benchmark::DoNotOptimize(r);
+  }
+  state.SetLabel("xi terms over ~1,250 cells + QP (8)");
+}
+BENCHMARK(BM_AgentStep);
+
+void BM_SmallQpSolve(benchmark::State& state) {
+  SmallQp qp;
+  qp.weight = Vec3(1e-4, 1e-4, 1.0);
+  qp.Add(Vec3(0.8, -0.3, -1.0), 0.2, 0);  // binding coverage row
+  qp.Add(Vec3(1, 0, 0), -0.5, 1);
+  qp.Add(Vec3(-1, 0, 0), -0.5, 1);
+  qp.Add(Vec3(0, 1, 0), -0.5, 1);
+  qp.Add(Vec3(0, -1, 0), -0.5, 1);
+  qp.Add(Vec3(1.2, 0.4, 0), -0.1, 2);
+  qp.Add(Vec3(-0.6, 1.0, 0), -0.3, 2);
+  for (auto _ : state) benchmark::DoNotOptimize(SolveSmallQp(qp));
+}
+BENCHMARK(BM_SmallQpSolve);
+
+void BM_CoordinatorFold(benchmark::State& state) {
+  const AngleAwareSetup s = vantage::testing::PaperSetup();
+  CompressedImportance psi = MakeInitialImportance(s);
+  std::vector<Vec2> cams = s.starts;
+  for (auto _ : state) {
+    psi.Fold(cams, 0.1, 5.0, 0.05);
+    benchmark::DoNotOptimize(psi.psi().data());
+  }
+  state.SetLabel("psi update, l = 10^4, 3 drones, windowed (exact)");
+}
+BENCHMARK(BM_CoordinatorFold);
+
+void BM_CoordinatorFoldEveryCell(benchmark::State& state) {
+  const AngleAwareSetup s = vantage::testing::PaperSetup();
+  CompressedImportance psi = MakeInitialImportance(s);
+  for (auto _ : state) {
+    psi.FoldEveryCell(s.starts, 0.1, 5.0, 0.05);
+    benchmark::DoNotOptimize(psi.psi().data());
+  }
+  state.SetLabel("the same by a sweep of every cell");
+}
+BENCHMARK(BM_CoordinatorFoldEveryCell);
+
+void BM_CoordinatorTick(benchmark::State& state) {
+  // Everything the coordinator does per tick: J, J_near ×3, fold, three patches.
+  const AngleAwareSetup s = vantage::testing::PaperSetup();
+  AngleAwareCoordinatorCore c(s);
+  for (auto _ : state) {
+    double j = c.J();
+    for (const Vec2& p : s.starts) j += c.JNear(p);
+    c.Fold(s.starts);
+    for (const Vec2& p : s.starts) benchmark::DoNotOptimize(c.PatchAround(p));
+    benchmark::DoNotOptimize(j);
+  }
+}
+BENCHMARK(BM_CoordinatorTick);
+
+void BM_InitialCompression(benchmark::State& state) {
+  const AngleAwareSetup s = vantage::testing::PaperSetup();
+  for (auto _ : state) benchmark::DoNotOptimize(MakeInitialImportance(s));
+  state.SetLabel("psi(0) of (6) over m = 1.5*10^7 cells");
+}
+BENCHMARK(BM_InitialCompression)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace vantage::core
+
+BENCHMARK_MAIN();

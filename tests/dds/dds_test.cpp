@@ -1,0 +1,149 @@
+// Two participants in one process on a domain derived from the pid, topics named after the
+// test; every wait has a deadline.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "common/dds/convert.hpp"
+#include "common/dds/participant.hpp"
+#include "vantagePubSubTypes.h"
+
+namespace vantage::dds {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+int TestDomain() { return 150 + getpid() % 60; }
+
+std::string TopicName() {
+  return std::string("vantage_test/") + ::testing::UnitTest::GetInstance()->current_test_info()->name();
+}
+
+template <typename Pred>
+bool WaitUntil(Notifier& n, Pred pred, std::chrono::seconds deadline = std::chrono::seconds(10)) {
+  const auto end = Clock::now() + deadline;
+  while (Clock::now() < end) {
+    if (pred()) return true;
+    n.WaitFor(std::chrono::milliseconds(20));
+  }
+  return pred();
+}
+
+const Limits kLimits{3, 100, 10.0, 100, 100};
+
+TEST(Convert, RoundTripsEveryType) {
+  std::string why;
+  const PoseData pose{2, 17, {0.25, -1.5}, 1.0};
+  const auto p = FromMsg(ToMsg(pose), kLimits, &why);
+  ASSERT_TRUE(p) << why;
+  EXPECT_EQ(p->drone_id, 2);
+  EXPECT_EQ(p->tick, 17);
+  EXPECT_EQ(p->p, pose.p);
+
+  AgentStateData st;
+  st.drone_id = 3;
+  st.tick = 5;
+  st.status = AgentStatus::kRunning;
+  st.p = {0.1, 0.2};
+  st.diag_tick = 4;
+  st.u = {0.5, -0.5};
+  st.importance = 0.3;
+  st.slack = -0.01;
+  st.active = 9;
+  st.relaxed = true;
+  const auto s = FromMsg(ToMsg(st), kLimits, &why);
+  ASSERT_TRUE(s) << why;
+  EXPECT_EQ(s->u, st.u);
+  EXPECT_EQ(s->slack, st.slack);
+  EXPECT_EQ(s->active, 9u);
+  EXPECT_TRUE(s->relaxed);
+
+  PatchData patch{1, 3, {{10, 20, 13, 22}, {1, 2, 3, 4, 5, 6}}};
+  const auto q = FromMsg(ToMsg(patch), kLimits, &why);
+  ASSERT_TRUE(q) << why;
+  EXPECT_EQ(q->patch.values, patch.patch.values);
+  EXPECT_EQ(q->patch.window.ix1, 13);
+  EXPECT_EQ(q->patch.view().At(12, 21), 6.0);
+}
+
+TEST(Convert, RejectsHostileSamplesWithAReason) {
+  std::string why;
+  EXPECT_FALSE(FromMsg(ToMsg(PoseData{0, 1, {0, 0}, 1}), kLimits, &why));
+  EXPECT_NE(why.find("drone_id 0"), std::string::npos);
+  EXPECT_FALSE(FromMsg(ToMsg(PoseData{4, 1, {0, 0}, 1}), kLimits, &why));
+  EXPECT_FALSE(FromMsg(ToMsg(PoseData{1, -3, {0, 0}, 1}), kLimits, &why));
+  EXPECT_FALSE(FromMsg(ToMsg(PoseData{1, 101, {0, 0}, 1}), kLimits, &why));
+  EXPECT_FALSE(FromMsg(ToMsg(PoseData{1, 1, {NAN, 0}, 1}), kLimits, &why));
+  EXPECT_FALSE(FromMsg(ToMsg(PoseData{1, 1, {0, 1e9}, 1}), kLimits, &why));
+  EXPECT_FALSE(FromMsg(ToMsg(CommandData{1, 1, {INFINITY, 0}}), kLimits, &why));
+  EXPECT_FALSE(FromMsg(ToMsg(PatchData{1, 1, {{95, 0, 101, 1}, std::vector<double>(6, 1.0)}}), kLimits, &why));
+  EXPECT_NE(why.find("outside"), std::string::npos);
+  EXPECT_FALSE(FromMsg(ToMsg(PatchData{1, 1, {{0, 0, 2, 2}, {1, 2, 3}}}), kLimits, &why));
+  EXPECT_FALSE(FromMsg(ToMsg(PatchData{1, 1, {{0, 0, 1, 1}, {-1.0}}}), kLimits, &why));
+  AgentStateData st;
+  st.drone_id = 1;
+  st.tick = 3;
+  st.diag_tick = 3;  // diagnostics must be of an earlier step
+  EXPECT_FALSE(FromMsg(ToMsg(st), kLimits, &why));
+}
+
+TEST(Participant, LockstepTopicDeliversEverySampleInOrderToALateReader) {
+  Participant a(TestDomain(), "test-writer"), b(TestDomain(), "test-reader");
+  Writer<msg::PosePubSubType> w(a, TopicName(), qos::Lockstep());
+  // Written before the reader exists: transient-local keeps the last 8 per drone.
+  for (int k = 0; k < 5; ++k) ASSERT_TRUE(w.Write(ToMsg(PoseData{1, k, {0.1 * k, 0.0}, 1.0})));
+  Notifier n;
+  Reader<msg::PosePubSubType> r(b, TopicName(), qos::Lockstep(), &n);
+  std::vector<std::int64_t> ticks;
+  ASSERT_TRUE(WaitUntil(n, [&] {
+    for (auto& s : r.Drain()) ticks.push_back(s.msg.tick());
+    return ticks.size() >= 5;
+  })) << "got " << ticks.size();
+  EXPECT_EQ(ticks, (std::vector<std::int64_t>{0, 1, 2, 3, 4}));
+}
+
+TEST(Participant, LargePatchArrivesIntact) {
+  Participant a(TestDomain(), "test-writer"), b(TestDomain(), "test-reader");
+  Notifier n;
+  Reader<msg::ImportancePatchPubSubType> r(b, TopicName(), qos::Lockstep(), &n);
+  Writer<msg::ImportancePatchPubSubType> w(a, TopicName(), qos::Lockstep());
+  ASSERT_TRUE(WaitUntil(n, [&] { return w.matched() > 0 && r.matched() > 0; }));
+  PatchData patch{2, 7, {{0, 0, 100, 100}, std::vector<double>(10000)}};
+  for (int i = 0; i < 10000; ++i) patch.patch.values[i] = std::sqrt(i);
+  ASSERT_TRUE(w.Write(ToMsg(patch)));
+  std::optional<PatchData> got;
+  ASSERT_TRUE(WaitUntil(n, [&] {
+    for (auto& s : r.Drain()) {
+      std::string why;
+      got = FromMsg(s.msg, kLimits, &why);
+    }
+    return got.has_value();
+  }));
+  EXPECT_EQ(got->patch.values, patch.patch.values);
+}
+
+TEST(Participant, LivelinessLostWhenTheWriterGoesAway) {
+  Participant b(TestDomain(), "test-reader");
+  Notifier n;
+  Reader<msg::AgentStatePubSubType> r(b, TopicName(), qos::AgentState(), &n);
+  {
+    Participant a(TestDomain(), "test-writer");
+    Writer<msg::AgentStatePubSubType> w(a, TopicName(), qos::AgentState());
+    AgentStateData st;
+    st.drone_id = 1;
+    ASSERT_TRUE(WaitUntil(n, [&] { return r.matched() > 0; }));
+    w.Write(ToMsg(st));
+    ASSERT_TRUE(WaitUntil(n, [&] { return !r.Drain().empty(); }));
+  }
+  bool lost = false;
+  ASSERT_TRUE(WaitUntil(n, [&] {
+    for (const auto& e : r.DrainLiveliness()) lost = lost || !e.alive;
+    return lost || r.matched() == 0;
+  }));
+}
+
+}  // namespace
+}  // namespace vantage::dds

@@ -1,0 +1,8 @@
+vantage_add_test(launch_integration_test
+  SOURCES launch_test.cpp
+  DEPS nlohmann_json::nlohmann_json
+  LABELS integration
+  TIMEOUT 600)
+target_compile_definitions(launch_integration_test PRIVATE
+  VANTAGE_BIN_DIR="${PROJECT_BINARY_DIR}/bin" VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(launch_integration_test vantage-launch vantage-simulator vantage-coordinator vantage-agent)

@@ -1,0 +1,214 @@
+// Real processes on localhost: vantage-launch starting the simulator, the coordinator and the
+// agents, each test on its own DDS domain (from the pid), with deadlines on everything.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+const std::string kBin = VANTAGE_BIN_DIR;
+const std::string kPaper = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/angle_aware_paper.yaml";
+
+int Domain(int offset) { return 100 + (getpid() % 25) * 5 + offset; }
+
+std::string TempDir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("vantage_it_" + name + "_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  return dir.string();
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct Proc {
+  pid_t pid = -1;
+  std::string out;  // file holding stdout+stderr
+};
+
+Proc Start(const std::vector<std::string>& argv, const std::string& out) {
+  Proc p;
+  p.out = out;
+  p.pid = fork();
+  if (p.pid == 0) {
+    FILE* f = std::fopen(out.c_str(), "w");
+    if (f) {
+      dup2(fileno(f), 1);
+      dup2(fileno(f), 2);
+    }
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  return p;
+}
+
+// Waits for the process with a deadline; kills it (and fails) when the deadline passes.
+int Wait(const Proc& p, std::chrono::seconds deadline) {
+  const auto end = Clock::now() + deadline;
+  while (Clock::now() < end) {
+    int st = 0;
+    if (waitpid(p.pid, &st, WNOHANG) == p.pid) return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  kill(p.pid, SIGKILL);
+  waitpid(p.pid, nullptr, 0);
+  ADD_FAILURE() << "process " << p.pid << " did not finish within " << deadline.count() << " s";
+  return -1;
+}
+
+// The pid of a child of `parent` whose command line contains `needle`, or -1.
+pid_t ChildWith(pid_t parent, const std::string& needle) {
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::string stat = Slurp(e.path() / "stat");
+    const auto close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream rest(stat.substr(close + 2));
+    char state;
+    pid_t ppid;
+    rest >> state >> ppid;
+    if (ppid != parent) continue;
+    std::string cmd = Slurp(e.path() / "cmdline");
+    for (char& c : cmd)
+      if (c == '\0') c = ' ';
+    if (cmd.find(needle) != std::string::npos) return std::stoi(name);
+  }
+  return -1;
+}
+
+std::vector<double> Column(const std::string& csv, const std::string& name) {
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> head;
+  std::stringstream hs(line);
+  std::string cell;
+  while (std::getline(hs, cell, ',')) head.push_back(cell);
+  const auto col = std::find(head.begin(), head.end(), name) - head.begin();
+  std::vector<double> out;
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    for (int i = 0; std::getline(ls, cell, ','); ++i)
+      if (i == col) out.push_back(std::stod(cell));
+  }
+  return out;
+}
+
+TEST(Launch, ShortPaperRunAsProcessesMatchesTheInProcessRunTickForTick) {
+  const std::string mp = TempDir("mp"), ip = TempDir("ip");
+  const std::string domain = std::to_string(Domain(0));
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", domain, "--set",
+                             "time.duration_s=30", "--no-plots"},
+                            mp + ".out");
+  ASSERT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(mp + ".out");
+  const Proc ref = Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set",
+                          "time.duration_s=30", "--no-plots"},
+                         ip + ".out");
+  ASSERT_EQ(Wait(ref, std::chrono::seconds(60)), 0) << Slurp(ip + ".out");
+
+  const std::string a = Slurp(mp + "/metrics.csv"), b = Slurp(ip + "/metrics.csv");
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(a, b) << "multi-process and in-process metrics.csv differ";
+  const auto J = Column(a, "J");
+  ASSERT_EQ(J.size(), 600u);
+  for (std::size_t i = 1; i < J.size(); ++i) ASSERT_LE(J[i], J[i - 1]) << "tick " << i;
+  const auto summary = nlohmann::json::parse(Slurp(mp + "/summary.json"));
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  EXPECT_EQ(summary["mode"], "multi_process");
+  EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 0.005);
+  EXPECT_LT(summary["final_J_ratio"].get<double>(), 0.2);
+  EXPECT_GT(summary["ticks_per_second"].get<double>(), 0.0);
+  const auto ref_summary = nlohmann::json::parse(Slurp(ip + "/summary.json"));
+  EXPECT_EQ(summary["final_J_ratio"], ref_summary["final_J_ratio"]);
+  EXPECT_EQ(summary["min_separation_m"], ref_summary["min_separation_m"]);
+  for (int i = 1; i <= 3; ++i) {
+    EXPECT_TRUE(fs::exists(mp + "/logs/agent_" + std::to_string(i) + ".log"));
+  }
+  fs::remove_all(mp);
+  fs::remove_all(ip);
+}
+
+TEST(Launch, BadScenarioIsRefusedBeforeAnythingStarts) {
+  const std::string dir = TempDir("bad");
+  const Proc p = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--set", "controller.sigma_m=-0.1"},
+                       dir + ".out");
+  EXPECT_EQ(Wait(p, std::chrono::seconds(30)), 2);
+  const std::string out = Slurp(dir + ".out");
+  EXPECT_NE(out.find("angle_aware_paper.yaml: controller.sigma_m: -0.1: must be > 0"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir + "/logs/coordinator.log"));  // no process was started
+  const Proc q = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--set", "drones.count=2", "--set",
+                        "drones.start=[[0,0],[0.2,0]]"},
+                       dir + ".out2");
+  EXPECT_EQ(Wait(q, std::chrono::seconds(30)), 2);
+  EXPECT_NE(Slurp(dir + ".out2").find("closer than safety.d_ca_m"), std::string::npos);
+  const Proc r = Start({kBin + "/vantage-launch", kPaper, "--bogus-flag"}, dir + ".out3");
+  EXPECT_EQ(Wait(r, std::chrono::seconds(30)), 2);
+  fs::remove_all(dir);
+}
+
+TEST(Launch, AKilledAgentEndsTheRunWithAClearMessage) {
+  const std::string dir = TempDir("kill");
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(1)),
+                             "--set", "time.duration_s=2000", "--no-plots"},
+                            dir + ".out");
+  // Wait until the mission is ticking (rows in metrics.csv), then SIGKILL agent 2.
+  const auto end = Clock::now() + std::chrono::seconds(60);
+  while (Clock::now() < end && Column(Slurp(dir + "/metrics.csv"), "J").size() < 1000) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  const pid_t agent = ChildWith(launch.pid, "vantage-agent --id 2");
+  ASSERT_GT(agent, 0);
+  kill(agent, SIGKILL);
+  EXPECT_EQ(Wait(launch, std::chrono::seconds(60)), 1);
+  const std::string out = Slurp(dir + ".out");
+  EXPECT_NE(out.find("agent 2 (pid " + std::to_string(agent) + ") was killed by signal 9"), std::string::npos)
+      << out;
+  EXPECT_EQ(ChildWith(launch.pid, "vantage-"), -1);  // nothing left behind
+  fs::remove_all(dir);
+}
+
+TEST(Launch, AHungAgentEndsTheRunAfterTheStallTimeout) {
+  const std::string dir = TempDir("hang");
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(2)),
+                             "--set", "time.duration_s=2000", "--set", "run.stall_timeout_s=2", "--no-plots"},
+                            dir + ".out");
+  const auto end = Clock::now() + std::chrono::seconds(60);
+  while (Clock::now() < end && Column(Slurp(dir + "/metrics.csv"), "J").size() < 1000) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  const pid_t agent = ChildWith(launch.pid, "vantage-agent --id 3");
+  ASSERT_GT(agent, 0);
+  kill(agent, SIGSTOP);  // alive but silent: a hang, not a death
+  const int rc = Wait(launch, std::chrono::seconds(60));
+  kill(agent, SIGKILL);  // in case the launcher failed to
+  EXPECT_NE(rc, 0);
+  const std::string out = Slurp(dir + ".out");
+  EXPECT_TRUE(out.find("hung") != std::string::npos || out.find("no state from drone(s) 3") != std::string::npos ||
+              out.find("exited with code 3") != std::string::npos)
+      << out;
+  fs::remove_all(dir);
+}
+
+}  // namespace
