@@ -33,14 +33,8 @@ int AgentNode::Run() {
   dds::Writer<msg::VelocityCmdPubSubType> cmd_writer(participant, dds::topic::kVelocityCmd,
                                                       dds::qos::Lockstep());
 
-  spdlog::info("domain {}: waiting for the mission", options_.domain_id);
-  const auto mission = dds::WaitForMission(participant, options_.mission_timeout, me);
-  if (!mission) {
-    if (process::StopRequested()) return process::kExitStopped;
-    spdlog::error("no mission received within {} s: is vantage-coordinator running on domain {}?",
-                  options_.mission_timeout.count() / 1000.0, options_.domain_id);
-    return process::kExitTimeout;
-  }
+  const auto mission = dds::WaitForMission(participant, options_.mission_timeout, me, options_.domain_id);
+  if (!mission) return process::StopRequested() ? process::kExitStopped : process::kExitTimeout;
   const config::Scenario& s = mission->scenario;
   const int n = s.drone_count();
   if (id < 1 || id > n) {
@@ -73,34 +67,16 @@ int AgentNode::Run() {
 
   while (true) {
     if (process::StopRequested()) return process::kExitStopped;
-    for (auto& sample : pose_reader.Drain()) {
-      std::string why;
-      const auto d = dds::FromMsg(sample.msg, limits, &why);
-      if (!d || d->drone_id != id) {
-        drops.Drop(dds::topic::kPose, d ? "pose for another drone" : why);
-        continue;
-      }
-      if (d->tick >= k) poses[d->tick] = d->p;
-    }
-    for (auto& sample : patch_reader.Drain()) {
-      std::string why;
-      auto d = dds::FromMsg(sample.msg, limits, &why);
-      if (!d || d->drone_id != id) {
-        drops.Drop(dds::topic::kImportancePatch, d ? "patch for another drone" : why);
-        continue;
-      }
-      if (d->tick >= k) patches[d->tick] = std::move(d->patch);
-    }
-    for (auto& sample : state_reader.Drain()) {
-      std::string why;
-      const auto d = dds::FromMsg(sample.msg, limits, &why);
-      if (!d) {
-        drops.Drop(dds::topic::kAgentState, why);
-        continue;
-      }
-      if (d->drone_id == id || d->tick < k) continue;
-      others[d->drone_id][d->tick] = d->p;
-    }
+    // Poses and patches of the other drones are not ours (see the header): skip them.
+    dds::DrainValid(pose_reader, limits, drops, dds::topic::kPose, [&](const dds::PoseData& d) {
+      if (d.drone_id == id && d.tick >= k) poses[d.tick] = d.p;
+    });
+    dds::DrainValid(patch_reader, limits, drops, dds::topic::kImportancePatch, [&](dds::PatchData& d) {
+      if (d.drone_id == id && d.tick >= k) patches[d.tick] = std::move(d.patch);
+    });
+    dds::DrainValid(state_reader, limits, drops, dds::topic::kAgentState, [&](const dds::AgentStateData& d) {
+      if (d.drone_id != id && d.tick >= k) others[d.drone_id][d.tick] = d.p;
+    });
 
     bool progressed = false;
     // Step 1 of tick k: our pose is here → tell the others where we are.

@@ -3,6 +3,7 @@
 
 #include "agent/agent_node.hpp"
 #include "common/cli.hpp"
+#include "common/dds/options.hpp"
 #include "common/process.hpp"
 
 int main(int argc, char** argv) {
@@ -11,9 +12,7 @@ int main(int argc, char** argv) {
   agent::AgentOptions opt;
   double mission_timeout_s = 60.0;
   app.add_option("--id", opt.id, "drone id (1..n)")->required()->check(CLI::Range(1, 65535));
-  app.add_option("--domain", opt.domain_id, "DDS domain id")->check(CLI::Range(0, 232));
-  app.add_option("--dds-interface", opt.transport.interfaces, "UDP interface IP (default: loopback only)");
-  app.add_option("--dds-peer", opt.transport.peers, "unicast discovery peer IP");
+  vantage::dds::AddDdsOptions(app, &opt.domain_id, &opt.transport);
   app.add_option("--mission-timeout", mission_timeout_s, "seconds to wait for the mission")
       ->check(CLI::PositiveNumber);
   if (const auto rc = process::ParseCommandLine(app, argc, argv)) return *rc;

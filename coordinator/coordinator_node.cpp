@@ -127,16 +127,9 @@ int CoordinatorNode::Run() {
       finish(false, "stopped by signal");
       return process::kExitStopped;
     }
-    for (auto& sample : state_reader.Drain()) {
-      std::string why;
-      const auto st = dds::FromMsg(sample.msg, limits, &why);
-      if (!st) {
-        drops.Drop(dds::topic::kAgentState, why);
-        continue;
-      }
-      if (st->tick < next) continue;  // readiness announcements and repeats
-      states[st->tick][st->drone_id] = *st;
-    }
+    dds::DrainValid(state_reader, limits, drops, dds::topic::kAgentState, [&](const dds::AgentStateData& st) {
+      if (st.tick >= next) states[st.tick][st.drone_id] = st;  // older: readiness, repeats
+    });
     auto it = states.find(next);
     if (it != states.end() && static_cast<int>(it->second.size()) == n) {
       const std::int64_t k = next;

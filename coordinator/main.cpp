@@ -2,6 +2,7 @@
 #include <spdlog/spdlog.h>
 
 #include "common/cli.hpp"
+#include "common/dds/options.hpp"
 #include "common/process.hpp"
 #include "coordinator/coordinator_node.hpp"
 
@@ -12,9 +13,7 @@ int main(int argc, char** argv) {
   app.add_option("--scenario", opt.scenario_path, "scenario YAML file")->required()->check(CLI::ExistingFile);
   app.add_option("--set", opt.overrides, "override a scenario value: KEY=VALUE (repeatable)");
   app.add_option("--out", opt.out_dir, "run directory")->required();
-  app.add_option("--domain", opt.domain_id, "DDS domain id (default: the scenario's)")->check(CLI::Range(0, 232));
-  app.add_option("--dds-interface", opt.transport.interfaces, "UDP interface IP (default: loopback only)");
-  app.add_option("--dds-peer", opt.transport.peers, "unicast discovery peer IP");
+  vantage::dds::AddDdsOptions(app, &opt.domain_id, &opt.transport, "DDS domain id (default: the scenario's)");
   if (const auto rc = process::ParseCommandLine(app, argc, argv)) return *rc;
   process::SetupLogging("coordinator");
   process::InstallStopHandler();

@@ -26,14 +26,8 @@ int SimulatorNode::Run() {
                                                       dds::qos::Lockstep(), &notifier);
   dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState,
                                                        dds::qos::AgentState(), &notifier);
-  spdlog::info("domain {}: waiting for the mission", options_.domain_id);
-  const auto mission = dds::WaitForMission(participant, options_.mission_timeout, "simulator");
-  if (!mission) {
-    if (process::StopRequested()) return process::kExitStopped;
-    spdlog::error("no mission received within {} s: is vantage-coordinator running on domain {}?",
-                  options_.mission_timeout.count() / 1000.0, options_.domain_id);
-    return process::kExitTimeout;
-  }
+  const auto mission = dds::WaitForMission(participant, options_.mission_timeout, "simulator", options_.domain_id);
+  if (!mission) return process::StopRequested() ? process::kExitStopped : process::kExitTimeout;
   const config::Scenario& s = mission->scenario;
   const int n = s.drone_count();
   const std::int64_t K = s.ticks();
@@ -56,15 +50,9 @@ int SimulatorNode::Run() {
   auto next_note = Clock::now() + std::chrono::seconds(2);
   while (static_cast<int>(ready.size()) < n) {
     if (process::StopRequested()) return process::kExitStopped;
-    for (auto& sample : state_reader.Drain()) {
-      std::string why;
-      const auto st = dds::FromMsg(sample.msg, limits, &why);
-      if (!st) {
-        drops.Drop(dds::topic::kAgentState, why);
-        continue;
-      }
-      if (st->status != dds::AgentStatus::kStarting) ready.insert(st->drone_id);
-    }
+    dds::DrainValid(state_reader, limits, drops, dds::topic::kAgentState, [&](const dds::AgentStateData& st) {
+      if (st.status != dds::AgentStatus::kStarting) ready.insert(st.drone_id);
+    });
     if (static_cast<int>(ready.size()) == n) break;
     const auto now = Clock::now();
     if (now > startup_deadline) {
@@ -103,16 +91,9 @@ int SimulatorNode::Run() {
       publish_clock(k, dds::RunState::kAborted);
       return process::kExitStopped;
     }
-    for (auto& sample : cmd_reader.Drain()) {
-      std::string why;
-      const auto c = dds::FromMsg(sample.msg, limits, &why);
-      if (!c) {
-        drops.Drop(dds::topic::kVelocityCmd, why);
-        continue;
-      }
-      if (c->tick < k) continue;  // a repeat of a tick already stepped
-      commands[c->tick][c->drone_id] = c->u;
-    }
+    dds::DrainValid(cmd_reader, limits, drops, dds::topic::kVelocityCmd, [&](const dds::CommandData& c) {
+      if (c.tick >= k) commands[c.tick][c.drone_id] = c.u;  // older: a repeat of a stepped tick
+    });
     state_reader.Drain();  // readiness only matters at start-up
     auto it = commands.find(k);
     if (it != commands.end() && static_cast<int>(it->second.size()) == n) {

@@ -8,7 +8,8 @@
 namespace vantage::dds {
 
 std::optional<MissionInfo> WaitForMission(Participant& participant, std::chrono::milliseconds timeout,
-                                          const std::string& who) {
+                                          const std::string& who, int domain_id) {
+  spdlog::info("domain {}: waiting for the mission", domain_id);
   Notifier notifier;
   Reader<msg::MissionPubSubType> reader(participant, topic::kMission, qos::Mission(), &notifier);
   DropCounter drops(who);
@@ -24,7 +25,11 @@ std::optional<MissionInfo> WaitForMission(Participant& participant, std::chrono:
       }
     }
     const auto now = std::chrono::steady_clock::now();
-    if (now >= deadline) return std::nullopt;
+    if (now >= deadline) {
+      spdlog::error("no mission received within {} s: is vantage-coordinator running on domain {}?",
+                    timeout.count() / 1000.0, domain_id);
+      return std::nullopt;
+    }
     if (now >= next_note) {
       spdlog::info("waiting for the mission from the coordinator ({} publisher(s) matched)",
                    reader.matched());

@@ -17,10 +17,27 @@ struct MissionInfo {
   config::Scenario scenario;
 };
 
-/// Waits up to `timeout` for a valid mission sample. Invalid samples are dropped and logged.
-/// nullopt on timeout or when a stop was requested.
+/// Waits up to `timeout` for a valid mission sample on `domain_id`, logging progress and, on
+/// timeout, the error. Invalid samples are dropped and logged. nullopt on timeout or when a
+/// stop was requested.
 std::optional<MissionInfo> WaitForMission(Participant& participant, std::chrono::milliseconds timeout,
-                                          const std::string& who);
+                                          const std::string& who, int domain_id);
+
+/// Drains `reader`, sanitising every sample against `limits`: valid ones go to `fn`, the others
+/// are dropped and counted.
+template <typename PubSub, typename Fn>
+void DrainValid(Reader<PubSub>& reader, const Limits& limits, DropCounter& drops,
+                const std::string& topic, Fn&& fn) {
+  for (auto& sample : reader.Drain()) {
+    std::string why;
+    auto d = FromMsg(sample.msg, limits, &why);
+    if (!d) {
+      drops.Drop(topic, why);
+      continue;
+    }
+    fn(*d);
+  }
+}
 
 /// Grid and id bounds for sanitising samples of this mission.
 Limits LimitsFor(const config::Scenario& s);

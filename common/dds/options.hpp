@@ -1,0 +1,18 @@
+// Command-line options every DDS process shares.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include "common/dds/participant.hpp"
+
+namespace vantage::dds {
+
+/// --domain, --dds-interface, --dds-peer. `domain_help` says what the default is.
+inline void AddDdsOptions(CLI::App& app, int* domain_id, TransportOptions* transport,
+                          const std::string& domain_help = "DDS domain id") {
+  app.add_option("--domain", *domain_id, domain_help)->check(CLI::Range(0, 232));
+  app.add_option("--dds-interface", transport->interfaces, "UDP interface IP (default: loopback only)");
+  app.add_option("--dds-peer", transport->peers, "unicast discovery peer IP (another host)");
+}
+
+}  // namespace vantage::dds
