@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/stat.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -38,7 +39,8 @@ struct Child {
   std::string role;  // "coordinator", "simulator", "agent 2"
   pid_t pid = -1;
   bool running = false;
-  int status = 0;  // waitpid status once exited
+  int status = 0;       // wait status once exited
+  long max_rss_kb = 0;  // peak resident memory, from wait4
 };
 
 std::string Describe(const Child& c) {
@@ -81,9 +83,11 @@ void Reap(std::vector<Child>& children) {
   for (Child& c : children) {
     if (!c.running) continue;
     int st = 0;
-    if (waitpid(c.pid, &st, WNOHANG) == c.pid) {
+    struct rusage ru {};
+    if (wait4(c.pid, &st, WNOHANG, &ru) == c.pid) {
       c.running = false;
       c.status = st;
+      c.max_rss_kb = ru.ru_maxrss;
     }
   }
 }
@@ -108,9 +112,11 @@ void StopAll(std::vector<Child>& children, std::chrono::milliseconds grace) {
     if (!c.running) continue;
     kill(c.pid, SIGKILL);
     int st = 0;
-    waitpid(c.pid, &st, 0);
+    struct rusage ru {};
+    wait4(c.pid, &st, 0, &ru);
     c.running = false;
     c.status = st;
+    c.max_rss_kb = ru.ru_maxrss;
     killed = true;
   }
   if (killed && access("/usr/bin/fastdds", X_OK) == 0) {
@@ -119,6 +125,20 @@ void StopAll(std::vector<Child>& children, std::chrono::milliseconds grace) {
       Say("could not clean Fast DDS shared-memory files");
     }
   }
+}
+
+// processes.json: how each process ended and its peak memory.
+void WriteProcesses(const std::string& dir, const std::vector<Child>& children) {
+  nlohmann::json all = nlohmann::json::array();
+  for (const Child& c : children) {
+    all.push_back({{"role", c.role},
+                   {"pid", c.pid},
+                   {"exit", Describe(c)},
+                   {"ok", ExitedOk(c)},
+                   {"max_rss_kb", c.max_rss_kb}});
+  }
+  std::ofstream out(dir + "/processes.json", std::ios::trunc);
+  out << all.dump(2) << '\n';
 }
 
 std::string DefaultOutDir(const std::string& name) {
@@ -323,6 +343,7 @@ int Launch(const LaunchOptions& options) {
     progress.End();
     Say("%s; stopping the mission", failure);
     StopAll(children, std::chrono::milliseconds(3000));
+    WriteProcesses(dir, children);
     for (const Child& c : children)
       if (!ExitedOk(c)) Say("  %s", Describe(c));
     return code;
@@ -337,6 +358,7 @@ int Launch(const LaunchOptions& options) {
     Say("some processes did not finish 10 s after the mission ended; stopping them");
     StopAll(children, std::chrono::milliseconds(2000));
   }
+  WriteProcesses(dir, children);
   nlohmann::json summary;
   try {
     std::ifstream in(dir + "/summary.json");
