@@ -8,7 +8,11 @@ vantage_add_library(core
     core/small_qp.cpp
     core/controller.cpp
     core/angle_aware.cpp
+    core/exact_field.cpp
   DEPS Eigen3::Eigen)
+# Vectorised reductions in the exact field's inner loop (#pragma omp simd), without OpenMP's
+# runtime and without -ffast-math.
+target_compile_options(vantage_core PRIVATE -fopenmp-simd)
 
 # Layer 2: scenario model, run records, the single-process reference run.
 vantage_add_library(support

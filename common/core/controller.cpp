@@ -44,14 +44,22 @@ ControlResult ComputeControl(const Grid2D& grid, const PsiView& psi, int id, con
                              std::span<const Peer> voronoi_peers,
                              std::span<const Vec2> obstacles, const ControllerParams& params,
                              const Vec2& u_nominal, SeparableGaussian* scratch) {
-  ControlResult out;
   const auto terms =
       ComputeCoverageTerms(grid, psi, id, p, voronoi_peers, params.coverage, scratch);
   if (!terms) {
+    ControlResult out;
     out.patch_missing = true;
     return out;
   }
-  out.terms = *terms;
+  return SolveControl(*terms, p, obstacles, params, u_nominal);
+}
+
+ControlResult SolveControl(const CoverageTerms& terms_in, const Vec2& p,
+                           std::span<const Vec2> obstacles, const ControllerParams& params,
+                           const Vec2& u_nominal) {
+  ControlResult out;
+  out.terms = terms_in;
+  const CoverageTerms* terms = &out.terms;
 
   SmallQp qp;
   qp.weight = Vec3(params.epsilon, params.epsilon, 1.0);

@@ -64,6 +64,12 @@ struct ControlResult {
   int collision_rows = 0;
 };
 
+/// Solves (8) for a drone at p given its coverage terms (ξ̄1, ξ̄2 of (7), or ξ1, ξ2 of (5) in
+/// exact mode): the collision rows for `obstacles`, the speed box and the boundary barrier.
+ControlResult SolveControl(const CoverageTerms& terms, const Vec2& p,
+                           std::span<const Vec2> obstacles, const ControllerParams& params,
+                           const Vec2& u_nominal);
+
 /// Computes (u*, w*) of (8) for drone (id, p). `voronoi_peers` are the other *live* drones
 /// (they share the field); `obstacles` are every other drone still in the air, live or not
 /// (collision avoidance). `psi` must cover CoverageWindow(grid, p, params.coverage); if it

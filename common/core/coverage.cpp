@@ -12,6 +12,19 @@ bool InVoronoiSet(int id, const Vec2& p, std::span<const Peer> peers, const Vec2
   return true;
 }
 
+CoverageTerms TermsFromSums(double s_h, double s_h2, double s_dx, double s_dy, int cells,
+                            const CoverageParams& params) {
+  const double A = params.cell_volume;
+  const double delta = params.delta;
+  CoverageTerms t;
+  t.cells = cells;
+  t.I = delta * s_h * A;
+  // −δ (p − χ)/σ² h ψ A = δ (χ − p)/σ² h ψ A
+  t.xi1 = Vec2(s_dx, s_dy) * (delta / (params.sigma_m * params.sigma_m) * A);
+  t.xi2 = -params.a * params.gamma + (-delta * delta * s_h2 + params.a * delta * s_h) * A;
+  return t;
+}
+
 CellWindow CoverageWindow(const Grid2D& grid, const Vec2& p, const CoverageParams& params) {
   return grid.WindowAround(p, params.truncation_radius_m);
 }
@@ -24,11 +37,9 @@ std::optional<CoverageTerms> ComputeCoverageTerms(const Grid2D& grid, const PsiV
   if (!psi.window.Covers(w)) return std::nullopt;
   scratch->Compute(grid, p, params.sigma_m, w);
   const double r2 = params.truncation_radius_m * params.truncation_radius_m;
-  const double inv_sigma2 = 1.0 / (params.sigma_m * params.sigma_m);
-  const double delta = params.delta;
   // Accumulate Σ h ψ, Σ h² ψ and Σ (χ − p) h ψ, then scale once.
   double s_h = 0.0, s_h2 = 0.0, s_dx = 0.0, s_dy = 0.0;
-  CoverageTerms t;
+  int cells = 0;
   for (int iy = w.iy0; iy < w.iy1; ++iy) {
     const double cy = grid.CentreY(iy);
     const double dy = cy - p.y();
@@ -45,15 +56,10 @@ std::optional<CoverageTerms> ComputeCoverageTerms(const Grid2D& grid, const PsiV
       s_h2 += h * hpsi;
       s_dx += dx * hpsi;
       s_dy += dy * hpsi;
-      ++t.cells;
+      ++cells;
     }
   }
-  const double A = params.cell_volume;
-  t.I = delta * s_h * A;
-  // −δ (p − χ)/σ² h ψ A = δ (χ − p)/σ² h ψ A
-  t.xi1 = Vec2(s_dx, s_dy) * (delta * inv_sigma2 * A);
-  t.xi2 = -params.a * params.gamma + (-delta * delta * s_h2 + params.a * delta * s_h) * A;
-  return t;
+  return TermsFromSums(s_h, s_h2, s_dx, s_dy, cells, params);
 }
 
 }  // namespace vantage::core

@@ -47,6 +47,11 @@ struct CoverageTerms {
   int cells = 0;  ///< cells summed (in V̄_i and within the truncation radius)
 };
 
+/// The terms of (7) (or (5)) from the four sums over a drone's cells:
+/// s_h = Σ h·ψ, s_h2 = Σ h²·ψ, s_dx = Σ (χ − p)_x·h·ψ, s_dy likewise.
+CoverageTerms TermsFromSums(double s_h, double s_h2, double s_dx, double s_dy, int cells,
+                            const CoverageParams& params);
+
 /// The cells that ComputeCoverageTerms reads for a drone at p.
 CellWindow CoverageWindow(const Grid2D& grid, const Vec2& p, const CoverageParams& params);
 

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "common/core/angle_aware.hpp"
+#include "common/core/exact_field.hpp"
 #include "tests/unit/paper_setup.hpp"
 
 namespace vantage::core {
@@ -91,6 +92,28 @@ void BM_InitialCompression(benchmark::State& state) {
   state.SetLabel("psi(0) of (6) over m = 1.5*10^7 cells");
 }
 BENCHMARK(BM_InitialCompression)->Unit(benchmark::kMillisecond);
+
+void BM_ExactFieldTick(benchmark::State& state) {
+  // Exact mode: terms of (5) for three drones and the fold of φ over m = 1.5·10⁷ cells.
+  const AngleAwareSetup s = vantage::testing::PaperSetup();
+  const VirtualField f(s.target, s.altitude_m);
+  ExactImportance phi(f, 1.0f);
+  std::vector<Peer> drones = {{1, s.starts[0]}, {2, s.starts[1]}, {3, s.starts[2]}};
+  std::vector<CoverageTerms> terms;
+  int k = 0;
+  for (auto _ : state) {
+    // Drift the drones a little each tick, as in flight.
+    for (auto& d : drones) d.p += Vec2(0.01 * std::sin(0.1 * k), 0.01 * std::cos(0.1 * k));
+    phi.Step(drones, s.controller.coverage, s.dt_s, &terms);
+    benchmark::DoNotOptimize(terms.data());
+    ++k;
+  }
+  state.counters["cells_per_tick"] =
+      static_cast<double>(terms[0].cells + terms[1].cells + terms[2].cells);
+  state.counters["MB"] = phi.memory_bytes() / 1e6;
+  state.SetLabel("phi over m = 1.5*10^7 cells, 3 drones");
+}
+BENCHMARK(BM_ExactFieldTick)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace vantage::core

@@ -6,6 +6,7 @@ vantage_add_test(core_unit_test
     coverage_test.cpp
     small_qp_test.cpp
     controller_test.cpp
+    exact_field_test.cpp
   DEPS vantage::core
   LABELS unit)
 
