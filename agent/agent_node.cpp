@@ -26,6 +26,8 @@ int AgentNode::Run() {
                                                 &notifier);
   dds::Reader<msg::ImportancePatchPubSubType> patch_reader(
       participant, dds::topic::kImportancePatch, dds::qos::Lockstep(), &notifier);
+  dds::Reader<msg::CoverageTermsPubSubType> terms_reader(participant, dds::topic::kCoverageTerms,
+                                                         dds::qos::Lockstep(), &notifier);
   dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState,
                                                        dds::qos::AgentState(), &notifier);
   dds::Writer<msg::AgentStatePubSubType> state_writer(participant, dds::topic::kAgentState,
@@ -56,6 +58,8 @@ int AgentNode::Run() {
 
   std::map<std::int64_t, core::Vec2> poses;                  // tick → own position
   std::map<std::int64_t, core::PsiPatch> patches;            // tick → patch
+  std::map<std::int64_t, core::CoverageTerms> terms;         // tick → terms (exact mode)
+  const bool use_terms = s.angle_aware.exact_field && !s.angle_aware.angle_blind;
   std::map<int, std::map<std::int64_t, core::Vec2>> others;  // drone → tick → position
   std::int64_t k = 0;
   bool published_state = false;
@@ -73,6 +77,9 @@ int AgentNode::Run() {
     });
     dds::DrainValid(patch_reader, limits, drops, dds::topic::kImportancePatch, [&](dds::PatchData& d) {
       if (d.drone_id == id && d.tick >= k) patches[d.tick] = std::move(d.patch);
+    });
+    dds::DrainValid(terms_reader, limits, drops, dds::topic::kCoverageTerms, [&](const dds::TermsData& d) {
+      if (d.drone_id == id && d.tick >= k) terms[d.tick] = d.terms;
     });
     dds::DrainValid(state_reader, limits, drops, dds::topic::kAgentState, [&](const dds::AgentStateData& d) {
       if (d.drone_id != id && d.tick >= k) others[d.drone_id][d.tick] = d.p;
@@ -117,8 +124,10 @@ int AgentNode::Run() {
         obstacles.push_back(sj->second);
       }
       const auto patch = patches.find(k);
-      if (all && patch != patches.end()) {
-        const core::ControlResult r = core.Step(state.p, peers, obstacles, patch->second.view());
+      const auto term = terms.find(k);
+      if (all && (use_terms ? term != terms.end() : patch != patches.end())) {
+        const core::ControlResult r = use_terms ? core.StepWithTerms(state.p, obstacles, term->second)
+                                                : core.Step(state.p, peers, obstacles, patch->second.view());
         if (r.patch_missing) {
           spdlog::warn("tick {}: the importance patch does not cover this drone's window: hovering", k);
         }
@@ -135,6 +144,7 @@ int AgentNode::Run() {
         // Forget what tick k needed.
         poses.erase(poses.begin(), poses.upper_bound(k));
         patches.erase(patches.begin(), patches.upper_bound(k));
+        terms.erase(terms.begin(), terms.upper_bound(k));
         for (auto& [j, m] : others) m.erase(m.begin(), m.upper_bound(k));
         ++k;
         published_state = false;

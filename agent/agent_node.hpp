@@ -1,7 +1,8 @@
 // vantage-agent --id N: one drone's angle-aware controller.
 //
 // Reads:  vantage/mission (scenario), vantage/pose (own drone), vantage/agent_state (the other
-//         drones, peer to peer), vantage/importance_patch (own drone)
+//         drones, peer to peer), vantage/importance_patch (own drone; in exact mode
+//         vantage/coverage_terms, the terms of (5) the coordinator summed over φ)
 //
 // Pose and patch samples of other drones are dropped on arrival. A DDS content filter
 // ("drone_id = N") would keep them off the wire, but on Fast DDS 2.9.1 it cut the lockstep from
@@ -9,7 +10,7 @@
 // Writes: vantage/agent_state (p_k, and the diagnostics of step k−1), vantage/velocity_cmd
 //
 // Tick k: pose p_k arrives → publish state k → once every other drone's state k and the patch
-// for k are here: u_k = QP (8) → publish u_k. At k = K the agent publishes its last state and
+// (or terms) for k are here: u_k = QP (8) → publish u_k. At k = K the agent publishes its last state and
 // leaves once it has been acknowledged.
 #pragma once
 

@@ -9,6 +9,7 @@ vantage_add_library(core
     core/controller.cpp
     core/angle_aware.cpp
     core/exact_field.cpp
+    core/angle_probe.cpp
   DEPS Eigen3::Eigen)
 # Vectorised reductions in the exact field's inner loop (#pragma omp simd), without OpenMP's
 # runtime and without -ffast-math.

@@ -17,31 +17,51 @@ std::set<std::int64_t> SnapshotTicks(const config::Scenario& s) {
   return ticks;
 }
 
+std::set<std::int64_t> AngleTicks(const config::Scenario& s) {
+  std::set<std::int64_t> ticks;
+  for (double t : s.angle_times_s) {
+    const auto k = static_cast<std::int64_t>(std::llround(t / s.dt_s()));
+    ticks.insert(std::min<std::int64_t>(k, s.ticks()));
+  }
+  return ticks;
+}
+
 InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::string& out_dir,
                                        const ProgressFn& progress) {
   const auto wall0 = std::chrono::steady_clock::now();
   const core::AngleAwareSetup& setup = s.angle_aware;
   const int n = s.drone_count();
-  core::AngleAwareCoordinatorCore coordinator(setup);
+  core::AngleAwareCoordinatorCore coordinator(setup, s.angle_points);
   std::vector<core::AngleAwareAgentCore> agents;
   for (int i = 0; i < n; ++i) agents.emplace_back(setup, i + 1);
   std::vector<core::Vec2> p = setup.starts;     // p_k
   std::vector<core::Vec2> prev = setup.starts;  // p_{k−1} (p_0 at k = 0): patch centres
-  record::RunRecorder recorder(out_dir, n, coordinator.J0());
+  record::RunRecorder recorder(out_dir, n, coordinator.J0(), setup.exact_field);
   const auto snapshots = SnapshotTicks(s);
+  const auto angle_ticks = AngleTicks(s);
 
-  std::vector<core::Peer> peers;
+  std::vector<core::Peer> live(n), peers;
   std::vector<core::Vec2> obstacles;
+  std::vector<core::PsiPatch> patches(n);
+  core::CoordinatorTick tick;
   record::TickRow row;
   row.drones.resize(n);
-  for (std::int64_t k = 0; k < setup.ticks; ++k) {
+  for (std::int64_t k = 0; k <= setup.ticks; ++k) {
     const double t = static_cast<double>(k) * setup.dt_s;
-    if (snapshots.count(k)) {
-      recorder.Snapshot(k, t, coordinator.importance().grid(), coordinator.importance().psi(), p);
-    }
+    if (snapshots.count(k)) recorder.Snapshot(k, t, coordinator.grid(), coordinator.PsiSnapshot(), p);
+    if (angle_ticks.count(k)) recorder.AngleRecord(t, coordinator.probe());
+    if (k == setup.ticks) break;
     row.tick = k;
     row.t_s = t;
     row.j = coordinator.J();
+    row.share_5d = coordinator.Share5dBelow();
+    // The coordinator: patches of ψ_k around p_{k−1}, or the terms of (5) at p_k; then the fold.
+    if (!coordinator.sends_terms()) {
+      for (int i = 0; i < n; ++i) patches[i] = coordinator.PatchAround(prev[i]);
+    }
+    for (int i = 0; i < n; ++i) live[i] = {i + 1, p[i]};
+    coordinator.Tick(live, &tick);
+    // The agents.
     std::vector<core::Vec2> u(n);
     for (int i = 0; i < n; ++i) {
       peers.clear();
@@ -51,21 +71,21 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
         peers.push_back({j + 1, p[j]});
         obstacles.push_back(p[j]);
       }
-      const core::PsiPatch patch = coordinator.PatchAround(prev[i]);
-      const core::ControlResult r = agents[i].Step(p[i], peers, obstacles, patch.view());
+      const core::ControlResult r = coordinator.sends_terms()
+                                        ? agents[i].StepWithTerms(p[i], obstacles, tick.terms[i])
+                                        : agents[i].Step(p[i], peers, obstacles, patches[i].view());
       u[i] = r.u;
       record::DroneRow& d = row.drones[i];
       d.p = p[i];
       d.u = r.u;
       d.importance = r.terms.I;
       d.slack = r.w;
-      d.j_near = coordinator.JNear(p[i]);
+      d.j_near = tick.j_near[i];
       d.active = r.active;
       d.relaxed = r.relaxed;
       d.live = true;
     }
     recorder.Append(row);
-    coordinator.Fold(p);
     prev = p;
     for (int i = 0; i < n; ++i) {
       p[i] = core::StepKinematics(p[i], u[i], setup.controller.speed_limit_mps, setup.dt_s);
@@ -73,11 +93,8 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
     if (progress) progress(k + 1, (k + 1) * setup.dt_s, coordinator.J() / coordinator.J0());
   }
   const double t_end = static_cast<double>(setup.ticks) * setup.dt_s;
-  if (snapshots.count(setup.ticks)) {
-    recorder.Snapshot(setup.ticks, t_end, coordinator.importance().grid(),
-                      coordinator.importance().psi(), p);
-  }
   recorder.Finish(setup.ticks, t_end, coordinator.J(), p);
+  if (setup.exact_field) recorder.FinalShare(coordinator.Share5dBelow());
   InProcessResult result;
   result.ticks = setup.ticks;
   result.wall_time_s =
@@ -85,6 +102,8 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
   result.final_j_ratio = coordinator.J() / coordinator.J0();
   recorder.WriteSummary({{"mode", "in_process"},
                          {"scenario", s.name},
+                         {"field", setup.exact_field ? "exact" : "compressed"},
+                         {"controller", setup.angle_blind ? "angle_blind" : "angle_aware"},
                          {"drones", n},
                          {"ticks", setup.ticks},
                          {"dt_s", setup.dt_s},

@@ -15,6 +15,8 @@ namespace vantage::mission {
 
 /// Ticks at which ψ snapshots are written: round(t/dt) of each requested time, within 0..K.
 std::set<std::int64_t> SnapshotTicks(const config::Scenario& s);
+/// Ticks at which φ over the angle points is recorded (output.angle_times_s).
+std::set<std::int64_t> AngleTicks(const config::Scenario& s);
 
 struct InProcessResult {
   std::int64_t ticks = 0;

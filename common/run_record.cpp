@@ -17,14 +17,15 @@ std::string Exact(double v) {
   return buf;
 }
 
-RunRecorder::RunRecorder(const std::string& dir, int drones, double j0)
-    : dir_(dir), drones_(drones), j0_(j0) {
+RunRecorder::RunRecorder(const std::string& dir, int drones, double j0, bool share_column)
+    : dir_(dir), drones_(drones), j0_(j0), share_column_(share_column) {
   std::error_code ec;
   std::filesystem::create_directories(dir_, ec);
   if (ec) throw std::runtime_error("cannot create run directory " + dir_ + ": " + ec.message());
   csv_.open(dir_ + "/metrics.csv", std::ios::out | std::ios::trunc);
   if (!csv_) throw std::runtime_error("cannot write " + dir_ + "/metrics.csv");
   csv_ << "tick,t_s,J,J_ratio";
+  if (share_column_) csv_ << ",share_5d_below_0_1";
   for (int i = 1; i <= drones_; ++i) {
     csv_ << ",x_" << i << ",y_" << i << ",ux_" << i << ",uy_" << i << ",speed_" << i << ",I_" << i
          << ",w_" << i << ",J_near_" << i << ",active_" << i << ",live_" << i;
@@ -49,6 +50,7 @@ void RunRecorder::TrackRatio(double t_s, double j) {
 
 void RunRecorder::Append(const TickRow& row) {
   csv_ << row.tick << ',' << Exact(row.t_s) << ',' << Exact(row.j) << ',' << Exact(row.j / j0_);
+  if (share_column_) csv_ << ',' << Exact(row.share_5d);
   std::vector<core::Vec2> positions;
   positions.reserve(row.drones.size());
   for (const DroneRow& d : row.drones) {
@@ -109,8 +111,47 @@ void RunRecorder::Snapshot(std::int64_t tick, double t_s, const core::Grid2D& gr
   idx << index.dump(2) << '\n';
 }
 
+void RunRecorder::AngleRecord(double t_s, const core::AngleProbe& probe) {
+  if (angles_.empty()) {
+    nlohmann::json pts = nlohmann::json::array();
+    for (int i = 0; i < probe.points(); ++i) {
+      const auto& q = probe.point(i);
+      const auto& c = probe.cell_centre(i);
+      pts.push_back({{"point", {q.x(), q.y(), q.z()}}, {"cell_centre", {c.x(), c.y(), c.z()}}});
+    }
+    angles_ = {{"points", pts},
+               {"ntheta_h", probe.ntheta_h()},
+               {"ntheta_v", probe.ntheta_v()},
+               {"records", nlohmann::json::array()}};
+  }
+  nlohmann::json phi = nlohmann::json::array(), share = nlohmann::json::array();
+  for (int i = 0; i < probe.points(); ++i) {
+    nlohmann::json grid = nlohmann::json::array();  // [itv][ith]
+    for (int itv = 0; itv < probe.ntheta_v(); ++itv) {
+      nlohmann::json line = nlohmann::json::array();
+      for (int ith = 0; ith < probe.ntheta_h(); ++ith) line.push_back(probe.At(i, ith, itv));
+      grid.push_back(line);
+    }
+    phi.push_back(grid);
+    share.push_back(probe.ShareBelow(i, 0.1));
+  }
+  angles_["records"].push_back({{"t_s", t_s}, {"phi", phi}, {"share_below_0_1", share}});
+  std::ofstream out(dir_ + "/angle_coverage.json", std::ios::trunc);
+  out << angles_.dump() << '\n';
+}
+
 void RunRecorder::WriteSummary(const nlohmann::json& extra) {
   nlohmann::json s = extra;
+  if (!angles_.empty()) {
+    nlohmann::json by_time = nlohmann::json::object();
+    for (const auto& rec : angles_["records"]) {
+      std::ostringstream key;
+      key << rec["t_s"].get<double>();
+      by_time[key.str()] = rec["share_below_0_1"];
+    }
+    s["angle_share_below_0_1"] = by_time;  // per requested time: one share per point
+  }
+  if (final_share_) s["share_5d_below_0_1"] = *final_share_;
   s["J0"] = j0_;
   if (final_j_) {
     s["final_J"] = *final_j_;

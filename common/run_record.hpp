@@ -18,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/core/angle_probe.hpp"
 #include "common/core/geometry.hpp"
 
 namespace vantage::record {
@@ -37,6 +38,7 @@ struct TickRow {
   std::int64_t tick = 0;
   double t_s = 0.0;
   double j = 0.0;
+  double share_5d = 0.0;  ///< exact mode: share of 5-D cells with φ < 0.1 (column share_5d_below_0_1)
   std::vector<DroneRow> drones;
 };
 
@@ -47,7 +49,7 @@ class RunRecorder {
  public:
   /// Creates `dir` if needed and starts metrics.csv there. Throws std::runtime_error when the
   /// directory or file cannot be written.
-  RunRecorder(const std::string& dir, int drones, double j0);
+  RunRecorder(const std::string& dir, int drones, double j0, bool share_column = false);
 
   /// Appends row k (rows must come in tick order).
   void Append(const TickRow& row);
@@ -57,6 +59,11 @@ class RunRecorder {
   /// snapshots.json with the drone positions.
   void Snapshot(std::int64_t tick, double t_s, const core::Grid2D& grid, std::span<const double> psi,
                 std::span<const core::Vec2> positions);
+  /// Records φ over every angle of the probe's points at t (the paper's Fig. 4) in
+  /// angle_coverage.json, and the share of each point's angle cells below 0.1.
+  void AngleRecord(double t_s, const core::AngleProbe& probe);
+  /// The final share of 5-D cells with φ < 0.1 (exact mode), for the summary.
+  void FinalShare(double share) { final_share_ = share; }
   /// summary.json: the recorder's own figures plus `extra` (ticks per second, wall time, ...).
   void WriteSummary(const nlohmann::json& extra);
 
@@ -80,6 +87,9 @@ class RunRecorder {
   double final_t_ = 0.0;
   std::int64_t relaxed_steps_ = 0;
   nlohmann::json snapshots_ = nlohmann::json::array();
+  nlohmann::json angles_ = nlohmann::json::object();
+  bool share_column_ = false;
+  std::optional<double> final_share_;
 };
 
 /// Formats a double with 17 significant digits ("%.17g").

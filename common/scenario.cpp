@@ -224,6 +224,9 @@ Scenario Build(YAML::Node root, const std::string& source) {
   s.source = source;
   s.name = r.String("name", "unnamed");
   s.mission = r.String("mission", "angle_aware", {"angle_aware"});
+  s.angle_aware.exact_field = r.String("field", "compressed", {"compressed", "exact"}) == "exact";
+  s.angle_aware.angle_blind =
+      r.String("controller", "angle_aware", {"angle_aware", "angle_blind"}) == "angle_blind";
   const std::int64_t domain = r.Integer("dds.domain", 42);
   if (domain < 0 || domain > 232) r.Fail("dds.domain", std::to_string(domain), "must be 0..232");
   s.domain_id = static_cast<int>(domain);
@@ -243,15 +246,15 @@ Scenario Build(YAML::Node root, const std::string& source) {
   a.ticks = static_cast<std::int64_t>(ticks);
 
   core::ControllerParams& c = a.controller;
-  c.field_x = r.Range("field.x_m", {-1.5, 1.5});
-  c.field_y = r.Range("field.y_m", {-1.5, 1.5});
-  a.field_cell_m = r.Number("field.cell_m", 0.03);
-  if (!(a.field_cell_m > 0.0)) r.Fail("field.cell_m", Fmt(a.field_cell_m), "must be > 0");
+  c.field_x = r.Range("drone_field.x_m", {-1.5, 1.5});
+  c.field_y = r.Range("drone_field.y_m", {-1.5, 1.5});
+  a.field_cell_m = r.Number("drone_field.cell_m", 0.03);
+  if (!(a.field_cell_m > 0.0)) r.Fail("drone_field.cell_m", Fmt(a.field_cell_m), "must be > 0");
   try {
-    core::WholeCells(c.field_x.length(), a.field_cell_m, "field.x_m");
-    core::WholeCells(c.field_y.length(), a.field_cell_m, "field.y_m");
+    core::WholeCells(c.field_x.length(), a.field_cell_m, "drone_field.x_m");
+    core::WholeCells(c.field_y.length(), a.field_cell_m, "drone_field.y_m");
   } catch (const std::invalid_argument& e) {
-    r.Fail("field.cell_m", Fmt(a.field_cell_m), e.what());
+    r.Fail("drone_field.cell_m", Fmt(a.field_cell_m), e.what());
   }
 
   a.altitude_m = r.Number("drones.altitude_m", 1.0);
@@ -280,18 +283,18 @@ Scenario Build(YAML::Node root, const std::string& source) {
   t.cell_theta_v_rad = r.Number("target.cell_theta_v_rad", pi / 30.0);
 
   core::CoverageParams& cov = c.coverage;
-  cov.sigma_m = r.Number("controller.sigma_m", 0.1);
-  if (!(cov.sigma_m > 0.0)) r.Fail("controller.sigma_m", Fmt(cov.sigma_m), "must be > 0");
-  c.epsilon = r.Number("controller.epsilon", 1e-4);
-  if (!(c.epsilon > 0.0)) r.Fail("controller.epsilon", Fmt(c.epsilon), "must be > 0");
-  cov.gamma = r.Number("controller.gamma", 0.1);
-  if (!(cov.gamma >= 0.0)) r.Fail("controller.gamma", Fmt(cov.gamma), "must be >= 0");
-  cov.delta = r.Number("controller.delta", 5.0);
-  if (!(cov.delta > 0.0)) r.Fail("controller.delta", Fmt(cov.delta), "must be > 0");
-  cov.a = r.Number("controller.a", 5.0);
-  if (!(cov.a > 0.0)) r.Fail("controller.a", Fmt(cov.a), "must be > 0");
-  const double trunc = r.Number("controller.truncation_sigmas", 6.0);
-  if (!(trunc > 0.0)) r.Fail("controller.truncation_sigmas", Fmt(trunc), "must be > 0");
+  cov.sigma_m = r.Number("coverage.sigma_m", 0.1);
+  if (!(cov.sigma_m > 0.0)) r.Fail("coverage.sigma_m", Fmt(cov.sigma_m), "must be > 0");
+  c.epsilon = r.Number("coverage.epsilon", 1e-4);
+  if (!(c.epsilon > 0.0)) r.Fail("coverage.epsilon", Fmt(c.epsilon), "must be > 0");
+  cov.gamma = r.Number("coverage.gamma", 0.1);
+  if (!(cov.gamma >= 0.0)) r.Fail("coverage.gamma", Fmt(cov.gamma), "must be >= 0");
+  cov.delta = r.Number("coverage.delta", 5.0);
+  if (!(cov.delta > 0.0)) r.Fail("coverage.delta", Fmt(cov.delta), "must be > 0");
+  cov.a = r.Number("coverage.a", 5.0);
+  if (!(cov.a > 0.0)) r.Fail("coverage.a", Fmt(cov.a), "must be > 0");
+  const double trunc = r.Number("coverage.truncation_sigmas", 6.0);
+  if (!(trunc > 0.0)) r.Fail("coverage.truncation_sigmas", Fmt(trunc), "must be > 0");
   cov.truncation_radius_m = trunc * cov.sigma_m;
 
   c.d_ca_m = r.Number("safety.d_ca_m", 0.5);
@@ -315,6 +318,19 @@ Scenario Build(YAML::Node root, const std::string& source) {
   s.snapshot_times_s = r.NumberList("output.snapshot_times_s", {0.0, 10.0, 25.0, 50.0, 100.0, 200.0});
   for (double ts : s.snapshot_times_s) {
     if (!(ts >= 0.0)) r.Fail("output.snapshot_times_s", Fmt(ts), "times must be >= 0");
+  }
+  for (const core::Vec2& xy : r.PointList("output.angle_points_xy", {{-0.5, -0.2}, {0.0, 0.0}, {0.7, 0.7}})) {
+    s.angle_points.push_back({xy.x(), xy.y(), 0.0});
+  }
+  const std::vector<double> pz = r.NumberList("output.angle_points_z", {});
+  if (!pz.empty() && pz.size() != s.angle_points.size()) {
+    r.Fail("output.angle_points_z", std::to_string(pz.size()) + " values",
+           "needs one height per point of output.angle_points_xy");
+  }
+  for (std::size_t i = 0; i < pz.size(); ++i) s.angle_points[i].z() = pz[i];
+  s.angle_times_s = r.NumberList("output.angle_times_s", {40.0});
+  for (double ts : s.angle_times_s) {
+    if (!(ts >= 0.0)) r.Fail("output.angle_times_s", Fmt(ts), "times must be >= 0");
   }
   s.map_period_s = r.Number("output.map_period_s", 1.0);
   if (!(s.map_period_s > 0.0)) r.Fail("output.map_period_s", Fmt(s.map_period_s), "must be > 0");
@@ -340,7 +356,7 @@ Scenario Build(YAML::Node root, const std::string& source) {
         std::ostringstream os;
         os << "the target seen from z=" << field.CentreZ(iz) << " m, theta_h=" << field.CentreThetaH(ith)
            << ", theta_v=" << field.CentreThetaV(itv) << " needs drone positions x in [" << x0 << ", " << x1
-           << "], y in [" << y0 << ", " << y1 << "], outside the drone field; enlarge field.x_m/y_m";
+           << "], y in [" << y0 << ", " << y1 << "], outside the drone field; enlarge drone_field.x_m/y_m";
         r.Fail("target", "(box and angles)", os.str());
       }
     }

@@ -3,9 +3,9 @@
 // A scenario is YAML (deploy/scenarios/*.yaml). Every key is optional and defaults to the
 // paper's Section VI value; an unknown key, a wrong type or a value out of range is refused
 // with ScenarioError, whose message names the file, the key, the value and the reason:
-//   deploy/scenarios/x.yaml: controller.sigma_m: -0.1: must be > 0
+//   deploy/scenarios/x.yaml: coverage.sigma_m: -0.1: must be > 0
 // Numbers may be written as plain numbers or as multiples of pi ("pi/3", "-pi", "2*pi/3").
-// Overrides ("controller.sigma_m=0.2") are applied to the YAML tree before validation, so
+// Overrides ("coverage.sigma_m=0.2") are applied to the YAML tree before validation, so
 // they are checked exactly like the file.
 #pragma once
 
@@ -35,6 +35,9 @@ struct Scenario {
   TimeMode time_mode = TimeMode::kLockstep;
   core::AngleAwareSetup angle_aware;  ///< dt, ticks, starts, controller, fields
   std::vector<double> snapshot_times_s;
+  /// Target points whose φ over every (θh, θv) cell is recorded (the paper's Fig. 4), and when.
+  std::vector<Eigen::Vector3d> angle_points;
+  std::vector<double> angle_times_s;
   double map_period_s = 1.0;          ///< importance_map publication period (simulated time)
   double startup_timeout_s = 30.0;    ///< processes must be up and matched within this
   double stall_timeout_s = 10.0;      ///< no tick for this long ends the run

@@ -32,9 +32,15 @@ int CoordinatorNode::Run() {
   const int n = s.drone_count();
   const std::int64_t K = s.ticks();
   const double dt = s.dt_s();
-  core::AngleAwareCoordinatorCore core(s.angle_aware);
-  record::RunRecorder recorder(options_.out_dir, n, core.J0());
+  if (s.angle_aware.exact_field) {
+    spdlog::info("exact mode: building φ over {} cells ({} MB)",
+                 core::VirtualField(s.angle_aware.target, s.angle_aware.altitude_m).size(),
+                 core::VirtualField(s.angle_aware.target, s.angle_aware.altitude_m).size() * 4 / 1000000);
+  }
+  core::AngleAwareCoordinatorCore core(s.angle_aware, s.angle_points);
+  record::RunRecorder recorder(options_.out_dir, n, core.J0(), s.angle_aware.exact_field);
   const auto snapshots = mission::SnapshotTicks(s);
+  const auto angle_ticks = mission::AngleTicks(s);
   const std::int64_t map_every = std::max<std::int64_t>(1, std::llround(s.map_period_s / dt));
 
   dds::Participant participant(domain, "vantage-coordinator", options_.transport);
@@ -42,6 +48,8 @@ int CoordinatorNode::Run() {
   dds::Writer<msg::MissionPubSubType> mission_writer(participant, dds::topic::kMission, dds::qos::Mission());
   dds::Writer<msg::ImportancePatchPubSubType> patch_writer(participant, dds::topic::kImportancePatch,
                                                            dds::qos::Lockstep());
+  dds::Writer<msg::CoverageTermsPubSubType> terms_writer(participant, dds::topic::kCoverageTerms,
+                                                         dds::qos::Lockstep());
   dds::Writer<msg::ImportanceMapPubSubType> map_writer(participant, dds::topic::kImportanceMap,
                                                        dds::qos::ImportanceMap());
   dds::Writer<msg::MetricsPubSubType> metrics_writer(participant, dds::topic::kMetrics, dds::qos::Metrics());
@@ -71,9 +79,9 @@ int CoordinatorNode::Run() {
     msg::ImportanceMap mm;
     mm.tick(tick);
     mm.t_s(tick * dt);
-    mm.nx(core.importance().grid().nx());
-    mm.ny(core.importance().grid().ny());
-    mm.psi(std::vector<double>(core.importance().psi().begin(), core.importance().psi().end()));
+    mm.nx(core.grid().nx());
+    mm.ny(core.grid().ny());
+    mm.psi(core.PsiSnapshot());
     map_writer.Write(mm);
   };
   dds::MetricsData metrics;
@@ -88,14 +96,18 @@ int CoordinatorNode::Run() {
     metrics.state = state;
     metrics_writer.Write(dds::ToMsg(metrics));
   };
-  publish_patches(0, s.angle_aware.starts);  // p_{−1} := p_0
-  publish_map(0);
+  if (!core.sends_terms()) publish_patches(0, s.angle_aware.starts);  // p_{−1} := p_0
+  // Exact φ takes 30 ms to compress into a map: then only at the snapshot times.
+  const bool maps = !s.angle_aware.exact_field;
+  if (maps) publish_map(0);
   publish_metrics(0, dds::RunState::kWaiting, 0.0);
 
   std::map<std::int64_t, std::map<int, dds::AgentStateData>> states;  // tick → drone → state
   record::TickRow pending;  // row k−1, waiting for the diagnostics of step k−1
   pending.drones.resize(n);
   std::int64_t next = 0;
+  std::vector<core::Peer> live(n);
+  core::CoordinatorTick tick_out;
   std::optional<Clock::time_point> first_tick;
   auto last_progress = Clock::now();
   auto last_metrics = Clock::now();
@@ -106,6 +118,8 @@ int CoordinatorNode::Run() {
         std::chrono::duration<double>((first_tick ? *first_tick : now) - started).count();
     recorder.WriteSummary({{"mode", "multi_process"},
                            {"scenario", s.name},
+                           {"field", s.angle_aware.exact_field ? "exact" : "compressed"},
+                           {"controller", s.angle_aware.angle_blind ? "angle_blind" : "angle_aware"},
                            {"mission_id", m.mission_id()},
                            {"drones", n},
                            {"ticks", K},
@@ -152,12 +166,12 @@ int CoordinatorNode::Run() {
         }
         recorder.Append(pending);
       }
-      if (snapshots.count(k)) {
-        recorder.Snapshot(k, k * dt, core.importance().grid(), core.importance().psi(), p);
-      }
+      if (snapshots.count(k)) recorder.Snapshot(k, k * dt, core.grid(), core.PsiSnapshot(), p);
+      if (angle_ticks.count(k)) recorder.AngleRecord(k * dt, core.probe());
       if (k == K) {
         recorder.Finish(K, K * dt, core.J(), p);
-        publish_map(K);
+        if (s.angle_aware.exact_field) recorder.FinalShare(core.Share5dBelow());
+        if (maps) publish_map(K);
         next = K;
         finish(true, "mission complete");
         metrics_writer.WaitForAcks(std::chrono::milliseconds(200));
@@ -168,14 +182,20 @@ int CoordinatorNode::Run() {
       pending.tick = k;
       pending.t_s = k * dt;
       pending.j = core.J();
+      pending.share_5d = core.Share5dBelow();
+      for (int i = 0; i < n; ++i) live[i] = {i + 1, p[i]};
+      core.Tick(live, &tick_out);
       for (int i = 0; i < n; ++i) {
         pending.drones[i] = record::DroneRow{};
         pending.drones[i].p = p[i];
-        pending.drones[i].j_near = core.JNear(p[i]);
+        pending.drones[i].j_near = tick_out.j_near[i];
       }
-      core.Fold(p);
-      publish_patches(k + 1, p);
-      if ((k + 1) % map_every == 0) publish_map(k + 1);
+      if (core.sends_terms()) {  // the agents' step k waits for these
+        for (int i = 0; i < n; ++i) terms_writer.Write(dds::ToMsg(dds::TermsData{i + 1, k, tick_out.terms[i]}));
+      } else {
+        publish_patches(k + 1, p);
+      }
+      if (maps && (k + 1) % map_every == 0) publish_map(k + 1);
       states.erase(states.begin(), std::next(it));
       next = k + 1;
       last_progress = Clock::now();

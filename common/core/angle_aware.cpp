@@ -1,6 +1,7 @@
 #include "common/core/angle_aware.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -39,23 +40,70 @@ Vec2 StepKinematics(const Vec2& p, const Vec2& u, double speed_limit_mps, double
   return p + v * dt_s;
 }
 
-AngleAwareCoordinatorCore::AngleAwareCoordinatorCore(const AngleAwareSetup& setup)
+CompressedImportance MakeGroundImportance(const AngleAwareSetup& setup) {
+  const VirtualField field(setup.target, setup.altitude_m);
+  const Grid2D grid = MakeFieldGrid(setup);
+  std::vector<double> psi(static_cast<std::size_t>(grid.size()), 0.0);
+  const double weight = static_cast<double>(field.layers());
+  for (int iy = 0; iy < field.ny(); ++iy) {
+    const int row = grid.RowOf(field.CentreY(iy));
+    for (int ix = 0; ix < field.nx(); ++ix) {
+      const int col = grid.ColumnOf(field.CentreX(ix));
+      if (row < 0 || col < 0) {
+        throw std::invalid_argument("the target box reaches outside the drone field");
+      }
+      psi[grid.Index(col, row)] += weight;
+    }
+  }
+  return CompressedImportance(grid, std::move(psi), field.cell_volume());
+}
+
+AngleAwareCoordinatorCore::AngleAwareCoordinatorCore(const AngleAwareSetup& setup,
+                                                     std::span<const Vec3> angle_points)
     : setup_(setup),
-      psi_(MakeInitialImportance(setup)),
-      j0_(psi_.J()),
-      patch_radius_(PatchRadius(setup)) {}
+      grid_(MakeFieldGrid(setup)),
+      probe_(VirtualField(setup.target, setup.altitude_m), angle_points),
+      patch_radius_(PatchRadius(setup)) {
+  if (setup.exact_field) {
+    phi_.emplace(VirtualField(setup.target, setup.altitude_m), 1.0f);
+  } else {
+    psi_.emplace(MakeInitialImportance(setup));
+  }
+  if (setup.angle_blind) ground_.emplace(MakeGroundImportance(setup));
+  j0_ = J();
+}
+
+double AngleAwareCoordinatorCore::J() const { return phi_ ? phi_->J() : psi_->J(); }
 
 PsiPatch AngleAwareCoordinatorCore::PatchAround(const Vec2& centre) const {
-  return psi_.Cut(psi_.grid().WindowAround(centre, patch_radius_));
+  const CompressedImportance& control = ground_ ? *ground_ : *psi_;
+  return control.Cut(grid_.WindowAround(centre, patch_radius_));
 }
 
-void AngleAwareCoordinatorCore::Fold(std::span<const Vec2> live_cameras) {
+void AngleAwareCoordinatorCore::Tick(std::span<const Peer> live, CoordinatorTick* out) {
   const CoverageParams& c = setup_.controller.coverage;
-  psi_.Fold(live_cameras, c.sigma_m, c.delta, setup_.dt_s);
+  cameras_.clear();
+  for (const Peer& d : live) cameras_.push_back(d.p);
+  out->terms.clear();
+  out->j_near.clear();
+  if (phi_) {
+    phi_->Step(live, c, setup_.dt_s, sends_terms() ? &out->terms : nullptr, &out->j_near);
+  } else {
+    for (const Vec2& p : cameras_) out->j_near.push_back(psi_->SumWithin(p, 2.0 * c.sigma_m));
+    psi_->Fold(cameras_, c.sigma_m, c.delta, setup_.dt_s);
+  }
+  if (ground_) ground_->Fold(cameras_, c.sigma_m, c.delta, setup_.dt_s);
+  probe_.Fold(cameras_, c.sigma_m, c.delta, setup_.dt_s);
 }
 
-double AngleAwareCoordinatorCore::JNear(const Vec2& p) const {
-  return psi_.SumWithin(p, 2.0 * setup_.controller.coverage.sigma_m);
+std::vector<double> AngleAwareCoordinatorCore::PsiSnapshot() const {
+  if (phi_) return phi_->Compress(grid_);
+  return std::vector<double>(psi_->psi().begin(), psi_->psi().end());
+}
+
+double AngleAwareCoordinatorCore::Share5dBelow() const {
+  if (!phi_) return std::numeric_limits<double>::quiet_NaN();
+  return static_cast<double>(phi_->below_count()) / static_cast<double>(phi_->size());
 }
 
 AngleAwareAgentCore::AngleAwareAgentCore(const AngleAwareSetup& setup, int id)
@@ -66,6 +114,11 @@ AngleAwareAgentCore::AngleAwareAgentCore(const AngleAwareSetup& setup, int id)
 ControlResult AngleAwareAgentCore::Step(const Vec2& p, std::span<const Peer> peers,
                                         std::span<const Vec2> obstacles, const PsiView& psi) {
   return ComputeControl(grid_, psi, id_, p, peers, obstacles, params_, Vec2::Zero(), &scratch_);
+}
+
+ControlResult AngleAwareAgentCore::StepWithTerms(const Vec2& p, std::span<const Vec2> obstacles,
+                                                 const CoverageTerms& terms) const {
+  return SolveControl(terms, p, obstacles, params_, Vec2::Zero());
 }
 
 }  // namespace vantage::core

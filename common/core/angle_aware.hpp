@@ -11,7 +11,11 @@
 #include <span>
 #include <vector>
 
+#include <optional>
+
+#include "common/core/angle_probe.hpp"
 #include "common/core/controller.hpp"
+#include "common/core/exact_field.hpp"
 #include "common/core/importance.hpp"
 #include "common/core/virtual_field.hpp"
 
@@ -26,6 +30,12 @@ struct AngleAwareSetup {
   double dt_s = 0.05;
   std::int64_t ticks = 0;      ///< K: commands u_0 … u_{K−1}
   std::vector<Vec2> starts;    ///< p_0 per drone (id = index + 1)
+  /// Exact mode: the coordinator owns φ over every 5-D cell and sends each agent the terms of
+  /// (5); otherwise the compressed ψ of Section V and patches of it.
+  bool exact_field = false;
+  /// The angle-blind baseline: the agents' QP runs on a 2-D field of the ground, each ground
+  /// cell seen from straight above (ζ(q) = (x, y)); the mission is still scored on the 5-D field.
+  bool angle_blind = false;
 };
 
 /// The drone-field grid 𝒳 of the setup.
@@ -43,27 +53,55 @@ double PatchRadius(const AngleAwareSetup& setup);
 /// A non-finite command counts as zero (the drone hovers).
 Vec2 StepKinematics(const Vec2& p, const Vec2& u, double speed_limit_mps, double dt_s);
 
-/// The coordinator's share: ψ, J, the patches, the fold.
+/// What the coordinator computes in one tick, before folding p_k in.
+struct CoordinatorTick {
+  std::vector<CoverageTerms> terms;  ///< exact, angle-aware mode: the terms of (5) per drone
+  std::vector<double> j_near;        ///< J_near per drone (Section VI), on the scoring field
+};
+
+/// The coordinator's share: the importance fields, J, the patches or terms, the fold.
+///
+/// Fields by mode: the scoring field (J, J_near, ψ maps) is the compressed ψ of (6), or φ in
+/// exact mode. The agents' controller reads the compressed ψ (patches), the 2-D ground field in
+/// the angle-blind baseline (patches), or, in exact angle-aware mode, the terms of (5) computed
+/// here from φ. Every field folds the same live cameras each tick.
 class AngleAwareCoordinatorCore {
  public:
-  explicit AngleAwareCoordinatorCore(const AngleAwareSetup& setup);
+  /// `angle_points`: target points whose φ over every angle is tracked (Fig. 4).
+  explicit AngleAwareCoordinatorCore(const AngleAwareSetup& setup,
+                                     std::span<const Vec3> angle_points = {});
 
-  double J() const { return psi_.J(); }
+  double J() const;
   double J0() const { return j0_; }
-  const CompressedImportance& importance() const { return psi_; }
-  /// The patch of the current ψ around `centre` (an agent's last known position).
+  const Grid2D& grid() const { return grid_; }
+  /// True when the agents get terms of (5) rather than patches.
+  bool sends_terms() const { return setup_.exact_field && !setup_.angle_blind; }
+  /// The patch of the controller's field around `centre` (an agent's last known position).
   PsiPatch PatchAround(const Vec2& centre) const;
-  /// Folds one tick of the live cameras' positions into ψ.
-  void Fold(std::span<const Vec2> live_cameras);
-  /// J_near of Section VI: Σ ψ_k·A within 2σ of p.
-  double JNear(const Vec2& p) const;
+  /// Tick k with the live drones at p_k: the terms and J_near from the fields before the fold,
+  /// then every field folds p_k.
+  void Tick(std::span<const Peer> live, CoordinatorTick* out);
+  /// ψ over the drone grid from the scoring field (a copy, or φ compressed by (6)).
+  std::vector<double> PsiSnapshot() const;
+  /// Exact mode: the share of all 5-D cells with φ < 0.1; compressed mode: NaN.
+  double Share5dBelow() const;
+  const AngleProbe& probe() const { return probe_; }
 
  private:
   AngleAwareSetup setup_;
-  CompressedImportance psi_;
-  double j0_;
+  Grid2D grid_;
+  std::optional<CompressedImportance> psi_;     // compressed 5-D ψ
+  std::optional<CompressedImportance> ground_;  // angle-blind: the 2-D ground field
+  std::optional<ExactImportance> phi_;          // exact φ
+  AngleProbe probe_;
+  double j0_ = 0.0;
   double patch_radius_;
+  std::vector<Vec2> cameras_;
 };
+
+/// The angle-blind baseline's field: each ground cell (x, y) of the target seen from straight
+/// above, weighted by the number of (z, θh, θv) cells so that Σψ(0) = m as for (6).
+CompressedImportance MakeGroundImportance(const AngleAwareSetup& setup);
 
 /// One agent's controller state (scratch only; the controller itself is stateless).
 class AngleAwareAgentCore {
@@ -74,6 +112,9 @@ class AngleAwareAgentCore {
   /// `obstacles`, from ψ_k as seen through `psi`.
   ControlResult Step(const Vec2& p, std::span<const Peer> peers, std::span<const Vec2> obstacles,
                      const PsiView& psi);
+  /// u_k from the terms of (5) the coordinator computed (exact mode).
+  ControlResult StepWithTerms(const Vec2& p, std::span<const Vec2> obstacles,
+                              const CoverageTerms& terms) const;
 
  private:
   int id_;

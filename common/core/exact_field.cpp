@@ -53,22 +53,30 @@ void GaussianRun(double first, double step, double centre, double sigma, int n, 
 // Per-column accumulators of one drone's disc in one layer: the row loops add into them
 // (no horizontal reduction per row, which cost more than the row's arithmetic) and the disc is
 // reduced once, into double.
+// cond ? v : 0 as a bit mask (vectorises; a conditional or a bool-to-float cast does not).
+inline float KeepIf(bool cond, float v) {
+  const std::uint32_t keep = 0u - static_cast<std::uint32_t>(cond);
+  return std::bit_cast<float>(std::bit_cast<std::uint32_t>(v) & keep);
+}
+
 struct ColumnSums {
-  std::vector<float> h, h2, dx, dy, drop;
+  std::vector<float> h, h2, dx, dy, drop, near;
   std::vector<int> crossed;
-  explicit ColumnSums(int n) : h(n), h2(n), dx(n), dy(n), drop(n), crossed(n) {}
+  explicit ColumnSums(int n) : h(n), h2(n), dx(n), dy(n), drop(n), near(n), crossed(n) {}
 };
 
 // The inner loops over one row's cells [lo, hi) of one drone (h = gx·g_row, dy = ζ_y − p_y):
 // the sums of (5) from φ, and with the decay, φ ← φ·exp(−rate·h). Compiled for AVX2 and for
 // baseline x86-64, picked at load time (target_clones); plain IEEE float, no contraction.
 [[gnu::target_clones("avx2", "default")]] void SumRow(const float* phi, const float* gx, const float* dx,
-                                                      float g_row, float dy, int lo, int hi,
-                                                      ColumnSums* acc) {
+                                                      float g_row, float dy, float near_r2, int lo,
+                                                      int hi, ColumnSums* acc) {
   float* ah = acc->h.data();
   float* ah2 = acc->h2.data();
   float* adx = acc->dx.data();
   float* ady = acc->dy.data();
+  float* anear = acc->near.data();
+  const float dy2 = dy * dy;
 #pragma omp simd
   for (int k = lo; k < hi; ++k) {
     const float h = gx[k] * g_row;
@@ -77,18 +85,21 @@ struct ColumnSums {
     ah2[k] += h * hphi;
     adx[k] += dx[k] * hphi;
     ady[k] += dy * hphi;
+    anear[k] += KeepIf(dx[k] * dx[k] + dy2 < near_r2, phi[k]);
   }
 }
 
 [[gnu::target_clones("avx2", "default")]] void SumDecayRow(float* phi, const float* gx, const float* dx,
-                                                           float g_row, float dy, float rate, int lo,
-                                                           int hi, ColumnSums* acc) {
+                                                           float g_row, float dy, float near_r2, float rate,
+                                                           int lo, int hi, ColumnSums* acc) {
   float* ah = acc->h.data();
   float* ah2 = acc->h2.data();
   float* adx = acc->dx.data();
   float* ady = acc->dy.data();
+  float* anear = acc->near.data();
   float* adrop = acc->drop.data();
   int* acr = acc->crossed.data();
+  const float dy2 = dy * dy;
 #pragma omp simd
   for (int k = lo; k < hi; ++k) {
     const float h = gx[k] * g_row;
@@ -98,6 +109,7 @@ struct ColumnSums {
     ah2[k] += h * hphi;
     adx[k] += dx[k] * hphi;
     ady[k] += dy * hphi;
+    anear[k] += KeepIf(dx[k] * dx[k] + dy2 < near_r2, old);
     const float next = FlushTiny(old * ExpNegSmall(rate * h));
     adrop[k] += old - next;
     acr[k] += (old >= ExactImportance::kWellObserved) & (next < ExactImportance::kWellObserved);
@@ -106,12 +118,13 @@ struct ColumnSums {
 }
 
 // The same with std::exp, for rates beyond the polynomial's range (δ·dt > 0.35).
-void SumDecayRowExp(float* phi, const float* gx, const float* dx, float g_row, float dy, float rate,
-                    int lo, int hi, ColumnSums* acc) {
+void SumDecayRowExp(float* phi, const float* gx, const float* dx, float g_row, float dy,
+                    float near_r2, float rate, int lo, int hi, ColumnSums* acc) {
   for (int k = lo; k < hi; ++k) {
     const float h = gx[k] * g_row;
     const float old = phi[k];
     const float hphi = h * old;
+    acc->near[k] += KeepIf(dx[k] * dx[k] + dy * dy < near_r2, old);
     acc->h[k] += hphi;
     acc->h2[k] += h * hphi;
     acc->dx[k] += dx[k] * hphi;
@@ -151,18 +164,35 @@ double ExactImportance::Recount() {
 }
 
 void ExactImportance::Step(std::span<const Peer> drones, const CoverageParams& params, double dt_s,
-                           std::vector<CoverageTerms>* terms) {
-  Pass<true>(drones, params, dt_s, terms);
+                           std::vector<CoverageTerms>* terms, std::vector<double>* near) {
+  Pass<true>(drones, params, dt_s, terms, near);
 }
 
 void ExactImportance::Terms(std::span<const Peer> drones, const CoverageParams& params,
                             std::vector<CoverageTerms>* terms) {
-  Pass<false>(drones, params, 0.0, terms);
+  Pass<false>(drones, params, 0.0, terms, nullptr);
+}
+
+std::vector<double> ExactImportance::Compress(const Grid2D& grid) const {
+  std::vector<double> psi(static_cast<std::size_t>(grid.size()), 0.0);
+  std::vector<int> col(field_.nx()), row(field_.ny());
+  for (int layer = 0; layer < field_.layers(); ++layer) {
+    const Vec2 off = offsets_[layer];
+    for (int ix = 0; ix < field_.nx(); ++ix) col[ix] = grid.ColumnOf(field_.CentreX(ix) - off.x());
+    for (int iy = 0; iy < field_.ny(); ++iy) row[iy] = grid.RowOf(field_.CentreY(iy) - off.y());
+    for (int iy = 0; iy < field_.ny(); ++iy) {
+      if (row[iy] < 0) continue;
+      for (int ix = 0; ix < field_.nx(); ++ix) {
+        if (col[ix] >= 0) psi[grid.Index(col[ix], row[iy])] += At(ix, iy, layer);
+      }
+    }
+  }
+  return psi;
 }
 
 template <bool kDecay>
 void ExactImportance::Pass(std::span<const Peer> drones, const CoverageParams& params, double dt_s,
-                           std::vector<CoverageTerms>* terms) {
+                           std::vector<CoverageTerms>* terms, std::vector<double>* near) {
   const int n = static_cast<int>(drones.size());
   const int nx = field_.nx(), ny = field_.ny();
   const double cx = field_.spec().cell_x_m, cy = field_.spec().cell_y_m;
@@ -170,8 +200,9 @@ void ExactImportance::Pass(std::span<const Peer> drones, const CoverageParams& p
   const double r = params.truncation_radius_m;
   const float rate = static_cast<float>(params.delta * dt_s);
   const bool use_poly = rate <= 0.35f;
+  const float near_r2 = static_cast<float>(4.0 * params.sigma_m * params.sigma_m);  // J_near: 2σ
   struct Sums {
-    double h = 0, h2 = 0, dx = 0, dy = 0;
+    double h = 0, h2 = 0, dx = 0, dy = 0, near = 0;
     std::int64_t cells = 0;
   };
   std::vector<Sums> sums(n);
@@ -253,11 +284,11 @@ void ExactImportance::Pass(std::span<const Peer> drones, const CoverageParams& p
         const float g_row = gy[iy - iy0];
         const float dyf = static_cast<float>(dy);
         if (!kDecay) {
-          SumRow(row, gx.data(), dxs.data(), g_row, dyf, lo, hi, &col);
+          SumRow(row, gx.data(), dxs.data(), g_row, dyf, near_r2, lo, hi, &col);
         } else if (use_poly) {
-          SumDecayRow(row, gx.data(), dxs.data(), g_row, dyf, rate, lo, hi, &col);
+          SumDecayRow(row, gx.data(), dxs.data(), g_row, dyf, near_r2, rate, lo, hi, &col);
         } else {
-          SumDecayRowExp(row, gx.data(), dxs.data(), g_row, dyf, rate, lo, hi, &col);
+          SumDecayRowExp(row, gx.data(), dxs.data(), g_row, dyf, near_r2, rate, lo, hi, &col);
         }
         acc.cells += hi - lo;
       }
@@ -267,9 +298,10 @@ void ExactImportance::Pass(std::span<const Peer> drones, const CoverageParams& p
         acc.h2 += col.h2[ix];
         acc.dx += col.dx[ix];
         acc.dy += col.dy[ix];
+        acc.near += col.near[ix];
         j_drop += col.drop[ix];
         newly_below += col.crossed[ix];
-        col.h[ix] = col.h2[ix] = col.dx[ix] = col.dy[ix] = col.drop[ix] = 0.0f;
+        col.h[ix] = col.h2[ix] = col.dx[ix] = col.dy[ix] = col.drop[ix] = col.near[ix] = 0.0f;
         col.crossed[ix] = 0;
       }
     }
@@ -277,6 +309,10 @@ void ExactImportance::Pass(std::span<const Peer> drones, const CoverageParams& p
   if (kDecay) {
     j_ = std::max(0.0, j_ - j_drop * field_.cell_volume());
     below_ += newly_below;
+  }
+  if (near) {
+    near->clear();
+    for (int i = 0; i < n; ++i) near->push_back(sums[i].near * field_.cell_volume());
   }
   if (terms) {
     terms->clear();

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "common/core/coverage.hpp"
+#include "common/core/geometry.hpp"
 #include "common/core/virtual_field.hpp"
 
 namespace vantage::core {
@@ -48,17 +49,20 @@ class ExactImportance {
 
   /// One tick: terms of (5) for every drone of `drones` (their positions p_k) over its 𝒱_i
   /// within the truncation radius, from φ_k; then φ_{k+1} = φ_k·exp(−δ·dt·max_i h). `terms`
-  /// gets one entry per drone, in order.
+  /// gets one entry per drone, in order; `near` (optional) each drone's J_near: Σ φ·A over its
+  /// own cells within 2σ (Section VI), from φ_k.
   void Step(std::span<const Peer> drones, const CoverageParams& params, double dt_s,
-            std::vector<CoverageTerms>* terms);
+            std::vector<CoverageTerms>* terms, std::vector<double>* near = nullptr);
   /// The terms of (5) alone (φ unchanged).
   void Terms(std::span<const Peer> drones, const CoverageParams& params,
              std::vector<CoverageTerms>* terms);
+  /// ψ of (6) from the current φ: Σ φ_j over the cells whose ζ falls in each drone-field cell.
+  std::vector<double> Compress(const Grid2D& grid) const;
 
  private:
   template <bool kDecay>
   void Pass(std::span<const Peer> drones, const CoverageParams& params, double dt_s,
-            std::vector<CoverageTerms>* terms);
+            std::vector<CoverageTerms>* terms, std::vector<double>* near);
 
   VirtualField field_;
   std::vector<float> phi_;

@@ -91,6 +91,38 @@ msg::ImportancePatch ToMsg(const PatchData& d) {
   return m;
 }
 
+msg::CoverageTerms ToMsg(const TermsData& d) {
+  msg::CoverageTerms m;
+  m.drone_id(static_cast<uint16_t>(d.drone_id));
+  m.tick(d.tick);
+  m.xi1_x(d.terms.xi1.x());
+  m.xi1_y(d.terms.xi1.y());
+  m.xi2(d.terms.xi2);
+  m.importance(d.terms.I);
+  m.cells(d.terms.cells);
+  return m;
+}
+
+std::optional<TermsData> FromMsg(const msg::CoverageTerms& m, const Limits& lim, std::string* why) {
+  if (!CheckId(m.drone_id(), lim, why) || !CheckTick(m.tick(), 0, lim, why) ||
+      !CheckValue(m.xi1_x(), 1e300, "xi1_x", why) || !CheckValue(m.xi1_y(), 1e300, "xi1_y", why) ||
+      !CheckValue(m.xi2(), 1e300, "xi2", why) || !CheckValue(m.importance(), 1e300, "importance", why)) {
+    return std::nullopt;
+  }
+  if (m.importance() < 0.0 || m.cells() < 0) {
+    Fail(why, "importance or cells negative");
+    return std::nullopt;
+  }
+  TermsData d;
+  d.drone_id = m.drone_id();
+  d.tick = m.tick();
+  d.terms.xi1 = {m.xi1_x(), m.xi1_y()};
+  d.terms.xi2 = m.xi2();
+  d.terms.I = m.importance();
+  d.terms.cells = m.cells();
+  return d;
+}
+
 msg::Metrics ToMsg(const MetricsData& d) {
   msg::Metrics m;
   m.tick(d.tick);

@@ -52,6 +52,12 @@ struct PatchData {
   core::PsiPatch patch;
 };
 
+struct TermsData {
+  int drone_id = 0;
+  std::int64_t tick = 0;
+  core::CoverageTerms terms;
+};
+
 struct MetricsData {
   std::int64_t tick = 0;
   std::int64_t ticks_total = 0;
@@ -74,6 +80,7 @@ msg::Pose ToMsg(const PoseData& d);
 msg::AgentState ToMsg(const AgentStateData& d);
 msg::VelocityCmd ToMsg(const CommandData& d);
 msg::ImportancePatch ToMsg(const PatchData& d);
+msg::CoverageTerms ToMsg(const TermsData& d);
 msg::Metrics ToMsg(const MetricsData& d);
 msg::Clock ToMsg(const ClockData& d);
 
@@ -91,6 +98,7 @@ std::optional<PoseData> FromMsg(const msg::Pose& m, const Limits& lim, std::stri
 std::optional<AgentStateData> FromMsg(const msg::AgentState& m, const Limits& lim, std::string* why);
 std::optional<CommandData> FromMsg(const msg::VelocityCmd& m, const Limits& lim, std::string* why);
 std::optional<PatchData> FromMsg(const msg::ImportancePatch& m, const Limits& lim, std::string* why);
+std::optional<TermsData> FromMsg(const msg::CoverageTerms& m, const Limits& lim, std::string* why);
 std::optional<MetricsData> FromMsg(const msg::Metrics& m, std::string* why);
 std::optional<ClockData> FromMsg(const msg::Clock& m, std::string* why);
 

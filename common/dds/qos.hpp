@@ -40,6 +40,7 @@ inline const std::string kPose = "vantage/pose";
 inline const std::string kAgentState = "vantage/agent_state";
 inline const std::string kVelocityCmd = "vantage/velocity_cmd";
 inline const std::string kImportancePatch = "vantage/importance_patch";
+inline const std::string kCoverageTerms = "vantage/coverage_terms";
 inline const std::string kImportanceMap = "vantage/importance_map";
 inline const std::string kMetrics = "vantage/metrics";
 }  // namespace topic

@@ -1,6 +1,6 @@
 # Shimizu et al. 2022, Section VI: three drones photograph a 2 m × 2 m × 0.5 m target box from
 # every viewing angle. Every value is the paper's unless a comment says the paper leaves it
-# open. Override any key on the command line: vantage-launch FILE --set controller.sigma_m=0.2
+# open. Override any key on the command line: vantage-launch FILE --set coverage.sigma_m=0.2
 name: angle_aware_paper
 mission: angle_aware
 
@@ -23,7 +23,7 @@ drones:
     - [-1.0, -0.2]
     - [0.0, 0.5]
 
-field:                   # the drone field P: 3 m × 3 m, l = 100 × 100 = 10^4 squares of 0.03 m
+drone_field:             # the drone field P: 3 m × 3 m, l = 100 × 100 = 10^4 squares of 0.03 m
   x_m: [-1.5, 1.5]
   y_m: [-1.5, 1.5]
   cell_m: 0.03
@@ -40,7 +40,7 @@ target:                  # the target field B and the viewing angles: m = 100·1
   cell_theta_h_rad: pi/30
   cell_theta_v_rad: pi/30  # A = 4π²/9·10⁻⁷ m³rad²
 
-controller:
+coverage:
   sigma_m: 0.1
   epsilon: 1.0e-4
   gamma: 0.1

@@ -76,10 +76,11 @@ void BM_CoordinatorTick(benchmark::State& state) {
   // Everything the coordinator does per tick: J, J_near ×3, fold, three patches.
   const AngleAwareSetup s = vantage::testing::PaperSetup();
   AngleAwareCoordinatorCore c(s);
+  const std::vector<Peer> live = {{1, s.starts[0]}, {2, s.starts[1]}, {3, s.starts[2]}};
+  CoordinatorTick out;
   for (auto _ : state) {
     double j = c.J();
-    for (const Vec2& p : s.starts) j += c.JNear(p);
-    c.Fold(s.starts);
+    c.Tick(live, &out);
     for (const Vec2& p : s.starts) benchmark::DoNotOptimize(c.PatchAround(p));
     benchmark::DoNotOptimize(j);
   }

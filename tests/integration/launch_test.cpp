@@ -152,11 +152,11 @@ TEST(Launch, ShortPaperRunAsProcessesMatchesTheInProcessRunTickForTick) {
 
 TEST(Launch, BadScenarioIsRefusedBeforeAnythingStarts) {
   const std::string dir = TempDir("bad");
-  const Proc p = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--set", "controller.sigma_m=-0.1"},
+  const Proc p = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--set", "coverage.sigma_m=-0.1"},
                        dir + ".out");
   EXPECT_EQ(Wait(p, std::chrono::seconds(30)), 2);
   const std::string out = Slurp(dir + ".out");
-  EXPECT_NE(out.find("angle_aware_paper.yaml: controller.sigma_m: -0.1: must be > 0"), std::string::npos) << out;
+  EXPECT_NE(out.find("angle_aware_paper.yaml: coverage.sigma_m: -0.1: must be > 0"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir + "/logs/coordinator.log"));  // no process was started
   const Proc q = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--set", "drones.count=2", "--set",
                         "drones.start=[[0,0],[0.2,0]]"},

@@ -53,8 +53,10 @@ TEST(ExactField, StepIsTheExactExponentialOfTheNearestDroneWithinTheRadius) {
   const std::vector<Peer> drones = {{1, {0.1, 0.0}}, {2, {-0.3, 0.25}}};
   const CoverageParams params = Params(f, 0.6);
   std::vector<CoverageTerms> terms;
-  phi.Step(drones, params, 0.05, &terms);
+  std::vector<double> near;
+  phi.Step(drones, params, 0.05, &terms, &near);
   int changed = 0;
+  std::vector<double> near_expect(2, 0.0);
   for (int layer = 0; layer < f.layers(); ++layer)
     for (int iy = 0; iy < f.ny(); ++iy)
       for (int ix = 0; ix < f.nx(); ++ix) {
@@ -65,12 +67,19 @@ TEST(ExactField, StepIsTheExactExponentialOfTheNearestDroneWithinTheRadius) {
           dmin = std::min(dmin, (d.p - z).norm());
         }
         const double expect = dmin <= 0.6 ? std::exp(-5.0 * 0.05 * h) : 1.0;
+        // J_near (Section VI): φ before the step (1 here) over the drone's own cells within 2σ.
+        const int owner = (drones[0].p - z).norm() <= (drones[1].p - z).norm() ? 0 : 1;
+        if ((drones[owner].p - z).norm() < 0.2) near_expect[owner] += f.cell_volume();
         ASSERT_NEAR(phi.At(ix, iy, layer), expect, 2e-7) << ix << "," << iy << "," << layer;
         changed += dmin <= 0.6;
       }
   EXPECT_GT(changed, 1000);
   // Every cell within r of a drone is counted by exactly one drone.
   EXPECT_EQ(terms[0].cells + terms[1].cells, changed);
+  ASSERT_EQ(near.size(), 2u);
+  EXPECT_NEAR(near[0], near_expect[0], 1e-6 * near_expect[0]);
+  EXPECT_NEAR(near[1], near_expect[1], 1e-6 * near_expect[1]);
+  EXPECT_GT(near_expect[0], 0.0);
 }
 
 TEST(ExactField, Xi1IsTheGradientOfIAndXi2ItsDefinition) {

@@ -42,7 +42,7 @@ TEST(Scenario, PaperFileHoldsThePapersNumbers) {
 }
 
 TEST(Scenario, EffectiveTextRoundTrips) {
-  const Scenario a = LoadScenarioFile(kPaper, {"controller.sigma_m=0.12", "time.duration_s=20"});
+  const Scenario a = LoadScenarioFile(kPaper, {"coverage.sigma_m=0.12", "time.duration_s=20"});
   EXPECT_EQ(a.angle_aware.controller.coverage.sigma_m, 0.12);
   const Scenario b = LoadScenarioText(a.yaml, "mission topic");
   EXPECT_EQ(b.yaml, a.yaml);
@@ -75,37 +75,39 @@ struct BadCase {
 
 TEST(Scenario, RefusesBadInputNamingFileKeyValueAndReason) {
   const std::vector<BadCase> cases = {
-      {"controller: {sigma_m: -0.1}", {}, "test.yaml: controller.sigma_m: -0.1: must be > 0"},
-      {"controller: {sigma_m: 0}", {}, "controller.sigma_m: 0: must be > 0"},
+      {"coverage: {sigma_m: -0.1}", {}, "test.yaml: coverage.sigma_m: -0.1: must be > 0"},
+      {"coverage: {sigma_m: 0}", {}, "coverage.sigma_m: 0: must be > 0"},
       {"time: {dt_s: 0}", {}, "time.dt_s: 0: must be > 0"},
       {"time: {dt_s: -1}", {}, "time.dt_s: -1: must be > 0"},
       {"drones: {count: 0}", {}, "drones.count: 0: need at least one drone"},
       {"drones: {start: []}", {}, "need at least one drone"},
       {"drones: {start: [[2.0, 0.0]]}", {}, "drones.start[0]: [2, 0]: outside the drone field"},
       {"drones: {start: [[0.0, 0.0], [0.3, 0.0]]}", {}, "drones.start[1]: [0.3, 0]: only 0.3 m from drone 1"},
-      {"controler: {sigma_m: 0.1}", {}, "controler: {sigma_m: 0.1}: unknown key"},
-      {"controller: {sigma: 0.1}", {}, "controller.sigma: 0.1: unknown key"},
-      {"controller: {sigma_m: fast}", {}, "controller.sigma_m: fast: must be a number"},
-      {"controller: {sigma_m: [1, 2]}", {}, "controller.sigma_m: [1, 2]: must be a number"},
-      {"controller: 3", {}, "controller: 3: must be a mapping"},
+      {"coverag: {sigma_m: 0.1}", {}, "coverag: {sigma_m: 0.1}: unknown key"},
+      {"coverage: {sigma: 0.1}", {}, "coverage.sigma: 0.1: unknown key (known here: a, delta, epsilon"},
+      {"field: exact2", {}, "field: exact2: must be one of: compressed, exact"},
+      {"controller: blind", {}, "controller: blind: must be one of: angle_aware, angle_blind"},
+      {"coverage: {sigma_m: fast}", {}, "coverage.sigma_m: fast: must be a number"},
+      {"coverage: {sigma_m: [1, 2]}", {}, "coverage.sigma_m: [1, 2]: must be a number"},
+      {"coverage: 3", {}, "coverage: 3: must be a mapping"},
       {"drones: {count: 2.5}", {}, "drones.count: 2.5: must be an integer"},
       {"safety: {boundary: maybe}", {}, "safety.boundary: maybe: must be true or false"},
       {"safety: {collision_mode: closest}", {}, "must be one of: all_in_range, nearest"},
       {"time: {duration_s: 1.01}", {}, "time.duration_s: 1.01: must be a whole number of steps"},
-      {"field: {cell_m: 0.07}", {}, "field.cell_m: 0.07:"},
-      {"field: {x_m: [1, -1]}", {}, "field.x_m: [1, -1]: low must be below high"},
+      {"drone_field: {cell_m: 0.07}", {}, "drone_field.cell_m: 0.07:"},
+      {"drone_field: {x_m: [1, -1]}", {}, "drone_field.x_m: [1, -1]: low must be below high"},
       {"target: {z_m: [0, 2], cell_z_m: 0.5}", {}, "target: (box and angles):"},
-      {"field: {x_m: [-1.2, 1.2], y_m: [-1.2, 1.2]}", {}, "outside the drone field"},
+      {"drone_field: {x_m: [-1.2, 1.2], y_m: [-1.2, 1.2]}", {}, "outside the drone field"},
       {"dds: {domain: 300}", {}, "dds.domain: 300: must be 0..232"},
       {"time: {mode: warp}", {}, "time.mode: warp: must be one of: lockstep"},
       {"time: {mode: real_time}", {}, "time.mode: real_time: must be one of: lockstep"},
-      {"controller: {sigma_m: .nan}", {}, "controller.sigma_m: .nan: must be a number"},
+      {"coverage: {sigma_m: .nan}", {}, "coverage.sigma_m: .nan: must be a number"},
       {"a: [", {}, "test.yaml: line 1: not valid YAML"},
       {"- 1\n- 2", {}, "(top level): a scenario must be a mapping"},
-      {"", {"controller.sigma_m=-1"}, "controller.sigma_m: -1: must be > 0"},
-      {"", {"controller.sigmam=1"}, "controller.sigmam: 1: unknown key"},
+      {"", {"coverage.sigma_m=-1"}, "coverage.sigma_m: -1: must be > 0"},
+      {"", {"coverage.sigmam=1"}, "coverage.sigmam: 1: unknown key"},
       {"", {"nonsense"}, "override 'nonsense': must be KEY=VALUE"},
-      {"", {"controller.sigma_m.x=1"}, "controller.sigma_m: {x: 1}: must be a number"},
+      {"", {"coverage.sigma_m.x=1"}, "coverage.sigma_m: {x: 1}: must be a number"},
   };
   for (const BadCase& c : cases) {
     const std::string err = ErrorOf(c.text, c.overrides);
