@@ -57,7 +57,7 @@ int AgentNode::Run() {
   spdlog::info("mission '{}': drone {} of {} ready at ({}, {})", s.name, id, n, state.p.x(), state.p.y());
 
   std::map<std::int64_t, core::Vec2> poses;                  // tick → own position
-  std::map<std::int64_t, core::PsiPatch> patches;            // tick → patch
+  std::map<std::int64_t, dds::PatchData> patches;            // tick → patch
   std::map<std::int64_t, core::CoverageTerms> terms;         // tick → terms (exact mode)
   const bool use_terms = s.angle_aware.exact_field && !s.angle_aware.angle_blind;
   std::map<int, std::map<std::int64_t, core::Vec2>> others;  // drone → tick → position
@@ -76,7 +76,7 @@ int AgentNode::Run() {
       if (d.drone_id == id && d.tick >= k) poses[d.tick] = d.p;
     });
     dds::DrainValid(patch_reader, limits, drops, dds::topic::kImportancePatch, [&](dds::PatchData& d) {
-      if (d.drone_id == id && d.tick >= k) patches[d.tick] = std::move(d.patch);
+      if (d.drone_id == id && d.tick >= k) patches[d.tick] = std::move(d);
     });
     dds::DrainValid(terms_reader, limits, drops, dds::topic::kCoverageTerms, [&](const dds::TermsData& d) {
       if (d.drone_id == id && d.tick >= k) terms[d.tick] = d.terms;
@@ -126,8 +126,17 @@ int AgentNode::Run() {
       const auto patch = patches.find(k);
       const auto term = terms.find(k);
       if (all && (use_terms ? term != terms.end() : patch != patches.end())) {
-        const core::ControlResult r = use_terms ? core.StepWithTerms(state.p, obstacles, term->second)
-                                                : core.Step(state.p, peers, obstacles, patch->second.view());
+        if (!use_terms && patch->second.stop_tick == k) {  // completion: the mission ends here
+          state.status = dds::AgentStatus::kDone;
+          state_writer.Write(dds::ToMsg(state));
+          state_writer.WaitForAcks(std::chrono::milliseconds(3000));
+          spdlog::info("completion target reached: mission ends at tick {}; {} samples dropped", k,
+                       drops.total());
+          return process::kExitOk;
+        }
+        const core::ControlResult r =
+            use_terms ? core.StepWithTerms(state.p, obstacles, term->second)
+                      : core.Step(state.p, peers, obstacles, patch->second.patch.view(), patch->second.target);
         if (r.patch_missing) {
           spdlog::warn("tick {}: the importance patch does not cover this drone's window: hovering", k);
         }

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "common/core/angle_aware.hpp"
 #include "common/run_record.hpp"
@@ -41,16 +42,20 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
   const auto angle_ticks = AngleTicks(s);
 
   std::vector<core::Peer> live(n), peers;
+  std::vector<core::Peer> prev_live(n);
+  for (int i = 0; i < n; ++i) prev_live[i] = {i + 1, setup.starts[i]};
   std::vector<core::Vec2> obstacles;
   std::vector<core::PsiPatch> patches(n);
   core::CoordinatorTick tick;
   record::TickRow row;
   row.drones.resize(n);
-  for (std::int64_t k = 0; k <= setup.ticks; ++k) {
+  std::int64_t end_tick = setup.ticks;  // completion mode may end the mission earlier
+  std::vector<std::optional<core::Vec2>> targets(n);
+  for (std::int64_t k = 0; k <= end_tick; ++k) {
     const double t = static_cast<double>(k) * setup.dt_s;
     if (snapshots.count(k)) recorder.Snapshot(k, t, coordinator.grid(), coordinator.PsiSnapshot(), p);
     if (angle_ticks.count(k)) recorder.AngleRecord(t, coordinator.probe());
-    if (k == setup.ticks) break;
+    if (k == end_tick) break;
     row.tick = k;
     row.t_s = t;
     row.j = coordinator.J();
@@ -60,7 +65,10 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
       for (int i = 0; i < n; ++i) patches[i] = coordinator.PatchAround(prev[i]);
     }
     for (int i = 0; i < n; ++i) live[i] = {i + 1, p[i]};
+    // Completion targets ride with the patch of ψ_k, from the positions the coordinator knew.
+    for (int i = 0; i < n; ++i) targets[i] = coordinator.CompletionTarget(i + 1, prev_live);
     coordinator.Tick(live, &tick);
+    prev_live = live;
     // The agents.
     std::vector<core::Vec2> u(n);
     for (int i = 0; i < n; ++i) {
@@ -73,7 +81,7 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
       }
       const core::ControlResult r = coordinator.sends_terms()
                                         ? agents[i].StepWithTerms(p[i], obstacles, tick.terms[i])
-                                        : agents[i].Step(p[i], peers, obstacles, patches[i].view());
+                                        : agents[i].Step(p[i], peers, obstacles, patches[i].view(), targets[i]);
       u[i] = r.u;
       record::DroneRow& d = row.drones[i];
       d.p = p[i];
@@ -91,12 +99,13 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
       p[i] = core::StepKinematics(p[i], u[i], setup.controller.speed_limit_mps, setup.dt_s);
     }
     if (progress) progress(k + 1, (k + 1) * setup.dt_s, coordinator.J() / coordinator.J0());
+    if (coordinator.Complete() && end_tick == setup.ticks) end_tick = k + 1;
   }
-  const double t_end = static_cast<double>(setup.ticks) * setup.dt_s;
-  recorder.Finish(setup.ticks, t_end, coordinator.J(), p);
+  const double t_end = static_cast<double>(end_tick) * setup.dt_s;
+  recorder.Finish(end_tick, t_end, coordinator.J(), p);
   if (setup.exact_field) recorder.FinalShare(coordinator.Share5dBelow());
   InProcessResult result;
-  result.ticks = setup.ticks;
+  result.ticks = end_tick;
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   result.final_j_ratio = coordinator.J() / coordinator.J0();
@@ -105,11 +114,12 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
                          {"field", setup.exact_field ? "exact" : "compressed"},
                          {"controller", setup.angle_blind ? "angle_blind" : "angle_aware"},
                          {"drones", n},
-                         {"ticks", setup.ticks},
+                         {"ticks", end_tick},
+                         {"completion", setup.completion.enabled},
                          {"dt_s", setup.dt_s},
                          {"completed", true},
                          {"wall_time_s", result.wall_time_s},
-                         {"ticks_per_second", setup.ticks / std::max(result.wall_time_s, 1e-9)}});
+                         {"ticks_per_second", end_tick / std::max(result.wall_time_s, 1e-9)}});
   return result;
 }
 

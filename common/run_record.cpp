@@ -61,6 +61,18 @@ void RunRecorder::Append(const TickRow& row) {
     positions.push_back(d.p);
     if (d.relaxed) ++relaxed_steps_;
   }
+  if (last_p_.empty()) {
+    path_m_.assign(row.drones.size(), 0.0);
+    reversals_.assign(row.drones.size(), 0);
+    last_u_.assign(row.drones.size(), core::Vec2::Zero());
+  } else {
+    for (std::size_t i = 0; i < row.drones.size(); ++i) path_m_[i] += (row.drones[i].p - last_p_[i]).norm();
+  }
+  for (std::size_t i = 0; i < row.drones.size(); ++i) {
+    if (row.drones[i].u.dot(last_u_[i]) < 0.0) ++reversals_[i];
+    last_u_[i] = row.drones[i].u;
+  }
+  last_p_ = positions;
   csv_ << '\n';
   if (++rows_ % 1000 == 0) csv_.flush();
   TrackSeparation(positions);
@@ -72,6 +84,9 @@ void RunRecorder::Finish(std::int64_t tick, double t_s, double j,
   csv_.flush();
   TrackSeparation(positions);
   TrackRatio(t_s, j);
+  for (std::size_t i = 0; i < positions.size() && i < last_p_.size(); ++i) {
+    path_m_[i] += (positions[i] - last_p_[i]).norm();
+  }
   final_j_ = j;
   final_tick_ = tick;
   final_t_ = t_s;
@@ -172,6 +187,8 @@ void RunRecorder::WriteSummary(const nlohmann::json& extra) {
   s["time_to_J_ratio"] = times;
   s["min_separation_m"] = std::isfinite(min_sep_) ? nlohmann::json(min_sep_) : nlohmann::json(nullptr);
   s["rows"] = rows_;
+  s["path_length_m"] = path_m_;
+  s["velocity_reversals"] = reversals_;
   s["relaxed_steps"] = relaxed_steps_;
   const std::string tmp = dir_ + "/summary.json.tmp";
   {

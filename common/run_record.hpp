@@ -43,7 +43,7 @@ struct TickRow {
 };
 
 /// Thresholds of J/J0 whose first crossing times the summary reports.
-inline const std::vector<double> kJRatioThresholds = {0.5, 0.1, 0.05, 0.01, 1e-3, 1e-4};
+inline const std::vector<double> kJRatioThresholds = {0.5, 0.1, 0.05, 0.01, 1e-3, 1e-4, 1e-5, 1e-6};
 
 class RunRecorder {
  public:
@@ -86,6 +86,10 @@ class RunRecorder {
   std::int64_t final_tick_ = -1;
   double final_t_ = 0.0;
   std::int64_t relaxed_steps_ = 0;
+  // Per drone: path length, velocity reversals (u_k·u_{k−1} < 0), the previous row's p and u.
+  std::vector<double> path_m_;
+  std::vector<std::int64_t> reversals_;
+  std::vector<core::Vec2> last_p_, last_u_;
   nlohmann::json snapshots_ = nlohmann::json::array();
   nlohmann::json angles_ = nlohmann::json::object();
   bool share_column_ = false;

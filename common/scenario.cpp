@@ -315,6 +315,18 @@ Scenario Build(YAML::Node root, const std::string& source) {
            "boundary_gain * time.dt_s must be <= 1 so the boundary barrier holds between steps");
   }
 
+  auto& comp = a.completion;
+  comp.enabled = r.Bool("completion.enabled", false);
+  comp.target_j_ratio = r.Number("completion.target_J_ratio", 1e-6);
+  if (!(comp.target_j_ratio > 0.0 && comp.target_j_ratio < 1.0)) {
+    r.Fail("completion.target_J_ratio", Fmt(comp.target_j_ratio), "must be in (0, 1)");
+  }
+  comp.worth_fraction = r.Number("completion.worth_fraction", 0.1);
+  if (!(comp.worth_fraction > 0.0)) r.Fail("completion.worth_fraction", Fmt(comp.worth_fraction), "must be > 0");
+  if (comp.enabled && a.exact_field) {
+    r.Fail("completion.enabled", "true", "completion mode needs field: compressed (it steers on psi)");
+  }
+
   s.snapshot_times_s = r.NumberList("output.snapshot_times_s", {0.0, 10.0, 25.0, 50.0, 100.0, 200.0});
   for (double ts : s.snapshot_times_s) {
     if (!(ts >= 0.0)) r.Fail("output.snapshot_times_s", Fmt(ts), "times must be >= 0");

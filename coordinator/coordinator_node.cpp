@@ -67,9 +67,13 @@ int CoordinatorNode::Run() {
   spdlog::info("domain {}: mission '{}' published: {} drones, {} ticks, J0 = {:.6g}", domain, s.name, n,
                K, core.J0());
 
+  std::int64_t stop_tick = K;  // completion mode may end the mission earlier
   auto publish_patches = [&](std::int64_t tick, const std::vector<core::Vec2>& centres) {
+    std::vector<core::Peer> known(n);
+    for (int i = 0; i < n; ++i) known[i] = {i + 1, centres[i]};
     for (int i = 0; i < n; ++i) {
-      dds::PatchData d{i + 1, tick, core.PatchAround(centres[i])};
+      dds::PatchData d{i + 1, tick, core.PatchAround(centres[i]), core.CompletionTarget(i + 1, known),
+                       stop_tick < K ? stop_tick : -1};
       if (!patch_writer.Write(dds::ToMsg(d))) {
         spdlog::warn("patch of drone {} for tick {} was refused by Fast DDS", i + 1, tick);
       }
@@ -122,7 +126,8 @@ int CoordinatorNode::Run() {
                            {"controller", s.angle_aware.angle_blind ? "angle_blind" : "angle_aware"},
                            {"mission_id", m.mission_id()},
                            {"drones", n},
-                           {"ticks", K},
+                           {"ticks", next},
+                           {"completion", s.angle_aware.completion.enabled},
                            {"dt_s", dt},
                            {"completed", completed},
                            {"stop_reason", reason},
@@ -168,12 +173,12 @@ int CoordinatorNode::Run() {
       }
       if (snapshots.count(k)) recorder.Snapshot(k, k * dt, core.grid(), core.PsiSnapshot(), p);
       if (angle_ticks.count(k)) recorder.AngleRecord(k * dt, core.probe());
-      if (k == K) {
-        recorder.Finish(K, K * dt, core.J(), p);
+      if (k == stop_tick) {
+        recorder.Finish(k, k * dt, core.J(), p);
         if (s.angle_aware.exact_field) recorder.FinalShare(core.Share5dBelow());
         if (maps) publish_map(K);
-        next = K;
-        finish(true, "mission complete");
+        next = k;
+        finish(true, k < K ? "completion target reached" : "mission complete");
         metrics_writer.WaitForAcks(std::chrono::milliseconds(200));
         spdlog::info("mission complete: J/J0 = {:.4g}, min separation {:.4f} m; run record in {}",
                      core.J() / core.J0(), recorder.min_separation(), options_.out_dir);
@@ -190,6 +195,7 @@ int CoordinatorNode::Run() {
         pending.drones[i].p = p[i];
         pending.drones[i].j_near = tick_out.j_near[i];
       }
+      if (core.Complete() && stop_tick == K) stop_tick = k + 1;
       if (core.sends_terms()) {  // the agents' step k waits for these
         for (int i = 0; i < n; ++i) terms_writer.Write(dds::ToMsg(dds::TermsData{i + 1, k, tick_out.terms[i]}));
       } else {

@@ -84,6 +84,7 @@ int SimulatorNode::Run() {
   publish_clock(0, dds::RunState::kRunning);
 
   std::map<std::int64_t, std::map<int, core::Vec2>> commands;  // tick → drone → u
+  std::set<int> done;
   auto last_progress = Clock::now();
   const auto stall = std::chrono::duration<double>(s.stall_timeout_s);
   while (k < K) {
@@ -94,7 +95,11 @@ int SimulatorNode::Run() {
     dds::DrainValid(cmd_reader, limits, drops, dds::topic::kVelocityCmd, [&](const dds::CommandData& c) {
       if (c.tick >= k) commands[c.tick][c.drone_id] = c.u;  // older: a repeat of a stepped tick
     });
-    state_reader.Drain();  // readiness only matters at start-up
+    // Completion mode: the agents end the mission at tick k by reporting done instead of a command.
+    dds::DrainValid(state_reader, limits, drops, dds::topic::kAgentState, [&](const dds::AgentStateData& st) {
+      if (st.status == dds::AgentStatus::kDone && st.tick == k) done.insert(st.drone_id);
+    });
+    if (static_cast<int>(done.size()) == n) break;
     auto it = commands.find(k);
     if (it != commands.end() && static_cast<int>(it->second.size()) == n) {
       for (int i = 0; i < n; ++i) p[i] = core::StepKinematics(p[i], it->second[i + 1], v, dt);
@@ -116,6 +121,7 @@ int SimulatorNode::Run() {
     }
     notifier.WaitFor(std::chrono::milliseconds(20));
   }
+  if (k < K) publish_clock(k, dds::RunState::kDone);
   // Let every agent receive the final pose before the writer goes away.
   pose_writer.WaitForAcks(std::chrono::milliseconds(3000));
   clock_writer.WaitForAcks(std::chrono::milliseconds(1000));

@@ -71,6 +71,44 @@ AngleAwareCoordinatorCore::AngleAwareCoordinatorCore(const AngleAwareSetup& setu
   }
   if (setup.angle_blind) ground_.emplace(MakeGroundImportance(setup));
   j0_ = J();
+  if (setup.completion.enabled) {
+    const CompressedImportance& f = ground_ ? *ground_ : *psi_;
+    double total = 0.0;
+    for (double v : f.psi()) total += v;
+    worth_psi_ = setup.completion.worth_fraction * setup.completion.target_j_ratio * total /
+                 static_cast<double>(grid_.size());
+  }
+}
+
+bool AngleAwareCoordinatorCore::Complete() const {
+  return setup_.completion.enabled && J() < setup_.completion.target_j_ratio * j0_;
+}
+
+std::optional<Vec2> AngleAwareCoordinatorCore::CompletionTarget(int id,
+                                                                 std::span<const Peer> live) const {
+  if (!setup_.completion.enabled || phi_) return std::nullopt;
+  const CompressedImportance& f = ground_ ? *ground_ : *psi_;
+  Vec2 p = Vec2::Zero();
+  for (const Peer& d : live)
+    if (d.id == id) p = d.p;
+  double best_own = std::numeric_limits<double>::infinity(), best_any = best_own;
+  std::optional<Vec2> own, any;
+  for (int iy = 0; iy < grid_.ny(); ++iy) {
+    for (int ix = 0; ix < grid_.nx(); ++ix) {
+      if (!(f.psi()[grid_.Index(ix, iy)] > worth_psi_)) continue;
+      const Vec2 chi = grid_.Centre(ix, iy);
+      const double d2 = (chi - p).squaredNorm();
+      if (d2 < best_any) {
+        best_any = d2;
+        any = chi;
+      }
+      if (d2 < best_own && InVoronoiSet(id, p, live, chi)) {
+        best_own = d2;
+        own = chi;
+      }
+    }
+  }
+  return own ? own : any;
 }
 
 double AngleAwareCoordinatorCore::J() const { return phi_ ? phi_->J() : psi_->J(); }
@@ -106,14 +144,37 @@ double AngleAwareCoordinatorCore::Share5dBelow() const {
   return static_cast<double>(phi_->below_count()) / static_cast<double>(phi_->size());
 }
 
+Vec2 CompletionNominal(const Vec2& p, const Vec2& target, double speed_limit_mps, double dt_s) {
+  const Vec2 d = target - p;
+  const double dist = d.norm();
+  if (!(dist > 0.0)) return Vec2::Zero();
+  return d / dist * std::min(speed_limit_mps, dist / dt_s);
+}
+
 AngleAwareAgentCore::AngleAwareAgentCore(const AngleAwareSetup& setup, int id)
-    : id_(id), grid_(MakeFieldGrid(setup)), params_(setup.controller) {
+    : id_(id),
+      grid_(MakeFieldGrid(setup)),
+      params_(setup.controller),
+      completion_(setup.completion),
+      dt_s_(setup.dt_s) {
   params_.coverage.cell_volume = VirtualField(setup.target, setup.altitude_m).cell_volume();
 }
 
 ControlResult AngleAwareAgentCore::Step(const Vec2& p, std::span<const Peer> peers,
-                                        std::span<const Vec2> obstacles, const PsiView& psi) {
-  return ComputeControl(grid_, psi, id_, p, peers, obstacles, params_, Vec2::Zero(), &scratch_);
+                                        std::span<const Vec2> obstacles, const PsiView& psi,
+                                        const std::optional<Vec2>& completion_target) {
+  const auto terms = ComputeCoverageTerms(grid_, psi, id_, p, peers, params_.coverage, &scratch_);
+  if (!terms) {
+    ControlResult out;
+    out.patch_missing = true;
+    return out;
+  }
+  // Completion mode: nothing worth staying for here (I_i < γ) → head for the target.
+  Vec2 u_nom = Vec2::Zero();
+  if (completion_.enabled && completion_target && terms->I < params_.coverage.gamma) {
+    u_nom = CompletionNominal(p, *completion_target, params_.speed_limit_mps, dt_s_);
+  }
+  return SolveControl(*terms, p, obstacles, params_, u_nom);
 }
 
 ControlResult AngleAwareAgentCore::StepWithTerms(const Vec2& p, std::span<const Vec2> obstacles,

@@ -36,6 +36,17 @@ struct AngleAwareSetup {
   /// The angle-blind baseline: the agents' QP runs on a 2-D field of the ground, each ground
   /// cell seen from straight above (ζ(q) = (x, y)); the mission is still scored on the 5-D field.
   bool angle_blind = false;
+  /// Completion mode (off by default, so the paper's behaviour stays reproducible): a drone
+  /// whose share has nothing left worth its time (I_i < γ) gets a nominal input u_nom towards
+  /// the nearest cell of its Voronoi-like set still worth visiting, inside the same QP; the
+  /// mission ends when J/J0 < target_j_ratio.
+  struct Completion {
+    bool enabled = false;
+    double target_j_ratio = 1e-6;
+    /// A cell is worth visiting when ψ_k > worth_fraction · target_j_ratio · Σψ(0)/l: were every
+    /// cell at that level, J/J0 would be worth_fraction times the target.
+    double worth_fraction = 0.1;
+  } completion;
 };
 
 /// The drone-field grid 𝒳 of the setup.
@@ -86,6 +97,12 @@ class AngleAwareCoordinatorCore {
   /// Exact mode: the share of all 5-D cells with φ < 0.1; compressed mode: NaN.
   double Share5dBelow() const;
   const AngleProbe& probe() const { return probe_; }
+  /// Completion mode: true once J/J0 < target_j_ratio.
+  bool Complete() const;
+  /// Completion mode: the centre of the nearest cell still worth visiting (see Completion) in
+  /// drone `id`'s Voronoi-like set among `live`, or, when its set has none, the nearest one
+  /// anywhere; nullopt when no cell is left.
+  std::optional<Vec2> CompletionTarget(int id, std::span<const Peer> live) const;
 
  private:
   AngleAwareSetup setup_;
@@ -95,6 +112,7 @@ class AngleAwareCoordinatorCore {
   std::optional<ExactImportance> phi_;          // exact φ
   AngleProbe probe_;
   double j0_ = 0.0;
+  double worth_psi_ = 0.0;
   double patch_radius_;
   std::vector<Vec2> cameras_;
 };
@@ -102,6 +120,10 @@ class AngleAwareCoordinatorCore {
 /// The angle-blind baseline's field: each ground cell (x, y) of the target seen from straight
 /// above, weighted by the number of (z, θh, θv) cells so that Σψ(0) = m as for (6).
 CompressedImportance MakeGroundImportance(const AngleAwareSetup& setup);
+
+/// Completion mode's nominal input: full speed towards the target, slowing to land on it in
+/// one step when it is closer than v·dt.
+Vec2 CompletionNominal(const Vec2& p, const Vec2& target, double speed_limit_mps, double dt_s);
 
 /// One agent's controller state (scratch only; the controller itself is stateless).
 class AngleAwareAgentCore {
@@ -111,7 +133,7 @@ class AngleAwareAgentCore {
   /// u_k for this drone at p with the live neighbours `peers` and every other airborne drone
   /// `obstacles`, from ψ_k as seen through `psi`.
   ControlResult Step(const Vec2& p, std::span<const Peer> peers, std::span<const Vec2> obstacles,
-                     const PsiView& psi);
+                     const PsiView& psi, const std::optional<Vec2>& completion_target = std::nullopt);
   /// u_k from the terms of (5) the coordinator computed (exact mode).
   ControlResult StepWithTerms(const Vec2& p, std::span<const Vec2> obstacles,
                               const CoverageTerms& terms) const;
@@ -120,6 +142,8 @@ class AngleAwareAgentCore {
   int id_;
   Grid2D grid_;
   ControllerParams params_;
+  AngleAwareSetup::Completion completion_;
+  double dt_s_;
   SeparableGaussian scratch_;
 };
 

@@ -88,6 +88,10 @@ msg::ImportancePatch ToMsg(const PatchData& d) {
   m.nx(d.patch.window.width());
   m.ny(d.patch.window.height());
   m.psi(d.patch.values);
+  m.has_target(d.target.has_value());
+  m.target_x(d.target ? d.target->x() : 0.0);
+  m.target_y(d.target ? d.target->y() : 0.0);
+  m.stop_tick(d.stop_tick);
   return m;
 }
 
@@ -228,6 +232,18 @@ std::optional<PatchData> FromMsg(const msg::ImportancePatch& m, const Limits& li
   d.tick = m.tick();
   d.patch.window = {m.ix0(), m.iy0(), static_cast<int>(m.ix0() + nx), static_cast<int>(m.iy0() + ny)};
   d.patch.values = m.psi();
+  if (m.has_target()) {
+    if (!CheckValue(m.target_x(), lim.reach_m, "target_x", why) ||
+        !CheckValue(m.target_y(), lim.reach_m, "target_y", why)) {
+      return std::nullopt;
+    }
+    d.target = core::Vec2(m.target_x(), m.target_y());
+  }
+  if (m.stop_tick() != -1 && (m.stop_tick() < 0 || m.stop_tick() > lim.max_tick)) {
+    Fail(why, "stop_tick " + std::to_string(m.stop_tick()) + " outside 0.." + std::to_string(lim.max_tick));
+    return std::nullopt;
+  }
+  d.stop_tick = m.stop_tick();
   return d;
 }
 

@@ -50,6 +50,8 @@ struct PatchData {
   int drone_id = 0;
   std::int64_t tick = 0;
   core::PsiPatch patch;
+  std::optional<core::Vec2> target;  ///< completion mode
+  std::int64_t stop_tick = -1;       ///< completion mode: the mission ends at this tick
 };
 
 struct TermsData {

@@ -189,17 +189,20 @@ class Progress {
 int RunInProcess(const config::Scenario& s, const std::string& dir, bool plots) {
   Progress progress(s.ticks() * s.dt_s());
   dds::MetricsData m;
+  const auto start = Clock::now();
   const auto result = mission::RunAngleAwareInProcess(s, dir, [&](std::int64_t k, double t, double ratio) {
     m.tick = k;
     m.t_s = t;
     m.j_ratio = ratio;
     m.live_agents = s.drone_count();
+    const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+    m.ticks_per_second = wall > 0 ? k / wall : 0.0;
     progress.Show(m, k == s.ticks());
   });
   progress.End();
   if (plots) MakePlots(dir);
-  std::printf("mission complete (in process): J/J0 = %.4g after %.1f s simulated, %.2f s wall; run record: %s\n",
-              result.final_j_ratio, s.ticks() * s.dt_s(), result.wall_time_s, dir.c_str());
+  std::printf("mission complete (in process): J/J0 = %.4g after %.2f s simulated, %.2f s wall; run record: %s\n",
+              result.final_j_ratio, result.ticks * s.dt_s(), result.wall_time_s, dir.c_str());
   return process::kExitOk;
 }
 

@@ -3,6 +3,8 @@
 # open. Override any key on the command line: vantage-launch FILE --set coverage.sigma_m=0.2
 name: angle_aware_paper
 mission: angle_aware
+field: compressed        # compressed (Section V) | exact (Sections III–IV, angle_aware_exact.yaml)
+controller: angle_aware  # angle_aware | angle_blind (the baseline, angle_blind_paper.yaml)
 
 dds:
   domain: 42             # any free DDS domain; vantage-launch --domain overrides it
@@ -65,6 +67,9 @@ safety:
 
 output:
   snapshot_times_s: [0, 10, 25, 50, 100, 200]   # psi maps for the Fig. 2 panels
+  # Fig. 4: φ over every (θh, θv) cell at these target points (z = 0) and times.
+  angle_points_xy: [[-0.5, -0.2], [0.0, 0.0], [0.7, 0.7]]
+  angle_times_s: [40]
   map_period_s: 1.0      # importance_map publication period (simulated seconds)
 
 run:

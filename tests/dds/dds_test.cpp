@@ -34,6 +34,14 @@ bool WaitUntil(Notifier& n, Pred pred, std::chrono::seconds deadline = std::chro
 
 const Limits kLimits{3, 100, 10.0, 100, 100};
 
+PatchData Patch(int id, std::int64_t tick, core::PsiPatch p) {
+  PatchData d;
+  d.drone_id = id;
+  d.tick = tick;
+  d.patch = std::move(p);
+  return d;
+}
+
 TEST(Convert, RoundTripsEveryType) {
   std::string why;
   const PoseData pose{2, 17, {0.25, -1.5}, 1.0};
@@ -61,12 +69,17 @@ TEST(Convert, RoundTripsEveryType) {
   EXPECT_EQ(s->active, 9u);
   EXPECT_TRUE(s->relaxed);
 
-  PatchData patch{1, 3, {{10, 20, 13, 22}, {1, 2, 3, 4, 5, 6}}};
+  PatchData patch = Patch(1, 3, {{10, 20, 13, 22}, {1, 2, 3, 4, 5, 6}});
+  patch.target = core::Vec2(0.25, -0.5);
+  patch.stop_tick = 9;
   const auto q = FromMsg(ToMsg(patch), kLimits, &why);
   ASSERT_TRUE(q) << why;
   EXPECT_EQ(q->patch.values, patch.patch.values);
   EXPECT_EQ(q->patch.window.ix1, 13);
   EXPECT_EQ(q->patch.view().At(12, 21), 6.0);
+  ASSERT_TRUE(q->target.has_value());
+  EXPECT_EQ(*q->target, core::Vec2(0.25, -0.5));
+  EXPECT_EQ(q->stop_tick, 9);
 }
 
 TEST(Convert, RejectsHostileSamplesWithAReason) {
@@ -79,10 +92,16 @@ TEST(Convert, RejectsHostileSamplesWithAReason) {
   EXPECT_FALSE(FromMsg(ToMsg(PoseData{1, 1, {NAN, 0}, 1}), kLimits, &why));
   EXPECT_FALSE(FromMsg(ToMsg(PoseData{1, 1, {0, 1e9}, 1}), kLimits, &why));
   EXPECT_FALSE(FromMsg(ToMsg(CommandData{1, 1, {INFINITY, 0}}), kLimits, &why));
-  EXPECT_FALSE(FromMsg(ToMsg(PatchData{1, 1, {{95, 0, 101, 1}, std::vector<double>(6, 1.0)}}), kLimits, &why));
+  EXPECT_FALSE(FromMsg(ToMsg(Patch(1, 1, {{95, 0, 101, 1}, std::vector<double>(6, 1.0)})), kLimits, &why));
   EXPECT_NE(why.find("outside"), std::string::npos);
-  EXPECT_FALSE(FromMsg(ToMsg(PatchData{1, 1, {{0, 0, 2, 2}, {1, 2, 3}}}), kLimits, &why));
-  EXPECT_FALSE(FromMsg(ToMsg(PatchData{1, 1, {{0, 0, 1, 1}, {-1.0}}}), kLimits, &why));
+  EXPECT_FALSE(FromMsg(ToMsg(Patch(1, 1, {{0, 0, 2, 2}, {1, 2, 3}})), kLimits, &why));
+  EXPECT_FALSE(FromMsg(ToMsg(Patch(1, 1, {{0, 0, 1, 1}, {-1.0}})), kLimits, &why));
+  PatchData far_target = Patch(1, 1, {{0, 0, 1, 1}, {1.0}});
+  far_target.target = core::Vec2(NAN, 0.0);
+  EXPECT_FALSE(FromMsg(ToMsg(far_target), kLimits, &why));
+  TermsData terms{1, 1, {}};
+  terms.terms.I = -1.0;
+  EXPECT_FALSE(FromMsg(ToMsg(terms), kLimits, &why));
   AgentStateData st;
   st.drone_id = 1;
   st.tick = 3;
@@ -111,7 +130,7 @@ TEST(Participant, LargePatchArrivesIntact) {
   Reader<msg::ImportancePatchPubSubType> r(b, TopicName(), qos::Lockstep(), &n);
   Writer<msg::ImportancePatchPubSubType> w(a, TopicName(), qos::Lockstep());
   ASSERT_TRUE(WaitUntil(n, [&] { return w.matched() > 0 && r.matched() > 0; }));
-  PatchData patch{2, 7, {{0, 0, 100, 100}, std::vector<double>(10000)}};
+  PatchData patch = Patch(2, 7, {{0, 0, 100, 100}, std::vector<double>(10000)});
   for (int i = 0; i < 10000; ++i) patch.patch.values[i] = std::sqrt(i);
   ASSERT_TRUE(w.Write(ToMsg(patch)));
   std::optional<PatchData> got;
