@@ -150,6 +150,49 @@ TEST(Launch, ShortPaperRunAsProcessesMatchesTheInProcessRunTickForTick) {
   fs::remove_all(ip);
 }
 
+// Runs the paper scenario with `overrides` as processes and in one process; returns both
+// summaries after checking that metrics.csv is byte-identical.
+std::pair<nlohmann::json, nlohmann::json> ProcessesAgainstInProcess(const std::string& name, int domain,
+                                                                    const std::vector<std::string>& overrides) {
+  const std::string mp = TempDir(name + "_mp"), ip = TempDir(name + "_ip");
+  std::vector<std::string> a = {kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", std::to_string(domain),
+                                "--no-plots"};
+  std::vector<std::string> b = {kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--no-plots"};
+  for (const auto& o : overrides) {
+    a.insert(a.end(), {"--set", o});
+    b.insert(b.end(), {"--set", o});
+  }
+  const Proc pa = Start(a, mp + ".out");
+  EXPECT_EQ(Wait(pa, std::chrono::seconds(180)), 0) << Slurp(mp + ".out");
+  const Proc pb = Start(b, ip + ".out");
+  EXPECT_EQ(Wait(pb, std::chrono::seconds(180)), 0) << Slurp(ip + ".out");
+  EXPECT_EQ(Slurp(mp + "/metrics.csv"), Slurp(ip + "/metrics.csv")) << name << ": runs differ";
+  auto sa = nlohmann::json::parse(Slurp(mp + "/summary.json"));
+  auto sb = nlohmann::json::parse(Slurp(ip + "/summary.json"));
+  fs::remove_all(mp);
+  fs::remove_all(ip);
+  return {sa, sb};
+}
+
+TEST(Launch, ExactModeAsProcessesMatchesTheInProcessRun) {
+  const auto [mp, ip] = ProcessesAgainstInProcess("exact", Domain(3), {"field=exact", "time.duration_s=3"});
+  EXPECT_TRUE(mp["completed"].get<bool>());
+  EXPECT_EQ(mp["field"], "exact");
+  EXPECT_EQ(mp["share_5d_below_0_1"], ip["share_5d_below_0_1"]);
+  EXPECT_GT(mp["share_5d_below_0_1"].get<double>(), 0.0);
+  EXPECT_LT(mp["final_J_ratio"].get<double>(), 1.0);
+}
+
+TEST(Launch, CompletionModeEndsTheMissionAtTheTargetAcrossProcesses) {
+  const auto [mp, ip] = ProcessesAgainstInProcess(
+      "completion", Domain(4), {"completion.enabled=true", "completion.target_J_ratio=0.05", "time.duration_s=100"});
+  EXPECT_TRUE(mp["completed"].get<bool>());
+  EXPECT_EQ(mp["stop_reason"], "completion target reached");
+  EXPECT_LT(mp["final_J_ratio"].get<double>(), 0.05);
+  EXPECT_EQ(mp["final_t_s"], ip["final_t_s"]);
+  EXPECT_LT(mp["final_t_s"].get<double>(), 100.0);
+}
+
 TEST(Launch, BadScenarioIsRefusedBeforeAnythingStarts) {
   const std::string dir = TempDir("bad");
   const Proc p = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--set", "coverage.sigma_m=-0.1"},

@@ -14,6 +14,7 @@ vantage_add_test(support_unit_test
   SOURCES
     scenario_test.cpp
     inprocess_test.cpp
+    modes_test.cpp
   DEPS vantage::support
   LABELS unit)
 target_compile_definitions(support_unit_test PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
