@@ -6,6 +6,9 @@
   fig3a_J.png         J(t) and J/J0 on a log scale (Fig. 3a)
   fig3b_speed_jnear.png  ||u_1|| against J_near of drone 1 over time (Fig. 3b)
   trajectories.png    every drone's path over the field
+  fig4_angles_t<T>.png  phi over every (theta_h, theta_v) cell of the angle points at time T
+                      (the paper's Fig. 4), from angle_coverage.json
+  share_5d.png        exact mode: the share of all 5-D cells with phi < 0.1 over time
 
 Usage: plot_run.py RUN_DIR
 Reads metrics.csv, snapshots.json, psi_*.npy and scenario.yaml (for sigma) from RUN_DIR.
@@ -132,6 +135,53 @@ def trajectories(run_dir, rows):
     plt.close(fig)
 
 
+def plot_angles(ax_row, record, index, title_prefix=""):
+    """One row of Fig. 4: a polar-like (theta_h, theta_v) map of phi per point."""
+    nth, ntv = index["ntheta_h"], index["ntheta_v"]
+    th = np.linspace(-np.pi, np.pi, nth + 1)
+    for ax, phi, share, pt in zip(ax_row, record["phi"], record["share_below_0_1"], index["points"]):
+        grid = np.array(phi)  # [itv][ith]
+        im = ax.pcolormesh(np.degrees(th), np.arange(ntv + 1), grid, cmap="jet", vmin=0.0, vmax=1.0,
+                           shading="flat")
+        q = pt["point"]
+        ax.set_title(f"{title_prefix}[{q[0]:g}, {q[1]:g}, {q[2]:g}]: {100 * share:.0f}% < 0.1", fontsize=9)
+        ax.set_xlabel("theta_h [deg]")
+        ax.set_ylabel("theta_v cell (0 = lowest)")
+    return im
+
+
+def fig4(run_dir):
+    path = os.path.join(run_dir, "angle_coverage.json")
+    if not os.path.exists(path):
+        return
+    with open(path) as f:
+        index = json.load(f)
+    for record in index["records"]:
+        n = len(index["points"])
+        fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 3.4), squeeze=False)
+        im = plot_angles(axes[0], record, index)
+        fig.colorbar(im, ax=axes.ravel().tolist(), shrink=0.8, label="phi")
+        fig.suptitle(f"phi over every viewing angle at t = {record['t_s']:g} s (cf. Fig. 4)")
+        fig.savefig(os.path.join(run_dir, f"fig4_angles_t{record['t_s']:g}.png"), dpi=110)
+        plt.close(fig)
+
+
+def share_5d(run_dir, rows):
+    if "share_5d_below_0_1" not in rows[0]:
+        return
+    t = [float(r["t_s"]) for r in rows]
+    share = [float(r["share_5d_below_0_1"]) for r in rows]
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    ax.plot(t, share)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("share of 5-D cells with phi < 0.1")
+    ax.set_ylim(0, 1)
+    ax.set_title("Readiness for 3-D reconstruction")
+    fig.tight_layout()
+    fig.savefig(os.path.join(run_dir, "share_5d.png"), dpi=110)
+    plt.close(fig)
+
+
 def main():
     if len(sys.argv) != 2:
         raise SystemExit(__doc__)
@@ -141,6 +191,8 @@ def main():
     fig2(run_dir, sigma)
     fig3(run_dir, rows)
     trajectories(run_dir, rows)
+    fig4(run_dir)
+    share_5d(run_dir, rows)
     print(f"plots written to {run_dir}")
 
 

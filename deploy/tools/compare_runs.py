@@ -1,0 +1,92 @@
+#!/usr/bin/env python3
+"""Side-by-side comparison of two vantage angle-aware runs (e.g. angle_aware_exact.yaml against
+angle_blind_paper.yaml), both scored on the same 5-D field.
+
+  compare_angles_t<T>.png  phi over every viewing angle of each angle point at time T, one row
+                           per run (the paper's Fig. 4a against 4b)
+  compare_share_5d.png     the share of all 5-D cells with phi < 0.1 over time (exact mode)
+  compare_J.png            J/J0 over time, log scale
+
+Usage: compare_runs.py RUN_A RUN_B OUT_DIR
+"""
+import csv
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from plot_run import plot_angles  # noqa: E402
+
+
+def label(run_dir):
+    with open(os.path.join(run_dir, "summary.json")) as f:
+        s = json.load(f)
+    return f"{s.get('controller', '?')} ({s.get('scenario', os.path.basename(run_dir))})", s
+
+
+def rows(run_dir):
+    with open(os.path.join(run_dir, "metrics.csv"), newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def main():
+    if len(sys.argv) != 4:
+        raise SystemExit(__doc__)
+    a, b, out = sys.argv[1:]
+    os.makedirs(out, exist_ok=True)
+    runs = [a, b]
+    labels = [label(r) for r in runs]
+    angles = []
+    for r in runs:
+        with open(os.path.join(r, "angle_coverage.json")) as f:
+            angles.append(json.load(f))
+    for rec_i, rec in enumerate(angles[0]["records"]):
+        n = len(angles[0]["points"])
+        fig, axes = plt.subplots(2, n, figsize=(4.2 * n, 7.0), squeeze=False)
+        fig.subplots_adjust(hspace=0.55)
+        im = None
+        for row, (idx, (name, _)) in enumerate(zip(angles, labels)):
+            im = plot_angles(axes[row], idx["records"][rec_i], idx, title_prefix=f"{name.split()[0]} ")
+        fig.colorbar(im, ax=axes.ravel().tolist(), shrink=0.8, label="phi")
+        fig.suptitle(f"phi over every viewing angle at t = {rec['t_s']:g} s: {labels[0][0]} (top) "
+                     f"vs {labels[1][0]} (bottom)", fontsize=10)
+        fig.savefig(os.path.join(out, f"compare_angles_t{rec['t_s']:g}.png"), dpi=110)
+        plt.close(fig)
+
+    data = [rows(r) for r in runs]
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    for d, (name, _) in zip(data, labels):
+        if "share_5d_below_0_1" in d[0]:
+            ax.plot([float(x["t_s"]) for x in d], [float(x["share_5d_below_0_1"]) for x in d], label=name)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("share of 5-D cells with phi < 0.1")
+    ax.set_ylim(0, 1)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "compare_share_5d.png"), dpi=110)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    for d, (name, _) in zip(data, labels):
+        ax.semilogy([float(x["t_s"]) for x in d], np.maximum([float(x["J_ratio"]) for x in d], 1e-12), label=name)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("J / J0")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "compare_J.png"), dpi=110)
+    plt.close(fig)
+
+    for name, s in labels:
+        print(f"{name}: final J/J0 {s.get('final_J_ratio'):.3g}, 5-D share < 0.1 {s.get('share_5d_below_0_1')}, "
+              f"angle share < 0.1 per point {s.get('angle_share_below_0_1')}")
+    print(f"plots written to {out}")
+
+
+if __name__ == "__main__":
+    main()
