@@ -10,6 +10,10 @@ vantage_add_library(core
     core/angle_aware.cpp
     core/exact_field.cpp
     core/angle_probe.cpp
+    core/terrain.cpp
+    core/visibility.cpp
+    core/cao.cpp
+    core/cao_world.cpp
   DEPS Eigen3::Eigen)
 # Vectorised reductions in the exact field's inner loop (#pragma omp simd), without OpenMP's
 # runtime and without -ffast-math.

@@ -7,6 +7,7 @@ vantage_add_test(core_unit_test
     small_qp_test.cpp
     controller_test.cpp
     exact_field_test.cpp
+    cao_test.cpp
   DEPS vantage::core
   LABELS unit)
 

@@ -1,0 +1,103 @@
+// Cognitive-based Adaptive Optimization for multi-robot 3-D coverage (Renzaglia et al. 2012,
+// Sections II–III), SPSA (Remark 4), the SPSA→CAO hybrid and plain random search, on one
+// interface: the mission measures J at the current configuration, Observe()s it, and flies to
+// what Next() returns.
+//
+// CAO, as in the paper: Ĵ_k = θ_kᵀφ(X) with φ the constant, (L−1)/2 random 2nd-order and
+// (L−1)/2 random 3rd-order monomials of the robots' coordinates (L = 6M+1 by default); θ_k by
+// least squares over the last L + T_h measurements (2.6); N = 6M candidates X + α_k ζ with
+// ζ ~ N(0, I) (Remark 2) and α_k = α/(k+1)^η (3.12); infeasible candidates discarded; the one
+// with the best Ĵ_k chosen (2.7).
+//
+// Choices the paper leaves open (also in the README, each tested):
+// - Coordinates are scaled to [−1, 1] over the area and [0, z_max] before φ, so the
+//   monomials of a 20 m area do not ruin the least squares' conditioning; θ is the
+//   minimum-norm solution (complete orthogonal decomposition) when the window is rank-deficient.
+// - T_h = L (a window of 2L measurements); η = 0.25.
+// - Before L measurements exist the estimate is meaningless: CAO then flies to a random
+//   feasible candidate (status kExploring), which is what gathers the data.
+// - No feasible candidate: the robots stay (kNoFeasibleCandidate) and the next step draws anew.
+// - Feasibility: the paper discards a candidate when any robot in it is infeasible
+//   (FeasibilityRule::kDiscardCandidate). The default, kKeepRobot, keeps each robot whose own
+//   move is infeasible where it is, inside the candidate (and any robot that would come
+//   closer than d_r to a kept one), which keeps large teams from sticking. A pair may end
+//   closer than d_r only if it already was and does not get closer (the paper's teams start
+//   1 cm apart).
+// - SPSA (Remark 4) minimises (the remark's "+" would climb J): an even step perturbs the
+//   base X_b by β_k·Δ, Δ Bernoulli ±1; the odd step estimates g_c = (J_p − J_b)/(X_p − X_b)_c and
+//   moves from X_b against g, scaled so that the largest coordinate step is α_k (no tuning to
+//   the scale of J), β_k = α_k.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "common/core/geometry.hpp"
+
+namespace vantage::core {
+
+using Configuration = std::vector<Vec3>;
+
+enum class FeasibilityRule : std::uint8_t { kKeepRobot = 0, kDiscardCandidate = 1 };
+enum class OptimizerKind : std::uint8_t { kCao = 0, kSpsa = 1, kHybrid = 2, kRandom = 3 };
+
+const char* ToString(OptimizerKind k);
+
+/// Whether robot i may fly from `from` to `to` (area, altitude, terrain clearance, path), and
+/// the minimum distance between robots. Supplied by the mission from what the sensors reported.
+struct Feasibility {
+  std::function<bool(int robot, const Vec3& from, const Vec3& to)> move;
+  double d_r = 0.0;
+};
+
+struct OptimizerParams {
+  OptimizerKind kind = OptimizerKind::kCao;
+  int L = 0;           ///< regressor size; 0 → 6M + 1 (made odd)
+  int N = 0;           ///< candidates; 0 → 6M
+  int T_h = -1;        ///< extra window; −1 → L
+  double alpha = 0.3;
+  double eta = 0.25;
+  FeasibilityRule rule = FeasibilityRule::kKeepRobot;
+  int hybrid_spsa_steps = 15;  ///< the paper: "the first 10–20 time-steps"
+  Interval area_x{0, 10};
+  Interval area_y{0, 10};
+  double z_max = 1.0;
+  std::uint64_t seed = 1;      ///< regressor choice
+};
+
+enum class StepStatus : std::uint8_t { kMoved = 0, kExploring = 1, kNoFeasibleCandidate = 2 };
+const char* ToString(StepStatus s);
+
+struct StepResult {
+  Configuration next;
+  StepStatus status = StepStatus::kMoved;
+  int feasible_candidates = 0;
+  double predicted = 0.0;  ///< Ĵ of the choice (CAO)
+};
+
+class CostOptimizer {
+ public:
+  virtual ~CostOptimizer() = default;
+  /// The measured cost J at configuration X (where the robots are now).
+  virtual void Observe(const Configuration& X, double J) = 0;
+  /// Where to fly next from X.
+  virtual StepResult Next(const Configuration& X, const Feasibility& feasible, std::mt19937_64& rng) = 0;
+};
+
+/// Throws std::invalid_argument for a bad parameter (no robots, α ≤ 0, η outside (0, 1)).
+std::unique_ptr<CostOptimizer> MakeOptimizer(const OptimizerParams& params, int robots);
+
+/// Applies the feasibility rule to a candidate from X: nullopt when the candidate is dropped.
+std::optional<Configuration> ApplyRule(const Configuration& X, Configuration candidate,
+                                       const Feasibility& feasible, FeasibilityRule rule);
+
+/// The random regressor of Section III.2 over `variables` coordinates: index lists of each
+/// monomial (empty = the constant).
+std::vector<std::vector<int>> MakeRegressor(int L, int variables, std::mt19937_64& rng);
+
+}  // namespace vantage::core

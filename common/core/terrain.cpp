@@ -1,0 +1,67 @@
+#include "common/core/terrain.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace vantage::core {
+
+HeightMap::HeightMap(const Grid2D& grid, std::vector<double> heights)
+    : grid_(grid), z_(std::move(heights)) {
+  if (z_.size() != static_cast<std::size_t>(grid_.size())) {
+    std::ostringstream os;
+    os << "height map has " << z_.size() << " heights for a grid of " << grid_.size() << " cells";
+    throw std::invalid_argument(os.str());
+  }
+  for (std::size_t k = 0; k < z_.size(); ++k) {
+    if (!std::isfinite(z_[k])) {
+      std::ostringstream os;
+      os << "height map value " << k << " is not finite";
+      throw std::invalid_argument(os.str());
+    }
+  }
+}
+
+double HeightMap::HeightAt(double x, double y) const {
+  const int ix = grid_.ColumnOf(x), iy = grid_.RowOf(y);
+  if (ix < 0 || iy < 0) return std::numeric_limits<double>::quiet_NaN();
+  return At(ix, iy);
+}
+
+double HeightMap::max_height() const { return *std::max_element(z_.begin(), z_.end()); }
+
+HeightMap GenerateTerrain(const TerrainSpec& s) {
+  if (!(s.min_size_m > 0.0 && s.max_size_m >= s.min_size_m) || !(s.height_m > 0.0) || s.obstacles < 0) {
+    throw std::invalid_argument("terrain: sizes and height must be positive, min_size <= max_size");
+  }
+  const Grid2D grid(s.x, s.y, s.cell_m, s.cell_m);
+  std::vector<double> z(static_cast<std::size_t>(grid.size()), 0.0);
+  std::mt19937_64 rng(s.seed);
+  std::uniform_real_distribution<double> ux(s.x.lo, s.x.hi), uy(s.y.lo, s.y.hi);
+  std::uniform_real_distribution<double> size(s.min_size_m, s.max_size_m);
+  std::uniform_real_distribution<double> uneven(0.2, s.height_m);
+  for (int o = 0; o < s.obstacles; ++o) {
+    const double cx = ux(rng), cy = uy(rng), w = size(rng), d = size(rng);
+    if (s.kind == TerrainSpec::Kind::kHills) {
+      const double h = uneven(rng);
+      for (int iy = 0; iy < grid.ny(); ++iy)
+        for (int ix = 0; ix < grid.nx(); ++ix) {
+          const double dx = grid.CentreX(ix) - cx, dy = grid.CentreY(iy) - cy;
+          z[grid.Index(ix, iy)] += h * std::exp(-(dx * dx / (2 * w * w) + dy * dy / (2 * d * d)));
+        }
+      continue;
+    }
+    const double h = s.kind == TerrainSpec::Kind::kFlatBoxes ? s.height_m : uneven(rng);
+    for (int iy = 0; iy < grid.ny(); ++iy)
+      for (int ix = 0; ix < grid.nx(); ++ix) {
+        if (std::abs(grid.CentreX(ix) - cx) <= w / 2 && std::abs(grid.CentreY(iy) - cy) <= d / 2) {
+          double& cell = z[grid.Index(ix, iy)];
+          cell = std::max(cell, h);
+        }
+      }
+  }
+  return HeightMap(grid, std::move(z));
+}
+
+}  // namespace vantage::core

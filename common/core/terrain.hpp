@@ -1,0 +1,56 @@
+// Terrain for the CAO coverage mission (Renzaglia et al. 2012, Section III): a height map on a
+// regular grid, z = f(x, y) piecewise constant over each cell, and the paper's kinds of
+// terrain as seeded generators.
+//
+// Choices (also in the README): a terrain point q is the centre of a cell at the cell's height;
+// each cell stands for its horizontal area (the "area" of (3.10)–(3.11) and of the coverage
+// percentage is the area projected on the (x, y) plane).
+#pragma once
+
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "common/core/geometry.hpp"
+
+namespace vantage::core {
+
+class HeightMap {
+ public:
+  /// Throws std::invalid_argument when `heights` does not match the grid or holds a
+  /// non-finite value.
+  HeightMap(const Grid2D& grid, std::vector<double> heights);
+
+  const Grid2D& grid() const { return grid_; }
+  double At(int ix, int iy) const { return z_[grid_.Index(ix, iy)]; }
+  double AtIndex(int k) const { return z_[k]; }
+  /// Height of the cell holding (x, y); NaN outside the grid.
+  double HeightAt(double x, double y) const;
+  double max_height() const;
+  const std::vector<double>& heights() const { return z_; }
+
+ private:
+  Grid2D grid_;
+  std::vector<double> z_;
+};
+
+/// The paper's kinds of terrain (Section IV), all seeded and reproducible.
+struct TerrainSpec {
+  enum class Kind { kFlatBoxes, kUnevenBoxes, kHills };
+  Kind kind = Kind::kFlatBoxes;
+  Interval x{0.0, 10.0};
+  Interval y{0.0, 10.0};
+  double cell_m = 0.1;
+  int obstacles = 7;          ///< boxes or hills
+  double height_m = 1.0;      ///< box height (flat boxes), or the largest height (uneven, hills)
+  double min_size_m = 0.5;    ///< box side (or hill σ) range
+  double max_size_m = 1.5;
+  std::uint64_t seed = 1;
+};
+
+/// Generates the terrain: axis-aligned boxes of one height or of uniform random heights in
+/// [0.2, height] on flat ground, or a sum of Gaussian hills. Throws std::invalid_argument on a
+/// bad spec (non-positive sizes, ranges out of order).
+HeightMap GenerateTerrain(const TerrainSpec& spec);
+
+}  // namespace vantage::core

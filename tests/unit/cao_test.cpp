@@ -1,0 +1,228 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "common/core/cao.hpp"
+#include "common/core/cao_world.hpp"
+#include "common/core/visibility.hpp"
+
+namespace vantage::core {
+namespace {
+
+HeightMap Flat(double size = 10.0, double cell = 0.1) {
+  const Grid2D g({0, size}, {0, size}, cell, cell);
+  return HeightMap(g, std::vector<double>(g.size(), 0.0));
+}
+
+HeightMap WithBox(double x0, double x1, double y0, double y1, double h, double size = 10.0) {
+  const Grid2D g({0, size}, {0, size}, 0.1, 0.1);
+  std::vector<double> z(g.size(), 0.0);
+  for (int iy = 0; iy < g.ny(); ++iy)
+    for (int ix = 0; ix < g.nx(); ++ix)
+      if (g.CentreX(ix) > x0 && g.CentreX(ix) < x1 && g.CentreY(iy) > y0 && g.CentreY(iy) < y1)
+        z[g.Index(ix, iy)] = h;
+  return HeightMap(g, z);
+}
+
+TEST(Visibility, FlatGroundWithinRangeIsAllVisible) {
+  const HeightMap t = Flat();
+  std::vector<int> cells;
+  VisibleCells(t, Vec3(3.3, 7.1, 0.4), kUnlimitedRange, &cells);
+  EXPECT_EQ(static_cast<int>(cells.size()), t.grid().size());
+  // Range cuts off: exactly the cells within 2 m (the robot 0.4 m up).
+  VisibleCells(t, Vec3(5.0, 5.0, 0.4), 2.0, &cells);
+  int expect = 0;
+  for (int iy = 0; iy < 100; ++iy)
+    for (int ix = 0; ix < 100; ++ix)
+      expect += (Vec3(t.grid().CentreX(ix), t.grid().CentreY(iy), 0.0) - Vec3(5, 5, 0.4)).norm() <= 2.0;
+  EXPECT_EQ(static_cast<int>(cells.size()), expect);
+}
+
+TEST(Visibility, AWallHidesWhatIsBehindIt) {
+  const HeightMap t = WithBox(5.0, 5.2, 0.0, 10.0, 2.0);  // a 2 m wall across the area
+  const Vec3 robot(2.0, 5.0, 1.0);
+  const Grid2D& g = t.grid();
+  EXPECT_TRUE(Visible(t, robot, g.ColumnOf(3.0), g.RowOf(5.0), kUnlimitedRange));
+  EXPECT_TRUE(Visible(t, robot, g.ColumnOf(4.95), g.RowOf(5.0), kUnlimitedRange));
+  EXPECT_FALSE(Visible(t, robot, g.ColumnOf(7.0), g.RowOf(5.0), kUnlimitedRange));
+  EXPECT_FALSE(Visible(t, robot, g.ColumnOf(9.9), g.RowOf(1.0), kUnlimitedRange));
+  EXPECT_FALSE(Visible(t, robot, g.ColumnOf(5.1), g.RowOf(5.0), kUnlimitedRange));  // its top, from below
+  // Above the wall, the far side opens up.
+  EXPECT_TRUE(Visible(t, Vec3(2.0, 5.0, 4.0), g.ColumnOf(9.0), g.RowOf(5.0), kUnlimitedRange));
+  // From 4 m up at x = 2, ground just behind the wall is in its shadow: the ray to (5.3, 5)
+  // crosses x = 5.2 at 4 − 4·3.2/3.3 ≈ 0.12 m < 2 m.
+  EXPECT_FALSE(Visible(t, Vec3(2.0, 5.0, 4.0), g.ColumnOf(5.3), g.RowOf(5.0), kUnlimitedRange));
+}
+
+TEST(Visibility, BoxTopsAtZMaxAreBeyondTheCeiling) {
+  // z_max = 1 m and a 1 m box: no allowed position sees its top (grazing is hidden).
+  const HeightMap t = WithBox(4.0, 5.0, 4.0, 5.0, 1.0);
+  const Grid2D& g = t.grid();
+  for (const Vec3& v : {Vec3(2, 2, 1.0), Vec3(4.5, 3.0, 1.0), Vec3(0.5, 4.5, 0.99)}) {
+    EXPECT_FALSE(Visible(t, v, g.ColumnOf(4.5), g.RowOf(4.5), kUnlimitedRange));
+  }
+  const double ceiling = VisibilityCeiling(t, 1.0, 0.1, kUnlimitedRange, 5);
+  EXPECT_NEAR(ceiling, 1.0 - 100.0 / 10000.0, 1e-12);  // exactly the box's 100 top cells
+}
+
+TEST(CaoWorld, MeasuredCostByHand) {
+  const Grid2D g({0, 1}, {0, 1}, 0.5, 0.5);  // four cells, centres (0.25|0.75, 0.25|0.75)
+  KnownTerrain known(g);
+  const std::vector<int> cells = {0, 3};
+  const std::vector<double> z = {0.0, 0.5};
+  known.Report(cells, z);
+  const std::vector<Vec3> robots = {{0.25, 0.25, 1.0}, {0.75, 0.75, 2.0}};
+  const MeasuredCost c = ComputeMeasuredCost(known, cells, robots, 30.0);
+  // cell 0: robot 1 at distance² 1; cell 3 at (0.75, 0.75, 0.5): robot 1 at
+  // 0.25 + 0.25 + 0.25 = 0.75 (robot 2 is 1.5² = 2.25 away).
+  EXPECT_NEAR(c.distance_term, (1.0 + 0.75) * 0.25, 1e-15);
+  EXPECT_NEAR(c.visible_area, 0.5, 1e-15);
+  EXPECT_NEAR(c.J, 1.75 * 0.25 - 30.0 * 0.5, 1e-12);
+}
+
+TEST(CaoWorld, NeverSeenIsNeverFree) {
+  const HeightMap t = Flat();
+  KnownTerrain known(t.grid());
+  CaoConstraints c;
+  c.z_max = 2.0;
+  const Vec3 a(1, 1, 0.5), b(2, 1, 0.5);
+  EXPECT_FALSE(MoveFeasible(known, c, a, b));  // nothing reported yet
+  std::vector<int> cells;
+  VisibleCells(t, a, 0.8, &cells);  // sees within 0.8 m only: b's cell stays unseen
+  known.Report(cells, std::vector<double>(cells.size(), 0.0));
+  EXPECT_FALSE(MoveFeasible(known, c, a, b));
+  EXPECT_TRUE(MoveFeasible(known, c, a, Vec3(1.5, 1.2, 0.4)));
+  EXPECT_FALSE(MoveFeasible(known, c, a, Vec3(1.5, 1.2, 0.05)));  // closer than d to the ground
+  EXPECT_FALSE(MoveFeasible(known, c, a, Vec3(1.5, 1.2, 2.5)));   // above z_max
+  // A reported obstacle on the path blocks it.
+  std::vector<int> mid = {t.grid().Index(12, 10)};
+  known.Report(mid, std::vector<double>{0.6});
+  EXPECT_FALSE(MoveFeasible(known, c, a, Vec3(1.5, 1.05, 0.5)));
+}
+
+TEST(Rule, KeepRobotAgainstDiscardCandidate) {
+  const Configuration X = {{0, 0, 0}, {1, 0, 0}};
+  Feasibility f;
+  f.d_r = 0.3;
+  f.move = [](int i, const Vec3&, const Vec3&) { return i == 0; };  // robot 2 may not move
+  const Configuration c = {{0.1, 0, 0}, {1.1, 0, 0}};
+  EXPECT_FALSE(ApplyRule(X, c, f, FeasibilityRule::kDiscardCandidate).has_value());
+  const auto kept = ApplyRule(X, c, f, FeasibilityRule::kKeepRobot);
+  ASSERT_TRUE(kept.has_value());
+  EXPECT_EQ((*kept)[0], Vec3(0.1, 0, 0));
+  EXPECT_EQ((*kept)[1], Vec3(1, 0, 0));
+  // A mover that would end within d_r of a kept robot is kept back too; with nobody left
+  // moving, the candidate is no candidate.
+  EXPECT_FALSE(ApplyRule(X, {{0.8, 0, 0}, {1.1, 0, 0}}, f, FeasibilityRule::kKeepRobot).has_value());
+  const Configuration three = {{0, 0, 0}, {1, 0, 0}, {5, 0, 0}};
+  Feasibility f3 = f;
+  f3.move = [](int i, const Vec3&, const Vec3&) { return i != 1; };
+  const auto back = ApplyRule(three, {{0.8, 0, 0}, {1.1, 0, 0}, {5.5, 0, 0}}, f3, FeasibilityRule::kKeepRobot);
+  ASSERT_TRUE(back.has_value());
+  EXPECT_EQ((*back)[0], Vec3(0, 0, 0));
+  EXPECT_EQ((*back)[2], Vec3(5.5, 0, 0));
+  // Robots that start closer than d_r may spread, not close in.
+  f.move = [](int, const Vec3&, const Vec3&) { return true; };
+  const Configuration tight = {{0, 0, 0}, {0.01, 0, 0}};
+  EXPECT_TRUE(ApplyRule(tight, {{-0.05, 0, 0}, {0.06, 0, 0}}, f, FeasibilityRule::kDiscardCandidate));
+  EXPECT_FALSE(ApplyRule(tight, {{0.002, 0, 0}, {0.006, 0, 0}}, f, FeasibilityRule::kDiscardCandidate));
+}
+
+// CAO and friends on a smooth constrained test problem: two robots, J = Σ‖x_i − t_i‖², inside
+// the box [0, 10]² × [0, z_max]. Target 2 lies above z_max, so the constrained minimiser is its
+// projection onto z = z_max.
+struct Bowl {
+  Configuration targets = {{3.0, 4.0, 0.5}, {7.0, 6.0, 1.6}};
+  double z_max = 1.0;
+  double J(const Configuration& X) const {
+    double s = 0;
+    for (std::size_t i = 0; i < X.size(); ++i) s += (X[i] - targets[i]).squaredNorm();
+    return s;
+  }
+  Configuration Minimiser() const { return {targets[0], {7.0, 6.0, z_max}}; }
+};
+
+double RunOn(OptimizerKind kind, int iterations, std::uint64_t seed, Configuration* final_x) {
+  Bowl bowl;
+  OptimizerParams p;
+  p.kind = kind;
+  p.alpha = 0.5;
+  p.eta = 0.45;  // a faster-decaying step than the default, so the walk settles in 1,000 steps
+  p.area_x = {0, 10};
+  p.area_y = {0, 10};
+  p.z_max = bowl.z_max;
+  p.seed = seed;
+  auto opt = MakeOptimizer(p, 2);
+  Feasibility f;
+  f.d_r = 0.1;
+  f.move = [&](int, const Vec3&, const Vec3& to) {
+    return to.x() >= 0 && to.x() <= 10 && to.y() >= 0 && to.y() <= 10 && to.z() >= 0 && to.z() <= bowl.z_max;
+  };
+  std::mt19937_64 rng(seed);
+  Configuration X = {{1.0, 1.0, 0.2}, {1.2, 1.0, 0.2}};
+  for (int k = 0; k < iterations; ++k) {
+    opt->Observe(X, bowl.J(X));
+    const StepResult s = opt->Next(X, f, rng);
+    for (const Vec3& x : s.next) EXPECT_TRUE(f.move(0, x, x)) << "infeasible step";
+    X = s.next;
+  }
+  *final_x = X;
+  double err = 0;
+  const Configuration m = bowl.Minimiser();
+  for (std::size_t i = 0; i < X.size(); ++i) err = std::max(err, (X[i] - m[i]).norm());
+  return err;
+}
+
+// From ≈ 8 m away to within 0.6 m of the constrained minimiser in 1,000 measurements. CAO
+// always moves to one of its N candidates (there is no "stay"), so it settles within about
+// α_k·√3 of the minimiser rather than on it.
+TEST(Cao, ConvergesToTheConstrainedMinimiserOfASmoothFunction) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    Configuration x;
+    EXPECT_LT(RunOn(OptimizerKind::kCao, 1000, seed, &x), 0.6) << "seed " << seed;
+    EXPECT_LE(x[1].z(), 1.0);  // on the z_max boundary, not beyond
+    EXPECT_GT(x[1].z(), 0.7);
+  }
+}
+
+TEST(Cao, HybridSpsaAndRandomSearchConvergeToo) {
+  for (OptimizerKind k : {OptimizerKind::kHybrid, OptimizerKind::kSpsa, OptimizerKind::kRandom}) {
+    Configuration x;
+    EXPECT_LT(RunOn(k, 1000, 4, &x), 0.6) << ToString(k);
+  }
+}
+
+TEST(Cao, ExploresUntilTheEstimatorHasData) {
+  OptimizerParams p;
+  auto opt = MakeOptimizer(p, 1);  // L = 7
+  Feasibility f;
+  f.move = [](int, const Vec3&, const Vec3&) { return true; };
+  std::mt19937_64 rng(1);
+  Configuration X = {{5, 5, 0.5}};
+  for (int k = 0; k < 10; ++k) {
+    opt->Observe(X, X[0].squaredNorm());
+    const StepResult s = opt->Next(X, f, rng);
+    EXPECT_EQ(s.status, k + 1 < 7 ? StepStatus::kExploring : StepStatus::kMoved) << k;
+    X = s.next;
+  }
+  f.move = [](int, const Vec3&, const Vec3&) { return false; };
+  const StepResult stuck = opt->Next(X, f, rng);
+  EXPECT_EQ(stuck.status, StepStatus::kNoFeasibleCandidate);
+  EXPECT_EQ(stuck.next, X);
+  EXPECT_THROW(MakeOptimizer(OptimizerParams{.alpha = 0.0}, 1), std::invalid_argument);
+}
+
+TEST(Cao, RegressorHasThePapersShape) {
+  std::mt19937_64 rng(3);
+  const auto terms = MakeRegressor(25, 12, rng);  // M = 4: L = 6M + 1
+  ASSERT_EQ(terms.size(), 25u);
+  EXPECT_TRUE(terms[0].empty());
+  for (int t = 1; t <= 12; ++t) EXPECT_EQ(terms[t].size(), 2u);
+  for (int t = 13; t < 25; ++t) EXPECT_EQ(terms[t].size(), 3u);
+  for (const auto& term : terms)
+    for (int v : term) EXPECT_TRUE(v >= 0 && v < 12);
+}
+
+}  // namespace
+}  // namespace vantage::core
