@@ -26,6 +26,8 @@ vantage_add_library(support
     run_record.cpp
     inprocess.cpp
     process.cpp
+    terrain_io.cpp
+    cao_inprocess.cpp
   DEPS vantage::core yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog)
 
 # Layer 3: the middleware glue.

@@ -127,6 +127,19 @@ class Reader {
     return out;
   }
 
+  std::vector<core::Vec3> Point3List(const std::string& key, std::vector<core::Vec3> fallback) {
+    const YAML::Node n = Get(key);
+    if (!n.IsDefined() || n.IsNull()) return fallback;
+    if (!n.IsSequence()) Fail(key, n, "must be a list of [x, y, z] points");
+    std::vector<core::Vec3> out;
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const std::string item_key = key + "[" + std::to_string(i) + "]";
+      if (!n[i].IsSequence() || n[i].size() != 3) Fail(item_key, n[i], "must be a point [x, y, z]");
+      out.emplace_back(ToNumber(item_key, n[i][0]), ToNumber(item_key, n[i][1]), ToNumber(item_key, n[i][2]));
+    }
+    return out;
+  }
+
   // Every key present in the file must have been asked for.
   void RejectUnknown() const { Walk(root_, ""); }
 
@@ -217,13 +230,116 @@ void ApplyOverride(YAML::Node& root, const std::string& source, const std::strin
   chain.back()[parts.back()] = value;
 }
 
+std::string DirOf(const std::string& source) {
+  const auto slash = source.rfind('/');
+  return slash == std::string::npos ? "." : source.substr(0, slash);
+}
+
+// mission: cao — Renzaglia et al. 2012. Keys of the angle-aware mission are unknown here.
+Scenario BuildCao(Reader& r, Scenario s) {
+  const std::int64_t domain = r.Integer("dds.domain", 42);
+  if (domain < 0 || domain > 232) r.Fail("dds.domain", std::to_string(domain), "must be 0..232");
+  s.domain_id = static_cast<int>(domain);
+  CaoSetup& c = s.cao;
+  core::TerrainSpec& t = c.terrain;
+  const std::string kind = r.String("terrain.kind", "flat_boxes", {"flat_boxes", "uneven_boxes", "hills", "file"});
+  t.kind = kind == "uneven_boxes" ? core::TerrainSpec::Kind::kUnevenBoxes
+           : kind == "hills"      ? core::TerrainSpec::Kind::kHills
+                                  : core::TerrainSpec::Kind::kFlatBoxes;
+  t.x = r.Range("terrain.x_m", {0.0, 10.0});
+  t.y = r.Range("terrain.y_m", {0.0, 10.0});
+  t.cell_m = r.Number("terrain.cell_m", 0.1);
+  if (!(t.cell_m > 0.0)) r.Fail("terrain.cell_m", Fmt(t.cell_m), "must be > 0");
+  t.obstacles = static_cast<int>(r.Integer("terrain.obstacles", 7));
+  if (t.obstacles < 0 || t.obstacles > 10000) r.Fail("terrain.obstacles", std::to_string(t.obstacles), "must be 0..10000");
+  t.height_m = r.Number("terrain.height_m", 1.0);
+  if (!(t.height_m > 0.0)) r.Fail("terrain.height_m", Fmt(t.height_m), "must be > 0");
+  t.min_size_m = r.Number("terrain.min_size_m", 0.5);
+  t.max_size_m = r.Number("terrain.max_size_m", 1.5);
+  if (!(t.min_size_m > 0.0 && t.max_size_m >= t.min_size_m)) {
+    r.Fail("terrain.min_size_m", Fmt(t.min_size_m), "sizes must be > 0 with min_size_m <= max_size_m");
+  }
+  t.seed = static_cast<std::uint64_t>(r.Integer("terrain.seed", 1));
+  c.terrain_file = r.String("terrain.file", "");
+  c.pgm_metres_per_unit = r.Number("terrain.pgm_metres_per_unit", 0.001);
+  if (!(c.pgm_metres_per_unit > 0.0)) r.Fail("terrain.pgm_metres_per_unit", Fmt(c.pgm_metres_per_unit), "must be > 0");
+  if (kind == "file") {
+    if (c.terrain_file.empty()) r.Fail("terrain.file", "(empty)", "terrain.kind: file needs terrain.file (.asc or .pgm)");
+    if (c.terrain_file[0] != '/') c.terrain_file = DirOf(r.source()) + "/" + c.terrain_file;
+  } else {
+    try {
+      core::WholeCells(t.x.length(), t.cell_m, "terrain.x_m");
+      core::WholeCells(t.y.length(), t.cell_m, "terrain.y_m");
+    } catch (const std::invalid_argument& e) {
+      r.Fail("terrain.cell_m", Fmt(t.cell_m), e.what());
+    }
+  }
+  c.starts = r.Point3List("robots.start", {{0.18, 0.2, 0.6}, {0.19, 0.2, 0.6}, {0.2, 0.2, 0.6}, {0.21, 0.2, 0.6}});
+  if (c.starts.empty()) r.Fail("robots.start", "[]", "need at least one robot");
+  if (c.starts.size() > 200) r.Fail("robots.start", std::to_string(c.starts.size()) + " robots", "at most 200");
+  c.constraints.z_max = r.Number("constraints.z_max_m", 1.0);
+  c.constraints.d = r.Number("constraints.d_m", 0.1);
+  c.constraints.d_r = r.Number("constraints.d_r_m", 0.1);
+  if (!(c.constraints.d >= 0.0)) r.Fail("constraints.d_m", Fmt(c.constraints.d), "must be >= 0");
+  if (!(c.constraints.d_r >= 0.0)) r.Fail("constraints.d_r_m", Fmt(c.constraints.d_r), "must be >= 0");
+  const double range = r.Number("sensor.range_m", 0.0);
+  if (!(range >= 0.0)) r.Fail("sensor.range_m", Fmt(range), "must be >= 0 (0 = unlimited)");
+  c.range_m = range == 0.0 ? core::kUnlimitedRange : range;
+  c.K = r.Number("cost.K", 30.0);
+  if (!(c.K > 0.0)) r.Fail("cost.K", Fmt(c.K), "must be > 0");
+  c.noise_std = r.Number("cost.noise_std", 0.0);
+  if (!(c.noise_std >= 0.0)) r.Fail("cost.noise_std", Fmt(c.noise_std), "must be >= 0");
+  core::OptimizerParams& o = c.optimizer;
+  const std::string ok = r.String("optimizer.kind", "cao", {"cao", "spsa", "hybrid", "random"});
+  o.kind = ok == "spsa" ? core::OptimizerKind::kSpsa
+           : ok == "hybrid" ? core::OptimizerKind::kHybrid
+           : ok == "random" ? core::OptimizerKind::kRandom
+                            : core::OptimizerKind::kCao;
+  o.alpha = r.Number("optimizer.alpha", 0.3);
+  if (!(o.alpha > 0.0)) r.Fail("optimizer.alpha", Fmt(o.alpha), "must be > 0");
+  o.eta = r.Number("optimizer.eta", 0.25);
+  if (!(o.eta > 0.0 && o.eta < 0.5)) r.Fail("optimizer.eta", Fmt(o.eta), "must be in (0, 0.5) (the paper's (3.12))");
+  o.L = static_cast<int>(r.Integer("optimizer.L", 0));
+  o.N = static_cast<int>(r.Integer("optimizer.N", 0));
+  o.T_h = static_cast<int>(r.Integer("optimizer.T_h", -1));
+  if (o.L < 0 || o.L > 100000) r.Fail("optimizer.L", std::to_string(o.L), "must be 0 (6M + 1) or positive");
+  if (o.N < 0 || o.N > 100000) r.Fail("optimizer.N", std::to_string(o.N), "must be 0 (6M) or positive");
+  if (o.T_h < -1 || o.T_h > 100000) r.Fail("optimizer.T_h", std::to_string(o.T_h), "must be -1 (= L) or >= 0");
+  o.rule = r.String("optimizer.feasibility", "keep_robot", {"keep_robot", "discard_candidate"}) == "discard_candidate"
+               ? core::FeasibilityRule::kDiscardCandidate
+               : core::FeasibilityRule::kKeepRobot;
+  o.hybrid_spsa_steps = static_cast<int>(r.Integer("optimizer.spsa_steps", 15));
+  if (o.hybrid_spsa_steps < 0) r.Fail("optimizer.spsa_steps", std::to_string(o.hybrid_spsa_steps), "must be >= 0");
+  o.seed = static_cast<std::uint64_t>(r.Integer("optimizer.seed", 1));
+  c.iterations = static_cast<int>(r.Integer("run.iterations", 300));
+  if (c.iterations < 1 || c.iterations > 1000000) r.Fail("run.iterations", std::to_string(c.iterations), "must be 1..1000000");
+  c.ceiling_stride = static_cast<int>(r.Integer("run.ceiling_stride", 4));
+  if (c.ceiling_stride < 1) r.Fail("run.ceiling_stride", std::to_string(c.ceiling_stride), "must be >= 1");
+  s.startup_timeout_s = r.Number("run.startup_timeout_s", 30.0);
+  s.stall_timeout_s = r.Number("run.stall_timeout_s", 10.0);
+  r.RejectUnknown();
+  o.area_x = t.x;
+  o.area_y = t.y;
+  o.z_max = c.constraints.z_max;
+  c.constraints.x = t.x;
+  c.constraints.y = t.y;
+  for (std::size_t i = 0; i < c.starts.size(); ++i) {
+    const core::Vec3& p = c.starts[i];
+    const std::string key = "robots.start[" + std::to_string(i) + "]";
+    if (kind != "file" && (!t.x.Contains(p.x()) || !t.y.Contains(p.y()))) r.Fail(key, Fmt(p.x()) + ", " + Fmt(p.y()), "outside the terrain");
+    if (p.z() > c.constraints.z_max) r.Fail(key, Fmt(p.z()), "above constraints.z_max_m");
+  }
+  return s;
+}
+
 Scenario Build(YAML::Node root, const std::string& source) {
   using std::numbers::pi;
   Reader r(root, source);
   Scenario s;
   s.source = source;
   s.name = r.String("name", "unnamed");
-  s.mission = r.String("mission", "angle_aware", {"angle_aware"});
+  s.mission = r.String("mission", "angle_aware", {"angle_aware", "cao"});
+  if (s.mission == "cao") return BuildCao(r, std::move(s));
   s.angle_aware.exact_field = r.String("field", "compressed", {"compressed", "exact"}) == "exact";
   s.angle_aware.angle_blind =
       r.String("controller", "angle_aware", {"angle_aware", "angle_blind"}) == "angle_blind";

@@ -15,6 +15,8 @@
 #include <vector>
 
 #include "common/core/angle_aware.hpp"
+#include "common/core/cao_world.hpp"
+#include "common/core/visibility.hpp"
 
 namespace vantage::config {
 
@@ -26,6 +28,21 @@ class ScenarioError : public std::invalid_argument {
 
 enum class TimeMode { kLockstep, kRealTime };
 
+/// mission: cao (Renzaglia et al. 2012).
+struct CaoSetup {
+  core::TerrainSpec terrain;
+  std::string terrain_file;            ///< terrain.kind: file — an ESRI ASCII grid or a 16-bit PGM
+  double pgm_metres_per_unit = 0.001;  ///< PGM heights: metres per grey level
+  std::vector<core::Vec3> starts;
+  core::CaoConstraints constraints;
+  double range_m = core::kUnlimitedRange;
+  double K = 30.0;
+  double noise_std = 0.0;  ///< std of Gaussian noise added to each measured J̄ (2.2)
+  core::OptimizerParams optimizer;
+  int iterations = 300;
+  int ceiling_stride = 4;
+};
+
 struct Scenario {
   std::string source;        ///< file path, or where the text came from
   std::string yaml;          ///< the effective text (overrides applied): what `mission` carries
@@ -34,6 +51,7 @@ struct Scenario {
   int domain_id = 42;
   TimeMode time_mode = TimeMode::kLockstep;
   core::AngleAwareSetup angle_aware;  ///< dt, ticks, starts, controller, fields
+  CaoSetup cao;                       ///< mission: cao
   std::vector<double> snapshot_times_s;
   /// Target points whose φ over every (θh, θv) cell is recorded (the paper's Fig. 4), and when.
   std::vector<Eigen::Vector3d> angle_points;

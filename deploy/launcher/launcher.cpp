@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/dds/convert.hpp"
+#include "common/cao_inprocess.hpp"
 #include "common/inprocess.hpp"
 #include "common/process.hpp"
 #include "vantagePubSubTypes.h"
@@ -152,8 +153,8 @@ std::string BinDir() {
   return fs::canonical("/proc/self/exe").parent_path().string();
 }
 
-void MakePlots(const std::string& dir) {
-  const std::string script = std::string(VANTAGE_SOURCE_DIR) + "/deploy/tools/plot_run.py";
+void MakePlots(const std::string& dir, const std::string& tool = "plot_run.py") {
+  const std::string script = std::string(VANTAGE_SOURCE_DIR) + "/deploy/tools/" + tool;
   const std::string python = access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
   const std::string cmd = python + " '" + script + "' '" + dir + "' > '" + dir + "/logs/plots.log' 2>&1";
   if (std::system(cmd.c_str()) != 0) {
@@ -185,6 +186,32 @@ class Progress {
   bool shown_ = false;
   Clock::time_point last_{};
 };
+
+int RunCao(const config::Scenario& s, const std::string& dir, bool plots) {
+  const bool tty = isatty(STDOUT_FILENO);
+  auto last = Clock::now() - std::chrono::seconds(10);
+  mission::CaoRunResult r;
+  try {
+    r = mission::RunCaoInProcess(s, dir, [&](int k, double J, double coverage) {
+      const auto now = Clock::now();
+      if (k != s.cao.iterations && now - last < (tty ? std::chrono::milliseconds(250) : std::chrono::seconds(5))) return;
+      last = now;
+      std::printf("%siteration %5d / %d   J = %10.3f   coverage %6.2f %%%s", tty ? "\r" : "", k, s.cao.iterations, J,
+                  coverage, tty ? "   " : "\n");
+      std::fflush(stdout);
+    });
+  } catch (const std::invalid_argument& e) {
+    Say("%s", e.what());
+    return process::kExitBadInput;
+  }
+  if (tty) std::printf("\n");
+  if (plots) MakePlots(dir, "plot_cao.py");
+  std::printf("mission complete (in process): coverage %.2f %% -> %.2f %% (ceiling %.2f %%), %d constraint "
+              "violations, %.2f s wall; run record: %s\n",
+              r.initial_coverage_percent, r.final_coverage_percent, r.ceiling_percent, r.constraint_violations,
+              r.wall_time_s, dir.c_str());
+  return r.constraint_violations == 0 ? process::kExitOk : process::kExitFailure;
+}
 
 int RunInProcess(const config::Scenario& s, const std::string& dir, bool plots) {
   Progress progress(s.ticks() * s.dt_s());
@@ -227,6 +254,14 @@ int Launch(const LaunchOptions& options) {
   {
     std::ofstream out(effective, std::ios::trunc);
     out << "# effective scenario of this run (" << options.scenario_path << " with overrides)\n" << s.yaml << "\n";
+  }
+  if (s.mission == "cao") {
+    if (!options.in_process) {
+      Say("mission 'cao' runs in one process in this version: add --in-process (the simulator, "
+          "coordinator and agent processes fly the angle-aware mission only, so far)");
+      return process::kExitBadInput;
+    }
+    return RunCao(s, dir, options.plots);
   }
   if (options.in_process) return RunInProcess(s, dir, options.plots);
 
