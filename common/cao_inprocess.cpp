@@ -85,6 +85,8 @@ CaoRunResult RunCaoInProcess(const config::Scenario& s, const std::string& out_d
   core::Configuration X = c.starts;
   std::vector<int> cells, visible;
   std::vector<std::uint8_t> mask(static_cast<std::size_t>(g.size()));
+  // Per cell: the nearest robot among those that see it (1-based; 0 unseen) — its share.
+  std::vector<double> owner(static_cast<std::size_t>(g.size()), 0.0), owner_d2(owner.size());
   CaoRunResult result;
   int violations = 0, stuck = 0;
   double vis_ms = 0.0, opt_ms = 0.0;
@@ -94,8 +96,18 @@ CaoRunResult RunCaoInProcess(const config::Scenario& s, const std::string& out_d
     // Sensing: each robot reports the cells it sees and their heights.
     const auto t0 = Clock::now();
     std::fill(mask.begin(), mask.end(), 0);
-    for (const core::Vec3& x : X) {
+    std::fill(owner.begin(), owner.end(), 0.0);
+    for (int r = 0; r < M; ++r) {
+      const core::Vec3& x = X[r];
       core::VisibleCells(truth, x, c.range_m, &cells);
+      for (int cell : cells) {
+        const core::Vec3 q(g.CentreX(cell % g.nx()), g.CentreY(cell / g.nx()), truth.AtIndex(cell));
+        const double d2 = (q - x).squaredNorm();
+        if (owner[cell] == 0.0 || d2 < owner_d2[cell]) {
+          owner[cell] = r + 1;
+          owner_d2[cell] = d2;
+        }
+      }
       std::vector<double> heights(cells.size());
       for (std::size_t j = 0; j < cells.size(); ++j) heights[j] = truth.AtIndex(cells[j]);
       known.Report(cells, heights);
@@ -134,8 +146,7 @@ CaoRunResult RunCaoInProcess(const config::Scenario& s, const std::string& out_d
   result.wall_time_s = std::chrono::duration<double>(Clock::now() - wall0).count();
 
   WriteNpy(out_dir + "/terrain.npy", g, truth.heights());
-  std::vector<double> final_visible(mask.begin(), mask.end());
-  WriteNpy(out_dir + "/final_visible.npy", g, final_visible);
+  WriteNpy(out_dir + "/final_visible.npy", g, owner);  // 0 unseen, else the robot whose share it is
   nlohmann::json pos = nlohmann::json::array();
   for (const core::Vec3& x : X) pos.push_back({x.x(), x.y(), x.z()});
   nlohmann::json summary = {

@@ -1,0 +1,144 @@
+// The CAO mission in one process, its scenario, and terrain files.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "common/cao_inprocess.hpp"
+#include "common/terrain_io.hpp"
+
+namespace vantage {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kScenarios = VANTAGE_SOURCE_DIR "/deploy/scenarios/";
+
+std::string Temp(const std::string& name) {
+  return (fs::temp_directory_path() / ("vantage_cao_" + name + "_" + std::to_string(getpid()))).string();
+}
+
+std::string Write(const std::string& name, const std::string& text) {
+  const std::string path = Temp(name);
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
+}
+
+TEST(TerrainFiles, AscRoundTripAndNorthFirst) {
+  const std::string path = Write("ok.asc",
+                                 "ncols 3\nnrows 2\nxllcorner 1.0\nyllcorner 2.0\ncellsize 0.5\nNODATA_value -9999\n"
+                                 "1 2 3\n4 5 6\n");
+  const core::HeightMap t = terrain_io::LoadAsc(path);
+  EXPECT_EQ(t.grid().nx(), 3);
+  EXPECT_EQ(t.grid().ny(), 2);
+  EXPECT_DOUBLE_EQ(t.grid().x().lo, 1.0);
+  EXPECT_DOUBLE_EQ(t.grid().y().hi, 3.0);
+  EXPECT_EQ(t.At(0, 1), 1.0);  // the file's first row is the northern one
+  EXPECT_EQ(t.At(2, 0), 6.0);
+  fs::remove(path);
+}
+
+TEST(TerrainFiles, MalformedAscIsRefusedWithTheReason) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\n1 2 3 4\n", "header lacks cellsize"},
+      {"ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 2 3\n", "data ends at row 2, column 2"},
+      {"ncols 2\nnrows 1\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 x\n", "'x' is not a number"},
+      {"ncols 2\nnrows 1\nxllcorner 0\nyllcorner 0\ncellsize 1\nNODATA_value -9999\n1 -9999\n", "is NODATA"},
+      {"ncols 2\nnrows 1\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 2 3\n", "more values than nrows x ncols"},
+      {"ncols -2\nnrows 1\nxllcorner 0\nyllcorner 0\ncellsize 1\n1\n", "positive integers"},
+  };
+  for (const auto& [text, expect] : cases) {
+    const std::string path = Write("bad.asc", text);
+    try {
+      terrain_io::LoadAsc(path);
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos);
+    }
+    fs::remove(path);
+  }
+}
+
+TEST(TerrainFiles, Pgm16) {
+  std::string bytes = "P5\n# a comment\n2 2\n65535\n";
+  for (int v : {0, 1000, 2000, 65535}) {
+    bytes.push_back(static_cast<char>(v >> 8));
+    bytes.push_back(static_cast<char>(v & 0xff));
+  }
+  const std::string path = Write("ok.pgm", bytes);
+  const core::HeightMap t = terrain_io::LoadPgm16(path, 0.001, 0.5, 0.0, 0.0);
+  EXPECT_DOUBLE_EQ(t.At(0, 1), 0.0);
+  EXPECT_DOUBLE_EQ(t.At(1, 1), 1.0);
+  EXPECT_DOUBLE_EQ(t.At(1, 0), 65.535);
+  const std::string p8 = Write("p8.pgm", std::string("P5\n2 2\n255\n") + std::string(4, '\1'));
+  EXPECT_THROW(terrain_io::LoadPgm16(p8, 1, 1, 0, 0), std::invalid_argument);
+  const std::string shortf = Write("short.pgm", std::string("P5\n2 2\n1000\n") + std::string(5, '\1'));
+  EXPECT_THROW(terrain_io::LoadPgm16(shortf, 1, 1, 0, 0), std::invalid_argument);
+  const std::string p2 = Write("p2.pgm", "P2\n1 1\n1000\n5\n");
+  EXPECT_THROW(terrain_io::LoadPgm16(p2, 1, 1, 0, 0), std::invalid_argument);
+  for (const auto& f : {path, p8, shortf, p2}) fs::remove(f);
+}
+
+TEST(CaoScenario, RefusesBadInput) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"mission: cao\noptimizer: {kind: genetic}", "optimizer.kind: genetic: must be one of: cao, spsa, hybrid, random"},
+      {"mission: cao\noptimizer: {eta: 0.7}", "optimizer.eta: 0.7: must be in (0, 0.5)"},
+      {"mission: cao\nrobots: {start: [[1, 2]]}", "robots.start[0]: [1, 2]: must be a point [x, y, z]"},
+      {"mission: cao\nrobots: {start: [[11, 2, 0.5]]}", "outside the terrain"},
+      {"mission: cao\nrobots: {start: [[1, 2, 3]]}", "above constraints.z_max_m"},
+      {"mission: cao\nterrain: {kind: file}", "terrain.kind: file needs terrain.file"},
+      {"mission: cao\ncoverage: {sigma_m: 0.1}", "coverage: {sigma_m: 0.1}: unknown key"},
+      {"mission: cao\ncost: {K: -1}", "cost.K: -1: must be > 0"},
+  };
+  for (const auto& [text, expect] : cases) {
+    try {
+      config::LoadScenarioText(text, "t.yaml");
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const config::ScenarioError& e) {
+      EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(CaoMission, PaperCaseRaisesCoverageWithoutAViolationAndIsDeterministic) {
+  const config::Scenario s = config::LoadScenarioFile(kScenarios + "cao_iv1_1.yaml", {"run.iterations=80"});
+  const std::string a = Temp("a"), b = Temp("b");
+  const auto ra = mission::RunCaoInProcess(s, a, nullptr);
+  mission::RunCaoInProcess(s, b, nullptr);
+  std::ifstream fa(a + "/cao_metrics.csv"), fb(b + "/cao_metrics.csv");
+  std::stringstream sa, sb;
+  sa << fa.rdbuf();
+  sb << fb.rdbuf();
+  EXPECT_EQ(sa.str(), sb.str());
+  EXPECT_EQ(ra.constraint_violations, 0);
+  EXPECT_GT(ra.final_coverage_percent, ra.initial_coverage_percent + 20.0);
+  EXPECT_LE(ra.final_coverage_percent, ra.ceiling_percent + 1e-9);  // the ceiling is an upper bound
+  const auto summary = nlohmann::json::parse(std::ifstream(a + "/summary.json"));
+  for (const char* key : {"initial_coverage_percent", "final_coverage_percent", "ceiling_percent", "iterations",
+                          "constraint_violations", "iteration_ms"}) {
+    EXPECT_TRUE(summary.contains(key)) << key;
+  }
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+TEST(CaoMission, EveryOptimizerAndRuleKeepsTheConstraints) {
+  for (const char* kind : {"spsa", "hybrid", "random"}) {
+    for (const char* rule : {"keep_robot", "discard_candidate"}) {
+      const config::Scenario s = config::LoadScenarioFile(
+          kScenarios + "cao_iv2_1.yaml",
+          {"run.iterations=40", std::string("optimizer.kind=") + kind, std::string("optimizer.feasibility=") + rule});
+      const std::string dir = Temp(std::string(kind) + rule);
+      const auto r = mission::RunCaoInProcess(s, dir, nullptr);
+      EXPECT_EQ(r.constraint_violations, 0) << kind << " " << rule;
+      fs::remove_all(dir);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace vantage
