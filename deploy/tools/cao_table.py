@@ -1,0 +1,62 @@
+#!/usr/bin/env python3
+"""Runs CAO scenarios over several seeds and optimisers (in one process each) and prints a
+Markdown table of final coverage: as a share of the terrain, and of the ceiling.
+
+Usage: cao_table.py [--seeds 1,2,3] [--optimizers cao,hybrid,spsa,random] [--iterations N]
+                    [--out runs/cao_table] SCENARIO.yaml ...
+Each run: vantage-launch SCENARIO --in-process --no-plots --set terrain.seed=S
+          --set optimizer.seed=S --set optimizer.kind=K
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("scenarios", nargs="+")
+    ap.add_argument("--seeds", default="1,2,3")
+    ap.add_argument("--optimizers", default="cao,hybrid,spsa,random")
+    ap.add_argument("--iterations", type=int, default=0)
+    ap.add_argument("--out", default=os.path.join(ROOT, "runs", "cao_table"))
+    ap.add_argument("--launch", default=os.path.join(ROOT, "build", "bin", "vantage-launch"))
+    a = ap.parse_args()
+    seeds = [int(s) for s in a.seeds.split(",")]
+    opts = a.optimizers.split(",")
+    print("| scenario | optimizer | initial % | final % (min–max) | ceiling % | final / ceiling % | violations | ms/iter |")
+    print("|---|---|---|---|---|---|---|---|")
+    for scen in a.scenarios:
+        name = os.path.splitext(os.path.basename(scen))[0]
+        for opt in opts:
+            rows = []
+            for s in seeds:
+                out = os.path.join(a.out, f"{name}_{opt}_s{s}")
+                cmd = [a.launch, scen, "--in-process", "--no-plots", "--out", out, "--set", f"terrain.seed={s}",
+                       "--set", f"optimizer.seed={s}", "--set", f"optimizer.kind={opt}"]
+                if a.iterations:
+                    cmd += ["--set", f"run.iterations={a.iterations}"]
+                r = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                if r.returncode not in (0, 1):
+                    print(f"{scen} seed {s} {opt}: failed: {r.stderr.strip()}", file=sys.stderr)
+                    continue
+                with open(os.path.join(out, "summary.json")) as f:
+                    rows.append(json.load(f))
+            if not rows:
+                continue
+            fin = [r["final_coverage_percent"] for r in rows]
+            ini = [r["initial_coverage_percent"] for r in rows]
+            ceil = [r["ceiling_percent"] for r in rows]
+            share = [r["final_coverage_of_ceiling_percent"] for r in rows]
+            viol = sum(r["constraint_violations"] for r in rows)
+            ms = statistics.mean(r["iteration_ms"] for r in rows)
+            print(f"| {name} | {opt} | {statistics.mean(ini):.1f} | {statistics.mean(fin):.1f} ({min(fin):.1f}–{max(fin):.1f}) "
+                  f"| {statistics.mean(ceil):.1f} | {statistics.mean(share):.1f} | {viol} | {ms:.1f} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,79 @@
+// Time per CAO iteration for M = 4, 10, 20, 40 robots on a 20 m × 20 m terrain of 100 × 100
+// cells: the visibility of every robot (the simulator's share) and the optimiser's step (least
+// squares over 2L measurements of L = 6M + 1 terms, N = 6M candidates, the coordinator's
+// share), separately.
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "common/core/cao.hpp"
+#include "common/core/cao_world.hpp"
+#include "common/core/visibility.hpp"
+
+namespace vantage::core {
+namespace {
+
+HeightMap Terrain() {
+  TerrainSpec t;
+  t.kind = TerrainSpec::Kind::kUnevenBoxes;
+  t.x = {0, 20};
+  t.y = {0, 20};
+  t.cell_m = 0.2;
+  t.obstacles = 15;
+  t.height_m = 2.0;
+  t.min_size_m = 0.8;
+  t.max_size_m = 2.5;
+  return GenerateTerrain(t);
+}
+
+Configuration Team(int m, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(1.0, 19.0), z(1.5, 2.0);
+  Configuration x;
+  for (int i = 0; i < m; ++i) x.emplace_back(u(rng), u(rng), z(rng));
+  return x;
+}
+
+void BM_Visibility(benchmark::State& state) {
+  const HeightMap t = Terrain();
+  std::mt19937_64 rng(1);
+  const Configuration x = Team(static_cast<int>(state.range(0)), rng);
+  std::vector<int> cells;
+  for (auto _ : state) {
+    for (const Vec3& p : x) {
+      VisibleCells(t, p, kUnlimitedRange, &cells);
+      benchmark::DoNotOptimize(cells.data());
+    }
+  }
+  state.SetLabel("all robots' line-of-sight to 10^4 cells");
+}
+BENCHMARK(BM_Visibility)->Arg(4)->Arg(10)->Arg(20)->Arg(40)->Unit(benchmark::kMillisecond);
+
+void BM_CaoStep(benchmark::State& state) {
+  const int m = static_cast<int>(state.range(0));
+  OptimizerParams p;
+  p.area_x = {0, 20};
+  p.area_y = {0, 20};
+  p.z_max = 2.0;
+  auto opt = MakeOptimizer(p, m);
+  std::mt19937_64 rng(2);
+  Feasibility f;
+  f.d_r = 0.1;
+  f.move = [](int, const Vec3&, const Vec3&) { return true; };
+  Configuration x = Team(m, rng);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int k = 0; k < 2 * (6 * m + 1); ++k) {  // fill the window: 2L measurements
+    opt->Observe(x, g(rng));
+    x = opt->Next(x, f, rng).next;
+  }
+  for (auto _ : state) {
+    opt->Observe(x, g(rng));
+    benchmark::DoNotOptimize(opt->Next(x, f, rng));
+  }
+  state.SetLabel("least squares (2L x L) + N candidates");
+}
+BENCHMARK(BM_CaoStep)->Arg(4)->Arg(10)->Arg(20)->Arg(40)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace vantage::core
+
+BENCHMARK_MAIN();
