@@ -1,5 +1,7 @@
 #include "agent/agent_node.hpp"
 
+#include "agent/cao_agent.hpp"
+
 #include <spdlog/spdlog.h>
 
 #include <map>
@@ -38,6 +40,9 @@ int AgentNode::Run() {
   const auto mission = dds::WaitForMission(participant, options_.mission_timeout, me, options_.domain_id);
   if (!mission) return process::StopRequested() ? process::kExitStopped : process::kExitTimeout;
   const config::Scenario& s = mission->scenario;
+  if (s.mission == "cao") {
+    return RunCaoAgent(id, participant, notifier, pose_reader, state_reader, state_writer, cmd_writer, *mission);
+  }
   const int n = s.drone_count();
   if (id < 1 || id > n) {
     spdlog::error("--id {}: mission '{}' has drones 1..{}", id, s.name, n);

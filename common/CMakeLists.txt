@@ -14,6 +14,7 @@ vantage_add_library(core
     core/visibility.cpp
     core/cao.cpp
     core/cao_world.cpp
+    core/cao_flight.cpp
   DEPS Eigen3::Eigen)
 # Vectorised reductions in the exact field's inner loop (#pragma omp simd), without OpenMP's
 # runtime and without -ffast-math.

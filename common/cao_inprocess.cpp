@@ -33,6 +33,8 @@ void WriteNpy(const std::string& path, const core::Grid2D& g, const std::vector<
 
 }  // namespace
 
+void WriteTerrainNpy(const std::string& path, const core::HeightMap& t) { WriteNpy(path, t.grid(), t.heights()); }
+
 core::HeightMap CaoTerrain(const config::Scenario& s) {
   const config::CaoSetup& c = s.cao;
   if (!c.terrain_file.empty()) {
@@ -42,139 +44,195 @@ core::HeightMap CaoTerrain(const config::Scenario& s) {
   return core::GenerateTerrain(c.terrain);
 }
 
-CaoRunResult RunCaoInProcess(const config::Scenario& s, const std::string& out_dir, const CaoProgressFn& progress) {
-  const auto wall0 = Clock::now();
+void CheckStarts(const config::Scenario& s, const core::HeightMap& truth) {
   const config::CaoSetup& c = s.cao;
-  const core::HeightMap truth = CaoTerrain(s);
-  const core::Grid2D& g = truth.grid();
-  core::CaoConstraints cons = c.constraints;
-  cons.x = g.x();
-  cons.y = g.y();
-  core::OptimizerParams op = c.optimizer;
-  op.area_x = g.x();
-  op.area_y = g.y();
-  const int M = static_cast<int>(c.starts.size());
-  for (int i = 0; i < M; ++i) {  // the start must be clear of the true terrain
+  for (std::size_t i = 0; i < c.starts.size(); ++i) {  // the start must be clear of the true terrain
     const core::Vec3& p = c.starts[i];
     const double h = truth.HeightAt(p.x(), p.y());
-    if (!std::isfinite(h) || p.z() < h + cons.d) {
+    if (!std::isfinite(h) || p.z() < h + c.constraints.d) {
       throw std::invalid_argument(s.source + ": robots.start[" + std::to_string(i) + "]: [" + std::to_string(p.x()) +
                                   ", " + std::to_string(p.y()) + ", " + std::to_string(p.z()) +
                                   "]: not at least constraints.d_m above the terrain there (height " +
                                   std::to_string(h) + ")");
     }
   }
-  std::filesystem::create_directories(out_dir);
+}
+
+CaoCoordinator::CaoCoordinator(const config::Scenario& s, const core::Grid2D& grid, const std::string& out_dir,
+                               double ceiling)
+    : s_(s),
+      grid_(grid),
+      dir_(out_dir),
+      ceiling_(ceiling),
+      known_(grid),
+      rng_(s.cao.optimizer.seed * 7919 + 17),
+      noise_rng_(s.cao.optimizer.seed * 104729 + 3),
+      owner_(static_cast<std::size_t>(grid.size()), 0.0),
+      owner_d2_(owner_.size(), 0.0),
+      mask_(owner_.size(), 0) {
+  const config::CaoSetup& c = s.cao;
+  cons_ = c.constraints;
+  cons_.x = grid.x();
+  cons_.y = grid.y();
+  core::OptimizerParams op = c.optimizer;
+  op.area_x = grid.x();
+  op.area_y = grid.y();
+  optimizer_ = core::MakeOptimizer(op, static_cast<int>(c.starts.size()));
+  feasible_.d_r = cons_.d_r;
+  feasible_.move = [this](int, const core::Vec3& a, const core::Vec3& b) { return core::MoveFeasible(known_, cons_, a, b); };
+  std::filesystem::create_directories(dir_);
+  csv_.open(dir_ + "/cao_metrics.csv", std::ios::trunc);
+  if (!csv_) throw std::runtime_error("cannot write " + dir_ + "/cao_metrics.csv");
+  csv_ << "iteration,J,J_measured,coverage_percent,coverage_of_ceiling_percent,visible_area,distance_term,status,"
+          "feasible_candidates,violations";
+  for (std::size_t i = 1; i <= c.starts.size(); ++i) csv_ << ",x_" << i << ",y_" << i << ",z_" << i;
+  csv_ << '\n';
+}
+
+std::optional<core::Configuration> CaoCoordinator::Iterate(const core::Configuration& X,
+                                                           const std::vector<Report>& reports, std::int64_t violations) {
+  const auto t0 = Clock::now();
+  std::fill(mask_.begin(), mask_.end(), 0);
+  std::fill(owner_.begin(), owner_.end(), 0.0);
+  for (std::size_t r = 0; r < reports.size(); ++r) {
+    known_.Report(reports[r].cells, reports[r].heights);
+    for (std::size_t j = 0; j < reports[r].cells.size(); ++j) {
+      const int cell = reports[r].cells[j];
+      mask_[cell] = 1;
+      const core::Vec3 q(grid_.CentreX(cell % grid_.nx()), grid_.CentreY(cell / grid_.nx()), reports[r].heights[j]);
+      const double d2 = (q - X[r]).squaredNorm();
+      if (owner_[cell] == 0.0 || d2 < owner_d2_[cell]) {
+        owner_[cell] = static_cast<double>(r + 1);
+        owner_d2_[cell] = d2;
+      }
+    }
+  }
+  visible_.clear();
+  for (int cell = 0; cell < grid_.size(); ++cell)
+    if (mask_[cell]) visible_.push_back(cell);
+  const config::CaoSetup& c = s_.cao;
+  const core::MeasuredCost cost = core::ComputeMeasuredCost(known_, visible_, X, c.K);
+  const double measured = cost.J + (c.noise_std > 0 ? c.noise_std * noise_(noise_rng_) : 0.0);
+  const double coverage = 100.0 * static_cast<double>(visible_.size()) / grid_.size();
+  if (k_ == 0) initial_coverage_ = coverage;
+  final_coverage_ = coverage;
+  last_j_ = cost.J;
+  violations_ = violations;
+  csv_ << k_ << ',' << record::Exact(cost.J) << ',' << record::Exact(measured) << ',' << record::Exact(coverage) << ','
+       << record::Exact(ceiling_ > 0 ? coverage / ceiling_ : 0.0) << ',' << record::Exact(cost.visible_area) << ','
+       << record::Exact(cost.distance_term) << ',' << status_ << ',' << candidates_ << ',' << violations;
+  for (const core::Vec3& x : X) csv_ << ',' << record::Exact(x.x()) << ',' << record::Exact(x.y()) << ',' << record::Exact(x.z());
+  csv_ << '\n';
+  if (k_ % 50 == 0) csv_.flush();
+  last_x_ = X;
+  if (k_ == c.iterations) return std::nullopt;
+  ++k_;
+  optimizer_->Observe(X, measured);
+  const core::StepResult step = optimizer_->Next(X, feasible_, rng_);
+  status_ = core::ToString(step.status);
+  candidates_ = step.feasible_candidates;
+  stuck_ += step.status == core::StepStatus::kNoFeasibleCandidate;
+  ms_ += Ms(Clock::now() - t0);
+  return step.next;
+}
+
+void CaoCoordinator::Finish(const nlohmann::json& extra) {
+  csv_.flush();
+  WriteNpy(dir_ + "/final_visible.npy", grid_, owner_);  // 0 unseen, else the robot whose share it is
+  nlohmann::json pos = nlohmann::json::array();
+  for (const core::Vec3& x : last_x_) pos.push_back({x.x(), x.y(), x.z()});
+  const core::OptimizerParams& op = s_.cao.optimizer;
+  nlohmann::json summary = extra;
+  summary.update({{"mission", "cao"},
+                  {"scenario", s_.name},
+                  {"optimizer", core::ToString(op.kind)},
+                  {"feasibility", op.rule == core::FeasibilityRule::kKeepRobot ? "keep_robot" : "discard_candidate"},
+                  {"alpha", op.alpha},
+                  {"robots", s_.cao.starts.size()},
+                  {"iterations", k_},
+                  {"initial_coverage_percent", initial_coverage_},
+                  {"final_coverage_percent", final_coverage_},
+                  {"ceiling_percent", 100.0 * ceiling_},
+                  {"final_coverage_of_ceiling_percent", ceiling_ > 0 ? final_coverage_ / ceiling_ : 0.0},
+                  {"final_J", last_j_},
+                  {"constraint_violations", violations_},
+                  {"no_feasible_candidate_steps", stuck_},
+                  {"coordinator_ms_per_iteration", ms_ / std::max<std::int64_t>(1, k_)},
+                  {"terrain", {{"x", {grid_.x().lo, grid_.x().hi}}, {"y", {grid_.y().lo, grid_.y().hi}},
+                               {"nx", grid_.nx()}, {"ny", grid_.ny()}}},
+                  {"z_max_m", cons_.z_max},
+                  {"final_positions", pos},
+                  {"completed", true}});
+  const std::string tmp = dir_ + "/summary.json.tmp";
+  std::ofstream(tmp, std::ios::trunc) << summary.dump(2) << '\n';
+  std::filesystem::rename(tmp, dir_ + "/summary.json");
+}
+
+CaoRunResult RunCaoInProcess(const config::Scenario& s, const std::string& out_dir, const CaoProgressFn& progress) {
+  const auto wall0 = Clock::now();
+  const config::CaoSetup& c = s.cao;
+  const core::HeightMap truth = CaoTerrain(s);
+  CheckStarts(s, truth);
+  const core::Grid2D& g = truth.grid();
+  core::CaoConstraints cons = c.constraints;
+  cons.x = g.x();
+  cons.y = g.y();
+  const int M = static_cast<int>(c.starts.size());
   const double ceiling = core::VisibilityCeiling(truth, cons.z_max, cons.d, c.range_m, c.ceiling_stride);
-
-  core::KnownTerrain known(g);
-  auto opt = core::MakeOptimizer(op, M);
-  std::mt19937_64 rng(op.seed * 7919 + 17);
-  std::mt19937_64 noise_rng(op.seed * 104729 + 3);
-  std::normal_distribution<double> noise(0.0, 1.0);
-  core::Feasibility feasible;
-  feasible.d_r = cons.d_r;
-  feasible.move = [&](int, const core::Vec3& a, const core::Vec3& b) { return core::MoveFeasible(known, cons, a, b); };
-
-  std::ofstream csv(out_dir + "/cao_metrics.csv", std::ios::trunc);
-  csv << "iteration,J,J_measured,coverage_percent,coverage_of_ceiling_percent,visible_area,distance_term,status,"
-         "feasible_candidates,violations";
-  for (int i = 1; i <= M; ++i) csv << ",x_" << i << ",y_" << i << ",z_" << i;
-  csv << '\n';
+  CaoCoordinator coordinator(s, g, out_dir, ceiling);
+  WriteNpy(out_dir + "/terrain.npy", g, truth.heights());
 
   core::Configuration X = c.starts;
-  std::vector<int> cells, visible;
-  std::vector<std::uint8_t> mask(static_cast<std::size_t>(g.size()));
-  // Per cell: the nearest robot among those that see it (1-based; 0 unseen) — its share.
-  std::vector<double> owner(static_cast<std::size_t>(g.size()), 0.0), owner_d2(owner.size());
-  CaoRunResult result;
-  int violations = 0, stuck = 0;
-  double vis_ms = 0.0, opt_ms = 0.0;
-  std::string status = "start";
-  int candidates = 0;
+  std::vector<CaoCoordinator::Report> reports(M);
+  std::int64_t violations = 0, flight_ticks = 0;
+  double vis_ms = 0.0, fly_ms = 0.0;
   for (int k = 0;; ++k) {
-    // Sensing: each robot reports the cells it sees and their heights.
+    // The simulator's share: each robot's sensor reports what it sees from where it is.
     const auto t0 = Clock::now();
-    std::fill(mask.begin(), mask.end(), 0);
-    std::fill(owner.begin(), owner.end(), 0.0);
     for (int r = 0; r < M; ++r) {
-      const core::Vec3& x = X[r];
-      core::VisibleCells(truth, x, c.range_m, &cells);
-      for (int cell : cells) {
-        const core::Vec3 q(g.CentreX(cell % g.nx()), g.CentreY(cell / g.nx()), truth.AtIndex(cell));
-        const double d2 = (q - x).squaredNorm();
-        if (owner[cell] == 0.0 || d2 < owner_d2[cell]) {
-          owner[cell] = r + 1;
-          owner_d2[cell] = d2;
-        }
-      }
-      std::vector<double> heights(cells.size());
-      for (std::size_t j = 0; j < cells.size(); ++j) heights[j] = truth.AtIndex(cells[j]);
-      known.Report(cells, heights);
-      for (int cell : cells) mask[cell] = 1;
+      core::VisibleCells(truth, X[r], c.range_m, &reports[r].cells);
+      reports[r].heights.resize(reports[r].cells.size());
+      for (std::size_t j = 0; j < reports[r].cells.size(); ++j) reports[r].heights[j] = truth.AtIndex(reports[r].cells[j]);
     }
-    visible.clear();
-    for (int cell = 0; cell < g.size(); ++cell)
-      if (mask[cell]) visible.push_back(cell);
     vis_ms += Ms(Clock::now() - t0);
-    const core::MeasuredCost cost = core::ComputeMeasuredCost(known, visible, X, c.K);
-    const double measured = cost.J + (c.noise_std > 0 ? c.noise_std * noise(noise_rng) : 0.0);
-    const double coverage = 100.0 * static_cast<double>(visible.size()) / g.size();
-    if (k == 0) result.initial_coverage_percent = coverage;
-    result.final_coverage_percent = coverage;
-    csv << k << ',' << record::Exact(cost.J) << ',' << record::Exact(measured) << ',' << record::Exact(coverage) << ','
-        << record::Exact(ceiling > 0 ? coverage / ceiling : 0.0) << ',' << record::Exact(cost.visible_area) << ','
-        << record::Exact(cost.distance_term) << ',' << status << ',' << candidates << ',' << violations;
-    for (const core::Vec3& x : X) csv << ',' << record::Exact(x.x()) << ',' << record::Exact(x.y()) << ',' << record::Exact(x.z());
-    csv << '\n';
-    if (progress) progress(k, cost.J, coverage);
-    if (k == c.iterations) break;
-    const auto t1 = Clock::now();
-    opt->Observe(X, measured);
-    const core::StepResult step = opt->Next(X, feasible, rng);
-    opt_ms += Ms(Clock::now() - t1);
-    violations += core::CountViolations(truth, cons, X, step.next);
-    status = core::ToString(step.status);
-    candidates = step.feasible_candidates;
-    stuck += step.status == core::StepStatus::kNoFeasibleCandidate;
-    X = step.next;
+    const auto next = coordinator.Iterate(X, reports, violations);
+    if (progress) progress(k, coordinator.last_j(), coordinator.final_coverage());
+    if (!next) break;
+    // The agents' share: fly there, tick by tick; every tick is checked against the truth.
+    const auto t2 = Clock::now();
+    for (int tick = 0; tick < c.max_ticks_per_iteration; ++tick) {
+      bool all = true;
+      for (int i = 0; i < M; ++i) all = all && core::Arrived(X[i], (*next)[i]);
+      if (all) break;
+      core::Configuration after(M);
+      std::vector<core::Vec3> others;
+      for (int i = 0; i < M; ++i) {
+        others.clear();
+        for (int j = 0; j < M; ++j)
+          if (j != i) others.push_back(X[j]);
+        const core::Vec3 u = core::FlightCommand(X[i], (*next)[i], others, c.flight);
+        after[i] = core::StepKinematics3(X[i], u, c.flight.speed_limit_mps, c.flight.dt_s);
+      }
+      violations += core::CountViolations(truth, cons, X, after);
+      X = after;
+      ++flight_ticks;
+    }
+    fly_ms += Ms(Clock::now() - t2);
   }
-  csv.close();
+  CaoRunResult result;
   result.iterations = c.iterations;
+  result.initial_coverage_percent = coordinator.initial_coverage();
+  result.final_coverage_percent = coordinator.final_coverage();
   result.ceiling_percent = 100.0 * ceiling;
-  result.constraint_violations = violations;
+  result.constraint_violations = static_cast<int>(violations);
   result.wall_time_s = std::chrono::duration<double>(Clock::now() - wall0).count();
-
-  WriteNpy(out_dir + "/terrain.npy", g, truth.heights());
-  WriteNpy(out_dir + "/final_visible.npy", g, owner);  // 0 unseen, else the robot whose share it is
-  nlohmann::json pos = nlohmann::json::array();
-  for (const core::Vec3& x : X) pos.push_back({x.x(), x.y(), x.z()});
-  nlohmann::json summary = {
-      {"mode", "in_process"},
-      {"mission", "cao"},
-      {"scenario", s.name},
-      {"optimizer", core::ToString(op.kind)},
-      {"feasibility", op.rule == core::FeasibilityRule::kKeepRobot ? "keep_robot" : "discard_candidate"},
-      {"alpha", op.alpha},
-      {"robots", M},
-      {"iterations", c.iterations},
-      {"initial_coverage_percent", result.initial_coverage_percent},
-      {"final_coverage_percent", result.final_coverage_percent},
-      {"ceiling_percent", result.ceiling_percent},
-      {"final_coverage_of_ceiling_percent",
-       ceiling > 0 ? result.final_coverage_percent / ceiling : 0.0},
-      {"constraint_violations", violations},
-      {"no_feasible_candidate_steps", stuck},
-      {"iteration_ms", (vis_ms + opt_ms) / std::max(1, c.iterations)},
-      {"visibility_ms", vis_ms / (c.iterations + 1)},
-      {"optimizer_ms", opt_ms / std::max(1, c.iterations)},
-      {"terrain", {{"x", {g.x().lo, g.x().hi}}, {"y", {g.y().lo, g.y().hi}}, {"nx", g.nx()}, {"ny", g.ny()}}},
-      {"z_max_m", cons.z_max},
-      {"final_positions", pos},
-      {"completed", true},
-      {"wall_time_s", result.wall_time_s}};
-  std::ofstream out(out_dir + "/summary.json", std::ios::trunc);
-  out << summary.dump(2) << '\n';
+  coordinator.Finish({{"mode", "in_process"},
+                      {"iteration_ms", (vis_ms + coordinator.ms()) / std::max(1, c.iterations)},
+                      {"visibility_ms", vis_ms / (c.iterations + 1)},
+                      {"optimizer_ms", coordinator.ms() / std::max(1, c.iterations)},
+                      {"flight_ticks", flight_ticks},
+                      {"flight_time_s", flight_ticks * c.flight.dt_s},
+                      {"wall_time_s", result.wall_time_s}});
   return result;
 }
 

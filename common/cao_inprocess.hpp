@@ -8,8 +8,14 @@
 // only. Each step is checked against the true terrain; `constraint_violations` must stay 0.
 #pragma once
 
+#include <fstream>
 #include <functional>
+#include <memory>
+#include <optional>
+#include <random>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "common/scenario.hpp"
 
@@ -18,6 +24,58 @@ namespace vantage::mission {
 /// The scenario's true terrain: generated, or loaded from terrain.file. Throws
 /// std::invalid_argument for a malformed file.
 core::HeightMap CaoTerrain(const config::Scenario& s);
+
+/// Refuses (std::invalid_argument, naming the scenario key) a start within d of the true terrain.
+void CheckStarts(const config::Scenario& s, const core::HeightMap& truth);
+
+/// terrain.npy: the heights for the plots.
+void WriteTerrainNpy(const std::string& path, const core::HeightMap& t);
+
+/// The coordinator's share of the CAO mission, shared by vantage-coordinator and the
+/// single-process run so both write the same cao_metrics.csv: the map of reported terrain, the
+/// measured cost, the optimiser, the run record.
+class CaoCoordinator {
+ public:
+  struct Report {
+    std::vector<int> cells;
+    std::vector<double> heights;
+  };
+  /// `ceiling`: the share of the terrain visible from some feasible position (for the record).
+  CaoCoordinator(const config::Scenario& s, const core::Grid2D& grid, const std::string& out_dir, double ceiling);
+  /// Iteration k: the robots are at X and reported `reports` (one per robot); `violations` is
+  /// the running count from the flight. Records row k; returns X_{k+1}, or nullopt after the
+  /// last iteration.
+  std::optional<core::Configuration> Iterate(const core::Configuration& X, const std::vector<Report>& reports,
+                                             std::int64_t violations);
+  /// summary.json: the mission's figures plus `extra`.
+  void Finish(const nlohmann::json& extra);
+  double last_j() const { return last_j_; }
+  double initial_coverage() const { return initial_coverage_; }
+  double final_coverage() const { return final_coverage_; }
+  double ms() const { return ms_; }
+  std::int64_t iteration() const { return k_; }
+
+ private:
+  config::Scenario s_;
+  core::Grid2D grid_;
+  std::string dir_;
+  double ceiling_;
+  core::CaoConstraints cons_;
+  core::KnownTerrain known_;
+  std::unique_ptr<core::CostOptimizer> optimizer_;
+  core::Feasibility feasible_;
+  std::mt19937_64 rng_, noise_rng_;
+  std::normal_distribution<double> noise_{0.0, 1.0};
+  std::ofstream csv_;
+  std::vector<double> owner_, owner_d2_;
+  std::vector<std::uint8_t> mask_;
+  std::vector<int> visible_;
+  core::Configuration last_x_;
+  std::int64_t k_ = 0, stuck_ = 0, violations_ = 0;
+  std::string status_ = "start";
+  int candidates_ = 0;
+  double initial_coverage_ = 0, final_coverage_ = 0, last_j_ = 0, ms_ = 0;
+};
 
 struct CaoRunResult {
   int iterations = 0;

@@ -311,6 +311,14 @@ Scenario BuildCao(Reader& r, Scenario s) {
   o.hybrid_spsa_steps = static_cast<int>(r.Integer("optimizer.spsa_steps", 15));
   if (o.hybrid_spsa_steps < 0) r.Fail("optimizer.spsa_steps", std::to_string(o.hybrid_spsa_steps), "must be >= 0");
   o.seed = static_cast<std::uint64_t>(r.Integer("optimizer.seed", 1));
+  c.flight.speed_limit_mps = r.Number("flight.speed_limit_mps", 0.5);
+  if (!(c.flight.speed_limit_mps > 0.0)) r.Fail("flight.speed_limit_mps", Fmt(c.flight.speed_limit_mps), "must be > 0");
+  c.flight.dt_s = r.Number("flight.dt_s", 0.1);
+  if (!(c.flight.dt_s > 0.0)) r.Fail("flight.dt_s", Fmt(c.flight.dt_s), "must be > 0");
+  c.flight.collision_gain = r.Number("flight.collision_gain", 5.0);
+  if (!(c.flight.collision_gain > 0.0)) r.Fail("flight.collision_gain", Fmt(c.flight.collision_gain), "must be > 0");
+  c.max_ticks_per_iteration = static_cast<int>(r.Integer("flight.max_ticks_per_iteration", 400));
+  if (c.max_ticks_per_iteration < 1) r.Fail("flight.max_ticks_per_iteration", std::to_string(c.max_ticks_per_iteration), "must be >= 1");
   c.iterations = static_cast<int>(r.Integer("run.iterations", 300));
   if (c.iterations < 1 || c.iterations > 1000000) r.Fail("run.iterations", std::to_string(c.iterations), "must be 1..1000000");
   c.ceiling_stride = static_cast<int>(r.Integer("run.ceiling_stride", 4));
@@ -323,6 +331,7 @@ Scenario BuildCao(Reader& r, Scenario s) {
   o.z_max = c.constraints.z_max;
   c.constraints.x = t.x;
   c.constraints.y = t.y;
+  c.flight.d_r = c.constraints.d_r;
   for (std::size_t i = 0; i < c.starts.size(); ++i) {
     const core::Vec3& p = c.starts[i];
     const std::string key = "robots.start[" + std::to_string(i) + "]";

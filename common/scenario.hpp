@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "common/core/angle_aware.hpp"
+#include "common/core/cao_flight.hpp"
 #include "common/core/cao_world.hpp"
 #include "common/core/visibility.hpp"
 
@@ -41,6 +42,8 @@ struct CaoSetup {
   core::OptimizerParams optimizer;
   int iterations = 300;
   int ceiling_stride = 4;
+  core::FlightParams flight;        ///< how robots fly between configurations
+  int max_ticks_per_iteration = 400;  ///< the deadline for reaching a configuration
 };
 
 struct Scenario {

@@ -1,3 +1,3 @@
 vantage_add_executable(vantage-coordinator
-  SOURCES main.cpp coordinator_node.cpp
+  SOURCES main.cpp coordinator_node.cpp cao_coordinator.cpp
   DEPS vantage::dds CLI11::CLI11)

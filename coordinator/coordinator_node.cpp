@@ -1,5 +1,7 @@
 #include "coordinator/coordinator_node.hpp"
 
+#include "coordinator/cao_coordinator.hpp"
+
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -28,6 +30,7 @@ int CoordinatorNode::Run() {
     spdlog::error("{}", e.what());
     return process::kExitBadInput;
   }
+  if (s.mission == "cao") return RunCaoCoordinator(options_, s);
   const int domain = options_.domain_id >= 0 ? options_.domain_id : s.domain_id;
   const int n = s.drone_count();
   const std::int64_t K = s.ticks();

@@ -1,5 +1,7 @@
 #include "simulator/simulator_node.hpp"
 
+#include "simulator/cao_simulator.hpp"
+
 #include <spdlog/spdlog.h>
 
 #include <map>
@@ -29,6 +31,9 @@ int SimulatorNode::Run() {
   const auto mission = dds::WaitForMission(participant, options_.mission_timeout, "simulator", options_.domain_id);
   if (!mission) return process::StopRequested() ? process::kExitStopped : process::kExitTimeout;
   const config::Scenario& s = mission->scenario;
+  if (s.mission == "cao") {
+    return RunCaoSimulator(participant, notifier, clock_writer, pose_writer, cmd_reader, state_reader, *mission);
+  }
   const int n = s.drone_count();
   const std::int64_t K = s.ticks();
   const double dt = s.dt_s();

@@ -67,6 +67,9 @@ msg::AgentState ToMsg(const AgentStateData& d) {
   m.qp_status(static_cast<uint8_t>(d.qp_status));
   m.relaxed(d.relaxed);
   m.patch_missing(d.patch_missing);
+  m.z(d.z);
+  m.heading_to(d.heading_to);
+  m.at_iteration(d.at_iteration);
   return m;
 }
 
@@ -76,7 +79,71 @@ msg::VelocityCmd ToMsg(const CommandData& d) {
   m.tick(d.tick);
   m.ux(d.u.x());
   m.uy(d.u.y());
+  m.uz(d.uz);
   return m;
+}
+
+msg::Observation ToMsg(const ObservationData& d) {
+  msg::Observation m;
+  m.drone_id(static_cast<uint16_t>(d.drone_id));
+  m.iteration(d.iteration);
+  m.tick(d.tick);
+  m.x(d.p.x());
+  m.y(d.p.y());
+  m.z(d.p.z());
+  m.cells(d.cells);
+  m.heights(d.heights);
+  m.violations(d.violations);
+  return m;
+}
+
+msg::Waypoint ToMsg(const WaypointData& d) {
+  msg::Waypoint m;
+  m.drone_id(static_cast<uint16_t>(d.drone_id));
+  m.iteration(d.iteration);
+  m.x(d.p.x());
+  m.y(d.p.y());
+  m.z(d.p.z());
+  m.final(d.final);
+  return m;
+}
+
+std::optional<ObservationData> FromMsg(const msg::Observation& m, const Limits& lim, std::string* why) {
+  if (!CheckId(m.drone_id(), lim, why) || !CheckTick(m.iteration(), 0, lim, why) ||
+      !CheckValue(m.x(), lim.reach_m, "x", why) || !CheckValue(m.y(), lim.reach_m, "y", why) ||
+      !CheckValue(m.z(), lim.reach_m, "z", why)) {
+    return std::nullopt;
+  }
+  const std::int64_t cells = static_cast<std::int64_t>(lim.grid_nx) * lim.grid_ny;
+  if (m.cells().size() != m.heights().size() || static_cast<std::int64_t>(m.cells().size()) > cells) {
+    Fail(why, "cells and heights differ in length or exceed the grid");
+    return std::nullopt;
+  }
+  ObservationData d;
+  for (std::size_t i = 0; i < m.cells().size(); ++i) {
+    if (m.cells()[i] < 0 || m.cells()[i] >= cells || !std::isfinite(m.heights()[i]) ||
+        std::abs(m.heights()[i]) > lim.reach_m) {
+      Fail(why, "cell " + std::to_string(m.cells()[i]) + " outside the grid or height not finite");
+      return std::nullopt;
+    }
+  }
+  d.drone_id = m.drone_id();
+  d.iteration = m.iteration();
+  d.tick = m.tick();
+  d.p = {m.x(), m.y(), m.z()};
+  d.cells.assign(m.cells().begin(), m.cells().end());
+  d.heights = m.heights();
+  d.violations = m.violations();
+  return d;
+}
+
+std::optional<WaypointData> FromMsg(const msg::Waypoint& m, const Limits& lim, std::string* why) {
+  if (!CheckId(m.drone_id(), lim, why) || !CheckTick(m.iteration(), 0, lim, why) ||
+      !CheckValue(m.x(), lim.reach_m, "x", why) || !CheckValue(m.y(), lim.reach_m, "y", why) ||
+      !CheckValue(m.z(), lim.reach_m, "z", why)) {
+    return std::nullopt;
+  }
+  return WaypointData{m.drone_id(), m.iteration(), {m.x(), m.y(), m.z()}, m.final()};
 }
 
 msg::ImportancePatch ToMsg(const PatchData& d) {
@@ -193,15 +260,20 @@ std::optional<AgentStateData> FromMsg(const msg::AgentState& m, const Limits& li
   d.qp_status = static_cast<core::QpStatus>(m.qp_status());
   d.relaxed = m.relaxed();
   d.patch_missing = m.patch_missing();
+  if (!CheckValue(m.z(), lim.reach_m, "z", why)) return std::nullopt;
+  d.z = m.z();
+  d.heading_to = m.heading_to();
+  d.at_iteration = m.at_iteration();
   return d;
 }
 
 std::optional<CommandData> FromMsg(const msg::VelocityCmd& m, const Limits& lim, std::string* why) {
   if (!CheckId(m.drone_id(), lim, why) || !CheckTick(m.tick(), 0, lim, why) ||
-      !CheckValue(m.ux(), 1e6, "ux", why) || !CheckValue(m.uy(), 1e6, "uy", why)) {
+      !CheckValue(m.ux(), 1e6, "ux", why) || !CheckValue(m.uy(), 1e6, "uy", why) ||
+      !CheckValue(m.uz(), 1e6, "uz", why)) {
     return std::nullopt;
   }
-  return CommandData{m.drone_id(), m.tick(), {m.ux(), m.uy()}};
+  return CommandData{m.drone_id(), m.tick(), {m.ux(), m.uy()}, m.uz()};
 }
 
 std::optional<PatchData> FromMsg(const msg::ImportancePatch& m, const Limits& lim, std::string* why) {

@@ -38,12 +38,33 @@ struct AgentStateData {
   core::QpStatus qp_status = core::QpStatus::kOptimal;
   bool relaxed = false;
   bool patch_missing = false;
+  double z = 0.0;                 ///< cao
+  std::int64_t heading_to = -1;   ///< cao: the waypoint iteration being flown to
+  std::int64_t at_iteration = -1; ///< cao: the last waypoint iteration reached
 };
 
 struct CommandData {
   int drone_id = 0;
   std::int64_t tick = 0;
   core::Vec2 u = core::Vec2::Zero();
+  double uz = 0.0;  ///< cao
+};
+
+struct ObservationData {
+  int drone_id = 0;
+  std::int64_t iteration = 0;
+  std::int64_t tick = 0;
+  core::Vec3 p = core::Vec3::Zero();
+  std::vector<int> cells;
+  std::vector<double> heights;
+  std::int64_t violations = 0;
+};
+
+struct WaypointData {
+  int drone_id = 0;
+  std::int64_t iteration = 0;
+  core::Vec3 p = core::Vec3::Zero();
+  bool final = false;
 };
 
 struct PatchData {
@@ -84,6 +105,8 @@ msg::VelocityCmd ToMsg(const CommandData& d);
 msg::ImportancePatch ToMsg(const PatchData& d);
 msg::CoverageTerms ToMsg(const TermsData& d);
 msg::Metrics ToMsg(const MetricsData& d);
+msg::Observation ToMsg(const ObservationData& d);
+msg::Waypoint ToMsg(const WaypointData& d);
 msg::Clock ToMsg(const ClockData& d);
 
 /// Bounds a sample must respect: drone ids 1..drones, ticks 0..max_tick, positions within
@@ -102,6 +125,9 @@ std::optional<CommandData> FromMsg(const msg::VelocityCmd& m, const Limits& lim,
 std::optional<PatchData> FromMsg(const msg::ImportancePatch& m, const Limits& lim, std::string* why);
 std::optional<TermsData> FromMsg(const msg::CoverageTerms& m, const Limits& lim, std::string* why);
 std::optional<MetricsData> FromMsg(const msg::Metrics& m, std::string* why);
+/// `lim.grid_nx × grid_ny` bounds the cell indices; `max_tick` bounds the iteration.
+std::optional<ObservationData> FromMsg(const msg::Observation& m, const Limits& lim, std::string* why);
+std::optional<WaypointData> FromMsg(const msg::Waypoint& m, const Limits& lim, std::string* why);
 std::optional<ClockData> FromMsg(const msg::Clock& m, std::string* why);
 
 /// Counts dropped samples per topic and logs them rate-limited (the 1st, 2nd, 4th, 8th, …).

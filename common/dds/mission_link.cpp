@@ -41,8 +41,17 @@ std::optional<MissionInfo> WaitForMission(Participant& participant, std::chrono:
 }
 
 Limits LimitsFor(const config::Scenario& s) {
-  const core::Grid2D grid = core::MakeFieldGrid(s.angle_aware);
   Limits lim;
+  if (s.mission == "cao") {
+    lim.drones = static_cast<int>(s.cao.starts.size());
+    lim.max_tick = std::int64_t{1} << 50;  // ticks and iterations: bounded by the run, not known ahead
+    lim.reach_m = 1e6;
+    const bool generated = s.cao.terrain_file.empty();
+    lim.grid_nx = generated ? core::WholeCells(s.cao.terrain.x.length(), s.cao.terrain.cell_m, "x") : 100000;
+    lim.grid_ny = generated ? core::WholeCells(s.cao.terrain.y.length(), s.cao.terrain.cell_m, "y") : 100000;
+    return lim;
+  }
+  const core::Grid2D grid = core::MakeFieldGrid(s.angle_aware);
   lim.drones = s.drone_count();
   lim.max_tick = s.ticks();
   lim.reach_m = 1e6;

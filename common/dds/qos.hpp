@@ -30,6 +30,8 @@ inline TopicQos AgentState() {
   return {true, true, kLockstepDepth, std::chrono::milliseconds(500)};
 }
 inline TopicQos ImportanceMap() { return {true, true, 1, {}}; }
+/// waypoint: DESIGN.md's reliable, transient-local, keep-last 1 per drone.
+inline TopicQos Waypoint() { return {true, true, 1, {}}; }
 inline TopicQos Metrics() { return {false, false, 1, {}}; }
 }  // namespace qos
 
@@ -41,6 +43,8 @@ inline const std::string kAgentState = "vantage/agent_state";
 inline const std::string kVelocityCmd = "vantage/velocity_cmd";
 inline const std::string kImportancePatch = "vantage/importance_patch";
 inline const std::string kCoverageTerms = "vantage/coverage_terms";
+inline const std::string kObservation = "vantage/observation";
+inline const std::string kWaypoint = "vantage/waypoint";
 inline const std::string kImportanceMap = "vantage/importance_map";
 inline const std::string kMetrics = "vantage/metrics";
 }  // namespace topic

@@ -164,14 +164,21 @@ void MakePlots(const std::string& dir, const std::string& tool = "plot_run.py") 
 
 class Progress {
  public:
-  explicit Progress(double duration_s) : duration_s_(duration_s), tty_(isatty(STDOUT_FILENO)) {}
+  explicit Progress(double duration_s, bool iterations = false)
+      : duration_s_(duration_s), iterations_(iterations), tty_(isatty(STDOUT_FILENO)) {}
   void Show(const dds::MetricsData& m, bool force = false) {
     const auto now = Clock::now();
     const auto period = tty_ ? std::chrono::milliseconds(250) : std::chrono::milliseconds(5000);
     if (!force && now - last_ < period) return;
     last_ = now;
-    std::printf("%st = %7.2f / %.2f s   J/J0 = %.3e   %6.0f ticks/s   %d agents%s", tty_ ? "\r" : "",
-                m.t_s, duration_s_, m.j_ratio, m.ticks_per_second, m.live_agents, tty_ ? "   " : "\n");
+    if (iterations_) {
+      std::printf("%siteration %5lld / %.0f   J = %10.3f   coverage %6.2f %%   %d agents%s", tty_ ? "\r" : "",
+                  static_cast<long long>(m.tick), duration_s_, m.j, 100.0 * m.j_ratio, m.live_agents,
+                  tty_ ? "   " : "\n");
+    } else {
+      std::printf("%st = %7.2f / %.2f s   J/J0 = %.3e   %6.0f ticks/s   %d agents%s", tty_ ? "\r" : "",
+                  m.t_s, duration_s_, m.j_ratio, m.ticks_per_second, m.live_agents, tty_ ? "   " : "\n");
+    }
     std::fflush(stdout);
     shown_ = true;
   }
@@ -182,6 +189,7 @@ class Progress {
 
  private:
   double duration_s_;
+  bool iterations_;
   bool tty_;
   bool shown_ = false;
   Clock::time_point last_{};
@@ -255,14 +263,8 @@ int Launch(const LaunchOptions& options) {
     std::ofstream out(effective, std::ios::trunc);
     out << "# effective scenario of this run (" << options.scenario_path << " with overrides)\n" << s.yaml << "\n";
   }
-  if (s.mission == "cao") {
-    if (!options.in_process) {
-      Say("mission 'cao' runs in one process in this version: add --in-process (the simulator, "
-          "coordinator and agent processes fly the angle-aware mission only, so far)");
-      return process::kExitBadInput;
-    }
-    return RunCao(s, dir, options.plots);
-  }
+  const bool cao = s.mission == "cao";
+  if (cao && options.in_process) return RunCao(s, dir, options.plots);
   if (options.in_process) return RunInProcess(s, dir, options.plots);
 
   const int domain = options.domain_id >= 0 ? options.domain_id : s.domain_id;
@@ -297,7 +299,8 @@ int Launch(const LaunchOptions& options) {
     children.push_back(Spawn("simulator",
                              with_net({bin + "/vantage-simulator", "--domain", dom, "--mission-timeout", timeout}),
                              dir + "/logs/simulator.log"));
-    for (int i = 1; i <= s.drone_count(); ++i) {
+    const int drones = cao ? static_cast<int>(s.cao.starts.size()) : s.drone_count();
+    for (int i = 1; i <= drones; ++i) {
       const std::string id = std::to_string(i);
       children.push_back(Spawn("agent " + id,
                                with_net({bin + "/vantage-agent", "--id", id, "--domain", dom,
@@ -314,7 +317,7 @@ int Launch(const LaunchOptions& options) {
               s.name.c_str(), domain, s.drone_count(), dir.c_str());
   std::fflush(stdout);
 
-  Progress progress(s.ticks() * s.dt_s());
+  Progress progress(cao ? s.cao.iterations : s.ticks() * s.dt_s(), cao);
   dds::MetricsData latest;
   std::int64_t last_tick = -1;
   const auto started = Clock::now();
@@ -405,6 +408,22 @@ int Launch(const LaunchOptions& options) {
     progress.End();
     Say("the coordinator ended without a readable summary.json: %s", e.what());
     return process::kExitFailure;
+  }
+  if (cao) {
+    progress.End();
+    for (const Child& c : children) {
+      if (!ExitedOk(c)) {
+        Say("%s after the mission ended", Describe(c));
+        code = process::kExitFailure;
+      }
+    }
+    if (options.plots) MakePlots(dir, "plot_cao.py");
+    const int violations = summary.value("constraint_violations", -1);
+    std::printf("mission complete: coverage %.2f %% -> %.2f %% (ceiling %.2f %%), %d constraint violations, "
+                "%.1f ms per iteration; run record: %s\n",
+                summary.value("initial_coverage_percent", 0.0), summary.value("final_coverage_percent", 0.0),
+                summary.value("ceiling_percent", 0.0), violations, summary.value("iteration_ms", 0.0), dir.c_str());
+    return violations == 0 ? code : process::kExitFailure;
   }
   latest.t_s = s.ticks() * s.dt_s();
   latest.j_ratio = summary.value("final_J_ratio", 0.0);

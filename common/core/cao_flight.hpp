@@ -1,0 +1,31 @@
+// How a robot of the CAO mission flies to its next waypoint: a velocity command towards it,
+// the largest within the speed box that does not overshoot, filtered by the collision-
+// avoidance CBF in 3-D against every other robot (the angle-aware mission's barrier, in
+// three variables): minimise ‖u − u_nom‖² s.t. |u_a| ≤ v, 2(p − q)ᵀu + κ(‖p − q‖² − d_r²) ≥ 0.
+// A pair already closer than d_r (the paper's teams start 1 cm apart) may only separate
+// (the barrier's "do not get worse" fallback).
+#pragma once
+
+#include <span>
+
+#include "common/core/geometry.hpp"
+
+namespace vantage::core {
+
+struct FlightParams {
+  double speed_limit_mps = 0.5;  ///< per axis
+  double dt_s = 0.1;
+  double d_r = 0.1;
+  double collision_gain = 5.0;
+};
+
+/// The command for a robot at p heading for `waypoint`, with the other robots at `others`.
+Vec3 FlightCommand(const Vec3& p, const Vec3& waypoint, std::span<const Vec3> others, const FlightParams& f);
+
+/// p + sat(u)·dt, each axis clamped to [−v, v]; a non-finite command counts as zero.
+Vec3 StepKinematics3(const Vec3& p, const Vec3& u, double speed_limit_mps, double dt_s);
+
+/// True once the robot is on its waypoint (to 10⁻⁹ m).
+inline bool Arrived(const Vec3& p, const Vec3& waypoint) { return (p - waypoint).norm() <= 1e-9; }
+
+}  // namespace vantage::core

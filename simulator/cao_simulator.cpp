@@ -1,0 +1,126 @@
+#include "simulator/cao_simulator.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <map>
+#include <set>
+
+#include "common/cao_inprocess.hpp"
+#include "common/core/visibility.hpp"
+#include "common/process.hpp"
+
+namespace vantage::simulator {
+
+using Clock = std::chrono::steady_clock;
+
+int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
+                    dds::Writer<msg::ClockPubSubType>& clock_writer, dds::Writer<msg::PosePubSubType>& pose_writer,
+                    dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
+                    dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission) {
+  const config::Scenario& s = mission.scenario;
+  const config::CaoSetup& c = s.cao;
+  core::HeightMap truth = mission::CaoTerrain(s);
+  core::CaoConstraints cons = c.constraints;
+  cons.x = truth.grid().x();
+  cons.y = truth.grid().y();
+  const int n = static_cast<int>(c.starts.size());
+  const dds::Limits limits = dds::LimitsFor(s);
+  dds::DropCounter drops("simulator");
+  dds::Writer<msg::ObservationPubSubType> obs_writer(participant, dds::topic::kObservation, dds::qos::Lockstep());
+  auto clock = [&](std::int64_t k, dds::RunState st) {
+    clock_writer.Write(dds::ToMsg(dds::ClockData{k, k * c.flight.dt_s, st, n}));
+  };
+  spdlog::info("cao mission '{}': {} drones over a {}x{} terrain", s.name, n, truth.grid().nx(), truth.grid().ny());
+
+  core::Configuration p = c.starts;
+  std::map<std::int64_t, std::map<int, dds::AgentStateData>> states;
+  std::map<std::int64_t, std::map<int, core::Vec3>> cmds;
+  std::set<int> ready;
+  const auto startup_end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                              std::chrono::duration<double>(s.startup_timeout_s));
+  while (static_cast<int>(ready.size()) < n) {
+    if (process::StopRequested()) return process::kExitStopped;
+    dds::DrainValid(state_reader, limits, drops, dds::topic::kAgentState, [&](const dds::AgentStateData& st) {
+      if (st.status != dds::AgentStatus::kStarting) ready.insert(st.drone_id);
+    });
+    if (Clock::now() > startup_end) {
+      spdlog::error("only {} of {} agents reported ready within {} s", ready.size(), n, s.startup_timeout_s);
+      return process::kExitTimeout;
+    }
+    notifier.WaitFor(std::chrono::milliseconds(50));
+  }
+  auto publish = [&](std::int64_t k) {
+    for (int i = 0; i < n; ++i) pose_writer.Write(dds::ToMsg(dds::PoseData{i + 1, k, p[i].head<2>(), p[i].z()}));
+  };
+  std::int64_t k = 0, next_obs = 0, violations = 0;
+  publish(0);
+  clock(0, dds::RunState::kRunning);
+  auto last_progress = Clock::now();
+  // Hovering while the coordinator thinks is normal; the stall deadline covers it generously.
+  const auto stall = std::chrono::duration<double>(s.stall_timeout_s + s.startup_timeout_s);
+  std::vector<int> cells;
+  while (true) {
+    if (process::StopRequested()) return process::kExitStopped;
+    dds::DrainValid(state_reader, limits, drops, dds::topic::kAgentState, [&](const dds::AgentStateData& st) {
+      if (st.tick >= k) states[st.tick][st.drone_id] = st;
+    });
+    dds::DrainValid(cmd_reader, limits, drops, dds::topic::kVelocityCmd, [&](const dds::CommandData& d) {
+      if (d.tick >= k) cmds[d.tick][d.drone_id] = core::Vec3(d.u.x(), d.u.y(), d.uz);
+    });
+    auto st = states.find(k);
+    const bool all_states = st != states.end() && static_cast<int>(st->second.size()) == n;
+    if (all_states) {
+      bool done = true, arrived = true;
+      for (const auto& [id, a] : st->second) {
+        done = done && a.status == dds::AgentStatus::kDone;
+        arrived = arrived && a.at_iteration >= next_obs;
+      }
+      if (done) break;
+      if (arrived) {  // every drone stands on waypoint next_obs: the sensors report
+        for (int i = 0; i < n; ++i) {
+          core::VisibleCells(truth, p[i], c.range_m, &cells);
+          dds::ObservationData o;
+          o.drone_id = i + 1;
+          o.iteration = next_obs;
+          o.tick = k;
+          o.p = p[i];
+          o.cells = cells;
+          o.heights.resize(cells.size());
+          for (std::size_t j = 0; j < cells.size(); ++j) o.heights[j] = truth.AtIndex(cells[j]);
+          o.violations = violations;
+          obs_writer.Write(dds::ToMsg(o));
+        }
+        ++next_obs;
+        last_progress = Clock::now();
+      }
+    }
+    auto cm = cmds.find(k);
+    if (all_states && cm != cmds.end() && static_cast<int>(cm->second.size()) == n) {
+      core::Configuration after(n);
+      for (int i = 0; i < n; ++i)
+        after[i] = core::StepKinematics3(p[i], cm->second[i + 1], c.flight.speed_limit_mps, c.flight.dt_s);
+      violations += core::CountViolations(truth, cons, p, after);
+      p = after;
+      states.erase(states.begin(), std::next(st));
+      cmds.erase(cmds.begin(), std::next(cm));
+      ++k;
+      publish(k);
+      if (k % 50 == 0) clock(k, dds::RunState::kRunning);
+      last_progress = Clock::now();
+      continue;
+    }
+    if (Clock::now() - last_progress > stall) {
+      spdlog::error("tick {}: no progress for {} s: stopping", k, s.stall_timeout_s + s.startup_timeout_s);
+      clock(k, dds::RunState::kAborted);
+      return process::kExitTimeout;
+    }
+    notifier.WaitFor(std::chrono::milliseconds(20));
+  }
+  clock(k, dds::RunState::kDone);
+  obs_writer.WaitForAcks(std::chrono::milliseconds(3000));
+  pose_writer.WaitForAcks(std::chrono::milliseconds(3000));
+  spdlog::info("cao mission complete at tick {}: {} observations, {} constraint violations", k, next_obs, violations);
+  return process::kExitOk;
+}
+
+}  // namespace vantage::simulator

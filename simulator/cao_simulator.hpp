@@ -1,0 +1,23 @@
+// vantage-simulator, cao mission: the true terrain, the drones' 3-D kinematics and their
+// sensors.
+//
+// Reads:  vantage/velocity_cmd, vantage/agent_state (arrival at waypoints, end)
+// Writes: vantage/pose (x, y, z per tick), vantage/clock, vantage/observation (what each drone
+//         sees, once every drone has reached the iteration's waypoint)
+//
+// Lockstep per tick k: publish p_k → wait for every drone's state k and command k → if every
+// state says it reached waypoint i, publish observation i from p_k → p_{k+1} = p_k + sat(u)·dt,
+// counting constraint violations against the true terrain → … until every agent reports done.
+#pragma once
+
+#include "common/dds/mission_link.hpp"
+#include "vantagePubSubTypes.h"
+
+namespace vantage::simulator {
+
+int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
+                    dds::Writer<msg::ClockPubSubType>& clock_writer, dds::Writer<msg::PosePubSubType>& pose_writer,
+                    dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
+                    dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission);
+
+}  // namespace vantage::simulator
