@@ -38,6 +38,7 @@ int RunCaoAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
 
   std::map<std::int64_t, core::Vec3> poses;
   std::map<int, std::map<std::int64_t, dds::AgentStateData>> others;
+  std::map<int, dds::AgentStateData> finished;  // drones done with the mission
   std::optional<dds::WaypointData> wp;
   std::int64_t k = 0, reached = -1, flight_ticks = 0;
   bool published = false;
@@ -53,7 +54,9 @@ int RunCaoAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
       if (d.drone_id == id && (!wp || d.iteration > wp->iteration)) wp = d;
     });
     dds::DrainValid(state_reader, limits, drops, dds::topic::kAgentState, [&](const dds::AgentStateData& d) {
-      if (d.drone_id != id && d.tick >= k) others[d.drone_id][d.tick] = d;
+      if (d.drone_id == id) return;
+      if (d.status == dds::AgentStatus::kDone) finished[d.drone_id] = d;  // hovers there for good
+      if (d.tick >= k) others[d.drone_id][d.tick] = d;
     });
     bool progressed = false;
     if (!published) {
@@ -85,6 +88,10 @@ int RunCaoAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
       std::vector<core::Vec3> positions;
       for (int j = 1; j <= n && all; ++j) {
         if (j == id) continue;
+        if (auto f = finished.find(j); f != finished.end()) {
+          positions.emplace_back(f->second.p.x(), f->second.p.y(), f->second.z);
+          continue;
+        }
         auto oj = others.find(j);
         if (oj == others.end() || !oj->second.count(k)) {
           all = false;

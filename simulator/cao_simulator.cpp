@@ -59,24 +59,33 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
   // Hovering while the coordinator thinks is normal; the stall deadline covers it generously.
   const auto stall = std::chrono::duration<double>(s.stall_timeout_s + s.startup_timeout_s);
   std::vector<int> cells;
+  // Drones that reached their final waypoint hover there for good; the others may get theirs a
+  // tick later, so the mission ends when every drone is done, each at its own tick.
+  std::set<int> done;
   while (true) {
     if (process::StopRequested()) return process::kExitStopped;
     dds::DrainValid(state_reader, limits, drops, dds::topic::kAgentState, [&](const dds::AgentStateData& st) {
+      if (st.status == dds::AgentStatus::kDone) done.insert(st.drone_id);
       if (st.tick >= k) states[st.tick][st.drone_id] = st;
     });
+    if (static_cast<int>(done.size()) == n) break;
+    const int flying = n - static_cast<int>(done.size());
     dds::DrainValid(cmd_reader, limits, drops, dds::topic::kVelocityCmd, [&](const dds::CommandData& d) {
       if (d.tick >= k) cmds[d.tick][d.drone_id] = core::Vec3(d.u.x(), d.u.y(), d.uz);
     });
     auto st = states.find(k);
-    const bool all_states = st != states.end() && static_cast<int>(st->second.size()) == n;
-    if (all_states) {
-      bool done = true, arrived = true;
+    int have_states = 0;
+    bool arrived = true;
+    if (st != states.end()) {
       for (const auto& [id, a] : st->second) {
-        done = done && a.status == dds::AgentStatus::kDone;
+        if (done.count(id)) continue;
+        ++have_states;
         arrived = arrived && a.at_iteration >= next_obs;
       }
-      if (done) break;
-      if (arrived) {  // every drone stands on waypoint next_obs: the sensors report
+    }
+    const bool all_states = have_states == flying;
+    if (all_states) {
+      if (arrived && done.empty()) {  // every drone stands on waypoint next_obs: the sensors report
         for (int i = 0; i < n; ++i) {
           core::VisibleCells(truth, p[i], c.range_m, &cells);
           dds::ObservationData o;
@@ -95,13 +104,18 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
       }
     }
     auto cm = cmds.find(k);
-    if (all_states && cm != cmds.end() && static_cast<int>(cm->second.size()) == n) {
+    int have_cmds = 0;
+    if (cm != cmds.end())
+      for (const auto& [id, u] : cm->second) have_cmds += done.count(id) == 0;
+    if (all_states && have_cmds == flying) {
       core::Configuration after(n);
-      for (int i = 0; i < n; ++i)
-        after[i] = core::StepKinematics3(p[i], cm->second[i + 1], c.flight.speed_limit_mps, c.flight.dt_s);
+      for (int i = 0; i < n; ++i) {
+        const bool hover = done.count(i + 1) || !cm->second.count(i + 1);
+        after[i] = hover ? p[i] : core::StepKinematics3(p[i], cm->second[i + 1], c.flight.speed_limit_mps, c.flight.dt_s);
+      }
       violations += core::CountViolations(truth, cons, p, after);
       p = after;
-      states.erase(states.begin(), std::next(st));
+      if (st != states.end()) states.erase(states.begin(), std::next(st));
       cmds.erase(cmds.begin(), std::next(cm));
       ++k;
       publish(k);

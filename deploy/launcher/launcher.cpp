@@ -314,7 +314,7 @@ int Launch(const LaunchOptions& options) {
   }
   std::printf("vantage-launch: mission '%s' on DDS domain %d: coordinator, simulator and %d agents started; "
               "run directory %s\n",
-              s.name.c_str(), domain, s.drone_count(), dir.c_str());
+              s.name.c_str(), domain, cao ? static_cast<int>(s.cao.starts.size()) : s.drone_count(), dir.c_str());
   std::fflush(stdout);
 
   Progress progress(cao ? s.cao.iterations : s.ticks() * s.dt_s(), cao);

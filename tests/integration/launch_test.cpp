@@ -153,11 +153,13 @@ TEST(Launch, ShortPaperRunAsProcessesMatchesTheInProcessRunTickForTick) {
 // Runs the paper scenario with `overrides` as processes and in one process; returns both
 // summaries after checking that metrics.csv is byte-identical.
 std::pair<nlohmann::json, nlohmann::json> ProcessesAgainstInProcess(const std::string& name, int domain,
-                                                                    const std::vector<std::string>& overrides) {
+                                                                    const std::vector<std::string>& overrides,
+                                                                    const std::string& scenario = kPaper,
+                                                                    const std::string& metrics = "metrics.csv") {
   const std::string mp = TempDir(name + "_mp"), ip = TempDir(name + "_ip");
-  std::vector<std::string> a = {kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", std::to_string(domain),
+  std::vector<std::string> a = {kBin + "/vantage-launch", scenario, "--out", mp, "--domain", std::to_string(domain),
                                 "--no-plots"};
-  std::vector<std::string> b = {kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--no-plots"};
+  std::vector<std::string> b = {kBin + "/vantage-launch", scenario, "--out", ip, "--in-process", "--no-plots"};
   for (const auto& o : overrides) {
     a.insert(a.end(), {"--set", o});
     b.insert(b.end(), {"--set", o});
@@ -166,7 +168,8 @@ std::pair<nlohmann::json, nlohmann::json> ProcessesAgainstInProcess(const std::s
   EXPECT_EQ(Wait(pa, std::chrono::seconds(180)), 0) << Slurp(mp + ".out");
   const Proc pb = Start(b, ip + ".out");
   EXPECT_EQ(Wait(pb, std::chrono::seconds(180)), 0) << Slurp(ip + ".out");
-  EXPECT_EQ(Slurp(mp + "/metrics.csv"), Slurp(ip + "/metrics.csv")) << name << ": runs differ";
+  EXPECT_FALSE(Slurp(mp + "/" + metrics).empty());
+  EXPECT_EQ(Slurp(mp + "/" + metrics), Slurp(ip + "/" + metrics)) << name << ": runs differ";
   auto sa = nlohmann::json::parse(Slurp(mp + "/summary.json"));
   auto sb = nlohmann::json::parse(Slurp(ip + "/summary.json"));
   fs::remove_all(mp);
@@ -191,6 +194,16 @@ TEST(Launch, CompletionModeEndsTheMissionAtTheTargetAcrossProcesses) {
   EXPECT_LT(mp["final_J_ratio"].get<double>(), 0.05);
   EXPECT_EQ(mp["final_t_s"], ip["final_t_s"]);
   EXPECT_LT(mp["final_t_s"].get<double>(), 100.0);
+}
+
+TEST(Launch, CaoPaperCaseAsProcessesMatchesTheInProcessRun) {
+  const std::string scenario = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv1_1.yaml";
+  const auto [mp, ip] =
+      ProcessesAgainstInProcess("cao", Domain(5), {"run.iterations=40"}, scenario, "cao_metrics.csv");
+  EXPECT_EQ(mp["mode"], "multi_process");
+  EXPECT_EQ(mp["constraint_violations"], 0);
+  EXPECT_EQ(mp["final_coverage_percent"], ip["final_coverage_percent"]);
+  EXPECT_GT(mp["final_coverage_percent"].get<double>(), mp["initial_coverage_percent"].get<double>());
 }
 
 TEST(Launch, BadScenarioIsRefusedBeforeAnythingStarts) {
