@@ -326,6 +326,7 @@ Scenario BuildCao(Reader& r, Scenario s) {
   s.startup_timeout_s = r.Number("run.startup_timeout_s", 30.0);
   s.stall_timeout_s = r.Number("run.stall_timeout_s", 10.0);
   r.RejectUnknown();
+  for (const core::Vec3& p : c.starts) t.keep_clear.emplace_back(p.x(), p.y());
   o.area_x = t.x;
   o.area_y = t.y;
   o.z_max = c.constraints.z_max;

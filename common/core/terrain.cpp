@@ -42,7 +42,19 @@ HeightMap GenerateTerrain(const TerrainSpec& s) {
   std::uniform_real_distribution<double> size(s.min_size_m, s.max_size_m);
   std::uniform_real_distribution<double> uneven(0.2, s.height_m);
   for (int o = 0; o < s.obstacles; ++o) {
-    const double cx = ux(rng), cy = uy(rng), w = size(rng), d = size(rng);
+    double cx = ux(rng), cy = uy(rng), w = size(rng), d = size(rng);
+    // Boxes: distance from the footprint; hills: 3σ from the centre.
+    auto blocks = [&](const Vec2& q) {
+      if (s.kind == TerrainSpec::Kind::kHills) {
+        return std::hypot((q.x() - cx) / (3 * w), (q.y() - cy) / (3 * d)) < 1.0 + s.clear_radius_m / (3 * std::min(w, d));
+      }
+      const double ex = std::max(0.0, std::abs(q.x() - cx) - w / 2), ey = std::max(0.0, std::abs(q.y() - cy) - d / 2);
+      return std::hypot(ex, ey) < s.clear_radius_m;
+    };
+    for (int attempt = 0; attempt < 100 && std::any_of(s.keep_clear.begin(), s.keep_clear.end(), blocks); ++attempt) {
+      cx = ux(rng);
+      cy = uy(rng);
+    }
     if (s.kind == TerrainSpec::Kind::kHills) {
       const double h = uneven(rng);
       for (int iy = 0; iy < grid.ny(); ++iy)

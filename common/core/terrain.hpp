@@ -46,6 +46,10 @@ struct TerrainSpec {
   double min_size_m = 0.5;    ///< box side (or hill σ) range
   double max_size_m = 1.5;
   std::uint64_t seed = 1;
+  /// Obstacles are drawn again (up to 100 times) until their footprint keeps `clear_radius_m`
+  /// from each of these points — the robots' starts, so that every seed gives a valid start.
+  std::vector<Vec2> keep_clear;
+  double clear_radius_m = 0.5;
 };
 
 /// Generates the terrain: axis-aligned boxes of one height or of uniform random heights in

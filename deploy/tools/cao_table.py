@@ -3,7 +3,7 @@
 Markdown table of final coverage: as a share of the terrain, and of the ceiling.
 
 Usage: cao_table.py [--seeds 1,2,3] [--optimizers cao,hybrid,spsa,random] [--iterations N]
-                    [--out runs/cao_table] SCENARIO.yaml ...
+                    [--set KEY=VALUE ...] [--tag LABEL] [--out runs/cao_table] SCENARIO.yaml ...
 Each run: vantage-launch SCENARIO --in-process --no-plots --set terrain.seed=S
           --set optimizer.seed=S --set optimizer.kind=K
 """
@@ -25,6 +25,8 @@ def main():
     ap.add_argument("--iterations", type=int, default=0)
     ap.add_argument("--out", default=os.path.join(ROOT, "runs", "cao_table"))
     ap.add_argument("--launch", default=os.path.join(ROOT, "build", "bin", "vantage-launch"))
+    ap.add_argument("--set", action="append", default=[], help="extra KEY=VALUE for every run")
+    ap.add_argument("--tag", default="", help="a label for the optimizer column")
     a = ap.parse_args()
     seeds = [int(s) for s in a.seeds.split(",")]
     opts = a.optimizers.split(",")
@@ -35,11 +37,13 @@ def main():
         for opt in opts:
             rows = []
             for s in seeds:
-                out = os.path.join(a.out, f"{name}_{opt}_s{s}")
+                out = os.path.join(a.out, f"{name}_{opt}{a.tag}_s{s}")
                 cmd = [a.launch, scen, "--in-process", "--no-plots", "--out", out, "--set", f"terrain.seed={s}",
                        "--set", f"optimizer.seed={s}", "--set", f"optimizer.kind={opt}"]
                 if a.iterations:
                     cmd += ["--set", f"run.iterations={a.iterations}"]
+                for kv in a.set:
+                    cmd += ["--set", kv]
                 r = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
                 if r.returncode not in (0, 1):
                     print(f"{scen} seed {s} {opt}: failed: {r.stderr.strip()}", file=sys.stderr)
@@ -54,7 +58,7 @@ def main():
             share = [r["final_coverage_of_ceiling_percent"] for r in rows]
             viol = sum(r["constraint_violations"] for r in rows)
             ms = statistics.mean(r["iteration_ms"] for r in rows)
-            print(f"| {name} | {opt} | {statistics.mean(ini):.1f} | {statistics.mean(fin):.1f} ({min(fin):.1f}–{max(fin):.1f}) "
+            print(f"| {name} | {opt}{(' ' + a.tag) if a.tag else ''} | {statistics.mean(ini):.1f} | {statistics.mean(fin):.1f} ({min(fin):.1f}–{max(fin):.1f}) "
                   f"| {statistics.mean(ceil):.1f} | {statistics.mean(share):.1f} | {viol} | {ms:.1f} |", flush=True)
 
 
