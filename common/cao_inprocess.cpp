@@ -18,22 +18,9 @@ using Clock = std::chrono::steady_clock;
 
 double Ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
 
-void WriteNpy(const std::string& path, const core::Grid2D& g, const std::vector<double>& v) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  std::string h = "{'descr': '<f8', 'fortran_order': False, 'shape': (" + std::to_string(g.ny()) + ", " +
-                  std::to_string(g.nx()) + "), }";
-  h.append((64 - (10 + h.size() + 1) % 64) % 64, ' ');
-  h.push_back('\n');
-  out.write("\x93NUMPY\x01\x00", 8);
-  out.put(static_cast<char>(h.size() & 0xff));
-  out.put(static_cast<char>(h.size() >> 8));
-  out.write(h.data(), static_cast<std::streamsize>(h.size()));
-  out.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(double)));
-}
-
 }  // namespace
 
-void WriteTerrainNpy(const std::string& path, const core::HeightMap& t) { WriteNpy(path, t.grid(), t.heights()); }
+void WriteTerrainNpy(const std::string& path, const core::HeightMap& t) { record::WriteNpy(path, t.grid(), t.heights()); }
 
 core::HeightMap CaoTerrain(const config::Scenario& s) {
   const config::CaoSetup& c = s.cao;
@@ -138,7 +125,7 @@ std::optional<core::Configuration> CaoCoordinator::Iterate(const core::Configura
 
 void CaoCoordinator::Finish(const nlohmann::json& extra) {
   csv_.flush();
-  WriteNpy(dir_ + "/final_visible.npy", grid_, owner_);  // 0 unseen, else the robot whose share it is
+  record::WriteNpy(dir_ + "/final_visible.npy", grid_, owner_);  // 0 unseen, else the robot whose share it is
   nlohmann::json pos = nlohmann::json::array();
   for (const core::Vec3& x : last_x_) pos.push_back({x.x(), x.y(), x.z()});
   const core::OptimizerParams& op = s_.cao.optimizer;
@@ -180,7 +167,7 @@ CaoRunResult RunCaoInProcess(const config::Scenario& s, const std::string& out_d
   const int M = static_cast<int>(c.starts.size());
   const double ceiling = core::VisibilityCeiling(truth, cons.z_max, cons.d, c.range_m, c.ceiling_stride);
   CaoCoordinator coordinator(s, g, out_dir, ceiling);
-  WriteNpy(out_dir + "/terrain.npy", g, truth.heights());
+  WriteTerrainNpy(out_dir + "/terrain.npy", truth);
 
   core::Configuration X = c.starts;
   std::vector<CaoCoordinator::Report> reports(M);

@@ -9,23 +9,23 @@
 
 namespace vantage::mission {
 
-std::set<std::int64_t> SnapshotTicks(const config::Scenario& s) {
+namespace {
+
+// round(t/dt) of each time, within 0..K.
+std::set<std::int64_t> TicksAt(const std::vector<double>& times, const config::Scenario& s) {
   std::set<std::int64_t> ticks;
-  for (double t : s.snapshot_times_s) {
+  for (double t : times) {
     const auto k = static_cast<std::int64_t>(std::llround(t / s.dt_s()));
     ticks.insert(std::min<std::int64_t>(k, s.ticks()));
   }
   return ticks;
 }
 
-std::set<std::int64_t> AngleTicks(const config::Scenario& s) {
-  std::set<std::int64_t> ticks;
-  for (double t : s.angle_times_s) {
-    const auto k = static_cast<std::int64_t>(std::llround(t / s.dt_s()));
-    ticks.insert(std::min<std::int64_t>(k, s.ticks()));
-  }
-  return ticks;
-}
+}  // namespace
+
+std::set<std::int64_t> SnapshotTicks(const config::Scenario& s) { return TicksAt(s.snapshot_times_s, s); }
+
+std::set<std::int64_t> AngleTicks(const config::Scenario& s) { return TicksAt(s.angle_times_s, s); }
 
 InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::string& out_dir,
                                        const ProgressFn& progress) {

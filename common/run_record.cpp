@@ -17,6 +17,24 @@ std::string Exact(double v) {
   return buf;
 }
 
+void WriteNpy(const std::string& path, const core::Grid2D& grid, std::span<const double> values) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw std::runtime_error("cannot write " + path);
+  // NumPy .npy v1.0: magic, header length, a Python dict literal padded to 64 bytes.
+  std::ostringstream header;
+  header << "{'descr': '<f8', 'fortran_order': False, 'shape': (" << grid.ny() << ", " << grid.nx() << "), }";
+  std::string h = header.str();
+  const std::size_t total = 10 + h.size() + 1;
+  h.append((64 - total % 64) % 64, ' ');
+  h.push_back('\n');
+  const unsigned short len = static_cast<unsigned short>(h.size());
+  out.write("\x93NUMPY\x01\x00", 8);
+  out.put(static_cast<char>(len & 0xff));
+  out.put(static_cast<char>(len >> 8));
+  out.write(h.data(), static_cast<std::streamsize>(h.size()));
+  out.write(reinterpret_cast<const char*>(values.data()), static_cast<std::streamsize>(values.size() * sizeof(double)));
+}
+
 RunRecorder::RunRecorder(const std::string& dir, int drones, double j0, bool share_column)
     : dir_(dir), drones_(drones), j0_(j0), share_column_(share_column) {
   std::error_code ec;
@@ -97,23 +115,7 @@ void RunRecorder::Snapshot(std::int64_t tick, double t_s, const core::Grid2D& gr
   char name[64];
   std::snprintf(name, sizeof name, "psi_%08lld.npy", static_cast<long long>(tick));
   const std::string path = dir_ + "/" + name;
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw std::runtime_error("cannot write " + path);
-  // NumPy .npy v1.0: magic, header length, a Python dict literal padded to 64 bytes.
-  std::ostringstream header;
-  header << "{'descr': '<f8', 'fortran_order': False, 'shape': (" << grid.ny() << ", " << grid.nx()
-         << "), }";
-  std::string h = header.str();
-  const std::size_t total = 10 + h.size() + 1;
-  h.append((64 - total % 64) % 64, ' ');
-  h.push_back('\n');
-  const unsigned short len = static_cast<unsigned short>(h.size());
-  out.write("\x93NUMPY\x01\x00", 8);
-  out.put(static_cast<char>(len & 0xff));
-  out.put(static_cast<char>(len >> 8));
-  out.write(h.data(), static_cast<std::streamsize>(h.size()));
-  out.write(reinterpret_cast<const char*>(psi.data()),
-            static_cast<std::streamsize>(psi.size() * sizeof(double)));
+  WriteNpy(path, grid, psi);
   nlohmann::json pos = nlohmann::json::array();
   for (const core::Vec2& p : positions) pos.push_back({p.x(), p.y()});
   snapshots_.push_back({{"tick", tick}, {"t_s", t_s}, {"file", name}, {"positions", pos}});

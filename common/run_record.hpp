@@ -99,4 +99,8 @@ class RunRecorder {
 /// Formats a double with 17 significant digits ("%.17g").
 std::string Exact(double v);
 
+/// Writes `values` (row-major, grid.ny() × grid.nx(), row y) as a NumPy .npy float64 array.
+/// Throws std::runtime_error when the file cannot be written.
+void WriteNpy(const std::string& path, const core::Grid2D& grid, std::span<const double> values);
+
 }  // namespace vantage::record
