@@ -317,6 +317,10 @@ Scenario BuildCao(Reader& r, Scenario s) {
   if (!(c.flight.dt_s > 0.0)) r.Fail("flight.dt_s", Fmt(c.flight.dt_s), "must be > 0");
   c.flight.collision_gain = r.Number("flight.collision_gain", 5.0);
   if (!(c.flight.collision_gain > 0.0)) r.Fail("flight.collision_gain", Fmt(c.flight.collision_gain), "must be > 0");
+  if (c.flight.collision_gain * c.flight.dt_s > 0.5) {
+    r.Fail("flight.collision_gain", Fmt(c.flight.collision_gain),
+           "collision_gain * flight.dt_s must be <= 0.5 so the barrier holds between ticks");
+  }
   c.max_ticks_per_iteration = static_cast<int>(r.Integer("flight.max_ticks_per_iteration", 400));
   if (c.max_ticks_per_iteration < 1) r.Fail("flight.max_ticks_per_iteration", std::to_string(c.max_ticks_per_iteration), "must be >= 1");
   c.iterations = static_cast<int>(r.Integer("run.iterations", 300));

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "common/core/small_qp.hpp"
 
 namespace vantage::core {
 
@@ -18,22 +17,17 @@ Vec3 FlightCommand(const Vec3& p, const Vec3& waypoint, std::span<const Vec3> ot
   Vec3 nominal = (waypoint - p) / f.dt_s;
   const double peak = nominal.cwiseAbs().maxCoeff();
   if (peak > f.speed_limit_mps) nominal *= f.speed_limit_mps / peak;  // keep the direction
-  SmallQp qp;
-  qp.target = nominal;
-  for (int a = 0; a < 3; ++a) {
-    Vec3 e = Vec3::Zero();
-    e[a] = 1.0;
-    qp.Add(e, -f.speed_limit_mps, 0);
-    qp.Add(-e, -f.speed_limit_mps, 0);
-  }
+  // u = s·nominal with the largest s ∈ [0, 1] that every barrier row allows:
+  // s·2(p − q)ᵀnominal ≥ −κ·max(b, 0).
+  double s_max = 1.0;
   for (const Vec3& q : others) {
     const Vec3 d = p - q;
-    const double b = d.squaredNorm() - f.d_r * f.d_r;
-    if (qp.row_count >= SmallQp::kMaxRows) break;
-    qp.Add(2.0 * d, -f.collision_gain * std::max(b, 0.0), 1);  // b < 0: do not get worse
+    const double c = 2.0 * d.dot(nominal);
+    if (c >= 0.0) continue;  // moving away from q
+    const double beta = f.collision_gain * std::max(d.squaredNorm() - f.d_r * f.d_r, 0.0);
+    s_max = std::min(s_max, beta / -c);
   }
-  const QpSolution s = SolveSmallQp(qp);
-  return s.status == QpStatus::kOptimal ? s.z : Vec3::Zero();
+  return nominal * std::max(0.0, s_max);
 }
 
 }  // namespace vantage::core

@@ -1,9 +1,13 @@
-// How a robot of the CAO mission flies to its next waypoint: a velocity command towards it,
-// the largest within the speed box that does not overshoot, filtered by the collision-
-// avoidance CBF in 3-D against every other robot (the angle-aware mission's barrier, in
-// three variables): minimise ‖u − u_nom‖² s.t. |u_a| ≤ v, 2(p − q)ᵀu + κ(‖p − q‖² − d_r²) ≥ 0.
-// A pair already closer than d_r (the paper's teams start 1 cm apart) may only separate
-// (the barrier's "do not get worse" fallback).
+// How a robot of the CAO mission flies to its next waypoint: along the straight path the
+// coordinator checked against the reported terrain, at the largest speed within the speed box
+// that neither overshoots nor breaks the collision-avoidance CBF in 3-D against any other
+// robot, 2(p − q)ᵀu + κ(‖p − q‖² − d_r²) ≥ 0 (the angle-aware mission's barrier). The barrier
+// only slows the robot along its path (u = s·u_nom, s ∈ [0, 1]) and never steers it off: a
+// deflection could leave the checked path, the area or the altitude band. A pair already
+// closer than d_r (the paper's teams start 1 cm apart) may only separate ("do not get worse").
+// With κ·dt ≤ 1/2 the barrier holds exactly between ticks: b_{k+1} ≥ (1 − 2κ·dt)·b_k ≥ 0.
+// Two robots may block each other; the iteration's deadline (max_ticks_per_iteration) then
+// ends the flight where they are.
 #pragma once
 
 #include <span>

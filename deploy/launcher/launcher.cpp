@@ -195,12 +195,16 @@ class Progress {
   Clock::time_point last_{};
 };
 
+// Thrown from a progress callback when SIGINT/SIGTERM arrives during an in-process run.
+struct Interrupted {};
+
 int RunCao(const config::Scenario& s, const std::string& dir, bool plots) {
   const bool tty = isatty(STDOUT_FILENO);
   auto last = Clock::now() - std::chrono::seconds(10);
   mission::CaoRunResult r;
   try {
     r = mission::RunCaoInProcess(s, dir, [&](int k, double J, double coverage) {
+      if (process::StopRequested()) throw Interrupted{};
       const auto now = Clock::now();
       if (k != s.cao.iterations && now - last < (tty ? std::chrono::milliseconds(250) : std::chrono::seconds(5))) return;
       last = now;
@@ -211,6 +215,9 @@ int RunCao(const config::Scenario& s, const std::string& dir, bool plots) {
   } catch (const std::invalid_argument& e) {
     Say("%s", e.what());
     return process::kExitBadInput;
+  } catch (const Interrupted&) {
+    Say("interrupted at the user's request; the run record so far is in %s", dir);
+    return process::kExitStopped;
   }
   if (tty) std::printf("\n");
   if (plots) MakePlots(dir, "plot_cao.py");
@@ -225,7 +232,10 @@ int RunInProcess(const config::Scenario& s, const std::string& dir, bool plots) 
   Progress progress(s.ticks() * s.dt_s());
   dds::MetricsData m;
   const auto start = Clock::now();
-  const auto result = mission::RunAngleAwareInProcess(s, dir, [&](std::int64_t k, double t, double ratio) {
+  mission::InProcessResult result;
+  try {
+    result = mission::RunAngleAwareInProcess(s, dir, [&](std::int64_t k, double t, double ratio) {
+    if (process::StopRequested()) throw Interrupted{};
     m.tick = k;
     m.t_s = t;
     m.j_ratio = ratio;
@@ -233,7 +243,12 @@ int RunInProcess(const config::Scenario& s, const std::string& dir, bool plots) 
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
     m.ticks_per_second = wall > 0 ? k / wall : 0.0;
     progress.Show(m, k == s.ticks());
-  });
+    });
+  } catch (const Interrupted&) {
+    progress.End();
+    Say("interrupted at the user's request; the run record so far is in %s", dir);
+    return process::kExitStopped;
+  }
   progress.End();
   if (plots) MakePlots(dir);
   std::printf("mission complete (in process): J/J0 = %.4g after %.2f s simulated, %.2f s wall; run record: %s\n",

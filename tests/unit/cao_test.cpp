@@ -226,3 +226,41 @@ TEST(Cao, RegressorHasThePapersShape) {
 
 }  // namespace
 }  // namespace vantage::core
+
+namespace vantage::core {
+namespace {
+
+TEST(Flight, StraightAtTheWaypointAndNeverCloserThanDrInClosedLoop) {
+  FlightParams f;  // v = 0.5, dt = 0.1, d_r = 0.1, κ = 5 (κ·dt = 1/2)
+  // Alone: full speed along the line, landing exactly on the waypoint.
+  Vec3 p(1, 1, 0.5);
+  const Vec3 w(2, 1.5, 0.8);
+  Vec3 u = FlightCommand(p, w, {}, f);
+  EXPECT_NEAR(u.cwiseAbs().maxCoeff(), 0.5, 1e-15);
+  EXPECT_NEAR((u.normalized() - (w - p).normalized()).norm(), 0.0, 1e-12);
+  for (int k = 0; k < 100 && !Arrived(p, w); ++k) p = StepKinematics3(p, FlightCommand(p, w, {}, f), f.speed_limit_mps, f.dt_s);
+  EXPECT_TRUE(Arrived(p, w));
+  // Head-on swap: the barrier holds every tick and nobody leaves its own line.
+  Vec3 a(0, 0, 1), b(2, 0.02, 1);
+  const Vec3 wa(2, 0, 1), wb(0, 0.02, 1);
+  for (int k = 0; k < 200; ++k) {
+    const Vec3 ua = FlightCommand(a, wa, std::vector<Vec3>{b}, f);
+    const Vec3 ub = FlightCommand(b, wb, std::vector<Vec3>{a}, f);
+    a = StepKinematics3(a, ua, f.speed_limit_mps, f.dt_s);
+    b = StepKinematics3(b, ub, f.speed_limit_mps, f.dt_s);
+    ASSERT_GE((a - b).norm(), f.d_r - 1e-12) << "tick " << k;
+    ASSERT_NEAR(a.y(), 0.0, 1e-15);  // on its path
+    ASSERT_NEAR(b.y(), 0.02, 1e-15);
+  }
+  // A pair that starts closer than d_r may only separate.
+  Vec3 c(0, 0, 1), d(0.01, 0, 1);
+  const double before = (c - d).norm();
+  const Vec3 uc = FlightCommand(c, Vec3(1, 0, 1), std::vector<Vec3>{d}, f);  // towards d: blocked
+  EXPECT_EQ(uc, Vec3::Zero());
+  const Vec3 ud = FlightCommand(d, Vec3(1, 0, 1), std::vector<Vec3>{c}, f);  // away from c: free
+  EXPECT_GT(ud.x(), 0.0);
+  EXPECT_GE((StepKinematics3(d, ud, 0.5, 0.1) - c).norm(), before);
+}
+
+}  // namespace
+}  // namespace vantage::core
