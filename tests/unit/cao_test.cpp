@@ -4,6 +4,7 @@
 #include <random>
 
 #include "common/core/cao.hpp"
+#include "common/core/cao_flight.hpp"
 #include "common/core/cao_world.hpp"
 #include "common/core/visibility.hpp"
 
