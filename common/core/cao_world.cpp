@@ -36,19 +36,54 @@ MeasuredCost ComputeMeasuredCost(const KnownTerrain& known, std::span<const int>
 
 namespace {
 
-// Calls fn(cell index, path height) at points every quarter cell along from → to, both ends
-// included; stops and returns false as soon as fn does, or at a point outside the grid.
+// Walks the cells the straight segment from → to crosses (an exact grid traversal), calling
+// fn(cell, lowest path altitude within the cell); the path is straight, so its lowest point in
+// a cell is at the entry or the exit. Where the segment passes within 1e-9 of a cell corner,
+// both cells beside the corner are visited, so that the traversal of any piece of a segment
+// visits only cells the traversal of the whole visited too. False as soon as fn is, or when
+// the segment leaves the grid.
 template <typename Fn>
 bool AlongPath(const Grid2D& g, const Vec3& from, const Vec3& to, Fn&& fn) {
-  const double len = (to - from).head<2>().norm();
-  const int steps = std::max(1, static_cast<int>(std::ceil(len / (0.25 * std::min(g.cell_x(), g.cell_y())))));
-  for (int s = 0; s <= steps; ++s) {
-    const Vec3 p = from + (to - from) * (static_cast<double>(s) / steps);
-    const int ix = g.ColumnOf(p.x()), iy = g.RowOf(p.y());
-    if (ix < 0 || iy < 0) return false;
-    if (!fn(g.Index(ix, iy), p.z())) return false;
+  const double x0 = (from.x() - g.x().lo) / g.cell_x(), y0 = (from.y() - g.y().lo) / g.cell_y();
+  const double x1 = (to.x() - g.x().lo) / g.cell_x(), y1 = (to.y() - g.y().lo) / g.cell_y();
+  auto inside = [&](int ix, int iy) { return ix >= 0 && iy >= 0 && ix < g.nx() && iy < g.ny(); };
+  int ix = std::min(static_cast<int>(std::floor(x0)), g.nx() - 1);
+  int iy = std::min(static_cast<int>(std::floor(y0)), g.ny() - 1);
+  if (!inside(ix, iy) || !(g.x().Contains(to.x()) && g.y().Contains(to.y()))) return false;
+  const double dx = x1 - x0, dy = y1 - y0;
+  const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
+  const double inf = std::numeric_limits<double>::infinity();
+  const double tdx = dx != 0 ? std::abs(1.0 / dx) : inf, tdy = dy != 0 ? std::abs(1.0 / dy) : inf;
+  double tx = dx != 0 ? (dx > 0 ? (ix + 1 - x0) : (x0 - ix)) * tdx : inf;
+  double ty = dy != 0 ? (dy > 0 ? (iy + 1 - y0) : (y0 - iy)) * tdy : inf;
+  auto z_at = [&](double t) { return from.z() + t * (to.z() - from.z()); };
+  double t = 0.0;
+  for (int guard = 0; guard < 2 * (g.nx() + g.ny()) + 8; ++guard) {
+    const double t_out = std::min({tx, ty, 1.0});
+    if (!fn(g.Index(ix, iy), std::min(z_at(t), z_at(t_out)))) return false;
+    if (t_out >= 1.0) return true;
+    if (std::abs(tx - ty) < 1e-9 * std::max(tdx, tdy) || std::abs(tx - ty) < 1e-12) {
+      // Through a corner: both side cells, then the diagonal one.
+      const double zc = z_at(t_out);
+      if (inside(ix + sx, iy) && !fn(g.Index(ix + sx, iy), zc)) return false;
+      if (inside(ix, iy + sy) && !fn(g.Index(ix, iy + sy), zc)) return false;
+      ix += sx;
+      iy += sy;
+      t = t_out;
+      tx += tdx;
+      ty += tdy;
+    } else if (tx < ty) {
+      ix += sx;
+      t = tx;
+      tx += tdx;
+    } else {
+      iy += sy;
+      t = ty;
+      ty += tdy;
+    }
+    if (!inside(ix, iy)) return false;
   }
-  return true;
+  return false;
 }
 
 }  // namespace

@@ -50,14 +50,14 @@ MeasuredCost ComputeMeasuredCost(const KnownTerrain& known, std::span<const int>
                                  std::span<const Vec3> robots, double K);
 
 /// Robot move from `from` to `to`, judged from reported terrain only: `to` inside the area
-/// and at most z_max; the cell under `to` seen and at least d below it; every cell along the
-/// straight path (sampled every quarter cell) seen and at least d below the path. A cell never
+/// and at most z_max; every cell the straight path crosses (an exact grid traversal, the cell
+/// under `to` included) seen and at least d below the path's lowest point in it. A cell never
 /// seen is not assumed free.
 bool MoveFeasible(const KnownTerrain& known, const CaoConstraints& c, const Vec3& from, const Vec3& to);
 
 /// Constraint violations of a step against the true terrain (must stay 0): a robot outside
 /// the area or above z_max, closer than d to the true terrain at its end or along its path
-/// (sampled as MoveFeasible does), or two robots ending closer than d_r and closer than they
+/// (the same traversal as MoveFeasible), or two robots ending closer than d_r and closer than they
 /// were (a team may start closer than d_r, as the paper's does, and must only spread).
 int CountViolations(const HeightMap& truth, const CaoConstraints& c, const Configuration& from,
                     const Configuration& to);

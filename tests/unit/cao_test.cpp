@@ -265,3 +265,44 @@ TEST(Flight, StraightAtTheWaypointAndNeverCloserThanDrInClosedLoop) {
 
 }  // namespace
 }  // namespace vantage::core
+
+namespace vantage::core {
+namespace {
+
+// The safety invariant of the flight: a move MoveFeasible accepts (judged on the whole
+// segment) has no violation on any piece of it, as the robots fly it tick by tick.
+TEST(CaoWorld, EveryPieceOfAFeasibleMoveIsClear) {
+  TerrainSpec spec;
+  spec.kind = TerrainSpec::Kind::kUnevenBoxes;
+  spec.obstacles = 25;
+  spec.height_m = 1.5;
+  const HeightMap t = GenerateTerrain(spec);
+  KnownTerrain known(t.grid());
+  std::vector<int> all(t.grid().size());
+  for (int k = 0; k < t.grid().size(); ++k) all[k] = k;
+  known.Report(all, t.heights());
+  CaoConstraints c;
+  c.z_max = 2.0;
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(0.0, 10.0), z(0.1, 2.0), frac(0.0, 1.0);
+  int feasible = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    Vec3 a(u(rng), u(rng), z(rng));
+    // Corner-grazing cases too: ends on cell corners, diagonal paths.
+    if (trial % 4 == 0) a = Vec3(std::round(a.x() * 10) / 10, std::round(a.y() * 10) / 10, a.z());
+    const Vec3 b = a + Vec3(frac(rng) - 0.5, frac(rng) - 0.5, 0.3 * (frac(rng) - 0.5)) * (trial % 4 == 0 ? 1.0 : 2.0);
+    if (!MoveFeasible(known, c, a, b)) continue;
+    ++feasible;
+    const int pieces = 1 + static_cast<int>(frac(rng) * 9);
+    Configuration from = {a};
+    for (int p = 1; p <= pieces; ++p) {
+      const Configuration to = {a + (b - a) * (static_cast<double>(p) / pieces)};
+      ASSERT_EQ(CountViolations(t, c, from, to), 0) << "trial " << trial << " piece " << p;
+      from = to;
+    }
+  }
+  EXPECT_GT(feasible, 2000);
+}
+
+}  // namespace
+}  // namespace vantage::core
