@@ -52,6 +52,12 @@ int AgentNode::Run() {
   const dds::Limits limits = dds::LimitsFor(s);
   dds::DropCounter drops(me);
   core::AngleAwareAgentCore core(s.angle_aware, id);
+  if (const auto tick = dds::IdAlreadyFlown(state_reader, notifier, limits, id, std::chrono::milliseconds(1000))) {
+    spdlog::error("drone {} is already flown by another agent on domain {} (its state for tick {} arrived): "
+                  "not starting a second one",
+                  id, options_.domain_id, *tick);
+    return process::kExitBadInput;
+  }
 
   dds::AgentStateData state;
   state.drone_id = id;

@@ -26,6 +26,11 @@ int RunCaoAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
   const dds::Limits limits = dds::LimitsFor(s);
   dds::DropCounter drops("agent " + std::to_string(id));
   dds::Reader<msg::WaypointPubSubType> wp_reader(participant, dds::topic::kWaypoint, dds::qos::Waypoint(), &notifier);
+  if (const auto tick = dds::IdAlreadyFlown(state_reader, notifier, limits, id, std::chrono::milliseconds(1000))) {
+    spdlog::error("drone {} is already flown by another agent (its state for tick {} arrived): not starting a second one",
+                  id, *tick);
+    return process::kExitBadInput;
+  }
 
   dds::AgentStateData state;
   state.drone_id = id;

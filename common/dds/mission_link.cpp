@@ -40,6 +40,21 @@ std::optional<MissionInfo> WaitForMission(Participant& participant, std::chrono:
   return std::nullopt;
 }
 
+std::optional<std::int64_t> IdAlreadyFlown(Reader<msg::AgentStatePubSubType>& reader, Notifier& notifier,
+                                           const Limits& limits, int id, std::chrono::milliseconds listen) {
+  const auto end = std::chrono::steady_clock::now() + listen;
+  std::optional<std::int64_t> seen;
+  while (std::chrono::steady_clock::now() < end && !seen) {
+    for (auto& sample : reader.Drain()) {
+      std::string why;
+      const auto st = FromMsg(sample.msg, limits, &why);
+      if (st && st->drone_id == id && st->status != AgentStatus::kDone) seen = st->tick;
+    }
+    notifier.WaitFor(std::chrono::milliseconds(20));
+  }
+  return seen;
+}
+
 Limits LimitsFor(const config::Scenario& s) {
   Limits lim;
   if (s.mission == "cao") {

@@ -9,6 +9,7 @@
 #include "common/dds/convert.hpp"
 #include "common/dds/participant.hpp"
 #include "common/scenario.hpp"
+#include "vantagePubSubTypes.h"
 
 namespace vantage::dds {
 
@@ -38,6 +39,14 @@ void DrainValid(Reader<PubSub>& reader, const Limits& limits, DropCounter& drops
     fn(*d);
   }
 }
+
+/// Before an agent announces itself: listens on `agent_state` for `listen` and returns the tick
+/// of a state another agent published for drone `id` (transient-local, so a running agent's
+/// recent states arrive on match), or nullopt when none came. It consumes what it reads, which
+/// before the agent's start is only the others' start-up announcements (tick −1, ignored by
+/// the node anyway). Best effort: discovery usually takes well under the 1 s the agents allow.
+std::optional<std::int64_t> IdAlreadyFlown(Reader<msg::AgentStatePubSubType>& reader, Notifier& notifier,
+                                           const Limits& limits, int id, std::chrono::milliseconds listen);
 
 /// Grid and id bounds for sanitising samples of this mission.
 Limits LimitsFor(const config::Scenario& s);

@@ -245,6 +245,29 @@ TEST(Launch, AKilledAgentEndsTheRunWithAClearMessage) {
   fs::remove_all(dir);
 }
 
+TEST(Launch, ASecondAgentWithAnIdInUseRefusesToStart) {
+  const std::string dir = TempDir("dup");
+  const int domain = Domain(6);
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(domain),
+                             "--set", "time.duration_s=2000", "--no-plots"},
+                            dir + ".out");
+  const auto end = Clock::now() + std::chrono::seconds(60);
+  while (Clock::now() < end && Column(Slurp(dir + "/metrics.csv"), "J").size() < 1000) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  const Proc intruder = Start({kBin + "/vantage-agent", "--id", "2", "--domain", std::to_string(domain)}, dir + ".dup");
+  EXPECT_EQ(Wait(intruder, std::chrono::seconds(60)), 2);
+  const std::string out = Slurp(dir + ".dup");
+  EXPECT_NE(out.find("drone 2 is already flown by another agent"), std::string::npos) << out;
+  // The mission went on unharmed: still ticking, then stopped by us.
+  const std::size_t rows = Column(Slurp(dir + "/metrics.csv"), "J").size();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  EXPECT_GT(Column(Slurp(dir + "/metrics.csv"), "J").size(), rows);
+  kill(launch.pid, SIGTERM);
+  EXPECT_EQ(Wait(launch, std::chrono::seconds(60)), 4);
+  fs::remove_all(dir);
+}
+
 TEST(Launch, AHungAgentEndsTheRunAfterTheStallTimeout) {
   const std::string dir = TempDir("hang");
   const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(2)),
