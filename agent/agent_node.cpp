@@ -72,6 +72,8 @@ int AgentNode::Run() {
   std::map<std::int64_t, core::CoverageTerms> terms;         // tick → terms (exact mode)
   const bool use_terms = s.angle_aware.exact_field && !s.angle_aware.angle_blind;
   std::map<int, std::map<std::int64_t, core::Vec2>> others;  // drone → tick → position
+  std::map<int, core::Vec2> last_seen;                        // drone → latest position
+  dds::LivenessTracker alive(n);
   std::int64_t k = 0;
   bool published_state = false;
   std::vector<core::Peer> peers;
@@ -92,9 +94,16 @@ int AgentNode::Run() {
     dds::DrainValid(terms_reader, limits, drops, dds::topic::kCoverageTerms, [&](const dds::TermsData& d) {
       if (d.drone_id == id && d.tick >= k) terms[d.tick] = d.terms;
     });
-    dds::DrainValid(state_reader, limits, drops, dds::topic::kAgentState, [&](const dds::AgentStateData& d) {
-      if (d.drone_id != id && d.tick >= k) others[d.drone_id][d.tick] = d.p;
-    });
+    dds::DrainValidFrom(state_reader, limits, drops, dds::topic::kAgentState,
+                        [&](const dds::AgentStateData& d, const auto& publication) {
+                          if (d.drone_id == id) return;
+                          alive.Saw(d.drone_id, publication);
+                          last_seen[d.drone_id] = d.p;
+                          if (d.tick >= k) others[d.drone_id][d.tick] = d.p;
+                        });
+    for (int d : alive.Apply(state_reader.DrainLiveliness())) {
+      spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: out of the Voronoi partition, still avoided", d, k);
+    }
 
     bool progressed = false;
     // Step 1 of tick k: our pose is here → tell the others where we are.
@@ -122,17 +131,18 @@ int AgentNode::Run() {
       for (int j = 1; j <= n && all; ++j) {
         if (j == id) continue;
         const auto oj = others.find(j);
-        if (oj == others.end()) {
+        const bool has = oj != others.end() && oj->second.count(k);
+        if (!has && !alive.live(j)) {  // lost: its drone hovers where it was last seen
+          if (auto seen = last_seen.find(j); seen != last_seen.end()) obstacles.push_back(seen->second);
+          continue;
+        }
+        if (!has) {
           all = false;
           break;
         }
-        const auto sj = oj->second.find(k);
-        if (sj == oj->second.end()) {
-          all = false;
-          break;
-        }
-        peers.push_back({j, sj->second});
-        obstacles.push_back(sj->second);
+        const core::Vec2 q = oj->second.at(k);
+        peers.push_back({j, q});
+        obstacles.push_back(q);
       }
       const auto patch = patches.find(k);
       const auto term = terms.find(k);

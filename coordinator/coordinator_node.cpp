@@ -92,10 +92,12 @@ int CoordinatorNode::Run() {
     map_writer.Write(mm);
   };
   dds::MetricsData metrics;
+  int live_agents = n;
   metrics.ticks_total = K;
   metrics.live_agents = n;
   auto publish_metrics = [&](std::int64_t tick, dds::RunState state, double tps) {
     metrics.tick = tick;
+    metrics.live_agents = live_agents;
     metrics.t_s = tick * dt;
     metrics.j = core.J();
     metrics.j_ratio = core.J() / core.J0();
@@ -113,8 +115,11 @@ int CoordinatorNode::Run() {
   record::TickRow pending;  // row k−1, waiting for the diagnostics of step k−1
   pending.drones.resize(n);
   std::int64_t next = 0;
-  std::vector<core::Peer> live(n);
+  std::vector<core::Peer> live;
   core::CoordinatorTick tick_out;
+  dds::LivenessTracker alive(n);
+  std::vector<core::Vec2> last_p = s.angle_aware.starts;
+  nlohmann::json faults = nlohmann::json::array();
   std::optional<Clock::time_point> first_tick;
   auto last_progress = Clock::now();
   auto last_metrics = Clock::now();
@@ -137,7 +142,8 @@ int CoordinatorNode::Run() {
                            {"wall_time_s", loop_s},
                            {"startup_s", startup_s},
                            {"ticks_per_second", loop_s > 0 ? next / loop_s : 0.0},
-                           {"dropped_samples", drops.total()}});
+                           {"dropped_samples", drops.total()},
+                           {"faults", faults}});
     publish_metrics(next, completed ? dds::RunState::kDone : dds::RunState::kAborted,
                     loop_s > 0 ? next / loop_s : 0.0);
   };
@@ -149,17 +155,37 @@ int CoordinatorNode::Run() {
       finish(false, "stopped by signal");
       return process::kExitStopped;
     }
-    dds::DrainValid(state_reader, limits, drops, dds::topic::kAgentState, [&](const dds::AgentStateData& st) {
-      if (st.tick >= next) states[st.tick][st.drone_id] = st;  // older: readiness, repeats
-    });
+    dds::DrainValidFrom(state_reader, limits, drops, dds::topic::kAgentState,
+                        [&](const dds::AgentStateData& st, const auto& publication) {
+                          alive.Saw(st.drone_id, publication);
+                          if (st.tick >= next) states[st.tick][st.drone_id] = st;  // older: readiness, repeats
+                        });
+    for (int d : alive.Apply(state_reader.DrainLiveliness())) {
+      spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its camera no longer counts", d, next);
+      live_agents = alive.live_count();
+      faults.push_back({{"kind", "agent_lost"}, {"drone", d}, {"detected_at_tick", next}, {"detected_at_s", next * dt},
+                        {"action", "drone hovers; dropped from the Voronoi partition, kept in collision avoidance"}});
+    }
     auto it = states.find(next);
-    if (it != states.end() && static_cast<int>(it->second.size()) == n) {
+    bool complete = it != states.end() || alive.live_count() == 0;
+    for (int i = 1; i <= n && complete; ++i) complete = !alive.live(i) || (it != states.end() && it->second.count(i));
+    if (complete) {
+      if (it == states.end()) it = states.emplace(next, std::map<int, dds::AgentStateData>{}).first;
       const std::int64_t k = next;
       if (!first_tick) first_tick = Clock::now();
       std::vector<core::Vec2> p(n);
-      for (int i = 0; i < n; ++i) p[i] = it->second[i + 1].p;
+      std::vector<bool> has(n);
+      for (int i = 0; i < n; ++i) {
+        has[i] = it->second.count(i + 1) > 0;  // a lost agent's drone hovers where it was last seen
+        if (has[i]) last_p[i] = it->second[i + 1].p;
+        p[i] = last_p[i];
+      }
       if (k >= 1) {  // the diagnostics of step k−1 complete row k−1
         for (int i = 0; i < n; ++i) {
+          if (!has[i]) {
+            pending.drones[i].live = false;
+            continue;
+          }
           const dds::AgentStateData& st = it->second[i + 1];
           record::DroneRow& d = pending.drones[i];
           if (st.diag_tick == k - 1) {
@@ -191,16 +217,20 @@ int CoordinatorNode::Run() {
       pending.t_s = k * dt;
       pending.j = core.J();
       pending.share_5d = core.Share5dBelow();
-      for (int i = 0; i < n; ++i) live[i] = {i + 1, p[i]};
+      live.clear();  // only live agents' cameras count
+      for (int i = 0; i < n; ++i)
+        if (has[i]) live.push_back({i + 1, p[i]});
       core.Tick(live, &tick_out);
-      for (int i = 0; i < n; ++i) {
+      for (int i = 0, l = 0; i < n; ++i) {
         pending.drones[i] = record::DroneRow{};
         pending.drones[i].p = p[i];
-        pending.drones[i].j_near = tick_out.j_near[i];
+        pending.drones[i].live = has[i];
+        if (has[i]) pending.drones[i].j_near = tick_out.j_near[l++];
       }
       if (core.Complete() && stop_tick == K) stop_tick = k + 1;
       if (core.sends_terms()) {  // the agents' step k waits for these
-        for (int i = 0; i < n; ++i) terms_writer.Write(dds::ToMsg(dds::TermsData{i + 1, k, tick_out.terms[i]}));
+        for (std::size_t l = 0; l < live.size(); ++l)
+          terms_writer.Write(dds::ToMsg(dds::TermsData{live[l].id, k, tick_out.terms[l]}));
       } else {
         publish_patches(k + 1, p);
       }
@@ -219,7 +249,7 @@ int CoordinatorNode::Run() {
     if (now - last_progress > (first_tick ? stall : startup + stall)) {
       std::string missing;
       for (int i = 1; i <= n; ++i)
-        if (it == states.end() || !it->second.count(i)) missing.append(" ").append(std::to_string(i));
+        if (alive.live(i) && (it == states.end() || !it->second.count(i))) missing.append(" ").append(std::to_string(i));
       spdlog::error("no state from drone(s){} for tick {} within {} s: stopping", missing, next,
                     std::chrono::duration<double>(now - last_progress).count());
       finish(false, "stalled at tick " + std::to_string(next));

@@ -59,6 +59,7 @@ int SimulatorNode::Run() {
       if (st.status != dds::AgentStatus::kStarting) ready.insert(st.drone_id);
     });
     if (static_cast<int>(ready.size()) == n) break;
+    state_reader.DrainLiveliness();  // start-up: nothing to lose yet
     const auto now = Clock::now();
     if (now > startup_deadline) {
       std::string missing;
@@ -90,6 +91,8 @@ int SimulatorNode::Run() {
 
   std::map<std::int64_t, std::map<int, core::Vec2>> commands;  // tick → drone → u
   std::set<int> done;
+  // An agent whose liveliness lapses (killed) is dropped from the lockstep: its drone hovers.
+  dds::LivenessTracker alive(n);
   auto last_progress = Clock::now();
   const auto stall = std::chrono::duration<double>(s.stall_timeout_s);
   while (k < K) {
@@ -101,13 +104,26 @@ int SimulatorNode::Run() {
       if (c.tick >= k) commands[c.tick][c.drone_id] = c.u;  // older: a repeat of a stepped tick
     });
     // Completion mode: the agents end the mission at tick k by reporting done instead of a command.
-    dds::DrainValid(state_reader, limits, drops, dds::topic::kAgentState, [&](const dds::AgentStateData& st) {
-      if (st.status == dds::AgentStatus::kDone && st.tick == k) done.insert(st.drone_id);
-    });
+    dds::DrainValidFrom(state_reader, limits, drops, dds::topic::kAgentState,
+                        [&](const dds::AgentStateData& st, const auto& publication) {
+                          alive.Saw(st.drone_id, publication);
+                          if (st.status == dds::AgentStatus::kDone && st.tick == k) done.insert(st.drone_id);
+                        });
+    for (int d : alive.Apply(state_reader.DrainLiveliness())) {
+      spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its drone hovers from here on", d, k);
+    }
     if (static_cast<int>(done.size()) == n) break;
     auto it = commands.find(k);
-    if (it != commands.end() && static_cast<int>(it->second.size()) == n) {
-      for (int i = 0; i < n; ++i) p[i] = core::StepKinematics(p[i], it->second[i + 1], v, dt);
+    bool complete = true;
+    for (int i = 1; i <= n && complete; ++i) {
+      complete = !alive.live(i) || (it != commands.end() && it->second.count(i));
+    }
+    if (complete && alive.live_count() == 0 && it == commands.end()) it = commands.emplace(k, std::map<int, core::Vec2>{}).first;
+    if (complete && it != commands.end()) {
+      for (int i = 0; i < n; ++i) {
+        const auto u = it->second.find(i + 1);  // a lost agent's drone hovers
+        p[i] = core::StepKinematics(p[i], u == it->second.end() ? core::Vec2::Zero() : u->second, v, dt);
+      }
       commands.erase(commands.begin(), std::next(it));
       ++k;
       publish_poses(k);
@@ -118,7 +134,7 @@ int SimulatorNode::Run() {
     if (Clock::now() - last_progress > stall) {
       std::string missing;
       for (int i = 1; i <= n; ++i)
-        if (it == commands.end() || !it->second.count(i)) missing.append(" ").append(std::to_string(i));
+        if (alive.live(i) && (it == commands.end() || !it->second.count(i))) missing.append(" ").append(std::to_string(i));
       spdlog::error("no command from drone(s){} for tick {} within {} s: stopping", missing, k,
                     s.stall_timeout_s);
       publish_clock(k, dds::RunState::kAborted);

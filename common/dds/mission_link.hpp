@@ -7,6 +7,7 @@
 #include <string>
 
 #include "common/dds/convert.hpp"
+#include "common/dds/liveness.hpp"
 #include "common/dds/participant.hpp"
 #include "common/scenario.hpp"
 #include "vantagePubSubTypes.h"
@@ -37,6 +38,21 @@ void DrainValid(Reader<PubSub>& reader, const Limits& limits, DropCounter& drops
       continue;
     }
     fn(*d);
+  }
+}
+
+/// DrainValid that also hands `fn` the publication (writer) each sample came from.
+template <typename PubSub, typename Fn>
+void DrainValidFrom(Reader<PubSub>& reader, const Limits& limits, DropCounter& drops, const std::string& topic,
+                    Fn&& fn) {
+  for (auto& sample : reader.Drain()) {
+    std::string why;
+    auto d = FromMsg(sample.msg, limits, &why);
+    if (!d) {
+      drops.Drop(topic, why);
+      continue;
+    }
+    fn(*d, sample.publication);
   }
 }
 

@@ -40,6 +40,7 @@ struct Child {
   std::string role;  // "coordinator", "simulator", "agent 2"
   pid_t pid = -1;
   bool running = false;
+  bool lost = false;    // an agent that died mid-mission (reported; the mission went on)
   int status = 0;       // wait status once exited
   long max_rss_kb = 0;  // peak resident memory, from wait4
 };
@@ -363,8 +364,15 @@ int Launch(const LaunchOptions& options) {
       break;
     }
     bool died = false;
-    for (const Child& c : children) {
-      if (!c.running && !ExitedOk(c)) {
+    for (Child& c : children) {
+      if (!c.running && !ExitedOk(c) && !c.lost && c.role.rfind("agent", 0) == 0) {
+        // The team goes on without it: its drone hovers, the others drop it from the partition.
+        c.lost = true;
+        std::fprintf(stderr, "\n");
+        Say("%s at t = %s s; the mission goes on without it", Describe(c), std::to_string(latest.t_s));
+        continue;
+      }
+      if (!c.running && !ExitedOk(c) && !c.lost) {
         failure = Describe(c) + " at t = " + std::to_string(latest.t_s) + " s (log: " + dir + "/logs/)";
         code = WIFEXITED(c.status) && WEXITSTATUS(c.status) == process::kExitBadInput ? process::kExitBadInput
                                                                                        : process::kExitFailure;
@@ -427,7 +435,7 @@ int Launch(const LaunchOptions& options) {
   if (cao) {
     progress.End();
     for (const Child& c : children) {
-      if (!ExitedOk(c)) {
+      if (!ExitedOk(c) && !c.lost) {
         Say("%s after the mission ended", Describe(c));
         code = process::kExitFailure;
       }
@@ -446,7 +454,7 @@ int Launch(const LaunchOptions& options) {
   progress.Show(latest, true);
   progress.End();
   for (const Child& c : children) {
-    if (!ExitedOk(c)) {
+    if (!ExitedOk(c) && !c.lost) {
       Say("%s after the mission ended", Describe(c));
       code = process::kExitFailure;
     }

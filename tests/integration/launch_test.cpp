@@ -224,23 +224,39 @@ TEST(Launch, BadScenarioIsRefusedBeforeAnythingStarts) {
   fs::remove_all(dir);
 }
 
-TEST(Launch, AKilledAgentEndsTheRunWithAClearMessage) {
+TEST(Launch, AKilledAgentIsDroppedAndTheMissionCompletes) {
   const std::string dir = TempDir("kill");
   const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(1)),
-                             "--set", "time.duration_s=2000", "--no-plots"},
+                             "--set", "time.duration_s=150", "--no-plots"},
                             dir + ".out");
   // Wait until the mission is ticking (rows in metrics.csv), then SIGKILL agent 2.
   const auto end = Clock::now() + std::chrono::seconds(60);
   while (Clock::now() < end && Column(Slurp(dir + "/metrics.csv"), "J").size() < 1000) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   const pid_t agent = ChildWith(launch.pid, "vantage-agent --id 2");
   ASSERT_GT(agent, 0);
   kill(agent, SIGKILL);
-  EXPECT_EQ(Wait(launch, std::chrono::seconds(60)), 1);
+  EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
   const std::string out = Slurp(dir + ".out");
-  EXPECT_NE(out.find("agent 2 (pid " + std::to_string(agent) + ") was killed by signal 9"), std::string::npos)
-      << out;
+  EXPECT_NE(out.find("agent 2 (pid " + std::to_string(agent) + ") was killed by signal 9"), std::string::npos) << out;
+  EXPECT_NE(out.find("the mission goes on without it"), std::string::npos) << out;
+  const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  ASSERT_EQ(summary["faults"].size(), 1u);
+  EXPECT_EQ(summary["faults"][0]["drone"], 2);
+  const std::int64_t lost_at = summary["faults"][0]["detected_at_tick"].get<std::int64_t>();
+  // From the fault on, drone 2 hovers (its position never changes) and is marked not live,
+  // while the others still keep their distance from it.
+  const std::string csv = Slurp(dir + "/metrics.csv");
+  const auto x2 = Column(csv, "x_2"), y2 = Column(csv, "y_2"), live2 = Column(csv, "live_2");
+  ASSERT_EQ(x2.size(), 3000u);
+  for (std::size_t k = static_cast<std::size_t>(lost_at) + 1; k < x2.size(); ++k) {
+    ASSERT_EQ(x2[k], x2[lost_at]) << k;
+    ASSERT_EQ(y2[k], y2[lost_at]) << k;
+    ASSERT_EQ(live2[k], 0.0) << k;
+  }
+  EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 0.005);
   EXPECT_EQ(ChildWith(launch.pid, "vantage-"), -1);  // nothing left behind
   fs::remove_all(dir);
 }
@@ -268,7 +284,9 @@ TEST(Launch, ASecondAgentWithAnIdInUseRefusesToStart) {
   fs::remove_all(dir);
 }
 
-TEST(Launch, AHungAgentEndsTheRunAfterTheStallTimeout) {
+// A stopped agent is, to DDS, a lost one (its liveliness lapses) and the team goes on without
+// it; a hung simulator stops the clock for everyone, and that must end the run.
+TEST(Launch, AHungSimulatorEndsTheRunAfterTheStallTimeout) {
   const std::string dir = TempDir("hang");
   const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(2)),
                              "--set", "time.duration_s=2000", "--set", "run.stall_timeout_s=2", "--no-plots"},
@@ -277,16 +295,14 @@ TEST(Launch, AHungAgentEndsTheRunAfterTheStallTimeout) {
   while (Clock::now() < end && Column(Slurp(dir + "/metrics.csv"), "J").size() < 1000) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  const pid_t agent = ChildWith(launch.pid, "vantage-agent --id 3");
-  ASSERT_GT(agent, 0);
-  kill(agent, SIGSTOP);  // alive but silent: a hang, not a death
+  const pid_t sim = ChildWith(launch.pid, "vantage-simulator");
+  ASSERT_GT(sim, 0);
+  kill(sim, SIGSTOP);  // alive but silent: a hang, not a death
   const int rc = Wait(launch, std::chrono::seconds(60));
-  kill(agent, SIGKILL);  // in case the launcher failed to
+  kill(sim, SIGKILL);  // in case the launcher failed to
   EXPECT_NE(rc, 0);
   const std::string out = Slurp(dir + ".out");
-  EXPECT_TRUE(out.find("hung") != std::string::npos || out.find("no state from drone(s) 3") != std::string::npos ||
-              out.find("exited with code 3") != std::string::npos)
-      << out;
+  EXPECT_TRUE(out.find("hung") != std::string::npos || out.find("exited with code 3") != std::string::npos) << out;
   fs::remove_all(dir);
 }
 
