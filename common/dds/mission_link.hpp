@@ -25,23 +25,8 @@ struct MissionInfo {
 std::optional<MissionInfo> WaitForMission(Participant& participant, std::chrono::milliseconds timeout,
                                           const std::string& who, int domain_id);
 
-/// Drains `reader`, sanitising every sample against `limits`: valid ones go to `fn`, the others
-/// are dropped and counted.
-template <typename PubSub, typename Fn>
-void DrainValid(Reader<PubSub>& reader, const Limits& limits, DropCounter& drops,
-                const std::string& topic, Fn&& fn) {
-  for (auto& sample : reader.Drain()) {
-    std::string why;
-    auto d = FromMsg(sample.msg, limits, &why);
-    if (!d) {
-      drops.Drop(topic, why);
-      continue;
-    }
-    fn(*d);
-  }
-}
-
-/// DrainValid that also hands `fn` the publication (writer) each sample came from.
+/// Drains `reader`, sanitising every sample against `limits`: valid ones go to
+/// fn(sample, publication it came from), the others are dropped and counted.
 template <typename PubSub, typename Fn>
 void DrainValidFrom(Reader<PubSub>& reader, const Limits& limits, DropCounter& drops, const std::string& topic,
                     Fn&& fn) {
@@ -54,6 +39,13 @@ void DrainValidFrom(Reader<PubSub>& reader, const Limits& limits, DropCounter& d
     }
     fn(*d, sample.publication);
   }
+}
+
+/// The same when the publication does not matter: fn(sample).
+template <typename PubSub, typename Fn>
+void DrainValid(Reader<PubSub>& reader, const Limits& limits, DropCounter& drops, const std::string& topic,
+                Fn&& fn) {
+  DrainValidFrom(reader, limits, drops, topic, [&](auto& d, const auto&) { fn(d); });
 }
 
 /// Before an agent announces itself: listens on `agent_state` for `listen` and returns the tick
