@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
 """Runs CAO scenarios over several seeds and optimisers (in one process each) and prints a
-Markdown table of final coverage: as a share of the terrain, and of the ceiling.
+Markdown table of final coverage: as a share of the terrain, and of the ceiling; and, per
+scenario, OUT/<scenario>_optimizers.png with every optimiser's cost and coverage over the
+iterations on the first seed's terrain.
 
 Usage: cao_table.py [--seeds 1,2,3] [--optimizers cao,hybrid,spsa,random] [--iterations N]
                     [--set KEY=VALUE ...] [--tag LABEL] [--out runs/cao_table] SCENARIO.yaml ...
@@ -8,6 +10,7 @@ Each run: vantage-launch SCENARIO --in-process --no-plots --set terrain.seed=S
           --set optimizer.seed=S --set optimizer.kind=K
 """
 import argparse
+import csv
 import json
 import os
 import statistics
@@ -34,6 +37,7 @@ def main():
     print("|---|---|---|---|---|---|---|---|")
     for scen in a.scenarios:
         name = os.path.splitext(os.path.basename(scen))[0]
+        runs_by_opt = {}
         for opt in opts:
             rows = []
             for s in seeds:
@@ -58,8 +62,39 @@ def main():
             share = [r["final_coverage_of_ceiling_percent"] for r in rows]
             viol = sum(r["constraint_violations"] for r in rows)
             ms = statistics.mean(r["iteration_ms"] for r in rows)
+            runs_by_opt.setdefault(opt, os.path.join(a.out, f"{name}_{opt}{a.tag}_s{seeds[0]}"))
             print(f"| {name} | {opt}{(' ' + a.tag) if a.tag else ''} | {statistics.mean(ini):.1f} | {statistics.mean(fin):.1f} ({min(fin):.1f}–{max(fin):.1f}) "
                   f"| {statistics.mean(ceil):.1f} | {statistics.mean(share):.1f} | {viol} | {ms:.1f} |", flush=True)
+        plot_optimizers(name, runs_by_opt, a.out)
+
+
+def plot_optimizers(name, runs_by_opt, out_dir):
+    """Cost and coverage over iterations, one line per optimiser, on the first seed's terrain."""
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    for opt, run in runs_by_opt.items():
+        path = os.path.join(run, "cao_metrics.csv")
+        if not os.path.exists(path):
+            continue
+        with open(path, newline="") as f:
+            rows = list(csv.DictReader(f))
+        it = [int(r["iteration"]) for r in rows]
+        ax1.plot(it, [float(r["J"]) for r in rows], label=opt)
+        ax2.plot(it, [float(r["coverage_percent"]) for r in rows], label=opt)
+    ax1.set_xlabel("iteration")
+    ax1.set_ylabel("cost (3.11)")
+    ax2.set_xlabel("iteration")
+    ax2.set_ylabel("coverage [%]")
+    ax1.legend(fontsize=8)
+    fig.suptitle(f"{name}: every optimiser on the same terrain")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out_dir, f"{name}_optimizers.png"), dpi=100)
+    plt.close(fig)
 
 
 if __name__ == "__main__":
