@@ -1,6 +1,6 @@
 vantage_add_test(launch_integration_test
   SOURCES launch_test.cpp
-  DEPS nlohmann_json::nlohmann_json
+  DEPS vantage::dds nlohmann_json::nlohmann_json
   LABELS integration
   TIMEOUT 600)
 target_compile_definitions(launch_integration_test PRIVATE

@@ -16,6 +16,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/dds/convert.hpp"
+#include "common/dds/participant.hpp"
+#include "vantagePubSubTypes.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -204,6 +208,67 @@ TEST(Launch, CaoPaperCaseAsProcessesMatchesTheInProcessRun) {
   EXPECT_EQ(mp["constraint_violations"], 0);
   EXPECT_EQ(mp["final_coverage_percent"], ip["final_coverage_percent"]);
   EXPECT_GT(mp["final_coverage_percent"].get<double>(), mp["initial_coverage_percent"].get<double>());
+}
+
+// A rogue participant on the mission's domain publishes malformed samples on every topic the
+// processes read; each is dropped and counted, and the run is the in-process run to the byte.
+TEST(Launch, HostileSamplesAreDroppedAndTheMissionIsUnharmed) {
+  const std::string mp = TempDir("rogue_mp"), ip = TempDir("rogue_ip");
+  const int domain = Domain(7);
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", std::to_string(domain),
+                             "--set", "time.duration_s=60", "--no-plots"},
+                            mp + ".out");
+  {
+    vantage::dds::Participant rogue(domain, "rogue");
+    vantage::dds::Writer<vantage::msg::AgentStatePubSubType> states(rogue, vantage::dds::topic::kAgentState,
+                                                                    vantage::dds::qos::AgentState());
+    vantage::dds::Writer<vantage::msg::VelocityCmdPubSubType> cmds(rogue, vantage::dds::topic::kVelocityCmd,
+                                                                   vantage::dds::qos::Lockstep());
+    vantage::dds::Writer<vantage::msg::PosePubSubType> poses(rogue, vantage::dds::topic::kPose,
+                                                             vantage::dds::qos::Lockstep());
+    vantage::dds::Writer<vantage::msg::ImportancePatchPubSubType> patches(
+        rogue, vantage::dds::topic::kImportancePatch, vantage::dds::qos::Lockstep());
+    const auto end = Clock::now() + std::chrono::seconds(3);
+    int sent = 0;
+    while (Clock::now() < end) {
+      vantage::dds::AgentStateData st;
+      st.drone_id = 99;  // not a drone of this mission
+      st.tick = 5;
+      states.Write(vantage::dds::ToMsg(st));
+      st.drone_id = 1;
+      st.p = {NAN, 0.0};  // non-finite
+      states.Write(vantage::dds::ToMsg(st));
+      vantage::dds::CommandData c{2, 1'000'000'000, {0.1, 0.1}, 0.0};  // a tick far in the future
+      cmds.Write(vantage::dds::ToMsg(c));
+      c = {3, 10, {INFINITY, 0.0}, 0.0};
+      cmds.Write(vantage::dds::ToMsg(c));
+      poses.Write(vantage::dds::ToMsg(vantage::dds::PoseData{1, 3, {1e9, 0.0}, 1.0}));  // out of range
+      vantage::dds::PatchData pd;
+      pd.drone_id = 2;
+      pd.tick = 4;
+      pd.patch.window = {90, 90, 200, 200};  // outside the grid
+      pd.patch.values.assign(50, 1.0);
+      patches.Write(vantage::dds::ToMsg(pd));
+      sent += 6;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    EXPECT_GT(sent, 100);
+  }
+  ASSERT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(mp + ".out");
+  const Proc ref = Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set",
+                          "time.duration_s=60", "--no-plots"},
+                         ip + ".out");
+  ASSERT_EQ(Wait(ref, std::chrono::seconds(60)), 0);
+  EXPECT_EQ(Slurp(mp + "/metrics.csv"), Slurp(ip + "/metrics.csv"));
+  const auto summary = nlohmann::json::parse(Slurp(mp + "/summary.json"));
+  EXPECT_GT(summary["dropped_samples"].get<int>(), 0);  // the coordinator's own count
+  std::string logs;
+  for (const char* f : {"simulator", "agent_1", "agent_2", "agent_3", "coordinator"}) logs += Slurp(mp + "/logs/" + f + ".log");
+  EXPECT_NE(logs.find("dropped a sample on vantage/velocity_cmd"), std::string::npos);
+  EXPECT_NE(logs.find("dropped a sample on vantage/importance_patch"), std::string::npos);
+  EXPECT_NE(logs.find("dropped a sample on vantage/pose"), std::string::npos);
+  fs::remove_all(mp);
+  fs::remove_all(ip);
 }
 
 TEST(Launch, BadScenarioIsRefusedBeforeAnythingStarts) {
