@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <numbers>
@@ -534,15 +535,16 @@ bool ParseNumberOrPi(const std::string& text, double* value) {
       R"(^\s*([+-])?\s*(([0-9]+(\.[0-9]*)?|\.[0-9]+)\s*\*?\s*)?pi\s*(/\s*([0-9]+(\.[0-9]*)?))?\s*$)");
   static const std::regex kNum(R"(^\s*[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?\s*$)");
   std::smatch m;
+  // strtod, not stod: "1e400" gives inf (refused as not finite), not an exception.
   if (std::regex_match(text, kNum)) {
-    *value = std::stod(text);
+    *value = std::strtod(text.c_str(), nullptr);
     return true;
   }
   if (std::regex_match(text, m, kPi)) {
     double v = std::numbers::pi;
-    if (m[2].matched) v *= std::stod(m[3].str());
+    if (m[2].matched) v *= std::strtod(m[3].str().c_str(), nullptr);
     if (m[5].matched) {
-      const double d = std::stod(m[6].str());
+      const double d = std::strtod(m[6].str().c_str(), nullptr);
       if (d == 0.0) return false;
       v /= d;
     }

@@ -3,7 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <numbers>
+#include <random>
+#include <sstream>
+#include <typeinfo>
 
 namespace vantage::config {
 namespace {
@@ -121,6 +125,70 @@ TEST(Scenario, DefaultsAreThePaper) {
   EXPECT_EQ(d.ticks(), p.ticks());
   EXPECT_EQ(d.angle_aware.starts, p.angle_aware.starts);
   EXPECT_EQ(d.angle_aware.controller.coverage.cell_volume, p.angle_aware.controller.coverage.cell_volume);
+}
+
+}  // namespace
+}  // namespace vantage::config
+
+namespace vantage::config {
+namespace {
+
+// Fuzz-style: thousands of mutated scenario texts (byte edits, deleted lines, hostile values)
+// must each either load or be refused with a ScenarioError — never another exception, never a
+// crash.
+TEST(Scenario, MalformedScenariosAreRefusedCleanly) {
+  std::ifstream in(kPaper);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string base = ss.str();
+  std::vector<std::string> lines;
+  {
+    std::stringstream ls(base);
+    std::string l;
+    while (std::getline(ls, l)) lines.push_back(l);
+  }
+  const std::vector<std::string> hostile = {"",      "-1",     "1e400",  "-1e400", "nan",     ".nan", "[",
+                                            "{a: 1}", "pi/0",  "9999999999999999999999", "-0", "true", "'\\x00'",
+                                            "[[1, 2], [3]]", "*alias", "&a b", "!!binary x", "1/0", "0x1p3"};
+  std::mt19937_64 rng(42);
+  int refused = 0, loaded = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::string text;
+    const int kind = trial % 3;
+    if (kind == 0) {  // byte edits
+      text = base;
+      for (int e = 0; e < 1 + static_cast<int>(rng() % 4); ++e) {
+        const std::size_t at = rng() % text.size();
+        switch (rng() % 3) {
+          case 0: text[at] = static_cast<char>(32 + rng() % 95); break;
+          case 1: text.erase(at, 1 + rng() % 5); break;
+          default: text.insert(at, 1, "[]{}:,-#&*!|>'\"%@`\n"[rng() % 19]);
+        }
+      }
+    } else if (kind == 1) {  // a hostile value for a random key
+      std::vector<std::string> l = lines;
+      for (int e = 0; e < 1 + static_cast<int>(rng() % 3); ++e) {
+        std::string& line = l[rng() % l.size()];
+        const auto colon = line.find(':');
+        if (colon != std::string::npos) line = line.substr(0, colon + 1) + " " + hostile[rng() % hostile.size()];
+      }
+      for (const auto& s : l) text += s + "\n";
+    } else {  // deleted lines
+      for (const auto& s : lines)
+        if (rng() % 6) text += s + "\n";
+    }
+    try {
+      LoadScenarioText(text, "fuzz.yaml");
+      ++loaded;
+    } catch (const ScenarioError& e) {
+      ++refused;
+      ASSERT_EQ(std::string(e.what()).rfind("fuzz.yaml", 0), 0u) << e.what();  // names the file first
+    } catch (const std::exception& e) {
+      FAIL() << "trial " << trial << ": " << typeid(e).name() << ": " << e.what() << "\n" << text;
+    }
+  }
+  EXPECT_GT(refused, 1000);
+  EXPECT_GT(loaded, 10);
 }
 
 }  // namespace
