@@ -259,6 +259,24 @@ int RunInProcess(const config::Scenario& s, const std::string& dir, bool plots) 
 
 }  // namespace
 
+LaunchOptions::Kill ParseKill(const std::string& text) {
+  const auto at = text.find('@');
+  LaunchOptions::Kill k;
+  try {
+    if (at == std::string::npos) throw std::invalid_argument(text);
+    std::size_t used = 0;
+    k.drone = std::stoi(text.substr(0, at), &used);
+    if (used != at) throw std::invalid_argument(text);
+    const std::string t = text.substr(at + 1);
+    k.at_s = std::stod(t, &used);
+    if (used != t.size()) throw std::invalid_argument(text);
+  } catch (const std::exception&) {
+    throw std::invalid_argument("--kill-agent " + text + ": expected N@T, e.g. 2@30 (agent 2 at 30 s)");
+  }
+  if (k.drone < 1 || !(k.at_s >= 0.0)) throw std::invalid_argument("--kill-agent " + text + ": N >= 1 and T >= 0");
+  return k;
+}
+
 int Launch(const LaunchOptions& options) {
   config::Scenario s;
   try {
@@ -334,6 +352,8 @@ int Launch(const LaunchOptions& options) {
   std::fflush(stdout);
 
   Progress progress(cao ? s.cao.iterations : s.ticks() * s.dt_s(), cao);
+  std::vector<bool> injected(options.kills.size(), false);
+  nlohmann::json injected_log = nlohmann::json::array();
   dds::MetricsData latest;
   std::int64_t last_tick = -1;
   const auto started = Clock::now();
@@ -356,6 +376,21 @@ int Launch(const LaunchOptions& options) {
       last_tick = latest.tick;
       last_change = Clock::now();
       progress.Show(latest);
+    }
+    for (std::size_t f = 0; f < options.kills.size(); ++f) {  // fault injection
+      const auto& kill_at = options.kills[f];
+      if (injected[f] || latest.t_s < kill_at.at_s) continue;
+      injected[f] = true;
+      const std::string role = "agent " + std::to_string(kill_at.drone);
+      for (Child& c : children) {
+        if (c.role != role || !c.running) continue;
+        std::fprintf(stderr, "\n");
+        Say("fault injection: SIGKILL %s at t = %s s", role + " (pid " + std::to_string(c.pid) + ")",
+            std::to_string(latest.t_s));
+        ::kill(c.pid, SIGKILL);
+        injected_log.push_back({{"action", "kill"}, {"target", role}, {"pid", c.pid}, {"at_s", latest.t_s},
+                                {"requested_at_s", kill_at.at_s}});
+      }
     }
     Reap(children);
     const Child& coordinator = children[0];
@@ -431,6 +466,12 @@ int Launch(const LaunchOptions& options) {
     progress.End();
     Say("the coordinator ended without a readable summary.json: %s", e.what());
     return process::kExitFailure;
+  }
+  if (!injected_log.empty()) {  // the faults we injected, beside what the mission detected
+    summary["injected_faults"] = injected_log;
+    const std::string tmp = dir + "/summary.json.tmp";
+    std::ofstream(tmp, std::ios::trunc) << summary.dump(2) << '\n';
+    fs::rename(tmp, dir + "/summary.json");
   }
   if (cao) {
     progress.End();

@@ -24,7 +24,16 @@ struct LaunchOptions {
   bool in_process = false;
   bool plots = true;
   dds::TransportOptions transport;
+  /// Fault injection: SIGKILL agent `drone` once the mission's time reaches `at_s`.
+  struct Kill {
+    int drone = 0;
+    double at_s = 0.0;
+  };
+  std::vector<Kill> kills;
 };
+
+/// Parses "N@T" (agent N at T seconds of mission time); throws std::invalid_argument.
+LaunchOptions::Kill ParseKill(const std::string& text);
 
 /// Runs the launch; returns the exit code.
 int Launch(const LaunchOptions& options);

@@ -326,6 +326,23 @@ TEST(Launch, AKilledAgentIsDroppedAndTheMissionCompletes) {
   fs::remove_all(dir);
 }
 
+TEST(Launch, FaultInjectionKillsTheAgentAndTheSummaryRecordsIt) {
+  const std::string dir = TempDir("inject");
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(8)),
+                             "--set", "time.duration_s=120", "--kill-agent", "1@40", "--no-plots"},
+                            dir + ".out");
+  EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
+  const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
+  ASSERT_EQ(summary["injected_faults"].size(), 1u);
+  EXPECT_EQ(summary["injected_faults"][0]["target"], "agent 1");
+  EXPECT_GE(summary["injected_faults"][0]["at_s"].get<double>(), 40.0);
+  ASSERT_EQ(summary["faults"].size(), 1u);
+  EXPECT_EQ(summary["faults"][0]["drone"], 1);
+  EXPECT_GE(summary["faults"][0]["detected_at_s"].get<double>(), summary["injected_faults"][0]["at_s"].get<double>() - 1e-9);
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  fs::remove_all(dir);
+}
+
 TEST(Launch, ASecondAgentWithAnIdInUseRefusesToStart) {
   const std::string dir = TempDir("dup");
   const int domain = Domain(6);
