@@ -228,9 +228,11 @@ TEST(Launch, HostileSamplesAreDroppedAndTheMissionIsUnharmed) {
                                                              vantage::dds::qos::Lockstep());
     vantage::dds::Writer<vantage::msg::ImportancePatchPubSubType> patches(
         rogue, vantage::dds::topic::kImportancePatch, vantage::dds::qos::Lockstep());
-    const auto end = Clock::now() + std::chrono::seconds(3);
-    int sent = 0;
-    while (Clock::now() < end) {
+    // Until the mission is over (or a minute passes), so the flood overlaps the whole run.
+    const auto end = Clock::now() + std::chrono::seconds(60);
+    int sent = 0, status = 0;
+    bool exited = false;
+    while (Clock::now() < end && !(exited = waitpid(launch.pid, &status, WNOHANG) == launch.pid)) {
       vantage::dds::AgentStateData st;
       st.drone_id = 99;  // not a drone of this mission
       st.tick = 5;
@@ -253,8 +255,12 @@ TEST(Launch, HostileSamplesAreDroppedAndTheMissionIsUnharmed) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     EXPECT_GT(sent, 100);
+    if (!exited) {  // the mission should long be over
+      kill(launch.pid, SIGKILL);
+      waitpid(launch.pid, nullptr, 0);
+    }
+    ASSERT_TRUE(exited && WIFEXITED(status) && WEXITSTATUS(status) == 0) << Slurp(mp + ".out");
   }
-  ASSERT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(mp + ".out");
   const Proc ref = Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set",
                           "time.duration_s=60", "--no-plots"},
                          ip + ".out");
