@@ -28,13 +28,18 @@ class LivenessTracker {
     writers_.emplace_back(publication, id);
   }
 
-  /// Applies the reader's liveliness events; returns the drones lost by them.
+  /// Applies the reader's liveliness events; returns the drones lost by them. A writer whose
+  /// liveliness comes back (a false loss under load) makes its drone live again.
   template <typename Event>
   std::vector<int> Apply(const std::vector<Event>& events) {
     std::vector<int> lost;
     for (const Event& e : events) {
       for (const auto& [h, d] : writers_) {
-        if (!(h == e.publication) || e.alive) continue;
+        if (!(h == e.publication)) continue;
+        if (e.alive) {
+          live_[d] = true;
+          continue;
+        }
         if (live_[d]) lost.push_back(d);
         live_[d] = false;
       }

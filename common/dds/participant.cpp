@@ -65,7 +65,9 @@ Participant::Participant(int domain_id, const std::string& name, const Transport
   fdds::DomainParticipantQos pq = fdds::PARTICIPANT_QOS_DEFAULT;
   pq.name(name);
   auto& disc = pq.wire_protocol().builtin.discovery_config;
-  disc.leaseDuration = Duration_t(1, 0);  // a killed process is noticed in about a second
+  // A killed process is noticed within the lease. 1 s gave false losses on this 2-core machine
+  // when a peer was SIGKILLed under load (every agent declared lost at once); 2 s did not.
+  disc.leaseDuration = Duration_t(2, 0);
   disc.leaseDuration_announcementperiod = Duration_t(0, 250'000'000);
   disc.initial_announcements.count = 5;
   disc.initial_announcements.period = Duration_t(0, 50'000'000);

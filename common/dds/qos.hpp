@@ -25,9 +25,10 @@ inline constexpr int kLockstepDepth = 8;
 inline TopicQos Mission() { return {true, true, 1, {}}; }
 inline TopicQos Clock() { return {true, true, 1, {}}; }
 inline TopicQos Lockstep() { return {true, true, kLockstepDepth, {}}; }
-/// agent_state: lockstep plus a 0.5 s liveliness lease (a killed agent is noticed in ~0.4 s).
+/// agent_state: lockstep plus a 1 s liveliness lease (with the 2 s participant lease, a killed
+/// agent is noticed in about 2 s; shorter leases gave false losses under load).
 inline TopicQos AgentState() {
-  return {true, true, kLockstepDepth, std::chrono::milliseconds(500)};
+  return {true, true, kLockstepDepth, std::chrono::milliseconds(1000)};
 }
 inline TopicQos ImportanceMap() { return {true, true, 1, {}}; }
 /// waypoint: DESIGN.md's reliable, transient-local, keep-last 1 per drone.
