@@ -36,9 +36,8 @@ int CoordinatorNode::Run() {
   const std::int64_t K = s.ticks();
   const double dt = s.dt_s();
   if (s.angle_aware.exact_field) {
-    spdlog::info("exact mode: building φ over {} cells ({} MB)",
-                 core::VirtualField(s.angle_aware.target, s.angle_aware.altitude_m).size(),
-                 core::VirtualField(s.angle_aware.target, s.angle_aware.altitude_m).size() * 4 / 1000000);
+    const std::int64_t cells = core::VirtualField(s.angle_aware.target, s.angle_aware.altitude_m).size();
+    spdlog::info("exact mode: building φ over {} cells ({} MB)", cells, cells * 4 / 1000000);
   }
   core::AngleAwareCoordinatorCore core(s.angle_aware, s.angle_points);
   record::RunRecorder recorder(options_.out_dir, n, core.J0(), s.angle_aware.exact_field);

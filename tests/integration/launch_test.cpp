@@ -120,6 +120,14 @@ std::vector<double> Column(const std::string& csv, const std::string& name) {
   return out;
 }
 
+// Waits (up to a minute) until the run's metrics.csv holds `rows` rows: the mission is ticking.
+void WaitForRows(const std::string& dir, std::size_t rows) {
+  const auto end = Clock::now() + std::chrono::seconds(60);
+  while (Clock::now() < end && Column(Slurp(dir + "/metrics.csv"), "J").size() < rows) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
 TEST(Launch, ShortPaperRunAsProcessesMatchesTheInProcessRunTickForTick) {
   const std::string mp = TempDir("mp"), ip = TempDir("ip");
   const std::string domain = std::to_string(Domain(0));
@@ -301,10 +309,7 @@ TEST(Launch, AKilledAgentIsDroppedAndTheMissionCompletes) {
                              "--set", "time.duration_s=150", "--no-plots"},
                             dir + ".out");
   // Wait until the mission is ticking (rows in metrics.csv), then SIGKILL agent 2.
-  const auto end = Clock::now() + std::chrono::seconds(60);
-  while (Clock::now() < end && Column(Slurp(dir + "/metrics.csv"), "J").size() < 1000) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+  WaitForRows(dir, 1000);
   const pid_t agent = ChildWith(launch.pid, "vantage-agent --id 2");
   ASSERT_GT(agent, 0);
   kill(agent, SIGKILL);
@@ -355,10 +360,7 @@ TEST(Launch, ASecondAgentWithAnIdInUseRefusesToStart) {
   const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(domain),
                              "--set", "time.duration_s=2000", "--no-plots"},
                             dir + ".out");
-  const auto end = Clock::now() + std::chrono::seconds(60);
-  while (Clock::now() < end && Column(Slurp(dir + "/metrics.csv"), "J").size() < 1000) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
+  WaitForRows(dir, 1000);
   const Proc intruder = Start({kBin + "/vantage-agent", "--id", "2", "--domain", std::to_string(domain)}, dir + ".dup");
   EXPECT_EQ(Wait(intruder, std::chrono::seconds(60)), 2);
   const std::string out = Slurp(dir + ".dup");
@@ -379,10 +381,7 @@ TEST(Launch, AHungSimulatorEndsTheRunAfterTheStallTimeout) {
   const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(2)),
                              "--set", "time.duration_s=2000", "--set", "run.stall_timeout_s=2", "--no-plots"},
                             dir + ".out");
-  const auto end = Clock::now() + std::chrono::seconds(60);
-  while (Clock::now() < end && Column(Slurp(dir + "/metrics.csv"), "J").size() < 1000) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
+  WaitForRows(dir, 1000);
   const pid_t sim = ChildWith(launch.pid, "vantage-simulator");
   ASSERT_GT(sim, 0);
   kill(sim, SIGSTOP);  // alive but silent: a hang, not a death
