@@ -4,6 +4,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <map>
 
 #include "common/core/angle_aware.hpp"
@@ -67,12 +68,12 @@ int AgentNode::Run() {
   state_writer.Write(dds::ToMsg(state));
   spdlog::info("mission '{}': drone {} of {} ready at ({}, {})", s.name, id, n, state.p.x(), state.p.y());
 
-  std::map<std::int64_t, core::Vec2> poses;                  // tick → own position
+  std::map<std::int64_t, dds::PoseData> poses;               // tick → own pose
+  std::map<int, std::map<std::int64_t, dds::PoseData>> peer_poses;  // drone → tick → pose
   std::map<std::int64_t, dds::PatchData> patches;            // tick → patch
   std::map<std::int64_t, core::CoverageTerms> terms;         // tick → terms (exact mode)
   const bool use_terms = s.angle_aware.exact_field && !s.angle_aware.angle_blind;
   std::map<int, std::map<std::int64_t, core::Vec2>> others;  // drone → tick → position
-  std::map<int, core::Vec2> last_seen;                        // drone → latest position
   dds::LivenessTracker alive(n);
   std::int64_t k = 0;
   bool published_state = false;
@@ -86,7 +87,12 @@ int AgentNode::Run() {
     if (process::StopRequested()) return process::kExitStopped;
     // Poses and patches of the other drones are not ours (see the header): skip them.
     dds::DrainValid(pose_reader, limits, drops, dds::topic::kPose, [&](const dds::PoseData& d) {
-      if (d.drone_id == id && d.tick >= k) poses[d.tick] = d.p;
+      if (d.tick < k) return;
+      if (d.drone_id == id) {
+        poses[d.tick] = d;
+      } else {
+        peer_poses[d.drone_id][d.tick] = d;
+      }
     });
     dds::DrainValid(patch_reader, limits, drops, dds::topic::kImportancePatch, [&](dds::PatchData& d) {
       if (d.drone_id == id && d.tick >= k) patches[d.tick] = std::move(d);
@@ -97,8 +103,9 @@ int AgentNode::Run() {
     dds::DrainValidFrom(state_reader, limits, drops, dds::topic::kAgentState,
                         [&](const dds::AgentStateData& d, const auto& publication) {
                           if (d.drone_id == id) return;
-                          alive.Saw(d.drone_id, publication);
-                          last_seen[d.drone_id] = d.p;
+                          if (alive.Saw(d.drone_id, publication, d.status == dds::AgentStatus::kDone)) {
+                            spdlog::info("agent {} is back (tick {}): it rejoins when the simulator takes it", d.drone_id, k);
+                          }
                           if (d.tick >= k) others[d.drone_id][d.tick] = d.p;
                         });
     for (int d : alive.Apply(state_reader.DrainLiveliness())) {
@@ -106,12 +113,28 @@ int AgentNode::Run() {
     }
 
     bool progressed = false;
+    // Rejoining (a restarted agent, or one the simulator stepped without): the simulator is at
+    // the newest tick whose pose takes this drone into the lockstep; start there. In a run
+    // without faults no such pose can exist, since the simulator waits for our command at k.
+    if (auto last = std::find_if(poses.rbegin(), poses.rend(), [](const auto& e) { return e.second.member; });
+        last != poses.rend() && last->first > k) {
+      const std::int64_t t = last->first;
+      spdlog::info("tick {}: the simulator takes this drone into the lockstep at tick {}: joining there", k, t);
+      k = t;
+      published_state = false;
+      poses.erase(poses.begin(), poses.lower_bound(k));
+      patches.erase(patches.begin(), patches.lower_bound(k));
+      terms.erase(terms.begin(), terms.lower_bound(k));
+      for (auto& [j, m] : others) m.erase(m.begin(), m.lower_bound(k));
+      for (auto& [j, m] : peer_poses) m.erase(m.begin(), m.lower_bound(k));
+      progressed = true;
+    }
     // Step 1 of tick k: our pose is here → tell the others where we are.
     if (!published_state) {
       auto pit = poses.find(k);
-      if (pit != poses.end()) {
+      if (pit != poses.end() && pit->second.member) {
         state.tick = k;
-        state.p = pit->second;
+        state.p = pit->second.p;
         state.status = k == K ? dds::AgentStatus::kDone : dds::AgentStatus::kRunning;
         state_writer.Write(dds::ToMsg(state));
         published_state = true;
@@ -130,10 +153,15 @@ int AgentNode::Run() {
       obstacles.clear();
       for (int j = 1; j <= n && all; ++j) {
         if (j == id) continue;
+        const auto pj = peer_poses.find(j);
+        const auto pose_j = pj == peer_poses.end() ? nullptr : [&]() -> const dds::PoseData* {
+          const auto e = pj->second.find(k);
+          return e == pj->second.end() ? nullptr : &e->second;
+        }();
         const auto oj = others.find(j);
         const bool has = oj != others.end() && oj->second.count(k);
-        if (!has && !alive.live(j)) {  // lost: its drone hovers where it was last seen
-          if (auto seen = last_seen.find(j); seen != last_seen.end()) obstacles.push_back(seen->second);
+        if (!has && pose_j && (!pose_j->member || !alive.live(j))) {  // lost: its drone hovers
+          obstacles.push_back(pose_j->p);
           continue;
         }
         if (!has) {
@@ -176,6 +204,7 @@ int AgentNode::Run() {
         patches.erase(patches.begin(), patches.upper_bound(k));
         terms.erase(terms.begin(), terms.upper_bound(k));
         for (auto& [j, m] : others) m.erase(m.begin(), m.upper_bound(k));
+        for (auto& [j, m] : peer_poses) m.erase(m.begin(), m.upper_bound(k));
         ++k;
         published_state = false;
         progressed = true;

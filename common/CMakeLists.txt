@@ -27,6 +27,7 @@ vantage_add_library(support
     run_record.cpp
     inprocess.cpp
     process.cpp
+    wal.cpp
     terrain_io.cpp
     cao_inprocess.cpp
   DEPS vantage::core yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog)

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <atomic>
+#include <chrono>
 #include <csignal>
 
 namespace vantage::process {
@@ -31,5 +32,9 @@ void InstallStopHandler() {
 }
 
 bool StopRequested() { return g_stop.load(); }
+
+double WallSeconds() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
 
 }  // namespace vantage::process

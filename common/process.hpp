@@ -12,6 +12,10 @@ void SetupLogging(const std::string& name);
 void InstallStopHandler();
 bool StopRequested();
 
+/// Wall-clock time in seconds since the Unix epoch: comparable across processes on a host
+/// (fault records: when a fault was injected, detected, recovered).
+double WallSeconds();
+
 /// Exit codes shared by every vantage process.
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;

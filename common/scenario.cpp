@@ -237,6 +237,47 @@ std::string DirOf(const std::string& source) {
 }
 
 // mission: cao — Renzaglia et al. 2012. Keys of the angle-aware mission are unknown here.
+// faults: a list of {at_s: T, kill|restart: TARGET} (see FaultSpec).
+std::vector<FaultSpec> ReadFaults(Reader& r, int drones) {
+  const YAML::Node n = r.Get("faults");
+  std::vector<FaultSpec> out;
+  if (!n.IsDefined() || n.IsNull()) return out;
+  if (!n.IsSequence()) r.Fail("faults", n, "must be a list of {at_s: T, kill: TARGET} or {at_s: T, restart: TARGET}");
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string key = "faults[" + std::to_string(i) + "]";
+    const YAML::Node item = n[i];
+    if (!item.IsMap()) r.Fail(key, item, "must be a mapping {at_s: T, kill: TARGET} or {at_s: T, restart: TARGET}");
+    FaultSpec f;
+    int actions = 0;
+    bool has_time = false;
+    for (const auto& kv : item) {
+      const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : "?";
+      if (k == "at_s") {
+        f.at_s = r.ToNumber(key + ".at_s", kv.second);
+        if (!(f.at_s >= 0.0)) r.Fail(key + ".at_s", kv.second, "must be >= 0");
+        has_time = true;
+      } else if (k == "kill" || k == "restart") {
+        ++actions;
+        f.action = k == "kill" ? FaultSpec::Action::kKill : FaultSpec::Action::kRestart;
+        if (!kv.second.IsScalar()) r.Fail(key + "." + k, kv.second, "must be 'agent N', 'coordinator' or 'simulator'");
+        const std::string why = ParseFaultTarget(kv.second.Scalar(), drones, &f);
+        if (!why.empty()) r.Fail(key + "." + k, kv.second, why);
+      } else {
+        r.Fail(key + "." + k, kv.second, "unknown key (known here: at_s, kill, restart)");
+      }
+    }
+    if (!has_time) r.Fail(key, item, "needs at_s (mission time in seconds)");
+    if (actions != 1) r.Fail(key, item, "needs exactly one of kill or restart");
+    if (f.action == FaultSpec::Action::kRestart && f.process != "agent") {
+      r.Fail(key + ".restart", f.process, "only an agent is restarted on request (a killed " + f.process +
+                                              " is restarted by the launcher at once)");
+    }
+    out.push_back(f);
+  }
+  std::stable_sort(out.begin(), out.end(), [](const FaultSpec& a, const FaultSpec& b) { return a.at_s < b.at_s; });
+  return out;
+}
+
 Scenario BuildCao(Reader& r, Scenario s) {
   const std::int64_t domain = r.Integer("dds.domain", 42);
   if (domain < 0 || domain > 232) r.Fail("dds.domain", std::to_string(domain), "must be 0..232");
@@ -330,6 +371,7 @@ Scenario BuildCao(Reader& r, Scenario s) {
   if (c.ceiling_stride < 1) r.Fail("run.ceiling_stride", std::to_string(c.ceiling_stride), "must be >= 1");
   s.startup_timeout_s = r.Number("run.startup_timeout_s", 30.0);
   s.stall_timeout_s = r.Number("run.stall_timeout_s", 10.0);
+  s.faults = ReadFaults(r, static_cast<int>(c.starts.size()));
   r.RejectUnknown();
   for (const core::Vec3& p : c.starts) t.keep_clear.emplace_back(p.x(), p.y());
   o.area_x = t.x;
@@ -481,6 +523,7 @@ Scenario Build(YAML::Node root, const std::string& source) {
   if (!(s.startup_timeout_s > 0.0)) r.Fail("run.startup_timeout_s", Fmt(s.startup_timeout_s), "must be > 0");
   s.stall_timeout_s = r.Number("run.stall_timeout_s", 10.0);
   if (!(s.stall_timeout_s > 0.0)) r.Fail("run.stall_timeout_s", Fmt(s.stall_timeout_s), "must be > 0");
+  s.faults = ReadFaults(r, s.drone_count());
 
   r.RejectUnknown();
 
@@ -529,6 +572,22 @@ Scenario Build(YAML::Node root, const std::string& source) {
 }
 
 }  // namespace
+
+std::string ParseFaultTarget(const std::string& text, int drones, FaultSpec* f) {
+  if (text == "coordinator" || text == "simulator") {
+    f->process = text;
+    f->drone = 0;
+    return "";
+  }
+  static const std::regex kAgent(R"(^agent ([0-9]{1,6})$)");
+  std::smatch m;
+  if (!std::regex_match(text, m, kAgent)) return "must be 'agent N', 'coordinator' or 'simulator'";
+  const int id = std::stoi(m[1].str());
+  if (id < 1 || id > drones) return "the mission has drones 1.." + std::to_string(drones);
+  f->process = "agent";
+  f->drone = id;
+  return "";
+}
 
 bool ParseNumberOrPi(const std::string& text, double* value) {
   static const std::regex kPi(

@@ -29,6 +29,27 @@ class ScenarioError : public std::invalid_argument {
 
 enum class TimeMode { kLockstep, kRealTime };
 
+/// A fault that vantage-launch injects (scenario `faults:` or its command line):
+///   faults:
+///     - {at_s: 30, kill: agent 2}      # SIGKILL agent 2 at 30 s of mission time
+///     - {at_s: 45, restart: agent 2}   # start vantage-agent --id 2 again: it rejoins
+///     - {at_s: 60, kill: coordinator}  # SIGKILL it; the launcher restarts it from its checkpoint
+/// Only agents can be restarted on request: a killed coordinator or simulator is always
+/// restarted by the launcher at once (it resumes from its checkpoint and write-ahead log).
+struct FaultSpec {
+  enum class Action { kKill, kRestart };
+  Action action = Action::kKill;
+  std::string process;  ///< "agent", "coordinator" or "simulator"
+  int drone = 0;        ///< agent: 1..drones
+  double at_s = 0.0;    ///< mission time
+
+  std::string target() const { return process == "agent" ? "agent " + std::to_string(drone) : process; }
+};
+
+/// Parses a fault target, "agent N", "coordinator" or "simulator", into `f` (process, drone).
+/// Returns the reason when it is not one (empty on success); `drones` bounds N.
+std::string ParseFaultTarget(const std::string& text, int drones, FaultSpec* f);
+
 /// mission: cao (Renzaglia et al. 2012).
 struct CaoSetup {
   core::TerrainSpec terrain;
@@ -62,6 +83,7 @@ struct Scenario {
   double map_period_s = 1.0;          ///< importance_map publication period (simulated time)
   double startup_timeout_s = 30.0;    ///< processes must be up and matched within this
   double stall_timeout_s = 10.0;      ///< no tick for this long ends the run
+  std::vector<FaultSpec> faults;      ///< injected by vantage-launch, in time order
 
   int drone_count() const { return static_cast<int>(angle_aware.starts.size()); }
   double dt_s() const { return angle_aware.dt_s; }

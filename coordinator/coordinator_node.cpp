@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <filesystem>
 #include <map>
 
 #include "common/core/angle_aware.hpp"
@@ -13,11 +14,20 @@
 #include "common/inprocess.hpp"
 #include "common/process.hpp"
 #include "common/run_record.hpp"
+#include "common/wal.hpp"
 #include "vantagePubSubTypes.h"
 
 namespace vantage::coordinator {
 
 using Clock = std::chrono::steady_clock;
+
+namespace {
+// Write-ahead log record types (coordinator.wal).
+constexpr std::uint8_t kWalMission = 1;  // mission id, scenario text
+constexpr std::uint8_t kWalStart = 2;    // wall-clock time of tick 0
+constexpr std::uint8_t kWalTick = 3;     // k, n, per drone: has state, p, diagnostics
+constexpr std::uint8_t kWalFault = 4;    // a fault record (JSON)
+}  // namespace
 
 CoordinatorNode::CoordinatorNode(const CoordinatorOptions& options) : options_(options) {}
 
@@ -57,18 +67,55 @@ int CoordinatorNode::Run() {
   dds::Writer<msg::MetricsPubSubType> metrics_writer(participant, dds::topic::kMetrics, dds::qos::Metrics());
   dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState,
                                                        dds::qos::AgentState(), &notifier);
+  // Poses tell whose camera to wait for at a tick (Pose::member) and where a lost drone hovers.
+  dds::Reader<msg::PosePubSubType> pose_reader(participant, dds::topic::kPose, dds::qos::Lockstep(), &notifier);
   const dds::Limits limits = dds::LimitsFor(s);
   dds::DropCounter drops("coordinator");
 
+  // The write-ahead log (DESIGN.md, Faults): the mission id, then, before each tick is folded,
+  // what the fold used (every drone's state or hover pose), and every fault seen. The fold is a
+  // deterministic function of these, so --resume replays them (publishing nothing) into the
+  // same field, the same run record and the same patches, and goes on from the next tick.
+  const std::string state_dir = options_.out_dir + "/state";
+  const std::string wal_path = state_dir + "/coordinator.wal";
+  std::string mission_id = s.name + "-" + std::to_string(::getpid()) + "-" +
+                           std::to_string(std::chrono::system_clock::now().time_since_epoch().count());
+  wal::ReadResult replay;
+  double first_tick_wall = 0.0;  // wall-clock time of tick 0 (kept across restarts)
+  std::optional<wal::Writer> log;
+  try {
+    std::filesystem::create_directories(state_dir);
+    if (options_.resume) {
+      replay = wal::ReadWal(wal_path);
+      if (replay.records.empty() || replay.records.front().type != kWalMission) {
+        spdlog::error("--resume: {} has no mission record", wal_path);
+        return process::kExitBadInput;
+      }
+      wal::Decoder d(replay.records.front().payload);
+      mission_id = d.GetString();
+      if (d.GetString() != s.yaml) {
+        spdlog::error("--resume: {} was written for another scenario than {}", wal_path, options_.scenario_path);
+        return process::kExitBadInput;
+      }
+      log.emplace(wal_path, false, std::filesystem::file_size(wal_path) - replay.ignored_bytes);
+    } else {
+      log.emplace(wal_path, true);
+      log->Append(kWalMission, wal::Encoder().PutString(mission_id).PutString(s.yaml));
+    }
+  } catch (const std::exception& e) {
+    spdlog::error("coordinator write-ahead log: {}", e.what());
+    return process::kExitFailure;
+  }
+
   msg::Mission m;
-  m.mission_id(s.name + "-" + std::to_string(::getpid()) + "-" +
-               std::to_string(std::chrono::system_clock::now().time_since_epoch().count()));
+  m.mission_id(mission_id);
   m.scenario_yaml(s.yaml);
   m.scenario_name(s.name);
   mission_writer.Write(m);
   spdlog::info("domain {}: mission '{}' published: {} drones, {} ticks, J0 = {:.6g}", domain, s.name, n,
                K, core.J0());
 
+  bool replaying = false;
   std::int64_t stop_tick = K;  // completion mode may end the mission earlier
   auto publish_patches = [&](std::int64_t tick, const std::vector<core::Vec2>& centres) {
     std::vector<core::Peer> known(n);
@@ -104,13 +151,17 @@ int CoordinatorNode::Run() {
     metrics.state = state;
     metrics_writer.Write(dds::ToMsg(metrics));
   };
-  if (!core.sends_terms()) publish_patches(0, s.angle_aware.starts);  // p_{−1} := p_0
   // Exact φ takes 30 ms to compress into a map: then only at the snapshot times.
   const bool maps = !s.angle_aware.exact_field;
-  if (maps) publish_map(0);
-  publish_metrics(0, dds::RunState::kWaiting, 0.0);
+  if (!options_.resume) {
+    if (!core.sends_terms()) publish_patches(0, s.angle_aware.starts);  // p_{−1} := p_0
+    if (maps) publish_map(0);
+    publish_metrics(0, dds::RunState::kWaiting, 0.0);
+  }
 
   std::map<std::int64_t, std::map<int, dds::AgentStateData>> states;  // tick → drone → state
+  std::map<std::int64_t, std::map<int, dds::PoseData>> poses;         // tick → drone → pose
+  std::vector<bool> counted(static_cast<std::size_t>(n), true);        // camera counted at the last tick
   record::TickRow pending;  // row k−1, waiting for the diagnostics of step k−1
   pending.drones.resize(n);
   std::int64_t next = 0;
@@ -119,14 +170,17 @@ int CoordinatorNode::Run() {
   dds::LivenessTracker alive(n);
   std::vector<core::Vec2> last_p = s.angle_aware.starts;
   nlohmann::json faults = nlohmann::json::array();
-  std::optional<Clock::time_point> first_tick;
   auto last_progress = Clock::now();
   auto last_metrics = Clock::now();
+  auto record_fault = [&](nlohmann::json f) {
+    f["wall_time_s"] = process::WallSeconds();
+    log->Append(kWalFault, wal::Encoder().PutString(f.dump()));
+    faults.push_back(std::move(f));
+  };
   auto finish = [&](bool completed, const std::string& reason) {
-    const auto now = Clock::now();
-    const double loop_s = first_tick ? std::chrono::duration<double>(now - *first_tick).count() : 0.0;
-    const double startup_s =
-        std::chrono::duration<double>((first_tick ? *first_tick : now) - started).count();
+    const double now = process::WallSeconds();
+    const double loop_s = first_tick_wall > 0 ? now - first_tick_wall : 0.0;
+    const double startup_s = std::chrono::duration<double>(Clock::now() - started).count() - loop_s;
     recorder.WriteSummary({{"mode", "multi_process"},
                            {"scenario", s.name},
                            {"field", s.angle_aware.exact_field ? "exact" : "compressed"},
@@ -139,13 +193,174 @@ int CoordinatorNode::Run() {
                            {"completed", completed},
                            {"stop_reason", reason},
                            {"wall_time_s", loop_s},
-                           {"startup_s", startup_s},
+                           {"startup_s", std::max(0.0, startup_s)},
                            {"ticks_per_second", loop_s > 0 ? next / loop_s : 0.0},
                            {"dropped_samples", drops.total()},
                            {"faults", faults}});
     publish_metrics(next, completed ? dds::RunState::kDone : dds::RunState::kAborted,
                     loop_s > 0 ? next / loop_s : 0.0);
   };
+
+  // Folds tick `next`: `at` holds the states that arrived, `hover` the pose of every drone
+  // without one. Returns true when the mission has ended (summary written).
+  auto fold = [&](std::map<int, dds::AgentStateData>& at, const std::map<int, core::Vec2>& hover) {
+    const std::int64_t k = next;
+    if (!replaying) {  // write-ahead: the log has the tick before anything depends on it
+      if (k == 0) {
+        first_tick_wall = process::WallSeconds();
+        log->Append(kWalStart, wal::Encoder().Put(first_tick_wall));
+      }
+      wal::Encoder e;
+      e.Put(k).Put(static_cast<std::int32_t>(n));
+      for (int i = 1; i <= n; ++i) {
+        const auto st = at.find(i);
+        const bool has = st != at.end();
+        const dds::AgentStateData d = has ? st->second : dds::AgentStateData{};
+        const core::Vec2 q = has ? d.p : hover.at(i);
+        e.Put(static_cast<std::uint8_t>(has)).Put(q.x()).Put(q.y()).Put(d.diag_tick).Put(d.u.x()).Put(d.u.y());
+        e.Put(d.importance).Put(d.slack).Put(d.active).Put(static_cast<std::uint8_t>(d.relaxed));
+      }
+      log->Append(kWalTick, e);
+    }
+    std::vector<core::Vec2> p(n);
+    std::vector<bool> has(n);
+    for (int i = 0; i < n; ++i) {
+      has[i] = at.count(i + 1) > 0;
+      last_p[i] = has[i] ? at[i + 1].p : hover.at(i + 1);  // a lost agent's drone hovers where the simulator holds it
+      p[i] = last_p[i];
+      if (has[i] && !counted[i] && !replaying) {
+        spdlog::info("agent {} rejoined at tick {}: its camera counts again", i + 1, k);
+        record_fault({{"kind", "agent_rejoined"}, {"drone", i + 1}, {"at_tick", k}, {"at_s", k * dt},
+                      {"action", "back in the Voronoi partition and counted from its current pose"}});
+      }
+      counted[i] = has[i];
+    }
+    if (k >= 1) {  // the diagnostics of step k−1 complete row k−1
+      for (int i = 0; i < n; ++i) {
+        if (!has[i]) {
+          pending.drones[i].live = false;
+          continue;
+        }
+        const dds::AgentStateData& st = at[i + 1];
+        record::DroneRow& d = pending.drones[i];
+        if (st.diag_tick == k - 1) {
+          d.u = st.u;
+          d.importance = st.importance;
+          d.slack = st.slack;
+          d.active = st.active;
+          d.relaxed = st.relaxed;
+        } else if (!replaying) {
+          spdlog::warn("tick {}: drone {} sent no diagnostics for step {}", k, i + 1, k - 1);
+        }
+      }
+      recorder.Append(pending);
+    }
+    if (snapshots.count(k)) recorder.Snapshot(k, k * dt, core.grid(), core.PsiSnapshot(), p);
+    if (angle_ticks.count(k)) recorder.AngleRecord(k * dt, core.probe());
+    if (k == stop_tick) {
+      recorder.Finish(k, k * dt, core.J(), p);
+      if (s.angle_aware.exact_field) recorder.FinalShare(core.Share5dBelow());
+      if (maps) publish_map(K);
+      finish(true, k < K ? "completion target reached" : "mission complete");
+      metrics_writer.WaitForAcks(std::chrono::milliseconds(200));
+      spdlog::info("mission complete: J/J0 = {:.4g}, min separation {:.4f} m; run record in {}",
+                   core.J() / core.J0(), recorder.min_separation(), options_.out_dir);
+      return true;
+    }
+    pending.tick = k;
+    pending.t_s = k * dt;
+    pending.j = core.J();
+    pending.share_5d = core.Share5dBelow();
+    live.clear();  // only live agents' cameras count
+    for (int i = 0; i < n; ++i)
+      if (has[i]) live.push_back({i + 1, p[i]});
+    core.Tick(live, &tick_out);
+    for (int i = 0, l = 0; i < n; ++i) {
+      pending.drones[i] = record::DroneRow{};
+      pending.drones[i].p = p[i];
+      pending.drones[i].live = has[i];
+      if (has[i]) pending.drones[i].j_near = tick_out.j_near[l++];
+    }
+    if (core.Complete() && stop_tick == K) stop_tick = k + 1;
+    next = k + 1;
+    if (replaying) return false;
+    if (core.sends_terms()) {  // the agents' step k waits for these
+      for (std::size_t l = 0; l < live.size(); ++l)
+        terms_writer.Write(dds::ToMsg(dds::TermsData{live[l].id, k, tick_out.terms[l]}));
+    } else {
+      publish_patches(k + 1, p);
+    }
+    if (maps && (k + 1) % map_every == 0) publish_map(k + 1);
+    return false;
+  };
+
+  bool in_grace = false;
+  auto grace_end = Clock::now();
+  if (options_.resume) {
+    const auto t0 = Clock::now();
+    replaying = true;
+    std::int64_t ticks = 0;
+    for (std::size_t r = 1; r < replay.records.size(); ++r) {
+      const wal::Record& rec = replay.records[r];
+      wal::Decoder d(rec.payload);
+      if (rec.type == kWalStart) {
+        first_tick_wall = d.Get<double>();
+      } else if (rec.type == kWalFault) {
+        faults.push_back(nlohmann::json::parse(d.GetString()));
+      } else if (rec.type == kWalTick) {
+        const auto k = d.Get<std::int64_t>();
+        if (k != next || d.Get<std::int32_t>() != n) {
+          spdlog::error("--resume: {} record {} is for tick {}, expected {}", wal_path, r, k, next);
+          return process::kExitFailure;
+        }
+        std::map<int, dds::AgentStateData> at;
+        std::map<int, core::Vec2> hover;
+        for (int i = 1; i <= n; ++i) {
+          dds::AgentStateData st;
+          st.drone_id = i;
+          st.tick = k;
+          const bool has = d.Get<std::uint8_t>() != 0;
+          st.p.x() = d.Get<double>();
+          st.p.y() = d.Get<double>();
+          st.diag_tick = d.Get<std::int64_t>();
+          st.u.x() = d.Get<double>();
+          st.u.y() = d.Get<double>();
+          st.importance = d.Get<double>();
+          st.slack = d.Get<double>();
+          st.active = d.Get<std::uint32_t>();
+          st.relaxed = d.Get<std::uint8_t>() != 0;
+          if (has) {
+            at[i] = st;
+          } else {
+            hover[i] = st.p;
+          }
+        }
+        ++ticks;
+        if (fold(at, hover)) return process::kExitOk;  // it had ended: the summary is written again
+      }
+    }
+    replaying = false;
+    const double replay_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    spdlog::info("resumed from {}: {} ticks replayed in {:.3f} s ({} torn bytes dropped); going on at tick {}",
+                 wal_path, ticks, replay_s, replay.ignored_bytes, next);
+    record_fault({{"kind", "coordinator_restored"}, {"drone", 0}, {"at_tick", next}, {"at_s", next * dt},
+                  {"replayed_ticks", ticks}, {"replay_s", replay_s},
+                  {"action", "field and run record rebuilt from the write-ahead log; the lockstep goes on"}});
+    replay = {};
+    // What the agents may not have received before the crash: the outputs of the last fold.
+    if (next == 0) {
+      if (!core.sends_terms()) publish_patches(0, s.angle_aware.starts);
+    } else if (core.sends_terms()) {
+      for (std::size_t l = 0; l < live.size(); ++l)
+        terms_writer.Write(dds::ToMsg(dds::TermsData{live[l].id, next - 1, tick_out.terms[l]}));
+    } else {
+      publish_patches(next, last_p);
+    }
+    if (maps) publish_map(next);
+    publish_metrics(next, dds::RunState::kRunning, 0.0);
+    in_grace = true;  // who is alive is learnt afresh (see the simulator)
+    grace_end = Clock::now() + std::chrono::seconds(5);
+  }
 
   const auto startup = std::chrono::duration<double>(s.startup_timeout_s);
   const auto stall = std::chrono::duration<double>(s.stall_timeout_s);
@@ -156,99 +371,67 @@ int CoordinatorNode::Run() {
     }
     dds::DrainValidFrom(state_reader, limits, drops, dds::topic::kAgentState,
                         [&](const dds::AgentStateData& st, const auto& publication) {
-                          alive.Saw(st.drone_id, publication);
+                          if (alive.Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone)) {
+                            spdlog::info("agent {} is back (tick {}): waiting for the simulator to take it", st.drone_id,
+                                         next);
+                            live_agents = alive.live_count();
+                          }
                           if (st.tick >= next) states[st.tick][st.drone_id] = st;  // older: readiness, repeats
                         });
-    for (int d : alive.Apply(state_reader.DrainLiveliness())) {
+    dds::DrainValid(pose_reader, limits, drops, dds::topic::kPose, [&](const dds::PoseData& d) {
+      if (d.tick >= next) poses[d.tick][d.drone_id] = d;
+    });
+    std::vector<int> lost = alive.Apply(state_reader.DrainLiveliness());
+    if (in_grace && Clock::now() > grace_end) {
+      in_grace = false;
+      for (int d : alive.MarkUnseenLost()) lost.push_back(d);
+    }
+    for (int d : lost) {
       spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its camera no longer counts", d, next);
       live_agents = alive.live_count();
-      faults.push_back({{"kind", "agent_lost"}, {"drone", d}, {"detected_at_tick", next}, {"detected_at_s", next * dt},
-                        {"action", "drone hovers; dropped from the Voronoi partition, kept in collision avoidance"}});
+      record_fault({{"kind", "agent_lost"}, {"drone", d}, {"detected_at_tick", next}, {"detected_at_s", next * dt},
+                    {"action", "drone hovers; dropped from the Voronoi partition, kept in collision avoidance"}});
     }
+    // Tick `next` is complete when every drone's state is here, or its pose says that it hovers
+    // outside the lockstep (or it is in but its agent was lost before sending the state).
     auto it = states.find(next);
-    bool complete = it != states.end() || alive.live_count() == 0;
-    for (int i = 1; i <= n && complete; ++i) complete = !alive.live(i) || (it != states.end() && it->second.count(i));
+    const auto pit = poses.find(next);
+    auto hovering = [&](int i) -> const dds::PoseData* {
+      if (pit == poses.end()) return nullptr;
+      const auto e = pit->second.find(i);
+      if (e == pit->second.end() || (e->second.member && alive.live(i))) return nullptr;
+      return &e->second;
+    };
+    bool complete = true;
+    for (int i = 1; i <= n && complete; ++i) complete = (it != states.end() && it->second.count(i)) || hovering(i);
     if (complete) {
       if (it == states.end()) it = states.emplace(next, std::map<int, dds::AgentStateData>{}).first;
+      std::map<int, core::Vec2> hover;
+      for (int i = 1; i <= n; ++i)
+        if (!it->second.count(i)) hover[i] = hovering(i)->p;
       const std::int64_t k = next;
-      if (!first_tick) first_tick = Clock::now();
-      std::vector<core::Vec2> p(n);
-      std::vector<bool> has(n);
-      for (int i = 0; i < n; ++i) {
-        has[i] = it->second.count(i + 1) > 0;  // a lost agent's drone hovers where it was last seen
-        if (has[i]) last_p[i] = it->second[i + 1].p;
-        p[i] = last_p[i];
+      try {
+        if (fold(it->second, hover)) return process::kExitOk;
+      } catch (const std::exception& e) {  // the log or the run record cannot be written
+        spdlog::error("tick {}: {}", k, e.what());
+        finish(false, std::string("cannot write the run record: ") + e.what());
+        return process::kExitFailure;
       }
-      if (k >= 1) {  // the diagnostics of step k−1 complete row k−1
-        for (int i = 0; i < n; ++i) {
-          if (!has[i]) {
-            pending.drones[i].live = false;
-            continue;
-          }
-          const dds::AgentStateData& st = it->second[i + 1];
-          record::DroneRow& d = pending.drones[i];
-          if (st.diag_tick == k - 1) {
-            d.u = st.u;
-            d.importance = st.importance;
-            d.slack = st.slack;
-            d.active = st.active;
-            d.relaxed = st.relaxed;
-          } else {
-            spdlog::warn("tick {}: drone {} sent no diagnostics for step {}", k, i + 1, k - 1);
-          }
-        }
-        recorder.Append(pending);
-      }
-      if (snapshots.count(k)) recorder.Snapshot(k, k * dt, core.grid(), core.PsiSnapshot(), p);
-      if (angle_ticks.count(k)) recorder.AngleRecord(k * dt, core.probe());
-      if (k == stop_tick) {
-        recorder.Finish(k, k * dt, core.J(), p);
-        if (s.angle_aware.exact_field) recorder.FinalShare(core.Share5dBelow());
-        if (maps) publish_map(K);
-        next = k;
-        finish(true, k < K ? "completion target reached" : "mission complete");
-        metrics_writer.WaitForAcks(std::chrono::milliseconds(200));
-        spdlog::info("mission complete: J/J0 = {:.4g}, min separation {:.4f} m; run record in {}",
-                     core.J() / core.J0(), recorder.min_separation(), options_.out_dir);
-        return process::kExitOk;
-      }
-      pending.tick = k;
-      pending.t_s = k * dt;
-      pending.j = core.J();
-      pending.share_5d = core.Share5dBelow();
-      live.clear();  // only live agents' cameras count
-      for (int i = 0; i < n; ++i)
-        if (has[i]) live.push_back({i + 1, p[i]});
-      core.Tick(live, &tick_out);
-      for (int i = 0, l = 0; i < n; ++i) {
-        pending.drones[i] = record::DroneRow{};
-        pending.drones[i].p = p[i];
-        pending.drones[i].live = has[i];
-        if (has[i]) pending.drones[i].j_near = tick_out.j_near[l++];
-      }
-      if (core.Complete() && stop_tick == K) stop_tick = k + 1;
-      if (core.sends_terms()) {  // the agents' step k waits for these
-        for (std::size_t l = 0; l < live.size(); ++l)
-          terms_writer.Write(dds::ToMsg(dds::TermsData{live[l].id, k, tick_out.terms[l]}));
-      } else {
-        publish_patches(k + 1, p);
-      }
-      if (maps && (k + 1) % map_every == 0) publish_map(k + 1);
       states.erase(states.begin(), std::next(it));
-      next = k + 1;
+      poses.erase(poses.begin(), poses.upper_bound(k));
       last_progress = Clock::now();
       if (last_progress - last_metrics > std::chrono::milliseconds(100)) {
-        const double loop_s = std::chrono::duration<double>(last_progress - *first_tick).count();
+        const double loop_s = process::WallSeconds() - first_tick_wall;
         publish_metrics(next, dds::RunState::kRunning, loop_s > 0 ? next / loop_s : 0.0);
         last_metrics = last_progress;
       }
       continue;
     }
     const auto now = Clock::now();
-    if (now - last_progress > (first_tick ? stall : startup + stall)) {
+    if (now - last_progress > (first_tick_wall > 0 ? stall : startup + stall)) {
       std::string missing;
       for (int i = 1; i <= n; ++i)
-        if (alive.live(i) && (it == states.end() || !it->second.count(i))) missing.append(" ").append(std::to_string(i));
+        if (!(it != states.end() && it->second.count(i)) && !hovering(i)) missing.append(" ").append(std::to_string(i));
       spdlog::error("no state from drone(s){} for tick {} within {} s: stopping", missing, next,
                     std::chrono::duration<double>(now - last_progress).count());
       finish(false, "stalled at tick " + std::to_string(next));

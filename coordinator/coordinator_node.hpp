@@ -26,6 +26,7 @@ struct CoordinatorOptions {
   std::string out_dir;
   int domain_id = -1;  ///< −1: the scenario's dds.domain
   dds::TransportOptions transport;
+  bool resume = false;  ///< restore from OUT/state/coordinator.wal
 };
 
 class CoordinatorNode {

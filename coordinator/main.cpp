@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   app.add_option("--set", opt.overrides, "override a scenario value: KEY=VALUE (repeatable)");
   app.add_option("--out", opt.out_dir, "run directory")->required();
   vantage::dds::AddDdsOptions(app, &opt.domain_id, &opt.transport, "DDS domain id (default: the scenario's)");
+  app.add_flag("--resume", opt.resume,
+               "restore the field and the run record from OUT/state/coordinator.wal and go on (after a crash)");
   if (const auto rc = process::ParseCommandLine(app, argc, argv)) return *rc;
   process::SetupLogging("coordinator");
   process::InstallStopHandler();

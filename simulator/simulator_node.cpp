@@ -4,18 +4,26 @@
 
 #include <spdlog/spdlog.h>
 
+#include <filesystem>
 #include <map>
+#include <optional>
 #include <set>
 
 #include "common/core/angle_aware.hpp"
 #include "common/dds/convert.hpp"
 #include "common/dds/mission_link.hpp"
 #include "common/process.hpp"
+#include "common/wal.hpp"
 #include "vantagePubSubTypes.h"
 
 namespace vantage::simulator {
 
 using Clock = std::chrono::steady_clock;
+
+namespace {
+constexpr std::uint8_t kWalMission = 1;  // payload: mission id
+constexpr std::uint8_t kWalTick = 2;     // payload: k, n, then per drone x, y, member
+}  // namespace
 
 SimulatorNode::SimulatorNode(const SimulatorOptions& options) : options_(options) {}
 
@@ -32,6 +40,10 @@ int SimulatorNode::Run() {
   if (!mission) return process::StopRequested() ? process::kExitStopped : process::kExitTimeout;
   const config::Scenario& s = mission->scenario;
   if (s.mission == "cao") {
+    if (options_.resume) {
+      spdlog::error("--resume: the cao mission has no simulator checkpoint (the angle-aware mission has)");
+      return process::kExitBadInput;
+    }
     return RunCaoSimulator(participant, notifier, clock_writer, pose_writer, cmd_reader, state_reader, *mission);
   }
   const int n = s.drone_count();
@@ -46,14 +58,68 @@ int SimulatorNode::Run() {
   auto publish_clock = [&](std::int64_t k, dds::RunState state) {
     clock_writer.Write(dds::ToMsg(dds::ClockData{k, static_cast<double>(k) * dt, state, n}));
   };
-  publish_clock(0, dds::RunState::kWaiting);
+  // The checkpoint: a write-ahead log with the whole state (p_k and the lockstep set) of every
+  // tick, written before the tick's poses go out. --resume takes the last whole record.
+  std::vector<core::Vec2> p = s.angle_aware.starts;
+  std::vector<bool> member(static_cast<std::size_t>(n) + 1, true);
+  std::int64_t k = 0;
+  std::optional<wal::Writer> log;
+  bool resumed = false;
+  if (!options_.state_dir.empty() || options_.resume) {
+    if (options_.state_dir.empty()) {
+      spdlog::error("--resume needs --state-dir (where the simulator's log is)");
+      return process::kExitBadInput;
+    }
+    const std::string path = options_.state_dir + "/simulator.wal";
+    try {
+      std::filesystem::create_directories(options_.state_dir);
+      if (options_.resume && std::filesystem::exists(path)) {
+        const wal::ReadResult r = wal::ReadWal(path);
+        if (r.records.empty() || r.records.front().type != kWalMission ||
+            wal::Decoder(r.records.front().payload).GetString() != mission->mission_id) {
+          spdlog::error("--resume: {} belongs to another mission than '{}'", path, mission->mission_id);
+          return process::kExitBadInput;
+        }
+        for (const wal::Record& rec : r.records) {
+          if (rec.type != kWalTick) continue;
+          wal::Decoder d(rec.payload);
+          k = d.Get<std::int64_t>();
+          if (d.Get<std::int32_t>() != n) throw std::runtime_error("a tick record has the wrong number of drones");
+          for (int i = 0; i < n; ++i) {
+            p[i].x() = d.Get<double>();
+            p[i].y() = d.Get<double>();
+            member[i + 1] = d.Get<std::uint8_t>() != 0;
+          }
+          resumed = true;
+        }
+        log.emplace(path, false, std::filesystem::file_size(path) - r.ignored_bytes);
+        spdlog::info("resumed from {}: tick {} ({} records, {} torn bytes dropped)", path, k, r.records.size(),
+                     r.ignored_bytes);
+      } else {
+        log.emplace(path, true);
+        log->Append(kWalMission, wal::Encoder().PutString(mission->mission_id));
+      }
+    } catch (const std::exception& e) {
+      spdlog::error("simulator checkpoint: {}", e.what());
+      return process::kExitFailure;
+    }
+  }
+  auto checkpoint = [&](std::int64_t tick) {
+    if (!log) return;
+    wal::Encoder e;
+    e.Put(tick).Put(static_cast<std::int32_t>(n));
+    for (int i = 0; i < n; ++i) e.Put(p[i].x()).Put(p[i].y()).Put(static_cast<std::uint8_t>(member[i + 1]));
+    log->Append(kWalTick, e);
+  };
+
+  publish_clock(k, dds::RunState::kWaiting);
 
   // Start-up barrier: every agent has the mission and announced itself.
   std::set<int> ready;
   const auto startup_deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                                    std::chrono::duration<double>(s.startup_timeout_s));
   auto next_note = Clock::now() + std::chrono::seconds(2);
-  while (static_cast<int>(ready.size()) < n) {
+  while (!resumed && static_cast<int>(ready.size()) < n) {
     if (process::StopRequested()) return process::kExitStopped;
     dds::DrainValid(state_reader, limits, drops, dds::topic::kAgentState, [&](const dds::AgentStateData& st) {
       if (st.status != dds::AgentStatus::kStarting) ready.insert(st.drone_id);
@@ -76,18 +142,26 @@ int SimulatorNode::Run() {
     notifier.WaitFor(std::chrono::milliseconds(50));
   }
 
-  std::vector<core::Vec2> p = s.angle_aware.starts;
-  auto publish_poses = [&](std::int64_t k) {
+  // member: the lockstep set of the current tick, the drones whose command the step waits for.
+  // It is fixed when the tick's poses go out (Pose::member) and every other process follows it,
+  // so a restarted agent joins everywhere at the same tick.
+  auto publish_poses = [&](std::int64_t tick) {
     for (int i = 0; i < n; ++i) {
-      if (!pose_writer.Write(dds::ToMsg(dds::PoseData{i + 1, k, p[i], z}))) {
-        spdlog::warn("pose of drone {} for tick {} was refused by Fast DDS", i + 1, k);
+      if (!pose_writer.Write(dds::ToMsg(dds::PoseData{i + 1, tick, p[i], z, member[i + 1]}))) {
+        spdlog::warn("pose of drone {} for tick {} was refused by Fast DDS", i + 1, tick);
       }
     }
   };
-  spdlog::info("all {} agents ready: starting", n);
-  std::int64_t k = 0;
-  publish_poses(0);
-  publish_clock(0, dds::RunState::kRunning);
+  if (!resumed) {
+    spdlog::info("all {} agents ready: starting", n);
+    checkpoint(0);
+  }
+  publish_poses(k);
+  publish_clock(k, dds::RunState::kRunning);
+  // A restarted simulator learns who is alive afresh: an agent not heard within the grace
+  // (discovery plus the participant lease) is taken as lost.
+  bool in_grace = resumed;
+  const auto grace_end = Clock::now() + std::chrono::seconds(5);
 
   std::map<std::int64_t, std::map<int, core::Vec2>> commands;  // tick → drone → u
   std::set<int> done;
@@ -106,26 +180,40 @@ int SimulatorNode::Run() {
     // Completion mode: the agents end the mission at tick k by reporting done instead of a command.
     dds::DrainValidFrom(state_reader, limits, drops, dds::topic::kAgentState,
                         [&](const dds::AgentStateData& st, const auto& publication) {
-                          alive.Saw(st.drone_id, publication);
+                          if (alive.Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone)) {
+                            spdlog::info("agent {} is back: its drone rejoins the lockstep at tick {}", st.drone_id,
+                                         k + 1);
+                          }
                           if (st.status == dds::AgentStatus::kDone && st.tick == k) done.insert(st.drone_id);
                         });
     for (int d : alive.Apply(state_reader.DrainLiveliness())) {
       spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its drone hovers from here on", d, k);
     }
-    if (static_cast<int>(done.size()) == n) break;
+    if (in_grace && Clock::now() > grace_end) {
+      in_grace = false;
+      for (int d : alive.MarkUnseenLost())
+        spdlog::warn("agent {} not heard since the restart: lost, its drone hovers from tick {} on", d, k);
+    }
+    auto waited_for = [&](int i) { return member[i] && alive.live(i); };
+    // Completion mode ends when every drone the step waits for has reported done.
+    bool all_done = !done.empty();
+    for (int i = 1; i <= n && all_done; ++i) all_done = !waited_for(i) || done.count(i);
+    if (all_done) break;
     auto it = commands.find(k);
     bool complete = true;
     for (int i = 1; i <= n && complete; ++i) {
-      complete = !alive.live(i) || (it != commands.end() && it->second.count(i));
+      complete = !waited_for(i) || (it != commands.end() && it->second.count(i));
     }
-    if (complete && alive.live_count() == 0 && it == commands.end()) it = commands.emplace(k, std::map<int, core::Vec2>{}).first;
-    if (complete && it != commands.end()) {
+    if (complete && it == commands.end()) it = commands.emplace(k, std::map<int, core::Vec2>{}).first;
+    if (complete) {
       for (int i = 0; i < n; ++i) {
         const auto u = it->second.find(i + 1);  // a lost agent's drone hovers
         p[i] = core::StepKinematics(p[i], u == it->second.end() ? core::Vec2::Zero() : u->second, v, dt);
       }
       commands.erase(commands.begin(), std::next(it));
+      for (int i = 1; i <= n; ++i) member[i] = alive.live(i);
       ++k;
+      checkpoint(k);
       publish_poses(k);
       publish_clock(k, k == K ? dds::RunState::kDone : dds::RunState::kRunning);
       last_progress = Clock::now();
@@ -134,7 +222,7 @@ int SimulatorNode::Run() {
     if (Clock::now() - last_progress > stall) {
       std::string missing;
       for (int i = 1; i <= n; ++i)
-        if (alive.live(i) && (it == commands.end() || !it->second.count(i))) missing.append(" ").append(std::to_string(i));
+        if (waited_for(i) && (it == commands.end() || !it->second.count(i))) missing.append(" ").append(std::to_string(i));
       spdlog::error("no command from drone(s){} for tick {} within {} s: stopping", missing, k,
                     s.stall_timeout_s);
       publish_clock(k, dds::RunState::kAborted);

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <chrono>
+#include <string>
 
 #include "common/dds/participant.hpp"
 
@@ -17,6 +18,8 @@ struct SimulatorOptions {
   int domain_id = 42;
   dds::TransportOptions transport;
   std::chrono::milliseconds mission_timeout{60'000};
+  std::string state_dir;  ///< where simulator.wal goes; empty: no checkpoint
+  bool resume = false;    ///< restore from state_dir/simulator.wal
 };
 
 class SimulatorNode {

@@ -47,6 +47,7 @@ msg::Pose ToMsg(const PoseData& d) {
   m.x(d.p.x());
   m.y(d.p.y());
   m.z(d.z);
+  m.member(d.member);
   return m;
 }
 
@@ -222,7 +223,7 @@ std::optional<PoseData> FromMsg(const msg::Pose& m, const Limits& lim, std::stri
       !CheckValue(m.z(), lim.reach_m, "z", why)) {
     return std::nullopt;
   }
-  return PoseData{m.drone_id(), m.tick(), {m.x(), m.y()}, m.z()};
+  return PoseData{m.drone_id(), m.tick(), {m.x(), m.y()}, m.z(), m.member()};
 }
 
 std::optional<AgentStateData> FromMsg(const msg::AgentState& m, const Limits& lim, std::string* why) {

@@ -22,6 +22,7 @@ struct PoseData {
   std::int64_t tick = 0;
   core::Vec2 p = core::Vec2::Zero();
   double z = 0.0;
+  bool member = true;  ///< in the lockstep set at this tick (the simulator waits for its command)
 };
 
 struct AgentStateData {

@@ -73,8 +73,10 @@ Participant::Participant(int domain_id, const std::string& name, const Transport
   disc.initial_announcements.period = Duration_t(0, 50'000'000);
 
   pq.transport().use_builtin_transports = false;
-  auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
-  pq.transport().user_transports.push_back(shm);
+  if (transport.shared_memory) {
+    auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
+    pq.transport().user_transports.push_back(shm);
+  }
   auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
   // Enough ports probed per initial peer for a few dozen participants on one host.
   udp->maxInitialPeersRange = 64;

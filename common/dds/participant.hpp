@@ -40,6 +40,10 @@ namespace vantage::dds {
 struct TransportOptions {
   std::vector<std::string> interfaces;  ///< UDP interface IPs; empty = loopback only
   std::vector<std::string> peers;       ///< extra unicast initial peers (other hosts)
+  /// Fast DDS shared-memory transport beside UDP: ~30 % more lockstep ticks per second, but
+  /// in Fast DDS 2.9 a peer SIGKILLed and restarted on the same host often never matches again
+  /// (the zombie-port bug, eProsima/Fast-DDS#5053), so it is off unless asked for.
+  bool shared_memory = false;
 };
 
 /// Wakes a node's loop when any of its readers received something.

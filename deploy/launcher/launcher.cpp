@@ -13,6 +13,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <optional>
 #include <thread>
 
@@ -259,22 +260,40 @@ int RunInProcess(const config::Scenario& s, const std::string& dir, bool plots) 
 
 }  // namespace
 
-LaunchOptions::Kill ParseKill(const std::string& text) {
+config::FaultSpec ParseAgentFault(const std::string& option, const std::string& text,
+                                  config::FaultSpec::Action action) {
   const auto at = text.find('@');
-  LaunchOptions::Kill k;
+  config::FaultSpec f;
+  f.action = action;
+  f.process = "agent";
   try {
     if (at == std::string::npos) throw std::invalid_argument(text);
     std::size_t used = 0;
-    k.drone = std::stoi(text.substr(0, at), &used);
+    f.drone = std::stoi(text.substr(0, at), &used);
     if (used != at) throw std::invalid_argument(text);
     const std::string t = text.substr(at + 1);
-    k.at_s = std::stod(t, &used);
+    f.at_s = std::stod(t, &used);
     if (used != t.size()) throw std::invalid_argument(text);
   } catch (const std::exception&) {
-    throw std::invalid_argument("--kill-agent " + text + ": expected N@T, e.g. 2@30 (agent 2 at 30 s)");
+    throw std::invalid_argument(option + " " + text + ": expected N@T, e.g. 2@30 (agent 2 at 30 s)");
   }
-  if (k.drone < 1 || !(k.at_s >= 0.0)) throw std::invalid_argument("--kill-agent " + text + ": N >= 1 and T >= 0");
-  return k;
+  if (f.drone < 1 || !(f.at_s >= 0.0)) throw std::invalid_argument(option + " " + text + ": N >= 1 and T >= 0");
+  return f;
+}
+
+config::FaultSpec ParseProcessKill(const std::string& option, const std::string& process, const std::string& text) {
+  config::FaultSpec f;
+  f.process = process;
+  std::size_t used = 0;
+  try {
+    f.at_s = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !(f.at_s >= 0.0)) {
+    throw std::invalid_argument(option + " " + text + ": expected T, seconds of mission time >= 0");
+  }
+  return f;
 }
 
 int Launch(const LaunchOptions& options) {
@@ -298,6 +317,22 @@ int Launch(const LaunchOptions& options) {
     out << "# effective scenario of this run (" << options.scenario_path << " with overrides)\n" << s.yaml << "\n";
   }
   const bool cao = s.mission == "cao";
+  const int drones = cao ? static_cast<int>(s.cao.starts.size()) : s.drone_count();
+  std::vector<config::FaultSpec> faults = s.faults;
+  for (const config::FaultSpec& f : options.faults) {
+    if (f.process == "agent" && f.drone > drones) {
+      Say("fault injection: %s: the mission has drones 1..%s", f.target(), std::to_string(drones));
+      return process::kExitBadInput;
+    }
+    faults.push_back(f);
+  }
+  std::stable_sort(faults.begin(), faults.end(),
+                   [](const config::FaultSpec& a, const config::FaultSpec& b) { return a.at_s < b.at_s; });
+  if (options.in_process && !options.faults.empty()) {
+    Say("fault injection needs separate processes: drop --in-process");
+    return process::kExitBadInput;
+  }
+  if (options.in_process && !faults.empty()) Say("the scenario's faults are not injected in an --in-process run");
   if (cao && options.in_process) return RunCao(s, dir, options.plots);
   if (options.in_process) return RunInProcess(s, dir, options.plots);
 
@@ -312,6 +347,7 @@ int Launch(const LaunchOptions& options) {
   std::vector<std::string> net;
   for (const auto& ip : options.transport.interfaces) net.insert(net.end(), {"--dds-interface", ip});
   for (const auto& ip : options.transport.peers) net.insert(net.end(), {"--dds-peer", ip});
+  if (options.transport.shared_memory) net.emplace_back("--dds-shm");
   const std::string dom = std::to_string(domain);
   const std::string timeout = std::to_string(s.startup_timeout_s);
 
@@ -320,27 +356,31 @@ int Launch(const LaunchOptions& options) {
   dds::Notifier notifier;
   dds::Reader<msg::MetricsPubSubType> metrics_reader(participant, dds::topic::kMetrics, dds::qos::Metrics(),
                                                      &notifier);
+  // The simulator's clock, for fault times to the tick (metrics come every 100 ms).
+  dds::Reader<msg::ClockPubSubType> clock_reader(participant, dds::topic::kClock, dds::qos::Clock(), &notifier);
   std::vector<Child> children;
-  auto with_net = [&](std::vector<std::string> a) {
+  std::map<std::string, int> starts;  // role → times started (for log names)
+  // role: "coordinator", "simulator" or "agent N"; resume: restart from the checkpoint.
+  auto spawn = [&](const std::string& role, bool resume) {
+    std::vector<std::string> a;
+    std::string log = role == "coordinator" || role == "simulator" ? role : "agent_" + role.substr(6);
+    if (const int before = starts[role]++; before > 0) log += ".restart" + std::to_string(before);
+    if (role == "coordinator") {
+      a = {bin + "/vantage-coordinator", "--scenario", effective, "--out", dir, "--domain", dom};
+    } else if (role == "simulator") {
+      a = {bin + "/vantage-simulator", "--domain", dom, "--mission-timeout", timeout, "--state-dir", dir + "/state"};
+    } else {
+      a = {bin + "/vantage-agent", "--id", role.substr(6), "--domain", dom, "--mission-timeout", timeout};
+    }
+    if (resume) a.push_back("--resume");
     a.insert(a.end(), net.begin(), net.end());
-    return a;
+    children.push_back(Spawn(role, a, dir + "/logs/" + log + ".log"));
+    return children.back().pid;
   };
   try {
-    children.push_back(Spawn("coordinator",
-                             with_net({bin + "/vantage-coordinator", "--scenario", effective, "--out", dir,
-                                       "--domain", dom}),
-                             dir + "/logs/coordinator.log"));
-    children.push_back(Spawn("simulator",
-                             with_net({bin + "/vantage-simulator", "--domain", dom, "--mission-timeout", timeout}),
-                             dir + "/logs/simulator.log"));
-    const int drones = cao ? static_cast<int>(s.cao.starts.size()) : s.drone_count();
-    for (int i = 1; i <= drones; ++i) {
-      const std::string id = std::to_string(i);
-      children.push_back(Spawn("agent " + id,
-                               with_net({bin + "/vantage-agent", "--id", id, "--domain", dom,
-                                         "--mission-timeout", timeout}),
-                               dir + "/logs/agent_" + id + ".log"));
-    }
+    spawn("coordinator", false);
+    spawn("simulator", false);
+    for (int i = 1; i <= drones; ++i) spawn("agent " + std::to_string(i), false);
   } catch (const std::exception& e) {
     Say("%s", e.what());
     StopAll(children, std::chrono::milliseconds(2000));
@@ -352,8 +392,24 @@ int Launch(const LaunchOptions& options) {
   std::fflush(stdout);
 
   Progress progress(cao ? s.cao.iterations : s.ticks() * s.dt_s(), cao);
-  std::vector<bool> injected(options.kills.size(), false);
+  std::size_t next_fault = 0;
   nlohmann::json injected_log = nlohmann::json::array();
+  // How long the lockstep stood still after each injection: the longest gap between two clock
+  // ticks from the injection until the next one (or the end).
+  std::optional<std::size_t> watched;
+  Clock::time_point last_advance = Clock::now();
+  double longest_pause_s = 0.0;
+  auto close_watch = [&]() {
+    if (watched) injected_log[*watched]["lockstep_paused_s"] = longest_pause_s;
+    watched.reset();
+  };
+  std::int64_t clock_tick = 0;
+  double clock_t = 0.0;
+  auto newest = [&](const std::string& role) -> Child* {
+    for (auto it = children.rbegin(); it != children.rend(); ++it)
+      if (it->role == role) return &*it;
+    return nullptr;
+  };
   dds::MetricsData latest;
   std::int64_t last_tick = -1;
   const auto started = Clock::now();
@@ -372,28 +428,68 @@ int Launch(const LaunchOptions& options) {
         heard = true;
       }
     }
+    for (auto& sample : clock_reader.Drain()) {
+      std::string why;
+      if (auto c = dds::FromMsg(sample.msg, &why); c && !cao && c->tick > clock_tick) {
+        clock_tick = c->tick;
+        clock_t = c->t_s;
+        const auto now = Clock::now();
+        longest_pause_s = std::max(longest_pause_s, std::chrono::duration<double>(now - last_advance).count());
+        last_advance = now;
+      }
+    }
     if (heard && latest.tick != last_tick) {
       last_tick = latest.tick;
       last_change = Clock::now();
       progress.Show(latest);
     }
-    for (std::size_t f = 0; f < options.kills.size(); ++f) {  // fault injection
-      const auto& kill_at = options.kills[f];
-      if (injected[f] || latest.t_s < kill_at.at_s) continue;
-      injected[f] = true;
-      const std::string role = "agent " + std::to_string(kill_at.drone);
-      for (Child& c : children) {
-        if (c.role != role || !c.running) continue;
-        std::fprintf(stderr, "\n");
-        Say("fault injection: SIGKILL %s at t = %s s", role + " (pid " + std::to_string(c.pid) + ")",
-            std::to_string(latest.t_s));
-        ::kill(c.pid, SIGKILL);
-        injected_log.push_back({{"action", "kill"}, {"target", role}, {"pid", c.pid}, {"at_s", latest.t_s},
-                                {"requested_at_s", kill_at.at_s}});
+    const double now_t = std::max(latest.t_s, cao ? 0.0 : clock_t);  // cao: iterations, from metrics
+    while (next_fault < faults.size() && now_t >= faults[next_fault].at_s) {  // fault injection
+      const config::FaultSpec& f = faults[next_fault++];
+      const bool kill = f.action == config::FaultSpec::Action::kKill;
+      const std::string role = f.target();
+      nlohmann::json entry = {{"action", kill ? "kill" : "restart"}, {"target", role}, {"at_s", now_t},
+                              {"at_tick", clock_tick}, {"requested_at_s", f.at_s}, {"wall_time_s", process::WallSeconds()}};
+      Child* c = newest(role);
+      std::fprintf(stderr, "\n");
+      if (kill && (c == nullptr || !c->running)) {
+        Say("fault injection: %s is not running at t = %s s: nothing to kill", role, std::to_string(now_t));
+        entry["result"] = "not running";
+      } else if (kill) {
+        Say("fault injection: SIGKILL %s at t = %s s", role + " (pid " + std::to_string(c->pid) + ")",
+            std::to_string(now_t));
+        ::kill(c->pid, SIGKILL);
+        int st = 0;
+        struct rusage ru {};
+        wait4(c->pid, &st, 0, &ru);
+        c->running = false;
+        c->status = st;
+        c->max_rss_kb = ru.ru_maxrss;
+        c->lost = true;
+        entry["pid"] = c->pid;
+        if (f.process != "agent") {  // the supervisor brings it back at once, from its checkpoint
+          const pid_t pid = spawn(role, true);
+          Say("%s restarted (pid %s) with --resume", role, std::to_string(pid));
+          entry["restarted_pid"] = pid;
+        }
+      } else if (c != nullptr && c->running) {
+        Say("fault injection: %s is still running at t = %s s: not starting a second one", role, std::to_string(now_t));
+        entry["result"] = "already running";
+      } else {
+        const pid_t pid = spawn(role, false);
+        Say("fault injection: %s started again (pid %s): it rejoins from its drone's pose", role, std::to_string(pid));
+        entry["pid"] = pid;
+      }
+      close_watch();
+      injected_log.push_back(entry);
+      if (kill) {
+        watched = injected_log.size() - 1;
+        last_advance = Clock::now();
+        longest_pause_s = 0.0;
       }
     }
     Reap(children);
-    const Child& coordinator = children[0];
+    const Child& coordinator = *newest("coordinator");
     if (!coordinator.running && ExitedOk(coordinator)) {
       complete = true;
       break;
@@ -467,7 +563,33 @@ int Launch(const LaunchOptions& options) {
     Say("the coordinator ended without a readable summary.json: %s", e.what());
     return process::kExitFailure;
   }
+  close_watch();
   if (!injected_log.empty()) {  // the faults we injected, beside what the mission detected
+    // Link each injection to what the mission saw after it (the coordinator's `faults`).
+    const nlohmann::json seen = summary.value("faults", nlohmann::json::array());
+    auto first_after = [&](const nlohmann::json& e, const std::string& kind, int drone) -> const nlohmann::json* {
+      for (const auto& f : seen) {
+        if (f.value("kind", "") == kind && f.value("drone", 0) == drone &&
+            f.value("wall_time_s", 0.0) >= e["wall_time_s"].get<double>()) {
+          return &f;
+        }
+      }
+      return nullptr;
+    };
+    for (auto& e : injected_log) {
+      if (e.contains("result")) continue;  // nothing was done
+      const std::string target = e["target"];
+      const int drone = target.rfind("agent ", 0) == 0 ? std::stoi(target.substr(6)) : 0;
+      const std::string kind = e["action"] == "restart" ? "agent_rejoined"
+                               : drone > 0              ? "agent_lost"
+                                                        : target + "_restored";
+      if (const nlohmann::json* f = first_after(e, kind, drone)) {
+        e["mission_saw"] = kind;
+        e["seen_after_s"] = f->value("wall_time_s", 0.0) - e["wall_time_s"].get<double>();
+      } else {
+        e["mission_saw"] = "nothing";
+      }
+    }
     summary["injected_faults"] = injected_log;
     const std::string tmp = dir + "/summary.json.tmp";
     std::ofstream(tmp, std::ios::trunc) << summary.dump(2) << '\n';

@@ -6,6 +6,12 @@
 // ticks per second), and ends the run when the coordinator has written the summary. A process
 // that dies, or a mission that makes no progress for run.stall_timeout_s, ends the run with a
 // message naming it and a non-zero exit. Exit codes: common/process.hpp.
+//
+// Faults (scenario `faults:` and --kill-agent/--restart-agent/--kill-coordinator/
+// --kill-simulator): an agent is SIGKILLed and, on request, started again (it rejoins); a
+// coordinator or simulator is SIGKILLed and started again at once with --resume (it restores
+// its checkpoint and write-ahead log). Each injection goes into summary.json
+// ("injected_faults", with the wall-clock delay until the mission noticed it).
 #pragma once
 
 #include <string>
@@ -24,16 +30,16 @@ struct LaunchOptions {
   bool in_process = false;
   bool plots = true;
   dds::TransportOptions transport;
-  /// Fault injection: SIGKILL agent `drone` once the mission's time reaches `at_s`.
-  struct Kill {
-    int drone = 0;
-    double at_s = 0.0;
-  };
-  std::vector<Kill> kills;
+  /// Fault injection from the command line, merged with the scenario's `faults:` (FaultSpec).
+  std::vector<config::FaultSpec> faults;
 };
 
-/// Parses "N@T" (agent N at T seconds of mission time); throws std::invalid_argument.
-LaunchOptions::Kill ParseKill(const std::string& text);
+/// Parses "N@T" (agent N at T seconds of mission time) for `option` (--kill-agent,
+/// --restart-agent); throws std::invalid_argument naming the option and the text.
+config::FaultSpec ParseAgentFault(const std::string& option, const std::string& text, config::FaultSpec::Action action);
+
+/// Parses "T" for --kill-coordinator / --kill-simulator; throws std::invalid_argument.
+config::FaultSpec ParseProcessKill(const std::string& option, const std::string& process, const std::string& text);
 
 /// Runs the launch; returns the exit code.
 int Launch(const LaunchOptions& options);

@@ -11,18 +11,29 @@ int main(int argc, char** argv) {
   CLI::App app{"vantage-launch: run a vantage mission as separate processes on this host"};
   launch::LaunchOptions opt;
   bool no_plots = false;
-  std::vector<std::string> kills;
+  std::vector<std::string> kills, restarts, coordinator_kills, simulator_kills;
   app.add_option("scenario", opt.scenario_path, "scenario YAML file")->required()->check(CLI::ExistingFile);
   app.add_option("--out", opt.out_dir, "run directory (default: runs/<name>-<time>)");
   app.add_option("--set", opt.overrides, "override a scenario value: KEY=VALUE (repeatable)");
   app.add_flag("--in-process", opt.in_process, "run the same core code in this one process (reference run)");
   app.add_flag("--no-plots", no_plots, "skip the PNG plots");
   app.add_option("--kill-agent", kills, "fault injection: SIGKILL agent N at T s of mission time, as N@T (repeatable)");
+  app.add_option("--restart-agent", restarts, "fault injection: start agent N again at T s, as N@T (it rejoins)");
+  app.add_option("--kill-coordinator", coordinator_kills,
+                 "fault injection: SIGKILL the coordinator at T s; it is restarted from its checkpoint");
+  app.add_option("--kill-simulator", simulator_kills,
+                 "fault injection: SIGKILL the simulator at T s; it is restarted from its checkpoint");
   vantage::dds::AddDdsOptions(app, &opt.domain_id, &opt.transport, "DDS domain id (default: the scenario's)");
   if (const auto rc = process::ParseCommandLine(app, argc, argv)) return *rc;
   opt.plots = !no_plots;
   try {
-    for (const auto& k : kills) opt.kills.push_back(launch::ParseKill(k));
+    using Action = config::FaultSpec::Action;
+    for (const auto& k : kills) opt.faults.push_back(launch::ParseAgentFault("--kill-agent", k, Action::kKill));
+    for (const auto& k : restarts) opt.faults.push_back(launch::ParseAgentFault("--restart-agent", k, Action::kRestart));
+    for (const auto& k : coordinator_kills)
+      opt.faults.push_back(launch::ParseProcessKill("--kill-coordinator", "coordinator", k));
+    for (const auto& k : simulator_kills)
+      opt.faults.push_back(launch::ParseProcessKill("--kill-simulator", "simulator", k));
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "vantage-launch: %s\n", e.what());
     return process::kExitBadInput;

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "common/dds/convert.hpp"
+#include "common/dds/liveness.hpp"
 #include "common/dds/participant.hpp"
 #include "vantagePubSubTypes.h"
 
@@ -162,6 +163,47 @@ TEST(Participant, LivelinessLostWhenTheWriterGoesAway) {
     for (const auto& e : r.DrainLiveliness()) lost = lost || !e.alive;
     return lost || r.matched() == 0;
   }));
+}
+
+// The tracker's rules, on plain handles: a drone is live while one of its writers is; a new
+// writer for a lost drone (a restarted agent) brings it back; a finished writer's exit is no loss.
+TEST(Liveness, LossRejoinFalseLossAndCleanExit) {
+  struct Event {
+    int publication;
+    bool alive;
+  };
+  BasicLivenessTracker<int> t(3);
+  EXPECT_EQ(t.live_count(), 3);  // before anything is seen every agent counts as live
+  EXPECT_FALSE(t.Saw(1, 101));
+  EXPECT_FALSE(t.Saw(2, 102));
+  EXPECT_FALSE(t.Saw(3, 103));
+  EXPECT_EQ(t.Apply(std::vector<Event>{{102, false}}), std::vector<int>{2});  // agent 2 killed
+  EXPECT_FALSE(t.live(2));
+  EXPECT_EQ(t.live_count(), 2);
+  EXPECT_TRUE(t.Apply(std::vector<Event>{{102, false}}).empty());  // reported once
+  EXPECT_TRUE(t.Saw(2, 202));                                       // restarted: a new writer
+  EXPECT_TRUE(t.live(2));
+  EXPECT_FALSE(t.Saw(2, 202));
+  EXPECT_TRUE(t.Apply(std::vector<Event>{{102, false}}).empty());  // the old writer's late news
+  EXPECT_TRUE(t.live(2));
+  EXPECT_EQ(t.Apply(std::vector<Event>{{101, false}}), std::vector<int>{1});
+  EXPECT_TRUE(t.Apply(std::vector<Event>{{101, true}}).empty());  // a false loss: it came back
+  EXPECT_TRUE(t.live(1));
+  EXPECT_FALSE(t.Saw(3, 103, /*done=*/true));
+  EXPECT_TRUE(t.Apply(std::vector<Event>{{103, false}}).empty());  // finished, then exited
+  EXPECT_TRUE(t.live(3));
+  EXPECT_TRUE(t.Apply(std::vector<Event>{{999, false}}).empty());  // unknown writer: ignored
+}
+
+TEST(Liveness, AfterARestartUnseenDronesAreLostOnceTheGraceEnds) {
+  BasicLivenessTracker<int> t(4);
+  t.Saw(1, 11);
+  t.Saw(3, 13);
+  EXPECT_EQ(t.live_count(), 4);
+  EXPECT_EQ(t.MarkUnseenLost(), (std::vector<int>{2, 4}));
+  EXPECT_EQ(t.live_count(), 2);
+  EXPECT_TRUE(t.Saw(4, 14));  // it turns up after all: live again
+  EXPECT_EQ(t.live_count(), 3);
 }
 
 }  // namespace

@@ -28,7 +28,8 @@ using Clock = std::chrono::steady_clock;
 const std::string kBin = VANTAGE_BIN_DIR;
 const std::string kPaper = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/angle_aware_paper.yaml";
 
-int Domain(int offset) { return 100 + (getpid() % 25) * 5 + offset; }
+// Offsets 0..19 are this test binary's; the pid keeps concurrent runs apart.
+int Domain(int offset) { return 100 + (getpid() % 6) * 20 + offset; }
 
 std::string TempDir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("vantage_it_" + name + "_" + std::to_string(getpid()));
@@ -391,6 +392,98 @@ TEST(Launch, AHungSimulatorEndsTheRunAfterTheStallTimeout) {
   const std::string out = Slurp(dir + ".out");
   EXPECT_TRUE(out.find("hung") != std::string::npos || out.find("exited with code 3") != std::string::npos) << out;
   fs::remove_all(dir);
+}
+
+// DESIGN.md, Faults: the agent killed at 30 s and started again at 35 s (from the scenario's
+// faults: list) is dropped, then taken back into the lockstep where its drone hovers, and
+// flies and counts again from there.
+TEST(Launch, ARestartedAgentRejoinsFromItsPoseAndIsCountedAgain) {
+  const std::string dir = TempDir("rejoin");
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(9)),
+                             "--set", "time.duration_s=300", "--set",
+                             "faults=[{at_s: 30, kill: agent 2}, {at_s: 35, restart: agent 2}]", "--no-plots"},
+                            dir + ".out");
+  EXPECT_EQ(Wait(launch, std::chrono::seconds(180)), 0) << Slurp(dir + ".out");
+  const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  ASSERT_EQ(summary["faults"].size(), 2u) << summary.dump(2);
+  EXPECT_EQ(summary["faults"][0]["kind"], "agent_lost");
+  EXPECT_EQ(summary["faults"][1]["kind"], "agent_rejoined");
+  EXPECT_EQ(summary["faults"][1]["drone"], 2);
+  const auto lost = summary["faults"][0]["detected_at_tick"].get<std::size_t>();
+  const auto back = summary["faults"][1]["at_tick"].get<std::size_t>();
+  ASSERT_GT(back, lost);
+  ASSERT_EQ(summary["injected_faults"].size(), 2u);
+  EXPECT_EQ(summary["injected_faults"][0]["mission_saw"], "agent_lost");
+  EXPECT_EQ(summary["injected_faults"][1]["mission_saw"], "agent_rejoined");
+  EXPECT_GT(summary["injected_faults"][0]["seen_after_s"].get<double>(), 0.0);
+  const std::string csv = Slurp(dir + "/metrics.csv");
+  const auto x2 = Column(csv, "x_2"), y2 = Column(csv, "y_2"), live2 = Column(csv, "live_2");
+  ASSERT_EQ(x2.size(), 6000u);
+  for (std::size_t k = lost + 1; k < back; ++k) {  // hovering, not counted
+    ASSERT_EQ(x2[k], x2[lost]) << k;
+    ASSERT_EQ(y2[k], y2[lost]) << k;
+    ASSERT_EQ(live2[k], 0.0) << k;
+  }
+  EXPECT_EQ(x2[back], x2[lost]);  // rejoined from where it hovered ...
+  EXPECT_EQ(live2[back], 1.0);
+  bool moved = false;  // ... and flies again
+  for (std::size_t k = back; k < x2.size(); ++k) moved = moved || x2[k] != x2[back] || y2[k] != y2[back];
+  EXPECT_TRUE(moved);
+  for (std::size_t k = back; k < x2.size(); ++k) ASSERT_EQ(live2[k], 1.0) << k;
+  EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 0.005);
+  EXPECT_TRUE(fs::exists(dir + "/logs/agent_2.restart1.log"));
+  fs::remove_all(dir);
+}
+
+// The coordinator killed at 15 s and the simulator at 35 s are restarted by the launcher from
+// their write-ahead logs; the run record is byte for byte that of a run without crashes.
+TEST(Launch, KilledCoordinatorAndSimulatorResumeToTheSameRun) {
+  const auto [mp, ip] = ProcessesAgainstInProcess(
+      "resume", Domain(10),
+      {"time.duration_s=60", "faults=[{at_s: 15, kill: coordinator}, {at_s: 35, kill: simulator}]"});
+  EXPECT_TRUE(mp["completed"].get<bool>());
+  EXPECT_EQ(mp["final_J_ratio"], ip["final_J_ratio"]);
+  ASSERT_EQ(mp["injected_faults"].size(), 2u) << mp.dump(2);
+  EXPECT_EQ(mp["injected_faults"][0]["target"], "coordinator");
+  EXPECT_EQ(mp["injected_faults"][0]["mission_saw"], "coordinator_restored");
+  EXPECT_GT(mp["injected_faults"][0]["restarted_pid"].get<int>(), 0);
+  EXPECT_EQ(mp["injected_faults"][1]["target"], "simulator");
+  ASSERT_GE(mp["faults"].size(), 1u);
+  EXPECT_EQ(mp["faults"][0]["kind"], "coordinator_restored");
+  EXPECT_GE(mp["faults"][0]["replayed_ticks"].get<int>(), 300);  // 15 s at 20 ticks/s
+}
+
+// Agents started first wait for the mission (saying so in their logs); the simulator and then
+// the coordinator come later, and no tick is lost: the run equals the in-process one.
+TEST(Launch, AgentsStartedFirstWaitForTheOthersAndNoTickIsLost) {
+  const std::string dir = TempDir("early"), ip = TempDir("early_ip");
+  const std::string domain = std::to_string(Domain(11));
+  std::vector<Proc> agents;
+  for (int i = 1; i <= 3; ++i) {
+    agents.push_back(Start({kBin + "/vantage-agent", "--id", std::to_string(i), "--domain", domain},
+                           dir + ".agent" + std::to_string(i)));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  const Proc sim = Start({kBin + "/vantage-simulator", "--domain", domain}, dir + ".sim");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const Proc coord = Start({kBin + "/vantage-coordinator", "--scenario", kPaper, "--out", dir, "--domain", domain,
+                            "--set", "time.duration_s=20"},
+                           dir + ".coord");
+  EXPECT_EQ(Wait(coord, std::chrono::seconds(90)), 0) << Slurp(dir + ".coord");
+  EXPECT_EQ(Wait(sim, std::chrono::seconds(30)), 0) << Slurp(dir + ".sim");
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    EXPECT_EQ(Wait(agents[i], std::chrono::seconds(30)), 0);
+    EXPECT_NE(Slurp(agents[i].out).find("waiting for the mission"), std::string::npos) << Slurp(agents[i].out);
+  }
+  const Proc ref = Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set",
+                          "time.duration_s=20", "--no-plots"},
+                         ip + ".out");
+  ASSERT_EQ(Wait(ref, std::chrono::seconds(60)), 0) << Slurp(ip + ".out");
+  EXPECT_EQ(Slurp(dir + "/metrics.csv"), Slurp(ip + "/metrics.csv"));
+  EXPECT_EQ(Column(Slurp(dir + "/metrics.csv"), "J").size(), 400u);
+  fs::remove_all(dir);
+  fs::remove_all(ip);
 }
 
 }  // namespace

@@ -17,6 +17,7 @@ vantage_add_test(support_unit_test
     inprocess_test.cpp
     modes_test.cpp
     cao_mission_test.cpp
+    wal_test.cpp
   DEPS vantage::support
   LABELS unit)
 target_compile_definitions(support_unit_test PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

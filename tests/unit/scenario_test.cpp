@@ -112,11 +112,45 @@ TEST(Scenario, RefusesBadInputNamingFileKeyValueAndReason) {
       {"", {"coverage.sigmam=1"}, "coverage.sigmam: 1: unknown key"},
       {"", {"nonsense"}, "override 'nonsense': must be KEY=VALUE"},
       {"", {"coverage.sigma_m.x=1"}, "coverage.sigma_m: {x: 1}: must be a number"},
+      {"faults: 3", {}, "faults: 3: must be a list of"},
+      {"faults: [3]", {}, "faults[0]: 3: must be a mapping"},
+      {"faults: [{kill: agent 2}]", {}, "faults[0]: {kill: agent 2}: needs at_s"},
+      {"faults: [{at_s: 3}]", {}, "faults[0]: {at_s: 3}: needs exactly one of kill or restart"},
+      {"faults: [{at_s: 3, kill: agent 2, restart: agent 2}]", {}, "needs exactly one of kill or restart"},
+      {"faults: [{at_s: -1, kill: agent 2}]", {}, "faults[0].at_s: -1: must be >= 0"},
+      {"faults: [{at_s: 1, kill: agent 4}]", {}, "faults[0].kill: agent 4: the mission has drones 1..3"},
+      {"faults: [{at_s: 1, kill: agent 0}]", {}, "faults[0].kill: agent 0: the mission has drones 1..3"},
+      {"faults: [{at_s: 1, kill: drone 2}]", {}, "faults[0].kill: drone 2: must be 'agent N', 'coordinator' or 'simulator'"},
+      {"faults: [{at_s: 1, restart: coordinator}]", {}, "faults[0].restart: coordinator: only an agent is restarted"},
+      {"faults: [{at_s: 1, kill: agent 1, when: now}]", {}, "faults[0].when: now: unknown key (known here: at_s, kill, restart)"},
+      {"faults: [{at_s: 1, kill: [agent 1]}]", {}, "faults[0].kill: [agent 1]: must be 'agent N'"},
   };
   for (const BadCase& c : cases) {
     const std::string err = ErrorOf(c.text, c.overrides);
     EXPECT_NE(err.find(c.expect), std::string::npos) << "input: " << c.text << "\nerror: " << err;
   }
+}
+
+TEST(Scenario, FaultsAreReadInTimeOrder) {
+  const Scenario sc = LoadScenarioText(
+      "faults:\n  - {at_s: 60, kill: coordinator}\n  - {at_s: 30, kill: agent 2}\n  - {at_s: 45, restart: agent 2}\n"
+      "  - {at_s: 50, kill: simulator}\n",
+      "faults.yaml");
+  ASSERT_EQ(sc.faults.size(), 4u);
+  EXPECT_EQ(sc.faults[0].target(), "agent 2");
+  EXPECT_EQ(sc.faults[0].action, FaultSpec::Action::kKill);
+  EXPECT_EQ(sc.faults[0].at_s, 30.0);
+  EXPECT_EQ(sc.faults[1].target(), "agent 2");
+  EXPECT_EQ(sc.faults[1].action, FaultSpec::Action::kRestart);
+  EXPECT_EQ(sc.faults[2].target(), "simulator");
+  EXPECT_EQ(sc.faults[3].target(), "coordinator");
+  EXPECT_EQ(sc.faults[3].at_s, 60.0);
+  EXPECT_TRUE(LoadScenarioText("", "none").faults.empty());
+  // The same through an override, and in the cao mission (drones counted from robots.start).
+  EXPECT_EQ(LoadScenarioText("", "o", {"faults=[{at_s: 1, kill: agent 3}]"}).faults.size(), 1u);
+  EXPECT_NE(ErrorOf("mission: cao\nrobots: {start: [[1, 1, 5]]}\nfaults: [{at_s: 1, kill: agent 2}]").find(
+                "faults[0].kill: agent 2: the mission has drones 1..1"),
+            std::string::npos);
 }
 
 TEST(Scenario, DefaultsAreThePaper) {

@@ -1,0 +1,112 @@
+// A write-ahead log: an append-only file of checksummed records, for the coordinator and the
+// simulator to survive being killed (DESIGN.md, Faults).
+//
+// Record on disk: u32 payload length, u32 FNV-1a checksum of (type, payload), u8 type, payload
+// (little-endian, as this host writes it: the log is read back by the same build on the same
+// machine). A record is written with one write(2), so a process killed at any moment leaves
+// the file with whole records and at most one torn record at the end; ReadWal stops at the
+// first record that is short or fails its checksum and says how many bytes it ignored.
+// Records survive the process (they are in the kernel's page cache once write returns), not a
+// power cut: the log is not fsync'ed per tick (that would cost ~1 ms a tick).
+#pragma once
+
+#include <cstdint>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace vantage::wal {
+
+/// Builds a record payload.
+class Encoder {
+ public:
+  template <typename T>
+  Encoder& Put(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    const std::size_t at = bytes_.size();
+    bytes_.resize(at + sizeof(T));
+    std::memcpy(bytes_.data() + at, &v, sizeof(T));
+    return *this;
+  }
+  Encoder& PutString(const std::string& s) {
+    Put(static_cast<std::uint32_t>(s.size()));
+    const std::size_t at = bytes_.size();
+    bytes_.resize(at + s.size());
+    if (!s.empty()) std::memcpy(bytes_.data() + at, s.data(), s.size());
+    return *this;
+  }
+  const std::vector<unsigned char>& bytes() const { return bytes_; }
+
+ private:
+  std::vector<unsigned char> bytes_;
+};
+
+/// Reads a record payload back; throws std::runtime_error when it runs out.
+class Decoder {
+ public:
+  explicit Decoder(const std::vector<unsigned char>& bytes) : bytes_(bytes) {}
+  template <typename T>
+  T Get() {
+    static_assert(std::is_trivially_copyable_v<T>);
+    Need(sizeof(T));
+    T v;
+    std::memcpy(&v, bytes_.data() + at_, sizeof(T));
+    at_ += sizeof(T);
+    return v;
+  }
+  std::string GetString() {
+    const auto n = Get<std::uint32_t>();
+    Need(n);
+    std::string s(reinterpret_cast<const char*>(bytes_.data() + at_), n);
+    at_ += n;
+    return s;
+  }
+  bool done() const { return at_ == bytes_.size(); }
+
+ private:
+  void Need(std::size_t n) const {
+    if (bytes_.size() - at_ < n) throw std::runtime_error("write-ahead log record is shorter than its contents");
+  }
+  const std::vector<unsigned char>& bytes_;
+  std::size_t at_ = 0;
+};
+
+struct Record {
+  std::uint8_t type = 0;
+  std::vector<unsigned char> payload;
+};
+
+struct ReadResult {
+  std::vector<Record> records;
+  std::uint64_t ignored_bytes = 0;  ///< a torn or corrupt tail
+};
+
+/// Reads every whole record of `path`. Throws std::runtime_error when it cannot be opened.
+ReadResult ReadWal(const std::string& path);
+
+/// Appends records to a log. Throws std::runtime_error when the file cannot be written.
+class Writer {
+ public:
+  /// Opens `path` for appending; `truncate` starts a new log. With `keep_bytes`, the file is
+  /// first cut to that length (drops a torn tail found by ReadWal).
+  Writer(const std::string& path, bool truncate, std::uint64_t keep_bytes = UINT64_MAX);
+  ~Writer();
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+
+  void Append(std::uint8_t type, const Encoder& payload);
+  std::uint64_t records() const { return records_; }
+
+ private:
+  int fd_ = -1;
+  std::string path_;
+  std::uint64_t records_ = 0;
+  std::vector<unsigned char> buffer_;
+};
+
+/// FNV-1a over the type byte and the payload.
+std::uint32_t Checksum(std::uint8_t type, const unsigned char* data, std::size_t size);
+
+}  // namespace vantage::wal
