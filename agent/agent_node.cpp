@@ -32,11 +32,12 @@ int AgentNode::Run() {
   dds::Reader<msg::CoverageTermsPubSubType> terms_reader(participant, dds::topic::kCoverageTerms,
                                                          dds::qos::Lockstep(), &notifier);
   dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState,
-                                                       dds::qos::AgentState(), &notifier);
+                                                       dds::qos::AgentState(), &notifier, dds::kAllDrones);
+  // Our own state and command go out in our drone's partition (the only one we may write to).
   dds::Writer<msg::AgentStatePubSubType> state_writer(participant, dds::topic::kAgentState,
-                                                       dds::qos::AgentState());
+                                                       dds::qos::AgentState(), dds::DronePartition(id));
   dds::Writer<msg::VelocityCmdPubSubType> cmd_writer(participant, dds::topic::kVelocityCmd,
-                                                      dds::qos::Lockstep());
+                                                      dds::qos::Lockstep(), dds::DronePartition(id));
 
   const auto mission = dds::WaitForMission(participant, options_.mission_timeout, me, options_.domain_id);
   if (!mission) return process::StopRequested() ? process::kExitStopped : process::kExitTimeout;

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   app.add_option("--mission-timeout", mission_timeout_s, "seconds to wait for the mission")
       ->check(CLI::PositiveNumber);
   if (const auto rc = process::ParseCommandLine(app, argc, argv)) return *rc;
+  if (opt.transport.identity.empty()) opt.transport.identity = "agent_" + std::to_string(opt.id);
   opt.mission_timeout = std::chrono::milliseconds(static_cast<long>(mission_timeout_s * 1000));
   process::SetupLogging("agent-" + std::to_string(opt.id));
   process::InstallStopHandler();

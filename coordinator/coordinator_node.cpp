@@ -66,7 +66,7 @@ int CoordinatorNode::Run() {
                                                        dds::qos::ImportanceMap());
   dds::Writer<msg::MetricsPubSubType> metrics_writer(participant, dds::topic::kMetrics, dds::qos::Metrics());
   dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState,
-                                                       dds::qos::AgentState(), &notifier);
+                                                       dds::qos::AgentState(), &notifier, dds::kAllDrones);
   // Poses tell whose camera to wait for at a tick (Pose::member) and where a lost drone hovers.
   dds::Reader<msg::PosePubSubType> pose_reader(participant, dds::topic::kPose, dds::qos::Lockstep(), &notifier);
   const dds::Limits limits = dds::LimitsFor(s);

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   app.add_flag("--resume", opt.resume,
                "restore the field and the run record from OUT/state/coordinator.wal and go on (after a crash)");
   if (const auto rc = process::ParseCommandLine(app, argc, argv)) return *rc;
+  if (opt.transport.identity.empty()) opt.transport.identity = "coordinator";
   process::SetupLogging("coordinator");
   process::InstallStopHandler();
   try {

@@ -10,7 +10,7 @@ packages=(
   libeigen3-dev libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   python3 python3-matplotlib python3-numpy
-  iproute2 procps
+  iproute2 procps openssl
 )
 
 missing=()

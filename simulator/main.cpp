@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   app.add_option("--state-dir", opt.state_dir, "directory of the simulator's checkpoint log (default: none)");
   app.add_flag("--resume", opt.resume, "restore the state from --state-dir and go on (after a crash)");
   if (const auto rc = process::ParseCommandLine(app, argc, argv)) return *rc;
+  if (opt.transport.identity.empty()) opt.transport.identity = "simulator";
   opt.mission_timeout = std::chrono::milliseconds(static_cast<long>(mission_timeout_s * 1000));
   process::SetupLogging("simulator");
   process::InstallStopHandler();

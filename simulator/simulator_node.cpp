@@ -33,9 +33,9 @@ int SimulatorNode::Run() {
   dds::Writer<msg::ClockPubSubType> clock_writer(participant, dds::topic::kClock, dds::qos::Clock());
   dds::Writer<msg::PosePubSubType> pose_writer(participant, dds::topic::kPose, dds::qos::Lockstep());
   dds::Reader<msg::VelocityCmdPubSubType> cmd_reader(participant, dds::topic::kVelocityCmd,
-                                                      dds::qos::Lockstep(), &notifier);
+                                                      dds::qos::Lockstep(), &notifier, dds::kAllDrones);
   dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState,
-                                                       dds::qos::AgentState(), &notifier);
+                                                       dds::qos::AgentState(), &notifier, dds::kAllDrones);
   const auto mission = dds::WaitForMission(participant, options_.mission_timeout, "simulator", options_.domain_id);
   if (!mission) return process::StopRequested() ? process::kExitStopped : process::kExitTimeout;
   const config::Scenario& s = mission->scenario;

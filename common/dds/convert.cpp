@@ -348,7 +348,10 @@ std::optional<ClockData> FromMsg(const msg::Clock& m, std::string* why) {
 
 void DropCounter::Drop(const std::string& topic, const std::string& why) {
   ++total_;
-  if ((total_ & (total_ - 1)) == 0) {
+  const std::uint64_t on_topic = ++per_topic_[topic];
+  // Rate-limited: each new reason once (up to 64 of them), and per topic at 1, 2, 4, 8, ...
+  const bool new_reason = reasons_.size() < 64 && reasons_.insert(topic + ": " + why).second;
+  if (new_reason || (on_topic & (on_topic - 1)) == 0) {
     spdlog::warn("{}: dropped a sample on {}: {} ({} dropped so far)", who_, topic, why, total_);
   }
 }

@@ -5,7 +5,9 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <optional>
+#include <set>
 #include <string>
 
 #include "common/core/controller.hpp"
@@ -131,7 +133,8 @@ std::optional<ObservationData> FromMsg(const msg::Observation& m, const Limits& 
 std::optional<WaypointData> FromMsg(const msg::Waypoint& m, const Limits& lim, std::string* why);
 std::optional<ClockData> FromMsg(const msg::Clock& m, std::string* why);
 
-/// Counts dropped samples per topic and logs them rate-limited (the 1st, 2nd, 4th, 8th, …).
+/// Counts dropped samples and logs them rate-limited: every new reason once (up to 64), and
+/// per topic the 1st, 2nd, 4th, 8th, … drop.
 class DropCounter {
  public:
   explicit DropCounter(std::string who) : who_(std::move(who)) {}
@@ -141,6 +144,8 @@ class DropCounter {
  private:
   std::string who_;
   std::uint64_t total_ = 0;
+  std::map<std::string, std::uint64_t> per_topic_;
+  std::set<std::string> reasons_;
 };
 
 }  // namespace vantage::dds

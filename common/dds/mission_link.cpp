@@ -48,7 +48,9 @@ std::optional<std::int64_t> IdAlreadyFlown(Reader<msg::AgentStatePubSubType>& re
     for (auto& sample : reader.Drain()) {
       std::string why;
       const auto st = FromMsg(sample.msg, limits, &why);
-      if (st && st->drone_id == id && st->status != AgentStatus::kDone) seen = st->tick;
+      // Only a writer in drone `id`'s partition speaks for it (see DrainValidFrom).
+      const bool own_partition = !reader.per_drone() || sample.writer_drone == id;
+      if (st && st->drone_id == id && own_partition && st->status != AgentStatus::kDone) seen = st->tick;
     }
     notifier.WaitFor(std::chrono::milliseconds(20));
   }

@@ -37,6 +37,15 @@ void DrainValidFrom(Reader<PubSub>& reader, const Limits& limits, DropCounter& d
       drops.Drop(topic, why);
       continue;
     }
+    if constexpr (requires { d->drone_id; }) {
+      // A per-drone topic: the writer must be in the partition of the drone it speaks for.
+      if (reader.per_drone() && sample.writer_drone != 0 && sample.writer_drone != d->drone_id) {
+        drops.Drop(topic, "drone_id " + std::to_string(d->drone_id) + " from a writer " +
+                              (sample.writer_drone < 0 ? std::string("in no drone partition")
+                                                       : "of " + DronePartition(sample.writer_drone)));
+        continue;
+      }
+    }
     fn(*d, sample.publication);
   }
 }

@@ -13,6 +13,10 @@ inline void AddDdsOptions(CLI::App& app, int* domain_id, TransportOptions* trans
   app.add_option("--domain", *domain_id, domain_help)->check(CLI::Range(0, 232));
   app.add_option("--dds-interface", transport->interfaces, "UDP interface IP (default: loopback only)");
   app.add_option("--dds-peer", transport->peers, "unicast discovery peer IP (another host)");
+  app.add_option("--secure", transport->pki_dir,
+                 "DDS Security on, with the mission PKI in this directory (deploy/pki/make_pki.sh)");
+  app.add_option("--identity", transport->identity,
+                 "with --secure: the identity to use from the PKI (default: this process's role)");
   app.add_flag("--dds-shm", transport->shared_memory,
                "add Fast DDS shared memory to UDP (faster on one host; a killed and restarted peer may not match)");
 }

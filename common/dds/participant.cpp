@@ -4,7 +4,13 @@
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
+#include <fastdds/rtps/builtin/data/WriterProxyData.h>
 #include <fastrtps/utils/IPLocator.h>
+
+#include <array>
+#include <cstring>
+#include <filesystem>
 
 #include <stdexcept>
 
@@ -26,6 +32,63 @@ void Notifier::WaitFor(std::chrono::microseconds timeout) {
   cv_.wait_for(lock, timeout, [&] { return seq_ != seen_; });
   seen_ = seq_;
 }
+
+std::string DronePartition(int drone) { return "drone_" + std::to_string(drone); }
+
+namespace {
+using HandleKey = std::array<unsigned char, 16>;
+HandleKey KeyOf(const eprosima::fastrtps::rtps::GUID_t& guid) {
+  HandleKey k{};
+  std::memcpy(k.data(), guid.guidPrefix.value, 12);
+  std::memcpy(k.data() + 12, guid.entityId.value, 4);
+  return k;
+}
+HandleKey KeyOf(const fdds::InstanceHandle_t& h) {
+  HandleKey k{};
+  std::memcpy(k.data(), h.value, 16);
+  return k;
+}
+// "drone_N" → N; anything else → −1.
+int DroneOfPartition(const std::string& name) {
+  if (name.rfind("drone_", 0) != 0 || name.size() > 12) return -1;
+  const std::string digits = name.substr(6);
+  if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) return -1;
+  return std::stoi(digits);
+}
+}  // namespace
+
+// Remembers the drone partition of every remote writer as discovery reports it.
+class Participant::Discovery : public fdds::DomainParticipantListener {
+ public:
+  void on_publisher_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    const HandleKey key = KeyOf(info.info.guid());
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (info.status == eprosima::fastrtps::rtps::WriterDiscoveryInfo::REMOVED_WRITER) {
+      drone_.erase(key);
+      return;
+    }
+    int drone = -1;
+    for (const std::string& name : info.info.m_qos.m_partition.names()) {
+      const int d = DroneOfPartition(name);
+      if (d > 0 && drone < 0) {
+        drone = d;
+      } else if (d > 0) {
+        drone = -1;  // a writer in two drone partitions speaks for no one
+        break;
+      }
+    }
+    drone_[key] = drone;
+  }
+  int Lookup(const fdds::InstanceHandle_t& h) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = drone_.find(KeyOf(h));
+    return it == drone_.end() ? -1 : it->second;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<HandleKey, int> drone_;
+};
 
 namespace detail {
 
@@ -60,7 +123,8 @@ fdds::DataReaderQos ReaderQos(const TopicQos& q) {
 
 }  // namespace detail
 
-Participant::Participant(int domain_id, const std::string& name, const TransportOptions& transport) {
+Participant::Participant(int domain_id, const std::string& name, const TransportOptions& transport)
+    : discovery_(std::make_unique<Discovery>()) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos pq = fdds::PARTICIPANT_QOS_DEFAULT;
   pq.name(name);
@@ -71,7 +135,6 @@ Participant::Participant(int domain_id, const std::string& name, const Transport
   disc.leaseDuration_announcementperiod = Duration_t(0, 250'000'000);
   disc.initial_announcements.count = 5;
   disc.initial_announcements.period = Duration_t(0, 50'000'000);
-
   pq.transport().use_builtin_transports = false;
   if (transport.shared_memory) {
     auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
@@ -95,17 +158,70 @@ Participant::Participant(int domain_id, const std::string& name, const Transport
     eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, ip);
     pq.wire_protocol().builtin.initialPeersList.push_back(loc);
   }
-
-  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), pq);
+  if (!transport.pki_dir.empty()) {
+    // FASTDDS-NOTES: the builtin plugins, configured by properties with file:// URIs.
+    namespace stdfs = std::filesystem;
+    const stdfs::path dir = stdfs::absolute(transport.pki_dir);
+    const std::string id = transport.identity;
+    const std::vector<stdfs::path> files = {dir / "ca.pem", dir / "governance.p7s", dir / "identities" / (id + ".pem"),
+                                           dir / "identities" / (id + ".key"), dir / "permissions" / (id + ".p7s")};
+    for (const auto& f : files) {
+      if (!stdfs::exists(f)) {
+        throw std::runtime_error("--secure " + transport.pki_dir + ": identity '" + id + "' needs " + f.string() +
+                                 " (make the mission PKI with deploy/pki/make_pki.sh)");
+      }
+    }
+    auto uri = [](const stdfs::path& f) { return "file://" + f.string(); };
+    auto& props = pq.properties().properties();
+    props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", uri(files[0]));
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", uri(files[2]));
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", uri(files[3]));
+    props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", uri(files[0]));
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", uri(files[1]));
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", uri(files[4]));
+    props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  }
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), pq, discovery_.get(),
+                                             fdds::StatusMask::none());
   if (participant_ == nullptr) {
     throw std::runtime_error("Fast DDS refused to create the participant '" + name + "' on domain " +
-                             std::to_string(domain_id));
+                             std::to_string(domain_id) +
+                             (transport.pki_dir.empty()
+                                  ? std::string()
+                                  : " (security: a certificate, key, governance or permissions file of identity '" +
+                                        transport.identity + "' is invalid or not signed by the mission CA)"));
   }
-  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
-  if (publisher_ == nullptr || subscriber_ == nullptr) {
-    throw std::runtime_error("cannot create DDS publisher/subscriber for " + name);
-  }
+  publisher(); // the default partition's, made now so a failure shows at start
+  subscriber();
+}
+
+fdds::Publisher* Participant::publisher(const std::string& partition) {
+  auto it = publishers_.find(partition);
+  if (it != publishers_.end()) return it->second;
+  fdds::PublisherQos q = fdds::PUBLISHER_QOS_DEFAULT;
+  if (!partition.empty()) q.partition().push_back(partition.c_str());
+  auto* pub = participant_->create_publisher(q);
+  if (pub == nullptr) throw std::runtime_error("cannot create a DDS publisher for partition '" + partition + "'");
+  publishers_[partition] = pub;
+  return pub;
+}
+
+fdds::Subscriber* Participant::subscriber(const std::string& partition) {
+  auto it = subscribers_.find(partition);
+  if (it != subscribers_.end()) return it->second;
+  fdds::SubscriberQos q = fdds::SUBSCRIBER_QOS_DEFAULT;
+  if (!partition.empty()) q.partition().push_back(partition.c_str());
+  auto* sub = participant_->create_subscriber(q);
+  if (sub == nullptr) throw std::runtime_error("cannot create a DDS subscriber for partition '" + partition + "'");
+  subscribers_[partition] = sub;
+  return sub;
+}
+
+int Participant::WriterDrone(const fdds::InstanceHandle_t& publication) const {
+  if (std::memcmp(publication.value, participant_->guid().guidPrefix.value, 12) == 0) return 0;
+  return discovery_->Lookup(publication);
 }
 
 Participant::~Participant() {

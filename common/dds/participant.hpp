@@ -13,6 +13,7 @@
 
 #include <fastdds/dds/core/status/LivelinessChangedStatus.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -44,7 +45,18 @@ struct TransportOptions {
   /// in Fast DDS 2.9 a peer SIGKILLed and restarted on the same host often never matches again
   /// (the zombie-port bug, eProsima/Fast-DDS#5053), so it is off unless asked for.
   bool shared_memory = false;
+  /// DDS Security (PKI-DH, AES-GCM-GMAC, signed governance and permissions), from a mission PKI
+  /// made by deploy/pki/make_pki.sh: `pki_dir` empty = off. `identity` names the certificate
+  /// and permissions in it ("coordinator", "simulator", "launcher", "agent_N").
+  std::string pki_dir;
+  std::string identity;
 };
+
+/// The partition of drone N's own writers (agent_state, velocity_cmd) and the pattern that
+/// reads them all. DDS Security permissions grant agent N this partition only, and a reader
+/// drops a sample whose drone_id is not its writer's partition: so no agent speaks for another.
+std::string DronePartition(int drone);
+inline const std::string kAllDrones = "drone_*";
 
 /// Wakes a node's loop when any of its readers received something.
 class Notifier {
@@ -70,16 +82,23 @@ class Participant {
   Participant& operator=(const Participant&) = delete;
 
   eprosima::fastdds::dds::DomainParticipant* get() const { return participant_; }
-  eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
-  eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
+  /// The publisher / subscriber of `partition` ("" = the default partition), made on first use.
+  eprosima::fastdds::dds::Publisher* publisher(const std::string& partition = "");
+  eprosima::fastdds::dds::Subscriber* subscriber(const std::string& partition = "");
   /// The topic `name` of type PubSub, registering the type on first use.
   template <typename PubSub>
   eprosima::fastdds::dds::Topic* TopicFor(const std::string& name);
 
+  /// Which drone's partition the writer `publication` is in: N for "drone_N", 0 for a writer of
+  /// this participant, −1 when unknown (not discovered, or in no drone partition).
+  int WriterDrone(const eprosima::fastdds::dds::InstanceHandle_t& publication) const;
+
  private:
+  class Discovery;
+  std::unique_ptr<Discovery> discovery_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
-  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
-  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, eprosima::fastdds::dds::Publisher*> publishers_;
+  std::map<std::string, eprosima::fastdds::dds::Subscriber*> subscribers_;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
 };
 
@@ -88,7 +107,7 @@ template <typename PubSub>
 class Writer : public eprosima::fastdds::dds::DataWriterListener {
  public:
   using Msg = typename PubSub::type;
-  Writer(Participant& p, const std::string& topic, const TopicQos& qos);
+  Writer(Participant& p, const std::string& topic, const TopicQos& qos, const std::string& partition = "");
   ~Writer() override;
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
@@ -106,6 +125,7 @@ class Writer : public eprosima::fastdds::dds::DataWriterListener {
 
  private:
   Participant& participant_;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
   std::atomic<int> matched_{0};
 };
@@ -119,6 +139,8 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   struct Sample {
     Msg msg;
     eprosima::fastdds::dds::InstanceHandle_t publication;
+    int writer_drone = -1;  ///< Participant::WriterDrone of the publication (per-drone readers)
+    std::chrono::steady_clock::time_point received{};
   };
   /// Liveliness lost for writer `publication`.
   struct LivelinessEvent {
@@ -126,15 +148,19 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
     bool alive;
   };
 
-  Reader(Participant& p, const std::string& topic, const TopicQos& qos, Notifier* notifier);
+  /// `partition`: kAllDrones makes a per-drone reader (samples carry writer_drone).
+  Reader(Participant& p, const std::string& topic, const TopicQos& qos, Notifier* notifier,
+         const std::string& partition = "");
   ~Reader() override;
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
 
-  /// Moves every queued sample out, oldest first.
+  /// Moves every queued sample out, oldest first. A per-drone reader holds back, for up to a
+  /// second, samples of a writer whose discovery data (its partition) has not been seen yet.
   std::vector<Sample> Drain();
   std::vector<LivelinessEvent> DrainLiveliness();
   int matched() const { return matched_.load(); }
+  bool per_drone() const { return per_drone_; }
 
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override;
   void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
@@ -148,6 +174,8 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
  private:
   Participant& participant_;
   Notifier* notifier_;
+  bool per_drone_ = false;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   std::mutex mutex_;
   std::deque<Sample> mailbox_;

@@ -27,16 +27,20 @@ eprosima::fastdds::dds::Topic* Participant::TopicFor(const std::string& name) {
 }
 
 template <typename PubSub>
-Writer<PubSub>::Writer(Participant& p, const std::string& topic, const TopicQos& qos)
-    : participant_(p) {
-  writer_ = p.publisher()->create_datawriter(p.TopicFor<PubSub>(topic), detail::WriterQos(qos), this);
-  if (writer_ == nullptr) throw std::runtime_error("cannot create DDS writer on " + topic);
+Writer<PubSub>::Writer(Participant& p, const std::string& topic, const TopicQos& qos, const std::string& partition)
+    : participant_(p), publisher_(p.publisher(partition)) {
+  writer_ = publisher_->create_datawriter(p.TopicFor<PubSub>(topic), detail::WriterQos(qos), this);
+  if (writer_ == nullptr) {
+    throw std::runtime_error("cannot create DDS writer on " + topic +
+                             (partition.empty() ? "" : " in partition " + partition) +
+                             " (with --secure: not granted by this identity's permissions)");
+  }
 }
 
 template <typename PubSub>
 Writer<PubSub>::~Writer() {
   writer_->set_listener(nullptr);
-  participant_.publisher()->delete_datawriter(writer_);
+  publisher_->delete_datawriter(writer_);
 }
 
 template <typename PubSub>
@@ -47,16 +51,19 @@ bool Writer<PubSub>::WaitForAcks(std::chrono::milliseconds timeout) {
 
 template <typename PubSub>
 Reader<PubSub>::Reader(Participant& p, const std::string& topic, const TopicQos& qos,
-                       Notifier* notifier)
-    : participant_(p), notifier_(notifier) {
-  reader_ = p.subscriber()->create_datareader(p.TopicFor<PubSub>(topic), detail::ReaderQos(qos), this);
-  if (reader_ == nullptr) throw std::runtime_error("cannot create DDS reader on " + topic);
+                       Notifier* notifier, const std::string& partition)
+    : participant_(p), notifier_(notifier), per_drone_(partition == kAllDrones), subscriber_(p.subscriber(partition)) {
+  reader_ = subscriber_->create_datareader(p.TopicFor<PubSub>(topic), detail::ReaderQos(qos), this);
+  if (reader_ == nullptr) {
+    throw std::runtime_error("cannot create DDS reader on " + topic +
+                             " (with --secure: not granted by this identity's permissions)");
+  }
 }
 
 template <typename PubSub>
 Reader<PubSub>::~Reader() {
   reader_->set_listener(nullptr);
-  participant_.subscriber()->delete_datareader(reader_);
+  subscriber_->delete_datareader(reader_);
 }
 
 template <typename PubSub>
@@ -68,6 +75,7 @@ void Reader<PubSub>::on_data_available(eprosima::fastdds::dds::DataReader* reade
          eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
     if (!info.valid_data) continue;
     s.publication = info.publication_handle;
+    s.received = std::chrono::steady_clock::now();
     std::lock_guard<std::mutex> lock(mutex_);
     mailbox_.push_back(s);
     any = true;
@@ -88,9 +96,23 @@ void Reader<PubSub>::on_liveliness_changed(eprosima::fastdds::dds::DataReader*,
 template <typename PubSub>
 std::vector<typename Reader<PubSub>::Sample> Reader<PubSub>::Drain() {
   std::lock_guard<std::mutex> lock(mutex_);
-  std::vector<Sample> out(std::make_move_iterator(mailbox_.begin()),
-                          std::make_move_iterator(mailbox_.end()));
-  mailbox_.clear();
+  std::vector<Sample> out;
+  if (!per_drone_) {
+    out.assign(std::make_move_iterator(mailbox_.begin()), std::make_move_iterator(mailbox_.end()));
+    mailbox_.clear();
+    return out;
+  }
+  const auto now = std::chrono::steady_clock::now();
+  std::deque<Sample> held;
+  for (Sample& s : mailbox_) {
+    s.writer_drone = participant_.WriterDrone(s.publication);
+    if (s.writer_drone < 0 && now - s.received < std::chrono::seconds(1)) {
+      held.push_back(std::move(s));
+    } else {
+      out.push_back(std::move(s));
+    }
+  }
+  mailbox_.swap(held);
   return out;
 }
 

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
                  "fault injection: SIGKILL the simulator at T s; it is restarted from its checkpoint");
   vantage::dds::AddDdsOptions(app, &opt.domain_id, &opt.transport, "DDS domain id (default: the scenario's)");
   if (const auto rc = process::ParseCommandLine(app, argc, argv)) return *rc;
+  if (opt.transport.identity.empty()) opt.transport.identity = "launcher";
   opt.plots = !no_plots;
   try {
     using Action = config::FaultSpec::Action;

@@ -229,10 +229,14 @@ TEST(Launch, HostileSamplesAreDroppedAndTheMissionIsUnharmed) {
                             mp + ".out");
   {
     vantage::dds::Participant rogue(domain, "rogue");
+    // In drone 1's partition, which without --secure anyone may claim: what it says for other
+    // drones must still be refused.
     vantage::dds::Writer<vantage::msg::AgentStatePubSubType> states(rogue, vantage::dds::topic::kAgentState,
-                                                                    vantage::dds::qos::AgentState());
+                                                                    vantage::dds::qos::AgentState(),
+                                                                    vantage::dds::DronePartition(1));
     vantage::dds::Writer<vantage::msg::VelocityCmdPubSubType> cmds(rogue, vantage::dds::topic::kVelocityCmd,
-                                                                   vantage::dds::qos::Lockstep());
+                                                                   vantage::dds::qos::Lockstep(),
+                                                                   vantage::dds::DronePartition(1));
     vantage::dds::Writer<vantage::msg::PosePubSubType> poses(rogue, vantage::dds::topic::kPose,
                                                              vantage::dds::qos::Lockstep());
     vantage::dds::Writer<vantage::msg::ImportancePatchPubSubType> patches(
@@ -253,6 +257,11 @@ TEST(Launch, HostileSamplesAreDroppedAndTheMissionIsUnharmed) {
       cmds.Write(vantage::dds::ToMsg(c));
       c = {3, 10, {INFINITY, 0.0}, 0.0};
       cmds.Write(vantage::dds::ToMsg(c));
+      c = {3, 10, {0.1, 0.1}, 0.0};  // well-formed, but drone 3's command from drone 1's partition
+      cmds.Write(vantage::dds::ToMsg(c));
+      st.drone_id = 2;  // well-formed, but drone 2's state from drone 1's partition
+      st.p = {0.0, 0.0};
+      states.Write(vantage::dds::ToMsg(st));
       poses.Write(vantage::dds::ToMsg(vantage::dds::PoseData{1, 3, {1e9, 0.0}, 1.0}));  // out of range
       vantage::dds::PatchData pd;
       pd.drone_id = 2;
@@ -260,7 +269,7 @@ TEST(Launch, HostileSamplesAreDroppedAndTheMissionIsUnharmed) {
       pd.patch.window = {90, 90, 200, 200};  // outside the grid
       pd.patch.values.assign(50, 1.0);
       patches.Write(vantage::dds::ToMsg(pd));
-      sent += 6;
+      sent += 8;
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     EXPECT_GT(sent, 100);
@@ -282,6 +291,8 @@ TEST(Launch, HostileSamplesAreDroppedAndTheMissionIsUnharmed) {
   EXPECT_NE(logs.find("dropped a sample on vantage/velocity_cmd"), std::string::npos);
   EXPECT_NE(logs.find("dropped a sample on vantage/importance_patch"), std::string::npos);
   EXPECT_NE(logs.find("dropped a sample on vantage/pose"), std::string::npos);
+  EXPECT_NE(logs.find("drone_id 3 from a writer of drone_1"), std::string::npos);
+  EXPECT_NE(logs.find("drone_id 2 from a writer of drone_1"), std::string::npos);
   fs::remove_all(mp);
   fs::remove_all(ip);
 }
@@ -484,6 +495,62 @@ TEST(Launch, AgentsStartedFirstWaitForTheOthersAndNoTickIsLost) {
   EXPECT_EQ(Column(Slurp(dir + "/metrics.csv"), "J").size(), 400u);
   fs::remove_all(dir);
   fs::remove_all(ip);
+}
+
+// DDS Security (DESIGN.md): a secure mission completes; a participant without a certificate,
+// and one with a certificate from another CA, can neither read poses nor move any drone; a
+// holder of agent 2's identity may not write in drone 3's partition, and what it says for
+// drone 3 in its own is dropped. The run is, to the byte, the in-process one. The intruders
+// are processes of their own (one process holding two PKIs confuses Fast DDS's plugins).
+TEST(Launch, SecureMissionCompletesAndIntrudersCanNeitherReadNorSteer) {
+  const std::string mp = TempDir("secure_mp"), ip = TempDir("secure_ip");
+  const std::string pki = TempDir("pki"), rogue_pki = TempDir("rogue_pki");
+  const std::string make = std::string(VANTAGE_SOURCE_DIR) + "/deploy/pki/make_pki.sh";
+  ASSERT_EQ(std::system((make + " " + pki + " 3 > /dev/null").c_str()), 0);
+  ASSERT_EQ(std::system((make + " " + rogue_pki + " 3 --ca-name 'rogue CA' > /dev/null").c_str()), 0);
+  const std::string domain = std::to_string(Domain(12));
+  const std::string duration = "time.duration_s=150";
+  const std::string intruder = kBin + "/vantage-intruder";
+  const std::vector<Proc> intruders = {
+      Start({intruder, "--domain", domain, "--as", "outsider", "--out", mp + ".none.json"}, mp + ".none.log"),
+      Start({intruder, "--domain", domain, "--as", "outsider", "--secure", rogue_pki, "--identity", "agent_1", "--out",
+             mp + ".rogue.json"},
+            mp + ".rogue.log"),
+      Start({intruder, "--domain", domain, "--as", "impostor", "--secure", pki, "--identity", "agent_2", "--own", "2",
+             "--target", "3", "--out", mp + ".impostor.json"},
+            mp + ".impostor.log"),
+  };
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", domain, "--set", duration,
+                             "--secure", pki, "--no-plots"},
+                            mp + ".out");
+  EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(mp + ".out");
+  for (const Proc& p : intruders) {
+    kill(p.pid, SIGTERM);
+    EXPECT_EQ(Wait(p, std::chrono::seconds(30)), 0) << Slurp(p.out);
+  }
+  for (const char* who : {"none", "rogue"}) {
+    const auto r = nlohmann::json::parse(Slurp(mp + "." + who + ".json"));
+    ASSERT_EQ(r["participant"], "created") << who;
+    EXPECT_GE(r["writers"].get<int>(), 1) << who;
+    EXPECT_GT(r["sent"].get<int>(), 1000) << who;
+    EXPECT_EQ(r["poses_read"], 0) << who << ": an intruder read poses";
+    EXPECT_EQ(r["pose_reader_matched"], 0) << who;
+    EXPECT_EQ(r["command_writers_matched"], 0) << who;
+  }
+  const auto imp = nlohmann::json::parse(Slurp(mp + ".impostor.json"));
+  EXPECT_TRUE(imp["target_partition_refused"].get<bool>()) << imp.dump();
+  EXPECT_GT(imp["command_writers_matched"].get<int>(), 0) << imp.dump();  // it did reach the simulator ...
+  const std::string sim_log = Slurp(mp + "/logs/simulator.log");
+  EXPECT_NE(sim_log.find("drone_id 3 from a writer of drone_2"), std::string::npos) << sim_log;  // ... in vain
+
+  const Proc ref = Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set", duration,
+                          "--no-plots"},
+                         ip + ".out");
+  ASSERT_EQ(Wait(ref, std::chrono::seconds(60)), 0);
+  EXPECT_EQ(Slurp(mp + "/metrics.csv"), Slurp(ip + "/metrics.csv"));
+  const auto summary = nlohmann::json::parse(Slurp(mp + "/summary.json"));
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  for (const auto& d : {mp, ip, pki, rogue_pki}) fs::remove_all(d);
 }
 
 }  // namespace

@@ -1,0 +1,140 @@
+#!/usr/bin/env bash
+# Makes a mission PKI for DDS Security (DESIGN.md, Security): a mission CA, an identity per
+# process, a signed governance file and signed permissions per role.
+#
+#   deploy/pki/make_pki.sh OUT_DIR [AGENTS] [--protect data|full] [--ca-name NAME]
+#
+# OUT_DIR/ca.pem, ca.key          the mission CA (identity CA and permissions CA: ECDSA P-256)
+# OUT_DIR/governance.p7s          domains 0..232: only authenticated participants may join;
+#                                 discovery, liveliness and data encrypted with AES-GCM-GMAC
+#                                 (--protect full: every RTPS message as well, ~2x slower)
+# OUT_DIR/identities/NAME.pem/.key  coordinator, simulator, launcher, agent_1 .. agent_AGENTS
+# OUT_DIR/permissions/NAME.p7s    what each may publish and read (default DENY):
+#   coordinator  publishes mission, importance_patch, coverage_terms, importance_map, metrics,
+#                waypoint; reads pose, observation, clock, every drone's agent_state
+#   simulator    publishes pose, clock, observation; reads mission, waypoint, every drone's
+#                agent_state and velocity_cmd
+#   agent_N      publishes agent_state and velocity_cmd in partition drone_N only; reads
+#                mission, pose, importance_patch, coverage_terms, waypoint, clock and every
+#                drone's agent_state
+#   launcher     reads metrics and clock
+# Keep ca.key off the drones: only this script needs it. Run it again to add agents (it
+# keeps an existing CA unless --new-ca is given).
+set -euo pipefail
+usage() { echo "usage: $0 OUT_DIR [AGENTS] [--protect data|full] [--ca-name NAME] [--new-ca]" >&2; exit 2; }
+[ $# -ge 1 ] || usage
+out=$1; shift
+agents=3
+if [ $# -ge 1 ] && [[ $1 != --* ]]; then agents=$1; shift; fi
+protect=data
+ca_name="vantage mission CA"
+new_ca=0
+while [ $# -gt 0 ]; do
+  case $1 in
+    --protect) protect=${2:-}; shift 2 || usage ;;
+    --ca-name) ca_name=${2:-}; shift 2 || usage ;;
+    --new-ca) new_ca=1; shift ;;
+    *) usage ;;
+  esac
+done
+[[ $agents =~ ^[0-9]+$ ]] && [ "$agents" -ge 1 ] && [ "$agents" -le 1000 ] || { echo "$0: AGENTS: $agents: must be 1..1000" >&2; exit 2; }
+case $protect in data|full) ;; *) echo "$0: --protect: $protect: must be data or full" >&2; exit 2 ;; esac
+command -v openssl >/dev/null || { echo "$0: openssl is needed (apt-get install openssl)" >&2; exit 1; }
+
+mkdir -p "$out/identities" "$out/permissions"
+umask 077
+if [ "$new_ca" = 1 ] || [ ! -f "$out/ca.key" ]; then
+  openssl ecparam -name prime256v1 -genkey -noout -out "$out/ca.key"
+  openssl req -new -x509 -sha256 -key "$out/ca.key" -out "$out/ca.pem" -days 3650 \
+    -subj "/C=ZZ/O=vantage/CN=$ca_name" 2>/dev/null
+fi
+
+sign() {  # sign FILE.xml → FILE.p7s with the mission CA
+  openssl smime -sign -in "$1" -text -out "${1%.xml}.p7s" -signer "$out/ca.pem" -inkey "$out/ca.key"
+}
+
+if [ "$protect" = full ]; then rtps=ENCRYPT; meta=ENCRYPT; else rtps=NONE; meta=NONE; fi
+cat > "$out/governance.xml" <<GOV
+<?xml version="1.0" encoding="UTF-8"?>
+<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+     xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
+  <domain_access_rules>
+    <domain_rule>
+      <domains><id_range><min>0</min><max>232</max></id_range></domains>
+      <allow_unauthenticated_participants>false</allow_unauthenticated_participants>
+      <enable_join_access_control>true</enable_join_access_control>
+      <discovery_protection_kind>ENCRYPT</discovery_protection_kind>
+      <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>
+      <rtps_protection_kind>$rtps</rtps_protection_kind>
+      <topic_access_rules>
+        <topic_rule>
+          <topic_expression>*</topic_expression>
+          <enable_discovery_protection>true</enable_discovery_protection>
+          <enable_liveliness_protection>true</enable_liveliness_protection>
+          <enable_read_access_control>true</enable_read_access_control>
+          <enable_write_access_control>true</enable_write_access_control>
+          <metadata_protection_kind>$meta</metadata_protection_kind>
+          <data_protection_kind>ENCRYPT</data_protection_kind>
+        </topic_rule>
+      </topic_access_rules>
+    </domain_rule>
+  </domain_access_rules>
+</dds>
+GOV
+sign "$out/governance.xml"
+
+topics() { for t in "$@"; do printf '<topic>vantage/%s</topic>' "$t"; done; }
+rule() {  # rule publish|subscribe PARTITION|- TOPIC...
+  local kind=$1 part=$2; shift 2
+  printf '        <%s><topics>%s</topics>' "$kind" "$(topics "$@")"
+  [ "$part" = - ] || printf '<partitions><partition>%s</partition></partitions>' "$part"
+  printf '</%s>\n' "$kind"
+}
+identity() {  # identity NAME RULES...
+  local name=$1 rules=$2
+  if [ ! -f "$out/identities/$name.pem" ] || [ "$new_ca" = 1 ]; then
+    openssl ecparam -name prime256v1 -genkey -noout -out "$out/identities/$name.key"
+    openssl req -new -sha256 -key "$out/identities/$name.key" -out "$out/identities/$name.csr" \
+      -subj "/C=ZZ/O=vantage/CN=$name" 2>/dev/null
+    openssl x509 -req -sha256 -in "$out/identities/$name.csr" -CA "$out/ca.pem" -CAkey "$out/ca.key" \
+      -CAcreateserial -out "$out/identities/$name.pem" -days 3650 2>/dev/null
+    rm -f "$out/identities/$name.csr"
+  fi
+  # subject_name in RFC 2253 order, the reverse of -subj (FASTDDS-NOTES).
+  cat > "$out/permissions/$name.xml" <<PERM
+<?xml version="1.0" encoding="UTF-8"?>
+<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+     xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_permissions.xsd">
+  <permissions>
+    <grant name="$name">
+      <subject_name>CN=$name,O=vantage,C=ZZ</subject_name>
+      <validity><not_before>2020-01-01T00:00:00</not_before><not_after>2040-01-01T00:00:00</not_after></validity>
+      <allow_rule>
+        <domains><id_range><min>0</min><max>232</max></id_range></domains>
+$rules      </allow_rule>
+      <default>DENY</default>
+    </grant>
+  </permissions>
+</dds>
+PERM
+  sign "$out/permissions/$name.xml"
+}
+
+identity coordinator "$(rule publish - mission importance_patch coverage_terms importance_map metrics waypoint
+rule subscribe - pose observation clock
+rule subscribe 'drone_*' agent_state)
+"
+identity simulator "$(rule publish - pose clock observation
+rule subscribe - mission waypoint
+rule subscribe 'drone_*' agent_state velocity_cmd)
+"
+identity launcher "$(rule subscribe - metrics clock)
+"
+for i in $(seq 1 "$agents"); do
+  identity "agent_$i" "$(rule publish "drone_$i" agent_state velocity_cmd
+rule subscribe - mission pose importance_patch coverage_terms waypoint clock
+rule subscribe 'drone_*' agent_state)
+"
+done
+chmod 644 "$out"/ca.pem "$out"/governance.* "$out"/permissions/* "$out"/identities/*.pem
+echo "mission PKI in $out: CA '$ca_name', identities coordinator, simulator, launcher, agent_1..agent_$agents ($protect protection)"
