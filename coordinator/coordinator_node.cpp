@@ -382,6 +382,7 @@ int CoordinatorNode::Run() {
       if (d.tick >= next) poses[d.tick][d.drone_id] = d;
     });
     std::vector<int> lost = alive.Apply(state_reader.DrainLiveliness());
+    live_agents = alive.live_count();  // also when a writer's liveliness came back
     if (in_grace && Clock::now() > grace_end) {
       in_grace = false;
       for (int d : alive.MarkUnseenLost()) lost.push_back(d);

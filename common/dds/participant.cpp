@@ -151,6 +151,7 @@ Participant::Participant(int domain_id, const std::string& name, const Transport
     peers.emplace_back("127.0.0.1");
   } else {
     for (const auto& ip : transport.interfaces) udp->interfaceWhiteList.push_back(ip);
+    udp->interfaceWhiteList.emplace_back("127.0.0.1");  // peers on this host may be sent to as localhost
   }
   pq.transport().user_transports.push_back(udp);
   for (const auto& ip : peers) {

@@ -44,6 +44,7 @@ struct Child {
   bool lost = false;    // an agent that died mid-mission (reported; the mission went on)
   int status = 0;       // wait status once exited
   long max_rss_kb = 0;  // peak resident memory, from wait4
+  std::string host;     // network namespace it runs in (--hosts), empty: this one
 };
 
 std::string Describe(const Child& c) {
@@ -135,6 +136,7 @@ void WriteProcesses(const std::string& dir, const std::vector<Child>& children) 
   nlohmann::json all = nlohmann::json::array();
   for (const Child& c : children) {
     all.push_back({{"role", c.role},
+                   {"host", c.host.empty() ? "local" : c.host},
                    {"pid", c.pid},
                    {"exit", Describe(c)},
                    {"ok", ExitedOk(c)},
@@ -344,8 +346,34 @@ int Launch(const LaunchOptions& options) {
       return process::kExitFailure;
     }
   }
+  // --hosts: where each process runs (simulated hosts, deploy/netns/hosts.sh): the simulator on
+  // the first, the coordinator on the second, agent i on host (i + 1) mod H + 1, each bound to
+  // its host's address. Without it, everything runs here with the launcher's interfaces.
+  std::string ip_tool;
+  if (!options.hosts.empty()) {
+    for (const char* c : {"/usr/sbin/ip", "/sbin/ip", "/usr/bin/ip", "/bin/ip"}) {
+      if (access(c, X_OK) == 0) {
+        ip_tool = c;
+        break;
+      }
+    }
+    if (ip_tool.empty()) {
+      Say("--hosts needs the ip tool (apt-get install iproute2)");
+      return process::kExitFailure;
+    }
+  }
+  auto host_of = [&](const std::string& role) -> const LaunchOptions::Host* {
+    const int h = static_cast<int>(options.hosts.size());
+    if (h == 0) return nullptr;
+    if (role == "simulator") return &options.hosts[0];
+    if (role == "coordinator") return &options.hosts[std::min(1, h - 1)];
+    const int i = std::stoi(role.substr(6));
+    return &options.hosts[static_cast<std::size_t>((i + 1) % h)];
+  };
   std::vector<std::string> net;
-  for (const auto& ip : options.transport.interfaces) net.insert(net.end(), {"--dds-interface", ip});
+  if (options.hosts.empty()) {
+    for (const auto& ip : options.transport.interfaces) net.insert(net.end(), {"--dds-interface", ip});
+  }
   for (const auto& ip : options.transport.peers) net.insert(net.end(), {"--dds-peer", ip});
   if (options.transport.shared_memory) net.emplace_back("--dds-shm");
   if (!options.transport.pki_dir.empty()) net.insert(net.end(), {"--secure", options.transport.pki_dir});
@@ -364,18 +392,24 @@ int Launch(const LaunchOptions& options) {
   // role: "coordinator", "simulator" or "agent N"; resume: restart from the checkpoint.
   auto spawn = [&](const std::string& role, bool resume) {
     std::vector<std::string> a;
+    const LaunchOptions::Host* host = host_of(role);
+    if (host != nullptr) a = {ip_tool, "netns", "exec", host->netns};
     std::string log = role == "coordinator" || role == "simulator" ? role : "agent_" + role.substr(6);
     if (const int before = starts[role]++; before > 0) log += ".restart" + std::to_string(before);
+    std::vector<std::string> cmd;
     if (role == "coordinator") {
-      a = {bin + "/vantage-coordinator", "--scenario", effective, "--out", dir, "--domain", dom};
+      cmd = {bin + "/vantage-coordinator", "--scenario", effective, "--out", dir, "--domain", dom};
     } else if (role == "simulator") {
-      a = {bin + "/vantage-simulator", "--domain", dom, "--mission-timeout", timeout, "--state-dir", dir + "/state"};
+      cmd = {bin + "/vantage-simulator", "--domain", dom, "--mission-timeout", timeout, "--state-dir", dir + "/state"};
     } else {
-      a = {bin + "/vantage-agent", "--id", role.substr(6), "--domain", dom, "--mission-timeout", timeout};
+      cmd = {bin + "/vantage-agent", "--id", role.substr(6), "--domain", dom, "--mission-timeout", timeout};
     }
+    a.insert(a.end(), cmd.begin(), cmd.end());
     if (resume) a.push_back("--resume");
     a.insert(a.end(), net.begin(), net.end());
+    if (host != nullptr) a.insert(a.end(), {"--dds-interface", host->ip});
     children.push_back(Spawn(role, a, dir + "/logs/" + log + ".log"));
+    if (host != nullptr) children.back().host = host->netns;
     return children.back().pid;
   };
   try {

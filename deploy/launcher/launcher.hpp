@@ -30,6 +30,12 @@ struct LaunchOptions {
   bool in_process = false;
   bool plots = true;
   dds::TransportOptions transport;
+  /// Simulated hosts (network namespaces, deploy/netns/hosts.sh) to spread the processes over.
+  struct Host {
+    std::string netns;
+    std::string ip;
+  };
+  std::vector<Host> hosts;
   /// Fault injection from the command line, merged with the scenario's `faults:` (FaultSpec).
   std::vector<config::FaultSpec> faults;
 };

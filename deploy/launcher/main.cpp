@@ -23,6 +23,11 @@ int main(int argc, char** argv) {
                  "fault injection: SIGKILL the coordinator at T s; it is restarted from its checkpoint");
   app.add_option("--kill-simulator", simulator_kills,
                  "fault injection: SIGKILL the simulator at T s; it is restarted from its checkpoint");
+  std::vector<std::string> hosts;
+  app.add_option("--hosts", hosts,
+                 "run the processes in these network namespaces, NS=IP each (simulator on the first, coordinator on "
+                 "the second, agents round-robin; see deploy/netns/)")
+      ->delimiter(',');
   vantage::dds::AddDdsOptions(app, &opt.domain_id, &opt.transport, "DDS domain id (default: the scenario's)");
   if (const auto rc = process::ParseCommandLine(app, argc, argv)) return *rc;
   if (opt.transport.identity.empty()) opt.transport.identity = "launcher";
@@ -38,6 +43,14 @@ int main(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "vantage-launch: %s\n", e.what());
     return process::kExitBadInput;
+  }
+  for (const auto& h : hosts) {
+    const auto eq = h.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == h.size()) {
+      std::fprintf(stderr, "vantage-launch: --hosts %s: expected NETNS=IP, e.g. vt-h1=10.77.0.11\n", h.c_str());
+      return process::kExitBadInput;
+    }
+    opt.hosts.push_back({h.substr(0, eq), h.substr(eq + 1)});
   }
   process::InstallStopHandler();
   try {

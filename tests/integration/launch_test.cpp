@@ -12,6 +12,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <set>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -551,6 +552,73 @@ TEST(Launch, SecureMissionCompletesAndIntrudersCanNeitherReadNorSteer) {
   const auto summary = nlohmann::json::parse(Slurp(mp + "/summary.json"));
   EXPECT_TRUE(summary["completed"].get<bool>());
   for (const auto& d : {mp, ip, pki, rogue_pki}) fs::remove_all(d);
+}
+
+// Simulated hosts (deploy/netns): network namespaces this test's script makes and removes.
+bool CanMakeNamespaces() {
+  if (geteuid() != 0) return false;
+  const std::string probe = "vp" + std::to_string(getpid() % 100000);
+  if (std::system(("ip netns add " + probe + " 2>/dev/null").c_str()) != 0) return false;
+  return std::system(("ip netns del " + probe).c_str()) == 0;
+}
+
+// Runs deploy/netns/run_multihost.sh with `args`; returns the summary (checks the exit code).
+nlohmann::json RunMultihost(const std::string& dir, const std::vector<std::string>& args) {
+  std::vector<std::string> a = {"/bin/bash", std::string(VANTAGE_SOURCE_DIR) + "/deploy/netns/run_multihost.sh",
+                                "--out", dir};
+  a.insert(a.end(), args.begin(), args.end());
+  const Proc p = Start(a, dir + ".out");
+  EXPECT_EQ(Wait(p, std::chrono::seconds(180)), 0) << Slurp(dir + ".out");
+  return nlohmann::json::parse(Slurp(dir + "/summary.json"));
+}
+
+TEST(Multihost, PaperScenarioAcrossThreeHostsWithMulticastAndWithADiscoveryServer) {
+  if (!CanMakeNamespaces()) GTEST_SKIP() << "needs root and ip netns (network namespaces)";
+  const std::string ip = TempDir("mh_ip");
+  const Proc ref = Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set",
+                          "time.duration_s=60", "--no-plots"},
+                         ip + ".out");
+  ASSERT_EQ(Wait(ref, std::chrono::seconds(60)), 0);
+  const std::string expect = Slurp(ip + "/metrics.csv");
+  int offset = 13;
+  for (const bool server : {false, true}) {
+    const std::string dir = TempDir(server ? "mh_ds" : "mh_mc");
+    std::vector<std::string> args;
+    if (server) args.push_back("--discovery-server");
+    args.insert(args.end(), {"--", "--set", "time.duration_s=60", "--no-plots", "--domain", std::to_string(Domain(offset++))});
+    const auto summary = RunMultihost(dir, args);
+    EXPECT_TRUE(summary["completed"].get<bool>());
+    EXPECT_EQ(Slurp(dir + "/metrics.csv"), expect) << (server ? "discovery server" : "multicast");
+    const auto procs = nlohmann::json::parse(Slurp(dir + "/processes.json"));
+    std::set<std::string> hosts;
+    for (const auto& p : procs) hosts.insert(p["host"].get<std::string>());
+    EXPECT_EQ(hosts.size(), 3u) << procs.dump(2);  // really spread over three hosts
+    if (server) {
+      EXPECT_NE(Slurp(dir + ".out").find("discovery server on"), std::string::npos);
+    }
+    fs::remove_all(dir);
+  }
+  fs::remove_all(ip);
+}
+
+// Host 3 (agent 1's) loses its link for 3 s, longer than the liveliness lease: agent 1 is
+// dropped, and when the cable is back it rejoins; the mission completes with all three.
+TEST(Multihost, ACutLinkDropsTheHostsAgentUntilItIsBack) {
+  if (!CanMakeNamespaces()) GTEST_SKIP() << "needs root and ip netns (network namespaces)";
+  const std::string dir = TempDir("mh_cut");
+  const auto summary = RunMultihost(dir, {"--cut-link", "3@2.5:3", "--", "--set", "time.duration_s=300",
+                                          "--no-plots", "--domain", std::to_string(Domain(15))});
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  ASSERT_GE(summary["faults"].size(), 2u) << summary.dump(2);
+  EXPECT_EQ(summary["faults"][0]["kind"], "agent_lost");
+  EXPECT_EQ(summary["faults"][0]["drone"], 1);
+  bool rejoined = false;
+  for (const auto& f : summary["faults"]) rejoined = rejoined || (f["kind"] == "agent_rejoined" && f["drone"] == 1);
+  EXPECT_TRUE(rejoined) << summary.dump(2);
+  const std::string csv = Slurp(dir + "/metrics.csv");
+  for (const char* col : {"live_1", "live_2", "live_3"}) EXPECT_EQ(Column(csv, col).back(), 1.0) << col;
+  EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 0.005);
+  fs::remove_all(dir);
 }
 
 }  // namespace
