@@ -25,14 +25,14 @@ int AgentNode::Run() {
   dds::Participant participant(options_.domain_id, "vantage-agent-" + std::to_string(id),
                                options_.transport);
   dds::Notifier notifier;
-  dds::Reader<msg::PosePubSubType> pose_reader(participant, dds::topic::kPose, dds::qos::Lockstep(),
-                                                &notifier);
+  // What is for this drone alone comes in its partition: nothing of the others' reaches it.
+  const std::string mine = dds::DronePartition(id);
+  dds::Reader<msg::PosePubSubType> pose_reader(participant, dds::topic::kPose, dds::qos::Lockstep(), &notifier,
+                                                mine);
   dds::Reader<msg::ImportancePatchPubSubType> patch_reader(
-      participant, dds::topic::kImportancePatch, dds::qos::Lockstep(), &notifier);
+      participant, dds::topic::kImportancePatch, dds::qos::Lockstep(), &notifier, mine);
   dds::Reader<msg::CoverageTermsPubSubType> terms_reader(participant, dds::topic::kCoverageTerms,
-                                                         dds::qos::Lockstep(), &notifier);
-  dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState,
-                                                       dds::qos::AgentState(), &notifier, dds::kAllDrones);
+                                                         dds::qos::Lockstep(), &notifier, mine);
   // Our own state and command go out in our drone's partition (the only one we may write to).
   dds::Writer<msg::AgentStatePubSubType> state_writer(participant, dds::topic::kAgentState,
                                                        dds::qos::AgentState(), dds::DronePartition(id));
@@ -42,6 +42,11 @@ int AgentNode::Run() {
   const auto mission = dds::WaitForMission(participant, options_.mission_timeout, me, options_.domain_id);
   if (!mission) return process::StopRequested() ? process::kExitStopped : process::kExitTimeout;
   const config::Scenario& s = mission->scenario;
+  // The angle-aware agent learns the others' positions from its pose (the simulator plays the
+  // motion-capture system) and reads agent_state only in its own partition, to see whether the
+  // drone is already flown; the cao agent reads every drone's state (it flies around them).
+  dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState, dds::qos::AgentState(),
+                                                       &notifier, s.mission == "cao" ? dds::kAllDrones : mine);
   if (s.mission == "cao") {
     return RunCaoAgent(id, participant, notifier, pose_reader, state_reader, state_writer, cmd_writer, *mission);
   }
@@ -69,13 +74,10 @@ int AgentNode::Run() {
   state_writer.Write(dds::ToMsg(state));
   spdlog::info("mission '{}': drone {} of {} ready at ({}, {})", s.name, id, n, state.p.x(), state.p.y());
 
-  std::map<std::int64_t, dds::PoseData> poses;               // tick → own pose
-  std::map<int, std::map<std::int64_t, dds::PoseData>> peer_poses;  // drone → tick → pose
+  std::map<std::int64_t, dds::PoseData> poses;               // tick → own pose (and the others')
   std::map<std::int64_t, dds::PatchData> patches;            // tick → patch
   std::map<std::int64_t, core::CoverageTerms> terms;         // tick → terms (exact mode)
   const bool use_terms = s.angle_aware.exact_field && !s.angle_aware.angle_blind;
-  std::map<int, std::map<std::int64_t, core::Vec2>> others;  // drone → tick → position
-  dds::LivenessTracker alive(n);
   std::int64_t k = 0;
   bool published_state = false;
   std::vector<core::Peer> peers;
@@ -88,12 +90,7 @@ int AgentNode::Run() {
     if (process::StopRequested()) return process::kExitStopped;
     // Poses and patches of the other drones are not ours (see the header): skip them.
     dds::DrainValid(pose_reader, limits, drops, dds::topic::kPose, [&](const dds::PoseData& d) {
-      if (d.tick < k) return;
-      if (d.drone_id == id) {
-        poses[d.tick] = d;
-      } else {
-        peer_poses[d.drone_id][d.tick] = d;
-      }
+      if (d.drone_id == id && d.tick >= k) poses[d.tick] = d;
     });
     dds::DrainValid(patch_reader, limits, drops, dds::topic::kImportancePatch, [&](dds::PatchData& d) {
       if (d.drone_id == id && d.tick >= k) patches[d.tick] = std::move(d);
@@ -101,18 +98,7 @@ int AgentNode::Run() {
     dds::DrainValid(terms_reader, limits, drops, dds::topic::kCoverageTerms, [&](const dds::TermsData& d) {
       if (d.drone_id == id && d.tick >= k) terms[d.tick] = d.terms;
     });
-    dds::DrainValidFrom(state_reader, limits, drops, dds::topic::kAgentState,
-                        [&](const dds::AgentStateData& d, const auto& publication) {
-                          if (d.drone_id == id) return;
-                          if (alive.Saw(d.drone_id, publication, d.status == dds::AgentStatus::kDone)) {
-                            spdlog::info("agent {} is back (tick {}): it rejoins when the simulator takes it", d.drone_id, k);
-                          }
-                          if (d.tick >= k) others[d.drone_id][d.tick] = d.p;
-                        });
-    for (int d : alive.Apply(state_reader.DrainLiveliness())) {
-      spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: out of the Voronoi partition, still avoided", d, k);
-    }
-
+    for (auto& sample : state_reader.Drain()) (void)sample;  // our own partition: nothing to act on
     bool progressed = false;
     // Rejoining (a restarted agent, or one the simulator stepped without): the simulator is at
     // the newest tick whose pose takes this drone into the lockstep; start there. In a run
@@ -126,11 +112,9 @@ int AgentNode::Run() {
       poses.erase(poses.begin(), poses.lower_bound(k));
       patches.erase(patches.begin(), patches.lower_bound(k));
       terms.erase(terms.begin(), terms.lower_bound(k));
-      for (auto& [j, m] : others) m.erase(m.begin(), m.lower_bound(k));
-      for (auto& [j, m] : peer_poses) m.erase(m.begin(), m.lower_bound(k));
       progressed = true;
     }
-    // Step 1 of tick k: our pose is here → tell the others where we are.
+    // Step 1 of tick k: our pose is here → tell the coordinator and the simulator where we are.
     if (!published_state) {
       auto pit = poses.find(k);
       if (pit != poses.end() && pit->second.member) {
@@ -147,35 +131,18 @@ int AgentNode::Run() {
         }
       }
     }
-    // Step 2: everyone's state k and our patch are here → u_k.
+    // Step 2: our patch (or the terms) for k is here → u_k. The Voronoi partition is shared
+    // with the drones in the lockstep; every other drone is avoided.
     if (published_state) {
-      bool all = true;
-      peers.clear();
-      obstacles.clear();
-      for (int j = 1; j <= n && all; ++j) {
-        if (j == id) continue;
-        const auto pj = peer_poses.find(j);
-        const auto pose_j = pj == peer_poses.end() ? nullptr : [&]() -> const dds::PoseData* {
-          const auto e = pj->second.find(k);
-          return e == pj->second.end() ? nullptr : &e->second;
-        }();
-        const auto oj = others.find(j);
-        const bool has = oj != others.end() && oj->second.count(k);
-        if (!has && pose_j && (!pose_j->member || !alive.live(j))) {  // lost: its drone hovers
-          obstacles.push_back(pose_j->p);
-          continue;
-        }
-        if (!has) {
-          all = false;
-          break;
-        }
-        const core::Vec2 q = oj->second.at(k);
-        peers.push_back({j, q});
-        obstacles.push_back(q);
-      }
       const auto patch = patches.find(k);
       const auto term = terms.find(k);
-      if (all && (use_terms ? term != terms.end() : patch != patches.end())) {
+      if (use_terms ? term != terms.end() : patch != patches.end()) {
+        peers.clear();
+        obstacles.clear();
+        for (const dds::PoseData::Other& o : poses.at(k).others) {
+          if (o.member) peers.push_back({o.id, o.p});
+          obstacles.push_back(o.p);
+        }
         if (!use_terms && patch->second.stop_tick == k) {  // completion: the mission ends here
           state.status = dds::AgentStatus::kDone;
           state_writer.Write(dds::ToMsg(state));
@@ -204,8 +171,6 @@ int AgentNode::Run() {
         poses.erase(poses.begin(), poses.upper_bound(k));
         patches.erase(patches.begin(), patches.upper_bound(k));
         terms.erase(terms.begin(), terms.upper_bound(k));
-        for (auto& [j, m] : others) m.erase(m.begin(), m.upper_bound(k));
-        for (auto& [j, m] : peer_poses) m.erase(m.begin(), m.upper_bound(k));
         ++k;
         published_state = false;
         progressed = true;
@@ -219,14 +184,12 @@ int AgentNode::Run() {
     if (now - last_progress > stall) {
       spdlog::error("tick {}: nothing arrived for {} s ({}): stopping", k,
                     std::chrono::duration<double>(now - last_progress).count(),
-                    published_state ? "waiting for the other drones' states or the patch"
-                                    : "waiting for the pose");
+                    published_state ? "waiting for the importance patch" : "waiting for the pose");
       return process::kExitTimeout;
     }
     if (now > next_note && now - last_progress > std::chrono::seconds(2)) {
       spdlog::info("tick {}: waiting for {}", k,
-                   published_state ? "the other drones' states and the importance patch"
-                                   : "the simulator's pose");
+                   published_state ? "the importance patch" : "the simulator's pose");
       next_note = now + std::chrono::seconds(2);
     }
     notifier.WaitFor(std::chrono::milliseconds(20));

@@ -58,17 +58,19 @@ int CoordinatorNode::Run() {
   dds::Participant participant(domain, "vantage-coordinator", options_.transport);
   dds::Notifier notifier;
   dds::Writer<msg::MissionPubSubType> mission_writer(participant, dds::topic::kMission, dds::qos::Mission());
-  dds::Writer<msg::ImportancePatchPubSubType> patch_writer(participant, dds::topic::kImportancePatch,
-                                                           dds::qos::Lockstep());
-  dds::Writer<msg::CoverageTermsPubSubType> terms_writer(participant, dds::topic::kCoverageTerms,
-                                                         dds::qos::Lockstep());
+  // Drone i's patch (or terms) goes out in partition drone_i: to agent i only.
+  dds::PerDroneWriter<msg::ImportancePatchPubSubType> patch_writer(participant, dds::topic::kImportancePatch,
+                                                                   dds::qos::Lockstep(), n);
+  dds::PerDroneWriter<msg::CoverageTermsPubSubType> terms_writer(participant, dds::topic::kCoverageTerms,
+                                                                 dds::qos::Lockstep(), n);
   dds::Writer<msg::ImportanceMapPubSubType> map_writer(participant, dds::topic::kImportanceMap,
                                                        dds::qos::ImportanceMap());
   dds::Writer<msg::MetricsPubSubType> metrics_writer(participant, dds::topic::kMetrics, dds::qos::Metrics());
   dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState,
                                                        dds::qos::AgentState(), &notifier, dds::kAllDrones);
   // Poses tell whose camera to wait for at a tick (Pose::member) and where a lost drone hovers.
-  dds::Reader<msg::PosePubSubType> pose_reader(participant, dds::topic::kPose, dds::qos::Lockstep(), &notifier);
+  dds::Reader<msg::PosePubSubType> pose_reader(participant, dds::topic::kPose, dds::qos::Lockstep(), &notifier,
+                                               dds::kAllDrones);
   const dds::Limits limits = dds::LimitsFor(s);
   dds::DropCounter drops("coordinator");
 
@@ -123,7 +125,7 @@ int CoordinatorNode::Run() {
     for (int i = 0; i < n; ++i) {
       dds::PatchData d{i + 1, tick, core.PatchAround(centres[i]), core.CompletionTarget(i + 1, known),
                        stop_tick < K ? stop_tick : -1};
-      if (!patch_writer.Write(dds::ToMsg(d))) {
+      if (!patch_writer.Write(i + 1, dds::ToMsg(d))) {
         spdlog::warn("patch of drone {} for tick {} was refused by Fast DDS", i + 1, tick);
       }
     }
@@ -286,7 +288,7 @@ int CoordinatorNode::Run() {
     if (replaying) return false;
     if (core.sends_terms()) {  // the agents' step k waits for these
       for (std::size_t l = 0; l < live.size(); ++l)
-        terms_writer.Write(dds::ToMsg(dds::TermsData{live[l].id, k, tick_out.terms[l]}));
+        terms_writer.Write(live[l].id, dds::ToMsg(dds::TermsData{live[l].id, k, tick_out.terms[l]}));
     } else {
       publish_patches(k + 1, p);
     }
@@ -352,7 +354,7 @@ int CoordinatorNode::Run() {
       if (!core.sends_terms()) publish_patches(0, s.angle_aware.starts);
     } else if (core.sends_terms()) {
       for (std::size_t l = 0; l < live.size(); ++l)
-        terms_writer.Write(dds::ToMsg(dds::TermsData{live[l].id, next - 1, tick_out.terms[l]}));
+        terms_writer.Write(live[l].id, dds::ToMsg(dds::TermsData{live[l].id, next - 1, tick_out.terms[l]}));
     } else {
       publish_patches(next, last_p);
     }

@@ -14,7 +14,7 @@ namespace vantage::simulator {
 using Clock = std::chrono::steady_clock;
 
 int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
-                    dds::Writer<msg::ClockPubSubType>& clock_writer, dds::Writer<msg::PosePubSubType>& pose_writer,
+                    dds::Writer<msg::ClockPubSubType>& clock_writer, dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
                     dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
                     dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission) {
   const config::Scenario& s = mission.scenario;
@@ -50,7 +50,7 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
     notifier.WaitFor(std::chrono::milliseconds(50));
   }
   auto publish = [&](std::int64_t k) {
-    for (int i = 0; i < n; ++i) pose_writer.Write(dds::ToMsg(dds::PoseData{i + 1, k, p[i].head<2>(), p[i].z()}));
+    for (int i = 0; i < n; ++i) pose_writer.Write(i + 1, dds::ToMsg(dds::PoseData{i + 1, k, p[i].head<2>(), p[i].z()}));
   };
   std::int64_t k = 0, next_obs = 0, violations = 0;
   publish(0);

@@ -31,7 +31,6 @@ int SimulatorNode::Run() {
   dds::Participant participant(options_.domain_id, "vantage-simulator", options_.transport);
   dds::Notifier notifier;
   dds::Writer<msg::ClockPubSubType> clock_writer(participant, dds::topic::kClock, dds::qos::Clock());
-  dds::Writer<msg::PosePubSubType> pose_writer(participant, dds::topic::kPose, dds::qos::Lockstep());
   dds::Reader<msg::VelocityCmdPubSubType> cmd_reader(participant, dds::topic::kVelocityCmd,
                                                       dds::qos::Lockstep(), &notifier, dds::kAllDrones);
   dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState,
@@ -39,6 +38,10 @@ int SimulatorNode::Run() {
   const auto mission = dds::WaitForMission(participant, options_.mission_timeout, "simulator", options_.domain_id);
   if (!mission) return process::StopRequested() ? process::kExitStopped : process::kExitTimeout;
   const config::Scenario& s = mission->scenario;
+  // Drone i's pose goes out in partition drone_i: it reaches agent i (and the coordinator) only.
+  dds::PerDroneWriter<msg::PosePubSubType> pose_writer(
+      participant, dds::topic::kPose, dds::qos::Lockstep(),
+      s.mission == "cao" ? static_cast<int>(s.cao.starts.size()) : s.drone_count());
   if (s.mission == "cao") {
     if (options_.resume) {
       spdlog::error("--resume: the cao mission has no simulator checkpoint (the angle-aware mission has)");
@@ -146,8 +149,17 @@ int SimulatorNode::Run() {
   // It is fixed when the tick's poses go out (Pose::member) and every other process follows it,
   // so a restarted agent joins everywhere at the same tick.
   auto publish_poses = [&](std::int64_t tick) {
+    dds::PoseData d;
+    d.tick = tick;
+    d.z = z;
     for (int i = 0; i < n; ++i) {
-      if (!pose_writer.Write(dds::ToMsg(dds::PoseData{i + 1, tick, p[i], z, member[i + 1]}))) {
+      d.drone_id = i + 1;
+      d.p = p[i];
+      d.member = member[i + 1];
+      d.others.clear();
+      for (int j = 0; j < n; ++j)
+        if (j != i) d.others.push_back({j + 1, p[j], member[j + 1]});
+      if (!pose_writer.Write(i + 1, dds::ToMsg(d))) {
         spdlog::warn("pose of drone {} for tick {} was refused by Fast DDS", i + 1, tick);
       }
     }

@@ -48,6 +48,12 @@ msg::Pose ToMsg(const PoseData& d) {
   m.y(d.p.y());
   m.z(d.z);
   m.member(d.member);
+  for (const PoseData::Other& o : d.others) {
+    m.others_id().push_back(static_cast<uint16_t>(o.id));
+    m.others_x().push_back(o.p.x());
+    m.others_y().push_back(o.p.y());
+    m.others_member().push_back(o.member);
+  }
   return m;
 }
 
@@ -223,7 +229,27 @@ std::optional<PoseData> FromMsg(const msg::Pose& m, const Limits& lim, std::stri
       !CheckValue(m.z(), lim.reach_m, "z", why)) {
     return std::nullopt;
   }
-  return PoseData{m.drone_id(), m.tick(), {m.x(), m.y()}, m.z(), m.member()};
+  PoseData d{m.drone_id(), m.tick(), {m.x(), m.y()}, m.z(), m.member(), {}};
+  const std::size_t h = m.others_id().size();
+  if (h != m.others_x().size() || h != m.others_y().size() || h != m.others_member().size() ||
+      h >= static_cast<std::size_t>(std::max(lim.drones, 1))) {
+    *why = "others lists of " + std::to_string(h) + "/" + std::to_string(m.others_x().size()) + "/" +
+           std::to_string(m.others_y().size()) + "/" + std::to_string(m.others_member().size()) +
+           " entries (the other drones at most, all the same length)";
+    return std::nullopt;
+  }
+  for (std::size_t i = 0; i < h; ++i) {
+    if (!CheckId(m.others_id()[i], lim, why) || !CheckValue(m.others_x()[i], lim.reach_m, "others_x", why) ||
+        !CheckValue(m.others_y()[i], lim.reach_m, "others_y", why)) {
+      return std::nullopt;
+    }
+    if (m.others_id()[i] == m.drone_id()) {
+      *why = "drone " + std::to_string(m.drone_id()) + " listed among its own others";
+      return std::nullopt;
+    }
+    d.others.push_back({m.others_id()[i], core::Vec2(m.others_x()[i], m.others_y()[i]), m.others_member()[i]});
+  }
+  return d;
 }
 
 std::optional<AgentStateData> FromMsg(const msg::AgentState& m, const Limits& lim, std::string* why) {

@@ -9,6 +9,8 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "common/core/controller.hpp"
 #include "common/core/importance.hpp"
@@ -25,6 +27,14 @@ struct PoseData {
   core::Vec2 p = core::Vec2::Zero();
   double z = 0.0;
   bool member = true;  ///< in the lockstep set at this tick (the simulator waits for its command)
+  /// Every other drone: where it is and whether it is in the lockstep set at this tick.
+  struct Other {
+    int id = 0;
+    core::Vec2 p = core::Vec2::Zero();
+    bool member = true;
+    bool operator==(const Other&) const = default;
+  };
+  std::vector<Other> others{};
 };
 
 struct AgentStateData {

@@ -91,6 +91,18 @@ class Participant::Discovery : public fdds::DomainParticipantListener {
 };
 
 namespace detail {
+namespace {
+// Fast DDS keeps 10 instances per keyed writer or reader by default: a mission of more than
+// ten drones needs one instance per drone (the scenario allows up to 1000).
+void Limits(fdds::ResourceLimitsQosPolicy* r, int depth) {
+  constexpr int kInstances = 1024;
+  r->max_instances = kInstances;
+  r->max_samples_per_instance = depth;
+  r->max_samples = kInstances * depth;
+  r->allocated_samples = std::min(r->max_samples, 64);
+}
+}  // namespace
+
 
 fdds::DataWriterQos WriterQos(const TopicQos& q) {
   fdds::DataWriterQos w = fdds::DATAWRITER_QOS_DEFAULT;
@@ -98,6 +110,7 @@ fdds::DataWriterQos WriterQos(const TopicQos& q) {
   w.durability().kind = q.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   w.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   w.history().depth = q.depth;
+  Limits(&w.resource_limits(), q.depth);
   if (q.liveliness_lease.count() > 0) {
     w.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
     w.liveliness().lease_duration = Duration_t(q.liveliness_lease.count() / 1000.0L);
@@ -114,6 +127,7 @@ fdds::DataReaderQos ReaderQos(const TopicQos& q) {
   r.durability().kind = q.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   r.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   r.history().depth = q.depth;
+  Limits(&r.resource_limits(), q.depth);
   if (q.liveliness_lease.count() > 0) {
     r.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
     r.liveliness().lease_duration = Duration_t(q.liveliness_lease.count() / 1000.0L);

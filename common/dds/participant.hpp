@@ -130,6 +130,29 @@ class Writer : public eprosima::fastdds::dds::DataWriterListener {
   std::atomic<int> matched_{0};
 };
 
+/// One writer per drone, writer i in partition drone_i: a per-drone topic (pose, importance
+/// patch, coverage terms) then reaches only the agent it is for, not every agent.
+template <typename PubSub>
+class PerDroneWriter {
+ public:
+  PerDroneWriter(Participant& p, const std::string& topic, const TopicQos& qos, int drones) {
+    for (int i = 1; i <= drones; ++i) writers_.push_back(std::make_unique<Writer<PubSub>>(p, topic, qos, DronePartition(i)));
+  }
+  /// False when `drone` is not 1..drones or Fast DDS refused the sample.
+  bool Write(int drone, const typename PubSub::type& m) {
+    if (drone < 1 || drone > static_cast<int>(writers_.size())) return false;
+    return writers_[static_cast<std::size_t>(drone - 1)]->Write(m);
+  }
+  bool WaitForAcks(std::chrono::milliseconds timeout) {
+    bool all = true;
+    for (auto& w : writers_) all = w->WaitForAcks(timeout) && all;
+    return all;
+  }
+
+ private:
+  std::vector<std::unique_ptr<Writer<PubSub>>> writers_;
+};
+
 /// A typed DataReader with a mailbox. The listener takes every sample, stamps it with the
 /// publication handle it came from, queues it and notifies; the node drains on its own thread.
 template <typename PubSub>

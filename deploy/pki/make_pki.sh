@@ -10,13 +10,14 @@
 #                                 (--protect full: every RTPS message as well, ~2x slower)
 # OUT_DIR/identities/NAME.pem/.key  coordinator, simulator, launcher, agent_1 .. agent_AGENTS
 # OUT_DIR/permissions/NAME.p7s    what each may publish and read (default DENY):
-#   coordinator  publishes mission, importance_patch, coverage_terms, importance_map, metrics,
-#                waypoint; reads pose, observation, clock, every drone's agent_state
-#   simulator    publishes pose, clock, observation; reads mission, waypoint, every drone's
-#                agent_state and velocity_cmd
+#   coordinator  publishes mission, importance_map, metrics, waypoint, and every drone's
+#                importance_patch and coverage_terms; reads observation, clock, every drone's
+#                agent_state and pose
+#   simulator    publishes clock, observation and every drone's pose; reads mission, waypoint,
+#                every drone's agent_state and velocity_cmd
 #   agent_N      publishes agent_state and velocity_cmd in partition drone_N only; reads
-#                mission, pose, importance_patch, coverage_terms, waypoint, clock and every
-#                drone's agent_state
+#                mission, waypoint, clock, its own drone's pose, importance_patch and
+#                coverage_terms (partition drone_N), and every drone's agent_state
 #   launcher     reads metrics and clock
 # Keep ca.key off the drones: only this script needs it. Run it again to add agents (it
 # keeps an existing CA unless --new-ca is given).
@@ -120,11 +121,13 @@ PERM
   sign "$out/permissions/$name.xml"
 }
 
-identity coordinator "$(rule publish - mission importance_patch coverage_terms importance_map metrics waypoint
-rule subscribe - pose observation clock
-rule subscribe 'drone_*' agent_state)
+identity coordinator "$(rule publish - mission importance_map metrics waypoint
+rule publish 'drone_*' importance_patch coverage_terms
+rule subscribe - observation clock
+rule subscribe 'drone_*' agent_state pose)
 "
-identity simulator "$(rule publish - pose clock observation
+identity simulator "$(rule publish - clock observation
+rule publish 'drone_*' pose
 rule subscribe - mission waypoint
 rule subscribe 'drone_*' agent_state velocity_cmd)
 "
@@ -132,7 +135,8 @@ identity launcher "$(rule subscribe - metrics clock)
 "
 for i in $(seq 1 "$agents"); do
   identity "agent_$i" "$(rule publish "drone_$i" agent_state velocity_cmd
-rule subscribe - mission pose importance_patch coverage_terms waypoint clock
+rule subscribe - mission waypoint clock
+rule subscribe "drone_$i" pose importance_patch coverage_terms
 rule subscribe 'drone_*' agent_state)
 "
 done

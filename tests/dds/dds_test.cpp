@@ -45,12 +45,14 @@ PatchData Patch(int id, std::int64_t tick, core::PsiPatch p) {
 
 TEST(Convert, RoundTripsEveryType) {
   std::string why;
-  const PoseData pose{2, 17, {0.25, -1.5}, 1.0};
+  const PoseData pose{2, 17, {0.25, -1.5}, 1.0, false, {{1, {0.5, 0.25}, true}, {3, {-1.0, 0.75}, false}}};
   const auto p = FromMsg(ToMsg(pose), kLimits, &why);
   ASSERT_TRUE(p) << why;
   EXPECT_EQ(p->drone_id, 2);
   EXPECT_EQ(p->tick, 17);
   EXPECT_EQ(p->p, pose.p);
+  EXPECT_FALSE(p->member);
+  EXPECT_EQ(p->others, pose.others);
 
   AgentStateData st;
   st.drone_id = 3;
@@ -92,6 +94,27 @@ TEST(Convert, RejectsHostileSamplesWithAReason) {
   EXPECT_FALSE(FromMsg(ToMsg(PoseData{1, 101, {0, 0}, 1}), kLimits, &why));
   EXPECT_FALSE(FromMsg(ToMsg(PoseData{1, 1, {NAN, 0}, 1}), kLimits, &why));
   EXPECT_FALSE(FromMsg(ToMsg(PoseData{1, 1, {0, 1e9}, 1}), kLimits, &why));
+  EXPECT_FALSE(FromMsg(ToMsg(PoseData{1, 1, {0, 0}, 1, true, {{9, {0, 0}, true}}}), kLimits, &why));  // no drone 9
+  EXPECT_FALSE(FromMsg(ToMsg(PoseData{1, 1, {0, 0}, 1, true, {{2, {NAN, 0}, true}}}), kLimits, &why));
+  EXPECT_FALSE(FromMsg(ToMsg(PoseData{1, 1, {0, 0}, 1, true, {{1, {0, 0}, true}}}), kLimits, &why));  // itself
+  EXPECT_NE(why.find("among its own others"), std::string::npos);
+  {
+    msg::Pose m = ToMsg(PoseData{1, 1, {0, 0}, 1});
+    m.others_id().push_back(2);  // lists of unequal length
+    EXPECT_FALSE(FromMsg(m, kLimits, &why));
+    EXPECT_NE(why.find("others lists"), std::string::npos);
+    m.others_x().push_back(0.0);
+    m.others_y().push_back(0.0);
+    m.others_member().push_back(true);
+    EXPECT_TRUE(FromMsg(m, kLimits, &why)) << why;
+    for (int i = 0; i < 2; ++i) {  // as many others as drones: oversized
+      m.others_id().push_back(3);
+      m.others_x().push_back(0.0);
+      m.others_y().push_back(0.0);
+      m.others_member().push_back(true);
+    }
+    EXPECT_FALSE(FromMsg(m, kLimits, &why));
+  }
   EXPECT_FALSE(FromMsg(ToMsg(CommandData{1, 1, {INFINITY, 0}}), kLimits, &why));
   EXPECT_FALSE(FromMsg(ToMsg(Patch(1, 1, {{95, 0, 101, 1}, std::vector<double>(6, 1.0)})), kLimits, &why));
   EXPECT_NE(why.find("outside"), std::string::npos);

@@ -32,9 +32,22 @@ const std::string kPaper = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/
 // Offsets 0..19 are this test binary's; the pid keeps concurrent runs apart.
 int Domain(int offset) { return 100 + (getpid() % 6) * 20 + offset; }
 
+// A fresh directory for a test's run; DIR.out files beside it are removed with it at exit.
 std::string TempDir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("vantage_it_" + name + "_" + std::to_string(getpid()));
   fs::remove_all(dir);
+  static std::vector<fs::path> made;
+  if (made.empty()) {
+    std::atexit([] {
+      for (const auto& d : made) {
+        if (fs::exists(d)) continue;  // a failed test's run is kept for a look
+        for (const auto& e : fs::directory_iterator(d.parent_path())) {
+          if (e.path().filename().string().rfind(d.filename().string() + ".", 0) == 0) fs::remove(e.path());
+        }
+      }
+    });
+  }
+  made.push_back(dir);
   return dir.string();
 }
 
@@ -239,9 +252,10 @@ TEST(Launch, HostileSamplesAreDroppedAndTheMissionIsUnharmed) {
                                                                    vantage::dds::qos::Lockstep(),
                                                                    vantage::dds::DronePartition(1));
     vantage::dds::Writer<vantage::msg::PosePubSubType> poses(rogue, vantage::dds::topic::kPose,
-                                                             vantage::dds::qos::Lockstep());
+                                                             vantage::dds::qos::Lockstep(),
+                                                             vantage::dds::DronePartition(1));
     vantage::dds::Writer<vantage::msg::ImportancePatchPubSubType> patches(
-        rogue, vantage::dds::topic::kImportancePatch, vantage::dds::qos::Lockstep());
+        rogue, vantage::dds::topic::kImportancePatch, vantage::dds::qos::Lockstep(), vantage::dds::DronePartition(2));
     // Until the mission is over (or a minute passes), so the flood overlaps the whole run.
     const auto end = Clock::now() + std::chrono::seconds(60);
     int sent = 0, status = 0;
