@@ -174,6 +174,8 @@ int CoordinatorNode::Run() {
   nlohmann::json faults = nlohmann::json::array();
   auto last_progress = Clock::now();
   auto last_metrics = Clock::now();
+  double fold_s = 0.0, fold_max_s = 0.0;  // the coordinator's own work per tick (live ticks)
+  std::int64_t folds = 0;
   auto record_fault = [&](nlohmann::json f) {
     f["wall_time_s"] = process::WallSeconds();
     log->Append(kWalFault, wal::Encoder().PutString(f.dump()));
@@ -198,6 +200,8 @@ int CoordinatorNode::Run() {
                            {"startup_s", std::max(0.0, startup_s)},
                            {"ticks_per_second", loop_s > 0 ? next / loop_s : 0.0},
                            {"dropped_samples", drops.total()},
+                           {"coordinator_tick_ms_mean", folds > 0 ? 1e3 * fold_s / static_cast<double>(folds) : 0.0},
+                           {"coordinator_tick_ms_max", 1e3 * fold_max_s},
                            {"faults", faults}});
     publish_metrics(next, completed ? dds::RunState::kDone : dds::RunState::kAborted,
                     loop_s > 0 ? next / loop_s : 0.0);
@@ -414,7 +418,13 @@ int CoordinatorNode::Run() {
         if (!it->second.count(i)) hover[i] = hovering(i)->p;
       const std::int64_t k = next;
       try {
-        if (fold(it->second, hover)) return process::kExitOk;
+        const auto t0 = Clock::now();
+        const bool ended = fold(it->second, hover);
+        const double took = std::chrono::duration<double>(Clock::now() - t0).count();
+        fold_s += took;
+        fold_max_s = std::max(fold_max_s, took);
+        ++folds;
+        if (ended) return process::kExitOk;
       } catch (const std::exception& e) {  // the log or the run record cannot be written
         spdlog::error("tick {}: {}", k, e.what());
         finish(false, std::string("cannot write the run record: ") + e.what());

@@ -415,7 +415,13 @@ int Launch(const LaunchOptions& options) {
   try {
     spawn("coordinator", false);
     spawn("simulator", false);
-    for (int i = 1; i <= drones; ++i) spawn("agent " + std::to_string(i), false);
+    for (int i = 1; i <= drones; ++i) {
+      // With DDS Security every pair of participants runs a PKI-DH handshake; 35 processes
+      // starting at once on 2 cores made Fast DDS 2.9 give up on some pairs (an agent never
+      // matched). Started 150 ms apart, they all authenticate.
+      if (!options.transport.pki_dir.empty() && i > 1) std::this_thread::sleep_for(std::chrono::milliseconds(150));
+      spawn("agent " + std::to_string(i), false);
+    }
   } catch (const std::exception& e) {
     Say("%s", e.what());
     StopAll(children, std::chrono::milliseconds(2000));
