@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "common/core/cao_flight.hpp"
+#include "common/dds/liveness.hpp"
 #include "common/process.hpp"
 
 namespace vantage::agent {
@@ -43,7 +44,9 @@ int RunCaoAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
 
   std::map<std::int64_t, core::Vec3> poses;
   std::map<int, std::map<std::int64_t, dds::AgentStateData>> others;
-  std::map<int, dds::AgentStateData> finished;  // drones done with the mission
+  std::map<int, dds::AgentStateData> finished;  // drones done with the mission, or lost
+  std::map<int, dds::AgentStateData> last;      // every drone's latest state
+  dds::LivenessTracker alive(n);
   std::optional<dds::WaypointData> wp;
   std::int64_t k = 0, reached = -1, flight_ticks = 0;
   bool published = false;
@@ -58,11 +61,19 @@ int RunCaoAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
     dds::DrainValid(wp_reader, limits, drops, dds::topic::kWaypoint, [&](const dds::WaypointData& d) {
       if (d.drone_id == id && (!wp || d.iteration > wp->iteration)) wp = d;
     });
-    dds::DrainValid(state_reader, limits, drops, dds::topic::kAgentState, [&](const dds::AgentStateData& d) {
-      if (d.drone_id == id) return;
-      if (d.status == dds::AgentStatus::kDone) finished[d.drone_id] = d;  // hovers there for good
-      if (d.tick >= k) others[d.drone_id][d.tick] = d;
-    });
+    dds::DrainValidFrom(state_reader, limits, drops, dds::topic::kAgentState,
+                        [&](const dds::AgentStateData& d, const auto& publication) {
+                          if (d.drone_id == id) return;
+                          alive.Saw(d.drone_id, publication, d.status == dds::AgentStatus::kDone);
+                          last[d.drone_id] = d;
+                          if (d.status == dds::AgentStatus::kDone) finished[d.drone_id] = d;  // hovers there for good
+                          if (d.tick >= k) others[d.drone_id][d.tick] = d;
+                        });
+    for (int d : alive.Apply(state_reader.DrainLiveliness())) {
+      if (finished.count(d) || !last.count(d)) continue;
+      spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its drone hovers; flying around it", d, k);
+      finished[d] = last[d];  // like a finished drone: it stays where it is
+    }
     bool progressed = false;
     if (!published) {
       auto pit = poses.find(k);

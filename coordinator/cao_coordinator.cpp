@@ -8,6 +8,7 @@
 #include "common/cao_inprocess.hpp"
 #include "common/core/visibility.hpp"
 #include "common/dds/convert.hpp"
+#include "common/dds/liveness.hpp"
 #include "common/dds/mission_link.hpp"
 #include "common/process.hpp"
 #include "vantagePubSubTypes.h"
@@ -43,6 +44,12 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
   dds::Writer<msg::MetricsPubSubType> metrics_writer(participant, dds::topic::kMetrics, dds::qos::Metrics());
   dds::Reader<msg::ObservationPubSubType> obs_reader(participant, dds::topic::kObservation, dds::qos::Lockstep(),
                                                       &notifier);
+  // Only to notice a lost agent for the run record: its robot hovers (the simulator sees to it)
+  // and the optimiser goes on with the positions the observations report.
+  dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState, dds::qos::AgentState(),
+                                                       &notifier, dds::kAllDrones);
+  dds::LivenessTracker alive(n);
+  nlohmann::json faults = nlohmann::json::array();
   dds::Limits limits = dds::LimitsFor(s);
   limits.grid_nx = grid.nx();
   limits.grid_ny = grid.ny();
@@ -69,6 +76,17 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
   const auto stall = std::chrono::duration<double>(3 * (s.stall_timeout_s + s.startup_timeout_s));
   while (true) {
     if (process::StopRequested()) return process::kExitStopped;
+    dds::DrainValidFrom(state_reader, limits, drops, dds::topic::kAgentState,
+                        [&](const dds::AgentStateData& st, const auto& publication) {
+                          alive.Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone);
+                        });
+    for (int d : alive.Apply(state_reader.DrainLiveliness())) {
+      spdlog::warn("agent {} lost (liveliness lapsed) at iteration {}: its robot hovers where it is", d, next);
+      faults.push_back({{"kind", "agent_lost"}, {"drone", d}, {"detected_at_iteration", next},
+                        {"wall_time_s", process::WallSeconds()},
+                        {"action", "robot hovers for the rest of the mission; CAO goes on with the measured positions"}});
+      metrics.live_agents = alive.live_count();
+    }
     dds::DrainValid(obs_reader, limits, drops, dds::topic::kObservation, [&](const dds::ObservationData& o) {
       if (o.iteration >= next) obs[o.iteration][o.drone_id] = o;
     });
@@ -87,6 +105,7 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
       }
       const auto step = core.Iterate(X, reports, violations);
       metrics.tick = next;
+      metrics.t_s = static_cast<double>(next);  // fault times (vantage-launch) count iterations here
       metrics.j = core.last_j();
       metrics.j_ratio = core.final_coverage() / 100.0;
       metrics.state = step ? dds::RunState::kRunning : dds::RunState::kDone;
@@ -105,7 +124,8 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
                    {"iteration_ms", 1000.0 * loop_s / std::max<std::int64_t>(1, next - 1)},
                    {"wall_time_s", loop_s},
                    {"startup_s", std::chrono::duration<double>(*first - started).count()},
-                   {"dropped_samples", drops.total()}});
+                   {"dropped_samples", drops.total()},
+                   {"faults", faults}});
       wp_writer.WaitForAcks(std::chrono::milliseconds(3000));
       spdlog::info("cao mission complete: coverage {:.2f} % -> {:.2f} % (ceiling {:.2f} %), {} violations",
                    core.initial_coverage(), core.final_coverage(), 100.0 * ceiling, violations);

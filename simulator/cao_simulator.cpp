@@ -7,6 +7,7 @@
 
 #include "common/cao_inprocess.hpp"
 #include "common/core/visibility.hpp"
+#include "common/dds/liveness.hpp"
 #include "common/process.hpp"
 
 namespace vantage::simulator {
@@ -62,14 +63,27 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
   // Drones that reached their final waypoint hover there for good; the others may get theirs a
   // tick later, so the mission ends when every drone is done, each at its own tick.
   std::set<int> done;
+  // A drone whose agent is lost (liveliness lapsed) hovers where it is from then on, for the
+  // rest of the mission: it counts as standing on every waypoint, and its sensor still reports.
+  dds::LivenessTracker alive(n);
+  std::set<int> lost;
   while (true) {
     if (process::StopRequested()) return process::kExitStopped;
-    dds::DrainValid(state_reader, limits, drops, dds::topic::kAgentState, [&](const dds::AgentStateData& st) {
-      if (st.status == dds::AgentStatus::kDone) done.insert(st.drone_id);
-      if (st.tick >= k) states[st.tick][st.drone_id] = st;
-    });
-    if (static_cast<int>(done.size()) == n) break;
-    const int flying = n - static_cast<int>(done.size());
+    dds::DrainValidFrom(state_reader, limits, drops, dds::topic::kAgentState,
+                        [&](const dds::AgentStateData& st, const auto& publication) {
+                          alive.Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone);
+                          if (lost.count(st.drone_id)) return;  // the cao mission takes no agent back
+                          if (st.status == dds::AgentStatus::kDone) done.insert(st.drone_id);
+                          if (st.tick >= k) states[st.tick][st.drone_id] = st;
+                        });
+    for (int d : alive.Apply(state_reader.DrainLiveliness())) {
+      if (done.count(d)) continue;
+      lost.insert(d);
+      spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its drone hovers there for the rest of the mission", d, k);
+    }
+    if (static_cast<int>(done.size() + lost.size()) == n) break;
+    auto out = [&](int id) { return done.count(id) > 0 || lost.count(id) > 0; };
+    const int flying = n - static_cast<int>(done.size() + lost.size());
     dds::DrainValid(cmd_reader, limits, drops, dds::topic::kVelocityCmd, [&](const dds::CommandData& d) {
       if (d.tick >= k) cmds[d.tick][d.drone_id] = core::Vec3(d.u.x(), d.u.y(), d.uz);
     });
@@ -78,12 +92,12 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
     bool arrived = true;
     if (st != states.end()) {
       for (const auto& [id, a] : st->second) {
-        if (done.count(id)) continue;
+        if (out(id)) continue;
         ++have_states;
         arrived = arrived && a.at_iteration >= next_obs;
       }
     }
-    const bool all_states = have_states == flying;
+    const bool all_states = have_states == flying && flying > 0;
     if (all_states) {
       if (arrived && done.empty()) {  // every drone stands on waypoint next_obs: the sensors report
         for (int i = 0; i < n; ++i) {
@@ -106,11 +120,11 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
     auto cm = cmds.find(k);
     int have_cmds = 0;
     if (cm != cmds.end())
-      for (const auto& [id, u] : cm->second) have_cmds += done.count(id) == 0;
+      for (const auto& [id, u] : cm->second) have_cmds += !out(id);
     if (all_states && have_cmds == flying) {
       core::Configuration after(n);
       for (int i = 0; i < n; ++i) {
-        const bool hover = done.count(i + 1) || !cm->second.count(i + 1);
+        const bool hover = out(i + 1) || !cm->second.count(i + 1);
         after[i] = hover ? p[i] : core::StepKinematics3(p[i], cm->second[i + 1], c.flight.speed_limit_mps, c.flight.dt_s);
       }
       violations += core::CountViolations(truth, cons, p, after);

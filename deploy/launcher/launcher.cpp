@@ -484,7 +484,12 @@ int Launch(const LaunchOptions& options) {
       last_change = Clock::now();
       progress.Show(latest);
     }
-    const double now_t = std::max(latest.t_s, cao ? 0.0 : clock_t);  // cao: iterations, from metrics
+    const double now_t = std::max(latest.t_s, cao ? 0.0 : clock_t);  // cao: CAO iterations, from metrics
+    auto when = [&](double t) {
+      char b[64];
+      std::snprintf(b, sizeof b, cao ? "iteration %.0f" : "t = %.2f s", t);
+      return std::string(b);
+    };
     while (next_fault < faults.size() && now_t >= faults[next_fault].at_s) {  // fault injection
       const config::FaultSpec& f = faults[next_fault++];
       const bool kill = f.action == config::FaultSpec::Action::kKill;
@@ -494,11 +499,10 @@ int Launch(const LaunchOptions& options) {
       Child* c = newest(role);
       std::fprintf(stderr, "\n");
       if (kill && (c == nullptr || !c->running)) {
-        Say("fault injection: %s is not running at t = %s s: nothing to kill", role, std::to_string(now_t));
+        Say("fault injection: %s is not running at %s: nothing to kill", role, when(now_t));
         entry["result"] = "not running";
       } else if (kill) {
-        Say("fault injection: SIGKILL %s at t = %s s", role + " (pid " + std::to_string(c->pid) + ")",
-            std::to_string(now_t));
+        Say("fault injection: SIGKILL %s at %s", role + " (pid " + std::to_string(c->pid) + ")", when(now_t));
         ::kill(c->pid, SIGKILL);
         int st = 0;
         struct rusage ru {};
@@ -514,7 +518,7 @@ int Launch(const LaunchOptions& options) {
           entry["restarted_pid"] = pid;
         }
       } else if (c != nullptr && c->running) {
-        Say("fault injection: %s is still running at t = %s s: not starting a second one", role, std::to_string(now_t));
+        Say("fault injection: %s is still running at %s: not starting a second one", role, when(now_t));
         entry["result"] = "already running";
       } else {
         const pid_t pid = spawn(role, false);
@@ -523,7 +527,7 @@ int Launch(const LaunchOptions& options) {
       }
       close_watch();
       injected_log.push_back(entry);
-      if (kill) {
+      if (kill && !cao) {  // the cao mission's clock is not published per tick
         watched = injected_log.size() - 1;
         last_advance = Clock::now();
         longest_pause_s = 0.0;

@@ -635,4 +635,24 @@ TEST(Multihost, ACutLinkDropsTheHostsAgentUntilItIsBack) {
   fs::remove_all(dir);
 }
 
+// The terrain mission survives a lost agent too: its robot hovers where it was, the others fly
+// around it, and CAO goes on from the positions the observations report.
+TEST(Launch, CaoMissionGoesOnWithoutAKilledAgent) {
+  const std::string dir = TempDir("cao_kill");
+  const std::string scenario = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv1_1.yaml";
+  const Proc launch = Start({kBin + "/vantage-launch", scenario, "--out", dir, "--domain", std::to_string(Domain(16)),
+                             "--set", "run.iterations=120", "--kill-agent", "2@40", "--no-plots"},
+                            dir + ".out");
+  EXPECT_EQ(Wait(launch, std::chrono::seconds(180)), 0) << Slurp(dir + ".out");
+  const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
+  ASSERT_EQ(summary["faults"].size(), 1u) << summary.dump(2);
+  EXPECT_EQ(summary["faults"][0]["kind"], "agent_lost");
+  EXPECT_EQ(summary["faults"][0]["drone"], 2);
+  EXPECT_GE(summary["faults"][0]["detected_at_iteration"].get<int>(), 40);
+  EXPECT_EQ(summary["injected_faults"][0]["mission_saw"], "agent_lost");
+  EXPECT_EQ(summary["constraint_violations"], 0);
+  EXPECT_GT(summary["final_coverage_percent"].get<double>(), summary["initial_coverage_percent"].get<double>());
+  fs::remove_all(dir);
+}
+
 }  // namespace
