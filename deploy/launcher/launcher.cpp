@@ -628,6 +628,10 @@ int Launch(const LaunchOptions& options) {
       const std::string kind = e["action"] == "restart" ? "agent_rejoined"
                                : drone > 0              ? "agent_lost"
                                                         : target + "_restored";
+      if (target == "simulator") {  // the simulator tells no one it is back: the clock ticking again says so
+        e["mission_saw"] = e.contains("lockstep_paused_s") ? "simulator_resumed" : "nothing";
+        continue;
+      }
       if (const nlohmann::json* f = first_after(e, kind, drone)) {
         e["mission_saw"] = kind;
         e["seen_after_s"] = f->value("wall_time_s", 0.0) - e["wall_time_s"].get<double>();

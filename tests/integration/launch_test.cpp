@@ -288,6 +288,7 @@ TEST(Launch, HostileSamplesAreDroppedAndTheMissionIsUnharmed) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     EXPECT_GT(sent, 100);
+    std::printf("hostile samples published into the running mission: %d\n", sent);
     if (!exited) {  // the mission should long be over
       kill(launch.pid, SIGKILL);
       waitpid(launch.pid, nullptr, 0);
