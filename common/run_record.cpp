@@ -51,6 +51,58 @@ RunRecorder::RunRecorder(const std::string& dir, int drones, double j0, bool sha
   csv_ << '\n';
 }
 
+RunRecorder::RunRecorder(const std::string& dir, int drones, double j0, bool share_column,
+                         const nlohmann::json& state)
+    : dir_(dir), drones_(drones), j0_(j0), share_column_(share_column) {
+  const std::string path = dir_ + "/metrics.csv";
+  try {
+    if (state.at("drones").get<int>() != drones_) throw std::invalid_argument("the drone count differs");
+    const auto bytes = state.at("csv_bytes").get<std::uintmax_t>();
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(path, ec);
+    if (ec || size < bytes) {
+      throw std::runtime_error(path + " holds " + std::to_string(ec ? 0 : size) + " bytes, the checkpoint " +
+                               std::to_string(bytes));
+    }
+    rows_ = state.at("rows").get<std::int64_t>();
+    min_sep_ = state.at("min_sep").is_null() ? std::numeric_limits<double>::infinity() : state["min_sep"].get<double>();
+    for (const auto& e : state.at("first_below")) first_below_[e.at(0).get<double>()] = e.at(1).get<double>();
+    relaxed_steps_ = state.at("relaxed_steps").get<std::int64_t>();
+    path_m_ = state.at("path_m").get<std::vector<double>>();
+    reversals_ = state.at("reversals").get<std::vector<std::int64_t>>();
+    for (const auto& p : state.at("last_p")) last_p_.emplace_back(p.at(0).get<double>(), p.at(1).get<double>());
+    for (const auto& u : state.at("last_u")) last_u_.emplace_back(u.at(0).get<double>(), u.at(1).get<double>());
+    snapshots_ = state.at("snapshots");
+    angles_ = state.at("angles");
+    std::filesystem::resize_file(path, bytes);  // only once the whole state has been read
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(std::string("run record checkpoint: ") + e.what());
+  }
+  csv_.open(path, std::ios::out | std::ios::app);
+  if (!csv_) throw std::runtime_error("cannot write " + path);
+}
+
+nlohmann::json RunRecorder::SaveState() {
+  csv_.flush();
+  nlohmann::json first = nlohmann::json::array();
+  for (const auto& [threshold, t] : first_below_) first.push_back({threshold, t});
+  nlohmann::json lp = nlohmann::json::array(), lu = nlohmann::json::array();
+  for (const auto& p : last_p_) lp.push_back({p.x(), p.y()});
+  for (const auto& u : last_u_) lu.push_back({u.x(), u.y()});
+  return {{"drones", drones_},
+          {"csv_bytes", static_cast<std::uintmax_t>(csv_.tellp())},
+          {"rows", rows_},
+          {"min_sep", std::isfinite(min_sep_) ? nlohmann::json(min_sep_) : nlohmann::json()},
+          {"first_below", first},
+          {"relaxed_steps", relaxed_steps_},
+          {"path_m", path_m_},
+          {"reversals", reversals_},
+          {"last_p", lp},
+          {"last_u", lu},
+          {"snapshots", snapshots_},
+          {"angles", angles_}};
+}
+
 void RunRecorder::TrackSeparation(std::span<const core::Vec2> positions) {
   for (std::size_t i = 0; i < positions.size(); ++i) {
     for (std::size_t j = i + 1; j < positions.size(); ++j) {

@@ -50,6 +50,13 @@ class RunRecorder {
   /// Creates `dir` if needed and starts metrics.csv there. Throws std::runtime_error when the
   /// directory or file cannot be written.
   RunRecorder(const std::string& dir, int drones, double j0, bool share_column = false);
+  /// Resumes the record of `dir` from a state SaveState returned: metrics.csv is cut back to
+  /// the rows it had then and appended to. Throws std::runtime_error when the file is shorter
+  /// than the state says or cannot be written, std::invalid_argument for a malformed state.
+  RunRecorder(const std::string& dir, int drones, double j0, bool share_column, const nlohmann::json& state);
+
+  /// Everything needed to resume this record (flushes metrics.csv first).
+  nlohmann::json SaveState();
 
   /// Appends row k (rows must come in tick order).
   void Append(const TickRow& row);

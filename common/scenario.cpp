@@ -523,6 +523,8 @@ Scenario Build(YAML::Node root, const std::string& source) {
   if (!(s.startup_timeout_s > 0.0)) r.Fail("run.startup_timeout_s", Fmt(s.startup_timeout_s), "must be > 0");
   s.stall_timeout_s = r.Number("run.stall_timeout_s", 10.0);
   if (!(s.stall_timeout_s > 0.0)) r.Fail("run.stall_timeout_s", Fmt(s.stall_timeout_s), "must be > 0");
+  s.checkpoint_period_s = r.Number("run.checkpoint_period_s", 5.0);
+  if (!(s.checkpoint_period_s > 0.0)) r.Fail("run.checkpoint_period_s", Fmt(s.checkpoint_period_s), "must be > 0");
   s.faults = ReadFaults(r, s.drone_count());
 
   r.RejectUnknown();

@@ -83,6 +83,7 @@ struct Scenario {
   double map_period_s = 1.0;          ///< importance_map publication period (simulated time)
   double startup_timeout_s = 30.0;    ///< processes must be up and matched within this
   double stall_timeout_s = 10.0;      ///< no tick for this long ends the run
+  double checkpoint_period_s = 5.0;   ///< wall time between the coordinator's snapshots
   std::vector<FaultSpec> faults;      ///< injected by vantage-launch, in time order
 
   int drone_count() const { return static_cast<int>(angle_aware.starts.size()); }

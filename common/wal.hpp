@@ -37,6 +37,16 @@ class Encoder {
     if (!s.empty()) std::memcpy(bytes_.data() + at, s.data(), s.size());
     return *this;
   }
+  /// A length (u64) and the elements, bit for bit.
+  template <typename T>
+  Encoder& PutVector(const std::vector<T>& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    Put(static_cast<std::uint64_t>(v.size()));
+    const std::size_t at = bytes_.size();
+    bytes_.resize(at + v.size() * sizeof(T));
+    if (!v.empty()) std::memcpy(bytes_.data() + at, v.data(), v.size() * sizeof(T));
+    return *this;
+  }
   const std::vector<unsigned char>& bytes() const { return bytes_; }
 
  private:
@@ -62,6 +72,16 @@ class Decoder {
     std::string s(reinterpret_cast<const char*>(bytes_.data() + at_), n);
     at_ += n;
     return s;
+  }
+  template <typename T>
+  std::vector<T> GetVector() {
+    static_assert(std::is_trivially_copyable_v<T>);
+    const auto n = Get<std::uint64_t>();
+    if (n > (bytes_.size() - at_) / sizeof(T)) throw std::runtime_error("write-ahead log record is shorter than its contents");
+    std::vector<T> v(static_cast<std::size_t>(n));
+    if (n > 0) std::memcpy(v.data(), bytes_.data() + at_, static_cast<std::size_t>(n) * sizeof(T));
+    at_ += static_cast<std::size_t>(n) * sizeof(T);
+    return v;
   }
   bool done() const { return at_ == bytes_.size(); }
 

@@ -27,6 +27,7 @@ constexpr std::uint8_t kWalMission = 1;  // mission id, scenario text
 constexpr std::uint8_t kWalStart = 2;    // wall-clock time of tick 0
 constexpr std::uint8_t kWalTick = 3;     // k, n, per drone: has state, p, diagnostics
 constexpr std::uint8_t kWalFault = 4;    // a fault record (JSON)
+constexpr std::uint8_t kWalSnapshot = 9; // coordinator.snap: the whole state (see write_snapshot)
 }  // namespace
 
 CoordinatorNode::CoordinatorNode(const CoordinatorOptions& options) : options_(options) {}
@@ -50,7 +51,7 @@ int CoordinatorNode::Run() {
     spdlog::info("exact mode: building φ over {} cells ({} MB)", cells, cells * 4 / 1000000);
   }
   core::AngleAwareCoordinatorCore core(s.angle_aware, s.angle_points);
-  record::RunRecorder recorder(options_.out_dir, n, core.J0(), s.angle_aware.exact_field);
+  std::optional<record::RunRecorder> recorder;  // made below: fresh, or resumed from a snapshot
   const auto snapshots = mission::SnapshotTicks(s);
   const auto angle_ticks = mission::AngleTicks(s);
   const std::int64_t map_every = std::max<std::int64_t>(1, std::llround(s.map_period_s / dt));
@@ -80,6 +81,9 @@ int CoordinatorNode::Run() {
   // same field, the same run record and the same patches, and goes on from the next tick.
   const std::string state_dir = options_.out_dir + "/state";
   const std::string wal_path = state_dir + "/coordinator.wal";
+  // Every run.checkpoint_period_s of wall time the whole state goes to coordinator.snap (written
+  // aside, then renamed over the old one), so a restart replays only the ticks after it.
+  const std::string snap_path = state_dir + "/coordinator.snap";
   std::string mission_id = s.name + "-" + std::to_string(::getpid()) + "-" +
                            std::to_string(std::chrono::system_clock::now().time_since_epoch().count());
   wal::ReadResult replay;
@@ -103,6 +107,8 @@ int CoordinatorNode::Run() {
     } else {
       log.emplace(wal_path, true);
       log->Append(kWalMission, wal::Encoder().PutString(mission_id).PutString(s.yaml));
+      std::filesystem::remove(snap_path);
+      recorder.emplace(options_.out_dir, n, core.J0(), s.angle_aware.exact_field);
     }
   } catch (const std::exception& e) {
     spdlog::error("coordinator write-ahead log: {}", e.what());
@@ -185,7 +191,7 @@ int CoordinatorNode::Run() {
     const double now = process::WallSeconds();
     const double loop_s = first_tick_wall > 0 ? now - first_tick_wall : 0.0;
     const double startup_s = std::chrono::duration<double>(Clock::now() - started).count() - loop_s;
-    recorder.WriteSummary({{"mode", "multi_process"},
+    recorder->WriteSummary({{"mode", "multi_process"},
                            {"scenario", s.name},
                            {"field", s.angle_aware.exact_field ? "exact" : "compressed"},
                            {"controller", s.angle_aware.angle_blind ? "angle_blind" : "angle_aware"},
@@ -259,18 +265,18 @@ int CoordinatorNode::Run() {
           spdlog::warn("tick {}: drone {} sent no diagnostics for step {}", k, i + 1, k - 1);
         }
       }
-      recorder.Append(pending);
+      recorder->Append(pending);
     }
-    if (snapshots.count(k)) recorder.Snapshot(k, k * dt, core.grid(), core.PsiSnapshot(), p);
-    if (angle_ticks.count(k)) recorder.AngleRecord(k * dt, core.probe());
+    if (snapshots.count(k)) recorder->Snapshot(k, k * dt, core.grid(), core.PsiSnapshot(), p);
+    if (angle_ticks.count(k)) recorder->AngleRecord(k * dt, core.probe());
     if (k == stop_tick) {
-      recorder.Finish(k, k * dt, core.J(), p);
-      if (s.angle_aware.exact_field) recorder.FinalShare(core.Share5dBelow());
+      recorder->Finish(k, k * dt, core.J(), p);
+      if (s.angle_aware.exact_field) recorder->FinalShare(core.Share5dBelow());
       if (maps) publish_map(K);
       finish(true, k < K ? "completion target reached" : "mission complete");
       metrics_writer.WaitForAcks(std::chrono::milliseconds(200));
       spdlog::info("mission complete: J/J0 = {:.4g}, min separation {:.4f} m; run record in {}",
-                   core.J() / core.J0(), recorder.min_separation(), options_.out_dir);
+                   core.J() / core.J0(), recorder->min_separation(), options_.out_dir);
       return true;
     }
     pending.tick = k;
@@ -300,10 +306,115 @@ int CoordinatorNode::Run() {
     return false;
   };
 
+  // The snapshot: everything fold() reads and writes, after tick next − 1.
+  auto write_snapshot = [&]() {
+    wal::Encoder e;
+    e.PutString(mission_id).Put(next).Put(stop_tick).Put(first_tick_wall);
+    core::AngleAwareCoordinatorCore::State st = core.SaveState();
+    e.PutVector(st.psi).PutVector(st.ground).PutVector(st.phi).Put(st.phi_j).Put(st.phi_below).PutVector(st.probe);
+    e.PutString(recorder->SaveState().dump());
+    e.Put(pending.tick).Put(pending.t_s).Put(pending.j).Put(pending.share_5d);
+    for (const record::DroneRow& d : pending.drones) {
+      e.Put(d.p.x()).Put(d.p.y()).Put(d.u.x()).Put(d.u.y()).Put(d.importance).Put(d.slack).Put(d.j_near);
+      e.Put(d.active).Put(static_cast<std::uint8_t>(d.relaxed)).Put(static_cast<std::uint8_t>(d.live));
+    }
+    for (int i = 0; i < n; ++i) e.Put(last_p[i].x()).Put(last_p[i].y()).Put(static_cast<std::uint8_t>(counted[i]));
+    e.Put(static_cast<std::uint64_t>(live.size()));
+    for (const core::Peer& q : live) e.Put(static_cast<std::int32_t>(q.id)).Put(q.p.x()).Put(q.p.y());
+    e.Put(static_cast<std::uint64_t>(tick_out.terms.size()));
+    for (const core::CoverageTerms& t : tick_out.terms) {
+      e.Put(t.xi1.x()).Put(t.xi1.y()).Put(t.xi2).Put(t.I).Put(static_cast<std::int32_t>(t.cells));
+    }
+    {
+      wal::Writer w(snap_path + ".tmp", true);
+      w.Append(kWalSnapshot, e);
+    }
+    std::filesystem::rename(snap_path + ".tmp", snap_path);
+  };
+  // Loads the snapshot into the state above; false (and a warning) when there is none fit to use.
+  auto read_snapshot = [&]() -> bool {
+    if (!std::filesystem::exists(snap_path)) return false;
+    try {
+      const wal::ReadResult r = wal::ReadWal(snap_path);
+      if (r.records.size() != 1 || r.records[0].type != kWalSnapshot) throw std::runtime_error("damaged");
+      wal::Decoder d(r.records[0].payload);
+      if (d.GetString() != mission_id) throw std::runtime_error("from another mission");
+      const auto at = d.Get<std::int64_t>();
+      const auto stop = d.Get<std::int64_t>();
+      const auto first = d.Get<double>();
+      core::AngleAwareCoordinatorCore::State st;
+      st.psi = d.GetVector<double>();
+      st.ground = d.GetVector<double>();
+      st.phi = d.GetVector<float>();
+      st.phi_j = d.Get<double>();
+      st.phi_below = d.Get<std::int64_t>();
+      st.probe = d.GetVector<double>();
+      const nlohmann::json rec = nlohmann::json::parse(d.GetString());
+      record::TickRow row;
+      row.tick = d.Get<std::int64_t>();
+      row.t_s = d.Get<double>();
+      row.j = d.Get<double>();
+      row.share_5d = d.Get<double>();
+      row.drones.resize(n);
+      for (record::DroneRow& q : row.drones) {
+        q.p.x() = d.Get<double>();
+        q.p.y() = d.Get<double>();
+        q.u.x() = d.Get<double>();
+        q.u.y() = d.Get<double>();
+        q.importance = d.Get<double>();
+        q.slack = d.Get<double>();
+        q.j_near = d.Get<double>();
+        q.active = d.Get<std::uint32_t>();
+        q.relaxed = d.Get<std::uint8_t>() != 0;
+        q.live = d.Get<std::uint8_t>() != 0;
+      }
+      std::vector<core::Vec2> lp(n);
+      std::vector<bool> cnt(n);
+      for (int i = 0; i < n; ++i) {
+        lp[i].x() = d.Get<double>();
+        lp[i].y() = d.Get<double>();
+        cnt[i] = d.Get<std::uint8_t>() != 0;
+      }
+      std::vector<core::Peer> lv(d.Get<std::uint64_t>());
+      for (core::Peer& q : lv) {
+        q.id = d.Get<std::int32_t>();
+        q.p.x() = d.Get<double>();
+        q.p.y() = d.Get<double>();
+      }
+      std::vector<core::CoverageTerms> terms(d.Get<std::uint64_t>());
+      for (core::CoverageTerms& t : terms) {
+        t.xi1.x() = d.Get<double>();
+        t.xi1.y() = d.Get<double>();
+        t.xi2 = d.Get<double>();
+        t.I = d.Get<double>();
+        t.cells = d.Get<std::int32_t>();
+      }
+      if (!d.done()) throw std::runtime_error("longer than its contents");
+      core.RestoreState(std::move(st));  // last: nothing is changed by a snapshot that fails above
+      recorder.emplace(options_.out_dir, n, core.J0(), s.angle_aware.exact_field, rec);
+      next = at;
+      stop_tick = stop;
+      first_tick_wall = first;
+      pending = std::move(row);
+      last_p = std::move(lp);
+      counted = std::move(cnt);
+      live = std::move(lv);
+      tick_out.terms = std::move(terms);
+      return true;
+    } catch (const std::exception& e) {
+      spdlog::warn("--resume: not using the snapshot {} ({}): replaying the whole log", snap_path, e.what());
+      core = core::AngleAwareCoordinatorCore(s.angle_aware, s.angle_points);
+      return false;
+    }
+  };
+
   bool in_grace = false;
   auto grace_end = Clock::now();
   if (options_.resume) {
     const auto t0 = Clock::now();
+    const bool from_snapshot = read_snapshot();
+    if (!from_snapshot) recorder.emplace(options_.out_dir, n, core.J0(), s.angle_aware.exact_field);
+    const std::int64_t from = next;
     replaying = true;
     std::int64_t ticks = 0;
     for (std::size_t r = 1; r < replay.records.size(); ++r) {
@@ -315,6 +426,7 @@ int CoordinatorNode::Run() {
         faults.push_back(nlohmann::json::parse(d.GetString()));
       } else if (rec.type == kWalTick) {
         const auto k = d.Get<std::int64_t>();
+        if (k < from) continue;  // in the snapshot already
         if (k != next || d.Get<std::int32_t>() != n) {
           spdlog::error("--resume: {} record {} is for tick {}, expected {}", wal_path, r, k, next);
           return process::kExitFailure;
@@ -347,9 +459,11 @@ int CoordinatorNode::Run() {
     }
     replaying = false;
     const double replay_s = std::chrono::duration<double>(Clock::now() - t0).count();
-    spdlog::info("resumed from {}: {} ticks replayed in {:.3f} s ({} torn bytes dropped); going on at tick {}",
-                 wal_path, ticks, replay_s, replay.ignored_bytes, next);
+    spdlog::info("resumed from {}{}: {} ticks replayed, {:.3f} s in all ({} torn bytes dropped); going on at tick {}",
+                 from_snapshot ? "the snapshot at tick " + std::to_string(from) + " and " : "", wal_path, ticks,
+                 replay_s, replay.ignored_bytes, next);
     record_fault({{"kind", "coordinator_restored"}, {"drone", 0}, {"at_tick", next}, {"at_s", next * dt},
+                  {"snapshot_tick", from_snapshot ? nlohmann::json(from) : nlohmann::json()},
                   {"replayed_ticks", ticks}, {"replay_s", replay_s},
                   {"action", "field and run record rebuilt from the write-ahead log; the lockstep goes on"}});
     replay = {};
@@ -370,6 +484,8 @@ int CoordinatorNode::Run() {
 
   const auto startup = std::chrono::duration<double>(s.startup_timeout_s);
   const auto stall = std::chrono::duration<double>(s.stall_timeout_s);
+  const auto checkpoint_period = std::chrono::duration<double>(s.checkpoint_period_s);
+  auto last_snapshot = Clock::now();
   while (true) {
     if (process::StopRequested()) {
       finish(false, "stopped by signal");
@@ -425,6 +541,10 @@ int CoordinatorNode::Run() {
         fold_max_s = std::max(fold_max_s, took);
         ++folds;
         if (ended) return process::kExitOk;
+        if (Clock::now() - last_snapshot > checkpoint_period) {
+          write_snapshot();
+          last_snapshot = Clock::now();
+        }
       } catch (const std::exception& e) {  // the log or the run record cannot be written
         spdlog::error("tick {}: {}", k, e.what());
         finish(false, std::string("cannot write the run record: ") + e.what());

@@ -111,6 +111,32 @@ std::optional<Vec2> AngleAwareCoordinatorCore::CompletionTarget(int id,
   return own ? own : any;
 }
 
+AngleAwareCoordinatorCore::State AngleAwareCoordinatorCore::SaveState() const {
+  State st;
+  if (psi_) st.psi.assign(psi_->psi().begin(), psi_->psi().end());
+  if (ground_) st.ground.assign(ground_->psi().begin(), ground_->psi().end());
+  if (phi_) {
+    st.phi.assign(phi_->values().begin(), phi_->values().end());
+    st.phi_j = phi_->J();
+    st.phi_below = phi_->below_count();
+  }
+  st.probe.assign(probe_.values().begin(), probe_.values().end());
+  return st;
+}
+
+void AngleAwareCoordinatorCore::RestoreState(State state) {
+  auto fits = [](bool has, std::size_t size, const char* what) {
+    if (has != (size > 0)) throw std::invalid_argument(std::string("checkpoint: ") + what + " does not fit this mission");
+  };
+  fits(psi_.has_value(), state.psi.size(), "the compressed field");
+  fits(ground_.has_value(), state.ground.size(), "the ground field");
+  fits(phi_.has_value(), state.phi.size(), "the exact field");
+  if (psi_) psi_->Restore(std::move(state.psi));
+  if (ground_) ground_->Restore(std::move(state.ground));
+  if (phi_) phi_->Restore(std::move(state.phi), state.phi_j, state.phi_below);
+  probe_.Restore(std::move(state.probe));
+}
+
 double AngleAwareCoordinatorCore::J() const { return phi_ ? phi_->J() : psi_->J(); }
 
 PsiPatch AngleAwareCoordinatorCore::PatchAround(const Vec2& centre) const {

@@ -104,6 +104,20 @@ class AngleAwareCoordinatorCore {
   /// anywhere; nullopt when no cell is left.
   std::optional<Vec2> CompletionTarget(int id, std::span<const Peer> live) const;
 
+  /// Everything Tick changes, for checkpoints: restored into a core built from the same setup,
+  /// the run goes on bit for bit as if it had not stopped.
+  struct State {
+    std::vector<double> psi;     ///< compressed ψ (empty in exact mode)
+    std::vector<double> ground;  ///< angle-blind ground field (else empty)
+    std::vector<float> phi;      ///< exact φ (else empty)
+    double phi_j = 0.0;
+    std::int64_t phi_below = 0;
+    std::vector<double> probe;
+  };
+  State SaveState() const;
+  /// Throws std::invalid_argument when the state does not fit this core's fields.
+  void RestoreState(State state);
+
  private:
   AngleAwareSetup setup_;
   Grid2D grid_;

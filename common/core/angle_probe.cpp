@@ -49,4 +49,15 @@ void AngleProbe::Fold(std::span<const Vec2> cameras, double sigma_m, double delt
   }
 }
 
+void AngleProbe::Restore(std::vector<double> phi) {
+  if (phi.size() != phi_.size()) {
+    throw std::invalid_argument("angle probe checkpoint has " + std::to_string(phi.size()) + " values, expected " +
+                                std::to_string(phi_.size()));
+  }
+  for (double v : phi) {
+    if (!std::isfinite(v) || v < 0.0) throw std::invalid_argument("angle probe checkpoint value is negative or not finite");
+  }
+  phi_ = std::move(phi);
+}
+
 }  // namespace vantage::core

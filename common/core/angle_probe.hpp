@@ -30,6 +30,11 @@ class AngleProbe {
 
   void Fold(std::span<const Vec2> cameras, double sigma_m, double delta, double dt_s);
 
+  /// φ of every tracked cell, for checkpoints; Restore throws std::invalid_argument when the
+  /// size does not match or a value is negative or not finite.
+  std::span<const double> values() const { return phi_; }
+  void Restore(std::vector<double> phi);
+
  private:
   std::size_t Index(int point, int ith, int itv) const {
     return (static_cast<std::size_t>(point) * nth_ + ith) * ntv_ + itv;

@@ -323,4 +323,22 @@ void ExactImportance::Pass(std::span<const Peer> drones, const CoverageParams& p
   }
 }
 
+void ExactImportance::Restore(std::vector<float> phi, double j, std::int64_t below) {
+  if (phi.size() != phi_.size()) {
+    throw std::invalid_argument("exact field checkpoint has " + std::to_string(phi.size()) + " cells, the field " +
+                                std::to_string(phi_.size()));
+  }
+  for (std::size_t k = 0; k < phi.size(); ++k) {
+    if (!std::isfinite(phi[k]) || phi[k] < 0.0f) {
+      throw std::invalid_argument("exact field checkpoint value phi[" + std::to_string(k) + "] is negative or not finite");
+    }
+  }
+  if (!std::isfinite(j) || below < 0 || below > static_cast<std::int64_t>(phi.size())) {
+    throw std::invalid_argument("exact field checkpoint has a bad J or count");
+  }
+  phi_ = std::move(phi);
+  j_ = j;
+  below_ = below;
+}
+
 }  // namespace vantage::core

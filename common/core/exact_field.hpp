@@ -46,6 +46,11 @@ class ExactImportance {
     return phi_[(static_cast<std::size_t>(layer) * field_.ny() + iy) * field_.nx() + ix];
   }
   std::size_t memory_bytes() const { return phi_.size() * sizeof(float); }
+  /// φ over every cell, in storage order (layer, y, x), for checkpoints.
+  std::span<const float> values() const { return phi_; }
+  /// Replaces φ and the tracked J and count (a checkpoint's). Throws std::invalid_argument
+  /// when the size does not match or a value is negative or not finite.
+  void Restore(std::vector<float> phi, double j, std::int64_t below);
 
   /// One tick: terms of (5) for every drone of `drones` (their positions p_k) over its 𝒱_i
   /// within the truncation radius, from φ_k; then φ_{k+1} = φ_k·exp(−δ·dt·max_i h). `terms`

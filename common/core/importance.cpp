@@ -57,26 +57,29 @@ double NegligibleRadius(double sigma_m, double delta, double dt_s) {
 
 CompressedImportance::CompressedImportance(const Grid2D& grid, std::vector<double> psi,
                                            double cell_volume)
-    : grid_(grid), psi_(std::move(psi)), cell_volume_(cell_volume) {
-  if (psi_.size() != static_cast<std::size_t>(grid_.size())) {
-    std::ostringstream os;
-    os << "importance field has " << psi_.size() << " values for a grid of " << grid_.size()
-       << " cells";
-    throw std::invalid_argument(os.str());
-  }
-  for (std::size_t k = 0; k < psi_.size(); ++k) {
-    if (!std::isfinite(psi_[k]) || psi_[k] < 0.0) {
-      std::ostringstream os;
-      os << "importance field value psi[" << k << "] = " << psi_[k]
-         << " must be finite and non-negative";
-      throw std::invalid_argument(os.str());
-    }
-  }
+    : grid_(grid), cell_volume_(cell_volume) {
+  Restore(std::move(psi));
   if (!(cell_volume_ > 0.0) || !std::isfinite(cell_volume_)) {
     std::ostringstream os;
     os << "cell volume " << cell_volume_ << " must be positive and finite";
     throw std::invalid_argument(os.str());
   }
+}
+
+void CompressedImportance::Restore(std::vector<double> psi) {
+  if (psi.size() != static_cast<std::size_t>(grid_.size())) {
+    std::ostringstream os;
+    os << "importance field has " << psi.size() << " values for a grid of " << grid_.size() << " cells";
+    throw std::invalid_argument(os.str());
+  }
+  for (std::size_t k = 0; k < psi.size(); ++k) {
+    if (!std::isfinite(psi[k]) || psi[k] < 0.0) {
+      std::ostringstream os;
+      os << "importance field value psi[" << k << "] = " << psi[k] << " must be finite and non-negative";
+      throw std::invalid_argument(os.str());
+    }
+  }
+  psi_ = std::move(psi);
 }
 
 double CompressedImportance::J() const {

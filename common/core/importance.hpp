@@ -76,6 +76,10 @@ class CompressedImportance {
   /// The values of ψ within `w` (clipped to the grid).
   PsiPatch Cut(const CellWindow& w) const;
 
+  /// Replaces ψ (a checkpoint's). Throws std::invalid_argument when the size does not match
+  /// the grid or a value is negative or not finite.
+  void Restore(std::vector<double> psi);
+
  private:
   Grid2D grid_;
   std::vector<double> psi_;

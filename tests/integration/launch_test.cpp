@@ -465,20 +465,40 @@ TEST(Launch, ARestartedAgentRejoinsFromItsPoseAndIsCountedAgain) {
 
 // The coordinator killed at 15 s and the simulator at 35 s are restarted by the launcher from
 // their write-ahead logs; the run record is byte for byte that of a run without crashes.
+// Two coordinator crashes (one right after the start) and a simulator crash; the second
+// coordinator restart starts from a snapshot and replays only the ticks after it.
 TEST(Launch, KilledCoordinatorAndSimulatorResumeToTheSameRun) {
   const auto [mp, ip] = ProcessesAgainstInProcess(
       "resume", Domain(10),
-      {"time.duration_s=60", "faults=[{at_s: 15, kill: coordinator}, {at_s: 35, kill: simulator}]"});
+      {"time.duration_s=60", "run.checkpoint_period_s=0.05",
+       "faults=[{at_s: 0.5, kill: coordinator}, {at_s: 30, kill: simulator}, {at_s: 45, kill: coordinator}]"});
   EXPECT_TRUE(mp["completed"].get<bool>());
   EXPECT_EQ(mp["final_J_ratio"], ip["final_J_ratio"]);
-  ASSERT_EQ(mp["injected_faults"].size(), 2u) << mp.dump(2);
+  ASSERT_EQ(mp["injected_faults"].size(), 3u) << mp.dump(2);
   EXPECT_EQ(mp["injected_faults"][0]["target"], "coordinator");
   EXPECT_EQ(mp["injected_faults"][0]["mission_saw"], "coordinator_restored");
   EXPECT_GT(mp["injected_faults"][0]["restarted_pid"].get<int>(), 0);
   EXPECT_EQ(mp["injected_faults"][1]["target"], "simulator");
-  ASSERT_GE(mp["faults"].size(), 1u);
-  EXPECT_EQ(mp["faults"][0]["kind"], "coordinator_restored");
-  EXPECT_GE(mp["faults"][0]["replayed_ticks"].get<int>(), 300);  // 15 s at 20 ticks/s
+  EXPECT_EQ(mp["injected_faults"][1]["mission_saw"], "simulator_resumed");
+  ASSERT_EQ(mp["faults"].size(), 2u) << mp.dump(2);
+  for (const auto& f : mp["faults"]) EXPECT_EQ(f["kind"], "coordinator_restored");
+  const auto& second = mp["faults"][1];
+  ASSERT_FALSE(second["snapshot_tick"].is_null()) << second.dump();
+  const auto at = second["at_tick"].get<int>(), snap = second["snapshot_tick"].get<int>();
+  EXPECT_GE(at, 900);  // 45 s at 20 ticks/s
+  EXPECT_EQ(second["replayed_ticks"].get<int>(), at - snap);
+  EXPECT_LT(second["replayed_ticks"].get<int>(), 900);
+}
+
+// The exact field's snapshot (60 MB of φ) restores it too.
+TEST(Launch, ExactModeCoordinatorResumesFromASnapshot) {
+  const auto [mp, ip] = ProcessesAgainstInProcess(
+      "exact_resume", Domain(17),
+      {"field=exact", "time.duration_s=4", "run.checkpoint_period_s=0.2", "faults=[{at_s: 3, kill: coordinator}]"});
+  EXPECT_TRUE(mp["completed"].get<bool>());
+  EXPECT_EQ(mp["share_5d_below_0_1"], ip["share_5d_below_0_1"]);
+  ASSERT_EQ(mp["faults"].size(), 1u) << mp.dump(2);
+  EXPECT_FALSE(mp["faults"][0]["snapshot_tick"].is_null()) << mp.dump(2);
 }
 
 // Agents started first wait for the mission (saying so in their logs); the simulator and then

@@ -1,5 +1,10 @@
 // The paper scenario end to end in one process: the paper's claims as invariants.
 #include "common/inprocess.hpp"
+#include "common/run_record.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
 
 #include <gtest/gtest.h>
 
@@ -97,3 +102,69 @@ TEST(InProcess, PaperScenarioMeetsThePapersClaimsAndIsDeterministic) {
 
 }  // namespace
 }  // namespace vantage::mission
+
+namespace vantage::record {
+namespace {
+
+// The run record resumed from a checkpoint (SaveState) is the record of a run that never
+// stopped, byte for byte: rows appended after the checkpoint and before the crash are cut.
+TEST(RunRecorder, ResumedRecordEqualsTheUninterruptedOne) {
+  const std::string base = (std::filesystem::temp_directory_path() / ("vantage_rec_" + std::to_string(::getpid()))).string();
+  const std::string a_dir = base + "_a", b_dir = base + "_b";
+  auto row = [](std::int64_t k) {
+    TickRow r;
+    r.tick = k;
+    r.t_s = 0.05 * static_cast<double>(k);
+    r.j = 10.0 / (1.0 + 0.1 * static_cast<double>(k));
+    for (int i = 0; i < 2; ++i) {
+      DroneRow d;
+      d.p = {0.01 * static_cast<double>(k) * (i + 1), std::sin(0.1 * static_cast<double>(k) + i)};
+      d.u = {std::cos(0.3 * static_cast<double>(k)), -0.1};  // reverses now and then
+      d.importance = 1.0 / (1.0 + static_cast<double>(k));
+      d.j_near = 0.5;
+      d.relaxed = k % 17 == 0;
+      r.drones.push_back(d);
+    }
+    return r;
+  };
+  const std::vector<core::Vec2> end = {{1.0, 0.0}, {2.0, 0.5}};
+  {
+    RunRecorder a(a_dir, 2, 10.0);
+    for (std::int64_t k = 0; k < 100; ++k) a.Append(row(k));
+    a.Finish(100, 5.0, 0.9, end);
+    a.WriteSummary({{"mode", "test"}});
+  }
+  nlohmann::json state;
+  {
+    RunRecorder b(b_dir, 2, 10.0);
+    for (std::int64_t k = 0; k < 60; ++k) b.Append(row(k));
+    state = b.SaveState();
+    for (std::int64_t k = 60; k < 75; ++k) b.Append(row(k));  // then the process dies
+  }
+  {
+    RunRecorder b(b_dir, 2, 10.0, false, state);
+    for (std::int64_t k = 60; k < 100; ++k) b.Append(row(k));
+    b.Finish(100, 5.0, 0.9, end);
+    b.WriteSummary({{"mode", "test"}});
+  }
+  auto slurp = [](const std::string& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  EXPECT_FALSE(slurp(a_dir + "/metrics.csv").empty());
+  EXPECT_EQ(slurp(a_dir + "/metrics.csv"), slurp(b_dir + "/metrics.csv"));
+  EXPECT_EQ(slurp(a_dir + "/summary.json"), slurp(b_dir + "/summary.json"));
+  nlohmann::json bad = state;
+  bad["csv_bytes"] = 1u << 30;  // more than the file holds
+  EXPECT_THROW(RunRecorder(b_dir, 2, 10.0, false, bad), std::runtime_error);
+  bad = state;
+  bad.erase("path_m");
+  EXPECT_THROW(RunRecorder(b_dir, 2, 10.0, false, bad), std::invalid_argument);
+  std::filesystem::remove_all(a_dir);
+  std::filesystem::remove_all(b_dir);
+}
+
+}  // namespace
+}  // namespace vantage::record
