@@ -17,6 +17,10 @@ inline void AddDdsOptions(CLI::App& app, int* domain_id, TransportOptions* trans
                  "DDS Security on, with the mission PKI in this directory (deploy/pki/make_pki.sh)");
   app.add_option("--identity", transport->identity,
                  "with --secure: the identity to use from the PKI (default: this process's role)");
+  app.add_option("--lease", transport->lease_s,
+                 "participant lease in seconds (default 2): a killed process is noticed within about this long; "
+                 "use the same value for every process of a mission")
+      ->check(CLI::Range(0.2, 3600.0));
   app.add_flag("--dds-shm", transport->shared_memory,
                "add Fast DDS shared memory to UDP (faster on one host; a killed and restarted peer may not match)");
 }

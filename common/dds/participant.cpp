@@ -145,8 +145,12 @@ Participant::Participant(int domain_id, const std::string& name, const Transport
   auto& disc = pq.wire_protocol().builtin.discovery_config;
   // A killed process is noticed within the lease. 1 s gave false losses on this 2-core machine
   // when a peer was SIGKILLed under load (every agent declared lost at once); 2 s did not.
-  disc.leaseDuration = Duration_t(2, 0);
-  disc.leaseDuration_announcementperiod = Duration_t(0, 250'000'000);
+  if (!(transport.lease_s >= 0.2 && transport.lease_s <= 3600.0)) {
+    throw std::invalid_argument("--lease " + std::to_string(transport.lease_s) + ": must be 0.2..3600 s");
+  }
+  disc.leaseDuration = Duration_t(static_cast<long double>(transport.lease_s));
+  disc.leaseDuration_announcementperiod = Duration_t(std::min(0.25L, static_cast<long double>(transport.lease_s) / 8));
+  liveliness_lease_ = std::chrono::milliseconds(static_cast<long>(transport.lease_s * 500.0));
   disc.initial_announcements.count = 5;
   disc.initial_announcements.period = Duration_t(0, 50'000'000);
   pq.transport().use_builtin_transports = false;

@@ -50,6 +50,10 @@ struct TransportOptions {
   /// and permissions in it ("coordinator", "simulator", "launcher", "agent_N").
   std::string pki_dir;
   std::string identity;
+  /// The participant lease (s): a killed process is noticed within about this long. Writers
+  /// with liveliness (agent_state) offer half of it. Every process of a mission must use the
+  /// same value (a reader asking for a shorter lease than a writer offers never matches it).
+  double lease_s = 2.0;
 };
 
 /// The partition of drone N's own writers (agent_state, velocity_cmd) and the pattern that
@@ -89,6 +93,15 @@ class Participant {
   template <typename PubSub>
   eprosima::fastdds::dds::Topic* TopicFor(const std::string& name);
 
+  /// The liveliness lease of writers that have one (`TopicQos::liveliness_lease` > 0): half
+  /// the participant lease.
+  std::chrono::milliseconds liveliness_lease() const { return liveliness_lease_; }
+  /// `q` with its liveliness lease (if any) set to this participant's.
+  TopicQos WithLease(TopicQos q) const {
+    if (q.liveliness_lease.count() > 0) q.liveliness_lease = liveliness_lease_;
+    return q;
+  }
+
   /// Which drone's partition the writer `publication` is in: N for "drone_N", 0 for a writer of
   /// this participant, −1 when unknown (not discovered, or in no drone partition).
   int WriterDrone(const eprosima::fastdds::dds::InstanceHandle_t& publication) const;
@@ -96,6 +109,7 @@ class Participant {
  private:
   class Discovery;
   std::unique_ptr<Discovery> discovery_;
+  std::chrono::milliseconds liveliness_lease_{1000};
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   std::map<std::string, eprosima::fastdds::dds::Publisher*> publishers_;
   std::map<std::string, eprosima::fastdds::dds::Subscriber*> subscribers_;

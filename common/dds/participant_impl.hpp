@@ -29,7 +29,7 @@ eprosima::fastdds::dds::Topic* Participant::TopicFor(const std::string& name) {
 template <typename PubSub>
 Writer<PubSub>::Writer(Participant& p, const std::string& topic, const TopicQos& qos, const std::string& partition)
     : participant_(p), publisher_(p.publisher(partition)) {
-  writer_ = publisher_->create_datawriter(p.TopicFor<PubSub>(topic), detail::WriterQos(qos), this);
+  writer_ = publisher_->create_datawriter(p.TopicFor<PubSub>(topic), detail::WriterQos(p.WithLease(qos)), this);
   if (writer_ == nullptr) {
     throw std::runtime_error("cannot create DDS writer on " + topic +
                              (partition.empty() ? "" : " in partition " + partition) +
@@ -53,7 +53,7 @@ template <typename PubSub>
 Reader<PubSub>::Reader(Participant& p, const std::string& topic, const TopicQos& qos,
                        Notifier* notifier, const std::string& partition)
     : participant_(p), notifier_(notifier), per_drone_(partition == kAllDrones), subscriber_(p.subscriber(partition)) {
-  reader_ = subscriber_->create_datareader(p.TopicFor<PubSub>(topic), detail::ReaderQos(qos), this);
+  reader_ = subscriber_->create_datareader(p.TopicFor<PubSub>(topic), detail::ReaderQos(p.WithLease(qos)), this);
   if (reader_ == nullptr) {
     throw std::runtime_error("cannot create DDS reader on " + topic +
                              " (with --secure: not granted by this identity's permissions)");

@@ -25,8 +25,9 @@ inline constexpr int kLockstepDepth = 8;
 inline TopicQos Mission() { return {true, true, 1, {}}; }
 inline TopicQos Clock() { return {true, true, 1, {}}; }
 inline TopicQos Lockstep() { return {true, true, kLockstepDepth, {}}; }
-/// agent_state: lockstep plus a 1 s liveliness lease (with the 2 s participant lease, a killed
-/// agent is noticed in about 2 s; shorter leases gave false losses under load).
+/// agent_state: lockstep plus AUTOMATIC liveliness. The lease here is a marker: the
+/// participant sets it to half its own lease (TransportOptions::lease_s, 2 s by default, so
+/// 1 s: a killed agent is noticed in about 2 s; shorter leases gave false losses under load).
 inline TopicQos AgentState() {
   return {true, true, kLockstepDepth, std::chrono::milliseconds(1000)};
 }

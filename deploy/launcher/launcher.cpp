@@ -376,6 +376,11 @@ int Launch(const LaunchOptions& options) {
   }
   for (const auto& ip : options.transport.peers) net.insert(net.end(), {"--dds-peer", ip});
   if (options.transport.shared_memory) net.emplace_back("--dds-shm");
+  if (options.transport.lease_s != dds::TransportOptions{}.lease_s) {
+    char lease[32];
+    std::snprintf(lease, sizeof lease, "%.17g", options.transport.lease_s);
+    net.insert(net.end(), {"--lease", lease});
+  }
   if (!options.transport.pki_dir.empty()) net.insert(net.end(), {"--secure", options.transport.pki_dir});
   const std::string dom = std::to_string(domain);
   const std::string timeout = std::to_string(s.startup_timeout_s);

@@ -368,7 +368,7 @@ TEST(Launch, AKilledAgentIsDroppedAndTheMissionCompletes) {
 TEST(Launch, FaultInjectionKillsTheAgentAndTheSummaryRecordsIt) {
   const std::string dir = TempDir("inject");
   const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(8)),
-                             "--set", "time.duration_s=120", "--kill-agent", "1@40", "--no-plots"},
+                             "--set", "time.duration_s=120", "--kill-agent", "1@40", "--lease", "1", "--no-plots"},
                             dir + ".out");
   EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
   const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
