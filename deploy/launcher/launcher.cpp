@@ -330,6 +330,17 @@ int Launch(const LaunchOptions& options) {
   }
   std::stable_sort(faults.begin(), faults.end(),
                    [](const config::FaultSpec& a, const config::FaultSpec& b) { return a.at_s < b.at_s; });
+  for (const config::FaultSpec& f : faults) {
+    if (cao && f.process != "agent") {
+      Say("fault injection: kill %s: the cao mission cannot restore its coordinator or simulator (only agent faults)",
+          f.process);
+      return process::kExitBadInput;
+    }
+    if (cao && f.action == config::FaultSpec::Action::kRestart) {
+      Say("fault injection: restart %s: the cao mission does not take a restarted agent back", f.target());
+      return process::kExitBadInput;
+    }
+  }
   if (options.in_process && !options.faults.empty()) {
     Say("fault injection needs separate processes: drop --in-process");
     return process::kExitBadInput;

@@ -8,7 +8,8 @@
 #     --hosts N             simulated hosts (default 3)
 #     --discovery-server    no multicast on the hosts; a Fast DDS discovery server
 #                           (fast-discovery-server) on host 1 does the discovery instead
-#     --cut-link I@S:D      unplug host I's cable S seconds after the start, for D seconds
+#     --cut-link I@S:D      unplug host I's cable S seconds after the mission starts ticking
+#                           (metrics.csv has its first row), for D seconds
 #     --out DIR             run directory (default runs/multihost-<time>)
 # Every other vantage-launch option goes after --, e.g. -- --secure pki --set time.duration_s=60
 set -euo pipefail
@@ -60,7 +61,8 @@ if [ "$ds" = 1 ]; then
 fi
 if [ -n "$cut" ]; then
   [[ $cut =~ ^([0-9]+)@([0-9.]+):([0-9.]+)$ ]]
-  (sleep "${BASH_REMATCH[2]}"; "$here/hosts.sh" cut "$prefix" "${BASH_REMATCH[1]}"
+  (for _ in $(seq 600); do [ "$(wc -l < "$out/metrics.csv" 2>/dev/null || echo 0)" -ge 2 ] && break; sleep 0.1; done
+   sleep "${BASH_REMATCH[2]}"; "$here/hosts.sh" cut "$prefix" "${BASH_REMATCH[1]}"
    echo "run_multihost.sh: host ${BASH_REMATCH[1]} unplugged for ${BASH_REMATCH[3]} s" >&2
    sleep "${BASH_REMATCH[3]}"; "$here/hosts.sh" plug "$prefix" "${BASH_REMATCH[1]}"
    echo "run_multihost.sh: host ${BASH_REMATCH[1]} plugged back in" >&2) &

@@ -328,6 +328,27 @@ TEST(Launch, BadScenarioIsRefusedBeforeAnythingStarts) {
   EXPECT_NE(Slurp(dir + ".out2").find("closer than safety.d_ca_m"), std::string::npos);
   const Proc r = Start({kBin + "/vantage-launch", kPaper, "--bogus-flag"}, dir + ".out3");
   EXPECT_EQ(Wait(r, std::chrono::seconds(30)), 2);
+  // Faults that cannot be injected: a drone the mission lacks, a cao coordinator kill, a bad T.
+  const std::string cao = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv1_1.yaml";
+  const std::vector<std::pair<std::vector<std::string>, std::string>> bad = {
+      {{kPaper, "--kill-agent", "7@10"}, "agent 7: the mission has drones 1..3"},
+      {{kPaper, "--kill-agent", "2"}, "--kill-agent 2: expected N@T"},
+      {{kPaper, "--kill-coordinator", "soon"}, "--kill-coordinator soon: expected T"},
+      {{kPaper, "--hosts", "nohost"}, "--hosts nohost: expected NETNS=IP"},
+      {{kPaper, "--in-process", "--kill-agent", "1@5"}, "fault injection needs separate processes"},
+      {{cao, "--kill-coordinator", "5"}, "the cao mission cannot restore its coordinator"},
+      {{kPaper, "--lease", "0.01"}, "--lease"},
+  };
+  int i = 0;
+  for (const auto& [args, expect] : bad) {
+    std::vector<std::string> argv = {kBin + "/vantage-launch"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    argv.insert(argv.end(), {"--out", dir, "--no-plots"});
+    const std::string log = dir + ".bad" + std::to_string(i++);
+    EXPECT_EQ(Wait(Start(argv, log), std::chrono::seconds(30)), 2) << Slurp(log);
+    EXPECT_NE(Slurp(log).find(expect), std::string::npos) << Slurp(log);
+  }
+  EXPECT_FALSE(fs::exists(dir + "/logs/coordinator.log"));
   fs::remove_all(dir);
 }
 
@@ -485,9 +506,10 @@ TEST(Launch, KilledCoordinatorAndSimulatorResumeToTheSameRun) {
   const auto& second = mp["faults"][1];
   ASSERT_FALSE(second["snapshot_tick"].is_null()) << second.dump();
   const auto at = second["at_tick"].get<int>(), snap = second["snapshot_tick"].get<int>();
-  EXPECT_GE(at, 900);  // 45 s at 20 ticks/s
+  // The coordinator folds tick k once the simulator's clock says k: it is a tick behind at most.
+  EXPECT_GE(at, mp["injected_faults"][2]["at_tick"].get<int>() - 1);
   EXPECT_EQ(second["replayed_ticks"].get<int>(), at - snap);
-  EXPECT_LT(second["replayed_ticks"].get<int>(), 900);
+  EXPECT_LT(second["replayed_ticks"].get<int>(), at);
 }
 
 // The exact field's snapshot (60 MB of φ) restores it too.
@@ -636,12 +658,13 @@ TEST(Multihost, PaperScenarioAcrossThreeHostsWithMulticastAndWithADiscoveryServe
   fs::remove_all(ip);
 }
 
-// Host 3 (agent 1's) loses its link for 3 s, longer than the liveliness lease: agent 1 is
+// Host 3 (agent 1's) loses its link for 3 s, half a second after the mission starts ticking
+// (longer than the liveliness lease): agent 1 is
 // dropped, and when the cable is back it rejoins; the mission completes with all three.
 TEST(Multihost, ACutLinkDropsTheHostsAgentUntilItIsBack) {
   if (!CanMakeNamespaces()) GTEST_SKIP() << "needs root and ip netns (network namespaces)";
   const std::string dir = TempDir("mh_cut");
-  const auto summary = RunMultihost(dir, {"--cut-link", "3@2.5:3", "--", "--set", "time.duration_s=300",
+  const auto summary = RunMultihost(dir, {"--cut-link", "3@0.5:3", "--", "--set", "time.duration_s=500",
                                           "--no-plots", "--domain", std::to_string(Domain(15))});
   EXPECT_TRUE(summary["completed"].get<bool>());
   ASSERT_GE(summary["faults"].size(), 2u) << summary.dump(2);
