@@ -120,7 +120,12 @@ std::optional<core::Configuration> CaoCoordinator::Iterate(const core::Configura
   candidates_ = step.feasible_candidates;
   stuck_ += step.status == core::StepStatus::kNoFeasibleCandidate;
   ms_ += Ms(Clock::now() - t0);
-  return step.next;
+  if (frozen_.empty()) return step.next;
+  // The optimiser plans for every robot; a frozen one stays, and the others' moves must be
+  // feasible against where it really is.
+  core::Configuration next = step.next;
+  for (int r : frozen_) next[static_cast<std::size_t>(r)] = X[static_cast<std::size_t>(r)];
+  return core::ApplyRule(X, std::move(next), feasible_, core::FeasibilityRule::kKeepRobot).value_or(X);
 }
 
 void CaoCoordinator::Finish(const nlohmann::json& extra) {

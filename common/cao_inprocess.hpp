@@ -49,6 +49,9 @@ class CaoCoordinator {
                                              std::int64_t violations);
   /// summary.json: the mission's figures plus `extra`.
   void Finish(const nlohmann::json& extra);
+  /// Robot `index` (0-based) no longer moves (its agent is lost): from now on every next
+  /// configuration keeps it where it is and is made feasible around it (the keep-robot rule).
+  void Freeze(int index) { frozen_.push_back(index); }
   double last_j() const { return last_j_; }
   double initial_coverage() const { return initial_coverage_; }
   double final_coverage() const { return final_coverage_; }
@@ -64,6 +67,7 @@ class CaoCoordinator {
   core::KnownTerrain known_;
   std::unique_ptr<core::CostOptimizer> optimizer_;
   core::Feasibility feasible_;
+  std::vector<int> frozen_;
   std::mt19937_64 rng_, noise_rng_;
   std::normal_distribution<double> noise_{0.0, 1.0};
   std::ofstream csv_;

@@ -86,6 +86,7 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
                         {"wall_time_s", process::WallSeconds()},
                         {"action", "robot hovers for the rest of the mission; CAO goes on with the measured positions"}});
       metrics.live_agents = alive.live_count();
+      core.Freeze(d - 1);
     }
     dds::DrainValid(obs_reader, limits, drops, dds::topic::kObservation, [&](const dds::ObservationData& o) {
       if (o.iteration >= next) obs[o.iteration][o.drone_id] = o;

@@ -1,10 +1,14 @@
 // vantage-simulator: ground truth of the drones' kinematics and the mission clock.
 //
-// Reads:  vantage/mission (scenario), vantage/agent_state (readiness), vantage/velocity_cmd
-// Writes: vantage/pose (per drone, tick k), vantage/clock
+// Reads:  vantage/mission (scenario), vantage/agent_state (readiness, liveliness, done) and
+//         vantage/velocity_cmd, every drone's partition
+// Writes: vantage/pose (drone i's in partition drone_i, with the others' positions and the
+//         lockstep set), vantage/clock
 //
-// Lockstep: publish p_k for every drone → wait for u_k of every drone (deadline:
-// run.stall_timeout_s) → p_{k+1} = p_k + sat(u_k)·dt → publish p_{k+1} … until k = K.
+// Lockstep: log the state of tick k (state_dir/simulator.wal) → publish p_k for every drone →
+// wait for u_k of every drone in the lockstep set (deadline: run.stall_timeout_s) →
+// p_{k+1} = p_k + sat(u_k)·dt → the set of k+1 is the agents alive now (a lost agent's drone
+// hovers; a restarted one is back) → … until k = K. --resume starts from the log's last tick.
 #pragma once
 
 #include <chrono>
