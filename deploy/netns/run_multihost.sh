@@ -31,6 +31,16 @@ done
 if [ -n "$cut" ] && ! [[ $cut =~ ^([0-9]+)@([0-9.]+):([0-9.]+)$ ]]; then
   echo "run_multihost.sh: --cut-link: $cut: expected I@S:D, e.g. 3@2.5:3" >&2; exit 2
 fi
+if [ "$ds" = 1 ]; then
+  for a in "$@"; do
+    if [ "$a" = --secure ]; then
+      echo "run_multihost.sh: --discovery-server with --secure is not supported: Fast DDS 2.9 derives a secure" \
+           "participant's GUID prefix from its certificate, and ROS_DISCOVERY_SERVER clients look for the" \
+           "server by its fixed one; use multicast discovery (the default) for a secure mission" >&2
+      exit 2
+    fi
+  done
+fi
 [ "$(id -u)" -eq 0 ] || { echo "run_multihost.sh: needs root (ip netns)" >&2; exit 1; }
 launch="$root/build/bin/vantage-launch"
 [ -x "$launch" ] || { echo "run_multihost.sh: build first (deploy/build.sh): no $launch" >&2; exit 1; }
