@@ -52,6 +52,8 @@ class CaoCoordinator {
   /// Robot `index` (0-based) no longer moves (its agent is lost): from now on every next
   /// configuration keeps it where it is and is made feasible around it (the keep-robot rule).
   void Freeze(int index) { frozen_.push_back(index); }
+  /// Its agent is back: the robot moves with the others again.
+  void Unfreeze(int index) { std::erase(frozen_, index); }
   double last_j() const { return last_j_; }
   double initial_coverage() const { return initial_coverage_; }
   double final_coverage() const { return final_coverage_; }

@@ -3,7 +3,9 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <filesystem>
 #include <map>
+#include <optional>
 
 #include "common/cao_inprocess.hpp"
 #include "common/core/visibility.hpp"
@@ -11,6 +13,7 @@
 #include "common/dds/liveness.hpp"
 #include "common/dds/mission_link.hpp"
 #include "common/process.hpp"
+#include "common/wal.hpp"
 #include "vantagePubSubTypes.h"
 
 namespace vantage::coordinator {
@@ -54,8 +57,32 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
   limits.grid_nx = grid.nx();
   limits.grid_ny = grid.ny();
   dds::DropCounter drops("coordinator");
+  // The write-ahead log: the mission, then before each iteration what it uses (every robot's
+  // position and sensor report), and each freeze and fault. Iterate is deterministic in these,
+  // so --resume replays them (publishing nothing) and goes on with the next waypoints.
+  const std::string wal_path = options.out_dir + "/state/cao_coordinator.wal";
+  std::string mission_id = s.name + "-" + std::to_string(::getpid());
+  wal::ReadResult replay;
+  std::optional<wal::Writer> log;
+  try {
+    std::filesystem::create_directories(options.out_dir + "/state");
+    if (options.resume) {
+      replay = wal::ReadWal(wal_path);
+      if (replay.records.empty() || replay.records.front().type != 1) throw std::runtime_error(wal_path + " has no mission record");
+      wal::Decoder d(replay.records.front().payload);
+      mission_id = d.GetString();
+      if (d.GetString() != s.yaml) throw std::runtime_error(wal_path + " was written for another scenario");
+      log.emplace(wal_path, false, std::filesystem::file_size(wal_path) - replay.ignored_bytes);
+    } else {
+      log.emplace(wal_path, true);
+      log->Append(1, wal::Encoder().PutString(mission_id).PutString(s.yaml));
+    }
+  } catch (const std::exception& e) {
+    spdlog::error("cao coordinator write-ahead log: {}", e.what());
+    return options.resume ? process::kExitBadInput : process::kExitFailure;
+  }
   msg::Mission m;
-  m.mission_id(s.name + "-" + std::to_string(::getpid()));
+  m.mission_id(mission_id);
   m.scenario_yaml(s.yaml);
   m.scenario_name(s.name);
   mission_writer.Write(m);
@@ -65,12 +92,73 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
   auto waypoints = [&](std::int64_t iteration, const core::Configuration& X, bool final) {
     for (int i = 0; i < n; ++i) wp_writer.Write(dds::ToMsg(dds::WaypointData{i + 1, iteration, X[i], final}));
   };
-  waypoints(0, c.starts, false);
+  if (!options.resume) waypoints(0, c.starts, false);
   dds::MetricsData metrics;
   metrics.ticks_total = c.iterations;
   metrics.live_agents = n;
   std::map<std::int64_t, std::map<int, dds::ObservationData>> obs;
   std::int64_t next = 0;
+  auto record_fault = [&](nlohmann::json f) {
+    f["wall_time_s"] = process::WallSeconds();
+    log->Append(4, wal::Encoder().PutString(f.dump()));
+    faults.push_back(std::move(f));
+  };
+  auto freeze = [&](int robot, bool frozen) {
+    log->Append(3, wal::Encoder().Put(static_cast<std::int32_t>(robot)).Put(static_cast<std::uint8_t>(frozen)));
+    if (frozen) {
+      core.Freeze(robot);
+    } else {
+      core.Unfreeze(robot);
+    }
+  };
+  if (options.resume) {  // replay the log, then send the waypoints the last iteration chose
+    const auto t0 = Clock::now();
+    std::optional<core::Configuration> step = c.starts;
+    for (std::size_t r = 1; r < replay.records.size(); ++r) {
+      wal::Decoder d(replay.records[r].payload);
+      const std::uint8_t type = replay.records[r].type;
+      if (type == 3) {
+        const auto robot = d.Get<std::int32_t>();
+        if (d.Get<std::uint8_t>() != 0) {
+          core.Freeze(robot);
+        } else {
+          core.Unfreeze(robot);
+        }
+      } else if (type == 4) {
+        faults.push_back(nlohmann::json::parse(d.GetString()));
+      } else if (type == 2) {
+        const auto it_no = d.Get<std::int64_t>();
+        if (it_no != next || d.Get<std::int32_t>() != n) {
+          spdlog::error("--resume: {} record {} is for iteration {}, expected {}", wal_path, r, it_no, next);
+          return process::kExitFailure;
+        }
+        const auto violations = d.Get<std::int64_t>();
+        core::Configuration X(n);
+        std::vector<mission::CaoCoordinator::Report> reports(n);
+        for (int i = 0; i < n; ++i) {
+          X[i].x() = d.Get<double>();
+          X[i].y() = d.Get<double>();
+          X[i].z() = d.Get<double>();
+          reports[i].cells = d.GetVector<int>();
+          reports[i].heights = d.GetVector<double>();
+        }
+        step = core.Iterate(X, reports, violations);
+        ++next;
+        if (!step) {  // the log holds the last iteration: the mission had ended
+          waypoints(next, X, true);
+          core.Finish({{"mode", "multi_process"}, {"dropped_samples", drops.total()}, {"faults", faults}});
+          wp_writer.WaitForAcks(std::chrono::milliseconds(3000));
+          return process::kExitOk;
+        }
+      }
+    }
+    const double replay_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    spdlog::info("resumed from {}: {} iterations replayed in {:.3f} s; going on at iteration {}", wal_path, next,
+                 replay_s, next);
+    record_fault({{"kind", "coordinator_restored"}, {"drone", 0}, {"at_iteration", next}, {"replayed_iterations", next},
+                  {"replay_s", replay_s}, {"action", "optimiser and run record rebuilt from the write-ahead log"}});
+    waypoints(next, *step, next > c.iterations);
+  }
   std::optional<Clock::time_point> first;
   auto last_progress = Clock::now();
   const auto stall = std::chrono::duration<double>(3 * (s.stall_timeout_s + s.startup_timeout_s));
@@ -82,12 +170,12 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
                         });
     for (int d : alive.Apply(state_reader.DrainLiveliness())) {
       spdlog::warn("agent {} lost (liveliness lapsed) at iteration {}: its robot hovers where it is", d, next);
-      faults.push_back({{"kind", "agent_lost"}, {"drone", d}, {"detected_at_iteration", next},
-                        {"wall_time_s", process::WallSeconds()},
-                        {"action", "robot hovers for the rest of the mission; CAO goes on with the measured positions"}});
+      record_fault({{"kind", "agent_lost"}, {"drone", d}, {"detected_at_iteration", next},
+                    {"action", "robot hovers for the rest of the mission; CAO keeps it where it is"}});
       metrics.live_agents = alive.live_count();
-      core.Freeze(d - 1);
+      freeze(d - 1, true);
     }
+
     dds::DrainValid(obs_reader, limits, drops, dds::topic::kObservation, [&](const dds::ObservationData& o) {
       if (o.iteration >= next) obs[o.iteration][o.drone_id] = o;
     });
@@ -103,6 +191,14 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
         reports[i].cells = std::move(o.cells);
         reports[i].heights = std::move(o.heights);
         violations = std::max(violations, o.violations);
+      }
+      {
+        wal::Encoder e;
+        e.Put(next).Put(static_cast<std::int32_t>(n)).Put(violations);
+        for (int i = 0; i < n; ++i) {
+          e.Put(X[i].x()).Put(X[i].y()).Put(X[i].z()).PutVector(reports[i].cells).PutVector(reports[i].heights);
+        }
+        log->Append(2, e);
       }
       const auto step = core.Iterate(X, reports, violations);
       metrics.tick = next;

@@ -41,13 +41,7 @@ int CoordinatorNode::Run() {
     spdlog::error("{}", e.what());
     return process::kExitBadInput;
   }
-  if (s.mission == "cao") {
-    if (options_.resume) {
-      spdlog::error("--resume: the cao mission's coordinator keeps no log (the angle-aware mission's does)");
-      return process::kExitBadInput;
-    }
-    return RunCaoCoordinator(options_, s);
-  }
+  if (s.mission == "cao") return RunCaoCoordinator(options_, s);
   const int domain = options_.domain_id >= 0 ? options_.domain_id : s.domain_id;
   const int n = s.drone_count();
   const std::int64_t K = s.ticks();

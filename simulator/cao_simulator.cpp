@@ -2,13 +2,16 @@
 
 #include <spdlog/spdlog.h>
 
+#include <filesystem>
 #include <map>
+#include <optional>
 #include <set>
 
 #include "common/cao_inprocess.hpp"
 #include "common/core/visibility.hpp"
 #include "common/dds/liveness.hpp"
 #include "common/process.hpp"
+#include "common/wal.hpp"
 
 namespace vantage::simulator {
 
@@ -17,7 +20,8 @@ using Clock = std::chrono::steady_clock;
 int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
                     dds::Writer<msg::ClockPubSubType>& clock_writer, dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
                     dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
-                    dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission) {
+                    dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission,
+                    const std::string& state_dir, bool resume) {
   const config::Scenario& s = mission.scenario;
   const config::CaoSetup& c = s.cao;
   core::HeightMap truth = mission::CaoTerrain(s);
@@ -34,12 +38,63 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
   spdlog::info("cao mission '{}': {} drones over a {}x{} terrain", s.name, n, truth.grid().nx(), truth.grid().ny());
 
   core::Configuration p = c.starts;
+  std::int64_t k = 0, next_obs = 0, violations = 0;
+  std::set<int> done;
+  std::set<int> lost;  // see below
+  // The checkpoint: the whole state of every tick (positions, observation count, violations,
+  // who is done or lost), logged before the tick's poses go out; --resume takes the last one.
+  std::optional<wal::Writer> log;
+  bool resumed = false;
+  if (!state_dir.empty()) {
+    const std::string path = state_dir + "/simulator.wal";
+    try {
+      std::filesystem::create_directories(state_dir);
+      if (resume && std::filesystem::exists(path)) {
+        const wal::ReadResult r = wal::ReadWal(path);
+        if (r.records.empty() || r.records.front().type != 1 ||
+            wal::Decoder(r.records.front().payload).GetString() != mission.mission_id) {
+          spdlog::error("--resume: {} belongs to another mission than '{}'", path, mission.mission_id);
+          return process::kExitBadInput;
+        }
+        for (const wal::Record& rec : r.records) {
+          if (rec.type != 2) continue;
+          wal::Decoder d(rec.payload);
+          k = d.Get<std::int64_t>();
+          next_obs = d.Get<std::int64_t>();
+          violations = d.Get<std::int64_t>();
+          const auto xyz = d.GetVector<double>();
+          if (xyz.size() != 3 * static_cast<std::size_t>(n)) throw std::runtime_error("a tick record has the wrong size");
+          for (int i = 0; i < n; ++i) p[i] = core::Vec3(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+          done.clear();
+          lost.clear();
+          for (int id : d.GetVector<std::int32_t>()) done.insert(id);
+          for (int id : d.GetVector<std::int32_t>()) lost.insert(id);
+          resumed = true;
+        }
+        log.emplace(path, false, std::filesystem::file_size(path) - r.ignored_bytes);
+        spdlog::info("resumed from {}: tick {}, {} observations sent", path, k, next_obs);
+      } else {
+        log.emplace(path, true);
+        log->Append(1, wal::Encoder().PutString(mission.mission_id));
+      }
+    } catch (const std::exception& e) {
+      spdlog::error("simulator checkpoint: {}", e.what());
+      return process::kExitFailure;
+    }
+  }
+  auto checkpoint = [&]() {
+    if (!log) return;
+    std::vector<double> xyz;
+    for (const core::Vec3& q : p) xyz.insert(xyz.end(), {q.x(), q.y(), q.z()});
+    const std::vector<std::int32_t> d(done.begin(), done.end()), l(lost.begin(), lost.end());
+    log->Append(2, wal::Encoder().Put(k).Put(next_obs).Put(violations).PutVector(xyz).PutVector(d).PutVector(l));
+  };
   std::map<std::int64_t, std::map<int, dds::AgentStateData>> states;
   std::map<std::int64_t, std::map<int, core::Vec3>> cmds;
   std::set<int> ready;
   const auto startup_end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                               std::chrono::duration<double>(s.startup_timeout_s));
-  while (static_cast<int>(ready.size()) < n) {
+  while (!resumed && static_cast<int>(ready.size()) < n) {
     if (process::StopRequested()) return process::kExitStopped;
     dds::DrainValid(state_reader, limits, drops, dds::topic::kAgentState, [&](const dds::AgentStateData& st) {
       if (st.status != dds::AgentStatus::kStarting) ready.insert(st.drone_id);
@@ -50,23 +105,23 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
     }
     notifier.WaitFor(std::chrono::milliseconds(50));
   }
-  auto publish = [&](std::int64_t k) {
-    for (int i = 0; i < n; ++i) pose_writer.Write(i + 1, dds::ToMsg(dds::PoseData{i + 1, k, p[i].head<2>(), p[i].z()}));
+  auto publish = [&](std::int64_t tick) {
+    for (int i = 0; i < n; ++i) pose_writer.Write(i + 1, dds::ToMsg(dds::PoseData{i + 1, tick, p[i].head<2>(), p[i].z()}));
   };
-  std::int64_t k = 0, next_obs = 0, violations = 0;
-  publish(0);
-  clock(0, dds::RunState::kRunning);
+  if (!resumed) checkpoint();
+  publish(k);
+  clock(k, dds::RunState::kRunning);
   auto last_progress = Clock::now();
   // Hovering while the coordinator thinks is normal; the stall deadline covers it generously.
   const auto stall = std::chrono::duration<double>(s.stall_timeout_s + s.startup_timeout_s);
   std::vector<int> cells;
   // Drones that reached their final waypoint hover there for good; the others may get theirs a
   // tick later, so the mission ends when every drone is done, each at its own tick.
-  std::set<int> done;
-  // A drone whose agent is lost (liveliness lapsed) hovers where it is from then on, for the
-  // rest of the mission: it counts as standing on every waypoint, and its sensor still reports.
+  // A drone whose agent is lost (liveliness lapsed) hovers where it is for the rest of the
+  // mission: it counts as standing on every waypoint, and its sensor still reports.
   dds::LivenessTracker alive(n);
-  std::set<int> lost;
+  bool in_grace = resumed;  // a restarted simulator learns who is alive afresh (as in the angle-aware one)
+  const auto grace_end = Clock::now() + std::chrono::seconds(5);
   while (true) {
     if (process::StopRequested()) return process::kExitStopped;
     dds::DrainValidFrom(state_reader, limits, drops, dds::topic::kAgentState,
@@ -76,8 +131,13 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
                           if (st.status == dds::AgentStatus::kDone) done.insert(st.drone_id);
                           if (st.tick >= k) states[st.tick][st.drone_id] = st;
                         });
-    for (int d : alive.Apply(state_reader.DrainLiveliness())) {
-      if (done.count(d)) continue;
+    std::vector<int> gone = alive.Apply(state_reader.DrainLiveliness());
+    if (in_grace && Clock::now() > grace_end) {
+      in_grace = false;
+      for (int d : alive.MarkUnseenLost()) gone.push_back(d);
+    }
+    for (int d : gone) {
+      if (done.count(d) || lost.count(d)) continue;
       lost.insert(d);
       spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its drone hovers there for the rest of the mission", d, k);
     }
@@ -132,6 +192,7 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
       if (st != states.end()) states.erase(states.begin(), std::next(st));
       cmds.erase(cmds.begin(), std::next(cm));
       ++k;
+      checkpoint();
       publish(k);
       if (k % 50 == 0) clock(k, dds::RunState::kRunning);
       last_progress = Clock::now();

@@ -18,6 +18,7 @@ namespace vantage::simulator {
 int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
                     dds::Writer<msg::ClockPubSubType>& clock_writer, dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
                     dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
-                    dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission);
+                    dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission,
+                    const std::string& state_dir, bool resume);
 
 }  // namespace vantage::simulator

@@ -43,11 +43,12 @@ int SimulatorNode::Run() {
       participant, dds::topic::kPose, dds::qos::Lockstep(),
       s.mission == "cao" ? static_cast<int>(s.cao.starts.size()) : s.drone_count());
   if (s.mission == "cao") {
-    if (options_.resume) {
-      spdlog::error("--resume: the cao mission has no simulator checkpoint (the angle-aware mission has)");
+    if (options_.resume && options_.state_dir.empty()) {
+      spdlog::error("--resume needs --state-dir (where the simulator's log is)");
       return process::kExitBadInput;
     }
-    return RunCaoSimulator(participant, notifier, clock_writer, pose_writer, cmd_reader, state_reader, *mission);
+    return RunCaoSimulator(participant, notifier, clock_writer, pose_writer, cmd_reader, state_reader, *mission,
+                           options_.state_dir, options_.resume);
   }
   const int n = s.drone_count();
   const std::int64_t K = s.ticks();

@@ -331,11 +331,6 @@ int Launch(const LaunchOptions& options) {
   std::stable_sort(faults.begin(), faults.end(),
                    [](const config::FaultSpec& a, const config::FaultSpec& b) { return a.at_s < b.at_s; });
   for (const config::FaultSpec& f : faults) {
-    if (cao && f.process != "agent") {
-      Say("fault injection: kill %s: the cao mission cannot restore its coordinator or simulator (only agent faults)",
-          f.process);
-      return process::kExitBadInput;
-    }
     if (cao && f.action == config::FaultSpec::Action::kRestart) {
       Say("fault injection: restart %s: the cao mission does not take a restarted agent back", f.target());
       return process::kExitBadInput;
@@ -645,7 +640,8 @@ int Launch(const LaunchOptions& options) {
                                : drone > 0              ? "agent_lost"
                                                         : target + "_restored";
       if (target == "simulator") {  // the simulator tells no one it is back: the clock ticking again says so
-        e["mission_saw"] = e.contains("lockstep_paused_s") ? "simulator_resumed" : "nothing";
+        // (the cao mission publishes no per-tick clock: there, completing the mission says so)
+        e["mission_saw"] = e.contains("lockstep_paused_s") || cao ? "simulator_resumed" : "nothing";
         continue;
       }
       if (const nlohmann::json* f = first_after(e, kind, drone)) {

@@ -336,7 +336,7 @@ TEST(Launch, BadScenarioIsRefusedBeforeAnythingStarts) {
       {{kPaper, "--kill-coordinator", "soon"}, "--kill-coordinator soon: expected T"},
       {{kPaper, "--hosts", "nohost"}, "--hosts nohost: expected NETNS=IP"},
       {{kPaper, "--in-process", "--kill-agent", "1@5"}, "fault injection needs separate processes"},
-      {{cao, "--kill-coordinator", "5"}, "the cao mission cannot restore its coordinator"},
+      {{cao, "--restart-agent", "2@5"}, "the cao mission does not take a restarted agent back"},
       {{kPaper, "--lease", "0.01"}, "--lease"},
   };
   int i = 0;
@@ -677,6 +677,23 @@ TEST(Multihost, ACutLinkDropsTheHostsAgentUntilItIsBack) {
   for (const char* col : {"live_1", "live_2", "live_3"}) EXPECT_EQ(Column(csv, col).back(), 1.0) << col;
   EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 0.005);
   fs::remove_all(dir);
+}
+
+// The terrain mission's coordinator (its optimiser, replayed from the log of observations) and
+// simulator (its last logged tick) come back from SIGKILL, and the run is the same run.
+TEST(Launch, CaoCoordinatorAndSimulatorResumeToTheSameRun) {
+  const std::string scenario = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv1_1.yaml";
+  const auto [mp, ip] = ProcessesAgainstInProcess(
+      "cao_resume", Domain(18),
+      {"run.iterations=40", "faults=[{at_s: 10, kill: coordinator}, {at_s: 25, kill: simulator}]"}, scenario,
+      "cao_metrics.csv");
+  EXPECT_EQ(mp["constraint_violations"], 0);
+  EXPECT_EQ(mp["final_coverage_percent"], ip["final_coverage_percent"]);
+  ASSERT_EQ(mp["injected_faults"].size(), 2u) << mp.dump(2);
+  EXPECT_EQ(mp["injected_faults"][0]["mission_saw"], "coordinator_restored");
+  ASSERT_GE(mp["faults"].size(), 1u);
+  EXPECT_EQ(mp["faults"][0]["kind"], "coordinator_restored");
+  EXPECT_GE(mp["faults"][0]["replayed_iterations"].get<int>(), 10);
 }
 
 // The terrain mission survives a lost agent too: its robot hovers where it was, the others fly
