@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 
@@ -71,6 +72,23 @@ void Writer::Append(std::uint8_t type, const Encoder& payload) {
     done += static_cast<std::size_t>(w);
   }
   ++records_;
+}
+
+ReadResult OpenMissionLog(const std::string& path, bool resume, const std::string& scenario_text,
+                          std::string* mission_id, std::optional<Writer>* log) {
+  if (!resume) {
+    log->emplace(path, true);
+    (*log)->Append(kMissionRecord, Encoder().PutString(*mission_id).PutString(scenario_text));
+    return {};
+  }
+  ReadResult r = ReadWal(path);
+  if (r.records.empty() || r.records.front().type != kMissionRecord) throw MissionMismatch(path + " has no mission record");
+  Decoder d(r.records.front().payload);
+  std::string id = d.GetString();
+  if (d.GetString() != scenario_text) throw MissionMismatch(path + " was written for another scenario");
+  *mission_id = std::move(id);
+  log->emplace(path, false, std::filesystem::file_size(path) - r.ignored_bytes);
+  return r;
 }
 
 }  // namespace vantage::wal

@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <cstring>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -125,6 +126,23 @@ class Writer {
   std::uint64_t records_ = 0;
   std::vector<unsigned char> buffer_;
 };
+
+/// A log that belongs to another mission, or has no mission record.
+class MissionMismatch : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// The first record of every process's log: the mission id and the scenario text.
+inline constexpr std::uint8_t kMissionRecord = 1;
+
+/// Opens the write-ahead log of a mission at `path` into `log`. Fresh (`resume` false): a new
+/// log whose first record holds `*mission_id` and `scenario_text`. Resume: reads the log,
+/// checks that it was written for `scenario_text` (else MissionMismatch), sets `*mission_id`
+/// to the logged id, cuts a torn tail and opens the log for appending; returns what was read
+/// (records[0] is the mission record). Throws std::runtime_error when it cannot read or write.
+ReadResult OpenMissionLog(const std::string& path, bool resume, const std::string& scenario_text,
+                          std::string* mission_id, std::optional<Writer>* log);
 
 /// FNV-1a over the type byte and the payload.
 std::uint32_t Checksum(std::uint8_t type, const unsigned char* data, std::size_t size);

@@ -66,17 +66,7 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
   std::optional<wal::Writer> log;
   try {
     std::filesystem::create_directories(options.out_dir + "/state");
-    if (options.resume) {
-      replay = wal::ReadWal(wal_path);
-      if (replay.records.empty() || replay.records.front().type != 1) throw std::runtime_error(wal_path + " has no mission record");
-      wal::Decoder d(replay.records.front().payload);
-      mission_id = d.GetString();
-      if (d.GetString() != s.yaml) throw std::runtime_error(wal_path + " was written for another scenario");
-      log.emplace(wal_path, false, std::filesystem::file_size(wal_path) - replay.ignored_bytes);
-    } else {
-      log.emplace(wal_path, true);
-      log->Append(1, wal::Encoder().PutString(mission_id).PutString(s.yaml));
-    }
+    replay = wal::OpenMissionLog(wal_path, options.resume, s.yaml, &mission_id, &log);
   } catch (const std::exception& e) {
     spdlog::error("cao coordinator write-ahead log: {}", e.what());
     return options.resume ? process::kExitBadInput : process::kExitFailure;

@@ -23,7 +23,6 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 // Write-ahead log record types (coordinator.wal).
-constexpr std::uint8_t kWalMission = 1;  // mission id, scenario text
 constexpr std::uint8_t kWalStart = 2;    // wall-clock time of tick 0
 constexpr std::uint8_t kWalTick = 3;     // k, n, per drone: has state, p, diagnostics
 constexpr std::uint8_t kWalFault = 4;    // a fault record (JSON)
@@ -91,25 +90,14 @@ int CoordinatorNode::Run() {
   std::optional<wal::Writer> log;
   try {
     std::filesystem::create_directories(state_dir);
-    if (options_.resume) {
-      replay = wal::ReadWal(wal_path);
-      if (replay.records.empty() || replay.records.front().type != kWalMission) {
-        spdlog::error("--resume: {} has no mission record", wal_path);
-        return process::kExitBadInput;
-      }
-      wal::Decoder d(replay.records.front().payload);
-      mission_id = d.GetString();
-      if (d.GetString() != s.yaml) {
-        spdlog::error("--resume: {} was written for another scenario than {}", wal_path, options_.scenario_path);
-        return process::kExitBadInput;
-      }
-      log.emplace(wal_path, false, std::filesystem::file_size(wal_path) - replay.ignored_bytes);
-    } else {
-      log.emplace(wal_path, true);
-      log->Append(kWalMission, wal::Encoder().PutString(mission_id).PutString(s.yaml));
+    replay = wal::OpenMissionLog(wal_path, options_.resume, s.yaml, &mission_id, &log);
+    if (!options_.resume) {
       std::filesystem::remove(snap_path);
       recorder.emplace(options_.out_dir, n, core.J0(), s.angle_aware.exact_field);
     }
+  } catch (const wal::MissionMismatch& e) {
+    spdlog::error("--resume: {} (scenario {})", e.what(), options_.scenario_path);
+    return process::kExitBadInput;
   } catch (const std::exception& e) {
     spdlog::error("coordinator write-ahead log: {}", e.what());
     return process::kExitFailure;
@@ -213,6 +201,17 @@ int CoordinatorNode::Run() {
                     loop_s > 0 ? next / loop_s : 0.0);
   };
 
+  // What the agents wait for after the fold of tick k (drones at p): the terms of (5) for their
+  // step k, or their patches for step k + 1.
+  auto publish_fold = [&](std::int64_t k, const std::vector<core::Vec2>& p) {
+    if (core.sends_terms()) {
+      for (std::size_t l = 0; l < live.size(); ++l)
+        terms_writer.Write(live[l].id, dds::ToMsg(dds::TermsData{live[l].id, k, tick_out.terms[l]}));
+    } else {
+      publish_patches(k + 1, p);
+    }
+  };
+
   // Folds tick `next`: `at` holds the states that arrived, `hover` the pose of every drone
   // without one. Returns true when the mission has ended (summary written).
   auto fold = [&](std::map<int, dds::AgentStateData>& at, const std::map<int, core::Vec2>& hover) {
@@ -296,12 +295,7 @@ int CoordinatorNode::Run() {
     if (core.Complete() && stop_tick == K) stop_tick = k + 1;
     next = k + 1;
     if (replaying) return false;
-    if (core.sends_terms()) {  // the agents' step k waits for these
-      for (std::size_t l = 0; l < live.size(); ++l)
-        terms_writer.Write(live[l].id, dds::ToMsg(dds::TermsData{live[l].id, k, tick_out.terms[l]}));
-    } else {
-      publish_patches(k + 1, p);
-    }
+    publish_fold(k, p);
     if (maps && (k + 1) % map_every == 0) publish_map(k + 1);
     return false;
   };
@@ -470,11 +464,8 @@ int CoordinatorNode::Run() {
     // What the agents may not have received before the crash: the outputs of the last fold.
     if (next == 0) {
       if (!core.sends_terms()) publish_patches(0, s.angle_aware.starts);
-    } else if (core.sends_terms()) {
-      for (std::size_t l = 0; l < live.size(); ++l)
-        terms_writer.Write(live[l].id, dds::ToMsg(dds::TermsData{live[l].id, next - 1, tick_out.terms[l]}));
     } else {
-      publish_patches(next, last_p);
+      publish_fold(next - 1, last_p);
     }
     if (maps) publish_map(next);
     publish_metrics(next, dds::RunState::kRunning, 0.0);

@@ -49,13 +49,14 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
     const std::string path = state_dir + "/simulator.wal";
     try {
       std::filesystem::create_directories(state_dir);
-      if (resume && std::filesystem::exists(path)) {
-        const wal::ReadResult r = wal::ReadWal(path);
-        if (r.records.empty() || r.records.front().type != 1 ||
-            wal::Decoder(r.records.front().payload).GetString() != mission.mission_id) {
-          spdlog::error("--resume: {} belongs to another mission than '{}'", path, mission.mission_id);
-          return process::kExitBadInput;
-        }
+      std::string logged = mission.mission_id;
+      const wal::ReadResult r =
+          wal::OpenMissionLog(path, resume && std::filesystem::exists(path), mission.scenario.yaml, &logged, &log);
+      if (logged != mission.mission_id) {
+        spdlog::error("--resume: {} belongs to another mission than '{}'", path, mission.mission_id);
+        return process::kExitBadInput;
+      }
+      if (!r.records.empty()) {
         for (const wal::Record& rec : r.records) {
           if (rec.type != 2) continue;
           wal::Decoder d(rec.payload);
@@ -71,12 +72,11 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
           for (int id : d.GetVector<std::int32_t>()) lost.insert(id);
           resumed = true;
         }
-        log.emplace(path, false, std::filesystem::file_size(path) - r.ignored_bytes);
         spdlog::info("resumed from {}: tick {}, {} observations sent", path, k, next_obs);
-      } else {
-        log.emplace(path, true);
-        log->Append(1, wal::Encoder().PutString(mission.mission_id));
       }
+    } catch (const wal::MissionMismatch& e) {
+      spdlog::error("--resume: {}", e.what());
+      return process::kExitBadInput;
     } catch (const std::exception& e) {
       spdlog::error("simulator checkpoint: {}", e.what());
       return process::kExitFailure;

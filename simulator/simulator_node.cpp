@@ -21,7 +21,6 @@ namespace vantage::simulator {
 using Clock = std::chrono::steady_clock;
 
 namespace {
-constexpr std::uint8_t kWalMission = 1;  // payload: mission id
 constexpr std::uint8_t kWalTick = 2;     // payload: k, n, then per drone x, y, member
 }  // namespace
 
@@ -77,13 +76,14 @@ int SimulatorNode::Run() {
     const std::string path = options_.state_dir + "/simulator.wal";
     try {
       std::filesystem::create_directories(options_.state_dir);
-      if (options_.resume && std::filesystem::exists(path)) {
-        const wal::ReadResult r = wal::ReadWal(path);
-        if (r.records.empty() || r.records.front().type != kWalMission ||
-            wal::Decoder(r.records.front().payload).GetString() != mission->mission_id) {
-          spdlog::error("--resume: {} belongs to another mission than '{}'", path, mission->mission_id);
-          return process::kExitBadInput;
-        }
+      std::string logged = mission->mission_id;
+      const wal::ReadResult r = wal::OpenMissionLog(path, options_.resume && std::filesystem::exists(path),
+                                                    mission->scenario.yaml, &logged, &log);
+      if (logged != mission->mission_id) {
+        spdlog::error("--resume: {} belongs to another mission than '{}'", path, mission->mission_id);
+        return process::kExitBadInput;
+      }
+      if (!r.records.empty()) {
         for (const wal::Record& rec : r.records) {
           if (rec.type != kWalTick) continue;
           wal::Decoder d(rec.payload);
@@ -96,13 +96,12 @@ int SimulatorNode::Run() {
           }
           resumed = true;
         }
-        log.emplace(path, false, std::filesystem::file_size(path) - r.ignored_bytes);
         spdlog::info("resumed from {}: tick {} ({} records, {} torn bytes dropped)", path, k, r.records.size(),
                      r.ignored_bytes);
-      } else {
-        log.emplace(path, true);
-        log->Append(kWalMission, wal::Encoder().PutString(mission->mission_id));
       }
+    } catch (const wal::MissionMismatch& e) {
+      spdlog::error("--resume: {}", e.what());
+      return process::kExitBadInput;
     } catch (const std::exception& e) {
       spdlog::error("simulator checkpoint: {}", e.what());
       return process::kExitFailure;
