@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <map>
 
+#include "agent/mission_end.hpp"
 #include "common/core/angle_aware.hpp"
 #include "common/dds/convert.hpp"
 #include "common/dds/mission_link.hpp"
@@ -42,11 +43,11 @@ int AgentNode::Run() {
   const auto mission = dds::WaitForMission(participant, options_.mission_timeout, me, options_.domain_id);
   if (!mission) return process::StopRequested() ? process::kExitStopped : process::kExitTimeout;
   const config::Scenario& s = mission->scenario;
-  // The angle-aware agent learns the others' positions from its pose (the simulator plays the
-  // motion-capture system) and reads agent_state only in its own partition, to see whether the
-  // drone is already flown; the cao agent reads every drone's state (it flies around them).
+  // Both agents learn the others' positions from their pose (the simulator plays the
+  // motion-capture system) and read agent_state only in their own partition, to see whether
+  // the drone is already flown.
   dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState, dds::qos::AgentState(),
-                                                       &notifier, s.mission == "cao" ? dds::kAllDrones : mine);
+                                                       &notifier, mine);
   if (s.mission == "cao") {
     return RunCaoAgent(id, participant, notifier, pose_reader, state_reader, state_writer, cmd_writer, *mission);
   }
@@ -82,6 +83,7 @@ int AgentNode::Run() {
   bool published_state = false;
   std::vector<core::Peer> peers;
   std::vector<core::Vec2> obstacles;
+  dds::MissionEndWatch end(participant, &notifier);
   auto last_progress = Clock::now();
   auto next_note = Clock::now() + std::chrono::seconds(2);
   const auto stall = std::chrono::duration<double>(s.stall_timeout_s + s.startup_timeout_s);
@@ -180,6 +182,9 @@ int AgentNode::Run() {
     if (progressed) {
       last_progress = now;
       continue;
+    }
+    if (const auto e = end.Poll(); e && now - last_progress > kEndGrace) {
+      return EndedWithout(*e, k);
     }
     if (now - last_progress > stall) {
       spdlog::error("tick {}: nothing arrived for {} s ({}): stopping", k,

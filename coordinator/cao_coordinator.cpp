@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <set>
 
 #include "common/cao_inprocess.hpp"
 #include "common/core/visibility.hpp"
@@ -47,8 +48,8 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
   dds::Writer<msg::MetricsPubSubType> metrics_writer(participant, dds::topic::kMetrics, dds::qos::Metrics());
   dds::Reader<msg::ObservationPubSubType> obs_reader(participant, dds::topic::kObservation, dds::qos::Lockstep(),
                                                       &notifier);
-  // Only to notice a lost agent for the run record: its robot hovers (the simulator sees to it)
-  // and the optimiser goes on with the positions the observations report.
+  // Only to notice a lost agent for the run record, when it happens: its robot hovers (the
+  // simulator sees to it), and each observation says whether the robot is in the lockstep.
   dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState, dds::qos::AgentState(),
                                                        &notifier, dds::kAllDrones);
   dds::LivenessTracker alive(n);
@@ -88,18 +89,32 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
   metrics.live_agents = n;
   std::map<std::int64_t, std::map<int, dds::ObservationData>> obs;
   std::int64_t next = 0;
+  // Robots out of the lockstep (their agent lost): CAO keeps them where they are (Freeze). What
+  // freezes and unfreezes a robot is the `member` flag of its observation, which the simulator
+  // sets, so the optimiser and the simulator agree at every iteration.
+  std::set<int> frozen;    // 0-based
+  std::set<int> reported;  // drones whose loss is in `faults` and who are not back since
+  auto note_fault = [&](const nlohmann::json& f) {
+    if (f.value("kind", "") == "agent_lost") reported.insert(f.value("drone", 0));
+    if (f.value("kind", "") == "agent_rejoined") reported.erase(f.value("drone", 0));
+    faults.push_back(f);
+  };
   auto record_fault = [&](nlohmann::json f) {
     f["wall_time_s"] = process::WallSeconds();
     log->Append(4, wal::Encoder().PutString(f.dump()));
-    faults.push_back(std::move(f));
+    note_fault(f);
   };
-  auto freeze = [&](int robot, bool frozen) {
-    log->Append(3, wal::Encoder().Put(static_cast<std::int32_t>(robot)).Put(static_cast<std::uint8_t>(frozen)));
-    if (frozen) {
+  auto set_frozen = [&](int robot, bool frozen_now) {
+    if (frozen_now ? !frozen.insert(robot).second : frozen.erase(robot) == 0) return;
+    if (frozen_now) {
       core.Freeze(robot);
     } else {
       core.Unfreeze(robot);
     }
+  };
+  auto freeze = [&](int robot, bool frozen_now) {
+    log->Append(3, wal::Encoder().Put(static_cast<std::int32_t>(robot)).Put(static_cast<std::uint8_t>(frozen_now)));
+    set_frozen(robot, frozen_now);
   };
   if (options.resume) {  // replay the log, then send the waypoints the last iteration chose
     const auto t0 = Clock::now();
@@ -109,13 +124,9 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
       const std::uint8_t type = replay.records[r].type;
       if (type == 3) {
         const auto robot = d.Get<std::int32_t>();
-        if (d.Get<std::uint8_t>() != 0) {
-          core.Freeze(robot);
-        } else {
-          core.Unfreeze(robot);
-        }
+        set_frozen(robot, d.Get<std::uint8_t>() != 0);
       } else if (type == 4) {
-        faults.push_back(nlohmann::json::parse(d.GetString()));
+        note_fault(nlohmann::json::parse(d.GetString()));
       } else if (type == 2) {
         const auto it_no = d.Get<std::int64_t>();
         if (it_no != next || d.Get<std::int32_t>() != n) {
@@ -159,11 +170,10 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
                           alive.Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone);
                         });
     for (int d : alive.Apply(state_reader.DrainLiveliness())) {
+      if (reported.count(d)) continue;
       spdlog::warn("agent {} lost (liveliness lapsed) at iteration {}: its robot hovers where it is", d, next);
       record_fault({{"kind", "agent_lost"}, {"drone", d}, {"detected_at_iteration", next},
-                    {"action", "robot hovers for the rest of the mission; CAO keeps it where it is"}});
-      metrics.live_agents = alive.live_count();
-      freeze(d - 1, true);
+                    {"action", "robot hovers; CAO keeps it where it is until its agent is back"}});
     }
 
     dds::DrainValid(obs_reader, limits, drops, dds::topic::kObservation, [&](const dds::ObservationData& o) {
@@ -175,6 +185,24 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
       core::Configuration X(n);
       std::vector<mission::CaoCoordinator::Report> reports(n);
       std::int64_t violations = 0;
+      metrics.live_agents = 0;
+      for (int i = 0; i < n; ++i) {
+        const dds::ObservationData& o = it->second[i + 1];
+        metrics.live_agents += o.member;
+        if (o.member == !frozen.count(i)) continue;
+        if (!o.member) {  // out of the lockstep: the loss was noticed by the simulator first
+          if (!reported.count(i + 1)) {
+            spdlog::warn("robot {} is out of the lockstep at iteration {}: its agent is lost", i + 1, next);
+            record_fault({{"kind", "agent_lost"}, {"drone", i + 1}, {"detected_at_iteration", next},
+                          {"action", "robot hovers; CAO keeps it where it is until its agent is back"}});
+          }
+        } else {
+          spdlog::info("agent {} is back at iteration {}: CAO moves its robot again", i + 1, next);
+          record_fault({{"kind", "agent_rejoined"}, {"drone", i + 1}, {"at_iteration", next},
+                        {"action", "robot back in the lockstep; CAO moves it again from where it hovered"}});
+        }
+        freeze(i, !o.member);
+      }
       for (int i = 0; i < n; ++i) {
         dds::ObservationData& o = it->second[i + 1];
         X[i] = o.p;

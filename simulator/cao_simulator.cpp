@@ -39,10 +39,17 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
 
   core::Configuration p = c.starts;
   std::int64_t k = 0, next_obs = 0, violations = 0;
-  std::set<int> done;
-  std::set<int> lost;  // see below
+  std::set<int> done;  // reached the final waypoint: hovers there for good
+  std::set<int> lost;  // its agent is lost (liveliness lapsed): hovers where it is, until it is back
+  // member: the lockstep set of tick k, fixed when the tick's poses go out (Pose::member): the
+  // drones whose state and command the step waits for. heading: what each member reported
+  // heading for at tick k-1 (-1: no report), relayed in pose k so that the agents decide alike
+  // whether to fly (see agent/cao_agent.hpp).
+  std::vector<bool> member(static_cast<std::size_t>(n) + 1, true);
+  std::vector<std::int64_t> heading(static_cast<std::size_t>(n) + 1, -1);
   // The checkpoint: the whole state of every tick (positions, observation count, violations,
-  // who is done or lost), logged before the tick's poses go out; --resume takes the last one.
+  // who is done or lost, the lockstep set and the relayed headings), logged before the tick's
+  // poses go out; --resume takes the last one.
   std::optional<wal::Writer> log;
   bool resumed = false;
   if (!state_dir.empty()) {
@@ -70,6 +77,12 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
           lost.clear();
           for (int id : d.GetVector<std::int32_t>()) done.insert(id);
           for (int id : d.GetVector<std::int32_t>()) lost.insert(id);
+          const auto m = d.GetVector<std::uint8_t>();
+          const auto h = d.GetVector<std::int64_t>();
+          if (m.size() != member.size() || h.size() != heading.size())
+            throw std::runtime_error("a tick record has the wrong size");
+          for (std::size_t i = 0; i < m.size(); ++i) member[i] = m[i] != 0;
+          heading = h;
           resumed = true;
         }
         spdlog::info("resumed from {}: tick {}, {} observations sent", path, k, next_obs);
@@ -87,7 +100,9 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
     std::vector<double> xyz;
     for (const core::Vec3& q : p) xyz.insert(xyz.end(), {q.x(), q.y(), q.z()});
     const std::vector<std::int32_t> d(done.begin(), done.end()), l(lost.begin(), lost.end());
-    log->Append(2, wal::Encoder().Put(k).Put(next_obs).Put(violations).PutVector(xyz).PutVector(d).PutVector(l));
+    const std::vector<std::uint8_t> m(member.begin(), member.end());
+    log->Append(2, wal::Encoder().Put(k).Put(next_obs).Put(violations).PutVector(xyz).PutVector(d).PutVector(l)
+                       .PutVector(m).PutVector(heading));
   };
   std::map<std::int64_t, std::map<int, dds::AgentStateData>> states;
   std::map<std::int64_t, std::map<int, core::Vec3>> cmds;
@@ -106,7 +121,18 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
     notifier.WaitFor(std::chrono::milliseconds(50));
   }
   auto publish = [&](std::int64_t tick) {
-    for (int i = 0; i < n; ++i) pose_writer.Write(i + 1, dds::ToMsg(dds::PoseData{i + 1, tick, p[i].head<2>(), p[i].z()}));
+    dds::PoseData d;
+    d.tick = tick;
+    for (int i = 0; i < n; ++i) {
+      d.drone_id = i + 1;
+      d.p = p[i].head<2>();
+      d.z = p[i].z();
+      d.member = member[i + 1];
+      d.others.clear();
+      for (int j = 0; j < n; ++j)
+        if (j != i) d.others.push_back({j + 1, p[j].head<2>(), member[j + 1], p[j].z(), heading[j + 1]});
+      pose_writer.Write(i + 1, dds::ToMsg(d));
+    }
   };
   if (!resumed) checkpoint();
   publish(k);
@@ -117,8 +143,10 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
   std::vector<int> cells;
   // Drones that reached their final waypoint hover there for good; the others may get theirs a
   // tick later, so the mission ends when every drone is done, each at its own tick.
-  // A drone whose agent is lost (liveliness lapsed) hovers where it is for the rest of the
-  // mission: it counts as standing on every waypoint, and its sensor still reports.
+  // A drone whose agent is lost (liveliness lapsed) hovers where it is: it counts as standing on
+  // every waypoint, its sensor still reports, and its observation says member = false, so CAO
+  // keeps it where it is. A restarted agent (a new publication of the drone's state) takes it
+  // back into the lockstep from the next tick.
   dds::LivenessTracker alive(n);
   bool in_grace = resumed;  // a restarted simulator learns who is alive afresh (as in the angle-aware one)
   const auto grace_end = Clock::now() + std::chrono::seconds(5);
@@ -127,7 +155,6 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
     dds::DrainValidFrom(state_reader, limits, drops, dds::topic::kAgentState,
                         [&](const dds::AgentStateData& st, const auto& publication) {
                           alive.Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone);
-                          if (lost.count(st.drone_id)) return;  // the cao mission takes no agent back
                           if (st.status == dds::AgentStatus::kDone) done.insert(st.drone_id);
                           if (st.tick >= k) states[st.tick][st.drone_id] = st;
                         });
@@ -139,11 +166,22 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
     for (int d : gone) {
       if (done.count(d) || lost.count(d)) continue;
       lost.insert(d);
-      spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its drone hovers there for the rest of the mission", d, k);
+      spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its drone hovers where it is", d, k);
+    }
+    // Back: a restarted agent (a new publication) or a writer whose liveliness returned.
+    for (auto it = lost.begin(); it != lost.end();) {
+      if (alive.heard_live(*it) && !done.count(*it)) {
+        spdlog::info("agent {} is back: its drone rejoins the lockstep at tick {}", *it, k + 1);
+        it = lost.erase(it);
+      } else {
+        ++it;
+      }
     }
     if (static_cast<int>(done.size() + lost.size()) == n) break;
-    auto out = [&](int id) { return done.count(id) > 0 || lost.count(id) > 0; };
-    const int flying = n - static_cast<int>(done.size() + lost.size());
+    // The drones tick k waits for: in its lockstep set, not done and not lost since.
+    auto waited_for = [&](int id) { return member[id] && !done.count(id) && !lost.count(id); };
+    int flying = 0;
+    for (int i = 1; i <= n; ++i) flying += waited_for(i);
     dds::DrainValid(cmd_reader, limits, drops, dds::topic::kVelocityCmd, [&](const dds::CommandData& d) {
       if (d.tick >= k) cmds[d.tick][d.drone_id] = core::Vec3(d.u.x(), d.u.y(), d.uz);
     });
@@ -152,14 +190,16 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
     bool arrived = true;
     if (st != states.end()) {
       for (const auto& [id, a] : st->second) {
-        if (out(id)) continue;
+        if (!waited_for(id)) continue;
         ++have_states;
         arrived = arrived && a.at_iteration >= next_obs;
       }
     }
-    const bool all_states = have_states == flying && flying > 0;
+    // With no drone to wait for, a tick still passes when an agent is coming back (a drone out
+    // of the lockstep that is neither done nor lost): it joins at the next tick.
+    const bool all_states = have_states == flying;
     if (all_states) {
-      if (arrived && done.empty()) {  // every drone stands on waypoint next_obs: the sensors report
+      if (arrived && done.empty() && flying > 0) {  // every drone stands on waypoint next_obs: the sensors report
         for (int i = 0; i < n; ++i) {
           core::VisibleCells(truth, p[i], c.range_m, &cells);
           dds::ObservationData o;
@@ -171,6 +211,7 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
           o.heights.resize(cells.size());
           for (std::size_t j = 0; j < cells.size(); ++j) o.heights[j] = truth.AtIndex(cells[j]);
           o.violations = violations;
+          o.member = waited_for(i + 1);
           obs_writer.Write(dds::ToMsg(o));
         }
         ++next_obs;
@@ -180,17 +221,21 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
     auto cm = cmds.find(k);
     int have_cmds = 0;
     if (cm != cmds.end())
-      for (const auto& [id, u] : cm->second) have_cmds += !out(id);
+      for (const auto& [id, u] : cm->second) have_cmds += waited_for(id);
     if (all_states && have_cmds == flying) {
       core::Configuration after(n);
       for (int i = 0; i < n; ++i) {
-        const bool hover = out(i + 1) || !cm->second.count(i + 1);
+        const bool hover = !waited_for(i + 1) || !cm->second.count(i + 1);
         after[i] = hover ? p[i] : core::StepKinematics3(p[i], cm->second[i + 1], c.flight.speed_limit_mps, c.flight.dt_s);
       }
       violations += core::CountViolations(truth, cons, p, after);
       p = after;
+      for (int i = 1; i <= n; ++i) {
+        heading[i] = waited_for(i) ? st->second.at(i).heading_to : -1;
+        member[i] = !done.count(i) && !lost.count(i);
+      }
       if (st != states.end()) states.erase(states.begin(), std::next(st));
-      cmds.erase(cmds.begin(), std::next(cm));
+      if (cm != cmds.end()) cmds.erase(cmds.begin(), std::next(cm));
       ++k;
       checkpoint();
       publish(k);
@@ -199,7 +244,15 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
       continue;
     }
     if (Clock::now() - last_progress > stall) {
-      spdlog::error("tick {}: no progress for {} s: stopping", k, s.stall_timeout_s + s.startup_timeout_s);
+      std::string missing;
+      for (int i = 1; i <= n; ++i) {
+        if (!waited_for(i)) continue;
+        const bool has_state = st != states.end() && st->second.count(i);
+        const bool has_cmd = cm != cmds.end() && cm->second.count(i);
+        if (!has_state || !has_cmd) missing += " " + std::to_string(i) + (has_state ? "(command)" : "(state)");
+      }
+      spdlog::error("tick {}: no progress for {} s, waiting for drone(s){}: stopping", k,
+                    s.stall_timeout_s + s.startup_timeout_s, missing);
       clock(k, dds::RunState::kAborted);
       return process::kExitTimeout;
     }

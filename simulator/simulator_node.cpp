@@ -158,7 +158,7 @@ int SimulatorNode::Run() {
       d.member = member[i + 1];
       d.others.clear();
       for (int j = 0; j < n; ++j)
-        if (j != i) d.others.push_back({j + 1, p[j], member[j + 1]});
+        if (j != i) d.others.push_back({j + 1, p[j], member[j + 1], z});
       if (!pose_writer.Write(i + 1, dds::ToMsg(d))) {
         spdlog::warn("pose of drone {} for tick {} was refused by Fast DDS", i + 1, tick);
       }
@@ -223,7 +223,9 @@ int SimulatorNode::Run() {
         p[i] = core::StepKinematics(p[i], u == it->second.end() ? core::Vec2::Zero() : u->second, v, dt);
       }
       commands.erase(commands.begin(), std::next(it));
-      for (int i = 1; i <= n; ++i) member[i] = alive.live(i);
+      // A drone out of the lockstep comes back only on evidence (a restarted agent seen), not
+      // because a restarted simulator has not heard of it yet.
+      for (int i = 1; i <= n; ++i) member[i] = alive.live(i) && (member[i] || alive.heard_live(i));
       ++k;
       checkpoint(k);
       publish_poses(k);

@@ -53,6 +53,8 @@ msg::Pose ToMsg(const PoseData& d) {
     m.others_x().push_back(o.p.x());
     m.others_y().push_back(o.p.y());
     m.others_member().push_back(o.member);
+    m.others_z().push_back(o.z);
+    m.others_heading().push_back(o.heading_to);
   }
   return m;
 }
@@ -101,6 +103,7 @@ msg::Observation ToMsg(const ObservationData& d) {
   m.cells(d.cells);
   m.heights(d.heights);
   m.violations(d.violations);
+  m.member(d.member);
   return m;
 }
 
@@ -141,6 +144,7 @@ std::optional<ObservationData> FromMsg(const msg::Observation& m, const Limits& 
   d.cells.assign(m.cells().begin(), m.cells().end());
   d.heights = m.heights();
   d.violations = m.violations();
+  d.member = m.member();
   return d;
 }
 
@@ -232,22 +236,31 @@ std::optional<PoseData> FromMsg(const msg::Pose& m, const Limits& lim, std::stri
   PoseData d{m.drone_id(), m.tick(), {m.x(), m.y()}, m.z(), m.member(), {}};
   const std::size_t h = m.others_id().size();
   if (h != m.others_x().size() || h != m.others_y().size() || h != m.others_member().size() ||
+      h != m.others_z().size() || h != m.others_heading().size() ||
       h >= static_cast<std::size_t>(std::max(lim.drones, 1))) {
     *why = "others lists of " + std::to_string(h) + "/" + std::to_string(m.others_x().size()) + "/" +
-           std::to_string(m.others_y().size()) + "/" + std::to_string(m.others_member().size()) +
+           std::to_string(m.others_y().size()) + "/" + std::to_string(m.others_member().size()) + "/" +
+           std::to_string(m.others_z().size()) + "/" + std::to_string(m.others_heading().size()) +
            " entries (the other drones at most, all the same length)";
     return std::nullopt;
   }
   for (std::size_t i = 0; i < h; ++i) {
     if (!CheckId(m.others_id()[i], lim, why) || !CheckValue(m.others_x()[i], lim.reach_m, "others_x", why) ||
-        !CheckValue(m.others_y()[i], lim.reach_m, "others_y", why)) {
+        !CheckValue(m.others_y()[i], lim.reach_m, "others_y", why) ||
+        !CheckValue(m.others_z()[i], lim.reach_m, "others_z", why)) {
+      return std::nullopt;
+    }
+    if (m.others_heading()[i] < -1 || m.others_heading()[i] > lim.max_tick) {
+      Fail(why, "others_heading " + std::to_string(m.others_heading()[i]) + " outside -1.." +
+                    std::to_string(lim.max_tick));
       return std::nullopt;
     }
     if (m.others_id()[i] == m.drone_id()) {
       *why = "drone " + std::to_string(m.drone_id()) + " listed among its own others";
       return std::nullopt;
     }
-    d.others.push_back({m.others_id()[i], core::Vec2(m.others_x()[i], m.others_y()[i]), m.others_member()[i]});
+    d.others.push_back({m.others_id()[i], core::Vec2(m.others_x()[i], m.others_y()[i]), m.others_member()[i],
+                        m.others_z()[i], m.others_heading()[i]});
   }
   return d;
 }

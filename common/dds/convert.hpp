@@ -27,11 +27,14 @@ struct PoseData {
   core::Vec2 p = core::Vec2::Zero();
   double z = 0.0;
   bool member = true;  ///< in the lockstep set at this tick (the simulator waits for its command)
-  /// Every other drone: where it is and whether it is in the lockstep set at this tick.
+  /// Every other drone: where it is and whether it is in the lockstep set at this tick; in the
+  /// cao mission also its altitude and the waypoint iteration it headed for at the tick before.
   struct Other {
     int id = 0;
     core::Vec2 p = core::Vec2::Zero();
     bool member = true;
+    double z = 0.0;
+    std::int64_t heading_to = -1;
     bool operator==(const Other&) const = default;
   };
   std::vector<Other> others{};
@@ -71,6 +74,7 @@ struct ObservationData {
   std::vector<int> cells;
   std::vector<double> heights;
   std::int64_t violations = 0;
+  bool member = true;  ///< stepped with its agent's commands (false: the agent is lost)
 };
 
 struct WaypointData {

@@ -79,6 +79,12 @@ class BasicLivenessTracker {
     return !known && !unseen_lost_;
   }
 
+  /// Live on evidence: a publication of the drone has been seen and has not lapsed (unlike
+  /// live(), a drone never seen since a restart is not).
+  bool heard_live(int id) const {
+    return std::any_of(writers_.begin(), writers_.end(), [&](const Writer& w) { return w.drone == id && !w.lapsed; });
+  }
+
   int live_count() const {
     int c = 0;
     for (int i = 1; i <= drones_; ++i) c += live(i);

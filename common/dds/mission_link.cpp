@@ -40,6 +40,15 @@ std::optional<MissionInfo> WaitForMission(Participant& participant, std::chrono:
   return std::nullopt;
 }
 
+std::optional<ClockData> MissionEndWatch::Poll() {
+  for (auto& sample : reader_.Drain()) {
+    std::string why;
+    const auto c = FromMsg(sample.msg, &why);
+    if (c && (c->state == RunState::kDone || c->state == RunState::kAborted)) end_ = c;
+  }
+  return end_;
+}
+
 std::optional<std::int64_t> IdAlreadyFlown(Reader<msg::AgentStatePubSubType>& reader, Notifier& notifier,
                                            const Limits& limits, int id, std::chrono::milliseconds listen) {
   const auto end = std::chrono::steady_clock::now() + listen;

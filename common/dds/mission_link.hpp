@@ -9,6 +9,7 @@
 #include "common/dds/convert.hpp"
 #include "common/dds/liveness.hpp"
 #include "common/dds/participant.hpp"
+#include "common/dds/qos.hpp"
 #include "common/scenario.hpp"
 #include "vantagePubSubTypes.h"
 
@@ -64,6 +65,21 @@ void DrainValid(Reader<PubSub>& reader, const Limits& limits, DropCounter& drops
 /// the node anyway). Best effort: discovery usually takes well under the 1 s the agents allow.
 std::optional<std::int64_t> IdAlreadyFlown(Reader<msg::AgentStatePubSubType>& reader, Notifier& notifier,
                                            const Limits& limits, int id, std::chrono::milliseconds listen);
+
+/// The end of the mission as the simulator's clock says it (done or aborted), for an agent that
+/// waits for a pose that will not come: restarted after the end, or out of the lockstep when it
+/// ended. The clock is transient-local, so a late agent learns the end on match.
+class MissionEndWatch {
+ public:
+  MissionEndWatch(Participant& participant, Notifier* notifier)
+      : reader_(participant, topic::kClock, qos::Clock(), notifier) {}
+  /// Drains the clock; the final sample once one has arrived.
+  std::optional<ClockData> Poll();
+
+ private:
+  Reader<msg::ClockPubSubType> reader_;
+  std::optional<ClockData> end_;
+};
 
 /// Grid and id bounds for sanitising samples of this mission.
 Limits LimitsFor(const config::Scenario& s);

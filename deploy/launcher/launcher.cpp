@@ -42,6 +42,7 @@ struct Child {
   pid_t pid = -1;
   bool running = false;
   bool lost = false;    // an agent that died mid-mission (reported; the mission went on)
+  bool injected = false;  // started again by fault injection (--restart-agent)
   int status = 0;       // wait status once exited
   long max_rss_kb = 0;  // peak resident memory, from wait4
   std::string host;     // network namespace it runs in (--hosts), empty: this one
@@ -330,12 +331,6 @@ int Launch(const LaunchOptions& options) {
   }
   std::stable_sort(faults.begin(), faults.end(),
                    [](const config::FaultSpec& a, const config::FaultSpec& b) { return a.at_s < b.at_s; });
-  for (const config::FaultSpec& f : faults) {
-    if (cao && f.action == config::FaultSpec::Action::kRestart) {
-      Say("fault injection: restart %s: the cao mission does not take a restarted agent back", f.target());
-      return process::kExitBadInput;
-    }
-  }
   if (options.in_process && !options.faults.empty()) {
     Say("fault injection needs separate processes: drop --in-process");
     return process::kExitBadInput;
@@ -533,6 +528,7 @@ int Launch(const LaunchOptions& options) {
         entry["result"] = "already running";
       } else {
         const pid_t pid = spawn(role, false);
+        children.back().injected = true;
         Say("fault injection: %s started again (pid %s): it rejoins from its drone's pose", role, std::to_string(pid));
         entry["pid"] = pid;
       }
@@ -600,13 +596,28 @@ int Launch(const LaunchOptions& options) {
     return code;
   }
   // The coordinator has written the summary; the others finish on their own within seconds.
-  const auto grace_end = Clock::now() + std::chrono::seconds(10);
-  while (AnyRunning(children) && Clock::now() < grace_end) {
+  const auto end_seen = Clock::now();
+  const auto grace_end = end_seen + std::chrono::seconds(10);
+  auto only_injected = [&] {
+    return std::none_of(children.begin(), children.end(), [](const Child& c) { return c.running && !c.injected; });
+  };
+  while (AnyRunning(children) && Clock::now() < grace_end &&
+         !(only_injected() && Clock::now() - end_seen > std::chrono::seconds(3))) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     Reap(children);
   }
   if (AnyRunning(children)) {
-    Say("some processes did not finish 10 s after the mission ended; stopping them");
+    // An agent restarted so late that the mission ended before it could rejoin waits for a
+    // mission no one publishes any more: that is the injection's outcome, not a failure.
+    for (Child& c : children) {
+      if (!c.running || !c.injected) continue;
+      c.lost = true;
+      for (auto& e : injected_log)
+        if (e.value("pid", -1) == c.pid) e["result"] = "the mission ended before it rejoined";
+      Say("%s (pid %s), restarted by fault injection, had not rejoined when the mission ended: stopping it",
+          c.role, std::to_string(c.pid));
+    }
+    if (!only_injected()) Say("some processes did not finish 10 s after the mission ended; stopping them");
     StopAll(children, std::chrono::milliseconds(2000));
   }
   WriteProcesses(dir, children);
@@ -633,7 +644,7 @@ int Launch(const LaunchOptions& options) {
       return nullptr;
     };
     for (auto& e : injected_log) {
-      if (e.contains("result")) continue;  // nothing was done
+      if (e.contains("result")) continue;  // nothing was done, or it came to nothing
       const std::string target = e["target"];
       const int drone = target.rfind("agent ", 0) == 0 ? std::stoi(target.substr(6)) : 0;
       const std::string kind = e["action"] == "restart" ? "agent_rejoined"

@@ -17,7 +17,7 @@
 #                every drone's agent_state and velocity_cmd
 #   agent_N      publishes agent_state and velocity_cmd in partition drone_N only; reads
 #                mission, waypoint, clock, its own drone's pose, importance_patch and
-#                coverage_terms (partition drone_N), and every drone's agent_state
+#                coverage_terms and agent_state (partition drone_N: no other drone's)
 #   launcher     reads metrics and clock
 # Keep ca.key off the drones: only this script needs it. Run it again to add agents (it
 # keeps an existing CA unless --new-ca is given).
@@ -136,8 +136,7 @@ identity launcher "$(rule subscribe - metrics clock)
 for i in $(seq 1 "$agents"); do
   identity "agent_$i" "$(rule publish "drone_$i" agent_state velocity_cmd
 rule subscribe - mission waypoint clock
-rule subscribe "drone_$i" pose importance_patch coverage_terms
-rule subscribe 'drone_*' agent_state)
+rule subscribe "drone_$i" pose importance_patch coverage_terms agent_state)
 "
 done
 chmod 644 "$out"/ca.pem "$out"/governance.* "$out"/permissions/* "$out"/identities/*.pem

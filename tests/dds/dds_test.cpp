@@ -45,7 +45,7 @@ PatchData Patch(int id, std::int64_t tick, core::PsiPatch p) {
 
 TEST(Convert, RoundTripsEveryType) {
   std::string why;
-  const PoseData pose{2, 17, {0.25, -1.5}, 1.0, false, {{1, {0.5, 0.25}, true}, {3, {-1.0, 0.75}, false}}};
+  const PoseData pose{2, 17, {0.25, -1.5}, 1.0, false, {{1, {0.5, 0.25}, true, 0.75, 4}, {3, {-1.0, 0.75}, false}}};
   const auto p = FromMsg(ToMsg(pose), kLimits, &why);
   ASSERT_TRUE(p) << why;
   EXPECT_EQ(p->drone_id, 2);
@@ -83,6 +83,21 @@ TEST(Convert, RoundTripsEveryType) {
   ASSERT_TRUE(q->target.has_value());
   EXPECT_EQ(*q->target, core::Vec2(0.25, -0.5));
   EXPECT_EQ(q->stop_tick, 9);
+
+  Limits grid = kLimits;
+  grid.grid_nx = 4;
+  grid.grid_ny = 3;
+  ObservationData obs{2, 7, 40, {1.0, 2.0, 0.5}, {0, 11}, {0.25, 1.0}, 3, false};
+  const auto o = FromMsg(ToMsg(obs), grid, &why);
+  ASSERT_TRUE(o) << why;
+  EXPECT_EQ(o->cells, obs.cells);
+  EXPECT_EQ(o->heights, obs.heights);
+  EXPECT_EQ(o->violations, 3);
+  EXPECT_FALSE(o->member);
+  obs.member = true;
+  EXPECT_TRUE(FromMsg(ToMsg(obs), grid, &why)->member);
+  obs.cells[1] = 12;  // 4 x 3 cells: 0..11
+  EXPECT_FALSE(FromMsg(ToMsg(obs), grid, &why));
 }
 
 TEST(Convert, RejectsHostileSamplesWithAReason) {
@@ -106,12 +121,25 @@ TEST(Convert, RejectsHostileSamplesWithAReason) {
     m.others_x().push_back(0.0);
     m.others_y().push_back(0.0);
     m.others_member().push_back(true);
+    m.others_z().push_back(0.5);
+    EXPECT_FALSE(FromMsg(m, kLimits, &why));  // no heading yet
+    m.others_heading().push_back(-1);
     EXPECT_TRUE(FromMsg(m, kLimits, &why)) << why;
+    m.others_heading()[0] = -2;  // below "no report"
+    EXPECT_FALSE(FromMsg(m, kLimits, &why));
+    EXPECT_NE(why.find("others_heading -2"), std::string::npos) << why;
+    m.others_heading()[0] = 3;
+    m.others_z()[0] = NAN;
+    EXPECT_FALSE(FromMsg(m, kLimits, &why));
+    EXPECT_NE(why.find("others_z"), std::string::npos) << why;
+    m.others_z()[0] = 0.5;
     for (int i = 0; i < 2; ++i) {  // as many others as drones: oversized
       m.others_id().push_back(3);
       m.others_x().push_back(0.0);
       m.others_y().push_back(0.0);
       m.others_member().push_back(true);
+      m.others_z().push_back(0.0);
+      m.others_heading().push_back(0);
     }
     EXPECT_FALSE(FromMsg(m, kLimits, &why));
   }

@@ -328,7 +328,7 @@ TEST(Launch, BadScenarioIsRefusedBeforeAnythingStarts) {
   EXPECT_NE(Slurp(dir + ".out2").find("closer than safety.d_ca_m"), std::string::npos);
   const Proc r = Start({kBin + "/vantage-launch", kPaper, "--bogus-flag"}, dir + ".out3");
   EXPECT_EQ(Wait(r, std::chrono::seconds(30)), 2);
-  // Faults that cannot be injected: a drone the mission lacks, a cao coordinator kill, a bad T.
+  // Faults that cannot be injected: a drone the mission lacks (in either mission), a bad T.
   const std::string cao = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv1_1.yaml";
   const std::vector<std::pair<std::vector<std::string>, std::string>> bad = {
       {{kPaper, "--kill-agent", "7@10"}, "agent 7: the mission has drones 1..3"},
@@ -336,7 +336,7 @@ TEST(Launch, BadScenarioIsRefusedBeforeAnythingStarts) {
       {{kPaper, "--kill-coordinator", "soon"}, "--kill-coordinator soon: expected T"},
       {{kPaper, "--hosts", "nohost"}, "--hosts nohost: expected NETNS=IP"},
       {{kPaper, "--in-process", "--kill-agent", "1@5"}, "fault injection needs separate processes"},
-      {{cao, "--restart-agent", "2@5"}, "the cao mission does not take a restarted agent back"},
+      {{cao, "--restart-agent", "5@5"}, "agent 5: the mission has drones 1..4"},
       {{kPaper, "--lease", "0.01"}, "--lease"},
   };
   int i = 0;
@@ -717,3 +717,44 @@ TEST(Launch, CaoMissionGoesOnWithoutAKilledAgent) {
 }
 
 }  // namespace
+
+// A restarted terrain-mission agent is taken back: while its agent is away the robot hovers
+// (CAO keeps it exactly where it is), after the rejoin CAO moves it again, and the mission
+// completes with no constraint violated.
+TEST(Launch, CaoMissionTakesARestartedAgentBack) {
+  const std::string dir = TempDir("cao_restart");
+  const std::string scenario = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv1_1.yaml";
+  const Proc launch = Start({kBin + "/vantage-launch", scenario, "--out", dir, "--domain", std::to_string(Domain(19)),
+                             "--set", "run.iterations=300", "--kill-agent", "2@10", "--restart-agent", "2@12",
+                             "--no-plots"},
+                            dir + ".out");
+  EXPECT_EQ(Wait(launch, std::chrono::seconds(180)), 0) << Slurp(dir + ".out");
+  const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
+  ASSERT_EQ(summary["faults"].size(), 2u) << summary.dump(2);
+  EXPECT_EQ(summary["faults"][0]["kind"], "agent_lost");
+  EXPECT_EQ(summary["faults"][1]["kind"], "agent_rejoined");
+  EXPECT_EQ(summary["faults"][1]["drone"], 2);
+  const int lost = summary["faults"][0]["detected_at_iteration"], back = summary["faults"][1]["at_iteration"];
+  EXPECT_GE(lost, 10);
+  EXPECT_GT(back, lost);
+  ASSERT_EQ(summary["injected_faults"].size(), 2u);
+  EXPECT_EQ(summary["injected_faults"][1]["mission_saw"], "agent_rejoined");
+  EXPECT_GT(summary["injected_faults"][1]["seen_after_s"].get<double>(), 0.0);
+  EXPECT_EQ(summary["constraint_violations"], 0);
+  EXPECT_GT(summary["final_coverage_percent"].get<double>(), summary["initial_coverage_percent"].get<double>());
+  // Row i of cao_metrics.csv: where the robots stood for observation i.
+  const std::string csv = Slurp(dir + "/cao_metrics.csv");
+  const auto it = Column(csv, "iteration"), x2 = Column(csv, "x_2"), y2 = Column(csv, "y_2"), z2 = Column(csv, "z_2");
+  ASSERT_EQ(it.size(), 301u);
+  for (int i = lost + 1; i <= back; ++i) {  // away: hovering, to the last digit
+    EXPECT_EQ(x2[i], x2[lost + 1]) << "iteration " << i;
+    EXPECT_EQ(y2[i], y2[lost + 1]) << "iteration " << i;
+    EXPECT_EQ(z2[i], z2[lost + 1]) << "iteration " << i;
+  }
+  bool moved = false;  // back: CAO moves it again
+  for (std::size_t i = back + 1; i < x2.size(); ++i)
+    moved = moved || x2[i] != x2[back] || y2[i] != y2[back] || z2[i] != z2[back];
+  EXPECT_TRUE(moved);
+  EXPECT_NE(Slurp(dir + "/logs/agent_2.restart1.log").find("joining there"), std::string::npos);
+  fs::remove_all(dir);
+}
