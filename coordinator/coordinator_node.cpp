@@ -5,8 +5,10 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
+#include <optional>
 
 #include "common/core/angle_aware.hpp"
 #include "common/dds/convert.hpp"
@@ -69,8 +71,11 @@ int CoordinatorNode::Run() {
   dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState,
                                                        dds::qos::AgentState(), &notifier, dds::kAllDrones);
   // Poses tell whose camera to wait for at a tick (Pose::member) and where a lost drone hovers.
+  // Drone 1's pose is enough: it carries every other drone's position and membership, and the
+  // simulator publishes it whether or not drone 1's agent is alive (one sample a tick instead
+  // of N: at 32 drones that is 31 fewer deliveries per tick).
   dds::Reader<msg::PosePubSubType> pose_reader(participant, dds::topic::kPose, dds::qos::Lockstep(), &notifier,
-                                               dds::kAllDrones);
+                                               dds::DronePartition(1));
   const dds::Limits limits = dds::LimitsFor(s);
   dds::DropCounter drops("coordinator");
 
@@ -156,7 +161,7 @@ int CoordinatorNode::Run() {
   }
 
   std::map<std::int64_t, std::map<int, dds::AgentStateData>> states;  // tick → drone → state
-  std::map<std::int64_t, std::map<int, dds::PoseData>> poses;         // tick → drone → pose
+  std::map<std::int64_t, dds::PoseData> poses;                       // tick → drone 1's pose
   std::vector<bool> counted(static_cast<std::size_t>(n), true);        // camera counted at the last tick
   record::TickRow pending;  // row k−1, waiting for the diagnostics of step k−1
   pending.drones.resize(n);
@@ -492,7 +497,7 @@ int CoordinatorNode::Run() {
                           if (st.tick >= next) states[st.tick][st.drone_id] = st;  // older: readiness, repeats
                         });
     dds::DrainValid(pose_reader, limits, drops, dds::topic::kPose, [&](const dds::PoseData& d) {
-      if (d.tick >= next) poses[d.tick][d.drone_id] = d;
+      if (d.drone_id == 1 && d.tick >= next) poses[d.tick] = d;
     });
     std::vector<int> lost = alive.Apply(state_reader.DrainLiveliness());
     live_agents = alive.live_count();  // also when a writer's liveliness came back
@@ -510,19 +515,25 @@ int CoordinatorNode::Run() {
     // outside the lockstep (or it is in but its agent was lost before sending the state).
     auto it = states.find(next);
     const auto pit = poses.find(next);
-    auto hovering = [&](int i) -> const dds::PoseData* {
-      if (pit == poses.end()) return nullptr;
-      const auto e = pit->second.find(i);
-      if (e == pit->second.end() || (e->second.member && alive.live(i))) return nullptr;
-      return &e->second;
+    auto hovering = [&](int i) -> std::optional<core::Vec2> {
+      if (pit == poses.end()) return std::nullopt;
+      const dds::PoseData& pose = pit->second;
+      if (i == 1) {
+        if (pose.member && alive.live(1)) return std::nullopt;
+        return pose.p;
+      }
+      const auto o = std::find_if(pose.others.begin(), pose.others.end(), [&](const auto& e) { return e.id == i; });
+      if (o == pose.others.end() || (o->member && alive.live(i))) return std::nullopt;
+      return o->p;
     };
     bool complete = true;
-    for (int i = 1; i <= n && complete; ++i) complete = (it != states.end() && it->second.count(i)) || hovering(i);
+    for (int i = 1; i <= n && complete; ++i)
+      complete = (it != states.end() && it->second.count(i)) || hovering(i).has_value();
     if (complete) {
       if (it == states.end()) it = states.emplace(next, std::map<int, dds::AgentStateData>{}).first;
       std::map<int, core::Vec2> hover;
       for (int i = 1; i <= n; ++i)
-        if (!it->second.count(i)) hover[i] = hovering(i)->p;
+        if (!it->second.count(i)) hover[i] = *hovering(i);
       const std::int64_t k = next;
       try {
         const auto t0 = Clock::now();
@@ -555,7 +566,7 @@ int CoordinatorNode::Run() {
     if (now - last_progress > (first_tick_wall > 0 ? stall : startup + stall)) {
       std::string missing;
       for (int i = 1; i <= n; ++i)
-        if (!(it != states.end() && it->second.count(i)) && !hovering(i)) missing.append(" ").append(std::to_string(i));
+        if (!(it != states.end() && it->second.count(i)) && !hovering(i).has_value()) missing.append(" ").append(std::to_string(i));
       spdlog::error("no state from drone(s){} for tick {} within {} s: stopping", missing, next,
                     std::chrono::duration<double>(now - last_progress).count());
       finish(false, "stalled at tick " + std::to_string(next));

@@ -1,7 +1,8 @@
 // vantage-coordinator: owns the importance field ψ, the run record and the mission.
 //
 // Reads:  vantage/agent_state (every drone's p_k and the diagnostics of its step k−1), vantage/pose
-//         (who is in the lockstep at k, where a lost drone hovers)
+//         of drone 1 only (it lists every drone: who is in the lockstep at k, where a lost drone
+//         hovers)
 // Writes: vantage/mission (the scenario, transient-local), vantage/importance_patch (drone i's in
 //         partition drone_i; in exact mode vantage/coverage_terms instead),
 //         vantage/importance_map (low rate), vantage/metrics

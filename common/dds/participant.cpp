@@ -63,10 +63,9 @@ class Participant::Discovery : public fdds::DomainParticipantListener {
   void on_publisher_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
     const HandleKey key = KeyOf(info.info.guid());
     std::lock_guard<std::mutex> lock(mutex_);
-    if (info.status == eprosima::fastrtps::rtps::WriterDiscoveryInfo::REMOVED_WRITER) {
-      drone_.erase(key);
-      return;
-    }
+    // A removed writer keeps its entry: its last samples may still wait in a reader's mailbox
+    // (an agent's final state, then its exit), and a GUID is never reused.
+    if (info.status == eprosima::fastrtps::rtps::WriterDiscoveryInfo::REMOVED_WRITER) return;
     int drone = -1;
     for (const std::string& name : info.info.m_qos.m_partition.names()) {
       const int d = DroneOfPartition(name);
@@ -116,7 +115,9 @@ fdds::DataWriterQos WriterQos(const TopicQos& q) {
     w.liveliness().lease_duration = Duration_t(q.liveliness_lease.count() / 1000.0L);
     w.liveliness().announcement_period = Duration_t(q.liveliness_lease.count() / 2000.0L);
   }
-  // Large patches go out without waiting for the next heartbeat.
+  // Large patches go out without waiting for the next heartbeat. (Heartbeats stay piggybacked
+  // on the data: without them, 10-15 % more ticks/s, but about one run in six stalled at its
+  // first tick, a late-matched reader never getting the transient-local sample it missed.)
   w.reliable_writer_qos().times.heartbeatPeriod = Duration_t(0, 100'000'000);
   return w;
 }

@@ -216,6 +216,29 @@ TEST(Participant, LivelinessLostWhenTheWriterGoesAway) {
   }));
 }
 
+// A sample that arrived before its writer went away (an agent's last state, then its exit) is
+// still credited to the writer's drone partition: the partition outlives the writer.
+TEST(Participant, ASampleKeepsItsWritersPartitionAfterTheWriterIsGone) {
+  Participant b(TestDomain(), "test-reader");
+  Notifier n;
+  Reader<msg::AgentStatePubSubType> r(b, TopicName(), qos::AgentState(), &n, kAllDrones);
+  {
+    Participant a(TestDomain(), "test-writer");
+    Writer<msg::AgentStatePubSubType> w(a, TopicName(), qos::AgentState(), DronePartition(2));
+    ASSERT_TRUE(WaitUntil(n, [&] { return w.matched() > 0 && r.matched() > 0; }));
+    AgentStateData st;
+    st.drone_id = 2;
+    st.tick = 7;
+    ASSERT_TRUE(w.Write(ToMsg(st)));
+    ASSERT_TRUE(w.WaitForAcks(std::chrono::milliseconds(3000)));  // in r's mailbox, not drained
+  }
+  ASSERT_TRUE(WaitUntil(n, [&] { return r.matched() == 0; }));  // the writer is gone
+  const auto samples = r.Drain();
+  ASSERT_EQ(samples.size(), 1u);
+  EXPECT_EQ(samples[0].msg.tick(), 7);
+  EXPECT_EQ(samples[0].writer_drone, 2);
+}
+
 // The tracker's rules, on plain handles: a drone is live while one of its writers is; a new
 // writer for a lost drone (a restarted agent) brings it back; a finished writer's exit is no loss.
 TEST(Liveness, LossRejoinFalseLossAndCleanExit) {
