@@ -1,8 +1,8 @@
 #include "simulator/cao_simulator.hpp"
+#include "simulator/state_log.hpp"
 
 #include <spdlog/spdlog.h>
 
-#include <filesystem>
 #include <map>
 #include <optional>
 #include <set>
@@ -53,47 +53,26 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
   std::optional<wal::Writer> log;
   bool resumed = false;
   if (!state_dir.empty()) {
-    const std::string path = state_dir + "/simulator.wal";
-    try {
-      std::filesystem::create_directories(state_dir);
-      std::string logged = mission.mission_id;
-      const wal::ReadResult r =
-          wal::OpenMissionLog(path, resume && std::filesystem::exists(path), mission.scenario.yaml, &logged, &log);
-      if (logged != mission.mission_id) {
-        spdlog::error("--resume: {} belongs to another mission than '{}'", path, mission.mission_id);
-        return process::kExitBadInput;
-      }
-      if (!r.records.empty()) {
-        for (const wal::Record& rec : r.records) {
-          if (rec.type != 2) continue;
-          wal::Decoder d(rec.payload);
-          k = d.Get<std::int64_t>();
-          next_obs = d.Get<std::int64_t>();
-          violations = d.Get<std::int64_t>();
-          const auto xyz = d.GetVector<double>();
-          if (xyz.size() != 3 * static_cast<std::size_t>(n)) throw std::runtime_error("a tick record has the wrong size");
-          for (int i = 0; i < n; ++i) p[i] = core::Vec3(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
-          done.clear();
-          lost.clear();
-          for (int id : d.GetVector<std::int32_t>()) done.insert(id);
-          for (int id : d.GetVector<std::int32_t>()) lost.insert(id);
-          const auto m = d.GetVector<std::uint8_t>();
-          const auto h = d.GetVector<std::int64_t>();
-          if (m.size() != member.size() || h.size() != heading.size())
-            throw std::runtime_error("a tick record has the wrong size");
-          for (std::size_t i = 0; i < m.size(); ++i) member[i] = m[i] != 0;
-          heading = h;
-          resumed = true;
-        }
-        spdlog::info("resumed from {}: tick {}, {} observations sent", path, k, next_obs);
-      }
-    } catch (const wal::MissionMismatch& e) {
-      spdlog::error("--resume: {}", e.what());
-      return process::kExitBadInput;
-    } catch (const std::exception& e) {
-      spdlog::error("simulator checkpoint: {}", e.what());
-      return process::kExitFailure;
-    }
+    const int opened = OpenStateLog(state_dir, resume, mission, &log, &resumed, [&](wal::Decoder& d) {
+      k = d.Get<std::int64_t>();
+      next_obs = d.Get<std::int64_t>();
+      violations = d.Get<std::int64_t>();
+      const auto xyz = d.GetVector<double>();
+      if (xyz.size() != 3 * static_cast<std::size_t>(n)) throw std::runtime_error("a tick record has the wrong size");
+      for (int i = 0; i < n; ++i) p[i] = core::Vec3(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+      done.clear();
+      lost.clear();
+      for (int id : d.GetVector<std::int32_t>()) done.insert(id);
+      for (int id : d.GetVector<std::int32_t>()) lost.insert(id);
+      const auto m = d.GetVector<std::uint8_t>();
+      const auto h = d.GetVector<std::int64_t>();
+      if (m.size() != member.size() || h.size() != heading.size())
+        throw std::runtime_error("a tick record has the wrong size");
+      for (std::size_t i = 0; i < m.size(); ++i) member[i] = m[i] != 0;
+      heading = h;
+    });
+    if (opened != process::kExitOk) return opened;
+    if (resumed) spdlog::info("resuming at tick {}, {} observations sent", k, next_obs);
   }
   auto checkpoint = [&]() {
     if (!log) return;
@@ -101,7 +80,7 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
     for (const core::Vec3& q : p) xyz.insert(xyz.end(), {q.x(), q.y(), q.z()});
     const std::vector<std::int32_t> d(done.begin(), done.end()), l(lost.begin(), lost.end());
     const std::vector<std::uint8_t> m(member.begin(), member.end());
-    log->Append(2, wal::Encoder().Put(k).Put(next_obs).Put(violations).PutVector(xyz).PutVector(d).PutVector(l)
+    log->Append(kTickRecord, wal::Encoder().Put(k).Put(next_obs).Put(violations).PutVector(xyz).PutVector(d).PutVector(l)
                        .PutVector(m).PutVector(heading));
   };
   std::map<std::int64_t, std::map<int, dds::AgentStateData>> states;

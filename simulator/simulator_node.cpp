@@ -1,10 +1,10 @@
 #include "simulator/simulator_node.hpp"
 
 #include "simulator/cao_simulator.hpp"
+#include "simulator/state_log.hpp"
 
 #include <spdlog/spdlog.h>
 
-#include <filesystem>
 #include <map>
 #include <optional>
 #include <set>
@@ -19,10 +19,6 @@
 namespace vantage::simulator {
 
 using Clock = std::chrono::steady_clock;
-
-namespace {
-constexpr std::uint8_t kWalTick = 2;     // payload: k, n, then per drone x, y, member
-}  // namespace
 
 SimulatorNode::SimulatorNode(const SimulatorOptions& options) : options_(options) {}
 
@@ -73,46 +69,26 @@ int SimulatorNode::Run() {
       spdlog::error("--resume needs --state-dir (where the simulator's log is)");
       return process::kExitBadInput;
     }
-    const std::string path = options_.state_dir + "/simulator.wal";
-    try {
-      std::filesystem::create_directories(options_.state_dir);
-      std::string logged = mission->mission_id;
-      const wal::ReadResult r = wal::OpenMissionLog(path, options_.resume && std::filesystem::exists(path),
-                                                    mission->scenario.yaml, &logged, &log);
-      if (logged != mission->mission_id) {
-        spdlog::error("--resume: {} belongs to another mission than '{}'", path, mission->mission_id);
-        return process::kExitBadInput;
-      }
-      if (!r.records.empty()) {
-        for (const wal::Record& rec : r.records) {
-          if (rec.type != kWalTick) continue;
-          wal::Decoder d(rec.payload);
-          k = d.Get<std::int64_t>();
-          if (d.Get<std::int32_t>() != n) throw std::runtime_error("a tick record has the wrong number of drones");
-          for (int i = 0; i < n; ++i) {
-            p[i].x() = d.Get<double>();
-            p[i].y() = d.Get<double>();
-            member[i + 1] = d.Get<std::uint8_t>() != 0;
-          }
-          resumed = true;
-        }
-        spdlog::info("resumed from {}: tick {} ({} records, {} torn bytes dropped)", path, k, r.records.size(),
-                     r.ignored_bytes);
-      }
-    } catch (const wal::MissionMismatch& e) {
-      spdlog::error("--resume: {}", e.what());
-      return process::kExitBadInput;
-    } catch (const std::exception& e) {
-      spdlog::error("simulator checkpoint: {}", e.what());
-      return process::kExitFailure;
-    }
+    const int opened = OpenStateLog(options_.state_dir, options_.resume, *mission, &log, &resumed,
+                                    [&](wal::Decoder& d) {  // k, n, then per drone x, y, member
+                                      k = d.Get<std::int64_t>();
+                                      if (d.Get<std::int32_t>() != n)
+                                        throw std::runtime_error("a tick record has the wrong number of drones");
+                                      for (int i = 0; i < n; ++i) {
+                                        p[i].x() = d.Get<double>();
+                                        p[i].y() = d.Get<double>();
+                                        member[i + 1] = d.Get<std::uint8_t>() != 0;
+                                      }
+                                    });
+    if (opened != process::kExitOk) return opened;
+    if (resumed) spdlog::info("resuming at tick {}", k);
   }
   auto checkpoint = [&](std::int64_t tick) {
     if (!log) return;
     wal::Encoder e;
     e.Put(tick).Put(static_cast<std::int32_t>(n));
     for (int i = 0; i < n; ++i) e.Put(p[i].x()).Put(p[i].y()).Put(static_cast<std::uint8_t>(member[i + 1]));
-    log->Append(kWalTick, e);
+    log->Append(kTickRecord, e);
   };
 
   publish_clock(k, dds::RunState::kWaiting);
