@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <numbers>
 #include <regex>
 #include <set>
@@ -21,6 +23,13 @@ std::string Show(const YAML::Node& node) {
   YAML::Emitter e;
   e << YAML::Flow << node;
   return e.c_str();
+}
+
+std::string Fmt(double v) {
+  std::ostringstream os;
+  os.precision(12);
+  os << v;
+  return os.str();
 }
 
 // Reads typed values out of the tree and remembers every key it was asked about, so that
@@ -61,17 +70,35 @@ class Reader {
     return v;
   }
 
-  std::int64_t Integer(const std::string& key, std::int64_t fallback) {
+  /// An integer in [lo, hi]: checked before any narrowing, so 4294967336 is refused, not 40.
+  std::int64_t Integer(const std::string& key, std::int64_t fallback, std::int64_t lo, std::int64_t hi,
+                       const std::string& why = "") {
     const YAML::Node n = Get(key);
     if (!n.IsDefined() || n.IsNull()) return fallback;
     if (!n.IsScalar()) Fail(key, n, "must be an integer");
     static const std::regex kInt(R"(^[+-]?[0-9]+$)");
     if (!std::regex_match(n.Scalar(), kInt)) Fail(key, n, "must be an integer");
+    std::int64_t v = 0;
     try {
-      return std::stoll(n.Scalar());
+      v = std::stoll(n.Scalar());
     } catch (const std::exception&) {
-      Fail(key, n, "integer out of range");
+      Fail(key, n, "must be " + std::to_string(lo) + ".." + std::to_string(hi) + (why.empty() ? "" : " (" + why + ")"));
     }
+    if (v < lo || v > hi) {
+      Fail(key, n, "must be " + std::to_string(lo) + ".." + std::to_string(hi) + (why.empty() ? "" : " (" + why + ")"));
+    }
+    return v;
+  }
+  int Int(const std::string& key, int fallback, int lo, int hi, const std::string& why = "") {
+    return static_cast<int>(Integer(key, fallback, lo, hi, why));
+  }
+
+  /// A time-out or period in seconds: > 0 and at most kMaxSeconds, so that no deadline
+  /// computed from it overflows a clock.
+  double Seconds(const std::string& key, double fallback) {
+    const double v = Number(key, fallback);
+    if (!(v > 0.0 && v <= kMaxSeconds)) Fail(key, Fmt(v), "must be > 0 and <= " + Fmt(kMaxSeconds) + " s (one day)");
+    return v;
   }
 
   bool Bool(const std::string& key, bool fallback) {
@@ -110,6 +137,7 @@ class Reader {
     const YAML::Node n = Get(key);
     if (!n.IsDefined() || n.IsNull()) return fallback;
     if (!n.IsSequence()) Fail(key, n, "must be a list of numbers");
+    CheckLength(key, n);
     std::vector<double> out;
     for (const auto& item : n) out.push_back(ToNumber(key, item));
     return out;
@@ -119,6 +147,7 @@ class Reader {
     const YAML::Node n = Get(key);
     if (!n.IsDefined() || n.IsNull()) return fallback;
     if (!n.IsSequence()) Fail(key, n, "must be a list of [x, y] points");
+    CheckLength(key, n);
     std::vector<core::Vec2> out;
     for (std::size_t i = 0; i < n.size(); ++i) {
       const std::string item_key = key + "[" + std::to_string(i) + "]";
@@ -132,6 +161,7 @@ class Reader {
     const YAML::Node n = Get(key);
     if (!n.IsDefined() || n.IsNull()) return fallback;
     if (!n.IsSequence()) Fail(key, n, "must be a list of [x, y, z] points");
+    CheckLength(key, n);
     std::vector<core::Vec3> out;
     for (std::size_t i = 0; i < n.size(); ++i) {
       const std::string item_key = key + "[" + std::to_string(i) + "]";
@@ -139,6 +169,12 @@ class Reader {
       out.emplace_back(ToNumber(item_key, n[i][0]), ToNumber(item_key, n[i][1]), ToNumber(item_key, n[i][2]));
     }
     return out;
+  }
+
+  void CheckLength(const std::string& key, const YAML::Node& n) const {
+    if (n.size() > kMaxListLength) {
+      Fail(key, std::to_string(n.size()) + " entries", "at most " + std::to_string(kMaxListLength));
+    }
   }
 
   // Every key present in the file must have been asked for.
@@ -189,13 +225,6 @@ class Reader {
   std::set<std::string> known_;
 };
 
-std::string Fmt(double v) {
-  std::ostringstream os;
-  os.precision(12);
-  os << v;
-  return os.str();
-}
-
 void ApplyOverride(YAML::Node& root, const std::string& source, const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) {
@@ -243,6 +272,7 @@ std::vector<FaultSpec> ReadFaults(Reader& r, int drones) {
   std::vector<FaultSpec> out;
   if (!n.IsDefined() || n.IsNull()) return out;
   if (!n.IsSequence()) r.Fail("faults", n, "must be a list of {at_s: T, kill: TARGET} or {at_s: T, restart: TARGET}");
+  r.CheckLength("faults", n);
   for (std::size_t i = 0; i < n.size(); ++i) {
     const std::string key = "faults[" + std::to_string(i) + "]";
     const YAML::Node item = n[i];
@@ -253,6 +283,7 @@ std::vector<FaultSpec> ReadFaults(Reader& r, int drones) {
     for (const auto& kv : item) {
       const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : "?";
       if (k == "at_s") {
+        if (has_time) r.Fail(key + ".at_s", kv.second, "given twice");
         f.at_s = r.ToNumber(key + ".at_s", kv.second);
         if (!(f.at_s >= 0.0)) r.Fail(key + ".at_s", kv.second, "must be >= 0");
         has_time = true;
@@ -279,9 +310,7 @@ std::vector<FaultSpec> ReadFaults(Reader& r, int drones) {
 }
 
 Scenario BuildCao(Reader& r, Scenario s) {
-  const std::int64_t domain = r.Integer("dds.domain", 42);
-  if (domain < 0 || domain > 232) r.Fail("dds.domain", std::to_string(domain), "must be 0..232");
-  s.domain_id = static_cast<int>(domain);
+  s.domain_id = r.Int("dds.domain", 42, 0, 232);
   CaoSetup& c = s.cao;
   core::TerrainSpec& t = c.terrain;
   const std::string kind = r.String("terrain.kind", "flat_boxes", {"flat_boxes", "uneven_boxes", "hills", "file"});
@@ -292,8 +321,7 @@ Scenario BuildCao(Reader& r, Scenario s) {
   t.y = r.Range("terrain.y_m", {0.0, 10.0});
   t.cell_m = r.Number("terrain.cell_m", 0.1);
   if (!(t.cell_m > 0.0)) r.Fail("terrain.cell_m", Fmt(t.cell_m), "must be > 0");
-  t.obstacles = static_cast<int>(r.Integer("terrain.obstacles", 7));
-  if (t.obstacles < 0 || t.obstacles > 10000) r.Fail("terrain.obstacles", std::to_string(t.obstacles), "must be 0..10000");
+  t.obstacles = r.Int("terrain.obstacles", 7, 0, 10000);
   t.height_m = r.Number("terrain.height_m", 1.0);
   if (!(t.height_m > 0.0)) r.Fail("terrain.height_m", Fmt(t.height_m), "must be > 0");
   t.min_size_m = r.Number("terrain.min_size_m", 0.5);
@@ -301,19 +329,29 @@ Scenario BuildCao(Reader& r, Scenario s) {
   if (!(t.min_size_m > 0.0 && t.max_size_m >= t.min_size_m)) {
     r.Fail("terrain.min_size_m", Fmt(t.min_size_m), "sizes must be > 0 with min_size_m <= max_size_m");
   }
-  t.seed = static_cast<std::uint64_t>(r.Integer("terrain.seed", 1));
+  t.seed = static_cast<std::uint64_t>(r.Integer("terrain.seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
   c.terrain_file = r.String("terrain.file", "");
   c.pgm_metres_per_unit = r.Number("terrain.pgm_metres_per_unit", 0.001);
   if (!(c.pgm_metres_per_unit > 0.0)) r.Fail("terrain.pgm_metres_per_unit", Fmt(c.pgm_metres_per_unit), "must be > 0");
   if (kind == "file") {
     if (c.terrain_file.empty()) r.Fail("terrain.file", "(empty)", "terrain.kind: file needs terrain.file (.asc or .pgm)");
+    // Relative to the scenario file, stored absolute in the effective scenario (LoadScenarioText),
+    // so a process reading the run directory's copy finds the same file.
     if (c.terrain_file[0] != '/') c.terrain_file = DirOf(r.source()) + "/" + c.terrain_file;
+    std::error_code ec;
+    const auto abs = std::filesystem::absolute(c.terrain_file, ec);
+    if (!ec) c.terrain_file = abs.lexically_normal().string();
   } else {
+    std::int64_t cells = 0;
     try {
-      core::WholeCells(t.x.length(), t.cell_m, "terrain.x_m");
-      core::WholeCells(t.y.length(), t.cell_m, "terrain.y_m");
+      cells = static_cast<std::int64_t>(core::WholeCells(t.x.length(), t.cell_m, "terrain.x_m")) *
+              core::WholeCells(t.y.length(), t.cell_m, "terrain.y_m");
     } catch (const std::invalid_argument& e) {
       r.Fail("terrain.cell_m", Fmt(t.cell_m), e.what());
+    }
+    if (cells > kMaxTerrainCells) {
+      r.Fail("terrain.cell_m", Fmt(t.cell_m),
+             "gives " + std::to_string(cells) + " terrain cells; at most " + std::to_string(kMaxTerrainCells));
     }
   }
   c.starts = r.Point3List("robots.start", {{0.18, 0.2, 0.6}, {0.19, 0.2, 0.6}, {0.2, 0.2, 0.6}, {0.21, 0.2, 0.6}});
@@ -341,18 +379,14 @@ Scenario BuildCao(Reader& r, Scenario s) {
   if (!(o.alpha > 0.0)) r.Fail("optimizer.alpha", Fmt(o.alpha), "must be > 0");
   o.eta = r.Number("optimizer.eta", 0.25);
   if (!(o.eta > 0.0 && o.eta < 0.5)) r.Fail("optimizer.eta", Fmt(o.eta), "must be in (0, 0.5) (the paper's (3.12))");
-  o.L = static_cast<int>(r.Integer("optimizer.L", 0));
-  o.N = static_cast<int>(r.Integer("optimizer.N", 0));
-  o.T_h = static_cast<int>(r.Integer("optimizer.T_h", -1));
-  if (o.L < 0 || o.L > 100000) r.Fail("optimizer.L", std::to_string(o.L), "must be 0 (6M + 1) or positive");
-  if (o.N < 0 || o.N > 100000) r.Fail("optimizer.N", std::to_string(o.N), "must be 0 (6M) or positive");
-  if (o.T_h < -1 || o.T_h > 100000) r.Fail("optimizer.T_h", std::to_string(o.T_h), "must be -1 (= L) or >= 0");
+  o.L = r.Int("optimizer.L", 0, 0, 100000, "0 = 6M + 1");
+  o.N = r.Int("optimizer.N", 0, 0, 100000, "0 = 6M");
+  o.T_h = r.Int("optimizer.T_h", -1, -1, 100000, "-1 = L");
   o.rule = r.String("optimizer.feasibility", "keep_robot", {"keep_robot", "discard_candidate"}) == "discard_candidate"
                ? core::FeasibilityRule::kDiscardCandidate
                : core::FeasibilityRule::kKeepRobot;
-  o.hybrid_spsa_steps = static_cast<int>(r.Integer("optimizer.spsa_steps", 15));
-  if (o.hybrid_spsa_steps < 0) r.Fail("optimizer.spsa_steps", std::to_string(o.hybrid_spsa_steps), "must be >= 0");
-  o.seed = static_cast<std::uint64_t>(r.Integer("optimizer.seed", 1));
+  o.hybrid_spsa_steps = r.Int("optimizer.spsa_steps", 15, 0, 1000000);
+  o.seed = static_cast<std::uint64_t>(r.Integer("optimizer.seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
   c.flight.speed_limit_mps = r.Number("flight.speed_limit_mps", 0.5);
   if (!(c.flight.speed_limit_mps > 0.0)) r.Fail("flight.speed_limit_mps", Fmt(c.flight.speed_limit_mps), "must be > 0");
   c.flight.dt_s = r.Number("flight.dt_s", 0.1);
@@ -363,14 +397,11 @@ Scenario BuildCao(Reader& r, Scenario s) {
     r.Fail("flight.collision_gain", Fmt(c.flight.collision_gain),
            "collision_gain * flight.dt_s must be <= 0.5 so the barrier holds between ticks");
   }
-  c.max_ticks_per_iteration = static_cast<int>(r.Integer("flight.max_ticks_per_iteration", 400));
-  if (c.max_ticks_per_iteration < 1) r.Fail("flight.max_ticks_per_iteration", std::to_string(c.max_ticks_per_iteration), "must be >= 1");
-  c.iterations = static_cast<int>(r.Integer("run.iterations", 300));
-  if (c.iterations < 1 || c.iterations > 1000000) r.Fail("run.iterations", std::to_string(c.iterations), "must be 1..1000000");
-  c.ceiling_stride = static_cast<int>(r.Integer("run.ceiling_stride", 4));
-  if (c.ceiling_stride < 1) r.Fail("run.ceiling_stride", std::to_string(c.ceiling_stride), "must be >= 1");
-  s.startup_timeout_s = r.Number("run.startup_timeout_s", 30.0);
-  s.stall_timeout_s = r.Number("run.stall_timeout_s", 10.0);
+  c.max_ticks_per_iteration = r.Int("flight.max_ticks_per_iteration", 400, 1, 1000000);
+  c.iterations = r.Int("run.iterations", 300, 1, 1000000);
+  c.ceiling_stride = r.Int("run.ceiling_stride", 4, 1, 1000000);
+  s.startup_timeout_s = r.Seconds("run.startup_timeout_s", 30.0);
+  s.stall_timeout_s = r.Seconds("run.stall_timeout_s", 10.0);
   s.faults = ReadFaults(r, static_cast<int>(c.starts.size()));
   r.RejectUnknown();
   for (const core::Vec3& p : c.starts) t.keep_clear.emplace_back(p.x(), p.y());
@@ -395,14 +426,19 @@ Scenario Build(YAML::Node root, const std::string& source) {
   Scenario s;
   s.source = source;
   s.name = r.String("name", "unnamed");
+  // The name becomes a run directory (runs/NAME-TIME): one path component, nothing hidden.
+  static const std::regex kName(R"(^[A-Za-z0-9][A-Za-z0-9._-]*$)");
+  if (s.name.size() > kMaxNameLength || !std::regex_match(s.name, kName)) {
+    r.Fail("name", s.name,
+           "must be letters, digits, '.', '_' or '-', starting with a letter or digit, at most " +
+               std::to_string(kMaxNameLength) + " characters (it names the run directory)");
+  }
   s.mission = r.String("mission", "angle_aware", {"angle_aware", "cao"});
   if (s.mission == "cao") return BuildCao(r, std::move(s));
   s.angle_aware.exact_field = r.String("field", "compressed", {"compressed", "exact"}) == "exact";
   s.angle_aware.angle_blind =
       r.String("controller", "angle_aware", {"angle_aware", "angle_blind"}) == "angle_blind";
-  const std::int64_t domain = r.Integer("dds.domain", 42);
-  if (domain < 0 || domain > 232) r.Fail("dds.domain", std::to_string(domain), "must be 0..232");
-  s.domain_id = static_cast<int>(domain);
+  s.domain_id = r.Int("dds.domain", 42, 0, 232);
 
   // Real-time stepping (DESIGN.md) is not implemented yet; only lockstep is accepted.
   const std::string mode = r.String("time.mode", "lockstep", {"lockstep"});
@@ -423,19 +459,24 @@ Scenario Build(YAML::Node root, const std::string& source) {
   c.field_y = r.Range("drone_field.y_m", {-1.5, 1.5});
   a.field_cell_m = r.Number("drone_field.cell_m", 0.03);
   if (!(a.field_cell_m > 0.0)) r.Fail("drone_field.cell_m", Fmt(a.field_cell_m), "must be > 0");
+  std::int64_t field_cells = 0;
   try {
-    core::WholeCells(c.field_x.length(), a.field_cell_m, "drone_field.x_m");
-    core::WholeCells(c.field_y.length(), a.field_cell_m, "drone_field.y_m");
+    field_cells = static_cast<std::int64_t>(core::WholeCells(c.field_x.length(), a.field_cell_m, "drone_field.x_m")) *
+                  core::WholeCells(c.field_y.length(), a.field_cell_m, "drone_field.y_m");
   } catch (const std::invalid_argument& e) {
     r.Fail("drone_field.cell_m", Fmt(a.field_cell_m), e.what());
+  }
+  if (field_cells > kMaxDroneFieldCells) {
+    r.Fail("drone_field.cell_m", Fmt(a.field_cell_m),
+           "gives " + std::to_string(field_cells) + " cells; at most " + std::to_string(kMaxDroneFieldCells));
   }
 
   a.altitude_m = r.Number("drones.altitude_m", 1.0);
   c.speed_limit_mps = r.Number("drones.speed_limit_mps", 0.5);
   if (!(c.speed_limit_mps > 0.0)) r.Fail("drones.speed_limit_mps", Fmt(c.speed_limit_mps), "must be > 0");
   a.starts = r.PointList("drones.start", {{1.0, 0.2}, {-1.0, -0.2}, {0.0, 0.5}});
-  const std::int64_t count = r.Integer("drones.count", static_cast<std::int64_t>(a.starts.size()));
-  if (count < 1) r.Fail("drones.count", std::to_string(count), "need at least one drone");
+  const std::int64_t count =
+      r.Integer("drones.count", static_cast<std::int64_t>(a.starts.size()), 1, 1000, "need at least one drone, at most 1000");
   if (a.starts.empty()) r.Fail("drones.start", "[]", "need at least one drone");
   if (count != static_cast<std::int64_t>(a.starts.size())) {
     r.Fail("drones.count", std::to_string(count),
@@ -507,6 +548,10 @@ Scenario Build(YAML::Node root, const std::string& source) {
   for (const core::Vec2& xy : r.PointList("output.angle_points_xy", {{-0.5, -0.2}, {0.0, 0.0}, {0.7, 0.7}})) {
     s.angle_points.push_back({xy.x(), xy.y(), 0.0});
   }
+  if (s.angle_points.size() > kMaxAnglePoints) {
+    r.Fail("output.angle_points_xy", std::to_string(s.angle_points.size()) + " points",
+           "at most " + std::to_string(kMaxAnglePoints));
+  }
   const std::vector<double> pz = r.NumberList("output.angle_points_z", {});
   if (!pz.empty() && pz.size() != s.angle_points.size()) {
     r.Fail("output.angle_points_z", std::to_string(pz.size()) + " values",
@@ -517,14 +562,10 @@ Scenario Build(YAML::Node root, const std::string& source) {
   for (double ts : s.angle_times_s) {
     if (!(ts >= 0.0)) r.Fail("output.angle_times_s", Fmt(ts), "times must be >= 0");
   }
-  s.map_period_s = r.Number("output.map_period_s", 1.0);
-  if (!(s.map_period_s > 0.0)) r.Fail("output.map_period_s", Fmt(s.map_period_s), "must be > 0");
-  s.startup_timeout_s = r.Number("run.startup_timeout_s", 30.0);
-  if (!(s.startup_timeout_s > 0.0)) r.Fail("run.startup_timeout_s", Fmt(s.startup_timeout_s), "must be > 0");
-  s.stall_timeout_s = r.Number("run.stall_timeout_s", 10.0);
-  if (!(s.stall_timeout_s > 0.0)) r.Fail("run.stall_timeout_s", Fmt(s.stall_timeout_s), "must be > 0");
-  s.checkpoint_period_s = r.Number("run.checkpoint_period_s", 5.0);
-  if (!(s.checkpoint_period_s > 0.0)) r.Fail("run.checkpoint_period_s", Fmt(s.checkpoint_period_s), "must be > 0");
+  s.map_period_s = r.Seconds("output.map_period_s", 1.0);
+  s.startup_timeout_s = r.Seconds("run.startup_timeout_s", 30.0);
+  s.stall_timeout_s = r.Seconds("run.stall_timeout_s", 10.0);
+  s.checkpoint_period_s = r.Seconds("run.checkpoint_period_s", 5.0);
   s.faults = ReadFaults(r, s.drone_count());
 
   r.RejectUnknown();
@@ -532,6 +573,10 @@ Scenario Build(YAML::Node root, const std::string& source) {
   // Cross-field checks, after every key is known to be well-formed.
   try {
     const core::VirtualField field(t, a.altitude_m);
+    if (field.size() > kMaxVirtualFieldCells) {
+      r.Fail("target", "(cell sizes)", "the virtual field has " + std::to_string(field.size()) +
+                                           " cells; at most " + std::to_string(kMaxVirtualFieldCells));
+    }
     // ζ of every layer is the target grid shifted: its extent is the grid's extent minus the
     // layer offset. All of it must lie in the drone field.
     for (int layer = 0; layer < field.layers(); ++layer) {
@@ -616,18 +661,50 @@ bool ParseNumberOrPi(const std::string& text, double* value) {
   return false;
 }
 
+namespace {
+// yaml-cpp keeps both entries of a repeated key and finds the first: refuse it instead, at any
+// depth (faults are a list of mappings).
+void RejectDuplicateKeys(const YAML::Node& node, const std::string& prefix, const std::string& source) {
+  if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      RejectDuplicateKeys(node[i], prefix + "[" + std::to_string(i) + "]", source);
+    }
+    return;
+  }
+  if (!node.IsMap()) return;
+  std::set<std::string> seen;
+  for (const auto& kv : node) {
+    if (!kv.first.IsScalar()) continue;  // refused later as a non-string key
+    const std::string key = prefix.empty() ? kv.first.Scalar() : prefix + "." + kv.first.Scalar();
+    if (!seen.insert(kv.first.Scalar()).second) {
+      throw ScenarioError(source + ": line " + std::to_string(kv.first.Mark().line + 1) + ": " + key +
+                          ": key given twice (the second would be ignored)");
+    }
+    RejectDuplicateKeys(kv.second, key, source);
+  }
+}
+}  // namespace
+
 Scenario LoadScenarioText(const std::string& text, const std::string& source,
                           const std::vector<std::string>& overrides) {
+  if (text.size() > kMaxScenarioBytes) {
+    throw ScenarioError(source + ": " + std::to_string(text.size()) + " bytes: a scenario is at most " +
+                        std::to_string(kMaxScenarioBytes) + " bytes (large data such as a terrain goes in its own file)");
+  }
   YAML::Node root;
   try {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw ScenarioError(source + ": line " + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
   }
+  RejectDuplicateKeys(root, "", source);
   if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   if (!root.IsMap()) throw ScenarioError(source + ": (top level): a scenario must be a mapping of sections");
   for (const std::string& o : overrides) ApplyOverride(root, source, o);
   Scenario s = Build(root, source);
+  if (!s.cao.terrain_file.empty() && root["terrain"] && root["terrain"]["file"]) {
+    root["terrain"]["file"] = s.cao.terrain_file;
+  }
   YAML::Emitter out;
   out << root;
   s.yaml = out.c_str();
@@ -635,11 +712,32 @@ Scenario LoadScenarioText(const std::string& text, const std::string& source,
 }
 
 Scenario LoadScenarioFile(const std::string& path, const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxScenarioBytes) {
+    throw ScenarioError(path + ": " + std::to_string(size) + " bytes: a scenario is at most " +
+                        std::to_string(kMaxScenarioBytes) + " bytes (large data such as a terrain goes in its own file)");
+  }
   std::ifstream in(path);
   if (!in) throw ScenarioError(path + ": cannot open the scenario file");
   std::stringstream ss;
   ss << in.rdbuf();
-  return LoadScenarioText(ss.str(), path, overrides);
+  const std::string text = ss.str();
+  // An empty file is a mistake (a wrong path, a truncated copy), not a request for the defaults.
+  bool empty = true;
+  {
+    std::stringstream ls(text);
+    std::string line;
+    while (empty && std::getline(ls, line)) {
+      const auto first = line.find_first_not_of(" \t\r");
+      if (first != std::string::npos && line[first] != '#') empty = false;
+    }
+  }
+  if (empty) {
+    throw ScenarioError(path + ": (top level): (empty): the scenario file is empty; give at least `mission:` "
+                        "(deploy/scenarios holds examples)");
+  }
+  return LoadScenarioText(text, path, overrides);
 }
 
 }  // namespace vantage::config

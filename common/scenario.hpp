@@ -21,6 +21,17 @@
 
 namespace vantage::config {
 
+/// Limits on what a scenario may ask for, so that a typo cannot exhaust the machine after the
+/// processes started: every size a mission allocates is bounded here and checked on load.
+inline constexpr double kMaxSeconds = 86400.0;                 ///< any time-out or period
+inline constexpr std::size_t kMaxListLength = 10000;           ///< any list in a scenario
+inline constexpr std::size_t kMaxScenarioBytes = 4u << 20;     ///< a scenario file (terrain goes in terrain.file)
+inline constexpr std::int64_t kMaxVirtualFieldCells = 200'000'000;  ///< m of the 5-D field (exact φ: 4 B each)
+inline constexpr std::int64_t kMaxDroneFieldCells = 16'000'000;     ///< the compressed ψ grid
+inline constexpr std::int64_t kMaxTerrainCells = 16'000'000;        ///< a cao terrain grid
+inline constexpr std::size_t kMaxAnglePoints = 100;             ///< output.angle_points_xy
+inline constexpr std::size_t kMaxNameLength = 100;              ///< name (a run directory name)
+
 /// Bad scenario input. what() is "SOURCE: KEY: VALUE: reason".
 class ScenarioError : public std::invalid_argument {
  public:

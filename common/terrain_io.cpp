@@ -8,6 +8,9 @@
 
 namespace vantage::terrain_io {
 namespace {
+// As config::kMaxTerrainCells: a terrain of more cells is refused on load.
+constexpr double kMaxCells = 16e6;
+
 
 [[noreturn]] void Fail(const std::string& path, const std::string& why) {
   throw std::invalid_argument(path + ": " + why);
@@ -36,9 +39,10 @@ core::HeightMap LoadAsc(const std::string& path) {
     if (!header.count(k)) Fail(path, std::string("header lacks ") + k);
   }
   const double nc = header["ncols"], nr = header["nrows"], cell = header["cellsize"];
-  if (nc < 1 || nr < 1 || nc != std::floor(nc) || nr != std::floor(nr) || nc * nr > 1e8) {
+  if (nc < 1 || nr < 1 || nc != std::floor(nc) || nr != std::floor(nr)) {
     Fail(path, "ncols and nrows must be positive integers");
   }
+  if (nc * nr > kMaxCells) Fail(path, "ncols x nrows is more than 16,000,000 cells");
   if (!(cell > 0)) Fail(path, "cellsize must be > 0");
   double x0, y0;
   if (header.count("xllcorner")) x0 = header["xllcorner"];
@@ -110,7 +114,8 @@ core::HeightMap LoadPgm16(const std::string& path, double metres_per_unit, doubl
   } catch (const std::exception&) {
     Fail(path, "malformed PGM header (width, height, maxval)");
   }
-  if (w < 1 || h < 1 || static_cast<double>(w) * h > 1e8) Fail(path, "PGM size must be positive");
+  if (w < 1 || h < 1) Fail(path, "PGM size must be positive");
+  if (static_cast<double>(w) * h > kMaxCells) Fail(path, "PGM width x height is more than 16,000,000 cells");
   if (maxval <= 255 || maxval > 65535) {
     Fail(path, "maxval " + std::to_string(maxval) + ": a 16-bit height map needs 256..65535");
   }

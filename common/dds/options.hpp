@@ -3,6 +3,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cstdlib>
+#include <string>
+
 #include "common/dds/participant.hpp"
 
 namespace vantage::dds {
@@ -20,7 +23,17 @@ inline void AddDdsOptions(CLI::App& app, int* domain_id, TransportOptions* trans
   app.add_option("--lease", transport->lease_s,
                  "participant lease in seconds (default 2): a killed process is noticed within about this long; "
                  "use the same value for every process of a mission")
-      ->check(CLI::Range(0.2, 3600.0));
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            // CLI::Range lets nan through (every comparison with it is false).
+            char* end = nullptr;
+            const double x = std::strtod(v.c_str(), &end);
+            if (end == v.c_str() || *end != '\0' || !(x >= 0.2 && x <= 3600.0)) {
+              return v + ": must be a number of seconds in [0.2, 3600]";
+            }
+            return "";
+          },
+          "SECONDS in [0.2, 3600]"));
   app.add_flag("--dds-shm", transport->shared_memory,
                "add Fast DDS shared memory to UDP (faster on one host; a killed and restarted peer may not match)");
 }

@@ -280,7 +280,9 @@ config::FaultSpec ParseAgentFault(const std::string& option, const std::string& 
   } catch (const std::exception&) {
     throw std::invalid_argument(option + " " + text + ": expected N@T, e.g. 2@30 (agent 2 at 30 s)");
   }
-  if (f.drone < 1 || !(f.at_s >= 0.0)) throw std::invalid_argument(option + " " + text + ": N >= 1 and T >= 0");
+  if (f.drone < 1 || !(f.at_s >= 0.0) || !std::isfinite(f.at_s)) {
+    throw std::invalid_argument(option + " " + text + ": N >= 1 and T >= 0, finite");
+  }
   return f;
 }
 
@@ -293,7 +295,7 @@ config::FaultSpec ParseProcessKill(const std::string& option, const std::string&
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used == 0 || used != text.size() || !(f.at_s >= 0.0)) {
+  if (used == 0 || used != text.size() || !(f.at_s >= 0.0) || !std::isfinite(f.at_s)) {
     throw std::invalid_argument(option + " " + text + ": expected T, seconds of mission time >= 0");
   }
   return f;
@@ -302,8 +304,16 @@ config::FaultSpec ParseProcessKill(const std::string& option, const std::string&
 int Launch(const LaunchOptions& options) {
   config::Scenario s;
   try {
-    s = config::LoadScenarioFile(options.scenario_path, options.overrides);
-  } catch (const config::ScenarioError& e) {
+    // The effective scenario names the domain actually used.
+    std::vector<std::string> overrides = options.overrides;
+    if (options.domain_id >= 0) overrides.push_back("dds.domain=" + std::to_string(options.domain_id));
+    s = config::LoadScenarioFile(options.scenario_path, overrides);
+    if (s.mission == "cao" && !s.cao.terrain_file.empty()) {
+      // Checked here, before any process starts: a bad terrain file is bad input, not a run
+      // that fails after its processes came up.
+      mission::CheckStarts(s, mission::CaoTerrain(s));
+    }
+  } catch (const std::invalid_argument& e) {  // ScenarioError, or the terrain file's reason
     Say("%s", e.what());
     return process::kExitBadInput;
   }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <random>
@@ -83,7 +84,7 @@ TEST(Scenario, RefusesBadInputNamingFileKeyValueAndReason) {
       {"coverage: {sigma_m: 0}", {}, "coverage.sigma_m: 0: must be > 0"},
       {"time: {dt_s: 0}", {}, "time.dt_s: 0: must be > 0"},
       {"time: {dt_s: -1}", {}, "time.dt_s: -1: must be > 0"},
-      {"drones: {count: 0}", {}, "drones.count: 0: need at least one drone"},
+      {"drones: {count: 0}", {}, "drones.count: 0: must be 1..1000"},
       {"drones: {start: []}", {}, "need at least one drone"},
       {"drones: {start: [[2.0, 0.0]]}", {}, "drones.start[0]: [2, 0]: outside the drone field"},
       {"drones: {start: [[0.0, 0.0], [0.3, 0.0]]}", {}, "drones.start[1]: [0.3, 0]: only 0.3 m from drone 1"},
@@ -129,6 +130,83 @@ TEST(Scenario, RefusesBadInputNamingFileKeyValueAndReason) {
     const std::string err = ErrorOf(c.text, c.overrides);
     EXPECT_NE(err.find(c.expect), std::string::npos) << "input: " << c.text << "\nerror: " << err;
   }
+}
+
+// Each of these ran (or crashed after the processes started) before it was refused on load.
+TEST(Scenario, RefusesWhatWouldWrapOverflowOrExhaustTheMachine) {
+  const std::vector<BadCase> cases = {
+      {"coverage: {sigma_m: 0.1, sigma_m: 0.2}", {}, "test.yaml: line 1: coverage.sigma_m: key given twice"},
+      {"name: a\nname: b", {}, "line 2: name: key given twice"},
+      {"faults: [{at_s: 1, at_s: 2, kill: agent 1}]", {}, "faults[0].at_s: key given twice"},
+      {"mission: cao\nrun: {iterations: 4294967336}", {}, "run.iterations: 4294967336: must be 1..1000000"},
+      {"mission: cao\nrun: {iterations: 99999999999999999999}", {}, "run.iterations: 99999999999999999999: must be 1..1000000"},
+      {"mission: cao\nterrain: {obstacles: 4294967303}", {}, "terrain.obstacles: 4294967303: must be 0..10000"},
+      {"mission: cao\noptimizer: {seed: -1}", {}, "optimizer.seed: -1: must be 0.."},
+      {"mission: cao\noptimizer: {spsa_steps: 4294967296}", {}, "optimizer.spsa_steps: 4294967296: must be 0..1000000"},
+      {"run: {stall_timeout_s: 1e300}", {}, "run.stall_timeout_s: 1e+300: must be > 0 and <= 86400 s"},
+      {"run: {startup_timeout_s: 1e300}", {}, "run.startup_timeout_s: 1e+300: must be > 0 and <= 86400 s"},
+      {"mission: cao\nrun: {stall_timeout_s: 1e300}", {}, "run.stall_timeout_s: 1e+300: must be > 0"},
+      {"mission: cao\nrun: {startup_timeout_s: -1}", {}, "run.startup_timeout_s: -1: must be > 0"},
+      {"run: {checkpoint_period_s: 0}", {}, "run.checkpoint_period_s: 0: must be > 0"},
+      {"drone_field: {cell_m: 0.00001}", {}, "drone_field.cell_m: 1e-05: gives 90000000000 cells; at most 16000000"},
+      {"mission: cao\nterrain: {cell_m: 0.00001}", {}, "terrain.cell_m: 1e-05: gives 1000000000000 terrain cells"},
+      {"target: {cell_x_m: 0.0002, cell_y_m: 0.0002}", {}, "target: (cell sizes): the virtual field has"},
+      {"name: ../../x", {}, "name: ../../x: must be letters, digits"},
+      {"name: .hidden", {}, "name: .hidden: must be letters"},
+      {"name: a/b", {}, "name: a/b: must be letters"},
+      {"output: {angle_points_xy: [" + [] {
+         std::string p;
+         for (int i = 0; i < 101; ++i) p += std::string(i ? ", " : "") + "[0, 0]";
+         return p;
+       }() + "]}",
+       {},
+       "output.angle_points_xy: 101 points: at most 100"},
+      {"output: {snapshot_times_s: [" + [] {
+         std::string p;
+         for (int i = 0; i < 10001; ++i) p += std::string(i ? ", " : "") + "1";
+         return p;
+       }() + "]}",
+       {},
+       "output.snapshot_times_s: 10001 entries: at most 10000"},
+      {std::string(kMaxScenarioBytes + 1, '#'), {}, "test.yaml: 4194305 bytes: a scenario is at most 4194304 bytes"},
+  };
+  for (const BadCase& c : cases) {
+    const std::string err = ErrorOf(c.text, c.overrides);
+    EXPECT_NE(err.find(c.expect), std::string::npos) << "input: " << c.text.substr(0, 200) << "\nerror: " << err;
+  }
+}
+
+TEST(Scenario, AnEmptyFileIsRefusedNotRunWithTheDefaults) {
+  const std::string path = ::testing::TempDir() + "/empty_scenario.yaml";
+  for (const char* text : {"", "\n\n", "# only a comment\n   \n"}) {
+    std::ofstream(path, std::ios::trunc) << text;
+    try {
+      LoadScenarioFile(path);
+      ADD_FAILURE() << "loaded an empty file: '" << text << "'";
+    } catch (const ScenarioError& e) {
+      EXPECT_NE(std::string(e.what()).find(path + ": (top level): (empty): the scenario file is empty"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  std::ofstream(path, std::ios::trunc) << "mission: angle_aware\n";
+  EXPECT_EQ(LoadScenarioFile(path).ticks(), LoadScenarioText("", "defaults").ticks());
+}
+
+TEST(Scenario, ARelativeTerrainFileIsStoredAbsoluteInTheEffectiveScenario) {
+  const std::string dir = ::testing::TempDir() + "/vantage_rel_terrain";
+  std::filesystem::create_directories(dir + "/sub");
+  std::ofstream(dir + "/sub/t.asc") << "ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\n0 0\n0 0\n";
+  std::ofstream(dir + "/sub/s.yaml", std::ios::trunc)
+      << "mission: cao\nterrain: {kind: file, file: t.asc, x_m: [0, 2], y_m: [0, 2], cell_m: 1}\n"
+         "robots: {start: [[0.5, 0.5, 0.5]]}\n";
+  const Scenario s = LoadScenarioFile(dir + "/sub/s.yaml");
+  const std::string abs = std::filesystem::canonical(dir + "/sub/t.asc").string();
+  EXPECT_EQ(s.cao.terrain_file, abs);
+  // The run directory's copy, read from anywhere else, names the same file.
+  std::filesystem::create_directories(dir + "/run");
+  std::ofstream(dir + "/run/scenario.yaml", std::ios::trunc) << s.yaml;
+  EXPECT_EQ(LoadScenarioFile(dir + "/run/scenario.yaml").cao.terrain_file, abs);
 }
 
 TEST(Scenario, FaultsAreReadInTimeOrder) {
@@ -183,7 +261,8 @@ TEST(Scenario, MalformedScenariosAreRefusedCleanly) {
   }
   const std::vector<std::string> hostile = {"",      "-1",     "1e400",  "-1e400", "nan",     ".nan", "[",
                                             "{a: 1}", "pi/0",  "9999999999999999999999", "-0", "true", "'\\x00'",
-                                            "[[1, 2], [3]]", "*alias", "&a b", "!!binary x", "1/0", "0x1p3"};
+                                            "[[1, 2], [3]]", "*alias", "&a b", "!!binary x", "1/0", "0x1p3",
+                                            "4294967336", "1e300", "-1e300", "0.00001", "../../x", "1e-300"};
   std::mt19937_64 rng(42);
   int refused = 0, loaded = 0;
   for (int trial = 0; trial < 3000; ++trial) {
@@ -207,9 +286,11 @@ TEST(Scenario, MalformedScenariosAreRefusedCleanly) {
         if (colon != std::string::npos) line = line.substr(0, colon + 1) + " " + hostile[rng() % hostile.size()];
       }
       for (const auto& s : l) text += s + "\n";
-    } else {  // deleted lines
-      for (const auto& s : lines)
+    } else {  // deleted and repeated lines
+      for (const auto& s : lines) {
         if (rng() % 6) text += s + "\n";
+        if (rng() % 12 == 0) text += s + "\n";
+      }
     }
     try {
       LoadScenarioText(text, "fuzz.yaml");
