@@ -119,6 +119,10 @@ fdds::DataWriterQos WriterQos(const TopicQos& q) {
   // on the data: without them, 10-15 % more ticks/s, but about one run in six stalled at its
   // first tick, a late-matched reader never getting the transient-local sample it missed.)
   w.reliable_writer_qos().times.heartbeatPeriod = Duration_t(0, 100'000'000);
+  // Data-sharing off (FASTDDS-NOTES): Fast DDS enables it by itself for bounded plain types even
+  // without the SHM transport, and a peer SIGKILLed while it holds a segment's mutex makes the
+  // others abort ("owner died"). A killed process must never take another one with it.
+  w.data_sharing().off();
   return w;
 }
 
@@ -133,6 +137,7 @@ fdds::DataReaderQos ReaderQos(const TopicQos& q) {
     r.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
     r.liveliness().lease_duration = Duration_t(q.liveliness_lease.count() / 1000.0L);
   }
+  r.data_sharing().off();  // as for writers
   return r;
 }
 

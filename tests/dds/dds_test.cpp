@@ -5,6 +5,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <set>
 #include <thread>
 
 #include "common/dds/convert.hpp"
@@ -174,6 +176,36 @@ TEST(Participant, LockstepTopicDeliversEverySampleInOrderToALateReader) {
     return ticks.size() >= 5;
   })) << "got " << ticks.size();
   EXPECT_EQ(ticks, (std::vector<std::int64_t>{0, 1, 2, 3, 4}));
+}
+
+std::set<std::string> DataSharingSegments() {
+  std::set<std::string> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator("/dev/shm", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("fast_datasharing", 0) == 0) out.insert(name);
+  }
+  return out;
+}
+
+// Fast DDS turns data-sharing on by itself for bounded plain types (the clock) even with the
+// SHM transport removed, and a peer SIGKILLed inside a segment's mutex aborts the others
+// ("owner died"). vantage keeps it off: no segment appears while a plain type flows.
+TEST(Participant, NoDataSharingSegmentForAPlainType) {
+  const std::set<std::string> before = DataSharingSegments();
+  Participant a(TestDomain(), "test-writer"), b(TestDomain(), "test-reader");
+  Notifier n;
+  Reader<msg::ClockPubSubType> r(b, TopicName(), qos::Clock(), &n);
+  Writer<msg::ClockPubSubType> w(a, TopicName(), qos::Clock());
+  ASSERT_TRUE(WaitUntil(n, [&] { return w.matched() > 0 && r.matched() > 0; }));
+  ASSERT_TRUE(w.Write(ToMsg(ClockData{3, 0.15, RunState::kRunning, 2})));
+  ASSERT_TRUE(WaitUntil(n, [&] { return !r.Drain().empty(); }));
+  std::vector<std::string> created;
+  for (const auto& name : DataSharingSegments())
+    if (!before.count(name)) created.push_back(name);
+  EXPECT_TRUE(created.empty()) << created.size() << " new segment(s), e.g. /dev/shm/" << created.front();
+  EXPECT_EQ(detail::WriterQos(qos::Clock()).data_sharing().kind(), eprosima::fastdds::dds::OFF);
+  EXPECT_EQ(detail::ReaderQos(qos::Clock()).data_sharing().kind(), eprosima::fastdds::dds::OFF);
 }
 
 TEST(Participant, LargePatchArrivesIntact) {
