@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
   process::SetupLogging("agent-" + std::to_string(opt.id));
   process::InstallStopHandler();
   try {
-    return agent::AgentNode(opt).Run();
+    return process::RunNode<agent::AgentNode>(opt);
   } catch (const std::exception& e) {
     spdlog::critical("{}", e.what());
     return process::kExitFailure;

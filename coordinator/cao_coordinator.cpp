@@ -241,6 +241,7 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
                    {"startup_s", std::chrono::duration<double>(*first - started).count()},
                    {"dropped_samples", drops.total()},
                    {"faults", faults}});
+      process::MarkResultsSafe();  // the run record is complete on disk
       wp_writer.WaitForAcks(std::chrono::milliseconds(3000));
       spdlog::info("cao mission complete: coverage {:.2f} % -> {:.2f} % (ceiling {:.2f} %), {} violations",
                    core.initial_coverage(), core.final_coverage(), 100.0 * ceiling, violations);

@@ -204,6 +204,7 @@ int CoordinatorNode::Run() {
                            {"faults", faults}});
     publish_metrics(next, completed ? dds::RunState::kDone : dds::RunState::kAborted,
                     loop_s > 0 ? next / loop_s : 0.0);
+    if (completed) process::MarkResultsSafe();  // the run record is complete on disk
   };
 
   // What the agents wait for after the fold of tick k (drones at p): the terms of (5) for their

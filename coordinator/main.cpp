@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
   process::SetupLogging("coordinator");
   process::InstallStopHandler();
   try {
-    return coordinator::CoordinatorNode(opt).Run();
+    return process::RunNode<coordinator::CoordinatorNode>(opt);
   } catch (const std::exception& e) {
     spdlog::critical("{}", e.what());
     return process::kExitFailure;

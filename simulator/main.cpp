@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
   process::SetupLogging("simulator");
   process::InstallStopHandler();
   try {
-    return simulator::SimulatorNode(opt).Run();
+    return process::RunNode<simulator::SimulatorNode>(opt);
   } catch (const std::exception& e) {
     spdlog::critical("{}", e.what());
     return process::kExitFailure;

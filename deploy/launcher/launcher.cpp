@@ -46,7 +46,10 @@ struct Child {
   int status = 0;       // wait status once exited
   long max_rss_kb = 0;  // peak resident memory, from wait4
   std::string host;     // network namespace it runs in (--hosts), empty: this one
+  std::string log;      // its stdout and stderr
 };
+
+std::string LogName(const Child& c) { return fs::path(c.log).filename().string(); }
 
 std::string Describe(const Child& c) {
   if (WIFEXITED(c.status)) return c.role + " (pid " + std::to_string(c.pid) + ") exited with code " +
@@ -58,15 +61,29 @@ std::string Describe(const Child& c) {
 
 bool ExitedOk(const Child& c) { return WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0; }
 
+// An agent stopped from outside (SIGKILL, SIGTERM, SIGINT, SIGHUP: a user or a test injecting a
+// fault) is a loss the mission survives. Anything else — a crash signal (SIGABRT from an
+// assertion or an uncaught exception, SIGSEGV, ...) or an error exit — is a failure of vantage
+// that the launcher names, not a fault to ride out.
+bool StoppedFromOutside(const Child& c) {
+  if (!WIFSIGNALED(c.status)) return false;
+  const int sig = WTERMSIG(c.status);
+  return sig == SIGKILL || sig == SIGTERM || sig == SIGINT || sig == SIGHUP;
+}
+
 Child Spawn(const std::string& role, const std::vector<std::string>& argv, const std::string& log) {
   Child c;
   c.role = role;
+  c.log = log;
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
+  const pid_t launcher = getpid();
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("fork failed for " + role);
   if (pid == 0) {
+    // A mission never outlives its launcher, however the launcher dies (SIGKILL included).
+    process::DieWithParent(launcher);
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (fd >= 0) {
       dup2(fd, STDOUT_FILENO);
@@ -558,7 +575,7 @@ int Launch(const LaunchOptions& options) {
     }
     bool died = false;
     for (Child& c : children) {
-      if (!c.running && !ExitedOk(c) && !c.lost && c.role.rfind("agent", 0) == 0) {
+      if (!c.running && !ExitedOk(c) && !c.lost && c.role.rfind("agent", 0) == 0 && StoppedFromOutside(c)) {
         // The team goes on without it: its drone hovers, the others drop it from the partition.
         c.lost = true;
         std::fprintf(stderr, "\n");
@@ -566,7 +583,8 @@ int Launch(const LaunchOptions& options) {
         continue;
       }
       if (!c.running && !ExitedOk(c) && !c.lost) {
-        failure = Describe(c) + " at t = " + std::to_string(latest.t_s) + " s (log: " + dir + "/logs/)";
+        failure = Describe(c) + " at t = " + std::to_string(latest.t_s) + " s" +
+                  (WIFSIGNALED(c.status) ? ": it crashed" : "") + " (log: " + dir + "/logs/" + LogName(c) + ")";
         code = WIFEXITED(c.status) && WEXITSTATUS(c.status) == process::kExitBadInput ? process::kExitBadInput
                                                                                        : process::kExitFailure;
         died = true;

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -383,6 +384,59 @@ TEST(Launch, AKilledAgentIsDroppedAndTheMissionCompletes) {
   }
   EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 0.005);
   EXPECT_EQ(ChildWith(launch.pid, "vantage-"), -1);  // nothing left behind
+  fs::remove_all(dir);
+}
+
+// True while `pid` exists and is not a zombie.
+bool Alive(pid_t pid) {
+  const std::string stat = Slurp("/proc/" + std::to_string(pid) + "/stat");
+  const auto close = stat.rfind(')');
+  return close != std::string::npos && close + 2 < stat.size() && stat[close + 2] != 'Z';
+}
+
+// An assertion or a crash in a process of ours is a failure of vantage, named by the launcher,
+// never "an agent lost" with exit 0 (as SIGABRT from Fast DDS's data-sharing once was).
+TEST(Launch, AnAgentThatCrashesFailsTheMissionAndIsNamed) {
+  const std::string dir = TempDir("crash");
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(17)),
+                             "--set", "time.duration_s=150", "--no-plots"},
+                            dir + ".out");
+  WaitForRows(dir, 300);
+  const pid_t agent = ChildWith(launch.pid, "vantage-agent --id 2");
+  ASSERT_GT(agent, 0);
+  kill(agent, SIGABRT);
+  EXPECT_EQ(Wait(launch, std::chrono::seconds(60)), 1) << Slurp(dir + ".out");
+  const std::string out = Slurp(dir + ".out");
+  EXPECT_NE(out.find("agent 2 (pid " + std::to_string(agent) + ") was killed by signal 6 (Aborted)"), std::string::npos)
+      << out;
+  EXPECT_NE(out.find("it crashed (log: " + dir + "/logs/agent_2.log)"), std::string::npos) << out;
+  EXPECT_EQ(out.find("the mission goes on without it"), std::string::npos) << out;
+  EXPECT_EQ(ChildWith(launch.pid, "vantage-"), -1);
+  fs::remove_all(dir);
+}
+
+// SIGKILL gives the launcher no chance to stop anything: its children must go by themselves.
+TEST(Launch, EveryProcessDiesWithItsLauncherEvenASigkilledOne) {
+  const std::string dir = TempDir("orphans");
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(18)),
+                             "--set", "time.duration_s=150", "--no-plots"},
+                            dir + ".out");
+  WaitForRows(dir, 300);
+  std::vector<pid_t> children;
+  for (const char* role : {"vantage-coordinator", "vantage-simulator", "vantage-agent --id 1",
+                                  "vantage-agent --id 2", "vantage-agent --id 3"}) {
+    children.push_back(ChildWith(launch.pid, role));
+    ASSERT_GT(children.back(), 0) << role;
+  }
+  kill(launch.pid, SIGKILL);
+  waitpid(launch.pid, nullptr, 0);
+  const auto end = Clock::now() + std::chrono::seconds(10);
+  auto any_alive = [&] { return std::any_of(children.begin(), children.end(), Alive); };
+  while (any_alive() && Clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  for (const pid_t c : children) {
+    EXPECT_FALSE(Alive(c)) << "pid " << c << " outlived its launcher";
+    if (Alive(c)) kill(c, SIGKILL);  // ours: the test started its parent
+  }
   fs::remove_all(dir);
 }
 

@@ -19,6 +19,7 @@ vantage_add_test(support_unit_test
     modes_test.cpp
     cao_mission_test.cpp
     wal_test.cpp
+    process_test.cpp
   DEPS vantage::support
   LABELS unit)
 target_compile_definitions(support_unit_test PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
