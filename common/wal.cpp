@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -21,29 +22,57 @@ std::uint32_t Checksum(std::uint8_t type, const unsigned char* data, std::size_t
   return h;
 }
 
+namespace {
+constexpr std::size_t kHeader = 4 + 4 + 4 + 1;  // magic, length, checksum, type
+
+// True when a whole record with a good checksum starts at `at`.
+bool WholeRecordAt(const std::vector<unsigned char>& all, std::size_t at) {
+  if (all.size() - at < kHeader || std::memcmp(all.data() + at, kMagic, 4) != 0) return false;
+  std::uint32_t len = 0, sum = 0;
+  std::memcpy(&len, all.data() + at + 4, 4);
+  std::memcpy(&sum, all.data() + at + 8, 4);
+  if (all.size() - at - kHeader < len) return false;
+  return Checksum(all[at + 12], all.data() + at + kHeader, len) == sum;
+}
+}  // namespace
+
 ReadResult ReadWal(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot open the write-ahead log " + path);
   const std::vector<unsigned char> all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   ReadResult r;
   std::size_t at = 0;
-  constexpr std::size_t kHeader = 4 + 4 + 1;
-  while (all.size() - at >= kHeader) {
-    std::uint32_t len = 0, sum = 0;
-    std::memcpy(&len, all.data() + at, 4);
-    std::memcpy(&sum, all.data() + at + 4, 4);
-    const std::uint8_t type = all[at + 8];
-    if (all.size() - at - kHeader < len) break;  // torn: the process died mid-write
-    const unsigned char* payload = all.data() + at + kHeader;
-    if (Checksum(type, payload, len) != sum) break;
-    r.records.push_back({type, std::vector<unsigned char>(payload, payload + len)});
-    at += kHeader + len;
+  while (at < all.size()) {
+    if (WholeRecordAt(all, at)) {
+      std::uint32_t len = 0;
+      std::memcpy(&len, all.data() + at + 4, 4);
+      const unsigned char* payload = all.data() + at + kHeader;
+      r.records.push_back({all[at + 12], std::vector<unsigned char>(payload, payload + len)});
+      at += kHeader + len;
+      continue;
+    }
+    // A bad record. A process killed mid-append leaves a prefix of its last record, with
+    // nothing after it; whole records after the damage mean the file itself was damaged.
+    const unsigned char* from = all.data() + at + 1;
+    const unsigned char* end = all.data() + all.size();
+    for (const unsigned char* hit = from; (hit = static_cast<const unsigned char*>(
+                                               memmem(hit, static_cast<std::size_t>(end - hit), kMagic, 4))) != nullptr;
+         ++hit) {
+      const auto offset = static_cast<std::size_t>(hit - all.data());
+      if (WholeRecordAt(all, offset)) {
+        throw Corrupt(path + ": damaged record at byte " + std::to_string(at) + " (record " +
+                      std::to_string(r.records.size() + 1) + ") with whole records after it (the next at byte " +
+                      std::to_string(offset) + " of " + std::to_string(all.size()) +
+                      "): the log cannot be trusted past byte " + std::to_string(at) + "; not resuming from it");
+      }
+    }
+    break;  // a torn tail
   }
   r.ignored_bytes = all.size() - at;
   return r;
 }
 
-Writer::Writer(const std::string& path, bool truncate, std::uint64_t keep_bytes) : path_(path) {
+Writer::Writer(const std::string& path, bool truncate, std::uint64_t keep_bytes, bool sync) : sync_(sync), path_(path) {
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | (truncate ? O_TRUNC : 0), 0644);
   if (fd_ < 0) throw std::runtime_error("cannot open " + path + " for writing: " + std::strerror(errno));
   if (!truncate && keep_bytes != UINT64_MAX && ::ftruncate(fd_, static_cast<off_t>(keep_bytes)) != 0) {
@@ -59,11 +88,12 @@ void Writer::Append(std::uint8_t type, const Encoder& payload) {
   const auto& p = payload.bytes();
   const auto len = static_cast<std::uint32_t>(p.size());
   const std::uint32_t sum = Checksum(type, p.data(), p.size());
-  buffer_.resize(9 + p.size());
-  std::memcpy(buffer_.data(), &len, 4);
-  std::memcpy(buffer_.data() + 4, &sum, 4);
-  buffer_[8] = type;
-  if (!p.empty()) std::memcpy(buffer_.data() + 9, p.data(), p.size());
+  buffer_.resize(kHeader + p.size());
+  std::memcpy(buffer_.data(), kMagic, 4);
+  std::memcpy(buffer_.data() + 4, &len, 4);
+  std::memcpy(buffer_.data() + 8, &sum, 4);
+  buffer_[12] = type;
+  if (!p.empty()) std::memcpy(buffer_.data() + kHeader, p.data(), p.size());
   std::size_t done = 0;
   while (done < buffer_.size()) {  // one write in practice; a short write is finished here
     const ssize_t w = ::write(fd_, buffer_.data() + done, buffer_.size() - done);
@@ -71,6 +101,7 @@ void Writer::Append(std::uint8_t type, const Encoder& payload) {
     if (w <= 0) throw std::runtime_error("cannot append to " + path_ + ": " + std::strerror(errno));
     done += static_cast<std::size_t>(w);
   }
+  if (sync_ && ::fdatasync(fd_) != 0) throw std::runtime_error("cannot sync " + path_ + ": " + std::strerror(errno));
   ++records_;
 }
 
@@ -85,6 +116,9 @@ ReadResult OpenMissionLog(const std::string& path, bool resume, const std::strin
   if (r.records.empty() || r.records.front().type != kMissionRecord) throw MissionMismatch(path + " has no mission record");
   Decoder d(r.records.front().payload);
   std::string id = d.GetString();
+  if (!mission_id->empty() && id != *mission_id) {
+    throw MissionMismatch(path + " belongs to mission '" + id + "', not to '" + *mission_id + "'");
+  }
   if (d.GetString() != scenario_text) throw MissionMismatch(path + " was written for another scenario");
   *mission_id = std::move(id);
   log->emplace(path, false, std::filesystem::file_size(path) - r.ignored_bytes);

@@ -1,13 +1,17 @@
 // A write-ahead log: an append-only file of checksummed records, for the coordinator and the
 // simulator to survive being killed (DESIGN.md, Faults).
 //
-// Record on disk: u32 payload length, u32 FNV-1a checksum of (type, payload), u8 type, payload
-// (little-endian, as this host writes it: the log is read back by the same build on the same
-// machine). A record is written with one write(2), so a process killed at any moment leaves
-// the file with whole records and at most one torn record at the end; ReadWal stops at the
-// first record that is short or fails its checksum and says how many bytes it ignored.
-// Records survive the process (they are in the kernel's page cache once write returns), not a
-// power cut: the log is not fsync'ed per tick (that would cost ~1 ms a tick).
+// Record on disk: the magic "VWAL", u32 payload length, u32 FNV-1a checksum of (type, payload),
+// u8 type, payload (little-endian, as this host writes it: the log is read back by the same
+// build on the same machine). A record is written with one write(2), so a process killed at
+// any moment leaves the file with whole records and at most one torn record at the end.
+// ReadWal accepts exactly that: a bad record with no whole record after it is a torn tail
+// (reported in ignored_bytes and cut on resume); a bad record with a whole record after it
+// (found by its magic) is damage to the file, and ReadWal throws Corrupt naming the file and
+// the byte offset rather than silently dropping the rest of the log.
+// Durability: records survive the process once write returns (the kernel's page cache). With
+// `sync` (scenario run.wal_sync: power) each Append is also fdatasync'ed before it returns, so
+// it survives a power cut too — ~150 µs a record on this machine's disk, hence not the default.
 #pragma once
 
 #include <cstdint>
@@ -104,7 +108,17 @@ struct ReadResult {
   std::uint64_t ignored_bytes = 0;  ///< a torn or corrupt tail
 };
 
-/// Reads every whole record of `path`. Throws std::runtime_error when it cannot be opened.
+/// Marks the start of every record.
+inline constexpr char kMagic[4] = {'V', 'W', 'A', 'L'};
+
+/// A log damaged before its last record.
+class Corrupt : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Reads every whole record of `path`. Throws std::runtime_error when it cannot be opened and
+/// Corrupt when a record other than the last is damaged.
 ReadResult ReadWal(const std::string& path);
 
 /// Appends records to a log. Throws std::runtime_error when the file cannot be written.
@@ -112,7 +126,7 @@ class Writer {
  public:
   /// Opens `path` for appending; `truncate` starts a new log. With `keep_bytes`, the file is
   /// first cut to that length (drops a torn tail found by ReadWal).
-  Writer(const std::string& path, bool truncate, std::uint64_t keep_bytes = UINT64_MAX);
+  Writer(const std::string& path, bool truncate, std::uint64_t keep_bytes = UINT64_MAX, bool sync = false);
   ~Writer();
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
@@ -122,6 +136,7 @@ class Writer {
 
  private:
   int fd_ = -1;
+  bool sync_ = false;
   std::string path_;
   std::uint64_t records_ = 0;
   std::vector<unsigned char> buffer_;
@@ -138,8 +153,8 @@ inline constexpr std::uint8_t kMissionRecord = 1;
 
 /// Opens the write-ahead log of a mission at `path` into `log`. Fresh (`resume` false): a new
 /// log whose first record holds `*mission_id` and `scenario_text`. Resume: reads the log,
-/// checks that it was written for `scenario_text` (else MissionMismatch), sets `*mission_id`
-/// to the logged id, cuts a torn tail and opens the log for appending; returns what was read
+/// checks that it was written for mission `*mission_id` (when not empty) and `scenario_text`
+/// (else MissionMismatch), sets `*mission_id` to the logged id, cuts a torn tail and opens the log for appending; returns what was read
 /// (records[0] is the mission record). Throws std::runtime_error when it cannot read or write.
 ReadResult OpenMissionLog(const std::string& path, bool resume, const std::string& scenario_text,
                           std::string* mission_id, std::optional<Writer>* log);

@@ -62,7 +62,7 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
   // position and sensor report), and each freeze and fault. Iterate is deterministic in these,
   // so --resume replays them (publishing nothing) and goes on with the next waypoints.
   const std::string wal_path = options.out_dir + "/state/cao_coordinator.wal";
-  std::string mission_id = s.name + "-" + std::to_string(::getpid());
+  std::string mission_id = options.transport.mission_id;  // as in the angle-aware coordinator
   wal::ReadResult replay;
   std::optional<wal::Writer> log;
   try {

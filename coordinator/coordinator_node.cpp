@@ -88,8 +88,8 @@ int CoordinatorNode::Run() {
   // Every run.checkpoint_period_s of wall time the whole state goes to coordinator.snap (written
   // aside, then renamed over the old one), so a restart replays only the ticks after it.
   const std::string snap_path = state_dir + "/coordinator.snap";
-  std::string mission_id = s.name + "-" + std::to_string(::getpid()) + "-" +
-                           std::to_string(std::chrono::system_clock::now().time_since_epoch().count());
+  // The launcher's mission id (it prefixes every partition): a log of another mission is refused.
+  std::string mission_id = options_.transport.mission_id;
   wal::ReadResult replay;
   double first_tick_wall = 0.0;  // wall-clock time of tick 0 (kept across restarts)
   std::optional<wal::Writer> log;

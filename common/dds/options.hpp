@@ -34,6 +34,17 @@ inline void AddDdsOptions(CLI::App& app, int* domain_id, TransportOptions* trans
             return "";
           },
           "SECONDS in [0.2, 3600]"));
+  if (transport->mission_id.empty()) transport->mission_id = "vantage";
+  app.add_option("--mission-id", transport->mission_id,
+                 "the mission's id: it prefixes every DDS partition, so two missions on one domain never mix "
+                 "(vantage-launch draws a new one per run; give every process of a hand-started mission the same)")
+      ->capture_default_str()
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            const std::string why = CheckMissionId(v);
+            return why.empty() ? "" : v + ": " + why;
+          },
+          "ID"));
   app.add_flag("--dds-shm", transport->shared_memory,
                "add Fast DDS shared memory to UDP (faster on one host; a killed and restarted peer may not match)");
 }

@@ -48,8 +48,10 @@ HandleKey KeyOf(const fdds::InstanceHandle_t& h) {
   std::memcpy(k.data(), h.value, 16);
   return k;
 }
-// "drone_N" → N; anything else → −1.
-int DroneOfPartition(const std::string& name) {
+// "drone_N" (after the mission's prefix) → N; anything else → −1.
+int DroneOfPartition(const std::string& physical, const std::string& prefix) {
+  if (physical.rfind(prefix, 0) != 0) return -1;
+  const std::string name = physical.substr(prefix.size());
   if (name.rfind("drone_", 0) != 0 || name.size() > 12) return -1;
   const std::string digits = name.substr(6);
   if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) return -1;
@@ -60,6 +62,7 @@ int DroneOfPartition(const std::string& name) {
 // Remembers the drone partition of every remote writer as discovery reports it.
 class Participant::Discovery : public fdds::DomainParticipantListener {
  public:
+  explicit Discovery(std::string prefix) : prefix_(std::move(prefix)) {}
   void on_publisher_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
     const HandleKey key = KeyOf(info.info.guid());
     std::lock_guard<std::mutex> lock(mutex_);
@@ -68,7 +71,7 @@ class Participant::Discovery : public fdds::DomainParticipantListener {
     if (info.status == eprosima::fastrtps::rtps::WriterDiscoveryInfo::REMOVED_WRITER) return;
     int drone = -1;
     for (const std::string& name : info.info.m_qos.m_partition.names()) {
-      const int d = DroneOfPartition(name);
+      const int d = DroneOfPartition(name, prefix_);
       if (d > 0 && drone < 0) {
         drone = d;
       } else if (d > 0) {
@@ -85,6 +88,7 @@ class Participant::Discovery : public fdds::DomainParticipantListener {
   }
 
  private:
+  const std::string prefix_;  // "ID." of the mission, or ""
   mutable std::mutex mutex_;
   std::map<HandleKey, int> drone_;
 };
@@ -143,8 +147,27 @@ fdds::DataReaderQos ReaderQos(const TopicQos& q) {
 
 }  // namespace detail
 
+std::string CheckMissionId(const std::string& id) {
+  if (id.empty() || id.size() > 64) return "must be 1..64 characters";
+  if (id.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") != std::string::npos) {
+    return "may hold only letters, digits, '_' and '-'";
+  }
+  return "";
+}
+
+std::string Participant::PartitionName(const std::string& logical) const {
+  if (mission_id_.empty()) return logical;
+  return logical.empty() ? mission_id_ : mission_id_ + "." + logical;
+}
+
 Participant::Participant(int domain_id, const std::string& name, const TransportOptions& transport)
-    : discovery_(std::make_unique<Discovery>()) {
+    : mission_id_(transport.mission_id),
+      discovery_(std::make_unique<Discovery>(transport.mission_id.empty() ? "" : transport.mission_id + ".")) {
+  if (!mission_id_.empty()) {
+    if (const std::string why = CheckMissionId(mission_id_); !why.empty()) {
+      throw std::invalid_argument("--mission-id " + mission_id_ + ": " + why);
+    }
+  }
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos pq = fdds::PARTICIPANT_QOS_DEFAULT;
   pq.name(name);
@@ -226,7 +249,8 @@ fdds::Publisher* Participant::publisher(const std::string& partition) {
   auto it = publishers_.find(partition);
   if (it != publishers_.end()) return it->second;
   fdds::PublisherQos q = fdds::PUBLISHER_QOS_DEFAULT;
-  if (!partition.empty()) q.partition().push_back(partition.c_str());
+  const std::string physical = PartitionName(partition);
+  if (!physical.empty()) q.partition().push_back(physical.c_str());
   auto* pub = participant_->create_publisher(q);
   if (pub == nullptr) throw std::runtime_error("cannot create a DDS publisher for partition '" + partition + "'");
   publishers_[partition] = pub;
@@ -237,7 +261,8 @@ fdds::Subscriber* Participant::subscriber(const std::string& partition) {
   auto it = subscribers_.find(partition);
   if (it != subscribers_.end()) return it->second;
   fdds::SubscriberQos q = fdds::SUBSCRIBER_QOS_DEFAULT;
-  if (!partition.empty()) q.partition().push_back(partition.c_str());
+  const std::string physical = PartitionName(partition);
+  if (!physical.empty()) q.partition().push_back(physical.c_str());
   auto* sub = participant_->create_subscriber(q);
   if (sub == nullptr) throw std::runtime_error("cannot create a DDS subscriber for partition '" + partition + "'");
   subscribers_[partition] = sub;

@@ -54,7 +54,16 @@ struct TransportOptions {
   /// with liveliness (agent_state) offer half of it. Every process of a mission must use the
   /// same value (a reader asking for a shorter lease than a writer offers never matches it).
   double lease_s = 2.0;
+  /// The mission this participant belongs to: every partition it uses is prefixed with it
+  /// ("ID" for the default partition, "ID.drone_N" for drone N's), so two missions on one
+  /// domain never see each other's samples. Empty: unprefixed partitions (tests of this layer).
+  /// vantage-launch draws a fresh id per run; processes started by hand default to "vantage".
+  std::string mission_id;
 };
+
+/// A mission id: 1..64 letters, digits, '_' or '-' (it goes into partition names, where '.'
+/// separates and '*' would match). Returns the reason it is not one, empty when it is.
+std::string CheckMissionId(const std::string& id);
 
 /// The partition of drone N's own writers (agent_state, velocity_cmd) and the pattern that
 /// reads them all. DDS Security permissions grant agent N this partition only, and a reader
@@ -106,7 +115,12 @@ class Participant {
   /// this participant, −1 when unknown (not discovered, or in no drone partition).
   int WriterDrone(const eprosima::fastdds::dds::InstanceHandle_t& publication) const;
 
+  const std::string& mission_id() const { return mission_id_; }
+  /// The DDS partition name of logical partition `logical` ("" or "drone_N" or "drone_*").
+  std::string PartitionName(const std::string& logical) const;
+
  private:
+  std::string mission_id_;
   class Discovery;
   std::unique_ptr<Discovery> discovery_;
   std::chrono::milliseconds liveliness_lease_{1000};

@@ -15,6 +15,8 @@
 #include <fstream>
 #include <map>
 #include <optional>
+#include <random>
+#include <cctype>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -169,6 +171,16 @@ std::string DefaultOutDir(const std::string& name) {
   const std::time_t now = std::time(nullptr);
   std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
   return "runs/" + name + "-" + stamp;
+}
+
+// NAME-XXXXXXXX: the scenario's name (as far as a mission id allows) and 32 random bits.
+std::string NewMissionId(const std::string& name) {
+  std::string id;
+  for (const char c : name.substr(0, 40)) id.push_back(std::isalnum(static_cast<unsigned char>(c)) || c == '-' ? c : '_');
+  std::random_device rd;
+  char hex[16];
+  std::snprintf(hex, sizeof hex, "%08x", static_cast<unsigned>(rd()));
+  return (id.empty() ? "mission" : id) + "-" + hex;
 }
 
 std::string BinDir() {
@@ -367,6 +379,8 @@ int Launch(const LaunchOptions& options) {
   if (options.in_process) return RunInProcess(s, dir, options.plots);
 
   const int domain = options.domain_id >= 0 ? options.domain_id : s.domain_id;
+  dds::TransportOptions transport = options.transport;
+  if (!options.mission_id_given) transport.mission_id = NewMissionId(s.name);
   const std::string bin = BinDir();
   for (const char* exe : {"vantage-coordinator", "vantage-simulator", "vantage-agent"}) {
     if (access((bin + "/" + exe).c_str(), X_OK) != 0) {
@@ -400,21 +414,22 @@ int Launch(const LaunchOptions& options) {
   };
   std::vector<std::string> net;
   if (options.hosts.empty()) {
-    for (const auto& ip : options.transport.interfaces) net.insert(net.end(), {"--dds-interface", ip});
+    for (const auto& ip : transport.interfaces) net.insert(net.end(), {"--dds-interface", ip});
   }
-  for (const auto& ip : options.transport.peers) net.insert(net.end(), {"--dds-peer", ip});
-  if (options.transport.shared_memory) net.emplace_back("--dds-shm");
-  if (options.transport.lease_s != dds::TransportOptions{}.lease_s) {
+  for (const auto& ip : transport.peers) net.insert(net.end(), {"--dds-peer", ip});
+  if (transport.shared_memory) net.emplace_back("--dds-shm");
+  if (transport.lease_s != dds::TransportOptions{}.lease_s) {
     char lease[32];
-    std::snprintf(lease, sizeof lease, "%.17g", options.transport.lease_s);
+    std::snprintf(lease, sizeof lease, "%.17g", transport.lease_s);
     net.insert(net.end(), {"--lease", lease});
   }
-  if (!options.transport.pki_dir.empty()) net.insert(net.end(), {"--secure", options.transport.pki_dir});
+  if (!transport.pki_dir.empty()) net.insert(net.end(), {"--secure", transport.pki_dir});
+  net.insert(net.end(), {"--mission-id", transport.mission_id});
   const std::string dom = std::to_string(domain);
   const std::string timeout = std::to_string(s.startup_timeout_s);
 
   // Monitor first, so no early metrics are missed.
-  dds::Participant participant(domain, "vantage-launch", options.transport);
+  dds::Participant participant(domain, "vantage-launch", transport);
   dds::Notifier notifier;
   dds::Reader<msg::MetricsPubSubType> metrics_reader(participant, dds::topic::kMetrics, dds::qos::Metrics(),
                                                      &notifier);
@@ -452,7 +467,7 @@ int Launch(const LaunchOptions& options) {
       // With DDS Security every pair of participants runs a PKI-DH handshake; 35 processes
       // starting at once on 2 cores made Fast DDS 2.9 give up on some pairs (an agent never
       // matched). Started 150 ms apart, they all authenticate.
-      if (!options.transport.pki_dir.empty() && i > 1) std::this_thread::sleep_for(std::chrono::milliseconds(150));
+      if (!transport.pki_dir.empty() && i > 1) std::this_thread::sleep_for(std::chrono::milliseconds(150));
       spawn("agent " + std::to_string(i), false);
     }
   } catch (const std::exception& e) {
@@ -460,9 +475,10 @@ int Launch(const LaunchOptions& options) {
     StopAll(children, std::chrono::milliseconds(2000));
     return process::kExitFailure;
   }
-  std::printf("vantage-launch: mission '%s' on DDS domain %d: coordinator, simulator and %d agents started; "
+  std::printf("vantage-launch: mission '%s' (id %s) on DDS domain %d: coordinator, simulator and %d agents started; "
               "run directory %s\n",
-              s.name.c_str(), domain, cao ? static_cast<int>(s.cao.starts.size()) : s.drone_count(), dir.c_str());
+              s.name.c_str(), transport.mission_id.c_str(), domain,
+              cao ? static_cast<int>(s.cao.starts.size()) : s.drone_count(), dir.c_str());
   std::fflush(stdout);
 
   Progress progress(cao ? s.cao.iterations : s.ticks() * s.dt_s(), cao);

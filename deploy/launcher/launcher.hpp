@@ -30,6 +30,9 @@ struct LaunchOptions {
   bool in_process = false;
   bool plots = true;
   dds::TransportOptions transport;
+  /// transport.mission_id came from --mission-id; otherwise the launcher draws a fresh one
+  /// (NAME-XXXXXXXX), so a second mission on the same domain never mixes with this one.
+  bool mission_id_given = false;
   /// Simulated hosts (network namespaces, deploy/netns/hosts.sh) to spread the processes over.
   struct Host {
     std::string netns;

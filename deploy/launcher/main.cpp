@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   vantage::dds::AddDdsOptions(app, &opt.domain_id, &opt.transport, "DDS domain id (default: the scenario's)");
   if (const auto rc = process::ParseCommandLine(app, argc, argv)) return *rc;
   if (opt.transport.identity.empty()) opt.transport.identity = "launcher";
+  opt.mission_id_given = app.count("--mission-id") > 0;
   opt.plots = !no_plots;
   try {
     using Action = config::FaultSpec::Action;

@@ -85,10 +85,17 @@ GOV
 sign "$out/governance.xml"
 
 topics() { for t in "$@"; do printf '<topic>vantage/%s</topic>' "$t"; done; }
+# Every partition is prefixed with the mission id (MISSION for the mission's own topics,
+# MISSION.drone_N for drone N's), and the id changes with every run: rules name the part after
+# the id. "-" is any partition of any mission (the topic alone decides).
 rule() {  # rule publish|subscribe PARTITION|- TOPIC...
   local kind=$1 part=$2; shift 2
   printf '        <%s><topics>%s</topics>' "$kind" "$(topics "$@")"
-  [ "$part" = - ] || printf '<partitions><partition>%s</partition></partitions>' "$part"
+  if [ "$part" = - ]; then
+    printf '<partitions><partition>*</partition></partitions>'
+  else
+    printf '<partitions><partition>*.%s</partition></partitions>' "$part"
+  fi
   printf '</%s>\n' "$kind"
 }
 identity() {  # identity NAME RULES...

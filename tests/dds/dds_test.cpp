@@ -208,6 +208,41 @@ TEST(Participant, NoDataSharingSegmentForAPlainType) {
   EXPECT_EQ(detail::ReaderQos(qos::Clock()).data_sharing().kind(), eprosima::fastdds::dds::OFF);
 }
 
+// Two missions on one domain: the mission id prefixes every partition, so a reader of mission
+// "b" never sees mission "a"'s samples, while a reader of "a" does, with the writer's drone.
+TEST(Participant, TwoMissionsOnOneDomainNeverMix) {
+  TransportOptions ta, tb;
+  ta.mission_id = "a";
+  tb.mission_id = "b";
+  Participant pa(TestDomain(), "mission-a", ta), pa2(TestDomain(), "mission-a-reader", ta),
+      pb(TestDomain(), "mission-b", tb);
+  Notifier n;
+  Reader<msg::AgentStatePubSubType> same(pa2, TopicName(), qos::AgentState(), &n, kAllDrones);
+  Reader<msg::AgentStatePubSubType> other(pb, TopicName(), qos::AgentState(), &n, kAllDrones);
+  Writer<msg::AgentStatePubSubType> w(pa, TopicName(), qos::AgentState(), DronePartition(2));
+  ASSERT_TRUE(WaitUntil(n, [&] { return w.matched() > 0; }));
+  AgentStateData st;
+  st.drone_id = 2;
+  st.tick = 1;
+  ASSERT_TRUE(w.Write(ToMsg(st)));
+  std::vector<Reader<msg::AgentStatePubSubType>::Sample> got;
+  ASSERT_TRUE(WaitUntil(n, [&] {
+    for (auto& s : same.Drain()) got.push_back(s);
+    return !got.empty();
+  }));
+  EXPECT_EQ(got[0].writer_drone, 2);
+  EXPECT_EQ(pa.PartitionName(DronePartition(2)), "a.drone_2");
+  EXPECT_EQ(pa.PartitionName(""), "a");
+  EXPECT_EQ(w.matched(), 1);  // only mission a's reader
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // nothing is to come: a short look
+  EXPECT_TRUE(other.Drain().empty());
+  EXPECT_EQ(other.matched(), 0);
+  EXPECT_NE(CheckMissionId("a.b"), "");
+  EXPECT_NE(CheckMissionId("a*"), "");
+  EXPECT_NE(CheckMissionId(""), "");
+  EXPECT_EQ(CheckMissionId("paper-0f3a_2"), "");
+}
+
 TEST(Participant, LargePatchArrivesIntact) {
   Participant a(TestDomain(), "test-writer"), b(TestDomain(), "test-reader");
   Notifier n;

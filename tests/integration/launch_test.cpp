@@ -240,10 +240,12 @@ TEST(Launch, HostileSamplesAreDroppedAndTheMissionIsUnharmed) {
   const std::string mp = TempDir("rogue_mp"), ip = TempDir("rogue_ip");
   const int domain = Domain(7);
   const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", std::to_string(domain),
-                             "--set", "time.duration_s=60", "--no-plots"},
+                             "--set", "time.duration_s=60", "--no-plots", "--mission-id", "hostile-test"},
                             mp + ".out");
   {
-    vantage::dds::Participant rogue(domain, "rogue");
+    vantage::dds::TransportOptions in_mission;  // a rogue that knows the mission id (it is no secret)
+    in_mission.mission_id = "hostile-test";
+    vantage::dds::Participant rogue(domain, "rogue", in_mission);
     // In drone 1's partition, which without --secure anyone may claim: what it says for other
     // drones must still be refused.
     vantage::dds::Writer<vantage::msg::AgentStatePubSubType> states(rogue, vantage::dds::topic::kAgentState,
@@ -415,6 +417,33 @@ TEST(Launch, AnAgentThatCrashesFailsTheMissionAndIsNamed) {
   fs::remove_all(dir);
 }
 
+// Two launchers on one DDS domain at once: each run owns its traffic (a fresh mission id in
+// every partition), so both complete with the in-process run's results, to the byte.
+TEST(Launch, TwoMissionsOnOneDomainAreIsolatedAndBothCorrect) {
+  const std::string a = TempDir("twin_a"), b = TempDir("twin_b"), ip = TempDir("twin_ip");
+  const std::string domain = std::to_string(Domain(16));
+  const std::vector<std::string> common = {kPaper, "--domain", domain, "--set", "time.duration_s=30", "--no-plots"};
+  auto argv = [&](const std::string& dir) {
+    std::vector<std::string> v = {kBin + "/vantage-launch", "--out", dir};
+    v.insert(v.end(), common.begin(), common.end());
+    return v;
+  };
+  const Proc pa = Start(argv(a), a + ".out"), pb = Start(argv(b), b + ".out");
+  const Proc ref = Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set", "time.duration_s=30",
+                          "--no-plots"},
+                         ip + ".out");
+  EXPECT_EQ(Wait(pa, std::chrono::seconds(120)), 0) << Slurp(a + ".out");
+  EXPECT_EQ(Wait(pb, std::chrono::seconds(120)), 0) << Slurp(b + ".out");
+  ASSERT_EQ(Wait(ref, std::chrono::seconds(60)), 0) << Slurp(ip + ".out");
+  const std::string expect = Slurp(ip + "/metrics.csv");
+  EXPECT_EQ(Slurp(a + "/metrics.csv"), expect);
+  EXPECT_EQ(Slurp(b + "/metrics.csv"), expect);
+  const auto sa = nlohmann::json::parse(Slurp(a + "/summary.json")), sb = nlohmann::json::parse(Slurp(b + "/summary.json"));
+  EXPECT_NE(sa["mission_id"], sb["mission_id"]);
+  EXPECT_EQ(sa["final_J_ratio"], sb["final_J_ratio"]);
+  for (const auto& d : {a, b, ip}) fs::remove_all(d);
+}
+
 // SIGKILL gives the launcher no chance to stop anything: its children must go by themselves.
 TEST(Launch, EveryProcessDiesWithItsLauncherEvenASigkilledOne) {
   const std::string dir = TempDir("orphans");
@@ -461,10 +490,11 @@ TEST(Launch, ASecondAgentWithAnIdInUseRefusesToStart) {
   const std::string dir = TempDir("dup");
   const int domain = Domain(6);
   const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(domain),
-                             "--set", "time.duration_s=2000", "--no-plots"},
+                             "--set", "time.duration_s=2000", "--no-plots", "--mission-id", "dup-test"},
                             dir + ".out");
   WaitForRows(dir, 1000);
-  const Proc intruder = Start({kBin + "/vantage-agent", "--id", "2", "--domain", std::to_string(domain)}, dir + ".dup");
+  const Proc intruder = Start(
+      {kBin + "/vantage-agent", "--id", "2", "--domain", std::to_string(domain), "--mission-id", "dup-test"}, dir + ".dup");
   EXPECT_EQ(Wait(intruder, std::chrono::seconds(60)), 2);
   const std::string out = Slurp(dir + ".dup");
   EXPECT_NE(out.find("drone 2 is already flown by another agent"), std::string::npos) << out;
@@ -623,17 +653,20 @@ TEST(Launch, SecureMissionCompletesAndIntrudersCanNeitherReadNorSteer) {
   const std::string domain = std::to_string(Domain(12));
   const std::string duration = "time.duration_s=150";
   const std::string intruder = kBin + "/vantage-intruder";
+  // The intruders know the mission id (it is in the clear in every partition name).
+  const std::string id = "secure-test";
   const std::vector<Proc> intruders = {
-      Start({intruder, "--domain", domain, "--as", "outsider", "--out", mp + ".none.json"}, mp + ".none.log"),
-      Start({intruder, "--domain", domain, "--as", "outsider", "--secure", rogue_pki, "--identity", "agent_1", "--out",
-             mp + ".rogue.json"},
+      Start({intruder, "--domain", domain, "--mission-id", id, "--as", "outsider", "--out", mp + ".none.json"},
+            mp + ".none.log"),
+      Start({intruder, "--domain", domain, "--mission-id", id, "--as", "outsider", "--secure", rogue_pki, "--identity",
+             "agent_1", "--out", mp + ".rogue.json"},
             mp + ".rogue.log"),
-      Start({intruder, "--domain", domain, "--as", "impostor", "--secure", pki, "--identity", "agent_2", "--own", "2",
-             "--target", "3", "--out", mp + ".impostor.json"},
+      Start({intruder, "--domain", domain, "--mission-id", id, "--as", "impostor", "--secure", pki, "--identity",
+             "agent_2", "--own", "2", "--target", "3", "--out", mp + ".impostor.json"},
             mp + ".impostor.log"),
   };
   const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", domain, "--set", duration,
-                             "--secure", pki, "--no-plots"},
+                             "--secure", pki, "--no-plots", "--mission-id", id},
                             mp + ".out");
   EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(mp + ".out");
   for (const Proc& p : intruders) {

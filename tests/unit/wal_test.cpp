@@ -1,6 +1,8 @@
 #include "common/wal.hpp"
 
 #include <gtest/gtest.h>
+
+#include <optional>
 #include <unistd.h>
 
 #include <filesystem>
@@ -76,20 +78,88 @@ TEST(Wal, ATornTailIsIgnoredAtEveryCutPoint) {
   std::filesystem::remove(cut_path);
 }
 
-TEST(Wal, ACorruptRecordEndsTheLogThere) {
+// One flipped byte anywhere before the last record is damage, not a torn tail: an error that
+// names the file and the offset (it used to drop every later record silently).
+TEST(Wal, ADamagedRecordBeforeTheLastIsAnErrorNamingFileAndOffset) {
   const std::string path = TempFile("corrupt");
+  constexpr std::size_t kRec = 13 + 8;  // header + one int64
   {
     Writer w(path, true);
-    for (std::int64_t k = 0; k < 3; ++k) w.Append(2, Encoder().Put(k));
+    for (std::int64_t k = 0; k < 5; ++k) w.Append(2, Encoder().Put(k));
   }
-  std::fstream f(path, std::ios::binary | std::ios::in | std::ios::out);
-  f.seekp(9 + 8 + 9 + 2);  // inside the second record's payload
-  f.put('\x7f');
-  f.close();
-  const ReadResult r = ReadWal(path);
-  EXPECT_EQ(r.records.size(), 1u);
-  EXPECT_EQ(r.ignored_bytes, 2u * (9 + 8));
+  ASSERT_EQ(std::filesystem::file_size(path), 5 * kRec);
+  std::ifstream in(path, std::ios::binary);
+  const std::string good((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string copy = TempFile("corrupt_copy");
+  // Every byte of records 1..4 (0-based 0..3), flipped: magic, length, checksum, type, payload.
+  for (std::size_t at = 0; at < 4 * kRec; ++at) {
+    std::string bad = good;
+    bad[at] = static_cast<char>(bad[at] ^ 0x5a);
+    std::ofstream(copy, std::ios::binary | std::ios::trunc) << bad;
+    const std::size_t record = at / kRec;
+    try {
+      ReadWal(copy);
+      ADD_FAILURE() << "byte " << at << " flipped: read without an error";
+    } catch (const Corrupt& e) {
+      const std::string want = copy + ": damaged record at byte " + std::to_string(record * kRec) + " (record " +
+                               std::to_string(record + 1) + ")";
+      ASSERT_EQ(std::string(e.what()).rfind(want, 0), 0u) << e.what();
+    }
+  }
+  // The last record damaged is what a torn append looks like: dropped, the rest kept.
+  for (std::size_t at = 4 * kRec; at < 5 * kRec; ++at) {
+    std::string bad = good;
+    bad[at] = static_cast<char>(bad[at] ^ 0x5a);
+    std::ofstream(copy, std::ios::binary | std::ios::trunc) << bad;
+    const ReadResult r = ReadWal(copy);
+    ASSERT_EQ(r.records.size(), 4u) << at;
+    ASSERT_EQ(r.ignored_bytes, kRec) << at;
+  }
   EXPECT_THROW(ReadWal(path + ".missing"), std::runtime_error);
+  std::filesystem::remove(path);
+  std::filesystem::remove(copy);
+}
+
+TEST(Wal, ASyncedWriterWritesTheSameBytes) {
+  const std::string a = TempFile("plain"), b = TempFile("synced");
+  {
+    Writer plain(a, true), synced(b, true, UINT64_MAX, true);
+    for (std::int64_t k = 0; k < 20; ++k) {
+      plain.Append(3, Encoder().Put(k).PutString("x"));
+      synced.Append(3, Encoder().Put(k).PutString("x"));
+    }
+  }
+  std::ifstream ia(a, std::ios::binary), ib(b, std::ios::binary);
+  const std::string sa((std::istreambuf_iterator<char>(ia)), std::istreambuf_iterator<char>());
+  const std::string sb((std::istreambuf_iterator<char>(ib)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(sa, sb);
+  EXPECT_EQ(ReadWal(b).records.size(), 20u);
+  std::filesystem::remove(a);
+  std::filesystem::remove(b);
+}
+
+// A log of another mission (another launcher's run, even of the same scenario) is refused.
+TEST(Wal, ALogOfAnotherMissionIsRefused) {
+  const std::string path = TempFile("other_mission");
+  {
+    std::string id = "paper-00000001";
+    std::optional<Writer> log;
+    OpenMissionLog(path, false, "scenario text", &id, &log);
+    log->Append(2, Encoder().Put(std::int64_t{7}));
+  }
+  std::string other = "paper-00000002";
+  std::optional<Writer> log;
+  try {
+    OpenMissionLog(path, true, "scenario text", &other, &log);
+    ADD_FAILURE() << "adopted the log of another mission";
+  } catch (const MissionMismatch& e) {
+    EXPECT_NE(std::string(e.what()).find("belongs to mission 'paper-00000001', not to 'paper-00000002'"),
+              std::string::npos)
+        << e.what();
+  }
+  std::string same = "paper-00000001";
+  const ReadResult r = OpenMissionLog(path, true, "scenario text", &same, &log);
+  EXPECT_EQ(r.records.size(), 2u);
   std::filesystem::remove(path);
 }
 
