@@ -28,6 +28,7 @@ vantage_add_library(support
     inprocess.cpp
     process.cpp
     wal.cpp
+    file_io.cpp
     terrain_io.cpp
     cao_inprocess.cpp
   DEPS vantage::core yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog)

@@ -68,12 +68,12 @@ CaoCoordinator::CaoCoordinator(const config::Scenario& s, const core::Grid2D& gr
   feasible_.d_r = cons_.d_r;
   feasible_.move = [this](int, const core::Vec3& a, const core::Vec3& b) { return core::MoveFeasible(known_, cons_, a, b); };
   std::filesystem::create_directories(dir_);
-  csv_.open(dir_ + "/cao_metrics.csv", std::ios::trunc);
-  if (!csv_) throw std::runtime_error("cannot write " + dir_ + "/cao_metrics.csv");
+  file_ = io::OutputFile(dir_ + "/cao_metrics.csv", false);
   csv_ << "iteration,J,J_measured,coverage_percent,coverage_of_ceiling_percent,visible_area,distance_term,status,"
           "feasible_candidates,violations";
   for (std::size_t i = 1; i <= c.starts.size(); ++i) csv_ << ",x_" << i << ",y_" << i << ",z_" << i;
   csv_ << '\n';
+  EndRow();
 }
 
 std::optional<core::Configuration> CaoCoordinator::Iterate(const core::Configuration& X,
@@ -110,7 +110,8 @@ std::optional<core::Configuration> CaoCoordinator::Iterate(const core::Configura
        << record::Exact(cost.distance_term) << ',' << status_ << ',' << candidates_ << ',' << violations;
   for (const core::Vec3& x : X) csv_ << ',' << record::Exact(x.x()) << ',' << record::Exact(x.y()) << ',' << record::Exact(x.z());
   csv_ << '\n';
-  if (k_ % 50 == 0) csv_.flush();
+  EndRow();
+  if (k_ % 50 == 0) file_.Flush();
   last_x_ = X;
   if (k_ == c.iterations) return std::nullopt;
   ++k_;
@@ -129,7 +130,7 @@ std::optional<core::Configuration> CaoCoordinator::Iterate(const core::Configura
 }
 
 void CaoCoordinator::Finish(const nlohmann::json& extra) {
-  csv_.flush();
+  file_.Close();  // every row on disk, or an error naming the file
   record::WriteNpy(dir_ + "/final_visible.npy", grid_, owner_);  // 0 unseen, else the robot whose share it is
   nlohmann::json pos = nlohmann::json::array();
   for (const core::Vec3& x : last_x_) pos.push_back({x.x(), x.y(), x.z()});
@@ -155,9 +156,7 @@ void CaoCoordinator::Finish(const nlohmann::json& extra) {
                   {"z_max_m", cons_.z_max},
                   {"final_positions", pos},
                   {"completed", true}});
-  const std::string tmp = dir_ + "/summary.json.tmp";
-  std::ofstream(tmp, std::ios::trunc) << summary.dump(2) << '\n';
-  std::filesystem::rename(tmp, dir_ + "/summary.json");
+  io::WriteFileAtomic(dir_ + "/summary.json", summary.dump(2) + "\n");
 }
 
 CaoRunResult RunCaoInProcess(const config::Scenario& s, const std::string& out_dir, const CaoProgressFn& progress) {

@@ -8,6 +8,10 @@
 // only. Each step is checked against the true terrain; `constraint_violations` must stay 0.
 #pragma once
 
+#include <sstream>
+
+#include "common/file_io.hpp"
+
 #include <fstream>
 #include <functional>
 #include <memory>
@@ -72,7 +76,12 @@ class CaoCoordinator {
   std::vector<int> frozen_;
   std::mt19937_64 rng_, noise_rng_;
   std::normal_distribution<double> noise_{0.0, 1.0};
-  std::ofstream csv_;
+  std::ostringstream csv_;  // the row being built, then written to file_ (cao_metrics.csv)
+  io::OutputFile file_;
+  void EndRow() {
+    file_.Write(csv_.str());
+    csv_.str("");
+  }
   std::vector<double> owner_, owner_d2_;
   std::vector<std::uint8_t> mask_;
   std::vector<int> visible_;

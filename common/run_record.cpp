@@ -18,8 +18,6 @@ std::string Exact(double v) {
 }
 
 void WriteNpy(const std::string& path, const core::Grid2D& grid, std::span<const double> values) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw std::runtime_error("cannot write " + path);
   // NumPy .npy v1.0: magic, header length, a Python dict literal padded to 64 bytes.
   std::ostringstream header;
   header << "{'descr': '<f8', 'fortran_order': False, 'shape': (" << grid.ny() << ", " << grid.nx() << "), }";
@@ -28,11 +26,12 @@ void WriteNpy(const std::string& path, const core::Grid2D& grid, std::span<const
   h.append((64 - total % 64) % 64, ' ');
   h.push_back('\n');
   const unsigned short len = static_cast<unsigned short>(h.size());
-  out.write("\x93NUMPY\x01\x00", 8);
-  out.put(static_cast<char>(len & 0xff));
-  out.put(static_cast<char>(len >> 8));
-  out.write(h.data(), static_cast<std::streamsize>(h.size()));
-  out.write(reinterpret_cast<const char*>(values.data()), static_cast<std::streamsize>(values.size() * sizeof(double)));
+  std::string bytes("\x93NUMPY\x01\x00", 8);
+  bytes.push_back(static_cast<char>(len & 0xff));
+  bytes.push_back(static_cast<char>(len >> 8));
+  bytes += h;
+  bytes.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(double));
+  io::WriteFileAtomic(path, bytes);
 }
 
 RunRecorder::RunRecorder(const std::string& dir, int drones, double j0, bool share_column)
@@ -40,8 +39,7 @@ RunRecorder::RunRecorder(const std::string& dir, int drones, double j0, bool sha
   std::error_code ec;
   std::filesystem::create_directories(dir_, ec);
   if (ec) throw std::runtime_error("cannot create run directory " + dir_ + ": " + ec.message());
-  csv_.open(dir_ + "/metrics.csv", std::ios::out | std::ios::trunc);
-  if (!csv_) throw std::runtime_error("cannot write " + dir_ + "/metrics.csv");
+  file_ = io::OutputFile(dir_ + "/metrics.csv", false);
   csv_ << "tick,t_s,J,J_ratio";
   if (share_column_) csv_ << ",share_5d_below_0_1";
   for (int i = 1; i <= drones_; ++i) {
@@ -49,6 +47,13 @@ RunRecorder::RunRecorder(const std::string& dir, int drones, double j0, bool sha
          << ",w_" << i << ",J_near_" << i << ",active_" << i << ",live_" << i;
   }
   csv_ << '\n';
+  EndRow();
+  file_.Flush();
+}
+
+void RunRecorder::EndRow() {
+  file_.Write(csv_.str());
+  csv_.str("");
 }
 
 RunRecorder::RunRecorder(const std::string& dir, int drones, double j0, bool share_column,
@@ -78,19 +83,18 @@ RunRecorder::RunRecorder(const std::string& dir, int drones, double j0, bool sha
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(std::string("run record checkpoint: ") + e.what());
   }
-  csv_.open(path, std::ios::out | std::ios::app);
-  if (!csv_) throw std::runtime_error("cannot write " + path);
+  file_ = io::OutputFile(path, true);
 }
 
 nlohmann::json RunRecorder::SaveState() {
-  csv_.flush();
+  file_.Flush();
   nlohmann::json first = nlohmann::json::array();
   for (const auto& [threshold, t] : first_below_) first.push_back({threshold, t});
   nlohmann::json lp = nlohmann::json::array(), lu = nlohmann::json::array();
   for (const auto& p : last_p_) lp.push_back({p.x(), p.y()});
   for (const auto& u : last_u_) lu.push_back({u.x(), u.y()});
   return {{"drones", drones_},
-          {"csv_bytes", static_cast<std::uintmax_t>(csv_.tellp())},
+          {"csv_bytes", static_cast<std::uintmax_t>(file_.size())},
           {"rows", rows_},
           {"min_sep", std::isfinite(min_sep_) ? nlohmann::json(min_sep_) : nlohmann::json()},
           {"first_below", first},
@@ -144,14 +148,15 @@ void RunRecorder::Append(const TickRow& row) {
   }
   last_p_ = positions;
   csv_ << '\n';
-  if (++rows_ % 1000 == 0) csv_.flush();
+  EndRow();
+  if (++rows_ % 1000 == 0) file_.Flush();
   TrackSeparation(positions);
   TrackRatio(row.t_s, row.j);
 }
 
 void RunRecorder::Finish(std::int64_t tick, double t_s, double j,
                          std::span<const core::Vec2> positions) {
-  csv_.flush();
+  file_.Close();  // every row on disk, or an error naming the file
   TrackSeparation(positions);
   TrackRatio(t_s, j);
   for (std::size_t i = 0; i < positions.size() && i < last_p_.size(); ++i) {
@@ -176,8 +181,7 @@ void RunRecorder::Snapshot(std::int64_t tick, double t_s, const core::Grid2D& gr
                           {"nx", grid.nx()},
                           {"ny", grid.ny()},
                           {"snapshots", snapshots_}};
-  std::ofstream idx(dir_ + "/snapshots.json", std::ios::trunc);
-  idx << index.dump(2) << '\n';
+  io::WriteFileAtomic(dir_ + "/snapshots.json", index.dump(2) + "\n");
 }
 
 void RunRecorder::AngleRecord(double t_s, const core::AngleProbe& probe) {
@@ -205,8 +209,7 @@ void RunRecorder::AngleRecord(double t_s, const core::AngleProbe& probe) {
     share.push_back(probe.ShareBelow(i, 0.1));
   }
   angles_["records"].push_back({{"t_s", t_s}, {"phi", phi}, {"share_below_0_1", share}});
-  std::ofstream out(dir_ + "/angle_coverage.json", std::ios::trunc);
-  out << angles_.dump() << '\n';
+  io::WriteFileAtomic(dir_ + "/angle_coverage.json", angles_.dump() + "\n");
 }
 
 void RunRecorder::WriteSummary(const nlohmann::json& extra) {
@@ -244,13 +247,7 @@ void RunRecorder::WriteSummary(const nlohmann::json& extra) {
   s["path_length_m"] = path_m_;
   s["velocity_reversals"] = reversals_;
   s["relaxed_steps"] = relaxed_steps_;
-  const std::string tmp = dir_ + "/summary.json.tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-    out << s.dump(2) << '\n';
-  }
-  std::filesystem::rename(tmp, dir_ + "/summary.json");  // never a half-written summary
+  io::WriteFileAtomic(dir_ + "/summary.json", s.dump(2) + "\n");  // never a half-written summary
 }
 
 }  // namespace vantage::record

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <fstream>
+#include <sstream>
 #include <map>
 #include <optional>
 #include <span>
@@ -17,6 +18,8 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "common/file_io.hpp"
 
 #include "common/core/angle_probe.hpp"
 #include "common/core/geometry.hpp"
@@ -85,7 +88,9 @@ class RunRecorder {
   std::string dir_;
   int drones_;
   double j0_;
-  std::ofstream csv_;
+  std::ostringstream csv_;  // the row being built
+  io::OutputFile file_;     // metrics.csv
+  void EndRow();
   std::int64_t rows_ = 0;
   double min_sep_ = std::numeric_limits<double>::infinity();
   std::map<double, double> first_below_;  // threshold → time

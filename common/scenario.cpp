@@ -402,6 +402,7 @@ Scenario BuildCao(Reader& r, Scenario s) {
   c.ceiling_stride = r.Int("run.ceiling_stride", 4, 1, 1000000);
   s.startup_timeout_s = r.Seconds("run.startup_timeout_s", 30.0);
   s.stall_timeout_s = r.Seconds("run.stall_timeout_s", 10.0);
+  s.wal_sync = r.String("run.wal_sync", "process", {"process", "power"}) == "power";
   s.faults = ReadFaults(r, static_cast<int>(c.starts.size()));
   r.RejectUnknown();
   for (const core::Vec3& p : c.starts) t.keep_clear.emplace_back(p.x(), p.y());
@@ -566,6 +567,7 @@ Scenario Build(YAML::Node root, const std::string& source) {
   s.startup_timeout_s = r.Seconds("run.startup_timeout_s", 30.0);
   s.stall_timeout_s = r.Seconds("run.stall_timeout_s", 10.0);
   s.checkpoint_period_s = r.Seconds("run.checkpoint_period_s", 5.0);
+  s.wal_sync = r.String("run.wal_sync", "process", {"process", "power"}) == "power";
   s.faults = ReadFaults(r, s.drone_count());
 
   r.RejectUnknown();

@@ -95,6 +95,10 @@ struct Scenario {
   double startup_timeout_s = 30.0;    ///< processes must be up and matched within this
   double stall_timeout_s = 10.0;      ///< no tick for this long ends the run
   double checkpoint_period_s = 5.0;   ///< wall time between the coordinator's snapshots
+  /// run.wal_sync: "process" (false: a write-ahead record survives its process being killed,
+  /// from the page cache) or "power" (true: each record is fdatasync'ed before what it guards
+  /// is published, so it survives a power cut; ~150 µs a record here).
+  bool wal_sync = false;
   std::vector<FaultSpec> faults;      ///< injected by vantage-launch, in time order
 
   int drone_count() const { return static_cast<int>(angle_aware.starts.size()); }

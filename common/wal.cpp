@@ -106,9 +106,9 @@ void Writer::Append(std::uint8_t type, const Encoder& payload) {
 }
 
 ReadResult OpenMissionLog(const std::string& path, bool resume, const std::string& scenario_text,
-                          std::string* mission_id, std::optional<Writer>* log) {
+                          std::string* mission_id, std::optional<Writer>* log, bool sync) {
   if (!resume) {
-    log->emplace(path, true);
+    log->emplace(path, true, UINT64_MAX, sync);
     (*log)->Append(kMissionRecord, Encoder().PutString(*mission_id).PutString(scenario_text));
     return {};
   }
@@ -121,7 +121,7 @@ ReadResult OpenMissionLog(const std::string& path, bool resume, const std::strin
   }
   if (d.GetString() != scenario_text) throw MissionMismatch(path + " was written for another scenario");
   *mission_id = std::move(id);
-  log->emplace(path, false, std::filesystem::file_size(path) - r.ignored_bytes);
+  log->emplace(path, false, std::filesystem::file_size(path) - r.ignored_bytes, sync);
   return r;
 }
 

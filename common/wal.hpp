@@ -157,7 +157,7 @@ inline constexpr std::uint8_t kMissionRecord = 1;
 /// (else MissionMismatch), sets `*mission_id` to the logged id, cuts a torn tail and opens the log for appending; returns what was read
 /// (records[0] is the mission record). Throws std::runtime_error when it cannot read or write.
 ReadResult OpenMissionLog(const std::string& path, bool resume, const std::string& scenario_text,
-                          std::string* mission_id, std::optional<Writer>* log);
+                          std::string* mission_id, std::optional<Writer>* log, bool sync = false);
 
 /// FNV-1a over the type byte and the payload.
 std::uint32_t Checksum(std::uint8_t type, const unsigned char* data, std::size_t size);

@@ -67,7 +67,7 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
   std::optional<wal::Writer> log;
   try {
     std::filesystem::create_directories(options.out_dir + "/state");
-    replay = wal::OpenMissionLog(wal_path, options.resume, s.yaml, &mission_id, &log);
+    replay = wal::OpenMissionLog(wal_path, options.resume, s.yaml, &mission_id, &log, s.wal_sync);
   } catch (const std::exception& e) {
     spdlog::error("cao coordinator write-ahead log: {}", e.what());
     return options.resume ? process::kExitBadInput : process::kExitFailure;

@@ -95,7 +95,7 @@ int CoordinatorNode::Run() {
   std::optional<wal::Writer> log;
   try {
     std::filesystem::create_directories(state_dir);
-    replay = wal::OpenMissionLog(wal_path, options_.resume, s.yaml, &mission_id, &log);
+    replay = wal::OpenMissionLog(wal_path, options_.resume, s.yaml, &mission_id, &log, s.wal_sync);
     if (!options_.resume) {
       std::filesystem::remove(snap_path);
       recorder.emplace(options_.out_dir, n, core.J0(), s.angle_aware.exact_field);

@@ -24,6 +24,7 @@
 #include "common/dds/convert.hpp"
 #include "common/cao_inprocess.hpp"
 #include "common/inprocess.hpp"
+#include "common/file_io.hpp"
 #include "common/process.hpp"
 #include "vantagePubSubTypes.h"
 
@@ -52,6 +53,19 @@ struct Child {
 };
 
 std::string LogName(const Child& c) { return fs::path(c.log).filename().string(); }
+
+// The last error or critical line of a child's log (what it said before it failed), or "".
+std::string LastError(const Child& c) {
+  std::ifstream in(c.log);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    const auto at = line.find("] error ");
+    const auto crit = line.find("] critical ");
+    if (at != std::string::npos) last = line.substr(at + 8);
+    else if (crit != std::string::npos) last = line.substr(crit + 11);
+  }
+  return last;
+}
 
 std::string Describe(const Child& c) {
   if (WIFEXITED(c.status)) return c.role + " (pid " + std::to_string(c.pid) + ") exited with code " +
@@ -162,8 +176,7 @@ void WriteProcesses(const std::string& dir, const std::vector<Child>& children) 
                    {"ok", ExitedOk(c)},
                    {"max_rss_kb", c.max_rss_kb}});
   }
-  std::ofstream out(dir + "/processes.json", std::ios::trunc);
-  out << all.dump(2) << '\n';
+  io::WriteFileAtomic(dir + "/processes.json", all.dump(2) + "\n");
 }
 
 std::string DefaultOutDir(const std::string& name) {
@@ -354,9 +367,12 @@ int Launch(const LaunchOptions& options) {
     return process::kExitBadInput;
   }
   const std::string effective = dir + "/scenario.yaml";
-  {
-    std::ofstream out(effective, std::ios::trunc);
-    out << "# effective scenario of this run (" << options.scenario_path << " with overrides)\n" << s.yaml << "\n";
+  try {
+    io::WriteFileAtomic(effective, "# effective scenario of this run (" + options.scenario_path + " with overrides)\n" +
+                                       s.yaml + "\n");
+  } catch (const std::runtime_error& e) {
+    Say("%s", e.what());
+    return process::kExitFailure;
   }
   const bool cao = s.mission == "cao";
   const int drones = cao ? static_cast<int>(s.cao.starts.size()) : s.drone_count();
@@ -599,8 +615,10 @@ int Launch(const LaunchOptions& options) {
         continue;
       }
       if (!c.running && !ExitedOk(c) && !c.lost) {
+        const std::string said = LastError(c);
         failure = Describe(c) + " at t = " + std::to_string(latest.t_s) + " s" +
-                  (WIFSIGNALED(c.status) ? ": it crashed" : "") + " (log: " + dir + "/logs/" + LogName(c) + ")";
+                  (WIFSIGNALED(c.status) ? ": it crashed" : "") + (said.empty() ? "" : ": " + said) + " (log: " + dir +
+                  "/logs/" + LogName(c) + ")";
         code = WIFEXITED(c.status) && WEXITSTATUS(c.status) == process::kExitBadInput ? process::kExitBadInput
                                                                                        : process::kExitFailure;
         died = true;
@@ -707,9 +725,7 @@ int Launch(const LaunchOptions& options) {
       }
     }
     summary["injected_faults"] = injected_log;
-    const std::string tmp = dir + "/summary.json.tmp";
-    std::ofstream(tmp, std::ios::trunc) << summary.dump(2) << '\n';
-    fs::rename(tmp, dir + "/summary.json");
+    io::WriteFileAtomic(dir + "/summary.json", summary.dump(2) + "\n");
   }
   if (cao) {
     progress.End();

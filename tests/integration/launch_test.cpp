@@ -417,6 +417,35 @@ TEST(Launch, AnAgentThatCrashesFailsTheMissionAndIsNamed) {
   fs::remove_all(dir);
 }
 
+// A full disk (a tmpfs of 300 KiB, mounted by the test; skipped where mounting is not allowed):
+// the run fails with exit 1, the launcher names the coordinator and the file it could not
+// write, and nothing claims the mission completed.
+TEST(Launch, AFullDiskFailsTheRunNamingTheFile) {
+  const std::string mnt = TempDir("full_disk");
+  fs::create_directories(mnt);
+  if (std::system(("mount -t tmpfs -o size=300k tmpfs '" + mnt + "' 2> /dev/null").c_str()) != 0) {
+    fs::remove_all(mnt);
+    GTEST_SKIP() << "cannot mount a tmpfs here (needs root)";
+  }
+  const std::string dir = mnt + "/run";
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(19)),
+                             "--no-plots"},
+                            mnt + ".out");
+  const int rc = Wait(launch, std::chrono::seconds(120));
+  const std::string out = Slurp(mnt + ".out");
+  EXPECT_EQ(rc, 1) << out;
+  EXPECT_NE(out.find("coordinator (pid"), std::string::npos) << out;
+  EXPECT_NE(out.find("cannot write " + dir + "/"), std::string::npos) << out;
+  EXPECT_NE(out.find("No space left on device"), std::string::npos) << out;
+  EXPECT_EQ(out.find("mission complete"), std::string::npos) << out;
+  if (fs::exists(dir + "/summary.json")) {  // written before the disk filled, or not at all
+    EXPECT_FALSE(nlohmann::json::parse(Slurp(dir + "/summary.json")).value("completed", true));
+  }
+  EXPECT_EQ(std::system(("umount '" + mnt + "'").c_str()), 0);
+  fs::remove_all(mnt);
+  fs::remove(mnt + ".out");
+}
+
 // Two launchers on one DDS domain at once: each run owns its traffic (a fresh mission id in
 // every partition), so both complete with the in-process run's results, to the byte.
 TEST(Launch, TwoMissionsOnOneDomainAreIsolatedAndBothCorrect) {

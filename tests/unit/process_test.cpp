@@ -89,3 +89,57 @@ TEST(Process, AChildDiesWithItsParent) {
 
 }  // namespace
 }  // namespace vantage::process
+
+#include "common/file_io.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace vantage::io {
+namespace {
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// /dev/full fails every write with ENOSPC, as a full disk does: the error names the path.
+TEST(FileIo, AFullDiskIsAnErrorNamingThePath) {
+  OutputFile f("/dev/full", true);
+  try {
+    for (int i = 0; i < 100000; ++i) f.Write("0123456789abcdef,0123456789abcdef\n");  // past the buffer
+    f.Flush();
+    ADD_FAILURE() << "wrote to /dev/full without an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot write /dev/full: "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("No space left on device"), std::string::npos) << e.what();
+  }
+}
+
+TEST(FileIo, AtomicWriteReplacesWholeOrNotAtAll) {
+  const std::string dir = ::testing::TempDir() + "/vantage_file_io";
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/summary.json";
+  WriteFileAtomic(path, "old\n");
+  WriteFileAtomic(path, "new\n");
+  EXPECT_EQ(Slurp(path), "new\n");
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  // A directory that cannot hold the file: an error, and the old file is untouched.
+  EXPECT_THROW(WriteFileAtomic(dir + "/missing/summary.json", "x"), std::runtime_error);
+  EXPECT_EQ(Slurp(path), "new\n");
+  OutputFile csv(dir + "/m.csv", false);
+  csv.Write("a,b\n");
+  csv.Write("1,2\n");
+  EXPECT_EQ(csv.size(), 8);
+  csv.Close();
+  EXPECT_EQ(Slurp(dir + "/m.csv"), "a,b\n1,2\n");
+  OutputFile again(dir + "/m.csv", true);
+  EXPECT_EQ(again.size(), 8);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace vantage::io
