@@ -10,6 +10,8 @@
 #include "agent/mission_end.hpp"
 #include "common/core/angle_aware.hpp"
 #include "common/dds/convert.hpp"
+#include "common/dds/impairment.hpp"
+#include "common/repair.hpp"
 #include "common/dds/mission_link.hpp"
 #include "common/process.hpp"
 #include "vantagePubSubTypes.h"
@@ -59,6 +61,7 @@ int AgentNode::Run() {
   const std::int64_t K = s.ticks();
   const dds::Limits limits = dds::LimitsFor(s);
   dds::DropCounter drops(me);
+  dds::SetImpairment(s.network.loss, s.network.seed, s.network.topics, "agent-" + std::to_string(id));
   core::AngleAwareAgentCore core(s.angle_aware, id);
   if (const auto tick = dds::IdAlreadyFlown(state_reader, notifier, limits, id, std::chrono::milliseconds(1000))) {
     spdlog::error("drone {} is already flown by another agent on domain {} (its state for tick {} arrived): "
@@ -72,7 +75,13 @@ int AgentNode::Run() {
   state.tick = -1;
   state.status = dds::AgentStatus::kReady;
   state.p = s.angle_aware.starts[id - 1];
-  state_writer.Write(dds::ToMsg(state));
+  // What a repair says again (common/repair.hpp): the last state and command, as they were sent.
+  // Two states: the coordinator folds tick k − 1 while this agent is already at tick k.
+  msg::AgentState last_state = dds::ToMsg(state);
+  std::optional<msg::AgentState> previous_state;
+  std::optional<msg::VelocityCmd> last_cmd;
+  lockstep::RepairTimer repair;
+  state_writer.Write(last_state);
   spdlog::info("mission '{}': drone {} of {} ready at ({}, {})", s.name, id, n, state.p.x(), state.p.y());
 
   std::map<std::int64_t, dds::PoseData> poses;               // tick → own pose (and the others')
@@ -123,19 +132,26 @@ int AgentNode::Run() {
         state.tick = k;
         state.p = pit->second.p;
         state.status = k == K ? dds::AgentStatus::kDone : dds::AgentStatus::kRunning;
-        state_writer.Write(dds::ToMsg(state));
+        previous_state = last_state;
+        last_state = dds::ToMsg(state);
+        state_writer.Write(last_state);
         published_state = true;
         progressed = true;
-        if (k == K) {
-          state_writer.WaitForAcks(std::chrono::milliseconds(3000));
-          spdlog::info("mission complete at tick {}; {} samples dropped", k, drops.total());
-          return process::kExitOk;
-        }
+      }
+    }
+    // The last tick: our final state is repeated (repairs) until the coordinator's final patch
+    // (stop_tick = K) says it arrived, or the simulator's clock says the mission is over.
+    if (published_state && k == K) {
+      const auto fin = patches.find(K);
+      if (fin != patches.end() && fin->second.stop_tick == K) {
+        spdlog::info("mission complete at tick {}; {} samples dropped, {} lost on receipt, {} repairs", k,
+                     drops.total(), dds::ImpairedDrops(), repair.count());
+        return process::kExitOk;
       }
     }
     // Step 2: our patch (or the terms) for k is here → u_k. The Voronoi partition is shared
     // with the drones in the lockstep; every other drone is avoided.
-    if (published_state) {
+    if (published_state && k < K) {
       const auto patch = patches.find(k);
       const auto term = terms.find(k);
       if (use_terms ? term != terms.end() : patch != patches.end()) {
@@ -145,7 +161,9 @@ int AgentNode::Run() {
           if (o.member) peers.push_back({o.id, o.p});
           obstacles.push_back(o.p);
         }
-        if (!use_terms && patch->second.stop_tick == k) {  // completion: the mission ends here
+        // Completion: the mission ends here. Only in completion mode: a stop_tick from anyone
+        // else (a peer that is not ours) is not obeyed.
+        if (!use_terms && s.angle_aware.completion.enabled && patch->second.stop_tick == k) {
           state.status = dds::AgentStatus::kDone;
           state_writer.Write(dds::ToMsg(state));
           state_writer.WaitForAcks(std::chrono::milliseconds(3000));
@@ -159,7 +177,8 @@ int AgentNode::Run() {
         if (r.patch_missing) {
           spdlog::warn("tick {}: the importance patch does not cover this drone's window: hovering", k);
         }
-        cmd_writer.Write(dds::ToMsg(dds::CommandData{id, k, r.u}));
+        last_cmd = dds::ToMsg(dds::CommandData{id, k, r.u});
+        cmd_writer.Write(*last_cmd);
         state.diag_tick = k;
         state.u = r.u;
         state.importance = r.terms.I;
@@ -181,7 +200,17 @@ int AgentNode::Run() {
     const auto now = Clock::now();
     if (progressed) {
       last_progress = now;
+      repair.Progress(now);
       continue;
+    }
+    if (repair.Due(now)) {  // our last states or command may be lost: say them again
+      if (repair.count() % 20 == 1 || k == K) {
+        spdlog::info("tick {}: waiting for {}: re-sent the last state(s) and command ({} repairs so far)", k,
+                     published_state ? "the importance patch" : "the simulator's pose", repair.count());
+      }
+      if (previous_state) state_writer.Write(*previous_state);
+      state_writer.Write(last_state);
+      if (last_cmd) cmd_writer.Write(*last_cmd);
     }
     if (const auto e = end.Poll(); e && now - last_progress > kEndGrace) {
       return EndedWithout(*e, k);

@@ -39,4 +39,5 @@ vantage_add_library(dds
     dds/participant.cpp
     dds/convert.cpp
     dds/mission_link.cpp
+    dds/impairment.cpp
   DEPS vantage::core vantage::support vantage::msgs spdlog::spdlog)

@@ -265,6 +265,34 @@ std::string DirOf(const std::string& source) {
   return slash == std::string::npos ? "." : source.substr(0, slash);
 }
 
+// network: {loss, seed, topics} — the same keys in both missions.
+NetworkSpec ReadNetwork(Reader& r) {
+  NetworkSpec n;
+  n.loss = r.Number("network.loss", 0.0);
+  if (!(n.loss >= 0.0 && n.loss <= 0.5)) {
+    r.Fail("network.loss", Fmt(n.loss), "must be in [0, 0.5] (a share of samples lost)");
+  }
+  n.seed = static_cast<std::uint64_t>(r.Integer("network.seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
+  static const std::vector<std::string> kTopics = {"mission", "clock", "pose", "agent_state", "velocity_cmd",
+                                                   "importance_patch", "coverage_terms", "observation", "waypoint",
+                                                   "importance_map", "metrics"};
+  const YAML::Node t = r.Get("network.topics");
+  if (t.IsDefined() && !t.IsNull()) {
+    if (!t.IsSequence()) r.Fail("network.topics", t, "must be a list of topic names, e.g. [pose, velocity_cmd]");
+    r.CheckLength("network.topics", t);
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      const std::string key = "network.topics[" + std::to_string(i) + "]";
+      if (!t[i].IsScalar() || std::find(kTopics.begin(), kTopics.end(), t[i].Scalar()) == kTopics.end()) {
+        std::string list;
+        for (const auto& k : kTopics) list += (list.empty() ? "" : ", ") + k;
+        r.Fail(key, t[i], "must be one of: " + list);
+      }
+      n.topics.push_back(t[i].Scalar());
+    }
+  }
+  return n;
+}
+
 // mission: cao — Renzaglia et al. 2012. Keys of the angle-aware mission are unknown here.
 // faults: a list of {at_s: T, kill|restart: TARGET} (see FaultSpec).
 std::vector<FaultSpec> ReadFaults(Reader& r, int drones) {
@@ -403,6 +431,7 @@ Scenario BuildCao(Reader& r, Scenario s) {
   s.startup_timeout_s = r.Seconds("run.startup_timeout_s", 30.0);
   s.stall_timeout_s = r.Seconds("run.stall_timeout_s", 10.0);
   s.wal_sync = r.String("run.wal_sync", "process", {"process", "power"}) == "power";
+  s.network = ReadNetwork(r);
   s.faults = ReadFaults(r, static_cast<int>(c.starts.size()));
   r.RejectUnknown();
   for (const core::Vec3& p : c.starts) t.keep_clear.emplace_back(p.x(), p.y());
@@ -568,6 +597,7 @@ Scenario Build(YAML::Node root, const std::string& source) {
   s.stall_timeout_s = r.Seconds("run.stall_timeout_s", 10.0);
   s.checkpoint_period_s = r.Seconds("run.checkpoint_period_s", 5.0);
   s.wal_sync = r.String("run.wal_sync", "process", {"process", "power"}) == "power";
+  s.network = ReadNetwork(r);
   s.faults = ReadFaults(r, s.drone_count());
 
   r.RejectUnknown();

@@ -78,6 +78,13 @@ struct CaoSetup {
   int max_ticks_per_iteration = 400;  ///< the deadline for reaching a configuration
 };
 
+/// network: imperfect links, imposed on receipt in every process (dds/impairment.hpp).
+struct NetworkSpec {
+  double loss = 0.0;                ///< network.loss: the share of samples dropped, 0..0.5
+  std::uint64_t seed = 1;           ///< network.seed
+  std::vector<std::string> topics;  ///< network.topics: names without "vantage/"; empty = all
+};
+
 struct Scenario {
   std::string source;        ///< file path, or where the text came from
   std::string yaml;          ///< the effective text (overrides applied): what `mission` carries
@@ -99,6 +106,7 @@ struct Scenario {
   /// from the page cache) or "power" (true: each record is fdatasync'ed before what it guards
   /// is published, so it survives a power cut; ~150 µs a record here).
   bool wal_sync = false;
+  NetworkSpec network;
   std::vector<FaultSpec> faults;      ///< injected by vantage-launch, in time order
 
   int drone_count() const { return static_cast<int>(angle_aware.starts.size()); }

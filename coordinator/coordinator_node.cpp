@@ -12,6 +12,8 @@
 
 #include "common/core/angle_aware.hpp"
 #include "common/dds/convert.hpp"
+#include "common/dds/impairment.hpp"
+#include "common/repair.hpp"
 #include "common/dds/mission_link.hpp"
 #include "common/inprocess.hpp"
 #include "common/process.hpp"
@@ -78,6 +80,7 @@ int CoordinatorNode::Run() {
                                                dds::DronePartition(1));
   const dds::Limits limits = dds::LimitsFor(s);
   dds::DropCounter drops("coordinator");
+  dds::SetImpairment(s.network.loss, s.network.seed, s.network.topics, "coordinator");
 
   // The write-ahead log (DESIGN.md, Faults): the mission id, then, before each tick is folded,
   // what the fold used (every drone's state or hover pose), and every fault seen. The fold is a
@@ -118,13 +121,36 @@ int CoordinatorNode::Run() {
 
   bool replaying = false;
   std::int64_t stop_tick = K;  // completion mode may end the mission earlier
-  auto publish_patches = [&](std::int64_t tick, const std::vector<core::Vec2>& centres) {
+  // The patches (or terms) of the last two folds, as sent: an agent may still wait for the older
+  // round when the newer one went out (the fold of tick k runs while the agents of tick k wait for
+  // the patches of the fold of k − 1), so a repair says both again.
+  std::map<std::int64_t, std::vector<std::pair<int, msg::ImportancePatch>>> sent_patches;
+  std::map<std::int64_t, std::vector<std::pair<int, msg::CoverageTerms>>> sent_terms;
+  auto forget_old_rounds = [&]() {
+    while (sent_patches.size() > 2) sent_patches.erase(sent_patches.begin());
+    while (sent_terms.size() > 2) sent_terms.erase(sent_terms.begin());
+  };
+  auto resend_rounds = [&]() {
+    for (const auto& [tick, round] : sent_patches)
+      for (const auto& [drone, sample] : round) patch_writer.Write(drone, sample);
+    for (const auto& [tick, round] : sent_terms)
+      for (const auto& [drone, sample] : round) terms_writer.Write(drone, sample);
+  };
+  // `final`: the mission ends at `tick` (stop_tick = tick): what tells each agent its last state
+  // arrived, so that it may leave (until then it repeats that state, common/repair.hpp).
+  auto publish_patches = [&](std::int64_t tick, const std::vector<core::Vec2>& centres, bool final = false) {
     std::vector<core::Peer> known(n);
     for (int i = 0; i < n; ++i) known[i] = {i + 1, centres[i]};
+    if (final) sent_patches[tick].clear();  // the final word replaces the tick's patches
     for (int i = 0; i < n; ++i) {
-      dds::PatchData d{i + 1, tick, core.PatchAround(centres[i]), core.CompletionTarget(i + 1, known),
-                       stop_tick < K ? stop_tick : -1};
-      if (!patch_writer.Write(i + 1, dds::ToMsg(d))) {
+      // The final patch carries no importance (an agent at the last tick computes nothing):
+      // empty, so it is the same in exact mode, where there is no ψ to cut.
+      dds::PatchData d{i + 1, tick, final ? core::PsiPatch{} : core.PatchAround(centres[i]),
+                       final ? std::nullopt : core.CompletionTarget(i + 1, known),
+                       final ? tick : (stop_tick < K ? stop_tick : -1)};
+      msg::ImportancePatch out = dds::ToMsg(d);
+      sent_patches[tick].emplace_back(i + 1, out);
+      if (!patch_writer.Write(i + 1, out)) {
         spdlog::warn("patch of drone {} for tick {} was refused by Fast DDS", i + 1, tick);
       }
     }
@@ -211,11 +237,15 @@ int CoordinatorNode::Run() {
   // step k, or their patches for step k + 1.
   auto publish_fold = [&](std::int64_t k, const std::vector<core::Vec2>& p) {
     if (core.sends_terms()) {
-      for (std::size_t l = 0; l < live.size(); ++l)
-        terms_writer.Write(live[l].id, dds::ToMsg(dds::TermsData{live[l].id, k, tick_out.terms[l]}));
+      for (std::size_t l = 0; l < live.size(); ++l) {
+        msg::CoverageTerms out = dds::ToMsg(dds::TermsData{live[l].id, k, tick_out.terms[l]});
+        sent_terms[k].emplace_back(live[l].id, out);
+        terms_writer.Write(live[l].id, out);
+      }
     } else {
       publish_patches(k + 1, p);
     }
+    forget_old_rounds();
   };
 
   // Folds tick `next`: `at` holds the states that arrived, `hover` the pose of every drone
@@ -279,7 +309,9 @@ int CoordinatorNode::Run() {
       if (s.angle_aware.exact_field) recorder->FinalShare(core.Share5dBelow());
       if (maps) publish_map(K);
       finish(true, k < K ? "completion target reached" : "mission complete");
+      publish_patches(k, p, true);
       metrics_writer.WaitForAcks(std::chrono::milliseconds(200));
+      patch_writer.WaitForAcks(std::chrono::milliseconds(1000));
       spdlog::info("mission complete: J/J0 = {:.4g}, min separation {:.4f} m; run record in {}",
                    core.J() / core.J0(), recorder->min_separation(), options_.out_dir);
       return true;
@@ -483,6 +515,7 @@ int CoordinatorNode::Run() {
   const auto stall = std::chrono::duration<double>(s.stall_timeout_s);
   const auto checkpoint_period = std::chrono::duration<double>(s.checkpoint_period_s);
   auto last_snapshot = Clock::now();
+  lockstep::RepairTimer repair;
   while (true) {
     if (process::StopRequested()) {
       finish(false, "stopped by signal");
@@ -543,7 +576,19 @@ int CoordinatorNode::Run() {
         fold_s += took;
         fold_max_s = std::max(fold_max_s, took);
         ++folds;
-        if (ended) return process::kExitOk;
+        if (ended) {
+          // The final patches may be lost like any other: say them again until the agents have
+          // left (each leaves once it has one), bounded by the lease (a killed agent's writer
+          // lingers that long) plus a second.
+          const auto end_by = Clock::now() + std::chrono::milliseconds(
+                                                 static_cast<long>(1000 * options_.transport.lease_s) + 1000);
+          repair.Progress(Clock::now());
+          while (state_reader.matched() > 0 && Clock::now() < end_by && !process::StopRequested()) {
+            if (repair.Due(Clock::now())) resend_rounds();
+            notifier.WaitFor(std::chrono::milliseconds(20));
+          }
+          return process::kExitOk;
+        }
         if (Clock::now() - last_snapshot > checkpoint_period) {
           write_snapshot();
           last_snapshot = Clock::now();
@@ -556,6 +601,7 @@ int CoordinatorNode::Run() {
       states.erase(states.begin(), std::next(it));
       poses.erase(poses.begin(), poses.upper_bound(k));
       last_progress = Clock::now();
+      repair.Progress(last_progress);
       if (last_progress - last_metrics > std::chrono::milliseconds(100)) {
         const double loop_s = process::WallSeconds() - first_tick_wall;
         publish_metrics(next, dds::RunState::kRunning, loop_s > 0 ? next / loop_s : 0.0);
@@ -564,6 +610,16 @@ int CoordinatorNode::Run() {
       continue;
     }
     const auto now = Clock::now();
+    if (repair.Due(now)) {  // an agent may wait for a patch that was lost
+      if (repair.count() % 20 == 1) {
+        std::string missing;
+        for (int i = 1; i <= n; ++i)
+          if (!(it != states.end() && it->second.count(i)) && !hovering(i).has_value()) missing.append(" ").append(std::to_string(i));
+        spdlog::info("tick {}: no state from drone(s){} yet: re-sent the last patches ({} repairs so far)", next, missing,
+                     repair.count());
+      }
+      resend_rounds();
+    }
     if (now - last_progress > (first_tick_wall > 0 ? stall : startup + stall)) {
       std::string missing;
       for (int i = 1; i <= n; ++i)

@@ -11,6 +11,8 @@
 
 #include "common/core/angle_aware.hpp"
 #include "common/dds/convert.hpp"
+#include "common/dds/impairment.hpp"
+#include "common/repair.hpp"
 #include "common/dds/mission_link.hpp"
 #include "common/process.hpp"
 #include "common/wal.hpp"
@@ -52,6 +54,7 @@ int SimulatorNode::Run() {
   const double z = s.angle_aware.altitude_m;
   const dds::Limits limits = dds::LimitsFor(s);
   dds::DropCounter drops("simulator");
+  dds::SetImpairment(s.network.loss, s.network.seed, s.network.topics, "simulator");
   spdlog::info("mission '{}' ({}): {} drones, {} ticks of {} s", s.name, mission->mission_id, n, K, dt);
 
   auto publish_clock = [&](std::int64_t k, dds::RunState state) {
@@ -156,6 +159,7 @@ int SimulatorNode::Run() {
   // An agent whose liveliness lapses (killed) is dropped from the lockstep: its drone hovers.
   dds::LivenessTracker alive(n);
   auto last_progress = Clock::now();
+  lockstep::RepairTimer repair;
   const auto stall = std::chrono::duration<double>(s.stall_timeout_s);
   while (k < K) {
     if (process::StopRequested()) {
@@ -207,7 +211,16 @@ int SimulatorNode::Run() {
       publish_poses(k);
       publish_clock(k, k == K ? dds::RunState::kDone : dds::RunState::kRunning);
       last_progress = Clock::now();
+      repair.Progress(last_progress);
       continue;
+    }
+    if (repair.Due(Clock::now())) {  // a pose or a command of this tick may be lost: say it again
+      if (repair.count() % 20 == 1) {
+        spdlog::info("tick {}: no complete set of commands yet: re-sent the poses ({} repairs so far)", k,
+                     repair.count());
+      }
+      publish_poses(k);
+      publish_clock(k, dds::RunState::kRunning);
     }
     if (Clock::now() - last_progress > stall) {
       std::string missing;
@@ -221,10 +234,31 @@ int SimulatorNode::Run() {
     notifier.WaitFor(std::chrono::milliseconds(20));
   }
   if (k < K) publish_clock(k, dds::RunState::kDone);
+  // The final pose may be lost like any other: until every drone of the lockstep has answered
+  // it with its state for tick k (or is lost), it is said again (bounded by the stall time-out).
+  if (k == K) {
+    std::set<int> answered;
+    repair.Progress(Clock::now());
+    const auto end_by = Clock::now() + std::chrono::duration_cast<Clock::duration>(stall);
+    while (Clock::now() < end_by && !process::StopRequested()) {
+      dds::DrainValidFrom(state_reader, limits, drops, dds::topic::kAgentState,
+                          [&](const dds::AgentStateData& st, const auto& publication) {
+                            alive.Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone);
+                            if (st.tick == k) answered.insert(st.drone_id);
+                          });
+      alive.Apply(state_reader.DrainLiveliness());
+      bool all = true;
+      for (int i = 1; i <= n && all; ++i) all = !(member[i] && alive.live(i)) || answered.count(i);
+      if (all) break;
+      if (repair.Due(Clock::now())) publish_poses(k);
+      notifier.WaitFor(std::chrono::milliseconds(20));
+    }
+  }
   // Let every agent receive the final pose before the writer goes away.
   pose_writer.WaitForAcks(std::chrono::milliseconds(3000));
   clock_writer.WaitForAcks(std::chrono::milliseconds(1000));
-  spdlog::info("mission complete at tick {} (t = {} s); {} samples dropped", k, k * dt, drops.total());
+  spdlog::info("mission complete at tick {} (t = {} s); {} samples dropped, {} lost on receipt, {} repairs", k, k * dt,
+               drops.total(), dds::ImpairedDrops(), repair.count());
   return process::kExitOk;
 }
 

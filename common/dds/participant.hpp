@@ -226,6 +226,7 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   Participant& participant_;
   Notifier* notifier_;
   bool per_drone_ = false;
+  std::string topic_;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   std::mutex mutex_;

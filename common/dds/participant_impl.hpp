@@ -4,6 +4,8 @@
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
+#include "common/dds/impairment.hpp"
+
 #include <stdexcept>
 
 namespace vantage::dds {
@@ -52,7 +54,11 @@ bool Writer<PubSub>::WaitForAcks(std::chrono::milliseconds timeout) {
 template <typename PubSub>
 Reader<PubSub>::Reader(Participant& p, const std::string& topic, const TopicQos& qos,
                        Notifier* notifier, const std::string& partition)
-    : participant_(p), notifier_(notifier), per_drone_(partition == kAllDrones), subscriber_(p.subscriber(partition)) {
+    : participant_(p),
+      notifier_(notifier),
+      per_drone_(partition == kAllDrones),
+      topic_(topic),
+      subscriber_(p.subscriber(partition)) {
   reader_ = subscriber_->create_datareader(p.TopicFor<PubSub>(topic), detail::ReaderQos(p.WithLease(qos)), this);
   if (reader_ == nullptr) {
     throw std::runtime_error("cannot create DDS reader on " + topic +
@@ -74,6 +80,7 @@ void Reader<PubSub>::on_data_available(eprosima::fastdds::dds::DataReader* reade
   while (reader->take_next_sample(&s.msg, &info) ==
          eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
     if (!info.valid_data) continue;
+    if (DropOnReceipt(topic_)) continue;  // scenario network.loss: a sample lost on the way
     s.publication = info.publication_handle;
     s.received = std::chrono::steady_clock::now();
     std::lock_guard<std::mutex> lock(mutex_);

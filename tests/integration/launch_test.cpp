@@ -417,6 +417,33 @@ TEST(Launch, AnAgentThatCrashesFailsTheMissionAndIsNamed) {
   fs::remove_all(dir);
 }
 
+// One sample in ten lost on receipt in every process (network.loss, seeded): a lost pose,
+// state, command or patch is repaired by its writer saying it again (common/repair.hpp), so the
+// run completes and is the in-process run to the byte — no fault detected, nothing hovering.
+TEST(Launch, LostSamplesAreRepairedAndTheRunIsByteIdentical) {
+  for (const std::string& scenario :
+       {kPaper, std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/angle_aware_completion.yaml"}) {
+    const std::string mp = TempDir("lossy_mp"), ip = TempDir("lossy_ip");
+    const Proc launch = Start({kBin + "/vantage-launch", scenario, "--out", mp, "--domain", std::to_string(Domain(14)),
+                               "--set", "time.duration_s=15", "--set", "network.loss=0.1", "--set", "network.seed=7",
+                               "--no-plots"},
+                              mp + ".out");
+    const Proc ref = Start({kBin + "/vantage-launch", scenario, "--out", ip, "--in-process", "--set",
+                            "time.duration_s=15", "--no-plots"},
+                           ip + ".out");
+    ASSERT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(mp + ".out");
+    ASSERT_EQ(Wait(ref, std::chrono::seconds(60)), 0) << Slurp(ip + ".out");
+    EXPECT_EQ(Slurp(mp + "/metrics.csv"), Slurp(ip + "/metrics.csv")) << scenario;
+    const auto summary = nlohmann::json::parse(Slurp(mp + "/summary.json"));
+    EXPECT_TRUE(summary["faults"].empty()) << summary["faults"].dump();
+    std::string logs;
+    for (const char* f : {"simulator", "agent_1", "agent_2", "agent_3", "coordinator"}) logs += Slurp(mp + "/logs/" + f + ".log");
+    EXPECT_NE(logs.find("re-sent"), std::string::npos);  // losses happened and were repaired
+    fs::remove_all(mp);
+    fs::remove_all(ip);
+  }
+}
+
 // A full disk (a tmpfs of 300 KiB, mounted by the test; skipped where mounting is not allowed):
 // the run fails with exit 1, the launcher names the coordinator and the file it could not
 // write, and nothing claims the mission completed.

@@ -143,3 +143,47 @@ TEST(FileIo, AtomicWriteReplacesWholeOrNotAtAll) {
 
 }  // namespace
 }  // namespace vantage::io
+
+#include "common/repair.hpp"
+
+namespace vantage::lockstep {
+namespace {
+
+TEST(RepairTimer, BacksOffFromTheFirstWaitToTheCapAndResetsOnProgress) {
+  using namespace std::chrono_literals;
+  RepairTimer r(20ms, 250ms, 2000ms);
+  const auto t0 = RepairTimer::Clock::now();
+  r.Progress(t0);  // no pace known yet: the first wait is the longest
+  EXPECT_EQ(r.first_wait(), 250ms);
+  EXPECT_FALSE(r.Due(t0 + 249ms));
+  EXPECT_TRUE(r.Due(t0 + 250ms));   // then 500 ms
+  EXPECT_FALSE(r.Due(t0 + 749ms));
+  EXPECT_TRUE(r.Due(t0 + 750ms));   // then 1000 ms
+  EXPECT_TRUE(r.Due(t0 + 1750ms));  // then 2000 ms (the cap)
+  EXPECT_FALSE(r.Due(t0 + 3749ms));
+  EXPECT_TRUE(r.Due(t0 + 3750ms));  // still 2000 ms
+  EXPECT_TRUE(r.Due(t0 + 5750ms));
+  EXPECT_EQ(r.count(), 5u);
+}
+
+TEST(RepairTimer, TheFirstWaitFollowsThePaceOfTheRun) {
+  using namespace std::chrono_literals;
+  RepairTimer r(20ms, 250ms, 2000ms);
+  auto t = RepairTimer::Clock::now();
+  r.Progress(t);
+  for (int i = 0; i < 50; ++i) r.Progress(t += 1ms);  // 1 ms ticks: 8 ms, raised to the floor
+  EXPECT_EQ(r.first_wait(), 20ms);
+  EXPECT_FALSE(r.Due(t + 19ms));
+  EXPECT_TRUE(r.Due(t + 20ms));
+  for (int i = 0; i < 200; ++i) r.Progress(t += 10ms);  // 10 ms ticks: 8 × 10 = 80 ms
+  EXPECT_NEAR(static_cast<double>(r.first_wait().count()), 80.0, 1.0);
+  for (int i = 0; i < 100; ++i) r.Progress(t += (i % 3 == 0 ? 300ms : 10ms));  // repaired ticks do not count
+  EXPECT_NEAR(static_cast<double>(r.first_wait().count()), 80.0, 9.0);
+  for (int i = 0; i < 200; ++i) r.Progress(t += 100ms);  // slow ticks: capped at 250 ms
+  EXPECT_EQ(r.first_wait(), 250ms);
+  EXPECT_FALSE(r.Due(t + 249ms));
+  EXPECT_TRUE(r.Due(t + 250ms));
+}
+
+}  // namespace
+}  // namespace vantage::lockstep

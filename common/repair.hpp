@@ -1,0 +1,69 @@
+// Lost-sample repair of the lockstep (DESIGN.md, Time: "a lost sample is repaired, re-sent for
+// its tick, bounded, never waited for forever"). Reliable DDS does not bring back a sample that
+// was dropped after delivery, declared irrelevant by a (forged) GAP, or written before a
+// restarted peer matched. So a process that has made no progress for a while re-sends its last
+// outputs for the tick it is at — the simulator its poses and clock, an agent its last state and
+// command, the coordinator the patches (or terms) of its last fold. Every reader already takes
+// a repeat of a tick it has as a no-op, so a repair never changes a result: a run with repairs
+// is byte-identical to one without.
+//
+// When: after a first wait without progress, then after 2×, 4×, … up to `max` between repairs,
+// until progress resets it; the stall time-out still ends a run that repairs cannot save. The
+// first wait follows the pace of the run: 8× its pace, the time between progress as a running
+// minimum that may grow by 10 % a tick (so ticks slowed by a repair do not raise it, while a run
+// that is slow throughout is followed within tens of ticks), within [min_first, max_first] —
+// 20 ms on a run of ~1 ms
+// ticks, so a lost sample costs tens of milliseconds, not a lease; up to 250 ms where ticks are
+// slow (many drones, busy cores), so a slow peer is not flooded with repeats.
+#pragma once
+
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+
+namespace vantage::lockstep {
+
+class RepairTimer {
+ public:
+  using Clock = std::chrono::steady_clock;
+  explicit RepairTimer(std::chrono::milliseconds min_first = std::chrono::milliseconds(20),
+                       std::chrono::milliseconds max_first = std::chrono::milliseconds(250),
+                       std::chrono::milliseconds max = std::chrono::milliseconds(2000))
+      : min_first_(min_first), max_first_(max_first), max_(max), wait_(max_first) {}
+
+  /// Something moved on at `now`: the next repair is the first wait from here.
+  void Progress(Clock::time_point now) {
+    if (progressed_) {
+      const double dt_ms = std::chrono::duration<double, std::milli>(now - since_).count();
+      mean_ms_ = mean_ms_ < 0 ? dt_ms : std::min(dt_ms, 1.1 * mean_ms_);
+    }
+    progressed_ = true;
+    since_ = now;
+    wait_ = first_wait();
+  }
+  /// The wait before the first repair after progress.
+  std::chrono::milliseconds first_wait() const {
+    if (mean_ms_ < 0) return max_first_;
+    const auto ms = std::chrono::milliseconds(static_cast<long>(8.0 * mean_ms_));
+    return std::clamp(ms, min_first_, max_first_);
+  }
+  /// True when a repair is due at `now` (then the next one is twice as far, up to `max`).
+  bool Due(Clock::time_point now) {
+    if (now - since_ < wait_) return false;
+    since_ = now;
+    wait_ = std::min<std::chrono::milliseconds>(max_, wait_ * 2);
+    ++count_;
+    return true;
+  }
+  /// Repairs so far.
+  std::uint64_t count() const { return count_; }
+
+ private:
+  std::chrono::milliseconds min_first_, max_first_, max_, wait_;
+  Clock::time_point since_ = Clock::now();
+  bool progressed_ = false;
+  double mean_ms_ = -1.0;  // the pace (ms between progress); < 0 until two progress calls
+  std::uint64_t count_ = 0;
+};
+
+}  // namespace vantage::lockstep
