@@ -65,12 +65,16 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
   std::string mission_id = options.transport.mission_id;  // as in the angle-aware coordinator
   wal::ReadResult replay;
   std::optional<wal::Writer> log;
+  // A coordinator killed before its log existed has published nothing that depends on it: its
+  // restart (--resume) starts afresh.
+  const bool resume = options.resume && std::filesystem::exists(wal_path);
+  if (options.resume && !resume) spdlog::warn("--resume: no write-ahead log {} yet: starting afresh", wal_path);
   try {
     std::filesystem::create_directories(options.out_dir + "/state");
-    replay = wal::OpenMissionLog(wal_path, options.resume, s.yaml, &mission_id, &log, s.wal_sync);
+    replay = wal::OpenMissionLog(wal_path, resume, s.yaml, &mission_id, &log, s.wal_sync);
   } catch (const std::exception& e) {
     spdlog::error("cao coordinator write-ahead log: {}", e.what());
-    return options.resume ? process::kExitBadInput : process::kExitFailure;
+    return resume ? process::kExitBadInput : process::kExitFailure;
   }
   msg::Mission m;
   m.mission_id(mission_id);
@@ -83,7 +87,7 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
   auto waypoints = [&](std::int64_t iteration, const core::Configuration& X, bool final) {
     for (int i = 0; i < n; ++i) wp_writer.Write(dds::ToMsg(dds::WaypointData{i + 1, iteration, X[i], final}));
   };
-  if (!options.resume) waypoints(0, c.starts, false);
+  if (!resume) waypoints(0, c.starts, false);
   dds::MetricsData metrics;
   metrics.ticks_total = c.iterations;
   metrics.live_agents = n;
@@ -116,7 +120,7 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
     log->Append(3, wal::Encoder().Put(static_cast<std::int32_t>(robot)).Put(static_cast<std::uint8_t>(frozen_now)));
     set_frozen(robot, frozen_now);
   };
-  if (options.resume) {  // replay the log, then send the waypoints the last iteration chose
+  if (resume) {  // replay the log, then send the waypoints the last iteration chose
     const auto t0 = Clock::now();
     std::optional<core::Configuration> step = c.starts;
     for (std::size_t r = 1; r < replay.records.size(); ++r) {

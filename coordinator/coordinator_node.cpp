@@ -96,10 +96,14 @@ int CoordinatorNode::Run() {
   wal::ReadResult replay;
   double first_tick_wall = 0.0;  // wall-clock time of tick 0 (kept across restarts)
   std::optional<wal::Writer> log;
+  // A coordinator killed before its log existed has published nothing that depends on it: its
+  // restart (--resume) starts afresh.
+  const bool resume = options_.resume && std::filesystem::exists(wal_path);
+  if (options_.resume && !resume) spdlog::warn("--resume: no write-ahead log {} yet: starting afresh", wal_path);
   try {
     std::filesystem::create_directories(state_dir);
-    replay = wal::OpenMissionLog(wal_path, options_.resume, s.yaml, &mission_id, &log, s.wal_sync);
-    if (!options_.resume) {
+    replay = wal::OpenMissionLog(wal_path, resume, s.yaml, &mission_id, &log, s.wal_sync);
+    if (!resume) {
       std::filesystem::remove(snap_path);
       recorder.emplace(options_.out_dir, n, core.J0(), s.angle_aware.exact_field);
     }
@@ -180,7 +184,7 @@ int CoordinatorNode::Run() {
   };
   // Exact φ takes 30 ms to compress into a map: then only at the snapshot times.
   const bool maps = !s.angle_aware.exact_field;
-  if (!options_.resume) {
+  if (!resume) {
     if (!core.sends_terms()) publish_patches(0, s.angle_aware.starts);  // p_{−1} := p_0
     if (maps) publish_map(0);
     publish_metrics(0, dds::RunState::kWaiting, 0.0);
@@ -442,7 +446,7 @@ int CoordinatorNode::Run() {
 
   bool in_grace = false;
   auto grace_end = Clock::now();
-  if (options_.resume) {
+  if (resume) {
     const auto t0 = Clock::now();
     const bool from_snapshot = read_snapshot();
     if (!from_snapshot) recorder.emplace(options_.out_dir, n, core.J0(), s.angle_aware.exact_field);

@@ -127,6 +127,8 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
   // keeps it where it is. A restarted agent (a new publication of the drone's state) takes it
   // back into the lockstep from the next tick.
   dds::LivenessTracker alive(n);
+  bool all_lost = false;  // every agent lost, none done: since all_lost_since
+  Clock::time_point all_lost_since{};
   bool in_grace = resumed;  // a restarted simulator learns who is alive afresh (as in the angle-aware one)
   const auto grace_end = Clock::now() + std::chrono::seconds(5);
   while (true) {
@@ -156,7 +158,27 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
         ++it;
       }
     }
-    if (static_cast<int>(done.size() + lost.size()) == n) break;
+    if (static_cast<int>(done.size() + lost.size()) == n) {
+      if (!done.empty()) break;  // the mission ended: every drone done, or lost on the way
+      // Every agent lost and none done: no robot can fly. A restarted agent may still come
+      // back; after half the stall time-out the mission fails, saying why.
+      const auto now = Clock::now();
+      if (!all_lost) {
+        all_lost = true;
+        all_lost_since = now;
+        spdlog::warn("tick {}: every agent is lost: waiting {} s for one to come back", k, s.stall_timeout_s / 2);
+      }
+      if (now - all_lost_since > std::chrono::duration<double>(s.stall_timeout_s / 2)) {
+        spdlog::error("every agent was lost at tick {} (observation {}) and none came back: no robot can fly; "
+                      "stopping the mission",
+                      k, next_obs);
+        clock(k, dds::RunState::kAborted);
+        return process::kExitFailure;
+      }
+      notifier.WaitFor(std::chrono::milliseconds(20));
+      continue;
+    }
+    all_lost = false;
     // The drones tick k waits for: in its lockstep set, not done and not lost since.
     auto waited_for = [&](int id) { return member[id] && !done.count(id) && !lost.count(id); };
     int flying = 0;

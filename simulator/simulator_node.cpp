@@ -65,6 +65,11 @@ int SimulatorNode::Run() {
   std::vector<core::Vec2> p = s.angle_aware.starts;
   std::vector<bool> member(static_cast<std::size_t>(n) + 1, true);
   std::int64_t k = 0;
+  // The tick before the last one logged: a restarted coordinator may still fold it, so its
+  // poses are sent again on resume (the coordinator runs one tick behind the simulator).
+  std::vector<core::Vec2> prev_p;
+  std::vector<bool> prev_member;
+  std::int64_t prev_k = -1;
   std::optional<wal::Writer> log;
   bool resumed = false;
   if (!options_.state_dir.empty() || options_.resume) {
@@ -74,6 +79,11 @@ int SimulatorNode::Run() {
     }
     const int opened = OpenStateLog(options_.state_dir, options_.resume, *mission, &log, &resumed,
                                     [&](wal::Decoder& d) {  // k, n, then per drone x, y, member
+                                      if (resumed) {
+                                        prev_p = p;
+                                        prev_member = member;
+                                        prev_k = k;
+                                      }
                                       k = d.Get<std::int64_t>();
                                       if (d.Get<std::int32_t>() != n)
                                         throw std::runtime_error("a tick record has the wrong number of drones");
@@ -127,26 +137,39 @@ int SimulatorNode::Run() {
   // member: the lockstep set of the current tick, the drones whose command the step waits for.
   // It is fixed when the tick's poses go out (Pose::member) and every other process follows it,
   // so a restarted agent joins everywhere at the same tick.
-  auto publish_poses = [&](std::int64_t tick) {
+  // The poses of the last two ticks, as sent: a repair says both again (the coordinator may
+  // still fold the older tick while the agents wait for the newer one's commands).
+  std::map<std::int64_t, std::vector<msg::Pose>> sent;
+  auto publish_poses_of = [&](std::int64_t tick, const std::vector<core::Vec2>& at, const std::vector<bool>& in) {
     dds::PoseData d;
     d.tick = tick;
     d.z = z;
+    std::vector<msg::Pose>& round = sent[tick];
+    round.clear();
     for (int i = 0; i < n; ++i) {
       d.drone_id = i + 1;
-      d.p = p[i];
-      d.member = member[i + 1];
+      d.p = at[i];
+      d.member = in[i + 1];
       d.others.clear();
       for (int j = 0; j < n; ++j)
-        if (j != i) d.others.push_back({j + 1, p[j], member[j + 1], z});
-      if (!pose_writer.Write(i + 1, dds::ToMsg(d))) {
+        if (j != i) d.others.push_back({j + 1, at[j], in[j + 1], z});
+      round.push_back(dds::ToMsg(d));
+      if (!pose_writer.Write(i + 1, round.back())) {
         spdlog::warn("pose of drone {} for tick {} was refused by Fast DDS", i + 1, tick);
       }
     }
+    while (sent.size() > 2) sent.erase(sent.begin());
+  };
+  auto publish_poses = [&](std::int64_t tick) { publish_poses_of(tick, p, member); };
+  auto resend_poses = [&]() {
+    for (const auto& [tick, round] : sent)
+      for (std::size_t i = 0; i < round.size(); ++i) pose_writer.Write(static_cast<int>(i) + 1, round[i]);
   };
   if (!resumed) {
     spdlog::info("all {} agents ready: starting", n);
     checkpoint(0);
   }
+  if (resumed && prev_k == k - 1) publish_poses_of(prev_k, prev_p, prev_member);
   publish_poses(k);
   publish_clock(k, dds::RunState::kRunning);
   // A restarted simulator learns who is alive afresh: an agent not heard within the grace
@@ -219,7 +242,7 @@ int SimulatorNode::Run() {
         spdlog::info("tick {}: no complete set of commands yet: re-sent the poses ({} repairs so far)", k,
                      repair.count());
       }
-      publish_poses(k);
+      resend_poses();
       publish_clock(k, dds::RunState::kRunning);
     }
     if (Clock::now() - last_progress > stall) {
@@ -250,7 +273,7 @@ int SimulatorNode::Run() {
       bool all = true;
       for (int i = 1; i <= n && all; ++i) all = !(member[i] && alive.live(i)) || answered.count(i);
       if (all) break;
-      if (repair.Due(Clock::now())) publish_poses(k);
+      if (repair.Due(Clock::now())) resend_poses();
       notifier.WaitFor(std::chrono::milliseconds(20));
     }
   }

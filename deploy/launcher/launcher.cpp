@@ -579,6 +579,7 @@ int Launch(const LaunchOptions& options) {
         entry["pid"] = c->pid;
         if (f.process != "agent") {  // the supervisor brings it back at once, from its checkpoint
           const pid_t pid = spawn(role, true);
+          children.back().injected = true;  // a restart at the very end may find the mission over
           Say("%s restarted (pid %s) with --resume", role, std::to_string(pid));
           entry["restarted_pid"] = pid;
         }
@@ -674,8 +675,10 @@ int Launch(const LaunchOptions& options) {
     for (Child& c : children) {
       if (!c.running || !c.injected) continue;
       c.lost = true;
-      for (auto& e : injected_log)
+      for (auto& e : injected_log) {
         if (e.value("pid", -1) == c.pid) e["result"] = "the mission ended before it rejoined";
+        if (e.value("restarted_pid", -1) == c.pid) e["result"] = "the mission ended before it resumed";
+      }
       Say("%s (pid %s), restarted by fault injection, had not rejoined when the mission ended: stopping it",
           c.role, std::to_string(c.pid));
     }
