@@ -144,8 +144,8 @@ int AgentNode::Run() {
     if (published_state && k == K) {
       const auto fin = patches.find(K);
       if (fin != patches.end() && fin->second.stop_tick == K) {
-        spdlog::info("mission complete at tick {}; {} samples dropped, {} lost on receipt, {} repairs", k,
-                     drops.total(), dds::ImpairedDrops(), repair.count());
+        spdlog::info("mission complete at tick {}", k);
+        dds::LogFinalCounts(drops, repair.count());
         return process::kExitOk;
       }
     }
@@ -167,8 +167,8 @@ int AgentNode::Run() {
           state.status = dds::AgentStatus::kDone;
           state_writer.Write(dds::ToMsg(state));
           state_writer.WaitForAcks(std::chrono::milliseconds(3000));
-          spdlog::info("completion target reached: mission ends at tick {}; {} samples dropped", k,
-                       drops.total());
+          spdlog::info("completion target reached: mission ends at tick {}", k);
+          dds::LogFinalCounts(drops, repair.count());
           return process::kExitOk;
         }
         const core::ControlResult r =

@@ -91,7 +91,8 @@ int RunCaoAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
       state_writer.Write(dds::ToMsg(state));
       if (state.status == dds::AgentStatus::kDone) {
         state_writer.WaitForAcks(std::chrono::milliseconds(3000));
-        spdlog::info("final waypoint reached at tick {}; {} samples dropped", k, drops.total());
+        spdlog::info("final waypoint reached at tick {}", k);
+        dds::LogFinalCounts(drops, 0);
         return process::kExitOk;
       }
       // Every drone is avoided; the flight starts when the whole lockstep headed here at k-1.

@@ -249,6 +249,7 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
       wp_writer.WaitForAcks(std::chrono::milliseconds(3000));
       spdlog::info("cao mission complete: coverage {:.2f} % -> {:.2f} % (ceiling {:.2f} %), {} violations",
                    core.initial_coverage(), core.final_coverage(), 100.0 * ceiling, violations);
+      dds::LogFinalCounts(drops, 0);
       return process::kExitOk;
     }
     if (Clock::now() - last_progress > stall) {

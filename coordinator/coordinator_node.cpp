@@ -591,6 +591,7 @@ int CoordinatorNode::Run() {
             if (repair.Due(Clock::now())) resend_rounds();
             notifier.WaitFor(std::chrono::milliseconds(20));
           }
+          dds::LogFinalCounts(drops, repair.count());
           return process::kExitOk;
         }
         if (Clock::now() - last_snapshot > checkpoint_period) {

@@ -263,6 +263,7 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
   obs_writer.WaitForAcks(std::chrono::milliseconds(3000));
   pose_writer.WaitForAcks(std::chrono::milliseconds(3000));
   spdlog::info("cao mission complete at tick {}: {} observations, {} constraint violations", k, next_obs, violations);
+  dds::LogFinalCounts(drops, 0);
   return process::kExitOk;
 }
 

@@ -280,8 +280,8 @@ int SimulatorNode::Run() {
   // Let every agent receive the final pose before the writer goes away.
   pose_writer.WaitForAcks(std::chrono::milliseconds(3000));
   clock_writer.WaitForAcks(std::chrono::milliseconds(1000));
-  spdlog::info("mission complete at tick {} (t = {} s); {} samples dropped, {} lost on receipt, {} repairs", k, k * dt,
-               drops.total(), dds::ImpairedDrops(), repair.count());
+  spdlog::info("mission complete at tick {} (t = {} s)", k, k * dt);
+  dds::LogFinalCounts(drops, repair.count());
   return process::kExitOk;
 }
 

@@ -1,5 +1,7 @@
 #include "common/dds/mission_link.hpp"
 
+#include "common/dds/impairment.hpp"
+
 #include <spdlog/spdlog.h>
 
 #include "common/process.hpp"
@@ -84,6 +86,11 @@ Limits LimitsFor(const config::Scenario& s) {
   lim.grid_nx = grid.nx();
   lim.grid_ny = grid.ny();
   return lim;
+}
+
+void LogFinalCounts(const DropCounter& drops, std::uint64_t repairs) {
+  spdlog::info("final counts: {} samples dropped, {} lost on receipt, {} repairs", drops.total(), ImpairedDrops(),
+               repairs);
 }
 
 }  // namespace vantage::dds

@@ -26,6 +26,11 @@ struct MissionInfo {
 std::optional<MissionInfo> WaitForMission(Participant& participant, std::chrono::milliseconds timeout,
                                           const std::string& who, int domain_id);
 
+/// The last line of every process that ends well, which vantage-launch gathers into
+/// summary.json (`samples`): what it dropped at the boundary, lost on receipt (network.loss)
+/// and how often it repaired the lockstep (common/repair.hpp).
+void LogFinalCounts(const DropCounter& drops, std::uint64_t repairs);
+
 /// Drains `reader`, sanitising every sample against `limits`: valid ones go to
 /// fn(sample, publication it came from), the others are dropped and counted.
 template <typename PubSub, typename Fn>

@@ -728,8 +728,32 @@ int Launch(const LaunchOptions& options) {
       }
     }
     summary["injected_faults"] = injected_log;
-    io::WriteFileAtomic(dir + "/summary.json", summary.dump(2) + "\n");
   }
+  // Every process's counts (its log's last "final counts:" line): dropped_samples is their sum.
+  {
+    nlohmann::json samples = nlohmann::json::object();
+    std::uint64_t dropped = 0;
+    for (const Child& c : children) {
+      std::ifstream in(c.log);
+      std::string line, last;
+      while (std::getline(in, line))
+        if (line.find("final counts: ") != std::string::npos) last = line;
+      unsigned long long d = 0, l = 0, r = 0;
+      if (last.empty() ||
+          std::sscanf(last.c_str() + last.find("final counts: "),
+                      "final counts: %llu samples dropped, %llu lost on receipt, %llu repairs", &d, &l, &r) != 3) {
+        continue;  // killed, or restarted too late to end well: its counts died with it
+      }
+      const std::string name = LogName(c).substr(0, LogName(c).size() - 4);  // "agent_2", "coordinator.restart1"
+      samples[name] = {{"dropped", d}, {"lost_on_receipt", l}, {"repairs", r}};
+      dropped += d;
+    }
+    if (!samples.empty()) {
+      summary["samples"] = samples;
+      summary["dropped_samples"] = dropped;
+    }
+  }
+  io::WriteFileAtomic(dir + "/summary.json", summary.dump(2) + "\n");
   if (cao) {
     progress.End();
     for (const Child& c : children) {

@@ -10,3 +10,11 @@ add_dependencies(launch_integration_test vantage-launch vantage-simulator vantag
 # The hostile participant of the security tests.
 vantage_add_executable(vantage-intruder SOURCES intruder.cpp DEPS vantage::dds nlohmann_json::nlohmann_json)
 add_dependencies(launch_integration_test vantage-intruder)
+
+# A short randomised fault campaign (deploy/tools/fault_campaign.py): six seeded schedules of
+# combined faults against both missions, every invariant checked. The README gives the command
+# for a long one.
+add_test(NAME fault_campaign_short
+  COMMAND python3 ${PROJECT_SOURCE_DIR}/deploy/tools/fault_campaign.py --seeds 6 --first 101
+          --out ${PROJECT_BINARY_DIR}/fault_campaign --domain 225)
+set_tests_properties(fault_campaign_short PROPERTIES LABELS integration TIMEOUT 900)

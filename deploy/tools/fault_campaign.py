@@ -1,0 +1,300 @@
+#!/usr/bin/env python3
+"""Randomised fault campaign (the method of Jepsen and of FoundationDB's simulation testing).
+
+Each seed draws one schedule: a mission (the angle-aware paper scenario or the cao IV.1.1 case,
+shortened), and one to three faults from: SIGKILL of an agent (with or without a restart), of
+the coordinator, of the simulator (both are restarted from their logs by the launcher), a pause
+of any process (SIGSTOP, then SIGCONT), samples lost on receipt (network.loss), and a second
+mission on the same DDS domain. The schedule runs as real processes through vantage-launch, and
+the invariants are checked after it:
+
+  - no hang: the launcher ends before the deadline (else it is killed, and that is a violation);
+  - exit 0 means a complete run: summary.json says completed, the angle-aware minimum separation
+    is at least safety.d_ca_m, the cao run has 0 terrain constraint violations;
+  - a failure names its cause: a process and what its log says (never "the mission hung");
+    only a schedule that leaves no agent of a cao mission alive may fail, and must;
+  - no orphan: no process of the run's mission id is left once the launcher has ended;
+  - recoverable schedules (no agent killed, pauses shorter than the lease, any loss, any
+    coordinator or simulator kill) give the crash-free result to the byte: metrics.csv (or
+    cao_metrics.csv) equal to the in-process run's;
+  - a second mission on the same domain completes with the same, correct result.
+
+Usage:
+  deploy/tools/fault_campaign.py [--seeds N] [--first S] [--out DIR] [--domain D] [--keep]
+Prints one line per schedule and a summary; writes DIR/campaign.json. Exit 1 when any invariant
+was violated. Needs a build (build/bin).
+"""
+import argparse
+import json
+import os
+import random
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+BIN = os.path.join(ROOT, "build", "bin")
+LAUNCH = os.path.join(BIN, "vantage-launch")
+PAPER = os.path.join(ROOT, "deploy", "scenarios", "angle_aware_paper.yaml")
+CAO = os.path.join(ROOT, "deploy", "scenarios", "cao_iv1_1.yaml")
+D_CA = 0.5
+LEASE_S = 2.0
+
+
+def draw(seed):
+    """One schedule from `seed`: a dict that says everything the run does."""
+    rng = random.Random(seed)
+    mission = "cao" if rng.random() < 0.3 else "angle_aware"
+    sched = {"seed": seed, "mission": mission, "faults": [], "pauses": [], "loss": 0.0, "twin": False}
+    if mission == "angle_aware":
+        sched["length"] = 60.0  # simulated seconds (1200 ticks)
+        agents = 3
+        span = (3.0, 55.0)
+    else:
+        sched["length"] = 40  # CAO iterations
+        agents = 4
+        span = (2, 36)
+    for _ in range(rng.randint(1, 3)):
+        kind = rng.choice(["agent", "agent", "coordinator", "simulator", "pause", "loss", "twin"])
+        if kind == "agent":
+            a = rng.randint(1, agents)
+            t = round(rng.uniform(*span), 2) if mission == "angle_aware" else rng.randint(*span)
+            f = {"kill": f"agent {a}", "at": t}
+            if rng.random() < 0.5:
+                f["restart_at"] = round(t + rng.uniform(1.0, 4.0), 2) if mission == "angle_aware" else t + rng.randint(1, 3)
+            sched["faults"].append(f)
+        elif kind in ("coordinator", "simulator"):
+            t = round(rng.uniform(*span), 2) if mission == "angle_aware" else rng.randint(*span)
+            sched["faults"].append({"kill": kind, "at": t})
+        elif kind == "pause":
+            target = rng.choice(["coordinator", "simulator", "agent 1", f"agent {agents}"])
+            sched["pauses"].append({"target": target, "after_s": round(rng.uniform(0.2, 1.0), 2),
+                                    "for_s": round(rng.uniform(0.1, 1.2), 2)})
+        elif kind == "loss":
+            sched["loss"] = rng.choice([0.02, 0.05])
+        else:
+            sched["twin"] = mission == "angle_aware"
+    return sched
+
+
+def recoverable(sched):
+    """The crash-free result is owed to the byte: nothing a drone's flight depends on was lost."""
+    if any(f["kill"].startswith("agent") for f in sched["faults"]):
+        return False
+    # A pause longer than the lease makes the others declare the process lost; under that it is
+    # only a delay.
+    return all(p["for_s"] < LEASE_S / 2 for p in sched["pauses"])
+
+
+def must_fail(sched):
+    """A cao schedule that kills every agent and restarts none cannot complete."""
+    if sched["mission"] != "cao":
+        return False
+    killed = {f["kill"] for f in sched["faults"] if f["kill"].startswith("agent") and "restart_at" not in f}
+    return len(killed) == 4
+
+
+def launch_args(sched, out, domain, mission_id):
+    if sched["mission"] == "angle_aware":
+        a = [LAUNCH, PAPER, "--set", f"time.duration_s={sched['length']}"]
+    else:
+        a = [LAUNCH, CAO, "--set", f"run.iterations={sched['length']}"]
+    a += ["--out", out, "--domain", str(domain), "--mission-id", mission_id, "--no-plots"]
+    if sched["loss"] > 0:
+        a += ["--set", f"network.loss={sched['loss']}", "--set", f"network.seed={sched['seed']}"]
+    for f in sched["faults"]:
+        if f["kill"].startswith("agent"):
+            n = f["kill"].split()[1]
+            a += ["--kill-agent", f"{n}@{f['at']}"]
+            if "restart_at" in f:
+                a += ["--restart-agent", f"{n}@{f['restart_at']}"]
+        else:
+            a += [f"--kill-{f['kill']}", str(f["at"])]
+    return a
+
+
+def processes_of(mission_id):
+    """pid → command line of every live (not zombie) process started for `mission_id`."""
+    out = {}
+    for pid in os.listdir("/proc"):
+        if not pid.isdigit():
+            continue
+        try:
+            with open(f"/proc/{pid}/cmdline", "rb") as f:
+                cmd = f.read().replace(b"\0", b" ").decode(errors="replace")
+            with open(f"/proc/{pid}/stat") as f:
+                state = f.read().rsplit(")", 1)[1].split()[0]
+        except OSError:
+            continue
+        if state != "Z" and f"--mission-id {mission_id}" in cmd and "vantage-" in cmd:
+            out[int(pid)] = cmd
+    return out
+
+
+def role_pid(mission_id, target):
+    needle = {"coordinator": "vantage-coordinator", "simulator": "vantage-simulator"}.get(target)
+    if needle is None:
+        needle = f"vantage-agent --id {target.split()[1]} "
+    for pid, cmd in processes_of(mission_id).items():
+        if needle in cmd + " ":
+            return pid
+    return None
+
+
+def reference(sched, cache, work):
+    """The in-process run of the same scenario, length and mission (cached)."""
+    key = (sched["mission"], sched["length"])
+    if key not in cache:
+        out = os.path.join(work, f"ref_{sched['mission']}_{sched['length']}")
+        shutil.rmtree(out, ignore_errors=True)
+        if sched["mission"] == "angle_aware":
+            a = [LAUNCH, PAPER, "--set", f"time.duration_s={sched['length']}"]
+        else:
+            a = [LAUNCH, CAO, "--set", f"run.iterations={sched['length']}"]
+        a += ["--out", out, "--no-plots", "--in-process"]
+        subprocess.run(a, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True, timeout=300)
+        name = "metrics.csv" if sched["mission"] == "angle_aware" else "cao_metrics.csv"
+        with open(os.path.join(out, name), "rb") as f:
+            cache[key] = f.read()
+    return cache[key]
+
+
+def run(sched, work, domain, cache, deadline_s=180):
+    mid = f"campaign-{sched['seed']}"
+    out = os.path.join(work, f"seed_{sched['seed']}")
+    shutil.rmtree(out, ignore_errors=True)
+    violations = []
+    log = open(out + ".out", "w")
+    procs = [subprocess.Popen(launch_args(sched, out, domain, mid), stdout=log, stderr=subprocess.STDOUT)]
+    twin_out = None
+    if sched["twin"]:
+        twin_out = out + "_twin"
+        shutil.rmtree(twin_out, ignore_errors=True)
+        twin = {**sched, "faults": [], "loss": 0.0, "pauses": []}
+        procs.append(subprocess.Popen(launch_args(twin, twin_out, domain, mid + "-twin"), stdout=open(twin_out + ".out", "w"),
+                                      stderr=subprocess.STDOUT))
+    start = time.monotonic()
+    metrics = os.path.join(out, "metrics.csv" if sched["mission"] == "angle_aware" else "cao_metrics.csv")
+    pauses = sorted(sched["pauses"], key=lambda p: p["after_s"])
+    ticking_at = None
+    while any(p.poll() is None for p in procs) and time.monotonic() - start < deadline_s:
+        if ticking_at is None and os.path.exists(metrics) and os.path.getsize(metrics) > 2000:
+            ticking_at = time.monotonic()
+        if ticking_at is not None and pauses and time.monotonic() - ticking_at >= pauses[0]["after_s"]:
+            p = pauses.pop(0)
+            pid = role_pid(mid, p["target"])
+            if pid is not None:
+                os.kill(pid, signal.SIGSTOP)
+                time.sleep(p["for_s"])
+                os.kill(pid, signal.SIGCONT)
+        time.sleep(0.02)
+    for p in procs:
+        if p.poll() is None:
+            violations.append("hang: the launcher did not end within %d s" % deadline_s)
+            p.kill()
+            p.wait()
+    log.close()
+    wall = time.monotonic() - start
+    time.sleep(0.3)
+    left = processes_of(mid)
+    if sched["twin"]:
+        left.update(processes_of(mid + "-twin"))
+    if left:
+        violations.append(f"orphans: {sorted(left)}")
+        for pid in left:
+            try:
+                os.kill(pid, signal.SIGKILL)  # ours: started for this schedule's mission id
+            except OSError:
+                pass
+    rc = procs[0].returncode
+    with open(out + ".out") as f:
+        text = f.read()
+    summary = {}
+    try:
+        with open(os.path.join(out, "summary.json")) as f:
+            summary = json.load(f)
+    except (OSError, ValueError):
+        pass
+    if rc == 0:
+        if not summary.get("completed", False):
+            violations.append("exit 0 without a completed summary")
+        if sched["mission"] == "angle_aware" and not summary.get("min_separation_m", 0.0) >= D_CA - 1e-9:
+            violations.append(f"separation {summary.get('min_separation_m')} < d_ca {D_CA}")
+        if sched["mission"] == "cao" and summary.get("constraint_violations", -1) != 0:
+            violations.append(f"{summary.get('constraint_violations')} terrain constraint violations")
+        if must_fail(sched):
+            violations.append("exit 0 although every cao agent was killed")
+        if recoverable(sched):
+            with open(metrics, "rb") as f:
+                if f.read() != reference(sched, cache, work):
+                    violations.append("a recoverable schedule differs from the crash-free run")
+    elif rc is not None:
+        cause = [l for l in text.splitlines() if "stopping the mission" in l]
+        if not cause or "the mission hung" in cause[0] or "did not start" in cause[0]:
+            violations.append(f"exit {rc} without a named cause: {cause[0] if cause else text.strip()[-200:]}")
+        if not must_fail(sched):
+            violations.append(f"exit {rc}: {cause[0] if cause else '?'}")
+    if sched["twin"] and procs[1].returncode is not None:
+        if procs[1].returncode != 0:
+            violations.append(f"the second mission on the domain exited {procs[1].returncode}")
+        else:
+            with open(os.path.join(twin_out, "metrics.csv"), "rb") as f:
+                if f.read() != reference(sched, cache, work):
+                    violations.append("the second mission on the domain differs from the crash-free run")
+    return {"schedule": sched, "exit": rc, "wall_s": round(wall, 2), "violations": violations, "out": out}
+
+
+def describe(s):
+    parts = [s["mission"]]
+    parts += [f"kill {f['kill']}@{f['at']}" + (f" restart@{f['restart_at']}" if "restart_at" in f else "") for f in s["faults"]]
+    parts += [f"pause {p['target']} {p['for_s']}s" for p in s["pauses"]]
+    if s["loss"]:
+        parts.append(f"loss {s['loss']:.0%}")
+    if s["twin"]:
+        parts.append("second mission")
+    return ", ".join(parts)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--seeds", type=int, default=20, help="schedules to run (default 20)")
+    ap.add_argument("--first", type=int, default=1, help="first seed (default 1)")
+    ap.add_argument("--out", default="runs/fault_campaign", help="work directory (default runs/fault_campaign)")
+    ap.add_argument("--domain", type=int, default=180, help="DDS domain of the runs (default 180; 0..232)")
+    ap.add_argument("--keep", action="store_true", help="keep the run directories of passing schedules")
+    args = ap.parse_args()
+    if not os.access(LAUNCH, os.X_OK):
+        sys.exit(f"fault_campaign: {LAUNCH} not found: build vantage first (deploy/build.sh)")
+    if not 0 <= args.domain <= 232 or args.seeds < 1:
+        sys.exit("fault_campaign: --domain must be 0..232 and --seeds >= 1")
+    os.makedirs(args.out, exist_ok=True)
+    cache, results, failed = {}, [], 0
+    t0 = time.monotonic()
+    for i, seed in enumerate(range(args.first, args.first + args.seeds)):
+        sched = draw(seed)
+        r = run(sched, os.path.abspath(args.out), args.domain, cache)
+        results.append(r)
+        ok = not r["violations"]
+        failed += not ok
+        print(f"[{i + 1}/{args.seeds}] seed {seed}: {describe(sched)} -> exit {r['exit']}, {r['wall_s']:.1f} s: "
+              + ("ok" if ok else "VIOLATED: " + "; ".join(r["violations"])), flush=True)
+        if ok and not args.keep:
+            shutil.rmtree(r["out"], ignore_errors=True)
+            shutil.rmtree(r["out"] + "_twin", ignore_errors=True)
+            for suffix in (".out", "_twin.out"):
+                if os.path.exists(r["out"] + suffix):
+                    os.remove(r["out"] + suffix)
+    report = {"seeds": [args.first, args.first + args.seeds - 1], "schedules": len(results), "violated": failed,
+              "wall_s": round(time.monotonic() - t0, 1), "results": results}
+    with open(os.path.join(args.out, "campaign.json"), "w") as f:
+        json.dump(report, f, indent=2)
+    print(f"{len(results)} schedules, {failed} with invariant violations, {report['wall_s']} s; "
+          f"report: {os.path.join(args.out, 'campaign.json')}")
+    print(f"{len(results) - failed} passed, {failed} failed")
+    sys.exit(1 if failed else 0)
+
+
+if __name__ == "__main__":
+    main()
