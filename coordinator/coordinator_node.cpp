@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <future>
 #include <map>
 #include <optional>
 
@@ -343,7 +344,16 @@ int CoordinatorNode::Run() {
   };
 
   // The snapshot: everything fold() reads and writes, after tick next − 1.
+  // The snapshot is encoded here (a copy of the state after tick next − 1, so it matches the log)
+  // and written by a thread of its own, off the tick path: 60 MB of exact field took long enough
+  // under load to stall the lockstep. A snapshot still being written when the next is due makes
+  // that one skip; a write error surfaces at the next snapshot (or the end) as any other.
+  std::future<void> snapshot_io;
   auto write_snapshot = [&]() {
+    if (snapshot_io.valid()) {
+      if (snapshot_io.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
+      snapshot_io.get();  // rethrows what the last write met
+    }
     wal::Encoder e;
     e.PutString(mission_id).Put(next).Put(stop_tick).Put(first_tick_wall);
     core::AngleAwareCoordinatorCore::State st = core.SaveState();
@@ -361,11 +371,13 @@ int CoordinatorNode::Run() {
     for (const core::CoverageTerms& t : tick_out.terms) {
       e.Put(t.xi1.x()).Put(t.xi1.y()).Put(t.xi2).Put(t.I).Put(static_cast<std::int32_t>(t.cells));
     }
-    {
-      wal::Writer w(snap_path + ".tmp", true);
-      w.Append(kWalSnapshot, e);
-    }
-    std::filesystem::rename(snap_path + ".tmp", snap_path);
+    snapshot_io = std::async(std::launch::async, [e = std::move(e), path = snap_path]() {
+      {
+        wal::Writer w(path + ".tmp", true, UINT64_MAX, true);  // synced before it replaces the old one
+        w.Append(kWalSnapshot, e);
+      }
+      std::filesystem::rename(path + ".tmp", path);
+    });
   };
   // Loads the snapshot into the state above; false (and a warning) when there is none fit to use.
   auto read_snapshot = [&]() -> bool {
