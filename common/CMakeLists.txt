@@ -2,6 +2,7 @@
 vantage_add_library(core
   SOURCES
     core/geometry.cpp
+    core/safety_filter.cpp
     core/virtual_field.cpp
     core/importance.cpp
     core/coverage.cpp

@@ -5,11 +5,13 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cstring>
 #include <map>
 #include <optional>
 #include <set>
 
 #include "common/core/angle_aware.hpp"
+#include "common/core/safety_filter.hpp"
 #include "common/dds/convert.hpp"
 #include "common/dds/impairment.hpp"
 #include "common/repair.hpp"
@@ -21,6 +23,15 @@
 namespace vantage::simulator {
 
 using Clock = std::chrono::steady_clock;
+
+namespace {
+// Two DDS handles of entities of one participant: the same 12-byte GUID prefix.
+bool SameParticipant(const eprosima::fastdds::dds::InstanceHandle_t& a,
+                     const eprosima::fastdds::dds::InstanceHandle_t& b) {
+  return std::memcmp(a.value, b.value, 12) == 0;
+}
+}  // namespace
+
 
 SimulatorNode::SimulatorNode(const SimulatorOptions& options) : options_(options) {}
 
@@ -178,6 +189,10 @@ int SimulatorNode::Run() {
   const auto grace_end = Clock::now() + std::chrono::seconds(5);
 
   std::map<std::int64_t, std::map<int, core::Vec2>> commands;  // tick → drone → u
+  const bool completion = s.angle_aware.completion.enabled;
+  const core::Geofence fence{s.angle_aware.controller.field_x, s.angle_aware.controller.field_y,
+                       s.angle_aware.controller.d_ca_m};
+  std::int64_t refused_commands = 0;
   std::set<int> done;
   // An agent whose liveliness lapses (killed) is dropped from the lockstep: its drone hovers.
   dds::LivenessTracker alive(n);
@@ -189,8 +204,24 @@ int SimulatorNode::Run() {
       publish_clock(k, dds::RunState::kAborted);
       return process::kExitStopped;
     }
-    dds::DrainValid(cmd_reader, limits, drops, dds::topic::kVelocityCmd, [&](const dds::CommandData& c) {
-      if (c.tick >= k) commands[c.tick][c.drone_id] = c.u;  // older: a repeat of a stepped tick
+    dds::DrainValidFrom(cmd_reader, limits, drops, dds::topic::kVelocityCmd, [&](const dds::CommandData& c,
+                                                                                 const auto& publication) {
+      // A drone's command comes from the participant of its agent (the one whose agent_state
+      // the tracker knows): in plain mode anyone may write in drone N's partition.
+      if (!alive.SpeaksFor(c.drone_id, publication, SameParticipant)) {
+        drops.Drop(dds::topic::kVelocityCmd, "command for drone " + std::to_string(c.drone_id) +
+                                                 " from a participant that is not its agent's");
+        return;
+      }
+      // Only the tick whose poses are out can have a command: an agent computes it from them.
+      // Older: a repeat of a stepped tick. Newer: a peer that is not ours, pre-filling ticks.
+      if (c.tick == k) {
+        commands[c.tick][c.drone_id] = c.u;
+      } else if (c.tick > k) {
+        drops.Drop(dds::topic::kVelocityCmd, "command for tick " + std::to_string(c.tick) + " of drone " +
+                                                 std::to_string(c.drone_id) + " while the lockstep is at tick " +
+                                                 std::to_string(k));
+      }
     });
     // Completion mode: the agents end the mission at tick k by reporting done instead of a command.
     dds::DrainValidFrom(state_reader, limits, drops, dds::topic::kAgentState,
@@ -199,7 +230,10 @@ int SimulatorNode::Run() {
                             spdlog::info("agent {} is back: its drone rejoins the lockstep at tick {}", st.drone_id,
                                          k + 1);
                           }
-                          if (st.status == dds::AgentStatus::kDone && st.tick == k) done.insert(st.drone_id);
+                          // Only completion mode ends a mission by the agents' word.
+                          if (completion && st.status == dds::AgentStatus::kDone && st.tick == k) {
+                            done.insert(st.drone_id);
+                          }
                         });
     for (int d : alive.Apply(state_reader.DrainLiveliness())) {
       spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its drone hovers from here on", d, k);
@@ -221,10 +255,13 @@ int SimulatorNode::Run() {
     }
     if (complete && it == commands.end()) it = commands.emplace(k, std::map<int, core::Vec2>{}).first;
     if (complete) {
+      std::vector<core::Vec2> next_p(n);
       for (int i = 0; i < n; ++i) {
         const auto u = it->second.find(i + 1);  // a lost agent's drone hovers
-        p[i] = core::StepKinematics(p[i], u == it->second.end() ? core::Vec2::Zero() : u->second, v, dt);
+        next_p[i] = core::StepKinematics(p[i], u == it->second.end() ? core::Vec2::Zero() : u->second, v, dt);
       }
+      refused_commands += core::RefuseUnsafe(p, &next_p, fence);
+      p = std::move(next_p);
       commands.erase(commands.begin(), std::next(it));
       // A drone out of the lockstep comes back only on evidence (a restarted agent seen), not
       // because a restarted simulator has not heard of it yet.
@@ -280,7 +317,7 @@ int SimulatorNode::Run() {
   // Let every agent receive the final pose before the writer goes away.
   pose_writer.WaitForAcks(std::chrono::milliseconds(3000));
   clock_writer.WaitForAcks(std::chrono::milliseconds(1000));
-  spdlog::info("mission complete at tick {} (t = {} s)", k, k * dt);
+  spdlog::info("mission complete at tick {} (t = {} s); {} commands refused as unsafe", k, k * dt, refused_commands);
   dds::LogFinalCounts(drops, repair.count());
   return process::kExitOk;
 }

@@ -85,6 +85,19 @@ class BasicLivenessTracker {
     return std::any_of(writers_.begin(), writers_.end(), [&](const Writer& w) { return w.drone == id && !w.lapsed; });
   }
 
+  /// Whether `publication` may speak for drone `id`: it belongs to the same participant
+  /// (`same_participant(state_writer, publication)`) as a live agent_state writer of the drone.
+  /// Before any state writer of the drone was seen there is nothing to pin to: true.
+  template <typename Same>
+  bool SpeaksFor(int id, const Handle& publication, Same&& same_participant) const {
+    bool known = false;
+    for (const Writer& w : writers_) {
+      if (w.drone != id || w.lapsed) continue;
+      known = true;
+      if (same_participant(w.handle, publication)) return true;
+    }
+    return !known;
+  }
   int live_count() const {
     int c = 0;
     for (int i = 1; i <= drones_; ++i) c += live(i);

@@ -316,6 +316,62 @@ TEST(Launch, HostileSamplesAreDroppedAndTheMissionIsUnharmed) {
   fs::remove_all(ip);
 }
 
+// A rogue that knows the mission id and follows the clock, in drone 1's partition (which
+// without --secure anyone may claim), pre-fills drone 1's commands for the next ticks: full
+// speed at drone 2, and out of the field. The simulator takes a command only for the tick whose
+// poses are out, only from the participant of the drone's agent, and refuses any step that
+// would break d_ca or leave the field: the mission completes, every pair keeps d_ca and every
+// drone stays in the field. (Before, a rogue command won the race for its tick, the simulator
+// stepped before agent 1 had sent its state, and the lockstep stalled.)
+TEST(Launch, ARoguesCommandsCannotBreakSeparationOrTheGeofence) {
+  const std::string mp = TempDir("rogue_cmd");
+  const int domain = Domain(13);
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", std::to_string(domain),
+                             "--set", "time.duration_s=60", "--no-plots", "--mission-id", "rogue-cmd-test"},
+                            mp + ".out");
+  int status = 0;
+  bool exited = false;
+  int sent = 0;
+  {
+    vantage::dds::TransportOptions in_mission;
+    in_mission.mission_id = "rogue-cmd-test";
+    vantage::dds::Participant rogue(domain, "rogue", in_mission);
+    vantage::dds::Notifier n;
+    vantage::dds::Reader<vantage::msg::ClockPubSubType> clock(rogue, vantage::dds::topic::kClock,
+                                                            vantage::dds::qos::Clock(), &n);
+    vantage::dds::Writer<vantage::msg::VelocityCmdPubSubType> cmds(rogue, vantage::dds::topic::kVelocityCmd,
+                                                                   vantage::dds::qos::Lockstep(),
+                                                                   vantage::dds::DronePartition(1));
+    std::int64_t k = 0;
+    const auto end = Clock::now() + std::chrono::seconds(90);
+    while (Clock::now() < end && !(exited = waitpid(launch.pid, &status, WNOHANG) == launch.pid)) {
+      for (auto& c : clock.Drain()) k = std::max<std::int64_t>(k, c.msg.tick());
+      for (std::int64_t t = k; t < k + 5; ++t) {
+        // Drone 1 starts at (1, 0.2), drone 2 at (-1, -0.2): towards 2, and alternately out of the field.
+        const vantage::core::Vec2 u = t % 2 ? vantage::core::Vec2(-0.5, -0.1) : vantage::core::Vec2(0.5, 0.0);
+        cmds.Write(vantage::dds::ToMsg(vantage::dds::CommandData{1, t, u, 0.0}));
+        ++sent;
+      }
+      n.WaitFor(std::chrono::milliseconds(1));  // a flood: ~5,000 samples a second
+    }
+  }
+  if (!exited) {
+    kill(launch.pid, SIGKILL);
+    waitpid(launch.pid, nullptr, 0);
+  }
+  ASSERT_TRUE(exited && WIFEXITED(status) && WEXITSTATUS(status) == 0) << Slurp(mp + ".out");
+  EXPECT_GT(sent, 1000);
+  const auto summary = nlohmann::json::parse(Slurp(mp + "/summary.json"));
+  EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 1e-6);
+  const std::string csv = Slurp(mp + "/metrics.csv");
+  for (const char* c : {"x_1", "y_1", "x_2", "y_2", "x_3", "y_3"}) {
+    for (double v : Column(csv, c)) ASSERT_TRUE(v >= -1.5 && v <= 1.5) << c << " = " << v;
+  }
+  const std::string log = Slurp(mp + "/logs/simulator.log");
+  EXPECT_NE(log.find("while the lockstep is at tick"), std::string::npos);
+  fs::remove_all(mp);
+}
+
 TEST(Launch, BadScenarioIsRefusedBeforeAnythingStarts) {
   const std::string dir = TempDir("bad");
   const Proc p = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--set", "coverage.sigma_m=-0.1"},

@@ -1,5 +1,6 @@
 vantage_add_test(core_unit_test
   SOURCES
+    safety_filter_test.cpp
     geometry_test.cpp
     virtual_field_test.cpp
     importance_test.cpp
