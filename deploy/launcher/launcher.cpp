@@ -439,13 +439,20 @@ int Launch(const LaunchOptions& options) {
     std::snprintf(lease, sizeof lease, "%.17g", transport.lease_s);
     net.insert(net.end(), {"--lease", lease});
   }
-  if (!transport.pki_dir.empty()) net.insert(net.end(), {"--secure", transport.pki_dir});
   net.insert(net.end(), {"--mission-id", transport.mission_id});
+  // --secure: each process gets its own bundle of the PKI (its key and no other) when the PKI
+  // has them (deploy/pki/make_pki.sh makes them), else the whole directory.
+  auto secure_dir = [&](const std::string& identity) {
+    const std::string bundle = transport.pki_dir + "/bundles/" + identity;
+    return fs::is_directory(bundle) ? bundle : transport.pki_dir;
+  };
   const std::string dom = std::to_string(domain);
   const std::string timeout = std::to_string(s.startup_timeout_s);
 
   // Monitor first, so no early metrics are missed.
-  dds::Participant participant(domain, "vantage-launch", transport);
+  dds::TransportOptions own = transport;
+  if (!own.pki_dir.empty()) own.pki_dir = secure_dir("launcher");
+  dds::Participant participant(domain, "vantage-launch", own);
   dds::Notifier notifier;
   dds::Reader<msg::MetricsPubSubType> metrics_reader(participant, dds::topic::kMetrics, dds::qos::Metrics(),
                                                      &notifier);
@@ -471,6 +478,10 @@ int Launch(const LaunchOptions& options) {
     a.insert(a.end(), cmd.begin(), cmd.end());
     if (resume) a.push_back("--resume");
     a.insert(a.end(), net.begin(), net.end());
+    if (!transport.pki_dir.empty()) {
+      const std::string identity = role.rfind("agent ", 0) == 0 ? "agent_" + role.substr(6) : role;
+      a.insert(a.end(), {"--secure", secure_dir(identity)});
+    }
     if (host != nullptr) a.insert(a.end(), {"--dds-interface", host->ip});
     children.push_back(Spawn(role, a, dir + "/logs/" + log + ".log"));
     if (host != nullptr) children.back().host = host->netns;

@@ -2,10 +2,12 @@
 # Makes a mission PKI for DDS Security (DESIGN.md, Security): a mission CA, an identity per
 # process, a signed governance file and signed permissions per role.
 #
-#   deploy/pki/make_pki.sh OUT_DIR [AGENTS] [--protect data|full] [--ca-name NAME]
+#   deploy/pki/make_pki.sh OUT_DIR [AGENTS] [--protect data|full] [--ca-name NAME] [--domain D] [--new-ca]
 #
 # OUT_DIR/ca.pem, ca.key          the mission CA (identity CA and permissions CA: ECDSA P-256)
-# OUT_DIR/governance.p7s          domains 0..232: only authenticated participants may join;
+# OUT_DIR/governance.p7s          domain D (--domain; default 0..230, the widest range Cyclone DDS
+#                                 accepts, so another vendor can use the same PKI): only
+#                                 authenticated participants may join;
 #                                 discovery, liveliness and data encrypted with AES-GCM-GMAC
 #                                 (--protect full: every RTPS message as well, ~2x slower)
 # OUT_DIR/identities/NAME.pem/.key  coordinator, simulator, launcher, agent_1 .. agent_AGENTS
@@ -19,10 +21,17 @@
 #                mission, waypoint, clock, its own drone's pose, importance_patch and
 #                coverage_terms and agent_state (partition drone_N: no other drone's)
 #   launcher     reads metrics and clock
+# OUT_DIR/bundles/NAME/           what process NAME needs and nothing else: ca.pem,
+#                                 governance.p7s, its own certificate and key, its permissions
+#                                 (vantage-launch --secure OUT_DIR hands each process its bundle;
+#                                 on other machines copy only bundles/NAME there)
+# Permissions are valid exactly as long as their identity's certificate (10 years).
 # Keep ca.key off the drones: only this script needs it. Run it again to add agents (it
-# keeps an existing CA unless --new-ca is given).
+# keeps an existing CA unless --new-ca is given). Revocation: re-issue with --new-ca (a new CA
+# and new identities for everyone) and hand out the new bundles; an identity of the old CA then
+# authenticates nowhere (this PKI keeps no CRL).
 set -euo pipefail
-usage() { echo "usage: $0 OUT_DIR [AGENTS] [--protect data|full] [--ca-name NAME] [--new-ca]" >&2; exit 2; }
+usage() { echo "usage: $0 OUT_DIR [AGENTS] [--protect data|full] [--ca-name NAME] [--domain D] [--new-ca]" >&2; exit 2; }
 [ $# -ge 1 ] || usage
 out=$1; shift
 agents=3
@@ -30,8 +39,12 @@ if [ $# -ge 1 ] && [[ $1 != --* ]]; then agents=$1; shift; fi
 protect=data
 ca_name="vantage mission CA"
 new_ca=0
+dmin=0
+dmax=230
 while [ $# -gt 0 ]; do
   case $1 in
+    --domain) [[ ${2:-} =~ ^[0-9]+$ ]] && [ "$2" -le 232 ] || { echo "$0: --domain: ${2:-}: must be 0..232" >&2; exit 2; }
+              dmin=$2; dmax=$2; shift 2 ;;
     --protect) protect=${2:-}; shift 2 || usage ;;
     --ca-name) ca_name=${2:-}; shift 2 || usage ;;
     --new-ca) new_ca=1; shift ;;
@@ -61,7 +74,7 @@ cat > "$out/governance.xml" <<GOV
      xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
   <domain_access_rules>
     <domain_rule>
-      <domains><id_range><min>0</min><max>232</max></id_range></domains>
+      <domains><id_range><min>$dmin</min><max>$dmax</max></id_range></domains>
       <allow_unauthenticated_participants>false</allow_unauthenticated_participants>
       <enable_join_access_control>true</enable_join_access_control>
       <discovery_protection_kind>ENCRYPT</discovery_protection_kind>
@@ -108,6 +121,9 @@ identity() {  # identity NAME RULES...
       -CAcreateserial -out "$out/identities/$name.pem" -days 3650 2>/dev/null
     rm -f "$out/identities/$name.csr"
   fi
+  local from until
+  from=$(date -u -d "$(openssl x509 -in "$out/identities/$name.pem" -noout -startdate | cut -d= -f2)" +%Y-%m-%dT%H:%M:%S)
+  until=$(date -u -d "$(openssl x509 -in "$out/identities/$name.pem" -noout -enddate | cut -d= -f2)" +%Y-%m-%dT%H:%M:%S)
   # subject_name in RFC 2253 order, the reverse of -subj (FASTDDS-NOTES).
   cat > "$out/permissions/$name.xml" <<PERM
 <?xml version="1.0" encoding="UTF-8"?>
@@ -116,9 +132,9 @@ identity() {  # identity NAME RULES...
   <permissions>
     <grant name="$name">
       <subject_name>CN=$name,O=vantage,C=ZZ</subject_name>
-      <validity><not_before>2020-01-01T00:00:00</not_before><not_after>2040-01-01T00:00:00</not_after></validity>
+      <validity><not_before>$from</not_before><not_after>$until</not_after></validity>
       <allow_rule>
-        <domains><id_range><min>0</min><max>232</max></id_range></domains>
+        <domains><id_range><min>$dmin</min><max>$dmax</max></id_range></domains>
 $rules      </allow_rule>
       <default>DENY</default>
     </grant>
@@ -147,4 +163,14 @@ rule subscribe "drone_$i" pose importance_patch coverage_terms agent_state)
 "
 done
 chmod 644 "$out"/ca.pem "$out"/governance.* "$out"/permissions/* "$out"/identities/*.pem
-echo "mission PKI in $out: CA '$ca_name', identities coordinator, simulator, launcher, agent_1..agent_$agents ($protect protection)"
+# One bundle per identity: what that process needs, and no other key.
+rm -rf "$out/bundles"
+for pem in "$out"/identities/*.pem; do
+  name=$(basename "$pem" .pem)
+  b="$out/bundles/$name"
+  mkdir -p "$b/identities" "$b/permissions"
+  cp "$out/ca.pem" "$out/governance.p7s" "$b/"
+  cp "$out/identities/$name.pem" "$out/identities/$name.key" "$b/identities/"
+  cp "$out/permissions/$name.p7s" "$b/permissions/"
+done
+echo "mission PKI in $out: CA '$ca_name', identities coordinator, simulator, launcher, agent_1..agent_$agents ($protect protection, domains $dmin..$dmax); one bundle each in $out/bundles"

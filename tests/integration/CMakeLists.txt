@@ -11,10 +11,11 @@ add_dependencies(launch_integration_test vantage-launch vantage-simulator vantag
 vantage_add_executable(vantage-intruder SOURCES intruder.cpp DEPS vantage::dds nlohmann_json::nlohmann_json)
 add_dependencies(launch_integration_test vantage-intruder)
 
-# A short randomised fault campaign (deploy/tools/fault_campaign.py): six seeded schedules of
-# combined faults against both missions, every invariant checked. The README gives the command
-# for a long one.
+# A short randomised fault campaign (deploy/tools/fault_campaign.py): six seeded schedules
+# (seeds 7-12: kills of the simulator, the coordinator and agents, an agent restart, a pause,
+# 5 % loss, a second mission on the domain, both missions), every invariant checked. The
+# README gives the command for a long one.
 add_test(NAME fault_campaign_short
-  COMMAND python3 ${PROJECT_SOURCE_DIR}/deploy/tools/fault_campaign.py --seeds 6 --first 101
+  COMMAND python3 ${PROJECT_SOURCE_DIR}/deploy/tools/fault_campaign.py --seeds 6 --first 7
           --out ${PROJECT_BINARY_DIR}/fault_campaign --domain 225)
 set_tests_properties(fault_campaign_short PROPERTIES LABELS integration TIMEOUT 900)

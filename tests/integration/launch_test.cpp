@@ -411,16 +411,23 @@ TEST(Launch, BadScenarioIsRefusedBeforeAnythingStarts) {
   fs::remove_all(dir);
 }
 
+// Starts the paper scenario (150 s) as processes; once it is ticking (`rows` rows in
+// metrics.csv) sends `sig` to agent 2 and returns its pid (−1 if it was not found).
+pid_t SignalAgent2WhenTicking(const std::string& dir, int domain, std::size_t rows, int sig, Proc* launch) {
+  *launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(domain), "--set",
+                   "time.duration_s=150", "--no-plots"},
+                  dir + ".out");
+  WaitForRows(dir, rows);
+  const pid_t agent = ChildWith(launch->pid, "vantage-agent --id 2");
+  if (agent > 0) kill(agent, sig);
+  return agent;
+}
+
 TEST(Launch, AKilledAgentIsDroppedAndTheMissionCompletes) {
   const std::string dir = TempDir("kill");
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(1)),
-                             "--set", "time.duration_s=150", "--no-plots"},
-                            dir + ".out");
-  // Wait until the mission is ticking (rows in metrics.csv), then SIGKILL agent 2.
-  WaitForRows(dir, 1000);
-  const pid_t agent = ChildWith(launch.pid, "vantage-agent --id 2");
+  Proc launch;
+  const pid_t agent = SignalAgent2WhenTicking(dir, Domain(1), 1000, SIGKILL, &launch);
   ASSERT_GT(agent, 0);
-  kill(agent, SIGKILL);
   EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
   const std::string out = Slurp(dir + ".out");
   EXPECT_NE(out.find("agent 2 (pid " + std::to_string(agent) + ") was killed by signal 9"), std::string::npos) << out;
@@ -456,13 +463,9 @@ bool Alive(pid_t pid) {
 // never "an agent lost" with exit 0 (as SIGABRT from Fast DDS's data-sharing once was).
 TEST(Launch, AnAgentThatCrashesFailsTheMissionAndIsNamed) {
   const std::string dir = TempDir("crash");
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(17)),
-                             "--set", "time.duration_s=150", "--no-plots"},
-                            dir + ".out");
-  WaitForRows(dir, 300);
-  const pid_t agent = ChildWith(launch.pid, "vantage-agent --id 2");
+  Proc launch;
+  const pid_t agent = SignalAgent2WhenTicking(dir, Domain(17), 300, SIGABRT, &launch);
   ASSERT_GT(agent, 0);
-  kill(agent, SIGABRT);
   EXPECT_EQ(Wait(launch, std::chrono::seconds(60)), 1) << Slurp(dir + ".out");
   const std::string out = Slurp(dir + ".out");
   EXPECT_NE(out.find("agent 2 (pid " + std::to_string(agent) + ") was killed by signal 6 (Aborted)"), std::string::npos)
@@ -527,6 +530,34 @@ TEST(Launch, AFullDiskFailsTheRunNamingTheFile) {
   EXPECT_EQ(std::system(("umount '" + mnt + "'").c_str()), 0);
   fs::remove_all(mnt);
   fs::remove(mnt + ".out");
+}
+
+// A write-ahead log damaged before its last record (one byte flipped in the middle while the
+// mission runs) is not resumed from as if torn: the restarted coordinator refuses it, naming the
+// file and the offset, and the launcher fails the run instead of continuing a corrupt one.
+TEST(Launch, ADamagedWriteAheadLogStopsTheRunNamingFileAndOffset) {
+  const std::string dir = TempDir("damaged_wal");
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(3)),
+                             "--set", "time.duration_s=200", "--kill-coordinator", "150", "--no-plots"},
+                            dir + ".out");
+  WaitForRows(dir, 1000);  // t = 50 s: the kill at 150 s is to come
+  const std::string wal = dir + "/state/coordinator.wal";
+  {
+    std::fstream f(wal, std::ios::binary | std::ios::in | std::ios::out);
+    ASSERT_TRUE(f.good());
+    f.seekg(0, std::ios::end);
+    const auto size = static_cast<std::streamoff>(f.tellg());
+    f.seekg(size / 2);
+    const char was = static_cast<char>(f.get());
+    f.seekp(size / 2);
+    f.put(static_cast<char>(was ^ 0x5a));  // a byte that surely changes
+  }
+  EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 1) << Slurp(dir + ".out");
+  const std::string out = Slurp(dir + ".out");
+  EXPECT_NE(out.find("coordinator (pid"), std::string::npos) << out;
+  EXPECT_NE(out.find(wal + ": damaged record at byte "), std::string::npos) << out;
+  EXPECT_EQ(out.find("mission complete"), std::string::npos) << out;
+  fs::remove_all(dir);
 }
 
 // Two launchers on one DDS domain at once: each run owns its traffic (a fresh mission id in
@@ -762,6 +793,13 @@ TEST(Launch, SecureMissionCompletesAndIntrudersCanNeitherReadNorSteer) {
   const std::string make = std::string(VANTAGE_SOURCE_DIR) + "/deploy/pki/make_pki.sh";
   ASSERT_EQ(std::system((make + " " + pki + " 3 > /dev/null").c_str()), 0);
   ASSERT_EQ(std::system((make + " " + rogue_pki + " 3 --ca-name 'rogue CA' > /dev/null").c_str()), 0);
+  // Each process is handed its own bundle: its key and no other, never the CA's.
+  for (const char* id : {"coordinator", "simulator", "launcher", "agent_1", "agent_2", "agent_3"}) {
+    std::vector<std::string> keys;
+    for (const auto& e : fs::recursive_directory_iterator(pki + "/bundles/" + id))
+      if (e.path().extension() == ".key") keys.push_back(e.path().filename().string());
+    EXPECT_EQ(keys, std::vector<std::string>{std::string(id) + ".key"}) << id;
+  }
   const std::string domain = std::to_string(Domain(12));
   const std::string duration = "time.duration_s=150";
   const std::string intruder = kBin + "/vantage-intruder";
