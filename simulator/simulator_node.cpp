@@ -122,11 +122,16 @@ int SimulatorNode::Run() {
   const auto startup_deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                                    std::chrono::duration<double>(s.startup_timeout_s));
   auto next_note = Clock::now() + std::chrono::seconds(2);
+  // An agent's state writer is known from its first sample on: only its participant may command
+  // the drone (a command of another is dropped), from tick 0 on.
+  dds::LivenessTracker alive(n);
   while (!resumed && static_cast<int>(ready.size()) < n) {
     if (process::StopRequested()) return process::kExitStopped;
-    dds::DrainValid(state_reader, limits, drops, dds::topic::kAgentState, [&](const dds::AgentStateData& st) {
-      if (st.status != dds::AgentStatus::kStarting) ready.insert(st.drone_id);
-    });
+    dds::DrainValidFrom(state_reader, limits, drops, dds::topic::kAgentState,
+                        [&](const dds::AgentStateData& st, const auto& publication) {
+                          alive.Saw(st.drone_id, publication);
+                          if (st.status != dds::AgentStatus::kStarting) ready.insert(st.drone_id);
+                        });
     if (static_cast<int>(ready.size()) == n) break;
     state_reader.DrainLiveliness();  // start-up: nothing to lose yet
     const auto now = Clock::now();
@@ -194,8 +199,8 @@ int SimulatorNode::Run() {
                        s.angle_aware.controller.d_ca_m};
   std::int64_t refused_commands = 0;
   std::set<int> done;
-  // An agent whose liveliness lapses (killed) is dropped from the lockstep: its drone hovers.
-  dds::LivenessTracker alive(n);
+  // An agent whose liveliness lapses (killed) is dropped from the lockstep: its drone hovers
+  // (`alive`, above).
   auto last_progress = Clock::now();
   lockstep::RepairTimer repair;
   const auto stall = std::chrono::duration<double>(s.stall_timeout_s);

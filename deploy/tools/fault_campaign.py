@@ -5,7 +5,8 @@ Each seed draws one schedule: a mission (the angle-aware paper scenario or the c
 shortened), and one to three faults from: SIGKILL of an agent (with or without a restart), of
 the coordinator, of the simulator (both are restarted from their logs by the launcher), a pause
 of any process (SIGSTOP, then SIGCONT), samples lost on receipt (network.loss), and a second
-mission on the same DDS domain. The schedule runs as real processes through vantage-launch, and
+mission on the same DDS domain; besides, one angle-aware schedule in five has a rogue peer that
+knows the mission id and commands every drone (vantage-intruder, plain mode). The schedule runs as real processes through vantage-launch, and
 the invariants are checked after it:
 
   - no hang: the launcher ends before the deadline (else it is killed, and that is a violation);
@@ -14,9 +15,10 @@ the invariants are checked after it:
   - a failure names its cause: a process and what its log says (never "the mission hung");
     only a schedule that leaves no agent of a cao mission alive may fail, and must;
   - no orphan: no process of the run's mission id is left once the launcher has ended;
-  - recoverable schedules (no agent killed, pauses shorter than the lease, any loss, any
-    coordinator or simulator kill) give the crash-free result to the byte: metrics.csv (or
-    cao_metrics.csv) equal to the in-process run's;
+  - recoverable schedules (no agent killed, pauses under a quarter of the lease — an agent's
+    liveliness lease is half of it —, any loss, any coordinator or simulator kill, a rogue peer,
+    all of whose commands must be dropped) give the crash-free result to the byte: metrics.csv
+    (or cao_metrics.csv) equal to the in-process run's;
   - a second mission on the same domain completes with the same, correct result.
 
 Usage:
@@ -47,7 +49,7 @@ def draw(seed):
     """One schedule from `seed`: a dict that says everything the run does."""
     rng = random.Random(seed)
     mission = "cao" if rng.random() < 0.3 else "angle_aware"
-    sched = {"seed": seed, "mission": mission, "faults": [], "pauses": [], "loss": 0.0, "twin": False}
+    sched = {"seed": seed, "mission": mission, "faults": [], "pauses": [], "loss": 0.0, "twin": False, "rogue": False}
     if mission == "angle_aware":
         sched["length"] = 60.0  # simulated seconds (1200 ticks)
         agents = 3
@@ -76,6 +78,9 @@ def draw(seed):
             sched["loss"] = rng.choice([0.02, 0.05])
         else:
             sched["twin"] = mission == "angle_aware"
+    # Drawn from a stream of its own, so the other draws of a seed stay what they were. The cao
+    # simulator does not pin commands to agents yet: angle-aware only.
+    sched["rogue"] = mission == "angle_aware" and random.Random(seed * 7919 + 1).random() < 0.2
     return sched
 
 
@@ -85,7 +90,7 @@ def recoverable(sched):
         return False
     # A pause longer than the lease makes the others declare the process lost; under that it is
     # only a delay.
-    return all(p["for_s"] < LEASE_S / 2 for p in sched["pauses"])
+    return all(p["for_s"] < LEASE_S / 4 for p in sched["pauses"])
 
 
 def must_fail(sched):
@@ -175,6 +180,11 @@ def run(sched, work, domain, cache, deadline_s=180):
         twin = {**sched, "faults": [], "loss": 0.0, "pauses": []}
         procs.append(subprocess.Popen(launch_args(twin, twin_out, domain, mid + "-twin"), stdout=open(twin_out + ".out", "w"),
                                       stderr=subprocess.STDOUT))
+    rogue = None
+    if sched["rogue"]:
+        rogue = subprocess.Popen([os.path.join(BIN, "vantage-intruder"), "--domain", str(domain), "--mission-id", mid,
+                                  "--as", "outsider", "--drones", "3", "--seconds", str(deadline_s),
+                                  "--out", out + ".rogue.json"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     start = time.monotonic()
     metrics = os.path.join(out, "metrics.csv" if sched["mission"] == "angle_aware" else "cao_metrics.csv")
     pauses = sorted(sched["pauses"], key=lambda p: p["after_s"])
@@ -195,6 +205,15 @@ def run(sched, work, domain, cache, deadline_s=180):
             violations.append("hang: the launcher did not end within %d s" % deadline_s)
             p.kill()
             p.wait()
+    if rogue is not None:
+        rogue.terminate()
+        try:
+            rogue.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            rogue.kill()
+            rogue.wait()
+        if os.path.exists(out + ".rogue.json"):
+            os.remove(out + ".rogue.json")
     log.close()
     wall = time.monotonic() - start
     time.sleep(0.3)
@@ -254,6 +273,8 @@ def describe(s):
         parts.append(f"loss {s['loss']:.0%}")
     if s["twin"]:
         parts.append("second mission")
+    if s["rogue"]:
+        parts.append("rogue peer")
     return ", ".join(parts)
 
 

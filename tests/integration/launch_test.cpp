@@ -320,8 +320,8 @@ TEST(Launch, HostileSamplesAreDroppedAndTheMissionIsUnharmed) {
 // without --secure anyone may claim), pre-fills drone 1's commands for the next ticks: full
 // speed at drone 2, and out of the field. The simulator takes a command only for the tick whose
 // poses are out, only from the participant of the drone's agent, and refuses any step that
-// would break d_ca or leave the field: the mission completes, every pair keeps d_ca and every
-// drone stays in the field. (Before, a rogue command won the race for its tick, the simulator
+// would break d_ca or leave the field: the mission completes, every pair keeps d_ca, every
+// drone stays in the field, and the run is the crash-free one. (Before, a rogue command won the race for its tick, the simulator
 // stepped before agent 1 had sent its state, and the lockstep stalled.)
 TEST(Launch, ARoguesCommandsCannotBreakSeparationOrTheGeofence) {
   const std::string mp = TempDir("rogue_cmd");
@@ -368,8 +368,18 @@ TEST(Launch, ARoguesCommandsCannotBreakSeparationOrTheGeofence) {
     for (double v : Column(csv, c)) ASSERT_TRUE(v >= -1.5 && v <= 1.5) << c << " = " << v;
   }
   const std::string log = Slurp(mp + "/logs/simulator.log");
-  EXPECT_NE(log.find("while the lockstep is at tick"), std::string::npos);
+  EXPECT_NE(log.find("from a participant that is not its agent's"), std::string::npos);
+  // Every rogue command was dropped (its agent's state writer is known from start-up on): the
+  // run is the in-process one to the byte.
+  const std::string ip = TempDir("rogue_cmd_ip");
+  ASSERT_EQ(Wait(Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set", "time.duration_s=60",
+                        "--no-plots"},
+                       ip + ".out"),
+                 std::chrono::seconds(60)),
+            0);
+  EXPECT_EQ(csv, Slurp(ip + "/metrics.csv"));
   fs::remove_all(mp);
+  fs::remove_all(ip);
 }
 
 TEST(Launch, BadScenarioIsRefusedBeforeAnythingStarts) {
