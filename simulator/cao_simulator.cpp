@@ -88,11 +88,16 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
   std::set<int> ready;
   const auto startup_end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                               std::chrono::duration<double>(s.startup_timeout_s));
+  // As in the angle-aware simulator: each agent's state writer is known from start-up on, and
+  // only its participant may command the drone.
+  dds::LivenessTracker alive(n);
   while (!resumed && static_cast<int>(ready.size()) < n) {
     if (process::StopRequested()) return process::kExitStopped;
-    dds::DrainValid(state_reader, limits, drops, dds::topic::kAgentState, [&](const dds::AgentStateData& st) {
-      if (st.status != dds::AgentStatus::kStarting) ready.insert(st.drone_id);
-    });
+    dds::DrainValidFrom(state_reader, limits, drops, dds::topic::kAgentState,
+                        [&](const dds::AgentStateData& st, const auto& publication) {
+                          alive.Saw(st.drone_id, publication);
+                          if (st.status != dds::AgentStatus::kStarting) ready.insert(st.drone_id);
+                        });
     if (Clock::now() > startup_end) {
       spdlog::error("only {} of {} agents reported ready within {} s", ready.size(), n, s.startup_timeout_s);
       return process::kExitTimeout;
@@ -126,7 +131,6 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
   // every waypoint, its sensor still reports, and its observation says member = false, so CAO
   // keeps it where it is. A restarted agent (a new publication of the drone's state) takes it
   // back into the lockstep from the next tick.
-  dds::LivenessTracker alive(n);
   bool all_lost = false;  // every agent lost, none done: since all_lost_since
   Clock::time_point all_lost_since{};
   bool in_grace = resumed;  // a restarted simulator learns who is alive afresh (as in the angle-aware one)
@@ -183,9 +187,15 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
     auto waited_for = [&](int id) { return member[id] && !done.count(id) && !lost.count(id); };
     int flying = 0;
     for (int i = 1; i <= n; ++i) flying += waited_for(i);
-    dds::DrainValid(cmd_reader, limits, drops, dds::topic::kVelocityCmd, [&](const dds::CommandData& d) {
-      if (d.tick >= k) cmds[d.tick][d.drone_id] = core::Vec3(d.u.x(), d.u.y(), d.uz);
-    });
+    dds::DrainValidFrom(cmd_reader, limits, drops, dds::topic::kVelocityCmd,
+                        [&](const dds::CommandData& d, const auto& publication) {
+                          if (!alive.SpeaksFor(d.drone_id, publication, dds::SameParticipant)) {
+                            drops.Drop(dds::topic::kVelocityCmd, "command for drone " + std::to_string(d.drone_id) +
+                                                                     " from a participant that is not its agent's");
+                            return;
+                          }
+                          if (d.tick >= k) cmds[d.tick][d.drone_id] = core::Vec3(d.u.x(), d.u.y(), d.uz);
+                        });
     auto st = states.find(k);
     int have_states = 0;
     bool arrived = true;

@@ -24,13 +24,6 @@ namespace vantage::simulator {
 
 using Clock = std::chrono::steady_clock;
 
-namespace {
-// Two DDS handles of entities of one participant: the same 12-byte GUID prefix.
-bool SameParticipant(const eprosima::fastdds::dds::InstanceHandle_t& a,
-                     const eprosima::fastdds::dds::InstanceHandle_t& b) {
-  return std::memcmp(a.value, b.value, 12) == 0;
-}
-}  // namespace
 
 
 SimulatorNode::SimulatorNode(const SimulatorOptions& options) : options_(options) {}
@@ -213,7 +206,7 @@ int SimulatorNode::Run() {
                                                                                  const auto& publication) {
       // A drone's command comes from the participant of its agent (the one whose agent_state
       // the tracker knows): in plain mode anyone may write in drone N's partition.
-      if (!alive.SpeaksFor(c.drone_id, publication, SameParticipant)) {
+      if (!alive.SpeaksFor(c.drone_id, publication, dds::SameParticipant)) {
         drops.Drop(dds::topic::kVelocityCmd, "command for drone " + std::to_string(c.drone_id) +
                                                  " from a participant that is not its agent's");
         return;

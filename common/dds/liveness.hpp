@@ -13,11 +13,18 @@
 #pragma once
 
 #include <algorithm>
+#include <cstring>
 #include <vector>
 
 #include "common/dds/participant.hpp"
 
 namespace vantage::dds {
+
+/// Two DDS handles of entities of one participant: the same 12-byte GUID prefix.
+inline bool SameParticipant(const eprosima::fastdds::dds::InstanceHandle_t& a,
+                            const eprosima::fastdds::dds::InstanceHandle_t& b) {
+  return std::memcmp(a.value, b.value, 12) == 0;
+}
 
 template <typename Handle>
 class BasicLivenessTracker {
