@@ -20,6 +20,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <map>
+#include <utility>
+#include <vector>
 
 namespace vantage::lockstep {
 
@@ -64,6 +67,29 @@ class RepairTimer {
   bool progressed_ = false;
   double mean_ms_ = -1.0;  // the pace (ms between progress); < 0 until two progress calls
   std::uint64_t count_ = 0;
+};
+
+/// The samples a writer sent for its last two ticks, each with the drone it went to, as sent:
+/// what a repair says again (the reader may still be a tick behind the newest round).
+template <typename Msg>
+class LastRounds {
+ public:
+  /// Forgets what was sent for `tick` (a round about to be replaced whole).
+  void Clear(std::int64_t tick) { rounds_[tick].clear(); }
+  /// Keeps `m`, sent to `drone` for `tick`; a third tick pushes out the oldest.
+  void Add(std::int64_t tick, int drone, Msg m) {
+    rounds_[tick].emplace_back(drone, std::move(m));
+    while (rounds_.size() > 2) rounds_.erase(rounds_.begin());
+  }
+  /// write(drone, msg) for every kept sample, oldest tick first, in the order they were sent.
+  template <typename Write>
+  void Resend(Write&& write) const {
+    for (const auto& [tick, round] : rounds_)
+      for (const auto& [drone, m] : round) write(drone, m);
+  }
+
+ private:
+  std::map<std::int64_t, std::vector<std::pair<int, Msg>>> rounds_;
 };
 
 }  // namespace vantage::lockstep

@@ -107,7 +107,9 @@ void Writer::Append(std::uint8_t type, const Encoder& payload) {
 
 ReadResult OpenMissionLog(const std::string& path, bool resume, const std::string& scenario_text,
                           std::string* mission_id, std::optional<Writer>* log, bool sync) {
-  if (!resume) {
+  // A process killed before its log existed published nothing that depends on it: resuming
+  // it is starting afresh.
+  if (!resume || !std::filesystem::exists(path)) {
     log->emplace(path, true, UINT64_MAX, sync);
     (*log)->Append(kMissionRecord, Encoder().PutString(*mission_id).PutString(scenario_text));
     return {};

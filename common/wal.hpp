@@ -151,8 +151,9 @@ class MissionMismatch : public std::runtime_error {
 /// The first record of every process's log: the mission id and the scenario text.
 inline constexpr std::uint8_t kMissionRecord = 1;
 
-/// Opens the write-ahead log of a mission at `path` into `log`. Fresh (`resume` false): a new
-/// log whose first record holds `*mission_id` and `scenario_text`. Resume: reads the log,
+/// Opens the write-ahead log of a mission at `path` into `log`. Fresh (`resume` false, or no log
+/// at `path` yet): a new log whose first record holds `*mission_id` and `scenario_text`, and an
+/// empty result (a resumed log's result always holds its mission record). Resume: reads the log,
 /// checks that it was written for mission `*mission_id` (when not empty) and `scenario_text`
 /// (else MissionMismatch), sets `*mission_id` to the logged id, cuts a torn tail and opens the log for appending; returns what was read
 /// (records[0] is the mission record). Throws std::runtime_error when it cannot read or write.

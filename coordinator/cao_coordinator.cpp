@@ -65,17 +65,15 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
   std::string mission_id = options.transport.mission_id;  // as in the angle-aware coordinator
   wal::ReadResult replay;
   std::optional<wal::Writer> log;
-  // A coordinator killed before its log existed has published nothing that depends on it: its
-  // restart (--resume) starts afresh.
-  const bool resume = options.resume && std::filesystem::exists(wal_path);
-  if (options.resume && !resume) spdlog::warn("--resume: no write-ahead log {} yet: starting afresh", wal_path);
   try {
     std::filesystem::create_directories(options.out_dir + "/state");
-    replay = wal::OpenMissionLog(wal_path, resume, s.yaml, &mission_id, &log, s.wal_sync);
+    replay = wal::OpenMissionLog(wal_path, options.resume, s.yaml, &mission_id, &log, s.wal_sync);
   } catch (const std::exception& e) {
     spdlog::error("cao coordinator write-ahead log: {}", e.what());
-    return resume ? process::kExitBadInput : process::kExitFailure;
+    return options.resume ? process::kExitBadInput : process::kExitFailure;
   }
+  const bool resume = !replay.records.empty();  // --resume and a log to resume from
+  if (options.resume && !resume) spdlog::warn("--resume: no write-ahead log {} yet: starting afresh", wal_path);
   msg::Mission m;
   m.mission_id(mission_id);
   m.scenario_yaml(s.yaml);

@@ -97,13 +97,12 @@ int CoordinatorNode::Run() {
   wal::ReadResult replay;
   double first_tick_wall = 0.0;  // wall-clock time of tick 0 (kept across restarts)
   std::optional<wal::Writer> log;
-  // A coordinator killed before its log existed has published nothing that depends on it: its
-  // restart (--resume) starts afresh.
-  const bool resume = options_.resume && std::filesystem::exists(wal_path);
-  if (options_.resume && !resume) spdlog::warn("--resume: no write-ahead log {} yet: starting afresh", wal_path);
+  bool resume = false;  // --resume and a log to resume from (without one it starts afresh)
   try {
     std::filesystem::create_directories(state_dir);
-    replay = wal::OpenMissionLog(wal_path, resume, s.yaml, &mission_id, &log, s.wal_sync);
+    replay = wal::OpenMissionLog(wal_path, options_.resume, s.yaml, &mission_id, &log, s.wal_sync);
+    resume = !replay.records.empty();
+    if (options_.resume && !resume) spdlog::warn("--resume: no write-ahead log {} yet: starting afresh", wal_path);
     if (!resume) {
       std::filesystem::remove(snap_path);
       recorder.emplace(options_.out_dir, n, core.J0(), s.angle_aware.exact_field);
@@ -129,24 +128,18 @@ int CoordinatorNode::Run() {
   // The patches (or terms) of the last two folds, as sent: an agent may still wait for the older
   // round when the newer one went out (the fold of tick k runs while the agents of tick k wait for
   // the patches of the fold of k − 1), so a repair says both again.
-  std::map<std::int64_t, std::vector<std::pair<int, msg::ImportancePatch>>> sent_patches;
-  std::map<std::int64_t, std::vector<std::pair<int, msg::CoverageTerms>>> sent_terms;
-  auto forget_old_rounds = [&]() {
-    while (sent_patches.size() > 2) sent_patches.erase(sent_patches.begin());
-    while (sent_terms.size() > 2) sent_terms.erase(sent_terms.begin());
-  };
+  lockstep::LastRounds<msg::ImportancePatch> sent_patches;
+  lockstep::LastRounds<msg::CoverageTerms> sent_terms;
   auto resend_rounds = [&]() {
-    for (const auto& [tick, round] : sent_patches)
-      for (const auto& [drone, sample] : round) patch_writer.Write(drone, sample);
-    for (const auto& [tick, round] : sent_terms)
-      for (const auto& [drone, sample] : round) terms_writer.Write(drone, sample);
+    sent_patches.Resend([&](int drone, const msg::ImportancePatch& sample) { patch_writer.Write(drone, sample); });
+    sent_terms.Resend([&](int drone, const msg::CoverageTerms& sample) { terms_writer.Write(drone, sample); });
   };
   // `final`: the mission ends at `tick` (stop_tick = tick): what tells each agent its last state
   // arrived, so that it may leave (until then it repeats that state, common/repair.hpp).
   auto publish_patches = [&](std::int64_t tick, const std::vector<core::Vec2>& centres, bool final = false) {
     std::vector<core::Peer> known(n);
     for (int i = 0; i < n; ++i) known[i] = {i + 1, centres[i]};
-    if (final) sent_patches[tick].clear();  // the final word replaces the tick's patches
+    if (final) sent_patches.Clear(tick);  // the final word replaces the tick's patches
     for (int i = 0; i < n; ++i) {
       // The final patch carries no importance (an agent at the last tick computes nothing):
       // empty, so it is the same in exact mode, where there is no ψ to cut.
@@ -154,7 +147,7 @@ int CoordinatorNode::Run() {
                        final ? std::nullopt : core.CompletionTarget(i + 1, known),
                        final ? tick : (stop_tick < K ? stop_tick : -1)};
       msg::ImportancePatch out = dds::ToMsg(d);
-      sent_patches[tick].emplace_back(i + 1, out);
+      sent_patches.Add(tick, i + 1, out);
       if (!patch_writer.Write(i + 1, out)) {
         spdlog::warn("patch of drone {} for tick {} was refused by Fast DDS", i + 1, tick);
       }
@@ -244,13 +237,12 @@ int CoordinatorNode::Run() {
     if (core.sends_terms()) {
       for (std::size_t l = 0; l < live.size(); ++l) {
         msg::CoverageTerms out = dds::ToMsg(dds::TermsData{live[l].id, k, tick_out.terms[l]});
-        sent_terms[k].emplace_back(live[l].id, out);
+        sent_terms.Add(k, live[l].id, out);
         terms_writer.Write(live[l].id, out);
       }
     } else {
       publish_patches(k + 1, p);
     }
-    forget_old_rounds();
   };
 
   // Folds tick `next`: `at` holds the states that arrived, `hover` the pose of every drone
@@ -627,21 +619,21 @@ int CoordinatorNode::Run() {
       continue;
     }
     const auto now = Clock::now();
+    auto missing = [&]() {  // " 1 3": the drones tick `next` still waits for
+      std::string ids;
+      for (int i = 1; i <= n; ++i)
+        if (!(it != states.end() && it->second.count(i)) && !hovering(i).has_value()) ids.append(" ").append(std::to_string(i));
+      return ids;
+    };
     if (repair.Due(now)) {  // an agent may wait for a patch that was lost
       if (repair.count() % 20 == 1) {
-        std::string missing;
-        for (int i = 1; i <= n; ++i)
-          if (!(it != states.end() && it->second.count(i)) && !hovering(i).has_value()) missing.append(" ").append(std::to_string(i));
-        spdlog::info("tick {}: no state from drone(s){} yet: re-sent the last patches ({} repairs so far)", next, missing,
-                     repair.count());
+        spdlog::info("tick {}: no state from drone(s){} yet: re-sent the last patches ({} repairs so far)", next,
+                     missing(), repair.count());
       }
       resend_rounds();
     }
     if (now - last_progress > (first_tick_wall > 0 ? stall : startup + stall)) {
-      std::string missing;
-      for (int i = 1; i <= n; ++i)
-        if (!(it != states.end() && it->second.count(i)) && !hovering(i).has_value()) missing.append(" ").append(std::to_string(i));
-      spdlog::error("no state from drone(s){} for tick {} within {} s: stopping", missing, next,
+      spdlog::error("no state from drone(s){} for tick {} within {} s: stopping", missing(), next,
                     std::chrono::duration<double>(now - last_progress).count());
       finish(false, "stalled at tick " + std::to_string(next));
       return process::kExitTimeout;

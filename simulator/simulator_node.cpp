@@ -5,7 +5,6 @@
 
 #include <spdlog/spdlog.h>
 
-#include <cstring>
 #include <map>
 #include <optional>
 #include <set>
@@ -23,8 +22,6 @@
 namespace vantage::simulator {
 
 using Clock = std::chrono::steady_clock;
-
-
 
 SimulatorNode::SimulatorNode(const SimulatorOptions& options) : options_(options) {}
 
@@ -148,13 +145,12 @@ int SimulatorNode::Run() {
   // so a restarted agent joins everywhere at the same tick.
   // The poses of the last two ticks, as sent: a repair says both again (the coordinator may
   // still fold the older tick while the agents wait for the newer one's commands).
-  std::map<std::int64_t, std::vector<msg::Pose>> sent;
+  lockstep::LastRounds<msg::Pose> sent;
   auto publish_poses_of = [&](std::int64_t tick, const std::vector<core::Vec2>& at, const std::vector<bool>& in) {
     dds::PoseData d;
     d.tick = tick;
     d.z = z;
-    std::vector<msg::Pose>& round = sent[tick];
-    round.clear();
+    sent.Clear(tick);
     for (int i = 0; i < n; ++i) {
       d.drone_id = i + 1;
       d.p = at[i];
@@ -162,18 +158,15 @@ int SimulatorNode::Run() {
       d.others.clear();
       for (int j = 0; j < n; ++j)
         if (j != i) d.others.push_back({j + 1, at[j], in[j + 1], z});
-      round.push_back(dds::ToMsg(d));
-      if (!pose_writer.Write(i + 1, round.back())) {
+      const msg::Pose pose = dds::ToMsg(d);
+      sent.Add(tick, i + 1, pose);
+      if (!pose_writer.Write(i + 1, pose)) {
         spdlog::warn("pose of drone {} for tick {} was refused by Fast DDS", i + 1, tick);
       }
     }
-    while (sent.size() > 2) sent.erase(sent.begin());
   };
   auto publish_poses = [&](std::int64_t tick) { publish_poses_of(tick, p, member); };
-  auto resend_poses = [&]() {
-    for (const auto& [tick, round] : sent)
-      for (std::size_t i = 0; i < round.size(); ++i) pose_writer.Write(static_cast<int>(i) + 1, round[i]);
-  };
+  auto resend_poses = [&]() { sent.Resend([&](int drone, const msg::Pose& m) { pose_writer.Write(drone, m); }); };
   if (!resumed) {
     spdlog::info("all {} agents ready: starting", n);
     checkpoint(0);

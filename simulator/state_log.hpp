@@ -33,7 +33,7 @@ int OpenStateLog(const std::string& state_dir, bool resume, const dds::MissionIn
     std::filesystem::create_directories(state_dir);
     std::string logged = mission.mission_id;
     const wal::ReadResult r =
-        wal::OpenMissionLog(path, resume && std::filesystem::exists(path), mission.scenario.yaml, &logged, log,
+        wal::OpenMissionLog(path, resume, mission.scenario.yaml, &logged, log,
                             mission.scenario.wal_sync);
     if (logged != mission.mission_id) {
       spdlog::error("--resume: {} belongs to another mission than '{}'", path, mission.mission_id);

@@ -185,5 +185,19 @@ TEST(RepairTimer, TheFirstWaitFollowsThePaceOfTheRun) {
   EXPECT_TRUE(r.Due(t + 250ms));
 }
 
+TEST(LastRounds, KeepsTheLastTwoTicksAsSentAndAReplacedRoundWhole) {
+  LastRounds<int> r;
+  for (std::int64_t t = 1; t <= 3; ++t)
+    for (int d = 1; d <= 2; ++d) r.Add(t, d, static_cast<int>(10 * t + d));
+  std::vector<std::pair<int, int>> got;
+  r.Resend([&](int drone, int m) { got.emplace_back(drone, m); });
+  EXPECT_EQ(got, (std::vector<std::pair<int, int>>{{1, 21}, {2, 22}, {1, 31}, {2, 32}}));  // tick 1 is gone
+  r.Clear(3);
+  r.Add(3, 2, 99);
+  got.clear();
+  r.Resend([&](int drone, int m) { got.emplace_back(drone, m); });
+  EXPECT_EQ(got, (std::vector<std::pair<int, int>>{{1, 21}, {2, 22}, {2, 99}}));
+}
+
 }  // namespace
 }  // namespace vantage::lockstep

@@ -163,6 +163,22 @@ TEST(Wal, ALogOfAnotherMissionIsRefused) {
   std::filesystem::remove(path);
 }
 
+// Resuming a process that died before its log existed is starting afresh: a new log, and an
+// empty result (a resumed log's result always holds its mission record).
+TEST(Wal, ResumingWithoutALogStartsAfresh) {
+  const std::string path = TempFile("no_log_yet");
+  std::filesystem::remove(path);
+  std::string id = "paper-00000003";
+  std::optional<Writer> log;
+  EXPECT_TRUE(OpenMissionLog(path, true, "scenario text", &id, &log).records.empty());
+  log.reset();
+  std::optional<Writer> again;
+  const ReadResult r = OpenMissionLog(path, true, "scenario text", &id, &again);
+  ASSERT_EQ(r.records.size(), 1u);
+  EXPECT_EQ(r.records[0].type, kMissionRecord);
+  std::filesystem::remove(path);
+}
+
 TEST(Wal, ChecksumIsFnv1a) {
   // FNV-1a of the single byte 'a' (0x61) is 0xe40c292c (the published test vector).
   EXPECT_EQ(Checksum('a', nullptr, 0), 0xe40c292cu);
