@@ -30,12 +30,6 @@ int AgentNode::Run() {
   dds::Notifier notifier;
   // What is for this drone alone comes in its partition: nothing of the others' reaches it.
   const std::string mine = dds::DronePartition(id);
-  dds::Reader<msg::PosePubSubType> pose_reader(participant, dds::topic::kPose, dds::qos::Lockstep(), &notifier,
-                                                mine);
-  dds::Reader<msg::ImportancePatchPubSubType> patch_reader(
-      participant, dds::topic::kImportancePatch, dds::qos::Lockstep(), &notifier, mine);
-  dds::Reader<msg::CoverageTermsPubSubType> terms_reader(participant, dds::topic::kCoverageTerms,
-                                                         dds::qos::Lockstep(), &notifier, mine);
   // Our own state and command go out in our drone's partition (the only one we may write to).
   dds::Writer<msg::AgentStatePubSubType> state_writer(participant, dds::topic::kAgentState,
                                                        dds::qos::AgentState(), dds::DronePartition(id));
@@ -45,14 +39,29 @@ int AgentNode::Run() {
   const auto mission = dds::WaitForMission(participant, options_.mission_timeout, me, options_.domain_id);
   if (!mission) return process::StopRequested() ? process::kExitStopped : process::kExitTimeout;
   const config::Scenario& s = mission->scenario;
+  // The readers come once the mission is known: its size bounds their samples. Poses speak for
+  // the simulator, patches and terms for the coordinator: each is pinned to one participant.
+  dds::BoundMissionSamples(participant, s);
+  dds::RolePin simulator(participant, "simulator");
+  dds::RolePin coordinator(participant, "coordinator");
+  dds::Reader<msg::PosePubSubType> pose_reader(participant, dds::topic::kPose, dds::qos::Lockstep(), &notifier,
+                                                mine);
+  pose_reader.PinTo(&simulator);
   // Both agents learn the others' positions from their pose (the simulator plays the
   // motion-capture system) and read agent_state only in their own partition, to see whether
   // the drone is already flown.
   dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState, dds::qos::AgentState(),
                                                        &notifier, mine);
   if (s.mission == "cao") {
-    return RunCaoAgent(id, participant, notifier, pose_reader, state_reader, state_writer, cmd_writer, *mission);
+    return RunCaoAgent(id, participant, notifier, pose_reader, state_reader, state_writer, cmd_writer, *mission,
+                       simulator, coordinator);
   }
+  dds::Reader<msg::ImportancePatchPubSubType> patch_reader(
+      participant, dds::topic::kImportancePatch, dds::qos::Lockstep(), &notifier, mine);
+  dds::Reader<msg::CoverageTermsPubSubType> terms_reader(participant, dds::topic::kCoverageTerms,
+                                                         dds::qos::Lockstep(), &notifier, mine);
+  patch_reader.PinTo(&coordinator);
+  terms_reader.PinTo(&coordinator);
   const int n = s.drone_count();
   if (id < 1 || id > n) {
     spdlog::error("--id {}: mission '{}' has drones 1..{}", id, s.name, n);
@@ -92,7 +101,7 @@ int AgentNode::Run() {
   bool published_state = false;
   std::vector<core::Peer> peers;
   std::vector<core::Vec2> obstacles;
-  dds::MissionEndWatch end(participant, &notifier);
+  dds::MissionEndWatch end(participant, &notifier, &simulator);
   auto last_progress = Clock::now();
   auto next_note = Clock::now() + std::chrono::seconds(2);
   const auto stall = std::chrono::duration<double>(s.stall_timeout_s + s.startup_timeout_s);
@@ -109,7 +118,10 @@ int AgentNode::Run() {
     dds::DrainValid(terms_reader, limits, drops, dds::topic::kCoverageTerms, [&](const dds::TermsData& d) {
       if (d.drone_id == id && d.tick >= k) terms[d.tick] = d.terms;
     });
-    for (auto& sample : state_reader.Drain()) (void)sample;  // our own partition: nothing to act on
+    // Our own partition: a state for this drone from another participant is a second process
+    // flying it (started at the same moment, so IdAlreadyFlown missed it, or holding this
+    // agent's identity). Two agents for one drone would both command it: stop.
+    if (dds::SecondFlyer(state_reader, state_writer.handle(), limits, id)) return process::kExitBadInput;
     bool progressed = false;
     // Rejoining (a restarted agent, or one the simulator stepped without): the simulator is at
     // the newest tick whose pose takes this drone into the lockstep; start there. In a run

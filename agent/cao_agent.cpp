@@ -17,7 +17,8 @@ using Clock = std::chrono::steady_clock;
 int RunCaoAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
                 dds::Reader<msg::PosePubSubType>& pose_reader, dds::Reader<msg::AgentStatePubSubType>& state_reader,
                 dds::Writer<msg::AgentStatePubSubType>& state_writer,
-                dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer, const dds::MissionInfo& mission) {
+                dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer, const dds::MissionInfo& mission,
+                dds::RolePin& simulator, dds::RolePin& coordinator) {
   const config::Scenario& s = mission.scenario;
   const config::CaoSetup& c = s.cao;
   const int n = static_cast<int>(c.starts.size());
@@ -28,7 +29,8 @@ int RunCaoAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
   const dds::Limits limits = dds::LimitsFor(s);
   dds::DropCounter drops("agent " + std::to_string(id));
   dds::Reader<msg::WaypointPubSubType> wp_reader(participant, dds::topic::kWaypoint, dds::qos::Waypoint(), &notifier);
-  dds::MissionEndWatch end(participant, &notifier);
+  wp_reader.PinTo(&coordinator);
+  dds::MissionEndWatch end(participant, &notifier, &simulator);
   if (const auto tick = dds::IdAlreadyFlown(state_reader, notifier, limits, id, std::chrono::milliseconds(1000))) {
     spdlog::error("drone {} is already flown by another agent (its state for tick {} arrived): not starting a second one",
                   id, *tick);
@@ -62,7 +64,7 @@ int RunCaoAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
     dds::DrainValid(wp_reader, limits, drops, dds::topic::kWaypoint, [&](const dds::WaypointData& d) {
       if (d.drone_id == id && (!wp || d.iteration > wp->iteration)) wp = d;
     });
-    for (auto& sample : state_reader.Drain()) (void)sample;  // our own partition: nothing to act on
+    if (dds::SecondFlyer(state_reader, state_writer.handle(), limits, id)) return process::kExitBadInput;  // agent_node.cpp
     bool progressed = false;
     // Rejoining (a restarted agent, or one the simulator stepped without): start at the newest
     // tick whose pose takes this drone into the lockstep. In a run without faults no such pose

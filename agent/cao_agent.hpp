@@ -24,6 +24,7 @@ namespace vantage::agent {
 int RunCaoAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
                 dds::Reader<msg::PosePubSubType>& pose_reader, dds::Reader<msg::AgentStatePubSubType>& state_reader,
                 dds::Writer<msg::AgentStatePubSubType>& state_writer,
-                dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer, const dds::MissionInfo& mission);
+                dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer, const dds::MissionInfo& mission,
+                dds::RolePin& simulator, dds::RolePin& coordinator);
 
 }  // namespace vantage::agent

@@ -42,17 +42,20 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
   mission::WriteTerrainNpy(options.out_dir + "/terrain.npy", truth);
 
   dds::Participant participant(domain, "vantage-coordinator", options.transport);
+  dds::BoundMissionSamples(participant, s, static_cast<std::int64_t>(grid.nx()) * grid.ny());
+  dds::RolePin simulator(participant, "simulator");
   dds::Notifier notifier;
   dds::Writer<msg::MissionPubSubType> mission_writer(participant, dds::topic::kMission, dds::qos::Mission());
   dds::Writer<msg::WaypointPubSubType> wp_writer(participant, dds::topic::kWaypoint, dds::qos::Waypoint());
   dds::Writer<msg::MetricsPubSubType> metrics_writer(participant, dds::topic::kMetrics, dds::qos::Metrics());
   dds::Reader<msg::ObservationPubSubType> obs_reader(participant, dds::topic::kObservation, dds::qos::Lockstep(),
                                                       &notifier);
+  obs_reader.PinTo(&simulator);
   // Only to notice a lost agent for the run record, when it happens: its robot hovers (the
   // simulator sees to it), and each observation says whether the robot is in the lockstep.
   dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState, dds::qos::AgentState(),
                                                        &notifier, dds::kAllDrones);
-  dds::LivenessTracker alive(n);
+  dds::LivenessTracker alive(n, 2 * participant.liveliness_lease());  // quiet: the lease
   nlohmann::json faults = nlohmann::json::array();
   dds::Limits limits = dds::LimitsFor(s);
   limits.grid_nx = grid.nx();
@@ -167,7 +170,7 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
   const auto stall = std::chrono::duration<double>(3 * (s.stall_timeout_s + s.startup_timeout_s));
   while (true) {
     if (process::StopRequested()) return process::kExitStopped;
-    dds::DrainValidFrom(state_reader, limits, drops, dds::topic::kAgentState,
+    dds::DrainAgentStates(state_reader, limits, drops, alive,
                         [&](const dds::AgentStateData& st, const auto& publication) {
                           alive.Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone);
                         });

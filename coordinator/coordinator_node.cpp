@@ -61,6 +61,8 @@ int CoordinatorNode::Run() {
   const std::int64_t map_every = std::max<std::int64_t>(1, std::llround(s.map_period_s / dt));
 
   dds::Participant participant(domain, "vantage-coordinator", options_.transport);
+  dds::BoundMissionSamples(participant, s);
+  dds::RolePin simulator(participant, "simulator");
   dds::Notifier notifier;
   dds::Writer<msg::MissionPubSubType> mission_writer(participant, dds::topic::kMission, dds::qos::Mission());
   // Drone i's patch (or terms) goes out in partition drone_i: to agent i only.
@@ -79,6 +81,7 @@ int CoordinatorNode::Run() {
   // of N: at 32 drones that is 31 fewer deliveries per tick).
   dds::Reader<msg::PosePubSubType> pose_reader(participant, dds::topic::kPose, dds::qos::Lockstep(), &notifier,
                                                dds::DronePartition(1));
+  pose_reader.PinTo(&simulator);
   const dds::Limits limits = dds::LimitsFor(s);
   dds::DropCounter drops("coordinator");
   dds::SetImpairment(s.network.loss, s.network.seed, s.network.topics, "coordinator");
@@ -192,7 +195,7 @@ int CoordinatorNode::Run() {
   std::int64_t next = 0;
   std::vector<core::Peer> live;
   core::CoordinatorTick tick_out;
-  dds::LivenessTracker alive(n);
+  dds::LivenessTracker alive(n, 2 * participant.liveliness_lease());  // quiet: the lease
   std::vector<core::Vec2> last_p = s.angle_aware.starts;
   nlohmann::json faults = nlohmann::json::array();
   auto last_progress = Clock::now();
@@ -529,7 +532,7 @@ int CoordinatorNode::Run() {
       finish(false, "stopped by signal");
       return process::kExitStopped;
     }
-    dds::DrainValidFrom(state_reader, limits, drops, dds::topic::kAgentState,
+    dds::DrainAgentStates(state_reader, limits, drops, alive,
                         [&](const dds::AgentStateData& st, const auto& publication) {
                           if (alive.Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone)) {
                             spdlog::info("agent {} is back (tick {}): waiting for the simulator to take it", st.drone_id,

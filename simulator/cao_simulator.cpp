@@ -38,7 +38,7 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
   spdlog::info("cao mission '{}': {} drones over a {}x{} terrain", s.name, n, truth.grid().nx(), truth.grid().ny());
 
   core::Configuration p = c.starts;
-  std::int64_t k = 0, next_obs = 0, violations = 0;
+  std::int64_t k = 0, next_obs = 0, violations = 0, refused_steps = 0;
   std::set<int> done;  // reached the final waypoint: hovers there for good
   std::set<int> lost;  // its agent is lost (liveliness lapsed): hovers where it is, until it is back
   // member: the lockstep set of tick k, fixed when the tick's poses go out (Pose::member): the
@@ -90,10 +90,10 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
                                               std::chrono::duration<double>(s.startup_timeout_s));
   // As in the angle-aware simulator: each agent's state writer is known from start-up on, and
   // only its participant may command the drone.
-  dds::LivenessTracker alive(n);
+  dds::LivenessTracker alive(n, 2 * participant.liveliness_lease());  // quiet: the lease
   while (!resumed && static_cast<int>(ready.size()) < n) {
     if (process::StopRequested()) return process::kExitStopped;
-    dds::DrainValidFrom(state_reader, limits, drops, dds::topic::kAgentState,
+    dds::DrainAgentStates(state_reader, limits, drops, alive,
                         [&](const dds::AgentStateData& st, const auto& publication) {
                           alive.Saw(st.drone_id, publication);
                           if (st.status != dds::AgentStatus::kStarting) ready.insert(st.drone_id);
@@ -137,7 +137,7 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
   const auto grace_end = Clock::now() + std::chrono::seconds(5);
   while (true) {
     if (process::StopRequested()) return process::kExitStopped;
-    dds::DrainValidFrom(state_reader, limits, drops, dds::topic::kAgentState,
+    dds::DrainAgentStates(state_reader, limits, drops, alive,
                         [&](const dds::AgentStateData& st, const auto& publication) {
                           alive.Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone);
                           if (st.status == dds::AgentStatus::kDone) done.insert(st.drone_id);
@@ -194,7 +194,15 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
                                                                      " from a participant that is not its agent's");
                             return;
                           }
-                          if (d.tick >= k) cmds[d.tick][d.drone_id] = core::Vec3(d.u.x(), d.u.y(), d.uz);
+                          // As in the angle-aware simulator: only the tick whose poses are out.
+                          if (d.tick == k) {
+                            cmds[d.tick][d.drone_id] = core::Vec3(d.u.x(), d.u.y(), d.uz);
+                          } else if (d.tick > k) {
+                            drops.Drop(dds::topic::kVelocityCmd,
+                                       "command for tick " + std::to_string(d.tick) + " of drone " +
+                                           std::to_string(d.drone_id) + " while the lockstep is at tick " +
+                                           std::to_string(k));
+                          }
                         });
     auto st = states.find(k);
     int have_states = 0;
@@ -238,6 +246,15 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
       for (int i = 0; i < n; ++i) {
         const bool hover = !waited_for(i + 1) || !cm->second.count(i + 1);
         after[i] = hover ? p[i] : core::StepKinematics3(p[i], cm->second[i + 1], c.flight.speed_limit_mps, c.flight.dt_s);
+      }
+      // The flight stack's last line of defence (core::RefuseUnsafe): our agents' steps never
+      // trip it, a rogue's that would break a constraint become hovers.
+      if (const int refused = core::RefuseUnsafe(truth, cons, p, &after); refused > 0) {
+        refused_steps += refused;
+        if (refused_steps == refused || refused_steps % 100 == 0) {
+          spdlog::warn("tick {}: refused {} step(s) that would break a constraint ({} so far): those robots hover",
+                       k, refused, refused_steps);
+        }
       }
       violations += core::CountViolations(truth, cons, p, after);
       p = after;

@@ -114,10 +114,10 @@ int SimulatorNode::Run() {
   auto next_note = Clock::now() + std::chrono::seconds(2);
   // An agent's state writer is known from its first sample on: only its participant may command
   // the drone (a command of another is dropped), from tick 0 on.
-  dds::LivenessTracker alive(n);
+  dds::LivenessTracker alive(n, 2 * participant.liveliness_lease());  // quiet: the lease
   while (!resumed && static_cast<int>(ready.size()) < n) {
     if (process::StopRequested()) return process::kExitStopped;
-    dds::DrainValidFrom(state_reader, limits, drops, dds::topic::kAgentState,
+    dds::DrainAgentStates(state_reader, limits, drops, alive,
                         [&](const dds::AgentStateData& st, const auto& publication) {
                           alive.Saw(st.drone_id, publication);
                           if (st.status != dds::AgentStatus::kStarting) ready.insert(st.drone_id);
@@ -215,7 +215,7 @@ int SimulatorNode::Run() {
       }
     });
     // Completion mode: the agents end the mission at tick k by reporting done instead of a command.
-    dds::DrainValidFrom(state_reader, limits, drops, dds::topic::kAgentState,
+    dds::DrainAgentStates(state_reader, limits, drops, alive,
                         [&](const dds::AgentStateData& st, const auto& publication) {
                           if (alive.Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone)) {
                             spdlog::info("agent {} is back: its drone rejoins the lockstep at tick {}", st.drone_id,
@@ -292,7 +292,7 @@ int SimulatorNode::Run() {
     repair.Progress(Clock::now());
     const auto end_by = Clock::now() + std::chrono::duration_cast<Clock::duration>(stall);
     while (Clock::now() < end_by && !process::StopRequested()) {
-      dds::DrainValidFrom(state_reader, limits, drops, dds::topic::kAgentState,
+      dds::DrainAgentStates(state_reader, limits, drops, alive,
                           [&](const dds::AgentStateData& st, const auto& publication) {
                             alive.Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone);
                             if (st.tick == k) answered.insert(st.drone_id);

@@ -95,26 +95,51 @@ bool MoveFeasible(const KnownTerrain& known, const CaoConstraints& c, const Vec3
   });
 }
 
+namespace {
+// Whether robot i's step from a to b breaks a constraint of its own (box, ceiling, terrain).
+bool StepViolates(const HeightMap& truth, const CaoConstraints& c, const Vec3& a, const Vec3& b) {
+  if (!c.x.Contains(b.x()) || !c.y.Contains(b.y()) || b.z() > c.z_max + 1e-12) return true;
+  return !AlongPath(truth.grid(), a, b, [&](int k, double z) { return z >= truth.AtIndex(k) + c.d - 1e-12; });
+}
+bool PairViolates(const CaoConstraints& c, const Configuration& from, const Configuration& to, std::size_t i,
+                  std::size_t j) {
+  const double now = (to[i] - to[j]).norm();
+  return now < c.d_r - 1e-12 && now < (from[i] - from[j]).norm() - 1e-12;
+}
+}  // namespace
+
 int CountViolations(const HeightMap& truth, const CaoConstraints& c, const Configuration& from,
                     const Configuration& to) {
   int v = 0;
-  for (std::size_t i = 0; i < to.size(); ++i) {
-    const Vec3& b = to[i];
-    if (!c.x.Contains(b.x()) || !c.y.Contains(b.y()) || b.z() > c.z_max + 1e-12) {
-      ++v;
-      continue;
-    }
-    const bool clear = AlongPath(truth.grid(), from[i], b, [&](int k, double z) {
-      return z >= truth.AtIndex(k) + c.d - 1e-12;
-    });
-    if (!clear) ++v;
-  }
+  for (std::size_t i = 0; i < to.size(); ++i) v += StepViolates(truth, c, from[i], to[i]);
   for (std::size_t i = 0; i < to.size(); ++i)
-    for (std::size_t j = i + 1; j < to.size(); ++j) {
-      const double now = (to[i] - to[j]).norm();
-      if (now < c.d_r - 1e-12 && now < (from[i] - from[j]).norm() - 1e-12) ++v;
-    }
+    for (std::size_t j = i + 1; j < to.size(); ++j) v += PairViolates(c, from, to, i, j);
   return v;
+}
+
+int RefuseUnsafe(const HeightMap& truth, const CaoConstraints& c, const Configuration& from, Configuration* to) {
+  const std::size_t n = from.size();
+  std::vector<bool> refused(n, false);
+  auto refuse = [&](std::size_t i) {
+    if (refused[i] || (*to)[i] == from[i]) return false;
+    (*to)[i] = from[i];
+    refused[i] = true;
+    return true;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    if (StepViolates(truth, c, from[i], (*to)[i])) refuse(i);
+  }
+  for (std::size_t round = 0; round < n; ++round) {
+    bool changed = false;
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = i + 1; j < n; ++j) {
+        if (!PairViolates(c, from, *to, i, j)) continue;
+        changed = refuse(i) | changed;
+        changed = refuse(j) | changed;
+      }
+    if (!changed) break;
+  }
+  return static_cast<int>(std::count(refused.begin(), refused.end(), true));
 }
 
 }  // namespace vantage::core

@@ -62,4 +62,13 @@ bool MoveFeasible(const KnownTerrain& known, const CaoConstraints& c, const Vec3
 int CountViolations(const HeightMap& truth, const CaoConstraints& c, const Configuration& from,
                     const Configuration& to);
 
+/// The terrain mission's flight-stack filter (as RefuseUnsafe in safety_filter.hpp for the
+/// angle-aware mission), against the true terrain: a robot whose step from `from` would count as
+/// a violation of its own (out of the box, above z_max, a path below terrain + d) hovers at
+/// `from` instead; then any pair that would come closer than d_r and closer than it was hovers,
+/// until no pair does (hovering never brings a pair closer: at most n rounds). Returns how many
+/// steps were refused. Same tolerances as CountViolations, so a step it counts is refused and a
+/// step it does not count passes to the bit.
+int RefuseUnsafe(const HeightMap& truth, const CaoConstraints& c, const Configuration& from, Configuration* to);
+
 }  // namespace vantage::core

@@ -13,8 +13,14 @@
 #pragma once
 
 #include <algorithm>
+#include <chrono>
+#include <cstdio>
 #include <cstring>
+#include <optional>
+#include <string>
 #include <vector>
+
+#include <spdlog/spdlog.h>
 
 #include "common/dds/participant.hpp"
 
@@ -29,20 +35,25 @@ inline bool SameParticipant(const eprosima::fastdds::dds::InstanceHandle_t& a,
 template <typename Handle>
 class BasicLivenessTracker {
  public:
-  explicit BasicLivenessTracker(int drones) : drones_(drones) {}
+  using Time = std::chrono::steady_clock::time_point;
+  /// `quiet`: how long an agent heard from still holds its drone although its writer lapsed (a
+  /// false loss under load: it is still speaking); the participant lease in the nodes.
+  explicit BasicLivenessTracker(int drones, std::chrono::milliseconds quiet = std::chrono::milliseconds(0))
+      : drones_(drones), quiet_(quiet) {}
 
   /// A sample of drone `id` came from `publication`; `done`: it said its mission is over, so
   /// its writer going away later is a clean exit, not a loss. True if this made a lost drone
   /// live again.
-  bool Saw(int id, const Handle& publication, bool done = false) {
+  bool Saw(int id, const Handle& publication, bool done = false, Time now = std::chrono::steady_clock::now()) {
     const bool was = live(id);
     auto it = std::find_if(writers_.begin(), writers_.end(),
                            [&](const Writer& w) { return w.handle == publication; });
     if (it == writers_.end()) {
-      writers_.push_back({publication, id, false, done});
+      writers_.push_back({publication, id, false, done, now});
     } else {
       it->drone = id;
       it->done = it->done || done;
+      it->heard = now;
     }
     return !was && live(id);
   }
@@ -95,13 +106,16 @@ class BasicLivenessTracker {
   /// Whether `publication` may speak for drone `id`: it belongs to the same participant
   /// (`same_participant(state_writer, publication)`) as a live agent_state writer of the drone.
   /// Before any state writer of the drone was seen there is nothing to pin to: true.
+  /// A writer whose liveliness lapsed but that was heard within `quiet` still holds the drone
+  /// (the lapse may be false, under load), so a peer cannot step in during a false loss.
   template <typename Same>
-  bool SpeaksFor(int id, const Handle& publication, Same&& same_participant) const {
+  bool SpeaksFor(int id, const Handle& publication, Same&& same_participant,
+                 Time now = std::chrono::steady_clock::now()) const {
     bool known = false;
     for (const Writer& w : writers_) {
-      if (w.drone != id || w.lapsed) continue;
-      known = true;
+      if (w.drone != id || (w.lapsed && now - w.heard >= quiet_)) continue;
       if (same_participant(w.handle, publication)) return true;
+      known = known || !w.done;  // an agent that said it is done does not hold its drone
     }
     return !known;
   }
@@ -117,12 +131,119 @@ class BasicLivenessTracker {
     int drone;
     bool lapsed;
     bool done;
+    Time heard;  // its last sample
   };
   int drones_;
+  std::chrono::milliseconds quiet_;
   bool unseen_lost_ = false;
   std::vector<Writer> writers_;
 };
 
 using LivenessTracker = BasicLivenessTracker<eprosima::fastdds::dds::InstanceHandle_t>;
+
+/// Which participant plays a role that one process of the mission plays (the simulator: poses,
+/// clock, observations; the coordinator: patches, terms, waypoints, metrics). The first
+/// participant heard from is pinned; while it is alive, samples of that role from any other
+/// participant are refused (a rogue pose for a future tick, a forged clock saying "done"). Once
+/// it is gone (it left, or its lease lapsed: killed), the next participant to speak takes the
+/// role: the restarted process. One that spoke in the role while the holder was still speaking
+/// (refused, and then a sample of the holder arrived) is an impostor and never takes the role,
+/// so a flooding rogue cannot step in when the real process dies; a restarted process only
+/// speaks after its predecessor fell silent, so it is never marked. Trust on first use: a peer
+/// that speaks before the real process, or only while the role is vacant, is taken for it;
+/// plain mode has no root of trust, `--secure` is one (README, Security).
+template <typename Handle>
+class BasicRolePin {
+ public:
+  using Time = std::chrono::steady_clock::time_point;
+  /// `quiet`: how long the holder must have been silent, besides gone from discovery, before the
+  /// role changes hands (a false loss under load must not hand it to a waiting peer).
+  explicit BasicRolePin(std::chrono::milliseconds quiet = std::chrono::milliseconds(0)) : quiet_(quiet) {}
+  /// kRefused: the holder is alive (the sample may be from its successor, who speaks before the
+  /// holder's lease lapses: ask again); kImpostor: refused for good.
+  enum class Verdict { kPinned, kSame, kRepinned, kRefused, kImpostor };
+  /// `same(a, b)`: a and b are of one participant; `alive(h)`: h's participant is still there.
+  template <typename Same, typename Alive>
+  Verdict Check(const Handle& publication, Same&& same, Alive&& alive, Time now = std::chrono::steady_clock::now()) {
+    auto among = [&](const std::vector<Handle>& v) {
+      return std::any_of(v.begin(), v.end(), [&](const Handle& h) { return same(h, publication); });
+    };
+    if (pinned_ && same(*pinned_, publication)) {
+      impostors_.insert(impostors_.end(), suspects_.begin(), suspects_.end());
+      suspects_.clear();
+      heard_ = now;
+      return Verdict::kSame;
+    }
+    if (among(impostors_)) return Verdict::kImpostor;
+    if (pinned_ && (alive(*pinned_) || now - heard_ < quiet_)) {
+      if (!among(suspects_)) suspects_.push_back(publication);
+      return Verdict::kRefused;
+    }
+    const bool first = !pinned_;
+    pinned_ = publication;
+    suspects_.clear();
+    heard_ = now;
+    return first ? Verdict::kPinned : Verdict::kRepinned;
+  }
+  const std::optional<Handle>& pinned() const { return pinned_; }
+  /// How many participants were caught speaking in the role beside its holder.
+  std::size_t impostors() const { return impostors_.size(); }
+
+ private:
+  std::chrono::milliseconds quiet_;
+  std::optional<Handle> pinned_;
+  Time heard_{};                   // the holder's last sample
+  std::vector<Handle> suspects_;   // refused since the holder's last sample
+  std::vector<Handle> impostors_;  // refused, and the holder spoke after them
+};
+
+/// The participant part of a handle (its GUID prefix) in hex, for logs.
+inline std::string ParticipantOf(const eprosima::fastdds::dds::InstanceHandle_t& h) {
+  std::string out;
+  char buf[3];
+  for (int i = 0; i < 12; ++i) {
+    std::snprintf(buf, sizeof buf, "%02x", h.value[i]);
+    out += buf;
+  }
+  return out;
+}
+
+/// BasicRolePin on this process's participant (its discovery says who is alive), as the gate of
+/// the readers of the role's topics (Reader::PinTo): a sample of a participant that is not the
+/// holder is held while the holder lives (it may be the holder's successor: a restarted
+/// process speaks before the old one's lease lapses, and what it says first — a waypoint, a
+/// final pose — must not be lost), and refused once it proves an impostor or the hold ends.
+class RolePin final : public SampleGate {
+ public:
+  RolePin(const Participant& participant, std::string role)
+      : participant_(participant), role_(std::move(role)), pin_(2 * participant.liveliness_lease()) {}
+  Answer Judge(const eprosima::fastdds::dds::InstanceHandle_t& publication, std::string* why) override {
+    using V = BasicRolePin<eprosima::fastdds::dds::InstanceHandle_t>::Verdict;
+    const auto before = pin_.pinned();
+    const V v = pin_.Check(publication, SameParticipant,
+                           [&](const eprosima::fastdds::dds::InstanceHandle_t& h) { return participant_.Alive(h); });
+    switch (v) {
+      case V::kPinned:
+      case V::kSame:
+        return Answer::kTake;
+      case V::kRepinned:
+        spdlog::info("the {} is now participant {} (participant {} is gone)", role_, ParticipantOf(publication),
+                     ParticipantOf(*before));
+        return Answer::kTake;
+      case V::kRefused:
+      case V::kImpostor:
+        break;
+    }
+    *why = "from participant " + ParticipantOf(publication) + ", not the " + role_ + "'s (" +
+           ParticipantOf(*pin_.pinned()) + ")" + (v == V::kImpostor ? ": it spoke beside it" : "");
+    return v == V::kImpostor ? Answer::kRefuse : Answer::kHold;
+  }
+  const std::string& role() const { return role_; }
+
+ private:
+  const Participant& participant_;
+  std::string role_;
+  BasicRolePin<eprosima::fastdds::dds::InstanceHandle_t> pin_;
+};
 
 }  // namespace vantage::dds

@@ -4,6 +4,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <limits>
+
 #include "common/process.hpp"
 #include "vantagePubSubTypes.h"
 
@@ -13,6 +16,7 @@ std::optional<MissionInfo> WaitForMission(Participant& participant, std::chrono:
                                           const std::string& who, int domain_id) {
   spdlog::info("domain {}: waiting for the mission", domain_id);
   Notifier notifier;
+  participant.BoundSamples(msg::MissionPubSubType().getName(), MissionSampleBound());
   Reader<msg::MissionPubSubType> reader(participant, topic::kMission, qos::Mission(), &notifier);
   DropCounter drops(who);
   const auto deadline = std::chrono::steady_clock::now() + timeout;
@@ -43,11 +47,11 @@ std::optional<MissionInfo> WaitForMission(Participant& participant, std::chrono:
 }
 
 std::optional<ClockData> MissionEndWatch::Poll() {
-  for (auto& sample : reader_.Drain()) {
-    std::string why;
-    const auto c = FromMsg(sample.msg, &why);
-    if (c && (c->state == RunState::kDone || c->state == RunState::kAborted)) end_ = c;
-  }
+  DrainGated(
+      reader_, [](const msg::Clock& m, std::string* why) { return FromMsg(m, why); }, [](const std::string&) {},
+      [&](const ClockData& c, const auto&) {
+        if (c.state == RunState::kDone || c.state == RunState::kAborted) end_ = c;
+      });
   return end_;
 }
 
@@ -86,6 +90,64 @@ Limits LimitsFor(const config::Scenario& s) {
   lim.grid_nx = grid.nx();
   lim.grid_ny = grid.ny();
   return lim;
+}
+
+bool SecondFlyer(Reader<msg::AgentStatePubSubType>& reader, const eprosima::fastdds::dds::InstanceHandle_t& own,
+                 const Limits& limits, int id) {
+  for (auto& sample : reader.Drain()) {
+    std::string why;
+    const auto st = FromMsg(sample.msg, limits, &why);
+    if (!st || st->drone_id != id || st->status == AgentStatus::kDone || SameParticipant(sample.publication, own)) {
+      continue;
+    }
+    spdlog::error("drone {} is also flown by participant {} (its state for tick {} arrived): a second process "
+                  "holds this drone; stopping",
+                  id, ParticipantOf(sample.publication), st->tick);
+    return true;
+  }
+  return false;
+}
+
+std::uint32_t MissionSampleBound() {
+  // Three strings (4-byte length, text, NUL, alignment): the id (≤ 64), the name and the YAML.
+  return static_cast<std::uint32_t>(config::kMaxScenarioBytes + config::kMaxNameLength + 64 + 64);
+}
+
+SampleSizes MissionSampleSizes(const config::Scenario& s, std::int64_t terrain_cells) {
+  // Fixed fields of any of these types take under 128 bytes; each sequence adds its 4-byte
+  // length and up to 7 bytes of alignment.
+  constexpr std::int64_t kFixed = 128 + 4 + 6 * 11;
+  auto fit = [](std::int64_t bytes) {
+    return static_cast<std::uint32_t>(std::min<std::int64_t>(bytes, std::numeric_limits<std::uint32_t>::max()));
+  };
+  SampleSizes out;
+  const std::int64_t drones = s.mission == "cao" ? static_cast<std::int64_t>(s.cao.starts.size()) : s.drone_count();
+  // Pose: own fields, then per other drone an id (2), x, y, z (8 each), member (1), heading (8).
+  out.pose = fit(kFixed + drones * (2 + 8 + 8 + 8 + 1 + 8));
+  if (s.mission == "cao") {
+    std::int64_t cells = terrain_cells;
+    if (cells <= 0) {
+      cells = s.cao.terrain_file.empty() ? static_cast<std::int64_t>(core::WholeCells(s.cao.terrain.x.length(),
+                                                                                      s.cao.terrain.cell_m, "x")) *
+                                               core::WholeCells(s.cao.terrain.y.length(), s.cao.terrain.cell_m, "y")
+                                         : config::kMaxTerrainCells;
+    }
+    out.observation = fit(kFixed + cells * (4 + 8));  // a cell index and its height each
+    return out;
+  }
+  const core::Grid2D grid = core::MakeFieldGrid(s.angle_aware);
+  const std::int64_t cells = static_cast<std::int64_t>(grid.nx()) * grid.ny();
+  out.patch = fit(kFixed + cells * 8);
+  out.map = out.patch;
+  return out;
+}
+
+void BoundMissionSamples(Participant& participant, const config::Scenario& s, std::int64_t terrain_cells) {
+  const SampleSizes b = MissionSampleSizes(s, terrain_cells);
+  participant.BoundSamples(msg::PosePubSubType().getName(), b.pose);
+  if (b.patch > 0) participant.BoundSamples(msg::ImportancePatchPubSubType().getName(), b.patch);
+  if (b.map > 0) participant.BoundSamples(msg::ImportanceMapPubSubType().getName(), b.map);
+  if (b.observation > 0) participant.BoundSamples(msg::ObservationPubSubType().getName(), b.observation);
 }
 
 void LogFinalCounts(const DropCounter& drops, std::uint64_t repairs) {

@@ -31,29 +31,57 @@ std::optional<MissionInfo> WaitForMission(Participant& participant, std::chrono:
 /// and how often it repaired the lockstep (common/repair.hpp).
 void LogFinalCounts(const DropCounter& drops, std::uint64_t repairs);
 
-/// Drains `reader`, sanitising every sample against `limits`: valid ones go to
-/// fn(sample, publication it came from), the others are dropped and counted.
-template <typename PubSub, typename Fn>
-void DrainValidFrom(Reader<PubSub>& reader, const Limits& limits, DropCounter& drops, const std::string& topic,
-                    Fn&& fn) {
+/// Drains `reader`: each sample is converted by `convert(msg, &why)` (an optional, empty when the
+/// sample is invalid: `drop(why)`); a valid one goes to the reader's gate if it has one (a
+/// RolePin: refused → `drop(why)`; held → back into the reader, for up to gate_hold()), and then
+/// to fn(data, publication). Only a valid sample can claim a role.
+template <typename PubSub, typename Convert, typename Drop, typename Fn>
+void DrainGated(Reader<PubSub>& reader, Convert&& convert, Drop&& drop, Fn&& fn) {
+  std::vector<typename Reader<PubSub>::Sample> held;
+  const auto now = std::chrono::steady_clock::now();
   for (auto& sample : reader.Drain()) {
     std::string why;
-    auto d = FromMsg(sample.msg, limits, &why);
+    auto d = convert(sample.msg, &why);
     if (!d) {
-      drops.Drop(topic, why);
+      drop(why);
       continue;
     }
-    if constexpr (requires { d->drone_id; }) {
-      // A per-drone topic: the writer must be in the partition of the drone it speaks for.
-      if (reader.per_drone() && sample.writer_drone != 0 && sample.writer_drone != d->drone_id) {
-        drops.Drop(topic, "drone_id " + std::to_string(d->drone_id) + " from a writer " +
-                              (sample.writer_drone < 0 ? std::string("in no drone partition")
-                                                       : "of " + DronePartition(sample.writer_drone)));
+    if (SampleGate* gate = reader.gate()) {
+      const SampleGate::Answer a = gate->Judge(sample.publication, &why);
+      if (a == SampleGate::Answer::kHold && now - sample.received < reader.gate_hold()) {
+        held.push_back(std::move(sample));
+        continue;
+      }
+      if (a != SampleGate::Answer::kTake) {
+        drop(why);
         continue;
       }
     }
-    fn(*d, sample.publication);
+    fn(*d, sample);
   }
+  reader.Requeue(std::move(held));
+}
+
+/// DrainGated with the sanitising FromMsg(msg, limits): valid samples go to fn(sample,
+/// publication), the others are dropped and counted in `drops` under `topic`.
+template <typename PubSub, typename Fn>
+void DrainValidFrom(Reader<PubSub>& reader, const Limits& limits, DropCounter& drops, const std::string& topic,
+                    Fn&& fn) {
+  DrainGated(
+      reader, [&](const auto& m, std::string* why) { return FromMsg(m, limits, why); },
+      [&](const std::string& why) { drops.Drop(topic, why); },
+      [&](auto& d, const auto& sample) {
+        if constexpr (requires { d.drone_id; }) {
+          // A per-drone topic: the writer must be in the partition of the drone it speaks for.
+          if (reader.per_drone() && sample.writer_drone != 0 && sample.writer_drone != d.drone_id) {
+            drops.Drop(topic, "drone_id " + std::to_string(d.drone_id) + " from a writer " +
+                                  (sample.writer_drone < 0 ? std::string("in no drone partition")
+                                                           : "of " + DronePartition(sample.writer_drone)));
+            return;
+          }
+        }
+        fn(d, sample.publication);
+      });
 }
 
 /// The same when the publication does not matter: fn(sample).
@@ -61,6 +89,23 @@ template <typename PubSub, typename Fn>
 void DrainValid(Reader<PubSub>& reader, const Limits& limits, DropCounter& drops, const std::string& topic,
                 Fn&& fn) {
   DrainValidFrom(reader, limits, drops, topic, [&](auto& d, const auto&) { fn(d); });
+}
+
+/// DrainValidFrom for `agent_state`: a state of drone N speaks for it only from the participant
+/// of a live state writer of N that `alive` knows (LivenessTracker::SpeaksFor), so a peer that
+/// also writes drone N's state is not taken for N's agent once the agent was seen; a restarted
+/// agent is taken once the old one's writer has lapsed.
+template <typename Fn>
+void DrainAgentStates(Reader<msg::AgentStatePubSubType>& reader, const Limits& limits, DropCounter& drops,
+                      const LivenessTracker& alive, Fn&& fn) {
+  DrainValidFrom(reader, limits, drops, topic::kAgentState, [&](const AgentStateData& st, const auto& publication) {
+    if (!alive.SpeaksFor(st.drone_id, publication, SameParticipant)) {
+      drops.Drop(topic::kAgentState, "drone " + std::to_string(st.drone_id) + "'s state from participant " +
+                                         ParticipantOf(publication) + ", not its agent's");
+      return;
+    }
+    fn(st, publication);
+  });
 }
 
 /// Before an agent announces itself: listens on `agent_state` for `listen` and returns the tick
@@ -71,13 +116,22 @@ void DrainValid(Reader<PubSub>& reader, const Limits& limits, DropCounter& drops
 std::optional<std::int64_t> IdAlreadyFlown(Reader<msg::AgentStatePubSubType>& reader, Notifier& notifier,
                                            const Limits& limits, int id, std::chrono::milliseconds listen);
 
+/// Drains an agent's own-partition `agent_state` reader: true (and the error logged) when a
+/// state of drone `id` that is not done came from a participant other than `own`'s (the
+/// agent's state writer): another process flies this drone.
+bool SecondFlyer(Reader<msg::AgentStatePubSubType>& reader, const eprosima::fastdds::dds::InstanceHandle_t& own,
+                 const Limits& limits, int id);
+
 /// The end of the mission as the simulator's clock says it (done or aborted), for an agent that
 /// waits for a pose that will not come: restarted after the end, or out of the lockstep when it
 /// ended. The clock is transient-local, so a late agent learns the end on match.
 class MissionEndWatch {
  public:
-  MissionEndWatch(Participant& participant, Notifier* notifier)
-      : reader_(participant, topic::kClock, qos::Clock(), notifier) {}
+  /// `simulator`: the pin of the simulator's role (a clock from anyone else is refused).
+  MissionEndWatch(Participant& participant, Notifier* notifier, RolePin* simulator)
+      : reader_(participant, topic::kClock, qos::Clock(), notifier) {
+    reader_.PinTo(simulator);
+  }
   /// Drains the clock; the final sample once one has arrived.
   std::optional<ClockData> Poll();
 
@@ -85,6 +139,20 @@ class MissionEndWatch {
   Reader<msg::ClockPubSubType> reader_;
   std::optional<ClockData> end_;
 };
+
+/// The largest serialized sample of each variable-size type in mission `s` (CDR, with the
+/// encapsulation header): a pose lists every drone, a patch or map at most the whole drone-field
+/// grid, an observation at most the whole terrain (`terrain_cells`; 0: the generated terrain's
+/// grid, or the scenario limit for a terrain file). Derived from the IDL's layout with a
+/// margin; a unit test serializes the largest real samples and checks they fit.
+struct SampleSizes {
+  std::uint32_t pose = 0, patch = 0, map = 0, observation = 0;
+};
+SampleSizes MissionSampleSizes(const config::Scenario& s, std::int64_t terrain_cells = 0);
+/// Participant::BoundSamples for every variable-size type of mission `s`; before any reader.
+void BoundMissionSamples(Participant& participant, const config::Scenario& s, std::int64_t terrain_cells = 0);
+/// The bound of the mission sample (a scenario is at most config::kMaxScenarioBytes).
+std::uint32_t MissionSampleBound();
 
 /// Grid and id bounds for sanitising samples of this mission.
 Limits LimitsFor(const config::Scenario& s);

@@ -4,6 +4,7 @@
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
 #include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
 #include <fastdds/rtps/builtin/data/WriterProxyData.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -11,6 +12,7 @@
 #include <array>
 #include <cstring>
 #include <filesystem>
+#include <set>
 
 #include <stdexcept>
 
@@ -81,6 +83,24 @@ class Participant::Discovery : public fdds::DomainParticipantListener {
     }
     drone_[key] = drone;
   }
+  void on_participant_discovery(fdds::DomainParticipant*,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+    Prefix prefix{};
+    std::memcpy(prefix.data(), info.info.m_guid.guidPrefix.value, 12);
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (info.status == Status::DISCOVERED_PARTICIPANT || info.status == Status::CHANGED_QOS_PARTICIPANT) {
+      participants_.insert(prefix);
+    } else {
+      participants_.erase(prefix);  // removed, dropped (lease lapsed) or ignored
+    }
+  }
+  bool Alive(const fdds::InstanceHandle_t& h) const {
+    Prefix prefix{};
+    std::memcpy(prefix.data(), h.value, 12);
+    std::lock_guard<std::mutex> lock(mutex_);
+    return participants_.count(prefix) > 0;
+  }
   int Lookup(const fdds::InstanceHandle_t& h) const {
     std::lock_guard<std::mutex> lock(mutex_);
     const auto it = drone_.find(KeyOf(h));
@@ -89,31 +109,35 @@ class Participant::Discovery : public fdds::DomainParticipantListener {
 
  private:
   const std::string prefix_;  // "ID." of the mission, or ""
+  using Prefix = std::array<unsigned char, 12>;
   mutable std::mutex mutex_;
   std::map<HandleKey, int> drone_;
+  std::set<Prefix> participants_;  // remote participants discovered and not gone
 };
 
 namespace detail {
 namespace {
 // Fast DDS keeps 10 instances per keyed writer or reader by default: a mission of more than
 // ten drones needs one instance per drone (the scenario allows up to 1000).
-void Limits(fdds::ResourceLimitsQosPolicy* r, int depth) {
+// A bounded large type (Participant::BoundSamples) preallocates only `depth` payloads of its
+// bound (calloc'd, so untouched pages cost no memory), not 64.
+void Limits(fdds::ResourceLimitsQosPolicy* r, int depth, std::uint32_t bound) {
   constexpr int kInstances = 1024;
   r->max_instances = kInstances;
   r->max_samples_per_instance = depth;
   r->max_samples = kInstances * depth;
-  r->allocated_samples = std::min(r->max_samples, 64);
+  r->allocated_samples = bound > 0 ? depth : std::min(r->max_samples, 64);
 }
 }  // namespace
 
 
-fdds::DataWriterQos WriterQos(const TopicQos& q) {
+fdds::DataWriterQos WriterQos(const TopicQos& q, std::uint32_t bound) {
   fdds::DataWriterQos w = fdds::DATAWRITER_QOS_DEFAULT;
   w.reliability().kind = q.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
   w.durability().kind = q.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   w.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   w.history().depth = q.depth;
-  Limits(&w.resource_limits(), q.depth);
+  Limits(&w.resource_limits(), q.depth, bound);
   if (q.liveliness_lease.count() > 0) {
     w.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
     w.liveliness().lease_duration = Duration_t(q.liveliness_lease.count() / 1000.0L);
@@ -130,13 +154,16 @@ fdds::DataWriterQos WriterQos(const TopicQos& q) {
   return w;
 }
 
-fdds::DataReaderQos ReaderQos(const TopicQos& q) {
+fdds::DataReaderQos ReaderQos(const TopicQos& q, std::uint32_t bound) {
   fdds::DataReaderQos r = fdds::DATAREADER_QOS_DEFAULT;
   r.reliability().kind = q.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
   r.durability().kind = q.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   r.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   r.history().depth = q.depth;
-  Limits(&r.resource_limits(), q.depth);
+  Limits(&r.resource_limits(), q.depth, bound);
+  // A bounded type's reader takes no sample larger than the bound: Fast DDS refuses it before
+  // reassembling it (the payloads are of fixed size), so a peer cannot grow this process.
+  if (bound > 0) r.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_MEMORY_MODE;
   if (q.liveliness_lease.count() > 0) {
     r.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
     r.liveliness().lease_duration = Duration_t(q.liveliness_lease.count() / 1000.0L);
@@ -272,6 +299,24 @@ fdds::Subscriber* Participant::subscriber(const std::string& partition) {
 int Participant::WriterDrone(const fdds::InstanceHandle_t& publication) const {
   if (std::memcmp(publication.value, participant_->guid().guidPrefix.value, 12) == 0) return 0;
   return discovery_->Lookup(publication);
+}
+
+bool Participant::Alive(const fdds::InstanceHandle_t& entity) const {
+  if (std::memcmp(entity.value, participant_->guid().guidPrefix.value, 12) == 0) return true;
+  return discovery_->Alive(entity);
+}
+
+void Participant::BoundSamples(const std::string& type_name, std::uint32_t max_bytes) {
+  if (SampleBound(type_name) == max_bytes) return;
+  if (!participant_->find_type(type_name).empty()) {
+    throw std::logic_error("BoundSamples(" + type_name + ") after the type was registered");
+  }
+  bounds_[type_name] = max_bytes;
+}
+
+std::uint32_t Participant::SampleBound(const std::string& type_name) const {
+  const auto it = bounds_.find(type_name);
+  return it == bounds_.end() ? 0 : it->second;
 }
 
 Participant::~Participant() {

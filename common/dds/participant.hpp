@@ -38,6 +38,18 @@
 
 namespace vantage::dds {
 
+/// What a reader asks of the participant that may speak in a role (liveness.hpp, RolePin):
+/// take the sample, hold it (the role may be about to change hands: ask again later), or
+/// refuse it (`why` says why).
+class SampleGate {
+ public:
+  enum class Answer { kTake, kHold, kRefuse };
+  virtual Answer Judge(const eprosima::fastdds::dds::InstanceHandle_t& publication, std::string* why) = 0;
+
+ protected:
+  ~SampleGate() = default;
+};
+
 struct TransportOptions {
   std::vector<std::string> interfaces;  ///< UDP interface IPs; empty = loopback only
   std::vector<std::string> peers;       ///< extra unicast initial peers (other hosts)
@@ -115,6 +127,18 @@ class Participant {
   /// this participant, −1 when unknown (not discovered, or in no drone partition).
   int WriterDrone(const eprosima::fastdds::dds::InstanceHandle_t& publication) const;
 
+  /// Whether the participant of `entity` (any of its writers' or readers' handles) is this one
+  /// or a remote one discovered and not gone (removed, or its lease lapsed).
+  bool Alive(const eprosima::fastdds::dds::InstanceHandle_t& entity) const;
+
+  /// Bounds the serialized size of type `type_name` (as registered, e.g.
+  /// "vantage::msg::Pose") to `max_bytes`: this participant's readers refuse larger samples
+  /// inside Fast DDS, before reassembly (a peer sending 35 MB poses cannot grow the process).
+  /// Call before the first topic of the type; see dds::BoundMissionSamples.
+  void BoundSamples(const std::string& type_name, std::uint32_t max_bytes);
+  /// The bound of `type_name`, 0 when none.
+  std::uint32_t SampleBound(const std::string& type_name) const;
+
   const std::string& mission_id() const { return mission_id_; }
   /// The DDS partition name of logical partition `logical` ("" or "drone_N" or "drone_*").
   std::string PartitionName(const std::string& logical) const;
@@ -128,6 +152,7 @@ class Participant {
   std::map<std::string, eprosima::fastdds::dds::Publisher*> publishers_;
   std::map<std::string, eprosima::fastdds::dds::Subscriber*> subscribers_;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+  std::map<std::string, std::uint32_t> bounds_;
 };
 
 /// A typed DataWriter. Writes never block the loop (KEEP_LAST history).
@@ -143,6 +168,7 @@ class Writer : public eprosima::fastdds::dds::DataWriterListener {
   /// False when Fast DDS refused the sample (logged by the caller).
   bool Write(const Msg& m) { return writer_->write(const_cast<Msg*>(&m)); }
   int matched() const { return matched_.load(); }
+  eprosima::fastdds::dds::InstanceHandle_t handle() const { return writer_->get_instance_handle(); }
   /// Waits until every matched reliable reader acknowledged all samples; false on timeout.
   bool WaitForAcks(std::chrono::milliseconds timeout);
 
@@ -209,9 +235,19 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   /// Moves every queued sample out, oldest first. A per-drone reader holds back, for up to a
   /// second, samples of a writer whose discovery data (its partition) has not been seen yet.
   std::vector<Sample> Drain();
+  /// Puts samples taken by Drain back at the front of the queue, in their order (a gate held them).
+  void Requeue(std::vector<Sample> samples);
   std::vector<LivelinessEvent> DrainLiveliness();
   int matched() const { return matched_.load(); }
   bool per_drone() const { return per_drone_; }
+  /// Samples of this topic speak for a role: `gate` (a RolePin, liveness.hpp) says whose count
+  /// (dds::DrainGated asks it, once a sample is valid).
+  void PinTo(SampleGate* gate) { gate_ = gate; }
+  SampleGate* gate() const { return gate_; }
+  /// How long a sample the gate holds may wait: the participant lease and a second.
+  std::chrono::milliseconds gate_hold() const {
+    return 2 * participant_.liveliness_lease() + std::chrono::milliseconds(1000);
+  }
 
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override;
   void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
@@ -225,6 +261,7 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
  private:
   Participant& participant_;
   Notifier* notifier_;
+  SampleGate* gate_ = nullptr;
   bool per_drone_ = false;
   std::string topic_;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

@@ -11,8 +11,8 @@
 namespace vantage::dds {
 
 namespace detail {
-eprosima::fastdds::dds::DataWriterQos WriterQos(const TopicQos& q);
-eprosima::fastdds::dds::DataReaderQos ReaderQos(const TopicQos& q);
+eprosima::fastdds::dds::DataWriterQos WriterQos(const TopicQos& q, std::uint32_t bound);
+eprosima::fastdds::dds::DataReaderQos ReaderQos(const TopicQos& q, std::uint32_t bound);
 }  // namespace detail
 
 template <typename PubSub>
@@ -20,7 +20,10 @@ eprosima::fastdds::dds::Topic* Participant::TopicFor(const std::string& name) {
   auto it = topics_.find(name);
   if (it != topics_.end()) return it->second;
   eprosima::fastdds::dds::TypeSupport type(new PubSub());
-  if (participant_->find_type(type.get_type_name()).empty()) type.register_type(participant_);
+  if (participant_->find_type(type.get_type_name()).empty()) {
+    if (const std::uint32_t bound = SampleBound(type.get_type_name()); bound > 0) type->m_typeSize = bound;
+    type.register_type(participant_);
+  }
   auto* topic = participant_->create_topic(name, type.get_type_name(),
                                            eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
   if (topic == nullptr) throw std::runtime_error("cannot create DDS topic " + name);
@@ -31,7 +34,9 @@ eprosima::fastdds::dds::Topic* Participant::TopicFor(const std::string& name) {
 template <typename PubSub>
 Writer<PubSub>::Writer(Participant& p, const std::string& topic, const TopicQos& qos, const std::string& partition)
     : participant_(p), publisher_(p.publisher(partition)) {
-  writer_ = publisher_->create_datawriter(p.TopicFor<PubSub>(topic), detail::WriterQos(p.WithLease(qos)), this);
+  auto* t = p.TopicFor<PubSub>(topic);
+  writer_ = publisher_->create_datawriter(t, detail::WriterQos(p.WithLease(qos), p.SampleBound(t->get_type_name())),
+                                          this);
   if (writer_ == nullptr) {
     throw std::runtime_error("cannot create DDS writer on " + topic +
                              (partition.empty() ? "" : " in partition " + partition) +
@@ -59,7 +64,9 @@ Reader<PubSub>::Reader(Participant& p, const std::string& topic, const TopicQos&
       per_drone_(partition == kAllDrones),
       topic_(topic),
       subscriber_(p.subscriber(partition)) {
-  reader_ = subscriber_->create_datareader(p.TopicFor<PubSub>(topic), detail::ReaderQos(p.WithLease(qos)), this);
+  auto* t = p.TopicFor<PubSub>(topic);
+  reader_ = subscriber_->create_datareader(t, detail::ReaderQos(p.WithLease(qos), p.SampleBound(t->get_type_name())),
+                                           this);
   if (reader_ == nullptr) {
     throw std::runtime_error("cannot create DDS reader on " + topic +
                              " (with --secure: not granted by this identity's permissions)");
@@ -121,6 +128,13 @@ std::vector<typename Reader<PubSub>::Sample> Reader<PubSub>::Drain() {
   }
   mailbox_.swap(held);
   return out;
+}
+
+template <typename PubSub>
+void Reader<PubSub>::Requeue(std::vector<Sample> samples) {
+  if (samples.empty()) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  mailbox_.insert(mailbox_.begin(), std::make_move_iterator(samples.begin()), std::make_move_iterator(samples.end()));
 }
 
 template <typename PubSub>

@@ -22,6 +22,8 @@
 #include <nlohmann/json.hpp>
 
 #include "common/dds/convert.hpp"
+#include "common/dds/liveness.hpp"
+#include "common/dds/mission_link.hpp"
 #include "common/cao_inprocess.hpp"
 #include "common/inprocess.hpp"
 #include "common/file_io.hpp"
@@ -458,6 +460,13 @@ int Launch(const LaunchOptions& options) {
                                                      &notifier);
   // The simulator's clock, for fault times to the tick (metrics come every 100 ms).
   dds::Reader<msg::ClockPubSubType> clock_reader(participant, dds::topic::kClock, dds::qos::Clock(), &notifier);
+  // Metrics speak for the coordinator and the clock for the simulator: a peer that is not ours
+  // can neither fire a fault injection nor end the mission (liveness.hpp, RolePin).
+  dds::RolePin coordinator_pin(participant, "coordinator");
+  dds::RolePin simulator_pin(participant, "simulator");
+  metrics_reader.PinTo(&coordinator_pin);
+  clock_reader.PinTo(&simulator_pin);
+  std::uint64_t refused_samples = 0;
   std::vector<Child> children;
   std::map<std::string, int> starts;  // role → times started (for log names)
   // role: "coordinator", "simulator" or "agent N"; resume: restart from the checkpoint.
@@ -538,23 +547,25 @@ int Launch(const LaunchOptions& options) {
   bool complete = false;
   while (true) {
     bool heard = false;
-    for (auto& sample : metrics_reader.Drain()) {
-      std::string why;
-      if (auto m = dds::FromMsg(sample.msg, &why)) {
-        latest = *m;
-        heard = true;
-      }
-    }
-    for (auto& sample : clock_reader.Drain()) {
-      std::string why;
-      if (auto c = dds::FromMsg(sample.msg, &why); c && !cao && c->tick > clock_tick) {
-        clock_tick = c->tick;
-        clock_t = c->t_s;
-        const auto now = Clock::now();
-        longest_pause_s = std::max(longest_pause_s, std::chrono::duration<double>(now - last_advance).count());
-        last_advance = now;
-      }
-    }
+    auto refused = [&](const std::string& why) {
+      if (why.rfind("from participant", 0) == 0 && refused_samples++ == 0) Say("refused a sample %s", why);
+    };
+    dds::DrainGated(
+        metrics_reader, [](const msg::Metrics& m, std::string* why) { return dds::FromMsg(m, why); }, refused,
+        [&](const dds::MetricsData& m, const auto&) {
+          latest = m;
+          heard = true;
+        });
+    dds::DrainGated(
+        clock_reader, [](const msg::Clock& m, std::string* why) { return dds::FromMsg(m, why); }, refused,
+        [&](const dds::ClockData& c, const auto&) {
+          if (cao || c.tick <= clock_tick) return;
+          clock_tick = c.tick;
+          clock_t = c.t_s;
+          const auto now = Clock::now();
+          longest_pause_s = std::max(longest_pause_s, std::chrono::duration<double>(now - last_advance).count());
+          last_advance = now;
+        });
     if (heard && latest.tick != last_tick) {
       last_tick = latest.tick;
       last_change = Clock::now();

@@ -5,8 +5,10 @@ Each seed draws one schedule: a mission (the angle-aware paper scenario or the c
 shortened), and one to three faults from: SIGKILL of an agent (with or without a restart), of
 the coordinator, of the simulator (both are restarted from their logs by the launcher), a pause
 of any process (SIGSTOP, then SIGCONT), samples lost on receipt (network.loss), and a second
-mission on the same DDS domain; besides, one angle-aware schedule in five has a rogue peer that
-knows the mission id and commands every drone (vantage-intruder, plain mode). The schedule runs as real processes through vantage-launch, and
+mission on the same DDS domain; besides, one schedule in five has a rogue peer that knows the
+mission id (vantage-intruder, plain mode): an outsider that commands every drone, or a forger
+that joins the running mission and speaks in every other role (future poses, a clock and
+metrics saying "done", a drone's state, patches with stop_tick, 5 MB poses). The schedule runs as real processes through vantage-launch, and
 the invariants are checked after it:
 
   - no hang: the launcher ends before the deadline (else it is killed, and that is a violation);
@@ -78,9 +80,9 @@ def draw(seed):
             sched["loss"] = rng.choice([0.02, 0.05])
         else:
             sched["twin"] = mission == "angle_aware"
-    # Drawn from a stream of its own, so the other draws of a seed stay what they were. The cao
-    # simulator does not pin commands to agents yet: angle-aware only.
-    sched["rogue"] = mission == "angle_aware" and random.Random(seed * 7919 + 1).random() < 0.2
+    # Drawn from a stream of its own, so the other draws of a seed stay what they were.
+    rogue_rng = random.Random(seed * 7919 + 1)
+    sched["rogue"] = rogue_rng.choice(["outsider", "forger"]) if rogue_rng.random() < 0.2 else False
     return sched
 
 
@@ -182,8 +184,9 @@ def run(sched, work, domain, cache, deadline_s=180):
                                       stderr=subprocess.STDOUT))
     rogue = None
     if sched["rogue"]:
+        drones = "3" if sched["mission"] == "angle_aware" else "4"
         rogue = subprocess.Popen([os.path.join(BIN, "vantage-intruder"), "--domain", str(domain), "--mission-id", mid,
-                                  "--as", "outsider", "--drones", "3", "--seconds", str(deadline_s),
+                                  "--as", sched["rogue"], "--drones", drones, "--target", "1", "--seconds", str(deadline_s),
                                   "--out", out + ".rogue.json"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     start = time.monotonic()
     metrics = os.path.join(out, "metrics.csv" if sched["mission"] == "angle_aware" else "cao_metrics.csv")
@@ -274,7 +277,7 @@ def describe(s):
     if s["twin"]:
         parts.append("second mission")
     if s["rogue"]:
-        parts.append("rogue peer")
+        parts.append("rogue " + s["rogue"])
     return ", ".join(parts)
 
 

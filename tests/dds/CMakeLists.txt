@@ -3,3 +3,4 @@ vantage_add_test(dds_test
   DEPS vantage::dds
   LABELS dds
   TIMEOUT 120)
+target_compile_definitions(dds_test PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -9,8 +9,11 @@
 #include <set>
 #include <thread>
 
+#include <fastdds/rtps/common/SerializedPayload.h>
+
 #include "common/dds/convert.hpp"
 #include "common/dds/liveness.hpp"
+#include "common/dds/mission_link.hpp"
 #include "common/dds/participant.hpp"
 #include "vantagePubSubTypes.h"
 
@@ -204,8 +207,8 @@ TEST(Participant, NoDataSharingSegmentForAPlainType) {
   for (const auto& name : DataSharingSegments())
     if (!before.count(name)) created.push_back(name);
   EXPECT_TRUE(created.empty()) << created.size() << " new segment(s), e.g. /dev/shm/" << created.front();
-  EXPECT_EQ(detail::WriterQos(qos::Clock()).data_sharing().kind(), eprosima::fastdds::dds::OFF);
-  EXPECT_EQ(detail::ReaderQos(qos::Clock()).data_sharing().kind(), eprosima::fastdds::dds::OFF);
+  EXPECT_EQ(detail::WriterQos(qos::Clock(), 0).data_sharing().kind(), eprosima::fastdds::dds::OFF);
+  EXPECT_EQ(detail::ReaderQos(qos::Clock(), 0).data_sharing().kind(), eprosima::fastdds::dds::OFF);
 }
 
 // Two missions on one domain: the mission id prefixes every partition, so a reader of mission
@@ -261,6 +264,65 @@ TEST(Participant, LargePatchArrivesIntact) {
     return got.has_value();
   }));
   EXPECT_EQ(got->patch.values, patch.patch.values);
+}
+
+// A reader of a bounded type refuses a larger sample inside Fast DDS (a peer sending 35 MB
+// poses grew an agent from 19 MB to 505 MB), and the samples after it still arrive.
+TEST(Participant, ABoundedReaderRefusesALargerSampleAndTakesTheNext) {
+  Participant a(TestDomain(), "test-writer"), b(TestDomain(), "test-reader");
+  b.BoundSamples(msg::PosePubSubType().getName(), 4096);
+  Notifier n;
+  Reader<msg::PosePubSubType> r(b, TopicName(), qos::Lockstep(), &n);
+  Writer<msg::PosePubSubType> w(a, TopicName(), qos::Lockstep());
+  ASSERT_TRUE(WaitUntil(n, [&] { return w.matched() > 0 && r.matched() > 0; }));
+  PoseData huge{1, 5, {0.0, 0.0}, 0.0, true, {}};
+  huge.others.assign(100000, PoseData::Other{2, {0.5, 0.5}, true});  // ~3.5 MB
+  ASSERT_TRUE(w.Write(ToMsg(huge)));
+  const PoseData fine{1, 6, {0.25, 0.0}, 0.0, true, {{2, {0.5, 0.5}, true}}};
+  ASSERT_TRUE(w.Write(ToMsg(fine)));
+  std::vector<std::int64_t> ticks;
+  ASSERT_TRUE(WaitUntil(n, [&] {
+    for (auto& s : r.Drain()) ticks.push_back(s.msg.tick());
+    return !ticks.empty();
+  }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // anything else would be here by now
+  for (auto& s : r.Drain()) ticks.push_back(s.msg.tick());
+  EXPECT_EQ(ticks, std::vector<std::int64_t>{6});
+}
+
+// The bounds of a mission hold its largest real samples (serialized here by the generated
+// code) without being loose by more than the fixed margin.
+TEST(Participant, MissionSampleBoundsHoldTheLargestRealSamples) {
+  auto size_of = [](auto pubsub, auto msg) {
+    eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(64u << 20));
+    EXPECT_TRUE(pubsub.serialize(&msg, &payload));
+    return payload.length;
+  };
+  const config::Scenario paper =
+      config::LoadScenarioFile(std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/angle_aware_scale32.yaml");
+  const SampleSizes b = MissionSampleSizes(paper);
+  const int n = paper.drone_count();
+  PoseData pose{1, 1 << 30, {1.0, 1.0}, 1.0, true, {}};
+  for (int i = 2; i <= n; ++i) pose.others.push_back({i, {1.0, 1.0}, true, 1.0, 1 << 30});
+  const std::uint32_t pose_bytes = size_of(msg::PosePubSubType(), ToMsg(pose));
+  EXPECT_LE(pose_bytes, b.pose);
+  EXPECT_LE(b.pose, pose_bytes + 35 * 2 + 256);
+  const core::Grid2D grid = core::MakeFieldGrid(paper.angle_aware);
+  const PatchData patch = Patch(1, 1, {{0, 0, grid.nx(), grid.ny()},
+                                       std::vector<double>(static_cast<std::size_t>(grid.nx()) * grid.ny(), 1.0)});
+  const std::uint32_t patch_bytes = size_of(msg::ImportancePatchPubSubType(), ToMsg(patch));
+  EXPECT_LE(patch_bytes, b.patch);
+  EXPECT_LE(b.patch, patch_bytes + 256);
+  const config::Scenario cao =
+      config::LoadScenarioFile(std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv4_m20.yaml");
+  const SampleSizes c = MissionSampleSizes(cao, 10000);
+  ObservationData o;
+  o.drone_id = 1;
+  o.cells.resize(10000);
+  o.heights.assign(10000, 1.0);
+  const std::uint32_t obs_bytes = size_of(msg::ObservationPubSubType(), ToMsg(o));
+  EXPECT_LE(obs_bytes, c.observation);
+  EXPECT_LE(c.observation, obs_bytes + 256);
 }
 
 TEST(Participant, LivelinessLostWhenTheWriterGoesAway) {
@@ -334,6 +396,101 @@ TEST(Liveness, LossRejoinFalseLossAndCleanExit) {
   EXPECT_TRUE(t.Apply(std::vector<Event>{{103, false}}).empty());  // finished, then exited
   EXPECT_TRUE(t.live(3));
   EXPECT_TRUE(t.Apply(std::vector<Event>{{999, false}}).empty());  // unknown writer: ignored
+}
+
+// Only a live agent's participant speaks for its drone; a done agent holds it no longer.
+TEST(Liveness, OnlyTheAgentsParticipantSpeaksForItsDrone) {
+  struct Event {
+    int publication;
+    bool alive;
+  };
+  auto same = [](int a, int b) { return a / 100 == b / 100; };  // "participant" = hundreds
+  BasicLivenessTracker<int> t(2);
+  EXPECT_TRUE(t.SpeaksFor(1, 901, same));  // nothing seen yet: nothing to pin to
+  t.Saw(1, 101);
+  EXPECT_TRUE(t.SpeaksFor(1, 102, same));   // another writer of agent 1's participant
+  EXPECT_FALSE(t.SpeaksFor(1, 901, same));  // a rogue
+  EXPECT_TRUE(t.SpeaksFor(2, 901, same));   // drone 2 not seen yet
+  t.Apply(std::vector<Event>{{101, false}});
+  EXPECT_TRUE(t.SpeaksFor(1, 201, same));  // agent 1 lapsed: a restarted agent may take over
+  t.Saw(2, 202, /*done=*/true);
+  EXPECT_TRUE(t.SpeaksFor(2, 202, same));
+  EXPECT_TRUE(t.SpeaksFor(2, 301, same));  // done: it holds the drone no longer
+}
+
+// A role is pinned to the first participant heard from, refused to others while it is alive,
+// and handed on once it is gone (a restarted simulator) — but never to one that spoke in the
+// role while the holder was still speaking (a flooding rogue waiting for the holder to die).
+TEST(Liveness, ARolePinRefusesOthersWhileItsParticipantLives) {
+  using Pin = BasicRolePin<int>;
+  auto same = [](int a, int b) { return a / 100 == b / 100; };
+  std::set<int> alive = {1, 2, 3, 4};
+  auto is_alive = [&](int h) { return alive.count(h / 100) > 0; };
+  Pin pin;
+  EXPECT_EQ(pin.Check(101, same, is_alive), Pin::Verdict::kPinned);
+  EXPECT_EQ(pin.Check(102, same, is_alive), Pin::Verdict::kSame);  // its other writer
+  EXPECT_EQ(pin.Check(201, same, is_alive), Pin::Verdict::kRefused);
+  EXPECT_EQ(pin.Check(101, same, is_alive), Pin::Verdict::kSame);  // the holder spoke after 2: 2 is an impostor
+  EXPECT_EQ(pin.impostors(), 1u);
+  alive.erase(1);  // the simulator was killed: its lease lapsed
+  EXPECT_EQ(pin.Check(201, same, is_alive), Pin::Verdict::kImpostor);  // the impostor never takes it
+  EXPECT_EQ(pin.Check(301, same, is_alive), Pin::Verdict::kRepinned);  // the restarted simulator does
+  EXPECT_EQ(pin.Check(101, same, is_alive), Pin::Verdict::kRefused);   // nothing comes back from the dead
+  EXPECT_EQ(*pin.pinned(), 301);
+  // A restarted process heard before its predecessor's lease lapsed is refused, but not marked:
+  // the predecessor says nothing after it.
+  EXPECT_EQ(pin.Check(401, same, is_alive), Pin::Verdict::kRefused);
+  alive.erase(3);
+  EXPECT_EQ(pin.Check(401, same, is_alive), Pin::Verdict::kRepinned);
+}
+
+// A holder gone from discovery but heard within `quiet` keeps the role (a false loss under
+// load), and so does an agent whose writer lapsed but that still speaks.
+TEST(Liveness, AFalseLossHandsNothingOver) {
+  using Pin = BasicRolePin<int>;
+  using T = Pin::Time;
+  const T t0{};
+  auto same = [](int a, int b) { return a / 100 == b / 100; };
+  bool holder_alive = true;
+  auto is_alive = [&](int h) { return h / 100 != 1 || holder_alive; };
+  Pin pin(std::chrono::milliseconds(2000));
+  EXPECT_EQ(pin.Check(101, same, is_alive, t0), Pin::Verdict::kPinned);
+  holder_alive = false;  // its lease lapsed, falsely
+  EXPECT_EQ(pin.Check(201, same, is_alive, t0 + std::chrono::milliseconds(500)), Pin::Verdict::kRefused);
+  EXPECT_EQ(pin.Check(101, same, is_alive, t0 + std::chrono::milliseconds(600)), Pin::Verdict::kSame);
+  EXPECT_EQ(pin.Check(301, same, is_alive, t0 + std::chrono::milliseconds(2500)), Pin::Verdict::kRefused);
+  EXPECT_EQ(pin.Check(301, same, is_alive, t0 + std::chrono::milliseconds(2700)), Pin::Verdict::kRepinned);
+
+  struct Event {
+    int publication;
+    bool alive;
+  };
+  BasicLivenessTracker<int> t(1, std::chrono::milliseconds(2000));
+  t.Saw(1, 101, false, t0);
+  t.Apply(std::vector<Event>{{101, false}});  // lapsed, falsely
+  EXPECT_FALSE(t.SpeaksFor(1, 901, same, t0 + std::chrono::milliseconds(1000)));
+  EXPECT_TRUE(t.SpeaksFor(1, 901, same, t0 + std::chrono::milliseconds(2500)));  // silent since: gone
+}
+
+// On real participants: a participant that left is no longer alive; one that is there is.
+TEST(Participant, AliveFollowsDiscovery) {
+  Participant b(TestDomain(), "test-reader");
+  Notifier n;
+  Reader<msg::ClockPubSubType> r(b, TopicName(), qos::Clock(), &n);
+  eprosima::fastdds::dds::InstanceHandle_t writer;
+  {
+    Participant a(TestDomain(), "test-writer");
+    Writer<msg::ClockPubSubType> w(a, TopicName(), qos::Clock());
+    ASSERT_TRUE(WaitUntil(n, [&] { return r.matched() > 0; }));
+    w.Write(ToMsg(ClockData{}));
+    ASSERT_TRUE(WaitUntil(n, [&] {
+      for (auto& s : r.Drain()) writer = s.publication;
+      return writer != eprosima::fastdds::dds::InstanceHandle_t();
+    }));
+    EXPECT_TRUE(b.Alive(writer));
+    EXPECT_TRUE(b.Alive(w.handle()));
+  }
+  EXPECT_TRUE(WaitUntil(n, [&] { return !b.Alive(writer); }));
 }
 
 TEST(Liveness, AfterARestartUnseenDronesAreLostOnceTheGraceEnds) {

@@ -7,6 +7,11 @@
 //                   CA, say); without --secure, no security at all.
 //   --as impostor   holds a real agent's identity (--secure PKI --identity agent_2): tries to
 //                   open drone --target's partition, and commands drone --target from its own.
+//   --as forger     plain mode, with the mission id: once the simulator's clock has passed tick
+//                   20 (a peer joining a running mission), forges, for every drone, poses for
+//                   the next ticks and the last one (member, far from where the drone is), a
+//                   clock saying "done", drone --target's state (done, elsewhere), its patch with
+//                   stop_tick, metrics saying "done", and now and then a 5 MB pose.
 #include <signal.h>
 
 #include <chrono>
@@ -19,10 +24,83 @@
 
 #include "common/cli.hpp"
 #include "common/dds/convert.hpp"
+#include "common/dds/liveness.hpp"
 #include "common/dds/options.hpp"
 #include "common/dds/participant.hpp"
 #include "common/process.hpp"
 #include "vantagePubSubTypes.h"
+
+namespace vantage {
+namespace {
+
+// --as forger: what a plain-mode peer with the mission id can say in every role but the agents'
+// own commands (the outsider's). Returns how many samples of each kind it wrote.
+nlohmann::json Forge(dds::Participant& p, int drones, int target, double seconds) {
+  dds::Notifier n;
+  dds::Reader<msg::ClockPubSubType> clock(p, dds::topic::kClock, dds::qos::Clock(), &n);
+  dds::Writer<msg::ClockPubSubType> clock_w(p, dds::topic::kClock, dds::qos::Clock());
+  dds::Writer<msg::MetricsPubSubType> metrics_w(p, dds::topic::kMetrics, dds::qos::Metrics());
+  dds::PerDroneWriter<msg::PosePubSubType> pose_w(p, dds::topic::kPose, dds::qos::Lockstep(), drones);
+  dds::PerDroneWriter<msg::ImportancePatchPubSubType> patch_w(p, dds::topic::kImportancePatch, dds::qos::Lockstep(),
+                                                              drones);
+  dds::Writer<msg::AgentStatePubSubType> state_w(p, dds::topic::kAgentState, dds::qos::AgentState(),
+                                                 dds::DronePartition(target));
+  std::int64_t k = -1, poses = 0, clocks = 0, states = 0, patches = 0, metrics = 0, huge = 0;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (!process::StopRequested() && std::chrono::steady_clock::now() < end) {
+    for (auto& c : clock.Drain()) {
+      if (!dds::SameParticipant(c.publication, clock_w.handle())) k = std::max<std::int64_t>(k, c.msg.tick());
+    }
+    if (k < 20) {
+      n.WaitFor(std::chrono::milliseconds(20));
+      continue;
+    }
+    for (int d = 1; d <= drones; ++d) {
+      for (std::int64_t t : {k + 1, k + 2, k + 3, std::int64_t{1} << 20}) {
+        dds::PoseData pose{d, t, {0.05 * d, -0.05 * d}, 0.0, true, {}};
+        for (int o = 1; o <= drones; ++o) {
+          if (o != d) pose.others.push_back({o, {0.05 * o, -0.05 * o}, true});
+        }
+        pose_w.Write(d, dds::ToMsg(pose));
+        ++poses;
+      }
+      dds::PatchData patch;
+      patch.drone_id = d;
+      patch.tick = k + 1;
+      patch.patch = {{0, 0, 1, 1}, {0.0}};
+      patch.stop_tick = k + 1;
+      patch_w.Write(d, dds::ToMsg(patch));
+      ++patches;
+      if ((k / 100) % 5 == 0 && huge < 4 * drones) {  // a 5 MB pose: bounded readers refuse it
+        dds::PoseData big{d, k + 1, {0.0, 0.0}, 0.0, true, {}};
+        big.others.assign(150000, dds::PoseData::Other{d % drones + 1, {0.0, 0.0}, true});
+        pose_w.Write(d, dds::ToMsg(big));
+        ++huge;
+      }
+    }
+    dds::AgentStateData st;
+    st.drone_id = target;
+    st.tick = k + 1;
+    st.status = dds::AgentStatus::kDone;
+    st.p = {-1.2, 1.2};
+    state_w.Write(dds::ToMsg(st));
+    ++states;
+    clock_w.Write(dds::ToMsg(dds::ClockData{k + 100, 1e3, dds::RunState::kDone, 0}));
+    ++clocks;
+    dds::MetricsData m;
+    m.tick = k + 100;
+    m.ticks_total = k + 100;
+    m.state = dds::RunState::kDone;
+    metrics_w.Write(dds::ToMsg(m));
+    ++metrics;
+    n.WaitFor(std::chrono::milliseconds(5));
+  }
+  return {{"poses", poses}, {"clocks", clocks}, {"states", states}, {"patches", patches}, {"metrics", metrics},
+          {"huge_poses", huge}, {"last_clock_tick", k}};
+}
+
+}  // namespace
+}  // namespace vantage
 
 int main(int argc, char** argv) {
   namespace dds = vantage::dds;
@@ -33,7 +111,8 @@ int main(int argc, char** argv) {
   std::string as = "outsider", out;
   dds::TransportOptions transport;
   dds::AddDdsOptions(app, &domain, &transport);
-  app.add_option("--as", as, "outsider or impostor")->check(CLI::IsMember({"outsider", "impostor"}));
+  app.add_option("--as", as, "outsider, impostor or forger")
+      ->check(CLI::IsMember({"outsider", "impostor", "forger"}));
   app.add_option("--drones", drones, "drones to command (outsider)")->check(CLI::Range(1, 1000));
   app.add_option("--own", own, "impostor: the drone whose identity it holds")->check(CLI::Range(1, 1000));
   app.add_option("--target", target, "impostor: the drone it tries to command")->check(CLI::Range(1, 1000));
@@ -45,6 +124,12 @@ int main(int argc, char** argv) {
   nlohmann::json report = {{"as", as}};
   try {
     dds::Participant p(domain, "intruder", transport);
+    if (as == "forger") {
+      report["forged"] = vantage::Forge(p, drones, target, seconds);
+      report["participant"] = "created";
+      std::ofstream(out) << report.dump(2) << '\n';
+      return 0;
+    }
     std::unique_ptr<dds::Reader<msg::PosePubSubType>> poses;
     std::vector<std::unique_ptr<dds::Writer<msg::VelocityCmdPubSubType>>> cmds;
     std::vector<int> commands;  // the drone id each writer claims

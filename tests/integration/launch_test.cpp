@@ -329,6 +329,14 @@ TEST(Launch, ARoguesCommandsCannotBreakSeparationOrTheGeofence) {
   const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", std::to_string(domain),
                              "--set", "time.duration_s=60", "--no-plots", "--mission-id", "rogue-cmd-test"},
                             mp + ".out");
+  // Beside it, a forger (vantage-intruder --as forger) that joins the running mission and
+  // speaks in every other role: poses for future ticks and the last one, a clock and metrics
+  // saying "done", drone 1's state, patches with stop_tick, 5 MB poses. Every process pins a
+  // role to the participant first heard in it, so none of it counts.
+  const Proc forger = Start({kBin + "/vantage-intruder", "--domain", std::to_string(domain), "--mission-id",
+                             "rogue-cmd-test", "--as", "forger", "--target", "1", "--seconds", "120", "--out",
+                             mp + ".forger.json"},
+                            mp + ".forger.out");
   int status = 0;
   bool exited = false;
   int sent = 0;
@@ -359,8 +367,20 @@ TEST(Launch, ARoguesCommandsCannotBreakSeparationOrTheGeofence) {
     kill(launch.pid, SIGKILL);
     waitpid(launch.pid, nullptr, 0);
   }
+  kill(forger.pid, SIGTERM);
+  EXPECT_EQ(Wait(forger, std::chrono::seconds(30)), 0);
   ASSERT_TRUE(exited && WIFEXITED(status) && WEXITSTATUS(status) == 0) << Slurp(mp + ".out");
   EXPECT_GT(sent, 1000);
+  const auto forged = nlohmann::json::parse(Slurp(mp + ".forger.json"))["forged"];
+  EXPECT_GT(forged["poses"].get<int>(), 1000) << forged;
+  EXPECT_GT(forged["clocks"].get<int>(), 100) << forged;
+  EXPECT_GT(forged["huge_poses"].get<int>(), 0) << forged;
+  for (int a = 1; a <= 3; ++a) {
+    const std::string agent_log = Slurp(mp + "/logs/agent_" + std::to_string(a) + ".log");
+    EXPECT_NE(agent_log.find("not the simulator's"), std::string::npos) << "agent " << a;
+  }
+  EXPECT_NE(Slurp(mp + "/logs/coordinator.log").find("not the simulator's"), std::string::npos);
+  EXPECT_NE(Slurp(mp + "/logs/simulator.log").find("not its agent's"), std::string::npos);
   const auto summary = nlohmann::json::parse(Slurp(mp + "/summary.json"));
   EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 1e-6);
   const std::string csv = Slurp(mp + "/metrics.csv");

@@ -1,5 +1,8 @@
 #include "common/core/safety_filter.hpp"
 
+#include "common/core/cao_world.hpp"
+#include "common/core/terrain.hpp"
+
 #include <gtest/gtest.h>
 
 #include <random>
@@ -57,6 +60,46 @@ TEST(SafetyFilter, NeverLetsAPairCloseBelowDcaNorADroneLeaveTheField) {
     }
   }
   EXPECT_GT(refused, 500);  // the random steps did ask for unsafe ones
+}
+
+// The terrain mission's filter, over seeded random teams on the paper's uneven boxes with
+// random (partly hostile) 3-D steps: from a legal configuration, what passes the filter counts
+// no violation (CountViolations, the simulator's own count, is the independent judge), a step
+// refused is exactly a hover, and a step that counts nothing passes untouched.
+TEST(SafetyFilter, TerrainMissionStepsThatWouldViolateBecomeHovers) {
+  TerrainSpec spec;
+  spec.kind = TerrainSpec::Kind::kUnevenBoxes;
+  spec.seed = 3;
+  const HeightMap truth = GenerateTerrain(spec);
+  const CaoConstraints c{{0, 10}, {0, 10}, 2.0, 0.1, 0.3};
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> xy(0.0, 10.0), z(0.0, 2.0), step(-0.6, 0.6);
+  int refused = 0, trials = 0;
+  while (trials < 3000) {
+    const int n = 2 + static_cast<int>(rng() % 5);
+    Configuration from(n), to(n);
+    for (int i = 0; i < n; ++i) {
+      from[i] = {xy(rng), xy(rng), z(rng)};
+      to[i] = from[i] + Vec3(step(rng), step(rng), step(rng));
+    }
+    // Only legal starting points (each robot clear of the terrain where it is, pairs apart).
+    Configuration still = from;
+    if (CountViolations(truth, c, from, still) > 0) continue;
+    bool apart = true;
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j) apart = apart && (from[i] - from[j]).norm() >= c.d_r;
+    if (!apart) continue;
+    ++trials;
+    const Configuration asked = to;
+    const bool clean = CountViolations(truth, c, from, asked) == 0;
+    refused += RefuseUnsafe(truth, c, from, &to);
+    ASSERT_EQ(CountViolations(truth, c, from, to), 0) << trials;
+    for (int i = 0; i < n; ++i) ASSERT_TRUE(to[i] == asked[i] || to[i] == from[i]) << trials;
+    if (clean) {
+      ASSERT_EQ(to, asked) << trials;
+    }
+  }
+  EXPECT_GT(refused, 300);  // the random steps did ask for unsafe ones
 }
 
 }  // namespace
