@@ -220,6 +220,10 @@ int AgentNode::Run() {
         spdlog::info("tick {}: waiting for {}: re-sent the last state(s) and command ({} repairs so far)", k,
                      published_state ? "the importance patch" : "the simulator's pose", repair.count());
       }
+      if (repair.RenewDue() && state_writer.Renew() && cmd_writer.Renew()) {
+        spdlog::warn("tick {}: {} repairs without progress: renewed this agent's writers (common/repair.hpp)", k,
+                     repair.count());
+      }
       if (previous_state) state_writer.Write(*previous_state);
       state_writer.Write(last_state);
       if (last_cmd) cmd_writer.Write(*last_cmd);

@@ -15,6 +15,12 @@
 // 20 ms on a run of ~1 ms
 // ticks, so a lost sample costs tens of milliseconds, not a lease; up to 250 ms where ticks are
 // slow (many drones, busy cores), so a slow peer is not flooded with repeats.
+//
+// Renewal: a GAP forged for *future* sequence numbers (RTPS has no authentication of clear
+// submessages; Fast DDS 2.9.1 accepts them even on protected topics) makes a reader skip every
+// later sample of that writer, repeats included. So after every kRenewAfter repairs without
+// progress, the process renews the writers it repairs with (dds::Writer::Renew: a new GUID,
+// sequence numbers from 1), and what it says again reaches the reader through the new writer.
 #pragma once
 
 #include <algorithm>
@@ -34,8 +40,11 @@ class RepairTimer {
                        std::chrono::milliseconds max = std::chrono::milliseconds(2000))
       : min_first_(min_first), max_first_(max_first), max_(max), wait_(max_first) {}
 
+  static constexpr std::uint64_t kRenewAfter = 4;
+
   /// Something moved on at `now`: the next repair is the first wait from here.
   void Progress(Clock::time_point now) {
+    stretch_ = 0;
     if (progressed_) {
       const double dt_ms = std::chrono::duration<double, std::milli>(now - since_).count();
       mean_ms_ = mean_ms_ < 0 ? dt_ms : std::min(dt_ms, 1.1 * mean_ms_);
@@ -56,8 +65,12 @@ class RepairTimer {
     since_ = now;
     wait_ = std::min<std::chrono::milliseconds>(max_, wait_ * 2);
     ++count_;
+    ++stretch_;
     return true;
   }
+  /// After Due(): true when this repair is the kRenewAfter-th (2k-th, …) without progress, so the
+  /// writers it goes through should be renewed first (see the header).
+  bool RenewDue() const { return stretch_ > 0 && stretch_ % kRenewAfter == 0; }
   /// Repairs so far.
   std::uint64_t count() const { return count_; }
 
@@ -67,6 +80,7 @@ class RepairTimer {
   bool progressed_ = false;
   double mean_ms_ = -1.0;  // the pace (ms between progress); < 0 until two progress calls
   std::uint64_t count_ = 0;
+  std::uint64_t stretch_ = 0;  // repairs since the last progress
 };
 
 /// The samples a writer sent for its last two ticks, each with the drone it went to, as sent:

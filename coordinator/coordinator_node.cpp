@@ -527,6 +527,11 @@ int CoordinatorNode::Run() {
   const auto checkpoint_period = std::chrono::duration<double>(s.checkpoint_period_s);
   auto last_snapshot = Clock::now();
   lockstep::RepairTimer repair;
+  auto renew_if_stuck = [&] {  // after Due(): a forged GAP may have silenced a writer (repair.hpp)
+    if (repair.RenewDue() && patch_writer.Renew() && terms_writer.Renew()) {
+      spdlog::warn("tick {}: {} repairs without progress: renewed the coordinator's writers", next, repair.count());
+    }
+  };
   while (true) {
     if (process::StopRequested()) {
       finish(false, "stopped by signal");
@@ -595,7 +600,10 @@ int CoordinatorNode::Run() {
                                                  static_cast<long>(1000 * options_.transport.lease_s) + 1000);
           repair.Progress(Clock::now());
           while (state_reader.matched() > 0 && Clock::now() < end_by && !process::StopRequested()) {
-            if (repair.Due(Clock::now())) resend_rounds();
+            if (repair.Due(Clock::now())) {
+              renew_if_stuck();
+              resend_rounds();
+            }
             notifier.WaitFor(std::chrono::milliseconds(20));
           }
           dds::LogFinalCounts(drops, repair.count());
@@ -629,6 +637,7 @@ int CoordinatorNode::Run() {
       return ids;
     };
     if (repair.Due(now)) {  // an agent may wait for a patch that was lost
+      renew_if_stuck();
       if (repair.count() % 20 == 1) {
         spdlog::info("tick {}: no state from drone(s){} yet: re-sent the last patches ({} repairs so far)", next,
                      missing(), repair.count());

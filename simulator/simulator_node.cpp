@@ -189,6 +189,11 @@ int SimulatorNode::Run() {
   // (`alive`, above).
   auto last_progress = Clock::now();
   lockstep::RepairTimer repair;
+  auto renew_if_stuck = [&] {  // after Due(): a forged GAP may have silenced a writer (repair.hpp)
+    if (repair.RenewDue() && pose_writer.Renew() && clock_writer.Renew()) {
+      spdlog::warn("tick {}: {} repairs without progress: renewed the simulator's writers", k, repair.count());
+    }
+  };
   const auto stall = std::chrono::duration<double>(s.stall_timeout_s);
   while (k < K) {
     if (process::StopRequested()) {
@@ -266,6 +271,7 @@ int SimulatorNode::Run() {
       continue;
     }
     if (repair.Due(Clock::now())) {  // a pose or a command of this tick may be lost: say it again
+      renew_if_stuck();
       if (repair.count() % 20 == 1) {
         spdlog::info("tick {}: no complete set of commands yet: re-sent the poses ({} repairs so far)", k,
                      repair.count());
@@ -301,7 +307,10 @@ int SimulatorNode::Run() {
       bool all = true;
       for (int i = 1; i <= n && all; ++i) all = !(member[i] && alive.live(i)) || answered.count(i);
       if (all) break;
-      if (repair.Due(Clock::now())) resend_poses();
+      if (repair.Due(Clock::now())) {
+        renew_if_stuck();
+        resend_poses();
+      }
       notifier.WaitFor(std::chrono::milliseconds(20));
     }
   }

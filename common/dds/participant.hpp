@@ -167,6 +167,12 @@ class Writer : public eprosima::fastdds::dds::DataWriterListener {
 
   /// False when Fast DDS refused the sample (logged by the caller).
   bool Write(const Msg& m) { return writer_->write(const_cast<Msg*>(&m)); }
+  /// Writes from here on go through a new DataWriter (a new GUID, sequence numbers from 1): a
+  /// reader that a forged GAP made skip this writer's future samples hears the new one (see
+  /// common/repair.hpp). The old writer stays, unused, so its liveliness goes on and no reader
+  /// takes its drone for lost. At most kMaxRenewals; false (and nothing done) after that.
+  bool Renew();
+  static constexpr int kMaxRenewals = 8;
   int matched() const { return matched_.load(); }
   eprosima::fastdds::dds::InstanceHandle_t handle() const { return writer_->get_instance_handle(); }
   /// Waits until every matched reliable reader acknowledged all samples; false on timeout.
@@ -178,9 +184,15 @@ class Writer : public eprosima::fastdds::dds::DataWriterListener {
   }
 
  private:
+  eprosima::fastdds::dds::DataWriter* Create();
+
   Participant& participant_;
+  std::string topic_;
+  TopicQos qos_;
+  std::string partition_;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+  std::vector<eprosima::fastdds::dds::DataWriter*> retired_;
   std::atomic<int> matched_{0};
 };
 
@@ -200,6 +212,12 @@ class PerDroneWriter {
   bool WaitForAcks(std::chrono::milliseconds timeout) {
     bool all = true;
     for (auto& w : writers_) all = w->WaitForAcks(timeout) && all;
+    return all;
+  }
+  /// Writer::Renew for every drone's writer.
+  bool Renew() {
+    bool all = true;
+    for (auto& w : writers_) all = w->Renew() && all;
     return all;
   }
 

@@ -33,21 +33,38 @@ eprosima::fastdds::dds::Topic* Participant::TopicFor(const std::string& name) {
 
 template <typename PubSub>
 Writer<PubSub>::Writer(Participant& p, const std::string& topic, const TopicQos& qos, const std::string& partition)
-    : participant_(p), publisher_(p.publisher(partition)) {
-  auto* t = p.TopicFor<PubSub>(topic);
-  writer_ = publisher_->create_datawriter(t, detail::WriterQos(p.WithLease(qos), p.SampleBound(t->get_type_name())),
-                                          this);
-  if (writer_ == nullptr) {
-    throw std::runtime_error("cannot create DDS writer on " + topic +
-                             (partition.empty() ? "" : " in partition " + partition) +
+    : participant_(p), topic_(topic), qos_(qos), partition_(partition), publisher_(p.publisher(partition)) {
+  writer_ = Create();
+}
+
+template <typename PubSub>
+eprosima::fastdds::dds::DataWriter* Writer<PubSub>::Create() {
+  auto* t = participant_.TopicFor<PubSub>(topic_);
+  auto* w = publisher_->create_datawriter(
+      t, detail::WriterQos(participant_.WithLease(qos_), participant_.SampleBound(t->get_type_name())), this);
+  if (w == nullptr) {
+    throw std::runtime_error("cannot create DDS writer on " + topic_ +
+                             (partition_.empty() ? "" : " in partition " + partition_) +
                              " (with --secure: not granted by this identity's permissions)");
   }
+  return w;
+}
+
+template <typename PubSub>
+bool Writer<PubSub>::Renew() {
+  if (static_cast<int>(retired_.size()) >= kMaxRenewals) return false;
+  auto* fresh = Create();
+  writer_->set_listener(nullptr);
+  retired_.push_back(writer_);
+  writer_ = fresh;
+  return true;
 }
 
 template <typename PubSub>
 Writer<PubSub>::~Writer() {
   writer_->set_listener(nullptr);
   publisher_->delete_datawriter(writer_);
+  for (auto* w : retired_) publisher_->delete_datawriter(w);
 }
 
 template <typename PubSub>

@@ -16,6 +16,20 @@
 #include <set>
 #include <vector>
 
+#include <arpa/inet.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+
+#include <cstring>
+#include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 
 #include "common/dds/convert.hpp"
@@ -398,6 +412,137 @@ TEST(Launch, ARoguesCommandsCannotBreakSeparationOrTheGeofence) {
                  std::chrono::seconds(60)),
             0);
   EXPECT_EQ(csv, Slurp(ip + "/metrics.csv"));
+  fs::remove_all(mp);
+  fs::remove_all(ip);
+}
+
+// A forger of RTPS GAP submessages, as any host on the network can send them: the GUIDs and
+// locators are in the clear discovery data, which this passive participant only listens to.
+class GapForger : public eprosima::fastdds::dds::DomainParticipantListener {
+ public:
+  using Prefix = std::array<unsigned char, 12>;
+  struct Endpoint {
+    Prefix prefix;
+    std::array<unsigned char, 4> entity;
+    std::string topic;
+  };
+  void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    Prefix p;
+    std::memcpy(p.data(), info.info.m_guid.guidPrefix.value, 12);
+    names_[p] = info.info.m_participantName.to_string();
+    for (const auto& loc : info.info.default_locators.unicast) {
+      if (loc.kind == LOCATOR_KIND_UDPv4) ports_[p].push_back(static_cast<std::uint16_t>(loc.port));
+    }
+  }
+  void on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant*,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    Endpoint e;
+    std::memcpy(e.prefix.data(), info.info.guid().guidPrefix.value, 12);
+    std::memcpy(e.entity.data(), info.info.guid().entityId.value, 4);
+    e.topic = info.info.topicName().to_string();
+    writers_.push_back(e);
+  }
+  /// Sends, to every participant named in `to`, a GAP declaring sequence numbers 1..10⁶ of every
+  /// writer of `from` on `topics` irrelevant. Returns the number of datagrams sent.
+  int Forge(const std::string& from, const std::set<std::string>& topics, const std::set<std::string>& to) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const int sock = socket(AF_INET, SOCK_DGRAM, 0);
+    int sent = 0;
+    for (const Endpoint& w : writers_) {
+      if (names_[w.prefix] != from || !topics.count(w.topic)) continue;
+      for (const auto& [prefix, name] : names_) {
+        if (!to.count(name)) continue;
+        std::vector<unsigned char> m = {'R', 'T', 'P', 'S', 2, 3, 0x01, 0x0f};
+        m.insert(m.end(), w.prefix.begin(), w.prefix.end());  // the writer's participant, claimed
+        m.insert(m.end(), {0x0e, 0x01, 12, 0});                // INFO_DST
+        m.insert(m.end(), prefix.begin(), prefix.end());
+        m.insert(m.end(), {0x08, 0x01, 28, 0});  // GAP, little endian, 28 octets
+        m.insert(m.end(), {0, 0, 0, 0});          // readerId: unknown (every reader of the writer)
+        m.insert(m.end(), w.entity.begin(), w.entity.end());
+        auto u32 = [&](std::uint32_t v) {
+          for (int b = 0; b < 4; ++b) m.push_back(static_cast<unsigned char>(v >> (8 * b)));
+        };
+        u32(0), u32(1);          // gapStart = 1
+        u32(0), u32(1000000);    // gapList.base = 10⁶: 1 .. 999,999 irrelevant
+        u32(0);                  // numBits
+        for (std::uint16_t port : ports_[prefix]) {
+          sockaddr_in a{};
+          a.sin_family = AF_INET;
+          a.sin_port = htons(port);
+          a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+          sent += sendto(sock, m.data(), m.size(), 0, reinterpret_cast<sockaddr*>(&a), sizeof a) ==
+                  static_cast<ssize_t>(m.size());
+        }
+      }
+    }
+    close(sock);
+    return sent;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::map<Prefix, std::string> names_;
+  std::map<Prefix, std::vector<std::uint16_t>> ports_;
+  std::vector<Endpoint> writers_;
+};
+
+// A forged GAP for agent 2's future sequence numbers (1..10⁶) sent to the simulator and the
+// coordinator: Fast DDS then skips every later sample of those writers, repeats included, and
+// the lockstep stood still until the stall time-out. Now the repairs find no progress, agent 2
+// renews its writers (new GUIDs) and the run is the in-process one to the byte.
+TEST(Launch, AForgedGapForFutureSamplesSilencesNoWriter) {
+  namespace fdds = eprosima::fastdds::dds;
+  const std::string mp = TempDir("gap");
+  const int domain = Domain(9);
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", std::to_string(domain),
+                             "--set", "time.duration_s=60", "--no-plots", "--mission-id", "gap-test"},
+                            mp + ".out");
+  GapForger forger;
+  fdds::DomainParticipantQos q = fdds::PARTICIPANT_QOS_DEFAULT;
+  q.name("listener");
+  q.transport().use_builtin_transports = false;  // loopback only, as the mission
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  udp->interfaceWhiteList.emplace_back("127.0.0.1");
+  q.transport().user_transports.push_back(udp);
+  eprosima::fastrtps::rtps::Locator_t peer;
+  eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, "127.0.0.1");
+  q.wire_protocol().builtin.initialPeersList.push_back(peer);
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  auto* listener = factory->create_participant(domain, q, &forger, fdds::StatusMask::none());
+  ASSERT_NE(listener, nullptr);
+  // Wait for the mission to run (its clock past tick 100), then forge once.
+  {
+    vantage::dds::TransportOptions in_mission;
+    in_mission.mission_id = "gap-test";
+    vantage::dds::Participant watcher(domain, "watcher", in_mission);
+    vantage::dds::Notifier n;
+    vantage::dds::Reader<vantage::msg::ClockPubSubType> clock(watcher, vantage::dds::topic::kClock,
+                                                            vantage::dds::qos::Clock(), &n);
+    std::int64_t k = 0;
+    const auto end = Clock::now() + std::chrono::seconds(60);
+    while (k < 100 && Clock::now() < end) {
+      for (auto& c : clock.Drain()) k = std::max<std::int64_t>(k, c.msg.tick());
+      n.WaitFor(std::chrono::milliseconds(1));
+    }
+    ASSERT_GE(k, 100) << Slurp(mp + ".out");
+  }
+  const int sent = forger.Forge("vantage-agent-2", {"vantage/agent_state", "vantage/velocity_cmd"},
+                                {"vantage-simulator", "vantage-coordinator"});
+  EXPECT_GT(sent, 0);
+  const int rc = Wait(launch, std::chrono::seconds(120));
+  factory->delete_participant(listener);
+  ASSERT_EQ(rc, 0) << Slurp(mp + ".out");
+  EXPECT_NE(Slurp(mp + "/logs/agent_2.log").find("renewed this agent's writers"), std::string::npos);
+  const std::string ip = TempDir("gap_ip");
+  ASSERT_EQ(Wait(Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set", "time.duration_s=60",
+                        "--no-plots"},
+                       ip + ".out"),
+                 std::chrono::seconds(60)),
+            0);
+  EXPECT_EQ(Slurp(mp + "/metrics.csv"), Slurp(ip + "/metrics.csv"));
   fs::remove_all(mp);
   fs::remove_all(ip);
 }

@@ -166,6 +166,29 @@ TEST(RepairTimer, BacksOffFromTheFirstWaitToTheCapAndResetsOnProgress) {
   EXPECT_EQ(r.count(), 5u);
 }
 
+// Renewal is due at every kRenewAfter-th repair of one stretch without progress, and a
+// progress starts the count again.
+TEST(RepairTimer, RenewalIsDueEveryFourthRepairWithoutProgress) {
+  using namespace std::chrono_literals;
+  RepairTimer r(20ms, 20ms, 40ms);
+  auto t = RepairTimer::Clock::now();
+  r.Progress(t);
+  std::vector<int> renew_at;
+  for (int i = 1; i <= 9; ++i) {
+    t += 40ms;
+    ASSERT_TRUE(r.Due(t));
+    if (r.RenewDue()) renew_at.push_back(i);
+  }
+  EXPECT_EQ(renew_at, (std::vector<int>{4, 8}));
+  r.Progress(t);
+  EXPECT_FALSE(r.RenewDue());
+  for (int i = 1; i <= 3; ++i) {
+    t += 40ms;
+    ASSERT_TRUE(r.Due(t));
+    EXPECT_FALSE(r.RenewDue()) << i;
+  }
+}
+
 TEST(RepairTimer, TheFirstWaitFollowsThePaceOfTheRun) {
   using namespace std::chrono_literals;
   RepairTimer r(20ms, 250ms, 2000ms);
