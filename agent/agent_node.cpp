@@ -70,7 +70,7 @@ int AgentNode::Run() {
   const std::int64_t K = s.ticks();
   const dds::Limits limits = dds::LimitsFor(s);
   dds::DropCounter drops(me);
-  dds::SetImpairment(s.network.loss, s.network.seed, s.network.topics, "agent-" + std::to_string(id));
+  dds::ApplyNetwork(s.network, "agent-" + std::to_string(id));
   core::AngleAwareAgentCore core(s.angle_aware, id);
   if (const auto tick = dds::IdAlreadyFlown(state_reader, notifier, limits, id, std::chrono::milliseconds(1000))) {
     spdlog::error("drone {} is already flown by another agent on domain {} (its state for tick {} arrived): "

@@ -28,6 +28,7 @@ int RunCaoAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
   }
   const dds::Limits limits = dds::LimitsFor(s);
   dds::DropCounter drops("agent " + std::to_string(id));
+  dds::ApplyNetwork(s.network, "agent-" + std::to_string(id));  // network.latency_ms, jitter_ms
   dds::Reader<msg::WaypointPubSubType> wp_reader(participant, dds::topic::kWaypoint, dds::qos::Waypoint(), &notifier);
   wp_reader.PinTo(&coordinator);
   dds::MissionEndWatch end(participant, &notifier, &simulator);

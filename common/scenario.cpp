@@ -265,7 +265,8 @@ std::string DirOf(const std::string& source) {
   return slash == std::string::npos ? "." : source.substr(0, slash);
 }
 
-// network: {loss, seed, topics} — the same keys in both missions.
+// network: {loss, seed, topics, latency_ms, jitter_ms} — the same keys in both missions (the cao
+// mission refuses loss: it repairs none).
 NetworkSpec ReadNetwork(Reader& r) {
   NetworkSpec n;
   n.loss = r.Number("network.loss", 0.0);
@@ -273,6 +274,14 @@ NetworkSpec ReadNetwork(Reader& r) {
     r.Fail("network.loss", Fmt(n.loss), "must be in [0, 0.5] (a share of samples lost)");
   }
   n.seed = static_cast<std::uint64_t>(r.Integer("network.seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
+  n.latency_ms = r.Number("network.latency_ms", 0.0);
+  if (!(n.latency_ms >= 0.0 && n.latency_ms <= 10000.0)) {
+    r.Fail("network.latency_ms", Fmt(n.latency_ms), "must be in [0, 10000] (ms a sample is held on receipt)");
+  }
+  n.jitter_ms = r.Number("network.jitter_ms", 0.0);
+  if (!(n.jitter_ms >= 0.0 && n.jitter_ms <= 10000.0)) {
+    r.Fail("network.jitter_ms", Fmt(n.jitter_ms), "must be in [0, 10000] (ms added at random to the latency)");
+  }
   static const std::vector<std::string> kTopics = {"mission", "clock", "pose", "agent_state", "velocity_cmd",
                                                    "importance_patch", "coverage_terms", "observation", "waypoint",
                                                    "importance_map", "metrics"};

@@ -83,6 +83,8 @@ struct NetworkSpec {
   double loss = 0.0;                ///< network.loss: the share of samples dropped, 0..0.5
   std::uint64_t seed = 1;           ///< network.seed
   std::vector<std::string> topics;  ///< network.topics: names without "vantage/"; empty = all
+  double latency_ms = 0.0;          ///< network.latency_ms: every sample held this long on receipt
+  double jitter_ms = 0.0;           ///< network.jitter_ms: plus U(0, jitter) each (reorders)
 };
 
 struct Scenario {

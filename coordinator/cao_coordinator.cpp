@@ -61,6 +61,7 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
   limits.grid_nx = grid.nx();
   limits.grid_ny = grid.ny();
   dds::DropCounter drops("coordinator");
+  dds::ApplyNetwork(s.network, "coordinator");  // network.latency_ms, jitter_ms (loss: refused for cao)
   // The write-ahead log: the mission, then before each iteration what it uses (every robot's
   // position and sensor report), and each freeze and fault. Iterate is deterministic in these,
   // so --resume replays them (publishing nothing) and goes on with the next waypoints.

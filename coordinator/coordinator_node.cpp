@@ -84,7 +84,7 @@ int CoordinatorNode::Run() {
   pose_reader.PinTo(&simulator);
   const dds::Limits limits = dds::LimitsFor(s);
   dds::DropCounter drops("coordinator");
-  dds::SetImpairment(s.network.loss, s.network.seed, s.network.topics, "coordinator");
+  dds::ApplyNetwork(s.network, "coordinator");
 
   // The write-ahead log (DESIGN.md, Faults): the mission id, then, before each tick is folded,
   // what the fold used (every drone's state or hover pose), and every fault seen. The fold is a

@@ -31,6 +31,7 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
   const int n = static_cast<int>(c.starts.size());
   const dds::Limits limits = dds::LimitsFor(s);
   dds::DropCounter drops("simulator");
+  dds::ApplyNetwork(s.network, "simulator");  // network.latency_ms, jitter_ms
   dds::Writer<msg::ObservationPubSubType> obs_writer(participant, dds::topic::kObservation, dds::qos::Lockstep());
   auto clock = [&](std::int64_t k, dds::RunState st) {
     clock_writer.Write(dds::ToMsg(dds::ClockData{k, k * c.flight.dt_s, st, n}));

@@ -55,7 +55,7 @@ int SimulatorNode::Run() {
   const double z = s.angle_aware.altitude_m;
   const dds::Limits limits = dds::LimitsFor(s);
   dds::DropCounter drops("simulator");
-  dds::SetImpairment(s.network.loss, s.network.seed, s.network.topics, "simulator");
+  dds::ApplyNetwork(s.network, "simulator");
   spdlog::info("mission '{}' ({}): {} drones, {} ticks of {} s", s.name, mission->mission_id, n, K, dt);
 
   auto publish_clock = [&](std::int64_t k, dds::RunState state) {

@@ -115,7 +115,7 @@ class BasicLivenessTracker {
     for (const Writer& w : writers_) {
       if (w.drone != id || (w.lapsed && now - w.heard >= quiet_)) continue;
       if (same_participant(w.handle, publication)) return true;
-      known = known || !w.done;  // an agent that said it is done does not hold its drone
+      known = true;  // also when it said it is done: a forged state for its last tick must not count
     }
     return !known;
   }

@@ -34,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "common/dds/impairment.hpp"
 #include "common/dds/qos.hpp"
 
 namespace vantage::dds {
@@ -236,6 +237,7 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
     eprosima::fastdds::dds::InstanceHandle_t publication;
     int writer_drone = -1;  ///< Participant::WriterDrone of the publication (per-drone readers)
     std::chrono::steady_clock::time_point received{};
+    std::chrono::steady_clock::time_point due{};  ///< held until then (network.latency_ms/jitter_ms)
   };
   /// Liveliness lost for writer `publication`.
   struct LivelinessEvent {
@@ -252,6 +254,8 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
 
   /// Moves every queued sample out, oldest first. A per-drone reader holds back, for up to a
   /// second, samples of a writer whose discovery data (its partition) has not been seen yet.
+  /// A sample delayed by network.latency_ms/jitter_ms stays until its `due` time; those that
+  /// are due come out in the order of their due times (jitter reorders).
   std::vector<Sample> Drain();
   /// Puts samples taken by Drain back at the front of the queue, in their order (a gate held them).
   void Requeue(std::vector<Sample> samples);
@@ -286,6 +290,8 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   std::mutex mutex_;
   std::deque<Sample> mailbox_;
+  bool delayed_ = false;  // a sample in the mailbox is held for a delay
+  std::shared_ptr<WakeTarget> wake_;
   std::vector<LivelinessEvent> liveliness_;
   std::atomic<int> matched_{0};
 };

@@ -6,6 +6,7 @@
 
 #include "common/dds/impairment.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace vantage::dds {
@@ -80,7 +81,9 @@ Reader<PubSub>::Reader(Participant& p, const std::string& topic, const TopicQos&
       notifier_(notifier),
       per_drone_(partition == kAllDrones),
       topic_(topic),
-      subscriber_(p.subscriber(partition)) {
+      subscriber_(p.subscriber(partition)),
+      wake_(std::make_shared<WakeTarget>()) {
+  wake_->notifier = notifier;
   auto* t = p.TopicFor<PubSub>(topic);
   reader_ = subscriber_->create_datareader(t, detail::ReaderQos(p.WithLease(qos), p.SampleBound(t->get_type_name())),
                                            this);
@@ -94,6 +97,8 @@ template <typename PubSub>
 Reader<PubSub>::~Reader() {
   reader_->set_listener(nullptr);
   subscriber_->delete_datareader(reader_);
+  std::lock_guard<std::mutex> lock(wake_->mutex);
+  wake_->notifier = nullptr;
 }
 
 template <typename PubSub>
@@ -107,8 +112,15 @@ void Reader<PubSub>::on_data_available(eprosima::fastdds::dds::DataReader* reade
     if (DropOnReceipt(topic_)) continue;  // scenario network.loss: a sample lost on the way
     s.publication = info.publication_handle;
     s.received = std::chrono::steady_clock::now();
+    const auto delay = DelayOnReceipt(topic_);  // scenario network.latency_ms/jitter_ms
+    s.due = s.received + delay;
     std::lock_guard<std::mutex> lock(mutex_);
     mailbox_.push_back(s);
+    if (delay.count() > 0) {
+      delayed_ = true;
+      WakeAt(s.due, wake_);
+      continue;  // the wake-up notifies when it falls due
+    }
     any = true;
   }
   if (any && notifier_) notifier_->Notify();
@@ -128,22 +140,34 @@ template <typename PubSub>
 std::vector<typename Reader<PubSub>::Sample> Reader<PubSub>::Drain() {
   std::lock_guard<std::mutex> lock(mutex_);
   std::vector<Sample> out;
-  if (!per_drone_) {
+  if (!per_drone_ && !delayed_) {
     out.assign(std::make_move_iterator(mailbox_.begin()), std::make_move_iterator(mailbox_.end()));
     mailbox_.clear();
     return out;
   }
   const auto now = std::chrono::steady_clock::now();
   std::deque<Sample> held;
+  bool still_delayed = false;
   for (Sample& s : mailbox_) {
-    s.writer_drone = participant_.WriterDrone(s.publication);
-    if (s.writer_drone < 0 && now - s.received < std::chrono::seconds(1)) {
+    if (s.due > now) {  // on its way yet (network.latency_ms/jitter_ms)
+      still_delayed = true;
       held.push_back(std::move(s));
-    } else {
-      out.push_back(std::move(s));
+      continue;
     }
+    if (per_drone_) {
+      s.writer_drone = participant_.WriterDrone(s.publication);
+      if (s.writer_drone < 0 && now - s.received < std::chrono::seconds(1)) {
+        held.push_back(std::move(s));
+        continue;
+      }
+    }
+    out.push_back(std::move(s));
   }
   mailbox_.swap(held);
+  if (delayed_) {
+    std::stable_sort(out.begin(), out.end(), [](const Sample& a, const Sample& b) { return a.due < b.due; });
+    delayed_ = still_delayed;
+  }
   return out;
 }
 

@@ -12,6 +12,7 @@
 #include <fastdds/rtps/common/SerializedPayload.h>
 
 #include "common/dds/convert.hpp"
+#include "common/dds/impairment.hpp"
 #include "common/dds/liveness.hpp"
 #include "common/dds/mission_link.hpp"
 #include "common/dds/participant.hpp"
@@ -325,6 +326,57 @@ TEST(Participant, MissionSampleBoundsHoldTheLargestRealSamples) {
   EXPECT_LE(c.observation, obs_bytes + 256);
 }
 
+// network.latency_ms / jitter_ms: each sample on a chosen topic is held latency + U(0, jitter).
+TEST(Impairment, DelaysAreDrawnWithinLatencyPlusJitterOnChosenTopicsOnly) {
+  SetImpairment(0.0, 3, {"pose"}, "test");
+  SetDelay(20.0, 10.0);
+  double sum_ms = 0.0;
+  for (int i = 0; i < 2000; ++i) {
+    const double ms = DelayOnReceipt("vantage/pose").count() / 1000.0;
+    ASSERT_GE(ms, 20.0);
+    ASSERT_LE(ms, 30.0);
+    sum_ms += ms;
+  }
+  EXPECT_NEAR(sum_ms / 2000, 25.0, 0.3);  // uniform jitter: mean latency + jitter / 2 (σ of the mean 0.065)
+  EXPECT_EQ(DelayOnReceipt("vantage/clock").count(), 0);
+  SetDelay(0.0, 0.0);
+  EXPECT_EQ(DelayOnReceipt("vantage/pose").count(), 0);
+  SetImpairment(0.0, 1, {}, "test");
+}
+
+// On a real reader: nothing comes out before the latency, everything comes out (the wake-up
+// notifies without a poll), in the order of the drawn delays, which jitter wider than the gap
+// between writes makes differ from the order written.
+TEST(Impairment, ADelayedReaderHoldsReordersAndWakes) {
+  Participant a(TestDomain(), "test-writer"), b(TestDomain(), "test-reader");
+  Notifier n;
+  Reader<msg::ClockPubSubType> r(b, TopicName(), qos::Lockstep(), &n);
+  Writer<msg::ClockPubSubType> w(a, TopicName(), qos::Lockstep());
+  ASSERT_TRUE(WaitUntil(n, [&] { return w.matched() > 0 && r.matched() > 0; }));
+  SetImpairment(0.0, 5, {}, "test");
+  SetDelay(30.0, 30.0);
+  const auto written = Clock::now();
+  for (int i = 0; i < 20; ++i) ASSERT_TRUE(w.Write(ToMsg(ClockData{i, 0.0, RunState::kRunning, 0})));
+  std::vector<std::int64_t> ticks;
+  std::vector<Clock::time_point> dues;
+  while (ticks.size() < 20 && Clock::now() - written < std::chrono::seconds(5)) {
+    n.WaitFor(std::chrono::milliseconds(500));  // longer than any delay: only the wake-up ends it early
+    for (auto& s : r.Drain()) {
+      EXPECT_GE(Clock::now() - s.received, std::chrono::milliseconds(30));
+      ticks.push_back(s.msg.tick());
+      dues.push_back(s.due);
+    }
+  }
+  SetDelay(0.0, 0.0);
+  SetImpairment(0.0, 1, {}, "test");
+  ASSERT_EQ(ticks.size(), 20u);
+  EXPECT_LT(Clock::now() - written, std::chrono::milliseconds(1500));  // woken, not polled at 500 ms
+  EXPECT_TRUE(std::is_sorted(dues.begin(), dues.end()));
+  EXPECT_FALSE(std::is_sorted(ticks.begin(), ticks.end()));  // 1 chance in 20! to be in order
+  std::sort(ticks.begin(), ticks.end());
+  for (int i = 0; i < 20; ++i) EXPECT_EQ(ticks[i], i);
+}
+
 TEST(Participant, LivelinessLostWhenTheWriterGoesAway) {
   Participant b(TestDomain(), "test-reader");
   Notifier n;
@@ -398,7 +450,7 @@ TEST(Liveness, LossRejoinFalseLossAndCleanExit) {
   EXPECT_TRUE(t.Apply(std::vector<Event>{{999, false}}).empty());  // unknown writer: ignored
 }
 
-// Only a live agent's participant speaks for its drone; a done agent holds it no longer.
+// Only a live agent's participant speaks for its drone, also once the agent said it is done.
 TEST(Liveness, OnlyTheAgentsParticipantSpeaksForItsDrone) {
   struct Event {
     int publication;
@@ -415,7 +467,7 @@ TEST(Liveness, OnlyTheAgentsParticipantSpeaksForItsDrone) {
   EXPECT_TRUE(t.SpeaksFor(1, 201, same));  // agent 1 lapsed: a restarted agent may take over
   t.Saw(2, 202, /*done=*/true);
   EXPECT_TRUE(t.SpeaksFor(2, 202, same));
-  EXPECT_TRUE(t.SpeaksFor(2, 301, same));  // done: it holds the drone no longer
+  EXPECT_FALSE(t.SpeaksFor(2, 301, same));  // done, still its: a forged state for the last tick is refused
 }
 
 // A role is pinned to the first participant heard from, refused to others while it is alive,

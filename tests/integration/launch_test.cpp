@@ -654,25 +654,47 @@ TEST(Launch, AnAgentThatCrashesFailsTheMissionAndIsNamed) {
 // One sample in ten lost on receipt in every process (network.loss, seeded): a lost pose,
 // state, command or patch is repaired by its writer saying it again (common/repair.hpp), so the
 // run completes and is the in-process run to the byte — no fault detected, nothing hovering.
+// The same with every sample held 3–9 ms on receipt (network.latency_ms, jitter_ms: reordered)
+// on top of 2 % loss, and the cao mission with latency and jitter.
 TEST(Launch, LostSamplesAreRepairedAndTheRunIsByteIdentical) {
-  for (const std::string& scenario :
-       {kPaper, std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/angle_aware_completion.yaml"}) {
+  const std::string completion = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/angle_aware_completion.yaml";
+  const std::string cao = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv1_1.yaml";
+  struct Case {
+    std::string scenario;
+    std::vector<std::string> impair, length;
+    std::string metrics;
+    bool lossy;
+  };
+  const std::vector<Case> cases = {
+      {kPaper, {"network.loss=0.1", "network.seed=7"}, {"time.duration_s=15"}, "metrics.csv", true},
+      {completion, {"network.loss=0.1", "network.seed=7"}, {"time.duration_s=15"}, "metrics.csv", true},
+      {kPaper, {"network.latency_ms=3", "network.jitter_ms=6", "network.loss=0.02"}, {"time.duration_s=5"},
+       "metrics.csv", true},
+      {cao, {"network.latency_ms=1", "network.jitter_ms=2"}, {"run.iterations=8"}, "cao_metrics.csv", false},
+  };
+  for (const Case& c : cases) {
     const std::string mp = TempDir("lossy_mp"), ip = TempDir("lossy_ip");
-    const Proc launch = Start({kBin + "/vantage-launch", scenario, "--out", mp, "--domain", std::to_string(Domain(14)),
-                               "--set", "time.duration_s=15", "--set", "network.loss=0.1", "--set", "network.seed=7",
-                               "--no-plots"},
-                              mp + ".out");
-    const Proc ref = Start({kBin + "/vantage-launch", scenario, "--out", ip, "--in-process", "--set",
-                            "time.duration_s=15", "--no-plots"},
-                           ip + ".out");
-    ASSERT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(mp + ".out");
+    std::vector<std::string> a = {kBin + "/vantage-launch", c.scenario, "--out", mp, "--domain",
+                                  std::to_string(Domain(14)), "--no-plots"};
+    std::vector<std::string> b = {kBin + "/vantage-launch", c.scenario, "--out", ip, "--in-process", "--no-plots"};
+    for (const auto& o : c.length) {
+      a.insert(a.end(), {"--set", o});
+      b.insert(b.end(), {"--set", o});
+    }
+    for (const auto& o : c.impair) a.insert(a.end(), {"--set", o});
+    const Proc launch = Start(a, mp + ".out");
+    const Proc ref = Start(b, ip + ".out");
+    ASSERT_EQ(Wait(launch, std::chrono::seconds(180)), 0) << Slurp(mp + ".out");
     ASSERT_EQ(Wait(ref, std::chrono::seconds(60)), 0) << Slurp(ip + ".out");
-    EXPECT_EQ(Slurp(mp + "/metrics.csv"), Slurp(ip + "/metrics.csv")) << scenario;
+    EXPECT_FALSE(Slurp(mp + "/" + c.metrics).empty());
+    EXPECT_EQ(Slurp(mp + "/" + c.metrics), Slurp(ip + "/" + c.metrics)) << c.scenario << " " << c.impair[0];
     const auto summary = nlohmann::json::parse(Slurp(mp + "/summary.json"));
     EXPECT_TRUE(summary["faults"].empty()) << summary["faults"].dump();
-    std::string logs;
-    for (const char* f : {"simulator", "agent_1", "agent_2", "agent_3", "coordinator"}) logs += Slurp(mp + "/logs/" + f + ".log");
-    EXPECT_NE(logs.find("re-sent"), std::string::npos);  // losses happened and were repaired
+    if (c.lossy) {
+      std::string logs;
+      for (const char* f : {"simulator", "agent_1", "agent_2", "agent_3", "coordinator"}) logs += Slurp(mp + "/logs/" + f + ".log");
+      EXPECT_NE(logs.find("re-sent"), std::string::npos);  // losses happened and were repaired
+    }
     fs::remove_all(mp);
     fs::remove_all(ip);
   }
