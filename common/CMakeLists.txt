@@ -33,6 +33,8 @@ vantage_add_library(support
     terrain_io.cpp
     cao_inprocess.cpp
   DEPS vantage::core yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog)
+# The version, from project(VERSION) only (common/cli.hpp: --version on every executable).
+target_compile_definitions(vantage_support PUBLIC VANTAGE_VERSION="${PROJECT_VERSION}")
 
 # Layer 3: the middleware glue.
 vantage_add_library(dds

@@ -10,8 +10,13 @@
 
 namespace vantage::process {
 
-/// Parses; returns the exit code to leave with (0 for --help, 2 for an error), or nullopt to go on.
+/// The project's version (CMakeLists.txt, project(VERSION), the one place it is written).
+inline constexpr const char* kVersion = VANTAGE_VERSION;
+
+/// Parses; returns the exit code to leave with (0 for --help and --version, 2 for an error), or
+/// nullopt to go on. Every executable gets `--version` ("vantage X.Y.Z") here.
 inline std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv) {
+  if (app.get_version_ptr() == nullptr) app.set_version_flag("--version", std::string("vantage ") + kVersion);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

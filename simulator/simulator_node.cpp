@@ -73,6 +73,10 @@ int SimulatorNode::Run() {
   std::int64_t prev_k = -1;
   std::optional<wal::Writer> log;
   bool resumed = false;
+  // An agent's state writer is known from its first sample on: only its participant may command
+  // the drone (a command of another is dropped), from tick 0 on. The log keeps it (kAgentRecord),
+  // so a resumed simulator expects the same writers.
+  dds::LivenessTracker alive(n, 2 * participant.liveliness_lease());  // quiet: the lease
   if (!options_.state_dir.empty() || options_.resume) {
     if (options_.state_dir.empty()) {
       spdlog::error("--resume needs --state-dir (where the simulator's log is)");
@@ -93,10 +97,19 @@ int SimulatorNode::Run() {
                                         p[i].y() = d.Get<double>();
                                         member[i + 1] = d.Get<std::uint8_t>() != 0;
                                       }
-                                    });
+                                    },
+                                    &alive);
     if (opened != process::kExitOk) return opened;
     if (resumed) spdlog::info("resuming at tick {}", k);
   }
+  // Takes a state of drone `id` from `publication`; a writer not seen before goes into the log.
+  auto saw = [&](int id, const eprosima::fastdds::dds::InstanceHandle_t& publication, bool done) {
+    if (log && !alive.Knows(publication)) {
+      const auto [a, b] = dds::HandleWords(publication);
+      log->Append(kAgentRecord, wal::Encoder().Put(static_cast<std::int32_t>(id)).Put(a).Put(b));
+    }
+    return alive.Saw(id, publication, done);
+  };
   auto checkpoint = [&](std::int64_t tick) {
     if (!log) return;
     wal::Encoder e;
@@ -112,14 +125,11 @@ int SimulatorNode::Run() {
   const auto startup_deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                                    std::chrono::duration<double>(s.startup_timeout_s));
   auto next_note = Clock::now() + std::chrono::seconds(2);
-  // An agent's state writer is known from its first sample on: only its participant may command
-  // the drone (a command of another is dropped), from tick 0 on.
-  dds::LivenessTracker alive(n, 2 * participant.liveliness_lease());  // quiet: the lease
   while (!resumed && static_cast<int>(ready.size()) < n) {
     if (process::StopRequested()) return process::kExitStopped;
     dds::DrainAgentStates(state_reader, limits, drops, alive,
                         [&](const dds::AgentStateData& st, const auto& publication) {
-                          alive.Saw(st.drone_id, publication);
+                          saw(st.drone_id, publication, false);
                           if (st.status != dds::AgentStatus::kStarting) ready.insert(st.drone_id);
                         });
     if (static_cast<int>(ready.size()) == n) break;
@@ -222,7 +232,7 @@ int SimulatorNode::Run() {
     // Completion mode: the agents end the mission at tick k by reporting done instead of a command.
     dds::DrainAgentStates(state_reader, limits, drops, alive,
                         [&](const dds::AgentStateData& st, const auto& publication) {
-                          if (alive.Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone)) {
+                          if (saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone)) {
                             spdlog::info("agent {} is back: its drone rejoins the lockstep at tick {}", st.drone_id,
                                          k + 1);
                           }
@@ -300,13 +310,27 @@ int SimulatorNode::Run() {
     while (Clock::now() < end_by && !process::StopRequested()) {
       dds::DrainAgentStates(state_reader, limits, drops, alive,
                           [&](const dds::AgentStateData& st, const auto& publication) {
-                            alive.Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone);
+                            saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone);
                             if (st.tick == k) answered.insert(st.drone_id);
                           });
       alive.Apply(state_reader.DrainLiveliness());
       bool all = true;
       for (int i = 1; i <= n && all; ++i) all = !(member[i] && alive.live(i)) || answered.count(i);
       if (all) break;
+      if (repair.Due(Clock::now())) {
+        renew_if_stuck();
+        resend_poses();
+      }
+      notifier.WaitFor(std::chrono::milliseconds(20));
+    }
+  }
+  // The coordinator, too, may have lost the final pose (it folds the last tick from it, then
+  // sends the final patch that lets the agents leave): repeat it until drone 1's pose has no
+  // reader left (agent 1 and the coordinator have gone), bounded by the lease and a second.
+  if (k == K) {
+    const auto end_by = Clock::now() + 2 * participant.liveliness_lease() + std::chrono::seconds(1);
+    repair.Progress(Clock::now());
+    while (pose_writer.matched(1) > 0 && Clock::now() < end_by && !process::StopRequested()) {
       if (repair.Due(Clock::now())) {
         renew_if_stuck();
         resend_poses();

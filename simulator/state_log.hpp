@@ -19,15 +19,20 @@
 namespace vantage::simulator {
 
 inline constexpr std::uint8_t kTickRecord = 2;
+/// Drone N's agent_state writer (int32 N, then its 16-byte DDS handle), logged when first seen:
+/// a resumed simulator expects it (LivenessTracker::Expect), so a peer present at the restart
+/// is not taken for the agent.
+inline constexpr std::uint8_t kAgentRecord = 3;
 
 /// Opens STATE_DIR/simulator.wal for `mission` — with `resume`, the log a killed simulator
 /// left — and passes every tick record to apply(decoder), oldest first, so that the last one
-/// sets the state; *resumed says whether any did. Returns process::kExitOk, or the exit code
+/// sets the state; *resumed says whether any did. Agent records go to `agents`, when given. Returns process::kExitOk, or the exit code
 /// after logging why the log cannot be used (another mission's: bad input; unreadable, or a
 /// record apply() rejects by throwing: failure).
 template <typename Apply>
 int OpenStateLog(const std::string& state_dir, bool resume, const dds::MissionInfo& mission,
-                 std::optional<wal::Writer>* log, bool* resumed, Apply&& apply) {
+                 std::optional<wal::Writer>* log, bool* resumed, Apply&& apply,
+                 dds::LivenessTracker* agents = nullptr) {
   const std::string path = state_dir + "/simulator.wal";
   try {
     std::filesystem::create_directories(state_dir);
@@ -40,6 +45,14 @@ int OpenStateLog(const std::string& state_dir, bool resume, const dds::MissionIn
       return process::kExitBadInput;
     }
     for (const wal::Record& rec : r.records) {
+      if (rec.type == kAgentRecord && agents != nullptr) {
+        wal::Decoder d(rec.payload);
+        const int drone = d.Get<std::int32_t>();
+        const auto a = d.Get<std::uint64_t>();
+        const auto b = d.Get<std::uint64_t>();
+        agents->Expect(drone, dds::HandleFrom(a, b));
+        continue;
+      }
       if (rec.type != kTickRecord) continue;
       wal::Decoder d(rec.payload);
       apply(d);

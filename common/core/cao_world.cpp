@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "common/core/safety_filter.hpp"
+
 namespace vantage::core {
 
 KnownTerrain::KnownTerrain(const Grid2D& grid)
@@ -118,28 +120,9 @@ int CountViolations(const HeightMap& truth, const CaoConstraints& c, const Confi
 }
 
 int RefuseUnsafe(const HeightMap& truth, const CaoConstraints& c, const Configuration& from, Configuration* to) {
-  const std::size_t n = from.size();
-  std::vector<bool> refused(n, false);
-  auto refuse = [&](std::size_t i) {
-    if (refused[i] || (*to)[i] == from[i]) return false;
-    (*to)[i] = from[i];
-    refused[i] = true;
-    return true;
-  };
-  for (std::size_t i = 0; i < n; ++i) {
-    if (StepViolates(truth, c, from[i], (*to)[i])) refuse(i);
-  }
-  for (std::size_t round = 0; round < n; ++round) {
-    bool changed = false;
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t j = i + 1; j < n; ++j) {
-        if (!PairViolates(c, from, *to, i, j)) continue;
-        changed = refuse(i) | changed;
-        changed = refuse(j) | changed;
-      }
-    if (!changed) break;
-  }
-  return static_cast<int>(std::count(refused.begin(), refused.end(), true));
+  return RefuseSteps(
+      from, to, [&](std::size_t i) { return StepViolates(truth, c, from[i], (*to)[i]); },
+      [&](std::size_t i, std::size_t j) { return PairViolates(c, from, *to, i, j); });
 }
 
 }  // namespace vantage::core

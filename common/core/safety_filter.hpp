@@ -24,4 +24,36 @@ struct Geofence {
 /// pair closer, so the pairwise pass ends within n rounds.
 int RefuseUnsafe(const std::vector<Vec2>& p, std::vector<Vec2>* next, const Geofence& fence);
 
+/// The filter's rule for any position type, shared by both missions' filters: a drone whose own
+/// step `bad_step(i)` is refused (it hovers at `from[i]`); then, for up to n rounds, both drones
+/// of a pair `bad_pair(i, j)` (evaluated on `*to` as it stands) hover, until no pair is. Returns
+/// how many steps were refused.
+template <typename P, typename BadStep, typename BadPair>
+int RefuseSteps(const std::vector<P>& from, std::vector<P>* to, BadStep&& bad_step, BadPair&& bad_pair) {
+  const std::size_t n = from.size();
+  std::vector<bool> refused(n, false);
+  auto refuse = [&](std::size_t i) {
+    if (refused[i] || (*to)[i] == from[i]) return false;
+    (*to)[i] = from[i];
+    refused[i] = true;
+    return true;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    if (bad_step(i)) refuse(i);
+  }
+  for (std::size_t round = 0; round < n; ++round) {
+    bool changed = false;
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = i + 1; j < n; ++j) {
+        if (!bad_pair(i, j)) continue;
+        changed = refuse(i) | changed;
+        changed = refuse(j) | changed;
+      }
+    if (!changed) break;
+  }
+  int count = 0;
+  for (bool r : refused) count += r;
+  return count;
+}
+
 }  // namespace vantage::core

@@ -18,6 +18,7 @@
 #include <cstring>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <spdlog/spdlog.h>
@@ -49,13 +50,26 @@ class BasicLivenessTracker {
     auto it = std::find_if(writers_.begin(), writers_.end(),
                            [&](const Writer& w) { return w.handle == publication; });
     if (it == writers_.end()) {
-      writers_.push_back({publication, id, false, done, now});
+      writers_.push_back({publication, id, false, done, now, true});
     } else {
       it->drone = id;
       it->done = it->done || done;
       it->heard = now;
+      it->confirmed = true;
     }
     return !was && live(id);
+  }
+
+  /// Whether `publication` was seen (or expected) already.
+  bool Knows(const Handle& publication) const {
+    return std::any_of(writers_.begin(), writers_.end(), [&](const Writer& w) { return w.handle == publication; });
+  }
+
+  /// After a restart: `publication` flew drone `id` before it (the process's log says so). It
+  /// holds the drone — only its participant speaks for it — until MarkUnseenLost, unless a
+  /// sample of it confirms it first; so a peer present at the restart is not taken for the agent.
+  void Expect(int id, const Handle& publication, Time now = std::chrono::steady_clock::now()) {
+    if (!Knows(publication)) writers_.push_back({publication, id, false, false, now, false});
   }
 
   /// Applies the reader's liveliness events (with `.publication` and `.alive`); returns the
@@ -77,13 +91,15 @@ class BasicLivenessTracker {
   /// After a restart the tracker starts with no history: a drone whose agent died before it
   /// could be seen sends no liveliness event either. After a grace long enough for every live
   /// agent to be discovered, this marks the drones never seen as lost; returns them.
+  /// Expected writers (Expect) not heard by then are taken as lapsed, too.
   std::vector<int> MarkUnseenLost() {
-    std::vector<int> lost;
+    std::vector<bool> was(static_cast<std::size_t>(drones_) + 1);
+    for (int i = 1; i <= drones_; ++i) was[static_cast<std::size_t>(i)] = live(i);
     unseen_lost_ = true;
-    for (int i = 1; i <= drones_; ++i) {
-      const bool known = std::any_of(writers_.begin(), writers_.end(), [&](const Writer& w) { return w.drone == i; });
-      if (!known) lost.push_back(i);
-    }
+    for (Writer& w : writers_) w.lapsed = w.lapsed || !w.confirmed;
+    std::vector<int> lost;
+    for (int i = 1; i <= drones_; ++i)
+      if (was[static_cast<std::size_t>(i)] && !live(i)) lost.push_back(i);
     return lost;
   }
 
@@ -100,7 +116,8 @@ class BasicLivenessTracker {
   /// Live on evidence: a publication of the drone has been seen and has not lapsed (unlike
   /// live(), a drone never seen since a restart is not).
   bool heard_live(int id) const {
-    return std::any_of(writers_.begin(), writers_.end(), [&](const Writer& w) { return w.drone == id && !w.lapsed; });
+    return std::any_of(writers_.begin(), writers_.end(),
+                       [&](const Writer& w) { return w.drone == id && !w.lapsed && w.confirmed; });
   }
 
   /// Whether `publication` may speak for drone `id`: it belongs to the same participant
@@ -131,7 +148,8 @@ class BasicLivenessTracker {
     int drone;
     bool lapsed;
     bool done;
-    Time heard;  // its last sample
+    Time heard;      // its last sample
+    bool confirmed;  // false: only expected (Expect), not heard since the restart
   };
   int drones_;
   std::chrono::milliseconds quiet_;
@@ -196,6 +214,20 @@ class BasicRolePin {
   std::vector<Handle> suspects_;   // refused since the holder's last sample
   std::vector<Handle> impostors_;  // refused, and the holder spoke after them
 };
+
+/// A DDS handle as two 64-bit words (for a log record) and back.
+inline std::pair<std::uint64_t, std::uint64_t> HandleWords(const eprosima::fastdds::dds::InstanceHandle_t& h) {
+  std::uint64_t a = 0, b = 0;
+  std::memcpy(&a, h.value, 8);
+  std::memcpy(&b, h.value + 8, 8);
+  return {a, b};
+}
+inline eprosima::fastdds::dds::InstanceHandle_t HandleFrom(std::uint64_t a, std::uint64_t b) {
+  eprosima::fastdds::dds::InstanceHandle_t h;
+  std::memcpy(h.value, &a, 8);
+  std::memcpy(h.value + 8, &b, 8);
+  return h;
+}
 
 /// The participant part of a handle (its GUID prefix) in hex, for logs.
 inline std::string ParticipantOf(const eprosima::fastdds::dds::InstanceHandle_t& h) {

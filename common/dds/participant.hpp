@@ -215,6 +215,11 @@ class PerDroneWriter {
     for (auto& w : writers_) all = w->WaitForAcks(timeout) && all;
     return all;
   }
+  /// Readers matched by drone `drone`'s writer (0 when out of range).
+  int matched(int drone) const {
+    if (drone < 1 || drone > static_cast<int>(writers_.size())) return 0;
+    return writers_[static_cast<std::size_t>(drone - 1)]->matched();
+  }
   /// Writer::Renew for every drone's writer.
   bool Renew() {
     bool all = true;

@@ -545,6 +545,24 @@ TEST(Participant, AliveFollowsDiscovery) {
   EXPECT_TRUE(WaitUntil(n, [&] { return !b.Alive(writer); }));
 }
 
+// After a restart the log's writers are expected: only their participants speak for their
+// drones; one confirmed by a sample stays, one not heard by the end of the grace is lost.
+TEST(Liveness, ExpectedWritersHoldTheirDronesUntilTheGraceEnds) {
+  auto same = [](int a, int b) { return a / 100 == b / 100; };
+  BasicLivenessTracker<int> t(2);
+  t.Expect(1, 101);
+  t.Expect(2, 202);
+  EXPECT_FALSE(t.SpeaksFor(1, 901, same));  // a peer present at the restart
+  EXPECT_TRUE(t.SpeaksFor(1, 102, same));
+  EXPECT_FALSE(t.heard_live(1));
+  EXPECT_FALSE(t.Saw(1, 101));  // agent 1 confirms
+  EXPECT_TRUE(t.heard_live(1));
+  EXPECT_EQ(t.MarkUnseenLost(), std::vector<int>{2});  // agent 2 died while we were down
+  EXPECT_TRUE(t.live(1));
+  EXPECT_FALSE(t.live(2));
+  EXPECT_TRUE(t.SpeaksFor(2, 301, same));  // its restarted agent may take it
+}
+
 TEST(Liveness, AfterARestartUnseenDronesAreLostOnceTheGraceEnds) {
   BasicLivenessTracker<int> t(4);
   t.Saw(1, 11);

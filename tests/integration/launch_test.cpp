@@ -547,6 +547,19 @@ TEST(Launch, AForgedGapForFutureSamplesSilencesNoWriter) {
   fs::remove_all(ip);
 }
 
+// --version on every executable: the project's version (CMakeLists.txt), exit 0.
+TEST(Launch, EveryExecutableSaysItsVersion) {
+  const std::string dir = TempDir("version");
+  fs::create_directories(dir);
+  for (const char* exe : {"vantage-launch", "vantage-coordinator", "vantage-simulator", "vantage-agent",
+                          "vantage-intruder"}) {
+    const std::string out = dir + "/" + exe + ".out";
+    EXPECT_EQ(Wait(Start({kBin + "/" + exe, "--version"}, out), std::chrono::seconds(10)), 0) << exe;
+    EXPECT_EQ(Slurp(out), std::string("vantage ") + VANTAGE_VERSION + "\n") << exe;
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Launch, BadScenarioIsRefusedBeforeAnythingStarts) {
   const std::string dir = TempDir("bad");
   const Proc p = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--set", "coverage.sigma_m=-0.1"},
