@@ -53,6 +53,10 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
   // poses go out; --resume takes the last one.
   std::optional<wal::Writer> log;
   bool resumed = false;
+  // As in the angle-aware simulator: each agent's state writer is known from start-up on (and
+  // logged, kAgentRecord, so a resumed simulator expects it), and only its participant may
+  // command the drone.
+  dds::LivenessTracker alive(n, 2 * participant.liveliness_lease());  // quiet: the lease
   if (!state_dir.empty()) {
     const int opened = OpenStateLog(state_dir, resume, mission, &log, &resumed, [&](wal::Decoder& d) {
       k = d.Get<std::int64_t>();
@@ -71,10 +75,17 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
         throw std::runtime_error("a tick record has the wrong size");
       for (std::size_t i = 0; i < m.size(); ++i) member[i] = m[i] != 0;
       heading = h;
-    });
+    }, &alive);
     if (opened != process::kExitOk) return opened;
     if (resumed) spdlog::info("resuming at tick {}, {} observations sent", k, next_obs);
   }
+  auto saw = [&](int id, const eprosima::fastdds::dds::InstanceHandle_t& publication, bool said_done) {
+    if (log && !alive.Knows(publication)) {
+      const auto [a, b] = dds::HandleWords(publication);
+      log->Append(kAgentRecord, wal::Encoder().Put(static_cast<std::int32_t>(id)).Put(a).Put(b));
+    }
+    alive.Saw(id, publication, said_done);
+  };
   auto checkpoint = [&]() {
     if (!log) return;
     std::vector<double> xyz;
@@ -89,14 +100,11 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
   std::set<int> ready;
   const auto startup_end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                               std::chrono::duration<double>(s.startup_timeout_s));
-  // As in the angle-aware simulator: each agent's state writer is known from start-up on, and
-  // only its participant may command the drone.
-  dds::LivenessTracker alive(n, 2 * participant.liveliness_lease());  // quiet: the lease
   while (!resumed && static_cast<int>(ready.size()) < n) {
     if (process::StopRequested()) return process::kExitStopped;
     dds::DrainAgentStates(state_reader, limits, drops, alive,
                         [&](const dds::AgentStateData& st, const auto& publication) {
-                          alive.Saw(st.drone_id, publication);
+                          saw(st.drone_id, publication, false);
                           if (st.status != dds::AgentStatus::kStarting) ready.insert(st.drone_id);
                         });
     if (Clock::now() > startup_end) {
@@ -140,7 +148,7 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
     if (process::StopRequested()) return process::kExitStopped;
     dds::DrainAgentStates(state_reader, limits, drops, alive,
                         [&](const dds::AgentStateData& st, const auto& publication) {
-                          alive.Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone);
+                          saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone);
                           if (st.status == dds::AgentStatus::kDone) done.insert(st.drone_id);
                           if (st.tick >= k) states[st.tick][st.drone_id] = st;
                         });

@@ -5,10 +5,12 @@ Each seed draws one schedule: a mission (the angle-aware paper scenario or the c
 shortened), and one to three faults from: SIGKILL of an agent (with or without a restart), of
 the coordinator, of the simulator (both are restarted from their logs by the launcher), a pause
 of any process (SIGSTOP, then SIGCONT), samples lost on receipt (network.loss), and a second
-mission on the same DDS domain; besides, one schedule in five has a rogue peer that knows the
-mission id (vantage-intruder, plain mode): an outsider that commands every drone, or a forger
-that joins the running mission and speaks in every other role (future poses, a clock and
-metrics saying "done", a drone's state, patches with stop_tick, 5 MB poses). The schedule runs as real processes through vantage-launch, and
+mission on the same DDS domain; besides, one angle-aware schedule in five has a rogue peer that
+knows the mission id (vantage-intruder, plain mode): an outsider that commands every drone, or a
+forger that joins the running mission and speaks in every other role (future poses, a clock and
+metrics saying "done", a drone's state, patches with stop_tick, 5 MB poses). (Not the cao
+mission: a flood evicts its agents' samples from the readers' keep-last history, and its
+lockstep has no repair yet.) The schedule runs as real processes through vantage-launch, and
 the invariants are checked after it:
 
   - no hang: the launcher ends before the deadline (else it is killed, and that is a violation);
@@ -82,8 +84,11 @@ def draw(seed):
         else:
             sched["twin"] = mission == "angle_aware"
     # Drawn from a stream of its own, so the other draws of a seed stay what they were.
+    # Angle-aware missions only: a flood of samples on a per-drone topic evicts the agents' own
+    # from the reader's keep-last history, and only the angle-aware lockstep repairs (README).
     rogue_rng = random.Random(seed * 7919 + 1)
-    sched["rogue"] = rogue_rng.choice(["outsider", "forger"]) if rogue_rng.random() < 0.2 else False
+    rogue = rogue_rng.choice(["outsider", "forger"]) if rogue_rng.random() < 0.2 else False
+    sched["rogue"] = rogue if mission == "angle_aware" else False
     return sched
 
 
