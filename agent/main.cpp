@@ -21,9 +21,9 @@ int main(int argc, char** argv) {
   process::SetupLogging("agent-" + std::to_string(opt.id));
   process::InstallStopHandler();
   try {
-    return process::RunNode<agent::AgentNode>(opt);
+    process::RunNode<agent::AgentNode>(opt);
   } catch (const std::exception& e) {
     spdlog::critical("{}", e.what());
-    return process::kExitFailure;
+    process::ExitNow(process::kExitFailure);
   }
 }

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <atomic>
+#include <cstdio>
 #include <chrono>
 #include <csignal>
 
@@ -15,6 +16,7 @@ namespace vantage::process {
 namespace {
 std::atomic<bool> g_stop{false};
 std::atomic<int> g_safe_exit{-1};  // >= 0 once MarkResultsSafe was called
+std::atomic<bool> g_no_goodbye{false};
 extern "C" void OnSignal(int) { g_stop.store(true); }
 extern "C" void OnAbort(int) {
   const int code = g_safe_exit.load();
@@ -53,6 +55,15 @@ void InstallStopHandler() {
 void MarkResultsSafe(int exit_code) {
   spdlog::default_logger()->flush();
   g_safe_exit.store(exit_code);
+}
+
+void LeaveWithoutGoodbye() { g_no_goodbye.store(true); }
+bool LeavingWithoutGoodbye() { return g_no_goodbye.load(); }
+
+void ExitNow(int code) {
+  if (auto logger = spdlog::default_logger()) logger->flush();
+  std::fflush(nullptr);
+  _exit(code);
 }
 
 void DieWithParent(int parent) {

@@ -26,14 +26,34 @@ bool StopRequested();
 /// the process exits with `exit_code` and says why on stderr instead of dying of SIGABRT.
 void MarkResultsSafe(int exit_code = kExitOk);
 
-/// Builds the node, runs it and, when the run succeeded, marks the results safe before the node
-/// (and with it the DDS participant) is torn down. Returns Run()'s exit code.
+/// Leaving the DDS domain without a goodbye. Fast DDS 2.9 can abort another process on the
+/// domain when a participant leaves cleanly: the peer's removal of it races the lease timer of
+/// the same proxy (`PDP.cpp:1140 check_remote_participant_liveliness: Assertion ... failed`;
+/// Debian builds with assertions on). It aborted coordinators at the end of 32-drone runs and,
+/// in the fault campaign, the coordinator of a second mission on the domain mid-run when the
+/// first mission ended. A participant that is dropped by lease expiry instead is removed by
+/// that very timer, on the timer's thread: no race. So vantage's processes, once enabled, keep
+/// their DDS participants until they exit with ExitNow (no "participant removed" announcement;
+/// peers drop them within the lease; their writers and readers are still deleted cleanly, so
+/// matching ends at once). Participant's destructor asks LeavingWithoutGoodbye().
+void LeaveWithoutGoodbye();
+bool LeavingWithoutGoodbye();
+/// Flushes the logs and stdio and ends the process with `code`, skipping static destructors
+/// (Fast DDS's factory would delete the kept participants, announcing their removal).
+[[noreturn]] void ExitNow(int code);
+
+/// Builds the node, runs it and, when the run succeeded, marks the results safe; then ends the
+/// process with Run()'s exit code, leaving the domain without a goodbye (see above).
 template <typename Node, typename Options>
-int RunNode(const Options& options) {
-  Node node(options);
-  const int rc = node.Run();
+[[noreturn]] void RunNode(const Options& options) {
+  LeaveWithoutGoodbye();
+  int rc = kExitFailure;
+  {
+    Node node(options);
+    rc = node.Run();
+  }
   if (rc == kExitOk) MarkResultsSafe(rc);
-  return rc;
+  ExitNow(rc);
 }
 
 /// The process dies with its parent: SIGKILL when the parent (the launcher) exits, whichever

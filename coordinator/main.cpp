@@ -21,9 +21,9 @@ int main(int argc, char** argv) {
   process::SetupLogging("coordinator");
   process::InstallStopHandler();
   try {
-    return process::RunNode<coordinator::CoordinatorNode>(opt);
+    process::RunNode<coordinator::CoordinatorNode>(opt);
   } catch (const std::exception& e) {
     spdlog::critical("{}", e.what());
-    return process::kExitFailure;
+    process::ExitNow(process::kExitFailure);
   }
 }

@@ -23,9 +23,9 @@ int main(int argc, char** argv) {
   process::SetupLogging("simulator");
   process::InstallStopHandler();
   try {
-    return process::RunNode<simulator::SimulatorNode>(opt);
+    process::RunNode<simulator::SimulatorNode>(opt);
   } catch (const std::exception& e) {
     spdlog::critical("{}", e.what());
-    return process::kExitFailure;
+    process::ExitNow(process::kExitFailure);
   }
 }

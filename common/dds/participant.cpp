@@ -16,6 +16,8 @@
 
 #include <stdexcept>
 
+#include "common/process.hpp"
+
 namespace vantage::dds {
 
 namespace fdds = eprosima::fastdds::dds;
@@ -321,6 +323,13 @@ std::uint32_t Participant::SampleBound(const std::string& type_name) const {
 
 Participant::~Participant() {
   if (participant_ == nullptr) return;
+  // Kept until the process ends (process::LeaveWithoutGoodbye): no removal announcement, which
+  // can abort a peer in Fast DDS 2.9. Its writers and readers are already deleted.
+  if (process::LeavingWithoutGoodbye()) {
+    participant_->set_listener(nullptr);
+    (void)discovery_.release();  // in case Fast DDS is inside a callback right now
+    return;
+  }
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }

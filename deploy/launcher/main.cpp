@@ -55,7 +55,9 @@ int main(int argc, char** argv) {
   }
   process::InstallStopHandler();
   try {
-    return launch::Launch(opt);
+    if (opt.in_process) return launch::Launch(opt);
+    process::LeaveWithoutGoodbye();  // common/process.hpp: a clean leave can abort a peer
+    process::ExitNow(launch::Launch(opt));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vantage-launch: %s\n", e.what());
     return process::kExitFailure;

@@ -432,6 +432,7 @@ class GapForger : public eprosima::fastdds::dds::DomainParticipantListener {
     Prefix p;
     std::memcpy(p.data(), info.info.m_guid.guidPrefix.value, 12);
     names_[p] = info.info.m_participantName.to_string();
+    departures_[names_[p]] = info.status;
     for (const auto& loc : info.info.default_locators.unicast) {
       if (loc.kind == LOCATOR_KIND_UDPv4) ports_[p].push_back(static_cast<std::uint16_t>(loc.port));
     }
@@ -444,6 +445,12 @@ class GapForger : public eprosima::fastdds::dds::DomainParticipantListener {
     std::memcpy(e.entity.data(), info.info.guid().entityId.value, 4);
     e.topic = info.info.topicName().to_string();
     writers_.push_back(e);
+  }
+  /// How each participant (by name) was last reported: discovered, removed (it said goodbye) or
+  /// dropped (its lease lapsed).
+  std::map<std::string, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS> departures() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return departures_;
   }
   /// Sends, to every participant named in `to`, a GAP declaring sequence numbers 1..10⁶ of every
   /// writer of `from` on `topics` irrelevant. Returns the number of datagrams sent.
@@ -487,12 +494,14 @@ class GapForger : public eprosima::fastdds::dds::DomainParticipantListener {
   std::map<Prefix, std::string> names_;
   std::map<Prefix, std::vector<std::uint16_t>> ports_;
   std::vector<Endpoint> writers_;
+  std::map<std::string, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS> departures_;
 };
 
 // A forged GAP for agent 2's future sequence numbers (1..10⁶) sent to the simulator and the
 // coordinator: Fast DDS then skips every later sample of those writers, repeats included, and
 // the lockstep stood still until the stall time-out. Now the repairs find no progress, agent 2
-// renews its writers (new GUIDs) and the run is the in-process one to the byte.
+// renews its writers (new GUIDs) and the run is the in-process one to the byte. The listener
+// also sees every process leave by its lease, none with a goodbye.
 TEST(Launch, AForgedGapForFutureSamplesSilencesNoWriter) {
   namespace fdds = eprosima::fastdds::dds;
   const std::string mp = TempDir("gap");
@@ -533,6 +542,25 @@ TEST(Launch, AForgedGapForFutureSamplesSilencesNoWriter) {
                                 {"vantage-simulator", "vantage-coordinator"});
   EXPECT_GT(sent, 0);
   const int rc = Wait(launch, std::chrono::seconds(120));
+  // Every process left without a goodbye (common/process.hpp: a clean leave can abort a peer in
+  // Fast DDS 2.9): each is dropped when its lease lapses, none is "removed".
+  using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+  const std::vector<std::string> ours = {"vantage-coordinator", "vantage-simulator", "vantage-agent-1",
+                                         "vantage-agent-2", "vantage-agent-3", "vantage-launch"};
+  const auto until = Clock::now() + std::chrono::seconds(10);
+  auto all_gone = [&] {
+    const auto d = forger.departures();
+    return std::all_of(ours.begin(), ours.end(), [&](const std::string& name) {
+      const auto it = d.find(name);
+      return it != d.end() && it->second != Status::DISCOVERED_PARTICIPANT && it->second != Status::CHANGED_QOS_PARTICIPANT;
+    });
+  };
+  while (!all_gone() && Clock::now() < until) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  for (const auto& name : ours) {
+    const auto d = forger.departures();
+    ASSERT_TRUE(d.count(name)) << name;
+    EXPECT_EQ(d.at(name), Status::DROPPED_PARTICIPANT) << name << " did not leave by its lease";
+  }
   factory->delete_participant(listener);
   ASSERT_EQ(rc, 0) << Slurp(mp + ".out");
   EXPECT_NE(Slurp(mp + "/logs/agent_2.log").find("renewed this agent's writers"), std::string::npos);
