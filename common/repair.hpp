@@ -18,8 +18,8 @@
 //
 // Renewal: a GAP forged for *future* sequence numbers (RTPS has no authentication of clear
 // submessages; Fast DDS 2.9.1 accepts them even on protected topics) makes a reader skip every
-// later sample of that writer, repeats included. So after every kRenewAfter repairs without
-// progress, the process renews the writers it repairs with (dds::Writer::Renew: a new GUID,
+// later sample of that writer, repeats included. So at the kRenewAfter-th repair without
+// progress (once a stretch), the process renews the writers it repairs with (dds::Writer::Renew: a new GUID,
 // sequence numbers from 1), and what it says again reaches the reader through the new writer.
 #pragma once
 
@@ -68,9 +68,10 @@ class RepairTimer {
     ++stretch_;
     return true;
   }
-  /// After Due(): true when this repair is the kRenewAfter-th (2k-th, …) without progress, so the
-  /// writers it goes through should be renewed first (see the header).
-  bool RenewDue() const { return stretch_ > 0 && stretch_ % kRenewAfter == 0; }
+  /// After Due(): true when this repair is the kRenewAfter-th without progress (once a stretch:
+  /// a new writer needs time to be discovered and matched, and renewing it again before that
+  /// only adds discovery traffic), so the writers it goes through should be renewed first.
+  bool RenewDue() const { return stretch_ == kRenewAfter; }
   /// Repairs so far.
   std::uint64_t count() const { return count_; }
 

@@ -166,9 +166,9 @@ TEST(RepairTimer, BacksOffFromTheFirstWaitToTheCapAndResetsOnProgress) {
   EXPECT_EQ(r.count(), 5u);
 }
 
-// Renewal is due at every kRenewAfter-th repair of one stretch without progress, and a
+// Renewal is due once a stretch without progress, at its kRenewAfter-th repair, and a
 // progress starts the count again.
-TEST(RepairTimer, RenewalIsDueEveryFourthRepairWithoutProgress) {
+TEST(RepairTimer, RenewalIsDueAtTheFourthRepairWithoutProgress) {
   using namespace std::chrono_literals;
   RepairTimer r(20ms, 20ms, 40ms);
   auto t = RepairTimer::Clock::now();
@@ -179,7 +179,7 @@ TEST(RepairTimer, RenewalIsDueEveryFourthRepairWithoutProgress) {
     ASSERT_TRUE(r.Due(t));
     if (r.RenewDue()) renew_at.push_back(i);
   }
-  EXPECT_EQ(renew_at, (std::vector<int>{4, 8}));
+  EXPECT_EQ(renew_at, (std::vector<int>{4}));
   r.Progress(t);
   EXPECT_FALSE(r.RenewDue());
   for (int i = 1; i <= 3; ++i) {
