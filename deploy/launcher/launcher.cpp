@@ -181,6 +181,24 @@ void WriteProcesses(const std::string& dir, const std::vector<Child>& children) 
   io::WriteFileAtomic(dir + "/processes.json", all.dump(2) + "\n");
 }
 
+int ClearEarlierRun(const std::string& dir) {
+  std::error_code ec;
+  // Only a directory that a run wrote (its summary or its process list) is cleared.
+  if (!fs::exists(dir + "/processes.json", ec) && !fs::exists(dir + "/summary.json", ec)) return 0;
+  int removed = 0;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    const std::string ext = e.path().extension().string();
+    const bool ours = name == "logs" || name == "state" || name == "scenario.yaml" || ext == ".csv" ||
+                      ext == ".json" || ext == ".npy" || ext == ".png" || ext == ".pdf" || ext == ".svg";
+    if (!ours) continue;
+    const auto n = fs::remove_all(e.path(), ec);
+    if (ec) return -1;
+    removed += static_cast<int>(n);
+  }
+  return ec ? -1 : removed;
+}
+
 std::string DefaultOutDir(const std::string& name) {
   char stamp[32];
   const std::time_t now = std::time(nullptr);
@@ -363,6 +381,14 @@ int Launch(const LaunchOptions& options) {
   }
   const std::string dir = options.out_dir.empty() ? DefaultOutDir(s.name) : options.out_dir;
   std::error_code ec;
+  // An --out of an earlier run: what vantage wrote there goes first, so no file of that run
+  // (a psi snapshot, an agent's log, a plot) is left beside this one's.
+  if (const int removed = ClearEarlierRun(dir); removed > 0) {
+    Say("%s held an earlier run: removed its %s files first", dir, std::to_string(removed));
+  } else if (removed < 0) {
+    Say("cannot clear the earlier run in %s", dir);
+    return process::kExitBadInput;
+  }
   fs::create_directories(dir + "/logs", ec);
   if (ec) {
     Say("cannot create the run directory %s: %s", dir, ec.message());

@@ -588,6 +588,30 @@ TEST(Launch, EveryExecutableSaysItsVersion) {
   fs::remove_all(dir);
 }
 
+// Reusing --out: what the earlier run wrote is removed first (said so), so no psi snapshot,
+// log or plot of it is left beside the new run's; a file of the user's stays.
+TEST(Launch, ReusingOutLeavesNoFileOfTheEarlierRun) {
+  const std::string dir = TempDir("reuse");
+  ASSERT_EQ(Wait(Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--in-process", "--no-plots"}, dir + ".out1"),
+                 std::chrono::seconds(60)),
+            0);
+  std::set<std::string> first;
+  for (const auto& e : fs::directory_iterator(dir)) first.insert(e.path().filename().string());
+  ASSERT_TRUE(first.count("psi_00004000.npy")) << "the 200 s run snapshots tick 4000";
+  { std::ofstream(dir + "/my_notes.txt") << "keep me\n"; }
+  ASSERT_EQ(Wait(Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--in-process", "--no-plots", "--set",
+                        "time.duration_s=5"},
+                       dir + ".out2"),
+                 std::chrono::seconds(60)),
+            0);
+  EXPECT_NE(Slurp(dir + ".out2").find("held an earlier run: removed its"), std::string::npos) << Slurp(dir + ".out2");
+  EXPECT_FALSE(fs::exists(dir + "/psi_00004000.npy"));  // tick 4000 is past the 5 s run's end
+  EXPECT_TRUE(fs::exists(dir + "/psi_00000000.npy"));
+  EXPECT_EQ(Slurp(dir + "/my_notes.txt"), "keep me\n");
+  EXPECT_EQ(Column(Slurp(dir + "/metrics.csv"), "tick").size(), 100u);  // ticks 0..99: 5 s of 0.05 s ticks
+  fs::remove_all(dir);
+}
+
 TEST(Launch, BadScenarioIsRefusedBeforeAnythingStarts) {
   const std::string dir = TempDir("bad");
   const Proc p = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--set", "coverage.sigma_m=-0.1"},
