@@ -31,7 +31,7 @@ namespace {
 constexpr std::uint8_t kWalStart = 2;    // wall-clock time of tick 0
 constexpr std::uint8_t kWalTick = 3;     // k, n, per drone: has state, p, diagnostics
 constexpr std::uint8_t kWalFault = 4;    // a fault record (JSON)
-constexpr std::uint8_t kWalAgent = 5;    // drone N's agent_state writer (int32 N, 16-byte handle), first seen
+constexpr std::uint8_t kWalAgent = 5;    // drone N's agent_state writer, first seen (dds::SawAgent)
 constexpr std::uint8_t kWalSnapshot = 9; // coordinator.snap: the whole state (see write_snapshot)
 }  // namespace
 
@@ -469,10 +469,7 @@ int CoordinatorNode::Run() {
       } else if (rec.type == kWalFault) {
         faults.push_back(nlohmann::json::parse(d.GetString()));
       } else if (rec.type == kWalAgent) {  // expected again, so a peer present now is not taken for it
-        const int drone = d.Get<std::int32_t>();
-        const auto a = d.Get<std::uint64_t>();
-        const auto b = d.Get<std::uint64_t>();
-        alive.Expect(drone, dds::HandleFrom(a, b));
+        dds::ExpectAgent(d, alive);
       } else if (rec.type == kWalTick) {
         const auto k = d.Get<std::int64_t>();
         if (k < from) continue;  // in the snapshot already
@@ -545,12 +542,9 @@ int CoordinatorNode::Run() {
     }
     dds::DrainAgentStates(state_reader, limits, drops, alive,
                         [&](const dds::AgentStateData& st, const auto& publication) {
-                          if (log && !alive.Knows(publication)) {  // into the log (kWalAgent)
-                            const auto [a, b] = dds::HandleWords(publication);
-                            log->Append(kWalAgent,
-                                        wal::Encoder().Put(static_cast<std::int32_t>(st.drone_id)).Put(a).Put(b));
-                          }
-                          if (alive.Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone)) {
+                          // A writer not seen before goes into the log (kWalAgent) first.
+                          if (dds::SawAgent(log, kWalAgent, alive, st.drone_id, publication,
+                                            st.status == dds::AgentStatus::kDone)) {
                             spdlog::info("agent {} is back (tick {}): waiting for the simulator to take it", st.drone_id,
                                          next);
                             live_agents = alive.live_count();

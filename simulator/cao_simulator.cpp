@@ -80,11 +80,7 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
     if (resumed) spdlog::info("resuming at tick {}, {} observations sent", k, next_obs);
   }
   auto saw = [&](int id, const eprosima::fastdds::dds::InstanceHandle_t& publication, bool said_done) {
-    if (log && !alive.Knows(publication)) {
-      const auto [a, b] = dds::HandleWords(publication);
-      log->Append(kAgentRecord, wal::Encoder().Put(static_cast<std::int32_t>(id)).Put(a).Put(b));
-    }
-    alive.Saw(id, publication, said_done);
+    dds::SawAgent(log, kAgentRecord, alive, id, publication, said_done);
   };
   auto checkpoint = [&]() {
     if (!log) return;
@@ -196,23 +192,9 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
     auto waited_for = [&](int id) { return member[id] && !done.count(id) && !lost.count(id); };
     int flying = 0;
     for (int i = 1; i <= n; ++i) flying += waited_for(i);
-    dds::DrainValidFrom(cmd_reader, limits, drops, dds::topic::kVelocityCmd,
-                        [&](const dds::CommandData& d, const auto& publication) {
-                          if (!alive.SpeaksFor(d.drone_id, publication, dds::SameParticipant)) {
-                            drops.Drop(dds::topic::kVelocityCmd, "command for drone " + std::to_string(d.drone_id) +
-                                                                     " from a participant that is not its agent's");
-                            return;
-                          }
-                          // As in the angle-aware simulator: only the tick whose poses are out.
-                          if (d.tick == k) {
-                            cmds[d.tick][d.drone_id] = core::Vec3(d.u.x(), d.u.y(), d.uz);
-                          } else if (d.tick > k) {
-                            drops.Drop(dds::topic::kVelocityCmd,
-                                       "command for tick " + std::to_string(d.tick) + " of drone " +
-                                           std::to_string(d.drone_id) + " while the lockstep is at tick " +
-                                           std::to_string(k));
-                          }
-                        });
+    dds::DrainCommands(cmd_reader, limits, drops, alive, k, [&](const dds::CommandData& d) {
+      cmds[d.tick][d.drone_id] = core::Vec3(d.u.x(), d.u.y(), d.uz);  // as in the angle-aware simulator
+    });
     auto st = states.find(k);
     int have_states = 0;
     bool arrived = true;

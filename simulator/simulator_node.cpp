@@ -104,11 +104,7 @@ int SimulatorNode::Run() {
   }
   // Takes a state of drone `id` from `publication`; a writer not seen before goes into the log.
   auto saw = [&](int id, const eprosima::fastdds::dds::InstanceHandle_t& publication, bool done) {
-    if (log && !alive.Knows(publication)) {
-      const auto [a, b] = dds::HandleWords(publication);
-      log->Append(kAgentRecord, wal::Encoder().Put(static_cast<std::int32_t>(id)).Put(a).Put(b));
-    }
-    return alive.Saw(id, publication, done);
+    return dds::SawAgent(log, kAgentRecord, alive, id, publication, done);
   };
   auto checkpoint = [&](std::int64_t tick) {
     if (!log) return;
@@ -210,25 +206,8 @@ int SimulatorNode::Run() {
       publish_clock(k, dds::RunState::kAborted);
       return process::kExitStopped;
     }
-    dds::DrainValidFrom(cmd_reader, limits, drops, dds::topic::kVelocityCmd, [&](const dds::CommandData& c,
-                                                                                 const auto& publication) {
-      // A drone's command comes from the participant of its agent (the one whose agent_state
-      // the tracker knows): in plain mode anyone may write in drone N's partition.
-      if (!alive.SpeaksFor(c.drone_id, publication, dds::SameParticipant)) {
-        drops.Drop(dds::topic::kVelocityCmd, "command for drone " + std::to_string(c.drone_id) +
-                                                 " from a participant that is not its agent's");
-        return;
-      }
-      // Only the tick whose poses are out can have a command: an agent computes it from them.
-      // Older: a repeat of a stepped tick. Newer: a peer that is not ours, pre-filling ticks.
-      if (c.tick == k) {
-        commands[c.tick][c.drone_id] = c.u;
-      } else if (c.tick > k) {
-        drops.Drop(dds::topic::kVelocityCmd, "command for tick " + std::to_string(c.tick) + " of drone " +
-                                                 std::to_string(c.drone_id) + " while the lockstep is at tick " +
-                                                 std::to_string(k));
-      }
-    });
+    dds::DrainCommands(cmd_reader, limits, drops, alive, k,
+                       [&](const dds::CommandData& c) { commands[c.tick][c.drone_id] = c.u; });
     // Completion mode: the agents end the mission at tick k by reporting done instead of a command.
     dds::DrainAgentStates(state_reader, limits, drops, alive,
                         [&](const dds::AgentStateData& st, const auto& publication) {

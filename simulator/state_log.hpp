@@ -19,9 +19,8 @@
 namespace vantage::simulator {
 
 inline constexpr std::uint8_t kTickRecord = 2;
-/// Drone N's agent_state writer (int32 N, then its 16-byte DDS handle), logged when first seen:
-/// a resumed simulator expects it (LivenessTracker::Expect), so a peer present at the restart
-/// is not taken for the agent.
+/// Drone N's agent_state writer, logged when first seen (dds::SawAgent): a resumed simulator
+/// expects it (dds::ExpectAgent), so a peer present at the restart is not taken for the agent.
 inline constexpr std::uint8_t kAgentRecord = 3;
 
 /// Opens STATE_DIR/simulator.wal for `mission` — with `resume`, the log a killed simulator
@@ -47,10 +46,7 @@ int OpenStateLog(const std::string& state_dir, bool resume, const dds::MissionIn
     for (const wal::Record& rec : r.records) {
       if (rec.type == kAgentRecord && agents != nullptr) {
         wal::Decoder d(rec.payload);
-        const int drone = d.Get<std::int32_t>();
-        const auto a = d.Get<std::uint64_t>();
-        const auto b = d.Get<std::uint64_t>();
-        agents->Expect(drone, dds::HandleFrom(a, b));
+        dds::ExpectAgent(d, *agents);
         continue;
       }
       if (rec.type != kTickRecord) continue;

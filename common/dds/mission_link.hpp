@@ -11,6 +11,7 @@
 #include "common/dds/participant.hpp"
 #include "common/dds/qos.hpp"
 #include "common/scenario.hpp"
+#include "common/wal.hpp"
 #include "vantagePubSubTypes.h"
 
 namespace vantage::dds {
@@ -105,6 +106,50 @@ void DrainAgentStates(Reader<msg::AgentStatePubSubType>& reader, const Limits& l
       return;
     }
     fn(st, publication);
+  });
+}
+
+/// Takes a state of drone `id` from `publication` into `alive` (LivenessTracker::Saw, whose
+/// result it returns); a writer not seen before is first logged as a record of type `type`
+/// (int32 drone, then the 16-byte handle), so that a resumed process can ExpectAgent it.
+inline bool SawAgent(std::optional<wal::Writer>& log, std::uint8_t type, LivenessTracker& alive, int id,
+                     const eprosima::fastdds::dds::InstanceHandle_t& publication, bool done) {
+  if (log && !alive.Knows(publication)) {
+    const auto [a, b] = HandleWords(publication);
+    log->Append(type, wal::Encoder().Put(static_cast<std::int32_t>(id)).Put(a).Put(b));
+  }
+  return alive.Saw(id, publication, done);
+}
+
+/// Replays a record written by SawAgent: `alive` expects that writer (LivenessTracker::Expect).
+inline void ExpectAgent(wal::Decoder& d, LivenessTracker& alive) {
+  const int drone = d.Get<std::int32_t>();
+  const auto a = d.Get<std::uint64_t>();
+  const auto b = d.Get<std::uint64_t>();
+  alive.Expect(drone, HandleFrom(a, b));
+}
+
+/// DrainValidFrom for a simulator's `velocity_cmd` at lockstep tick `k`: a drone's command counts
+/// only from its agent's participant (LivenessTracker::SpeaksFor: in plain mode anyone may write
+/// in drone N's partition) and only for tick k, whose poses are out (an agent computes it from
+/// them; older: a repeat of a stepped tick, ignored; newer: a peer pre-filling ticks, dropped).
+/// fn(command) for each that counts.
+template <typename Fn>
+void DrainCommands(Reader<msg::VelocityCmdPubSubType>& reader, const Limits& limits, DropCounter& drops,
+                   const LivenessTracker& alive, std::int64_t k, Fn&& fn) {
+  DrainValidFrom(reader, limits, drops, topic::kVelocityCmd, [&](const CommandData& c, const auto& publication) {
+    if (!alive.SpeaksFor(c.drone_id, publication, SameParticipant)) {
+      drops.Drop(topic::kVelocityCmd,
+                 "command for drone " + std::to_string(c.drone_id) + " from a participant that is not its agent's");
+      return;
+    }
+    if (c.tick == k) {
+      fn(c);
+    } else if (c.tick > k) {
+      drops.Drop(topic::kVelocityCmd, "command for tick " + std::to_string(c.tick) + " of drone " +
+                                          std::to_string(c.drone_id) + " while the lockstep is at tick " +
+                                          std::to_string(k));
+    }
   });
 }
 
