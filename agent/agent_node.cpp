@@ -89,7 +89,8 @@ int AgentNode::Run() {
   msg::AgentState last_state = dds::ToMsg(state);
   std::optional<msg::AgentState> previous_state;
   std::optional<msg::VelocityCmd> last_cmd;
-  lockstep::RepairTimer repair;
+  lockstep::RepairTimer repair(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
+                              participant.liveliness_lease());  // heard within the quiet (repair.hpp)
   state_writer.Write(last_state);
   spdlog::info("mission '{}': drone {} of {} ready at ({}, {})", s.name, id, n, state.p.x(), state.p.y());
 

@@ -8,7 +8,9 @@
 // is byte-identical to one without.
 //
 // When: after a first wait without progress, then after 2×, 4×, … up to `max` between repairs,
-// until progress resets it; the stall time-out still ends a run that repairs cannot save. The
+// until progress resets it (the nodes pass their writers' liveliness lease, half the participant
+// lease: a process waiting for someone else is still heard within the quiet that keeps a false
+// liveliness lapse from dropping it, dds/liveness.hpp); the stall time-out still ends a run that repairs cannot save. The
 // first wait follows the pace of the run: 8× its pace, the time between progress as a running
 // minimum that may grow by 10 % a tick (so ticks slowed by a repair do not raise it, while a run
 // that is slow throughout is followed within tens of ticks), within [min_first, max_first] —

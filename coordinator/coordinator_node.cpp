@@ -529,7 +529,8 @@ int CoordinatorNode::Run() {
   const auto stall = std::chrono::duration<double>(s.stall_timeout_s);
   const auto checkpoint_period = std::chrono::duration<double>(s.checkpoint_period_s);
   auto last_snapshot = Clock::now();
-  lockstep::RepairTimer repair;
+  lockstep::RepairTimer repair(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
+                              participant.liveliness_lease());  // heard within the quiet (repair.hpp)
   auto renew_if_stuck = [&] {  // after Due(): a forged GAP may have silenced a writer (repair.hpp)
     if (repair.RenewDue() && patch_writer.Renew() && terms_writer.Renew()) {
       spdlog::warn("tick {}: {} repairs without progress: renewed the coordinator's writers", next, repair.count());

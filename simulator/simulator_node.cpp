@@ -194,7 +194,8 @@ int SimulatorNode::Run() {
   // An agent whose liveliness lapses (killed) is dropped from the lockstep: its drone hovers
   // (`alive`, above).
   auto last_progress = Clock::now();
-  lockstep::RepairTimer repair;
+  lockstep::RepairTimer repair(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
+                              participant.liveliness_lease());  // heard within the quiet (repair.hpp)
   auto renew_if_stuck = [&] {  // after Due(): a forged GAP may have silenced a writer (repair.hpp)
     if (repair.RenewDue() && pose_writer.Renew() && clock_writer.Renew()) {
       spdlog::warn("tick {}: {} repairs without progress: renewed the simulator's writers", k, repair.count());

@@ -8,6 +8,14 @@
 // publication, so its first sample makes the drone live again (`Saw` says so); a writer whose
 // liveliness returns after a lapse (a false loss under load) does too.
 //
+// A lapse alone does not make a drone lost: a writer heard within `quiet` (the participant
+// lease in the nodes) still holds it, and the drone is lost only once it has also been silent
+// that long. Liveliness leases are short (1 s) and lapse falsely when cores are busy, while an
+// agent that is alive speaks at least every repair period (at most half the quiet, repair.hpp)
+// even while the lockstep waits for someone else; so a false lapse no longer drops a live agent
+// from the lockstep (which changed the run), and a killed one is lost within quiet of its last
+// sample.
+//
 // Being live is not being in the lockstep: the simulator decides, per tick, whose command it
 // waits for (`Pose::member`), and the other processes follow it (see agent_node.cpp).
 #pragma once
@@ -40,13 +48,13 @@ class BasicLivenessTracker {
   /// `quiet`: how long an agent heard from still holds its drone although its writer lapsed (a
   /// false loss under load: it is still speaking); the participant lease in the nodes.
   explicit BasicLivenessTracker(int drones, std::chrono::milliseconds quiet = std::chrono::milliseconds(0))
-      : drones_(drones), quiet_(quiet) {}
+      : drones_(drones), quiet_(quiet), reported_live_(static_cast<std::size_t>(drones) + 1, 1) {}
 
   /// A sample of drone `id` came from `publication`; `done`: it said its mission is over, so
   /// its writer going away later is a clean exit, not a loss. True if this made a lost drone
   /// live again.
   bool Saw(int id, const Handle& publication, bool done = false, Time now = std::chrono::steady_clock::now()) {
-    const bool was = live(id);
+    const bool was = id >= 1 && id <= drones_ ? reported_live_[static_cast<std::size_t>(id)] != 0 : live(id, now);
     auto it = std::find_if(writers_.begin(), writers_.end(),
                            [&](const Writer& w) { return w.handle == publication; });
     if (it == writers_.end()) {
@@ -57,7 +65,9 @@ class BasicLivenessTracker {
       it->heard = now;
       it->confirmed = true;
     }
-    return !was && live(id);
+    const bool is = live(id, now);
+    if (is && id >= 1 && id <= drones_) reported_live_[static_cast<std::size_t>(id)] = 1;
+    return !was && is;
   }
 
   /// Whether `publication` was seen (or expected) already.
@@ -73,19 +83,17 @@ class BasicLivenessTracker {
   }
 
   /// Applies the reader's liveliness events (with `.publication` and `.alive`); returns the
-  /// drones that they made lost.
+  /// drones lost since the last call: by these events, or by a lapse whose quiet has run out
+  /// since (so call it often, also with no events).
   template <typename Event>
-  std::vector<int> Apply(const std::vector<Event>& events) {
-    std::vector<int> lost;
+  std::vector<int> Apply(const std::vector<Event>& events, Time now = std::chrono::steady_clock::now()) {
     for (const Event& e : events) {
       for (Writer& w : writers_) {
         if (!(w.handle == e.publication) || w.done) continue;
-        const bool was = live(w.drone);
         w.lapsed = !e.alive;
-        if (was && !live(w.drone)) lost.push_back(w.drone);
       }
     }
-    return lost;
+    return Transitions(now);
   }
 
   /// After a restart the tracker starts with no history: a drone whose agent died before it
@@ -93,21 +101,18 @@ class BasicLivenessTracker {
   /// agent to be discovered, this marks the drones never seen as lost; returns them.
   /// Expected writers (Expect) not heard by then are taken as lapsed, too.
   std::vector<int> MarkUnseenLost() {
-    std::vector<bool> was(static_cast<std::size_t>(drones_) + 1);
-    for (int i = 1; i <= drones_; ++i) was[static_cast<std::size_t>(i)] = live(i);
     unseen_lost_ = true;
     for (Writer& w : writers_) w.lapsed = w.lapsed || !w.confirmed;
-    std::vector<int> lost;
-    for (int i = 1; i <= drones_; ++i)
-      if (was[static_cast<std::size_t>(i)] && !live(i)) lost.push_back(i);
-    return lost;
+    return Transitions(std::chrono::steady_clock::now());
   }
 
-  bool live(int id) const {
+  /// Live: a writer of the drone has not lapsed, or lapsed but was heard within `quiet`
+  /// (an expected writer not confirmed by a sample has no such grace).
+  bool live(int id, Time now = std::chrono::steady_clock::now()) const {
     bool known = false;
     for (const Writer& w : writers_) {
       if (w.drone != id) continue;
-      if (!w.lapsed) return true;
+      if (!w.lapsed || (w.confirmed && now - w.heard < quiet_)) return true;
       known = true;
     }
     return !known && !unseen_lost_;
@@ -143,6 +148,18 @@ class BasicLivenessTracker {
   }
 
  private:
+  // The drones that were live when last told and are not now (and the reported state updated).
+  std::vector<int> Transitions(Time now) {
+    std::vector<int> lost;
+    for (int i = 1; i <= drones_; ++i) {
+      const bool is = live(i, now);
+      char& was = reported_live_[static_cast<std::size_t>(i)];
+      if (was && !is) lost.push_back(i);
+      was = is ? 1 : 0;
+    }
+    return lost;
+  }
+
   struct Writer {
     Handle handle;
     int drone;
@@ -154,6 +171,7 @@ class BasicLivenessTracker {
   int drones_;
   std::chrono::milliseconds quiet_;
   bool unseen_lost_ = false;
+  std::vector<char> reported_live_;  // per drone (1-based): live when Apply / MarkUnseenLost last told
   std::vector<Writer> writers_;
 };
 

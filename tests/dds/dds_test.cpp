@@ -524,6 +524,37 @@ TEST(Liveness, AFalseLossHandsNothingOver) {
   EXPECT_TRUE(t.SpeaksFor(1, 901, same, t0 + std::chrono::milliseconds(2500)));  // silent since: gone
 }
 
+// A lapse alone loses no drone: the writer heard within `quiet` holds it (a false lapse under
+// load, while the lockstep waits for someone else and the agent repeats itself every repair
+// period); silent for `quiet` as well, it is lost — reported once, by the next Apply, events
+// or not.
+TEST(Liveness, ALapsedWriterHeardWithinTheQuietStaysLive) {
+  struct Event {
+    int publication;
+    bool alive;
+  };
+  using T = BasicLivenessTracker<int>::Time;
+  const T t0{};
+  auto at = [&](int ms) { return t0 + std::chrono::milliseconds(ms); };
+  BasicLivenessTracker<int> t(2, std::chrono::milliseconds(2000));
+  t.Saw(1, 101, false, at(0));
+  t.Saw(2, 202, false, at(0));
+  EXPECT_TRUE(t.Apply(std::vector<Event>{{101, false}}, at(1000)).empty());  // lapsed, falsely
+  EXPECT_TRUE(t.live(1, at(1500)));
+  EXPECT_FALSE(t.Saw(1, 101, false, at(1800)));  // a repeat: still its, never reported lost
+  EXPECT_TRUE(t.Apply(std::vector<Event>{}, at(3700)).empty());
+  EXPECT_TRUE(t.live(1, at(3700)));
+  EXPECT_EQ(t.Apply(std::vector<Event>{}, at(3800)), std::vector<int>{1});  // 2 s silent: lost
+  EXPECT_TRUE(t.Apply(std::vector<Event>{}, at(3900)).empty());             // reported once
+  EXPECT_FALSE(t.live(1, at(3900)));
+  EXPECT_TRUE(t.Saw(1, 101, false, at(4000)));  // it spoke again: back
+  EXPECT_TRUE(t.live(2, at(9000)));             // never lapsed: live however long it is silent
+  // An expected writer (after a restart) has no quiet: not heard by the grace's end, it is lost.
+  BasicLivenessTracker<int> r(1, std::chrono::milliseconds(2000));
+  r.Expect(1, 101);
+  EXPECT_EQ(r.MarkUnseenLost(), std::vector<int>{1});
+}
+
 // On real participants: a participant that left is no longer alive; one that is there is.
 TEST(Participant, AliveFollowsDiscovery) {
   Participant b(TestDomain(), "test-reader");
