@@ -26,16 +26,23 @@ core::HeightMap CaoTerrain(const config::Scenario& s) {
   const config::CaoSetup& c = s.cao;
   if (!c.terrain_file.empty()) {
     return terrain_io::LoadTerrainFile(c.terrain_file, c.pgm_metres_per_unit, c.terrain.cell_m, c.terrain.x.lo,
-                                       c.terrain.y.lo);
+                                       c.terrain.y.lo)
+        .WithModel(c.terrain.surface);
   }
   return core::GenerateTerrain(c.terrain);
+}
+
+core::VisibilityMethod VisibilityFor(const config::CaoSetup& c, std::int64_t cells) {
+  if (c.visibility) return *c.visibility;
+  return cells <= config::kExactVisibilityCells ? core::VisibilityMethod::kExact
+                                                              : core::VisibilityMethod::kSweep;
 }
 
 void CheckStarts(const config::Scenario& s, const core::HeightMap& truth) {
   const config::CaoSetup& c = s.cao;
   for (std::size_t i = 0; i < c.starts.size(); ++i) {  // the start must be clear of the true terrain
     const core::Vec3& p = c.starts[i];
-    const double h = truth.HeightAt(p.x(), p.y());
+    const double h = truth.SurfaceAt(p.x(), p.y());
     if (!std::isfinite(h) || p.z() < h + c.constraints.d) {
       throw std::invalid_argument(s.source + ": robots.start[" + std::to_string(i) + "]: [" + std::to_string(p.x()) +
                                   ", " + std::to_string(p.y()) + ", " + std::to_string(p.z()) +
@@ -45,22 +52,26 @@ void CheckStarts(const config::Scenario& s, const core::HeightMap& truth) {
   }
 }
 
-CaoCoordinator::CaoCoordinator(const config::Scenario& s, const core::Grid2D& grid, const std::string& out_dir,
+CaoCoordinator::CaoCoordinator(const config::Scenario& s, const core::HeightMap& truth, const std::string& out_dir,
                                double ceiling)
     : s_(s),
-      grid_(grid),
+      grid_(truth.grid()),
       dir_(out_dir),
       ceiling_(ceiling),
-      known_(grid),
+      known_(truth.grid(), s.cao.terrain.surface),
       rng_(s.cao.optimizer.seed * 7919 + 17),
       noise_rng_(s.cao.optimizer.seed * 104729 + 3),
-      owner_(static_cast<std::size_t>(grid.size()), 0.0),
+      owner_(static_cast<std::size_t>(truth.grid().size()), 0.0),
       owner_d2_(owner_.size(), 0.0),
       mask_(owner_.size(), 0) {
   const config::CaoSetup& c = s.cao;
+  const core::Grid2D& grid = truth.grid();
   cons_ = c.constraints;
   cons_.x = grid.x();
   cons_.y = grid.y();
+  // cost.K, or derived from the terrain (the planner's prior: extent and relief, as the paper's
+  // ħ_max; the map itself is still built from reports only).
+  K_ = c.K > 0 ? c.K : core::DefaultK(truth, cons_, static_cast<int>(c.starts.size()));
   core::OptimizerParams op = c.optimizer;
   op.area_x = grid.x();
   op.area_y = grid.y();
@@ -98,7 +109,7 @@ std::optional<core::Configuration> CaoCoordinator::Iterate(const core::Configura
   for (int cell = 0; cell < grid_.size(); ++cell)
     if (mask_[cell]) visible_.push_back(cell);
   const config::CaoSetup& c = s_.cao;
-  const core::MeasuredCost cost = core::ComputeMeasuredCost(known_, visible_, X, c.K);
+  const core::MeasuredCost cost = core::ComputeMeasuredCost(known_, visible_, X, K_);
   const double measured = cost.J + (c.noise_std > 0 ? c.noise_std * noise_(noise_rng_) : 0.0);
   const double coverage = 100.0 * static_cast<double>(visible_.size()) / grid_.size();
   if (k_ == 0) initial_coverage_ = coverage;
@@ -146,6 +157,10 @@ void CaoCoordinator::Finish(const nlohmann::json& extra) {
                   {"initial_coverage_percent", initial_coverage_},
                   {"final_coverage_percent", final_coverage_},
                   {"ceiling_percent", 100.0 * ceiling_},
+                  {"surface", s_.cao.terrain.surface == core::SurfaceModel::kColumns ? "columns" : "triangles"},
+                  {"visibility", VisibilityFor(s_.cao, grid_.size()) == core::VisibilityMethod::kExact ? "exact" : "sweep"},
+                  {"K", K_},
+                  {"K_derived", !(s_.cao.K > 0)},
                   {"final_coverage_of_ceiling_percent", ceiling_ > 0 ? final_coverage_ / ceiling_ : 0.0},
                   {"final_J", last_j_},
                   {"constraint_violations", violations_},
@@ -169,8 +184,9 @@ CaoRunResult RunCaoInProcess(const config::Scenario& s, const std::string& out_d
   cons.x = g.x();
   cons.y = g.y();
   const int M = static_cast<int>(c.starts.size());
+  const core::VisibilityMethod visibility = VisibilityFor(c, truth.grid().size());
   const double ceiling = core::VisibilityCeiling(truth, cons.z_max, cons.d, c.range_m, c.ceiling_stride);
-  CaoCoordinator coordinator(s, g, out_dir, ceiling);
+  CaoCoordinator coordinator(s, truth, out_dir, ceiling);
   WriteTerrainNpy(out_dir + "/terrain.npy", truth);
 
   core::Configuration X = c.starts;
@@ -181,7 +197,7 @@ CaoRunResult RunCaoInProcess(const config::Scenario& s, const std::string& out_d
     // The simulator's share: each robot's sensor reports what it sees from where it is.
     const auto t0 = Clock::now();
     for (int r = 0; r < M; ++r) {
-      core::VisibleCells(truth, X[r], c.range_m, &reports[r].cells);
+      core::VisibleCells(truth, X[r], c.range_m, &reports[r].cells, visibility);
       reports[r].heights.resize(reports[r].cells.size());
       for (std::size_t j = 0; j < reports[r].cells.size(); ++j) reports[r].heights[j] = truth.AtIndex(reports[r].cells[j]);
     }

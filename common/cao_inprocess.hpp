@@ -29,6 +29,9 @@ namespace vantage::mission {
 /// std::invalid_argument for a malformed file.
 core::HeightMap CaoTerrain(const config::Scenario& s);
 
+/// How the sensors decide line of sight: sensor.visibility, or by the terrain's size (auto).
+core::VisibilityMethod VisibilityFor(const config::CaoSetup& c, std::int64_t cells);
+
 /// Refuses (std::invalid_argument, naming the scenario key) a start within d of the true terrain.
 void CheckStarts(const config::Scenario& s, const core::HeightMap& truth);
 
@@ -45,7 +48,10 @@ class CaoCoordinator {
     std::vector<double> heights;
   };
   /// `ceiling`: the share of the terrain visible from some feasible position (for the record).
-  CaoCoordinator(const config::Scenario& s, const core::Grid2D& grid, const std::string& out_dir, double ceiling);
+  /// `truth`: its grid, and its extent and relief for the default K (cost.K unset).
+  CaoCoordinator(const config::Scenario& s, const core::HeightMap& truth, const std::string& out_dir, double ceiling);
+  /// The K of (3.11) in use: cost.K, or DefaultK.
+  double K() const { return K_; }
   /// Iteration k: the robots are at X and reported `reports` (one per robot); `violations` is
   /// the running count from the flight. Records row k; returns X_{k+1}, or nullopt after the
   /// last iteration.
@@ -69,6 +75,7 @@ class CaoCoordinator {
   core::Grid2D grid_;
   std::string dir_;
   double ceiling_;
+  double K_ = 0.0;
   core::CaoConstraints cons_;
   core::KnownTerrain known_;
   std::unique_ptr<core::CostOptimizer> optimizer_;

@@ -350,10 +350,17 @@ Scenario BuildCao(Reader& r, Scenario s) {
   s.domain_id = r.Int("dds.domain", 42, 0, 232);
   CaoSetup& c = s.cao;
   core::TerrainSpec& t = c.terrain;
-  const std::string kind = r.String("terrain.kind", "flat_boxes", {"flat_boxes", "uneven_boxes", "hills", "file"});
+  const std::string kind =
+      r.String("terrain.kind", "flat_boxes", {"flat_boxes", "uneven_boxes", "hills", "fractal", "file"});
   t.kind = kind == "uneven_boxes" ? core::TerrainSpec::Kind::kUnevenBoxes
            : kind == "hills"      ? core::TerrainSpec::Kind::kHills
+           : kind == "fractal"    ? core::TerrainSpec::Kind::kFractal
                                   : core::TerrainSpec::Kind::kFlatBoxes;
+  // Columns are the box terrains themselves; hills and files are relief sampled at the centres.
+  const bool boxes = kind == "flat_boxes" || kind == "uneven_boxes";
+  t.surface = r.String("terrain.surface", boxes ? "columns" : "triangles", {"columns", "triangles"}) == "columns"
+                  ? core::SurfaceModel::kColumns
+                  : core::SurfaceModel::kTriangles;
   t.x = r.Range("terrain.x_m", {0.0, 10.0});
   t.y = r.Range("terrain.y_m", {0.0, 10.0});
   t.cell_m = r.Number("terrain.cell_m", 0.1);
@@ -365,6 +372,12 @@ Scenario BuildCao(Reader& r, Scenario s) {
   t.max_size_m = r.Number("terrain.max_size_m", 1.5);
   if (!(t.min_size_m > 0.0 && t.max_size_m >= t.min_size_m)) {
     r.Fail("terrain.min_size_m", Fmt(t.min_size_m), "sizes must be > 0 with min_size_m <= max_size_m");
+  }
+  if (kind == "fractal" && t.min_size_m < t.cell_m) {
+    r.Fail("terrain.min_size_m", Fmt(t.min_size_m), "fractal features must be at least terrain.cell_m (" + Fmt(t.cell_m) + ")");
+  }
+  if (kind == "fractal" && t.max_size_m > 65536 * t.min_size_m) {
+    r.Fail("terrain.max_size_m", Fmt(t.max_size_m), "at most 2^16 × terrain.min_size_m (16 octaves)");
   }
   t.seed = static_cast<std::uint64_t>(r.Integer("terrain.seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
   c.terrain_file = r.String("terrain.file", "");
@@ -402,8 +415,10 @@ Scenario BuildCao(Reader& r, Scenario s) {
   const double range = r.Number("sensor.range_m", 0.0);
   if (!(range >= 0.0)) r.Fail("sensor.range_m", Fmt(range), "must be >= 0 (0 = unlimited)");
   c.range_m = range == 0.0 ? core::kUnlimitedRange : range;
-  c.K = r.Number("cost.K", 30.0);
-  if (!(c.K > 0.0)) r.Fail("cost.K", Fmt(c.K), "must be > 0");
+  const std::string vis = r.String("sensor.visibility", "auto", {"auto", "exact", "sweep"});
+  if (vis != "auto") c.visibility = vis == "exact" ? core::VisibilityMethod::kExact : core::VisibilityMethod::kSweep;
+  c.K = r.Number("cost.K", 0.0);  // 0: derived from the terrain (core::DefaultK)
+  if (!(c.K >= 0.0) || !std::isfinite(c.K)) r.Fail("cost.K", Fmt(c.K), "must be > 0 (or 0: derived from the terrain)");
   c.noise_std = r.Number("cost.noise_std", 0.0);
   if (!(c.noise_std >= 0.0)) r.Fail("cost.noise_std", Fmt(c.noise_std), "must be >= 0");
   core::OptimizerParams& o = c.optimizer;

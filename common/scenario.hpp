@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <stdexcept>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,7 @@ inline constexpr std::size_t kMaxScenarioBytes = 4u << 20;     ///< a scenario f
 inline constexpr std::int64_t kMaxVirtualFieldCells = 200'000'000;  ///< m of the 5-D field (exact φ: 4 B each)
 inline constexpr std::int64_t kMaxDroneFieldCells = 16'000'000;     ///< the compressed ψ grid
 inline constexpr std::int64_t kMaxTerrainCells = 16'000'000;        ///< a cao terrain grid
+inline constexpr std::int64_t kExactVisibilityCells = 20'000;        ///< sensor.visibility: auto
 inline constexpr std::size_t kMaxAnglePoints = 100;             ///< output.angle_points_xy
 inline constexpr std::size_t kMaxNameLength = 100;              ///< name (a run directory name)
 
@@ -69,7 +71,10 @@ struct CaoSetup {
   std::vector<core::Vec3> starts;
   core::CaoConstraints constraints;
   double range_m = core::kUnlimitedRange;
-  double K = 30.0;
+  /// sensor.visibility: exact or sweep; empty = auto (VisibilityFor: exact up to
+  /// kExactVisibilityCells cells, the sweep above).
+  std::optional<core::VisibilityMethod> visibility;
+  double K = 0.0;  ///< cost.K; 0 = derived from the terrain (core::DefaultK)
   double noise_std = 0.0;  ///< std of Gaussian noise added to each measured J̄ (2.2)
   core::OptimizerParams optimizer;
   int iterations = 300;

@@ -38,7 +38,7 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
   const int n = static_cast<int>(c.starts.size());
   const int domain = options.domain_id >= 0 ? options.domain_id : s.domain_id;
   const double ceiling = core::VisibilityCeiling(truth, c.constraints.z_max, c.constraints.d, c.range_m, c.ceiling_stride);
-  mission::CaoCoordinator core(s, grid, options.out_dir, ceiling);
+  mission::CaoCoordinator core(s, truth, options.out_dir, ceiling);
   mission::WriteTerrainNpy(options.out_dir + "/terrain.npy", truth);
 
   dds::Participant participant(domain, "vantage-coordinator", options.transport);

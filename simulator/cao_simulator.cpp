@@ -25,6 +25,7 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
   const config::Scenario& s = mission.scenario;
   const config::CaoSetup& c = s.cao;
   core::HeightMap truth = mission::CaoTerrain(s);
+  const core::VisibilityMethod visibility = mission::VisibilityFor(s.cao, truth.grid().size());
   core::CaoConstraints cons = c.constraints;
   cons.x = truth.grid().x();
   cons.y = truth.grid().y();
@@ -211,7 +212,7 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
     if (all_states) {
       if (arrived && done.empty() && flying > 0) {  // every drone stands on waypoint next_obs: the sensors report
         for (int i = 0; i < n; ++i) {
-          core::VisibleCells(truth, p[i], c.range_m, &cells);
+          core::VisibleCells(truth, p[i], c.range_m, &cells, visibility);
           dds::ObservationData o;
           o.drone_id = i + 1;
           o.iteration = next_obs;

@@ -3,13 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 
 #include "common/core/safety_filter.hpp"
 
 namespace vantage::core {
 
-KnownTerrain::KnownTerrain(const Grid2D& grid)
-    : grid_(grid), seen_(static_cast<std::size_t>(grid.size()), 0), z_(static_cast<std::size_t>(grid.size()), 0.0) {}
+KnownTerrain::KnownTerrain(const Grid2D& grid, SurfaceModel model)
+    : grid_(grid), model_(model), seen_(static_cast<std::size_t>(grid.size()), 0), z_(static_cast<std::size_t>(grid.size()), 0.0) {}
 
 void KnownTerrain::Report(std::span<const int> cells, std::span<const double> heights) {
   for (std::size_t i = 0; i < cells.size(); ++i) {
@@ -36,72 +37,55 @@ MeasuredCost ComputeMeasuredCost(const KnownTerrain& known, std::span<const int>
   return out;
 }
 
-namespace {
-
-// Walks the cells the straight segment from → to crosses (an exact grid traversal), calling
-// fn(cell, lowest path altitude within the cell); the path is straight, so its lowest point in
-// a cell is at the entry or the exit. Where the segment passes within 1e-9 of a cell corner,
-// both cells beside the corner are visited, so that the traversal of any piece of a segment
-// visits only cells the traversal of the whole visited too. False as soon as fn is, or when
-// the segment leaves the grid.
-template <typename Fn>
-bool AlongPath(const Grid2D& g, const Vec3& from, const Vec3& to, Fn&& fn) {
-  const double x0 = (from.x() - g.x().lo) / g.cell_x(), y0 = (from.y() - g.y().lo) / g.cell_y();
-  const double x1 = (to.x() - g.x().lo) / g.cell_x(), y1 = (to.y() - g.y().lo) / g.cell_y();
-  auto inside = [&](int ix, int iy) { return ix >= 0 && iy >= 0 && ix < g.nx() && iy < g.ny(); };
-  int ix = std::min(static_cast<int>(std::floor(x0)), g.nx() - 1);
-  int iy = std::min(static_cast<int>(std::floor(y0)), g.ny() - 1);
-  if (!inside(ix, iy) || !(g.x().Contains(to.x()) && g.y().Contains(to.y()))) return false;
-  const double dx = x1 - x0, dy = y1 - y0;
-  const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
-  const double inf = std::numeric_limits<double>::infinity();
-  const double tdx = dx != 0 ? std::abs(1.0 / dx) : inf, tdy = dy != 0 ? std::abs(1.0 / dy) : inf;
-  double tx = dx != 0 ? (dx > 0 ? (ix + 1 - x0) : (x0 - ix)) * tdx : inf;
-  double ty = dy != 0 ? (dy > 0 ? (iy + 1 - y0) : (y0 - iy)) * tdy : inf;
-  auto z_at = [&](double t) { return from.z() + t * (to.z() - from.z()); };
-  double t = 0.0;
-  for (int guard = 0; guard < 2 * (g.nx() + g.ny()) + 8; ++guard) {
-    const double t_out = std::min({tx, ty, 1.0});
-    if (!fn(g.Index(ix, iy), std::min(z_at(t), z_at(t_out)))) return false;
-    if (t_out >= 1.0) return true;
-    if (std::abs(tx - ty) < 1e-9 * std::max(tdx, tdy) || std::abs(tx - ty) < 1e-12) {
-      // Through a corner: both side cells, then the diagonal one.
-      const double zc = z_at(t_out);
-      if (inside(ix + sx, iy) && !fn(g.Index(ix + sx, iy), zc)) return false;
-      if (inside(ix, iy + sy) && !fn(g.Index(ix, iy + sy), zc)) return false;
-      ix += sx;
-      iy += sy;
-      t = t_out;
-      tx += tdx;
-      ty += tdy;
-    } else if (tx < ty) {
-      ix += sx;
-      t = tx;
-      tx += tdx;
-    } else {
-      iy += sy;
-      t = ty;
-      ty += tdy;
+double HbarMax(const HeightMap& truth, const CaoConstraints& c, int robots) {
+  const Grid2D& g = truth.grid();
+  const int stride = std::max(1, static_cast<int>(std::ceil(std::sqrt(g.size() / 4096.0))));
+  std::vector<Vec3> q;
+  for (int iy = stride / 2; iy < g.ny(); iy += stride)
+    for (int ix = stride / 2; ix < g.nx(); ix += stride) q.emplace_back(g.CentreX(ix), g.CentreY(iy), truth.At(ix, iy));
+  std::mt19937_64 rng(20120101);
+  std::uniform_real_distribution<double> ux(c.x.lo, c.x.hi), uy(c.y.lo, c.y.hi), u01(0.0, 1.0);
+  double total = 0.0;
+  std::vector<Vec3> team(static_cast<std::size_t>(std::max(robots, 1)));
+  for (int trial = 0; trial < 64; ++trial) {
+    for (Vec3& x : team) {
+      x.x() = ux(rng);
+      x.y() = uy(rng);
+      const double lo = truth.SurfaceAt(x.x(), x.y()) + c.d;
+      x.z() = lo + u01(rng) * std::max(0.0, c.z_max - lo);
     }
-    if (!inside(ix, iy)) return false;
+    double sum = 0.0;
+    for (const Vec3& p : q) {
+      double d2 = std::numeric_limits<double>::infinity();
+      for (const Vec3& x : team) d2 = std::min(d2, (x - p).squaredNorm());
+      sum += d2;
+    }
+    total += sum / static_cast<double>(q.size());  // f / area: the mean over the cells
   }
-  return false;
+  return total / 64.0;
 }
 
-}  // namespace
+double DefaultK(const HeightMap& truth, const CaoConstraints& c, int robots) { return 10.0 * HbarMax(truth, c, robots); }
 
 bool MoveFeasible(const KnownTerrain& known, const CaoConstraints& c, const Vec3& from, const Vec3& to) {
   if (!to.allFinite() || !c.x.Contains(to.x()) || !c.y.Contains(to.y()) || to.z() > c.z_max) return false;
-  return AlongPath(known.grid(), from, to, [&](int k, double z) {
-    return known.Seen(k) && z >= known.Height(k) + c.d;
-  });
+  return WalkSegment(
+      known.grid(), known.model(), from, to, [&](int k) { return known.Height(k); },
+      [&](const SegmentPoint& p) {
+        for (int i = 0; i < p.n; ++i)
+          if (!known.Seen(p.cells[i])) return false;
+        return p.n > 0 && p.z >= p.ground + c.d;
+      });
 }
 
 namespace {
 // Whether robot i's step from a to b breaks a constraint of its own (box, ceiling, terrain).
 bool StepViolates(const HeightMap& truth, const CaoConstraints& c, const Vec3& a, const Vec3& b) {
   if (!c.x.Contains(b.x()) || !c.y.Contains(b.y()) || b.z() > c.z_max + 1e-12) return true;
-  return !AlongPath(truth.grid(), a, b, [&](int k, double z) { return z >= truth.AtIndex(k) + c.d - 1e-12; });
+  const std::vector<double>& z = truth.heights();
+  return !WalkSegment(
+      truth.grid(), truth.model(), a, b, [&](int k) { return z[k]; },
+      [&](const SegmentPoint& p) { return p.z >= p.ground + c.d - 1e-12; });
 }
 bool PairViolates(const CaoConstraints& c, const Configuration& from, const Configuration& to, std::size_t i,
                   std::size_t j) {

@@ -24,8 +24,9 @@ struct CaoConstraints {
 /// height reported (the latest report wins).
 class KnownTerrain {
  public:
-  explicit KnownTerrain(const Grid2D& grid);
+  KnownTerrain(const Grid2D& grid, SurfaceModel model);
   const Grid2D& grid() const { return grid_; }
+  SurfaceModel model() const { return model_; }
   void Report(std::span<const int> cells, std::span<const double> heights);
   bool Seen(int cell) const { return seen_[cell] != 0; }
   double Height(int cell) const { return z_[cell]; }
@@ -33,6 +34,7 @@ class KnownTerrain {
 
  private:
   Grid2D grid_;
+  SurfaceModel model_;
   std::vector<std::uint8_t> seen_;
   std::vector<double> z_;
   int seen_count_ = 0;
@@ -49,15 +51,29 @@ struct MeasuredCost {
 MeasuredCost ComputeMeasuredCost(const KnownTerrain& known, std::span<const int> visible,
                                  std::span<const Vec3> robots, double K);
 
+/// The paper's ħ_max (Section III.1): sup f(P) / area, f(P) = ∫ min_i ‖x_i − q‖² dq, which
+/// the paper estimates by simulating random teams over random terrains. Estimated here the
+/// same way, deterministically: the largest f/area over 64 seeded random teams of `robots`
+/// (x, y uniform over the area, z uniform in [h + d, z_max] above each), q over every cell (at
+/// most 4096, evenly strided) as if all were visible. It follows the terrain's extent and
+/// relief, as (3.11) needs: doubling the extent quadruples it.
+double HbarMax(const HeightMap& truth, const CaoConstraints& c, int robots);
+
+/// The default K: 10·ħ_max, the low end of the paper's stated choice (K ∈ [10, 50]·ħ_max; its
+/// Fig. 1 found [3, 50]·ħ_max to work). On a 10 m hills terrain of 2 m (4 robots, 300
+/// iterations) 3·ħ_max = 39 reached 94.6 % coverage, 10·ħ_max = 130 about 99 %. cost.K
+/// overrides it (the paper's scenarios set their K = 30).
+double DefaultK(const HeightMap& truth, const CaoConstraints& c, int robots);
+
 /// Robot move from `from` to `to`, judged from reported terrain only: `to` inside the area
-/// and at most z_max; every cell the straight path crosses (an exact grid traversal, the cell
-/// under `to` included) seen and at least d below the path's lowest point in it. A cell never
-/// seen is not assumed free.
+/// and at most z_max; at every breakpoint of the straight path over the surface model
+/// (WalkSegment, the walk line of sight uses, both ends included) the cells that make the
+/// ground there seen, and the path at least d above it. A cell never seen is not assumed free.
 bool MoveFeasible(const KnownTerrain& known, const CaoConstraints& c, const Vec3& from, const Vec3& to);
 
 /// Constraint violations of a step against the true terrain (must stay 0): a robot outside
 /// the area or above z_max, closer than d to the true terrain at its end or along its path
-/// (the same traversal as MoveFeasible), or two robots ending closer than d_r and closer than they
+/// (the same walk as MoveFeasible), or two robots ending closer than d_r and closer than they
 /// were (a team may start closer than d_r, as the paper's does, and must only spread).
 int CountViolations(const HeightMap& truth, const CaoConstraints& c, const Configuration& from,
                     const Configuration& to);

@@ -9,69 +9,268 @@ bool Visible(const HeightMap& terrain, const Vec3& x, int tx, int ty, double ran
   const Grid2D& g = terrain.grid();
   const Vec3 q(g.CentreX(tx), g.CentreY(ty), terrain.At(tx, ty));
   if ((q - x).squaredNorm() > range_m * range_m) return false;
-  // Grid coordinates (cells of unit size) of both ends.
-  const double x0 = (x.x() - g.x().lo) / g.cell_x(), y0 = (x.y() - g.y().lo) / g.cell_y();
-  const double x1 = (q.x() - g.x().lo) / g.cell_x(), y1 = (q.y() - g.y().lo) / g.cell_y();
-  int ix = std::clamp(static_cast<int>(std::floor(x0)), 0, g.nx() - 1);
-  int iy = std::clamp(static_cast<int>(std::floor(y0)), 0, g.ny() - 1);
-  const double dx = x1 - x0, dy = y1 - y0;
-  const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
-  const double inf = std::numeric_limits<double>::infinity();
-  const double tdx = dx != 0 ? std::abs(1.0 / dx) : inf, tdy = dy != 0 ? std::abs(1.0 / dy) : inf;
-  double tx_next = dx != 0 ? (dx > 0 ? (ix + 1 - x0) : (x0 - ix)) * tdx : inf;
-  double ty_next = dy != 0 ? (dy > 0 ? (iy + 1 - y0) : (y0 - iy)) * tdy : inf;
-  auto height = [&](double t) { return x.z() + t * (q.z() - x.z()); };
-  double t = 0.0;
-  for (int guard = 0; guard < g.nx() + g.ny() + 4; ++guard) {
-    if (ix == tx && iy == ty) {
-      // Over the target's own cell from the start, or entering it from above its top.
-      return t == 0.0 ? x.z() > q.z() || (x.z() == q.z() && x.x() == q.x() && x.y() == q.y())
-                      : height(t) > q.z();
-    }
-    const double t_out = std::min({tx_next, ty_next, 1.0});
-    const double surface = terrain.At(ix, iy);
-    if (std::min(height(t), height(t_out)) <= surface) return false;
-    if (tx_next < ty_next) {
-      ix += sx;
-      t = tx_next;
-      tx_next += tdx;
-    } else {
-      iy += sy;
-      t = ty_next;
-      ty_next += tdy;
-    }
-    if (ix < 0 || iy < 0 || ix >= g.nx() || iy >= g.ny()) return false;  // rounding at the edge
-  }
-  return false;
+  const std::vector<double>& z = terrain.heights();
+  return WalkSegment(
+      g, terrain.model(), x, q, [&](int k) { return z[k]; },
+      [](const SegmentPoint& p) { return p.end || p.z > p.ground; });
 }
 
-void VisibleCells(const HeightMap& terrain, const Vec3& x, double range_m, std::vector<int>* out) {
+void VisibleCells(const HeightMap& terrain, const Vec3& x, double range_m, std::vector<int>* out,
+                  VisibilityMethod method) {
   out->clear();
   const Grid2D& g = terrain.grid();
+  if (method == VisibilityMethod::kSweep) {
+    thread_local std::vector<std::uint8_t> flags;
+    SweepVisible(terrain, x, &flags);
+    const double r2 = range_m * range_m;
+    for (int iy = 0; iy < g.ny(); ++iy)
+      for (int ix = 0; ix < g.nx(); ++ix) {
+        const int k = g.Index(ix, iy);
+        if (!flags[k]) continue;
+        if (std::isfinite(range_m) && (Vec3(g.CentreX(ix), g.CentreY(iy), terrain.AtIndex(k)) - x).squaredNorm() > r2) {
+          continue;
+        }
+        out->push_back(k);
+      }
+    return;
+  }
   for (int iy = 0; iy < g.ny(); ++iy)
     for (int ix = 0; ix < g.nx(); ++ix)
       if (Visible(terrain, x, ix, iy, range_m)) out->push_back(g.Index(ix, iy));
 }
 
-double VisibilityCeiling(const HeightMap& terrain, double z_max, double d, double range_m, int stride) {
-  const Grid2D& g = terrain.grid();
-  std::vector<Vec3> views;
-  for (int iy = stride / 2; iy < g.ny(); iy += stride)
-    for (int ix = stride / 2; ix < g.nx(); ix += stride)
-      if (terrain.At(ix, iy) + d <= z_max) views.emplace_back(g.CentreX(ix), g.CentreY(iy), z_max);
-  int seen = 0;
-  std::vector<std::pair<double, int>> order(views.size());
-  for (int iy = 0; iy < g.ny(); ++iy) {
-    for (int ix = 0; ix < g.nx(); ++ix) {
-      const Vec2 c = g.Centre(ix, iy);
-      for (std::size_t v = 0; v < views.size(); ++v) order[v] = {(views[v].head<2>() - c).squaredNorm(), static_cast<int>(v)};
-      std::sort(order.begin(), order.end());
-      for (const auto& [dist2, v] : order) {
-        if (Visible(terrain, views[v], ix, iy, range_m)) {
-          ++seen;
-          break;
+namespace {
+
+constexpr double kNoHorizon = -std::numeric_limits<double>::infinity();
+thread_local long g_sweep_exact = 0;
+
+// The steepest slope (ground − x.z) / distance over the breakpoints of the exact walk from
+// `from` to the centre q (its end excluded); `s_from` is the horizontal distance from x to
+// `from`, which lies on the segment from x to q.
+double HorizonAlong(const HeightMap& t, const Vec3& x, const Vec3& from, double s_from, const Vec3& q, double s_q) {
+  const std::vector<double>& z = t.heights();
+  double h = kNoHorizon;
+  WalkSegment(
+      t.grid(), t.model(), from, q, [&](int k) { return z[k]; },
+      [&](const SegmentPoint& p) {
+        if (p.end) return true;
+        const double s = s_from + p.t * (s_q - s_from);
+        if (s > 0) {
+          h = std::max(h, (p.ground - x.z()) / s);
+        } else if (p.ground >= x.z()) {
+          h = std::numeric_limits<double>::infinity();  // under the robot
+        }
+        return true;
+      });
+  return h;
+}
+
+// The model's ground at a point in centre coordinates (centre (i, j) at (i, j)), as the walk
+// reads it: interpolated on the triangles, the highest closed cell for columns.
+struct Ground {
+  const double* z;
+  int nx, ny;
+  SurfaceModel model;
+
+  double operator()(double u, double v) const {
+    if (model == SurfaceModel::kTriangles) {
+      const double cu = std::clamp(u, 0.0, static_cast<double>(nx - 1));
+      const double cv = std::clamp(v, 0.0, static_cast<double>(ny - 1));
+      const int i = nx > 1 ? std::min(static_cast<int>(cu), nx - 2) : 0;
+      const int j = ny > 1 ? std::min(static_cast<int>(cv), ny - 2) : 0;
+      const int i1 = std::min(i + 1, nx - 1), j1 = std::min(j + 1, ny - 1);
+      const double fu = cu - i, fv = cv - j;
+      const double z00 = z[j * nx + i], z11 = z[j1 * nx + i1];
+      if (fu >= fv) {
+        const double z10 = z[j * nx + i1];
+        return z00 + fu * (z10 - z00) + fv * (z11 - z10);
+      }
+      const double z01 = z[j1 * nx + i];
+      return z00 + fv * (z01 - z00) + fu * (z11 - z01);
+    }
+    // Edge coordinates: cell i spans [i, i + 1).
+    const double eu = u + 0.5, ev = v + 0.5;
+    const double ru = std::round(eu), rv = std::round(ev);
+    const bool on_u = std::abs(eu - ru) < 1e-9, on_v = std::abs(ev - rv) < 1e-9;
+    const int u_lo = on_u ? static_cast<int>(ru) - 1 : static_cast<int>(std::floor(eu));
+    const int v_lo = on_v ? static_cast<int>(rv) - 1 : static_cast<int>(std::floor(ev));
+    double g = kNoHorizon;
+    for (int iy = std::max(v_lo, 0); iy <= std::min(v_lo + (on_v ? 1 : 0), ny - 1); ++iy)
+      for (int ix = std::max(u_lo, 0); ix <= std::min(u_lo + (on_u ? 1 : 0), nx - 1); ++ix)
+        g = std::max(g, z[iy * nx + ix]);
+    return g;
+  }
+};
+
+// The steepest slope over the breakpoints of the segment from P = (up, vp) to Q = (uq, vq)
+// (centre coordinates, Q excluded, P included), both on the segment from the robot at
+// (ur, vr, zr): the crossings of the model's lines — rows and columns of centres and the
+// diagonals for triangles, cell boundaries for columns — found family by family (the max
+// needs no order). Distances in metres: s = s_p + t·(s_q − s_p).
+double LocalHorizon(const Ground& ground, double zr, double up, double vp, double s_p, double uq, double vq,
+                    double s_q) {
+  double h = s_p > 0 ? (ground(up, vp) - zr) / s_p : (ground(up, vp) >= zr ? -kNoHorizon : kNoHorizon);
+  const double du = uq - up, dv = vq - vp;
+  auto family = [&](double c0, double c1, double off, auto&& at) {
+    const double dc = c1 - c0;
+    if (dc == 0.0) return;
+    // Lines c = k + off strictly between c0 and c1.
+    const double lo = std::min(c0, c1) - off, hi = std::max(c0, c1) - off;
+    for (double k = std::floor(lo) + 1; k < hi; k += 1.0) {
+      const double t = (k + off - c0) / dc;
+      if (!(t > 0.0 && t < 1.0)) continue;
+      const double s = s_p + t * (s_q - s_p);
+      h = std::max(h, (at(t) - zr) / s);
+    }
+  };
+  auto on_segment = [&](double t) { return ground(up + t * du, vp + t * dv); };
+  const double off = ground.model == SurfaceModel::kTriangles ? 0.0 : 0.5;
+  family(up, uq, off, on_segment);
+  family(vp, vq, off, on_segment);
+  if (ground.model == SurfaceModel::kTriangles) family(up - vp, uq - vq, 0.0, on_segment);
+  return h;
+}
+
+}  // namespace
+
+long SweepExactCount() { return g_sweep_exact; }
+
+void SweepVisible(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* visible) {
+  const Grid2D& g = t.grid();
+  const int nx = g.nx(), ny = g.ny();
+  visible->assign(static_cast<std::size_t>(g.size()), 0);
+  if (!g.x().Contains(x.x()) || !g.y().Contains(x.y())) return;
+  if (!(x.z() > t.SurfaceAt(x.x(), x.y()))) return;  // at or under the surface: sees nothing
+  const Ground ground{t.heights().data(), nx, ny, t.model()};
+  const double cx = g.cell_x(), cy = g.cell_y(), zr = x.z();
+  // Centre coordinates: centre (i, j) at (i, j).
+  const double ur = (x.x() - g.x().lo) / cx - 0.5, vr = (x.y() - g.y().lo) / cy - 0.5;
+  auto dist = [&](double u, double v) { return std::hypot((u - ur) * cx, (v - vr) * cy); };
+  auto exact = [&](int i, int j) {
+    const Vec3 q(g.CentreX(i), g.CentreY(j), t.At(i, j));
+    return HorizonAlong(t, x, x, 0.0, q, dist(i, j));
+  };
+  // The robot right above a centre: the sweeps below do not reach it.
+  const int ri = static_cast<int>(std::lround(ur)), rj = static_cast<int>(std::lround(vr));
+  if (ri >= 0 && rj >= 0 && ri < nx && rj < ny && std::abs(ri - ur) < 1e-12 && std::abs(rj - vr) < 1e-12) {
+    (*visible)[g.Index(ri, rj)] = zr > t.At(ri, rj);
+  }
+  thread_local std::vector<double> horizon;  // per sweep: every centre's horizon so far
+  thread_local std::vector<int> line_lo, line_hi;
+  for (int axis = 0; axis < 2; ++axis) {
+    // Major: the coordinate the lines are spaced along (u for axis 0, v for axis 1).
+    const int n_major = axis == 0 ? nx : ny, n_minor = axis == 0 ? ny : nx;
+    const double ar = axis == 0 ? ur : vr, br = axis == 0 ? vr : ur;
+    auto uv = [&](double a, double b) { return axis == 0 ? std::pair{a, b} : std::pair{b, a}; };
+    for (const int sign : {1, -1}) {
+      horizon.assign(static_cast<std::size_t>(g.size()), kNoHorizon);
+      line_lo.assign(static_cast<std::size_t>(n_major), 0);
+      line_hi.assign(static_cast<std::size_t>(n_major), -1);
+      auto H = [&](int a, int b) { return horizon[static_cast<std::size_t>(a) * n_minor + b]; };
+      // The horizon at the point of line `a` at minor coordinate pb, interpolated, and the two
+      // horizons it lies between.
+      auto at_line = [&](int a, double pb, double* lo, double* hi) {
+        const int b0 = std::clamp(static_cast<int>(std::floor(pb)), line_lo[a], line_hi[a]);
+        const int b1 = std::min(b0 + 1, line_hi[a]);
+        const double f = std::clamp(pb - b0, 0.0, 1.0);
+        const double h0 = H(a, b0), h1 = H(a, b1);
+        *lo = std::min(h0, h1);
+        *hi = std::max(h0, h1);
+        return b1 == b0 ? h0 : h0 + f * (h1 - h0);
+      };
+      const int a0 = sign > 0 ? static_cast<int>(std::floor(ar)) + 1 : static_cast<int>(std::ceil(ar)) - 1;
+      for (int a = a0; a >= 0 && a < n_major; a += sign) {
+        const double m = std::abs(a - ar);  // > 0
+        // The line's own octant and a rim of 2 beyond it (what later lines interpolate from).
+        const int lo = std::max(0, static_cast<int>(std::floor(br - m)) - 2);
+        const int hi = std::min(n_minor - 1, static_cast<int>(std::ceil(br + m)) + 2);
+        line_lo[a] = lo;
+        line_hi[a] = hi;
+        for (int b = lo; b <= hi; ++b) {
+          const auto [qu, qv] = uv(a, b);
+          const int i = static_cast<int>(qu), j = static_cast<int>(qv);
+          const double zq = t.At(i, j);
+          const double s_q = dist(qu, qv);
+          const double slope = (zq - zr) / s_q;
+          double h;
+          if (m < 3.0) {
+            h = exact(i, j);
+          } else {
+            // The segment crosses the previous line at minor pb: the horizon there
+            // (interpolated), then the exact breakpoints of the one line-spacing to the centre.
+            const double pb = br + (b - br) * (m - 1.0) / m;
+            double h_lo, h_hi;
+            const double hp = at_line(a - sign, pb, &h_lo, &h_hi);
+            const auto [pu, pv] = uv(a - sign, pb);
+            double local = LocalHorizon(ground, zr, pu, pv, dist(pu, pv), qu, qv, s_q);
+            h = std::max(hp, local);
+            // In doubt — the slope between the two horizons, so that the interpolation decides —
+            // go back 2, 4, 8, … lines, walking the longer stretch exactly, until it is decided
+            // or the walk starts at the robot.
+            auto doubt = [&] {  // NOLINT
+              const double lo_ = std::max(local, h_lo), hi_ = std::max(local, h_hi), spread = hi_ - lo_;
+              return slope > lo_ - 0 * spread && slope <= hi_ + 0 * spread;
+            };
+            for (int back = 2; doubt(); back *= 2) {
+              ++g_sweep_exact;
+              if (m - back < 3.0) {
+                h = exact(i, j);
+                break;
+              }
+              const int pa = a - sign * back;
+              const double pbd = br + (b - br) * (m - back) / m;
+              const double hpd = at_line(pa, pbd, &h_lo, &h_hi);
+              const auto [du_, dv_] = uv(pa, pbd);
+              const Vec3 from(g.x().lo + (du_ + 0.5) * cx, g.y().lo + (dv_ + 0.5) * cy, 0.0);
+              const Vec3 q(g.CentreX(i), g.CentreY(j), zq);
+              const Vec3 inside(std::clamp(from.x(), g.x().lo, g.x().hi), std::clamp(from.y(), g.y().lo, g.y().hi), 0.0);
+              local = HorizonAlong(t, x, inside, dist(du_, dv_), q, s_q);
+              h = std::max(hpd, local);
+            }
+          }
+          horizon[static_cast<std::size_t>(a) * n_minor + b] = h;
+          // Own octant: |d_major| ≥ |d_minor| for the u sweeps, > for the v sweeps.
+          const double d_minor = std::abs(b - br);
+          if (axis == 0 ? m >= d_minor : m > d_minor) (*visible)[g.Index(i, j)] = slope > h;
         }
       }
+    }
+  }
+}
+
+double VisibilityCeiling(const HeightMap& terrain, double z_max, double d, double range_m, int stride) {
+  const Grid2D& g = terrain.grid();
+  // Viewpoints: every stride-th centre (from stride / 2) where a robot may be, at z_max.
+  const int vx = (g.nx() - stride / 2 + stride - 1) / stride, vy = (g.ny() - stride / 2 + stride - 1) / stride;
+  auto view_ok = [&](int a, int b) {
+    return a >= 0 && b >= 0 && a < vx && b < vy && terrain.At(stride / 2 + a * stride, stride / 2 + b * stride) + d <= z_max;
+  };
+  int seen = 0;
+  for (int iy = 0; iy < g.ny(); ++iy) {
+    for (int ix = 0; ix < g.nx(); ++ix) {
+      const double h = terrain.At(ix, iy);
+      if (h + d <= z_max) {
+        seen += range_m >= d && std::min(z_max, h + range_m) > h;  // from straight above
+        continue;
+      }
+      if (terrain.model() == SurfaceModel::kColumns && h >= z_max) continue;
+      // Nearest viewpoints first: rings of the viewpoint grid around the cell's own place in it.
+      const int ca = std::clamp((ix - stride / 2 + stride / 2) / stride, 0, vx - 1);
+      const int cb = std::clamp((iy - stride / 2 + stride / 2) / stride, 0, vy - 1);
+      bool found = false;
+      for (int r = 0; !found && r < std::max(vx, vy); ++r) {
+        for (int b = cb - r; !found && b <= cb + r; ++b) {
+          for (int a = ca - r; a <= ca + r; a += (b == cb - r || b == cb + r) ? 1 : 2 * r) {
+            if (!view_ok(a, b)) continue;
+            const Vec3 v(g.CentreX(stride / 2 + a * stride), g.CentreY(stride / 2 + b * stride), z_max);
+            if (Visible(terrain, v, ix, iy, range_m)) {
+              found = true;
+              break;
+            }
+          }
+        }
+      }
+      seen += found;
     }
   }
   return static_cast<double>(seen) / g.size();

@@ -3,14 +3,15 @@
 // and ‖x − q‖ does not exceed the sensor range (unlimited by default, as in the paper).
 //
 // Choices (also in the README): q is a cell's centre at the cell's height. The segment is
-// walked cell by cell (an exact grid traversal, not sampling); the terrain being flat within a
-// cell, the segment passes below a crossed cell's surface iff one of its ends in that cell is
-// at or below the surface — grazing counts as hidden, since a camera cannot see a surface
-// edge-on. The target cell itself must be entered from above its top (else the segment meets
-// its side), unless the robot hovers over it. So with z_max = 1 m the top of a 1 m box is
-// invisible from every allowed position, as the issue expects.
+// walked over the map's surface model by WalkSegment (segment.hpp), the same walk the path
+// checks use: exact at every breakpoint, no sampling. q is visible when the segment is strictly
+// above the surface at every breakpoint before q — grazing counts as hidden, since a camera
+// cannot see a surface edge-on. With columns the target cell must be entered from above its
+// top (else the segment meets its side), unless the robot hovers over it; so with z_max = 1 m
+// the top of a 1 m box is invisible from every allowed position, as the issue expects.
 #pragma once
 
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -23,13 +24,37 @@ inline constexpr double kUnlimitedRange = std::numeric_limits<double>::infinity(
 /// True when the terrain point of cell (tx, ty) is visible from x.
 bool Visible(const HeightMap& terrain, const Vec3& x, int tx, int ty, double range_m);
 
+/// How VisibleCells decides (scenario key sensor.visibility).
+enum class VisibilityMethod {
+  kExact,  ///< Visible() for every cell: one walk per cell, O(N^1.5) per robot
+  kSweep,  ///< SweepVisible: O(N) per robot, an approximation (measured: README)
+};
+
 /// The indices of every cell visible from x, in index order.
-void VisibleCells(const HeightMap& terrain, const Vec3& x, double range_m, std::vector<int>* out);
+void VisibleCells(const HeightMap& terrain, const Vec3& x, double range_m, std::vector<int>* out,
+                  VisibilityMethod method = VisibilityMethod::kExact);
+
+/// Line of sight from x to every cell at once, by horizon propagation (the approach of Wang et
+/// al.'s and GDAL's viewsheds, on this project's surface models): lines of cell centres are swept
+/// outward from the robot, in four directions; a centre's horizon — the steepest slope
+/// (height − z_x) / distance of the surface seen along its segment — is the horizon at the point
+/// p where the segment crosses the previous line, plus the exact walk (WalkSegment) over the one
+/// line-spacing from p to the centre. The one approximation: the horizon at p is interpolated
+/// between the two centres beside it on that line, whose segments run beside the segment to p,
+/// not along it. Centres within 3 lines of the robot are walked exactly. A centre is visible
+/// when its own slope is steeper than its horizon (grazing hidden, as Visible). `visible`
+/// gets one flag per cell; the share of cells it decides differently from Visible is measured
+/// in the tests and the README.
+void SweepVisible(const HeightMap& terrain, const Vec3& x, std::vector<std::uint8_t>* visible);
+long SweepExactCount();
 
 /// The share of the terrain (by area) visible from some feasible position: any (x, y) of the
-/// area at altitudes [h + d, z_max], sampled at every `stride`-th cell centre at z_max (the
-/// highest a robot may fly there, where z_max ≥ h + d). Cells are tried from the viewpoints
-/// nearest them first.
+/// area at altitudes [h + d, z_max]. Raising a viewpoint raises every point of the segment to
+/// q, so z_max is the best altitude. A cell a robot may hover over (h + d ≤ z_max) is seen from
+/// straight above (if within range): no ray is cast. Every other cell is tried from every
+/// `stride`-th cell centre at z_max where a robot may be, nearest first (rings of that grid
+/// around the cell), until one sees it; with columns, a cell at or above z_max is never seen
+/// (its top must be entered from above).
 double VisibilityCeiling(const HeightMap& terrain, double z_max, double d, double range_m, int stride);
 
 }  // namespace vantage::core

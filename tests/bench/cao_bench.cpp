@@ -4,7 +4,9 @@
 // share), separately.
 #include <benchmark/benchmark.h>
 
+#include <map>
 #include <random>
+#include <string>
 
 #include "common/core/cao.hpp"
 #include "common/core/cao_world.hpp"
@@ -47,6 +49,65 @@ void BM_Visibility(benchmark::State& state) {
   state.SetLabel("all robots' line-of-sight to 10^4 cells");
 }
 BENCHMARK(BM_Visibility)->Arg(4)->Arg(10)->Arg(20)->Arg(40)->Unit(benchmark::kMillisecond);
+
+// Real-size relief: fractal terrain of n × n cells of 0.5 m (relief 40 m over 0.5 km at n =
+// 1000), the robots 10–60 m above it, read as triangles; every robot's visibility, exact walk
+// or sweep.
+HeightMap Relief(int n) {
+  TerrainSpec t;
+  t.kind = TerrainSpec::Kind::kFractal;
+  t.x = {0, 0.5 * n};
+  t.y = {0, 0.5 * n};
+  t.cell_m = 0.5;
+  t.height_m = 0.04 * n;
+  t.min_size_m = 1.0;
+  t.max_size_m = 0.25 * n;
+  t.surface = SurfaceModel::kTriangles;
+  return GenerateTerrain(t);
+}
+
+void BM_VisibilityAtScale(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0)), m = static_cast<int>(state.range(1));
+  const auto method = state.range(2) ? VisibilityMethod::kSweep : VisibilityMethod::kExact;
+  static std::map<int, HeightMap> terrains;
+  auto it = terrains.find(n);
+  if (it == terrains.end()) it = terrains.emplace(n, Relief(n)).first;
+  const HeightMap& t = it->second;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 0.5 * n), up(0.01 * n, 0.06 * n);
+  Configuration x;
+  for (int i = 0; i < m; ++i) {
+    const double px = u(rng), py = u(rng);
+    x.emplace_back(px, py, t.SurfaceAt(px, py) + up(rng));
+  }
+  std::vector<int> cells;
+  for (auto _ : state) {
+    for (const Vec3& p : x) {
+      VisibleCells(t, p, kUnlimitedRange, &cells, method);
+      benchmark::DoNotOptimize(cells.data());
+    }
+  }
+  state.SetLabel(std::to_string(m) + " robots, " + std::to_string(n * n) + " cells, " +
+                 (method == VisibilityMethod::kSweep ? "sweep" : "exact"));
+}
+BENCHMARK(BM_VisibilityAtScale)
+    ->Args({100, 4, 0})
+    ->Args({100, 4, 1})
+    ->Args({372, 10, 1})
+    ->Args({1000, 10, 1})
+    ->Unit(benchmark::kMillisecond);
+
+// The coverage ceiling before the first iteration: the paper-sized uneven boxes (z_max 1 m
+// under boxes up to 2 m), and the relief with z_max 5 m below its top (the peaks are tried from
+// viewpoints) at 10^4, 1.4·10^5 and 10^6 cells.
+void BM_Ceiling(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const HeightMap t = n == 0 ? Terrain() : Relief(n);
+  const double z_max = n == 0 ? 1.0 : t.max_height() - 5.0;
+  for (auto _ : state) benchmark::DoNotOptimize(VisibilityCeiling(t, z_max, 0.1, kUnlimitedRange, 4));
+  state.SetLabel(n == 0 ? "uneven boxes, 10^4 cells" : "relief, " + std::to_string(n * n) + " cells");
+}
+BENCHMARK(BM_Ceiling)->Arg(0)->Arg(100)->Arg(372)->Arg(1000)->Unit(benchmark::kMillisecond);
 
 void BM_CaoStep(benchmark::State& state) {
   const int m = static_cast<int>(state.range(0));

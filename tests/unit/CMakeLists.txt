@@ -9,6 +9,7 @@ vantage_add_test(core_unit_test
     controller_test.cpp
     exact_field_test.cpp
     cao_test.cpp
+    segment_test.cpp
     checkpoint_test.cpp
   DEPS vantage::core
   LABELS unit)

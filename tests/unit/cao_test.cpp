@@ -69,7 +69,7 @@ TEST(Visibility, BoxTopsAtZMaxAreBeyondTheCeiling) {
 
 TEST(CaoWorld, MeasuredCostByHand) {
   const Grid2D g({0, 1}, {0, 1}, 0.5, 0.5);  // four cells, centres (0.25|0.75, 0.25|0.75)
-  KnownTerrain known(g);
+  KnownTerrain known(g, SurfaceModel::kColumns);
   const std::vector<int> cells = {0, 3};
   const std::vector<double> z = {0.0, 0.5};
   known.Report(cells, z);
@@ -84,7 +84,7 @@ TEST(CaoWorld, MeasuredCostByHand) {
 
 TEST(CaoWorld, NeverSeenIsNeverFree) {
   const HeightMap t = Flat();
-  KnownTerrain known(t.grid());
+  KnownTerrain known(t.grid(), t.model());
   CaoConstraints c;
   c.z_max = 2.0;
   const Vec3 a(1, 1, 0.5), b(2, 1, 0.5);
@@ -277,7 +277,7 @@ TEST(CaoWorld, EveryPieceOfAFeasibleMoveIsClear) {
   spec.obstacles = 25;
   spec.height_m = 1.5;
   const HeightMap t = GenerateTerrain(spec);
-  KnownTerrain known(t.grid());
+  KnownTerrain known(t.grid(), t.model());
   std::vector<int> all(t.grid().size());
   for (int k = 0; k < t.grid().size(); ++k) all[k] = k;
   known.Report(all, t.heights());
@@ -302,6 +302,59 @@ TEST(CaoWorld, EveryPieceOfAFeasibleMoveIsClear) {
     }
   }
   EXPECT_GT(feasible, 2000);
+}
+
+// ħ_max follows the terrain's size: the same terrain, robots and constraints at twice the scale
+// in x, y and z give 4× (every distance doubles); so K does, as (3.11) needs.
+TEST(CaoWorld, TheDefaultKScalesWithTheTerrain) {
+  auto make = [](double k) {
+    TerrainSpec spec;
+    spec.kind = TerrainSpec::Kind::kFlatBoxes;
+    spec.x = {0, 10 * k};
+    spec.y = {0, 10 * k};
+    spec.cell_m = 0.1 * k;
+    spec.height_m = 1.0 * k;
+    spec.min_size_m = 0.5 * k;
+    spec.max_size_m = 1.5 * k;
+    return GenerateTerrain(spec);
+  };
+  const HeightMap a = make(1.0), b = make(2.0);
+  CaoConstraints ca{{0, 10}, {0, 10}, 1.5, 0.1, 0.1}, cb{{0, 20}, {0, 20}, 3.0, 0.2, 0.2};
+  const double ha = HbarMax(a, ca, 4), hb = HbarMax(b, cb, 4);
+  EXPECT_NEAR(hb / ha, 4.0, 1e-9);
+  EXPECT_NEAR(DefaultK(a, ca, 4), 10.0 * ha, 1e-12);
+  // More robots: each terrain point is nearer one of them.
+  EXPECT_LT(HbarMax(a, ca, 16), ha);
+}
+
+// The ceiling's shortcuts (hover above, tall column tops, nearest viewpoints first) change no
+// cell's answer: brute force over every viewpoint, for both surface models.
+TEST(Visibility, TheCeilingIsWhatEveryViewpointTogetherSees) {
+  for (const SurfaceModel m : {SurfaceModel::kColumns, SurfaceModel::kTriangles}) {
+    TerrainSpec spec;
+    spec.kind = TerrainSpec::Kind::kUnevenBoxes;
+    spec.x = {0, 4};
+    spec.y = {0, 4};
+    spec.cell_m = 0.1;
+    spec.height_m = 1.6;
+    spec.obstacles = 6;
+    spec.surface = m;
+    const HeightMap t = GenerateTerrain(spec);
+    const Grid2D& g = t.grid();
+    const double z_max = 1.0, d = 0.1;
+    const int stride = 3;
+    int seen = 0;
+    for (int iy = 0; iy < g.ny(); ++iy)
+      for (int ix = 0; ix < g.nx(); ++ix) {
+        bool any = t.At(ix, iy) + d <= z_max;  // a robot may hover right above it
+        for (int vy = stride / 2; !any && vy < g.ny(); vy += stride)
+          for (int vx = stride / 2; !any && vx < g.nx(); vx += stride)
+            any = t.At(vx, vy) + d <= z_max && Visible(t, Vec3(g.CentreX(vx), g.CentreY(vy), z_max), ix, iy, kUnlimitedRange);
+        seen += any;
+      }
+    EXPECT_NEAR(VisibilityCeiling(t, z_max, d, kUnlimitedRange, stride), static_cast<double>(seen) / g.size(), 1e-12);
+    EXPECT_LT(seen, g.size());  // some tops stand above the ceiling
+  }
 }
 
 }  // namespace

@@ -150,6 +150,12 @@ TEST(Scenario, RefusesWhatWouldWrapOverflowOrExhaustTheMachine) {
       {"run: {checkpoint_period_s: 0}", {}, "run.checkpoint_period_s: 0: must be > 0"},
       {"drone_field: {cell_m: 0.00001}", {}, "drone_field.cell_m: 1e-05: gives 90000000000 cells; at most 16000000"},
       {"mission: cao\nterrain: {cell_m: 0.00001}", {}, "terrain.cell_m: 1e-05: gives 1000000000000 terrain cells"},
+      {"mission: cao\nterrain: {surface: smooth}", {}, "terrain.surface: smooth: must be one of: columns, triangles"},
+      {"mission: cao\nsensor: {visibility: fast}", {}, "sensor.visibility: fast: must be one of: auto, exact, sweep"},
+      {"mission: cao\nterrain: {kind: fractal, cell_m: 0.1, min_size_m: 0.05}", {},
+       "terrain.min_size_m: 0.05: fractal features must be at least terrain.cell_m (0.1)"},
+      {"mission: cao\nterrain: {kind: fractal, cell_m: 0.1, min_size_m: 0.1, max_size_m: 1e6}", {},
+       "terrain.max_size_m: 1000000: at most 2^16"},
       {"target: {cell_x_m: 0.0002, cell_y_m: 0.0002}", {}, "target: (cell sizes): the virtual field has"},
       {"name: ../../x", {}, "name: ../../x: must be letters, digits"},
       {"name: .hidden", {}, "name: .hidden: must be letters"},
@@ -248,6 +254,20 @@ namespace {
 // Fuzz-style: thousands of mutated scenario texts (byte edits, deleted lines, hostile values)
 // must each either load or be refused with a ScenarioError — never another exception, never a
 // crash.
+// The surface model follows the kind of terrain unless the scenario names one; the sensor's
+// method is auto (chosen by the terrain's size) unless named.
+TEST(Scenario, TheSurfaceModelFollowsTheKindOfTerrain) {
+  auto load = [](const std::string& text) { return LoadScenarioText(text, "test.yaml", {}); };
+  EXPECT_EQ(load("mission: cao\nterrain: {kind: flat_boxes}").cao.terrain.surface, core::SurfaceModel::kColumns);
+  EXPECT_EQ(load("mission: cao\nterrain: {kind: uneven_boxes}").cao.terrain.surface, core::SurfaceModel::kColumns);
+  EXPECT_EQ(load("mission: cao\nterrain: {kind: hills}").cao.terrain.surface, core::SurfaceModel::kTriangles);
+  EXPECT_EQ(load("mission: cao\nterrain: {kind: fractal}").cao.terrain.surface, core::SurfaceModel::kTriangles);
+  EXPECT_EQ(load("mission: cao\nterrain: {kind: hills, surface: columns}").cao.terrain.surface,
+            core::SurfaceModel::kColumns);
+  EXPECT_FALSE(load("mission: cao").cao.visibility.has_value());
+  EXPECT_EQ(load("mission: cao\nsensor: {visibility: sweep}").cao.visibility, core::VisibilityMethod::kSweep);
+}
+
 TEST(Scenario, MalformedScenariosAreRefusedCleanly) {
   std::ifstream in(kPaper);
   std::stringstream ss;
