@@ -46,6 +46,7 @@ void VisibleCells(const HeightMap& terrain, const Vec3& x, double range_m, std::
 /// gets one flag per cell; the share of cells it decides differently from Visible is measured
 /// in the tests and the README.
 void SweepVisible(const HeightMap& terrain, const Vec3& x, std::vector<std::uint8_t>* visible);
+/// How many centres SweepVisible has walked again in doubt on this thread (a diagnostic).
 long SweepExactCount();
 
 /// The share of the terrain (by area) visible from some feasible position: any (x, y) of the

@@ -216,6 +216,38 @@ TEST(Sweep, DecidesAlmostEveryCellAsTheExactWalk) {
     const double share = SweepDisagreement(c, 8, 3, &worst);
     std::printf("kind %d: %.4f %% of cells differ (worst robot %.4f %%), exact %.2f %%\n", static_cast<int>(c.kind), 100 * share,
                 100 * worst, 100.0 * (SweepExactCount() - e0) / (8.0 * c.extent * c.extent / (c.cell * c.cell)));
+    // The README's figures (0.07–0.45 %, worst robot 0.88 %), with room for other seeds.
+    EXPECT_LT(share, 0.01) << "kind " << static_cast<int>(c.kind);
+    EXPECT_LT(worst, 0.02) << "kind " << static_cast<int>(c.kind);
+  }
+}
+
+// Where no horizon is interpolated wrongly the sweep is the exact walk: flat ground (every
+// centre seen, from anywhere above it) and a straight wall across the area.
+TEST(Sweep, IsExactOnFlatGroundAndBehindAWall) {
+  const Grid2D g({0, 12}, {0, 8}, 0.1, 0.1);
+  std::vector<double> flat(g.size(), 0.3), wall(g.size(), 0.0);
+  for (int iy = 0; iy < g.ny(); ++iy)
+    for (int ix = 60; ix < 62; ++ix) wall[g.Index(ix, iy)] = 1.5;
+  for (const SurfaceModel m : {SurfaceModel::kColumns, SurfaceModel::kTriangles}) {
+    for (const auto* z : {&flat, &wall}) {
+      const HeightMap t(g, *z, m);
+      for (const Vec3& x : {Vec3(3.33, 4.17, 1.0), Vec3(0.05, 0.05, 2.5), Vec3(11.9, 7.2, 0.8)}) {
+        std::vector<std::uint8_t> sweep;
+        SweepVisible(t, x, &sweep);
+        int differ = 0, seen = 0;
+        for (int iy = 0; iy < g.ny(); ++iy)
+          for (int ix = 0; ix < g.nx(); ++ix) {
+            const bool e = Visible(t, x, ix, iy, kUnlimitedRange);
+            seen += e;
+            differ += e != (sweep[g.Index(ix, iy)] != 0);
+          }
+        EXPECT_EQ(differ, 0) << x.transpose();
+        if (z == &flat) {
+          EXPECT_EQ(seen, g.size());
+        }
+      }
+    }
   }
 }
 
