@@ -43,26 +43,39 @@ double HbarMax(const HeightMap& truth, const CaoConstraints& c, int robots) {
   std::vector<Vec3> q;
   for (int iy = stride / 2; iy < g.ny(); iy += stride)
     for (int ix = stride / 2; ix < g.nx(); ix += stride) q.emplace_back(g.CentreX(ix), g.CentreY(iy), truth.At(ix, iy));
-  std::mt19937_64 rng(20120101);
-  std::uniform_real_distribution<double> ux(c.x.lo, c.x.hi), uy(c.y.lo, c.y.hi), u01(0.0, 1.0);
-  double total = 0.0;
-  std::vector<Vec3> team(static_cast<std::size_t>(std::max(robots, 1)));
-  for (int trial = 0; trial < 64; ++trial) {
-    for (Vec3& x : team) {
-      x.x() = ux(rng);
-      x.y() = uy(rng);
-      const double lo = truth.SurfaceAt(x.x(), x.y()) + c.d;
-      x.z() = lo + u01(rng) * std::max(0.0, c.z_max - lo);
-    }
+  auto f_per_area = [&](const std::vector<Vec3>& team) {
     double sum = 0.0;
     for (const Vec3& p : q) {
       double d2 = std::numeric_limits<double>::infinity();
       for (const Vec3& x : team) d2 = std::min(d2, (x - p).squaredNorm());
       sum += d2;
     }
-    total += sum / static_cast<double>(q.size());  // f / area: the mean over the cells
+    return sum / static_cast<double>(q.size());  // f / area: the mean over the cells
+  };
+  auto at = [&](double x, double y, double u) {  // u in [0, 1]: from h + d up to z_max
+    const double lo = truth.SurfaceAt(x, y) + c.d;
+    return Vec3(x, y, lo + u * std::max(0.0, c.z_max - lo));
+  };
+  std::vector<Vec3> team(static_cast<std::size_t>(std::max(robots, 1)));
+  double best = 0.0;
+  // The whole team at each corner at z_max (where the paper's teams start: far from most of
+  // the terrain) ...
+  for (const double x : {c.x.lo, c.x.hi})
+    for (const double y : {c.y.lo, c.y.hi}) {
+      std::fill(team.begin(), team.end(), at(x, y, 1.0));
+      best = std::max(best, f_per_area(team));
+    }
+  // ... and 64 seeded random teams.
+  std::mt19937_64 rng(20120101);
+  std::uniform_real_distribution<double> ux(c.x.lo, c.x.hi), uy(c.y.lo, c.y.hi), u01(0.0, 1.0);
+  for (int trial = 0; trial < 64; ++trial) {
+    for (Vec3& x : team) {
+      const double px = ux(rng), py = uy(rng);
+      x = at(px, py, u01(rng));
+    }
+    best = std::max(best, f_per_area(team));
   }
-  return total / 64.0;
+  return best;
 }
 
 double DefaultK(const HeightMap& truth, const CaoConstraints& c, int robots) { return 10.0 * HbarMax(truth, c, robots); }

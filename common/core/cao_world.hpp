@@ -51,18 +51,17 @@ struct MeasuredCost {
 MeasuredCost ComputeMeasuredCost(const KnownTerrain& known, std::span<const int> visible,
                                  std::span<const Vec3> robots, double K);
 
-/// The paper's ħ_max (Section III.1): sup f(P) / area, f(P) = ∫ min_i ‖x_i − q‖² dq, which
-/// the paper estimates by simulating random teams over random terrains. Estimated here the
-/// same way, deterministically: the largest f/area over 64 seeded random teams of `robots`
-/// (x, y uniform over the area, z uniform in [h + d, z_max] above each), q over every cell (at
-/// most 4096, evenly strided) as if all were visible. It follows the terrain's extent and
-/// relief, as (3.11) needs: doubling the extent quadruples it.
+/// The paper's ħ_max (Section III.1): sup f(P) / area, f(P) = ∫ min_i ‖x_i − q‖² dq over the
+/// feasible team configurations P, which the paper estimates by simulating random teams over
+/// random terrains. Estimated here deterministically, as the largest f/area over the whole team
+/// at each corner of the area at z_max (where teams start, far from most of the terrain) and
+/// 64 seeded random teams of `robots` (x, y uniform over the area, z uniform in [h + d, z_max]
+/// above each), every cell (at most 4096, evenly strided) counted as if visible. It follows the
+/// terrain's extent and relief, as (3.11) needs: twice the scale gives 4×.
 double HbarMax(const HeightMap& truth, const CaoConstraints& c, int robots);
 
-/// The default K: 10·ħ_max, the low end of the paper's stated choice (K ∈ [10, 50]·ħ_max; its
-/// Fig. 1 found [3, 50]·ħ_max to work). On a 10 m hills terrain of 2 m (4 robots, 300
-/// iterations) 3·ħ_max = 39 reached 94.6 % coverage, 10·ħ_max = 130 about 99 %. cost.K
-/// overrides it (the paper's scenarios set their K = 30).
+/// The default K: 10·ħ_max, the paper's K ∈ [10, 50]·ħ_max (its Fig. 1 found [3, 50]·ħ_max to
+/// work). cost.K overrides it (the paper's scenarios set their K = 30).
 double DefaultK(const HeightMap& truth, const CaoConstraints& c, int robots);
 
 /// Robot move from `from` to `to`, judged from reported terrain only: `to` inside the area

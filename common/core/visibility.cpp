@@ -258,10 +258,12 @@ double VisibilityCeiling(const HeightMap& terrain, double z_max, double d, doubl
       const int ca = std::clamp((ix - stride / 2 + stride / 2) / stride, 0, vx - 1);
       const int cb = std::clamp((iy - stride / 2 + stride / 2) / stride, 0, vy - 1);
       bool found = false;
-      for (int r = 0; !found && r < std::max(vx, vy); ++r) {
+      int tried = 0;
+      for (int r = 0; !found && r < std::max(vx, vy) && tried < kCeilingViews; ++r) {
         for (int b = cb - r; !found && b <= cb + r; ++b) {
           for (int a = ca - r; a <= ca + r; a += (b == cb - r || b == cb + r) ? 1 : 2 * r) {
             if (!view_ok(a, b)) continue;
+            ++tried;
             const Vec3 v(g.CentreX(stride / 2 + a * stride), g.CentreY(stride / 2 + b * stride), z_max);
             if (Visible(terrain, v, ix, iy, range_m)) {
               found = true;

@@ -20,6 +20,7 @@
 namespace vantage::core {
 
 inline constexpr double kUnlimitedRange = std::numeric_limits<double>::infinity();
+inline constexpr int kCeilingViews = 64;  ///< VisibilityCeiling: viewpoints tried per cell, at most
 
 /// True when the terrain point of cell (tx, ty) is visible from x.
 bool Visible(const HeightMap& terrain, const Vec3& x, int tx, int ty, double range_m);
@@ -54,8 +55,10 @@ long SweepExactCount();
 /// q, so z_max is the best altitude. A cell a robot may hover over (h + d ≤ z_max) is seen from
 /// straight above (if within range): no ray is cast. Every other cell is tried from every
 /// `stride`-th cell centre at z_max where a robot may be, nearest first (rings of that grid
-/// around the cell), until one sees it; with columns, a cell at or above z_max is never seen
-/// (its top must be entered from above).
+/// around the cell), until one sees it — at most the kCeilingViews nearest, so that a terrain
+/// whose peaks rise above z_max costs seconds, not minutes (beyond that many viewpoints the
+/// ceiling is a lower bound; measured in the README);
+/// with columns, a cell at or above z_max is never seen (its top must be entered from above).
 double VisibilityCeiling(const HeightMap& terrain, double z_max, double d, double range_m, int stride);
 
 }  // namespace vantage::core

@@ -305,7 +305,8 @@ TEST(CaoWorld, EveryPieceOfAFeasibleMoveIsClear) {
 }
 
 // ħ_max follows the terrain's size: the same terrain, robots and constraints at twice the scale
-// in x, y and z give 4× (every distance doubles); so K does, as (3.11) needs.
+// in x, y and z give 4× (every distance doubles); so K does, as (3.11) needs. And its value by
+// hand on flat ground.
 TEST(CaoWorld, TheDefaultKScalesWithTheTerrain) {
   auto make = [](double k) {
     TerrainSpec spec;
@@ -323,8 +324,14 @@ TEST(CaoWorld, TheDefaultKScalesWithTheTerrain) {
   const double ha = HbarMax(a, ca, 4), hb = HbarMax(b, cb, 4);
   EXPECT_NEAR(hb / ha, 4.0, 1e-9);
   EXPECT_NEAR(DefaultK(a, ca, 4), 10.0 * ha, 1e-12);
-  // More robots: each terrain point is nearer one of them.
-  EXPECT_LT(HbarMax(a, ca, 16), ha);
+  // By hand: on flat ground the largest f/area is the team in a corner at z_max, the mean over
+  // the cell centres of dx² + dy² + z_max², with mean dx² = c²(n²/3 − 1/12) over n centres
+  // (64 × 64 cells of 0.1 m: every cell counted).
+  const Grid2D g({0, 6.4}, {0, 6.4}, 0.1, 0.1);
+  const HeightMap flat(g, std::vector<double>(g.size(), 0.0));
+  const CaoConstraints cf{{0, 6.4}, {0, 6.4}, 2.0, 0.1, 0.1};
+  const double mean_dx2 = 0.01 * (64.0 * 64.0 / 3.0 - 1.0 / 12.0);
+  EXPECT_NEAR(HbarMax(flat, cf, 5), 2 * mean_dx2 + 4.0, 1e-9);
 }
 
 // The ceiling's shortcuts (hover above, tall column tops, nearest viewpoints first) change no
