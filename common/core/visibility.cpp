@@ -65,40 +65,21 @@ double HorizonAlong(const HeightMap& t, const Vec3& x, const Vec3& from, double 
   return h;
 }
 
-// The model's ground at a point in centre coordinates (centre (i, j) at (i, j)), as the walk
-// reads it: interpolated on the triangles, the highest closed cell for columns.
+// The model's ground at a point in centre coordinates (centre (i, j) at (i, j)), by the walk's
+// own rules (segment.hpp): interpolated on the triangles, the highest closed cell for columns.
 struct Ground {
+  const Grid2D& g;
   const double* z;
-  int nx, ny;
   SurfaceModel model;
 
   double operator()(double u, double v) const {
-    if (model == SurfaceModel::kTriangles) {
-      const double cu = std::clamp(u, 0.0, static_cast<double>(nx - 1));
-      const double cv = std::clamp(v, 0.0, static_cast<double>(ny - 1));
-      const int i = nx > 1 ? std::min(static_cast<int>(cu), nx - 2) : 0;
-      const int j = ny > 1 ? std::min(static_cast<int>(cv), ny - 2) : 0;
-      const int i1 = std::min(i + 1, nx - 1), j1 = std::min(j + 1, ny - 1);
-      const double fu = cu - i, fv = cv - j;
-      const double z00 = z[j * nx + i], z11 = z[j1 * nx + i1];
-      if (fu >= fv) {
-        const double z10 = z[j * nx + i1];
-        return z00 + fu * (z10 - z00) + fv * (z11 - z10);
-      }
-      const double z01 = z[j1 * nx + i];
-      return z00 + fv * (z01 - z00) + fu * (z11 - z01);
-    }
-    // Edge coordinates: cell i spans [i, i + 1).
-    const double eu = u + 0.5, ev = v + 0.5;
-    const double ru = std::round(eu), rv = std::round(ev);
-    const bool on_u = std::abs(eu - ru) < 1e-9, on_v = std::abs(ev - rv) < 1e-9;
-    const int u_lo = on_u ? static_cast<int>(ru) - 1 : static_cast<int>(std::floor(eu));
-    const int v_lo = on_v ? static_cast<int>(rv) - 1 : static_cast<int>(std::floor(ev));
-    double g = kNoHorizon;
-    for (int iy = std::max(v_lo, 0); iy <= std::min(v_lo + (on_v ? 1 : 0), ny - 1); ++iy)
-      for (int ix = std::max(u_lo, 0); ix <= std::min(u_lo + (on_u ? 1 : 0), nx - 1); ++ix)
-        g = std::max(g, z[iy * nx + ix]);
-    return g;
+    SegmentPoint p;
+    auto h = [this](int k) { return z[k]; };
+    if (model == SurfaceModel::kTriangles) return segment_detail::TriangleGround(g, u, v, h, &p);
+    segment_detail::ColumnCells(g, u + 0.5, v + 0.5, &p);  // edge coordinates
+    double ground = kNoHorizon;
+    for (int c = 0; c < p.n; ++c) ground = std::max(ground, z[p.cells[c]]);
+    return ground;
   }
 };
 
@@ -141,7 +122,7 @@ void SweepVisible(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* 
   visible->assign(static_cast<std::size_t>(g.size()), 0);
   if (!g.x().Contains(x.x()) || !g.y().Contains(x.y())) return;
   if (!(x.z() > t.SurfaceAt(x.x(), x.y()))) return;  // at or under the surface: sees nothing
-  const Ground ground{t.heights().data(), nx, ny, t.model()};
+  const Ground ground{g, t.heights().data(), t.model()};
   const double cx = g.cell_x(), cy = g.cell_y(), zr = x.z();
   // Centre coordinates: centre (i, j) at (i, j).
   const double ur = (x.x() - g.x().lo) / cx - 0.5, vr = (x.y() - g.y().lo) / cy - 0.5;

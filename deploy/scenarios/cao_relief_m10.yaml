@@ -48,4 +48,4 @@ optimizer:
   seed: 1
 
 run:
-  iterations: 150
+  iterations: 300

@@ -58,4 +58,4 @@ optimizer:
   seed: 1
 
 run:
-  iterations: 100
+  iterations: 400
