@@ -111,19 +111,28 @@ class Spsa : public CostOptimizer {
 
   StepResult Next(const Configuration& X, const Feasibility& feasible, std::mt19937_64& rng) override {
     const double a = p_.alpha / std::pow(static_cast<double>(k_ / 2 + 1), p_.eta);
+    // As many tries as CAO has candidates (N = 6M by default).
+    const int tries = p_.N > 0 ? p_.N : 6 * static_cast<int>(X.size());
     StepResult out;
     out.next = X;
-    if (k_ % 2 == 0) {  // perturb the base
+    auto take = [&](Configuration c) {
+      auto ok = ApplyRule(X, std::move(c), feasible, p_.rule);
+      if (!ok || *ok == X) return false;
+      out.next = std::move(*ok);
+      return true;
+    };
+    bool moved = false;
+    if (k_ % 2 == 0) {  // perturb the base: a refused perturbation is drawn again
       base_x_ = X;
       base_j_ = last_j_;
       std::bernoulli_distribution coin(0.5);
-      Configuration c = X;
-      for (Vec3& x : c)
-        for (int d = 0; d < 3; ++d) x[d] += a * (coin(rng) ? 1.0 : -1.0);
-      auto ok = ApplyRule(X, std::move(c), feasible, p_.rule);
-      if (ok) out.next = *ok;
-    } else {  // estimate the gradient from (base, perturbed) and step from the base
-      Configuration step = base_x_;
+      for (int t = 0; t < tries && !moved; ++t) {
+        Configuration c = X;
+        for (Vec3& x : c)
+          for (int d = 0; d < 3; ++d) x[d] += a * (coin(rng) ? 1.0 : -1.0);
+        moved = take(std::move(c));
+      }
+    } else if (X != base_x_) {  // estimate the gradient from (base, perturbed) and step from the base
       double gmax = 0.0;
       std::vector<Vec3> g(X.size(), Vec3::Zero());
       for (std::size_t i = 0; i < X.size(); ++i)
@@ -132,13 +141,17 @@ class Spsa : public CostOptimizer {
           if (std::abs(delta) > 1e-12) g[i][d] = (last_j_ - base_j_) / delta;
           gmax = std::max(gmax, std::abs(g[i][d]));
         }
-      if (gmax > 0.0)
-        for (std::size_t i = 0; i < X.size(); ++i) step[i] -= (a / gmax) * g[i];
-      auto ok = ApplyRule(X, std::move(step), feasible, p_.rule);
-      if (ok) out.next = *ok;
+      // A refused step is halved (backtracking), at most 6 times.
+      for (int h = 0; h < 6 && gmax > 0.0 && !moved; ++h) {
+        Configuration step = base_x_;
+        const double f = std::ldexp(a / gmax, -h);
+        for (std::size_t i = 0; i < X.size(); ++i) step[i] -= f * g[i];
+        moved = take(std::move(step));
+      }
     }
-    out.feasible_candidates = out.next == X ? 0 : 1;
-    out.status = StepStatus::kMoved;
+    // (An odd step after a perturbation that could not move has no gradient: it stays.)
+    out.feasible_candidates = moved ? 1 : 0;
+    out.status = moved ? StepStatus::kMoved : StepStatus::kNoFeasibleCandidate;
     ++k_;
     return out;
   }

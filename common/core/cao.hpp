@@ -26,7 +26,9 @@
 // - SPSA (Remark 4) minimises (the remark's "+" would climb J): an even step perturbs the
 //   base X_b by β_k·Δ, Δ Bernoulli ±1; the odd step estimates g_c = (J_p − J_b)/(X_p − X_b)_c and
 //   moves from X_b against g, scaled so that the largest coordinate step is α_k (no tuning to
-//   the scale of J), β_k = α_k.
+//   the scale of J), β_k = α_k. Feasibility as good as CAO's: a refused perturbation is drawn
+//   again, up to N times (CAO's candidates); a refused gradient step is halved, up to 6 times;
+//   a step that cannot move reports kNoFeasibleCandidate (it stays), never kMoved.
 #pragma once
 
 #include <cstdint>

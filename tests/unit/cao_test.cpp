@@ -364,5 +364,38 @@ TEST(Visibility, TheCeilingIsWhatEveryViewpointTogetherSees) {
   }
 }
 
+// SPSA under the paper's discard rule, with one robot that may never move east: a refused
+// perturbation is drawn again (so perturbations almost always move), and a step reports
+// kNoFeasibleCandidate exactly when the team stays — never "moved" while it stays put.
+TEST(Cao, SpsaRedrawsARefusedPerturbationAndSaysWhenItStays) {
+  OptimizerParams p;
+  p.kind = OptimizerKind::kSpsa;
+  p.rule = FeasibilityRule::kDiscardCandidate;
+  p.area_x = {0, 10};
+  p.area_y = {0, 10};
+  p.z_max = 5;
+  auto opt = MakeOptimizer(p, 2);
+  Feasibility f;
+  f.d_r = 0.1;
+  f.move = [](int robot, const Vec3& from, const Vec3& to) { return robot != 0 || to.x() <= from.x() + 1e-12; };
+  std::mt19937_64 rng(4);
+  Configuration x = {Vec3(8, 5, 2), Vec3(3, 5, 2)};
+  int perturbations_stuck = 0, stays = 0;
+  for (int k = 0; k < 200; ++k) {
+    opt->Observe(x, (x[0] - Vec3(2, 2, 2)).squaredNorm() + (x[1] - Vec3(7, 7, 2)).squaredNorm());
+    const StepResult r = opt->Next(x, f, rng);
+    const bool stayed = r.next == x;
+    EXPECT_EQ(stayed, r.status == StepStatus::kNoFeasibleCandidate) << "step " << k;
+    EXPECT_LE(r.next[0].x(), x[0].x() + 1e-12) << "step " << k;  // never a refused move
+    if (k % 2 == 0) perturbations_stuck += stayed;
+    stays += stayed;
+    x = r.next;
+  }
+  EXPECT_EQ(perturbations_stuck, 0);  // each try is refused with probability 1/2; 12 tries
+  EXPECT_LT(stays, 100);
+  // And it went where J is lower: robot 0 west towards (2, 2).
+  EXPECT_LT(x[0].x(), 8.0);
+}
+
 }  // namespace
 }  // namespace vantage::core
