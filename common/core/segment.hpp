@@ -99,6 +99,15 @@ double TriangleGround(const Grid2D& g, double u, double v, HeightOf& h, SegmentP
   return z00 + fv * (z01 - z00) + fu * (z11 - z01);
 }
 
+// Columns: the highest of the cells whose closed squares hold (u, v), edge coordinates.
+template <typename HeightOf>
+double ColumnGround(const Grid2D& g, double u, double v, HeightOf& h, SegmentPoint* p) {
+  ColumnCells(g, u, v, p);
+  double ground = -std::numeric_limits<double>::infinity();
+  for (int c = 0; c < p->n; ++c) ground = std::max(ground, static_cast<double>(h(p->cells[c])));
+  return ground;
+}
+
 // The crossings of one family of lines {s = k, k integer} by s(t) = s0 + t·ds, in order.
 struct Family {
   double s0 = 0.0, s1 = 0.0, ds = 0.0, inv = 0.0;
@@ -146,13 +155,7 @@ bool WalkSegment(const Grid2D& g, SurfaceModel model, const Vec3& a, const Vec3&
   };
   // Any point: the generic rules.
   auto visit = [&](double t, double u, double v, bool end) {
-    if (model == SurfaceModel::kTriangles) {
-      p.ground = TriangleGround(g, u, v, h, &p);
-    } else {
-      ColumnCells(g, u, v, &p);
-      p.ground = -std::numeric_limits<double>::infinity();
-      for (int c = 0; c < p.n; ++c) p.ground = std::max(p.ground, static_cast<double>(h(p.cells[c])));
-    }
+    p.ground = model == SurfaceModel::kTriangles ? TriangleGround(g, u, v, h, &p) : ColumnGround(g, u, v, h, &p);
     return emit(t, end);
   };
   // A point on a line between two cells (columns) or on an edge between two vertices

@@ -75,11 +75,8 @@ struct Ground {
   double operator()(double u, double v) const {
     SegmentPoint p;
     auto h = [this](int k) { return z[k]; };
-    if (model == SurfaceModel::kTriangles) return segment_detail::TriangleGround(g, u, v, h, &p);
-    segment_detail::ColumnCells(g, u + 0.5, v + 0.5, &p);  // edge coordinates
-    double ground = kNoHorizon;
-    for (int c = 0; c < p.n; ++c) ground = std::max(ground, z[p.cells[c]]);
-    return ground;
+    return model == SurfaceModel::kTriangles ? segment_detail::TriangleGround(g, u, v, h, &p)
+                                             : segment_detail::ColumnGround(g, u + 0.5, v + 0.5, h, &p);  // edge coordinates
   }
 };
 
@@ -188,10 +185,7 @@ void SweepVisible(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* 
             // In doubt — the slope between the two horizons, so that the interpolation decides —
             // go back 2, 4, 8, … lines, walking the longer stretch exactly, until it is decided
             // or the walk starts at the robot.
-            auto doubt = [&] {  // NOLINT
-              const double lo_ = std::max(local, h_lo), hi_ = std::max(local, h_hi), spread = hi_ - lo_;
-              return slope > lo_ - 0 * spread && slope <= hi_ + 0 * spread;
-            };
+            auto doubt = [&] { return slope > std::max(local, h_lo) && slope <= std::max(local, h_hi); };
             for (int back = 2; doubt(); back *= 2) {
               ++g_sweep_exact;
               if (m - back < 3.0) {
@@ -201,11 +195,10 @@ void SweepVisible(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* 
               const int pa = a - sign * back;
               const double pbd = br + (b - br) * (m - back) / m;
               const double hpd = at_line(pa, pbd, &h_lo, &h_hi);
-              const auto [du_, dv_] = uv(pa, pbd);
-              const Vec3 from(g.x().lo + (du_ + 0.5) * cx, g.y().lo + (dv_ + 0.5) * cy, 0.0);
-              const Vec3 q(g.CentreX(i), g.CentreY(j), zq);
-              const Vec3 inside(std::clamp(from.x(), g.x().lo, g.x().hi), std::clamp(from.y(), g.y().lo, g.y().hi), 0.0);
-              local = HorizonAlong(t, x, inside, dist(du_, dv_), q, s_q);
+              const auto [fu, fv] = uv(pa, pbd);  // where the walk starts, kept inside the grid
+              const Vec3 from(std::clamp(g.x().lo + (fu + 0.5) * cx, g.x().lo, g.x().hi),
+                              std::clamp(g.y().lo + (fv + 0.5) * cy, g.y().lo, g.y().hi), 0.0);
+              local = HorizonAlong(t, x, from, dist(fu, fv), Vec3(g.CentreX(i), g.CentreY(j), zq), s_q);
               h = std::max(hpd, local);
             }
           }
@@ -236,8 +229,8 @@ double VisibilityCeiling(const HeightMap& terrain, double z_max, double d, doubl
       }
       if (terrain.model() == SurfaceModel::kColumns && h >= z_max) continue;
       // Nearest viewpoints first: rings of the viewpoint grid around the cell's own place in it.
-      const int ca = std::clamp((ix - stride / 2 + stride / 2) / stride, 0, vx - 1);
-      const int cb = std::clamp((iy - stride / 2 + stride / 2) / stride, 0, vy - 1);
+      // (viewpoint a stands at cell stride / 2 + a·stride: the nearest to ix is ix / stride)
+      const int ca = std::clamp(ix / stride, 0, vx - 1), cb = std::clamp(iy / stride, 0, vy - 1);
       bool found = false;
       int tried = 0;
       for (int r = 0; !found && r < std::max(vx, vy) && tried < kCeilingViews; ++r) {
