@@ -150,6 +150,14 @@ void StopAll(std::vector<Child>& children, std::chrono::milliseconds grace) {
   bool killed = false;
   for (Child& c : children) {
     if (!c.running) continue;
+    // A process that does not heed SIGTERM is stuck somewhere: where, is worth more than the
+    // kill. With gdb installed, every thread's stack goes beside its log (NAME.stacks.txt).
+    if (access("/usr/bin/gdb", X_OK) == 0 && !c.log.empty()) {
+      const std::string stacks = c.log.substr(0, c.log.rfind('.')) + ".stacks.txt";
+      const std::string cmd = "timeout 30 /usr/bin/gdb -p " + std::to_string(c.pid) +
+                              " -batch -nx -ex 'thread apply all bt' > '" + stacks + "' 2>&1";
+      if (std::system(cmd.c_str()) == 0) Say("%s ignored SIGTERM; its threads' stacks: %s", c.role + " (pid " + std::to_string(c.pid) + ")", stacks);
+    }
     kill(c.pid, SIGKILL);
     int st = 0;
     struct rusage ru {};

@@ -66,6 +66,16 @@ std::string TempDir(const std::string& name) {
   return dir.string();
 }
 
+// Removes a test's run directory, unless the test has failed: then it stays, with its logs, and
+// its path is printed (a failure under load must be diagnosable from what it leaves).
+void KeepIfFailed(const std::string& dir) {
+  if (!::testing::Test::HasFailure()) {
+    fs::remove_all(dir);
+  } else if (fs::exists(dir)) {
+    std::fprintf(stderr, "kept for a look: %s\n", dir.c_str());
+  }
+}
+
 std::string Slurp(const std::string& path) {
   std::ifstream in(path);
   std::stringstream ss;
@@ -188,8 +198,8 @@ TEST(Launch, ShortPaperRunAsProcessesMatchesTheInProcessRunTickForTick) {
   for (int i = 1; i <= 3; ++i) {
     EXPECT_TRUE(fs::exists(mp + "/logs/agent_" + std::to_string(i) + ".log"));
   }
-  fs::remove_all(mp);
-  fs::remove_all(ip);
+  KeepIfFailed(mp);
+  KeepIfFailed(ip);
 }
 
 // Runs the paper scenario with `overrides` as processes and in one process; returns both
@@ -214,8 +224,8 @@ std::pair<nlohmann::json, nlohmann::json> ProcessesAgainstInProcess(const std::s
   EXPECT_EQ(Slurp(mp + "/" + metrics), Slurp(ip + "/" + metrics)) << name << ": runs differ";
   auto sa = nlohmann::json::parse(Slurp(mp + "/summary.json"));
   auto sb = nlohmann::json::parse(Slurp(ip + "/summary.json"));
-  fs::remove_all(mp);
-  fs::remove_all(ip);
+  KeepIfFailed(mp);
+  KeepIfFailed(ip);
   return {sa, sb};
 }
 
@@ -326,8 +336,8 @@ TEST(Launch, HostileSamplesAreDroppedAndTheMissionIsUnharmed) {
   EXPECT_NE(logs.find("dropped a sample on vantage/pose"), std::string::npos);
   EXPECT_NE(logs.find("drone_id 3 from a writer of drone_1"), std::string::npos);
   EXPECT_NE(logs.find("drone_id 2 from a writer of drone_1"), std::string::npos);
-  fs::remove_all(mp);
-  fs::remove_all(ip);
+  KeepIfFailed(mp);
+  KeepIfFailed(ip);
 }
 
 // A rogue that knows the mission id and follows the clock, in drone 1's partition (which
@@ -412,8 +422,8 @@ TEST(Launch, ARoguesCommandsCannotBreakSeparationOrTheGeofence) {
                  std::chrono::seconds(60)),
             0);
   EXPECT_EQ(csv, Slurp(ip + "/metrics.csv"));
-  fs::remove_all(mp);
-  fs::remove_all(ip);
+  KeepIfFailed(mp);
+  KeepIfFailed(ip);
 }
 
 // A forger of RTPS GAP submessages, as any host on the network can send them: the GUIDs and
@@ -571,8 +581,8 @@ TEST(Launch, AForgedGapForFutureSamplesSilencesNoWriter) {
                  std::chrono::seconds(60)),
             0);
   EXPECT_EQ(Slurp(mp + "/metrics.csv"), Slurp(ip + "/metrics.csv"));
-  fs::remove_all(mp);
-  fs::remove_all(ip);
+  KeepIfFailed(mp);
+  KeepIfFailed(ip);
 }
 
 // --version on every executable: the project's version (CMakeLists.txt), exit 0.
@@ -585,7 +595,7 @@ TEST(Launch, EveryExecutableSaysItsVersion) {
     EXPECT_EQ(Wait(Start({kBin + "/" + exe, "--version"}, out), std::chrono::seconds(10)), 0) << exe;
     EXPECT_EQ(Slurp(out), std::string("vantage ") + VANTAGE_VERSION + "\n") << exe;
   }
-  fs::remove_all(dir);
+  KeepIfFailed(dir);
 }
 
 // Reusing --out: what the earlier run wrote is removed first (said so), so no psi snapshot,
@@ -609,7 +619,7 @@ TEST(Launch, ReusingOutLeavesNoFileOfTheEarlierRun) {
   EXPECT_TRUE(fs::exists(dir + "/psi_00000000.npy"));
   EXPECT_EQ(Slurp(dir + "/my_notes.txt"), "keep me\n");
   EXPECT_EQ(Column(Slurp(dir + "/metrics.csv"), "tick").size(), 100u);  // ticks 0..99: 5 s of 0.05 s ticks
-  fs::remove_all(dir);
+  KeepIfFailed(dir);
 }
 
 TEST(Launch, BadScenarioIsRefusedBeforeAnythingStarts) {
@@ -648,7 +658,7 @@ TEST(Launch, BadScenarioIsRefusedBeforeAnythingStarts) {
     EXPECT_NE(Slurp(log).find(expect), std::string::npos) << Slurp(log);
   }
   EXPECT_FALSE(fs::exists(dir + "/logs/coordinator.log"));
-  fs::remove_all(dir);
+  KeepIfFailed(dir);
 }
 
 // Starts the paper scenario (150 s) as processes; once it is ticking (`rows` rows in
@@ -689,7 +699,7 @@ TEST(Launch, AKilledAgentIsDroppedAndTheMissionCompletes) {
   }
   EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 0.005);
   EXPECT_EQ(ChildWith(launch.pid, "vantage-"), -1);  // nothing left behind
-  fs::remove_all(dir);
+  KeepIfFailed(dir);
 }
 
 // True while `pid` exists and is not a zombie.
@@ -713,7 +723,7 @@ TEST(Launch, AnAgentThatCrashesFailsTheMissionAndIsNamed) {
   EXPECT_NE(out.find("it crashed (log: " + dir + "/logs/agent_2.log)"), std::string::npos) << out;
   EXPECT_EQ(out.find("the mission goes on without it"), std::string::npos) << out;
   EXPECT_EQ(ChildWith(launch.pid, "vantage-"), -1);
-  fs::remove_all(dir);
+  KeepIfFailed(dir);
 }
 
 // One sample in ten lost on receipt in every process (network.loss, seeded): a lost pose,
@@ -760,8 +770,8 @@ TEST(Launch, LostSamplesAreRepairedAndTheRunIsByteIdentical) {
       for (const char* f : {"simulator", "agent_1", "agent_2", "agent_3", "coordinator"}) logs += Slurp(mp + "/logs/" + f + ".log");
       EXPECT_NE(logs.find("re-sent"), std::string::npos);  // losses happened and were repaired
     }
-    fs::remove_all(mp);
-    fs::remove_all(ip);
+    KeepIfFailed(mp);
+    KeepIfFailed(ip);
   }
 }
 
@@ -819,7 +829,7 @@ TEST(Launch, ADamagedWriteAheadLogStopsTheRunNamingFileAndOffset) {
   EXPECT_NE(out.find("coordinator (pid"), std::string::npos) << out;
   EXPECT_NE(out.find(wal + ": damaged record at byte "), std::string::npos) << out;
   EXPECT_EQ(out.find("mission complete"), std::string::npos) << out;
-  fs::remove_all(dir);
+  KeepIfFailed(dir);
 }
 
 // Two launchers on one DDS domain at once: each run owns its traffic (a fresh mission id in
@@ -846,7 +856,7 @@ TEST(Launch, TwoMissionsOnOneDomainAreIsolatedAndBothCorrect) {
   const auto sa = nlohmann::json::parse(Slurp(a + "/summary.json")), sb = nlohmann::json::parse(Slurp(b + "/summary.json"));
   EXPECT_NE(sa["mission_id"], sb["mission_id"]);
   EXPECT_EQ(sa["final_J_ratio"], sb["final_J_ratio"]);
-  for (const auto& d : {a, b, ip}) fs::remove_all(d);
+  for (const auto& d : {a, b, ip}) KeepIfFailed(d);
 }
 
 // SIGKILL gives the launcher no chance to stop anything: its children must go by themselves.
@@ -871,7 +881,7 @@ TEST(Launch, EveryProcessDiesWithItsLauncherEvenASigkilledOne) {
     EXPECT_FALSE(Alive(c)) << "pid " << c << " outlived its launcher";
     if (Alive(c)) kill(c, SIGKILL);  // ours: the test started its parent
   }
-  fs::remove_all(dir);
+  KeepIfFailed(dir);
 }
 
 TEST(Launch, FaultInjectionKillsTheAgentAndTheSummaryRecordsIt) {
@@ -888,7 +898,7 @@ TEST(Launch, FaultInjectionKillsTheAgentAndTheSummaryRecordsIt) {
   EXPECT_EQ(summary["faults"][0]["drone"], 1);
   EXPECT_GE(summary["faults"][0]["detected_at_s"].get<double>(), summary["injected_faults"][0]["at_s"].get<double>() - 1e-9);
   EXPECT_TRUE(summary["completed"].get<bool>());
-  fs::remove_all(dir);
+  KeepIfFailed(dir);
 }
 
 TEST(Launch, ASecondAgentWithAnIdInUseRefusesToStart) {
@@ -909,7 +919,7 @@ TEST(Launch, ASecondAgentWithAnIdInUseRefusesToStart) {
   EXPECT_GT(Column(Slurp(dir + "/metrics.csv"), "J").size(), rows);
   kill(launch.pid, SIGTERM);
   EXPECT_EQ(Wait(launch, std::chrono::seconds(60)), 4);
-  fs::remove_all(dir);
+  KeepIfFailed(dir);
 }
 
 // A stopped agent is, to DDS, a lost one (its liveliness lapses) and the team goes on without
@@ -928,7 +938,7 @@ TEST(Launch, AHungSimulatorEndsTheRunAfterTheStallTimeout) {
   EXPECT_NE(rc, 0);
   const std::string out = Slurp(dir + ".out");
   EXPECT_TRUE(out.find("hung") != std::string::npos || out.find("exited with code 3") != std::string::npos) << out;
-  fs::remove_all(dir);
+  KeepIfFailed(dir);
 }
 
 // DESIGN.md, Faults: the agent killed at 30 s and started again at 35 s (from the scenario's
@@ -970,7 +980,7 @@ TEST(Launch, ARestartedAgentRejoinsFromItsPoseAndIsCountedAgain) {
   for (std::size_t k = back; k < x2.size(); ++k) ASSERT_EQ(live2[k], 1.0) << k;
   EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 0.005);
   EXPECT_TRUE(fs::exists(dir + "/logs/agent_2.restart1.log"));
-  fs::remove_all(dir);
+  KeepIfFailed(dir);
 }
 
 // The coordinator killed at 15 s and the simulator at 35 s are restarted by the launcher from
@@ -1040,8 +1050,8 @@ TEST(Launch, AgentsStartedFirstWaitForTheOthersAndNoTickIsLost) {
   ASSERT_EQ(Wait(ref, std::chrono::seconds(60)), 0) << Slurp(ip + ".out");
   EXPECT_EQ(Slurp(dir + "/metrics.csv"), Slurp(ip + "/metrics.csv"));
   EXPECT_EQ(Column(Slurp(dir + "/metrics.csv"), "J").size(), 400u);
-  fs::remove_all(dir);
-  fs::remove_all(ip);
+  KeepIfFailed(dir);
+  KeepIfFailed(ip);
 }
 
 // DDS Security (DESIGN.md): a secure mission completes; a participant without a certificate,
@@ -1107,7 +1117,7 @@ TEST(Launch, SecureMissionCompletesAndIntrudersCanNeitherReadNorSteer) {
   EXPECT_EQ(Slurp(mp + "/metrics.csv"), Slurp(ip + "/metrics.csv"));
   const auto summary = nlohmann::json::parse(Slurp(mp + "/summary.json"));
   EXPECT_TRUE(summary["completed"].get<bool>());
-  for (const auto& d : {mp, ip, pki, rogue_pki}) fs::remove_all(d);
+  for (const auto& d : {mp, ip, pki, rogue_pki}) KeepIfFailed(d);
 }
 
 // Simulated hosts (deploy/netns): network namespaces this test's script makes and removes.
@@ -1152,9 +1162,9 @@ TEST(Multihost, PaperScenarioAcrossThreeHostsWithMulticastAndWithADiscoveryServe
     if (server) {
       EXPECT_NE(Slurp(dir + ".out").find("discovery server on"), std::string::npos);
     }
-    fs::remove_all(dir);
+    KeepIfFailed(dir);
   }
-  fs::remove_all(ip);
+  KeepIfFailed(ip);
 }
 
 // Host 3 (agent 1's) loses its link for 3 s, half a second after the mission starts ticking
@@ -1175,7 +1185,7 @@ TEST(Multihost, ACutLinkDropsTheHostsAgentUntilItIsBack) {
   const std::string csv = Slurp(dir + "/metrics.csv");
   for (const char* col : {"live_1", "live_2", "live_3"}) EXPECT_EQ(Column(csv, col).back(), 1.0) << col;
   EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 0.005);
-  fs::remove_all(dir);
+  KeepIfFailed(dir);
 }
 
 // The terrain mission's coordinator (its optimiser, replayed from the log of observations) and
@@ -1212,7 +1222,7 @@ TEST(Launch, CaoMissionGoesOnWithoutAKilledAgent) {
   EXPECT_EQ(summary["injected_faults"][0]["mission_saw"], "agent_lost");
   EXPECT_EQ(summary["constraint_violations"], 0);
   EXPECT_GT(summary["final_coverage_percent"].get<double>(), summary["initial_coverage_percent"].get<double>());
-  fs::remove_all(dir);
+  KeepIfFailed(dir);
 }
 
 }  // namespace
@@ -1255,5 +1265,5 @@ TEST(Launch, CaoMissionTakesARestartedAgentBack) {
     moved = moved || x2[i] != x2[back] || y2[i] != y2[back] || z2[i] != z2[back];
   EXPECT_TRUE(moved);
   EXPECT_NE(Slurp(dir + "/logs/agent_2.restart1.log").find("joining there"), std::string::npos);
-  fs::remove_all(dir);
+  KeepIfFailed(dir);
 }
