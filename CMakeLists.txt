@@ -9,12 +9,17 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(VANTAGE_WERROR "Treat warnings as errors" OFF)
+# GoogleTest and Google Benchmark are needed only with the tests (a user building the libraries
+# for their own code, or a package, can leave them out).
+option(VANTAGE_BUILD_TESTS "Build the tests and benchmarks (needs GoogleTest and Google Benchmark)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(Dependencies)
 include(VantageHelpers)
 
-enable_testing()
+if(VANTAGE_BUILD_TESTS)
+  enable_testing()
+endif()
 
 add_subdirectory(idl)
 add_subdirectory(common)
@@ -22,4 +27,7 @@ add_subdirectory(simulator)
 add_subdirectory(coordinator)
 add_subdirectory(agent)
 add_subdirectory(deploy)
-add_subdirectory(tests)
+if(VANTAGE_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+include(VantageInstall)

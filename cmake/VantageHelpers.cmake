@@ -5,12 +5,15 @@ if(VANTAGE_WERROR)
   list(APPEND VANTAGE_WARNINGS -Werror)
 endif()
 
-# vantage_add_library(NAME SOURCES ... DEPS ...) -> target vantage_NAME, alias vantage::NAME
+# vantage_add_library(NAME SOURCES ... DEPS ...) -> target vantage_NAME, alias vantage::NAME (the
+# name an installed package exports it under, cmake/VantageInstall.cmake)
 function(vantage_add_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_library(vantage_${name} STATIC ${ARG_SOURCES})
   add_library(vantage::${name} ALIAS vantage_${name})
-  target_include_directories(vantage_${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  set_target_properties(vantage_${name} PROPERTIES EXPORT_NAME ${name})
+  target_include_directories(vantage_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                                                    $<INSTALL_INTERFACE:include/vantage>)
   target_compile_options(vantage_${name} PRIVATE ${VANTAGE_WARNINGS})
   target_link_libraries(vantage_${name} PUBLIC ${ARG_DEPS})
 endfunction()

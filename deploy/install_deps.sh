@@ -11,6 +11,7 @@ packages=(
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   python3 python3-matplotlib python3-numpy
   iproute2 procps openssl
+  g++-aarch64-linux-gnu
 )
 
 missing=()

@@ -16,5 +16,6 @@ add_custom_command(
 add_library(vantage_msgs STATIC ${IDL_GENERATED})
 add_library(vantage::msgs ALIAS vantage_msgs)
 # Generated code gets no warning flags; consumers see it as a system include.
-target_include_directories(vantage_msgs SYSTEM PUBLIC ${IDL_OUT})
+set_target_properties(vantage_msgs PROPERTIES EXPORT_NAME msgs)
+target_include_directories(vantage_msgs SYSTEM PUBLIC $<BUILD_INTERFACE:${IDL_OUT}> $<INSTALL_INTERFACE:include/vantage>)
 target_link_libraries(vantage_msgs PUBLIC fastcdr fastrtps)

@@ -67,10 +67,16 @@ struct ColumnSums {
 
 // The inner loops over one row's cells [lo, hi) of one drone (h = gx·g_row, dy = ζ_y − p_y):
 // the sums of (5) from φ, and with the decay, φ ← φ·exp(−rate·h). Compiled for AVX2 and for
-// baseline x86-64, picked at load time (target_clones); plain IEEE float, no contraction.
-[[gnu::target_clones("avx2", "default")]] void SumRow(const float* phi, const float* gx, const float* dx,
-                                                      float g_row, float dy, float near_r2, int lo,
-                                                      int hi, ColumnSums* acc) {
+// baseline x86-64, picked at load time (target_clones); plain IEEE float, no contraction. Other
+// processors (an ARM companion computer) get one plain build: the clones are x86's alone.
+#if defined(__x86_64__) && defined(__GNUC__)
+#define VANTAGE_SIMD_CLONES [[gnu::target_clones("avx2", "default")]]
+#else
+#define VANTAGE_SIMD_CLONES
+#endif
+VANTAGE_SIMD_CLONES void SumRow(const float* phi, const float* gx, const float* dx,
+                                float g_row, float dy, float near_r2, int lo,
+                                int hi, ColumnSums* acc) {
   float* ah = acc->h.data();
   float* ah2 = acc->h2.data();
   float* adx = acc->dx.data();
@@ -89,9 +95,9 @@ struct ColumnSums {
   }
 }
 
-[[gnu::target_clones("avx2", "default")]] void SumDecayRow(float* phi, const float* gx, const float* dx,
-                                                           float g_row, float dy, float near_r2, float rate,
-                                                           int lo, int hi, ColumnSums* acc) {
+VANTAGE_SIMD_CLONES void SumDecayRow(float* phi, const float* gx, const float* dx,
+                                     float g_row, float dy, float near_r2, float rate,
+                                     int lo, int hi, ColumnSums* acc) {
   float* ah = acc->h.data();
   float* ah2 = acc->h2.data();
   float* adx = acc->dx.data();

@@ -20,3 +20,10 @@ target_compile_options(cao_bench PRIVATE ${VANTAGE_WARNINGS})
 set_target_properties(cao_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 add_test(NAME cao_bench_smoke COMMAND cao_bench --benchmark_min_time=0.01 --benchmark_filter=/4$)
 set_tests_properties(cao_bench_smoke PROPERTIES LABELS bench TIMEOUT 120)
+
+# One forged GAP's cost to its receiver (README, Still open): not in the smoke runs (it sleeps on
+# discovery and takes seconds by design).
+add_executable(gap_cost_bench gap_cost_bench.cpp)
+target_link_libraries(gap_cost_bench PRIVATE vantage::dds benchmark::benchmark)
+target_compile_options(gap_cost_bench PRIVATE ${VANTAGE_WARNINGS})
+set_target_properties(gap_cost_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

@@ -1,0 +1,102 @@
+// What one forged GAP datagram costs the process that receives it (README, Still open): Fast DDS
+// 2.9.1 walks a GAP's range one sequence number at a time while it holds the reader's lock, so
+// the reader — and every sample that arrives on the same socket — waits. Measured as the time
+// from the forged GAP (1 .. R − 1 for a writer at sequence number 10) until a sample of a second
+// writer on the same topic reaches the same reader. Loopback, domain 228; one measurement per R.
+//   build/bench/gap_cost_bench
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <set>
+#include <string>
+#include <thread>
+
+#include "common/dds/convert.hpp"
+#include "common/dds/participant.hpp"
+#include "tests/integration/gap_forger.hpp"
+#include "vantagePubSubTypes.h"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+namespace {
+
+using namespace vantage::dds;
+using Clock = std::chrono::steady_clock;
+constexpr int kDomain = 228;
+
+void BM_ForgedGapStallsTheReader(benchmark::State& state) {
+  namespace fdds = eprosima::fastdds::dds;
+  const auto range = static_cast<std::uint32_t>(state.range(0));
+  vantage::testing::GapForger forger;
+  fdds::DomainParticipantQos q = fdds::PARTICIPANT_QOS_DEFAULT;
+  q.name("forger");
+  q.transport().use_builtin_transports = false;
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  udp->interfaceWhiteList.emplace_back("127.0.0.1");
+  q.transport().user_transports.push_back(udp);
+  eprosima::fastrtps::rtps::Locator_t peer;
+  eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, "127.0.0.1");
+  q.wire_protocol().builtin.initialPeersList.push_back(peer);
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  auto* listener = factory->create_participant(kDomain, q, &forger, fdds::StatusMask::none());
+  {
+    // Names and topic of this run alone: the forger must not aim at a participant of an earlier one.
+    const std::string run = std::to_string(range);
+    Participant a(kDomain, "gap-writer-" + run), b(kDomain, "gap-reader-" + run), c(kDomain, "probe-writer-" + run);
+    const std::string topic = "gap_bench/" + run;
+    Notifier n;
+    Reader<vantage::msg::ClockPubSubType> r(b, topic, qos::Lockstep(), &n);
+    Writer<vantage::msg::ClockPubSubType> w(a, topic, qos::Lockstep());
+    Writer<vantage::msg::ClockPubSubType> probe(c, topic, qos::Lockstep());
+    std::set<std::int64_t> got;
+    auto wait_for = [&](std::int64_t tick, std::chrono::seconds limit) {
+      const auto end = Clock::now() + limit;
+      while (Clock::now() < end) {
+        for (auto& s : r.Drain()) got.insert(s.msg.tick());
+        if (got.count(tick)) return true;
+        n.WaitFor(std::chrono::milliseconds(1));
+      }
+      return false;
+    };
+    for (int k = 1; k <= 10; ++k) w.Write(ToMsg(ClockData{k, 0.0, RunState::kRunning, 1}));
+    probe.Write(ToMsg(ClockData{-1, 0.0, RunState::kRunning, 1}));  // the probe's writer matched too
+    if (!wait_for(10, std::chrono::seconds(20)) || !wait_for(-1, std::chrono::seconds(20))) {
+      state.SkipWithError("the writers' samples did not arrive");
+    }
+    for (auto _ : state) {
+      int sent = 0;
+      for (int i = 0; i < 500 && sent == 0; ++i) {  // the forger must have discovered the writer
+        sent = forger.Forge("gap-writer-" + run, {topic}, {"gap-reader-" + run}, range);
+        if (sent == 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+      const auto t0 = Clock::now();
+      probe.Write(ToMsg(ClockData{-7, 0.0, RunState::kRunning, 1}));
+      if (sent == 0 || !wait_for(-7, std::chrono::seconds(300))) {
+        state.SkipWithError("no GAP sent, or the probe never arrived");
+        break;
+      }
+      state.SetIterationTime(std::chrono::duration<double>(Clock::now() - t0).count());
+      // The GAP took effect: the writer's next sample is skipped.
+      w.Write(ToMsg(ClockData{11, 0.0, RunState::kRunning, 1}));
+      if (wait_for(11, std::chrono::seconds(1))) state.SkipWithError("the forged GAP had no effect");
+    }
+  }
+  factory->delete_participant(listener);
+  state.counters["seq_numbers"] = range - 1;
+}
+BENCHMARK(BM_ForgedGapStallsTheReader)
+    ->Arg(10'000)
+    ->Arg(100'000)
+    ->Arg(300'000)
+    ->Arg(1'000'000)
+    ->Arg(3'000'000)
+    ->Iterations(1)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

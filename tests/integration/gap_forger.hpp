@@ -1,0 +1,107 @@
+// A forger of RTPS GAP submessages for the tests and gap_cost_bench: what any host that sees the
+// clear discovery traffic can send, from a plain UDP socket.
+#pragma once
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdint>
+#include <cstring>
+#include <map>
+#include <mutex>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
+#include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
+
+namespace vantage::testing {
+
+// A forger of RTPS GAP submessages, as any host on the network can send them: the GUIDs and
+// locators are in the clear discovery data, which this passive participant only listens to.
+class GapForger : public eprosima::fastdds::dds::DomainParticipantListener {
+ public:
+  using Prefix = std::array<unsigned char, 12>;
+  struct Endpoint {
+    Prefix prefix;
+    std::array<unsigned char, 4> entity;
+    std::string topic;
+  };
+  void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    Prefix p;
+    std::memcpy(p.data(), info.info.m_guid.guidPrefix.value, 12);
+    names_[p] = info.info.m_participantName.to_string();
+    departures_[names_[p]] = info.status;
+    for (const auto& loc : info.info.default_locators.unicast) {
+      if (loc.kind == LOCATOR_KIND_UDPv4) ports_[p].push_back(static_cast<std::uint16_t>(loc.port));
+    }
+  }
+  void on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant*,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    Endpoint e;
+    std::memcpy(e.prefix.data(), info.info.guid().guidPrefix.value, 12);
+    std::memcpy(e.entity.data(), info.info.guid().entityId.value, 4);
+    e.topic = info.info.topicName().to_string();
+    writers_.push_back(e);
+  }
+  /// How each participant (by name) was last reported: discovered, removed (it said goodbye) or
+  /// dropped (its lease lapsed).
+  std::map<std::string, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS> departures() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return departures_;
+  }
+  /// Sends, to every participant named in `to`, a GAP declaring sequence numbers 1 .. base − 1 of
+  /// every writer of `from` on `topics` irrelevant. Returns the number of datagrams sent.
+  int Forge(const std::string& from, const std::set<std::string>& topics, const std::set<std::string>& to,
+            std::uint32_t base) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const int sock = socket(AF_INET, SOCK_DGRAM, 0);
+    int sent = 0;
+    for (const Endpoint& w : writers_) {
+      if (names_[w.prefix] != from || !topics.count(w.topic)) continue;
+      for (const auto& [prefix, name] : names_) {
+        if (!to.count(name)) continue;
+        std::vector<unsigned char> m = {'R', 'T', 'P', 'S', 2, 3, 0x01, 0x0f};
+        m.insert(m.end(), w.prefix.begin(), w.prefix.end());  // the writer's participant, claimed
+        m.insert(m.end(), {0x0e, 0x01, 12, 0});                // INFO_DST
+        m.insert(m.end(), prefix.begin(), prefix.end());
+        m.insert(m.end(), {0x08, 0x01, 28, 0});  // GAP, little endian, 28 octets
+        m.insert(m.end(), {0, 0, 0, 0});          // readerId: unknown (every reader of the writer)
+        m.insert(m.end(), w.entity.begin(), w.entity.end());
+        auto u32 = [&](std::uint32_t v) {
+          for (int b = 0; b < 4; ++b) m.push_back(static_cast<unsigned char>(v >> (8 * b)));
+        };
+        u32(0), u32(1);          // gapStart = 1
+        u32(0), u32(base);       // gapList.base: 1 .. base − 1 irrelevant
+        u32(0);                  // numBits
+        for (std::uint16_t port : ports_[prefix]) {
+          sockaddr_in a{};
+          a.sin_family = AF_INET;
+          a.sin_port = htons(port);
+          a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+          sent += sendto(sock, m.data(), m.size(), 0, reinterpret_cast<sockaddr*>(&a), sizeof a) ==
+                  static_cast<ssize_t>(m.size());
+        }
+      }
+    }
+    close(sock);
+    return sent;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::map<Prefix, std::string> names_;
+  std::map<Prefix, std::vector<std::uint16_t>> ports_;
+  std::vector<Endpoint> writers_;
+  std::map<std::string, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS> departures_;
+};
+
+}  // namespace vantage::testing
