@@ -43,4 +43,5 @@ vantage_add_library(dds
     dds/convert.cpp
     dds/mission_link.cpp
     dds/impairment.cpp
+    dds/rtps_guard.cpp
   DEPS vantage::core vantage::support vantage::msgs spdlog::spdlog)

@@ -1,4 +1,5 @@
 #include "common/dds/participant.hpp"
+#include "common/dds/rtps_guard.hpp"
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -229,7 +230,11 @@ Participant::Participant(int domain_id, const std::string& name, const Transport
     for (const auto& ip : transport.interfaces) udp->interfaceWhiteList.push_back(ip);
     udp->interfaceWhiteList.emplace_back("127.0.0.1");  // peers on this host may be sent to as localhost
   }
-  pq.transport().user_transports.push_back(udp);
+  if (transport.rtps_guard) {
+    pq.transport().user_transports.push_back(GuardedTransport(udp));
+  } else {
+    pq.transport().user_transports.push_back(udp);
+  }
   for (const auto& ip : peers) {
     eprosima::fastrtps::rtps::Locator_t loc;
     eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, ip);

@@ -72,6 +72,9 @@ struct TransportOptions {
   /// domain never see each other's samples. Empty: unprefixed partitions (tests of this layer).
   /// vantage-launch draws a fresh id per run; processes started by hand default to "vantage".
   std::string mission_id;
+  /// Received datagrams pass common/dds/rtps_guard.hpp's filter (GAPs beyond what their writer
+  /// has sent become PADs). Off only to measure Fast DDS without it (gap_cost_bench).
+  bool rtps_guard = true;
 };
 
 /// A mission id: 1..64 letters, digits, '_' or '-' (it goes into partition names, where '.'

@@ -2,7 +2,8 @@
 // 2.9.1 walks a GAP's range one sequence number at a time while it holds the reader's lock, so
 // the reader — and every sample that arrives on the same socket — waits. Measured as the time
 // from the forged GAP (1 .. R − 1 for a writer at sequence number 10) until a sample of a second
-// writer on the same topic reaches the same reader. Loopback, domain 228; one measurement per R.
+// writer on the same topic reaches the same reader. Loopback, domain 228; one measurement per R,
+// without vantage's filter (guard:0, Fast DDS as it is) and with it (guard:1: the GAP is dropped).
 //   build/bench/gap_cost_bench
 #include <benchmark/benchmark.h>
 
@@ -30,6 +31,9 @@ constexpr int kDomain = 228;
 void BM_ForgedGapStallsTheReader(benchmark::State& state) {
   namespace fdds = eprosima::fastdds::dds;
   const auto range = static_cast<std::uint32_t>(state.range(0));
+  const bool guarded = state.range(1) != 0;  // vantage's filter (common/dds/rtps_guard.hpp) on
+  TransportOptions options;
+  options.rtps_guard = guarded;
   vantage::testing::GapForger forger;
   fdds::DomainParticipantQos q = fdds::PARTICIPANT_QOS_DEFAULT;
   q.name("forger");
@@ -44,8 +48,9 @@ void BM_ForgedGapStallsTheReader(benchmark::State& state) {
   auto* listener = factory->create_participant(kDomain, q, &forger, fdds::StatusMask::none());
   {
     // Names and topic of this run alone: the forger must not aim at a participant of an earlier one.
-    const std::string run = std::to_string(range);
-    Participant a(kDomain, "gap-writer-" + run), b(kDomain, "gap-reader-" + run), c(kDomain, "probe-writer-" + run);
+    const std::string run = std::to_string(range) + (guarded ? "g" : "");
+    Participant a(kDomain, "gap-writer-" + run, options), b(kDomain, "gap-reader-" + run, options),
+        c(kDomain, "probe-writer-" + run, options);
     const std::string topic = "gap_bench/" + run;
     Notifier n;
     Reader<vantage::msg::ClockPubSubType> r(b, topic, qos::Lockstep(), &n);
@@ -79,20 +84,26 @@ void BM_ForgedGapStallsTheReader(benchmark::State& state) {
         break;
       }
       state.SetIterationTime(std::chrono::duration<double>(Clock::now() - t0).count());
-      // The GAP took effect: the writer's next sample is skipped.
+      // Without the filter the GAP takes effect (the writer's next sample is skipped); with it,
+      // it is dropped and the next sample arrives.
       w.Write(ToMsg(ClockData{11, 0.0, RunState::kRunning, 1}));
-      if (wait_for(11, std::chrono::seconds(1))) state.SkipWithError("the forged GAP had no effect");
+      const bool arrived = wait_for(11, std::chrono::seconds(guarded ? 20 : 1));
+      if (!guarded && arrived) state.SkipWithError("the forged GAP had no effect");
+      if (guarded && !arrived) state.SkipWithError("the filter let the forged GAP through");
     }
   }
   factory->delete_participant(listener);
   state.counters["seq_numbers"] = range - 1;
 }
 BENCHMARK(BM_ForgedGapStallsTheReader)
-    ->Arg(10'000)
-    ->Arg(100'000)
-    ->Arg(300'000)
-    ->Arg(1'000'000)
-    ->Arg(3'000'000)
+    ->ArgNames({"range", "guard"})
+    ->Args({10'000, 0})
+    ->Args({100'000, 0})
+    ->Args({300'000, 0})
+    ->Args({1'000'000, 0})
+    ->Args({3'000'000, 0})
+    ->Args({1'000'000, 1})
+    ->Args({1'000'000'000, 1})
     ->Iterations(1)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);

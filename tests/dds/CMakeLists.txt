@@ -1,5 +1,5 @@
 vantage_add_test(dds_test
-  SOURCES dds_test.cpp
+  SOURCES dds_test.cpp rtps_guard_test.cpp
   DEPS vantage::dds
   LABELS dds
   TIMEOUT 120)

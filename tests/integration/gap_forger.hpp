@@ -62,6 +62,40 @@ class GapForger : public eprosima::fastdds::dds::DomainParticipantListener {
   /// every writer of `from` on `topics` irrelevant. Returns the number of datagrams sent.
   int Forge(const std::string& from, const std::set<std::string>& topics, const std::set<std::string>& to,
             std::uint32_t base) {
+    return Send(from, topics, to, [&](std::vector<unsigned char>& m, const auto& u32) {
+      m.insert(m.end(), {0x08, 0x01, 28, 0});  // GAP, little endian, 28 octets
+      m.insert(m.end(), {0, 0, 0, 0});          // readerId: unknown (every reader of the writer)
+      return [&, u32](const std::array<unsigned char, 4>& entity) {
+        m.insert(m.end(), entity.begin(), entity.end());
+        u32(0), u32(1);     // gapStart = 1
+        u32(0), u32(base);  // gapList.base: 1 .. base − 1 irrelevant
+        u32(0);             // numBits
+      };
+    });
+  }
+  /// Sends a HEARTBEAT claiming that every writer of `from` on `topics` holds only sequence
+  /// number `first` (firstSN = lastSN = first, the largest count): the readers take every earlier
+  /// one for lost and skip what the writer sends below it. Returns the number of datagrams sent.
+  int ForgeHeartbeat(const std::string& from, const std::set<std::string>& topics, const std::set<std::string>& to,
+                     std::uint32_t first) {
+    return Send(from, topics, to, [&](std::vector<unsigned char>& m, const auto& u32) {
+      m.insert(m.end(), {0x07, 0x01 | 0x02, 28, 0});  // HEARTBEAT, little endian, final, 28 octets
+      m.insert(m.end(), {0, 0, 0, 0});                 // readerId: unknown
+      return [&, u32](const std::array<unsigned char, 4>& entity) {
+        m.insert(m.end(), entity.begin(), entity.end());
+        u32(0), u32(first);  // firstSN
+        u32(0), u32(first);  // lastSN
+        u32(0x7fffffff);     // count: above any the writer has sent
+      };
+    });
+  }
+
+ private:
+  // One datagram per (writer of `from` on `topics`, port of a participant named in `to`): the
+  // RTPS header claiming the writer's participant, INFO_DST, then the submessage `build` makes.
+  template <typename Build>
+  int Send(const std::string& from, const std::set<std::string>& topics, const std::set<std::string>& to,
+           Build&& build) {
     std::lock_guard<std::mutex> lock(mutex_);
     const int sock = socket(AF_INET, SOCK_DGRAM, 0);
     int sent = 0;
@@ -73,15 +107,10 @@ class GapForger : public eprosima::fastdds::dds::DomainParticipantListener {
         m.insert(m.end(), w.prefix.begin(), w.prefix.end());  // the writer's participant, claimed
         m.insert(m.end(), {0x0e, 0x01, 12, 0});                // INFO_DST
         m.insert(m.end(), prefix.begin(), prefix.end());
-        m.insert(m.end(), {0x08, 0x01, 28, 0});  // GAP, little endian, 28 octets
-        m.insert(m.end(), {0, 0, 0, 0});          // readerId: unknown (every reader of the writer)
-        m.insert(m.end(), w.entity.begin(), w.entity.end());
-        auto u32 = [&](std::uint32_t v) {
+        auto u32 = [&m](std::uint32_t v) {
           for (int b = 0; b < 4; ++b) m.push_back(static_cast<unsigned char>(v >> (8 * b)));
         };
-        u32(0), u32(1);          // gapStart = 1
-        u32(0), u32(base);       // gapList.base: 1 .. base − 1 irrelevant
-        u32(0);                  // numBits
+        build(m, u32)(w.entity);
         for (std::uint16_t port : ports_[prefix]) {
           sockaddr_in a{};
           a.sin_family = AF_INET;
@@ -96,7 +125,6 @@ class GapForger : public eprosima::fastdds::dds::DomainParticipantListener {
     return sent;
   }
 
- private:
   std::mutex mutex_;
   std::map<Prefix, std::string> names_;
   std::map<Prefix, std::vector<std::uint16_t>> ports_;

@@ -427,15 +427,16 @@ TEST(Launch, ARoguesCommandsCannotBreakSeparationOrTheGeofence) {
   KeepIfFailed(ip);
 }
 
-// A forged GAP for agent 2's future sequence numbers (1..10⁴: all a writer of this 1,200-tick
-// mission will ever send) sent to the simulator and the coordinator: Fast DDS then skips every
-// later sample of those writers, repeats included, and the lockstep stood still until the stall
-// time-out. Now the repairs find no progress, agent 2 renews its writers (new GUIDs) and the run
-// is the in-process one to the byte. The listener also sees every process leave by its lease,
-// none with a goodbye. (A wider GAP costs the receiver CPU time under its reader's lock, ~2.3 µs
-// per sequence number in Fast DDS 2.9.1 — gap_cost_bench; 1..10⁶ froze the simulator for 9 s
-// with both cores busy, past the stall time-out: README, Still open.)
-TEST(Launch, AForgedGapForFutureSamplesSilencesNoWriter) {
+// Forged for agent 2's writers, sent once to the simulator and the coordinator: a GAP for
+// sequence numbers 1..10⁶ and a HEARTBEAT claiming the writers are at 5,000. Without the RTPS
+// filter the GAP alone held the simulator's reader for seconds (~2.3 µs per sequence number in
+// Fast DDS 2.9.1, gap_cost_bench) and made it skip every later sample; the filter turns it into a
+// PAD (it reaches beyond what the writer has sent: common/dds/rtps_guard.hpp). The HEARTBEAT
+// stays within the filter's bound and still makes the readers skip the writers' next ~4,800
+// samples, repeats included: the repairs find no progress, agent 2 renews its writers (new
+// GUIDs), and the run is the in-process one to the byte. The listener also sees every process
+// leave by its lease, none with a goodbye.
+TEST(Launch, AForgedGapOrHeartbeatSilencesNoWriterAndStallsNoReader) {
   namespace fdds = eprosima::fastdds::dds;
   const std::string mp = TempDir("gap");
   const int domain = Domain(9);
@@ -471,9 +472,10 @@ TEST(Launch, AForgedGapForFutureSamplesSilencesNoWriter) {
     }
     ASSERT_GE(k, 100) << Slurp(mp + ".out");
   }
-  const int sent = forger.Forge("vantage-agent-2", {"vantage/agent_state", "vantage/velocity_cmd"},
-                                {"vantage-simulator", "vantage-coordinator"}, 10000);
-  EXPECT_GT(sent, 0);
+  const std::set<std::string> topics = {"vantage/agent_state", "vantage/velocity_cmd"};
+  const std::set<std::string> victims = {"vantage-simulator", "vantage-coordinator"};
+  EXPECT_GT(forger.Forge("vantage-agent-2", topics, victims, 1000000), 0);
+  EXPECT_GT(forger.ForgeHeartbeat("vantage-agent-2", topics, victims, 5000), 0);
   const int rc = Wait(launch, std::chrono::seconds(120));
   // Every process left without a goodbye (common/process.hpp: a clean leave can abort a peer in
   // Fast DDS 2.9): each is dropped when its lease lapses, none is "removed".
@@ -497,6 +499,9 @@ TEST(Launch, AForgedGapForFutureSamplesSilencesNoWriter) {
   factory->delete_participant(listener);
   ASSERT_EQ(rc, 0) << Slurp(mp + ".out");
   EXPECT_NE(Slurp(mp + "/logs/agent_2.log").find("renewed this agent's writers"), std::string::npos);
+  for (const char* log : {"/logs/simulator.log", "/logs/coordinator.log"}) {
+    EXPECT_NE(Slurp(mp + log).find("dropped a GAP beyond what its writer has sent"), std::string::npos) << log;
+  }
   const std::string ip = TempDir("gap_ip");
   ASSERT_EQ(Wait(Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set", "time.duration_s=60",
                         "--no-plots"},

@@ -1,0 +1,190 @@
+#include "common/dds/rtps_guard.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cstring>
+#include <limits>
+
+#include <fastdds/rtps/transport/ChainingTransport.h>
+#include <fastdds/rtps/transport/ChainingTransportDescriptor.h>
+#include <fastdds/rtps/transport/TransportReceiverInterface.h>
+
+namespace vantage::dds {
+
+namespace {
+
+// RTPS 2.x submessage ids (OMG DDSI-RTPS, 9.4.5.1.1).
+constexpr std::uint8_t kPad = 0x01, kHeartbeat = 0x07, kGap = 0x08, kInfoTs = 0x09, kInfoSrc = 0x0c,
+                       kData = 0x15, kDataFrag = 0x16;
+constexpr std::size_t kHeader = 20;  // "RTPS", version, vendor, GUID prefix
+
+std::uint32_t U32(const std::uint8_t* p, bool le) {
+  return le ? (std::uint32_t{p[0]} | std::uint32_t{p[1]} << 8 | std::uint32_t{p[2]} << 16 | std::uint32_t{p[3]} << 24)
+            : (std::uint32_t{p[3]} | std::uint32_t{p[2]} << 8 | std::uint32_t{p[1]} << 16 | std::uint32_t{p[0]} << 24);
+}
+std::uint16_t U16(const std::uint8_t* p, bool le) {
+  return le ? static_cast<std::uint16_t>(p[0] | p[1] << 8) : static_cast<std::uint16_t>(p[1] | p[0] << 8);
+}
+// SequenceNumber_t: high (int32) then low (uint32).
+std::int64_t Sn(const std::uint8_t* p, bool le) {
+  const auto high = static_cast<std::int32_t>(U32(p, le));
+  return static_cast<std::int64_t>(static_cast<std::uint64_t>(static_cast<std::int64_t>(high)) << 32 |
+                                   U32(p + 4, le));
+}
+
+}  // namespace
+
+std::size_t SubmessageGuard::KeyHash::operator()(const WriterKey& k) const noexcept {
+  std::uint64_t a = 0, b = 0;
+  std::memcpy(&a, k.data(), 8);
+  std::memcpy(&b, k.data() + 8, 8);
+  return static_cast<std::size_t>(a * 0x9E3779B97F4A7C15ull ^ (b + 0x7F4A7C159E3779B9ull + (a << 6)));
+}
+
+void SubmessageGuard::Saw(const WriterKey& w, std::int64_t sn) {
+  auto it = highest_.find(w);
+  if (it == highest_.end()) {
+    if (highest_.size() >= kMaxWriters) highest_.clear();
+    highest_.emplace(w, sn);
+    return;
+  }
+  it->second = std::max(it->second, std::min(sn, it->second + kMaxAdvance));
+}
+
+std::vector<std::size_t> SubmessageGuard::Inspect(const std::uint8_t* d, std::size_t size) {
+  std::vector<std::size_t> pad;
+  if (size < kHeader || std::memcmp(d, "RTPS", 4) != 0) return pad;
+  struct Gap {
+    std::size_t offset;
+    WriterKey writer;
+    std::int64_t last;  // the last sequence number it declares irrelevant
+  };
+  struct Seen {
+    WriterKey writer;
+    std::int64_t sn;
+  };
+  std::vector<Gap> gaps;
+  std::vector<Seen> seen;
+  WriterKey source{};
+  std::memcpy(source.data(), d + 8, 12);
+  auto key = [&](const std::uint8_t* entity) {
+    WriterKey k = source;
+    std::memcpy(k.data() + 12, entity, 4);
+    return k;
+  };
+  for (std::size_t pos = kHeader; pos + 4 <= size;) {
+    const std::uint8_t id = d[pos];
+    const bool le = (d[pos + 1] & 0x01) != 0;
+    std::size_t len = U16(d + pos + 2, le);
+    const std::size_t body = pos + 4;
+    if (len == 0 && id != kPad && id != kInfoTs) len = size - body;  // to the end of the message
+    if (body + len > size) break;                                   // malformed: Fast DDS refuses it
+    const std::uint8_t* b = d + body;
+    switch (id) {
+      case kInfoSrc:
+        if (len >= 20) std::memcpy(source.data(), b + 8, 12);
+        break;
+      case kData:
+      case kDataFrag:
+        if (len >= 20) seen.push_back({key(b + 8), Sn(b + 12, le)});
+        break;
+      case kHeartbeat:
+        if (len >= 28) seen.push_back({key(b + 4), Sn(b + 16, le)});
+        break;
+      case kGap:
+        if (len >= 28) {
+          const std::int64_t base = Sn(b + 16, le);
+          const std::uint32_t bits = U32(b + 24, le);
+          std::int64_t last = base - 1;
+          if (bits > 256 || len < 28 + 4 * ((bits + 31) / 32)) {
+            last = std::numeric_limits<std::int64_t>::max();  // malformed set: claims everything
+          } else {
+            for (std::uint32_t i = bits; i-- > 0;) {
+              if ((U32(b + 28 + 4 * (i / 32), le) >> (31 - i % 32)) & 1u) {
+                last = base + i;
+                break;
+              }
+            }
+          }
+          gaps.push_back({pos, key(b + 4), last});
+        }
+        break;
+      default:
+        break;  // ACKNACK, INFO_DST/TS/REPLY, NACK_FRAG, HEARTBEAT_FRAG, SEC_*, SRTPS_*: not ours
+    }
+    pos = body + ((len + 3) & ~std::size_t{3});
+  }
+  if (seen.empty() && gaps.empty()) return pad;
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const Seen& s : seen) Saw(s.writer, s.sn);  // a real writer's HEARTBEAT may follow its GAP
+  for (const Gap& g : gaps) {
+    const auto it = highest_.find(g.writer);
+    if (it == highest_.end() || g.last > it->second) pad.push_back(g.offset);
+  }
+  padded_ += pad.size();
+  return pad;
+}
+
+bool SubmessageGuard::Filter(std::uint8_t* data, std::size_t size) {
+  const auto pad = Inspect(data, size);
+  for (std::size_t offset : pad) data[offset] = kPad;
+  return !pad.empty();
+}
+
+namespace {
+
+namespace rtps = eprosima::fastdds::rtps;
+
+struct GuardDescriptor final : public rtps::ChainingTransportDescriptor {
+  explicit GuardDescriptor(std::shared_ptr<rtps::TransportDescriptorInterface> low)
+      : ChainingTransportDescriptor(std::move(low)) {}
+  rtps::TransportInterface* create_transport() const override;
+};
+
+class GuardTransport final : public rtps::ChainingTransport {
+ public:
+  explicit GuardTransport(const GuardDescriptor& d) : ChainingTransport(d), descriptor_(d) {}
+
+  rtps::TransportDescriptorInterface* get_configuration() override { return &descriptor_; }
+
+  bool send(eprosima::fastrtps::rtps::SenderResource* low, const eprosima::fastrtps::rtps::octet* buffer,
+            std::uint32_t size, eprosima::fastrtps::rtps::LocatorsIterator* begin,
+            eprosima::fastrtps::rtps::LocatorsIterator* end,
+            const std::chrono::steady_clock::time_point& timeout) override {
+    return low->send(buffer, size, begin, end, timeout);
+  }
+
+  void receive(rtps::TransportReceiverInterface* next, const eprosima::fastrtps::rtps::octet* buffer,
+               std::uint32_t size, const eprosima::fastrtps::rtps::Locator_t& local,
+               const eprosima::fastrtps::rtps::Locator_t& remote) override {
+    const auto pad = guard_.Inspect(buffer, size);
+    if (pad.empty()) {
+      next->OnDataReceived(buffer, size, local, remote);
+      return;
+    }
+    thread_local std::vector<eprosima::fastrtps::rtps::octet> copy;
+    copy.assign(buffer, buffer + size);
+    for (std::size_t offset : pad) copy[offset] = kPad;
+    const std::uint64_t n = guard_.padded();
+    if (n == pad.size() || n / 100 != (n - pad.size()) / 100) {
+      spdlog::warn("dropped a GAP beyond what its writer has sent ({} so far; common/dds/rtps_guard.hpp)", n);
+    }
+    next->OnDataReceived(copy.data(), size, local, remote);
+  }
+
+ private:
+  GuardDescriptor descriptor_;
+  SubmessageGuard guard_;
+};
+
+rtps::TransportInterface* GuardDescriptor::create_transport() const { return new GuardTransport(*this); }
+
+}  // namespace
+
+std::shared_ptr<rtps::TransportDescriptorInterface> GuardedTransport(
+    std::shared_ptr<rtps::TransportDescriptorInterface> low) {
+  return std::make_shared<GuardDescriptor>(std::move(low));
+}
+
+}  // namespace vantage::dds

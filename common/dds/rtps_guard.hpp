@@ -1,0 +1,81 @@
+// A filter between the UDP socket and Fast DDS: GAP submessages that claim sequence numbers their
+// writer has never used are turned into PAD submessages before Fast DDS parses the datagram.
+//
+// Why: RTPS has no authentication of clear submessages, and Fast DDS 2.9.1 accepts them even on
+// protected topics. A GAP forged for a writer's *future* sequence numbers makes the reader skip
+// every later sample of that writer (the lockstep's repair renews the writer, common/repair.hpp),
+// and a *wide* one is a denial of service besides: Fast DDS walks the range one sequence number
+// at a time under the reader's lock, ~2.3 µs each (tests/bench/gap_cost_bench: 1..10⁶ holds the
+// reader, and every sample arriving on its socket, for 2.2 s; 1..3·10⁶ for 6–7 s).
+//
+// The rule. A real writer sends a GAP only for sequence numbers it has used; so the guard keeps,
+// for every writer (GUID prefix of the message's source, writer entity id), the highest sequence
+// number it has been seen to use here — a DATA or DATA_FRAG's writerSN, a HEARTBEAT's lastSN —
+// and a GAP whose last sequence number (gapList.base − 1, or the last bit of its set) lies beyond
+// it is PADded. A GAP of a writer never seen is PADded too: the writer sends it again after the
+// reader's next ACKNACK, by which time its HEARTBEAT has come. A forger can still raise a writer's
+// highest by forging a HEARTBEAT or a DATA of its own, so the rise per submessage is bounded:
+// at most kMaxAdvance beyond the highest already known (a real writer that wrote more than that
+// while this host heard nothing of it, a cut link, is caught up with by its next submessages: a
+// DATA passes untouched whatever its number; only the GAP waits). A forged HEARTBEAT+GAP pair can
+// so make a reader skip at most kMaxAdvance samples (which the repair then renews around) and
+// costs it at most ~kMaxAdvance × 2.3 µs, instead of an unbounded time. The first submessage of
+// a writer sets its highest to whatever it says (a forger who outruns the writer's first
+// HEARTBEAT, a window of milliseconds after matching, is not caught).
+//
+// What is not parsed is passed untouched: a datagram that is not RTPS, submessages of the
+// security plugins (SEC_*, SRTPS_*: with --protect full every real submessage is inside them, so
+// every clear GAP, all forged, is PADded), lengths that run past the datagram (Fast DDS refuses
+// those itself).
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <unordered_map>
+#include <vector>
+
+namespace eprosima::fastdds::rtps {
+struct TransportDescriptorInterface;
+}
+
+namespace vantage::dds {
+
+class SubmessageGuard {
+ public:
+  /// Largest rise of a writer's highest sequence number that one submessage may cause.
+  static constexpr std::int64_t kMaxAdvance = 1 << 14;
+  /// Writers remembered; beyond it the table starts again (a flood of invented GUIDs costs
+  /// only the delay of some real GAPs until their writers speak again).
+  static constexpr std::size_t kMaxWriters = 1 << 16;
+
+  /// Reads the datagram, learns from it, and returns the byte offsets of the GAP submessages
+  /// to turn into PADs (empty: pass it on as it is).
+  std::vector<std::size_t> Inspect(const std::uint8_t* data, std::size_t size);
+  /// Inspect, and PAD the offending submessages in place; true when anything was changed.
+  bool Filter(std::uint8_t* data, std::size_t size);
+  /// GAP submessages PADded so far.
+  std::uint64_t padded() const { return padded_.load(); }
+
+ private:
+  using WriterKey = std::array<std::uint8_t, 16>;  // GUID prefix + entity id
+  struct KeyHash {
+    std::size_t operator()(const WriterKey& k) const noexcept;
+  };
+  void Saw(const WriterKey& w, std::int64_t sn);  // under mutex_
+
+  std::mutex mutex_;
+  std::unordered_map<WriterKey, std::int64_t, KeyHash> highest_;
+  std::atomic<std::uint64_t> padded_{0};
+};
+
+/// `low` (the UDP transport) wrapped in a Fast DDS ChainingTransport that runs every received
+/// datagram through a SubmessageGuard of its own and sends untouched. The guard logs the first
+/// PADded GAP and then every 100th.
+std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface> GuardedTransport(
+    std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface> low);
+
+}  // namespace vantage::dds
