@@ -35,17 +35,8 @@ void BM_ForgedGapStallsTheReader(benchmark::State& state) {
   TransportOptions options;
   options.rtps_guard = guarded;
   vantage::testing::GapForger forger;
-  fdds::DomainParticipantQos q = fdds::PARTICIPANT_QOS_DEFAULT;
-  q.name("forger");
-  q.transport().use_builtin_transports = false;
-  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-  udp->interfaceWhiteList.emplace_back("127.0.0.1");
-  q.transport().user_transports.push_back(udp);
-  eprosima::fastrtps::rtps::Locator_t peer;
-  eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, "127.0.0.1");
-  q.wire_protocol().builtin.initialPeersList.push_back(peer);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
-  auto* listener = factory->create_participant(kDomain, q, &forger, fdds::StatusMask::none());
+  auto* listener = vantage::testing::JoinAsListener(kDomain, "forger", &forger);
   {
     // Names and topic of this run alone: the forger must not aim at a participant of an earlier one.
     const std::string run = std::to_string(range) + (guarded ? "g" : "");

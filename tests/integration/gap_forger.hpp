@@ -16,7 +16,12 @@
 #include <string>
 #include <vector>
 
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 #include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
 #include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
 
@@ -131,5 +136,23 @@ class GapForger : public eprosima::fastdds::dds::DomainParticipantListener {
   std::vector<Endpoint> writers_;
   std::map<std::string, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS> departures_;
 };
+
+/// A plain Fast DDS participant named `name` on `domain`, loopback only (as the missions of the
+/// tests), with `forger` as its listener: how the forger learns GUIDs and ports. Null on failure.
+inline eprosima::fastdds::dds::DomainParticipant* JoinAsListener(int domain, const std::string& name,
+                                                                 GapForger* forger) {
+  namespace fdds = eprosima::fastdds::dds;
+  fdds::DomainParticipantQos q = fdds::PARTICIPANT_QOS_DEFAULT;
+  q.name(name);
+  q.transport().use_builtin_transports = false;
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  udp->interfaceWhiteList.emplace_back("127.0.0.1");
+  q.transport().user_transports.push_back(udp);
+  eprosima::fastrtps::rtps::Locator_t peer;
+  eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, "127.0.0.1");
+  q.wire_protocol().builtin.initialPeersList.push_back(peer);
+  return fdds::DomainParticipantFactory::get_instance()->create_participant(domain, q, forger,
+                                                                            fdds::StatusMask::none());
+}
 
 }  // namespace vantage::testing

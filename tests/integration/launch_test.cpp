@@ -444,17 +444,8 @@ TEST(Launch, AForgedGapOrHeartbeatSilencesNoWriterAndStallsNoReader) {
                              "--set", "time.duration_s=60", "--no-plots", "--mission-id", "gap-test"},
                             mp + ".out");
   vantage::testing::GapForger forger;
-  fdds::DomainParticipantQos q = fdds::PARTICIPANT_QOS_DEFAULT;
-  q.name("listener");
-  q.transport().use_builtin_transports = false;  // loopback only, as the mission
-  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-  udp->interfaceWhiteList.emplace_back("127.0.0.1");
-  q.transport().user_transports.push_back(udp);
-  eprosima::fastrtps::rtps::Locator_t peer;
-  eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, "127.0.0.1");
-  q.wire_protocol().builtin.initialPeersList.push_back(peer);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
-  auto* listener = factory->create_participant(domain, q, &forger, fdds::StatusMask::none());
+  auto* listener = vantage::testing::JoinAsListener(domain, "listener", &forger);
   ASSERT_NE(listener, nullptr);
   // Wait for the mission to run (its clock past tick 100), then forge once.
   {
