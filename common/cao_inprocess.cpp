@@ -80,10 +80,9 @@ CaoCoordinator::CaoCoordinator(const config::Scenario& s, const core::HeightMap&
   feasible_.move = [this](int, const core::Vec3& a, const core::Vec3& b) { return core::MoveFeasible(known_, cons_, a, b); };
   std::filesystem::create_directories(dir_);
   file_ = io::OutputFile(dir_ + "/cao_metrics.csv", false);
-  csv_ << "iteration,J,J_measured,coverage_percent,coverage_of_ceiling_percent,visible_area,distance_term,status,"
-          "feasible_candidates,violations";
-  for (std::size_t i = 1; i <= c.starts.size(); ++i) csv_ << ",x_" << i << ",y_" << i << ",z_" << i;
-  csv_ << '\n';
+  const auto columns = record::CaoMetricsColumns(static_cast<int>(c.starts.size()));
+  csv_ << record::HeaderOf(columns);
+  record::WriteColumns(dir_, "cao_metrics.csv", columns);
   EndRow();
 }
 

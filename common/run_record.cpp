@@ -1,5 +1,6 @@
 #include "common/run_record.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -13,8 +14,67 @@ namespace vantage::record {
 
 std::string Exact(double v) {
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest that reads back as v
+  return std::string(buf, r.ptr);
+}
+
+std::vector<ColumnDoc> MetricsColumns(int drones, bool share_5d) {
+  std::vector<ColumnDoc> c = {
+      {"tick", "1", "tick k: the row is the step [t_k, t_k + dt]"},
+      {"t_s", "s", "mission time t_k"},
+      {"J", "ψ·A", "J_k, the importance left over the field (Section V-A), before p_k is folded in"},
+      {"J_ratio", "1", "J_k / J_0"},
+  };
+  if (share_5d) c.push_back({"share_5d_below_0_1", "1", "share of the exact 5-D field's points with φ < 0.1"});
+  for (int i = 1; i <= drones; ++i) {
+    const std::string n = std::to_string(i), d = "drone " + n + ": ";
+    c.push_back({"x_" + n, "m", d + "position p_k, x"});
+    c.push_back({"y_" + n, "m", d + "position p_k, y"});
+    c.push_back({"ux_" + n, "m/s", d + "command u_k, x"});
+    c.push_back({"uy_" + n, "m/s", d + "command u_k, y"});
+    c.push_back({"speed_" + n, "m/s", d + "‖u_k‖"});
+    c.push_back({"I_" + n, "ψ·A/s", d + "coverage term I of (5)/(7)"});
+    c.push_back({"w_" + n, "ψ·A/s²", d + "slack w of the coverage constraint of (8)"});
+    c.push_back({"J_near_" + n, "ψ·A", d + "J within 2σ of the drone (Section VI)"});
+    c.push_back({"active_" + n, "-",
+                 d + "active constraints: C coverage, U speed box, B boundary, A collision, R fallback; - none"});
+    c.push_back({"live_" + n, "1", d + "1 when in the lockstep at tick k, 0 when lost"});
+  }
+  return c;
+}
+
+std::vector<ColumnDoc> CaoMetricsColumns(int robots) {
+  std::vector<ColumnDoc> c = {
+      {"iteration", "1", "CAO iteration k (0: the start)"},
+      {"J", "m⁴", "J̄ of (3.11): ∫_V min_i ‖x_i − q‖² dq − K·∫_V dq over the cells visible now"},
+      {"J_measured", "m⁴", "J as the optimiser measured it (with cost.noise_std)"},
+      {"coverage_percent", "%", "visible cells over all cells"},
+      {"coverage_of_ceiling_percent", "%", "coverage over the most any team within the constraints could see"},
+      {"visible_area", "m²", "∫_V dq, the horizontal area of the visible cells"},
+      {"distance_term", "m⁴", "∫_V min_i ‖x_i − q‖² dq"},
+      {"status", "-", "what the optimiser did: moved, no_feasible_candidate, …"},
+      {"feasible_candidates", "1", "candidate configurations that met the constraints"},
+      {"violations", "1", "constraint violations of the flight to this configuration"},
+  };
+  for (int i = 1; i <= robots; ++i) {
+    const std::string n = std::to_string(i);
+    for (const char* axis : {"x", "y", "z"}) {
+      c.push_back({std::string(axis) + "_" + n, "m", "robot " + n + ": position, " + axis});
+    }
+  }
+  return c;
+}
+
+std::string HeaderOf(const std::vector<ColumnDoc>& cols) {
+  std::string h;
+  for (const ColumnDoc& c : cols) h += (h.empty() ? "" : ",") + c.name;
+  return h + '\n';
+}
+
+void WriteColumns(const std::string& dir, const std::string& file, const std::vector<ColumnDoc>& cols) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const ColumnDoc& c : cols) list.push_back({{"name", c.name}, {"unit", c.unit}, {"meaning", c.meaning}});
+  io::WriteFileAtomic(dir + "/columns.json", nlohmann::json{{file, list}}.dump(2) + "\n");
 }
 
 void WriteNpy(const std::string& path, const core::Grid2D& grid, std::span<const double> values) {
@@ -40,13 +100,9 @@ RunRecorder::RunRecorder(const std::string& dir, int drones, double j0, bool sha
   std::filesystem::create_directories(dir_, ec);
   if (ec) throw std::runtime_error("cannot create run directory " + dir_ + ": " + ec.message());
   file_ = io::OutputFile(dir_ + "/metrics.csv", false);
-  csv_ << "tick,t_s,J,J_ratio";
-  if (share_column_) csv_ << ",share_5d_below_0_1";
-  for (int i = 1; i <= drones_; ++i) {
-    csv_ << ",x_" << i << ",y_" << i << ",ux_" << i << ",uy_" << i << ",speed_" << i << ",I_" << i
-         << ",w_" << i << ",J_near_" << i << ",active_" << i << ",live_" << i;
-  }
-  csv_ << '\n';
+  const auto columns = MetricsColumns(drones_, share_column_);
+  csv_ << HeaderOf(columns);
+  WriteColumns(dir_, "metrics.csv", columns);
   EndRow();
   file_.Flush();
 }

@@ -4,7 +4,7 @@
 //
 // Row k describes the step [t_k, t_k + dt]: J_k before p_k is folded in, each drone's p_k and
 // its command u_k (speed ‖u_k‖, I_i, slack w_i, J_near within 2σ, active constraints).
-// Numbers are written with 17 significant digits (exact round trip). Rows are flushed every
+// Numbers are written with the fewest digits that read back exactly (Exact, below). Rows are flushed every
 // tick block so that a crash loses at most the rows of the last second.
 #pragma once
 
@@ -108,8 +108,26 @@ class RunRecorder {
   std::optional<double> final_share_;
 };
 
-/// Formats a double with 17 significant digits ("%.17g").
+/// Formats a double with the fewest digits that read back as the same double (std::to_chars:
+/// "0.05", not "0.050000000000000003"; "0.15000000000000002" where that is another double than
+/// 0.15), so a CSV is exact and as short as it can be.
 std::string Exact(double v);
+
+/// One column of a CSV the run writes: its name, its unit ("1": a count or a pure number, "-":
+/// text; ψ·A: importance times a virtual-field cell's volume A, as J of Section V-A) and what it
+/// holds. The CSV's header is made from the same list, and the run directory's columns.json
+/// gives the list (so the two cannot disagree).
+struct ColumnDoc {
+  std::string name, unit, meaning;
+};
+/// metrics.csv of the angle-aware mission.
+std::vector<ColumnDoc> MetricsColumns(int drones, bool share_5d);
+/// cao_metrics.csv of the cao mission.
+std::vector<ColumnDoc> CaoMetricsColumns(int robots);
+/// The header line (names, comma-separated, newline) of `cols`.
+std::string HeaderOf(const std::vector<ColumnDoc>& cols);
+/// Writes DIR/columns.json, {"FILE": [{"name", "unit", "meaning"}, …]}, atomically.
+void WriteColumns(const std::string& dir, const std::string& file, const std::vector<ColumnDoc>& cols);
 
 /// Writes `values` (row-major, grid.ny() × grid.nx(), row y) as a NumPy .npy float64 array.
 /// Throws std::runtime_error when the file cannot be written.

@@ -303,27 +303,36 @@ NetworkSpec ReadNetwork(Reader& r) {
 }
 
 // mission: cao — Renzaglia et al. 2012. Keys of the angle-aware mission are unknown here.
-// faults: a list of {at_s: T, kill|restart: TARGET} (see FaultSpec).
-std::vector<FaultSpec> ReadFaults(Reader& r, int drones) {
+// faults: a list of {at_s: T, kill|restart: TARGET} (see FaultSpec); in the cao mission
+// {at_iteration: N, ...}: its clock counts CAO iterations, and a key named _s holds seconds.
+std::vector<FaultSpec> ReadFaults(Reader& r, int drones, bool cao) {
+  const std::string when = cao ? "at_iteration" : "at_s";
+  const std::string other = cao ? "at_s" : "at_iteration";
+  const std::string shape = "{" + when + ": " + (cao ? "N" : "T") + ", kill: TARGET} or {" + when + ": " +
+                            (cao ? "N" : "T") + ", restart: TARGET}";
   const YAML::Node n = r.Get("faults");
   std::vector<FaultSpec> out;
   if (!n.IsDefined() || n.IsNull()) return out;
-  if (!n.IsSequence()) r.Fail("faults", n, "must be a list of {at_s: T, kill: TARGET} or {at_s: T, restart: TARGET}");
+  if (!n.IsSequence()) r.Fail("faults", n, "must be a list of " + shape);
   r.CheckLength("faults", n);
   for (std::size_t i = 0; i < n.size(); ++i) {
     const std::string key = "faults[" + std::to_string(i) + "]";
     const YAML::Node item = n[i];
-    if (!item.IsMap()) r.Fail(key, item, "must be a mapping {at_s: T, kill: TARGET} or {at_s: T, restart: TARGET}");
+    if (!item.IsMap()) r.Fail(key, item, "must be a mapping " + shape);
     FaultSpec f;
     int actions = 0;
     bool has_time = false;
     for (const auto& kv : item) {
       const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : "?";
-      if (k == "at_s") {
-        if (has_time) r.Fail(key + ".at_s", kv.second, "given twice");
-        f.at_s = r.ToNumber(key + ".at_s", kv.second);
-        if (!(f.at_s >= 0.0)) r.Fail(key + ".at_s", kv.second, "must be >= 0");
+      if (k == when) {
+        if (has_time) r.Fail(key + "." + when, kv.second, "given twice");
+        f.at_s = r.ToNumber(key + "." + when, kv.second);
+        if (!(f.at_s >= 0.0)) r.Fail(key + "." + when, kv.second, "must be >= 0");
         has_time = true;
+      } else if (k == other) {
+        r.Fail(key + "." + k, kv.second,
+               cao ? "the cao mission's clock counts CAO iterations: use at_iteration"
+                   : "the angle-aware mission's clock is mission time in seconds: use at_s");
       } else if (k == "kill" || k == "restart") {
         ++actions;
         f.action = k == "kill" ? FaultSpec::Action::kKill : FaultSpec::Action::kRestart;
@@ -331,10 +340,10 @@ std::vector<FaultSpec> ReadFaults(Reader& r, int drones) {
         const std::string why = ParseFaultTarget(kv.second.Scalar(), drones, &f);
         if (!why.empty()) r.Fail(key + "." + k, kv.second, why);
       } else {
-        r.Fail(key + "." + k, kv.second, "unknown key (known here: at_s, kill, restart)");
+        r.Fail(key + "." + k, kv.second, "unknown key (known here: " + when + ", kill, restart)");
       }
     }
-    if (!has_time) r.Fail(key, item, "needs at_s (mission time in seconds)");
+    if (!has_time) r.Fail(key, item, cao ? "needs at_iteration (the CAO iteration)" : "needs at_s (mission time in seconds)");
     if (actions != 1) r.Fail(key, item, "needs exactly one of kill or restart");
     if (f.action == FaultSpec::Action::kRestart && f.process != "agent") {
       r.Fail(key + ".restart", f.process, "only an agent is restarted on request (a killed " + f.process +
@@ -460,7 +469,7 @@ Scenario BuildCao(Reader& r, Scenario s) {
     r.Fail("network.loss", Fmt(s.network.loss),
            "the cao mission repairs no lost sample yet: only 0 (the angle-aware mission takes up to 0.5)");
   }
-  s.faults = ReadFaults(r, static_cast<int>(c.starts.size()));
+  s.faults = ReadFaults(r, static_cast<int>(c.starts.size()), true);
   r.RejectUnknown();
   for (const core::Vec3& p : c.starts) t.keep_clear.emplace_back(p.x(), p.y());
   o.area_x = t.x;
@@ -626,7 +635,7 @@ Scenario Build(YAML::Node root, const std::string& source) {
   s.checkpoint_period_s = r.Seconds("run.checkpoint_period_s", 5.0);
   s.wal_sync = r.String("run.wal_sync", "process", {"process", "power"}) == "power";
   s.network = ReadNetwork(r);
-  s.faults = ReadFaults(r, s.drone_count());
+  s.faults = ReadFaults(r, s.drone_count(), false);
 
   r.RejectUnknown();
 

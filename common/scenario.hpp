@@ -54,7 +54,7 @@ struct FaultSpec {
   Action action = Action::kKill;
   std::string process;  ///< "agent", "coordinator" or "simulator"
   int drone = 0;        ///< agent: 1..drones
-  double at_s = 0.0;    ///< mission time
+  double at_s = 0.0;    ///< mission time (s); in the cao mission the CAO iteration (at_iteration)
 
   std::string target() const { return process == "agent" ? "agent " + std::to_string(drone) : process; }
 };

@@ -615,8 +615,11 @@ int Launch(const LaunchOptions& options) {
       const config::FaultSpec& f = faults[next_fault++];
       const bool kill = f.action == config::FaultSpec::Action::kKill;
       const std::string role = f.target();
-      nlohmann::json entry = {{"action", kill ? "kill" : "restart"}, {"target", role}, {"at_s", now_t},
-                              {"at_tick", clock_tick}, {"requested_at_s", f.at_s}, {"wall_time_s", process::WallSeconds()}};
+      // The cao mission's clock counts iterations: its keys say so (at_s would hold no seconds).
+      nlohmann::json entry = {{"action", kill ? "kill" : "restart"}, {"target", role},
+                              {cao ? "at_iteration" : "at_s", now_t}, {"at_tick", clock_tick},
+                              {cao ? "requested_at_iteration" : "requested_at_s", f.at_s},
+                              {"wall_time_s", process::WallSeconds()}};
       Child* c = newest(role);
       std::fprintf(stderr, "\n");
       if (kill && (c == nullptr || !c->running)) {

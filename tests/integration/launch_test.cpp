@@ -1113,7 +1113,7 @@ TEST(Launch, CaoCoordinatorAndSimulatorResumeToTheSameRun) {
   const std::string scenario = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv1_1.yaml";
   const auto [mp, ip] = ProcessesAgainstInProcess(
       "cao_resume", Domain(18),
-      {"run.iterations=40", "faults=[{at_s: 10, kill: coordinator}, {at_s: 25, kill: simulator}]"}, scenario,
+      {"run.iterations=40", "faults=[{at_iteration: 10, kill: coordinator}, {at_iteration: 25, kill: simulator}]"}, scenario,
       "cao_metrics.csv");
   EXPECT_EQ(mp["constraint_violations"], 0);
   EXPECT_EQ(mp["final_coverage_percent"], ip["final_coverage_percent"]);

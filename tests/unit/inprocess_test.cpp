@@ -9,6 +9,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
+#include <random>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -164,6 +167,74 @@ TEST(RunRecorder, ResumedRecordEqualsTheUninterruptedOne) {
   EXPECT_THROW(RunRecorder(b_dir, 2, 10.0, false, bad), std::invalid_argument);
   std::filesystem::remove_all(a_dir);
   std::filesystem::remove_all(b_dir);
+}
+
+// The CSV numbers: each reads back as the same double and is no longer than the shortest of
+// printf's %.Ng that does (an independent formatter), over hand cases and 100,000 random bit
+// patterns.
+TEST(RunRecord, CsvNumbersAreTheShortestThatReadBackExactly) {
+  EXPECT_EQ(Exact(0.05), "0.05");
+  EXPECT_EQ(Exact(20 * 0.05), "1");
+  EXPECT_EQ(Exact(3 * 0.05), "0.15000000000000002");  // another double than 0.15
+  EXPECT_EQ(Exact(0.1 + 0.2), "0.30000000000000004");
+  EXPECT_EQ(Exact(-2.5e-05), "-2.5e-05");
+  EXPECT_EQ(Exact(0.0), "0");
+  std::mt19937_64 rng(7);
+  for (int i = 0; i < 100000; ++i) {
+    std::uint64_t bits = rng();
+    double v;
+    std::memcpy(&v, &bits, sizeof v);
+    if (!std::isfinite(v)) continue;
+    const std::string s = Exact(v);
+    ASSERT_EQ(std::strtod(s.c_str(), nullptr), v) << s;
+    // No %.Ng (N = 1..17, an independent formatter) that reads back as v is shorter.
+    for (int n = 1; n <= 17; ++n) {
+      char buf[400];
+      std::snprintf(buf, sizeof buf, "%.*g", n, v);
+      if (std::strtod(buf, nullptr) == v) {
+        ASSERT_LE(s.size(), std::strlen(buf)) << s << " but " << buf << " reads back too";
+        break;
+      }
+    }
+  }
+}
+
+// metrics.csv's header is the one the runs have always written (as a run of an earlier version
+// printed it), and the run directory's columns.json lists exactly its columns, each with a unit.
+TEST(RunRecord, TheColumnDictionaryListsTheHeadersColumnsWithUnits) {
+  std::string expect = "tick,t_s,J,J_ratio";
+  for (int i = 1; i <= 3; ++i) {
+    const std::string n = std::to_string(i);
+    expect += ",x_" + n + ",y_" + n + ",ux_" + n + ",uy_" + n + ",speed_" + n + ",I_" + n + ",w_" + n + ",J_near_" +
+              n + ",active_" + n + ",live_" + n;
+  }
+  EXPECT_EQ(HeaderOf(MetricsColumns(3, false)), expect + "\n");
+  const std::string dir = (std::filesystem::temp_directory_path() / ("vantage_columns_" + std::to_string(getpid()))).string();
+  {
+    RunRecorder rec(dir, 3, 1.0, false);
+  }
+  std::ifstream csv(dir + "/metrics.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header, expect);
+  std::ifstream in(dir + "/columns.json");
+  const auto doc = nlohmann::json::parse(in);
+  const auto& cols = doc.at("metrics.csv");
+  std::string names;
+  for (const auto& c : cols) {
+    names += (names.empty() ? "" : ",") + c.at("name").get<std::string>();
+    EXPECT_FALSE(c.at("unit").get<std::string>().empty()) << c.dump();
+    EXPECT_FALSE(c.at("meaning").get<std::string>().empty()) << c.dump();
+  }
+  EXPECT_EQ(names, expect);
+  EXPECT_EQ(cols[1].at("unit"), "s");      // t_s
+  EXPECT_EQ(cols[4].at("unit"), "m");      // x_1
+  EXPECT_EQ(cols[6].at("unit"), "m/s");    // ux_1
+  const auto cao = CaoMetricsColumns(2);
+  EXPECT_EQ(HeaderOf(cao),
+            "iteration,J,J_measured,coverage_percent,coverage_of_ceiling_percent,visible_area,distance_term,status,"
+            "feasible_candidates,violations,x_1,y_1,z_1,x_2,y_2,z_2\n");
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

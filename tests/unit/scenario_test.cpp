@@ -125,6 +125,12 @@ TEST(Scenario, RefusesBadInputNamingFileKeyValueAndReason) {
       {"faults: [{at_s: 1, restart: coordinator}]", {}, "faults[0].restart: coordinator: only an agent is restarted"},
       {"faults: [{at_s: 1, kill: agent 1, when: now}]", {}, "faults[0].when: now: unknown key (known here: at_s, kill, restart)"},
       {"faults: [{at_s: 1, kill: [agent 1]}]", {}, "faults[0].kill: [agent 1]: must be 'agent N'"},
+      // The cao mission's clock counts CAO iterations, the angle-aware one's seconds.
+      {"mission: cao\nfaults: [{at_s: 10, kill: coordinator}]", {},
+       "faults[0].at_s: 10: the cao mission's clock counts CAO iterations: use at_iteration"},
+      {"mission: cao\nfaults: [{kill: coordinator}]", {}, "needs at_iteration (the CAO iteration)"},
+      {"faults: [{at_iteration: 10, kill: coordinator}]", {},
+       "faults[0].at_iteration: 10: the angle-aware mission's clock is mission time in seconds: use at_s"},
   };
   for (const BadCase& c : cases) {
     const std::string err = ErrorOf(c.text, c.overrides);
@@ -232,7 +238,7 @@ TEST(Scenario, FaultsAreReadInTimeOrder) {
   EXPECT_TRUE(LoadScenarioText("", "none").faults.empty());
   // The same through an override, and in the cao mission (drones counted from robots.start).
   EXPECT_EQ(LoadScenarioText("", "o", {"faults=[{at_s: 1, kill: agent 3}]"}).faults.size(), 1u);
-  EXPECT_NE(ErrorOf("mission: cao\nrobots: {start: [[1, 1, 5]]}\nfaults: [{at_s: 1, kill: agent 2}]").find(
+  EXPECT_NE(ErrorOf("mission: cao\nrobots: {start: [[1, 1, 5]]}\nfaults: [{at_iteration: 1, kill: agent 2}]").find(
                 "faults[0].kill: agent 2: the mission has drones 1..1"),
             std::string::npos);
 }
