@@ -22,6 +22,7 @@ while [ $# -gt 0 ]; do
     --discovery-server) ds=1; shift ;;
     --cut-link) cut=${2:?--cut-link I@S:D}; shift 2 ;;
     --out) out=${2:?--out DIR}; shift 2 ;;
+    -h|--help) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     --) shift; break ;;
     -*) echo "run_multihost.sh: unknown option $1 (see the header of $0)" >&2; exit 2 ;;
     *) scenario=$1; shift ;;

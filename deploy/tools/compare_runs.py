@@ -14,13 +14,18 @@ import json
 import os
 import sys
 
-import matplotlib
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from vantage_python import require_matplotlib, usage_or_help  # noqa: E402
+
+if __name__ == "__main__":
+    usage_or_help(__doc__, 3)  # --help works without matplotlib
+require_matplotlib()
+import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from plot_run import plot_angles  # noqa: E402
 
 
@@ -36,8 +41,6 @@ def rows(run_dir):
 
 
 def main():
-    if len(sys.argv) != 4:
-        raise SystemExit(__doc__)
     a, b, out = sys.argv[1:]
     os.makedirs(out, exist_ok=True)
     runs = [a, b]

@@ -14,7 +14,13 @@ import json
 import os
 import sys
 
-import matplotlib
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from vantage_python import require_matplotlib, usage_or_help  # noqa: E402
+
+if __name__ == "__main__":
+    usage_or_help(__doc__, 1)  # --help works without matplotlib
+require_matplotlib()
+import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -22,8 +28,6 @@ import numpy as np  # noqa: E402
 
 
 def main():
-    if len(sys.argv) != 2:
-        raise SystemExit(__doc__)
     d = sys.argv[1]
     with open(os.path.join(d, "summary.json")) as f:
         s = json.load(f)

@@ -19,7 +19,13 @@ import os
 import re
 import sys
 
-import matplotlib
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from vantage_python import require_matplotlib, usage_or_help  # noqa: E402
+
+if __name__ == "__main__":
+    usage_or_help(__doc__, 1)  # --help works without matplotlib
+require_matplotlib()
+import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -183,8 +189,6 @@ def share_5d(run_dir, rows):
 
 
 def main():
-    if len(sys.argv) != 2:
-        raise SystemExit(__doc__)
     run_dir = sys.argv[1]
     rows = read_metrics(os.path.join(run_dir, "metrics.csv"))
     sigma = sigma_of(run_dir)
