@@ -3,3 +3,6 @@ add_subdirectory(dds)
 add_subdirectory(integration)
 add_subdirectory(bench)
 add_subdirectory(install)
+# The run loader of the plotting tools (deploy/tools/vantage_run.py), with Debian's python3.
+add_test(NAME tools_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/vantage_run_test.py)
+set_tests_properties(tools_test PROPERTIES LABELS unit TIMEOUT 120)

@@ -9,7 +9,6 @@ angle_blind_paper.yaml), both scored on the same 5-D field.
 
 Usage: compare_runs.py RUN_A RUN_B OUT_DIR
 """
-import csv
 import json
 import os
 import sys
@@ -26,6 +25,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+import vantage_run  # noqa: E402
 from plot_run import plot_angles  # noqa: E402
 
 
@@ -33,11 +33,6 @@ def label(run_dir):
     with open(os.path.join(run_dir, "summary.json")) as f:
         s = json.load(f)
     return f"{s.get('controller', '?')} ({s.get('scenario', os.path.basename(run_dir))})", s
-
-
-def rows(run_dir):
-    with open(os.path.join(run_dir, "metrics.csv"), newline="") as f:
-        return list(csv.DictReader(f))
 
 
 def main():
@@ -62,11 +57,11 @@ def main():
         fig.savefig(os.path.join(out, f"compare_angles_t{rec['t_s']:g}.png"), dpi=110)
         plt.close(fig)
 
-    data = [rows(r) for r in runs]
+    data = [vantage_run.load(r).metrics for r in runs]
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     for d, (name, _) in zip(data, labels):
-        if "share_5d_below_0_1" in d[0]:
-            ax.plot([float(x["t_s"]) for x in d], [float(x["share_5d_below_0_1"]) for x in d], label=name)
+        if "share_5d_below_0_1" in d:
+            ax.plot(d["t_s"], d["share_5d_below_0_1"], label=name)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("share of 5-D cells with phi < 0.1")
     ax.set_ylim(0, 1)
@@ -77,7 +72,7 @@ def main():
 
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     for d, (name, _) in zip(data, labels):
-        ax.semilogy([float(x["t_s"]) for x in d], np.maximum([float(x["J_ratio"]) for x in d], 1e-12), label=name)
+        ax.semilogy(d["t_s"], np.maximum(d["J_ratio"], 1e-12), label=name)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("J / J0")
     ax.legend(fontsize=8)

@@ -9,8 +9,6 @@
 
 Usage: plot_cao.py RUN_DIR   (reads cao_metrics.csv, summary.json, terrain.npy, final_visible.npy)
 """
-import csv
-import json
 import os
 import sys
 
@@ -26,19 +24,19 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+import vantage_run  # noqa: E402
+
 
 def main():
     d = sys.argv[1]
-    with open(os.path.join(d, "summary.json")) as f:
-        s = json.load(f)
-    with open(os.path.join(d, "cao_metrics.csv"), newline="") as f:
-        rows = list(csv.DictReader(f))
-    it = [int(r["iteration"]) for r in rows]
+    run = vantage_run.load(d)
+    s, m = run.summary, run.metrics
+    it = m["iteration"].astype(int)
     label = f"{s['optimizer']}, alpha = {s['alpha']:g}, {s['robots']} robots"
 
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
-    ax.plot(it, [float(r["J"]) for r in rows], label="J (3.11)")
-    ax.plot(it, [float(r["J_measured"]) for r in rows], lw=0.5, alpha=0.6, label="J measured")
+    ax.plot(it, m["J"], label="J (3.11)")
+    ax.plot(it, m["J_measured"], lw=0.5, alpha=0.6, label="J measured")
     ax.set_xlabel("iteration")
     ax.set_ylabel("cost")
     ax.set_title(f"{s['scenario']}: cost ({label})", fontsize=9)
@@ -48,7 +46,7 @@ def main():
     plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
-    ax.plot(it, [float(r["coverage_percent"]) for r in rows], label="coverage")
+    ax.plot(it, m["coverage_percent"], label="coverage")
     ax.axhline(s["ceiling_percent"], color="k", ls="--", lw=1, label=f"ceiling {s['ceiling_percent']:.1f} %")
     ax.set_xlabel("iteration")
     ax.set_ylabel("visible terrain [%]")

@@ -13,10 +13,8 @@
 Usage: plot_run.py RUN_DIR
 Reads metrics.csv, snapshots.json, psi_*.npy and scenario.yaml (for sigma) from RUN_DIR.
 """
-import csv
 import json
 import os
-import re
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -31,58 +29,30 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-
-def read_metrics(path):
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    if not rows:
-        raise SystemExit(f"{path}: no rows")
-    return rows
+import vantage_run  # noqa: E402
 
 
-def drone_count(rows):
-    return len([k for k in rows[0] if re.fullmatch(r"x_\d+", k)])
-
-
-def sigma_of(run_dir):
-    path = os.path.join(run_dir, "scenario.yaml")
-    try:
-        with open(path) as f:
-            text = f.read()
-        m = re.search(r"sigma_m:\s*([0-9.eE+-]+)", text)
-        return float(m.group(1)) if m else 0.1
-    except OSError:
-        return 0.1
-
-
-def fig2(run_dir, sigma):
-    index_path = os.path.join(run_dir, "snapshots.json")
-    if not os.path.exists(index_path):
-        return
-    with open(index_path) as f:
-        index = json.load(f)
-    snaps = index["snapshots"]
+def fig2(run_dir, run, sigma):
+    snaps = run.snapshots
     if not snaps:
         return
-    x0, x1 = index["field_x"]
-    y0, y1 = index["field_y"]
+    x0, x1 = run.field_x
+    y0, y1 = run.field_y
     cols = min(3, len(snaps))
     rows = (len(snaps) + cols - 1) // cols
     fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.8 * rows), squeeze=False)
-    psi0 = np.load(os.path.join(run_dir, snaps[0]["file"]))
-    vmax = float(psi0.max()) or 1.0
+    vmax = float(snaps[0].psi.max()) or 1.0
     for ax in axes.flat:
         ax.set_visible(False)
     for ax, snap in zip(axes.flat, snaps):
         ax.set_visible(True)
-        psi = np.load(os.path.join(run_dir, snap["file"]))
-        im = ax.imshow(psi, origin="lower", extent=(x0, x1, y0, y1), cmap="jet", vmin=0.0, vmax=vmax)
-        for p in snap["positions"]:
+        im = ax.imshow(snap.psi, origin="lower", extent=(x0, x1, y0, y1), cmap="jet", vmin=0.0, vmax=vmax)
+        for p in snap.positions:
             ax.add_patch(plt.Circle((p[0], p[1]), 2 * sigma, color="red", fill=False, lw=1.5))
             ax.plot(p[0], p[1], "r.", ms=4)
         ax.set_xlim(x0, x1)
         ax.set_ylim(y0, y1)
-        ax.set_title(f"t = {snap['t_s']:.0f} s")
+        ax.set_title(f"t = {snap.t_s:.0f} s")
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
         ax.set_aspect("equal")
@@ -92,10 +62,9 @@ def fig2(run_dir, sigma):
     plt.close(fig)
 
 
-def fig3(run_dir, rows):
-    t = np.array([float(r["t_s"]) for r in rows])
-    J = np.array([float(r["J"]) for r in rows])
-    ratio = np.array([float(r["J_ratio"]) for r in rows])
+def fig3(run_dir, run):
+    m = run.metrics
+    t, J, ratio = m["t_s"], m["J"], m["J_ratio"]
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     ax.plot(t, J, "b-")
     ax.set_xlabel("t [s]")
@@ -108,8 +77,7 @@ def fig3(run_dir, rows):
     fig.savefig(os.path.join(run_dir, "fig3a_J.png"), dpi=110)
     plt.close(fig)
 
-    speed = np.array([float(r["speed_1"]) for r in rows])
-    jnear = np.array([float(r["J_near_1"]) for r in rows])
+    speed, jnear = m["speed_1"], m["J_near_1"]
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     ax.plot(t, speed, color="tab:blue", lw=0.8, label="||u_1|| [m/s]")
     ax.set_xlabel("t [s]")
@@ -123,12 +91,11 @@ def fig3(run_dir, rows):
     plt.close(fig)
 
 
-def trajectories(run_dir, rows):
-    n = drone_count(rows)
+def trajectories(run_dir, run):
+    n = run.drones
     fig, ax = plt.subplots(figsize=(5.0, 5.0))
     for i in range(1, n + 1):
-        x = [float(r[f"x_{i}"]) for r in rows]
-        y = [float(r[f"y_{i}"]) for r in rows]
+        x, y = run.metrics[f"x_{i}"], run.metrics[f"y_{i}"]
         ax.plot(x, y, lw=0.8, label=f"drone {i}")
         ax.plot(x[0], y[0], "ko", ms=4)
     ax.set_aspect("equal")
@@ -172,11 +139,10 @@ def fig4(run_dir):
         plt.close(fig)
 
 
-def share_5d(run_dir, rows):
-    if "share_5d_below_0_1" not in rows[0]:
+def share_5d(run_dir, run):
+    if "share_5d_below_0_1" not in run.metrics:
         return
-    t = [float(r["t_s"]) for r in rows]
-    share = [float(r["share_5d_below_0_1"]) for r in rows]
+    t, share = run.metrics["t_s"], run.metrics["share_5d_below_0_1"]
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     ax.plot(t, share)
     ax.set_xlabel("t [s]")
@@ -190,13 +156,13 @@ def share_5d(run_dir, rows):
 
 def main():
     run_dir = sys.argv[1]
-    rows = read_metrics(os.path.join(run_dir, "metrics.csv"))
-    sigma = sigma_of(run_dir)
-    fig2(run_dir, sigma)
-    fig3(run_dir, rows)
-    trajectories(run_dir, rows)
+    run = vantage_run.load(run_dir)
+    sigma = run.scenario_number("sigma_m", 0.1)
+    fig2(run_dir, run, sigma)
+    fig3(run_dir, run)
+    trajectories(run_dir, run)
     fig4(run_dir)
-    share_5d(run_dir, rows)
+    share_5d(run_dir, run)
     print(f"plots written to {run_dir}")
 
 

@@ -1,0 +1,92 @@
+"""A vantage run directory as numpy arrays (the plotting tools read runs through it).
+
+    import sys; sys.path.insert(0, "deploy/tools")
+    import vantage_run
+    run = vantage_run.load("runs/angle_aware_paper")
+    run.metrics["t_s"]        # float array, one value per row of metrics.csv (cao: cao_metrics.csv)
+    run.metrics["active_1"]   # text columns (unit "-") as str arrays
+    run.units["J"]            # the column's unit from columns.json ("ψ·A"), run.meanings likewise
+    run.drones                # drones (robots in the cao mission), from the x_i columns
+    run.summary               # summary.json as a dict ({} when absent)
+    run.snapshots             # [Snapshot(tick, t_s, psi (ny, nx) array, positions (n, 2))], field_x/y
+    run.scenario_text         # the run's scenario.yaml ("" when absent)
+
+Runs written before columns.json existed load too: a column whose every value reads as a number
+is a float array, any other a str array, and units are then unknown ("").
+"""
+import csv
+import json
+import os
+import re
+from collections import namedtuple
+
+import numpy as np
+
+Snapshot = namedtuple("Snapshot", "tick t_s psi positions")
+
+
+class Run:
+    def __init__(self, path):
+        self.path = path
+        self.kind = "cao" if os.path.exists(os.path.join(path, "cao_metrics.csv")) else "angle_aware"
+        self.csv_name = "cao_metrics.csv" if self.kind == "cao" else "metrics.csv"
+        self.units, self.meanings = {}, {}
+        columns = os.path.join(path, "columns.json")
+        if os.path.exists(columns):
+            with open(columns) as f:
+                for c in json.load(f).get(self.csv_name, []):
+                    self.units[c["name"]] = c["unit"]
+                    self.meanings[c["name"]] = c["meaning"]
+        self.metrics = self._read_csv(os.path.join(path, self.csv_name))
+        self.drones = len([k for k in self.metrics if re.fullmatch(r"x_\d+", k)])
+        self.summary = self._json("summary.json") or {}
+        self.scenario_text = ""
+        try:
+            with open(os.path.join(path, "scenario.yaml")) as f:
+                self.scenario_text = f.read()
+        except OSError:
+            pass
+        self.snapshots, self.field_x, self.field_y = [], None, None
+        index = self._json("snapshots.json")
+        if index:
+            self.field_x, self.field_y = tuple(index["field_x"]), tuple(index["field_y"])
+            for s in index["snapshots"]:
+                self.snapshots.append(Snapshot(s.get("tick"), float(s["t_s"]),
+                                               np.load(os.path.join(path, s["file"])),
+                                               np.array(s["positions"], dtype=float).reshape(-1, 2)))
+
+    def _json(self, name):
+        p = os.path.join(self.path, name)
+        if not os.path.exists(p):
+            return None
+        with open(p) as f:
+            return json.load(f)
+
+    def _read_csv(self, p):
+        if not os.path.exists(p):
+            raise SystemExit(f"{self.path}: no {self.csv_name}: not a vantage run directory")
+        with open(p, newline="") as f:
+            rows = list(csv.reader(f))
+        if len(rows) < 2:
+            raise SystemExit(f"{p}: no rows")
+        header, body = rows[0], rows[1:]
+        out = {}
+        for j, name in enumerate(header):
+            values = [r[j] for r in body]
+            if self.units.get(name) == "-":
+                out[name] = np.array(values, dtype=str)
+                continue
+            try:
+                out[name] = np.array([float(v) for v in values])
+            except ValueError:
+                out[name] = np.array(values, dtype=str)
+        return out
+
+    def scenario_number(self, key, default):
+        """A number `key: value` from the run's scenario.yaml (the first match), else `default`."""
+        m = re.search(re.escape(key) + r":\s*([0-9.eE+-]+)", self.scenario_text)
+        return float(m.group(1)) if m else default
+
+
+def load(path):
+    return Run(path)
