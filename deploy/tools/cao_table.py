@@ -15,24 +15,38 @@ import json
 import os
 import statistics
 import subprocess
+import time
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("scenarios", nargs="+")
-    ap.add_argument("--seeds", default="1,2,3")
-    ap.add_argument("--optimizers", default="cao,hybrid,spsa,random")
-    ap.add_argument("--iterations", type=int, default=0)
-    ap.add_argument("--out", default=os.path.join(ROOT, "runs", "cao_table"))
-    ap.add_argument("--launch", default=os.path.join(ROOT, "build", "bin", "vantage-launch"))
+    ap = argparse.ArgumentParser(description=" ".join(__doc__.strip().split("\n\n")[0].split()),
+                                 formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    ap.add_argument("scenarios", nargs="+", help="cao scenario files (deploy/scenarios/cao_*.yaml)")
+    ap.add_argument("--seeds", default="1,2,3", help="terrain and optimiser seeds, comma-separated")
+    ap.add_argument("--optimizers", default="cao,hybrid,spsa,random", help="optimizer.kind values, comma-separated")
+    ap.add_argument("--iterations", type=int, default=0, help="run.iterations (0: the scenario's)")
+    ap.add_argument("--out", default=os.path.join(ROOT, "runs", "cao_table"), help="where the runs go")
+    ap.add_argument("--launch", default=os.path.join(ROOT, "build", "bin", "vantage-launch"), help="vantage-launch")
     ap.add_argument("--set", action="append", default=[], help="extra KEY=VALUE for every run")
     ap.add_argument("--tag", default="", help="a label for the optimizer column")
     a = ap.parse_args()
+    # The plots need matplotlib: under a python3 without it, run again under Debian's (before
+    # any run starts); the table alone needs nothing more.
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from vantage_python import require_matplotlib
+    if not require_matplotlib(soft=True):
+        print(f"cao_table.py: no matplotlib for {sys.executable}: the table only, no plots", file=sys.stderr)
     seeds = [int(s) for s in a.seeds.split(",")]
     opts = a.optimizers.split(",")
+    for scen in a.scenarios:
+        if not os.path.isfile(scen):
+            ap.error(f"{scen}: no such scenario file")
+    total = len(a.scenarios) * len(opts) * len(seeds)
+    done = 0
+    started = time.monotonic()
     print("| scenario | optimizer | initial % | final % (min–max) | ceiling % | final / ceiling % | violations | ms/iter |")
     print("|---|---|---|---|---|---|---|---|")
     for scen in a.scenarios:
@@ -49,11 +63,16 @@ def main():
                 for kv in a.set:
                     cmd += ["--set", kv]
                 r = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                done += 1
+                elapsed = time.monotonic() - started
+                eta = elapsed / done * (total - done)
                 if r.returncode not in (0, 1):
-                    print(f"{scen} seed {s} {opt}: failed: {r.stderr.strip()}", file=sys.stderr)
+                    print(f"[{done}/{total}] {name} {opt} seed {s}: failed: {r.stderr.strip()}", file=sys.stderr)
                     continue
                 with open(os.path.join(out, "summary.json")) as f:
                     rows.append(json.load(f))
+                print(f"[{done}/{total}] {name} {opt} seed {s}: final {rows[-1]['final_coverage_percent']:.1f} % "
+                      f"({elapsed:.0f} s so far, about {eta:.0f} s left)", file=sys.stderr, flush=True)
             if not rows:
                 continue
             fin = [r["final_coverage_percent"] for r in rows]
