@@ -177,6 +177,23 @@ fdds::DataReaderQos ReaderQos(const TopicQos& q, std::uint32_t bound) {
 
 }  // namespace detail
 
+std::vector<std::string> SecurityFiles(const std::string& pki_dir, const std::string& identity) {
+  const std::filesystem::path dir(pki_dir);
+  return {(dir / "ca.pem").string(), (dir / "governance.p7s").string(),
+          (dir / "identities" / (identity + ".pem")).string(), (dir / "identities" / (identity + ".key")).string(),
+          (dir / "permissions" / (identity + ".p7s")).string()};
+}
+
+std::string MissingSecurityFile(const std::string& pki_dir, const std::string& identity) {
+  for (const std::string& f : SecurityFiles(pki_dir, identity)) {
+    if (!std::filesystem::exists(f)) {
+      return "--secure " + pki_dir + ": identity '" + identity + "' needs " + f +
+             " (make the mission PKI with deploy/pki/make_pki.sh)";
+    }
+  }
+  return "";
+}
+
 std::string CheckMissionId(const std::string& id) {
   if (id.empty() || id.size() > 64) return "must be 1..64 characters";
   if (id.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") != std::string::npos) {
@@ -245,15 +262,11 @@ Participant::Participant(int domain_id, const std::string& name, const Transport
     namespace stdfs = std::filesystem;
     const stdfs::path dir = stdfs::absolute(transport.pki_dir);
     const std::string id = transport.identity;
-    const std::vector<stdfs::path> files = {dir / "ca.pem", dir / "governance.p7s", dir / "identities" / (id + ".pem"),
-                                           dir / "identities" / (id + ".key"), dir / "permissions" / (id + ".p7s")};
-    for (const auto& f : files) {
-      if (!stdfs::exists(f)) {
-        throw std::runtime_error("--secure " + transport.pki_dir + ": identity '" + id + "' needs " + f.string() +
-                                 " (make the mission PKI with deploy/pki/make_pki.sh)");
-      }
+    if (const std::string why = MissingSecurityFile(transport.pki_dir, id); !why.empty()) {
+      throw std::runtime_error(why);
     }
-    auto uri = [](const stdfs::path& f) { return "file://" + f.string(); };
+    const std::vector<std::string> files = SecurityFiles(dir.string(), id);
+    auto uri = [](const std::string& f) { return "file://" + f; };
     auto& props = pq.properties().properties();
     props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
     props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", uri(files[0]));

@@ -81,6 +81,12 @@ struct TransportOptions {
 /// separates and '*' would match). Returns the reason it is not one, empty when it is.
 std::string CheckMissionId(const std::string& id);
 
+/// The files DDS Security needs for `identity` in a mission PKI (deploy/pki/make_pki.sh): the CA,
+/// the signed governance, the identity's certificate and key, its signed permissions.
+std::vector<std::string> SecurityFiles(const std::string& pki_dir, const std::string& identity);
+/// The reason the first of them is missing ("--secure DIR: identity 'ID' needs FILE …"), or "".
+std::string MissingSecurityFile(const std::string& pki_dir, const std::string& identity);
+
 /// The partition of drone N's own writers (agent_state, velocity_cmd) and the pattern that
 /// reads them all. DDS Security permissions grant agent N this partition only, and a reader
 /// drops a sample whose drone_id is not its writer's partition: so no agent speaks for another.

@@ -484,6 +484,18 @@ int Launch(const LaunchOptions& options) {
   };
   const std::string dom = std::to_string(domain);
   const std::string timeout = std::to_string(s.startup_timeout_s);
+  // Every identity the mission needs is in the PKI, checked before anything starts (a missing
+  // one would otherwise stop the mission only once that process starts).
+  if (!transport.pki_dir.empty()) {
+    std::vector<std::string> identities = {"launcher", "coordinator", "simulator"};
+    for (int i = 1; i <= drones; ++i) identities.push_back("agent_" + std::to_string(i));
+    for (const std::string& id : identities) {
+      if (const std::string why = dds::MissingSecurityFile(secure_dir(id), id); !why.empty()) {
+        Say("%s: not starting the mission", why);
+        return process::kExitBadInput;
+      }
+    }
+  }
 
   // Monitor first, so no early metrics are missed.
   dds::TransportOptions own = transport;

@@ -1039,6 +1039,26 @@ TEST(Launch, SecureMissionCompletesAndIntrudersCanNeitherReadNorSteer) {
   for (const auto& d : {mp, ip, pki, rogue_pki}) KeepIfFailed(d);
 }
 
+// A PKI made for two drones cannot fly the three of the paper: the launcher says which identity
+// and which file are missing, exits 2, and starts no process (no log is written).
+TEST(Launch, APkiWithoutAnAgentsIdentityIsRefusedBeforeAnythingStarts) {
+  const std::string dir = TempDir("pki_short"), pki = TempDir("pki_two");
+  const std::string make = std::string(VANTAGE_SOURCE_DIR) + "/deploy/pki/make_pki.sh";
+  ASSERT_EQ(std::system((make + " " + pki + " 2 > /dev/null").c_str()), 0);
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(16)),
+                             "--secure", pki, "--no-plots"},
+                            dir + ".out");
+  EXPECT_EQ(Wait(launch, std::chrono::seconds(30)), 2);
+  const std::string out = Slurp(dir + ".out");
+  EXPECT_NE(out.find("identity 'agent_3' needs " + pki + "/identities/agent_3.pem"), std::string::npos) << out;
+  EXPECT_EQ(out.find("started"), std::string::npos) << out;
+  std::size_t logs = 0;
+  if (fs::exists(dir + "/logs")) logs = std::distance(fs::directory_iterator(dir + "/logs"), fs::directory_iterator());
+  EXPECT_EQ(logs, 0u);
+  KeepIfFailed(dir);
+  KeepIfFailed(pki);
+}
+
 // Simulated hosts (deploy/netns): network namespaces this test's script makes and removes.
 bool CanMakeNamespaces() {
   if (geteuid() != 0) return false;
