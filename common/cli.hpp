@@ -14,9 +14,17 @@ namespace vantage::process {
 inline constexpr const char* kVersion = VANTAGE_VERSION;
 
 /// Parses; returns the exit code to leave with (0 for --help and --version, 2 for an error), or
-/// nullopt to go on. Every executable gets `--version` ("vantage X.Y.Z") here.
+/// nullopt to go on. Every executable gets `--version` ("vantage X.Y.Z") here, and its help the
+/// defaults of its options.
 inline std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv) {
   if (app.get_version_ptr() == nullptr) app.set_version_flag("--version", std::string("vantage ") + kVersion);
+  // --help shows each option's default: the value it holds before parsing (flags excepted).
+  for (CLI::Option* opt : app.get_options()) {
+    if (opt->get_expected_min() > 0 && opt->get_expected_max() == 1 && opt->get_default_str().empty() &&
+        !opt->get_required()) {
+      opt->capture_default_str();
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

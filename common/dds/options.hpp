@@ -13,7 +13,8 @@ namespace vantage::dds {
 /// --domain, --dds-interface, --dds-peer. `domain_help` says what the default is.
 inline void AddDdsOptions(CLI::App& app, int* domain_id, TransportOptions* transport,
                           const std::string& domain_help = "DDS domain id") {
-  app.add_option("--domain", *domain_id, domain_help)->check(CLI::Range(0, 232));
+  auto* domain = app.add_option("--domain", *domain_id, domain_help)->check(CLI::Range(0, 232));
+  if (*domain_id < 0) domain->default_str("scenario");  // -1: the scenario's dds.domain
   app.add_option("--dds-interface", transport->interfaces, "UDP interface IP (default: loopback only)");
   app.add_option("--dds-peer", transport->peers, "unicast discovery peer IP (another host)");
   app.add_option("--secure", transport->pki_dir,
