@@ -64,8 +64,11 @@ std::vector<std::size_t> SubmessageGuard::Inspect(const std::uint8_t* d, std::si
     WriterKey writer;
     std::int64_t sn;
   };
-  std::vector<Gap> gaps;
-  std::vector<Seen> seen;
+  // Scratch kept per receive thread: this runs for every datagram, and allocates nothing once warm.
+  thread_local std::vector<Gap> gaps;
+  thread_local std::vector<Seen> seen;
+  gaps.clear();
+  seen.clear();
   WriterKey source{};
   std::memcpy(source.data(), d + 8, 12);
   auto key = [&](const std::uint8_t* entity) {
@@ -126,9 +129,13 @@ std::vector<std::size_t> SubmessageGuard::Inspect(const std::uint8_t* d, std::si
   return pad;
 }
 
+void SubmessageGuard::Pad(std::uint8_t* data, const std::vector<std::size_t>& offsets) {
+  for (std::size_t offset : offsets) data[offset] = kPad;
+}
+
 bool SubmessageGuard::Filter(std::uint8_t* data, std::size_t size) {
   const auto pad = Inspect(data, size);
-  for (std::size_t offset : pad) data[offset] = kPad;
+  Pad(data, pad);
   return !pad.empty();
 }
 
@@ -165,7 +172,7 @@ class GuardTransport final : public rtps::ChainingTransport {
     }
     thread_local std::vector<eprosima::fastrtps::rtps::octet> copy;
     copy.assign(buffer, buffer + size);
-    for (std::size_t offset : pad) copy[offset] = kPad;
+    SubmessageGuard::Pad(copy.data(), pad);
     const std::uint64_t n = guard_.padded();
     if (n == pad.size() || n / 100 != (n - pad.size()) / 100) {
       spdlog::warn("dropped a GAP beyond what its writer has sent ({} so far; common/dds/rtps_guard.hpp)", n);

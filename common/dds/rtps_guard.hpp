@@ -57,6 +57,8 @@ class SubmessageGuard {
   std::vector<std::size_t> Inspect(const std::uint8_t* data, std::size_t size);
   /// Inspect, and PAD the offending submessages in place; true when anything was changed.
   bool Filter(std::uint8_t* data, std::size_t size);
+  /// Turns the submessages at `offsets` (from Inspect) into PADs.
+  static void Pad(std::uint8_t* data, const std::vector<std::size_t>& offsets);
   /// GAP submessages PADded so far.
   std::uint64_t padded() const { return padded_.load(); }
 
