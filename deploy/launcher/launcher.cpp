@@ -478,6 +478,10 @@ int Launch(const LaunchOptions& options) {
   net.insert(net.end(), {"--mission-id", transport.mission_id});
   // --secure: each process gets its own bundle of the PKI (its key and no other) when the PKI
   // has them (deploy/pki/make_pki.sh makes them), else the whole directory.
+  // A role's name in files: its identity in the PKI and its log ("agent N" -> "agent_N").
+  auto identity_of = [](const std::string& role) {
+    return role.rfind("agent ", 0) == 0 ? "agent_" + role.substr(6) : role;
+  };
   auto secure_dir = [&](const std::string& identity) {
     const std::string bundle = transport.pki_dir + "/bundles/" + identity;
     return fs::is_directory(bundle) ? bundle : transport.pki_dir;
@@ -488,7 +492,7 @@ int Launch(const LaunchOptions& options) {
   // one would otherwise stop the mission only once that process starts).
   if (!transport.pki_dir.empty()) {
     std::vector<std::string> identities = {"launcher", "coordinator", "simulator"};
-    for (int i = 1; i <= drones; ++i) identities.push_back("agent_" + std::to_string(i));
+    for (int i = 1; i <= drones; ++i) identities.push_back(identity_of("agent " + std::to_string(i)));
     for (const std::string& id : identities) {
       if (const std::string why = dds::MissingSecurityFile(secure_dir(id), id); !why.empty()) {
         Say("%s: not starting the mission", why);
@@ -520,7 +524,7 @@ int Launch(const LaunchOptions& options) {
     std::vector<std::string> a;
     const LaunchOptions::Host* host = host_of(role);
     if (host != nullptr) a = {ip_tool, "netns", "exec", host->netns};
-    std::string log = role == "coordinator" || role == "simulator" ? role : "agent_" + role.substr(6);
+    std::string log = identity_of(role);
     if (const int before = starts[role]++; before > 0) log += ".restart" + std::to_string(before);
     std::vector<std::string> cmd;
     if (role == "coordinator") {
@@ -534,8 +538,7 @@ int Launch(const LaunchOptions& options) {
     if (resume) a.push_back("--resume");
     a.insert(a.end(), net.begin(), net.end());
     if (!transport.pki_dir.empty()) {
-      const std::string identity = role.rfind("agent ", 0) == 0 ? "agent_" + role.substr(6) : role;
-      a.insert(a.end(), {"--secure", secure_dir(identity)});
+      a.insert(a.end(), {"--secure", secure_dir(identity_of(role))});
     }
     if (host != nullptr) a.insert(a.end(), {"--dds-interface", host->ip});
     children.push_back(Spawn(role, a, dir + "/logs/" + log + ".log"));
