@@ -25,6 +25,7 @@ target_compile_options(vantage_core PRIVATE -fopenmp-simd)
 vantage_add_library(support
   SOURCES
     scenario.cpp
+    scenario_schema.cpp
     run_record.cpp
     inprocess.cpp
     process.cpp

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -23,6 +24,52 @@ std::string Show(const YAML::Node& node) {
   YAML::Emitter e;
   e << YAML::Flow << node;
   return e.c_str();
+}
+
+// A value as YAML flow text: what the effective scenario holds.
+void SetFlow(YAML::Node node) {
+  if (node.IsSequence() || node.IsMap()) node.SetStyle(YAML::EmitterStyle::Flow);
+  if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i) SetFlow(node[i]);
+  } else if (node.IsMap()) {
+    for (auto kv : node) SetFlow(kv.second);
+  }
+}
+std::string FlowOf(const YAML::Node& node) {
+  YAML::Node copy = YAML::Clone(node);  // the caller's tree keeps its style
+  SetFlow(copy);
+  YAML::Emitter e;
+  e << YAML::Flow << copy;
+  return e.c_str();
+}
+// The fewest digits that read back exactly (pi/30 is written 0.10471975511965977).
+std::string NumText(double v) {
+  char buf[40];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+std::string StrText(const std::string& v) {
+  YAML::Emitter e;
+  e << YAML::DoubleQuoted << v;
+  const std::string quoted = e.c_str();
+  // Plain where YAML reads it back as the same string, quoted otherwise ("", "yes", "1").
+  try {
+    const YAML::Node back = YAML::Load(v);
+    if (!v.empty() && back.IsScalar() && back.Scalar() == v && back.Tag() == "?" &&
+        v.find_first_of(":#{}[],&*!|>'\"%@`") == std::string::npos) {
+      double d = 0.0;
+      if (!ParseNumberOrPi(v, &d) && v != "true" && v != "false" && v != "yes" && v != "no" && v != "null" && v != "~") {
+        return v;
+      }
+    }
+  } catch (const YAML::Exception&) {
+  }
+  return quoted;
+}
+std::string ListText(const std::vector<std::string>& items) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < items.size(); ++i) out += (i ? ", " : "") + items[i];
+  return out + "]";
 }
 
 std::string Fmt(double v) {
@@ -47,7 +94,34 @@ class Reader {
     throw ScenarioError(source_ + ": " + key + ": " + value + ": " + why);
   }
 
+  /// A key's raw node, recorded with `default_text` (its default as YAML flow text).
+  YAML::Node Raw(const std::string& key, const std::string& default_text) {
+    const YAML::Node n = Get(key);
+    Record(key, n, default_text);
+    return n;
+  }
+
+  /// Every key read, in schema order.
+  std::vector<KeyValue> Keys() const {
+    std::vector<KeyValue> out;
+    for (const KeyDoc& d : ScenarioSchema()) {
+      const auto it = std::find_if(read_.begin(), read_.end(), [&](const KeyValue& k) { return k.key == d.key; });
+      if (it != read_.end()) out.push_back(*it);
+    }
+    return out;
+  }
+
+  double Number(const std::string& key, double fallback) {
+    const YAML::Node n = Raw(key, NumText(fallback));
+    if (!n.IsDefined() || n.IsNull()) return fallback;
+    return ToNumber(key, n);
+  }
+
+ private:
   YAML::Node Get(const std::string& key) {
+    if (FindKeyDoc(key) == nullptr) {
+      throw std::logic_error("scenario key " + key + " has no line in the schema (common/scenario_schema.cpp)");
+    }
     known_.insert(key);
     std::vector<std::string> parts;
     std::stringstream ss(key);
@@ -56,11 +130,17 @@ class Reader {
     return Lookup(root_, parts, 0, "");
   }
 
-  double Number(const std::string& key, double fallback) {
-    const YAML::Node n = Get(key);
-    if (!n.IsDefined() || n.IsNull()) return fallback;
-    return ToNumber(key, n);
+  void Record(const std::string& key, const YAML::Node& n, const std::string& default_text) {
+    if (std::any_of(read_.begin(), read_.end(), [&](const KeyValue& k) { return k.key == key; })) return;
+    KeyValue kv;
+    kv.key = key;
+    kv.default_value = default_text;
+    kv.given = n.IsDefined() && !n.IsNull();
+    kv.value = kv.given ? FlowOf(n) : default_text;
+    read_.push_back(std::move(kv));
   }
+
+ public:
 
   double ToNumber(const std::string& key, const YAML::Node& n) const {
     if (!n.IsScalar()) Fail(key, n, "must be a number");
@@ -73,7 +153,7 @@ class Reader {
   /// An integer in [lo, hi]: checked before any narrowing, so 4294967336 is refused, not 40.
   std::int64_t Integer(const std::string& key, std::int64_t fallback, std::int64_t lo, std::int64_t hi,
                        const std::string& why = "") {
-    const YAML::Node n = Get(key);
+    const YAML::Node n = Raw(key, std::to_string(fallback));
     if (!n.IsDefined() || n.IsNull()) return fallback;
     if (!n.IsScalar()) Fail(key, n, "must be an integer");
     static const std::regex kInt(R"(^[+-]?[0-9]+$)");
@@ -102,7 +182,7 @@ class Reader {
   }
 
   bool Bool(const std::string& key, bool fallback) {
-    const YAML::Node n = Get(key);
+    const YAML::Node n = Raw(key, fallback ? "true" : "false");
     if (!n.IsDefined() || n.IsNull()) return fallback;
     if (!n.IsScalar()) Fail(key, n, "must be true or false");
     const std::string& s = n.Scalar();
@@ -113,7 +193,7 @@ class Reader {
 
   std::string String(const std::string& key, const std::string& fallback,
                      const std::vector<std::string>& allowed = {}) {
-    const YAML::Node n = Get(key);
+    const YAML::Node n = Raw(key, StrText(fallback));
     if (!n.IsDefined() || n.IsNull()) return fallback;
     if (!n.IsScalar()) Fail(key, n, "must be a string");
     if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), n.Scalar()) == allowed.end()) {
@@ -125,7 +205,7 @@ class Reader {
   }
 
   core::Interval Range(const std::string& key, core::Interval fallback) {
-    const YAML::Node n = Get(key);
+    const YAML::Node n = Raw(key, ListText({NumText(fallback.lo), NumText(fallback.hi)}));
     if (!n.IsDefined() || n.IsNull()) return fallback;
     if (!n.IsSequence() || n.size() != 2) Fail(key, n, "must be a list [low, high]");
     const core::Interval r{ToNumber(key, n[0]), ToNumber(key, n[1])};
@@ -134,7 +214,9 @@ class Reader {
   }
 
   std::vector<double> NumberList(const std::string& key, std::vector<double> fallback) {
-    const YAML::Node n = Get(key);
+    std::vector<std::string> text;
+    for (double v : fallback) text.push_back(NumText(v));
+    const YAML::Node n = Raw(key, ListText(text));
     if (!n.IsDefined() || n.IsNull()) return fallback;
     if (!n.IsSequence()) Fail(key, n, "must be a list of numbers");
     CheckLength(key, n);
@@ -144,7 +226,9 @@ class Reader {
   }
 
   std::vector<core::Vec2> PointList(const std::string& key, std::vector<core::Vec2> fallback) {
-    const YAML::Node n = Get(key);
+    std::vector<std::string> text;
+    for (const core::Vec2& p : fallback) text.push_back(ListText({NumText(p.x()), NumText(p.y())}));
+    const YAML::Node n = Raw(key, ListText(text));
     if (!n.IsDefined() || n.IsNull()) return fallback;
     if (!n.IsSequence()) Fail(key, n, "must be a list of [x, y] points");
     CheckLength(key, n);
@@ -158,7 +242,9 @@ class Reader {
   }
 
   std::vector<core::Vec3> Point3List(const std::string& key, std::vector<core::Vec3> fallback) {
-    const YAML::Node n = Get(key);
+    std::vector<std::string> text;
+    for (const core::Vec3& p : fallback) text.push_back(ListText({NumText(p.x()), NumText(p.y()), NumText(p.z())}));
+    const YAML::Node n = Raw(key, ListText(text));
     if (!n.IsDefined() || n.IsNull()) return fallback;
     if (!n.IsSequence()) Fail(key, n, "must be a list of [x, y, z] points");
     CheckLength(key, n);
@@ -223,6 +309,7 @@ class Reader {
   const YAML::Node root_;
   std::string source_;
   std::set<std::string> known_;
+  std::vector<KeyValue> read_;
 };
 
 void ApplyOverride(YAML::Node& root, const std::string& source, const std::string& assignment) {
@@ -285,7 +372,7 @@ NetworkSpec ReadNetwork(Reader& r) {
   static const std::vector<std::string> kTopics = {"mission", "clock", "pose", "agent_state", "velocity_cmd",
                                                    "importance_patch", "coverage_terms", "observation", "waypoint",
                                                    "importance_map", "metrics"};
-  const YAML::Node t = r.Get("network.topics");
+  const YAML::Node t = r.Raw("network.topics", "[]");
   if (t.IsDefined() && !t.IsNull()) {
     if (!t.IsSequence()) r.Fail("network.topics", t, "must be a list of topic names, e.g. [pose, velocity_cmd]");
     r.CheckLength("network.topics", t);
@@ -310,7 +397,7 @@ std::vector<FaultSpec> ReadFaults(Reader& r, int drones, bool cao) {
   const std::string other = cao ? "at_s" : "at_iteration";
   const std::string shape = "{" + when + ": " + (cao ? "N" : "T") + ", kill: TARGET} or {" + when + ": " +
                             (cao ? "N" : "T") + ", restart: TARGET}";
-  const YAML::Node n = r.Get("faults");
+  const YAML::Node n = r.Raw("faults", "[]");
   std::vector<FaultSpec> out;
   if (!n.IsDefined() || n.IsNull()) return out;
   if (!n.IsSequence()) r.Fail("faults", n, "must be a list of " + shape);
@@ -487,9 +574,8 @@ Scenario BuildCao(Reader& r, Scenario s) {
   return s;
 }
 
-Scenario Build(YAML::Node root, const std::string& source) {
+Scenario BuildAngleAware(Reader& r, const std::string& source) {
   using std::numbers::pi;
-  Reader r(root, source);
   Scenario s;
   s.source = source;
   s.name = r.String("name", "unnamed");
@@ -687,7 +773,94 @@ Scenario Build(YAML::Node root, const std::string& source) {
   return s;
 }
 
+Scenario Build(YAML::Node root, const std::string& source) {
+  Reader r(root, source);
+  Scenario s = BuildAngleAware(r, source);
+  s.keys = r.Keys();
+  for (KeyValue& k : s.keys) {
+    if (k.key == "terrain.file" && !s.cao.terrain_file.empty()) k.value = StrText(s.cao.terrain_file);
+  }
+  return s;
+}
+
+// The keys as a scenario file: top-level keys, then each section's, in schema order; `comment`
+// gives each line's trailing comment (empty: none).
+std::string KeysAsYaml(const std::vector<KeyValue>& keys,
+                       const std::function<std::string(const KeyValue&)>& comment) {
+  std::vector<std::string> sections;  // in order of first appearance; "" = top level
+  for (const KeyValue& k : keys) {
+    const auto dot = k.key.find('.');
+    const std::string section = dot == std::string::npos ? "" : k.key.substr(0, dot);
+    if (std::find(sections.begin(), sections.end(), section) == sections.end()) sections.push_back(section);
+  }
+  // Top-level scalars first, then sections; faults (top level, a list) stays last.
+  std::stable_sort(sections.begin(), sections.end(), [](const std::string& a, const std::string& b) {
+    return a.empty() && !b.empty();
+  });
+  std::string out;
+  auto line = [&](const std::string& text, const KeyValue& k) {
+    const std::string c = comment(k);
+    out += text;
+    if (!c.empty()) out += std::string(text.size() < 40 ? 40 - text.size() : 1, ' ') + "# " + c;
+    out += "\n";
+  };
+  const KeyValue* faults = nullptr;
+  for (const std::string& section : sections) {
+    if (!section.empty()) out += section + ":\n";
+    for (const KeyValue& k : keys) {
+      const auto dot = k.key.find('.');
+      const std::string ks = dot == std::string::npos ? "" : k.key.substr(0, dot);
+      if (ks != section) continue;
+      if (k.key == "faults") {
+        faults = &k;
+        continue;
+      }
+      line(section.empty() ? k.key + ": " + k.value : "  " + k.key.substr(dot + 1) + ": " + k.value, k);
+    }
+  }
+  if (faults != nullptr) line("faults: " + faults->value, *faults);
+  return out;
+}
+
 }  // namespace
+
+std::string DescribeScenario(const Scenario& s, const std::string& heading) {
+  std::string out = "# " + heading + "\n";
+  out += "# every key the mission reads, with its value; each comment gives the unit, the meaning and the\n";
+  out += "# default (docs/scenarios.md lists them all). This file is itself a scenario.\n";
+  out += KeysAsYaml(s.keys, [](const KeyValue& k) {
+    const KeyDoc* d = FindKeyDoc(k.key);
+    std::string c = d->unit.empty() ? "" : "[" + std::string(d->unit) + "] ";
+    c += "default " + k.default_value + (d->default_note.empty() ? "" : " (" + std::string(d->default_note) + ")");
+    return c + " — " + std::string(d->meaning);
+  });
+  return out;
+}
+
+std::string ScenarioReference() {
+  std::string out =
+      "# Scenario reference\n\n"
+      "Every key a scenario may hold, for each mission: its default, unit and meaning. A scenario is YAML;\n"
+      "every key is optional; numbers may be multiples of pi (`pi/3`, `-2*pi`). An unknown key, a wrong\n"
+      "type or a value out of range is refused before anything starts, naming the file, the key and the\n"
+      "value. `vantage-launch --print-config SCENARIO` prints a scenario with every key filled in;\n"
+      "`vantage-launch --print-config --mission angle_aware|cao` prints the defaults.\n\n"
+      "This file is generated from the schema the loader reads (`common/scenario_schema.cpp` and\n"
+      "`common/scenario.cpp`) by `build/bin/vantage-launch --scenario-reference > docs/scenarios.md`;\n"
+      "the test `Scenario.ReferenceDocIsTheSchema` fails when they differ.\n";
+  for (const std::string mission : {"angle_aware", "cao"}) {
+    const Scenario s = LoadScenarioText("mission: " + mission + "\n", "defaults");
+    out += "\n## mission: " + mission + "\n\n| key | default | unit | meaning |\n|---|---|---|---|\n";
+    for (const KeyValue& k : s.keys) {
+      const KeyDoc* d = FindKeyDoc(k.key);
+      const std::string def = d->default_note.empty() ? "`" + k.default_value + "`" : std::string(d->default_note);
+      std::string meaning(d->meaning);
+      for (std::size_t i = meaning.find('|'); i != std::string::npos; i = meaning.find('|', i + 2)) meaning.replace(i, 1, "\\|");
+      out += "| `" + k.key + "` | " + def + " | " + std::string(d->unit) + " | " + meaning + " |\n";
+    }
+  }
+  return out;
+}
 
 std::string ParseFaultTarget(const std::string& text, int drones, FaultSpec* f) {
   if (text == "coordinator" || text == "simulator") {
@@ -771,12 +944,7 @@ Scenario LoadScenarioText(const std::string& text, const std::string& source,
   if (!root.IsMap()) throw ScenarioError(source + ": (top level): a scenario must be a mapping of sections");
   for (const std::string& o : overrides) ApplyOverride(root, source, o);
   Scenario s = Build(root, source);
-  if (!s.cao.terrain_file.empty() && root["terrain"] && root["terrain"]["file"]) {
-    root["terrain"]["file"] = s.cao.terrain_file;
-  }
-  YAML::Emitter out;
-  out << root;
-  s.yaml = out.c_str();
+  s.yaml = KeysAsYaml(s.keys, [](const KeyValue&) { return std::string(); });
   return s;
 }
 

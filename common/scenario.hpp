@@ -7,12 +7,23 @@
 // Numbers may be written as plain numbers or as multiples of pi ("pi/3", "-pi", "2*pi/3").
 // Overrides ("coverage.sigma_m=0.2") are applied to the YAML tree before validation, so
 // they are checked exactly like the file.
+//
+// One schema: each key's type, default and range are the reading code (scenario.cpp), its unit
+// and one-line meaning its KeyDoc line (scenario_schema.cpp). Reading a key without a KeyDoc
+// throws std::logic_error, and a unit test requires every KeyDoc to be read by one mission's
+// defaults, so the validation, `vantage-launch --print-config` and docs/scenarios.md (generated
+// by `vantage-launch --scenario-reference`, compared by a test) cannot drift apart.
+// Scenario::yaml is the effective scenario: every key the mission reads, in schema order, with
+// its given value or its default, terrain.file absolute; loading it gives the same scenario and
+// the same text again.
 #pragma once
 
 #include <cstdint>
 #include <stdexcept>
 #include <optional>
+#include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/core/angle_aware.hpp"
@@ -41,6 +52,28 @@ class ScenarioError : public std::invalid_argument {
 };
 
 enum class TimeMode { kLockstep, kRealTime };
+
+/// One key of the schema: its unit ("" for counts, names and choices) and meaning. `default_note`
+/// says how a derived default is derived ("len(drones.start)"); empty when it is a plain value.
+struct KeyDoc {
+  std::string_view key;
+  std::string_view unit;
+  std::string_view meaning;
+  std::string_view default_note;
+};
+
+/// Every key, in the order the effective scenario lists them.
+std::span<const KeyDoc> ScenarioSchema();
+/// The key's line of the schema, or nullptr.
+const KeyDoc* FindKeyDoc(std::string_view key);
+
+/// A key as one load read it: its value and its default, as YAML flow text.
+struct KeyValue {
+  std::string key;
+  std::string value;          ///< what the mission uses (given, else the default)
+  std::string default_value;  ///< the default in this scenario
+  bool given = false;         ///< the file or an override set it
+};
 
 /// A fault that vantage-launch injects (scenario `faults:` or its command line):
 ///   faults:
@@ -115,6 +148,7 @@ struct Scenario {
   bool wal_sync = false;
   NetworkSpec network;
   std::vector<FaultSpec> faults;      ///< injected by vantage-launch, in time order
+  std::vector<KeyValue> keys;         ///< every key this mission reads, in schema order
 
   int drone_count() const { return static_cast<int>(angle_aware.starts.size()); }
   double dt_s() const { return angle_aware.dt_s; }
@@ -127,6 +161,14 @@ Scenario LoadScenarioFile(const std::string& path, const std::vector<std::string
 /// The same for scenario text (e.g. from the mission topic); `source` names it in errors.
 Scenario LoadScenarioText(const std::string& text, const std::string& source,
                           const std::vector<std::string>& overrides = {});
+
+/// The effective scenario with each key's unit, default and meaning as a comment: still a
+/// scenario file (what `vantage-launch --print-config` prints and the run's scenario.yaml holds).
+/// `heading` becomes the first comment line.
+std::string DescribeScenario(const Scenario& s, const std::string& heading);
+
+/// docs/scenarios.md: every key of both missions, its default, unit and meaning (Markdown).
+std::string ScenarioReference();
 
 /// Parses a number or a multiple of pi ("pi/3", "-2*pi", "0.5"). False when it is neither.
 bool ParseNumberOrPi(const std::string& text, double* value);

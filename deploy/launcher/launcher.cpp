@@ -228,10 +228,13 @@ std::string BinDir() {
   return fs::canonical("/proc/self/exe").parent_path().string();
 }
 
-void MakePlots(const std::string& dir, const std::string& tool = "plot_run.py") {
+// `formats` was checked by the command line (png, pdf, svg and commas only).
+void MakePlots(const std::string& dir, const std::string& formats, const std::string& tool = "plot_run.py") {
+  if (formats.empty()) return;
   const std::string script = std::string(VANTAGE_SOURCE_DIR) + "/deploy/tools/" + tool;
   const std::string python = access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
-  const std::string cmd = python + " '" + script + "' '" + dir + "' > '" + dir + "/logs/plots.log' 2>&1";
+  const std::string cmd = python + " '" + script + "' '" + dir + "' --formats '" + formats + "' > '" + dir +
+                          "/logs/plots.log' 2>&1";
   if (std::system(cmd.c_str()) != 0) {
     Say("plots failed (see %s/logs/plots.log); the run record is complete", dir);
   }
@@ -273,7 +276,7 @@ class Progress {
 // Thrown from a progress callback when SIGINT/SIGTERM arrives during an in-process run.
 struct Interrupted {};
 
-int RunCao(const config::Scenario& s, const std::string& dir, bool plots) {
+int RunCao(const config::Scenario& s, const std::string& dir, const std::string& plots) {
   const bool tty = isatty(STDOUT_FILENO);
   auto last = Clock::now() - std::chrono::seconds(10);
   mission::CaoRunResult r;
@@ -295,7 +298,7 @@ int RunCao(const config::Scenario& s, const std::string& dir, bool plots) {
     return process::kExitStopped;
   }
   if (tty) std::printf("\n");
-  if (plots) MakePlots(dir, "plot_cao.py");
+  MakePlots(dir, plots, "plot_cao.py");
   std::printf("mission complete (in process): coverage %.2f %% -> %.2f %% (ceiling %.2f %%), %d constraint "
               "violations, %.2f s wall; run record: %s\n",
               r.initial_coverage_percent, r.final_coverage_percent, r.ceiling_percent, r.constraint_violations,
@@ -303,7 +306,7 @@ int RunCao(const config::Scenario& s, const std::string& dir, bool plots) {
   return r.constraint_violations == 0 ? process::kExitOk : process::kExitFailure;
 }
 
-int RunInProcess(const config::Scenario& s, const std::string& dir, bool plots) {
+int RunInProcess(const config::Scenario& s, const std::string& dir, const std::string& plots) {
   Progress progress(s.ticks() * s.dt_s());
   dds::MetricsData m;
   const auto start = Clock::now();
@@ -325,7 +328,7 @@ int RunInProcess(const config::Scenario& s, const std::string& dir, bool plots) 
     return process::kExitStopped;
   }
   progress.End();
-  if (plots) MakePlots(dir);
+  MakePlots(dir, plots);
   std::printf("mission complete (in process): J/J0 = %.4g after %.2f s simulated, %.2f s wall; run record: %s\n",
               result.final_j_ratio, result.ticks * s.dt_s(), result.wall_time_s, dir.c_str());
   return process::kExitOk;
@@ -404,8 +407,8 @@ int Launch(const LaunchOptions& options) {
   }
   const std::string effective = dir + "/scenario.yaml";
   try {
-    io::WriteFileAtomic(effective, "# effective scenario of this run (" + options.scenario_path + " with overrides)\n" +
-                                       s.yaml + "\n");
+    io::WriteFileAtomic(effective, config::DescribeScenario(s, "effective scenario of this run: " + options.scenario_path +
+                                                                   " with its overrides, on the domain it used"));
   } catch (const std::runtime_error& e) {
     Say("%s", e.what());
     return process::kExitFailure;
@@ -836,7 +839,7 @@ int Launch(const LaunchOptions& options) {
         code = process::kExitFailure;
       }
     }
-    if (options.plots) MakePlots(dir, "plot_cao.py");
+    MakePlots(dir, options.plots, "plot_cao.py");
     const int violations = summary.value("constraint_violations", -1);
     std::printf("mission complete: coverage %.2f %% -> %.2f %% (ceiling %.2f %%), %d constraint violations, "
                 "%.1f ms per iteration; run record: %s\n",
@@ -859,7 +862,7 @@ int Launch(const LaunchOptions& options) {
     Say("the mission did not complete: %s", summary.value("stop_reason", std::string("unknown")));
     return process::kExitFailure;
   }
-  if (options.plots) MakePlots(dir);
+  MakePlots(dir, options.plots);
   std::printf("mission complete: J/J0 = %.4g, min separation %.4f m, %.0f ticks/s (%.2f s wall); run record: %s\n",
               summary.value("final_J_ratio", 0.0), summary.value("min_separation_m", 0.0),
               summary.value("ticks_per_second", 0.0), summary.value("wall_time_s", 0.0), dir.c_str());

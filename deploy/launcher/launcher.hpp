@@ -28,7 +28,8 @@ struct LaunchOptions {
   std::string out_dir;  ///< empty: runs/<name>-<timestamp>
   int domain_id = -1;   ///< −1: the scenario's
   bool in_process = false;
-  bool plots = true;
+  /// Plot files to make after the run, "png", "png,pdf", …; empty: none (--no-plots).
+  std::string plots = "png";
   dds::TransportOptions transport;
   /// transport.mission_id came from --mission-id; otherwise the launcher draws a fresh one
   /// (NAME-XXXXXXXX), so a second mission on the same domain never mixes with this one.

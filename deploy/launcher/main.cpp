@@ -2,6 +2,7 @@
 #include "common/cli.hpp"
 #include "common/dds/options.hpp"
 #include "common/process.hpp"
+#include "common/scenario.hpp"
 #include "deploy/launcher/launcher.hpp"
 
 #include <cstdio>
@@ -12,11 +13,24 @@ int main(int argc, char** argv) {
   launch::LaunchOptions opt;
   bool no_plots = false;
   std::vector<std::string> kills, restarts, coordinator_kills, simulator_kills;
-  app.add_option("scenario", opt.scenario_path, "scenario YAML file")->required()->check(CLI::ExistingFile);
+  bool print_config = false, reference = false;
+  std::string defaults_of;
+  app.add_option("scenario", opt.scenario_path, "scenario YAML file")->check(CLI::ExistingFile);
+  app.add_flag("--print-config", print_config,
+               "print the effective scenario (every key: value, unit, meaning, default; --set applied) and exit");
+  app.add_option("--mission", defaults_of, "with --print-config and no scenario: print this mission's defaults")
+      ->check(CLI::IsMember({"angle_aware", "cao"}));
+  app.add_flag("--scenario-reference", reference, "print the scenario reference (docs/scenarios.md) and exit");
   app.add_option("--out", opt.out_dir, "run directory (default: runs/<name>-<time>)");
   app.add_option("--set", opt.overrides, "override a scenario value: KEY=VALUE (repeatable)");
   app.add_flag("--in-process", opt.in_process, "run the same core code in this one process (reference run)");
-  app.add_flag("--no-plots", no_plots, "skip the PNG plots");
+  std::vector<std::string> plot_formats{"png"};
+  app.add_flag("--no-plots", no_plots, "make no plots");
+  app.add_option("--plots", plot_formats,
+                 "plot files to make after the run: png (a run page), pdf, svg (vector, for a paper), e.g. png,pdf")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"png", "pdf", "svg"}))
+      ->capture_default_str();
   app.add_option("--kill-agent", kills, "fault injection: SIGKILL agent N at T s of mission time, as N@T (repeatable)");
   app.add_option("--restart-agent", restarts, "fault injection: start agent N again at T s, as N@T (it rejoins)");
   app.add_option("--kill-coordinator", coordinator_kills,
@@ -30,9 +44,54 @@ int main(int argc, char** argv) {
       ->delimiter(',');
   vantage::dds::AddDdsOptions(app, &opt.domain_id, &opt.transport, "DDS domain id (default: the scenario's)");
   if (const auto rc = process::ParseCommandLine(app, argc, argv)) return *rc;
+  if (reference) {
+    std::fputs(config::ScenarioReference().c_str(), stdout);
+    return 0;
+  }
+  if (!defaults_of.empty() && !print_config) {
+    std::fprintf(stderr, "vantage-launch: --mission %s: only with --print-config (a scenario file names its mission)\n",
+                 defaults_of.c_str());
+    return process::kExitBadInput;
+  }
+  if (print_config) {
+    if (!defaults_of.empty() && !opt.scenario_path.empty()) {
+      std::fprintf(stderr, "vantage-launch: --mission %s: give a scenario file or --mission, not both\n",
+                   defaults_of.c_str());
+      return process::kExitBadInput;
+    }
+    if (defaults_of.empty() && opt.scenario_path.empty()) {
+      std::fprintf(stderr, "vantage-launch: --print-config needs a scenario file or --mission angle_aware|cao\n");
+      return process::kExitBadInput;
+    }
+    try {
+      const bool defaults = !defaults_of.empty();
+      std::vector<std::string> overrides = opt.overrides;
+      if (opt.domain_id >= 0) overrides.push_back("dds.domain=" + std::to_string(opt.domain_id));
+      const config::Scenario s =
+          defaults ? config::LoadScenarioText("mission: " + defaults_of + "\n", "defaults", overrides)
+                   : config::LoadScenarioFile(opt.scenario_path, overrides);
+      std::fputs(config::DescribeScenario(s, defaults ? "the defaults of mission " + defaults_of
+                                                       : "effective scenario: " + opt.scenario_path +
+                                                             (overrides.empty() ? "" : " with overrides"))
+                     .c_str(),
+                 stdout);
+      return 0;
+    } catch (const config::ScenarioError& e) {
+      std::fprintf(stderr, "vantage-launch: %s\n", e.what());
+      return process::kExitBadInput;
+    }
+  }
+  if (opt.scenario_path.empty()) {
+    std::fprintf(stderr, "vantage-launch: a scenario file is required (e.g. deploy/scenarios/angle_aware_paper.yaml); "
+                         "--help lists the options\n");
+    return process::kExitBadInput;
+  }
   if (opt.transport.identity.empty()) opt.transport.identity = "launcher";
   opt.mission_id_given = app.count("--mission-id") > 0;
-  opt.plots = !no_plots;
+  opt.plots.clear();
+  if (!no_plots) {
+    for (const auto& f : plot_formats) opt.plots += (opt.plots.empty() ? "" : ",") + f;
+  }
   try {
     using Action = config::FaultSpec::Action;
     for (const auto& k : kills) opt.faults.push_back(launch::ParseAgentFault("--kill-agent", k, Action::kKill));

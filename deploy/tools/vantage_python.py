@@ -1,12 +1,16 @@
 """What the plotting tools share before they import matplotlib.
 
-usage_or_help(doc, nargs): --help / -h prints the tool's docstring and exits 0; a wrong number
-of arguments prints it to stderr and exits 2 (argparse's convention).
+usage_or_help(doc, nargs, most=None): --help / -h prints the tool's docstring and exits 0; a
+wrong number of arguments (nargs, or nargs..most) prints it to stderr and exits 2 (argparse's
+convention).
 
 require_matplotlib(soft=False): the `python3` first on PATH may not be Debian's (a pyenv or venv one
 without matplotlib). Then the tool runs itself again under /usr/bin/python3 when that one has
 matplotlib (deploy/install_deps.sh installs python3-matplotlib there), and otherwise exits 1
 naming the interpreter and the fix.
+
+run_dir_and_formats(argv, tool): RUN_DIR [--formats png,pdf,svg] of a plotting tool (exit 2 naming a
+bad argument); save(fig, run_dir, stem, formats) writes one figure in each format and closes it.
 """
 import os
 import subprocess
@@ -15,12 +19,12 @@ import sys
 SYSTEM_PYTHON = "/usr/bin/python3"
 
 
-def usage_or_help(doc, nargs):
+def usage_or_help(doc, nargs, most=None):
     args = sys.argv[1:]
     if any(a in ("-h", "--help") for a in args):
         print(doc.strip())
         raise SystemExit(0)
-    if len(args) != nargs:
+    if not nargs <= len(args) <= (nargs if most is None else most):
         print(doc.strip(), file=sys.stderr)
         raise SystemExit(2)
     return args
@@ -44,3 +48,45 @@ def require_matplotlib(soft=False):
     raise SystemExit(f"{os.path.basename(sys.argv[0])}: {sys.executable} has no {missing}; "
                      f"install it (apt-get install python3-matplotlib python3-numpy, as "
                      f"deploy/install_deps.sh does) or run the tool with a python3 that has it")
+
+
+FORMATS = ("png", "pdf", "svg")
+
+
+def run_dir_and_formats(argv, tool):
+    """RUN_DIR and the plot formats (default png) from argv; exits 2 naming a bad argument."""
+    run_dir, formats, i = None, ["png"], 0
+    while i < len(argv):
+        a = argv[i]
+        if a == "--formats" or a.startswith("--formats="):
+            value = a.split("=", 1)[1] if "=" in a else (argv[i + 1] if i + 1 < len(argv) else "")
+            i += 1 if "=" in a else 2
+            formats = [f.strip() for f in value.split(",") if f.strip()]
+            if not formats or any(f not in FORMATS for f in formats):
+                print(f"{tool}: --formats {value}: each must be one of {', '.join(FORMATS)}", file=sys.stderr)
+                raise SystemExit(2)
+            continue
+        if a.startswith("-") or run_dir is not None:
+            print(f"{tool}: {a}: " + ("unknown option" if a.startswith("-") else "one run directory only") +
+                  " (--help)", file=sys.stderr)
+            raise SystemExit(2)
+        run_dir, i = a, i + 1
+    if run_dir is None:
+        print(f"{tool}: a run directory is required (--help)", file=sys.stderr)
+        raise SystemExit(2)
+    return run_dir, formats
+
+
+def save(fig, run_dir, stem, formats):
+    """The figure as RUN_DIR/STEM.FORMAT for each format (PNG at 150 dpi; PDF and SVG keep text as
+    text), then closed."""
+    import matplotlib.pyplot as plt
+    for f in formats:
+        fig.savefig(os.path.join(run_dir, f"{stem}.{f}"), dpi=150 if f == "png" else None)
+    plt.close(fig)
+
+
+def publication_style(matplotlib):
+    """Text as text in vector files, and one font size for labels, titles and legends."""
+    matplotlib.rcParams.update({"pdf.fonttype": 42, "svg.fonttype": "none", "font.size": 9,
+                                "axes.titlesize": 9, "axes.labelsize": 9, "legend.fontsize": 8})

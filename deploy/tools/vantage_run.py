@@ -10,6 +10,7 @@
     run.summary               # summary.json as a dict ({} when absent)
     run.snapshots             # [Snapshot(tick, t_s, psi (ny, nx) array, positions (n, 2))], field_x/y
     run.scenario_text         # the run's scenario.yaml ("" when absent)
+    run.setting("target.theta_v_rad", [0, 1])  # a key of it, numbers read ("pi/3" too), else the default
 
 Runs written before columns.json existed load too: a column whose every value reads as a number
 is a float array, any other a str array, and units are then unknown ("").
@@ -21,6 +22,35 @@ import re
 from collections import namedtuple
 
 import numpy as np
+
+try:
+    import yaml
+except ImportError:  # settings then fall back to their defaults (Debian: python3-yaml)
+    yaml = None
+
+_PI = re.compile(r"^\s*([+-])?\s*(([0-9]+(\.[0-9]*)?|\.[0-9]+)\s*\*?\s*)?pi\s*(/\s*([0-9]+(\.[0-9]*)?))?\s*$")
+
+
+def number(value):
+    """A scenario number as vantage reads it: 0.5, 1e-4, or a multiple of pi ("pi/3", "-2*pi")."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(value)
+    m = _PI.match(str(value))
+    if not m:
+        return float(value)
+    v = np.pi * (float(m.group(3)) if m.group(2) else 1.0)
+    if m.group(5):
+        v /= float(m.group(6))
+    return -v if m.group(1) == "-" else v
+
+
+def _numbers(value):
+    if isinstance(value, list):
+        return [_numbers(v) for v in value]
+    try:
+        return number(value)
+    except (TypeError, ValueError):
+        return value
 
 Snapshot = namedtuple("Snapshot", "tick t_s psi positions")
 
@@ -81,6 +111,24 @@ class Run:
             except ValueError:
                 out[name] = np.array(values, dtype=str)
         return out
+
+    def setting(self, key, default):
+        """The run's scenario value at a dotted key ("coverage.sigma_m"), numbers (and lists of
+        them) read as vantage reads them; `default` when the key or PyYAML is absent."""
+        node = self._scenario()
+        for part in key.split("."):
+            if not isinstance(node, dict) or part not in node:
+                return default
+            node = node[part]
+        return default if node is None else _numbers(node)
+
+    def _scenario(self):
+        if yaml is None or not self.scenario_text:
+            return {}
+        try:
+            return yaml.safe_load(self.scenario_text) or {}
+        except yaml.YAMLError:
+            return {}
 
     def scenario_number(self, key, default):
         """A number `key: value` from the run's scenario.yaml (the first match), else `default`."""

@@ -2,6 +2,7 @@
 from columns.json, text columns, the snapshots, and a run from before columns.json existed."""
 import json
 import os
+import subprocess
 import sys
 import tempfile
 import unittest
@@ -67,6 +68,72 @@ class VantageRunTest(unittest.TestCase):
         with self.assertRaises(SystemExit) as e:
             vantage_run.load(self.d)
         self.assertIn("not a vantage run directory", str(e.exception))
+
+    def test_settings_read_numbers_as_vantage_does(self):
+        write(os.path.join(self.d, "metrics.csv"), "tick,t_s\n0,0\n")
+        write(os.path.join(self.d, "scenario.yaml"),
+              "# comment\ntarget:\n  theta_v_rad: [pi/3, pi/2]          # [rad] default …\n  cell_x_m: 0.02\n"
+              "  theta_h_rad: [-pi, 2*pi/3]\nname: x\n")
+        run = vantage_run.load(self.d)
+        self.assertEqual(run.setting("target.theta_v_rad", None), [np.pi / 3, np.pi / 2])
+        self.assertEqual(run.setting("target.theta_h_rad", None), [-np.pi, 2 * np.pi / 3])
+        self.assertEqual(run.setting("target.cell_x_m", None), 0.02)
+        self.assertEqual(run.setting("name", None), "x")
+        self.assertEqual(run.setting("target.missing", 7), 7)
+        self.assertEqual(run.setting("name.deeper", 7), 7)
+
+
+PLOT_RUN = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "deploy", "tools", "plot_run.py")
+MAGIC = {"png": b"\x89PNG", "pdf": b"%PDF", "svg": b"<?xml"}
+
+
+class PlotRunTest(unittest.TestCase):
+    """plot_run.py on a small run written here: each plot in each format asked for, files that
+    are what their names say, and a clear refusal of a format it does not make."""
+
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        d = self.d = self.tmp.name
+        rows = ["tick,t_s,J,J_ratio,x_1,y_1,ux_1,uy_1,speed_1,I_1,w_1,J_near_1,active_1,live_1,"
+                "x_2,y_2,ux_2,uy_2,speed_2,I_2,w_2,J_near_2,active_2,live_2"]
+        for k in range(5):
+            rows.append(f"{k},{0.05 * k},{6 - k},{(6 - k) / 6},{0.1 * k},0,0.5,0,0.5,1,0,{0.1 / (k + 1)},C,1,"
+                        f"{-0.1 * k},0.5,-0.5,0,0.5,1,0,{0.2 / (k + 1)},CU,1")
+        write(os.path.join(d, "metrics.csv"), "\n".join(rows) + "\n")
+        np.save(os.path.join(d, "psi_0.npy"), np.linspace(1e-3, 1e3, 12).reshape(3, 4))
+        write(os.path.join(d, "snapshots.json"), json.dumps(
+            {"field_x": [-1.5, 1.5], "field_y": [-1, 1],
+             "snapshots": [{"tick": 0, "t_s": 0, "file": "psi_0.npy", "positions": [[0, 0], [0, 0.5]]},
+                           {"tick": 4, "t_s": 0.2, "file": "psi_0.npy", "positions": [[0.4, 0], [-0.4, 0.5]]}]}))
+        write(os.path.join(d, "angle_coverage.json"), json.dumps(
+            {"ntheta_h": 4, "ntheta_v": 2, "points": [{"point": [0, 0, 0]}],
+             "records": [{"t_s": 0.2, "phi": [[[0, 0.5, 1, 0.2], [0.1, 0, 0, 0]]], "share_below_0_1": [0.625]}]}))
+        write(os.path.join(d, "scenario.yaml"), "target:\n  x_m: [-1, 1]\n  y_m: [-0.5, 0.5]\n"
+                                                "  theta_v_rad: [pi/3, pi/2]\ncoverage:\n  sigma_m: 0.1\n")
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def plot(self, *args):
+        return subprocess.run(["/usr/bin/python3", PLOT_RUN, self.d, *args], capture_output=True, text=True)
+
+    def test_every_plot_in_every_format(self):
+        r = self.plot("--formats", "png,pdf,svg")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        for stem in ("fig2_psi_maps", "fig3a_J", "fig3b_speed_jnear", "trajectories", "fig4_angles_t0.2"):
+            for fmt, magic in MAGIC.items():
+                with open(os.path.join(self.d, f"{stem}.{fmt}"), "rb") as f:
+                    self.assertEqual(f.read(len(magic)), magic, f"{stem}.{fmt}")
+        self.assertFalse(os.path.exists(os.path.join(self.d, "share_5d.png")))  # not an exact-field run
+
+    def test_png_alone_by_default_and_bad_formats_refused(self):
+        r = self.plot()
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertTrue(os.path.exists(os.path.join(self.d, "trajectories.png")))
+        self.assertFalse(os.path.exists(os.path.join(self.d, "trajectories.pdf")))
+        r = self.plot("--formats", "png,gif")
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("--formats png,gif: each must be one of png, pdf, svg", r.stderr)
 
 
 if __name__ == "__main__":

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <numbers>
 #include <random>
+#include <set>
 #include <sstream>
 #include <typeinfo>
 
@@ -330,6 +331,106 @@ TEST(Scenario, MalformedScenariosAreRefusedCleanly) {
   }
   EXPECT_GT(refused, 1000);
   EXPECT_GT(loaded, 10);
+}
+
+// One schema (scenario.hpp): each key the loader reads has a KeyDoc line, and each line is read by
+// one mission's defaults, so neither can hold a key the other lacks.
+TEST(Scenario, EverySchemaLineIsReadAndEveryReadKeyHasALine) {
+  std::set<std::string> read;
+  for (const std::string mission : {"angle_aware", "cao"}) {
+    const Scenario s = LoadScenarioText("mission: " + mission, "defaults");
+    EXPECT_GT(s.keys.size(), 40u) << mission;
+    for (const KeyValue& k : s.keys) {
+      EXPECT_NE(FindKeyDoc(k.key), nullptr) << k.key;
+      read.insert(k.key);
+      if (k.key == "mission") continue;
+      EXPECT_FALSE(k.given) << k.key;
+      EXPECT_EQ(k.value, k.default_value) << k.key;
+    }
+  }
+  std::set<std::string> documented;
+  for (const KeyDoc& d : ScenarioSchema()) {
+    EXPECT_TRUE(documented.insert(std::string(d.key)).second) << "twice in the schema: " << d.key;
+    EXPECT_FALSE(d.meaning.empty()) << d.key;
+    EXPECT_TRUE(read.count(std::string(d.key))) << "in the schema but read by neither mission: " << d.key;
+  }
+  EXPECT_EQ(read.size(), documented.size());
+}
+
+// The defaults the effective scenario writes are the numbers the loader uses, digit for digit:
+// loading the written text gives the same fields (pi/30 written as 0.10471975511965977 reads
+// back as pi/30 exactly).
+TEST(Scenario, TheWrittenDefaultsReadBackExactly) {
+  using std::numbers::pi;
+  const Scenario d = LoadScenarioText("mission: angle_aware", "defaults");
+  const Scenario e = LoadScenarioText(d.yaml, "effective");
+  for (const KeyValue& k : e.keys) EXPECT_TRUE(k.given) << k.key << " missing from the effective text";
+  const auto& t = e.angle_aware.target;
+  EXPECT_EQ(t.cell_theta_h_rad, pi / 30.0);
+  EXPECT_EQ(t.theta_v.lo, pi / 3.0);
+  EXPECT_EQ(t.theta_h.lo, -pi);
+  EXPECT_EQ(e.angle_aware.completion.target_j_ratio, 1e-6);
+  EXPECT_EQ(e.angle_aware.controller.coverage.sigma_m, d.angle_aware.controller.coverage.sigma_m);
+  EXPECT_EQ(e.angle_aware.starts, d.angle_aware.starts);
+  EXPECT_EQ(e.snapshot_times_s, d.snapshot_times_s);
+  EXPECT_EQ(e.ticks(), d.ticks());
+  const Scenario c = LoadScenarioText("mission: cao", "defaults");
+  const Scenario ce = LoadScenarioText(c.yaml, "effective");
+  EXPECT_EQ(ce.cao.starts, c.cao.starts);
+  EXPECT_EQ(ce.cao.optimizer.alpha, 0.3);
+  EXPECT_EQ(ce.cao.terrain.surface, c.cao.terrain.surface);
+  EXPECT_EQ(ce.yaml, c.yaml);
+}
+
+// Every shipped scenario: its effective text and its described text (the run directory's
+// scenario.yaml) load to the same effective text again, with every key present.
+TEST(Scenario, EffectiveAndDescribedScenariosAreFixpoints) {
+  int loaded = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(VANTAGE_SOURCE_DIR "/deploy/scenarios")) {
+    if (entry.path().extension() != ".yaml") continue;
+    const Scenario s = LoadScenarioFile(entry.path().string());
+    const Scenario e = LoadScenarioText(s.yaml, "effective");
+    EXPECT_EQ(e.yaml, s.yaml) << entry.path();
+    EXPECT_EQ(e.keys.size(), s.keys.size()) << entry.path();
+    const std::string described = DescribeScenario(s, "test");
+    EXPECT_EQ(LoadScenarioText(described, "described").yaml, s.yaml) << entry.path();
+    EXPECT_EQ(DescribeScenario(e, "test"), described) << entry.path();
+    ++loaded;
+  }
+  EXPECT_GT(loaded, 10);
+}
+
+TEST(Scenario, TheDescriptionGivesValueUnitDefaultAndMeaning) {
+  const Scenario s = LoadScenarioFile(kPaper, {"coverage.sigma_m=0.2", "drones.start=[[1, 0], [-1, 0]]", "drones.count=2"});
+  const std::string text = DescribeScenario(s, "heading here");
+  EXPECT_EQ(text.rfind("# heading here\n", 0), 0u);
+  const KeyDoc* sigma = FindKeyDoc("coverage.sigma_m");
+  ASSERT_NE(sigma, nullptr);
+  const std::string want = "  sigma_m: 0.2";
+  const auto at = text.find(want);
+  ASSERT_NE(at, std::string::npos) << text;
+  const std::string line = text.substr(at, text.find('\n', at) - at);
+  EXPECT_NE(line.find("# [m] default 0.1 — " + std::string(sigma->meaning)), std::string::npos) << line;
+  // A derived default says how it is derived, and its value in this scenario.
+  const auto count = text.find("  count: 2 ");
+  ASSERT_NE(count, std::string::npos) << text;
+  EXPECT_NE(text.find("default 2 (len(drones.start))", count), std::string::npos) << text;
+  EXPECT_NE(text.find("  start: [[1, 0], [-1, 0]]"), std::string::npos) << text;
+}
+
+TEST(Scenario, ReferenceDocIsTheSchema) {
+  std::ifstream in(VANTAGE_SOURCE_DIR "/docs/scenarios.md");
+  ASSERT_TRUE(in) << "docs/scenarios.md is missing";
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string reference = ScenarioReference();
+  EXPECT_EQ(ss.str(), reference)
+      << "docs/scenarios.md differs from the schema: regenerate it with "
+         "build/bin/vantage-launch --scenario-reference > docs/scenarios.md";
+  // Each key of the schema has its row.
+  for (const KeyDoc& d : ScenarioSchema()) {
+    EXPECT_NE(reference.find("| `" + std::string(d.key) + "` |"), std::string::npos) << d.key;
+  }
 }
 
 }  // namespace

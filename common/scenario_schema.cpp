@@ -1,0 +1,121 @@
+// The scenario schema's documentation half: every key's unit and one-line meaning, in the order
+// the effective scenario lists them. Its other half, each key's type, default and range, is
+// the reading code in scenario.cpp; the two are tied by construction (scenario.hpp): reading
+// a key that has no line here throws std::logic_error, and a unit test loads both missions'
+// defaults and requires every line here to have been read by one of them.
+#include "common/scenario.hpp"
+
+#include <algorithm>
+
+namespace vantage::config {
+namespace {
+
+// {key, unit, meaning, default_note}. unit "" = a count, a name or a choice; default_note, when
+// given, says how a default is derived (the reference shows it instead of one mission's number).
+constexpr KeyDoc kSchema[] = {
+    {"name", "", "the mission's name; it names the run directory (runs/NAME-TIME)", ""},
+    {"mission", "", "angle_aware (Shimizu et al. 2022) or cao (Renzaglia et al. 2012)", ""},
+    {"field", "", "compressed: the drone-field ψ grid the paper's controller uses; exact: the 5-D φ field", ""},
+    {"controller", "", "angle_aware (the paper's) or angle_blind (the baseline that ignores viewing angles)", ""},
+    {"dds.domain", "", "DDS domain id of the mission (vantage-launch --domain overrides it)", ""},
+    // angle_aware
+    {"time.mode", "", "lockstep: the simulator steps when every agent has answered (the only mode so far)", ""},
+    {"time.dt_s", "s", "simulation step", ""},
+    {"time.duration_s", "s", "mission length, a whole number of steps", ""},
+    {"drone_field.x_m", "m", "[low, high] x extent where drones may fly (the grid ψ lives on)", ""},
+    {"drone_field.y_m", "m", "[low, high] y extent where drones may fly", ""},
+    {"drone_field.cell_m", "m", "cell size of the drone-field grid", ""},
+    {"drones.altitude_m", "m", "the one altitude every drone flies at", ""},
+    {"drones.speed_limit_mps", "m/s", "bound on each velocity component the QP may command", ""},
+    {"drones.start", "m", "[x, y] start of each drone; their number is the team size", ""},
+    {"drones.count", "", "team size, checked against drones.start", "len(drones.start)"},
+    {"target.x_m", "m", "[low, high] x extent of the target box", ""},
+    {"target.y_m", "m", "[low, high] y extent of the target box", ""},
+    {"target.z_m", "m", "[low, high] z extent of the target box", ""},
+    {"target.theta_h_rad", "rad", "[low, high] horizontal viewing angles θh to cover", ""},
+    {"target.theta_v_rad", "rad", "[low, high] vertical viewing angles θv to cover", ""},
+    {"target.cell_x_m", "m", "virtual-field cell size in x", ""},
+    {"target.cell_y_m", "m", "virtual-field cell size in y", ""},
+    {"target.cell_z_m", "m", "virtual-field cell size in z", ""},
+    {"target.cell_theta_h_rad", "rad", "virtual-field cell size in θh", ""},
+    {"target.cell_theta_v_rad", "rad", "virtual-field cell size in θv", ""},
+    {"coverage.sigma_m", "m", "σ of the sensing kernel h = exp(-‖p − χ‖²/(2σ²))", ""},
+    {"coverage.epsilon", "", "ε of the QP (8): the cost is ε‖u‖² + w², w the coverage slack", ""},
+    {"coverage.gamma", "", "γ of the coverage constraint (7): ξ̄2 = −aγ + Σ…", ""},
+    {"coverage.delta", "1/s", "δ: how fast importance decays where it is seen (ψ̇ = −δhψ)", ""},
+    {"coverage.a", "1/s", "a of the coverage constraint (7)", ""},
+    {"coverage.truncation_sigmas", "σ", "the sums of (7) run over cells within this many σ of the drone", ""},
+    {"safety.d_ca_m", "m", "collision-avoidance distance no two drones may come within", ""},
+    {"safety.collision_gain", "1/s", "class-K gain of the collision-avoidance CBF", ""},
+    {"safety.collision_mode", "", "all_in_range: a CBF per drone in range; nearest: the paper's nearest only", ""},
+    {"safety.collision_range_m", "m", "peers beyond this distance get no collision CBF", ""},
+    {"safety.boundary", "", "keep drones inside the drone field with a boundary CBF", ""},
+    {"safety.boundary_gain", "1/s", "class-K gain of the boundary CBF", ""},
+    {"completion.enabled", "", "completion mode: steer to the worth cells until J/J0 reaches the target, then stop", ""},
+    {"completion.target_J_ratio", "", "completion mode: the J/J0 at which the mission is complete", ""},
+    {"completion.worth_fraction", "", "completion mode: a cell is worth visiting above this share of the target level", ""},
+    {"output.snapshot_times_s", "s", "mission times at which ψ maps are written (snapshots/)", ""},
+    {"output.angle_points_xy", "m", "[x, y] target points whose φ over (θh, θv) is recorded (Fig. 4)", ""},
+    {"output.angle_points_z", "m", "z of each angle point (empty: 0 for all)", ""},
+    {"output.angle_times_s", "s", "mission times at which the angle maps are recorded", ""},
+    {"output.map_period_s", "s", "importance_map publication period, in simulated time", ""},
+    // cao
+    {"terrain.kind", "", "flat_boxes, uneven_boxes (the paper's IV.1), hills, fractal, or file", ""},
+    {"terrain.surface", "", "columns (box terrains: cells are solid columns) or triangles (relief)",
+     "columns for boxes, else triangles"},
+    {"terrain.x_m", "m", "[low, high] x extent of a generated terrain", ""},
+    {"terrain.y_m", "m", "[low, high] y extent of a generated terrain", ""},
+    {"terrain.cell_m", "m", "cell size of a generated terrain", ""},
+    {"terrain.obstacles", "", "number of boxes (flat_boxes, uneven_boxes) or hills", ""},
+    {"terrain.height_m", "m", "the tallest box or hill", ""},
+    {"terrain.min_size_m", "m", "smallest box or hill footprint (fractal: smallest feature)", ""},
+    {"terrain.max_size_m", "m", "largest box or hill footprint (fractal: largest feature)", ""},
+    {"terrain.seed", "", "seed of the generated terrain", ""},
+    {"terrain.file", "", "terrain.kind file: an ESRI ASCII grid (.asc) or 16-bit PGM, relative to the scenario", ""},
+    {"terrain.pgm_metres_per_unit", "m", "PGM heights: metres per grey level", ""},
+    {"robots.start", "m", "[x, y, z] start of each robot; their number is the team size", ""},
+    {"constraints.z_max_m", "m", "highest a robot may fly", ""},
+    {"constraints.d_m", "m", "least height above the terrain", ""},
+    {"constraints.d_r_m", "m", "least distance between two robots", ""},
+    {"sensor.range_m", "m", "the sensor's range (0: unlimited)", ""},
+    {"sensor.visibility", "", "auto, exact (every cell's ray) or sweep (the radial sweep, for big terrains)", ""},
+    {"cost.K", "", "K of the cost (2.2), weighing distance against visibility (0: derived from the terrain)", ""},
+    {"cost.noise_std", "", "std of Gaussian noise added to each measured cost", ""},
+    {"optimizer.kind", "", "cao (the paper's), spsa, hybrid (SPSA then CAO) or random", ""},
+    {"optimizer.alpha", "m", "α: the candidates' perturbation size", ""},
+    {"optimizer.eta", "", "η of the step-size rule (3.12), in (0, 0.5)", ""},
+    {"optimizer.L", "", "regressor terms (0: 6M + 1 for M robots)", ""},
+    {"optimizer.N", "", "candidates per iteration (0: 6M)", ""},
+    {"optimizer.T_h", "", "extra measurements in the least-squares window (-1: L)", ""},
+    {"optimizer.feasibility", "", "keep_robot (an infeasible robot stays) or discard_candidate", ""},
+    {"optimizer.spsa_steps", "", "hybrid: SPSA iterations before CAO takes over", ""},
+    {"optimizer.seed", "", "seed of the optimiser's random draws", ""},
+    {"flight.speed_limit_mps", "m/s", "robots' speed between configurations", ""},
+    {"flight.dt_s", "s", "flight step", ""},
+    {"flight.collision_gain", "1/s", "class-K gain of the robots' collision barrier in flight", ""},
+    {"flight.max_ticks_per_iteration", "", "flight steps a configuration may take to reach", ""},
+    {"run.iterations", "", "CAO iterations", ""},
+    {"run.ceiling_stride", "", "the visibility ceiling tries every this-many-th cell as a viewpoint", ""},
+    // both
+    {"run.startup_timeout_s", "s", "wall time for every process to be up and matched", ""},
+    {"run.stall_timeout_s", "s", "wall time without progress that ends the run", ""},
+    {"run.checkpoint_period_s", "s", "wall time between the coordinator's snapshots", ""},
+    {"run.wal_sync", "", "process: a write-ahead record survives a killed process; power: a power cut (fdatasync)", ""},
+    {"network.loss", "", "share of samples dropped on receipt, 0..0.5 (angle_aware only: its losses are repaired)", ""},
+    {"network.seed", "", "seed of the loss and jitter draws", ""},
+    {"network.topics", "", "topics the impairment applies to (names without vantage/; empty: all)", ""},
+    {"network.latency_ms", "ms", "every sample held this long on receipt", ""},
+    {"network.jitter_ms", "ms", "plus U(0, jitter) per sample (it reorders)", ""},
+    {"faults", "", "faults vantage-launch injects: {at_s: T, kill: agent N} (cao: at_iteration), restart", ""},
+};
+
+}  // namespace
+
+std::span<const KeyDoc> ScenarioSchema() { return kSchema; }
+
+const KeyDoc* FindKeyDoc(std::string_view key) {
+  const auto it = std::find_if(std::begin(kSchema), std::end(kSchema), [&](const KeyDoc& d) { return d.key == key; });
+  return it == std::end(kSchema) ? nullptr : &*it;
+}
+
+}  // namespace vantage::config
