@@ -2,7 +2,7 @@
 // of the virtual field 𝒬 (m = 1.5·10⁷ in the paper's set-up), the decay (2) folded in per tick,
 // and the terms ξ1, ξ2 of (5) summed over each drone's Voronoi-like set 𝒱_i of 5-D cells.
 //
-// Choices (also in the README):
+// Choices (also in docs/results.md):
 // - φ is float32 (60 MB for the paper): φ ∈ [0, 1] decays multiplicatively, and float's 24-bit
 //   mantissa (6·10⁻⁸ relative) is far below the paper's own discretisation error; J is summed
 //   in double.

@@ -2,7 +2,7 @@
 // regular grid, z = f(x, y) piecewise constant over each cell, and the paper's kinds of
 // terrain as seeded generators.
 //
-// Choices (also in the README): a terrain point q is the centre of a cell at the cell's height;
+// Choices (also in docs/terrain.md): a terrain point q is the centre of a cell at the cell's height;
 // each cell stands for its horizontal area (the "area" of (3.10)–(3.11) and of the coverage
 // percentage is the area projected on the (x, y) plane). Between the centres the surface is
 // read by the map's SurfaceModel (segment.hpp): flat-topped columns, exact for boxes, or

@@ -2,7 +2,7 @@
 // point q is visible from x when the straight segment from x to q stays above the surface
 // and ‖x − q‖ does not exceed the sensor range (unlimited by default, as in the paper).
 //
-// Choices (also in the README): q is a cell's centre at the cell's height. The segment is
+// Choices (also in docs/terrain.md): q is a cell's centre at the cell's height. The segment is
 // walked over the map's surface model by WalkSegment (segment.hpp), the same walk the path
 // checks use: exact at every breakpoint, no sampling. q is visible when the segment is strictly
 // above the surface at every breakpoint before q — grazing counts as hidden, since a camera
@@ -28,7 +28,7 @@ bool Visible(const HeightMap& terrain, const Vec3& x, int tx, int ty, double ran
 /// How VisibleCells decides (scenario key sensor.visibility).
 enum class VisibilityMethod {
   kExact,  ///< Visible() for every cell: one walk per cell, O(N^1.5) per robot
-  kSweep,  ///< SweepVisible: O(N) per robot, an approximation (measured: README)
+  kSweep,  ///< SweepVisible: O(N) per robot, an approximation (measured: docs/terrain.md)
 };
 
 /// The indices of every cell visible from x, in index order.
@@ -45,7 +45,7 @@ void VisibleCells(const HeightMap& terrain, const Vec3& x, double range_m, std::
 /// not along it. Centres within 3 lines of the robot are walked exactly. A centre is visible
 /// when its own slope is steeper than its horizon (grazing hidden, as Visible). `visible`
 /// gets one flag per cell; the share of cells it decides differently from Visible is measured
-/// in the tests and the README.
+/// in the tests and docs/terrain.md.
 void SweepVisible(const HeightMap& terrain, const Vec3& x, std::vector<std::uint8_t>* visible);
 /// How many centres SweepVisible has walked again in doubt on this thread (a diagnostic).
 long SweepExactCount();
@@ -57,7 +57,7 @@ long SweepExactCount();
 /// `stride`-th cell centre at z_max where a robot may be, nearest first (rings of that grid
 /// around the cell), until one sees it — at most the kCeilingViews nearest, so that a terrain
 /// whose peaks rise above z_max costs seconds, not minutes (beyond that many viewpoints the
-/// ceiling is a lower bound; measured in the README);
+/// ceiling is a lower bound; measured in docs/terrain.md);
 /// with columns, a cell at or above z_max is never seen (its top must be entered from above).
 double VisibilityCeiling(const HeightMap& terrain, double z_max, double d, double range_m, int stride);
 

@@ -187,7 +187,7 @@ using LivenessTracker = BasicLivenessTracker<eprosima::fastdds::dds::InstanceHan
 /// so a flooding rogue cannot step in when the real process dies; a restarted process only
 /// speaks after its predecessor fell silent, so it is never marked. Trust on first use: a peer
 /// that speaks before the real process, or only while the role is vacant, is taken for it;
-/// plain mode has no root of trust, `--secure` is one (README, Security).
+/// plain mode has no root of trust, `--secure` is one (docs/security.md).
 template <typename Handle>
 class BasicRolePin {
  public:

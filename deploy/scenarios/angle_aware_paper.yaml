@@ -75,4 +75,4 @@ output:
 run:
   startup_timeout_s: 30  # all processes up and matched within this
   stall_timeout_s: 10    # a tick that takes longer than this ends the run as hung
-  checkpoint_period_s: 5 # the coordinator's snapshot period (wall time; see Faults in the README)
+  checkpoint_period_s: 5 # the coordinator's snapshot period (wall time; see docs/faults.md)

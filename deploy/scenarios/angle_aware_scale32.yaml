@@ -1,6 +1,6 @@
 # A scaled angle-aware mission: 32 drones over an 8 m × 8 m field photographing a 6 m × 6 m ×
 # 0.5 m target box, with the paper's physics (altitude, speed limit, σ, δ, barriers, d_ca and
-# every angle of Section VI). For the scale figures in the README (deploy/run_scale.sh runs it
+# every angle of Section VI). For the scale figures in docs/speed.md (deploy/run_scale.sh runs it
 # with the first 3, 8, 16 and 32 drones). Every value not set here is the paper's.
 name: angle_aware_scale32
 mission: angle_aware

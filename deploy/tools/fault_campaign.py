@@ -85,7 +85,7 @@ def draw(seed):
             sched["twin"] = mission == "angle_aware"
     # Drawn from a stream of its own, so the other draws of a seed stay what they were.
     # Angle-aware missions only: a flood of samples on a per-drone topic evicts the agents' own
-    # from the reader's keep-last history, and only the angle-aware lockstep repairs (README).
+    # from the reader's keep-last history, and only the angle-aware lockstep repairs (docs/faults.md).
     rogue_rng = random.Random(seed * 7919 + 1)
     rogue = rogue_rng.choice(["outsider", "forger"]) if rogue_rng.random() < 0.2 else False
     sched["rogue"] = rogue if mission == "angle_aware" else False

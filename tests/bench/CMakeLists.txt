@@ -21,7 +21,7 @@ set_target_properties(cao_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BI
 add_test(NAME cao_bench_smoke COMMAND cao_bench --benchmark_min_time=0.01 --benchmark_filter=/4$)
 set_tests_properties(cao_bench_smoke PROPERTIES LABELS bench TIMEOUT 120)
 
-# One forged GAP's cost to its receiver (README, Still open): not in the smoke runs (it sleeps on
+# One forged GAP's cost to its receiver (docs/faults.md, Still open): not in the smoke runs (it sleeps on
 # discovery and takes seconds by design).
 add_executable(gap_cost_bench gap_cost_bench.cpp)
 target_link_libraries(gap_cost_bench PRIVATE vantage::dds benchmark::benchmark)

@@ -1,5 +1,5 @@
 // Speed of the angle-aware core on the paper's set-up (l = 10⁴ cells, three drones).
-// Figures go in the README; nothing here is asserted.
+// Figures go in docs/speed.md; nothing here is asserted.
 #include <benchmark/benchmark.h>
 
 #include <random>

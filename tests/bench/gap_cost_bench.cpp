@@ -1,4 +1,4 @@
-// What one forged GAP datagram costs the process that receives it (README, Still open): Fast DDS
+// What one forged GAP datagram costs the process that receives it (docs/faults.md, Still open): Fast DDS
 // 2.9.1 walks a GAP's range one sequence number at a time while it holds the reader's lock, so
 // the reader — and every sample that arrives on the same socket — waits. Measured as the time
 // from the forged GAP (1 .. R − 1 for a writer at sequence number 10) until a sample of a second

@@ -14,7 +14,7 @@ add_dependencies(launch_integration_test vantage-intruder)
 # A short randomised fault campaign (deploy/tools/fault_campaign.py): six seeded schedules
 # (seeds 7-12: kills of the simulator, the coordinator and agents, an agent restart, a pause,
 # 5 % loss, a second mission on the domain, both missions), every invariant checked. The
-# README gives the command for a long one.
+# docs/faults.md gives the command for a long one.
 add_test(NAME fault_campaign_short
   COMMAND python3 ${PROJECT_SOURCE_DIR}/deploy/tools/fault_campaign.py --seeds 6 --first 7
           --out ${PROJECT_BINARY_DIR}/fault_campaign --domain 225)

@@ -86,7 +86,7 @@ TEST(InProcess, PaperScenarioMeetsThePapersClaimsAndIsDeterministic) {
   // Fig. 3b: ‖u1‖ is small while J_near is large: the mean speed in the quarter of ticks with
   // the largest J_near is well below that in the quarter with the smallest. Only while
   // J/J0 > 10⁻³: later the paper's controller lets the drones come to rest wherever they are
-  // (see the README).
+  // (see docs/results.md).
   std::vector<std::pair<double, double>> near_speed;
   for (std::size_t r = 1; r < rows.size() && std::stod(rows[r][col("J_ratio")]) > 1e-3; ++r) {
     near_speed.emplace_back(std::stod(rows[r][col("J_near_1")]), std::stod(rows[r][col("speed_1")]));
@@ -235,6 +235,35 @@ TEST(RunRecord, TheColumnDictionaryListsTheHeadersColumnsWithUnits) {
             "iteration,J,J_measured,coverage_percent,coverage_of_ceiling_percent,visible_area,distance_term,status,"
             "feasible_candidates,violations,x_1,y_1,z_1,x_2,y_2,z_2\n");
   std::filesystem::remove_all(dir);
+}
+
+// docs/outputs.md lists every column with the unit the CSV's own column list gives it.
+TEST(RunRecord, TheOutputsDocGivesEveryColumnItsUnit) {
+  std::ifstream in(VANTAGE_SOURCE_DIR "/docs/outputs.md");
+  ASSERT_TRUE(in) << "docs/outputs.md is missing";
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("| `", 0) == 0) rows.push_back(line);
+  }
+  // A per-drone column is one whose "_1" becomes "_2" for the second drone: the doc names it "_i".
+  auto check = [&](const std::vector<ColumnDoc>& cols, const std::vector<ColumnDoc>& two, const std::string& table_head) {
+    for (const ColumnDoc& c : cols) {
+      std::string name = c.name;
+      const std::string stem = name.size() > 2 ? name.substr(0, name.size() - 2) : name;
+      const bool per_drone = std::any_of(two.begin(), two.end(), [&](const ColumnDoc& d) { return d.name == stem + "_2"; });
+      if (per_drone) name = stem + "_i";
+      bool found = false;
+      for (const std::string& row : rows) {
+        if (row.find("`" + name + "`") == std::string::npos) continue;
+        // The name's cell ends at the first " | "; the unit is the next cell.
+        const std::size_t a = row.find(" | ") + 3, b = row.find(" | ", a);
+        if (b != std::string::npos && row.substr(a, b - a) == c.unit) found = true;
+      }
+      EXPECT_TRUE(found) << table_head << ": no row gives `" << name << "` the unit " << c.unit;
+    }
+  };
+  check(MetricsColumns(1, true), MetricsColumns(2, true), "metrics.csv");
+  check(CaoMetricsColumns(1), CaoMetricsColumns(2), "cao_metrics.csv");
 }
 
 }  // namespace

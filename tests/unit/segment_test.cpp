@@ -216,7 +216,7 @@ TEST(Sweep, DecidesAlmostEveryCellAsTheExactWalk) {
     const double share = SweepDisagreement(c, 8, 3, &worst);
     std::printf("kind %d: %.4f %% of cells differ (worst robot %.4f %%), exact %.2f %%\n", static_cast<int>(c.kind), 100 * share,
                 100 * worst, 100.0 * (SweepExactCount() - e0) / (8.0 * c.extent * c.extent / (c.cell * c.cell)));
-    // The README's figures (0.07–0.45 %, worst robot 0.88 %), with room for other seeds.
+    // docs/terrain.md's figures (0.07–0.45 %, worst robot 0.88 %), with room for other seeds.
     EXPECT_LT(share, 0.01) << "kind " << static_cast<int>(c.kind);
     EXPECT_LT(worst, 0.02) << "kind " << static_cast<int>(c.kind);
   }
