@@ -17,7 +17,7 @@ install(TARGETS vantage_core vantage_support vantage_msgs vantage_dds
         EXPORT vantageTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${VANTAGE_INSTALL_INCLUDEDIR})
-install(TARGETS vantage-launch vantage-simulator vantage-coordinator vantage-agent
+install(TARGETS vantage-launch vantage-simulator vantage-coordinator vantage-agent vantage-view
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/common/core ${PROJECT_SOURCE_DIR}/common/dds
         DESTINATION ${VANTAGE_INSTALL_INCLUDEDIR}/common FILES_MATCHING PATTERN "*.hpp")

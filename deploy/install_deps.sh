@@ -12,6 +12,7 @@ packages=(
   python3 python3-matplotlib python3-numpy python3-yaml
   iproute2 procps openssl
   g++-aarch64-linux-gnu
+  chromium
 )
 
 missing=()

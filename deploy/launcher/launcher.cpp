@@ -495,6 +495,7 @@ int Launch(const LaunchOptions& options) {
   // one would otherwise stop the mission only once that process starts).
   if (!transport.pki_dir.empty()) {
     std::vector<std::string> identities = {"launcher", "coordinator", "simulator"};
+    if (options.view_port >= 0) identities.push_back("viewer");
     for (int i = 1; i <= drones; ++i) identities.push_back(identity_of("agent " + std::to_string(i)));
     for (const std::string& id : identities) {
       if (const std::string why = dds::MissingSecurityFile(secure_dir(id), id); !why.empty()) {
@@ -568,6 +569,43 @@ int Launch(const LaunchOptions& options) {
               s.name.c_str(), transport.mission_id.c_str(), domain,
               cao ? static_cast<int>(s.cao.starts.size()) : s.drone_count(), dir.c_str());
   std::fflush(stdout);
+  // The viewer (--view) is an onlooker: its exit is not the mission's business, and it stops
+  // with the launcher, whichever way the launch ends.
+  struct Onlookers {
+    std::vector<Child> children;
+    ~Onlookers() { StopAll(children, std::chrono::milliseconds(1000)); }
+  } onlookers;
+  if (options.view_port >= 0) {
+    std::vector<std::string> a = {bin + "/vantage-view", "--domain", dom, "--port", std::to_string(options.view_port)};
+    a.insert(a.end(), net.begin(), net.end());  // the transport, the lease and the mission id
+    if (!transport.pki_dir.empty()) a.insert(a.end(), {"--secure", secure_dir("viewer")});
+    const std::string log = dir + "/logs/viewer.log";
+    try {
+      onlookers.children.push_back(Spawn("viewer", a, log));
+      // Niced: on a machine the mission keeps busy, the viewer takes what the mission leaves.
+      setpriority(PRIO_PROCESS, static_cast<id_t>(onlookers.children.back().pid), 10);
+    } catch (const std::exception& e) {
+      Say("%s; the mission goes on without a viewer", e.what());
+    }
+    // Its first line names the URL (the port may have been chosen by the system).
+    std::string url;
+    for (int i = 0; i < 100 && url.empty() && !onlookers.children.empty(); ++i) {
+      std::ifstream in(log);
+      for (std::string line; std::getline(in, line);) {
+        if (const auto at = line.find("http://"); at != std::string::npos) url = line.substr(at);
+      }
+      Reap(onlookers.children);
+      if (!onlookers.children[0].running) break;
+      if (url.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    if (!url.empty()) {
+      std::printf("vantage-launch: watch it live at %s (the viewer stops with the mission; replay: vantage-view %s)\n",
+                  url.c_str(), dir.c_str());
+    } else {
+      Say("the viewer did not start (see %s); the mission goes on without it", log);
+    }
+    std::fflush(stdout);
+  }
 
   Progress progress(cao ? s.cao.iterations : s.ticks() * s.dt_s(), cao);
   std::size_t next_fault = 0;

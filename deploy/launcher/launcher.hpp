@@ -40,6 +40,8 @@ struct LaunchOptions {
     std::string ip;
   };
   std::vector<Host> hosts;
+  /// --view[=PORT]: start vantage-view on this port (0: any free one) beside the mission; −1: none.
+  int view_port = -1;
   /// Fault injection from the command line, merged with the scenario's `faults:` (FaultSpec).
   std::vector<config::FaultSpec> faults;
 };

@@ -37,6 +37,12 @@ int main(int argc, char** argv) {
                  "fault injection: SIGKILL the coordinator at T s; it is restarted from its checkpoint");
   app.add_option("--kill-simulator", simulator_kills,
                  "fault injection: SIGKILL the simulator at T s; it is restarted from its checkpoint");
+  app.add_option("--view", opt.view_port,
+                 "watch the mission live in the browser: starts vantage-view on 127.0.0.1:PORT (--view alone: 8080; "
+                 "0: any free port); it stops with the mission (replay: vantage-view RUN_DIR)")
+      ->expected(0, 1)
+      ->default_str("8080")
+      ->check(CLI::Range(0, 65535));
   std::vector<std::string> hosts;
   app.add_option("--hosts", hosts,
                  "run the processes in these network namespaces, NS=IP each (simulator on the first, coordinator on "

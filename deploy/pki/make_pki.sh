@@ -10,7 +10,7 @@
 #                                 authenticated participants may join;
 #                                 discovery, liveliness and data encrypted with AES-GCM-GMAC
 #                                 (--protect full: every RTPS message as well, ~2x slower)
-# OUT_DIR/identities/NAME.pem/.key  coordinator, simulator, launcher, agent_1 .. agent_AGENTS
+# OUT_DIR/identities/NAME.pem/.key  coordinator, simulator, launcher, viewer, agent_1 .. agent_AGENTS
 # OUT_DIR/permissions/NAME.p7s    what each may publish and read (default DENY):
 #   coordinator  publishes mission, importance_map, metrics, waypoint, and every drone's
 #                importance_patch and coverage_terms; reads observation, clock, every drone's
@@ -21,6 +21,7 @@
 #                mission, waypoint, clock, its own drone's pose, importance_patch and
 #                coverage_terms and agent_state (partition drone_N: no other drone's)
 #   launcher     reads metrics and clock
+#   viewer       reads mission, metrics, importance_map, observation and drone 1's pose (vantage-view)
 # OUT_DIR/bundles/NAME/           what process NAME needs and nothing else: ca.pem,
 #                                 governance.p7s, its own certificate and key, its permissions
 #                                 (vantage-launch --secure OUT_DIR hands each process its bundle;
@@ -156,6 +157,9 @@ rule subscribe 'drone_*' agent_state velocity_cmd)
 "
 identity launcher "$(rule subscribe - metrics clock)
 "
+identity viewer "$(rule subscribe - mission metrics importance_map observation
+rule subscribe drone_1 pose)
+"
 for i in $(seq 1 "$agents"); do
   identity "agent_$i" "$(rule publish "drone_$i" agent_state velocity_cmd
 rule subscribe - mission waypoint clock
@@ -173,4 +177,4 @@ for pem in "$out"/identities/*.pem; do
   cp "$out/identities/$name.pem" "$out/identities/$name.key" "$b/identities/"
   cp "$out/permissions/$name.p7s" "$b/permissions/"
 done
-echo "mission PKI in $out: CA '$ca_name', identities coordinator, simulator, launcher, agent_1..agent_$agents ($protect protection, domains $dmin..$dmax); one bundle each in $out/bundles"
+echo "mission PKI in $out: CA '$ca_name', identities coordinator, simulator, launcher, viewer, agent_1..agent_$agents ($protect protection, domains $dmin..$dmax); one bundle each in $out/bundles"

@@ -19,3 +19,11 @@ add_test(NAME fault_campaign_short
   COMMAND python3 ${PROJECT_SOURCE_DIR}/deploy/tools/fault_campaign.py --seeds 6 --first 7
           --out ${PROJECT_BINARY_DIR}/fault_campaign --domain 225)
 set_tests_properties(fault_campaign_short PROPERTIES LABELS integration TIMEOUT 900)
+
+# vantage-view in headless Chromium (Debian's chromium, DevTools over a pipe): a replay, a live
+# mission with an agent killed, the terrain mission; screenshots go to build/viewer_artefacts.
+# Domains 229 and 230; skipped (77) without chromium.
+add_test(NAME viewer_browser_test
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.py ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
+          ${PROJECT_BINARY_DIR}/viewer_artefacts 229)
+set_tests_properties(viewer_browser_test PROPERTIES LABELS integration TIMEOUT 600 SKIP_RETURN_CODE 77)

@@ -30,3 +30,10 @@ target_compile_definitions(support_unit_test PRIVATE VANTAGE_SOURCE_DIR="${PROJE
 add_test(NAME core_has_no_middleware_includes
   COMMAND sh -c "! grep -rnE '#include [<\"](fastdds|fastrtps|fastcdr|spdlog|yaml-cpp|nlohmann|CLI|vantage\\.h|vantagePubSubTypes)' '${PROJECT_SOURCE_DIR}/common/core'")
 set_tests_properties(core_has_no_middleware_includes PROPERTIES LABELS unit)
+
+# vantage-view's server, model and .npy reader (deploy/viewer), on loopback sockets.
+vantage_add_test(viewer_unit_test
+  SOURCES viewer_test.cpp
+  DEPS vantage::viewer
+  LABELS unit)
+target_compile_definitions(viewer_unit_test PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,118 @@
+// What the viewer shows, as JSON events for the page (deploy/viewer/page.html), from the
+// mission's own samples (live) or from a run directory (replay). No DDS and no sockets here, so
+// the tests can feed it by hand.
+//
+// Events (each the newest value; the page redraws from them):
+//   mission  {mission, name, mission_id, drones, field_x, field_y, target_x, target_y, sigma_m,
+//             ticks_total, dt_s, grid {nx, ny}; cao: terrain {x, y, nx, ny, heights}}
+//   state    {tick, t_s, j, j_ratio, ticks_per_second, live_agents, run_state,
+//             drones [{id, x, y, z, live}], coverage_percent (cao), visible [cell indices] (cao)}
+//   trails   {every, points: [[[x, y], …] per drone]}   positions every `every` ticks (≤ kTrailPoints)
+//   history  {points: [[t, j_ratio], …]}                 J/J0 (cao: coverage share) over time (≤ kHistoryPoints)
+//   map      {tick, t_s, nx, ny, psi [row-major, 4 significant digits]}
+// Replay has one more, `run`: the whole run at once (frames, snapshots) for the time slider.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "common/dds/convert.hpp"
+#include "common/scenario.hpp"
+
+namespace vantage::view {
+
+inline constexpr std::size_t kTrailPoints = 600;     ///< per drone, in the trails event
+inline constexpr std::size_t kHistoryPoints = 1200;  ///< in the history event
+
+/// A list of points at steps 0, every, 2·every, … that keeps at most `cap` of them by doubling
+/// `every` when full (every other point goes), plus the newest point: a long mission is shown
+/// whole, at a coarser step, and up to now.
+class Decimated {
+ public:
+  explicit Decimated(std::size_t cap) : cap_(cap) {}
+  /// Adds the point of `step` (steps increase).
+  void Add(std::int64_t step, std::vector<double> point);
+  /// The kept points in step order, and the newest one last.
+  std::vector<std::vector<double>> points() const;
+  std::int64_t every() const { return every_; }
+
+ private:
+  std::size_t cap_;
+  std::int64_t every_ = 1;
+  std::vector<std::int64_t> steps_;
+  std::vector<std::vector<double>> points_;
+  std::int64_t last_step_ = -1;
+  std::vector<double> last_;
+};
+
+class ViewModel {
+ public:
+  /// The mission, once known (live: from the mission topic; replay: the run's scenario.yaml).
+  void SetMission(const config::Scenario& s, const std::string& mission_id);
+  bool has_mission() const { return mission_.has_value(); }
+  const config::Scenario& scenario() const { return *mission_; }
+
+  void OnMetrics(const dds::MetricsData& m);
+  /// Drone 1's pose, which lists every drone and whether it is in the lockstep.
+  void OnPose(const dds::PoseData& p);
+  /// cao: one drone's observation; the cells seen at the newest iteration are shown as visible.
+  void OnObservation(const dds::ObservationData& o);
+  /// The importance map; false (and `why`) when it does not fit the mission's grid.
+  bool OnMap(std::int64_t tick, double t_s, int nx, int ny, const std::vector<double>& psi, std::string* why);
+
+  nlohmann::json MissionEvent() const;
+  nlohmann::json StateEvent() const;
+  nlohmann::json TrailsEvent() const;
+  nlohmann::json HistoryEvent() const;
+  /// Null until a map arrived. Built here, not on receipt: a map comes every map_period_s of
+  /// mission time (40 a second at 800 ticks/s), a browser needs a few.
+  nlohmann::json MapEvent() const;
+  std::uint64_t map_version() const { return map_version_; }
+
+ private:
+  struct Drone {
+    int id = 0;
+    double x = 0, y = 0, z = 0;
+    bool live = true;
+    bool seen = false;
+  };
+  Drone& DroneAt(int id);
+
+  std::optional<config::Scenario> mission_;
+  std::string mission_id_;
+  std::optional<core::HeightMap> terrain_;
+  dds::MetricsData metrics_;
+  bool has_metrics_ = false;
+  std::vector<Drone> drones_;
+  std::vector<Decimated> trails_;
+  Decimated history_{kHistoryPoints};
+  std::int64_t last_history_tick_ = -1;
+  std::int64_t pose_tick_ = -1;
+  // cao
+  std::int64_t visible_iteration_ = -1;
+  std::vector<std::vector<int>> visible_;  ///< per drone, at visible_iteration_
+  std::int64_t map_tick_ = 0;
+  double map_t_s_ = 0.0;
+  int map_nx_ = 0, map_ny_ = 0;
+  std::vector<double> map_psi_;
+  std::uint64_t map_version_ = 0;
+};
+
+/// A number with 4 significant digits (the map's ψ; the page draws a log scale).
+double Round4(double v);
+
+/// The replay document of a run directory: the mission event, every frame (decimated to at most
+/// `max_frames` rows of metrics.csv / cao_metrics.csv: t, J/J0 (cao: coverage share), and each
+/// drone's x, y (z), live), and the ψ snapshots. Throws std::runtime_error naming the file when the
+/// directory is not a vantage run.
+nlohmann::json LoadRun(const std::string& dir, std::size_t max_frames = 4000);
+
+/// A little-endian float64 .npy file of one or two dimensions (what the run record writes):
+/// its shape and values. Throws std::runtime_error naming the file otherwise.
+std::vector<double> LoadNpy(const std::string& path, std::vector<std::size_t>* shape);
+
+}  // namespace vantage::view

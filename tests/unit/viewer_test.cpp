@@ -1,0 +1,205 @@
+// vantage-view's parts without a browser: the HTTP server and its event stream over real
+// loopback sockets, the decimated lists, the view model fed by hand, the .npy reader.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "common/run_record.hpp"
+#include "common/scenario.hpp"
+#include "deploy/viewer/http_server.hpp"
+#include "deploy/viewer/view_model.hpp"
+
+namespace vantage::view {
+namespace {
+
+const char* kPaper = VANTAGE_SOURCE_DIR "/deploy/scenarios/angle_aware_paper.yaml";
+
+int Connect(int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<std::uint16_t>(port));
+  ::inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
+  EXPECT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  timeval tv{5, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  return fd;
+}
+
+std::string Get(int port, const std::string& request) {
+  const int fd = Connect(port);
+  EXPECT_EQ(::send(fd, request.data(), request.size(), 0), static_cast<ssize_t>(request.size()));
+  std::string out;
+  char buf[4096];
+  for (ssize_t n; (n = ::recv(fd, buf, sizeof buf, 0)) > 0;) out.append(buf, static_cast<std::size_t>(n));
+  ::close(fd);
+  return out;
+}
+
+TEST(Http, RequestLinesAreParsedOrRefused) {
+  RequestLine r = ParseRequestLine("GET /run?x=1 HTTP/1.1\r\nHost: a\r\n\r\n");
+  EXPECT_EQ(r.method, "GET");
+  EXPECT_EQ(r.path, "/run");
+  EXPECT_EQ(r.query, "x=1");
+  EXPECT_TRUE(ParseRequestLine("GET /run\r\n\r\n").method.empty());           // no HTTP version
+  EXPECT_TRUE(ParseRequestLine("GET run HTTP/1.1\r\n\r\n").method.empty());   // not a path
+  EXPECT_TRUE(ParseRequestLine("\x16\x03\x01 junk").method.empty());          // TLS, say
+  EXPECT_EQ(SseFrame("map", "a\nb"), "event: map\ndata: a\ndata: b\n\n");
+}
+
+TEST(Http, RoutesAnswerAndEverythingElseIsRefused) {
+  HttpServer server("127.0.0.1", 0);
+  server.Route("/", [](const RequestLine&) { return Response{200, "text/html", "<p>hi</p>"}; });
+  server.Start();
+  const std::string ok = Get(server.port(), "GET / HTTP/1.1\r\nHost: x\r\n\r\n");
+  EXPECT_EQ(ok.rfind("HTTP/1.1 200 OK\r\n", 0), 0u) << ok;
+  EXPECT_NE(ok.find("Content-Length: 9\r\n"), std::string::npos) << ok;
+  EXPECT_EQ(ok.substr(ok.size() - 9), "<p>hi</p>");
+  EXPECT_EQ(Get(server.port(), "GET /nope HTTP/1.1\r\n\r\n").rfind("HTTP/1.1 404", 0), 0u);
+  EXPECT_EQ(Get(server.port(), "POST / HTTP/1.1\r\n\r\n").rfind("HTTP/1.1 405", 0), 0u);
+  EXPECT_EQ(Get(server.port(), "hello\r\n\r\n").rfind("HTTP/1.1 400", 0), 0u);
+  EXPECT_EQ(Get(server.port(), "GET /" + std::string(9000, 'a')).rfind("HTTP/1.1 431", 0), 0u);
+  server.Stop();
+}
+
+TEST(Http, AStreamGetsTheNewestValuesOnlyAndInOrder) {
+  HttpServer server("127.0.0.1", 0, std::chrono::milliseconds(20));
+  server.Start();
+  const int fd = Connect(server.port());
+  const std::string req = "GET /events HTTP/1.1\r\n\r\n";
+  ::send(fd, req.data(), req.size(), 0);
+  for (int i = 0; i < 200 && server.stream_clients() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_EQ(server.stream_clients(), 1);
+  for (int v = 1; v <= 50; ++v) server.Publish("state", "{\"v\":" + std::to_string(v) + "}");
+  std::string got;
+  char buf[4096];
+  while (got.find("{\"v\":50}") == std::string::npos) {
+    const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+    ASSERT_GT(n, 0) << "stream ended or timed out; got: " << got;
+    got.append(buf, static_cast<std::size_t>(n));
+  }
+  EXPECT_EQ(got.rfind("HTTP/1.1 200 OK\r\nContent-Type: text/event-stream", 0), 0u);
+  // Each value at most once, rising; far fewer than 50 (latest-value semantics).
+  int last = 0, count = 0;
+  for (std::size_t at = got.find("data: {\"v\":"); at != std::string::npos; at = got.find("data: {\"v\":", at + 1)) {
+    const int v = std::stoi(got.substr(at + 11));
+    EXPECT_GT(v, last);
+    last = v;
+    ++count;
+  }
+  EXPECT_EQ(last, 50);
+  EXPECT_LT(count, 50);
+  ::close(fd);
+  server.Stop();
+}
+
+TEST(Http, AClientThatDoesNotReadIsDroppedAndPublishingGoesOn) {
+  HttpServer server("127.0.0.1", 0, std::chrono::milliseconds(5));
+  server.Start();
+  const int fd = Connect(server.port());
+  const int small = 4096;
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
+  const std::string req = "GET /events HTTP/1.1\r\n\r\n";
+  ::send(fd, req.data(), req.size(), 0);
+  for (int i = 0; i < 200 && server.stream_clients() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  const std::string big(1 << 20, 'x');
+  for (int i = 0; i < 400 && server.clients_dropped() == 0; ++i) {
+    server.Publish("map", big + std::to_string(i));  // never waits for the client
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_GE(server.clients_dropped(), 1u);
+  for (int i = 0; i < 200 && server.stream_clients() != 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_EQ(server.stream_clients(), 0);
+  ::close(fd);
+  server.Stop();
+}
+
+TEST(Http, ABadAddressIsNamed) {
+  try {
+    HttpServer server("localhost", 0);
+    FAIL() << "accepted a host name";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("--bind localhost"), std::string::npos) << e.what();
+  }
+}
+
+// Invariants over a long run of points: bounded, on the grid of `every`, the newest last.
+TEST(Decimated, KeepsABoundedEvenSampleAndTheNewestPoint) {
+  for (std::int64_t total : {1, 99, 100, 101, 1000, 12345}) {
+    Decimated d(100);
+    for (std::int64_t s = 0; s < total; ++s) d.Add(s, {static_cast<double>(s)});
+    const auto pts = d.points();
+    ASSERT_FALSE(pts.empty());
+    EXPECT_LE(pts.size(), 101u) << total;
+    EXPECT_EQ(pts.front()[0], 0.0);
+    EXPECT_EQ(pts.back()[0], static_cast<double>(total - 1)) << total;
+    const std::int64_t every = d.every();
+    EXPECT_EQ(every & (every - 1), 0) << "a power of two";
+    for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+      EXPECT_EQ(static_cast<std::int64_t>(pts[i][0]) % every, 0);
+      if (i + 2 < pts.size()) {
+        EXPECT_EQ(pts[i + 1][0] - pts[i][0], static_cast<double>(every));
+      }
+    }
+    // Coarse only when it has to be: with half the cap, the points would not have fitted.
+    if (every > 1) {
+      EXPECT_GT(total / (every / 2), 100);
+    }
+  }
+}
+
+TEST(ViewModel, PosesMapsAndBadMapsOfThePaperScenario) {
+  const config::Scenario s = config::LoadScenarioFile(kPaper);
+  ViewModel m;
+  m.SetMission(s, "test-1");
+  const auto mission = m.MissionEvent();
+  EXPECT_EQ(mission["drones"], 3);
+  EXPECT_EQ(mission["grid"]["nx"], 100);
+  EXPECT_EQ(mission["sigma_m"], 0.1);
+  dds::PoseData p;
+  p.drone_id = 1;
+  p.tick = 7;
+  p.p = {0.5, 0.25};
+  p.others = {{2, {-1.0, 0.0}, false, 1.0, -1}, {3, {0.0, 1.0}, true, 1.0, -1}};
+  m.OnPose(p);
+  const auto st = m.StateEvent();
+  EXPECT_EQ(st["drones"][0]["x"], 0.5);
+  EXPECT_EQ(st["drones"][1]["live"], false);
+  EXPECT_EQ(st["live_drones"], 2);
+  std::string why;
+  EXPECT_FALSE(m.OnMap(7, 0.35, 10, 10, std::vector<double>(100, 1.0), &why));
+  EXPECT_NE(why.find("10 x 10"), std::string::npos) << why;
+  std::vector<double> psi(10000, 1234.5678);
+  psi[3] = -1.0;
+  EXPECT_FALSE(m.OnMap(7, 0.35, 100, 100, psi, &why));
+  psi[3] = 0.000123456789;
+  ASSERT_TRUE(m.OnMap(7, 0.35, 100, 100, psi, &why)) << why;
+  EXPECT_EQ(m.MapEvent()["psi"][0], 1235.0);
+  EXPECT_EQ(m.MapEvent()["psi"][3], 0.0001235);
+}
+
+TEST(Npy, WhatTheRunRecordWritesReadsBack) {
+  const std::string dir = (std::filesystem::temp_directory_path() / ("vantage_npy_" + std::to_string(getpid()))).string();
+  std::filesystem::create_directories(dir);
+  const core::Grid2D grid({0.0, 3.0}, {0.0, 2.0}, 1.0, 1.0);
+  const std::vector<double> v = {1, 2, 3, 4.5, -6, 1e-300};
+  record::WriteNpy(dir + "/a.npy", grid, v);
+  std::vector<std::size_t> shape;
+  EXPECT_EQ(LoadNpy(dir + "/a.npy", &shape), v);
+  EXPECT_EQ(shape, (std::vector<std::size_t>{2, 3}));
+  std::ofstream(dir + "/b.npy") << "not numpy";
+  EXPECT_THROW(LoadNpy(dir + "/b.npy", &shape), std::runtime_error);
+  EXPECT_THROW(LoadRun(dir), std::runtime_error);  // no metrics: not a run
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace vantage::view
