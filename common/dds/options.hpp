@@ -46,6 +46,10 @@ inline void AddDdsOptions(CLI::App& app, int* domain_id, TransportOptions* trans
             return why.empty() ? "" : v + ": " + why;
           },
           "ID"));
+  app.add_option("--dds-profiles", transport->dds_profiles,
+                 "Fast DDS XML profiles: a <data_writer>/<data_reader> profile named after a topic (vantage/pose) "
+                 "sets its QoS; FASTRTPS_DEFAULT_PROFILES_FILE is read as well")
+      ->check(CLI::ExistingFile);
   app.add_flag("--dds-shm", transport->shared_memory,
                "add Fast DDS shared memory to UDP (faster on one host; a killed and restarted peer may not match)");
 }

@@ -9,10 +9,13 @@
 #include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
 #include <fastdds/rtps/builtin/data/WriterProxyData.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <spdlog/spdlog.h>
 
 #include <array>
 #include <cstring>
 #include <filesystem>
+#include <mutex>
+#include <type_traits>
 #include <set>
 
 #include <stdexcept>
@@ -23,6 +26,7 @@ namespace vantage::dds {
 
 namespace fdds = eprosima::fastdds::dds;
 using eprosima::fastrtps::Duration_t;
+using eprosima::fastrtps::types::ReturnCode_t;
 
 void Notifier::Notify() {
   {
@@ -175,7 +179,72 @@ fdds::DataReaderQos ReaderQos(const TopicQos& q, std::uint32_t bound) {
   return r;
 }
 
+namespace {
+// A profile is a whole QoS, as Fast DDS reads it (a policy it leaves out has Fast DDS's default):
+// its user-facing policies replace vantage's preset; data sharing and the resource limits stay
+// vantage's always.
+template <typename Qos>
+void Overlay(const Qos& from, std::uint32_t bound, Qos* to) {
+  to->reliability() = from.reliability();
+  to->durability() = from.durability();
+  to->history() = from.history();
+  to->liveliness() = from.liveliness();
+  to->deadline() = from.deadline();
+  to->lifespan() = from.lifespan();
+  to->latency_budget() = from.latency_budget();
+  if (to->history().kind == fdds::KEEP_ALL_HISTORY_QOS) {  // bounded like keep-last, so memory stays bounded
+    to->history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+    to->history().depth = std::max(to->history().depth, 1);
+  }
+  to->history().depth = std::clamp(to->history().depth, 1, 10000);
+  Limits(&to->resource_limits(), to->history().depth, bound);
+}
+
+template <typename Endpoint, typename Qos>
+void Apply(Endpoint* endpoint, const std::string& topic, std::uint32_t bound, Qos* qos, const char* kind) {
+  Qos profile;
+  bool found = false;
+  if constexpr (std::is_same_v<Qos, fdds::DataWriterQos>) {
+    found = endpoint->get_datawriter_qos_from_profile(topic, profile) == ReturnCode_t::RETCODE_OK;
+  } else {
+    found = endpoint->get_datareader_qos_from_profile(topic, profile) == ReturnCode_t::RETCODE_OK;
+  }
+  if (!found) return;
+  Overlay(profile, bound, qos);
+  static std::mutex mu;
+  static std::set<std::string> said;
+  std::lock_guard<std::mutex> lock(mu);
+  if (said.insert(std::string(kind) + topic).second) {
+    spdlog::info("{} of {}: QoS from the XML profile '{}' ({}, {}, depth {})", kind, topic, topic,
+                 qos->reliability().kind == fdds::RELIABLE_RELIABILITY_QOS ? "reliable" : "best effort",
+                 qos->durability().kind == fdds::VOLATILE_DURABILITY_QOS ? "volatile" : "transient local",
+                 qos->history().depth);
+  }
+}
+}  // namespace
+
+void ApplyProfile(fdds::Publisher* publisher, const std::string& topic, std::uint32_t bound, fdds::DataWriterQos* qos) {
+  Apply(publisher, topic, bound, qos, "writer");
+}
+void ApplyProfile(fdds::Subscriber* subscriber, const std::string& topic, std::uint32_t bound, fdds::DataReaderQos* qos) {
+  Apply(subscriber, topic, bound, qos, "reader");
+}
+
 }  // namespace detail
+
+void LoadProfiles(const std::string& path) {
+  static std::mutex mu;
+  static std::set<std::string> loaded;
+  std::lock_guard<std::mutex> lock(mu);
+  if (path.empty() || loaded.count(path)) return;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw std::invalid_argument("--dds-profiles " + path + ": no such file");
+  if (fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) != ReturnCode_t::RETCODE_OK) {
+    throw std::invalid_argument("--dds-profiles " + path +
+                                ": Fast DDS cannot read it as XML profiles (its log above says where)");
+  }
+  loaded.insert(path);
+}
 
 std::vector<std::string> SecurityFiles(const std::string& pki_dir, const std::string& identity) {
   const std::filesystem::path dir(pki_dir);
@@ -215,6 +284,7 @@ Participant::Participant(int domain_id, const std::string& name, const Transport
       throw std::invalid_argument("--mission-id " + mission_id_ + ": " + why);
     }
   }
+  LoadProfiles(transport.dds_profiles);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos pq = fdds::PARTICIPANT_QOS_DEFAULT;
   pq.name(name);

@@ -72,10 +72,22 @@ struct TransportOptions {
   /// domain never see each other's samples. Empty: unprefixed partitions (tests of this layer).
   /// vantage-launch draws a fresh id per run; processes started by hand default to "vantage".
   std::string mission_id;
+  /// Fast DDS XML profiles (--dds-profiles FILE; FASTRTPS_DEFAULT_PROFILES_FILE is read by Fast
+  /// DDS itself): a <data_writer> or <data_reader> profile named after a topic ("vantage/pose")
+  /// is that topic's QoS as Fast DDS reads a profile (a policy it leaves out has Fast DDS's
+  /// default: writers reliable, transient local; readers best effort, volatile; keep-last 1): its
+  /// reliability, durability, history, liveliness, deadline, lifespan and latency budget replace
+  /// vantage's preset (qos.hpp). vantage keeps data sharing off and sizes its resource limits to
+  /// the depth; keep-all becomes keep-last of its depth (memory stays bounded). Empty: none.
+  std::string dds_profiles;
   /// Received datagrams pass common/dds/rtps_guard.hpp's filter (GAPs beyond what their writer
   /// has sent become PADs). Off only to measure Fast DDS without it (gap_cost_bench).
   bool rtps_guard = true;
 };
+
+/// Loads Fast DDS XML profiles from `path` once per process (empty: nothing). Throws
+/// std::invalid_argument naming the file when it is missing or Fast DDS refuses it.
+void LoadProfiles(const std::string& path);
 
 /// A mission id: 1..64 letters, digits, '_' or '-' (it goes into partition names, where '.'
 /// separates and '*' would match). Returns the reason it is not one, empty when it is.
@@ -185,6 +197,7 @@ class Writer : public eprosima::fastdds::dds::DataWriterListener {
   static constexpr int kMaxRenewals = 8;
   int matched() const { return matched_.load(); }
   eprosima::fastdds::dds::InstanceHandle_t handle() const { return writer_->get_instance_handle(); }
+  eprosima::fastdds::dds::DataWriterQos qos() const { return writer_->get_qos(); }
   /// Waits until every matched reliable reader acknowledged all samples; false on timeout.
   bool WaitForAcks(std::chrono::milliseconds timeout);
 
@@ -275,6 +288,7 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   void Requeue(std::vector<Sample> samples);
   std::vector<LivelinessEvent> DrainLiveliness();
   int matched() const { return matched_.load(); }
+  eprosima::fastdds::dds::DataReaderQos qos() const { return reader_->get_qos(); }
   bool per_drone() const { return per_drone_; }
   /// Samples of this topic speak for a role: `gate` (a RolePin, liveness.hpp) says whose count
   /// (dds::DrainGated asks it, once a sample is valid).

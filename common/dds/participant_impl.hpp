@@ -14,6 +14,11 @@ namespace vantage::dds {
 namespace detail {
 eprosima::fastdds::dds::DataWriterQos WriterQos(const TopicQos& q, std::uint32_t bound);
 eprosima::fastdds::dds::DataReaderQos ReaderQos(const TopicQos& q, std::uint32_t bound);
+/// The XML profile named `topic`, if one is loaded, laid over `qos` (TransportOptions::dds_profiles).
+void ApplyProfile(eprosima::fastdds::dds::Publisher* publisher, const std::string& topic, std::uint32_t bound,
+                  eprosima::fastdds::dds::DataWriterQos* qos);
+void ApplyProfile(eprosima::fastdds::dds::Subscriber* subscriber, const std::string& topic, std::uint32_t bound,
+                  eprosima::fastdds::dds::DataReaderQos* qos);
 }  // namespace detail
 
 template <typename PubSub>
@@ -41,8 +46,10 @@ Writer<PubSub>::Writer(Participant& p, const std::string& topic, const TopicQos&
 template <typename PubSub>
 eprosima::fastdds::dds::DataWriter* Writer<PubSub>::Create() {
   auto* t = participant_.TopicFor<PubSub>(topic_);
-  auto* w = publisher_->create_datawriter(
-      t, detail::WriterQos(participant_.WithLease(qos_), participant_.SampleBound(t->get_type_name())), this);
+  const std::uint32_t bound = participant_.SampleBound(t->get_type_name());
+  auto wq = detail::WriterQos(participant_.WithLease(qos_), bound);
+  detail::ApplyProfile(publisher_, topic_, bound, &wq);
+  auto* w = publisher_->create_datawriter(t, wq, this);
   if (w == nullptr) {
     throw std::runtime_error("cannot create DDS writer on " + topic_ +
                              (partition_.empty() ? "" : " in partition " + partition_) +
@@ -85,8 +92,10 @@ Reader<PubSub>::Reader(Participant& p, const std::string& topic, const TopicQos&
       wake_(std::make_shared<WakeTarget>()) {
   wake_->notifier = notifier;
   auto* t = p.TopicFor<PubSub>(topic);
-  reader_ = subscriber_->create_datareader(t, detail::ReaderQos(p.WithLease(qos), p.SampleBound(t->get_type_name())),
-                                           this);
+  const std::uint32_t bound = p.SampleBound(t->get_type_name());
+  auto rq = detail::ReaderQos(p.WithLease(qos), bound);
+  detail::ApplyProfile(subscriber_, topic, bound, &rq);
+  reader_ = subscriber_->create_datareader(t, rq, this);
   if (reader_ == nullptr) {
     throw std::runtime_error("cannot create DDS reader on " + topic +
                              " (with --secure: not granted by this identity's permissions)");

@@ -473,6 +473,9 @@ int Launch(const LaunchOptions& options) {
   }
   for (const auto& ip : transport.peers) net.insert(net.end(), {"--dds-peer", ip});
   if (transport.shared_memory) net.emplace_back("--dds-shm");
+  if (!transport.dds_profiles.empty()) {  // every process of the mission reads the same profiles
+    net.insert(net.end(), {"--dds-profiles", fs::absolute(transport.dds_profiles).string()});
+  }
   if (transport.lease_s != dds::TransportOptions{}.lease_s) {
     char lease[32];
     std::snprintf(lease, sizeof lease, "%.17g", transport.lease_s);

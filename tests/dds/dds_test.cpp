@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <set>
 #include <thread>
 
@@ -603,6 +604,82 @@ TEST(Liveness, AfterARestartUnseenDronesAreLostOnceTheGraceEnds) {
   EXPECT_EQ(t.live_count(), 2);
   EXPECT_TRUE(t.Saw(4, 14));  // it turns up after all: live again
   EXPECT_EQ(t.live_count(), 3);
+}
+
+// --dds-profiles: a profile named after a topic sets that topic's QoS; other topics keep the
+// presets; vantage's own limits stay (data sharing off, limits sized to the profile's depth);
+// samples still flow with the profile's QoS; a bad file is refused naming it.
+TEST(Participant, XmlProfilesNamedAfterATopicSetItsQos) {
+  namespace fdds = eprosima::fastdds::dds;
+  const std::string dir = (std::filesystem::temp_directory_path() / ("vantage_prof_" + std::to_string(getpid()))).string();
+  std::filesystem::create_directories(dir);
+  const std::string file = dir + "/profiles.xml";
+  {
+    std::ofstream out(file);
+    out << R"(<?xml version="1.0" encoding="UTF-8" ?>
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <data_writer profile_name="vantage_test/profiled">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>5</depth></historyQos></topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="vantage_test/profiled">
+      <topic><historyQos><kind>KEEP_ALL</kind></historyQos></topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+    </data_reader>
+  </profiles>
+</dds>
+)";
+  }
+  TransportOptions t;
+  t.dds_profiles = file;
+  Participant a(TestDomain(), "test-writer", t), b(TestDomain(), "test-reader", t);
+  Notifier n;
+  Writer<msg::ClockPubSubType> w(a, "vantage_test/profiled", qos::Lockstep());
+  Reader<msg::ClockPubSubType> r(b, "vantage_test/profiled", qos::Lockstep(), &n);
+  Writer<msg::ClockPubSubType> plain(a, "vantage_test/plain", qos::Lockstep());
+  const fdds::DataWriterQos wq = w.qos();
+  EXPECT_EQ(wq.reliability().kind, fdds::BEST_EFFORT_RELIABILITY_QOS);
+  EXPECT_EQ(wq.durability().kind, fdds::VOLATILE_DURABILITY_QOS);
+  EXPECT_EQ(wq.history().depth, 5);
+  EXPECT_EQ(wq.resource_limits().max_samples_per_instance, 5);
+  EXPECT_EQ(wq.data_sharing().kind(), fdds::OFF);  // the profile's AUTOMATIC is not taken
+  const fdds::DataReaderQos rq = r.qos();
+  EXPECT_EQ(rq.reliability().kind, fdds::BEST_EFFORT_RELIABILITY_QOS);
+  EXPECT_EQ(rq.history().kind, fdds::KEEP_LAST_HISTORY_QOS);  // keep-all is bounded as keep-last
+  const fdds::DataWriterQos pq = plain.qos();
+  EXPECT_EQ(pq.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(pq.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(pq.history().depth, qos::kLockstepDepth);
+  ASSERT_TRUE(WaitUntil(n, [&] { return r.matched() > 0 && w.matched() > 0; }));
+  std::vector<std::int64_t> got;
+  for (std::int64_t k = 0; k < 50 && got.empty(); ++k) {
+    msg::Clock c;
+    c.tick(k);
+    w.Write(c);
+    WaitUntil(n, [&] {
+      for (auto& sample : r.Drain()) got.push_back(sample.msg.tick());
+      return !got.empty();
+    }, std::chrono::seconds(1));
+  }
+  EXPECT_FALSE(got.empty());
+  std::ofstream(dir + "/bad.xml") << "<dds><profiles><data_writer";
+  TransportOptions bad;
+  bad.dds_profiles = dir + "/bad.xml";
+  try {
+    Participant c(TestDomain(), "test-bad", bad);
+    FAIL() << "a broken profiles file was taken";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("--dds-profiles " + dir + "/bad.xml"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
