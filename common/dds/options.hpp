@@ -50,6 +50,9 @@ inline void AddDdsOptions(CLI::App& app, int* domain_id, TransportOptions* trans
                  "Fast DDS XML profiles: a <data_writer>/<data_reader> profile named after a topic (vantage/pose) "
                  "sets its QoS; FASTRTPS_DEFAULT_PROFILES_FILE is read as well")
       ->check(CLI::ExistingFile);
+  app.add_flag("--ros2-names", transport->ros2_names,
+               "ROS 2 names: topics rt/vantage/..., types vantage::msg::dds_::Name_, so ROS 2 tools see the "
+               "topics (every process of the mission alike; not with --secure)");
   app.add_flag("--dds-shm", transport->shared_memory,
                "add Fast DDS shared memory to UDP (faster on one host; a killed and restarted peer may not match)");
 }

@@ -278,11 +278,16 @@ std::string Participant::PartitionName(const std::string& logical) const {
 
 Participant::Participant(int domain_id, const std::string& name, const TransportOptions& transport)
     : mission_id_(transport.mission_id),
+      ros2_names_(transport.ros2_names),
       discovery_(std::make_unique<Discovery>(transport.mission_id.empty() ? "" : transport.mission_id + ".")) {
   if (!mission_id_.empty()) {
     if (const std::string why = CheckMissionId(mission_id_); !why.empty()) {
       throw std::invalid_argument("--mission-id " + mission_id_ + ": " + why);
     }
+  }
+  if (transport.ros2_names && !transport.pki_dir.empty()) {
+    throw std::invalid_argument("--ros2-names with --secure: the mission PKI's permissions name the topics "
+                                "without ROS 2's rt/ prefix; use one or the other");
   }
   LoadProfiles(transport.dds_profiles);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
@@ -396,16 +401,32 @@ bool Participant::Alive(const fdds::InstanceHandle_t& entity) const {
   return discovery_->Alive(entity);
 }
 
+std::string Ros2TypeName(const std::string& idl_name) {
+  const auto last = idl_name.rfind("::");
+  if (last == std::string::npos) return idl_name;
+  return idl_name.substr(0, last) + "::dds_::" + idl_name.substr(last + 2) + "_";
+}
+
+std::string Participant::DdsTypeName(const std::string& idl_name) const {
+  return ros2_names_ ? Ros2TypeName(idl_name) : idl_name;
+}
+
 void Participant::BoundSamples(const std::string& type_name, std::uint32_t max_bytes) {
   if (SampleBound(type_name) == max_bytes) return;
-  if (!participant_->find_type(type_name).empty()) {
+  if (!participant_->find_type(DdsTypeName(type_name)).empty()) {
     throw std::logic_error("BoundSamples(" + type_name + ") after the type was registered");
   }
   bounds_[type_name] = max_bytes;
 }
 
 std::uint32_t Participant::SampleBound(const std::string& type_name) const {
-  const auto it = bounds_.find(type_name);
+  auto it = bounds_.find(type_name);
+  if (it == bounds_.end() && ros2_names_) {  // the registered ROS 2 name: back to the IDL name
+    static const std::string kDds = "::dds_::";
+    if (const auto at = type_name.rfind(kDds); at != std::string::npos && type_name.back() == '_') {
+      it = bounds_.find(type_name.substr(0, at) + "::" + type_name.substr(at + kDds.size(), type_name.size() - at - kDds.size() - 1));
+    }
+  }
   return it == bounds_.end() ? 0 : it->second;
 }
 

@@ -80,6 +80,11 @@ struct TransportOptions {
   /// vantage's preset (qos.hpp). vantage keeps data sharing off and sizes its resource limits to
   /// the depth; keep-all becomes keep-last of its depth (memory stays bounded). Empty: none.
   std::string dds_profiles;
+  /// ROS 2 naming (--ros2-names): topics "rt/vantage/pose" (the ROS 2 topic /vantage/pose) and
+  /// type names "vantage::msg::dds_::Pose_", so ROS 2 tools on the domain see vantage's topics.
+  /// Partitions stay (the mission id's and the drones'). Every process of a mission must use the
+  /// same naming; not with DDS Security (the permissions name the plain topics).
+  bool ros2_names = false;
   /// Received datagrams pass common/dds/rtps_guard.hpp's filter (GAPs beyond what their writer
   /// has sent become PADs). Off only to measure Fast DDS without it (gap_cost_bench).
   bool rtps_guard = true;
@@ -88,6 +93,10 @@ struct TransportOptions {
 /// Loads Fast DDS XML profiles from `path` once per process (empty: nothing). Throws
 /// std::invalid_argument naming the file when it is missing or Fast DDS refuses it.
 void LoadProfiles(const std::string& path);
+
+/// "vantage::msg::Pose" → "vantage::msg::dds_::Pose_", the name ROS 2 gives the type of message
+/// vantage/msg/Pose (unchanged when it has no "::").
+std::string Ros2TypeName(const std::string& idl_name);
 
 /// A mission id: 1..64 letters, digits, '_' or '-' (it goes into partition names, where '.'
 /// separates and '*' would match). Returns the reason it is not one, empty when it is.
@@ -162,11 +171,16 @@ class Participant {
   std::uint32_t SampleBound(const std::string& type_name) const;
 
   const std::string& mission_id() const { return mission_id_; }
+  /// The DDS name of topic `name` ("vantage/pose", or "rt/vantage/pose" with ros2_names) and of
+  /// IDL type `idl_name` ("vantage::msg::Pose", or "vantage::msg::dds_::Pose_").
+  std::string DdsTopicName(const std::string& name) const { return ros2_names_ ? "rt/" + name : name; }
+  std::string DdsTypeName(const std::string& idl_name) const;
   /// The DDS partition name of logical partition `logical` ("" or "drone_N" or "drone_*").
   std::string PartitionName(const std::string& logical) const;
 
  private:
   std::string mission_id_;
+  bool ros2_names_ = false;
   class Discovery;
   std::unique_ptr<Discovery> discovery_;
   std::chrono::milliseconds liveliness_lease_{1000};

@@ -26,12 +26,13 @@ eprosima::fastdds::dds::Topic* Participant::TopicFor(const std::string& name) {
   auto it = topics_.find(name);
   if (it != topics_.end()) return it->second;
   eprosima::fastdds::dds::TypeSupport type(new PubSub());
-  if (participant_->find_type(type.get_type_name()).empty()) {
+  const std::string type_name = DdsTypeName(type.get_type_name());
+  if (participant_->find_type(type_name).empty()) {
     if (const std::uint32_t bound = SampleBound(type.get_type_name()); bound > 0) type->m_typeSize = bound;
+    type->setName(type_name.c_str());
     type.register_type(participant_);
   }
-  auto* topic = participant_->create_topic(name, type.get_type_name(),
-                                           eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
+  auto* topic = participant_->create_topic(DdsTopicName(name), type_name, eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
   if (topic == nullptr) throw std::runtime_error("cannot create DDS topic " + name);
   topics_[name] = topic;
   return topic;

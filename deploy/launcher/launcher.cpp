@@ -473,6 +473,7 @@ int Launch(const LaunchOptions& options) {
   }
   for (const auto& ip : transport.peers) net.insert(net.end(), {"--dds-peer", ip});
   if (transport.shared_memory) net.emplace_back("--dds-shm");
+  if (transport.ros2_names) net.emplace_back("--ros2-names");
   if (!transport.dds_profiles.empty()) {  // every process of the mission reads the same profiles
     net.insert(net.end(), {"--dds-profiles", fs::absolute(transport.dds_profiles).string()});
   }

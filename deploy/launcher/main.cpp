@@ -50,6 +50,11 @@ int main(int argc, char** argv) {
       ->delimiter(',');
   vantage::dds::AddDdsOptions(app, &opt.domain_id, &opt.transport, "DDS domain id (default: the scenario's)");
   if (const auto rc = process::ParseCommandLine(app, argc, argv)) return *rc;
+  if (opt.transport.ros2_names && !opt.transport.pki_dir.empty()) {
+    std::fprintf(stderr, "vantage-launch: --ros2-names with --secure %s: the mission PKI's permissions name the topics "
+                         "without ROS 2's rt/ prefix; use one or the other\n", opt.transport.pki_dir.c_str());
+    return process::kExitBadInput;
+  }
   if (reference) {
     std::fputs(config::ScenarioReference().c_str(), stdout);
     return 0;

@@ -10,7 +10,10 @@
 #include <set>
 #include <thread>
 
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/common/SerializedPayload.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 
 #include "common/dds/convert.hpp"
 #include "common/dds/impairment.hpp"
@@ -23,6 +26,7 @@ namespace vantage::dds {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+using eprosima::fastrtps::types::ReturnCode_t;
 
 int TestDomain() { return 150 + getpid() % 60; }
 
@@ -680,6 +684,75 @@ TEST(Participant, XmlProfilesNamedAfterATopicSetItsQos) {
     EXPECT_NE(std::string(e.what()).find("--dds-profiles " + dir + "/bad.xml"), std::string::npos) << e.what();
   }
   std::filesystem::remove_all(dir);
+}
+
+// --ros2-names: a subscriber that is not vantage's - plain Fast DDS, knowing only the ROS 2 names
+// (rt/vantage/metrics, vantage::msg::dds_::Metrics_) and the mission's partition - gets vantage's
+// samples; one that asks for vantage's own names gets nothing.
+TEST(Participant, Ros2NamesReachASubscriberThatUsesThem) {
+  namespace fdds = eprosima::fastdds::dds;
+  EXPECT_EQ(Ros2TypeName("vantage::msg::Metrics"), "vantage::msg::dds_::Metrics_");
+  TransportOptions t;
+  t.mission_id = "ros2test";
+  t.ros2_names = true;
+  Participant a(TestDomain(), "test-writer", t);
+  Writer<msg::MetricsPubSubType> w(a, topic::kMetrics, qos::Mission());  // reliable, transient local
+
+  // The outsider: loopback only, like every participant of the tests.
+  fdds::DomainParticipantQos pq = fdds::PARTICIPANT_QOS_DEFAULT;
+  pq.transport().use_builtin_transports = false;
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  udp->interfaceWhiteList.push_back("127.0.0.1");
+  pq.transport().user_transports.push_back(udp);
+  eprosima::fastrtps::rtps::Locator_t peer;
+  eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, "127.0.0.1");
+  pq.wire_protocol().builtin.initialPeersList.push_back(peer);
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  fdds::DomainParticipant* raw = factory->create_participant(TestDomain(), pq);
+  ASSERT_NE(raw, nullptr);
+  fdds::TypeSupport type(new msg::MetricsPubSubType());
+  type->setName("vantage::msg::dds_::Metrics_");
+  ASSERT_EQ(type.register_type(raw), ReturnCode_t::RETCODE_OK);
+  fdds::SubscriberQos sq = fdds::SUBSCRIBER_QOS_DEFAULT;
+  sq.partition().push_back("ros2test");
+  fdds::Subscriber* sub = raw->create_subscriber(sq);
+  fdds::DataReaderQos rq = fdds::DATAREADER_QOS_DEFAULT;
+  rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  rq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  rq.data_sharing().off();
+  fdds::DataReader* ros = sub->create_datareader(raw->create_topic("rt/vantage/metrics", type.get_type_name(),
+                                                                   fdds::TOPIC_QOS_DEFAULT), rq);
+  fdds::TypeSupport plain_type(new msg::MetricsPubSubType());
+  ASSERT_EQ(plain_type.register_type(raw), ReturnCode_t::RETCODE_OK);
+  fdds::DataReader* plain = sub->create_datareader(raw->create_topic("vantage/metrics", plain_type.get_type_name(),
+                                                                     fdds::TOPIC_QOS_DEFAULT), rq);
+  ASSERT_NE(ros, nullptr);
+  ASSERT_NE(plain, nullptr);
+  msg::Metrics m;
+  m.tick(42);
+  m.j_ratio(0.25);
+  const auto end = Clock::now() + std::chrono::seconds(10);
+  bool got = false;
+  while (!got && Clock::now() < end) {
+    w.Write(m);
+    msg::Metrics in;
+    fdds::SampleInfo info;
+    if (ros->take_next_sample(&in, &info) == ReturnCode_t::RETCODE_OK && info.valid_data) {
+      EXPECT_EQ(in.tick(), 42);
+      EXPECT_EQ(in.j_ratio(), 0.25);
+      got = true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_TRUE(got) << "the ROS 2-named reader got nothing";
+  msg::Metrics in;
+  fdds::SampleInfo info;
+  EXPECT_NE(plain->take_next_sample(&in, &info), ReturnCode_t::RETCODE_OK) << "vantage's plain name still carried data";
+  raw->delete_contained_entities();
+  factory->delete_participant(raw);
+  TransportOptions secure = t;
+  secure.pki_dir = "/nonexistent";
+  EXPECT_THROW(Participant(TestDomain(), "test-secure", secure), std::invalid_argument);
 }
 
 }  // namespace
