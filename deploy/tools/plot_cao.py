@@ -17,7 +17,8 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from vantage_python import publication_style, require_matplotlib, run_dir_and_formats, save, usage_or_help  # noqa: E402,E501
+from vantage_python import (paths_by_time, publication_style, require_matplotlib, run_dir_and_formats,  # noqa: E402
+                            save, usage_or_help)
 
 if __name__ == "__main__":
     usage_or_help(__doc__, 1, 3)  # --help works without matplotlib
@@ -27,8 +28,6 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.collections import LineCollection  # noqa: E402
-from matplotlib.colors import Normalize  # noqa: E402
 
 import vantage_run  # noqa: E402
 
@@ -36,22 +35,12 @@ publication_style(matplotlib)
 
 
 def trajectories(d, run, z, extent, formats):
-    m, s = run.metrics, run.summary
-    it = m["iteration"]
+    s = run.summary
+    it = run.metrics["iteration"]
     fig, ax = plt.subplots(figsize=(6.0, 5.0), layout="constrained")
     hm = ax.imshow(z, origin="lower", extent=extent, cmap="gray_r", alpha=0.8)
     fig.colorbar(hm, ax=ax, shrink=0.8, pad=0.01, label="terrain height [m]")
-    norm = Normalize(vmin=float(it[0]), vmax=float(max(it[-1], it[0] + 1)))
-    lc = None
-    for i in range(1, run.drones + 1):
-        x, y = m[f"x_{i}"], m[f"y_{i}"]
-        pts = np.column_stack([x, y]).reshape(-1, 1, 2)
-        lc = LineCollection(np.concatenate([pts[:-1], pts[1:]], axis=1), cmap="plasma", norm=norm, lw=1.3)
-        lc.set_array(it[:-1])
-        ax.add_collection(lc)
-        ax.plot(x[0], y[0], "ko", ms=4, label="start" if i == 1 else None)
-        ax.plot(x[-1], y[-1], "k^", ms=5, label="end" if i == 1 else None)
-        ax.annotate(str(i), (x[-1], y[-1]), xytext=(3, 3), textcoords="offset points", fontsize=7)
+    lc = paths_by_time(ax, run, it, lw=1.3)
     fig.colorbar(lc, ax=ax, shrink=0.8, pad=0.01, label="CAO iteration")
     ax.set_xlim(extent[0], extent[1])
     ax.set_ylim(extent[2], extent[3])

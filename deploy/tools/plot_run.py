@@ -22,7 +22,8 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from vantage_python import publication_style, require_matplotlib, run_dir_and_formats, save, usage_or_help  # noqa: E402,E501
+from vantage_python import (paths_by_time, publication_style, require_matplotlib, run_dir_and_formats,  # noqa: E402
+                            save, usage_or_help)
 
 if __name__ == "__main__":
     usage_or_help(__doc__, 1, 3)  # --help works without matplotlib
@@ -32,8 +33,7 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.collections import LineCollection  # noqa: E402
-from matplotlib.colors import LogNorm, Normalize  # noqa: E402
+from matplotlib.colors import LogNorm  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
 import vantage_run  # noqa: E402
@@ -150,21 +150,8 @@ def fig3(run_dir, run, formats):
 
 
 def trajectories(run_dir, run, formats):
-    m = run.metrics
-    t = m["t_s"]
     fig, ax = plt.subplots(figsize=(5.6, 4.8), layout="constrained")
-    norm = Normalize(vmin=float(t[0]), vmax=float(t[-1]) if t[-1] > t[0] else float(t[0]) + 1)
-    lc = None
-    for i in range(1, run.drones + 1):
-        x, y = m[f"x_{i}"], m[f"y_{i}"]
-        pts = np.column_stack([x, y]).reshape(-1, 1, 2)
-        lc = LineCollection(np.concatenate([pts[:-1], pts[1:]], axis=1), cmap="plasma", norm=norm, lw=1.2)
-        lc.set_array(t[:-1])
-        ax.add_collection(lc)
-        ax.plot(x[0], y[0], "ko", ms=4, label="start" if i == 1 else None)
-        ax.plot(x[-1], y[-1], "k^", ms=5, label="end" if i == 1 else None)
-        for at in (0, -1):
-            ax.annotate(str(i), (x[at], y[at]), xytext=(3, 3), textcoords="offset points", fontsize=7)
+    lc = paths_by_time(ax, run, run.metrics["t_s"])
     outlines(ax, run, target_colour="k")
     fig.colorbar(lc, ax=ax, label="t [s]")
     ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.12), ncol=4, frameon=False)

@@ -9,6 +9,9 @@ without matplotlib). Then the tool runs itself again under /usr/bin/python3 when
 matplotlib (deploy/install_deps.sh installs python3-matplotlib there), and otherwise exits 1
 naming the interpreter and the fix.
 
+paths_by_time(ax, run, steps): every drone's path, coloured by `steps` (time or iteration), its
+start (dot) and end (triangle) marked and numbered; returns what a colour bar needs.
+
 run_dir_and_formats(argv, tool): RUN_DIR [--formats png,pdf,svg] of a plotting tool (exit 2 naming a
 bad argument); save(fig, run_dir, stem, formats) writes one figure in each format and closes it.
 """
@@ -90,3 +93,24 @@ def publication_style(matplotlib):
     """Text as text in vector files, and one font size for labels, titles and legends."""
     matplotlib.rcParams.update({"pdf.fonttype": 42, "svg.fonttype": "none", "font.size": 9,
                                 "axes.titlesize": 9, "axes.labelsize": 9, "legend.fontsize": 8})
+
+
+def paths_by_time(ax, run, steps, lw=1.2):
+    """Each drone's path on `ax`, coloured by `steps` with one norm for all; returns the last
+    LineCollection (for fig.colorbar)."""
+    import numpy as np
+    from matplotlib.collections import LineCollection
+    from matplotlib.colors import Normalize
+    norm = Normalize(vmin=float(steps[0]), vmax=float(max(steps[-1], steps[0] + 1)))
+    lc = None
+    for i in range(1, run.drones + 1):
+        x, y = run.metrics[f"x_{i}"], run.metrics[f"y_{i}"]
+        pts = np.column_stack([x, y]).reshape(-1, 1, 2)
+        lc = LineCollection(np.concatenate([pts[:-1], pts[1:]], axis=1), cmap="plasma", norm=norm, lw=lw)
+        lc.set_array(steps[:-1])
+        ax.add_collection(lc)
+        ax.plot(x[0], y[0], "ko", ms=4, label="start" if i == 1 else None)
+        ax.plot(x[-1], y[-1], "k^", ms=5, label="end" if i == 1 else None)
+        for at in (0, -1):
+            ax.annotate(str(i), (x[at], y[at]), xytext=(3, 3), textcoords="offset points", fontsize=7)
+    return lc
