@@ -580,7 +580,8 @@ int Launch(const LaunchOptions& options) {
     ~Onlookers() { StopAll(children, std::chrono::milliseconds(1000)); }
   } onlookers;
   if (options.view_port >= 0) {
-    std::vector<std::string> a = {bin + "/vantage-view", "--domain", dom, "--port", std::to_string(options.view_port)};
+    std::vector<std::string> a = {bin + "/vantage-view", "--domain", dom, "--port", std::to_string(options.view_port),
+                                  "--run-dir", dir};
     a.insert(a.end(), net.begin(), net.end());  // the transport, the lease and the mission id
     if (!transport.pki_dir.empty()) a.insert(a.end(), {"--secure", secure_dir("viewer")});
     const std::string log = dir + "/logs/viewer.log";

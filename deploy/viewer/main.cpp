@@ -68,7 +68,8 @@ int Replay(const std::string& dir, const std::string& bind, int port) {
   return process::kExitOk;
 }
 
-int Live(int domain, const dds::TransportOptions& transport, const std::string& bind, int port) {
+int Live(int domain, const dds::TransportOptions& transport, const std::string& bind, int port,
+         const std::string& run_dir) {
   HttpServer server(bind, port);
   ViewModel model;
   std::mutex mu;  // the model, between this loop and /state
@@ -149,6 +150,10 @@ int Live(int domain, const dds::TransportOptions& transport, const std::string& 
   const std::string mission_json = model.MissionEvent().dump();
   server.Publish("mission", mission_json);
   std::uint64_t map_sent = 0;
+  // The angle maps (Fig. 4) are written by the coordinator into the run directory at
+  // output.angle_times_s; with --run-dir they are shown as they appear.
+  std::filesystem::file_time_type angles_seen{};
+  const std::string angles_path = run_dir.empty() ? "" : run_dir + "/angle_coverage.json";
   auto next_slow = std::chrono::steady_clock::now();
   auto next_fast = next_slow;
   while (!process::StopRequested()) {
@@ -195,6 +200,19 @@ int Live(int domain, const dds::TransportOptions& transport, const std::string& 
         server.Publish("trails", model.TrailsEvent().dump());
         server.Publish("history", model.HistoryEvent().dump());
         server.Publish("mission", mission_json);
+        std::error_code ec;
+        if (!angles_path.empty()) {
+          const auto t = std::filesystem::last_write_time(angles_path, ec);
+          if (!ec && t != angles_seen) {
+            try {
+              server.Publish("angles", ReadJson(angles_path).dump());
+              angles_seen = t;
+            } catch (const std::exception& e) {  // written atomically, so only a real fault
+              spdlog::warn("{}", e.what());
+              angles_seen = t;
+            }
+          }
+        }
         next_slow = now + std::chrono::milliseconds(500);
       }
     }
@@ -218,6 +236,9 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingDirectory);
   app.add_option("--port", port, "HTTP port (0: any free one; the URL is printed)")->check(CLI::Range(0, 65535))->capture_default_str();
   app.add_option("--bind", bind, "address to serve on (127.0.0.1: this machine only)")->capture_default_str();
+  std::string live_dir;
+  app.add_option("--run-dir", live_dir,
+                 "live: the mission's run directory on this host, for what only files carry (the angle maps, Fig. 4)");
   vantage::dds::AddDdsOptions(app, &domain, &transport, "DDS domain id of the mission to watch");
   if (const auto rc = process::ParseCommandLine(app, argc, argv)) return *rc;
   if (transport.identity.empty()) transport.identity = "viewer";
@@ -226,7 +247,7 @@ int main(int argc, char** argv) {
   try {
     if (!run_dir.empty()) return view::Replay(run_dir, bind, port);
     process::LeaveWithoutGoodbye();  // common/process.hpp: a clean leave can abort a peer
-    process::ExitNow(view::Live(domain, transport, bind, port));
+    process::ExitNow(view::Live(domain, transport, bind, port, live_dir));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vantage-view: %s\n", e.what());
     return process::kExitFailure;

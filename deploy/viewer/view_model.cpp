@@ -31,6 +31,8 @@ std::vector<std::vector<std::string>> ReadCsv(const std::string& path) {
   return rows;
 }
 
+}  // namespace
+
 nlohmann::json ReadJson(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open");
@@ -40,8 +42,6 @@ nlohmann::json ReadJson(const std::string& path) {
     throw std::runtime_error(path + ": not JSON: " + e.what());
   }
 }
-
-}  // namespace
 
 double Round4(double v) {
   if (v == 0.0 || !std::isfinite(v)) return std::isfinite(v) ? 0.0 : 0.0;
@@ -199,6 +199,8 @@ nlohmann::json ViewModel::MissionEvent() const {
     j["target_x"] = Range(a.target.x);
     j["target_y"] = Range(a.target.y);
     j["sigma_m"] = a.controller.coverage.sigma_m;
+    j["theta_h"] = Range(a.target.theta_h);
+    j["theta_v"] = Range(a.target.theta_v);
     j["grid"] = {{"nx", g.nx()}, {"ny", g.ny()}};
   }
   return j;
@@ -345,6 +347,7 @@ nlohmann::json LoadRun(const std::string& dir, std::size_t max_frames) {
     }
     run["final_visible"] = cells;
   }
+  if (fs::exists(dir + "/angle_coverage.json")) run["angles"] = ReadJson(dir + "/angle_coverage.json");
   run["summary"] = summary;
   return run;
 }

@@ -10,6 +10,9 @@
 //   trails   {every, points: [[[x, y], …] per drone]}   positions every `every` ticks (≤ kTrailPoints)
 //   history  {points: [[t, j_ratio], …]}                 J/J0 (cao: coverage share) over time (≤ kHistoryPoints)
 //   map      {tick, t_s, nx, ny, psi [row-major, 4 significant digits]}
+//   angles   angle_coverage.json as the coordinator writes it (φ over every (θh, θv) cell of the
+//            angle points at output.angle_times_s, the paper's Fig. 4): live only with --run-dir
+//            (the run directory, on this host), as vantage-launch --view passes it
 // Replay has one more, `run`: the whole run at once (frames, snapshots) for the time slider.
 #pragma once
 
@@ -110,6 +113,9 @@ double Round4(double v);
 /// drone's x, y (z), live), and the ψ snapshots. Throws std::runtime_error naming the file when the
 /// directory is not a vantage run.
 nlohmann::json LoadRun(const std::string& dir, std::size_t max_frames = 4000);
+
+/// A JSON file; throws std::runtime_error naming it when it cannot be read or parsed.
+nlohmann::json ReadJson(const std::string& path);
 
 /// A little-endian float64 .npy file of one or two dimensions (what the run record writes):
 /// its shape and values. Throws std::runtime_error naming the file otherwise.

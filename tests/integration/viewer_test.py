@@ -4,10 +4,12 @@
 it shows from the DOM, against the run's own files.
 
   replay   a finished in-process run: the page's tick, J/J0 and drone count are metrics.csv's
-           last row, and after the slider moves, the row it points at
+           last row, the angle maps (Fig. 4) are angle_coverage.json's, and after the slider
+           moves, the row it points at (and no angle map before its time)
   live     vantage-launch --view with an agent killed mid-run: every state the page showed
            (tick k, J/J0) is row k of metrics.csv once the run is over, the drone count is the
-           team's, and drone 2 is shown lost after its kill
+           team's, drone 2 is shown lost after its kill, and the angle maps of t = 40 s appear
+           once the coordinator has written them
   cao      the terrain mission live: the coverage shown is cao_metrics.csv's at that iteration
 
 Screenshots of each page are kept in ARTEFACT_DIR (viewer_*.png). Exit 77 (skipped) when no
@@ -38,6 +40,7 @@ READ_PAGE = """(() => {
   if (!d("tick")) return { tick: "", live: "" };  // still loading
   return { tick: d("tick").dataset.value, ratio: d("j-ratio").dataset.value, drones: d("drone-count").dataset.value,
            live: d("drone-count").dataset.live, status: d("status").textContent,
+           angles: d("angles-box").hidden ? "" : d("angles-title").textContent,
            states: [...d("drones").tBodies[0].rows].map((r) => r.cells[4].textContent) };
 })()"""
 
@@ -171,7 +174,7 @@ class Viewer(unittest.TestCase):
     def test_replay_shows_the_runs_rows(self):
         run = os.path.join(self.tmp, "run")
         subprocess.run([os.path.join(BIN, "vantage-launch"), PAPER, "--in-process", "--no-plots", "--out", run,
-                        "--set", "time.duration_s=40"], check=True, stdout=subprocess.DEVNULL)
+                        "--set", "time.duration_s=45"], check=True, stdout=subprocess.DEVNULL)
         log = os.path.join(self.tmp, "view.log")
         with open(log, "w") as out:
             view = subprocess.Popen([os.path.join(BIN, "vantage-view"), run, "--port", "0"], stdout=out, stderr=out)
@@ -185,12 +188,17 @@ class Viewer(unittest.TestCase):
             self.assertEqual(s["ratio"], rows[-1]["J_ratio"])  # the CSV's own text
             self.assertEqual(int(s["drones"]), drones)
             self.assertEqual(s["states"], ["live"] * drones)
+            # Fig. 4 of the angle time the run reached (output.angle_times_s: 40 s).
+            with open(os.path.join(run, "angle_coverage.json")) as f:
+                angles = json.load(f)
+            self.assertEqual(s["angles"], f"φ over every viewing angle at t = {angles['records'][-1]['t_s']:g} s (cf. Fig. 4)")
             self.browser.screenshot(os.path.join(ARTEFACTS, "viewer_replay.png"))
-            # The slider: frame 250 is tick 250 (800 rows, none left out).
+            # The slider: frame 250 is tick 250 (900 rows, none left out).
             self.browser.eval('(() => { const s = document.getElementById("slider"); s.value = "250";'
                               ' s.dispatchEvent(new Event("input")); })()')
             s = self.browser.wait_for(lambda s: s["tick"] == "250")
             self.assertEqual(s["ratio"], rows[250]["J_ratio"])
+            self.assertEqual(s["angles"], "")  # t = 12.5 s: before the angle time
         finally:
             stop(view)
 
@@ -200,7 +208,7 @@ class Viewer(unittest.TestCase):
         with open(log, "w") as out:
             # 10 ms on every sample keeps the lockstep near 40 ticks/s: time for the page to look.
             launch = subprocess.Popen([os.path.join(BIN, "vantage-launch"), PAPER, "--no-plots", "--out", run,
-                                       "--domain", str(DOMAIN), "--view=0", "--set", "time.duration_s=30",
+                                       "--domain", str(DOMAIN), "--view=0", "--set", "time.duration_s=45",
                                        "--set", "network.latency_ms=10", "--kill-agent", "2@8"],
                                       stdout=out, stderr=subprocess.STDOUT)
         seen = []
@@ -242,6 +250,10 @@ class Viewer(unittest.TestCase):
         self.assertGreater(min(int(s["tick"]) for s in lost), 160)
         self.assertTrue(all(s["live"] == "2" for s in seen if int(s["tick"]) > max(int(x["tick"]) for x in lost)))
         self.assertTrue(shot)
+        # The angle maps (Fig. 4, written by the coordinator at t = 40 s) appear once written, not before.
+        self.assertTrue(any(s["angles"].startswith("φ over every viewing angle at t = 40 s") for s in seen),
+                        "the page never showed the angle maps of t = 40 s")
+        self.assertFalse([s for s in seen if s["angles"] and int(s["tick"]) < 800])
 
     def test_terrain_mission_live(self):
         run = os.path.join(self.tmp, "cao")
