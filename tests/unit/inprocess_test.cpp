@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <map>
 #include <random>
 #include <cstring>
 #include <filesystem>
@@ -264,6 +265,67 @@ TEST(RunRecord, TheOutputsDocGivesEveryColumnItsUnit) {
   };
   check(MetricsColumns(1, true), MetricsColumns(2, true), "metrics.csv");
   check(CaoMetricsColumns(1), CaoMetricsColumns(2), "cao_metrics.csv");
+}
+
+// The row writer and the column list are two pieces of code: a row of values that differ in every
+// field must land each under the column the list names for it (the list's order is the header's).
+TEST(RunRecord, EveryValueOfARowLandsUnderItsColumn) {
+  const std::string dir = (std::filesystem::temp_directory_path() / ("vantage_rowcols_" + std::to_string(getpid()))).string();
+  {
+    RunRecorder rec(dir, 2, 4.0, true);
+    TickRow row;
+    row.tick = 7;
+    row.t_s = 0.35;
+    row.j = 3.0;
+    row.share_5d = 0.125;
+    for (int i = 1; i <= 2; ++i) {
+      DroneRow d;
+      d.p = {10.0 * i + 1, 10.0 * i + 2};
+      d.u = {0.3 * i, 0.4 * i};
+      d.importance = 10.0 * i + 5;
+      d.slack = 10.0 * i + 6;
+      d.j_near = 10.0 * i + 7;
+      d.active = i == 1 ? core::kActiveCoverage : (core::kActiveSpeed | core::kActiveCollision);
+      d.relaxed = i == 2;
+      d.live = i == 1;
+      row.drones.push_back(d);
+    }
+    rec.Append(row);
+  }
+  std::ifstream csv(dir + "/metrics.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  std::getline(csv, line);
+  std::vector<std::string> names, values;
+  for (std::stringstream h(header); std::getline(h, names.emplace_back(), ',');) {}
+  for (std::stringstream v(line); std::getline(v, values.emplace_back(), ',');) {}
+  names.pop_back();
+  values.pop_back();
+  ASSERT_EQ(names.size(), values.size());
+  std::map<std::string, std::string> at;
+  for (std::size_t c = 0; c < names.size(); ++c) at[names[c]] = values[c];
+  EXPECT_EQ(at["tick"], "7");
+  EXPECT_EQ(at["t_s"], "0.35");
+  EXPECT_EQ(at["J"], "3");
+  EXPECT_EQ(at["J_ratio"], "0.75");  // J / J0 = 3 / 4
+  EXPECT_EQ(at["share_5d_below_0_1"], "0.125");
+  for (int i = 1; i <= 2; ++i) {
+    const std::string n = std::to_string(i);
+    EXPECT_EQ(std::stod(at["x_" + n]), 10.0 * i + 1) << n;
+    EXPECT_EQ(std::stod(at["y_" + n]), 10.0 * i + 2) << n;
+    EXPECT_EQ(std::stod(at["ux_" + n]), 0.3 * i) << n;
+    EXPECT_EQ(std::stod(at["uy_" + n]), 0.4 * i) << n;
+    EXPECT_NEAR(std::stod(at["speed_" + n]), 0.5 * i, 1e-15) << n;  // ‖(0.3i, 0.4i)‖
+    EXPECT_EQ(std::stod(at["I_" + n]), 10.0 * i + 5) << n;
+    EXPECT_EQ(std::stod(at["w_" + n]), 10.0 * i + 6) << n;
+    EXPECT_EQ(std::stod(at["J_near_" + n]), 10.0 * i + 7) << n;
+  }
+  EXPECT_EQ(at["active_1"], "C");
+  EXPECT_EQ(at["active_2"], core::ActiveString(core::kActiveSpeed | core::kActiveCollision) + "R");
+  EXPECT_EQ(at["live_1"], "1");
+  EXPECT_EQ(at["live_2"], "0");
+  EXPECT_EQ(names.size(), MetricsColumns(2, true).size());
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
