@@ -1,9 +1,10 @@
 #include "common/scenario.hpp"
 
+#include "common/run_record.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -42,12 +43,9 @@ std::string FlowOf(const YAML::Node& node) {
   e << YAML::Flow << copy;
   return e.c_str();
 }
-// The fewest digits that read back exactly (pi/30 is written 0.10471975511965977).
-std::string NumText(double v) {
-  char buf[40];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+// A default number with the fewest digits that read back exactly, as the run record writes
+// numbers (pi/30 is written 0.10471975511965977).
+using record::Exact;
 std::string StrText(const std::string& v) {
   YAML::Emitter e;
   e << YAML::DoubleQuoted << v;
@@ -112,7 +110,7 @@ class Reader {
   }
 
   double Number(const std::string& key, double fallback) {
-    const YAML::Node n = Raw(key, NumText(fallback));
+    const YAML::Node n = Raw(key, Exact(fallback));
     if (!n.IsDefined() || n.IsNull()) return fallback;
     return ToNumber(key, n);
   }
@@ -205,7 +203,7 @@ class Reader {
   }
 
   core::Interval Range(const std::string& key, core::Interval fallback) {
-    const YAML::Node n = Raw(key, ListText({NumText(fallback.lo), NumText(fallback.hi)}));
+    const YAML::Node n = Raw(key, ListText({Exact(fallback.lo), Exact(fallback.hi)}));
     if (!n.IsDefined() || n.IsNull()) return fallback;
     if (!n.IsSequence() || n.size() != 2) Fail(key, n, "must be a list [low, high]");
     const core::Interval r{ToNumber(key, n[0]), ToNumber(key, n[1])};
@@ -215,7 +213,7 @@ class Reader {
 
   std::vector<double> NumberList(const std::string& key, std::vector<double> fallback) {
     std::vector<std::string> text;
-    for (double v : fallback) text.push_back(NumText(v));
+    for (double v : fallback) text.push_back(Exact(v));
     const YAML::Node n = Raw(key, ListText(text));
     if (!n.IsDefined() || n.IsNull()) return fallback;
     if (!n.IsSequence()) Fail(key, n, "must be a list of numbers");
@@ -227,7 +225,7 @@ class Reader {
 
   std::vector<core::Vec2> PointList(const std::string& key, std::vector<core::Vec2> fallback) {
     std::vector<std::string> text;
-    for (const core::Vec2& p : fallback) text.push_back(ListText({NumText(p.x()), NumText(p.y())}));
+    for (const core::Vec2& p : fallback) text.push_back(ListText({Exact(p.x()), Exact(p.y())}));
     const YAML::Node n = Raw(key, ListText(text));
     if (!n.IsDefined() || n.IsNull()) return fallback;
     if (!n.IsSequence()) Fail(key, n, "must be a list of [x, y] points");
@@ -243,7 +241,7 @@ class Reader {
 
   std::vector<core::Vec3> Point3List(const std::string& key, std::vector<core::Vec3> fallback) {
     std::vector<std::string> text;
-    for (const core::Vec3& p : fallback) text.push_back(ListText({NumText(p.x()), NumText(p.y()), NumText(p.z())}));
+    for (const core::Vec3& p : fallback) text.push_back(ListText({Exact(p.x()), Exact(p.y()), Exact(p.z())}));
     const YAML::Node n = Raw(key, ListText(text));
     if (!n.IsDefined() || n.IsNull()) return fallback;
     if (!n.IsSequence()) Fail(key, n, "must be a list of [x, y, z] points");
