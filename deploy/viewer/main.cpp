@@ -173,16 +173,23 @@ int Live(int domain, const dds::TransportOptions& transport, const std::string& 
             dropped(dds::topic::kObservation), [&](const dds::ObservationData& o, const auto&) { model.OnObservation(o); });
       }
       if (map_reader) {
-        for (auto& sample : map_reader->Drain()) {
-          std::string why;
-          if (dds::SampleGate* gate = map_reader->gate();
-              gate && gate->Judge(sample.publication, &why) != dds::SampleGate::Answer::kTake) {
-            drops.Drop(dds::topic::kImportanceMap, why);
-            continue;
-          }
-          const auto& m = sample.msg;
-          if (!model.OnMap(m.tick(), m.t_s(), m.nx(), m.ny(), m.psi(), &why)) drops.Drop(dds::topic::kImportanceMap, why);
-        }
+        // Only a sample of consistent shape may claim the coordinator's role (DrainGated); the
+        // model checks it against the mission's grid.
+        dds::DrainGated(
+            *map_reader,
+            [](const msg::ImportanceMap& m, std::string* why) -> std::optional<msg::ImportanceMap> {
+              if (m.nx() < 0 || m.ny() < 0 ||
+                  m.psi().size() != static_cast<std::size_t>(m.nx()) * static_cast<std::size_t>(m.ny())) {
+                *why = "map of " + std::to_string(m.nx()) + " x " + std::to_string(m.ny()) + " cells with " +
+                       std::to_string(m.psi().size()) + " values";
+                return std::nullopt;
+              }
+              return m;
+            },
+            dropped(dds::topic::kImportanceMap), [&](const msg::ImportanceMap& m, const auto&) {
+              std::string why;
+              if (!model.OnMap(m.tick(), m.t_s(), m.nx(), m.ny(), m.psi(), &why)) drops.Drop(dds::topic::kImportanceMap, why);
+            });
       }
       const auto now = std::chrono::steady_clock::now();
       // Events are made only while a page watches, at what a browser draws: the state at

@@ -44,7 +44,7 @@ nlohmann::json ReadJson(const std::string& path) {
 }
 
 double Round4(double v) {
-  if (v == 0.0 || !std::isfinite(v)) return std::isfinite(v) ? 0.0 : 0.0;
+  if (v == 0.0 || !std::isfinite(v)) return 0.0;
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.4g", v);
   return std::strtod(buf, nullptr);
