@@ -12,14 +12,13 @@
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/common/SerializedPayload.h>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
 
 #include "common/dds/convert.hpp"
 #include "common/dds/impairment.hpp"
 #include "common/dds/liveness.hpp"
 #include "common/dds/mission_link.hpp"
 #include "common/dds/participant.hpp"
+#include "tests/loopback_participant.hpp"
 #include "vantagePubSubTypes.h"
 
 namespace vantage::dds {
@@ -699,16 +698,9 @@ TEST(Participant, Ros2NamesReachASubscriberThatUsesThem) {
   Writer<msg::MetricsPubSubType> w(a, topic::kMetrics, qos::Mission());  // reliable, transient local
 
   // The outsider: loopback only, like every participant of the tests.
-  fdds::DomainParticipantQos pq = fdds::PARTICIPANT_QOS_DEFAULT;
-  pq.transport().use_builtin_transports = false;
-  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-  udp->interfaceWhiteList.push_back("127.0.0.1");
-  pq.transport().user_transports.push_back(udp);
-  eprosima::fastrtps::rtps::Locator_t peer;
-  eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, "127.0.0.1");
-  pq.wire_protocol().builtin.initialPeersList.push_back(peer);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
-  fdds::DomainParticipant* raw = factory->create_participant(TestDomain(), pq);
+  fdds::DomainParticipant* raw =
+      factory->create_participant(TestDomain(), test_support::LoopbackParticipantQos("outsider"));
   ASSERT_NE(raw, nullptr);
   fdds::TypeSupport type(new msg::MetricsPubSubType());
   type->setName("vantage::msg::dds_::Metrics_");

@@ -25,6 +25,8 @@
 #include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
 #include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
 
+#include "tests/loopback_participant.hpp"
+
 namespace vantage::testing {
 
 // A forger of RTPS GAP submessages, as any host on the network can send them: the GUIDs and
@@ -142,17 +144,8 @@ class GapForger : public eprosima::fastdds::dds::DomainParticipantListener {
 inline eprosima::fastdds::dds::DomainParticipant* JoinAsListener(int domain, const std::string& name,
                                                                  GapForger* forger) {
   namespace fdds = eprosima::fastdds::dds;
-  fdds::DomainParticipantQos q = fdds::PARTICIPANT_QOS_DEFAULT;
-  q.name(name);
-  q.transport().use_builtin_transports = false;
-  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-  udp->interfaceWhiteList.emplace_back("127.0.0.1");
-  q.transport().user_transports.push_back(udp);
-  eprosima::fastrtps::rtps::Locator_t peer;
-  eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, "127.0.0.1");
-  q.wire_protocol().builtin.initialPeersList.push_back(peer);
-  return fdds::DomainParticipantFactory::get_instance()->create_participant(domain, q, forger,
-                                                                            fdds::StatusMask::none());
+  return fdds::DomainParticipantFactory::get_instance()->create_participant(
+      domain, test_support::LoopbackParticipantQos(name), forger, fdds::StatusMask::none());
 }
 
 }  // namespace vantage::testing
