@@ -6,6 +6,8 @@ find_package(spdlog REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+# Terrain files beyond .asc and .pgm (GeoTIFF and every raster GDAL reads).
+find_package(GDAL 3 REQUIRED)
 if(VANTAGE_BUILD_TESTS)
   find_package(GTest REQUIRED)
   find_package(benchmark REQUIRED)

@@ -33,7 +33,7 @@ vantage_add_library(support
     file_io.cpp
     terrain_io.cpp
     cao_inprocess.cpp
-  DEPS vantage::core yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog)
+  DEPS vantage::core yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog GDAL::GDAL)
 # The version, from project(VERSION) only (common/cli.hpp: --version on every executable).
 target_compile_definitions(vantage_support PUBLIC VANTAGE_VERSION="${PROJECT_VERSION}")
 

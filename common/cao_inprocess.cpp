@@ -22,14 +22,52 @@ double Ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(
 
 void WriteTerrainNpy(const std::string& path, const core::HeightMap& t) { record::WriteNpy(path, t.grid(), t.heights()); }
 
-core::HeightMap CaoTerrain(const config::Scenario& s) {
+namespace {
+
+std::string RangeText(const core::Interval& r) {
+  std::string out = "[";  // appended, not "[" + ...: GCC 12's -Wrestrict misfires on that
+  out.append(record::Exact(r.lo)).append(", ").append(record::Exact(r.hi)).append("]");
+  return out;
+}
+
+// A given extent must be the file's to a millionth of a cell; a given cell size to 1e-9.
+void CheckAgainstScenario(const config::Scenario& s, const core::Grid2D& g) {
   const config::CaoSetup& c = s.cao;
-  if (!c.terrain_file.empty()) {
-    return terrain_io::LoadTerrainFile(c.terrain_file, c.pgm_metres_per_unit, c.terrain.cell_m, c.terrain.x.lo,
-                                       c.terrain.y.lo)
-        .WithModel(c.terrain.surface);
+  const double tol = 1e-6 * g.cell_x();
+  auto range = [&](const char* key, const std::optional<core::Interval>& given, const core::Interval& file) {
+    if (!given || (std::abs(given->lo - file.lo) <= tol && std::abs(given->hi - file.hi) <= tol)) return;
+    throw std::invalid_argument(s.source + ": " + key + ": " + RangeText(*given) + ": the terrain file " + c.terrain_file +
+                                " covers " + RangeText(file) +
+                                " m; leave the key unset (~) to take the file's extent, or make it match");
+  };
+  range("terrain.x_m", c.file_x, g.x());
+  range("terrain.y_m", c.file_y, g.y());
+  if (c.file_cell_m && std::abs(*c.file_cell_m - g.cell_x()) > 1e-9 * g.cell_x()) {
+    throw std::invalid_argument(s.source + ": terrain.cell_m: " + record::Exact(*c.file_cell_m) + ": the terrain file " +
+                                c.terrain_file + " has cells of " + record::Exact(g.cell_x()) +
+                                " m; leave the key unset (~) or make it match");
   }
-  return core::GenerateTerrain(c.terrain);
+}
+
+}  // namespace
+
+terrain_io::TerrainFile CaoTerrainFile(const config::Scenario& s) {
+  const config::CaoSetup& c = s.cao;
+  terrain_io::FileOptions o;
+  o.nodata = c.fill_nodata ? terrain_io::Nodata::kFill : terrain_io::Nodata::kRefuse;
+  o.pgm_metres_per_unit = c.pgm_metres_per_unit;
+  o.pgm_cell_m = c.file_cell_m.value_or(c.terrain.cell_m);
+  o.pgm_x0 = c.file_x ? c.file_x->lo : 0.0;
+  o.pgm_y0 = c.file_y ? c.file_y->lo : 0.0;
+  terrain_io::TerrainFile f = terrain_io::LoadTerrainFile(c.terrain_file, o);
+  CheckAgainstScenario(s, f.map.grid());
+  f.map = f.map.WithModel(c.terrain.surface);
+  return f;
+}
+
+core::HeightMap CaoTerrain(const config::Scenario& s) {
+  if (!s.cao.terrain_file.empty()) return CaoTerrainFile(s).map;
+  return core::GenerateTerrain(s.cao.terrain);
 }
 
 core::VisibilityMethod VisibilityFor(const config::CaoSetup& c, std::int64_t cells) {

@@ -22,12 +22,18 @@
 #include <nlohmann/json.hpp>
 
 #include "common/scenario.hpp"
+#include "common/terrain_io.hpp"
 
 namespace vantage::mission {
 
 /// The scenario's true terrain: generated, or loaded from terrain.file. Throws
-/// std::invalid_argument for a malformed file.
+/// std::invalid_argument for a malformed file, or one whose extent or cell size is not the
+/// one the scenario gives.
 core::HeightMap CaoTerrain(const config::Scenario& s);
+
+/// terrain.kind: file — the loaded file with what it held (format, holes filled, conversions),
+/// read by the scenario's surface model and checked against it as CaoTerrain.
+terrain_io::TerrainFile CaoTerrainFile(const config::Scenario& s);
 
 /// How the sensors decide line of sight: sensor.visibility, or by the terrain's size (auto).
 core::VisibilityMethod VisibilityFor(const config::CaoSetup& c, std::int64_t cells);

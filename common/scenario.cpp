@@ -455,6 +455,24 @@ Scenario BuildCao(Reader& r, Scenario s) {
   t.surface = r.String("terrain.surface", boxes ? "columns" : "triangles", {"columns", "triangles"}) == "columns"
                   ? core::SurfaceModel::kColumns
                   : core::SurfaceModel::kTriangles;
+  c.terrain_file = r.String("terrain.file", "");
+  const bool file = kind == "file";
+  const bool pgm = file && c.terrain_file.size() >= 4 &&
+                   c.terrain_file.compare(c.terrain_file.size() - 4, 4, ".pgm") == 0;
+  if (file) {
+    // A georeferenced file brings its extent and cell size: unset (~) they are the file's, given
+    // they must match it (CaoTerrain checks). A PGM has no georeferencing: its cell size is
+    // terrain.cell_m and its south-west corner terrain.x_m / y_m's low ends.
+    auto given = [&](const std::string& key, const std::string& fallback) {
+      const YAML::Node n = r.Raw(key, fallback);
+      return n.IsDefined() && !n.IsNull();
+    };
+    if (given("terrain.x_m", "~")) c.file_x = r.Range("terrain.x_m", {});
+    if (given("terrain.y_m", "~")) c.file_y = r.Range("terrain.y_m", {});
+    if (given("terrain.cell_m", pgm ? "0.1" : "~") || pgm) c.file_cell_m = r.Number("terrain.cell_m", 0.1);
+    if (c.file_cell_m && !(*c.file_cell_m > 0.0)) r.Fail("terrain.cell_m", Fmt(*c.file_cell_m), "must be > 0");
+  }
+  c.fill_nodata = r.String("terrain.nodata", "refuse", {"refuse", "fill"}) == "fill";
   t.x = r.Range("terrain.x_m", {0.0, 10.0});
   t.y = r.Range("terrain.y_m", {0.0, 10.0});
   t.cell_m = r.Number("terrain.cell_m", 0.1);
@@ -474,11 +492,10 @@ Scenario BuildCao(Reader& r, Scenario s) {
     r.Fail("terrain.max_size_m", Fmt(t.max_size_m), "at most 2^16 × terrain.min_size_m (16 octaves)");
   }
   t.seed = static_cast<std::uint64_t>(r.Integer("terrain.seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
-  c.terrain_file = r.String("terrain.file", "");
   c.pgm_metres_per_unit = r.Number("terrain.pgm_metres_per_unit", 0.001);
   if (!(c.pgm_metres_per_unit > 0.0)) r.Fail("terrain.pgm_metres_per_unit", Fmt(c.pgm_metres_per_unit), "must be > 0");
   if (kind == "file") {
-    if (c.terrain_file.empty()) r.Fail("terrain.file", "(empty)", "terrain.kind: file needs terrain.file (.asc or .pgm)");
+    if (c.terrain_file.empty()) r.Fail("terrain.file", "(empty)", "terrain.kind: file needs terrain.file (.asc, .pgm, or a GeoTIFF or other raster GDAL reads)");
     // Relative to the scenario file, stored absolute in the effective scenario (LoadScenarioText),
     // so a process reading the run directory's copy finds the same file.
     if (c.terrain_file[0] != '/') c.terrain_file = DirOf(r.source()) + "/" + c.terrain_file;

@@ -99,8 +99,13 @@ std::string ParseFaultTarget(const std::string& text, int drones, FaultSpec* f);
 /// mission: cao (Renzaglia et al. 2012).
 struct CaoSetup {
   core::TerrainSpec terrain;
-  std::string terrain_file;            ///< terrain.kind: file — an ESRI ASCII grid or a 16-bit PGM
+  std::string terrain_file;            ///< terrain.kind: file — .asc, a 16-bit .pgm, or a raster GDAL reads
   double pgm_metres_per_unit = 0.001;  ///< PGM heights: metres per grey level
+  /// terrain.kind: file — the extent and cell size the scenario gives (checked against the file;
+  /// for a PGM they place it); unset: the file's own.
+  std::optional<core::Interval> file_x, file_y;
+  std::optional<double> file_cell_m;
+  bool fill_nodata = false;  ///< terrain.nodata: fill (else a NODATA cell refuses the file)
   std::vector<core::Vec3> starts;
   core::CaoConstraints constraints;
   double range_m = core::kUnlimitedRange;

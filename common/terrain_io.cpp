@@ -3,8 +3,15 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
+
+#include <cpl_conv.h>
+#include <cpl_error.h>
+#include <gdal.h>
+#include <ogr_srs_api.h>
 
 namespace vantage::terrain_io {
 namespace {
@@ -16,9 +23,39 @@ constexpr double kMaxCells = 16e6;
   throw std::invalid_argument(path + ": " + why);
 }
 
+std::string Num(double v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v;
+  return os.str();
+}
+
+// Holes marked in `hole` (row-major in vantage's order, row 0 south): refused or filled.
+int SettleHoles(const std::string& path, std::vector<double>& z, const std::vector<std::uint8_t>& hole, int nx, int ny,
+                Nodata nodata) {
+  std::size_t count = 0;
+  int first_r = -1, first_c = -1;  // the first hole in the file's reading order (row 1 at the top)
+  for (int r = 0; r < ny; ++r)
+    for (int c = 0; c < nx; ++c) {
+      if (!hole[static_cast<std::size_t>(ny - 1 - r) * nx + c]) continue;
+      if (count++ == 0) first_r = r, first_c = c;
+    }
+  if (count == 0) return 0;
+  if (nodata == Nodata::kRefuse) {
+    Fail(path, std::to_string(count) + " of " + std::to_string(hole.size()) + " cells are NODATA (the first at row " +
+                   std::to_string(first_r + 1) + ", column " + std::to_string(first_c + 1) +
+                   " from the top left); fill the holes before using the terrain, or set terrain.nodata: fill");
+  }
+  try {
+    return FillNodata(z, hole, nx, ny);
+  } catch (const std::invalid_argument& e) {
+    Fail(path, e.what());
+  }
+}
+
 }  // namespace
 
-core::HeightMap LoadAsc(const std::string& path) {
+core::HeightMap LoadAsc(const std::string& path, Nodata nodata_policy, int* filled) {
   std::ifstream in(path);
   if (!in) Fail(path, "cannot open the terrain file");
   std::map<std::string, double> header;
@@ -56,6 +93,7 @@ core::HeightMap LoadAsc(const std::string& path) {
   const double nodata = has_nodata ? header["nodata_value"] : 0.0;
   const core::Grid2D grid({x0, x0 + cols * cell}, {y0, y0 + rows * cell}, cell, cell);
   std::vector<double> z(static_cast<std::size_t>(cols) * rows);
+  std::vector<std::uint8_t> hole(z.size(), 0);
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < cols; ++c) {
       std::string token;
@@ -72,16 +110,19 @@ core::HeightMap LoadAsc(const std::string& path) {
         Fail(path, "row " + std::to_string(r + 1) + ", column " + std::to_string(c + 1) + ": '" + token +
                        "' is not a number");
       }
+      const std::size_t k = static_cast<std::size_t>(rows - 1 - r) * cols + c;  // the file's first row is the north
       if (has_nodata && v == nodata) {
-        Fail(path, "row " + std::to_string(r + 1) + ", column " + std::to_string(c + 1) +
-                       " is NODATA; fill the hole before using the terrain");
+        hole[k] = 1;
+        continue;
       }
       if (!std::isfinite(v)) Fail(path, "row " + std::to_string(r + 1) + ": height not finite");
-      z[static_cast<std::size_t>(rows - 1 - r) * cols + c] = v;  // the file's first row is the north
+      z[k] = v;
     }
   }
   std::string extra;
   if (in >> extra) Fail(path, "more values than nrows x ncols (" + extra + " ...)");
+  const int n = SettleHoles(path, z, hole, cols, rows, nodata_policy);
+  if (filled) *filled = n;
   return core::HeightMap(grid, std::move(z));
 }
 
@@ -136,14 +177,204 @@ core::HeightMap LoadPgm16(const std::string& path, double metres_per_unit, doubl
   return core::HeightMap(grid, std::move(z));
 }
 
-core::HeightMap LoadTerrainFile(const std::string& path, double metres_per_unit, double cell_m, double x0, double y0) {
-  auto ends = [&](const char* suffix) {
-    const std::string s(suffix);
-    return path.size() >= s.size() && path.compare(path.size() - s.size(), s.size(), s) == 0;
+int FillNodata(std::vector<double>& z, const std::vector<std::uint8_t>& hole, int nx, int ny) {
+  const std::size_t n = static_cast<std::size_t>(nx) * ny;
+  if (z.size() != n || hole.size() != n) throw std::invalid_argument("FillNodata: sizes do not match the grid");
+  std::vector<std::uint8_t> known(n);
+  std::size_t holes = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    known[k] = !hole[k];
+    holes += hole[k] != 0;
+  }
+  if (holes == n) throw std::invalid_argument("every cell is NODATA: there is no terrain to fill from");
+  auto for_neighbours = [&](std::size_t k, auto&& f) {
+    const int x = static_cast<int>(k % nx), y = static_cast<int>(k / nx);
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int a = x + dx, b = y + dy;
+        if ((dx || dy) && a >= 0 && b >= 0 && a < nx && b < ny) f(static_cast<std::size_t>(b) * nx + a);
+      }
   };
-  if (ends(".asc")) return LoadAsc(path);
-  if (ends(".pgm")) return LoadPgm16(path, metres_per_unit, cell_m, x0, y0);
-  Fail(path, "terrain files must end in .asc (ESRI ASCII grid) or .pgm (16-bit PGM)");
+  // The first ring: holes beside a known cell.
+  std::vector<std::size_t> ring, next;
+  std::vector<std::uint8_t> queued(n, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!hole[k]) continue;
+    bool edge = false;
+    for_neighbours(k, [&](std::size_t j) { edge = edge || known[j]; });
+    if (edge) {
+      ring.push_back(k);
+      queued[k] = 1;
+    }
+  }
+  std::vector<double> value;
+  int filled = 0;
+  while (!ring.empty()) {
+    value.assign(ring.size(), 0.0);
+    for (std::size_t i = 0; i < ring.size(); ++i) {  // from the rings before only
+      double sum = 0.0;
+      int count = 0;
+      for_neighbours(ring[i], [&](std::size_t j) {
+        if (known[j]) {
+          sum += z[j];
+          ++count;
+        }
+      });
+      value[i] = sum / count;
+    }
+    next.clear();
+    for (std::size_t i = 0; i < ring.size(); ++i) {
+      z[ring[i]] = value[i];
+      known[ring[i]] = 1;
+      ++filled;
+    }
+    for (std::size_t k : ring) {
+      for_neighbours(k, [&](std::size_t j) {
+        if (!known[j] && !queued[j]) {
+          queued[j] = 1;
+          next.push_back(j);
+        }
+      });
+    }
+    ring.swap(next);
+  }
+  return filled;
+}
+
+namespace {
+
+// Metres per unit of a unit's name (a CRS's linear unit or a band's unit type); 0 when unknown.
+double MetresPer(std::string unit) {
+  for (char& ch : unit) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  if (unit.empty() || unit == "m" || unit == "metre" || unit == "meter" || unit == "metres" || unit == "meters") return 1.0;
+  if (unit == "ft" || unit == "foot" || unit == "feet" || unit == "international foot") return 0.3048;
+  if (unit == "us survey foot" || unit == "us-ft" || unit == "ftus" || unit == "foot_us" || unit == "us_survey_foot") {
+    return 1200.0 / 3937.0;
+  }
+  if (unit == "km" || unit == "kilometre" || unit == "kilometer") return 1000.0;
+  return 0.0;
+}
+
+struct DatasetCloser {
+  void operator()(void* ds) const { GDALClose(static_cast<GDALDatasetH>(ds)); }
+};
+
+// GDAL's errors of the calls made under it are collected (not printed) for our message.
+class QuietGdal {
+ public:
+  QuietGdal() {
+    static std::once_flag once;
+    std::call_once(once, [] { GDALAllRegister(); });
+    CPLPushErrorHandler(CPLQuietErrorHandler);
+    CPLErrorReset();
+  }
+  ~QuietGdal() { CPLPopErrorHandler(); }
+  QuietGdal(const QuietGdal&) = delete;
+  QuietGdal& operator=(const QuietGdal&) = delete;
+  static std::string Last() {
+    const char* m = CPLGetLastErrorMsg();
+    return m && *m ? std::string(m) : std::string("no reason given");
+  }
+};
+
+}  // namespace
+
+TerrainFile LoadGdal(const std::string& path, Nodata nodata_policy) {
+  QuietGdal quiet;
+  std::unique_ptr<void, DatasetCloser> ds(GDALOpenEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
+  if (!ds) Fail(path, "GDAL cannot read it as a raster (" + QuietGdal::Last() + ")");
+  GDALDatasetH h = static_cast<GDALDatasetH>(ds.get());
+  TerrainFile out{core::HeightMap(core::Grid2D({0, 1}, {0, 1}, 1, 1), {0.0}), "", 0, ""};
+  out.format = GDALGetDriverShortName(GDALGetDatasetDriver(h));
+  const int nx = GDALGetRasterXSize(h), ny = GDALGetRasterYSize(h);
+  if (GDALGetRasterCount(h) < 1) Fail(path, "has no raster band");
+  if (nx < 1 || ny < 1) Fail(path, "the raster is empty");
+  if (static_cast<double>(nx) * ny > kMaxCells) {
+    Fail(path, std::to_string(nx) + " x " + std::to_string(ny) + " cells is more than 16,000,000 (gdal_translate -outsize or -tr to resample)");
+  }
+  double gt[6];
+  if (GDALGetGeoTransform(h, gt) != CE_None) {
+    Fail(path, "has no georeferencing (no geotransform): assign one (gdal_translate -a_ullr ULX ULY LRX LRY) or use a 16-bit PGM with terrain.cell_m");
+  }
+  if (gt[2] != 0.0 || gt[4] != 0.0) {
+    Fail(path, "is rotated or sheared (geotransform terms " + Num(gt[2]) + ", " + Num(gt[4]) +
+                   "): make it north-up first (gdalwarp in.tif out.tif)");
+  }
+  std::vector<std::string> notes;
+  double unit = 1.0;
+  if (OGRSpatialReferenceH srs = GDALGetSpatialRef(h)) {
+    if (OSRIsGeographic(srs)) {
+      Fail(path, std::string("is in a geographic CRS (") + OSRGetName(srs) +
+                     ", degrees): reproject it to a projected CRS in metres, e.g. its UTM zone (gdalwarp -t_srs EPSG:326NN in.tif out.tif)");
+    }
+    char* name = nullptr;
+    unit = OSRGetLinearUnits(srs, &name);
+    if (!(unit > 0.0) || !std::isfinite(unit)) Fail(path, "its CRS has no usable linear unit");
+    if (unit != 1.0) notes.push_back("coordinates in " + std::string(name ? name : "?") + ", × " + Num(unit) + " to metres");
+    notes.push_back(std::string("CRS ") + OSRGetName(srs));
+  } else {
+    notes.push_back("no CRS: coordinates taken as metres");
+  }
+  const double cx = gt[1] * unit, cy = std::abs(gt[5]) * unit;
+  if (!(cx > 0.0) || !(cy > 0.0)) Fail(path, "cell size " + Num(gt[1]) + " x " + Num(gt[5]) + " is not usable");
+  if (std::abs(cx - cy) > 1e-9 * cx) {
+    Fail(path, "cells are " + Num(cx) + " m x " + Num(cy) + " m: vantage needs square cells (gdalwarp -tr " + Num(cx) + " " +
+                   Num(cx) + " in.tif out.tif)");
+  }
+  GDALRasterBandH band = GDALGetRasterBand(h, 1);
+  const std::string units = GDALGetRasterUnitType(band);
+  const double zunit = MetresPer(units);
+  if (zunit == 0.0) Fail(path, "heights are in '" + units + "': vantage reads metres or feet (set the band's unit, gdal_edit.py -units m)");
+  if (units.empty()) notes.push_back("heights without a unit: taken as metres");
+  else if (zunit != 1.0) notes.push_back("heights in " + units + ", × " + Num(zunit) + " to metres");
+  int has_scale = 0, has_offset = 0, has_nodata = 0;
+  const double scale = GDALGetRasterScale(band, &has_scale), offset = GDALGetRasterOffset(band, &has_offset);
+  const double nodata = GDALGetRasterNoDataValue(band, &has_nodata);
+  std::vector<double> raw(static_cast<std::size_t>(nx) * ny);
+  if (GDALRasterIO(band, GF_Read, 0, 0, nx, ny, raw.data(), nx, ny, GDT_Float64, 0, 0) != CE_None) {
+    Fail(path, "GDAL could not read its heights (" + QuietGdal::Last() + ")");
+  }
+  const bool north_up = gt[5] < 0;  // row 0 at the top, as almost every raster is
+  std::vector<double> z(raw.size());
+  std::vector<std::uint8_t> hole(raw.size(), 0);
+  for (int r = 0; r < ny; ++r) {
+    const std::size_t row = static_cast<std::size_t>(north_up ? ny - 1 - r : r) * nx;
+    for (int c = 0; c < nx; ++c) {
+      const double v = raw[static_cast<std::size_t>(r) * nx + c];
+      if ((has_nodata && (v == nodata || (std::isnan(nodata) && std::isnan(v)))) || std::isnan(v)) {
+        hole[row + c] = 1;
+        continue;
+      }
+      const double m = ((has_scale ? scale : 1.0) * v + (has_offset ? offset : 0.0)) * zunit;
+      if (!std::isfinite(m)) {
+        Fail(path, "row " + std::to_string(r + 1) + ", column " + std::to_string(c + 1) + ": height not finite");
+      }
+      z[row + c] = m;
+    }
+  }
+  out.nodata_filled = SettleHoles(path, z, hole, nx, ny, nodata_policy);
+  const double x0 = gt[0] * unit;
+  const double y0 = (north_up ? gt[3] + ny * gt[5] : gt[3]) * unit;
+  for (std::size_t i = 0; i < notes.size(); ++i) out.notes += (i ? "; " : "") + notes[i];
+  out.map = core::HeightMap(core::Grid2D({x0, x0 + nx * cx}, {y0, y0 + ny * cx}, cx, cx), std::move(z));
+  return out;
+}
+
+TerrainFile LoadTerrainFile(const std::string& path, const FileOptions& o) {
+  auto ends = [&](const char* suffix) {
+    std::string s(suffix), tail = path.size() >= s.size() ? path.substr(path.size() - s.size()) : "";
+    for (char& ch : tail) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    return tail == s;
+  };
+  if (ends(".asc")) {
+    int filled = 0;
+    core::HeightMap m = LoadAsc(path, o.nodata, &filled);
+    return {std::move(m), "ESRI ASCII grid", filled, ""};
+  }
+  if (ends(".pgm")) {
+    return {LoadPgm16(path, o.pgm_metres_per_unit, o.pgm_cell_m, o.pgm_x0, o.pgm_y0), "16-bit PGM", 0, ""};
+  }
+  return LoadGdal(path, o.nodata);
 }
 
 }  // namespace vantage::terrain_io

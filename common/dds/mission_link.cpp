@@ -77,7 +77,7 @@ Limits LimitsFor(const config::Scenario& s) {
   if (s.mission == "cao") {
     lim.drones = static_cast<int>(s.cao.starts.size());
     lim.max_tick = std::int64_t{1} << 50;  // ticks and iterations: bounded by the run, not known ahead
-    lim.reach_m = 1e6;
+    lim.reach_m = 2.1e7;  // a georeferenced terrain's coordinates: UTM northings reach 10^7 m
     const bool generated = s.cao.terrain_file.empty();
     lim.grid_nx = generated ? core::WholeCells(s.cao.terrain.x.length(), s.cao.terrain.cell_m, "x") : 100000;
     lim.grid_ny = generated ? core::WholeCells(s.cao.terrain.y.length(), s.cao.terrain.cell_m, "y") : 100000;

@@ -13,6 +13,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
 #include <map>
 #include <optional>
 #include <random>
@@ -28,6 +29,7 @@
 #include "common/inprocess.hpp"
 #include "common/file_io.hpp"
 #include "common/process.hpp"
+#include "common/run_record.hpp"
 #include "vantagePubSubTypes.h"
 
 namespace vantage::launch {
@@ -384,7 +386,22 @@ int Launch(const LaunchOptions& options) {
     if (s.mission == "cao" && !s.cao.terrain_file.empty()) {
       // Checked here, before any process starts: a bad terrain file is bad input, not a run
       // that fails after its processes came up.
-      mission::CheckStarts(s, mission::CaoTerrain(s));
+      const terrain_io::TerrainFile f = mission::CaoTerrainFile(s);
+      mission::CheckStarts(s, f.map);
+      const core::Grid2D& g = f.map.grid();
+      const auto [lo, hi] = std::minmax_element(f.map.heights().begin(), f.map.heights().end());
+      using record::Exact;
+      auto Metres = [](double v) {
+        char b[32];
+        std::snprintf(b, sizeof b, "%.3f", v);
+        return std::string(b);
+      };
+      Say("%s", "terrain " + s.cao.terrain_file + " (" + f.format + "): " + std::to_string(g.nx()) + " x " +
+                    std::to_string(g.ny()) + " cells of " + Exact(g.cell_x()) + " m over x [" + Exact(g.x().lo) + ", " +
+                    Exact(g.x().hi) + "], y [" + Exact(g.y().lo) + ", " + Exact(g.y().hi) + "] m, heights " +
+                    Metres(*lo) + " to " + Metres(*hi) + " m" +
+                    (f.nodata_filled ? ", " + std::to_string(f.nodata_filled) + " NODATA cells filled" : std::string()) +
+                    (f.notes.empty() ? std::string() : " (" + f.notes + ")"));
     }
   } catch (const std::invalid_argument& e) {  // ScenarioError, or the terrain file's reason
     Say("%s", e.what());

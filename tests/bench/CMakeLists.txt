@@ -15,7 +15,7 @@ set_target_properties(lockstep_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJE
 add_dependencies(lockstep_bench vantage-launch vantage-simulator vantage-coordinator vantage-agent)
 
 add_executable(cao_bench cao_bench.cpp)
-target_link_libraries(cao_bench PRIVATE vantage::core benchmark::benchmark)
+target_link_libraries(cao_bench PRIVATE vantage::core benchmark::benchmark GDAL::GDAL)
 target_compile_options(cao_bench PRIVATE ${VANTAGE_WARNINGS})
 set_target_properties(cao_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 add_test(NAME cao_bench_smoke COMMAND cao_bench --benchmark_min_time=0.01 --benchmark_filter=/4$)

@@ -5,8 +5,12 @@
 #include <benchmark/benchmark.h>
 
 #include <map>
+#include <memory>
 #include <random>
 #include <string>
+
+#include <gdal.h>
+#include <gdal_alg.h>
 
 #include "common/core/cao.hpp"
 #include "common/core/cao_world.hpp"
@@ -95,6 +99,102 @@ BENCHMARK(BM_VisibilityAtScale)
     ->Args({100, 4, 1})
     ->Args({372, 10, 1})
     ->Args({1000, 10, 1})
+    ->Unit(benchmark::kMillisecond);
+
+// GDAL's viewshed (GDALViewshedGenerate, Wang et al.'s reference planes, as `gdal_viewshed`
+// does; Debian's libgdal) beside vantage's sweep on the same relief and robots: each robot at a
+// cell centre (GDAL puts its observer there), its height above the ground there, the result
+// into GDAL's in-memory driver. Counters: the share of cells where GDAL and vantage's exact walk
+// (n = 100) or sweep (larger n) decide differently, over every robot.
+struct GdalRelief {
+  GDALDatasetH ds = nullptr;
+  ~GdalRelief() {
+    if (ds) GDALClose(ds);
+  }
+};
+
+void BM_GdalViewshed(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0)), m = static_cast<int>(state.range(1));
+  const bool gdal = state.range(2) != 0;
+  const HeightMap t = Relief(n);
+  const Grid2D& g = t.grid();
+  GDALAllRegister();
+  GdalRelief rel;
+  rel.ds = GDALCreate(GDALGetDriverByName("MEM"), "", n, n, 1, GDT_Float64, nullptr);
+  double gt[6] = {g.x().lo, g.cell_x(), 0.0, g.y().hi, 0.0, -g.cell_x()};
+  GDALSetGeoTransform(rel.ds, gt);
+  std::vector<double> north_first(static_cast<std::size_t>(n) * n);
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) north_first[static_cast<std::size_t>(r) * n + c] = t.At(c, n - 1 - r);
+  GDALRasterBandH band = GDALGetRasterBand(rel.ds, 1);
+  if (GDALRasterIO(band, GF_Write, 0, 0, n, n, north_first.data(), n, n, GDT_Float64, 0, 0) != CE_None) {
+    state.SkipWithError("GDAL could not write the relief");
+    return;
+  }
+  std::mt19937_64 rng(3);
+  std::uniform_int_distribution<int> cell(0, n / 2 - 1);
+  std::uniform_real_distribution<double> up(0.01 * n, 0.06 * n);
+  Configuration x;
+  std::vector<double> above;
+  for (int i = 0; i < m; ++i) {
+    const int cx = cell(rng), cy = cell(rng);
+    above.push_back(up(rng));
+    x.emplace_back(g.CentreX(cx), g.CentreY(cy), t.At(cx, cy) + above.back());
+  }
+  auto viewshed = [&](int i) {
+    return GDALViewshedGenerate(band, "MEM", "", nullptr, x[i].x(), x[i].y(), above[i], 0.0, 255.0, 0.0, 0.0, 0.0,
+                                0.0, GVM_Edge, 0.0, nullptr, nullptr, GVOT_NORMAL, nullptr);
+  };
+  // Agreement, once: GDAL against vantage's exact walk (10^4 cells) or sweep.
+  const VisibilityMethod ours = n <= 100 ? VisibilityMethod::kExact : VisibilityMethod::kSweep;
+  std::int64_t differ = 0, total = 0;
+  std::vector<int> cells;
+  std::vector<unsigned char> out(static_cast<std::size_t>(n) * n);
+  for (int i = 0; i < m; ++i) {
+    GDALDatasetH v = viewshed(i);
+    if (!v || GDALGetRasterXSize(v) != n || GDALGetRasterYSize(v) != n ||
+        GDALRasterIO(GDALGetRasterBand(v, 1), GF_Read, 0, 0, n, n, out.data(), n, n, GDT_Byte, 0, 0) != CE_None) {
+      if (v) GDALClose(v);
+      state.SkipWithError("GDALViewshedGenerate gave no full-size raster");
+      return;
+    }
+    GDALClose(v);
+    VisibleCells(t, x[i], kUnlimitedRange, &cells, ours);
+    std::vector<unsigned char> mine(out.size(), 0);
+    for (int k : cells) mine[k] = 1;
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c < n; ++c) {
+        if (c == static_cast<int>((x[i].x() - g.x().lo) / g.cell_x()) && n - 1 - r == static_cast<int>((x[i].y() - g.y().lo) / g.cell_x())) {
+          continue;  // the observer's own cell: GDAL marks it visible, vantage sees it from straight above
+        }
+        differ += (out[static_cast<std::size_t>(r) * n + c] == 255) != (mine[static_cast<std::size_t>(n - 1 - r) * n + c] != 0);
+        ++total;
+      }
+  }
+  for (auto _ : state) {
+    for (int i = 0; i < m; ++i) {
+      if (gdal) {
+        GDALDatasetH v = viewshed(i);
+        benchmark::DoNotOptimize(v);
+        GDALClose(v);
+      } else {
+        VisibleCells(t, x[i], kUnlimitedRange, &cells, VisibilityMethod::kSweep);
+        benchmark::DoNotOptimize(cells.data());
+      }
+    }
+  }
+  state.counters["differ_%"] = 100.0 * static_cast<double>(differ) / static_cast<double>(total);
+  state.SetLabel(std::to_string(m) + " robots, " + std::to_string(n * n) + " cells, " +
+                 (gdal ? "GDAL viewshed" : "vantage sweep") + "; differ_%: GDAL vs vantage " +
+                 (ours == VisibilityMethod::kExact ? "exact" : "sweep"));
+}
+BENCHMARK(BM_GdalViewshed)
+    ->Args({100, 4, 1})
+    ->Args({100, 4, 0})
+    ->Args({372, 10, 1})
+    ->Args({372, 10, 0})
+    ->Args({1000, 10, 1})
+    ->Args({1000, 10, 0})
     ->Unit(benchmark::kMillisecond);
 
 // The coverage ceiling before the first iteration: the paper-sized uneven boxes (z_max 1 m

@@ -20,6 +20,7 @@ vantage_add_test(support_unit_test
     inprocess_test.cpp
     modes_test.cpp
     cao_mission_test.cpp
+    terrain_io_test.cpp
     wal_test.cpp
     process_test.cpp
   DEPS vantage::support

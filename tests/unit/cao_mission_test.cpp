@@ -46,7 +46,7 @@ TEST(TerrainFiles, MalformedAscIsRefusedWithTheReason) {
       {"ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\n1 2 3 4\n", "header lacks cellsize"},
       {"ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 2 3\n", "data ends at row 2, column 2"},
       {"ncols 2\nnrows 1\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 x\n", "'x' is not a number"},
-      {"ncols 2\nnrows 1\nxllcorner 0\nyllcorner 0\ncellsize 1\nNODATA_value -9999\n1 -9999\n", "is NODATA"},
+      {"ncols 2\nnrows 1\nxllcorner 0\nyllcorner 0\ncellsize 1\nNODATA_value -9999\n1 -9999\n", "1 of 2 cells are NODATA (the first at row 1, column 2"},
       {"ncols 2\nnrows 1\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 2 3\n", "more values than nrows x ncols"},
       {"ncols -2\nnrows 1\nxllcorner 0\nyllcorner 0\ncellsize 1\n1\n", "positive integers"},
   };
