@@ -109,6 +109,71 @@ double LocalHorizon(const Ground& ground, double zr, double up, double vp, doubl
   return h;
 }
 
+// What the triangle strips of one sweep share: reciprocals of the distances, in minor
+// coordinates and along the diagonals, from the robot's own line, so that a breakpoint's
+// fraction along its segment and its distance need a product, not a division.
+struct StripTables {
+  const double* z;
+  std::ptrdiff_t sa, sb;  ///< index steps along major and minor
+  int n_minor;
+  int diag_sign;          ///< the sign of u − v in (major − minor)
+  double br, wr;          ///< the robot's minor coordinate and its diagonal coordinate d·(major − minor)
+  const double* inv_minor;  ///< 1/(k − br) for minor line k
+  const double* inv_diag;   ///< 1/(c − wr) for diagonal c, at c + diag_offset
+  int diag_offset;
+};
+
+// LocalHorizon for triangles in the sweep's own coordinates, over the strip between line
+// a − sign and the centre Q = (a, b): from P, where the robot's segment to Q crosses line
+// a − sign at minor pb (inside the hull; included), to Q (excluded). Every breakpoint between
+// them lies on a line of centres or a diagonal, where the triangles are linear between the two
+// centres that end that edge, so the ground there is one interpolation: P on line a − sign; a
+// crossing of minor line k between (a − sign, k) and (a, k); a crossing of a diagonal between
+// the centres at its two ends in the strip. A breakpoint at fraction φ of the segment from the
+// robot (m lines long, Q at distance s_q) is φ·s_q away; P is at φ = (m − 1)/m. The same
+// breakpoints and grounds as LocalHorizon and the exact walk, without their point location.
+double TriangleStripHorizon(const StripTables& st, int a, int sign, int b, double pb, double m, double inv_sq,
+                            double zr, double inv_sp) {
+  const int ap = a - sign;
+  auto Z = [&](int ma, int mb) { return st.z[ma * st.sa + mb * st.sb]; };
+  const int b0 = std::min(static_cast<int>(pb), st.n_minor - 2);  // pb >= 0
+  const double fp = pb - b0;
+  double h = (Z(ap, b0) + fp * (Z(ap, b0 + 1) - Z(ap, b0)) - zr) * inv_sp;
+  // Minor lines k strictly between pb and b: φ = (k − br)/(b − br).
+  const double dbr = b - st.br;
+  if (b != pb && dbr != 0.0) {
+    const double phi_k = st.inv_minor[b], s_k = inv_sq * dbr;
+    const int k0 = b > pb ? static_cast<int>(pb) + 1 : b + 1;
+    const int k1 = b > pb ? b : static_cast<int>(std::ceil(pb));
+    for (int k = k0; k < k1; ++k) {
+      const double t = (k - st.br) * phi_k * m - (m - 1.0);
+      if (!(t > 0.0 && t < 1.0)) continue;
+      h = std::max(h, (Z(ap, k) + t * (Z(a, k) - Z(ap, k)) - zr) * s_k * st.inv_minor[k]);
+    }
+  }
+  // Diagonals u − v = c: w = d·(major − minor) runs from wr at the robot to wq at Q.
+  const int wq = st.diag_sign * (a - b);
+  const double wp = st.diag_sign * (ap - pb), dwr = wq - st.wr;
+  if (wq != wp && dwr != 0.0) {
+    const double phi_c = st.inv_diag[wq + st.diag_offset], s_c = inv_sq * dwr;
+    const int lo_major = std::min(a, ap);
+    const int c0 = wq > wp ? static_cast<int>(std::floor(wp)) + 1 : wq + 1;
+    const int c1 = wq > wp ? wq : static_cast<int>(std::ceil(wp));
+    for (int c = c0; c < c1; ++c) {
+      const double t = (c - st.wr) * phi_c * m - (m - 1.0);
+      if (!(t > 0.0 && t < 1.0)) continue;
+      // The point: major = ap + sign·t, in [lo_major, lo_major + 1]; along the diagonal the
+      // minor coordinate moves with the major one, so its edge runs from (lo_major,
+      // lo_major − c·d) to (lo_major + 1, lo_major + 1 − c·d), d = diag_sign.
+      const double f = ap + sign * t - lo_major;
+      const int mb0 = lo_major - c * st.diag_sign;
+      h = std::max(h, (Z(lo_major, mb0) + f * (Z(lo_major + 1, mb0 + 1) - Z(lo_major, mb0)) - zr) * s_c *
+                          st.inv_diag[c + st.diag_offset]);
+    }
+  }
+  return h;
+}
+
 }  // namespace
 
 long SweepExactCount() { return g_sweep_exact; }
@@ -120,10 +185,17 @@ void SweepVisible(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* 
   if (!g.x().Contains(x.x()) || !g.y().Contains(x.y())) return;
   if (!(x.z() > t.SurfaceAt(x.x(), x.y()))) return;  // at or under the surface: sees nothing
   const Ground ground{g, t.heights().data(), t.model()};
+  const double* z = t.heights().data();
+  const bool fast_triangles = t.model() == SurfaceModel::kTriangles && nx > 1 && ny > 1;
   const double cx = g.cell_x(), cy = g.cell_y(), zr = x.z();
   // Centre coordinates: centre (i, j) at (i, j).
   const double ur = (x.x() - g.x().lo) / cx - 0.5, vr = (x.y() - g.y().lo) / cy - 0.5;
-  auto dist = [&](double u, double v) { return std::hypot((u - ur) * cx, (v - vr) * cy); };
+  // Horizontal distance from the robot (sqrt of the squares: std::hypot's care for overflow
+  // costs more than the rest of a cell here, and distances within a terrain cannot overflow).
+  auto dist = [&](double u, double v) {
+    const double du = (u - ur) * cx, dv = (v - vr) * cy;
+    return std::sqrt(du * du + dv * dv);
+  };
   auto exact = [&](int i, int j) {
     const Vec3 q(g.CentreX(i), g.CentreY(j), t.At(i, j));
     return HorizonAlong(t, x, x, 0.0, q, dist(i, j));
@@ -135,13 +207,26 @@ void SweepVisible(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* 
   }
   thread_local std::vector<double> horizon;  // per sweep: every centre's horizon so far
   thread_local std::vector<int> line_lo, line_hi;
+  thread_local std::vector<double> inv_minor, inv_diag;
   for (int axis = 0; axis < 2; ++axis) {
     // Major: the coordinate the lines are spaced along (u for axis 0, v for axis 1).
     const int n_major = axis == 0 ? nx : ny, n_minor = axis == 0 ? ny : nx;
     const double ar = axis == 0 ? ur : vr, br = axis == 0 ? vr : ur;
     auto uv = [&](double a, double b) { return axis == 0 ? std::pair{a, b} : std::pair{b, a}; };
+    // Index of centre (major a, minor b), and the sign of the diagonals u − v in (a, b).
+    const std::ptrdiff_t sa = axis == 0 ? 1 : nx, sb = axis == 0 ? nx : 1;
+    const int diag_sign = axis == 0 ? 1 : -1;
     for (const int sign : {1, -1}) {
-      horizon.assign(static_cast<std::size_t>(g.size()), kNoHorizon);
+      // Not cleared between sweeps: a line's horizons are written before the next line reads
+      // them, and reads stay inside [line_lo, line_hi] of a line written in this sweep.
+      horizon.resize(static_cast<std::size_t>(g.size()));
+      inv_minor.resize(static_cast<std::size_t>(n_minor));
+      for (int k = 0; k < n_minor; ++k) inv_minor[k] = 1.0 / (k - br);
+      const int diag_offset = n_minor + 1;
+      inv_diag.resize(static_cast<std::size_t>(n_major + n_minor + 3));
+      const double wr = diag_sign * (ar - br);
+      for (int c = -diag_offset; c <= n_major + 1; ++c) inv_diag[c + diag_offset] = 1.0 / (c - wr);
+      const StripTables st{z, sa, sb, n_minor, diag_sign, br, wr, inv_minor.data(), inv_diag.data(), diag_offset};
       line_lo.assign(static_cast<std::size_t>(n_major), 0);
       line_hi.assign(static_cast<std::size_t>(n_major), -1);
       auto H = [&](int a, int b) { return horizon[static_cast<std::size_t>(a) * n_minor + b]; };
@@ -159,6 +244,7 @@ void SweepVisible(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* 
       const int a0 = sign > 0 ? static_cast<int>(std::floor(ar)) + 1 : static_cast<int>(std::ceil(ar)) - 1;
       for (int a = a0; a >= 0 && a < n_major; a += sign) {
         const double m = std::abs(a - ar);  // > 0
+        const double ratio = (m - 1.0) / m, m_over_m1 = m / (m - 1.0);  // P at (m − 1)/m of the way
         // The line's own octant and a rim of 2 beyond it (what later lines interpolate from).
         const int lo = std::max(0, static_cast<int>(std::floor(br - m)) - 2);
         const int hi = std::min(n_minor - 1, static_cast<int>(std::ceil(br + m)) + 2);
@@ -169,18 +255,26 @@ void SweepVisible(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* 
           const int i = static_cast<int>(qu), j = static_cast<int>(qv);
           const double zq = t.At(i, j);
           const double s_q = dist(qu, qv);
-          const double slope = (zq - zr) / s_q;
+          const double inv_sq = 1.0 / s_q;
+          const double slope = (zq - zr) * inv_sq;
           double h;
           if (m < 3.0) {
             h = exact(i, j);
           } else {
             // The segment crosses the previous line at minor pb: the horizon there
             // (interpolated), then the exact breakpoints of the one line-spacing to the centre.
-            const double pb = br + (b - br) * (m - 1.0) / m;
+            const double pb = br + (b - br) * ratio;
             double h_lo, h_hi;
             const double hp = at_line(a - sign, pb, &h_lo, &h_hi);
-            const auto [pu, pv] = uv(a - sign, pb);
-            double local = LocalHorizon(ground, zr, pu, pv, dist(pu, pv), qu, qv, s_q);
+            // The fast strips need the whole segment inside the hull of the centres.
+            const bool strips = fast_triangles && br >= 0.0 && br <= n_minor - 1;
+            double local;
+            if (strips) {  // the strip from the previous line to the centre
+              local = TriangleStripHorizon(st, a, sign, b, pb, m, inv_sq, zr, inv_sq * m_over_m1);
+            } else {
+              const auto [pu, pv] = uv(a - sign, pb);
+              local = LocalHorizon(ground, zr, pu, pv, s_q * (m - 1.0) / m, qu, qv, s_q);
+            }
             h = std::max(hp, local);
             // In doubt — the slope between the two horizons, so that the interpolation decides —
             // go back 2, 4, 8, … lines, walking the longer stretch exactly, until it is decided
@@ -195,6 +289,7 @@ void SweepVisible(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* 
               const int pa = a - sign * back;
               const double pbd = br + (b - br) * (m - back) / m;
               const double hpd = at_line(pa, pbd, &h_lo, &h_hi);
+              // The exact walk (its incremental crossings cost less per line than strips do).
               const auto [fu, fv] = uv(pa, pbd);  // where the walk starts, kept inside the grid
               const Vec3 from(std::clamp(g.x().lo + (fu + 0.5) * cx, g.x().lo, g.x().hi),
                               std::clamp(g.y().lo + (fv + 0.5) * cy, g.y().lo, g.y().hi), 0.0);

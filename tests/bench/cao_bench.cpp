@@ -43,16 +43,25 @@ void BM_Visibility(benchmark::State& state) {
   const HeightMap t = Terrain();
   std::mt19937_64 rng(1);
   const Configuration x = Team(static_cast<int>(state.range(0)), rng);
+  const auto method = state.range(1) ? VisibilityMethod::kSweep : VisibilityMethod::kExact;
   std::vector<int> cells;
   for (auto _ : state) {
     for (const Vec3& p : x) {
-      VisibleCells(t, p, kUnlimitedRange, &cells);
+      VisibleCells(t, p, kUnlimitedRange, &cells, method);
       benchmark::DoNotOptimize(cells.data());
     }
   }
-  state.SetLabel("all robots' line-of-sight to 10^4 cells");
+  state.SetLabel(std::string("all robots' line-of-sight to 10^4 cells (uneven boxes, columns), ") +
+                 (method == VisibilityMethod::kSweep ? "sweep" : "exact walk"));
 }
-BENCHMARK(BM_Visibility)->Arg(4)->Arg(10)->Arg(20)->Arg(40)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Visibility)
+    ->Args({4, 0})
+    ->Args({10, 0})
+    ->Args({20, 0})
+    ->Args({40, 0})
+    ->Args({4, 1})
+    ->Args({10, 1})
+    ->Unit(benchmark::kMillisecond);
 
 // Real-size relief: fractal terrain of n × n cells of 0.5 m (relief 40 m over 0.5 km at n =
 // 1000), the robots 10–60 m above it, read as triangles; every robot's visibility, exact walk
