@@ -81,6 +81,12 @@ void CheckStarts(const config::Scenario& s, const core::HeightMap& truth) {
   for (std::size_t i = 0; i < c.starts.size(); ++i) {  // the start must be clear of the true terrain
     const core::Vec3& p = c.starts[i];
     const double h = truth.SurfaceAt(p.x(), p.y());
+    if (std::isfinite(h) && p.z() > h + c.constraints.agl_max) {
+      throw std::invalid_argument(s.source + ": robots.start[" + std::to_string(i) + "]: [" + std::to_string(p.x()) +
+                                  ", " + std::to_string(p.y()) + ", " + std::to_string(p.z()) +
+                                  "]: more than constraints.z_max_above_ground_m above the terrain there (height " +
+                                  std::to_string(h) + ")");
+    }
     if (!std::isfinite(h) || p.z() < h + c.constraints.d) {
       throw std::invalid_argument(s.source + ": robots.start[" + std::to_string(i) + "]: [" + std::to_string(p.x()) +
                                   ", " + std::to_string(p.y()) + ", " + std::to_string(p.z()) +
@@ -206,6 +212,7 @@ void CaoCoordinator::Finish(const nlohmann::json& extra) {
                   {"terrain", {{"x", {grid_.x().lo, grid_.x().hi}}, {"y", {grid_.y().lo, grid_.y().hi}},
                                {"nx", grid_.nx()}, {"ny", grid_.ny()}}},
                   {"z_max_m", cons_.z_max},
+                  {"z_max_above_ground_m", std::isfinite(cons_.agl_max) ? cons_.agl_max : 0.0},
                   {"final_positions", pos},
                   {"completed", true}});
   io::WriteFileAtomic(dir_ + "/summary.json", summary.dump(2) + "\n");
@@ -222,7 +229,7 @@ CaoRunResult RunCaoInProcess(const config::Scenario& s, const std::string& out_d
   cons.y = g.y();
   const int M = static_cast<int>(c.starts.size());
   const core::VisibilityMethod visibility = VisibilityFor(c, truth.grid().size());
-  const double ceiling = core::VisibilityCeiling(truth, cons.z_max, cons.d, c.range_m, c.ceiling_stride);
+  const double ceiling = core::VisibilityCeiling(truth, cons.z_max, cons.d, c.range_m, c.ceiling_stride, cons.agl_max);
   CaoCoordinator coordinator(s, truth, out_dir, ceiling);
   WriteTerrainNpy(out_dir + "/terrain.npy", truth);
 

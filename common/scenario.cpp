@@ -523,6 +523,13 @@ Scenario BuildCao(Reader& r, Scenario s) {
   c.constraints.d_r = r.Number("constraints.d_r_m", 0.1);
   if (!(c.constraints.d >= 0.0)) r.Fail("constraints.d_m", Fmt(c.constraints.d), "must be >= 0");
   if (!(c.constraints.d_r >= 0.0)) r.Fail("constraints.d_r_m", Fmt(c.constraints.d_r), "must be >= 0");
+  const double agl = r.Number("constraints.z_max_above_ground_m", 0.0);
+  if (!(agl >= 0.0)) r.Fail("constraints.z_max_above_ground_m", Fmt(agl), "must be >= 0 (0: no limit above the ground)");
+  if (agl > 0.0 && !(agl > c.constraints.d)) {
+    r.Fail("constraints.z_max_above_ground_m", Fmt(agl),
+           "must be above constraints.d_m (" + Fmt(c.constraints.d) + "), or no altitude is allowed");
+  }
+  if (agl > 0.0) c.constraints.agl_max = agl;
   const double range = r.Number("sensor.range_m", 0.0);
   if (!(range >= 0.0)) r.Fail("sensor.range_m", Fmt(range), "must be >= 0 (0 = unlimited)");
   c.range_m = range == 0.0 ? core::kUnlimitedRange : range;

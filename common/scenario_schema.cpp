@@ -78,6 +78,7 @@ constexpr KeyDoc kSchema[] = {
     {"constraints.z_max_m", "m", "highest a robot may fly", ""},
     {"constraints.d_m", "m", "least height above the terrain", ""},
     {"constraints.d_r_m", "m", "least distance between two robots", ""},
+    {"constraints.z_max_above_ground_m", "m", "highest a robot may fly above the terrain under it (0: no such limit; z_max_m holds as well)", ""},
     {"sensor.range_m", "m", "the sensor's range (0: unlimited)", ""},
     {"sensor.visibility", "", "auto, exact (every cell's ray) or sweep (the radial sweep, for big terrains)", ""},
     {"cost.K", "", "K of the cost (2.2), weighing distance against visibility (0: derived from the terrain)", ""},

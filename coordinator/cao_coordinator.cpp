@@ -37,7 +37,8 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
   const core::Grid2D grid = truth.grid();
   const int n = static_cast<int>(c.starts.size());
   const int domain = options.domain_id >= 0 ? options.domain_id : s.domain_id;
-  const double ceiling = core::VisibilityCeiling(truth, c.constraints.z_max, c.constraints.d, c.range_m, c.ceiling_stride);
+  const double ceiling = core::VisibilityCeiling(truth, c.constraints.z_max, c.constraints.d, c.range_m, c.ceiling_stride,
+                                                 c.constraints.agl_max);
   mission::CaoCoordinator core(s, truth, options.out_dir, ceiling);
   mission::WriteTerrainNpy(options.out_dir + "/terrain.npy", truth);
 

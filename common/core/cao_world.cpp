@@ -52,9 +52,9 @@ double HbarMax(const HeightMap& truth, const CaoConstraints& c, int robots) {
     }
     return sum / static_cast<double>(q.size());  // f / area: the mean over the cells
   };
-  auto at = [&](double x, double y, double u) {  // u in [0, 1]: from h + d up to z_max
-    const double lo = truth.SurfaceAt(x, y) + c.d;
-    return Vec3(x, y, lo + u * std::max(0.0, c.z_max - lo));
+  auto at = [&](double x, double y, double u) {  // u in [0, 1]: from h + d up to the band's top
+    const double h = truth.SurfaceAt(x, y), lo = h + c.d;
+    return Vec3(x, y, lo + u * std::max(0.0, TopAt(c, h) - lo));
   };
   std::vector<Vec3> team(static_cast<std::size_t>(std::max(robots, 1)));
   double best = 0.0;
@@ -80,6 +80,18 @@ double HbarMax(const HeightMap& truth, const CaoConstraints& c, int robots) {
 
 double DefaultK(const HeightMap& truth, const CaoConstraints& c, int robots) { return 10.0 * HbarMax(truth, c, robots); }
 
+namespace {
+// The ground the band's top is measured from at a breakpoint: the surface itself on triangles
+// (continuous); on columns the lowest of the cells there, where a step in the ground is.
+template <typename HeightOf>
+double LowGround(const SegmentPoint& p, SurfaceModel model, HeightOf&& h) {
+  if (model == SurfaceModel::kTriangles || p.n == 0) return p.ground;
+  double low = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < p.n; ++i) low = std::min(low, static_cast<double>(h(p.cells[i])));
+  return low;
+}
+}  // namespace
+
 bool MoveFeasible(const KnownTerrain& known, const CaoConstraints& c, const Vec3& from, const Vec3& to) {
   if (!to.allFinite() || !c.x.Contains(to.x()) || !c.y.Contains(to.y()) || to.z() > c.z_max) return false;
   return WalkSegment(
@@ -87,7 +99,8 @@ bool MoveFeasible(const KnownTerrain& known, const CaoConstraints& c, const Vec3
       [&](const SegmentPoint& p) {
         for (int i = 0; i < p.n; ++i)
           if (!known.Seen(p.cells[i])) return false;
-        return p.n > 0 && p.z >= p.ground + c.d;
+        return p.n > 0 && p.z >= p.ground + c.d &&
+               p.z <= LowGround(p, known.model(), [&](int k) { return known.Height(k); }) + c.agl_max;
       });
 }
 
@@ -96,9 +109,10 @@ namespace {
 bool StepViolates(const HeightMap& truth, const CaoConstraints& c, const Vec3& a, const Vec3& b) {
   if (!c.x.Contains(b.x()) || !c.y.Contains(b.y()) || b.z() > c.z_max + 1e-12) return true;
   const std::vector<double>& z = truth.heights();
-  return !WalkSegment(
-      truth.grid(), truth.model(), a, b, [&](int k) { return z[k]; },
-      [&](const SegmentPoint& p) { return p.z >= p.ground + c.d - 1e-12; });
+  auto h = [&](int k) { return z[k]; };
+  return !WalkSegment(truth.grid(), truth.model(), a, b, h, [&](const SegmentPoint& p) {
+    return p.z >= p.ground + c.d - 1e-12 && p.z <= LowGround(p, truth.model(), h) + c.agl_max + 1e-12;
+  });
 }
 bool PairViolates(const CaoConstraints& c, const Configuration& from, const Configuration& to, std::size_t i,
                   std::size_t j) {

@@ -3,7 +3,9 @@
 // measured cost (3.11), and the feasibility of a move judged from reported terrain only.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -18,7 +20,14 @@ struct CaoConstraints {
   double z_max = 1.0;
   double d = 0.1;    ///< clearance above the terrain
   double d_r = 0.1;  ///< minimum distance between robots
+  /// The band's top above the ground (constraints.z_max_above_ground_m): at most this high over
+  /// the terrain under the robot, besides z_max; infinite = no such limit. On columns the
+  /// ground for it is the lowest cell at a boundary (the highest is the ground for d).
+  double agl_max = std::numeric_limits<double>::infinity();
 };
+
+/// The highest a robot may be at (x, y) over a terrain whose surface there is h.
+inline double TopAt(const CaoConstraints& c, double h) { return std::min(c.z_max, h + c.agl_max); }
 
 /// The terrain as the sensors reported it: per cell, whether any robot has seen it and the
 /// height reported (the latest report wins).
@@ -55,8 +64,8 @@ MeasuredCost ComputeMeasuredCost(const KnownTerrain& known, std::span<const int>
 /// feasible team configurations P, which the paper estimates by simulating random teams over
 /// random terrains. Estimated here deterministically, as the largest f/area over the whole team
 /// at each corner of the area at z_max (where teams start, far from most of the terrain) and
-/// 64 seeded random teams of `robots` (x, y uniform over the area, z uniform in [h + d, z_max]
-/// above each), every cell (at most 4096, evenly strided) counted as if visible. It follows the
+/// 64 seeded random teams of `robots` (x, y uniform over the area, z uniform in [h + d,
+/// TopAt(h)] above each), every cell (at most 4096, evenly strided) counted as if visible. It follows the
 /// terrain's extent and relief, as (3.11) needs: twice the scale gives 4×.
 double HbarMax(const HeightMap& truth, const CaoConstraints& c, int robots);
 
@@ -67,11 +76,14 @@ double DefaultK(const HeightMap& truth, const CaoConstraints& c, int robots);
 /// Robot move from `from` to `to`, judged from reported terrain only: `to` inside the area
 /// and at most z_max; at every breakpoint of the straight path over the surface model
 /// (WalkSegment, the walk line of sight uses, both ends included) the cells that make the
-/// ground there seen, and the path at least d above it. A cell never seen is not assumed free.
+/// ground there seen, and the path at least d and at most agl_max above it (between two
+/// breakpoints the height above the ground is linear, so that is exact). A cell never seen is
+/// not assumed free.
 bool MoveFeasible(const KnownTerrain& known, const CaoConstraints& c, const Vec3& from, const Vec3& to);
 
 /// Constraint violations of a step against the true terrain (must stay 0): a robot outside
-/// the area or above z_max, closer than d to the true terrain at its end or along its path
+/// the area or above z_max, closer than d to the true terrain or higher than agl_max above it,
+/// at its end or along its path
 /// (the same walk as MoveFeasible), or two robots ending closer than d_r and closer than they
 /// were (a team may start closer than d_r, as the paper's does, and must only spread).
 int CountViolations(const HeightMap& truth, const CaoConstraints& c, const Configuration& from,

@@ -307,19 +307,24 @@ void SweepVisible(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* 
   }
 }
 
-double VisibilityCeiling(const HeightMap& terrain, double z_max, double d, double range_m, int stride) {
+double VisibilityCeiling(const HeightMap& terrain, double z_max, double d, double range_m, int stride,
+                         double agl_max) {
   const Grid2D& g = terrain.grid();
-  // Viewpoints: every stride-th centre (from stride / 2) where a robot may be, at z_max.
+  // Viewpoints: every stride-th centre (from stride / 2) where a robot may be, at the band's
+  // top there (z_max, or agl_max above the ground when that is lower).
+  auto top = [&](double h) { return std::min(z_max, h + agl_max); };
   const int vx = (g.nx() - stride / 2 + stride - 1) / stride, vy = (g.ny() - stride / 2 + stride - 1) / stride;
   auto view_ok = [&](int a, int b) {
-    return a >= 0 && b >= 0 && a < vx && b < vy && terrain.At(stride / 2 + a * stride, stride / 2 + b * stride) + d <= z_max;
+    if (a < 0 || b < 0 || a >= vx || b >= vy) return false;
+    const double h = terrain.At(stride / 2 + a * stride, stride / 2 + b * stride);
+    return h + d <= top(h);
   };
   int seen = 0;
   for (int iy = 0; iy < g.ny(); ++iy) {
     for (int ix = 0; ix < g.nx(); ++ix) {
       const double h = terrain.At(ix, iy);
-      if (h + d <= z_max) {
-        seen += range_m >= d && std::min(z_max, h + range_m) > h;  // from straight above
+      if (h + d <= top(h)) {
+        seen += range_m >= d && std::min(top(h), h + range_m) > h;  // from straight above
         continue;
       }
       if (terrain.model() == SurfaceModel::kColumns && h >= z_max) continue;
@@ -333,7 +338,8 @@ double VisibilityCeiling(const HeightMap& terrain, double z_max, double d, doubl
           for (int a = ca - r; a <= ca + r; a += (b == cb - r || b == cb + r) ? 1 : 2 * r) {
             if (!view_ok(a, b)) continue;
             ++tried;
-            const Vec3 v(g.CentreX(stride / 2 + a * stride), g.CentreY(stride / 2 + b * stride), z_max);
+            const int va = stride / 2 + a * stride, vb = stride / 2 + b * stride;
+            const Vec3 v(g.CentreX(va), g.CentreY(vb), top(terrain.At(va, vb)));
             if (Visible(terrain, v, ix, iy, range_m)) {
               found = true;
               break;

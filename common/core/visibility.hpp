@@ -51,14 +51,16 @@ void SweepVisible(const HeightMap& terrain, const Vec3& x, std::vector<std::uint
 long SweepExactCount();
 
 /// The share of the terrain (by area) visible from some feasible position: any (x, y) of the
-/// area at altitudes [h + d, z_max]. Raising a viewpoint raises every point of the segment to
-/// q, so z_max is the best altitude. A cell a robot may hover over (h + d ≤ z_max) is seen from
-/// straight above (if within range): no ray is cast. Every other cell is tried from every
-/// `stride`-th cell centre at z_max where a robot may be, nearest first (rings of that grid
-/// around the cell), until one sees it — at most the kCeilingViews nearest, so that a terrain
-/// whose peaks rise above z_max costs seconds, not minutes (beyond that many viewpoints the
-/// ceiling is a lower bound; measured in docs/terrain.md);
+/// area at altitudes [h + d, top(h)], top(h) = min(z_max, h + agl_max) (h the ground at the
+/// viewpoint). Raising a viewpoint raises every point of the segment to q, so the band's top is
+/// the best altitude. A cell a robot may hover over (h + d ≤ top(h)) is seen from straight above
+/// (if within range): no ray is cast. Every other cell is tried from every `stride`-th cell
+/// centre at its top where a robot may be, nearest first (rings of that grid around the cell),
+/// until one sees it — at most the kCeilingViews nearest, so that a terrain whose peaks rise
+/// above z_max costs seconds, not minutes (beyond that many viewpoints the ceiling is a lower
+/// bound; measured in docs/terrain.md);
 /// with columns, a cell at or above z_max is never seen (its top must be entered from above).
-double VisibilityCeiling(const HeightMap& terrain, double z_max, double d, double range_m, int stride);
+double VisibilityCeiling(const HeightMap& terrain, double z_max, double d, double range_m, int stride,
+                         double agl_max = std::numeric_limits<double>::infinity());
 
 }  // namespace vantage::core

@@ -2,9 +2,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -125,6 +127,61 @@ TEST(CaoMission, PaperCaseRaisesCoverageWithoutAViolationAndIsDeterministic) {
   }
   fs::remove_all(a);
   fs::remove_all(b);
+}
+
+// constraints.z_max_above_ground_m: every flown position of every iteration stays within
+// [h + d, h + 0.9] of the true surface under it (read back from cao_metrics.csv), the run
+// counts no violation, and a start above the band is refused before anything flies (the
+// ceiling under a band: Visibility.TheCeilingIsWhatEveryViewpointTogetherSees).
+TEST(CaoMission, TheAltitudeBandAboveTheGroundHoldsInFlight) {
+  const std::vector<std::string> sets = {"run.iterations=60", "constraints.z_max_above_ground_m=0.9",
+                                         "robots.start=[[0.5, 0.5, 0.8], [0.9, 0.5, 0.8], [0.5, 0.9, 0.8]]"};
+  const config::Scenario s = config::LoadScenarioFile(kScenarios + "example_terrain_file.yaml", sets);
+  const std::string dir = Temp("band");
+  const auto r = mission::RunCaoInProcess(s, dir, nullptr);
+  EXPECT_EQ(r.constraint_violations, 0);
+  const core::HeightMap truth = mission::CaoTerrain(s);
+  std::ifstream csv(dir + "/cao_metrics.csv");
+  std::string line;
+  std::getline(csv, line);
+  std::vector<std::string> names;
+  {
+    std::stringstream ss(line);
+    for (std::string f; std::getline(ss, f, ',');) names.push_back(f);
+  }
+  const auto col = [&](const std::string& n) { return std::find(names.begin(), names.end(), n) - names.begin(); };
+  int rows = 0;
+  double highest = 0.0;
+  while (std::getline(csv, line)) {
+    std::vector<double> v;
+    std::stringstream ss(line);
+    for (std::string f; std::getline(ss, f, ',');) v.push_back(std::atof(f.c_str()));
+    for (int i = 1; i <= 3; ++i) {
+      const std::string n = std::to_string(i);
+      const double x = v[col("x_" + n)], y = v[col("y_" + n)], z = v[col("z_" + n)];
+      const double h = truth.SurfaceAt(x, y);
+      EXPECT_LE(z, h + 0.9 + 1e-9) << "row " << rows << " robot " << i;
+      EXPECT_GE(z, h + 0.2 - 1e-9) << "row " << rows << " robot " << i;
+      highest = std::max(highest, z - h);
+    }
+    ++rows;
+  }
+  EXPECT_EQ(rows, 61);
+  EXPECT_GT(highest, 0.6);  // the band is used, not merely never reached
+  std::ifstream js(dir + "/summary.json");
+  EXPECT_EQ(nlohmann::json::parse(js)["z_max_above_ground_m"], 0.9);
+  const config::Scenario open = config::LoadScenarioFile(kScenarios + "example_terrain_file.yaml");
+  const core::HeightMap t = mission::CaoTerrain(open);
+  try {
+    mission::CheckStarts(config::LoadScenarioFile(kScenarios + "example_terrain_file.yaml", {sets[1]}), t);
+    ADD_FAILURE() << "a start 1.9 m above the ground was accepted under a 0.9 m band";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("robots.start[0]"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("more than constraints.z_max_above_ground_m above the terrain"),
+              std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(dir);
 }
 
 TEST(CaoMission, EveryOptimizerAndRuleKeepsTheConstraints) {

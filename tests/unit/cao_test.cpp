@@ -271,11 +271,22 @@ namespace {
 
 // The safety invariant of the flight: a move MoveFeasible accepts (judged on the whole
 // segment) has no violation on any piece of it, as the robots fly it tick by tick.
+void EveryPieceClear(SurfaceModel model, double agl);
+
 TEST(CaoWorld, EveryPieceOfAFeasibleMoveIsClear) {
+  for (const double agl : {std::numeric_limits<double>::infinity(), 0.8})
+    for (const SurfaceModel m : {SurfaceModel::kColumns, SurfaceModel::kTriangles}) {
+      SCOPED_TRACE(std::string(m == SurfaceModel::kColumns ? "columns" : "triangles") + ", agl " + std::to_string(agl));
+      EveryPieceClear(m, agl);
+    }
+}
+
+void EveryPieceClear(SurfaceModel model, double agl) {
   TerrainSpec spec;
   spec.kind = TerrainSpec::Kind::kUnevenBoxes;
   spec.obstacles = 25;
   spec.height_m = 1.5;
+  spec.surface = model;
   const HeightMap t = GenerateTerrain(spec);
   KnownTerrain known(t.grid(), t.model());
   std::vector<int> all(t.grid().size());
@@ -283,6 +294,7 @@ TEST(CaoWorld, EveryPieceOfAFeasibleMoveIsClear) {
   known.Report(all, t.heights());
   CaoConstraints c;
   c.z_max = 2.0;
+  c.agl_max = agl;
   std::mt19937_64 rng(9);
   std::uniform_real_distribution<double> u(0.0, 10.0), z(0.1, 2.0), frac(0.0, 1.0);
   int feasible = 0;
@@ -301,7 +313,52 @@ TEST(CaoWorld, EveryPieceOfAFeasibleMoveIsClear) {
       from = to;
     }
   }
-  EXPECT_GT(feasible, 2000);
+  EXPECT_GT(feasible, 1000);
+}
+
+// The band's top above the ground, by hand: flat ground at 0 with a trench 2 m deep in the
+// sixth column of cells, robots at 1.5 m with at most 2 m above the ground. Columns: the trench's
+// whole cell is 3.5 m below the robot, and at its boundary the lowest cell counts. Triangles: the
+// ground falls linearly from centre 4.5 (0) to centre 5.5 (−2), so it is −0.4 at x = 4.7 (1.9 m
+// below the robot: allowed) and −0.6 at x = 4.8 (2.1 m: refused).
+TEST(CaoWorld, TheBandAboveTheGroundHoldsAtEveryBreakpoint) {
+  const Grid2D g({0, 10}, {0, 3}, 1.0, 1.0);
+  std::vector<double> z(30, 0.0);
+  for (int iy = 0; iy < 3; ++iy) z[g.Index(5, iy)] = -2.0;
+  CaoConstraints c;
+  c.x = {0, 10};
+  c.y = {0, 3};
+  c.z_max = 10.0;
+  c.d = 0.1;
+  c.agl_max = 2.0;
+  std::vector<int> all(30);
+  for (int k = 0; k < 30; ++k) all[k] = k;
+  const Vec3 a(2.5, 1.5, 1.5);
+  for (const SurfaceModel m : {SurfaceModel::kColumns, SurfaceModel::kTriangles}) {
+    const HeightMap t(g, z, m);
+    KnownTerrain known(g, m);
+    known.Report(all, z);
+    EXPECT_FALSE(MoveFeasible(known, c, a, Vec3(8.5, 1.5, 1.5)));  // over the trench
+    EXPECT_FALSE(MoveFeasible(known, c, a, Vec3(5.5, 1.5, 1.5)));  // ends over it
+    // Down into it, 1.5 m above its floor: on triangles the slope leaves 1/6 m at x = 4.5; on
+    // columns the path meets the trench's wall at x = 5 (at z = −1/6, below the rim's 0 + d).
+    EXPECT_EQ(MoveFeasible(known, c, a, Vec3(5.5, 1.5, -0.5)), m == SurfaceModel::kTriangles);
+    EXPECT_EQ(CountViolations(t, c, {a}, {Vec3(8.5, 1.5, 1.5)}), 1);
+    EXPECT_EQ(CountViolations(t, c, {a}, {Vec3(4.4, 1.5, 1.5)}), 0);
+  }
+  const HeightMap tri(g, z, SurfaceModel::kTriangles);
+  KnownTerrain known(g, SurfaceModel::kTriangles);
+  known.Report(all, z);
+  EXPECT_TRUE(MoveFeasible(known, c, a, Vec3(4.7, 1.5, 1.5)));
+  EXPECT_FALSE(MoveFeasible(known, c, a, Vec3(4.8, 1.5, 1.5)));
+  KnownTerrain cols(g, SurfaceModel::kColumns);
+  cols.Report(all, z);
+  EXPECT_TRUE(MoveFeasible(cols, c, a, Vec3(4.9, 1.5, 1.5)));   // still over the flat cell
+  EXPECT_FALSE(MoveFeasible(cols, c, a, Vec3(5.0, 1.5, 1.5)));  // on the boundary: the trench counts
+  // The flight stack's filter refuses the step the count would call a violation.
+  Configuration to = {Vec3(8.5, 1.5, 1.5)};
+  EXPECT_EQ(RefuseUnsafe(tri, c, {a}, &to), 1);
+  EXPECT_EQ(to[0], a);
 }
 
 // ħ_max follows the terrain's size: the same terrain, robots and constraints at twice the scale
@@ -337,6 +394,7 @@ TEST(CaoWorld, TheDefaultKScalesWithTheTerrain) {
 // The ceiling's shortcuts (hover above, tall column tops, nearest viewpoints first) change no
 // cell's answer: brute force over every viewpoint, for both surface models.
 TEST(Visibility, TheCeilingIsWhatEveryViewpointTogetherSees) {
+  for (const double agl : {std::numeric_limits<double>::infinity(), 0.5})
   for (const SurfaceModel m : {SurfaceModel::kColumns, SurfaceModel::kTriangles}) {
     TerrainSpec spec;
     spec.kind = TerrainSpec::Kind::kUnevenBoxes;
@@ -353,13 +411,17 @@ TEST(Visibility, TheCeilingIsWhatEveryViewpointTogetherSees) {
     int seen = 0;
     for (int iy = 0; iy < g.ny(); ++iy)
       for (int ix = 0; ix < g.nx(); ++ix) {
-        bool any = t.At(ix, iy) + d <= z_max;  // a robot may hover right above it
+        // The band's top at a place whose ground is h.
+        auto top = [&](double h) { return std::min(z_max, h + agl); };
+        bool any = t.At(ix, iy) + d <= top(t.At(ix, iy));  // a robot may hover right above it
         for (int vy = stride / 2; !any && vy < g.ny(); vy += stride)
-          for (int vx = stride / 2; !any && vx < g.nx(); vx += stride)
-            any = t.At(vx, vy) + d <= z_max && Visible(t, Vec3(g.CentreX(vx), g.CentreY(vy), z_max), ix, iy, kUnlimitedRange);
+          for (int vx = stride / 2; !any && vx < g.nx(); vx += stride) {
+            const double h = t.At(vx, vy);
+            any = h + d <= top(h) && Visible(t, Vec3(g.CentreX(vx), g.CentreY(vy), top(h)), ix, iy, kUnlimitedRange);
+          }
         seen += any;
       }
-    EXPECT_NEAR(VisibilityCeiling(t, z_max, d, kUnlimitedRange, stride), static_cast<double>(seen) / g.size(), 1e-12);
+    EXPECT_NEAR(VisibilityCeiling(t, z_max, d, kUnlimitedRange, stride, agl), static_cast<double>(seen) / g.size(), 1e-12);
     EXPECT_LT(seen, g.size());  // some tops stand above the ceiling
   }
 }
