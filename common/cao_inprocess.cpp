@@ -174,6 +174,7 @@ std::optional<core::Configuration> CaoCoordinator::Iterate(const core::Configura
   status_ = core::ToString(step.status);
   candidates_ = step.feasible_candidates;
   stuck_ += step.status == core::StepStatus::kNoFeasibleCandidate;
+  kept_ += step.status == core::StepStatus::kKept;
   ms_ += Ms(Clock::now() - t0);
   if (frozen_.empty()) return step.next;
   // The optimiser plans for every robot; a frozen one stays, and the others' moves must be
@@ -208,6 +209,7 @@ void CaoCoordinator::Finish(const nlohmann::json& extra) {
                   {"final_J", last_j_},
                   {"constraint_violations", violations_},
                   {"no_feasible_candidate_steps", stuck_},
+                  {"kept_steps", kept_},
                   {"coordinator_ms_per_iteration", ms_ / std::max<std::int64_t>(1, k_)},
                   {"terrain", {{"x", {grid_.x().lo, grid_.x().hi}}, {"y", {grid_.y().lo, grid_.y().hi}},
                                {"nx", grid_.nx()}, {"ny", grid_.ny()}}},

@@ -99,7 +99,7 @@ class CaoCoordinator {
   std::vector<std::uint8_t> mask_;
   std::vector<int> visible_;
   core::Configuration last_x_;
-  std::int64_t k_ = 0, stuck_ = 0, violations_ = 0;
+  std::int64_t k_ = 0, stuck_ = 0, kept_ = 0, violations_ = 0;
   std::string status_ = "start";
   int candidates_ = 0;
   double initial_coverage_ = 0, final_coverage_ = 0, last_j_ = 0, ms_ = 0;

@@ -52,7 +52,7 @@ std::vector<ColumnDoc> CaoMetricsColumns(int robots) {
       {"coverage_of_ceiling_percent", "%", "coverage over the most any team within the constraints could see"},
       {"visible_area", "m²", "∫_V dq, the horizontal area of the visible cells"},
       {"distance_term", "m⁴", "∫_V min_i ‖x_i − q‖² dq"},
-      {"status", "-", "what the optimiser did: moved, no_feasible_candidate, …"},
+      {"status", "-", "what the optimiser did: moved, exploring, no_feasible_candidate, kept (SPSA stays on a perturbation that lowered J)"},
       {"feasible_candidates", "1", "candidate configurations that met the constraints"},
       {"violations", "1", "constraint violations of the flight to this configuration"},
   };

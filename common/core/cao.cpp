@@ -115,13 +115,20 @@ class Spsa : public CostOptimizer {
     const int tries = p_.N > 0 ? p_.N : 6 * static_cast<int>(X.size());
     StepResult out;
     out.next = X;
+    // The same place to within rounding (base + (X − base) is X but for the last bits).
+    auto near = [](const Configuration& u, const Configuration& v) {
+      for (std::size_t i = 0; i < u.size(); ++i)
+        for (int d = 0; d < 3; ++d)
+          if (std::abs(u[i][d] - v[i][d]) > 1e-9 * std::max(1.0, std::abs(v[i][d]))) return false;
+      return true;
+    };
     auto take = [&](Configuration c) {
       auto ok = ApplyRule(X, std::move(c), feasible, p_.rule);
-      if (!ok || *ok == X) return false;
+      if (!ok || near(*ok, X)) return false;
       out.next = std::move(*ok);
       return true;
     };
-    bool moved = false;
+    bool moved = false, kept = false;
     if (k_ % 2 == 0) {  // perturb the base: a refused perturbation is drawn again
       base_x_ = X;
       base_j_ = last_j_;
@@ -142,16 +149,17 @@ class Spsa : public CostOptimizer {
           gmax = std::max(gmax, std::abs(g[i][d]));
         }
       // A refused step is halved (backtracking), at most 6 times.
-      for (int h = 0; h < 6 && gmax > 0.0 && !moved; ++h) {
+      for (int h = 0; h < 6 && gmax > 0.0 && !moved && !kept; ++h) {
         Configuration step = base_x_;
         const double f = std::ldexp(a / gmax, -h);
         for (std::size_t i = 0; i < X.size(); ++i) step[i] -= f * g[i];
-        moved = take(std::move(step));
+        kept = near(step, X);  // the step is the perturbation itself (see kKept)
+        if (!kept) moved = take(std::move(step));
       }
     }
     // (An odd step after a perturbation that could not move has no gradient: it stays.)
-    out.feasible_candidates = moved ? 1 : 0;
-    out.status = moved ? StepStatus::kMoved : StepStatus::kNoFeasibleCandidate;
+    out.feasible_candidates = moved || kept ? 1 : 0;
+    out.status = moved ? StepStatus::kMoved : kept ? StepStatus::kKept : StepStatus::kNoFeasibleCandidate;
     ++k_;
     return out;
   }
@@ -234,6 +242,7 @@ const char* ToString(StepStatus s) {
     case StepStatus::kMoved: return "moved";
     case StepStatus::kExploring: return "exploring";
     case StepStatus::kNoFeasibleCandidate: return "no_feasible_candidate";
+    case StepStatus::kKept: return "kept";
   }
   return "?";
 }

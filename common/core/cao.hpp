@@ -72,7 +72,11 @@ struct OptimizerParams {
   std::uint64_t seed = 1;      ///< regressor choice
 };
 
-enum class StepStatus : std::uint8_t { kMoved = 0, kExploring = 1, kNoFeasibleCandidate = 2 };
+/// What a step did. kKept: SPSA's gradient step is the configuration the team is already at —
+/// the perturbation lowered J, and SPSA's step, ±α_k in every coordinate as the perturbation
+/// was (a one-sided estimate with a ±1 perturbation has equal magnitudes in every component,
+/// and the step is normalised to α_k), lands back on it — so the team stays there, rightly.
+enum class StepStatus : std::uint8_t { kMoved = 0, kExploring = 1, kNoFeasibleCandidate = 2, kKept = 3 };
 const char* ToString(StepStatus s);
 
 struct StepResult {

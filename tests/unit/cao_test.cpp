@@ -442,21 +442,63 @@ TEST(Cao, SpsaRedrawsARefusedPerturbationAndSaysWhenItStays) {
   f.move = [](int robot, const Vec3& from, const Vec3& to) { return robot != 0 || to.x() <= from.x() + 1e-12; };
   std::mt19937_64 rng(4);
   Configuration x = {Vec3(8, 5, 2), Vec3(3, 5, 2)};
-  int perturbations_stuck = 0, stays = 0;
+  int perturbations_stuck = 0, stays = 0, kept = 0, refused = 0;
   for (int k = 0; k < 200; ++k) {
     opt->Observe(x, (x[0] - Vec3(2, 2, 2)).squaredNorm() + (x[1] - Vec3(7, 7, 2)).squaredNorm());
     const StepResult r = opt->Next(x, f, rng);
     const bool stayed = r.next == x;
-    EXPECT_EQ(stayed, r.status == StepStatus::kNoFeasibleCandidate) << "step " << k;
+    EXPECT_EQ(stayed, r.status == StepStatus::kNoFeasibleCandidate || r.status == StepStatus::kKept) << "step " << k;
     EXPECT_LE(r.next[0].x(), x[0].x() + 1e-12) << "step " << k;  // never a refused move
     if (k % 2 == 0) perturbations_stuck += stayed;
     stays += stayed;
+    kept += r.status == StepStatus::kKept;
+    refused += r.status == StepStatus::kNoFeasibleCandidate;
     x = r.next;
   }
   EXPECT_EQ(perturbations_stuck, 0);  // each try is refused with probability 1/2; 12 tries
-  EXPECT_LT(stays, 100);
+  // Every gradient step here either keeps a perturbation that lowered J or stays because its
+  // mirror (robot 0 east) is refused at every halving.
+  EXPECT_EQ(kept + refused, stays);
+  EXPECT_GT(kept, 20);
+  EXPECT_LT(refused, 100);
   // And it went where J is lower: robot 0 west towards (2, 2).
   EXPECT_LT(x[0].x(), 8.0);
+}
+
+// SPSA's step, by hand: with a ±1 perturbation the one-sided gradient estimate has the same
+// magnitude in every component, and the step is normalised to α_k, so from the base b and the
+// perturbed X = b + δ the step is b − δ when the perturbation raised J (the mirror point), and
+// b + δ = X itself when it lowered J: then SPSA says kept and the team stays, to the bit.
+TEST(Cao, SpsaKeepsAPerturbationThatLoweredJAndMirrorsOneThatRaisedIt) {
+  OptimizerParams p;
+  p.kind = OptimizerKind::kSpsa;
+  p.area_x = {0, 10};
+  p.area_y = {0, 10};
+  p.z_max = 5;
+  Feasibility f;
+  f.d_r = 0.1;
+  f.move = [](int, const Vec3&, const Vec3&) { return true; };
+  for (const bool lower : {true, false}) {
+    auto opt = MakeOptimizer(p, 2);
+    std::mt19937_64 rng(11);
+    const Configuration base = {Vec3(3, 4, 2), Vec3(6, 5, 1)};
+    opt->Observe(base, 10.0);
+    const StepResult perturb = opt->Next(base, f, rng);
+    ASSERT_EQ(perturb.status, StepStatus::kMoved);
+    const Configuration X = perturb.next;
+    for (std::size_t i = 0; i < 2; ++i)
+      for (int d = 0; d < 3; ++d) EXPECT_NEAR(std::abs(X[i][d] - base[i][d]), p.alpha, 1e-12);  // ±α_0
+    opt->Observe(X, lower ? 9.0 : 11.0);
+    const StepResult step = opt->Next(X, f, rng);
+    if (lower) {
+      EXPECT_EQ(step.status, StepStatus::kKept);
+      EXPECT_EQ(step.next, X);
+    } else {
+      EXPECT_EQ(step.status, StepStatus::kMoved);
+      for (std::size_t i = 0; i < 2; ++i)
+        for (int d = 0; d < 3; ++d) EXPECT_NEAR(step.next[i][d], 2 * base[i][d] - X[i][d], 1e-12);
+    }
+  }
 }
 
 }  // namespace
