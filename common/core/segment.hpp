@@ -65,7 +65,9 @@ inline double Snap(double u) {
 
 // The cells of the closed squares holding (u, v), in cell-edge coordinates.
 inline void ColumnCells(const Grid2D& g, double u, double v, SegmentPoint* p) {
-  const double ru = std::round(u), rv = std::round(v);
+  // The nearest integers (floor(x + 1/2) is inlined where std::round is a libm call; they
+  // differ only at half-integers, which are never within 1e-9 of an integer).
+  const double ru = std::floor(u + 0.5), rv = std::floor(v + 0.5);
   const bool on_u = std::abs(u - ru) < 1e-9, on_v = std::abs(v - rv) < 1e-9;
   const int u_lo = on_u ? static_cast<int>(ru) - 1 : static_cast<int>(std::floor(u));
   const int v_lo = on_v ? static_cast<int>(rv) - 1 : static_cast<int>(std::floor(v));

@@ -119,6 +119,7 @@ struct StripTables {
   int diag_sign;          ///< the sign of u − v in (major − minor)
   double br, wr;          ///< the robot's minor coordinate and its diagonal coordinate d·(major − minor)
   const double* inv_minor;  ///< 1/(k − br) for minor line k
+  const double* inv_half;   ///< 1/(k + 1/2 − br) for the cell boundary after minor line k (columns)
   const double* inv_diag;   ///< 1/(c − wr) for diagonal c, at c + diag_offset
   int diag_offset;
 };
@@ -174,6 +175,53 @@ double TriangleStripHorizon(const StripTables& st, int a, int sign, int b, doubl
   return h;
 }
 
+// The same strip on columns: every breakpoint is on a cell boundary, where the ground is the
+// highest of the cells whose closed squares hold the point (segment.hpp's ColumnCells, with its
+// 1e-9 tolerance for "on a boundary"): P, in the middle of the cells of line a − sign; the
+// boundary between lines a − sign and a, at t = 1/2; and each boundary k + 1/2 of minor cells
+// strictly between pb and b, in cell a − sign before t = 1/2 and in cell a after it (both at a
+// corner). P is at φ = (m − 1)/m of the segment, the major boundary at (m − 1/2)/m.
+double ColumnStripHorizon(const StripTables& st, int a, int sign, int b, double pb, double m, double inv_sq,
+                          double zr, double inv_sp, double inv_smid) {
+  const int ap = a - sign;
+  auto Z = [&](int ma, int mb) { return st.z[ma * st.sa + mb * st.sb]; };
+  // The highest cell of major cell `ma` (and `ma2`) over the minor cells holding minor coordinate w.
+  auto high = [&](int ma, int ma2, double w) {
+    const double e = w + 0.5, re = std::floor(e + 0.5);  // (floor is inlined; round is a libm call)
+    int lo, hi;
+    if (std::abs(e - re) < 1e-9) {
+      lo = static_cast<int>(re) - 1;
+      hi = static_cast<int>(re);
+    } else {
+      lo = hi = static_cast<int>(std::floor(e));
+    }
+    lo = std::max(lo, 0);
+    hi = std::min(hi, st.n_minor - 1);
+    double g = -std::numeric_limits<double>::infinity();
+    for (int k = lo; k <= hi; ++k) g = std::max({g, Z(ma, k), Z(ma2, k)});
+    return g;
+  };
+  double h = (high(ap, ap, pb) - zr) * inv_sp;
+  h = std::max(h, (high(ap, a, pb + 0.5 * (b - pb)) - zr) * inv_smid);
+  const double dbr = b - st.br;
+  if (b != pb && dbr != 0.0) {
+    const double phi_k = 1.0 / dbr, s_k = inv_sq * dbr;
+    // Boundaries k + 1/2 strictly between pb and b.
+    const int k0 = b > pb ? static_cast<int>(std::floor(pb + 0.5)) : b;
+    const int k1 = b > pb ? b - 1 : static_cast<int>(std::ceil(pb - 0.5)) - 1;
+    for (int k = k0; k <= k1; ++k) {
+      const double w = k + 0.5;
+      if (!((b > pb) ? (w > pb && w < b) : (w < pb && w > b))) continue;
+      const double t = (w - st.br) * phi_k * m - (m - 1.0);
+      if (!(t > 0.0 && t < 1.0)) continue;
+      const bool corner = std::abs(t - 0.5) < 1e-9;
+      const int ma = t < 0.5 && !corner ? ap : a, ma2 = corner ? ap : ma;
+      h = std::max(h, (std::max({Z(ma, k), Z(ma, k + 1), Z(ma2, k), Z(ma2, k + 1)}) - zr) * s_k * st.inv_half[k]);
+    }
+  }
+  return h;
+}
+
 }  // namespace
 
 long SweepExactCount() { return g_sweep_exact; }
@@ -187,6 +235,7 @@ void SweepVisible(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* 
   const Ground ground{g, t.heights().data(), t.model()};
   const double* z = t.heights().data();
   const bool fast_triangles = t.model() == SurfaceModel::kTriangles && nx > 1 && ny > 1;
+  const bool fast_columns = t.model() == SurfaceModel::kColumns;
   const double cx = g.cell_x(), cy = g.cell_y(), zr = x.z();
   // Centre coordinates: centre (i, j) at (i, j).
   const double ur = (x.x() - g.x().lo) / cx - 0.5, vr = (x.y() - g.y().lo) / cy - 0.5;
@@ -207,7 +256,7 @@ void SweepVisible(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* 
   }
   thread_local std::vector<double> horizon;  // per sweep: every centre's horizon so far
   thread_local std::vector<int> line_lo, line_hi;
-  thread_local std::vector<double> inv_minor, inv_diag;
+  thread_local std::vector<double> inv_minor, inv_half, inv_diag;
   for (int axis = 0; axis < 2; ++axis) {
     // Major: the coordinate the lines are spaced along (u for axis 0, v for axis 1).
     const int n_major = axis == 0 ? nx : ny, n_minor = axis == 0 ? ny : nx;
@@ -222,11 +271,14 @@ void SweepVisible(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* 
       horizon.resize(static_cast<std::size_t>(g.size()));
       inv_minor.resize(static_cast<std::size_t>(n_minor));
       for (int k = 0; k < n_minor; ++k) inv_minor[k] = 1.0 / (k - br);
+      inv_half.resize(static_cast<std::size_t>(n_minor));
+      for (int k = 0; k < n_minor; ++k) inv_half[k] = 1.0 / (k + 0.5 - br);
       const int diag_offset = n_minor + 1;
       inv_diag.resize(static_cast<std::size_t>(n_major + n_minor + 3));
       const double wr = diag_sign * (ar - br);
       for (int c = -diag_offset; c <= n_major + 1; ++c) inv_diag[c + diag_offset] = 1.0 / (c - wr);
-      const StripTables st{z, sa, sb, n_minor, diag_sign, br, wr, inv_minor.data(), inv_diag.data(), diag_offset};
+      const StripTables st{z,  sa, sb, n_minor, diag_sign, br, wr, inv_minor.data(), inv_half.data(), inv_diag.data(),
+                           diag_offset};
       line_lo.assign(static_cast<std::size_t>(n_major), 0);
       line_hi.assign(static_cast<std::size_t>(n_major), -1);
       auto H = [&](int a, int b) { return horizon[static_cast<std::size_t>(a) * n_minor + b]; };
@@ -245,6 +297,7 @@ void SweepVisible(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* 
       for (int a = a0; a >= 0 && a < n_major; a += sign) {
         const double m = std::abs(a - ar);  // > 0
         const double ratio = (m - 1.0) / m, m_over_m1 = m / (m - 1.0);  // P at (m − 1)/m of the way
+        const double m_over_mhalf = m / (m - 0.5);                         // the boundary before line a
         // The line's own octant and a rim of 2 beyond it (what later lines interpolate from).
         const int lo = std::max(0, static_cast<int>(std::floor(br - m)) - 2);
         const int hi = std::min(n_minor - 1, static_cast<int>(std::ceil(br + m)) + 2);
@@ -267,10 +320,12 @@ void SweepVisible(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* 
             double h_lo, h_hi;
             const double hp = at_line(a - sign, pb, &h_lo, &h_hi);
             // The fast strips need the whole segment inside the hull of the centres.
-            const bool strips = fast_triangles && br >= 0.0 && br <= n_minor - 1;
+            const bool inside = br >= 0.0 && br <= n_minor - 1;
             double local;
-            if (strips) {  // the strip from the previous line to the centre
+            if (fast_triangles && inside) {  // the strip from the previous line to the centre
               local = TriangleStripHorizon(st, a, sign, b, pb, m, inv_sq, zr, inv_sq * m_over_m1);
+            } else if (fast_columns && inside) {
+              local = ColumnStripHorizon(st, a, sign, b, pb, m, inv_sq, zr, inv_sq * m_over_m1, inv_sq * m_over_mhalf);
             } else {
               const auto [pu, pv] = uv(a - sign, pb);
               local = LocalHorizon(ground, zr, pu, pv, s_q * (m - 1.0) / m, qu, qv, s_q);
