@@ -9,6 +9,7 @@
 #include "agent/mission_end.hpp"
 #include "common/core/cao_flight.hpp"
 #include "common/process.hpp"
+#include "common/repair.hpp"
 
 namespace vantage::agent {
 
@@ -54,6 +55,20 @@ int RunCaoAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
   std::map<int, bool> in_lockstep;     // the others' membership at the last tick, for the log
   core::Vec3 p = c.starts[id - 1];
   std::vector<core::Vec3> positions;
+  // Lost-sample repair (common/repair.hpp): a tick without progress says the last state and
+  // command again (the ready state before the first tick); after the final waypoint, the final
+  // state is said again until the simulator's clock says the mission is over.
+  std::optional<msg::VelocityCmd> last_cmd;
+  lockstep::RepairTimer repair(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
+                              participant.liveliness_lease());
+  auto resend = [&] {
+    if (repair.RenewDue() && state_writer.Renew() && cmd_writer.Renew()) {
+      spdlog::warn("tick {}: {} repairs without progress: renewed this agent's writers (common/repair.hpp)", k,
+                   repair.count());
+    }
+    state_writer.Write(dds::ToMsg(state));
+    if (last_cmd) cmd_writer.Write(*last_cmd);
+  };
   auto last_progress = Clock::now();
   auto next_note = Clock::now() + std::chrono::seconds(2);
   const auto stall = std::chrono::duration<double>(3 * (s.stall_timeout_s + s.startup_timeout_s));
@@ -93,9 +108,17 @@ int RunCaoAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
       state.status = arrived && wp->final ? dds::AgentStatus::kDone : dds::AgentStatus::kRunning;
       state_writer.Write(dds::ToMsg(state));
       if (state.status == dds::AgentStatus::kDone) {
-        state_writer.WaitForAcks(std::chrono::milliseconds(3000));
         spdlog::info("final waypoint reached at tick {}", k);
-        dds::LogFinalCounts(drops, 0);
+        // Said again until the mission is over (the simulator's final clock), or for at most
+        // the participant lease and a second once nothing else arrives.
+        repair.Progress(Clock::now());
+        const auto end_by = Clock::now() + participant.liveliness_lease() + std::chrono::seconds(1);
+        while (!end.Poll() && Clock::now() < end_by && !process::StopRequested()) {
+          if (repair.Due(Clock::now())) resend();
+          notifier.WaitFor(std::chrono::milliseconds(20));
+        }
+        state_writer.WaitForAcks(std::chrono::milliseconds(3000));
+        dds::LogFinalCounts(drops, repair.count());
         return process::kExitOk;
       }
       // Every drone is avoided; the flight starts when the whole lockstep headed here at k-1.
@@ -114,7 +137,8 @@ int RunCaoAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
         u = core::FlightCommand(p, wp->p, positions, c.flight);
         ++flight_ticks;
       }
-      cmd_writer.Write(dds::ToMsg(dds::CommandData{id, k, u.head<2>(), u.z()}));
+      last_cmd = dds::ToMsg(dds::CommandData{id, k, u.head<2>(), u.z()});
+      cmd_writer.Write(*last_cmd);
       heading_before = state.heading_to;
       poses.erase(poses.begin(), poses.upper_bound(k));
       ++k;
@@ -123,7 +147,15 @@ int RunCaoAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
     const auto now = Clock::now();
     if (progressed) {
       last_progress = now;
+      repair.Progress(now);
       continue;
+    }
+    if (repair.Due(now)) {  // our last state or command may be lost: say them again
+      if (repair.count() % 20 == 1) {
+        spdlog::info("tick {}: waiting for the simulator's pose: re-sent the last state and command ({} repairs so far)",
+                     k, repair.count());
+      }
+      resend();
     }
     if (const auto e = end.Poll(); e && now - last_progress > kEndGrace) {
       return EndedWithout(*e, k);

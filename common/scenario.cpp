@@ -574,10 +574,6 @@ Scenario BuildCao(Reader& r, Scenario s) {
   s.stall_timeout_s = r.Seconds("run.stall_timeout_s", 10.0);
   s.wal_sync = r.String("run.wal_sync", "process", {"process", "power"}) == "power";
   s.network = ReadNetwork(r);
-  if (s.network.loss > 0.0) {  // its processes impose no loss and repair none (docs/faults.md, issue 10)
-    r.Fail("network.loss", Fmt(s.network.loss),
-           "the cao mission repairs no lost sample yet: only 0 (the angle-aware mission takes up to 0.5)");
-  }
   s.faults = ReadFaults(r, static_cast<int>(c.starts.size()), true);
   r.RejectUnknown();
   for (const core::Vec3& p : c.starts) t.keep_clear.emplace_back(p.x(), p.y());

@@ -103,7 +103,7 @@ constexpr KeyDoc kSchema[] = {
     {"run.stall_timeout_s", "s", "wall time without progress that ends the run", ""},
     {"run.checkpoint_period_s", "s", "wall time between the coordinator's snapshots", ""},
     {"run.wal_sync", "", "process: a write-ahead record survives a killed process; power: a power cut (fdatasync)", ""},
-    {"network.loss", "", "share of samples dropped on receipt, 0..0.5 (angle_aware only: its losses are repaired)", ""},
+    {"network.loss", "", "share of samples dropped on receipt, 0..0.5 (both missions repair their losses)", ""},
     {"network.seed", "", "seed of the loss and jitter draws", ""},
     {"network.topics", "", "topics the impairment applies to (names without vantage/; empty: all)", ""},
     {"network.latency_ms", "ms", "every sample held this long on receipt", ""},

@@ -14,6 +14,7 @@
 #include "common/dds/liveness.hpp"
 #include "common/dds/mission_link.hpp"
 #include "common/process.hpp"
+#include "common/repair.hpp"
 #include "common/wal.hpp"
 #include "vantagePubSubTypes.h"
 
@@ -62,7 +63,7 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
   limits.grid_nx = grid.nx();
   limits.grid_ny = grid.ny();
   dds::DropCounter drops("coordinator");
-  dds::ApplyNetwork(s.network, "coordinator");  // network.latency_ms, jitter_ms (loss: refused for cao)
+  dds::ApplyNetwork(s.network, "coordinator");  // network.loss, latency_ms, jitter_ms
   // The write-ahead log: the mission, then before each iteration what it uses (every robot's
   // position and sensor report), and each freeze and fault. Iterate is deterministic in these,
   // so --resume replays them (publishing nothing) and goes on with the next waypoints.
@@ -87,8 +88,17 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
   spdlog::info("domain {}: cao mission '{}' published: {} drones, {} iterations, {}", domain, s.name, n,
                c.iterations, core::ToString(c.optimizer.kind));
 
+  // The last waypoints sent: said again (common/repair.hpp) while a live agent's state shows it
+  // has not headed for them yet (a waypoint lost on its way); agents take a repeat as a no-op.
+  std::vector<msg::Waypoint> sent_wp;
+  std::int64_t sent_iteration = -1;
   auto waypoints = [&](std::int64_t iteration, const core::Configuration& X, bool final) {
-    for (int i = 0; i < n; ++i) wp_writer.Write(dds::ToMsg(dds::WaypointData{i + 1, iteration, X[i], final}));
+    sent_wp.clear();
+    for (int i = 0; i < n; ++i) {
+      sent_wp.push_back(dds::ToMsg(dds::WaypointData{i + 1, iteration, X[i], final}));
+      wp_writer.Write(sent_wp.back());
+    }
+    sent_iteration = iteration;
   };
   if (!resume) waypoints(0, c.starts, false);
   dds::MetricsData metrics;
@@ -167,15 +177,49 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
                   {"replay_s", replay_s}, {"action", "optimiser and run record rebuilt from the write-ahead log"}});
     waypoints(next, *step, next > c.iterations);
   }
+  lockstep::RepairTimer repair(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
+                              participant.liveliness_lease());
+  std::map<int, std::int64_t> headed;  // drone → the newest waypoint iteration its state headed for
+  std::set<int> finished;              // drones whose state said done
+  auto drain_states = [&] {
+    dds::DrainAgentStates(state_reader, limits, drops, alive,
+                          [&](const dds::AgentStateData& st, const auto& publication) {
+                            alive.Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone);
+                            auto [h, fresh] = headed.try_emplace(st.drone_id, st.heading_to);
+                            if (!fresh) h->second = std::max(h->second, st.heading_to);
+                            if (st.status == dds::AgentStatus::kDone) finished.insert(st.drone_id);
+                          });
+  };
+  // Whether a live agent (not done) has not headed for the waypoints of `sent_iteration` yet.
+  auto lagging = [&] {
+    for (int i = 1; i <= n; ++i) {
+      if (finished.count(i) || !alive.live(i)) continue;
+      const auto h = headed.find(i);
+      if (h == headed.end() || h->second < sent_iteration) return true;
+    }
+    return false;
+  };
+  auto repair_waypoints = [&] {
+    if (!lagging()) {
+      repair.Progress(Clock::now());
+      return;
+    }
+    if (!repair.Due(Clock::now())) return;
+    if (repair.RenewDue() && wp_writer.Renew()) {
+      spdlog::warn("iteration {}: {} repairs without progress: renewed the waypoint writer", next, repair.count());
+    }
+    if (repair.count() % 20 == 1) {
+      spdlog::info("iteration {}: an agent has not headed for waypoint {} yet: re-sent the waypoints ({} repairs so far)",
+                   next, sent_iteration, repair.count());
+    }
+    for (const msg::Waypoint& w : sent_wp) wp_writer.Write(w);
+  };
   std::optional<Clock::time_point> first;
   auto last_progress = Clock::now();
   const auto stall = std::chrono::duration<double>(3 * (s.stall_timeout_s + s.startup_timeout_s));
   while (true) {
     if (process::StopRequested()) return process::kExitStopped;
-    dds::DrainAgentStates(state_reader, limits, drops, alive,
-                        [&](const dds::AgentStateData& st, const auto& publication) {
-                          alive.Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone);
-                        });
+    drain_states();
     for (int d : alive.Apply(state_reader.DrainLiveliness())) {
       if (reported.count(d)) continue;
       spdlog::warn("agent {} lost (liveliness lapsed) at iteration {}: its robot hovers where it is", d, next);
@@ -249,12 +293,26 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
                    {"dropped_samples", drops.total()},
                    {"faults", faults}});
       process::MarkResultsSafe();  // the run record is complete on disk
+      // The final waypoints may be lost like any other: said again until every live agent has
+      // headed for them (or is done), bounded by the stall time-out.
+      {
+        const auto end_by = Clock::now() + std::chrono::duration_cast<Clock::duration>(stall);
+        repair.Progress(Clock::now());
+        while (Clock::now() < end_by && !process::StopRequested()) {
+          drain_states();
+          alive.Apply(state_reader.DrainLiveliness());
+          if (!lagging()) break;
+          repair_waypoints();
+          notifier.WaitFor(std::chrono::milliseconds(20));
+        }
+      }
       wp_writer.WaitForAcks(std::chrono::milliseconds(3000));
       spdlog::info("cao mission complete: coverage {:.2f} % -> {:.2f} % (ceiling {:.2f} %), {} violations",
                    core.initial_coverage(), core.final_coverage(), 100.0 * ceiling, violations);
-      dds::LogFinalCounts(drops, 0);
+      dds::LogFinalCounts(drops, repair.count());
       return process::kExitOk;
     }
+    repair_waypoints();
     if (Clock::now() - last_progress > stall) {
       spdlog::error("no observation for iteration {} for a long time: stopping", next);
       return process::kExitTimeout;

@@ -11,6 +11,7 @@
 #include "common/core/visibility.hpp"
 #include "common/dds/liveness.hpp"
 #include "common/process.hpp"
+#include "common/repair.hpp"
 #include "common/wal.hpp"
 
 namespace vantage::simulator {
@@ -127,6 +128,22 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
   if (!resumed) checkpoint();
   publish(k);
   clock(k, dds::RunState::kRunning);
+  // Lost-sample repair (common/repair.hpp), as in the angle-aware simulator: a tick without
+  // progress says its poses again. And the observations of an iteration are said again while a
+  // drone of the lockstep has not yet headed for the waypoint they lead to (the coordinator may
+  // have lost one; it takes a repeat of an iteration it has as a no-op).
+  lockstep::RepairTimer repair(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
+                              participant.liveliness_lease());
+  lockstep::RepairTimer obs_repair(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
+                                  participant.liveliness_lease());
+  std::vector<msg::Observation> sent_obs;  // the last iteration's, as sent
+  std::int64_t obs_pending = -1;           // its iteration while a drone has not headed past it
+  std::map<int, std::int64_t> headed;      // drone → the newest waypoint iteration it headed for
+  auto renew_if_stuck = [&](const lockstep::RepairTimer& r) {  // a forged GAP may have silenced a writer
+    if (r.RenewDue() && pose_writer.Renew() && clock_writer.Renew() && obs_writer.Renew()) {
+      spdlog::warn("tick {}: {} repairs without progress: renewed the simulator's writers", k, r.count());
+    }
+  };
   auto last_progress = Clock::now();
   // Hovering while the coordinator thinks is normal; the stall deadline covers it generously.
   const auto stall = std::chrono::duration<double>(s.stall_timeout_s + s.startup_timeout_s);
@@ -148,6 +165,8 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
                           saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone);
                           if (st.status == dds::AgentStatus::kDone) done.insert(st.drone_id);
                           if (st.tick >= k) states[st.tick][st.drone_id] = st;
+                          auto [h, fresh] = headed.try_emplace(st.drone_id, st.heading_to);
+                          if (!fresh) h->second = std::max(h->second, st.heading_to);
                         });
     std::vector<int> gone = alive.Apply(state_reader.DrainLiveliness());
     if (in_grace && Clock::now() > grace_end) {
@@ -211,6 +230,7 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
     const bool all_states = have_states == flying;
     if (all_states) {
       if (arrived && done.empty() && flying > 0) {  // every drone stands on waypoint next_obs: the sensors report
+        sent_obs.clear();
         for (int i = 0; i < n; ++i) {
           core::VisibleCells(truth, p[i], c.range_m, &cells, visibility);
           dds::ObservationData o;
@@ -223,8 +243,11 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
           for (std::size_t j = 0; j < cells.size(); ++j) o.heights[j] = truth.AtIndex(cells[j]);
           o.violations = violations;
           o.member = waited_for(i + 1);
-          obs_writer.Write(dds::ToMsg(o));
+          sent_obs.push_back(dds::ToMsg(o));
+          obs_writer.Write(sent_obs.back());
         }
+        obs_pending = next_obs;
+        obs_repair.Progress(Clock::now());
         ++next_obs;
         last_progress = Clock::now();
       }
@@ -261,7 +284,35 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
       publish(k);
       if (k % 50 == 0) clock(k, dds::RunState::kRunning);
       last_progress = Clock::now();
+      repair.Progress(last_progress);
       continue;
+    }
+    if (repair.Due(Clock::now())) {  // a pose, state or command of this tick may be lost: say it again
+      renew_if_stuck(repair);
+      if (repair.count() % 20 == 1) {
+        spdlog::info("tick {}: no complete set of states and commands yet: re-sent the poses ({} repairs so far)", k,
+                     repair.count());
+      }
+      publish(k);
+      clock(k, dds::RunState::kRunning);
+    }
+    if (obs_pending >= 0) {
+      bool all_headed = true;
+      for (int i = 1; i <= n && all_headed; ++i) {
+        const auto h = headed.find(i);
+        all_headed = !waited_for(i) || (h != headed.end() && h->second > obs_pending);
+      }
+      if (all_headed) {
+        obs_pending = -1;
+      } else if (obs_repair.Due(Clock::now())) {
+        renew_if_stuck(obs_repair);
+        if (obs_repair.count() % 20 == 1) {
+          spdlog::info("iteration {}: a drone has not headed for the next waypoint yet: re-sent the observations ({} "
+                       "repairs so far)",
+                       obs_pending, obs_repair.count());
+        }
+        for (const msg::Observation& o : sent_obs) obs_writer.Write(o);
+      }
     }
     if (Clock::now() - last_progress > stall) {
       std::string missing;
@@ -282,7 +333,7 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
   obs_writer.WaitForAcks(std::chrono::milliseconds(3000));
   pose_writer.WaitForAcks(std::chrono::milliseconds(3000));
   spdlog::info("cao mission complete at tick {}: {} observations, {} constraint violations", k, next_obs, violations);
-  dds::LogFinalCounts(drops, 0);
+  dds::LogFinalCounts(drops, repair.count() + obs_repair.count());
   return process::kExitOk;
 }
 

@@ -298,9 +298,11 @@ void SweepVisible(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* 
         const double m = std::abs(a - ar);  // > 0
         const double ratio = (m - 1.0) / m, m_over_m1 = m / (m - 1.0);  // P at (m − 1)/m of the way
         const double m_over_mhalf = m / (m - 0.5);                         // the boundary before line a
-        // The line's own octant and a rim of 2 beyond it (what later lines interpolate from).
-        const int lo = std::max(0, static_cast<int>(std::floor(br - m)) - 2);
-        const int hi = std::min(n_minor - 1, static_cast<int>(std::ceil(br + m)) + 2);
+        // The line's own octant and a rim of one beyond it: the next line's octant interpolates
+        // between the two centres around minor br + (b − br)(m − 1)/m, within m of br, so
+        // between centres at most m + 1 from it (and the doubt walks' lines lie nearer still).
+        const int lo = std::max(0, static_cast<int>(std::floor(br - m)) - 1);
+        const int hi = std::min(n_minor - 1, static_cast<int>(std::ceil(br + m)) + 1);
         line_lo[a] = lo;
         line_hi[a] = hi;
         for (int b = lo; b <= hi; ++b) {

@@ -78,9 +78,8 @@ def draw(seed):
             target = rng.choice(["coordinator", "simulator", "agent 1", f"agent {agents}"])
             sched["pauses"].append({"target": target, "after_s": round(rng.uniform(0.2, 1.0), 2),
                                     "for_s": round(rng.uniform(0.1, 1.2), 2)})
-        elif kind == "loss":  # drawn in both missions (the seed streams stay); the cao mission refuses loss
-            loss = rng.choice([0.02, 0.05])
-            sched["loss"] = loss if mission == "angle_aware" else 0.0
+        elif kind == "loss":  # both missions repair their lost samples
+            sched["loss"] = rng.choice([0.02, 0.05])
         else:
             sched["twin"] = mission == "angle_aware"
     # Drawn from a stream of its own, so the other draws of a seed stay what they were.

@@ -18,7 +18,7 @@ add_executable(cao_bench cao_bench.cpp)
 target_link_libraries(cao_bench PRIVATE vantage::core benchmark::benchmark GDAL::GDAL)
 target_compile_options(cao_bench PRIVATE ${VANTAGE_WARNINGS})
 set_target_properties(cao_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
-add_test(NAME cao_bench_smoke COMMAND cao_bench --benchmark_min_time=0.01 --benchmark_filter=/4$)
+add_test(NAME cao_bench_smoke COMMAND cao_bench --benchmark_min_time=0.01 "--benchmark_filter=/4$|BM_Visibility/4/|GdalViewshed/100/")
 set_tests_properties(cao_bench_smoke PROPERTIES LABELS bench TIMEOUT 120)
 
 # One forged GAP's cost to its receiver (docs/faults.md, Still open): not in the smoke runs (it sleeps on

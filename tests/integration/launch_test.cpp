@@ -649,7 +649,8 @@ TEST(Launch, AnAgentThatCrashesFailsTheMissionAndIsNamed) {
 // state, command or patch is repaired by its writer saying it again (common/repair.hpp), so the
 // run completes and is the in-process run to the byte — no fault detected, nothing hovering.
 // The same with every sample held 3–9 ms on receipt (network.latency_ms, jitter_ms: reordered)
-// on top of 2 % loss, and the cao mission with latency and jitter.
+// on top of 2 % loss, and the cao mission with latency and jitter, and with one sample in ten lost
+// (its poses, states, commands, observations and waypoints repaired the same way).
 TEST(Launch, LostSamplesAreRepairedAndTheRunIsByteIdentical) {
   const std::string completion = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/angle_aware_completion.yaml";
   const std::string cao = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv1_1.yaml";
@@ -665,6 +666,7 @@ TEST(Launch, LostSamplesAreRepairedAndTheRunIsByteIdentical) {
       {kPaper, {"network.latency_ms=3", "network.jitter_ms=6", "network.loss=0.02"}, {"time.duration_s=5"},
        "metrics.csv", true},
       {cao, {"network.latency_ms=1", "network.jitter_ms=2"}, {"run.iterations=8"}, "cao_metrics.csv", false},
+      {cao, {"network.loss=0.1", "network.seed=7"}, {"run.iterations=8"}, "cao_metrics.csv", true},
   };
   for (const Case& c : cases) {
     const std::string mp = TempDir("lossy_mp"), ip = TempDir("lossy_ip");

@@ -95,7 +95,7 @@ TEST(CaoScenario, RefusesBadInput) {
       {"mission: cao\nterrain: {kind: file}", "terrain.kind: file needs terrain.file"},
       {"mission: cao\ncoverage: {sigma_m: 0.1}", "coverage: {sigma_m: 0.1}: unknown key"},
       {"mission: cao\ncost: {K: -1}", "cost.K: -1: must be > 0 (or 0: derived from the terrain)"},
-      {"mission: cao\nnetwork: {loss: 0.05}", "network.loss: 0.05: the cao mission repairs no lost sample yet"},
+      {"mission: cao\nnetwork: {loss: 0.6}", "network.loss: 0.6: must be"},
   };
   for (const auto& [text, expect] : cases) {
     try {
