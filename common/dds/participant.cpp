@@ -347,6 +347,11 @@ Participant::Participant(int domain_id, const std::string& name, const Transport
     props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", uri(files[0]));
     props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", uri(files[2]));
     props.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", uri(files[3]));
+    // The CA's revocation list, when the PKI has one (deploy/pki/make_pki.sh --revoke): a
+    // revoked peer fails the handshake, and so does this participant if its own is revoked.
+    if (const stdfs::path crl = dir / "crl.pem"; stdfs::exists(crl)) {
+      props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_crl", uri(crl.string()));
+    }
     props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
     props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", uri(files[0]));
     props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", uri(files[1]));
@@ -361,7 +366,8 @@ Participant::Participant(int domain_id, const std::string& name, const Transport
                              (transport.pki_dir.empty()
                                   ? std::string()
                                   : " (security: a certificate, key, governance or permissions file of identity '" +
-                                        transport.identity + "' is invalid or not signed by the mission CA)"));
+                                        transport.identity +
+                                        "' is invalid, not signed by the mission CA, or revoked by its crl.pem)"));
   }
   publisher(); // the default partition's, made now so a failure shows at start
   subscriber();

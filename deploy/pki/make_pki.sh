@@ -3,6 +3,7 @@
 # process, a signed governance file and signed permissions per role.
 #
 #   deploy/pki/make_pki.sh OUT_DIR [AGENTS] [--protect data|full] [--ca-name NAME] [--domain D] [--new-ca]
+#                          [--revoke NAME]...
 #
 # OUT_DIR/ca.pem, ca.key          the mission CA (identity CA and permissions CA: ECDSA P-256)
 # OUT_DIR/governance.p7s          domain D (--domain; default 0..230, the widest range Cyclone DDS
@@ -26,13 +27,17 @@
 #                                 governance.p7s, its own certificate and key, its permissions
 #                                 (vantage-launch --secure OUT_DIR hands each process its bundle;
 #                                 on other machines copy only bundles/NAME there)
+# OUT_DIR/crl.pem                 the CA's certificate revocation list (in every bundle too):
+#                                 every process checks each peer's certificate, and its own,
+#                                 against it (Fast DDS's PKI-DH identity_crl)
 # Permissions are valid exactly as long as their identity's certificate (10 years).
 # Keep ca.key off the drones: only this script needs it. Run it again to add agents (it
-# keeps an existing CA unless --new-ca is given). Revocation: re-issue with --new-ca (a new CA
-# and new identities for everyone) and hand out the new bundles; an identity of the old CA then
-# authenticates nowhere (this PKI keeps no CRL).
+# keeps an existing CA unless --new-ca is given). Revocation: --revoke NAME (repeatable) puts
+# NAME's certificate on the CRL and issues NAME a new identity; hand out the new bundles (every
+# one: each carries the CRL). A copy of the old bundle then authenticates with no process that
+# has the new CRL. --new-ca re-issues everything under a new CA (and starts a new CRL).
 set -euo pipefail
-usage() { echo "usage: $0 OUT_DIR [AGENTS] [--protect data|full] [--ca-name NAME] [--domain D] [--new-ca]" >&2; exit 2; }
+usage() { echo "usage: $0 OUT_DIR [AGENTS] [--protect data|full] [--ca-name NAME] [--domain D] [--new-ca] [--revoke NAME]..." >&2; exit 2; }
 [ $# -ge 1 ] || usage
 out=$1; shift
 agents=3
@@ -42,6 +47,7 @@ ca_name="vantage mission CA"
 new_ca=0
 dmin=0
 dmax=230
+revoke=()
 while [ $# -gt 0 ]; do
   case $1 in
     --domain) [[ ${2:-} =~ ^[0-9]+$ ]] && [ "$2" -le 232 ] || { echo "$0: --domain: ${2:-}: must be 0..232" >&2; exit 2; }
@@ -49,6 +55,8 @@ while [ $# -gt 0 ]; do
     --protect) protect=${2:-}; shift 2 || usage ;;
     --ca-name) ca_name=${2:-}; shift 2 || usage ;;
     --new-ca) new_ca=1; shift ;;
+    --revoke) [[ ${2:-} =~ ^[A-Za-z0-9_]+$ ]] || { echo "$0: --revoke: ${2:-}: an identity name (agent_2, simulator, ...)" >&2; exit 2; }
+              revoke+=("$2"); shift 2 ;;
     *) usage ;;
   esac
 done
@@ -63,6 +71,29 @@ if [ "$new_ca" = 1 ] || [ ! -f "$out/ca.key" ]; then
   openssl req -new -x509 -sha256 -key "$out/ca.key" -out "$out/ca.pem" -days 3650 \
     -subj "/C=ZZ/O=vantage/CN=$ca_name" 2>/dev/null
 fi
+
+# The CRL's database (openssl ca): a new CA starts a new one.
+if [ "$new_ca" = 1 ]; then rm -rf "$out/crl"; fi
+mkdir -p "$out/crl"
+[ -f "$out/crl/index.txt" ] || : > "$out/crl/index.txt"
+[ -f "$out/crl/crlnumber" ] || echo 01 > "$out/crl/crlnumber"
+cat > "$out/crl/openssl.cnf" <<CNF
+[ ca ]
+default_ca = mission
+[ mission ]
+database = $out/crl/index.txt
+crlnumber = $out/crl/crlnumber
+default_md = sha256
+default_crl_days = 3650
+CNF
+for name in "${revoke[@]}"; do
+  [ -f "$out/identities/$name.pem" ] || { echo "$0: --revoke: $name: no such identity in $out/identities" >&2; exit 2; }
+  openssl ca -config "$out/crl/openssl.cnf" -revoke "$out/identities/$name.pem" -keyfile "$out/ca.key" \
+    -cert "$out/ca.pem" 2>/dev/null
+  serial=$(openssl x509 -in "$out/identities/$name.pem" -noout -serial | cut -d= -f2)
+  rm -f "$out/identities/$name.pem" "$out/identities/$name.key"  # issued anew below
+  echo "revoked $name (certificate serial $serial); it gets a new identity"
+done
 
 sign() {  # sign FILE.xml → FILE.p7s with the mission CA
   openssl smime -sign -in "$1" -text -out "${1%.xml}.p7s" -signer "$out/ca.pem" -inkey "$out/ca.key"
@@ -166,14 +197,15 @@ rule subscribe - mission waypoint clock
 rule subscribe "drone_$i" pose importance_patch coverage_terms agent_state)
 "
 done
-chmod 644 "$out"/ca.pem "$out"/governance.* "$out"/permissions/* "$out"/identities/*.pem
+openssl ca -config "$out/crl/openssl.cnf" -gencrl -keyfile "$out/ca.key" -cert "$out/ca.pem" -out "$out/crl.pem" 2>/dev/null
+chmod 644 "$out"/ca.pem "$out"/crl.pem "$out"/governance.* "$out"/permissions/* "$out"/identities/*.pem
 # One bundle per identity: what that process needs, and no other key.
 rm -rf "$out/bundles"
 for pem in "$out"/identities/*.pem; do
   name=$(basename "$pem" .pem)
   b="$out/bundles/$name"
   mkdir -p "$b/identities" "$b/permissions"
-  cp "$out/ca.pem" "$out/governance.p7s" "$b/"
+  cp "$out/ca.pem" "$out/crl.pem" "$out/governance.p7s" "$b/"
   cp "$out/identities/$name.pem" "$out/identities/$name.key" "$b/identities/"
   cp "$out/permissions/$name.p7s" "$b/permissions/"
 done

@@ -82,12 +82,13 @@ def draw(seed):
             sched["loss"] = rng.choice([0.02, 0.05])
         else:
             sched["twin"] = mission == "angle_aware"
-    # Drawn from a stream of its own, so the other draws of a seed stay what they were.
-    # Angle-aware missions only: a flood of samples on a per-drone topic evicts the agents' own
-    # from the reader's keep-last history, and only the angle-aware lockstep repairs (docs/faults.md).
+    # Drawn from a stream of its own, so the other draws of a seed stay what they were. A flood
+    # of samples on a per-drone topic evicts the agents' own from the readers' keep-last history;
+    # both lockstep missions repair that. The forger (forged GAPs and HEARTBEATs for the agents'
+    # writers) runs against angle-aware missions only (docs/faults.md).
     rogue_rng = random.Random(seed * 7919 + 1)
     rogue = rogue_rng.choice(["outsider", "forger"]) if rogue_rng.random() < 0.2 else False
-    sched["rogue"] = rogue if mission == "angle_aware" else False
+    sched["rogue"] = rogue if mission == "angle_aware" or rogue == "outsider" else False
     return sched
 
 

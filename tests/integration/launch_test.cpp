@@ -1041,6 +1041,56 @@ TEST(Launch, SecureMissionCompletesAndIntrudersCanNeitherReadNorSteer) {
   for (const auto& d : {mp, ip, pki, rogue_pki}) KeepIfFailed(d);
 }
 
+// Revocation (deploy/pki/make_pki.sh --revoke): agent 2's bundle is copied away (stolen), then
+// its certificate is revoked and agent 2 re-issued. The mission flies with the new bundles. The
+// thief, holding the old certificate and the old CRL, makes a participant but authenticates with
+// no process of the mission (nothing matched); the same impostor with the re-issued identity does
+// match (so the CRL is what stops the thief); and the old certificate beside the new CRL cannot
+// even make a participant. (Domain 12's offset, as the secure test before it: tests run in turn.)
+TEST(Launch, ARevokedIdentityAuthenticatesWithNoProcessOfTheMission) {
+  const std::string mp = TempDir("revoked_mp"), pki = TempDir("pki_revoke"), stolen = TempDir("stolen_agent_2");
+  const std::string make = std::string(VANTAGE_SOURCE_DIR) + "/deploy/pki/make_pki.sh";
+  ASSERT_EQ(std::system((make + " " + pki + " 3 > /dev/null").c_str()), 0);
+  fs::copy(pki + "/bundles/agent_2", stolen, fs::copy_options::recursive);
+  const std::string revoke_out = mp + ".revoke.out";
+  ASSERT_EQ(std::system((make + " " + pki + " 3 --revoke agent_2 > " + revoke_out).c_str()), 0);
+  EXPECT_NE(Slurp(revoke_out).find("revoked agent_2"), std::string::npos) << Slurp(revoke_out);
+  EXPECT_NE(Slurp(pki + "/identities/agent_2.pem"), Slurp(stolen + "/identities/agent_2.pem"));  // re-issued
+  const std::string domain = std::to_string(Domain(12));
+  const std::string id = "revoke-test";
+  const std::string intruder = kBin + "/vantage-intruder";
+  auto impostor = [&](const std::string& bundle, const std::string& report) {
+    return Start({intruder, "--domain", domain, "--mission-id", id, "--as", "impostor", "--secure", bundle, "--identity",
+                  "agent_2", "--own", "2", "--target", "3", "--out", report},
+                 report + ".log");
+  };
+  const std::vector<Proc> intruders = {impostor(stolen, mp + ".thief.json"),
+                                       impostor(pki + "/bundles/agent_2", mp + ".holder.json")};
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", domain, "--set",
+                             "time.duration_s=40", "--secure", pki, "--no-plots", "--mission-id", id},
+                            mp + ".out");
+  EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(mp + ".out");
+  for (const Proc& p : intruders) {
+    kill(p.pid, SIGTERM);
+    EXPECT_EQ(Wait(p, std::chrono::seconds(30)), 0) << Slurp(p.out);
+  }
+  const auto thief = nlohmann::json::parse(Slurp(mp + ".thief.json"));
+  EXPECT_EQ(thief["participant"], "created") << thief.dump();
+  EXPECT_EQ(thief["command_writers_matched"], 0) << thief.dump();
+  EXPECT_EQ(thief["pose_reader_matched"], 0) << thief.dump();
+  const auto holder = nlohmann::json::parse(Slurp(mp + ".holder.json"));
+  EXPECT_GT(holder["command_writers_matched"].get<int>(), 0) << holder.dump();
+  // The old certificate with the new CRL: refused by its own check.
+  fs::copy_file(pki + "/crl.pem", stolen + "/crl.pem", fs::copy_options::overwrite_existing);
+  const std::string self = mp + ".self.json";
+  const Proc own = impostor(stolen, self);
+  EXPECT_EQ(Wait(own, std::chrono::seconds(30)), 0) << Slurp(own.out);
+  const auto refused = nlohmann::json::parse(Slurp(self));
+  EXPECT_NE(refused["participant"].get<std::string>().find("refused"), std::string::npos) << refused.dump();
+  EXPECT_NE(refused["participant"].get<std::string>().find("revoked"), std::string::npos) << refused.dump();
+  for (const auto& d : {mp, pki, stolen}) KeepIfFailed(d);
+}
+
 // A PKI made for two drones cannot fly the three of the paper: the launcher says which identity
 // and which file are missing, exits 2, and starts no process (no log is written).
 TEST(Launch, APkiWithoutAnAgentsIdentityIsRefusedBeforeAnythingStarts) {
