@@ -84,11 +84,9 @@ def draw(seed):
             sched["twin"] = mission == "angle_aware"
     # Drawn from a stream of its own, so the other draws of a seed stay what they were. A flood
     # of samples on a per-drone topic evicts the agents' own from the readers' keep-last history;
-    # both lockstep missions repair that. The forger (forged GAPs and HEARTBEATs for the agents'
-    # writers) runs against angle-aware missions only (docs/faults.md).
+    # both lockstep missions repair that, and both face the forger too (docs/faults.md).
     rogue_rng = random.Random(seed * 7919 + 1)
-    rogue = rogue_rng.choice(["outsider", "forger"]) if rogue_rng.random() < 0.2 else False
-    sched["rogue"] = rogue if mission == "angle_aware" or rogue == "outsider" else False
+    sched["rogue"] = rogue_rng.choice(["outsider", "forger"]) if rogue_rng.random() < 0.2 else False
     return sched
 
 
