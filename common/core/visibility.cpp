@@ -205,7 +205,7 @@ double ColumnStripHorizon(const StripTables& st, int a, int sign, int b, double 
   h = std::max(h, (high(ap, a, pb + 0.5 * (b - pb)) - zr) * inv_smid);
   const double dbr = b - st.br;
   if (b != pb && dbr != 0.0) {
-    const double phi_k = 1.0 / dbr, s_k = inv_sq * dbr;
+    const double phi_k = st.inv_minor[b], s_k = inv_sq * dbr;
     // Boundaries k + 1/2 strictly between pb and b.
     const int k0 = b > pb ? static_cast<int>(std::floor(pb + 0.5)) : b;
     const int k1 = b > pb ? b - 1 : static_cast<int>(std::ceil(pb - 0.5)) - 1;
@@ -269,14 +269,20 @@ void SweepVisible(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* 
       // Not cleared between sweeps: a line's horizons are written before the next line reads
       // them, and reads stay inside [line_lo, line_hi] of a line written in this sweep.
       horizon.resize(static_cast<std::size_t>(g.size()));
+      // The strips' tables: minor lines for both models, the diagonals for triangles, the cell
+      // boundaries for columns.
       inv_minor.resize(static_cast<std::size_t>(n_minor));
       for (int k = 0; k < n_minor; ++k) inv_minor[k] = 1.0 / (k - br);
-      inv_half.resize(static_cast<std::size_t>(n_minor));
-      for (int k = 0; k < n_minor; ++k) inv_half[k] = 1.0 / (k + 0.5 - br);
       const int diag_offset = n_minor + 1;
-      inv_diag.resize(static_cast<std::size_t>(n_major + n_minor + 3));
       const double wr = diag_sign * (ar - br);
-      for (int c = -diag_offset; c <= n_major + 1; ++c) inv_diag[c + diag_offset] = 1.0 / (c - wr);
+      if (fast_triangles) {
+        inv_diag.resize(static_cast<std::size_t>(n_major + n_minor + 3));
+        for (int c = -diag_offset; c <= n_major + 1; ++c) inv_diag[c + diag_offset] = 1.0 / (c - wr);
+      }
+      if (fast_columns) {
+        inv_half.resize(static_cast<std::size_t>(n_minor));
+        for (int k = 0; k < n_minor; ++k) inv_half[k] = 1.0 / (k + 0.5 - br);
+      }
       const StripTables st{z,  sa, sb, n_minor, diag_sign, br, wr, inv_minor.data(), inv_half.data(), inv_diag.data(),
                            diag_offset};
       line_lo.assign(static_cast<std::size_t>(n_major), 0);
