@@ -81,18 +81,13 @@ void CheckStarts(const config::Scenario& s, const core::HeightMap& truth) {
   for (std::size_t i = 0; i < c.starts.size(); ++i) {  // the start must be clear of the true terrain
     const core::Vec3& p = c.starts[i];
     const double h = truth.SurfaceAt(p.x(), p.y());
-    if (std::isfinite(h) && p.z() > h + c.constraints.agl_max) {
+    auto refuse = [&](const std::string& why) {
       throw std::invalid_argument(s.source + ": robots.start[" + std::to_string(i) + "]: [" + std::to_string(p.x()) +
-                                  ", " + std::to_string(p.y()) + ", " + std::to_string(p.z()) +
-                                  "]: more than constraints.z_max_above_ground_m above the terrain there (height " +
-                                  std::to_string(h) + ")");
-    }
-    if (!std::isfinite(h) || p.z() < h + c.constraints.d) {
-      throw std::invalid_argument(s.source + ": robots.start[" + std::to_string(i) + "]: [" + std::to_string(p.x()) +
-                                  ", " + std::to_string(p.y()) + ", " + std::to_string(p.z()) +
-                                  "]: not at least constraints.d_m above the terrain there (height " +
-                                  std::to_string(h) + ")");
-    }
+                                  ", " + std::to_string(p.y()) + ", " + std::to_string(p.z()) + "]: " + why +
+                                  " above the terrain there (height " + std::to_string(h) + ")");
+    };
+    if (std::isfinite(h) && p.z() > h + c.constraints.agl_max) refuse("more than constraints.z_max_above_ground_m");
+    if (!std::isfinite(h) || p.z() < h + c.constraints.d) refuse("not at least constraints.d_m");
   }
 }
 

@@ -1,6 +1,7 @@
 #include "common/scenario.hpp"
 
 #include "common/run_record.hpp"
+#include "common/terrain_io.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -457,8 +458,7 @@ Scenario BuildCao(Reader& r, Scenario s) {
                   : core::SurfaceModel::kTriangles;
   c.terrain_file = r.String("terrain.file", "");
   const bool file = kind == "file";
-  const bool pgm = file && c.terrain_file.size() >= 4 &&
-                   c.terrain_file.compare(c.terrain_file.size() - 4, 4, ".pgm") == 0;
+  const bool pgm = file && terrain_io::FormatOf(c.terrain_file) == terrain_io::FileFormat::kPgm;
   if (file) {
     // A georeferenced file brings its extent and cell size: unset (~) they are the file's, given
     // they must match it (CaoTerrain checks). A PGM has no georeferencing: its cell size is

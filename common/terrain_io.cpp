@@ -284,8 +284,7 @@ TerrainFile LoadGdal(const std::string& path, Nodata nodata_policy) {
   std::unique_ptr<void, DatasetCloser> ds(GDALOpenEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
   if (!ds) Fail(path, "GDAL cannot read it as a raster (" + QuietGdal::Last() + ")");
   GDALDatasetH h = static_cast<GDALDatasetH>(ds.get());
-  TerrainFile out{core::HeightMap(core::Grid2D({0, 1}, {0, 1}, 1, 1), {0.0}), "", 0, ""};
-  out.format = GDALGetDriverShortName(GDALGetDatasetDriver(h));
+  const std::string format = GDALGetDriverShortName(GDALGetDatasetDriver(h));
   const int nx = GDALGetRasterXSize(h), ny = GDALGetRasterYSize(h);
   if (GDALGetRasterCount(h) < 1) Fail(path, "has no raster band");
   if (nx < 1 || ny < 1) Fail(path, "the raster is empty");
@@ -352,27 +351,32 @@ TerrainFile LoadGdal(const std::string& path, Nodata nodata_policy) {
       z[row + c] = m;
     }
   }
-  out.nodata_filled = SettleHoles(path, z, hole, nx, ny, nodata_policy);
+  const int filled = SettleHoles(path, z, hole, nx, ny, nodata_policy);
   const double x0 = gt[0] * unit;
   const double y0 = (north_up ? gt[3] + ny * gt[5] : gt[3]) * unit;
-  for (std::size_t i = 0; i < notes.size(); ++i) out.notes += (i ? "; " : "") + notes[i];
-  out.map = core::HeightMap(core::Grid2D({x0, x0 + nx * cx}, {y0, y0 + ny * cx}, cx, cx), std::move(z));
-  return out;
+  std::string note;
+  for (std::size_t i = 0; i < notes.size(); ++i) note += (i ? "; " : "") + notes[i];
+  return {core::HeightMap(core::Grid2D({x0, x0 + nx * cx}, {y0, y0 + ny * cx}, cx, cx), std::move(z)), format, filled,
+          note};
+}
+
+FileFormat FormatOf(const std::string& path) {
+  std::string tail = path.size() >= 4 ? path.substr(path.size() - 4) : "";
+  for (char& ch : tail) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return tail == ".asc" ? FileFormat::kAsc : tail == ".pgm" ? FileFormat::kPgm : FileFormat::kGdal;
 }
 
 TerrainFile LoadTerrainFile(const std::string& path, const FileOptions& o) {
-  auto ends = [&](const char* suffix) {
-    std::string s(suffix), tail = path.size() >= s.size() ? path.substr(path.size() - s.size()) : "";
-    for (char& ch : tail) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-    return tail == s;
-  };
-  if (ends(".asc")) {
-    int filled = 0;
-    core::HeightMap m = LoadAsc(path, o.nodata, &filled);
-    return {std::move(m), "ESRI ASCII grid", filled, ""};
-  }
-  if (ends(".pgm")) {
-    return {LoadPgm16(path, o.pgm_metres_per_unit, o.pgm_cell_m, o.pgm_x0, o.pgm_y0), "16-bit PGM", 0, ""};
+  switch (FormatOf(path)) {
+    case FileFormat::kAsc: {
+      int filled = 0;
+      core::HeightMap m = LoadAsc(path, o.nodata, &filled);
+      return {std::move(m), "ESRI ASCII grid", filled, ""};
+    }
+    case FileFormat::kPgm:
+      return {LoadPgm16(path, o.pgm_metres_per_unit, o.pgm_cell_m, o.pgm_x0, o.pgm_y0), "16-bit PGM", 0, ""};
+    case FileFormat::kGdal:
+      break;
   }
   return LoadGdal(path, o.nodata);
 }

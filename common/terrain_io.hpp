@@ -53,7 +53,12 @@ core::HeightMap LoadPgm16(const std::string& path, double metres_per_unit, doubl
 /// Band 1 of any raster GDAL opens, georeferenced as the header comment says.
 TerrainFile LoadGdal(const std::string& path, Nodata nodata = Nodata::kRefuse);
 
-/// By the file's ending: .asc and .pgm by vantage's readers, anything else through GDAL.
+/// How a terrain file is read, by its ending (any case): .asc and .pgm by vantage's readers,
+/// anything else through GDAL.
+enum class FileFormat { kAsc, kPgm, kGdal };
+FileFormat FormatOf(const std::string& path);
+
+/// By FormatOf.
 TerrainFile LoadTerrainFile(const std::string& path, const FileOptions& options);
 
 /// Fills the cells marked in `hole` (row-major, nx × ny) as the header comment says; returns
