@@ -20,6 +20,9 @@ vantage_add_library(core
 # Vectorised reductions in the exact field's inner loop (#pragma omp simd), without OpenMP's
 # runtime and without -ffast-math.
 target_compile_options(vantage_core PRIVATE -fopenmp-simd)
+# The sweep's square roots without errno's branch (nothing here reads errno), so that they
+# pipeline; the results are the same IEEE square roots.
+set_source_files_properties(core/visibility.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 
 # Layer 2: scenario model, run records, the single-process reference run.
 vantage_add_library(support

@@ -304,11 +304,13 @@ void SweepVisible(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* 
         const double m = std::abs(a - ar);  // > 0
         const double ratio = (m - 1.0) / m, m_over_m1 = m / (m - 1.0);  // P at (m − 1)/m of the way
         const double m_over_mhalf = m / (m - 0.5);                         // the boundary before line a
-        // The line's own octant and a rim of one beyond it: the next line's octant interpolates
-        // between the two centres around minor br + (b − br)(m − 1)/m, within m of br, so
-        // between centres at most m + 1 from it (and the doubt walks' lines lie nearer still).
-        const int lo = std::max(0, static_cast<int>(std::floor(br - m)) - 1);
-        const int hi = std::min(n_minor - 1, static_cast<int>(std::ceil(br + m)) + 1);
+        // The line's own octant, |b − br| ≤ m, and the centres just beyond it that the next
+        // line's octant interpolates between: that octant's segments cross this line at minor
+        // pb = br + (b − br)·m/(m + 1), within m of br, between the centres floor(pb) and
+        // floor(pb) + 1, both in [floor(br − m), ceil(br + m)] (and the doubt walks' lines lie
+        // nearer still). A wider rim decides the same on the 144-robot check and costs 7 %.
+        const int lo = std::max(0, static_cast<int>(std::floor(br - m)));
+        const int hi = std::min(n_minor - 1, static_cast<int>(std::ceil(br + m)));
         line_lo[a] = lo;
         line_hi[a] = hi;
         for (int b = lo; b <= hi; ++b) {
