@@ -1,6 +1,7 @@
 #include "agent/agent_node.hpp"
 
 #include "agent/cao_agent.hpp"
+#include "agent/realtime_agent.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -79,6 +80,10 @@ int AgentNode::Run() {
     return process::kExitBadInput;
   }
 
+  if (s.time_mode == config::TimeMode::kRealTime) {
+    return RunRealTimeAgent(id, participant, notifier, pose_reader, patch_reader, state_reader, state_writer,
+                            cmd_writer, *mission, simulator);
+  }
   dds::AgentStateData state;
   state.drone_id = id;
   state.tick = -1;

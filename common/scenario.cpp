@@ -611,12 +611,31 @@ Scenario BuildAngleAware(Reader& r, const std::string& source) {
       r.String("controller", "angle_aware", {"angle_aware", "angle_blind"}) == "angle_blind";
   s.domain_id = r.Int("dds.domain", 42, 0, 232);
 
-  // Real-time stepping (DESIGN.md) is not implemented yet; only lockstep is accepted.
-  const std::string mode = r.String("time.mode", "lockstep", {"lockstep"});
+  const std::string mode = r.String("time.mode", "lockstep", {"lockstep", "real_time"});
   s.time_mode = mode == "lockstep" ? TimeMode::kLockstep : TimeMode::kRealTime;
   core::AngleAwareSetup& a = s.angle_aware;
   a.dt_s = r.Number("time.dt_s", 0.05);
   if (!(a.dt_s > 0.0)) r.Fail("time.dt_s", Fmt(a.dt_s), "must be > 0");
+  RealTimeSpec& rt = s.real_time;
+  rt.rate = r.Number("time.rate", rt.rate);
+  if (!(rt.rate > 0.0 && rt.rate <= 100.0)) r.Fail("time.rate", Fmt(rt.rate), "must be in (0, 100]");
+  rt.physics_hz = r.Number("time.physics_hz", rt.physics_hz);
+  if (!(rt.physics_hz > 0.0 && rt.physics_hz <= 5000.0)) {
+    r.Fail("time.physics_hz", Fmt(rt.physics_hz), "must be in (0, 5000]");
+  }
+  rt.pose_hz = r.Number("time.pose_hz", rt.pose_hz);
+  if (!(rt.pose_hz > 0.0 && rt.pose_hz <= rt.physics_hz) ||
+      std::abs(rt.physics_hz / rt.pose_hz - std::round(rt.physics_hz / rt.pose_hz)) > 1e-9 * rt.physics_hz) {
+    r.Fail("time.pose_hz", Fmt(rt.pose_hz),
+           "must divide time.physics_hz = " + Fmt(rt.physics_hz) + " (poses go out every n-th physics step)");
+  }
+  rt.patch_hz = r.Number("time.patch_hz", rt.patch_hz);
+  if (!(rt.patch_hz > 0.0 && rt.patch_hz <= 1000.0)) r.Fail("time.patch_hz", Fmt(rt.patch_hz), "must be in (0, 1000]");
+  rt.command_timeout_s = r.Number("time.command_timeout_s", rt.command_timeout_s);
+  if (!(rt.command_timeout_s > a.dt_s)) {
+    r.Fail("time.command_timeout_s", Fmt(rt.command_timeout_s),
+           "must exceed time.dt_s = " + Fmt(a.dt_s) + " (the agents command once per dt)");
+  }
   const double duration = r.Number("time.duration_s", 200.0);
   if (!(duration > 0.0)) r.Fail("time.duration_s", Fmt(duration), "must be > 0");
   const double ticks = std::round(duration / a.dt_s);
@@ -710,6 +729,14 @@ Scenario BuildAngleAware(Reader& r, const std::string& source) {
   if (!(comp.worth_fraction > 0.0)) r.Fail("completion.worth_fraction", Fmt(comp.worth_fraction), "must be > 0");
   if (comp.enabled && a.exact_field) {
     r.Fail("completion.enabled", "true", "completion mode needs field: compressed (it steers on psi)");
+  }
+  // Real time, so far: the compressed field's patches (exact mode's terms of (5) and completion
+  // mode's stop tick are per lockstep tick).
+  if (s.time_mode == TimeMode::kRealTime && a.exact_field) {
+    r.Fail("time.mode", "real_time", "runs with field: compressed only (exact mode's terms are per lockstep tick)");
+  }
+  if (s.time_mode == TimeMode::kRealTime && comp.enabled) {
+    r.Fail("time.mode", "real_time", "runs without completion mode so far (its stop tick is a lockstep tick)");
   }
 
   s.snapshot_times_s = r.NumberList("output.snapshot_times_s", {0.0, 10.0, 25.0, 50.0, 100.0, 200.0});

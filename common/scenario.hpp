@@ -18,6 +18,7 @@
 // the same text again.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <stdexcept>
 #include <optional>
@@ -121,6 +122,18 @@ struct CaoSetup {
   int max_ticks_per_iteration = 400;  ///< the deadline for reaching a configuration
 };
 
+/// time.mode: real_time (the angle-aware mission): each process on the wall clock, nobody
+/// waiting for anybody (DESIGN.md, Time; simulator/realtime_simulator.hpp).
+struct RealTimeSpec {
+  double rate = 1.0;               ///< time.rate: simulated seconds per wall second
+  double physics_hz = 200.0;       ///< time.physics_hz: the simulator's integration rate
+  double pose_hz = 50.0;           ///< time.pose_hz: pose publication rate (divides physics_hz)
+  double patch_hz = 20.0;          ///< time.patch_hz: the coordinator's patch rate
+  double command_timeout_s = 0.25; ///< time.command_timeout_s: older commands: the drone hovers
+  /// Physics steps per pose (physics_hz / pose_hz, a whole number).
+  int steps_per_pose() const { return static_cast<int>(std::lround(physics_hz / pose_hz)); }
+};
+
 /// network: imperfect links, imposed on receipt in every process (dds/impairment.hpp).
 struct NetworkSpec {
   double loss = 0.0;                ///< network.loss: the share of samples dropped, 0..0.5
@@ -137,6 +150,7 @@ struct Scenario {
   std::string mission = "angle_aware";
   int domain_id = 42;
   TimeMode time_mode = TimeMode::kLockstep;
+  RealTimeSpec real_time;            ///< read in both modes, used in real time
   core::AngleAwareSetup angle_aware;  ///< dt, ticks, starts, controller, fields
   CaoSetup cao;                       ///< mission: cao
   std::vector<double> snapshot_times_s;

@@ -1,6 +1,7 @@
 #include "coordinator/coordinator_node.hpp"
 
 #include "coordinator/cao_coordinator.hpp"
+#include "coordinator/realtime_coordinator.hpp"
 
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -47,6 +48,7 @@ int CoordinatorNode::Run() {
     return process::kExitBadInput;
   }
   if (s.mission == "cao") return RunCaoCoordinator(options_, s);
+  if (s.time_mode == config::TimeMode::kRealTime) return RunRealTimeCoordinator(options_, s);
   const int domain = options_.domain_id >= 0 ? options_.domain_id : s.domain_id;
   const int n = s.drone_count();
   const std::int64_t K = s.ticks();

@@ -1,7 +1,9 @@
 #include "simulator/simulator_node.hpp"
 
 #include "simulator/cao_simulator.hpp"
+#include "simulator/startup.hpp"
 #include "simulator/state_log.hpp"
+#include "simulator/realtime_simulator.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -47,6 +49,14 @@ int SimulatorNode::Run() {
     }
     return RunCaoSimulator(participant, notifier, clock_writer, pose_writer, cmd_reader, state_reader, *mission,
                            options_.state_dir, options_.resume);
+  }
+  if (s.time_mode == config::TimeMode::kRealTime) {
+    if (options_.resume) {
+      spdlog::error("--resume: the real-time simulator does not resume from a log (its drones' state is the "
+                    "world's, not a log's); start it without --resume");
+      return process::kExitBadInput;
+    }
+    return RunRealTimeSimulator(participant, notifier, clock_writer, pose_writer, cmd_reader, state_reader, *mission);
   }
   const int n = s.drone_count();
   const std::int64_t K = s.ticks();
@@ -117,33 +127,13 @@ int SimulatorNode::Run() {
   publish_clock(k, dds::RunState::kWaiting);
 
   // Start-up barrier: every agent has the mission and announced itself.
-  std::set<int> ready;
-  const auto startup_deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                                   std::chrono::duration<double>(s.startup_timeout_s));
-  auto next_note = Clock::now() + std::chrono::seconds(2);
-  while (!resumed && static_cast<int>(ready.size()) < n) {
-    if (process::StopRequested()) return process::kExitStopped;
-    dds::DrainAgentStates(state_reader, limits, drops, alive,
-                        [&](const dds::AgentStateData& st, const auto& publication) {
-                          saw(st.drone_id, publication, false);
-                          if (st.status != dds::AgentStatus::kStarting) ready.insert(st.drone_id);
-                        });
-    if (static_cast<int>(ready.size()) == n) break;
-    state_reader.DrainLiveliness();  // start-up: nothing to lose yet
-    const auto now = Clock::now();
-    if (now > startup_deadline) {
-      std::string missing;
-      for (int i = 1; i <= n; ++i)
-        if (!ready.count(i)) missing.append(" ").append(std::to_string(i));
-      spdlog::error("agents{} did not report ready within {} s", missing, s.startup_timeout_s);
-      publish_clock(0, dds::RunState::kAborted);
-      return process::kExitTimeout;
-    }
-    if (now > next_note) {
-      spdlog::info("{} of {} agents ready", ready.size(), n);
-      next_note = now + std::chrono::seconds(2);
-    }
-    notifier.WaitFor(std::chrono::milliseconds(50));
+  if (!resumed) {
+    const int up = WaitForAgents(state_reader, notifier, limits, drops, alive, n, s.startup_timeout_s,
+                                 [&](const dds::AgentStateData& st, const auto& publication) {
+                                   saw(st.drone_id, publication, false);
+                                 });
+    if (up == process::kExitTimeout) publish_clock(0, dds::RunState::kAborted);
+    if (up != process::kExitOk) return up;
   }
 
   // member: the lockstep set of the current tick, the drones whose command the step waits for.

@@ -139,25 +139,25 @@ void AngleAwareCoordinatorCore::RestoreState(State state) {
 
 double AngleAwareCoordinatorCore::J() const { return phi_ ? phi_->J() : psi_->J(); }
 
-PsiPatch AngleAwareCoordinatorCore::PatchAround(const Vec2& centre) const {
+PsiPatch AngleAwareCoordinatorCore::PatchAround(const Vec2& centre, double extra_m) const {
   const CompressedImportance& control = ground_ ? *ground_ : *psi_;
-  return control.Cut(grid_.WindowAround(centre, patch_radius_));
+  return control.Cut(grid_.WindowAround(centre, patch_radius_ + extra_m));
 }
 
-void AngleAwareCoordinatorCore::Tick(std::span<const Peer> live, CoordinatorTick* out) {
+void AngleAwareCoordinatorCore::Tick(std::span<const Peer> live, CoordinatorTick* out, double interval_s) {
   const CoverageParams& c = setup_.controller.coverage;
   cameras_.clear();
   for (const Peer& d : live) cameras_.push_back(d.p);
   out->terms.clear();
   out->j_near.clear();
   if (phi_) {
-    phi_->Step(live, c, setup_.dt_s, sends_terms() ? &out->terms : nullptr, &out->j_near);
+    phi_->Step(live, c, interval_s, sends_terms() ? &out->terms : nullptr, &out->j_near);
   } else {
     for (const Vec2& p : cameras_) out->j_near.push_back(psi_->SumWithin(p, 2.0 * c.sigma_m));
-    psi_->Fold(cameras_, c.sigma_m, c.delta, setup_.dt_s);
+    psi_->Fold(cameras_, c.sigma_m, c.delta, interval_s);
   }
-  if (ground_) ground_->Fold(cameras_, c.sigma_m, c.delta, setup_.dt_s);
-  probe_.Fold(cameras_, c.sigma_m, c.delta, setup_.dt_s);
+  if (ground_) ground_->Fold(cameras_, c.sigma_m, c.delta, interval_s);
+  probe_.Fold(cameras_, c.sigma_m, c.delta, interval_s);
 }
 
 std::vector<double> AngleAwareCoordinatorCore::PsiSnapshot() const {
@@ -181,6 +181,7 @@ AngleAwareAgentCore::AngleAwareAgentCore(const AngleAwareSetup& setup, int id)
     : id_(id),
       grid_(MakeFieldGrid(setup)),
       params_(setup.controller),
+      base_d_ca_m_(setup.controller.d_ca_m),
       completion_(setup.completion),
       dt_s_(setup.dt_s) {
   params_.coverage.cell_volume = VirtualField(setup.target, setup.altitude_m).cell_volume();

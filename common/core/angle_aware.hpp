@@ -87,11 +87,16 @@ class AngleAwareCoordinatorCore {
   const Grid2D& grid() const { return grid_; }
   /// True when the agents get terms of (5) rather than patches.
   bool sends_terms() const { return setup_.exact_field && !setup_.angle_blind; }
-  /// The patch of the controller's field around `centre` (an agent's last known position).
-  PsiPatch PatchAround(const Vec2& centre) const;
+  /// The patch of the controller's field around `centre` (an agent's last known position),
+  /// `extra_m` wider than PatchRadius (real time: how far the drone may be from `centre` when
+  /// it uses the patch beyond one step).
+  PsiPatch PatchAround(const Vec2& centre, double extra_m = 0.0) const;
   /// Tick k with the live drones at p_k: the terms and J_near from the fields before the fold,
-  /// then every field folds p_k.
-  void Tick(std::span<const Peer> live, CoordinatorTick* out);
+  /// then every field folds p_k held for dt.
+  void Tick(std::span<const Peer> live, CoordinatorTick* out) { Tick(live, out, setup_.dt_s); }
+  /// The same with the drones held at p for `interval_s` (real time: the true interval between
+  /// two pose stamps); the decay is exact for positions constant over it.
+  void Tick(std::span<const Peer> live, CoordinatorTick* out, double interval_s);
   /// ψ over the drone grid from the scoring field (a copy, or φ compressed by (6)).
   std::vector<double> PsiSnapshot() const;
   /// Exact mode: the share of all 5-D cells with φ < 0.1; compressed mode: NaN.
@@ -144,6 +149,9 @@ class AngleAwareAgentCore {
  public:
   AngleAwareAgentCore(const AngleAwareSetup& setup, int id);
   int id() const { return id_; }
+  /// Real time: the collision barrier keeps pairs d_ca + margin apart in the positions it is
+  /// given (realtime_agent.hpp derives the margin from the data's age); 0 in lockstep.
+  void set_collision_margin(double margin_m) { params_.d_ca_m = base_d_ca_m_ + margin_m; }
   /// u_k for this drone at p with the live neighbours `peers` and every other airborne drone
   /// `obstacles`, from ψ_k as seen through `psi`.
   ControlResult Step(const Vec2& p, std::span<const Peer> peers, std::span<const Vec2> obstacles,
@@ -156,6 +164,7 @@ class AngleAwareAgentCore {
   int id_;
   Grid2D grid_;
   ControllerParams params_;
+  double base_d_ca_m_;
   AngleAwareSetup::Completion completion_;
   double dt_s_;
   SeparableGaussian scratch_;

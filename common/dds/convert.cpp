@@ -277,7 +277,7 @@ std::optional<AgentStateData> FromMsg(const msg::AgentState& m, const Limits& li
     Fail(why, "status " + std::to_string(m.status()) + " unknown");
     return std::nullopt;
   }
-  if (m.diag_tick() != -1 && (m.diag_tick() < 0 || m.diag_tick() >= m.tick())) {
+  if (m.diag_tick() != -1 && (m.diag_tick() < 0 || m.diag_tick() > m.tick() || (m.diag_tick() == m.tick() && !lim.real_time))) {
     Fail(why, "diag_tick " + std::to_string(m.diag_tick()) + " is not before tick " +
                   std::to_string(m.tick()));
     return std::nullopt;

@@ -134,6 +134,9 @@ struct Limits {
   double reach_m = 1e6;
   int grid_nx = 0;
   int grid_ny = 0;
+  /// Real time: ticks are physics steps, and a state's diagnostics belong to the pose it
+  /// carries (diag_tick == tick) rather than to the step before.
+  bool real_time = false;
 };
 
 std::optional<PoseData> FromMsg(const msg::Pose& m, const Limits& lim, std::string* why);

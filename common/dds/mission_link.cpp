@@ -86,6 +86,10 @@ Limits LimitsFor(const config::Scenario& s) {
   const core::Grid2D grid = core::MakeFieldGrid(s.angle_aware);
   lim.drones = s.drone_count();
   lim.max_tick = s.ticks();
+  if (s.time_mode == config::TimeMode::kRealTime) {  // physics steps
+    lim.real_time = true;
+    lim.max_tick = std::llround(static_cast<double>(s.ticks()) * s.dt_s() * s.real_time.physics_hz);
+  }
   lim.reach_m = 1e6;
   lim.grid_nx = grid.nx();
   lim.grid_ny = grid.ny();

@@ -63,11 +63,12 @@ void DrainGated(Reader<PubSub>& reader, Convert&& convert, Drop&& drop, Fn&& fn)
   reader.Requeue(std::move(held));
 }
 
-/// DrainGated with the sanitising FromMsg(msg, limits): valid samples go to fn(sample,
-/// publication), the others are dropped and counted in `drops` under `topic`.
+/// DrainGated with the sanitising FromMsg(msg, limits): valid samples go to fn(data, sample)
+/// (the whole sample: its publication, its receipt time), the others are dropped and counted in
+/// `drops` under `topic`.
 template <typename PubSub, typename Fn>
-void DrainValidFrom(Reader<PubSub>& reader, const Limits& limits, DropCounter& drops, const std::string& topic,
-                    Fn&& fn) {
+void DrainValidSamples(Reader<PubSub>& reader, const Limits& limits, DropCounter& drops, const std::string& topic,
+                       Fn&& fn) {
   DrainGated(
       reader, [&](const auto& m, std::string* why) { return FromMsg(m, limits, why); },
       [&](const std::string& why) { drops.Drop(topic, why); },
@@ -81,8 +82,15 @@ void DrainValidFrom(Reader<PubSub>& reader, const Limits& limits, DropCounter& d
             return;
           }
         }
-        fn(d, sample.publication);
+        fn(d, sample);
       });
+}
+
+/// DrainValidSamples when only the publication matters: fn(data, publication).
+template <typename PubSub, typename Fn>
+void DrainValidFrom(Reader<PubSub>& reader, const Limits& limits, DropCounter& drops, const std::string& topic,
+                    Fn&& fn) {
+  DrainValidSamples(reader, limits, drops, topic, [&](auto& d, const auto& sample) { fn(d, sample.publication); });
 }
 
 /// The same when the publication does not matter: fn(sample).

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -29,6 +30,7 @@
 #include "common/inprocess.hpp"
 #include "common/file_io.hpp"
 #include "common/process.hpp"
+#include "common/realtime.hpp"
 #include "common/run_record.hpp"
 #include "vantagePubSubTypes.h"
 
@@ -447,6 +449,21 @@ int Launch(const LaunchOptions& options) {
     return process::kExitBadInput;
   }
   if (options.in_process && !faults.empty()) Say("the scenario's faults are not injected in an --in-process run");
+  const bool real_time = s.time_mode == config::TimeMode::kRealTime;
+  if (real_time && options.in_process) {
+    Say("--in-process is the lockstep reference run: drop --in-process (or --real-time / time.mode: real_time)");
+    return process::kExitBadInput;
+  }
+  if (real_time) {
+    for (const config::FaultSpec& f : faults) {
+      if (f.process != "agent") {
+        Say("fault injection: %s: in real time only agents are killed and restarted so far (a restarted %s would "
+            "lose the mission's state)",
+            f.target(), f.process);
+        return process::kExitBadInput;
+      }
+    }
+  }
   if (cao && options.in_process) return RunCao(s, dir, options.plots);
   if (options.in_process) return RunInProcess(s, dir, options.plots);
 
@@ -890,6 +907,44 @@ int Launch(const LaunchOptions& options) {
       summary["dropped_samples"] = dropped;
     }
   }
+  // Real time: every process's figures (its log's last "real-time figures: {...}" line), and
+  // the headline ones at the top: the worst agent's p99s, the simulator's time-outs, and every
+  // process's deadline misses.
+  if (s.time_mode == config::TimeMode::kRealTime) {
+    nlohmann::json figures = nlohmann::json::object();
+    double period_p99 = 0.0, age_p99 = 0.0, patch_age_p99 = 0.0;
+    std::int64_t misses = 0;
+    for (const Child& c : children) {
+      std::ifstream in(c.log);
+      std::string line, last;
+      while (std::getline(in, line))
+        if (line.find(realtime::kFiguresPrefix) != std::string::npos) last = line;
+      if (last.empty()) continue;
+      const nlohmann::json f = nlohmann::json::parse(
+          last.substr(last.find(realtime::kFiguresPrefix) + std::strlen(realtime::kFiguresPrefix)), nullptr, false);
+      if (f.is_discarded() || !f.is_object()) continue;
+      const std::string name = LogName(c).substr(0, LogName(c).size() - 4);
+      auto p99 = [&](const char* key) {
+        const nlohmann::json& q = f.contains(key) ? f[key] : nlohmann::json();
+        return q.is_object() && q.value("p99", nlohmann::json()).is_number() ? q["p99"].get<double>() : 0.0;
+      };
+      period_p99 = std::max(period_p99, p99("control_period_ms"));
+      age_p99 = std::max(age_p99, p99("pose_age_ms"));
+      patch_age_p99 = std::max(patch_age_p99, p99("patch_age_ms"));
+      misses += f.value("deadline_misses", std::int64_t{0});
+      if (f.value("role", "") == "simulator") {
+        summary["commands_timed_out"] = f.value("commands_timed_out", std::int64_t{0});
+        summary["refused_steps"] = f.value("refused_steps", std::int64_t{0});
+        summary["min_separation_physics_m"] = f.value("min_separation_m", 0.0);
+      }
+      figures[name] = f;
+    }
+    summary["control_period_p99_ms"] = period_p99;
+    summary["pose_age_p99_ms"] = age_p99;
+    summary["patch_age_p99_ms"] = patch_age_p99;
+    summary["deadline_misses"] = misses;
+    summary["real_time"] = figures;
+  }
   io::WriteFileAtomic(dir + "/summary.json", summary.dump(2) + "\n");
   if (cao) {
     progress.End();
@@ -923,6 +978,16 @@ int Launch(const LaunchOptions& options) {
     return process::kExitFailure;
   }
   MakePlots(dir, options.plots);
+  if (s.time_mode == config::TimeMode::kRealTime) {
+    std::printf("mission complete in real time at rate %g: J/J0 = %.4g, min separation %.4f m (every physics step), "
+                "%lld commands timed out, control period p99 %.1f ms, pose age p99 %.1f ms (%.2f s wall); run record: "
+                "%s\n",
+                s.real_time.rate, summary.value("final_J_ratio", 0.0), summary.value("min_separation_physics_m", 0.0),
+                static_cast<long long>(summary.value("commands_timed_out", std::int64_t{0})),
+                summary.value("control_period_p99_ms", 0.0), summary.value("pose_age_p99_ms", 0.0),
+                summary.value("wall_time_s", 0.0), dir.c_str());
+    return code;
+  }
   std::printf("mission complete: J/J0 = %.4g, min separation %.4f m, %.0f ticks/s (%.2f s wall); run record: %s\n",
               summary.value("final_J_ratio", 0.0), summary.value("min_separation_m", 0.0),
               summary.value("ticks_per_second", 0.0), summary.value("wall_time_s", 0.0), dir.c_str());

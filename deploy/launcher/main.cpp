@@ -24,6 +24,9 @@ int main(int argc, char** argv) {
   app.add_option("--out", opt.out_dir, "run directory (default: runs/<name>-<time>)");
   app.add_option("--set", opt.overrides, "override a scenario value: KEY=VALUE (repeatable)");
   app.add_flag("--in-process", opt.in_process, "run the same core code in this one process (reference run)");
+  bool real_time = false;
+  app.add_flag("--real-time", real_time,
+               "fly on the wall clock, nobody waiting for anybody (= --set time.mode=real_time; angle-aware mission)");
   std::vector<std::string> plot_formats{"png"};
   app.add_flag("--no-plots", no_plots, "make no plots");
   app.add_option("--plots", plot_formats,
@@ -55,6 +58,7 @@ int main(int argc, char** argv) {
                          "without ROS 2's rt/ prefix; use one or the other\n", opt.transport.pki_dir.c_str());
     return process::kExitBadInput;
   }
+  if (real_time) opt.overrides.push_back("time.mode=real_time");
   if (reference) {
     std::fputs(config::ScenarioReference().c_str(), stdout);
     return 0;

@@ -1,0 +1,143 @@
+#include "agent/realtime_agent.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <optional>
+
+#include "common/core/angle_aware.hpp"
+#include "common/dds/convert.hpp"
+#include "common/dds/impairment.hpp"
+#include "common/process.hpp"
+#include "common/realtime.hpp"
+
+namespace vantage::agent {
+
+using realtime::Clock;
+
+int RunRealTimeAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
+                     dds::Reader<msg::PosePubSubType>& pose_reader,
+                     dds::Reader<msg::ImportancePatchPubSubType>& patch_reader,
+                     dds::Reader<msg::AgentStatePubSubType>& state_reader,
+                     dds::Writer<msg::AgentStatePubSubType>& state_writer,
+                     dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer, const dds::MissionInfo& mission,
+                     dds::RolePin& simulator) {
+  const config::Scenario& s = mission.scenario;
+  const config::RealTimeSpec& rt = s.real_time;
+  const double dt = s.dt_s(), h = 1.0 / rt.physics_hz, v = s.angle_aware.controller.speed_limit_mps;
+  const dds::Limits limits = dds::LimitsFor(s);
+  dds::DropCounter drops("agent " + std::to_string(id));  // (the node applied network: already)
+  core::AngleAwareAgentCore core(s.angle_aware, id);
+  dds::MissionEndWatch end(participant, &notifier, &simulator);
+
+  dds::AgentStateData state;
+  state.drone_id = id;
+  state.tick = -1;
+  state.status = dds::AgentStatus::kReady;
+  state.p = s.angle_aware.starts[id - 1];
+  state_writer.Write(dds::ToMsg(state));
+  spdlog::info("mission '{}' in real time: drone {} ready at ({}, {}), control period {} s ({} s of wall time)",
+               s.name, id, state.p.x(), state.p.y(), dt, dt / rt.rate);
+
+  // The newest pose and patch, with when Fast DDS delivered them.
+  std::optional<dds::PoseData> pose;
+  Clock::time_point pose_received{};
+  std::optional<dds::PatchData> patch;
+  const realtime::SimClock wall(rt.rate);  // simulated durations on this agent's wall clock
+  realtime::Quantiles period, pose_age, patch_age;
+  std::int64_t firings = 0, commands = 0, without_data = 0, patch_missing = 0, deadline_misses = 0;
+  const auto wall_period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt / rt.rate));
+  auto next_fire = Clock::now();
+  std::optional<Clock::time_point> last_fire;
+  auto next_ready = Clock::now() + std::chrono::milliseconds(250);
+  std::vector<core::Peer> peers;
+  std::vector<core::Vec2> obstacles;
+
+  while (true) {
+    if (process::StopRequested()) return process::kExitStopped;
+    dds::DrainValidSamples(pose_reader, limits, drops, dds::topic::kPose, [&](const dds::PoseData& d, const auto& sm) {
+      if (d.drone_id == id && (!pose || d.tick > pose->tick)) {
+        pose = d;
+        pose_received = sm.received;
+      }
+    });
+    dds::DrainValid(patch_reader, limits, drops, dds::topic::kImportancePatch, [&](dds::PatchData& d) {
+      if (d.drone_id == id && (!patch || d.tick > patch->tick)) patch = std::move(d);
+    });
+    if (dds::SecondFlyer(state_reader, state_writer.handle(), limits, id)) return process::kExitBadInput;
+    if (const auto e = end.Poll()) {
+      const bool done = e->state == dds::RunState::kDone;
+      spdlog::info("the simulator's clock says the mission {} at step {} (t = {} s): leaving",
+                   done ? "is complete" : "was aborted", e->tick, e->t_s);
+      realtime::LogFigures({{"role", "agent"},
+                            {"drone", id},
+                            {"firings", firings},
+                            {"commands", commands},
+                            {"firings_without_data", without_data},
+                            {"patch_missing", patch_missing},
+                            {"deadline_misses", deadline_misses},
+                            {"control_period_ms", period.Summary()},
+                            {"pose_age_ms", pose_age.Summary()},
+                            {"patch_age_ms", patch_age.Summary()}});
+      state.status = dds::AgentStatus::kDone;  // leaving by the clock's word: not lost
+      state_writer.Write(dds::ToMsg(state));
+      state_writer.WaitForAcks(std::chrono::milliseconds(1000));
+      dds::LogFinalCounts(drops, 0);
+      return done ? process::kExitOk : process::kExitTimeout;
+    }
+    auto now = Clock::now();
+    if (!pose && now > next_ready) {  // the simulator's start-up barrier waits for our word
+      state_writer.Write(dds::ToMsg(state));
+      next_ready = now + std::chrono::milliseconds(250);
+    }
+    if (now >= next_fire) {
+      ++firings;
+      if (last_fire) period.Add(wall.Sim(now - *last_fire));
+      last_fire = now;
+      next_fire += wall_period;
+      if (now - next_fire > wall_period) {  // more than one period behind: start again from now
+        ++deadline_misses;
+        next_fire = now + wall_period;
+      }
+      if (pose && patch) {
+        const double a_pose = wall.Sim(now - pose_received);
+        const double a_patch = (pose->tick - patch->tick) * h + a_pose;
+        pose_age.Add(a_pose);
+        patch_age.Add(a_patch);
+        core.set_collision_margin(realtime::CollisionMargin(v, a_pose, dt, rt.command_timeout_s));
+        peers.clear();
+        obstacles.clear();
+        for (const dds::PoseData::Other& o : pose->others) {
+          if (o.member) peers.push_back({o.id, o.p});
+          obstacles.push_back(o.p);
+        }
+        const core::ControlResult r = core.Step(pose->p, peers, obstacles, patch->patch.view());
+        if (r.patch_missing) {
+          ++patch_missing;  // the patch does not cover this drone's window: no command, it hovers
+        } else {
+          cmd_writer.Write(dds::ToMsg(dds::CommandData{id, pose->tick, r.u}));
+          ++commands;
+        }
+        state.tick = pose->tick;
+        state.p = pose->p;
+        state.status = dds::AgentStatus::kRunning;
+        state.diag_tick = pose->tick;
+        state.u = r.u;
+        state.importance = r.terms.I;
+        state.slack = r.w;
+        state.xi2 = r.terms.xi2;
+        state.active = r.active;
+        state.qp_status = r.status;
+        state.relaxed = r.relaxed;
+        state.patch_missing = r.patch_missing;
+        state_writer.Write(dds::ToMsg(state));
+      } else {
+        ++without_data;
+      }
+    }
+    now = Clock::now();
+    notifier.WaitFor(std::chrono::duration_cast<std::chrono::microseconds>(
+        std::clamp<Clock::duration>(next_fire - now, Clock::duration::zero(), std::chrono::milliseconds(20))));
+  }
+}
+
+}  // namespace vantage::agent

@@ -1,0 +1,31 @@
+// vantage-coordinator in real time (`time.mode: real_time`, the angle-aware mission): folds the
+// poses as they arrive and publishes patches at its own rate, waiting on nobody (DESIGN.md,
+// Time; common/realtime.hpp).
+//
+// Reads:  vantage/pose (drone 1's, which carries every drone's position and whether its agent
+//         is alive, from the simulator only), vantage/agent_state (each drone's diagnostics and
+//         its agent's liveliness)
+// Writes: vantage/mission, vantage/importance_patch (every 1 / time.patch_hz of simulated time,
+//         each drone's patch around its newest position, stamped with the step of the newest
+//         pose folded), vantage/importance_map, vantage/metrics
+//
+// The fold: when a pose stamped s' arrives after the one held, stamped s, every live drone's
+// camera is held at its position of s over (s' − s)·h — the actual interval between the two
+// stamps, whatever was lost or delayed in between — and ψ ← ψ·exp(−δ·(s' − s)·h·max_i h̄),
+// exact for positions constant over it (as lockstep is for dt). So J is exact for the poses it
+// got. A pose older than the one held (a link that reorders) is not folded and is counted. One
+// metrics.csv row per fold, at the held pose's time. The mission ends with the pose of the
+// simulator's last step.
+//
+// Not yet in real time: a restarted coordinator (--resume is refused: it would lose the decay
+// observed so far), exact mode and completion mode (refused by the scenario).
+#pragma once
+
+#include "common/scenario.hpp"
+#include "coordinator/coordinator_node.hpp"
+
+namespace vantage::coordinator {
+
+int RunRealTimeCoordinator(const CoordinatorOptions& options, const config::Scenario& s);
+
+}  // namespace vantage::coordinator

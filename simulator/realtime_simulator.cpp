@@ -1,0 +1,212 @@
+#include "simulator/realtime_simulator.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <limits>
+
+#include "common/core/angle_aware.hpp"
+#include "common/core/safety_filter.hpp"
+#include "common/dds/convert.hpp"
+#include "common/dds/impairment.hpp"
+#include "common/process.hpp"
+#include "common/realtime.hpp"
+#include "simulator/startup.hpp"
+
+namespace vantage::simulator {
+namespace {
+
+using realtime::Clock;
+
+// Each drone's newest command and whether it is being flown.
+struct Held {
+  core::Vec2 u = core::Vec2::Zero();
+  std::int64_t stamp = -1;  // the physics step of the pose it was computed from; −1 none yet
+  bool flown = false;       // false: timed out (or none yet), the drone hovers
+};
+
+double MinSeparation(const std::vector<core::Vec2>& p) {
+  double d = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j) d = std::min(d, (p[i] - p[j]).norm());
+  return d;
+}
+
+}  // namespace
+
+int RunRealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
+                         dds::Writer<msg::ClockPubSubType>& clock_writer,
+                         dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
+                         dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
+                         dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission) {
+  const config::Scenario& s = mission.scenario;
+  const config::RealTimeSpec& rt = s.real_time;
+  const int n = s.drone_count();
+  const double h = 1.0 / rt.physics_hz;
+  const std::int64_t last_step = std::llround(static_cast<double>(s.ticks()) * s.dt_s() * rt.physics_hz);
+  const int per_pose = rt.steps_per_pose();
+  const std::int64_t timeout_steps = static_cast<std::int64_t>(std::floor(rt.command_timeout_s * rt.physics_hz));
+  const double v = s.angle_aware.controller.speed_limit_mps;
+  const double z = s.angle_aware.altitude_m;
+  const dds::Limits limits = dds::LimitsFor(s);
+  dds::DropCounter drops("simulator");
+  dds::ApplyNetwork(s.network, "simulator");
+  spdlog::info("mission '{}' ({}) in real time at rate {}: {} drones, {} s of physics at {} Hz, poses at {} Hz, "
+               "commands time out after {} s",
+               s.name, mission.mission_id, rt.rate, n, last_step * h, rt.physics_hz, rt.pose_hz,
+               rt.command_timeout_s);
+
+  dds::LivenessTracker alive(n, 2 * participant.liveliness_lease());
+  auto publish_clock = [&](std::int64_t step, dds::RunState state) {
+    clock_writer.Write(dds::ToMsg(dds::ClockData{step, static_cast<double>(step) * h, state, alive.live_count()}));
+  };
+  publish_clock(0, dds::RunState::kWaiting);
+  const int up = WaitForAgents(state_reader, notifier, limits, drops, alive, n, s.startup_timeout_s,
+                               [&](const dds::AgentStateData& st, const auto& publication) {
+                                 alive.Saw(st.drone_id, publication, false);
+                               });
+  if (up == process::kExitTimeout) publish_clock(0, dds::RunState::kAborted);
+  if (up != process::kExitOk) return up;
+  spdlog::info("all {} agents ready: the clock starts", n);
+
+  std::vector<core::Vec2> p = s.angle_aware.starts;
+  std::vector<Held> held(static_cast<std::size_t>(n));
+  std::vector<msg::Pose> last_round(static_cast<std::size_t>(n));
+  auto publish_poses = [&](std::int64_t step) {
+    dds::PoseData d;
+    d.tick = step;
+    d.z = z;
+    for (int i = 0; i < n; ++i) {
+      d.drone_id = i + 1;
+      d.p = p[i];
+      d.member = alive.live(i + 1);
+      d.others.clear();
+      for (int j = 0; j < n; ++j)
+        if (j != i) d.others.push_back({j + 1, p[j], alive.live(j + 1), z});
+      last_round[i] = dds::ToMsg(d);
+      pose_writer.Write(i + 1, last_round[i]);
+    }
+  };
+
+  const core::Geofence fence{s.angle_aware.controller.field_x, s.angle_aware.controller.field_y,
+                             s.angle_aware.controller.d_ca_m};
+  std::int64_t timed_out = 0, deadline_misses = 0, refused = 0, stale_commands = 0, steps_hovered = 0;
+  double min_sep = MinSeparation(p);
+  realtime::Quantiles command_age;  // at arrival, simulated seconds
+  realtime::Quantiles step_lateness;  // wall lateness of each physics step, simulated seconds
+  const realtime::SimClock clock(rt.rate);
+  std::int64_t step = 0;
+  publish_poses(0);
+  publish_clock(0, dds::RunState::kRunning);
+
+  // One physics step: each drone flies its command while it is fresh, the filter, the step.
+  auto physics_step = [&]() {
+    std::vector<core::Vec2> next(p.size());
+    for (int i = 0; i < n; ++i) {
+      Held& c = held[i];
+      const bool fresh = c.stamp >= 0 && step - c.stamp <= timeout_steps;
+      if (!fresh && c.flown) {
+        ++timed_out;
+        spdlog::warn("drone {}: its command of step {} is {} s old at step {}: braking to a hover", i + 1, c.stamp,
+                     (step - c.stamp) * h, step);
+      }
+      c.flown = fresh;
+      if (!fresh) ++steps_hovered;
+      next[i] = core::StepKinematics(p[i], fresh ? c.u : core::Vec2::Zero(), v, h);
+    }
+    refused += core::RefuseUnsafe(p, &next, fence);
+    p = std::move(next);
+    ++step;
+    min_sep = std::min(min_sep, MinSeparation(p));
+  };
+
+  while (step < last_step) {
+    if (process::StopRequested()) {
+      publish_clock(step, dds::RunState::kAborted);
+      return process::kExitStopped;
+    }
+    dds::DrainAgentStates(state_reader, limits, drops, alive,
+                          [&](const dds::AgentStateData& st, const auto& publication) {
+                            if (alive.Saw(st.drone_id, publication, false)) {
+                              spdlog::info("agent {} is back at step {}: its commands are flown again", st.drone_id,
+                                           step);
+                            }
+                          });
+    for (int d : alive.Apply(state_reader.DrainLiveliness())) {
+      spdlog::warn("agent {} lost (liveliness lapsed) at step {}: its drone hovers once its last command times out",
+                   d, step);
+    }
+    // Commands: only from the drone's agent; the newest stamp wins (a link that reorders may
+    // deliver an older one after it); none from the future.
+    dds::DrainValidFrom(cmd_reader, limits, drops, dds::topic::kVelocityCmd,
+                        [&](const dds::CommandData& c, const auto& publication) {
+                          if (!alive.SpeaksFor(c.drone_id, publication, dds::SameParticipant)) {
+                            drops.Drop(dds::topic::kVelocityCmd, "command for drone " + std::to_string(c.drone_id) +
+                                                                     " from a participant that is not its agent's");
+                            return;
+                          }
+                          if (c.tick > step) {
+                            drops.Drop(dds::topic::kVelocityCmd, "command stamped at step " + std::to_string(c.tick) +
+                                                                     ", ahead of the clock (" + std::to_string(step) +
+                                                                     ")");
+                            return;
+                          }
+                          Held& hd = held[c.drone_id - 1];
+                          if (c.tick < hd.stamp) {
+                            ++stale_commands;
+                            return;
+                          }
+                          hd.u = c.u;
+                          hd.stamp = c.tick;
+                          command_age.Add((step - c.tick) * h);
+                        });
+    // Catch up with the wall clock: every step due by now.
+    const auto now = Clock::now();
+    const std::int64_t due = std::min(last_step, static_cast<std::int64_t>(std::floor(clock.Now(now) / h)));
+    while (step < due) {
+      const double late = clock.Now(now) - (step + 1) * h;  // ≥ 0
+      step_lateness.Add(late);
+      if (late > h) ++deadline_misses;
+      physics_step();
+      if (step % per_pose == 0 || step == last_step) {
+        publish_poses(step);
+        publish_clock(step, step == last_step ? dds::RunState::kDone : dds::RunState::kRunning);
+      }
+    }
+    if (step >= last_step) break;
+    const auto wake = clock.WallAt((step + 1) * h);
+    notifier.WaitFor(std::chrono::duration_cast<std::chrono::microseconds>(
+        std::clamp<Clock::duration>(wake - Clock::now(), Clock::duration::zero(), std::chrono::milliseconds(20))));
+  }
+  // The final round may be lost like any other: said again until drone 1's pose has no reader
+  // left (agent 1 and the coordinator have gone), bounded by the lease and a second.
+  const auto end_by = Clock::now() + 2 * participant.liveliness_lease() + std::chrono::seconds(1);
+  auto next_repeat = Clock::now() + std::chrono::milliseconds(100);
+  while (pose_writer.matched(1) > 0 && Clock::now() < end_by && !process::StopRequested()) {
+    if (Clock::now() > next_repeat) {
+      for (int i = 0; i < n; ++i) pose_writer.Write(i + 1, last_round[i]);
+      publish_clock(step, dds::RunState::kDone);
+      next_repeat = Clock::now() + std::chrono::milliseconds(100);
+    }
+    notifier.WaitFor(std::chrono::milliseconds(20));
+  }
+  pose_writer.WaitForAcks(std::chrono::milliseconds(1000));
+  clock_writer.WaitForAcks(std::chrono::milliseconds(1000));
+  spdlog::info("mission complete at step {} (t = {} s): {} commands timed out, {} physics steps late, {} steps "
+               "refused as unsafe, min separation {:.4f} m",
+               step, step * h, timed_out, deadline_misses, refused, min_sep);
+  realtime::LogFigures({{"role", "simulator"},
+                        {"physics_steps", step},
+                        {"commands_timed_out", timed_out},
+                        {"drone_steps_hovered", steps_hovered},
+                        {"deadline_misses", deadline_misses},
+                        {"refused_steps", refused},
+                        {"stale_commands", stale_commands},
+                        {"min_separation_m", min_sep},
+                        {"command_age_ms", command_age.Summary()},
+                        {"step_lateness_ms", step_lateness.Summary()}});
+  dds::LogFinalCounts(drops, 0);
+  return process::kExitOk;
+}
+
+}  // namespace vantage::simulator

@@ -1,0 +1,29 @@
+// vantage-simulator in real time (`time.mode: real_time`, the angle-aware mission): the
+// drones fly on the wall clock, nobody waits for anybody (DESIGN.md, Time; common/realtime.hpp).
+//
+// Reads:  vantage/velocity_cmd (each drone's newest command, by its stamp), vantage/agent_state
+//         (who its agent is: only that participant may command the drone)
+// Writes: vantage/pose (every time.pose_hz: each drone's position, stamped with the physics
+//         step, and every other drone's), vantage/clock (with each pose round; kDone at the end)
+//
+// Physics step s → s + 1 (h = 1 / time.physics_hz simulated seconds, due at wall time
+// s·h / time.rate from the start): each drone flies its newest command while that is no older
+// than time.command_timeout_s (from the pose it was computed from), else it hovers — what a
+// flight controller does when its setpoints stop — and the timing out is counted; then the
+// safety filter (safety_filter.hpp) as in lockstep; p ← p + sat(u)·h. A step that runs more
+// than one period late counts as a deadline miss (the physics catches up; time is not
+// stretched). The mission ends at time.duration_s.
+#pragma once
+
+#include "common/dds/mission_link.hpp"
+#include "vantagePubSubTypes.h"
+
+namespace vantage::simulator {
+
+int RunRealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
+                         dds::Writer<msg::ClockPubSubType>& clock_writer,
+                         dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
+                         dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
+                         dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission);
+
+}  // namespace vantage::simulator
