@@ -25,7 +25,8 @@ int RunRealTimeAgent(int id, dds::Participant& participant, dds::Notifier& notif
   const config::RealTimeSpec& rt = s.real_time;
   const double dt = s.dt_s(), h = 1.0 / rt.physics_hz, v = s.angle_aware.controller.speed_limit_mps;
   const dds::Limits limits = dds::LimitsFor(s);
-  dds::DropCounter drops("agent " + std::to_string(id));  // (the node applied network: already)
+  dds::DropCounter drops("agent " + std::to_string(id));
+  dds::ApplyNetwork(s.network, "agent-" + std::to_string(id), rt.rate);  // again, with the rate
   core::AngleAwareAgentCore core(s.angle_aware, id);
   dds::MissionEndWatch end(participant, &notifier, &simulator);
 
@@ -49,6 +50,9 @@ int RunRealTimeAgent(int id, dds::Participant& participant, dds::Notifier& notif
   auto next_fire = Clock::now();
   std::optional<Clock::time_point> last_fire;
   auto next_ready = Clock::now() + std::chrono::milliseconds(250);
+  const auto started = Clock::now();
+  const auto stall = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(s.stall_timeout_s + (s.startup_timeout_s)));
   std::vector<core::Peer> peers;
   std::vector<core::Vec2> obstacles;
 
@@ -85,6 +89,12 @@ int RunRealTimeAgent(int id, dds::Participant& participant, dds::Notifier& notif
       return done ? process::kExitOk : process::kExitTimeout;
     }
     auto now = Clock::now();
+    // Nothing from the simulator for the stall time-out (wall time): it is gone; leave.
+    if (now - (pose ? pose_received : started) > stall) {
+      spdlog::error("no pose from the simulator for {} s: stopping",
+                    std::chrono::duration<double>(now - (pose ? pose_received : started)).count());
+      return process::kExitTimeout;
+    }
     if (!pose && now > next_ready) {  // the simulator's start-up barrier waits for our word
       state_writer.Write(dds::ToMsg(state));
       next_ready = now + std::chrono::milliseconds(250);
@@ -103,7 +113,8 @@ int RunRealTimeAgent(int id, dds::Participant& participant, dds::Notifier& notif
         const double a_patch = (pose->tick - patch->tick) * h + a_pose;
         pose_age.Add(a_pose);
         patch_age.Add(a_patch);
-        core.set_collision_margin(realtime::CollisionMargin(v, a_pose, dt, rt.command_timeout_s));
+        core.set_delay_margins(realtime::CollisionMargin(v, a_pose, dt, rt.command_timeout_s),
+                               realtime::FenceMargin(v, a_pose, dt, rt.command_timeout_s));
         peers.clear();
         obstacles.clear();
         for (const dds::PoseData::Other& o : pose->others) {

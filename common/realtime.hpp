@@ -27,7 +27,8 @@
 // measured positions: while it holds there, the true distance stays ≥ d_ca. Its assumptions:
 // both drones of the pair obey such a barrier, their data are no older than the a it was
 // computed with, and the link is symmetric. A drone whose agent is lost hovers (zero speed),
-// which only helps. Where the loop takes longer than T_o, commands time out and drones hover
+// which only helps. The boundary barrier likewise keeps v·τ from the field's edge (one drone,
+// each axis of the box). Where the loop takes longer than T_o, commands time out and drones hover
 // between them: the barrier no longer shapes that motion, and the simulator's safety filter
 // (safety_filter.hpp) is what keeps d_ca (its refusals are counted).
 #pragma once
@@ -45,10 +46,21 @@ namespace vantage::realtime {
 
 using Clock = std::chrono::steady_clock;
 
+/// The loop time τ = min(2·age + dt, timeout) of the header: how long after the positions it saw
+/// a command may still decide the motion.
+inline double LoopTime(double age_s, double dt_s, double timeout_s) {
+  return std::min(2.0 * std::max(0.0, age_s) + dt_s, timeout_s);
+}
+
+/// The margin the boundary barrier keeps from the field's edge: v·τ (one drone, each axis).
+inline double FenceMargin(double speed_limit_mps, double age_s, double dt_s, double timeout_s) {
+  return speed_limit_mps * LoopTime(age_s, dt_s, timeout_s);
+}
+
 /// The margin added to d_ca for data `age_s` old, a control period `dt_s` and the command
 /// time-out `timeout_s` (header): 2√2·v·min(2·age + dt, timeout).
 inline double CollisionMargin(double speed_limit_mps, double age_s, double dt_s, double timeout_s) {
-  return 2.0 * std::sqrt(2.0) * speed_limit_mps * std::min(2.0 * std::max(0.0, age_s) + dt_s, timeout_s);
+  return 2.0 * std::sqrt(2.0) * speed_limit_mps * LoopTime(age_s, dt_s, timeout_s);
 }
 
 /// Simulated seconds since `start` on this process's wall clock at `rate`.

@@ -100,6 +100,21 @@ class Reader {
     return n;
   }
 
+  /// A key's node without reading it (it stays unknown unless read): for a key that belongs to
+  /// another mission, to say so instead of "unknown key".
+  YAML::Node Peek(const std::string& key) const {
+    std::vector<std::string> parts;
+    std::stringstream ss(key);
+    std::string part;
+    while (std::getline(ss, part, '.')) parts.push_back(part);
+    YAML::Node n = YAML::Clone(root_);
+    for (const std::string& p : parts) {
+      if (!n.IsMap() || !n[p]) return YAML::Node(YAML::NodeType::Undefined);
+      n.reset(n[p]);  // (operator= would write into the tree)
+    }
+    return n;
+  }
+
   /// Every key read, in schema order.
   std::vector<KeyValue> Keys() const {
     std::vector<KeyValue> out;
@@ -605,7 +620,13 @@ Scenario BuildAngleAware(Reader& r, const std::string& source) {
                std::to_string(kMaxNameLength) + " characters (it names the run directory)");
   }
   s.mission = r.String("mission", "angle_aware", {"angle_aware", "cao"});
-  if (s.mission == "cao") return BuildCao(r, std::move(s));
+  if (s.mission == "cao") {
+    if (const YAML::Node m = r.Peek("time.mode"); m.IsDefined() && m.IsScalar() && m.Scalar() == "real_time") {
+      r.Fail("time.mode", "real_time", "the cao mission runs in lockstep only so far (its robots fly to waypoints, "
+                                       "iteration by iteration); real time is for mission: angle_aware");
+    }
+    return BuildCao(r, std::move(s));
+  }
   s.angle_aware.exact_field = r.String("field", "compressed", {"compressed", "exact"}) == "exact";
   s.angle_aware.angle_blind =
       r.String("controller", "angle_aware", {"angle_aware", "angle_blind"}) == "angle_blind";

@@ -111,7 +111,7 @@ constexpr KeyDoc kSchema[] = {
     {"network.loss", "", "share of samples dropped on receipt, 0..0.5 (both missions repair their losses)", ""},
     {"network.seed", "", "seed of the loss and jitter draws", ""},
     {"network.topics", "", "topics the impairment applies to (names without vantage/; empty: all)", ""},
-    {"network.latency_ms", "ms", "every sample held this long on receipt", ""},
+    {"network.latency_ms", "ms", "every sample held this long on receipt (real time: simulated ms, held latency / time.rate of wall time)", ""},
     {"network.jitter_ms", "ms", "plus U(0, jitter) per sample (it reorders)", ""},
     {"faults", "", "faults vantage-launch injects: {at_s: T, kill: agent N} (cao: at_iteration), restart", ""},
 };

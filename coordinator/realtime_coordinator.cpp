@@ -61,7 +61,7 @@ int RunRealTimeCoordinator(const CoordinatorOptions& options, const config::Scen
   pose_reader.PinTo(&simulator);
   const dds::Limits limits = dds::LimitsFor(s);
   dds::DropCounter drops("coordinator");
-  dds::ApplyNetwork(s.network, "coordinator");
+  dds::ApplyNetwork(s.network, "coordinator", rt.rate);
 
   msg::Mission m;
   m.mission_id(options.transport.mission_id);

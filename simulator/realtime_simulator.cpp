@@ -50,7 +50,7 @@ int RunRealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
   const double z = s.angle_aware.altitude_m;
   const dds::Limits limits = dds::LimitsFor(s);
   dds::DropCounter drops("simulator");
-  dds::ApplyNetwork(s.network, "simulator");
+  dds::ApplyNetwork(s.network, "simulator", rt.rate);
   spdlog::info("mission '{}' ({}) in real time at rate {}: {} drones, {} s of physics at {} Hz, poses at {} Hz, "
                "commands time out after {} s",
                s.name, mission.mission_id, rt.rate, n, last_step * h, rt.physics_hz, rt.pose_hz,
@@ -90,7 +90,8 @@ int RunRealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
 
   const core::Geofence fence{s.angle_aware.controller.field_x, s.angle_aware.controller.field_y,
                              s.angle_aware.controller.d_ca_m};
-  std::int64_t timed_out = 0, deadline_misses = 0, refused = 0, stale_commands = 0, steps_hovered = 0;
+  std::int64_t timed_out = 0, expired = 0, deadline_misses = 0, refused = 0, refused_at_fence = 0, stale_commands = 0,
+               steps_hovered = 0;
   double min_sep = MinSeparation(p);
   realtime::Quantiles command_age;  // at arrival, simulated seconds
   realtime::Quantiles step_lateness;  // wall lateness of each physics step, simulated seconds
@@ -114,7 +115,9 @@ int RunRealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
       if (!fresh) ++steps_hovered;
       next[i] = core::StepKinematics(p[i], fresh ? c.u : core::Vec2::Zero(), v, h);
     }
-    refused += core::RefuseUnsafe(p, &next, fence);
+    int at_fence = 0;
+    refused += core::RefuseUnsafe(p, &next, fence, &at_fence);
+    refused_at_fence += at_fence;
     p = std::move(next);
     ++step;
     min_sep = std::min(min_sep, MinSeparation(p));
@@ -159,16 +162,17 @@ int RunRealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
                           hd.u = c.u;
                           hd.stamp = c.tick;
                           command_age.Add((step - c.tick) * h);
+                          if (step - c.tick > timeout_steps) ++expired;  // too old to fly already
                         });
     // Catch up with the wall clock: every step due by now.
     const auto now = Clock::now();
     const std::int64_t due = std::min(last_step, static_cast<std::int64_t>(std::floor(clock.Now(now) / h)));
     while (step < due) {
-      const double late = clock.Now(now) - (step + 1) * h;  // ≥ 0
-      step_lateness.Add(late);
-      if (late > h) ++deadline_misses;
+      step_lateness.Add(clock.Now(now) - (step + 1) * h);  // ≥ 0
       physics_step();
       if (step % per_pose == 0 || step == last_step) {
+        // A pose round out more than one pose period after its stamp is a deadline missed.
+        if (clock.Now(Clock::now()) - step * h > per_pose * h) ++deadline_misses;
         publish_poses(step);
         publish_clock(step, step == last_step ? dds::RunState::kDone : dds::RunState::kRunning);
       }
@@ -178,11 +182,17 @@ int RunRealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
     notifier.WaitFor(std::chrono::duration_cast<std::chrono::microseconds>(
         std::clamp<Clock::duration>(wake - Clock::now(), Clock::duration::zero(), std::chrono::milliseconds(20))));
   }
-  // The final round may be lost like any other: said again until drone 1's pose has no reader
-  // left (agent 1 and the coordinator have gone), bounded by the lease and a second.
+  // The final round (and the clock's end) may be lost like any other: said again until no pose
+  // has a reader left (every agent and the coordinator have gone), bounded by the lease and a
+  // second.
   const auto end_by = Clock::now() + 2 * participant.liveliness_lease() + std::chrono::seconds(1);
   auto next_repeat = Clock::now() + std::chrono::milliseconds(100);
-  while (pose_writer.matched(1) > 0 && Clock::now() < end_by && !process::StopRequested()) {
+  auto anyone_left = [&] {
+    for (int i = 1; i <= n; ++i)
+      if (pose_writer.matched(i) > 0) return true;
+    return false;
+  };
+  while (anyone_left() && Clock::now() < end_by && !process::StopRequested()) {
     if (Clock::now() > next_repeat) {
       for (int i = 0; i < n; ++i) pose_writer.Write(i + 1, last_round[i]);
       publish_clock(step, dds::RunState::kDone);
@@ -192,15 +202,17 @@ int RunRealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
   }
   pose_writer.WaitForAcks(std::chrono::milliseconds(1000));
   clock_writer.WaitForAcks(std::chrono::milliseconds(1000));
-  spdlog::info("mission complete at step {} (t = {} s): {} commands timed out, {} physics steps late, {} steps "
-               "refused as unsafe, min separation {:.4f} m",
-               step, step * h, timed_out, deadline_misses, refused, min_sep);
+  spdlog::info("mission complete at step {} (t = {} s): {} commands timed out, {} too old on arrival, {} pose rounds "
+               "late, {} steps refused as unsafe ({} at the fence), min separation {:.4f} m",
+               step, step * h, timed_out, expired, deadline_misses, refused, refused_at_fence, min_sep);
   realtime::LogFigures({{"role", "simulator"},
                         {"physics_steps", step},
                         {"commands_timed_out", timed_out},
+                        {"commands_expired_on_arrival", expired},
                         {"drone_steps_hovered", steps_hovered},
                         {"deadline_misses", deadline_misses},
                         {"refused_steps", refused},
+                        {"refused_at_fence", refused_at_fence},
                         {"stale_commands", stale_commands},
                         {"min_separation_m", min_sep},
                         {"command_age_ms", command_age.Summary()},

@@ -182,9 +182,22 @@ AngleAwareAgentCore::AngleAwareAgentCore(const AngleAwareSetup& setup, int id)
       grid_(MakeFieldGrid(setup)),
       params_(setup.controller),
       base_d_ca_m_(setup.controller.d_ca_m),
+      base_field_x_(setup.controller.field_x),
+      base_field_y_(setup.controller.field_y),
       completion_(setup.completion),
       dt_s_(setup.dt_s) {
   params_.coverage.cell_volume = VirtualField(setup.target, setup.altitude_m).cell_volume();
+}
+
+void AngleAwareAgentCore::set_delay_margins(double collision_m, double fence_m) {
+  params_.d_ca_m = base_d_ca_m_ + collision_m;
+  // Each side moves in by fence_m, never past the field's middle.
+  auto shrink = [&](const Interval& f) {
+    const double m = std::min(std::max(0.0, fence_m), 0.5 * f.length());
+    return Interval{f.lo + m, f.hi - m};
+  };
+  params_.field_x = shrink(base_field_x_);
+  params_.field_y = shrink(base_field_y_);
 }
 
 ControlResult AngleAwareAgentCore::Step(const Vec2& p, std::span<const Peer> peers,

@@ -149,9 +149,10 @@ class AngleAwareAgentCore {
  public:
   AngleAwareAgentCore(const AngleAwareSetup& setup, int id);
   int id() const { return id_; }
-  /// Real time: the collision barrier keeps pairs d_ca + margin apart in the positions it is
-  /// given (realtime_agent.hpp derives the margin from the data's age); 0 in lockstep.
-  void set_collision_margin(double margin_m) { params_.d_ca_m = base_d_ca_m_ + margin_m; }
+  /// Real time: the collision barrier keeps pairs d_ca + `collision_m` apart, and the boundary
+  /// barrier the drone `fence_m` inside the field, in the positions it is given (common/
+  /// realtime.hpp derives both from the data's age); 0, 0 is the paper's (lockstep).
+  void set_delay_margins(double collision_m, double fence_m);
   /// u_k for this drone at p with the live neighbours `peers` and every other airborne drone
   /// `obstacles`, from ψ_k as seen through `psi`.
   ControlResult Step(const Vec2& p, std::span<const Peer> peers, std::span<const Vec2> obstacles,
@@ -165,6 +166,7 @@ class AngleAwareAgentCore {
   Grid2D grid_;
   ControllerParams params_;
   double base_d_ca_m_;
+  Interval base_field_x_, base_field_y_;
   AngleAwareSetup::Completion completion_;
   double dt_s_;
   SeparableGaussian scratch_;

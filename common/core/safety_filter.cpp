@@ -4,7 +4,7 @@
 
 namespace vantage::core {
 
-int RefuseUnsafe(const std::vector<Vec2>& p, std::vector<Vec2>* next, const Geofence& fence) {
+int RefuseUnsafe(const std::vector<Vec2>& p, std::vector<Vec2>* next, const Geofence& fence, int* at_fence) {
   // The tolerances keep a run of our own agents untouched: their barriers hold d_ca and the
   // field to rounding, never by more than these margins.
   const double edge = 1e-9 * std::max(fence.x.length(), fence.y.length());
@@ -14,8 +14,13 @@ int RefuseUnsafe(const std::vector<Vec2>& p, std::vector<Vec2>* next, const Geof
   };
   // A step out of the field (from inside it) hovers; a pair that would come closer than d_ca
   // (and closer than it was) hovers both.
+  auto leaves = [&](std::size_t i) { return outside((*next)[i], edge) && !outside(p[i], 0.0); };
+  if (at_fence) {
+    *at_fence = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) *at_fence += leaves(i) && (*next)[i] != p[i];
+  }
   return RefuseSteps(
-      p, next, [&](std::size_t i) { return outside((*next)[i], edge) && !outside(p[i], 0.0); },
+      p, next, leaves,
       [&](std::size_t i, std::size_t j) {
         const double d = ((*next)[i] - (*next)[j]).norm();
         return d < fence.d_ca_m - 1e-6 && d < (p[i] - p[j]).norm();

@@ -21,8 +21,9 @@ struct Geofence {
 
 /// `next` holds every drone's position after the step from `p`; the drones whose step is
 /// refused are put back at their `p`. Returns how many were refused. Hovering never brings a
-/// pair closer, so the pairwise pass ends within n rounds.
-int RefuseUnsafe(const std::vector<Vec2>& p, std::vector<Vec2>* next, const Geofence& fence);
+/// pair closer, so the pairwise pass ends within n rounds. `at_fence`, when given, gets how many
+/// of them were refused for leaving the field (the rest: for a pair).
+int RefuseUnsafe(const std::vector<Vec2>& p, std::vector<Vec2>* next, const Geofence& fence, int* at_fence = nullptr);
 
 /// The filter's rule for any position type, shared by both missions' filters: a drone whose own
 /// step `bad_step(i)` is refused (it hovers at `from[i]`); then, for up to n rounds, both drones

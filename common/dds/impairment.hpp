@@ -48,11 +48,13 @@ struct WakeTarget {
   Notifier* notifier = nullptr;
 };
 
-/// SetImpairment and SetDelay from a scenario's network spec (a config::NetworkSpec).
+/// SetImpairment and SetDelay from a scenario's network spec (a config::NetworkSpec). In real
+/// time the delays are simulated time: held latency / `rate` of wall time, so that a run at
+/// time.rate 10 flies the same link as one at rate 1, ten times faster.
 template <typename Spec>
-void ApplyNetwork(const Spec& n, const std::string& process) {
+void ApplyNetwork(const Spec& n, const std::string& process, double rate = 1.0) {
   SetImpairment(n.loss, n.seed, n.topics, process);
-  SetDelay(n.latency_ms, n.jitter_ms);
+  SetDelay(n.latency_ms / rate, n.jitter_ms / rate);
 }
 
 /// Notifies `target` at `when`, from the process's wake-up thread.

@@ -1258,3 +1258,82 @@ TEST(Launch, CaoMissionTakesARestartedAgentBack) {
   EXPECT_NE(Slurp(dir + "/logs/agent_2.restart1.log").find("joining there"), std::string::npos);
   KeepIfFailed(dir);
 }
+
+// Real time (time.mode: real_time) at rate 10 over links that lag, jitter (reordering) and lose
+// 10 % of the samples on every topic: the mission completes on the clock; separation holds at
+// every physics step; J only decreases (the fold's factors are ≤ 1) and does decrease; the
+// coordinator folded the poses over their true intervals (the fold intervals are whole pose
+// periods: 20 ms, more where a pose was lost), and the rows' times are the pose stamps.
+TEST(RealTime, PaperScenarioFliesOnTheWallClockOverImpairedLinks) {
+  const std::string dir = TempDir("realtime");
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--real-time", "--out", dir, "--domain",
+                             std::to_string(Domain(1)), "--set", "time.rate=10", "--set", "time.duration_s=30",
+                             "--set", "network.latency_ms=20", "--set", "network.jitter_ms=10", "--set",
+                             "network.loss=0.1", "--no-plots"},
+                            dir + ".out");
+  EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
+  const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  EXPECT_EQ(summary["time_mode"], "real_time");
+  EXPECT_GE(summary["min_separation_physics_m"].get<double>(), 0.5 - 1e-9);
+  EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 1e-9);
+  EXPECT_LT(summary["final_J_ratio"].get<double>(), 0.5);  // lockstep: 0.5 at 11 s, 0.1 at 33 s
+  const std::string csv = Slurp(dir + "/metrics.csv");
+  const auto t = Column(csv, "t_s"), j = Column(csv, "J");
+  ASSERT_GT(t.size(), 30u * 50u / 2u);  // most of the 1,500 poses folded, despite the loss
+  for (std::size_t k = 1; k < t.size(); ++k) {
+    ASSERT_GT(t[k], t[k - 1]) << k;
+    const double periods = (t[k] - t[k - 1]) / 0.02;  // whole pose periods apart
+    ASSERT_NEAR(periods, std::round(periods), 1e-6) << k;
+    ASSERT_LE(j[k], j[k - 1]) << k;
+  }
+  EXPECT_NEAR(summary["fold_interval_ms"]["p50"].get<double>(), 20.0, 1e-9);
+  // Every process reported; the agents' data ages include the 20 ms (simulated) the link holds.
+  for (const char* name : {"simulator", "coordinator", "agent_1", "agent_2", "agent_3"})
+    EXPECT_TRUE(summary["real_time"].contains(name)) << name << " in " << summary["real_time"].dump();
+  EXPECT_GE(summary["real_time"]["agent_1"]["pose_age_ms"]["p50"].get<double>(), 20.0);
+  EXPECT_GE(summary["real_time"]["simulator"]["command_age_ms"]["p50"].get<double>(), 40.0);  // out and back
+  EXPECT_EQ(ChildWith(launch.pid, "vantage-"), -1);
+  KeepIfFailed(dir);
+}
+
+// A killed agent stops nobody in real time: the other drones fly on through the outage (their
+// positions change while drone 2's stands still), drone 2 brakes to a hover on the command
+// time-out, the coordinator never stops folding (no gap between fold stamps beyond a few pose
+// periods), and the restarted agent flies drone 2 again.
+TEST(RealTime, AKilledAgentStopsNobodyAndItsDroneHoversUntilItsAgentIsBack) {
+  const std::string dir = TempDir("realtime_kill");
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--real-time", "--out", dir, "--domain",
+                             std::to_string(Domain(2)), "--set", "time.rate=10", "--set", "time.duration_s=80",
+                             "--set", "faults=[{at_s: 10, kill: agent 2}, {at_s: 15, restart: agent 2}]", "--no-plots"},
+                            dir + ".out");
+  EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
+  const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  ASSERT_EQ(summary["injected_faults"].size(), 2u) << summary.dump(2);
+  const double killed = summary["injected_faults"][0]["at_s"].get<double>();
+  const double restarted = summary["injected_faults"][1]["at_s"].get<double>();
+  EXPECT_GE(summary["commands_timed_out"].get<std::int64_t>(), 1);
+  EXPECT_LE(summary["fold_interval_ms"]["max"].get<double>(), 200.0);
+  EXPECT_GE(summary["min_separation_physics_m"].get<double>(), 0.5 - 1e-9);
+  const std::string csv = Slurp(dir + "/metrics.csv");
+  const auto t = Column(csv, "t_s"), x1 = Column(csv, "x_1"), y1 = Column(csv, "y_1"), x2 = Column(csv, "x_2"),
+             y2 = Column(csv, "y_2");
+  // The outage: from the time-out after the kill (0.25 s, plus one pose period) to the restart.
+  std::vector<std::size_t> outage;
+  for (std::size_t k = 0; k < t.size(); ++k)
+    if (t[k] > killed + 0.3 && t[k] < restarted) outage.push_back(k);
+  ASSERT_GT(outage.size(), 100u);
+  bool others_moved = false;
+  for (std::size_t k : outage) {
+    ASSERT_EQ(x2[k], x2[outage.front()]) << "t = " << t[k];
+    ASSERT_EQ(y2[k], y2[outage.front()]) << "t = " << t[k];
+    others_moved = others_moved || x1[k] != x1[outage.front()] || y1[k] != y1[outage.front()];
+  }
+  EXPECT_TRUE(others_moved);
+  bool moved_again = false;
+  for (std::size_t k = outage.back() + 1; k < t.size(); ++k) moved_again = moved_again || x2[k] != x2[outage.back()];
+  EXPECT_TRUE(moved_again);
+  EXPECT_TRUE(fs::exists(dir + "/logs/agent_2.restart1.log"));
+  KeepIfFailed(dir);
+}

@@ -11,6 +11,7 @@ vantage_add_test(core_unit_test
     cao_test.cpp
     segment_test.cpp
     checkpoint_test.cpp
+    realtime_core_test.cpp
   DEPS vantage::core
   LABELS unit)
 
@@ -23,6 +24,7 @@ vantage_add_test(support_unit_test
     terrain_io_test.cpp
     wal_test.cpp
     process_test.cpp
+    realtime_test.cpp
   DEPS vantage::support
   LABELS unit)
 target_compile_definitions(support_unit_test PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

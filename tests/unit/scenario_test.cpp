@@ -110,6 +110,8 @@ TEST(Scenario, RefusesBadInputNamingFileKeyValueAndReason) {
       {"time: {rate: 0}", {}, "time.rate: 0: must be in (0, 100]"},
       {"time: {pose_hz: 30}", {}, "time.pose_hz: 30: must divide time.physics_hz = 200"},
       {"time: {command_timeout_s: 0.05}", {}, "time.command_timeout_s: 0.05: must exceed time.dt_s = 0.05"},
+      {"time: {mode: real_time}\ncompletion: {enabled: true}", {}, "time.mode: real_time: runs without completion mode"},
+      {"mission: cao\ntime: {mode: real_time}", {}, "time.mode: real_time: the cao mission runs in lockstep only"},
       {"coverage: {sigma_m: .nan}", {}, "coverage.sigma_m: .nan: must be a number"},
       {"a: [", {}, "test.yaml: line 1: not valid YAML"},
       {"- 1\n- 2", {}, "(top level): a scenario must be a mapping"},
