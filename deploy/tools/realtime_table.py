@@ -71,6 +71,34 @@ def fmt(v, spec):
     return format(v, spec)
 
 
+def render(lock, rows):
+    """The Markdown table of the lockstep run and the cells."""
+    head = ("| latency (ms) | loss | J/J0 at end | t(J/J0 < 0.01) (s) | min separation (m) | fence excursion (m) "
+            "| commands timed out / too old on arrival | refused steps | control period p50 / p99 (ms) "
+            "| pose age p50 / p99 (ms) | command age p50 / p99 (ms) | patch age p99 (ms) | deadline misses |")
+    lines = [head, "|" + "---|" * 13]
+    t01 = lock.get("time_to_J_ratio", {}).get("0.01") if not lock.get("failed") else None
+    lines.append(f"| lockstep | 0 | {fmt(lock.get('final_J_ratio'), '.3g')} | {fmt(t01, '.1f')} | "
+                 f"{fmt(lock.get('min_separation_m'), '.4f')} | 0 | — | — | — | — | — | — | — |")
+    for s in rows:
+        if s.get("failed"):
+            lines.append(f"| {s['latency_ms']:g} | {100 * s['loss']:g} % | failed (exit {s['code']}): {s['why']} |" +
+                         " |" * 10)
+            continue
+        t = s.get("time_to_J_ratio", {}).get("0.01")
+        sim = s.get("real_time", {}).get("simulator", {})
+        lines.append(
+            f"| {s['latency_ms']:g} | {100 * s['loss']:g} % | {fmt(s['final_J_ratio'], '.3g')} | {fmt(t, '.1f')} | "
+            f"{fmt(s.get('min_separation_physics_m'), '.4f')} | {fmt(s['fence_excursion_m'], '.3f')} | "
+            f"{s.get('commands_timed_out', 0)} / {sim.get('commands_expired_on_arrival', 0)} | "
+            f"{s.get('refused_steps', 0)} | "
+            f"{fmt(q(s, 'agent', 'control_period_ms', 'p50'), '.1f')} / {fmt(q(s, 'agent', 'control_period_ms', 'p99'), '.1f')} | "
+            f"{fmt(q(s, 'agent', 'pose_age_ms', 'p50'), '.1f')} / {fmt(q(s, 'agent', 'pose_age_ms', 'p99'), '.1f')} | "
+            f"{fmt(q(s, 'simulator', 'command_age_ms', 'p50'), '.0f')} / {fmt(q(s, 'simulator', 'command_age_ms', 'p99'), '.0f')} | "
+            f"{fmt(q(s, 'agent', 'patch_age_ms', 'p99'), '.1f')} | {s.get('deadline_misses', 0)} |")
+    return "\n".join(lines) + "\n"
+
+
 def read_ratio(run_dir):
     t, r = [], []
     with open(os.path.join(run_dir, "metrics.csv")) as f:
@@ -122,7 +150,22 @@ def main():
     ap.add_argument("--launch", default=os.path.join(ROOT, "build/bin/vantage-launch"))
     ap.add_argument("--set", action="append", default=[], help="one more --set for every run (repeatable)")
     ap.add_argument("--out", required=True)
+    ap.add_argument("--render-only", action="store_true",
+                    help="run nothing: render table.md and the plot again from --out's table.json and runs")
     a = ap.parse_args()
+    if a.render_only:
+        with open(os.path.join(a.out, "table.json")) as f:
+            d = json.load(f)
+        rows = d["cells"]
+        lats = sorted({c["latency_ms"] for c in rows})
+        losses = sorted({c["loss"] for c in rows})
+        lock_dir = os.path.join(a.out, "lockstep")
+        plot_panels(a.out, None if d["lockstep"].get("failed") else lock_dir, rows, lats, losses, d["rate"])
+        table = render(d["lockstep"], rows)
+        with open(os.path.join(a.out, "table.md"), "w") as f:
+            f.write(table)
+        print(table)
+        return
     try:
         latencies = [float(x) for x in a.latency.split(",")]
         losses = [float(x) for x in a.loss.split(",")]
@@ -152,28 +195,8 @@ def main():
                 field = (sc["drone_field"]["x_m"], sc["drone_field"]["y_m"])
             s["fence_excursion_m"] = fence_excursion(d, field)
         rows.append(s)
-    head = ("| latency (ms) | loss | J/J0 at end | t(J/J0 < 0.01) (s) | min separation (m) | fence excursion (m) "
-            "| commands timed out | refused steps | control period p50 / p99 (ms) | pose age p50 / p99 (ms) "
-            "| patch age p99 (ms) | deadline misses |")
-    lines = [head, "|" + "---|" * 12]
-    t01 = lock.get("time_to_J_ratio", {}).get("0.01") if not lock.get("failed") else None
-    lines.append(f"| lockstep | 0 | {fmt(lock.get('final_J_ratio'), '.3g')} | {fmt(t01, '.1f')} | "
-                 f"{fmt(lock.get('min_separation_m'), '.4f')} | 0 | — | — | — | — | — | — |")
-    for s in rows:
-        if s.get("failed"):
-            lines.append(f"| {s['latency_ms']:g} | {100 * s['loss']:g} % | failed (exit {s['code']}): {s['why']} |" +
-                         " |" * 9)
-            continue
-        t = s.get("time_to_J_ratio", {}).get("0.01")
-        lines.append(
-            f"| {s['latency_ms']:g} | {100 * s['loss']:g} % | {fmt(s['final_J_ratio'], '.3g')} | {fmt(t, '.1f')} | "
-            f"{fmt(s.get('min_separation_physics_m'), '.4f')} | {fmt(s['fence_excursion_m'], '.3f')} | "
-            f"{s.get('commands_timed_out', 0)} | {s.get('refused_steps', 0)} | "
-            f"{fmt(q(s, 'agent', 'control_period_ms', 'p50'), '.1f')} / {fmt(q(s, 'agent', 'control_period_ms', 'p99'), '.1f')} | "
-            f"{fmt(q(s, 'agent', 'pose_age_ms', 'p50'), '.1f')} / {fmt(q(s, 'agent', 'pose_age_ms', 'p99'), '.1f')} | "
-            f"{fmt(q(s, 'agent', 'patch_age_ms', 'p99'), '.1f')} | {s.get('deadline_misses', 0)} |")
+    table = render(lock, rows)
     plot_panels(a.out, lock_dir if not lock.get("failed") else None, rows, latencies, losses, a.rate)
-    table = "\n".join(lines) + "\n"
     with open(os.path.join(a.out, "table.md"), "w") as f:
         f.write(table)
     with open(os.path.join(a.out, "table.json"), "w") as f:
