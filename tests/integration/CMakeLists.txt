@@ -11,6 +11,11 @@ add_dependencies(launch_integration_test vantage-launch vantage-simulator vantag
 vantage_add_executable(vantage-intruder SOURCES intruder.cpp DEPS vantage::dds nlohmann_json::nlohmann_json)
 add_dependencies(launch_integration_test vantage-intruder)
 
+# A stand-in for vantage-simulator in real time written only from docs/realtime.md's contract:
+# plain Fast DDS, the IDL's types and yaml-cpp, none of vantage's code.
+vantage_add_executable(vantage-standin SOURCES standin_simulator.cpp DEPS vantage::msgs yaml-cpp)
+add_dependencies(launch_integration_test vantage-standin)
+
 # A short randomised fault campaign (deploy/tools/fault_campaign.py): six seeded schedules
 # (seeds 7-12: kills of the simulator, the coordinator and agents, an agent restart, a pause,
 # 5 % loss, a second mission on the domain, both missions), every invariant checked. The

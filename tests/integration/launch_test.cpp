@@ -1337,3 +1337,39 @@ TEST(RealTime, AKilledAgentStopsNobodyAndItsDroneHoversUntilItsAgentIsBack) {
   EXPECT_TRUE(fs::exists(dir + "/logs/agent_2.restart1.log"));
   KeepIfFailed(dir);
 }
+
+// The simulator's contract (docs/realtime.md, "The simulator's place"): a stand-in written from
+// it alone — plain Fast DDS, the IDL's types, yaml-cpp (tests/integration/standin_simulator.cpp)
+// — takes vantage-simulator's place, and the coordinator and the agents, unchanged, fly the
+// real-time mission with it to its end: J falls, separation holds at every fold, every row is a
+// pose period after the last.
+TEST(RealTime, AStandInWrittenFromTheContractReplacesTheSimulator) {
+  const std::string dir = TempDir("standin");
+  const std::string domain = std::to_string(Domain(4)), id = "standin-" + std::to_string(getpid());
+  const Proc coordinator =
+      Start({kBin + "/vantage-coordinator", "--scenario", kPaper, "--set", "time.mode=real_time", "--set",
+             "time.rate=10", "--set", "time.duration_s=20", "--out", dir, "--domain", domain, "--mission-id", id},
+            dir + ".coordinator.out");
+  std::vector<Proc> agents;
+  for (int i = 1; i <= 3; ++i)
+    agents.push_back(Start({kBin + "/vantage-agent", "--id", std::to_string(i), "--domain", domain, "--mission-id", id},
+                           dir + ".agent" + std::to_string(i) + ".out"));
+  const Proc standin = Start({kBin + "/vantage-standin", "--domain", domain, "--mission-id", id}, dir + ".standin.out");
+  EXPECT_EQ(Wait(standin, std::chrono::seconds(90)), 0) << Slurp(dir + ".standin.out");
+  EXPECT_EQ(Wait(coordinator, std::chrono::seconds(30)), 0) << Slurp(dir + ".coordinator.out");
+  for (int i = 0; i < 3; ++i)
+    EXPECT_EQ(Wait(agents[i], std::chrono::seconds(30)), 0) << Slurp(dir + ".agent" + std::to_string(i + 1) + ".out");
+  EXPECT_NE(Slurp(dir + ".standin.out").find("ran to step 4000"), std::string::npos) << Slurp(dir + ".standin.out");
+  const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  EXPECT_LT(summary["final_J_ratio"].get<double>(), 0.5);  // lockstep: 0.24 at 20 s
+  EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 1e-9);
+  const auto t = Column(Slurp(dir + "/metrics.csv"), "t_s");
+  ASSERT_GT(t.size(), 500u);
+  for (std::size_t k = 1; k < t.size(); ++k) {
+    const double periods = (t[k] - t[k - 1]) / 0.02;
+    ASSERT_GE(periods, 1.0 - 1e-9) << k;
+    ASSERT_NEAR(periods, std::round(periods), 1e-6) << k;
+  }
+  KeepIfFailed(dir);
+}
