@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <optional>
 
 #include "common/core/angle_aware.hpp"
@@ -14,19 +15,21 @@
 #include "common/process.hpp"
 #include "common/realtime.hpp"
 #include "common/run_record.hpp"
+#include "common/wal.hpp"
 #include "vantagePubSubTypes.h"
 
 namespace vantage::coordinator {
 
 using realtime::Clock;
 
+namespace {
+// Write-ahead log records (state/realtime_coordinator.wal), after the mission record.
+constexpr std::uint8_t kWalFold = 20;   // at, to, n, per drone: member, p, u, I, w, active, relaxed
+constexpr std::uint8_t kWalFault = 21;  // a fault record (JSON)
+}  // namespace
+
 int RunRealTimeCoordinator(const CoordinatorOptions& options, const config::Scenario& s) {
   const auto started = Clock::now();
-  if (options.resume) {
-    spdlog::error("--resume: the real-time coordinator does not resume from a log yet (it would start the field "
-                  "afresh and lose the decay observed so far); run the mission again, or in lockstep");
-    return process::kExitBadInput;
-  }
   const config::RealTimeSpec& rt = s.real_time;
   const int domain = options.domain_id >= 0 ? options.domain_id : s.domain_id;
   const int n = s.drone_count();
@@ -36,13 +39,30 @@ int RunRealTimeCoordinator(const CoordinatorOptions& options, const config::Scen
   // A patch is used up to its age later, by a drone that may have flown √2·v per second since:
   // cut it that much wider (for ages up to the command time-out or two patch periods).
   const double extra_m = std::sqrt(2.0) * v * std::max(rt.command_timeout_s, 2.0 / rt.patch_hz);
+  // The write-ahead log: before each fold, what it uses (the interval, every drone's position,
+  // liveness and diagnostics), and every fault. The fold and the run record are deterministic
+  // in these, so --resume replays them (publishing nothing) into the same field and the same
+  // metrics.csv rows, and goes on from the next pose that arrives. What the drones saw while
+  // the coordinator was down was observed by nobody: that interval is not folded (the fault
+  // record says how long the field was stale); nothing folded before the crash is lost.
+  const std::string wal_path = options.out_dir + "/state/realtime_coordinator.wal";
+  std::string mission_id = options.transport.mission_id;
+  wal::ReadResult replay;
+  std::optional<wal::Writer> log;
   std::optional<record::RunRecorder> recorder;
   try {
+    std::filesystem::create_directories(options.out_dir + "/state");
+    replay = wal::OpenMissionLog(wal_path, options.resume, s.yaml, &mission_id, &log, s.wal_sync);
     recorder.emplace(options.out_dir, n, core.J0(), false);
+  } catch (const wal::MissionMismatch& e) {
+    spdlog::error("--resume: {} (scenario {})", e.what(), options.scenario_path);
+    return process::kExitBadInput;
   } catch (const std::exception& e) {
-    spdlog::error("run record: {}", e.what());
+    spdlog::error("real-time coordinator: {}", e.what());
     return process::kExitFailure;
   }
+  const bool resume = !replay.records.empty();
+  if (options.resume && !resume) spdlog::warn("--resume: no write-ahead log {} yet: starting afresh", wal_path);
 
   dds::Participant participant(domain, "vantage-coordinator", options.transport);
   dds::BoundMissionSamples(participant, s);
@@ -64,7 +84,7 @@ int RunRealTimeCoordinator(const CoordinatorOptions& options, const config::Scen
   dds::ApplyNetwork(s.network, "coordinator", rt.rate);
 
   msg::Mission m;
-  m.mission_id(options.transport.mission_id);
+  m.mission_id(mission_id);
   m.scenario_yaml(s.yaml);
   m.scenario_name(s.name);
   mission_writer.Write(m);
@@ -126,9 +146,25 @@ int RunRealTimeCoordinator(const CoordinatorOptions& options, const config::Scen
       member[o.id - 1] = o.member;
     }
   };
+  bool replaying = false;
+  auto record_fault = [&](nlohmann::json f) {
+    f["wall_time_s"] = process::WallSeconds();
+    log->Append(kWalFault, wal::Encoder().PutString(f.dump()));
+    faults.push_back(std::move(f));
+  };
   // The held drones' cameras over [held, to]: one row (at the held pose's time), then the fold.
   auto fold_to = [&](std::int64_t to) {
     const std::int64_t at = held->tick;
+    if (!replaying) {  // write-ahead: the log has the fold before anything depends on it
+      wal::Encoder e;
+      e.Put(at).Put(to).Put(static_cast<std::int32_t>(n));
+      for (int i = 0; i < n; ++i) {
+        const dds::AgentStateData& d = diag[i];
+        e.Put(static_cast<std::uint8_t>(member[i])).Put(p[i].x()).Put(p[i].y()).Put(d.u.x()).Put(d.u.y());
+        e.Put(d.importance).Put(d.slack).Put(d.active).Put(static_cast<std::uint8_t>(d.relaxed));
+      }
+      log->Append(kWalFold, e);
+    }
     const double t = at * h, interval = (to - at) * h;
     for (; next_snapshot < snapshot_at.size() && snapshot_at[next_snapshot] < to * h; ++next_snapshot)
       recorder->Snapshot(at, t, core.grid(), core.PsiSnapshot(), p);
@@ -159,7 +195,7 @@ int RunRealTimeCoordinator(const CoordinatorOptions& options, const config::Scen
     fold_interval.Add(interval);
     ++folds;
     if (t >= next_map_t) {
-      publish_map(to);
+      if (!replaying) publish_map(to);
       next_map_t += s.map_period_s;
     }
   };
@@ -194,8 +230,54 @@ int RunRealTimeCoordinator(const CoordinatorOptions& options, const config::Scen
     if (completed) process::MarkResultsSafe();
   };
 
-  publish_patches();  // around the starts, stamped 0
-  publish_map(0);
+  // --resume: the folds and faults of the log, replayed; the newest pose to arrive is then held
+  // without folding the gap since the last fold logged.
+  std::optional<std::int64_t> resumed_after;  // the `to` of the last fold replayed
+  if (resume) {
+    const auto t0 = Clock::now();
+    replaying = true;
+    try {
+      for (std::size_t r = 1; r < replay.records.size(); ++r) {
+        wal::Decoder d(replay.records[r].payload);
+        if (replay.records[r].type == kWalFault) {
+          faults.push_back(nlohmann::json::parse(d.GetString()));
+          continue;
+        }
+        if (replay.records[r].type != kWalFold) continue;
+        dds::PoseData at_pose;
+        at_pose.tick = d.Get<std::int64_t>();
+        const auto to = d.Get<std::int64_t>();
+        if (d.Get<std::int32_t>() != n || to <= at_pose.tick || (resumed_after && at_pose.tick < *resumed_after)) {
+          throw std::runtime_error("record " + std::to_string(r) + " does not follow the one before it");
+        }
+        for (int i = 0; i < n; ++i) {
+          member[i] = d.Get<std::uint8_t>() != 0;
+          p[i].x() = d.Get<double>();
+          p[i].y() = d.Get<double>();
+          diag[i].u.x() = d.Get<double>();
+          diag[i].u.y() = d.Get<double>();
+          diag[i].importance = d.Get<double>();
+          diag[i].slack = d.Get<double>();
+          diag[i].active = d.Get<std::uint32_t>();
+          diag[i].relaxed = d.Get<std::uint8_t>() != 0;
+        }
+        held = at_pose;
+        fold_to(to);
+        resumed_after = to;
+      }
+    } catch (const std::exception& e) {
+      spdlog::error("--resume: {}: {}", wal_path, e.what());
+      return process::kExitFailure;
+    }
+    replaying = false;
+    held.reset();
+    for (auto& d : diag) d = dds::AgentStateData{};
+    spdlog::info("resumed from {}: {} folds replayed in {:.3f} s; the field is at t = {} s", wal_path, folds,
+                 std::chrono::duration<double>(Clock::now() - t0).count(), resumed_after.value_or(0) * h);
+  }
+
+  publish_patches();  // around the starts (or the last positions logged), stamped 0
+  publish_map(resumed_after.value_or(0));
   publish_metrics(dds::RunState::kWaiting);
   const realtime::SimClock wall(rt.rate);
   const auto patch_period =
@@ -215,11 +297,10 @@ int RunRealTimeCoordinator(const CoordinatorOptions& options, const config::Scen
                             [&](const dds::AgentStateData& st, const auto& publication) {
                               if (alive.Saw(st.drone_id, publication, false) && held) {
                                 spdlog::info("agent {} is back at step {}", st.drone_id, held->tick);
-                                faults.push_back({{"kind", "agent_rejoined"},
-                                                  {"drone", st.drone_id},
-                                                  {"at_s", held->tick * h},
-                                                  {"wall_time_s", process::WallSeconds()},
-                                                  {"action", "its camera counts again from its pose"}});
+                                record_fault({{"kind", "agent_rejoined"},
+                                              {"drone", st.drone_id},
+                                              {"at_s", held->tick * h},
+                                              {"action", "its camera counts again from its pose"}});
                               }
                               if (st.diag_tick >= diag[st.drone_id - 1].diag_tick) diag[st.drone_id - 1] = st;
                             });
@@ -227,11 +308,10 @@ int RunRealTimeCoordinator(const CoordinatorOptions& options, const config::Scen
         const double at = held ? held->tick * h : 0.0;
         spdlog::warn("agent {} lost (liveliness lapsed) at t = {} s: its drone hovers, its camera stops counting",
                      d, at);
-        faults.push_back({{"kind", "agent_lost"},
-                          {"drone", d},
-                          {"detected_at_s", at},
-                          {"wall_time_s", process::WallSeconds()},
-                          {"action", "drone hovers on the command time-out; the others fly on"}});
+        record_fault({{"kind", "agent_lost"},
+                      {"drone", d},
+                      {"detected_at_s", at},
+                      {"action", "drone hovers on the command time-out; the others fly on"}});
       }
       bool ended = false;
       dds::DrainValid(pose_reader, limits, drops, dds::topic::kPose, [&](const dds::PoseData& d) {
@@ -241,7 +321,22 @@ int RunRealTimeCoordinator(const CoordinatorOptions& options, const config::Scen
           if (d.tick < held->tick) ++late_poses;  // (== : a repeat of the final round)
           return;
         }
-        if (held) fold_to(d.tick);
+        if (held) {
+          fold_to(d.tick);
+        } else if (resumed_after) {
+          if (d.tick <= *resumed_after) return;  // folded before the crash already
+          const double stale = (d.tick - *resumed_after) * h;
+          spdlog::warn("resumed: the first pose is stamped t = {} s; the field was stale for {} s (not folded: "
+                       "nobody observed it)",
+                       d.tick * h, stale);
+          record_fault({{"kind", "coordinator_restored"},
+                        {"drone", 0},
+                        {"at_s", d.tick * h},
+                        {"stale_s", stale},
+                        {"replayed_folds", folds},
+                        {"action", "field and run record rebuilt from the write-ahead log; folding goes on from "
+                                   "this pose"}});
+        }
         held = d;
         take_positions(d);
         ended = d.tick >= last_step;

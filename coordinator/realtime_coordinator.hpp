@@ -17,8 +17,13 @@
 // metrics.csv row per fold, at the held pose's time. The mission ends with the pose of the
 // simulator's last step.
 //
-// Not yet in real time: a restarted coordinator (--resume is refused: it would lose the decay
-// observed so far), exact mode and completion mode (refused by the scenario).
+// Faults: --resume replays the write-ahead log (state/realtime_coordinator.wal: every fold's
+// interval, positions, liveness and diagnostics, and every fault) into the same field and the
+// same metrics.csv rows, then holds the first pose that arrives without folding the gap since
+// the last fold logged: nobody observed it, and the fault record (coordinator_restored,
+// stale_s) says how long the field was stale. Nothing folded before the crash is lost; the
+// agents fly on their last patches meanwhile. Not in real time: exact mode and completion
+// mode (refused by the scenario).
 #pragma once
 
 #include "common/scenario.hpp"

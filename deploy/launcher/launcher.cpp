@@ -456,10 +456,9 @@ int Launch(const LaunchOptions& options) {
   }
   if (real_time) {
     for (const config::FaultSpec& f : faults) {
-      if (f.process != "agent") {
-        Say("fault injection: %s: in real time only agents are killed and restarted so far (a restarted %s would "
-            "lose the mission's state)",
-            f.target(), f.process);
+      if (f.process == "simulator") {
+        Say("fault injection: %s: in real time the simulator is not restarted yet (agents and the coordinator are)",
+            f.target());
         return process::kExitBadInput;
       }
     }

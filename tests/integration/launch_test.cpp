@@ -1373,3 +1373,41 @@ TEST(RealTime, AStandInWrittenFromTheContractReplacesTheSimulator) {
   }
   KeepIfFailed(dir);
 }
+
+// The coordinator killed in real time: the agents fly on their last patches, the launcher
+// restarts it with --resume, it rebuilds the field and metrics.csv from its write-ahead log
+// (every fold replayed: the rows before the crash are the replayed folds, one each) and goes on
+// from the next pose; the interval nobody observed is the one gap in the rows, as long as the
+// fault record's stale_s; J never rises across it (no decay that was folded is lost).
+TEST(RealTime, AKilledCoordinatorResumesFromItsLogAndTheOthersFlyOn) {
+  const std::string dir = TempDir("realtime_coordinator");
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--real-time", "--out", dir, "--domain",
+                             std::to_string(Domain(5)), "--set", "time.rate=10", "--set", "time.duration_s=60",
+                             "--kill-coordinator", "20", "--no-plots"},
+                            dir + ".out");
+  EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
+  const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  ASSERT_EQ(summary["faults"].size(), 1u) << summary.dump(2);
+  const auto& f = summary["faults"][0];
+  EXPECT_EQ(f["kind"], "coordinator_restored");
+  EXPECT_EQ(summary["injected_faults"][0]["mission_saw"], "coordinator_restored");
+  const double stale = f["stale_s"].get<double>();
+  EXPECT_GT(stale, 0.0);
+  const std::string csv = Slurp(dir + "/metrics.csv");
+  const auto t = Column(csv, "t_s"), j = Column(csv, "J");
+  std::vector<std::size_t> gaps;
+  for (std::size_t k = 1; k < t.size(); ++k) {
+    ASSERT_GT(t[k], t[k - 1]) << k;
+    ASSERT_LE(j[k], j[k - 1]) << k;
+    if (t[k] - t[k - 1] > 0.02 + 1e-9) gaps.push_back(k);
+  }
+  ASSERT_EQ(gaps.size(), 1u);  // no pose lost on these links but over the outage
+  EXPECT_EQ(gaps[0], f["replayed_folds"].get<std::size_t>());
+  // The last fold before the crash ran to t[gap − 1] + 20 ms; folding resumed at t[gap].
+  EXPECT_NEAR(t[gaps[0]] - (t[gaps[0] - 1] + 0.02), stale, 1e-9);
+  EXPECT_NEAR(f["at_s"].get<double>(), t[gaps[0]], 1e-9);
+  EXPECT_GE(summary["min_separation_physics_m"].get<double>(), 0.5 - 1e-9);
+  EXPECT_TRUE(fs::exists(dir + "/logs/coordinator.restart1.log"));
+  KeepIfFailed(dir);
+}
