@@ -197,15 +197,7 @@ int AgentNode::Run() {
         }
         last_cmd = dds::ToMsg(dds::CommandData{id, k, r.u});
         cmd_writer.Write(*last_cmd);
-        state.diag_tick = k;
-        state.u = r.u;
-        state.importance = r.terms.I;
-        state.slack = r.w;
-        state.xi2 = r.terms.xi2;
-        state.active = r.active;
-        state.qp_status = r.status;
-        state.relaxed = r.relaxed;
-        state.patch_missing = r.patch_missing;
+        SetDiagnostics(&state, k, r);
         // Forget what tick k needed.
         poses.erase(poses.begin(), poses.upper_bound(k));
         patches.erase(patches.begin(), patches.upper_bound(k));

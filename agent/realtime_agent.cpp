@@ -1,5 +1,7 @@
 #include "agent/realtime_agent.hpp"
 
+#include "agent/mission_end.hpp"
+
 #include <spdlog/spdlog.h>
 
 #include <optional>
@@ -131,15 +133,7 @@ int RunRealTimeAgent(int id, dds::Participant& participant, dds::Notifier& notif
         state.tick = pose->tick;
         state.p = pose->p;
         state.status = dds::AgentStatus::kRunning;
-        state.diag_tick = pose->tick;
-        state.u = r.u;
-        state.importance = r.terms.I;
-        state.slack = r.w;
-        state.xi2 = r.terms.xi2;
-        state.active = r.active;
-        state.qp_status = r.status;
-        state.relaxed = r.relaxed;
-        state.patch_missing = r.patch_missing;
+        SetDiagnostics(&state, pose->tick, r);
         state_writer.Write(dds::ToMsg(state));
       } else {
         ++without_data;

@@ -100,7 +100,13 @@ int RunRealTimeCoordinator(const CoordinatorOptions& options, const config::Scen
   nlohmann::json faults = nlohmann::json::array();
   core::CoordinatorTick out;
   std::vector<core::Peer> live;
-  realtime::Quantiles fold_interval;  // simulated seconds between the stamps of two folds
+  realtime::Quantiles fold_interval;  // simulated seconds folded at a time
+  // The zero-order hold is trusted while the held camera stays within σ/2 of where the pose saw
+  // it (√2·v·H ≤ σ/2), and for one pose period at least: a longer gap between two poses (lost
+  // poses, a restarted simulator) folds only H; the rest was not observed and is counted.
+  const double hold_max_s = std::max(1.0 / rt.pose_hz, s.angle_aware.controller.coverage.sigma_m /
+                                                           (2.0 * std::sqrt(2.0) * v));
+  double unobserved_s = 0.0;
   std::int64_t folds = 0, late_poses = 0, patch_rounds = 0;
   auto snapshot_at = s.snapshot_times_s;
   std::sort(snapshot_at.begin(), snapshot_at.end());
@@ -165,7 +171,8 @@ int RunRealTimeCoordinator(const CoordinatorOptions& options, const config::Scen
       }
       log->Append(kWalFold, e);
     }
-    const double t = at * h, interval = (to - at) * h;
+    const double t = at * h, gap = (to - at) * h, interval = std::min(gap, hold_max_s);
+    unobserved_s += gap - interval;
     for (; next_snapshot < snapshot_at.size() && snapshot_at[next_snapshot] < to * h; ++next_snapshot)
       recorder->Snapshot(at, t, core.grid(), core.PsiSnapshot(), p);
     for (; next_angle < angle_at.size() && angle_at[next_angle] < to * h; ++next_angle)
@@ -224,6 +231,8 @@ int RunRealTimeCoordinator(const CoordinatorOptions& options, const config::Scen
                             {"late_poses", late_poses},
                             {"patch_rounds", patch_rounds},
                             {"fold_interval_ms", fold_interval.Summary()},
+                            {"hold_max_s", hold_max_s},
+                            {"unobserved_s", unobserved_s},
                             {"dropped_samples", drops.total()},
                             {"faults", faults}});
     publish_metrics(completed ? dds::RunState::kDone : dds::RunState::kAborted);
@@ -351,7 +360,8 @@ int RunRealTimeCoordinator(const CoordinatorOptions& options, const config::Scen
         realtime::LogFigures({{"role", "coordinator"},
                               {"poses_folded", folds},
                               {"late_poses", late_poses},
-                              {"fold_interval_ms", fold_interval.Summary()}});
+                              {"fold_interval_ms", fold_interval.Summary()},
+                              {"unobserved_s", unobserved_s}});
         metrics_writer.WaitForAcks(std::chrono::milliseconds(200));
         dds::LogFinalCounts(drops, 0);
         return process::kExitOk;

@@ -10,12 +10,15 @@
 //         pose folded), vantage/importance_map, vantage/metrics
 //
 // The fold: when a pose stamped s' arrives after the one held, stamped s, every live drone's
-// camera is held at its position of s over (s' − s)·h — the actual interval between the two
-// stamps, whatever was lost or delayed in between — and ψ ← ψ·exp(−δ·(s' − s)·h·max_i h̄),
-// exact for positions constant over it (as lockstep is for dt). So J is exact for the poses it
-// got. A pose older than the one held (a link that reorders) is not folded and is counted. One
-// metrics.csv row per fold, at the held pose's time. The mission ends with the pose of the
-// simulator's last step.
+// camera is held at its position of s over Δ = (s' − s)·h — the actual interval between the two
+// stamps, whatever was lost or delayed in between — and ψ ← ψ·exp(−δ·Δ·max_i h̄), exact for
+// positions constant over it (as lockstep is for dt). The hold is trusted for at most
+// H = max(1/pose_hz, σ/(2√2·v)): within H a drone stays within σ/2 of where the pose saw it
+// (0.071 s, three and a half pose periods, in the paper's scenario). A longer gap (a burst of
+// lost poses, a restarted simulator) folds H, and the rest — time nobody observed — is counted
+// (`unobserved_s`), never credited: J errs only upward. A pose older than the one held (a link
+// that reorders) is not folded and is counted. One metrics.csv row per fold, at the held pose's
+// time. The mission ends with the pose of the simulator's last step.
 //
 // Faults: --resume replays the write-ahead log (state/realtime_coordinator.wal: every fold's
 // interval, positions, liveness and diagnostics, and every fault) into the same field and the

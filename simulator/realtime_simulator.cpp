@@ -12,6 +12,7 @@
 #include "common/process.hpp"
 #include "common/realtime.hpp"
 #include "simulator/startup.hpp"
+#include "simulator/state_log.hpp"
 
 namespace vantage::simulator {
 namespace {
@@ -38,7 +39,8 @@ int RunRealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
                          dds::Writer<msg::ClockPubSubType>& clock_writer,
                          dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
                          dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
-                         dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission) {
+                         dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission,
+                         const std::string& state_dir, bool resume) {
   const config::Scenario& s = mission.scenario;
   const config::RealTimeSpec& rt = s.real_time;
   const int n = s.drone_count();
@@ -60,21 +62,60 @@ int RunRealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
   auto publish_clock = [&](std::int64_t step, dds::RunState state) {
     clock_writer.Write(dds::ToMsg(dds::ClockData{step, static_cast<double>(step) * h, state, alive.live_count()}));
   };
-  publish_clock(0, dds::RunState::kWaiting);
-  const int up = WaitForAgents(state_reader, notifier, limits, drops, alive, n, s.startup_timeout_s,
-                               [&](const dds::AgentStateData& st, const auto& publication) {
-                                 alive.Saw(st.drone_id, publication, false);
-                               });
-  if (up == process::kExitTimeout) publish_clock(0, dds::RunState::kAborted);
-  if (up != process::kExitOk) return up;
-  spdlog::info("all {} agents ready: the clock starts", n);
-
+  // The checkpoint (state_log.hpp): each pose round's step and positions, logged before the
+  // round goes out, and each agent's writer when first seen. --resume goes on from the last
+  // round: the drones held their state while nothing flew them (a flight controller's hover),
+  // and the clock goes on from that round's step, so no pose stamp repeats a different place.
   std::vector<core::Vec2> p = s.angle_aware.starts;
+  std::int64_t step = 0;
+  std::optional<wal::Writer> log;
+  bool resumed = false;
+  if (!state_dir.empty()) {
+    const int opened = OpenStateLog(state_dir, resume, mission, &log, &resumed,
+                                    [&](wal::Decoder& d) {
+                                      step = d.Get<std::int64_t>();
+                                      if (d.Get<std::int32_t>() != n)
+                                        throw std::runtime_error("a round record has the wrong number of drones");
+                                      for (int i = 0; i < n; ++i) {
+                                        p[i].x() = d.Get<double>();
+                                        p[i].y() = d.Get<double>();
+                                      }
+                                    },
+                                    &alive);
+    if (opened != process::kExitOk) return opened;
+  } else if (resume) {
+    spdlog::error("--resume needs --state-dir (where the simulator's log is)");
+    return process::kExitBadInput;
+  }
+  auto saw = [&](int id, const eprosima::fastdds::dds::InstanceHandle_t& publication) {
+    return dds::SawAgent(log, kAgentRecord, alive, id, publication, false);
+  };
+  if (resumed) {
+    spdlog::info("resumed at step {} (t = {} s): the drones held their positions meanwhile", step, step * h);
+  } else {
+    publish_clock(0, dds::RunState::kWaiting);
+    const int up = WaitForAgents(state_reader, notifier, limits, drops, alive, n, s.startup_timeout_s,
+                                 [&](const dds::AgentStateData& st, const auto& publication) {
+                                   saw(st.drone_id, publication);
+                                 });
+    if (up == process::kExitTimeout) publish_clock(0, dds::RunState::kAborted);
+    if (up != process::kExitOk) return up;
+    spdlog::info("all {} agents ready: the clock starts", n);
+  }
+
   std::vector<Held> held(static_cast<std::size_t>(n));
   std::vector<msg::Pose> last_round(static_cast<std::size_t>(n));
-  auto publish_poses = [&](std::int64_t step) {
+  auto checkpoint = [&](std::int64_t at) {
+    if (!log) return;
+    wal::Encoder e;
+    e.Put(at).Put(static_cast<std::int32_t>(n));
+    for (int i = 0; i < n; ++i) e.Put(p[i].x()).Put(p[i].y());
+    log->Append(kTickRecord, e);
+  };
+  auto publish_poses = [&](std::int64_t at) {
+    checkpoint(at);
     dds::PoseData d;
-    d.tick = step;
+    d.tick = at;
     d.z = z;
     for (int i = 0; i < n; ++i) {
       d.drone_id = i + 1;
@@ -95,10 +136,11 @@ int RunRealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
   double min_sep = MinSeparation(p);
   realtime::Quantiles command_age;  // at arrival, simulated seconds
   realtime::Quantiles step_lateness;  // wall lateness of each physics step, simulated seconds
-  const realtime::SimClock clock(rt.rate);
-  std::int64_t step = 0;
-  publish_poses(0);
-  publish_clock(0, dds::RunState::kRunning);
+  // The clock reads step·h now (0 at the start, the logged round's step on --resume).
+  const realtime::SimClock clock(rt.rate, Clock::now() - std::chrono::duration_cast<Clock::duration>(
+                                                              std::chrono::duration<double>(step * h / rt.rate)));
+  publish_poses(step);
+  publish_clock(step, dds::RunState::kRunning);
 
   // One physics step: each drone flies its command while it is fresh, the filter, the step.
   auto physics_step = [&]() {
@@ -130,7 +172,7 @@ int RunRealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
     }
     dds::DrainAgentStates(state_reader, limits, drops, alive,
                           [&](const dds::AgentStateData& st, const auto& publication) {
-                            if (alive.Saw(st.drone_id, publication, false)) {
+                            if (saw(st.drone_id, publication)) {
                               spdlog::info("agent {} is back at step {}: its commands are flown again", st.drone_id,
                                            step);
                             }

@@ -15,6 +15,10 @@
 // one pose period after its stamp counts as a deadline miss. A command that is already older
 // than the time-out when it arrives is counted (commands_expired_on_arrival): a loop slower
 // than the time-out flies nothing. The mission ends at time.duration_s.
+//
+// Faults: with --state-dir every pose round is logged (step, positions) before it goes out;
+// --resume goes on from the last round logged — the drones held their positions while nothing
+// flew them, and the clock resumes at that round's step (the mission's time stood still).
 #pragma once
 
 #include "common/dds/mission_link.hpp"
@@ -26,6 +30,7 @@ int RunRealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
                          dds::Writer<msg::ClockPubSubType>& clock_writer,
                          dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
                          dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
-                         dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission);
+                         dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission,
+                         const std::string& state_dir, bool resume);
 
 }  // namespace vantage::simulator

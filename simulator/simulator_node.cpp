@@ -51,12 +51,8 @@ int SimulatorNode::Run() {
                            options_.state_dir, options_.resume);
   }
   if (s.time_mode == config::TimeMode::kRealTime) {
-    if (options_.resume) {
-      spdlog::error("--resume: the real-time simulator does not resume from a log (its drones' state is the "
-                    "world's, not a log's); start it without --resume");
-      return process::kExitBadInput;
-    }
-    return RunRealTimeSimulator(participant, notifier, clock_writer, pose_writer, cmd_reader, state_reader, *mission);
+    return RunRealTimeSimulator(participant, notifier, clock_writer, pose_writer, cmd_reader, state_reader, *mission,
+                                options_.state_dir, options_.resume);
   }
   const int n = s.drone_count();
   const std::int64_t K = s.ticks();

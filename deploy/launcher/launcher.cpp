@@ -454,15 +454,6 @@ int Launch(const LaunchOptions& options) {
     Say("--in-process is the lockstep reference run: drop --in-process (or --real-time / time.mode: real_time)");
     return process::kExitBadInput;
   }
-  if (real_time) {
-    for (const config::FaultSpec& f : faults) {
-      if (f.process == "simulator") {
-        Say("fault injection: %s: in real time the simulator is not restarted yet (agents and the coordinator are)",
-            f.target());
-        return process::kExitBadInput;
-      }
-    }
-  }
   if (cao && options.in_process) return RunCao(s, dir, options.plots);
   if (options.in_process) return RunInProcess(s, dir, options.plots);
 

@@ -75,15 +75,16 @@ def render(lock, rows):
     """The Markdown table of the lockstep run and the cells."""
     head = ("| latency (ms) | loss | J/J0 at end | t(J/J0 < 0.01) (s) | min separation (m) | fence excursion (m) "
             "| commands timed out / too old on arrival | refused steps | control period p50 / p99 (ms) "
-            "| pose age p50 / p99 (ms) | command age p50 / p99 (ms) | patch age p99 (ms) | deadline misses |")
-    lines = [head, "|" + "---|" * 13]
+            "| pose age p50 / p99 (ms) | command age p50 / p99 (ms) | patch age p99 (ms) | unobserved (s) "
+            "| deadline misses |")
+    lines = [head, "|" + "---|" * 14]
     t01 = lock.get("time_to_J_ratio", {}).get("0.01") if not lock.get("failed") else None
     lines.append(f"| lockstep | 0 | {fmt(lock.get('final_J_ratio'), '.3g')} | {fmt(t01, '.1f')} | "
-                 f"{fmt(lock.get('min_separation_m'), '.4f')} | 0 | — | — | — | — | — | — | — |")
+                 f"{fmt(lock.get('min_separation_m'), '.4f')} | 0 | — | — | — | — | — | — | 0 | — |")
     for s in rows:
         if s.get("failed"):
             lines.append(f"| {s['latency_ms']:g} | {100 * s['loss']:g} % | failed (exit {s['code']}): {s['why']} |" +
-                         " |" * 10)
+                         " |" * 11)
             continue
         t = s.get("time_to_J_ratio", {}).get("0.01")
         sim = s.get("real_time", {}).get("simulator", {})
@@ -95,7 +96,8 @@ def render(lock, rows):
             f"{fmt(q(s, 'agent', 'control_period_ms', 'p50'), '.1f')} / {fmt(q(s, 'agent', 'control_period_ms', 'p99'), '.1f')} | "
             f"{fmt(q(s, 'agent', 'pose_age_ms', 'p50'), '.1f')} / {fmt(q(s, 'agent', 'pose_age_ms', 'p99'), '.1f')} | "
             f"{fmt(q(s, 'simulator', 'command_age_ms', 'p50'), '.0f')} / {fmt(q(s, 'simulator', 'command_age_ms', 'p99'), '.0f')} | "
-            f"{fmt(q(s, 'agent', 'patch_age_ms', 'p99'), '.1f')} | {s.get('deadline_misses', 0)} |")
+            f"{fmt(q(s, 'agent', 'patch_age_ms', 'p99'), '.1f')} | {fmt(s.get('unobserved_s'), '.2f')} | "
+            f"{s.get('deadline_misses', 0)} |")
     return "\n".join(lines) + "\n"
 
 

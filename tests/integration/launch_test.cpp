@@ -1411,3 +1411,36 @@ TEST(RealTime, AKilledCoordinatorResumesFromItsLogAndTheOthersFlyOn) {
   EXPECT_TRUE(fs::exists(dir + "/logs/coordinator.restart1.log"));
   KeepIfFailed(dir);
 }
+
+// The simulator killed in real time: the launcher restarts it with --resume; it goes on from the
+// last pose round it logged, with the drones where that round had them (they held their state:
+// nothing flew them) and the clock at that round's step; the mission completes. The coordinator
+// holds a pose across the outage for at most H = hold_max_s, counting the rest as unobserved,
+// so no fold credits time nobody saw; J never rises.
+TEST(RealTime, AKilledSimulatorResumesWhereItsDronesStood) {
+  const std::string dir = TempDir("realtime_simulator");
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--real-time", "--out", dir, "--domain",
+                             std::to_string(Domain(6)), "--set", "time.rate=10", "--set", "time.duration_s=60",
+                             "--kill-simulator", "20", "--no-plots"},
+                            dir + ".out");
+  EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
+  const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  EXPECT_EQ(summary["injected_faults"][0]["mission_saw"], "simulator_resumed");
+  const double hold = summary["hold_max_s"].get<double>();
+  EXPECT_NEAR(hold, 0.1 / (2.0 * std::sqrt(2.0) * 0.5), 1e-12);  // σ/(2√2·v) > 1/pose_hz here
+  EXPECT_LE(summary["fold_interval_ms"]["max"].get<double>(), 1e3 * hold + 1e-9);
+  EXPECT_GT(summary["unobserved_s"].get<double>(), 0.0);
+  EXPECT_GE(summary["min_separation_physics_m"].get<double>(), 0.5 - 1e-9);
+  const std::string restarted = Slurp(dir + "/logs/simulator.restart1.log");
+  const auto at = restarted.find("resumed at step ");
+  ASSERT_NE(at, std::string::npos) << restarted;
+  const long step = std::stol(restarted.substr(at + 16));
+  EXPECT_GE(step, 20 * 200 - 2 * 4);  // the last round logged before the kill at t = 20 s
+  const std::string csv = Slurp(dir + "/metrics.csv");
+  const auto t = Column(csv, "t_s"), j = Column(csv, "J");
+  for (std::size_t k = 1; k < j.size(); ++k) ASSERT_LE(j[k], j[k - 1]) << k;
+  ASSERT_FALSE(t.empty());
+  EXPECT_NEAR(t.back(), 60.0 - 0.02, 1e-9);
+  KeepIfFailed(dir);
+}
