@@ -7,7 +7,7 @@ add_test(NAME core_bench_smoke COMMAND core_bench --benchmark_min_time=0.01)
 set_tests_properties(core_bench_smoke PROPERTIES LABELS bench TIMEOUT 120)
 
 add_executable(lockstep_bench lockstep_bench.cpp)
-target_link_libraries(lockstep_bench PRIVATE benchmark::benchmark nlohmann_json::nlohmann_json)
+target_link_libraries(lockstep_bench PRIVATE benchmark::benchmark nlohmann_json::nlohmann_json vantage::dds)
 target_compile_options(lockstep_bench PRIVATE ${VANTAGE_WARNINGS})
 target_compile_definitions(lockstep_bench PRIVATE
   VANTAGE_BIN_DIR="${PROJECT_BINARY_DIR}/bin" VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
