@@ -1444,3 +1444,66 @@ TEST(RealTime, AKilledSimulatorResumesWhereItsDronesStood) {
   EXPECT_NEAR(t.back(), 60.0 - 0.02, 1e-9);
   KeepIfFailed(dir);
 }
+
+// Peers that are not ours, in real time: a forger (vantage-intruder --as forger: poses, a clock
+// saying "done", states, patches with a stop tick, 5 MB poses) and a flood of commands for drone
+// 1 from its partition, stamped at and ahead of the clock, towards drone 2 and out of the field.
+// Every role is pinned to its first speaker, a command counts only from the drone's agent and
+// never ahead of the clock: the mission completes on the clock, separation and the field hold at
+// every physics step, and coverage goes on.
+TEST(RealTime, ForgedSamplesAndARoguesCommandsChangeNothing) {
+  const std::string dir = TempDir("realtime_rogue");
+  const int domain = Domain(10);
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--real-time", "--out", dir, "--domain",
+                             std::to_string(domain), "--set", "time.rate=10", "--set", "time.duration_s=40",
+                             "--no-plots", "--mission-id", "rt-rogue-test"},
+                            dir + ".out");
+  const Proc forger = Start({kBin + "/vantage-intruder", "--domain", std::to_string(domain), "--mission-id",
+                             "rt-rogue-test", "--as", "forger", "--target", "1", "--seconds", "60", "--out",
+                             dir + ".forger.json"},
+                            dir + ".forger.out");
+  int status = 0, sent = 0;
+  bool exited = false;
+  {
+    vantage::dds::TransportOptions in_mission;
+    in_mission.mission_id = "rt-rogue-test";
+    vantage::dds::Participant rogue(domain, "rogue", in_mission);
+    vantage::dds::Notifier n;
+    vantage::dds::Reader<vantage::msg::ClockPubSubType> clock(rogue, vantage::dds::topic::kClock,
+                                                            vantage::dds::qos::Clock(), &n);
+    vantage::dds::Writer<vantage::msg::VelocityCmdPubSubType> cmds(rogue, vantage::dds::topic::kVelocityCmd,
+                                                                   vantage::dds::qos::Lockstep(),
+                                                                   vantage::dds::DronePartition(1));
+    std::int64_t k = 0;
+    const auto end = Clock::now() + std::chrono::seconds(60);
+    while (Clock::now() < end && !(exited = waitpid(launch.pid, &status, WNOHANG) == launch.pid)) {
+      for (auto& c : clock.Drain()) k = std::max<std::int64_t>(k, c.msg.tick());
+      for (std::int64_t t = k; t < k + 5; ++t) {
+        const vantage::core::Vec2 u = t % 2 ? vantage::core::Vec2(-0.5, -0.1) : vantage::core::Vec2(0.5, 0.0);
+        cmds.Write(vantage::dds::ToMsg(vantage::dds::CommandData{1, t, u, 0.0}));
+        ++sent;
+      }
+      n.WaitFor(std::chrono::milliseconds(1));
+    }
+  }
+  if (!exited) {
+    kill(launch.pid, SIGKILL);
+    waitpid(launch.pid, nullptr, 0);
+  }
+  kill(forger.pid, SIGTERM);
+  EXPECT_EQ(Wait(forger, std::chrono::seconds(30)), 0);
+  ASSERT_TRUE(exited && WIFEXITED(status) && WEXITSTATUS(status) == 0) << Slurp(dir + ".out");
+  EXPECT_GT(sent, 1000);
+  const auto forged = nlohmann::json::parse(Slurp(dir + ".forger.json"))["forged"];
+  EXPECT_GT(forged["poses"].get<int>(), 100) << forged;
+  EXPECT_NE(Slurp(dir + "/logs/simulator.log").find("not its agent's"), std::string::npos);
+  EXPECT_NE(Slurp(dir + "/logs/coordinator.log").find("not the simulator's"), std::string::npos);
+  const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  EXPECT_GE(summary["min_separation_physics_m"].get<double>(), 0.5 - 1e-9);
+  EXPECT_LT(summary["final_J_ratio"].get<double>(), 0.5);  // lockstep: 0.03 at 40 s
+  const std::string csv = Slurp(dir + "/metrics.csv");
+  for (const char* col : {"x_1", "y_1", "x_2", "y_2", "x_3", "y_3"})
+    for (double v : Column(csv, col)) ASSERT_LE(std::abs(v), 1.5 + 1e-9) << col;  // the field 𝒫
+  KeepIfFailed(dir);
+}
