@@ -26,6 +26,7 @@ int RunRealTimeAgent(int id, dds::Participant& participant, dds::Notifier& notif
   const config::Scenario& s = mission.scenario;
   const config::RealTimeSpec& rt = s.real_time;
   const double dt = s.dt_s(), h = 1.0 / rt.physics_hz, v = s.angle_aware.controller.speed_limit_mps;
+  const double lag = s.tracker ? s.tracker->StoppingTime(v) : 0.0;  // the dynamics' own (realtime.hpp)
   const dds::Limits limits = dds::LimitsFor(s);
   dds::DropCounter drops("agent " + std::to_string(id));
   dds::ApplyNetwork(s.network, "agent-" + std::to_string(id), rt.rate);  // again, with the rate
@@ -115,8 +116,8 @@ int RunRealTimeAgent(int id, dds::Participant& participant, dds::Notifier& notif
         const double a_patch = (pose->tick - patch->tick) * h + a_pose;
         pose_age.Add(a_pose);
         patch_age.Add(a_patch);
-        core.set_delay_margins(realtime::CollisionMargin(v, a_pose, dt, rt.command_timeout_s),
-                               realtime::FenceMargin(v, a_pose, dt, rt.command_timeout_s));
+        core.set_delay_margins(realtime::CollisionMargin(v, a_pose, dt, rt.command_timeout_s, lag),
+                               realtime::FenceMargin(v, a_pose, dt, rt.command_timeout_s, lag));
         peers.clear();
         obstacles.clear();
         for (const dds::PoseData::Other& o : pose->others) {

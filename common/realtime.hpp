@@ -31,6 +31,10 @@
 // each axis of the box). Where the loop takes longer than T_o, commands time out and drones hover
 // between them: the barrier no longer shapes that motion, and the simulator's safety filter
 // (safety_filter.hpp) is what keeps d_ca (its refusals are counted).
+//
+// With the velocity tracker (dynamics.model: velocity_tracker, angle_aware.hpp) a drone does
+// not stop when its command does: flying at v it still goes v·τ + v²/(2a) per axis (the lag,
+// plus the acceleration limit). That stopping time is added to τ in both margins.
 #pragma once
 
 #include <spdlog/spdlog.h>
@@ -52,15 +56,17 @@ inline double LoopTime(double age_s, double dt_s, double timeout_s) {
   return std::min(2.0 * std::max(0.0, age_s) + dt_s, timeout_s);
 }
 
-/// The margin the boundary barrier keeps from the field's edge: v·τ (one drone, each axis).
-inline double FenceMargin(double speed_limit_mps, double age_s, double dt_s, double timeout_s) {
-  return speed_limit_mps * LoopTime(age_s, dt_s, timeout_s);
+/// The margin the boundary barrier keeps from the field's edge: v·(τ + lag) (one drone, each
+/// axis); `lag_s`: the dynamics' stopping time (VelocityTracker::StoppingTime; 0: the paper's).
+inline double FenceMargin(double speed_limit_mps, double age_s, double dt_s, double timeout_s, double lag_s = 0.0) {
+  return speed_limit_mps * (LoopTime(age_s, dt_s, timeout_s) + lag_s);
 }
 
 /// The margin added to d_ca for data `age_s` old, a control period `dt_s` and the command
-/// time-out `timeout_s` (header): 2√2·v·min(2·age + dt, timeout).
-inline double CollisionMargin(double speed_limit_mps, double age_s, double dt_s, double timeout_s) {
-  return 2.0 * std::sqrt(2.0) * speed_limit_mps * LoopTime(age_s, dt_s, timeout_s);
+/// time-out `timeout_s` (header): 2√2·v·(min(2·age + dt, timeout) + lag).
+inline double CollisionMargin(double speed_limit_mps, double age_s, double dt_s, double timeout_s,
+                              double lag_s = 0.0) {
+  return 2.0 * std::sqrt(2.0) * speed_limit_mps * (LoopTime(age_s, dt_s, timeout_s) + lag_s);
 }
 
 /// Simulated seconds since `start` on this process's wall clock at `rate`.

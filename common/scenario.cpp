@@ -685,6 +685,22 @@ Scenario BuildAngleAware(Reader& r, const std::string& source) {
   a.altitude_m = r.Number("drones.altitude_m", 1.0);
   c.speed_limit_mps = r.Number("drones.speed_limit_mps", 0.5);
   if (!(c.speed_limit_mps > 0.0)) r.Fail("drones.speed_limit_mps", Fmt(c.speed_limit_mps), "must be > 0");
+  {
+    const bool tracker =
+        r.String("dynamics.model", "single_integrator", {"single_integrator", "velocity_tracker"}) == "velocity_tracker";
+    core::VelocityTracker t;
+    t.tau_s = r.Number("dynamics.tau_s", t.tau_s);
+    if (!(t.tau_s >= 0.0 && t.tau_s <= 10.0)) r.Fail("dynamics.tau_s", Fmt(t.tau_s), "must be in [0, 10]");
+    t.accel_limit_mps2 = r.Number("dynamics.accel_limit_mps2", t.accel_limit_mps2);
+    if (!(t.accel_limit_mps2 > 0.0)) {
+      r.Fail("dynamics.accel_limit_mps2", Fmt(t.accel_limit_mps2), "must be > 0");
+    }
+    if (tracker && s.time_mode != TimeMode::kRealTime) {
+      r.Fail("dynamics.model", "velocity_tracker",
+             "runs in real time only so far (time.mode: real_time); lockstep keeps the paper's single integrator");
+    }
+    if (tracker) s.tracker = t;
+  }
   a.starts = r.PointList("drones.start", {{1.0, 0.2}, {-1.0, -0.2}, {0.0, 0.5}});
   const std::int64_t count =
       r.Integer("drones.count", static_cast<std::int64_t>(a.starts.size()), 1, 1000, "need at least one drone, at most 1000");

@@ -67,6 +67,7 @@ int RunRealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
   // round: the drones held their state while nothing flew them (a flight controller's hover),
   // and the clock goes on from that round's step, so no pose stamp repeats a different place.
   std::vector<core::Vec2> p = s.angle_aware.starts;
+  std::vector<core::Vec2> vel(static_cast<std::size_t>(n), core::Vec2::Zero());  // velocity_tracker's state
   std::int64_t step = 0;
   std::optional<wal::Writer> log;
   bool resumed = false;
@@ -155,11 +156,19 @@ int RunRealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
       }
       c.flown = fresh;
       if (!fresh) ++steps_hovered;
-      next[i] = core::StepKinematics(p[i], fresh ? c.u : core::Vec2::Zero(), v, h);
+      const core::Vec2 u = fresh ? c.u : core::Vec2::Zero();
+      if (s.tracker) {
+        next[i] = p[i];
+        core::StepTracker(*s.tracker, u, v, h, &next[i], &vel[i]);
+      } else {
+        next[i] = core::StepKinematics(p[i], u, v, h);
+      }
     }
     int at_fence = 0;
     refused += core::RefuseUnsafe(p, &next, fence, &at_fence);
     refused_at_fence += at_fence;
+    for (int i = 0; i < n; ++i)
+      if (next[i] == p[i]) vel[i] = core::Vec2::Zero();  // held by the filter: a hard stop
     p = std::move(next);
     ++step;
     min_sep = std::min(min_sep, MinSeparation(p));

@@ -10,7 +10,9 @@
 // s·h / time.rate from the start): each drone flies its newest command while that is no older
 // than time.command_timeout_s (from the pose it was computed from), else it hovers — what a
 // flight controller does when its setpoints stop — and the timing out is counted; then the
-// safety filter (safety_filter.hpp) as in lockstep; p ← p + sat(u)·h. Steps that fall behind
+// safety filter (safety_filter.hpp) as in lockstep; p ← p + sat(u)·h, or with
+// dynamics.model: velocity_tracker the tracker's step (angle_aware.hpp; a step the filter
+// refuses stops the drone dead, its velocity zeroed). Steps that fall behind
 // the wall clock are caught up (time is not stretched); a pose round that goes out more than
 // one pose period after its stamp counts as a deadline miss. A command that is already older
 // than the time-out when it arrives is counted (commands_expired_on_arrival): a loop slower

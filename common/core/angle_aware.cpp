@@ -40,6 +40,20 @@ Vec2 StepKinematics(const Vec2& p, const Vec2& u, double speed_limit_mps, double
   return p + v * dt_s;
 }
 
+void StepTracker(const VelocityTracker& t, const Vec2& u, double speed_limit_mps, double h, Vec2* p, Vec2* v) {
+  Vec2 s = u.allFinite() ? u : Vec2::Zero();
+  s.x() = std::clamp(s.x(), -speed_limit_mps, speed_limit_mps);
+  s.y() = std::clamp(s.y(), -speed_limit_mps, speed_limit_mps);
+  const double share = t.tau_s > 0.0 ? -std::expm1(-h / t.tau_s) : 1.0;
+  const double most = t.accel_limit_mps2 * h;
+  Vec2 dv = (s - *v) * share;
+  dv.x() = std::clamp(dv.x(), -most, most);
+  dv.y() = std::clamp(dv.y(), -most, most);
+  const Vec2 before = *v;
+  *v += dv;
+  *p += 0.5 * h * (before + *v);
+}
+
 CompressedImportance MakeGroundImportance(const AngleAwareSetup& setup) {
   const VirtualField field(setup.target, setup.altitude_m);
   const Grid2D grid = MakeFieldGrid(setup);

@@ -64,6 +64,23 @@ double PatchRadius(const AngleAwareSetup& setup);
 /// A non-finite command counts as zero (the drone hovers).
 Vec2 StepKinematics(const Vec2& p, const Vec2& u, double speed_limit_mps, double dt_s);
 
+/// A quadrotor-like velocity tracker (real time's `dynamics.model: velocity_tracker`): the
+/// flight controller tracks the commanded velocity s = sat(u) (0 to hover) with a first-order
+/// lag τ and an acceleration limit a per axis,
+///   v̇ = (s − v)/τ,  |v̇_x|, |v̇_y| ≤ a,  ṗ = v.
+/// One step of h: Δv = (s − v)(1 − e^{−h/τ}) (the lag's exact response to a constant s), each
+/// component clamped to ±a·h, then p ← p + h·(v + v')/2. v stays in the speed box: v' lies
+/// between v and s. τ = 0 and a = ∞ is the paper's single integrator.
+struct VelocityTracker {
+  double tau_s = 0.1;
+  double accel_limit_mps2 = 2.0;
+  /// How far a drone flying at `speed` still goes after its command drops to zero: at most
+  /// speed·τ + speed²/(2a) per axis (the lag's, plus the acceleration limit's, bound).
+  double StoppingTime(double speed) const { return tau_s + speed / (2.0 * accel_limit_mps2); }
+};
+/// One step of h for the tracker: `p`, `v` updated from the command `u`.
+void StepTracker(const VelocityTracker& t, const Vec2& u, double speed_limit_mps, double h, Vec2* p, Vec2* v);
+
 /// What the coordinator computes in one tick, before folding p_k in.
 struct CoordinatorTick {
   std::vector<CoverageTerms> terms;  ///< exact, angle-aware mode: the terms of (5) per drone

@@ -1507,3 +1507,36 @@ TEST(RealTime, ForgedSamplesAndARoguesCommandsChangeNothing) {
     for (double v : Column(csv, col)) ASSERT_LE(std::abs(v), 1.5 + 1e-9) << col;  // the field 𝒫
   KeepIfFailed(dir);
 }
+
+// The velocity tracker (dynamics.model: velocity_tracker, τ = 0.1 s, a = 2 m/s²) in real time
+// over a 20 ms link: the drones accelerate as a flight controller lets them — between two rows
+// (20 ms) the mean velocity changes by at most a·20 ms per axis, which the paper's integrator
+// (instant velocity changes) would break — the barriers, widened by the stopping time, hold
+// without the simulator's filter, and coverage goes on.
+TEST(RealTime, TheVelocityTrackerAcceleratesWithinItsLimitAndTheBarriersHold) {
+  const std::string dir = TempDir("realtime_tracker");
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--real-time", "--out", dir, "--domain",
+                             std::to_string(Domain(11)), "--set", "time.rate=10", "--set", "time.duration_s=40",
+                             "--set", "dynamics.model=velocity_tracker", "--set", "network.latency_ms=20",
+                             "--no-plots"},
+                            dir + ".out");
+  EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
+  const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  EXPECT_EQ(summary["refused_steps"].get<std::int64_t>(), 0);
+  EXPECT_GE(summary["min_separation_physics_m"].get<double>(), 0.5);
+  EXPECT_LT(summary["final_J_ratio"].get<double>(), 0.5);
+  const std::string csv = Slurp(dir + "/metrics.csv");
+  const auto t = Column(csv, "t_s");
+  double fastest = 0.0;
+  for (const char* axis : {"x_1", "y_1", "x_2", "y_2", "x_3", "y_3"}) {
+    const auto q = Column(csv, axis);
+    for (std::size_t k = 2; k < q.size(); ++k) {
+      const double v0 = (q[k - 1] - q[k - 2]) / (t[k - 1] - t[k - 2]), v1 = (q[k] - q[k - 1]) / (t[k] - t[k - 1]);
+      ASSERT_LE(std::abs(v1 - v0), 2.0 * 0.5 * ((t[k] - t[k - 2])) + 1e-9) << axis << " row " << k;
+      fastest = std::max(fastest, std::abs(v1));
+    }
+  }
+  EXPECT_GT(fastest, 0.1);  // they did fly
+  KeepIfFailed(dir);
+}

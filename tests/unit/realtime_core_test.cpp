@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <vector>
 
 #include "common/core/angle_aware.hpp"
@@ -109,6 +110,61 @@ TEST(RealTimeMargin, TheFenceMarginMovesTheBoundaryBarrierInside) {
   // asks more than the speed box allows, so the drone heads back at full speed.
   agent.set_delay_margins(0.0, 10.0);
   EXPECT_NEAR(agent.Step(me, {}, {}, view).u.x(), -s.controller.speed_limit_mps, 1e-9);
+}
+
+// The velocity tracker against its closed form: without the acceleration limit, a constant
+// command s gives v(t) = s(1 − e^{−t/τ}) (the update is that response, so to rounding) and
+// p(t) = s(t − τ(1 − e^{−t/τ})) (the trapezoid: to O(h²)).
+TEST(VelocityTracker, FollowsTheFirstOrderLagsClosedForm) {
+  const VelocityTracker t{0.1, 1e9};
+  const double h = 0.005, s = 0.4;
+  Vec2 p = Vec2::Zero(), v = Vec2::Zero();
+  for (int k = 1; k <= 200; ++k) {
+    StepTracker(t, Vec2(s, -s), 0.5, h, &p, &v);
+    const double time = k * h, e = std::exp(-time / t.tau_s);
+    ASSERT_NEAR(v.x(), s * (1.0 - e), 1e-12) << k;
+    ASSERT_NEAR(v.y(), -s * (1.0 - e), 1e-12) << k;
+    ASSERT_NEAR(p.x(), s * (time - t.tau_s * (1.0 - e)), 2e-5) << k;
+  }
+}
+
+// With τ = 0 only the acceleration limit shapes the response: v grows by a·h a step up to the
+// command (clamped to the speed box), and p is the trapezoid of that ramp, by hand.
+TEST(VelocityTracker, TheAccelerationLimitMakesARamp) {
+  const VelocityTracker t{0.0, 2.0};
+  const double h = 0.01;
+  Vec2 p = Vec2::Zero(), v = Vec2::Zero();
+  double x = 0.0;
+  for (int k = 1; k <= 50; ++k) {
+    const double before = std::min(0.5, (k - 1) * 2.0 * h);
+    StepTracker(t, Vec2(3.0, 0.0), 0.5, h, &p, &v);  // 3 m/s: clamped to the box's 0.5
+    const double now = std::min(0.5, k * 2.0 * h);
+    x += 0.5 * h * (before + now);
+    ASSERT_NEAR(v.x(), now, 1e-12) << k;
+    ASSERT_NEAR(p.x(), x, 1e-12) << k;
+    ASSERT_EQ(v.y(), 0.0);
+  }
+}
+
+// Invariants over random commands: the speed stays in the box, and a drone that stops being
+// commanded travels at most speed·StoppingTime(speed) per axis (the margin realtime.hpp adds).
+TEST(VelocityTracker, StaysInTheBoxAndStopsWithinItsStoppingTime) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), tau(0.0, 0.3), acc(0.5, 5.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    const VelocityTracker t{tau(rng), acc(rng)};
+    const double vmax = 0.5, h = 0.005;
+    Vec2 p = Vec2::Zero(), v = Vec2::Zero();
+    for (int k = 0; k < 100; ++k) {
+      StepTracker(t, Vec2(u(rng), u(rng)), vmax, h, &p, &v);
+      ASSERT_LE(std::abs(v.x()), vmax + 1e-15);
+      ASSERT_LE(std::abs(v.y()), vmax + 1e-15);
+    }
+    const Vec2 from = p, v0 = v;
+    for (int k = 0; k < 4000; ++k) StepTracker(t, Vec2::Zero(), vmax, h, &p, &v);
+    EXPECT_LE(std::abs(p.x() - from.x()), std::abs(v0.x()) * t.StoppingTime(std::abs(v0.x())) + 1e-9) << trial;
+    EXPECT_LE(std::abs(p.y() - from.y()), std::abs(v0.y()) * t.StoppingTime(std::abs(v0.y())) + 1e-9) << trial;
+  }
 }
 
 }  // namespace

@@ -43,6 +43,9 @@ TEST(CollisionMargin, IsTheWorstPairDriftOverTheLoop) {
   EXPECT_NEAR(CollisionMargin(0.5, 0.0, 0.05, 0.25), 0.0707106781186548, 1e-15);
   EXPECT_NEAR(CollisionMargin(0.5, 0.2, 0.05, 0.25), 0.3535533905932738, 1e-15);  // capped by T_o
   EXPECT_NEAR(CollisionMargin(0.5, -1.0, 0.05, 0.25), CollisionMargin(0.5, 0.0, 0.05, 0.25), 0.0);
+  // The tracker's stopping time adds to the loop: 0.1 + 0.5/(2·2) = 0.225 s.
+  EXPECT_NEAR(CollisionMargin(0.5, 0.02, 0.05, 0.25, 0.225), 2.0 * std::sqrt(2.0) * 0.5 * (0.09 + 0.225), 1e-15);
+  EXPECT_NEAR(FenceMargin(0.5, 0.02, 0.05, 0.25, 0.225), 0.5 * (0.09 + 0.225), 1e-15);
 }
 
 TEST(SimClock, RunsAtItsRate) {
