@@ -1,8 +1,10 @@
+# 340 s on a quiet day (the real-time cases took it from 300 s); this machine's shared vCPUs
+# run up to 1.8× slower at times, hence the room.
 vantage_add_test(launch_integration_test
   SOURCES launch_test.cpp
   DEPS vantage::dds nlohmann_json::nlohmann_json
   LABELS integration
-  TIMEOUT 600)
+  TIMEOUT 900)
 target_compile_definitions(launch_integration_test PRIVATE
   VANTAGE_BIN_DIR="${PROJECT_BINARY_DIR}/bin" VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(launch_integration_test vantage-launch vantage-simulator vantage-coordinator vantage-agent)
