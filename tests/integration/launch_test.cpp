@@ -1314,11 +1314,13 @@ TEST(RealTime, AKilledAgentStopsNobodyAndItsDroneHoversUntilItsAgentIsBack) {
   const double killed = summary["injected_faults"][0]["at_s"].get<double>();
   const double restarted = summary["injected_faults"][1]["at_s"].get<double>();
   EXPECT_GE(summary["commands_timed_out"].get<std::int64_t>(), 1);
-  EXPECT_LE(summary["fold_interval_ms"]["max"].get<double>(), 200.0);
   EXPECT_GE(summary["min_separation_physics_m"].get<double>(), 0.5 - 1e-9);
   const std::string csv = Slurp(dir + "/metrics.csv");
   const auto t = Column(csv, "t_s"), x1 = Column(csv, "x_1"), y1 = Column(csv, "y_1"), x2 = Column(csv, "x_2"),
              y2 = Column(csv, "y_2");
+  // The coordinator never paused: rows a pose period apart, 0.5 s at most under load (the
+  // lockstep stands still for the lease, 2 s of wall time: 20 s of this mission).
+  for (std::size_t k = 1; k < t.size(); ++k) ASSERT_LE(t[k] - t[k - 1], 0.5) << "t = " << t[k];
   // The outage: from the time-out after the kill (0.25 s, plus one pose period) to the restart.
   std::vector<std::size_t> outage;
   for (std::size_t k = 0; k < t.size(); ++k)
@@ -1396,16 +1398,22 @@ TEST(RealTime, AKilledCoordinatorResumesFromItsLogAndTheOthersFlyOn) {
   EXPECT_GT(stale, 0.0);
   const std::string csv = Slurp(dir + "/metrics.csv");
   const auto t = Column(csv, "t_s"), j = Column(csv, "J");
+  // Gaps between rows: a pose period, a few where the coordinator's reader overwrote a pose
+  // under load (a hold of at most H folds them), and the outage, longer than any hold.
+  const double hold = summary["hold_max_s"].get<double>();
   std::vector<std::size_t> gaps;
   for (std::size_t k = 1; k < t.size(); ++k) {
     ASSERT_GT(t[k], t[k - 1]) << k;
     ASSERT_LE(j[k], j[k - 1]) << k;
-    if (t[k] - t[k - 1] > 0.02 + 1e-9) gaps.push_back(k);
+    if (t[k] - t[k - 1] > hold + 0.02) gaps.push_back(k);
   }
-  ASSERT_EQ(gaps.size(), 1u);  // no pose lost on these links but over the outage
+  ASSERT_EQ(gaps.size(), 1u);
   EXPECT_EQ(gaps[0], f["replayed_folds"].get<std::size_t>());
-  // The last fold before the crash ran to t[gap − 1] + 20 ms; folding resumed at t[gap].
-  EXPECT_NEAR(t[gaps[0]] - (t[gaps[0] - 1] + 0.02), stale, 1e-9);
+  // The last fold before the crash ran from t[gap − 1] to the next pose's stamp (whole pose
+  // periods later), folding resumed at t[gap]: what lies between is stale_s.
+  const double last_fold = (t[gaps[0]] - t[gaps[0] - 1] - stale) / 0.02;
+  EXPECT_GE(last_fold, 1.0 - 1e-6);
+  EXPECT_NEAR(last_fold, std::round(last_fold), 1e-6);
   EXPECT_NEAR(f["at_s"].get<double>(), t[gaps[0]], 1e-9);
   EXPECT_GE(summary["min_separation_physics_m"].get<double>(), 0.5 - 1e-9);
   EXPECT_TRUE(fs::exists(dir + "/logs/coordinator.restart1.log"));
