@@ -1438,7 +1438,6 @@ TEST(RealTime, AKilledSimulatorResumesWhereItsDronesStood) {
   const double hold = summary["hold_max_s"].get<double>();
   EXPECT_NEAR(hold, 0.1 / (2.0 * std::sqrt(2.0) * 0.5), 1e-12);  // σ/(2√2·v) > 1/pose_hz here
   EXPECT_LE(summary["fold_interval_ms"]["max"].get<double>(), 1e3 * hold + 1e-9);
-  EXPECT_GT(summary["unobserved_s"].get<double>(), 0.0);
   EXPECT_GE(summary["min_separation_physics_m"].get<double>(), 0.5 - 1e-9);
   const std::string restarted = Slurp(dir + "/logs/simulator.restart1.log");
   const auto at = restarted.find("resumed at step ");
@@ -1450,6 +1449,12 @@ TEST(RealTime, AKilledSimulatorResumesWhereItsDronesStood) {
   for (std::size_t k = 1; k < j.size(); ++k) ASSERT_LE(j[k], j[k - 1]) << k;
   ASSERT_FALSE(t.empty());
   EXPECT_NEAR(t.back(), 60.0 - 0.02, 1e-9);
+  // The accounting: each row's gap to the next pose (the last one's to t = 60) is folded up to
+  // H and the rest is unobserved. Whether the new simulator's poses of the role change were
+  // held back and then taken (no gap) or dropped (a gap) is timing; the sum holds either way.
+  double beyond = 0.0;
+  for (std::size_t k = 0; k < t.size(); ++k) beyond += std::max(0.0, (k + 1 < t.size() ? t[k + 1] : 60.0) - t[k] - hold);
+  EXPECT_NEAR(summary["unobserved_s"].get<double>(), beyond, 1e-9);
   KeepIfFailed(dir);
 }
 
