@@ -348,6 +348,36 @@ TEST(Launch, HostileSamplesAreDroppedAndTheMissionIsUnharmed) {
 // would break d_ca or leave the field: the mission completes, every pair keeps d_ca, every
 // drone stays in the field, and the run is the crash-free one. (Before, a rogue command won the race for its tick, the simulator
 // stepped before agent 1 had sent its state, and the lockstep stalled.)
+// A rogue that knows the mission id floods drone 1's partition with commands stamped at and
+// just ahead of the clock, towards drone 2 and alternately out of the field (drone 1 starts at
+// (1, 0.2), drone 2 at (-1, -0.2)), ~5,000 a second, until `launch` exits or `seconds` pass.
+// Returns how many it sent; *exited and *status say how the launcher ended.
+int FloodDrone1WithCommands(int domain, const std::string& mission_id, const Proc& launch, int seconds, bool* exited,
+                            int* status) {
+  vantage::dds::TransportOptions in_mission;
+  in_mission.mission_id = mission_id;
+  vantage::dds::Participant rogue(domain, "rogue", in_mission);
+  vantage::dds::Notifier n;
+  vantage::dds::Reader<vantage::msg::ClockPubSubType> clock(rogue, vantage::dds::topic::kClock,
+                                                          vantage::dds::qos::Clock(), &n);
+  vantage::dds::Writer<vantage::msg::VelocityCmdPubSubType> cmds(rogue, vantage::dds::topic::kVelocityCmd,
+                                                                 vantage::dds::qos::Lockstep(),
+                                                                 vantage::dds::DronePartition(1));
+  int sent = 0;
+  std::int64_t k = 0;
+  const auto end = Clock::now() + std::chrono::seconds(seconds);
+  while (Clock::now() < end && !(*exited = waitpid(launch.pid, status, WNOHANG) == launch.pid)) {
+    for (auto& c : clock.Drain()) k = std::max<std::int64_t>(k, c.msg.tick());
+    for (std::int64_t t = k; t < k + 5; ++t) {
+      const vantage::core::Vec2 u = t % 2 ? vantage::core::Vec2(-0.5, -0.1) : vantage::core::Vec2(0.5, 0.0);
+      cmds.Write(vantage::dds::ToMsg(vantage::dds::CommandData{1, t, u, 0.0}));
+      ++sent;
+    }
+    n.WaitFor(std::chrono::milliseconds(1));
+  }
+  return sent;
+}
+
 TEST(Launch, ARoguesCommandsCannotBreakSeparationOrTheGeofence) {
   const std::string mp = TempDir("rogue_cmd");
   const int domain = Domain(13);
@@ -364,30 +394,7 @@ TEST(Launch, ARoguesCommandsCannotBreakSeparationOrTheGeofence) {
                             mp + ".forger.out");
   int status = 0;
   bool exited = false;
-  int sent = 0;
-  {
-    vantage::dds::TransportOptions in_mission;
-    in_mission.mission_id = "rogue-cmd-test";
-    vantage::dds::Participant rogue(domain, "rogue", in_mission);
-    vantage::dds::Notifier n;
-    vantage::dds::Reader<vantage::msg::ClockPubSubType> clock(rogue, vantage::dds::topic::kClock,
-                                                            vantage::dds::qos::Clock(), &n);
-    vantage::dds::Writer<vantage::msg::VelocityCmdPubSubType> cmds(rogue, vantage::dds::topic::kVelocityCmd,
-                                                                   vantage::dds::qos::Lockstep(),
-                                                                   vantage::dds::DronePartition(1));
-    std::int64_t k = 0;
-    const auto end = Clock::now() + std::chrono::seconds(90);
-    while (Clock::now() < end && !(exited = waitpid(launch.pid, &status, WNOHANG) == launch.pid)) {
-      for (auto& c : clock.Drain()) k = std::max<std::int64_t>(k, c.msg.tick());
-      for (std::int64_t t = k; t < k + 5; ++t) {
-        // Drone 1 starts at (1, 0.2), drone 2 at (-1, -0.2): towards 2, and alternately out of the field.
-        const vantage::core::Vec2 u = t % 2 ? vantage::core::Vec2(-0.5, -0.1) : vantage::core::Vec2(0.5, 0.0);
-        cmds.Write(vantage::dds::ToMsg(vantage::dds::CommandData{1, t, u, 0.0}));
-        ++sent;
-      }
-      n.WaitFor(std::chrono::milliseconds(1));  // a flood: ~5,000 samples a second
-    }
-  }
+  const int sent = FloodDrone1WithCommands(domain, "rogue-cmd-test", launch, 90, &exited, &status);
   if (!exited) {
     kill(launch.pid, SIGKILL);
     waitpid(launch.pid, nullptr, 0);
@@ -1475,30 +1482,9 @@ TEST(RealTime, ForgedSamplesAndARoguesCommandsChangeNothing) {
                              "rt-rogue-test", "--as", "forger", "--target", "1", "--seconds", "60", "--out",
                              dir + ".forger.json"},
                             dir + ".forger.out");
-  int status = 0, sent = 0;
+  int status = 0;
   bool exited = false;
-  {
-    vantage::dds::TransportOptions in_mission;
-    in_mission.mission_id = "rt-rogue-test";
-    vantage::dds::Participant rogue(domain, "rogue", in_mission);
-    vantage::dds::Notifier n;
-    vantage::dds::Reader<vantage::msg::ClockPubSubType> clock(rogue, vantage::dds::topic::kClock,
-                                                            vantage::dds::qos::Clock(), &n);
-    vantage::dds::Writer<vantage::msg::VelocityCmdPubSubType> cmds(rogue, vantage::dds::topic::kVelocityCmd,
-                                                                   vantage::dds::qos::Lockstep(),
-                                                                   vantage::dds::DronePartition(1));
-    std::int64_t k = 0;
-    const auto end = Clock::now() + std::chrono::seconds(60);
-    while (Clock::now() < end && !(exited = waitpid(launch.pid, &status, WNOHANG) == launch.pid)) {
-      for (auto& c : clock.Drain()) k = std::max<std::int64_t>(k, c.msg.tick());
-      for (std::int64_t t = k; t < k + 5; ++t) {
-        const vantage::core::Vec2 u = t % 2 ? vantage::core::Vec2(-0.5, -0.1) : vantage::core::Vec2(0.5, 0.0);
-        cmds.Write(vantage::dds::ToMsg(vantage::dds::CommandData{1, t, u, 0.0}));
-        ++sent;
-      }
-      n.WaitFor(std::chrono::milliseconds(1));
-    }
-  }
+  const int sent = FloodDrone1WithCommands(domain, "rt-rogue-test", launch, 60, &exited, &status);
   if (!exited) {
     kill(launch.pid, SIGKILL);
     waitpid(launch.pid, nullptr, 0);
