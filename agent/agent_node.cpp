@@ -2,6 +2,7 @@
 
 #include "agent/cao_agent.hpp"
 #include "agent/realtime_agent.hpp"
+#include "agent/realtime_cao_agent.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -53,6 +54,10 @@ int AgentNode::Run() {
   // the drone is already flown.
   dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState, dds::qos::AgentState(),
                                                        &notifier, mine);
+  if (s.mission == "cao" && s.time_mode == config::TimeMode::kRealTime) {
+    return RunRealTimeCaoAgent(id, participant, notifier, pose_reader, state_reader, state_writer, cmd_writer, *mission,
+                               simulator, coordinator);
+  }
   if (s.mission == "cao") {
     return RunCaoAgent(id, participant, notifier, pose_reader, state_reader, state_writer, cmd_writer, *mission,
                        simulator, coordinator);

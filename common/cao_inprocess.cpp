@@ -1,5 +1,7 @@
 #include "common/cao_inprocess.hpp"
 
+#include "common/realtime.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -116,6 +118,13 @@ CaoCoordinator::CaoCoordinator(const config::Scenario& s, const core::HeightMap&
   op.area_y = grid.y();
   optimizer_ = core::MakeOptimizer(op, static_cast<int>(c.starts.size()));
   feasible_.d_r = cons_.d_r;
+  // Real time: the agents' collision barrier keeps d_r plus the delay margin for their data's
+  // age (realtime.hpp), at most 2√3·v·T_o; candidates keep that much more apart, so that no
+  // barrier stops a robot short of a waypoint CAO chose (agent/realtime_cao_agent.hpp).
+  if (s.time_mode == config::TimeMode::kRealTime) {
+    const double T_o = s.real_time.command_timeout_s;
+    feasible_.d_r += realtime::CollisionMargin3D(c.flight.speed_limit_mps, T_o, c.flight.dt_s, T_o);
+  }
   feasible_.move = [this](int, const core::Vec3& a, const core::Vec3& b) { return core::MoveFeasible(known_, cons_, a, b); };
   std::filesystem::create_directories(dir_);
   file_ = io::OutputFile(dir_ + "/cao_metrics.csv", false);

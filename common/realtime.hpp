@@ -69,6 +69,12 @@ inline double CollisionMargin(double speed_limit_mps, double age_s, double dt_s,
   return 2.0 * std::sqrt(2.0) * speed_limit_mps * (LoopTime(age_s, dt_s, timeout_s) + lag_s);
 }
 
+/// The same margin in 3-D (the cao mission's robots, a speed box of v per axis in x, y and z):
+/// each robot moves at most √3·v·τ, a pair closes by at most 2√3·v·τ.
+inline double CollisionMargin3D(double speed_limit_mps, double age_s, double dt_s, double timeout_s) {
+  return 2.0 * std::sqrt(3.0) * speed_limit_mps * LoopTime(age_s, dt_s, timeout_s);
+}
+
 /// Simulated seconds since `start` on this process's wall clock at `rate`.
 class SimClock {
  public:

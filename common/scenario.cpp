@@ -456,6 +456,33 @@ std::vector<FaultSpec> ReadFaults(Reader& r, int drones, bool cao) {
   return out;
 }
 
+// time.rate, physics_hz, pose_hz, (patch_hz,) command_timeout_s: the same keys in both missions
+// (real time only; read and checked in lockstep too). `dt_s`: the agents' control period.
+void ReadRealTime(Reader& r, double dt_s, const char* dt_key, bool patches, RealTimeSpec* out) {
+  RealTimeSpec& rt = *out;
+  rt.rate = r.Number("time.rate", rt.rate);
+  if (!(rt.rate > 0.0 && rt.rate <= 100.0)) r.Fail("time.rate", Fmt(rt.rate), "must be in (0, 100]");
+  rt.physics_hz = r.Number("time.physics_hz", rt.physics_hz);
+  if (!(rt.physics_hz > 0.0 && rt.physics_hz <= 5000.0)) {
+    r.Fail("time.physics_hz", Fmt(rt.physics_hz), "must be in (0, 5000]");
+  }
+  rt.pose_hz = r.Number("time.pose_hz", rt.pose_hz);
+  if (!(rt.pose_hz > 0.0 && rt.pose_hz <= rt.physics_hz) ||
+      std::abs(rt.physics_hz / rt.pose_hz - std::round(rt.physics_hz / rt.pose_hz)) > 1e-9 * rt.physics_hz) {
+    r.Fail("time.pose_hz", Fmt(rt.pose_hz),
+           "must divide time.physics_hz = " + Fmt(rt.physics_hz) + " (poses go out every n-th physics step)");
+  }
+  if (patches) {
+    rt.patch_hz = r.Number("time.patch_hz", rt.patch_hz);
+    if (!(rt.patch_hz > 0.0 && rt.patch_hz <= 1000.0)) r.Fail("time.patch_hz", Fmt(rt.patch_hz), "must be in (0, 1000]");
+  }
+  rt.command_timeout_s = r.Number("time.command_timeout_s", rt.command_timeout_s);
+  if (!(rt.command_timeout_s > dt_s)) {
+    r.Fail("time.command_timeout_s", Fmt(rt.command_timeout_s),
+           "must exceed " + std::string(dt_key) + " = " + Fmt(dt_s) + " (the agents command once per dt)");
+  }
+}
+
 Scenario BuildCao(Reader& r, Scenario s) {
   s.domain_id = r.Int("dds.domain", 42, 0, 232);
   CaoSetup& c = s.cao;
@@ -583,6 +610,17 @@ Scenario BuildCao(Reader& r, Scenario s) {
            "collision_gain * flight.dt_s must be <= 0.5 so the barrier holds between ticks");
   }
   c.max_ticks_per_iteration = r.Int("flight.max_ticks_per_iteration", 400, 1, 1000000);
+  const std::string mode = r.String("time.mode", "lockstep", {"lockstep", "real_time"});
+  s.time_mode = mode == "lockstep" ? TimeMode::kLockstep : TimeMode::kRealTime;
+  ReadRealTime(r, c.flight.dt_s, "flight.dt_s", false, &s.real_time);
+  c.arrive_m = r.Number("flight.arrive_m", c.arrive_m);
+  if (!(c.arrive_m > 0.0 && c.arrive_m <= 1.0)) {
+    r.Fail("flight.arrive_m", Fmt(c.arrive_m), "must be in (0, 1] (m from its waypoint a robot counts as there)");
+  }
+  if (const YAML::Node m = r.Peek("dynamics.model"); m.IsDefined() && m.IsScalar() && m.Scalar() != "single_integrator") {
+    r.Fail("dynamics.model", m.Scalar(), "the cao mission flies the paper's single integrator (single_integrator) only");
+  }
+  r.String("dynamics.model", "single_integrator", {"single_integrator"});
   c.iterations = r.Int("run.iterations", 300, 1, 1000000);
   c.ceiling_stride = r.Int("run.ceiling_stride", 4, 1, 1000000);
   s.startup_timeout_s = r.Seconds("run.startup_timeout_s", 30.0);
@@ -621,10 +659,6 @@ Scenario BuildAngleAware(Reader& r, const std::string& source) {
   }
   s.mission = r.String("mission", "angle_aware", {"angle_aware", "cao"});
   if (s.mission == "cao") {
-    if (const YAML::Node m = r.Peek("time.mode"); m.IsDefined() && m.IsScalar() && m.Scalar() == "real_time") {
-      r.Fail("time.mode", "real_time", "the cao mission runs in lockstep only so far (its robots fly to waypoints, "
-                                       "iteration by iteration); real time is for mission: angle_aware");
-    }
     return BuildCao(r, std::move(s));
   }
   s.angle_aware.exact_field = r.String("field", "compressed", {"compressed", "exact"}) == "exact";
@@ -637,26 +671,7 @@ Scenario BuildAngleAware(Reader& r, const std::string& source) {
   core::AngleAwareSetup& a = s.angle_aware;
   a.dt_s = r.Number("time.dt_s", 0.05);
   if (!(a.dt_s > 0.0)) r.Fail("time.dt_s", Fmt(a.dt_s), "must be > 0");
-  RealTimeSpec& rt = s.real_time;
-  rt.rate = r.Number("time.rate", rt.rate);
-  if (!(rt.rate > 0.0 && rt.rate <= 100.0)) r.Fail("time.rate", Fmt(rt.rate), "must be in (0, 100]");
-  rt.physics_hz = r.Number("time.physics_hz", rt.physics_hz);
-  if (!(rt.physics_hz > 0.0 && rt.physics_hz <= 5000.0)) {
-    r.Fail("time.physics_hz", Fmt(rt.physics_hz), "must be in (0, 5000]");
-  }
-  rt.pose_hz = r.Number("time.pose_hz", rt.pose_hz);
-  if (!(rt.pose_hz > 0.0 && rt.pose_hz <= rt.physics_hz) ||
-      std::abs(rt.physics_hz / rt.pose_hz - std::round(rt.physics_hz / rt.pose_hz)) > 1e-9 * rt.physics_hz) {
-    r.Fail("time.pose_hz", Fmt(rt.pose_hz),
-           "must divide time.physics_hz = " + Fmt(rt.physics_hz) + " (poses go out every n-th physics step)");
-  }
-  rt.patch_hz = r.Number("time.patch_hz", rt.patch_hz);
-  if (!(rt.patch_hz > 0.0 && rt.patch_hz <= 1000.0)) r.Fail("time.patch_hz", Fmt(rt.patch_hz), "must be in (0, 1000]");
-  rt.command_timeout_s = r.Number("time.command_timeout_s", rt.command_timeout_s);
-  if (!(rt.command_timeout_s > a.dt_s)) {
-    r.Fail("time.command_timeout_s", Fmt(rt.command_timeout_s),
-           "must exceed time.dt_s = " + Fmt(a.dt_s) + " (the agents command once per dt)");
-  }
+  ReadRealTime(r, a.dt_s, "time.dt_s", true, &s.real_time);
   const double duration = r.Number("time.duration_s", 200.0);
   if (!(duration > 0.0)) r.Fail("time.duration_s", Fmt(duration), "must be > 0");
   const double ticks = std::round(duration / a.dt_s);

@@ -120,9 +120,12 @@ struct CaoSetup {
   int ceiling_stride = 4;
   core::FlightParams flight;        ///< how robots fly between configurations
   int max_ticks_per_iteration = 400;  ///< the deadline for reaching a configuration
+  /// flight.arrive_m: in real time a robot is on its waypoint within this distance (lockstep
+  /// flies onto it exactly).
+  double arrive_m = 0.01;
 };
 
-/// time.mode: real_time (the angle-aware mission): each process on the wall clock, nobody
+/// time.mode: real_time (both missions): each process on the wall clock, nobody
 /// waiting for anybody (DESIGN.md, Time; simulator/realtime_simulator.hpp).
 struct RealTimeSpec {
   double rate = 1.0;               ///< time.rate: simulated seconds per wall second

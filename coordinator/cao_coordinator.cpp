@@ -63,7 +63,8 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
   limits.grid_nx = grid.nx();
   limits.grid_ny = grid.ny();
   dds::DropCounter drops("coordinator");
-  dds::ApplyNetwork(s.network, "coordinator");  // network.loss, latency_ms, jitter_ms
+  // network.loss, latency_ms, jitter_ms (real time: simulated ms, held latency / rate of wall time)
+  dds::ApplyNetwork(s.network, "coordinator", s.time_mode == config::TimeMode::kRealTime ? s.real_time.rate : 1.0);
   // The write-ahead log: the mission, then before each iteration what it uses (every robot's
   // position and sensor report), and each freeze and fault. Iterate is deterministic in these,
   // so --resume replays them (publishing nothing) and goes on with the next waypoints.
@@ -193,7 +194,9 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
   // Whether a live agent (not done) has not headed for the waypoints of `sent_iteration` yet.
   auto lagging = [&] {
     for (int i = 1; i <= n; ++i) {
-      if (finished.count(i) || !alive.live(i)) continue;
+      // A robot out of the lockstep (its last observation said so) has no agent to head anywhere,
+      // whether or not this coordinator ever saw that agent (a restart after it died).
+      if (finished.count(i) || !alive.live(i) || frozen.count(i - 1)) continue;
       const auto h = headed.find(i);
       if (h == headed.end() || h->second < sent_iteration) return true;
     }

@@ -4,6 +4,7 @@
 #include "simulator/startup.hpp"
 #include "simulator/state_log.hpp"
 #include "simulator/realtime_simulator.hpp"
+#include "simulator/realtime_cao_simulator.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -46,6 +47,10 @@ int SimulatorNode::Run() {
     if (options_.resume && options_.state_dir.empty()) {
       spdlog::error("--resume needs --state-dir (where the simulator's log is)");
       return process::kExitBadInput;
+    }
+    if (s.time_mode == config::TimeMode::kRealTime) {
+      return RunRealTimeCaoSimulator(participant, notifier, clock_writer, pose_writer, cmd_reader, state_reader,
+                                     *mission, options_.state_dir, options_.resume);
     }
     return RunCaoSimulator(participant, notifier, clock_writer, pose_writer, cmd_reader, state_reader, *mission,
                            options_.state_dir, options_.resume);

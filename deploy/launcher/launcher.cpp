@@ -903,7 +903,7 @@ int Launch(const LaunchOptions& options) {
   if (s.time_mode == config::TimeMode::kRealTime) {
     nlohmann::json figures = nlohmann::json::object();
     double period_p99 = 0.0, age_p99 = 0.0, patch_age_p99 = 0.0;
-    std::int64_t misses = 0;
+    std::int64_t misses = 0, blocked = 0;
     for (const Child& c : children) {
       std::ifstream in(c.log);
       std::string line, last;
@@ -922,6 +922,7 @@ int Launch(const LaunchOptions& options) {
       age_p99 = std::max(age_p99, p99("pose_age_ms"));
       patch_age_p99 = std::max(patch_age_p99, p99("patch_age_ms"));
       misses += f.value("deadline_misses", std::int64_t{0});
+      blocked += f.value("flights_ended_blocked", std::int64_t{0});
       if (f.value("role", "") == "simulator") {
         summary["commands_timed_out"] = f.value("commands_timed_out", std::int64_t{0});
         summary["refused_steps"] = f.value("refused_steps", std::int64_t{0});
@@ -931,7 +932,8 @@ int Launch(const LaunchOptions& options) {
     }
     summary["control_period_p99_ms"] = period_p99;
     summary["pose_age_p99_ms"] = age_p99;
-    summary["patch_age_p99_ms"] = patch_age_p99;
+    if (!cao) summary["patch_age_p99_ms"] = patch_age_p99;
+    if (cao) summary["flights_ended_blocked"] = blocked;
     summary["deadline_misses"] = misses;
     summary["real_time"] = figures;
   }
@@ -946,6 +948,18 @@ int Launch(const LaunchOptions& options) {
     }
     MakePlots(dir, options.plots, "plot_cao.py");
     const int violations = summary.value("constraint_violations", -1);
+    if (s.time_mode == config::TimeMode::kRealTime) {
+      std::printf("mission complete in real time at rate %g: coverage %.2f %% -> %.2f %% (ceiling %.2f %%), %d "
+                  "constraint violations, %lld steps refused, %lld commands timed out, %lld flights ended blocked, "
+                  "%.1f ms per iteration; run record: %s\n",
+                  s.real_time.rate, summary.value("initial_coverage_percent", 0.0),
+                  summary.value("final_coverage_percent", 0.0), summary.value("ceiling_percent", 0.0), violations,
+                  static_cast<long long>(summary.value("refused_steps", std::int64_t{0})),
+                  static_cast<long long>(summary.value("commands_timed_out", std::int64_t{0})),
+                  static_cast<long long>(summary.value("flights_ended_blocked", std::int64_t{0})),
+                  summary.value("iteration_ms", 0.0), dir.c_str());
+      return violations == 0 ? code : process::kExitFailure;
+    }
     std::printf("mission complete: coverage %.2f %% -> %.2f %% (ceiling %.2f %%), %d constraint violations, "
                 "%.1f ms per iteration; run record: %s\n",
                 summary.value("initial_coverage_percent", 0.0), summary.value("final_coverage_percent", 0.0),

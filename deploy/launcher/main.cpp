@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
   app.add_flag("--in-process", opt.in_process, "run the same core code in this one process (reference run)");
   bool real_time = false;
   app.add_flag("--real-time", real_time,
-               "fly on the wall clock, nobody waiting for anybody (= --set time.mode=real_time; angle-aware mission)");
+               "fly on the wall clock, nobody waiting for anybody (= --set time.mode=real_time; both missions)");
   std::vector<std::string> plot_formats{"png"};
   app.add_flag("--no-plots", no_plots, "make no plots");
   app.add_option("--plots", plot_formats,

@@ -1539,3 +1539,87 @@ TEST(RealTime, TheVelocityTrackerAcceleratesWithinItsLimitAndTheBarriersHold) {
   EXPECT_GT(fastest, 0.1);  // they did fly
   KeepIfFailed(dir);
 }
+
+// The terrain mission in real time (rate 5) over links that lag 20 ms (simulated), jitter and
+// lose 10 % of every topic's samples: the robots fly to their waypoints on the wall clock, the
+// sensors report when the team stands on them, and CAO goes on from where they stand. Every
+// iteration is observed once (41 rows, 41 observations), no constraint is violated at any
+// physics step (the simulator counts them), coverage rises, and every agent flew every
+// waypoint: its data ages include the link's 20 ms.
+TEST(RealTime, TheCaoMissionFliesToItsWaypointsOnTheWallClockOverImpairedLinks) {
+  const std::string dir = TempDir("realtime_cao");
+  const std::string scenario = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv1_1.yaml";
+  const Proc launch = Start({kBin + "/vantage-launch", scenario, "--real-time", "--out", dir, "--domain",
+                             std::to_string(Domain(3)), "--set", "run.iterations=40", "--set", "time.rate=5", "--set",
+                             "network.latency_ms=20", "--set", "network.jitter_ms=10", "--set", "network.loss=0.1",
+                             "--no-plots"},
+                            dir + ".out");
+  EXPECT_EQ(Wait(launch, std::chrono::seconds(240)), 0) << Slurp(dir + ".out");
+  EXPECT_NE(Slurp(dir + ".out").find("mission complete in real time at rate 5"), std::string::npos);
+  const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  EXPECT_EQ(summary["constraint_violations"], 0);
+  EXPECT_GT(summary["final_coverage_percent"].get<double>(), summary["initial_coverage_percent"].get<double>());
+  const auto& rt = summary["real_time"];
+  ASSERT_TRUE(rt.contains("simulator")) << summary.dump(2);
+  EXPECT_EQ(rt["simulator"]["observations"], 41);
+  EXPECT_EQ(rt["simulator"]["constraint_violations"], 0);
+  for (const char* name : {"agent_1", "agent_2", "agent_3", "agent_4"}) {
+    ASSERT_TRUE(rt.contains(name)) << name << " in " << rt.dump();
+    EXPECT_GE(rt[name]["flights"].get<int>(), 41) << name;  // waypoints 0..40 and the final one
+    EXPECT_GE(rt[name]["pose_age_ms"]["p50"].get<double>(), 20.0) << name;
+  }
+  const std::string csv = Slurp(dir + "/cao_metrics.csv");
+  EXPECT_EQ(Column(csv, "iteration").size(), 41u);
+  EXPECT_EQ(ChildWith(launch.pid, "vantage-"), -1);
+  KeepIfFailed(dir);
+}
+
+// Faults together in the terrain mission in real time: agent 2 killed and restarted, agent 3
+// killed for good, then the coordinator, then the simulator killed (each restarted by the
+// launcher). While agent 2 is away its robot hovers (the observed positions do not move, to the
+// last digit); afterwards CAO moves it again; the coordinator's restart replays its log and does
+// not wait at the end for agent 3, which it never saw; the mission completes with no constraint
+// violated.
+TEST(RealTime, TheCaoMissionSurvivesAKilledAgentCoordinatorAndSimulator) {
+  const std::string dir = TempDir("realtime_cao_faults");
+  const std::string scenario = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv1_1.yaml";
+  const Proc launch = Start({kBin + "/vantage-launch", scenario, "--real-time", "--out", dir, "--domain",
+                             std::to_string(Domain(7)), "--set", "run.iterations=60", "--set", "time.rate=5", "--set",
+                             "faults=[{at_iteration: 10, kill: agent 2}, {at_iteration: 16, restart: agent 2}, "
+                             "{at_iteration: 20, kill: agent 3}, {at_iteration: 30, kill: coordinator}, "
+                             "{at_iteration: 45, kill: simulator}]",
+                             "--no-plots"},
+                            dir + ".out");
+  EXPECT_EQ(Wait(launch, std::chrono::seconds(240)), 0) << Slurp(dir + ".out");
+  const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  EXPECT_EQ(summary["constraint_violations"], 0);
+  ASSERT_EQ(summary["injected_faults"].size(), 5u) << summary.dump(2);
+  EXPECT_EQ(summary["injected_faults"][0]["mission_saw"], "agent_lost");
+  EXPECT_EQ(summary["injected_faults"][1]["mission_saw"], "agent_rejoined");
+  EXPECT_EQ(summary["injected_faults"][2]["mission_saw"], "agent_lost");
+  EXPECT_EQ(summary["injected_faults"][3]["mission_saw"], "coordinator_restored");
+  int lost = -1, back = -1;
+  for (const auto& f : summary["faults"]) {
+    if (f["kind"] == "agent_lost" && lost < 0) lost = f["detected_at_iteration"];
+    if (f["kind"] == "agent_rejoined" && back < 0) back = f["at_iteration"];
+  }
+  ASSERT_GE(lost, 10) << summary.dump(2);
+  ASSERT_GT(back, lost) << summary.dump(2);
+  const std::string csv = Slurp(dir + "/cao_metrics.csv");
+  const auto x2 = Column(csv, "x_2"), y2 = Column(csv, "y_2"), z2 = Column(csv, "z_2");
+  ASSERT_EQ(x2.size(), 61u);
+  for (int i = lost + 1; i <= back; ++i) {  // away: hovering, to the last digit
+    EXPECT_EQ(x2[i], x2[lost + 1]) << "iteration " << i;
+    EXPECT_EQ(y2[i], y2[lost + 1]) << "iteration " << i;
+    EXPECT_EQ(z2[i], z2[lost + 1]) << "iteration " << i;
+  }
+  bool moved = false;
+  for (std::size_t i = back + 1; i < x2.size(); ++i)
+    moved = moved || x2[i] != x2[back] || y2[i] != y2[back] || z2[i] != z2[back];
+  EXPECT_TRUE(moved);
+  EXPECT_NE(Slurp(dir + "/logs/simulator.restart1.log").find("resumed at step "), std::string::npos);
+  EXPECT_GT(summary["final_coverage_percent"].get<double>(), summary["initial_coverage_percent"].get<double>());
+  KeepIfFailed(dir);
+}

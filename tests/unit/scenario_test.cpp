@@ -111,7 +111,11 @@ TEST(Scenario, RefusesBadInputNamingFileKeyValueAndReason) {
       {"time: {pose_hz: 30}", {}, "time.pose_hz: 30: must divide time.physics_hz = 200"},
       {"time: {command_timeout_s: 0.05}", {}, "time.command_timeout_s: 0.05: must exceed time.dt_s = 0.05"},
       {"time: {mode: real_time}\ncompletion: {enabled: true}", {}, "time.mode: real_time: runs without completion mode"},
-      {"mission: cao\ntime: {mode: real_time}", {}, "time.mode: real_time: the cao mission runs in lockstep only"},
+      {"mission: cao\ntime: {mode: real_time, command_timeout_s: 0.1}", {}, "time.command_timeout_s: 0.1: must exceed flight.dt_s = 0.1"},
+      {"mission: cao\ntime: {mode: real_time, patch_hz: 10}", {}, "time.patch_hz: 10: unknown key"},
+      {"mission: cao\ntime: {pose_hz: 30}", {}, "time.pose_hz: 30: must divide time.physics_hz = 200"},
+      {"mission: cao\nflight: {arrive_m: 0}", {}, "flight.arrive_m: 0: must be in (0, 1]"},
+      {"mission: cao\ndynamics: {model: velocity_tracker}", {}, "dynamics.model: velocity_tracker: the cao mission flies the paper's single integrator"},
       {"dynamics: {model: velocity_tracker}", {}, "dynamics.model: velocity_tracker: runs in real time only so far"},
       {"time: {mode: real_time}\ndynamics: {model: velocity_tracker, tau_s: -1}", {}, "dynamics.tau_s: -1: must be in [0, 10]"},
       {"dynamics: {model: quad}", {}, "dynamics.model: quad: must be one of: single_integrator, velocity_tracker"},
@@ -281,6 +285,23 @@ TEST(Scenario, TheSurfaceModelFollowsTheKindOfTerrain) {
             core::SurfaceModel::kColumns);
   EXPECT_FALSE(load("mission: cao").cao.visibility.has_value());
   EXPECT_EQ(load("mission: cao\nsensor: {visibility: sweep}").cao.visibility, core::VisibilityMethod::kSweep);
+}
+
+TEST(Scenario, TheCaoMissionReadsTheRealTimeKeys) {
+  auto load = [](const std::string& text) { return LoadScenarioText(text, "test.yaml", {}); };
+  const config::Scenario lockstep = load("mission: cao");
+  EXPECT_EQ(lockstep.time_mode, config::TimeMode::kLockstep);
+  EXPECT_DOUBLE_EQ(lockstep.cao.arrive_m, 0.01);
+  const config::Scenario rt = load(
+      "mission: cao\ntime: {mode: real_time, rate: 4, physics_hz: 400, pose_hz: 100, command_timeout_s: 0.3}\n"
+      "flight: {arrive_m: 0.02}");
+  EXPECT_EQ(rt.time_mode, config::TimeMode::kRealTime);
+  EXPECT_DOUBLE_EQ(rt.real_time.rate, 4.0);
+  EXPECT_DOUBLE_EQ(rt.real_time.physics_hz, 400.0);
+  EXPECT_EQ(rt.real_time.steps_per_pose(), 4);
+  EXPECT_DOUBLE_EQ(rt.real_time.command_timeout_s, 0.3);
+  EXPECT_DOUBLE_EQ(rt.cao.arrive_m, 0.02);
+  EXPECT_FALSE(rt.tracker.has_value());
 }
 
 TEST(Scenario, MalformedScenariosAreRefusedCleanly) {
