@@ -1,6 +1,7 @@
 #include "agent/realtime_agent.hpp"
 
 #include "agent/mission_end.hpp"
+#include "agent/realtime_loop.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -46,16 +47,10 @@ int RunRealTimeAgent(int id, dds::Participant& participant, dds::Notifier& notif
   std::optional<dds::PoseData> pose;
   Clock::time_point pose_received{};
   std::optional<dds::PatchData> patch;
-  const realtime::SimClock wall(rt.rate);  // simulated durations on this agent's wall clock
-  realtime::Quantiles period, pose_age, patch_age;
-  std::int64_t firings = 0, commands = 0, without_data = 0, patch_missing = 0, deadline_misses = 0;
-  const auto wall_period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt / rt.rate));
-  auto next_fire = Clock::now();
-  std::optional<Clock::time_point> last_fire;
-  auto next_ready = Clock::now() + std::chrono::milliseconds(250);
-  const auto started = Clock::now();
-  const auto stall = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(s.stall_timeout_s + (s.startup_timeout_s)));
+  realtime_loop::ControlTimer timer(dt, rt.rate);
+  realtime_loop::SimulatorWatch watch(s.stall_timeout_s + s.startup_timeout_s);
+  realtime::Quantiles pose_age, patch_age;
+  std::int64_t commands = 0, without_data = 0, patch_missing = 0;
   std::vector<core::Peer> peers;
   std::vector<core::Vec2> obstacles;
 
@@ -65,6 +60,7 @@ int RunRealTimeAgent(int id, dds::Participant& participant, dds::Notifier& notif
       if (d.drone_id == id && (!pose || d.tick > pose->tick)) {
         pose = d;
         pose_received = sm.received;
+        watch.Heard(sm.received);
       }
     });
     dds::DrainValid(patch_reader, limits, drops, dds::topic::kImportancePatch, [&](dds::PatchData& d) {
@@ -72,47 +68,21 @@ int RunRealTimeAgent(int id, dds::Participant& participant, dds::Notifier& notif
     });
     if (dds::SecondFlyer(state_reader, state_writer.handle(), limits, id)) return process::kExitBadInput;
     if (const auto e = end.Poll()) {
-      const bool done = e->state == dds::RunState::kDone;
-      spdlog::info("the simulator's clock says the mission {} at step {} (t = {} s): leaving",
-                   done ? "is complete" : "was aborted", e->tick, e->t_s);
-      realtime::LogFigures({{"role", "agent"},
-                            {"drone", id},
-                            {"firings", firings},
-                            {"commands", commands},
-                            {"firings_without_data", without_data},
-                            {"patch_missing", patch_missing},
-                            {"deadline_misses", deadline_misses},
-                            {"control_period_ms", period.Summary()},
-                            {"pose_age_ms", pose_age.Summary()},
-                            {"patch_age_ms", patch_age.Summary()}});
-      state.status = dds::AgentStatus::kDone;  // leaving by the clock's word: not lost
-      state_writer.Write(dds::ToMsg(state));
-      state_writer.WaitForAcks(std::chrono::milliseconds(1000));
-      dds::LogFinalCounts(drops, 0);
-      return done ? process::kExitOk : process::kExitTimeout;
+      nlohmann::json figures = {{"role", "agent"},
+                                {"drone", id},
+                                {"commands", commands},
+                                {"firings_without_data", without_data},
+                                {"patch_missing", patch_missing},
+                                {"pose_age_ms", pose_age.Summary()},
+                                {"patch_age_ms", patch_age.Summary()}};
+      timer.AddFigures(&figures);
+      return realtime_loop::Leave(*e, figures, &state, state_writer, drops);
     }
-    auto now = Clock::now();
-    // Nothing from the simulator for the stall time-out (wall time): it is gone; leave.
-    if (now - (pose ? pose_received : started) > stall) {
-      spdlog::error("no pose from the simulator for {} s: stopping",
-                    std::chrono::duration<double>(now - (pose ? pose_received : started)).count());
-      return process::kExitTimeout;
-    }
-    if (!pose && now > next_ready) {  // the simulator's start-up barrier waits for our word
-      state_writer.Write(dds::ToMsg(state));
-      next_ready = now + std::chrono::milliseconds(250);
-    }
-    if (now >= next_fire) {
-      ++firings;
-      if (last_fire) period.Add(wall.Sim(now - *last_fire));
-      last_fire = now;
-      next_fire += wall_period;
-      if (now - next_fire > wall_period) {  // more than one period behind: start again from now
-        ++deadline_misses;
-        next_fire = now + wall_period;
-      }
+    const auto now = Clock::now();
+    if (const auto stop = watch.Check(now, state_writer, state)) return *stop;
+    if (timer.Due(now)) {
       if (pose && patch) {
-        const double a_pose = wall.Sim(now - pose_received);
+        const double a_pose = timer.Sim(now - pose_received);
         const double a_patch = (pose->tick - patch->tick) * h + a_pose;
         pose_age.Add(a_pose);
         patch_age.Add(a_patch);
@@ -140,9 +110,7 @@ int RunRealTimeAgent(int id, dds::Participant& participant, dds::Notifier& notif
         ++without_data;
       }
     }
-    now = Clock::now();
-    notifier.WaitFor(std::chrono::duration_cast<std::chrono::microseconds>(
-        std::clamp<Clock::duration>(next_fire - now, Clock::duration::zero(), std::chrono::milliseconds(20))));
+    timer.Wait(notifier);
   }
 }
 

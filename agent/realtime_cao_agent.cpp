@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "agent/mission_end.hpp"
+#include "agent/realtime_loop.hpp"
 #include "common/core/cao_flight.hpp"
 #include "common/dds/convert.hpp"
 #include "common/dds/impairment.hpp"
@@ -63,21 +64,16 @@ int RunRealTimeCaoAgent(int id, dds::Participant& participant, dds::Notifier& no
   Clock::time_point pose_received{};
   std::optional<dds::WaypointData> wp;
   std::int64_t reached = -1;
-  const realtime::SimClock wall(rt.rate);
-  double flight_started = 0.0;  // simulated time (this agent's clock) the current flight began
+  realtime_loop::ControlTimer timer(dt, rt.rate);
+  realtime_loop::SimulatorWatch watch(s.stall_timeout_s + s.startup_timeout_s);
+  const auto started = Clock::now();
+  auto sim_now = [&](Clock::time_point t) { return timer.Sim(t - started); };  // this agent's clock
+  double flight_started = 0.0;  // when the current flight began
   // The flight's closest approach to its waypoint so far, and when it last improved by arrive_m.
   double best_gap = std::numeric_limits<double>::infinity(), progress_at = 0.0;
   const double blocked_s = kBlockedPeriods * dt;
-  realtime::Quantiles period, pose_age;
-  std::int64_t firings = 0, commands = 0, without_data = 0, deadline_misses = 0, flights = 0, deadlines = 0,
-               blocks = 0;
-  const auto wall_period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt / rt.rate));
-  auto next_fire = Clock::now();
-  std::optional<Clock::time_point> last_fire;
-  auto next_ready = Clock::now() + std::chrono::milliseconds(250);
-  const auto started = Clock::now();
-  const auto stall = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(s.stall_timeout_s + s.startup_timeout_s));
+  realtime::Quantiles pose_age;
+  std::int64_t commands = 0, without_data = 0, flights = 0, deadlines = 0, blocks = 0;
   std::vector<core::Vec3> others;
 
   while (true) {
@@ -86,12 +82,13 @@ int RunRealTimeCaoAgent(int id, dds::Participant& participant, dds::Notifier& no
       if (d.drone_id == id && (!pose || d.tick > pose->tick)) {
         pose = d;
         pose_received = sm.received;
+        watch.Heard(sm.received);
       }
     });
     dds::DrainValid(wp_reader, limits, drops, dds::topic::kWaypoint, [&](const dds::WaypointData& d) {
       if (d.drone_id == id && (!wp || d.iteration > wp->iteration)) {
         wp = d;
-        flight_started = wall.Sim(Clock::now() - started);
+        flight_started = sim_now(Clock::now());
         best_gap = std::numeric_limits<double>::infinity();
         progress_at = flight_started;
         ++flights;
@@ -99,54 +96,27 @@ int RunRealTimeCaoAgent(int id, dds::Participant& participant, dds::Notifier& no
     });
     if (dds::SecondFlyer(state_reader, state_writer.handle(), limits, id)) return process::kExitBadInput;
     if (const auto e = end.Poll()) {
-      const bool ok = e->state == dds::RunState::kDone;
-      spdlog::info("the simulator's clock says the mission {} at step {} (t = {} s): leaving",
-                   ok ? "is complete" : "was aborted", e->tick, e->t_s);
-      realtime::LogFigures({{"role", "agent"},
-                            {"drone", id},
-                            {"firings", firings},
-                            {"commands", commands},
-                            {"firings_without_data", without_data},
-                            {"deadline_misses", deadline_misses},
-                            {"flights", flights},
-                            {"flights_ended_by_deadline", deadlines},
-                            {"flights_ended_blocked", blocks},
-                            {"control_period_ms", period.Summary()},
-                            {"pose_age_ms", pose_age.Summary()}});
-      if (state.status != dds::AgentStatus::kDone) {  // leaving by the clock's word: not lost
-        state.status = dds::AgentStatus::kDone;
-        state_writer.Write(dds::ToMsg(state));
-      }
-      state_writer.WaitForAcks(std::chrono::milliseconds(1000));
-      dds::LogFinalCounts(drops, 0);
-      return ok ? process::kExitOk : process::kExitTimeout;
+      nlohmann::json figures = {{"role", "agent"},
+                                {"drone", id},
+                                {"commands", commands},
+                                {"firings_without_data", without_data},
+                                {"flights", flights},
+                                {"flights_ended_by_deadline", deadlines},
+                                {"flights_ended_blocked", blocks},
+                                {"pose_age_ms", pose_age.Summary()}};
+      timer.AddFigures(&figures);
+      return realtime_loop::Leave(*e, figures, &state, state_writer, drops);
     }
-    auto now = Clock::now();
-    if (now - (pose ? pose_received : started) > stall) {
-      spdlog::error("no pose from the simulator for {} s: stopping",
-                    std::chrono::duration<double>(now - (pose ? pose_received : started)).count());
-      return process::kExitTimeout;
-    }
-    if (!pose && now > next_ready) {  // the simulator's start-up barrier waits for our word
-      state_writer.Write(dds::ToMsg(state));
-      next_ready = now + std::chrono::milliseconds(250);
-    }
-    if (now >= next_fire) {
-      ++firings;
-      if (last_fire) period.Add(wall.Sim(now - *last_fire));
-      last_fire = now;
-      next_fire += wall_period;
-      if (now - next_fire > wall_period) {
-        ++deadline_misses;
-        next_fire = now + wall_period;
-      }
+    const auto now = Clock::now();
+    if (const auto stop = watch.Check(now, state_writer, state)) return *stop;
+    if (timer.Due(now)) {
       if (pose) {
-        const double age = wall.Sim(now - pose_received);
+        const double age = timer.Sim(now - pose_received);
         pose_age.Add(age);
         const core::Vec3 p(pose->p.x(), pose->p.y(), pose->z);
         core::Vec3 u = core::Vec3::Zero();
         if (wp && reached < wp->iteration) {
-          const double gap = (p - wp->p).norm(), t = wall.Sim(now - started);
+          const double gap = (p - wp->p).norm(), t = sim_now(now);
           if (gap < best_gap - c.arrive_m) {
             best_gap = gap;
             progress_at = t;
@@ -186,9 +156,7 @@ int RunRealTimeCaoAgent(int id, dds::Participant& participant, dds::Notifier& no
         ++without_data;
       }
     }
-    now = Clock::now();
-    notifier.WaitFor(std::chrono::duration_cast<std::chrono::microseconds>(
-        std::clamp<Clock::duration>(next_fire - now, Clock::duration::zero(), std::chrono::milliseconds(20))));
+    timer.Wait(notifier);
   }
 }
 

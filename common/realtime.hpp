@@ -1,6 +1,7 @@
-// Real-time mode's small parts (DESIGN.md, Time; `time.mode: real_time`), shared by the three
-// real-time drivers (simulator/realtime_simulator.cpp, agent/realtime_agent.cpp,
-// coordinator/realtime_coordinator.cpp).
+// Real-time mode's small parts (DESIGN.md, Time; `time.mode: real_time`), shared by the
+// real-time drivers of both missions (simulator/realtime_simulator.cpp,
+// simulator/realtime_cao_simulator.cpp, agent/realtime_agent.cpp, agent/realtime_cao_agent.cpp,
+// coordinator/realtime_coordinator.cpp; the cao mission's coordinator is its lockstep one).
 //
 // Time: the simulator's physics step s is the mission's clock, t = s / time.physics_hz
 // (simulated seconds); every pose carries the step it was taken at, every command the step of

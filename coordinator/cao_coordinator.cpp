@@ -289,12 +289,17 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
         continue;
       }
       waypoints(next, X, true);  // stay: the mission is over
-      core.Finish({{"mode", "multi_process"},
-                   {"iteration_ms", 1000.0 * loop_s / std::max<std::int64_t>(1, next - 1)},
-                   {"wall_time_s", loop_s},
-                   {"startup_s", std::chrono::duration<double>(*first - started).count()},
-                   {"dropped_samples", drops.total()},
-                   {"faults", faults}});
+      nlohmann::json extra = {{"mode", "multi_process"},
+                              {"iteration_ms", 1000.0 * loop_s / std::max<std::int64_t>(1, next - 1)},
+                              {"wall_time_s", loop_s},
+                              {"startup_s", std::chrono::duration<double>(*first - started).count()},
+                              {"dropped_samples", drops.total()},
+                              {"faults", faults}};
+      if (s.time_mode == config::TimeMode::kRealTime) {
+        extra["time_mode"] = "real_time";
+        extra["rate"] = s.real_time.rate;
+      }
+      core.Finish(extra);
       process::MarkResultsSafe();  // the run record is complete on disk
       // The final waypoints may be lost like any other: said again until every live agent has
       // headed for them (or is done), bounded by the stall time-out.

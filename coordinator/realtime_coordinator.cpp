@@ -132,10 +132,11 @@ int RunRealTimeCoordinator(const CoordinatorOptions& options, const config::Scen
     mm.psi(core.PsiSnapshot());
     map_writer.Write(mm);
   };
+  std::optional<std::int64_t> resumed_after;  // the `to` of the last fold replayed
   dds::MetricsData metrics;
   metrics.ticks_total = last_step;
   auto publish_metrics = [&](dds::RunState state) {
-    metrics.tick = held ? held->tick : 0;
+    metrics.tick = held ? held->tick : resumed_after.value_or(0);  // a restart: where the field is
     metrics.t_s = metrics.tick * h;
     metrics.live_agents = alive.live_count();
     metrics.j = core.J();
@@ -241,7 +242,6 @@ int RunRealTimeCoordinator(const CoordinatorOptions& options, const config::Scen
 
   // --resume: the folds and faults of the log, replayed; the newest pose to arrive is then held
   // without folding the gap since the last fold logged.
-  std::optional<std::int64_t> resumed_after;  // the `to` of the last fold replayed
   if (resume) {
     const auto t0 = Clock::now();
     replaying = true;

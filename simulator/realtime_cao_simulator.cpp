@@ -14,6 +14,7 @@
 #include "common/process.hpp"
 #include "common/realtime.hpp"
 #include "common/repair.hpp"
+#include "simulator/realtime_parts.hpp"
 #include "simulator/startup.hpp"
 #include "simulator/state_log.hpp"
 
@@ -21,25 +22,13 @@ namespace vantage::simulator {
 namespace {
 
 using realtime::Clock;
-
-struct Held {
-  core::Vec3 u = core::Vec3::Zero();
-  std::int64_t stamp = -1;  // the physics step of the pose it was computed from; −1 none yet
-  bool flown = false;       // false: timed out (or none yet), the robot hovers
-};
+using realtime_parts::MinSeparation;
 
 // What each robot's newest state says (its agent's word).
 struct Said {
   std::int64_t at_iteration = -1;
   std::int64_t heading_to = -1;
 };
-
-double MinSeparation(const core::Configuration& p) {
-  double d = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < p.size(); ++i)
-    for (std::size_t j = i + 1; j < p.size(); ++j) d = std::min(d, (p[i] - p[j]).norm());
-  return d;
-}
 
 std::vector<double> Flatten(const core::Configuration& p) {
   std::vector<double> xyz;
@@ -185,30 +174,20 @@ int RunRealTimeCaoSimulator(dds::Participant& participant, dds::Notifier& notifi
     }
   };
 
-  std::vector<Held> held(static_cast<std::size_t>(n));
-  std::int64_t timed_out = 0, expired = 0, deadline_misses = 0, refused = 0, stale_commands = 0, steps_hovered = 0;
+  realtime_parts::CommandMailbox<core::Vec3> commands(n, timeout_steps, h);
+  std::int64_t refused = 0;
   double min_sep = MinSeparation(p);
-  realtime::Quantiles command_age, step_lateness, arrival_s;
+  realtime::Quantiles arrival_s;
   double last_obs_t = step * h;
-  const realtime::SimClock clock(rt.rate, Clock::now() - std::chrono::duration_cast<Clock::duration>(
-                                                              std::chrono::duration<double>(step * h / rt.rate)));
+  realtime_parts::PhysicsClock clock(rt.rate, h, per_pose, step);
   publish_poses(step);
   publish_clock(step, dds::RunState::kRunning);
   if (resumed && obs_pending >= 0) send_observations(obs_pending);  // the coordinator may not have them
 
   auto physics_step = [&]() {
     core::Configuration next(p.size());
-    for (int i = 0; i < n; ++i) {
-      Held& cm = held[i];
-      const bool fresh = !done.count(i + 1) && cm.stamp >= 0 && step - cm.stamp <= timeout_steps;
-      if (!fresh && cm.flown) {
-        ++timed_out;
-        spdlog::warn("robot {}: its command of step {} is {} s old at step {}: braking to a hover", i + 1, cm.stamp,
-                     (step - cm.stamp) * h, step);
-      }
-      cm.flown = fresh;
-      if (!fresh) ++steps_hovered;
-      next[i] = fresh ? core::StepKinematics3(p[i], cm.u, c.flight.speed_limit_mps, h) : p[i];
+    for (int i = 0; i < n; ++i) {  // a robot done hovers for good
+      next[i] = core::StepKinematics3(p[i], commands.Flown(i, step, !done.count(i + 1)), c.flight.speed_limit_mps, h);
     }
     refused += core::RefuseUnsafe(truth, cons, p, &next);
     violations += core::CountViolations(truth, cons, p, next);
@@ -256,29 +235,8 @@ int RunRealTimeCaoSimulator(dds::Participant& participant, dds::Notifier& notifi
       spdlog::warn("agent {} lost (liveliness lapsed) at step {}: its robot hovers once its last command times out", d,
                    step);
     }
-    dds::DrainValidFrom(cmd_reader, limits, drops, dds::topic::kVelocityCmd,
-                        [&](const dds::CommandData& cd, const auto& publication) {
-                          if (!alive.SpeaksFor(cd.drone_id, publication, dds::SameParticipant)) {
-                            drops.Drop(dds::topic::kVelocityCmd, "command for robot " + std::to_string(cd.drone_id) +
-                                                                     " from a participant that is not its agent's");
-                            return;
-                          }
-                          if (cd.tick > step) {
-                            drops.Drop(dds::topic::kVelocityCmd, "command stamped at step " + std::to_string(cd.tick) +
-                                                                     ", ahead of the clock (" + std::to_string(step) +
-                                                                     ")");
-                            return;
-                          }
-                          Held& hd = held[cd.drone_id - 1];
-                          if (cd.tick < hd.stamp) {
-                            ++stale_commands;
-                            return;
-                          }
-                          hd.u = core::Vec3(cd.u.x(), cd.u.y(), cd.uz);
-                          hd.stamp = cd.tick;
-                          command_age.Add((step - cd.tick) * h);
-                          if (step - cd.tick > timeout_steps) ++expired;
-                        });
+    commands.Drain(cmd_reader, limits, drops, alive, step,
+                   [](const dds::CommandData& cd) { return core::Vec3(cd.u.x(), cd.u.y(), cd.uz); });
     // The end: every robot done, or lost with one done at least; every one lost and none done
     // for half the stall time-out: nobody can fly, the mission fails.
     int settled = 0;
@@ -326,59 +284,31 @@ int RunRealTimeCaoSimulator(dds::Participant& participant, dds::Notifier& notifi
         send_observations(obs_pending);
       }
     }
-    const auto now = Clock::now();
-    const std::int64_t due = static_cast<std::int64_t>(std::floor(clock.Now(now) / h));
-    while (step < due) {
-      step_lateness.Add(clock.Now(now) - (step + 1) * h);
-      physics_step();
-      if (step % per_pose == 0) {
-        if (clock.Now(Clock::now()) - step * h > per_pose * h) ++deadline_misses;
-        publish_poses(step);
-        publish_clock(step, dds::RunState::kRunning);
-      }
-    }
-    const auto wake = clock.WallAt((step + 1) * h);
-    notifier.WaitFor(std::chrono::duration_cast<std::chrono::microseconds>(
-        std::clamp<Clock::duration>(wake - Clock::now(), Clock::duration::zero(), std::chrono::milliseconds(20))));
+    clock.CatchUp(&step, std::numeric_limits<std::int64_t>::max(), physics_step, [&] {
+      publish_poses(step);
+      publish_clock(step, dds::RunState::kRunning);
+    });
+    clock.WaitForNext(notifier, step);
   }
   publish_poses(step);
   publish_clock(step, dds::RunState::kDone);
-  // As in the angle-aware simulator: the last round and the clock's end are said again until no
-  // pose has a reader left, bounded by the lease and a second.
-  const auto end_by = Clock::now() + 2 * participant.liveliness_lease() + std::chrono::seconds(1);
-  auto next_repeat = Clock::now() + std::chrono::milliseconds(100);
-  auto anyone_left = [&] {
-    for (int i = 1; i <= n; ++i)
-      if (pose_writer.matched(i) > 0) return true;
-    return false;
-  };
-  while (anyone_left() && Clock::now() < end_by && !process::StopRequested()) {
-    if (Clock::now() > next_repeat) {
-      for (int i = 0; i < n; ++i) pose_writer.Write(i + 1, last_round[i]);
-      publish_clock(step, dds::RunState::kDone);
-      next_repeat = Clock::now() + std::chrono::milliseconds(100);
-    }
-    notifier.WaitFor(std::chrono::milliseconds(20));
-  }
+  realtime_parts::RepeatLastRound(participant, notifier, pose_writer, last_round,
+                                  [&] { publish_clock(step, dds::RunState::kDone); });
   obs_writer.WaitForAcks(std::chrono::milliseconds(1000));
   clock_writer.WaitForAcks(std::chrono::milliseconds(1000));
   spdlog::info("cao mission complete at step {} (t = {} s): {} observations, {} constraint violations, {} commands "
                "timed out, {} steps refused as unsafe, min separation {:.4f} m",
-               step, step * h, next_obs, violations, timed_out, refused, min_sep);
-  realtime::LogFigures({{"role", "simulator"},
-                        {"physics_steps", step},
-                        {"observations", next_obs},
-                        {"constraint_violations", violations},
-                        {"commands_timed_out", timed_out},
-                        {"commands_expired_on_arrival", expired},
-                        {"drone_steps_hovered", steps_hovered},
-                        {"deadline_misses", deadline_misses},
-                        {"refused_steps", refused},
-                        {"stale_commands", stale_commands},
-                        {"min_separation_m", min_sep},
-                        {"command_age_ms", command_age.Summary()},
-                        {"step_lateness_ms", step_lateness.Summary()},
-                        {"iteration_s", arrival_s.Summary(1.0)}});
+               step, step * h, next_obs, violations, commands.timed_out(), refused, min_sep);
+  nlohmann::json figures = {{"role", "simulator"},
+                            {"physics_steps", step},
+                            {"observations", next_obs},
+                            {"constraint_violations", violations},
+                            {"refused_steps", refused},
+                            {"min_separation_m", min_sep},
+                            {"iteration_s", arrival_s.Summary(1.0)}};
+  commands.AddFigures(&figures);
+  clock.AddFigures(&figures);
+  realtime::LogFigures(figures);
   dds::LogFinalCounts(drops, obs_repair.count());
   return process::kExitOk;
 }

@@ -11,29 +11,13 @@
 #include "common/dds/impairment.hpp"
 #include "common/process.hpp"
 #include "common/realtime.hpp"
+#include "simulator/realtime_parts.hpp"
 #include "simulator/startup.hpp"
 #include "simulator/state_log.hpp"
 
 namespace vantage::simulator {
-namespace {
-
 using realtime::Clock;
-
-// Each drone's newest command and whether it is being flown.
-struct Held {
-  core::Vec2 u = core::Vec2::Zero();
-  std::int64_t stamp = -1;  // the physics step of the pose it was computed from; −1 none yet
-  bool flown = false;       // false: timed out (or none yet), the drone hovers
-};
-
-double MinSeparation(const std::vector<core::Vec2>& p) {
-  double d = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < p.size(); ++i)
-    for (std::size_t j = i + 1; j < p.size(); ++j) d = std::min(d, (p[i] - p[j]).norm());
-  return d;
-}
-
-}  // namespace
+using realtime_parts::MinSeparation;
 
 int RunRealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
                          dds::Writer<msg::ClockPubSubType>& clock_writer,
@@ -104,7 +88,7 @@ int RunRealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
     spdlog::info("all {} agents ready: the clock starts", n);
   }
 
-  std::vector<Held> held(static_cast<std::size_t>(n));
+  realtime_parts::CommandMailbox<core::Vec2> commands(n, timeout_steps, h);
   std::vector<msg::Pose> last_round(static_cast<std::size_t>(n));
   auto checkpoint = [&](std::int64_t at) {
     if (!log) return;
@@ -132,14 +116,10 @@ int RunRealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
 
   const core::Geofence fence{s.angle_aware.controller.field_x, s.angle_aware.controller.field_y,
                              s.angle_aware.controller.d_ca_m};
-  std::int64_t timed_out = 0, expired = 0, deadline_misses = 0, refused = 0, refused_at_fence = 0, stale_commands = 0,
-               steps_hovered = 0;
+  std::int64_t refused = 0, refused_at_fence = 0;
   double min_sep = MinSeparation(p);
-  realtime::Quantiles command_age;  // at arrival, simulated seconds
-  realtime::Quantiles step_lateness;  // wall lateness of each physics step, simulated seconds
   // The clock reads step·h now (0 at the start, the logged round's step on --resume).
-  const realtime::SimClock clock(rt.rate, Clock::now() - std::chrono::duration_cast<Clock::duration>(
-                                                              std::chrono::duration<double>(step * h / rt.rate)));
+  realtime_parts::PhysicsClock clock(rt.rate, h, per_pose, step);
   publish_poses(step);
   publish_clock(step, dds::RunState::kRunning);
 
@@ -147,16 +127,7 @@ int RunRealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
   auto physics_step = [&]() {
     std::vector<core::Vec2> next(p.size());
     for (int i = 0; i < n; ++i) {
-      Held& c = held[i];
-      const bool fresh = c.stamp >= 0 && step - c.stamp <= timeout_steps;
-      if (!fresh && c.flown) {
-        ++timed_out;
-        spdlog::warn("drone {}: its command of step {} is {} s old at step {}: braking to a hover", i + 1, c.stamp,
-                     (step - c.stamp) * h, step);
-      }
-      c.flown = fresh;
-      if (!fresh) ++steps_hovered;
-      const core::Vec2 u = fresh ? c.u : core::Vec2::Zero();
+      const core::Vec2 u = commands.Flown(i, step);
       if (s.tracker) {
         next[i] = p[i];
         core::StepTracker(*s.tracker, u, v, h, &next[i], &vel[i]);
@@ -190,84 +161,29 @@ int RunRealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
       spdlog::warn("agent {} lost (liveliness lapsed) at step {}: its drone hovers once its last command times out",
                    d, step);
     }
-    // Commands: only from the drone's agent; the newest stamp wins (a link that reorders may
-    // deliver an older one after it); none from the future.
-    dds::DrainValidFrom(cmd_reader, limits, drops, dds::topic::kVelocityCmd,
-                        [&](const dds::CommandData& c, const auto& publication) {
-                          if (!alive.SpeaksFor(c.drone_id, publication, dds::SameParticipant)) {
-                            drops.Drop(dds::topic::kVelocityCmd, "command for drone " + std::to_string(c.drone_id) +
-                                                                     " from a participant that is not its agent's");
-                            return;
-                          }
-                          if (c.tick > step) {
-                            drops.Drop(dds::topic::kVelocityCmd, "command stamped at step " + std::to_string(c.tick) +
-                                                                     ", ahead of the clock (" + std::to_string(step) +
-                                                                     ")");
-                            return;
-                          }
-                          Held& hd = held[c.drone_id - 1];
-                          if (c.tick < hd.stamp) {
-                            ++stale_commands;
-                            return;
-                          }
-                          hd.u = c.u;
-                          hd.stamp = c.tick;
-                          command_age.Add((step - c.tick) * h);
-                          if (step - c.tick > timeout_steps) ++expired;  // too old to fly already
-                        });
-    // Catch up with the wall clock: every step due by now.
-    const auto now = Clock::now();
-    const std::int64_t due = std::min(last_step, static_cast<std::int64_t>(std::floor(clock.Now(now) / h)));
-    while (step < due) {
-      step_lateness.Add(clock.Now(now) - (step + 1) * h);  // ≥ 0
-      physics_step();
-      if (step % per_pose == 0 || step == last_step) {
-        // A pose round out more than one pose period after its stamp is a deadline missed.
-        if (clock.Now(Clock::now()) - step * h > per_pose * h) ++deadline_misses;
-        publish_poses(step);
-        publish_clock(step, step == last_step ? dds::RunState::kDone : dds::RunState::kRunning);
-      }
-    }
+    commands.Drain(cmd_reader, limits, drops, alive, step, [](const dds::CommandData& c) { return c.u; });
+    clock.CatchUp(&step, last_step, physics_step, [&] {
+      publish_poses(step);
+      publish_clock(step, step == last_step ? dds::RunState::kDone : dds::RunState::kRunning);
+    });
     if (step >= last_step) break;
-    const auto wake = clock.WallAt((step + 1) * h);
-    notifier.WaitFor(std::chrono::duration_cast<std::chrono::microseconds>(
-        std::clamp<Clock::duration>(wake - Clock::now(), Clock::duration::zero(), std::chrono::milliseconds(20))));
+    clock.WaitForNext(notifier, step);
   }
-  // The final round (and the clock's end) may be lost like any other: said again until no pose
-  // has a reader left (every agent and the coordinator have gone), bounded by the lease and a
-  // second.
-  const auto end_by = Clock::now() + 2 * participant.liveliness_lease() + std::chrono::seconds(1);
-  auto next_repeat = Clock::now() + std::chrono::milliseconds(100);
-  auto anyone_left = [&] {
-    for (int i = 1; i <= n; ++i)
-      if (pose_writer.matched(i) > 0) return true;
-    return false;
-  };
-  while (anyone_left() && Clock::now() < end_by && !process::StopRequested()) {
-    if (Clock::now() > next_repeat) {
-      for (int i = 0; i < n; ++i) pose_writer.Write(i + 1, last_round[i]);
-      publish_clock(step, dds::RunState::kDone);
-      next_repeat = Clock::now() + std::chrono::milliseconds(100);
-    }
-    notifier.WaitFor(std::chrono::milliseconds(20));
-  }
-  pose_writer.WaitForAcks(std::chrono::milliseconds(1000));
+  realtime_parts::RepeatLastRound(participant, notifier, pose_writer, last_round,
+                                  [&] { publish_clock(step, dds::RunState::kDone); });
   clock_writer.WaitForAcks(std::chrono::milliseconds(1000));
   spdlog::info("mission complete at step {} (t = {} s): {} commands timed out, {} too old on arrival, {} pose rounds "
                "late, {} steps refused as unsafe ({} at the fence), min separation {:.4f} m",
-               step, step * h, timed_out, expired, deadline_misses, refused, refused_at_fence, min_sep);
-  realtime::LogFigures({{"role", "simulator"},
-                        {"physics_steps", step},
-                        {"commands_timed_out", timed_out},
-                        {"commands_expired_on_arrival", expired},
-                        {"drone_steps_hovered", steps_hovered},
-                        {"deadline_misses", deadline_misses},
-                        {"refused_steps", refused},
-                        {"refused_at_fence", refused_at_fence},
-                        {"stale_commands", stale_commands},
-                        {"min_separation_m", min_sep},
-                        {"command_age_ms", command_age.Summary()},
-                        {"step_lateness_ms", step_lateness.Summary()}});
+               step, step * h, commands.timed_out(), commands.expired(), clock.deadline_misses(), refused,
+               refused_at_fence, min_sep);
+  nlohmann::json figures = {{"role", "simulator"},
+                            {"physics_steps", step},
+                            {"refused_steps", refused},
+                            {"refused_at_fence", refused_at_fence},
+                            {"min_separation_m", min_sep}};
+  commands.AddFigures(&figures);
+  clock.AddFigures(&figures);
+  realtime::LogFigures(figures);
   dds::LogFinalCounts(drops, 0);
   return process::kExitOk;
 }

@@ -657,6 +657,7 @@ int Launch(const LaunchOptions& options) {
   };
   dds::MetricsData latest;
   std::int64_t last_tick = -1;
+  bool started_ticking = false;
   const auto started = Clock::now();
   auto last_change = started;
   const auto startup = std::chrono::duration<double>(s.startup_timeout_s + 10.0);
@@ -777,7 +778,8 @@ int Launch(const LaunchOptions& options) {
       break;
     }
     const auto now = Clock::now();
-    const bool started_ticking = latest.state == dds::RunState::kRunning || last_tick > 0;
+    // Once ticking, always: a restarted coordinator says "waiting" until its first pose.
+    started_ticking = started_ticking || latest.state == dds::RunState::kRunning || last_tick > 0;
     if (!started_ticking && now - started > startup) {
       failure = "the mission did not start within " + std::to_string(s.startup_timeout_s + 10.0) +
                 " s (see " + dir + "/logs/)";
@@ -785,8 +787,12 @@ int Launch(const LaunchOptions& options) {
       break;
     }
     if (started_ticking && now - last_change > stall) {
-      failure = "no progress for " + std::to_string(s.stall_timeout_s + 5.0) + " s at t = " +
-                std::to_string(latest.t_s) + " s: the mission hung (see " + dir + "/logs/)";
+      const Child* sim = newest("simulator");
+      failure = sim != nullptr && !sim->running && ExitedOk(*sim)
+                    ? "the simulator ended the mission while the coordinator was away (it was restarted and has "
+                      "heard nothing since): the run record stops at " + when(latest.t_s) + " (see " + dir + "/logs/)"
+                    : "no progress for " + std::to_string(s.stall_timeout_s + 5.0) + " s at t = " +
+                          std::to_string(latest.t_s) + " s: the mission hung (see " + dir + "/logs/)";
       code = process::kExitTimeout;
       break;
     }

@@ -58,6 +58,8 @@ def main():
     s, m = run.summary, run.metrics
     it = m["iteration"].astype(int)
     label = f"{s['optimizer']}, alpha = {s['alpha']:g}, {s['robots']} robots"
+    if s.get("time_mode") == "real_time":
+        label += f", real time at rate {s.get('rate', 1):g}"
 
     fig, ax = plt.subplots(figsize=(6.4, 4.0), layout="constrained")
     ax.plot(it, m["J"], label="J (3.11)")

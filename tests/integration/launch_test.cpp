@@ -1391,8 +1391,8 @@ TEST(RealTime, AStandInWrittenFromTheContractReplacesTheSimulator) {
 TEST(RealTime, AKilledCoordinatorResumesFromItsLogAndTheOthersFlyOn) {
   const std::string dir = TempDir("realtime_coordinator");
   const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--real-time", "--out", dir, "--domain",
-                             std::to_string(Domain(5)), "--set", "time.rate=10", "--set", "time.duration_s=60",
-                             "--kill-coordinator", "20", "--no-plots"},
+                             std::to_string(Domain(5)), "--set", "time.rate=10", "--set", "time.duration_s=120",
+                             "--kill-coordinator", "20", "--no-plots"},  // 10 s of wall time for the restart
                             dir + ".out");
   EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
   const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
