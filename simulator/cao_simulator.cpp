@@ -1,4 +1,5 @@
 #include "simulator/cao_simulator.hpp"
+#include "simulator/startup.hpp"
 #include "simulator/state_log.hpp"
 
 #include <spdlog/spdlog.h>
@@ -154,8 +155,7 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
   // every waypoint, its sensor still reports, and its observation says member = false, so CAO
   // keeps it where it is. A restarted agent (a new publication of the drone's state) takes it
   // back into the lockstep from the next tick.
-  bool all_lost = false;  // every agent lost, none done: since all_lost_since
-  Clock::time_point all_lost_since{};
+  AllLostWatch all_lost(s.stall_timeout_s);
   bool in_grace = resumed;  // a restarted simulator learns who is alive afresh (as in the angle-aware one)
   const auto grace_end = Clock::now() + std::chrono::seconds(5);
   while (true) {
@@ -187,27 +187,16 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
         ++it;
       }
     }
-    if (static_cast<int>(done.size() + lost.size()) == n) {
-      if (!done.empty()) break;  // the mission ended: every drone done, or lost on the way
-      // Every agent lost and none done: no robot can fly. A restarted agent may still come
-      // back; after half the stall time-out the mission fails, saying why.
-      const auto now = Clock::now();
-      if (!all_lost) {
-        all_lost = true;
-        all_lost_since = now;
-        spdlog::warn("tick {}: every agent is lost: waiting {} s for one to come back", k, s.stall_timeout_s / 2);
-      }
-      if (now - all_lost_since > std::chrono::duration<double>(s.stall_timeout_s / 2)) {
-        spdlog::error("every agent was lost at tick {} (observation {}) and none came back: no robot can fly; "
-                      "stopping the mission",
-                      k, next_obs);
-        clock(k, dds::RunState::kAborted);
-        return process::kExitFailure;
-      }
+    const bool settled = static_cast<int>(done.size() + lost.size()) == n;
+    if (settled && !done.empty()) break;  // the mission ended: every drone done, or lost on the way
+    if (all_lost.Expired(settled, "tick " + std::to_string(k), next_obs)) {
+      clock(k, dds::RunState::kAborted);
+      return process::kExitFailure;
+    }
+    if (settled) {  // every agent lost, none done: waiting for one to come back
       notifier.WaitFor(std::chrono::milliseconds(20));
       continue;
     }
-    all_lost = false;
     // The drones tick k waits for: in its lockstep set, not done and not lost since.
     auto waited_for = [&](int id) { return member[id] && !done.count(id) && !lost.count(id); };
     int flying = 0;

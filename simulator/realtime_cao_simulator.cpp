@@ -207,8 +207,7 @@ int RunRealTimeCaoSimulator(dds::Participant& participant, dds::Notifier& notifi
   };
   lockstep::RepairTimer obs_repair(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
                                   participant.liveliness_lease());
-  bool all_lost = false;
-  Clock::time_point all_lost_since{};
+  AllLostWatch all_lost(s.stall_timeout_s);
   // A resumed simulator learns who is alive afresh, as the lockstep one does (cao_simulator.cpp).
   bool in_grace = resumed;
   const auto grace_end = Clock::now() + std::chrono::seconds(5);
@@ -242,22 +241,9 @@ int RunRealTimeCaoSimulator(dds::Participant& participant, dds::Notifier& notifi
     int settled = 0;
     for (int i = 1; i <= n; ++i) settled += done.count(i) || !alive.live(i);
     if (settled == n && !done.empty()) break;
-    if (settled == n) {
-      const auto now = Clock::now();
-      if (!all_lost) {
-        all_lost = true;
-        all_lost_since = now;
-        spdlog::warn("step {}: every agent is lost: waiting {} s for one to come back", step, s.stall_timeout_s / 2);
-      }
-      if (now - all_lost_since > std::chrono::duration<double>(s.stall_timeout_s / 2)) {
-        spdlog::error("every agent was lost at step {} (observation {}) and none came back: no robot can fly; "
-                      "stopping the mission",
-                      step, next_obs);
-        publish_clock(step, dds::RunState::kAborted);
-        return process::kExitFailure;
-      }
-    } else {
-      all_lost = false;
+    if (all_lost.Expired(settled == n, "step " + std::to_string(step), next_obs)) {
+      publish_clock(step, dds::RunState::kAborted);
+      return process::kExitFailure;
     }
     if (team_arrived() && done.empty()) {  // the team stands on waypoint next_obs: the sensors report
       obs_p = p;

@@ -1,10 +1,12 @@
 // The simulator's start-up barrier, in both time modes: every agent has the mission and has
-// announced itself (a state that is not kStarting), or the start-up time-out ends the run.
+// announced itself (a state that is not kStarting), or the start-up time-out ends the run; and
+// the cao mission's watch over a team whose agents are all lost.
 #pragma once
 
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <optional>
 #include <set>
 #include <string>
 
@@ -50,5 +52,41 @@ int WaitForAgents(dds::Reader<msg::AgentStatePubSubType>& state_reader, dds::Not
   }
   return process::kExitOk;
 }
+
+}  // namespace vantage::simulator
+
+namespace vantage::simulator {
+
+/// The cao mission with every agent lost and none done: no robot can fly. A restarted agent may
+/// still come back; after half the stall time-out the mission fails, saying why (both time
+/// modes' simulators: cao_simulator.cpp, realtime_cao_simulator.cpp).
+class AllLostWatch {
+ public:
+  explicit AllLostWatch(double stall_timeout_s) : grace_s_(stall_timeout_s / 2) {}
+
+  /// Called each round with whether every agent is lost now; true once they have been for the
+  /// grace (the error logged), when the mission must stop. `where`: "tick 12", "step 4000".
+  bool Expired(bool every_agent_lost, const std::string& where, std::int64_t observation) {
+    using Clock = std::chrono::steady_clock;
+    if (!every_agent_lost) {
+      since_.reset();
+      return false;
+    }
+    const auto now = Clock::now();
+    if (!since_) {
+      since_ = now;
+      spdlog::warn("{}: every agent is lost: waiting {} s for one to come back", where, grace_s_);
+    }
+    if (now - *since_ <= std::chrono::duration<double>(grace_s_)) return false;
+    spdlog::error("every agent was lost at {} (observation {}) and none came back: no robot can fly; stopping the "
+                  "mission",
+                  where, observation);
+    return true;
+  }
+
+ private:
+  double grace_s_;
+  std::optional<std::chrono::steady_clock::time_point> since_;
+};
 
 }  // namespace vantage::simulator

@@ -616,9 +616,10 @@ int Launch(const LaunchOptions& options) {
     } catch (const std::exception& e) {
       Say("%s; the mission goes on without a viewer", e.what());
     }
-    // Its first line names the URL (the port may have been chosen by the system).
+    // Its first line names the URL (the port may have been chosen by the system). Niced on a
+    // machine the mission and its builds keep busy, the viewer may take seconds to say it: 10 s.
     std::string url;
-    for (int i = 0; i < 100 && url.empty() && !onlookers.children.empty(); ++i) {
+    for (int i = 0; i < 500 && url.empty() && !onlookers.children.empty(); ++i) {
       std::ifstream in(log);
       for (std::string line; std::getline(in, line);) {
         if (const auto at = line.find("http://"); at != std::string::npos) url = line.substr(at);
