@@ -25,8 +25,15 @@ the invariants are checked after it:
     (or cao_metrics.csv) equal to the in-process run's;
   - a second mission on the same domain completes with the same, correct result.
 
+With --real-time every schedule flies in real time (time.mode: real_time, at --rate, 5 by
+default): the same draws, and the same invariants but two. No run is owed the in-process bytes
+(nothing in real time is: the wall clock decides where a flight ends), and the angle-aware
+separation is the one at every physics step (min_separation_physics_m); a second mission on
+the domain must complete, correct by those invariants.
+
 Usage:
   deploy/tools/fault_campaign.py [--seeds N] [--first S] [--out DIR] [--domain D] [--keep]
+                                 [--real-time [--rate R]]
 Prints one line per schedule and a summary; writes DIR/campaign.json. Exit 1 when any invariant
 was violated. Needs a build (build/bin).
 """
@@ -113,6 +120,8 @@ def launch_args(sched, out, domain, mission_id):
     else:
         a = [LAUNCH, CAO, "--set", f"run.iterations={sched['length']}"]
     a += ["--out", out, "--domain", str(domain), "--mission-id", mission_id, "--no-plots"]
+    if sched.get("rate"):
+        a += ["--real-time", "--set", f"time.rate={sched['rate']}"]
     if sched["loss"] > 0:
         a += ["--set", f"network.loss={sched['loss']}", "--set", f"network.seed={sched['seed']}"]
     for f in sched["faults"]:
@@ -203,9 +212,12 @@ def run(sched, work, domain, cache, deadline_s=180):
             p = pauses.pop(0)
             pid = role_pid(mid, p["target"])
             if pid is not None:
-                os.kill(pid, signal.SIGSTOP)
-                time.sleep(p["for_s"])
-                os.kill(pid, signal.SIGCONT)
+                try:  # the process may end meanwhile (the launcher stops a mission that ended)
+                    os.kill(pid, signal.SIGSTOP)
+                    time.sleep(p["for_s"])
+                    os.kill(pid, signal.SIGCONT)
+                except ProcessLookupError:
+                    pass
         time.sleep(0.02)
     for p in procs:
         if p.poll() is None:
@@ -246,13 +258,14 @@ def run(sched, work, domain, cache, deadline_s=180):
     if rc == 0:
         if not summary.get("completed", False):
             violations.append("exit 0 without a completed summary")
-        if sched["mission"] == "angle_aware" and not summary.get("min_separation_m", 0.0) >= D_CA - 1e-9:
-            violations.append(f"separation {summary.get('min_separation_m')} < d_ca {D_CA}")
+        separation = "min_separation_physics_m" if sched.get("rate") else "min_separation_m"
+        if sched["mission"] == "angle_aware" and not summary.get(separation, 0.0) >= D_CA - 1e-9:
+            violations.append(f"separation {summary.get(separation)} < d_ca {D_CA}")
         if sched["mission"] == "cao" and summary.get("constraint_violations", -1) != 0:
             violations.append(f"{summary.get('constraint_violations')} terrain constraint violations")
         if must_fail(sched):
             violations.append("exit 0 although every cao agent was killed")
-        if recoverable(sched):
+        if recoverable(sched) and not sched.get("rate"):
             with open(metrics, "rb") as f:
                 if f.read() != reference(sched, cache, work):
                     violations.append("a recoverable schedule differs from the crash-free run")
@@ -265,6 +278,14 @@ def run(sched, work, domain, cache, deadline_s=180):
     if sched["twin"] and procs[1].returncode is not None:
         if procs[1].returncode != 0:
             violations.append(f"the second mission on the domain exited {procs[1].returncode}")
+        elif sched.get("rate"):
+            try:
+                with open(os.path.join(twin_out, "summary.json")) as f:
+                    twin_summary = json.load(f)
+            except (OSError, ValueError):
+                twin_summary = {}
+            if not twin_summary.get("completed", False) or not twin_summary.get("min_separation_physics_m", 0.0) >= D_CA - 1e-9:
+                violations.append("the second mission on the domain is not complete and separated")
         else:
             with open(os.path.join(twin_out, "metrics.csv"), "rb") as f:
                 if f.read() != reference(sched, cache, work):
@@ -273,7 +294,7 @@ def run(sched, work, domain, cache, deadline_s=180):
 
 
 def describe(s):
-    parts = [s["mission"]]
+    parts = [s["mission"] + (f" in real time at rate {s['rate']:g}" if s.get("rate") else "")]
     parts += [f"kill {f['kill']}@{f['at']}" + (f" restart@{f['restart_at']}" if "restart_at" in f else "") for f in s["faults"]]
     parts += [f"pause {p['target']} {p['for_s']}s" for p in s["pauses"]]
     if s["loss"]:
@@ -292,7 +313,11 @@ def main():
     ap.add_argument("--out", default="runs/fault_campaign", help="work directory (default runs/fault_campaign)")
     ap.add_argument("--domain", type=int, default=180, help="DDS domain of the runs (default 180; 0..232)")
     ap.add_argument("--keep", action="store_true", help="keep the run directories of passing schedules")
+    ap.add_argument("--real-time", action="store_true", help="fly every schedule in real time (time.mode: real_time)")
+    ap.add_argument("--rate", type=float, default=5.0, help="with --real-time: time.rate (default 5)")
     args = ap.parse_args()
+    if args.real_time and not 0 < args.rate <= 100:
+        sys.exit("fault_campaign: --rate must be in (0, 100]")
     if not os.access(LAUNCH, os.X_OK):
         sys.exit(f"fault_campaign: {LAUNCH} not found: build vantage first (deploy/build.sh)")
     if not 0 <= args.domain <= 232 or args.seeds < 1:
@@ -302,6 +327,8 @@ def main():
     t0 = time.monotonic()
     for i, seed in enumerate(range(args.first, args.first + args.seeds)):
         sched = draw(seed)
+        if args.real_time:
+            sched["rate"] = args.rate
         r = run(sched, os.path.abspath(args.out), args.domain, cache)
         results.append(r)
         ok = not r["violations"]

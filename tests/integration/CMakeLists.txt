@@ -26,6 +26,13 @@ add_test(NAME fault_campaign_short
   COMMAND python3 ${PROJECT_SOURCE_DIR}/deploy/tools/fault_campaign.py --seeds 6 --first 7
           --out ${PROJECT_BINARY_DIR}/fault_campaign --domain 225)
 set_tests_properties(fault_campaign_short PROPERTIES LABELS integration TIMEOUT 900)
+# The same in real time (--real-time, rate 5): seeds 3-5, a cao mission with three agents killed
+# (one restarted) beside an outsider rogue, a lossy cao mission, and an angle-aware one whose
+# coordinator is killed beside a second mission on the domain over a lossy link.
+add_test(NAME fault_campaign_short_realtime
+  COMMAND python3 ${PROJECT_SOURCE_DIR}/deploy/tools/fault_campaign.py --real-time --seeds 3 --first 3
+          --out ${PROJECT_BINARY_DIR}/fault_campaign_realtime --domain 224)
+set_tests_properties(fault_campaign_short_realtime PROPERTIES LABELS integration TIMEOUT 600)
 
 # vantage-view in headless Chromium (Debian's chromium, DevTools over a pipe): a replay, a live
 # mission with an agent killed, the terrain mission; screenshots go to build/viewer_artefacts.
