@@ -1,4 +1,5 @@
 #include "simulator/cao_simulator.hpp"
+#include "simulator/cao_observation.hpp"
 #include "simulator/startup.hpp"
 #include "simulator/state_log.hpp"
 
@@ -221,18 +222,8 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
       if (arrived && done.empty() && flying > 0) {  // every drone stands on waypoint next_obs: the sensors report
         sent_obs.clear();
         for (int i = 0; i < n; ++i) {
-          core::VisibleCells(truth, p[i], c.range_m, &cells, visibility);
-          dds::ObservationData o;
-          o.drone_id = i + 1;
-          o.iteration = next_obs;
-          o.tick = k;
-          o.p = p[i];
-          o.cells = cells;
-          o.heights.resize(cells.size());
-          for (std::size_t j = 0; j < cells.size(); ++j) o.heights[j] = truth.AtIndex(cells[j]);
-          o.violations = violations;
-          o.member = waited_for(i + 1);
-          sent_obs.push_back(dds::ToMsg(o));
+          sent_obs.push_back(dds::ToMsg(
+              Observe(truth, p[i], i + 1, c.range_m, visibility, next_obs, k, violations, waited_for(i + 1), &cells)));
           obs_writer.Write(sent_obs.back());
         }
         obs_pending = next_obs;

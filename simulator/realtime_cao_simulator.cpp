@@ -1,4 +1,5 @@
 #include "simulator/realtime_cao_simulator.hpp"
+#include "simulator/cao_observation.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -159,18 +160,8 @@ int RunRealTimeCaoSimulator(dds::Participant& participant, dds::Notifier& notifi
   std::vector<int> cells;
   auto send_observations = [&](std::int64_t iteration) {
     for (int i = 0; i < n; ++i) {
-      core::VisibleCells(truth, obs_p[i], c.range_m, &cells, visibility);
-      dds::ObservationData o;
-      o.drone_id = i + 1;
-      o.iteration = iteration;
-      o.tick = step;
-      o.p = obs_p[i];
-      o.cells = cells;
-      o.heights.resize(cells.size());
-      for (std::size_t j = 0; j < cells.size(); ++j) o.heights[j] = truth.AtIndex(cells[j]);
-      o.violations = violations;
-      o.member = obs_member[i] != 0;
-      obs_writer.Write(dds::ToMsg(o));
+      obs_writer.Write(dds::ToMsg(Observe(truth, obs_p[i], i + 1, c.range_m, visibility, iteration, step, violations,
+                                          obs_member[i] != 0, &cells)));
     }
   };
 

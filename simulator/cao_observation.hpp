@@ -1,0 +1,32 @@
+// The cao mission's sensor, as both time modes' simulators report it (cao_simulator.cpp,
+// realtime_cao_simulator.cpp): a robot's visible cells of the true terrain, with their heights.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "common/core/visibility.hpp"
+#include "common/dds/convert.hpp"
+
+namespace vantage::simulator {
+
+/// What robot `drone_id` at `p` sees for `iteration` (at `tick`): every cell within `range_m`
+/// that `method` finds visible, and its true height. `cells` is scratch space.
+inline dds::ObservationData Observe(const core::HeightMap& truth, const core::Vec3& p, int drone_id, double range_m,
+                                    core::VisibilityMethod method, std::int64_t iteration, std::int64_t tick,
+                                    std::int64_t violations, bool member, std::vector<int>* cells) {
+  core::VisibleCells(truth, p, range_m, cells, method);
+  dds::ObservationData o;
+  o.drone_id = drone_id;
+  o.iteration = iteration;
+  o.tick = tick;
+  o.p = p;
+  o.cells = *cells;
+  o.heights.resize(cells->size());
+  for (std::size_t j = 0; j < cells->size(); ++j) o.heights[j] = truth.AtIndex((*cells)[j]);
+  o.violations = violations;
+  o.member = member;
+  return o;
+}
+
+}  // namespace vantage::simulator
