@@ -16,7 +16,7 @@
 #include "simulator/state_log.hpp"
 
 namespace vantage::simulator {
-using realtime::Clock;
+
 using realtime_parts::MinSeparation;
 
 int RunRealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,

@@ -939,8 +939,11 @@ int Launch(const LaunchOptions& options) {
     }
     summary["control_period_p99_ms"] = period_p99;
     summary["pose_age_p99_ms"] = age_p99;
-    if (!cao) summary["patch_age_p99_ms"] = patch_age_p99;
-    if (cao) summary["flights_ended_blocked"] = blocked;
+    if (cao) {
+      summary["flights_ended_blocked"] = blocked;  // the cao mission has no patches
+    } else {
+      summary["patch_age_p99_ms"] = patch_age_p99;
+    }
     summary["deadline_misses"] = misses;
     summary["real_time"] = figures;
   }
