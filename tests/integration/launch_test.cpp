@@ -472,7 +472,14 @@ TEST(Launch, AForgedGapOrHeartbeatSilencesNoWriterAndStallsNoReader) {
   }
   const std::set<std::string> topics = {"vantage/agent_state", "vantage/velocity_cmd"};
   const std::set<std::string> victims = {"vantage-simulator", "vantage-coordinator"};
-  EXPECT_GT(forger.Forge("vantage-agent-2", topics, victims, 1000000), 0);
+  // The listener may not have learned agent 2's writers yet (discovery under load, CI run 34):
+  // forge once it has, within 10 s; a forge that finds no writer sends nothing.
+  int forged = 0;
+  for (const auto until = Clock::now() + std::chrono::seconds(10); forged == 0 && Clock::now() < until;) {
+    forged = forger.Forge("vantage-agent-2", topics, victims, 1000000);
+    if (forged == 0) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_GT(forged, 0);
   EXPECT_GT(forger.ForgeHeartbeat("vantage-agent-2", topics, victims, 5000), 0);
   const int rc = Wait(launch, std::chrono::seconds(120));
   // Every process left without a goodbye (common/process.hpp: a clean leave can abort a peer in
