@@ -78,6 +78,10 @@ int AgentNode::Run() {
   dds::DropCounter drops(me);
   dds::ApplyNetwork(s.network, "agent-" + std::to_string(id));
   core::AngleAwareAgentCore core(s.angle_aware, id);
+  if (s.tracker) {  // the velocity tracker's margins (core::LockstepMargins)
+    const core::BarrierMargins m = core::LockstepMargins(s.tracker, s.angle_aware.controller.speed_limit_mps);
+    core.set_delay_margins(m.collision_m, m.fence_m);
+  }
   if (const auto tick = dds::IdAlreadyFlown(state_reader, notifier, limits, id, std::chrono::milliseconds(1000))) {
     spdlog::error("drone {} is already flown by another agent on domain {} (its state for tick {} arrived): "
                   "not starting a second one",

@@ -34,7 +34,15 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
   const int n = s.drone_count();
   core::AngleAwareCoordinatorCore coordinator(setup, s.angle_points);
   std::vector<core::AngleAwareAgentCore> agents;
-  for (int i = 0; i < n; ++i) agents.emplace_back(setup, i + 1);
+  const core::BarrierMargins margins = core::LockstepMargins(s.tracker, setup.controller.speed_limit_mps);
+  for (int i = 0; i < n; ++i) {
+    agents.emplace_back(setup, i + 1);
+    if (s.tracker) agents.back().set_delay_margins(margins.collision_m, margins.fence_m);
+  }
+  // The simulator's physics (core::StepTeam): the tracker's velocities and the safety filter.
+  std::vector<core::Vec2> vel(static_cast<std::size_t>(n), core::Vec2::Zero());
+  const core::Geofence fence{setup.controller.field_x, setup.controller.field_y, setup.controller.d_ca_m};
+  std::int64_t refused = 0;
   std::vector<core::Vec2> p = setup.starts;     // p_k
   std::vector<core::Vec2> prev = setup.starts;  // p_{k−1} (p_0 at k = 0): patch centres
   record::RunRecorder recorder(out_dir, n, coordinator.J0(), setup.exact_field);
@@ -95,9 +103,7 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
     }
     recorder.Append(row);
     prev = p;
-    for (int i = 0; i < n; ++i) {
-      p[i] = core::StepKinematics(p[i], u[i], setup.controller.speed_limit_mps, setup.dt_s);
-    }
+    refused += core::StepTeam(&p, &vel, u, setup.controller.speed_limit_mps, setup.dt_s, s.tracker, fence);
     if (progress) progress(k + 1, (k + 1) * setup.dt_s, coordinator.J() / coordinator.J0());
     if (coordinator.Complete() && end_tick == setup.ticks) end_tick = k + 1;
   }
@@ -109,6 +115,7 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   result.final_j_ratio = coordinator.J() / coordinator.J0();
+  result.refused_steps = refused;
   recorder.WriteSummary({{"mode", "in_process"},
                          {"scenario", s.name},
                          {"field", setup.exact_field ? "exact" : "compressed"},

@@ -710,10 +710,6 @@ Scenario BuildAngleAware(Reader& r, const std::string& source) {
     if (!(t.accel_limit_mps2 > 0.0)) {
       r.Fail("dynamics.accel_limit_mps2", Fmt(t.accel_limit_mps2), "must be > 0");
     }
-    if (tracker && s.time_mode != TimeMode::kRealTime) {
-      r.Fail("dynamics.model", "velocity_tracker",
-             "runs in real time only so far (time.mode: real_time); lockstep keeps the paper's single integrator");
-    }
     if (tracker) s.tracker = t;
   }
   a.starts = r.PointList("drones.start", {{1.0, 0.2}, {-1.0, -0.2}, {0.0, 0.5}});

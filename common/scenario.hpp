@@ -154,7 +154,7 @@ struct Scenario {
   int domain_id = 42;
   TimeMode time_mode = TimeMode::kLockstep;
   RealTimeSpec real_time;            ///< read in both modes, used in real time
-  /// dynamics.model: velocity_tracker (real time only, so far); none: the paper's integrator.
+  /// dynamics.model: velocity_tracker (angle-aware, lockstep or real time); none: the paper's integrator.
   std::optional<core::VelocityTracker> tracker;
   core::AngleAwareSetup angle_aware;  ///< dt, ticks, starts, controller, fields
   CaoSetup cao;                       ///< mission: cao

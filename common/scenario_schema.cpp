@@ -32,7 +32,7 @@ constexpr KeyDoc kSchema[] = {
     {"drone_field.cell_m", "m", "cell size of the drone-field grid", ""},
     {"drones.altitude_m", "m", "the one altitude every drone flies at", ""},
     {"drones.speed_limit_mps", "m/s", "bound on each velocity component the QP may command", ""},
-    {"dynamics.model", "", "single_integrator: the paper's p' = sat(u); velocity_tracker: first-order lag and acceleration limit (real time)", ""},
+    {"dynamics.model", "", "single_integrator: the paper's p' = sat(u); velocity_tracker: first-order lag and acceleration limit (the angle-aware mission, both time modes)", ""},
     {"dynamics.tau_s", "s", "velocity_tracker: the lag's time constant", ""},
     {"dynamics.accel_limit_mps2", "m/s^2", "velocity_tracker: the acceleration limit per axis", ""},
     {"drones.start", "m", "[x, y] start of each drone; their number is the team size", ""},

@@ -72,9 +72,11 @@ int SimulatorNode::Run() {
   auto publish_clock = [&](std::int64_t k, dds::RunState state) {
     clock_writer.Write(dds::ToMsg(dds::ClockData{k, static_cast<double>(k) * dt, state, n}));
   };
-  // The checkpoint: a write-ahead log with the whole state (p_k and the lockstep set) of every
-  // tick, written before the tick's poses go out. --resume takes the last whole record.
+  // The checkpoint: a write-ahead log with the whole state (p_k, the tracker's velocities and
+  // the lockstep set) of every tick, written before the tick's poses go out. --resume takes the
+  // last whole record.
   std::vector<core::Vec2> p = s.angle_aware.starts;
+  std::vector<core::Vec2> vel(static_cast<std::size_t>(n), core::Vec2::Zero());  // velocity_tracker's state
   std::vector<bool> member(static_cast<std::size_t>(n) + 1, true);
   std::int64_t k = 0;
   // The tick before the last one logged: a restarted coordinator may still fold it, so its
@@ -94,7 +96,7 @@ int SimulatorNode::Run() {
       return process::kExitBadInput;
     }
     const int opened = OpenStateLog(options_.state_dir, options_.resume, *mission, &log, &resumed,
-                                    [&](wal::Decoder& d) {  // k, n, then per drone x, y, member
+                                    [&](wal::Decoder& d) {  // k, n, per drone x, y, member (vx, vy)
                                       if (resumed) {
                                         prev_p = p;
                                         prev_member = member;
@@ -107,6 +109,10 @@ int SimulatorNode::Run() {
                                         p[i].x() = d.Get<double>();
                                         p[i].y() = d.Get<double>();
                                         member[i + 1] = d.Get<std::uint8_t>() != 0;
+                                        if (s.tracker) {
+                                          vel[i].x() = d.Get<double>();
+                                          vel[i].y() = d.Get<double>();
+                                        }
                                       }
                                     },
                                     &alive);
@@ -121,7 +127,10 @@ int SimulatorNode::Run() {
     if (!log) return;
     wal::Encoder e;
     e.Put(tick).Put(static_cast<std::int32_t>(n));
-    for (int i = 0; i < n; ++i) e.Put(p[i].x()).Put(p[i].y()).Put(static_cast<std::uint8_t>(member[i + 1]));
+    for (int i = 0; i < n; ++i) {
+      e.Put(p[i].x()).Put(p[i].y()).Put(static_cast<std::uint8_t>(member[i + 1]));
+      if (s.tracker) e.Put(vel[i].x()).Put(vel[i].y());
+    }
     log->Append(kTickRecord, e);
   };
 
@@ -232,13 +241,10 @@ int SimulatorNode::Run() {
     }
     if (complete && it == commands.end()) it = commands.emplace(k, std::map<int, core::Vec2>{}).first;
     if (complete) {
-      std::vector<core::Vec2> next_p(n);
-      for (int i = 0; i < n; ++i) {
-        const auto u = it->second.find(i + 1);  // a lost agent's drone hovers
-        next_p[i] = core::StepKinematics(p[i], u == it->second.end() ? core::Vec2::Zero() : u->second, v, dt);
-      }
-      refused_commands += core::RefuseUnsafe(p, &next_p, fence);
-      p = std::move(next_p);
+      std::vector<core::Vec2> u(n, core::Vec2::Zero());  // a lost agent's drone hovers
+      for (const auto& [drone, cmd] : it->second)
+        if (drone >= 1 && drone <= n) u[drone - 1] = cmd;
+      refused_commands += core::StepTeam(&p, &vel, u, v, dt, s.tracker, fence);
       commands.erase(commands.begin(), std::next(it));
       // A drone out of the lockstep comes back only on evidence (a restarted agent seen), not
       // because a restarted simulator has not heard of it yet.

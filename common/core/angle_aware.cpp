@@ -54,6 +54,35 @@ void StepTracker(const VelocityTracker& t, const Vec2& u, double speed_limit_mps
   *p += 0.5 * h * (before + *v);
 }
 
+int StepTeam(std::vector<Vec2>* p, std::vector<Vec2>* vel, const std::vector<Vec2>& u, double speed_limit_mps,
+             double dt_s, const std::optional<VelocityTracker>& tracker, const Geofence& fence) {
+  const std::size_t n = p->size();
+  std::vector<Vec2> next(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!tracker) {
+      next[i] = StepKinematics((*p)[i], u[i], speed_limit_mps, dt_s);
+      continue;
+    }
+    next[i] = (*p)[i];
+    for (int sub = 0; sub < kTrackerSubsteps; ++sub) {
+      StepTracker(*tracker, u[i], speed_limit_mps, dt_s / kTrackerSubsteps, &next[i], &(*vel)[i]);
+    }
+  }
+  const int refused = RefuseUnsafe(*p, &next, fence);
+  if (tracker) {
+    for (std::size_t i = 0; i < n; ++i)
+      if (next[i] == (*p)[i]) (*vel)[i] = Vec2::Zero();  // held by the filter: a hard stop
+  }
+  *p = std::move(next);
+  return refused;
+}
+
+BarrierMargins LockstepMargins(const std::optional<VelocityTracker>& tracker, double speed_limit_mps) {
+  if (!tracker) return {};
+  const double stop = speed_limit_mps * tracker->StoppingTime(speed_limit_mps);
+  return {2.0 * std::sqrt(2.0) * stop, stop};
+}
+
 CompressedImportance MakeGroundImportance(const AngleAwareSetup& setup) {
   const VirtualField field(setup.target, setup.altitude_m);
   const Grid2D grid = MakeFieldGrid(setup);

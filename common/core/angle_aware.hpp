@@ -17,6 +17,7 @@
 #include "common/core/controller.hpp"
 #include "common/core/exact_field.hpp"
 #include "common/core/importance.hpp"
+#include "common/core/safety_filter.hpp"
 #include "common/core/virtual_field.hpp"
 
 namespace vantage::core {
@@ -80,6 +81,30 @@ struct VelocityTracker {
 };
 /// One step of h for the tracker: `p`, `v` updated from the command `u`.
 void StepTracker(const VelocityTracker& t, const Vec2& u, double speed_limit_mps, double h, Vec2* p, Vec2* v);
+
+/// The lockstep's physical step of one tick, for the simulator and the in-process run alike (so
+/// the two stay byte-identical): every drone flies its command u for dt — the paper's
+/// p ← p + sat(u)·dt, or with `tracker` StepTracker in kTrackerSubsteps equal sub-steps (dt/10:
+/// 5 ms at the paper's dt, the real-time default physics step) — then the safety filter
+/// (RefuseUnsafe, safety_filter.hpp) puts back any drone whose step breaks d_ca or the field,
+/// and a drone put back stops dead (its velocity zeroed, as in real time). `vel` holds the
+/// tracker's velocities (untouched without it). Returns how many steps the filter refused.
+inline constexpr int kTrackerSubsteps = 10;
+int StepTeam(std::vector<Vec2>* p, std::vector<Vec2>* vel, const std::vector<Vec2>& u, double speed_limit_mps,
+             double dt_s, const std::optional<VelocityTracker>& tracker, const Geofence& fence);
+
+/// The barrier margins the lockstep adds for the tracker: a drone flying at v still goes
+/// v·T_stop per axis after its command drops to zero (T_stop = StoppingTime(v)), so the
+/// collision barrier is written for d_ca + 2√2·v·T_stop (both drones of a pair, each axis of
+/// the speed box) and the boundary barrier keeps v·T_stop from the field's edge. This is the
+/// real-time margin (common/realtime.hpp) for data of no age and no loop time: in lockstep a
+/// command is computed from the positions of its own tick, as in the paper. Zero without a
+/// tracker. AngleAwareAgentCore::set_delay_margins takes them.
+struct BarrierMargins {
+  double collision_m = 0.0;
+  double fence_m = 0.0;
+};
+BarrierMargins LockstepMargins(const std::optional<VelocityTracker>& tracker, double speed_limit_mps);
 
 /// What the coordinator computes in one tick, before folding p_k in.
 struct CoordinatorTick {

@@ -946,6 +946,22 @@ TEST(Launch, KilledCoordinatorAndSimulatorResumeToTheSameRun) {
   EXPECT_LT(second["replayed_ticks"].get<int>(), at);
 }
 
+// The velocity tracker in lockstep, as processes: the in-process run to the byte (both fly
+// core::StepTeam), across a killed simulator, whose log holds the drones' velocities (resumed
+// from rest instead, the drones would fly another run from the kill on).
+TEST(Launch, TheVelocityTrackerInLockstepMatchesTheInProcessRunAcrossAKilledSimulator) {
+  const auto [mp, ip] = ProcessesAgainstInProcess(
+      "tracker", Domain(13),
+      {"dynamics.model=velocity_tracker", "dynamics.tau_s=0.2", "time.duration_s=30",
+       "faults=[{at_s: 8, kill: simulator}]"});
+  EXPECT_TRUE(mp["completed"].get<bool>());
+  EXPECT_EQ(mp["final_J_ratio"], ip["final_J_ratio"]);
+  ASSERT_EQ(mp["injected_faults"].size(), 1u) << mp.dump(2);
+  EXPECT_EQ(mp["injected_faults"][0]["mission_saw"], "simulator_resumed");
+  EXPECT_GE(mp["min_separation_m"].get<double>(), 0.5 - 1e-6);
+  EXPECT_LT(mp["final_J_ratio"].get<double>(), 0.5);
+}
+
 // The exact field's snapshot (60 MB of φ) restores it too.
 TEST(Launch, ExactModeCoordinatorResumesFromASnapshot) {
   const auto [mp, ip] = ProcessesAgainstInProcess(

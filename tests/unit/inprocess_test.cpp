@@ -52,6 +52,30 @@ std::string TempDir(const std::string& name) {
   return dir.string();
 }
 
+// The velocity tracker in lockstep (core::StepTeam, core::LockstepMargins): the paper's team,
+// whose barrier holds the pairs at d_ca for long stretches, keeps d_ca with the lag's margin
+// alone — the simulator's filter never has to refuse a step — and still covers the target.
+// Without the margin (LockstepMargins returning 0) the lagging drones overrun the barrier and
+// the filter refuses steps. The single integrator needs no filter either.
+TEST(InProcess, TheVelocityTrackerKeepsDcaWithTheLagsMarginAlone) {
+  const std::vector<std::vector<std::string>> cases = {
+      {"dynamics.model=velocity_tracker", "dynamics.tau_s=0.1", "dynamics.accel_limit_mps2=2"},
+      {"dynamics.model=velocity_tracker", "dynamics.tau_s=0.3", "dynamics.accel_limit_mps2=1"},
+      {"dynamics.model=single_integrator"}};
+  for (std::vector<std::string> overrides : cases) {
+    SCOPED_TRACE(overrides[0] + (overrides.size() > 1 ? ", " + overrides[1] : ""));
+    overrides.push_back("time.duration_s=60");
+    const config::Scenario s = config::LoadScenarioFile(kPaper, overrides);
+    const std::string dir = TempDir("tracker");
+    const InProcessResult r = RunAngleAwareInProcess(s, dir, nullptr);
+    EXPECT_EQ(r.refused_steps, 0);
+    const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
+    EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 1e-6);
+    EXPECT_LT(r.final_j_ratio, 0.2);
+    std::filesystem::remove_all(dir);
+  }
+}
+
 TEST(InProcess, PaperScenarioMeetsThePapersClaimsAndIsDeterministic) {
   const config::Scenario s = config::LoadScenarioFile(kPaper);
   const std::string a = TempDir("a"), b = TempDir("b");

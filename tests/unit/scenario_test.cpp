@@ -116,7 +116,7 @@ TEST(Scenario, RefusesBadInputNamingFileKeyValueAndReason) {
       {"mission: cao\ntime: {pose_hz: 30}", {}, "time.pose_hz: 30: must divide time.physics_hz = 200"},
       {"mission: cao\nflight: {arrive_m: 0}", {}, "flight.arrive_m: 0: must be in (0, 1]"},
       {"mission: cao\ndynamics: {model: velocity_tracker}", {}, "dynamics.model: velocity_tracker: the cao mission flies the paper's single integrator"},
-      {"dynamics: {model: velocity_tracker}", {}, "dynamics.model: velocity_tracker: runs in real time only so far"},
+      {"dynamics: {model: velocity_tracker, accel_limit_mps2: 0}", {}, "dynamics.accel_limit_mps2: 0: must be > 0"},
       {"time: {mode: real_time}\ndynamics: {model: velocity_tracker, tau_s: -1}", {}, "dynamics.tau_s: -1: must be in [0, 10]"},
       {"dynamics: {model: quad}", {}, "dynamics.model: quad: must be one of: single_integrator, velocity_tracker"},
       {"coverage: {sigma_m: .nan}", {}, "coverage.sigma_m: .nan: must be a number"},
@@ -302,6 +302,17 @@ TEST(Scenario, TheCaoMissionReadsTheRealTimeKeys) {
   EXPECT_DOUBLE_EQ(rt.real_time.command_timeout_s, 0.3);
   EXPECT_DOUBLE_EQ(rt.cao.arrive_m, 0.02);
   EXPECT_FALSE(rt.tracker.has_value());
+}
+
+// The velocity tracker flies in lockstep too (core::StepTeam), with its parameters.
+TEST(Scenario, TheVelocityTrackerIsReadInLockstep) {
+  const config::Scenario s =
+      LoadScenarioText("dynamics: {model: velocity_tracker, tau_s: 0.2, accel_limit_mps2: 3}", "test.yaml", {});
+  EXPECT_EQ(s.time_mode, config::TimeMode::kLockstep);
+  ASSERT_TRUE(s.tracker.has_value());
+  EXPECT_DOUBLE_EQ(s.tracker->tau_s, 0.2);
+  EXPECT_DOUBLE_EQ(s.tracker->accel_limit_mps2, 3.0);
+  EXPECT_FALSE(LoadScenarioText("dynamics: {model: single_integrator}", "test.yaml", {}).tracker.has_value());
 }
 
 TEST(Scenario, MalformedScenariosAreRefusedCleanly) {
