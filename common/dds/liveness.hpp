@@ -31,6 +31,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include <memory>
+
+#include "common/dds/impostors.hpp"
 #include "common/dds/participant.hpp"
 
 namespace vantage::dds {
@@ -185,7 +188,9 @@ using LivenessTracker = BasicLivenessTracker<eprosima::fastdds::dds::InstanceHan
 /// role: the restarted process. One that spoke in the role while the holder was still speaking
 /// (refused, and then a sample of the holder arrived) is an impostor and never takes the role,
 /// so a flooding rogue cannot step in when the real process dies; a restarted process only
-/// speaks after its predecessor fell silent, so it is never marked. Trust on first use: a peer
+/// speaks after its predecessor fell silent, so it is never marked. The impostors go into a
+/// book shared by every role of the process (impostors.hpp): caught in one role, a rogue takes
+/// none. Trust on first use: a peer
 /// that speaks before the real process, or only while the role is vacant, is taken for it;
 /// plain mode has no root of trust, `--secure` is one (docs/security.md).
 template <typename Handle>
@@ -194,7 +199,10 @@ class BasicRolePin {
   using Time = std::chrono::steady_clock::time_point;
   /// `quiet`: how long the holder must have been silent, besides gone from discovery, before the
   /// role changes hands (a false loss under load must not hand it to a waiting peer).
-  explicit BasicRolePin(std::chrono::milliseconds quiet = std::chrono::milliseconds(0)) : quiet_(quiet) {}
+  /// `book`: the process's impostors, shared with its other roles (a book of its own if null).
+  explicit BasicRolePin(std::chrono::milliseconds quiet = std::chrono::milliseconds(0),
+                        std::shared_ptr<BasicImpostorBook<Handle>> book = nullptr)
+      : quiet_(quiet), book_(book ? std::move(book) : std::make_shared<BasicImpostorBook<Handle>>()) {}
   /// kRefused: the holder is alive (the sample may be from its successor, who speaks before the
   /// holder's lease lapses: ask again); kImpostor: refused for good.
   enum class Verdict { kPinned, kSame, kRepinned, kRefused, kImpostor };
@@ -205,12 +213,13 @@ class BasicRolePin {
       return std::any_of(v.begin(), v.end(), [&](const Handle& h) { return same(h, publication); });
     };
     if (pinned_ && same(*pinned_, publication)) {
-      impostors_.insert(impostors_.end(), suspects_.begin(), suspects_.end());
+      for (const Handle& h : suspects_) book_->Add(h, same);
+      marked_ += suspects_.size();
       suspects_.clear();
       heard_ = now;
       return Verdict::kSame;
     }
-    if (among(impostors_)) return Verdict::kImpostor;
+    if (book_->Has(publication, same)) return Verdict::kImpostor;
     if (pinned_ && (alive(*pinned_) || now - heard_ < quiet_)) {
       if (!among(suspects_)) suspects_.push_back(publication);
       return Verdict::kRefused;
@@ -222,15 +231,16 @@ class BasicRolePin {
     return first ? Verdict::kPinned : Verdict::kRepinned;
   }
   const std::optional<Handle>& pinned() const { return pinned_; }
-  /// How many participants were caught speaking in the role beside its holder.
-  std::size_t impostors() const { return impostors_.size(); }
+  /// How many participants were caught speaking in this role beside its holder.
+  std::size_t impostors() const { return marked_; }
 
  private:
   std::chrono::milliseconds quiet_;
   std::optional<Handle> pinned_;
   Time heard_{};                   // the holder's last sample
-  std::vector<Handle> suspects_;   // refused since the holder's last sample
-  std::vector<Handle> impostors_;  // refused, and the holder spoke after them
+  std::vector<Handle> suspects_;  // refused since the holder's last sample
+  std::shared_ptr<BasicImpostorBook<Handle>> book_;  // refused, and the holder spoke after them
+  std::size_t marked_ = 0;
 };
 
 /// A DDS handle as two 64-bit words (for a log record) and back.
@@ -266,7 +276,7 @@ inline std::string ParticipantOf(const eprosima::fastdds::dds::InstanceHandle_t&
 class RolePin final : public SampleGate {
  public:
   RolePin(const Participant& participant, std::string role)
-      : participant_(participant), role_(std::move(role)), pin_(2 * participant.liveliness_lease()) {}
+      : participant_(participant), role_(std::move(role)), pin_(2 * participant.liveliness_lease(), participant.impostors()) {}
   Answer Judge(const eprosima::fastdds::dds::InstanceHandle_t& publication, std::string* why) override {
     using V = BasicRolePin<eprosima::fastdds::dds::InstanceHandle_t>::Verdict;
     const auto before = pin_.pinned();

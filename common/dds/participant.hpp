@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "common/dds/impairment.hpp"
+#include "common/dds/impostors.hpp"
 #include "common/dds/qos.hpp"
 
 namespace vantage::dds {
@@ -170,6 +171,12 @@ class Participant {
   /// The bound of `type_name`, 0 when none.
   std::uint32_t SampleBound(const std::string& type_name) const;
 
+  /// The participants this process caught speaking in a role beside its holder, shared by every
+  /// RolePin of the process (liveness.hpp, impostors.hpp).
+  const std::shared_ptr<BasicImpostorBook<eprosima::fastdds::dds::InstanceHandle_t>>& impostors() const {
+    return impostors_;
+  }
+
   const std::string& mission_id() const { return mission_id_; }
   /// The DDS name of topic `name` ("vantage/pose", or "rt/vantage/pose" with ros2_names) and of
   /// IDL type `idl_name` ("vantage::msg::Pose", or "vantage::msg::dds_::Pose_").
@@ -184,6 +191,8 @@ class Participant {
   class Discovery;
   std::unique_ptr<Discovery> discovery_;
   std::chrono::milliseconds liveliness_lease_{1000};
+  std::shared_ptr<BasicImpostorBook<eprosima::fastdds::dds::InstanceHandle_t>> impostors_ =
+      std::make_shared<BasicImpostorBook<eprosima::fastdds::dds::InstanceHandle_t>>();
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   std::map<std::string, eprosima::fastdds::dds::Publisher*> publishers_;
   std::map<std::string, eprosima::fastdds::dds::Subscriber*> subscribers_;

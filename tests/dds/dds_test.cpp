@@ -500,6 +500,38 @@ TEST(Liveness, ARolePinRefusesOthersWhileItsParticipantLives) {
   EXPECT_EQ(pin.Check(401, same, is_alive), Pin::Verdict::kRepinned);
 }
 
+// The process's roles share one book of impostors: a forger caught beside the simulator is not
+// taken for the coordinator when the coordinator dies, though it never spoke as the coordinator
+// while the coordinator lived (fault campaign seed 5022). A pin with a book of its own, as before,
+// hands the coordinator's role to it: the case the shared book exists for.
+TEST(Liveness, ARogueCaughtInOneRoleTakesNoOther) {
+  using Pin = BasicRolePin<int>;
+  using Book = BasicImpostorBook<int>;
+  auto same = [](int a, int b) { return a / 100 == b / 100; };
+  std::set<int> alive = {1, 2, 9};  // 1: the simulator, 2: the coordinator, 9: the forger
+  auto is_alive = [&](int h) { return alive.count(h / 100) > 0; };
+  for (const bool shared : {true, false}) {
+    SCOPED_TRACE(shared ? "one book" : "a book per role");
+    auto book = std::make_shared<Book>();
+    Pin simulator(std::chrono::milliseconds(0), book);
+    Pin coordinator(std::chrono::milliseconds(0), shared ? book : nullptr);
+    EXPECT_EQ(simulator.Check(101, same, is_alive), Pin::Verdict::kPinned);
+    EXPECT_EQ(coordinator.Check(201, same, is_alive), Pin::Verdict::kPinned);
+    EXPECT_EQ(simulator.Check(901, same, is_alive), Pin::Verdict::kRefused);  // a forged pose
+    EXPECT_EQ(simulator.Check(101, same, is_alive), Pin::Verdict::kSame);     // caught
+    EXPECT_EQ(simulator.impostors(), 1u);
+    EXPECT_EQ(coordinator.impostors(), 0u);
+    alive.erase(2);  // the coordinator is killed; the forger's patch comes first
+    EXPECT_EQ(coordinator.Check(902, same, is_alive), shared ? Pin::Verdict::kImpostor : Pin::Verdict::kRepinned);
+    if (shared) {
+      EXPECT_EQ(coordinator.Check(301, same, is_alive), Pin::Verdict::kRepinned);  // the restarted coordinator
+      EXPECT_EQ(*coordinator.pinned(), 301);
+      EXPECT_EQ(book->size(), 1u);
+    }
+    alive.insert(2);
+  }
+}
+
 // A holder gone from discovery but heard within `quiet` keeps the role (a false loss under
 // load), and so does an agent whose writer lapsed but that still speaks.
 TEST(Liveness, AFalseLossHandsNothingOver) {
