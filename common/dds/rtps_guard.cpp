@@ -42,6 +42,55 @@ std::size_t SubmessageGuard::KeyHash::operator()(const WriterKey& k) const noexc
   return static_cast<std::size_t>(a * 0x9E3779B97F4A7C15ull ^ (b + 0x7F4A7C159E3779B9ull + (a << 6)));
 }
 
+std::size_t SubmessageGuard::PrefixHash::operator()(const Prefix& k) const noexcept {
+  std::uint64_t a = 0;
+  std::uint32_t b = 0;
+  std::memcpy(&a, k.data(), 8);
+  std::memcpy(&b, k.data() + 8, 4);
+  return static_cast<std::size_t>(a * 0x9E3779B97F4A7C15ull ^ (b + 0x7F4A7C159E3779B9ull + (a << 6)));
+}
+
+bool SubmessageGuard::Admit(const std::uint8_t* d, std::size_t size, const Source& from,
+                            std::chrono::steady_clock::time_point now) {
+  if (size < kHeader || std::memcmp(d, "RTPS", 4) != 0) return true;
+  // The prefixes the datagram speaks for: its header's, then every INFO_SRC's.
+  thread_local std::vector<Prefix> claimed;
+  claimed.clear();
+  Prefix header;
+  std::memcpy(header.data(), d + 8, 12);
+  claimed.push_back(header);
+  for (std::size_t pos = kHeader; pos + 4 <= size;) {
+    const std::uint8_t id = d[pos];
+    const bool le = (d[pos + 1] & 0x01) != 0;
+    std::size_t len = U16(d + pos + 2, le);
+    const std::size_t body = pos + 4;
+    if (len == 0 && id != kPad && id != kInfoTs) len = size - body;
+    if (body + len > size) break;
+    if (id == kInfoSrc && len >= 20) {
+      Prefix p;
+      std::memcpy(p.data(), d + body + 8, 12);
+      claimed.push_back(p);
+    }
+    pos = body + ((len + 3) & ~std::size_t{3});
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const Prefix& p : claimed) {
+    const auto it = sources_.find(p);
+    if (it == sources_.end() || it->second.source == from) continue;
+    if (now - it->second.heard < kRebindAfter) {
+      ++refused_;
+      return false;
+    }
+    it->second = {from, now};  // silent that long: a restarted participant of the same prefix
+  }
+  if (const auto it = sources_.find(header); it != sources_.end()) {
+    it->second.heard = now;
+  } else if (sources_.size() < kMaxParticipants) {
+    sources_.emplace(header, Bound{from, now});
+  }
+  return true;
+}
+
 void SubmessageGuard::Saw(const WriterKey& w, std::int64_t sn) {
   auto it = highest_.find(w);
   if (it == highest_.end()) {
@@ -165,6 +214,18 @@ class GuardTransport final : public rtps::ChainingTransport {
   void receive(rtps::TransportReceiverInterface* next, const eprosima::fastrtps::rtps::octet* buffer,
                std::uint32_t size, const eprosima::fastrtps::rtps::Locator_t& local,
                const eprosima::fastrtps::rtps::Locator_t& remote) override {
+    SubmessageGuard::Source from;
+    std::memcpy(from.address.data(), remote.address, 16);
+    from.port = remote.port;
+    if (!guard_.Admit(buffer, size, from)) {
+      const std::uint64_t n = guard_.refused();
+      if (n == 1 || n % 100 == 0) {
+        spdlog::warn("dropped a datagram claiming a participant that speaks from another source ({} so far; "
+                     "common/dds/rtps_guard.hpp)",
+                     n);
+      }
+      return;
+    }
     const auto pad = guard_.Inspect(buffer, size);
     if (pad.empty()) {
       next->OnDataReceived(buffer, size, local, remote);

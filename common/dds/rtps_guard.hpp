@@ -1,5 +1,7 @@
-// A filter between the UDP socket and Fast DDS: GAP submessages that claim sequence numbers their
-// writer has never used are turned into PAD submessages before Fast DDS parses the datagram.
+// A filter between the UDP socket and Fast DDS: a datagram that claims a participant from a
+// socket other than that participant's is dropped (Admit, "Who may speak for a participant"
+// below), and GAP submessages that claim sequence numbers their writer has never used are turned
+// into PAD submessages before Fast DDS parses the datagram.
 //
 // Why: RTPS has no authentication of clear submessages, and Fast DDS 2.9.1 accepts them even on
 // protected topics. A GAP forged for a writer's *future* sequence numbers makes the reader skip
@@ -23,6 +25,28 @@
 // a writer sets its highest to whatever it says (a forger who outruns the writer's first
 // HEARTBEAT, a window of milliseconds after matching, is not caught).
 //
+// Who may speak for a participant. A forger needs no credentials to claim a participant's GUID
+// prefix in an RTPS header: the prefixes are in the clear discovery data. It can then say, from
+// its own UDP socket, anything that participant's writers could — a HEARTBEAT that makes the
+// readers skip the writer's next samples (after every renewal of the writer, if it keeps at it),
+// a DATA with the writer's next sequence number that the reader takes for the writer's own. So
+// the guard also remembers where each participant's datagrams come from: the first datagram
+// whose header names a GUID prefix binds that prefix to the datagram's source (IP address and
+// UDP port), and a later datagram claiming the prefix — in its header or in an INFO_SRC — from
+// any other source is dropped whole, before Fast DDS reads it. This holds because a Fast DDS
+// participant sends everything from the same sockets: one per whitelisted interface, bound at
+// start, each datagram through each of them (UDPTransportInterface::send, 2.9.1). On one host
+// (vantage's loopback whitelist) that is one source; across namespace hosts a peer on the same
+// host gets every datagram twice, from two sources, and the guard keeps the copies of the first.
+// The forger cannot send from the real participant's socket without forging the IP source
+// (raw sockets, root), and it learns a prefix only from that participant's own announcement,
+// which reaches this host as it reaches the forger: to be bound first it must answer that
+// announcement before the announcement's copy to this host arrives, microseconds later (not
+// caught, like the first HEARTBEAT above). A binding whose source has been silent for
+// kRebindAfter (a live participant announces itself every 0.25 s at most) goes to the next
+// source heard: a participant restarted with a fixed prefix (a discovery server) is heard again.
+// Bounded: kMaxParticipants prefixes; beyond it new ones pass unbound (as before this rule).
+//
 // What is not parsed is passed untouched: a datagram that is not RTPS, submessages of the
 // security plugins (SEC_*, SRTPS_*: with --protect full every real submessage is inside them, so
 // every clear GAP, all forged, is PADded), lengths that run past the datagram (Fast DDS refuses
@@ -31,6 +55,7 @@
 
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -62,6 +87,24 @@ class SubmessageGuard {
   /// GAP submessages PADded so far.
   std::uint64_t padded() const { return padded_.load(); }
 
+  /// Where a datagram came from (Fast DDS's Locator_t: address, IPv4 in its last 4 bytes; port).
+  struct Source {
+    std::array<std::uint8_t, 16> address{};
+    std::uint32_t port = 0;
+    bool operator==(const Source& o) const { return port == o.port && address == o.address; }
+  };
+  /// Participants (GUID prefixes) bound to a source at most; beyond it new ones pass unbound.
+  static constexpr std::size_t kMaxParticipants = 1 << 14;
+  /// A binding silent this long is handed to the next source that claims the prefix.
+  static constexpr std::chrono::seconds kRebindAfter{5};
+  /// Whether the datagram may pass: every participant it claims to speak for (its header's GUID
+  /// prefix, each INFO_SRC's) speaks from `from`, or is bound to no source yet. The header's
+  /// prefix, first seen, is bound to `from`. Not RTPS: passes.
+  bool Admit(const std::uint8_t* data, std::size_t size, const Source& from,
+             std::chrono::steady_clock::time_point now = std::chrono::steady_clock::now());
+  /// Datagrams Admit refused so far.
+  std::uint64_t refused() const { return refused_.load(); }
+
  private:
   using WriterKey = std::array<std::uint8_t, 16>;  // GUID prefix + entity id
   struct KeyHash {
@@ -69,14 +112,25 @@ class SubmessageGuard {
   };
   void Saw(const WriterKey& w, std::int64_t sn);  // under mutex_
 
+  using Prefix = std::array<std::uint8_t, 12>;
+  struct PrefixHash {
+    std::size_t operator()(const Prefix& k) const noexcept;
+  };
+
   std::mutex mutex_;
   std::unordered_map<WriterKey, std::int64_t, KeyHash> highest_;
+  struct Bound {
+    Source source;
+    std::chrono::steady_clock::time_point heard;
+  };
+  std::unordered_map<Prefix, Bound, PrefixHash> sources_;  // under mutex_
   std::atomic<std::uint64_t> padded_{0};
+  std::atomic<std::uint64_t> refused_{0};
 };
 
 /// `low` (the UDP transport) wrapped in a Fast DDS ChainingTransport that runs every received
-/// datagram through a SubmessageGuard of its own and sends untouched. The guard logs the first
-/// PADded GAP and then every 100th.
+/// datagram through a SubmessageGuard of its own (Admit, then Inspect) and sends untouched. It
+/// logs the first PADded GAP and then every 100th, and the same of the datagrams refused.
 std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface> GuardedTransport(
     std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface> low);
 

@@ -3,6 +3,7 @@
 // and that whatever it does not understand passes untouched.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdint>
 #include <vector>
 
@@ -160,6 +161,53 @@ TEST(RtpsGuard, InfoSourceNamesTheWriterAndBigEndianIsRead) {
   const auto mine = same.Gap(1, 1, 101);
   EXPECT_FALSE(g.Filter(same.b.data(), same.b.size()));
   EXPECT_EQ(same.b[mine], kGap);
+}
+
+SubmessageGuard::Source From(std::uint8_t ip_last, std::uint32_t port) {
+  SubmessageGuard::Source s;
+  s.address[12] = 127;
+  s.address[15] = ip_last;
+  s.port = port;
+  return s;
+}
+
+// A participant speaks from the source of its first datagram: the same prefix from another
+// socket — in the header or in an INFO_SRC — is refused whole (a forger's HEARTBEAT or DATA in the
+// writer's name), until the bound source has been silent for kRebindAfter.
+TEST(RtpsGuard, AParticipantSpeaksOnlyFromTheSourceItWasFirstHeardFrom) {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point t0{};
+  SubmessageGuard g;
+  const auto real = From(1, 40001), forger = From(1, 50123);
+  Message first(10);
+  first.Data(1, 1);
+  EXPECT_TRUE(g.Admit(first.b.data(), first.b.size(), real, t0));
+  Message hb(10);
+  hb.Heartbeat(1, 5000, 5000);
+  EXPECT_FALSE(g.Admit(hb.b.data(), hb.b.size(), forger, t0));               // another port
+  EXPECT_FALSE(g.Admit(hb.b.data(), hb.b.size(), From(2, 40001), t0));       // another address
+  EXPECT_TRUE(g.Admit(hb.b.data(), hb.b.size(), real, t0));                  // the writer's own
+  Message relay(40);  // the forger's own prefix in the header, the real one in an INFO_SRC
+  relay.InfoSrc(10);
+  relay.Heartbeat(1, 5000, 5000);
+  EXPECT_FALSE(g.Admit(relay.b.data(), relay.b.size(), forger, t0));
+  Message other(70);  // a participant never heard of, by INFO_SRC only: not bound by it
+  other.InfoSrc(90);
+  other.Data(1, 1);
+  EXPECT_TRUE(g.Admit(other.b.data(), other.b.size(), forger, t0));
+  Message ninety(90);
+  ninety.Data(1, 1);
+  EXPECT_TRUE(g.Admit(ninety.b.data(), ninety.b.size(), real, t0));  // bound by its own header
+  EXPECT_EQ(g.refused(), 3u);
+  // Heard within kRebindAfter the binding holds; silent that long, the next source takes it.
+  const auto later = t0 + SubmessageGuard::kRebindAfter - std::chrono::milliseconds(1);
+  EXPECT_TRUE(g.Admit(first.b.data(), first.b.size(), real, later));
+  EXPECT_FALSE(g.Admit(first.b.data(), first.b.size(), forger, later + std::chrono::seconds(4)));
+  const auto silent = later + SubmessageGuard::kRebindAfter;
+  EXPECT_TRUE(g.Admit(first.b.data(), first.b.size(), forger, silent));
+  EXPECT_FALSE(g.Admit(first.b.data(), first.b.size(), real, silent));
+  Bytes junk = {'X', 'Y', 'Z', 'W', 1, 2, 3};
+  EXPECT_TRUE(g.Admit(junk.data(), junk.size(), forger, t0));
 }
 
 TEST(RtpsGuard, WhatIsNotUnderstoodPassesUntouched) {

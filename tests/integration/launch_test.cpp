@@ -12,6 +12,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <atomic>
 #include <thread>
 #include <set>
 #include <vector>
@@ -434,16 +435,17 @@ TEST(Launch, ARoguesCommandsCannotBreakSeparationOrTheGeofence) {
   KeepIfFailed(ip);
 }
 
-// Forged for agent 2's writers, sent once to the simulator and the coordinator: a GAP for
-// sequence numbers 1..10⁶ and a HEARTBEAT claiming the writers are at 5,000. Without the RTPS
-// filter the GAP alone held the simulator's reader for seconds (~2.3 µs per sequence number in
-// Fast DDS 2.9.1, gap_cost_bench) and made it skip every later sample; the filter turns it into a
-// PAD (it reaches beyond what the writer has sent: common/dds/rtps_guard.hpp). The HEARTBEAT
-// stays within the filter's bound and still makes the readers skip the writers' next ~4,800
-// samples, repeats included: the repairs find no progress, agent 2 renews its writers (new
-// GUIDs), and the run is the in-process one to the byte. The listener also sees every process
-// leave by its lease, none with a goodbye.
-TEST(Launch, AForgedGapOrHeartbeatSilencesNoWriterAndStallsNoReader) {
+// Forged for agent 2's writers, to the simulator and the coordinator, every 20 ms from tick 100
+// to the end, for every writer of agent 2's the listener knows (renewed ones included): a GAP for
+// sequence numbers 1..10⁶ and a HEARTBEAT claiming the writers are at 5,000 with the largest
+// count. Sent once, the GAP alone held the simulator's reader for seconds (~2.3 µs per sequence
+// number in Fast DDS 2.9.1, gap_cost_bench) and the HEARTBEAT made the readers skip the writers'
+// next ~4,800 samples, repeats included, until agent 2 renewed its writers; sent on and on, for
+// the renewed writers too, it silenced the mission (it failed at the stall time-out). Now the
+// readers' guard knows agent 2 speaks from another socket and drops every forged datagram whole
+// (common/dds/rtps_guard.hpp), and the run is the in-process one to the byte. The listener also
+// sees every process leave by its lease, none with a goodbye.
+TEST(Launch, AForgerOfGapsAndHeartbeatsSilencesNoWriterAndStallsNoReader) {
   namespace fdds = eprosima::fastdds::dds;
   const std::string mp = TempDir("gap");
   const int domain = Domain(9);
@@ -473,15 +475,21 @@ TEST(Launch, AForgedGapOrHeartbeatSilencesNoWriterAndStallsNoReader) {
   const std::set<std::string> topics = {"vantage/agent_state", "vantage/velocity_cmd"};
   const std::set<std::string> victims = {"vantage-simulator", "vantage-coordinator"};
   // The listener may not have learned agent 2's writers yet (discovery under load, CI run 34):
-  // forge once it has, within 10 s; a forge that finds no writer sends nothing.
-  int forged = 0;
-  for (const auto until = Clock::now() + std::chrono::seconds(10); forged == 0 && Clock::now() < until;) {
-    forged = forger.Forge("vantage-agent-2", topics, victims, 1000000);
-    if (forged == 0) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  EXPECT_GT(forged, 0);
-  EXPECT_GT(forger.ForgeHeartbeat("vantage-agent-2", topics, victims, 5000), 0);
+  // a forge that finds no writer sends nothing, and the loop goes on until the mission ends.
+  std::atomic<bool> over{false};
+  std::atomic<int> gaps{0}, heartbeats{0};
+  std::thread forging([&] {
+    while (!over) {
+      gaps += forger.Forge("vantage-agent-2", topics, victims, 1000000);
+      heartbeats += forger.ForgeHeartbeat("vantage-agent-2", topics, victims, 5000);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  });
   const int rc = Wait(launch, std::chrono::seconds(120));
+  over = true;
+  forging.join();
+  EXPECT_GT(gaps.load(), 100);
+  EXPECT_GT(heartbeats.load(), 100);
   // Every process left without a goodbye (common/process.hpp: a clean leave can abort a peer in
   // Fast DDS 2.9): each is dropped when its lease lapses, none is "removed".
   using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
@@ -503,9 +511,10 @@ TEST(Launch, AForgedGapOrHeartbeatSilencesNoWriterAndStallsNoReader) {
   }
   factory->delete_participant(listener);
   ASSERT_EQ(rc, 0) << Slurp(mp + ".out");
-  EXPECT_NE(Slurp(mp + "/logs/agent_2.log").find("renewed this agent's writers"), std::string::npos);
   for (const char* log : {"/logs/simulator.log", "/logs/coordinator.log"}) {
-    EXPECT_NE(Slurp(mp + log).find("dropped a GAP beyond what its writer has sent"), std::string::npos) << log;
+    EXPECT_NE(Slurp(mp + log).find("dropped a datagram claiming a participant that speaks from another source"),
+              std::string::npos)
+        << log;
   }
   const std::string ip = TempDir("gap_ip");
   ASSERT_EQ(Wait(Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set", "time.duration_s=60",
