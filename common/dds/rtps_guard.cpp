@@ -18,6 +18,8 @@ namespace {
 constexpr std::uint8_t kPad = 0x01, kHeartbeat = 0x07, kGap = 0x08, kInfoTs = 0x09, kInfoSrc = 0x0c,
                        kData = 0x15, kDataFrag = 0x16;
 constexpr std::size_t kHeader = 20;  // "RTPS", version, vendor, GUID prefix
+// ENTITYID_SPDP_BUILTIN_RTPSParticipant_WRITER: the writer of a participant's announcement.
+constexpr std::uint8_t kSpdpWriter[4] = {0x00, 0x01, 0x00, 0xc2};
 
 std::uint32_t U32(const std::uint8_t* p, bool le) {
   return le ? (std::uint32_t{p[0]} | std::uint32_t{p[1]} << 8 | std::uint32_t{p[2]} << 16 | std::uint32_t{p[3]} << 24)
@@ -53,12 +55,14 @@ std::size_t SubmessageGuard::PrefixHash::operator()(const Prefix& k) const noexc
 bool SubmessageGuard::Admit(const std::uint8_t* d, std::size_t size, const Source& from,
                             std::chrono::steady_clock::time_point now) {
   if (size < kHeader || std::memcmp(d, "RTPS", 4) != 0) return true;
-  // The prefixes the datagram speaks for: its header's, then every INFO_SRC's.
+  // The prefixes the datagram speaks for: its header's, then every INFO_SRC's; and whether it
+  // carries the header's participant announcing itself (a DATA of its SPDP writer).
   thread_local std::vector<Prefix> claimed;
   claimed.clear();
   Prefix header;
   std::memcpy(header.data(), d + 8, 12);
   claimed.push_back(header);
+  bool announces = false, as_header = true;
   for (std::size_t pos = kHeader; pos + 4 <= size;) {
     const std::uint8_t id = d[pos];
     const bool le = (d[pos + 1] & 0x01) != 0;
@@ -70,23 +74,38 @@ bool SubmessageGuard::Admit(const std::uint8_t* d, std::size_t size, const Sourc
       Prefix p;
       std::memcpy(p.data(), d + body + 8, 12);
       claimed.push_back(p);
+      as_header = p == header;
+    } else if ((id == kData || id == kDataFrag) && len >= 12 && as_header &&
+               std::memcmp(d + body + 8, kSpdpWriter, 4) == 0) {
+      announces = true;
     }
     pos = body + ((len + 3) & ~std::size_t{3});
   }
   std::lock_guard<std::mutex> lock(mutex_);
   for (const Prefix& p : claimed) {
+    const bool announcing = announces && p == header;
     const auto it = sources_.find(p);
-    if (it == sources_.end() || it->second.source == from) continue;
-    if (now - it->second.heard < kRebindAfter) {
+    if (it == sources_.end()) {
+      if (p == header && sources_.size() < kMaxParticipants) sources_.emplace(p, Bound{{from}, announcing, now});
+      continue;
+    }
+    Bound& b = it->second;
+    if (std::find(b.allowed.begin(), b.allowed.end(), from) != b.allowed.end()) {
+      b.heard = now;
+      b.announced = b.announced || announcing;
+      continue;
+    }
+    if (now - b.heard >= kRebindAfter) {
+      b = Bound{{from}, announcing, now};  // silent that long: a participant restarted with the prefix
+    } else if (announcing && !b.announced) {
+      b = Bound{{from}, true, now};  // the first source never announced the participant: this one does
+    } else if (announcing && b.allowed.size() < kMaxSources) {
+      b.allowed.push_back(from);  // another socket of the participant (another interface), or a replay
+      b.heard = now;
+    } else {
       ++refused_;
       return false;
     }
-    it->second = {from, now};  // silent that long: a restarted participant of the same prefix
-  }
-  if (const auto it = sources_.find(header); it != sources_.end()) {
-    it->second.heard = now;
-  } else if (sources_.size() < kMaxParticipants) {
-    sources_.emplace(header, Bound{from, now});
   }
   return true;
 }
@@ -218,8 +237,15 @@ class GuardTransport final : public rtps::ChainingTransport {
     std::memcpy(from.address.data(), remote.address, 16);
     from.port = remote.port;
     if (!guard_.Admit(buffer, size, from)) {
+      // The first refusal, then at most one line a second (a forger may send thousands).
       const std::uint64_t n = guard_.refused();
-      if (n == 1 || n % 100 == 0) {
+      constexpr auto kSecond =
+          std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::seconds(1)).count();
+      const auto now = std::chrono::steady_clock::now().time_since_epoch().count();
+      auto last = last_refusal_log_.load();
+      if (n == 1 || (now - last >= kSecond &&
+                     last_refusal_log_.compare_exchange_strong(last, now))) {
+        if (n == 1) last_refusal_log_ = now;
         spdlog::warn("dropped a datagram claiming a participant that speaks from another source ({} so far; "
                      "common/dds/rtps_guard.hpp)",
                      n);
@@ -244,6 +270,7 @@ class GuardTransport final : public rtps::ChainingTransport {
  private:
   GuardDescriptor descriptor_;
   SubmessageGuard guard_;
+  std::atomic<std::chrono::steady_clock::rep> last_refusal_log_{0};
 };
 
 rtps::TransportInterface* GuardDescriptor::create_transport() const { return new GuardTransport(*this); }

@@ -30,21 +30,26 @@
 // its own UDP socket, anything that participant's writers could — a HEARTBEAT that makes the
 // readers skip the writer's next samples (after every renewal of the writer, if it keeps at it),
 // a DATA with the writer's next sequence number that the reader takes for the writer's own. So
-// the guard also remembers where each participant's datagrams come from: the first datagram
-// whose header names a GUID prefix binds that prefix to the datagram's source (IP address and
-// UDP port), and a later datagram claiming the prefix — in its header or in an INFO_SRC — from
-// any other source is dropped whole, before Fast DDS reads it. This holds because a Fast DDS
-// participant sends everything from the same sockets: one per whitelisted interface, bound at
-// start, each datagram through each of them (UDPTransportInterface::send, 2.9.1). On one host
-// (vantage's loopback whitelist) that is one source; across namespace hosts a peer on the same
-// host gets every datagram twice, from two sources, and the guard keeps the copies of the first.
-// The forger cannot send from the real participant's socket without forging the IP source
-// (raw sockets, root), and it learns a prefix only from that participant's own announcement,
-// which reaches this host as it reaches the forger: to be bound first it must answer that
-// announcement before the announcement's copy to this host arrives, microseconds later (not
-// caught, like the first HEARTBEAT above). A binding whose source has been silent for
-// kRebindAfter (a live participant announces itself every 0.25 s at most) goes to the next
-// source heard: a participant restarted with a fixed prefix (a discovery server) is heard again.
+// the guard also remembers which sources (IP address and UDP port) each participant speaks
+// from. A Fast DDS participant sends everything from the sockets it bound at start, one per
+// whitelisted interface, each datagram through each of them (UDPTransportInterface::send,
+// 2.9.1): on one host (vantage's loopback whitelist) one source, across namespace hosts one per
+// interface that reaches this host. Its announcements (DATA of its SPDP writer) come from them.
+// The rule, for each prefix a datagram claims (its header's, each INFO_SRC's):
+//   - never seen: the header's prefix is bound to the datagram's source;
+//   - from a source it is bound to: passes;
+//   - from another source: passes and takes the binding if the bound sources never announced
+//     the participant and this datagram is its announcement (a forger that spoke first, to a
+//     process that joined after the participant, is outranked by the participant's own
+//     announcement, which follows within 0.25 s); passes and is added (up to kMaxSources) if it
+//     is an announcement and the bound sources announced too (another interface of the
+//     participant — or a forger replaying the announcement: then the forger is heard as before
+//     this rule, and only the GAP bound and the renewal stand against it); is refused whole
+//     otherwise, before Fast DDS reads it.
+//   - A binding silent for kRebindAfter (a live participant announces itself every 0.25 s at
+//     most) goes to the next source heard: a participant restarted with a fixed prefix.
+// So a forger of GAPs, HEARTBEATs or DATA from a socket of its own is refused, whenever it
+// starts, unless it forges the IP source (raw sockets, root) or replays the announcements.
 // Bounded: kMaxParticipants prefixes; beyond it new ones pass unbound (as before this rule).
 //
 // What is not parsed is passed untouched: a datagram that is not RTPS, submessages of the
@@ -97,6 +102,8 @@ class SubmessageGuard {
   static constexpr std::size_t kMaxParticipants = 1 << 14;
   /// A binding silent this long is handed to the next source that claims the prefix.
   static constexpr std::chrono::seconds kRebindAfter{5};
+  /// Sources one participant may announce itself from (one per interface it sends on).
+  static constexpr std::size_t kMaxSources = 4;
   /// Whether the datagram may pass: every participant it claims to speak for (its header's GUID
   /// prefix, each INFO_SRC's) speaks from `from`, or is bound to no source yet. The header's
   /// prefix, first seen, is bound to `from`. Not RTPS: passes.
@@ -120,7 +127,8 @@ class SubmessageGuard {
   std::mutex mutex_;
   std::unordered_map<WriterKey, std::int64_t, KeyHash> highest_;
   struct Bound {
-    Source source;
+    std::vector<Source> allowed;  // the sockets the participant speaks from
+    bool announced = false;       // one of them sent the participant's announcement
     std::chrono::steady_clock::time_point heard;
   };
   std::unordered_map<Prefix, Bound, PrefixHash> sources_;  // under mutex_
@@ -130,7 +138,8 @@ class SubmessageGuard {
 
 /// `low` (the UDP transport) wrapped in a Fast DDS ChainingTransport that runs every received
 /// datagram through a SubmessageGuard of its own (Admit, then Inspect) and sends untouched. It
-/// logs the first PADded GAP and then every 100th, and the same of the datagrams refused.
+/// logs the first PADded GAP and then every 100th, and the first datagram refused and then at
+/// most one line a second.
 std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface> GuardedTransport(
     std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface> low);
 

@@ -8,10 +8,12 @@ of any process (SIGSTOP, then SIGCONT), samples lost on receipt (network.loss), 
 mission on the same DDS domain; besides, one angle-aware schedule in five has a rogue peer that
 knows the mission id (vantage-intruder, plain mode): an outsider that commands every drone, or a
 forger that joins the running mission and speaks in every other role (future poses, a clock and
-metrics saying "done", a drone's state, patches with stop_tick, 5 MB poses). (Not the cao
-mission: a flood evicts its agents' samples from the readers' keep-last history, and its
-lockstep has no repair yet.) The schedule runs as real processes through vantage-launch, and
-the invariants are checked after it:
+metrics saying "done", a drone's state, patches with stop_tick, 5 MB poses); and, drawn apart,
+one schedule in five of either mission has an RTPS forger from the start (vantage-intruder --as
+gap-forger: no participant of the mission, it reads GUIDs and ports from the clear discovery data
+and forges, every 20 ms from a plain UDP socket, a GAP for 1..10^6 and a HEARTBEAT at 5,000 for
+every writer of every vantage process, restarted and renewed ones as they appear). The schedule
+runs as real processes through vantage-launch, and the invariants are checked after it:
 
   - no hang: the launcher ends before the deadline (else it is killed, and that is a violation);
   - exit 0 means a complete run: summary.json says completed, the angle-aware minimum separation
@@ -21,7 +23,7 @@ the invariants are checked after it:
   - no orphan: no process of the run's mission id is left once the launcher has ended;
   - recoverable schedules (no agent killed, pauses under a quarter of the lease — an agent's
     liveliness lease is half of it —, any loss, any coordinator or simulator kill, a rogue peer,
-    all of whose commands must be dropped) give the crash-free result to the byte: metrics.csv
+    all of whose commands must be dropped, an RTPS forger) give the crash-free result to the byte: metrics.csv
     (or cao_metrics.csv) equal to the in-process run's;
   - a second mission on the same domain completes with the same, correct result.
 
@@ -60,7 +62,8 @@ def draw(seed):
     """One schedule from `seed`: a dict that says everything the run does."""
     rng = random.Random(seed)
     mission = "cao" if rng.random() < 0.3 else "angle_aware"
-    sched = {"seed": seed, "mission": mission, "faults": [], "pauses": [], "loss": 0.0, "twin": False, "rogue": False}
+    sched = {"seed": seed, "mission": mission, "faults": [], "pauses": [], "loss": 0.0, "twin": False, "rogue": False,
+             "gap_forger": False}
     if mission == "angle_aware":
         sched["length"] = 60.0  # simulated seconds (1200 ticks)
         agents = 3
@@ -94,6 +97,8 @@ def draw(seed):
     # both lockstep missions repair that, and both face the forger too (docs/faults.md).
     rogue_rng = random.Random(seed * 7919 + 1)
     sched["rogue"] = rogue_rng.choice(["outsider", "forger"]) if rogue_rng.random() < 0.2 else False
+    # The RTPS forger: a stream of its own too (common/dds/rtps_guard.hpp refuses its datagrams).
+    sched["gap_forger"] = random.Random(seed * 104729 + 5).random() < 0.2
     return sched
 
 
@@ -201,6 +206,11 @@ def run(sched, work, domain, cache, deadline_s=180):
         rogue = subprocess.Popen([os.path.join(BIN, "vantage-intruder"), "--domain", str(domain), "--mission-id", mid,
                                   "--as", sched["rogue"], "--drones", drones, "--target", "1", "--seconds", str(deadline_s),
                                   "--out", out + ".rogue.json"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    gap_forger = None
+    if sched.get("gap_forger"):
+        gap_forger = subprocess.Popen([os.path.join(BIN, "vantage-intruder"), "--domain", str(domain), "--as", "gap-forger",
+                                       "--seconds", str(deadline_s), "--out", out + ".gap.json"],
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     start = time.monotonic()
     metrics = os.path.join(out, "metrics.csv" if sched["mission"] == "angle_aware" else "cao_metrics.csv")
     pauses = sorted(sched["pauses"], key=lambda p: p["after_s"])
@@ -224,15 +234,17 @@ def run(sched, work, domain, cache, deadline_s=180):
             violations.append("hang: the launcher did not end within %d s" % deadline_s)
             p.kill()
             p.wait()
-    if rogue is not None:
-        rogue.terminate()
+    for intruder, report in ((rogue, out + ".rogue.json"), (gap_forger, out + ".gap.json")):
+        if intruder is None:
+            continue
+        intruder.terminate()
         try:
-            rogue.wait(timeout=10)
+            intruder.wait(timeout=10)
         except subprocess.TimeoutExpired:
-            rogue.kill()
-            rogue.wait()
-        if os.path.exists(out + ".rogue.json"):
-            os.remove(out + ".rogue.json")
+            intruder.kill()
+            intruder.wait()
+        if os.path.exists(report):
+            os.remove(report)
     log.close()
     wall = time.monotonic() - start
     time.sleep(0.3)
@@ -303,6 +315,8 @@ def describe(s):
         parts.append("second mission")
     if s["rogue"]:
         parts.append("rogue " + s["rogue"])
+    if s.get("gap_forger"):
+        parts.append("RTPS forger")
     return ", ".join(parts)
 
 

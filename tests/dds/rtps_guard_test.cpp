@@ -50,6 +50,17 @@ struct Message {
     End(at);
     return at;
   }
+  // The participant's announcement: a DATA of its SPDP writer (ENTITYID 0x000100c2).
+  std::size_t Announcement() {
+    const auto at = Begin(kData, 0x04);
+    b.insert(b.end(), {0, 0, 0, 16});
+    U32(0);
+    b.insert(b.end(), {0x00, 0x01, 0x00, 0xc2});
+    Sn(1);
+    U32(0x00030000);  // PL_CDR_LE
+    End(at);
+    return at;
+  }
   std::size_t Heartbeat(std::uint8_t writer, std::int64_t first, std::int64_t last) {
     const auto at = Begin(kHeartbeat);
     U32(0);
@@ -208,6 +219,36 @@ TEST(RtpsGuard, AParticipantSpeaksOnlyFromTheSourceItWasFirstHeardFrom) {
   EXPECT_FALSE(g.Admit(first.b.data(), first.b.size(), real, silent));
   Bytes junk = {'X', 'Y', 'Z', 'W', 1, 2, 3};
   EXPECT_TRUE(g.Admit(junk.data(), junk.size(), forger, t0));
+}
+
+// A forger that spoke first — to a process that joined after the participant, before the
+// participant's first datagram to it — is outranked by the participant's announcement; a second
+// socket of the participant (another interface) is taken once it announces; a source that only
+// ever forges is refused throughout.
+TEST(RtpsGuard, TheParticipantsAnnouncementOutranksAForgerWhoSpokeFirst) {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point t0{};
+  SubmessageGuard g;
+  const auto real = From(1, 40001), lo = From(1, 40002), forger = From(1, 50123);
+  Message hb(10);
+  hb.Heartbeat(1, 5000, 5000);
+  EXPECT_TRUE(g.Admit(hb.b.data(), hb.b.size(), forger, t0));  // nothing known of 10 yet: bound to the forger
+  Message data(10);
+  data.Data(1, 7);
+  EXPECT_FALSE(g.Admit(data.b.data(), data.b.size(), real, t0));  // not an announcement: waits for one
+  Message hello(10);
+  hello.Announcement();
+  EXPECT_TRUE(g.Admit(hello.b.data(), hello.b.size(), real, t0));    // the announcer takes the prefix
+  EXPECT_TRUE(g.Admit(data.b.data(), data.b.size(), real, t0));
+  EXPECT_FALSE(g.Admit(hb.b.data(), hb.b.size(), forger, t0));       // the forger is refused from now on
+  EXPECT_FALSE(g.Admit(data.b.data(), data.b.size(), lo, t0));       // another socket, not yet announced
+  EXPECT_TRUE(g.Admit(hello.b.data(), hello.b.size(), lo, t0));      // ... until it announces
+  EXPECT_TRUE(g.Admit(data.b.data(), data.b.size(), lo, t0));
+  EXPECT_FALSE(g.Admit(hb.b.data(), hb.b.size(), forger, t0));
+  EXPECT_EQ(g.refused(), 4u);
+  // A replayed announcement is taken for another socket: what the rule cannot tell (the header).
+  EXPECT_TRUE(g.Admit(hello.b.data(), hello.b.size(), forger, t0));
+  EXPECT_TRUE(g.Admit(hb.b.data(), hb.b.size(), forger, t0));
 }
 
 TEST(RtpsGuard, WhatIsNotUnderstoodPassesUntouched) {

@@ -18,17 +18,18 @@ add_dependencies(launch_integration_test vantage-intruder)
 vantage_add_executable(vantage-standin SOURCES standin_simulator.cpp DEPS vantage::msgs yaml-cpp)
 add_dependencies(launch_integration_test vantage-standin)
 
-# A short randomised fault campaign (deploy/tools/fault_campaign.py): six seeded schedules
-# (seeds 7-12: kills of the simulator, the coordinator and agents, an agent restart, a pause,
-# 5 % loss, a second mission on the domain, both missions), every invariant checked. The
-# docs/faults.md gives the command for a long one.
+# A short randomised fault campaign (deploy/tools/fault_campaign.py): eight seeded schedules
+# (seeds 5-12: kills of the simulator, the coordinator and agents, an agent restart, a pause,
+# 2 and 5 % loss, a second mission on the domain, an outsider rogue, an RTPS forger, both
+# missions), every invariant checked. The docs/faults.md gives the command for a long one.
 add_test(NAME fault_campaign_short
-  COMMAND python3 ${PROJECT_SOURCE_DIR}/deploy/tools/fault_campaign.py --seeds 6 --first 7
+  COMMAND python3 ${PROJECT_SOURCE_DIR}/deploy/tools/fault_campaign.py --seeds 8 --first 5
           --out ${PROJECT_BINARY_DIR}/fault_campaign --domain 225)
 set_tests_properties(fault_campaign_short PROPERTIES LABELS integration TIMEOUT 900)
 # The same in real time (--real-time, rate 5): seeds 3-5, a cao mission with three agents killed
 # (one restarted) beside an outsider rogue, a lossy cao mission, and an angle-aware one whose
-# coordinator is killed beside a second mission on the domain over a lossy link.
+# coordinator is killed beside a second mission on the domain and an RTPS forger, over a lossy
+# link.
 add_test(NAME fault_campaign_short_realtime
   COMMAND python3 ${PROJECT_SOURCE_DIR}/deploy/tools/fault_campaign.py --real-time --seeds 3 --first 3
           --out ${PROJECT_BINARY_DIR}/fault_campaign_realtime --domain 224)

@@ -80,6 +80,26 @@ class GapForger : public eprosima::fastdds::dds::DomainParticipantListener {
       };
     });
   }
+  /// Forges, for every writer of every participant whose name starts with `prefix`, a GAP for
+  /// 1 .. gap_base − 1 and a HEARTBEAT at `heartbeat_first` to every other such participant (the
+  /// campaign's RTPS forger: vantage-intruder --as gap-forger). Returns the datagrams sent.
+  int ForgeForEveryone(const std::string& prefix, std::uint32_t gap_base, std::uint32_t heartbeat_first) {
+    std::set<std::string> names, topics;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (const auto& [p, name] : names_)
+        if (name.rfind(prefix, 0) == 0) names.insert(name);
+      for (const Endpoint& w : writers_) topics.insert(w.topic);
+    }
+    int sent = 0;
+    for (const std::string& from : names) {
+      std::set<std::string> to = names;
+      to.erase(from);
+      sent += Forge(from, topics, to, gap_base);
+      sent += ForgeHeartbeat(from, topics, to, heartbeat_first);
+    }
+    return sent;
+  }
   /// Sends a HEARTBEAT claiming that every writer of `from` on `topics` holds only sequence
   /// number `first` (firstSN = lastSN = first, the largest count): the readers take every earlier
   /// one for lost and skip what the writer sends below it. Returns the number of datagrams sent.

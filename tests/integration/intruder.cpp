@@ -12,6 +12,11 @@
 //                   the next ticks and the last one (member, far from where the drone is), a
 //                   clock saying "done", drone --target's state (done, elsewhere), its patch with
 //                   stop_tick, metrics saying "done", and now and then a 5 MB pose.
+//   --as gap-forger no participant of the mission: a passive listener that reads the GUIDs and
+//                   ports in the clear discovery data and, every 20 ms from a plain UDP socket,
+//                   forges for every writer of every vantage process (renewed and restarted
+//                   ones as they are discovered) a GAP for 1..10⁶ and a HEARTBEAT at 5,000 to
+//                   every other vantage process (common/dds/rtps_guard.hpp, docs/faults.md).
 #include <signal.h>
 
 #include <chrono>
@@ -28,6 +33,7 @@
 #include "common/dds/options.hpp"
 #include "common/dds/participant.hpp"
 #include "common/process.hpp"
+#include "tests/integration/gap_forger.hpp"
 #include "vantagePubSubTypes.h"
 
 namespace vantage {
@@ -111,8 +117,8 @@ int main(int argc, char** argv) {
   std::string as = "outsider", out;
   dds::TransportOptions transport;
   dds::AddDdsOptions(app, &domain, &transport);
-  app.add_option("--as", as, "outsider, impostor or forger")
-      ->check(CLI::IsMember({"outsider", "impostor", "forger"}));
+  app.add_option("--as", as, "outsider, impostor, forger or gap-forger")
+      ->check(CLI::IsMember({"outsider", "impostor", "forger", "gap-forger"}));
   app.add_option("--drones", drones, "drones to command (outsider)")->check(CLI::Range(1, 1000));
   app.add_option("--own", own, "impostor: the drone whose identity it holds")->check(CLI::Range(1, 1000));
   app.add_option("--target", target, "impostor: the drone it tries to command")->check(CLI::Range(1, 1000));
@@ -122,6 +128,25 @@ int main(int argc, char** argv) {
   vantage::process::SetupLogging("intruder");
   vantage::process::InstallStopHandler();
   nlohmann::json report = {{"as", as}};
+  if (as == "gap-forger") {
+    vantage::testing::GapForger forger;
+    auto* listener = vantage::testing::JoinAsListener(domain, "listener", &forger);
+    if (listener == nullptr) {
+      report["participant"] = "refused";
+      std::ofstream(out) << report.dump(2) << '\n';
+      return 0;
+    }
+    std::int64_t datagrams = 0;
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (!vantage::process::StopRequested() && std::chrono::steady_clock::now() < end) {
+      datagrams += forger.ForgeForEveryone("vantage-", 1000000, 5000);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    report["participant"] = "listener";
+    report["forged_datagrams"] = datagrams;
+    { std::ofstream(out) << report.dump(2) << '\n'; }
+    vantage::process::ExitNow(0);  // no goodbye: a clean leave can abort a peer (process.hpp)
+  }
   try {
     dds::Participant p(domain, "intruder", transport);
     if (as == "forger") {
