@@ -57,7 +57,7 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
   // simulator sees to it), and each observation says whether the robot is in the lockstep.
   dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState, dds::qos::AgentState(),
                                                        &notifier, dds::kAllDrones);
-  dds::LivenessTracker alive(n, 2 * participant.liveliness_lease());  // quiet: the lease
+  dds::LivenessTracker alive(participant, n, 2 * participant.liveliness_lease());  // quiet: the lease
   nlohmann::json faults = nlohmann::json::array();
   dds::Limits limits = dds::LimitsFor(s);
   limits.grid_nx = grid.nx();

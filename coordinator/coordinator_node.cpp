@@ -33,6 +33,7 @@ constexpr std::uint8_t kWalStart = 2;    // wall-clock time of tick 0
 constexpr std::uint8_t kWalTick = 3;     // k, n, per drone: has state, p, diagnostics
 constexpr std::uint8_t kWalFault = 4;    // a fault record (JSON)
 constexpr std::uint8_t kWalAgent = 5;    // drone N's agent_state writer, first seen (dds::SawAgent)
+constexpr std::uint8_t kWalSimulator = 6; // the simulator's pose writer the role was pinned to (RolePin)
 constexpr std::uint8_t kWalSnapshot = 9; // coordinator.snap: the whole state (see write_snapshot)
 }  // namespace
 
@@ -120,6 +121,13 @@ int CoordinatorNode::Run() {
     spdlog::error("coordinator write-ahead log: {}", e.what());
     return process::kExitFailure;
   }
+  // The simulator's writer goes into the log when the role is pinned to it; a resumed
+  // coordinator expects it again, so a peer speaking poses at the restart is not taken for it.
+  simulator.OnPin([&](const eprosima::fastdds::dds::InstanceHandle_t& h) {
+    if (!log) return;
+    const auto [a, b] = dds::HandleWords(h);
+    log->Append(kWalSimulator, wal::Encoder().Put(a).Put(b));
+  });
 
   msg::Mission m;
   m.mission_id(mission_id);
@@ -198,7 +206,7 @@ int CoordinatorNode::Run() {
   std::int64_t next = 0;
   std::vector<core::Peer> live;
   core::CoordinatorTick tick_out;
-  dds::LivenessTracker alive(n, 2 * participant.liveliness_lease());  // quiet: the lease
+  dds::LivenessTracker alive(participant, n, 2 * participant.liveliness_lease());  // quiet: the lease
   std::vector<core::Vec2> last_p = s.angle_aware.starts;
   nlohmann::json faults = nlohmann::json::array();
   auto last_progress = Clock::now();
@@ -472,6 +480,9 @@ int CoordinatorNode::Run() {
         faults.push_back(nlohmann::json::parse(d.GetString()));
       } else if (rec.type == kWalAgent) {  // expected again, so a peer present now is not taken for it
         dds::ExpectAgent(d, alive);
+      } else if (rec.type == kWalSimulator) {  // the last one is the simulator's now
+        const auto a = d.Get<std::uint64_t>();
+        simulator.Expect(dds::HandleFrom(a, d.Get<std::uint64_t>()));
       } else if (rec.type == kWalTick) {
         const auto k = d.Get<std::int64_t>();
         if (k < from) continue;  // in the snapshot already

@@ -96,7 +96,7 @@ int RunRealTimeCoordinator(const CoordinatorOptions& options, const config::Scen
   std::vector<core::Vec2> p = s.angle_aware.starts;
   std::vector<bool> member(static_cast<std::size_t>(n), true);
   std::vector<dds::AgentStateData> diag(static_cast<std::size_t>(n));
-  dds::LivenessTracker alive(n, 2 * participant.liveliness_lease());
+  dds::LivenessTracker alive(participant, n, 2 * participant.liveliness_lease());
   nlohmann::json faults = nlohmann::json::array();
   core::CoordinatorTick out;
   std::vector<core::Peer> live;

@@ -60,7 +60,7 @@ int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
   // As in the angle-aware simulator: each agent's state writer is known from start-up on (and
   // logged, kAgentRecord, so a resumed simulator expects it), and only its participant may
   // command the drone.
-  dds::LivenessTracker alive(n, 2 * participant.liveliness_lease());  // quiet: the lease
+  dds::LivenessTracker alive(participant, n, 2 * participant.liveliness_lease());  // quiet: the lease
   if (!state_dir.empty()) {
     const int opened = OpenStateLog(state_dir, resume, mission, &log, &resumed, [&](wal::Decoder& d) {
       k = d.Get<std::int64_t>();

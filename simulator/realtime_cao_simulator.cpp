@@ -73,7 +73,7 @@ int RunRealTimeCaoSimulator(dds::Participant& participant, dds::Notifier& notifi
                s.name, mission.mission_id, rt.rate, n, truth.grid().nx(), truth.grid().ny(), rt.physics_hz,
                rt.pose_hz, rt.command_timeout_s);
 
-  dds::LivenessTracker alive(n, 2 * participant.liveliness_lease());
+  dds::LivenessTracker alive(participant, n, 2 * participant.liveliness_lease());
   auto publish_clock = [&](std::int64_t step, dds::RunState state) {
     clock_writer.Write(dds::ToMsg(dds::ClockData{step, static_cast<double>(step) * h, state, alive.live_count()}));
   };

@@ -89,7 +89,7 @@ int SimulatorNode::Run() {
   // An agent's state writer is known from its first sample on: only its participant may command
   // the drone (a command of another is dropped), from tick 0 on. The log keeps it (kAgentRecord),
   // so a resumed simulator expects the same writers.
-  dds::LivenessTracker alive(n, 2 * participant.liveliness_lease());  // quiet: the lease
+  dds::LivenessTracker alive(participant, n, 2 * participant.liveliness_lease());  // quiet: the lease
   if (!options_.state_dir.empty() || options_.resume) {
     if (options_.state_dir.empty()) {
       spdlog::error("--resume needs --state-dir (where the simulator's log is)");

@@ -24,6 +24,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -50,8 +51,19 @@ class BasicLivenessTracker {
   using Time = std::chrono::steady_clock::time_point;
   /// `quiet`: how long an agent heard from still holds its drone although its writer lapsed (a
   /// false loss under load: it is still speaking); the participant lease in the nodes.
-  explicit BasicLivenessTracker(int drones, std::chrono::milliseconds quiet = std::chrono::milliseconds(0))
-      : drones_(drones), quiet_(quiet), reported_live_(static_cast<std::size_t>(drones) + 1, 1) {}
+  /// `same(a, b)`: a and b are of one participant. `book`: the process's impostors, shared with
+  /// its roles (impostors.hpp; a book of its own if null): a participant caught writing drone N's
+  /// state beside N's agent — refused, and then the agent spoke — speaks for no drone, also once
+  /// the agent is gone (a forger of drone 1's state waiting for agent 1 to be killed).
+  using Same = std::function<bool(const Handle&, const Handle&)>;
+  explicit BasicLivenessTracker(int drones, std::chrono::milliseconds quiet = std::chrono::milliseconds(0),
+                                Same same = std::equal_to<Handle>(),
+                                std::shared_ptr<BasicImpostorBook<Handle>> book = nullptr)
+      : drones_(drones),
+        quiet_(quiet),
+        reported_live_(static_cast<std::size_t>(drones) + 1, 1),
+        same_(std::move(same)),
+        book_(book ? std::move(book) : std::make_shared<BasicImpostorBook<Handle>>()) {}
 
   /// A sample of drone `id` came from `publication`; `done`: it said its mission is over, so
   /// its writer going away later is a clean exit, not a loss. True if this made a lost drone
@@ -70,6 +82,15 @@ class BasicLivenessTracker {
     }
     const bool is = live(id, now);
     if (is && id >= 1 && id <= drones_) reported_live_[static_cast<std::size_t>(id)] = 1;
+    // The agent spoke after those refused for its drone: they were not its successor.
+    for (auto s = suspects_.begin(); s != suspects_.end();) {
+      if (s->first == id && !same_(s->second, publication)) {
+        book_->Add(s->second, same_);
+        s = suspects_.erase(s);
+      } else {
+        ++s;
+      }
+    }
     return !was && is;
   }
 
@@ -133,14 +154,23 @@ class BasicLivenessTracker {
   /// Before any state writer of the drone was seen there is nothing to pin to: true.
   /// A writer whose liveliness lapsed but that was heard within `quiet` still holds the drone
   /// (the lapse may be false, under load), so a peer cannot step in during a false loss.
-  template <typename Same>
-  bool SpeaksFor(int id, const Handle& publication, Same&& same_participant,
+  /// A participant in the impostor book speaks for no drone. One refused is remembered as a
+  /// suspect of the drone until its agent speaks again (Saw), which makes it an impostor.
+  template <typename SameP>
+  bool SpeaksFor(int id, const Handle& publication, SameP&& same_participant,
                  Time now = std::chrono::steady_clock::now()) const {
+    if (book_->Has(publication, same_participant)) return false;
     bool known = false;
     for (const Writer& w : writers_) {
       if (w.drone != id || (w.lapsed && now - w.heard >= quiet_)) continue;
       if (same_participant(w.handle, publication)) return true;
       known = true;  // also when it said it is done: a forged state for its last tick must not count
+    }
+    if (known && suspects_.size() < kMaxSuspects &&
+        std::none_of(suspects_.begin(), suspects_.end(), [&](const auto& s) {
+          return s.first == id && same_participant(s.second, publication);
+        })) {
+      suspects_.emplace_back(id, publication);
     }
     return !known;
   }
@@ -171,14 +201,26 @@ class BasicLivenessTracker {
     Time heard;      // its last sample
     bool confirmed;  // false: only expected (Expect), not heard since the restart
   };
+  static constexpr std::size_t kMaxSuspects = 256;
   int drones_;
   std::chrono::milliseconds quiet_;
   bool unseen_lost_ = false;
   std::vector<char> reported_live_;  // per drone (1-based): live when Apply / MarkUnseenLost last told
   std::vector<Writer> writers_;
+  Same same_;
+  std::shared_ptr<BasicImpostorBook<Handle>> book_;
+  // (drone, publication) refused since the drone's agent last spoke: a memo of what SpeaksFor
+  // refused, so mutable (SpeaksFor stays a question to its callers).
+  mutable std::vector<std::pair<int, Handle>> suspects_;
 };
 
-using LivenessTracker = BasicLivenessTracker<eprosima::fastdds::dds::InstanceHandle_t>;
+/// The tracker of a process's agent states: participants compared by GUID prefix, impostors in
+/// the participant's book (shared with its RolePins).
+class LivenessTracker : public BasicLivenessTracker<eprosima::fastdds::dds::InstanceHandle_t> {
+ public:
+  LivenessTracker(const Participant& participant, int drones, std::chrono::milliseconds quiet)
+      : BasicLivenessTracker(drones, quiet, SameParticipant, participant.impostors()) {}
+};
 
 /// Which participant plays a role that one process of the mission plays (the simulator: poses,
 /// clock, observations; the coordinator: patches, terms, waypoints, metrics). The first
@@ -229,6 +271,14 @@ class BasicRolePin {
     suspects_.clear();
     heard_ = now;
     return first ? Verdict::kPinned : Verdict::kRepinned;
+  }
+  /// After a restart: the role was held by `publication` before it (the process's log says so),
+  /// so it is pinned there at once, as if just heard, instead of to whoever speaks first (a
+  /// peer present at the restart). If that holder is gone too, the role is handed on as ever.
+  void Expect(const Handle& publication, Time now = std::chrono::steady_clock::now()) {
+    pinned_ = publication;
+    suspects_.clear();
+    heard_ = now;
   }
   const std::optional<Handle>& pinned() const { return pinned_; }
   /// How many participants were caught speaking in this role beside its holder.
@@ -283,12 +333,15 @@ class RolePin final : public SampleGate {
     const V v = pin_.Check(publication, SameParticipant,
                            [&](const eprosima::fastdds::dds::InstanceHandle_t& h) { return participant_.Alive(h); });
     switch (v) {
-      case V::kPinned:
       case V::kSame:
+        return Answer::kTake;
+      case V::kPinned:
+        if (on_pin_) on_pin_(publication);
         return Answer::kTake;
       case V::kRepinned:
         spdlog::info("the {} is now participant {} (participant {} is gone)", role_, ParticipantOf(publication),
                      ParticipantOf(*before));
+        if (on_pin_) on_pin_(publication);
         return Answer::kTake;
       case V::kRefused:
       case V::kImpostor:
@@ -299,10 +352,15 @@ class RolePin final : public SampleGate {
     return v == V::kImpostor ? Answer::kRefuse : Answer::kHold;
   }
   const std::string& role() const { return role_; }
+  /// Called with the publication the role is pinned (or handed on) to: a process with a log
+  /// writes it down, and a resumed one Expects it.
+  void OnPin(std::function<void(const eprosima::fastdds::dds::InstanceHandle_t&)> fn) { on_pin_ = std::move(fn); }
+  void Expect(const eprosima::fastdds::dds::InstanceHandle_t& publication) { pin_.Expect(publication); }
 
  private:
   const Participant& participant_;
   std::string role_;
+  std::function<void(const eprosima::fastdds::dds::InstanceHandle_t&)> on_pin_;
   BasicRolePin<eprosima::fastdds::dds::InstanceHandle_t> pin_;
 };
 

@@ -532,6 +532,64 @@ TEST(Liveness, ARogueCaughtInOneRoleTakesNoOther) {
   }
 }
 
+// A resumed process expects the holder its log names: a peer that speaks first after the
+// restart is refused, and an impostor once the holder speaks (fault campaign seed 6008: a
+// restarted coordinator took a forger of poses for the simulator, and then the simulator for
+// an impostor). If the expected holder is gone, the role is handed on after the quiet.
+TEST(Liveness, AResumedRolePinExpectsTheHolderItsLogNames) {
+  using Pin = BasicRolePin<int>;
+  using T = Pin::Time;
+  const T t0{};
+  auto same = [](int a, int b) { return a / 100 == b / 100; };
+  std::set<int> alive = {1, 9};
+  auto is_alive = [&](int h) { return alive.count(h / 100) > 0; };
+  Pin pin(std::chrono::milliseconds(2000));
+  pin.Expect(101, t0);
+  EXPECT_EQ(pin.Check(901, same, is_alive, t0), Pin::Verdict::kRefused);  // the forger speaks first
+  EXPECT_EQ(pin.Check(102, same, is_alive, t0), Pin::Verdict::kSame);     // the simulator
+  EXPECT_EQ(pin.Check(901, same, is_alive, t0), Pin::Verdict::kImpostor);
+  Pin gone(std::chrono::milliseconds(2000));
+  gone.Expect(301, t0);  // the simulator of the log was killed as well: not alive, not heard
+  EXPECT_EQ(gone.Check(401, same, is_alive, t0 + std::chrono::milliseconds(100)), Pin::Verdict::kRefused);
+  EXPECT_EQ(gone.Check(401, same, is_alive, t0 + std::chrono::milliseconds(2100)), Pin::Verdict::kRepinned);
+}
+
+// A participant caught writing drone 1's state beside agent 1 (refused, then agent 1 spoke)
+// speaks for no drone once agent 1 is gone, and is in the process's book for every role; a
+// restarted agent, which speaks only after its predecessor fell silent, takes the drone (fault
+// campaign seed 6051: a forger of drone 1's state took drone 1 when agent 1 was killed, and the
+// lockstep waited for its commands).
+TEST(Liveness, AForgerOfAnAgentsStateNeverTakesItsDrone) {
+  struct Event {
+    int publication;
+    bool alive;
+  };
+  using T = BasicLivenessTracker<int>::Time;
+  const T t0{};
+  auto same = [](int a, int b) { return a / 100 == b / 100; };
+  auto book = std::make_shared<BasicImpostorBook<int>>();
+  BasicLivenessTracker<int> t(2, std::chrono::milliseconds(2000), same, book);
+  t.Saw(1, 101, false, t0);
+  EXPECT_FALSE(t.SpeaksFor(1, 901, same, t0));  // the forger, refused: a suspect
+  EXPECT_FALSE(t.SpeaksFor(1, 902, same, t0));  // its command writer: the same participant
+  t.Saw(1, 101, false, t0 + std::chrono::milliseconds(50));  // agent 1 spoke after it: an impostor
+  EXPECT_EQ(book->size(), 1u);
+  EXPECT_FALSE(t.SpeaksFor(2, 903, same, t0));  // for no drone
+  t.Apply(std::vector<Event>{{101, false}}, t0 + std::chrono::seconds(1));  // agent 1 killed
+  const T later = t0 + std::chrono::seconds(5);
+  EXPECT_FALSE(t.SpeaksFor(1, 901, same, later));
+  EXPECT_TRUE(t.SpeaksFor(1, 201, same, later));  // the restarted agent
+  t.Saw(1, 201, false, later);
+  EXPECT_TRUE(t.live(1, later));
+  EXPECT_EQ(book->size(), 1u);
+  // Without the agent speaking after it, a refused writer is only a suspect: a successor.
+  BasicLivenessTracker<int> u(1, std::chrono::milliseconds(0), same);
+  u.Saw(1, 101, false, t0);
+  EXPECT_FALSE(u.SpeaksFor(1, 301, same, t0));
+  u.Apply(std::vector<Event>{{101, false}}, t0);
+  EXPECT_TRUE(u.SpeaksFor(1, 301, same, t0 + std::chrono::seconds(1)));
+}
+
 // A holder gone from discovery but heard within `quiet` keeps the role (a false loss under
 // load), and so does an agent whose writer lapsed but that still speaks.
 TEST(Liveness, AFalseLossHandsNothingOver) {
