@@ -79,6 +79,8 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
     spdlog::error("cao coordinator write-ahead log: {}", e.what());
     return options.resume ? process::kExitBadInput : process::kExitFailure;
   }
+  // Record 5: the simulator's writer, when the role is pinned (a resumed coordinator expects it).
+  dds::LogRoleHolder(simulator, log, 5);
   const bool resume = !replay.records.empty();  // --resume and a log to resume from
   if (options.resume && !resume) spdlog::warn("--resume: no write-ahead log {} yet: starting afresh", wal_path);
   msg::Mission m;
@@ -145,6 +147,8 @@ int RunCaoCoordinator(const CoordinatorOptions& options, const config::Scenario&
         set_frozen(robot, d.Get<std::uint8_t>() != 0);
       } else if (type == 4) {
         note_fault(nlohmann::json::parse(d.GetString()));
+      } else if (type == 5) {
+        dds::ExpectHolder(d, simulator);
       } else if (type == 2) {
         const auto it_no = d.Get<std::int64_t>();
         if (it_no != next || d.Get<std::int32_t>() != n) {

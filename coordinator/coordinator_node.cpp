@@ -123,11 +123,7 @@ int CoordinatorNode::Run() {
   }
   // The simulator's writer goes into the log when the role is pinned to it; a resumed
   // coordinator expects it again, so a peer speaking poses at the restart is not taken for it.
-  simulator.OnPin([&](const eprosima::fastdds::dds::InstanceHandle_t& h) {
-    if (!log) return;
-    const auto [a, b] = dds::HandleWords(h);
-    log->Append(kWalSimulator, wal::Encoder().Put(a).Put(b));
-  });
+  dds::LogRoleHolder(simulator, log, kWalSimulator);
 
   msg::Mission m;
   m.mission_id(mission_id);
@@ -481,8 +477,7 @@ int CoordinatorNode::Run() {
       } else if (rec.type == kWalAgent) {  // expected again, so a peer present now is not taken for it
         dds::ExpectAgent(d, alive);
       } else if (rec.type == kWalSimulator) {  // the last one is the simulator's now
-        const auto a = d.Get<std::uint64_t>();
-        simulator.Expect(dds::HandleFrom(a, d.Get<std::uint64_t>()));
+        dds::ExpectHolder(d, simulator);
       } else if (rec.type == kWalTick) {
         const auto k = d.Get<std::int64_t>();
         if (k < from) continue;  // in the snapshot already

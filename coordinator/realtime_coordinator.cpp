@@ -26,6 +26,7 @@ namespace {
 // Write-ahead log records (state/realtime_coordinator.wal), after the mission record.
 constexpr std::uint8_t kWalFold = 20;   // at, to, n, per drone: member, p, u, I, w, active, relaxed
 constexpr std::uint8_t kWalFault = 21;  // a fault record (JSON)
+constexpr std::uint8_t kWalSimulator = 22;  // the simulator's writer the role was pinned to
 }  // namespace
 
 int RunRealTimeCoordinator(const CoordinatorOptions& options, const config::Scenario& s) {
@@ -67,6 +68,7 @@ int RunRealTimeCoordinator(const CoordinatorOptions& options, const config::Scen
   dds::Participant participant(domain, "vantage-coordinator", options.transport);
   dds::BoundMissionSamples(participant, s);
   dds::RolePin simulator(participant, "simulator");
+  dds::LogRoleHolder(simulator, log, kWalSimulator);  // a resumed coordinator expects it
   dds::Notifier notifier;
   dds::Writer<msg::MissionPubSubType> mission_writer(participant, dds::topic::kMission, dds::qos::Mission());
   dds::PerDroneWriter<msg::ImportancePatchPubSubType> patch_writer(participant, dds::topic::kImportancePatch,
@@ -250,6 +252,10 @@ int RunRealTimeCoordinator(const CoordinatorOptions& options, const config::Scen
         wal::Decoder d(replay.records[r].payload);
         if (replay.records[r].type == kWalFault) {
           faults.push_back(nlohmann::json::parse(d.GetString()));
+          continue;
+        }
+        if (replay.records[r].type == kWalSimulator) {
+          dds::ExpectHolder(d, simulator);
           continue;
         }
         if (replay.records[r].type != kWalFold) continue;

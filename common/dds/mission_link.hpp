@@ -137,6 +137,27 @@ inline void ExpectAgent(wal::Decoder& d, LivenessTracker& alive) {
   alive.Expect(drone, HandleFrom(a, b));
 }
 
+/// A coordinator's log records the simulator's writer whenever `pin` is pinned or handed on
+/// (a record of type `type`: the 16-byte handle), so that a resumed coordinator can ExpectHolder
+/// it instead of taking whoever speaks poses first after its restart (a forger present then).
+inline void LogRoleHolder(RolePin& pin, std::optional<wal::Writer>& log, std::uint8_t type) {
+  pin.OnPin([&log, type](const eprosima::fastdds::dds::InstanceHandle_t& h) {
+    if (!log) return;
+    const auto [a, b] = HandleWords(h);
+    log->Append(type, wal::Encoder().Put(a).Put(b));
+  });
+}
+
+/// Replays a record written by LogRoleHolder: `pin` expects that holder (RolePin::Expect); the
+/// last record names the newest holder.
+inline void ExpectHolder(wal::Decoder& d, RolePin& pin) {
+  const auto a = d.Get<std::uint64_t>();
+  const auto holder = HandleFrom(a, d.Get<std::uint64_t>());
+  pin.Expect(holder);
+  spdlog::info("resumed: the {} is participant {}, as the log says, until it is gone", pin.role(),
+               ParticipantOf(holder));
+}
+
 /// DrainValidFrom for a simulator's `velocity_cmd` at lockstep tick `k`: a drone's command counts
 /// only from its agent's participant (LivenessTracker::SpeaksFor: in plain mode anyone may write
 /// in drone N's partition) and only for tick k, whose poses are out (an agent computes it from
