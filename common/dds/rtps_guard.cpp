@@ -35,22 +35,36 @@ std::int64_t Sn(const std::uint8_t* p, bool le) {
                                    U32(p + 4, le));
 }
 
+// Calls fn(offset, id, little_endian, body, length) for each submessage of the RTPS message
+// d[0, size) after its header, oldest first, and stops at one whose length runs past the
+// datagram (malformed: Fast DDS refuses it). A length of 0 runs to the end of the message.
+template <typename Fn>
+void ForEachSubmessage(const std::uint8_t* d, std::size_t size, Fn&& fn) {
+  for (std::size_t pos = kHeader; pos + 4 <= size;) {
+    const std::uint8_t id = d[pos];
+    const bool le = (d[pos + 1] & 0x01) != 0;
+    std::size_t len = U16(d + pos + 2, le);
+    const std::size_t body = pos + 4;
+    if (len == 0 && id != kPad && id != kInfoTs) len = size - body;
+    if (body + len > size) break;
+    fn(pos, id, le, d + body, len);
+    pos = body + ((len + 3) & ~std::size_t{3});
+  }
+}
+
+// The first 8 bytes and the `tail` bytes after them of a key, mixed.
+std::size_t HashKey(const std::uint8_t* k, std::size_t tail) {
+  std::uint64_t a = 0, b = 0;
+  std::memcpy(&a, k, 8);
+  std::memcpy(&b, k + 8, tail);
+  return static_cast<std::size_t>(a * 0x9E3779B97F4A7C15ull ^ (b + 0x7F4A7C159E3779B9ull + (a << 6)));
+}
+
 }  // namespace
 
-std::size_t SubmessageGuard::KeyHash::operator()(const WriterKey& k) const noexcept {
-  std::uint64_t a = 0, b = 0;
-  std::memcpy(&a, k.data(), 8);
-  std::memcpy(&b, k.data() + 8, 8);
-  return static_cast<std::size_t>(a * 0x9E3779B97F4A7C15ull ^ (b + 0x7F4A7C159E3779B9ull + (a << 6)));
-}
+std::size_t SubmessageGuard::KeyHash::operator()(const WriterKey& k) const noexcept { return HashKey(k.data(), 8); }
 
-std::size_t SubmessageGuard::PrefixHash::operator()(const Prefix& k) const noexcept {
-  std::uint64_t a = 0;
-  std::uint32_t b = 0;
-  std::memcpy(&a, k.data(), 8);
-  std::memcpy(&b, k.data() + 8, 4);
-  return static_cast<std::size_t>(a * 0x9E3779B97F4A7C15ull ^ (b + 0x7F4A7C159E3779B9ull + (a << 6)));
-}
+std::size_t SubmessageGuard::PrefixHash::operator()(const Prefix& k) const noexcept { return HashKey(k.data(), 4); }
 
 bool SubmessageGuard::Admit(const std::uint8_t* d, std::size_t size, const Source& from,
                             std::chrono::steady_clock::time_point now) {
@@ -63,24 +77,17 @@ bool SubmessageGuard::Admit(const std::uint8_t* d, std::size_t size, const Sourc
   std::memcpy(header.data(), d + 8, 12);
   claimed.push_back(header);
   bool announces = false, as_header = true;
-  for (std::size_t pos = kHeader; pos + 4 <= size;) {
-    const std::uint8_t id = d[pos];
-    const bool le = (d[pos + 1] & 0x01) != 0;
-    std::size_t len = U16(d + pos + 2, le);
-    const std::size_t body = pos + 4;
-    if (len == 0 && id != kPad && id != kInfoTs) len = size - body;
-    if (body + len > size) break;
+  ForEachSubmessage(d, size, [&](std::size_t, std::uint8_t id, bool, const std::uint8_t* b, std::size_t len) {
     if (id == kInfoSrc && len >= 20) {
       Prefix p;
-      std::memcpy(p.data(), d + body + 8, 12);
+      std::memcpy(p.data(), b + 8, 12);
       claimed.push_back(p);
       as_header = p == header;
     } else if ((id == kData || id == kDataFrag) && len >= 12 && as_header &&
-               std::memcmp(d + body + 8, kSpdpWriter, 4) == 0) {
+               std::memcmp(b + 8, kSpdpWriter, 4) == 0) {
       announces = true;
     }
-    pos = body + ((len + 3) & ~std::size_t{3});
-  }
+  });
   std::lock_guard<std::mutex> lock(mutex_);
   for (const Prefix& p : claimed) {
     const bool announcing = announces && p == header;
@@ -144,14 +151,7 @@ std::vector<std::size_t> SubmessageGuard::Inspect(const std::uint8_t* d, std::si
     std::memcpy(k.data() + 12, entity, 4);
     return k;
   };
-  for (std::size_t pos = kHeader; pos + 4 <= size;) {
-    const std::uint8_t id = d[pos];
-    const bool le = (d[pos + 1] & 0x01) != 0;
-    std::size_t len = U16(d + pos + 2, le);
-    const std::size_t body = pos + 4;
-    if (len == 0 && id != kPad && id != kInfoTs) len = size - body;  // to the end of the message
-    if (body + len > size) break;                                   // malformed: Fast DDS refuses it
-    const std::uint8_t* b = d + body;
+  ForEachSubmessage(d, size, [&](std::size_t pos, std::uint8_t id, bool le, const std::uint8_t* b, std::size_t len) {
     switch (id) {
       case kInfoSrc:
         if (len >= 20) std::memcpy(source.data(), b + 8, 12);
@@ -184,8 +184,7 @@ std::vector<std::size_t> SubmessageGuard::Inspect(const std::uint8_t* d, std::si
       default:
         break;  // ACKNACK, INFO_DST/TS/REPLY, NACK_FRAG, HEARTBEAT_FRAG, SEC_*, SRTPS_*: not ours
     }
-    pos = body + ((len + 3) & ~std::size_t{3});
-  }
+  });
   if (seen.empty() && gaps.empty()) return pad;
   std::lock_guard<std::mutex> lock(mutex_);
   for (const Seen& s : seen) Saw(s.writer, s.sn);  // a real writer's HEARTBEAT may follow its GAP
@@ -237,15 +236,14 @@ class GuardTransport final : public rtps::ChainingTransport {
     std::memcpy(from.address.data(), remote.address, 16);
     from.port = remote.port;
     if (!guard_.Admit(buffer, size, from)) {
-      // The first refusal, then at most one line a second (a forger may send thousands).
+      // At most one line a second (a forger may send thousands); the first refusal is logged,
+      // since the last log starts at the clock's epoch.
       const std::uint64_t n = guard_.refused();
       constexpr auto kSecond =
           std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::seconds(1)).count();
       const auto now = std::chrono::steady_clock::now().time_since_epoch().count();
       auto last = last_refusal_log_.load();
-      if (n == 1 || (now - last >= kSecond &&
-                     last_refusal_log_.compare_exchange_strong(last, now))) {
-        if (n == 1) last_refusal_log_ = now;
+      if (now - last >= kSecond && last_refusal_log_.compare_exchange_strong(last, now)) {
         spdlog::warn("dropped a datagram claiming a participant that speaks from another source ({} so far; "
                      "common/dds/rtps_guard.hpp)",
                      n);
