@@ -230,9 +230,10 @@ long SweepExactCount() { return g_sweep_exact; }
 // (GCC's function multiversioning, an ifunc): for AVX2, for SSE4.1 and for the x86-64 baseline.
 // Its critical path is floor(): one roundsd with SSE4.1, a long sequence without it. Every
 // call it makes is inlined into each copy (flatten), so the walks in doubt get the same
-// instructions. No copy may use FMA: a fused multiply-add rounds once where the source rounds
-// twice, and the decisions would then depend on the CPU; these three decide the same, to the
-// bit. Measured in docs/speed.md.
+// instructions. No copy uses FMA, so that every copy computes the same numbers to the bit (a
+// fused multiply-add rounds once where the source rounds twice); SweepVisibleBaseline is the
+// baseline copy, for the test that the copy the CPU runs decides the same. Measured in
+// docs/speed.md.
 #if defined(__GNUC__) && defined(__x86_64__) && defined(__linux__)
 #define VANTAGE_SWEEP_CLONES __attribute__((target_clones("avx2", "sse4.1", "default"), flatten))
 #elif defined(__GNUC__)
@@ -241,7 +242,9 @@ long SweepExactCount() { return g_sweep_exact; }
 #define VANTAGE_SWEEP_CLONES
 #endif
 
-VANTAGE_SWEEP_CLONES void SweepVisible(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* visible) {
+namespace {
+
+void Sweep(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* visible) {
   const Grid2D& g = t.grid();
   const int nx = g.nx(), ny = g.ny();
   visible->assign(static_cast<std::size_t>(g.size()), 0);
@@ -385,6 +388,19 @@ VANTAGE_SWEEP_CLONES void SweepVisible(const HeightMap& t, const Vec3& x, std::v
       }
     }
   }
+}
+
+}  // namespace
+
+VANTAGE_SWEEP_CLONES void SweepVisible(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* visible) {
+  Sweep(t, x, visible);
+}
+
+#if defined(__GNUC__)
+__attribute__((flatten))
+#endif
+void SweepVisibleBaseline(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* visible) {
+  Sweep(t, x, visible);
 }
 
 double VisibilityCeiling(const HeightMap& terrain, double z_max, double d, double range_m, int stride,

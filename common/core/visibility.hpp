@@ -47,6 +47,10 @@ void VisibleCells(const HeightMap& terrain, const Vec3& x, double range_m, std::
 /// gets one flag per cell; the share of cells it decides differently from Visible is measured
 /// in the tests and docs/terrain.md.
 void SweepVisible(const HeightMap& terrain, const Vec3& x, std::vector<std::uint8_t>* visible);
+/// SweepVisible as the x86-64 baseline compiles it, whatever the CPU: SweepVisible runs the copy
+/// built for the best instruction set the CPU has (AVX2, SSE4.1 or none; visibility.cpp), and the
+/// tests check that every copy decides the same.
+void SweepVisibleBaseline(const HeightMap& terrain, const Vec3& x, std::vector<std::uint8_t>* visible);
 /// How many centres SweepVisible has walked again in doubt on this thread (a diagnostic).
 long SweepExactCount();
 

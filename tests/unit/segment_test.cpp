@@ -222,6 +222,39 @@ TEST(Sweep, DecidesAlmostEveryCellAsTheExactWalk) {
   }
 }
 
+// The sweep is compiled once per instruction set (visibility.cpp); the copy this CPU runs must
+// decide every cell as the baseline copy does (on a CPU without SSE4.1 both are the baseline).
+TEST(Sweep, EveryCompiledCopyDecidesTheSame) {
+  for (const TerrainSpec::Kind kind : {TerrainSpec::Kind::kFlatBoxes, TerrainSpec::Kind::kUnevenBoxes,
+                                       TerrainSpec::Kind::kHills, TerrainSpec::Kind::kFractal}) {
+    TerrainSpec spec;
+    spec.kind = kind;
+    spec.x = {0, 20};
+    spec.y = {0, 20};
+    spec.cell_m = 0.2;
+    spec.height_m = 3.0;
+    spec.obstacles = 10;
+    spec.min_size_m = kind == TerrainSpec::Kind::kFractal ? 0.8 : 0.5;
+    spec.max_size_m = kind == TerrainSpec::Kind::kFractal ? 10.0 : 2.0;
+    spec.seed = 11;
+    spec.surface = DefaultSurface(kind);
+    const HeightMap t = GenerateTerrain(spec);
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(0.0, 20.0), up(0.5, 4.5);
+    std::vector<std::uint8_t> best, baseline;
+    for (int r = 0; r < 12; ++r) {
+      Vec3 x(u(rng), u(rng), 0.0);
+      x.z() = t.SurfaceAt(x.x(), x.y()) + up(rng);
+      SweepVisible(t, x, &best);
+      SweepVisibleBaseline(t, x, &baseline);
+      long seen = 0;
+      for (std::uint8_t f : baseline) seen += f;
+      EXPECT_GT(seen, 0) << x.transpose();
+      EXPECT_TRUE(best == baseline) << "kind " << static_cast<int>(kind) << ", robot at " << x.transpose();
+    }
+  }
+}
+
 // Where no horizon is interpolated wrongly the sweep is the exact walk: flat ground (every
 // centre seen, from anywhere above it) and a straight wall across the area.
 TEST(Sweep, IsExactOnFlatGroundAndBehindAWall) {
