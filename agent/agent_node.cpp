@@ -15,12 +15,248 @@
 #include "common/dds/impairment.hpp"
 #include "common/repair.hpp"
 #include "common/dds/mission_link.hpp"
+#include "common/lockstep_driver.hpp"
 #include "common/process.hpp"
 #include "vantagePubSubTypes.h"
 
 namespace vantage::agent {
 
 using Clock = std::chrono::steady_clock;
+
+namespace {
+
+// The angle-aware mission's agent in lockstep: a role of lockstep::Drive. Its tick has two
+// steps (TryTick): its pose for tick k is here → its state goes out; its patch (or terms) for k
+// is here → u_k goes out. Its parts: the mailbox of poses, patches and terms by tick, what a
+// repair says again (the last states and command), and the watch on the simulator's clock.
+class LockstepAgent {
+ public:
+  LockstepAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
+                dds::Reader<msg::PosePubSubType>& pose_reader, dds::Reader<msg::ImportancePatchPubSubType>& patch_reader,
+                dds::Reader<msg::CoverageTermsPubSubType>& terms_reader,
+                dds::Reader<msg::AgentStatePubSubType>& state_reader,
+                dds::Writer<msg::AgentStatePubSubType>& state_writer, dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer,
+                const config::Scenario& s, core::AngleAwareAgentCore& core, const dds::Limits& limits,
+                dds::DropCounter& drops, dds::RolePin& simulator)
+      : id_(id),
+        notifier_(notifier),
+        pose_reader_(pose_reader),
+        patch_reader_(patch_reader),
+        terms_reader_(terms_reader),
+        state_reader_(state_reader),
+        state_writer_(state_writer),
+        cmd_writer_(cmd_writer),
+        s_(s),
+        core_(core),
+        limits_(limits),
+        drops_(drops),
+        K_(s.ticks()),
+        use_terms_(s.angle_aware.exact_field && !s.angle_aware.angle_blind),
+        end_(participant, &notifier, &simulator),
+        repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
+                participant.liveliness_lease()) {  // heard within the quiet (repair.hpp)
+    state_.drone_id = id;
+    state_.tick = -1;
+    state_.status = dds::AgentStatus::kReady;
+    state_.p = s.angle_aware.starts[id - 1];
+    last_state_ = dds::ToMsg(state_);
+  }
+
+  int Run() {
+    state_writer_.Write(last_state_);
+    spdlog::info("mission '{}': drone {} of {} ready at ({}, {})", s_.name, id_, s_.drone_count(), state_.p.x(),
+                 state_.p.y());
+    return lockstep::Drive(*this, notifier_, repair_);
+  }
+
+  // --- lockstep::Drive's role ---
+
+  std::optional<int> Drain() {
+    // Poses and patches of the other drones are not ours (see the header): skip them.
+    dds::DrainValid(pose_reader_, limits_, drops_, dds::topic::kPose, [&](const dds::PoseData& d) {
+      if (d.drone_id == id_ && d.tick >= k_) poses_[d.tick] = d;
+    });
+    dds::DrainValid(patch_reader_, limits_, drops_, dds::topic::kImportancePatch, [&](dds::PatchData& d) {
+      if (d.drone_id == id_ && d.tick >= k_) patches_[d.tick] = std::move(d);
+    });
+    dds::DrainValid(terms_reader_, limits_, drops_, dds::topic::kCoverageTerms, [&](const dds::TermsData& d) {
+      if (d.drone_id == id_ && d.tick >= k_) terms_[d.tick] = d.terms;
+    });
+    // Our own partition: a state for this drone from another participant is a second process
+    // flying it (started at the same moment, so IdAlreadyFlown missed it, or holding this
+    // agent's identity). Two agents for one drone would both command it: stop.
+    if (dds::SecondFlyer(state_reader_, state_writer_.handle(), limits_, id_)) return process::kExitBadInput;
+    return std::nullopt;
+  }
+
+  lockstep::Turn TryTick() {
+    bool progressed = Rejoin();
+    // Step 1 of tick k: our pose is here → tell the coordinator and the simulator where we are.
+    if (!published_state_) progressed |= PublishState();
+    // The last tick: our final state is repeated (repairs) until the coordinator's final patch
+    // (stop_tick = K) says it arrived, or the simulator's clock says the mission is over.
+    if (published_state_ && k_ == K_) {
+      const auto fin = patches_.find(K_);
+      if (fin != patches_.end() && fin->second.stop_tick == K_) {
+        spdlog::info("mission complete at tick {}", k_);
+        return lockstep::Turn::kEnded;
+      }
+    }
+    // Step 2: our patch (or the terms) for k is here → u_k.
+    if (published_state_ && k_ < K_) {
+      const auto patch = patches_.find(k_);
+      const auto term = terms_.find(k_);
+      if (use_terms_ ? term != terms_.end() : patch != patches_.end()) {
+        // Completion: the mission ends here. Only in completion mode: a stop_tick from anyone
+        // else (a peer that is not ours) is not obeyed.
+        if (!use_terms_ && s_.angle_aware.completion.enabled && patch->second.stop_tick == k_) {
+          state_.status = dds::AgentStatus::kDone;
+          state_writer_.Write(dds::ToMsg(state_));
+          state_writer_.WaitForAcks(std::chrono::milliseconds(3000));
+          spdlog::info("completion target reached: mission ends at tick {}", k_);
+          return lockstep::Turn::kEnded;
+        }
+        Command(use_terms_ ? nullptr : &patch->second, use_terms_ ? &term->second : nullptr);
+        progressed = true;
+      }
+    }
+    return progressed ? lockstep::Turn::kTicked : lockstep::Turn::kWaiting;
+  }
+
+  // Our last states or command may be lost: say them again.
+  void Repair(const lockstep::RepairTimer& repair) {
+    if (repair.count() % 20 == 1 || k_ == K_) {
+      spdlog::info("tick {}: waiting for {}: re-sent the last state(s) and command ({} repairs so far)", k_, Awaited(),
+                   repair.count());
+    }
+    if (repair.RenewDue() && state_writer_.Renew() && cmd_writer_.Renew()) {
+      spdlog::warn("tick {}: {} repairs without progress: renewed this agent's writers (common/repair.hpp)", k_,
+                   repair.count());
+    }
+    if (previous_state_) state_writer_.Write(*previous_state_);
+    state_writer_.Write(last_state_);
+    if (last_cmd_) cmd_writer_.Write(*last_cmd_);
+  }
+
+  // The simulator's clock may say the mission is over while this agent waits (mission_end.hpp).
+  std::optional<int> Idle(std::chrono::duration<double> idle) {
+    if (const auto e = end_.Poll(); e && idle > kEndGrace) return EndedWithout(*e, k_);
+    const auto now = Clock::now();
+    if (now > next_note_ && idle > std::chrono::seconds(2)) {
+      spdlog::info("tick {}: waiting for {}", k_, Awaited());
+      next_note_ = now + std::chrono::seconds(2);
+    }
+    return std::nullopt;
+  }
+
+  std::chrono::duration<double> StallLimit() const {
+    return std::chrono::duration<double>(s_.stall_timeout_s + s_.startup_timeout_s);
+  }
+
+  int Stalled(std::chrono::duration<double> idle) {
+    spdlog::error("tick {}: nothing arrived for {} s (waiting for {}): stopping", k_, idle.count(), Awaited());
+    return process::kExitTimeout;
+  }
+
+  int Stopped() { return process::kExitStopped; }
+
+  int Ended() {
+    dds::LogFinalCounts(drops_, repair_.count());
+    return process::kExitOk;
+  }
+
+ private:
+  // Rejoining (a restarted agent, or one the simulator stepped without): the simulator is at
+  // the newest tick whose pose takes this drone into the lockstep; start there. In a run
+  // without faults no such pose can exist, since the simulator waits for our command at k.
+  bool Rejoin() {
+    const auto last = std::find_if(poses_.rbegin(), poses_.rend(), [](const auto& e) { return e.second.member; });
+    if (last == poses_.rend() || last->first <= k_) return false;
+    const std::int64_t t = last->first;
+    spdlog::info("tick {}: the simulator takes this drone into the lockstep at tick {}: joining there", k_, t);
+    k_ = t;
+    published_state_ = false;
+    poses_.erase(poses_.begin(), poses_.lower_bound(k_));
+    patches_.erase(patches_.begin(), patches_.lower_bound(k_));
+    terms_.erase(terms_.begin(), terms_.lower_bound(k_));
+    return true;
+  }
+
+  // Our pose of tick k, in the lockstep: our state of tick k goes out.
+  bool PublishState() {
+    const auto pit = poses_.find(k_);
+    if (pit == poses_.end() || !pit->second.member) return false;
+    state_.tick = k_;
+    state_.p = pit->second.p;
+    state_.status = k_ == K_ ? dds::AgentStatus::kDone : dds::AgentStatus::kRunning;
+    previous_state_ = last_state_;
+    last_state_ = dds::ToMsg(state_);
+    state_writer_.Write(last_state_);
+    published_state_ = true;
+    return true;
+  }
+
+  // u_k from the patch (or the terms) of tick k. The Voronoi partition is shared with the
+  // drones in the lockstep; every other drone is avoided.
+  void Command(const dds::PatchData* patch, const core::CoverageTerms* terms) {
+    peers_.clear();
+    obstacles_.clear();
+    for (const dds::PoseData::Other& o : poses_.at(k_).others) {
+      if (o.member) peers_.push_back({o.id, o.p});
+      obstacles_.push_back(o.p);
+    }
+    const core::ControlResult r = terms != nullptr
+                                      ? core_.StepWithTerms(state_.p, obstacles_, *terms)
+                                      : core_.Step(state_.p, peers_, obstacles_, patch->patch.view(), patch->target);
+    if (r.patch_missing) spdlog::warn("tick {}: the importance patch does not cover this drone's window: hovering", k_);
+    last_cmd_ = dds::ToMsg(dds::CommandData{id_, k_, r.u});
+    cmd_writer_.Write(*last_cmd_);
+    SetDiagnostics(&state_, k_, r);
+    // Forget what tick k needed.
+    poses_.erase(poses_.begin(), poses_.upper_bound(k_));
+    patches_.erase(patches_.begin(), patches_.upper_bound(k_));
+    terms_.erase(terms_.begin(), terms_.upper_bound(k_));
+    ++k_;
+    published_state_ = false;
+  }
+
+  const char* Awaited() const { return published_state_ ? "the importance patch" : "the simulator's pose"; }
+
+  const int id_;
+  dds::Notifier& notifier_;
+  dds::Reader<msg::PosePubSubType>& pose_reader_;
+  dds::Reader<msg::ImportancePatchPubSubType>& patch_reader_;
+  dds::Reader<msg::CoverageTermsPubSubType>& terms_reader_;
+  dds::Reader<msg::AgentStatePubSubType>& state_reader_;
+  dds::Writer<msg::AgentStatePubSubType>& state_writer_;
+  dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer_;
+  const config::Scenario& s_;
+  core::AngleAwareAgentCore& core_;
+  const dds::Limits& limits_;
+  dds::DropCounter& drops_;
+  const std::int64_t K_;
+  const bool use_terms_;
+  dds::MissionEndWatch end_;
+  lockstep::RepairTimer repair_;
+  Clock::time_point next_note_ = Clock::now() + std::chrono::seconds(2);
+  // The tick: k, whether its state went out, our state.
+  std::int64_t k_ = 0;
+  bool published_state_ = false;
+  dds::AgentStateData state_;
+  // What a repair says again (common/repair.hpp): the last state and command, as they were sent.
+  // Two states: the coordinator folds tick k − 1 while this agent is already at tick k.
+  msg::AgentState last_state_;
+  std::optional<msg::AgentState> previous_state_;
+  std::optional<msg::VelocityCmd> last_cmd_;
+  // The mailbox: tick → own pose (and the others'), patch, terms (exact mode).
+  std::map<std::int64_t, dds::PoseData> poses_;
+  std::map<std::int64_t, dds::PatchData> patches_;
+  std::map<std::int64_t, core::CoverageTerms> terms_;
+  std::vector<core::Peer> peers_;
+  std::vector<core::Vec2> obstacles_;
+};
+
+}  // namespace
 
 AgentNode::AgentNode(const AgentOptions& options) : options_(options) {}
 
@@ -73,7 +309,6 @@ int AgentNode::Run() {
     spdlog::error("--id {}: mission '{}' has drones 1..{}", id, s.name, n);
     return process::kExitBadInput;
   }
-  const std::int64_t K = s.ticks();
   const dds::Limits limits = dds::LimitsFor(s);
   dds::DropCounter drops(me);
   dds::ApplyNetwork(s.network, "agent-" + std::to_string(id));
@@ -93,164 +328,9 @@ int AgentNode::Run() {
     return RunRealTimeAgent(id, participant, notifier, pose_reader, patch_reader, state_reader, state_writer,
                             cmd_writer, *mission, simulator);
   }
-  dds::AgentStateData state;
-  state.drone_id = id;
-  state.tick = -1;
-  state.status = dds::AgentStatus::kReady;
-  state.p = s.angle_aware.starts[id - 1];
-  // What a repair says again (common/repair.hpp): the last state and command, as they were sent.
-  // Two states: the coordinator folds tick k − 1 while this agent is already at tick k.
-  msg::AgentState last_state = dds::ToMsg(state);
-  std::optional<msg::AgentState> previous_state;
-  std::optional<msg::VelocityCmd> last_cmd;
-  lockstep::RepairTimer repair(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
-                              participant.liveliness_lease());  // heard within the quiet (repair.hpp)
-  state_writer.Write(last_state);
-  spdlog::info("mission '{}': drone {} of {} ready at ({}, {})", s.name, id, n, state.p.x(), state.p.y());
-
-  std::map<std::int64_t, dds::PoseData> poses;               // tick → own pose (and the others')
-  std::map<std::int64_t, dds::PatchData> patches;            // tick → patch
-  std::map<std::int64_t, core::CoverageTerms> terms;         // tick → terms (exact mode)
-  const bool use_terms = s.angle_aware.exact_field && !s.angle_aware.angle_blind;
-  std::int64_t k = 0;
-  bool published_state = false;
-  std::vector<core::Peer> peers;
-  std::vector<core::Vec2> obstacles;
-  dds::MissionEndWatch end(participant, &notifier, &simulator);
-  auto last_progress = Clock::now();
-  auto next_note = Clock::now() + std::chrono::seconds(2);
-  const auto stall = std::chrono::duration<double>(s.stall_timeout_s + s.startup_timeout_s);
-
-  while (true) {
-    if (process::StopRequested()) return process::kExitStopped;
-    // Poses and patches of the other drones are not ours (see the header): skip them.
-    dds::DrainValid(pose_reader, limits, drops, dds::topic::kPose, [&](const dds::PoseData& d) {
-      if (d.drone_id == id && d.tick >= k) poses[d.tick] = d;
-    });
-    dds::DrainValid(patch_reader, limits, drops, dds::topic::kImportancePatch, [&](dds::PatchData& d) {
-      if (d.drone_id == id && d.tick >= k) patches[d.tick] = std::move(d);
-    });
-    dds::DrainValid(terms_reader, limits, drops, dds::topic::kCoverageTerms, [&](const dds::TermsData& d) {
-      if (d.drone_id == id && d.tick >= k) terms[d.tick] = d.terms;
-    });
-    // Our own partition: a state for this drone from another participant is a second process
-    // flying it (started at the same moment, so IdAlreadyFlown missed it, or holding this
-    // agent's identity). Two agents for one drone would both command it: stop.
-    if (dds::SecondFlyer(state_reader, state_writer.handle(), limits, id)) return process::kExitBadInput;
-    bool progressed = false;
-    // Rejoining (a restarted agent, or one the simulator stepped without): the simulator is at
-    // the newest tick whose pose takes this drone into the lockstep; start there. In a run
-    // without faults no such pose can exist, since the simulator waits for our command at k.
-    if (auto last = std::find_if(poses.rbegin(), poses.rend(), [](const auto& e) { return e.second.member; });
-        last != poses.rend() && last->first > k) {
-      const std::int64_t t = last->first;
-      spdlog::info("tick {}: the simulator takes this drone into the lockstep at tick {}: joining there", k, t);
-      k = t;
-      published_state = false;
-      poses.erase(poses.begin(), poses.lower_bound(k));
-      patches.erase(patches.begin(), patches.lower_bound(k));
-      terms.erase(terms.begin(), terms.lower_bound(k));
-      progressed = true;
-    }
-    // Step 1 of tick k: our pose is here → tell the coordinator and the simulator where we are.
-    if (!published_state) {
-      auto pit = poses.find(k);
-      if (pit != poses.end() && pit->second.member) {
-        state.tick = k;
-        state.p = pit->second.p;
-        state.status = k == K ? dds::AgentStatus::kDone : dds::AgentStatus::kRunning;
-        previous_state = last_state;
-        last_state = dds::ToMsg(state);
-        state_writer.Write(last_state);
-        published_state = true;
-        progressed = true;
-      }
-    }
-    // The last tick: our final state is repeated (repairs) until the coordinator's final patch
-    // (stop_tick = K) says it arrived, or the simulator's clock says the mission is over.
-    if (published_state && k == K) {
-      const auto fin = patches.find(K);
-      if (fin != patches.end() && fin->second.stop_tick == K) {
-        spdlog::info("mission complete at tick {}", k);
-        dds::LogFinalCounts(drops, repair.count());
-        return process::kExitOk;
-      }
-    }
-    // Step 2: our patch (or the terms) for k is here → u_k. The Voronoi partition is shared
-    // with the drones in the lockstep; every other drone is avoided.
-    if (published_state && k < K) {
-      const auto patch = patches.find(k);
-      const auto term = terms.find(k);
-      if (use_terms ? term != terms.end() : patch != patches.end()) {
-        peers.clear();
-        obstacles.clear();
-        for (const dds::PoseData::Other& o : poses.at(k).others) {
-          if (o.member) peers.push_back({o.id, o.p});
-          obstacles.push_back(o.p);
-        }
-        // Completion: the mission ends here. Only in completion mode: a stop_tick from anyone
-        // else (a peer that is not ours) is not obeyed.
-        if (!use_terms && s.angle_aware.completion.enabled && patch->second.stop_tick == k) {
-          state.status = dds::AgentStatus::kDone;
-          state_writer.Write(dds::ToMsg(state));
-          state_writer.WaitForAcks(std::chrono::milliseconds(3000));
-          spdlog::info("completion target reached: mission ends at tick {}", k);
-          dds::LogFinalCounts(drops, repair.count());
-          return process::kExitOk;
-        }
-        const core::ControlResult r =
-            use_terms ? core.StepWithTerms(state.p, obstacles, term->second)
-                      : core.Step(state.p, peers, obstacles, patch->second.patch.view(), patch->second.target);
-        if (r.patch_missing) {
-          spdlog::warn("tick {}: the importance patch does not cover this drone's window: hovering", k);
-        }
-        last_cmd = dds::ToMsg(dds::CommandData{id, k, r.u});
-        cmd_writer.Write(*last_cmd);
-        SetDiagnostics(&state, k, r);
-        // Forget what tick k needed.
-        poses.erase(poses.begin(), poses.upper_bound(k));
-        patches.erase(patches.begin(), patches.upper_bound(k));
-        terms.erase(terms.begin(), terms.upper_bound(k));
-        ++k;
-        published_state = false;
-        progressed = true;
-      }
-    }
-    const auto now = Clock::now();
-    if (progressed) {
-      last_progress = now;
-      repair.Progress(now);
-      continue;
-    }
-    if (repair.Due(now)) {  // our last states or command may be lost: say them again
-      if (repair.count() % 20 == 1 || k == K) {
-        spdlog::info("tick {}: waiting for {}: re-sent the last state(s) and command ({} repairs so far)", k,
-                     published_state ? "the importance patch" : "the simulator's pose", repair.count());
-      }
-      if (repair.RenewDue() && state_writer.Renew() && cmd_writer.Renew()) {
-        spdlog::warn("tick {}: {} repairs without progress: renewed this agent's writers (common/repair.hpp)", k,
-                     repair.count());
-      }
-      if (previous_state) state_writer.Write(*previous_state);
-      state_writer.Write(last_state);
-      if (last_cmd) cmd_writer.Write(*last_cmd);
-    }
-    if (const auto e = end.Poll(); e && now - last_progress > kEndGrace) {
-      return EndedWithout(*e, k);
-    }
-    if (now - last_progress > stall) {
-      spdlog::error("tick {}: nothing arrived for {} s ({}): stopping", k,
-                    std::chrono::duration<double>(now - last_progress).count(),
-                    published_state ? "waiting for the importance patch" : "waiting for the pose");
-      return process::kExitTimeout;
-    }
-    if (now > next_note && now - last_progress > std::chrono::seconds(2)) {
-      spdlog::info("tick {}: waiting for {}", k,
-                   published_state ? "the importance patch" : "the simulator's pose");
-      next_note = now + std::chrono::seconds(2);
-    }
-    notifier.WaitFor(std::chrono::milliseconds(20));
-  }
+  LockstepAgent agent(id, participant, notifier, pose_reader, patch_reader, terms_reader, state_reader, state_writer,
+                      cmd_writer, s, core, limits, drops, simulator);
+  return agent.Run();
 }
 
 }  // namespace vantage::agent

@@ -93,12 +93,9 @@ void CheckStarts(const config::Scenario& s, const core::HeightMap& truth) {
   }
 }
 
-CaoCoordinator::CaoCoordinator(const config::Scenario& s, const core::HeightMap& truth, const std::string& out_dir,
-                               double ceiling)
+CaoCoordinatorCore::CaoCoordinatorCore(const config::Scenario& s, const core::HeightMap& truth)
     : s_(s),
       grid_(truth.grid()),
-      dir_(out_dir),
-      ceiling_(ceiling),
       known_(truth.grid(), s.cao.terrain.surface),
       rng_(s.cao.optimizer.seed * 7919 + 17),
       noise_rng_(s.cao.optimizer.seed * 104729 + 3),
@@ -126,17 +123,11 @@ CaoCoordinator::CaoCoordinator(const config::Scenario& s, const core::HeightMap&
     feasible_.d_r += realtime::CollisionMargin3D(c.flight.speed_limit_mps, T_o, c.flight.dt_s, T_o);
   }
   feasible_.move = [this](int, const core::Vec3& a, const core::Vec3& b) { return core::MoveFeasible(known_, cons_, a, b); };
-  std::filesystem::create_directories(dir_);
-  file_ = io::OutputFile(dir_ + "/cao_metrics.csv", false);
-  const auto columns = record::CaoMetricsColumns(static_cast<int>(c.starts.size()));
-  csv_ << record::HeaderOf(columns);
-  record::WriteColumns(dir_, "cao_metrics.csv", columns);
-  EndRow();
 }
 
-std::optional<core::Configuration> CaoCoordinator::Iterate(const core::Configuration& X,
-                                                           const std::vector<Report>& reports, std::int64_t violations) {
-  const auto t0 = Clock::now();
+std::optional<core::Configuration> CaoCoordinatorCore::Iterate(const core::Configuration& X,
+                                                               const std::vector<Report>& reports,
+                                                               std::int64_t violations, Row* row) {
   std::fill(mask_.begin(), mask_.end(), 0);
   std::fill(owner_.begin(), owner_.end(), 0.0);
   for (std::size_t r = 0; r < reports.size(); ++r) {
@@ -163,13 +154,7 @@ std::optional<core::Configuration> CaoCoordinator::Iterate(const core::Configura
   final_coverage_ = coverage;
   last_j_ = cost.J;
   violations_ = violations;
-  csv_ << k_ << ',' << record::Exact(cost.J) << ',' << record::Exact(measured) << ',' << record::Exact(coverage) << ','
-       << record::Exact(ceiling_ > 0 ? coverage / ceiling_ : 0.0) << ',' << record::Exact(cost.visible_area) << ','
-       << record::Exact(cost.distance_term) << ',' << status_ << ',' << candidates_ << ',' << violations;
-  for (const core::Vec3& x : X) csv_ << ',' << record::Exact(x.x()) << ',' << record::Exact(x.y()) << ',' << record::Exact(x.z());
-  csv_ << '\n';
-  EndRow();
-  if (k_ % 50 == 0) file_.Flush();
+  *row = Row{k_, cost.J, measured, coverage, cost.visible_area, cost.distance_term, status_, candidates_, violations};
   last_x_ = X;
   if (k_ == c.iterations) return std::nullopt;
   ++k_;
@@ -179,7 +164,6 @@ std::optional<core::Configuration> CaoCoordinator::Iterate(const core::Configura
   candidates_ = step.feasible_candidates;
   stuck_ += step.status == core::StepStatus::kNoFeasibleCandidate;
   kept_ += step.status == core::StepStatus::kKept;
-  ms_ += Ms(Clock::now() - t0);
   if (frozen_.empty()) return step.next;
   // The optimiser plans for every robot; a frozen one stays, and the others' moves must be
   // feasible against where it really is.
@@ -188,12 +172,43 @@ std::optional<core::Configuration> CaoCoordinator::Iterate(const core::Configura
   return core::ApplyRule(X, std::move(next), feasible_, core::FeasibilityRule::kKeepRobot).value_or(X);
 }
 
+CaoCoordinator::CaoCoordinator(const config::Scenario& s, const core::HeightMap& truth, const std::string& out_dir,
+                               double ceiling)
+    : s_(s), core_(s, truth), dir_(out_dir), ceiling_(ceiling) {
+  std::filesystem::create_directories(dir_);
+  file_ = io::OutputFile(dir_ + "/cao_metrics.csv", false);
+  const auto columns = record::CaoMetricsColumns(static_cast<int>(s.cao.starts.size()));
+  file_.Write(record::HeaderOf(columns));
+  record::WriteColumns(dir_, "cao_metrics.csv", columns);
+}
+
+std::optional<core::Configuration> CaoCoordinator::Iterate(const core::Configuration& X,
+                                                           const std::vector<Report>& reports, std::int64_t violations) {
+  const auto t0 = Clock::now();
+  CaoCoordinatorCore::Row r;
+  auto next = core_.Iterate(X, reports, violations, &r);
+  std::ostringstream csv;
+  csv << r.k << ',' << record::Exact(r.J) << ',' << record::Exact(r.measured) << ',' << record::Exact(r.coverage_percent)
+      << ',' << record::Exact(ceiling_ > 0 ? r.coverage_percent / ceiling_ : 0.0) << ','
+      << record::Exact(r.visible_area) << ',' << record::Exact(r.distance_term) << ',' << r.status << ','
+      << r.candidates << ',' << r.violations;
+  for (const core::Vec3& x : X) csv << ',' << record::Exact(x.x()) << ',' << record::Exact(x.y()) << ',' << record::Exact(x.z());
+  csv << '\n';
+  file_.Write(csv.str());
+  if (r.k % 50 == 0) file_.Flush();
+  if (next) ms_ += Ms(Clock::now() - t0);  // the optimiser's iterations (the last only measures)
+  return next;
+}
+
 void CaoCoordinator::Finish(const nlohmann::json& extra) {
   file_.Close();  // every row on disk, or an error naming the file
-  record::WriteNpy(dir_ + "/final_visible.npy", grid_, owner_);  // 0 unseen, else the robot whose share it is
+  const core::Grid2D& grid = core_.grid();
+  const core::CaoConstraints& cons = core_.constraints();
+  record::WriteNpy(dir_ + "/final_visible.npy", grid, core_.owner());  // 0 unseen, else the robot whose share it is
   nlohmann::json pos = nlohmann::json::array();
-  for (const core::Vec3& x : last_x_) pos.push_back({x.x(), x.y(), x.z()});
+  for (const core::Vec3& x : core_.last_x()) pos.push_back({x.x(), x.y(), x.z()});
   const core::OptimizerParams& op = s_.cao.optimizer;
+  const std::int64_t k = core_.iteration();
   nlohmann::json summary = extra;
   summary.update({{"mission", "cao"},
                   {"scenario", s_.name},
@@ -201,24 +216,24 @@ void CaoCoordinator::Finish(const nlohmann::json& extra) {
                   {"feasibility", op.rule == core::FeasibilityRule::kKeepRobot ? "keep_robot" : "discard_candidate"},
                   {"alpha", op.alpha},
                   {"robots", s_.cao.starts.size()},
-                  {"iterations", k_},
-                  {"initial_coverage_percent", initial_coverage_},
-                  {"final_coverage_percent", final_coverage_},
+                  {"iterations", k},
+                  {"initial_coverage_percent", core_.initial_coverage()},
+                  {"final_coverage_percent", core_.final_coverage()},
                   {"ceiling_percent", 100.0 * ceiling_},
                   {"surface", s_.cao.terrain.surface == core::SurfaceModel::kColumns ? "columns" : "triangles"},
-                  {"visibility", VisibilityFor(s_.cao, grid_.size()) == core::VisibilityMethod::kExact ? "exact" : "sweep"},
-                  {"K", K_},
+                  {"visibility", VisibilityFor(s_.cao, grid.size()) == core::VisibilityMethod::kExact ? "exact" : "sweep"},
+                  {"K", core_.K()},
                   {"K_derived", !(s_.cao.K > 0)},
-                  {"final_coverage_of_ceiling_percent", ceiling_ > 0 ? final_coverage_ / ceiling_ : 0.0},
-                  {"final_J", last_j_},
-                  {"constraint_violations", violations_},
-                  {"no_feasible_candidate_steps", stuck_},
-                  {"kept_steps", kept_},
-                  {"coordinator_ms_per_iteration", ms_ / std::max<std::int64_t>(1, k_)},
-                  {"terrain", {{"x", {grid_.x().lo, grid_.x().hi}}, {"y", {grid_.y().lo, grid_.y().hi}},
-                               {"nx", grid_.nx()}, {"ny", grid_.ny()}}},
-                  {"z_max_m", cons_.z_max},
-                  {"z_max_above_ground_m", std::isfinite(cons_.agl_max) ? cons_.agl_max : 0.0},
+                  {"final_coverage_of_ceiling_percent", ceiling_ > 0 ? core_.final_coverage() / ceiling_ : 0.0},
+                  {"final_J", core_.last_j()},
+                  {"constraint_violations", core_.violations()},
+                  {"no_feasible_candidate_steps", core_.stuck_steps()},
+                  {"kept_steps", core_.kept_steps()},
+                  {"coordinator_ms_per_iteration", ms_ / std::max<std::int64_t>(1, k)},
+                  {"terrain", {{"x", {grid.x().lo, grid.x().hi}}, {"y", {grid.y().lo, grid.y().hi}},
+                               {"nx", grid.nx()}, {"ny", grid.ny()}}},
+                  {"z_max_m", cons.z_max},
+                  {"z_max_above_ground_m", std::isfinite(cons.agl_max) ? cons.agl_max : 0.0},
                   {"final_positions", pos},
                   {"completed", true}});
   io::WriteFileAtomic(dir_ + "/summary.json", summary.dump(2) + "\n");

@@ -44,27 +44,34 @@ void CheckStarts(const config::Scenario& s, const core::HeightMap& truth);
 /// terrain.npy: the heights for the plots.
 void WriteTerrainNpy(const std::string& path, const core::HeightMap& t);
 
-/// The coordinator's share of the CAO mission, shared by vantage-coordinator and the
-/// single-process run so both write the same cao_metrics.csv: the map of reported terrain, the
-/// measured cost, the optimiser, the run record.
-class CaoCoordinator {
+/// The coordinator's share of the CAO mission as a pure state machine: the map of reported
+/// terrain, the measured cost (3.11), the optimiser and the feasibility judged from reported
+/// terrain. No files, no clock, no DDS: a deterministic function of the scenario and of the
+/// robots' positions and reports, iteration by iteration (CaoCoordinator adds the run record).
+class CaoCoordinatorCore {
  public:
   struct Report {
     std::vector<int> cells;
     std::vector<double> heights;
   };
-  /// `ceiling`: the share of the terrain visible from some feasible position (for the record).
+  /// What iteration k measured: a row of cao_metrics.csv (record::CaoMetricsColumns), the status
+  /// and candidates being those of the step that brought the robots to X_k.
+  struct Row {
+    std::int64_t k = 0;
+    double J = 0.0, measured = 0.0, coverage_percent = 0.0, visible_area = 0.0, distance_term = 0.0;
+    std::string status;
+    int candidates = 0;
+    std::int64_t violations = 0;
+  };
   /// `truth`: its grid, and its extent and relief for the default K (cost.K unset).
-  CaoCoordinator(const config::Scenario& s, const core::HeightMap& truth, const std::string& out_dir, double ceiling);
+  CaoCoordinatorCore(const config::Scenario& s, const core::HeightMap& truth);
   /// The K of (3.11) in use: cost.K, or DefaultK.
   double K() const { return K_; }
   /// Iteration k: the robots are at X and reported `reports` (one per robot); `violations` is
-  /// the running count from the flight. Records row k; returns X_{k+1}, or nullopt after the
+  /// the running count from the flight. `row` gets row k; returns X_{k+1}, or nullopt after the
   /// last iteration.
   std::optional<core::Configuration> Iterate(const core::Configuration& X, const std::vector<Report>& reports,
-                                             std::int64_t violations);
-  /// summary.json: the mission's figures plus `extra`.
-  void Finish(const nlohmann::json& extra);
+                                             std::int64_t violations, Row* row);
   /// Robot `index` (0-based) no longer moves (its agent is lost): from now on every next
   /// configuration keeps it where it is and is made feasible around it (the keep-robot rule).
   void Freeze(int index) { frozen_.push_back(index); }
@@ -73,14 +80,19 @@ class CaoCoordinator {
   double last_j() const { return last_j_; }
   double initial_coverage() const { return initial_coverage_; }
   double final_coverage() const { return final_coverage_; }
-  double ms() const { return ms_; }
   std::int64_t iteration() const { return k_; }
+  std::int64_t violations() const { return violations_; }
+  std::int64_t stuck_steps() const { return stuck_; }
+  std::int64_t kept_steps() const { return kept_; }
+  const core::CaoConstraints& constraints() const { return cons_; }
+  const core::Grid2D& grid() const { return grid_; }
+  /// Per cell: 0 unseen at the last iteration, else the robot (1-based) nearest among those that see it.
+  const std::vector<double>& owner() const { return owner_; }
+  const core::Configuration& last_x() const { return last_x_; }
 
  private:
   config::Scenario s_;
   core::Grid2D grid_;
-  std::string dir_;
-  double ceiling_;
   double K_ = 0.0;
   core::CaoConstraints cons_;
   core::KnownTerrain known_;
@@ -89,12 +101,6 @@ class CaoCoordinator {
   std::vector<int> frozen_;
   std::mt19937_64 rng_, noise_rng_;
   std::normal_distribution<double> noise_{0.0, 1.0};
-  std::ostringstream csv_;  // the row being built, then written to file_ (cao_metrics.csv)
-  io::OutputFile file_;
-  void EndRow() {
-    file_.Write(csv_.str());
-    csv_.str("");
-  }
   std::vector<double> owner_, owner_d2_;
   std::vector<std::uint8_t> mask_;
   std::vector<int> visible_;
@@ -102,7 +108,39 @@ class CaoCoordinator {
   std::int64_t k_ = 0, stuck_ = 0, kept_ = 0, violations_ = 0;
   std::string status_ = "start";
   int candidates_ = 0;
-  double initial_coverage_ = 0, final_coverage_ = 0, last_j_ = 0, ms_ = 0;
+  double initial_coverage_ = 0, final_coverage_ = 0, last_j_ = 0;
+};
+
+/// The coordinator's share of the CAO mission, shared by vantage-coordinator and the
+/// single-process run so both write the same cao_metrics.csv: the pure core above and its run
+/// record (cao_metrics.csv row by row, final_visible.npy and summary.json at the end).
+class CaoCoordinator {
+ public:
+  using Report = CaoCoordinatorCore::Report;
+  /// `ceiling`: the share of the terrain visible from some feasible position (for the record).
+  CaoCoordinator(const config::Scenario& s, const core::HeightMap& truth, const std::string& out_dir, double ceiling);
+  double K() const { return core_.K(); }
+  /// CaoCoordinatorCore::Iterate, and its row written to cao_metrics.csv.
+  std::optional<core::Configuration> Iterate(const core::Configuration& X, const std::vector<Report>& reports,
+                                             std::int64_t violations);
+  /// summary.json: the mission's figures plus `extra`.
+  void Finish(const nlohmann::json& extra);
+  void Freeze(int index) { core_.Freeze(index); }
+  void Unfreeze(int index) { core_.Unfreeze(index); }
+  double last_j() const { return core_.last_j(); }
+  double initial_coverage() const { return core_.initial_coverage(); }
+  double final_coverage() const { return core_.final_coverage(); }
+  /// The coordinator's own work, ms over every iteration so far (wall time).
+  double ms() const { return ms_; }
+  std::int64_t iteration() const { return core_.iteration(); }
+
+ private:
+  config::Scenario s_;
+  CaoCoordinatorCore core_;
+  std::string dir_;
+  double ceiling_;
+  io::OutputFile file_;  // cao_metrics.csv
+  double ms_ = 0;
 };
 
 struct CaoRunResult {

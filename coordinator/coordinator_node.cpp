@@ -1,6 +1,7 @@
 #include "coordinator/coordinator_node.hpp"
 
 #include "coordinator/cao_coordinator.hpp"
+#include "coordinator/fold_log.hpp"
 #include "coordinator/realtime_coordinator.hpp"
 
 #include <spdlog/spdlog.h>
@@ -8,17 +9,17 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <future>
 #include <map>
 #include <optional>
 
 #include "common/core/angle_aware.hpp"
 #include "common/dds/convert.hpp"
 #include "common/dds/impairment.hpp"
-#include "common/repair.hpp"
 #include "common/dds/mission_link.hpp"
 #include "common/inprocess.hpp"
+#include "common/lockstep_driver.hpp"
 #include "common/process.hpp"
+#include "common/repair.hpp"
 #include "common/run_record.hpp"
 #include "common/wal.hpp"
 #include "vantagePubSubTypes.h"
@@ -28,19 +29,596 @@ namespace vantage::coordinator {
 using Clock = std::chrono::steady_clock;
 
 namespace {
-// Write-ahead log record types (coordinator.wal).
-constexpr std::uint8_t kWalStart = 2;    // wall-clock time of tick 0
-constexpr std::uint8_t kWalTick = 3;     // k, n, per drone: has state, p, diagnostics
-constexpr std::uint8_t kWalFault = 4;    // a fault record (JSON)
-constexpr std::uint8_t kWalAgent = 5;    // drone N's agent_state writer, first seen (dds::SawAgent)
-constexpr std::uint8_t kWalSimulator = 6; // the simulator's pose writer the role was pinned to (RolePin)
-constexpr std::uint8_t kWalSnapshot = 9; // coordinator.snap: the whole state (see write_snapshot)
+
+// The angle-aware mission's coordinator in lockstep: a role of lockstep::Drive. Its tick is
+// Fold; its parts: the mailbox (states and drone 1's poses by tick, Complete), the outbox
+// (patches or terms, maps, metrics; LastRounds for repairs), the write-ahead log and the
+// Checkpointer (fold_log.hpp), and the replay that rebuilds the fold from them (Resume).
+class LockstepCoordinator {
+ public:
+  LockstepCoordinator(const CoordinatorOptions& options, const config::Scenario& s)
+      : options_(options),
+        s_(s),
+        domain_(options.domain_id >= 0 ? options.domain_id : s.domain_id),
+        n_(s.drone_count()),
+        K_(s.ticks()),
+        dt_(s.dt_s()),
+        core_(s.angle_aware, s.angle_points),
+        snapshots_(mission::SnapshotTicks(s)),
+        angle_ticks_(mission::AngleTicks(s)),
+        map_every_(std::max<std::int64_t>(1, std::llround(s.map_period_s / dt_))),
+        participant_(domain_, "vantage-coordinator", options.transport),
+        bounded_((dds::BoundMissionSamples(participant_, s), true)),
+        simulator_(participant_, "simulator"),
+        mission_writer_(participant_, dds::topic::kMission, dds::qos::Mission()),
+        // Drone i's patch (or terms) goes out in partition drone_i: to agent i only.
+        patch_writer_(participant_, dds::topic::kImportancePatch, dds::qos::Lockstep(), n_),
+        terms_writer_(participant_, dds::topic::kCoverageTerms, dds::qos::Lockstep(), n_),
+        map_writer_(participant_, dds::topic::kImportanceMap, dds::qos::ImportanceMap()),
+        metrics_writer_(participant_, dds::topic::kMetrics, dds::qos::Metrics()),
+        state_reader_(participant_, dds::topic::kAgentState, dds::qos::AgentState(), &notifier_, dds::kAllDrones),
+        // Poses tell whose camera to wait for at a tick (Pose::member) and where a lost drone
+        // hovers. Drone 1's pose is enough: it carries every other drone's position and
+        // membership, and the simulator publishes it whether or not drone 1's agent is alive
+        // (one sample a tick instead of N: at 32 drones that is 31 fewer deliveries per tick).
+        pose_reader_(participant_, dds::topic::kPose, dds::qos::Lockstep(), &notifier_, dds::DronePartition(1)),
+        limits_(dds::LimitsFor(s)),
+        drops_("coordinator"),
+        alive_(participant_, n_, 2 * participant_.liveliness_lease()),  // quiet: the lease
+        checkpoint_(options.out_dir + "/state/coordinator.snap"),
+        repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
+                participant_.liveliness_lease()) {  // heard within the quiet (repair.hpp)
+    pose_reader_.PinTo(&simulator_);
+    dds::ApplyNetwork(s.network, "coordinator");
+    fold_.stop_tick = K_;
+    fold_.pending.drones.resize(n_);
+    fold_.last_p = s.angle_aware.starts;
+    fold_.counted.assign(static_cast<std::size_t>(n_), true);
+    metrics_.ticks_total = K_;
+    metrics_.live_agents = n_;
+  }
+
+  int Run() {
+    if (const auto failed = OpenLog()) return *failed;
+    PublishMission();
+    if (resume_) {
+      if (const auto code = Resume()) return *code;
+    } else {
+      if (!core_.sends_terms()) PublishPatches(0, s_.angle_aware.starts);  // p_{−1} := p_0
+      if (maps_) PublishMap(0);
+      PublishMetrics(0, dds::RunState::kWaiting, 0.0);
+    }
+    return lockstep::Drive(*this, notifier_, repair_);
+  }
+
+  // --- lockstep::Drive's role ---
+
+  void Drain() {
+    dds::DrainAgentStates(state_reader_, limits_, drops_, alive_,
+                          [&](const dds::AgentStateData& st, const auto& publication) {
+                            // A writer not seen before goes into the log (kWalAgent) first.
+                            if (dds::SawAgent(log_, kWalAgent, alive_, st.drone_id, publication,
+                                              st.status == dds::AgentStatus::kDone)) {
+                              spdlog::info("agent {} is back (tick {}): waiting for the simulator to take it",
+                                           st.drone_id, fold_.next);
+                              live_agents_ = alive_.live_count();
+                            }
+                            if (st.tick >= fold_.next) states_[st.tick][st.drone_id] = st;  // older: readiness, repeats
+                          });
+    dds::DrainValid(pose_reader_, limits_, drops_, dds::topic::kPose, [&](const dds::PoseData& d) {
+      if (d.drone_id == 1 && d.tick >= fold_.next) poses_[d.tick] = d;
+    });
+    std::vector<int> lost = alive_.Apply(state_reader_.DrainLiveliness());
+    live_agents_ = alive_.live_count();  // also when a writer's liveliness came back
+    if (in_grace_ && Clock::now() > grace_end_) {
+      in_grace_ = false;
+      for (int d : alive_.MarkUnseenLost()) lost.push_back(d);
+    }
+    for (int d : lost) {
+      spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its camera no longer counts", d, fold_.next);
+      live_agents_ = alive_.live_count();
+      RecordFault({{"kind", "agent_lost"}, {"drone", d}, {"detected_at_tick", fold_.next},
+                   {"detected_at_s", fold_.next * dt_},
+                   {"action", "drone hovers; dropped from the Voronoi partition, kept in collision avoidance"}});
+    }
+  }
+
+  lockstep::Turn TryTick() {
+    std::optional<TickInputs> in = Complete();
+    if (!in) return lockstep::Turn::kWaiting;
+    const std::int64_t k = fold_.next;
+    try {
+      const auto t0 = Clock::now();
+      const bool ended = Fold(*in);
+      const double took = std::chrono::duration<double>(Clock::now() - t0).count();
+      fold_s_ += took;
+      fold_max_s_ = std::max(fold_max_s_, took);
+      ++folds_;
+      if (ended) return lockstep::Turn::kEnded;
+      if (Clock::now() - last_snapshot_ > std::chrono::duration<double>(s_.checkpoint_period_s)) {
+        WriteSnapshot();
+        last_snapshot_ = Clock::now();
+      }
+    } catch (const std::exception& e) {  // the log or the run record cannot be written
+      spdlog::error("tick {}: {}", k, e.what());
+      Finish(false, std::string("cannot write the run record: ") + e.what());
+      exit_code_ = process::kExitFailure;
+      return lockstep::Turn::kEnded;
+    }
+    states_.erase(states_.begin(), states_.upper_bound(k));
+    poses_.erase(poses_.begin(), poses_.upper_bound(k));
+    const auto now = Clock::now();
+    if (now - last_metrics_ > std::chrono::milliseconds(100)) {
+      const double loop_s = process::WallSeconds() - fold_.first_tick_wall;
+      PublishMetrics(fold_.next, dds::RunState::kRunning, loop_s > 0 ? fold_.next / loop_s : 0.0);
+      last_metrics_ = now;
+    }
+    return lockstep::Turn::kTicked;
+  }
+
+  // An agent may wait for a patch that was lost.
+  void Repair(const lockstep::RepairTimer& repair) {
+    RenewIfStuck(repair);
+    if (repair.count() % 20 == 1) {
+      spdlog::info("tick {}: no state from drone(s){} yet: re-sent the last patches ({} repairs so far)", fold_.next,
+                   Missing(), repair.count());
+    }
+    ResendRounds();
+  }
+
+  std::chrono::duration<double> StallLimit() const {
+    return std::chrono::duration<double>(fold_.first_tick_wall > 0 ? s_.stall_timeout_s
+                                                                    : s_.startup_timeout_s + s_.stall_timeout_s);
+  }
+
+  int Stalled(std::chrono::duration<double> idle) {
+    spdlog::error("no state from drone(s){} for tick {} within {} s: stopping", Missing(), fold_.next, idle.count());
+    Finish(false, "stalled at tick " + std::to_string(fold_.next));
+    return process::kExitTimeout;
+  }
+
+  int Stopped() {
+    Finish(false, "stopped by signal");
+    return process::kExitStopped;
+  }
+
+  // The final patches may be lost like any other: say them again until the agents have left
+  // (each leaves once it has one), bounded by the lease (a killed agent's writer lingers that
+  // long) plus a second.
+  int Ended() {
+    if (exit_code_ != process::kExitOk) return exit_code_;
+    const auto end_by =
+        Clock::now() + std::chrono::milliseconds(static_cast<long>(1000 * options_.transport.lease_s) + 1000);
+    repair_.Progress(Clock::now());
+    while (state_reader_.matched() > 0 && Clock::now() < end_by && !process::StopRequested()) {
+      if (repair_.Due(Clock::now())) {
+        RenewIfStuck(repair_);
+        ResendRounds();
+      }
+      notifier_.WaitFor(std::chrono::milliseconds(20));
+    }
+    dds::LogFinalCounts(drops_, repair_.count());
+    return process::kExitOk;
+  }
+
+ private:
+  // --- the tick ---
+
+  // Folds tick next: the inputs' states and hover poses. Returns true when the mission has
+  // ended (summary written).
+  bool Fold(TickInputs& in) {
+    const std::int64_t k = fold_.next;
+    if (!replaying_) {  // write-ahead: the log has the tick before anything depends on it
+      if (k == 0) {
+        fold_.first_tick_wall = process::WallSeconds();
+        log_->Append(kWalStart, wal::Encoder().Put(fold_.first_tick_wall));
+      }
+      log_->Append(kWalTick, EncodeTick(k, n_, in));
+    }
+    std::vector<core::Vec2> p(n_);
+    std::vector<bool> has(n_);
+    for (int i = 0; i < n_; ++i) {
+      has[i] = in.at.count(i + 1) > 0;
+      // A lost agent's drone hovers where the simulator holds it.
+      fold_.last_p[i] = has[i] ? in.at[i + 1].p : in.hover.at(i + 1);
+      p[i] = fold_.last_p[i];
+      if (has[i] && !fold_.counted[i] && !replaying_) {
+        spdlog::info("agent {} rejoined at tick {}: its camera counts again", i + 1, k);
+        RecordFault({{"kind", "agent_rejoined"}, {"drone", i + 1}, {"at_tick", k}, {"at_s", k * dt_},
+                     {"action", "back in the Voronoi partition and counted from its current pose"}});
+      }
+      fold_.counted[i] = has[i];
+    }
+    if (k >= 1) CompleteRow(in, has);  // the diagnostics of step k−1 complete row k−1
+    if (snapshots_.count(k)) recorder_->Snapshot(k, k * dt_, core_.grid(), core_.PsiSnapshot(), p);
+    if (angle_ticks_.count(k)) recorder_->AngleRecord(k * dt_, core_.probe());
+    if (k == fold_.stop_tick) {
+      End(p);
+      return true;
+    }
+    record::TickRow& row = fold_.pending;
+    row.tick = k;
+    row.t_s = k * dt_;
+    row.j = core_.J();
+    row.share_5d = core_.Share5dBelow();
+    fold_.live.clear();  // only live agents' cameras count
+    for (int i = 0; i < n_; ++i)
+      if (has[i]) fold_.live.push_back({i + 1, p[i]});
+    core_.Tick(fold_.live, &fold_.out);
+    for (int i = 0, l = 0; i < n_; ++i) {
+      row.drones[i] = record::DroneRow{};
+      row.drones[i].p = p[i];
+      row.drones[i].live = has[i];
+      if (has[i]) row.drones[i].j_near = fold_.out.j_near[l++];
+    }
+    if (core_.Complete() && fold_.stop_tick == K_) fold_.stop_tick = k + 1;
+    fold_.next = k + 1;
+    if (replaying_) return false;
+    PublishFold(k, p);
+    if (maps_ && (k + 1) % map_every_ == 0) PublishMap(k + 1);
+    return false;
+  }
+
+  // Row k − 1 gets the diagnostics of step k − 1 from the states of tick k.
+  void CompleteRow(TickInputs& in, const std::vector<bool>& has) {
+    const std::int64_t k = fold_.next;
+    for (int i = 0; i < n_; ++i) {
+      record::DroneRow& d = fold_.pending.drones[i];
+      if (!has[i]) {
+        d.live = false;
+        continue;
+      }
+      const dds::AgentStateData& st = in.at[i + 1];
+      if (st.diag_tick == k - 1) {
+        d.u = st.u;
+        d.importance = st.importance;
+        d.slack = st.slack;
+        d.active = st.active;
+        d.relaxed = st.relaxed;
+      } else if (!replaying_) {
+        spdlog::warn("tick {}: drone {} sent no diagnostics for step {}", k, i + 1, k - 1);
+      }
+    }
+    recorder_->Append(fold_.pending);
+  }
+
+  // Tick k is the last: the run record is finished, the final patches go out.
+  void End(const std::vector<core::Vec2>& p) {
+    const std::int64_t k = fold_.next;
+    recorder_->Finish(k, k * dt_, core_.J(), p);
+    if (s_.angle_aware.exact_field) recorder_->FinalShare(core_.Share5dBelow());
+    if (maps_) PublishMap(K_);
+    Finish(true, k < K_ ? "completion target reached" : "mission complete");
+    PublishPatches(k, p, true);
+    metrics_writer_.WaitForAcks(std::chrono::milliseconds(200));
+    patch_writer_.WaitForAcks(std::chrono::milliseconds(1000));
+    spdlog::info("mission complete: J/J0 = {:.4g}, min separation {:.4f} m; run record in {}", core_.J() / core_.J0(),
+                 recorder_->min_separation(), options_.out_dir);
+  }
+
+  // --- the mailbox ---
+
+  // Where drone i hovers outside the lockstep at tick next, by drone 1's pose of that tick (or
+  // in it, but its agent was lost before sending the state); nullopt when it is in, or no pose.
+  std::optional<core::Vec2> Hovering(int i) const {
+    const auto pit = poses_.find(fold_.next);
+    if (pit == poses_.end()) return std::nullopt;
+    const dds::PoseData& pose = pit->second;
+    if (i == 1) {
+      if (pose.member && alive_.live(1)) return std::nullopt;
+      return pose.p;
+    }
+    const auto o = std::find_if(pose.others.begin(), pose.others.end(), [&](const auto& e) { return e.id == i; });
+    if (o == pose.others.end() || (o->member && alive_.live(i))) return std::nullopt;
+    return o->p;
+  }
+  bool HasState(int i) const {
+    const auto it = states_.find(fold_.next);
+    return it != states_.end() && it->second.count(i);
+  }
+  // Tick next's inputs, when every drone's state is here or its pose says it hovers.
+  std::optional<TickInputs> Complete() {
+    for (int i = 1; i <= n_; ++i)
+      if (!HasState(i) && !Hovering(i)) return std::nullopt;
+    TickInputs in;
+    const auto it = states_.find(fold_.next);
+    if (it != states_.end()) in.at = it->second;
+    for (int i = 1; i <= n_; ++i)
+      if (!in.at.count(i)) in.hover[i] = *Hovering(i);
+    return in;
+  }
+  // " 1 3": the drones tick next still waits for.
+  std::string Missing() const {
+    std::string ids;
+    for (int i = 1; i <= n_; ++i)
+      if (!HasState(i) && !Hovering(i)) ids.append(" ").append(std::to_string(i));
+    return ids;
+  }
+
+  // --- the outbox ---
+
+  void PublishMission() {
+    msg::Mission m;
+    m.mission_id(mission_id_);
+    m.scenario_yaml(s_.yaml);
+    m.scenario_name(s_.name);
+    mission_writer_.Write(m);
+    spdlog::info("domain {}: mission '{}' published: {} drones, {} ticks, J0 = {:.6g}", domain_, s_.name, n_, K_,
+                 core_.J0());
+  }
+  // `final`: the mission ends at `tick` (stop_tick = tick): what tells each agent its last state
+  // arrived, so that it may leave (until then it repeats that state, common/repair.hpp).
+  void PublishPatches(std::int64_t tick, const std::vector<core::Vec2>& centres, bool final = false) {
+    std::vector<core::Peer> known(n_);
+    for (int i = 0; i < n_; ++i) known[i] = {i + 1, centres[i]};
+    if (final) sent_patches_.Clear(tick);  // the final word replaces the tick's patches
+    for (int i = 0; i < n_; ++i) {
+      // The final patch carries no importance (an agent at the last tick computes nothing):
+      // empty, so it is the same in exact mode, where there is no ψ to cut.
+      dds::PatchData d{i + 1, tick, final ? core::PsiPatch{} : core_.PatchAround(centres[i]),
+                       final ? std::nullopt : core_.CompletionTarget(i + 1, known),
+                       final ? tick : (fold_.stop_tick < K_ ? fold_.stop_tick : -1)};
+      msg::ImportancePatch out = dds::ToMsg(d);
+      sent_patches_.Add(tick, i + 1, out);
+      if (!patch_writer_.Write(i + 1, out)) {
+        spdlog::warn("patch of drone {} for tick {} was refused by Fast DDS", i + 1, tick);
+      }
+    }
+  }
+  // What the agents wait for after the fold of tick k (drones at p): the terms of (5) for their
+  // step k, or their patches for step k + 1.
+  void PublishFold(std::int64_t k, const std::vector<core::Vec2>& p) {
+    if (!core_.sends_terms()) {
+      PublishPatches(k + 1, p);
+      return;
+    }
+    for (std::size_t l = 0; l < fold_.live.size(); ++l) {
+      msg::CoverageTerms out = dds::ToMsg(dds::TermsData{fold_.live[l].id, k, fold_.out.terms[l]});
+      sent_terms_.Add(k, fold_.live[l].id, out);
+      terms_writer_.Write(fold_.live[l].id, out);
+    }
+  }
+  void PublishMap(std::int64_t tick) {
+    msg::ImportanceMap mm;
+    mm.tick(tick);
+    mm.t_s(tick * dt_);
+    mm.nx(core_.grid().nx());
+    mm.ny(core_.grid().ny());
+    mm.psi(core_.PsiSnapshot());
+    map_writer_.Write(mm);
+  }
+  void PublishMetrics(std::int64_t tick, dds::RunState state, double tps) {
+    metrics_.tick = tick;
+    metrics_.live_agents = live_agents_;
+    metrics_.t_s = tick * dt_;
+    metrics_.j = core_.J();
+    metrics_.j_ratio = core_.J() / core_.J0();
+    metrics_.ticks_per_second = tps;
+    metrics_.state = state;
+    metrics_writer_.Write(dds::ToMsg(metrics_));
+  }
+  // The patches (or terms) of the last two folds, as sent: an agent may still wait for the
+  // older round when the newer one went out (the fold of tick k runs while the agents of tick k
+  // wait for the patches of the fold of k − 1), so a repair says both again.
+  void ResendRounds() {
+    sent_patches_.Resend([&](int drone, const msg::ImportancePatch& m) { patch_writer_.Write(drone, m); });
+    sent_terms_.Resend([&](int drone, const msg::CoverageTerms& m) { terms_writer_.Write(drone, m); });
+  }
+  // After Due(): a forged GAP may have silenced a writer (repair.hpp).
+  void RenewIfStuck(const lockstep::RepairTimer& repair) {
+    if (repair.RenewDue() && patch_writer_.Renew() && terms_writer_.Renew()) {
+      spdlog::warn("tick {}: {} repairs without progress: renewed the coordinator's writers", fold_.next,
+                   repair.count());
+    }
+  }
+
+  // --- the run record and the faults ---
+
+  void RecordFault(nlohmann::json f) {
+    f["wall_time_s"] = process::WallSeconds();
+    log_->Append(kWalFault, wal::Encoder().PutString(f.dump()));
+    faults_.push_back(std::move(f));
+  }
+  void Finish(bool completed, const std::string& reason) {
+    const double now = process::WallSeconds();
+    const double loop_s = fold_.first_tick_wall > 0 ? now - fold_.first_tick_wall : 0.0;
+    const double startup_s = std::chrono::duration<double>(Clock::now() - started_).count() - loop_s;
+    const std::int64_t ticks = fold_.next;
+    recorder_->WriteSummary({{"mode", "multi_process"},
+                             {"scenario", s_.name},
+                             {"field", s_.angle_aware.exact_field ? "exact" : "compressed"},
+                             {"controller", s_.angle_aware.angle_blind ? "angle_blind" : "angle_aware"},
+                             {"mission_id", mission_id_},
+                             {"drones", n_},
+                             {"ticks", ticks},
+                             {"completion", s_.angle_aware.completion.enabled},
+                             {"dt_s", dt_},
+                             {"completed", completed},
+                             {"stop_reason", reason},
+                             {"wall_time_s", loop_s},
+                             {"startup_s", std::max(0.0, startup_s)},
+                             {"ticks_per_second", loop_s > 0 ? ticks / loop_s : 0.0},
+                             {"dropped_samples", drops_.total()},
+                             {"coordinator_tick_ms_mean",
+                              folds_ > 0 ? 1e3 * fold_s_ / static_cast<double>(folds_) : 0.0},
+                             {"coordinator_tick_ms_max", 1e3 * fold_max_s_},
+                             {"faults", faults_}});
+    PublishMetrics(ticks, completed ? dds::RunState::kDone : dds::RunState::kAborted,
+                   loop_s > 0 ? ticks / loop_s : 0.0);
+    if (completed) process::MarkResultsSafe();  // the run record is complete on disk
+  }
+
+  // --- the write-ahead log, the snapshot, the replay ---
+
+  // The write-ahead log (DESIGN.md, Faults; fold_log.hpp). --resume replays it (publishing
+  // nothing) into the same field, the same run record and the same patches, and goes on from
+  // the next tick. The launcher's mission id (it prefixes every partition) is checked against
+  // it: a log of another mission is refused. Returns an exit code when it cannot be opened.
+  std::optional<int> OpenLog() {
+    const std::string state_dir = options_.out_dir + "/state";
+    wal_path_ = state_dir + "/coordinator.wal";
+    mission_id_ = options_.transport.mission_id;
+    try {
+      std::filesystem::create_directories(state_dir);
+      replay_ = wal::OpenMissionLog(wal_path_, options_.resume, s_.yaml, &mission_id_, &log_, s_.wal_sync);
+      resume_ = !replay_.records.empty();
+      if (options_.resume && !resume_) spdlog::warn("--resume: no write-ahead log {} yet: starting afresh", wal_path_);
+      if (!resume_) {
+        std::filesystem::remove(checkpoint_.path());
+        recorder_.emplace(options_.out_dir, n_, core_.J0(), s_.angle_aware.exact_field);
+      }
+    } catch (const wal::MissionMismatch& e) {
+      spdlog::error("--resume: {} (scenario {})", e.what(), options_.scenario_path);
+      return process::kExitBadInput;
+    } catch (const std::exception& e) {
+      spdlog::error("coordinator write-ahead log: {}", e.what());
+      return process::kExitFailure;
+    }
+    // The simulator's writer goes into the log when the role is pinned to it; a resumed
+    // coordinator expects it again, so a peer speaking poses at the restart is not taken for it.
+    dds::LogRoleHolder(simulator_, log_, kWalSimulator);
+    return std::nullopt;
+  }
+
+  // Every run.checkpoint_period_s of wall time: the state after tick next − 1 (a copy, so it
+  // matches the log), written off the tick path.
+  void WriteSnapshot() {
+    if (!checkpoint_.Ready()) return;
+    checkpoint_.Write(EncodeSnapshot(mission_id_, fold_, core_.SaveState(), recorder_->SaveState()));
+  }
+  // Loads the snapshot; false (and a warning) when there is none fit to use.
+  bool ReadSnapshot() {
+    try {
+      std::optional<Snapshot> snap = checkpoint_.Read(mission_id_, n_);
+      if (!snap) return false;
+      core_.RestoreState(std::move(snap->core));  // first: nothing else is changed if it fails
+      recorder_.emplace(options_.out_dir, n_, core_.J0(), s_.angle_aware.exact_field, snap->recorder);
+      fold_ = std::move(snap->fold);
+      return true;
+    } catch (const std::exception& e) {
+      spdlog::warn("--resume: not using the snapshot {} ({}): replaying the whole log", checkpoint_.path(), e.what());
+      core_ = core::AngleAwareCoordinatorCore(s_.angle_aware, s_.angle_points);
+      return false;
+    }
+  }
+
+  // Rebuilds the fold from the snapshot and the log's later ticks, then says again what the
+  // agents may not have received before the crash. Returns an exit code when the run is over.
+  std::optional<int> Resume() {
+    const auto t0 = Clock::now();
+    const bool from_snapshot = ReadSnapshot();
+    if (!from_snapshot) recorder_.emplace(options_.out_dir, n_, core_.J0(), s_.angle_aware.exact_field);
+    const std::int64_t from = fold_.next;
+    replaying_ = true;
+    std::int64_t ticks = 0;
+    for (std::size_t r = 1; r < replay_.records.size(); ++r) {
+      const wal::Record& rec = replay_.records[r];
+      wal::Decoder d(rec.payload);
+      if (rec.type == kWalStart) {
+        fold_.first_tick_wall = d.Get<double>();
+      } else if (rec.type == kWalFault) {
+        faults_.push_back(nlohmann::json::parse(d.GetString()));
+      } else if (rec.type == kWalAgent) {  // expected again, so a peer present now is not taken for it
+        dds::ExpectAgent(d, alive_);
+      } else if (rec.type == kWalSimulator) {  // the last one is the simulator's now
+        dds::ExpectHolder(d, simulator_);
+      } else if (rec.type == kWalTick) {
+        const auto k = d.Get<std::int64_t>();
+        if (k < from) continue;  // in the snapshot already
+        if (k != fold_.next || d.Get<std::int32_t>() != n_) {
+          spdlog::error("--resume: {} record {} is for tick {}, expected {}", wal_path_, r, k, fold_.next);
+          return process::kExitFailure;
+        }
+        TickInputs in = DecodeTick(d, k, n_);
+        ++ticks;
+        if (Fold(in)) return process::kExitOk;  // it had ended: the summary is written again
+      }
+    }
+    replaying_ = false;
+    const double replay_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    spdlog::info("resumed from {}{}: {} ticks replayed, {:.3f} s in all ({} torn bytes dropped); going on at tick {}",
+                 from_snapshot ? "the snapshot at tick " + std::to_string(from) + " and " : "", wal_path_, ticks,
+                 replay_s, replay_.ignored_bytes, fold_.next);
+    RecordFault({{"kind", "coordinator_restored"}, {"drone", 0}, {"at_tick", fold_.next}, {"at_s", fold_.next * dt_},
+                 {"snapshot_tick", from_snapshot ? nlohmann::json(from) : nlohmann::json()},
+                 {"replayed_ticks", ticks}, {"replay_s", replay_s},
+                 {"action", "field and run record rebuilt from the write-ahead log; the lockstep goes on"}});
+    replay_ = {};
+    // What the agents may not have received before the crash: the outputs of the last fold.
+    if (fold_.next == 0) {
+      if (!core_.sends_terms()) PublishPatches(0, s_.angle_aware.starts);
+    } else {
+      PublishFold(fold_.next - 1, fold_.last_p);
+    }
+    if (maps_) PublishMap(fold_.next);
+    PublishMetrics(fold_.next, dds::RunState::kRunning, 0.0);
+    in_grace_ = true;  // who is alive is learnt afresh (see the simulator)
+    grace_end_ = Clock::now() + std::chrono::seconds(5);
+    return std::nullopt;
+  }
+
+  // The mission.
+  const Clock::time_point started_ = Clock::now();
+  const CoordinatorOptions& options_;
+  const config::Scenario& s_;
+  const int domain_;
+  const int n_;
+  const std::int64_t K_;
+  const double dt_;
+  core::AngleAwareCoordinatorCore core_;
+  std::optional<record::RunRecorder> recorder_;  // made in OpenLog (fresh) or Resume
+  const std::set<std::int64_t> snapshots_, angle_ticks_;
+  const std::int64_t map_every_;
+  const bool maps_ = !s_.angle_aware.exact_field;  // exact φ takes 30 ms to compress into a map
+  // DDS.
+  dds::Participant participant_;
+  const bool bounded_;  // dds::BoundMissionSamples, before any reader is made
+  dds::RolePin simulator_;
+  dds::Notifier notifier_;
+  dds::Writer<msg::MissionPubSubType> mission_writer_;
+  dds::PerDroneWriter<msg::ImportancePatchPubSubType> patch_writer_;
+  dds::PerDroneWriter<msg::CoverageTermsPubSubType> terms_writer_;
+  dds::Writer<msg::ImportanceMapPubSubType> map_writer_;
+  dds::Writer<msg::MetricsPubSubType> metrics_writer_;
+  dds::Reader<msg::AgentStatePubSubType> state_reader_;
+  dds::Reader<msg::PosePubSubType> pose_reader_;
+  const dds::Limits limits_;
+  dds::DropCounter drops_;
+  dds::LivenessTracker alive_;
+  int live_agents_ = n_;
+  // The fold.
+  FoldState fold_;
+  bool replaying_ = false;
+  // The mailbox: tick → drone → state; tick → drone 1's pose.
+  std::map<std::int64_t, std::map<int, dds::AgentStateData>> states_;
+  std::map<std::int64_t, dds::PoseData> poses_;
+  // The outbox.
+  lockstep::LastRounds<msg::ImportancePatch> sent_patches_;
+  lockstep::LastRounds<msg::CoverageTerms> sent_terms_;
+  dds::MetricsData metrics_;
+  Clock::time_point last_metrics_ = Clock::now();
+  // The log, the snapshot, the replay.
+  std::string wal_path_, mission_id_;
+  std::optional<wal::Writer> log_;
+  wal::ReadResult replay_;
+  bool resume_ = false;  // --resume and a log to resume from (without one it starts afresh)
+  Checkpointer checkpoint_;
+  Clock::time_point last_snapshot_ = Clock::now();
+  bool in_grace_ = false;
+  Clock::time_point grace_end_ = Clock::now();
+  // Figures and faults.
+  nlohmann::json faults_ = nlohmann::json::array();
+  double fold_s_ = 0.0, fold_max_s_ = 0.0;  // the coordinator's own work per tick (live ticks)
+  std::int64_t folds_ = 0;
+  lockstep::RepairTimer repair_;
+  int exit_code_ = process::kExitOk;
+};
+
 }  // namespace
 
 CoordinatorNode::CoordinatorNode(const CoordinatorOptions& options) : options_(options) {}
 
 int CoordinatorNode::Run() {
-  const auto started = Clock::now();
   config::Scenario s;
   try {
     s = config::LoadScenarioFile(options_.scenario_path, options_.overrides);
@@ -50,622 +628,12 @@ int CoordinatorNode::Run() {
   }
   if (s.mission == "cao") return RunCaoCoordinator(options_, s);
   if (s.time_mode == config::TimeMode::kRealTime) return RunRealTimeCoordinator(options_, s);
-  const int domain = options_.domain_id >= 0 ? options_.domain_id : s.domain_id;
-  const int n = s.drone_count();
-  const std::int64_t K = s.ticks();
-  const double dt = s.dt_s();
   if (s.angle_aware.exact_field) {
     const std::int64_t cells = core::VirtualField(s.angle_aware.target, s.angle_aware.altitude_m).size();
     spdlog::info("exact mode: building φ over {} cells ({} MB)", cells, cells * 4 / 1000000);
   }
-  core::AngleAwareCoordinatorCore core(s.angle_aware, s.angle_points);
-  std::optional<record::RunRecorder> recorder;  // made below: fresh, or resumed from a snapshot
-  const auto snapshots = mission::SnapshotTicks(s);
-  const auto angle_ticks = mission::AngleTicks(s);
-  const std::int64_t map_every = std::max<std::int64_t>(1, std::llround(s.map_period_s / dt));
-
-  dds::Participant participant(domain, "vantage-coordinator", options_.transport);
-  dds::BoundMissionSamples(participant, s);
-  dds::RolePin simulator(participant, "simulator");
-  dds::Notifier notifier;
-  dds::Writer<msg::MissionPubSubType> mission_writer(participant, dds::topic::kMission, dds::qos::Mission());
-  // Drone i's patch (or terms) goes out in partition drone_i: to agent i only.
-  dds::PerDroneWriter<msg::ImportancePatchPubSubType> patch_writer(participant, dds::topic::kImportancePatch,
-                                                                   dds::qos::Lockstep(), n);
-  dds::PerDroneWriter<msg::CoverageTermsPubSubType> terms_writer(participant, dds::topic::kCoverageTerms,
-                                                                 dds::qos::Lockstep(), n);
-  dds::Writer<msg::ImportanceMapPubSubType> map_writer(participant, dds::topic::kImportanceMap,
-                                                       dds::qos::ImportanceMap());
-  dds::Writer<msg::MetricsPubSubType> metrics_writer(participant, dds::topic::kMetrics, dds::qos::Metrics());
-  dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState,
-                                                       dds::qos::AgentState(), &notifier, dds::kAllDrones);
-  // Poses tell whose camera to wait for at a tick (Pose::member) and where a lost drone hovers.
-  // Drone 1's pose is enough: it carries every other drone's position and membership, and the
-  // simulator publishes it whether or not drone 1's agent is alive (one sample a tick instead
-  // of N: at 32 drones that is 31 fewer deliveries per tick).
-  dds::Reader<msg::PosePubSubType> pose_reader(participant, dds::topic::kPose, dds::qos::Lockstep(), &notifier,
-                                               dds::DronePartition(1));
-  pose_reader.PinTo(&simulator);
-  const dds::Limits limits = dds::LimitsFor(s);
-  dds::DropCounter drops("coordinator");
-  dds::ApplyNetwork(s.network, "coordinator");
-
-  // The write-ahead log (DESIGN.md, Faults): the mission id, then, before each tick is folded,
-  // what the fold used (every drone's state or hover pose), and every fault seen. The fold is a
-  // deterministic function of these, so --resume replays them (publishing nothing) into the
-  // same field, the same run record and the same patches, and goes on from the next tick.
-  const std::string state_dir = options_.out_dir + "/state";
-  const std::string wal_path = state_dir + "/coordinator.wal";
-  // Every run.checkpoint_period_s of wall time the whole state goes to coordinator.snap (written
-  // aside, then renamed over the old one), so a restart replays only the ticks after it.
-  const std::string snap_path = state_dir + "/coordinator.snap";
-  // The launcher's mission id (it prefixes every partition): a log of another mission is refused.
-  std::string mission_id = options_.transport.mission_id;
-  wal::ReadResult replay;
-  double first_tick_wall = 0.0;  // wall-clock time of tick 0 (kept across restarts)
-  std::optional<wal::Writer> log;
-  bool resume = false;  // --resume and a log to resume from (without one it starts afresh)
-  try {
-    std::filesystem::create_directories(state_dir);
-    replay = wal::OpenMissionLog(wal_path, options_.resume, s.yaml, &mission_id, &log, s.wal_sync);
-    resume = !replay.records.empty();
-    if (options_.resume && !resume) spdlog::warn("--resume: no write-ahead log {} yet: starting afresh", wal_path);
-    if (!resume) {
-      std::filesystem::remove(snap_path);
-      recorder.emplace(options_.out_dir, n, core.J0(), s.angle_aware.exact_field);
-    }
-  } catch (const wal::MissionMismatch& e) {
-    spdlog::error("--resume: {} (scenario {})", e.what(), options_.scenario_path);
-    return process::kExitBadInput;
-  } catch (const std::exception& e) {
-    spdlog::error("coordinator write-ahead log: {}", e.what());
-    return process::kExitFailure;
-  }
-  // The simulator's writer goes into the log when the role is pinned to it; a resumed
-  // coordinator expects it again, so a peer speaking poses at the restart is not taken for it.
-  dds::LogRoleHolder(simulator, log, kWalSimulator);
-
-  msg::Mission m;
-  m.mission_id(mission_id);
-  m.scenario_yaml(s.yaml);
-  m.scenario_name(s.name);
-  mission_writer.Write(m);
-  spdlog::info("domain {}: mission '{}' published: {} drones, {} ticks, J0 = {:.6g}", domain, s.name, n,
-               K, core.J0());
-
-  bool replaying = false;
-  std::int64_t stop_tick = K;  // completion mode may end the mission earlier
-  // The patches (or terms) of the last two folds, as sent: an agent may still wait for the older
-  // round when the newer one went out (the fold of tick k runs while the agents of tick k wait for
-  // the patches of the fold of k − 1), so a repair says both again.
-  lockstep::LastRounds<msg::ImportancePatch> sent_patches;
-  lockstep::LastRounds<msg::CoverageTerms> sent_terms;
-  auto resend_rounds = [&]() {
-    sent_patches.Resend([&](int drone, const msg::ImportancePatch& sample) { patch_writer.Write(drone, sample); });
-    sent_terms.Resend([&](int drone, const msg::CoverageTerms& sample) { terms_writer.Write(drone, sample); });
-  };
-  // `final`: the mission ends at `tick` (stop_tick = tick): what tells each agent its last state
-  // arrived, so that it may leave (until then it repeats that state, common/repair.hpp).
-  auto publish_patches = [&](std::int64_t tick, const std::vector<core::Vec2>& centres, bool final = false) {
-    std::vector<core::Peer> known(n);
-    for (int i = 0; i < n; ++i) known[i] = {i + 1, centres[i]};
-    if (final) sent_patches.Clear(tick);  // the final word replaces the tick's patches
-    for (int i = 0; i < n; ++i) {
-      // The final patch carries no importance (an agent at the last tick computes nothing):
-      // empty, so it is the same in exact mode, where there is no ψ to cut.
-      dds::PatchData d{i + 1, tick, final ? core::PsiPatch{} : core.PatchAround(centres[i]),
-                       final ? std::nullopt : core.CompletionTarget(i + 1, known),
-                       final ? tick : (stop_tick < K ? stop_tick : -1)};
-      msg::ImportancePatch out = dds::ToMsg(d);
-      sent_patches.Add(tick, i + 1, out);
-      if (!patch_writer.Write(i + 1, out)) {
-        spdlog::warn("patch of drone {} for tick {} was refused by Fast DDS", i + 1, tick);
-      }
-    }
-  };
-  auto publish_map = [&](std::int64_t tick) {
-    msg::ImportanceMap mm;
-    mm.tick(tick);
-    mm.t_s(tick * dt);
-    mm.nx(core.grid().nx());
-    mm.ny(core.grid().ny());
-    mm.psi(core.PsiSnapshot());
-    map_writer.Write(mm);
-  };
-  dds::MetricsData metrics;
-  int live_agents = n;
-  metrics.ticks_total = K;
-  metrics.live_agents = n;
-  auto publish_metrics = [&](std::int64_t tick, dds::RunState state, double tps) {
-    metrics.tick = tick;
-    metrics.live_agents = live_agents;
-    metrics.t_s = tick * dt;
-    metrics.j = core.J();
-    metrics.j_ratio = core.J() / core.J0();
-    metrics.ticks_per_second = tps;
-    metrics.state = state;
-    metrics_writer.Write(dds::ToMsg(metrics));
-  };
-  // Exact φ takes 30 ms to compress into a map: then only at the snapshot times.
-  const bool maps = !s.angle_aware.exact_field;
-  if (!resume) {
-    if (!core.sends_terms()) publish_patches(0, s.angle_aware.starts);  // p_{−1} := p_0
-    if (maps) publish_map(0);
-    publish_metrics(0, dds::RunState::kWaiting, 0.0);
-  }
-
-  std::map<std::int64_t, std::map<int, dds::AgentStateData>> states;  // tick → drone → state
-  std::map<std::int64_t, dds::PoseData> poses;                       // tick → drone 1's pose
-  std::vector<bool> counted(static_cast<std::size_t>(n), true);        // camera counted at the last tick
-  record::TickRow pending;  // row k−1, waiting for the diagnostics of step k−1
-  pending.drones.resize(n);
-  std::int64_t next = 0;
-  std::vector<core::Peer> live;
-  core::CoordinatorTick tick_out;
-  dds::LivenessTracker alive(participant, n, 2 * participant.liveliness_lease());  // quiet: the lease
-  std::vector<core::Vec2> last_p = s.angle_aware.starts;
-  nlohmann::json faults = nlohmann::json::array();
-  auto last_progress = Clock::now();
-  auto last_metrics = Clock::now();
-  double fold_s = 0.0, fold_max_s = 0.0;  // the coordinator's own work per tick (live ticks)
-  std::int64_t folds = 0;
-  auto record_fault = [&](nlohmann::json f) {
-    f["wall_time_s"] = process::WallSeconds();
-    log->Append(kWalFault, wal::Encoder().PutString(f.dump()));
-    faults.push_back(std::move(f));
-  };
-  auto finish = [&](bool completed, const std::string& reason) {
-    const double now = process::WallSeconds();
-    const double loop_s = first_tick_wall > 0 ? now - first_tick_wall : 0.0;
-    const double startup_s = std::chrono::duration<double>(Clock::now() - started).count() - loop_s;
-    recorder->WriteSummary({{"mode", "multi_process"},
-                           {"scenario", s.name},
-                           {"field", s.angle_aware.exact_field ? "exact" : "compressed"},
-                           {"controller", s.angle_aware.angle_blind ? "angle_blind" : "angle_aware"},
-                           {"mission_id", m.mission_id()},
-                           {"drones", n},
-                           {"ticks", next},
-                           {"completion", s.angle_aware.completion.enabled},
-                           {"dt_s", dt},
-                           {"completed", completed},
-                           {"stop_reason", reason},
-                           {"wall_time_s", loop_s},
-                           {"startup_s", std::max(0.0, startup_s)},
-                           {"ticks_per_second", loop_s > 0 ? next / loop_s : 0.0},
-                           {"dropped_samples", drops.total()},
-                           {"coordinator_tick_ms_mean", folds > 0 ? 1e3 * fold_s / static_cast<double>(folds) : 0.0},
-                           {"coordinator_tick_ms_max", 1e3 * fold_max_s},
-                           {"faults", faults}});
-    publish_metrics(next, completed ? dds::RunState::kDone : dds::RunState::kAborted,
-                    loop_s > 0 ? next / loop_s : 0.0);
-    if (completed) process::MarkResultsSafe();  // the run record is complete on disk
-  };
-
-  // What the agents wait for after the fold of tick k (drones at p): the terms of (5) for their
-  // step k, or their patches for step k + 1.
-  auto publish_fold = [&](std::int64_t k, const std::vector<core::Vec2>& p) {
-    if (core.sends_terms()) {
-      for (std::size_t l = 0; l < live.size(); ++l) {
-        msg::CoverageTerms out = dds::ToMsg(dds::TermsData{live[l].id, k, tick_out.terms[l]});
-        sent_terms.Add(k, live[l].id, out);
-        terms_writer.Write(live[l].id, out);
-      }
-    } else {
-      publish_patches(k + 1, p);
-    }
-  };
-
-  // Folds tick `next`: `at` holds the states that arrived, `hover` the pose of every drone
-  // without one. Returns true when the mission has ended (summary written).
-  auto fold = [&](std::map<int, dds::AgentStateData>& at, const std::map<int, core::Vec2>& hover) {
-    const std::int64_t k = next;
-    if (!replaying) {  // write-ahead: the log has the tick before anything depends on it
-      if (k == 0) {
-        first_tick_wall = process::WallSeconds();
-        log->Append(kWalStart, wal::Encoder().Put(first_tick_wall));
-      }
-      wal::Encoder e;
-      e.Put(k).Put(static_cast<std::int32_t>(n));
-      for (int i = 1; i <= n; ++i) {
-        const auto st = at.find(i);
-        const bool has = st != at.end();
-        const dds::AgentStateData d = has ? st->second : dds::AgentStateData{};
-        const core::Vec2 q = has ? d.p : hover.at(i);
-        e.Put(static_cast<std::uint8_t>(has)).Put(q.x()).Put(q.y()).Put(d.diag_tick).Put(d.u.x()).Put(d.u.y());
-        e.Put(d.importance).Put(d.slack).Put(d.active).Put(static_cast<std::uint8_t>(d.relaxed));
-      }
-      log->Append(kWalTick, e);
-    }
-    std::vector<core::Vec2> p(n);
-    std::vector<bool> has(n);
-    for (int i = 0; i < n; ++i) {
-      has[i] = at.count(i + 1) > 0;
-      last_p[i] = has[i] ? at[i + 1].p : hover.at(i + 1);  // a lost agent's drone hovers where the simulator holds it
-      p[i] = last_p[i];
-      if (has[i] && !counted[i] && !replaying) {
-        spdlog::info("agent {} rejoined at tick {}: its camera counts again", i + 1, k);
-        record_fault({{"kind", "agent_rejoined"}, {"drone", i + 1}, {"at_tick", k}, {"at_s", k * dt},
-                      {"action", "back in the Voronoi partition and counted from its current pose"}});
-      }
-      counted[i] = has[i];
-    }
-    if (k >= 1) {  // the diagnostics of step k−1 complete row k−1
-      for (int i = 0; i < n; ++i) {
-        if (!has[i]) {
-          pending.drones[i].live = false;
-          continue;
-        }
-        const dds::AgentStateData& st = at[i + 1];
-        record::DroneRow& d = pending.drones[i];
-        if (st.diag_tick == k - 1) {
-          d.u = st.u;
-          d.importance = st.importance;
-          d.slack = st.slack;
-          d.active = st.active;
-          d.relaxed = st.relaxed;
-        } else if (!replaying) {
-          spdlog::warn("tick {}: drone {} sent no diagnostics for step {}", k, i + 1, k - 1);
-        }
-      }
-      recorder->Append(pending);
-    }
-    if (snapshots.count(k)) recorder->Snapshot(k, k * dt, core.grid(), core.PsiSnapshot(), p);
-    if (angle_ticks.count(k)) recorder->AngleRecord(k * dt, core.probe());
-    if (k == stop_tick) {
-      recorder->Finish(k, k * dt, core.J(), p);
-      if (s.angle_aware.exact_field) recorder->FinalShare(core.Share5dBelow());
-      if (maps) publish_map(K);
-      finish(true, k < K ? "completion target reached" : "mission complete");
-      publish_patches(k, p, true);
-      metrics_writer.WaitForAcks(std::chrono::milliseconds(200));
-      patch_writer.WaitForAcks(std::chrono::milliseconds(1000));
-      spdlog::info("mission complete: J/J0 = {:.4g}, min separation {:.4f} m; run record in {}",
-                   core.J() / core.J0(), recorder->min_separation(), options_.out_dir);
-      return true;
-    }
-    pending.tick = k;
-    pending.t_s = k * dt;
-    pending.j = core.J();
-    pending.share_5d = core.Share5dBelow();
-    live.clear();  // only live agents' cameras count
-    for (int i = 0; i < n; ++i)
-      if (has[i]) live.push_back({i + 1, p[i]});
-    core.Tick(live, &tick_out);
-    for (int i = 0, l = 0; i < n; ++i) {
-      pending.drones[i] = record::DroneRow{};
-      pending.drones[i].p = p[i];
-      pending.drones[i].live = has[i];
-      if (has[i]) pending.drones[i].j_near = tick_out.j_near[l++];
-    }
-    if (core.Complete() && stop_tick == K) stop_tick = k + 1;
-    next = k + 1;
-    if (replaying) return false;
-    publish_fold(k, p);
-    if (maps && (k + 1) % map_every == 0) publish_map(k + 1);
-    return false;
-  };
-
-  // The snapshot: everything fold() reads and writes, after tick next − 1.
-  // The snapshot is encoded here (a copy of the state after tick next − 1, so it matches the log)
-  // and written by a thread of its own, off the tick path: 60 MB of exact field took long enough
-  // under load to stall the lockstep. A snapshot still being written when the next is due makes
-  // that one skip; a write error surfaces at the next snapshot (or the end) as any other.
-  std::future<void> snapshot_io;
-  auto write_snapshot = [&]() {
-    if (snapshot_io.valid()) {
-      if (snapshot_io.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
-      snapshot_io.get();  // rethrows what the last write met
-    }
-    wal::Encoder e;
-    e.PutString(mission_id).Put(next).Put(stop_tick).Put(first_tick_wall);
-    core::AngleAwareCoordinatorCore::State st = core.SaveState();
-    e.PutVector(st.psi).PutVector(st.ground).PutVector(st.phi).Put(st.phi_j).Put(st.phi_below).PutVector(st.probe);
-    e.PutString(recorder->SaveState().dump());
-    e.Put(pending.tick).Put(pending.t_s).Put(pending.j).Put(pending.share_5d);
-    for (const record::DroneRow& d : pending.drones) {
-      e.Put(d.p.x()).Put(d.p.y()).Put(d.u.x()).Put(d.u.y()).Put(d.importance).Put(d.slack).Put(d.j_near);
-      e.Put(d.active).Put(static_cast<std::uint8_t>(d.relaxed)).Put(static_cast<std::uint8_t>(d.live));
-    }
-    for (int i = 0; i < n; ++i) e.Put(last_p[i].x()).Put(last_p[i].y()).Put(static_cast<std::uint8_t>(counted[i]));
-    e.Put(static_cast<std::uint64_t>(live.size()));
-    for (const core::Peer& q : live) e.Put(static_cast<std::int32_t>(q.id)).Put(q.p.x()).Put(q.p.y());
-    e.Put(static_cast<std::uint64_t>(tick_out.terms.size()));
-    for (const core::CoverageTerms& t : tick_out.terms) {
-      e.Put(t.xi1.x()).Put(t.xi1.y()).Put(t.xi2).Put(t.I).Put(static_cast<std::int32_t>(t.cells));
-    }
-    snapshot_io = std::async(std::launch::async, [e = std::move(e), path = snap_path]() {
-      {
-        wal::Writer w(path + ".tmp", true, UINT64_MAX, true);  // synced before it replaces the old one
-        w.Append(kWalSnapshot, e);
-      }
-      std::filesystem::rename(path + ".tmp", path);
-    });
-  };
-  // Loads the snapshot into the state above; false (and a warning) when there is none fit to use.
-  auto read_snapshot = [&]() -> bool {
-    if (!std::filesystem::exists(snap_path)) return false;
-    try {
-      const wal::ReadResult r = wal::ReadWal(snap_path);
-      if (r.records.size() != 1 || r.records[0].type != kWalSnapshot) throw std::runtime_error("damaged");
-      wal::Decoder d(r.records[0].payload);
-      if (d.GetString() != mission_id) throw std::runtime_error("from another mission");
-      const auto at = d.Get<std::int64_t>();
-      const auto stop = d.Get<std::int64_t>();
-      const auto first = d.Get<double>();
-      core::AngleAwareCoordinatorCore::State st;
-      st.psi = d.GetVector<double>();
-      st.ground = d.GetVector<double>();
-      st.phi = d.GetVector<float>();
-      st.phi_j = d.Get<double>();
-      st.phi_below = d.Get<std::int64_t>();
-      st.probe = d.GetVector<double>();
-      const nlohmann::json rec = nlohmann::json::parse(d.GetString());
-      record::TickRow row;
-      row.tick = d.Get<std::int64_t>();
-      row.t_s = d.Get<double>();
-      row.j = d.Get<double>();
-      row.share_5d = d.Get<double>();
-      row.drones.resize(n);
-      for (record::DroneRow& q : row.drones) {
-        q.p.x() = d.Get<double>();
-        q.p.y() = d.Get<double>();
-        q.u.x() = d.Get<double>();
-        q.u.y() = d.Get<double>();
-        q.importance = d.Get<double>();
-        q.slack = d.Get<double>();
-        q.j_near = d.Get<double>();
-        q.active = d.Get<std::uint32_t>();
-        q.relaxed = d.Get<std::uint8_t>() != 0;
-        q.live = d.Get<std::uint8_t>() != 0;
-      }
-      std::vector<core::Vec2> lp(n);
-      std::vector<bool> cnt(n);
-      for (int i = 0; i < n; ++i) {
-        lp[i].x() = d.Get<double>();
-        lp[i].y() = d.Get<double>();
-        cnt[i] = d.Get<std::uint8_t>() != 0;
-      }
-      std::vector<core::Peer> lv(d.Get<std::uint64_t>());
-      for (core::Peer& q : lv) {
-        q.id = d.Get<std::int32_t>();
-        q.p.x() = d.Get<double>();
-        q.p.y() = d.Get<double>();
-      }
-      std::vector<core::CoverageTerms> terms(d.Get<std::uint64_t>());
-      for (core::CoverageTerms& t : terms) {
-        t.xi1.x() = d.Get<double>();
-        t.xi1.y() = d.Get<double>();
-        t.xi2 = d.Get<double>();
-        t.I = d.Get<double>();
-        t.cells = d.Get<std::int32_t>();
-      }
-      if (!d.done()) throw std::runtime_error("longer than its contents");
-      core.RestoreState(std::move(st));  // last: nothing is changed by a snapshot that fails above
-      recorder.emplace(options_.out_dir, n, core.J0(), s.angle_aware.exact_field, rec);
-      next = at;
-      stop_tick = stop;
-      first_tick_wall = first;
-      pending = std::move(row);
-      last_p = std::move(lp);
-      counted = std::move(cnt);
-      live = std::move(lv);
-      tick_out.terms = std::move(terms);
-      return true;
-    } catch (const std::exception& e) {
-      spdlog::warn("--resume: not using the snapshot {} ({}): replaying the whole log", snap_path, e.what());
-      core = core::AngleAwareCoordinatorCore(s.angle_aware, s.angle_points);
-      return false;
-    }
-  };
-
-  bool in_grace = false;
-  auto grace_end = Clock::now();
-  if (resume) {
-    const auto t0 = Clock::now();
-    const bool from_snapshot = read_snapshot();
-    if (!from_snapshot) recorder.emplace(options_.out_dir, n, core.J0(), s.angle_aware.exact_field);
-    const std::int64_t from = next;
-    replaying = true;
-    std::int64_t ticks = 0;
-    for (std::size_t r = 1; r < replay.records.size(); ++r) {
-      const wal::Record& rec = replay.records[r];
-      wal::Decoder d(rec.payload);
-      if (rec.type == kWalStart) {
-        first_tick_wall = d.Get<double>();
-      } else if (rec.type == kWalFault) {
-        faults.push_back(nlohmann::json::parse(d.GetString()));
-      } else if (rec.type == kWalAgent) {  // expected again, so a peer present now is not taken for it
-        dds::ExpectAgent(d, alive);
-      } else if (rec.type == kWalSimulator) {  // the last one is the simulator's now
-        dds::ExpectHolder(d, simulator);
-      } else if (rec.type == kWalTick) {
-        const auto k = d.Get<std::int64_t>();
-        if (k < from) continue;  // in the snapshot already
-        if (k != next || d.Get<std::int32_t>() != n) {
-          spdlog::error("--resume: {} record {} is for tick {}, expected {}", wal_path, r, k, next);
-          return process::kExitFailure;
-        }
-        std::map<int, dds::AgentStateData> at;
-        std::map<int, core::Vec2> hover;
-        for (int i = 1; i <= n; ++i) {
-          dds::AgentStateData st;
-          st.drone_id = i;
-          st.tick = k;
-          const bool has = d.Get<std::uint8_t>() != 0;
-          st.p.x() = d.Get<double>();
-          st.p.y() = d.Get<double>();
-          st.diag_tick = d.Get<std::int64_t>();
-          st.u.x() = d.Get<double>();
-          st.u.y() = d.Get<double>();
-          st.importance = d.Get<double>();
-          st.slack = d.Get<double>();
-          st.active = d.Get<std::uint32_t>();
-          st.relaxed = d.Get<std::uint8_t>() != 0;
-          if (has) {
-            at[i] = st;
-          } else {
-            hover[i] = st.p;
-          }
-        }
-        ++ticks;
-        if (fold(at, hover)) return process::kExitOk;  // it had ended: the summary is written again
-      }
-    }
-    replaying = false;
-    const double replay_s = std::chrono::duration<double>(Clock::now() - t0).count();
-    spdlog::info("resumed from {}{}: {} ticks replayed, {:.3f} s in all ({} torn bytes dropped); going on at tick {}",
-                 from_snapshot ? "the snapshot at tick " + std::to_string(from) + " and " : "", wal_path, ticks,
-                 replay_s, replay.ignored_bytes, next);
-    record_fault({{"kind", "coordinator_restored"}, {"drone", 0}, {"at_tick", next}, {"at_s", next * dt},
-                  {"snapshot_tick", from_snapshot ? nlohmann::json(from) : nlohmann::json()},
-                  {"replayed_ticks", ticks}, {"replay_s", replay_s},
-                  {"action", "field and run record rebuilt from the write-ahead log; the lockstep goes on"}});
-    replay = {};
-    // What the agents may not have received before the crash: the outputs of the last fold.
-    if (next == 0) {
-      if (!core.sends_terms()) publish_patches(0, s.angle_aware.starts);
-    } else {
-      publish_fold(next - 1, last_p);
-    }
-    if (maps) publish_map(next);
-    publish_metrics(next, dds::RunState::kRunning, 0.0);
-    in_grace = true;  // who is alive is learnt afresh (see the simulator)
-    grace_end = Clock::now() + std::chrono::seconds(5);
-  }
-
-  const auto startup = std::chrono::duration<double>(s.startup_timeout_s);
-  const auto stall = std::chrono::duration<double>(s.stall_timeout_s);
-  const auto checkpoint_period = std::chrono::duration<double>(s.checkpoint_period_s);
-  auto last_snapshot = Clock::now();
-  lockstep::RepairTimer repair(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
-                              participant.liveliness_lease());  // heard within the quiet (repair.hpp)
-  auto renew_if_stuck = [&] {  // after Due(): a forged GAP may have silenced a writer (repair.hpp)
-    if (repair.RenewDue() && patch_writer.Renew() && terms_writer.Renew()) {
-      spdlog::warn("tick {}: {} repairs without progress: renewed the coordinator's writers", next, repair.count());
-    }
-  };
-  while (true) {
-    if (process::StopRequested()) {
-      finish(false, "stopped by signal");
-      return process::kExitStopped;
-    }
-    dds::DrainAgentStates(state_reader, limits, drops, alive,
-                        [&](const dds::AgentStateData& st, const auto& publication) {
-                          // A writer not seen before goes into the log (kWalAgent) first.
-                          if (dds::SawAgent(log, kWalAgent, alive, st.drone_id, publication,
-                                            st.status == dds::AgentStatus::kDone)) {
-                            spdlog::info("agent {} is back (tick {}): waiting for the simulator to take it", st.drone_id,
-                                         next);
-                            live_agents = alive.live_count();
-                          }
-                          if (st.tick >= next) states[st.tick][st.drone_id] = st;  // older: readiness, repeats
-                        });
-    dds::DrainValid(pose_reader, limits, drops, dds::topic::kPose, [&](const dds::PoseData& d) {
-      if (d.drone_id == 1 && d.tick >= next) poses[d.tick] = d;
-    });
-    std::vector<int> lost = alive.Apply(state_reader.DrainLiveliness());
-    live_agents = alive.live_count();  // also when a writer's liveliness came back
-    if (in_grace && Clock::now() > grace_end) {
-      in_grace = false;
-      for (int d : alive.MarkUnseenLost()) lost.push_back(d);
-    }
-    for (int d : lost) {
-      spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its camera no longer counts", d, next);
-      live_agents = alive.live_count();
-      record_fault({{"kind", "agent_lost"}, {"drone", d}, {"detected_at_tick", next}, {"detected_at_s", next * dt},
-                    {"action", "drone hovers; dropped from the Voronoi partition, kept in collision avoidance"}});
-    }
-    // Tick `next` is complete when every drone's state is here, or its pose says that it hovers
-    // outside the lockstep (or it is in but its agent was lost before sending the state).
-    auto it = states.find(next);
-    const auto pit = poses.find(next);
-    auto hovering = [&](int i) -> std::optional<core::Vec2> {
-      if (pit == poses.end()) return std::nullopt;
-      const dds::PoseData& pose = pit->second;
-      if (i == 1) {
-        if (pose.member && alive.live(1)) return std::nullopt;
-        return pose.p;
-      }
-      const auto o = std::find_if(pose.others.begin(), pose.others.end(), [&](const auto& e) { return e.id == i; });
-      if (o == pose.others.end() || (o->member && alive.live(i))) return std::nullopt;
-      return o->p;
-    };
-    bool complete = true;
-    for (int i = 1; i <= n && complete; ++i)
-      complete = (it != states.end() && it->second.count(i)) || hovering(i).has_value();
-    if (complete) {
-      if (it == states.end()) it = states.emplace(next, std::map<int, dds::AgentStateData>{}).first;
-      std::map<int, core::Vec2> hover;
-      for (int i = 1; i <= n; ++i)
-        if (!it->second.count(i)) hover[i] = *hovering(i);
-      const std::int64_t k = next;
-      try {
-        const auto t0 = Clock::now();
-        const bool ended = fold(it->second, hover);
-        const double took = std::chrono::duration<double>(Clock::now() - t0).count();
-        fold_s += took;
-        fold_max_s = std::max(fold_max_s, took);
-        ++folds;
-        if (ended) {
-          // The final patches may be lost like any other: say them again until the agents have
-          // left (each leaves once it has one), bounded by the lease (a killed agent's writer
-          // lingers that long) plus a second.
-          const auto end_by = Clock::now() + std::chrono::milliseconds(
-                                                 static_cast<long>(1000 * options_.transport.lease_s) + 1000);
-          repair.Progress(Clock::now());
-          while (state_reader.matched() > 0 && Clock::now() < end_by && !process::StopRequested()) {
-            if (repair.Due(Clock::now())) {
-              renew_if_stuck();
-              resend_rounds();
-            }
-            notifier.WaitFor(std::chrono::milliseconds(20));
-          }
-          dds::LogFinalCounts(drops, repair.count());
-          return process::kExitOk;
-        }
-        if (Clock::now() - last_snapshot > checkpoint_period) {
-          write_snapshot();
-          last_snapshot = Clock::now();
-        }
-      } catch (const std::exception& e) {  // the log or the run record cannot be written
-        spdlog::error("tick {}: {}", k, e.what());
-        finish(false, std::string("cannot write the run record: ") + e.what());
-        return process::kExitFailure;
-      }
-      states.erase(states.begin(), std::next(it));
-      poses.erase(poses.begin(), poses.upper_bound(k));
-      last_progress = Clock::now();
-      repair.Progress(last_progress);
-      if (last_progress - last_metrics > std::chrono::milliseconds(100)) {
-        const double loop_s = process::WallSeconds() - first_tick_wall;
-        publish_metrics(next, dds::RunState::kRunning, loop_s > 0 ? next / loop_s : 0.0);
-        last_metrics = last_progress;
-      }
-      continue;
-    }
-    const auto now = Clock::now();
-    auto missing = [&]() {  // " 1 3": the drones tick `next` still waits for
-      std::string ids;
-      for (int i = 1; i <= n; ++i)
-        if (!(it != states.end() && it->second.count(i)) && !hovering(i).has_value()) ids.append(" ").append(std::to_string(i));
-      return ids;
-    };
-    if (repair.Due(now)) {  // an agent may wait for a patch that was lost
-      renew_if_stuck();
-      if (repair.count() % 20 == 1) {
-        spdlog::info("tick {}: no state from drone(s){} yet: re-sent the last patches ({} repairs so far)", next,
-                     missing(), repair.count());
-      }
-      resend_rounds();
-    }
-    if (now - last_progress > (first_tick_wall > 0 ? stall : startup + stall)) {
-      spdlog::error("no state from drone(s){} for tick {} within {} s: stopping", missing(), next,
-                    std::chrono::duration<double>(now - last_progress).count());
-      finish(false, "stalled at tick " + std::to_string(next));
-      return process::kExitTimeout;
-    }
-    notifier.WaitFor(std::chrono::milliseconds(20));
-  }
+  LockstepCoordinator coordinator(options_, s);
+  return coordinator.Run();
 }
 
 }  // namespace vantage::coordinator

@@ -18,6 +18,7 @@
 #include "common/dds/impairment.hpp"
 #include "common/repair.hpp"
 #include "common/dds/mission_link.hpp"
+#include "common/lockstep_driver.hpp"
 #include "common/process.hpp"
 #include "common/wal.hpp"
 #include "vantagePubSubTypes.h"
@@ -25,6 +26,362 @@
 namespace vantage::simulator {
 
 using Clock = std::chrono::steady_clock;
+
+namespace {
+
+// The angle-aware mission's simulator in lockstep: a role of lockstep::Drive. Its tick is
+// Step; its parts: the mailbox of commands by tick, the state log (state_log.hpp, Checkpoint),
+// the poses as sent (LastRounds, for repairs) and the end, where the final pose is said again
+// until the agents and the coordinator have it (Ended).
+class LockstepSimulator {
+ public:
+  LockstepSimulator(dds::Participant& participant, dds::Notifier& notifier,
+                    dds::Writer<msg::ClockPubSubType>& clock_writer,
+                    dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
+                    dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
+                    dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission,
+                    const SimulatorOptions& options)
+      : participant_(participant),
+        notifier_(notifier),
+        clock_writer_(clock_writer),
+        pose_writer_(pose_writer),
+        cmd_reader_(cmd_reader),
+        state_reader_(state_reader),
+        mission_(mission),
+        s_(mission.scenario),
+        options_(options),
+        n_(s_.drone_count()),
+        K_(s_.ticks()),
+        dt_(s_.dt_s()),
+        z_(s_.angle_aware.altitude_m),
+        limits_(dds::LimitsFor(s_)),
+        drops_("simulator"),
+        p_(s_.angle_aware.starts),
+        vel_(static_cast<std::size_t>(n_), core::Vec2::Zero()),
+        member_(static_cast<std::size_t>(n_) + 1, true),
+        // An agent's state writer is known from its first sample on: only its participant may
+        // command the drone (a command of another is dropped), from tick 0 on. The log keeps it
+        // (kAgentRecord), so a resumed simulator expects the same writers.
+        alive_(participant, n_, 2 * participant.liveliness_lease()),  // quiet: the lease
+        fence_{s_.angle_aware.controller.field_x, s_.angle_aware.controller.field_y,
+               s_.angle_aware.controller.d_ca_m},
+        repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
+                participant.liveliness_lease()) {  // heard within the quiet (repair.hpp)
+    dds::ApplyNetwork(s_.network, "simulator");
+    spdlog::info("mission '{}' ({}): {} drones, {} ticks of {} s", s_.name, mission.mission_id, n_, K_, dt_);
+  }
+
+  int Run() {
+    if (const auto code = Start()) return *code;
+    if (k_ >= K_) return Ended();  // resumed after the last step: only the end is left
+    return lockstep::Drive(*this, notifier_, repair_);
+  }
+
+  // --- lockstep::Drive's role ---
+
+  void Drain() {
+    dds::DrainCommands(cmd_reader_, limits_, drops_, alive_, k_,
+                       [&](const dds::CommandData& c) { commands_[c.tick][c.drone_id] = c.u; });
+    // Completion mode: the agents end the mission at tick k by reporting done instead of a command.
+    dds::DrainAgentStates(state_reader_, limits_, drops_, alive_,
+                          [&](const dds::AgentStateData& st, const auto& publication) {
+                            if (Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone)) {
+                              spdlog::info("agent {} is back: its drone rejoins the lockstep at tick {}",
+                                           st.drone_id, k_ + 1);
+                            }
+                            // Only completion mode ends a mission by the agents' word.
+                            if (completion_ && st.status == dds::AgentStatus::kDone && st.tick == k_) {
+                              done_.insert(st.drone_id);
+                            }
+                          });
+    // An agent whose liveliness lapses (killed) is dropped from the lockstep: its drone hovers.
+    for (int d : alive_.Apply(state_reader_.DrainLiveliness())) {
+      spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its drone hovers from here on", d, k_);
+    }
+    if (in_grace_ && Clock::now() > grace_end_) {
+      in_grace_ = false;
+      for (int d : alive_.MarkUnseenLost())
+        spdlog::warn("agent {} not heard since the restart: lost, its drone hovers from tick {} on", d, k_);
+    }
+  }
+
+  lockstep::Turn TryTick() {
+    // Completion mode ends when every drone the step waits for has reported done.
+    bool all_done = !done_.empty();
+    for (int i = 1; i <= n_ && all_done; ++i) all_done = !WaitedFor(i) || done_.count(i);
+    if (all_done) return lockstep::Turn::kEnded;
+    for (int i = 1; i <= n_; ++i)
+      if (WaitedFor(i) && !HasCommand(i)) return lockstep::Turn::kWaiting;
+    Step();
+    return k_ == K_ ? lockstep::Turn::kEnded : lockstep::Turn::kTicked;
+  }
+
+  // A pose or a command of this tick may be lost: say it again.
+  void Repair(const lockstep::RepairTimer& repair) {
+    RenewIfStuck(repair);
+    if (repair.count() % 20 == 1) {
+      spdlog::info("tick {}: no complete set of commands yet: re-sent the poses ({} repairs so far)", k_,
+                   repair.count());
+    }
+    ResendPoses();
+    PublishClock(k_, dds::RunState::kRunning);
+  }
+
+  std::chrono::duration<double> StallLimit() const { return std::chrono::duration<double>(s_.stall_timeout_s); }
+
+  int Stalled(std::chrono::duration<double>) {
+    std::string missing;
+    for (int i = 1; i <= n_; ++i)
+      if (WaitedFor(i) && !HasCommand(i)) missing.append(" ").append(std::to_string(i));
+    spdlog::error("no command from drone(s){} for tick {} within {} s: stopping", missing, k_, s_.stall_timeout_s);
+    PublishClock(k_, dds::RunState::kAborted);
+    return process::kExitTimeout;
+  }
+
+  int Stopped() {
+    PublishClock(k_, dds::RunState::kAborted);
+    return process::kExitStopped;
+  }
+
+  int Ended() {
+    if (k_ < K_) PublishClock(k_, dds::RunState::kDone);  // completion mode: the agents' word
+    if (k_ == K_) {
+      FinalPoseToAgents();
+      FinalPoseToCoordinator();
+    }
+    // Let every agent receive the final pose before the writer goes away.
+    pose_writer_.WaitForAcks(std::chrono::milliseconds(3000));
+    clock_writer_.WaitForAcks(std::chrono::milliseconds(1000));
+    spdlog::info("mission complete at tick {} (t = {} s); {} commands refused as unsafe", k_, k_ * dt_,
+                 refused_commands_);
+    dds::LogFinalCounts(drops_, repair_.count());
+    return process::kExitOk;
+  }
+
+ private:
+  // --- the tick ---
+
+  // p_{k+1} from p_k and every command of tick k (a lost agent's drone hovers), through the
+  // dynamics and the safety filter (core::StepTeam); the lockstep set of k + 1; logged, then
+  // published.
+  void Step() {
+    std::vector<core::Vec2> u(n_, core::Vec2::Zero());
+    const auto it = commands_.find(k_);
+    if (it != commands_.end()) {
+      for (const auto& [drone, cmd] : it->second)
+        if (drone >= 1 && drone <= n_) u[drone - 1] = cmd;
+    }
+    refused_commands_ +=
+        core::StepTeam(&p_, &vel_, u, s_.angle_aware.controller.speed_limit_mps, dt_, s_.tracker, fence_);
+    commands_.erase(commands_.begin(), commands_.upper_bound(k_));
+    // A drone out of the lockstep comes back only on evidence (a restarted agent seen), not
+    // because a restarted simulator has not heard of it yet.
+    for (int i = 1; i <= n_; ++i) member_[i] = alive_.live(i) && (member_[i] || alive_.heard_live(i));
+    ++k_;
+    Checkpoint(k_);
+    PublishPoses(k_, p_, member_);
+    PublishClock(k_, k_ == K_ ? dds::RunState::kDone : dds::RunState::kRunning);
+  }
+
+  // --- the mailbox ---
+
+  // member: the lockstep set of the current tick, the drones whose command the step waits for.
+  // It is fixed when the tick's poses go out (Pose::member) and every other process follows it,
+  // so a restarted agent joins everywhere at the same tick.
+  bool WaitedFor(int i) const { return member_[i] && alive_.live(i); }
+  bool HasCommand(int i) const {
+    const auto it = commands_.find(k_);
+    return it != commands_.end() && it->second.count(i);
+  }
+  // Takes a state of drone `id` from `publication`; a writer not seen before goes into the log.
+  bool Saw(int id, const eprosima::fastdds::dds::InstanceHandle_t& publication, bool done) {
+    return dds::SawAgent(log_, kAgentRecord, alive_, id, publication, done);
+  }
+
+  // --- the outbox ---
+
+  void PublishClock(std::int64_t k, dds::RunState state) {
+    clock_writer_.Write(dds::ToMsg(dds::ClockData{k, static_cast<double>(k) * dt_, state, n_}));
+  }
+  // The poses of the last two ticks, as sent: a repair says both again (the coordinator may
+  // still fold the older tick while the agents wait for the newer one's commands).
+  void PublishPoses(std::int64_t tick, const std::vector<core::Vec2>& at, const std::vector<bool>& in) {
+    dds::PoseData d;
+    d.tick = tick;
+    d.z = z_;
+    sent_.Clear(tick);
+    for (int i = 0; i < n_; ++i) {
+      d.drone_id = i + 1;
+      d.p = at[i];
+      d.member = in[i + 1];
+      d.others.clear();
+      for (int j = 0; j < n_; ++j)
+        if (j != i) d.others.push_back({j + 1, at[j], in[j + 1], z_});
+      const msg::Pose pose = dds::ToMsg(d);
+      sent_.Add(tick, i + 1, pose);
+      if (!pose_writer_.Write(i + 1, pose)) {
+        spdlog::warn("pose of drone {} for tick {} was refused by Fast DDS", i + 1, tick);
+      }
+    }
+  }
+  void ResendPoses() { sent_.Resend([&](int drone, const msg::Pose& m) { pose_writer_.Write(drone, m); }); }
+  // After Due(): a forged GAP may have silenced a writer (repair.hpp).
+  void RenewIfStuck(const lockstep::RepairTimer& repair) {
+    if (repair.RenewDue() && pose_writer_.Renew() && clock_writer_.Renew()) {
+      spdlog::warn("tick {}: {} repairs without progress: renewed the simulator's writers", k_, repair.count());
+    }
+  }
+
+  // --- the state log and the start ---
+
+  // The checkpoint: a write-ahead log with the whole state (p_k, the tracker's velocities and
+  // the lockstep set) of every tick, written before the tick's poses go out. --resume takes the
+  // last whole record.
+  void Checkpoint(std::int64_t tick) {
+    if (!log_) return;
+    wal::Encoder e;
+    e.Put(tick).Put(static_cast<std::int32_t>(n_));
+    for (int i = 0; i < n_; ++i) {
+      e.Put(p_[i].x()).Put(p_[i].y()).Put(static_cast<std::uint8_t>(member_[i + 1]));
+      if (s_.tracker) e.Put(vel_[i].x()).Put(vel_[i].y());
+    }
+    log_->Append(kTickRecord, e);
+  }
+
+  // Opens (or resumes) the state log, waits for every agent (a fresh start), publishes the
+  // first poses. Returns an exit code when the run cannot start.
+  std::optional<int> Start() {
+    // The tick before the last one logged: a restarted coordinator may still fold it, so its
+    // poses are sent again on resume (the coordinator runs one tick behind the simulator).
+    std::vector<core::Vec2> prev_p;
+    std::vector<bool> prev_member;
+    std::int64_t prev_k = -1;
+    bool resumed = false;
+    if (!options_.state_dir.empty() || options_.resume) {
+      if (options_.state_dir.empty()) {
+        spdlog::error("--resume needs --state-dir (where the simulator's log is)");
+        return process::kExitBadInput;
+      }
+      const int opened = OpenStateLog(options_.state_dir, options_.resume, mission_, &log_, &resumed,
+                                      [&](wal::Decoder& d) {  // k, n, per drone x, y, member (vx, vy)
+                                        if (resumed) {
+                                          prev_p = p_;
+                                          prev_member = member_;
+                                          prev_k = k_;
+                                        }
+                                        k_ = d.Get<std::int64_t>();
+                                        if (d.Get<std::int32_t>() != n_)
+                                          throw std::runtime_error("a tick record has the wrong number of drones");
+                                        for (int i = 0; i < n_; ++i) {
+                                          p_[i].x() = d.Get<double>();
+                                          p_[i].y() = d.Get<double>();
+                                          member_[i + 1] = d.Get<std::uint8_t>() != 0;
+                                          if (s_.tracker) {
+                                            vel_[i].x() = d.Get<double>();
+                                            vel_[i].y() = d.Get<double>();
+                                          }
+                                        }
+                                      },
+                                      &alive_);
+      if (opened != process::kExitOk) return opened;
+      if (resumed) spdlog::info("resuming at tick {}", k_);
+    }
+    PublishClock(k_, dds::RunState::kWaiting);
+    if (!resumed) {  // start-up barrier: every agent has the mission and announced itself
+      const int up = WaitForAgents(state_reader_, notifier_, limits_, drops_, alive_, n_, s_.startup_timeout_s,
+                                   [&](const dds::AgentStateData& st, const auto& publication) {
+                                     Saw(st.drone_id, publication, false);
+                                   });
+      if (up == process::kExitTimeout) PublishClock(0, dds::RunState::kAborted);
+      if (up != process::kExitOk) return up;
+      spdlog::info("all {} agents ready: starting", n_);
+      Checkpoint(0);
+    }
+    if (resumed && prev_k == k_ - 1) PublishPoses(prev_k, prev_p, prev_member);
+    PublishPoses(k_, p_, member_);
+    PublishClock(k_, dds::RunState::kRunning);
+    // A restarted simulator learns who is alive afresh: an agent not heard within the grace
+    // (discovery plus the participant lease) is taken as lost.
+    in_grace_ = resumed;
+    grace_end_ = Clock::now() + std::chrono::seconds(5);
+    return std::nullopt;
+  }
+
+  // --- the end ---
+
+  // The final pose may be lost like any other: until every drone of the lockstep has answered
+  // it with its state for tick K (or is lost), it is said again (bounded by the stall time-out).
+  void FinalPoseToAgents() {
+    std::set<int> answered;
+    repair_.Progress(Clock::now());
+    const auto end_by =
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s_.stall_timeout_s));
+    while (Clock::now() < end_by && !process::StopRequested()) {
+      dds::DrainAgentStates(state_reader_, limits_, drops_, alive_,
+                            [&](const dds::AgentStateData& st, const auto& publication) {
+                              Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone);
+                              if (st.tick == k_) answered.insert(st.drone_id);
+                            });
+      alive_.Apply(state_reader_.DrainLiveliness());
+      bool all = true;
+      for (int i = 1; i <= n_ && all; ++i) all = !WaitedFor(i) || answered.count(i);
+      if (all) break;
+      if (repair_.Due(Clock::now())) {
+        RenewIfStuck(repair_);
+        ResendPoses();
+      }
+      notifier_.WaitFor(std::chrono::milliseconds(20));
+    }
+  }
+  // The coordinator, too, may have lost the final pose (it folds the last tick from it, then
+  // sends the final patch that lets the agents leave): repeat it until drone 1's pose has no
+  // reader left (agent 1 and the coordinator have gone), bounded by the lease and a second.
+  void FinalPoseToCoordinator() {
+    const auto end_by = Clock::now() + 2 * participant_.liveliness_lease() + std::chrono::seconds(1);
+    repair_.Progress(Clock::now());
+    while (pose_writer_.matched(1) > 0 && Clock::now() < end_by && !process::StopRequested()) {
+      if (repair_.Due(Clock::now())) {
+        RenewIfStuck(repair_);
+        ResendPoses();
+      }
+      notifier_.WaitFor(std::chrono::milliseconds(20));
+    }
+  }
+
+  dds::Participant& participant_;
+  dds::Notifier& notifier_;
+  dds::Writer<msg::ClockPubSubType>& clock_writer_;
+  dds::PerDroneWriter<msg::PosePubSubType>& pose_writer_;
+  dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader_;
+  dds::Reader<msg::AgentStatePubSubType>& state_reader_;
+  const dds::MissionInfo& mission_;
+  const config::Scenario& s_;
+  const SimulatorOptions& options_;
+  const int n_;
+  const std::int64_t K_;
+  const double dt_, z_;
+  const dds::Limits limits_;
+  dds::DropCounter drops_;
+  // The state: p_k, the tracker's velocities, the lockstep set, k.
+  std::vector<core::Vec2> p_;
+  std::vector<core::Vec2> vel_;
+  std::vector<bool> member_;
+  std::int64_t k_ = 0;
+  std::optional<wal::Writer> log_;
+  dds::LivenessTracker alive_;
+  bool in_grace_ = false;
+  Clock::time_point grace_end_ = Clock::now();
+  // The mailbox: tick → drone → u; the drones done (completion mode).
+  std::map<std::int64_t, std::map<int, core::Vec2>> commands_;
+  const bool completion_ = s_.angle_aware.completion.enabled;
+  std::set<int> done_;
+  lockstep::LastRounds<msg::Pose> sent_;
+  const core::Geofence fence_;
+  std::int64_t refused_commands_ = 0;
+  lockstep::RepairTimer repair_;
+};
+
+}  // namespace
 
 SimulatorNode::SimulatorNode(const SimulatorOptions& options) : options_(options) {}
 
@@ -59,268 +416,9 @@ int SimulatorNode::Run() {
     return RunRealTimeSimulator(participant, notifier, clock_writer, pose_writer, cmd_reader, state_reader, *mission,
                                 options_.state_dir, options_.resume);
   }
-  const int n = s.drone_count();
-  const std::int64_t K = s.ticks();
-  const double dt = s.dt_s();
-  const double v = s.angle_aware.controller.speed_limit_mps;
-  const double z = s.angle_aware.altitude_m;
-  const dds::Limits limits = dds::LimitsFor(s);
-  dds::DropCounter drops("simulator");
-  dds::ApplyNetwork(s.network, "simulator");
-  spdlog::info("mission '{}' ({}): {} drones, {} ticks of {} s", s.name, mission->mission_id, n, K, dt);
-
-  auto publish_clock = [&](std::int64_t k, dds::RunState state) {
-    clock_writer.Write(dds::ToMsg(dds::ClockData{k, static_cast<double>(k) * dt, state, n}));
-  };
-  // The checkpoint: a write-ahead log with the whole state (p_k, the tracker's velocities and
-  // the lockstep set) of every tick, written before the tick's poses go out. --resume takes the
-  // last whole record.
-  std::vector<core::Vec2> p = s.angle_aware.starts;
-  std::vector<core::Vec2> vel(static_cast<std::size_t>(n), core::Vec2::Zero());  // velocity_tracker's state
-  std::vector<bool> member(static_cast<std::size_t>(n) + 1, true);
-  std::int64_t k = 0;
-  // The tick before the last one logged: a restarted coordinator may still fold it, so its
-  // poses are sent again on resume (the coordinator runs one tick behind the simulator).
-  std::vector<core::Vec2> prev_p;
-  std::vector<bool> prev_member;
-  std::int64_t prev_k = -1;
-  std::optional<wal::Writer> log;
-  bool resumed = false;
-  // An agent's state writer is known from its first sample on: only its participant may command
-  // the drone (a command of another is dropped), from tick 0 on. The log keeps it (kAgentRecord),
-  // so a resumed simulator expects the same writers.
-  dds::LivenessTracker alive(participant, n, 2 * participant.liveliness_lease());  // quiet: the lease
-  if (!options_.state_dir.empty() || options_.resume) {
-    if (options_.state_dir.empty()) {
-      spdlog::error("--resume needs --state-dir (where the simulator's log is)");
-      return process::kExitBadInput;
-    }
-    const int opened = OpenStateLog(options_.state_dir, options_.resume, *mission, &log, &resumed,
-                                    [&](wal::Decoder& d) {  // k, n, per drone x, y, member (vx, vy)
-                                      if (resumed) {
-                                        prev_p = p;
-                                        prev_member = member;
-                                        prev_k = k;
-                                      }
-                                      k = d.Get<std::int64_t>();
-                                      if (d.Get<std::int32_t>() != n)
-                                        throw std::runtime_error("a tick record has the wrong number of drones");
-                                      for (int i = 0; i < n; ++i) {
-                                        p[i].x() = d.Get<double>();
-                                        p[i].y() = d.Get<double>();
-                                        member[i + 1] = d.Get<std::uint8_t>() != 0;
-                                        if (s.tracker) {
-                                          vel[i].x() = d.Get<double>();
-                                          vel[i].y() = d.Get<double>();
-                                        }
-                                      }
-                                    },
-                                    &alive);
-    if (opened != process::kExitOk) return opened;
-    if (resumed) spdlog::info("resuming at tick {}", k);
-  }
-  // Takes a state of drone `id` from `publication`; a writer not seen before goes into the log.
-  auto saw = [&](int id, const eprosima::fastdds::dds::InstanceHandle_t& publication, bool done) {
-    return dds::SawAgent(log, kAgentRecord, alive, id, publication, done);
-  };
-  auto checkpoint = [&](std::int64_t tick) {
-    if (!log) return;
-    wal::Encoder e;
-    e.Put(tick).Put(static_cast<std::int32_t>(n));
-    for (int i = 0; i < n; ++i) {
-      e.Put(p[i].x()).Put(p[i].y()).Put(static_cast<std::uint8_t>(member[i + 1]));
-      if (s.tracker) e.Put(vel[i].x()).Put(vel[i].y());
-    }
-    log->Append(kTickRecord, e);
-  };
-
-  publish_clock(k, dds::RunState::kWaiting);
-
-  // Start-up barrier: every agent has the mission and announced itself.
-  if (!resumed) {
-    const int up = WaitForAgents(state_reader, notifier, limits, drops, alive, n, s.startup_timeout_s,
-                                 [&](const dds::AgentStateData& st, const auto& publication) {
-                                   saw(st.drone_id, publication, false);
-                                 });
-    if (up == process::kExitTimeout) publish_clock(0, dds::RunState::kAborted);
-    if (up != process::kExitOk) return up;
-  }
-
-  // member: the lockstep set of the current tick, the drones whose command the step waits for.
-  // It is fixed when the tick's poses go out (Pose::member) and every other process follows it,
-  // so a restarted agent joins everywhere at the same tick.
-  // The poses of the last two ticks, as sent: a repair says both again (the coordinator may
-  // still fold the older tick while the agents wait for the newer one's commands).
-  lockstep::LastRounds<msg::Pose> sent;
-  auto publish_poses_of = [&](std::int64_t tick, const std::vector<core::Vec2>& at, const std::vector<bool>& in) {
-    dds::PoseData d;
-    d.tick = tick;
-    d.z = z;
-    sent.Clear(tick);
-    for (int i = 0; i < n; ++i) {
-      d.drone_id = i + 1;
-      d.p = at[i];
-      d.member = in[i + 1];
-      d.others.clear();
-      for (int j = 0; j < n; ++j)
-        if (j != i) d.others.push_back({j + 1, at[j], in[j + 1], z});
-      const msg::Pose pose = dds::ToMsg(d);
-      sent.Add(tick, i + 1, pose);
-      if (!pose_writer.Write(i + 1, pose)) {
-        spdlog::warn("pose of drone {} for tick {} was refused by Fast DDS", i + 1, tick);
-      }
-    }
-  };
-  auto publish_poses = [&](std::int64_t tick) { publish_poses_of(tick, p, member); };
-  auto resend_poses = [&]() { sent.Resend([&](int drone, const msg::Pose& m) { pose_writer.Write(drone, m); }); };
-  if (!resumed) {
-    spdlog::info("all {} agents ready: starting", n);
-    checkpoint(0);
-  }
-  if (resumed && prev_k == k - 1) publish_poses_of(prev_k, prev_p, prev_member);
-  publish_poses(k);
-  publish_clock(k, dds::RunState::kRunning);
-  // A restarted simulator learns who is alive afresh: an agent not heard within the grace
-  // (discovery plus the participant lease) is taken as lost.
-  bool in_grace = resumed;
-  const auto grace_end = Clock::now() + std::chrono::seconds(5);
-
-  std::map<std::int64_t, std::map<int, core::Vec2>> commands;  // tick → drone → u
-  const bool completion = s.angle_aware.completion.enabled;
-  const core::Geofence fence{s.angle_aware.controller.field_x, s.angle_aware.controller.field_y,
-                       s.angle_aware.controller.d_ca_m};
-  std::int64_t refused_commands = 0;
-  std::set<int> done;
-  // An agent whose liveliness lapses (killed) is dropped from the lockstep: its drone hovers
-  // (`alive`, above).
-  auto last_progress = Clock::now();
-  lockstep::RepairTimer repair(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
-                              participant.liveliness_lease());  // heard within the quiet (repair.hpp)
-  auto renew_if_stuck = [&] {  // after Due(): a forged GAP may have silenced a writer (repair.hpp)
-    if (repair.RenewDue() && pose_writer.Renew() && clock_writer.Renew()) {
-      spdlog::warn("tick {}: {} repairs without progress: renewed the simulator's writers", k, repair.count());
-    }
-  };
-  const auto stall = std::chrono::duration<double>(s.stall_timeout_s);
-  while (k < K) {
-    if (process::StopRequested()) {
-      publish_clock(k, dds::RunState::kAborted);
-      return process::kExitStopped;
-    }
-    dds::DrainCommands(cmd_reader, limits, drops, alive, k,
-                       [&](const dds::CommandData& c) { commands[c.tick][c.drone_id] = c.u; });
-    // Completion mode: the agents end the mission at tick k by reporting done instead of a command.
-    dds::DrainAgentStates(state_reader, limits, drops, alive,
-                        [&](const dds::AgentStateData& st, const auto& publication) {
-                          if (saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone)) {
-                            spdlog::info("agent {} is back: its drone rejoins the lockstep at tick {}", st.drone_id,
-                                         k + 1);
-                          }
-                          // Only completion mode ends a mission by the agents' word.
-                          if (completion && st.status == dds::AgentStatus::kDone && st.tick == k) {
-                            done.insert(st.drone_id);
-                          }
-                        });
-    for (int d : alive.Apply(state_reader.DrainLiveliness())) {
-      spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its drone hovers from here on", d, k);
-    }
-    if (in_grace && Clock::now() > grace_end) {
-      in_grace = false;
-      for (int d : alive.MarkUnseenLost())
-        spdlog::warn("agent {} not heard since the restart: lost, its drone hovers from tick {} on", d, k);
-    }
-    auto waited_for = [&](int i) { return member[i] && alive.live(i); };
-    // Completion mode ends when every drone the step waits for has reported done.
-    bool all_done = !done.empty();
-    for (int i = 1; i <= n && all_done; ++i) all_done = !waited_for(i) || done.count(i);
-    if (all_done) break;
-    auto it = commands.find(k);
-    bool complete = true;
-    for (int i = 1; i <= n && complete; ++i) {
-      complete = !waited_for(i) || (it != commands.end() && it->second.count(i));
-    }
-    if (complete && it == commands.end()) it = commands.emplace(k, std::map<int, core::Vec2>{}).first;
-    if (complete) {
-      std::vector<core::Vec2> u(n, core::Vec2::Zero());  // a lost agent's drone hovers
-      for (const auto& [drone, cmd] : it->second)
-        if (drone >= 1 && drone <= n) u[drone - 1] = cmd;
-      refused_commands += core::StepTeam(&p, &vel, u, v, dt, s.tracker, fence);
-      commands.erase(commands.begin(), std::next(it));
-      // A drone out of the lockstep comes back only on evidence (a restarted agent seen), not
-      // because a restarted simulator has not heard of it yet.
-      for (int i = 1; i <= n; ++i) member[i] = alive.live(i) && (member[i] || alive.heard_live(i));
-      ++k;
-      checkpoint(k);
-      publish_poses(k);
-      publish_clock(k, k == K ? dds::RunState::kDone : dds::RunState::kRunning);
-      last_progress = Clock::now();
-      repair.Progress(last_progress);
-      continue;
-    }
-    if (repair.Due(Clock::now())) {  // a pose or a command of this tick may be lost: say it again
-      renew_if_stuck();
-      if (repair.count() % 20 == 1) {
-        spdlog::info("tick {}: no complete set of commands yet: re-sent the poses ({} repairs so far)", k,
-                     repair.count());
-      }
-      resend_poses();
-      publish_clock(k, dds::RunState::kRunning);
-    }
-    if (Clock::now() - last_progress > stall) {
-      std::string missing;
-      for (int i = 1; i <= n; ++i)
-        if (waited_for(i) && (it == commands.end() || !it->second.count(i))) missing.append(" ").append(std::to_string(i));
-      spdlog::error("no command from drone(s){} for tick {} within {} s: stopping", missing, k,
-                    s.stall_timeout_s);
-      publish_clock(k, dds::RunState::kAborted);
-      return process::kExitTimeout;
-    }
-    notifier.WaitFor(std::chrono::milliseconds(20));
-  }
-  if (k < K) publish_clock(k, dds::RunState::kDone);
-  // The final pose may be lost like any other: until every drone of the lockstep has answered
-  // it with its state for tick k (or is lost), it is said again (bounded by the stall time-out).
-  if (k == K) {
-    std::set<int> answered;
-    repair.Progress(Clock::now());
-    const auto end_by = Clock::now() + std::chrono::duration_cast<Clock::duration>(stall);
-    while (Clock::now() < end_by && !process::StopRequested()) {
-      dds::DrainAgentStates(state_reader, limits, drops, alive,
-                          [&](const dds::AgentStateData& st, const auto& publication) {
-                            saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone);
-                            if (st.tick == k) answered.insert(st.drone_id);
-                          });
-      alive.Apply(state_reader.DrainLiveliness());
-      bool all = true;
-      for (int i = 1; i <= n && all; ++i) all = !(member[i] && alive.live(i)) || answered.count(i);
-      if (all) break;
-      if (repair.Due(Clock::now())) {
-        renew_if_stuck();
-        resend_poses();
-      }
-      notifier.WaitFor(std::chrono::milliseconds(20));
-    }
-  }
-  // The coordinator, too, may have lost the final pose (it folds the last tick from it, then
-  // sends the final patch that lets the agents leave): repeat it until drone 1's pose has no
-  // reader left (agent 1 and the coordinator have gone), bounded by the lease and a second.
-  if (k == K) {
-    const auto end_by = Clock::now() + 2 * participant.liveliness_lease() + std::chrono::seconds(1);
-    repair.Progress(Clock::now());
-    while (pose_writer.matched(1) > 0 && Clock::now() < end_by && !process::StopRequested()) {
-      if (repair.Due(Clock::now())) {
-        renew_if_stuck();
-        resend_poses();
-      }
-      notifier.WaitFor(std::chrono::milliseconds(20));
-    }
-  }
-  // Let every agent receive the final pose before the writer goes away.
-  pose_writer.WaitForAcks(std::chrono::milliseconds(3000));
-  clock_writer.WaitForAcks(std::chrono::milliseconds(1000));
-  spdlog::info("mission complete at tick {} (t = {} s); {} commands refused as unsafe", k, k * dt, refused_commands);
-  dds::LogFinalCounts(drops, repair.count());
-  return process::kExitOk;
+  LockstepSimulator simulator(participant, notifier, clock_writer, pose_writer, cmd_reader, state_reader, *mission,
+                              options_);
+  return simulator.Run();
 }
 
 }  // namespace vantage::simulator
