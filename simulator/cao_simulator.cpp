@@ -12,6 +12,7 @@
 #include "common/cao_inprocess.hpp"
 #include "common/core/visibility.hpp"
 #include "common/dds/liveness.hpp"
+#include "common/lockstep_driver.hpp"
 #include "common/process.hpp"
 #include "common/repair.hpp"
 #include "common/wal.hpp"
@@ -20,301 +21,424 @@ namespace vantage::simulator {
 
 using Clock = std::chrono::steady_clock;
 
-int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
-                    dds::Writer<msg::ClockPubSubType>& clock_writer, dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
-                    dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
-                    dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission,
-                    const std::string& state_dir, bool resume) {
-  const config::Scenario& s = mission.scenario;
-  const config::CaoSetup& c = s.cao;
-  core::HeightMap truth = mission::CaoTerrain(s);
-  const core::VisibilityMethod visibility = mission::VisibilityFor(s.cao, truth.grid().size());
-  core::CaoConstraints cons = c.constraints;
-  cons.x = truth.grid().x();
-  cons.y = truth.grid().y();
-  const int n = static_cast<int>(c.starts.size());
-  const dds::Limits limits = dds::LimitsFor(s);
-  dds::DropCounter drops("simulator");
-  dds::ApplyNetwork(s.network, "simulator");  // network.latency_ms, jitter_ms
-  dds::Writer<msg::ObservationPubSubType> obs_writer(participant, dds::topic::kObservation, dds::qos::Lockstep());
-  auto clock = [&](std::int64_t k, dds::RunState st) {
-    clock_writer.Write(dds::ToMsg(dds::ClockData{k, k * c.flight.dt_s, st, n}));
-  };
-  spdlog::info("cao mission '{}': {} drones over a {}x{} terrain", s.name, n, truth.grid().nx(), truth.grid().ny());
+namespace {
 
-  core::Configuration p = c.starts;
-  std::int64_t k = 0, next_obs = 0, violations = 0, refused_steps = 0;
-  std::set<int> done;  // reached the final waypoint: hovers there for good
-  std::set<int> lost;  // its agent is lost (liveliness lapsed): hovers where it is, until it is back
-  // member: the lockstep set of tick k, fixed when the tick's poses go out (Pose::member): the
-  // drones whose state and command the step waits for. heading: what each member reported
-  // heading for at tick k-1 (-1: no report), relayed in pose k so that the agents decide alike
-  // whether to fly (see agent/cao_agent.hpp).
-  std::vector<bool> member(static_cast<std::size_t>(n) + 1, true);
-  std::vector<std::int64_t> heading(static_cast<std::size_t>(n) + 1, -1);
-  // The checkpoint: the whole state of every tick (positions, observation count, violations,
-  // who is done or lost, the lockstep set and the relayed headings), logged before the tick's
-  // poses go out; --resume takes the last one.
-  std::optional<wal::Writer> log;
-  bool resumed = false;
-  // As in the angle-aware simulator: each agent's state writer is known from start-up on (and
-  // logged, kAgentRecord, so a resumed simulator expects it), and only its participant may
-  // command the drone.
-  dds::LivenessTracker alive(participant, n, 2 * participant.liveliness_lease());  // quiet: the lease
-  if (!state_dir.empty()) {
-    const int opened = OpenStateLog(state_dir, resume, mission, &log, &resumed, [&](wal::Decoder& d) {
-      k = d.Get<std::int64_t>();
-      next_obs = d.Get<std::int64_t>();
-      violations = d.Get<std::int64_t>();
-      const auto xyz = d.GetVector<double>();
-      if (xyz.size() != 3 * static_cast<std::size_t>(n)) throw std::runtime_error("a tick record has the wrong size");
-      for (int i = 0; i < n; ++i) p[i] = core::Vec3(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
-      done.clear();
-      lost.clear();
-      for (int id : d.GetVector<std::int32_t>()) done.insert(id);
-      for (int id : d.GetVector<std::int32_t>()) lost.insert(id);
-      const auto m = d.GetVector<std::uint8_t>();
-      const auto h = d.GetVector<std::int64_t>();
-      if (m.size() != member.size() || h.size() != heading.size())
-        throw std::runtime_error("a tick record has the wrong size");
-      for (std::size_t i = 0; i < m.size(); ++i) member[i] = m[i] != 0;
-      heading = h;
-    }, &alive);
-    if (opened != process::kExitOk) return opened;
-    if (resumed) spdlog::info("resuming at tick {}, {} observations sent", k, next_obs);
+// The cao mission's simulator in lockstep: a role of lockstep::Drive. Its tick (Step): every
+// flying drone's state and command of tick k are here → the flight stack steps them (refusing
+// what would break a constraint) and the poses of k + 1 go out; and once every drone of the
+// lockstep stands on the waypoint of iteration next_obs, the sensors report (Observe). Its
+// parts: the mailbox of states and commands by tick, the state log (state_log.hpp), the
+// observations as sent (said again until every drone has headed past them), and the watch over
+// a team whose agents are all lost.
+class CaoLockstepSimulator {
+ public:
+  CaoLockstepSimulator(dds::Participant& participant, dds::Notifier& notifier,
+                       dds::Writer<msg::ClockPubSubType>& clock_writer,
+                       dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
+                       dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
+                       dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission,
+                       const std::string& state_dir, bool resume)
+      : participant_(participant),
+        notifier_(notifier),
+        clock_writer_(clock_writer),
+        pose_writer_(pose_writer),
+        cmd_reader_(cmd_reader),
+        state_reader_(state_reader),
+        mission_(mission),
+        s_(mission.scenario),
+        c_(s_.cao),
+        state_dir_(state_dir),
+        resume_(resume),
+        truth_(mission::CaoTerrain(s_)),
+        visibility_(mission::VisibilityFor(c_, truth_.grid().size())),
+        cons_(Constraints(c_, truth_.grid())),
+        n_(static_cast<int>(c_.starts.size())),
+        limits_(dds::LimitsFor(s_)),
+        drops_("simulator"),
+        obs_writer_(participant, dds::topic::kObservation, dds::qos::Lockstep()),
+        p_(c_.starts),
+        member_(static_cast<std::size_t>(n_) + 1, true),
+        heading_(static_cast<std::size_t>(n_) + 1, -1),
+        // As in the angle-aware simulator: each agent's state writer is known from start-up on
+        // (and logged, kAgentRecord, so a resumed simulator expects it), and only its
+        // participant may command the drone.
+        alive_(participant, n_, 2 * participant.liveliness_lease()),  // quiet: the lease
+        all_lost_(s_.stall_timeout_s),
+        repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250), participant.liveliness_lease()),
+        obs_repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250), participant.liveliness_lease()) {
+    dds::ApplyNetwork(s_.network, "simulator");  // network.latency_ms, jitter_ms
+    spdlog::info("cao mission '{}': {} drones over a {}x{} terrain", s_.name, n_, truth_.grid().nx(), truth_.grid().ny());
   }
-  auto saw = [&](int id, const eprosima::fastdds::dds::InstanceHandle_t& publication, bool said_done) {
-    dds::SawAgent(log, kAgentRecord, alive, id, publication, said_done);
-  };
-  auto checkpoint = [&]() {
-    if (!log) return;
-    std::vector<double> xyz;
-    for (const core::Vec3& q : p) xyz.insert(xyz.end(), {q.x(), q.y(), q.z()});
-    const std::vector<std::int32_t> d(done.begin(), done.end()), l(lost.begin(), lost.end());
-    const std::vector<std::uint8_t> m(member.begin(), member.end());
-    log->Append(kTickRecord, wal::Encoder().Put(k).Put(next_obs).Put(violations).PutVector(xyz).PutVector(d).PutVector(l)
-                       .PutVector(m).PutVector(heading));
-  };
-  std::map<std::int64_t, std::map<int, dds::AgentStateData>> states;
-  std::map<std::int64_t, std::map<int, core::Vec3>> cmds;
-  std::set<int> ready;
-  const auto startup_end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                              std::chrono::duration<double>(s.startup_timeout_s));
-  while (!resumed && static_cast<int>(ready.size()) < n) {
-    if (process::StopRequested()) return process::kExitStopped;
-    dds::DrainAgentStates(state_reader, limits, drops, alive,
-                        [&](const dds::AgentStateData& st, const auto& publication) {
-                          saw(st.drone_id, publication, false);
-                          if (st.status != dds::AgentStatus::kStarting) ready.insert(st.drone_id);
-                        });
-    if (Clock::now() > startup_end) {
-      spdlog::error("only {} of {} agents reported ready within {} s", ready.size(), n, s.startup_timeout_s);
-      return process::kExitTimeout;
-    }
-    notifier.WaitFor(std::chrono::milliseconds(50));
+
+  int Run() {
+    if (const auto code = Start()) return *code;
+    return lockstep::Drive(*this, notifier_, repair_);
   }
-  auto publish = [&](std::int64_t tick) {
-    dds::PoseData d;
-    d.tick = tick;
-    for (int i = 0; i < n; ++i) {
-      d.drone_id = i + 1;
-      d.p = p[i].head<2>();
-      d.z = p[i].z();
-      d.member = member[i + 1];
-      d.others.clear();
-      for (int j = 0; j < n; ++j)
-        if (j != i) d.others.push_back({j + 1, p[j].head<2>(), member[j + 1], p[j].z(), heading[j + 1]});
-      pose_writer.Write(i + 1, dds::ToMsg(d));
+
+  // --- lockstep::Drive's role ---
+
+  std::optional<int> Drain() {
+    dds::DrainAgentStates(state_reader_, limits_, drops_, alive_,
+                          [&](const dds::AgentStateData& st, const auto& publication) {
+                            Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone);
+                            if (st.status == dds::AgentStatus::kDone) done_.insert(st.drone_id);
+                            if (st.tick >= k_) states_[st.tick][st.drone_id] = st;
+                            auto [h, fresh] = headed_.try_emplace(st.drone_id, st.heading_to);
+                            if (!fresh) h->second = std::max(h->second, st.heading_to);
+                          });
+    std::vector<int> gone = alive_.Apply(state_reader_.DrainLiveliness());
+    if (in_grace_ && Clock::now() > grace_end_) {
+      in_grace_ = false;
+      for (int d : alive_.MarkUnseenLost()) gone.push_back(d);
     }
-  };
-  if (!resumed) checkpoint();
-  publish(k);
-  clock(k, dds::RunState::kRunning);
-  // Lost-sample repair (common/repair.hpp), as in the angle-aware simulator: a tick without
-  // progress says its poses again. And the observations of an iteration are said again while a
-  // drone of the lockstep has not yet headed for the waypoint they lead to (the coordinator may
-  // have lost one; it takes a repeat of an iteration it has as a no-op).
-  lockstep::RepairTimer repair(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
-                              participant.liveliness_lease());
-  lockstep::RepairTimer obs_repair(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
-                                  participant.liveliness_lease());
-  std::vector<msg::Observation> sent_obs;  // the last iteration's, as sent
-  std::int64_t obs_pending = -1;           // its iteration while a drone has not headed past it
-  std::map<int, std::int64_t> headed;      // drone → the newest waypoint iteration it headed for
-  auto renew_if_stuck = [&](const lockstep::RepairTimer& r) {  // a forged GAP may have silenced a writer
-    if (r.RenewDue() && pose_writer.Renew() && clock_writer.Renew() && obs_writer.Renew()) {
-      spdlog::warn("tick {}: {} repairs without progress: renewed the simulator's writers", k, r.count());
-    }
-  };
-  auto last_progress = Clock::now();
-  // Hovering while the coordinator thinks is normal; the stall deadline covers it generously.
-  const auto stall = std::chrono::duration<double>(s.stall_timeout_s + s.startup_timeout_s);
-  std::vector<int> cells;
-  // Drones that reached their final waypoint hover there for good; the others may get theirs a
-  // tick later, so the mission ends when every drone is done, each at its own tick.
-  // A drone whose agent is lost (liveliness lapsed) hovers where it is: it counts as standing on
-  // every waypoint, its sensor still reports, and its observation says member = false, so CAO
-  // keeps it where it is. A restarted agent (a new publication of the drone's state) takes it
-  // back into the lockstep from the next tick.
-  AllLostWatch all_lost(s.stall_timeout_s);
-  bool in_grace = resumed;  // a restarted simulator learns who is alive afresh (as in the angle-aware one)
-  const auto grace_end = Clock::now() + std::chrono::seconds(5);
-  while (true) {
-    if (process::StopRequested()) return process::kExitStopped;
-    dds::DrainAgentStates(state_reader, limits, drops, alive,
-                        [&](const dds::AgentStateData& st, const auto& publication) {
-                          saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone);
-                          if (st.status == dds::AgentStatus::kDone) done.insert(st.drone_id);
-                          if (st.tick >= k) states[st.tick][st.drone_id] = st;
-                          auto [h, fresh] = headed.try_emplace(st.drone_id, st.heading_to);
-                          if (!fresh) h->second = std::max(h->second, st.heading_to);
-                        });
-    std::vector<int> gone = alive.Apply(state_reader.DrainLiveliness());
-    if (in_grace && Clock::now() > grace_end) {
-      in_grace = false;
-      for (int d : alive.MarkUnseenLost()) gone.push_back(d);
-    }
+    // A drone whose agent is lost (liveliness lapsed) hovers where it is: it counts as standing
+    // on every waypoint, its sensor still reports, and its observation says member = false, so
+    // CAO keeps it where it is. A restarted agent (a new publication of the drone's state) takes
+    // it back into the lockstep from the next tick.
     for (int d : gone) {
-      if (done.count(d) || lost.count(d)) continue;
-      lost.insert(d);
-      spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its drone hovers where it is", d, k);
+      if (done_.count(d) || lost_.count(d)) continue;
+      lost_.insert(d);
+      spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its drone hovers where it is", d, k_);
     }
     // Back: a restarted agent (a new publication) or a writer whose liveliness returned.
-    for (auto it = lost.begin(); it != lost.end();) {
-      if (alive.heard_live(*it) && !done.count(*it)) {
-        spdlog::info("agent {} is back: its drone rejoins the lockstep at tick {}", *it, k + 1);
-        it = lost.erase(it);
+    for (auto it = lost_.begin(); it != lost_.end();) {
+      if (alive_.heard_live(*it) && !done_.count(*it)) {
+        spdlog::info("agent {} is back: its drone rejoins the lockstep at tick {}", *it, k_ + 1);
+        it = lost_.erase(it);
       } else {
         ++it;
       }
     }
-    const bool settled = static_cast<int>(done.size() + lost.size()) == n;
-    if (settled && !done.empty()) break;  // the mission ended: every drone done, or lost on the way
-    if (all_lost.Expired(settled, "tick " + std::to_string(k), next_obs)) {
-      clock(k, dds::RunState::kAborted);
+    // Drones that reached their final waypoint hover there for good; the others may get theirs
+    // a tick later, so the mission ends when every drone is done, each at its own tick.
+    settled_ = static_cast<int>(done_.size() + lost_.size()) == n_;
+    if (!(settled_ && !done_.empty()) && all_lost_.Expired(settled_, "tick " + std::to_string(k_), next_obs_)) {
+      PublishClock(k_, dds::RunState::kAborted);
       return process::kExitFailure;
     }
-    if (settled) {  // every agent lost, none done: waiting for one to come back
-      notifier.WaitFor(std::chrono::milliseconds(20));
-      continue;
-    }
-    // The drones tick k waits for: in its lockstep set, not done and not lost since.
-    auto waited_for = [&](int id) { return member[id] && !done.count(id) && !lost.count(id); };
-    int flying = 0;
-    for (int i = 1; i <= n; ++i) flying += waited_for(i);
-    dds::DrainCommands(cmd_reader, limits, drops, alive, k, [&](const dds::CommandData& d) {
-      cmds[d.tick][d.drone_id] = core::Vec3(d.u.x(), d.u.y(), d.uz);  // as in the angle-aware simulator
+    dds::DrainCommands(cmd_reader_, limits_, drops_, alive_, k_, [&](const dds::CommandData& d) {
+      cmds_[d.tick][d.drone_id] = core::Vec3(d.u.x(), d.u.y(), d.uz);  // as in the angle-aware simulator
     });
-    auto st = states.find(k);
+    return std::nullopt;
+  }
+
+  lockstep::Turn TryTick() {
+    if (settled_) {  // the mission ended (every drone done, or lost on the way), or every agent is lost
+      return done_.empty() ? lockstep::Turn::kWaiting : lockstep::Turn::kEnded;
+    }
+    int flying = 0;
+    for (int i = 1; i <= n_; ++i) flying += WaitedFor(i);
+    const auto st = states_.find(k_);
     int have_states = 0;
     bool arrived = true;
-    if (st != states.end()) {
+    if (st != states_.end()) {
       for (const auto& [id, a] : st->second) {
-        if (!waited_for(id)) continue;
+        if (!WaitedFor(id)) continue;
         ++have_states;
-        arrived = arrived && a.at_iteration >= next_obs;
+        arrived = arrived && a.at_iteration >= next_obs_;
       }
     }
     // With no drone to wait for, a tick still passes when an agent is coming back (a drone out
     // of the lockstep that is neither done nor lost): it joins at the next tick.
     const bool all_states = have_states == flying;
-    if (all_states) {
-      if (arrived && done.empty() && flying > 0) {  // every drone stands on waypoint next_obs: the sensors report
-        sent_obs.clear();
-        for (int i = 0; i < n; ++i) {
-          sent_obs.push_back(dds::ToMsg(
-              Observe(truth, p[i], i + 1, c.range_m, visibility, next_obs, k, violations, waited_for(i + 1), &cells)));
-          obs_writer.Write(sent_obs.back());
-        }
-        obs_pending = next_obs;
-        obs_repair.Progress(Clock::now());
-        ++next_obs;
-        last_progress = Clock::now();
-      }
+    bool observed = false;
+    if (all_states && arrived && done_.empty() && flying > 0) {  // every drone stands on waypoint next_obs
+      Observations();
+      observed = true;
     }
-    auto cm = cmds.find(k);
+    const auto cm = cmds_.find(k_);
     int have_cmds = 0;
-    if (cm != cmds.end())
-      for (const auto& [id, u] : cm->second) have_cmds += waited_for(id);
-    if (all_states && have_cmds == flying) {
-      core::Configuration after(n);
-      for (int i = 0; i < n; ++i) {
-        const bool hover = !waited_for(i + 1) || !cm->second.count(i + 1);
-        after[i] = hover ? p[i] : core::StepKinematics3(p[i], cm->second[i + 1], c.flight.speed_limit_mps, c.flight.dt_s);
-      }
-      // The flight stack's last line of defence (core::RefuseUnsafe): our agents' steps never
-      // trip it, a rogue's that would break a constraint become hovers.
-      if (const int refused = core::RefuseUnsafe(truth, cons, p, &after); refused > 0) {
-        refused_steps += refused;
-        if (refused_steps == refused || refused_steps % 100 == 0) {
-          spdlog::warn("tick {}: refused {} step(s) that would break a constraint ({} so far): those robots hover",
-                       k, refused, refused_steps);
-        }
-      }
-      violations += core::CountViolations(truth, cons, p, after);
-      p = after;
-      for (int i = 1; i <= n; ++i) {
-        heading[i] = waited_for(i) ? st->second.at(i).heading_to : -1;
-        member[i] = !done.count(i) && !lost.count(i);
-      }
-      if (st != states.end()) states.erase(states.begin(), std::next(st));
-      if (cm != cmds.end()) cmds.erase(cmds.begin(), std::next(cm));
-      ++k;
-      checkpoint();
-      publish(k);
-      if (k % 50 == 0) clock(k, dds::RunState::kRunning);
-      last_progress = Clock::now();
-      repair.Progress(last_progress);
-      continue;
-    }
-    if (repair.Due(Clock::now())) {  // a pose, state or command of this tick may be lost: say it again
-      renew_if_stuck(repair);
-      if (repair.count() % 20 == 1) {
-        spdlog::info("tick {}: no complete set of states and commands yet: re-sent the poses ({} repairs so far)", k,
-                     repair.count());
-      }
-      publish(k);
-      clock(k, dds::RunState::kRunning);
-    }
-    if (obs_pending >= 0) {
-      bool all_headed = true;
-      for (int i = 1; i <= n && all_headed; ++i) {
-        const auto h = headed.find(i);
-        all_headed = !waited_for(i) || (h != headed.end() && h->second > obs_pending);
-      }
-      if (all_headed) {
-        obs_pending = -1;
-      } else if (obs_repair.Due(Clock::now())) {
-        renew_if_stuck(obs_repair);
-        if (obs_repair.count() % 20 == 1) {
-          spdlog::info("iteration {}: a drone has not headed for the next waypoint yet: re-sent the observations ({} "
-                       "repairs so far)",
-                       obs_pending, obs_repair.count());
-        }
-        for (const msg::Observation& o : sent_obs) obs_writer.Write(o);
-      }
-    }
-    if (Clock::now() - last_progress > stall) {
-      std::string missing;
-      for (int i = 1; i <= n; ++i) {
-        if (!waited_for(i)) continue;
-        const bool has_state = st != states.end() && st->second.count(i);
-        const bool has_cmd = cm != cmds.end() && cm->second.count(i);
-        if (!has_state || !has_cmd) missing += " " + std::to_string(i) + (has_state ? "(command)" : "(state)");
-      }
-      spdlog::error("tick {}: no progress for {} s, waiting for drone(s){}: stopping", k,
-                    s.stall_timeout_s + s.startup_timeout_s, missing);
-      clock(k, dds::RunState::kAborted);
-      return process::kExitTimeout;
-    }
-    notifier.WaitFor(std::chrono::milliseconds(20));
+    if (cm != cmds_.end())
+      for (const auto& [id, u] : cm->second) have_cmds += WaitedFor(id);
+    if (!(all_states && have_cmds == flying)) return observed ? lockstep::Turn::kTicked : lockstep::Turn::kWaiting;
+    Step(st, cm);
+    return lockstep::Turn::kTicked;
   }
-  clock(k, dds::RunState::kDone);
-  obs_writer.WaitForAcks(std::chrono::milliseconds(3000));
-  pose_writer.WaitForAcks(std::chrono::milliseconds(3000));
-  spdlog::info("cao mission complete at tick {}: {} observations, {} constraint violations", k, next_obs, violations);
-  dds::LogFinalCounts(drops, repair.count() + obs_repair.count());
-  return process::kExitOk;
+
+  // While every agent is lost there is nobody to say anything to.
+  bool Lagging() const { return !settled_; }
+
+  // A pose, state or command of this tick may be lost: say it again.
+  void Repair(const lockstep::RepairTimer& repair) {
+    RenewIfStuck(repair);
+    if (repair.count() % 20 == 1) {
+      spdlog::info("tick {}: no complete set of states and commands yet: re-sent the poses ({} repairs so far)", k_,
+                   repair.count());
+    }
+    PublishPoses(k_);
+    PublishClock(k_, dds::RunState::kRunning);
+  }
+
+  // The observations of an iteration are said again while a drone of the lockstep has not yet
+  // headed for the waypoint they lead to (the coordinator may have lost one; it takes a repeat
+  // of an iteration it has as a no-op).
+  std::optional<int> Idle(std::chrono::duration<double>) {
+    if (settled_ || obs_pending_ < 0) return std::nullopt;
+    bool all_headed = true;
+    for (int i = 1; i <= n_ && all_headed; ++i) {
+      const auto h = headed_.find(i);
+      all_headed = !WaitedFor(i) || (h != headed_.end() && h->second > obs_pending_);
+    }
+    if (all_headed) {
+      obs_pending_ = -1;
+    } else if (obs_repair_.Due(Clock::now())) {
+      RenewIfStuck(obs_repair_);
+      if (obs_repair_.count() % 20 == 1) {
+        spdlog::info("iteration {}: a drone has not headed for the next waypoint yet: re-sent the observations ({} "
+                     "repairs so far)",
+                     obs_pending_, obs_repair_.count());
+      }
+      for (const msg::Observation& o : sent_obs_) obs_writer_.Write(o);
+    }
+    return std::nullopt;
+  }
+
+  // Hovering while the coordinator thinks is normal; the stall limit covers it generously. While
+  // every agent is lost, the watch over the team decides (AllLostWatch).
+  std::chrono::duration<double> StallLimit() const {
+    if (settled_) return std::chrono::duration<double>::max();
+    return std::chrono::duration<double>(s_.stall_timeout_s + s_.startup_timeout_s);
+  }
+
+  int Stalled(std::chrono::duration<double>) {
+    std::string missing;
+    const auto st = states_.find(k_);
+    const auto cm = cmds_.find(k_);
+    for (int i = 1; i <= n_; ++i) {
+      if (!WaitedFor(i)) continue;
+      const bool has_state = st != states_.end() && st->second.count(i);
+      const bool has_cmd = cm != cmds_.end() && cm->second.count(i);
+      if (!has_state || !has_cmd) missing += " " + std::to_string(i) + (has_state ? "(command)" : "(state)");
+    }
+    spdlog::error("tick {}: no progress for {} s, waiting for drone(s){}: stopping", k_,
+                  s_.stall_timeout_s + s_.startup_timeout_s, missing);
+    PublishClock(k_, dds::RunState::kAborted);
+    return process::kExitTimeout;
+  }
+
+  int Stopped() { return process::kExitStopped; }
+
+  int Ended() {
+    PublishClock(k_, dds::RunState::kDone);
+    obs_writer_.WaitForAcks(std::chrono::milliseconds(3000));
+    pose_writer_.WaitForAcks(std::chrono::milliseconds(3000));
+    spdlog::info("cao mission complete at tick {}: {} observations, {} constraint violations", k_, next_obs_,
+                 violations_);
+    dds::LogFinalCounts(drops_, repair_.count() + obs_repair_.count());
+    return process::kExitOk;
+  }
+
+ private:
+  static core::CaoConstraints Constraints(const config::CaoSetup& c, const core::Grid2D& g) {
+    core::CaoConstraints cons = c.constraints;
+    cons.x = g.x();
+    cons.y = g.y();
+    return cons;
+  }
+
+  // --- the tick ---
+
+  // The drones tick k waits for: in its lockstep set, not done and not lost since.
+  bool WaitedFor(int id) const { return member_[id] && !done_.count(id) && !lost_.count(id); }
+
+  // Every robot's sensor reports what it sees from where it stands (observation next_obs).
+  void Observations() {
+    sent_obs_.clear();
+    for (int i = 0; i < n_; ++i) {
+      sent_obs_.push_back(dds::ToMsg(Observe(truth_, p_[i], i + 1, c_.range_m, visibility_, next_obs_, k_, violations_,
+                                             WaitedFor(i + 1), &cells_)));
+      obs_writer_.Write(sent_obs_.back());
+    }
+    obs_pending_ = next_obs_;
+    obs_repair_.Progress(Clock::now());
+    ++next_obs_;
+  }
+
+  using StateMap = std::map<std::int64_t, std::map<int, dds::AgentStateData>>;
+  using CommandMap = std::map<std::int64_t, std::map<int, core::Vec3>>;
+
+  // Tick k: every flying drone steps by its command (a drone not waited for hovers), checked
+  // against the truth; the headings relayed in pose k + 1 and the lockstep set of k + 1.
+  void Step(StateMap::iterator st, CommandMap::iterator cm) {
+    core::Configuration after(n_);
+    for (int i = 0; i < n_; ++i) {
+      const bool hover = !WaitedFor(i + 1) || !cm->second.count(i + 1);
+      after[i] = hover ? p_[i] : core::StepKinematics3(p_[i], cm->second[i + 1], c_.flight.speed_limit_mps, c_.flight.dt_s);
+    }
+    // The flight stack's last line of defence (core::RefuseUnsafe): our agents' steps never
+    // trip it, a rogue's that would break a constraint become hovers.
+    if (const int refused = core::RefuseUnsafe(truth_, cons_, p_, &after); refused > 0) {
+      refused_steps_ += refused;
+      if (refused_steps_ == refused || refused_steps_ % 100 == 0) {
+        spdlog::warn("tick {}: refused {} step(s) that would break a constraint ({} so far): those robots hover", k_,
+                     refused, refused_steps_);
+      }
+    }
+    violations_ += core::CountViolations(truth_, cons_, p_, after);
+    p_ = after;
+    for (int i = 1; i <= n_; ++i) {
+      heading_[i] = WaitedFor(i) ? st->second.at(i).heading_to : -1;
+      member_[i] = !done_.count(i) && !lost_.count(i);
+    }
+    if (st != states_.end()) states_.erase(states_.begin(), std::next(st));
+    if (cm != cmds_.end()) cmds_.erase(cmds_.begin(), std::next(cm));
+    ++k_;
+    Checkpoint();
+    PublishPoses(k_);
+    if (k_ % 50 == 0) PublishClock(k_, dds::RunState::kRunning);
+  }
+
+  // --- the outbox ---
+
+  void PublishClock(std::int64_t k, dds::RunState st) {
+    clock_writer_.Write(dds::ToMsg(dds::ClockData{k, k * c_.flight.dt_s, st, n_}));
+  }
+  // member: the lockstep set of tick k, fixed when the tick's poses go out (Pose::member): the
+  // drones whose state and command the step waits for. heading: what each member reported
+  // heading for at tick k-1 (-1: no report), relayed in pose k so that the agents decide alike
+  // whether to fly (see agent/cao_agent.hpp).
+  void PublishPoses(std::int64_t tick) {
+    dds::PoseData d;
+    d.tick = tick;
+    for (int i = 0; i < n_; ++i) {
+      d.drone_id = i + 1;
+      d.p = p_[i].head<2>();
+      d.z = p_[i].z();
+      d.member = member_[i + 1];
+      d.others.clear();
+      for (int j = 0; j < n_; ++j)
+        if (j != i) d.others.push_back({j + 1, p_[j].head<2>(), member_[j + 1], p_[j].z(), heading_[j + 1]});
+      pose_writer_.Write(i + 1, dds::ToMsg(d));
+    }
+  }
+  // A forged GAP may have silenced a writer (repair.hpp).
+  void RenewIfStuck(const lockstep::RepairTimer& r) {
+    if (r.RenewDue() && pose_writer_.Renew() && clock_writer_.Renew() && obs_writer_.Renew()) {
+      spdlog::warn("tick {}: {} repairs without progress: renewed the simulator's writers", k_, r.count());
+    }
+  }
+
+  // --- the state log and the start ---
+
+  void Saw(int id, const eprosima::fastdds::dds::InstanceHandle_t& publication, bool said_done) {
+    dds::SawAgent(log_, kAgentRecord, alive_, id, publication, said_done);
+  }
+  // The checkpoint: the whole state of every tick (positions, observation count, violations,
+  // who is done or lost, the lockstep set and the relayed headings), logged before the tick's
+  // poses go out; --resume takes the last one.
+  void Checkpoint() {
+    if (!log_) return;
+    std::vector<double> xyz;
+    for (const core::Vec3& q : p_) xyz.insert(xyz.end(), {q.x(), q.y(), q.z()});
+    const std::vector<std::int32_t> d(done_.begin(), done_.end()), l(lost_.begin(), lost_.end());
+    const std::vector<std::uint8_t> m(member_.begin(), member_.end());
+    log_->Append(kTickRecord, wal::Encoder().Put(k_).Put(next_obs_).Put(violations_).PutVector(xyz).PutVector(d)
+                                  .PutVector(l).PutVector(m).PutVector(heading_));
+  }
+
+  // Opens (or resumes) the state log, waits for every agent (a fresh start), publishes the
+  // first poses. Returns an exit code when the run cannot start.
+  std::optional<int> Start() {
+    bool resumed = false;
+    if (!state_dir_.empty()) {
+      const int opened = OpenStateLog(state_dir_, resume_, mission_, &log_, &resumed, [&](wal::Decoder& d) {
+        k_ = d.Get<std::int64_t>();
+        next_obs_ = d.Get<std::int64_t>();
+        violations_ = d.Get<std::int64_t>();
+        const auto xyz = d.GetVector<double>();
+        if (xyz.size() != 3 * static_cast<std::size_t>(n_)) throw std::runtime_error("a tick record has the wrong size");
+        for (int i = 0; i < n_; ++i) p_[i] = core::Vec3(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+        done_.clear();
+        lost_.clear();
+        for (int id : d.GetVector<std::int32_t>()) done_.insert(id);
+        for (int id : d.GetVector<std::int32_t>()) lost_.insert(id);
+        const auto m = d.GetVector<std::uint8_t>();
+        const auto h = d.GetVector<std::int64_t>();
+        if (m.size() != member_.size() || h.size() != heading_.size())
+          throw std::runtime_error("a tick record has the wrong size");
+        for (std::size_t i = 0; i < m.size(); ++i) member_[i] = m[i] != 0;
+        heading_ = h;
+      }, &alive_);
+      if (opened != process::kExitOk) return opened;
+      if (resumed) spdlog::info("resuming at tick {}, {} observations sent", k_, next_obs_);
+    }
+    std::set<int> ready;
+    const auto startup_end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                std::chrono::duration<double>(s_.startup_timeout_s));
+    while (!resumed && static_cast<int>(ready.size()) < n_) {
+      if (process::StopRequested()) return process::kExitStopped;
+      dds::DrainAgentStates(state_reader_, limits_, drops_, alive_,
+                            [&](const dds::AgentStateData& st, const auto& publication) {
+                              Saw(st.drone_id, publication, false);
+                              if (st.status != dds::AgentStatus::kStarting) ready.insert(st.drone_id);
+                            });
+      if (Clock::now() > startup_end) {
+        spdlog::error("only {} of {} agents reported ready within {} s", ready.size(), n_, s_.startup_timeout_s);
+        return process::kExitTimeout;
+      }
+      notifier_.WaitFor(std::chrono::milliseconds(50));
+    }
+    if (!resumed) Checkpoint();
+    PublishPoses(k_);
+    PublishClock(k_, dds::RunState::kRunning);
+    in_grace_ = resumed;  // a restarted simulator learns who is alive afresh (as in the angle-aware one)
+    grace_end_ = Clock::now() + std::chrono::seconds(5);
+    return std::nullopt;
+  }
+
+  dds::Participant& participant_;
+  dds::Notifier& notifier_;
+  dds::Writer<msg::ClockPubSubType>& clock_writer_;
+  dds::PerDroneWriter<msg::PosePubSubType>& pose_writer_;
+  dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader_;
+  dds::Reader<msg::AgentStatePubSubType>& state_reader_;
+  const dds::MissionInfo& mission_;
+  const config::Scenario& s_;
+  const config::CaoSetup& c_;
+  const std::string state_dir_;
+  const bool resume_;
+  const core::HeightMap truth_;
+  const core::VisibilityMethod visibility_;
+  const core::CaoConstraints cons_;
+  const int n_;
+  const dds::Limits limits_;
+  dds::DropCounter drops_;
+  dds::Writer<msg::ObservationPubSubType> obs_writer_;
+  // The state: positions, tick, observations sent, violations, who is done or lost, the
+  // lockstep set and the relayed headings.
+  core::Configuration p_;
+  std::int64_t k_ = 0, next_obs_ = 0, violations_ = 0, refused_steps_ = 0;
+  std::set<int> done_;  // reached the final waypoint: hovers there for good
+  std::set<int> lost_;  // its agent is lost (liveliness lapsed): hovers where it is, until it is back
+  std::vector<bool> member_;
+  std::vector<std::int64_t> heading_;
+  bool settled_ = false;  // every drone done or lost
+  std::optional<wal::Writer> log_;
+  dds::LivenessTracker alive_;
+  bool in_grace_ = false;
+  Clock::time_point grace_end_ = Clock::now();
+  // The mailbox: tick → drone → state, command; drone → the newest waypoint iteration it headed for.
+  StateMap states_;
+  CommandMap cmds_;
+  std::map<int, std::int64_t> headed_;
+  // The observations of the last iteration, as sent, while a drone has not headed past them.
+  std::vector<msg::Observation> sent_obs_;
+  std::int64_t obs_pending_ = -1;
+  std::vector<int> cells_;
+  AllLostWatch all_lost_;
+  lockstep::RepairTimer repair_, obs_repair_;
+};
+
+}  // namespace
+
+int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
+                    dds::Writer<msg::ClockPubSubType>& clock_writer, dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
+                    dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
+                    dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission,
+                    const std::string& state_dir, bool resume) {
+  CaoLockstepSimulator simulator(participant, notifier, clock_writer, pose_writer, cmd_reader, state_reader, mission,
+                                 state_dir, resume);
+  return simulator.Run();
 }
 
 }  // namespace vantage::simulator
