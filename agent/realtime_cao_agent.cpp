@@ -12,6 +12,7 @@
 #include "common/dds/impairment.hpp"
 #include "common/process.hpp"
 #include "common/realtime.hpp"
+#include "common/realtime_driver.hpp"
 
 namespace vantage::agent {
 
@@ -21,6 +22,182 @@ using realtime::Clock;
 // blocked (the collision barrier holds it behind another robot): it ends where it stands.
 constexpr int kBlockedPeriods = 20;
 
+namespace {
+
+// The cao mission's agent in real time: a role of realtime::Drive. Its tick is Fire: at each
+// firing of its own timer, from the newest pose, the flight towards the newest waypoint (with
+// the delay margin for the pose's age) or the end of that flight (there, late, or blocked), and
+// the state and command stamped with the pose's step. Its parts: the newest pose and waypoint,
+// the flight's progress, the watch on the simulator, the figures.
+class RealTimeCaoAgent {
+ public:
+  RealTimeCaoAgent(int id, dds::Reader<msg::PosePubSubType>& pose_reader, dds::Reader<msg::AgentStatePubSubType>& state_reader,
+                   dds::Writer<msg::AgentStatePubSubType>& state_writer,
+                   dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer, const config::Scenario& s,
+                   dds::Reader<msg::WaypointPubSubType>& wp_reader, dds::MissionEndWatch& end, const dds::Limits& limits,
+                   dds::DropCounter& drops)
+      : id_(id),
+        pose_reader_(pose_reader),
+        state_reader_(state_reader),
+        state_writer_(state_writer),
+        cmd_writer_(cmd_writer),
+        wp_reader_(wp_reader),
+        end_(end),
+        s_(s),
+        c_(s.cao),
+        rt_(s.real_time),
+        dt_(c_.flight.dt_s),
+        v_(c_.flight.speed_limit_mps),
+        max_flight_s_(c_.max_ticks_per_iteration * dt_),
+        blocked_s_(kBlockedPeriods * dt_),
+        limits_(limits),
+        drops_(drops),
+        timer_(dt_, rt_.rate),
+        watch_(s.stall_timeout_s + s.startup_timeout_s) {
+    state_.drone_id = id;
+    state_.tick = -1;
+    state_.status = dds::AgentStatus::kReady;
+    state_.p = c_.starts[id - 1].head<2>();
+    state_.z = c_.starts[id - 1].z();
+  }
+
+  int Run(dds::Notifier& notifier) {
+    state_writer_.Write(dds::ToMsg(state_));
+    spdlog::info("cao mission '{}' in real time: robot {} of {} ready, control period {} s ({} s of wall time)",
+                 s_.name, id_, c_.starts.size(), dt_, dt_ / rt_.rate);
+    started_ = Clock::now();
+    return realtime::Drive(*this, notifier);
+  }
+
+  // --- realtime::Drive's role ---
+
+  std::optional<int> Drain() {
+    dds::DrainValidSamples(pose_reader_, limits_, drops_, dds::topic::kPose, [&](const dds::PoseData& d, const auto& sm) {
+      if (d.drone_id == id_ && (!pose_ || d.tick > pose_->tick)) {
+        pose_ = d;
+        pose_received_ = sm.received;
+        watch_.Heard(sm.received);
+      }
+    });
+    dds::DrainValid(wp_reader_, limits_, drops_, dds::topic::kWaypoint, [&](const dds::WaypointData& d) {
+      if (d.drone_id == id_ && (!wp_ || d.iteration > wp_->iteration)) {
+        wp_ = d;
+        flight_started_ = SimNow(Clock::now());
+        best_gap_ = std::numeric_limits<double>::infinity();
+        progress_at_ = flight_started_;
+        ++flights_;
+      }
+    });
+    if (dds::SecondFlyer(state_reader_, state_writer_.handle(), limits_, id_)) return process::kExitBadInput;
+    if (const auto e = end_.Poll()) {
+      nlohmann::json figures = {{"role", "agent"},
+                                {"drone", id_},
+                                {"commands", commands_},
+                                {"firings_without_data", without_data_},
+                                {"flights", flights_},
+                                {"flights_ended_by_deadline", deadlines_},
+                                {"flights_ended_blocked", blocks_},
+                                {"pose_age_ms", pose_age_.Summary()}};
+      timer_.AddFigures(&figures);
+      return realtime_loop::Leave(*e, figures, &state_, state_writer_, drops_);
+    }
+    return watch_.Check(Clock::now(), state_writer_, state_);
+  }
+
+  // A firing: the flight's command from the newest pose.
+  realtime::Turn Fire(Clock::time_point now) {
+    if (!timer_.Due(now)) return realtime::Turn::kGoingOn;
+    if (!pose_) {
+      ++without_data_;
+      return realtime::Turn::kGoingOn;
+    }
+    const double age = timer_.Sim(now - pose_received_);
+    pose_age_.Add(age);
+    const core::Vec3 p(pose_->p.x(), pose_->p.y(), pose_->z);
+    const core::Vec3 u = wp_ && reached_ < wp_->iteration ? Fly(p, age, SimNow(now)) : core::Vec3::Zero();
+    state_.tick = pose_->tick;
+    state_.p = p.head<2>();
+    state_.z = p.z();
+    state_.heading_to = wp_ ? wp_->iteration : -1;
+    state_.at_iteration = reached_;
+    const bool final = wp_ && wp_->final && reached_ >= wp_->iteration;
+    if (final && state_.status != dds::AgentStatus::kDone) spdlog::info("final waypoint reached at step {}", pose_->tick);
+    state_.status = final ? dds::AgentStatus::kDone : dds::AgentStatus::kRunning;
+    state_writer_.Write(dds::ToMsg(state_));
+    cmd_writer_.Write(dds::ToMsg(dds::CommandData{id_, pose_->tick, u.head<2>(), u.z()}));
+    ++commands_;
+    return realtime::Turn::kGoingOn;
+  }
+
+  void Wait(dds::Notifier& notifier) { timer_.Wait(notifier); }
+  int Stopped() { return process::kExitStopped; }
+  int Ended() { return process::kExitOk; }  // an agent leaves by the simulator's clock (Drain)
+
+ private:
+  double SimNow(Clock::time_point t) const { return timer_.Sim(t - started_); }  // this agent's clock
+
+  // The flight towards the waypoint from p (the pose `age` old) at this agent's time t: the
+  // command, or zero once the flight ends (there; not within max_ticks_per_iteration; or no
+  // progress of arrive_m for kBlockedPeriods, the collision barrier holding the robot).
+  core::Vec3 Fly(const core::Vec3& p, double age, double t) {
+    const double gap = (p - wp_->p).norm();
+    if (gap < best_gap_ - c_.arrive_m) {
+      best_gap_ = gap;
+      progress_at_ = t;
+    }
+    const bool there = gap <= c_.arrive_m;
+    const bool late = t - flight_started_ >= max_flight_s_;
+    const bool blocked = t - progress_at_ >= blocked_s_;
+    if (there || late || blocked) {
+      reached_ = wp_->iteration;
+      if (!there) {
+        ++(late ? deadlines_ : blocks_);
+        spdlog::warn("waypoint {}: {} ({:.3f} m short): taken as reached", wp_->iteration,
+                     late ? fmt::format("not reached within {} s", max_flight_s_)
+                          : fmt::format("no progress for {} s (the collision barrier holds the robot)", blocked_s_),
+                     gap);
+      }
+      return core::Vec3::Zero();
+    }
+    others_.clear();
+    for (const dds::PoseData::Other& o : pose_->others) others_.emplace_back(o.p.x(), o.p.y(), o.z);
+    core::FlightParams f = c_.flight;
+    f.d_r += realtime::CollisionMargin3D(v_, age, dt_, rt_.command_timeout_s);
+    return core::FlightCommand(p, wp_->p, others_, f);
+  }
+
+  const int id_;
+  dds::Reader<msg::PosePubSubType>& pose_reader_;
+  dds::Reader<msg::AgentStatePubSubType>& state_reader_;
+  dds::Writer<msg::AgentStatePubSubType>& state_writer_;
+  dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer_;
+  dds::Reader<msg::WaypointPubSubType>& wp_reader_;
+  dds::MissionEndWatch& end_;
+  const config::Scenario& s_;
+  const config::CaoSetup& c_;
+  const config::RealTimeSpec& rt_;
+  const double dt_, v_, max_flight_s_, blocked_s_;
+  const dds::Limits& limits_;
+  dds::DropCounter& drops_;
+  realtime_loop::ControlTimer timer_;
+  realtime_loop::SimulatorWatch watch_;
+  Clock::time_point started_ = Clock::now();
+  dds::AgentStateData state_;
+  // The newest pose (with when Fast DDS delivered it) and waypoint.
+  std::optional<dds::PoseData> pose_;
+  Clock::time_point pose_received_{};
+  std::optional<dds::WaypointData> wp_;
+  std::int64_t reached_ = -1;
+  // The current flight: when it began, its closest approach so far and when that last improved.
+  double flight_started_ = 0.0;
+  double best_gap_ = std::numeric_limits<double>::infinity(), progress_at_ = 0.0;
+  realtime::Quantiles pose_age_;
+  std::int64_t commands_ = 0, without_data_ = 0, flights_ = 0, deadlines_ = 0, blocks_ = 0;
+  std::vector<core::Vec3> others_;
+};
+
+}  // namespace
+
 int RunRealTimeCaoAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
                         dds::Reader<msg::PosePubSubType>& pose_reader,
                         dds::Reader<msg::AgentStatePubSubType>& state_reader,
@@ -28,18 +205,14 @@ int RunRealTimeCaoAgent(int id, dds::Participant& participant, dds::Notifier& no
                         dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer, const dds::MissionInfo& mission,
                         dds::RolePin& simulator, dds::RolePin& coordinator) {
   const config::Scenario& s = mission.scenario;
-  const config::CaoSetup& c = s.cao;
-  const config::RealTimeSpec& rt = s.real_time;
-  const int n = static_cast<int>(c.starts.size());
+  const int n = static_cast<int>(s.cao.starts.size());
   if (id < 1 || id > n) {
     spdlog::error("--id {}: mission '{}' has robots 1..{}", id, s.name, n);
     return process::kExitBadInput;
   }
-  const double dt = c.flight.dt_s, v = c.flight.speed_limit_mps;
-  const double max_flight_s = c.max_ticks_per_iteration * dt;
   const dds::Limits limits = dds::LimitsFor(s);
   dds::DropCounter drops("agent " + std::to_string(id));
-  dds::ApplyNetwork(s.network, "agent-" + std::to_string(id), rt.rate);
+  dds::ApplyNetwork(s.network, "agent-" + std::to_string(id), s.real_time.rate);
   dds::Reader<msg::WaypointPubSubType> wp_reader(participant, dds::topic::kWaypoint, dds::qos::Waypoint(), &notifier);
   wp_reader.PinTo(&coordinator);
   dds::MissionEndWatch end(participant, &notifier, &simulator);
@@ -49,115 +222,9 @@ int RunRealTimeCaoAgent(int id, dds::Participant& participant, dds::Notifier& no
                   id, *tick);
     return process::kExitBadInput;
   }
-
-  dds::AgentStateData state;
-  state.drone_id = id;
-  state.tick = -1;
-  state.status = dds::AgentStatus::kReady;
-  state.p = c.starts[id - 1].head<2>();
-  state.z = c.starts[id - 1].z();
-  state_writer.Write(dds::ToMsg(state));
-  spdlog::info("cao mission '{}' in real time: robot {} of {} ready, control period {} s ({} s of wall time)", s.name,
-               id, n, dt, dt / rt.rate);
-
-  std::optional<dds::PoseData> pose;
-  Clock::time_point pose_received{};
-  std::optional<dds::WaypointData> wp;
-  std::int64_t reached = -1;
-  realtime_loop::ControlTimer timer(dt, rt.rate);
-  realtime_loop::SimulatorWatch watch(s.stall_timeout_s + s.startup_timeout_s);
-  const auto started = Clock::now();
-  auto sim_now = [&](Clock::time_point t) { return timer.Sim(t - started); };  // this agent's clock
-  double flight_started = 0.0;  // when the current flight began
-  // The flight's closest approach to its waypoint so far, and when it last improved by arrive_m.
-  double best_gap = std::numeric_limits<double>::infinity(), progress_at = 0.0;
-  const double blocked_s = kBlockedPeriods * dt;
-  realtime::Quantiles pose_age;
-  std::int64_t commands = 0, without_data = 0, flights = 0, deadlines = 0, blocks = 0;
-  std::vector<core::Vec3> others;
-
-  while (true) {
-    if (process::StopRequested()) return process::kExitStopped;
-    dds::DrainValidSamples(pose_reader, limits, drops, dds::topic::kPose, [&](const dds::PoseData& d, const auto& sm) {
-      if (d.drone_id == id && (!pose || d.tick > pose->tick)) {
-        pose = d;
-        pose_received = sm.received;
-        watch.Heard(sm.received);
-      }
-    });
-    dds::DrainValid(wp_reader, limits, drops, dds::topic::kWaypoint, [&](const dds::WaypointData& d) {
-      if (d.drone_id == id && (!wp || d.iteration > wp->iteration)) {
-        wp = d;
-        flight_started = sim_now(Clock::now());
-        best_gap = std::numeric_limits<double>::infinity();
-        progress_at = flight_started;
-        ++flights;
-      }
-    });
-    if (dds::SecondFlyer(state_reader, state_writer.handle(), limits, id)) return process::kExitBadInput;
-    if (const auto e = end.Poll()) {
-      nlohmann::json figures = {{"role", "agent"},
-                                {"drone", id},
-                                {"commands", commands},
-                                {"firings_without_data", without_data},
-                                {"flights", flights},
-                                {"flights_ended_by_deadline", deadlines},
-                                {"flights_ended_blocked", blocks},
-                                {"pose_age_ms", pose_age.Summary()}};
-      timer.AddFigures(&figures);
-      return realtime_loop::Leave(*e, figures, &state, state_writer, drops);
-    }
-    const auto now = Clock::now();
-    if (const auto stop = watch.Check(now, state_writer, state)) return *stop;
-    if (timer.Due(now)) {
-      if (pose) {
-        const double age = timer.Sim(now - pose_received);
-        pose_age.Add(age);
-        const core::Vec3 p(pose->p.x(), pose->p.y(), pose->z);
-        core::Vec3 u = core::Vec3::Zero();
-        if (wp && reached < wp->iteration) {
-          const double gap = (p - wp->p).norm(), t = sim_now(now);
-          if (gap < best_gap - c.arrive_m) {
-            best_gap = gap;
-            progress_at = t;
-          }
-          const bool there = gap <= c.arrive_m;
-          const bool late = t - flight_started >= max_flight_s;
-          const bool blocked = t - progress_at >= blocked_s;
-          if (there || late || blocked) {
-            reached = wp->iteration;
-            if (!there) {
-              ++(late ? deadlines : blocks);
-              spdlog::warn("waypoint {}: {} ({:.3f} m short): taken as reached", wp->iteration,
-                           late ? fmt::format("not reached within {} s", max_flight_s)
-                                : fmt::format("no progress for {} s (the collision barrier holds the robot)", blocked_s),
-                           gap);
-            }
-          } else {
-            others.clear();
-            for (const dds::PoseData::Other& o : pose->others) others.emplace_back(o.p.x(), o.p.y(), o.z);
-            core::FlightParams f = c.flight;
-            f.d_r += realtime::CollisionMargin3D(v, age, dt, rt.command_timeout_s);
-            u = core::FlightCommand(p, wp->p, others, f);
-          }
-        }
-        state.tick = pose->tick;
-        state.p = p.head<2>();
-        state.z = p.z();
-        state.heading_to = wp ? wp->iteration : -1;
-        state.at_iteration = reached;
-        const bool final = wp && wp->final && reached >= wp->iteration;
-        if (final && state.status != dds::AgentStatus::kDone) spdlog::info("final waypoint reached at step {}", pose->tick);
-        state.status = final ? dds::AgentStatus::kDone : dds::AgentStatus::kRunning;
-        state_writer.Write(dds::ToMsg(state));
-        cmd_writer.Write(dds::ToMsg(dds::CommandData{id, pose->tick, u.head<2>(), u.z()}));
-        ++commands;
-      } else {
-        ++without_data;
-      }
-    }
-    timer.Wait(notifier);
-  }
+  RealTimeCaoAgent agent(id, pose_reader, state_reader, state_writer, cmd_writer, s, wp_reader,
+                         end, limits, drops);
+  return agent.Run(notifier);
 }
 
 }  // namespace vantage::agent

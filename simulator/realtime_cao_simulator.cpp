@@ -14,6 +14,7 @@
 #include "common/dds/impairment.hpp"
 #include "common/process.hpp"
 #include "common/realtime.hpp"
+#include "common/realtime_driver.hpp"
 #include "common/repair.hpp"
 #include "simulator/realtime_parts.hpp"
 #include "simulator/startup.hpp"
@@ -46,248 +47,354 @@ core::Configuration Unflatten(const std::vector<double>& xyz, int n) {
 
 }  // namespace
 
+namespace {
+
+// The cao mission's simulator in real time: a role of realtime::Drive. Its tick is PhysicsStep
+// (each robot flies its command while it is fresh; a robot done hovers for good; the flight
+// stack refuses what would break a constraint); Fire runs the sensors once the whole team says
+// it stands on the waypoint (Observe), says the observations again while a robot has not headed
+// past them, and runs every physics step due on the wall clock with a pose round after each
+// pose period. Its parts: the command mailbox, the physics clock, what each agent said, the
+// state log, the watch over a team whose agents are all lost.
+class RealTimeCaoSimulator {
+ public:
+  RealTimeCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
+                       dds::Writer<msg::ClockPubSubType>& clock_writer,
+                       dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
+                       dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
+                       dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission,
+                       const std::string& state_dir, bool resume)
+      : participant_(participant),
+        notifier_(notifier),
+        clock_writer_(clock_writer),
+        pose_writer_(pose_writer),
+        cmd_reader_(cmd_reader),
+        state_reader_(state_reader),
+        mission_(mission),
+        s_(mission.scenario),
+        c_(s_.cao),
+        rt_(s_.real_time),
+        state_dir_(state_dir),
+        resume_(resume),
+        truth_(mission::CaoTerrain(s_)),
+        visibility_(mission::VisibilityFor(c_, truth_.grid().size())),
+        cons_(Constraints(c_, truth_.grid())),
+        n_(static_cast<int>(c_.starts.size())),
+        h_(1.0 / rt_.physics_hz),
+        limits_(dds::LimitsFor(s_)),
+        drops_("simulator"),
+        obs_writer_(participant, dds::topic::kObservation, dds::qos::Lockstep()),
+        alive_(participant, n_, 2 * participant.liveliness_lease()),
+        p_(c_.starts),
+        said_(static_cast<std::size_t>(n_) + 1),
+        commands_(n_, static_cast<std::int64_t>(std::floor(rt_.command_timeout_s * rt_.physics_hz)), h_),
+        last_round_(static_cast<std::size_t>(n_)),
+        obs_repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250), participant.liveliness_lease()),
+        all_lost_(s_.stall_timeout_s) {
+    dds::ApplyNetwork(s_.network, "simulator", rt_.rate);
+    spdlog::info("cao mission '{}' ({}) in real time at rate {}: {} robots over a {}x{} terrain, physics at {} Hz, "
+                 "poses at {} Hz, commands time out after {} s",
+                 s_.name, mission.mission_id, rt_.rate, n_, truth_.grid().nx(), truth_.grid().ny(), rt_.physics_hz,
+                 rt_.pose_hz, rt_.command_timeout_s);
+  }
+
+  int Run() {
+    bool resumed = false;
+    if (const auto code = Start(&resumed)) return *code;
+    min_sep_ = MinSeparation(p_);
+    last_obs_t_ = step_ * h_;
+    clock_.emplace(rt_.rate, h_, rt_.steps_per_pose(), step_);
+    PublishPoses(step_);
+    PublishClock(step_, dds::RunState::kRunning);
+    if (resumed && obs_pending_ >= 0) SendObservations(obs_pending_);  // the coordinator may not have them
+    // A resumed simulator learns who is alive afresh, as the lockstep one does (cao_simulator.cpp).
+    in_grace_ = resumed;
+    grace_end_ = Clock::now() + std::chrono::seconds(5);
+    return realtime::Drive(*this, notifier_);
+  }
+
+  // --- realtime::Drive's role ---
+
+  std::optional<int> Drain() {
+    dds::DrainAgentStates(state_reader_, limits_, drops_, alive_,
+                          [&](const dds::AgentStateData& st, const auto& publication) {
+                            if (Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone)) {
+                              spdlog::info("agent {} is back at step {}: its commands are flown again", st.drone_id,
+                                           step_);
+                            }
+                            TakeState(st);
+                          });
+    std::vector<int> gone = alive_.Apply(state_reader_.DrainLiveliness());
+    if (in_grace_ && Clock::now() > grace_end_) {  // an agent that died while we were down never speaks
+      in_grace_ = false;
+      for (int d : alive_.MarkUnseenLost()) gone.push_back(d);
+    }
+    for (int d : gone) {
+      if (done_.count(d)) continue;
+      spdlog::warn("agent {} lost (liveliness lapsed) at step {}: its robot hovers once its last command times out", d,
+                   step_);
+    }
+    commands_.Drain(cmd_reader_, limits_, drops_, alive_, step_,
+                    [](const dds::CommandData& cd) { return core::Vec3(cd.u.x(), cd.u.y(), cd.uz); });
+    // Every one lost and none done for half the stall time-out: nobody can fly, the mission fails.
+    if (!Settled(true) && all_lost_.Expired(Settled(false), "step " + std::to_string(step_), next_obs_)) {
+      PublishClock(step_, dds::RunState::kAborted);
+      return process::kExitFailure;
+    }
+    return std::nullopt;
+  }
+
+  realtime::Turn Fire(realtime::Clock::time_point) {
+    // The end: every robot done, or lost with one done at least.
+    if (Settled(true)) return realtime::Turn::kEnded;
+    if (TeamArrived() && done_.empty()) {  // the team stands on waypoint next_obs: the sensors report
+      obs_p_ = p_;
+      obs_member_.assign(static_cast<std::size_t>(n_), 0);
+      for (int i = 0; i < n_; ++i) obs_member_[i] = alive_.live(i + 1) && !done_.count(i + 1);
+      obs_pending_ = next_obs_;
+      arrival_s_.Add(step_ * h_ - last_obs_t_);
+      last_obs_t_ = step_ * h_;
+      ++next_obs_;
+      SendObservations(obs_pending_);
+      obs_repair_.Progress(Clock::now());
+    }
+    RepairObservations();
+    clock_->CatchUp(&step_, std::numeric_limits<std::int64_t>::max(), [&] { PhysicsStep(); }, [&] {
+      PublishPoses(step_);
+      PublishClock(step_, dds::RunState::kRunning);
+    });
+    return realtime::Turn::kGoingOn;
+  }
+
+  void Wait(dds::Notifier& notifier) { clock_->WaitForNext(notifier, step_); }
+
+  int Stopped() {
+    PublishClock(step_, dds::RunState::kAborted);
+    return process::kExitStopped;
+  }
+
+  int Ended() {
+    PublishPoses(step_);
+    PublishClock(step_, dds::RunState::kDone);
+    realtime_parts::RepeatLastRound(participant_, notifier_, pose_writer_, last_round_,
+                                    [&] { PublishClock(step_, dds::RunState::kDone); });
+    obs_writer_.WaitForAcks(std::chrono::milliseconds(1000));
+    clock_writer_.WaitForAcks(std::chrono::milliseconds(1000));
+    spdlog::info("cao mission complete at step {} (t = {} s): {} observations, {} constraint violations, {} commands "
+                 "timed out, {} steps refused as unsafe, min separation {:.4f} m",
+                 step_, step_ * h_, next_obs_, violations_, commands_.timed_out(), refused_, min_sep_);
+    nlohmann::json figures = {{"role", "simulator"},
+                              {"physics_steps", step_},
+                              {"observations", next_obs_},
+                              {"constraint_violations", violations_},
+                              {"refused_steps", refused_},
+                              {"min_separation_m", min_sep_},
+                              {"iteration_s", arrival_s_.Summary(1.0)}};
+    commands_.AddFigures(&figures);
+    clock_->AddFigures(&figures);
+    realtime::LogFigures(figures);
+    dds::LogFinalCounts(drops_, obs_repair_.count());
+    return process::kExitOk;
+  }
+
+ private:
+  static core::CaoConstraints Constraints(const config::CaoSetup& c, const core::Grid2D& g) {
+    core::CaoConstraints cons = c.constraints;
+    cons.x = g.x();
+    cons.y = g.y();
+    return cons;
+  }
+
+  // --- the tick ---
+
+  void PhysicsStep() {
+    core::Configuration next(p_.size());
+    for (int i = 0; i < n_; ++i) {  // a robot done hovers for good
+      next[i] = core::StepKinematics3(p_[i], commands_.Flown(i, step_, !done_.count(i + 1)), c_.flight.speed_limit_mps,
+                                      h_);
+    }
+    refused_ += core::RefuseUnsafe(truth_, cons_, p_, &next);
+    violations_ += core::CountViolations(truth_, cons_, p_, next);
+    p_ = std::move(next);
+    ++step_;
+    min_sep_ = std::min(min_sep_, MinSeparation(p_));
+  }
+
+  // Every robot done or lost (`with_done`: and one done at least).
+  bool Settled(bool with_done) const {
+    int settled = 0;
+    for (int i = 1; i <= n_; ++i) settled += done_.count(i) || !alive_.live(i);
+    return settled == n_ && (!with_done || !done_.empty());
+  }
+  // Every robot whose agent is live and not done says it stands on waypoint next_obs.
+  bool TeamArrived() const {
+    int flying = 0;
+    for (int i = 1; i <= n_; ++i) {
+      if (done_.count(i) || !alive_.live(i)) continue;
+      ++flying;
+      if (said_[i].at_iteration < next_obs_) return false;
+    }
+    return flying > 0;
+  }
+  void TakeState(const dds::AgentStateData& st) {
+    Said& w = said_[st.drone_id];
+    w.at_iteration = std::max(w.at_iteration, st.at_iteration);
+    w.heading_to = std::max(w.heading_to, st.heading_to);
+    if (st.status == dds::AgentStatus::kDone && done_.insert(st.drone_id).second) {
+      spdlog::info("robot {} is done (on its final waypoint) at step {}: it hovers there", st.drone_id, step_);
+    }
+  }
+
+  // --- the outbox ---
+
+  void PublishClock(std::int64_t step, dds::RunState state) {
+    clock_writer_.Write(dds::ToMsg(dds::ClockData{step, static_cast<double>(step) * h_, state, alive_.live_count()}));
+  }
+  void PublishPoses(std::int64_t at) {
+    Checkpoint(at);
+    dds::PoseData d;
+    d.tick = at;
+    for (int i = 0; i < n_; ++i) {
+      d.drone_id = i + 1;
+      d.p = p_[i].head<2>();
+      d.z = p_[i].z();
+      d.member = alive_.live(i + 1);
+      d.others.clear();
+      for (int j = 0; j < n_; ++j)
+        if (j != i) d.others.push_back({j + 1, p_[j].head<2>(), alive_.live(j + 1), p_[j].z(), said_[j + 1].heading_to});
+      last_round_[i] = dds::ToMsg(d);
+      pose_writer_.Write(i + 1, last_round_[i]);
+    }
+  }
+  void SendObservations(std::int64_t iteration) {
+    for (int i = 0; i < n_; ++i) {
+      obs_writer_.Write(dds::ToMsg(Observe(truth_, obs_p_[i], i + 1, c_.range_m, visibility_, iteration, step_,
+                                           violations_, obs_member_[i] != 0, &cells_)));
+    }
+  }
+  // The last observations, said again while a live robot has not headed past them.
+  void RepairObservations() {
+    if (obs_pending_ < 0) return;
+    bool all_headed = true;
+    for (int i = 1; i <= n_ && all_headed; ++i)
+      all_headed = done_.count(i) || !alive_.live(i) || said_[i].heading_to > obs_pending_;
+    if (all_headed) {
+      obs_pending_ = -1;
+    } else if (obs_repair_.Due(Clock::now())) {
+      if (obs_repair_.count() % 20 == 1) {
+        spdlog::info("observation {}: a robot has not headed for the next waypoint yet: said again ({} repairs so far)",
+                     obs_pending_, obs_repair_.count());
+      }
+      SendObservations(obs_pending_);
+    }
+  }
+
+  // --- the state log and the start ---
+
+  bool Saw(int id, const eprosima::fastdds::dds::InstanceHandle_t& publication, bool said_done) {
+    return dds::SawAgent(log_, kAgentRecord, alive_, id, publication, said_done);
+  }
+  void Checkpoint(std::int64_t at) {
+    if (!log_) return;
+    const std::vector<std::int32_t> d(done_.begin(), done_.end());
+    wal::Encoder e;
+    e.Put(at).Put(next_obs_).Put(violations_).PutVector(Flatten(p_)).PutVector(d).Put(obs_pending_);
+    if (obs_pending_ >= 0) e.PutVector(Flatten(obs_p_));
+    e.PutVector(obs_member_);
+    log_->Append(kTickRecord, e);
+  }
+  // Opens (or resumes) the state log; on a fresh start, waits for every agent.
+  std::optional<int> Start(bool* resumed) {
+    if (!state_dir_.empty()) {
+      const int opened = OpenStateLog(state_dir_, resume_, mission_, &log_, resumed,
+                                      [&](wal::Decoder& d) {
+                                        step_ = d.Get<std::int64_t>();
+                                        next_obs_ = d.Get<std::int64_t>();
+                                        violations_ = d.Get<std::int64_t>();
+                                        p_ = Unflatten(d.GetVector<double>(), n_);
+                                        done_.clear();
+                                        for (int id : d.GetVector<std::int32_t>()) done_.insert(id);
+                                        obs_pending_ = d.Get<std::int64_t>();
+                                        obs_p_ = obs_pending_ >= 0 ? Unflatten(d.GetVector<double>(), n_) : obs_p_;
+                                        obs_member_ = d.GetVector<std::uint8_t>();
+                                      },
+                                      &alive_);
+      if (opened != process::kExitOk) return opened;
+    } else if (resume_) {
+      spdlog::error("--resume needs --state-dir (where the simulator's log is)");
+      return process::kExitBadInput;
+    }
+    if (*resumed) {
+      spdlog::info("resumed at step {} (t = {} s), {} observations sent: the robots held their positions meanwhile",
+                   step_, step_ * h_, next_obs_);
+      return std::nullopt;
+    }
+    PublishClock(0, dds::RunState::kWaiting);
+    const int up = WaitForAgents(state_reader_, notifier_, limits_, drops_, alive_, n_, s_.startup_timeout_s,
+                                 [&](const dds::AgentStateData& st, const auto& publication) {
+                                   Saw(st.drone_id, publication, false);
+                                 });
+    if (up == process::kExitTimeout) PublishClock(0, dds::RunState::kAborted);
+    if (up != process::kExitOk) return up;
+    spdlog::info("all {} agents ready: the clock starts", n_);
+    return std::nullopt;
+  }
+
+  dds::Participant& participant_;
+  dds::Notifier& notifier_;
+  dds::Writer<msg::ClockPubSubType>& clock_writer_;
+  dds::PerDroneWriter<msg::PosePubSubType>& pose_writer_;
+  dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader_;
+  dds::Reader<msg::AgentStatePubSubType>& state_reader_;
+  const dds::MissionInfo& mission_;
+  const config::Scenario& s_;
+  const config::CaoSetup& c_;
+  const config::RealTimeSpec& rt_;
+  const std::string state_dir_;
+  const bool resume_;
+  const core::HeightMap truth_;
+  const core::VisibilityMethod visibility_;
+  const core::CaoConstraints cons_;
+  const int n_;
+  const double h_;
+  const dds::Limits limits_;
+  dds::DropCounter drops_;
+  dds::Writer<msg::ObservationPubSubType> obs_writer_;
+  dds::LivenessTracker alive_;
+  std::optional<wal::Writer> log_;
+  bool in_grace_ = false;
+  Clock::time_point grace_end_ = Clock::now();
+  // The state: positions, step, observations sent, violations, who is done, what each said.
+  core::Configuration p_;
+  std::int64_t step_ = 0, next_obs_ = 0, violations_ = 0;
+  std::set<int> done_;  // its agent said done: hovers for good
+  std::vector<Said> said_;
+  // The last observations sent, while a live robot has not headed past them (said again).
+  std::int64_t obs_pending_ = -1;
+  core::Configuration obs_p_;
+  std::vector<std::uint8_t> obs_member_;
+  std::vector<int> cells_;
+  realtime_parts::CommandMailbox<core::Vec3> commands_;
+  std::optional<realtime_parts::PhysicsClock> clock_;
+  std::vector<msg::Pose> last_round_;
+  std::int64_t refused_ = 0;
+  double min_sep_ = 0.0, last_obs_t_ = 0.0;
+  realtime::Quantiles arrival_s_;
+  lockstep::RepairTimer obs_repair_;
+  AllLostWatch all_lost_;
+};
+
+}  // namespace
+
 int RunRealTimeCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
                             dds::Writer<msg::ClockPubSubType>& clock_writer,
                             dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
                             dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
                             dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission,
                             const std::string& state_dir, bool resume) {
-  const config::Scenario& s = mission.scenario;
-  const config::CaoSetup& c = s.cao;
-  const config::RealTimeSpec& rt = s.real_time;
-  const core::HeightMap truth = mission::CaoTerrain(s);
-  const core::VisibilityMethod visibility = mission::VisibilityFor(c, truth.grid().size());
-  core::CaoConstraints cons = c.constraints;
-  cons.x = truth.grid().x();
-  cons.y = truth.grid().y();
-  const int n = static_cast<int>(c.starts.size());
-  const double h = 1.0 / rt.physics_hz;
-  const int per_pose = rt.steps_per_pose();
-  const std::int64_t timeout_steps = static_cast<std::int64_t>(std::floor(rt.command_timeout_s * rt.physics_hz));
-  const dds::Limits limits = dds::LimitsFor(s);
-  dds::DropCounter drops("simulator");
-  dds::ApplyNetwork(s.network, "simulator", rt.rate);
-  dds::Writer<msg::ObservationPubSubType> obs_writer(participant, dds::topic::kObservation, dds::qos::Lockstep());
-  spdlog::info("cao mission '{}' ({}) in real time at rate {}: {} robots over a {}x{} terrain, physics at {} Hz, "
-               "poses at {} Hz, commands time out after {} s",
-               s.name, mission.mission_id, rt.rate, n, truth.grid().nx(), truth.grid().ny(), rt.physics_hz,
-               rt.pose_hz, rt.command_timeout_s);
-
-  dds::LivenessTracker alive(participant, n, 2 * participant.liveliness_lease());
-  auto publish_clock = [&](std::int64_t step, dds::RunState state) {
-    clock_writer.Write(dds::ToMsg(dds::ClockData{step, static_cast<double>(step) * h, state, alive.live_count()}));
-  };
-  core::Configuration p = c.starts;
-  std::int64_t step = 0, next_obs = 0, violations = 0;
-  std::set<int> done;  // its agent said done: hovers for good
-  // The last observations sent, while a live robot has not headed past them (said again).
-  std::int64_t obs_pending = -1;
-  core::Configuration obs_p;
-  std::vector<std::uint8_t> obs_member;
-  std::optional<wal::Writer> log;
-  bool resumed = false;
-  if (!state_dir.empty()) {
-    const int opened = OpenStateLog(state_dir, resume, mission, &log, &resumed,
-                                    [&](wal::Decoder& d) {
-                                      step = d.Get<std::int64_t>();
-                                      next_obs = d.Get<std::int64_t>();
-                                      violations = d.Get<std::int64_t>();
-                                      p = Unflatten(d.GetVector<double>(), n);
-                                      done.clear();
-                                      for (int id : d.GetVector<std::int32_t>()) done.insert(id);
-                                      obs_pending = d.Get<std::int64_t>();
-                                      obs_p = obs_pending >= 0 ? Unflatten(d.GetVector<double>(), n) : obs_p;
-                                      obs_member = d.GetVector<std::uint8_t>();
-                                    },
-                                    &alive);
-    if (opened != process::kExitOk) return opened;
-  } else if (resume) {
-    spdlog::error("--resume needs --state-dir (where the simulator's log is)");
-    return process::kExitBadInput;
-  }
-  auto saw = [&](int id, const eprosima::fastdds::dds::InstanceHandle_t& publication, bool said_done) {
-    return dds::SawAgent(log, kAgentRecord, alive, id, publication, said_done);
-  };
-  std::vector<Said> said(static_cast<std::size_t>(n) + 1);
-  auto take_state = [&](const dds::AgentStateData& st) {
-    Said& w = said[st.drone_id];
-    w.at_iteration = std::max(w.at_iteration, st.at_iteration);
-    w.heading_to = std::max(w.heading_to, st.heading_to);
-    if (st.status == dds::AgentStatus::kDone && done.insert(st.drone_id).second) {
-      spdlog::info("robot {} is done (on its final waypoint) at step {}: it hovers there", st.drone_id, step);
-    }
-  };
-  if (resumed) {
-    spdlog::info("resumed at step {} (t = {} s), {} observations sent: the robots held their positions meanwhile", step,
-                 step * h, next_obs);
-  } else {
-    publish_clock(0, dds::RunState::kWaiting);
-    const int up = WaitForAgents(state_reader, notifier, limits, drops, alive, n, s.startup_timeout_s,
-                                 [&](const dds::AgentStateData& st, const auto& publication) {
-                                   saw(st.drone_id, publication, false);
-                                 });
-    if (up == process::kExitTimeout) publish_clock(0, dds::RunState::kAborted);
-    if (up != process::kExitOk) return up;
-    spdlog::info("all {} agents ready: the clock starts", n);
-  }
-
-  auto checkpoint = [&](std::int64_t at) {
-    if (!log) return;
-    const std::vector<std::int32_t> d(done.begin(), done.end());
-    wal::Encoder e;
-    e.Put(at).Put(next_obs).Put(violations).PutVector(Flatten(p)).PutVector(d).Put(obs_pending);
-    if (obs_pending >= 0) e.PutVector(Flatten(obs_p));
-    e.PutVector(obs_member);
-    log->Append(kTickRecord, e);
-  };
-  std::vector<msg::Pose> last_round(static_cast<std::size_t>(n));
-  auto publish_poses = [&](std::int64_t at) {
-    checkpoint(at);
-    dds::PoseData d;
-    d.tick = at;
-    for (int i = 0; i < n; ++i) {
-      d.drone_id = i + 1;
-      d.p = p[i].head<2>();
-      d.z = p[i].z();
-      d.member = alive.live(i + 1);
-      d.others.clear();
-      for (int j = 0; j < n; ++j)
-        if (j != i) d.others.push_back({j + 1, p[j].head<2>(), alive.live(j + 1), p[j].z(), said[j + 1].heading_to});
-      last_round[i] = dds::ToMsg(d);
-      pose_writer.Write(i + 1, last_round[i]);
-    }
-  };
-  std::vector<int> cells;
-  auto send_observations = [&](std::int64_t iteration) {
-    for (int i = 0; i < n; ++i) {
-      obs_writer.Write(dds::ToMsg(Observe(truth, obs_p[i], i + 1, c.range_m, visibility, iteration, step, violations,
-                                          obs_member[i] != 0, &cells)));
-    }
-  };
-
-  realtime_parts::CommandMailbox<core::Vec3> commands(n, timeout_steps, h);
-  std::int64_t refused = 0;
-  double min_sep = MinSeparation(p);
-  realtime::Quantiles arrival_s;
-  double last_obs_t = step * h;
-  realtime_parts::PhysicsClock clock(rt.rate, h, per_pose, step);
-  publish_poses(step);
-  publish_clock(step, dds::RunState::kRunning);
-  if (resumed && obs_pending >= 0) send_observations(obs_pending);  // the coordinator may not have them
-
-  auto physics_step = [&]() {
-    core::Configuration next(p.size());
-    for (int i = 0; i < n; ++i) {  // a robot done hovers for good
-      next[i] = core::StepKinematics3(p[i], commands.Flown(i, step, !done.count(i + 1)), c.flight.speed_limit_mps, h);
-    }
-    refused += core::RefuseUnsafe(truth, cons, p, &next);
-    violations += core::CountViolations(truth, cons, p, next);
-    p = std::move(next);
-    ++step;
-    min_sep = std::min(min_sep, MinSeparation(p));
-  };
-  // Every robot whose agent is live and not done says it stands on waypoint next_obs.
-  auto team_arrived = [&] {
-    int flying = 0;
-    for (int i = 1; i <= n; ++i) {
-      if (done.count(i) || !alive.live(i)) continue;
-      ++flying;
-      if (said[i].at_iteration < next_obs) return false;
-    }
-    return flying > 0;
-  };
-  lockstep::RepairTimer obs_repair(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
-                                  participant.liveliness_lease());
-  AllLostWatch all_lost(s.stall_timeout_s);
-  // A resumed simulator learns who is alive afresh, as the lockstep one does (cao_simulator.cpp).
-  bool in_grace = resumed;
-  const auto grace_end = Clock::now() + std::chrono::seconds(5);
-  while (true) {
-    if (process::StopRequested()) {
-      publish_clock(step, dds::RunState::kAborted);
-      return process::kExitStopped;
-    }
-    dds::DrainAgentStates(state_reader, limits, drops, alive,
-                          [&](const dds::AgentStateData& st, const auto& publication) {
-                            if (saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone)) {
-                              spdlog::info("agent {} is back at step {}: its commands are flown again", st.drone_id,
-                                           step);
-                            }
-                            take_state(st);
-                          });
-    std::vector<int> gone = alive.Apply(state_reader.DrainLiveliness());
-    if (in_grace && Clock::now() > grace_end) {  // an agent that died while we were down never speaks
-      in_grace = false;
-      for (int d : alive.MarkUnseenLost()) gone.push_back(d);
-    }
-    for (int d : gone) {
-      if (done.count(d)) continue;
-      spdlog::warn("agent {} lost (liveliness lapsed) at step {}: its robot hovers once its last command times out", d,
-                   step);
-    }
-    commands.Drain(cmd_reader, limits, drops, alive, step,
-                   [](const dds::CommandData& cd) { return core::Vec3(cd.u.x(), cd.u.y(), cd.uz); });
-    // The end: every robot done, or lost with one done at least; every one lost and none done
-    // for half the stall time-out: nobody can fly, the mission fails.
-    int settled = 0;
-    for (int i = 1; i <= n; ++i) settled += done.count(i) || !alive.live(i);
-    if (settled == n && !done.empty()) break;
-    if (all_lost.Expired(settled == n, "step " + std::to_string(step), next_obs)) {
-      publish_clock(step, dds::RunState::kAborted);
-      return process::kExitFailure;
-    }
-    if (team_arrived() && done.empty()) {  // the team stands on waypoint next_obs: the sensors report
-      obs_p = p;
-      obs_member.assign(static_cast<std::size_t>(n), 0);
-      for (int i = 0; i < n; ++i) obs_member[i] = alive.live(i + 1) && !done.count(i + 1);
-      obs_pending = next_obs;
-      arrival_s.Add(step * h - last_obs_t);
-      last_obs_t = step * h;
-      ++next_obs;
-      send_observations(obs_pending);
-      obs_repair.Progress(Clock::now());
-    }
-    if (obs_pending >= 0) {  // said again while a live robot has not headed past them
-      bool all_headed = true;
-      for (int i = 1; i <= n && all_headed; ++i)
-        all_headed = done.count(i) || !alive.live(i) || said[i].heading_to > obs_pending;
-      if (all_headed) {
-        obs_pending = -1;
-      } else if (obs_repair.Due(Clock::now())) {
-        if (obs_repair.count() % 20 == 1) {
-          spdlog::info("observation {}: a robot has not headed for the next waypoint yet: said again ({} repairs so far)",
-                       obs_pending, obs_repair.count());
-        }
-        send_observations(obs_pending);
-      }
-    }
-    clock.CatchUp(&step, std::numeric_limits<std::int64_t>::max(), physics_step, [&] {
-      publish_poses(step);
-      publish_clock(step, dds::RunState::kRunning);
-    });
-    clock.WaitForNext(notifier, step);
-  }
-  publish_poses(step);
-  publish_clock(step, dds::RunState::kDone);
-  realtime_parts::RepeatLastRound(participant, notifier, pose_writer, last_round,
-                                  [&] { publish_clock(step, dds::RunState::kDone); });
-  obs_writer.WaitForAcks(std::chrono::milliseconds(1000));
-  clock_writer.WaitForAcks(std::chrono::milliseconds(1000));
-  spdlog::info("cao mission complete at step {} (t = {} s): {} observations, {} constraint violations, {} commands "
-               "timed out, {} steps refused as unsafe, min separation {:.4f} m",
-               step, step * h, next_obs, violations, commands.timed_out(), refused, min_sep);
-  nlohmann::json figures = {{"role", "simulator"},
-                            {"physics_steps", step},
-                            {"observations", next_obs},
-                            {"constraint_violations", violations},
-                            {"refused_steps", refused},
-                            {"min_separation_m", min_sep},
-                            {"iteration_s", arrival_s.Summary(1.0)}};
-  commands.AddFigures(&figures);
-  clock.AddFigures(&figures);
-  realtime::LogFigures(figures);
-  dds::LogFinalCounts(drops, obs_repair.count());
-  return process::kExitOk;
+  RealTimeCaoSimulator simulator(participant, notifier, clock_writer, pose_writer, cmd_reader, state_reader, mission,
+                                 state_dir, resume);
+  return simulator.Run();
 }
 
 }  // namespace vantage::simulator

@@ -11,6 +11,7 @@
 #include "common/dds/impairment.hpp"
 #include "common/process.hpp"
 #include "common/realtime.hpp"
+#include "common/realtime_driver.hpp"
 #include "simulator/realtime_parts.hpp"
 #include "simulator/startup.hpp"
 #include "simulator/state_log.hpp"
@@ -19,173 +20,253 @@ namespace vantage::simulator {
 
 using realtime_parts::MinSeparation;
 
+namespace {
+
+// The angle-aware mission's simulator in real time: a role of realtime::Drive. Its tick is
+// PhysicsStep (each drone flies its command while it is fresh, through the dynamics and the
+// safety filter); Fire runs every step due on the wall clock and a pose round after each pose
+// period. Its parts: the command mailbox (freshness and time-outs, realtime_parts.hpp), the
+// physics clock, the state log, the last round (said again at the end).
+class RealTimeSimulator {
+ public:
+  RealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
+                    dds::Writer<msg::ClockPubSubType>& clock_writer,
+                    dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
+                    dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
+                    dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission,
+                    const std::string& state_dir, bool resume)
+      : participant_(participant),
+        notifier_(notifier),
+        clock_writer_(clock_writer),
+        pose_writer_(pose_writer),
+        cmd_reader_(cmd_reader),
+        state_reader_(state_reader),
+        mission_(mission),
+        s_(mission.scenario),
+        rt_(s_.real_time),
+        state_dir_(state_dir),
+        resume_(resume),
+        n_(s_.drone_count()),
+        h_(1.0 / rt_.physics_hz),
+        last_step_(std::llround(static_cast<double>(s_.ticks()) * s_.dt_s() * rt_.physics_hz)),
+        v_(s_.angle_aware.controller.speed_limit_mps),
+        z_(s_.angle_aware.altitude_m),
+        limits_(dds::LimitsFor(s_)),
+        drops_("simulator"),
+        alive_(participant, n_, 2 * participant.liveliness_lease()),
+        p_(s_.angle_aware.starts),
+        vel_(static_cast<std::size_t>(n_), core::Vec2::Zero()),
+        commands_(n_, static_cast<std::int64_t>(std::floor(rt_.command_timeout_s * rt_.physics_hz)), h_),
+        last_round_(static_cast<std::size_t>(n_)),
+        fence_{s_.angle_aware.controller.field_x, s_.angle_aware.controller.field_y, s_.angle_aware.controller.d_ca_m} {
+    dds::ApplyNetwork(s_.network, "simulator", rt_.rate);
+    spdlog::info("mission '{}' ({}) in real time at rate {}: {} drones, {} s of physics at {} Hz, poses at {} Hz, "
+                 "commands time out after {} s",
+                 s_.name, mission.mission_id, rt_.rate, n_, last_step_ * h_, rt_.physics_hz, rt_.pose_hz,
+                 rt_.command_timeout_s);
+  }
+
+  int Run() {
+    if (const auto code = Start()) return *code;
+    min_sep_ = MinSeparation(p_);
+    // The clock reads step·h now (0 at the start, the logged round's step on --resume).
+    clock_.emplace(rt_.rate, h_, rt_.steps_per_pose(), step_);
+    PublishPoses(step_);
+    PublishClock(step_, dds::RunState::kRunning);
+    if (step_ >= last_step_) return Ended();  // resumed after the last step: only the end is left
+    return realtime::Drive(*this, notifier_);
+  }
+
+  // --- realtime::Drive's role ---
+
+  std::optional<int> Drain() {
+    dds::DrainAgentStates(state_reader_, limits_, drops_, alive_,
+                          [&](const dds::AgentStateData& st, const auto& publication) {
+                            if (Saw(st.drone_id, publication)) {
+                              spdlog::info("agent {} is back at step {}: its commands are flown again", st.drone_id,
+                                           step_);
+                            }
+                          });
+    for (int d : alive_.Apply(state_reader_.DrainLiveliness())) {
+      spdlog::warn("agent {} lost (liveliness lapsed) at step {}: its drone hovers once its last command times out",
+                   d, step_);
+    }
+    commands_.Drain(cmd_reader_, limits_, drops_, alive_, step_, [](const dds::CommandData& c) { return c.u; });
+    return std::nullopt;
+  }
+
+  // Every physics step due by now, a pose round after each pose period.
+  realtime::Turn Fire(realtime::Clock::time_point) {
+    clock_->CatchUp(&step_, last_step_, [&] { PhysicsStep(); }, [&] {
+      PublishPoses(step_);
+      PublishClock(step_, step_ == last_step_ ? dds::RunState::kDone : dds::RunState::kRunning);
+    });
+    return step_ >= last_step_ ? realtime::Turn::kEnded : realtime::Turn::kGoingOn;
+  }
+
+  void Wait(dds::Notifier& notifier) { clock_->WaitForNext(notifier, step_); }
+
+  int Stopped() {
+    PublishClock(step_, dds::RunState::kAborted);
+    return process::kExitStopped;
+  }
+
+  // The last round is said again until its readers have it (realtime_parts.hpp); the figures.
+  int Ended() {
+    realtime_parts::RepeatLastRound(participant_, notifier_, pose_writer_, last_round_,
+                                    [&] { PublishClock(step_, dds::RunState::kDone); });
+    clock_writer_.WaitForAcks(std::chrono::milliseconds(1000));
+    spdlog::info("mission complete at step {} (t = {} s): {} commands timed out, {} too old on arrival, {} pose rounds "
+                 "late, {} steps refused as unsafe ({} at the fence), min separation {:.4f} m",
+                 step_, step_ * h_, commands_.timed_out(), commands_.expired(), clock_->deadline_misses(), refused_,
+                 refused_at_fence_, min_sep_);
+    nlohmann::json figures = {{"role", "simulator"},
+                              {"physics_steps", step_},
+                              {"refused_steps", refused_},
+                              {"refused_at_fence", refused_at_fence_},
+                              {"min_separation_m", min_sep_}};
+    commands_.AddFigures(&figures);
+    clock_->AddFigures(&figures);
+    realtime::LogFigures(figures);
+    dds::LogFinalCounts(drops_, 0);
+    return process::kExitOk;
+  }
+
+ private:
+  // One physics step: each drone flies its command while it is fresh, the filter, the step.
+  void PhysicsStep() {
+    std::vector<core::Vec2> next(p_.size());
+    for (int i = 0; i < n_; ++i) {
+      const core::Vec2 u = commands_.Flown(i, step_);
+      if (s_.tracker) {
+        next[i] = p_[i];
+        core::StepTracker(*s_.tracker, u, v_, h_, &next[i], &vel_[i]);
+      } else {
+        next[i] = core::StepKinematics(p_[i], u, v_, h_);
+      }
+    }
+    int at_fence = 0;
+    refused_ += core::RefuseUnsafe(p_, &next, fence_, &at_fence);
+    refused_at_fence_ += at_fence;
+    for (int i = 0; i < n_; ++i)
+      if (next[i] == p_[i]) vel_[i] = core::Vec2::Zero();  // held by the filter: a hard stop
+    p_ = std::move(next);
+    ++step_;
+    min_sep_ = std::min(min_sep_, MinSeparation(p_));
+  }
+
+  void PublishClock(std::int64_t step, dds::RunState state) {
+    clock_writer_.Write(dds::ToMsg(dds::ClockData{step, static_cast<double>(step) * h_, state, alive_.live_count()}));
+  }
+  void PublishPoses(std::int64_t at) {
+    Checkpoint(at);
+    dds::PoseData d;
+    d.tick = at;
+    d.z = z_;
+    for (int i = 0; i < n_; ++i) {
+      d.drone_id = i + 1;
+      d.p = p_[i];
+      d.member = alive_.live(i + 1);
+      d.others.clear();
+      for (int j = 0; j < n_; ++j)
+        if (j != i) d.others.push_back({j + 1, p_[j], alive_.live(j + 1), z_});
+      last_round_[i] = dds::ToMsg(d);
+      pose_writer_.Write(i + 1, last_round_[i]);
+    }
+  }
+
+  bool Saw(int id, const eprosima::fastdds::dds::InstanceHandle_t& publication) {
+    return dds::SawAgent(log_, kAgentRecord, alive_, id, publication, false);
+  }
+  // The checkpoint (state_log.hpp): each pose round's step and positions, logged before the
+  // round goes out, and each agent's writer when first seen. --resume goes on from the last
+  // round: the drones held their state while nothing flew them (a flight controller's hover),
+  // and the clock goes on from that round's step, so no pose stamp repeats a different place.
+  void Checkpoint(std::int64_t at) {
+    if (!log_) return;
+    wal::Encoder e;
+    e.Put(at).Put(static_cast<std::int32_t>(n_));
+    for (int i = 0; i < n_; ++i) e.Put(p_[i].x()).Put(p_[i].y());
+    log_->Append(kTickRecord, e);
+  }
+
+  // Opens (or resumes) the state log; on a fresh start, waits for every agent.
+  std::optional<int> Start() {
+    bool resumed = false;
+    if (!state_dir_.empty()) {
+      const int opened = OpenStateLog(state_dir_, resume_, mission_, &log_, &resumed,
+                                      [&](wal::Decoder& d) {
+                                        step_ = d.Get<std::int64_t>();
+                                        if (d.Get<std::int32_t>() != n_)
+                                          throw std::runtime_error("a round record has the wrong number of drones");
+                                        for (int i = 0; i < n_; ++i) {
+                                          p_[i].x() = d.Get<double>();
+                                          p_[i].y() = d.Get<double>();
+                                        }
+                                      },
+                                      &alive_);
+      if (opened != process::kExitOk) return opened;
+    } else if (resume_) {
+      spdlog::error("--resume needs --state-dir (where the simulator's log is)");
+      return process::kExitBadInput;
+    }
+    if (resumed) {
+      spdlog::info("resumed at step {} (t = {} s): the drones held their positions meanwhile", step_, step_ * h_);
+      return std::nullopt;
+    }
+    PublishClock(0, dds::RunState::kWaiting);
+    const int up = WaitForAgents(state_reader_, notifier_, limits_, drops_, alive_, n_, s_.startup_timeout_s,
+                                 [&](const dds::AgentStateData& st, const auto& publication) {
+                                   Saw(st.drone_id, publication);
+                                 });
+    if (up == process::kExitTimeout) PublishClock(0, dds::RunState::kAborted);
+    if (up != process::kExitOk) return up;
+    spdlog::info("all {} agents ready: the clock starts", n_);
+    return std::nullopt;
+  }
+
+  dds::Participant& participant_;
+  dds::Notifier& notifier_;
+  dds::Writer<msg::ClockPubSubType>& clock_writer_;
+  dds::PerDroneWriter<msg::PosePubSubType>& pose_writer_;
+  dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader_;
+  dds::Reader<msg::AgentStatePubSubType>& state_reader_;
+  const dds::MissionInfo& mission_;
+  const config::Scenario& s_;
+  const config::RealTimeSpec& rt_;
+  const std::string state_dir_;
+  const bool resume_;
+  const int n_;
+  const double h_;
+  const std::int64_t last_step_;
+  const double v_, z_;
+  const dds::Limits limits_;
+  dds::DropCounter drops_;
+  dds::LivenessTracker alive_;
+  std::optional<wal::Writer> log_;
+  // The state: positions, the tracker's velocities, the step.
+  std::vector<core::Vec2> p_;
+  std::vector<core::Vec2> vel_;
+  std::int64_t step_ = 0;
+  realtime_parts::CommandMailbox<core::Vec2> commands_;
+  std::optional<realtime_parts::PhysicsClock> clock_;
+  std::vector<msg::Pose> last_round_;
+  const core::Geofence fence_;
+  std::int64_t refused_ = 0, refused_at_fence_ = 0;
+  double min_sep_ = 0.0;
+};
+
+}  // namespace
+
 int RunRealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
                          dds::Writer<msg::ClockPubSubType>& clock_writer,
                          dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
                          dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
                          dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission,
                          const std::string& state_dir, bool resume) {
-  const config::Scenario& s = mission.scenario;
-  const config::RealTimeSpec& rt = s.real_time;
-  const int n = s.drone_count();
-  const double h = 1.0 / rt.physics_hz;
-  const std::int64_t last_step = std::llround(static_cast<double>(s.ticks()) * s.dt_s() * rt.physics_hz);
-  const int per_pose = rt.steps_per_pose();
-  const std::int64_t timeout_steps = static_cast<std::int64_t>(std::floor(rt.command_timeout_s * rt.physics_hz));
-  const double v = s.angle_aware.controller.speed_limit_mps;
-  const double z = s.angle_aware.altitude_m;
-  const dds::Limits limits = dds::LimitsFor(s);
-  dds::DropCounter drops("simulator");
-  dds::ApplyNetwork(s.network, "simulator", rt.rate);
-  spdlog::info("mission '{}' ({}) in real time at rate {}: {} drones, {} s of physics at {} Hz, poses at {} Hz, "
-               "commands time out after {} s",
-               s.name, mission.mission_id, rt.rate, n, last_step * h, rt.physics_hz, rt.pose_hz,
-               rt.command_timeout_s);
-
-  dds::LivenessTracker alive(participant, n, 2 * participant.liveliness_lease());
-  auto publish_clock = [&](std::int64_t step, dds::RunState state) {
-    clock_writer.Write(dds::ToMsg(dds::ClockData{step, static_cast<double>(step) * h, state, alive.live_count()}));
-  };
-  // The checkpoint (state_log.hpp): each pose round's step and positions, logged before the
-  // round goes out, and each agent's writer when first seen. --resume goes on from the last
-  // round: the drones held their state while nothing flew them (a flight controller's hover),
-  // and the clock goes on from that round's step, so no pose stamp repeats a different place.
-  std::vector<core::Vec2> p = s.angle_aware.starts;
-  std::vector<core::Vec2> vel(static_cast<std::size_t>(n), core::Vec2::Zero());  // velocity_tracker's state
-  std::int64_t step = 0;
-  std::optional<wal::Writer> log;
-  bool resumed = false;
-  if (!state_dir.empty()) {
-    const int opened = OpenStateLog(state_dir, resume, mission, &log, &resumed,
-                                    [&](wal::Decoder& d) {
-                                      step = d.Get<std::int64_t>();
-                                      if (d.Get<std::int32_t>() != n)
-                                        throw std::runtime_error("a round record has the wrong number of drones");
-                                      for (int i = 0; i < n; ++i) {
-                                        p[i].x() = d.Get<double>();
-                                        p[i].y() = d.Get<double>();
-                                      }
-                                    },
-                                    &alive);
-    if (opened != process::kExitOk) return opened;
-  } else if (resume) {
-    spdlog::error("--resume needs --state-dir (where the simulator's log is)");
-    return process::kExitBadInput;
-  }
-  auto saw = [&](int id, const eprosima::fastdds::dds::InstanceHandle_t& publication) {
-    return dds::SawAgent(log, kAgentRecord, alive, id, publication, false);
-  };
-  if (resumed) {
-    spdlog::info("resumed at step {} (t = {} s): the drones held their positions meanwhile", step, step * h);
-  } else {
-    publish_clock(0, dds::RunState::kWaiting);
-    const int up = WaitForAgents(state_reader, notifier, limits, drops, alive, n, s.startup_timeout_s,
-                                 [&](const dds::AgentStateData& st, const auto& publication) {
-                                   saw(st.drone_id, publication);
-                                 });
-    if (up == process::kExitTimeout) publish_clock(0, dds::RunState::kAborted);
-    if (up != process::kExitOk) return up;
-    spdlog::info("all {} agents ready: the clock starts", n);
-  }
-
-  realtime_parts::CommandMailbox<core::Vec2> commands(n, timeout_steps, h);
-  std::vector<msg::Pose> last_round(static_cast<std::size_t>(n));
-  auto checkpoint = [&](std::int64_t at) {
-    if (!log) return;
-    wal::Encoder e;
-    e.Put(at).Put(static_cast<std::int32_t>(n));
-    for (int i = 0; i < n; ++i) e.Put(p[i].x()).Put(p[i].y());
-    log->Append(kTickRecord, e);
-  };
-  auto publish_poses = [&](std::int64_t at) {
-    checkpoint(at);
-    dds::PoseData d;
-    d.tick = at;
-    d.z = z;
-    for (int i = 0; i < n; ++i) {
-      d.drone_id = i + 1;
-      d.p = p[i];
-      d.member = alive.live(i + 1);
-      d.others.clear();
-      for (int j = 0; j < n; ++j)
-        if (j != i) d.others.push_back({j + 1, p[j], alive.live(j + 1), z});
-      last_round[i] = dds::ToMsg(d);
-      pose_writer.Write(i + 1, last_round[i]);
-    }
-  };
-
-  const core::Geofence fence{s.angle_aware.controller.field_x, s.angle_aware.controller.field_y,
-                             s.angle_aware.controller.d_ca_m};
-  std::int64_t refused = 0, refused_at_fence = 0;
-  double min_sep = MinSeparation(p);
-  // The clock reads step·h now (0 at the start, the logged round's step on --resume).
-  realtime_parts::PhysicsClock clock(rt.rate, h, per_pose, step);
-  publish_poses(step);
-  publish_clock(step, dds::RunState::kRunning);
-
-  // One physics step: each drone flies its command while it is fresh, the filter, the step.
-  auto physics_step = [&]() {
-    std::vector<core::Vec2> next(p.size());
-    for (int i = 0; i < n; ++i) {
-      const core::Vec2 u = commands.Flown(i, step);
-      if (s.tracker) {
-        next[i] = p[i];
-        core::StepTracker(*s.tracker, u, v, h, &next[i], &vel[i]);
-      } else {
-        next[i] = core::StepKinematics(p[i], u, v, h);
-      }
-    }
-    int at_fence = 0;
-    refused += core::RefuseUnsafe(p, &next, fence, &at_fence);
-    refused_at_fence += at_fence;
-    for (int i = 0; i < n; ++i)
-      if (next[i] == p[i]) vel[i] = core::Vec2::Zero();  // held by the filter: a hard stop
-    p = std::move(next);
-    ++step;
-    min_sep = std::min(min_sep, MinSeparation(p));
-  };
-
-  while (step < last_step) {
-    if (process::StopRequested()) {
-      publish_clock(step, dds::RunState::kAborted);
-      return process::kExitStopped;
-    }
-    dds::DrainAgentStates(state_reader, limits, drops, alive,
-                          [&](const dds::AgentStateData& st, const auto& publication) {
-                            if (saw(st.drone_id, publication)) {
-                              spdlog::info("agent {} is back at step {}: its commands are flown again", st.drone_id,
-                                           step);
-                            }
-                          });
-    for (int d : alive.Apply(state_reader.DrainLiveliness())) {
-      spdlog::warn("agent {} lost (liveliness lapsed) at step {}: its drone hovers once its last command times out",
-                   d, step);
-    }
-    commands.Drain(cmd_reader, limits, drops, alive, step, [](const dds::CommandData& c) { return c.u; });
-    clock.CatchUp(&step, last_step, physics_step, [&] {
-      publish_poses(step);
-      publish_clock(step, step == last_step ? dds::RunState::kDone : dds::RunState::kRunning);
-    });
-    if (step >= last_step) break;
-    clock.WaitForNext(notifier, step);
-  }
-  realtime_parts::RepeatLastRound(participant, notifier, pose_writer, last_round,
-                                  [&] { publish_clock(step, dds::RunState::kDone); });
-  clock_writer.WaitForAcks(std::chrono::milliseconds(1000));
-  spdlog::info("mission complete at step {} (t = {} s): {} commands timed out, {} too old on arrival, {} pose rounds "
-               "late, {} steps refused as unsafe ({} at the fence), min separation {:.4f} m",
-               step, step * h, commands.timed_out(), commands.expired(), clock.deadline_misses(), refused,
-               refused_at_fence, min_sep);
-  nlohmann::json figures = {{"role", "simulator"},
-                            {"physics_steps", step},
-                            {"refused_steps", refused},
-                            {"refused_at_fence", refused_at_fence},
-                            {"min_separation_m", min_sep}};
-  commands.AddFigures(&figures);
-  clock.AddFigures(&figures);
-  realtime::LogFigures(figures);
-  dds::LogFinalCounts(drops, 0);
-  return process::kExitOk;
+  RealTimeSimulator simulator(participant, notifier, clock_writer, pose_writer, cmd_reader, state_reader, mission,
+                              state_dir, resume);
+  return simulator.Run();
 }
 
 }  // namespace vantage::simulator
