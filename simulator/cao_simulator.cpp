@@ -32,53 +32,40 @@ namespace {
 // a team whose agents are all lost.
 class CaoLockstepSimulator {
  public:
-  CaoLockstepSimulator(dds::Participant& participant, dds::Notifier& notifier,
-                       dds::Writer<msg::ClockPubSubType>& clock_writer,
-                       dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
-                       dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
-                       dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission,
-                       const std::string& state_dir, bool resume)
-      : participant_(participant),
-        notifier_(notifier),
-        clock_writer_(clock_writer),
-        pose_writer_(pose_writer),
-        cmd_reader_(cmd_reader),
-        state_reader_(state_reader),
-        mission_(mission),
-        s_(mission.scenario),
+  explicit CaoLockstepSimulator(const SimulatorLinks& io)
+      : io_(io),
+        s_(io.mission.scenario),
         c_(s_.cao),
-        state_dir_(state_dir),
-        resume_(resume),
         truth_(mission::CaoTerrain(s_)),
         visibility_(mission::VisibilityFor(c_, truth_.grid().size())),
         cons_(Constraints(c_, truth_.grid())),
         n_(static_cast<int>(c_.starts.size())),
         limits_(dds::LimitsFor(s_)),
         drops_("simulator"),
-        obs_writer_(participant, dds::topic::kObservation, dds::qos::Lockstep()),
+        obs_writer_(io.participant, dds::topic::kObservation, dds::qos::Lockstep()),
         p_(c_.starts),
         member_(static_cast<std::size_t>(n_) + 1, true),
         heading_(static_cast<std::size_t>(n_) + 1, -1),
         // As in the angle-aware simulator: each agent's state writer is known from start-up on
         // (and logged, kAgentRecord, so a resumed simulator expects it), and only its
         // participant may command the drone.
-        alive_(participant, n_, 2 * participant.liveliness_lease()),  // quiet: the lease
+        alive_(io.participant, n_, 2 * io.participant.liveliness_lease()),  // quiet: the lease
         all_lost_(s_.stall_timeout_s),
-        repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250), participant.liveliness_lease()),
-        obs_repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250), participant.liveliness_lease()) {
+        repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250), io.participant.liveliness_lease()),
+        obs_repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250), io.participant.liveliness_lease()) {
     dds::ApplyNetwork(s_.network, "simulator");  // network.latency_ms, jitter_ms
     spdlog::info("cao mission '{}': {} drones over a {}x{} terrain", s_.name, n_, truth_.grid().nx(), truth_.grid().ny());
   }
 
   int Run() {
     if (const auto code = Start()) return *code;
-    return lockstep::Drive(*this, notifier_, repair_);
+    return lockstep::Drive(*this, io_.notifier, repair_);
   }
 
   // --- lockstep::Drive's role ---
 
   std::optional<int> Drain() {
-    dds::DrainAgentStates(state_reader_, limits_, drops_, alive_,
+    dds::DrainAgentStates(io_.state_reader, limits_, drops_, alive_,
                           [&](const dds::AgentStateData& st, const auto& publication) {
                             Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone);
                             if (st.status == dds::AgentStatus::kDone) done_.insert(st.drone_id);
@@ -86,7 +73,7 @@ class CaoLockstepSimulator {
                             auto [h, fresh] = headed_.try_emplace(st.drone_id, st.heading_to);
                             if (!fresh) h->second = std::max(h->second, st.heading_to);
                           });
-    std::vector<int> gone = alive_.Apply(state_reader_.DrainLiveliness());
+    std::vector<int> gone = alive_.Apply(io_.state_reader.DrainLiveliness());
     if (in_grace_ && Clock::now() > grace_end_) {
       in_grace_ = false;
       for (int d : alive_.MarkUnseenLost()) gone.push_back(d);
@@ -116,7 +103,7 @@ class CaoLockstepSimulator {
       PublishClock(k_, dds::RunState::kAborted);
       return process::kExitFailure;
     }
-    dds::DrainCommands(cmd_reader_, limits_, drops_, alive_, k_, [&](const dds::CommandData& d) {
+    dds::DrainCommands(io_.cmd_reader, limits_, drops_, alive_, k_, [&](const dds::CommandData& d) {
       cmds_[d.tick][d.drone_id] = core::Vec3(d.u.x(), d.u.y(), d.uz);  // as in the angle-aware simulator
     });
     return std::nullopt;
@@ -221,7 +208,7 @@ class CaoLockstepSimulator {
   int Ended() {
     PublishClock(k_, dds::RunState::kDone);
     obs_writer_.WaitForAcks(std::chrono::milliseconds(3000));
-    pose_writer_.WaitForAcks(std::chrono::milliseconds(3000));
+    io_.pose_writer.WaitForAcks(std::chrono::milliseconds(3000));
     spdlog::info("cao mission complete at tick {}: {} observations, {} constraint violations", k_, next_obs_,
                  violations_);
     dds::LogFinalCounts(drops_, repair_.count() + obs_repair_.count());
@@ -291,7 +278,7 @@ class CaoLockstepSimulator {
   // --- the outbox ---
 
   void PublishClock(std::int64_t k, dds::RunState st) {
-    clock_writer_.Write(dds::ToMsg(dds::ClockData{k, k * c_.flight.dt_s, st, n_}));
+    io_.clock_writer.Write(dds::ToMsg(dds::ClockData{k, k * c_.flight.dt_s, st, n_}));
   }
   // member: the lockstep set of tick k, fixed when the tick's poses go out (Pose::member): the
   // drones whose state and command the step waits for. heading: what each member reported
@@ -308,12 +295,12 @@ class CaoLockstepSimulator {
       d.others.clear();
       for (int j = 0; j < n_; ++j)
         if (j != i) d.others.push_back({j + 1, p_[j].head<2>(), member_[j + 1], p_[j].z(), heading_[j + 1]});
-      pose_writer_.Write(i + 1, dds::ToMsg(d));
+      io_.pose_writer.Write(i + 1, dds::ToMsg(d));
     }
   }
   // A forged GAP may have silenced a writer (repair.hpp).
   void RenewIfStuck(const lockstep::RepairTimer& r) {
-    if (r.RenewDue() && pose_writer_.Renew() && clock_writer_.Renew() && obs_writer_.Renew()) {
+    if (r.RenewDue() && io_.pose_writer.Renew() && io_.clock_writer.Renew() && obs_writer_.Renew()) {
       spdlog::warn("tick {}: {} repairs without progress: renewed the simulator's writers", k_, r.count());
     }
   }
@@ -340,8 +327,8 @@ class CaoLockstepSimulator {
   // first poses. Returns an exit code when the run cannot start.
   std::optional<int> Start() {
     bool resumed = false;
-    if (!state_dir_.empty()) {
-      const int opened = OpenStateLog(state_dir_, resume_, mission_, &log_, &resumed, [&](wal::Decoder& d) {
+    if (!io_.state_dir.empty()) {
+      const int opened = OpenStateLog(io_.state_dir, io_.resume, io_.mission, &log_, &resumed, [&](wal::Decoder& d) {
         k_ = d.Get<std::int64_t>();
         next_obs_ = d.Get<std::int64_t>();
         violations_ = d.Get<std::int64_t>();
@@ -367,7 +354,7 @@ class CaoLockstepSimulator {
                                                 std::chrono::duration<double>(s_.startup_timeout_s));
     while (!resumed && static_cast<int>(ready.size()) < n_) {
       if (process::StopRequested()) return process::kExitStopped;
-      dds::DrainAgentStates(state_reader_, limits_, drops_, alive_,
+      dds::DrainAgentStates(io_.state_reader, limits_, drops_, alive_,
                             [&](const dds::AgentStateData& st, const auto& publication) {
                               Saw(st.drone_id, publication, false);
                               if (st.status != dds::AgentStatus::kStarting) ready.insert(st.drone_id);
@@ -376,7 +363,7 @@ class CaoLockstepSimulator {
         spdlog::error("only {} of {} agents reported ready within {} s", ready.size(), n_, s_.startup_timeout_s);
         return process::kExitTimeout;
       }
-      notifier_.WaitFor(std::chrono::milliseconds(50));
+      io_.notifier.WaitFor(std::chrono::milliseconds(50));
     }
     if (!resumed) Checkpoint();
     PublishPoses(k_);
@@ -386,17 +373,9 @@ class CaoLockstepSimulator {
     return std::nullopt;
   }
 
-  dds::Participant& participant_;
-  dds::Notifier& notifier_;
-  dds::Writer<msg::ClockPubSubType>& clock_writer_;
-  dds::PerDroneWriter<msg::PosePubSubType>& pose_writer_;
-  dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader_;
-  dds::Reader<msg::AgentStatePubSubType>& state_reader_;
-  const dds::MissionInfo& mission_;
+  const SimulatorLinks io_;
   const config::Scenario& s_;
   const config::CaoSetup& c_;
-  const std::string state_dir_;
-  const bool resume_;
   const core::HeightMap truth_;
   const core::VisibilityMethod visibility_;
   const core::CaoConstraints cons_;
@@ -431,13 +410,8 @@ class CaoLockstepSimulator {
 
 }  // namespace
 
-int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
-                    dds::Writer<msg::ClockPubSubType>& clock_writer, dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
-                    dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
-                    dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission,
-                    const std::string& state_dir, bool resume) {
-  CaoLockstepSimulator simulator(participant, notifier, clock_writer, pose_writer, cmd_reader, state_reader, mission,
-                                 state_dir, resume);
+int RunCaoSimulator(const SimulatorLinks& io) {
+  CaoLockstepSimulator simulator(io);
   return simulator.Run();
 }
 

@@ -10,15 +10,10 @@
 // counting constraint violations against the true terrain → … until every agent reports done.
 #pragma once
 
-#include "common/dds/mission_link.hpp"
-#include "vantagePubSubTypes.h"
+#include "simulator/links.hpp"
 
 namespace vantage::simulator {
 
-int RunCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
-                    dds::Writer<msg::ClockPubSubType>& clock_writer, dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
-                    dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
-                    dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission,
-                    const std::string& state_dir, bool resume);
+int RunCaoSimulator(const SimulatorLinks& io);
 
 }  // namespace vantage::simulator

@@ -58,24 +58,11 @@ namespace {
 // state log, the watch over a team whose agents are all lost.
 class RealTimeCaoSimulator {
  public:
-  RealTimeCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
-                       dds::Writer<msg::ClockPubSubType>& clock_writer,
-                       dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
-                       dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
-                       dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission,
-                       const std::string& state_dir, bool resume)
-      : participant_(participant),
-        notifier_(notifier),
-        clock_writer_(clock_writer),
-        pose_writer_(pose_writer),
-        cmd_reader_(cmd_reader),
-        state_reader_(state_reader),
-        mission_(mission),
-        s_(mission.scenario),
+  explicit RealTimeCaoSimulator(const SimulatorLinks& io)
+      : io_(io),
+        s_(io.mission.scenario),
         c_(s_.cao),
         rt_(s_.real_time),
-        state_dir_(state_dir),
-        resume_(resume),
         truth_(mission::CaoTerrain(s_)),
         visibility_(mission::VisibilityFor(c_, truth_.grid().size())),
         cons_(Constraints(c_, truth_.grid())),
@@ -83,18 +70,18 @@ class RealTimeCaoSimulator {
         h_(1.0 / rt_.physics_hz),
         limits_(dds::LimitsFor(s_)),
         drops_("simulator"),
-        obs_writer_(participant, dds::topic::kObservation, dds::qos::Lockstep()),
-        alive_(participant, n_, 2 * participant.liveliness_lease()),
+        obs_writer_(io.participant, dds::topic::kObservation, dds::qos::Lockstep()),
+        alive_(io.participant, n_, 2 * io.participant.liveliness_lease()),
         p_(c_.starts),
         said_(static_cast<std::size_t>(n_) + 1),
         commands_(n_, static_cast<std::int64_t>(std::floor(rt_.command_timeout_s * rt_.physics_hz)), h_),
         last_round_(static_cast<std::size_t>(n_)),
-        obs_repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250), participant.liveliness_lease()),
+        obs_repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250), io.participant.liveliness_lease()),
         all_lost_(s_.stall_timeout_s) {
     dds::ApplyNetwork(s_.network, "simulator", rt_.rate);
     spdlog::info("cao mission '{}' ({}) in real time at rate {}: {} robots over a {}x{} terrain, physics at {} Hz, "
                  "poses at {} Hz, commands time out after {} s",
-                 s_.name, mission.mission_id, rt_.rate, n_, truth_.grid().nx(), truth_.grid().ny(), rt_.physics_hz,
+                 s_.name, io_.mission.mission_id, rt_.rate, n_, truth_.grid().nx(), truth_.grid().ny(), rt_.physics_hz,
                  rt_.pose_hz, rt_.command_timeout_s);
   }
 
@@ -110,13 +97,13 @@ class RealTimeCaoSimulator {
     // A resumed simulator learns who is alive afresh, as the lockstep one does (cao_simulator.cpp).
     in_grace_ = resumed;
     grace_end_ = Clock::now() + std::chrono::seconds(5);
-    return realtime::Drive(*this, notifier_);
+    return realtime::Drive(*this, io_.notifier);
   }
 
   // --- realtime::Drive's role ---
 
   std::optional<int> Drain() {
-    dds::DrainAgentStates(state_reader_, limits_, drops_, alive_,
+    dds::DrainAgentStates(io_.state_reader, limits_, drops_, alive_,
                           [&](const dds::AgentStateData& st, const auto& publication) {
                             if (Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone)) {
                               spdlog::info("agent {} is back at step {}: its commands are flown again", st.drone_id,
@@ -124,7 +111,7 @@ class RealTimeCaoSimulator {
                             }
                             TakeState(st);
                           });
-    std::vector<int> gone = alive_.Apply(state_reader_.DrainLiveliness());
+    std::vector<int> gone = alive_.Apply(io_.state_reader.DrainLiveliness());
     if (in_grace_ && Clock::now() > grace_end_) {  // an agent that died while we were down never speaks
       in_grace_ = false;
       for (int d : alive_.MarkUnseenLost()) gone.push_back(d);
@@ -134,7 +121,7 @@ class RealTimeCaoSimulator {
       spdlog::warn("agent {} lost (liveliness lapsed) at step {}: its robot hovers once its last command times out", d,
                    step_);
     }
-    commands_.Drain(cmd_reader_, limits_, drops_, alive_, step_,
+    commands_.Drain(io_.cmd_reader, limits_, drops_, alive_, step_,
                     [](const dds::CommandData& cd) { return core::Vec3(cd.u.x(), cd.u.y(), cd.uz); });
     // Every one lost and none done for half the stall time-out: nobody can fly, the mission fails.
     if (!Settled(true) && all_lost_.Expired(Settled(false), "step " + std::to_string(step_), next_obs_)) {
@@ -176,10 +163,10 @@ class RealTimeCaoSimulator {
   int Ended() {
     PublishPoses(step_);
     PublishClock(step_, dds::RunState::kDone);
-    realtime_parts::RepeatLastRound(participant_, notifier_, pose_writer_, last_round_,
+    realtime_parts::RepeatLastRound(io_.participant, io_.notifier, io_.pose_writer, last_round_,
                                     [&] { PublishClock(step_, dds::RunState::kDone); });
     obs_writer_.WaitForAcks(std::chrono::milliseconds(1000));
-    clock_writer_.WaitForAcks(std::chrono::milliseconds(1000));
+    io_.clock_writer.WaitForAcks(std::chrono::milliseconds(1000));
     spdlog::info("cao mission complete at step {} (t = {} s): {} observations, {} constraint violations, {} commands "
                  "timed out, {} steps refused as unsafe, min separation {:.4f} m",
                  step_, step_ * h_, next_obs_, violations_, commands_.timed_out(), refused_, min_sep_);
@@ -248,7 +235,7 @@ class RealTimeCaoSimulator {
   // --- the outbox ---
 
   void PublishClock(std::int64_t step, dds::RunState state) {
-    clock_writer_.Write(dds::ToMsg(dds::ClockData{step, static_cast<double>(step) * h_, state, alive_.live_count()}));
+    io_.clock_writer.Write(dds::ToMsg(dds::ClockData{step, static_cast<double>(step) * h_, state, alive_.live_count()}));
   }
   void PublishPoses(std::int64_t at) {
     Checkpoint(at);
@@ -263,7 +250,7 @@ class RealTimeCaoSimulator {
       for (int j = 0; j < n_; ++j)
         if (j != i) d.others.push_back({j + 1, p_[j].head<2>(), alive_.live(j + 1), p_[j].z(), said_[j + 1].heading_to});
       last_round_[i] = dds::ToMsg(d);
-      pose_writer_.Write(i + 1, last_round_[i]);
+      io_.pose_writer.Write(i + 1, last_round_[i]);
     }
   }
   void SendObservations(std::int64_t iteration) {
@@ -305,8 +292,8 @@ class RealTimeCaoSimulator {
   }
   // Opens (or resumes) the state log; on a fresh start, waits for every agent.
   std::optional<int> Start(bool* resumed) {
-    if (!state_dir_.empty()) {
-      const int opened = OpenStateLog(state_dir_, resume_, mission_, &log_, resumed,
+    if (!io_.state_dir.empty()) {
+      const int opened = OpenStateLog(io_.state_dir, io_.resume, io_.mission, &log_, resumed,
                                       [&](wal::Decoder& d) {
                                         step_ = d.Get<std::int64_t>();
                                         next_obs_ = d.Get<std::int64_t>();
@@ -320,7 +307,7 @@ class RealTimeCaoSimulator {
                                       },
                                       &alive_);
       if (opened != process::kExitOk) return opened;
-    } else if (resume_) {
+    } else if (io_.resume) {
       spdlog::error("--resume needs --state-dir (where the simulator's log is)");
       return process::kExitBadInput;
     }
@@ -330,7 +317,7 @@ class RealTimeCaoSimulator {
       return std::nullopt;
     }
     PublishClock(0, dds::RunState::kWaiting);
-    const int up = WaitForAgents(state_reader_, notifier_, limits_, drops_, alive_, n_, s_.startup_timeout_s,
+    const int up = WaitForAgents(io_.state_reader, io_.notifier, limits_, drops_, alive_, n_, s_.startup_timeout_s,
                                  [&](const dds::AgentStateData& st, const auto& publication) {
                                    Saw(st.drone_id, publication, false);
                                  });
@@ -340,18 +327,10 @@ class RealTimeCaoSimulator {
     return std::nullopt;
   }
 
-  dds::Participant& participant_;
-  dds::Notifier& notifier_;
-  dds::Writer<msg::ClockPubSubType>& clock_writer_;
-  dds::PerDroneWriter<msg::PosePubSubType>& pose_writer_;
-  dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader_;
-  dds::Reader<msg::AgentStatePubSubType>& state_reader_;
-  const dds::MissionInfo& mission_;
+  const SimulatorLinks io_;
   const config::Scenario& s_;
   const config::CaoSetup& c_;
   const config::RealTimeSpec& rt_;
-  const std::string state_dir_;
-  const bool resume_;
   const core::HeightMap truth_;
   const core::VisibilityMethod visibility_;
   const core::CaoConstraints cons_;
@@ -386,14 +365,8 @@ class RealTimeCaoSimulator {
 
 }  // namespace
 
-int RunRealTimeCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
-                            dds::Writer<msg::ClockPubSubType>& clock_writer,
-                            dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
-                            dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
-                            dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission,
-                            const std::string& state_dir, bool resume) {
-  RealTimeCaoSimulator simulator(participant, notifier, clock_writer, pose_writer, cmd_reader, state_reader, mission,
-                                 state_dir, resume);
+int RunRealTimeCaoSimulator(const SimulatorLinks& io) {
+  RealTimeCaoSimulator simulator(io);
   return simulator.Run();
 }
 

@@ -30,16 +30,10 @@
 // observation is said again (the coordinator takes a repeat as a no-op).
 #pragma once
 
-#include "common/dds/mission_link.hpp"
-#include "vantagePubSubTypes.h"
+#include "simulator/links.hpp"
 
 namespace vantage::simulator {
 
-int RunRealTimeCaoSimulator(dds::Participant& participant, dds::Notifier& notifier,
-                            dds::Writer<msg::ClockPubSubType>& clock_writer,
-                            dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
-                            dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
-                            dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission,
-                            const std::string& state_dir, bool resume);
+int RunRealTimeCaoSimulator(const SimulatorLinks& io);
 
 }  // namespace vantage::simulator

@@ -29,23 +29,10 @@ namespace {
 // physics clock, the state log, the last round (said again at the end).
 class RealTimeSimulator {
  public:
-  RealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
-                    dds::Writer<msg::ClockPubSubType>& clock_writer,
-                    dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
-                    dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
-                    dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission,
-                    const std::string& state_dir, bool resume)
-      : participant_(participant),
-        notifier_(notifier),
-        clock_writer_(clock_writer),
-        pose_writer_(pose_writer),
-        cmd_reader_(cmd_reader),
-        state_reader_(state_reader),
-        mission_(mission),
-        s_(mission.scenario),
+  explicit RealTimeSimulator(const SimulatorLinks& io)
+      : io_(io),
+        s_(io.mission.scenario),
         rt_(s_.real_time),
-        state_dir_(state_dir),
-        resume_(resume),
         n_(s_.drone_count()),
         h_(1.0 / rt_.physics_hz),
         last_step_(std::llround(static_cast<double>(s_.ticks()) * s_.dt_s() * rt_.physics_hz)),
@@ -53,7 +40,7 @@ class RealTimeSimulator {
         z_(s_.angle_aware.altitude_m),
         limits_(dds::LimitsFor(s_)),
         drops_("simulator"),
-        alive_(participant, n_, 2 * participant.liveliness_lease()),
+        alive_(io.participant, n_, 2 * io.participant.liveliness_lease()),
         p_(s_.angle_aware.starts),
         vel_(static_cast<std::size_t>(n_), core::Vec2::Zero()),
         commands_(n_, static_cast<std::int64_t>(std::floor(rt_.command_timeout_s * rt_.physics_hz)), h_),
@@ -62,7 +49,7 @@ class RealTimeSimulator {
     dds::ApplyNetwork(s_.network, "simulator", rt_.rate);
     spdlog::info("mission '{}' ({}) in real time at rate {}: {} drones, {} s of physics at {} Hz, poses at {} Hz, "
                  "commands time out after {} s",
-                 s_.name, mission.mission_id, rt_.rate, n_, last_step_ * h_, rt_.physics_hz, rt_.pose_hz,
+                 s_.name, io_.mission.mission_id, rt_.rate, n_, last_step_ * h_, rt_.physics_hz, rt_.pose_hz,
                  rt_.command_timeout_s);
   }
 
@@ -74,24 +61,24 @@ class RealTimeSimulator {
     PublishPoses(step_);
     PublishClock(step_, dds::RunState::kRunning);
     if (step_ >= last_step_) return Ended();  // resumed after the last step: only the end is left
-    return realtime::Drive(*this, notifier_);
+    return realtime::Drive(*this, io_.notifier);
   }
 
   // --- realtime::Drive's role ---
 
   std::optional<int> Drain() {
-    dds::DrainAgentStates(state_reader_, limits_, drops_, alive_,
+    dds::DrainAgentStates(io_.state_reader, limits_, drops_, alive_,
                           [&](const dds::AgentStateData& st, const auto& publication) {
                             if (Saw(st.drone_id, publication)) {
                               spdlog::info("agent {} is back at step {}: its commands are flown again", st.drone_id,
                                            step_);
                             }
                           });
-    for (int d : alive_.Apply(state_reader_.DrainLiveliness())) {
+    for (int d : alive_.Apply(io_.state_reader.DrainLiveliness())) {
       spdlog::warn("agent {} lost (liveliness lapsed) at step {}: its drone hovers once its last command times out",
                    d, step_);
     }
-    commands_.Drain(cmd_reader_, limits_, drops_, alive_, step_, [](const dds::CommandData& c) { return c.u; });
+    commands_.Drain(io_.cmd_reader, limits_, drops_, alive_, step_, [](const dds::CommandData& c) { return c.u; });
     return std::nullopt;
   }
 
@@ -113,9 +100,9 @@ class RealTimeSimulator {
 
   // The last round is said again until its readers have it (realtime_parts.hpp); the figures.
   int Ended() {
-    realtime_parts::RepeatLastRound(participant_, notifier_, pose_writer_, last_round_,
+    realtime_parts::RepeatLastRound(io_.participant, io_.notifier, io_.pose_writer, last_round_,
                                     [&] { PublishClock(step_, dds::RunState::kDone); });
-    clock_writer_.WaitForAcks(std::chrono::milliseconds(1000));
+    io_.clock_writer.WaitForAcks(std::chrono::milliseconds(1000));
     spdlog::info("mission complete at step {} (t = {} s): {} commands timed out, {} too old on arrival, {} pose rounds "
                  "late, {} steps refused as unsafe ({} at the fence), min separation {:.4f} m",
                  step_, step_ * h_, commands_.timed_out(), commands_.expired(), clock_->deadline_misses(), refused_,
@@ -156,7 +143,7 @@ class RealTimeSimulator {
   }
 
   void PublishClock(std::int64_t step, dds::RunState state) {
-    clock_writer_.Write(dds::ToMsg(dds::ClockData{step, static_cast<double>(step) * h_, state, alive_.live_count()}));
+    io_.clock_writer.Write(dds::ToMsg(dds::ClockData{step, static_cast<double>(step) * h_, state, alive_.live_count()}));
   }
   void PublishPoses(std::int64_t at) {
     Checkpoint(at);
@@ -171,7 +158,7 @@ class RealTimeSimulator {
       for (int j = 0; j < n_; ++j)
         if (j != i) d.others.push_back({j + 1, p_[j], alive_.live(j + 1), z_});
       last_round_[i] = dds::ToMsg(d);
-      pose_writer_.Write(i + 1, last_round_[i]);
+      io_.pose_writer.Write(i + 1, last_round_[i]);
     }
   }
 
@@ -193,8 +180,8 @@ class RealTimeSimulator {
   // Opens (or resumes) the state log; on a fresh start, waits for every agent.
   std::optional<int> Start() {
     bool resumed = false;
-    if (!state_dir_.empty()) {
-      const int opened = OpenStateLog(state_dir_, resume_, mission_, &log_, &resumed,
+    if (!io_.state_dir.empty()) {
+      const int opened = OpenStateLog(io_.state_dir, io_.resume, io_.mission, &log_, &resumed,
                                       [&](wal::Decoder& d) {
                                         step_ = d.Get<std::int64_t>();
                                         if (d.Get<std::int32_t>() != n_)
@@ -206,7 +193,7 @@ class RealTimeSimulator {
                                       },
                                       &alive_);
       if (opened != process::kExitOk) return opened;
-    } else if (resume_) {
+    } else if (io_.resume) {
       spdlog::error("--resume needs --state-dir (where the simulator's log is)");
       return process::kExitBadInput;
     }
@@ -215,7 +202,7 @@ class RealTimeSimulator {
       return std::nullopt;
     }
     PublishClock(0, dds::RunState::kWaiting);
-    const int up = WaitForAgents(state_reader_, notifier_, limits_, drops_, alive_, n_, s_.startup_timeout_s,
+    const int up = WaitForAgents(io_.state_reader, io_.notifier, limits_, drops_, alive_, n_, s_.startup_timeout_s,
                                  [&](const dds::AgentStateData& st, const auto& publication) {
                                    Saw(st.drone_id, publication);
                                  });
@@ -225,17 +212,9 @@ class RealTimeSimulator {
     return std::nullopt;
   }
 
-  dds::Participant& participant_;
-  dds::Notifier& notifier_;
-  dds::Writer<msg::ClockPubSubType>& clock_writer_;
-  dds::PerDroneWriter<msg::PosePubSubType>& pose_writer_;
-  dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader_;
-  dds::Reader<msg::AgentStatePubSubType>& state_reader_;
-  const dds::MissionInfo& mission_;
+  const SimulatorLinks io_;
   const config::Scenario& s_;
   const config::RealTimeSpec& rt_;
-  const std::string state_dir_;
-  const bool resume_;
   const int n_;
   const double h_;
   const std::int64_t last_step_;
@@ -258,14 +237,8 @@ class RealTimeSimulator {
 
 }  // namespace
 
-int RunRealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
-                         dds::Writer<msg::ClockPubSubType>& clock_writer,
-                         dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
-                         dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
-                         dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission,
-                         const std::string& state_dir, bool resume) {
-  RealTimeSimulator simulator(participant, notifier, clock_writer, pose_writer, cmd_reader, state_reader, mission,
-                              state_dir, resume);
+int RunRealTimeSimulator(const SimulatorLinks& io) {
+  RealTimeSimulator simulator(io);
   return simulator.Run();
 }
 

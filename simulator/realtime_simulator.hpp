@@ -23,16 +23,10 @@
 // flew them, and the clock resumes at that round's step (the mission's time stood still).
 #pragma once
 
-#include "common/dds/mission_link.hpp"
-#include "vantagePubSubTypes.h"
+#include "simulator/links.hpp"
 
 namespace vantage::simulator {
 
-int RunRealTimeSimulator(dds::Participant& participant, dds::Notifier& notifier,
-                         dds::Writer<msg::ClockPubSubType>& clock_writer,
-                         dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
-                         dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
-                         dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission,
-                         const std::string& state_dir, bool resume);
+int RunRealTimeSimulator(const SimulatorLinks& io);
 
 }  // namespace vantage::simulator

@@ -1,6 +1,7 @@
 #include "simulator/simulator_node.hpp"
 
 #include "simulator/cao_simulator.hpp"
+#include "simulator/links.hpp"
 #include "simulator/startup.hpp"
 #include "simulator/state_log.hpp"
 #include "simulator/realtime_simulator.hpp"
@@ -35,21 +36,9 @@ namespace {
 // until the agents and the coordinator have it (Ended).
 class LockstepSimulator {
  public:
-  LockstepSimulator(dds::Participant& participant, dds::Notifier& notifier,
-                    dds::Writer<msg::ClockPubSubType>& clock_writer,
-                    dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
-                    dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader,
-                    dds::Reader<msg::AgentStatePubSubType>& state_reader, const dds::MissionInfo& mission,
-                    const SimulatorOptions& options)
-      : participant_(participant),
-        notifier_(notifier),
-        clock_writer_(clock_writer),
-        pose_writer_(pose_writer),
-        cmd_reader_(cmd_reader),
-        state_reader_(state_reader),
-        mission_(mission),
-        s_(mission.scenario),
-        options_(options),
+  explicit LockstepSimulator(const SimulatorLinks& io)
+      : io_(io),
+        s_(io.mission.scenario),
         n_(s_.drone_count()),
         K_(s_.ticks()),
         dt_(s_.dt_s()),
@@ -62,28 +51,28 @@ class LockstepSimulator {
         // An agent's state writer is known from its first sample on: only its participant may
         // command the drone (a command of another is dropped), from tick 0 on. The log keeps it
         // (kAgentRecord), so a resumed simulator expects the same writers.
-        alive_(participant, n_, 2 * participant.liveliness_lease()),  // quiet: the lease
+        alive_(io.participant, n_, 2 * io.participant.liveliness_lease()),  // quiet: the lease
         fence_{s_.angle_aware.controller.field_x, s_.angle_aware.controller.field_y,
                s_.angle_aware.controller.d_ca_m},
         repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
-                participant.liveliness_lease()) {  // heard within the quiet (repair.hpp)
+                io.participant.liveliness_lease()) {  // heard within the quiet (repair.hpp)
     dds::ApplyNetwork(s_.network, "simulator");
-    spdlog::info("mission '{}' ({}): {} drones, {} ticks of {} s", s_.name, mission.mission_id, n_, K_, dt_);
+    spdlog::info("mission '{}' ({}): {} drones, {} ticks of {} s", s_.name, io_.mission.mission_id, n_, K_, dt_);
   }
 
   int Run() {
     if (const auto code = Start()) return *code;
     if (k_ >= K_) return Ended();  // resumed after the last step: only the end is left
-    return lockstep::Drive(*this, notifier_, repair_);
+    return lockstep::Drive(*this, io_.notifier, repair_);
   }
 
   // --- lockstep::Drive's role ---
 
   void Drain() {
-    dds::DrainCommands(cmd_reader_, limits_, drops_, alive_, k_,
+    dds::DrainCommands(io_.cmd_reader, limits_, drops_, alive_, k_,
                        [&](const dds::CommandData& c) { commands_[c.tick][c.drone_id] = c.u; });
     // Completion mode: the agents end the mission at tick k by reporting done instead of a command.
-    dds::DrainAgentStates(state_reader_, limits_, drops_, alive_,
+    dds::DrainAgentStates(io_.state_reader, limits_, drops_, alive_,
                           [&](const dds::AgentStateData& st, const auto& publication) {
                             if (Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone)) {
                               spdlog::info("agent {} is back: its drone rejoins the lockstep at tick {}",
@@ -95,7 +84,7 @@ class LockstepSimulator {
                             }
                           });
     // An agent whose liveliness lapses (killed) is dropped from the lockstep: its drone hovers.
-    for (int d : alive_.Apply(state_reader_.DrainLiveliness())) {
+    for (int d : alive_.Apply(io_.state_reader.DrainLiveliness())) {
       spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its drone hovers from here on", d, k_);
     }
     if (in_grace_ && Clock::now() > grace_end_) {
@@ -150,8 +139,8 @@ class LockstepSimulator {
       FinalPoseToCoordinator();
     }
     // Let every agent receive the final pose before the writer goes away.
-    pose_writer_.WaitForAcks(std::chrono::milliseconds(3000));
-    clock_writer_.WaitForAcks(std::chrono::milliseconds(1000));
+    io_.pose_writer.WaitForAcks(std::chrono::milliseconds(3000));
+    io_.clock_writer.WaitForAcks(std::chrono::milliseconds(1000));
     spdlog::info("mission complete at tick {} (t = {} s); {} commands refused as unsafe", k_, k_ * dt_,
                  refused_commands_);
     dds::LogFinalCounts(drops_, repair_.count());
@@ -201,7 +190,7 @@ class LockstepSimulator {
   // --- the outbox ---
 
   void PublishClock(std::int64_t k, dds::RunState state) {
-    clock_writer_.Write(dds::ToMsg(dds::ClockData{k, static_cast<double>(k) * dt_, state, n_}));
+    io_.clock_writer.Write(dds::ToMsg(dds::ClockData{k, static_cast<double>(k) * dt_, state, n_}));
   }
   // The poses of the last two ticks, as sent: a repair says both again (the coordinator may
   // still fold the older tick while the agents wait for the newer one's commands).
@@ -219,15 +208,15 @@ class LockstepSimulator {
         if (j != i) d.others.push_back({j + 1, at[j], in[j + 1], z_});
       const msg::Pose pose = dds::ToMsg(d);
       sent_.Add(tick, i + 1, pose);
-      if (!pose_writer_.Write(i + 1, pose)) {
+      if (!io_.pose_writer.Write(i + 1, pose)) {
         spdlog::warn("pose of drone {} for tick {} was refused by Fast DDS", i + 1, tick);
       }
     }
   }
-  void ResendPoses() { sent_.Resend([&](int drone, const msg::Pose& m) { pose_writer_.Write(drone, m); }); }
+  void ResendPoses() { sent_.Resend([&](int drone, const msg::Pose& m) { io_.pose_writer.Write(drone, m); }); }
   // After Due(): a forged GAP may have silenced a writer (repair.hpp).
   void RenewIfStuck(const lockstep::RepairTimer& repair) {
-    if (repair.RenewDue() && pose_writer_.Renew() && clock_writer_.Renew()) {
+    if (repair.RenewDue() && io_.pose_writer.Renew() && io_.clock_writer.Renew()) {
       spdlog::warn("tick {}: {} repairs without progress: renewed the simulator's writers", k_, repair.count());
     }
   }
@@ -257,12 +246,12 @@ class LockstepSimulator {
     std::vector<bool> prev_member;
     std::int64_t prev_k = -1;
     bool resumed = false;
-    if (!options_.state_dir.empty() || options_.resume) {
-      if (options_.state_dir.empty()) {
+    if (!io_.state_dir.empty() || io_.resume) {
+      if (io_.state_dir.empty()) {
         spdlog::error("--resume needs --state-dir (where the simulator's log is)");
         return process::kExitBadInput;
       }
-      const int opened = OpenStateLog(options_.state_dir, options_.resume, mission_, &log_, &resumed,
+      const int opened = OpenStateLog(io_.state_dir, io_.resume, io_.mission, &log_, &resumed,
                                       [&](wal::Decoder& d) {  // k, n, per drone x, y, member (vx, vy)
                                         if (resumed) {
                                           prev_p = p_;
@@ -288,7 +277,7 @@ class LockstepSimulator {
     }
     PublishClock(k_, dds::RunState::kWaiting);
     if (!resumed) {  // start-up barrier: every agent has the mission and announced itself
-      const int up = WaitForAgents(state_reader_, notifier_, limits_, drops_, alive_, n_, s_.startup_timeout_s,
+      const int up = WaitForAgents(io_.state_reader, io_.notifier, limits_, drops_, alive_, n_, s_.startup_timeout_s,
                                    [&](const dds::AgentStateData& st, const auto& publication) {
                                      Saw(st.drone_id, publication, false);
                                    });
@@ -317,12 +306,12 @@ class LockstepSimulator {
     const auto end_by =
         Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s_.stall_timeout_s));
     while (Clock::now() < end_by && !process::StopRequested()) {
-      dds::DrainAgentStates(state_reader_, limits_, drops_, alive_,
+      dds::DrainAgentStates(io_.state_reader, limits_, drops_, alive_,
                             [&](const dds::AgentStateData& st, const auto& publication) {
                               Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone);
                               if (st.tick == k_) answered.insert(st.drone_id);
                             });
-      alive_.Apply(state_reader_.DrainLiveliness());
+      alive_.Apply(io_.state_reader.DrainLiveliness());
       bool all = true;
       for (int i = 1; i <= n_ && all; ++i) all = !WaitedFor(i) || answered.count(i);
       if (all) break;
@@ -330,33 +319,26 @@ class LockstepSimulator {
         RenewIfStuck(repair_);
         ResendPoses();
       }
-      notifier_.WaitFor(std::chrono::milliseconds(20));
+      io_.notifier.WaitFor(std::chrono::milliseconds(20));
     }
   }
   // The coordinator, too, may have lost the final pose (it folds the last tick from it, then
   // sends the final patch that lets the agents leave): repeat it until drone 1's pose has no
   // reader left (agent 1 and the coordinator have gone), bounded by the lease and a second.
   void FinalPoseToCoordinator() {
-    const auto end_by = Clock::now() + 2 * participant_.liveliness_lease() + std::chrono::seconds(1);
+    const auto end_by = Clock::now() + 2 * io_.participant.liveliness_lease() + std::chrono::seconds(1);
     repair_.Progress(Clock::now());
-    while (pose_writer_.matched(1) > 0 && Clock::now() < end_by && !process::StopRequested()) {
+    while (io_.pose_writer.matched(1) > 0 && Clock::now() < end_by && !process::StopRequested()) {
       if (repair_.Due(Clock::now())) {
         RenewIfStuck(repair_);
         ResendPoses();
       }
-      notifier_.WaitFor(std::chrono::milliseconds(20));
+      io_.notifier.WaitFor(std::chrono::milliseconds(20));
     }
   }
 
-  dds::Participant& participant_;
-  dds::Notifier& notifier_;
-  dds::Writer<msg::ClockPubSubType>& clock_writer_;
-  dds::PerDroneWriter<msg::PosePubSubType>& pose_writer_;
-  dds::Reader<msg::VelocityCmdPubSubType>& cmd_reader_;
-  dds::Reader<msg::AgentStatePubSubType>& state_reader_;
-  const dds::MissionInfo& mission_;
+  const SimulatorLinks io_;
   const config::Scenario& s_;
-  const SimulatorOptions& options_;
   const int n_;
   const std::int64_t K_;
   const double dt_, z_;
@@ -400,24 +382,18 @@ int SimulatorNode::Run() {
   dds::PerDroneWriter<msg::PosePubSubType> pose_writer(
       participant, dds::topic::kPose, dds::qos::Lockstep(),
       s.mission == "cao" ? static_cast<int>(s.cao.starts.size()) : s.drone_count());
+  // What every role gets (links.hpp).
+  const SimulatorLinks io{participant, notifier, clock_writer, pose_writer, cmd_reader, state_reader, *mission,
+                          options_.state_dir, options_.resume};
   if (s.mission == "cao") {
     if (options_.resume && options_.state_dir.empty()) {
       spdlog::error("--resume needs --state-dir (where the simulator's log is)");
       return process::kExitBadInput;
     }
-    if (s.time_mode == config::TimeMode::kRealTime) {
-      return RunRealTimeCaoSimulator(participant, notifier, clock_writer, pose_writer, cmd_reader, state_reader,
-                                     *mission, options_.state_dir, options_.resume);
-    }
-    return RunCaoSimulator(participant, notifier, clock_writer, pose_writer, cmd_reader, state_reader, *mission,
-                           options_.state_dir, options_.resume);
+    return s.time_mode == config::TimeMode::kRealTime ? RunRealTimeCaoSimulator(io) : RunCaoSimulator(io);
   }
-  if (s.time_mode == config::TimeMode::kRealTime) {
-    return RunRealTimeSimulator(participant, notifier, clock_writer, pose_writer, cmd_reader, state_reader, *mission,
-                                options_.state_dir, options_.resume);
-  }
-  LockstepSimulator simulator(participant, notifier, clock_writer, pose_writer, cmd_reader, state_reader, *mission,
-                              options_);
+  if (s.time_mode == config::TimeMode::kRealTime) return RunRealTimeSimulator(io);
+  LockstepSimulator simulator(io);
   return simulator.Run();
 }
 
