@@ -1,6 +1,7 @@
 #include "agent/agent_node.hpp"
 
 #include "agent/cao_agent.hpp"
+#include "agent/links.hpp"
 #include "agent/realtime_agent.hpp"
 #include "agent/realtime_cao_agent.hpp"
 
@@ -31,61 +32,52 @@ namespace {
 // repair says again (the last states and command), and the watch on the simulator's clock.
 class LockstepAgent {
  public:
-  LockstepAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
-                dds::Reader<msg::PosePubSubType>& pose_reader, dds::Reader<msg::ImportancePatchPubSubType>& patch_reader,
-                dds::Reader<msg::CoverageTermsPubSubType>& terms_reader,
-                dds::Reader<msg::AgentStatePubSubType>& state_reader,
-                dds::Writer<msg::AgentStatePubSubType>& state_writer, dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer,
-                const config::Scenario& s, core::AngleAwareAgentCore& core, const dds::Limits& limits,
-                dds::DropCounter& drops, dds::RolePin& simulator)
-      : id_(id),
-        notifier_(notifier),
-        pose_reader_(pose_reader),
+  LockstepAgent(const AgentLinks& io, dds::Reader<msg::ImportancePatchPubSubType>& patch_reader,
+                dds::Reader<msg::CoverageTermsPubSubType>& terms_reader)
+      : io_(io),
         patch_reader_(patch_reader),
         terms_reader_(terms_reader),
-        state_reader_(state_reader),
-        state_writer_(state_writer),
-        cmd_writer_(cmd_writer),
-        s_(s),
-        core_(core),
-        limits_(limits),
-        drops_(drops),
-        K_(s.ticks()),
-        use_terms_(s.angle_aware.exact_field && !s.angle_aware.angle_blind),
-        end_(participant, &notifier, &simulator),
+        s_(io.s),
+        core_(s_.angle_aware, io.id),
+        K_(s_.ticks()),
+        use_terms_(s_.angle_aware.exact_field && !s_.angle_aware.angle_blind),
         repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
-                participant.liveliness_lease()) {  // heard within the quiet (repair.hpp)
-    state_.drone_id = id;
+                io.participant.liveliness_lease()) {  // heard within the quiet (repair.hpp)
+    if (s_.tracker) {  // the velocity tracker's margins (core::LockstepMargins)
+      const core::BarrierMargins m = core::LockstepMargins(s_.tracker, s_.angle_aware.controller.speed_limit_mps);
+      core_.set_delay_margins(m.collision_m, m.fence_m);
+    }
+    state_.drone_id = io.id;
     state_.tick = -1;
     state_.status = dds::AgentStatus::kReady;
-    state_.p = s.angle_aware.starts[id - 1];
+    state_.p = s_.angle_aware.starts[io.id - 1];
     last_state_ = dds::ToMsg(state_);
   }
 
   int Run() {
-    state_writer_.Write(last_state_);
-    spdlog::info("mission '{}': drone {} of {} ready at ({}, {})", s_.name, id_, s_.drone_count(), state_.p.x(),
+    io_.state_writer.Write(last_state_);
+    spdlog::info("mission '{}': drone {} of {} ready at ({}, {})", s_.name, io_.id, s_.drone_count(), state_.p.x(),
                  state_.p.y());
-    return lockstep::Drive(*this, notifier_, repair_);
+    return lockstep::Drive(*this, io_.notifier, repair_);
   }
 
   // --- lockstep::Drive's role ---
 
   std::optional<int> Drain() {
     // Poses and patches of the other drones are not ours (see the header): skip them.
-    dds::DrainValid(pose_reader_, limits_, drops_, dds::topic::kPose, [&](const dds::PoseData& d) {
-      if (d.drone_id == id_ && d.tick >= k_) poses_[d.tick] = d;
+    dds::DrainValid(io_.pose_reader, io_.limits, io_.drops, dds::topic::kPose, [&](const dds::PoseData& d) {
+      if (d.drone_id == io_.id && d.tick >= k_) poses_[d.tick] = d;
     });
-    dds::DrainValid(patch_reader_, limits_, drops_, dds::topic::kImportancePatch, [&](dds::PatchData& d) {
-      if (d.drone_id == id_ && d.tick >= k_) patches_[d.tick] = std::move(d);
+    dds::DrainValid(patch_reader_, io_.limits, io_.drops, dds::topic::kImportancePatch, [&](dds::PatchData& d) {
+      if (d.drone_id == io_.id && d.tick >= k_) patches_[d.tick] = std::move(d);
     });
-    dds::DrainValid(terms_reader_, limits_, drops_, dds::topic::kCoverageTerms, [&](const dds::TermsData& d) {
-      if (d.drone_id == id_ && d.tick >= k_) terms_[d.tick] = d.terms;
+    dds::DrainValid(terms_reader_, io_.limits, io_.drops, dds::topic::kCoverageTerms, [&](const dds::TermsData& d) {
+      if (d.drone_id == io_.id && d.tick >= k_) terms_[d.tick] = d.terms;
     });
     // Our own partition: a state for this drone from another participant is a second process
     // flying it (started at the same moment, so IdAlreadyFlown missed it, or holding this
     // agent's identity). Two agents for one drone would both command it: stop.
-    if (dds::SecondFlyer(state_reader_, state_writer_.handle(), limits_, id_)) return process::kExitBadInput;
+    if (dds::SecondFlyer(io_.state_reader, io_.state_writer.handle(), io_.limits, io_.id)) return process::kExitBadInput;
     return std::nullopt;
   }
 
@@ -111,8 +103,8 @@ class LockstepAgent {
         // else (a peer that is not ours) is not obeyed.
         if (!use_terms_ && s_.angle_aware.completion.enabled && patch->second.stop_tick == k_) {
           state_.status = dds::AgentStatus::kDone;
-          state_writer_.Write(dds::ToMsg(state_));
-          state_writer_.WaitForAcks(std::chrono::milliseconds(3000));
+          io_.state_writer.Write(dds::ToMsg(state_));
+          io_.state_writer.WaitForAcks(std::chrono::milliseconds(3000));
           spdlog::info("completion target reached: mission ends at tick {}", k_);
           return lockstep::Turn::kEnded;
         }
@@ -129,18 +121,18 @@ class LockstepAgent {
       spdlog::info("tick {}: waiting for {}: re-sent the last state(s) and command ({} repairs so far)", k_, Awaited(),
                    repair.count());
     }
-    if (repair.RenewDue() && state_writer_.Renew() && cmd_writer_.Renew()) {
+    if (repair.RenewDue() && io_.state_writer.Renew() && io_.cmd_writer.Renew()) {
       spdlog::warn("tick {}: {} repairs without progress: renewed this agent's writers (common/repair.hpp)", k_,
                    repair.count());
     }
-    if (previous_state_) state_writer_.Write(*previous_state_);
-    state_writer_.Write(last_state_);
-    if (last_cmd_) cmd_writer_.Write(*last_cmd_);
+    if (previous_state_) io_.state_writer.Write(*previous_state_);
+    io_.state_writer.Write(last_state_);
+    if (last_cmd_) io_.cmd_writer.Write(*last_cmd_);
   }
 
   // The simulator's clock may say the mission is over while this agent waits (mission_end.hpp).
   std::optional<int> Idle(std::chrono::duration<double> idle) {
-    if (const auto e = end_.Poll(); e && idle > kEndGrace) return EndedWithout(*e, k_);
+    if (const auto e = io_.end.Poll(); e && idle > kEndGrace) return EndedWithout(*e, k_);
     const auto now = Clock::now();
     if (now > next_note_ && idle > std::chrono::seconds(2)) {
       spdlog::info("tick {}: waiting for {}", k_, Awaited());
@@ -161,7 +153,7 @@ class LockstepAgent {
   int Stopped() { return process::kExitStopped; }
 
   int Ended() {
-    dds::LogFinalCounts(drops_, repair_.count());
+    dds::LogFinalCounts(io_.drops, repair_.count());
     return process::kExitOk;
   }
 
@@ -191,7 +183,7 @@ class LockstepAgent {
     state_.status = k_ == K_ ? dds::AgentStatus::kDone : dds::AgentStatus::kRunning;
     previous_state_ = last_state_;
     last_state_ = dds::ToMsg(state_);
-    state_writer_.Write(last_state_);
+    io_.state_writer.Write(last_state_);
     published_state_ = true;
     return true;
   }
@@ -209,8 +201,8 @@ class LockstepAgent {
                                       ? core_.StepWithTerms(state_.p, obstacles_, *terms)
                                       : core_.Step(state_.p, peers_, obstacles_, patch->patch.view(), patch->target);
     if (r.patch_missing) spdlog::warn("tick {}: the importance patch does not cover this drone's window: hovering", k_);
-    last_cmd_ = dds::ToMsg(dds::CommandData{id_, k_, r.u});
-    cmd_writer_.Write(*last_cmd_);
+    last_cmd_ = dds::ToMsg(dds::CommandData{io_.id, k_, r.u});
+    io_.cmd_writer.Write(*last_cmd_);
     SetDiagnostics(&state_, k_, r);
     // Forget what tick k needed.
     poses_.erase(poses_.begin(), poses_.upper_bound(k_));
@@ -222,21 +214,13 @@ class LockstepAgent {
 
   const char* Awaited() const { return published_state_ ? "the importance patch" : "the simulator's pose"; }
 
-  const int id_;
-  dds::Notifier& notifier_;
-  dds::Reader<msg::PosePubSubType>& pose_reader_;
+  const AgentLinks io_;
   dds::Reader<msg::ImportancePatchPubSubType>& patch_reader_;
   dds::Reader<msg::CoverageTermsPubSubType>& terms_reader_;
-  dds::Reader<msg::AgentStatePubSubType>& state_reader_;
-  dds::Writer<msg::AgentStatePubSubType>& state_writer_;
-  dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer_;
   const config::Scenario& s_;
-  core::AngleAwareAgentCore& core_;
-  const dds::Limits& limits_;
-  dds::DropCounter& drops_;
+  core::AngleAwareAgentCore core_;
   const std::int64_t K_;
   const bool use_terms_;
-  dds::MissionEndWatch end_;
   lockstep::RepairTimer repair_;
   Clock::time_point next_note_ = Clock::now() + std::chrono::seconds(2);
   // The tick: k, whether its state went out, our state.
@@ -290,46 +274,41 @@ int AgentNode::Run() {
   // the drone is already flown.
   dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState, dds::qos::AgentState(),
                                                        &notifier, mine);
-  if (s.mission == "cao" && s.time_mode == config::TimeMode::kRealTime) {
-    return RunRealTimeCaoAgent(id, participant, notifier, pose_reader, state_reader, state_writer, cmd_writer, *mission,
-                               simulator, coordinator);
-  }
-  if (s.mission == "cao") {
-    return RunCaoAgent(id, participant, notifier, pose_reader, state_reader, state_writer, cmd_writer, *mission,
-                       simulator, coordinator);
-  }
-  dds::Reader<msg::ImportancePatchPubSubType> patch_reader(
-      participant, dds::topic::kImportancePatch, dds::qos::Lockstep(), &notifier, mine);
-  dds::Reader<msg::CoverageTermsPubSubType> terms_reader(participant, dds::topic::kCoverageTerms,
-                                                         dds::qos::Lockstep(), &notifier, mine);
-  patch_reader.PinTo(&coordinator);
-  terms_reader.PinTo(&coordinator);
-  const int n = s.drone_count();
+  const bool cao = s.mission == "cao", real_time = s.time_mode == config::TimeMode::kRealTime;
+  const int n = cao ? static_cast<int>(s.cao.starts.size()) : s.drone_count();
   if (id < 1 || id > n) {
     spdlog::error("--id {}: mission '{}' has drones 1..{}", id, s.name, n);
     return process::kExitBadInput;
   }
   const dds::Limits limits = dds::LimitsFor(s);
   dds::DropCounter drops(me);
-  dds::ApplyNetwork(s.network, "agent-" + std::to_string(id));
-  core::AngleAwareAgentCore core(s.angle_aware, id);
-  if (s.tracker) {  // the velocity tracker's margins (core::LockstepMargins)
-    const core::BarrierMargins m = core::LockstepMargins(s.tracker, s.angle_aware.controller.speed_limit_mps);
-    core.set_delay_margins(m.collision_m, m.fence_m);
+  // network.loss, latency_ms, jitter_ms (real time: simulated ms, held latency / rate of wall time)
+  dds::ApplyNetwork(s.network, "agent-" + std::to_string(id), real_time ? s.real_time.rate : 1.0);
+  // The mission's own readers: waypoints, or patches and terms, all the coordinator's.
+  std::optional<dds::Reader<msg::WaypointPubSubType>> wp_reader;
+  std::optional<dds::Reader<msg::ImportancePatchPubSubType>> patch_reader;
+  std::optional<dds::Reader<msg::CoverageTermsPubSubType>> terms_reader;
+  if (cao) {
+    wp_reader.emplace(participant, dds::topic::kWaypoint, dds::qos::Waypoint(), &notifier);
+    wp_reader->PinTo(&coordinator);
+  } else {
+    patch_reader.emplace(participant, dds::topic::kImportancePatch, dds::qos::Lockstep(), &notifier, mine);
+    terms_reader.emplace(participant, dds::topic::kCoverageTerms, dds::qos::Lockstep(), &notifier, mine);
+    patch_reader->PinTo(&coordinator);
+    terms_reader->PinTo(&coordinator);
   }
+  dds::MissionEndWatch end(participant, &notifier, &simulator);
   if (const auto tick = dds::IdAlreadyFlown(state_reader, notifier, limits, id, std::chrono::milliseconds(1000))) {
     spdlog::error("drone {} is already flown by another agent on domain {} (its state for tick {} arrived): "
                   "not starting a second one",
                   id, options_.domain_id, *tick);
     return process::kExitBadInput;
   }
-
-  if (s.time_mode == config::TimeMode::kRealTime) {
-    return RunRealTimeAgent(id, participant, notifier, pose_reader, patch_reader, state_reader, state_writer,
-                            cmd_writer, *mission, simulator);
-  }
-  LockstepAgent agent(id, participant, notifier, pose_reader, patch_reader, terms_reader, state_reader, state_writer,
-                      cmd_writer, s, core, limits, drops, simulator);
+  const AgentLinks io{id, participant, notifier, pose_reader, state_reader, state_writer, cmd_writer, end, s, limits,
+                      drops};
+  if (cao) return real_time ? RunRealTimeCaoAgent(io, *wp_reader) : RunCaoAgent(io, *wp_reader);
+  if (real_time) return RunRealTimeAgent(io, *patch_reader);
+  LockstepAgent agent(io, *patch_reader, *terms_reader);
   return agent.Run();
 }
 

@@ -25,50 +25,36 @@ namespace {
 // the mission is over).
 class CaoLockstepAgent {
  public:
-  CaoLockstepAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
-                   dds::Reader<msg::PosePubSubType>& pose_reader, dds::Reader<msg::AgentStatePubSubType>& state_reader,
-                   dds::Writer<msg::AgentStatePubSubType>& state_writer,
-                   dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer, const config::Scenario& s,
-                   dds::Reader<msg::WaypointPubSubType>& wp_reader, dds::MissionEndWatch& end, const dds::Limits& limits,
-                   dds::DropCounter& drops)
-      : id_(id),
-        participant_(participant),
-        notifier_(notifier),
-        pose_reader_(pose_reader),
-        state_reader_(state_reader),
-        state_writer_(state_writer),
-        cmd_writer_(cmd_writer),
+  CaoLockstepAgent(const AgentLinks& io, dds::Reader<msg::WaypointPubSubType>& wp_reader)
+      : io_(io),
         wp_reader_(wp_reader),
-        end_(end),
-        s_(s),
-        c_(s.cao),
-        limits_(limits),
-        drops_(drops),
-        p_(c_.starts[id - 1]),
-        repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250), participant.liveliness_lease()) {
-    state_.drone_id = id;
+        s_(io.s),
+        c_(s_.cao),
+        p_(c_.starts[io.id - 1]),
+        repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250), io.participant.liveliness_lease()) {
+    state_.drone_id = io.id;
     state_.tick = -1;
     state_.status = dds::AgentStatus::kReady;
-    state_.p = c_.starts[id - 1].head<2>();
-    state_.z = c_.starts[id - 1].z();
+    state_.p = c_.starts[io.id - 1].head<2>();
+    state_.z = c_.starts[io.id - 1].z();
   }
 
   int Run() {
-    state_writer_.Write(dds::ToMsg(state_));
-    spdlog::info("cao mission '{}': drone {} of {} ready", s_.name, id_, c_.starts.size());
-    return lockstep::Drive(*this, notifier_, repair_);
+    io_.state_writer.Write(dds::ToMsg(state_));
+    spdlog::info("cao mission '{}': drone {} of {} ready", s_.name, io_.id, c_.starts.size());
+    return lockstep::Drive(*this, io_.notifier, repair_);
   }
 
   // --- lockstep::Drive's role ---
 
   std::optional<int> Drain() {
-    dds::DrainValid(pose_reader_, limits_, drops_, dds::topic::kPose, [&](const dds::PoseData& d) {
-      if (d.drone_id == id_ && d.tick >= k_) poses_[d.tick] = d;
+    dds::DrainValid(io_.pose_reader, io_.limits, io_.drops, dds::topic::kPose, [&](const dds::PoseData& d) {
+      if (d.drone_id == io_.id && d.tick >= k_) poses_[d.tick] = d;
     });
-    dds::DrainValid(wp_reader_, limits_, drops_, dds::topic::kWaypoint, [&](const dds::WaypointData& d) {
-      if (d.drone_id == id_ && (!wp_ || d.iteration > wp_->iteration)) wp_ = d;
+    dds::DrainValid(wp_reader_, io_.limits, io_.drops, dds::topic::kWaypoint, [&](const dds::WaypointData& d) {
+      if (d.drone_id == io_.id && (!wp_ || d.iteration > wp_->iteration)) wp_ = d;
     });
-    if (dds::SecondFlyer(state_reader_, state_writer_.handle(), limits_, id_)) return process::kExitBadInput;  // agent_node.cpp
+    if (dds::SecondFlyer(io_.state_reader, io_.state_writer.handle(), io_.limits, io_.id)) return process::kExitBadInput;  // agent_node.cpp
     return std::nullopt;
   }
 
@@ -90,7 +76,7 @@ class CaoLockstepAgent {
 
   // The simulator's clock may say the mission is over while this agent waits (mission_end.hpp).
   std::optional<int> Idle(std::chrono::duration<double> idle) {
-    if (const auto e = end_.Poll(); e && idle > kEndGrace) return EndedWithout(*e, k_);
+    if (const auto e = io_.end.Poll(); e && idle > kEndGrace) return EndedWithout(*e, k_);
     const auto now = Clock::now();
     if (now > next_note_ && idle > std::chrono::seconds(2)) {
       spdlog::info("tick {}: waiting for the simulator's pose", k_);
@@ -114,13 +100,13 @@ class CaoLockstepAgent {
   // for at most the participant lease and a second once nothing else arrives.
   int Ended() {
     repair_.Progress(Clock::now());
-    const auto end_by = Clock::now() + participant_.liveliness_lease() + std::chrono::seconds(1);
-    while (!end_.Poll() && Clock::now() < end_by && !process::StopRequested()) {
+    const auto end_by = Clock::now() + io_.participant.liveliness_lease() + std::chrono::seconds(1);
+    while (!io_.end.Poll() && Clock::now() < end_by && !process::StopRequested()) {
       if (repair_.Due(Clock::now())) Resend(repair_);
-      notifier_.WaitFor(std::chrono::milliseconds(20));
+      io_.notifier.WaitFor(std::chrono::milliseconds(20));
     }
-    state_writer_.WaitForAcks(std::chrono::milliseconds(3000));
-    dds::LogFinalCounts(drops_, repair_.count());
+    io_.state_writer.WaitForAcks(std::chrono::milliseconds(3000));
+    dds::LogFinalCounts(io_.drops, repair_.count());
     return process::kExitOk;
   }
 
@@ -150,7 +136,7 @@ class CaoLockstepAgent {
     state_.heading_to = wp_ ? wp_->iteration : -1;
     state_.at_iteration = reached_;
     state_.status = arrived && wp_->final ? dds::AgentStatus::kDone : dds::AgentStatus::kRunning;
-    state_writer_.Write(dds::ToMsg(state_));
+    io_.state_writer.Write(dds::ToMsg(state_));
     if (state_.status == dds::AgentStatus::kDone) {
       spdlog::info("final waypoint reached at tick {}", k_);
       return false;
@@ -171,8 +157,8 @@ class CaoLockstepAgent {
       u = core::FlightCommand(p_, wp_->p, positions_, c_.flight);
       ++flight_ticks_;
     }
-    last_cmd_ = dds::ToMsg(dds::CommandData{id_, k_, u.head<2>(), u.z()});
-    cmd_writer_.Write(*last_cmd_);
+    last_cmd_ = dds::ToMsg(dds::CommandData{io_.id, k_, u.head<2>(), u.z()});
+    io_.cmd_writer.Write(*last_cmd_);
     heading_before_ = state_.heading_to;
     poses_.erase(poses_.begin(), poses_.upper_bound(k_));
     ++k_;
@@ -182,27 +168,18 @@ class CaoLockstepAgent {
   // Lost-sample repair (common/repair.hpp): the last state and command (the ready state before
   // the first tick); renewed writers first when a forged GAP may have silenced them.
   void Resend(const lockstep::RepairTimer& repair) {
-    if (repair.RenewDue() && state_writer_.Renew() && cmd_writer_.Renew()) {
+    if (repair.RenewDue() && io_.state_writer.Renew() && io_.cmd_writer.Renew()) {
       spdlog::warn("tick {}: {} repairs without progress: renewed this agent's writers (common/repair.hpp)", k_,
                    repair.count());
     }
-    state_writer_.Write(dds::ToMsg(state_));
-    if (last_cmd_) cmd_writer_.Write(*last_cmd_);
+    io_.state_writer.Write(dds::ToMsg(state_));
+    if (last_cmd_) io_.cmd_writer.Write(*last_cmd_);
   }
 
-  const int id_;
-  dds::Participant& participant_;
-  dds::Notifier& notifier_;
-  dds::Reader<msg::PosePubSubType>& pose_reader_;
-  dds::Reader<msg::AgentStatePubSubType>& state_reader_;
-  dds::Writer<msg::AgentStatePubSubType>& state_writer_;
-  dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer_;
+  const AgentLinks io_;
   dds::Reader<msg::WaypointPubSubType>& wp_reader_;
-  dds::MissionEndWatch& end_;
   const config::Scenario& s_;
   const config::CaoSetup& c_;
-  const dds::Limits& limits_;
-  dds::DropCounter& drops_;
   // The tick: k, our state and position, the flight towards the waypoint.
   dds::AgentStateData state_;
   std::int64_t k_ = 0, reached_ = -1, flight_ticks_ = 0;
@@ -220,30 +197,8 @@ class CaoLockstepAgent {
 
 }  // namespace
 
-int RunCaoAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
-                dds::Reader<msg::PosePubSubType>& pose_reader, dds::Reader<msg::AgentStatePubSubType>& state_reader,
-                dds::Writer<msg::AgentStatePubSubType>& state_writer,
-                dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer, const dds::MissionInfo& mission,
-                dds::RolePin& simulator, dds::RolePin& coordinator) {
-  const config::Scenario& s = mission.scenario;
-  const int n = static_cast<int>(s.cao.starts.size());
-  if (id < 1 || id > n) {
-    spdlog::error("--id {}: mission '{}' has drones 1..{}", id, s.name, n);
-    return process::kExitBadInput;
-  }
-  const dds::Limits limits = dds::LimitsFor(s);
-  dds::DropCounter drops("agent " + std::to_string(id));
-  dds::ApplyNetwork(s.network, "agent-" + std::to_string(id));  // network.latency_ms, jitter_ms
-  dds::Reader<msg::WaypointPubSubType> wp_reader(participant, dds::topic::kWaypoint, dds::qos::Waypoint(), &notifier);
-  wp_reader.PinTo(&coordinator);
-  dds::MissionEndWatch end(participant, &notifier, &simulator);
-  if (const auto tick = dds::IdAlreadyFlown(state_reader, notifier, limits, id, std::chrono::milliseconds(1000))) {
-    spdlog::error("drone {} is already flown by another agent (its state for tick {} arrived): not starting a second one",
-                  id, *tick);
-    return process::kExitBadInput;
-  }
-  CaoLockstepAgent agent(id, participant, notifier, pose_reader, state_reader, state_writer, cmd_writer, s, wp_reader,
-                         end, limits, drops);
+int RunCaoAgent(const AgentLinks& io, dds::Reader<msg::WaypointPubSubType>& wp_reader) {
+  CaoLockstepAgent agent(io, wp_reader);
   return agent.Run();
 }
 

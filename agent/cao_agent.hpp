@@ -16,15 +16,10 @@
 // whose flights start at once; only the tick count differs. On the final waypoint: done.
 #pragma once
 
-#include "common/dds/mission_link.hpp"
-#include "vantagePubSubTypes.h"
+#include "agent/links.hpp"
 
 namespace vantage::agent {
 
-int RunCaoAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
-                dds::Reader<msg::PosePubSubType>& pose_reader, dds::Reader<msg::AgentStatePubSubType>& state_reader,
-                dds::Writer<msg::AgentStatePubSubType>& state_writer,
-                dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer, const dds::MissionInfo& mission,
-                dds::RolePin& simulator, dds::RolePin& coordinator);
+int RunCaoAgent(const AgentLinks& io, dds::Reader<msg::WaypointPubSubType>& wp_reader);
 
 }  // namespace vantage::agent

@@ -26,103 +26,84 @@ namespace {
 // and patch (with when the pose was delivered), the watch on the simulator, the figures.
 class RealTimeAgent {
  public:
-  RealTimeAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
-                dds::Reader<msg::PosePubSubType>& pose_reader, dds::Reader<msg::ImportancePatchPubSubType>& patch_reader,
-                dds::Reader<msg::AgentStatePubSubType>& state_reader,
-                dds::Writer<msg::AgentStatePubSubType>& state_writer,
-                dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer, const config::Scenario& s,
-                dds::RolePin& simulator)
-      : id_(id),
-        pose_reader_(pose_reader),
+  RealTimeAgent(const AgentLinks& io, dds::Reader<msg::ImportancePatchPubSubType>& patch_reader)
+      : io_(io),
         patch_reader_(patch_reader),
-        state_reader_(state_reader),
-        state_writer_(state_writer),
-        cmd_writer_(cmd_writer),
-        s_(s),
-        rt_(s.real_time),
-        dt_(s.dt_s()),
+        s_(io.s),
+        rt_(s_.real_time),
+        dt_(s_.dt_s()),
         h_(1.0 / rt_.physics_hz),
-        v_(s.angle_aware.controller.speed_limit_mps),
-        lag_(s.tracker ? s.tracker->StoppingTime(v_) : 0.0),  // the dynamics' own (realtime.hpp)
-        limits_(dds::LimitsFor(s)),
-        drops_("agent " + std::to_string(id)),
-        core_(s.angle_aware, id),
-        end_(participant, &notifier, &simulator),
+        v_(s_.angle_aware.controller.speed_limit_mps),
+        lag_(s_.tracker ? s_.tracker->StoppingTime(v_) : 0.0),  // the dynamics' own (realtime.hpp)
+        core_(s_.angle_aware, io.id),
         timer_(dt_, rt_.rate),
-        watch_(s.stall_timeout_s + s.startup_timeout_s) {
-    dds::ApplyNetwork(s.network, "agent-" + std::to_string(id), rt_.rate);  // again, with the rate
-    state_.drone_id = id;
+        watch_(s_.stall_timeout_s + s_.startup_timeout_s) {
+    state_.drone_id = io.id;
     state_.tick = -1;
     state_.status = dds::AgentStatus::kReady;
-    state_.p = s.angle_aware.starts[id - 1];
+    state_.p = s_.angle_aware.starts[io.id - 1];
   }
 
-  int Run(dds::Notifier& notifier) {
-    state_writer_.Write(dds::ToMsg(state_));
+  int Run() {
+    io_.state_writer.Write(dds::ToMsg(state_));
     spdlog::info("mission '{}' in real time: drone {} ready at ({}, {}), control period {} s ({} s of wall time)",
-                 s_.name, id_, state_.p.x(), state_.p.y(), dt_, dt_ / rt_.rate);
-    return realtime::Drive(*this, notifier);
+                 s_.name, io_.id, state_.p.x(), state_.p.y(), dt_, dt_ / rt_.rate);
+    return realtime::Drive(*this, io_.notifier);
   }
 
   // --- realtime::Drive's role ---
 
   std::optional<int> Drain() {
-    dds::DrainValidSamples(pose_reader_, limits_, drops_, dds::topic::kPose, [&](const dds::PoseData& d, const auto& sm) {
-      if (d.drone_id == id_ && (!pose_ || d.tick > pose_->tick)) {
-        pose_ = d;
-        pose_received_ = sm.received;
-        watch_.Heard(sm.received);
-      }
+    newest_.Drain(io_.pose_reader, io_.limits, io_.drops, io_.id, watch_);
+    dds::DrainValid(patch_reader_, io_.limits, io_.drops, dds::topic::kImportancePatch, [&](dds::PatchData& d) {
+      if (d.drone_id == io_.id && (!patch_ || d.tick > patch_->tick)) patch_ = std::move(d);
     });
-    dds::DrainValid(patch_reader_, limits_, drops_, dds::topic::kImportancePatch, [&](dds::PatchData& d) {
-      if (d.drone_id == id_ && (!patch_ || d.tick > patch_->tick)) patch_ = std::move(d);
-    });
-    if (dds::SecondFlyer(state_reader_, state_writer_.handle(), limits_, id_)) return process::kExitBadInput;
-    if (const auto e = end_.Poll()) {
+    if (dds::SecondFlyer(io_.state_reader, io_.state_writer.handle(), io_.limits, io_.id)) return process::kExitBadInput;
+    if (const auto e = io_.end.Poll()) {
       nlohmann::json figures = {{"role", "agent"},
-                                {"drone", id_},
+                                {"drone", io_.id},
                                 {"commands", commands_},
                                 {"firings_without_data", without_data_},
                                 {"patch_missing", patch_missing_},
                                 {"pose_age_ms", pose_age_.Summary()},
                                 {"patch_age_ms", patch_age_.Summary()}};
       timer_.AddFigures(&figures);
-      return realtime_loop::Leave(*e, figures, &state_, state_writer_, drops_);
+      return realtime_loop::Leave(*e, figures, &state_, io_.state_writer, io_.drops);
     }
-    return watch_.Check(Clock::now(), state_writer_, state_);
+    return watch_.Check(Clock::now(), io_.state_writer, state_);
   }
 
   // A firing: u_k from the newest pose and patch.
   realtime::Turn Fire(Clock::time_point now) {
     if (!timer_.Due(now)) return realtime::Turn::kGoingOn;
-    if (!pose_ || !patch_) {
+    if (!newest_.pose || !patch_) {
       ++without_data_;
       return realtime::Turn::kGoingOn;
     }
-    const double a_pose = timer_.Sim(now - pose_received_);
-    const double a_patch = (pose_->tick - patch_->tick) * h_ + a_pose;
+    const double a_pose = timer_.Sim(now - newest_.received);
+    const double a_patch = (newest_.pose->tick - patch_->tick) * h_ + a_pose;
     pose_age_.Add(a_pose);
     patch_age_.Add(a_patch);
     core_.set_delay_margins(realtime::CollisionMargin(v_, a_pose, dt_, rt_.command_timeout_s, lag_),
                             realtime::FenceMargin(v_, a_pose, dt_, rt_.command_timeout_s, lag_));
     peers_.clear();
     obstacles_.clear();
-    for (const dds::PoseData::Other& o : pose_->others) {
+    for (const dds::PoseData::Other& o : newest_.pose->others) {
       if (o.member) peers_.push_back({o.id, o.p});
       obstacles_.push_back(o.p);
     }
-    const core::ControlResult r = core_.Step(pose_->p, peers_, obstacles_, patch_->patch.view());
+    const core::ControlResult r = core_.Step(newest_.pose->p, peers_, obstacles_, patch_->patch.view());
     if (r.patch_missing) {
       ++patch_missing_;  // the patch does not cover this drone's window: no command, it hovers
     } else {
-      cmd_writer_.Write(dds::ToMsg(dds::CommandData{id_, pose_->tick, r.u}));
+      io_.cmd_writer.Write(dds::ToMsg(dds::CommandData{io_.id, newest_.pose->tick, r.u}));
       ++commands_;
     }
-    state_.tick = pose_->tick;
-    state_.p = pose_->p;
+    state_.tick = newest_.pose->tick;
+    state_.p = newest_.pose->p;
     state_.status = dds::AgentStatus::kRunning;
-    SetDiagnostics(&state_, pose_->tick, r);
-    state_writer_.Write(dds::ToMsg(state_));
+    SetDiagnostics(&state_, newest_.pose->tick, r);
+    io_.state_writer.Write(dds::ToMsg(state_));
     return realtime::Turn::kGoingOn;
   }
 
@@ -131,25 +112,17 @@ class RealTimeAgent {
   int Ended() { return process::kExitOk; }  // an agent leaves by the simulator's clock (Drain)
 
  private:
-  const int id_;
-  dds::Reader<msg::PosePubSubType>& pose_reader_;
+  const AgentLinks io_;
   dds::Reader<msg::ImportancePatchPubSubType>& patch_reader_;
-  dds::Reader<msg::AgentStatePubSubType>& state_reader_;
-  dds::Writer<msg::AgentStatePubSubType>& state_writer_;
-  dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer_;
   const config::Scenario& s_;
   const config::RealTimeSpec& rt_;
   const double dt_, h_, v_, lag_;
-  const dds::Limits limits_;
-  dds::DropCounter drops_;
   core::AngleAwareAgentCore core_;
-  dds::MissionEndWatch end_;
   realtime_loop::ControlTimer timer_;
   realtime_loop::SimulatorWatch watch_;
   dds::AgentStateData state_;
-  // The newest pose and patch, with when Fast DDS delivered the pose.
-  std::optional<dds::PoseData> pose_;
-  Clock::time_point pose_received_{};
+  // The newest pose (with when Fast DDS delivered it) and patch.
+  realtime_loop::NewestPose newest_;
   std::optional<dds::PatchData> patch_;
   realtime::Quantiles pose_age_, patch_age_;
   std::int64_t commands_ = 0, without_data_ = 0, patch_missing_ = 0;
@@ -159,16 +132,9 @@ class RealTimeAgent {
 
 }  // namespace
 
-int RunRealTimeAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
-                     dds::Reader<msg::PosePubSubType>& pose_reader,
-                     dds::Reader<msg::ImportancePatchPubSubType>& patch_reader,
-                     dds::Reader<msg::AgentStatePubSubType>& state_reader,
-                     dds::Writer<msg::AgentStatePubSubType>& state_writer,
-                     dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer, const dds::MissionInfo& mission,
-                     dds::RolePin& simulator) {
-  RealTimeAgent agent(id, participant, notifier, pose_reader, patch_reader, state_reader, state_writer, cmd_writer,
-                      mission.scenario, simulator);
-  return agent.Run(notifier);
+int RunRealTimeAgent(const AgentLinks& io, dds::Reader<msg::ImportancePatchPubSubType>& patch_reader) {
+  RealTimeAgent agent(io, patch_reader);
+  return agent.Run();
 }
 
 }  // namespace vantage::agent

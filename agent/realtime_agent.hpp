@@ -14,17 +14,10 @@
 // agent leaves when the simulator's clock says the mission is over.
 #pragma once
 
-#include "common/dds/mission_link.hpp"
-#include "vantagePubSubTypes.h"
+#include "agent/links.hpp"
 
 namespace vantage::agent {
 
-int RunRealTimeAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
-                     dds::Reader<msg::PosePubSubType>& pose_reader,
-                     dds::Reader<msg::ImportancePatchPubSubType>& patch_reader,
-                     dds::Reader<msg::AgentStatePubSubType>& state_reader,
-                     dds::Writer<msg::AgentStatePubSubType>& state_writer,
-                     dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer, const dds::MissionInfo& mission,
-                     dds::RolePin& simulator);
+int RunRealTimeAgent(const AgentLinks& io, dds::Reader<msg::ImportancePatchPubSubType>& patch_reader);
 
 }  // namespace vantage::agent

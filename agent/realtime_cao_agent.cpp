@@ -31,56 +31,39 @@ namespace {
 // the flight's progress, the watch on the simulator, the figures.
 class RealTimeCaoAgent {
  public:
-  RealTimeCaoAgent(int id, dds::Reader<msg::PosePubSubType>& pose_reader, dds::Reader<msg::AgentStatePubSubType>& state_reader,
-                   dds::Writer<msg::AgentStatePubSubType>& state_writer,
-                   dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer, const config::Scenario& s,
-                   dds::Reader<msg::WaypointPubSubType>& wp_reader, dds::MissionEndWatch& end, const dds::Limits& limits,
-                   dds::DropCounter& drops)
-      : id_(id),
-        pose_reader_(pose_reader),
-        state_reader_(state_reader),
-        state_writer_(state_writer),
-        cmd_writer_(cmd_writer),
+  RealTimeCaoAgent(const AgentLinks& io, dds::Reader<msg::WaypointPubSubType>& wp_reader)
+      : io_(io),
         wp_reader_(wp_reader),
-        end_(end),
-        s_(s),
-        c_(s.cao),
-        rt_(s.real_time),
+        s_(io.s),
+        c_(s_.cao),
+        rt_(s_.real_time),
         dt_(c_.flight.dt_s),
         v_(c_.flight.speed_limit_mps),
         max_flight_s_(c_.max_ticks_per_iteration * dt_),
         blocked_s_(kBlockedPeriods * dt_),
-        limits_(limits),
-        drops_(drops),
         timer_(dt_, rt_.rate),
-        watch_(s.stall_timeout_s + s.startup_timeout_s) {
-    state_.drone_id = id;
+        watch_(s_.stall_timeout_s + s_.startup_timeout_s) {
+    state_.drone_id = io.id;
     state_.tick = -1;
     state_.status = dds::AgentStatus::kReady;
-    state_.p = c_.starts[id - 1].head<2>();
-    state_.z = c_.starts[id - 1].z();
+    state_.p = c_.starts[io.id - 1].head<2>();
+    state_.z = c_.starts[io.id - 1].z();
   }
 
-  int Run(dds::Notifier& notifier) {
-    state_writer_.Write(dds::ToMsg(state_));
+  int Run() {
+    io_.state_writer.Write(dds::ToMsg(state_));
     spdlog::info("cao mission '{}' in real time: robot {} of {} ready, control period {} s ({} s of wall time)",
-                 s_.name, id_, c_.starts.size(), dt_, dt_ / rt_.rate);
+                 s_.name, io_.id, c_.starts.size(), dt_, dt_ / rt_.rate);
     started_ = Clock::now();
-    return realtime::Drive(*this, notifier);
+    return realtime::Drive(*this, io_.notifier);
   }
 
   // --- realtime::Drive's role ---
 
   std::optional<int> Drain() {
-    dds::DrainValidSamples(pose_reader_, limits_, drops_, dds::topic::kPose, [&](const dds::PoseData& d, const auto& sm) {
-      if (d.drone_id == id_ && (!pose_ || d.tick > pose_->tick)) {
-        pose_ = d;
-        pose_received_ = sm.received;
-        watch_.Heard(sm.received);
-      }
-    });
-    dds::DrainValid(wp_reader_, limits_, drops_, dds::topic::kWaypoint, [&](const dds::WaypointData& d) {
-      if (d.drone_id == id_ && (!wp_ || d.iteration > wp_->iteration)) {
+    newest_.Drain(io_.pose_reader, io_.limits, io_.drops, io_.id, watch_);
+    dds::DrainValid(wp_reader_, io_.limits, io_.drops, dds::topic::kWaypoint, [&](const dds::WaypointData& d) {
+      if (d.drone_id == io_.id && (!wp_ || d.iteration > wp_->iteration)) {
         wp_ = d;
         flight_started_ = SimNow(Clock::now());
         best_gap_ = std::numeric_limits<double>::infinity();
@@ -88,10 +71,10 @@ class RealTimeCaoAgent {
         ++flights_;
       }
     });
-    if (dds::SecondFlyer(state_reader_, state_writer_.handle(), limits_, id_)) return process::kExitBadInput;
-    if (const auto e = end_.Poll()) {
+    if (dds::SecondFlyer(io_.state_reader, io_.state_writer.handle(), io_.limits, io_.id)) return process::kExitBadInput;
+    if (const auto e = io_.end.Poll()) {
       nlohmann::json figures = {{"role", "agent"},
-                                {"drone", id_},
+                                {"drone", io_.id},
                                 {"commands", commands_},
                                 {"firings_without_data", without_data_},
                                 {"flights", flights_},
@@ -99,32 +82,32 @@ class RealTimeCaoAgent {
                                 {"flights_ended_blocked", blocks_},
                                 {"pose_age_ms", pose_age_.Summary()}};
       timer_.AddFigures(&figures);
-      return realtime_loop::Leave(*e, figures, &state_, state_writer_, drops_);
+      return realtime_loop::Leave(*e, figures, &state_, io_.state_writer, io_.drops);
     }
-    return watch_.Check(Clock::now(), state_writer_, state_);
+    return watch_.Check(Clock::now(), io_.state_writer, state_);
   }
 
   // A firing: the flight's command from the newest pose.
   realtime::Turn Fire(Clock::time_point now) {
     if (!timer_.Due(now)) return realtime::Turn::kGoingOn;
-    if (!pose_) {
+    if (!newest_.pose) {
       ++without_data_;
       return realtime::Turn::kGoingOn;
     }
-    const double age = timer_.Sim(now - pose_received_);
+    const double age = timer_.Sim(now - newest_.received);
     pose_age_.Add(age);
-    const core::Vec3 p(pose_->p.x(), pose_->p.y(), pose_->z);
+    const core::Vec3 p(newest_.pose->p.x(), newest_.pose->p.y(), newest_.pose->z);
     const core::Vec3 u = wp_ && reached_ < wp_->iteration ? Fly(p, age, SimNow(now)) : core::Vec3::Zero();
-    state_.tick = pose_->tick;
+    state_.tick = newest_.pose->tick;
     state_.p = p.head<2>();
     state_.z = p.z();
     state_.heading_to = wp_ ? wp_->iteration : -1;
     state_.at_iteration = reached_;
     const bool final = wp_ && wp_->final && reached_ >= wp_->iteration;
-    if (final && state_.status != dds::AgentStatus::kDone) spdlog::info("final waypoint reached at step {}", pose_->tick);
+    if (final && state_.status != dds::AgentStatus::kDone) spdlog::info("final waypoint reached at step {}", newest_.pose->tick);
     state_.status = final ? dds::AgentStatus::kDone : dds::AgentStatus::kRunning;
-    state_writer_.Write(dds::ToMsg(state_));
-    cmd_writer_.Write(dds::ToMsg(dds::CommandData{id_, pose_->tick, u.head<2>(), u.z()}));
+    io_.state_writer.Write(dds::ToMsg(state_));
+    io_.cmd_writer.Write(dds::ToMsg(dds::CommandData{io_.id, newest_.pose->tick, u.head<2>(), u.z()}));
     ++commands_;
     return realtime::Turn::kGoingOn;
   }
@@ -160,32 +143,24 @@ class RealTimeCaoAgent {
       return core::Vec3::Zero();
     }
     others_.clear();
-    for (const dds::PoseData::Other& o : pose_->others) others_.emplace_back(o.p.x(), o.p.y(), o.z);
+    for (const dds::PoseData::Other& o : newest_.pose->others) others_.emplace_back(o.p.x(), o.p.y(), o.z);
     core::FlightParams f = c_.flight;
     f.d_r += realtime::CollisionMargin3D(v_, age, dt_, rt_.command_timeout_s);
     return core::FlightCommand(p, wp_->p, others_, f);
   }
 
-  const int id_;
-  dds::Reader<msg::PosePubSubType>& pose_reader_;
-  dds::Reader<msg::AgentStatePubSubType>& state_reader_;
-  dds::Writer<msg::AgentStatePubSubType>& state_writer_;
-  dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer_;
+  const AgentLinks io_;
   dds::Reader<msg::WaypointPubSubType>& wp_reader_;
-  dds::MissionEndWatch& end_;
   const config::Scenario& s_;
   const config::CaoSetup& c_;
   const config::RealTimeSpec& rt_;
   const double dt_, v_, max_flight_s_, blocked_s_;
-  const dds::Limits& limits_;
-  dds::DropCounter& drops_;
   realtime_loop::ControlTimer timer_;
   realtime_loop::SimulatorWatch watch_;
   Clock::time_point started_ = Clock::now();
   dds::AgentStateData state_;
   // The newest pose (with when Fast DDS delivered it) and waypoint.
-  std::optional<dds::PoseData> pose_;
-  Clock::time_point pose_received_{};
+  realtime_loop::NewestPose newest_;
   std::optional<dds::WaypointData> wp_;
   std::int64_t reached_ = -1;
   // The current flight: when it began, its closest approach so far and when that last improved.
@@ -198,33 +173,9 @@ class RealTimeCaoAgent {
 
 }  // namespace
 
-int RunRealTimeCaoAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
-                        dds::Reader<msg::PosePubSubType>& pose_reader,
-                        dds::Reader<msg::AgentStatePubSubType>& state_reader,
-                        dds::Writer<msg::AgentStatePubSubType>& state_writer,
-                        dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer, const dds::MissionInfo& mission,
-                        dds::RolePin& simulator, dds::RolePin& coordinator) {
-  const config::Scenario& s = mission.scenario;
-  const int n = static_cast<int>(s.cao.starts.size());
-  if (id < 1 || id > n) {
-    spdlog::error("--id {}: mission '{}' has robots 1..{}", id, s.name, n);
-    return process::kExitBadInput;
-  }
-  const dds::Limits limits = dds::LimitsFor(s);
-  dds::DropCounter drops("agent " + std::to_string(id));
-  dds::ApplyNetwork(s.network, "agent-" + std::to_string(id), s.real_time.rate);
-  dds::Reader<msg::WaypointPubSubType> wp_reader(participant, dds::topic::kWaypoint, dds::qos::Waypoint(), &notifier);
-  wp_reader.PinTo(&coordinator);
-  dds::MissionEndWatch end(participant, &notifier, &simulator);
-  if (const auto tick = dds::IdAlreadyFlown(state_reader, notifier, limits, id, std::chrono::milliseconds(1000))) {
-    spdlog::error("robot {} is already flown by another agent (its state for step {} arrived): not starting a second "
-                  "one",
-                  id, *tick);
-    return process::kExitBadInput;
-  }
-  RealTimeCaoAgent agent(id, pose_reader, state_reader, state_writer, cmd_writer, s, wp_reader,
-                         end, limits, drops);
-  return agent.Run(notifier);
+int RunRealTimeCaoAgent(const AgentLinks& io, dds::Reader<msg::WaypointPubSubType>& wp_reader) {
+  RealTimeCaoAgent agent(io, wp_reader);
+  return agent.Run();
 }
 
 }  // namespace vantage::agent

@@ -21,16 +21,10 @@
 // the agent then says so each firing until the simulator's clock says the mission is over.
 #pragma once
 
-#include "common/dds/mission_link.hpp"
-#include "vantagePubSubTypes.h"
+#include "agent/links.hpp"
 
 namespace vantage::agent {
 
-int RunRealTimeCaoAgent(int id, dds::Participant& participant, dds::Notifier& notifier,
-                        dds::Reader<msg::PosePubSubType>& pose_reader,
-                        dds::Reader<msg::AgentStatePubSubType>& state_reader,
-                        dds::Writer<msg::AgentStatePubSubType>& state_writer,
-                        dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer, const dds::MissionInfo& mission,
-                        dds::RolePin& simulator, dds::RolePin& coordinator);
+int RunRealTimeCaoAgent(const AgentLinks& io, dds::Reader<msg::WaypointPubSubType>& wp_reader);
 
 }  // namespace vantage::agent

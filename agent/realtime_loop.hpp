@@ -95,6 +95,24 @@ class SimulatorWatch {
   std::optional<Clock::time_point> heard_;
 };
 
+/// The newest pose of drone `id`, with when Fast DDS delivered it (its age is measured from
+/// there); every pose heard tells the watch the simulator is there.
+struct NewestPose {
+  std::optional<dds::PoseData> pose;
+  Clock::time_point received{};
+
+  void Drain(dds::Reader<msg::PosePubSubType>& reader, const dds::Limits& limits, dds::DropCounter& drops, int id,
+             SimulatorWatch& watch) {
+    dds::DrainValidSamples(reader, limits, drops, dds::topic::kPose, [&](const dds::PoseData& d, const auto& sm) {
+      if (d.drone_id == id && (!pose || d.tick > pose->tick)) {
+        pose = d;
+        received = sm.received;
+        watch.Heard(sm.received);
+      }
+    });
+  }
+};
+
 /// The simulator's clock says the mission is over (`end`): logs the agent's figures, says the
 /// agent is done (leaving by the clock's word: not lost) and returns the exit code.
 inline int Leave(const dds::ClockData& end, const nlohmann::json& figures, dds::AgentStateData* state,
