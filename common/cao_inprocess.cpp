@@ -78,6 +78,13 @@ core::VisibilityMethod VisibilityFor(const config::CaoSetup& c, std::int64_t cel
                                                               : core::VisibilityMethod::kSweep;
 }
 
+core::CaoConstraints CaoConstraintsFor(const config::CaoSetup& c, const core::Grid2D& grid) {
+  core::CaoConstraints cons = c.constraints;
+  cons.x = grid.x();
+  cons.y = grid.y();
+  return cons;
+}
+
 void CheckStarts(const config::Scenario& s, const core::HeightMap& truth) {
   const config::CaoSetup& c = s.cao;
   for (std::size_t i = 0; i < c.starts.size(); ++i) {  // the start must be clear of the true terrain
@@ -104,9 +111,7 @@ CaoCoordinatorCore::CaoCoordinatorCore(const config::Scenario& s, const core::He
       mask_(owner_.size(), 0) {
   const config::CaoSetup& c = s.cao;
   const core::Grid2D& grid = truth.grid();
-  cons_ = c.constraints;
-  cons_.x = grid.x();
-  cons_.y = grid.y();
+  cons_ = CaoConstraintsFor(c, grid);
   // cost.K, or derived from the terrain (the planner's prior: extent and relief, as the paper's
   // ħ_max; the map itself is still built from reports only).
   K_ = c.K > 0 ? c.K : core::DefaultK(truth, cons_, static_cast<int>(c.starts.size()));
@@ -245,9 +250,7 @@ CaoRunResult RunCaoInProcess(const config::Scenario& s, const std::string& out_d
   const core::HeightMap truth = CaoTerrain(s);
   CheckStarts(s, truth);
   const core::Grid2D& g = truth.grid();
-  core::CaoConstraints cons = c.constraints;
-  cons.x = g.x();
-  cons.y = g.y();
+  const core::CaoConstraints cons = CaoConstraintsFor(c, g);
   const int M = static_cast<int>(c.starts.size());
   const core::VisibilityMethod visibility = VisibilityFor(c, truth.grid().size());
   const double ceiling = core::VisibilityCeiling(truth, cons.z_max, cons.d, c.range_m, c.ceiling_stride, cons.agl_max);

@@ -38,6 +38,9 @@ terrain_io::TerrainFile CaoTerrainFile(const config::Scenario& s);
 /// How the sensors decide line of sight: sensor.visibility, or by the terrain's size (auto).
 core::VisibilityMethod VisibilityFor(const config::CaoSetup& c, std::int64_t cells);
 
+/// The scenario's constraints over the terrain's grid (its extent is the area).
+core::CaoConstraints CaoConstraintsFor(const config::CaoSetup& c, const core::Grid2D& grid);
+
 /// Refuses (std::invalid_argument, naming the scenario key) a start within d of the true terrain.
 void CheckStarts(const config::Scenario& s, const core::HeightMap& truth);
 

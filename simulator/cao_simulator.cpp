@@ -38,7 +38,7 @@ class CaoLockstepSimulator {
         c_(s_.cao),
         truth_(mission::CaoTerrain(s_)),
         visibility_(mission::VisibilityFor(c_, truth_.grid().size())),
-        cons_(Constraints(c_, truth_.grid())),
+        cons_(mission::CaoConstraintsFor(c_, truth_.grid())),
         n_(static_cast<int>(c_.starts.size())),
         limits_(dds::LimitsFor(s_)),
         drops_("simulator"),
@@ -216,13 +216,6 @@ class CaoLockstepSimulator {
   }
 
  private:
-  static core::CaoConstraints Constraints(const config::CaoSetup& c, const core::Grid2D& g) {
-    core::CaoConstraints cons = c.constraints;
-    cons.x = g.x();
-    cons.y = g.y();
-    return cons;
-  }
-
   // --- the tick ---
 
   // The drones tick k waits for: in its lockstep set, not done and not lost since.
@@ -315,11 +308,9 @@ class CaoLockstepSimulator {
   // poses go out; --resume takes the last one.
   void Checkpoint() {
     if (!log_) return;
-    std::vector<double> xyz;
-    for (const core::Vec3& q : p_) xyz.insert(xyz.end(), {q.x(), q.y(), q.z()});
     const std::vector<std::int32_t> d(done_.begin(), done_.end()), l(lost_.begin(), lost_.end());
     const std::vector<std::uint8_t> m(member_.begin(), member_.end());
-    log_->Append(kTickRecord, wal::Encoder().Put(k_).Put(next_obs_).Put(violations_).PutVector(xyz).PutVector(d)
+    log_->Append(kTickRecord, wal::Encoder().Put(k_).Put(next_obs_).Put(violations_).PutVector(Flatten(p_)).PutVector(d)
                                   .PutVector(l).PutVector(m).PutVector(heading_));
   }
 
@@ -332,9 +323,7 @@ class CaoLockstepSimulator {
         k_ = d.Get<std::int64_t>();
         next_obs_ = d.Get<std::int64_t>();
         violations_ = d.Get<std::int64_t>();
-        const auto xyz = d.GetVector<double>();
-        if (xyz.size() != 3 * static_cast<std::size_t>(n_)) throw std::runtime_error("a tick record has the wrong size");
-        for (int i = 0; i < n_; ++i) p_[i] = core::Vec3(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+        p_ = Unflatten(d.GetVector<double>(), n_);
         done_.clear();
         lost_.clear();
         for (int id : d.GetVector<std::int32_t>()) done_.insert(id);

@@ -32,22 +32,6 @@ struct Said {
   std::int64_t heading_to = -1;
 };
 
-std::vector<double> Flatten(const core::Configuration& p) {
-  std::vector<double> xyz;
-  for (const core::Vec3& q : p) xyz.insert(xyz.end(), {q.x(), q.y(), q.z()});
-  return xyz;
-}
-
-core::Configuration Unflatten(const std::vector<double>& xyz, int n) {
-  if (xyz.size() != 3 * static_cast<std::size_t>(n)) throw std::runtime_error("a round record has the wrong size");
-  core::Configuration p(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) p[i] = core::Vec3(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
-  return p;
-}
-
-}  // namespace
-
-namespace {
 
 // The cao mission's simulator in real time: a role of realtime::Drive. Its tick is PhysicsStep
 // (each robot flies its command while it is fresh; a robot done hovers for good; the flight
@@ -65,7 +49,7 @@ class RealTimeCaoSimulator {
         rt_(s_.real_time),
         truth_(mission::CaoTerrain(s_)),
         visibility_(mission::VisibilityFor(c_, truth_.grid().size())),
-        cons_(Constraints(c_, truth_.grid())),
+        cons_(mission::CaoConstraintsFor(c_, truth_.grid())),
         n_(static_cast<int>(c_.starts.size())),
         h_(1.0 / rt_.physics_hz),
         limits_(dds::LimitsFor(s_)),
@@ -185,13 +169,6 @@ class RealTimeCaoSimulator {
   }
 
  private:
-  static core::CaoConstraints Constraints(const config::CaoSetup& c, const core::Grid2D& g) {
-    core::CaoConstraints cons = c.constraints;
-    cons.x = g.x();
-    cons.y = g.y();
-    return cons;
-  }
-
   // --- the tick ---
 
   void PhysicsStep() {
