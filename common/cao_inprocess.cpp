@@ -179,7 +179,7 @@ std::optional<core::Configuration> CaoCoordinatorCore::Iterate(const core::Confi
 
 CaoCoordinator::CaoCoordinator(const config::Scenario& s, const core::HeightMap& truth, const std::string& out_dir,
                                double ceiling)
-    : s_(s), core_(s, truth), dir_(out_dir), ceiling_(ceiling) {
+    : core_(s, truth), dir_(out_dir), ceiling_(ceiling) {
   std::filesystem::create_directories(dir_);
   file_ = io::OutputFile(dir_ + "/cao_metrics.csv", false);
   const auto columns = record::CaoMetricsColumns(static_cast<int>(s.cao.starts.size()));
@@ -207,28 +207,29 @@ std::optional<core::Configuration> CaoCoordinator::Iterate(const core::Configura
 
 void CaoCoordinator::Finish(const nlohmann::json& extra) {
   file_.Close();  // every row on disk, or an error naming the file
+  const config::Scenario& s = core_.scenario();
   const core::Grid2D& grid = core_.grid();
   const core::CaoConstraints& cons = core_.constraints();
   record::WriteNpy(dir_ + "/final_visible.npy", grid, core_.owner());  // 0 unseen, else the robot whose share it is
   nlohmann::json pos = nlohmann::json::array();
   for (const core::Vec3& x : core_.last_x()) pos.push_back({x.x(), x.y(), x.z()});
-  const core::OptimizerParams& op = s_.cao.optimizer;
+  const core::OptimizerParams& op = s.cao.optimizer;
   const std::int64_t k = core_.iteration();
   nlohmann::json summary = extra;
   summary.update({{"mission", "cao"},
-                  {"scenario", s_.name},
+                  {"scenario", s.name},
                   {"optimizer", core::ToString(op.kind)},
                   {"feasibility", op.rule == core::FeasibilityRule::kKeepRobot ? "keep_robot" : "discard_candidate"},
                   {"alpha", op.alpha},
-                  {"robots", s_.cao.starts.size()},
+                  {"robots", s.cao.starts.size()},
                   {"iterations", k},
                   {"initial_coverage_percent", core_.initial_coverage()},
                   {"final_coverage_percent", core_.final_coverage()},
                   {"ceiling_percent", 100.0 * ceiling_},
-                  {"surface", s_.cao.terrain.surface == core::SurfaceModel::kColumns ? "columns" : "triangles"},
-                  {"visibility", VisibilityFor(s_.cao, grid.size()) == core::VisibilityMethod::kExact ? "exact" : "sweep"},
+                  {"surface", s.cao.terrain.surface == core::SurfaceModel::kColumns ? "columns" : "triangles"},
+                  {"visibility", VisibilityFor(s.cao, grid.size()) == core::VisibilityMethod::kExact ? "exact" : "sweep"},
                   {"K", core_.K()},
-                  {"K_derived", !(s_.cao.K > 0)},
+                  {"K_derived", !(s.cao.K > 0)},
                   {"final_coverage_of_ceiling_percent", ceiling_ > 0 ? core_.final_coverage() / ceiling_ : 0.0},
                   {"final_J", core_.last_j()},
                   {"constraint_violations", core_.violations()},

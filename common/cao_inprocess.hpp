@@ -92,6 +92,7 @@ class CaoCoordinatorCore {
   /// Per cell: 0 unseen at the last iteration, else the robot (1-based) nearest among those that see it.
   const std::vector<double>& owner() const { return owner_; }
   const core::Configuration& last_x() const { return last_x_; }
+  const config::Scenario& scenario() const { return s_; }
 
  private:
   config::Scenario s_;
@@ -138,7 +139,6 @@ class CaoCoordinator {
   std::int64_t iteration() const { return core_.iteration(); }
 
  private:
-  config::Scenario s_;
   CaoCoordinatorCore core_;
   std::string dir_;
   double ceiling_;

@@ -322,7 +322,7 @@ class LockstepCoordinator {
       if (!HasState(i) && !Hovering(i)) return std::nullopt;
     TickInputs in;
     const auto it = states_.find(fold_.next);
-    if (it != states_.end()) in.at = it->second;
+    if (it != states_.end()) in.at = std::move(it->second);  // the tick's entry goes once it is folded
     for (int i = 1; i <= n_; ++i)
       if (!in.at.count(i)) in.hover[i] = *Hovering(i);
     return in;
