@@ -16,6 +16,9 @@ vantage_add_library(core
     core/cao.cpp
     core/cao_world.cpp
     core/cao_flight.cpp
+    core/camera.cpp
+    core/scene.cpp
+    core/render.cpp
   DEPS Eigen3::Eigen)
 # Vectorised reductions in the exact field's inner loop (#pragma omp simd), without OpenMP's
 # runtime and without -ffast-math.

@@ -12,6 +12,7 @@ vantage_add_test(core_unit_test
     segment_test.cpp
     checkpoint_test.cpp
     realtime_core_test.cpp
+    camera_test.cpp
   DEPS vantage::core
   LABELS unit)
 
