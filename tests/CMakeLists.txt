@@ -9,3 +9,10 @@ set_tests_properties(tools_test PROPERTIES LABELS unit TIMEOUT 120)
 # README.md and docs/: links resolve inside the repository; the README's scenarios are the files.
 add_test(NAME docs_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/docs_test.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs_test PROPERTIES LABELS unit TIMEOUT 60)
+# Every command README.md and docs/ show is run by a test: this one runs the tools, the paper
+# run, the comparison, the tables and the benches at small sizes, with the PATH it is given (a
+# python3 there that is not Debian's is what a user's tools meet), and checks that every other
+# shown program has a CTest test that runs it. Domains 190 and 191.
+add_test(NAME docs_commands_test
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/commands_test.py ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} 190)
+set_tests_properties(docs_commands_test PROPERTIES LABELS integration TIMEOUT 900)

@@ -26,7 +26,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import vantage_run  # noqa: E402
-from plot_run import plot_angles  # noqa: E402
+from plot_run import plot_angles, theta_v_degrees  # noqa: E402
 
 
 def label(run_dir):
@@ -40,6 +40,8 @@ def main():
     os.makedirs(out, exist_ok=True)
     runs = [a, b]
     labels = [label(r) for r in runs]
+    loaded = [vantage_run.load(r) for r in runs]
+    theta_v = [theta_v_degrees(run) for run in loaded]  # each run's own θv range (its scenario)
     angles = []
     for r in runs:
         with open(os.path.join(r, "angle_coverage.json")) as f:
@@ -49,15 +51,15 @@ def main():
         fig, axes = plt.subplots(2, n, figsize=(4.2 * n, 7.0), squeeze=False)
         fig.subplots_adjust(hspace=0.55)
         im = None
-        for row, (idx, (name, _)) in enumerate(zip(angles, labels)):
-            im = plot_angles(axes[row], idx["records"][rec_i], idx, title_prefix=f"{name.split()[0]} ")
+        for row, (idx, (name, _), tv) in enumerate(zip(angles, labels, theta_v)):
+            im = plot_angles(axes[row], idx["records"][rec_i], idx, tv, title_prefix=f"{name.split()[0]} ")
         fig.colorbar(im, ax=axes.ravel().tolist(), shrink=0.8, label="phi")
         fig.suptitle(f"phi over every viewing angle at t = {rec['t_s']:g} s: {labels[0][0]} (top) "
                      f"vs {labels[1][0]} (bottom)", fontsize=10)
         fig.savefig(os.path.join(out, f"compare_angles_t{rec['t_s']:g}.png"), dpi=110)
         plt.close(fig)
 
-    data = [vantage_run.load(r).metrics for r in runs]
+    data = [run.metrics for run in loaded]
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     for d, (name, _) in zip(data, labels):
         if "share_5d_below_0_1" in d:

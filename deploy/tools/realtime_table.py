@@ -19,8 +19,12 @@ import subprocess
 import sys
 import time
 
+yaml = None  # imported in main(), after the interpreter check
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, HERE)
+from vantage_python import require_matplotlib  # noqa: E402
 
 
 def fence_excursion(run_dir, field):
@@ -110,9 +114,13 @@ def read_ratio(run_dir):
     return t, r
 
 
-def plot_panels(out, lock_dir, rows, latencies, losses, rate):
+def plot_panels(out, lock_dir, rows, latencies, losses, rate, plots=True):
     """realtime_J.png / .pdf: J/J0(t), one panel per loss, one curve per latency, the lockstep
-    run in each panel."""
+    run in each panel. plots=False (no matplotlib here): says so and draws nothing."""
+    if not plots:
+        print(f"realtime_table.py: {sys.executable} has no matplotlib: realtime_J.png not drawn "
+              f"(apt-get install python3-matplotlib)", file=sys.stderr)
+        return
     import matplotlib
 
     matplotlib.use("Agg")
@@ -155,6 +163,15 @@ def main():
     ap.add_argument("--render-only", action="store_true",
                     help="run nothing: render table.md and the plot again from --out's table.json and runs")
     a = ap.parse_args()
+    # Before the runs, not after them: under a python3 without matplotlib this runs itself again
+    # under Debian's (which has it), or goes on without the plot, the table still written.
+    plots = require_matplotlib(soft=True)
+    try:
+        global yaml
+        import yaml  # python3-yaml (Debian): the fence excursion reads the run's drone field
+    except ImportError:
+        sys.exit(f"realtime_table.py: {sys.executable} has no yaml module: apt-get install python3-yaml "
+                 f"(deploy/install_deps.sh does), or run the tool with a python3 that has it")
     if a.render_only:
         with open(os.path.join(a.out, "table.json")) as f:
             d = json.load(f)
@@ -162,7 +179,7 @@ def main():
         lats = sorted({c["latency_ms"] for c in rows})
         losses = sorted({c["loss"] for c in rows})
         lock_dir = os.path.join(a.out, "lockstep")
-        plot_panels(a.out, None if d["lockstep"].get("failed") else lock_dir, rows, lats, losses, d["rate"])
+        plot_panels(a.out, None if d["lockstep"].get("failed") else lock_dir, rows, lats, losses, d["rate"], plots)
         table = render(d["lockstep"], rows)
         with open(os.path.join(a.out, "table.md"), "w") as f:
             f.write(table)
@@ -191,14 +208,12 @@ def main():
         if not s.get("failed"):
             if field is None:
                 with open(os.path.join(d, "scenario.yaml")) as f:
-                    import yaml  # python3-yaml (Debian) is what the plots use too
-
                     sc = yaml.safe_load(f)
                 field = (sc["drone_field"]["x_m"], sc["drone_field"]["y_m"])
             s["fence_excursion_m"] = fence_excursion(d, field)
         rows.append(s)
     table = render(lock, rows)
-    plot_panels(a.out, lock_dir if not lock.get("failed") else None, rows, latencies, losses, a.rate)
+    plot_panels(a.out, lock_dir if not lock.get("failed") else None, rows, latencies, losses, a.rate, plots)
     with open(os.path.join(a.out, "table.md"), "w") as f:
         f.write(table)
     with open(os.path.join(a.out, "table.json"), "w") as f:

@@ -1,3 +1,4 @@
+#!/usr/bin/env python3
 """A vantage run directory as numpy arrays (the plotting tools read runs through it).
 
     import sys; sys.path.insert(0, "deploy/tools")
@@ -14,6 +15,9 @@
 
 Runs written before columns.json existed load too: a column whose every value reads as a number
 is a float array, any other a str array, and units are then unknown ("").
+
+As a command, `deploy/tools/vantage_run.py RUN_DIR` says what a run directory holds: its kind,
+rows, drones, snapshots, the summary's headline figures and every column with its unit.
 """
 import csv
 import json
@@ -21,7 +25,17 @@ import os
 import re
 from collections import namedtuple
 
-import numpy as np
+try:
+    import numpy as np
+except ImportError:
+    if __name__ != "__main__":
+        raise
+    import sys
+
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from vantage_python import require_matplotlib
+
+    require_matplotlib()  # runs this again under Debian's python3, or exits naming the fix
 
 try:
     import yaml
@@ -138,3 +152,28 @@ class Run:
 
 def load(path):
     return Run(path)
+
+
+def describe(run):
+    """The lines `vantage_run.py RUN_DIR` prints."""
+    rows = len(next(iter(run.metrics.values()))) if run.metrics else 0
+    lines = [f"{run.path}: {run.kind} run, {rows} rows, {run.drones} drones, {len(run.snapshots)} snapshots"]
+    for key in ("completed", "final_J_ratio", "min_separation_m", "ticks_per_s", "refused_steps"):
+        if key in run.summary:
+            lines.append(f"  {key}: {run.summary[key]}")
+    for name in run.metrics:
+        unit = run.units.get(name, "")
+        lines.append(f"  column {name}" + (f" [{unit}]" if unit else ""))
+    return lines
+
+
+if __name__ == "__main__":
+    import sys
+
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from vantage_python import usage_or_help
+
+    (run_dir,) = usage_or_help(__doc__, 1)
+    if not os.path.isdir(run_dir):
+        raise SystemExit(f"vantage_run.py: {run_dir}: no such run directory")
+    print("\n".join(describe(load(run_dir))))

@@ -14,9 +14,12 @@ import subprocess
 import sys
 import tempfile
 
-if len(sys.argv) < 4 or sys.argv[1] in ("-h", "--help"):
-    print(__doc__.strip(), file=sys.stderr if len(sys.argv) < 4 else sys.stdout)
-    sys.exit(0 if len(sys.argv) >= 2 and sys.argv[1] in ("-h", "--help") else 2)
+if len(sys.argv) >= 2 and sys.argv[1] in ("-h", "--help"):
+    print(__doc__.strip())
+    sys.exit(0)
+if len(sys.argv) < 4:
+    print(__doc__.strip(), file=sys.stderr)
+    sys.exit(2)
 BIN, SRC, DOMAIN = sys.argv[1], sys.argv[2], int(sys.argv[3])
 RUNS = int(sys.argv[4]) if len(sys.argv) > 4 else 3
 sys.argv[1:] = [BIN, SRC, "/tmp", str(DOMAIN)]
