@@ -41,11 +41,12 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
   }
   // The simulator's physics (core::StepTeam): the tracker's velocities and the safety filter.
   std::vector<core::Vec2> vel(static_cast<std::size_t>(n), core::Vec2::Zero());
-  const core::Geofence fence{setup.controller.field_x, setup.controller.field_y, setup.controller.d_ca_m};
-  std::int64_t refused = 0;
+  const core::Geofence fence = core::FenceOf(setup);
+  std::int64_t unsafe = 0;  // the filter's count up to p_k (core::StepTeam)
   std::vector<core::Vec2> p = setup.starts;     // p_k
   std::vector<core::Vec2> prev = setup.starts;  // p_{k−1} (p_0 at k = 0): patch centres
   record::RunRecorder recorder(out_dir, n, coordinator.J0(), setup.exact_field);
+  recorder.SetSafetyFilter(setup.safety_filter);
   const auto snapshots = SnapshotTicks(s);
   const auto angle_ticks = AngleTicks(s);
 
@@ -68,6 +69,7 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
     row.t_s = t;
     row.j = coordinator.J();
     row.share_5d = coordinator.Share5dBelow();
+    row.unsafe_steps = unsafe;
     // The coordinator: patches of ψ_k around p_{k−1}, or the terms of (5) at p_k; then the fold.
     if (!coordinator.sends_terms()) {
       for (int i = 0; i < n; ++i) patches[i] = coordinator.PatchAround(prev[i]);
@@ -103,19 +105,19 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
     }
     recorder.Append(row);
     prev = p;
-    refused += core::StepTeam(&p, &vel, u, setup.controller.speed_limit_mps, setup.dt_s, s.tracker, fence);
+    unsafe += core::StepTeam(&p, &vel, u, setup.controller.speed_limit_mps, setup.dt_s, s.tracker, fence);
     if (progress) progress(k + 1, (k + 1) * setup.dt_s, coordinator.J() / coordinator.J0());
     if (coordinator.Complete() && end_tick == setup.ticks) end_tick = k + 1;
   }
   const double t_end = static_cast<double>(end_tick) * setup.dt_s;
-  recorder.Finish(end_tick, t_end, coordinator.J(), p);
+  recorder.Finish(end_tick, t_end, coordinator.J(), p, unsafe);
   if (setup.exact_field) recorder.FinalShare(coordinator.Share5dBelow());
   InProcessResult result;
   result.ticks = end_tick;
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   result.final_j_ratio = coordinator.J() / coordinator.J0();
-  result.refused_steps = refused;
+  result.unsafe_steps = unsafe;
   recorder.WriteSummary({{"mode", "in_process"},
                          {"scenario", s.name},
                          {"field", setup.exact_field ? "exact" : "compressed"},

@@ -22,8 +22,9 @@ struct InProcessResult {
   std::int64_t ticks = 0;
   double wall_time_s = 0.0;
   double final_j_ratio = 0.0;
-  /// Steps the simulator's safety filter refused (core::StepTeam): 0 while the barriers hold.
-  std::int64_t refused_steps = 0;
+  /// Steps the simulator's safety filter found unsafe (core::StepTeam): refused, or flown with
+  /// safety.filter off; 0 while the barriers hold.
+  std::int64_t unsafe_steps = 0;
 };
 
 using ProgressFn = std::function<void(std::int64_t tick, double t_s, double j_ratio)>;

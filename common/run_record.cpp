@@ -40,6 +40,10 @@ std::vector<ColumnDoc> MetricsColumns(int drones, bool share_5d) {
                  d + "active constraints: C coverage, U speed box, B boundary, A collision, R fallback; - none"});
     c.push_back({"live_" + n, "1", d + "1 when in the lockstep at tick k, 0 when lost"});
   }
+  // Last, so that a reader of the columns before it by position reads a run of any version.
+  c.push_back({"unsafe_steps", "1",
+               "drone-steps up to p_k that the simulator's safety filter found unsafe (closer than d_ca, or out of "
+               "the field): refused, the drone hovering instead (safety.filter: refuse), or flown as commanded (off)"});
   return c;
 }
 
@@ -129,6 +133,7 @@ RunRecorder::RunRecorder(const std::string& dir, int drones, double j0, bool sha
     min_sep_ = state.at("min_sep").is_null() ? std::numeric_limits<double>::infinity() : state["min_sep"].get<double>();
     for (const auto& e : state.at("first_below")) first_below_[e.at(0).get<double>()] = e.at(1).get<double>();
     relaxed_steps_ = state.at("relaxed_steps").get<std::int64_t>();
+    unsafe_steps_ = state.at("unsafe_steps").get<std::int64_t>();
     path_m_ = state.at("path_m").get<std::vector<double>>();
     reversals_ = state.at("reversals").get<std::vector<std::int64_t>>();
     for (const auto& p : state.at("last_p")) last_p_.emplace_back(p.at(0).get<double>(), p.at(1).get<double>());
@@ -155,6 +160,7 @@ nlohmann::json RunRecorder::SaveState() {
           {"min_sep", std::isfinite(min_sep_) ? nlohmann::json(min_sep_) : nlohmann::json()},
           {"first_below", first},
           {"relaxed_steps", relaxed_steps_},
+          {"unsafe_steps", unsafe_steps_},
           {"path_m", path_m_},
           {"reversals", reversals_},
           {"last_p", lp},
@@ -191,6 +197,8 @@ void RunRecorder::Append(const TickRow& row) {
     positions.push_back(d.p);
     if (d.relaxed) ++relaxed_steps_;
   }
+  csv_ << ',' << row.unsafe_steps;
+  unsafe_steps_ = row.unsafe_steps;
   if (last_p_.empty()) {
     path_m_.assign(row.drones.size(), 0.0);
     reversals_.assign(row.drones.size(), 0);
@@ -210,9 +218,10 @@ void RunRecorder::Append(const TickRow& row) {
   TrackRatio(row.t_s, row.j);
 }
 
-void RunRecorder::Finish(std::int64_t tick, double t_s, double j,
-                         std::span<const core::Vec2> positions) {
+void RunRecorder::Finish(std::int64_t tick, double t_s, double j, std::span<const core::Vec2> positions,
+                         std::int64_t unsafe_steps) {
   file_.Close();  // every row on disk, or an error naming the file
+  unsafe_steps_ = unsafe_steps;
   TrackSeparation(positions);
   TrackRatio(t_s, j);
   for (std::size_t i = 0; i < positions.size() && i < last_p_.size(); ++i) {
@@ -303,6 +312,9 @@ void RunRecorder::WriteSummary(const nlohmann::json& extra) {
   s["path_length_m"] = path_m_;
   s["velocity_reversals"] = reversals_;
   s["relaxed_steps"] = relaxed_steps_;
+  s["safety_filter"] = filter_refuses_ ? "refuse" : "off";
+  s["unsafe_steps"] = unsafe_steps_;
+  s["refused_steps"] = filter_refuses_ ? unsafe_steps_ : 0;
   io::WriteFileAtomic(dir_ + "/summary.json", s.dump(2) + "\n");  // never a half-written summary
 }
 

@@ -42,6 +42,9 @@ struct TickRow {
   double t_s = 0.0;
   double j = 0.0;
   double share_5d = 0.0;  ///< exact mode: share of 5-D cells with φ < 0.1 (column share_5d_below_0_1)
+  /// The simulator's safety filter: how many drone-steps up to p_k it found unsafe (refused,
+  /// or flown with safety.filter off); column unsafe_steps.
+  std::int64_t unsafe_steps = 0;
   std::vector<DroneRow> drones;
 };
 
@@ -63,8 +66,13 @@ class RunRecorder {
 
   /// Appends row k (rows must come in tick order).
   void Append(const TickRow& row);
-  /// The final state after the last step: J_K and p_K (enters the summary, not the CSV).
-  void Finish(std::int64_t tick, double t_s, double j, std::span<const core::Vec2> positions);
+  /// The final state after the last step: J_K, p_K and the unsafe steps up to p_K (enter the
+  /// summary, not the CSV).
+  void Finish(std::int64_t tick, double t_s, double j, std::span<const core::Vec2> positions,
+              std::int64_t unsafe_steps);
+  /// Whether the simulator's filter refuses unsafe steps (safety.filter: refuse) or only counts
+  /// them (off): the summary's refused_steps is unsafe_steps, or 0.
+  void SetSafetyFilter(bool refuses) { filter_refuses_ = refuses; }
   /// Writes ψ at `tick` to psi_<tick>.npy (float64, ny × nx, row y) and indexes it in
   /// snapshots.json with the drone positions.
   void Snapshot(std::int64_t tick, double t_s, const core::Grid2D& grid, std::span<const double> psi,
@@ -98,6 +106,8 @@ class RunRecorder {
   std::int64_t final_tick_ = -1;
   double final_t_ = 0.0;
   std::int64_t relaxed_steps_ = 0;
+  std::int64_t unsafe_steps_ = 0;  // the last row's (Finish: p_K's)
+  bool filter_refuses_ = true;
   // Per drone: path length, velocity reversals (u_k·u_{k−1} < 0), the previous row's p and u.
   std::vector<double> path_m_;
   std::vector<std::int64_t> reversals_;

@@ -767,6 +767,8 @@ Scenario BuildAngleAware(Reader& r, const std::string& source) {
            "boundary_gain * time.dt_s must be <= 1 so the boundary barrier holds between steps");
   }
 
+  a.safety_filter = r.String("safety.filter", "refuse", {"refuse", "off"}) == "refuse";
+
   auto& comp = a.completion;
   comp.enabled = r.Bool("completion.enabled", false);
   comp.target_j_ratio = r.Number("completion.target_J_ratio", 1e-6);

@@ -59,6 +59,7 @@ constexpr KeyDoc kSchema[] = {
     {"safety.collision_range_m", "m", "peers beyond this distance get no collision CBF", ""},
     {"safety.boundary", "", "keep drones inside the drone field with a boundary CBF", ""},
     {"safety.boundary_gain", "1/s", "class-K gain of the boundary CBF", ""},
+    {"safety.filter", "", "the simulator's last line of defence: refuse (a step that breaks d_ca or leaves the field hovers instead) or off (every command flown as it is, the paper's behaviour); unsafe steps are counted either way (metrics.csv unsafe_steps)", ""},
     {"completion.enabled", "", "completion mode: steer to the worth cells until J/J0 reaches the target, then stop", ""},
     {"completion.target_J_ratio", "", "completion mode: the J/J0 at which the mission is complete", ""},
     {"completion.worth_fraction", "", "completion mode: a cell is worth visiting above this share of the target level", ""},

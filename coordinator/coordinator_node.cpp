@@ -233,7 +233,7 @@ class LockstepCoordinator {
     if (snapshots_.count(k)) recorder_->Snapshot(k, k * dt_, core_.grid(), core_.PsiSnapshot(), p);
     if (angle_ticks_.count(k)) recorder_->AngleRecord(k * dt_, core_.probe());
     if (k == fold_.stop_tick) {
-      End(p);
+      End(p, in.unsafe_steps);
       return true;
     }
     record::TickRow& row = fold_.pending;
@@ -241,6 +241,7 @@ class LockstepCoordinator {
     row.t_s = k * dt_;
     row.j = core_.J();
     row.share_5d = core_.Share5dBelow();
+    row.unsafe_steps = in.unsafe_steps;
     fold_.live.clear();  // only live agents' cameras count
     for (int i = 0; i < n_; ++i)
       if (has[i]) fold_.live.push_back({i + 1, p[i]});
@@ -283,9 +284,9 @@ class LockstepCoordinator {
   }
 
   // Tick k is the last: the run record is finished, the final patches go out.
-  void End(const std::vector<core::Vec2>& p) {
+  void End(const std::vector<core::Vec2>& p, std::int64_t unsafe_steps) {
     const std::int64_t k = fold_.next;
-    recorder_->Finish(k, k * dt_, core_.J(), p);
+    recorder_->Finish(k, k * dt_, core_.J(), p, unsafe_steps);
     if (s_.angle_aware.exact_field) recorder_->FinalShare(core_.Share5dBelow());
     if (maps_) PublishMap(K_);
     Finish(true, k < K_ ? "completion target reached" : "mission complete");
@@ -316,11 +317,16 @@ class LockstepCoordinator {
     const auto it = states_.find(fold_.next);
     return it != states_.end() && it->second.count(i);
   }
-  // Tick next's inputs, when every drone's state is here or its pose says it hovers.
+  // Tick next's inputs, when drone 1's pose of the tick is here (the simulator's count of unsafe
+  // steps rides on it; it left before any agent could send the tick's state, so it is rarely
+  // waited for) and every drone's state is here or that pose says it hovers.
   std::optional<TickInputs> Complete() {
+    const auto pose = poses_.find(fold_.next);
+    if (pose == poses_.end()) return std::nullopt;
     for (int i = 1; i <= n_; ++i)
       if (!HasState(i) && !Hovering(i)) return std::nullopt;
     TickInputs in;
+    in.unsafe_steps = pose->second.unsafe_steps;
     const auto it = states_.find(fold_.next);
     if (it != states_.end()) in.at = std::move(it->second);  // the tick's entry goes once it is folded
     for (int i = 1; i <= n_; ++i)
@@ -466,6 +472,7 @@ class LockstepCoordinator {
       if (!resume_) {
         std::filesystem::remove(checkpoint_.path());
         recorder_.emplace(options_.out_dir, n_, core_.J0(), s_.angle_aware.exact_field);
+        recorder_->SetSafetyFilter(s_.angle_aware.safety_filter);
       }
     } catch (const wal::MissionMismatch& e) {
       spdlog::error("--resume: {} (scenario {})", e.what(), options_.scenario_path);
@@ -493,6 +500,7 @@ class LockstepCoordinator {
       if (!snap) return false;
       core_.RestoreState(std::move(snap->core));  // first: nothing else is changed if it fails
       recorder_.emplace(options_.out_dir, n_, core_.J0(), s_.angle_aware.exact_field, snap->recorder);
+      recorder_->SetSafetyFilter(s_.angle_aware.safety_filter);
       fold_ = std::move(snap->fold);
       return true;
     } catch (const std::exception& e) {
@@ -507,7 +515,10 @@ class LockstepCoordinator {
   std::optional<int> Resume() {
     const auto t0 = Clock::now();
     const bool from_snapshot = ReadSnapshot();
-    if (!from_snapshot) recorder_.emplace(options_.out_dir, n_, core_.J0(), s_.angle_aware.exact_field);
+    if (!from_snapshot) {
+      recorder_.emplace(options_.out_dir, n_, core_.J0(), s_.angle_aware.exact_field);
+      recorder_->SetSafetyFilter(s_.angle_aware.safety_filter);
+    }
     const std::int64_t from = fold_.next;
     replaying_ = true;
     std::int64_t ticks = 0;

@@ -16,6 +16,7 @@ wal::Encoder EncodeTick(std::int64_t k, int n, const TickInputs& in) {
     e.Put(static_cast<std::uint8_t>(has)).Put(q.x()).Put(q.y()).Put(d.diag_tick).Put(d.u.x()).Put(d.u.y());
     e.Put(d.importance).Put(d.slack).Put(d.active).Put(static_cast<std::uint8_t>(d.relaxed));
   }
+  e.Put(in.unsafe_steps);
   return e;
 }
 
@@ -41,6 +42,7 @@ TickInputs DecodeTick(wal::Decoder& d, std::int64_t k, int n) {
       in.hover[i] = st.p;
     }
   }
+  in.unsafe_steps = d.Get<std::int64_t>();
   return in;
 }
 
@@ -50,7 +52,7 @@ wal::Encoder EncodeSnapshot(const std::string& mission_id, const FoldState& f,
   e.PutString(mission_id).Put(f.next).Put(f.stop_tick).Put(f.first_tick_wall);
   e.PutVector(st.psi).PutVector(st.ground).PutVector(st.phi).Put(st.phi_j).Put(st.phi_below).PutVector(st.probe);
   e.PutString(recorder.dump());
-  e.Put(f.pending.tick).Put(f.pending.t_s).Put(f.pending.j).Put(f.pending.share_5d);
+  e.Put(f.pending.tick).Put(f.pending.t_s).Put(f.pending.j).Put(f.pending.share_5d).Put(f.pending.unsafe_steps);
   for (const record::DroneRow& d : f.pending.drones) {
     e.Put(d.p.x()).Put(d.p.y()).Put(d.u.x()).Put(d.u.y()).Put(d.importance).Put(d.slack).Put(d.j_near);
     e.Put(d.active).Put(static_cast<std::uint8_t>(d.relaxed)).Put(static_cast<std::uint8_t>(d.live));
@@ -87,6 +89,7 @@ Snapshot DecodeSnapshot(const std::vector<std::uint8_t>& payload, const std::str
   row.t_s = d.Get<double>();
   row.j = d.Get<double>();
   row.share_5d = d.Get<double>();
+  row.unsafe_steps = d.Get<std::int64_t>();
   row.drones.resize(n);
   for (record::DroneRow& q : row.drones) {
     q.p.x() = d.Get<double>();

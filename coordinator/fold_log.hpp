@@ -3,7 +3,8 @@
 //
 // coordinator.wal: after the mission record, before each tick is folded, the tick's inputs
 // (kWalTick: k, n, then per drone whether its state arrived, its position — the state's, or the
-// hover pose's — and the diagnostics of its step k − 1); the wall time of tick 0 (kWalStart);
+// hover pose's — and the diagnostics of its step k − 1, then the simulator's count of unsafe
+// steps up to p_k); the wall time of tick 0 (kWalStart);
 // every fault (kWalFault); the agents' and the simulator's writers as first seen (kWalAgent,
 // kWalSimulator). The fold is a deterministic function of these, so a replay rebuilds it.
 //
@@ -41,6 +42,7 @@ inline constexpr std::uint8_t kWalSnapshot = 9;   // coordinator.snap: the whole
 struct TickInputs {
   std::map<int, dds::AgentStateData> at;
   std::map<int, core::Vec2> hover;
+  std::int64_t unsafe_steps = 0;  ///< the simulator's count up to p_k (drone 1's pose of tick k)
 };
 
 /// The kWalTick record of tick k of n drones.

@@ -238,6 +238,7 @@ class RealTimeCoordinator {
     row.t_s = t;
     row.j = core_.J();
     row.share_5d = core_.Share5dBelow();
+    row.unsafe_steps = held_->unsafe_steps;
     row.drones.resize(n_);
     live_.clear();
     for (int i = 0; i < n_; ++i)
@@ -303,7 +304,7 @@ class RealTimeCoordinator {
   void Finish(bool completed, const std::string& reason) {
     const double wall_s = std::chrono::duration<double>(Clock::now() - started_).count();
     const std::int64_t at = held_ ? held_->tick : 0;
-    recorder_->Finish(at, at * h_, core_.J(), p_);
+    recorder_->Finish(at, at * h_, core_.J(), p_, held_ ? held_->unsafe_steps : 0);
     recorder_->WriteSummary({{"mode", "multi_process"},
                              {"time_mode", "real_time"},
                              {"rate", rt_.rate},
@@ -348,6 +349,7 @@ class RealTimeCoordinator {
       std::filesystem::create_directories(options_.out_dir + "/state");
       replay_ = wal::OpenMissionLog(wal_path_, options_.resume, s_.yaml, &mission_id_, &log_, s_.wal_sync);
       recorder_.emplace(options_.out_dir, n_, core_.J0(), false);
+      recorder_->SetSafetyFilter(s_.angle_aware.safety_filter);
     } catch (const wal::MissionMismatch& e) {
       spdlog::error("--resume: {} (scenario {})", e.what(), options_.scenario_path);
       return process::kExitBadInput;
@@ -368,6 +370,7 @@ class RealTimeCoordinator {
       e.Put(static_cast<std::uint8_t>(member_[i])).Put(p_[i].x()).Put(p_[i].y()).Put(d.u.x()).Put(d.u.y());
       e.Put(d.importance).Put(d.slack).Put(d.active).Put(static_cast<std::uint8_t>(d.relaxed));
     }
+    e.Put(held_->unsafe_steps);
     return e;
   }
 
@@ -405,6 +408,7 @@ class RealTimeCoordinator {
           diag_[i].active = d.Get<std::uint32_t>();
           diag_[i].relaxed = d.Get<std::uint8_t>() != 0;
         }
+        at_pose.unsafe_steps = d.Get<std::int64_t>();
         held_ = at_pose;
         FoldTo(to);
         resumed_after_ = to;

@@ -45,7 +45,7 @@ class RealTimeSimulator {
         vel_(static_cast<std::size_t>(n_), core::Vec2::Zero()),
         commands_(n_, static_cast<std::int64_t>(std::floor(rt_.command_timeout_s * rt_.physics_hz)), h_),
         last_round_(static_cast<std::size_t>(n_)),
-        fence_{s_.angle_aware.controller.field_x, s_.angle_aware.controller.field_y, s_.angle_aware.controller.d_ca_m} {
+        fence_(core::FenceOf(s_.angle_aware)) {
     dds::ApplyNetwork(s_.network, "simulator", rt_.rate);
     spdlog::info("mission '{}' ({}) in real time at rate {}: {} drones, {} s of physics at {} Hz, poses at {} Hz, "
                  "commands time out after {} s",
@@ -104,13 +104,14 @@ class RealTimeSimulator {
                                     [&] { PublishClock(step_, dds::RunState::kDone); });
     io_.clock_writer.WaitForAcks(std::chrono::milliseconds(1000));
     spdlog::info("mission complete at step {} (t = {} s): {} commands timed out, {} too old on arrival, {} pose rounds "
-                 "late, {} steps refused as unsafe ({} at the fence), min separation {:.4f} m",
-                 step_, step_ * h_, commands_.timed_out(), commands_.expired(), clock_->deadline_misses(), refused_,
-                 refused_at_fence_, min_sep_);
+                 "late, {} steps unsafe ({} at the fence; {}), min separation {:.4f} m",
+                 step_, step_ * h_, commands_.timed_out(), commands_.expired(), clock_->deadline_misses(), unsafe_,
+                 unsafe_at_fence_, fence_.enforce ? "refused" : "flown: safety.filter is off", min_sep_);
     nlohmann::json figures = {{"role", "simulator"},
                               {"physics_steps", step_},
-                              {"refused_steps", refused_},
-                              {"refused_at_fence", refused_at_fence_},
+                              {"unsafe_steps", unsafe_},
+                              {"refused_steps", fence_.enforce ? unsafe_ : 0},
+                              {"refused_at_fence", fence_.enforce ? unsafe_at_fence_ : 0},
                               {"min_separation_m", min_sep_}};
     commands_.AddFigures(&figures);
     clock_->AddFigures(&figures);
@@ -133,10 +134,12 @@ class RealTimeSimulator {
       }
     }
     int at_fence = 0;
-    refused_ += core::RefuseUnsafe(p_, &next, fence_, &at_fence);
-    refused_at_fence_ += at_fence;
-    for (int i = 0; i < n_; ++i)
-      if (next[i] == p_[i]) vel_[i] = core::Vec2::Zero();  // held by the filter: a hard stop
+    unsafe_ += core::RefuseUnsafe(p_, &next, fence_, &at_fence);
+    unsafe_at_fence_ += at_fence;
+    if (fence_.enforce) {
+      for (int i = 0; i < n_; ++i)
+        if (next[i] == p_[i]) vel_[i] = core::Vec2::Zero();  // held by the filter: a hard stop
+    }
     p_ = std::move(next);
     ++step_;
     min_sep_ = std::min(min_sep_, MinSeparation(p_));
@@ -150,6 +153,7 @@ class RealTimeSimulator {
     dds::PoseData d;
     d.tick = at;
     d.z = z_;
+    d.unsafe_steps = unsafe_;
     for (int i = 0; i < n_; ++i) {
       d.drone_id = i + 1;
       d.p = p_[i];
@@ -165,15 +169,17 @@ class RealTimeSimulator {
   bool Saw(int id, const eprosima::fastdds::dds::InstanceHandle_t& publication) {
     return dds::SawAgent(log_, kAgentRecord, alive_, id, publication, false);
   }
-  // The checkpoint (state_log.hpp): each pose round's step and positions, logged before the
-  // round goes out, and each agent's writer when first seen. --resume goes on from the last
-  // round: the drones held their state while nothing flew them (a flight controller's hover),
-  // and the clock goes on from that round's step, so no pose stamp repeats a different place.
+  // The checkpoint (state_log.hpp): each pose round's step, positions and count of unsafe
+  // steps, logged before the round goes out, and each agent's writer when first seen. --resume
+  // goes on from the last round: the drones held their state while nothing flew them (a flight
+  // controller's hover), and the clock goes on from that round's step, so no pose stamp repeats
+  // a different place.
   void Checkpoint(std::int64_t at) {
     if (!log_) return;
     wal::Encoder e;
     e.Put(at).Put(static_cast<std::int32_t>(n_));
     for (int i = 0; i < n_; ++i) e.Put(p_[i].x()).Put(p_[i].y());
+    e.Put(unsafe_).Put(unsafe_at_fence_);
     log_->Append(kTickRecord, e);
   }
 
@@ -190,6 +196,8 @@ class RealTimeSimulator {
                                           p_[i].x() = d.Get<double>();
                                           p_[i].y() = d.Get<double>();
                                         }
+                                        unsafe_ = d.Get<std::int64_t>();
+                                        unsafe_at_fence_ = d.Get<std::int64_t>();
                                       },
                                       &alive_);
       if (opened != process::kExitOk) return opened;
@@ -231,7 +239,8 @@ class RealTimeSimulator {
   std::optional<realtime_parts::PhysicsClock> clock_;
   std::vector<msg::Pose> last_round_;
   const core::Geofence fence_;
-  std::int64_t refused_ = 0, refused_at_fence_ = 0;
+  // Physics steps the safety filter found unsafe (refused, or flown with safety.filter off).
+  std::int64_t unsafe_ = 0, unsafe_at_fence_ = 0;
   double min_sep_ = 0.0;
 };
 

@@ -52,8 +52,7 @@ class LockstepSimulator {
         // command the drone (a command of another is dropped), from tick 0 on. The log keeps it
         // (kAgentRecord), so a resumed simulator expects the same writers.
         alive_(io.participant, n_, 2 * io.participant.liveliness_lease()),  // quiet: the lease
-        fence_{s_.angle_aware.controller.field_x, s_.angle_aware.controller.field_y,
-               s_.angle_aware.controller.d_ca_m},
+        fence_(core::FenceOf(s_.angle_aware)),
         repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
                 io.participant.liveliness_lease()) {  // heard within the quiet (repair.hpp)
     dds::ApplyNetwork(s_.network, "simulator");
@@ -141,8 +140,8 @@ class LockstepSimulator {
     // Let every agent receive the final pose before the writer goes away.
     io_.pose_writer.WaitForAcks(std::chrono::milliseconds(3000));
     io_.clock_writer.WaitForAcks(std::chrono::milliseconds(1000));
-    spdlog::info("mission complete at tick {} (t = {} s); {} commands refused as unsafe", k_, k_ * dt_,
-                 refused_commands_);
+    spdlog::info("mission complete at tick {} (t = {} s); {} steps unsafe ({})", k_, k_ * dt_, unsafe_steps_,
+                 fence_.enforce ? "refused: the drone hovered" : "flown as commanded: safety.filter is off");
     dds::LogFinalCounts(drops_, repair_.count());
     return process::kExitOk;
   }
@@ -160,7 +159,7 @@ class LockstepSimulator {
       for (const auto& [drone, cmd] : it->second)
         if (drone >= 1 && drone <= n_) u[drone - 1] = cmd;
     }
-    refused_commands_ +=
+    unsafe_steps_ +=
         core::StepTeam(&p_, &vel_, u, s_.angle_aware.controller.speed_limit_mps, dt_, s_.tracker, fence_);
     commands_.erase(commands_.begin(), commands_.upper_bound(k_));
     // A drone out of the lockstep comes back only on evidence (a restarted agent seen), not
@@ -168,7 +167,7 @@ class LockstepSimulator {
     for (int i = 1; i <= n_; ++i) member_[i] = alive_.live(i) && (member_[i] || alive_.heard_live(i));
     ++k_;
     Checkpoint(k_);
-    PublishPoses(k_, p_, member_);
+    PublishPoses(k_, p_, member_, unsafe_steps_);
     PublishClock(k_, k_ == K_ ? dds::RunState::kDone : dds::RunState::kRunning);
   }
 
@@ -194,9 +193,11 @@ class LockstepSimulator {
   }
   // The poses of the last two ticks, as sent: a repair says both again (the coordinator may
   // still fold the older tick while the agents wait for the newer one's commands).
-  void PublishPoses(std::int64_t tick, const std::vector<core::Vec2>& at, const std::vector<bool>& in) {
+  void PublishPoses(std::int64_t tick, const std::vector<core::Vec2>& at, const std::vector<bool>& in,
+                    std::int64_t unsafe) {
     dds::PoseData d;
     d.tick = tick;
+    d.unsafe_steps = unsafe;
     d.z = z_;
     sent_.Clear(tick);
     for (int i = 0; i < n_; ++i) {
@@ -223,9 +224,9 @@ class LockstepSimulator {
 
   // --- the state log and the start ---
 
-  // The checkpoint: a write-ahead log with the whole state (p_k, the tracker's velocities and
-  // the lockstep set) of every tick, written before the tick's poses go out. --resume takes the
-  // last whole record.
+  // The checkpoint: a write-ahead log with the whole state (p_k, the tracker's velocities, the
+  // lockstep set and the count of unsafe steps) of every tick, written before the tick's poses
+  // go out. --resume takes the last whole record.
   void Checkpoint(std::int64_t tick) {
     if (!log_) return;
     wal::Encoder e;
@@ -234,6 +235,7 @@ class LockstepSimulator {
       e.Put(p_[i].x()).Put(p_[i].y()).Put(static_cast<std::uint8_t>(member_[i + 1]));
       if (s_.tracker) e.Put(vel_[i].x()).Put(vel_[i].y());
     }
+    e.Put(unsafe_steps_);
     log_->Append(kTickRecord, e);
   }
 
@@ -244,7 +246,7 @@ class LockstepSimulator {
     // poses are sent again on resume (the coordinator runs one tick behind the simulator).
     std::vector<core::Vec2> prev_p;
     std::vector<bool> prev_member;
-    std::int64_t prev_k = -1;
+    std::int64_t prev_k = -1, prev_unsafe = 0;
     bool resumed = false;
     if (!io_.state_dir.empty() || io_.resume) {
       if (io_.state_dir.empty()) {
@@ -252,11 +254,12 @@ class LockstepSimulator {
         return process::kExitBadInput;
       }
       const int opened = OpenStateLog(io_.state_dir, io_.resume, io_.mission, &log_, &resumed,
-                                      [&](wal::Decoder& d) {  // k, n, per drone x, y, member (vx, vy)
+                                      [&](wal::Decoder& d) {  // k, n, per drone x, y, member (vx, vy), unsafe
                                         if (resumed) {
                                           prev_p = p_;
                                           prev_member = member_;
                                           prev_k = k_;
+                                          prev_unsafe = unsafe_steps_;
                                         }
                                         k_ = d.Get<std::int64_t>();
                                         if (d.Get<std::int32_t>() != n_)
@@ -270,6 +273,7 @@ class LockstepSimulator {
                                             vel_[i].y() = d.Get<double>();
                                           }
                                         }
+                                        unsafe_steps_ = d.Get<std::int64_t>();
                                       },
                                       &alive_);
       if (opened != process::kExitOk) return opened;
@@ -286,8 +290,8 @@ class LockstepSimulator {
       spdlog::info("all {} agents ready: starting", n_);
       Checkpoint(0);
     }
-    if (resumed && prev_k == k_ - 1) PublishPoses(prev_k, prev_p, prev_member);
-    PublishPoses(k_, p_, member_);
+    if (resumed && prev_k == k_ - 1) PublishPoses(prev_k, prev_p, prev_member, prev_unsafe);
+    PublishPoses(k_, p_, member_, unsafe_steps_);
     PublishClock(k_, dds::RunState::kRunning);
     // A restarted simulator learns who is alive afresh: an agent not heard within the grace
     // (discovery plus the participant lease) is taken as lost.
@@ -359,7 +363,7 @@ class LockstepSimulator {
   std::set<int> done_;
   lockstep::LastRounds<msg::Pose> sent_;
   const core::Geofence fence_;
-  std::int64_t refused_commands_ = 0;
+  std::int64_t unsafe_steps_ = 0;  // steps the safety filter found unsafe so far (refused, or flown with it off)
   lockstep::RepairTimer repair_;
 };
 

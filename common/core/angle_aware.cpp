@@ -69,12 +69,16 @@ int StepTeam(std::vector<Vec2>* p, std::vector<Vec2>* vel, const std::vector<Vec
     }
   }
   const int refused = RefuseUnsafe(*p, &next, fence);
-  if (tracker) {
+  if (tracker && fence.enforce) {
     for (std::size_t i = 0; i < n; ++i)
       if (next[i] == (*p)[i]) (*vel)[i] = Vec2::Zero();  // held by the filter: a hard stop
   }
   *p = std::move(next);
   return refused;
+}
+
+Geofence FenceOf(const AngleAwareSetup& setup) {
+  return {setup.controller.field_x, setup.controller.field_y, setup.controller.d_ca_m, setup.safety_filter};
 }
 
 BarrierMargins LockstepMargins(const std::optional<VelocityTracker>& tracker, double speed_limit_mps) {

@@ -48,7 +48,15 @@ struct AngleAwareSetup {
     /// cell at that level, J/J0 would be worth_fraction times the target.
     double worth_fraction = 0.1;
   } completion;
+  /// The simulator's safety filter (safety_filter.hpp): true refuses unsafe steps (the
+  /// default); false (safety.filter: off) flies the controller's commands as they are, as the
+  /// paper does, and only counts the unsafe ones.
+  bool safety_filter = true;
 };
+
+/// The simulator's safety filter for the setup: the drone field, d_ca, and whether it refuses
+/// (safety.filter).
+Geofence FenceOf(const AngleAwareSetup& setup);
 
 /// The drone-field grid 𝒳 of the setup.
 Grid2D MakeFieldGrid(const AngleAwareSetup& setup);
@@ -87,8 +95,10 @@ void StepTracker(const VelocityTracker& t, const Vec2& u, double speed_limit_mps
 /// p ← p + sat(u)·dt, or with `tracker` StepTracker in kTrackerSubsteps equal sub-steps (dt/10:
 /// 5 ms at the paper's dt, the real-time default physics step) — then the safety filter
 /// (RefuseUnsafe, safety_filter.hpp) puts back any drone whose step breaks d_ca or the field,
-/// and a drone put back stops dead (its velocity zeroed, as in real time). `vel` holds the
-/// tracker's velocities (untouched without it). Returns how many steps the filter refused.
+/// and a drone put back stops dead (its velocity zeroed, as in real time); with
+/// fence.enforce = false (safety.filter: off) every drone flies its command. `vel` holds the
+/// tracker's velocities (untouched without it). Returns how many steps were unsafe (refused,
+/// or flown with the filter off).
 inline constexpr int kTrackerSubsteps = 10;
 int StepTeam(std::vector<Vec2>* p, std::vector<Vec2>* vel, const std::vector<Vec2>& u, double speed_limit_mps,
              double dt_s, const std::optional<VelocityTracker>& tracker, const Geofence& fence);

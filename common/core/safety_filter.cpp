@@ -5,6 +5,13 @@
 namespace vantage::core {
 
 int RefuseUnsafe(const std::vector<Vec2>& p, std::vector<Vec2>* next, const Geofence& fence, int* at_fence) {
+  if (!fence.enforce) {
+    // The same decisions on a copy: what the filter would refuse, with nothing refused.
+    std::vector<Vec2> trial = *next;
+    Geofence enforced = fence;
+    enforced.enforce = true;
+    return RefuseUnsafe(p, &trial, enforced, at_fence);
+  }
   // The tolerances keep a run of our own agents untouched: their barriers hold d_ca and the
   // field to rounding, never by more than these margins.
   const double edge = 1e-9 * std::max(fence.x.length(), fence.y.length());

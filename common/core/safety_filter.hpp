@@ -6,6 +6,13 @@
 //
 // Tolerances: 1e-9 of the field's size at the fence and 1e-6 m at d_ca, so that a team whose
 // barriers hold (to rounding) is never touched — lockstep runs stay byte-identical.
+//
+// The filter alters the flight of any controller whose barriers do not guarantee what it
+// enforces — the paper's own among them: Shimizu et al. constrain only the nearest drone and
+// have no field barrier, so their team can break d_ca and leave the field. `safety.filter: off`
+// (Geofence::enforce = false) flies every command as it is, to reproduce the paper; the filter
+// then only counts the steps it would have refused. Either way the count is reported (the
+// `unsafe_steps` column of metrics.csv and summary.json): no step is altered unsaid.
 #pragma once
 
 #include <vector>
@@ -15,14 +22,17 @@
 namespace vantage::core {
 
 struct Geofence {
-  Interval x, y;     ///< the drone field (m)
-  double d_ca_m = 0;  ///< the separation that must hold (safety.d_ca_m)
+  Interval x, y;       ///< the drone field (m)
+  double d_ca_m = 0;   ///< the separation that must hold (safety.d_ca_m)
+  bool enforce = true;  ///< false (safety.filter: off): count the unsafe steps, refuse none
 };
 
 /// `next` holds every drone's position after the step from `p`; the drones whose step is
-/// refused are put back at their `p`. Returns how many were refused. Hovering never brings a
-/// pair closer, so the pairwise pass ends within n rounds. `at_fence`, when given, gets how many
-/// of them were refused for leaving the field (the rest: for a pair).
+/// unsafe are put back at their `p` (when fence.enforce; otherwise `next` is left as it is).
+/// Returns how many steps were unsafe: refused, or with enforce = false those the filter would
+/// have refused. Hovering never brings a pair closer, so the pairwise pass ends within n rounds.
+/// `at_fence`, when given, gets how many of them were unsafe for leaving the field (the rest:
+/// for a pair).
 int RefuseUnsafe(const std::vector<Vec2>& p, std::vector<Vec2>* next, const Geofence& fence, int* at_fence = nullptr);
 
 /// The filter's rule for any position type, shared by both missions' filters: a drone whose own

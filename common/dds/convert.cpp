@@ -56,6 +56,7 @@ msg::Pose ToMsg(const PoseData& d) {
     m.others_z().push_back(o.z);
     m.others_heading().push_back(o.heading_to);
   }
+  m.unsafe_steps(d.unsafe_steps);
   return m;
 }
 
@@ -233,7 +234,13 @@ std::optional<PoseData> FromMsg(const msg::Pose& m, const Limits& lim, std::stri
       !CheckValue(m.z(), lim.reach_m, "z", why)) {
     return std::nullopt;
   }
-  PoseData d{m.drone_id(), m.tick(), {m.x(), m.y()}, m.z(), m.member(), {}};
+  // A count of steps: at most one per drone per tick.
+  if (m.unsafe_steps() < 0 || m.unsafe_steps() > m.tick() * static_cast<std::int64_t>(lim.drones)) {
+    Fail(why, "unsafe_steps " + std::to_string(m.unsafe_steps()) + " outside 0.." +
+                  std::to_string(m.tick() * static_cast<std::int64_t>(lim.drones)));
+    return std::nullopt;
+  }
+  PoseData d{m.drone_id(), m.tick(), {m.x(), m.y()}, m.z(), m.member(), {}, m.unsafe_steps()};
   const std::size_t h = m.others_id().size();
   if (h != m.others_x().size() || h != m.others_y().size() || h != m.others_member().size() ||
       h != m.others_z().size() || h != m.others_heading().size() ||

@@ -38,6 +38,9 @@ struct PoseData {
     bool operator==(const Other&) const = default;
   };
   std::vector<Other> others{};
+  /// The angle-aware simulator's running count of unsafe steps up to this tick (the safety
+  /// filter's: refused, or flown with safety.filter off); 0 in the cao mission.
+  std::int64_t unsafe_steps = 0;
 };
 
 struct AgentStateData {

@@ -933,6 +933,7 @@ int Launch(const LaunchOptions& options) {
       if (f.value("role", "") == "simulator") {
         summary["commands_timed_out"] = f.value("commands_timed_out", std::int64_t{0});
         summary["refused_steps"] = f.value("refused_steps", std::int64_t{0});
+        if (f.contains("unsafe_steps")) summary["unsafe_steps"] = f["unsafe_steps"];  // the whole run's (its log)
         summary["min_separation_physics_m"] = f.value("min_separation_m", 0.0);
       }
       figures[name] = f;

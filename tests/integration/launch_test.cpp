@@ -240,6 +240,24 @@ TEST(Launch, ExactModeAsProcessesMatchesTheInProcessRun) {
   EXPECT_LT(mp["final_J_ratio"].get<double>(), 1.0);
 }
 
+// The paper's own choices (nearest-only collision barrier, no field barrier, β(b) = b) as
+// processes, with the simulator's filter off (the paper's flight, pairs below d_ca) and on: the
+// same rows as the in-process run, the unsafe_steps column included, and the same counts.
+TEST(Launch, ThePapersChoicesAsProcessesMatchTheInProcessRunWithTheFilterOffOrOn) {
+  for (const std::string filter : {"off", "refuse"}) {
+    const auto [mp, ip] = ProcessesAgainstInProcess(
+        "paper_choices_" + filter, Domain(4),
+        {"safety.collision_mode=nearest", "safety.boundary=false", "safety.collision_gain=1",
+         "safety.filter=" + filter, "time.duration_s=60"});
+    EXPECT_TRUE(mp["completed"].get<bool>());
+    EXPECT_EQ(mp["unsafe_steps"], ip["unsafe_steps"]);
+    EXPECT_EQ(mp["refused_steps"], ip["refused_steps"]);
+    EXPECT_GT(mp["unsafe_steps"].get<std::int64_t>(), 0) << filter;
+    EXPECT_EQ(mp["refused_steps"].get<std::int64_t>(), filter == "off" ? 0 : mp["unsafe_steps"].get<std::int64_t>());
+    EXPECT_EQ(mp["min_separation_m"], ip["min_separation_m"]);
+  }
+}
+
 TEST(Launch, CompletionModeEndsTheMissionAtTheTargetAcrossProcesses) {
   const auto [mp, ip] = ProcessesAgainstInProcess(
       "completion", Domain(4), {"completion.enabled=true", "completion.target_J_ratio=0.05", "time.duration_s=100"});

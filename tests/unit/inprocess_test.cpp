@@ -68,10 +68,75 @@ TEST(InProcess, TheVelocityTrackerKeepsDcaWithTheLagsMarginAlone) {
     const config::Scenario s = config::LoadScenarioFile(kPaper, overrides);
     const std::string dir = TempDir("tracker");
     const InProcessResult r = RunAngleAwareInProcess(s, dir, nullptr);
-    EXPECT_EQ(r.refused_steps, 0);
+    EXPECT_EQ(r.unsafe_steps, 0);
     const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
     EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 1e-6);
     EXPECT_LT(r.final_j_ratio, 0.2);
+    std::filesystem::remove_all(dir);
+  }
+}
+
+// The paper's own choices (collision barrier on the nearest drone only, no field barrier,
+// β(b) = b) flown exactly with safety.filter: off: every row of metrics.csv obeys the paper's
+// dynamics p_{k+1} = p_k + sat(u_k)·dt to the bit, and the pairs come closer than d_ca (the
+// paper's nearest-only barrier does not hold them; the README's variant table). With the filter
+// on (the default), the steps it alters are exactly the rows where that closed form fails, and
+// the unsafe_steps column counts them tick by tick, up to the summary's refused_steps.
+TEST(InProcess, ThePapersChoicesFlyExactlyWithTheFilterOffAndEveryAlteredStepIsCounted) {
+  for (const std::string filter : {"off", "refuse"}) {
+    SCOPED_TRACE("safety.filter=" + filter);
+    const config::Scenario s = config::LoadScenarioFile(
+        kPaper, {"safety.collision_mode=nearest", "safety.boundary=false", "safety.collision_gain=1",
+                 "safety.filter=" + filter, "time.duration_s=100"});
+    const std::string dir = TempDir("paper_choices_" + filter);
+    const InProcessResult r = RunAngleAwareInProcess(s, dir, nullptr);
+    const auto rows = Csv(dir + "/metrics.csv");
+    const auto& head = rows[0];
+    auto col = [&](const std::string& name) {
+      const auto at = std::find(head.begin(), head.end(), name);
+      EXPECT_NE(at, head.end()) << name;
+      return static_cast<std::size_t>(at - head.begin());
+    };
+    const double dt = s.angle_aware.dt_s, v = s.angle_aware.controller.speed_limit_mps;
+    std::int64_t altered = 0, column_before = 0;
+    for (std::size_t k = 1; k + 1 < rows.size(); ++k) {
+      std::int64_t altered_now = 0;
+      for (int i = 1; i <= 3; ++i) {
+        const std::string n = std::to_string(i);
+        const core::Vec2 p(std::stod(rows[k][col("x_" + n)]), std::stod(rows[k][col("y_" + n)]));
+        const core::Vec2 u(std::stod(rows[k][col("ux_" + n)]), std::stod(rows[k][col("uy_" + n)]));
+        const core::Vec2 next(std::stod(rows[k + 1][col("x_" + n)]), std::stod(rows[k + 1][col("y_" + n)]));
+        const core::Vec2 sat(std::clamp(u.x(), -v, v), std::clamp(u.y(), -v, v));
+        const core::Vec2 paper = p + sat * dt;
+        if (next != paper) {
+          ++altered_now;
+          EXPECT_EQ(next, p) << "row " << k << ", drone " << i << ": an altered step is a hover";
+        }
+      }
+      altered += altered_now;
+      // Row k + 1's count takes in the steps from row k.
+      const std::int64_t column = std::stoll(rows[k + 1][col("unsafe_steps")]);
+      if (filter == "refuse") {
+        EXPECT_EQ(column - column_before, altered_now) << "row " << k + 1;
+      } else {
+        EXPECT_GE(column, column_before) << "row " << k + 1;
+      }
+      column_before = column;
+    }
+    const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
+    EXPECT_EQ(summary["safety_filter"].get<std::string>(), filter);
+    EXPECT_EQ(summary["unsafe_steps"].get<std::int64_t>(), r.unsafe_steps);
+    EXPECT_GE(r.unsafe_steps, column_before);  // the last step is in the summary, not in a row
+    if (filter == "off") {
+      EXPECT_EQ(altered, 0) << "the paper's dynamics, exactly";
+      EXPECT_EQ(summary["refused_steps"].get<std::int64_t>(), 0);
+      EXPECT_GT(r.unsafe_steps, 0);
+      EXPECT_LT(summary["min_separation_m"].get<double>(), 0.5 - 0.05) << "nearest-only lets pairs below d_ca";
+    } else {
+      EXPECT_GT(altered, 0);
+      EXPECT_EQ(summary["refused_steps"].get<std::int64_t>(), r.unsafe_steps);
+      EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 1e-6);
+    }
     std::filesystem::remove_all(dir);
   }
 }
@@ -144,6 +209,7 @@ TEST(RunRecorder, ResumedRecordEqualsTheUninterruptedOne) {
     r.tick = k;
     r.t_s = 0.05 * static_cast<double>(k);
     r.j = 10.0 / (1.0 + 0.1 * static_cast<double>(k));
+    r.unsafe_steps = k / 7;
     for (int i = 0; i < 2; ++i) {
       DroneRow d;
       d.p = {0.01 * static_cast<double>(k) * (i + 1), std::sin(0.1 * static_cast<double>(k) + i)};
@@ -159,7 +225,7 @@ TEST(RunRecorder, ResumedRecordEqualsTheUninterruptedOne) {
   {
     RunRecorder a(a_dir, 2, 10.0);
     for (std::int64_t k = 0; k < 100; ++k) a.Append(row(k));
-    a.Finish(100, 5.0, 0.9, end);
+    a.Finish(100, 5.0, 0.9, end, 15);
     a.WriteSummary({{"mode", "test"}});
   }
   nlohmann::json state;
@@ -172,7 +238,7 @@ TEST(RunRecorder, ResumedRecordEqualsTheUninterruptedOne) {
   {
     RunRecorder b(b_dir, 2, 10.0, false, state);
     for (std::int64_t k = 60; k < 100; ++k) b.Append(row(k));
-    b.Finish(100, 5.0, 0.9, end);
+    b.Finish(100, 5.0, 0.9, end, 15);
     b.WriteSummary({{"mode", "test"}});
   }
   auto slurp = [](const std::string& p) {
@@ -225,7 +291,8 @@ TEST(RunRecord, CsvNumbersAreTheShortestThatReadBackExactly) {
 }
 
 // metrics.csv's header is the one the runs have always written (as a run of an earlier version
-// printed it), and the run directory's columns.json lists exactly its columns, each with a unit.
+// printed it) with unsafe_steps added at the end, and the run directory's columns.json lists
+// exactly its columns, each with a unit.
 TEST(RunRecord, TheColumnDictionaryListsTheHeadersColumnsWithUnits) {
   std::string expect = "tick,t_s,J,J_ratio";
   for (int i = 1; i <= 3; ++i) {
@@ -233,6 +300,7 @@ TEST(RunRecord, TheColumnDictionaryListsTheHeadersColumnsWithUnits) {
     expect += ",x_" + n + ",y_" + n + ",ux_" + n + ",uy_" + n + ",speed_" + n + ",I_" + n + ",w_" + n + ",J_near_" +
               n + ",active_" + n + ",live_" + n;
   }
+  expect += ",unsafe_steps";
   EXPECT_EQ(HeaderOf(MetricsColumns(3, false)), expect + "\n");
   const std::string dir = (std::filesystem::temp_directory_path() / ("vantage_columns_" + std::to_string(getpid()))).string();
   {
