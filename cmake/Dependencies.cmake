@@ -8,6 +8,10 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 # Terrain files beyond .asc and .pgm (GeoTIFF and every raster GDAL reads).
 find_package(GDAL 3 REQUIRED)
+# The image set's PNG files (common/image_set.cpp): zlib's deflate and CRC-32.
+find_package(ZLIB REQUIRED)
+# vantage-reconstruct reads COLMAP's database (image ids).
+find_package(SQLite3 REQUIRED)
 if(VANTAGE_BUILD_TESTS)
   find_package(GTest REQUIRED)
   find_package(benchmark REQUIRED)

@@ -19,6 +19,8 @@ vantage_add_library(core
     core/camera.cpp
     core/scene.cpp
     core/render.cpp
+    core/capture.cpp
+    core/surface_score.cpp
   DEPS Eigen3::Eigen)
 # Vectorised reductions in the exact field's inner loop (#pragma omp simd), without OpenMP's
 # runtime and without -ffast-math.
@@ -37,9 +39,11 @@ vantage_add_library(support
     process.cpp
     wal.cpp
     file_io.cpp
+    image_set.cpp
+    camera_rig.cpp
     terrain_io.cpp
     cao_inprocess.cpp
-  DEPS vantage::core yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog GDAL::GDAL)
+  DEPS vantage::core yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog GDAL::GDAL ZLIB::ZLIB)
 # The version, from project(VERSION) only (common/cli.hpp: --version on every executable).
 target_compile_definitions(vantage_support PUBLIC VANTAGE_VERSION="${PROJECT_VERSION}")
 

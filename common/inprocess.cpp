@@ -1,5 +1,8 @@
 #include "common/inprocess.hpp"
 
+#include "common/camera_rig.hpp"
+#include "common/image_set.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -47,6 +50,17 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
   std::vector<core::Vec2> prev = setup.starts;  // p_{k−1} (p_0 at k = 0): patch centres
   record::RunRecorder recorder(out_dir, n, coordinator.J0(), setup.exact_field);
   recorder.SetSafetyFilter(setup.safety_filter);
+  // The cameras (camera.enabled): every due image of tick k from p_k, into the image set.
+  std::optional<CameraRig> cameras;
+  std::optional<record::ImageSetWriter> images;
+  if (s.camera.enabled) {
+    cameras.emplace(s);
+    images.emplace(out_dir, cameras->camera());
+  }
+  auto shoot = [&](std::int64_t k) {
+    if (!cameras) return;
+    for (const Shot& shot : cameras->Shoot(k, p)) images->Add(shot.drone, shot.tick, shot.t_s, shot.pose, shot.image);
+  };
   const auto snapshots = SnapshotTicks(s);
   const auto angle_ticks = AngleTicks(s);
 
@@ -64,6 +78,7 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
     const double t = static_cast<double>(k) * setup.dt_s;
     if (snapshots.count(k)) recorder.Snapshot(k, t, coordinator.grid(), coordinator.PsiSnapshot(), p);
     if (angle_ticks.count(k)) recorder.AngleRecord(t, coordinator.probe());
+    shoot(k);
     if (k == end_tick) break;
     row.tick = k;
     row.t_s = t;
@@ -112,6 +127,7 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
   const double t_end = static_cast<double>(end_tick) * setup.dt_s;
   recorder.Finish(end_tick, t_end, coordinator.J(), p, unsafe);
   if (setup.exact_field) recorder.FinalShare(coordinator.Share5dBelow());
+  if (images) images->Finish(cameras->scene(), CameraRig::kTruthSpacingM);
   InProcessResult result;
   result.ticks = end_tick;
   result.wall_time_s =
@@ -128,6 +144,7 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
                          {"dt_s", setup.dt_s},
                          {"completed", true},
                          {"wall_time_s", result.wall_time_s},
+                         {"images", images ? static_cast<std::int64_t>(images->size()) : 0},
                          {"ticks_per_second", end_tick / std::max(result.wall_time_s, 1e-9)}});
   return result;
 }

@@ -13,6 +13,7 @@
 #include <functional>
 #include <limits>
 #include <numbers>
+#include <random>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -645,6 +646,55 @@ Scenario BuildCao(Reader& r, Scenario s) {
   return s;
 }
 
+// camera.* and scene.*: the drones' cameras and what they photograph (CameraSpec).
+CameraSpec ReadCamera(Reader& r, double dt_s) {
+  CameraSpec c;
+  c.enabled = r.Bool("camera.enabled", false);
+  c.width_px = r.Int("camera.width_px", 640, 16, 8192);
+  c.height_px = r.Int("camera.height_px", 480, 16, 8192);
+  const double hfov_deg = r.Number("camera.hfov_deg", 80.0);
+  if (!(hfov_deg > 1.0 && hfov_deg < 170.0)) r.Fail("camera.hfov_deg", Fmt(hfov_deg), "must be in (1, 170)");
+  c.hfov_rad = hfov_deg * std::numbers::pi / 180.0;
+  const std::string mount = r.String("camera.mount", "nadir", {"nadir", "oblique", "look_at"});
+  c.mount = mount == "nadir" ? core::CameraMount::kNadir
+                             : (mount == "oblique" ? core::CameraMount::kOblique : core::CameraMount::kLookAt);
+  const double pitch_deg = r.Number("camera.pitch_deg", 90.0);
+  if (!(pitch_deg > 0.0 && pitch_deg <= 90.0)) r.Fail("camera.pitch_deg", Fmt(pitch_deg), "must be in (0, 90]");
+  c.pitch_rad = pitch_deg * std::numbers::pi / 180.0;
+  c.rate_hz = r.Number("camera.rate_hz", 1.0);
+  if (!(c.rate_hz > 0.0 && c.rate_hz <= 1.0 / dt_s)) {
+    r.Fail("camera.rate_hz", Fmt(c.rate_hz), "must be in (0, 1/time.dt_s] (at most one image per drone per tick)");
+  }
+  // Images fall on ticks: 1/(rate·dt) must be a whole number of ticks (no silent rounding).
+  const double every = 1.0 / (c.rate_hz * dt_s);
+  c.every_ticks = std::llround(every);
+  if (std::abs(every - static_cast<double>(c.every_ticks)) > 1e-9 * every) {
+    r.Fail("camera.rate_hz", Fmt(c.rate_hz),
+           "1/(rate_hz * time.dt_s) = " + Fmt(every) + " must be a whole number of ticks");
+  }
+  c.min_move_m = r.Number("camera.min_move_m", 0.1);
+  if (!(c.min_move_m >= 0.0)) r.Fail("camera.min_move_m", Fmt(c.min_move_m), "must be >= 0");
+  c.noise_sigma = r.Number("camera.noise_sigma", 0.0);
+  if (!(c.noise_sigma >= 0.0 && c.noise_sigma <= 64.0)) r.Fail("camera.noise_sigma", Fmt(c.noise_sigma), "must be in [0, 64]");
+  c.exposure = r.Number("camera.exposure", 1.0);
+  if (!(c.exposure > 0.0 && c.exposure <= 4.0)) r.Fail("camera.exposure", Fmt(c.exposure), "must be in (0, 4]");
+  core::SceneSpec& sc = c.scene;
+  sc.relief_m = r.Number("scene.relief_m", sc.relief_m);
+  if (!(sc.relief_m >= 0.0)) r.Fail("scene.relief_m", Fmt(sc.relief_m), "must be >= 0");
+  sc.ground_cells = r.Int("scene.ground_cells", sc.ground_cells, 1, 512);
+  sc.blocks = r.Int("scene.blocks", sc.blocks, 0, 64);
+  sc.block_size_m = r.Range("scene.block_size_m", sc.block_size_m);
+  if (!(sc.block_size_m.lo > 0.0)) r.Fail("scene.block_size_m", Fmt(sc.block_size_m.lo), "must be > 0");
+  sc.block_height_m = r.Range("scene.block_height_m", sc.block_height_m);
+  if (!(sc.block_height_m.lo > 0.0)) r.Fail("scene.block_height_m", Fmt(sc.block_height_m.lo), "must be > 0");
+  sc.block_gap_m = r.Number("scene.block_gap_m", sc.block_gap_m);
+  if (!(sc.block_gap_m >= 0.0)) r.Fail("scene.block_gap_m", Fmt(sc.block_gap_m), "must be >= 0");
+  sc.texel_m = r.Number("scene.texel_m", sc.texel_m);
+  if (!(sc.texel_m >= 1e-4 && sc.texel_m <= 0.1)) r.Fail("scene.texel_m", Fmt(sc.texel_m), "must be in [1e-4, 0.1]");
+  c.scene_seed = static_cast<std::uint64_t>(r.Integer("scene.seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
+  return c;
+}
+
 Scenario BuildAngleAware(Reader& r, const std::string& source) {
   using std::numbers::pi;
   Scenario s;
@@ -810,6 +860,10 @@ Scenario BuildAngleAware(Reader& r, const std::string& source) {
   for (double ts : s.angle_times_s) {
     if (!(ts >= 0.0)) r.Fail("output.angle_times_s", Fmt(ts), "times must be >= 0");
   }
+  s.camera = ReadCamera(r, a.dt_s);
+  if (s.camera.enabled && s.time_mode == TimeMode::kRealTime) {
+    r.Fail("camera.enabled", "true", "runs in lockstep only so far (time.mode: lockstep)");
+  }
   s.map_period_s = r.Seconds("output.map_period_s", 1.0);
   s.startup_timeout_s = r.Seconds("run.startup_timeout_s", 30.0);
   s.stall_timeout_s = r.Seconds("run.stall_timeout_s", 10.0);
@@ -865,6 +919,19 @@ Scenario BuildAngleAware(Reader& r, const std::string& source) {
     }
   }
   cov.cell_volume = t.cell_x_m * t.cell_y_m * t.cell_z_m * t.cell_theta_h_rad * t.cell_theta_v_rad;
+  if (s.camera.enabled) {
+    // The scene must fit the target box (blocks placed, relief below its top): built once here
+    // so that a scene that cannot be made is refused before anything starts.
+    if (!(a.altitude_m > t.z.hi)) {
+      r.Fail("drones.altitude_m", Fmt(a.altitude_m), "the cameras fly above the target box's top (target.z_m)");
+    }
+    try {
+      std::mt19937_64 rng(s.camera.scene_seed);
+      const core::Scene scene(core::Box3{t.x, t.y, t.z}, s.camera.scene, rng);
+    } catch (const std::invalid_argument& e) {
+      throw ScenarioError(source + ": " + e.what());
+    }
+  }
   return s;
 }
 

@@ -30,6 +30,8 @@
 #include "common/core/angle_aware.hpp"
 #include "common/core/cao_flight.hpp"
 #include "common/core/cao_world.hpp"
+#include "common/core/capture.hpp"
+#include "common/core/scene.hpp"
 #include "common/core/visibility.hpp"
 
 namespace vantage::config {
@@ -146,6 +148,29 @@ struct NetworkSpec {
   double jitter_ms = 0.0;           ///< network.jitter_ms: plus U(0, jitter) each (reorders)
 };
 
+/// camera: a camera on every drone and the scene inside the target box it photographs (the
+/// angle-aware mission; off by default). Choices the paper leaves open, made here: the camera
+/// keeps the drone's constant attitude (the paper's assumption, Section II) and looks straight
+/// down by default, with a horizontal field of view of 80° at 4:3, so that it sees the target
+/// from every viewing angle θv ≥ 58° below it (the paper's Θv = [60°, 90°]); it takes an image
+/// every 1/rate_hz simulated seconds, skipped when the drone has moved less than min_move_m
+/// since its last one (a hovering drone adds no new view).
+struct CameraSpec {
+  bool enabled = false;
+  int width_px = 640;
+  int height_px = 480;
+  double hfov_rad = 80.0 * 3.14159265358979323846 / 180.0;
+  core::CameraMount mount = core::CameraMount::kNadir;
+  double pitch_rad = 3.14159265358979323846 / 2;  ///< oblique: the axis this far below the horizon
+  double rate_hz = 1.0;
+  std::int64_t every_ticks = 20;  ///< 1/(rate_hz·dt): an image is due at ticks k % every_ticks == 0
+  double min_move_m = 0.1;
+  double noise_sigma = 0.0;  ///< grey levels
+  double exposure = 1.0;
+  core::SceneSpec scene;
+  std::uint64_t scene_seed = 1;
+};
+
 struct Scenario {
   std::string source;        ///< file path, or where the text came from
   std::string yaml;          ///< the effective text (overrides applied): what `mission` carries
@@ -162,6 +187,7 @@ struct Scenario {
   /// Target points whose φ over every (θh, θv) cell is recorded (the paper's Fig. 4), and when.
   std::vector<Eigen::Vector3d> angle_points;
   std::vector<double> angle_times_s;
+  CameraSpec camera;                  ///< camera.* and scene.* (angle-aware)
   double map_period_s = 1.0;          ///< importance_map publication period (simulated time)
   double startup_timeout_s = 30.0;    ///< processes must be up and matched within this
   double stall_timeout_s = 10.0;      ///< no tick for this long ends the run

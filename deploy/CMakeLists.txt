@@ -4,6 +4,12 @@ vantage_add_executable(vantage-launch
 target_compile_definitions(vantage-launch PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(vantage-launch PRIVATE ${PROJECT_SOURCE_DIR})
 
+# vantage-reconstruct: a run's image set through COLMAP, scored against the truth.
+vantage_add_executable(vantage-reconstruct
+  SOURCES reconstruct/main.cpp reconstruct/reconstruct.cpp
+  DEPS vantage::support CLI11::CLI11 SQLite::SQLite3 nlohmann_json::nlohmann_json)
+target_include_directories(vantage-reconstruct PRIVATE ${PROJECT_SOURCE_DIR})
+
 # vantage-view: the web viewer. Its page is built in (no file to find at run time).
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/viewer/page.html VANTAGE_PAGE_HTML)
 set(VANTAGE_PAGE_CPP ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cpp)

@@ -8,11 +8,12 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libeigen3-dev libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
-  libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libgdal-dev
+  libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libgdal-dev zlib1g-dev libsqlite3-dev
   python3 python3-matplotlib python3-numpy python3-yaml
   iproute2 procps openssl
   g++-aarch64-linux-gnu
   chromium
+  colmap
 )
 
 missing=()

@@ -16,3 +16,8 @@ set_tests_properties(docs_test PROPERTIES LABELS unit TIMEOUT 60)
 add_test(NAME docs_commands_test
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/commands_test.py ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} 190)
 set_tests_properties(docs_commands_test PROPERTIES LABELS integration TIMEOUT 900)
+# vantage-reconstruct on a small scene (a short paper run with cameras through COLMAP, scored
+# with asserted bounds) and its refusals; skipped (77) without colmap.
+add_test(NAME reconstruct_test
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/reconstruct_test.py ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+set_tests_properties(reconstruct_test PROPERTIES LABELS integration TIMEOUT 900 SKIP_RETURN_CODE 77)

@@ -454,6 +454,13 @@ int Launch(const LaunchOptions& options) {
     Say("--in-process is the lockstep reference run: drop --in-process (or --real-time / time.mode: real_time)");
     return process::kExitBadInput;
   }
+  if (s.camera.enabled && !options.in_process) {
+    // Refused, not flown without images: the image topic between the simulator and the run
+    // record is not built yet (README, "How vantage differs from DESIGN.md").
+    Say("%s: camera.enabled: true: the cameras fly in --in-process runs only so far: add --in-process",
+        options.scenario_path);
+    return process::kExitBadInput;
+  }
   if (cao && options.in_process) return RunCao(s, dir, options.plots);
   if (options.in_process) return RunInProcess(s, dir, options.plots);
 

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "common/core/angle_aware.hpp"
+#include "common/core/capture.hpp"
 #include "common/core/exact_field.hpp"
 #include "tests/unit/paper_setup.hpp"
 
@@ -115,6 +116,24 @@ void BM_ExactFieldTick(benchmark::State& state) {
   state.SetLabel("phi over m = 1.5*10^7 cells, 3 drones");
 }
 BENCHMARK(BM_ExactFieldTick)->Unit(benchmark::kMillisecond);
+
+// One camera image of the paper's target (the default scene: relief and four blocks, 2 m × 2 m ×
+// 0.5 m) from a drone at 1 m, nadir, 80° wide: the renderer's cost per image at 640 × 480 and at
+// 1, 2 and 4 Mpixel (4:3). Argument: the image width.
+void BM_RenderImage(benchmark::State& state) {
+  std::mt19937_64 rng(1);
+  const Scene scene(Box3{{-1, 1}, {-1, 1}, {0, 0.5}}, SceneSpec{}, rng);
+  const int w = static_cast<int>(state.range(0)), h = w * 3 / 4;
+  const PinholeCamera cam = PinholeCamera::FromFov(w, h, 80.0 * 3.14159265358979323846 / 180.0);
+  const CameraPose pose = CameraPose::Nadir(Vec3(0.3, -0.2, 1.0));
+  GreyImage img;
+  for (auto _ : state) {
+    Render(scene, cam, pose, RenderOptions{}, &img);
+    benchmark::DoNotOptimize(img.pixels.data());
+  }
+  state.counters["Mpixel"] = w * h / 1e6;
+}
+BENCHMARK(BM_RenderImage)->Arg(640)->Arg(1155)->Arg(1633)->Arg(2309)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace vantage::core

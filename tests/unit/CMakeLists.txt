@@ -13,6 +13,7 @@ vantage_add_test(core_unit_test
     checkpoint_test.cpp
     realtime_core_test.cpp
     camera_test.cpp
+    surface_score_test.cpp
   DEPS vantage::core
   LABELS unit)
 
@@ -26,6 +27,7 @@ vantage_add_test(support_unit_test
     wal_test.cpp
     process_test.cpp
     realtime_test.cpp
+    image_set_test.cpp
   DEPS vantage::support
   LABELS unit)
 target_compile_definitions(support_unit_test PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

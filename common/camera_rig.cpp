@@ -1,0 +1,41 @@
+#include "common/camera_rig.hpp"
+
+namespace vantage::mission {
+
+namespace {
+core::Scene MakeScene(const config::Scenario& s) {
+  std::mt19937_64 rng(s.camera.scene_seed);
+  const core::VirtualFieldSpec& t = s.angle_aware.target;
+  return core::Scene(core::Box3{t.x, t.y, t.z}, s.camera.scene, rng);
+}
+}  // namespace
+
+CameraRig::CameraRig(const config::Scenario& s)
+    : s_(s),
+      scene_(MakeScene(s)),
+      camera_(core::PinholeCamera::FromFov(s.camera.width_px, s.camera.height_px, s.camera.hfov_rad)),
+      schedule_(s.drone_count(), s.camera.every_ticks, s.camera.min_move_m) {
+  options_.noise_sigma = s.camera.noise_sigma;
+  options_.exposure = s.camera.exposure;
+  const core::VirtualFieldSpec& t = s.angle_aware.target;
+  target_centre_ = core::Vec3(0.5 * (t.x.lo + t.x.hi), 0.5 * (t.y.lo + t.y.hi), t.z.lo);
+}
+
+std::vector<Shot> CameraRig::Shoot(std::int64_t tick, const std::vector<core::Vec2>& positions) {
+  std::vector<Shot> shots;
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    const int drone = static_cast<int>(i) + 1;
+    if (!schedule_.Due(drone, tick, positions[i])) continue;
+    Shot shot;
+    shot.drone = drone;
+    shot.tick = tick;
+    shot.t_s = static_cast<double>(tick) * s_.dt_s();
+    shot.pose = core::MountedPose(s_.camera.mount, s_.camera.pitch_rad, positions[i], s_.angle_aware.altitude_m,
+                                  target_centre_);
+    shot.image = core::TakeImage(scene_, camera_, shot.pose, options_, s_.camera.scene_seed, drone, tick);
+    shots.push_back(std::move(shot));
+  }
+  return shots;
+}
+
+}  // namespace vantage::mission

@@ -1,0 +1,65 @@
+// A run's image set, as photogrammetry tools take it (COLMAP's text model, PLY), written as the
+// images arrive:
+//
+//   images/d<N>_k<tick>.png      8-bit grey PNG (libpng), the tick zero-padded to 7 digits
+//   images.csv                   one line per image as it is written: name, drone, tick, t_s,
+//                                QW QX QY QZ TX TY TZ (so a crash loses no image's pose)
+//   sparse_known/cameras.txt     camera 1: PINHOLE width height fx fy cx cy
+//   sparse_known/images.txt      every image's true pose (X_c = R·X + t, R as QW QX QY QZ), ids
+//                                1..N in (tick, drone) order, with empty point lists
+//   sparse_known/points3D.txt    empty: what COLMAP's point_triangulator fills in
+//   truth.ply                    the scene's true surface: binary little-endian points with
+//                                normals and a `kind` (core::SurfaceKind: 0 ground, 1 roof,
+//                                2..5 walls +x, −x, +y, −y)
+//
+// The sparse_known/ files and truth.ply are written by Finish; images.csv and the PNGs as the
+// images come. Errors (a directory or file that cannot be written) throw std::runtime_error
+// naming the file.
+#pragma once
+
+#include <cstdint>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "common/core/camera.hpp"
+#include "common/core/render.hpp"
+#include "common/core/scene.hpp"
+
+namespace vantage::record {
+
+/// Writes `image` as an 8-bit grey PNG. Throws std::runtime_error naming `path`.
+void WritePng(const std::string& path, const core::GreyImage& image);
+/// Reads an 8-bit grey PNG (what WritePng writes). Throws std::runtime_error naming `path`.
+core::GreyImage ReadPng(const std::string& path);
+/// Writes the true surface as truth.ply's format (header comment above).
+void WriteSurfacePly(const std::string& path, const std::vector<core::Scene::Point>& points);
+
+class ImageSetWriter {
+ public:
+  /// Starts the image set in run_dir (images/ and images.csv, truncated).
+  ImageSetWriter(const std::string& run_dir, const core::PinholeCamera& camera);
+
+  /// Writes one image and its line of images.csv.
+  void Add(int drone, std::int64_t tick, double t_s, const core::CameraPose& pose, const core::GreyImage& image);
+  /// Writes sparse_known/ and truth.ply (the scene sampled every truth_spacing_m).
+  void Finish(const core::Scene& scene, double truth_spacing_m);
+
+  std::size_t size() const { return entries_.size(); }
+  /// images/<name> of drone N's image at `tick`.
+  static std::string ImageName(int drone, std::int64_t tick);
+
+ private:
+  struct Entry {
+    std::string name;
+    int drone;
+    std::int64_t tick;
+    core::CameraPose pose;
+  };
+  std::string dir_;
+  core::PinholeCamera camera_;
+  std::ofstream index_;
+  std::vector<Entry> entries_;
+};
+
+}  // namespace vantage::record
