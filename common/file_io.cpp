@@ -1,6 +1,7 @@
 #include "common/file_io.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -29,6 +30,26 @@ void SyncDirectoryOf(const std::string& path) {
 }
 
 }  // namespace
+
+void RequireRegularFile(const std::string& path, std::uintmax_t max_bytes, const std::string& what) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    throw std::runtime_error(path + ": cannot open " + what + " (" + std::strerror(errno) + ")");
+  }
+  if (!S_ISREG(st.st_mode)) {
+    const char* kind = S_ISDIR(st.st_mode)    ? "a directory"
+                       : S_ISFIFO(st.st_mode) ? "a FIFO"
+                       : S_ISCHR(st.st_mode)  ? "a character device"
+                       : S_ISBLK(st.st_mode)  ? "a block device"
+                       : S_ISSOCK(st.st_mode) ? "a socket"
+                                              : "not a file";
+    throw std::runtime_error(path + ": " + what + " is " + kind + ", not a regular file");
+  }
+  if (static_cast<std::uintmax_t>(st.st_size) > max_bytes) {
+    throw std::runtime_error(path + ": " + what + " has " + std::to_string(st.st_size) + " bytes, more than the " +
+                             std::to_string(max_bytes) + " it may have");
+  }
+}
 
 void WriteFileAtomic(const std::string& path, std::string_view content) {
   const std::string tmp = path + ".tmp";

@@ -5,11 +5,18 @@
 // a crash sees the old file or the new one, never half of one.
 #pragma once
 
+#include <cstdint>
 #include <cstdio>
 #include <string>
 #include <string_view>
 
 namespace vantage::io {
+
+/// Checks that `path` names a regular file (symbolic links followed) of at most `max_bytes`, before
+/// anything reads it: a FIFO would block the reader forever, /dev/zero or /dev/urandom would
+/// grow it without end. Throws std::runtime_error("PATH: why"), `what` naming the file's role
+/// ("the scenario file", "the terrain file").
+void RequireRegularFile(const std::string& path, std::uintmax_t max_bytes, const std::string& what);
 
 /// Writes `content` to `path` atomically and durably: PATH.tmp, fsync, rename, fsync of the
 /// directory. Throws std::runtime_error("cannot write PATH: reason").

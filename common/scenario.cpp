@@ -1,8 +1,10 @@
 #include "common/scenario.hpp"
 
+#include "common/file_io.hpp"
 #include "common/run_record.hpp"
 #include "common/terrain_io.hpp"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -190,9 +192,13 @@ class Reader {
 
   /// A time-out or period in seconds: > 0 and at most kMaxSeconds, so that no deadline
   /// computed from it overflows a clock.
-  double Seconds(const std::string& key, double fallback) {
+  /// A time-out or a period: at least `least` (1 ms unless given; a value such as 1e-300 is a
+  /// slip that would only fail once the mission runs), at most a day.
+  double Seconds(const std::string& key, double fallback, double least = 1e-3) {
     const double v = Number(key, fallback);
-    if (!(v > 0.0 && v <= kMaxSeconds)) Fail(key, Fmt(v), "must be > 0 and <= " + Fmt(kMaxSeconds) + " s (one day)");
+    if (!(v >= least && v <= kMaxSeconds)) {
+      Fail(key, Fmt(v), "must be >= " + Fmt(least) + " and <= " + Fmt(kMaxSeconds) + " s (one day)");
+    }
     return v;
   }
 
@@ -327,6 +333,67 @@ class Reader {
   std::vector<KeyValue> read_;
 };
 
+// What YAML::Load would build, checked on the parser's events first (no tree is built): one
+// document only (a second would be ignored), no aliases (a self-referencing one builds a cyclic
+// tree that crashed the loader; a nested "billion laughs" one takes minutes and gigabytes to
+// expand), a bounded number of nodes, and UTF-8 text (yaml-cpp would also read UTF-16/32 by
+// their byte-order marks; vantage decides for UTF-8 only, so that a file reads the same
+// everywhere). Returns whether the document's root is an explicit null (`~`).
+bool ScanYaml(const std::string& text, const std::string& source) {
+  auto starts = [&](std::string_view bom) { return text.compare(0, bom.size(), bom) == 0; };
+  if (starts(std::string_view("\x00\x00\xfe\xff", 4)) || starts(std::string_view("\xff\xfe\x00\x00", 4)) ||
+      starts("\xfe\xff") || starts("\xff\xfe") || text.find('\0') != std::string::npos) {
+    throw ScenarioError(source + ": not UTF-8 text (UTF-16 or UTF-32, or NUL bytes): save the scenario as UTF-8");
+  }
+  struct Scan : YAML::EventHandler {
+    std::string source;
+    int depth = 0;
+    std::size_t nodes = 0;
+    bool null_root = false;
+    void Node(const YAML::Mark& m) {
+      if (++nodes > 200'000) {
+        throw ScenarioError(source + ": line " + std::to_string(m.line + 1) + ": more than 200000 YAML nodes");
+      }
+    }
+    void OnDocumentStart(const YAML::Mark&) override {}
+    void OnDocumentEnd() override {}
+    void OnNull(const YAML::Mark& m, YAML::anchor_t) override {
+      Node(m);
+      if (depth == 0) null_root = true;
+    }
+    void OnAlias(const YAML::Mark& m, YAML::anchor_t) override {
+      throw ScenarioError(source + ": line " + std::to_string(m.line + 1) +
+                          ": a YAML alias (*name): scenarios take no anchors and aliases; write the value out");
+    }
+    void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t, const std::string&) override { Node(m); }
+    void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+      Node(m);
+      ++depth;
+    }
+    void OnSequenceEnd() override { --depth; }
+    void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+      Node(m);
+      ++depth;
+    }
+    void OnMapEnd() override { --depth; }
+  } scan;
+  scan.source = source;
+  std::stringstream in(text);
+  try {
+    YAML::Parser parser(in);
+    if (parser.HandleNextDocument(scan)) {
+      Scan second;
+      second.source = source;
+      if (parser.HandleNextDocument(second)) {
+        throw ScenarioError(source + ": a second YAML document (after '---'): a scenario is one document");
+      }
+    }
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(source + ": line " + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+  }
+  return scan.null_root;
+}
+
 void ApplyOverride(YAML::Node& root, const std::string& source, const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) {
@@ -334,6 +401,11 @@ void ApplyOverride(YAML::Node& root, const std::string& source, const std::strin
   }
   const std::string key = assignment.substr(0, eq);
   const std::string text = assignment.substr(eq + 1);
+  if (text.find_first_not_of(" \t") == std::string::npos) {
+    // `--set K=` is a slip (a shell variable that was empty), not a request for the default.
+    throw ScenarioError(source + ": override '" + assignment + "': no value after '=' (the default: leave the key out)");
+  }
+  ScanYaml(text, source + ": " + key);
   YAML::Node value;
   try {
     value = YAML::Load(text);
@@ -462,7 +534,7 @@ std::vector<FaultSpec> ReadFaults(Reader& r, int drones, bool cao) {
 void ReadRealTime(Reader& r, double dt_s, const char* dt_key, bool patches, RealTimeSpec* out) {
   RealTimeSpec& rt = *out;
   rt.rate = r.Number("time.rate", rt.rate);
-  if (!(rt.rate > 0.0 && rt.rate <= 100.0)) r.Fail("time.rate", Fmt(rt.rate), "must be in (0, 100]");
+  if (!(rt.rate >= 1e-3 && rt.rate <= 100.0)) r.Fail("time.rate", Fmt(rt.rate), "must be in [0.001, 100]");
   rt.physics_hz = r.Number("time.physics_hz", rt.physics_hz);
   if (!(rt.physics_hz > 0.0 && rt.physics_hz <= 5000.0)) {
     r.Fail("time.physics_hz", Fmt(rt.physics_hz), "must be in (0, 5000]");
@@ -624,8 +696,8 @@ Scenario BuildCao(Reader& r, Scenario s) {
   r.String("dynamics.model", "single_integrator", {"single_integrator"});
   c.iterations = r.Int("run.iterations", 300, 1, 1000000);
   c.ceiling_stride = r.Int("run.ceiling_stride", 4, 1, 1000000);
-  s.startup_timeout_s = r.Seconds("run.startup_timeout_s", 30.0);
-  s.stall_timeout_s = r.Seconds("run.stall_timeout_s", 10.0);
+  s.startup_timeout_s = r.Seconds("run.startup_timeout_s", 30.0, 1.0);
+  s.stall_timeout_s = r.Seconds("run.stall_timeout_s", 10.0, 1.0);
   s.wal_sync = r.String("run.wal_sync", "process", {"process", "power"}) == "power";
   s.network = ReadNetwork(r);
   s.faults = ReadFaults(r, static_cast<int>(c.starts.size()), true);
@@ -865,8 +937,8 @@ Scenario BuildAngleAware(Reader& r, const std::string& source) {
     r.Fail("camera.enabled", "true", "runs in lockstep only so far (time.mode: lockstep)");
   }
   s.map_period_s = r.Seconds("output.map_period_s", 1.0);
-  s.startup_timeout_s = r.Seconds("run.startup_timeout_s", 30.0);
-  s.stall_timeout_s = r.Seconds("run.stall_timeout_s", 10.0);
+  s.startup_timeout_s = r.Seconds("run.startup_timeout_s", 30.0, 1.0);
+  s.stall_timeout_s = r.Seconds("run.stall_timeout_s", 10.0, 1.0);
   s.checkpoint_period_s = r.Seconds("run.checkpoint_period_s", 5.0);
   s.wal_sync = r.String("run.wal_sync", "process", {"process", "power"}) == "power";
   s.network = ReadNetwork(r);
@@ -1095,6 +1167,9 @@ Scenario LoadScenarioText(const std::string& text, const std::string& source,
     throw ScenarioError(source + ": " + std::to_string(text.size()) + " bytes: a scenario is at most " +
                         std::to_string(kMaxScenarioBytes) + " bytes (large data such as a terrain goes in its own file)");
   }
+  if (ScanYaml(text, source)) {
+    throw ScenarioError(source + ": (top level): ~: a scenario must be a mapping of sections, not null");
+  }
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -1111,11 +1186,10 @@ Scenario LoadScenarioText(const std::string& text, const std::string& source,
 }
 
 Scenario LoadScenarioFile(const std::string& path, const std::vector<std::string>& overrides) {
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(path, ec);
-  if (!ec && size > kMaxScenarioBytes) {
-    throw ScenarioError(path + ": " + std::to_string(size) + " bytes: a scenario is at most " +
-                        std::to_string(kMaxScenarioBytes) + " bytes (large data such as a terrain goes in its own file)");
+  try {
+    io::RequireRegularFile(path, kMaxScenarioBytes, "the scenario file");
+  } catch (const std::runtime_error& e) {
+    throw ScenarioError(e.what());
   }
   std::ifstream in(path);
   if (!in) throw ScenarioError(path + ": cannot open the scenario file");
@@ -1136,7 +1210,18 @@ Scenario LoadScenarioFile(const std::string& path, const std::vector<std::string
     throw ScenarioError(path + ": (top level): (empty): the scenario file is empty; give at least `mission:` "
                         "(deploy/scenarios holds examples)");
   }
-  return LoadScenarioText(text, path, overrides);
+  Scenario s = LoadScenarioText(text, path, overrides);
+  // The terrain file, on the host that launches (a process reading the mission topic on another
+  // host may have none): a regular file of bounded size, or the launch is refused now — not
+  // once five processes have started (--print-config too).
+  if (s.mission == "cao" && !s.cao.terrain_file.empty()) {
+    try {
+      io::RequireRegularFile(s.cao.terrain_file, 1ull << 30, "the terrain file");
+    } catch (const std::runtime_error& e) {
+      throw ScenarioError(path + ": terrain.file: " + e.what());
+    }
+  }
+  return s;
 }
 
 }  // namespace vantage::config

@@ -1,5 +1,7 @@
 #include "common/terrain_io.hpp"
 
+#include "common/file_io.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -21,6 +23,16 @@ constexpr double kMaxCells = 16e6;
 
 [[noreturn]] void Fail(const std::string& path, const std::string& why) {
   throw std::invalid_argument(path + ": " + why);
+}
+
+// Only a regular file of a bounded size is read (a FIFO blocks a reader forever; a link to
+// /dev/zero grows it without end). 1 GiB: far above what kMaxCells takes in any format.
+void RequireTerrainFile(const std::string& path) {
+  try {
+    io::RequireRegularFile(path, 1ull << 30, "the terrain file");
+  } catch (const std::runtime_error& e) {
+    throw std::invalid_argument(e.what());
+  }
 }
 
 std::string Num(double v) {
@@ -56,6 +68,7 @@ int SettleHoles(const std::string& path, std::vector<double>& z, const std::vect
 }  // namespace
 
 core::HeightMap LoadAsc(const std::string& path, Nodata nodata_policy, int* filled) {
+  RequireTerrainFile(path);
   std::ifstream in(path);
   if (!in) Fail(path, "cannot open the terrain file");
   std::map<std::string, double> header;
@@ -127,6 +140,7 @@ core::HeightMap LoadAsc(const std::string& path, Nodata nodata_policy, int* fill
 }
 
 core::HeightMap LoadPgm16(const std::string& path, double metres_per_unit, double cell_m, double x0, double y0) {
+  RequireTerrainFile(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) Fail(path, "cannot open the terrain file");
   auto token = [&]() {
@@ -280,6 +294,7 @@ class QuietGdal {
 }  // namespace
 
 TerrainFile LoadGdal(const std::string& path, Nodata nodata_policy) {
+  RequireTerrainFile(path);
   QuietGdal quiet;
   std::unique_ptr<void, DatasetCloser> ds(GDALOpenEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
   if (!ds) Fail(path, "GDAL cannot read it as a raster (" + QuietGdal::Last() + ")");

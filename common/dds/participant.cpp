@@ -1,4 +1,6 @@
 #include "common/dds/participant.hpp"
+
+#include "common/file_io.hpp"
 #include "common/dds/rtps_guard.hpp"
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -237,8 +239,11 @@ void LoadProfiles(const std::string& path) {
   static std::set<std::string> loaded;
   std::lock_guard<std::mutex> lock(mu);
   if (path.empty() || loaded.count(path)) return;
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw std::invalid_argument("--dds-profiles " + path + ": no such file");
+  try {
+    io::RequireRegularFile(path, 16u << 20, "the XML profiles file");
+  } catch (const std::runtime_error& e) {
+    throw std::invalid_argument(std::string("--dds-profiles ") + e.what());
+  }
   if (fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) != ReturnCode_t::RETCODE_OK) {
     throw std::invalid_argument("--dds-profiles " + path +
                                 ": Fast DDS cannot read it as XML profiles (its log above says where)");

@@ -1,6 +1,10 @@
 #include "common/scenario.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <chrono>
 
 #include <cmath>
 #include <filesystem>
@@ -107,7 +111,7 @@ TEST(Scenario, RefusesBadInputNamingFileKeyValueAndReason) {
       {"dds: {domain: 300}", {}, "dds.domain: 300: must be 0..232"},
       {"time: {mode: warp}", {}, "time.mode: warp: must be one of: lockstep, real_time"},
       {"time: {mode: real_time}\nfield: exact", {}, "time.mode: real_time: runs with field: compressed only"},
-      {"time: {rate: 0}", {}, "time.rate: 0: must be in (0, 100]"},
+      {"time: {rate: 0}", {}, "time.rate: 0: must be in [0.001, 100]"},
       {"time: {pose_hz: 30}", {}, "time.pose_hz: 30: must divide time.physics_hz = 200"},
       {"time: {command_timeout_s: 0.05}", {}, "time.command_timeout_s: 0.05: must exceed time.dt_s = 0.05"},
       {"time: {mode: real_time}\ncompletion: {enabled: true}", {}, "time.mode: real_time: runs without completion mode"},
@@ -162,11 +166,11 @@ TEST(Scenario, RefusesWhatWouldWrapOverflowOrExhaustTheMachine) {
       {"mission: cao\nterrain: {obstacles: 4294967303}", {}, "terrain.obstacles: 4294967303: must be 0..10000"},
       {"mission: cao\noptimizer: {seed: -1}", {}, "optimizer.seed: -1: must be 0.."},
       {"mission: cao\noptimizer: {spsa_steps: 4294967296}", {}, "optimizer.spsa_steps: 4294967296: must be 0..1000000"},
-      {"run: {stall_timeout_s: 1e300}", {}, "run.stall_timeout_s: 1e+300: must be > 0 and <= 86400 s"},
-      {"run: {startup_timeout_s: 1e300}", {}, "run.startup_timeout_s: 1e+300: must be > 0 and <= 86400 s"},
-      {"mission: cao\nrun: {stall_timeout_s: 1e300}", {}, "run.stall_timeout_s: 1e+300: must be > 0"},
-      {"mission: cao\nrun: {startup_timeout_s: -1}", {}, "run.startup_timeout_s: -1: must be > 0"},
-      {"run: {checkpoint_period_s: 0}", {}, "run.checkpoint_period_s: 0: must be > 0"},
+      {"run: {stall_timeout_s: 1e300}", {}, "run.stall_timeout_s: 1e+300: must be >= 1 and <= 86400 s"},
+      {"run: {startup_timeout_s: 1e300}", {}, "run.startup_timeout_s: 1e+300: must be >= 1 and <= 86400 s"},
+      {"mission: cao\nrun: {stall_timeout_s: 1e300}", {}, "run.stall_timeout_s: 1e+300: must be >= 1"},
+      {"mission: cao\nrun: {startup_timeout_s: -1}", {}, "run.startup_timeout_s: -1: must be >= 1"},
+      {"run: {checkpoint_period_s: 0}", {}, "run.checkpoint_period_s: 0: must be >= 0.001"},
       {"drone_field: {cell_m: 0.00001}", {}, "drone_field.cell_m: 1e-05: gives 90000000000 cells; at most 16000000"},
       {"mission: cao\nterrain: {cell_m: 0.00001}", {}, "terrain.cell_m: 1e-05: gives 1000000000000 terrain cells"},
       {"mission: cao\nterrain: {surface: smooth}", {}, "terrain.surface: smooth: must be one of: columns, triangles"},
@@ -471,6 +475,72 @@ TEST(Scenario, ReferenceDocIsTheSchema) {
   for (const KeyDoc& d : ScenarioSchema()) {
     EXPECT_NE(reference.find("| `" + std::string(d.key) + "` |"), std::string::npos) << d.key;
   }
+}
+
+// Hostile files and values (issue 28): refused before anything starts, in bounded time and
+// memory, each naming what is wrong.
+TEST(Scenario, RefusesHostileYamlAndValuesQuickly) {
+  const auto t0 = std::chrono::steady_clock::now();
+  // A self-referencing alias built a cyclic tree and crashed the loader (rc 139).
+  EXPECT_NE(ErrorOf("drones: &d {start: *d}").find("line 1: a YAML alias (*name)"), std::string::npos);
+  // A billion-laughs bomb: ten levels of ten aliases each (10^10 leaves) took minutes.
+  std::string bomb = "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i <= 10; ++i) {
+    char line[160];  // (snprintf: GCC 12 warns falsely on chains of string sums here)
+    std::snprintf(line, sizeof line, "a%d: &a%d [*a%d, *a%d, *a%d, *a%d, *a%d, *a%d, *a%d, *a%d, *a%d, *a%d]\n", i, i,
+                  i - 1, i - 1, i - 1, i - 1, i - 1, i - 1, i - 1, i - 1, i - 1, i - 1);
+    bomb += line;
+  }
+  EXPECT_NE(ErrorOf(bomb).find("a YAML alias"), std::string::npos);
+  // A second document was ignored.
+  EXPECT_NE(ErrorOf("mission: angle_aware\n---\nmission: cao\n").find("a second YAML document"), std::string::npos);
+  // A file of only `~` kept every default silently.
+  EXPECT_NE(ErrorOf("~\n").find("(top level): ~: a scenario must be a mapping"), std::string::npos);
+  EXPECT_NE(ErrorOf("null\n").find("not null"), std::string::npos);
+  // `--set K=` kept the default silently.
+  EXPECT_NE(ErrorOf("mission: angle_aware\n", {"coverage.sigma_m="}).find("no value after '='"), std::string::npos);
+  EXPECT_NE(ErrorOf("mission: angle_aware\n", {"coverage.sigma_m=*x"}).find("not valid YAML"), std::string::npos);
+  // Time-outs that could only fail once the mission runs.
+  EXPECT_NE(ErrorOf("run: {stall_timeout_s: 1e-300}").find("run.stall_timeout_s: 1e-300: must be >= 1"), std::string::npos);
+  EXPECT_NE(ErrorOf("time: {rate: 1e-300}").find("time.rate: 1e-300: must be in [0.001, 100]"), std::string::npos);
+  // UTF-16 and UTF-32 (by their byte-order marks) and NUL bytes: vantage reads UTF-8 only.
+  EXPECT_NE(ErrorOf(std::string("\xff\xfe" "m\0i\0", 6)).find("not UTF-8"), std::string::npos);
+  EXPECT_NE(ErrorOf(std::string("\x00\x00\xfe\xff", 4)).find("not UTF-8"), std::string::npos);
+  EXPECT_NE(ErrorOf(std::string("mission: cao\0", 13)).find("not UTF-8"), std::string::npos);
+  EXPECT_EQ(ErrorOf("\xef\xbb\xbfmission: cao\n"), "");  // UTF-8 with its byte-order mark is UTF-8
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 30.0);
+}
+
+TEST(Scenario, ReadsOnlyRegularFilesOfBoundedSize) {
+  auto error = [](const std::string& path) {
+    try {
+      LoadScenarioFile(path);
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  // /dev/zero grew the loader to 2.2 GiB; a FIFO blocked it forever; a directory.
+  EXPECT_NE(error("/dev/zero").find("/dev/zero: the scenario file is a character device, not a regular file"),
+            std::string::npos);
+  const std::string fifo = (std::filesystem::temp_directory_path() / ("vantage_fifo_" + std::to_string(::getpid()))).string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_NE(error(fifo).find("is a FIFO, not a regular file"), std::string::npos);
+  std::filesystem::remove(fifo);
+  EXPECT_NE(error("/tmp").find("is a directory"), std::string::npos);
+  EXPECT_NE(error("/nonexistent/s.yaml").find("cannot open the scenario file"), std::string::npos);
+  // A terrain .asc that is a link to /dev/zero grew to 3 GiB.
+  const std::string dir = (std::filesystem::temp_directory_path() / ("vantage_hostile_" + std::to_string(::getpid()))).string();
+  std::filesystem::create_directories(dir);
+  std::filesystem::create_symlink("/dev/zero", dir + "/dem.asc");
+  std::ofstream(dir + "/s.yaml") << "mission: cao\nterrain: {kind: file, file: dem.asc}\n";
+  EXPECT_NE(error(dir + "/s.yaml").find("terrain.file: " + dir + "/dem.asc: the terrain file is a character device"),
+            std::string::npos);
+  // A missing terrain file is refused by the scenario's loader (so --print-config exits 2 too).
+  std::filesystem::remove(dir + "/dem.asc");
+  EXPECT_NE(error(dir + "/s.yaml").find("terrain.file: " + dir + "/dem.asc: cannot open the terrain file"),
+            std::string::npos);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
