@@ -62,6 +62,23 @@ class Reconstruct(unittest.TestCase):
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertGreater(os.path.getsize(os.path.join(self.run_dir, "reconstruction", "reconstruction.png")), 50000)
 
+    def test_compare_maps_tabulates_each_controller(self):
+        # docs/mapping.md's comparison at a small size: two controllers, one scene, 5 s each.
+        out = os.path.join(self.tmp, "maps")
+        r = run([os.path.join(SRC, "deploy", "tools", "compare_maps.py"), "--controllers", "angle_aware,angle_blind",
+                 "--seeds", "3", "--duration", "5", "--tau", "0.02", "--out", out, "--set", "camera.width_px=320",
+                 "--set", "camera.height_px=240", "--set", "camera.rate_hz=2"])
+        self.assertEqual(r.returncode, 0, r.stderr[-3000:])
+        with open(os.path.join(out, "table.json")) as f:
+            cells = json.load(f)["cells"]
+        self.assertEqual(sorted(c["controller"] for c in cells), ["angle_aware", "angle_blind"])
+        for c in cells:
+            self.assertFalse(c.get("failed"), c)
+            self.assertEqual(c["seed"], 3)
+            self.assertGreater(c["images"], 10)
+        self.assertIn("| angle_blind |", r.stdout)
+        self.assertGreater(os.path.getsize(os.path.join(out, "compare_maps.png")), 20000)
+
     def test_refusals_name_the_problem(self):
         r = run([os.path.join(BIN, "vantage-reconstruct"), self.run_dir, "--colmap", "/nonexistent/colmap"])
         self.assertEqual(r.returncode, 2)
