@@ -101,6 +101,7 @@ RUNS = {
     "vantage-reconstruct": ("ctest", "reconstruct_test", "vantage-reconstruct"),
     "deploy/tools/plot_reconstruction.py": ("ctest", "reconstruct_test", "plot_reconstruction.py"),
     "deploy/tools/compare_maps.py": ("ctest", "reconstruct_test", "compare_maps.py"),
+    "tests/tools/reconstruct_test.py": ("ctest", "reconstruct_test", "reconstruct_test.py"),
     "deploy/tools/scale_report.py": ("here", "test_every_tool_says_how_to_use_it"),
     "deploy/pki/make_pki.sh": ("ctest", "launch_integration_test", "make_pki.sh"),
     "deploy/netns/run_multihost.sh": ("ctest", "launch_integration_test", "run_multihost.sh"),
