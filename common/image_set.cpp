@@ -183,27 +183,63 @@ std::string ImageSetWriter::ImageName(int drone, std::int64_t tick) {
   return buf;
 }
 
-ImageSetWriter::ImageSetWriter(const std::string& run_dir, const core::PinholeCamera& camera)
+ImageSetWriter::ImageSetWriter(const std::string& run_dir, const core::PinholeCamera& camera, bool resume)
     : dir_(run_dir), camera_(camera) {
   std::error_code ec;
   std::filesystem::create_directories(dir_ + "/images", ec);
   if (ec) throw std::runtime_error(dir_ + "/images: cannot be made (" + ec.message() + ")");
+  if (resume && std::filesystem::exists(dir_ + "/images.csv")) {
+    Resume();
+    resumed_ = entries_.size();
+    return;
+  }
   index_.open(dir_ + "/images.csv", std::ios::trunc);
   if (!index_) throw std::runtime_error(dir_ + "/images.csv: cannot be written");
   index_ << "name,drone,tick,t_s,qw,qx,qy,qz,tx,ty,tz\n";
 }
 
-void ImageSetWriter::Add(int drone, std::int64_t tick, double t_s, const core::CameraPose& pose,
+void ImageSetWriter::Add(int drone, std::int64_t tick, double t_s, const Eigen::Quaterniond& q, const core::Vec3& t,
                          const core::GreyImage& image) {
   const std::string name = ImageName(drone, tick);
   WritePng(dir_ + "/images/" + name, image);
-  const Eigen::Quaterniond q = pose.Rotation();
   index_ << name << ',' << drone << ',' << tick << ',' << Exact(t_s) << ',' << Exact(q.w()) << ',' << Exact(q.x())
-         << ',' << Exact(q.y()) << ',' << Exact(q.z()) << ',' << Exact(pose.t.x()) << ',' << Exact(pose.t.y()) << ','
-         << Exact(pose.t.z()) << '\n';
+         << ',' << Exact(q.y()) << ',' << Exact(q.z()) << ',' << Exact(t.x()) << ',' << Exact(t.y()) << ','
+         << Exact(t.z()) << '\n';
   index_.flush();
   if (!index_) throw std::runtime_error(dir_ + "/images.csv: write failed");
-  entries_.push_back({name, drone, tick, pose});
+  entries_.push_back({name, drone, tick, q, t});
+  have_.insert({drone, tick});
+}
+
+bool ImageSetWriter::Has(int drone, std::int64_t tick) const { return have_.count({drone, tick}) > 0; }
+
+void ImageSetWriter::Resume() {
+  std::ifstream in(dir_ + "/images.csv");
+  std::string line, kept = "name,drone,tick,t_s,qw,qx,qy,qz,tx,ty,tz\n";
+  std::getline(in, line);
+  entries_.clear();
+  have_.clear();
+  while (std::getline(in, line)) {
+    std::vector<std::string> c;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) c.push_back(cell);
+    // A line the crash cut short, or an image whose PNG never landed, is taken again when it comes.
+    if (c.size() != 11 || !std::filesystem::exists(dir_ + "/images/" + c[0])) continue;
+    try {
+      Entry e{c[0], std::stoi(c[1]), std::stoll(c[2]),
+              Eigen::Quaterniond(std::stod(c[4]), std::stod(c[5]), std::stod(c[6]), std::stod(c[7])),
+              core::Vec3(std::stod(c[8]), std::stod(c[9]), std::stod(c[10]))};
+      entries_.push_back(e);
+      have_.insert({e.drone, e.tick});
+      kept += line + "\n";
+    } catch (const std::exception&) {
+      continue;
+    }
+  }
+  in.close();
+  io::WriteFileAtomic(dir_ + "/images.csv", kept);
+  index_.open(dir_ + "/images.csv", std::ios::app);
+  if (!index_) throw std::runtime_error(dir_ + "/images.csv: cannot be appended to");
 }
 
 void ImageSetWriter::Finish(const core::Scene& scene, double truth_spacing_m) {
@@ -226,8 +262,8 @@ void ImageSetWriter::Finish(const core::Scene& scene, double truth_spacing_m) {
        << "#   POINTS2D[] as (X, Y, POINT3D_ID)\n"
        << "# Number of images: " << sorted.size() << ", the true poses of vantage's simulator\n";
   for (std::size_t i = 0; i < sorted.size(); ++i) {
-    const Eigen::Quaterniond q = sorted[i].pose.Rotation();
-    const core::Vec3& t = sorted[i].pose.t;
+    const Eigen::Quaterniond& q = sorted[i].q;
+    const core::Vec3& t = sorted[i].t;
     imgs << (i + 1) << ' ' << Exact(q.w()) << ' ' << Exact(q.x()) << ' ' << Exact(q.y()) << ' ' << Exact(q.z()) << ' '
          << Exact(t.x()) << ' ' << Exact(t.y()) << ' ' << Exact(t.z()) << " 1 " << sorted[i].name << "\n\n";
   }

@@ -19,6 +19,7 @@
 
 #include <cstdint>
 #include <fstream>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -37,11 +38,18 @@ void WriteSurfacePly(const std::string& path, const std::vector<core::Scene::Poi
 
 class ImageSetWriter {
  public:
-  /// Starts the image set in run_dir (images/ and images.csv, truncated).
-  ImageSetWriter(const std::string& run_dir, const core::PinholeCamera& camera);
+  /// Starts the image set in run_dir (images/ and images.csv, truncated), or with `resume` goes
+  /// on from the one a killed writer left there (Resume).
+  ImageSetWriter(const std::string& run_dir, const core::PinholeCamera& camera, bool resume = false);
 
-  /// Writes one image and its line of images.csv.
-  void Add(int drone, std::int64_t tick, double t_s, const core::CameraPose& pose, const core::GreyImage& image);
+  /// Writes one image and its line of images.csv; its pose as the unit quaternion `q` (QW ≥ 0)
+  /// and `t`, written as given (so an image that came over DDS is recorded to the bit as sent).
+  void Add(int drone, std::int64_t tick, double t_s, const Eigen::Quaterniond& q, const core::Vec3& t,
+           const core::GreyImage& image);
+  /// Whether drone N's image at `tick` is in the set already (a repeat after a restart).
+  bool Has(int drone, std::int64_t tick) const;
+  /// How many images the set held when it was resumed (0 for a fresh one).
+  std::size_t resumed() const { return resumed_; }
   /// Writes sparse_known/ and truth.ply (the scene sampled every truth_spacing_m).
   void Finish(const core::Scene& scene, double truth_spacing_m);
 
@@ -54,12 +62,17 @@ class ImageSetWriter {
     std::string name;
     int drone;
     std::int64_t tick;
-    core::CameraPose pose;
+    Eigen::Quaterniond q;
+    core::Vec3 t;
   };
   std::string dir_;
   core::PinholeCamera camera_;
   std::ofstream index_;
   std::vector<Entry> entries_;
+  std::set<std::pair<int, std::int64_t>> have_;
+  std::size_t resumed_ = 0;
+  // The images a killed writer left (images.csv's whole lines whose PNG is there).
+  void Resume();
 };
 
 }  // namespace vantage::record

@@ -59,7 +59,9 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
   }
   auto shoot = [&](std::int64_t k) {
     if (!cameras) return;
-    for (const Shot& shot : cameras->Shoot(k, p)) images->Add(shot.drone, shot.tick, shot.t_s, shot.pose, shot.image);
+    for (const Shot& shot : cameras->Shoot(k, p)) {
+      images->Add(shot.drone, shot.tick, shot.t_s, shot.pose.Rotation(), shot.pose.t, shot.image);
+    }
   };
   const auto snapshots = SnapshotTicks(s);
   const auto angle_ticks = AngleTicks(s);

@@ -2,6 +2,7 @@
 
 #include "coordinator/cao_coordinator.hpp"
 #include "coordinator/fold_log.hpp"
+#include "coordinator/image_capture.hpp"
 #include "coordinator/realtime_coordinator.hpp"
 
 #include <spdlog/spdlog.h>
@@ -80,6 +81,14 @@ class LockstepCoordinator {
 
   int Run() {
     if (const auto failed = OpenLog()) return *failed;
+    if (s_.camera.enabled) {
+      try {
+        capture_.emplace(participant_, &notifier_, &simulator_, s_, options_.out_dir, resume_);
+      } catch (const std::exception& e) {
+        spdlog::error("image set: {}", e.what());
+        return process::kExitFailure;
+      }
+    }
     PublishMission();
     if (resume_) {
       if (const auto code = Resume()) return *code;
@@ -108,6 +117,7 @@ class LockstepCoordinator {
     dds::DrainValid(pose_reader_, limits_, drops_, dds::topic::kPose, [&](const dds::PoseData& d) {
       if (d.drone_id == 1 && d.tick >= fold_.next) poses_[d.tick] = d;
     });
+    if (capture_) capture_->Drain(limits_, drops_);
     std::vector<int> lost = alive_.Apply(state_reader_.DrainLiveliness());
     live_agents_ = alive_.live_count();  // also when a writer's liveliness came back
     if (in_grace_ && Clock::now() > grace_end_) {
@@ -230,6 +240,7 @@ class LockstepCoordinator {
       fold_.counted[i] = has[i];
     }
     if (k >= 1) CompleteRow(in, has);  // the diagnostics of step k−1 complete row k−1
+    if (capture_) capture_->Expect(k, p);  // the images of tick k the simulator takes from p_k
     if (snapshots_.count(k)) recorder_->Snapshot(k, k * dt_, core_.grid(), core_.PsiSnapshot(), p);
     if (angle_ticks_.count(k)) recorder_->AngleRecord(k * dt_, core_.probe());
     if (k == fold_.stop_tick) {
@@ -288,6 +299,10 @@ class LockstepCoordinator {
     const std::int64_t k = fold_.next;
     recorder_->Finish(k, k * dt_, core_.J(), p, unsafe_steps);
     if (s_.angle_aware.exact_field) recorder_->FinalShare(core_.Share5dBelow());
+    if (capture_) {
+      images_missing_ = static_cast<std::int64_t>(capture_->Finish(
+          notifier_, limits_, drops_, std::chrono::duration<double>(s_.stall_timeout_s)));
+    }
     if (maps_) PublishMap(K_);
     Finish(true, k < K_ ? "completion target reached" : "mission complete");
     PublishPatches(k, p, true);
@@ -448,7 +463,9 @@ class LockstepCoordinator {
                              {"coordinator_tick_ms_mean",
                               folds_ > 0 ? 1e3 * fold_s_ / static_cast<double>(folds_) : 0.0},
                              {"coordinator_tick_ms_max", 1e3 * fold_max_s_},
-                             {"faults", faults_}});
+                             {"faults", faults_},
+                             {"images", capture_ ? static_cast<std::int64_t>(capture_->images()) : 0},
+                             {"images_missing", images_missing_}});
     PublishMetrics(ticks, completed ? dds::RunState::kDone : dds::RunState::kAborted,
                    loop_s > 0 ? ticks / loop_s : 0.0);
     if (completed) process::MarkResultsSafe();  // the run record is complete on disk
@@ -491,6 +508,7 @@ class LockstepCoordinator {
   // matches the log), written off the tick path.
   void WriteSnapshot() {
     if (!checkpoint_.Ready()) return;
+    if (capture_) fold_.camera_last = capture_->last();
     checkpoint_.Write(EncodeSnapshot(mission_id_, fold_, core_.SaveState(), recorder_->SaveState()));
   }
   // Loads the snapshot; false (and a warning) when there is none fit to use.
@@ -502,6 +520,7 @@ class LockstepCoordinator {
       recorder_.emplace(options_.out_dir, n_, core_.J0(), s_.angle_aware.exact_field, snap->recorder);
       recorder_->SetSafetyFilter(s_.angle_aware.safety_filter);
       fold_ = std::move(snap->fold);
+      if (capture_ && !fold_.camera_last.empty()) capture_->Restore(fold_.camera_last);
       return true;
     } catch (const std::exception& e) {
       spdlog::warn("--resume: not using the snapshot {} ({}): replaying the whole log", checkpoint_.path(), e.what());
@@ -623,6 +642,9 @@ class LockstepCoordinator {
   std::int64_t folds_ = 0;
   lockstep::RepairTimer repair_;
   int exit_code_ = process::kExitOk;
+  // camera.enabled: the capture role (image_capture.hpp).
+  std::optional<ImageCapture> capture_;
+  std::int64_t images_missing_ = 0;
 };
 
 }  // namespace

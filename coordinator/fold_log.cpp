@@ -66,6 +66,10 @@ wal::Encoder EncodeSnapshot(const std::string& mission_id, const FoldState& f,
   for (const core::CoverageTerms& t : f.out.terms) {
     e.Put(t.xi1.x()).Put(t.xi1.y()).Put(t.xi2).Put(t.I).Put(static_cast<std::int32_t>(t.cells));
   }
+  e.Put(static_cast<std::uint64_t>(f.camera_last.size()));
+  for (const auto& q : f.camera_last) {
+    e.Put(static_cast<std::uint8_t>(q.has_value())).Put(q ? q->x() : 0.0).Put(q ? q->y() : 0.0);
+  }
   return e;
 }
 
@@ -123,6 +127,14 @@ Snapshot DecodeSnapshot(const std::vector<std::uint8_t>& payload, const std::str
     t.xi2 = d.Get<double>();
     t.I = d.Get<double>();
     t.cells = d.Get<std::int32_t>();
+  }
+  const std::uint64_t cams = d.Get<std::uint64_t>();
+  if (cams > 100000) throw std::runtime_error("a camera schedule of " + std::to_string(cams) + " drones");
+  f.camera_last.resize(cams);
+  for (auto& q : f.camera_last) {
+    const bool has = d.Get<std::uint8_t>() != 0;
+    const double x = d.Get<double>(), y = d.Get<double>();
+    if (has) q = core::Vec2(x, y);
   }
   if (!d.done()) throw std::runtime_error("longer than its contents");
   return s;

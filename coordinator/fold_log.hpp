@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <future>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -60,6 +61,8 @@ struct FoldState {
   std::vector<bool> counted;       ///< whose camera counted at the last fold
   std::vector<core::Peer> live;    ///< the live cameras of the last fold, in drone order
   core::CoordinatorTick out;       ///< the last fold's outputs (the terms are snapshotted)
+  /// camera.enabled: the capture schedule's last image positions (ImageCapture), else empty.
+  std::vector<std::optional<core::Vec2>> camera_last;
 };
 
 /// A snapshot's contents.

@@ -14,6 +14,7 @@
 #include <set>
 
 #include "common/core/angle_aware.hpp"
+#include "common/camera_rig.hpp"
 #include "common/core/safety_filter.hpp"
 #include "common/dds/convert.hpp"
 #include "common/dds/impairment.hpp"
@@ -56,6 +57,10 @@ class LockstepSimulator {
         repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
                 io.participant.liveliness_lease()) {  // heard within the quiet (repair.hpp)
     dds::ApplyNetwork(s_.network, "simulator");
+    if (s_.camera.enabled) {
+      cameras_.emplace(s_);
+      image_writer_.emplace(io.participant, dds::topic::kImage, dds::qos::Images());
+    }
     spdlog::info("mission '{}' ({}): {} drones, {} ticks of {} s", s_.name, io_.mission.mission_id, n_, K_, dt_);
   }
 
@@ -137,8 +142,10 @@ class LockstepSimulator {
       FinalPoseToAgents();
       FinalPoseToCoordinator();
     }
-    // Let every agent receive the final pose before the writer goes away.
+    // Let every agent receive the final pose before the writer goes away, and the coordinator
+    // the last images.
     io_.pose_writer.WaitForAcks(std::chrono::milliseconds(3000));
+    if (image_writer_) image_writer_->WaitForAcks(std::chrono::milliseconds(static_cast<int>(1000 * s_.stall_timeout_s)));
     io_.clock_writer.WaitForAcks(std::chrono::milliseconds(1000));
     spdlog::info("mission complete at tick {} (t = {} s); {} steps unsafe ({})", k_, k_ * dt_, unsafe_steps_,
                  fence_.enforce ? "refused: the drone hovered" : "flown as commanded: safety.filter is off");
@@ -169,6 +176,33 @@ class LockstepSimulator {
     Checkpoint(k_);
     PublishPoses(k_, p_, member_, unsafe_steps_);
     PublishClock(k_, k_ == K_ ? dds::RunState::kDone : dds::RunState::kRunning);
+    Shoot();
+  }
+
+  // camera.enabled: the images due at tick k_, from p_k (mission::CameraRig, the in-process
+  // run's own). The round before must have been acknowledged first (bounded by the stall
+  // time-out), so that the keep-last history never overwrites an image the coordinator has not
+  // taken; a coordinator that is down holds nothing up (no reader to wait for).
+  void Shoot() {
+    if (!cameras_) return;
+    std::vector<mission::Shot> shots = cameras_->Shoot(k_, p_);
+    if (shots.empty()) return;
+    if (!image_writer_->WaitForAcks(std::chrono::milliseconds(static_cast<int>(1000 * s_.stall_timeout_s)))) {
+      spdlog::warn("tick {}: the last images are still not acknowledged after {} s: writing the next", k_,
+                   s_.stall_timeout_s);
+    }
+    for (mission::Shot& shot : shots) {
+      dds::ImageData d;
+      d.drone_id = shot.drone;
+      d.tick = shot.tick;
+      d.t_s = shot.t_s;
+      d.camera = cameras_->camera();
+      d.pose = shot.pose;
+      d.pixels = std::move(shot.image.pixels);
+      if (!image_writer_->Write(dds::ToMsg(d))) {
+        spdlog::warn("image of drone {} for tick {} was refused by Fast DDS", shot.drone, shot.tick);
+      }
+    }
   }
 
   // --- the mailbox ---
@@ -236,6 +270,11 @@ class LockstepSimulator {
       if (s_.tracker) e.Put(vel_[i].x()).Put(vel_[i].y());
     }
     e.Put(unsafe_steps_);
+    if (cameras_) {  // the camera schedule before tick's images (a resumed simulator takes them again)
+      for (const auto& q : cameras_->schedule().last()) {
+        e.Put(static_cast<std::uint8_t>(q.has_value())).Put(q ? q->x() : 0.0).Put(q ? q->y() : 0.0);
+      }
+    }
     log_->Append(kTickRecord, e);
   }
 
@@ -274,6 +313,15 @@ class LockstepSimulator {
                                           }
                                         }
                                         unsafe_steps_ = d.Get<std::int64_t>();
+                                        if (cameras_) {
+                                          std::vector<std::optional<core::Vec2>> last(static_cast<std::size_t>(n_));
+                                          for (auto& q : last) {
+                                            const bool has = d.Get<std::uint8_t>() != 0;
+                                            const double x = d.Get<double>(), y = d.Get<double>();
+                                            if (has) q = core::Vec2(x, y);
+                                          }
+                                          cameras_->schedule().Restore(std::move(last));
+                                        }
                                       },
                                       &alive_);
       if (opened != process::kExitOk) return opened;
@@ -293,6 +341,7 @@ class LockstepSimulator {
     if (resumed && prev_k == k_ - 1) PublishPoses(prev_k, prev_p, prev_member, prev_unsafe);
     PublishPoses(k_, p_, member_, unsafe_steps_);
     PublishClock(k_, dds::RunState::kRunning);
+    Shoot();  // tick 0's images, or a resumed tick's again (the coordinator keeps each once)
     // A restarted simulator learns who is alive afresh: an agent not heard within the grace
     // (discovery plus the participant lease) is taken as lost.
     in_grace_ = resumed;
@@ -364,6 +413,9 @@ class LockstepSimulator {
   lockstep::LastRounds<msg::Pose> sent_;
   const core::Geofence fence_;
   std::int64_t unsafe_steps_ = 0;  // steps the safety filter found unsafe so far (refused, or flown with it off)
+  // camera.enabled: the cameras and the image topic.
+  std::optional<mission::CameraRig> cameras_;
+  std::optional<dds::Writer<msg::ImagePubSubType>> image_writer_;
   lockstep::RepairTimer repair_;
 };
 

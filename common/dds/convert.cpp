@@ -402,4 +402,70 @@ void DropCounter::Drop(const std::string& topic, const std::string& why) {
   }
 }
 
+msg::Image ToMsg(const ImageData& d) {
+  msg::Image m;
+  m.drone_id(static_cast<uint16_t>(d.drone_id));
+  m.tick(d.tick);
+  m.t_s(d.t_s);
+  m.width(static_cast<uint16_t>(d.camera.width));
+  m.height(static_cast<uint16_t>(d.camera.height));
+  m.fx(d.camera.fx);
+  m.fy(d.camera.fy);
+  m.cx(d.camera.cx);
+  m.cy(d.camera.cy);
+  const Eigen::Quaterniond q = d.pose.Rotation();
+  m.qw(q.w());
+  m.qx(q.x());
+  m.qy(q.y());
+  m.qz(q.z());
+  m.tx(d.pose.t.x());
+  m.ty(d.pose.t.y());
+  m.tz(d.pose.t.z());
+  m.pixels(d.pixels);
+  return m;
+}
+
+std::optional<ImageData> FromMsg(const msg::Image& m, const Limits& lim, std::string* why) {
+  if (!CheckId(m.drone_id(), lim, why) || !CheckTick(m.tick(), 0, lim, why) ||
+      !CheckValue(m.t_s(), 1e9, "t_s", why)) {
+    return std::nullopt;
+  }
+  if (m.width() < 16 || m.width() > 8192 || m.height() < 16 || m.height() > 8192 ||
+      m.pixels().size() != static_cast<std::size_t>(m.width()) * m.height()) {
+    Fail(why, "image of " + std::to_string(m.width()) + " x " + std::to_string(m.height()) + " with " +
+                  std::to_string(m.pixels().size()) + " pixels");
+    return std::nullopt;
+  }
+  for (double v : {m.fx(), m.fy(), m.cx(), m.cy()}) {
+    if (!(std::isfinite(v) && v > 0.0 && v < 1e6)) {
+      Fail(why, "camera intrinsics not finite and positive");
+      return std::nullopt;
+    }
+  }
+  const double qn = std::sqrt(m.qw() * m.qw() + m.qx() * m.qx() + m.qy() * m.qy() + m.qz() * m.qz());
+  if (!(std::abs(qn - 1.0) < 1e-6)) {
+    Fail(why, "rotation quaternion of norm " + std::to_string(qn) + ", not 1");
+    return std::nullopt;
+  }
+  if (!CheckValue(m.tx(), lim.reach_m, "tx", why) || !CheckValue(m.ty(), lim.reach_m, "ty", why) ||
+      !CheckValue(m.tz(), lim.reach_m, "tz", why)) {
+    return std::nullopt;
+  }
+  ImageData d;
+  d.drone_id = m.drone_id();
+  d.tick = m.tick();
+  d.t_s = m.t_s();
+  d.camera.width = m.width();
+  d.camera.height = m.height();
+  d.camera.fx = m.fx();
+  d.camera.fy = m.fy();
+  d.camera.cx = m.cx();
+  d.camera.cy = m.cy();
+  d.q = Eigen::Quaterniond(m.qw(), m.qx(), m.qy(), m.qz());
+  d.pose.R = d.q.toRotationMatrix();
+  d.pose.t = core::Vec3(m.tx(), m.ty(), m.tz());
+  d.pixels = m.pixels();
+  return d;
+}
+
 }  // namespace vantage::dds

@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/core/camera.hpp"
 #include "common/core/controller.hpp"
 #include "common/core/importance.hpp"
 #include "vantage.h"
@@ -112,6 +113,17 @@ struct MetricsData {
   RunState state = RunState::kWaiting;
 };
 
+/// One camera image of drone N at `tick` with the pose it was taken from (vantage/image).
+struct ImageData {
+  int drone_id = 0;
+  std::int64_t tick = 0;
+  double t_s = 0.0;
+  core::PinholeCamera camera;
+  core::CameraPose pose;
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  ///< pose.R as sent (FromMsg keeps the bits)
+  std::vector<std::uint8_t> pixels;  ///< camera.width × camera.height, row-major
+};
+
 struct ClockData {
   std::int64_t tick = 0;
   double t_s = 0.0;
@@ -128,6 +140,7 @@ msg::Metrics ToMsg(const MetricsData& d);
 msg::Observation ToMsg(const ObservationData& d);
 msg::Waypoint ToMsg(const WaypointData& d);
 msg::Clock ToMsg(const ClockData& d);
+msg::Image ToMsg(const ImageData& d);
 
 /// Bounds a sample must respect: drone ids 1..drones, ticks 0..max_tick, positions within
 /// `reach` metres of the origin, patches within the grid.
@@ -152,6 +165,9 @@ std::optional<MetricsData> FromMsg(const msg::Metrics& m, std::string* why);
 std::optional<ObservationData> FromMsg(const msg::Observation& m, const Limits& lim, std::string* why);
 std::optional<WaypointData> FromMsg(const msg::Waypoint& m, const Limits& lim, std::string* why);
 std::optional<ClockData> FromMsg(const msg::Clock& m, std::string* why);
+/// An image: a drone of the mission, a tick in range, 16..8192 px a side with as many pixels,
+/// finite positive intrinsics, a unit quaternion (to 1e-6), a finite translation within reach.
+std::optional<ImageData> FromMsg(const msg::Image& m, const Limits& lim, std::string* why);
 
 /// Counts dropped samples and logs them rate-limited: every new reason once (up to 64), and
 /// per topic the 1st, 2nd, 4th, 8th, … drop.

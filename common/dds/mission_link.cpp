@@ -152,6 +152,11 @@ void BoundMissionSamples(Participant& participant, const config::Scenario& s, st
   if (b.patch > 0) participant.BoundSamples(msg::ImportancePatchPubSubType().getName(), b.patch);
   if (b.map > 0) participant.BoundSamples(msg::ImportanceMapPubSubType().getName(), b.map);
   if (b.observation > 0) participant.BoundSamples(msg::ObservationPubSubType().getName(), b.observation);
+  if (s.camera.enabled) {  // an image: its fixed fields, then width·height bytes
+    participant.BoundSamples(msg::ImagePubSubType().getName(),
+                             static_cast<std::uint32_t>(256 + static_cast<std::int64_t>(s.camera.width_px) *
+                                                                  s.camera.height_px));
+  }
 }
 
 void LogFinalCounts(const DropCounter& drops, std::uint64_t repairs) {

@@ -35,6 +35,13 @@ inline TopicQos ImportanceMap() { return {true, true, 1, {}}; }
 /// waypoint: DESIGN.md's reliable, transient-local, keep-last 1 per drone.
 inline TopicQos Waypoint() { return {true, true, 1, {}}; }
 inline TopicQos Metrics() { return {false, false, 1, {}}; }
+/// image: reliable and transient-local, 2 per drone. The simulator waits for the coordinator's
+/// acknowledgement of one round of images before it writes the next (bounded by the stall
+/// time-out), so no image is overwritten unread; a restarted coordinator gets the last round
+/// again on matching (it keeps each image once, by name). Keep-last, not keep-all: memory stays
+/// bounded whatever a reader does. (Real time, where a late image is worth less than the next,
+/// would make it best effort, keep-last 1.)
+inline TopicQos Images() { return {true, true, 2, {}}; }
 }  // namespace qos
 
 namespace topic {
@@ -49,6 +56,7 @@ inline const std::string kObservation = "vantage/observation";
 inline const std::string kWaypoint = "vantage/waypoint";
 inline const std::string kImportanceMap = "vantage/importance_map";
 inline const std::string kMetrics = "vantage/metrics";
+inline const std::string kImage = "vantage/image";
 }  // namespace topic
 
 }  // namespace vantage::dds

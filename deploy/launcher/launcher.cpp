@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -20,6 +21,7 @@
 #include <random>
 #include <cctype>
 #include <thread>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -210,6 +212,49 @@ int ClearEarlierRun(const std::string& dir) {
   }
   return ec ? -1 : removed;
 }
+
+// The run directory belongs to one launcher at a time: an exclusive flock on RUN_DIR/.launch.lock,
+// which the kernel releases however the launcher ends (SIGKILL included), so a stale lock never
+// blocks a new run. The file holds the holder's pid for the refusal. Two launchers with one --out
+// truncated each other's logs and scenario.yaml before; the second now refuses before touching
+// anything.
+class RunDirLock {
+ public:
+  /// Takes the lock of `dir` (created if need be); nullopt and *why when another launcher has it.
+  static std::optional<RunDirLock> Take(const std::string& dir, std::string* why) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    const std::string path = dir + "/.launch.lock";
+    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) {
+      *why = "cannot create " + path + ": " + std::strerror(errno);
+      return std::nullopt;
+    }
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      char buf[32] = {};
+      const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
+      ::close(fd);
+      const std::string holder = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string("?");
+      *why = dir + " is the run directory of another vantage-launch (pid " + holder.substr(0, holder.find('\n')) +
+             ", still running): give this run another --out";
+      return std::nullopt;
+    }
+    const std::string me = std::to_string(::getpid()) + "\n";
+    if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size())) {
+      // The lock holds without the pid; the refusal then says "pid ?".
+    }
+    return RunDirLock(fd);
+  }
+  RunDirLock(RunDirLock&& o) noexcept : fd_(std::exchange(o.fd_, -1)) {}
+  RunDirLock& operator=(RunDirLock&&) = delete;
+  ~RunDirLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+
+ private:
+  explicit RunDirLock(int fd) : fd_(fd) {}
+  int fd_ = -1;
+};
 
 std::string DefaultOutDir(const std::string& name) {
   char stamp[32];
@@ -410,6 +455,12 @@ int Launch(const LaunchOptions& options) {
     return process::kExitBadInput;
   }
   const std::string dir = options.out_dir.empty() ? DefaultOutDir(s.name) : options.out_dir;
+  std::string locked_by;
+  const std::optional<RunDirLock> lock = RunDirLock::Take(dir, &locked_by);
+  if (!lock) {
+    Say("%s", locked_by);
+    return process::kExitBadInput;
+  }
   std::error_code ec;
   // An --out of an earlier run: what vantage wrote there goes first, so no file of that run
   // (a psi snapshot, an agent's log, a plot) is left beside this one's.
@@ -452,13 +503,6 @@ int Launch(const LaunchOptions& options) {
   const bool real_time = s.time_mode == config::TimeMode::kRealTime;
   if (real_time && options.in_process) {
     Say("--in-process is the lockstep reference run: drop --in-process (or --real-time / time.mode: real_time)");
-    return process::kExitBadInput;
-  }
-  if (s.camera.enabled && !options.in_process) {
-    // Refused, not flown without images: the image topic between the simulator and the run
-    // record is not built yet (README, "How vantage differs from DESIGN.md").
-    Say("%s: camera.enabled: true: the cameras fly in --in-process runs only so far: add --in-process",
-        options.scenario_path);
     return process::kExitBadInput;
   }
   if (cao && options.in_process) return RunCao(s, dir, options.plots);

@@ -14,9 +14,9 @@
 # OUT_DIR/identities/NAME.pem/.key  coordinator, simulator, launcher, viewer, agent_1 .. agent_AGENTS
 # OUT_DIR/permissions/NAME.p7s    what each may publish and read (default DENY):
 #   coordinator  publishes mission, importance_map, metrics, waypoint, and every drone's
-#                importance_patch and coverage_terms; reads observation, clock, every drone's
-#                agent_state and pose
-#   simulator    publishes clock, observation and every drone's pose; reads mission, waypoint,
+#                importance_patch and coverage_terms; reads observation, clock, image, every
+#                drone's agent_state and pose
+#   simulator    publishes clock, observation, image and every drone's pose; reads mission, waypoint,
 #                every drone's agent_state and velocity_cmd
 #   agent_N      publishes agent_state and velocity_cmd in partition drone_N only; reads
 #                mission, waypoint, clock, its own drone's pose, importance_patch and
@@ -178,10 +178,10 @@ PERM
 
 identity coordinator "$(rule publish - mission importance_map metrics waypoint
 rule publish 'drone_*' importance_patch coverage_terms
-rule subscribe - observation clock
+rule subscribe - observation clock image
 rule subscribe 'drone_*' agent_state pose)
 "
-identity simulator "$(rule publish - clock observation
+identity simulator "$(rule publish - clock observation image
 rule publish 'drone_*' pose
 rule subscribe - mission waypoint
 rule subscribe 'drone_*' agent_state velocity_cmd)

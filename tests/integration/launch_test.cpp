@@ -884,6 +884,83 @@ TEST(Launch, ASecondAgentWithAnIdInUseRefusesToStart) {
   KeepIfFailed(dir);
 }
 
+// Cameras as processes (DESIGN.md, "Cameras and the 3-D map"): the simulator renders each due
+// image and publishes it on vantage/image, the coordinator writes the image set. Across a
+// killed coordinator and a killed simulator the set is the in-process run's, file for file and
+// bit for bit (images, the known-pose model, the truth), and so is metrics.csv.
+TEST(Launch, TheImageSetAsProcessesIsTheInProcessOneAcrossKills) {
+  const std::string mp = TempDir("images_mp"), ip = TempDir("images_ip");
+  const std::vector<std::string> sets = {"--set", "camera.enabled=true", "--set", "time.duration_s=20",
+                                         "--set", "camera.width_px=320", "--set", "camera.height_px=240",
+                                         "--set", "camera.rate_hz=2",  "--no-plots"};
+  std::vector<std::string> a = {kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", std::to_string(Domain(5)),
+                                "--kill-coordinator", "6", "--kill-simulator", "12"};
+  std::vector<std::string> b = {kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process"};
+  a.insert(a.end(), sets.begin(), sets.end());
+  b.insert(b.end(), sets.begin(), sets.end());
+  const Proc pa = Start(a, mp + ".out");
+  ASSERT_EQ(Wait(pa, std::chrono::seconds(180)), 0) << Slurp(mp + ".out");
+  const Proc pb = Start(b, ip + ".out");
+  ASSERT_EQ(Wait(pb, std::chrono::seconds(180)), 0) << Slurp(ip + ".out");
+  int images = 0;
+  for (const auto& e : fs::directory_iterator(ip + "/images")) {
+    const std::string name = e.path().filename().string();
+    ASSERT_TRUE(fs::exists(mp + "/images/" + name)) << name << " is missing from the run as processes";
+    EXPECT_EQ(Slurp(mp + "/images/" + name), Slurp(e.path().string())) << name;
+    ++images;
+  }
+  EXPECT_GT(images, 50);
+  EXPECT_EQ(std::distance(fs::directory_iterator(mp + "/images"), fs::directory_iterator{}), images);
+  for (const char* f : {"sparse_known/cameras.txt", "sparse_known/images.txt", "truth.ply", "metrics.csv"}) {
+    EXPECT_FALSE(Slurp(ip + "/" + f).empty()) << f;
+    EXPECT_EQ(Slurp(mp + "/" + f), Slurp(ip + "/" + f)) << f;
+  }
+  const auto summary = nlohmann::json::parse(Slurp(mp + "/summary.json"));
+  EXPECT_EQ(summary["images"].get<int>(), images);
+  EXPECT_EQ(summary["images_missing"].get<int>(), 0);
+  KeepIfFailed(mp);
+  KeepIfFailed(ip);
+}
+
+// Two launchers with one --out: the second refuses before touching the directory, naming the
+// first (whose WALs and scenario.yaml it truncated before); once the first has gone — however it
+// ended — the directory is free again.
+TEST(Launch, ASecondLauncherOnTheSameRunDirectoryRefusesNamingTheFirst) {
+  const std::string dir = TempDir("shared_out");
+  const Proc first = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(2)),
+                            "--set", "time.duration_s=2000", "--no-plots"},
+                           dir + ".out");
+  WaitForRows(dir, 200);
+  const std::string scenario_before = Slurp(dir + "/scenario.yaml");
+  const Proc second = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(3)),
+                             "--set", "time.duration_s=5", "--no-plots"},
+                            dir + ".second.out");
+  EXPECT_EQ(Wait(second, std::chrono::seconds(60)), 2);
+  const std::string said = Slurp(dir + ".second.out");
+  EXPECT_NE(said.find("is the run directory of another vantage-launch (pid " + std::to_string(first.pid) + ","),
+            std::string::npos)
+      << said;
+  EXPECT_EQ(Slurp(dir + "/scenario.yaml"), scenario_before);  // untouched
+  std::vector<pid_t> children;
+  for (const char* role : {"vantage-coordinator", "vantage-simulator", "vantage-agent --id 1", "vantage-agent --id 2",
+                           "vantage-agent --id 3"}) {
+    children.push_back(ChildWith(first.pid, role));
+  }
+  kill(first.pid, SIGKILL);  // the lock goes with it (the kernel's)
+  EXPECT_NE(Wait(first, std::chrono::seconds(60)), 0);
+  const auto end = Clock::now() + std::chrono::seconds(10);
+  while (std::any_of(children.begin(), children.end(), Alive) && Clock::now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  for (const pid_t c : children)
+    if (c > 0 && Alive(c)) kill(c, SIGKILL);  // ours: the test started their parent
+  const Proc third = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--in-process", "--set",
+                            "time.duration_s=2", "--no-plots"},
+                           dir + ".third.out");
+  EXPECT_EQ(Wait(third, std::chrono::seconds(60)), 0) << Slurp(dir + ".third.out");
+  KeepIfFailed(dir);
+}
+
 // A stopped agent is, to DDS, a lost one (its liveliness lapses) and the team goes on without
 // it; a hung simulator stops the clock for everyone, and that must end the run.
 TEST(Launch, AHungSimulatorEndsTheRunAfterTheStallTimeout) {
