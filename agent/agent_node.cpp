@@ -11,6 +11,7 @@
 #include <map>
 
 #include "agent/mission_end.hpp"
+#include "common/camera_rig.hpp"
 #include "common/core/angle_aware.hpp"
 #include "common/dds/convert.hpp"
 #include "common/dds/impairment.hpp"
@@ -47,6 +48,7 @@ class LockstepAgent {
       const core::BarrierMargins m = core::LockstepMargins(s_.tracker, s_.angle_aware.controller.speed_limit_mps);
       core_.set_delay_margins(m.collision_m, m.fence_m);
     }
+    if (s_.angle_aware.survey) survey_.emplace(core::PlanSurvey(mission::SurveySpecOf(s_))[io.id - 1]);
     state_.drone_id = io.id;
     state_.tick = -1;
     state_.status = dds::AgentStatus::kReady;
@@ -197,9 +199,13 @@ class LockstepAgent {
       if (o.member) peers_.push_back({o.id, o.p});
       obstacles_.push_back(o.p);
     }
-    const core::ControlResult r = terms != nullptr
-                                      ? core_.StepWithTerms(state_.p, obstacles_, *terms)
-                                      : core_.Step(state_.p, peers_, obstacles_, patch->patch.view(), patch->target);
+    core::ControlResult r;
+    if (survey_) {  // controller: lawnmower: the lane, no QP (core/survey.hpp)
+      r.u = survey_->Command(state_.p, s_.angle_aware.controller.speed_limit_mps, s_.dt_s());
+    } else {
+      r = terms != nullptr ? core_.StepWithTerms(state_.p, obstacles_, *terms)
+                           : core_.Step(state_.p, peers_, obstacles_, patch->patch.view(), patch->target);
+    }
     if (r.patch_missing) spdlog::warn("tick {}: the importance patch does not cover this drone's window: hovering", k_);
     last_cmd_ = dds::ToMsg(dds::CommandData{io_.id, k_, r.u});
     io_.cmd_writer.Write(*last_cmd_);
@@ -221,6 +227,8 @@ class LockstepAgent {
   core::AngleAwareAgentCore core_;
   const std::int64_t K_;
   const bool use_terms_;
+  // controller: lawnmower: this drone's block of lanes (every agent plans the same survey).
+  std::optional<core::SurveyFlight> survey_;
   lockstep::RepairTimer repair_;
   Clock::time_point next_note_ = Clock::now() + std::chrono::seconds(2);
   // The tick: k, whether its state went out, our state.

@@ -38,4 +38,20 @@ std::vector<Shot> CameraRig::Shoot(std::int64_t tick, const std::vector<core::Ve
   return shots;
 }
 
+core::SurveySpec SurveySpecOf(const config::Scenario& s) {
+  const core::AngleAwareSetup& a = s.angle_aware;
+  core::SurveySpec spec;
+  spec.target_x = a.target.x;
+  spec.target_y = a.target.y;
+  spec.field_x = a.controller.field_x;
+  spec.field_y = a.controller.field_y;
+  const double h = a.altitude_m - a.target.z.lo;
+  const core::PinholeCamera cam = core::PinholeCamera::FromFov(s.camera.width_px, s.camera.height_px, s.camera.hfov_rad);
+  spec.footprint_x_m = h * cam.width / cam.fx;
+  spec.footprint_y_m = h * cam.height / cam.fy;
+  spec.side_overlap = a.survey_side_overlap;
+  spec.starts = a.starts;
+  return spec;
+}
+
 }  // namespace vantage::mission

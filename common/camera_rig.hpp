@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/core/capture.hpp"
+#include "common/core/survey.hpp"
 #include "common/scenario.hpp"
 
 namespace vantage::mission {
@@ -43,5 +44,10 @@ class CameraRig {
   core::RenderOptions options_;
   core::Vec3 target_centre_;
 };
+
+/// The lawnmower survey of a scenario (controller: lawnmower): the target's footprint, the drone
+/// field, the cameras' ground footprint at the target's floor from camera.* (used whether or not
+/// the cameras are on) and survey.side_overlap.
+core::SurveySpec SurveySpecOf(const config::Scenario& s);
 
 }  // namespace vantage::mission

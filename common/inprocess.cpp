@@ -63,6 +63,11 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
       images->Add(shot.drone, shot.tick, shot.t_s, shot.pose.Rotation(), shot.pose.t, shot.image);
     }
   };
+  // controller: lawnmower: each drone flies its block of the survey's lanes (core/survey.hpp).
+  std::vector<core::SurveyFlight> survey;
+  if (setup.survey) {
+    for (auto& w : core::PlanSurvey(SurveySpecOf(s))) survey.emplace_back(std::move(w));
+  }
   const auto snapshots = SnapshotTicks(s);
   const auto angle_ticks = AngleTicks(s);
 
@@ -106,9 +111,13 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
         peers.push_back({j + 1, p[j]});
         obstacles.push_back(p[j]);
       }
-      const core::ControlResult r = coordinator.sends_terms()
-                                        ? agents[i].StepWithTerms(p[i], obstacles, tick.terms[i])
-                                        : agents[i].Step(p[i], peers, obstacles, patches[i].view(), targets[i]);
+      core::ControlResult r;
+      if (setup.survey) {  // the lawnmower's lane, no QP (its diagnostics stay 0)
+        r.u = survey[i].Command(p[i], setup.controller.speed_limit_mps, setup.dt_s);
+      } else {
+        r = coordinator.sends_terms() ? agents[i].StepWithTerms(p[i], obstacles, tick.terms[i])
+                                      : agents[i].Step(p[i], peers, obstacles, patches[i].view(), targets[i]);
+      }
       u[i] = r.u;
       record::DroneRow& d = row.drones[i];
       d.p = p[i];

@@ -784,8 +784,13 @@ Scenario BuildAngleAware(Reader& r, const std::string& source) {
     return BuildCao(r, std::move(s));
   }
   s.angle_aware.exact_field = r.String("field", "compressed", {"compressed", "exact"}) == "exact";
-  s.angle_aware.angle_blind =
-      r.String("controller", "angle_aware", {"angle_aware", "angle_blind"}) == "angle_blind";
+  const std::string controller = r.String("controller", "angle_aware", {"angle_aware", "angle_blind", "lawnmower"});
+  s.angle_aware.angle_blind = controller == "angle_blind";
+  s.angle_aware.survey = controller == "lawnmower";
+  s.angle_aware.survey_side_overlap = r.Number("survey.side_overlap", 0.7);
+  if (!(s.angle_aware.survey_side_overlap >= 0.0 && s.angle_aware.survey_side_overlap < 1.0)) {
+    r.Fail("survey.side_overlap", Fmt(s.angle_aware.survey_side_overlap), "must be in [0, 1)");
+  }
   s.domain_id = r.Int("dds.domain", 42, 0, 232);
 
   const std::string mode = r.String("time.mode", "lockstep", {"lockstep", "real_time"});

@@ -16,7 +16,7 @@ constexpr KeyDoc kSchema[] = {
     {"name", "", "the mission's name; it names the run directory (runs/NAME-TIME)", ""},
     {"mission", "", "angle_aware (Shimizu et al. 2022) or cao (Renzaglia et al. 2012)", ""},
     {"field", "", "compressed: the drone-field ψ grid the paper's controller uses; exact: the 5-D φ field", ""},
-    {"controller", "", "angle_aware (the paper's) or angle_blind (the baseline that ignores viewing angles)", ""},
+    {"controller", "", "angle_aware (the paper's), angle_blind (the baseline that ignores viewing angles) or lawnmower (the mapping pilot's survey of parallel lanes)", ""},
     {"dds.domain", "", "DDS domain id of the mission (vantage-launch --domain overrides it)", ""},
     // angle_aware
     {"time.mode", "", "lockstep: the simulator steps when every agent has answered; real_time: every process on the wall clock (both missions)", ""},
@@ -68,6 +68,7 @@ constexpr KeyDoc kSchema[] = {
     {"output.angle_points_z", "m", "z of each angle point (empty: 0 for all)", ""},
     {"output.angle_times_s", "s", "mission times at which the angle maps are recorded", ""},
     {"output.map_period_s", "s", "importance_map publication period, in simulated time", ""},
+    {"survey.side_overlap", "", "lawnmower: the share of a camera footprint (at the target's floor) that neighbouring lanes share", ""},
     {"camera.enabled", "", "a camera on every drone: the simulator renders the scene from each drone's true pose and the run record holds the image set (images/, sparse_known/, truth.ply)", ""},
     {"camera.width_px", "px", "image width", ""},
     {"camera.height_px", "px", "image height", ""},

@@ -37,6 +37,10 @@ struct AngleAwareSetup {
   /// The angle-blind baseline: the agents' QP runs on a 2-D field of the ground, each ground
   /// cell seen from straight above (ζ(q) = (x, y)); the mission is still scored on the 5-D field.
   bool angle_blind = false;
+  /// The mapping pilot's survey (`controller: lawnmower`, core/survey.hpp): the agents fly
+  /// parallel lanes instead of the QP; the mission is still scored on the field.
+  bool survey = false;
+  double survey_side_overlap = 0.7;
   /// Completion mode (off by default, so the paper's behaviour stays reproducible): a drone
   /// whose share has nothing left worth its time (I_i < γ) gets a nominal input u_nom towards
   /// the nearest cell of its Voronoi-like set still worth visiting, inside the same QP; the

@@ -258,6 +258,16 @@ TEST(Launch, ThePapersChoicesAsProcessesMatchTheInProcessRunWithTheFilterOffOrOn
   }
 }
 
+// The mapping pilot's survey (controller: lawnmower) as processes: each agent flies its block of
+// lanes (every agent plans the same survey), the same rows as the in-process run.
+TEST(Launch, TheLawnmowerAsProcessesMatchesTheInProcessRun) {
+  const auto [mp, ip] = ProcessesAgainstInProcess("lawnmower", Domain(6), {"controller=lawnmower", "time.duration_s=30"});
+  EXPECT_TRUE(mp["completed"].get<bool>());
+  EXPECT_EQ(mp["final_J_ratio"], ip["final_J_ratio"]);
+  EXPECT_LT(mp["final_J_ratio"].get<double>(), 0.5);  // the lanes cross the target: importance falls
+  EXPECT_EQ(mp["unsafe_steps"].get<std::int64_t>(), 0);  // the blocks keep the drones apart
+}
+
 TEST(Launch, CompletionModeEndsTheMissionAtTheTargetAcrossProcesses) {
   const auto [mp, ip] = ProcessesAgainstInProcess(
       "completion", Domain(4), {"completion.enabled=true", "completion.target_J_ratio=0.05", "time.duration_s=100"});

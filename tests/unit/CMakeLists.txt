@@ -14,6 +14,7 @@ vantage_add_test(core_unit_test
     realtime_core_test.cpp
     camera_test.cpp
     surface_score_test.cpp
+    survey_test.cpp
   DEPS vantage::core
   LABELS unit)
 
