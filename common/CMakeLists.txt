@@ -22,6 +22,7 @@ vantage_add_library(core
     core/capture.cpp
     core/surface_score.cpp
     core/survey.cpp
+    core/reconstructability.cpp
   DEPS Eigen3::Eigen)
 # Vectorised reductions in the exact field's inner loop (#pragma omp simd), without OpenMP's
 # runtime and without -ffast-math.

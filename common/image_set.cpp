@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/core/reconstructability.hpp"
 #include "common/file_io.hpp"
 
 namespace vantage::record {
@@ -207,7 +208,7 @@ void ImageSetWriter::Add(int drone, std::int64_t tick, double t_s, const Eigen::
          << Exact(t.z()) << '\n';
   index_.flush();
   if (!index_) throw std::runtime_error(dir_ + "/images.csv: write failed");
-  entries_.push_back({name, drone, tick, q, t});
+  entries_.push_back({name, drone, tick, t_s, q, t});
   have_.insert({drone, tick});
 }
 
@@ -226,7 +227,7 @@ void ImageSetWriter::Resume() {
     // A line the crash cut short, or an image whose PNG never landed, is taken again when it comes.
     if (c.size() != 11 || !std::filesystem::exists(dir_ + "/images/" + c[0])) continue;
     try {
-      Entry e{c[0], std::stoi(c[1]), std::stoll(c[2]),
+      Entry e{c[0], std::stoi(c[1]), std::stoll(c[2]), std::stod(c[3]),
               Eigen::Quaterniond(std::stod(c[4]), std::stod(c[5]), std::stod(c[6]), std::stod(c[7])),
               core::Vec3(std::stod(c[8]), std::stod(c[9]), std::stod(c[10]))};
       entries_.push_back(e);
@@ -242,7 +243,7 @@ void ImageSetWriter::Resume() {
   if (!index_) throw std::runtime_error(dir_ + "/images.csv: cannot be appended to");
 }
 
-void ImageSetWriter::Finish(const core::Scene& scene, double truth_spacing_m) {
+double ImageSetWriter::Finish(const core::Scene& scene, double truth_spacing_m) {
   std::vector<Entry> sorted = entries_;
   std::sort(sorted.begin(), sorted.end(),
             [](const Entry& a, const Entry& b) { return a.tick != b.tick ? a.tick < b.tick : a.drone < b.drone; });
@@ -273,6 +274,25 @@ void ImageSetWriter::Finish(const core::Scene& scene, double truth_spacing_m) {
                       "#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n"
                       "# Number of points: 0\n");
   WriteSurfacePly(dir_ + "/truth.ply", scene.SampleSurface(truth_spacing_m));
+  // What the views could reconstruct, image by image in (tick, drone) order: the surface every
+  // 2 cm, COLMAP's mapper's triangulation angle of 1.5°.
+  core::Reconstructability rec(scene, 0.02, 1.5 * 3.14159265358979323846 / 180.0);
+  std::ostringstream csv;
+  csv << "tick,t_s,images,share";
+  for (int k = 0; k < core::kSurfaceKinds; ++k) csv << ',' << core::SurfaceName(static_cast<core::SurfaceKind>(k));
+  csv << '\n';
+  for (std::size_t i = 0; i < sorted.size(); ++i) {
+    core::CameraPose pose;
+    pose.R = sorted[i].q.toRotationMatrix();
+    pose.t = sorted[i].t;
+    rec.AddView(camera_, pose);
+    if (i + 1 < sorted.size() && sorted[i + 1].tick == sorted[i].tick) continue;  // the tick's last image
+    csv << sorted[i].tick << ',' << Exact(sorted[i].t_s) << ',' << (i + 1) << ',' << Exact(rec.Share());
+    for (double v : rec.ShareByKind()) csv << ',' << Exact(v);
+    csv << '\n';
+  }
+  io::WriteFileAtomic(dir_ + "/reconstructability.csv", csv.str());
+  return rec.Share();
 }
 
 }  // namespace vantage::record

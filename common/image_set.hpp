@@ -8,6 +8,9 @@
 //   sparse_known/images.txt      every image's true pose (X_c = R·X + t, R as QW QX QY QZ), ids
 //                                1..N in (tick, drone) order, with empty point lists
 //   sparse_known/points3D.txt    empty: what COLMAP's point_triangulator fills in
+//   reconstructability.csv       after each tick's images, the share of the true surface they
+//                                could reconstruct from their poses alone (core/reconstructability.hpp),
+//                                over all of it and per surface kind
 //   truth.ply                    the scene's true surface: binary little-endian points with
 //                                normals and a `kind` (core::SurfaceKind: 0 ground, 1 roof,
 //                                2..5 walls +x, −x, +y, −y)
@@ -50,8 +53,9 @@ class ImageSetWriter {
   bool Has(int drone, std::int64_t tick) const;
   /// How many images the set held when it was resumed (0 for a fresh one).
   std::size_t resumed() const { return resumed_; }
-  /// Writes sparse_known/ and truth.ply (the scene sampled every truth_spacing_m).
-  void Finish(const core::Scene& scene, double truth_spacing_m);
+  /// Writes sparse_known/, truth.ply (the scene sampled every truth_spacing_m) and
+  /// reconstructability.csv; returns the final reconstructable share.
+  double Finish(const core::Scene& scene, double truth_spacing_m);
 
   std::size_t size() const { return entries_.size(); }
   /// images/<name> of drone N's image at `tick`.
@@ -62,6 +66,7 @@ class ImageSetWriter {
     std::string name;
     int drone;
     std::int64_t tick;
+    double t_s;
     Eigen::Quaterniond q;
     core::Vec3 t;
   };

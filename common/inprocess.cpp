@@ -138,7 +138,7 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
   const double t_end = static_cast<double>(end_tick) * setup.dt_s;
   recorder.Finish(end_tick, t_end, coordinator.J(), p, unsafe);
   if (setup.exact_field) recorder.FinalShare(coordinator.Share5dBelow());
-  if (images) images->Finish(cameras->scene(), CameraRig::kTruthSpacingM);
+  const double reconstructable = images ? images->Finish(cameras->scene(), CameraRig::kTruthSpacingM) : 0.0;
   InProcessResult result;
   result.ticks = end_tick;
   result.wall_time_s =
@@ -156,6 +156,7 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
                          {"completed", true},
                          {"wall_time_s", result.wall_time_s},
                          {"images", images ? static_cast<std::int64_t>(images->size()) : 0},
+                         {"reconstructable_share", reconstructable},
                          {"ticks_per_second", end_tick / std::max(result.wall_time_s, 1e-9)}});
   return result;
 }

@@ -465,7 +465,8 @@ class LockstepCoordinator {
                              {"coordinator_tick_ms_max", 1e3 * fold_max_s_},
                              {"faults", faults_},
                              {"images", capture_ ? static_cast<std::int64_t>(capture_->images()) : 0},
-                             {"images_missing", images_missing_}});
+                             {"images_missing", images_missing_},
+                             {"reconstructable_share", capture_ ? capture_->reconstructable() : 0.0}});
     PublishMetrics(ticks, completed ? dds::RunState::kDone : dds::RunState::kAborted,
                    loop_s > 0 ? ticks / loop_s : 0.0);
     if (completed) process::MarkResultsSafe();  // the run record is complete on disk

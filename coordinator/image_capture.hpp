@@ -69,12 +69,15 @@ class ImageCapture {
     }
     const std::size_t missing = Missing();
     if (missing > 0) spdlog::error("image set: {} of {} due images never arrived", missing, due_.size());
-    writer_.Finish(rig_.scene(), mission::CameraRig::kTruthSpacingM);
-    spdlog::info("image set: {} images written", writer_.size());
+    reconstructable_ = writer_.Finish(rig_.scene(), mission::CameraRig::kTruthSpacingM);
+    spdlog::info("image set: {} images written; their poses could reconstruct {:.1f} % of the surface",
+                 writer_.size(), 100 * reconstructable_);
     return missing;
   }
 
   std::size_t images() const { return writer_.size(); }
+  /// What the images' poses could reconstruct (Finish's estimate; 0 before).
+  double reconstructable() const { return reconstructable_; }
   /// The schedule's state, for the coordinator's snapshot, and back.
   const std::vector<std::optional<core::Vec2>>& last() const { return schedule_.last(); }
   /// A resumed coordinator waits at the end only for the images due since its snapshot.
@@ -92,6 +95,7 @@ class ImageCapture {
   dds::Reader<msg::ImagePubSubType> reader_;
   record::ImageSetWriter writer_;
   std::set<std::pair<int, std::int64_t>> due_;  // since this process started (a resumed one: since its snapshot)
+  double reconstructable_ = 0.0;
 };
 
 }  // namespace vantage::coordinator

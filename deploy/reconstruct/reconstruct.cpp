@@ -494,6 +494,26 @@ int RunOrThrow(const Options& o) {
     scores.push_back({{"tau_m", tau}, {"all", KindJson(s.all)}, {"by_kind", by}, {"median_error_m", s.median_error_m}});
   }
   report["scores"] = scores;
+  // Beside the measured completeness: what the views' poses alone predicted (the run's
+  // reconstructability.csv, last row: two views 1.5° or more apart).
+  {
+    std::ifstream pred(o.run_dir + "/reconstructability.csv");
+    std::string header, line, last;
+    std::getline(pred, header);
+    while (std::getline(pred, line))
+      if (!line.empty()) last = line;
+    const auto names = SplitCsv(header), values = SplitCsv(last);
+    if (!last.empty() && names.size() == values.size() && names.size() == 4 + core::kSurfaceKinds) {
+      nlohmann::json by = nlohmann::json::object();
+      md += "| predicted from the poses | | " + values[3].substr(0, 5) + " | |";
+      for (std::size_t k = 4; k < names.size(); ++k) {
+        by[names[k]] = std::stod(values[k]);
+        md += " " + values[k].substr(0, 5) + " |";
+      }
+      md += "\n";
+      report["predicted_by_poses"] = {{"share", std::stod(values[3])}, {"by_kind", by}};
+    }
+  }
   report["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   std::vector<core::Vec3> truth_xyz;
   for (const auto& p : set.truth) truth_xyz.push_back(p.p);

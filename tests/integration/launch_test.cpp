@@ -921,7 +921,8 @@ TEST(Launch, TheImageSetAsProcessesIsTheInProcessOneAcrossKills) {
   }
   EXPECT_GT(images, 50);
   EXPECT_EQ(std::distance(fs::directory_iterator(mp + "/images"), fs::directory_iterator{}), images);
-  for (const char* f : {"sparse_known/cameras.txt", "sparse_known/images.txt", "truth.ply", "metrics.csv"}) {
+  for (const char* f : {"sparse_known/cameras.txt", "sparse_known/images.txt", "truth.ply", "reconstructability.csv",
+                        "metrics.csv"}) {
     EXPECT_FALSE(Slurp(ip + "/" + f).empty()) << f;
     EXPECT_EQ(Slurp(mp + "/" + f), Slurp(ip + "/" + f)) << f;
   }

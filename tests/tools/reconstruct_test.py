@@ -54,6 +54,11 @@ class Reconstruct(unittest.TestCase):
         self.assertGreater(at[0.02]["by_kind"]["ground"]["completeness"], 0.3)
         self.assertGreater(at[0.02]["all"]["completeness"], at[0.01]["all"]["completeness"])
         # F is the harmonic mean of the two.
+        # What the poses alone predicted is beside it: a share of the surface, per kind too.
+        pred = rep["predicted_by_poses"]
+        self.assertGreater(pred["share"], 0.3)
+        self.assertLessEqual(pred["share"], 1.0)
+        self.assertEqual(sorted(pred["by_kind"]), sorted(at[0.02]["by_kind"]))
         a, c = at[0.02]["all"]["accuracy"], at[0.02]["all"]["completeness"]
         self.assertAlmostEqual(at[0.02]["all"]["f_score"], 2 * a * c / (a + c), places=12)
         self.assertTrue(os.path.getsize(os.path.join(self.run_dir, "reconstruction", "points.ply")) > 16 * 500)

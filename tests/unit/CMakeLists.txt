@@ -15,6 +15,7 @@ vantage_add_test(core_unit_test
     camera_test.cpp
     surface_score_test.cpp
     survey_test.cpp
+    reconstructability_test.cpp
   DEPS vantage::core
   LABELS unit)
 

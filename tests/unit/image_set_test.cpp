@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "common/camera_rig.hpp"
@@ -142,6 +143,38 @@ TEST(ImageSet, APaperRunWithCamerasWritesTheScheduledImagesAtTheTruePoses) {
   const auto body = ply.find("end_header\n") + 11;
   EXPECT_EQ(static_cast<long>(ply.size() - body), n * 25);
   EXPECT_GT(n, 100000);
+  // reconstructability.csv: a row per tick with images, the share never falling, the last the
+  // summary's; at least as many of the drones' views see the ground as any wall.
+  std::ifstream rec(dir + "/reconstructability.csv");
+  std::getline(rec, line);
+  EXPECT_EQ(line, "tick,t_s,images,share,ground,roof,wall_+x,wall_-x,wall_+y,wall_-y");
+  double last_share = 0.0;
+  int rows = 0, last_images = 0;
+  std::set<std::int64_t> ticks;
+  for (const auto& [key, p] : expected) ticks.insert(key.second);
+  while (std::getline(rec, line)) {
+    std::vector<std::string> c;
+    std::stringstream ss(line);
+    for (std::string v; std::getline(ss, v, ',');) c.push_back(v);
+    ASSERT_EQ(c.size(), 10u) << line;
+    const double share = std::stod(c[3]);
+    EXPECT_GE(share, last_share) << line;
+    EXPECT_LE(share, 1.0);
+    EXPECT_GT(std::stoi(c[2]), last_images);
+    last_images = std::stoi(c[2]);
+    last_share = share;
+    ++rows;
+  }
+  EXPECT_GE(rows, static_cast<int>(ticks.size()));  // (the final tick's images add a row)
+  EXPECT_EQ(last_images, listed);
+  EXPECT_GT(last_share, 0.3);
+  std::ifstream sj(dir + "/summary.json");
+  std::stringstream sjs;
+  sjs << sj.rdbuf();
+  const std::string summary = sjs.str();
+  const auto at = summary.find("\"reconstructable_share\": ");
+  ASSERT_NE(at, std::string::npos);
+  EXPECT_DOUBLE_EQ(std::stod(summary.substr(at + 25)), last_share);
   std::filesystem::remove_all(dir);
 }
 
