@@ -144,6 +144,16 @@ pid_t ChildWith(pid_t parent, const std::string& needle) {
   return -1;
 }
 
+// The paper mission's processes under `launcher`: coordinator, simulator, agents 1-3 (0: not found).
+std::vector<pid_t> PaperChildren(pid_t launcher) {
+  std::vector<pid_t> out;
+  for (const char* role : {"vantage-coordinator", "vantage-simulator", "vantage-agent --id 1", "vantage-agent --id 2",
+                           "vantage-agent --id 3"}) {
+    out.push_back(ChildWith(launcher, role));
+  }
+  return out;
+}
+
 std::vector<double> Column(const std::string& csv, const std::string& name) {
   std::istringstream in(csv);
   std::string line;
@@ -838,12 +848,8 @@ TEST(Launch, EveryProcessDiesWithItsLauncherEvenASigkilledOne) {
                              "--set", "time.duration_s=150", "--no-plots"},
                             dir + ".out");
   WaitForRows(dir, 300);
-  std::vector<pid_t> children;
-  for (const char* role : {"vantage-coordinator", "vantage-simulator", "vantage-agent --id 1",
-                                  "vantage-agent --id 2", "vantage-agent --id 3"}) {
-    children.push_back(ChildWith(launch.pid, role));
-    ASSERT_GT(children.back(), 0) << role;
-  }
+  const std::vector<pid_t> children = PaperChildren(launch.pid);
+  for (std::size_t i = 0; i < children.size(); ++i) ASSERT_GT(children[i], 0) << "process " << i;
   kill(launch.pid, SIGKILL);
   waitpid(launch.pid, nullptr, 0);
   const auto end = Clock::now() + std::chrono::seconds(10);
@@ -952,11 +958,7 @@ TEST(Launch, ASecondLauncherOnTheSameRunDirectoryRefusesNamingTheFirst) {
             std::string::npos)
       << said;
   EXPECT_EQ(Slurp(dir + "/scenario.yaml"), scenario_before);  // untouched
-  std::vector<pid_t> children;
-  for (const char* role : {"vantage-coordinator", "vantage-simulator", "vantage-agent --id 1", "vantage-agent --id 2",
-                           "vantage-agent --id 3"}) {
-    children.push_back(ChildWith(first.pid, role));
-  }
+  const std::vector<pid_t> children = PaperChildren(first.pid);
   kill(first.pid, SIGKILL);  // the lock goes with it (the kernel's)
   EXPECT_NE(Wait(first, std::chrono::seconds(60)), 0);
   const auto end = Clock::now() + std::chrono::seconds(10);
