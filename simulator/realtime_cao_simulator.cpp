@@ -72,7 +72,7 @@ class RealTimeCaoSimulator {
   int Run() {
     bool resumed = false;
     if (const auto code = Start(&resumed)) return *code;
-    min_sep_ = MinSeparation(p_);
+    min_sep_ = std::min(min_sep_, MinSeparation(p_));  // a resumed one: the whole run's, from its log
     last_obs_t_ = step_ * h_;
     clock_.emplace(rt_.rate, h_, rt_.steps_per_pose(), step_);
     PublishPoses(step_);
@@ -265,6 +265,7 @@ class RealTimeCaoSimulator {
     e.Put(at).Put(next_obs_).Put(violations_).PutVector(Flatten(p_)).PutVector(d).Put(obs_pending_);
     if (obs_pending_ >= 0) e.PutVector(Flatten(obs_p_));
     e.PutVector(obs_member_);
+    e.Put(min_sep_).Put(refused_);  // the whole run's figures survive a restart
     log_->Append(kTickRecord, e);
   }
   // Opens (or resumes) the state log; on a fresh start, waits for every agent.
@@ -281,6 +282,8 @@ class RealTimeCaoSimulator {
                                         obs_pending_ = d.Get<std::int64_t>();
                                         obs_p_ = obs_pending_ >= 0 ? Unflatten(d.GetVector<double>(), n_) : obs_p_;
                                         obs_member_ = d.GetVector<std::uint8_t>();
+                                        min_sep_ = d.Get<double>();
+                                        refused_ = d.Get<std::int64_t>();
                                       },
                                       &alive_);
       if (opened != process::kExitOk) return opened;
@@ -334,7 +337,7 @@ class RealTimeCaoSimulator {
   std::optional<realtime_parts::PhysicsClock> clock_;
   std::vector<msg::Pose> last_round_;
   std::int64_t refused_ = 0;
-  double min_sep_ = 0.0, last_obs_t_ = 0.0;
+  double min_sep_ = std::numeric_limits<double>::infinity(), last_obs_t_ = 0.0;
   realtime::Quantiles arrival_s_;
   lockstep::RepairTimer obs_repair_;
   AllLostWatch all_lost_;

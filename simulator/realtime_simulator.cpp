@@ -55,7 +55,7 @@ class RealTimeSimulator {
 
   int Run() {
     if (const auto code = Start()) return *code;
-    min_sep_ = MinSeparation(p_);
+    min_sep_ = std::min(min_sep_, MinSeparation(p_));  // a resumed one: the whole run's, from its log
     // The clock reads step·h now (0 at the start, the logged round's step on --resume).
     clock_.emplace(rt_.rate, h_, rt_.steps_per_pose(), step_);
     PublishPoses(step_);
@@ -179,7 +179,7 @@ class RealTimeSimulator {
     wal::Encoder e;
     e.Put(at).Put(static_cast<std::int32_t>(n_));
     for (int i = 0; i < n_; ++i) e.Put(p_[i].x()).Put(p_[i].y());
-    e.Put(unsafe_).Put(unsafe_at_fence_);
+    e.Put(unsafe_).Put(unsafe_at_fence_).Put(min_sep_);
     log_->Append(kTickRecord, e);
   }
 
@@ -198,6 +198,7 @@ class RealTimeSimulator {
                                         }
                                         unsafe_ = d.Get<std::int64_t>();
                                         unsafe_at_fence_ = d.Get<std::int64_t>();
+                                        min_sep_ = d.Get<double>();
                                       },
                                       &alive_);
       if (opened != process::kExitOk) return opened;
@@ -241,7 +242,9 @@ class RealTimeSimulator {
   const core::Geofence fence_;
   // Physics steps the safety filter found unsafe (refused, or flown with safety.filter off).
   std::int64_t unsafe_ = 0, unsafe_at_fence_ = 0;
-  double min_sep_ = 0.0;
+  // The least separation at any physics step of the whole run (a restarted simulator takes
+  // its predecessor's from the log, so the figure is not only its own segment's).
+  double min_sep_ = std::numeric_limits<double>::infinity();
 };
 
 }  // namespace

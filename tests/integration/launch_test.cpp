@@ -1586,6 +1586,10 @@ TEST(RealTime, AKilledSimulatorResumesWhereItsDronesStood) {
   EXPECT_NEAR(hold, 0.1 / (2.0 * std::sqrt(2.0) * 0.5), 1e-12);  // σ/(2√2·v) > 1/pose_hz here
   EXPECT_LE(summary["fold_interval_ms"]["max"].get<double>(), 1e3 * hold + 1e-9);
   EXPECT_GE(summary["min_separation_physics_m"].get<double>(), 0.5 - 1e-9);
+  // Over the whole run, not the restarted simulator's segment alone: every folded pose is a
+  // physics step, so the least separation of all steps is at most the folds' (it was not: 0.87
+  // against 0.59 m once a simulator had restarted).
+  EXPECT_LE(summary["min_separation_physics_m"].get<double>(), summary["min_separation_m"].get<double>() + 1e-12);
   const std::string restarted = Slurp(dir + "/logs/simulator.restart1.log");
   const auto at = restarted.find("resumed at step ");
   ASSERT_NE(at, std::string::npos) << restarted;
