@@ -178,6 +178,23 @@ void WriteSurfacePly(const std::string& path, const std::vector<core::Scene::Poi
   io::WriteFileAtomic(path, body);
 }
 
+std::optional<ImageRecord> ParseImageLine(const std::string& line) {
+  std::vector<std::string> c;
+  std::stringstream ss(line);
+  for (std::string cell; std::getline(ss, cell, ',');) c.push_back(cell);
+  if (c.size() != 11 || c[0].empty()) return std::nullopt;
+  try {
+    return ImageRecord{c[0],
+                       std::stoi(c[1]),
+                       std::stoll(c[2]),
+                       std::stod(c[3]),
+                       Eigen::Quaterniond(std::stod(c[4]), std::stod(c[5]), std::stod(c[6]), std::stod(c[7])),
+                       core::Vec3(std::stod(c[8]), std::stod(c[9]), std::stod(c[10]))};
+  } catch (const std::exception&) {  // std::invalid_argument, std::out_of_range
+    return std::nullopt;
+  }
+}
+
 std::string ImageSetWriter::ImageName(int drone, std::int64_t tick) {
   char buf[48];
   std::snprintf(buf, sizeof buf, "d%d_k%07lld.png", drone, static_cast<long long>(tick));
@@ -196,7 +213,7 @@ ImageSetWriter::ImageSetWriter(const std::string& run_dir, const core::PinholeCa
   }
   index_.open(dir_ + "/images.csv", std::ios::trunc);
   if (!index_) throw std::runtime_error(dir_ + "/images.csv: cannot be written");
-  index_ << "name,drone,tick,t_s,qw,qx,qy,qz,tx,ty,tz\n";
+  index_ << kImageIndexHeader << '\n';
 }
 
 void ImageSetWriter::Add(int drone, std::int64_t tick, double t_s, const Eigen::Quaterniond& q, const core::Vec3& t,
@@ -216,26 +233,17 @@ bool ImageSetWriter::Has(int drone, std::int64_t tick) const { return have_.coun
 
 void ImageSetWriter::Resume() {
   std::ifstream in(dir_ + "/images.csv");
-  std::string line, kept = "name,drone,tick,t_s,qw,qx,qy,qz,tx,ty,tz\n";
+  std::string line, kept = std::string(kImageIndexHeader) + "\n";
   std::getline(in, line);
   entries_.clear();
   have_.clear();
   while (std::getline(in, line)) {
-    std::vector<std::string> c;
-    std::stringstream ss(line);
-    for (std::string cell; std::getline(ss, cell, ',');) c.push_back(cell);
     // A line the crash cut short, or an image whose PNG never landed, is taken again when it comes.
-    if (c.size() != 11 || !std::filesystem::exists(dir_ + "/images/" + c[0])) continue;
-    try {
-      Entry e{c[0], std::stoi(c[1]), std::stoll(c[2]), std::stod(c[3]),
-              Eigen::Quaterniond(std::stod(c[4]), std::stod(c[5]), std::stod(c[6]), std::stod(c[7])),
-              core::Vec3(std::stod(c[8]), std::stod(c[9]), std::stod(c[10]))};
-      entries_.push_back(e);
-      have_.insert({e.drone, e.tick});
-      kept += line + "\n";
-    } catch (const std::exception&) {
-      continue;
-    }
+    const std::optional<ImageRecord> e = ParseImageLine(line);
+    if (!e || !std::filesystem::exists(dir_ + "/images/" + e->name)) continue;
+    entries_.push_back(*e);
+    have_.insert({e->drone, e->tick});
+    kept += line + "\n";
   }
   in.close();
   io::WriteFileAtomic(dir_ + "/images.csv", kept);

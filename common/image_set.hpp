@@ -22,6 +22,7 @@
 
 #include <cstdint>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -38,6 +39,20 @@ void WritePng(const std::string& path, const core::GreyImage& image);
 core::GreyImage ReadPng(const std::string& path);
 /// Writes the true surface as truth.ply's format (header comment above).
 void WriteSurfacePly(const std::string& path, const std::vector<core::Scene::Point>& points);
+
+/// One line of images.csv: an image's name, drone, tick, time and pose (q, t as written).
+struct ImageRecord {
+  std::string name;
+  int drone = 0;
+  std::int64_t tick = 0;
+  double t_s = 0.0;
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  core::Vec3 t = core::Vec3::Zero();
+};
+/// images.csv's header line (without its newline).
+inline constexpr const char* kImageIndexHeader = "name,drone,tick,t_s,qw,qx,qy,qz,tx,ty,tz";
+/// A data line of images.csv, or nullopt when it is not one (a line a crash cut short).
+std::optional<ImageRecord> ParseImageLine(const std::string& line);
 
 class ImageSetWriter {
  public:
@@ -62,14 +77,7 @@ class ImageSetWriter {
   static std::string ImageName(int drone, std::int64_t tick);
 
  private:
-  struct Entry {
-    std::string name;
-    int drone;
-    std::int64_t tick;
-    double t_s;
-    Eigen::Quaterniond q;
-    core::Vec3 t;
-  };
+  using Entry = ImageRecord;
   std::string dir_;
   core::PinholeCamera camera_;
   std::ofstream index_;

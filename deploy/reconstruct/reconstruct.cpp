@@ -24,6 +24,7 @@
 
 #include "common/core/surface_score.hpp"
 #include "common/file_io.hpp"
+#include "common/image_set.hpp"
 
 extern char** environ;
 
@@ -108,14 +109,13 @@ ImageSet ReadImageSet(const std::string& dir) {
   std::string line;
   std::getline(csv, line);
   while (std::getline(csv, line)) {
-    const auto c = SplitCsv(line);
-    if (c.size() != 11) throw Failure(2, dir + "/images.csv: a line of " + std::to_string(c.size()) + " fields: " + line);
+    const std::optional<record::ImageRecord> r = record::ParseImageLine(line);
+    if (!r) throw Failure(2, dir + "/images.csv: not a line of " + record::kImageIndexHeader + ": " + line);
     ImageEntry e;
-    e.name = c[0];
-    e.drone = std::stoi(c[1]);
-    e.tick = std::stoll(c[2]);
-    e.pose = PoseOf(std::stod(c[4]), std::stod(c[5]), std::stod(c[6]), std::stod(c[7]), std::stod(c[8]),
-                    std::stod(c[9]), std::stod(c[10]));
+    e.name = r->name;
+    e.drone = r->drone;
+    e.tick = r->tick;
+    e.pose = PoseOf(r->q.w(), r->q.x(), r->q.y(), r->q.z(), r->t.x(), r->t.y(), r->t.z());
     if (!fs::exists(dir + "/images/" + e.name)) throw Failure(2, dir + "/images/" + e.name + ": missing");
     set.images.push_back(e);
   }
