@@ -13,7 +13,8 @@ core::Scene MakeScene(const config::Scenario& s) {
 CameraRig::CameraRig(const config::Scenario& s)
     : s_(s),
       scene_(MakeScene(s)),
-      camera_(core::PinholeCamera::FromFov(s.camera.width_px, s.camera.height_px, s.camera.hfov_rad)),
+      camera_(
+          core::PinholeCamera::FromFov(s.camera.width_px, s.camera.height_px, s.camera.hfov_rad)),
       schedule_(s.drone_count(), s.camera.every_ticks, s.camera.min_move_m) {
   options_.noise_sigma = s.camera.noise_sigma;
   options_.exposure = s.camera.exposure;
@@ -30,9 +31,10 @@ std::vector<Shot> CameraRig::Shoot(std::int64_t tick, const std::vector<core::Ve
     shot.drone = drone;
     shot.tick = tick;
     shot.t_s = static_cast<double>(tick) * s_.dt_s();
-    shot.pose = core::MountedPose(s_.camera.mount, s_.camera.pitch_rad, positions[i], s_.angle_aware.altitude_m,
-                                  target_centre_);
-    shot.image = core::TakeImage(scene_, camera_, shot.pose, options_, s_.camera.scene_seed, drone, tick);
+    shot.pose = core::MountedPose(s_.camera.mount, s_.camera.pitch_rad, positions[i],
+                                  s_.angle_aware.altitude_m, target_centre_);
+    shot.image =
+        core::TakeImage(scene_, camera_, shot.pose, options_, s_.camera.scene_seed, drone, tick);
     shots.push_back(std::move(shot));
   }
   return shots;
@@ -46,7 +48,8 @@ core::SurveySpec SurveySpecOf(const config::Scenario& s) {
   spec.field_x = a.controller.field_x;
   spec.field_y = a.controller.field_y;
   const double h = a.altitude_m - a.target.z.lo;
-  const core::PinholeCamera cam = core::PinholeCamera::FromFov(s.camera.width_px, s.camera.height_px, s.camera.hfov_rad);
+  const core::PinholeCamera cam =
+      core::PinholeCamera::FromFov(s.camera.width_px, s.camera.height_px, s.camera.hfov_rad);
   spec.footprint_x_m = h * cam.width / cam.fx;
   spec.footprint_y_m = h * cam.height / cam.fy;
   spec.side_overlap = a.survey_side_overlap;

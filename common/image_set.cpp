@@ -39,28 +39,39 @@ void PutChunk(std::string* out, const char* type, const std::string& data) {
   PutU32(out, static_cast<std::uint32_t>(data.size()));
   const std::string body = std::string(type, 4) + data;
   out->append(body);
-  PutU32(out, static_cast<std::uint32_t>(
-                  crc32(0L, reinterpret_cast<const Bytef*>(body.data()), static_cast<uInt>(body.size()))));
+  PutU32(out, static_cast<std::uint32_t>(crc32(0L, reinterpret_cast<const Bytef*>(body.data()),
+                                               static_cast<uInt>(body.size()))));
 }
 constexpr char kSignature[] = "\x89PNG\r\n\x1a\n";
 
 // The filter of a PNG row (type 0–4), undone in place with the row above (`up`, zeros for the
 // first row), one byte per pixel.
-void Unfilter(int type, unsigned char* row, const unsigned char* up, std::size_t n, const std::string& path) {
+void Unfilter(int type, unsigned char* row, const unsigned char* up, std::size_t n,
+              const std::string& path) {
   for (std::size_t i = 0; i < n; ++i) {
     const int a = i > 0 ? row[i - 1] : 0, b = up[i], c = i > 0 ? up[i - 1] : 0;
     int add = 0;
     switch (type) {
-      case 0: add = 0; break;
-      case 1: add = a; break;
-      case 2: add = b; break;
-      case 3: add = (a + b) / 2; break;
+      case 0:
+        add = 0;
+        break;
+      case 1:
+        add = a;
+        break;
+      case 2:
+        add = b;
+        break;
+      case 3:
+        add = (a + b) / 2;
+        break;
       case 4: {
         const int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
         add = (pa <= pb && pa <= pc) ? a : (pb <= pc ? b : c);
         break;
       }
-      default: throw std::runtime_error(path + ": PNG row filter " + std::to_string(type) + " is not one of 0-4");
+      default:
+        throw std::runtime_error(path + ": PNG row filter " + std::to_string(type) +
+                                 " is not one of 0-4");
     }
     row[i] = static_cast<unsigned char>(row[i] + add);
   }
@@ -72,26 +83,30 @@ void WritePng(const std::string& path, const core::GreyImage& image) {
   if (image.width <= 0 || image.height <= 0 ||
       image.pixels.size() != static_cast<std::size_t>(image.width) * image.height) {
     throw std::runtime_error(path + ": an image of " + std::to_string(image.width) + " x " +
-                             std::to_string(image.height) + " with " + std::to_string(image.pixels.size()) + " pixels");
+                             std::to_string(image.height) + " with " +
+                             std::to_string(image.pixels.size()) + " pixels");
   }
   std::string raw;
   raw.reserve(static_cast<std::size_t>(image.width + 1) * image.height);
   for (int y = 0; y < image.height; ++y) {
     raw.push_back('\0');  // filter: none
-    raw.append(reinterpret_cast<const char*>(image.pixels.data()) + static_cast<std::size_t>(y) * image.width,
+    raw.append(reinterpret_cast<const char*>(image.pixels.data()) +
+                   static_cast<std::size_t>(y) * image.width,
                static_cast<std::size_t>(image.width));
   }
   uLongf packed_size = compressBound(static_cast<uLong>(raw.size()));
   std::string packed(packed_size, '\0');
-  if (compress2(reinterpret_cast<Bytef*>(packed.data()), &packed_size, reinterpret_cast<const Bytef*>(raw.data()),
-                static_cast<uLong>(raw.size()), 6) != Z_OK) {
+  if (compress2(reinterpret_cast<Bytef*>(packed.data()), &packed_size,
+                reinterpret_cast<const Bytef*>(raw.data()), static_cast<uLong>(raw.size()),
+                6) != Z_OK) {
     throw std::runtime_error(path + ": zlib could not compress the image");
   }
   packed.resize(packed_size);
   std::string png(kSignature, 8), ihdr;
   PutU32(&ihdr, static_cast<std::uint32_t>(image.width));
   PutU32(&ihdr, static_cast<std::uint32_t>(image.height));
-  ihdr += std::string("\x08\x00\x00\x00\x00", 5);  // 8 bits, grey, deflate, adaptive filtering, no interlace
+  ihdr += std::string("\x08\x00\x00\x00\x00",
+                      5);  // 8 bits, grey, deflate, adaptive filtering, no interlace
   PutChunk(&png, "IHDR", ihdr);
   PutChunk(&png, "IDAT", packed);
   PutChunk(&png, "IEND", "");
@@ -111,12 +126,14 @@ core::GreyImage ReadPng(const std::string& path) {
   std::string idat;
   for (std::size_t at = 8; at + 12 <= file.size();) {
     const std::uint32_t len = GetU32(file, at);
-    if (at + 12 + static_cast<std::size_t>(len) > file.size()) throw std::runtime_error(path + ": a PNG chunk runs past the end");
+    if (at + 12 + static_cast<std::size_t>(len) > file.size())
+      throw std::runtime_error(path + ": a PNG chunk runs past the end");
     const std::string type = file.substr(at + 4, 4);
     const std::string data = file.substr(at + 8, len);
     const std::string body = file.substr(at + 4, 4 + static_cast<std::size_t>(len));
     if (GetU32(file, at + 8 + len) !=
-        static_cast<std::uint32_t>(crc32(0L, reinterpret_cast<const Bytef*>(body.data()), static_cast<uInt>(body.size())))) {
+        static_cast<std::uint32_t>(crc32(0L, reinterpret_cast<const Bytef*>(body.data()),
+                                         static_cast<uInt>(body.size())))) {
       throw std::runtime_error(path + ": the CRC of PNG chunk " + type + " does not match");
     }
     if (type == "IHDR") {
@@ -138,7 +155,8 @@ core::GreyImage ReadPng(const std::string& path) {
   const std::size_t stride = static_cast<std::size_t>(image.width) + 1;
   uLongf raw_size = static_cast<uLongf>(stride * image.height);
   std::string raw(raw_size, '\0');
-  if (uncompress(reinterpret_cast<Bytef*>(raw.data()), &raw_size, reinterpret_cast<const Bytef*>(idat.data()),
+  if (uncompress(reinterpret_cast<Bytef*>(raw.data()), &raw_size,
+                 reinterpret_cast<const Bytef*>(idat.data()),
                  static_cast<uLong>(idat.size())) != Z_OK ||
       raw_size != stride * image.height) {
     throw std::runtime_error(path + ": the PNG's image data does not inflate to its size");
@@ -147,7 +165,8 @@ core::GreyImage ReadPng(const std::string& path) {
   std::vector<unsigned char> zero(static_cast<std::size_t>(image.width), 0);
   for (int y = 0; y < image.height; ++y) {
     auto* row = reinterpret_cast<unsigned char*>(raw.data()) + y * stride;
-    const unsigned char* up = y > 0 ? reinterpret_cast<unsigned char*>(raw.data()) + (y - 1) * stride + 1 : zero.data();
+    const unsigned char* up =
+        y > 0 ? reinterpret_cast<unsigned char*>(raw.data()) + (y - 1) * stride + 1 : zero.data();
     Unfilter(row[0], row + 1, up, static_cast<std::size_t>(image.width), path);
     std::memcpy(image.pixels.data() + static_cast<std::size_t>(y) * image.width, row + 1,
                 static_cast<std::size_t>(image.width));
@@ -158,7 +177,8 @@ core::GreyImage ReadPng(const std::string& path) {
 void WriteSurfacePly(const std::string& path, const std::vector<core::Scene::Point>& points) {
   std::ostringstream out;
   out << "ply\nformat binary_little_endian 1.0\n"
-      << "comment vantage: the scene's true surface; kind 0 ground, 1 roof, 2 wall_+x, 3 wall_-x, 4 wall_+y, "
+      << "comment vantage: the scene's true surface; kind 0 ground, 1 roof, 2 wall_+x, 3 wall_-x, "
+         "4 wall_+y, "
          "5 wall_-y\n"
       << "element vertex " << points.size() << "\n"
       << "property float x\nproperty float y\nproperty float z\n"
@@ -184,12 +204,13 @@ std::optional<ImageRecord> ParseImageLine(const std::string& line) {
   for (std::string cell; std::getline(ss, cell, ',');) c.push_back(cell);
   if (c.size() != 11 || c[0].empty()) return std::nullopt;
   try {
-    return ImageRecord{c[0],
-                       std::stoi(c[1]),
-                       std::stoll(c[2]),
-                       std::stod(c[3]),
-                       Eigen::Quaterniond(std::stod(c[4]), std::stod(c[5]), std::stod(c[6]), std::stod(c[7])),
-                       core::Vec3(std::stod(c[8]), std::stod(c[9]), std::stod(c[10]))};
+    return ImageRecord{
+        c[0],
+        std::stoi(c[1]),
+        std::stoll(c[2]),
+        std::stod(c[3]),
+        Eigen::Quaterniond(std::stod(c[4]), std::stod(c[5]), std::stod(c[6]), std::stod(c[7])),
+        core::Vec3(std::stod(c[8]), std::stod(c[9]), std::stod(c[10]))};
   } catch (const std::exception&) {  // std::invalid_argument, std::out_of_range
     return std::nullopt;
   }
@@ -201,7 +222,8 @@ std::string ImageSetWriter::ImageName(int drone, std::int64_t tick) {
   return buf;
 }
 
-ImageSetWriter::ImageSetWriter(const std::string& run_dir, const core::PinholeCamera& camera, bool resume)
+ImageSetWriter::ImageSetWriter(const std::string& run_dir, const core::PinholeCamera& camera,
+                               bool resume)
     : dir_(run_dir), camera_(camera) {
   std::error_code ec;
   std::filesystem::create_directories(dir_ + "/images", ec);
@@ -216,20 +238,22 @@ ImageSetWriter::ImageSetWriter(const std::string& run_dir, const core::PinholeCa
   index_ << kImageIndexHeader << '\n';
 }
 
-void ImageSetWriter::Add(int drone, std::int64_t tick, double t_s, const Eigen::Quaterniond& q, const core::Vec3& t,
-                         const core::GreyImage& image) {
+void ImageSetWriter::Add(int drone, std::int64_t tick, double t_s, const Eigen::Quaterniond& q,
+                         const core::Vec3& t, const core::GreyImage& image) {
   const std::string name = ImageName(drone, tick);
   WritePng(dir_ + "/images/" + name, image);
-  index_ << name << ',' << drone << ',' << tick << ',' << Exact(t_s) << ',' << Exact(q.w()) << ',' << Exact(q.x())
-         << ',' << Exact(q.y()) << ',' << Exact(q.z()) << ',' << Exact(t.x()) << ',' << Exact(t.y()) << ','
-         << Exact(t.z()) << '\n';
+  index_ << name << ',' << drone << ',' << tick << ',' << Exact(t_s) << ',' << Exact(q.w()) << ','
+         << Exact(q.x()) << ',' << Exact(q.y()) << ',' << Exact(q.z()) << ',' << Exact(t.x()) << ','
+         << Exact(t.y()) << ',' << Exact(t.z()) << '\n';
   index_.flush();
   if (!index_) throw std::runtime_error(dir_ + "/images.csv: write failed");
   entries_.push_back({name, drone, tick, t_s, q, t});
   have_.insert({drone, tick});
 }
 
-bool ImageSetWriter::Has(int drone, std::int64_t tick) const { return have_.count({drone, tick}) > 0; }
+bool ImageSetWriter::Has(int drone, std::int64_t tick) const {
+  return have_.count({drone, tick}) > 0;
+}
 
 void ImageSetWriter::Resume() {
   std::ifstream in(dir_ + "/images.csv");
@@ -253,8 +277,9 @@ void ImageSetWriter::Resume() {
 
 double ImageSetWriter::Finish(const core::Scene& scene, double truth_spacing_m) {
   std::vector<Entry> sorted = entries_;
-  std::sort(sorted.begin(), sorted.end(),
-            [](const Entry& a, const Entry& b) { return a.tick != b.tick ? a.tick < b.tick : a.drone < b.drone; });
+  std::sort(sorted.begin(), sorted.end(), [](const Entry& a, const Entry& b) {
+    return a.tick != b.tick ? a.tick < b.tick : a.drone < b.drone;
+  });
   const std::string sparse = dir_ + "/sparse_known";
   std::error_code ec;
   std::filesystem::create_directories(sparse, ec);
@@ -273,29 +298,34 @@ double ImageSetWriter::Finish(const core::Scene& scene, double truth_spacing_m) 
   for (std::size_t i = 0; i < sorted.size(); ++i) {
     const Eigen::Quaterniond& q = sorted[i].q;
     const core::Vec3& t = sorted[i].t;
-    imgs << (i + 1) << ' ' << Exact(q.w()) << ' ' << Exact(q.x()) << ' ' << Exact(q.y()) << ' ' << Exact(q.z()) << ' '
-         << Exact(t.x()) << ' ' << Exact(t.y()) << ' ' << Exact(t.z()) << " 1 " << sorted[i].name << "\n\n";
+    imgs << (i + 1) << ' ' << Exact(q.w()) << ' ' << Exact(q.x()) << ' ' << Exact(q.y()) << ' '
+         << Exact(q.z()) << ' ' << Exact(t.x()) << ' ' << Exact(t.y()) << ' ' << Exact(t.z())
+         << " 1 " << sorted[i].name << "\n\n";
   }
   io::WriteFileAtomic(sparse + "/images.txt", imgs.str());
-  io::WriteFileAtomic(sparse + "/points3D.txt",
-                      "# 3D point list with one line of data per point:\n"
-                      "#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n"
-                      "# Number of points: 0\n");
+  io::WriteFileAtomic(
+      sparse + "/points3D.txt",
+      "# 3D point list with one line of data per point:\n"
+      "#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n"
+      "# Number of points: 0\n");
   WriteSurfacePly(dir_ + "/truth.ply", scene.SampleSurface(truth_spacing_m));
   // What the views could reconstruct, image by image in (tick, drone) order: the surface every
   // 2 cm, COLMAP's mapper's triangulation angle of 1.5°.
   core::Reconstructability rec(scene, 0.02, 1.5 * 3.14159265358979323846 / 180.0);
   std::ostringstream csv;
   csv << "tick,t_s,images,share";
-  for (int k = 0; k < core::kSurfaceKinds; ++k) csv << ',' << core::SurfaceName(static_cast<core::SurfaceKind>(k));
+  for (int k = 0; k < core::kSurfaceKinds; ++k)
+    csv << ',' << core::SurfaceName(static_cast<core::SurfaceKind>(k));
   csv << '\n';
   for (std::size_t i = 0; i < sorted.size(); ++i) {
     core::CameraPose pose;
     pose.R = sorted[i].q.toRotationMatrix();
     pose.t = sorted[i].t;
     rec.AddView(camera_, pose);
-    if (i + 1 < sorted.size() && sorted[i + 1].tick == sorted[i].tick) continue;  // the tick's last image
-    csv << sorted[i].tick << ',' << Exact(sorted[i].t_s) << ',' << (i + 1) << ',' << Exact(rec.Share());
+    if (i + 1 < sorted.size() && sorted[i + 1].tick == sorted[i].tick)
+      continue;  // the tick's last image
+    csv << sorted[i].tick << ',' << Exact(sorted[i].t_s) << ',' << (i + 1) << ','
+        << Exact(rec.Share());
     for (double v : rec.ShareByKind()) csv << ',' << Exact(v);
     csv << '\n';
   }

@@ -9,8 +9,8 @@
 //                                1..N in (tick, drone) order, with empty point lists
 //   sparse_known/points3D.txt    empty: what COLMAP's point_triangulator fills in
 //   reconstructability.csv       after each tick's images, the share of the true surface they
-//                                could reconstruct from their poses alone (core/reconstructability.hpp),
-//                                over all of it and per surface kind
+//                                could reconstruct from their poses alone
+//                                (core/reconstructability.hpp), over all of it and per surface kind
 //   truth.ply                    the scene's true surface: binary little-endian points with
 //                                normals and a `kind` (core::SurfaceKind: 0 ground, 1 roof,
 //                                2..5 walls +x, −x, +y, −y)
@@ -58,12 +58,13 @@ class ImageSetWriter {
  public:
   /// Starts the image set in run_dir (images/ and images.csv, truncated), or with `resume` goes
   /// on from the one a killed writer left there (Resume).
-  ImageSetWriter(const std::string& run_dir, const core::PinholeCamera& camera, bool resume = false);
+  ImageSetWriter(const std::string& run_dir, const core::PinholeCamera& camera,
+                 bool resume = false);
 
   /// Writes one image and its line of images.csv; its pose as the unit quaternion `q` (QW ≥ 0)
   /// and `t`, written as given (so an image that came over DDS is recorded to the bit as sent).
-  void Add(int drone, std::int64_t tick, double t_s, const Eigen::Quaterniond& q, const core::Vec3& t,
-           const core::GreyImage& image);
+  void Add(int drone, std::int64_t tick, double t_s, const Eigen::Quaterniond& q,
+           const core::Vec3& t, const core::GreyImage& image);
   /// Whether drone N's image at `tick` is in the set already (a repeat after a restart).
   bool Has(int drone, std::int64_t tick) const;
   /// How many images the set held when it was resumed (0 for a fresh one).

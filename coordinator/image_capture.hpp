@@ -35,7 +35,8 @@ class ImageCapture {
         reader_(participant, dds::topic::kImage, dds::qos::Images(), notifier),
         writer_(out_dir, rig_.camera(), resume) {
     reader_.PinTo(simulator);
-    if (writer_.resumed() > 0) spdlog::info("image set: {} images kept from before the restart", writer_.resumed());
+    if (writer_.resumed() > 0)
+      spdlog::info("image set: {} images kept from before the restart", writer_.resumed());
   }
 
   /// Writes every new valid image.
@@ -53,7 +54,8 @@ class ImageCapture {
   /// The images due at tick k for the drones at p (p_k, drone i + 1 at p[i]).
   void Expect(std::int64_t tick, const std::vector<core::Vec2>& p) {
     for (std::size_t i = 0; i < p.size(); ++i) {
-      if (schedule_.Due(static_cast<int>(i) + 1, tick, p[i])) due_.insert({static_cast<int>(i) + 1, tick});
+      if (schedule_.Due(static_cast<int>(i) + 1, tick, p[i]))
+        due_.insert({static_cast<int>(i) + 1, tick});
     }
   }
 
@@ -61,17 +63,20 @@ class ImageCapture {
   /// truth.ply. Returns how many due images never came (logged).
   std::size_t Finish(dds::Notifier& notifier, const dds::Limits& limits, dds::DropCounter& drops,
                      std::chrono::duration<double> timeout) {
-    const auto end = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(timeout);
+    const auto end = std::chrono::steady_clock::now() +
+                     std::chrono::duration_cast<std::chrono::steady_clock::duration>(timeout);
     for (;;) {
       Drain(limits, drops);
       if (Missing() == 0 || std::chrono::steady_clock::now() >= end) break;
       notifier.WaitFor(std::chrono::milliseconds(20));
     }
     const std::size_t missing = Missing();
-    if (missing > 0) spdlog::error("image set: {} of {} due images never arrived", missing, due_.size());
+    if (missing > 0)
+      spdlog::error("image set: {} of {} due images never arrived", missing, due_.size());
     reconstructable_ = writer_.Finish(rig_.scene(), mission::CameraRig::kTruthSpacingM);
-    spdlog::info("image set: {} images written; their poses could reconstruct {:.1f} % of the surface",
-                 writer_.size(), 100 * reconstructable_);
+    spdlog::info(
+        "image set: {} images written; their poses could reconstruct {:.1f} % of the surface",
+        writer_.size(), 100 * reconstructable_);
     return missing;
   }
 
@@ -94,7 +99,8 @@ class ImageCapture {
   core::CaptureSchedule schedule_;
   dds::Reader<msg::ImagePubSubType> reader_;
   record::ImageSetWriter writer_;
-  std::set<std::pair<int, std::int64_t>> due_;  // since this process started (a resumed one: since its snapshot)
+  std::set<std::pair<int, std::int64_t>>
+      due_;  // since this process started (a resumed one: since its snapshot)
   double reconstructable_ = 0.0;
 };
 

@@ -37,7 +37,8 @@ double Reconstructability::Ground(double x, double y) const {
   const Box3& b = scene_.box();
   const double fx = std::clamp((x - b.x.lo) / gcell_, 0.0, gnx_ - 1.0);
   const double fy = std::clamp((y - b.y.lo) / gcell_, 0.0, gny_ - 1.0);
-  const int i = std::min(static_cast<int>(fx), gnx_ - 2), j = std::min(static_cast<int>(fy), gny_ - 2);
+  const int i = std::min(static_cast<int>(fx), gnx_ - 2),
+            j = std::min(static_cast<int>(fy), gny_ - 2);
   const double s = fx - i, t = fy - j;
   const double* r0 = &ground_[static_cast<std::size_t>(j) * gnx_ + i];
   const double* r1 = r0 + gnx_;
@@ -79,14 +80,16 @@ bool Reconstructability::Blocked(const Vec3& from, const Vec3& to) const {
   return false;
 }
 
-bool Reconstructability::Sees(const PinholeCamera& cam, const CameraPose& pose, std::size_t i) const {
+bool Reconstructability::Sees(const PinholeCamera& cam, const CameraPose& pose,
+                              std::size_t i) const {
   const Scene::Point& p = points_[i];
   const Vec3 c = pose.Centre();
   // Faces away, or so obliquely (beyond kMaxIncidence from its normal) that no feature on it
   // is found again from another view.
   if ((c - p.p).normalized().dot(p.normal) < std::cos(kMaxIncidence)) return false;
   const auto px = Project(cam, pose, p.p);
-  if (!px || px->x() < 0 || px->y() < 0 || px->x() >= cam.width || px->y() >= cam.height) return false;
+  if (!px || px->x() < 0 || px->y() < 0 || px->x() >= cam.width || px->y() >= cam.height)
+    return false;
   // Start 2 mm off the surface, along its normal, so it does not hide itself.
   return !Blocked(p.p + 0.002 * p.normal, c);
 }
@@ -108,16 +111,18 @@ void Reconstructability::AddView(const PinholeCamera& cam, const CameraPose& pos
 }
 
 double Reconstructability::Share() const {
-  return points_.empty() ? 0.0 : static_cast<double>(total_ok_) / static_cast<double>(points_.size());
+  return points_.empty() ? 0.0
+                         : static_cast<double>(total_ok_) / static_cast<double>(points_.size());
 }
 
 std::array<double, kSurfaceKinds> Reconstructability::ShareByKind() const {
   std::array<double, kSurfaceKinds> out{};
   for (int k = 0; k < kSurfaceKinds; ++k) {
     out[static_cast<std::size_t>(k)] =
-        kind_total_[static_cast<std::size_t>(k)] ? static_cast<double>(kind_ok_[static_cast<std::size_t>(k)]) /
-                                                       static_cast<double>(kind_total_[static_cast<std::size_t>(k)])
-                                                 : 0.0;
+        kind_total_[static_cast<std::size_t>(k)]
+            ? static_cast<double>(kind_ok_[static_cast<std::size_t>(k)]) /
+                  static_cast<double>(kind_total_[static_cast<std::size_t>(k)])
+            : 0.0;
   }
   return out;
 }

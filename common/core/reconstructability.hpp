@@ -5,13 +5,13 @@
 //
 // A surface point (the scene's truth, sampled every `spacing_m`) is seen from a camera when it
 // faces the camera within 75° of its normal (beyond that SIFT finds no feature again from
-// another view: a choice, the usual working limit of feature matching), projects inside the image, lies in front of
-// the near plane, and nothing is in between: no block (a box test, exact) and no ground (the
-// segment marched at 5 mm where it is low enough to meet the relief, against the mesh's heights
-// on a 5 mm grid). A point becomes reconstructable when a view's direction is min_angle or more
-// from the first view that saw it: conservative (a pair of later views could be wider apart than
-// either is from the first; at 1.5° the difference is a few points in ten thousand). The estimate
-// knows geometry only: a view of a surface without texture contrast counts as much as any.
+// another view: a choice, the usual working limit of feature matching), projects inside the image,
+// lies in front of the near plane, and nothing is in between: no block (a box test, exact) and no
+// ground (the segment marched at 5 mm where it is low enough to meet the relief, against the mesh's
+// heights on a 5 mm grid). A point becomes reconstructable when a view's direction is min_angle or
+// more from the first view that saw it: conservative (a pair of later views could be wider apart
+// than either is from the first; at 1.5° the difference is a few points in ten thousand). The
+// estimate knows geometry only: a view of a surface without texture contrast counts as much as any.
 #pragma once
 
 #include <array>
@@ -46,7 +46,7 @@ class Reconstructability {
   const Scene& scene_;
   double cos_min_angle_;
   std::vector<Scene::Point> points_;
-  std::vector<Vec3> first_;      // the first view's direction of each point (zero: none yet)
+  std::vector<Vec3> first_;       // the first view's direction of each point (zero: none yet)
   std::vector<std::uint8_t> ok_;  // reconstructable
   std::array<std::int64_t, kSurfaceKinds> kind_total_{}, kind_ok_{};
   std::int64_t total_ok_ = 0, views_ = 0;

@@ -18,13 +18,16 @@ std::int64_t PointGrid::Key(std::int64_t ix, std::int64_t iy, std::int64_t iz) c
   return ((ix + h) * kSpan + (iy + h)) * kSpan + (iz + h);
 }
 
-PointGrid::PointGrid(std::vector<Vec3> points, double cell_m) : points_(std::move(points)), cell_(cell_m) {
+PointGrid::PointGrid(std::vector<Vec3> points, double cell_m)
+    : points_(std::move(points)), cell_(cell_m) {
   if (!(cell_m > 0)) throw std::invalid_argument("point grid: cell size must be > 0");
   sorted_.reserve(points_.size());
   for (std::size_t i = 0; i < points_.size(); ++i) {
     const Vec3& p = points_[i];
     const std::int64_t ix = Cell(p.x(), cell_), iy = Cell(p.y(), cell_), iz = Cell(p.z(), cell_);
-    if (std::abs(ix) >= kSpan / 2 || std::abs(iy) >= kSpan / 2 || std::abs(iz) >= kSpan / 2 || !p.allFinite()) continue;
+    if (std::abs(ix) >= kSpan / 2 || std::abs(iy) >= kSpan / 2 || std::abs(iz) >= kSpan / 2 ||
+        !p.allFinite())
+      continue;
     sorted_.emplace_back(Key(ix, iy, iz), static_cast<int>(i));
   }
   std::sort(sorted_.begin(), sorted_.end());
@@ -39,7 +42,8 @@ int PointGrid::Nearest(const Vec3& q, double radius_m, double* distance) const {
   for (std::int64_t ix = cx - r; ix <= cx + r; ++ix)
     for (std::int64_t iy = cy - r; iy <= cy + r; ++iy)
       for (std::int64_t iz = cz - r; iz <= cz + r; ++iz) {
-        if (std::abs(ix) >= kSpan / 2 || std::abs(iy) >= kSpan / 2 || std::abs(iz) >= kSpan / 2) continue;
+        if (std::abs(ix) >= kSpan / 2 || std::abs(iy) >= kSpan / 2 || std::abs(iz) >= kSpan / 2)
+          continue;
         const std::int64_t key = Key(ix, iy, iz);
         auto it = std::lower_bound(sorted_.begin(), sorted_.end(), std::make_pair(key, -1));
         for (; it != sorted_.end() && it->first == key; ++it) {
@@ -50,11 +54,13 @@ int PointGrid::Nearest(const Vec3& q, double radius_m, double* distance) const {
           }
         }
       }
-  if (distance) *distance = best >= 0 ? std::sqrt(best_d2) : std::numeric_limits<double>::infinity();
+  if (distance)
+    *distance = best >= 0 ? std::sqrt(best_d2) : std::numeric_limits<double>::infinity();
   return best;
 }
 
-SurfaceScore ScoreSurface(const std::vector<Scene::Point>& truth, const std::vector<Vec3>& recon, double tau_m) {
+SurfaceScore ScoreSurface(const std::vector<Scene::Point>& truth, const std::vector<Vec3>& recon,
+                          double tau_m) {
   if (!(tau_m > 0)) throw std::invalid_argument("surface score: tau must be > 0");
   SurfaceScore s;
   s.tau_m = tau_m;
@@ -98,8 +104,9 @@ SurfaceScore ScoreSurface(const std::vector<Scene::Point>& truth, const std::vec
 
 Similarity FitSimilarity(const std::vector<Vec3>& from, const std::vector<Vec3>& to) {
   if (from.size() != to.size() || from.size() < 3) {
-    throw std::invalid_argument("similarity fit: needs 3 or more pairs of points (" + std::to_string(from.size()) +
-                                " and " + std::to_string(to.size()) + ")");
+    throw std::invalid_argument("similarity fit: needs 3 or more pairs of points (" +
+                                std::to_string(from.size()) + " and " + std::to_string(to.size()) +
+                                ")");
   }
   const double n = static_cast<double>(from.size());
   Vec3 mf = Vec3::Zero(), mt = Vec3::Zero();
@@ -120,7 +127,8 @@ Similarity FitSimilarity(const std::vector<Vec3>& from, const std::vector<Vec3>&
   if (!(var > 0)) throw std::invalid_argument("similarity fit: the points to map are all the same");
   const Eigen::JacobiSVD<Mat3> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Mat3 d = Mat3::Identity();
-  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) d(2, 2) = -1;  // a rotation, not a reflection
+  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0)
+    d(2, 2) = -1;  // a rotation, not a reflection
   Similarity s;
   s.R = svd.matrixU() * d * svd.matrixV().transpose();
   s.s = (svd.singularValues().asDiagonal() * d).trace() / var;

@@ -45,8 +45,12 @@ struct KindScore {
   std::int64_t truth_covered = 0;   ///< true points within τ of the reconstruction
   std::int64_t recon_points = 0;    ///< reconstructed points attributed to this kind
   std::int64_t recon_accurate = 0;  ///< of those, within τ of the truth
-  double completeness() const { return truth_points ? static_cast<double>(truth_covered) / truth_points : 0.0; }
-  double accuracy() const { return recon_points ? static_cast<double>(recon_accurate) / recon_points : 0.0; }
+  double completeness() const {
+    return truth_points ? static_cast<double>(truth_covered) / truth_points : 0.0;
+  }
+  double accuracy() const {
+    return recon_points ? static_cast<double>(recon_accurate) / recon_points : 0.0;
+  }
   double f_score() const {
     const double p = accuracy(), r = completeness();
     return p + r > 0 ? 2 * p * r / (p + r) : 0.0;
@@ -57,12 +61,14 @@ struct SurfaceScore {
   double tau_m = 0.0;
   KindScore all;
   std::array<KindScore, kSurfaceKinds> by_kind{};
-  double median_error_m = 0.0;  ///< median distance of the reconstructed points to the truth (within 3τ)
+  double median_error_m =
+      0.0;  ///< median distance of the reconstructed points to the truth (within 3τ)
 };
 
 /// Scores `recon` (points in the true frame) against `truth` at τ. Throws std::invalid_argument
 /// for τ ≤ 0.
-SurfaceScore ScoreSurface(const std::vector<Scene::Point>& truth, const std::vector<Vec3>& recon, double tau_m);
+SurfaceScore ScoreSurface(const std::vector<Scene::Point>& truth, const std::vector<Vec3>& recon,
+                          double tau_m);
 
 /// A similarity transform x ↦ s·R·x + t.
 struct Similarity {

@@ -9,7 +9,8 @@ namespace vantage::core {
 
 std::vector<std::vector<Vec2>> PlanSurvey(const SurveySpec& spec) {
   if (!(spec.side_overlap >= 0.0 && spec.side_overlap < 1.0)) {
-    throw std::invalid_argument("survey.side_overlap: " + std::to_string(spec.side_overlap) + ": must be in [0, 1)");
+    throw std::invalid_argument("survey.side_overlap: " + std::to_string(spec.side_overlap) +
+                                ": must be in [0, 1)");
   }
   if (!(spec.footprint_x_m > 0.0 && spec.footprint_y_m > 0.0)) {
     throw std::invalid_argument("survey: the camera's ground footprint must be > 0");
@@ -19,13 +20,17 @@ std::vector<std::vector<Vec2>> PlanSurvey(const SurveySpec& spec) {
   const double width = spec.target_x.length();
   const double spacing = spec.footprint_x_m * (1.0 - spec.side_overlap);
   const int lanes = std::max(n, static_cast<int>(std::ceil(width / spacing - 1e-9)));
-  const double y0 = std::clamp(spec.target_y.lo - 0.5 * spec.footprint_y_m, spec.field_y.lo, spec.field_y.hi);
-  const double y1 = std::clamp(spec.target_y.hi + 0.5 * spec.footprint_y_m, spec.field_y.lo, spec.field_y.hi);
+  const double y0 =
+      std::clamp(spec.target_y.lo - 0.5 * spec.footprint_y_m, spec.field_y.lo, spec.field_y.hi);
+  const double y1 =
+      std::clamp(spec.target_y.hi + 0.5 * spec.footprint_y_m, spec.field_y.lo, spec.field_y.hi);
   // The drones by their start's x: the leftmost takes the leftmost block.
   std::vector<int> order(static_cast<std::size_t>(n));
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return spec.starts[static_cast<std::size_t>(a)].x() < spec.starts[static_cast<std::size_t>(b)].x(); });
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return spec.starts[static_cast<std::size_t>(a)].x() <
+           spec.starts[static_cast<std::size_t>(b)].x();
+  });
   std::vector<std::vector<Vec2>> plan(static_cast<std::size_t>(n));
   for (int j = 0; j < n; ++j) {
     const int drone = order[static_cast<std::size_t>(j)];
@@ -35,7 +40,8 @@ std::vector<std::vector<Vec2>> PlanSurvey(const SurveySpec& spec) {
     bool up = std::abs(start.y() - y0) <= std::abs(start.y() - y1);
     std::vector<Vec2>& w = plan[static_cast<std::size_t>(drone)];
     for (int i = first; i < last; ++i) {
-      const double x = std::clamp(spec.target_x.lo + (i + 0.5) * width / lanes, spec.field_x.lo, spec.field_x.hi);
+      const double x = std::clamp(spec.target_x.lo + (i + 0.5) * width / lanes, spec.field_x.lo,
+                                  spec.field_x.hi);
       w.emplace_back(x, up ? y0 : y1);
       w.emplace_back(x, up ? y1 : y0);
       up = !up;

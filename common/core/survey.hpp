@@ -25,10 +25,11 @@ namespace vantage::core {
 struct SurveySpec {
   Interval target_x, target_y;  ///< the target box's footprint
   Interval field_x, field_y;    ///< where the drones may fly
-  double footprint_x_m = 1.0;   ///< the image's ground extent across track (world x) at the target's floor
-  double footprint_y_m = 1.0;   ///< along track (world y)
-  double side_overlap = 0.7;    ///< share of a footprint two neighbouring lanes share
-  std::vector<Vec2> starts;     ///< p_0 of every drone (id = index + 1)
+  double footprint_x_m =
+      1.0;  ///< the image's ground extent across track (world x) at the target's floor
+  double footprint_y_m = 1.0;  ///< along track (world y)
+  double side_overlap = 0.7;   ///< share of a footprint two neighbouring lanes share
+  std::vector<Vec2> starts;    ///< p_0 of every drone (id = index + 1)
 };
 
 /// Each drone's waypoints, in flying order (one block's lanes end to end). Throws

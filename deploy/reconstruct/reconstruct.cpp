@@ -15,12 +15,11 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <regex>
 #include <set>
 #include <sstream>
 #include <stdexcept>
-
-#include <nlohmann/json.hpp>
 
 #include "common/core/surface_score.hpp"
 #include "common/file_io.hpp"
@@ -60,7 +59,8 @@ std::vector<std::string> SplitCsv(const std::string& line) {
   return cells;
 }
 
-core::CameraPose PoseOf(double qw, double qx, double qy, double qz, double tx, double ty, double tz) {
+core::CameraPose PoseOf(double qw, double qx, double qy, double qz, double tx, double ty,
+                        double tz) {
   core::CameraPose p;
   p.R = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix();
   p.t = core::Vec3(tx, ty, tz);
@@ -69,20 +69,23 @@ core::CameraPose PoseOf(double qw, double qx, double qy, double qz, double tx, d
 
 std::vector<core::Scene::Point> ReadTruthPly(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw Failure(2, path + ": missing (fly with camera.enabled: true to make an image set)");
+  if (!in)
+    throw Failure(2, path + ": missing (fly with camera.enabled: true to make an image set)");
   std::string line;
   long n = -1;
   while (std::getline(in, line) && line != "end_header") {
     if (line.rfind("element vertex ", 0) == 0) n = std::stol(line.substr(15));
   }
-  if (n < 0 || line != "end_header") throw Failure(2, path + ": not a truth.ply of vantage's (no vertex count)");
+  if (n < 0 || line != "end_header")
+    throw Failure(2, path + ": not a truth.ply of vantage's (no vertex count)");
   std::vector<core::Scene::Point> pts(static_cast<std::size_t>(n));
   for (auto& p : pts) {
     float v[6];
     unsigned char kind = 0;
     in.read(reinterpret_cast<char*>(v), sizeof v);
     in.read(reinterpret_cast<char*>(&kind), 1);
-    if (!in || kind >= core::kSurfaceKinds) throw Failure(2, path + ": shorter than its " + std::to_string(n) + " points");
+    if (!in || kind >= core::kSurfaceKinds)
+      throw Failure(2, path + ": shorter than its " + std::to_string(n) + " points");
     p.p = core::Vec3(v[0], v[1], v[2]);
     p.normal = core::Vec3(v[3], v[4], v[5]);
     p.kind = static_cast<core::SurfaceKind>(kind);
@@ -93,15 +96,18 @@ std::vector<core::Scene::Point> ReadTruthPly(const std::string& path) {
 ImageSet ReadImageSet(const std::string& dir) {
   ImageSet set;
   std::ifstream cams(dir + "/sparse_known/cameras.txt");
-  if (!cams) throw Failure(2, dir + ": no image set (sparse_known/cameras.txt): fly with camera.enabled: true");
+  if (!cams)
+    throw Failure(2,
+                  dir + ": no image set (sparse_known/cameras.txt): fly with camera.enabled: true");
   for (std::string line; std::getline(cams, line);) {
     if (line.empty() || line[0] == '#') continue;
     std::stringstream ss(line);
     int id = 0;
     std::string model;
-    ss >> id >> model >> set.camera.width >> set.camera.height >> set.camera.fx >> set.camera.fy >> set.camera.cx >>
-        set.camera.cy;
-    if (!ss || model != "PINHOLE") throw Failure(2, dir + "/sparse_known/cameras.txt: not one PINHOLE camera: " + line);
+    ss >> id >> model >> set.camera.width >> set.camera.height >> set.camera.fx >> set.camera.fy >>
+        set.camera.cx >> set.camera.cy;
+    if (!ss || model != "PINHOLE")
+      throw Failure(2, dir + "/sparse_known/cameras.txt: not one PINHOLE camera: " + line);
     break;
   }
   std::ifstream csv(dir + "/images.csv");
@@ -110,16 +116,21 @@ ImageSet ReadImageSet(const std::string& dir) {
   std::getline(csv, line);
   while (std::getline(csv, line)) {
     const std::optional<record::ImageRecord> r = record::ParseImageLine(line);
-    if (!r) throw Failure(2, dir + "/images.csv: not a line of " + record::kImageIndexHeader + ": " + line);
+    if (!r)
+      throw Failure(2,
+                    dir + "/images.csv: not a line of " + record::kImageIndexHeader + ": " + line);
     ImageEntry e;
     e.name = r->name;
     e.drone = r->drone;
     e.tick = r->tick;
     e.pose = PoseOf(r->q.w(), r->q.x(), r->q.y(), r->q.z(), r->t.x(), r->t.y(), r->t.z());
-    if (!fs::exists(dir + "/images/" + e.name)) throw Failure(2, dir + "/images/" + e.name + ": missing");
+    if (!fs::exists(dir + "/images/" + e.name))
+      throw Failure(2, dir + "/images/" + e.name + ": missing");
     set.images.push_back(e);
   }
-  if (set.images.size() < 2) throw Failure(2, dir + ": " + std::to_string(set.images.size()) + " images: too few to reconstruct");
+  if (set.images.size() < 2)
+    throw Failure(
+        2, dir + ": " + std::to_string(set.images.size()) + " images: too few to reconstruct");
   set.truth = ReadTruthPly(dir + "/truth.ply");
   return set;
 }
@@ -137,7 +148,8 @@ std::string FindExecutable(const std::string& name) {
 
 // Runs argv (no shell), its output appended to `log` line by line and shown to `on_line`.
 // Returns its exit status (128 + signal when killed).
-int RunTool(const std::vector<std::string>& argv, std::ofstream& log, const std::function<void(const std::string&)>& on_line) {
+int RunTool(const std::vector<std::string>& argv, std::ofstream& log,
+            const std::function<void(const std::string&)>& on_line) {
   int fds[2];
   if (::pipe(fds) != 0) throw Failure(1, std::string("pipe: ") + std::strerror(errno));
   posix_spawn_file_actions_t actions;
@@ -252,7 +264,8 @@ class Progress {
   explicit Progress(bool quiet) : quiet_(quiet), t0_(std::chrono::steady_clock::now()) {}
   void Stage(int k, int of, const std::string& what) {
     char head[32];
-    std::snprintf(head, sizeof head, "[%d/%d] ", k, of);  // (GCC 12 warns falsely on the string sums)
+    std::snprintf(head, sizeof head, "[%d/%d] ", k,
+                  of);  // (GCC 12 warns falsely on the string sums)
     stage_ = head + what;
     last_shown_ = -1;
     Say(stage_);
@@ -281,19 +294,20 @@ class Progress {
   int last_shown_ = -1;
 };
 
-void Colmap(const Options& o, const std::string& exe, const std::vector<std::string>& args, std::ofstream& log,
-            Progress& progress) {
+void Colmap(const Options& o, const std::string& exe, const std::vector<std::string>& args,
+            std::ofstream& log, Progress& progress) {
   std::vector<std::string> argv = {exe};
   argv.insert(argv.end(), args.begin(), args.end());
   const int rc = RunTool(argv, log, [&](const std::string& l) { progress.Line(l); });
   if (rc != 0) {
-    throw Failure(1, "colmap " + args[0] + " failed (exit " + std::to_string(rc) + "); its output is in " + o.run_dir +
-                         "/reconstruction/colmap.log");
+    throw Failure(1, "colmap " + args[0] + " failed (exit " + std::to_string(rc) +
+                         "); its output is in " + o.run_dir + "/reconstruction/colmap.log");
   }
 }
 
 // The pairs worth matching: each image with its nearest others (camera centres) within `radius`.
-std::vector<std::pair<int, int>> OverlappingPairs(const std::vector<ImageEntry>& images, double radius, int per_image) {
+std::vector<std::pair<int, int>> OverlappingPairs(const std::vector<ImageEntry>& images,
+                                                  double radius, int per_image) {
   std::set<std::pair<int, int>> pairs;
   for (std::size_t i = 0; i < images.size(); ++i) {
     std::vector<std::pair<double, int>> near;
@@ -305,45 +319,55 @@ std::vector<std::pair<int, int>> OverlappingPairs(const std::vector<ImageEntry>&
     }
     std::sort(near.begin(), near.end());
     if (static_cast<int>(near.size()) > per_image) near.resize(static_cast<std::size_t>(per_image));
-    for (const auto& [d, j] : near) pairs.insert({std::min(static_cast<int>(i), j), std::max(static_cast<int>(i), j)});
+    for (const auto& [d, j] : near)
+      pairs.insert({std::min(static_cast<int>(i), j), std::max(static_cast<int>(i), j)});
   }
   return {pairs.begin(), pairs.end()};
 }
 
-void WriteKnownModel(const std::string& dir, const ImageSet& set, const std::map<std::string, int>& ids) {
+void WriteKnownModel(const std::string& dir, const ImageSet& set,
+                     const std::map<std::string, int>& ids) {
   fs::create_directories(dir);
   const core::PinholeCamera& c = set.camera;
-  io::WriteFileAtomic(dir + "/cameras.txt", "1 PINHOLE " + std::to_string(c.width) + " " + std::to_string(c.height) +
-                                                " " + Exact(c.fx) + " " + Exact(c.fy) + " " + Exact(c.cx) + " " +
+  io::WriteFileAtomic(dir + "/cameras.txt", "1 PINHOLE " + std::to_string(c.width) + " " +
+                                                std::to_string(c.height) + " " + Exact(c.fx) + " " +
+                                                Exact(c.fy) + " " + Exact(c.cx) + " " +
                                                 Exact(c.cy) + "\n");
   std::string images;
   for (const ImageEntry& e : set.images) {
     const auto it = ids.find(e.name);
     if (it == ids.end()) throw Failure(1, "COLMAP's database has no image " + e.name);
     const Eigen::Quaterniond q = e.pose.Rotation();
-    images += std::to_string(it->second) + " " + Exact(q.w()) + " " + Exact(q.x()) + " " + Exact(q.y()) + " " +
-              Exact(q.z()) + " " + Exact(e.pose.t.x()) + " " + Exact(e.pose.t.y()) + " " + Exact(e.pose.t.z()) +
-              " 1 " + e.name + "\n\n";
+    images += std::to_string(it->second) + " " + Exact(q.w()) + " " + Exact(q.x()) + " " +
+              Exact(q.y()) + " " + Exact(q.z()) + " " + Exact(e.pose.t.x()) + " " +
+              Exact(e.pose.t.y()) + " " + Exact(e.pose.t.z()) + " 1 " + e.name + "\n\n";
   }
   io::WriteFileAtomic(dir + "/images.txt", images);
   io::WriteFileAtomic(dir + "/points3D.txt", "");
 }
 
 nlohmann::json KindJson(const core::KindScore& k) {
-  return {{"truth_points", k.truth_points},   {"truth_covered", k.truth_covered},
-          {"recon_points", k.recon_points},   {"recon_accurate", k.recon_accurate},
-          {"completeness", k.completeness()}, {"accuracy", k.accuracy()},
+  return {{"truth_points", k.truth_points},
+          {"truth_covered", k.truth_covered},
+          {"recon_points", k.recon_points},
+          {"recon_accurate", k.recon_accurate},
+          {"completeness", k.completeness()},
+          {"accuracy", k.accuracy()},
           {"f_score", k.f_score()}};
 }
 
-void WritePointsPly(const std::string& path, const std::vector<core::Vec3>& pts, const core::PointGrid& truth) {
-  std::string out = "ply\nformat binary_little_endian 1.0\ncomment vantage-reconstruct: points in the true frame, "
-                    "error = distance to the nearest true point (m; -1 beyond 0.2 m)\nelement vertex " +
-                    std::to_string(pts.size()) +
-                    "\nproperty float x\nproperty float y\nproperty float z\nproperty float error\nend_header\n";
+void WritePointsPly(const std::string& path, const std::vector<core::Vec3>& pts,
+                    const core::PointGrid& truth) {
+  std::string out =
+      "ply\nformat binary_little_endian 1.0\ncomment vantage-reconstruct: points in the true "
+      "frame, "
+      "error = distance to the nearest true point (m; -1 beyond 0.2 m)\nelement vertex " +
+      std::to_string(pts.size()) +
+      "\nproperty float x\nproperty float y\nproperty float z\nproperty float error\nend_header\n";
   for (const auto& p : pts) {
     double d = 0;
-    const float v[4] = {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()),
+    const float v[4] = {static_cast<float>(p.x()), static_cast<float>(p.y()),
+                        static_cast<float>(p.z()),
                         truth.Nearest(p, 0.2, &d) >= 0 ? static_cast<float>(d) : -1.0f};
     out.append(reinterpret_cast<const char*>(v), sizeof v);
   }
@@ -354,9 +378,12 @@ int RunOrThrow(const Options& o) {
   Progress progress(o.quiet);
   const std::string colmap = FindExecutable(o.colmap);
   if (colmap.empty()) {
-    throw Failure(2, o.colmap + ": not found: vantage-reconstruct runs COLMAP (apt-get install colmap; or --colmap PATH)");
+    throw Failure(2, o.colmap +
+                         ": not found: vantage-reconstruct runs COLMAP (apt-get install colmap; or "
+                         "--colmap PATH)");
   }
-  if (o.mode != "known-poses" && o.mode != "sfm") throw Failure(2, "--mode " + o.mode + ": must be known-poses or sfm");
+  if (o.mode != "known-poses" && o.mode != "sfm")
+    throw Failure(2, "--mode " + o.mode + ": must be known-poses or sfm");
   const ImageSet set = ReadImageSet(o.run_dir);
   const std::string work = o.run_dir + "/reconstruction";
   fs::remove_all(work);
@@ -372,10 +399,11 @@ int RunOrThrow(const Options& o) {
   progress.Stage(1, stages, "features of " + std::to_string(set.images.size()) + " images");
   const core::PinholeCamera& c = set.camera;
   Colmap(o, colmap,
-         {"feature_extractor", "--database_path", db, "--image_path", images, "--ImageReader.camera_model", "PINHOLE",
-          "--ImageReader.single_camera", "1", "--ImageReader.camera_params",
-          Exact(c.fx) + "," + Exact(c.fy) + "," + Exact(c.cx) + "," + Exact(c.cy), "--SiftExtraction.use_gpu", "0",
-          "--SiftExtraction.num_threads", threads},
+         {"feature_extractor", "--database_path", db, "--image_path", images,
+          "--ImageReader.camera_model", "PINHOLE", "--ImageReader.single_camera", "1",
+          "--ImageReader.camera_params",
+          Exact(c.fx) + "," + Exact(c.fy) + "," + Exact(c.cx) + "," + Exact(c.cy),
+          "--SiftExtraction.use_gpu", "0", "--SiftExtraction.num_threads", threads},
          log, progress);
   const auto ids = DatabaseImageIds(db);
 
@@ -385,16 +413,21 @@ int RunOrThrow(const Options& o) {
   for (const auto& p : set.truth) floor_z = std::min(floor_z, p.p.z());
   double height = 0;
   for (const auto& e : set.images) height = std::max(height, e.pose.Centre().z() - floor_z);
-  const double radius = o.pair_radius_m > 0 ? o.pair_radius_m : 2.0 * height * (0.5 * c.width / c.fx);
+  const double radius =
+      o.pair_radius_m > 0 ? o.pair_radius_m : 2.0 * height * (0.5 * c.width / c.fx);
   const auto pairs = OverlappingPairs(set.images, radius, o.pairs_per_image);
   std::string list;
-  for (const auto& [i, j] : pairs) list += set.images[static_cast<std::size_t>(i)].name + " " + set.images[static_cast<std::size_t>(j)].name + "\n";
+  for (const auto& [i, j] : pairs)
+    list += set.images[static_cast<std::size_t>(i)].name + " " +
+            set.images[static_cast<std::size_t>(j)].name + "\n";
   io::WriteFileAtomic(work + "/pairs.txt", list);
-  progress.Stage(2, stages, "matching " + std::to_string(pairs.size()) + " overlapping pairs (centres within " +
-                                Fixed2(radius) + " m)");
+  progress.Stage(2, stages,
+                 "matching " + std::to_string(pairs.size()) +
+                     " overlapping pairs (centres within " + Fixed2(radius) + " m)");
   Colmap(o, colmap,
-         {"matches_importer", "--database_path", db, "--match_list_path", work + "/pairs.txt", "--match_type", "pairs",
-          "--SiftMatching.use_gpu", "0", "--SiftMatching.num_threads", threads},
+         {"matches_importer", "--database_path", db, "--match_list_path", work + "/pairs.txt",
+          "--match_type", "pairs", "--SiftMatching.use_gpu", "0", "--SiftMatching.num_threads",
+          threads},
          log, progress);
 
   Model model;
@@ -405,8 +438,8 @@ int RunOrThrow(const Options& o) {
     WriteKnownModel(work + "/known", set, ids);
     fs::create_directories(work + "/sparse");
     Colmap(o, colmap,
-           {"point_triangulator", "--database_path", db, "--image_path", images, "--input_path", work + "/known",
-            "--output_path", work + "/sparse"},
+           {"point_triangulator", "--database_path", db, "--image_path", images, "--input_path",
+            work + "/known", "--output_path", work + "/sparse"},
            log, progress);
   } else {
     progress.Stage(3, stages, "structure from motion (poses recovered by COLMAP)");
@@ -426,13 +459,15 @@ int RunOrThrow(const Options& o) {
         best = e.path().string();
       }
     }
-    if (best.empty()) throw Failure(1, "colmap mapper registered no model; its output is in " + work + "/colmap.log");
+    if (best.empty())
+      throw Failure(1,
+                    "colmap mapper registered no model; its output is in " + work + "/colmap.log");
     fs::rename(best, work + "/sparse");
   }
   fs::create_directories(work + "/sparse_txt");
   Colmap(o, colmap,
-         {"model_converter", "--input_path", work + "/sparse", "--output_path", work + "/sparse_txt", "--output_type",
-          "TXT"},
+         {"model_converter", "--input_path", work + "/sparse", "--output_path",
+          work + "/sparse_txt", "--output_type", "TXT"},
          log, progress);
   model = ReadTextModel(work + "/sparse_txt");
   if (o.mode == "sfm") {
@@ -444,21 +479,25 @@ int RunOrThrow(const Options& o) {
       to.push_back(e.pose.Centre());
     }
     registered = from.size();
-    if (from.size() < 3) throw Failure(1, "colmap mapper registered " + std::to_string(from.size()) + " images: too few to align");
+    if (from.size() < 3)
+      throw Failure(1, "colmap mapper registered " + std::to_string(from.size()) +
+                           " images: too few to align");
     to_truth = core::FitSimilarity(from, to);
     for (auto& p : model.points) p = to_truth.Apply(p);
   }
 
-  progress.Stage(4, stages, "scoring " + std::to_string(model.points.size()) + " points against " +
-                                std::to_string(set.truth.size()) + " true ones");
-  nlohmann::json report = {{"run_dir", o.run_dir},
-                           {"mode", o.mode},
-                           {"images", set.images.size()},
-                           {"images_registered", registered},
-                           {"registered_share", static_cast<double>(registered) / set.images.size()},
-                           {"pairs_matched", pairs.size()},
-                           {"points", model.points.size()},
-                           {"truth_points", set.truth.size()}};
+  progress.Stage(4, stages,
+                 "scoring " + std::to_string(model.points.size()) + " points against " +
+                     std::to_string(set.truth.size()) + " true ones");
+  nlohmann::json report = {
+      {"run_dir", o.run_dir},
+      {"mode", o.mode},
+      {"images", set.images.size()},
+      {"images_registered", registered},
+      {"registered_share", static_cast<double>(registered) / set.images.size()},
+      {"pairs_matched", pairs.size()},
+      {"points", model.points.size()},
+      {"truth_points", set.truth.size()}};
   if (o.mode == "sfm") {
     double rms = 0;
     std::size_t n = 0;
@@ -472,7 +511,9 @@ int RunOrThrow(const Options& o) {
     report["alignment_scale"] = to_truth.s;
   }
   std::string md = "| τ (m) | accuracy | completeness | F-score |";
-  for (int k = 0; k < core::kSurfaceKinds; ++k) md += std::string(" completeness ") + core::SurfaceName(static_cast<core::SurfaceKind>(k)) + " |";
+  for (int k = 0; k < core::kSurfaceKinds; ++k)
+    md +=
+        std::string(" completeness ") + core::SurfaceName(static_cast<core::SurfaceKind>(k)) + " |";
   md += "\n|---|---|---|---|";
   for (int k = 0; k < core::kSurfaceKinds; ++k) md += "---|";
   md += "\n";
@@ -481,8 +522,8 @@ int RunOrThrow(const Options& o) {
     const core::SurfaceScore s = core::ScoreSurface(set.truth, model.points, tau);
     nlohmann::json by = nlohmann::json::object();
     char row[256];
-    std::snprintf(row, sizeof row, "| %g | %.3f | %.3f | %.3f |", tau, s.all.accuracy(), s.all.completeness(),
-                  s.all.f_score());
+    std::snprintf(row, sizeof row, "| %g | %.3f | %.3f | %.3f |", tau, s.all.accuracy(),
+                  s.all.completeness(), s.all.f_score());
     md += row;
     for (int k = 0; k < core::kSurfaceKinds; ++k) {
       const core::KindScore& ks = s.by_kind[static_cast<std::size_t>(k)];
@@ -491,7 +532,10 @@ int RunOrThrow(const Options& o) {
       md += ks.truth_points ? std::string(row) : std::string(" — |");
     }
     md += "\n";
-    scores.push_back({{"tau_m", tau}, {"all", KindJson(s.all)}, {"by_kind", by}, {"median_error_m", s.median_error_m}});
+    scores.push_back({{"tau_m", tau},
+                      {"all", KindJson(s.all)},
+                      {"by_kind", by},
+                      {"median_error_m", s.median_error_m}});
   }
   report["scores"] = scores;
   // Beside the measured completeness: what the views' poses alone predicted (the run's
@@ -514,16 +558,18 @@ int RunOrThrow(const Options& o) {
       report["predicted_by_poses"] = {{"share", std::stod(values[3])}, {"by_kind", by}};
     }
   }
-  report["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  report["wall_time_s"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   std::vector<core::Vec3> truth_xyz;
   for (const auto& p : set.truth) truth_xyz.push_back(p.p);
   WritePointsPly(work + "/points.ply", model.points, core::PointGrid(truth_xyz, 0.02));
   io::WriteFileAtomic(work + "/report.json", report.dump(2) + "\n");
-  const std::string head = std::to_string(set.images.size()) + " images (" + std::to_string(registered) +
-                           " registered), " + std::to_string(model.points.size()) + " points, mode " + o.mode + "\n\n";
+  const std::string head = std::to_string(set.images.size()) + " images (" +
+                           std::to_string(registered) + " registered), " +
+                           std::to_string(model.points.size()) + " points, mode " + o.mode + "\n\n";
   io::WriteFileAtomic(work + "/report.md", head + md);
-  std::printf("%s%s\nreport: %s/report.json, %s/report.md; points: %s/points.ply\n", head.c_str(), md.c_str(),
-              work.c_str(), work.c_str(), work.c_str());
+  std::printf("%s%s\nreport: %s/report.json, %s/report.md; points: %s/points.ply\n", head.c_str(),
+              md.c_str(), work.c_str(), work.c_str(), work.c_str());
   return 0;
 }
 

@@ -3,9 +3,8 @@
 // writes the same files bit for bit, and bad camera keys are refused by name.
 #include "common/image_set.hpp"
 
-#include <unistd.h>
-
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -30,7 +29,8 @@ std::string Slurp(const std::string& path) {
 }
 
 std::string TempDir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("vantage_img_" + name + "_" + std::to_string(::getpid()));
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("vantage_img_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   return dir.string();
 }
@@ -39,7 +39,8 @@ TEST(ImageSet, APngReadsBackAsWritten) {
   core::GreyImage img;
   img.width = 37;
   img.height = 11;
-  for (int i = 0; i < img.width * img.height; ++i) img.pixels.push_back(static_cast<std::uint8_t>((i * 7919) % 256));
+  for (int i = 0; i < img.width * img.height; ++i)
+    img.pixels.push_back(static_cast<std::uint8_t>((i * 7919) % 256));
   const std::string dir = TempDir("png");
   std::filesystem::create_directories(dir);
   WritePng(dir + "/a.png", img);
@@ -82,7 +83,9 @@ TEST(ImageSet, APaperRunWithCamerasWritesTheScheduledImagesAtTheTruePoses) {
     std::stringstream ss(line);
     for (std::string c; std::getline(ss, c, ',');) head.push_back(c);
   }
-  auto col = [&](const std::string& n) { return std::find(head.begin(), head.end(), n) - head.begin(); };
+  auto col = [&](const std::string& n) {
+    return std::find(head.begin(), head.end(), n) - head.begin();
+  };
   std::map<std::pair<int, std::int64_t>, core::Vec2> expected;
   std::map<int, core::Vec2> last;
   while (std::getline(csv, line)) {
@@ -92,7 +95,8 @@ TEST(ImageSet, APaperRunWithCamerasWritesTheScheduledImagesAtTheTruePoses) {
     const std::int64_t k = std::stoll(cells[0]);
     if (k % 10 != 0) continue;
     for (int i = 1; i <= 3; ++i) {
-      const core::Vec2 p(std::stod(cells[col("x_" + std::to_string(i))]), std::stod(cells[col("y_" + std::to_string(i))]));
+      const core::Vec2 p(std::stod(cells[col("x_" + std::to_string(i))]),
+                         std::stod(cells[col("y_" + std::to_string(i))]));
       if (last.count(i) && (p - last[i]).norm() < 0.05) continue;
       last[i] = p;
       expected[{i, k}] = p;
@@ -135,7 +139,9 @@ TEST(ImageSet, APaperRunWithCamerasWritesTheScheduledImagesAtTheTruePoses) {
     std::getline(txt, line);  // the empty points line
   }
   EXPECT_EQ(matched, static_cast<int>(expected.size()));
-  EXPECT_EQ(Slurp(dir + "/sparse_known/cameras.txt").find("1 PINHOLE 640 480 ") != std::string::npos, true);
+  EXPECT_EQ(
+      Slurp(dir + "/sparse_known/cameras.txt").find("1 PINHOLE 640 480 ") != std::string::npos,
+      true);
   // truth.ply: a header and as many 25-byte points as it says.
   const std::string ply = Slurp(dir + "/truth.ply");
   const auto n_at = ply.find("element vertex ") + 15;
@@ -206,18 +212,23 @@ std::string Refusal(const std::vector<std::string>& overrides) {
 }
 
 TEST(ImageSet, BadCameraKeysAreRefusedByName) {
-  EXPECT_NE(Refusal({"camera.enabled=true", "camera.rate_hz=0.3"}).find("camera.rate_hz: 0.3"), std::string::npos);
+  EXPECT_NE(Refusal({"camera.enabled=true", "camera.rate_hz=0.3"}).find("camera.rate_hz: 0.3"),
+            std::string::npos);
   EXPECT_NE(Refusal({"camera.rate_hz=0"}).find("camera.rate_hz"), std::string::npos);
   EXPECT_NE(Refusal({"camera.mount=sideways"}).find("camera.mount: sideways"), std::string::npos);
   EXPECT_NE(Refusal({"camera.hfov_deg=180"}).find("camera.hfov_deg"), std::string::npos);
   EXPECT_NE(Refusal({"camera.width_px=8"}).find("camera.width_px"), std::string::npos);
   EXPECT_NE(Refusal({"camera.pitch_deg=-10"}).find("camera.pitch_deg"), std::string::npos);
   EXPECT_NE(Refusal({"camera.noise_sigma=-1"}).find("camera.noise_sigma"), std::string::npos);
-  EXPECT_NE(Refusal({"camera.enabled=true", "scene.blocks=40", "scene.block_size_m=[0.6, 0.7]"}).find("scene.blocks"),
+  EXPECT_NE(Refusal({"camera.enabled=true", "scene.blocks=40", "scene.block_size_m=[0.6, 0.7]"})
+                .find("scene.blocks"),
             std::string::npos);
-  EXPECT_NE(Refusal({"camera.enabled=true", "scene.relief_m=0.6"}).find("scene.relief_m"), std::string::npos);
-  EXPECT_NE(Refusal({"camera.enabled=true", "time.mode=real_time"}).find("camera.enabled"), std::string::npos);
-  EXPECT_NE(Refusal({"camera.lens=fisheye"}).find("camera.lens"), std::string::npos);  // unknown key
+  EXPECT_NE(Refusal({"camera.enabled=true", "scene.relief_m=0.6"}).find("scene.relief_m"),
+            std::string::npos);
+  EXPECT_NE(Refusal({"camera.enabled=true", "time.mode=real_time"}).find("camera.enabled"),
+            std::string::npos);
+  EXPECT_NE(Refusal({"camera.lens=fisheye"}).find("camera.lens"),
+            std::string::npos);  // unknown key
   EXPECT_EQ(Refusal({"camera.enabled=true"}), "");
 }
 

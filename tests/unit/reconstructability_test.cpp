@@ -34,7 +34,8 @@ TEST(Reconstructability, ItsVisibilityIsWhatTheRendererDraws) {
     for (std::size_t i = 0; i < r.points().size(); ++i) {
       const auto& p = r.points()[i];
       const auto px = Project(cam, pose, p.p);
-      if (!px || px->x() < 0 || px->y() < 0 || px->x() >= cam.width || px->y() >= cam.height) continue;
+      if (!px || px->x() < 0 || px->y() < 0 || px->x() >= cam.width || px->y() >= cam.height)
+        continue;
       const int x0 = static_cast<int>(px->x()), y0 = static_cast<int>(px->y());
       const double z = (pose.R * p.p + pose.t).z();
       // Drawn where the 3 × 3 pixels around it all show a surface of its kind at its depth
@@ -61,8 +62,9 @@ TEST(Reconstructability, ItsVisibilityIsWhatTheRendererDraws) {
       agree += drawn == sees;
       seen += sees;
       if (drawn != sees && std::getenv("VANTAGE_DEBUG")) {
-        std::printf("%s kind %d drawn %d sees %d p %.3f %.3f %.3f c %.3f %.3f %.3f dz %.4f\n", v % 2 ? "nadir" : "look",
-                    static_cast<int>(p.kind), drawn, sees, p.p.x(), p.p.y(), p.p.z(), c.x(), c.y(), c.z(),
+        std::printf("%s kind %d drawn %d sees %d p %.3f %.3f %.3f c %.3f %.3f %.3f dz %.4f\n",
+                    v % 2 ? "nadir" : "look", static_cast<int>(p.kind), drawn, sees, p.p.x(),
+                    p.p.y(), p.p.z(), c.x(), c.y(), c.z(),
                     buf.depth[static_cast<std::size_t>(y0) * cam.width + x0] - z);
       }
       ++total;
@@ -71,7 +73,8 @@ TEST(Reconstructability, ItsVisibilityIsWhatTheRendererDraws) {
   ASSERT_GT(total, 20000);
   EXPECT_GT(seen, total / 2);
   EXPECT_LT(edge, total / 10);
-  EXPECT_GT(static_cast<double>(agree) / total, 0.999) << agree << " of " << total << " (" << edge << " on edges left out)";
+  EXPECT_GT(static_cast<double>(agree) / total, 0.999)
+      << agree << " of " << total << " (" << edge << " on edges left out)";
 }
 
 TEST(Reconstructability, TwoViewsCountOnlyWhenFarEnoughApart) {
@@ -89,8 +92,8 @@ TEST(Reconstructability, TwoViewsCountOnlyWhenFarEnoughApart) {
     r.AddView(cam, CameraPose::Nadir(Vec3(d, 0, 1)));
     return r.Share();
   };
-  EXPECT_EQ(share_after(0.0), 0.0);    // the same view twice: no baseline
-  EXPECT_EQ(share_after(0.01), 0.0);   // 0.57°, below 1.5°
+  EXPECT_EQ(share_after(0.0), 0.0);      // the same view twice: no baseline
+  EXPECT_EQ(share_after(0.01), 0.0);     // 0.57°, below 1.5°
   const double wide = share_after(0.1);  // 5.7°: every point both see
   // Both footprints: 2·tan 30° = 1.155 m by 0.866 m, overlapping over 1.055 m of x: 22 % of 4 m².
   EXPECT_NEAR(wide, 1.055 * 0.866 / 4.0, 0.02);

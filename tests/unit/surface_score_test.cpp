@@ -42,9 +42,13 @@ TEST(PointGrid, NearestIsTheBruteForceNearest) {
 std::vector<Scene::Point> Truth() {
   std::vector<Scene::Point> t;
   for (int i = 0; i < 100; ++i)
-    for (int j = 0; j < 100; ++j) t.push_back({Vec3(0.005 + 0.01 * i, 0.005 + 0.01 * j, 0), Vec3::UnitZ(), SurfaceKind::kGround});
+    for (int j = 0; j < 100; ++j)
+      t.push_back(
+          {Vec3(0.005 + 0.01 * i, 0.005 + 0.01 * j, 0), Vec3::UnitZ(), SurfaceKind::kGround});
   for (int i = 0; i < 100; ++i)
-    for (int k = 0; k < 50; ++k) t.push_back({Vec3(1.0, 0.005 + 0.01 * i, 0.005 + 0.01 * k), Vec3::UnitX(), SurfaceKind::kWallPosX});
+    for (int k = 0; k < 50; ++k)
+      t.push_back(
+          {Vec3(1.0, 0.005 + 0.01 * i, 0.005 + 0.01 * k), Vec3::UnitX(), SurfaceKind::kWallPosX});
   return t;
 }
 
@@ -90,7 +94,8 @@ TEST(SurfaceScore, CountsAgreeWithBruteForceOnRandomClouds) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::vector<Scene::Point> truth;
   for (int i = 0; i < 1500; ++i)
-    truth.push_back({Vec3(u(rng), u(rng), 0.1 * u(rng)), Vec3::UnitZ(), static_cast<SurfaceKind>(i % kSurfaceKinds)});
+    truth.push_back({Vec3(u(rng), u(rng), 0.1 * u(rng)), Vec3::UnitZ(),
+                     static_cast<SurfaceKind>(i % kSurfaceKinds)});
   std::vector<Vec3> recon;
   for (int i = 0; i < 800; ++i) recon.emplace_back(u(rng), u(rng), 0.2 * u(rng) - 0.05);
   const double tau = 0.03;
@@ -137,7 +142,8 @@ TEST(Similarity, RecoversAKnownTransform) {
   std::vector<Vec3> m;
   for (const Vec3& p : b) m.emplace_back(p.x(), p.y(), -p.z());
   EXPECT_NEAR(FitSimilarity(a, m).R.determinant(), 1.0, 1e-12);
-  EXPECT_THROW(FitSimilarity({Vec3::Zero(), Vec3::Zero()}, {Vec3::Zero(), Vec3::Zero()}), std::invalid_argument);
+  EXPECT_THROW(FitSimilarity({Vec3::Zero(), Vec3::Zero()}, {Vec3::Zero(), Vec3::Zero()}),
+               std::invalid_argument);
   EXPECT_THROW(FitSimilarity(std::vector<Vec3>(4, Vec3::Ones()), b), std::invalid_argument);
 }
 

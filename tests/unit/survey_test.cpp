@@ -35,12 +35,14 @@ TEST(Survey, LanesOverlapAsAskedAndEachDroneFliesOneBlock) {
       ASSERT_EQ(w.size() % 2, 0u);
       for (std::size_t i = 0; i < w.size(); i += 2) {
         EXPECT_EQ(w[i].x(), w[i + 1].x());  // a lane runs along y
-        EXPECT_NEAR(std::abs(w[i + 1].y() - w[i].y()), 3.0, 1e-12);  // box ± half a footprint, clamped to the field
+        EXPECT_NEAR(std::abs(w[i + 1].y() - w[i].y()), 3.0,
+                    1e-12);  // box ± half a footprint, clamped to the field
         lanes.push_back(w[i].x());
       }
     }
     std::sort(lanes.begin(), lanes.end());
-    EXPECT_EQ(std::set<double>(lanes.begin(), lanes.end()).size(), lanes.size()) << "a lane flown twice";
+    EXPECT_EQ(std::set<double>(lanes.begin(), lanes.end()).size(), lanes.size())
+        << "a lane flown twice";
     // Neighbouring lanes share at least `side` of a footprint, and the outer ones cover the edges.
     for (std::size_t i = 1; i < lanes.size(); ++i) {
       EXPECT_LE(lanes[i] - lanes[i - 1], s.footprint_x_m * (1 - side) + 1e-12) << side;
