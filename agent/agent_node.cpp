@@ -144,7 +144,7 @@ class LockstepAgent {
   }
 
   std::chrono::duration<double> StallLimit() const {
-    return std::chrono::duration<double>(s_.stall_timeout_s + s_.startup_timeout_s);
+    return std::chrono::duration<double>(s_.AgentGiveUp());  // run.cut_timeout_s: a cut is outlived
   }
 
   int Stalled(std::chrono::duration<double> idle) {

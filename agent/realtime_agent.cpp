@@ -37,7 +37,7 @@ class RealTimeAgent {
         lag_(s_.tracker ? s_.tracker->StoppingTime(v_) : 0.0),  // the dynamics' own (realtime.hpp)
         core_(s_.angle_aware, io.id),
         timer_(dt_, rt_.rate),
-        watch_(s_.stall_timeout_s + s_.startup_timeout_s) {
+        watch_(s_.AgentGiveUp()) {
     state_.drone_id = io.id;
     state_.tick = -1;
     state_.status = dds::AgentStatus::kReady;

@@ -42,7 +42,7 @@ class RealTimeCaoAgent {
         max_flight_s_(c_.max_ticks_per_iteration * dt_),
         blocked_s_(kBlockedPeriods * dt_),
         timer_(dt_, rt_.rate),
-        watch_(s_.stall_timeout_s + s_.startup_timeout_s) {
+        watch_(s_.AgentGiveUp()) {
     state_.drone_id = io.id;
     state_.tick = -1;
     state_.status = dds::AgentStatus::kReady;

@@ -697,6 +697,8 @@ Scenario BuildCao(Reader& r, Scenario s) {
   c.iterations = r.Int("run.iterations", 300, 1, 1000000);
   c.ceiling_stride = r.Int("run.ceiling_stride", 4, 1, 1000000);
   s.startup_timeout_s = r.Seconds("run.startup_timeout_s", 30.0, 1.0);
+  s.boot_wait_s = r.Seconds("run.boot_wait_s", 10.0, 1.0);
+  s.cut_timeout_s = r.Seconds("run.cut_timeout_s", 120.0, 1.0);
   s.stall_timeout_s = r.Seconds("run.stall_timeout_s", 10.0, 1.0);
   s.wal_sync = r.String("run.wal_sync", "process", {"process", "power"}) == "power";
   s.network = ReadNetwork(r);
@@ -943,6 +945,8 @@ Scenario BuildAngleAware(Reader& r, const std::string& source) {
   }
   s.map_period_s = r.Seconds("output.map_period_s", 1.0);
   s.startup_timeout_s = r.Seconds("run.startup_timeout_s", 30.0, 1.0);
+  s.boot_wait_s = r.Seconds("run.boot_wait_s", 10.0, 1.0);
+  s.cut_timeout_s = r.Seconds("run.cut_timeout_s", 120.0, 1.0);
   s.stall_timeout_s = r.Seconds("run.stall_timeout_s", 10.0, 1.0);
   s.checkpoint_period_s = r.Seconds("run.checkpoint_period_s", 5.0);
   s.wal_sync = r.String("run.wal_sync", "process", {"process", "power"}) == "power";

@@ -23,6 +23,7 @@
 #include <stdexcept>
 #include <optional>
 #include <span>
+#include <algorithm>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -190,6 +191,15 @@ struct Scenario {
   CameraSpec camera;                  ///< camera.* and scene.* (angle-aware)
   double map_period_s = 1.0;          ///< importance_map publication period (simulated time)
   double startup_timeout_s = 30.0;    ///< processes must be up and matched within this
+  /// An agent not ready this long after the last one that became ready (or at the start-up
+  /// time-out) is left behind: the team starts without it, and it joins when it comes.
+  double boot_wait_s = 10.0;
+  /// An agent that hears nothing for this long (a cut link, a paused host) gives up (exit 3);
+  /// a shorter cut or pause is outlived: it rejoins when its link is back. At least
+  /// stall_timeout_s + startup_timeout_s (AgentGiveUp).
+  double cut_timeout_s = 120.0;
+  /// How long an agent waits in silence before it gives up.
+  double AgentGiveUp() const { return std::max(cut_timeout_s, stall_timeout_s + startup_timeout_s); }
   double stall_timeout_s = 10.0;      ///< no tick for this long ends the run
   double checkpoint_period_s = 5.0;   ///< wall time between the coordinator's snapshots
   /// run.wal_sync: "process" (false: a write-ahead record survives its process being killed,

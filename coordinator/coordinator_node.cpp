@@ -237,6 +237,12 @@ class LockstepCoordinator {
         RecordFault({{"kind", "agent_rejoined"}, {"drone", i + 1}, {"at_tick", k}, {"at_s", k * dt_},
                      {"action", "back in the Voronoi partition and counted from its current pose"}});
       }
+      if (k == 0 && !has[i] && !replaying_) {  // the simulator started without it (simulator/startup.hpp)
+        spdlog::warn("agent {} was not ready at the start: its drone hovers at its start until it joins", i + 1);
+        RecordFault({{"kind", "agent_lost"}, {"drone", i + 1}, {"detected_at_tick", 0}, {"detected_at_s", 0.0},
+                     {"action", "not ready at the start (run.boot_wait_s): the team started without it; its drone "
+                                "hovers at its start until its agent joins"}});
+      }
       fold_.counted[i] = has[i];
     }
     if (k >= 1) CompleteRow(in, has);  // the diagnostics of step k−1 complete row k−1

@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <set>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -219,6 +221,30 @@ class RealTimeCoordinator {
       if (o.id < 1 || o.id > n_) continue;
       p_[o.id - 1] = o.p;
       member_[o.id - 1] = o.member;
+    }
+    for (auto it = left_behind_.begin(); it != left_behind_.end();) {  // joined since (its liveliness knew nothing)
+      if (!member_[*it - 1]) {
+        ++it;
+        continue;
+      }
+      spdlog::info("agent {} joined at step {}", *it, d.tick);
+      RecordFault({{"kind", "agent_rejoined"},
+                   {"drone", *it},
+                   {"at_s", d.tick * h_},
+                   {"action", "its camera counts from its pose"}});
+      it = left_behind_.erase(it);
+    }
+    if (d.tick == 0 && !resumed_after_ && !replaying_) {  // the simulator started without them (startup.hpp)
+      for (int i = 0; i < n_; ++i) {
+        if (member_[i]) continue;
+        left_behind_.insert(i + 1);
+        spdlog::warn("agent {} was not ready at the start: its drone hovers at its start until it joins", i + 1);
+        RecordFault({{"kind", "agent_lost"},
+                     {"drone", i + 1},
+                     {"detected_at_s", 0.0},
+                     {"action", "not ready at the start (run.boot_wait_s): the team started without it; its drone "
+                                "hovers at its start until its agent joins"}});
+      }
     }
     ended_ = d.tick >= last_step_;
   }
@@ -453,6 +479,7 @@ class RealTimeCoordinator {
   bool ended_ = false;
   std::vector<core::Vec2> p_;
   std::vector<bool> member_;
+  std::set<int> left_behind_;  // not ready at the start and not joined yet
   std::vector<dds::AgentStateData> diag_;
   core::CoordinatorTick out_;
   std::vector<core::Peer> live_;

@@ -338,21 +338,15 @@ class CaoLockstepSimulator {
       if (opened != process::kExitOk) return opened;
       if (resumed) spdlog::info("resuming at tick {}, {} observations sent", k_, next_obs_);
     }
-    std::set<int> ready;
-    const auto startup_end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                                std::chrono::duration<double>(s_.startup_timeout_s));
-    while (!resumed && static_cast<int>(ready.size()) < n_) {
-      if (process::StopRequested()) return process::kExitStopped;
-      dds::DrainAgentStates(io_.state_reader, limits_, drops_, alive_,
-                            [&](const dds::AgentStateData& st, const auto& publication) {
-                              Saw(st.drone_id, publication, false);
-                              if (st.status != dds::AgentStatus::kStarting) ready.insert(st.drone_id);
-                            });
-      if (Clock::now() > startup_end) {
-        spdlog::error("only {} of {} agents reported ready within {} s", ready.size(), n_, s_.startup_timeout_s);
-        return process::kExitTimeout;
-      }
-      io_.notifier.WaitFor(std::chrono::milliseconds(50));
+    if (!resumed) {  // start-up barrier (startup.hpp): the agents left behind are lost from tick 0
+      const StartUp up = WaitForAgents(io_.state_reader, io_.notifier, limits_, drops_, alive_, n_,
+                                       s_.startup_timeout_s, s_.boot_wait_s,
+                                       [&](const dds::AgentStateData& st, const auto& publication) {
+                                         Saw(st.drone_id, publication, false);
+                                       });
+      if (up.code != process::kExitOk) return up.code;
+      if (!up.missing.empty()) alive_.MarkUnseenLost();
+      for (int d : up.missing) lost_.insert(d);
     }
     if (!resumed) Checkpoint();
     PublishPoses(k_);

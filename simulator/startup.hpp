@@ -1,5 +1,5 @@
-// The simulator's start-up barrier, in both time modes: every agent has the mission and has
-// announced itself (a state that is not kStarting), or the start-up time-out ends the run; and
+// The simulator's start-up barrier, in both time modes: the agents that have the mission and
+// have announced themselves (a state that is not kStarting), by common/boot_barrier.hpp's rule; and
 // the cao mission's watch over a team whose agents are all lost.
 #pragma once
 
@@ -10,47 +10,62 @@
 #include <set>
 #include <string>
 
+#include "common/boot_barrier.hpp"
 #include "common/dds/mission_link.hpp"
 #include "common/process.hpp"
 
 namespace vantage::simulator {
 
-/// Waits for agents 1..n; `saw(state, publication)` sees every valid state (to learn the
-/// agents' writers). Returns kExitOk, or kExitStopped / kExitTimeout (the error logged, the
-/// clock's abort left to the caller).
+/// What the start-up barrier ended with: kExitOk and the agents left behind (lost from tick 0,
+/// common/boot_barrier.hpp), or kExitStopped / kExitTimeout (the error logged, the clock's
+/// abort left to the caller).
+struct StartUp {
+  int code = process::kExitOk;
+  std::set<int> missing;
+};
+
+/// Waits for agents 1..n by BootBarrier's rule; `saw(state, publication)` sees every valid
+/// state (to learn the agents' writers). Liveliness is applied meanwhile, so an agent that
+/// announced itself and died before the first tick is lost once its quiet has run out.
 template <typename Saw>
-int WaitForAgents(dds::Reader<msg::AgentStatePubSubType>& state_reader, dds::Notifier& notifier,
-                  const dds::Limits& limits, dds::DropCounter& drops, const dds::LivenessTracker& alive, int n,
-                  double startup_timeout_s, Saw&& saw) {
+StartUp WaitForAgents(dds::Reader<msg::AgentStatePubSubType>& state_reader, dds::Notifier& notifier,
+                      const dds::Limits& limits, dds::DropCounter& drops, dds::LivenessTracker& alive, int n,
+                      double startup_timeout_s, double boot_wait_s, Saw&& saw) {
   using Clock = std::chrono::steady_clock;
-  std::set<int> ready;
-  const auto deadline =
-      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(startup_timeout_s));
+  BootBarrier barrier(n, std::chrono::duration<double>(startup_timeout_s), std::chrono::duration<double>(boot_wait_s),
+                      Clock::now());
   auto next_note = Clock::now() + std::chrono::seconds(2);
-  while (static_cast<int>(ready.size()) < n) {
-    if (process::StopRequested()) return process::kExitStopped;
+  while (true) {
+    if (process::StopRequested()) return {process::kExitStopped, {}};
     dds::DrainAgentStates(state_reader, limits, drops, alive,
                           [&](const dds::AgentStateData& st, const auto& publication) {
                             saw(st, publication);
-                            if (st.status != dds::AgentStatus::kStarting) ready.insert(st.drone_id);
+                            if (st.status != dds::AgentStatus::kStarting) barrier.Ready(st.drone_id, Clock::now());
                           });
-    if (static_cast<int>(ready.size()) == n) break;
-    state_reader.DrainLiveliness();  // start-up: nothing to lose yet
+    alive.Apply(state_reader.DrainLiveliness());
     const auto now = Clock::now();
-    if (now > deadline) {
-      std::string missing;
-      for (int i = 1; i <= n; ++i)
-        if (!ready.count(i)) missing.append(" ").append(std::to_string(i));
-      spdlog::error("agents{} did not report ready within {} s", missing, startup_timeout_s);
-      return process::kExitTimeout;
+    switch (barrier.Decide(now)) {
+      case BootBarrier::Decision::kEveryone:
+        return {process::kExitOk, {}};
+      case BootBarrier::Decision::kWithoutMissing:
+        spdlog::warn("agents{} not ready ({} of {} are, none more within run.boot_wait_s = {} s or by "
+                     "run.startup_timeout_s = {} s): starting without them; their drones hover at their starts "
+                     "until their agents join",
+                     barrier.missing_list(), barrier.ready().size(), n, boot_wait_s, startup_timeout_s);
+        return {process::kExitOk, barrier.missing()};
+      case BootBarrier::Decision::kTimedOut:
+        spdlog::error("no agent reported ready within {} s (agents{} missing)", startup_timeout_s,
+                      barrier.missing_list());
+        return {process::kExitTimeout, {}};
+      case BootBarrier::Decision::kWait:
+        break;
     }
     if (now > next_note) {
-      spdlog::info("{} of {} agents ready", ready.size(), n);
+      spdlog::info("{} of {} agents ready", barrier.ready().size(), n);
       next_note = now + std::chrono::seconds(2);
     }
     notifier.WaitFor(std::chrono::milliseconds(50));
   }
-  return process::kExitOk;
 }
 
 }  // namespace vantage::simulator

@@ -54,6 +54,7 @@ struct Child {
   bool running = false;
   bool lost = false;    // an agent that died mid-mission (reported; the mission went on)
   bool injected = false;  // started again by fault injection (--restart-agent)
+  bool stopped_after_end = false;  // still running well after the mission ended: the launcher stopped it
   int status = 0;       // wait status once exited
   long max_rss_kb = 0;  // peak resident memory, from wait4
   std::string host;     // network namespace it runs in (--hosts), empty: this one
@@ -93,6 +94,28 @@ bool StoppedFromOutside(const Child& c) {
   if (!WIFSIGNALED(c.status)) return false;
   const int sig = WTERMSIG(c.status);
   return sig == SIGKILL || sig == SIGTERM || sig == SIGINT || sig == SIGHUP;
+}
+
+bool IsAgent(const Child& c) { return c.role.rfind("agent", 0) == 0; }
+
+// An agent that gave up (exit 3: nothing arrived for its stall limit, or no mission came):
+// cut off from the others. The mission has dropped it already (its liveliness lapsed long
+// before), so its own exit is its loss, not the mission's failure. A mission that stalls as a
+// whole is caught by the simulator's and the coordinator's stall limits and the launcher's own.
+bool GaveUp(const Child& c) {
+  return IsAgent(c) && WIFEXITED(c.status) && WEXITSTATUS(c.status) == process::kExitTimeout;
+}
+
+// An agent's end that the mission survives: stopped from outside, or gave up.
+bool LostAgent(const Child& c) { return IsAgent(c) && (StoppedFromOutside(c) || GaveUp(c)); }
+
+// After the mission completed (the coordinator wrote its summary): an end that does not fail
+// the launch, whose exit status is the mission's result. A lost agent, one cut off or paused
+// that the launcher stopped after the end, and a simulator stopped from outside after its
+// clock said the mission is over. A crash or an error exit of anyone still fails it.
+bool EndedWell(const Child& c, bool sim_done) {
+  return c.lost || (IsAgent(c) && (c.stopped_after_end || LostAgent(c))) ||
+         (c.role == "simulator" && StoppedFromOutside(c) && sim_done);
 }
 
 Child Spawn(const std::string& role, const std::vector<std::string>& argv, const std::string& log) {
@@ -710,6 +733,7 @@ int Launch(const LaunchOptions& options) {
   dds::MetricsData latest;
   std::int64_t last_tick = -1;
   bool started_ticking = false;
+  bool sim_done = false;  // the simulator's clock said the mission is over
   const auto started = Clock::now();
   auto last_change = started;
   const auto startup = std::chrono::duration<double>(s.startup_timeout_s + 10.0);
@@ -731,6 +755,7 @@ int Launch(const LaunchOptions& options) {
     dds::DrainGated(
         clock_reader, [](const msg::Clock& m, std::string* why) { return dds::FromMsg(m, why); }, refused,
         [&](const dds::ClockData& c, const auto&) {
+          sim_done = sim_done || c.state == dds::RunState::kDone;
           if (cao || c.tick <= clock_tick) return;
           clock_tick = c.tick;
           clock_t = c.t_s;
@@ -805,11 +830,20 @@ int Launch(const LaunchOptions& options) {
     }
     bool died = false;
     for (Child& c : children) {
-      if (!c.running && !ExitedOk(c) && !c.lost && c.role.rfind("agent", 0) == 0 && StoppedFromOutside(c)) {
+      if (!c.running && !ExitedOk(c) && !c.lost && LostAgent(c)) {
         // The team goes on without it: its drone hovers, the others drop it from the partition.
         c.lost = true;
         std::fprintf(stderr, "\n");
-        Say("%s at t = %s s; the mission goes on without it", Describe(c), std::to_string(latest.t_s));
+        Say("%s at t = %s s; the mission goes on without it",
+            Describe(c) + (GaveUp(c) ? " (it heard nothing for its stall limit: cut off)" : ""),
+            std::to_string(latest.t_s));
+        continue;
+      }
+      if (!c.running && !ExitedOk(c) && !c.lost && c.role == "simulator" && StoppedFromOutside(c) && sim_done) {
+        // Its clock said the mission is over: the coordinator finishes the record without it.
+        c.lost = true;
+        std::fprintf(stderr, "\n");
+        Say("%s after its clock said the mission is over; the coordinator finishes the record", Describe(c));
         continue;
       }
       if (!c.running && !ExitedOk(c) && !c.lost) {
@@ -885,6 +919,17 @@ int Launch(const LaunchOptions& options) {
           c.role, std::to_string(c.pid));
     }
     if (!only_injected()) Say("some processes did not finish 10 s after the mission ended; stopping them");
+    for (Child& c : children) {
+      if (!c.running || c.lost) continue;
+      c.stopped_after_end = true;
+      // An agent cut off or paused at the end is what the fault left; the record stands. It is
+      // killed at once (a paused one heeds no SIGTERM, and its stack would say nothing).
+      if (IsAgent(c)) {
+        Say("%s (pid %s) had not finished: it was cut off or paused; the mission's result stands", c.role,
+            std::to_string(c.pid));
+        ::kill(c.pid, SIGKILL);
+      }
+    }
     StopAll(children, std::chrono::milliseconds(2000));
   }
   WriteProcesses(dir, children);
@@ -1003,7 +1048,7 @@ int Launch(const LaunchOptions& options) {
   if (cao) {
     progress.End();
     for (const Child& c : children) {
-      if (!ExitedOk(c) && !c.lost) {
+      if (!ExitedOk(c) && !EndedWell(c, sim_done)) {
         Say("%s after the mission ended", Describe(c));
         code = process::kExitFailure;
       }
@@ -1034,7 +1079,7 @@ int Launch(const LaunchOptions& options) {
   progress.Show(latest, true);
   progress.End();
   for (const Child& c : children) {
-    if (!ExitedOk(c) && !c.lost) {
+    if (!ExitedOk(c) && !EndedWell(c, sim_done)) {
       Say("%s after the mission ended", Describe(c));
       code = process::kExitFailure;
     }

@@ -72,7 +72,12 @@ if [ "$ds" = 1 ]; then
 fi
 if [ -n "$cut" ]; then
   [[ $cut =~ ^([0-9]+)@([0-9.]+):([0-9.]+)$ ]]
-  (for _ in $(seq 600); do [ "$(wc -l < "$out/metrics.csv" 2>/dev/null || echo 0)" -ge 2 ] && break; sleep 0.1; done
+  # This run's metrics.csv, not one an earlier run left in --out (the launcher clears it first).
+  since=$(mktemp); trap 'rm -f "$since"; cleanup' EXIT
+  (for _ in $(seq 600); do
+     [ "$out/metrics.csv" -nt "$since" ] && [ "$(wc -l < "$out/metrics.csv" 2>/dev/null || echo 0)" -ge 2 ] && break
+     sleep 0.1
+   done
    sleep "${BASH_REMATCH[2]}"; "$here/hosts.sh" cut "$prefix" "${BASH_REMATCH[1]}"
    echo "run_multihost.sh: host ${BASH_REMATCH[1]} unplugged for ${BASH_REMATCH[3]} s" >&2
    sleep "${BASH_REMATCH[3]}"; "$here/hosts.sh" plug "$prefix" "${BASH_REMATCH[1]}"

@@ -689,6 +689,106 @@ bool Alive(pid_t pid) {
   return close != std::string::npos && close + 2 < stat.size() && stat[close + 2] != 'Z';
 }
 
+// A drone that fails to boot does not ground the team (common/boot_barrier.hpp): agent 2 killed
+// at t = 0, before it announced itself, is left behind after run.boot_wait_s; the others fly
+// from tick 0, drone 2 hovers at its start, out of the partition, and the restart fault (which
+// never fired when the clock never started) brings its agent in.
+TEST(Launch, AnAgentKilledBeforeTheFirstTickIsLeftBehindAndJoinsWhenRestarted) {
+  const std::string dir = TempDir("boot");
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(9)),
+                             "--set", "time.duration_s=200", "--set", "run.boot_wait_s=2", "--kill-agent", "2@0",
+                             "--restart-agent", "2@0.05", "--no-plots"},
+                            dir + ".out");
+  EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
+  const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  ASSERT_EQ(summary["faults"].size(), 2u) << summary.dump(2);
+  EXPECT_EQ(summary["faults"][0]["kind"], "agent_lost");
+  EXPECT_EQ(summary["faults"][0]["drone"], 2);
+  EXPECT_EQ(summary["faults"][0]["detected_at_tick"], 0);
+  EXPECT_EQ(summary["faults"][1]["kind"], "agent_rejoined");
+  EXPECT_EQ(summary["faults"][1]["drone"], 2);
+  EXPECT_EQ(summary["injected_faults"][1]["mission_saw"], "agent_rejoined") << summary.dump(2);
+  const auto back = summary["faults"][1]["at_tick"].get<std::size_t>();
+  const std::string csv = Slurp(dir + "/metrics.csv");
+  const auto x2 = Column(csv, "x_2"), y2 = Column(csv, "y_2"), live2 = Column(csv, "live_2");
+  const auto x1 = Column(csv, "x_1");
+  ASSERT_EQ(x2.size(), 4000u);
+  ASSERT_GT(back, 0u);
+  for (std::size_t k = 0; k < back; ++k) {  // at its start (angle_aware_paper.yaml's), not counted
+    ASSERT_EQ(x2[k], -1.0) << k;
+    ASSERT_EQ(y2[k], -0.2) << k;
+    ASSERT_EQ(live2[k], 0.0) << k;
+  }
+  EXPECT_NE(x1[back - 1], x1[0]);  // the others flew meanwhile
+  for (std::size_t k = back; k < x2.size(); ++k) ASSERT_EQ(live2[k], 1.0) << k;
+  EXPECT_NE(x2.back(), x2[0]);  // and drone 2 flies once its agent joined
+  EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 0.005);
+  EXPECT_NE(Slurp(dir + "/logs/simulator.log").find("agents 2 not ready"), std::string::npos);
+  KeepIfFailed(dir);
+}
+
+// The terrain mission starts without a robot whose agent died before the first iteration: CAO
+// keeps it where it stands (member = false in every observation) and the others spread.
+TEST(Launch, CaoMissionStartsWithoutAnAgentKilledBeforeTheFirstIteration) {
+  const std::string dir = TempDir("cao_boot");
+  const Proc launch =
+      Start({kBin + "/vantage-launch", std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv1_1.yaml", "--out",
+             dir, "--domain", std::to_string(Domain(10)), "--set", "run.iterations=40", "--set", "run.boot_wait_s=2",
+             "--kill-agent", "2@0", "--no-plots"},
+            dir + ".out");
+  EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
+  const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
+  ASSERT_EQ(summary["faults"].size(), 1u) << summary.dump(2);
+  EXPECT_EQ(summary["faults"][0]["kind"], "agent_lost");
+  EXPECT_EQ(summary["faults"][0]["drone"], 2);
+  EXPECT_EQ(summary["faults"][0]["detected_at_iteration"], 0);
+  EXPECT_EQ(summary["constraint_violations"], 0);
+  EXPECT_GT(summary["final_coverage_percent"].get<double>(), summary["initial_coverage_percent"].get<double>());
+  KeepIfFailed(dir);
+}
+
+// The mission's result is its exit status: an agent paused (SIGSTOP) mid-mission is dropped,
+// the others complete, and the launcher that then has to stop the paused agent still exits 0.
+TEST(Launch, AnAgentPausedUntilTheEndDoesNotFailTheCompletedMission) {
+  const std::string dir = TempDir("paused");
+  Proc launch;
+  const pid_t agent = SignalAgent2WhenTicking(dir, Domain(11), 500, SIGSTOP, &launch);
+  ASSERT_GT(agent, 0);
+  EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
+  const std::string out = Slurp(dir + ".out");
+  EXPECT_NE(out.find("agent 2 (pid " + std::to_string(agent) + ") had not finished"), std::string::npos) << out;
+  const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  ASSERT_GE(summary["faults"].size(), 1u);
+  EXPECT_EQ(summary["faults"][0]["kind"], "agent_lost");
+  EXPECT_EQ(summary["faults"][0]["drone"], 2);
+  EXPECT_FALSE(Alive(agent));
+  EXPECT_EQ(ChildWith(launch.pid, "vantage-"), -1);
+  KeepIfFailed(dir);
+}
+
+// The simulator killed after its last tick (its clock said done, the coordinator folds the
+// last rows): the mission completed, and the launch says so (exit 0).
+TEST(Launch, TheSimulatorKilledAfterTheLastTickDoesNotFailTheMission) {
+  const std::string dir = TempDir("sim_end");
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(12)),
+                             "--set", "time.duration_s=30", "--no-plots"},
+                            dir + ".out");
+  WaitForRows(dir, 600);  // every tick folded: the simulator says the final pose again meanwhile
+  const pid_t sim = ChildWith(launch.pid, "vantage-simulator");
+  ASSERT_GT(sim, 0) << "the simulator had gone already";
+  kill(sim, SIGKILL);
+  EXPECT_EQ(Wait(launch, std::chrono::seconds(60)), 0) << Slurp(dir + ".out");
+  const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  EXPECT_EQ(summary["final_tick"], 600);
+  const std::string processes = Slurp(dir + "/processes.json");  // the kill landed before it ended
+  EXPECT_NE(processes.find("simulator (pid " + std::to_string(sim) + ") was killed by signal 9"), std::string::npos)
+      << processes;
+  KeepIfFailed(dir);
+}
+
 // An assertion or a crash in a process of ours is a failure of vantage, named by the launcher,
 // never "an agent lost" with exit 0 (as SIGABRT from Fast DDS's data-sharing once was).
 TEST(Launch, AnAgentThatCrashesFailsTheMissionAndIsNamed) {
@@ -1323,6 +1423,44 @@ TEST(Multihost, ACutLinkDropsTheHostsAgentUntilItIsBack) {
   const std::string csv = Slurp(dir + "/metrics.csv");
   for (const char* col : {"live_1", "live_2", "live_3"}) EXPECT_EQ(Column(csv, col).back(), 1.0) << col;
   EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 0.005);
+  KeepIfFailed(dir);
+}
+
+// A cut longer than the lease, shorter than run.cut_timeout_s: the agent is dropped, waits, and
+// is taken back when its cable is plugged in again (the run record shows both).
+TEST(Multihost, ALongCutIsOutlivedAndTheAgentRejoinsWhenTheLinkHeals) {
+  if (!CanMakeNamespaces()) GTEST_SKIP() << "needs root and ip netns (network namespaces)";
+  const std::string dir = TempDir("mh_long_cut");
+  const auto summary = RunMultihost(dir, {"--cut-link", "3@0.5:15", "--", "--set", "time.duration_s=1500",
+                                          "--no-plots", "--domain", std::to_string(Domain(15))});
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  ASSERT_EQ(summary["faults"].size(), 2u) << summary.dump(2);
+  EXPECT_EQ(summary["faults"][0]["kind"], "agent_lost");
+  EXPECT_EQ(summary["faults"][0]["drone"], 1);
+  EXPECT_EQ(summary["faults"][1]["kind"], "agent_rejoined");
+  EXPECT_EQ(summary["faults"][1]["drone"], 1);
+  const std::string csv = Slurp(dir + "/metrics.csv");
+  EXPECT_EQ(Column(csv, "live_1").back(), 1.0);
+  EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 0.005);
+  KeepIfFailed(dir);
+}
+
+// A cut longer than the agent waits (run.cut_timeout_s, here its floor of stall + start-up =
+// 10 s): the agent gives up (exit 3), which is its loss, not the mission's failure.
+TEST(Multihost, AnAgentThatGivesUpDuringACutDoesNotStopTheMission) {
+  if (!CanMakeNamespaces()) GTEST_SKIP() << "needs root and ip netns (network namespaces)";
+  const std::string dir = TempDir("mh_give_up");
+  const auto summary = RunMultihost(dir, {"--cut-link", "3@0.5:14", "--", "--set", "time.duration_s=1200", "--set",
+                                          "run.stall_timeout_s=6", "--set", "run.startup_timeout_s=4", "--set",
+                                          "run.cut_timeout_s=1", "--no-plots", "--domain",
+                                          std::to_string(Domain(15))});
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  ASSERT_EQ(summary["faults"].size(), 1u) << summary.dump(2);
+  EXPECT_EQ(summary["faults"][0]["kind"], "agent_lost");
+  EXPECT_EQ(summary["faults"][0]["drone"], 1);
+  const std::string out = Slurp(dir + ".out");
+  EXPECT_NE(out.find("agent 1 (pid"), std::string::npos) << out;
+  EXPECT_NE(out.find("exited with code 3 (it heard nothing for its stall limit: cut off)"), std::string::npos) << out;
   KeepIfFailed(dir);
 }
 

@@ -30,6 +30,7 @@ vantage_add_test(support_unit_test
     process_test.cpp
     realtime_test.cpp
     image_set_test.cpp
+    boot_barrier_test.cpp
   DEPS vantage::support
   LABELS unit)
 target_compile_definitions(support_unit_test PRIVATE VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
