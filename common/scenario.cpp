@@ -513,8 +513,13 @@ std::vector<FaultSpec> ReadFaults(Reader& r, int drones, bool cao) {
         if (!kv.second.IsScalar()) r.Fail(key + "." + k, kv.second, "must be 'agent N', 'coordinator' or 'simulator'");
         const std::string why = ParseFaultTarget(kv.second.Scalar(), drones, &f);
         if (!why.empty()) r.Fail(key + "." + k, kv.second, why);
+      } else if (k == "lose_records" || k == "torn_bytes") {
+        const double v = r.ToNumber(key + "." + k, kv.second);
+        if (!(v >= 0.0 && v <= 1e6 && v == std::floor(v))) r.Fail(key + "." + k, kv.second, "must be a whole number in [0, 1000000]");
+        (k == "lose_records" ? f.lose_records : f.torn_bytes) = static_cast<int>(v);
       } else {
-        r.Fail(key + "." + k, kv.second, "unknown key (known here: " + when + ", kill, restart)");
+        r.Fail(key + "." + k, kv.second,
+               "unknown key (known here: " + when + ", kill, restart, lose_records, torn_bytes)");
       }
     }
     if (!has_time) r.Fail(key, item, cao ? "needs at_iteration (the CAO iteration)" : "needs at_s (mission time in seconds)");
@@ -522,6 +527,13 @@ std::vector<FaultSpec> ReadFaults(Reader& r, int drones, bool cao) {
     if (f.action == FaultSpec::Action::kRestart && f.process != "agent") {
       r.Fail(key + ".restart", f.process, "only an agent is restarted on request (a killed " + f.process +
                                               " is restarted by the launcher at once)");
+    }
+    if ((f.lose_records > 0 || f.torn_bytes > 0) && !(f.action == FaultSpec::Action::kKill && f.process != "agent")) {
+      r.Fail(key + (f.lose_records > 0 ? ".lose_records" : ".torn_bytes"), f.target(),
+             "a lost log tail goes with a kill of the coordinator or the simulator (an agent keeps no log)");
+    }
+    if (f.torn_bytes > 0 && f.lose_records == 0) {
+      r.Fail(key + ".torn_bytes", std::to_string(f.torn_bytes), "needs lose_records >= 1 (the record it tears)");
     }
     out.push_back(f);
   }

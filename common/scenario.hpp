@@ -92,6 +92,11 @@ struct FaultSpec {
   std::string process;  ///< "agent", "coordinator" or "simulator"
   int drone = 0;        ///< agent: 1..drones
   double at_s = 0.0;    ///< mission time (s); in the cao mission the CAO iteration (at_iteration)
+  /// A kill of the coordinator or the simulator: its log loses its last `lose_records` whole
+  /// records before the restart, `torn_bytes` of the first of them left as a torn tail — what a
+  /// power cut does with run.wal_sync: process (wal::LoseTail).
+  int lose_records = 0;
+  int torn_bytes = 0;
 
   std::string target() const { return process == "agent" ? "agent " + std::to_string(drone) : process; }
 };

@@ -139,7 +139,7 @@ constexpr KeyDoc kSchema[] = {
     {"network.topics", "", "topics the impairment applies to (names without vantage/; empty: all)", ""},
     {"network.latency_ms", "ms", "every sample held this long on receipt (real time: simulated ms, held latency / time.rate of wall time)", ""},
     {"network.jitter_ms", "ms", "plus U(0, jitter) per sample (it reorders)", ""},
-    {"faults", "", "faults vantage-launch injects: {at_s: T, kill: agent N} (cao: at_iteration), restart", ""},
+    {"faults", "", "faults vantage-launch injects: {at_s: T, kill: agent N} (cao: at_iteration), restart; a killed coordinator or simulator may lose its log tail (lose_records: N, torn_bytes: B)", ""},
 };
 
 }  // namespace

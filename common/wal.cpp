@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
 #include <iterator>
 
 namespace vantage::wal {
@@ -103,6 +104,31 @@ void Writer::Append(std::uint8_t type, const Encoder& payload) {
   }
   if (sync_ && ::fdatasync(fd_) != 0) throw std::runtime_error("cannot sync " + path_ + ": " + std::strerror(errno));
   ++records_;
+}
+
+std::uint64_t LoseTail(const std::string& path, std::uint64_t records, std::uint64_t torn_bytes) {
+  std::vector<std::uint64_t> starts;  // of every whole record, then the end of the last
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw std::runtime_error("cannot open the write-ahead log " + path);
+    const std::vector<unsigned char> all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::size_t at = 0;
+    while (at < all.size() && WholeRecordAt(all, at)) {
+      std::uint32_t len = 0;
+      std::memcpy(&len, all.data() + at + 4, 4);
+      starts.push_back(at);
+      at += kHeader + len;
+    }
+    starts.push_back(at);
+  }
+  const std::uint64_t whole = starts.size() - 1;
+  const std::uint64_t lost = std::min<std::uint64_t>(records, whole > 0 ? whole - 1 : 0);  // the mission record stays
+  std::uint64_t size = starts[whole - lost];
+  if (lost > 0) size += std::min<std::uint64_t>(torn_bytes, starts[whole - lost + 1] - starts[whole - lost] - 1);
+  if (::truncate(path.c_str(), static_cast<off_t>(size)) != 0) {
+    throw std::runtime_error("cannot cut " + path + ": " + std::strerror(errno));
+  }
+  return lost;
 }
 
 ReadResult OpenMissionLog(const std::string& path, bool resume, const std::string& scenario_text,

@@ -160,6 +160,12 @@ inline constexpr std::uint8_t kMissionRecord = 1;
 ReadResult OpenMissionLog(const std::string& path, bool resume, const std::string& scenario_text,
                           std::string* mission_id, std::optional<Writer>* log, bool sync = false);
 
+/// Fault injection: what a power cut does to a log written without fdatasync (run.wal_sync:
+/// process). Drops the last `records` whole records of `path` (never its mission record) and
+/// leaves `torn_bytes` of the first dropped one behind as a torn tail (fewer than the whole
+/// record). Returns the records dropped. Throws std::runtime_error when it cannot.
+std::uint64_t LoseTail(const std::string& path, std::uint64_t records, std::uint64_t torn_bytes = 0);
+
 /// FNV-1a over the type byte and the payload.
 std::uint32_t Checksum(std::uint8_t type, const unsigned char* data, std::size_t size);
 

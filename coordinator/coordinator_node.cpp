@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <set>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -112,10 +113,15 @@ class LockstepCoordinator {
                                            st.drone_id, fold_.next);
                               live_agents_ = alive_.live_count();
                             }
-                            if (st.tick >= fold_.next) states_[st.tick][st.drone_id] = st;  // older: readiness, repeats
+                            // Older: repeats. A ready state is no tick's (an agent saying it hears the poses).
+                            if (st.tick >= fold_.next && st.status != dds::AgentStatus::kReady) {
+                              states_[st.tick][st.drone_id] = st;
+                            }
                           });
     dds::DrainValid(pose_reader_, limits_, drops_, dds::topic::kPose, [&](const dds::PoseData& d) {
-      if (d.drone_id == 1 && d.tick >= fold_.next) poses_[d.tick] = d;
+      if (d.drone_id != 1) return;
+      newest_pose_ = std::max(newest_pose_, d.tick);
+      if (d.tick >= fold_.next) poses_[d.tick] = d;
     });
     if (capture_) capture_->Drain(limits_, drops_);
     std::vector<int> lost = alive_.Apply(state_reader_.DrainLiveliness());
@@ -125,6 +131,7 @@ class LockstepCoordinator {
       for (int d : alive_.MarkUnseenLost()) lost.push_back(d);
     }
     for (int d : lost) {
+      if (dropped_alive_.count(d)) continue;  // out of the lockstep already, and recorded so
       spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its camera no longer counts", d, fold_.next);
       live_agents_ = alive_.live_count();
       RecordFault({{"kind", "agent_lost"}, {"drone", d}, {"detected_at_tick", fold_.next},
@@ -174,6 +181,27 @@ class LockstepCoordinator {
                    Missing(), repair.count());
     }
     ResendRounds();
+  }
+
+  // A resumed coordinator whose log lost its tail (a power cut with run.wal_sync: process), or
+  // whose snapshot is newer than its log: the simulator is two or more ticks past the tick the
+  // fold goes on at. (Without a loss it is at most one ahead: its pose of tick T needs the
+  // patches of T − 1, which the fold of T − 2 sent.) The poses and states of the ticks between
+  // were said for the last time before the crash — only the last two ticks are said again, and
+  // the transient-local history keeps a few more, which is why it waits a while first — so the
+  // run cannot go on: it fails naming the gap rather than stalling (issue 28).
+  std::optional<int> Idle(std::chrono::duration<double> idle) {
+    if (!resume_ || newest_pose_ < fold_.next + 2 ||
+        idle < std::chrono::duration<double>(std::max(3.0, s_.stall_timeout_s / 2))) {
+      return std::nullopt;
+    }
+    spdlog::error("resumed at tick {}, but the simulator is at tick {}: the inputs of ticks {}..{} went with the tail "
+                  "of {} (a power cut with run.wal_sync: process loses it; run.wal_sync: power keeps it) and are not "
+                  "said again: the run cannot go on",
+                  fold_.next, newest_pose_, fold_.next, newest_pose_ - 2, wal_path_);
+    Finish(false, "the coordinator's log lost ticks " + std::to_string(fold_.next) + ".." +
+                      std::to_string(newest_pose_ - 2));
+    return process::kExitFailure;
   }
 
   std::chrono::duration<double> StallLimit() const {
@@ -237,6 +265,16 @@ class LockstepCoordinator {
         RecordFault({{"kind", "agent_rejoined"}, {"drone", i + 1}, {"at_tick", k}, {"at_s", k * dt_},
                      {"action", "back in the Voronoi partition and counted from its current pose"}});
       }
+      if (k > 0 && !has[i] && fold_.counted[i] && !replaying_ && alive_.live(i + 1)) {  // dropped, its agent alive
+        spdlog::warn("agent {} is out of the lockstep at tick {} although it is alive: the simulator heard nothing "
+                     "from it for a tick (it hears no poses: a one-way cut?); its drone hovers",
+                     i + 1, k);
+        dropped_alive_.insert(i + 1);
+        RecordFault({{"kind", "agent_lost"}, {"drone", i + 1}, {"detected_at_tick", k}, {"detected_at_s", k * dt_},
+                     {"action", "out of the lockstep (the simulator dropped it: it heard no poses, or it is gone); its "
+                                "drone hovers until its agent is back"}});
+      }
+      if (has[i]) dropped_alive_.erase(i + 1);
       if (k == 0 && !has[i] && !replaying_) {  // the simulator started without it (simulator/startup.hpp)
         spdlog::warn("agent {} was not ready at the start: its drone hovers at its start until it joins", i + 1);
         RecordFault({{"kind", "agent_lost"}, {"drone", i + 1}, {"detected_at_tick", 0}, {"detected_at_s", 0.0},
@@ -322,17 +360,27 @@ class LockstepCoordinator {
 
   // Where drone i hovers outside the lockstep at tick next, by drone 1's pose of that tick (or
   // in it, but its agent was lost before sending the state); nullopt when it is in, or no pose.
+  // Drone i hovers at tick next: out of that tick's lockstep, its agent lost, or dropped at
+  // the tick after without a state for this one (the simulator stepped without its command: an
+  // agent that heard no poses, simulator_node.cpp).
   std::optional<core::Vec2> Hovering(int i) const {
     const auto pit = poses_.find(fold_.next);
     if (pit == poses_.end()) return std::nullopt;
-    const dds::PoseData& pose = pit->second;
-    if (i == 1) {
-      if (pose.member && alive_.live(1)) return std::nullopt;
-      return pose.p;
+    const auto in_tick = [&](const dds::PoseData& pose) -> std::optional<std::pair<bool, core::Vec2>> {
+      if (i == 1) return std::make_pair(pose.member, pose.p);
+      const auto o = std::find_if(pose.others.begin(), pose.others.end(), [&](const auto& e) { return e.id == i; });
+      if (o == pose.others.end()) return std::nullopt;
+      return std::make_pair(o->member, o->p);
+    };
+    const auto here = in_tick(pit->second);
+    if (!here) return std::nullopt;
+    if (!here->first || !alive_.live(i)) return here->second;
+    const auto after = poses_.find(fold_.next + 1);
+    if (after != poses_.end()) {
+      const auto then = in_tick(after->second);
+      if (then && !then->first) return here->second;
     }
-    const auto o = std::find_if(pose.others.begin(), pose.others.end(), [&](const auto& e) { return e.id == i; });
-    if (o == pose.others.end() || (o->member && alive_.live(i))) return std::nullopt;
-    return o->p;
+    return std::nullopt;
   }
   bool HasState(int i) const {
     const auto it = states_.find(fold_.next);
@@ -626,6 +674,8 @@ class LockstepCoordinator {
   // The fold.
   FoldState fold_;
   bool replaying_ = false;
+  std::int64_t newest_pose_ = -1;  // the newest tick of drone 1's pose heard (the simulator's)
+  std::set<int> dropped_alive_;    // out of the lockstep while their agents lived (recorded then)
   // The mailbox: tick → drone → state; tick → drone 1's pose.
   std::map<std::int64_t, std::map<int, dds::AgentStateData>> states_;
   std::map<std::int64_t, dds::PoseData> poses_;

@@ -9,6 +9,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <map>
 #include <optional>
 #include <set>
@@ -78,9 +79,18 @@ class LockstepSimulator {
     // Completion mode: the agents end the mission at tick k by reporting done instead of a command.
     dds::DrainAgentStates(io_.state_reader, limits_, drops_, alive_,
                           [&](const dds::AgentStateData& st, const auto& publication) {
+                            newest_state_ = std::max(newest_state_, st.tick);
                             if (Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone)) {
                               spdlog::info("agent {} is back: its drone rejoins the lockstep at tick {}",
                                            st.drone_id, k_ + 1);
+                            }
+                            auto& heard = heard_tick_[st.drone_id];
+                            heard = std::max(heard, st.tick);
+                            if (deaf_[st.drone_id] && heard > deaf_since_[st.drone_id]) {
+                              deaf_[st.drone_id] = false;
+                              spdlog::info("agent {} hears the poses again (its state for tick {}): its drone rejoins "
+                                           "the lockstep at tick {}",
+                                           st.drone_id, heard, k_ + 1);
                             }
                             // Only completion mode ends a mission by the agents' word.
                             if (completion_ && st.status == dds::AgentStatus::kDone && st.tick == k_) {
@@ -99,6 +109,7 @@ class LockstepSimulator {
   }
 
   lockstep::Turn TryTick() {
+    DropDeaf();
     // Completion mode ends when every drone the step waits for has reported done.
     bool all_done = !done_.empty();
     for (int i = 1; i <= n_ && all_done; ++i) all_done = !WaitedFor(i) || done_.count(i);
@@ -118,6 +129,24 @@ class LockstepSimulator {
     }
     ResendPoses();
     PublishClock(k_, dds::RunState::kRunning);
+  }
+
+  // A resumed simulator whose log lost its tail (a power cut with run.wal_sync: process): an
+  // agent has a state for a tick past the log's last, so it had that tick's pose, which went out
+  // only after its record. The commands it needs were said for the last time before the crash
+  // (their transient-local history keeps a few, enough for a short loss, which is why it waits a
+  // while first); once they run out the run cannot go on: it fails naming the gap (issue 28).
+  std::optional<int> Idle(std::chrono::duration<double> idle) {
+    if (!resumed_ || newest_state_ <= k_ ||
+        idle < std::chrono::duration<double>(std::max(3.0, s_.stall_timeout_s / 2))) {
+      return std::nullopt;
+    }
+    spdlog::error("resumed at tick {}, but an agent is at tick {}: the log's records of ticks {}..{} were lost (a "
+                  "power cut with run.wal_sync: process loses them; run.wal_sync: power keeps them) and the commands "
+                  "of tick {} are not said again: the run cannot go on",
+                  k_, newest_state_, k_ + 1, newest_state_, k_);
+    PublishClock(k_, dds::RunState::kAborted);
+    return process::kExitFailure;
   }
 
   std::chrono::duration<double> StallLimit() const { return std::chrono::duration<double>(s_.stall_timeout_s); }
@@ -171,8 +200,9 @@ class LockstepSimulator {
     commands_.erase(commands_.begin(), commands_.upper_bound(k_));
     // A drone out of the lockstep comes back only on evidence (a restarted agent seen), not
     // because a restarted simulator has not heard of it yet.
-    for (int i = 1; i <= n_; ++i) member_[i] = alive_.live(i) && (member_[i] || alive_.heard_live(i));
+    for (int i = 1; i <= n_; ++i) member_[i] = alive_.live(i) && !deaf_[i] && (member_[i] || alive_.heard_live(i));
     ++k_;
+    tick_started_ = Clock::now();
     Checkpoint(k_);
     PublishPoses(k_, p_, member_, unsafe_steps_);
     PublishClock(k_, k_ == K_ ? dds::RunState::kDone : dds::RunState::kRunning);
@@ -210,7 +240,27 @@ class LockstepSimulator {
   // member: the lockstep set of the current tick, the drones whose command the step waits for.
   // It is fixed when the tick's poses go out (Pose::member) and every other process follows it,
   // so a restarted agent joins everywhere at the same tick.
-  bool WaitedFor(int i) const { return member_[i] && alive_.live(i); }
+  bool WaitedFor(int i) const { return member_[i] && alive_.live(i) && !deaf_[i]; }
+  // A one-way cut: an agent that still speaks (its liveliness holds) but hears nothing — not
+  // the tick's pose, or not its patch — would hold the lockstep to the stall limit. Once another
+  // drone's command for the tick is here (so the poses and the patches went out), one with no
+  // command after the deaf limit is dropped: its drone hovers until it says that it hears
+  // again (a state for a later tick: agent_node.cpp's ready state). A coordinator or a
+  // simulator that is slow or cut off holds everyone's command, and drops no one.
+  void DropDeaf() {
+    if (Clock::now() - tick_started_ < deaf_limit_) return;
+    bool someone = false;
+    for (int i = 1; i <= n_ && !someone; ++i) someone = WaitedFor(i) && HasCommand(i);
+    if (!someone) return;
+    for (int i = 1; i <= n_; ++i) {
+      if (!WaitedFor(i) || HasCommand(i)) continue;
+      deaf_[i] = true;
+      deaf_since_[i] = k_;
+      spdlog::warn("agent {} speaks but sends no command for tick {} ({:.1f} s, the others' are here; its newest state "
+                   "is for tick {}): it hears nothing (a one-way cut?); dropped, its drone hovers until it hears again",
+                   i, k_, std::chrono::duration<double>(Clock::now() - tick_started_).count(), heard_tick_[i]);
+    }
+  }
   bool HasCommand(int i) const {
     const auto it = commands_.find(k_);
     return it != commands_.end() && it->second.count(i);
@@ -326,6 +376,7 @@ class LockstepSimulator {
                                       &alive_);
       if (opened != process::kExitOk) return opened;
       if (resumed) spdlog::info("resuming at tick {}", k_);
+      resumed_ = resumed;
     }
     PublishClock(k_, dds::RunState::kWaiting);
     if (!resumed) {  // start-up barrier: every agent has the mission and announced itself
@@ -348,6 +399,7 @@ class LockstepSimulator {
     PublishPoses(k_, p_, member_, unsafe_steps_);
     PublishClock(k_, dds::RunState::kRunning);
     Shoot();  // tick 0's images, or a resumed tick's again (the coordinator keeps each once)
+    tick_started_ = Clock::now();
     // A restarted simulator learns who is alive afresh: an agent not heard within the grace
     // (discovery plus the participant lease) is taken as lost.
     in_grace_ = resumed;
@@ -411,6 +463,16 @@ class LockstepSimulator {
   std::optional<wal::Writer> log_;
   dds::LivenessTracker alive_;
   bool in_grace_ = false;
+  bool resumed_ = false;           // from its log (--resume)
+  // Deaf agents (DropDeaf): the newest state tick heard of each drone, which ones are out for
+  // it and since which tick; when the tick began; how long a tick waits for a deaf one.
+  std::vector<std::int64_t> heard_tick_ = std::vector<std::int64_t>(static_cast<std::size_t>(n_) + 1, -1);
+  std::vector<bool> deaf_ = std::vector<bool>(static_cast<std::size_t>(n_) + 1, false);
+  std::vector<std::int64_t> deaf_since_ = std::vector<std::int64_t>(static_cast<std::size_t>(n_) + 1, 0);
+  Clock::time_point tick_started_ = Clock::now();
+  const Clock::duration deaf_limit_ = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+      std::max(4e-3 * static_cast<double>(io_.participant.liveliness_lease().count()), s_.stall_timeout_s / 2)));
+  std::int64_t newest_state_ = -1;  // the newest tick of an agent state heard
   Clock::time_point grace_end_ = Clock::now();
   // The mailbox: tick → drone → u; the drones done (completion mode).
   std::map<std::int64_t, std::map<int, core::Vec2>> commands_;

@@ -32,6 +32,7 @@
 #include "common/inprocess.hpp"
 #include "common/file_io.hpp"
 #include "common/process.hpp"
+#include "common/wal.hpp"
 #include "common/realtime.hpp"
 #include "common/run_record.hpp"
 #include "vantagePubSubTypes.h"
@@ -97,6 +98,37 @@ bool StoppedFromOutside(const Child& c) {
 }
 
 bool IsAgent(const Child& c) { return c.role.rfind("agent", 0) == 0; }
+
+// Fault injection: the killed coordinator's or simulator's log loses its tail, as a power cut
+// leaves it with run.wal_sync: process (wal::LoseTail); said and recorded in `entry`.
+void LoseLogTail(const std::string& dir, const std::string& role, const config::FaultSpec& f, nlohmann::json* entry) {
+  std::error_code ec;
+  std::string wal;
+  for (const auto& e : fs::directory_iterator(dir + "/state", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name == role + ".wal" || (role == "coordinator" && name.size() >= 16 &&
+                                  name.compare(name.size() - 16, 16, "_coordinator.wal") == 0)) {
+      wal = e.path().string();
+    }
+  }
+  if (wal.empty()) {
+    Say("fault injection: %s has no log in %s/state yet: no tail to lose", role, dir);
+    (*entry)["lost_records"] = 0;
+    return;
+  }
+  try {
+    const std::uint64_t lost = wal::LoseTail(wal, static_cast<std::uint64_t>(f.lose_records),
+                                             static_cast<std::uint64_t>(f.torn_bytes));
+    Say("fault injection: %s lost its last %s", wal,
+        std::to_string(lost) + " records" +
+            (f.torn_bytes > 0 ? " (" + std::to_string(f.torn_bytes) + " bytes of the first left torn)" : ""));
+    (*entry)["lost_records"] = lost;
+    (*entry)["torn_bytes"] = f.torn_bytes;
+  } catch (const std::exception& e) {
+    Say("fault injection: %s", e.what());
+    (*entry)["lost_records"] = 0;
+  }
+}
 
 // An agent that gave up (exit 3: nothing arrived for its stall limit, or no mission came):
 // cut off from the others. The mission has dropped it already (its liveliness lapsed long
@@ -799,6 +831,7 @@ int Launch(const LaunchOptions& options) {
         c->max_rss_kb = ru.ru_maxrss;
         c->lost = true;
         entry["pid"] = c->pid;
+        if (f.lose_records > 0) LoseLogTail(dir, role, f, &entry);
         if (f.process != "agent") {  // the supervisor brings it back at once, from its checkpoint
           const pid_t pid = spawn(role, true);
           children.back().injected = true;  // a restart at the very end may find the mission over

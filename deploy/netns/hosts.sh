@@ -10,9 +10,12 @@
 #   hosts.sh ip PREFIX I [SUBNET]   print host I's address
 #   hosts.sh cut PREFIX I           unplug host I's cable (its veth end on the switch goes down)
 #   hosts.sh plug PREFIX I          plug it back in
+#   hosts.sh deafen PREFIX I        a one-way cut: host I still sends, but hears nothing (the
+#                                   switch's port to it holds a queue of length 0)
+#   hosts.sh hear PREFIX I          undo deafen
 #   hosts.sh nomulticast PREFIX N   turn multicast off on every host (a network without it)
 set -euo pipefail
-usage() { sed -n 2,16p "$0" >&2; exit 2; }
+usage() { sed -n 2,19p "$0" >&2; exit 2; }
 [ $# -ge 2 ] || usage
 cmd=$1 prefix=$2
 [[ $prefix =~ ^[a-z][a-z0-9]{0,7}$ ]] || { echo "hosts.sh: PREFIX: $prefix: 1-8 lower-case letters/digits" >&2; exit 2; }
@@ -46,6 +49,8 @@ case $cmd in
   ip) ip_of "${3:?hosts.sh ip PREFIX I}" "${4:-0}" ;;
   cut) ip -n "$prefix-sw" link set "p${3:?}" down ;;
   plug) ip -n "$prefix-sw" link set "p${3:?}" up ;;
+  deafen) tc -n "$prefix-sw" qdisc replace dev "p${3:?}" root pfifo limit 0 ;;
+  hear) tc -n "$prefix-sw" qdisc del dev "p${3:?}" root 2>/dev/null || true ;;
   nomulticast)
     for i in $(seq 1 "${3:?hosts.sh nomulticast PREFIX N}"); do
       ip -n "$prefix-h$i" link set eth0 multicast off

@@ -10,19 +10,21 @@
 #                           (fast-discovery-server) on host 1 does the discovery instead
 #     --cut-link I@S:D      unplug host I's cable S seconds after the mission starts ticking
 #                           (metrics.csv has its first row), for D seconds
+#     --one-way              with --cut-link: host I still sends but hears nothing meanwhile
 #     --out DIR             run directory (default runs/multihost-<time>)
 # Every other vantage-launch option goes after --, e.g. -- --secure pki --set time.duration_s=60
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
-hosts=3 ds=0 cut="" out="" scenario="$root/deploy/scenarios/angle_aware_paper.yaml"
+hosts=3 ds=0 cut="" oneway=0 out="" scenario="$root/deploy/scenarios/angle_aware_paper.yaml"
 while [ $# -gt 0 ]; do
   case $1 in
     --hosts) hosts=${2:?--hosts N}; shift 2 ;;
     --discovery-server) ds=1; shift ;;
     --cut-link) cut=${2:?--cut-link I@S:D}; shift 2 ;;
+    --one-way) oneway=1; shift ;;
     --out) out=${2:?--out DIR}; shift 2 ;;
-    -h|--help) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     --) shift; break ;;
     -*) echo "run_multihost.sh: unknown option $1 (see the header of $0)" >&2; exit 2 ;;
     *) scenario=$1; shift ;;
@@ -78,10 +80,11 @@ if [ -n "$cut" ]; then
      [ "$out/metrics.csv" -nt "$since" ] && [ "$(wc -l < "$out/metrics.csv" 2>/dev/null || echo 0)" -ge 2 ] && break
      sleep 0.1
    done
-   sleep "${BASH_REMATCH[2]}"; "$here/hosts.sh" cut "$prefix" "${BASH_REMATCH[1]}"
-   echo "run_multihost.sh: host ${BASH_REMATCH[1]} unplugged for ${BASH_REMATCH[3]} s" >&2
-   sleep "${BASH_REMATCH[3]}"; "$here/hosts.sh" plug "$prefix" "${BASH_REMATCH[1]}"
-   echo "run_multihost.sh: host ${BASH_REMATCH[1]} plugged back in" >&2) &
+   if [ "$oneway" = 1 ]; then down=deafen up=hear what="deaf (it still sends)"; else down=cut up=plug what="unplugged"; fi
+   sleep "${BASH_REMATCH[2]}"; "$here/hosts.sh" "$down" "$prefix" "${BASH_REMATCH[1]}"
+   echo "run_multihost.sh: host ${BASH_REMATCH[1]} $what for ${BASH_REMATCH[3]} s" >&2
+   sleep "${BASH_REMATCH[3]}"; "$here/hosts.sh" "$up" "$prefix" "${BASH_REMATCH[1]}"
+   echo "run_multihost.sh: host ${BASH_REMATCH[1]} back" >&2) &
   cut_pid=$!
 fi
 set +e

@@ -1163,6 +1163,59 @@ TEST(Launch, KilledCoordinatorAndSimulatorResumeToTheSameRun) {
   EXPECT_LT(second["replayed_ticks"].get<int>(), at);
 }
 
+// A power cut with run.wal_sync: process: the killed coordinator's or simulator's log loses its
+// last records, one of them left torn (the fault's lose_records, torn_bytes; wal::LoseTail).
+// Each case either resumes to the crash-free run, to the byte, or fails at once naming the
+// lost ticks ("the run cannot go on") — never a stall (issue 28: a coordinator that lost one
+// record stalled at some cut points, and 9 or 50 records, or a snapshot newer than its log,
+// stalled too).
+TEST(Launch, ALostLogTailResumesToTheSameRunOrFailsAtOnceNamingTheGap) {
+  const std::string ip = TempDir("tail_ip");
+  const Proc ref = Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--no-plots", "--set",
+                          "time.duration_s=120"},
+                         ip + ".out");
+  ASSERT_EQ(Wait(ref, std::chrono::seconds(120)), 0) << Slurp(ip + ".out");
+  const std::string crash_free = Slurp(ip + "/metrics.csv");
+  struct Case {
+    const char* target;
+    int lose, torn;
+  };
+  int resumed = 0, named = 0;
+  for (const Case c : {Case{"coordinator", 1, 0}, Case{"coordinator", 1, 3}, Case{"coordinator", 1, 13},
+                       Case{"coordinator", 2, 5}, Case{"coordinator", 9, 0}, Case{"coordinator", 50, 7},
+                       Case{"simulator", 1, 3}, Case{"simulator", 5, 0}, Case{"simulator", 9, 2},
+                       Case{"simulator", 50, 0}}) {
+    const std::string name = std::string(c.target) + "_" + std::to_string(c.lose) + "_" + std::to_string(c.torn);
+    const std::string dir = TempDir("tail_" + name);
+    char faults[160];
+    std::snprintf(faults, sizeof faults, "faults=[{at_s: 80, kill: %s, lose_records: %d, torn_bytes: %d}]", c.target,
+                  c.lose, c.torn);
+    const auto t0 = Clock::now();
+    const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(13)),
+                               "--no-plots", "--set", "time.duration_s=120", "--set", "run.checkpoint_period_s=0.2",
+                               "--set", faults},
+                              dir + ".out");
+    const int rc = Wait(launch, std::chrono::seconds(120));
+    const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    const std::string out = Slurp(dir + ".out");
+    EXPECT_NE(out.find("lost its last " + std::to_string(c.lose) + " records"), std::string::npos) << name << out;
+    if (rc == 0) {
+      ++resumed;
+      EXPECT_EQ(Slurp(dir + "/metrics.csv"), crash_free) << name << ": resumed to another run";
+    } else {
+      ++named;
+      EXPECT_EQ(rc, 1) << name << out;
+      EXPECT_NE(out.find("the run cannot go on"), std::string::npos) << name << out;
+      EXPECT_EQ(out.find("no progress for"), std::string::npos) << name << out;
+      EXPECT_LT(wall_s, 60.0) << name;  // the stall limits would have taken 10 s and more per process
+    }
+    KeepIfFailed(dir);
+  }
+  EXPECT_GT(resumed, 0);  // a short loss is said again (the last two ticks, transient-local history)
+  EXPECT_GT(named, 0);    // 50 lost records are not
+  KeepIfFailed(ip);
+}
+
 // The velocity tracker in lockstep, as processes: the in-process run to the byte (both fly
 // core::StepTeam), across a killed simulator, whose log holds the drones' velocities (resumed
 // from rest instead, the drones would fly another run from the kill on).
@@ -1439,6 +1492,27 @@ TEST(Multihost, ALongCutIsOutlivedAndTheAgentRejoinsWhenTheLinkHeals) {
   EXPECT_EQ(summary["faults"][0]["drone"], 1);
   EXPECT_EQ(summary["faults"][1]["kind"], "agent_rejoined");
   EXPECT_EQ(summary["faults"][1]["drone"], 1);
+  const std::string csv = Slurp(dir + "/metrics.csv");
+  EXPECT_EQ(Column(csv, "live_1").back(), 1.0);
+  EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 0.005);
+  KeepIfFailed(dir);
+}
+
+// A one-way cut (issue 28): the agent's host still sends but hears nothing for 12 s. Its agent
+// keeps speaking, so its liveliness alone never drops it; the simulator drops it once it has
+// heard no state of the tick for the deaf limit (DropDeaf) while the others had the pose, the
+// team flies on, and when the host hears again the agent says so and is taken back.
+TEST(Multihost, AOneWayCutDropsTheDeafAgentAndTakesItBackWhenItHearsAgain) {
+  if (!CanMakeNamespaces()) GTEST_SKIP() << "needs root and ip netns (network namespaces)";
+  const std::string dir = TempDir("mh_one_way");
+  const auto summary = RunMultihost(dir, {"--cut-link", "3@0.5:12", "--one-way", "--", "--set",
+                                          "time.duration_s=1500", "--no-plots", "--domain", std::to_string(Domain(15))});
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  ASSERT_GE(summary["faults"].size(), 2u) << summary.dump(2);
+  EXPECT_EQ(summary["faults"][0]["kind"], "agent_lost");
+  EXPECT_EQ(summary["faults"][0]["drone"], 1);
+  EXPECT_EQ(summary["faults"].back()["kind"], "agent_rejoined") << summary.dump(2);
+  EXPECT_EQ(summary["faults"].back()["drone"], 1);
   const std::string csv = Slurp(dir + "/metrics.csv");
   EXPECT_EQ(Column(csv, "live_1").back(), 1.0);
   EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 0.005);

@@ -140,7 +140,11 @@ TEST(Scenario, RefusesBadInputNamingFileKeyValueAndReason) {
       {"faults: [{at_s: 1, kill: agent 0}]", {}, "faults[0].kill: agent 0: the mission has drones 1..3"},
       {"faults: [{at_s: 1, kill: drone 2}]", {}, "faults[0].kill: drone 2: must be 'agent N', 'coordinator' or 'simulator'"},
       {"faults: [{at_s: 1, restart: coordinator}]", {}, "faults[0].restart: coordinator: only an agent is restarted"},
-      {"faults: [{at_s: 1, kill: agent 1, when: now}]", {}, "faults[0].when: now: unknown key (known here: at_s, kill, restart)"},
+      {"faults: [{at_s: 1, kill: agent 1, when: now}]", {}, "faults[0].when: now: unknown key (known here: at_s, kill, restart, lose_records, torn_bytes)"},
+      {"faults: [{at_s: 1, kill: agent 1, lose_records: 2}]", {}, "faults[0].lose_records: agent 1: a lost log tail goes with a kill of the coordinator or the simulator"},
+      {"faults: [{at_s: 1, kill: coordinator, lose_records: 1.5}]", {}, "faults[0].lose_records: 1.5: must be a whole number in [0, 1000000]"},
+      {"faults: [{at_s: 1, kill: simulator, lose_records: -1}]", {}, "faults[0].lose_records: -1: must be a whole number"},
+      {"faults: [{at_s: 1, kill: simulator, torn_bytes: 4}]", {}, "faults[0].torn_bytes: 4: needs lose_records >= 1"},
       {"faults: [{at_s: 1, kill: [agent 1]}]", {}, "faults[0].kill: [agent 1]: must be 'agent N'"},
       // The cao mission's clock counts CAO iterations, the angle-aware one's seconds.
       {"mission: cao\nfaults: [{at_s: 10, kill: coordinator}]", {},
@@ -252,6 +256,12 @@ TEST(Scenario, FaultsAreReadInTimeOrder) {
   EXPECT_EQ(sc.faults[2].target(), "simulator");
   EXPECT_EQ(sc.faults[3].target(), "coordinator");
   EXPECT_EQ(sc.faults[3].at_s, 60.0);
+  EXPECT_EQ(sc.faults[3].lose_records, 0);
+  const Scenario tail =
+      LoadScenarioText("faults: [{at_s: 5, kill: simulator, lose_records: 9, torn_bytes: 40}]", "tail.yaml");
+  ASSERT_EQ(tail.faults.size(), 1u);
+  EXPECT_EQ(tail.faults[0].lose_records, 9);
+  EXPECT_EQ(tail.faults[0].torn_bytes, 40);
   EXPECT_TRUE(LoadScenarioText("", "none").faults.empty());
   // The same through an override, and in the cao mission (drones counted from robots.start).
   EXPECT_EQ(LoadScenarioText("", "o", {"faults=[{at_s: 1, kill: agent 3}]"}).faults.size(), 1u);

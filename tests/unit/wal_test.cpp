@@ -78,6 +78,41 @@ TEST(Wal, ATornTailIsIgnoredAtEveryCutPoint) {
   std::filesystem::remove(cut_path);
 }
 
+// The power cut of fault injection: the last N records go, a prefix of the first of them stays
+// as a torn tail, and what is left reads back as exactly the records before them.
+TEST(Wal, LoseTailDropsTheLastRecordsAndLeavesATornOne) {
+  const std::string path = TempFile("lose_tail");
+  std::vector<std::uintmax_t> ends;
+  {
+    Writer w(path, true);
+    w.Append(kMissionRecord, Encoder().PutString("m"));
+    ends.push_back(std::filesystem::file_size(path));
+    for (std::int64_t k = 0; k < 20; ++k) {
+      w.Append(3, Encoder().Put(k));
+      ends.push_back(std::filesystem::file_size(path));
+    }
+  }
+  EXPECT_EQ(LoseTail(path, 5, 7), 5u);
+  EXPECT_EQ(std::filesystem::file_size(path), ends[15] + 7);  // 16 whole records, 7 bytes of the 17th
+  ReadResult r = ReadWal(path);
+  ASSERT_EQ(r.records.size(), 16u);
+  EXPECT_EQ(r.ignored_bytes, 7u);
+  EXPECT_EQ(Decoder(r.records.back().payload).Get<std::int64_t>(), 14);
+  // A torn tail longer than the record is cut to one byte short of it (still torn, never whole).
+  EXPECT_EQ(LoseTail(path, 1, 1000), 1u);
+  r = ReadWal(path);
+  ASSERT_EQ(r.records.size(), 15u);
+  EXPECT_EQ(r.ignored_bytes, ends[15] - ends[14] - 1);
+  // The mission record always stays.
+  EXPECT_EQ(LoseTail(path, 1000), 14u);
+  r = ReadWal(path);
+  ASSERT_EQ(r.records.size(), 1u);
+  EXPECT_EQ(r.records[0].type, kMissionRecord);
+  EXPECT_EQ(LoseTail(path, 3), 0u);
+  EXPECT_THROW(LoseTail(path + ".none", 1), std::runtime_error);
+  std::filesystem::remove(path);
+}
+
 // One flipped byte anywhere before the last record is damage, not a torn tail: an error that
 // names the file and the offset (it used to drop every later record silently).
 TEST(Wal, ADamagedRecordBeforeTheLastIsAnErrorNamingFileAndOffset) {
