@@ -12,14 +12,20 @@ metrics saying "done", a drone's state, patches with stop_tick, 5 MB poses); and
 one schedule in five of either mission has an RTPS forger from the start (vantage-intruder --as
 gap-forger: no participant of the mission, it reads GUIDs and ports from the clear discovery data
 and forges, every 20 ms from a plain UDP socket, a GAP for 1..10^6 and a HEARTBEAT at 5,000 for
-every writer of every vantage process, restarted and renewed ones as they appear). The schedule
+every writer of every vantage process, restarted and renewed ones as they appear); and, each
+drawn apart in one schedule in five, an agent killed before the first tick (with or without a
+restart), an agent paused for 3-12 s (longer than the lease: dropped, taken back, or still
+paused at the end), and a killed coordinator or simulator whose log loses its last 1-50 records
+with 0-40 bytes of the first left torn (a power cut). The schedule
 runs as real processes through vantage-launch, and the invariants are checked after it:
 
   - no hang: the launcher ends before the deadline (else it is killed, and that is a violation);
   - exit 0 means a complete run: summary.json says completed, the angle-aware minimum separation
     is at least safety.d_ca_m, the cao run has 0 terrain constraint violations;
   - a failure names its cause: a process and what its log says (never "the mission hung");
-    only a schedule that leaves no agent of a cao mission alive may fail, and must;
+    only a schedule that leaves no agent of a cao mission alive may fail, and must, and one
+    whose lost log tail took ticks nobody says again may fail, naming them ("the run cannot go
+    on"), never by a stall;
   - no orphan: no process of the run's mission id is left once the launcher has ended;
   - recoverable schedules (no agent killed, pauses under a quarter of the lease — an agent's
     liveliness lease is half of it —, any loss, any coordinator or simulator kill, a rogue peer,
@@ -99,7 +105,33 @@ def draw(seed):
     sched["rogue"] = rogue_rng.choice(["outsider", "forger"]) if rogue_rng.random() < 0.2 else False
     # The RTPS forger: a stream of its own too (common/dds/rtps_guard.hpp refuses its datagrams).
     sched["gap_forger"] = random.Random(seed * 104729 + 5).random() < 0.2
+    # Issue 28's kinds, each from a stream of its own: an agent killed before the first tick
+    # (the team starts without it after run.boot_wait_s; a restart lets it join), an agent
+    # paused for longer than the lease (dropped, taken back when it goes on, or still paused when
+    # the mission ends), and a killed coordinator or simulator whose log loses its tail (a power
+    # cut): the run resumes, or fails at once naming the lost ticks.
+    boot = random.Random(seed * 15485863 + 11)
+    if boot.random() < 0.2:
+        f = {"kill": f"agent {boot.randint(1, agents)}", "at": 0, "boot": True}
+        if boot.random() < 0.5:
+            f["restart_at"] = 0.05 if mission == "angle_aware" else 1
+        sched["faults"].append(f)
+    long_pause = random.Random(seed * 32452843 + 17)
+    if long_pause.random() < 0.2:
+        sched["pauses"].append({"target": f"agent {long_pause.randint(1, agents)}",
+                                "after_s": round(long_pause.uniform(0.2, 1.0), 2),
+                                "for_s": round(long_pause.uniform(3.0, 12.0), 2)})
+    tail = random.Random(seed * 49979687 + 23)
+    if tail.random() < 0.2:
+        t = round(tail.uniform(*span), 2) if mission == "angle_aware" else tail.randint(*span)
+        sched["faults"].append({"kill": tail.choice(["coordinator", "simulator"]), "at": t,
+                                "lose_records": tail.choice([1, 1, 2, 5, 9, 50]), "torn_bytes": tail.randint(0, 40)})
     return sched
+
+
+def lost_tail(sched):
+    """A coordinator or simulator whose log loses its tail: resuming may be impossible."""
+    return any(f.get("lose_records", 0) > 0 for f in sched["faults"])
 
 
 def recoverable(sched):
@@ -129,14 +161,23 @@ def launch_args(sched, out, domain, mission_id):
         a += ["--real-time", "--set", f"time.rate={sched['rate']}"]
     if sched["loss"] > 0:
         a += ["--set", f"network.loss={sched['loss']}", "--set", f"network.seed={sched['seed']}"]
+    when = "at_s" if sched["mission"] == "angle_aware" else "at_iteration"
+    tails = []
     for f in sched["faults"]:
         if f["kill"].startswith("agent"):
             n = f["kill"].split()[1]
             a += ["--kill-agent", f"{n}@{f['at']}"]
             if "restart_at" in f:
                 a += ["--restart-agent", f"{n}@{f['restart_at']}"]
+        elif f.get("lose_records"):  # the scenario's form: the command line has no lost tail
+            tails.append(f"{{{when}: {f['at']}, kill: {f['kill']}, lose_records: {f['lose_records']}, "
+                         f"torn_bytes: {f['torn_bytes']}}}")
         else:
             a += [f"--kill-{f['kill']}", str(f["at"])]
+    if tails:
+        a += ["--set", "faults=[" + ", ".join(tails) + "]"]
+    if any(f.get("boot") for f in sched["faults"]):
+        a += ["--set", "run.boot_wait_s=2"]
     return a
 
 
@@ -285,7 +326,9 @@ def run(sched, work, domain, cache, deadline_s=180):
         cause = [l for l in text.splitlines() if "stopping the mission" in l]
         if not cause or "the mission hung" in cause[0] or "did not start" in cause[0]:
             violations.append(f"exit {rc} without a named cause: {cause[0] if cause else text.strip()[-200:]}")
-        if not must_fail(sched):
+        # A lost log tail may end the run, but only by naming the lost ticks (no stall).
+        named_gap = lost_tail(sched) and any("the run cannot go on" in l for l in cause)
+        if not must_fail(sched) and not named_gap:
             violations.append(f"exit {rc}: {cause[0] if cause else '?'}")
     if sched["twin"] and procs[1].returncode is not None:
         if procs[1].returncode != 0:
@@ -307,7 +350,9 @@ def run(sched, work, domain, cache, deadline_s=180):
 
 def describe(s):
     parts = [s["mission"] + (f" in real time at rate {s['rate']:g}" if s.get("rate") else "")]
-    parts += [f"kill {f['kill']}@{f['at']}" + (f" restart@{f['restart_at']}" if "restart_at" in f else "") for f in s["faults"]]
+    parts += [f"kill {f['kill']}@{f['at']}" + (" before the first tick" if f.get("boot") else "")
+              + (f" losing {f['lose_records']} log records ({f['torn_bytes']} bytes torn)" if f.get("lose_records") else "")
+              + (f" restart@{f['restart_at']}" if "restart_at" in f else "") for f in s["faults"]]
     parts += [f"pause {p['target']} {p['for_s']}s" for p in s["pauses"]]
     if s["loss"]:
         parts.append(f"loss {s['loss']:.0%}")
