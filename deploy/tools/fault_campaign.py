@@ -194,7 +194,8 @@ def processes_of(mission_id):
                 state = f.read().rsplit(")", 1)[1].split()[0]
         except OSError:
             continue
-        if state != "Z" and f"--mission-id {mission_id}" in cmd and "vantage-" in cmd:
+        # The id as a whole argument: "campaign-11" is a prefix of its twin's "campaign-11-twin".
+        if state != "Z" and f" --mission-id {mission_id} " in cmd + " " and "vantage-" in cmd:
             out[int(pid)] = cmd
     return out
 
