@@ -711,7 +711,7 @@ Scenario BuildCao(Reader& r, Scenario s) {
   s.startup_timeout_s = r.Seconds("run.startup_timeout_s", 30.0, 1.0);
   s.boot_wait_s = r.Seconds("run.boot_wait_s", 10.0, 1.0);
   s.cut_timeout_s = r.Seconds("run.cut_timeout_s", 120.0, 1.0);
-  s.stall_timeout_s = r.Seconds("run.stall_timeout_s", 10.0, 1.0);
+  s.stall_timeout_s = r.Seconds("run.stall_timeout_s", 60.0, 1.0);
   s.wal_sync = r.String("run.wal_sync", "process", {"process", "power"}) == "power";
   s.network = ReadNetwork(r);
   s.faults = ReadFaults(r, static_cast<int>(c.starts.size()), true);
@@ -959,7 +959,7 @@ Scenario BuildAngleAware(Reader& r, const std::string& source) {
   s.startup_timeout_s = r.Seconds("run.startup_timeout_s", 30.0, 1.0);
   s.boot_wait_s = r.Seconds("run.boot_wait_s", 10.0, 1.0);
   s.cut_timeout_s = r.Seconds("run.cut_timeout_s", 120.0, 1.0);
-  s.stall_timeout_s = r.Seconds("run.stall_timeout_s", 10.0, 1.0);
+  s.stall_timeout_s = r.Seconds("run.stall_timeout_s", 60.0, 1.0);
   s.checkpoint_period_s = r.Seconds("run.checkpoint_period_s", 5.0);
   s.wal_sync = r.String("run.wal_sync", "process", {"process", "power"}) == "power";
   s.network = ReadNetwork(r);

@@ -205,7 +205,7 @@ struct Scenario {
   double cut_timeout_s = 120.0;
   /// How long an agent waits in silence before it gives up.
   double AgentGiveUp() const { return std::max(cut_timeout_s, stall_timeout_s + startup_timeout_s); }
-  double stall_timeout_s = 10.0;      ///< no tick for this long ends the run
+  double stall_timeout_s = 60.0;      ///< no tick for this long ends the run (a shorter pause or cut is outlived)
   double checkpoint_period_s = 5.0;   ///< wall time between the coordinator's snapshots
   /// run.wal_sync: "process" (false: a write-ahead record survives its process being killed,
   /// from the page cache) or "power" (true: each record is fdatasync'ed before what it guards

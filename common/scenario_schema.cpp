@@ -131,7 +131,7 @@ constexpr KeyDoc kSchema[] = {
     {"run.startup_timeout_s", "s", "wall time for every process to be up and matched", ""},
     {"run.cut_timeout_s", "s", "wall time an agent cut off from the mission (nothing arrives) waits to rejoin before it gives up (exit 3); at least run.stall_timeout_s + run.startup_timeout_s", ""},
     {"run.boot_wait_s", "s", "wall time the start waits for an agent not ready after the last one that was; then the team starts without it (it joins when it comes)", ""},
-    {"run.stall_timeout_s", "s", "wall time without progress that ends the run", ""},
+    {"run.stall_timeout_s", "s", "wall time without progress that ends the run (a pause or cut shorter than this is outlived)", ""},
     {"run.checkpoint_period_s", "s", "wall time between the coordinator's snapshots", ""},
     {"run.wal_sync", "", "process: a write-ahead record survives a killed process; power: a power cut (fdatasync)", ""},
     {"network.loss", "", "share of samples dropped on receipt, 0..0.5 (both missions repair their losses)", ""},

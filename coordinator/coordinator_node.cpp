@@ -191,8 +191,7 @@ class LockstepCoordinator {
   // the transient-local history keeps a few more, which is why it waits a while first — so the
   // run cannot go on: it fails naming the gap rather than stalling (issue 28).
   std::optional<int> Idle(std::chrono::duration<double> idle) {
-    if (!resume_ || newest_pose_ < fold_.next + 2 ||
-        idle < std::chrono::duration<double>(std::max(3.0, s_.stall_timeout_s / 2))) {
+    if (!resume_ || newest_pose_ < fold_.next + 2 || idle < std::chrono::seconds(5)) {
       return std::nullopt;
     }
     spdlog::error("resumed at tick {}, but the simulator is at tick {}: the inputs of ticks {}..{} went with the tail "

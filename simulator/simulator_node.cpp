@@ -137,8 +137,7 @@ class LockstepSimulator {
   // (their transient-local history keeps a few, enough for a short loss, which is why it waits a
   // while first); once they run out the run cannot go on: it fails naming the gap (issue 28).
   std::optional<int> Idle(std::chrono::duration<double> idle) {
-    if (!resumed_ || newest_state_ <= k_ ||
-        idle < std::chrono::duration<double>(std::max(3.0, s_.stall_timeout_s / 2))) {
+    if (!resumed_ || newest_state_ <= k_ || idle < std::chrono::seconds(5)) {
       return std::nullopt;
     }
     spdlog::error("resumed at tick {}, but an agent is at tick {}: the log's records of ticks {}..{} were lost (a "
@@ -202,7 +201,7 @@ class LockstepSimulator {
     // because a restarted simulator has not heard of it yet.
     for (int i = 1; i <= n_; ++i) member_[i] = alive_.live(i) && !deaf_[i] && (member_[i] || alive_.heard_live(i));
     ++k_;
-    tick_started_ = Clock::now();
+    first_command_.reset();
     Checkpoint(k_);
     PublishPoses(k_, p_, member_, unsafe_steps_);
     PublishClock(k_, k_ == K_ ? dds::RunState::kDone : dds::RunState::kRunning);
@@ -247,18 +246,25 @@ class LockstepSimulator {
   // command after the deaf limit is dropped: its drone hovers until it says that it hears
   // again (a state for a later tick: agent_node.cpp's ready state). A coordinator or a
   // simulator that is slow or cut off holds everyone's command, and drops no one.
+  // The limit counts from the tick's first command (not from the tick's start, which a paused
+  // simulator would see as long ago), and a turn that comes late (this process paused or
+  // starved) starts it again: only the others' commands waiting that long make one deaf.
   void DropDeaf() {
-    if (Clock::now() - tick_started_ < deaf_limit_) return;
+    const auto now = Clock::now();
+    if (now - last_turn_ > std::chrono::seconds(1)) first_command_.reset();
+    last_turn_ = now;
     bool someone = false;
     for (int i = 1; i <= n_ && !someone; ++i) someone = WaitedFor(i) && HasCommand(i);
     if (!someone) return;
+    if (!first_command_) first_command_ = now;
+    if (now - *first_command_ < deaf_limit_) return;
     for (int i = 1; i <= n_; ++i) {
       if (!WaitedFor(i) || HasCommand(i)) continue;
       deaf_[i] = true;
       deaf_since_[i] = k_;
-      spdlog::warn("agent {} speaks but sends no command for tick {} ({:.1f} s, the others' are here; its newest state "
+      spdlog::warn("agent {} speaks but sends no command for tick {} ({:.1f} s after the first; its newest state "
                    "is for tick {}): it hears nothing (a one-way cut?); dropped, its drone hovers until it hears again",
-                   i, k_, std::chrono::duration<double>(Clock::now() - tick_started_).count(), heard_tick_[i]);
+                   i, k_, std::chrono::duration<double>(now - *first_command_).count(), heard_tick_[i]);
     }
   }
   bool HasCommand(int i) const {
@@ -399,7 +405,7 @@ class LockstepSimulator {
     PublishPoses(k_, p_, member_, unsafe_steps_);
     PublishClock(k_, dds::RunState::kRunning);
     Shoot();  // tick 0's images, or a resumed tick's again (the coordinator keeps each once)
-    tick_started_ = Clock::now();
+    first_command_.reset();
     // A restarted simulator learns who is alive afresh: an agent not heard within the grace
     // (discovery plus the participant lease) is taken as lost.
     in_grace_ = resumed;
@@ -469,9 +475,10 @@ class LockstepSimulator {
   std::vector<std::int64_t> heard_tick_ = std::vector<std::int64_t>(static_cast<std::size_t>(n_) + 1, -1);
   std::vector<bool> deaf_ = std::vector<bool>(static_cast<std::size_t>(n_) + 1, false);
   std::vector<std::int64_t> deaf_since_ = std::vector<std::int64_t>(static_cast<std::size_t>(n_) + 1, 0);
-  Clock::time_point tick_started_ = Clock::now();
+  std::optional<Clock::time_point> first_command_;  // of the tick, by a drone waited for
+  Clock::time_point last_turn_ = Clock::now();
   const Clock::duration deaf_limit_ = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
-      std::max(4e-3 * static_cast<double>(io_.participant.liveliness_lease().count()), s_.stall_timeout_s / 2)));
+      std::max(4e-3 * static_cast<double>(io_.participant.liveliness_lease().count()), 5.0)));
   std::int64_t newest_state_ = -1;  // the newest tick of an agent state heard
   Clock::time_point grace_end_ = Clock::now();
   // The mailbox: tick → drone → u; the drones done (completion mode).

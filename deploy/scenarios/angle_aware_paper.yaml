@@ -74,5 +74,5 @@ output:
 
 run:
   startup_timeout_s: 30  # all processes up and matched within this
-  stall_timeout_s: 10    # a tick that takes longer than this ends the run as hung
+  stall_timeout_s: 60    # no tick for this long ends the run as hung; a shorter pause or cut is outlived
   checkpoint_period_s: 5 # the coordinator's snapshot period (wall time; see docs/faults.md)

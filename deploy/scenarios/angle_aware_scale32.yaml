@@ -77,4 +77,4 @@ output:
 
 run:
   startup_timeout_s: 60  # 35 processes take a while to discover each other on 2 cores
-  stall_timeout_s: 10
+  stall_timeout_s: 60

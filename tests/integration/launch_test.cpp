@@ -768,6 +768,37 @@ TEST(Launch, AnAgentPausedUntilTheEndDoesNotFailTheCompletedMission) {
   KeepIfFailed(dir);
 }
 
+// A paused laptop, a VM migration (issue 28): the coordinator, then the simulator, stopped for
+// 12 s each (longer than the old 10 s stall limit, shorter than run.stall_timeout_s = 60 s):
+// the lockstep waits and goes on, and the run is the crash-free one to the byte (no agent was
+// dropped: a paused simulator does not take the agents for deaf on waking).
+TEST(Launch, APausedCoordinatorAndSimulatorAreOutlivedToTheSameRun) {
+  const std::string dir = TempDir("paused_roles"), ip = TempDir("paused_roles_ip");
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(14)),
+                             "--set", "time.duration_s=200", "--no-plots"},
+                            dir + ".out");
+  for (const auto& [rows, role] : {std::pair<std::size_t, const char*>{500, "vantage-coordinator"},
+                                   std::pair<std::size_t, const char*>{1500, "vantage-simulator"}}) {
+    WaitForRows(dir, rows);
+    const pid_t pid = ChildWith(launch.pid, role);
+    ASSERT_GT(pid, 0) << role;
+    kill(pid, SIGSTOP);
+    std::this_thread::sleep_for(std::chrono::seconds(12));
+    kill(pid, SIGCONT);
+  }
+  EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
+  const Proc ref = Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--no-plots", "--set",
+                          "time.duration_s=200"},
+                         ip + ".out");
+  ASSERT_EQ(Wait(ref, std::chrono::seconds(120)), 0) << Slurp(ip + ".out");
+  EXPECT_EQ(Slurp(dir + "/metrics.csv"), Slurp(ip + "/metrics.csv"));
+  const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
+  EXPECT_TRUE(summary["completed"].get<bool>());
+  EXPECT_TRUE(summary["faults"].empty()) << summary.dump(2);
+  KeepIfFailed(dir);
+  KeepIfFailed(ip);
+}
+
 // The simulator killed after its last tick (its clock said done, the coordinator folds the
 // last rows): the mission completed, and the launch says so (exit 0).
 TEST(Launch, TheSimulatorKilledAfterTheLastTickDoesNotFailTheMission) {
