@@ -68,9 +68,7 @@ class LockstepAgent {
   std::optional<int> Drain() {
     // Poses and patches of the other drones are not ours (see the header): skip them.
     dds::DrainValid(io_.pose_reader, io_.limits, io_.drops, dds::topic::kPose, [&](const dds::PoseData& d) {
-      if (d.drone_id != io_.id) return;
-      heard_sim_ = Clock::now();
-      if (d.tick >= k_) poses_[d.tick] = d;
+      if (d.drone_id == io_.id && d.tick >= k_) poses_[d.tick] = d;
     });
     dds::DrainValid(patch_reader_, io_.limits, io_.drops, dds::topic::kImportancePatch, [&](dds::PatchData& d) {
       if (d.drone_id == io_.id && d.tick >= k_) patches_[d.tick] = std::move(d);
@@ -125,12 +123,7 @@ class LockstepAgent {
       spdlog::info("tick {}: waiting for {}: re-sent the last state(s) and command ({} repairs so far)", k_, Awaited(),
                    repair.count());
     }
-    // Renewing answers a writer silenced by a forged GAP while the simulator is heard (it says
-    // its poses again); an agent that hears nothing at all (a one-way cut) gains nothing by it,
-    // and writers made while its peers cannot answer were seen to match badly once it heard
-    // again (commands lost for good, the lockstep 10x slower).
-    const bool hears = Clock::now() - heard_sim_ < std::chrono::seconds(1);
-    if (hears && repair.RenewDue() && io_.state_writer.Renew() && io_.cmd_writer.Renew()) {
+    if (repair.RenewDue() && io_.state_writer.Renew() && io_.cmd_writer.Renew()) {
       spdlog::warn("tick {}: {} repairs without progress: renewed this agent's writers (common/repair.hpp)", k_,
                    repair.count());
     }
@@ -249,7 +242,6 @@ class LockstepAgent {
   std::optional<core::SurveyFlight> survey_;
   lockstep::RepairTimer repair_;
   Clock::time_point next_note_ = Clock::now() + std::chrono::seconds(2);
-  Clock::time_point heard_sim_ = Clock::now();  // the last pose of this drone (a repeat counts)
   // The tick: k, whether its state went out, our state.
   std::int64_t k_ = 0;
   bool published_state_ = false;

@@ -74,8 +74,11 @@ class LockstepSimulator {
   // --- lockstep::Drive's role ---
 
   void Drain() {
-    dds::DrainCommands(io_.cmd_reader, limits_, drops_, alive_, k_,
-                       [&](const dds::CommandData& c) { commands_[c.tick][c.drone_id] = c.u; });
+    dds::DrainCommands(
+        io_.cmd_reader, limits_, drops_, alive_, k_, [&](const dds::CommandData& c) { commands_[c.tick][c.drone_id] = c.u; },
+        [&](int drone) {
+          if (drone >= 1 && drone <= n_ && deaf_[drone]) commanded_[drone] = true;
+        });
     // Completion mode: the agents end the mission at tick k by reporting done instead of a command.
     dds::DrainAgentStates(io_.state_reader, limits_, drops_, alive_,
                           [&](const dds::AgentStateData& st, const auto& publication) {
@@ -86,7 +89,13 @@ class LockstepSimulator {
                             }
                             auto& heard = heard_tick_[st.drone_id];
                             heard = std::max(heard, st.tick);
-                            if (deaf_[st.drone_id] && heard > deaf_since_[st.drone_id]) {
+                            // Back once it hears (a state past the drop), its commands arrive again
+                            // (a repeat counts) and its wait is over: the deaf limit, doubled at each
+                            // drop of the same drone. After a one-way cut an agent may hear the poses
+                            // but not its patches (Fast DDS: docs/faults.md); taken back at once, it
+                            // cost the team the deaf limit at every tick it rejoined.
+                            if (deaf_[st.drone_id] && heard > deaf_since_[st.drone_id] && commanded_[st.drone_id] &&
+                                Clock::now() >= deaf_until_[st.drone_id]) {
                               deaf_[st.drone_id] = false;
                               spdlog::info("agent {} hears the poses again (its state for tick {}): its drone rejoins "
                                            "the lockstep at tick {}",
@@ -262,6 +271,8 @@ class LockstepSimulator {
       if (!WaitedFor(i) || HasCommand(i)) continue;
       deaf_[i] = true;
       deaf_since_[i] = k_;
+      commanded_[i] = false;
+      deaf_until_[i] = now + deaf_limit_ * (1 << std::min(deaf_drops_[i]++, 6));
       spdlog::warn("agent {} speaks but sends no command for tick {} ({:.1f} s after the first; its newest state "
                    "is for tick {}): it hears nothing (a one-way cut?); dropped, its drone hovers until it hears again",
                    i, k_, std::chrono::duration<double>(now - *first_command_).count(), heard_tick_[i]);
@@ -475,6 +486,9 @@ class LockstepSimulator {
   std::vector<std::int64_t> heard_tick_ = std::vector<std::int64_t>(static_cast<std::size_t>(n_) + 1, -1);
   std::vector<bool> deaf_ = std::vector<bool>(static_cast<std::size_t>(n_) + 1, false);
   std::vector<std::int64_t> deaf_since_ = std::vector<std::int64_t>(static_cast<std::size_t>(n_) + 1, 0);
+  std::vector<bool> commanded_ = std::vector<bool>(static_cast<std::size_t>(n_) + 1, false);  // since its drop
+  std::vector<int> deaf_drops_ = std::vector<int>(static_cast<std::size_t>(n_) + 1, 0);
+  std::vector<Clock::time_point> deaf_until_ = std::vector<Clock::time_point>(static_cast<std::size_t>(n_) + 1);
   std::optional<Clock::time_point> first_command_;  // of the tick, by a drone waited for
   Clock::time_point last_turn_ = Clock::now();
   const Clock::duration deaf_limit_ = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(

@@ -163,15 +163,17 @@ inline void ExpectHolder(wal::Decoder& d, RolePin& pin) {
 /// in drone N's partition) and only for tick k, whose poses are out (an agent computes it from
 /// them; older: a repeat of a stepped tick, ignored; newer: a peer pre-filling ticks, dropped).
 /// fn(command) for each that counts.
-template <typename Fn>
+/// `heard(drone)` sees every command of a drone's agent, of any tick (its command path works).
+template <typename Fn, typename Heard>
 void DrainCommands(Reader<msg::VelocityCmdPubSubType>& reader, const Limits& limits, DropCounter& drops,
-                   const LivenessTracker& alive, std::int64_t k, Fn&& fn) {
+                   const LivenessTracker& alive, std::int64_t k, Fn&& fn, Heard&& heard) {
   DrainValidFrom(reader, limits, drops, topic::kVelocityCmd, [&](const CommandData& c, const auto& publication) {
     if (!alive.SpeaksFor(c.drone_id, publication, SameParticipant)) {
       drops.Drop(topic::kVelocityCmd,
                  "command for drone " + std::to_string(c.drone_id) + " from a participant that is not its agent's");
       return;
     }
+    heard(c.drone_id);
     if (c.tick == k) {
       fn(c);
     } else if (c.tick > k) {
@@ -180,6 +182,12 @@ void DrainCommands(Reader<msg::VelocityCmdPubSubType>& reader, const Limits& lim
                                           std::to_string(k));
     }
   });
+}
+
+template <typename Fn>
+void DrainCommands(Reader<msg::VelocityCmdPubSubType>& reader, const Limits& limits, DropCounter& drops,
+                   const LivenessTracker& alive, std::int64_t k, Fn&& fn) {
+  DrainCommands(reader, limits, drops, alive, k, fn, [](int) {});
 }
 
 /// Before an agent announces itself: listens on `agent_state` for `listen` and returns the tick

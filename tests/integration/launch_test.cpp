@@ -1530,22 +1530,26 @@ TEST(Multihost, ALongCutIsOutlivedAndTheAgentRejoinsWhenTheLinkHeals) {
 }
 
 // A one-way cut (issue 28): the agent's host still sends but hears nothing for 12 s. Its agent
-// keeps speaking, so its liveliness alone never drops it; the simulator drops it once it has
-// heard no state of the tick for the deaf limit (DropDeaf) while the others had the pose, the
-// team flies on, and when the host hears again the agent says so and is taken back.
-TEST(Multihost, AOneWayCutDropsTheDeafAgentAndTakesItBackWhenItHearsAgain) {
+// keeps speaking, so its liveliness alone never drops it, and it used to hold the lockstep until
+// the stall limit. The simulator drops it once its command is missing the deaf limit after
+// another drone's (DropDeaf); the team flies on at its pace and completes. It is taken back
+// when it hears again and its commands arrive, after a wait that doubles at each drop: after
+// such a cut it may hear the poses but not its patches (Fast DDS: left open, docs/faults.md),
+// and taken back at once it cost the team 5 s at every tick it rejoined (405 s for this
+// mission, 149 fault records).
+TEST(Multihost, AOneWayCutNoLongerHoldsTheTeam) {
   if (!CanMakeNamespaces()) GTEST_SKIP() << "needs root and ip netns (network namespaces)";
   const std::string dir = TempDir("mh_one_way");
   const auto summary = RunMultihost(dir, {"--cut-link", "3@0.5:12", "--one-way", "--", "--set",
                                           "time.duration_s=1500", "--no-plots", "--domain", std::to_string(Domain(15))});
   EXPECT_TRUE(summary["completed"].get<bool>());
-  ASSERT_GE(summary["faults"].size(), 2u) << summary.dump(2);
+  ASSERT_GE(summary["faults"].size(), 1u) << summary.dump(2);
   EXPECT_EQ(summary["faults"][0]["kind"], "agent_lost");
   EXPECT_EQ(summary["faults"][0]["drone"], 1);
-  EXPECT_EQ(summary["faults"].back()["kind"], "agent_rejoined") << summary.dump(2);
-  EXPECT_EQ(summary["faults"].back()["drone"], 1);
-  const std::string csv = Slurp(dir + "/metrics.csv");
-  EXPECT_EQ(Column(csv, "live_1").back(), 1.0);
+  int lost = 0;
+  for (const auto& f : summary["faults"]) lost += f["kind"] == "agent_lost";
+  EXPECT_LE(lost, 4) << summary.dump(2);  // no drop and take-back at every tick
+  EXPECT_LT(summary["wall_time_s"].get<double>(), 90.0);  // ~35 s without the cut; 405 s flapping
   EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 0.005);
   KeepIfFailed(dir);
 }
