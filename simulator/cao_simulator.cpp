@@ -339,13 +339,11 @@ class CaoLockstepSimulator {
       if (resumed) spdlog::info("resuming at tick {}, {} observations sent", k_, next_obs_);
     }
     if (!resumed) {  // start-up barrier (startup.hpp): the agents left behind are lost from tick 0
-      const StartUp up = WaitForAgents(io_.state_reader, io_.notifier, limits_, drops_, alive_, n_,
-                                       s_.startup_timeout_s, s_.boot_wait_s,
-                                       [&](const dds::AgentStateData& st, const auto& publication) {
-                                         Saw(st.drone_id, publication, false);
-                                       });
+      const StartUp up = StartTeam(
+          io_.state_reader, io_.notifier, limits_, drops_, alive_, n_, s_,
+          [&](const dds::AgentStateData& st, const auto& publication) { Saw(st.drone_id, publication, false); },
+          [] {});  // the cao clock has no start to abort
       if (up.code != process::kExitOk) return up.code;
-      if (!up.missing.empty()) alive_.MarkUnseenLost();
       for (int d : up.missing) lost_.insert(d);
     }
     if (!resumed) Checkpoint();

@@ -297,18 +297,11 @@ class RealTimeCaoSimulator {
       return std::nullopt;
     }
     PublishClock(0, dds::RunState::kWaiting);
-    const StartUp up = WaitForAgents(io_.state_reader, io_.notifier, limits_, drops_, alive_, n_,
-                                     s_.startup_timeout_s, s_.boot_wait_s,
-                                     [&](const dds::AgentStateData& st, const auto& publication) {
-                                     Saw(st.drone_id, publication, false);
-                                     });
-    if (up.code == process::kExitTimeout) PublishClock(0, dds::RunState::kAborted);
+    const StartUp up = StartTeam(
+        io_.state_reader, io_.notifier, limits_, drops_, alive_, n_, s_,
+        [&](const dds::AgentStateData& st, const auto& publication) { Saw(st.drone_id, publication, false); },
+        [&] { PublishClock(0, dds::RunState::kAborted); });
     if (up.code != process::kExitOk) return up.code;
-    if (up.missing.empty()) {
-      spdlog::info("all {} agents ready: the clock starts", n_);
-    } else {
-      alive_.MarkUnseenLost();  // the missing: lost from step 0, back when heard
-    }
     return std::nullopt;
   }
 

@@ -397,19 +397,12 @@ class LockstepSimulator {
     }
     PublishClock(k_, dds::RunState::kWaiting);
     if (!resumed) {  // start-up barrier: every agent has the mission and announced itself
-      const StartUp up = WaitForAgents(io_.state_reader, io_.notifier, limits_, drops_, alive_, n_,
-                                       s_.startup_timeout_s, s_.boot_wait_s,
-                                       [&](const dds::AgentStateData& st, const auto& publication) {
-                                         Saw(st.drone_id, publication, false);
-                                       });
-      if (up.code == process::kExitTimeout) PublishClock(0, dds::RunState::kAborted);
+      const StartUp up = StartTeam(
+          io_.state_reader, io_.notifier, limits_, drops_, alive_, n_, s_,
+          [&](const dds::AgentStateData& st, const auto& publication) { Saw(st.drone_id, publication, false); },
+          [&] { PublishClock(0, dds::RunState::kAborted); });
       if (up.code != process::kExitOk) return up.code;
-      if (up.missing.empty()) {
-        spdlog::info("all {} agents ready: starting", n_);
-      } else {  // lost from tick 0: out of the lockstep until heard (Step)
-        alive_.MarkUnseenLost();
-        for (int d : up.missing) member_[d] = false;
-      }
+      for (int d : up.missing) member_[d] = false;  // out of the lockstep until heard (Step)
       Checkpoint(0);
     }
     if (resumed && prev_k == k_ - 1) PublishPoses(prev_k, prev_p, prev_member, prev_unsafe);

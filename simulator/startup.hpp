@@ -68,6 +68,25 @@ StartUp WaitForAgents(dds::Reader<msg::AgentStatePubSubType>& state_reader, dds:
   }
 }
 
+/// Every simulator's fresh start: the barrier (WaitForAgents, by run.startup_timeout_s and
+/// run.boot_wait_s), `abort()` on its time-out (the clock says aborted), and the agents left
+/// behind marked lost in `alive`, so that each comes back when it is heard. The caller takes
+/// `missing` out of its lockstep set.
+template <typename Saw, typename Abort>
+StartUp StartTeam(dds::Reader<msg::AgentStatePubSubType>& state_reader, dds::Notifier& notifier,
+                  const dds::Limits& limits, dds::DropCounter& drops, dds::LivenessTracker& alive, int n,
+                  const config::Scenario& s, Saw&& saw, Abort&& abort) {
+  StartUp up = WaitForAgents(state_reader, notifier, limits, drops, alive, n, s.startup_timeout_s, s.boot_wait_s, saw);
+  if (up.code == process::kExitTimeout) abort();
+  if (up.code != process::kExitOk) return up;
+  if (up.missing.empty()) {
+    spdlog::info("all {} agents ready: the team starts", n);
+  } else {
+    alive.MarkUnseenLost();  // left behind: lost from the first tick
+  }
+  return up;
+}
+
 }  // namespace vantage::simulator
 
 namespace vantage::simulator {

@@ -16,7 +16,8 @@ every writer of every vantage process, restarted and renewed ones as they appear
 drawn apart in one schedule in five, an agent killed before the first tick (with or without a
 restart), an agent paused for 3-12 s (longer than the lease: dropped, taken back, or still
 paused at the end), and a killed coordinator or simulator whose log loses its last 1-50 records
-with 0-40 bytes of the first left torn (a power cut). The schedule
+with 0-40 bytes of the first left torn (a power cut), and a second launcher started on the
+same run directory while the mission flies (it must refuse, exit 2, naming the first). The schedule
 runs as real processes through vantage-launch, and the invariants are checked after it:
 
   - no hang: the launcher ends before the deadline (else it is killed, and that is a violation);
@@ -121,6 +122,9 @@ def draw(seed):
         sched["pauses"].append({"target": f"agent {long_pause.randint(1, agents)}",
                                 "after_s": round(long_pause.uniform(0.2, 1.0), 2),
                                 "for_s": round(long_pause.uniform(3.0, 12.0), 2)})
+    # A second launcher on the same run directory while the mission flies: it must refuse
+    # (exit 2, naming the first) and leave the first's record untouched.
+    sched["shared_out"] = random.Random(seed * 67867967 + 29).random() < 0.2
     tail = random.Random(seed * 49979687 + 23)
     if tail.random() < 0.2:
         t = round(tail.uniform(*span), 2) if mission == "angle_aware" else tail.randint(*span)
@@ -257,9 +261,16 @@ def run(sched, work, domain, cache, deadline_s=180):
     metrics = os.path.join(out, "metrics.csv" if sched["mission"] == "angle_aware" else "cao_metrics.csv")
     pauses = sorted(sched["pauses"], key=lambda p: p["after_s"])
     ticking_at = None
+    intruding = None  # the second launcher on the same run directory (shared_out)
     while any(p.poll() is None for p in procs) and time.monotonic() - start < deadline_s:
         if ticking_at is None and os.path.exists(metrics) and os.path.getsize(metrics) > 2000:
             ticking_at = time.monotonic()
+            if sched.get("shared_out"):
+                with open(out + ".shared.out", "w") as shared_log:
+                    intruding = subprocess.Popen(launch_args({**sched, "faults": [], "pauses": [], "loss": 0.0,
+                                                              "length": 5 if sched["mission"] == "angle_aware" else 3},
+                                                             out, domain, mid + "-shared"),
+                                                 stdout=shared_log, stderr=subprocess.STDOUT)
         if ticking_at is not None and pauses and time.monotonic() - ticking_at >= pauses[0]["after_s"]:
             p = pauses.pop(0)
             pid = role_pid(mid, p["target"])
@@ -287,6 +298,18 @@ def run(sched, work, domain, cache, deadline_s=180):
             intruder.wait()
         if os.path.exists(report):
             os.remove(report)
+    if intruding is not None:
+        try:
+            intruding.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            intruding.kill()
+            intruding.wait()
+        with open(out + ".shared.out") as f:
+            said = f.read()
+        os.remove(out + ".shared.out")
+        if intruding.returncode != 2 or "is the run directory of another vantage-launch" not in said:
+            violations.append(f"a second launcher on the run directory exited {intruding.returncode} instead of "
+                              f"refusing: {said.strip()[-200:]}")
     log.close()
     wall = time.monotonic() - start
     time.sleep(0.3)
@@ -363,6 +386,8 @@ def describe(s):
         parts.append("rogue " + s["rogue"])
     if s.get("gap_forger"):
         parts.append("RTPS forger")
+    if s.get("shared_out"):
+        parts.append("second launcher on the run directory")
     return ", ".join(parts)
 
 
