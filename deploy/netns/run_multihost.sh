@@ -88,7 +88,13 @@ if [ -n "$cut" ]; then
   cut_pid=$!
 fi
 set +e
-ip netns exec "$prefix-h1" "$launch" "$scenario" --out "$out" --dds-interface "$ip1" --hosts "$placement" "$@"
+# In the background, so that a SIGTERM or SIGINT of this script (a test's deadline, ^C) reaches
+# the launcher, which stops its processes, and the EXIT trap then removes the namespaces.
+ip netns exec "$prefix-h1" "$launch" "$scenario" --out "$out" --dds-interface "$ip1" --hosts "$placement" "$@" &
+launch_pid=$!
+trap 'kill -TERM "$launch_pid" 2>/dev/null; wait "$launch_pid"; exit 143' TERM
+trap 'kill -INT "$launch_pid" 2>/dev/null; wait "$launch_pid"; exit 130' INT
+wait "$launch_pid"
 rc=$?
 set -e
 exit $rc

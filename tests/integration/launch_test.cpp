@@ -117,8 +117,16 @@ int Wait(const Proc& p, std::chrono::seconds deadline) {
     if (waitpid(p.pid, &st, WNOHANG) == p.pid) return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  kill(p.pid, SIGKILL);
-  waitpid(p.pid, nullptr, 0);
+  kill(p.pid, SIGTERM);  // first the chance to clean up (run_multihost.sh removes its namespaces)
+  const auto grace = Clock::now() + std::chrono::seconds(15);
+  int st = 0;
+  while (Clock::now() < grace && waitpid(p.pid, &st, WNOHANG) != p.pid) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (Clock::now() >= grace) {
+    kill(p.pid, SIGKILL);
+    waitpid(p.pid, nullptr, 0);
+  }
   ADD_FAILURE() << "process " << p.pid << " did not finish within " << deadline.count() << " s";
   return -1;
 }
