@@ -264,7 +264,12 @@ class LockstepSimulator {
     last_turn_ = now;
     bool someone = false;
     for (int i = 1; i <= n_ && !someone; ++i) someone = WaitedFor(i) && HasCommand(i);
-    if (!someone) return;
+    // A coordinator paused or cut off mid-round (its lease lapsed here) may have sent some
+    // patches and not the others: the agents without theirs are not deaf, it is.
+    if (!someone || !io_.participant.SeesParticipantNamed("vantage-coordinator")) {
+      first_command_.reset();
+      return;
+    }
     if (!first_command_) first_command_ = now;
     if (now - *first_command_ < deaf_limit_) return;
     for (int i = 1; i <= n_; ++i) {

@@ -100,9 +100,17 @@ class Participant::Discovery : public fdds::DomainParticipantListener {
     std::lock_guard<std::mutex> lock(mutex_);
     if (info.status == Status::DISCOVERED_PARTICIPANT || info.status == Status::CHANGED_QOS_PARTICIPANT) {
       participants_.insert(prefix);
+      if (names_.size() < kMaxNames || names_.count(prefix)) names_[prefix] = info.info.m_participantName.to_string();
     } else {
       participants_.erase(prefix);  // removed, dropped (lease lapsed) or ignored
+      names_.erase(prefix);
     }
+  }
+  bool Sees(const std::string& name) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& [prefix, n] : names_)
+      if (n == name) return true;
+    return false;
   }
   bool Alive(const fdds::InstanceHandle_t& h) const {
     Prefix prefix{};
@@ -122,6 +130,8 @@ class Participant::Discovery : public fdds::DomainParticipantListener {
   mutable std::mutex mutex_;
   std::map<HandleKey, int> drone_;
   std::set<Prefix> participants_;  // remote participants discovered and not gone
+  static constexpr std::size_t kMaxNames = 4096;  // a discovery flood grows it no further
+  std::map<Prefix, std::string> names_;  // their names, as they announce them
 };
 
 namespace detail {
@@ -406,6 +416,8 @@ int Participant::WriterDrone(const fdds::InstanceHandle_t& publication) const {
   if (std::memcmp(publication.value, participant_->guid().guidPrefix.value, 12) == 0) return 0;
   return discovery_->Lookup(publication);
 }
+
+bool Participant::SeesParticipantNamed(const std::string& name) const { return discovery_->Sees(name); }
 
 bool Participant::Alive(const fdds::InstanceHandle_t& entity) const {
   if (std::memcmp(entity.value, participant_->guid().guidPrefix.value, 12) == 0) return true;

@@ -162,6 +162,9 @@ class Participant {
   /// Whether the participant of `entity` (any of its writers' or readers' handles) is this one
   /// or a remote one discovered and not gone (removed, or its lease lapsed).
   bool Alive(const eprosima::fastdds::dds::InstanceHandle_t& entity) const;
+  /// Whether a remote participant that announces itself as `name` ("vantage-coordinator") is
+  /// discovered and not gone. A name is only a claim (plain mode): a hint, never a credential.
+  bool SeesParticipantNamed(const std::string& name) const;
 
   /// Bounds the serialized size of type `type_name` (as registered, e.g.
   /// "vantage::msg::Pose") to `max_bytes`: this participant's readers refuse larger samples

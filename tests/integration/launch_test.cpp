@@ -810,22 +810,28 @@ TEST(Launch, APausedCoordinatorAndSimulatorAreOutlivedToTheSameRun) {
 // The simulator killed after its last tick (its clock said done, the coordinator folds the
 // last rows): the mission completed, and the launch says so (exit 0).
 TEST(Launch, TheSimulatorKilledAfterTheLastTickDoesNotFailTheMission) {
-  const std::string dir = TempDir("sim_end");
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(12)),
-                             "--set", "time.duration_s=30", "--no-plots"},
-                            dir + ".out");
-  WaitForRows(dir, 600);  // every tick folded: the simulator says the final pose again meanwhile
-  const pid_t sim = ChildWith(launch.pid, "vantage-simulator");
-  ASSERT_GT(sim, 0) << "the simulator had gone already";
-  kill(sim, SIGKILL);
-  EXPECT_EQ(Wait(launch, std::chrono::seconds(60)), 0) << Slurp(dir + ".out");
-  const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
-  EXPECT_TRUE(summary["completed"].get<bool>());
-  EXPECT_EQ(summary["final_tick"], 600);
-  const std::string processes = Slurp(dir + "/processes.json");  // the kill landed before it ended
-  EXPECT_NE(processes.find("simulator (pid " + std::to_string(sim) + ") was killed by signal 9"), std::string::npos)
-      << processes;
-  KeepIfFailed(dir);
+  // The window between the last row and the simulator's own exit is short (it leaves once the
+  // coordinator and agent 1 have gone): a run where it had gone already is tried again.
+  bool landed = false;
+  for (int attempt = 0; attempt < 4 && !landed; ++attempt) {
+    const std::string dir = TempDir("sim_end" + std::to_string(attempt));
+    const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(12)),
+                               "--set", "time.duration_s=30", "--no-plots"},
+                              dir + ".out");
+    WaitForRows(dir, 600);  // every tick folded: the simulator says the final pose again meanwhile
+    const pid_t sim = ChildWith(launch.pid, "vantage-simulator");
+    if (sim > 0) kill(sim, SIGKILL);
+    EXPECT_EQ(Wait(launch, std::chrono::seconds(60)), 0) << Slurp(dir + ".out");
+    const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
+    EXPECT_TRUE(summary["completed"].get<bool>());
+    EXPECT_EQ(summary["final_tick"], 600);
+    // Whether the kill landed before it ended.
+    landed = sim > 0 && Slurp(dir + "/processes.json")
+                                .find("simulator (pid " + std::to_string(sim) + ") was killed by signal 9") !=
+                            std::string::npos;
+    KeepIfFailed(dir);
+  }
+  EXPECT_TRUE(landed) << "the simulator had always ended before the kill";
 }
 
 // An assertion or a crash in a process of ours is a failure of vantage, named by the launcher,
