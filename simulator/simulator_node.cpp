@@ -82,7 +82,6 @@ class LockstepSimulator {
     // Completion mode: the agents end the mission at tick k by reporting done instead of a command.
     dds::DrainAgentStates(io_.state_reader, limits_, drops_, alive_,
                           [&](const dds::AgentStateData& st, const auto& publication) {
-                            newest_state_ = std::max(newest_state_, st.tick);
                             if (Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone)) {
                               spdlog::info("agent {} is back: its drone rejoins the lockstep at tick {}",
                                            st.drone_id, k_ + 1);
@@ -146,13 +145,13 @@ class LockstepSimulator {
   // (their transient-local history keeps a few, enough for a short loss, which is why it waits a
   // while first); once they run out the run cannot go on: it fails naming the gap (issue 28).
   std::optional<int> Idle(std::chrono::duration<double> idle) {
-    if (!resumed_ || newest_state_ <= k_ || idle < std::chrono::seconds(5)) {
-      return std::nullopt;
-    }
+    if (!resumed_ || idle < std::chrono::seconds(5)) return std::nullopt;
+    const std::int64_t newest = *std::max_element(heard_tick_.begin(), heard_tick_.end());
+    if (newest <= k_) return std::nullopt;
     spdlog::error("resumed at tick {}, but an agent is at tick {}: the log's records of ticks {}..{} were lost (a "
                   "power cut with run.wal_sync: process loses them; run.wal_sync: power keeps them) and the commands "
                   "of tick {} are not said again: the run cannot go on",
-                  k_, newest_state_, k_ + 1, newest_state_, k_);
+                  k_, newest, k_ + 1, newest, k_);
     PublishClock(k_, dds::RunState::kAborted);
     return process::kExitFailure;
   }
@@ -491,7 +490,6 @@ class LockstepSimulator {
   Clock::time_point last_turn_ = Clock::now();
   const Clock::duration deaf_limit_ = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
       std::max(4e-3 * static_cast<double>(io_.participant.liveliness_lease().count()), 5.0)));
-  std::int64_t newest_state_ = -1;  // the newest tick of an agent state heard
   Clock::time_point grace_end_ = Clock::now();
   // The mailbox: tick → drone → u; the drones done (completion mode).
   std::map<std::int64_t, std::map<int, core::Vec2>> commands_;
