@@ -26,8 +26,8 @@ class BootBarrier {
   enum class Decision { kWait, kEveryone, kWithoutMissing, kTimedOut };
 
   /// n agents (1..n); the time-out counts from `start`.
-  BootBarrier(int n, std::chrono::duration<double> startup_timeout, std::chrono::duration<double> boot_wait,
-              Clock::time_point start)
+  BootBarrier(int n, std::chrono::duration<double> startup_timeout,
+              std::chrono::duration<double> boot_wait, Clock::time_point start)
       : n_(n),
         deadline_(start + std::chrono::duration_cast<Clock::duration>(startup_timeout)),
         boot_wait_(std::chrono::duration_cast<Clock::duration>(boot_wait)) {}
