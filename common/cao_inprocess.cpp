@@ -2,7 +2,9 @@
 
 #include "common/realtime.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -100,6 +102,79 @@ void CheckStarts(const config::Scenario& s, const core::HeightMap& truth) {
   }
 }
 
+namespace {
+
+// Four significant digits, and whole numbers from 10⁴ on (30000 m, not 3e+04).
+std::string Num(double v) {
+  char b[48];
+  std::snprintf(b, sizeof b, std::abs(v) >= 1e4 && std::abs(v) < 1e15 ? "%.0f" : "%.4g", v);
+  return b;
+}
+
+}  // namespace
+
+CaoDerived DeriveCao(const config::Scenario& s, const core::HeightMap& truth) {
+  const config::CaoSetup& c = s.cao;
+  const core::CaoConstraints cons = CaoConstraintsFor(c, truth.grid());
+  const int M = static_cast<int>(c.starts.size());
+  CaoDerived d;
+  d.hbar_max = core::HbarMax(truth, cons, M);
+  d.K_suggested = 10.0 * d.hbar_max;
+  d.K = c.K > 0 ? c.K : d.K_suggested;
+  d.alpha_suggested = core::DefaultAlpha(cons, c.range_m);
+  const double side = std::min(cons.x.length(), cons.y.length());
+  d.alpha_from_range = std::isfinite(c.range_m) && 2.0 * c.range_m < side;
+  d.alpha_basis_m = d.alpha_from_range ? 2.0 * c.range_m : side;
+  d.alpha = c.optimizer.alpha > 0 ? c.optimizer.alpha : d.alpha_suggested;
+  d.regressor = core::RegressorSize(c.optimizer, M);
+  d.explore = core::ExplorationIterations(c.optimizer, M);
+  if (c.K > 0 && d.hbar_max > 0 && (c.K < 0.25 * d.hbar_max || c.K > 100.0 * d.hbar_max)) {
+    d.warnings.push_back("cost.K: " + Num(c.K) + " is " + Num(c.K / d.hbar_max) + " h_max on this terrain (h_max = " +
+                         Num(d.hbar_max) + ", from its extent and relief)" +
+                         (c.K < d.hbar_max ? "; below 0.25 h_max the distance term outweighs the visible area and the "
+                                             "team may see less from closer"
+                                           : "; above 100 h_max the distance term no longer counts") +
+                         ": leave cost.K at 0 for 10 h_max = " + Num(d.K_suggested));
+  }
+  if (c.optimizer.alpha > 0 && (c.optimizer.alpha < 0.1 * d.alpha_suggested || c.optimizer.alpha > 10.0 * d.alpha_suggested)) {
+    d.warnings.push_back("optimizer.alpha: " + Num(c.optimizer.alpha) + " m is " +
+                         Num(c.optimizer.alpha / d.alpha_basis_m) + " of " +
+                         (d.alpha_from_range ? "the sensor's footprint (2 sensor.range_m = " : "the area's shorter side (") +
+                         Num(d.alpha_basis_m) + " m)" +
+                         (c.optimizer.alpha < d.alpha_suggested ? "; steps that small spread the team slowly"
+                                                                : "; steps that large leave the area or the band") +
+                         ": leave optimizer.alpha at 0 for " + Num(d.alpha_suggested) + " m (0.1 of it)");
+  }
+  const double reach = c.flight.speed_limit_mps * c.flight.dt_s * c.max_ticks_per_iteration;
+  if (3.0 * d.alpha > reach) {
+    d.warnings.push_back("flight.speed_limit_mps: " + Num(c.flight.speed_limit_mps) + " m/s flies at most " + Num(reach) +
+                         " m per axis in an iteration (flight.max_ticks_per_iteration " +
+                         std::to_string(c.max_ticks_per_iteration) + " x flight.dt_s " + Num(c.flight.dt_s) +
+                         " s), less than a step of 3 alpha = " + Num(3.0 * d.alpha) +
+                         " m: robots stop short of their waypoints; raise the speed limit to " +
+                         Num(3.0 * d.alpha / (c.flight.dt_s * c.max_ticks_per_iteration)) +
+                         " m/s or flight.max_ticks_per_iteration");
+  }
+  return d;
+}
+
+std::string DescribeDerived(const config::Scenario& s, const CaoDerived& d) {
+  const config::CaoSetup& c = s.cao;
+  const int M = static_cast<int>(c.starts.size());
+  std::string out = "# derived from the terrain and the team (docs/terrain.md):\n";
+  out += "#   cost.K = " + Num(d.K) + (c.K > 0 ? " (set; 10 h_max would be " + Num(d.K_suggested) + ")"
+                                            : " (0: 10 h_max, h_max = " + Num(d.hbar_max) + " from the terrain's extent and relief)") + "\n";
+  out += "#   optimizer.alpha = " + Num(d.alpha) + " m" +
+         (c.optimizer.alpha > 0 ? " (set; the terrain suggests " + Num(d.alpha_suggested) + " m)"
+                                : std::string(" (0: 0.1 x ") + (d.alpha_from_range ? "2 sensor.range_m = " : "the area's shorter side, ") +
+                                      Num(d.alpha_basis_m) + " m)") + "\n";
+  out += "#   optimizer.L = " + std::to_string(d.regressor) + (c.optimizer.L > 0 ? " (set)" : " (0: 6M + 1, M = " + std::to_string(M) + ")") + "\n";
+  out += "#   optimizer.explore = " + std::to_string(d.explore) + (c.optimizer.explore > 0 ? " (set, at most L)" : " (0: L)") + "\n";
+  out += "#   run.iterations = " + std::to_string(c.iterations) + "\n";
+  for (const std::string& w : d.warnings) out += "# warning: " + w + "\n";
+  return out;
+}
+
 CaoCoordinatorCore::CaoCoordinatorCore(const config::Scenario& s, const core::HeightMap& truth)
     : s_(s),
       grid_(truth.grid()),
@@ -114,10 +189,12 @@ CaoCoordinatorCore::CaoCoordinatorCore(const config::Scenario& s, const core::He
   cons_ = CaoConstraintsFor(c, grid);
   // cost.K, or derived from the terrain (the planner's prior: extent and relief, as the paper's
   // ħ_max; the map itself is still built from reports only).
-  K_ = c.K > 0 ? c.K : core::DefaultK(truth, cons_, static_cast<int>(c.starts.size()));
+  derived_ = DeriveCao(s, truth);
   core::OptimizerParams op = c.optimizer;
   op.area_x = grid.x();
   op.area_y = grid.y();
+  op.alpha = derived_.alpha;
+  op.z_lo = std::min(0.0, *std::min_element(truth.heights().begin(), truth.heights().end()));
   optimizer_ = core::MakeOptimizer(op, static_cast<int>(c.starts.size()));
   feasible_.d_r = cons_.d_r;
   // Real time: the agents' collision barrier keeps d_r plus the delay margin for their data's
@@ -152,7 +229,7 @@ std::optional<core::Configuration> CaoCoordinatorCore::Iterate(const core::Confi
   for (int cell = 0; cell < grid_.size(); ++cell)
     if (mask_[cell]) visible_.push_back(cell);
   const config::CaoSetup& c = s_.cao;
-  const core::MeasuredCost cost = core::ComputeMeasuredCost(known_, visible_, X, K_);
+  const core::MeasuredCost cost = core::ComputeMeasuredCost(known_, visible_, X, derived_.K);
   const double measured = cost.J + (c.noise_std > 0 ? c.noise_std * noise_(noise_rng_) : 0.0);
   const double coverage = 100.0 * static_cast<double>(visible_.size()) / grid_.size();
   if (k_ == 0) initial_coverage_ = coverage;
@@ -220,7 +297,10 @@ void CaoCoordinator::Finish(const nlohmann::json& extra) {
                   {"scenario", s.name},
                   {"optimizer", core::ToString(op.kind)},
                   {"feasibility", op.rule == core::FeasibilityRule::kKeepRobot ? "keep_robot" : "discard_candidate"},
-                  {"alpha", op.alpha},
+                  {"alpha", core_.derived().alpha},
+                  {"alpha_derived", !(op.alpha > 0)},
+                  {"explore_iterations", core_.derived().explore},
+                  {"warnings", core_.derived().warnings},
                   {"robots", s.cao.starts.size()},
                   {"iterations", k},
                   {"initial_coverage_percent", core_.initial_coverage()},

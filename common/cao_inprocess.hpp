@@ -47,6 +47,30 @@ void CheckStarts(const config::Scenario& s, const core::HeightMap& truth);
 /// terrain.npy: the heights for the plots.
 void WriteTerrainNpy(const std::string& path, const core::HeightMap& t);
 
+/// What the cao mission takes from the terrain where the scenario leaves a key at 0 (cost.K,
+/// optimizer.alpha; optimizer.explore and run.iterations from the team), and a warning for each
+/// key set far from what the terrain suggests: K outside [0.25, 100]·ħ_max (the paper's K = 30
+/// is 0.44 ħ_max on its 10 m terrains, where it reaches 98 %, and 0.11 ħ_max on IV.4's 20 m,
+/// where it ends at 68 % on average against 93 % with 10 ħ_max), α outside [0.1, 10]× the
+/// derived one, or a step of 3α that the robots cannot fly within one iteration. Each warning
+/// names the key, its value and the value the terrain suggests.
+struct CaoDerived {
+  double hbar_max = 0.0;         ///< core::HbarMax over the true terrain
+  double K = 0.0;                ///< in use: cost.K, or 10·ħ_max
+  double K_suggested = 0.0;      ///< 10·ħ_max
+  double alpha = 0.0;            ///< in use: optimizer.alpha, or alpha_suggested
+  double alpha_suggested = 0.0;  ///< core::DefaultAlpha
+  double alpha_basis_m = 0.0;    ///< what α_suggested is 0.1 of: the shorter side, or 2·sensor.range_m
+  bool alpha_from_range = false;
+  int regressor = 0;             ///< L
+  int explore = 0;               ///< E
+  std::vector<std::string> warnings;
+};
+CaoDerived DeriveCao(const config::Scenario& s, const core::HeightMap& truth);
+
+/// `--print-config`'s account of DeriveCao: comment lines (the output stays a scenario).
+std::string DescribeDerived(const config::Scenario& s, const CaoDerived& d);
+
 /// The coordinator's share of the CAO mission as a pure state machine: the map of reported
 /// terrain, the measured cost (3.11), the optimiser and the feasibility judged from reported
 /// terrain. No files, no clock, no DDS: a deterministic function of the scenario and of the
@@ -69,7 +93,9 @@ class CaoCoordinatorCore {
   /// `truth`: its grid, and its extent and relief for the default K (cost.K unset).
   CaoCoordinatorCore(const config::Scenario& s, const core::HeightMap& truth);
   /// The K of (3.11) in use: cost.K, or DefaultK.
-  double K() const { return K_; }
+  double K() const { return derived_.K; }
+  /// K, α and E in use, and the warnings (DeriveCao).
+  const CaoDerived& derived() const { return derived_; }
   /// Iteration k: the robots are at X and reported `reports` (one per robot); `violations` is
   /// the running count from the flight. `row` gets row k; returns X_{k+1}, or nullopt after the
   /// last iteration.
@@ -97,7 +123,7 @@ class CaoCoordinatorCore {
  private:
   config::Scenario s_;
   core::Grid2D grid_;
-  double K_ = 0.0;
+  CaoDerived derived_;
   core::CaoConstraints cons_;
   core::KnownTerrain known_;
   std::unique_ptr<core::CostOptimizer> optimizer_;

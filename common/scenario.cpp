@@ -672,13 +672,16 @@ Scenario BuildCao(Reader& r, Scenario s) {
            : ok == "hybrid" ? core::OptimizerKind::kHybrid
            : ok == "random" ? core::OptimizerKind::kRandom
                             : core::OptimizerKind::kCao;
-  o.alpha = r.Number("optimizer.alpha", 0.3);
-  if (!(o.alpha > 0.0)) r.Fail("optimizer.alpha", Fmt(o.alpha), "must be > 0");
+  o.alpha = r.Number("optimizer.alpha", 0.0);  // 0: derived from the terrain (core::DefaultAlpha)
+  if (!(o.alpha >= 0.0) || !std::isfinite(o.alpha)) {
+    r.Fail("optimizer.alpha", Fmt(o.alpha), "must be > 0 (or 0: derived from the terrain)");
+  }
   o.eta = r.Number("optimizer.eta", 0.25);
   if (!(o.eta > 0.0 && o.eta < 0.5)) r.Fail("optimizer.eta", Fmt(o.eta), "must be in (0, 0.5) (the paper's (3.12))");
   o.L = r.Int("optimizer.L", 0, 0, 100000, "0 = 6M + 1");
   o.N = r.Int("optimizer.N", 0, 0, 100000, "0 = 6M");
   o.T_h = r.Int("optimizer.T_h", -1, -1, 100000, "-1 = L");
+  o.explore = r.Int("optimizer.explore", 0, 0, 100000, "0 = L");
   o.rule = r.String("optimizer.feasibility", "keep_robot", {"keep_robot", "discard_candidate"}) == "discard_candidate"
                ? core::FeasibilityRule::kDiscardCandidate
                : core::FeasibilityRule::kKeepRobot;
@@ -706,7 +709,10 @@ Scenario BuildCao(Reader& r, Scenario s) {
     r.Fail("dynamics.model", m.Scalar(), "the cao mission flies the paper's single integrator (single_integrator) only");
   }
   r.String("dynamics.model", "single_integrator", {"single_integrator"});
-  c.iterations = r.Int("run.iterations", 300, 1, 1000000);
+  // 0: 300 iterations after CAO's exploration (300 + E), so that a larger team, which explores
+  // longer, still gets 300 estimated steps; the same budget for every optimizer.kind.
+  c.iterations = r.Int("run.iterations", 0, 0, 1000000, "0 = 300 + L");
+  if (c.iterations == 0) c.iterations = 300 + core::ExplorationIterations(o, static_cast<int>(c.starts.size()));
   c.ceiling_stride = r.Int("run.ceiling_stride", 4, 1, 1000000);
   s.startup_timeout_s = r.Seconds("run.startup_timeout_s", 30.0, 1.0);
   s.boot_wait_s = r.Seconds("run.boot_wait_s", 10.0, 1.0);

@@ -9,16 +9,14 @@
 namespace vantage::core {
 namespace {
 
-// Coordinates scaled to [−1, 1] (x, y over the area; z over [0, z_max]).
+// Coordinates scaled to [0, 1] from the area's low corner (x, y) and from z_lo to z_max (z).
 Eigen::VectorXd Normalised(const Configuration& X, const OptimizerParams& p) {
   Eigen::VectorXd v(3 * X.size());
-  const double cx = 0.5 * (p.area_x.lo + p.area_x.hi), hx = 0.5 * p.area_x.length();
-  const double cy = 0.5 * (p.area_y.lo + p.area_y.hi), hy = 0.5 * p.area_y.length();
-  const double hz = 0.5 * p.z_max;
+  const double sx = 1.0 / p.area_x.length(), sy = 1.0 / p.area_y.length(), sz = 1.0 / (p.z_max - p.z_lo);
   for (std::size_t i = 0; i < X.size(); ++i) {
-    v[3 * i] = (X[i].x() - cx) / hx;
-    v[3 * i + 1] = (X[i].y() - cy) / hy;
-    v[3 * i + 2] = (X[i].z() - hz) / hz;
+    v[3 * i] = (X[i].x() - p.area_x.lo) * sx;
+    v[3 * i + 1] = (X[i].y() - p.area_y.lo) * sy;
+    v[3 * i + 2] = (X[i].z() - p.z_lo) * sz;
   }
   return v;
 }
@@ -26,8 +24,8 @@ Eigen::VectorXd Normalised(const Configuration& X, const OptimizerParams& p) {
 class Cao : public CostOptimizer {
  public:
   Cao(const OptimizerParams& p, int robots) : p_(p), m_(robots) {
-    L_ = p.L > 0 ? p.L : 6 * robots + 1;
-    if (L_ % 2 == 0) ++L_;
+    L_ = RegressorSize(p, robots);
+    explore_ = ExplorationIterations(p, robots);
     N_ = p.N > 0 ? p.N : 6 * robots;
     window_ = L_ + (p.T_h >= 0 ? p.T_h : L_);
     std::mt19937_64 rng(p.seed);
@@ -44,7 +42,7 @@ class Cao : public CostOptimizer {
     ++k_;
     StepResult out;
     out.next = X;
-    const bool estimating = static_cast<int>(history_.size()) >= L_;
+    const bool estimating = static_cast<int>(history_.size()) >= explore_;
     Eigen::VectorXd theta;
     if (estimating) theta = Fit();
     std::normal_distribution<double> gauss(0.0, 1.0);
@@ -94,7 +92,7 @@ class Cao : public CostOptimizer {
 
   OptimizerParams p_;
   int m_;
-  int L_, N_, window_;
+  int L_, explore_, N_, window_;
   std::vector<std::vector<int>> regressor_;
   std::deque<std::pair<Eigen::VectorXd, double>> history_;
   std::int64_t k_ = 0;
@@ -247,6 +245,16 @@ const char* ToString(StepStatus s) {
   return "?";
 }
 
+int RegressorSize(const OptimizerParams& p, int robots) {
+  const int L = p.L > 0 ? p.L : 6 * robots + 1;
+  return L % 2 == 0 ? L + 1 : L;
+}
+
+int ExplorationIterations(const OptimizerParams& p, int robots) {
+  const int L = RegressorSize(p, robots);
+  return p.explore > 0 ? std::min(L, p.explore) : L;
+}
+
 std::vector<std::vector<int>> MakeRegressor(int L, int variables, std::mt19937_64& rng) {
   std::uniform_int_distribution<int> pick(0, variables - 1);
   std::vector<std::vector<int>> terms;
@@ -301,6 +309,7 @@ std::unique_ptr<CostOptimizer> MakeOptimizer(const OptimizerParams& p, int robot
   if (robots < 1) throw std::invalid_argument("optimizer: at least one robot");
   if (!(p.alpha > 0.0)) throw std::invalid_argument("optimizer: alpha must be > 0");
   if (!(p.eta > 0.0 && p.eta < 1.0)) throw std::invalid_argument("optimizer: eta must be in (0, 1)");
+  if (!(p.z_max > p.z_lo)) throw std::invalid_argument("optimizer: z_max must be above z_lo");
   switch (p.kind) {
     case OptimizerKind::kCao: return std::make_unique<Cao>(p, robots);
     case OptimizerKind::kSpsa: return std::make_unique<Spsa>(p);

@@ -10,12 +10,23 @@
 // with the best Ĵ_k chosen (2.7).
 //
 // Choices the paper leaves open (also in the README, each tested):
-// - Coordinates are scaled to [−1, 1] over the area and [0, z_max] before φ, so the
-//   monomials of a 20 m area do not ruin the least squares' conditioning; θ is the
-//   minimum-norm solution (complete orthogonal decomposition) when the window is rank-deficient.
+// - Coordinates are scaled to [0, 1] before φ: x and y from the area's low corner, z from
+//   z_lo = min(0, the lowest ground) to z_max. When the area starts at 0 (the paper's) this is
+//   the paper's raw coordinates up to one factor per axis, so the monomials span the same
+//   functions and Ĵ is the paper's; a surveyed model's coordinates (a UTM easting of 6·10⁵ m)
+//   keep the least squares conditioned. θ is the minimum-norm solution (complete orthogonal
+//   decomposition) when the window is rank-deficient. (Centring them instead, on [−1, 1], made
+//   the gradient of every monomial vanish at the area's middle, where the team ends: mean J̄
+//   over six seeds of IV.4 with K = 30 was 3.3× higher, and IV.2.1 stuck one seed in six.)
 // - T_h = L (a window of 2L measurements); η = 0.25.
-// - Before L measurements exist the estimate is meaningless: CAO then flies to a random
-//   feasible candidate (status kExploring), which is what gathers the data.
+// - Exploration: until the window holds E = L measurements (optimizer.explore sets a smaller
+//   E) there is no estimate worth minimising, and CAO flies to a random feasible candidate
+//   (status kExploring), which is what gathers the data; with E < L, θ is fitted by minimum
+//   norm until L measurements exist. (E = 3M + 1, enough for a local linear model, was tried
+//   as the default: on a 30 km DEM, 3 seeds each, it ended 400 iterations at 90.8 / 92.4 /
+//   88.9 % of the ceiling with 10 / 20 / 40 robots, against 90.7 / 90.8 / 92.1 % with E = L:
+//   no gain, so the paper's L stays.) run.iterations defaults to 300 + E, so a larger team,
+//   which explores longer, still gets 300 estimated steps.
 // - No feasible candidate: the robots stay (kNoFeasibleCandidate) and the next step draws anew.
 // - Feasibility: the paper discards a candidate when any robot in it is infeasible
 //   (FeasibilityRule::kDiscardCandidate). The default, kKeepRobot, keeps each robot whose own
@@ -62,13 +73,15 @@ struct OptimizerParams {
   int L = 0;           ///< regressor size; 0 → 6M + 1 (made odd)
   int N = 0;           ///< candidates; 0 → 6M
   int T_h = -1;        ///< extra window; −1 → L
-  double alpha = 0.3;
+  int explore = 0;     ///< exploration rounds E; 0 → L (ExplorationIterations)
+  double alpha = 0.3;  ///< metres; the mission derives it from the terrain (DefaultAlpha) when unset
   double eta = 0.25;
   FeasibilityRule rule = FeasibilityRule::kKeepRobot;
   int hybrid_spsa_steps = 15;  ///< the paper: "the first 10–20 time-steps"
   Interval area_x{0, 10};
   Interval area_y{0, 10};
   double z_max = 1.0;
+  double z_lo = 0.0;           ///< z is scaled to [0, 1] over [z_lo, z_max]; the mission: min(0, lowest ground)
   std::uint64_t seed = 1;      ///< regressor choice
 };
 
@@ -94,6 +107,12 @@ class CostOptimizer {
   /// Where to fly next from X.
   virtual StepResult Next(const Configuration& X, const Feasibility& feasible, std::mt19937_64& rng) = 0;
 };
+
+/// L: optimizer.L, or 6M + 1; made odd.
+int RegressorSize(const OptimizerParams& params, int robots);
+
+/// E, the rounds CAO explores before it estimates: L, or optimizer.explore if smaller.
+int ExplorationIterations(const OptimizerParams& params, int robots);
 
 /// Throws std::invalid_argument for a bad parameter (no robots, α ≤ 0, η outside (0, 1)).
 std::unique_ptr<CostOptimizer> MakeOptimizer(const OptimizerParams& params, int robots);

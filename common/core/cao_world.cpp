@@ -80,6 +80,11 @@ double HbarMax(const HeightMap& truth, const CaoConstraints& c, int robots) {
 
 double DefaultK(const HeightMap& truth, const CaoConstraints& c, int robots) { return 10.0 * HbarMax(truth, c, robots); }
 
+double DefaultAlpha(const CaoConstraints& c, double range_m) {
+  const double side = std::min(c.x.length(), c.y.length());
+  return 0.1 * (std::isfinite(range_m) ? std::min(side, 2.0 * range_m) : side);
+}
+
 namespace {
 // The ground the band's top is measured from at a breakpoint: the surface itself on triangles
 // (continuous); on columns the lowest of the cells there, where a step in the ground is.

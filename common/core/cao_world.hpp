@@ -73,6 +73,14 @@ double HbarMax(const HeightMap& truth, const CaoConstraints& c, int robots);
 /// work). cost.K overrides it (the paper's scenarios set their K = 30).
 double DefaultK(const HeightMap& truth, const CaoConstraints& c, int robots);
 
+/// The default α of (3.12): 0.1 × the area's shorter side, or 0.2 × range_m if that is smaller
+/// (a limited sensor: the footprint's diameter stands for the area). The paper tried α = 0.3,
+/// 0.5 and 1 on its 10 m areas, 3-10 % of the side; a step that stays paper-sized on a larger
+/// terrain spreads the team slowly (on a 30 km DEM, α = 0.3 m moved 10 robots from 13.6 % to
+/// 14.3 % coverage in 400 iterations; 0.1 × the side, 3,000 m, to 91.7 %). docs/terrain.md
+/// has the sweep that chose the factor.
+double DefaultAlpha(const CaoConstraints& c, double range_m);
+
 /// Robot move from `from` to `to`, judged from reported terrain only: `to` inside the area
 /// and at most z_max; at every breakpoint of the straight path over the surface model
 /// (WalkSegment, the walk line of sight uses, both ends included) the cells that make the

@@ -505,6 +505,9 @@ int Launch(const LaunchOptions& options) {
                     (f.nodata_filled ? ", " + std::to_string(f.nodata_filled) + " NODATA cells filled" : std::string()) +
                     (f.notes.empty() ? std::string() : " (" + f.notes + ")"));
     }
+    if (s.mission == "cao") {  // a key set far from what the terrain suggests: said before anything starts
+      for (const std::string& w : mission::DeriveCao(s, mission::CaoTerrain(s)).warnings) Say("warning: %s", w);
+    }
   } catch (const std::invalid_argument& e) {  // ScenarioError, or the terrain file's reason
     Say("%s", e.what());
     return process::kExitBadInput;

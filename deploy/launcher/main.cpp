@@ -1,4 +1,5 @@
 // vantage-launch SCENARIO.yaml [--out DIR]: see launcher.hpp.
+#include "common/cao_inprocess.hpp"
 #include "common/cli.hpp"
 #include "common/dds/options.hpp"
 #include "common/process.hpp"
@@ -90,6 +91,14 @@ int main(int argc, char** argv) {
                                                              (overrides.empty() ? "" : " with overrides"))
                      .c_str(),
                  stdout);
+      if (s.mission == "cao") {
+        try {  // K and α from the terrain, as the mission will derive them
+          std::fputs(mission::DescribeDerived(s, mission::DeriveCao(s, mission::CaoTerrain(s))).c_str(), stdout);
+        } catch (const std::invalid_argument& e) {  // the terrain file's reason
+          std::fprintf(stderr, "vantage-launch: %s\n", e.what());
+          return process::kExitBadInput;
+        }
+      }
       return 0;
     } catch (const config::ScenarioError& e) {
       std::fprintf(stderr, "vantage-launch: %s\n", e.what());

@@ -2,8 +2,9 @@
 # 186 m x 186 m at 0.5 m cells (372 x 372 = 138,384 cells), 0-30 m high, read as triangles
 # through the cell centres; 10 robots start 2 m apart in the south-west corner above the
 # highest ground, and fly between 1 m above the terrain and 50 m. K is derived from the
-# terrain (cost.K unset: 10 x the paper's h_max, core::DefaultK); the sensors use the sweep
-# (sensor.visibility: auto, above 20,000 cells).
+# terrain (cost.K unset: 10 x the paper's h_max, core::DefaultK), and so are alpha (unset: 0.1 x
+# the 186 m side, 18.6 m; issue 23) and run.iterations (unset: 300 + L); the sensors use the
+# sweep (sensor.visibility: auto, above 20,000 cells).
 name: cao_relief_m10
 mission: cao
 
@@ -44,8 +45,4 @@ flight:
 
 optimizer:
   kind: cao
-  alpha: 0.3
   seed: 1
-
-run:
-  iterations: 300

@@ -96,6 +96,7 @@ RUNS = {
     "deploy/tools/vantage_run.py": ("here", "test_plot_and_describe"),
     "deploy/tools/realtime_table.py": ("here", "test_realtime_table"),
     "deploy/tools/cao_table.py": ("here", "test_cao_table"),
+    "deploy/tools/sample_dems.py": ("here", "test_sample_dems"),
     "deploy/tools/fault_campaign.py": ("ctest", "fault_campaign_short", "fault_campaign.py"),
     "build/bin/vantage-reconstruct": ("ctest", "reconstruct_test", "vantage-reconstruct"),
     "vantage-reconstruct": ("ctest", "reconstruct_test", "vantage-reconstruct"),
@@ -242,6 +243,30 @@ class Commands(unittest.TestCase):
                  "deploy/scenarios/cao_iv1_1.yaml"])
         self.ok(r, "cao_table.py")
         self.assertIn("cao_iv1_1", r.stdout)
+        # --robots: a row per team size, each with its own default budget (300 + 6M + 1).
+        r = run(["deploy/tools/cao_table.py", "--seeds", "1", "--optimizers", "cao", "--robots", "1,2", "--set",
+                 "run.iterations=0", "--set", "optimizer.L=3", "--out", out, "deploy/scenarios/cao_iv1_1.yaml"],
+                timeout=900)
+        self.ok(r, "cao_table.py --robots")
+        self.assertIn("cao, 1 robots, 303 it.", r.stdout)
+        self.assertIn("cao, 2 robots, 303 it.", r.stdout)
+        with open(os.path.join(out, "cao_iv1_1_r2_cao_s1", "summary.json")) as f:
+            summary = json.load(f)
+        self.assertEqual(len(summary["final_positions"]), 2)
+        r = run(["deploy/tools/cao_table.py", "--robots", "4,x", "deploy/scenarios/cao_iv1_1.yaml"])
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("--robots 4,x", r.stderr)
+
+    def test_sample_dems(self):
+        # The shipped real DEMs are what the tool makes from Debian's matplotlib sample data.
+        out = os.path.join(self.tmp, "dems")
+        r = run(["deploy/tools/sample_dems.py", "--out", out])
+        self.ok(r, "sample_dems.py")
+        for name in ("jacksboro_80m.pgm", "topobathy_2450m.asc"):
+            with open(os.path.join(out, name), "rb") as a, \
+                    open(os.path.join(ROOT, "deploy", "scenarios", "terrain", name), "rb") as b:
+                self.assertEqual(a.read(), b.read(), f"{name} differs from what sample_dems.py makes")
+        self.assertIn("375 x 397 cells", r.stdout)
 
     def test_benches(self):
         # One benchmark of each, the smallest: that they start, run and report.

@@ -96,6 +96,8 @@ TEST(CaoScenario, RefusesBadInput) {
       {"mission: cao\ncoverage: {sigma_m: 0.1}", "coverage: {sigma_m: 0.1}: unknown key"},
       {"mission: cao\ncost: {K: -1}", "cost.K: -1: must be > 0 (or 0: derived from the terrain)"},
       {"mission: cao\nnetwork: {loss: 0.6}", "network.loss: 0.6: must be"},
+      {"mission: cao\noptimizer: {alpha: -0.3}", "optimizer.alpha: -0.3: must be > 0 (or 0: derived from the terrain)"},
+      {"mission: cao\noptimizer: {explore: -1}", "optimizer.explore: -1: must be 0..100000"},
   };
   for (const auto& [text, expect] : cases) {
     try {
@@ -105,6 +107,98 @@ TEST(CaoScenario, RefusesBadInput) {
       EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
     }
   }
+}
+
+// What the mission derives from the terrain where a key is 0, and the warnings for keys set far
+// from it: each names the key, the value and what the terrain suggests. The paper's own 10 m
+// cases (K = 30 = 0.44 ħ_max, α = 0.3 m = 0.3 of the derived 1 m) draw none.
+TEST(CaoMission, DerivesKAndAlphaFromTheTerrainAndWarnsOfAKeyFarFromThem) {
+  const config::Scenario paper = config::LoadScenarioFile(kScenarios + "cao_iv1_1.yaml");
+  const core::HeightMap t1 = mission::CaoTerrain(paper);
+  const mission::CaoDerived d1 = mission::DeriveCao(paper, t1);
+  EXPECT_TRUE(d1.warnings.empty()) << d1.warnings.front();
+  EXPECT_EQ(d1.K, 30.0);
+  EXPECT_EQ(d1.alpha, 0.3);
+  EXPECT_DOUBLE_EQ(d1.alpha_suggested, 1.0);  // 0.1 × 10 m
+  EXPECT_EQ(d1.regressor, 25);
+  EXPECT_EQ(d1.explore, 25);
+  // The same keys unset: derived.
+  const config::Scenario derived = config::LoadScenarioFile(kScenarios + "cao_iv1_1.yaml", {"cost.K=0", "optimizer.alpha=0"});
+  const mission::CaoDerived d0 = mission::DeriveCao(derived, t1);
+  EXPECT_DOUBLE_EQ(d0.K, 10.0 * core::HbarMax(t1, mission::CaoConstraintsFor(derived.cao, t1.grid()), 4));
+  EXPECT_DOUBLE_EQ(d0.alpha, 1.0);
+  EXPECT_TRUE(d0.warnings.empty());
+  // The paper's K on IV.4's 20 m terrain (0.11 ħ_max) and a paper-sized α on the 186 m relief.
+  const config::Scenario iv4 = config::LoadScenarioFile(kScenarios + "cao_iv4_m4.yaml", {"cost.K=30"});
+  const mission::CaoDerived d4 = mission::DeriveCao(iv4, mission::CaoTerrain(iv4));
+  ASSERT_EQ(d4.warnings.size(), 1u);
+  EXPECT_EQ(d4.warnings[0].rfind("cost.K: 30 is 0.1", 0), 0u) << d4.warnings[0];
+  char k10[32];
+  std::snprintf(k10, sizeof k10, "%.4g", d4.K_suggested);
+  EXPECT_NE(d4.warnings[0].find(std::string("leave cost.K at 0 for 10 h_max = ") + k10), std::string::npos) << d4.warnings[0];
+  const config::Scenario relief = config::LoadScenarioFile(kScenarios + "cao_relief_m10.yaml", {"optimizer.alpha=0.3"});
+  const mission::CaoDerived dr = mission::DeriveCao(relief, mission::CaoTerrain(relief));
+  ASSERT_EQ(dr.warnings.size(), 1u);
+  EXPECT_EQ(dr.warnings[0].rfind("optimizer.alpha: 0.3 m is 0.001613 of the area's shorter side (186 m)", 0), 0u)
+      << dr.warnings[0];
+  EXPECT_NE(dr.warnings[0].find("for 18.6 m"), std::string::npos) << dr.warnings[0];
+  // A step the robots cannot fly in one iteration: 3α = 55.8 m against 5 m/s × 400 × 0.1 s = 200 m
+  // passes; at 0.4 m/s (16 m) it is named, with the speed that would reach it.
+  const config::Scenario slow = config::LoadScenarioFile(kScenarios + "cao_relief_m10.yaml",
+                                                         {"optimizer.alpha=0", "flight.speed_limit_mps=0.4"});
+  const mission::CaoDerived ds = mission::DeriveCao(slow, mission::CaoTerrain(slow));
+  ASSERT_EQ(ds.warnings.size(), 1u);
+  EXPECT_EQ(ds.warnings[0].rfind("flight.speed_limit_mps: 0.4 m/s flies at most 16 m per axis", 0), 0u) << ds.warnings[0];
+  EXPECT_NE(ds.warnings[0].find("raise the speed limit to 1.395 m/s"), std::string::npos) << ds.warnings[0];  // 55.8 / 40 s
+  EXPECT_TRUE(mission::DeriveCao(config::LoadScenarioFile(kScenarios + "cao_relief_m10.yaml", {"optimizer.alpha=0"}),
+                                 mission::CaoTerrain(slow))
+                  .warnings.empty());
+}
+
+// A box terrain written to a file is the paper's case again when read as columns (the same
+// cao_metrics.csv, to the byte), and not when read as triangles, the files' default: the slopes
+// between a roof and the ground are then seen (IV.1's ceiling 95.9 % → 97.6 %).
+TEST(CaoMission, ABoxRasterReadAsColumnsIsThePapersCase) {
+  const config::Scenario paper = config::LoadScenarioFile(kScenarios + "cao_iv1_1.yaml", {"run.iterations=15"});
+  const core::HeightMap t = mission::CaoTerrain(paper);
+  const core::Grid2D& g = t.grid();
+  const std::string asc = Temp("boxes") + ".asc";
+  {
+    std::ofstream f(asc);
+    f << "ncols " << g.nx() << "\nnrows " << g.ny() << "\nxllcorner 0\nyllcorner 0\ncellsize " << g.cell_x() << "\n";
+    char b[32];
+    for (int r = g.ny() - 1; r >= 0; --r) {  // the northern row first
+      for (int c = 0; c < g.nx(); ++c) {
+        std::snprintf(b, sizeof b, "%.17g ", t.AtIndex(r * g.nx() + c));
+        f << b;
+      }
+      f << "\n";
+    }
+  }
+  auto run = [&](const config::Scenario& s, const std::string& tag) {
+    const std::string dir = Temp(tag);
+    const auto result = mission::RunCaoInProcess(s, dir, nullptr);
+    std::ifstream f(dir + "/cao_metrics.csv");
+    std::stringstream csv;
+    csv << f.rdbuf();
+    fs::remove_all(dir);
+    return std::pair{csv.str(), result.ceiling_percent};
+  };
+  auto from_file = [&](const char* surface) {
+    std::vector<std::string> sets = {"run.iterations=15", "terrain.kind=file", "terrain.file=" + asc,
+                                     "terrain.x_m=~",     "terrain.y_m=~",     "terrain.cell_m=~"};
+    if (surface) sets.push_back(std::string("terrain.surface=") + surface);
+    return config::LoadScenarioFile(kScenarios + "cao_iv1_1.yaml", sets);
+  };
+  const auto [generated, ceiling] = run(paper, "gen");
+  const auto [columns, ceiling_c] = run(from_file("columns"), "col");
+  const auto [triangles, ceiling_t] = run(from_file("triangles"), "tri");
+  EXPECT_EQ(columns, generated);
+  EXPECT_EQ(ceiling_c, ceiling);
+  EXPECT_NE(triangles, generated);
+  EXPECT_GT(ceiling_t, ceiling + 1.0);
+  EXPECT_EQ(from_file(nullptr).cao.terrain.surface, core::SurfaceModel::kTriangles);  // a file's default
+  fs::remove(asc);
 }
 
 TEST(CaoMission, PaperCaseRaisesCoverageWithoutAViolationAndIsDeterministic) {

@@ -141,27 +141,33 @@ struct Bowl {
     for (std::size_t i = 0; i < X.size(); ++i) s += (X[i] - targets[i]).squaredNorm();
     return s;
   }
-  Configuration Minimiser() const { return {targets[0], {7.0, 6.0, z_max}}; }
+  Configuration Minimiser() const {  // each target with its z clamped to z_max
+    Configuration m = targets;
+    for (Vec3& t : m) t.z() = std::min(t.z(), z_max);
+    return m;
+  }
 };
 
-double RunOn(OptimizerKind kind, int iterations, std::uint64_t seed, Configuration* final_x) {
-  Bowl bowl;
+double RunOn(OptimizerKind kind, int iterations, std::uint64_t seed, Configuration* final_x, Bowl bowl = {},
+             Vec3 offset = Vec3::Zero()) {
   OptimizerParams p;
   p.kind = kind;
   p.alpha = 0.5;
   p.eta = 0.45;  // a faster-decaying step than the default, so the walk settles in 1,000 steps
-  p.area_x = {0, 10};
-  p.area_y = {0, 10};
+  p.area_x = {offset.x(), offset.x() + 10};
+  p.area_y = {offset.y(), offset.y() + 10};
   p.z_max = bowl.z_max;
   p.seed = seed;
+  for (Vec3& t : bowl.targets) t += offset;
   auto opt = MakeOptimizer(p, 2);
   Feasibility f;
   f.d_r = 0.1;
-  f.move = [&](int, const Vec3&, const Vec3& to) {
+  f.move = [&](int, const Vec3&, const Vec3& t) {
+    const Vec3 to = t - offset;
     return to.x() >= 0 && to.x() <= 10 && to.y() >= 0 && to.y() <= 10 && to.z() >= 0 && to.z() <= bowl.z_max;
   };
   std::mt19937_64 rng(seed);
-  Configuration X = {{1.0, 1.0, 0.2}, {1.2, 1.0, 0.2}};
+  Configuration X = {offset + Vec3(1.0, 1.0, 0.2), offset + Vec3(1.2, 1.0, 0.2)};
   for (int k = 0; k < iterations; ++k) {
     opt->Observe(X, bowl.J(X));
     const StepResult s = opt->Next(X, f, rng);
@@ -187,6 +193,20 @@ TEST(Cao, ConvergesToTheConstrainedMinimiserOfASmoothFunction) {
   }
 }
 
+// Wherever the area lies (a UTM easting of 6·10⁵ m: the least squares stay conditioned; the
+// paper's raw coordinates end 1.4-6.6 m off there) and with the minimiser at the area's middle,
+// on the same budget. (Coordinates centred on the area pass this smooth bowl too; what they
+// cost on terrain is measured in docs/terrain.md.)
+TEST(Cao, ConvergesWhereverTheAreaLiesAndAtItsMiddle) {
+  Bowl middle;
+  middle.targets = {{5.0, 5.0, 0.5}, {5.0, 5.8, 0.5}};
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    Configuration x;
+    EXPECT_LT(RunOn(OptimizerKind::kCao, 1000, seed, &x, Bowl{}, Vec3(612000.0, 5111000.0, 0.0)), 0.6) << "seed " << seed;
+    EXPECT_LT(RunOn(OptimizerKind::kCao, 1000, seed, &x, middle), 0.6) << "seed " << seed;
+  }
+}
+
 TEST(Cao, HybridSpsaAndRandomSearchConvergeToo) {
   for (OptimizerKind k : {OptimizerKind::kHybrid, OptimizerKind::kSpsa, OptimizerKind::kRandom}) {
     Configuration x;
@@ -194,24 +214,38 @@ TEST(Cao, HybridSpsaAndRandomSearchConvergeToo) {
   }
 }
 
+// CAO explores (random feasible candidates) until its window holds E = L measurements, then
+// estimates; optimizer.explore sets a smaller E (by minimum norm until L exist), never above L.
 TEST(Cao, ExploresUntilTheEstimatorHasData) {
-  OptimizerParams p;
-  auto opt = MakeOptimizer(p, 1);  // L = 7
-  Feasibility f;
-  f.move = [](int, const Vec3&, const Vec3&) { return true; };
-  std::mt19937_64 rng(1);
-  Configuration X = {{5, 5, 0.5}};
-  for (int k = 0; k < 10; ++k) {
-    opt->Observe(X, X[0].squaredNorm());
-    const StepResult s = opt->Next(X, f, rng);
-    EXPECT_EQ(s.status, k + 1 < 7 ? StepStatus::kExploring : StepStatus::kMoved) << k;
-    X = s.next;
+  for (const auto& [M, explore, expected] : {std::tuple{1, 0, 7}, {2, 0, 13}, {1, 4, 4}, {1, 50, 7}, {4, 13, 13}}) {
+    OptimizerParams p;
+    p.explore = explore;
+    EXPECT_EQ(RegressorSize(p, M), 6 * M + 1);
+    EXPECT_EQ(ExplorationIterations(p, M), expected) << M << " robots, explore " << explore;
+    auto opt = MakeOptimizer(p, M);
+    Feasibility f;
+    f.move = [](int, const Vec3&, const Vec3&) { return true; };
+    std::mt19937_64 rng(1);
+    Configuration X;
+    for (int i = 0; i < M; ++i) X.push_back({2.0 + 2.0 * i, 5, 0.5});
+    for (int k = 0; k < expected + 3; ++k) {
+      double J = 0;
+      for (const Vec3& x : X) J += x.squaredNorm();
+      opt->Observe(X, J);
+      const StepResult s = opt->Next(X, f, rng);
+      EXPECT_EQ(s.status, k + 1 < expected ? StepStatus::kExploring : StepStatus::kMoved) << k;
+      X = s.next;
+    }
+    f.move = [](int, const Vec3&, const Vec3&) { return false; };
+    const StepResult stuck = opt->Next(X, f, rng);
+    EXPECT_EQ(stuck.status, StepStatus::kNoFeasibleCandidate);
+    EXPECT_EQ(stuck.next, X);
   }
-  f.move = [](int, const Vec3&, const Vec3&) { return false; };
-  const StepResult stuck = opt->Next(X, f, rng);
-  EXPECT_EQ(stuck.status, StepStatus::kNoFeasibleCandidate);
-  EXPECT_EQ(stuck.next, X);
+  OptimizerParams even;
+  even.L = 10;
+  EXPECT_EQ(RegressorSize(even, 3), 11);  // made odd, as the paper's
   EXPECT_THROW(MakeOptimizer(OptimizerParams{.alpha = 0.0}, 1), std::invalid_argument);
+  EXPECT_THROW(MakeOptimizer(OptimizerParams{.z_max = 1.0, .z_lo = 1.0}, 1), std::invalid_argument);
 }
 
 TEST(Cao, RegressorHasThePapersShape) {
@@ -359,6 +393,15 @@ TEST(CaoWorld, TheBandAboveTheGroundHoldsAtEveryBreakpoint) {
   Configuration to = {Vec3(8.5, 1.5, 1.5)};
   EXPECT_EQ(RefuseUnsafe(tri, c, {a}, &to), 1);
   EXPECT_EQ(to[0], a);
+}
+
+// α follows the area's shorter side, or a limited sensor's footprint (2·range) when smaller.
+TEST(CaoWorld, TheDefaultAlphaIsATenthOfTheAreaOrOfTheFootprint) {
+  const CaoConstraints c{{0, 34.4}, {5, 45.3}, 2.0, 0.1, 0.1};
+  EXPECT_DOUBLE_EQ(DefaultAlpha(c, kUnlimitedRange), 3.44);
+  EXPECT_DOUBLE_EQ(DefaultAlpha(c, 20.0), 3.44);  // a footprint of 40 m: wider than the area
+  EXPECT_DOUBLE_EQ(DefaultAlpha(c, 3.0), 0.6);
+  EXPECT_DOUBLE_EQ(DefaultAlpha(CaoConstraints{{0, 10}, {0, 10}, 1.0, 0.1, 0.1}, kUnlimitedRange), 1.0);  // the paper's α = 1
 }
 
 // ħ_max follows the terrain's size: the same terrain, robots and constraints at twice the scale

@@ -165,8 +165,8 @@ TEST(Scenario, RefusesWhatWouldWrapOverflowOrExhaustTheMachine) {
       {"coverage: {sigma_m: 0.1, sigma_m: 0.2}", {}, "test.yaml: line 1: coverage.sigma_m: key given twice"},
       {"name: a\nname: b", {}, "line 2: name: key given twice"},
       {"faults: [{at_s: 1, at_s: 2, kill: agent 1}]", {}, "faults[0].at_s: key given twice"},
-      {"mission: cao\nrun: {iterations: 4294967336}", {}, "run.iterations: 4294967336: must be 1..1000000"},
-      {"mission: cao\nrun: {iterations: 99999999999999999999}", {}, "run.iterations: 99999999999999999999: must be 1..1000000"},
+      {"mission: cao\nrun: {iterations: 4294967336}", {}, "run.iterations: 4294967336: must be 0..1000000"},
+      {"mission: cao\nrun: {iterations: 99999999999999999999}", {}, "run.iterations: 99999999999999999999: must be 0..1000000"},
       {"mission: cao\nterrain: {obstacles: 4294967303}", {}, "terrain.obstacles: 4294967303: must be 0..10000"},
       {"mission: cao\noptimizer: {seed: -1}", {}, "optimizer.seed: -1: must be 0.."},
       {"mission: cao\noptimizer: {spsa_steps: 4294967296}", {}, "optimizer.spsa_steps: 4294967296: must be 0..1000000"},
@@ -431,7 +431,8 @@ TEST(Scenario, TheWrittenDefaultsReadBackExactly) {
   const Scenario c = LoadScenarioText("mission: cao", "defaults");
   const Scenario ce = LoadScenarioText(c.yaml, "effective");
   EXPECT_EQ(ce.cao.starts, c.cao.starts);
-  EXPECT_EQ(ce.cao.optimizer.alpha, 0.3);
+  EXPECT_EQ(ce.cao.optimizer.alpha, 0.0);  // derived from the terrain by the mission
+  EXPECT_EQ(ce.cao.iterations, 300 + 25);   // 300 + L, L = 6M + 1 for the default four robots
   EXPECT_EQ(ce.cao.terrain.surface, c.cao.terrain.surface);
   EXPECT_EQ(ce.yaml, c.yaml);
 }
