@@ -110,19 +110,29 @@ bool MoveFeasible(const KnownTerrain& known, const CaoConstraints& c, const Vec3
 }
 
 namespace {
+// Rounding: a coordinate of magnitude |x| is known to |x|·2⁻⁵², and the flight's barrier holds
+// its margins only up to that (a pair kept at d_r = 500 m at eastings of 6·10⁴ m ends a few ulps
+// below, 499.99999999999784 m). The checks allow 10⁻¹² of the largest magnitude in play (at
+// least 1 m): thousands of ulps, and 10⁻⁸ m at a UTM northing of 10⁷ m, far below anything
+// physical. An absolute 10⁻¹² m counted those ulps as violations on a 294 km model.
+double Slack(const Vec3& a, const Vec3& b) {
+  return 1e-12 * std::max({1.0, a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff()});
+}
 // Whether robot i's step from a to b breaks a constraint of its own (box, ceiling, terrain).
 bool StepViolates(const HeightMap& truth, const CaoConstraints& c, const Vec3& a, const Vec3& b) {
-  if (!c.x.Contains(b.x()) || !c.y.Contains(b.y()) || b.z() > c.z_max + 1e-12) return true;
+  const double slack = Slack(a, b);
+  if (!c.x.Contains(b.x()) || !c.y.Contains(b.y()) || b.z() > c.z_max + slack) return true;
   const std::vector<double>& z = truth.heights();
   auto h = [&](int k) { return z[k]; };
   return !WalkSegment(truth.grid(), truth.model(), a, b, h, [&](const SegmentPoint& p) {
-    return p.z >= p.ground + c.d - 1e-12 && p.z <= LowGround(p, truth.model(), h) + c.agl_max + 1e-12;
+    return p.z >= p.ground + c.d - slack && p.z <= LowGround(p, truth.model(), h) + c.agl_max + slack;
   });
 }
 bool PairViolates(const CaoConstraints& c, const Configuration& from, const Configuration& to, std::size_t i,
                   std::size_t j) {
+  const double slack = std::max(Slack(to[i], to[j]), Slack(from[i], from[j]));
   const double now = (to[i] - to[j]).norm();
-  return now < c.d_r - 1e-12 && now < (from[i] - from[j]).norm() - 1e-12;
+  return now < c.d_r - slack && now < (from[i] - from[j]).norm() - slack;
 }
 }  // namespace
 

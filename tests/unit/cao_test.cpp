@@ -355,6 +355,29 @@ void EveryPieceClear(SurfaceModel model, double agl) {
 // whole cell is 3.5 m below the robot, and at its boundary the lowest cell counts. Triangles: the
 // ground falls linearly from centre 4.5 (0) to centre 5.5 (−2), so it is −0.4 at x = 4.7 (1.9 m
 // below the robot: allowed) and −0.6 at x = 4.8 (2.1 m: refused).
+// A real model's coordinates carry rounding of their magnitude: a pair kept at d_r by the
+// flight's barrier at eastings of 6·10⁴ m may end an ulp below it, which is no violation (it
+// was counted as one on a 294 km model), while a micrometre below still is, as is a step a
+// micrometre above z_max. The flight stack's filter decides the same (it refuses what is counted).
+TEST(CaoWorld, AnUlpAtARealModelsCoordinatesIsNoViolation) {
+  const Grid2D g({60000, 61000}, {0, 1000}, 10.0, 10.0);
+  const HeightMap flat(g, std::vector<double>(g.size(), 0.0));
+  const CaoConstraints c{{60000, 61000}, {0, 1000}, 1000.0, 30.0, 500.0};
+  const Configuration from = {{60200, 500, 100}, {60800, 500, 100}};
+  auto at = [](double x1, double z0 = 100) { return Configuration{{60200, 500, z0}, {x1, 500, 100}}; };
+  const double ulp_below = std::nextafter(60700.0, 0.0);  // 499.9999999999927 m apart
+  EXPECT_LT((at(ulp_below)[1] - at(ulp_below)[0]).norm(), 500.0);
+  EXPECT_EQ(CountViolations(flat, c, from, at(ulp_below)), 0);
+  EXPECT_EQ(CountViolations(flat, c, from, at(60700.0 - 1e-6)), 1);
+  EXPECT_EQ(CountViolations(flat, c, from, at(60800.0, 1000.0 + 1e-10)), 0);
+  EXPECT_EQ(CountViolations(flat, c, from, at(60800.0, 1000.0 + 1e-6)), 1);
+  Configuration to = at(ulp_below);
+  EXPECT_EQ(RefuseUnsafe(flat, c, from, &to), 0);
+  to = at(60700.0 - 1e-6);
+  EXPECT_EQ(RefuseUnsafe(flat, c, from, &to), 1);  // the mover hovers (the other did not move)
+  EXPECT_EQ(to, from);
+}
+
 TEST(CaoWorld, TheBandAboveTheGroundHoldsAtEveryBreakpoint) {
   const Grid2D g({0, 10}, {0, 3}, 1.0, 1.0);
   std::vector<double> z(30, 0.0);
