@@ -182,6 +182,15 @@ class Commands(unittest.TestCase):
         with open(os.path.join(ROOT, "docs", "scenarios.md"), encoding="utf-8") as f:
             self.assertEqual(run([launch, "--scenario-reference"]).stdout, f.read(),
                              "docs/scenarios.md is not what vantage-launch --scenario-reference prints")
+        # The real DEM at its real size (README): a few iterations in process, K and alpha derived.
+        out = os.path.join(self.tmp, "jacksboro")
+        r = run([launch, "deploy/scenarios/cao_jacksboro_m10.yaml", "--in-process", "--no-plots", "--out", out,
+                 "--set", "run.iterations=3"])
+        self.ok(r, "cao_jacksboro_m10 --in-process")
+        self.assertNotIn("warning", r.stdout + r.stderr)
+        with open(os.path.join(out, "summary.json")) as f:
+            summary = json.load(f)
+        self.assertEqual((summary["alpha"], summary["alpha_derived"], summary["warnings"]), (3000.0, True, []))
         for scenario in ("example_five_drones", "example_terrain_file"):
             out = os.path.join(self.tmp, scenario)
             r = run([launch, f"deploy/scenarios/{scenario}.yaml", "--out", out, "--domain", str(DOMAIN + 1),
