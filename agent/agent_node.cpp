@@ -1,24 +1,23 @@
 #include "agent/agent_node.hpp"
 
-#include "agent/cao_agent.hpp"
-#include "agent/links.hpp"
-#include "agent/realtime_agent.hpp"
-#include "agent/realtime_cao_agent.hpp"
-
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <map>
 
+#include "agent/cao_agent.hpp"
+#include "agent/links.hpp"
 #include "agent/mission_end.hpp"
+#include "agent/realtime_agent.hpp"
+#include "agent/realtime_cao_agent.hpp"
 #include "common/camera_rig.hpp"
 #include "common/core/angle_aware.hpp"
 #include "common/dds/convert.hpp"
 #include "common/dds/impairment.hpp"
-#include "common/repair.hpp"
 #include "common/dds/mission_link.hpp"
 #include "common/lockstep_driver.hpp"
 #include "common/process.hpp"
+#include "common/repair.hpp"
 #include "vantagePubSubTypes.h"
 
 namespace vantage::agent {
@@ -45,10 +44,12 @@ class LockstepAgent {
         repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
                 io.participant.liveliness_lease()) {  // heard within the quiet (repair.hpp)
     if (s_.tracker) {  // the velocity tracker's margins (core::LockstepMargins)
-      const core::BarrierMargins m = core::LockstepMargins(s_.tracker, s_.angle_aware.controller.speed_limit_mps);
+      const core::BarrierMargins m =
+          core::LockstepMargins(s_.tracker, s_.angle_aware.controller.speed_limit_mps);
       core_.set_delay_margins(m.collision_m, m.fence_m);
     }
-    if (s_.angle_aware.survey) survey_.emplace(core::PlanSurvey(mission::SurveySpecOf(s_))[io.id - 1]);
+    if (s_.angle_aware.survey)
+      survey_.emplace(core::PlanSurvey(mission::SurveySpecOf(s_))[io.id - 1]);
     state_.drone_id = io.id;
     state_.tick = -1;
     state_.status = dds::AgentStatus::kReady;
@@ -58,8 +59,8 @@ class LockstepAgent {
 
   int Run() {
     io_.state_writer.Write(last_state_);
-    spdlog::info("mission '{}': drone {} of {} ready at ({}, {})", s_.name, io_.id, s_.drone_count(), state_.p.x(),
-                 state_.p.y());
+    spdlog::info("mission '{}': drone {} of {} ready at ({}, {})", s_.name, io_.id,
+                 s_.drone_count(), state_.p.x(), state_.p.y());
     return lockstep::Drive(*this, io_.notifier, repair_);
   }
 
@@ -67,19 +68,23 @@ class LockstepAgent {
 
   std::optional<int> Drain() {
     // Poses and patches of the other drones are not ours (see the header): skip them.
-    dds::DrainValid(io_.pose_reader, io_.limits, io_.drops, dds::topic::kPose, [&](const dds::PoseData& d) {
-      if (d.drone_id == io_.id && d.tick >= k_) poses_[d.tick] = d;
-    });
-    dds::DrainValid(patch_reader_, io_.limits, io_.drops, dds::topic::kImportancePatch, [&](dds::PatchData& d) {
-      if (d.drone_id == io_.id && d.tick >= k_) patches_[d.tick] = std::move(d);
-    });
-    dds::DrainValid(terms_reader_, io_.limits, io_.drops, dds::topic::kCoverageTerms, [&](const dds::TermsData& d) {
-      if (d.drone_id == io_.id && d.tick >= k_) terms_[d.tick] = d.terms;
-    });
+    dds::DrainValid(io_.pose_reader, io_.limits, io_.drops, dds::topic::kPose,
+                    [&](const dds::PoseData& d) {
+                      if (d.drone_id == io_.id && d.tick >= k_) poses_[d.tick] = d;
+                    });
+    dds::DrainValid(patch_reader_, io_.limits, io_.drops, dds::topic::kImportancePatch,
+                    [&](dds::PatchData& d) {
+                      if (d.drone_id == io_.id && d.tick >= k_) patches_[d.tick] = std::move(d);
+                    });
+    dds::DrainValid(terms_reader_, io_.limits, io_.drops, dds::topic::kCoverageTerms,
+                    [&](const dds::TermsData& d) {
+                      if (d.drone_id == io_.id && d.tick >= k_) terms_[d.tick] = d.terms;
+                    });
     // Our own partition: a state for this drone from another participant is a second process
     // flying it (started at the same moment, so IdAlreadyFlown missed it, or holding this
     // agent's identity). Two agents for one drone would both command it: stop.
-    if (dds::SecondFlyer(io_.state_reader, io_.state_writer.handle(), io_.limits, io_.id)) return process::kExitBadInput;
+    if (dds::SecondFlyer(io_.state_reader, io_.state_writer.handle(), io_.limits, io_.id))
+      return process::kExitBadInput;
     return std::nullopt;
   }
 
@@ -120,12 +125,14 @@ class LockstepAgent {
   // Our last states or command may be lost: say them again.
   void Repair(const lockstep::RepairTimer& repair) {
     if (repair.count() % 20 == 1 || k_ == K_) {
-      spdlog::info("tick {}: waiting for {}: re-sent the last state(s) and command ({} repairs so far)", k_, Awaited(),
-                   repair.count());
+      spdlog::info(
+          "tick {}: waiting for {}: re-sent the last state(s) and command ({} repairs so far)", k_,
+          Awaited(), repair.count());
     }
     if (repair.RenewDue() && io_.state_writer.Renew() && io_.cmd_writer.Renew()) {
-      spdlog::warn("tick {}: {} repairs without progress: renewed this agent's writers (common/repair.hpp)", k_,
-                   repair.count());
+      spdlog::warn(
+          "tick {}: {} repairs without progress: renewed this agent's writers (common/repair.hpp)",
+          k_, repair.count());
     }
     if (previous_state_) io_.state_writer.Write(*previous_state_);
     io_.state_writer.Write(last_state_);
@@ -134,7 +141,8 @@ class LockstepAgent {
     // dropped a drone whose agent heard no poses): the newest pose says so. It says that it
     // hears them again, ready at that tick, and the simulator takes it back
     // (simulator_node.cpp); the coordinator folds no ready state.
-    if (const auto newest = poses_.rbegin(); newest != poses_.rend() && newest->first > k_ && !newest->second.member) {
+    if (const auto newest = poses_.rbegin();
+        newest != poses_.rend() && newest->first > k_ && !newest->second.member) {
       dds::AgentStateData hello = state_;
       hello.tick = newest->first;
       hello.status = dds::AgentStatus::kReady;
@@ -159,7 +167,8 @@ class LockstepAgent {
   }
 
   int Stalled(std::chrono::duration<double> idle) {
-    spdlog::error("tick {}: nothing arrived for {} s (waiting for {}): stopping", k_, idle.count(), Awaited());
+    spdlog::error("tick {}: nothing arrived for {} s (waiting for {}): stopping", k_, idle.count(),
+                  Awaited());
     return process::kExitTimeout;
   }
 
@@ -175,10 +184,13 @@ class LockstepAgent {
   // the newest tick whose pose takes this drone into the lockstep; start there. In a run
   // without faults no such pose can exist, since the simulator waits for our command at k.
   bool Rejoin() {
-    const auto last = std::find_if(poses_.rbegin(), poses_.rend(), [](const auto& e) { return e.second.member; });
+    const auto last =
+        std::find_if(poses_.rbegin(), poses_.rend(), [](const auto& e) { return e.second.member; });
     if (last == poses_.rend() || last->first <= k_) return false;
     const std::int64_t t = last->first;
-    spdlog::info("tick {}: the simulator takes this drone into the lockstep at tick {}: joining there", k_, t);
+    spdlog::info(
+        "tick {}: the simulator takes this drone into the lockstep at tick {}: joining there", k_,
+        t);
     k_ = t;
     published_state_ = false;
     poses_.erase(poses_.begin(), poses_.lower_bound(k_));
@@ -214,10 +226,13 @@ class LockstepAgent {
     if (survey_) {  // controller: lawnmower: the lane, no QP (core/survey.hpp)
       r.u = survey_->Command(state_.p, s_.angle_aware.controller.speed_limit_mps, s_.dt_s());
     } else {
-      r = terms != nullptr ? core_.StepWithTerms(state_.p, obstacles_, *terms)
-                           : core_.Step(state_.p, peers_, obstacles_, patch->patch.view(), patch->target);
+      r = terms != nullptr
+              ? core_.StepWithTerms(state_.p, obstacles_, *terms)
+              : core_.Step(state_.p, peers_, obstacles_, patch->patch.view(), patch->target);
     }
-    if (r.patch_missing) spdlog::warn("tick {}: the importance patch does not cover this drone's window: hovering", k_);
+    if (r.patch_missing)
+      spdlog::warn("tick {}: the importance patch does not cover this drone's window: hovering",
+                   k_);
     last_cmd_ = dds::ToMsg(dds::CommandData{io_.id, k_, r.u});
     io_.cmd_writer.Write(*last_cmd_);
     SetDiagnostics(&state_, k_, r);
@@ -229,7 +244,9 @@ class LockstepAgent {
     published_state_ = false;
   }
 
-  const char* Awaited() const { return published_state_ ? "the importance patch" : "the simulator's pose"; }
+  const char* Awaited() const {
+    return published_state_ ? "the importance patch" : "the simulator's pose";
+  }
 
   const AgentLinks io_;
   dds::Reader<msg::ImportancePatchPubSubType>& patch_reader_;
@@ -272,12 +289,13 @@ int AgentNode::Run() {
   // What is for this drone alone comes in its partition: nothing of the others' reaches it.
   const std::string mine = dds::DronePartition(id);
   // Our own state and command go out in our drone's partition (the only one we may write to).
-  dds::Writer<msg::AgentStatePubSubType> state_writer(participant, dds::topic::kAgentState,
-                                                       dds::qos::AgentState(), dds::DronePartition(id));
+  dds::Writer<msg::AgentStatePubSubType> state_writer(
+      participant, dds::topic::kAgentState, dds::qos::AgentState(), dds::DronePartition(id));
   dds::Writer<msg::VelocityCmdPubSubType> cmd_writer(participant, dds::topic::kVelocityCmd,
-                                                      dds::qos::Lockstep(), dds::DronePartition(id));
+                                                     dds::qos::Lockstep(), dds::DronePartition(id));
 
-  const auto mission = dds::WaitForMission(participant, options_.mission_timeout, me, options_.domain_id);
+  const auto mission =
+      dds::WaitForMission(participant, options_.mission_timeout, me, options_.domain_id);
   if (!mission) return process::StopRequested() ? process::kExitStopped : process::kExitTimeout;
   const config::Scenario& s = mission->scenario;
   // The readers come once the mission is known: its size bounds their samples. Poses speak for
@@ -285,14 +303,14 @@ int AgentNode::Run() {
   dds::BoundMissionSamples(participant, s);
   dds::RolePin simulator(participant, "simulator");
   dds::RolePin coordinator(participant, "coordinator");
-  dds::Reader<msg::PosePubSubType> pose_reader(participant, dds::topic::kPose, dds::qos::Lockstep(), &notifier,
-                                                mine);
+  dds::Reader<msg::PosePubSubType> pose_reader(participant, dds::topic::kPose, dds::qos::Lockstep(),
+                                               &notifier, mine);
   pose_reader.PinTo(&simulator);
   // Both agents learn the others' positions from their pose (the simulator plays the
   // motion-capture system) and read agent_state only in their own partition, to see whether
   // the drone is already flown.
-  dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState, dds::qos::AgentState(),
-                                                       &notifier, mine);
+  dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState,
+                                                      dds::qos::AgentState(), &notifier, mine);
   const bool cao = s.mission == "cao", real_time = s.time_mode == config::TimeMode::kRealTime;
   const int n = cao ? static_cast<int>(s.cao.starts.size()) : s.drone_count();
   if (id < 1 || id > n) {
@@ -311,20 +329,24 @@ int AgentNode::Run() {
     wp_reader.emplace(participant, dds::topic::kWaypoint, dds::qos::Waypoint(), &notifier);
     wp_reader->PinTo(&coordinator);
   } else {
-    patch_reader.emplace(participant, dds::topic::kImportancePatch, dds::qos::Lockstep(), &notifier, mine);
-    terms_reader.emplace(participant, dds::topic::kCoverageTerms, dds::qos::Lockstep(), &notifier, mine);
+    patch_reader.emplace(participant, dds::topic::kImportancePatch, dds::qos::Lockstep(), &notifier,
+                         mine);
+    terms_reader.emplace(participant, dds::topic::kCoverageTerms, dds::qos::Lockstep(), &notifier,
+                         mine);
     patch_reader->PinTo(&coordinator);
     terms_reader->PinTo(&coordinator);
   }
   dds::MissionEndWatch end(participant, &notifier, &simulator);
-  if (const auto tick = dds::IdAlreadyFlown(state_reader, notifier, limits, id, std::chrono::milliseconds(1000))) {
-    spdlog::error("drone {} is already flown by another agent on domain {} (its state for tick {} arrived): "
-                  "not starting a second one",
-                  id, options_.domain_id, *tick);
+  if (const auto tick = dds::IdAlreadyFlown(state_reader, notifier, limits, id,
+                                            std::chrono::milliseconds(1000))) {
+    spdlog::error(
+        "drone {} is already flown by another agent on domain {} (its state for tick {} arrived): "
+        "not starting a second one",
+        id, options_.domain_id, *tick);
     return process::kExitBadInput;
   }
-  const AgentLinks io{id, participant, notifier, pose_reader, state_reader, state_writer, cmd_writer, end, s, limits,
-                      drops};
+  const AgentLinks io{id,         participant, notifier, pose_reader, state_reader, state_writer,
+                      cmd_writer, end,         s,        limits,      drops};
   if (cao) return real_time ? RunRealTimeCaoAgent(io, *wp_reader) : RunCaoAgent(io, *wp_reader);
   if (real_time) return RunRealTimeAgent(io, *patch_reader);
   LockstepAgent agent(io, *patch_reader, *terms_reader);

@@ -31,7 +31,8 @@ class CaoLockstepAgent {
         s_(io.s),
         c_(s_.cao),
         p_(c_.starts[io.id - 1]),
-        repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250), io.participant.liveliness_lease()) {
+        repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
+                io.participant.liveliness_lease()) {
     state_.drone_id = io.id;
     state_.tick = -1;
     state_.status = dds::AgentStatus::kReady;
@@ -48,13 +49,16 @@ class CaoLockstepAgent {
   // --- lockstep::Drive's role ---
 
   std::optional<int> Drain() {
-    dds::DrainValid(io_.pose_reader, io_.limits, io_.drops, dds::topic::kPose, [&](const dds::PoseData& d) {
-      if (d.drone_id == io_.id && d.tick >= k_) poses_[d.tick] = d;
-    });
-    dds::DrainValid(wp_reader_, io_.limits, io_.drops, dds::topic::kWaypoint, [&](const dds::WaypointData& d) {
-      if (d.drone_id == io_.id && (!wp_ || d.iteration > wp_->iteration)) wp_ = d;
-    });
-    if (dds::SecondFlyer(io_.state_reader, io_.state_writer.handle(), io_.limits, io_.id)) return process::kExitBadInput;  // agent_node.cpp
+    dds::DrainValid(io_.pose_reader, io_.limits, io_.drops, dds::topic::kPose,
+                    [&](const dds::PoseData& d) {
+                      if (d.drone_id == io_.id && d.tick >= k_) poses_[d.tick] = d;
+                    });
+    dds::DrainValid(wp_reader_, io_.limits, io_.drops, dds::topic::kWaypoint,
+                    [&](const dds::WaypointData& d) {
+                      if (d.drone_id == io_.id && (!wp_ || d.iteration > wp_->iteration)) wp_ = d;
+                    });
+    if (dds::SecondFlyer(io_.state_reader, io_.state_writer.handle(), io_.limits, io_.id))
+      return process::kExitBadInput;  // agent_node.cpp
     return std::nullopt;
   }
 
@@ -68,8 +72,10 @@ class CaoLockstepAgent {
   // Our last state or command may be lost: say them again.
   void Repair(const lockstep::RepairTimer& repair) {
     if (repair.count() % 20 == 1) {
-      spdlog::info("tick {}: waiting for the simulator's pose: re-sent the last state and command ({} repairs so far)",
-                   k_, repair.count());
+      spdlog::info(
+          "tick {}: waiting for the simulator's pose: re-sent the last state and command ({} "
+          "repairs so far)",
+          k_, repair.count());
     }
     Resend(repair);
   }
@@ -115,9 +121,12 @@ class CaoLockstepAgent {
   // tick whose pose takes this drone into the lockstep. In a run without faults no such pose
   // exists, since the simulator waits for our command at k.
   void Rejoin() {
-    const auto last = std::find_if(poses_.rbegin(), poses_.rend(), [](const auto& e) { return e.second.member; });
+    const auto last =
+        std::find_if(poses_.rbegin(), poses_.rend(), [](const auto& e) { return e.second.member; });
     if (last == poses_.rend() || last->first <= k_) return;
-    spdlog::info("tick {}: the simulator takes this drone into the lockstep at tick {}: joining there", k_, last->first);
+    spdlog::info(
+        "tick {}: the simulator takes this drone into the lockstep at tick {}: joining there", k_,
+        last->first);
     k_ = last->first;
     heading_before_ = -1;  // we reported nothing for the tick before: hover this one
     poses_.erase(poses_.begin(), poses_.lower_bound(k_));
@@ -128,7 +137,8 @@ class CaoLockstepAgent {
   bool Step(const dds::PoseData& pose) {
     p_ = core::Vec3(pose.p.x(), pose.p.y(), pose.z);
     if (wp_ && wp_->iteration > state_.heading_to) flight_ticks_ = 0;  // a new waypoint
-    const bool arrived = wp_ && (core::Arrived(p_, wp_->p) || flight_ticks_ >= c_.max_ticks_per_iteration);
+    const bool arrived =
+        wp_ && (core::Arrived(p_, wp_->p) || flight_ticks_ >= c_.max_ticks_per_iteration);
     if (arrived) reached_ = wp_->iteration;
     state_.tick = k_;
     state_.p = p_.head<2>();
@@ -147,8 +157,10 @@ class CaoLockstepAgent {
     for (const dds::PoseData::Other& o : pose.others) {
       positions_.emplace_back(o.p.x(), o.p.y(), o.z);
       if (o.member) together = together && o.heading_to == state_.heading_to;
-      if (auto [it, fresh] = in_lockstep_.try_emplace(o.id, o.member); !fresh && it->second != o.member) {
-        spdlog::info("tick {}: drone {} {} the lockstep", k_, o.id, o.member ? "is back in" : "has left");
+      if (auto [it, fresh] = in_lockstep_.try_emplace(o.id, o.member);
+          !fresh && it->second != o.member) {
+        spdlog::info("tick {}: drone {} {} the lockstep", k_, o.id,
+                     o.member ? "is back in" : "has left");
         it->second = o.member;
       }
     }
@@ -169,8 +181,9 @@ class CaoLockstepAgent {
   // the first tick); renewed writers first when a forged GAP may have silenced them.
   void Resend(const lockstep::RepairTimer& repair) {
     if (repair.RenewDue() && io_.state_writer.Renew() && io_.cmd_writer.Renew()) {
-      spdlog::warn("tick {}: {} repairs without progress: renewed this agent's writers (common/repair.hpp)", k_,
-                   repair.count());
+      spdlog::warn(
+          "tick {}: {} repairs without progress: renewed this agent's writers (common/repair.hpp)",
+          k_, repair.count());
     }
     io_.state_writer.Write(dds::ToMsg(state_));
     if (last_cmd_) io_.cmd_writer.Write(*last_cmd_);

@@ -15,7 +15,8 @@ struct AgentLinks {
   dds::Participant& participant;
   dds::Notifier& notifier;
   dds::Reader<msg::PosePubSubType>& pose_reader;
-  dds::Reader<msg::AgentStatePubSubType>& state_reader;  ///< own partition: is the drone flown already?
+  dds::Reader<msg::AgentStatePubSubType>&
+      state_reader;  ///< own partition: is the drone flown already?
   dds::Writer<msg::AgentStatePubSubType>& state_writer;
   dds::Writer<msg::VelocityCmdPubSubType>& cmd_writer;
   dds::MissionEndWatch& end;  ///< the simulator's clock: the mission's end

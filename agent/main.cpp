@@ -8,10 +8,13 @@
 
 int main(int argc, char** argv) {
   using namespace vantage;
-  CLI::App app{"vantage-agent: one drone of a mission. Angle-aware mission (Shimizu et al. 2022): its CBF/QP "
-               "controller on its share of the importance field. Terrain mission, cao (Renzaglia et al. 2012): "
-               "it reports what its sensor sees and flies to the coordinator's waypoints. The mission comes "
-               "over DDS; the agent needs only its id and the domain."};
+  CLI::App app{
+      "vantage-agent: one drone of a mission. Angle-aware mission (Shimizu et al. 2022): its "
+      "CBF/QP "
+      "controller on its share of the importance field. Terrain mission, cao (Renzaglia et al. "
+      "2012): "
+      "it reports what its sensor sees and flies to the coordinator's waypoints. The mission comes "
+      "over DDS; the agent needs only its id and the domain."};
   agent::AgentOptions opt;
   double mission_timeout_s = 60.0;
   app.add_option("--id", opt.id, "drone id (1..n)")->required()->check(CLI::Range(1, 65535));

@@ -22,7 +22,8 @@ inline constexpr std::chrono::seconds kEndGrace{2};
 
 /// The diagnostics of the step a state reports: the command, the QP's terms, slack, active
 /// constraints and status (both time modes).
-inline void SetDiagnostics(dds::AgentStateData* state, std::int64_t step, const core::ControlResult& r) {
+inline void SetDiagnostics(dds::AgentStateData* state, std::int64_t step,
+                           const core::ControlResult& r) {
   state->diag_tick = step;
   state->u = r.u;
   state->importance = r.terms.I;
@@ -36,8 +37,8 @@ inline void SetDiagnostics(dds::AgentStateData* state, std::int64_t step, const 
 
 inline int EndedWithout(const dds::ClockData& end, std::int64_t k) {
   const bool done = end.state == dds::RunState::kDone;
-  spdlog::warn("tick {}: the mission {} at tick {} without this drone: leaving", k, done ? "ended" : "was aborted",
-               end.tick);
+  spdlog::warn("tick {}: the mission {} at tick {} without this drone: leaving", k,
+               done ? "ended" : "was aborted", end.tick);
   return done ? process::kExitOk : process::kExitTimeout;
 }
 

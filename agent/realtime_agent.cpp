@@ -1,12 +1,11 @@
 #include "agent/realtime_agent.hpp"
 
-#include "agent/mission_end.hpp"
-#include "agent/realtime_loop.hpp"
-
 #include <spdlog/spdlog.h>
 
 #include <optional>
 
+#include "agent/mission_end.hpp"
+#include "agent/realtime_loop.hpp"
 #include "common/core/angle_aware.hpp"
 #include "common/dds/convert.hpp"
 #include "common/dds/impairment.hpp"
@@ -46,8 +45,10 @@ class RealTimeAgent {
 
   int Run() {
     io_.state_writer.Write(dds::ToMsg(state_));
-    spdlog::info("mission '{}' in real time: drone {} ready at ({}, {}), control period {} s ({} s of wall time)",
-                 s_.name, io_.id, state_.p.x(), state_.p.y(), dt_, dt_ / rt_.rate);
+    spdlog::info(
+        "mission '{}' in real time: drone {} ready at ({}, {}), control period {} s ({} s of wall "
+        "time)",
+        s_.name, io_.id, state_.p.x(), state_.p.y(), dt_, dt_ / rt_.rate);
     return realtime::Drive(*this, io_.notifier);
   }
 
@@ -55,10 +56,13 @@ class RealTimeAgent {
 
   std::optional<int> Drain() {
     newest_.Drain(io_.pose_reader, io_.limits, io_.drops, io_.id, watch_);
-    dds::DrainValid(patch_reader_, io_.limits, io_.drops, dds::topic::kImportancePatch, [&](dds::PatchData& d) {
-      if (d.drone_id == io_.id && (!patch_ || d.tick > patch_->tick)) patch_ = std::move(d);
-    });
-    if (dds::SecondFlyer(io_.state_reader, io_.state_writer.handle(), io_.limits, io_.id)) return process::kExitBadInput;
+    dds::DrainValid(patch_reader_, io_.limits, io_.drops, dds::topic::kImportancePatch,
+                    [&](dds::PatchData& d) {
+                      if (d.drone_id == io_.id && (!patch_ || d.tick > patch_->tick))
+                        patch_ = std::move(d);
+                    });
+    if (dds::SecondFlyer(io_.state_reader, io_.state_writer.handle(), io_.limits, io_.id))
+      return process::kExitBadInput;
     if (const auto e = io_.end.Poll()) {
       nlohmann::json figures = {{"role", "agent"},
                                 {"drone", io_.id},
@@ -92,7 +96,8 @@ class RealTimeAgent {
       if (o.member) peers_.push_back({o.id, o.p});
       obstacles_.push_back(o.p);
     }
-    const core::ControlResult r = core_.Step(newest_.pose->p, peers_, obstacles_, patch_->patch.view());
+    const core::ControlResult r =
+        core_.Step(newest_.pose->p, peers_, obstacles_, patch_->patch.view());
     if (r.patch_missing) {
       ++patch_missing_;  // the patch does not cover this drone's window: no command, it hovers
     } else {
@@ -132,7 +137,8 @@ class RealTimeAgent {
 
 }  // namespace
 
-int RunRealTimeAgent(const AgentLinks& io, dds::Reader<msg::ImportancePatchPubSubType>& patch_reader) {
+int RunRealTimeAgent(const AgentLinks& io,
+                     dds::Reader<msg::ImportancePatchPubSubType>& patch_reader) {
   RealTimeAgent agent(io, patch_reader);
   return agent.Run();
 }

@@ -18,6 +18,7 @@
 
 namespace vantage::agent {
 
-int RunRealTimeAgent(const AgentLinks& io, dds::Reader<msg::ImportancePatchPubSubType>& patch_reader);
+int RunRealTimeAgent(const AgentLinks& io,
+                     dds::Reader<msg::ImportancePatchPubSubType>& patch_reader);
 
 }  // namespace vantage::agent

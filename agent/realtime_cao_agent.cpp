@@ -52,8 +52,10 @@ class RealTimeCaoAgent {
 
   int Run() {
     io_.state_writer.Write(dds::ToMsg(state_));
-    spdlog::info("cao mission '{}' in real time: robot {} of {} ready, control period {} s ({} s of wall time)",
-                 s_.name, io_.id, c_.starts.size(), dt_, dt_ / rt_.rate);
+    spdlog::info(
+        "cao mission '{}' in real time: robot {} of {} ready, control period {} s ({} s of wall "
+        "time)",
+        s_.name, io_.id, c_.starts.size(), dt_, dt_ / rt_.rate);
     started_ = Clock::now();
     return realtime::Drive(*this, io_.notifier);
   }
@@ -62,16 +64,18 @@ class RealTimeCaoAgent {
 
   std::optional<int> Drain() {
     newest_.Drain(io_.pose_reader, io_.limits, io_.drops, io_.id, watch_);
-    dds::DrainValid(wp_reader_, io_.limits, io_.drops, dds::topic::kWaypoint, [&](const dds::WaypointData& d) {
-      if (d.drone_id == io_.id && (!wp_ || d.iteration > wp_->iteration)) {
-        wp_ = d;
-        flight_started_ = SimNow(Clock::now());
-        best_gap_ = std::numeric_limits<double>::infinity();
-        progress_at_ = flight_started_;
-        ++flights_;
-      }
-    });
-    if (dds::SecondFlyer(io_.state_reader, io_.state_writer.handle(), io_.limits, io_.id)) return process::kExitBadInput;
+    dds::DrainValid(wp_reader_, io_.limits, io_.drops, dds::topic::kWaypoint,
+                    [&](const dds::WaypointData& d) {
+                      if (d.drone_id == io_.id && (!wp_ || d.iteration > wp_->iteration)) {
+                        wp_ = d;
+                        flight_started_ = SimNow(Clock::now());
+                        best_gap_ = std::numeric_limits<double>::infinity();
+                        progress_at_ = flight_started_;
+                        ++flights_;
+                      }
+                    });
+    if (dds::SecondFlyer(io_.state_reader, io_.state_writer.handle(), io_.limits, io_.id))
+      return process::kExitBadInput;
     if (const auto e = io_.end.Poll()) {
       nlohmann::json figures = {{"role", "agent"},
                                 {"drone", io_.id},
@@ -97,17 +101,20 @@ class RealTimeCaoAgent {
     const double age = timer_.Sim(now - newest_.received);
     pose_age_.Add(age);
     const core::Vec3 p(newest_.pose->p.x(), newest_.pose->p.y(), newest_.pose->z);
-    const core::Vec3 u = wp_ && reached_ < wp_->iteration ? Fly(p, age, SimNow(now)) : core::Vec3::Zero();
+    const core::Vec3 u =
+        wp_ && reached_ < wp_->iteration ? Fly(p, age, SimNow(now)) : core::Vec3::Zero();
     state_.tick = newest_.pose->tick;
     state_.p = p.head<2>();
     state_.z = p.z();
     state_.heading_to = wp_ ? wp_->iteration : -1;
     state_.at_iteration = reached_;
     const bool final = wp_ && wp_->final && reached_ >= wp_->iteration;
-    if (final && state_.status != dds::AgentStatus::kDone) spdlog::info("final waypoint reached at step {}", newest_.pose->tick);
+    if (final && state_.status != dds::AgentStatus::kDone)
+      spdlog::info("final waypoint reached at step {}", newest_.pose->tick);
     state_.status = final ? dds::AgentStatus::kDone : dds::AgentStatus::kRunning;
     io_.state_writer.Write(dds::ToMsg(state_));
-    io_.cmd_writer.Write(dds::ToMsg(dds::CommandData{io_.id, newest_.pose->tick, u.head<2>(), u.z()}));
+    io_.cmd_writer.Write(
+        dds::ToMsg(dds::CommandData{io_.id, newest_.pose->tick, u.head<2>(), u.z()}));
     ++commands_;
     return realtime::Turn::kGoingOn;
   }
@@ -117,7 +124,9 @@ class RealTimeCaoAgent {
   int Ended() { return process::kExitOk; }  // an agent leaves by the simulator's clock (Drain)
 
  private:
-  double SimNow(Clock::time_point t) const { return timer_.Sim(t - started_); }  // this agent's clock
+  double SimNow(Clock::time_point t) const {
+    return timer_.Sim(t - started_);
+  }  // this agent's clock
 
   // The flight towards the waypoint from p (the pose `age` old) at this agent's time t: the
   // command, or zero once the flight ends (there; not within max_ticks_per_iteration; or no
@@ -135,15 +144,18 @@ class RealTimeCaoAgent {
       reached_ = wp_->iteration;
       if (!there) {
         ++(late ? deadlines_ : blocks_);
-        spdlog::warn("waypoint {}: {} ({:.3f} m short): taken as reached", wp_->iteration,
-                     late ? fmt::format("not reached within {} s", max_flight_s_)
-                          : fmt::format("no progress for {} s (the collision barrier holds the robot)", blocked_s_),
-                     gap);
+        spdlog::warn(
+            "waypoint {}: {} ({:.3f} m short): taken as reached", wp_->iteration,
+            late ? fmt::format("not reached within {} s", max_flight_s_)
+                 : fmt::format("no progress for {} s (the collision barrier holds the robot)",
+                               blocked_s_),
+            gap);
       }
       return core::Vec3::Zero();
     }
     others_.clear();
-    for (const dds::PoseData::Other& o : newest_.pose->others) others_.emplace_back(o.p.x(), o.p.y(), o.z);
+    for (const dds::PoseData::Other& o : newest_.pose->others)
+      others_.emplace_back(o.p.x(), o.p.y(), o.z);
     core::FlightParams f = c_.flight;
     f.d_r += realtime::CollisionMargin3D(v_, age, dt_, rt_.command_timeout_s);
     return core::FlightCommand(p, wp_->p, others_, f);

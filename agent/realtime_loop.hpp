@@ -25,7 +25,8 @@ class ControlTimer {
  public:
   ControlTimer(double dt_s, double rate)
       : wall_(rate),
-        period_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt_s / rate))),
+        period_(std::chrono::duration_cast<Clock::duration>(
+            std::chrono::duration<double>(dt_s / rate))),
         next_(Clock::now()) {}
 
   /// Whether a firing is due at `now` (and counts it).
@@ -43,8 +44,9 @@ class ControlTimer {
   }
   /// Waits for the next firing, or for a sample, 20 ms at most.
   void Wait(dds::Notifier& notifier) const {
-    notifier.WaitFor(std::chrono::duration_cast<std::chrono::microseconds>(
-        std::clamp<Clock::duration>(next_ - Clock::now(), Clock::duration::zero(), std::chrono::milliseconds(20))));
+    notifier.WaitFor(
+        std::chrono::duration_cast<std::chrono::microseconds>(std::clamp<Clock::duration>(
+            next_ - Clock::now(), Clock::duration::zero(), std::chrono::milliseconds(20))));
   }
   /// Simulated seconds in a wall duration, at the mission's rate.
   double Sim(Clock::duration d) const { return wall_.Sim(d); }
@@ -71,11 +73,13 @@ class ControlTimer {
 class SimulatorWatch {
  public:
   explicit SimulatorWatch(double stall_s)
-      : stall_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(stall_s))) {}
+      : stall_(
+            std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(stall_s))) {}
 
   void Heard(Clock::time_point received) { heard_ = received; }
 
-  std::optional<int> Check(Clock::time_point now, dds::Writer<msg::AgentStatePubSubType>& state_writer,
+  std::optional<int> Check(Clock::time_point now,
+                           dds::Writer<msg::AgentStatePubSubType>& state_writer,
                            const dds::AgentStateData& state) {
     if (now - heard_.value_or(started_) > stall_) {
       spdlog::error("no pose from the simulator for {} s: stopping",
@@ -91,7 +95,8 @@ class SimulatorWatch {
 
  private:
   Clock::duration stall_;
-  Clock::time_point started_ = Clock::now(), next_ready_ = Clock::now() + std::chrono::milliseconds(250);
+  Clock::time_point started_ = Clock::now(),
+                    next_ready_ = Clock::now() + std::chrono::milliseconds(250);
   std::optional<Clock::time_point> heard_;
 };
 
@@ -101,22 +106,24 @@ struct NewestPose {
   std::optional<dds::PoseData> pose;
   Clock::time_point received{};
 
-  void Drain(dds::Reader<msg::PosePubSubType>& reader, const dds::Limits& limits, dds::DropCounter& drops, int id,
-             SimulatorWatch& watch) {
-    dds::DrainValidSamples(reader, limits, drops, dds::topic::kPose, [&](const dds::PoseData& d, const auto& sm) {
-      if (d.drone_id == id && (!pose || d.tick > pose->tick)) {
-        pose = d;
-        received = sm.received;
-        watch.Heard(sm.received);
-      }
-    });
+  void Drain(dds::Reader<msg::PosePubSubType>& reader, const dds::Limits& limits,
+             dds::DropCounter& drops, int id, SimulatorWatch& watch) {
+    dds::DrainValidSamples(reader, limits, drops, dds::topic::kPose,
+                           [&](const dds::PoseData& d, const auto& sm) {
+                             if (d.drone_id == id && (!pose || d.tick > pose->tick)) {
+                               pose = d;
+                               received = sm.received;
+                               watch.Heard(sm.received);
+                             }
+                           });
   }
 };
 
 /// The simulator's clock says the mission is over (`end`): logs the agent's figures, says the
 /// agent is done (leaving by the clock's word: not lost) and returns the exit code.
-inline int Leave(const dds::ClockData& end, const nlohmann::json& figures, dds::AgentStateData* state,
-                 dds::Writer<msg::AgentStatePubSubType>& state_writer, dds::DropCounter& drops) {
+inline int Leave(const dds::ClockData& end, const nlohmann::json& figures,
+                 dds::AgentStateData* state, dds::Writer<msg::AgentStatePubSubType>& state_writer,
+                 dds::DropCounter& drops) {
   const bool ok = end.state == dds::RunState::kDone;
   spdlog::info("the simulator's clock says the mission {} at step {} (t = {} s): leaving",
                ok ? "is complete" : "was aborted", end.tick, end.t_s);

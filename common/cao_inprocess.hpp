@@ -8,19 +8,16 @@
 // only. Each step is checked against the true terrain; `constraint_violations` must stay 0.
 #pragma once
 
-#include <sstream>
-
-#include "common/file_io.hpp"
-
 #include <fstream>
 #include <functional>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
+#include <sstream>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
+#include "common/file_io.hpp"
 #include "common/scenario.hpp"
 #include "common/terrain_io.hpp"
 
@@ -60,10 +57,11 @@ struct CaoDerived {
   double K_suggested = 0.0;      ///< 10·ħ_max
   double alpha = 0.0;            ///< in use: optimizer.alpha, or alpha_suggested
   double alpha_suggested = 0.0;  ///< core::DefaultAlpha
-  double alpha_basis_m = 0.0;    ///< what α_suggested is 0.1 of: the shorter side, or 2·sensor.range_m
+  double alpha_basis_m =
+      0.0;  ///< what α_suggested is 0.1 of: the shorter side, or 2·sensor.range_m
   bool alpha_from_range = false;
-  int regressor = 0;             ///< L
-  int explore = 0;               ///< E
+  int regressor = 0;  ///< L
+  int explore = 0;    ///< E
   std::vector<std::string> warnings;
 };
 CaoDerived DeriveCao(const config::Scenario& s, const core::HeightMap& truth);
@@ -99,7 +97,8 @@ class CaoCoordinatorCore {
   /// Iteration k: the robots are at X and reported `reports` (one per robot); `violations` is
   /// the running count from the flight. `row` gets row k; returns X_{k+1}, or nullopt after the
   /// last iteration.
-  std::optional<core::Configuration> Iterate(const core::Configuration& X, const std::vector<Report>& reports,
+  std::optional<core::Configuration> Iterate(const core::Configuration& X,
+                                             const std::vector<Report>& reports,
                                              std::int64_t violations, Row* row);
   /// Robot `index` (0-based) no longer moves (its agent is lost): from now on every next
   /// configuration keeps it where it is and is made feasible around it (the keep-robot rule).
@@ -115,7 +114,8 @@ class CaoCoordinatorCore {
   std::int64_t kept_steps() const { return kept_; }
   const core::CaoConstraints& constraints() const { return cons_; }
   const core::Grid2D& grid() const { return grid_; }
-  /// Per cell: 0 unseen at the last iteration, else the robot (1-based) nearest among those that see it.
+  /// Per cell: 0 unseen at the last iteration, else the robot (1-based) nearest among those that
+  /// see it.
   const std::vector<double>& owner() const { return owner_; }
   const core::Configuration& last_x() const { return last_x_; }
   const config::Scenario& scenario() const { return s_; }
@@ -148,10 +148,12 @@ class CaoCoordinator {
  public:
   using Report = CaoCoordinatorCore::Report;
   /// `ceiling`: the share of the terrain visible from some feasible position (for the record).
-  CaoCoordinator(const config::Scenario& s, const core::HeightMap& truth, const std::string& out_dir, double ceiling);
+  CaoCoordinator(const config::Scenario& s, const core::HeightMap& truth,
+                 const std::string& out_dir, double ceiling);
   double K() const { return core_.K(); }
   /// CaoCoordinatorCore::Iterate, and its row written to cao_metrics.csv.
-  std::optional<core::Configuration> Iterate(const core::Configuration& X, const std::vector<Report>& reports,
+  std::optional<core::Configuration> Iterate(const core::Configuration& X,
+                                             const std::vector<Report>& reports,
                                              std::int64_t violations);
   /// summary.json: the mission's figures plus `extra`.
   void Finish(const nlohmann::json& extra);
@@ -183,6 +185,7 @@ struct CaoRunResult {
 
 using CaoProgressFn = std::function<void(int iteration, double J, double coverage_percent)>;
 
-CaoRunResult RunCaoInProcess(const config::Scenario& s, const std::string& out_dir, const CaoProgressFn& progress);
+CaoRunResult RunCaoInProcess(const config::Scenario& s, const std::string& out_dir,
+                             const CaoProgressFn& progress);
 
 }  // namespace vantage::mission

@@ -3,7 +3,6 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
-
 #include <optional>
 
 #include "common/process.hpp"
@@ -17,11 +16,12 @@ inline constexpr const char* kVersion = VANTAGE_VERSION;
 /// nullopt to go on. Every executable gets `--version` ("vantage X.Y.Z") here, and its help the
 /// defaults of its options.
 inline std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv) {
-  if (app.get_version_ptr() == nullptr) app.set_version_flag("--version", std::string("vantage ") + kVersion);
+  if (app.get_version_ptr() == nullptr)
+    app.set_version_flag("--version", std::string("vantage ") + kVersion);
   // --help shows each option's default: the value it holds before parsing (flags excepted).
   for (CLI::Option* opt : app.get_options()) {
-    if (opt->get_expected_min() > 0 && opt->get_expected_max() == 1 && opt->get_default_str().empty() &&
-        !opt->get_required()) {
+    if (opt->get_expected_min() > 0 && opt->get_expected_max() == 1 &&
+        opt->get_default_str().empty() && !opt->get_required()) {
       opt->capture_default_str();
     }
   }

@@ -31,7 +31,8 @@ void SyncDirectoryOf(const std::string& path) {
 
 }  // namespace
 
-void RequireRegularFile(const std::string& path, std::uintmax_t max_bytes, const std::string& what) {
+void RequireRegularFile(const std::string& path, std::uintmax_t max_bytes,
+                        const std::string& what) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) {
     throw std::runtime_error(path + ": cannot open " + what + " (" + std::strerror(errno) + ")");
@@ -46,8 +47,8 @@ void RequireRegularFile(const std::string& path, std::uintmax_t max_bytes, const
     throw std::runtime_error(path + ": " + what + " is " + kind + ", not a regular file");
   }
   if (static_cast<std::uintmax_t>(st.st_size) > max_bytes) {
-    throw std::runtime_error(path + ": " + what + " has " + std::to_string(st.st_size) + " bytes, more than the " +
-                             std::to_string(max_bytes) + " it may have");
+    throw std::runtime_error(path + ": " + what + " has " + std::to_string(st.st_size) +
+                             " bytes, more than the " + std::to_string(max_bytes) + " it may have");
   }
 }
 
@@ -101,7 +102,9 @@ OutputFile::~OutputFile() {
 }
 
 OutputFile::OutputFile(OutputFile&& other) noexcept
-    : file_(std::exchange(other.file_, nullptr)), path_(std::move(other.path_)), size_(other.size_) {}
+    : file_(std::exchange(other.file_, nullptr)),
+      path_(std::move(other.path_)),
+      size_(other.size_) {}
 
 OutputFile& OutputFile::operator=(OutputFile&& other) noexcept {
   if (this != &other) {

@@ -1,13 +1,12 @@
 #include "common/inprocess.hpp"
 
-#include "common/camera_rig.hpp"
-#include "common/image_set.hpp"
-
 #include <chrono>
 #include <cmath>
 #include <optional>
 
+#include "common/camera_rig.hpp"
 #include "common/core/angle_aware.hpp"
+#include "common/image_set.hpp"
 #include "common/run_record.hpp"
 
 namespace vantage::mission {
@@ -26,7 +25,9 @@ std::set<std::int64_t> TicksAt(const std::vector<double>& times, const config::S
 
 }  // namespace
 
-std::set<std::int64_t> SnapshotTicks(const config::Scenario& s) { return TicksAt(s.snapshot_times_s, s); }
+std::set<std::int64_t> SnapshotTicks(const config::Scenario& s) {
+  return TicksAt(s.snapshot_times_s, s);
+}
 
 std::set<std::int64_t> AngleTicks(const config::Scenario& s) { return TicksAt(s.angle_times_s, s); }
 
@@ -37,7 +38,8 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
   const int n = s.drone_count();
   core::AngleAwareCoordinatorCore coordinator(setup, s.angle_points);
   std::vector<core::AngleAwareAgentCore> agents;
-  const core::BarrierMargins margins = core::LockstepMargins(s.tracker, setup.controller.speed_limit_mps);
+  const core::BarrierMargins margins =
+      core::LockstepMargins(s.tracker, setup.controller.speed_limit_mps);
   for (int i = 0; i < n; ++i) {
     agents.emplace_back(setup, i + 1);
     if (s.tracker) agents.back().set_delay_margins(margins.collision_m, margins.fence_m);
@@ -45,7 +47,7 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
   // The simulator's physics (core::StepTeam): the tracker's velocities and the safety filter.
   std::vector<core::Vec2> vel(static_cast<std::size_t>(n), core::Vec2::Zero());
   const core::Geofence fence = core::FenceOf(setup);
-  std::int64_t unsafe = 0;  // the filter's count up to p_k (core::StepTeam)
+  std::int64_t unsafe = 0;                      // the filter's count up to p_k (core::StepTeam)
   std::vector<core::Vec2> p = setup.starts;     // p_k
   std::vector<core::Vec2> prev = setup.starts;  // p_{k−1} (p_0 at k = 0): patch centres
   record::RunRecorder recorder(out_dir, n, coordinator.J0(), setup.exact_field);
@@ -83,7 +85,8 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
   std::vector<std::optional<core::Vec2>> targets(n);
   for (std::int64_t k = 0; k <= end_tick; ++k) {
     const double t = static_cast<double>(k) * setup.dt_s;
-    if (snapshots.count(k)) recorder.Snapshot(k, t, coordinator.grid(), coordinator.PsiSnapshot(), p);
+    if (snapshots.count(k))
+      recorder.Snapshot(k, t, coordinator.grid(), coordinator.PsiSnapshot(), p);
     if (angle_ticks.count(k)) recorder.AngleRecord(t, coordinator.probe());
     shoot(k);
     if (k == end_tick) break;
@@ -115,8 +118,9 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
       if (setup.survey) {  // the lawnmower's lane, no QP (its diagnostics stay 0)
         r.u = survey[i].Command(p[i], setup.controller.speed_limit_mps, setup.dt_s);
       } else {
-        r = coordinator.sends_terms() ? agents[i].StepWithTerms(p[i], obstacles, tick.terms[i])
-                                      : agents[i].Step(p[i], peers, obstacles, patches[i].view(), targets[i]);
+        r = coordinator.sends_terms()
+                ? agents[i].StepWithTerms(p[i], obstacles, tick.terms[i])
+                : agents[i].Step(p[i], peers, obstacles, patches[i].view(), targets[i]);
       }
       u[i] = r.u;
       record::DroneRow& d = row.drones[i];
@@ -131,14 +135,16 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
     }
     recorder.Append(row);
     prev = p;
-    unsafe += core::StepTeam(&p, &vel, u, setup.controller.speed_limit_mps, setup.dt_s, s.tracker, fence);
+    unsafe +=
+        core::StepTeam(&p, &vel, u, setup.controller.speed_limit_mps, setup.dt_s, s.tracker, fence);
     if (progress) progress(k + 1, (k + 1) * setup.dt_s, coordinator.J() / coordinator.J0());
     if (coordinator.Complete() && end_tick == setup.ticks) end_tick = k + 1;
   }
   const double t_end = static_cast<double>(end_tick) * setup.dt_s;
   recorder.Finish(end_tick, t_end, coordinator.J(), p, unsafe);
   if (setup.exact_field) recorder.FinalShare(coordinator.Share5dBelow());
-  const double reconstructable = images ? images->Finish(cameras->scene(), CameraRig::kTruthSpacingM) : 0.0;
+  const double reconstructable =
+      images ? images->Finish(cameras->scene(), CameraRig::kTruthSpacingM) : 0.0;
   InProcessResult result;
   result.ticks = end_tick;
   result.wall_time_s =

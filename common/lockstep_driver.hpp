@@ -49,7 +49,9 @@ int Drive(Role& role, dds::Notifier& notifier, RepairTimer& repair) {
   auto last_progress = Clock::now();
   while (true) {
     if (process::StopRequested()) return role.Stopped();
-    if constexpr (requires { { role.Drain() } -> std::same_as<std::optional<int>>; }) {
+    if constexpr (requires {
+                    { role.Drain() } -> std::same_as<std::optional<int>>;
+                  }) {
       if (const std::optional<int> code = role.Drain()) return *code;
     } else {
       role.Drain();

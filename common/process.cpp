@@ -3,14 +3,13 @@
 #include <spdlog/cfg/env.h>
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
-
-#include <atomic>
-#include <cstdio>
-#include <chrono>
-#include <csignal>
-
 #include <sys/prctl.h>
 #include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
 
 namespace vantage::process {
 namespace {
@@ -22,7 +21,8 @@ extern "C" void OnAbort(int) {
   const int code = g_safe_exit.load();
   if (code >= 0) {
     static const char kMsg[] =
-        "vantage: aborted while shutting down (inside Fast DDS), after the results were safe on disk: exiting normally\n";
+        "vantage: aborted while shutting down (inside Fast DDS), after the results were safe on "
+        "disk: exiting normally\n";
     (void)!write(STDERR_FILENO, kMsg, sizeof kMsg - 1);
     _exit(code);
   }

@@ -59,7 +59,8 @@ inline double LoopTime(double age_s, double dt_s, double timeout_s) {
 
 /// The margin the boundary barrier keeps from the field's edge: v·(τ + lag) (one drone, each
 /// axis); `lag_s`: the dynamics' stopping time (VelocityTracker::StoppingTime; 0: the paper's).
-inline double FenceMargin(double speed_limit_mps, double age_s, double dt_s, double timeout_s, double lag_s = 0.0) {
+inline double FenceMargin(double speed_limit_mps, double age_s, double dt_s, double timeout_s,
+                          double lag_s = 0.0) {
   return speed_limit_mps * (LoopTime(age_s, dt_s, timeout_s) + lag_s);
 }
 
@@ -72,7 +73,8 @@ inline double CollisionMargin(double speed_limit_mps, double age_s, double dt_s,
 
 /// The same margin in 3-D (the cao mission's robots, a speed box of v per axis in x, y and z):
 /// each robot moves at most √3·v·τ, a pair closes by at most 2√3·v·τ.
-inline double CollisionMargin3D(double speed_limit_mps, double age_s, double dt_s, double timeout_s) {
+inline double CollisionMargin3D(double speed_limit_mps, double age_s, double dt_s,
+                                double timeout_s) {
   return 2.0 * std::sqrt(3.0) * speed_limit_mps * LoopTime(age_s, dt_s, timeout_s);
 }
 
@@ -85,7 +87,8 @@ class SimClock {
   }
   /// The wall time at which the simulated time reaches t_s.
   Clock::time_point WallAt(double t_s) const {
-    return start_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(t_s / rate_));
+    return start_ +
+           std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(t_s / rate_));
   }
   /// Simulated seconds in a wall duration.
   double Sim(Clock::duration d) const { return rate_ * std::chrono::duration<double>(d).count(); }
@@ -111,10 +114,15 @@ class Quantiles {
     const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(values_.size())));
     return values_[std::clamp<std::size_t>(rank, 1, values_.size()) - 1];
   }
-  /// {"p50": ..., "p99": ..., "max": ...} scaled by `scale` (1000: seconds to ms); nulls when empty.
+  /// {"p50": ..., "p99": ..., "max": ...} scaled by `scale` (1000: seconds to ms); nulls when
+  /// empty.
   nlohmann::json Summary(double scale = 1000.0) {
-    if (values_.empty()) return {{"p50", nullptr}, {"p99", nullptr}, {"max", nullptr}, {"count", 0}};
-    return {{"p50", scale * At(0.5)}, {"p99", scale * At(0.99)}, {"max", scale * At(1.0)}, {"count", count()}};
+    if (values_.empty())
+      return {{"p50", nullptr}, {"p99", nullptr}, {"max", nullptr}, {"count", 0}};
+    return {{"p50", scale * At(0.5)},
+            {"p99", scale * At(0.99)},
+            {"max", scale * At(1.0)},
+            {"count", count()}};
   }
 
  private:
@@ -126,6 +134,8 @@ class Quantiles {
 /// vantage-launch gathers them into summary.json (`real_time`).
 inline constexpr const char* kFiguresPrefix = "real-time figures: ";
 
-inline void LogFigures(const nlohmann::json& figures) { spdlog::info("{}{}", kFiguresPrefix, figures.dump()); }
+inline void LogFigures(const nlohmann::json& figures) {
+  spdlog::info("{}{}", kFiguresPrefix, figures.dump());
+}
 
 }  // namespace vantage::realtime

@@ -10,19 +10,20 @@
 // When: after a first wait without progress, then after 2×, 4×, … up to `max` between repairs,
 // until progress resets it (the nodes pass their writers' liveliness lease, half the participant
 // lease: a process waiting for someone else is still heard within the quiet that keeps a false
-// liveliness lapse from dropping it, dds/liveness.hpp); the stall time-out still ends a run that repairs cannot save. The
-// first wait follows the pace of the run: 8× its pace, the time between progress as a running
-// minimum that may grow by 10 % a tick (so ticks slowed by a repair do not raise it, while a run
-// that is slow throughout is followed within tens of ticks), within [min_first, max_first] —
-// 20 ms on a run of ~1 ms
-// ticks, so a lost sample costs tens of milliseconds, not a lease; up to 250 ms where ticks are
-// slow (many drones, busy cores), so a slow peer is not flooded with repeats.
+// liveliness lapse from dropping it, dds/liveness.hpp); the stall time-out still ends a run that
+// repairs cannot save. The first wait follows the pace of the run: 8× its pace, the time between
+// progress as a running minimum that may grow by 10 % a tick (so ticks slowed by a repair do not
+// raise it, while a run that is slow throughout is followed within tens of ticks), within
+// [min_first, max_first] — 20 ms on a run of ~1 ms ticks, so a lost sample costs tens of
+// milliseconds, not a lease; up to 250 ms where ticks are slow (many drones, busy cores), so a slow
+// peer is not flooded with repeats.
 //
 // Renewal: a GAP forged for *future* sequence numbers (RTPS has no authentication of clear
 // submessages; Fast DDS 2.9.1 accepts them even on protected topics) makes a reader skip every
 // later sample of that writer, repeats included. So at the kRenewAfter-th repair without
-// progress (once a stretch), the process renews the writers it repairs with (dds::Writer::Renew: a new GUID,
-// sequence numbers from 1), and what it says again reaches the reader through the new writer.
+// progress (once a stretch), the process renews the writers it repairs with (dds::Writer::Renew: a
+// new GUID, sequence numbers from 1), and what it says again reaches the reader through the new
+// writer.
 #pragma once
 
 #include <algorithm>

@@ -22,10 +22,12 @@ std::vector<ColumnDoc> MetricsColumns(int drones, bool share_5d) {
   std::vector<ColumnDoc> c = {
       {"tick", "1", "tick k: the row is the step [t_k, t_k + dt]"},
       {"t_s", "s", "mission time t_k"},
-      {"J", "ψ·A", "J_k, the importance left over the field (Section V-A), before p_k is folded in"},
+      {"J", "ψ·A",
+       "J_k, the importance left over the field (Section V-A), before p_k is folded in"},
       {"J_ratio", "1", "J_k / J_0"},
   };
-  if (share_5d) c.push_back({"share_5d_below_0_1", "1", "share of the exact 5-D field's points with φ < 0.1"});
+  if (share_5d)
+    c.push_back({"share_5d_below_0_1", "1", "share of the exact 5-D field's points with φ < 0.1"});
   for (int i = 1; i <= drones; ++i) {
     const std::string n = std::to_string(i), d = "drone " + n + ": ";
     c.push_back({"x_" + n, "m", d + "position p_k, x"});
@@ -37,13 +39,16 @@ std::vector<ColumnDoc> MetricsColumns(int drones, bool share_5d) {
     c.push_back({"w_" + n, "ψ·A/s²", d + "slack w of the coverage constraint of (8)"});
     c.push_back({"J_near_" + n, "ψ·A", d + "J within 2σ of the drone (Section VI)"});
     c.push_back({"active_" + n, "-",
-                 d + "active constraints: C coverage, U speed box, B boundary, A collision, R fallback; - none"});
+                 d + "active constraints: C coverage, U speed box, B boundary, A collision, R "
+                     "fallback; - none"});
     c.push_back({"live_" + n, "1", d + "1 when in the lockstep at tick k, 0 when lost"});
   }
   // Last, so that a reader of the columns before it by position reads a run of any version.
   c.push_back({"unsafe_steps", "1",
-               "drone-steps up to p_k that the simulator's safety filter found unsafe (closer than d_ca, or out of "
-               "the field): refused, the drone hovering instead (safety.filter: refuse), or flown as commanded (off)"});
+               "drone-steps up to p_k that the simulator's safety filter found unsafe (closer than "
+               "d_ca, or out of "
+               "the field): refused, the drone hovering instead (safety.filter: refuse), or flown "
+               "as commanded (off)"});
   return c;
 }
 
@@ -53,10 +58,13 @@ std::vector<ColumnDoc> CaoMetricsColumns(int robots) {
       {"J", "m⁴", "J̄ of (3.11): ∫_V min_i ‖x_i − q‖² dq − K·∫_V dq over the cells visible now"},
       {"J_measured", "m⁴", "J as the optimiser measured it (with cost.noise_std)"},
       {"coverage_percent", "%", "visible cells over all cells"},
-      {"coverage_of_ceiling_percent", "%", "coverage over the most any team within the constraints could see"},
+      {"coverage_of_ceiling_percent", "%",
+       "coverage over the most any team within the constraints could see"},
       {"visible_area", "m²", "∫_V dq, the horizontal area of the visible cells"},
       {"distance_term", "m⁴", "∫_V min_i ‖x_i − q‖² dq"},
-      {"status", "-", "what the optimiser did: moved, exploring, no_feasible_candidate, kept (SPSA stays on a perturbation that lowered J)"},
+      {"status", "-",
+       "what the optimiser did: moved, exploring, no_feasible_candidate, kept (SPSA stays on a "
+       "perturbation that lowered J)"},
       {"feasible_candidates", "1", "candidate configurations that met the constraints"},
       {"violations", "1", "constraint violations of the flight to this configuration"},
   };
@@ -75,16 +83,19 @@ std::string HeaderOf(const std::vector<ColumnDoc>& cols) {
   return h + '\n';
 }
 
-void WriteColumns(const std::string& dir, const std::string& file, const std::vector<ColumnDoc>& cols) {
+void WriteColumns(const std::string& dir, const std::string& file,
+                  const std::vector<ColumnDoc>& cols) {
   nlohmann::json list = nlohmann::json::array();
-  for (const ColumnDoc& c : cols) list.push_back({{"name", c.name}, {"unit", c.unit}, {"meaning", c.meaning}});
+  for (const ColumnDoc& c : cols)
+    list.push_back({{"name", c.name}, {"unit", c.unit}, {"meaning", c.meaning}});
   io::WriteFileAtomic(dir + "/columns.json", nlohmann::json{{file, list}}.dump(2) + "\n");
 }
 
 void WriteNpy(const std::string& path, const core::Grid2D& grid, std::span<const double> values) {
   // NumPy .npy v1.0: magic, header length, a Python dict literal padded to 64 bytes.
   std::ostringstream header;
-  header << "{'descr': '<f8', 'fortran_order': False, 'shape': (" << grid.ny() << ", " << grid.nx() << "), }";
+  header << "{'descr': '<f8', 'fortran_order': False, 'shape': (" << grid.ny() << ", " << grid.nx()
+         << "), }";
   std::string h = header.str();
   const std::size_t total = 10 + h.size() + 1;
   h.append((64 - total % 64) % 64, ' ');
@@ -121,23 +132,28 @@ RunRecorder::RunRecorder(const std::string& dir, int drones, double j0, bool sha
     : dir_(dir), drones_(drones), j0_(j0), share_column_(share_column) {
   const std::string path = dir_ + "/metrics.csv";
   try {
-    if (state.at("drones").get<int>() != drones_) throw std::invalid_argument("the drone count differs");
+    if (state.at("drones").get<int>() != drones_)
+      throw std::invalid_argument("the drone count differs");
     const auto bytes = state.at("csv_bytes").get<std::uintmax_t>();
     std::error_code ec;
     const auto size = std::filesystem::file_size(path, ec);
     if (ec || size < bytes) {
-      throw std::runtime_error(path + " holds " + std::to_string(ec ? 0 : size) + " bytes, the checkpoint " +
-                               std::to_string(bytes));
+      throw std::runtime_error(path + " holds " + std::to_string(ec ? 0 : size) +
+                               " bytes, the checkpoint " + std::to_string(bytes));
     }
     rows_ = state.at("rows").get<std::int64_t>();
-    min_sep_ = state.at("min_sep").is_null() ? std::numeric_limits<double>::infinity() : state["min_sep"].get<double>();
-    for (const auto& e : state.at("first_below")) first_below_[e.at(0).get<double>()] = e.at(1).get<double>();
+    min_sep_ = state.at("min_sep").is_null() ? std::numeric_limits<double>::infinity()
+                                             : state["min_sep"].get<double>();
+    for (const auto& e : state.at("first_below"))
+      first_below_[e.at(0).get<double>()] = e.at(1).get<double>();
     relaxed_steps_ = state.at("relaxed_steps").get<std::int64_t>();
     unsafe_steps_ = state.at("unsafe_steps").get<std::int64_t>();
     path_m_ = state.at("path_m").get<std::vector<double>>();
     reversals_ = state.at("reversals").get<std::vector<std::int64_t>>();
-    for (const auto& p : state.at("last_p")) last_p_.emplace_back(p.at(0).get<double>(), p.at(1).get<double>());
-    for (const auto& u : state.at("last_u")) last_u_.emplace_back(u.at(0).get<double>(), u.at(1).get<double>());
+    for (const auto& p : state.at("last_p"))
+      last_p_.emplace_back(p.at(0).get<double>(), p.at(1).get<double>());
+    for (const auto& u : state.at("last_u"))
+      last_u_.emplace_back(u.at(0).get<double>(), u.at(1).get<double>());
     snapshots_ = state.at("snapshots");
     angles_ = state.at("angles");
     std::filesystem::resize_file(path, bytes);  // only once the whole state has been read
@@ -204,7 +220,8 @@ void RunRecorder::Append(const TickRow& row) {
     reversals_.assign(row.drones.size(), 0);
     last_u_.assign(row.drones.size(), core::Vec2::Zero());
   } else {
-    for (std::size_t i = 0; i < row.drones.size(); ++i) path_m_[i] += (row.drones[i].p - last_p_[i]).norm();
+    for (std::size_t i = 0; i < row.drones.size(); ++i)
+      path_m_[i] += (row.drones[i].p - last_p_[i]).norm();
   }
   for (std::size_t i = 0; i < row.drones.size(); ++i) {
     if (row.drones[i].u.dot(last_u_[i]) < 0.0) ++reversals_[i];
@@ -218,8 +235,8 @@ void RunRecorder::Append(const TickRow& row) {
   TrackRatio(row.t_s, row.j);
 }
 
-void RunRecorder::Finish(std::int64_t tick, double t_s, double j, std::span<const core::Vec2> positions,
-                         std::int64_t unsafe_steps) {
+void RunRecorder::Finish(std::int64_t tick, double t_s, double j,
+                         std::span<const core::Vec2> positions, std::int64_t unsafe_steps) {
   file_.Close();  // every row on disk, or an error naming the file
   unsafe_steps_ = unsafe_steps;
   TrackSeparation(positions);
@@ -304,10 +321,12 @@ void RunRecorder::WriteSummary(const nlohmann::json& extra) {
     std::ostringstream key;
     key << thr;
     const auto it = first_below_.find(thr);
-    times[key.str()] = it == first_below_.end() ? nlohmann::json(nullptr) : nlohmann::json(it->second);
+    times[key.str()] =
+        it == first_below_.end() ? nlohmann::json(nullptr) : nlohmann::json(it->second);
   }
   s["time_to_J_ratio"] = times;
-  s["min_separation_m"] = std::isfinite(min_sep_) ? nlohmann::json(min_sep_) : nlohmann::json(nullptr);
+  s["min_separation_m"] =
+      std::isfinite(min_sep_) ? nlohmann::json(min_sep_) : nlohmann::json(nullptr);
   s["rows"] = rows_;
   s["path_length_m"] = path_m_;
   s["velocity_reversals"] = reversals_;

@@ -4,25 +4,23 @@
 //
 // Row k describes the step [t_k, t_k + dt]: J_k before p_k is folded in, each drone's p_k and
 // its command u_k (speed ‖u_k‖, I_i, slack w_i, J_near within 2σ, active constraints).
-// Numbers are written with the fewest digits that read back exactly (Exact, below). Rows are flushed every
-// tick block so that a crash loses at most the rows of the last second.
+// Numbers are written with the fewest digits that read back exactly (Exact, below). Rows are
+// flushed every tick block so that a crash loses at most the rows of the last second.
 #pragma once
 
 #include <cstdint>
 #include <fstream>
-#include <sstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <span>
+#include <sstream>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
-#include "common/file_io.hpp"
-
 #include "common/core/angle_probe.hpp"
 #include "common/core/geometry.hpp"
+#include "common/file_io.hpp"
 
 namespace vantage::record {
 
@@ -41,7 +39,8 @@ struct TickRow {
   std::int64_t tick = 0;
   double t_s = 0.0;
   double j = 0.0;
-  double share_5d = 0.0;  ///< exact mode: share of 5-D cells with φ < 0.1 (column share_5d_below_0_1)
+  double share_5d =
+      0.0;  ///< exact mode: share of 5-D cells with φ < 0.1 (column share_5d_below_0_1)
   /// The simulator's safety filter: how many drone-steps up to p_k it found unsafe (refused,
   /// or flown with safety.filter off); column unsafe_steps.
   std::int64_t unsafe_steps = 0;
@@ -59,7 +58,8 @@ class RunRecorder {
   /// Resumes the record of `dir` from a state SaveState returned: metrics.csv is cut back to
   /// the rows it had then and appended to. Throws std::runtime_error when the file is shorter
   /// than the state says or cannot be written, std::invalid_argument for a malformed state.
-  RunRecorder(const std::string& dir, int drones, double j0, bool share_column, const nlohmann::json& state);
+  RunRecorder(const std::string& dir, int drones, double j0, bool share_column,
+              const nlohmann::json& state);
 
   /// Everything needed to resume this record (flushes metrics.csv first).
   nlohmann::json SaveState();
@@ -75,8 +75,8 @@ class RunRecorder {
   void SetSafetyFilter(bool refuses) { filter_refuses_ = refuses; }
   /// Writes ψ at `tick` to psi_<tick>.npy (float64, ny × nx, row y) and indexes it in
   /// snapshots.json with the drone positions.
-  void Snapshot(std::int64_t tick, double t_s, const core::Grid2D& grid, std::span<const double> psi,
-                std::span<const core::Vec2> positions);
+  void Snapshot(std::int64_t tick, double t_s, const core::Grid2D& grid,
+                std::span<const double> psi, std::span<const core::Vec2> positions);
   /// Records φ over every angle of the probe's points at t (the paper's Fig. 4) in
   /// angle_coverage.json, and the share of each point's angle cells below 0.1.
   void AngleRecord(double t_s, const core::AngleProbe& probe);
@@ -137,7 +137,8 @@ std::vector<ColumnDoc> CaoMetricsColumns(int robots);
 /// The header line (names, comma-separated, newline) of `cols`.
 std::string HeaderOf(const std::vector<ColumnDoc>& cols);
 /// Writes DIR/columns.json, {"FILE": [{"name", "unit", "meaning"}, …]}, atomically.
-void WriteColumns(const std::string& dir, const std::string& file, const std::vector<ColumnDoc>& cols);
+void WriteColumns(const std::string& dir, const std::string& file,
+                  const std::vector<ColumnDoc>& cols);
 
 /// Writes `values` (row-major, grid.ny() × grid.nx(), row y) as a NumPy .npy float64 array.
 /// Throws std::runtime_error when the file cannot be written.

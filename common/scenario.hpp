@@ -18,12 +18,12 @@
 // the same text again.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <stdexcept>
 #include <optional>
 #include <span>
-#include <algorithm>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -39,15 +39,17 @@ namespace vantage::config {
 
 /// Limits on what a scenario may ask for, so that a typo cannot exhaust the machine after the
 /// processes started: every size a mission allocates is bounded here and checked on load.
-inline constexpr double kMaxSeconds = 86400.0;                 ///< any time-out or period
-inline constexpr std::size_t kMaxListLength = 10000;           ///< any list in a scenario
-inline constexpr std::size_t kMaxScenarioBytes = 4u << 20;     ///< a scenario file (terrain goes in terrain.file)
-inline constexpr std::int64_t kMaxVirtualFieldCells = 200'000'000;  ///< m of the 5-D field (exact φ: 4 B each)
-inline constexpr std::int64_t kMaxDroneFieldCells = 16'000'000;     ///< the compressed ψ grid
-inline constexpr std::int64_t kMaxTerrainCells = 16'000'000;        ///< a cao terrain grid
-inline constexpr std::int64_t kExactVisibilityCells = 20'000;        ///< sensor.visibility: auto
-inline constexpr std::size_t kMaxAnglePoints = 100;             ///< output.angle_points_xy
-inline constexpr std::size_t kMaxNameLength = 100;              ///< name (a run directory name)
+inline constexpr double kMaxSeconds = 86400.0;        ///< any time-out or period
+inline constexpr std::size_t kMaxListLength = 10000;  ///< any list in a scenario
+inline constexpr std::size_t kMaxScenarioBytes =
+    4u << 20;  ///< a scenario file (terrain goes in terrain.file)
+inline constexpr std::int64_t kMaxVirtualFieldCells =
+    200'000'000;  ///< m of the 5-D field (exact φ: 4 B each)
+inline constexpr std::int64_t kMaxDroneFieldCells = 16'000'000;  ///< the compressed ψ grid
+inline constexpr std::int64_t kMaxTerrainCells = 16'000'000;     ///< a cao terrain grid
+inline constexpr std::int64_t kExactVisibilityCells = 20'000;    ///< sensor.visibility: auto
+inline constexpr std::size_t kMaxAnglePoints = 100;              ///< output.angle_points_xy
+inline constexpr std::size_t kMaxNameLength = 100;               ///< name (a run directory name)
 
 /// Bad scenario input. what() is "SOURCE: KEY: VALUE: reason".
 class ScenarioError : public std::invalid_argument {
@@ -98,7 +100,9 @@ struct FaultSpec {
   int lose_records = 0;
   int torn_bytes = 0;
 
-  std::string target() const { return process == "agent" ? "agent " + std::to_string(drone) : process; }
+  std::string target() const {
+    return process == "agent" ? "agent " + std::to_string(drone) : process;
+  }
 };
 
 /// Parses a fault target, "agent N", "coordinator" or "simulator", into `f` (process, drone).
@@ -108,7 +112,7 @@ std::string ParseFaultTarget(const std::string& text, int drones, FaultSpec* f);
 /// mission: cao (Renzaglia et al. 2012).
 struct CaoSetup {
   core::TerrainSpec terrain;
-  std::string terrain_file;            ///< terrain.kind: file — .asc, a 16-bit .pgm, or a raster GDAL reads
+  std::string terrain_file;  ///< terrain.kind: file — .asc, a 16-bit .pgm, or a raster GDAL reads
   double pgm_metres_per_unit = 0.001;  ///< PGM heights: metres per grey level
   /// terrain.kind: file — the extent and cell size the scenario gives (checked against the file;
   /// for a PGM they place it); unset: the file's own.
@@ -121,12 +125,12 @@ struct CaoSetup {
   /// sensor.visibility: exact or sweep; empty = auto (VisibilityFor: exact up to
   /// kExactVisibilityCells cells, the sweep above).
   std::optional<core::VisibilityMethod> visibility;
-  double K = 0.0;  ///< cost.K; 0 = derived from the terrain (core::DefaultK)
+  double K = 0.0;          ///< cost.K; 0 = derived from the terrain (core::DefaultK)
   double noise_std = 0.0;  ///< std of Gaussian noise added to each measured J̄ (2.2)
   core::OptimizerParams optimizer;
   int iterations = 300;
   int ceiling_stride = 4;
-  core::FlightParams flight;        ///< how robots fly between configurations
+  core::FlightParams flight;          ///< how robots fly between configurations
   int max_ticks_per_iteration = 400;  ///< the deadline for reaching a configuration
   /// flight.arrive_m: in real time a robot is on its waypoint within this distance (lockstep
   /// flies onto it exactly).
@@ -136,11 +140,11 @@ struct CaoSetup {
 /// time.mode: real_time (both missions): each process on the wall clock, nobody
 /// waiting for anybody (DESIGN.md, Time; simulator/realtime_simulator.hpp).
 struct RealTimeSpec {
-  double rate = 1.0;               ///< time.rate: simulated seconds per wall second
-  double physics_hz = 200.0;       ///< time.physics_hz: the simulator's integration rate
-  double pose_hz = 50.0;           ///< time.pose_hz: pose publication rate (divides physics_hz)
-  double patch_hz = 20.0;          ///< time.patch_hz: the coordinator's patch rate
-  double command_timeout_s = 0.25; ///< time.command_timeout_s: older commands: the drone hovers
+  double rate = 1.0;                ///< time.rate: simulated seconds per wall second
+  double physics_hz = 200.0;        ///< time.physics_hz: the simulator's integration rate
+  double pose_hz = 50.0;            ///< time.pose_hz: pose publication rate (divides physics_hz)
+  double patch_hz = 20.0;           ///< time.patch_hz: the coordinator's patch rate
+  double command_timeout_s = 0.25;  ///< time.command_timeout_s: older commands: the drone hovers
   /// Physics steps per pose (physics_hz / pose_hz, a whole number).
   int steps_per_pose() const { return static_cast<int>(std::lround(physics_hz / pose_hz)); }
 };
@@ -178,14 +182,15 @@ struct CameraSpec {
 };
 
 struct Scenario {
-  std::string source;        ///< file path, or where the text came from
-  std::string yaml;          ///< the effective text (overrides applied): what `mission` carries
+  std::string source;  ///< file path, or where the text came from
+  std::string yaml;    ///< the effective text (overrides applied): what `mission` carries
   std::string name;
   std::string mission = "angle_aware";
   int domain_id = 42;
   TimeMode time_mode = TimeMode::kLockstep;
-  RealTimeSpec real_time;            ///< read in both modes, used in real time
-  /// dynamics.model: velocity_tracker (angle-aware, lockstep or real time); none: the paper's integrator.
+  RealTimeSpec real_time;  ///< read in both modes, used in real time
+  /// dynamics.model: velocity_tracker (angle-aware, lockstep or real time); none: the paper's
+  /// integrator.
   std::optional<core::VelocityTracker> tracker;
   core::AngleAwareSetup angle_aware;  ///< dt, ticks, starts, controller, fields
   CaoSetup cao;                       ///< mission: cao
@@ -193,9 +198,9 @@ struct Scenario {
   /// Target points whose φ over every (θh, θv) cell is recorded (the paper's Fig. 4), and when.
   std::vector<Eigen::Vector3d> angle_points;
   std::vector<double> angle_times_s;
-  CameraSpec camera;                  ///< camera.* and scene.* (angle-aware)
-  double map_period_s = 1.0;          ///< importance_map publication period (simulated time)
-  double startup_timeout_s = 30.0;    ///< processes must be up and matched within this
+  CameraSpec camera;                ///< camera.* and scene.* (angle-aware)
+  double map_period_s = 1.0;        ///< importance_map publication period (simulated time)
+  double startup_timeout_s = 30.0;  ///< processes must be up and matched within this
   /// An agent not ready this long after the last one that became ready (or at the start-up
   /// time-out) is left behind: the team starts without it, and it joins when it comes.
   double boot_wait_s = 10.0;
@@ -204,16 +209,19 @@ struct Scenario {
   /// stall_timeout_s + startup_timeout_s (AgentGiveUp).
   double cut_timeout_s = 120.0;
   /// How long an agent waits in silence before it gives up.
-  double AgentGiveUp() const { return std::max(cut_timeout_s, stall_timeout_s + startup_timeout_s); }
-  double stall_timeout_s = 60.0;      ///< no tick for this long ends the run (a shorter pause or cut is outlived)
-  double checkpoint_period_s = 5.0;   ///< wall time between the coordinator's snapshots
+  double AgentGiveUp() const {
+    return std::max(cut_timeout_s, stall_timeout_s + startup_timeout_s);
+  }
+  double stall_timeout_s =
+      60.0;  ///< no tick for this long ends the run (a shorter pause or cut is outlived)
+  double checkpoint_period_s = 5.0;  ///< wall time between the coordinator's snapshots
   /// run.wal_sync: "process" (false: a write-ahead record survives its process being killed,
   /// from the page cache) or "power" (true: each record is fdatasync'ed before what it guards
   /// is published, so it survives a power cut; ~150 µs a record here).
   bool wal_sync = false;
   NetworkSpec network;
-  std::vector<FaultSpec> faults;      ///< injected by vantage-launch, in time order
-  std::vector<KeyValue> keys;         ///< every key this mission reads, in schema order
+  std::vector<FaultSpec> faults;  ///< injected by vantage-launch, in time order
+  std::vector<KeyValue> keys;     ///< every key this mission reads, in schema order
 
   int drone_count() const { return static_cast<int>(angle_aware.starts.size()); }
   double dt_s() const { return angle_aware.dt_s; }

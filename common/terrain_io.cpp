@@ -1,6 +1,9 @@
 #include "common/terrain_io.hpp"
 
-#include "common/file_io.hpp"
+#include <cpl_conv.h>
+#include <cpl_error.h>
+#include <gdal.h>
+#include <ogr_srs_api.h>
 
 #include <cmath>
 #include <fstream>
@@ -10,16 +13,12 @@
 #include <sstream>
 #include <stdexcept>
 
-#include <cpl_conv.h>
-#include <cpl_error.h>
-#include <gdal.h>
-#include <ogr_srs_api.h>
+#include "common/file_io.hpp"
 
 namespace vantage::terrain_io {
 namespace {
 // As config::kMaxTerrainCells: a terrain of more cells is refused on load.
 constexpr double kMaxCells = 16e6;
-
 
 [[noreturn]] void Fail(const std::string& path, const std::string& why) {
   throw std::invalid_argument(path + ": " + why);
@@ -43,8 +42,8 @@ std::string Num(double v) {
 }
 
 // Holes marked in `hole` (row-major in vantage's order, row 0 south): refused or filled.
-int SettleHoles(const std::string& path, std::vector<double>& z, const std::vector<std::uint8_t>& hole, int nx, int ny,
-                Nodata nodata) {
+int SettleHoles(const std::string& path, std::vector<double>& z,
+                const std::vector<std::uint8_t>& hole, int nx, int ny, Nodata nodata) {
   std::size_t count = 0;
   int first_r = -1, first_c = -1;  // the first hole in the file's reading order (row 1 at the top)
   for (int r = 0; r < ny; ++r)
@@ -54,9 +53,11 @@ int SettleHoles(const std::string& path, std::vector<double>& z, const std::vect
     }
   if (count == 0) return 0;
   if (nodata == Nodata::kRefuse) {
-    Fail(path, std::to_string(count) + " of " + std::to_string(hole.size()) + " cells are NODATA (the first at row " +
-                   std::to_string(first_r + 1) + ", column " + std::to_string(first_c + 1) +
-                   " from the top left); fill the holes before using the terrain, or set terrain.nodata: fill");
+    Fail(path, std::to_string(count) + " of " + std::to_string(hole.size()) +
+                   " cells are NODATA (the first at row " + std::to_string(first_r + 1) +
+                   ", column " + std::to_string(first_c + 1) +
+                   " from the top left); fill the holes before using the terrain, or set "
+                   "terrain.nodata: fill");
   }
   try {
     return FillNodata(z, hole, nx, ny);
@@ -76,7 +77,8 @@ core::HeightMap LoadAsc(const std::string& path, Nodata nodata_policy, int* fill
   // Header lines: "key value"; the first token that parses as a number starts the data.
   while (in >> key) {
     std::string lower;
-    for (char ch : key) lower.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(ch))));
+    for (char ch : key)
+      lower.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(ch))));
     if (!std::isalpha(static_cast<unsigned char>(lower[0]))) {
       in.seekg(-static_cast<std::streamoff>(key.size()), std::ios::cur);
       break;
@@ -95,12 +97,18 @@ core::HeightMap LoadAsc(const std::string& path, Nodata nodata_policy, int* fill
   if (nc * nr > kMaxCells) Fail(path, "ncols x nrows is more than 16,000,000 cells");
   if (!(cell > 0)) Fail(path, "cellsize must be > 0");
   double x0, y0;
-  if (header.count("xllcorner")) x0 = header["xllcorner"];
-  else if (header.count("xllcenter")) x0 = header["xllcenter"] - cell / 2;
-  else Fail(path, "header lacks xllcorner or xllcenter");
-  if (header.count("yllcorner")) y0 = header["yllcorner"];
-  else if (header.count("yllcenter")) y0 = header["yllcenter"] - cell / 2;
-  else Fail(path, "header lacks yllcorner or yllcenter");
+  if (header.count("xllcorner"))
+    x0 = header["xllcorner"];
+  else if (header.count("xllcenter"))
+    x0 = header["xllcenter"] - cell / 2;
+  else
+    Fail(path, "header lacks xllcorner or xllcenter");
+  if (header.count("yllcorner"))
+    y0 = header["yllcorner"];
+  else if (header.count("yllcenter"))
+    y0 = header["yllcenter"] - cell / 2;
+  else
+    Fail(path, "header lacks yllcorner or yllcenter");
   const int cols = static_cast<int>(nc), rows = static_cast<int>(nr);
   const bool has_nodata = header.count("nodata_value") > 0;
   const double nodata = has_nodata ? header["nodata_value"] : 0.0;
@@ -111,8 +119,9 @@ core::HeightMap LoadAsc(const std::string& path, Nodata nodata_policy, int* fill
     for (int c = 0; c < cols; ++c) {
       std::string token;
       if (!(in >> token)) {
-        Fail(path, "data ends at row " + std::to_string(r + 1) + ", column " + std::to_string(c + 1) + " of " +
-                       std::to_string(rows) + " x " + std::to_string(cols));
+        Fail(path, "data ends at row " + std::to_string(r + 1) + ", column " +
+                       std::to_string(c + 1) + " of " + std::to_string(rows) + " x " +
+                       std::to_string(cols));
       }
       double v;
       try {
@@ -120,10 +129,11 @@ core::HeightMap LoadAsc(const std::string& path, Nodata nodata_policy, int* fill
         v = std::stod(token, &used);
         if (used != token.size()) throw std::invalid_argument(token);
       } catch (const std::exception&) {
-        Fail(path, "row " + std::to_string(r + 1) + ", column " + std::to_string(c + 1) + ": '" + token +
-                       "' is not a number");
+        Fail(path, "row " + std::to_string(r + 1) + ", column " + std::to_string(c + 1) + ": '" +
+                       token + "' is not a number");
       }
-      const std::size_t k = static_cast<std::size_t>(rows - 1 - r) * cols + c;  // the file's first row is the north
+      const std::size_t k =
+          static_cast<std::size_t>(rows - 1 - r) * cols + c;  // the file's first row is the north
       if (has_nodata && v == nodata) {
         hole[k] = 1;
         continue;
@@ -139,7 +149,8 @@ core::HeightMap LoadAsc(const std::string& path, Nodata nodata_policy, int* fill
   return core::HeightMap(grid, std::move(z));
 }
 
-core::HeightMap LoadPgm16(const std::string& path, double metres_per_unit, double cell_m, double x0, double y0) {
+core::HeightMap LoadPgm16(const std::string& path, double metres_per_unit, double cell_m, double x0,
+                          double y0) {
   RequireTerrainFile(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) Fail(path, "cannot open the terrain file");
@@ -170,14 +181,16 @@ core::HeightMap LoadPgm16(const std::string& path, double metres_per_unit, doubl
     Fail(path, "malformed PGM header (width, height, maxval)");
   }
   if (w < 1 || h < 1) Fail(path, "PGM size must be positive");
-  if (static_cast<double>(w) * h > kMaxCells) Fail(path, "PGM width x height is more than 16,000,000 cells");
+  if (static_cast<double>(w) * h > kMaxCells)
+    Fail(path, "PGM width x height is more than 16,000,000 cells");
   if (maxval <= 255 || maxval > 65535) {
     Fail(path, "maxval " + std::to_string(maxval) + ": a 16-bit height map needs 256..65535");
   }
   std::vector<unsigned char> raw(static_cast<std::size_t>(w) * h * 2);
   in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(raw.size()));
   if (in.gcount() != static_cast<std::streamsize>(raw.size())) {
-    Fail(path, "PGM data is " + std::to_string(in.gcount()) + " bytes, expected " + std::to_string(raw.size()));
+    Fail(path, "PGM data is " + std::to_string(in.gcount()) + " bytes, expected " +
+                   std::to_string(raw.size()));
   }
   const core::Grid2D grid({x0, x0 + w * cell_m}, {y0, y0 + h * cell_m}, cell_m, cell_m);
   std::vector<double> z(static_cast<std::size_t>(w) * h);
@@ -193,20 +206,23 @@ core::HeightMap LoadPgm16(const std::string& path, double metres_per_unit, doubl
 
 int FillNodata(std::vector<double>& z, const std::vector<std::uint8_t>& hole, int nx, int ny) {
   const std::size_t n = static_cast<std::size_t>(nx) * ny;
-  if (z.size() != n || hole.size() != n) throw std::invalid_argument("FillNodata: sizes do not match the grid");
+  if (z.size() != n || hole.size() != n)
+    throw std::invalid_argument("FillNodata: sizes do not match the grid");
   std::vector<std::uint8_t> known(n);
   std::size_t holes = 0;
   for (std::size_t k = 0; k < n; ++k) {
     known[k] = !hole[k];
     holes += hole[k] != 0;
   }
-  if (holes == n) throw std::invalid_argument("every cell is NODATA: there is no terrain to fill from");
+  if (holes == n)
+    throw std::invalid_argument("every cell is NODATA: there is no terrain to fill from");
   auto for_neighbours = [&](std::size_t k, auto&& f) {
     const int x = static_cast<int>(k % nx), y = static_cast<int>(k / nx);
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
         const int a = x + dx, b = y + dy;
-        if ((dx || dy) && a >= 0 && b >= 0 && a < nx && b < ny) f(static_cast<std::size_t>(b) * nx + a);
+        if ((dx || dy) && a >= 0 && b >= 0 && a < nx && b < ny)
+          f(static_cast<std::size_t>(b) * nx + a);
       }
   };
   // The first ring: holes beside a known cell.
@@ -260,9 +276,13 @@ namespace {
 // Metres per unit of a unit's name (a CRS's linear unit or a band's unit type); 0 when unknown.
 double MetresPer(std::string unit) {
   for (char& ch : unit) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  if (unit.empty() || unit == "m" || unit == "metre" || unit == "meter" || unit == "metres" || unit == "meters") return 1.0;
-  if (unit == "ft" || unit == "foot" || unit == "feet" || unit == "international foot") return 0.3048;
-  if (unit == "us survey foot" || unit == "us-ft" || unit == "ftus" || unit == "foot_us" || unit == "us_survey_foot") {
+  if (unit.empty() || unit == "m" || unit == "metre" || unit == "meter" || unit == "metres" ||
+      unit == "meters")
+    return 1.0;
+  if (unit == "ft" || unit == "foot" || unit == "feet" || unit == "international foot")
+    return 0.3048;
+  if (unit == "us survey foot" || unit == "us-ft" || unit == "ftus" || unit == "foot_us" ||
+      unit == "us_survey_foot") {
     return 1200.0 / 3937.0;
   }
   if (unit == "km" || unit == "kilometre" || unit == "kilometer") return 1000.0;
@@ -296,7 +316,8 @@ class QuietGdal {
 TerrainFile LoadGdal(const std::string& path, Nodata nodata_policy) {
   RequireTerrainFile(path);
   QuietGdal quiet;
-  std::unique_ptr<void, DatasetCloser> ds(GDALOpenEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
+  std::unique_ptr<void, DatasetCloser> ds(
+      GDALOpenEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
   if (!ds) Fail(path, "GDAL cannot read it as a raster (" + QuietGdal::Last() + ")");
   GDALDatasetH h = static_cast<GDALDatasetH>(ds.get());
   const std::string format = GDALGetDriverShortName(GDALGetDatasetDriver(h));
@@ -304,11 +325,14 @@ TerrainFile LoadGdal(const std::string& path, Nodata nodata_policy) {
   if (GDALGetRasterCount(h) < 1) Fail(path, "has no raster band");
   if (nx < 1 || ny < 1) Fail(path, "the raster is empty");
   if (static_cast<double>(nx) * ny > kMaxCells) {
-    Fail(path, std::to_string(nx) + " x " + std::to_string(ny) + " cells is more than 16,000,000 (gdal_translate -outsize or -tr to resample)");
+    Fail(path, std::to_string(nx) + " x " + std::to_string(ny) +
+                   " cells is more than 16,000,000 (gdal_translate -outsize or -tr to resample)");
   }
   double gt[6];
   if (GDALGetGeoTransform(h, gt) != CE_None) {
-    Fail(path, "has no georeferencing (no geotransform): assign one (gdal_translate -a_ullr ULX ULY LRX LRY) or use a 16-bit PGM with terrain.cell_m");
+    Fail(path,
+         "has no georeferencing (no geotransform): assign one (gdal_translate -a_ullr ULX ULY LRX "
+         "LRY) or use a 16-bit PGM with terrain.cell_m");
   }
   if (gt[2] != 0.0 || gt[4] != 0.0) {
     Fail(path, "is rotated or sheared (geotransform terms " + Num(gt[2]) + ", " + Num(gt[4]) +
@@ -319,30 +343,40 @@ TerrainFile LoadGdal(const std::string& path, Nodata nodata_policy) {
   if (OGRSpatialReferenceH srs = GDALGetSpatialRef(h)) {
     if (OSRIsGeographic(srs)) {
       Fail(path, std::string("is in a geographic CRS (") + OSRGetName(srs) +
-                     ", degrees): reproject it to a projected CRS in metres, e.g. its UTM zone (gdalwarp -t_srs EPSG:326NN in.tif out.tif)");
+                     ", degrees): reproject it to a projected CRS in metres, e.g. its UTM zone "
+                     "(gdalwarp -t_srs EPSG:326NN in.tif out.tif)");
     }
     char* name = nullptr;
     unit = OSRGetLinearUnits(srs, &name);
     if (!(unit > 0.0) || !std::isfinite(unit)) Fail(path, "its CRS has no usable linear unit");
-    if (unit != 1.0) notes.push_back("coordinates in " + std::string(name ? name : "?") + ", × " + Num(unit) + " to metres");
+    if (unit != 1.0)
+      notes.push_back("coordinates in " + std::string(name ? name : "?") + ", × " + Num(unit) +
+                      " to metres");
     notes.push_back(std::string("CRS ") + OSRGetName(srs));
   } else {
     notes.push_back("no CRS: coordinates taken as metres");
   }
   const double cx = gt[1] * unit, cy = std::abs(gt[5]) * unit;
-  if (!(cx > 0.0) || !(cy > 0.0)) Fail(path, "cell size " + Num(gt[1]) + " x " + Num(gt[5]) + " is not usable");
+  if (!(cx > 0.0) || !(cy > 0.0))
+    Fail(path, "cell size " + Num(gt[1]) + " x " + Num(gt[5]) + " is not usable");
   if (std::abs(cx - cy) > 1e-9 * cx) {
-    Fail(path, "cells are " + Num(cx) + " m x " + Num(cy) + " m: vantage needs square cells (gdalwarp -tr " + Num(cx) + " " +
-                   Num(cx) + " in.tif out.tif)");
+    Fail(path, "cells are " + Num(cx) + " m x " + Num(cy) +
+                   " m: vantage needs square cells (gdalwarp -tr " + Num(cx) + " " + Num(cx) +
+                   " in.tif out.tif)");
   }
   GDALRasterBandH band = GDALGetRasterBand(h, 1);
   const std::string units = GDALGetRasterUnitType(band);
   const double zunit = MetresPer(units);
-  if (zunit == 0.0) Fail(path, "heights are in '" + units + "': vantage reads metres or feet (set the band's unit, gdal_edit.py -units m)");
-  if (units.empty()) notes.push_back("heights without a unit: taken as metres");
-  else if (zunit != 1.0) notes.push_back("heights in " + units + ", × " + Num(zunit) + " to metres");
+  if (zunit == 0.0)
+    Fail(path, "heights are in '" + units +
+                   "': vantage reads metres or feet (set the band's unit, gdal_edit.py -units m)");
+  if (units.empty())
+    notes.push_back("heights without a unit: taken as metres");
+  else if (zunit != 1.0)
+    notes.push_back("heights in " + units + ", × " + Num(zunit) + " to metres");
   int has_scale = 0, has_offset = 0, has_nodata = 0;
-  const double scale = GDALGetRasterScale(band, &has_scale), offset = GDALGetRasterOffset(band, &has_offset);
+  const double scale = GDALGetRasterScale(band, &has_scale),
+               offset = GDALGetRasterOffset(band, &has_offset);
   const double nodata = GDALGetRasterNoDataValue(band, &has_nodata);
   std::vector<double> raw(static_cast<std::size_t>(nx) * ny);
   if (GDALRasterIO(band, GF_Read, 0, 0, nx, ny, raw.data(), nx, ny, GDT_Float64, 0, 0) != CE_None) {
@@ -361,7 +395,8 @@ TerrainFile LoadGdal(const std::string& path, Nodata nodata_policy) {
       }
       const double m = ((has_scale ? scale : 1.0) * v + (has_offset ? offset : 0.0)) * zunit;
       if (!std::isfinite(m)) {
-        Fail(path, "row " + std::to_string(r + 1) + ", column " + std::to_string(c + 1) + ": height not finite");
+        Fail(path, "row " + std::to_string(r + 1) + ", column " + std::to_string(c + 1) +
+                       ": height not finite");
       }
       z[row + c] = m;
     }
@@ -371,8 +406,9 @@ TerrainFile LoadGdal(const std::string& path, Nodata nodata_policy) {
   const double y0 = (north_up ? gt[3] + ny * gt[5] : gt[3]) * unit;
   std::string note;
   for (std::size_t i = 0; i < notes.size(); ++i) note += (i ? "; " : "") + notes[i];
-  return {core::HeightMap(core::Grid2D({x0, x0 + nx * cx}, {y0, y0 + ny * cx}, cx, cx), std::move(z)), format, filled,
-          note};
+  return {
+      core::HeightMap(core::Grid2D({x0, x0 + nx * cx}, {y0, y0 + ny * cx}, cx, cx), std::move(z)),
+      format, filled, note};
 }
 
 FileFormat FormatOf(const std::string& path) {
@@ -389,7 +425,8 @@ TerrainFile LoadTerrainFile(const std::string& path, const FileOptions& o) {
       return {std::move(m), "ESRI ASCII grid", filled, ""};
     }
     case FileFormat::kPgm:
-      return {LoadPgm16(path, o.pgm_metres_per_unit, o.pgm_cell_m, o.pgm_x0, o.pgm_y0), "16-bit PGM", 0, ""};
+      return {LoadPgm16(path, o.pgm_metres_per_unit, o.pgm_cell_m, o.pgm_x0, o.pgm_y0),
+              "16-bit PGM", 0, ""};
     case FileFormat::kGdal:
       break;
   }

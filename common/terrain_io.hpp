@@ -31,7 +31,7 @@ struct TerrainFile {
   core::HeightMap map;
   std::string format;     ///< "ESRI ASCII grid", "16-bit PGM", or GDAL's driver name
   int nodata_filled = 0;  ///< holes filled (Nodata::kFill)
-  std::string notes;      ///< conversions and assumptions made (units, CRS), for the log; may be empty
+  std::string notes;  ///< conversions and assumptions made (units, CRS), for the log; may be empty
 };
 
 struct FileOptions {
@@ -44,11 +44,13 @@ struct FileOptions {
 
 /// ESRI ASCII grid: header keys ncols, nrows, xllcorner|xllcenter, yllcorner|yllcenter,
 /// cellsize, optional NODATA_value, then nrows × ncols heights.
-core::HeightMap LoadAsc(const std::string& path, Nodata nodata = Nodata::kRefuse, int* filled = nullptr);
+core::HeightMap LoadAsc(const std::string& path, Nodata nodata = Nodata::kRefuse,
+                        int* filled = nullptr);
 
 /// Binary PGM (P5) with maxval > 255 (16-bit, big-endian): grey level × metres_per_unit is the
 /// height; cells of `cell_m` from (x0, y0).
-core::HeightMap LoadPgm16(const std::string& path, double metres_per_unit, double cell_m, double x0, double y0);
+core::HeightMap LoadPgm16(const std::string& path, double metres_per_unit, double cell_m, double x0,
+                          double y0);
 
 /// Band 1 of any raster GDAL opens, georeferenced as the header comment says.
 TerrainFile LoadGdal(const std::string& path, Nodata nodata = Nodata::kRefuse);

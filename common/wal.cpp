@@ -3,11 +3,11 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <algorithm>
 #include <iterator>
 
 namespace vantage::wal {
@@ -40,7 +40,8 @@ bool WholeRecordAt(const std::vector<unsigned char>& all, std::size_t at) {
 ReadResult ReadWal(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot open the write-ahead log " + path);
-  const std::vector<unsigned char> all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<unsigned char> all((std::istreambuf_iterator<char>(in)),
+                                       std::istreambuf_iterator<char>());
   ReadResult r;
   std::size_t at = 0;
   while (at < all.size()) {
@@ -56,15 +57,18 @@ ReadResult ReadWal(const std::string& path) {
     // nothing after it; whole records after the damage mean the file itself was damaged.
     const unsigned char* from = all.data() + at + 1;
     const unsigned char* end = all.data() + all.size();
-    for (const unsigned char* hit = from; (hit = static_cast<const unsigned char*>(
-                                               memmem(hit, static_cast<std::size_t>(end - hit), kMagic, 4))) != nullptr;
+    for (const unsigned char* hit = from;
+         (hit = static_cast<const unsigned char*>(
+              memmem(hit, static_cast<std::size_t>(end - hit), kMagic, 4))) != nullptr;
          ++hit) {
       const auto offset = static_cast<std::size_t>(hit - all.data());
       if (WholeRecordAt(all, offset)) {
         throw Corrupt(path + ": damaged record at byte " + std::to_string(at) + " (record " +
-                      std::to_string(r.records.size() + 1) + ") with whole records after it (the next at byte " +
-                      std::to_string(offset) + " of " + std::to_string(all.size()) +
-                      "): the log cannot be trusted past byte " + std::to_string(at) + "; not resuming from it");
+                      std::to_string(r.records.size() + 1) +
+                      ") with whole records after it (the next at byte " + std::to_string(offset) +
+                      " of " + std::to_string(all.size()) +
+                      "): the log cannot be trusted past byte " + std::to_string(at) +
+                      "; not resuming from it");
       }
     }
     break;  // a torn tail
@@ -73,10 +77,13 @@ ReadResult ReadWal(const std::string& path) {
   return r;
 }
 
-Writer::Writer(const std::string& path, bool truncate, std::uint64_t keep_bytes, bool sync) : sync_(sync), path_(path) {
+Writer::Writer(const std::string& path, bool truncate, std::uint64_t keep_bytes, bool sync)
+    : sync_(sync), path_(path) {
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | (truncate ? O_TRUNC : 0), 0644);
-  if (fd_ < 0) throw std::runtime_error("cannot open " + path + " for writing: " + std::strerror(errno));
-  if (!truncate && keep_bytes != UINT64_MAX && ::ftruncate(fd_, static_cast<off_t>(keep_bytes)) != 0) {
+  if (fd_ < 0)
+    throw std::runtime_error("cannot open " + path + " for writing: " + std::strerror(errno));
+  if (!truncate && keep_bytes != UINT64_MAX &&
+      ::ftruncate(fd_, static_cast<off_t>(keep_bytes)) != 0) {
     throw std::runtime_error("cannot cut the torn tail of " + path + ": " + std::strerror(errno));
   }
 }
@@ -102,7 +109,8 @@ void Writer::Append(std::uint8_t type, const Encoder& payload) {
     if (w <= 0) throw std::runtime_error("cannot append to " + path_ + ": " + std::strerror(errno));
     done += static_cast<std::size_t>(w);
   }
-  if (sync_ && ::fdatasync(fd_) != 0) throw std::runtime_error("cannot sync " + path_ + ": " + std::strerror(errno));
+  if (sync_ && ::fdatasync(fd_) != 0)
+    throw std::runtime_error("cannot sync " + path_ + ": " + std::strerror(errno));
   ++records_;
 }
 
@@ -111,7 +119,8 @@ std::uint64_t LoseTail(const std::string& path, std::uint64_t records, std::uint
   {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw std::runtime_error("cannot open the write-ahead log " + path);
-    const std::vector<unsigned char> all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::vector<unsigned char> all((std::istreambuf_iterator<char>(in)),
+                                         std::istreambuf_iterator<char>());
     std::size_t at = 0;
     while (at < all.size() && WholeRecordAt(all, at)) {
       std::uint32_t len = 0;
@@ -122,9 +131,12 @@ std::uint64_t LoseTail(const std::string& path, std::uint64_t records, std::uint
     starts.push_back(at);
   }
   const std::uint64_t whole = starts.size() - 1;
-  const std::uint64_t lost = std::min<std::uint64_t>(records, whole > 0 ? whole - 1 : 0);  // the mission record stays
+  const std::uint64_t lost =
+      std::min<std::uint64_t>(records, whole > 0 ? whole - 1 : 0);  // the mission record stays
   std::uint64_t size = starts[whole - lost];
-  if (lost > 0) size += std::min<std::uint64_t>(torn_bytes, starts[whole - lost + 1] - starts[whole - lost] - 1);
+  if (lost > 0)
+    size +=
+        std::min<std::uint64_t>(torn_bytes, starts[whole - lost + 1] - starts[whole - lost] - 1);
   if (::truncate(path.c_str(), static_cast<off_t>(size)) != 0) {
     throw std::runtime_error("cannot cut " + path + ": " + std::strerror(errno));
   }
@@ -141,13 +153,15 @@ ReadResult OpenMissionLog(const std::string& path, bool resume, const std::strin
     return {};
   }
   ReadResult r = ReadWal(path);
-  if (r.records.empty() || r.records.front().type != kMissionRecord) throw MissionMismatch(path + " has no mission record");
+  if (r.records.empty() || r.records.front().type != kMissionRecord)
+    throw MissionMismatch(path + " has no mission record");
   Decoder d(r.records.front().payload);
   std::string id = d.GetString();
   if (!mission_id->empty() && id != *mission_id) {
     throw MissionMismatch(path + " belongs to mission '" + id + "', not to '" + *mission_id + "'");
   }
-  if (d.GetString() != scenario_text) throw MissionMismatch(path + " was written for another scenario");
+  if (d.GetString() != scenario_text)
+    throw MissionMismatch(path + " was written for another scenario");
   *mission_id = std::move(id);
   log->emplace(path, false, std::filesystem::file_size(path) - r.ignored_bytes, sync);
   return r;

@@ -82,7 +82,8 @@ class Decoder {
   std::vector<T> GetVector() {
     static_assert(std::is_trivially_copyable_v<T>);
     const auto n = Get<std::uint64_t>();
-    if (n > (bytes_.size() - at_) / sizeof(T)) throw std::runtime_error("write-ahead log record is shorter than its contents");
+    if (n > (bytes_.size() - at_) / sizeof(T))
+      throw std::runtime_error("write-ahead log record is shorter than its contents");
     std::vector<T> v(static_cast<std::size_t>(n));
     if (n > 0) std::memcpy(v.data(), bytes_.data() + at_, static_cast<std::size_t>(n) * sizeof(T));
     at_ += static_cast<std::size_t>(n) * sizeof(T);
@@ -92,7 +93,8 @@ class Decoder {
 
  private:
   void Need(std::size_t n) const {
-    if (bytes_.size() - at_ < n) throw std::runtime_error("write-ahead log record is shorter than its contents");
+    if (bytes_.size() - at_ < n)
+      throw std::runtime_error("write-ahead log record is shorter than its contents");
   }
   const std::vector<unsigned char>& bytes_;
   std::size_t at_ = 0;
@@ -126,7 +128,8 @@ class Writer {
  public:
   /// Opens `path` for appending; `truncate` starts a new log. With `keep_bytes`, the file is
   /// first cut to that length (drops a torn tail found by ReadWal).
-  Writer(const std::string& path, bool truncate, std::uint64_t keep_bytes = UINT64_MAX, bool sync = false);
+  Writer(const std::string& path, bool truncate, std::uint64_t keep_bytes = UINT64_MAX,
+         bool sync = false);
   ~Writer();
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
@@ -155,8 +158,9 @@ inline constexpr std::uint8_t kMissionRecord = 1;
 /// at `path` yet): a new log whose first record holds `*mission_id` and `scenario_text`, and an
 /// empty result (a resumed log's result always holds its mission record). Resume: reads the log,
 /// checks that it was written for mission `*mission_id` (when not empty) and `scenario_text`
-/// (else MissionMismatch), sets `*mission_id` to the logged id, cuts a torn tail and opens the log for appending; returns what was read
-/// (records[0] is the mission record). Throws std::runtime_error when it cannot read or write.
+/// (else MissionMismatch), sets `*mission_id` to the logged id, cuts a torn tail and opens the log
+/// for appending; returns what was read (records[0] is the mission record). Throws
+/// std::runtime_error when it cannot read or write.
 ReadResult OpenMissionLog(const std::string& path, bool resume, const std::string& scenario_text,
                           std::string* mission_id, std::optional<Writer>* log, bool sync = false);
 
@@ -164,7 +168,8 @@ ReadResult OpenMissionLog(const std::string& path, bool resume, const std::strin
 /// process). Drops the last `records` whole records of `path` (never its mission record) and
 /// leaves `torn_bytes` of the first dropped one behind as a torn tail (fewer than the whole
 /// record). Returns the records dropped. Throws std::runtime_error when it cannot.
-std::uint64_t LoseTail(const std::string& path, std::uint64_t records, std::uint64_t torn_bytes = 0);
+std::uint64_t LoseTail(const std::string& path, std::uint64_t records,
+                       std::uint64_t torn_bytes = 0);
 
 /// FNV-1a over the type byte and the payload.
 std::uint32_t Checksum(std::uint8_t type, const unsigned char* data, std::size_t size);

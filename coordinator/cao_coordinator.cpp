@@ -29,7 +29,8 @@ namespace {
 constexpr std::uint8_t kWalIteration = 2;  // i, n, violations, per drone: position, cells, heights
 constexpr std::uint8_t kWalFreeze = 3;     // robot (0-based), frozen or not
 constexpr std::uint8_t kWalFault = 4;      // a fault record (JSON)
-constexpr std::uint8_t kWalSimulator = 5;  // the simulator's writer the role was pinned to (RolePin)
+constexpr std::uint8_t kWalSimulator =
+    5;  // the simulator's writer the role was pinned to (RolePin)
 
 // The cao mission's coordinator in lockstep: a role of lockstep::Drive. Its tick is Iterate
 // (mission::CaoCoordinator: the pure core and its run record); its parts: the mailbox of
@@ -38,18 +39,21 @@ constexpr std::uint8_t kWalSimulator = 5;  // the simulator's writer the role wa
 // are lost.
 class CaoLockstepCoordinator {
  public:
-  CaoLockstepCoordinator(const CoordinatorOptions& options, const config::Scenario& s, const core::HeightMap& truth)
+  CaoLockstepCoordinator(const CoordinatorOptions& options, const config::Scenario& s,
+                         const core::HeightMap& truth)
       : options_(options),
         s_(s),
         c_(s.cao),
         grid_(truth.grid()),
         n_(static_cast<int>(c_.starts.size())),
         domain_(options.domain_id >= 0 ? options.domain_id : s.domain_id),
-        ceiling_(core::VisibilityCeiling(truth, c_.constraints.z_max, c_.constraints.d, c_.range_m, c_.ceiling_stride,
-                                         c_.constraints.agl_max)),
+        ceiling_(core::VisibilityCeiling(truth, c_.constraints.z_max, c_.constraints.d, c_.range_m,
+                                         c_.ceiling_stride, c_.constraints.agl_max)),
         core_(s, truth, options.out_dir, ceiling_),
         participant_(domain_, "vantage-coordinator", options.transport),
-        bounded_((dds::BoundMissionSamples(participant_, s, static_cast<std::int64_t>(grid_.nx()) * grid_.ny()), true)),
+        bounded_((dds::BoundMissionSamples(participant_, s,
+                                           static_cast<std::int64_t>(grid_.nx()) * grid_.ny()),
+                  true)),
         simulator_(participant_, "simulator"),
         mission_writer_(participant_, dds::topic::kMission, dds::qos::Mission()),
         wp_writer_(participant_, dds::topic::kWaypoint, dds::qos::Waypoint()),
@@ -57,15 +61,19 @@ class CaoLockstepCoordinator {
         obs_reader_(participant_, dds::topic::kObservation, dds::qos::Lockstep(), &notifier_),
         // Only to notice a lost agent for the run record, when it happens: its robot hovers (the
         // simulator sees to it), and each observation says whether the robot is in the lockstep.
-        state_reader_(participant_, dds::topic::kAgentState, dds::qos::AgentState(), &notifier_, dds::kAllDrones),
+        state_reader_(participant_, dds::topic::kAgentState, dds::qos::AgentState(), &notifier_,
+                      dds::kAllDrones),
         alive_(participant_, n_, 2 * participant_.liveliness_lease()),  // quiet: the lease
         limits_(CaoLimits(s, grid_)),
         drops_("coordinator"),
-        repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250), participant_.liveliness_lease()) {
+        repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
+                participant_.liveliness_lease()) {
     mission::WriteTerrainNpy(options.out_dir + "/terrain.npy", truth);
     obs_reader_.PinTo(&simulator_);
-    // network.loss, latency_ms, jitter_ms (real time: simulated ms, held latency / rate of wall time)
-    dds::ApplyNetwork(s.network, "coordinator", s.time_mode == config::TimeMode::kRealTime ? s.real_time.rate : 1.0);
+    // network.loss, latency_ms, jitter_ms (real time: simulated ms, held latency / rate of wall
+    // time)
+    dds::ApplyNetwork(s.network, "coordinator",
+                      s.time_mode == config::TimeMode::kRealTime ? s.real_time.rate : 1.0);
     metrics_.ticks_total = c_.iterations;
     metrics_.live_agents = n_;
   }
@@ -77,8 +85,8 @@ class CaoLockstepCoordinator {
     m.scenario_yaml(s_.yaml);
     m.scenario_name(s_.name);
     mission_writer_.Write(m);
-    spdlog::info("domain {}: cao mission '{}' published: {} drones, {} iterations, {}", domain_, s_.name, n_,
-                 c_.iterations, core::ToString(c_.optimizer.kind));
+    spdlog::info("domain {}: cao mission '{}' published: {} drones, {} iterations, {}", domain_,
+                 s_.name, n_, c_.iterations, core::ToString(c_.optimizer.kind));
     if (!resume_) {
       PublishWaypoints(0, c_.starts, false);
     } else if (const auto code = Resume()) {
@@ -93,18 +101,24 @@ class CaoLockstepCoordinator {
     DrainStates();
     for (int d : alive_.Apply(state_reader_.DrainLiveliness())) {
       if (reported_.count(d)) continue;
-      spdlog::warn("agent {} lost (liveliness lapsed) at iteration {}: its robot hovers where it is", d, next_);
-      RecordFault({{"kind", "agent_lost"}, {"drone", d}, {"detected_at_iteration", next_},
+      spdlog::warn(
+          "agent {} lost (liveliness lapsed) at iteration {}: its robot hovers where it is", d,
+          next_);
+      RecordFault({{"kind", "agent_lost"},
+                   {"drone", d},
+                   {"detected_at_iteration", next_},
                    {"action", "robot hovers; CAO keeps it where it is until its agent is back"}});
     }
-    dds::DrainValid(obs_reader_, limits_, drops_, dds::topic::kObservation, [&](const dds::ObservationData& o) {
-      if (o.iteration >= next_) obs_[o.iteration][o.drone_id] = o;
-    });
+    dds::DrainValid(obs_reader_, limits_, drops_, dds::topic::kObservation,
+                    [&](const dds::ObservationData& o) {
+                      if (o.iteration >= next_) obs_[o.iteration][o.drone_id] = o;
+                    });
   }
 
   lockstep::Turn TryTick() {
     const auto it = obs_.find(next_);
-    if (it == obs_.end() || static_cast<int>(it->second.size()) != n_) return lockstep::Turn::kWaiting;
+    if (it == obs_.end() || static_cast<int>(it->second.size()) != n_)
+      return lockstep::Turn::kWaiting;
     if (!first_) first_ = Clock::now();
     return Iteration(it->second) ? lockstep::Turn::kTicked : lockstep::Turn::kEnded;
   }
@@ -124,11 +138,14 @@ class CaoLockstepCoordinator {
   // A waypoint may have been lost on its way: say them again (agents take a repeat as a no-op).
   void Repair(const lockstep::RepairTimer& repair) {
     if (repair.RenewDue() && wp_writer_.Renew()) {
-      spdlog::warn("iteration {}: {} repairs without progress: renewed the waypoint writer", next_, repair.count());
+      spdlog::warn("iteration {}: {} repairs without progress: renewed the waypoint writer", next_,
+                   repair.count());
     }
     if (repair.count() % 20 == 1) {
-      spdlog::info("iteration {}: an agent has not headed for waypoint {} yet: re-sent the waypoints ({} repairs so far)",
-                   next_, sent_iteration_, repair.count());
+      spdlog::info(
+          "iteration {}: an agent has not headed for waypoint {} yet: re-sent the waypoints ({} "
+          "repairs so far)",
+          next_, sent_iteration_, repair.count());
     }
     for (const msg::Waypoint& w : sent_wp_) wp_writer_.Write(w);
   }
@@ -157,8 +174,9 @@ class CaoLockstepCoordinator {
       notifier_.WaitFor(std::chrono::milliseconds(20));
     }
     wp_writer_.WaitForAcks(std::chrono::milliseconds(3000));
-    spdlog::info("cao mission complete: coverage {:.2f} % -> {:.2f} % (ceiling {:.2f} %), {} violations",
-                 core_.initial_coverage(), core_.final_coverage(), 100.0 * ceiling_, violations_);
+    spdlog::info(
+        "cao mission complete: coverage {:.2f} % -> {:.2f} % (ceiling {:.2f} %), {} violations",
+        core_.initial_coverage(), core_.final_coverage(), 100.0 * ceiling_, violations_);
     dds::LogFinalCounts(drops_, repair_.count());
     return process::kExitOk;
   }
@@ -187,14 +205,21 @@ class CaoLockstepCoordinator {
       if (o.member == !frozen_.count(i)) continue;
       if (!o.member) {  // out of the lockstep: the loss was noticed by the simulator first
         if (!reported_.count(i + 1)) {
-          spdlog::warn("robot {} is out of the lockstep at iteration {}: its agent is lost", i + 1, next_);
-          RecordFault({{"kind", "agent_lost"}, {"drone", i + 1}, {"detected_at_iteration", next_},
-                       {"action", "robot hovers; CAO keeps it where it is until its agent is back"}});
+          spdlog::warn("robot {} is out of the lockstep at iteration {}: its agent is lost", i + 1,
+                       next_);
+          RecordFault(
+              {{"kind", "agent_lost"},
+               {"drone", i + 1},
+               {"detected_at_iteration", next_},
+               {"action", "robot hovers; CAO keeps it where it is until its agent is back"}});
         }
       } else {
         spdlog::info("agent {} is back at iteration {}: CAO moves its robot again", i + 1, next_);
-        RecordFault({{"kind", "agent_rejoined"}, {"drone", i + 1}, {"at_iteration", next_},
-                     {"action", "robot back in the lockstep; CAO moves it again from where it hovered"}});
+        RecordFault(
+            {{"kind", "agent_rejoined"},
+             {"drone", i + 1},
+             {"at_iteration", next_},
+             {"action", "robot back in the lockstep; CAO moves it again from where it hovered"}});
       }
       Freeze(i, !o.member);
     }
@@ -209,7 +234,8 @@ class CaoLockstepCoordinator {
     const auto step = core_.Iterate(X, reports, violations);
     violations_ = violations;
     metrics_.tick = next_;
-    metrics_.t_s = static_cast<double>(next_);  // fault times (vantage-launch) count iterations here
+    metrics_.t_s =
+        static_cast<double>(next_);  // fault times (vantage-launch) count iterations here
     metrics_.j = core_.last_j();
     metrics_.j_ratio = core_.final_coverage() / 100.0;
     metrics_.state = step ? dds::RunState::kRunning : dds::RunState::kDone;
@@ -223,12 +249,13 @@ class CaoLockstepCoordinator {
       return true;
     }
     PublishWaypoints(next_, X, true);  // stay: the mission is over
-    nlohmann::json extra = {{"mode", "multi_process"},
-                            {"iteration_ms", 1000.0 * loop_s / std::max<std::int64_t>(1, next_ - 1)},
-                            {"wall_time_s", loop_s},
-                            {"startup_s", std::chrono::duration<double>(*first_ - started_).count()},
-                            {"dropped_samples", drops_.total()},
-                            {"faults", faults_}};
+    nlohmann::json extra = {
+        {"mode", "multi_process"},
+        {"iteration_ms", 1000.0 * loop_s / std::max<std::int64_t>(1, next_ - 1)},
+        {"wall_time_s", loop_s},
+        {"startup_s", std::chrono::duration<double>(*first_ - started_).count()},
+        {"dropped_samples", drops_.total()},
+        {"faults", faults_}};
     if (s_.time_mode == config::TimeMode::kRealTime) {
       extra["time_mode"] = "real_time";
       extra["rate"] = s_.real_time.rate;
@@ -243,7 +270,8 @@ class CaoLockstepCoordinator {
   void DrainStates() {
     dds::DrainAgentStates(state_reader_, limits_, drops_, alive_,
                           [&](const dds::AgentStateData& st, const auto& publication) {
-                            alive_.Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone);
+                            alive_.Saw(st.drone_id, publication,
+                                       st.status == dds::AgentStatus::kDone);
                             auto [h, fresh] = headed_.try_emplace(st.drone_id, st.heading_to);
                             if (!fresh) h->second = std::max(h->second, st.heading_to);
                             if (st.status == dds::AgentStatus::kDone) finished_.insert(st.drone_id);
@@ -287,19 +315,25 @@ class CaoLockstepCoordinator {
     }
   }
   void Freeze(int robot, bool frozen_now) {
-    log_->Append(kWalFreeze,
-                 wal::Encoder().Put(static_cast<std::int32_t>(robot)).Put(static_cast<std::uint8_t>(frozen_now)));
+    log_->Append(kWalFreeze, wal::Encoder()
+                                 .Put(static_cast<std::int32_t>(robot))
+                                 .Put(static_cast<std::uint8_t>(frozen_now)));
     SetFrozen(robot, frozen_now);
   }
 
   // --- the write-ahead log and the replay ---
 
-  wal::Encoder EncodeIteration(const core::Configuration& X, const std::vector<mission::CaoCoordinator::Report>& reports,
+  wal::Encoder EncodeIteration(const core::Configuration& X,
+                               const std::vector<mission::CaoCoordinator::Report>& reports,
                                std::int64_t violations) const {
     wal::Encoder e;
     e.Put(next_).Put(static_cast<std::int32_t>(n_)).Put(violations);
     for (int i = 0; i < n_; ++i) {
-      e.Put(X[i].x()).Put(X[i].y()).Put(X[i].z()).PutVector(reports[i].cells).PutVector(reports[i].heights);
+      e.Put(X[i].x())
+          .Put(X[i].y())
+          .Put(X[i].z())
+          .PutVector(reports[i].cells)
+          .PutVector(reports[i].heights);
     }
     return e;
   }
@@ -312,7 +346,8 @@ class CaoLockstepCoordinator {
     mission_id_ = options_.transport.mission_id;  // as in the angle-aware coordinator
     try {
       std::filesystem::create_directories(options_.out_dir + "/state");
-      replay_ = wal::OpenMissionLog(wal_path_, options_.resume, s_.yaml, &mission_id_, &log_, s_.wal_sync);
+      replay_ = wal::OpenMissionLog(wal_path_, options_.resume, s_.yaml, &mission_id_, &log_,
+                                    s_.wal_sync);
     } catch (const std::exception& e) {
       spdlog::error("cao coordinator write-ahead log: {}", e.what());
       return options_.resume ? process::kExitBadInput : process::kExitFailure;
@@ -320,7 +355,8 @@ class CaoLockstepCoordinator {
     // The simulator's writer, when the role is pinned (a resumed coordinator expects it).
     dds::LogRoleHolder(simulator_, log_, kWalSimulator);
     resume_ = !replay_.records.empty();  // --resume and a log to resume from
-    if (options_.resume && !resume_) spdlog::warn("--resume: no write-ahead log {} yet: starting afresh", wal_path_);
+    if (options_.resume && !resume_)
+      spdlog::warn("--resume: no write-ahead log {} yet: starting afresh", wal_path_);
     return std::nullopt;
   }
 
@@ -342,7 +378,8 @@ class CaoLockstepCoordinator {
       } else if (type == kWalIteration) {
         const auto it_no = d.Get<std::int64_t>();
         if (it_no != next_ || d.Get<std::int32_t>() != n_) {
-          spdlog::error("--resume: {} record {} is for iteration {}, expected {}", wal_path_, r, it_no, next_);
+          spdlog::error("--resume: {} record {} is for iteration {}, expected {}", wal_path_, r,
+                        it_no, next_);
           return process::kExitFailure;
         }
         const auto violations = d.Get<std::int64_t>();
@@ -359,17 +396,23 @@ class CaoLockstepCoordinator {
         ++next_;
         if (!step) {  // the log holds the last iteration: the mission had ended
           PublishWaypoints(next_, X, true);
-          core_.Finish({{"mode", "multi_process"}, {"dropped_samples", drops_.total()}, {"faults", faults_}});
+          core_.Finish({{"mode", "multi_process"},
+                        {"dropped_samples", drops_.total()},
+                        {"faults", faults_}});
           wp_writer_.WaitForAcks(std::chrono::milliseconds(3000));
           return process::kExitOk;
         }
       }
     }
     const double replay_s = std::chrono::duration<double>(Clock::now() - t0).count();
-    spdlog::info("resumed from {}: {} iterations replayed in {:.3f} s; going on at iteration {}", wal_path_, next_,
-                 replay_s, next_);
-    RecordFault({{"kind", "coordinator_restored"}, {"drone", 0}, {"at_iteration", next_}, {"replayed_iterations", next_},
-                 {"replay_s", replay_s}, {"action", "optimiser and run record rebuilt from the write-ahead log"}});
+    spdlog::info("resumed from {}: {} iterations replayed in {:.3f} s; going on at iteration {}",
+                 wal_path_, next_, replay_s, next_);
+    RecordFault({{"kind", "coordinator_restored"},
+                 {"drone", 0},
+                 {"at_iteration", next_},
+                 {"replayed_iterations", next_},
+                 {"replay_s", replay_s},
+                 {"action", "optimiser and run record rebuilt from the write-ahead log"}});
     PublishWaypoints(next_, *step, next_ > c_.iterations);
     return std::nullopt;
   }

@@ -1,18 +1,13 @@
 #include "coordinator/coordinator_node.hpp"
 
-#include "coordinator/cao_coordinator.hpp"
-#include "coordinator/fold_log.hpp"
-#include "coordinator/image_capture.hpp"
-#include "coordinator/realtime_coordinator.hpp"
-
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <set>
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <set>
 
 #include "common/core/angle_aware.hpp"
 #include "common/dds/convert.hpp"
@@ -24,6 +19,10 @@
 #include "common/repair.hpp"
 #include "common/run_record.hpp"
 #include "common/wal.hpp"
+#include "coordinator/cao_coordinator.hpp"
+#include "coordinator/fold_log.hpp"
+#include "coordinator/image_capture.hpp"
+#include "coordinator/realtime_coordinator.hpp"
 #include "vantagePubSubTypes.h"
 
 namespace vantage::coordinator {
@@ -58,12 +57,14 @@ class LockstepCoordinator {
         terms_writer_(participant_, dds::topic::kCoverageTerms, dds::qos::Lockstep(), n_),
         map_writer_(participant_, dds::topic::kImportanceMap, dds::qos::ImportanceMap()),
         metrics_writer_(participant_, dds::topic::kMetrics, dds::qos::Metrics()),
-        state_reader_(participant_, dds::topic::kAgentState, dds::qos::AgentState(), &notifier_, dds::kAllDrones),
+        state_reader_(participant_, dds::topic::kAgentState, dds::qos::AgentState(), &notifier_,
+                      dds::kAllDrones),
         // Poses tell whose camera to wait for at a tick (Pose::member) and where a lost drone
         // hovers. Drone 1's pose is enough: it carries every other drone's position and
         // membership, and the simulator publishes it whether or not drone 1's agent is alive
         // (one sample a tick instead of N: at 32 drones that is 31 fewer deliveries per tick).
-        pose_reader_(participant_, dds::topic::kPose, dds::qos::Lockstep(), &notifier_, dds::DronePartition(1)),
+        pose_reader_(participant_, dds::topic::kPose, dds::qos::Lockstep(), &notifier_,
+                     dds::DronePartition(1)),
         limits_(dds::LimitsFor(s)),
         drops_("coordinator"),
         alive_(participant_, n_, 2 * participant_.liveliness_lease()),  // quiet: the lease
@@ -104,20 +105,21 @@ class LockstepCoordinator {
   // --- lockstep::Drive's role ---
 
   void Drain() {
-    dds::DrainAgentStates(state_reader_, limits_, drops_, alive_,
-                          [&](const dds::AgentStateData& st, const auto& publication) {
-                            // A writer not seen before goes into the log (kWalAgent) first.
-                            if (dds::SawAgent(log_, kWalAgent, alive_, st.drone_id, publication,
-                                              st.status == dds::AgentStatus::kDone)) {
-                              spdlog::info("agent {} is back (tick {}): waiting for the simulator to take it",
-                                           st.drone_id, fold_.next);
-                              live_agents_ = alive_.live_count();
-                            }
-                            // Older: repeats. A ready state is no tick's (an agent saying it hears the poses).
-                            if (st.tick >= fold_.next && st.status != dds::AgentStatus::kReady) {
-                              states_[st.tick][st.drone_id] = st;
-                            }
-                          });
+    dds::DrainAgentStates(
+        state_reader_, limits_, drops_, alive_,
+        [&](const dds::AgentStateData& st, const auto& publication) {
+          // A writer not seen before goes into the log (kWalAgent) first.
+          if (dds::SawAgent(log_, kWalAgent, alive_, st.drone_id, publication,
+                            st.status == dds::AgentStatus::kDone)) {
+            spdlog::info("agent {} is back (tick {}): waiting for the simulator to take it",
+                         st.drone_id, fold_.next);
+            live_agents_ = alive_.live_count();
+          }
+          // Older: repeats. A ready state is no tick's (an agent saying it hears the poses).
+          if (st.tick >= fold_.next && st.status != dds::AgentStatus::kReady) {
+            states_[st.tick][st.drone_id] = st;
+          }
+        });
     dds::DrainValid(pose_reader_, limits_, drops_, dds::topic::kPose, [&](const dds::PoseData& d) {
       if (d.drone_id != 1) return;
       newest_pose_ = std::max(newest_pose_, d.tick);
@@ -132,11 +134,16 @@ class LockstepCoordinator {
     }
     for (int d : lost) {
       if (dropped_alive_.count(d)) continue;  // out of the lockstep already, and recorded so
-      spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its camera no longer counts", d, fold_.next);
+      spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its camera no longer counts", d,
+                   fold_.next);
       live_agents_ = alive_.live_count();
-      RecordFault({{"kind", "agent_lost"}, {"drone", d}, {"detected_at_tick", fold_.next},
-                   {"detected_at_s", fold_.next * dt_},
-                   {"action", "drone hovers; dropped from the Voronoi partition, kept in collision avoidance"}});
+      RecordFault(
+          {{"kind", "agent_lost"},
+           {"drone", d},
+           {"detected_at_tick", fold_.next},
+           {"detected_at_s", fold_.next * dt_},
+           {"action",
+            "drone hovers; dropped from the Voronoi partition, kept in collision avoidance"}});
     }
   }
 
@@ -177,8 +184,9 @@ class LockstepCoordinator {
   void Repair(const lockstep::RepairTimer& repair) {
     RenewIfStuck(repair);
     if (repair.count() % 20 == 1) {
-      spdlog::info("tick {}: no state from drone(s){} yet: re-sent the last patches ({} repairs so far)", fold_.next,
-                   Missing(), repair.count());
+      spdlog::info(
+          "tick {}: no state from drone(s){} yet: re-sent the last patches ({} repairs so far)",
+          fold_.next, Missing(), repair.count());
     }
     ResendRounds();
   }
@@ -194,22 +202,26 @@ class LockstepCoordinator {
     if (!resume_ || newest_pose_ < fold_.next + 2 || idle < std::chrono::seconds(5)) {
       return std::nullopt;
     }
-    spdlog::error("resumed at tick {}, but the simulator is at tick {}: the inputs of ticks {}..{} went with the tail "
-                  "of {} (a power cut with run.wal_sync: process loses it; run.wal_sync: power keeps it) and are not "
-                  "said again: the run cannot go on",
-                  fold_.next, newest_pose_, fold_.next, newest_pose_ - 2, wal_path_);
+    spdlog::error(
+        "resumed at tick {}, but the simulator is at tick {}: the inputs of ticks {}..{} went with "
+        "the tail "
+        "of {} (a power cut with run.wal_sync: process loses it; run.wal_sync: power keeps it) and "
+        "are not "
+        "said again: the run cannot go on",
+        fold_.next, newest_pose_, fold_.next, newest_pose_ - 2, wal_path_);
     Finish(false, "the coordinator's log lost ticks " + std::to_string(fold_.next) + ".." +
                       std::to_string(newest_pose_ - 2));
     return process::kExitFailure;
   }
 
   std::chrono::duration<double> StallLimit() const {
-    return std::chrono::duration<double>(fold_.first_tick_wall > 0 ? s_.stall_timeout_s
-                                                                    : s_.startup_timeout_s + s_.stall_timeout_s);
+    return std::chrono::duration<double>(
+        fold_.first_tick_wall > 0 ? s_.stall_timeout_s : s_.startup_timeout_s + s_.stall_timeout_s);
   }
 
   int Stalled(std::chrono::duration<double> idle) {
-    spdlog::error("no state from drone(s){} for tick {} within {} s: stopping", Missing(), fold_.next, idle.count());
+    spdlog::error("no state from drone(s){} for tick {} within {} s: stopping", Missing(),
+                  fold_.next, idle.count());
     Finish(false, "stalled at tick " + std::to_string(fold_.next));
     return process::kExitTimeout;
   }
@@ -225,7 +237,8 @@ class LockstepCoordinator {
   int Ended() {
     if (exit_code_ != process::kExitOk) return exit_code_;
     const auto end_by =
-        Clock::now() + std::chrono::milliseconds(static_cast<long>(1000 * options_.transport.lease_s) + 1000);
+        Clock::now() +
+        std::chrono::milliseconds(static_cast<long>(1000 * options_.transport.lease_s) + 1000);
     repair_.Progress(Clock::now());
     while (state_reader_.matched() > 0 && Clock::now() < end_by && !process::StopRequested()) {
       if (repair_.Due(Clock::now())) {
@@ -261,28 +274,48 @@ class LockstepCoordinator {
       p[i] = fold_.last_p[i];
       if (has[i] && !fold_.counted[i] && !replaying_) {
         spdlog::info("agent {} rejoined at tick {}: its camera counts again", i + 1, k);
-        RecordFault({{"kind", "agent_rejoined"}, {"drone", i + 1}, {"at_tick", k}, {"at_s", k * dt_},
-                     {"action", "back in the Voronoi partition and counted from its current pose"}});
+        RecordFault(
+            {{"kind", "agent_rejoined"},
+             {"drone", i + 1},
+             {"at_tick", k},
+             {"at_s", k * dt_},
+             {"action", "back in the Voronoi partition and counted from its current pose"}});
       }
-      if (k > 0 && !has[i] && fold_.counted[i] && !replaying_ && alive_.live(i + 1)) {  // dropped, its agent alive
-        spdlog::warn("agent {} is out of the lockstep at tick {} although it is alive: the simulator heard nothing "
-                     "from it for a tick (it hears no poses: a one-way cut?); its drone hovers",
-                     i + 1, k);
+      if (k > 0 && !has[i] && fold_.counted[i] && !replaying_ &&
+          alive_.live(i + 1)) {  // dropped, its agent alive
+        spdlog::warn(
+            "agent {} is out of the lockstep at tick {} although it is alive: the simulator heard "
+            "nothing "
+            "from it for a tick (it hears no poses: a one-way cut?); its drone hovers",
+            i + 1, k);
         dropped_alive_.insert(i + 1);
-        RecordFault({{"kind", "agent_lost"}, {"drone", i + 1}, {"detected_at_tick", k}, {"detected_at_s", k * dt_},
-                     {"action", "out of the lockstep (the simulator dropped it: it heard no poses, or it is gone); its "
-                                "drone hovers until its agent is back"}});
+        RecordFault({{"kind", "agent_lost"},
+                     {"drone", i + 1},
+                     {"detected_at_tick", k},
+                     {"detected_at_s", k * dt_},
+                     {"action",
+                      "out of the lockstep (the simulator dropped it: it heard no poses, or it is "
+                      "gone); its "
+                      "drone hovers until its agent is back"}});
       }
       if (has[i]) dropped_alive_.erase(i + 1);
-      if (k == 0 && !has[i] && !replaying_) {  // the simulator started without it (simulator/startup.hpp)
-        spdlog::warn("agent {} was not ready at the start: its drone hovers at its start until it joins", i + 1);
-        RecordFault({{"kind", "agent_lost"}, {"drone", i + 1}, {"detected_at_tick", 0}, {"detected_at_s", 0.0},
-                     {"action", "not ready at the start (run.boot_wait_s): the team started without it; its drone "
-                                "hovers at its start until its agent joins"}});
+      if (k == 0 && !has[i] &&
+          !replaying_) {  // the simulator started without it (simulator/startup.hpp)
+        spdlog::warn(
+            "agent {} was not ready at the start: its drone hovers at its start until it joins",
+            i + 1);
+        RecordFault(
+            {{"kind", "agent_lost"},
+             {"drone", i + 1},
+             {"detected_at_tick", 0},
+             {"detected_at_s", 0.0},
+             {"action",
+              "not ready at the start (run.boot_wait_s): the team started without it; its drone "
+              "hovers at its start until its agent joins"}});
       }
       fold_.counted[i] = has[i];
     }
-    if (k >= 1) CompleteRow(in, has);  // the diagnostics of step k−1 complete row k−1
+    if (k >= 1) CompleteRow(in, has);      // the diagnostics of step k−1 complete row k−1
     if (capture_) capture_->Expect(k, p);  // the images of tick k the simulator takes from p_k
     if (snapshots_.count(k)) recorder_->Snapshot(k, k * dt_, core_.grid(), core_.PsiSnapshot(), p);
     if (angle_ticks_.count(k)) recorder_->AngleRecord(k * dt_, core_.probe());
@@ -351,8 +384,8 @@ class LockstepCoordinator {
     PublishPatches(k, p, true);
     metrics_writer_.WaitForAcks(std::chrono::milliseconds(200));
     patch_writer_.WaitForAcks(std::chrono::milliseconds(1000));
-    spdlog::info("mission complete: J/J0 = {:.4g}, min separation {:.4f} m; run record in {}", core_.J() / core_.J0(),
-                 recorder_->min_separation(), options_.out_dir);
+    spdlog::info("mission complete: J/J0 = {:.4g}, min separation {:.4f} m; run record in {}",
+                 core_.J() / core_.J0(), recorder_->min_separation(), options_.out_dir);
   }
 
   // --- the mailbox ---
@@ -365,9 +398,11 @@ class LockstepCoordinator {
   std::optional<core::Vec2> Hovering(int i) const {
     const auto pit = poses_.find(fold_.next);
     if (pit == poses_.end()) return std::nullopt;
-    const auto in_tick = [&](const dds::PoseData& pose) -> std::optional<std::pair<bool, core::Vec2>> {
+    const auto in_tick =
+        [&](const dds::PoseData& pose) -> std::optional<std::pair<bool, core::Vec2>> {
       if (i == 1) return std::make_pair(pose.member, pose.p);
-      const auto o = std::find_if(pose.others.begin(), pose.others.end(), [&](const auto& e) { return e.id == i; });
+      const auto o = std::find_if(pose.others.begin(), pose.others.end(),
+                                  [&](const auto& e) { return e.id == i; });
       if (o == pose.others.end()) return std::nullopt;
       return std::make_pair(o->member, o->p);
     };
@@ -396,7 +431,8 @@ class LockstepCoordinator {
     TickInputs in;
     in.unsafe_steps = pose->second.unsafe_steps;
     const auto it = states_.find(fold_.next);
-    if (it != states_.end()) in.at = std::move(it->second);  // the tick's entry goes once it is folded
+    if (it != states_.end())
+      in.at = std::move(it->second);  // the tick's entry goes once it is folded
     for (int i = 1; i <= n_; ++i)
       if (!in.at.count(i)) in.hover[i] = *Hovering(i);
     return in;
@@ -417,12 +453,13 @@ class LockstepCoordinator {
     m.scenario_yaml(s_.yaml);
     m.scenario_name(s_.name);
     mission_writer_.Write(m);
-    spdlog::info("domain {}: mission '{}' published: {} drones, {} ticks, J0 = {:.6g}", domain_, s_.name, n_, K_,
-                 core_.J0());
+    spdlog::info("domain {}: mission '{}' published: {} drones, {} ticks, J0 = {:.6g}", domain_,
+                 s_.name, n_, K_, core_.J0());
   }
   // `final`: the mission ends at `tick` (stop_tick = tick): what tells each agent its last state
   // arrived, so that it may leave (until then it repeats that state, common/repair.hpp).
-  void PublishPatches(std::int64_t tick, const std::vector<core::Vec2>& centres, bool final = false) {
+  void PublishPatches(std::int64_t tick, const std::vector<core::Vec2>& centres,
+                      bool final = false) {
     std::vector<core::Peer> known(n_);
     for (int i = 0; i < n_; ++i) known[i] = {i + 1, centres[i]};
     if (final) sent_patches_.Clear(tick);  // the final word replaces the tick's patches
@@ -475,14 +512,16 @@ class LockstepCoordinator {
   // older round when the newer one went out (the fold of tick k runs while the agents of tick k
   // wait for the patches of the fold of k − 1), so a repair says both again.
   void ResendRounds() {
-    sent_patches_.Resend([&](int drone, const msg::ImportancePatch& m) { patch_writer_.Write(drone, m); });
-    sent_terms_.Resend([&](int drone, const msg::CoverageTerms& m) { terms_writer_.Write(drone, m); });
+    sent_patches_.Resend(
+        [&](int drone, const msg::ImportancePatch& m) { patch_writer_.Write(drone, m); });
+    sent_terms_.Resend(
+        [&](int drone, const msg::CoverageTerms& m) { terms_writer_.Write(drone, m); });
   }
   // After Due(): a forged GAP may have silenced a writer (repair.hpp).
   void RenewIfStuck(const lockstep::RepairTimer& repair) {
     if (repair.RenewDue() && patch_writer_.Renew() && terms_writer_.Renew()) {
-      spdlog::warn("tick {}: {} repairs without progress: renewed the coordinator's writers", fold_.next,
-                   repair.count());
+      spdlog::warn("tick {}: {} repairs without progress: renewed the coordinator's writers",
+                   fold_.next, repair.count());
     }
   }
 
@@ -496,30 +535,32 @@ class LockstepCoordinator {
   void Finish(bool completed, const std::string& reason) {
     const double now = process::WallSeconds();
     const double loop_s = fold_.first_tick_wall > 0 ? now - fold_.first_tick_wall : 0.0;
-    const double startup_s = std::chrono::duration<double>(Clock::now() - started_).count() - loop_s;
+    const double startup_s =
+        std::chrono::duration<double>(Clock::now() - started_).count() - loop_s;
     const std::int64_t ticks = fold_.next;
-    recorder_->WriteSummary({{"mode", "multi_process"},
-                             {"scenario", s_.name},
-                             {"field", s_.angle_aware.exact_field ? "exact" : "compressed"},
-                             {"controller", s_.angle_aware.angle_blind ? "angle_blind" : "angle_aware"},
-                             {"mission_id", mission_id_},
-                             {"drones", n_},
-                             {"ticks", ticks},
-                             {"completion", s_.angle_aware.completion.enabled},
-                             {"dt_s", dt_},
-                             {"completed", completed},
-                             {"stop_reason", reason},
-                             {"wall_time_s", loop_s},
-                             {"startup_s", std::max(0.0, startup_s)},
-                             {"ticks_per_second", loop_s > 0 ? ticks / loop_s : 0.0},
-                             {"dropped_samples", drops_.total()},
-                             {"coordinator_tick_ms_mean",
-                              folds_ > 0 ? 1e3 * fold_s_ / static_cast<double>(folds_) : 0.0},
-                             {"coordinator_tick_ms_max", 1e3 * fold_max_s_},
-                             {"faults", faults_},
-                             {"images", capture_ ? static_cast<std::int64_t>(capture_->images()) : 0},
-                             {"images_missing", images_missing_},
-                             {"reconstructable_share", capture_ ? capture_->reconstructable() : 0.0}});
+    recorder_->WriteSummary(
+        {{"mode", "multi_process"},
+         {"scenario", s_.name},
+         {"field", s_.angle_aware.exact_field ? "exact" : "compressed"},
+         {"controller", s_.angle_aware.angle_blind ? "angle_blind" : "angle_aware"},
+         {"mission_id", mission_id_},
+         {"drones", n_},
+         {"ticks", ticks},
+         {"completion", s_.angle_aware.completion.enabled},
+         {"dt_s", dt_},
+         {"completed", completed},
+         {"stop_reason", reason},
+         {"wall_time_s", loop_s},
+         {"startup_s", std::max(0.0, startup_s)},
+         {"ticks_per_second", loop_s > 0 ? ticks / loop_s : 0.0},
+         {"dropped_samples", drops_.total()},
+         {"coordinator_tick_ms_mean",
+          folds_ > 0 ? 1e3 * fold_s_ / static_cast<double>(folds_) : 0.0},
+         {"coordinator_tick_ms_max", 1e3 * fold_max_s_},
+         {"faults", faults_},
+         {"images", capture_ ? static_cast<std::int64_t>(capture_->images()) : 0},
+         {"images_missing", images_missing_},
+         {"reconstructable_share", capture_ ? capture_->reconstructable() : 0.0}});
     PublishMetrics(ticks, completed ? dds::RunState::kDone : dds::RunState::kAborted,
                    loop_s > 0 ? ticks / loop_s : 0.0);
     if (completed) process::MarkResultsSafe();  // the run record is complete on disk
@@ -537,9 +578,11 @@ class LockstepCoordinator {
     mission_id_ = options_.transport.mission_id;
     try {
       std::filesystem::create_directories(state_dir);
-      replay_ = wal::OpenMissionLog(wal_path_, options_.resume, s_.yaml, &mission_id_, &log_, s_.wal_sync);
+      replay_ = wal::OpenMissionLog(wal_path_, options_.resume, s_.yaml, &mission_id_, &log_,
+                                    s_.wal_sync);
       resume_ = !replay_.records.empty();
-      if (options_.resume && !resume_) spdlog::warn("--resume: no write-ahead log {} yet: starting afresh", wal_path_);
+      if (options_.resume && !resume_)
+        spdlog::warn("--resume: no write-ahead log {} yet: starting afresh", wal_path_);
       if (!resume_) {
         std::filesystem::remove(checkpoint_.path());
         recorder_.emplace(options_.out_dir, n_, core_.J0(), s_.angle_aware.exact_field);
@@ -563,7 +606,8 @@ class LockstepCoordinator {
   void WriteSnapshot() {
     if (!checkpoint_.Ready()) return;
     if (capture_) fold_.camera_last = capture_->last();
-    checkpoint_.Write(EncodeSnapshot(mission_id_, fold_, core_.SaveState(), recorder_->SaveState()));
+    checkpoint_.Write(
+        EncodeSnapshot(mission_id_, fold_, core_.SaveState(), recorder_->SaveState()));
   }
   // Loads the snapshot; false (and a warning) when there is none fit to use.
   bool ReadSnapshot() {
@@ -571,13 +615,15 @@ class LockstepCoordinator {
       std::optional<Snapshot> snap = checkpoint_.Read(mission_id_, n_);
       if (!snap) return false;
       core_.RestoreState(std::move(snap->core));  // first: nothing else is changed if it fails
-      recorder_.emplace(options_.out_dir, n_, core_.J0(), s_.angle_aware.exact_field, snap->recorder);
+      recorder_.emplace(options_.out_dir, n_, core_.J0(), s_.angle_aware.exact_field,
+                        snap->recorder);
       recorder_->SetSafetyFilter(s_.angle_aware.safety_filter);
       fold_ = std::move(snap->fold);
       if (capture_ && !fold_.camera_last.empty()) capture_->Restore(fold_.camera_last);
       return true;
     } catch (const std::exception& e) {
-      spdlog::warn("--resume: not using the snapshot {} ({}): replaying the whole log", checkpoint_.path(), e.what());
+      spdlog::warn("--resume: not using the snapshot {} ({}): replaying the whole log",
+                   checkpoint_.path(), e.what());
       core_ = core::AngleAwareCoordinatorCore(s_.angle_aware, s_.angle_points);
       return false;
     }
@@ -602,7 +648,8 @@ class LockstepCoordinator {
         fold_.first_tick_wall = d.Get<double>();
       } else if (rec.type == kWalFault) {
         faults_.push_back(nlohmann::json::parse(d.GetString()));
-      } else if (rec.type == kWalAgent) {  // expected again, so a peer present now is not taken for it
+      } else if (rec.type ==
+                 kWalAgent) {  // expected again, so a peer present now is not taken for it
         dds::ExpectAgent(d, alive_);
       } else if (rec.type == kWalSimulator) {  // the last one is the simulator's now
         dds::ExpectHolder(d, simulator_);
@@ -610,7 +657,8 @@ class LockstepCoordinator {
         const auto k = d.Get<std::int64_t>();
         if (k < from) continue;  // in the snapshot already
         if (k != fold_.next || d.Get<std::int32_t>() != n_) {
-          spdlog::error("--resume: {} record {} is for tick {}, expected {}", wal_path_, r, k, fold_.next);
+          spdlog::error("--resume: {} record {} is for tick {}, expected {}", wal_path_, r, k,
+                        fold_.next);
           return process::kExitFailure;
         }
         TickInputs in = DecodeTick(d, k, n_);
@@ -620,13 +668,20 @@ class LockstepCoordinator {
     }
     replaying_ = false;
     const double replay_s = std::chrono::duration<double>(Clock::now() - t0).count();
-    spdlog::info("resumed from {}{}: {} ticks replayed, {:.3f} s in all ({} torn bytes dropped); going on at tick {}",
-                 from_snapshot ? "the snapshot at tick " + std::to_string(from) + " and " : "", wal_path_, ticks,
-                 replay_s, replay_.ignored_bytes, fold_.next);
-    RecordFault({{"kind", "coordinator_restored"}, {"drone", 0}, {"at_tick", fold_.next}, {"at_s", fold_.next * dt_},
+    spdlog::info(
+        "resumed from {}{}: {} ticks replayed, {:.3f} s in all ({} torn bytes dropped); going on "
+        "at tick {}",
+        from_snapshot ? "the snapshot at tick " + std::to_string(from) + " and " : "", wal_path_,
+        ticks, replay_s, replay_.ignored_bytes, fold_.next);
+    RecordFault({{"kind", "coordinator_restored"},
+                 {"drone", 0},
+                 {"at_tick", fold_.next},
+                 {"at_s", fold_.next * dt_},
                  {"snapshot_tick", from_snapshot ? nlohmann::json(from) : nlohmann::json()},
-                 {"replayed_ticks", ticks}, {"replay_s", replay_s},
-                 {"action", "field and run record rebuilt from the write-ahead log; the lockstep goes on"}});
+                 {"replayed_ticks", ticks},
+                 {"replay_s", replay_s},
+                 {"action",
+                  "field and run record rebuilt from the write-ahead log; the lockstep goes on"}});
     replay_ = {};
     // What the agents may not have received before the crash: the outputs of the last fold.
     if (fold_.next == 0) {
@@ -718,7 +773,8 @@ int CoordinatorNode::Run() {
   if (s.mission == "cao") return RunCaoCoordinator(options_, s);
   if (s.time_mode == config::TimeMode::kRealTime) return RunRealTimeCoordinator(options_, s);
   if (s.angle_aware.exact_field) {
-    const std::int64_t cells = core::VirtualField(s.angle_aware.target, s.angle_aware.altitude_m).size();
+    const std::int64_t cells =
+        core::VirtualField(s.angle_aware.target, s.angle_aware.altitude_m).size();
     spdlog::info("exact mode: building φ over {} cells ({} MB)", cells, cells * 4 / 1000000);
   }
   LockstepCoordinator coordinator(options_, s);

@@ -8,9 +8,9 @@
 //         vantage/importance_map (low rate), vantage/metrics
 //
 // Tick k, once every drone's state k is here (or its pose says it hovers out of the lockstep):
-// log what the fold uses (OUT/state/coordinator.wal); complete metrics row k−1 with the diagnostics;
-// record J_k, p_k, J_near (row k, ψ snapshot and angle record if asked); fold p_k into the
-// fields (ψ_{k+1}); publish each drone's patch of ψ_{k+1} around p_k for its step k+1 — or, in
+// log what the fold uses (OUT/state/coordinator.wal); complete metrics row k−1 with the
+// diagnostics; record J_k, p_k, J_near (row k, ψ snapshot and angle record if asked); fold p_k into
+// the fields (ψ_{k+1}); publish each drone's patch of ψ_{k+1} around p_k for its step k+1 — or, in
 // exact mode, the terms of (5) at p_k for its step k (vantage/coverage_terms). At k = K: write
 // the summary, leave. Every run.checkpoint_period_s the whole state goes to
 // OUT/state/coordinator.snap; --resume loads it and replays the log's later ticks.

@@ -13,7 +13,12 @@ wal::Encoder EncodeTick(std::int64_t k, int n, const TickInputs& in) {
     const bool has = st != in.at.end();
     const dds::AgentStateData d = has ? st->second : dds::AgentStateData{};
     const core::Vec2 q = has ? d.p : in.hover.at(i);
-    e.Put(static_cast<std::uint8_t>(has)).Put(q.x()).Put(q.y()).Put(d.diag_tick).Put(d.u.x()).Put(d.u.y());
+    e.Put(static_cast<std::uint8_t>(has))
+        .Put(q.x())
+        .Put(q.y())
+        .Put(d.diag_tick)
+        .Put(d.u.x())
+        .Put(d.u.y());
     e.Put(d.importance).Put(d.slack).Put(d.active).Put(static_cast<std::uint8_t>(d.relaxed));
   }
   e.Put(in.unsafe_steps);
@@ -47,21 +52,40 @@ TickInputs DecodeTick(wal::Decoder& d, std::int64_t k, int n) {
 }
 
 wal::Encoder EncodeSnapshot(const std::string& mission_id, const FoldState& f,
-                            const core::AngleAwareCoordinatorCore::State& st, const nlohmann::json& recorder) {
+                            const core::AngleAwareCoordinatorCore::State& st,
+                            const nlohmann::json& recorder) {
   wal::Encoder e;
   e.PutString(mission_id).Put(f.next).Put(f.stop_tick).Put(f.first_tick_wall);
-  e.PutVector(st.psi).PutVector(st.ground).PutVector(st.phi).Put(st.phi_j).Put(st.phi_below).PutVector(st.probe);
+  e.PutVector(st.psi)
+      .PutVector(st.ground)
+      .PutVector(st.phi)
+      .Put(st.phi_j)
+      .Put(st.phi_below)
+      .PutVector(st.probe);
   e.PutString(recorder.dump());
-  e.Put(f.pending.tick).Put(f.pending.t_s).Put(f.pending.j).Put(f.pending.share_5d).Put(f.pending.unsafe_steps);
+  e.Put(f.pending.tick)
+      .Put(f.pending.t_s)
+      .Put(f.pending.j)
+      .Put(f.pending.share_5d)
+      .Put(f.pending.unsafe_steps);
   for (const record::DroneRow& d : f.pending.drones) {
-    e.Put(d.p.x()).Put(d.p.y()).Put(d.u.x()).Put(d.u.y()).Put(d.importance).Put(d.slack).Put(d.j_near);
-    e.Put(d.active).Put(static_cast<std::uint8_t>(d.relaxed)).Put(static_cast<std::uint8_t>(d.live));
+    e.Put(d.p.x())
+        .Put(d.p.y())
+        .Put(d.u.x())
+        .Put(d.u.y())
+        .Put(d.importance)
+        .Put(d.slack)
+        .Put(d.j_near);
+    e.Put(d.active)
+        .Put(static_cast<std::uint8_t>(d.relaxed))
+        .Put(static_cast<std::uint8_t>(d.live));
   }
   for (std::size_t i = 0; i < f.last_p.size(); ++i) {
     e.Put(f.last_p[i].x()).Put(f.last_p[i].y()).Put(static_cast<std::uint8_t>(f.counted[i]));
   }
   e.Put(static_cast<std::uint64_t>(f.live.size()));
-  for (const core::Peer& q : f.live) e.Put(static_cast<std::int32_t>(q.id)).Put(q.p.x()).Put(q.p.y());
+  for (const core::Peer& q : f.live)
+    e.Put(static_cast<std::int32_t>(q.id)).Put(q.p.x()).Put(q.p.y());
   e.Put(static_cast<std::uint64_t>(f.out.terms.size()));
   for (const core::CoverageTerms& t : f.out.terms) {
     e.Put(t.xi1.x()).Put(t.xi1.y()).Put(t.xi2).Put(t.I).Put(static_cast<std::int32_t>(t.cells));
@@ -73,7 +97,8 @@ wal::Encoder EncodeSnapshot(const std::string& mission_id, const FoldState& f,
   return e;
 }
 
-Snapshot DecodeSnapshot(const std::vector<std::uint8_t>& payload, const std::string& mission_id, int n) {
+Snapshot DecodeSnapshot(const std::vector<std::uint8_t>& payload, const std::string& mission_id,
+                        int n) {
   wal::Decoder d(payload);
   if (d.GetString() != mission_id) throw std::runtime_error("from another mission");
   Snapshot s;
@@ -129,7 +154,8 @@ Snapshot DecodeSnapshot(const std::vector<std::uint8_t>& payload, const std::str
     t.cells = d.Get<std::int32_t>();
   }
   const std::uint64_t cams = d.Get<std::uint64_t>();
-  if (cams > 100000) throw std::runtime_error("a camera schedule of " + std::to_string(cams) + " drones");
+  if (cams > 100000)
+    throw std::runtime_error("a camera schedule of " + std::to_string(cams) + " drones");
   f.camera_last.resize(cams);
   for (auto& q : f.camera_last) {
     const bool has = d.Get<std::uint8_t>() != 0;
@@ -150,7 +176,8 @@ bool Checkpointer::Ready() {
 void Checkpointer::Write(wal::Encoder payload) {
   io_ = std::async(std::launch::async, [e = std::move(payload), path = path_]() {
     {
-      wal::Writer w(path + ".tmp", true, UINT64_MAX, true);  // synced before it replaces the old one
+      wal::Writer w(path + ".tmp", true, UINT64_MAX,
+                    true);  // synced before it replaces the old one
       w.Append(kWalSnapshot, e);
     }
     std::filesystem::rename(path + ".tmp", path);
@@ -160,7 +187,8 @@ void Checkpointer::Write(wal::Encoder payload) {
 std::optional<Snapshot> Checkpointer::Read(const std::string& mission_id, int n) const {
   if (!std::filesystem::exists(path_)) return std::nullopt;
   const wal::ReadResult r = wal::ReadWal(path_);
-  if (r.records.size() != 1 || r.records[0].type != kWalSnapshot) throw std::runtime_error("damaged");
+  if (r.records.size() != 1 || r.records[0].type != kWalSnapshot)
+    throw std::runtime_error("damaged");
   return DecodeSnapshot(r.records[0].payload, mission_id, n);
 }
 

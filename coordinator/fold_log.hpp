@@ -17,11 +17,10 @@
 #include <cstdint>
 #include <future>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "common/core/angle_aware.hpp"
 #include "common/dds/convert.hpp"
@@ -31,12 +30,14 @@
 namespace vantage::coordinator {
 
 // Write-ahead log record types (coordinator.wal, coordinator.snap).
-inline constexpr std::uint8_t kWalStart = 2;      // wall-clock time of tick 0
-inline constexpr std::uint8_t kWalTick = 3;       // k, n, per drone: has state, p, diagnostics
-inline constexpr std::uint8_t kWalFault = 4;      // a fault record (JSON)
-inline constexpr std::uint8_t kWalAgent = 5;      // drone N's agent_state writer, first seen (dds::SawAgent)
-inline constexpr std::uint8_t kWalSimulator = 6;  // the simulator's pose writer the role was pinned to (RolePin)
-inline constexpr std::uint8_t kWalSnapshot = 9;   // coordinator.snap: the whole state
+inline constexpr std::uint8_t kWalStart = 2;  // wall-clock time of tick 0
+inline constexpr std::uint8_t kWalTick = 3;   // k, n, per drone: has state, p, diagnostics
+inline constexpr std::uint8_t kWalFault = 4;  // a fault record (JSON)
+inline constexpr std::uint8_t kWalAgent =
+    5;  // drone N's agent_state writer, first seen (dds::SawAgent)
+inline constexpr std::uint8_t kWalSimulator =
+    6;  // the simulator's pose writer the role was pinned to (RolePin)
+inline constexpr std::uint8_t kWalSnapshot = 9;  // coordinator.snap: the whole state
 
 /// What tick k folds: the state of every drone whose state arrived, and the hover position of
 /// every other drone (from the simulator's pose).
@@ -53,10 +54,10 @@ TickInputs DecodeTick(wal::Decoder& d, std::int64_t k, int n);
 
 /// Everything the fold reads and writes besides the core's fields and the run record.
 struct FoldState {
-  std::int64_t next = 0;        ///< the tick to fold next
-  std::int64_t stop_tick = 0;   ///< the last tick (completion mode may bring it forward)
-  double first_tick_wall = 0.0; ///< wall-clock time of tick 0 (kept across restarts)
-  record::TickRow pending;      ///< row next − 1, waiting for the diagnostics of step next − 1
+  std::int64_t next = 0;         ///< the tick to fold next
+  std::int64_t stop_tick = 0;    ///< the last tick (completion mode may bring it forward)
+  double first_tick_wall = 0.0;  ///< wall-clock time of tick 0 (kept across restarts)
+  record::TickRow pending;       ///< row next − 1, waiting for the diagnostics of step next − 1
   std::vector<core::Vec2> last_p;  ///< every drone's position at the last fold
   std::vector<bool> counted;       ///< whose camera counted at the last fold
   std::vector<core::Peer> live;    ///< the live cameras of the last fold, in drone order
@@ -74,10 +75,12 @@ struct Snapshot {
 
 /// The kWalSnapshot payload.
 wal::Encoder EncodeSnapshot(const std::string& mission_id, const FoldState& f,
-                            const core::AngleAwareCoordinatorCore::State& core, const nlohmann::json& recorder);
+                            const core::AngleAwareCoordinatorCore::State& core,
+                            const nlohmann::json& recorder);
 /// Reads a snapshot of mission `mission_id` with n drones; throws std::runtime_error when it is
 /// damaged, of another mission, or longer than its contents.
-Snapshot DecodeSnapshot(const std::vector<std::uint8_t>& payload, const std::string& mission_id, int n);
+Snapshot DecodeSnapshot(const std::vector<std::uint8_t>& payload, const std::string& mission_id,
+                        int n);
 
 /// Writes snapshots off the tick path: 60 MB of exact field took long enough under load to stall
 /// the lockstep. A snapshot still being written when the next is due makes that one skip; a

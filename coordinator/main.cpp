@@ -10,12 +10,16 @@ int main(int argc, char** argv) {
   using namespace vantage;
   CLI::App app{"vantage-coordinator: the importance field, the mission and the run record"};
   coordinator::CoordinatorOptions opt;
-  app.add_option("--scenario", opt.scenario_path, "scenario YAML file")->required()->check(CLI::ExistingFile);
+  app.add_option("--scenario", opt.scenario_path, "scenario YAML file")
+      ->required()
+      ->check(CLI::ExistingFile);
   app.add_option("--set", opt.overrides, "override a scenario value: KEY=VALUE (repeatable)");
   app.add_option("--out", opt.out_dir, "run directory")->required();
-  vantage::dds::AddDdsOptions(app, &opt.domain_id, &opt.transport, "DDS domain id (default: the scenario's)");
+  vantage::dds::AddDdsOptions(app, &opt.domain_id, &opt.transport,
+                              "DDS domain id (default: the scenario's)");
   app.add_flag("--resume", opt.resume,
-               "restore the field and the run record from OUT/state/coordinator.wal and go on (after a crash)");
+               "restore the field and the run record from OUT/state/coordinator.wal and go on "
+               "(after a crash)");
   if (const auto rc = process::ParseCommandLine(app, argc, argv)) return *rc;
   if (opt.transport.identity.empty()) opt.transport.identity = "coordinator";
   process::SetupLogging("coordinator");

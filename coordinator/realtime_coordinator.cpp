@@ -2,12 +2,11 @@
 
 #include <spdlog/spdlog.h>
 
-#include <set>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <optional>
+#include <set>
 
 #include "common/core/angle_aware.hpp"
 #include "common/dds/convert.hpp"
@@ -30,7 +29,6 @@ namespace {
 constexpr std::uint8_t kWalFold = 20;   // at, to, n, per drone: member, p, u, I, w, active, relaxed
 constexpr std::uint8_t kWalFault = 21;  // a fault record (JSON)
 constexpr std::uint8_t kWalSimulator = 22;  // the simulator's writer the role was pinned to
-
 
 // The angle-aware mission's coordinator in real time: a role of realtime::Drive. Its tick is
 // FoldTo: the held drones' cameras over the interval from the held pose to the newest one (the
@@ -55,15 +53,17 @@ class RealTimeCoordinator {
         extra_m_(std::sqrt(2.0) * v_ * std::max(rt_.command_timeout_s, 2.0 / rt_.patch_hz)),
         // The zero-order hold is trusted while the held camera stays within σ/2 of where the pose
         // saw it (√2·v·H ≤ σ/2), and for one pose period at least: a longer gap between two poses
-        // (lost poses, a restarted simulator) folds only H; the rest was not observed and is counted.
-        hold_max_s_(std::max(1.0 / rt_.pose_hz,
-                             s.angle_aware.controller.coverage.sigma_m / (2.0 * std::sqrt(2.0) * v_))),
+        // (lost poses, a restarted simulator) folds only H; the rest was not observed and is
+        // counted.
+        hold_max_s_(std::max(1.0 / rt_.pose_hz, s.angle_aware.controller.coverage.sigma_m /
+                                                    (2.0 * std::sqrt(2.0) * v_))),
         p_(s.angle_aware.starts),
         member_(static_cast<std::size_t>(n_), true),
         diag_(static_cast<std::size_t>(n_)),
         snapshot_at_(Sorted(s.snapshot_times_s)),
         angle_at_(Sorted(s.angle_times_s)),
-        patch_period_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rt_.patch_hz / rt_.rate))) {}
+        patch_period_(std::chrono::duration_cast<Clock::duration>(
+            std::chrono::duration<double>(1.0 / rt_.patch_hz / rt_.rate))) {}
 
   int Run() {
     if (const auto failed = OpenLog()) return *failed;
@@ -76,8 +76,10 @@ class RealTimeCoordinator {
     patch_writer_.emplace(participant, dds::topic::kImportancePatch, dds::qos::Lockstep(), n_);
     map_writer_.emplace(participant, dds::topic::kImportanceMap, dds::qos::ImportanceMap());
     metrics_writer_.emplace(participant, dds::topic::kMetrics, dds::qos::Metrics());
-    state_reader_.emplace(participant, dds::topic::kAgentState, dds::qos::AgentState(), &notifier_, dds::kAllDrones);
-    pose_reader_.emplace(participant, dds::topic::kPose, dds::qos::Lockstep(), &notifier_, dds::DronePartition(1));
+    state_reader_.emplace(participant, dds::topic::kAgentState, dds::qos::AgentState(), &notifier_,
+                          dds::kAllDrones);
+    pose_reader_.emplace(participant, dds::topic::kPose, dds::qos::Lockstep(), &notifier_,
+                         dds::DronePartition(1));
     pose_reader_->PinTo(&*simulator_);
     dds::ApplyNetwork(s_.network, "coordinator", rt_.rate);
     alive_.emplace(participant, n_, 2 * participant.liveliness_lease());
@@ -86,8 +88,9 @@ class RealTimeCoordinator {
     m.scenario_yaml(s_.yaml);
     m.scenario_name(s_.name);
     mission_writer_->Write(m);
-    spdlog::info("domain {}: mission '{}' published, in real time at rate {}: {} drones, {} s, J0 = {:.6g}", domain_,
-                 s_.name, rt_.rate, n_, last_step_ * h_, core_.J0());
+    spdlog::info(
+        "domain {}: mission '{}' published, in real time at rate {}: {} drones, {} s, J0 = {:.6g}",
+        domain_, s_.name, rt_.rate, n_, last_step_ * h_, core_.J0());
     if (resume_) {
       if (const auto failed = Resume()) return *failed;
     }
@@ -117,11 +120,15 @@ class RealTimeCoordinator {
                                            {"at_s", held_->tick * h_},
                                            {"action", "its camera counts again from its pose"}});
                             }
-                            if (st.diag_tick >= diag_[st.drone_id - 1].diag_tick) diag_[st.drone_id - 1] = st;
+                            if (st.diag_tick >= diag_[st.drone_id - 1].diag_tick)
+                              diag_[st.drone_id - 1] = st;
                           });
     for (int d : alive_->Apply(state_reader_->DrainLiveliness())) {
       const double at = held_ ? held_->tick * h_ : 0.0;
-      spdlog::warn("agent {} lost (liveliness lapsed) at t = {} s: its drone hovers, its camera stops counting", d, at);
+      spdlog::warn(
+          "agent {} lost (liveliness lapsed) at t = {} s: its drone hovers, its camera stops "
+          "counting",
+          d, at);
       RecordFault({{"kind", "agent_lost"},
                    {"drone", d},
                    {"detected_at_s", at},
@@ -146,10 +153,13 @@ class RealTimeCoordinator {
       PublishMetrics(held_ ? dds::RunState::kRunning : dds::RunState::kWaiting);
       next_metrics_ = now + std::chrono::milliseconds(100);
     }
-    const auto limit = std::chrono::duration<double>(held_ ? s_.stall_timeout_s : s_.startup_timeout_s + s_.stall_timeout_s);
+    const auto limit = std::chrono::duration<double>(
+        held_ ? s_.stall_timeout_s : s_.startup_timeout_s + s_.stall_timeout_s);
     if (now - last_pose_ > limit) {
-      spdlog::error("no pose from the simulator for {} s: stopping", std::chrono::duration<double>(now - last_pose_).count());
-      Finish(false, held_ ? "no pose after t = " + std::to_string(held_->tick * h_) + " s" : "no pose at all");
+      spdlog::error("no pose from the simulator for {} s: stopping",
+                    std::chrono::duration<double>(now - last_pose_).count());
+      Finish(false, held_ ? "no pose after t = " + std::to_string(held_->tick * h_) + " s"
+                          : "no pose at all");
       exit_code_ = process::kExitTimeout;
       return realtime::Turn::kEnded;
     }
@@ -157,8 +167,9 @@ class RealTimeCoordinator {
   }
 
   void Wait(dds::Notifier& notifier) {
-    notifier.WaitFor(std::chrono::duration_cast<std::chrono::microseconds>(std::clamp<Clock::duration>(
-        next_patch_ - Clock::now(), Clock::duration::zero(), std::chrono::milliseconds(20))));
+    notifier.WaitFor(
+        std::chrono::duration_cast<std::chrono::microseconds>(std::clamp<Clock::duration>(
+            next_patch_ - Clock::now(), Clock::duration::zero(), std::chrono::milliseconds(20))));
   }
 
   int Stopped() {
@@ -170,10 +181,12 @@ class RealTimeCoordinator {
     if (exit_code_ != process::kExitOk) return exit_code_;
     Finish(true, "mission complete");
     PublishPatches();
-    spdlog::info("mission complete at t = {} s: J/J0 = {:.4g}, min separation {:.4f} m, {} poses folded ({} late); "
-                 "run record in {}",
-                 held_->tick * h_, core_.J() / core_.J0(), recorder_->min_separation(), folds_, late_poses_,
-                 options_.out_dir);
+    spdlog::info(
+        "mission complete at t = {} s: J/J0 = {:.4g}, min separation {:.4f} m, {} poses folded ({} "
+        "late); "
+        "run record in {}",
+        held_->tick * h_, core_.J() / core_.J0(), recorder_->min_separation(), folds_, late_poses_,
+        options_.out_dir);
     realtime::LogFigures({{"role", "coordinator"},
                           {"poses_folded", folds_},
                           {"late_poses", late_poses_},
@@ -204,15 +217,19 @@ class RealTimeCoordinator {
     } else if (resumed_after_) {
       if (d.tick <= *resumed_after_) return;  // folded before the crash already
       const double stale = (d.tick - *resumed_after_) * h_;
-      spdlog::warn("resumed: the first pose is stamped t = {} s; the field was stale for {} s (not folded: nobody "
-                   "observed it)",
-                   d.tick * h_, stale);
+      spdlog::warn(
+          "resumed: the first pose is stamped t = {} s; the field was stale for {} s (not folded: "
+          "nobody "
+          "observed it)",
+          d.tick * h_, stale);
       RecordFault({{"kind", "coordinator_restored"},
                    {"drone", 0},
                    {"at_s", d.tick * h_},
                    {"stale_s", stale},
                    {"replayed_folds", folds_},
-                   {"action", "field and run record rebuilt from the write-ahead log; folding goes on from this pose"}});
+                   {"action",
+                    "field and run record rebuilt from the write-ahead log; folding goes on from "
+                    "this pose"}});
     }
     held_ = d;
     p_[0] = d.p;
@@ -222,7 +239,8 @@ class RealTimeCoordinator {
       p_[o.id - 1] = o.p;
       member_[o.id - 1] = o.member;
     }
-    for (auto it = left_behind_.begin(); it != left_behind_.end();) {  // joined since (its liveliness knew nothing)
+    for (auto it = left_behind_.begin();
+         it != left_behind_.end();) {  // joined since (its liveliness knew nothing)
       if (!member_[*it - 1]) {
         ++it;
         continue;
@@ -234,16 +252,21 @@ class RealTimeCoordinator {
                    {"action", "its camera counts from its pose"}});
       it = left_behind_.erase(it);
     }
-    if (d.tick == 0 && !resumed_after_ && !replaying_) {  // the simulator started without them (startup.hpp)
+    if (d.tick == 0 && !resumed_after_ &&
+        !replaying_) {  // the simulator started without them (startup.hpp)
       for (int i = 0; i < n_; ++i) {
         if (member_[i]) continue;
         left_behind_.insert(i + 1);
-        spdlog::warn("agent {} was not ready at the start: its drone hovers at its start until it joins", i + 1);
-        RecordFault({{"kind", "agent_lost"},
-                     {"drone", i + 1},
-                     {"detected_at_s", 0.0},
-                     {"action", "not ready at the start (run.boot_wait_s): the team started without it; its drone "
-                                "hovers at its start until its agent joins"}});
+        spdlog::warn(
+            "agent {} was not ready at the start: its drone hovers at its start until it joins",
+            i + 1);
+        RecordFault(
+            {{"kind", "agent_lost"},
+             {"drone", i + 1},
+             {"detected_at_s", 0.0},
+             {"action",
+              "not ready at the start (run.boot_wait_s): the team started without it; its drone "
+              "hovers at its start until its agent joins"}});
       }
     }
     ended_ = d.tick >= last_step_;
@@ -252,10 +275,12 @@ class RealTimeCoordinator {
   // The held drones' cameras over [held, to]: one row (at the held pose's time), then the fold.
   void FoldTo(std::int64_t to) {
     const std::int64_t at = held_->tick;
-    if (!replaying_) log_->Append(kWalFold, EncodeFold(at, to));  // write-ahead: before anything depends on it
+    if (!replaying_)
+      log_->Append(kWalFold, EncodeFold(at, to));  // write-ahead: before anything depends on it
     const double t = at * h_, gap = (to - at) * h_, interval = std::min(gap, hold_max_s_);
     unobserved_s_ += gap - interval;
-    for (; next_snapshot_ < snapshot_at_.size() && snapshot_at_[next_snapshot_] < to * h_; ++next_snapshot_)
+    for (; next_snapshot_ < snapshot_at_.size() && snapshot_at_[next_snapshot_] < to * h_;
+         ++next_snapshot_)
       recorder_->Snapshot(at, t, core_.grid(), core_.PsiSnapshot(), p_);
     for (; next_angle_ < angle_at_.size() && angle_at_[next_angle_] < to * h_; ++next_angle_)
       recorder_->AngleRecord(t, core_.probe());
@@ -311,7 +336,8 @@ class RealTimeCoordinator {
   }
   void PublishMetrics(dds::RunState state) {
     metrics_.ticks_total = last_step_;
-    metrics_.tick = held_ ? held_->tick : resumed_after_.value_or(0);  // a restart: where the field is
+    metrics_.tick =
+        held_ ? held_->tick : resumed_after_.value_or(0);  // a restart: where the field is
     metrics_.t_s = metrics_.tick * h_;
     metrics_.live_agents = alive_->live_count();
     metrics_.j = core_.J();
@@ -331,31 +357,32 @@ class RealTimeCoordinator {
     const double wall_s = std::chrono::duration<double>(Clock::now() - started_).count();
     const std::int64_t at = held_ ? held_->tick : 0;
     recorder_->Finish(at, at * h_, core_.J(), p_, held_ ? held_->unsafe_steps : 0);
-    recorder_->WriteSummary({{"mode", "multi_process"},
-                             {"time_mode", "real_time"},
-                             {"rate", rt_.rate},
-                             {"scenario", s_.name},
-                             {"field", "compressed"},
-                             {"controller", s_.angle_aware.angle_blind ? "angle_blind" : "angle_aware"},
-                             {"mission_id", mission_id_},
-                             {"drones", n_},
-                             {"ticks", folds_},
-                             {"dt_s", s_.dt_s()},
-                             {"physics_hz", rt_.physics_hz},
-                             {"pose_hz", rt_.pose_hz},
-                             {"patch_hz", rt_.patch_hz},
-                             {"command_timeout_s", rt_.command_timeout_s},
-                             {"completed", completed},
-                             {"stop_reason", reason},
-                             {"wall_time_s", wall_s},
-                             {"poses_folded", folds_},
-                             {"late_poses", late_poses_},
-                             {"patch_rounds", patch_rounds_},
-                             {"fold_interval_ms", fold_interval_.Summary()},
-                             {"hold_max_s", hold_max_s_},
-                             {"unobserved_s", unobserved_s_},
-                             {"dropped_samples", drops_.total()},
-                             {"faults", faults_}});
+    recorder_->WriteSummary(
+        {{"mode", "multi_process"},
+         {"time_mode", "real_time"},
+         {"rate", rt_.rate},
+         {"scenario", s_.name},
+         {"field", "compressed"},
+         {"controller", s_.angle_aware.angle_blind ? "angle_blind" : "angle_aware"},
+         {"mission_id", mission_id_},
+         {"drones", n_},
+         {"ticks", folds_},
+         {"dt_s", s_.dt_s()},
+         {"physics_hz", rt_.physics_hz},
+         {"pose_hz", rt_.pose_hz},
+         {"patch_hz", rt_.patch_hz},
+         {"command_timeout_s", rt_.command_timeout_s},
+         {"completed", completed},
+         {"stop_reason", reason},
+         {"wall_time_s", wall_s},
+         {"poses_folded", folds_},
+         {"late_poses", late_poses_},
+         {"patch_rounds", patch_rounds_},
+         {"fold_interval_ms", fold_interval_.Summary()},
+         {"hold_max_s", hold_max_s_},
+         {"unobserved_s", unobserved_s_},
+         {"dropped_samples", drops_.total()},
+         {"faults", faults_}});
     PublishMetrics(completed ? dds::RunState::kDone : dds::RunState::kAborted);
     if (completed) process::MarkResultsSafe();
   }
@@ -373,7 +400,8 @@ class RealTimeCoordinator {
     mission_id_ = options_.transport.mission_id;
     try {
       std::filesystem::create_directories(options_.out_dir + "/state");
-      replay_ = wal::OpenMissionLog(wal_path_, options_.resume, s_.yaml, &mission_id_, &log_, s_.wal_sync);
+      replay_ = wal::OpenMissionLog(wal_path_, options_.resume, s_.yaml, &mission_id_, &log_,
+                                    s_.wal_sync);
       recorder_.emplace(options_.out_dir, n_, core_.J0(), false);
       recorder_->SetSafetyFilter(s_.angle_aware.safety_filter);
     } catch (const wal::MissionMismatch& e) {
@@ -384,7 +412,8 @@ class RealTimeCoordinator {
       return process::kExitFailure;
     }
     resume_ = !replay_.records.empty();
-    if (options_.resume && !resume_) spdlog::warn("--resume: no write-ahead log {} yet: starting afresh", wal_path_);
+    if (options_.resume && !resume_)
+      spdlog::warn("--resume: no write-ahead log {} yet: starting afresh", wal_path_);
     return std::nullopt;
   }
 
@@ -393,7 +422,11 @@ class RealTimeCoordinator {
     e.Put(at).Put(to).Put(static_cast<std::int32_t>(n_));
     for (int i = 0; i < n_; ++i) {
       const dds::AgentStateData& d = diag_[i];
-      e.Put(static_cast<std::uint8_t>(member_[i])).Put(p_[i].x()).Put(p_[i].y()).Put(d.u.x()).Put(d.u.y());
+      e.Put(static_cast<std::uint8_t>(member_[i]))
+          .Put(p_[i].x())
+          .Put(p_[i].y())
+          .Put(d.u.x())
+          .Put(d.u.y());
       e.Put(d.importance).Put(d.slack).Put(d.active).Put(static_cast<std::uint8_t>(d.relaxed));
     }
     e.Put(held_->unsafe_steps);
@@ -420,8 +453,10 @@ class RealTimeCoordinator {
         dds::PoseData at_pose;
         at_pose.tick = d.Get<std::int64_t>();
         const auto to = d.Get<std::int64_t>();
-        if (d.Get<std::int32_t>() != n_ || to <= at_pose.tick || (resumed_after_ && at_pose.tick < *resumed_after_)) {
-          throw std::runtime_error("record " + std::to_string(r) + " does not follow the one before it");
+        if (d.Get<std::int32_t>() != n_ || to <= at_pose.tick ||
+            (resumed_after_ && at_pose.tick < *resumed_after_)) {
+          throw std::runtime_error("record " + std::to_string(r) +
+                                   " does not follow the one before it");
         }
         for (int i = 0; i < n_; ++i) {
           member_[i] = d.Get<std::uint8_t>() != 0;
@@ -446,8 +481,9 @@ class RealTimeCoordinator {
     replaying_ = false;
     held_.reset();
     for (auto& d : diag_) d = dds::AgentStateData{};
-    spdlog::info("resumed from {}: {} folds replayed in {:.3f} s; the field is at t = {} s", wal_path_, folds_,
-                 std::chrono::duration<double>(Clock::now() - t0).count(), resumed_after_.value_or(0) * h_);
+    spdlog::info("resumed from {}: {} folds replayed in {:.3f} s; the field is at t = {} s",
+                 wal_path_, folds_, std::chrono::duration<double>(Clock::now() - t0).count(),
+                 resumed_after_.value_or(0) * h_);
     return std::nullopt;
   }
 

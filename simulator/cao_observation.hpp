@@ -14,8 +14,9 @@ namespace vantage::simulator {
 
 /// What robot `drone_id` at `p` sees for `iteration` (at `tick`): every cell within `range_m`
 /// that `method` finds visible, and its true height. `cells` is scratch space.
-inline dds::ObservationData Observe(const core::HeightMap& truth, const core::Vec3& p, int drone_id, double range_m,
-                                    core::VisibilityMethod method, std::int64_t iteration, std::int64_t tick,
+inline dds::ObservationData Observe(const core::HeightMap& truth, const core::Vec3& p, int drone_id,
+                                    double range_m, core::VisibilityMethod method,
+                                    std::int64_t iteration, std::int64_t tick,
                                     std::int64_t violations, bool member, std::vector<int>* cells) {
   core::VisibleCells(truth, p, range_m, cells, method);
   dds::ObservationData o;
@@ -40,7 +41,8 @@ inline std::vector<double> Flatten(const core::Configuration& p) {
 
 /// Flatten's inverse for n robots; throws std::runtime_error when the record holds another number.
 inline core::Configuration Unflatten(const std::vector<double>& xyz, int n) {
-  if (xyz.size() != 3 * static_cast<std::size_t>(n)) throw std::runtime_error("a state record has the wrong size");
+  if (xyz.size() != 3 * static_cast<std::size_t>(n))
+    throw std::runtime_error("a state record has the wrong size");
   core::Configuration p(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) p[i] = core::Vec3(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
   return p;

@@ -1,7 +1,4 @@
 #include "simulator/cao_simulator.hpp"
-#include "simulator/cao_observation.hpp"
-#include "simulator/startup.hpp"
-#include "simulator/state_log.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -16,6 +13,9 @@
 #include "common/process.hpp"
 #include "common/repair.hpp"
 #include "common/wal.hpp"
+#include "simulator/cao_observation.hpp"
+#include "simulator/startup.hpp"
+#include "simulator/state_log.hpp"
 
 namespace vantage::simulator {
 
@@ -51,10 +51,13 @@ class CaoLockstepSimulator {
         // participant may command the drone.
         alive_(io.participant, n_, 2 * io.participant.liveliness_lease()),  // quiet: the lease
         all_lost_(s_.stall_timeout_s),
-        repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250), io.participant.liveliness_lease()),
-        obs_repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250), io.participant.liveliness_lease()) {
+        repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
+                io.participant.liveliness_lease()),
+        obs_repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
+                    io.participant.liveliness_lease()) {
     dds::ApplyNetwork(s_.network, "simulator");  // network.latency_ms, jitter_ms
-    spdlog::info("cao mission '{}': {} drones over a {}x{} terrain", s_.name, n_, truth_.grid().nx(), truth_.grid().ny());
+    spdlog::info("cao mission '{}': {} drones over a {}x{} terrain", s_.name, n_,
+                 truth_.grid().nx(), truth_.grid().ny());
   }
 
   int Run() {
@@ -85,7 +88,8 @@ class CaoLockstepSimulator {
     for (int d : gone) {
       if (done_.count(d) || lost_.count(d)) continue;
       lost_.insert(d);
-      spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its drone hovers where it is", d, k_);
+      spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its drone hovers where it is", d,
+                   k_);
     }
     // Back: a restarted agent (a new publication) or a writer whose liveliness returned.
     for (auto it = lost_.begin(); it != lost_.end();) {
@@ -99,18 +103,21 @@ class CaoLockstepSimulator {
     // Drones that reached their final waypoint hover there for good; the others may get theirs
     // a tick later, so the mission ends when every drone is done, each at its own tick.
     settled_ = static_cast<int>(done_.size() + lost_.size()) == n_;
-    if (!(settled_ && !done_.empty()) && all_lost_.Expired(settled_, "tick " + std::to_string(k_), next_obs_)) {
+    if (!(settled_ && !done_.empty()) &&
+        all_lost_.Expired(settled_, "tick " + std::to_string(k_), next_obs_)) {
       PublishClock(k_, dds::RunState::kAborted);
       return process::kExitFailure;
     }
     dds::DrainCommands(io_.cmd_reader, limits_, drops_, alive_, k_, [&](const dds::CommandData& d) {
-      cmds_[d.tick][d.drone_id] = core::Vec3(d.u.x(), d.u.y(), d.uz);  // as in the angle-aware simulator
+      cmds_[d.tick][d.drone_id] =
+          core::Vec3(d.u.x(), d.u.y(), d.uz);  // as in the angle-aware simulator
     });
     return std::nullopt;
   }
 
   lockstep::Turn TryTick() {
-    if (settled_) {  // the mission ended (every drone done, or lost on the way), or every agent is lost
+    if (settled_) {  // the mission ended (every drone done, or lost on the way), or every agent is
+                     // lost
       return done_.empty() ? lockstep::Turn::kWaiting : lockstep::Turn::kEnded;
     }
     int flying = 0;
@@ -129,7 +136,8 @@ class CaoLockstepSimulator {
     // of the lockstep that is neither done nor lost): it joins at the next tick.
     const bool all_states = have_states == flying;
     bool observed = false;
-    if (all_states && arrived && done_.empty() && flying > 0) {  // every drone stands on waypoint next_obs
+    if (all_states && arrived && done_.empty() &&
+        flying > 0) {  // every drone stands on waypoint next_obs
       Observations();
       observed = true;
     }
@@ -137,7 +145,8 @@ class CaoLockstepSimulator {
     int have_cmds = 0;
     if (cm != cmds_.end())
       for (const auto& [id, u] : cm->second) have_cmds += WaitedFor(id);
-    if (!(all_states && have_cmds == flying)) return observed ? lockstep::Turn::kTicked : lockstep::Turn::kWaiting;
+    if (!(all_states && have_cmds == flying))
+      return observed ? lockstep::Turn::kTicked : lockstep::Turn::kWaiting;
     Step(st, cm);
     return lockstep::Turn::kTicked;
   }
@@ -149,8 +158,10 @@ class CaoLockstepSimulator {
   void Repair(const lockstep::RepairTimer& repair) {
     RenewIfStuck(repair);
     if (repair.count() % 20 == 1) {
-      spdlog::info("tick {}: no complete set of states and commands yet: re-sent the poses ({} repairs so far)", k_,
-                   repair.count());
+      spdlog::info(
+          "tick {}: no complete set of states and commands yet: re-sent the poses ({} repairs so "
+          "far)",
+          k_, repair.count());
     }
     PublishPoses(k_);
     PublishClock(k_, dds::RunState::kRunning);
@@ -171,9 +182,11 @@ class CaoLockstepSimulator {
     } else if (obs_repair_.Due(Clock::now())) {
       RenewIfStuck(obs_repair_);
       if (obs_repair_.count() % 20 == 1) {
-        spdlog::info("iteration {}: a drone has not headed for the next waypoint yet: re-sent the observations ({} "
-                     "repairs so far)",
-                     obs_pending_, obs_repair_.count());
+        spdlog::info(
+            "iteration {}: a drone has not headed for the next waypoint yet: re-sent the "
+            "observations ({} "
+            "repairs so far)",
+            obs_pending_, obs_repair_.count());
       }
       for (const msg::Observation& o : sent_obs_) obs_writer_.Write(o);
     }
@@ -195,7 +208,8 @@ class CaoLockstepSimulator {
       if (!WaitedFor(i)) continue;
       const bool has_state = st != states_.end() && st->second.count(i);
       const bool has_cmd = cm != cmds_.end() && cm->second.count(i);
-      if (!has_state || !has_cmd) missing += " " + std::to_string(i) + (has_state ? "(command)" : "(state)");
+      if (!has_state || !has_cmd)
+        missing += " " + std::to_string(i) + (has_state ? "(command)" : "(state)");
     }
     spdlog::error("tick {}: no progress for {} s, waiting for drone(s){}: stopping", k_,
                   s_.stall_timeout_s + s_.startup_timeout_s, missing);
@@ -209,8 +223,8 @@ class CaoLockstepSimulator {
     PublishClock(k_, dds::RunState::kDone);
     obs_writer_.WaitForAcks(std::chrono::milliseconds(3000));
     io_.pose_writer.WaitForAcks(std::chrono::milliseconds(3000));
-    spdlog::info("cao mission complete at tick {}: {} observations, {} constraint violations", k_, next_obs_,
-                 violations_);
+    spdlog::info("cao mission complete at tick {}: {} observations, {} constraint violations", k_,
+                 next_obs_, violations_);
     dds::LogFinalCounts(drops_, repair_.count() + obs_repair_.count());
     return process::kExitOk;
   }
@@ -225,8 +239,9 @@ class CaoLockstepSimulator {
   void Observations() {
     sent_obs_.clear();
     for (int i = 0; i < n_; ++i) {
-      sent_obs_.push_back(dds::ToMsg(Observe(truth_, p_[i], i + 1, c_.range_m, visibility_, next_obs_, k_, violations_,
-                                             WaitedFor(i + 1), &cells_)));
+      sent_obs_.push_back(
+          dds::ToMsg(Observe(truth_, p_[i], i + 1, c_.range_m, visibility_, next_obs_, k_,
+                             violations_, WaitedFor(i + 1), &cells_)));
       obs_writer_.Write(sent_obs_.back());
     }
     obs_pending_ = next_obs_;
@@ -243,15 +258,19 @@ class CaoLockstepSimulator {
     core::Configuration after(n_);
     for (int i = 0; i < n_; ++i) {
       const bool hover = !WaitedFor(i + 1) || !cm->second.count(i + 1);
-      after[i] = hover ? p_[i] : core::StepKinematics3(p_[i], cm->second[i + 1], c_.flight.speed_limit_mps, c_.flight.dt_s);
+      after[i] = hover ? p_[i]
+                       : core::StepKinematics3(p_[i], cm->second[i + 1], c_.flight.speed_limit_mps,
+                                               c_.flight.dt_s);
     }
     // The flight stack's last line of defence (core::RefuseUnsafe): our agents' steps never
     // trip it, a rogue's that would break a constraint become hovers.
     if (const int refused = core::RefuseUnsafe(truth_, cons_, p_, &after); refused > 0) {
       refused_steps_ += refused;
       if (refused_steps_ == refused || refused_steps_ % 100 == 0) {
-        spdlog::warn("tick {}: refused {} step(s) that would break a constraint ({} so far): those robots hover", k_,
-                     refused, refused_steps_);
+        spdlog::warn(
+            "tick {}: refused {} step(s) that would break a constraint ({} so far): those robots "
+            "hover",
+            k_, refused, refused_steps_);
       }
     }
     violations_ += core::CountViolations(truth_, cons_, p_, after);
@@ -287,14 +306,17 @@ class CaoLockstepSimulator {
       d.member = member_[i + 1];
       d.others.clear();
       for (int j = 0; j < n_; ++j)
-        if (j != i) d.others.push_back({j + 1, p_[j].head<2>(), member_[j + 1], p_[j].z(), heading_[j + 1]});
+        if (j != i)
+          d.others.push_back({j + 1, p_[j].head<2>(), member_[j + 1], p_[j].z(), heading_[j + 1]});
       io_.pose_writer.Write(i + 1, dds::ToMsg(d));
     }
   }
   // A forged GAP may have silenced a writer (repair.hpp).
   void RenewIfStuck(const lockstep::RepairTimer& r) {
-    if (r.RenewDue() && io_.pose_writer.Renew() && io_.clock_writer.Renew() && obs_writer_.Renew()) {
-      spdlog::warn("tick {}: {} repairs without progress: renewed the simulator's writers", k_, r.count());
+    if (r.RenewDue() && io_.pose_writer.Renew() && io_.clock_writer.Renew() &&
+        obs_writer_.Renew()) {
+      spdlog::warn("tick {}: {} repairs without progress: renewed the simulator's writers", k_,
+                   r.count());
     }
   }
 
@@ -310,8 +332,15 @@ class CaoLockstepSimulator {
     if (!log_) return;
     const std::vector<std::int32_t> d(done_.begin(), done_.end()), l(lost_.begin(), lost_.end());
     const std::vector<std::uint8_t> m(member_.begin(), member_.end());
-    log_->Append(kTickRecord, wal::Encoder().Put(k_).Put(next_obs_).Put(violations_).PutVector(Flatten(p_)).PutVector(d)
-                                  .PutVector(l).PutVector(m).PutVector(heading_));
+    log_->Append(kTickRecord, wal::Encoder()
+                                  .Put(k_)
+                                  .Put(next_obs_)
+                                  .Put(violations_)
+                                  .PutVector(Flatten(p_))
+                                  .PutVector(d)
+                                  .PutVector(l)
+                                  .PutVector(m)
+                                  .PutVector(heading_));
   }
 
   // Opens (or resumes) the state log, waits for every agent (a fresh start), publishes the
@@ -319,29 +348,34 @@ class CaoLockstepSimulator {
   std::optional<int> Start() {
     bool resumed = false;
     if (!io_.state_dir.empty()) {
-      const int opened = OpenStateLog(io_.state_dir, io_.resume, io_.mission, &log_, &resumed, [&](wal::Decoder& d) {
-        k_ = d.Get<std::int64_t>();
-        next_obs_ = d.Get<std::int64_t>();
-        violations_ = d.Get<std::int64_t>();
-        p_ = Unflatten(d.GetVector<double>(), n_);
-        done_.clear();
-        lost_.clear();
-        for (int id : d.GetVector<std::int32_t>()) done_.insert(id);
-        for (int id : d.GetVector<std::int32_t>()) lost_.insert(id);
-        const auto m = d.GetVector<std::uint8_t>();
-        const auto h = d.GetVector<std::int64_t>();
-        if (m.size() != member_.size() || h.size() != heading_.size())
-          throw std::runtime_error("a tick record has the wrong size");
-        for (std::size_t i = 0; i < m.size(); ++i) member_[i] = m[i] != 0;
-        heading_ = h;
-      }, &alive_);
+      const int opened = OpenStateLog(
+          io_.state_dir, io_.resume, io_.mission, &log_, &resumed,
+          [&](wal::Decoder& d) {
+            k_ = d.Get<std::int64_t>();
+            next_obs_ = d.Get<std::int64_t>();
+            violations_ = d.Get<std::int64_t>();
+            p_ = Unflatten(d.GetVector<double>(), n_);
+            done_.clear();
+            lost_.clear();
+            for (int id : d.GetVector<std::int32_t>()) done_.insert(id);
+            for (int id : d.GetVector<std::int32_t>()) lost_.insert(id);
+            const auto m = d.GetVector<std::uint8_t>();
+            const auto h = d.GetVector<std::int64_t>();
+            if (m.size() != member_.size() || h.size() != heading_.size())
+              throw std::runtime_error("a tick record has the wrong size");
+            for (std::size_t i = 0; i < m.size(); ++i) member_[i] = m[i] != 0;
+            heading_ = h;
+          },
+          &alive_);
       if (opened != process::kExitOk) return opened;
       if (resumed) spdlog::info("resuming at tick {}, {} observations sent", k_, next_obs_);
     }
     if (!resumed) {  // start-up barrier (startup.hpp): the agents left behind are lost from tick 0
       const StartUp up = StartTeam(
           io_.state_reader, io_.notifier, limits_, drops_, alive_, n_, s_,
-          [&](const dds::AgentStateData& st, const auto& publication) { Saw(st.drone_id, publication, false); },
+          [&](const dds::AgentStateData& st, const auto& publication) {
+            Saw(st.drone_id, publication, false);
+          },
           [] {});  // the cao clock has no start to abort
       if (up.code != process::kExitOk) return up.code;
       for (int d : up.missing) lost_.insert(d);
@@ -349,7 +383,8 @@ class CaoLockstepSimulator {
     if (!resumed) Checkpoint();
     PublishPoses(k_);
     PublishClock(k_, dds::RunState::kRunning);
-    in_grace_ = resumed;  // a restarted simulator learns who is alive afresh (as in the angle-aware one)
+    in_grace_ =
+        resumed;  // a restarted simulator learns who is alive afresh (as in the angle-aware one)
     grace_end_ = Clock::now() + std::chrono::seconds(5);
     return std::nullopt;
   }
@@ -369,7 +404,8 @@ class CaoLockstepSimulator {
   core::Configuration p_;
   std::int64_t k_ = 0, next_obs_ = 0, violations_ = 0, refused_steps_ = 0;
   std::set<int> done_;  // reached the final waypoint: hovers there for good
-  std::set<int> lost_;  // its agent is lost (liveliness lapsed): hovers where it is, until it is back
+  std::set<int>
+      lost_;  // its agent is lost (liveliness lapsed): hovers where it is, until it is back
   std::vector<bool> member_;
   std::vector<std::int64_t> heading_;
   bool settled_ = false;  // every drone done or lost
@@ -377,7 +413,8 @@ class CaoLockstepSimulator {
   dds::LivenessTracker alive_;
   bool in_grace_ = false;
   Clock::time_point grace_end_ = Clock::now();
-  // The mailbox: tick → drone → state, command; drone → the newest waypoint iteration it headed for.
+  // The mailbox: tick → drone → state, command; drone → the newest waypoint iteration it headed
+  // for.
   StateMap states_;
   CommandMap cmds_;
   std::map<int, std::int64_t> headed_;

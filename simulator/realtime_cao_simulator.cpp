@@ -1,5 +1,4 @@
 #include "simulator/realtime_cao_simulator.hpp"
-#include "simulator/cao_observation.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -16,6 +15,7 @@
 #include "common/realtime.hpp"
 #include "common/realtime_driver.hpp"
 #include "common/repair.hpp"
+#include "simulator/cao_observation.hpp"
 #include "simulator/realtime_parts.hpp"
 #include "simulator/startup.hpp"
 #include "simulator/state_log.hpp"
@@ -31,7 +31,6 @@ struct Said {
   std::int64_t at_iteration = -1;
   std::int64_t heading_to = -1;
 };
-
 
 // The cao mission's simulator in real time: a role of realtime::Drive. Its tick is PhysicsStep
 // (each robot flies its command while it is fresh; a robot done hovers for good; the flight
@@ -58,26 +57,32 @@ class RealTimeCaoSimulator {
         alive_(io.participant, n_, 2 * io.participant.liveliness_lease()),
         p_(c_.starts),
         said_(static_cast<std::size_t>(n_) + 1),
-        commands_(n_, static_cast<std::int64_t>(std::floor(rt_.command_timeout_s * rt_.physics_hz)), h_),
+        commands_(n_, static_cast<std::int64_t>(std::floor(rt_.command_timeout_s * rt_.physics_hz)),
+                  h_),
         last_round_(static_cast<std::size_t>(n_)),
-        obs_repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250), io.participant.liveliness_lease()),
+        obs_repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
+                    io.participant.liveliness_lease()),
         all_lost_(s_.stall_timeout_s) {
     dds::ApplyNetwork(s_.network, "simulator", rt_.rate);
-    spdlog::info("cao mission '{}' ({}) in real time at rate {}: {} robots over a {}x{} terrain, physics at {} Hz, "
-                 "poses at {} Hz, commands time out after {} s",
-                 s_.name, io_.mission.mission_id, rt_.rate, n_, truth_.grid().nx(), truth_.grid().ny(), rt_.physics_hz,
-                 rt_.pose_hz, rt_.command_timeout_s);
+    spdlog::info(
+        "cao mission '{}' ({}) in real time at rate {}: {} robots over a {}x{} terrain, physics at "
+        "{} Hz, "
+        "poses at {} Hz, commands time out after {} s",
+        s_.name, io_.mission.mission_id, rt_.rate, n_, truth_.grid().nx(), truth_.grid().ny(),
+        rt_.physics_hz, rt_.pose_hz, rt_.command_timeout_s);
   }
 
   int Run() {
     bool resumed = false;
     if (const auto code = Start(&resumed)) return *code;
-    min_sep_ = std::min(min_sep_, MinSeparation(p_));  // a resumed one: the whole run's, from its log
+    min_sep_ =
+        std::min(min_sep_, MinSeparation(p_));  // a resumed one: the whole run's, from its log
     last_obs_t_ = step_ * h_;
     clock_.emplace(rt_.rate, h_, rt_.steps_per_pose(), step_);
     PublishPoses(step_);
     PublishClock(step_, dds::RunState::kRunning);
-    if (resumed && obs_pending_ >= 0) SendObservations(obs_pending_);  // the coordinator may not have them
+    if (resumed && obs_pending_ >= 0)
+      SendObservations(obs_pending_);  // the coordinator may not have them
     // A resumed simulator learns who is alive afresh, as the lockstep one does (cao_simulator.cpp).
     in_grace_ = resumed;
     grace_end_ = Clock::now() + std::chrono::seconds(5);
@@ -87,28 +92,34 @@ class RealTimeCaoSimulator {
   // --- realtime::Drive's role ---
 
   std::optional<int> Drain() {
-    dds::DrainAgentStates(io_.state_reader, limits_, drops_, alive_,
-                          [&](const dds::AgentStateData& st, const auto& publication) {
-                            if (Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone)) {
-                              spdlog::info("agent {} is back at step {}: its commands are flown again", st.drone_id,
-                                           step_);
-                            }
-                            TakeState(st);
-                          });
+    dds::DrainAgentStates(
+        io_.state_reader, limits_, drops_, alive_,
+        [&](const dds::AgentStateData& st, const auto& publication) {
+          if (Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone)) {
+            spdlog::info("agent {} is back at step {}: its commands are flown again", st.drone_id,
+                         step_);
+          }
+          TakeState(st);
+        });
     std::vector<int> gone = alive_.Apply(io_.state_reader.DrainLiveliness());
-    if (in_grace_ && Clock::now() > grace_end_) {  // an agent that died while we were down never speaks
+    if (in_grace_ &&
+        Clock::now() > grace_end_) {  // an agent that died while we were down never speaks
       in_grace_ = false;
       for (int d : alive_.MarkUnseenLost()) gone.push_back(d);
     }
     for (int d : gone) {
       if (done_.count(d)) continue;
-      spdlog::warn("agent {} lost (liveliness lapsed) at step {}: its robot hovers once its last command times out", d,
-                   step_);
+      spdlog::warn(
+          "agent {} lost (liveliness lapsed) at step {}: its robot hovers once its last command "
+          "times out",
+          d, step_);
     }
-    commands_.Drain(io_.cmd_reader, limits_, drops_, alive_, step_,
-                    [](const dds::CommandData& cd) { return core::Vec3(cd.u.x(), cd.u.y(), cd.uz); });
+    commands_.Drain(io_.cmd_reader, limits_, drops_, alive_, step_, [](const dds::CommandData& cd) {
+      return core::Vec3(cd.u.x(), cd.u.y(), cd.uz);
+    });
     // Every one lost and none done for half the stall time-out: nobody can fly, the mission fails.
-    if (!Settled(true) && all_lost_.Expired(Settled(false), "step " + std::to_string(step_), next_obs_)) {
+    if (!Settled(true) &&
+        all_lost_.Expired(Settled(false), "step " + std::to_string(step_), next_obs_)) {
       PublishClock(step_, dds::RunState::kAborted);
       return process::kExitFailure;
     }
@@ -118,7 +129,8 @@ class RealTimeCaoSimulator {
   realtime::Turn Fire(realtime::Clock::time_point) {
     // The end: every robot done, or lost with one done at least.
     if (Settled(true)) return realtime::Turn::kEnded;
-    if (TeamArrived() && done_.empty()) {  // the team stands on waypoint next_obs: the sensors report
+    if (TeamArrived() &&
+        done_.empty()) {  // the team stands on waypoint next_obs: the sensors report
       obs_p_ = p_;
       obs_member_.assign(static_cast<std::size_t>(n_), 0);
       for (int i = 0; i < n_; ++i) obs_member_[i] = alive_.live(i + 1) && !done_.count(i + 1);
@@ -130,10 +142,12 @@ class RealTimeCaoSimulator {
       obs_repair_.Progress(Clock::now());
     }
     RepairObservations();
-    clock_->CatchUp(&step_, std::numeric_limits<std::int64_t>::max(), [&] { PhysicsStep(); }, [&] {
-      PublishPoses(step_);
-      PublishClock(step_, dds::RunState::kRunning);
-    });
+    clock_->CatchUp(
+        &step_, std::numeric_limits<std::int64_t>::max(), [&] { PhysicsStep(); },
+        [&] {
+          PublishPoses(step_);
+          PublishClock(step_, dds::RunState::kRunning);
+        });
     return realtime::Turn::kGoingOn;
   }
 
@@ -151,9 +165,11 @@ class RealTimeCaoSimulator {
                                     [&] { PublishClock(step_, dds::RunState::kDone); });
     obs_writer_.WaitForAcks(std::chrono::milliseconds(1000));
     io_.clock_writer.WaitForAcks(std::chrono::milliseconds(1000));
-    spdlog::info("cao mission complete at step {} (t = {} s): {} observations, {} constraint violations, {} commands "
-                 "timed out, {} steps refused as unsafe, min separation {:.4f} m",
-                 step_, step_ * h_, next_obs_, violations_, commands_.timed_out(), refused_, min_sep_);
+    spdlog::info(
+        "cao mission complete at step {} (t = {} s): {} observations, {} constraint violations, {} "
+        "commands "
+        "timed out, {} steps refused as unsafe, min separation {:.4f} m",
+        step_, step_ * h_, next_obs_, violations_, commands_.timed_out(), refused_, min_sep_);
     nlohmann::json figures = {{"role", "simulator"},
                               {"physics_steps", step_},
                               {"observations", next_obs_},
@@ -174,8 +190,8 @@ class RealTimeCaoSimulator {
   void PhysicsStep() {
     core::Configuration next(p_.size());
     for (int i = 0; i < n_; ++i) {  // a robot done hovers for good
-      next[i] = core::StepKinematics3(p_[i], commands_.Flown(i, step_, !done_.count(i + 1)), c_.flight.speed_limit_mps,
-                                      h_);
+      next[i] = core::StepKinematics3(p_[i], commands_.Flown(i, step_, !done_.count(i + 1)),
+                                      c_.flight.speed_limit_mps, h_);
     }
     refused_ += core::RefuseUnsafe(truth_, cons_, p_, &next);
     violations_ += core::CountViolations(truth_, cons_, p_, next);
@@ -205,14 +221,16 @@ class RealTimeCaoSimulator {
     w.at_iteration = std::max(w.at_iteration, st.at_iteration);
     w.heading_to = std::max(w.heading_to, st.heading_to);
     if (st.status == dds::AgentStatus::kDone && done_.insert(st.drone_id).second) {
-      spdlog::info("robot {} is done (on its final waypoint) at step {}: it hovers there", st.drone_id, step_);
+      spdlog::info("robot {} is done (on its final waypoint) at step {}: it hovers there",
+                   st.drone_id, step_);
     }
   }
 
   // --- the outbox ---
 
   void PublishClock(std::int64_t step, dds::RunState state) {
-    io_.clock_writer.Write(dds::ToMsg(dds::ClockData{step, static_cast<double>(step) * h_, state, alive_.live_count()}));
+    io_.clock_writer.Write(dds::ToMsg(
+        dds::ClockData{step, static_cast<double>(step) * h_, state, alive_.live_count()}));
   }
   void PublishPoses(std::int64_t at) {
     Checkpoint(at);
@@ -225,15 +243,18 @@ class RealTimeCaoSimulator {
       d.member = alive_.live(i + 1);
       d.others.clear();
       for (int j = 0; j < n_; ++j)
-        if (j != i) d.others.push_back({j + 1, p_[j].head<2>(), alive_.live(j + 1), p_[j].z(), said_[j + 1].heading_to});
+        if (j != i)
+          d.others.push_back(
+              {j + 1, p_[j].head<2>(), alive_.live(j + 1), p_[j].z(), said_[j + 1].heading_to});
       last_round_[i] = dds::ToMsg(d);
       io_.pose_writer.Write(i + 1, last_round_[i]);
     }
   }
   void SendObservations(std::int64_t iteration) {
     for (int i = 0; i < n_; ++i) {
-      obs_writer_.Write(dds::ToMsg(Observe(truth_, obs_p_[i], i + 1, c_.range_m, visibility_, iteration, step_,
-                                           violations_, obs_member_[i] != 0, &cells_)));
+      obs_writer_.Write(
+          dds::ToMsg(Observe(truth_, obs_p_[i], i + 1, c_.range_m, visibility_, iteration, step_,
+                             violations_, obs_member_[i] != 0, &cells_)));
     }
   }
   // The last observations, said again while a live robot has not headed past them.
@@ -246,8 +267,10 @@ class RealTimeCaoSimulator {
       obs_pending_ = -1;
     } else if (obs_repair_.Due(Clock::now())) {
       if (obs_repair_.count() % 20 == 1) {
-        spdlog::info("observation {}: a robot has not headed for the next waypoint yet: said again ({} repairs so far)",
-                     obs_pending_, obs_repair_.count());
+        spdlog::info(
+            "observation {}: a robot has not headed for the next waypoint yet: said again ({} "
+            "repairs so far)",
+            obs_pending_, obs_repair_.count());
       }
       SendObservations(obs_pending_);
     }
@@ -271,35 +294,40 @@ class RealTimeCaoSimulator {
   // Opens (or resumes) the state log; on a fresh start, waits for every agent.
   std::optional<int> Start(bool* resumed) {
     if (!io_.state_dir.empty()) {
-      const int opened = OpenStateLog(io_.state_dir, io_.resume, io_.mission, &log_, resumed,
-                                      [&](wal::Decoder& d) {
-                                        step_ = d.Get<std::int64_t>();
-                                        next_obs_ = d.Get<std::int64_t>();
-                                        violations_ = d.Get<std::int64_t>();
-                                        p_ = Unflatten(d.GetVector<double>(), n_);
-                                        done_.clear();
-                                        for (int id : d.GetVector<std::int32_t>()) done_.insert(id);
-                                        obs_pending_ = d.Get<std::int64_t>();
-                                        obs_p_ = obs_pending_ >= 0 ? Unflatten(d.GetVector<double>(), n_) : obs_p_;
-                                        obs_member_ = d.GetVector<std::uint8_t>();
-                                        min_sep_ = d.Get<double>();
-                                        refused_ = d.Get<std::int64_t>();
-                                      },
-                                      &alive_);
+      const int opened = OpenStateLog(
+          io_.state_dir, io_.resume, io_.mission, &log_, resumed,
+          [&](wal::Decoder& d) {
+            step_ = d.Get<std::int64_t>();
+            next_obs_ = d.Get<std::int64_t>();
+            violations_ = d.Get<std::int64_t>();
+            p_ = Unflatten(d.GetVector<double>(), n_);
+            done_.clear();
+            for (int id : d.GetVector<std::int32_t>()) done_.insert(id);
+            obs_pending_ = d.Get<std::int64_t>();
+            obs_p_ = obs_pending_ >= 0 ? Unflatten(d.GetVector<double>(), n_) : obs_p_;
+            obs_member_ = d.GetVector<std::uint8_t>();
+            min_sep_ = d.Get<double>();
+            refused_ = d.Get<std::int64_t>();
+          },
+          &alive_);
       if (opened != process::kExitOk) return opened;
     } else if (io_.resume) {
       spdlog::error("--resume needs --state-dir (where the simulator's log is)");
       return process::kExitBadInput;
     }
     if (*resumed) {
-      spdlog::info("resumed at step {} (t = {} s), {} observations sent: the robots held their positions meanwhile",
-                   step_, step_ * h_, next_obs_);
+      spdlog::info(
+          "resumed at step {} (t = {} s), {} observations sent: the robots held their positions "
+          "meanwhile",
+          step_, step_ * h_, next_obs_);
       return std::nullopt;
     }
     PublishClock(0, dds::RunState::kWaiting);
     const StartUp up = StartTeam(
         io_.state_reader, io_.notifier, limits_, drops_, alive_, n_, s_,
-        [&](const dds::AgentStateData& st, const auto& publication) { Saw(st.drone_id, publication, false); },
+        [&](const dds::AgentStateData& st, const auto& publication) {
+          Saw(st.drone_id, publication, false);
+        },
         [&] { PublishClock(0, dds::RunState::kAborted); });
     if (up.code != process::kExitOk) return up.code;
     return std::nullopt;

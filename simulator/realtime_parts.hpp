@@ -34,19 +34,21 @@ class CommandMailbox {
   /// clock (`step`), the newest stamp wins (a link that reorders may bring an older one after
   /// it). `to_vec(command)` makes the velocity.
   template <typename ToVec>
-  void Drain(dds::Reader<msg::VelocityCmdPubSubType>& reader, const dds::Limits& limits, dds::DropCounter& drops,
-             const dds::LivenessTracker& alive, std::int64_t step, ToVec&& to_vec) {
+  void Drain(dds::Reader<msg::VelocityCmdPubSubType>& reader, const dds::Limits& limits,
+             dds::DropCounter& drops, const dds::LivenessTracker& alive, std::int64_t step,
+             ToVec&& to_vec) {
     dds::DrainValidFrom(reader, limits, drops, dds::topic::kVelocityCmd,
                         [&](const dds::CommandData& c, const auto& publication) {
                           if (!alive.SpeaksFor(c.drone_id, publication, dds::SameParticipant)) {
-                            drops.Drop(dds::topic::kVelocityCmd, "command for drone " + std::to_string(c.drone_id) +
-                                                                     " from a participant that is not its agent's");
+                            drops.Drop(dds::topic::kVelocityCmd,
+                                       "command for drone " + std::to_string(c.drone_id) +
+                                           " from a participant that is not its agent's");
                             return;
                           }
                           if (c.tick > step) {
-                            drops.Drop(dds::topic::kVelocityCmd, "command stamped at step " + std::to_string(c.tick) +
-                                                                     ", ahead of the clock (" + std::to_string(step) +
-                                                                     ")");
+                            drops.Drop(dds::topic::kVelocityCmd,
+                                       "command stamped at step " + std::to_string(c.tick) +
+                                           ", ahead of the clock (" + std::to_string(step) + ")");
                             return;
                           }
                           Held& hd = held_[c.drone_id - 1];
@@ -68,8 +70,8 @@ class CommandMailbox {
     const bool fresh = may_fly && c.stamp >= 0 && step - c.stamp <= timeout_steps_;
     if (!fresh && c.flown) {
       ++timed_out_;
-      spdlog::warn("drone {}: its command of step {} is {} s old at step {}: braking to a hover", i + 1, c.stamp,
-                   (step - c.stamp) * h_, step);
+      spdlog::warn("drone {}: its command of step {} is {} s old at step {}: braking to a hover",
+                   i + 1, c.stamp, (step - c.stamp) * h_, step);
     }
     c.flown = fresh;
     if (!fresh) ++steps_hovered_;
@@ -118,7 +120,8 @@ class PhysicsClock {
   template <typename Physics, typename Round>
   void CatchUp(std::int64_t* step, std::int64_t last_step, Physics&& physics, Round&& round) {
     const auto now = Clock::now();
-    const std::int64_t due = std::min(last_step, static_cast<std::int64_t>(std::floor(clock_.Now(now) / h_)));
+    const std::int64_t due =
+        std::min(last_step, static_cast<std::int64_t>(std::floor(clock_.Now(now) / h_)));
     while (*step < due) {
       lateness_.Add(clock_.Now(now) - (*step + 1) * h_);  // ≥ 0
       physics();
@@ -132,8 +135,9 @@ class PhysicsClock {
   /// Waits for the next step's wall time, or for a sample, 20 ms at most.
   void WaitForNext(dds::Notifier& notifier, std::int64_t step) const {
     const auto wake = clock_.WallAt((step + 1) * h_);
-    notifier.WaitFor(std::chrono::duration_cast<std::chrono::microseconds>(
-        std::clamp<Clock::duration>(wake - Clock::now(), Clock::duration::zero(), std::chrono::milliseconds(20))));
+    notifier.WaitFor(
+        std::chrono::duration_cast<std::chrono::microseconds>(std::clamp<Clock::duration>(
+            wake - Clock::now(), Clock::duration::zero(), std::chrono::milliseconds(20))));
   }
 
   std::int64_t deadline_misses() const { return deadline_misses_; }
@@ -155,8 +159,8 @@ class PhysicsClock {
 /// the lease and a second. `say_done()` publishes the clock's end.
 template <typename SayDone>
 void RepeatLastRound(dds::Participant& participant, dds::Notifier& notifier,
-                     dds::PerDroneWriter<msg::PosePubSubType>& pose_writer, const std::vector<msg::Pose>& last_round,
-                     SayDone&& say_done) {
+                     dds::PerDroneWriter<msg::PosePubSubType>& pose_writer,
+                     const std::vector<msg::Pose>& last_round, SayDone&& say_done) {
   const int n = static_cast<int>(last_round.size());
   const auto end_by = Clock::now() + 2 * participant.liveliness_lease() + std::chrono::seconds(1);
   auto next_repeat = Clock::now() + std::chrono::milliseconds(100);

@@ -43,19 +43,23 @@ class RealTimeSimulator {
         alive_(io.participant, n_, 2 * io.participant.liveliness_lease()),
         p_(s_.angle_aware.starts),
         vel_(static_cast<std::size_t>(n_), core::Vec2::Zero()),
-        commands_(n_, static_cast<std::int64_t>(std::floor(rt_.command_timeout_s * rt_.physics_hz)), h_),
+        commands_(n_, static_cast<std::int64_t>(std::floor(rt_.command_timeout_s * rt_.physics_hz)),
+                  h_),
         last_round_(static_cast<std::size_t>(n_)),
         fence_(core::FenceOf(s_.angle_aware)) {
     dds::ApplyNetwork(s_.network, "simulator", rt_.rate);
-    spdlog::info("mission '{}' ({}) in real time at rate {}: {} drones, {} s of physics at {} Hz, poses at {} Hz, "
-                 "commands time out after {} s",
-                 s_.name, io_.mission.mission_id, rt_.rate, n_, last_step_ * h_, rt_.physics_hz, rt_.pose_hz,
-                 rt_.command_timeout_s);
+    spdlog::info(
+        "mission '{}' ({}) in real time at rate {}: {} drones, {} s of physics at {} Hz, poses at "
+        "{} Hz, "
+        "commands time out after {} s",
+        s_.name, io_.mission.mission_id, rt_.rate, n_, last_step_ * h_, rt_.physics_hz, rt_.pose_hz,
+        rt_.command_timeout_s);
   }
 
   int Run() {
     if (const auto code = Start()) return *code;
-    min_sep_ = std::min(min_sep_, MinSeparation(p_));  // a resumed one: the whole run's, from its log
+    min_sep_ =
+        std::min(min_sep_, MinSeparation(p_));  // a resumed one: the whole run's, from its log
     // The clock reads step·h now (0 at the start, the logged round's step on --resume).
     clock_.emplace(rt_.rate, h_, rt_.steps_per_pose(), step_);
     PublishPoses(step_);
@@ -70,24 +74,30 @@ class RealTimeSimulator {
     dds::DrainAgentStates(io_.state_reader, limits_, drops_, alive_,
                           [&](const dds::AgentStateData& st, const auto& publication) {
                             if (Saw(st.drone_id, publication)) {
-                              spdlog::info("agent {} is back at step {}: its commands are flown again", st.drone_id,
-                                           step_);
+                              spdlog::info(
+                                  "agent {} is back at step {}: its commands are flown again",
+                                  st.drone_id, step_);
                             }
                           });
     for (int d : alive_.Apply(io_.state_reader.DrainLiveliness())) {
-      spdlog::warn("agent {} lost (liveliness lapsed) at step {}: its drone hovers once its last command times out",
-                   d, step_);
+      spdlog::warn(
+          "agent {} lost (liveliness lapsed) at step {}: its drone hovers once its last command "
+          "times out",
+          d, step_);
     }
-    commands_.Drain(io_.cmd_reader, limits_, drops_, alive_, step_, [](const dds::CommandData& c) { return c.u; });
+    commands_.Drain(io_.cmd_reader, limits_, drops_, alive_, step_,
+                    [](const dds::CommandData& c) { return c.u; });
     return std::nullopt;
   }
 
   // Every physics step due by now, a pose round after each pose period.
   realtime::Turn Fire(realtime::Clock::time_point) {
-    clock_->CatchUp(&step_, last_step_, [&] { PhysicsStep(); }, [&] {
-      PublishPoses(step_);
-      PublishClock(step_, step_ == last_step_ ? dds::RunState::kDone : dds::RunState::kRunning);
-    });
+    clock_->CatchUp(
+        &step_, last_step_, [&] { PhysicsStep(); },
+        [&] {
+          PublishPoses(step_);
+          PublishClock(step_, step_ == last_step_ ? dds::RunState::kDone : dds::RunState::kRunning);
+        });
     return step_ >= last_step_ ? realtime::Turn::kEnded : realtime::Turn::kGoingOn;
   }
 
@@ -103,10 +113,13 @@ class RealTimeSimulator {
     realtime_parts::RepeatLastRound(io_.participant, io_.notifier, io_.pose_writer, last_round_,
                                     [&] { PublishClock(step_, dds::RunState::kDone); });
     io_.clock_writer.WaitForAcks(std::chrono::milliseconds(1000));
-    spdlog::info("mission complete at step {} (t = {} s): {} commands timed out, {} too old on arrival, {} pose rounds "
-                 "late, {} steps unsafe ({} at the fence; {}), min separation {:.4f} m",
-                 step_, step_ * h_, commands_.timed_out(), commands_.expired(), clock_->deadline_misses(), unsafe_,
-                 unsafe_at_fence_, fence_.enforce ? "refused" : "flown: safety.filter is off", min_sep_);
+    spdlog::info(
+        "mission complete at step {} (t = {} s): {} commands timed out, {} too old on arrival, {} "
+        "pose rounds "
+        "late, {} steps unsafe ({} at the fence; {}), min separation {:.4f} m",
+        step_, step_ * h_, commands_.timed_out(), commands_.expired(), clock_->deadline_misses(),
+        unsafe_, unsafe_at_fence_, fence_.enforce ? "refused" : "flown: safety.filter is off",
+        min_sep_);
     nlohmann::json figures = {{"role", "simulator"},
                               {"physics_steps", step_},
                               {"unsafe_steps", unsafe_},
@@ -146,7 +159,8 @@ class RealTimeSimulator {
   }
 
   void PublishClock(std::int64_t step, dds::RunState state) {
-    io_.clock_writer.Write(dds::ToMsg(dds::ClockData{step, static_cast<double>(step) * h_, state, alive_.live_count()}));
+    io_.clock_writer.Write(dds::ToMsg(
+        dds::ClockData{step, static_cast<double>(step) * h_, state, alive_.live_count()}));
   }
   void PublishPoses(std::int64_t at) {
     Checkpoint(at);
@@ -187,33 +201,37 @@ class RealTimeSimulator {
   std::optional<int> Start() {
     bool resumed = false;
     if (!io_.state_dir.empty()) {
-      const int opened = OpenStateLog(io_.state_dir, io_.resume, io_.mission, &log_, &resumed,
-                                      [&](wal::Decoder& d) {
-                                        step_ = d.Get<std::int64_t>();
-                                        if (d.Get<std::int32_t>() != n_)
-                                          throw std::runtime_error("a round record has the wrong number of drones");
-                                        for (int i = 0; i < n_; ++i) {
-                                          p_[i].x() = d.Get<double>();
-                                          p_[i].y() = d.Get<double>();
-                                        }
-                                        unsafe_ = d.Get<std::int64_t>();
-                                        unsafe_at_fence_ = d.Get<std::int64_t>();
-                                        min_sep_ = d.Get<double>();
-                                      },
-                                      &alive_);
+      const int opened = OpenStateLog(
+          io_.state_dir, io_.resume, io_.mission, &log_, &resumed,
+          [&](wal::Decoder& d) {
+            step_ = d.Get<std::int64_t>();
+            if (d.Get<std::int32_t>() != n_)
+              throw std::runtime_error("a round record has the wrong number of drones");
+            for (int i = 0; i < n_; ++i) {
+              p_[i].x() = d.Get<double>();
+              p_[i].y() = d.Get<double>();
+            }
+            unsafe_ = d.Get<std::int64_t>();
+            unsafe_at_fence_ = d.Get<std::int64_t>();
+            min_sep_ = d.Get<double>();
+          },
+          &alive_);
       if (opened != process::kExitOk) return opened;
     } else if (io_.resume) {
       spdlog::error("--resume needs --state-dir (where the simulator's log is)");
       return process::kExitBadInput;
     }
     if (resumed) {
-      spdlog::info("resumed at step {} (t = {} s): the drones held their positions meanwhile", step_, step_ * h_);
+      spdlog::info("resumed at step {} (t = {} s): the drones held their positions meanwhile",
+                   step_, step_ * h_);
       return std::nullopt;
     }
     PublishClock(0, dds::RunState::kWaiting);
     const StartUp up = StartTeam(
         io_.state_reader, io_.notifier, limits_, drops_, alive_, n_, s_,
-        [&](const dds::AgentStateData& st, const auto& publication) { Saw(st.drone_id, publication); },
+        [&](const dds::AgentStateData& st, const auto& publication) {
+          Saw(st.drone_id, publication);
+        },
         [&] { PublishClock(0, dds::RunState::kAborted); });
     if (up.code != process::kExitOk) return up.code;
     return std::nullopt;

@@ -1,12 +1,5 @@
 #include "simulator/simulator_node.hpp"
 
-#include "simulator/cao_simulator.hpp"
-#include "simulator/links.hpp"
-#include "simulator/startup.hpp"
-#include "simulator/state_log.hpp"
-#include "simulator/realtime_simulator.hpp"
-#include "simulator/realtime_cao_simulator.hpp"
-
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -14,16 +7,22 @@
 #include <optional>
 #include <set>
 
-#include "common/core/angle_aware.hpp"
 #include "common/camera_rig.hpp"
+#include "common/core/angle_aware.hpp"
 #include "common/core/safety_filter.hpp"
 #include "common/dds/convert.hpp"
 #include "common/dds/impairment.hpp"
-#include "common/repair.hpp"
 #include "common/dds/mission_link.hpp"
 #include "common/lockstep_driver.hpp"
 #include "common/process.hpp"
+#include "common/repair.hpp"
 #include "common/wal.hpp"
+#include "simulator/cao_simulator.hpp"
+#include "simulator/links.hpp"
+#include "simulator/realtime_cao_simulator.hpp"
+#include "simulator/realtime_simulator.hpp"
+#include "simulator/startup.hpp"
+#include "simulator/state_log.hpp"
 #include "vantagePubSubTypes.h"
 
 namespace vantage::simulator {
@@ -62,7 +61,8 @@ class LockstepSimulator {
       cameras_.emplace(s_);
       image_writer_.emplace(io.participant, dds::topic::kImage, dds::qos::Images());
     }
-    spdlog::info("mission '{}' ({}): {} drones, {} ticks of {} s", s_.name, io_.mission.mission_id, n_, K_, dt_);
+    spdlog::info("mission '{}' ({}): {} drones, {} ticks of {} s", s_.name, io_.mission.mission_id,
+                 n_, K_, dt_);
   }
 
   int Run() {
@@ -75,44 +75,49 @@ class LockstepSimulator {
 
   void Drain() {
     dds::DrainCommands(
-        io_.cmd_reader, limits_, drops_, alive_, k_, [&](const dds::CommandData& c) { commands_[c.tick][c.drone_id] = c.u; },
+        io_.cmd_reader, limits_, drops_, alive_, k_,
+        [&](const dds::CommandData& c) { commands_[c.tick][c.drone_id] = c.u; },
         [&](int drone) {
           if (drone >= 1 && drone <= n_ && deaf_[drone]) commanded_[drone] = true;
         });
     // Completion mode: the agents end the mission at tick k by reporting done instead of a command.
-    dds::DrainAgentStates(io_.state_reader, limits_, drops_, alive_,
-                          [&](const dds::AgentStateData& st, const auto& publication) {
-                            if (Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone)) {
-                              spdlog::info("agent {} is back: its drone rejoins the lockstep at tick {}",
-                                           st.drone_id, k_ + 1);
-                            }
-                            auto& heard = heard_tick_[st.drone_id];
-                            heard = std::max(heard, st.tick);
-                            // Back once it hears (a state past the drop), its commands arrive again
-                            // (a repeat counts) and its wait is over: the deaf limit, doubled at each
-                            // drop of the same drone. After a one-way cut an agent may hear the poses
-                            // but not its patches (Fast DDS: docs/faults.md); taken back at once, it
-                            // cost the team the deaf limit at every tick it rejoined.
-                            if (deaf_[st.drone_id] && heard > deaf_since_[st.drone_id] && commanded_[st.drone_id] &&
-                                Clock::now() >= deaf_until_[st.drone_id]) {
-                              deaf_[st.drone_id] = false;
-                              spdlog::info("agent {} hears the poses again (its state for tick {}): its drone rejoins "
-                                           "the lockstep at tick {}",
-                                           st.drone_id, heard, k_ + 1);
-                            }
-                            // Only completion mode ends a mission by the agents' word.
-                            if (completion_ && st.status == dds::AgentStatus::kDone && st.tick == k_) {
-                              done_.insert(st.drone_id);
-                            }
-                          });
+    dds::DrainAgentStates(
+        io_.state_reader, limits_, drops_, alive_,
+        [&](const dds::AgentStateData& st, const auto& publication) {
+          if (Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone)) {
+            spdlog::info("agent {} is back: its drone rejoins the lockstep at tick {}", st.drone_id,
+                         k_ + 1);
+          }
+          auto& heard = heard_tick_[st.drone_id];
+          heard = std::max(heard, st.tick);
+          // Back once it hears (a state past the drop), its commands arrive again
+          // (a repeat counts) and its wait is over: the deaf limit, doubled at each
+          // drop of the same drone. After a one-way cut an agent may hear the poses
+          // but not its patches (Fast DDS: docs/faults.md); taken back at once, it
+          // cost the team the deaf limit at every tick it rejoined.
+          if (deaf_[st.drone_id] && heard > deaf_since_[st.drone_id] && commanded_[st.drone_id] &&
+              Clock::now() >= deaf_until_[st.drone_id]) {
+            deaf_[st.drone_id] = false;
+            spdlog::info(
+                "agent {} hears the poses again (its state for tick {}): its drone rejoins "
+                "the lockstep at tick {}",
+                st.drone_id, heard, k_ + 1);
+          }
+          // Only completion mode ends a mission by the agents' word.
+          if (completion_ && st.status == dds::AgentStatus::kDone && st.tick == k_) {
+            done_.insert(st.drone_id);
+          }
+        });
     // An agent whose liveliness lapses (killed) is dropped from the lockstep: its drone hovers.
     for (int d : alive_.Apply(io_.state_reader.DrainLiveliness())) {
-      spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its drone hovers from here on", d, k_);
+      spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its drone hovers from here on", d,
+                   k_);
     }
     if (in_grace_ && Clock::now() > grace_end_) {
       in_grace_ = false;
       for (int d : alive_.MarkUnseenLost())
-        spdlog::warn("agent {} not heard since the restart: lost, its drone hovers from tick {} on", d, k_);
+        spdlog::warn("agent {} not heard since the restart: lost, its drone hovers from tick {} on",
+                     d, k_);
     }
   }
 
@@ -132,8 +137,9 @@ class LockstepSimulator {
   void Repair(const lockstep::RepairTimer& repair) {
     RenewIfStuck(repair);
     if (repair.count() % 20 == 1) {
-      spdlog::info("tick {}: no complete set of commands yet: re-sent the poses ({} repairs so far)", k_,
-                   repair.count());
+      spdlog::info(
+          "tick {}: no complete set of commands yet: re-sent the poses ({} repairs so far)", k_,
+          repair.count());
     }
     ResendPoses();
     PublishClock(k_, dds::RunState::kRunning);
@@ -148,21 +154,27 @@ class LockstepSimulator {
     if (!resumed_ || idle < std::chrono::seconds(5)) return std::nullopt;
     const std::int64_t newest = *std::max_element(heard_tick_.begin(), heard_tick_.end());
     if (newest <= k_) return std::nullopt;
-    spdlog::error("resumed at tick {}, but an agent is at tick {}: the log's records of ticks {}..{} were lost (a "
-                  "power cut with run.wal_sync: process loses them; run.wal_sync: power keeps them) and the commands "
-                  "of tick {} are not said again: the run cannot go on",
-                  k_, newest, k_ + 1, newest, k_);
+    spdlog::error(
+        "resumed at tick {}, but an agent is at tick {}: the log's records of ticks {}..{} were "
+        "lost (a "
+        "power cut with run.wal_sync: process loses them; run.wal_sync: power keeps them) and the "
+        "commands "
+        "of tick {} are not said again: the run cannot go on",
+        k_, newest, k_ + 1, newest, k_);
     PublishClock(k_, dds::RunState::kAborted);
     return process::kExitFailure;
   }
 
-  std::chrono::duration<double> StallLimit() const { return std::chrono::duration<double>(s_.stall_timeout_s); }
+  std::chrono::duration<double> StallLimit() const {
+    return std::chrono::duration<double>(s_.stall_timeout_s);
+  }
 
   int Stalled(std::chrono::duration<double>) {
     std::string missing;
     for (int i = 1; i <= n_; ++i)
       if (WaitedFor(i) && !HasCommand(i)) missing.append(" ").append(std::to_string(i));
-    spdlog::error("no command from drone(s){} for tick {} within {} s: stopping", missing, k_, s_.stall_timeout_s);
+    spdlog::error("no command from drone(s){} for tick {} within {} s: stopping", missing, k_,
+                  s_.stall_timeout_s);
     PublishClock(k_, dds::RunState::kAborted);
     return process::kExitTimeout;
   }
@@ -181,10 +193,13 @@ class LockstepSimulator {
     // Let every agent receive the final pose before the writer goes away, and the coordinator
     // the last images.
     io_.pose_writer.WaitForAcks(std::chrono::milliseconds(3000));
-    if (image_writer_) image_writer_->WaitForAcks(std::chrono::milliseconds(static_cast<int>(1000 * s_.stall_timeout_s)));
+    if (image_writer_)
+      image_writer_->WaitForAcks(
+          std::chrono::milliseconds(static_cast<int>(1000 * s_.stall_timeout_s)));
     io_.clock_writer.WaitForAcks(std::chrono::milliseconds(1000));
-    spdlog::info("mission complete at tick {} (t = {} s); {} steps unsafe ({})", k_, k_ * dt_, unsafe_steps_,
-                 fence_.enforce ? "refused: the drone hovered" : "flown as commanded: safety.filter is off");
+    spdlog::info(
+        "mission complete at tick {} (t = {} s); {} steps unsafe ({})", k_, k_ * dt_, unsafe_steps_,
+        fence_.enforce ? "refused: the drone hovered" : "flown as commanded: safety.filter is off");
     dds::LogFinalCounts(drops_, repair_.count());
     return process::kExitOk;
   }
@@ -202,12 +217,13 @@ class LockstepSimulator {
       for (const auto& [drone, cmd] : it->second)
         if (drone >= 1 && drone <= n_) u[drone - 1] = cmd;
     }
-    unsafe_steps_ +=
-        core::StepTeam(&p_, &vel_, u, s_.angle_aware.controller.speed_limit_mps, dt_, s_.tracker, fence_);
+    unsafe_steps_ += core::StepTeam(&p_, &vel_, u, s_.angle_aware.controller.speed_limit_mps, dt_,
+                                    s_.tracker, fence_);
     commands_.erase(commands_.begin(), commands_.upper_bound(k_));
     // A drone out of the lockstep comes back only on evidence (a restarted agent seen), not
     // because a restarted simulator has not heard of it yet.
-    for (int i = 1; i <= n_; ++i) member_[i] = alive_.live(i) && !deaf_[i] && (member_[i] || alive_.heard_live(i));
+    for (int i = 1; i <= n_; ++i)
+      member_[i] = alive_.live(i) && !deaf_[i] && (member_[i] || alive_.heard_live(i));
     ++k_;
     first_command_.reset();
     Checkpoint(k_);
@@ -224,9 +240,11 @@ class LockstepSimulator {
     if (!cameras_) return;
     std::vector<mission::Shot> shots = cameras_->Shoot(k_, p_);
     if (shots.empty()) return;
-    if (!image_writer_->WaitForAcks(std::chrono::milliseconds(static_cast<int>(1000 * s_.stall_timeout_s)))) {
-      spdlog::warn("tick {}: the last images are still not acknowledged after {} s: writing the next", k_,
-                   s_.stall_timeout_s);
+    if (!image_writer_->WaitForAcks(
+            std::chrono::milliseconds(static_cast<int>(1000 * s_.stall_timeout_s)))) {
+      spdlog::warn(
+          "tick {}: the last images are still not acknowledged after {} s: writing the next", k_,
+          s_.stall_timeout_s);
     }
     for (mission::Shot& shot : shots) {
       dds::ImageData d;
@@ -237,7 +255,8 @@ class LockstepSimulator {
       d.pose = shot.pose;
       d.pixels = std::move(shot.image.pixels);
       if (!image_writer_->Write(dds::ToMsg(d))) {
-        spdlog::warn("image of drone {} for tick {} was refused by Fast DDS", shot.drone, shot.tick);
+        spdlog::warn("image of drone {} for tick {} was refused by Fast DDS", shot.drone,
+                     shot.tick);
       }
     }
   }
@@ -277,9 +296,12 @@ class LockstepSimulator {
       deaf_since_[i] = k_;
       commanded_[i] = false;
       deaf_until_[i] = now + deaf_limit_ * (1 << std::min(deaf_drops_[i]++, 6));
-      spdlog::warn("agent {} speaks but sends no command for tick {} ({:.1f} s after the first; its newest state "
-                   "is for tick {}): it hears nothing (a one-way cut?); dropped, its drone hovers until it hears again",
-                   i, k_, std::chrono::duration<double>(now - *first_command_).count(), heard_tick_[i]);
+      spdlog::warn(
+          "agent {} speaks but sends no command for tick {} ({:.1f} s after the first; its newest "
+          "state "
+          "is for tick {}): it hears nothing (a one-way cut?); dropped, its drone hovers until it "
+          "hears again",
+          i, k_, std::chrono::duration<double>(now - *first_command_).count(), heard_tick_[i]);
     }
   }
   bool HasCommand(int i) const {
@@ -298,8 +320,8 @@ class LockstepSimulator {
   }
   // The poses of the last two ticks, as sent: a repair says both again (the coordinator may
   // still fold the older tick while the agents wait for the newer one's commands).
-  void PublishPoses(std::int64_t tick, const std::vector<core::Vec2>& at, const std::vector<bool>& in,
-                    std::int64_t unsafe) {
+  void PublishPoses(std::int64_t tick, const std::vector<core::Vec2>& at,
+                    const std::vector<bool>& in, std::int64_t unsafe) {
     dds::PoseData d;
     d.tick = tick;
     d.unsafe_steps = unsafe;
@@ -319,11 +341,14 @@ class LockstepSimulator {
       }
     }
   }
-  void ResendPoses() { sent_.Resend([&](int drone, const msg::Pose& m) { io_.pose_writer.Write(drone, m); }); }
+  void ResendPoses() {
+    sent_.Resend([&](int drone, const msg::Pose& m) { io_.pose_writer.Write(drone, m); });
+  }
   // After Due(): a forged GAP may have silenced a writer (repair.hpp).
   void RenewIfStuck(const lockstep::RepairTimer& repair) {
     if (repair.RenewDue() && io_.pose_writer.Renew() && io_.clock_writer.Renew()) {
-      spdlog::warn("tick {}: {} repairs without progress: renewed the simulator's writers", k_, repair.count());
+      spdlog::warn("tick {}: {} repairs without progress: renewed the simulator's writers", k_,
+                   repair.count());
     }
   }
 
@@ -341,7 +366,8 @@ class LockstepSimulator {
       if (s_.tracker) e.Put(vel_[i].x()).Put(vel_[i].y());
     }
     e.Put(unsafe_steps_);
-    if (cameras_) {  // the camera schedule before tick's images (a resumed simulator takes them again)
+    if (cameras_) {  // the camera schedule before tick's images (a resumed simulator takes them
+                     // again)
       for (const auto& q : cameras_->schedule().last()) {
         e.Put(static_cast<std::uint8_t>(q.has_value())).Put(q ? q->x() : 0.0).Put(q ? q->y() : 0.0);
       }
@@ -363,38 +389,39 @@ class LockstepSimulator {
         spdlog::error("--resume needs --state-dir (where the simulator's log is)");
         return process::kExitBadInput;
       }
-      const int opened = OpenStateLog(io_.state_dir, io_.resume, io_.mission, &log_, &resumed,
-                                      [&](wal::Decoder& d) {  // k, n, per drone x, y, member (vx, vy), unsafe
-                                        if (resumed) {
-                                          prev_p = p_;
-                                          prev_member = member_;
-                                          prev_k = k_;
-                                          prev_unsafe = unsafe_steps_;
-                                        }
-                                        k_ = d.Get<std::int64_t>();
-                                        if (d.Get<std::int32_t>() != n_)
-                                          throw std::runtime_error("a tick record has the wrong number of drones");
-                                        for (int i = 0; i < n_; ++i) {
-                                          p_[i].x() = d.Get<double>();
-                                          p_[i].y() = d.Get<double>();
-                                          member_[i + 1] = d.Get<std::uint8_t>() != 0;
-                                          if (s_.tracker) {
-                                            vel_[i].x() = d.Get<double>();
-                                            vel_[i].y() = d.Get<double>();
-                                          }
-                                        }
-                                        unsafe_steps_ = d.Get<std::int64_t>();
-                                        if (cameras_) {
-                                          std::vector<std::optional<core::Vec2>> last(static_cast<std::size_t>(n_));
-                                          for (auto& q : last) {
-                                            const bool has = d.Get<std::uint8_t>() != 0;
-                                            const double x = d.Get<double>(), y = d.Get<double>();
-                                            if (has) q = core::Vec2(x, y);
-                                          }
-                                          cameras_->schedule().Restore(std::move(last));
-                                        }
-                                      },
-                                      &alive_);
+      const int opened = OpenStateLog(
+          io_.state_dir, io_.resume, io_.mission, &log_, &resumed,
+          [&](wal::Decoder& d) {  // k, n, per drone x, y, member (vx, vy), unsafe
+            if (resumed) {
+              prev_p = p_;
+              prev_member = member_;
+              prev_k = k_;
+              prev_unsafe = unsafe_steps_;
+            }
+            k_ = d.Get<std::int64_t>();
+            if (d.Get<std::int32_t>() != n_)
+              throw std::runtime_error("a tick record has the wrong number of drones");
+            for (int i = 0; i < n_; ++i) {
+              p_[i].x() = d.Get<double>();
+              p_[i].y() = d.Get<double>();
+              member_[i + 1] = d.Get<std::uint8_t>() != 0;
+              if (s_.tracker) {
+                vel_[i].x() = d.Get<double>();
+                vel_[i].y() = d.Get<double>();
+              }
+            }
+            unsafe_steps_ = d.Get<std::int64_t>();
+            if (cameras_) {
+              std::vector<std::optional<core::Vec2>> last(static_cast<std::size_t>(n_));
+              for (auto& q : last) {
+                const bool has = d.Get<std::uint8_t>() != 0;
+                const double x = d.Get<double>(), y = d.Get<double>();
+                if (has) q = core::Vec2(x, y);
+              }
+              cameras_->schedule().Restore(std::move(last));
+            }
+          },
+          &alive_);
       if (opened != process::kExitOk) return opened;
       if (resumed) spdlog::info("resuming at tick {}", k_);
       resumed_ = resumed;
@@ -403,7 +430,9 @@ class LockstepSimulator {
     if (!resumed) {  // start-up barrier: every agent has the mission and announced itself
       const StartUp up = StartTeam(
           io_.state_reader, io_.notifier, limits_, drops_, alive_, n_, s_,
-          [&](const dds::AgentStateData& st, const auto& publication) { Saw(st.drone_id, publication, false); },
+          [&](const dds::AgentStateData& st, const auto& publication) {
+            Saw(st.drone_id, publication, false);
+          },
           [&] { PublishClock(0, dds::RunState::kAborted); });
       if (up.code != process::kExitOk) return up.code;
       for (int d : up.missing) member_[d] = false;  // out of the lockstep until heard (Step)
@@ -428,8 +457,8 @@ class LockstepSimulator {
   void FinalPoseToAgents() {
     std::set<int> answered;
     repair_.Progress(Clock::now());
-    const auto end_by =
-        Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s_.stall_timeout_s));
+    const auto end_by = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(s_.stall_timeout_s));
     while (Clock::now() < end_by && !process::StopRequested()) {
       dds::DrainAgentStates(io_.state_reader, limits_, drops_, alive_,
                             [&](const dds::AgentStateData& st, const auto& publication) {
@@ -451,7 +480,8 @@ class LockstepSimulator {
   // sends the final patch that lets the agents leave): repeat it until drone 1's pose has no
   // reader left (agent 1 and the coordinator have gone), bounded by the lease and a second.
   void FinalPoseToCoordinator() {
-    const auto end_by = Clock::now() + 2 * io_.participant.liveliness_lease() + std::chrono::seconds(1);
+    const auto end_by =
+        Clock::now() + 2 * io_.participant.liveliness_lease() + std::chrono::seconds(1);
     repair_.Progress(Clock::now());
     while (io_.pose_writer.matched(1) > 0 && Clock::now() < end_by && !process::StopRequested()) {
       if (repair_.Due(Clock::now())) {
@@ -477,19 +507,24 @@ class LockstepSimulator {
   std::optional<wal::Writer> log_;
   dds::LivenessTracker alive_;
   bool in_grace_ = false;
-  bool resumed_ = false;           // from its log (--resume)
+  bool resumed_ = false;  // from its log (--resume)
   // Deaf agents (DropDeaf): the newest state tick heard of each drone, which ones are out for
   // it and since which tick; when the tick began; how long a tick waits for a deaf one.
-  std::vector<std::int64_t> heard_tick_ = std::vector<std::int64_t>(static_cast<std::size_t>(n_) + 1, -1);
+  std::vector<std::int64_t> heard_tick_ =
+      std::vector<std::int64_t>(static_cast<std::size_t>(n_) + 1, -1);
   std::vector<bool> deaf_ = std::vector<bool>(static_cast<std::size_t>(n_) + 1, false);
-  std::vector<std::int64_t> deaf_since_ = std::vector<std::int64_t>(static_cast<std::size_t>(n_) + 1, 0);
-  std::vector<bool> commanded_ = std::vector<bool>(static_cast<std::size_t>(n_) + 1, false);  // since its drop
+  std::vector<std::int64_t> deaf_since_ =
+      std::vector<std::int64_t>(static_cast<std::size_t>(n_) + 1, 0);
+  std::vector<bool> commanded_ =
+      std::vector<bool>(static_cast<std::size_t>(n_) + 1, false);  // since its drop
   std::vector<int> deaf_drops_ = std::vector<int>(static_cast<std::size_t>(n_) + 1, 0);
-  std::vector<Clock::time_point> deaf_until_ = std::vector<Clock::time_point>(static_cast<std::size_t>(n_) + 1);
+  std::vector<Clock::time_point> deaf_until_ =
+      std::vector<Clock::time_point>(static_cast<std::size_t>(n_) + 1);
   std::optional<Clock::time_point> first_command_;  // of the tick, by a drone waited for
   Clock::time_point last_turn_ = Clock::now();
-  const Clock::duration deaf_limit_ = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
-      std::max(4e-3 * static_cast<double>(io_.participant.liveliness_lease().count()), 5.0)));
+  const Clock::duration deaf_limit_ =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+          std::max(4e-3 * static_cast<double>(io_.participant.liveliness_lease().count()), 5.0)));
   Clock::time_point grace_end_ = Clock::now();
   // The mailbox: tick → drone → u; the drones done (completion mode).
   std::map<std::int64_t, std::map<int, core::Vec2>> commands_;
@@ -497,7 +532,8 @@ class LockstepSimulator {
   std::set<int> done_;
   lockstep::LastRounds<msg::Pose> sent_;
   const core::Geofence fence_;
-  std::int64_t unsafe_steps_ = 0;  // steps the safety filter found unsafe so far (refused, or flown with it off)
+  std::int64_t unsafe_steps_ =
+      0;  // steps the safety filter found unsafe so far (refused, or flown with it off)
   // camera.enabled: the cameras and the image topic.
   std::optional<mission::CameraRig> cameras_;
   std::optional<dds::Writer<msg::ImagePubSubType>> image_writer_;
@@ -511,12 +547,14 @@ SimulatorNode::SimulatorNode(const SimulatorOptions& options) : options_(options
 int SimulatorNode::Run() {
   dds::Participant participant(options_.domain_id, "vantage-simulator", options_.transport);
   dds::Notifier notifier;
-  dds::Writer<msg::ClockPubSubType> clock_writer(participant, dds::topic::kClock, dds::qos::Clock());
-  dds::Reader<msg::VelocityCmdPubSubType> cmd_reader(participant, dds::topic::kVelocityCmd,
-                                                      dds::qos::Lockstep(), &notifier, dds::kAllDrones);
-  dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState,
-                                                       dds::qos::AgentState(), &notifier, dds::kAllDrones);
-  const auto mission = dds::WaitForMission(participant, options_.mission_timeout, "simulator", options_.domain_id);
+  dds::Writer<msg::ClockPubSubType> clock_writer(participant, dds::topic::kClock,
+                                                 dds::qos::Clock());
+  dds::Reader<msg::VelocityCmdPubSubType> cmd_reader(
+      participant, dds::topic::kVelocityCmd, dds::qos::Lockstep(), &notifier, dds::kAllDrones);
+  dds::Reader<msg::AgentStatePubSubType> state_reader(
+      participant, dds::topic::kAgentState, dds::qos::AgentState(), &notifier, dds::kAllDrones);
+  const auto mission =
+      dds::WaitForMission(participant, options_.mission_timeout, "simulator", options_.domain_id);
   if (!mission) return process::StopRequested() ? process::kExitStopped : process::kExitTimeout;
   const config::Scenario& s = mission->scenario;
   // Drone i's pose goes out in partition drone_i: it reaches agent i (and the coordinator) only.
@@ -524,14 +562,15 @@ int SimulatorNode::Run() {
       participant, dds::topic::kPose, dds::qos::Lockstep(),
       s.mission == "cao" ? static_cast<int>(s.cao.starts.size()) : s.drone_count());
   // What every role gets (links.hpp).
-  const SimulatorLinks io{participant, notifier, clock_writer, pose_writer, cmd_reader, state_reader, *mission,
-                          options_.state_dir, options_.resume};
+  const SimulatorLinks io{participant,  notifier, clock_writer,       pose_writer,    cmd_reader,
+                          state_reader, *mission, options_.state_dir, options_.resume};
   if (s.mission == "cao") {
     if (options_.resume && options_.state_dir.empty()) {
       spdlog::error("--resume needs --state-dir (where the simulator's log is)");
       return process::kExitBadInput;
     }
-    return s.time_mode == config::TimeMode::kRealTime ? RunRealTimeCaoSimulator(io) : RunCaoSimulator(io);
+    return s.time_mode == config::TimeMode::kRealTime ? RunRealTimeCaoSimulator(io)
+                                                      : RunCaoSimulator(io);
   }
   if (s.time_mode == config::TimeMode::kRealTime) return RunRealTimeSimulator(io);
   LockstepSimulator simulator(io);

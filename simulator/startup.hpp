@@ -29,18 +29,20 @@ struct StartUp {
 /// announced itself and died before the first tick is lost once its quiet has run out.
 template <typename Saw>
 StartUp WaitForAgents(dds::Reader<msg::AgentStatePubSubType>& state_reader, dds::Notifier& notifier,
-                      const dds::Limits& limits, dds::DropCounter& drops, dds::LivenessTracker& alive, int n,
-                      double startup_timeout_s, double boot_wait_s, Saw&& saw) {
+                      const dds::Limits& limits, dds::DropCounter& drops,
+                      dds::LivenessTracker& alive, int n, double startup_timeout_s,
+                      double boot_wait_s, Saw&& saw) {
   using Clock = std::chrono::steady_clock;
-  BootBarrier barrier(n, std::chrono::duration<double>(startup_timeout_s), std::chrono::duration<double>(boot_wait_s),
-                      Clock::now());
+  BootBarrier barrier(n, std::chrono::duration<double>(startup_timeout_s),
+                      std::chrono::duration<double>(boot_wait_s), Clock::now());
   auto next_note = Clock::now() + std::chrono::seconds(2);
   while (true) {
     if (process::StopRequested()) return {process::kExitStopped, {}};
     dds::DrainAgentStates(state_reader, limits, drops, alive,
                           [&](const dds::AgentStateData& st, const auto& publication) {
                             saw(st, publication);
-                            if (st.status != dds::AgentStatus::kStarting) barrier.Ready(st.drone_id, Clock::now());
+                            if (st.status != dds::AgentStatus::kStarting)
+                              barrier.Ready(st.drone_id, Clock::now());
                           });
     alive.Apply(state_reader.DrainLiveliness());
     const auto now = Clock::now();
@@ -48,10 +50,12 @@ StartUp WaitForAgents(dds::Reader<msg::AgentStatePubSubType>& state_reader, dds:
       case BootBarrier::Decision::kEveryone:
         return {process::kExitOk, {}};
       case BootBarrier::Decision::kWithoutMissing:
-        spdlog::warn("agents{} not ready ({} of {} are, none more within run.boot_wait_s = {} s or by "
-                     "run.startup_timeout_s = {} s): starting without them; their drones hover at their starts "
-                     "until their agents join",
-                     barrier.missing_list(), barrier.ready().size(), n, boot_wait_s, startup_timeout_s);
+        spdlog::warn(
+            "agents{} not ready ({} of {} are, none more within run.boot_wait_s = {} s or by "
+            "run.startup_timeout_s = {} s): starting without them; their drones hover at their "
+            "starts "
+            "until their agents join",
+            barrier.missing_list(), barrier.ready().size(), n, boot_wait_s, startup_timeout_s);
         return {process::kExitOk, barrier.missing()};
       case BootBarrier::Decision::kTimedOut:
         spdlog::error("no agent reported ready within {} s (agents{} missing)", startup_timeout_s,
@@ -74,9 +78,10 @@ StartUp WaitForAgents(dds::Reader<msg::AgentStatePubSubType>& state_reader, dds:
 /// `missing` out of its lockstep set.
 template <typename Saw, typename Abort>
 StartUp StartTeam(dds::Reader<msg::AgentStatePubSubType>& state_reader, dds::Notifier& notifier,
-                  const dds::Limits& limits, dds::DropCounter& drops, dds::LivenessTracker& alive, int n,
-                  const config::Scenario& s, Saw&& saw, Abort&& abort) {
-  StartUp up = WaitForAgents(state_reader, notifier, limits, drops, alive, n, s.startup_timeout_s, s.boot_wait_s, saw);
+                  const dds::Limits& limits, dds::DropCounter& drops, dds::LivenessTracker& alive,
+                  int n, const config::Scenario& s, Saw&& saw, Abort&& abort) {
+  StartUp up = WaitForAgents(state_reader, notifier, limits, drops, alive, n, s.startup_timeout_s,
+                             s.boot_wait_s, saw);
   if (up.code == process::kExitTimeout) abort();
   if (up.code != process::kExitOk) return up;
   if (up.missing.empty()) {
@@ -112,9 +117,11 @@ class AllLostWatch {
       spdlog::warn("{}: every agent is lost: waiting {} s for one to come back", where, grace_s_);
     }
     if (now - *since_ <= std::chrono::duration<double>(grace_s_)) return false;
-    spdlog::error("every agent was lost at {} (observation {}) and none came back: no robot can fly; stopping the "
-                  "mission",
-                  where, observation);
+    spdlog::error(
+        "every agent was lost at {} (observation {}) and none came back: no robot can fly; "
+        "stopping the "
+        "mission",
+        where, observation);
     return true;
   }
 

@@ -25,9 +25,9 @@ inline constexpr std::uint8_t kAgentRecord = 3;
 
 /// Opens STATE_DIR/simulator.wal for `mission` — with `resume`, the log a killed simulator
 /// left — and passes every tick record to apply(decoder), oldest first, so that the last one
-/// sets the state; *resumed says whether any did. Agent records go to `agents`, when given. Returns process::kExitOk, or the exit code
-/// after logging why the log cannot be used (another mission's: bad input; unreadable, or a
-/// record apply() rejects by throwing: failure).
+/// sets the state; *resumed says whether any did. Agent records go to `agents`, when given. Returns
+/// process::kExitOk, or the exit code after logging why the log cannot be used (another mission's:
+/// bad input; unreadable, or a record apply() rejects by throwing: failure).
 template <typename Apply>
 int OpenStateLog(const std::string& state_dir, bool resume, const dds::MissionInfo& mission,
                  std::optional<wal::Writer>* log, bool* resumed, Apply&& apply,
@@ -36,9 +36,8 @@ int OpenStateLog(const std::string& state_dir, bool resume, const dds::MissionIn
   try {
     std::filesystem::create_directories(state_dir);
     std::string logged = mission.mission_id;
-    const wal::ReadResult r =
-        wal::OpenMissionLog(path, resume, mission.scenario.yaml, &logged, log,
-                            mission.scenario.wal_sync);
+    const wal::ReadResult r = wal::OpenMissionLog(path, resume, mission.scenario.yaml, &logged, log,
+                                                  mission.scenario.wal_sync);
     if (logged != mission.mission_id) {
       spdlog::error("--resume: {} belongs to another mission than '{}'", path, mission.mission_id);
       return process::kExitBadInput;
@@ -55,7 +54,8 @@ int OpenStateLog(const std::string& state_dir, bool resume, const dds::MissionIn
       *resumed = true;
     }
     if (*resumed) {
-      spdlog::info("resumed from {} ({} records, {} torn bytes dropped)", path, r.records.size(), r.ignored_bytes);
+      spdlog::info("resumed from {} ({} records, {} torn bytes dropped)", path, r.records.size(),
+                   r.ignored_bytes);
     }
   } catch (const wal::MissionMismatch& e) {
     spdlog::error("--resume: {}", e.what());

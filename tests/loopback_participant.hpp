@@ -3,16 +3,17 @@
 // tests' missions are, so nothing leaves the machine.
 #pragma once
 
-#include <memory>
-#include <string>
-
-#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <memory>
+#include <string>
+
 namespace vantage::test_support {
 
-inline eprosima::fastdds::dds::DomainParticipantQos LoopbackParticipantQos(const std::string& name) {
+inline eprosima::fastdds::dds::DomainParticipantQos LoopbackParticipantQos(
+    const std::string& name) {
   eprosima::fastdds::dds::DomainParticipantQos q = eprosima::fastdds::dds::PARTICIPANT_QOS_DEFAULT;
   q.name(name);
   q.transport().use_builtin_transports = false;

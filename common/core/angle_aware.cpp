@@ -1,8 +1,8 @@
 #include "common/core/angle_aware.hpp"
 
 #include <algorithm>
-#include <limits>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -40,7 +40,8 @@ Vec2 StepKinematics(const Vec2& p, const Vec2& u, double speed_limit_mps, double
   return p + v * dt_s;
 }
 
-void StepTracker(const VelocityTracker& t, const Vec2& u, double speed_limit_mps, double h, Vec2* p, Vec2* v) {
+void StepTracker(const VelocityTracker& t, const Vec2& u, double speed_limit_mps, double h, Vec2* p,
+                 Vec2* v) {
   Vec2 s = u.allFinite() ? u : Vec2::Zero();
   s.x() = std::clamp(s.x(), -speed_limit_mps, speed_limit_mps);
   s.y() = std::clamp(s.y(), -speed_limit_mps, speed_limit_mps);
@@ -54,8 +55,9 @@ void StepTracker(const VelocityTracker& t, const Vec2& u, double speed_limit_mps
   *p += 0.5 * h * (before + *v);
 }
 
-int StepTeam(std::vector<Vec2>* p, std::vector<Vec2>* vel, const std::vector<Vec2>& u, double speed_limit_mps,
-             double dt_s, const std::optional<VelocityTracker>& tracker, const Geofence& fence) {
+int StepTeam(std::vector<Vec2>* p, std::vector<Vec2>* vel, const std::vector<Vec2>& u,
+             double speed_limit_mps, double dt_s, const std::optional<VelocityTracker>& tracker,
+             const Geofence& fence) {
   const std::size_t n = p->size();
   std::vector<Vec2> next(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -78,10 +80,12 @@ int StepTeam(std::vector<Vec2>* p, std::vector<Vec2>* vel, const std::vector<Vec
 }
 
 Geofence FenceOf(const AngleAwareSetup& setup) {
-  return {setup.controller.field_x, setup.controller.field_y, setup.controller.d_ca_m, setup.safety_filter};
+  return {setup.controller.field_x, setup.controller.field_y, setup.controller.d_ca_m,
+          setup.safety_filter};
 }
 
-BarrierMargins LockstepMargins(const std::optional<VelocityTracker>& tracker, double speed_limit_mps) {
+BarrierMargins LockstepMargins(const std::optional<VelocityTracker>& tracker,
+                               double speed_limit_mps) {
   if (!tracker) return {};
   const double stop = speed_limit_mps * tracker->StoppingTime(speed_limit_mps);
   return {2.0 * std::sqrt(2.0) * stop, stop};
@@ -132,7 +136,7 @@ bool AngleAwareCoordinatorCore::Complete() const {
 }
 
 std::optional<Vec2> AngleAwareCoordinatorCore::CompletionTarget(int id,
-                                                                 std::span<const Peer> live) const {
+                                                                std::span<const Peer> live) const {
   if (!setup_.completion.enabled || phi_) return std::nullopt;
   const CompressedImportance& f = ground_ ? *ground_ : *psi_;
   Vec2 p = Vec2::Zero();
@@ -173,7 +177,9 @@ AngleAwareCoordinatorCore::State AngleAwareCoordinatorCore::SaveState() const {
 
 void AngleAwareCoordinatorCore::RestoreState(State state) {
   auto fits = [](bool has, std::size_t size, const char* what) {
-    if (has != (size > 0)) throw std::invalid_argument(std::string("checkpoint: ") + what + " does not fit this mission");
+    if (has != (size > 0))
+      throw std::invalid_argument(std::string("checkpoint: ") + what +
+                                  " does not fit this mission");
   };
   fits(psi_.has_value(), state.psi.size(), "the compressed field");
   fits(ground_.has_value(), state.ground.size(), "the ground field");
@@ -191,7 +197,8 @@ PsiPatch AngleAwareCoordinatorCore::PatchAround(const Vec2& centre, double extra
   return control.Cut(grid_.WindowAround(centre, patch_radius_ + extra_m));
 }
 
-void AngleAwareCoordinatorCore::Tick(std::span<const Peer> live, CoordinatorTick* out, double interval_s) {
+void AngleAwareCoordinatorCore::Tick(std::span<const Peer> live, CoordinatorTick* out,
+                                     double interval_s) {
   const CoverageParams& c = setup_.controller.coverage;
   cameras_.clear();
   for (const Peer& d : live) cameras_.push_back(d.p);

@@ -8,10 +8,9 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
-
-#include <optional>
 
 #include "common/core/angle_probe.hpp"
 #include "common/core/controller.hpp"
@@ -29,8 +28,8 @@ struct AngleAwareSetup {
   double field_cell_m = 0.03;
   ControllerParams controller;  ///< includes the field 𝒫 (field_x, field_y)
   double dt_s = 0.05;
-  std::int64_t ticks = 0;      ///< K: commands u_0 … u_{K−1}
-  std::vector<Vec2> starts;    ///< p_0 per drone (id = index + 1)
+  std::int64_t ticks = 0;    ///< K: commands u_0 … u_{K−1}
+  std::vector<Vec2> starts;  ///< p_0 per drone (id = index + 1)
   /// Exact mode: the coordinator owns φ over every 5-D cell and sends each agent the terms of
   /// (5); otherwise the compressed ψ of Section V and patches of it.
   bool exact_field = false;
@@ -92,7 +91,8 @@ struct VelocityTracker {
   double StoppingTime(double speed) const { return tau_s + speed / (2.0 * accel_limit_mps2); }
 };
 /// One step of h for the tracker: `p`, `v` updated from the command `u`.
-void StepTracker(const VelocityTracker& t, const Vec2& u, double speed_limit_mps, double h, Vec2* p, Vec2* v);
+void StepTracker(const VelocityTracker& t, const Vec2& u, double speed_limit_mps, double h, Vec2* p,
+                 Vec2* v);
 
 /// The lockstep's physical step of one tick, for the simulator and the in-process run alike (so
 /// the two stay byte-identical): every drone flies its command u for dt — the paper's
@@ -104,8 +104,9 @@ void StepTracker(const VelocityTracker& t, const Vec2& u, double speed_limit_mps
 /// tracker's velocities (untouched without it). Returns how many steps were unsafe (refused,
 /// or flown with the filter off).
 inline constexpr int kTrackerSubsteps = 10;
-int StepTeam(std::vector<Vec2>* p, std::vector<Vec2>* vel, const std::vector<Vec2>& u, double speed_limit_mps,
-             double dt_s, const std::optional<VelocityTracker>& tracker, const Geofence& fence);
+int StepTeam(std::vector<Vec2>* p, std::vector<Vec2>* vel, const std::vector<Vec2>& u,
+             double speed_limit_mps, double dt_s, const std::optional<VelocityTracker>& tracker,
+             const Geofence& fence);
 
 /// The barrier margins the lockstep adds for the tracker: a drone flying at v still goes
 /// v·T_stop per axis after its command drops to zero (T_stop = StoppingTime(v)), so the
@@ -118,7 +119,8 @@ struct BarrierMargins {
   double collision_m = 0.0;
   double fence_m = 0.0;
 };
-BarrierMargins LockstepMargins(const std::optional<VelocityTracker>& tracker, double speed_limit_mps);
+BarrierMargins LockstepMargins(const std::optional<VelocityTracker>& tracker,
+                               double speed_limit_mps);
 
 /// What the coordinator computes in one tick, before folding p_k in.
 struct CoordinatorTick {
@@ -212,7 +214,8 @@ class AngleAwareAgentCore {
   /// u_k for this drone at p with the live neighbours `peers` and every other airborne drone
   /// `obstacles`, from ψ_k as seen through `psi`.
   ControlResult Step(const Vec2& p, std::span<const Peer> peers, std::span<const Vec2> obstacles,
-                     const PsiView& psi, const std::optional<Vec2>& completion_target = std::nullopt);
+                     const PsiView& psi,
+                     const std::optional<Vec2>& completion_target = std::nullopt);
   /// u_k from the terms of (5) the coordinator computed (exact mode).
   ControlResult StepWithTerms(const Vec2& p, std::span<const Vec2> obstacles,
                               const CoverageTerms& terms) const;

@@ -16,7 +16,8 @@ AngleProbe::AngleProbe(const VirtualField& field, std::span<const Vec3> points)
   for (const Vec3& q : points_) {
     if (!s.x.Contains(q.x()) || !s.y.Contains(q.y()) || !s.z.Contains(q.z())) {
       std::ostringstream os;
-      os << "angle point (" << q.x() << ", " << q.y() << ", " << q.z() << ") is outside the target box";
+      os << "angle point (" << q.x() << ", " << q.y() << ", " << q.z()
+         << ") is outside the target box";
       throw std::invalid_argument(os.str());
     }
     const int ix = index(q.x(), s.x, s.cell_x_m, field.nx());
@@ -51,11 +52,12 @@ void AngleProbe::Fold(std::span<const Vec2> cameras, double sigma_m, double delt
 
 void AngleProbe::Restore(std::vector<double> phi) {
   if (phi.size() != phi_.size()) {
-    throw std::invalid_argument("angle probe checkpoint has " + std::to_string(phi.size()) + " values, expected " +
-                                std::to_string(phi_.size()));
+    throw std::invalid_argument("angle probe checkpoint has " + std::to_string(phi.size()) +
+                                " values, expected " + std::to_string(phi_.size()));
   }
   for (double v : phi) {
-    if (!std::isfinite(v) || v < 0.0) throw std::invalid_argument("angle probe checkpoint value is negative or not finite");
+    if (!std::isfinite(v) || v < 0.0)
+      throw std::invalid_argument("angle probe checkpoint value is negative or not finite");
   }
   phi_ = std::move(phi);
 }

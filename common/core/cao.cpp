@@ -12,7 +12,8 @@ namespace {
 // Coordinates scaled to [0, 1] from the area's low corner (x, y) and from z_lo to z_max (z).
 Eigen::VectorXd Normalised(const Configuration& X, const OptimizerParams& p) {
   Eigen::VectorXd v(3 * X.size());
-  const double sx = 1.0 / p.area_x.length(), sy = 1.0 / p.area_y.length(), sz = 1.0 / (p.z_max - p.z_lo);
+  const double sx = 1.0 / p.area_x.length(), sy = 1.0 / p.area_y.length(),
+               sz = 1.0 / (p.z_max - p.z_lo);
   for (std::size_t i = 0; i < X.size(); ++i) {
     v[3 * i] = (X[i].x() - p.area_x.lo) * sx;
     v[3 * i + 1] = (X[i].y() - p.area_y.lo) * sy;
@@ -37,7 +38,8 @@ class Cao : public CostOptimizer {
     while (static_cast<int>(history_.size()) > window_) history_.pop_front();
   }
 
-  StepResult Next(const Configuration& X, const Feasibility& feasible, std::mt19937_64& rng) override {
+  StepResult Next(const Configuration& X, const Feasibility& feasible,
+                  std::mt19937_64& rng) override {
     const double a = p_.alpha / std::pow(static_cast<double>(k_ + 1), p_.eta);
     ++k_;
     StepResult out;
@@ -64,8 +66,9 @@ class Cao : public CostOptimizer {
         out.predicted = jhat;
       }
     }
-    out.status = out.feasible_candidates == 0 ? StepStatus::kNoFeasibleCandidate
-                                              : (estimating ? StepStatus::kMoved : StepStatus::kExploring);
+    out.status = out.feasible_candidates == 0
+                     ? StepStatus::kNoFeasibleCandidate
+                     : (estimating ? StepStatus::kMoved : StepStatus::kExploring);
     return out;
   }
 
@@ -107,7 +110,8 @@ class Spsa : public CostOptimizer {
     last_j_ = J;
   }
 
-  StepResult Next(const Configuration& X, const Feasibility& feasible, std::mt19937_64& rng) override {
+  StepResult Next(const Configuration& X, const Feasibility& feasible,
+                  std::mt19937_64& rng) override {
     const double a = p_.alpha / std::pow(static_cast<double>(k_ / 2 + 1), p_.eta);
     // As many tries as CAO has candidates (N = 6M by default).
     const int tries = p_.N > 0 ? p_.N : 6 * static_cast<int>(X.size());
@@ -137,7 +141,8 @@ class Spsa : public CostOptimizer {
           for (int d = 0; d < 3; ++d) x[d] += a * (coin(rng) ? 1.0 : -1.0);
         moved = take(std::move(c));
       }
-    } else if (X != base_x_) {  // estimate the gradient from (base, perturbed) and step from the base
+    } else if (X !=
+               base_x_) {  // estimate the gradient from (base, perturbed) and step from the base
       double gmax = 0.0;
       std::vector<Vec3> g(X.size(), Vec3::Zero());
       for (std::size_t i = 0; i < X.size(); ++i)
@@ -157,7 +162,9 @@ class Spsa : public CostOptimizer {
     }
     // (An odd step after a perturbation that could not move has no gradient: it stays.)
     out.feasible_candidates = moved || kept ? 1 : 0;
-    out.status = moved ? StepStatus::kMoved : kept ? StepStatus::kKept : StepStatus::kNoFeasibleCandidate;
+    out.status = moved  ? StepStatus::kMoved
+                 : kept ? StepStatus::kKept
+                        : StepStatus::kNoFeasibleCandidate;
     ++k_;
     return out;
   }
@@ -176,7 +183,8 @@ class Hybrid : public CostOptimizer {
     spsa_.Observe(X, J);
     cao_.Observe(X, J);  // CAO learns from the SPSA steps too
   }
-  StepResult Next(const Configuration& X, const Feasibility& feasible, std::mt19937_64& rng) override {
+  StepResult Next(const Configuration& X, const Feasibility& feasible,
+                  std::mt19937_64& rng) override {
     return k_++ < p_.hybrid_spsa_steps ? spsa_.Next(X, feasible, rng) : cao_.Next(X, feasible, rng);
   }
 
@@ -196,7 +204,8 @@ class RandomSearch : public CostOptimizer {
       best_j_ = J;
     }
   }
-  StepResult Next(const Configuration& X, const Feasibility& feasible, std::mt19937_64& rng) override {
+  StepResult Next(const Configuration& X, const Feasibility& feasible,
+                  std::mt19937_64& rng) override {
     const double a = p_.alpha / std::pow(static_cast<double>(k_ + 1), p_.eta);
     ++k_;
     std::normal_distribution<double> gauss(0.0, 1.0);
@@ -227,20 +236,28 @@ class RandomSearch : public CostOptimizer {
 
 const char* ToString(OptimizerKind k) {
   switch (k) {
-    case OptimizerKind::kCao: return "cao";
-    case OptimizerKind::kSpsa: return "spsa";
-    case OptimizerKind::kHybrid: return "hybrid";
-    case OptimizerKind::kRandom: return "random";
+    case OptimizerKind::kCao:
+      return "cao";
+    case OptimizerKind::kSpsa:
+      return "spsa";
+    case OptimizerKind::kHybrid:
+      return "hybrid";
+    case OptimizerKind::kRandom:
+      return "random";
   }
   return "?";
 }
 
 const char* ToString(StepStatus s) {
   switch (s) {
-    case StepStatus::kMoved: return "moved";
-    case StepStatus::kExploring: return "exploring";
-    case StepStatus::kNoFeasibleCandidate: return "no_feasible_candidate";
-    case StepStatus::kKept: return "kept";
+    case StepStatus::kMoved:
+      return "moved";
+    case StepStatus::kExploring:
+      return "exploring";
+    case StepStatus::kNoFeasibleCandidate:
+      return "no_feasible_candidate";
+    case StepStatus::kKept:
+      return "kept";
   }
   return "?";
 }
@@ -265,8 +282,8 @@ std::vector<std::vector<int>> MakeRegressor(int L, int variables, std::mt19937_6
   return terms;
 }
 
-std::optional<Configuration> ApplyRule(const Configuration& X, Configuration c, const Feasibility& feasible,
-                                       FeasibilityRule rule) {
+std::optional<Configuration> ApplyRule(const Configuration& X, Configuration c,
+                                       const Feasibility& feasible, FeasibilityRule rule) {
   const int m = static_cast<int>(X.size());
   std::vector<bool> moved(m, true);
   for (int i = 0; i < m; ++i) {
@@ -301,20 +318,26 @@ std::optional<Configuration> ApplyRule(const Configuration& X, Configuration c, 
   for (int i = 0; i < m; ++i)
     for (int j = i + 1; j < m; ++j)
       if (too_close(i, j)) return std::nullopt;
-  if (std::none_of(moved.begin(), moved.end(), [](bool b) { return b; })) return std::nullopt;  // no move left
+  if (std::none_of(moved.begin(), moved.end(), [](bool b) { return b; }))
+    return std::nullopt;  // no move left
   return c;
 }
 
 std::unique_ptr<CostOptimizer> MakeOptimizer(const OptimizerParams& p, int robots) {
   if (robots < 1) throw std::invalid_argument("optimizer: at least one robot");
   if (!(p.alpha > 0.0)) throw std::invalid_argument("optimizer: alpha must be > 0");
-  if (!(p.eta > 0.0 && p.eta < 1.0)) throw std::invalid_argument("optimizer: eta must be in (0, 1)");
+  if (!(p.eta > 0.0 && p.eta < 1.0))
+    throw std::invalid_argument("optimizer: eta must be in (0, 1)");
   if (!(p.z_max > p.z_lo)) throw std::invalid_argument("optimizer: z_max must be above z_lo");
   switch (p.kind) {
-    case OptimizerKind::kCao: return std::make_unique<Cao>(p, robots);
-    case OptimizerKind::kSpsa: return std::make_unique<Spsa>(p);
-    case OptimizerKind::kHybrid: return std::make_unique<Hybrid>(p, robots);
-    case OptimizerKind::kRandom: return std::make_unique<RandomSearch>(p);
+    case OptimizerKind::kCao:
+      return std::make_unique<Cao>(p, robots);
+    case OptimizerKind::kSpsa:
+      return std::make_unique<Spsa>(p);
+    case OptimizerKind::kHybrid:
+      return std::make_unique<Hybrid>(p, robots);
+    case OptimizerKind::kRandom:
+      return std::make_unique<RandomSearch>(p);
   }
   throw std::invalid_argument("optimizer: unknown kind");
 }

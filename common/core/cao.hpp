@@ -70,26 +70,33 @@ struct Feasibility {
 
 struct OptimizerParams {
   OptimizerKind kind = OptimizerKind::kCao;
-  int L = 0;           ///< regressor size; 0 → 6M + 1 (made odd)
-  int N = 0;           ///< candidates; 0 → 6M
-  int T_h = -1;        ///< extra window; −1 → L
-  int explore = 0;     ///< exploration rounds E; 0 → L (ExplorationIterations)
-  double alpha = 0.3;  ///< metres; the mission derives it from the terrain (DefaultAlpha) when unset
+  int L = 0;        ///< regressor size; 0 → 6M + 1 (made odd)
+  int N = 0;        ///< candidates; 0 → 6M
+  int T_h = -1;     ///< extra window; −1 → L
+  int explore = 0;  ///< exploration rounds E; 0 → L (ExplorationIterations)
+  double alpha =
+      0.3;  ///< metres; the mission derives it from the terrain (DefaultAlpha) when unset
   double eta = 0.25;
   FeasibilityRule rule = FeasibilityRule::kKeepRobot;
   int hybrid_spsa_steps = 15;  ///< the paper: "the first 10–20 time-steps"
   Interval area_x{0, 10};
   Interval area_y{0, 10};
   double z_max = 1.0;
-  double z_lo = 0.0;           ///< z is scaled to [0, 1] over [z_lo, z_max]; the mission: min(0, lowest ground)
-  std::uint64_t seed = 1;      ///< regressor choice
+  double z_lo =
+      0.0;  ///< z is scaled to [0, 1] over [z_lo, z_max]; the mission: min(0, lowest ground)
+  std::uint64_t seed = 1;  ///< regressor choice
 };
 
 /// What a step did. kKept: SPSA's gradient step is the configuration the team is already at —
 /// the perturbation lowered J, and SPSA's step, ±α_k in every coordinate as the perturbation
 /// was (a one-sided estimate with a ±1 perturbation has equal magnitudes in every component,
 /// and the step is normalised to α_k), lands back on it — so the team stays there, rightly.
-enum class StepStatus : std::uint8_t { kMoved = 0, kExploring = 1, kNoFeasibleCandidate = 2, kKept = 3 };
+enum class StepStatus : std::uint8_t {
+  kMoved = 0,
+  kExploring = 1,
+  kNoFeasibleCandidate = 2,
+  kKept = 3
+};
 const char* ToString(StepStatus s);
 
 struct StepResult {
@@ -105,7 +112,8 @@ class CostOptimizer {
   /// The measured cost J at configuration X (where the robots are now).
   virtual void Observe(const Configuration& X, double J) = 0;
   /// Where to fly next from X.
-  virtual StepResult Next(const Configuration& X, const Feasibility& feasible, std::mt19937_64& rng) = 0;
+  virtual StepResult Next(const Configuration& X, const Feasibility& feasible,
+                          std::mt19937_64& rng) = 0;
 };
 
 /// L: optimizer.L, or 6M + 1; made odd.

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-
 namespace vantage::core {
 
 Vec3 StepKinematics3(const Vec3& p, const Vec3& u, double v, double dt) {
@@ -12,7 +11,8 @@ Vec3 StepKinematics3(const Vec3& p, const Vec3& u, double v, double dt) {
   return p + w * dt;
 }
 
-Vec3 FlightCommand(const Vec3& p, const Vec3& waypoint, std::span<const Vec3> others, const FlightParams& f) {
+Vec3 FlightCommand(const Vec3& p, const Vec3& waypoint, std::span<const Vec3> others,
+                   const FlightParams& f) {
   // Nominal: straight at the waypoint, at most v on each axis, landing on it when in reach.
   Vec3 nominal = (waypoint - p) / f.dt_s;
   const double peak = nominal.cwiseAbs().maxCoeff();

@@ -24,7 +24,8 @@ struct FlightParams {
 };
 
 /// The command for a robot at p heading for `waypoint`, with the other robots at `others`.
-Vec3 FlightCommand(const Vec3& p, const Vec3& waypoint, std::span<const Vec3> others, const FlightParams& f);
+Vec3 FlightCommand(const Vec3& p, const Vec3& waypoint, std::span<const Vec3> others,
+                   const FlightParams& f);
 
 /// p + sat(u)·dt, each axis clamped to [−v, v]; a non-finite command counts as zero.
 Vec3 StepKinematics3(const Vec3& p, const Vec3& u, double speed_limit_mps, double dt_s);

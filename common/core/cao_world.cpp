@@ -10,7 +10,10 @@
 namespace vantage::core {
 
 KnownTerrain::KnownTerrain(const Grid2D& grid, SurfaceModel model)
-    : grid_(grid), model_(model), seen_(static_cast<std::size_t>(grid.size()), 0), z_(static_cast<std::size_t>(grid.size()), 0.0) {}
+    : grid_(grid),
+      model_(model),
+      seen_(static_cast<std::size_t>(grid.size()), 0),
+      z_(static_cast<std::size_t>(grid.size()), 0.0) {}
 
 void KnownTerrain::Report(std::span<const int> cells, std::span<const double> heights) {
   for (std::size_t i = 0; i < cells.size(); ++i) {
@@ -42,7 +45,8 @@ double HbarMax(const HeightMap& truth, const CaoConstraints& c, int robots) {
   const int stride = std::max(1, static_cast<int>(std::ceil(std::sqrt(g.size() / 4096.0))));
   std::vector<Vec3> q;
   for (int iy = stride / 2; iy < g.ny(); iy += stride)
-    for (int ix = stride / 2; ix < g.nx(); ix += stride) q.emplace_back(g.CentreX(ix), g.CentreY(iy), truth.At(ix, iy));
+    for (int ix = stride / 2; ix < g.nx(); ix += stride)
+      q.emplace_back(g.CentreX(ix), g.CentreY(iy), truth.At(ix, iy));
   auto f_per_area = [&](const std::vector<Vec3>& team) {
     double sum = 0.0;
     for (const Vec3& p : q) {
@@ -78,7 +82,9 @@ double HbarMax(const HeightMap& truth, const CaoConstraints& c, int robots) {
   return best;
 }
 
-double DefaultK(const HeightMap& truth, const CaoConstraints& c, int robots) { return 10.0 * HbarMax(truth, c, robots); }
+double DefaultK(const HeightMap& truth, const CaoConstraints& c, int robots) {
+  return 10.0 * HbarMax(truth, c, robots);
+}
 
 double DefaultAlpha(const CaoConstraints& c, double range_m) {
   const double side = std::min(c.x.length(), c.y.length());
@@ -97,15 +103,18 @@ double LowGround(const SegmentPoint& p, SurfaceModel model, HeightOf&& h) {
 }
 }  // namespace
 
-bool MoveFeasible(const KnownTerrain& known, const CaoConstraints& c, const Vec3& from, const Vec3& to) {
-  if (!to.allFinite() || !c.x.Contains(to.x()) || !c.y.Contains(to.y()) || to.z() > c.z_max) return false;
+bool MoveFeasible(const KnownTerrain& known, const CaoConstraints& c, const Vec3& from,
+                  const Vec3& to) {
+  if (!to.allFinite() || !c.x.Contains(to.x()) || !c.y.Contains(to.y()) || to.z() > c.z_max)
+    return false;
   return WalkSegment(
       known.grid(), known.model(), from, to, [&](int k) { return known.Height(k); },
       [&](const SegmentPoint& p) {
         for (int i = 0; i < p.n; ++i)
           if (!known.Seen(p.cells[i])) return false;
-        return p.n > 0 && p.z >= p.ground + c.d &&
-               p.z <= LowGround(p, known.model(), [&](int k) { return known.Height(k); }) + c.agl_max;
+        return p.n > 0 && p.z >= p.ground + c.d && p.z <= LowGround(p, known.model(), [&](int k) {
+                                                            return known.Height(k);
+                                                          }) + c.agl_max;
       });
 }
 
@@ -125,11 +134,12 @@ bool StepViolates(const HeightMap& truth, const CaoConstraints& c, const Vec3& a
   const std::vector<double>& z = truth.heights();
   auto h = [&](int k) { return z[k]; };
   return !WalkSegment(truth.grid(), truth.model(), a, b, h, [&](const SegmentPoint& p) {
-    return p.z >= p.ground + c.d - slack && p.z <= LowGround(p, truth.model(), h) + c.agl_max + slack;
+    return p.z >= p.ground + c.d - slack &&
+           p.z <= LowGround(p, truth.model(), h) + c.agl_max + slack;
   });
 }
-bool PairViolates(const CaoConstraints& c, const Configuration& from, const Configuration& to, std::size_t i,
-                  std::size_t j) {
+bool PairViolates(const CaoConstraints& c, const Configuration& from, const Configuration& to,
+                  std::size_t i, std::size_t j) {
   const double slack = std::max(Slack(to[i], to[j]), Slack(from[i], from[j]));
   const double now = (to[i] - to[j]).norm();
   return now < c.d_r - slack && now < (from[i] - from[j]).norm() - slack;
@@ -145,7 +155,8 @@ int CountViolations(const HeightMap& truth, const CaoConstraints& c, const Confi
   return v;
 }
 
-int RefuseUnsafe(const HeightMap& truth, const CaoConstraints& c, const Configuration& from, Configuration* to) {
+int RefuseUnsafe(const HeightMap& truth, const CaoConstraints& c, const Configuration& from,
+                 Configuration* to) {
   return RefuseSteps(
       from, to, [&](std::size_t i) { return StepViolates(truth, c, from[i], (*to)[i]); },
       [&](std::size_t i, std::size_t j) { return PairViolates(c, from, *to, i, j); });

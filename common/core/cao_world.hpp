@@ -65,8 +65,8 @@ MeasuredCost ComputeMeasuredCost(const KnownTerrain& known, std::span<const int>
 /// random terrains. Estimated here deterministically, as the largest f/area over the whole team
 /// at each corner of the area at z_max (where teams start, far from most of the terrain) and
 /// 64 seeded random teams of `robots` (x, y uniform over the area, z uniform in [h + d,
-/// TopAt(h)] above each), every cell (at most 4096, evenly strided) counted as if visible. It follows the
-/// terrain's extent and relief, as (3.11) needs: twice the scale gives 4×.
+/// TopAt(h)] above each), every cell (at most 4096, evenly strided) counted as if visible. It
+/// follows the terrain's extent and relief, as (3.11) needs: twice the scale gives 4×.
 double HbarMax(const HeightMap& truth, const CaoConstraints& c, int robots);
 
 /// The default K: 10·ħ_max, the paper's K ∈ [10, 50]·ħ_max (its Fig. 1 found [3, 50]·ħ_max to
@@ -87,7 +87,8 @@ double DefaultAlpha(const CaoConstraints& c, double range_m);
 /// ground there seen, and the path at least d and at most agl_max above it (between two
 /// breakpoints the height above the ground is linear, so that is exact). A cell never seen is
 /// not assumed free.
-bool MoveFeasible(const KnownTerrain& known, const CaoConstraints& c, const Vec3& from, const Vec3& to);
+bool MoveFeasible(const KnownTerrain& known, const CaoConstraints& c, const Vec3& from,
+                  const Vec3& to);
 
 /// Constraint violations of a step against the true terrain (must stay 0): a robot outside
 /// the area or above z_max, closer than d to the true terrain or higher than agl_max above it,
@@ -104,6 +105,7 @@ int CountViolations(const HeightMap& truth, const CaoConstraints& c, const Confi
 /// until no pair does (hovering never brings a pair closer: at most n rounds). Returns how many
 /// steps were refused. Same tolerances as CountViolations, so a step it counts is refused and a
 /// step it does not count passes to the bit.
-int RefuseUnsafe(const HeightMap& truth, const CaoConstraints& c, const Configuration& from, Configuration* to);
+int RefuseUnsafe(const HeightMap& truth, const CaoConstraints& c, const Configuration& from,
+                 Configuration* to);
 
 }  // namespace vantage::core

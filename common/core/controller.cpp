@@ -41,9 +41,9 @@ std::string ActiveString(std::uint32_t active) {
 }
 
 ControlResult ComputeControl(const Grid2D& grid, const PsiView& psi, int id, const Vec2& p,
-                             std::span<const Peer> voronoi_peers,
-                             std::span<const Vec2> obstacles, const ControllerParams& params,
-                             const Vec2& u_nominal, SeparableGaussian* scratch) {
+                             std::span<const Peer> voronoi_peers, std::span<const Vec2> obstacles,
+                             const ControllerParams& params, const Vec2& u_nominal,
+                             SeparableGaussian* scratch) {
   const auto terms =
       ComputeCoverageTerms(grid, psi, id, p, voronoi_peers, params.coverage, scratch);
   if (!terms) {

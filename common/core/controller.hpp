@@ -33,11 +33,11 @@ struct ControllerParams {
   double epsilon = 1e-4;
   double speed_limit_mps = 0.5;  ///< U = [−v, v]²
   double d_ca_m = 0.5;
-  double collision_gain = 5.0;   ///< κ_ca of β(b) = κ_ca·b
+  double collision_gain = 5.0;  ///< κ_ca of β(b) = κ_ca·b
   double collision_range_m = 1.5;
   CollisionMode collision_mode = CollisionMode::kAllInRange;
   bool boundary = true;
-  double boundary_gain = 5.0;    ///< κ_b
+  double boundary_gain = 5.0;  ///< κ_b
   Interval field_x;
   Interval field_y;
 };
@@ -75,8 +75,8 @@ ControlResult SolveControl(const CoverageTerms& terms, const Vec2& p,
 /// (collision avoidance). `psi` must cover CoverageWindow(grid, p, params.coverage); if it
 /// does not, the result holds u = 0 and patch_missing.
 ControlResult ComputeControl(const Grid2D& grid, const PsiView& psi, int id, const Vec2& p,
-                             std::span<const Peer> voronoi_peers,
-                             std::span<const Vec2> obstacles, const ControllerParams& params,
-                             const Vec2& u_nominal, SeparableGaussian* scratch);
+                             std::span<const Peer> voronoi_peers, std::span<const Vec2> obstacles,
+                             const ControllerParams& params, const Vec2& u_nominal,
+                             SeparableGaussian* scratch);
 
 }  // namespace vantage::core

@@ -35,7 +35,8 @@ inline float ExpNegSmall(float x) {
 
 // Gaussian factors exp(−(c0 + k·step − centre)²/2σ²), k = 0..n−1, by the recurrence
 // g_{k+1} = g_k·ρ_k, ρ_{k+1} = ρ_k·exp(−step²/σ²): three exps per axis instead of n.
-void GaussianRun(double first, double step, double centre, double sigma, int n, float* g, float* d) {
+void GaussianRun(double first, double step, double centre, double sigma, int n, float* g,
+                 float* d) {
   const double s2 = 2.0 * sigma * sigma;
   double dk = first - centre;
   double gk = std::exp(-dk * dk / s2);
@@ -74,9 +75,8 @@ struct ColumnSums {
 #else
 #define VANTAGE_SIMD_CLONES
 #endif
-VANTAGE_SIMD_CLONES void SumRow(const float* phi, const float* gx, const float* dx,
-                                float g_row, float dy, float near_r2, int lo,
-                                int hi, ColumnSums* acc) {
+VANTAGE_SIMD_CLONES void SumRow(const float* phi, const float* gx, const float* dx, float g_row,
+                                float dy, float near_r2, int lo, int hi, ColumnSums* acc) {
   float* ah = acc->h.data();
   float* ah2 = acc->h2.data();
   float* adx = acc->dx.data();
@@ -95,9 +95,9 @@ VANTAGE_SIMD_CLONES void SumRow(const float* phi, const float* gx, const float* 
   }
 }
 
-VANTAGE_SIMD_CLONES void SumDecayRow(float* phi, const float* gx, const float* dx,
-                                     float g_row, float dy, float near_r2, float rate,
-                                     int lo, int hi, ColumnSums* acc) {
+VANTAGE_SIMD_CLONES void SumDecayRow(float* phi, const float* gx, const float* dx, float g_row,
+                                     float dy, float near_r2, float rate, int lo, int hi,
+                                     ColumnSums* acc) {
   float* ah = acc->h.data();
   float* ah2 = acc->h2.data();
   float* adx = acc->dx.data();
@@ -137,7 +137,8 @@ void SumDecayRowExp(float* phi, const float* gx, const float* dx, float g_row, f
     acc->dy[k] += dy * hphi;
     const float next = FlushTiny(old * std::exp(-rate * h));
     acc->drop[k] += old - next;
-    acc->crossed[k] += (old >= ExactImportance::kWellObserved) & (next < ExactImportance::kWellObserved);
+    acc->crossed[k] +=
+        (old >= ExactImportance::kWellObserved) & (next < ExactImportance::kWellObserved);
     phi[k] = next;
   }
 }
@@ -257,7 +258,8 @@ void ExactImportance::Pass(std::span<const Peer> drones, const CoverageParams& p
       const int iy0 = std::max(0, static_cast<int>(std::ceil((c.y() - r - y0) / cy)));
       const int iy1 = std::min(ny, static_cast<int>(std::floor((c.y() + r - y0) / cy)) + 1);
       if (ix0 >= ix1 || iy0 >= iy1) continue;
-      GaussianRun(x0 + ix0 * cx, cx, c.x(), params.sigma_m, ix1 - ix0, gx.data() + ix0, dxs.data() + ix0);
+      GaussianRun(x0 + ix0 * cx, cx, c.x(), params.sigma_m, ix1 - ix0, gx.data() + ix0,
+                  dxs.data() + ix0);
       GaussianRun(y0 + iy0 * cy, cy, c.y(), params.sigma_m, iy1 - iy0, gy.data(), dys.data());
       Sums& acc = sums[i];
       for (int iy = iy0; iy < iy1; ++iy) {
@@ -278,11 +280,19 @@ void ExactImportance::Pass(std::span<const Peer> drones, const CoverageParams& p
           }
           const double t = q.t0 + q.ty * iy + off.x() * inv_cx + q.toy * off.y();
           if (q.A > 0.0) {  // a owns ζ_x ≤ T: columns ≤ floor(t)
-            const int f = static_cast<int>(std::floor(std::clamp(t, -1.0, static_cast<double>(nx))));
-            if (q.i_first) hi = std::min(hi, f + 1); else lo = std::max(lo, f + 1);
+            const int f =
+                static_cast<int>(std::floor(std::clamp(t, -1.0, static_cast<double>(nx))));
+            if (q.i_first)
+              hi = std::min(hi, f + 1);
+            else
+              lo = std::max(lo, f + 1);
           } else {  // a owns ζ_x ≥ T: columns ≥ ceil(t)
-            const int g = static_cast<int>(std::ceil(std::clamp(t, -1.0, static_cast<double>(nx) + 1)));
-            if (q.i_first) lo = std::max(lo, g); else hi = std::min(hi, g);
+            const int g =
+                static_cast<int>(std::ceil(std::clamp(t, -1.0, static_cast<double>(nx) + 1)));
+            if (q.i_first)
+              lo = std::max(lo, g);
+            else
+              hi = std::min(hi, g);
           }
         }
         if (lo >= hi) continue;
@@ -323,20 +333,22 @@ void ExactImportance::Pass(std::span<const Peer> drones, const CoverageParams& p
   if (terms) {
     terms->clear();
     for (int i = 0; i < n; ++i) {
-      terms->push_back(TermsFromSums(sums[i].h, sums[i].h2, sums[i].dx, sums[i].dy,
-                                     static_cast<int>(std::min<std::int64_t>(sums[i].cells, INT32_MAX)), params));
+      terms->push_back(TermsFromSums(
+          sums[i].h, sums[i].h2, sums[i].dx, sums[i].dy,
+          static_cast<int>(std::min<std::int64_t>(sums[i].cells, INT32_MAX)), params));
     }
   }
 }
 
 void ExactImportance::Restore(std::vector<float> phi, double j, std::int64_t below) {
   if (phi.size() != phi_.size()) {
-    throw std::invalid_argument("exact field checkpoint has " + std::to_string(phi.size()) + " cells, the field " +
-                                std::to_string(phi_.size()));
+    throw std::invalid_argument("exact field checkpoint has " + std::to_string(phi.size()) +
+                                " cells, the field " + std::to_string(phi_.size()));
   }
   for (std::size_t k = 0; k < phi.size(); ++k) {
     if (!std::isfinite(phi[k]) || phi[k] < 0.0f) {
-      throw std::invalid_argument("exact field checkpoint value phi[" + std::to_string(k) + "] is negative or not finite");
+      throw std::invalid_argument("exact field checkpoint value phi[" + std::to_string(k) +
+                                  "] is negative or not finite");
     }
   }
   if (!std::isfinite(j) || below < 0 || below > static_cast<std::int64_t>(phi.size())) {

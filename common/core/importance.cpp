@@ -69,13 +69,15 @@ CompressedImportance::CompressedImportance(const Grid2D& grid, std::vector<doubl
 void CompressedImportance::Restore(std::vector<double> psi) {
   if (psi.size() != static_cast<std::size_t>(grid_.size())) {
     std::ostringstream os;
-    os << "importance field has " << psi.size() << " values for a grid of " << grid_.size() << " cells";
+    os << "importance field has " << psi.size() << " values for a grid of " << grid_.size()
+       << " cells";
     throw std::invalid_argument(os.str());
   }
   for (std::size_t k = 0; k < psi.size(); ++k) {
     if (!std::isfinite(psi[k]) || psi[k] < 0.0) {
       std::ostringstream os;
-      os << "importance field value psi[" << k << "] = " << psi[k] << " must be finite and non-negative";
+      os << "importance field value psi[" << k << "] = " << psi[k]
+         << " must be finite and non-negative";
       throw std::invalid_argument(os.str());
     }
   }
@@ -134,13 +136,15 @@ void CompressedImportance::Fold(std::span<const Vec2> cameras, double sigma_m, d
       // gx ≥ threshold/gy ⇔ |dx| ≤ sqrt(2σ²·ln(gy/threshold)); one column of slack each side,
       // the exact test is below.
       const double half = std::sqrt(two_sigma2 * std::log(gy / threshold));
-      const int c0 = std::max(f.window.ix0, grid_.ColumnOf(std::max(cameras[i].x() - half, grid_.x().lo)) - 1);
+      const int c0 =
+          std::max(f.window.ix0, grid_.ColumnOf(std::max(cameras[i].x() - half, grid_.x().lo)) - 1);
       const int c1x = grid_.ColumnOf(std::min(cameras[i].x() + half, grid_.x().hi));
       const int c1 = std::min(f.window.ix1, (c1x < 0 ? f.window.ix1 - 1 : c1x) + 2);
       if (c0 < c1) spans.push_back({std::max(c0, 0), c1, i});
     }
     if (spans.empty()) continue;
-    std::sort(spans.begin(), spans.end(), [](const Span& a, const Span& b) { return a.ix0 < b.ix0; });
+    std::sort(spans.begin(), spans.end(),
+              [](const Span& a, const Span& b) { return a.ix0 < b.ix0; });
     double* line = psi_.data() + static_cast<std::size_t>(iy) * grid_.nx();
     int done = 0;  // cells below this column are already decayed in this row
     for (const Span& s : spans) {

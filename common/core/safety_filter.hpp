@@ -22,8 +22,8 @@
 namespace vantage::core {
 
 struct Geofence {
-  Interval x, y;       ///< the drone field (m)
-  double d_ca_m = 0;   ///< the separation that must hold (safety.d_ca_m)
+  Interval x, y;        ///< the drone field (m)
+  double d_ca_m = 0;    ///< the separation that must hold (safety.d_ca_m)
   bool enforce = true;  ///< false (safety.filter: off): count the unsafe steps, refuse none
 };
 
@@ -33,14 +33,16 @@ struct Geofence {
 /// have refused. Hovering never brings a pair closer, so the pairwise pass ends within n rounds.
 /// `at_fence`, when given, gets how many of them were unsafe for leaving the field (the rest:
 /// for a pair).
-int RefuseUnsafe(const std::vector<Vec2>& p, std::vector<Vec2>* next, const Geofence& fence, int* at_fence = nullptr);
+int RefuseUnsafe(const std::vector<Vec2>& p, std::vector<Vec2>* next, const Geofence& fence,
+                 int* at_fence = nullptr);
 
 /// The filter's rule for any position type, shared by both missions' filters: a drone whose own
 /// step `bad_step(i)` is refused (it hovers at `from[i]`); then, for up to n rounds, both drones
 /// of a pair `bad_pair(i, j)` (evaluated on `*to` as it stands) hover, until no pair is. Returns
 /// how many steps were refused.
 template <typename P, typename BadStep, typename BadPair>
-int RefuseSteps(const std::vector<P>& from, std::vector<P>* to, BadStep&& bad_step, BadPair&& bad_pair) {
+int RefuseSteps(const std::vector<P>& from, std::vector<P>* to, BadStep&& bad_step,
+                BadPair&& bad_pair) {
   const std::size_t n = from.size();
   std::vector<bool> refused(n, false);
   auto refuse = [&](std::size_t i) {

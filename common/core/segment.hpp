@@ -139,14 +139,18 @@ struct Family {
 /// fn(const SegmentPoint&) at every breakpoint in order of t, the end last; `h(cell)` gives a
 /// cell's height. False as soon as fn returns false, or when an end lies outside the grid.
 template <typename HeightOf, typename Fn>
-bool WalkSegment(const Grid2D& g, SurfaceModel model, const Vec3& a, const Vec3& b, HeightOf&& h, Fn&& fn) {
+bool WalkSegment(const Grid2D& g, SurfaceModel model, const Vec3& a, const Vec3& b, HeightOf&& h,
+                 Fn&& fn) {
   using namespace segment_detail;
-  if (!(g.x().Contains(a.x()) && g.y().Contains(a.y()) && g.x().Contains(b.x()) && g.y().Contains(b.y()))) {
+  if (!(g.x().Contains(a.x()) && g.y().Contains(a.y()) && g.x().Contains(b.x()) &&
+        g.y().Contains(b.y()))) {
     return false;
   }
   const double off = model == SurfaceModel::kTriangles ? 0.5 : 0.0;  // centre coordinates
-  const double u0 = Snap((a.x() - g.x().lo) / g.cell_x() - off), v0 = Snap((a.y() - g.y().lo) / g.cell_y() - off);
-  const double u1 = Snap((b.x() - g.x().lo) / g.cell_x() - off), v1 = Snap((b.y() - g.y().lo) / g.cell_y() - off);
+  const double u0 = Snap((a.x() - g.x().lo) / g.cell_x() - off),
+               v0 = Snap((a.y() - g.y().lo) / g.cell_y() - off);
+  const double u1 = Snap((b.x() - g.x().lo) / g.cell_x() - off),
+               v1 = Snap((b.y() - g.y().lo) / g.cell_y() - off);
   SegmentPoint p;
   const int nx = g.nx(), ny = g.ny();
   auto emit = [&](double t, bool end) VANTAGE_INLINE -> bool {
@@ -157,7 +161,8 @@ bool WalkSegment(const Grid2D& g, SurfaceModel model, const Vec3& a, const Vec3&
   };
   // Any point: the generic rules.
   auto visit = [&](double t, double u, double v, bool end) {
-    p.ground = model == SurfaceModel::kTriangles ? TriangleGround(g, u, v, h, &p) : ColumnGround(g, u, v, h, &p);
+    p.ground = model == SurfaceModel::kTriangles ? TriangleGround(g, u, v, h, &p)
+                                                 : ColumnGround(g, u, v, h, &p);
     return emit(t, end);
   };
   // A point on a line between two cells (columns) or on an edge between two vertices
@@ -176,12 +181,19 @@ bool WalkSegment(const Grid2D& g, SurfaceModel model, const Vec3& a, const Vec3&
   // kept up at each crossing (a tie of two families leaves one of them a crossing behind;
   // the fast paths below stay exact on a tie, see `two`).
   int iu = static_cast<int>(std::floor(u0)), iv = static_cast<int>(std::floor(v0));
-  auto cross_u = [&]() VANTAGE_INLINE { iu = static_cast<int>(fu.k) - (fu.step < 0 ? 1 : 0); fu.Next(); };
-  auto cross_v = [&]() VANTAGE_INLINE { iv = static_cast<int>(fv.k) - (fv.step < 0 ? 1 : 0); fv.Next(); };
+  auto cross_u = [&]() VANTAGE_INLINE {
+    iu = static_cast<int>(fu.k) - (fu.step < 0 ? 1 : 0);
+    fu.Next();
+  };
+  auto cross_v = [&]() VANTAGE_INLINE {
+    iv = static_cast<int>(fv.k) - (fv.step < 0 ? 1 : 0);
+    fv.Next();
+  };
   if (model == SurfaceModel::kColumns) {
     // Between two cells of a row (a u-line) or of a column (a v-line); at a corner (the other
     // family's crossing within 1e-9 cell) or on a line, the generic rule.
-    const bool along_u = fu.ds == 0.0 && u0 == std::floor(u0), along_v = fv.ds == 0.0 && v0 == std::floor(v0);
+    const bool along_u = fu.ds == 0.0 && u0 == std::floor(u0),
+               along_v = fv.ds == 0.0 && v0 == std::floor(v0);
     while (true) {
       const double t = std::min(fu.t, fv.t);
       if (!(t < 1.0)) break;
@@ -189,7 +201,8 @@ bool WalkSegment(const Grid2D& g, SurfaceModel model, const Vec3& a, const Vec3&
         const int k = static_cast<int>(fu.k);
         const bool corner = along_v || std::abs(fv.t - t) * std::abs(fv.ds) < 1e-9;
         const bool ok = !corner && k >= 1 && k < nx && iv >= 0 && iv < ny;
-        if (!(ok ? two(t, g.Index(k - 1, iv), g.Index(k, iv), 0.0) : visit(t, fu.k, v0 + t * fv.ds, false))) {
+        if (!(ok ? two(t, g.Index(k - 1, iv), g.Index(k, iv), 0.0)
+                 : visit(t, fu.k, v0 + t * fv.ds, false))) {
           return false;
         }
         cross_u();
@@ -197,7 +210,8 @@ bool WalkSegment(const Grid2D& g, SurfaceModel model, const Vec3& a, const Vec3&
         const int k = static_cast<int>(fv.k);
         const bool corner = along_u || std::abs(fu.t - t) * std::abs(fu.ds) < 1e-9;
         const bool ok = !corner && k >= 1 && k < ny && iu >= 0 && iu < nx;
-        if (!(ok ? two(t, g.Index(iu, k - 1), g.Index(iu, k), 0.0) : visit(t, u0 + t * fu.ds, fv.k, false))) {
+        if (!(ok ? two(t, g.Index(iu, k - 1), g.Index(iu, k), 0.0)
+                 : visit(t, u0 + t * fu.ds, fv.k, false))) {
           return false;
         }
         cross_v();
@@ -216,7 +230,8 @@ bool WalkSegment(const Grid2D& g, SurfaceModel model, const Vec3& a, const Vec3&
         const double v = v0 + t * fv.ds;
         const int k = static_cast<int>(fu.k), j = std::min(iv, ny - 2);
         const bool ok = v >= 0 && v <= ny - 1 && j >= 0 && k >= 0 && k < nx;
-        if (!(ok ? two(t, g.Index(k, j), g.Index(k, j + 1), std::clamp(v - j, 0.0, 1.0)) : visit(t, fu.k, v, false))) {
+        if (!(ok ? two(t, g.Index(k, j), g.Index(k, j + 1), std::clamp(v - j, 0.0, 1.0))
+                 : visit(t, fu.k, v, false))) {
           return false;
         }
         cross_u();
@@ -224,15 +239,18 @@ bool WalkSegment(const Grid2D& g, SurfaceModel model, const Vec3& a, const Vec3&
         const double u = u0 + t * fu.ds;
         const int k = static_cast<int>(fv.k), i = std::min(iu, nx - 2);
         const bool ok = u >= 0 && u <= nx - 1 && i >= 0 && k >= 0 && k < ny;
-        if (!(ok ? two(t, g.Index(i, k), g.Index(i + 1, k), std::clamp(u - i, 0.0, 1.0)) : visit(t, u, fv.k, false))) {
+        if (!(ok ? two(t, g.Index(i, k), g.Index(i + 1, k), std::clamp(u - i, 0.0, 1.0))
+                 : visit(t, u, fv.k, false))) {
           return false;
         }
         cross_v();
       } else {
         const double u = u0 + t * fu.ds, v = u - fw.k;
         const int i = std::min(iu, nx - 2), j = i - static_cast<int>(fw.k);
-        const bool ok = u >= 0 && u <= nx - 1 && v >= 0 && v <= ny - 1 && i >= 0 && j >= 0 && j + 1 < ny;
-        if (!(ok ? two(t, g.Index(i, j), g.Index(i + 1, j + 1), std::clamp(u - i, 0.0, 1.0)) : visit(t, u, v, false))) {
+        const bool ok =
+            u >= 0 && u <= nx - 1 && v >= 0 && v <= ny - 1 && i >= 0 && j >= 0 && j + 1 < ny;
+        if (!(ok ? two(t, g.Index(i, j), g.Index(i + 1, j + 1), std::clamp(u - i, 0.0, 1.0))
+                 : visit(t, u, v, false))) {
           return false;
         }
         fw.Next();

@@ -7,9 +7,9 @@
 namespace vantage::core {
 namespace {
 
-constexpr double kFeasTol = 1e-10;  // relative to the row's scale
-constexpr double kDualTol = 1e-10;  // relative to the largest multiplier
-constexpr double kSingular = 1e-10; // relative residual norm below which a row is dependent
+constexpr double kFeasTol = 1e-10;   // relative to the row's scale
+constexpr double kDualTol = 1e-10;   // relative to the largest multiplier
+constexpr double kSingular = 1e-10;  // relative residual norm below which a row is dependent
 
 struct Scaled {
   Vec3 a;         // ã = H^{-1/2} a

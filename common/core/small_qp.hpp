@@ -49,9 +49,9 @@ struct SmallQp {
 struct QpSolution {
   QpStatus status = QpStatus::kInfeasible;
   Vec3 z = Vec3::Zero();
-  double objective = 0.0;       ///< Σ h_i (z_i − c_i)²
-  std::uint64_t active = 0;     ///< bit r set when row r is in the optimal active set
-  int subsets_tried = 0;        ///< work done, for benchmarks
+  double objective = 0.0;    ///< Σ h_i (z_i − c_i)²
+  std::uint64_t active = 0;  ///< bit r set when row r is in the optimal active set
+  int subsets_tried = 0;     ///< work done, for benchmarks
 };
 
 /// Solves the QP exactly (see the header comment). Throws std::invalid_argument when a weight

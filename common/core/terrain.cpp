@@ -30,14 +30,16 @@ double HeightMap::HeightAt(double x, double y) const {
 }
 
 double HeightMap::SurfaceAt(double x, double y) const {
-  if (!grid_.x().Contains(x) || !grid_.y().Contains(y)) return std::numeric_limits<double>::quiet_NaN();
+  if (!grid_.x().Contains(x) || !grid_.y().Contains(y))
+    return std::numeric_limits<double>::quiet_NaN();
   // The walk's own ground at its start point, so that the two can never disagree.
   double ground = 0.0;
-  WalkSegment(grid_, model_, Vec3(x, y, 0.0), Vec3(x, y, 0.0), [&](int k) { return z_[k]; },
-              [&](const SegmentPoint& p) {
-                ground = p.ground;
-                return false;
-              });
+  WalkSegment(
+      grid_, model_, Vec3(x, y, 0.0), Vec3(x, y, 0.0), [&](int k) { return z_[k]; },
+      [&](const SegmentPoint& p) {
+        ground = p.ground;
+        return false;
+      });
   return ground;
 }
 
@@ -53,7 +55,8 @@ std::vector<double> Fractal(const TerrainSpec& s, const Grid2D& grid) {
   std::mt19937_64 rng(s.seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   double amplitude = 1.0;
-  for (double lambda = s.max_size_m; lambda >= s.min_size_m * (1 - 1e-12); lambda /= 2, amplitude /= 2) {
+  for (double lambda = s.max_size_m; lambda >= s.min_size_m * (1 - 1e-12);
+       lambda /= 2, amplitude /= 2) {
     const int lx = static_cast<int>(std::ceil(s.x.length() / lambda)) + 2;
     const int ly = static_cast<int>(std::ceil(s.y.length() / lambda)) + 2;
     std::vector<double> lattice(static_cast<std::size_t>(lx) * ly);
@@ -84,7 +87,8 @@ std::vector<double> Fractal(const TerrainSpec& s, const Grid2D& grid) {
 }  // namespace
 
 HeightMap GenerateTerrain(const TerrainSpec& s) {
-  if (!(s.min_size_m > 0.0 && s.max_size_m >= s.min_size_m) || !(s.height_m > 0.0) || s.obstacles < 0) {
+  if (!(s.min_size_m > 0.0 && s.max_size_m >= s.min_size_m) || !(s.height_m > 0.0) ||
+      s.obstacles < 0) {
     throw std::invalid_argument("terrain: sizes and height must be positive, min_size <= max_size");
   }
   const Grid2D grid(s.x, s.y, s.cell_m, s.cell_m);
@@ -99,12 +103,16 @@ HeightMap GenerateTerrain(const TerrainSpec& s) {
     // Boxes: distance from the footprint; hills: 3σ from the centre.
     auto blocks = [&](const Vec2& q) {
       if (s.kind == TerrainSpec::Kind::kHills) {
-        return std::hypot((q.x() - cx) / (3 * w), (q.y() - cy) / (3 * d)) < 1.0 + s.clear_radius_m / (3 * std::min(w, d));
+        return std::hypot((q.x() - cx) / (3 * w), (q.y() - cy) / (3 * d)) <
+               1.0 + s.clear_radius_m / (3 * std::min(w, d));
       }
-      const double ex = std::max(0.0, std::abs(q.x() - cx) - w / 2), ey = std::max(0.0, std::abs(q.y() - cy) - d / 2);
+      const double ex = std::max(0.0, std::abs(q.x() - cx) - w / 2),
+                   ey = std::max(0.0, std::abs(q.y() - cy) - d / 2);
       return std::hypot(ex, ey) < s.clear_radius_m;
     };
-    for (int attempt = 0; attempt < 100 && std::any_of(s.keep_clear.begin(), s.keep_clear.end(), blocks); ++attempt) {
+    for (int attempt = 0;
+         attempt < 100 && std::any_of(s.keep_clear.begin(), s.keep_clear.end(), blocks);
+         ++attempt) {
       cx = ux(rng);
       cy = uy(rng);
     }

@@ -2,8 +2,8 @@
 // regular grid, z = f(x, y) piecewise constant over each cell, and the paper's kinds of
 // terrain as seeded generators.
 //
-// Choices (also in docs/terrain.md): a terrain point q is the centre of a cell at the cell's height;
-// each cell stands for its horizontal area (the "area" of (3.10)–(3.11) and of the coverage
+// Choices (also in docs/terrain.md): a terrain point q is the centre of a cell at the cell's
+// height; each cell stands for its horizontal area (the "area" of (3.10)–(3.11) and of the coverage
 // percentage is the area projected on the (x, y) plane). Between the centres the surface is
 // read by the map's SurfaceModel (segment.hpp): flat-topped columns, exact for boxes, or
 // triangles through the centres for smooth relief.
@@ -22,7 +22,8 @@ class HeightMap {
  public:
   /// Throws std::invalid_argument when `heights` does not match the grid or holds a
   /// non-finite value.
-  HeightMap(const Grid2D& grid, std::vector<double> heights, SurfaceModel model = SurfaceModel::kColumns);
+  HeightMap(const Grid2D& grid, std::vector<double> heights,
+            SurfaceModel model = SurfaceModel::kColumns);
 
   const Grid2D& grid() const { return grid_; }
   SurfaceModel model() const { return model_; }
@@ -52,10 +53,11 @@ struct TerrainSpec {
   Interval x{0.0, 10.0};
   Interval y{0.0, 10.0};
   double cell_m = 0.1;
-  int obstacles = 7;          ///< boxes or hills
-  double height_m = 1.0;      ///< box height (flat boxes), or the largest height (uneven, hills, fractal relief)
-  double min_size_m = 0.5;    ///< box side (or hill σ) range; fractal: the smallest feature
-  double max_size_m = 1.5;    ///< fractal: the largest feature (the coarsest lattice)
+  int obstacles = 7;  ///< boxes or hills
+  double height_m =
+      1.0;  ///< box height (flat boxes), or the largest height (uneven, hills, fractal relief)
+  double min_size_m = 0.5;  ///< box side (or hill σ) range; fractal: the smallest feature
+  double max_size_m = 1.5;  ///< fractal: the largest feature (the coarsest lattice)
   std::uint64_t seed = 1;
   /// Obstacles are drawn again (up to 100 times) until their footprint keeps `clear_radius_m`
   /// from each of these points — the robots' starts, so that every seed gives a valid start.
@@ -69,8 +71,9 @@ struct TerrainSpec {
 /// box terrains (where they are the terrain itself), triangles for hills and files (smooth or
 /// surveyed relief sampled at the cell centres).
 inline SurfaceModel DefaultSurface(TerrainSpec::Kind kind) {
-  return kind == TerrainSpec::Kind::kHills || kind == TerrainSpec::Kind::kFractal ? SurfaceModel::kTriangles
-                                                                                  : SurfaceModel::kColumns;
+  return kind == TerrainSpec::Kind::kHills || kind == TerrainSpec::Kind::kFractal
+             ? SurfaceModel::kTriangles
+             : SurfaceModel::kColumns;
 }
 
 /// Generates the terrain: axis-aligned boxes of one height or of uniform random heights in

@@ -27,7 +27,8 @@ void VisibleCells(const HeightMap& terrain, const Vec3& x, double range_m, std::
       for (int ix = 0; ix < g.nx(); ++ix) {
         const int k = g.Index(ix, iy);
         if (!flags[k]) continue;
-        if (std::isfinite(range_m) && (Vec3(g.CentreX(ix), g.CentreY(iy), terrain.AtIndex(k)) - x).squaredNorm() > r2) {
+        if (std::isfinite(range_m) &&
+            (Vec3(g.CentreX(ix), g.CentreY(iy), terrain.AtIndex(k)) - x).squaredNorm() > r2) {
           continue;
         }
         out->push_back(k);
@@ -47,7 +48,8 @@ thread_local long g_sweep_exact = 0;
 // The steepest slope (ground − x.z) / distance over the breakpoints of the exact walk from
 // `from` to the centre q (its end excluded); `s_from` is the horizontal distance from x to
 // `from`, which lies on the segment from x to q.
-double HorizonAlong(const HeightMap& t, const Vec3& x, const Vec3& from, double s_from, const Vec3& q, double s_q) {
+double HorizonAlong(const HeightMap& t, const Vec3& x, const Vec3& from, double s_from,
+                    const Vec3& q, double s_q) {
   const std::vector<double>& z = t.heights();
   double h = kNoHorizon;
   WalkSegment(
@@ -75,8 +77,9 @@ struct Ground {
   double operator()(double u, double v) const {
     SegmentPoint p;
     auto h = [this](int k) { return z[k]; };
-    return model == SurfaceModel::kTriangles ? segment_detail::TriangleGround(g, u, v, h, &p)
-                                             : segment_detail::ColumnGround(g, u + 0.5, v + 0.5, h, &p);  // edge coordinates
+    return model == SurfaceModel::kTriangles
+               ? segment_detail::TriangleGround(g, u, v, h, &p)
+               : segment_detail::ColumnGround(g, u + 0.5, v + 0.5, h, &p);  // edge coordinates
   }
 };
 
@@ -85,9 +88,10 @@ struct Ground {
 // (ur, vr, zr): the crossings of the model's lines — rows and columns of centres and the
 // diagonals for triangles, cell boundaries for columns — found family by family (the max
 // needs no order). Distances in metres: s = s_p + t·(s_q − s_p).
-double LocalHorizon(const Ground& ground, double zr, double up, double vp, double s_p, double uq, double vq,
-                    double s_q) {
-  double h = s_p > 0 ? (ground(up, vp) - zr) / s_p : (ground(up, vp) >= zr ? -kNoHorizon : kNoHorizon);
+double LocalHorizon(const Ground& ground, double zr, double up, double vp, double s_p, double uq,
+                    double vq, double s_q) {
+  double h =
+      s_p > 0 ? (ground(up, vp) - zr) / s_p : (ground(up, vp) >= zr ? -kNoHorizon : kNoHorizon);
   const double du = uq - up, dv = vq - vp;
   auto family = [&](double c0, double c1, double off, auto&& at) {
     const double dc = c1 - c0;
@@ -116,11 +120,11 @@ struct StripTables {
   const double* z;
   std::ptrdiff_t sa, sb;  ///< index steps along major and minor
   int n_minor;
-  int diag_sign;          ///< the sign of u − v in (major − minor)
-  double br, wr;          ///< the robot's minor coordinate and its diagonal coordinate d·(major − minor)
+  int diag_sign;  ///< the sign of u − v in (major − minor)
+  double br, wr;  ///< the robot's minor coordinate and its diagonal coordinate d·(major − minor)
   const double* inv_minor;  ///< 1/(k − br) for minor line k
-  const double* inv_half;   ///< 1/(k + 1/2 − br) for the cell boundary after minor line k (columns)
-  const double* inv_diag;   ///< 1/(c − wr) for diagonal c, at c + diag_offset
+  const double* inv_half;  ///< 1/(k + 1/2 − br) for the cell boundary after minor line k (columns)
+  const double* inv_diag;  ///< 1/(c − wr) for diagonal c, at c + diag_offset
   int diag_offset;
 };
 
@@ -133,8 +137,8 @@ struct StripTables {
 // the centres at its two ends in the strip. A breakpoint at fraction φ of the segment from the
 // robot (m lines long, Q at distance s_q) is φ·s_q away; P is at φ = (m − 1)/m. The same
 // breakpoints and grounds as LocalHorizon and the exact walk, without their point location.
-double TriangleStripHorizon(const StripTables& st, int a, int sign, int b, double pb, double m, double inv_sq,
-                            double zr, double inv_sp) {
+double TriangleStripHorizon(const StripTables& st, int a, int sign, int b, double pb, double m,
+                            double inv_sq, double zr, double inv_sp) {
   const int ap = a - sign;
   auto Z = [&](int ma, int mb) { return st.z[ma * st.sa + mb * st.sb]; };
   const int b0 = std::min(static_cast<int>(pb), st.n_minor - 2);  // pb >= 0
@@ -168,8 +172,8 @@ double TriangleStripHorizon(const StripTables& st, int a, int sign, int b, doubl
       // lo_major − c·d) to (lo_major + 1, lo_major + 1 − c·d), d = diag_sign.
       const double f = ap + sign * t - lo_major;
       const int mb0 = lo_major - c * st.diag_sign;
-      h = std::max(h, (Z(lo_major, mb0) + f * (Z(lo_major + 1, mb0 + 1) - Z(lo_major, mb0)) - zr) * s_c *
-                          st.inv_diag[c + st.diag_offset]);
+      h = std::max(h, (Z(lo_major, mb0) + f * (Z(lo_major + 1, mb0 + 1) - Z(lo_major, mb0)) - zr) *
+                          s_c * st.inv_diag[c + st.diag_offset]);
     }
   }
   return h;
@@ -181,11 +185,12 @@ double TriangleStripHorizon(const StripTables& st, int a, int sign, int b, doubl
 // boundary between lines a − sign and a, at t = 1/2; and each boundary k + 1/2 of minor cells
 // strictly between pb and b, in cell a − sign before t = 1/2 and in cell a after it (both at a
 // corner). P is at φ = (m − 1)/m of the segment, the major boundary at (m − 1/2)/m.
-double ColumnStripHorizon(const StripTables& st, int a, int sign, int b, double pb, double m, double inv_sq,
-                          double zr, double inv_sp, double inv_smid) {
+double ColumnStripHorizon(const StripTables& st, int a, int sign, int b, double pb, double m,
+                          double inv_sq, double zr, double inv_sp, double inv_smid) {
   const int ap = a - sign;
   auto Z = [&](int ma, int mb) { return st.z[ma * st.sa + mb * st.sb]; };
-  // The highest cell of major cell `ma` (and `ma2`) over the minor cells holding minor coordinate w.
+  // The highest cell of major cell `ma` (and `ma2`) over the minor cells holding minor coordinate
+  // w.
   auto high = [&](int ma, int ma2, double w) {
     const double e = w + 0.5, re = std::floor(e + 0.5);  // (floor is inlined; round is a libm call)
     int lo, hi;
@@ -216,7 +221,8 @@ double ColumnStripHorizon(const StripTables& st, int a, int sign, int b, double 
       if (!(t > 0.0 && t < 1.0)) continue;
       const bool corner = std::abs(t - 0.5) < 1e-9;
       const int ma = t < 0.5 && !corner ? ap : a, ma2 = corner ? ap : ma;
-      h = std::max(h, (std::max({Z(ma, k), Z(ma, k + 1), Z(ma2, k), Z(ma2, k + 1)}) - zr) * s_k * st.inv_half[k]);
+      h = std::max(h, (std::max({Z(ma, k), Z(ma, k + 1), Z(ma2, k), Z(ma2, k + 1)}) - zr) * s_k *
+                          st.inv_half[k]);
     }
   }
   return h;
@@ -269,7 +275,8 @@ void Sweep(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* visible
   };
   // The robot right above a centre: the sweeps below do not reach it.
   const int ri = static_cast<int>(std::lround(ur)), rj = static_cast<int>(std::lround(vr));
-  if (ri >= 0 && rj >= 0 && ri < nx && rj < ny && std::abs(ri - ur) < 1e-12 && std::abs(rj - vr) < 1e-12) {
+  if (ri >= 0 && rj >= 0 && ri < nx && rj < ny && std::abs(ri - ur) < 1e-12 &&
+      std::abs(rj - vr) < 1e-12) {
     (*visible)[g.Index(ri, rj)] = zr > t.At(ri, rj);
   }
   thread_local std::vector<double> horizon;  // per sweep: every centre's horizon so far
@@ -295,13 +302,23 @@ void Sweep(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* visible
       const double wr = diag_sign * (ar - br);
       if (fast_triangles) {
         inv_diag.resize(static_cast<std::size_t>(n_major + n_minor + 3));
-        for (int c = -diag_offset; c <= n_major + 1; ++c) inv_diag[c + diag_offset] = 1.0 / (c - wr);
+        for (int c = -diag_offset; c <= n_major + 1; ++c)
+          inv_diag[c + diag_offset] = 1.0 / (c - wr);
       }
       if (fast_columns) {
         inv_half.resize(static_cast<std::size_t>(n_minor));
         for (int k = 0; k < n_minor; ++k) inv_half[k] = 1.0 / (k + 0.5 - br);
       }
-      const StripTables st{z,  sa, sb, n_minor, diag_sign, br, wr, inv_minor.data(), inv_half.data(), inv_diag.data(),
+      const StripTables st{z,
+                           sa,
+                           sb,
+                           n_minor,
+                           diag_sign,
+                           br,
+                           wr,
+                           inv_minor.data(),
+                           inv_half.data(),
+                           inv_diag.data(),
                            diag_offset};
       line_lo.assign(static_cast<std::size_t>(n_major), 0);
       line_hi.assign(static_cast<std::size_t>(n_major), -1);
@@ -317,11 +334,12 @@ void Sweep(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* visible
         *hi = std::max(h0, h1);
         return b1 == b0 ? h0 : h0 + f * (h1 - h0);
       };
-      const int a0 = sign > 0 ? static_cast<int>(std::floor(ar)) + 1 : static_cast<int>(std::ceil(ar)) - 1;
+      const int a0 =
+          sign > 0 ? static_cast<int>(std::floor(ar)) + 1 : static_cast<int>(std::ceil(ar)) - 1;
       for (int a = a0; a >= 0 && a < n_major; a += sign) {
-        const double m = std::abs(a - ar);  // > 0
+        const double m = std::abs(a - ar);                              // > 0
         const double ratio = (m - 1.0) / m, m_over_m1 = m / (m - 1.0);  // P at (m − 1)/m of the way
-        const double m_over_mhalf = m / (m - 0.5);                         // the boundary before line a
+        const double m_over_mhalf = m / (m - 0.5);  // the boundary before line a
         // The line's own octant, |b − br| ≤ m, and the centres just beyond it that the next
         // line's octant interpolates between: that octant's segments cross this line at minor
         // pb = br + (b − br)·m/(m + 1), within m of br, between the centres floor(pb) and
@@ -353,7 +371,8 @@ void Sweep(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* visible
             if (fast_triangles && inside) {  // the strip from the previous line to the centre
               local = TriangleStripHorizon(st, a, sign, b, pb, m, inv_sq, zr, inv_sq * m_over_m1);
             } else if (fast_columns && inside) {
-              local = ColumnStripHorizon(st, a, sign, b, pb, m, inv_sq, zr, inv_sq * m_over_m1, inv_sq * m_over_mhalf);
+              local = ColumnStripHorizon(st, a, sign, b, pb, m, inv_sq, zr, inv_sq * m_over_m1,
+                                         inv_sq * m_over_mhalf);
             } else {
               const auto [pu, pv] = uv(a - sign, pb);
               local = LocalHorizon(ground, zr, pu, pv, s_q * (m - 1.0) / m, qu, qv, s_q);
@@ -362,7 +381,9 @@ void Sweep(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* visible
             // In doubt — the slope between the two horizons, so that the interpolation decides —
             // go back 2, 4, 8, … lines, walking the longer stretch exactly, until it is decided
             // or the walk starts at the robot.
-            auto doubt = [&] { return slope > std::max(local, h_lo) && slope <= std::max(local, h_hi); };
+            auto doubt = [&] {
+              return slope > std::max(local, h_lo) && slope <= std::max(local, h_hi);
+            };
             for (int back = 2; doubt(); back *= 2) {
               ++g_sweep_exact;
               if (m - back < 3.0) {
@@ -376,7 +397,8 @@ void Sweep(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* visible
               const auto [fu, fv] = uv(pa, pbd);  // where the walk starts, kept inside the grid
               const Vec3 from(std::clamp(g.x().lo + (fu + 0.5) * cx, g.x().lo, g.x().hi),
                               std::clamp(g.y().lo + (fv + 0.5) * cy, g.y().lo, g.y().hi), 0.0);
-              local = HorizonAlong(t, x, from, dist(fu, fv), Vec3(g.CentreX(i), g.CentreY(j), zq), s_q);
+              local =
+                  HorizonAlong(t, x, from, dist(fu, fv), Vec3(g.CentreX(i), g.CentreY(j), zq), s_q);
               h = std::max(hpd, local);
             }
           }
@@ -392,7 +414,8 @@ void Sweep(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* visible
 
 }  // namespace
 
-VANTAGE_SWEEP_CLONES void SweepVisible(const HeightMap& t, const Vec3& x, std::vector<std::uint8_t>* visible) {
+VANTAGE_SWEEP_CLONES void SweepVisible(const HeightMap& t, const Vec3& x,
+                                       std::vector<std::uint8_t>* visible) {
   Sweep(t, x, visible);
 }
 
@@ -403,13 +426,14 @@ void SweepVisibleBaseline(const HeightMap& t, const Vec3& x, std::vector<std::ui
   Sweep(t, x, visible);
 }
 
-double VisibilityCeiling(const HeightMap& terrain, double z_max, double d, double range_m, int stride,
-                         double agl_max) {
+double VisibilityCeiling(const HeightMap& terrain, double z_max, double d, double range_m,
+                         int stride, double agl_max) {
   const Grid2D& g = terrain.grid();
   // Viewpoints: every stride-th centre (from stride / 2) where a robot may be, at the band's
   // top there (z_max, or agl_max above the ground when that is lower).
   auto top = [&](double h) { return std::min(z_max, h + agl_max); };
-  const int vx = (g.nx() - stride / 2 + stride - 1) / stride, vy = (g.ny() - stride / 2 + stride - 1) / stride;
+  const int vx = (g.nx() - stride / 2 + stride - 1) / stride,
+            vy = (g.ny() - stride / 2 + stride - 1) / stride;
   auto view_ok = [&](int a, int b) {
     if (a < 0 || b < 0 || a >= vx || b >= vy) return false;
     const double h = terrain.At(stride / 2 + a * stride, stride / 2 + b * stride);

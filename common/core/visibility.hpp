@@ -50,7 +50,8 @@ void SweepVisible(const HeightMap& terrain, const Vec3& x, std::vector<std::uint
 /// SweepVisible as the x86-64 baseline compiles it, whatever the CPU: SweepVisible runs the copy
 /// built for the best instruction set the CPU has (AVX2, SSE4.1 or none; visibility.cpp), and the
 /// tests check that every copy decides the same.
-void SweepVisibleBaseline(const HeightMap& terrain, const Vec3& x, std::vector<std::uint8_t>* visible);
+void SweepVisibleBaseline(const HeightMap& terrain, const Vec3& x,
+                          std::vector<std::uint8_t>* visible);
 /// How many centres SweepVisible has walked again in doubt on this thread (a diagnostic).
 long SweepExactCount();
 
@@ -64,7 +65,7 @@ long SweepExactCount();
 /// above z_max costs seconds, not minutes (beyond that many viewpoints the ceiling is a lower
 /// bound; measured in docs/terrain.md);
 /// with columns, a cell at or above z_max is never seen (its top must be entered from above).
-double VisibilityCeiling(const HeightMap& terrain, double z_max, double d, double range_m, int stride,
-                         double agl_max = std::numeric_limits<double>::infinity());
+double VisibilityCeiling(const HeightMap& terrain, double z_max, double d, double range_m,
+                         int stride, double agl_max = std::numeric_limits<double>::infinity());
 
 }  // namespace vantage::core

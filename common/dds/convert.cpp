@@ -119,14 +119,16 @@ msg::Waypoint ToMsg(const WaypointData& d) {
   return m;
 }
 
-std::optional<ObservationData> FromMsg(const msg::Observation& m, const Limits& lim, std::string* why) {
+std::optional<ObservationData> FromMsg(const msg::Observation& m, const Limits& lim,
+                                       std::string* why) {
   if (!CheckId(m.drone_id(), lim, why) || !CheckTick(m.iteration(), 0, lim, why) ||
       !CheckValue(m.x(), lim.reach_m, "x", why) || !CheckValue(m.y(), lim.reach_m, "y", why) ||
       !CheckValue(m.z(), lim.reach_m, "z", why)) {
     return std::nullopt;
   }
   const std::int64_t cells = static_cast<std::int64_t>(lim.grid_nx) * lim.grid_ny;
-  if (m.cells().size() != m.heights().size() || static_cast<std::int64_t>(m.cells().size()) > cells) {
+  if (m.cells().size() != m.heights().size() ||
+      static_cast<std::int64_t>(m.cells().size()) > cells) {
     Fail(why, "cells and heights differ in length or exceed the grid");
     return std::nullopt;
   }
@@ -189,7 +191,8 @@ msg::CoverageTerms ToMsg(const TermsData& d) {
 std::optional<TermsData> FromMsg(const msg::CoverageTerms& m, const Limits& lim, std::string* why) {
   if (!CheckId(m.drone_id(), lim, why) || !CheckTick(m.tick(), 0, lim, why) ||
       !CheckValue(m.xi1_x(), 1e300, "xi1_x", why) || !CheckValue(m.xi1_y(), 1e300, "xi1_y", why) ||
-      !CheckValue(m.xi2(), 1e300, "xi2", why) || !CheckValue(m.importance(), 1e300, "importance", why)) {
+      !CheckValue(m.xi2(), 1e300, "xi2", why) ||
+      !CheckValue(m.importance(), 1e300, "importance", why)) {
     return std::nullopt;
   }
   if (m.importance() < 0.0 || m.cells() < 0) {
@@ -245,14 +248,16 @@ std::optional<PoseData> FromMsg(const msg::Pose& m, const Limits& lim, std::stri
   if (h != m.others_x().size() || h != m.others_y().size() || h != m.others_member().size() ||
       h != m.others_z().size() || h != m.others_heading().size() ||
       h >= static_cast<std::size_t>(std::max(lim.drones, 1))) {
-    *why = "others lists of " + std::to_string(h) + "/" + std::to_string(m.others_x().size()) + "/" +
-           std::to_string(m.others_y().size()) + "/" + std::to_string(m.others_member().size()) + "/" +
-           std::to_string(m.others_z().size()) + "/" + std::to_string(m.others_heading().size()) +
+    *why = "others lists of " + std::to_string(h) + "/" + std::to_string(m.others_x().size()) +
+           "/" + std::to_string(m.others_y().size()) + "/" +
+           std::to_string(m.others_member().size()) + "/" + std::to_string(m.others_z().size()) +
+           "/" + std::to_string(m.others_heading().size()) +
            " entries (the other drones at most, all the same length)";
     return std::nullopt;
   }
   for (std::size_t i = 0; i < h; ++i) {
-    if (!CheckId(m.others_id()[i], lim, why) || !CheckValue(m.others_x()[i], lim.reach_m, "others_x", why) ||
+    if (!CheckId(m.others_id()[i], lim, why) ||
+        !CheckValue(m.others_x()[i], lim.reach_m, "others_x", why) ||
         !CheckValue(m.others_y()[i], lim.reach_m, "others_y", why) ||
         !CheckValue(m.others_z()[i], lim.reach_m, "others_z", why)) {
       return std::nullopt;
@@ -266,13 +271,14 @@ std::optional<PoseData> FromMsg(const msg::Pose& m, const Limits& lim, std::stri
       *why = "drone " + std::to_string(m.drone_id()) + " listed among its own others";
       return std::nullopt;
     }
-    d.others.push_back({m.others_id()[i], core::Vec2(m.others_x()[i], m.others_y()[i]), m.others_member()[i],
-                        m.others_z()[i], m.others_heading()[i]});
+    d.others.push_back({m.others_id()[i], core::Vec2(m.others_x()[i], m.others_y()[i]),
+                        m.others_member()[i], m.others_z()[i], m.others_heading()[i]});
   }
   return d;
 }
 
-std::optional<AgentStateData> FromMsg(const msg::AgentState& m, const Limits& lim, std::string* why) {
+std::optional<AgentStateData> FromMsg(const msg::AgentState& m, const Limits& lim,
+                                      std::string* why) {
   if (!CheckId(m.drone_id(), lim, why) || !CheckTick(m.tick(), -1, lim, why) ||
       !CheckValue(m.x(), lim.reach_m, "x", why) || !CheckValue(m.y(), lim.reach_m, "y", why) ||
       !CheckValue(m.ux(), 1e6, "ux", why) || !CheckValue(m.uy(), 1e6, "uy", why) ||
@@ -284,7 +290,8 @@ std::optional<AgentStateData> FromMsg(const msg::AgentState& m, const Limits& li
     Fail(why, "status " + std::to_string(m.status()) + " unknown");
     return std::nullopt;
   }
-  if (m.diag_tick() != -1 && (m.diag_tick() < 0 || m.diag_tick() > m.tick() || (m.diag_tick() == m.tick() && !lim.real_time))) {
+  if (m.diag_tick() != -1 && (m.diag_tick() < 0 || m.diag_tick() > m.tick() ||
+                              (m.diag_tick() == m.tick() && !lim.real_time))) {
     Fail(why, "diag_tick " + std::to_string(m.diag_tick()) + " is not before tick " +
                   std::to_string(m.tick()));
     return std::nullopt;
@@ -323,7 +330,8 @@ std::optional<CommandData> FromMsg(const msg::VelocityCmd& m, const Limits& lim,
   return CommandData{m.drone_id(), m.tick(), {m.ux(), m.uy()}, m.uz()};
 }
 
-std::optional<PatchData> FromMsg(const msg::ImportancePatch& m, const Limits& lim, std::string* why) {
+std::optional<PatchData> FromMsg(const msg::ImportancePatch& m, const Limits& lim,
+                                 std::string* why) {
   if (!CheckId(m.drone_id(), lim, why) || !CheckTick(m.tick(), 0, lim, why)) return std::nullopt;
   const std::int64_t nx = m.nx(), ny = m.ny();
   if (m.ix0() < 0 || m.iy0() < 0 || nx < 0 || ny < 0 || m.ix0() + nx > lim.grid_nx ||
@@ -349,7 +357,8 @@ std::optional<PatchData> FromMsg(const msg::ImportancePatch& m, const Limits& li
   PatchData d;
   d.drone_id = m.drone_id();
   d.tick = m.tick();
-  d.patch.window = {m.ix0(), m.iy0(), static_cast<int>(m.ix0() + nx), static_cast<int>(m.iy0() + ny)};
+  d.patch.window = {m.ix0(), m.iy0(), static_cast<int>(m.ix0() + nx),
+                    static_cast<int>(m.iy0() + ny)};
   d.patch.values = m.psi();
   if (m.has_target()) {
     if (!CheckValue(m.target_x(), lim.reach_m, "target_x", why) ||
@@ -359,7 +368,8 @@ std::optional<PatchData> FromMsg(const msg::ImportancePatch& m, const Limits& li
     d.target = core::Vec2(m.target_x(), m.target_y());
   }
   if (m.stop_tick() != -1 && (m.stop_tick() < 0 || m.stop_tick() > lim.max_tick)) {
-    Fail(why, "stop_tick " + std::to_string(m.stop_tick()) + " outside 0.." + std::to_string(lim.max_tick));
+    Fail(why, "stop_tick " + std::to_string(m.stop_tick()) + " outside 0.." +
+                  std::to_string(lim.max_tick));
     return std::nullopt;
   }
   d.stop_tick = m.stop_tick();
@@ -432,8 +442,8 @@ std::optional<ImageData> FromMsg(const msg::Image& m, const Limits& lim, std::st
   }
   if (m.width() < 16 || m.width() > 8192 || m.height() < 16 || m.height() > 8192 ||
       m.pixels().size() != static_cast<std::size_t>(m.width()) * m.height()) {
-    Fail(why, "image of " + std::to_string(m.width()) + " x " + std::to_string(m.height()) + " with " +
-                  std::to_string(m.pixels().size()) + " pixels");
+    Fail(why, "image of " + std::to_string(m.width()) + " x " + std::to_string(m.height()) +
+                  " with " + std::to_string(m.pixels().size()) + " pixels");
     return std::nullopt;
   }
   for (double v : {m.fx(), m.fy(), m.cx(), m.cy()}) {
@@ -442,7 +452,8 @@ std::optional<ImageData> FromMsg(const msg::Image& m, const Limits& lim, std::st
       return std::nullopt;
     }
   }
-  const double qn = std::sqrt(m.qw() * m.qw() + m.qx() * m.qx() + m.qy() * m.qy() + m.qz() * m.qz());
+  const double qn =
+      std::sqrt(m.qw() * m.qw() + m.qx() * m.qx() + m.qy() * m.qy() + m.qz() * m.qz());
   if (!(std::abs(qn - 1.0) < 1e-6)) {
     Fail(why, "rotation quaternion of norm " + std::to_string(qn) + ", not 1");
     return std::nullopt;

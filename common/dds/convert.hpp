@@ -58,9 +58,9 @@ struct AgentStateData {
   core::QpStatus qp_status = core::QpStatus::kOptimal;
   bool relaxed = false;
   bool patch_missing = false;
-  double z = 0.0;                 ///< cao
-  std::int64_t heading_to = -1;   ///< cao: the waypoint iteration being flown to
-  std::int64_t at_iteration = -1; ///< cao: the last waypoint iteration reached
+  double z = 0.0;                  ///< cao
+  std::int64_t heading_to = -1;    ///< cao: the waypoint iteration being flown to
+  std::int64_t at_iteration = -1;  ///< cao: the last waypoint iteration reached
 };
 
 struct CommandData {
@@ -120,8 +120,9 @@ struct ImageData {
   double t_s = 0.0;
   core::PinholeCamera camera;
   core::CameraPose pose;
-  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  ///< pose.R as sent (FromMsg keeps the bits)
-  std::vector<std::uint8_t> pixels;  ///< camera.width × camera.height, row-major
+  Eigen::Quaterniond q =
+      Eigen::Quaterniond::Identity();  ///< pose.R as sent (FromMsg keeps the bits)
+  std::vector<std::uint8_t> pixels;    ///< camera.width × camera.height, row-major
 };
 
 struct ClockData {
@@ -156,13 +157,16 @@ struct Limits {
 };
 
 std::optional<PoseData> FromMsg(const msg::Pose& m, const Limits& lim, std::string* why);
-std::optional<AgentStateData> FromMsg(const msg::AgentState& m, const Limits& lim, std::string* why);
+std::optional<AgentStateData> FromMsg(const msg::AgentState& m, const Limits& lim,
+                                      std::string* why);
 std::optional<CommandData> FromMsg(const msg::VelocityCmd& m, const Limits& lim, std::string* why);
-std::optional<PatchData> FromMsg(const msg::ImportancePatch& m, const Limits& lim, std::string* why);
+std::optional<PatchData> FromMsg(const msg::ImportancePatch& m, const Limits& lim,
+                                 std::string* why);
 std::optional<TermsData> FromMsg(const msg::CoverageTerms& m, const Limits& lim, std::string* why);
 std::optional<MetricsData> FromMsg(const msg::Metrics& m, std::string* why);
 /// `lim.grid_nx × grid_ny` bounds the cell indices; `max_tick` bounds the iteration.
-std::optional<ObservationData> FromMsg(const msg::Observation& m, const Limits& lim, std::string* why);
+std::optional<ObservationData> FromMsg(const msg::Observation& m, const Limits& lim,
+                                       std::string* why);
 std::optional<WaypointData> FromMsg(const msg::Waypoint& m, const Limits& lim, std::string* why);
 std::optional<ClockData> FromMsg(const msg::Clock& m, std::string* why);
 /// An image: a drone of the mission, a tick in range, 16..8192 px a side with as many pixels,

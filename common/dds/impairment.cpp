@@ -91,13 +91,14 @@ State& Impairment() {
 
 }  // namespace
 
-void SetImpairment(double loss, std::uint64_t seed, const std::vector<std::string>& topics, const std::string& process) {
+void SetImpairment(double loss, std::uint64_t seed, const std::vector<std::string>& topics,
+                   const std::string& process) {
   State& s = Impairment();
   std::lock_guard<std::mutex> lock(s.mutex);
   s.loss = loss;
   s.topics.clear();
   for (const auto& t : topics) s.topics.push_back("vantage/" + t);
-  s.rng.seed(seed ^ (std::hash<std::string>{}(process) * 0x9E3779B97F4A7C15ull));
+  s.rng.seed(seed ^ (std::hash<std::string>{}(process)*0x9E3779B97F4A7C15ull));
   s.on = loss > 0.0;
 }
 
@@ -126,7 +127,9 @@ std::chrono::microseconds DelayOnReceipt(const std::string& topic) {
   if (!s.delay_on.load(std::memory_order_relaxed)) return std::chrono::microseconds(0);
   std::lock_guard<std::mutex> lock(s.mutex);
   if (!Chosen(s, topic)) return std::chrono::microseconds(0);
-  const double ms = s.latency_ms + (s.jitter_ms > 0.0 ? std::uniform_real_distribution<double>(0.0, s.jitter_ms)(s.rng) : 0.0);
+  const double ms =
+      s.latency_ms +
+      (s.jitter_ms > 0.0 ? std::uniform_real_distribution<double>(0.0, s.jitter_ms)(s.rng) : 0.0);
   return std::chrono::microseconds(static_cast<std::int64_t>(ms * 1000.0));
 }
 

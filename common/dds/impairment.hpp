@@ -26,7 +26,8 @@ class Notifier;
 /// Turns loss on for this process from now on. `process` ("simulator", "agent-2", ...) is mixed
 /// into the seed, so every process draws its own sequence. topics: names without "vantage/"
 /// ("pose", "agent_state", ...); empty = every topic. loss 0 turns it off.
-void SetImpairment(double loss, std::uint64_t seed, const std::vector<std::string>& topics, const std::string& process);
+void SetImpairment(double loss, std::uint64_t seed, const std::vector<std::string>& topics,
+                   const std::string& process);
 
 /// True when the sample just taken on `topic` ("vantage/pose") is to be dropped. Thread-safe.
 bool DropOnReceipt(const std::string& topic);

@@ -20,19 +20,18 @@
 // waits for (`Pose::member`), and the other processes follow it (see agent_node.cpp).
 #pragma once
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <spdlog/spdlog.h>
-
-#include <memory>
 
 #include "common/dds/impostors.hpp"
 #include "common/dds/participant.hpp"
@@ -56,7 +55,8 @@ class BasicLivenessTracker {
   /// state beside N's agent — refused, and then the agent spoke — speaks for no drone, also once
   /// the agent is gone (a forger of drone 1's state waiting for agent 1 to be killed).
   using Same = std::function<bool(const Handle&, const Handle&)>;
-  explicit BasicLivenessTracker(int drones, std::chrono::milliseconds quiet = std::chrono::milliseconds(0),
+  explicit BasicLivenessTracker(int drones,
+                                std::chrono::milliseconds quiet = std::chrono::milliseconds(0),
                                 Same same = std::equal_to<Handle>(),
                                 std::shared_ptr<BasicImpostorBook<Handle>> book = nullptr)
       : drones_(drones),
@@ -68,8 +68,10 @@ class BasicLivenessTracker {
   /// A sample of drone `id` came from `publication`; `done`: it said its mission is over, so
   /// its writer going away later is a clean exit, not a loss. True if this made a lost drone
   /// live again.
-  bool Saw(int id, const Handle& publication, bool done = false, Time now = std::chrono::steady_clock::now()) {
-    const bool was = id >= 1 && id <= drones_ ? reported_live_[static_cast<std::size_t>(id)] != 0 : live(id, now);
+  bool Saw(int id, const Handle& publication, bool done = false,
+           Time now = std::chrono::steady_clock::now()) {
+    const bool was = id >= 1 && id <= drones_ ? reported_live_[static_cast<std::size_t>(id)] != 0
+                                              : live(id, now);
     auto it = std::find_if(writers_.begin(), writers_.end(),
                            [&](const Writer& w) { return w.handle == publication; });
     if (it == writers_.end()) {
@@ -96,7 +98,8 @@ class BasicLivenessTracker {
 
   /// Whether `publication` was seen (or expected) already.
   bool Knows(const Handle& publication) const {
-    return std::any_of(writers_.begin(), writers_.end(), [&](const Writer& w) { return w.handle == publication; });
+    return std::any_of(writers_.begin(), writers_.end(),
+                       [&](const Writer& w) { return w.handle == publication; });
   }
 
   /// After a restart: `publication` flew drone `id` before it (the process's log says so). It
@@ -110,7 +113,8 @@ class BasicLivenessTracker {
   /// drones lost since the last call: by these events, or by a lapse whose quiet has run out
   /// since (so call it often, also with no events).
   template <typename Event>
-  std::vector<int> Apply(const std::vector<Event>& events, Time now = std::chrono::steady_clock::now()) {
+  std::vector<int> Apply(const std::vector<Event>& events,
+                         Time now = std::chrono::steady_clock::now()) {
     for (const Event& e : events) {
       for (Writer& w : writers_) {
         if (!(w.handle == e.publication) || w.done) continue;
@@ -164,7 +168,8 @@ class BasicLivenessTracker {
     for (const Writer& w : writers_) {
       if (w.drone != id || (w.lapsed && now - w.heard >= quiet_)) continue;
       if (same_participant(w.handle, publication)) return true;
-      known = true;  // also when it said it is done: a forged state for its last tick must not count
+      known =
+          true;  // also when it said it is done: a forged state for its last tick must not count
     }
     if (known && suspects_.size() < kMaxSuspects &&
         std::none_of(suspects_.begin(), suspects_.end(), [&](const auto& s) {
@@ -205,7 +210,8 @@ class BasicLivenessTracker {
   int drones_;
   std::chrono::milliseconds quiet_;
   bool unseen_lost_ = false;
-  std::vector<char> reported_live_;  // per drone (1-based): live when Apply / MarkUnseenLost last told
+  std::vector<char>
+      reported_live_;  // per drone (1-based): live when Apply / MarkUnseenLost last told
   std::vector<Writer> writers_;
   Same same_;
   std::shared_ptr<BasicImpostorBook<Handle>> book_;
@@ -244,13 +250,15 @@ class BasicRolePin {
   /// `book`: the process's impostors, shared with its other roles (a book of its own if null).
   explicit BasicRolePin(std::chrono::milliseconds quiet = std::chrono::milliseconds(0),
                         std::shared_ptr<BasicImpostorBook<Handle>> book = nullptr)
-      : quiet_(quiet), book_(book ? std::move(book) : std::make_shared<BasicImpostorBook<Handle>>()) {}
+      : quiet_(quiet),
+        book_(book ? std::move(book) : std::make_shared<BasicImpostorBook<Handle>>()) {}
   /// kRefused: the holder is alive (the sample may be from its successor, who speaks before the
   /// holder's lease lapses: ask again); kImpostor: refused for good.
   enum class Verdict { kPinned, kSame, kRepinned, kRefused, kImpostor };
   /// `same(a, b)`: a and b are of one participant; `alive(h)`: h's participant is still there.
   template <typename Same, typename Alive>
-  Verdict Check(const Handle& publication, Same&& same, Alive&& alive, Time now = std::chrono::steady_clock::now()) {
+  Verdict Check(const Handle& publication, Same&& same, Alive&& alive,
+                Time now = std::chrono::steady_clock::now()) {
     auto among = [&](const std::vector<Handle>& v) {
       return std::any_of(v.begin(), v.end(), [&](const Handle& h) { return same(h, publication); });
     };
@@ -287,14 +295,15 @@ class BasicRolePin {
  private:
   std::chrono::milliseconds quiet_;
   std::optional<Handle> pinned_;
-  Time heard_{};                   // the holder's last sample
-  std::vector<Handle> suspects_;  // refused since the holder's last sample
+  Time heard_{};                                     // the holder's last sample
+  std::vector<Handle> suspects_;                     // refused since the holder's last sample
   std::shared_ptr<BasicImpostorBook<Handle>> book_;  // refused, and the holder spoke after them
   std::size_t marked_ = 0;
 };
 
 /// A DDS handle as two 64-bit words (for a log record) and back.
-inline std::pair<std::uint64_t, std::uint64_t> HandleWords(const eprosima::fastdds::dds::InstanceHandle_t& h) {
+inline std::pair<std::uint64_t, std::uint64_t> HandleWords(
+    const eprosima::fastdds::dds::InstanceHandle_t& h) {
   std::uint64_t a = 0, b = 0;
   std::memcpy(&a, h.value, 8);
   std::memcpy(&b, h.value + 8, 8);
@@ -326,12 +335,16 @@ inline std::string ParticipantOf(const eprosima::fastdds::dds::InstanceHandle_t&
 class RolePin final : public SampleGate {
  public:
   RolePin(const Participant& participant, std::string role)
-      : participant_(participant), role_(std::move(role)), pin_(2 * participant.liveliness_lease(), participant.impostors()) {}
-  Answer Judge(const eprosima::fastdds::dds::InstanceHandle_t& publication, std::string* why) override {
+      : participant_(participant),
+        role_(std::move(role)),
+        pin_(2 * participant.liveliness_lease(), participant.impostors()) {}
+  Answer Judge(const eprosima::fastdds::dds::InstanceHandle_t& publication,
+               std::string* why) override {
     using V = BasicRolePin<eprosima::fastdds::dds::InstanceHandle_t>::Verdict;
     const auto before = pin_.pinned();
-    const V v = pin_.Check(publication, SameParticipant,
-                           [&](const eprosima::fastdds::dds::InstanceHandle_t& h) { return participant_.Alive(h); });
+    const V v = pin_.Check(
+        publication, SameParticipant,
+        [&](const eprosima::fastdds::dds::InstanceHandle_t& h) { return participant_.Alive(h); });
     switch (v) {
       case V::kSame:
         return Answer::kTake;
@@ -339,8 +352,8 @@ class RolePin final : public SampleGate {
         if (on_pin_) on_pin_(publication);
         return Answer::kTake;
       case V::kRepinned:
-        spdlog::info("the {} is now participant {} (participant {} is gone)", role_, ParticipantOf(publication),
-                     ParticipantOf(*before));
+        spdlog::info("the {} is now participant {} (participant {} is gone)", role_,
+                     ParticipantOf(publication), ParticipantOf(*before));
         if (on_pin_) on_pin_(publication);
         return Answer::kTake;
       case V::kRefused:
@@ -354,8 +367,12 @@ class RolePin final : public SampleGate {
   const std::string& role() const { return role_; }
   /// Called with the publication the role is pinned (or handed on) to: a process with a log
   /// writes it down, and a resumed one Expects it.
-  void OnPin(std::function<void(const eprosima::fastdds::dds::InstanceHandle_t&)> fn) { on_pin_ = std::move(fn); }
-  void Expect(const eprosima::fastdds::dds::InstanceHandle_t& publication) { pin_.Expect(publication); }
+  void OnPin(std::function<void(const eprosima::fastdds::dds::InstanceHandle_t&)> fn) {
+    on_pin_ = std::move(fn);
+  }
+  void Expect(const eprosima::fastdds::dds::InstanceHandle_t& publication) {
+    pin_.Expect(publication);
+  }
 
  private:
   const Participant& participant_;

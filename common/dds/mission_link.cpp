@@ -1,19 +1,19 @@
 #include "common/dds/mission_link.hpp"
 
-#include "common/dds/impairment.hpp"
-
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <limits>
 
+#include "common/dds/impairment.hpp"
 #include "common/process.hpp"
 #include "vantagePubSubTypes.h"
 
 namespace vantage::dds {
 
-std::optional<MissionInfo> WaitForMission(Participant& participant, std::chrono::milliseconds timeout,
-                                          const std::string& who, int domain_id) {
+std::optional<MissionInfo> WaitForMission(Participant& participant,
+                                          std::chrono::milliseconds timeout, const std::string& who,
+                                          int domain_id) {
   spdlog::info("domain {}: waiting for the mission", domain_id);
   Notifier notifier;
   participant.BoundSamples(msg::MissionPubSubType().getName(), MissionSampleBound());
@@ -48,15 +48,17 @@ std::optional<MissionInfo> WaitForMission(Participant& participant, std::chrono:
 
 std::optional<ClockData> MissionEndWatch::Poll() {
   DrainGated(
-      reader_, [](const msg::Clock& m, std::string* why) { return FromMsg(m, why); }, [](const std::string&) {},
+      reader_, [](const msg::Clock& m, std::string* why) { return FromMsg(m, why); },
+      [](const std::string&) {},
       [&](const ClockData& c, const auto&) {
         if (c.state == RunState::kDone || c.state == RunState::kAborted) end_ = c;
       });
   return end_;
 }
 
-std::optional<std::int64_t> IdAlreadyFlown(Reader<msg::AgentStatePubSubType>& reader, Notifier& notifier,
-                                           const Limits& limits, int id, std::chrono::milliseconds listen) {
+std::optional<std::int64_t> IdAlreadyFlown(Reader<msg::AgentStatePubSubType>& reader,
+                                           Notifier& notifier, const Limits& limits, int id,
+                                           std::chrono::milliseconds listen) {
   const auto end = std::chrono::steady_clock::now() + listen;
   std::optional<std::int64_t> seen;
   while (std::chrono::steady_clock::now() < end && !seen) {
@@ -65,7 +67,8 @@ std::optional<std::int64_t> IdAlreadyFlown(Reader<msg::AgentStatePubSubType>& re
       const auto st = FromMsg(sample.msg, limits, &why);
       // Only a writer in drone `id`'s partition speaks for it (see DrainValidFrom).
       const bool own_partition = !reader.per_drone() || sample.writer_drone == id;
-      if (st && st->drone_id == id && own_partition && st->status != AgentStatus::kDone) seen = st->tick;
+      if (st && st->drone_id == id && own_partition && st->status != AgentStatus::kDone)
+        seen = st->tick;
     }
     notifier.WaitFor(std::chrono::milliseconds(20));
   }
@@ -76,11 +79,14 @@ Limits LimitsFor(const config::Scenario& s) {
   Limits lim;
   if (s.mission == "cao") {
     lim.drones = static_cast<int>(s.cao.starts.size());
-    lim.max_tick = std::int64_t{1} << 50;  // ticks and iterations: bounded by the run, not known ahead
-    lim.reach_m = 2.1e7;  // a georeferenced terrain's coordinates: UTM northings reach 10^7 m
+    lim.max_tick = std::int64_t{1}
+                   << 50;  // ticks and iterations: bounded by the run, not known ahead
+    lim.reach_m = 2.1e7;   // a georeferenced terrain's coordinates: UTM northings reach 10^7 m
     const bool generated = s.cao.terrain_file.empty();
-    lim.grid_nx = generated ? core::WholeCells(s.cao.terrain.x.length(), s.cao.terrain.cell_m, "x") : 100000;
-    lim.grid_ny = generated ? core::WholeCells(s.cao.terrain.y.length(), s.cao.terrain.cell_m, "y") : 100000;
+    lim.grid_nx =
+        generated ? core::WholeCells(s.cao.terrain.x.length(), s.cao.terrain.cell_m, "x") : 100000;
+    lim.grid_ny =
+        generated ? core::WholeCells(s.cao.terrain.y.length(), s.cao.terrain.cell_m, "y") : 100000;
     return lim;
   }
   const core::Grid2D grid = core::MakeFieldGrid(s.angle_aware);
@@ -96,17 +102,21 @@ Limits LimitsFor(const config::Scenario& s) {
   return lim;
 }
 
-bool SecondFlyer(Reader<msg::AgentStatePubSubType>& reader, const eprosima::fastdds::dds::InstanceHandle_t& own,
-                 const Limits& limits, int id) {
+bool SecondFlyer(Reader<msg::AgentStatePubSubType>& reader,
+                 const eprosima::fastdds::dds::InstanceHandle_t& own, const Limits& limits,
+                 int id) {
   for (auto& sample : reader.Drain()) {
     std::string why;
     const auto st = FromMsg(sample.msg, limits, &why);
-    if (!st || st->drone_id != id || st->status == AgentStatus::kDone || SameParticipant(sample.publication, own)) {
+    if (!st || st->drone_id != id || st->status == AgentStatus::kDone ||
+        SameParticipant(sample.publication, own)) {
       continue;
     }
-    spdlog::error("drone {} is also flown by participant {} (its state for tick {} arrived): a second process "
-                  "holds this drone; stopping",
-                  id, ParticipantOf(sample.publication), st->tick);
+    spdlog::error(
+        "drone {} is also flown by participant {} (its state for tick {} arrived): a second "
+        "process "
+        "holds this drone; stopping",
+        id, ParticipantOf(sample.publication), st->tick);
     return true;
   }
   return false;
@@ -122,19 +132,22 @@ SampleSizes MissionSampleSizes(const config::Scenario& s, std::int64_t terrain_c
   // length and up to 7 bytes of alignment.
   constexpr std::int64_t kFixed = 128 + 4 + 6 * 11;
   auto fit = [](std::int64_t bytes) {
-    return static_cast<std::uint32_t>(std::min<std::int64_t>(bytes, std::numeric_limits<std::uint32_t>::max()));
+    return static_cast<std::uint32_t>(
+        std::min<std::int64_t>(bytes, std::numeric_limits<std::uint32_t>::max()));
   };
   SampleSizes out;
-  const std::int64_t drones = s.mission == "cao" ? static_cast<std::int64_t>(s.cao.starts.size()) : s.drone_count();
+  const std::int64_t drones =
+      s.mission == "cao" ? static_cast<std::int64_t>(s.cao.starts.size()) : s.drone_count();
   // Pose: own fields, then per other drone an id (2), x, y, z (8 each), member (1), heading (8).
   out.pose = fit(kFixed + drones * (2 + 8 + 8 + 8 + 1 + 8));
   if (s.mission == "cao") {
     std::int64_t cells = terrain_cells;
     if (cells <= 0) {
-      cells = s.cao.terrain_file.empty() ? static_cast<std::int64_t>(core::WholeCells(s.cao.terrain.x.length(),
-                                                                                      s.cao.terrain.cell_m, "x")) *
-                                               core::WholeCells(s.cao.terrain.y.length(), s.cao.terrain.cell_m, "y")
-                                         : config::kMaxTerrainCells;
+      cells = s.cao.terrain_file.empty()
+                  ? static_cast<std::int64_t>(
+                        core::WholeCells(s.cao.terrain.x.length(), s.cao.terrain.cell_m, "x")) *
+                        core::WholeCells(s.cao.terrain.y.length(), s.cao.terrain.cell_m, "y")
+                  : config::kMaxTerrainCells;
     }
     out.observation = fit(kFixed + cells * (4 + 8));  // a cell index and its height each
     return out;
@@ -146,22 +159,25 @@ SampleSizes MissionSampleSizes(const config::Scenario& s, std::int64_t terrain_c
   return out;
 }
 
-void BoundMissionSamples(Participant& participant, const config::Scenario& s, std::int64_t terrain_cells) {
+void BoundMissionSamples(Participant& participant, const config::Scenario& s,
+                         std::int64_t terrain_cells) {
   const SampleSizes b = MissionSampleSizes(s, terrain_cells);
   participant.BoundSamples(msg::PosePubSubType().getName(), b.pose);
   if (b.patch > 0) participant.BoundSamples(msg::ImportancePatchPubSubType().getName(), b.patch);
   if (b.map > 0) participant.BoundSamples(msg::ImportanceMapPubSubType().getName(), b.map);
-  if (b.observation > 0) participant.BoundSamples(msg::ObservationPubSubType().getName(), b.observation);
+  if (b.observation > 0)
+    participant.BoundSamples(msg::ObservationPubSubType().getName(), b.observation);
   if (s.camera.enabled) {  // an image: its fixed fields, then width·height bytes
-    participant.BoundSamples(msg::ImagePubSubType().getName(),
-                             static_cast<std::uint32_t>(256 + static_cast<std::int64_t>(s.camera.width_px) *
-                                                                  s.camera.height_px));
+    participant.BoundSamples(
+        msg::ImagePubSubType().getName(),
+        static_cast<std::uint32_t>(256 + static_cast<std::int64_t>(s.camera.width_px) *
+                                             s.camera.height_px));
   }
 }
 
 void LogFinalCounts(const DropCounter& drops, std::uint64_t repairs) {
-  spdlog::info("final counts: {} samples dropped, {} lost on receipt, {} repairs", drops.total(), ImpairedDrops(),
-               repairs);
+  spdlog::info("final counts: {} samples dropped, {} lost on receipt, {} repairs", drops.total(),
+               ImpairedDrops(), repairs);
 }
 
 }  // namespace vantage::dds

@@ -24,8 +24,9 @@ struct MissionInfo {
 /// Waits up to `timeout` for a valid mission sample on `domain_id`, logging progress and, on
 /// timeout, the error. Invalid samples are dropped and logged. nullopt on timeout or when a
 /// stop was requested.
-std::optional<MissionInfo> WaitForMission(Participant& participant, std::chrono::milliseconds timeout,
-                                          const std::string& who, int domain_id);
+std::optional<MissionInfo> WaitForMission(Participant& participant,
+                                          std::chrono::milliseconds timeout, const std::string& who,
+                                          int domain_id);
 
 /// The last line of every process that ends well, which vantage-launch gathers into
 /// summary.json (`samples`): what it dropped at the boundary, lost on receipt (network.loss)
@@ -67,8 +68,8 @@ void DrainGated(Reader<PubSub>& reader, Convert&& convert, Drop&& drop, Fn&& fn)
 /// (the whole sample: its publication, its receipt time), the others are dropped and counted in
 /// `drops` under `topic`.
 template <typename PubSub, typename Fn>
-void DrainValidSamples(Reader<PubSub>& reader, const Limits& limits, DropCounter& drops, const std::string& topic,
-                       Fn&& fn) {
+void DrainValidSamples(Reader<PubSub>& reader, const Limits& limits, DropCounter& drops,
+                       const std::string& topic, Fn&& fn) {
   DrainGated(
       reader, [&](const auto& m, std::string* why) { return FromMsg(m, limits, why); },
       [&](const std::string& why) { drops.Drop(topic, why); },
@@ -76,9 +77,10 @@ void DrainValidSamples(Reader<PubSub>& reader, const Limits& limits, DropCounter
         if constexpr (requires { d.drone_id; }) {
           // A per-drone topic: the writer must be in the partition of the drone it speaks for.
           if (reader.per_drone() && sample.writer_drone != 0 && sample.writer_drone != d.drone_id) {
-            drops.Drop(topic, "drone_id " + std::to_string(d.drone_id) + " from a writer " +
-                                  (sample.writer_drone < 0 ? std::string("in no drone partition")
-                                                           : "of " + DronePartition(sample.writer_drone)));
+            drops.Drop(topic,
+                       "drone_id " + std::to_string(d.drone_id) + " from a writer " +
+                           (sample.writer_drone < 0 ? std::string("in no drone partition")
+                                                    : "of " + DronePartition(sample.writer_drone)));
             return;
           }
         }
@@ -88,15 +90,16 @@ void DrainValidSamples(Reader<PubSub>& reader, const Limits& limits, DropCounter
 
 /// DrainValidSamples when only the publication matters: fn(data, publication).
 template <typename PubSub, typename Fn>
-void DrainValidFrom(Reader<PubSub>& reader, const Limits& limits, DropCounter& drops, const std::string& topic,
-                    Fn&& fn) {
-  DrainValidSamples(reader, limits, drops, topic, [&](auto& d, const auto& sample) { fn(d, sample.publication); });
+void DrainValidFrom(Reader<PubSub>& reader, const Limits& limits, DropCounter& drops,
+                    const std::string& topic, Fn&& fn) {
+  DrainValidSamples(reader, limits, drops, topic,
+                    [&](auto& d, const auto& sample) { fn(d, sample.publication); });
 }
 
 /// The same when the publication does not matter: fn(sample).
 template <typename PubSub, typename Fn>
-void DrainValid(Reader<PubSub>& reader, const Limits& limits, DropCounter& drops, const std::string& topic,
-                Fn&& fn) {
+void DrainValid(Reader<PubSub>& reader, const Limits& limits, DropCounter& drops,
+                const std::string& topic, Fn&& fn) {
   DrainValidFrom(reader, limits, drops, topic, [&](auto& d, const auto&) { fn(d); });
 }
 
@@ -105,23 +108,27 @@ void DrainValid(Reader<PubSub>& reader, const Limits& limits, DropCounter& drops
 /// also writes drone N's state is not taken for N's agent once the agent was seen; a restarted
 /// agent is taken once the old one's writer has lapsed.
 template <typename Fn>
-void DrainAgentStates(Reader<msg::AgentStatePubSubType>& reader, const Limits& limits, DropCounter& drops,
-                      const LivenessTracker& alive, Fn&& fn) {
-  DrainValidFrom(reader, limits, drops, topic::kAgentState, [&](const AgentStateData& st, const auto& publication) {
-    if (!alive.SpeaksFor(st.drone_id, publication, SameParticipant)) {
-      drops.Drop(topic::kAgentState, "drone " + std::to_string(st.drone_id) + "'s state from participant " +
-                                         ParticipantOf(publication) + ", not its agent's");
-      return;
-    }
-    fn(st, publication);
-  });
+void DrainAgentStates(Reader<msg::AgentStatePubSubType>& reader, const Limits& limits,
+                      DropCounter& drops, const LivenessTracker& alive, Fn&& fn) {
+  DrainValidFrom(reader, limits, drops, topic::kAgentState,
+                 [&](const AgentStateData& st, const auto& publication) {
+                   if (!alive.SpeaksFor(st.drone_id, publication, SameParticipant)) {
+                     drops.Drop(topic::kAgentState, "drone " + std::to_string(st.drone_id) +
+                                                        "'s state from participant " +
+                                                        ParticipantOf(publication) +
+                                                        ", not its agent's");
+                     return;
+                   }
+                   fn(st, publication);
+                 });
 }
 
 /// Takes a state of drone `id` from `publication` into `alive` (LivenessTracker::Saw, whose
 /// result it returns); a writer not seen before is first logged as a record of type `type`
 /// (int32 drone, then the 16-byte handle), so that a resumed process can ExpectAgent it.
-inline bool SawAgent(std::optional<wal::Writer>& log, std::uint8_t type, LivenessTracker& alive, int id,
-                     const eprosima::fastdds::dds::InstanceHandle_t& publication, bool done) {
+inline bool SawAgent(std::optional<wal::Writer>& log, std::uint8_t type, LivenessTracker& alive,
+                     int id, const eprosima::fastdds::dds::InstanceHandle_t& publication,
+                     bool done) {
   if (log && !alive.Knows(publication)) {
     const auto [a, b] = HandleWords(publication);
     log->Append(type, wal::Encoder().Put(static_cast<std::int32_t>(id)).Put(a).Put(b));
@@ -165,28 +172,32 @@ inline void ExpectHolder(wal::Decoder& d, RolePin& pin) {
 /// fn(command) for each that counts.
 /// `heard(drone)` sees every command of a drone's agent, of any tick (its command path works).
 template <typename Fn, typename Heard>
-void DrainCommands(Reader<msg::VelocityCmdPubSubType>& reader, const Limits& limits, DropCounter& drops,
-                   const LivenessTracker& alive, std::int64_t k, Fn&& fn, Heard&& heard) {
-  DrainValidFrom(reader, limits, drops, topic::kVelocityCmd, [&](const CommandData& c, const auto& publication) {
-    if (!alive.SpeaksFor(c.drone_id, publication, SameParticipant)) {
-      drops.Drop(topic::kVelocityCmd,
-                 "command for drone " + std::to_string(c.drone_id) + " from a participant that is not its agent's");
-      return;
-    }
-    heard(c.drone_id);
-    if (c.tick == k) {
-      fn(c);
-    } else if (c.tick > k) {
-      drops.Drop(topic::kVelocityCmd, "command for tick " + std::to_string(c.tick) + " of drone " +
-                                          std::to_string(c.drone_id) + " while the lockstep is at tick " +
-                                          std::to_string(k));
-    }
-  });
+void DrainCommands(Reader<msg::VelocityCmdPubSubType>& reader, const Limits& limits,
+                   DropCounter& drops, const LivenessTracker& alive, std::int64_t k, Fn&& fn,
+                   Heard&& heard) {
+  DrainValidFrom(reader, limits, drops, topic::kVelocityCmd,
+                 [&](const CommandData& c, const auto& publication) {
+                   if (!alive.SpeaksFor(c.drone_id, publication, SameParticipant)) {
+                     drops.Drop(topic::kVelocityCmd,
+                                "command for drone " + std::to_string(c.drone_id) +
+                                    " from a participant that is not its agent's");
+                     return;
+                   }
+                   heard(c.drone_id);
+                   if (c.tick == k) {
+                     fn(c);
+                   } else if (c.tick > k) {
+                     drops.Drop(topic::kVelocityCmd, "command for tick " + std::to_string(c.tick) +
+                                                         " of drone " + std::to_string(c.drone_id) +
+                                                         " while the lockstep is at tick " +
+                                                         std::to_string(k));
+                   }
+                 });
 }
 
 template <typename Fn>
-void DrainCommands(Reader<msg::VelocityCmdPubSubType>& reader, const Limits& limits, DropCounter& drops,
-                   const LivenessTracker& alive, std::int64_t k, Fn&& fn) {
+void DrainCommands(Reader<msg::VelocityCmdPubSubType>& reader, const Limits& limits,
+                   DropCounter& drops, const LivenessTracker& alive, std::int64_t k, Fn&& fn) {
   DrainCommands(reader, limits, drops, alive, k, fn, [](int) {});
 }
 
@@ -195,14 +206,15 @@ void DrainCommands(Reader<msg::VelocityCmdPubSubType>& reader, const Limits& lim
 /// recent states arrive on match), or nullopt when none came. It consumes what it reads, which
 /// before the agent's start is only the others' start-up announcements (tick −1, ignored by
 /// the node anyway). Best effort: discovery usually takes well under the 1 s the agents allow.
-std::optional<std::int64_t> IdAlreadyFlown(Reader<msg::AgentStatePubSubType>& reader, Notifier& notifier,
-                                           const Limits& limits, int id, std::chrono::milliseconds listen);
+std::optional<std::int64_t> IdAlreadyFlown(Reader<msg::AgentStatePubSubType>& reader,
+                                           Notifier& notifier, const Limits& limits, int id,
+                                           std::chrono::milliseconds listen);
 
 /// Drains an agent's own-partition `agent_state` reader: true (and the error logged) when a
 /// state of drone `id` that is not done came from a participant other than `own`'s (the
 /// agent's state writer): another process flies this drone.
-bool SecondFlyer(Reader<msg::AgentStatePubSubType>& reader, const eprosima::fastdds::dds::InstanceHandle_t& own,
-                 const Limits& limits, int id);
+bool SecondFlyer(Reader<msg::AgentStatePubSubType>& reader,
+                 const eprosima::fastdds::dds::InstanceHandle_t& own, const Limits& limits, int id);
 
 /// The end of the mission as the simulator's clock says it (done or aborted), for an agent that
 /// waits for a pose that will not come: restarted after the end, or out of the lockstep when it
@@ -232,7 +244,8 @@ struct SampleSizes {
 };
 SampleSizes MissionSampleSizes(const config::Scenario& s, std::int64_t terrain_cells = 0);
 /// Participant::BoundSamples for every variable-size type of mission `s`; before any reader.
-void BoundMissionSamples(Participant& participant, const config::Scenario& s, std::int64_t terrain_cells = 0);
+void BoundMissionSamples(Participant& participant, const config::Scenario& s,
+                         std::int64_t terrain_cells = 0);
 /// The bound of the mission sample (a scenario is at most config::kMaxScenarioBytes).
 std::uint32_t MissionSampleBound();
 

@@ -2,7 +2,6 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
-
 #include <cstdlib>
 #include <string>
 
@@ -15,14 +14,17 @@ inline void AddDdsOptions(CLI::App& app, int* domain_id, TransportOptions* trans
                           const std::string& domain_help = "DDS domain id") {
   auto* domain = app.add_option("--domain", *domain_id, domain_help)->check(CLI::Range(0, 232));
   if (*domain_id < 0) domain->default_str("scenario");  // -1: the scenario's dds.domain
-  app.add_option("--dds-interface", transport->interfaces, "UDP interface IP (default: loopback only)");
+  app.add_option("--dds-interface", transport->interfaces,
+                 "UDP interface IP (default: loopback only)");
   app.add_option("--dds-peer", transport->peers, "unicast discovery peer IP (another host)");
-  app.add_option("--secure", transport->pki_dir,
-                 "DDS Security on, with the mission PKI in this directory (deploy/pki/make_pki.sh)");
+  app.add_option(
+      "--secure", transport->pki_dir,
+      "DDS Security on, with the mission PKI in this directory (deploy/pki/make_pki.sh)");
   app.add_option("--identity", transport->identity,
                  "with --secure: the identity to use from the PKI (default: this process's role)");
   app.add_option("--lease", transport->lease_s,
-                 "participant lease in seconds (default 2): a killed process is noticed within about this long; "
+                 "participant lease in seconds (default 2): a killed process is noticed within "
+                 "about this long; "
                  "use the same value for every process of a mission")
       ->check(CLI::Validator(
           [](std::string& v) -> std::string {
@@ -37,8 +39,10 @@ inline void AddDdsOptions(CLI::App& app, int* domain_id, TransportOptions* trans
           "SECONDS in [0.2, 3600]"));
   if (transport->mission_id.empty()) transport->mission_id = "vantage";
   app.add_option("--mission-id", transport->mission_id,
-                 "the mission's id: it prefixes every DDS partition, so two missions on one domain never mix "
-                 "(vantage-launch draws a new one per run; give every process of a hand-started mission the same)")
+                 "the mission's id: it prefixes every DDS partition, so two missions on one domain "
+                 "never mix "
+                 "(vantage-launch draws a new one per run; give every process of a hand-started "
+                 "mission the same)")
       ->capture_default_str()
       ->check(CLI::Validator(
           [](std::string& v) -> std::string {
@@ -47,14 +51,17 @@ inline void AddDdsOptions(CLI::App& app, int* domain_id, TransportOptions* trans
           },
           "ID"));
   app.add_option("--dds-profiles", transport->dds_profiles,
-                 "Fast DDS XML profiles: a <data_writer>/<data_reader> profile named after a topic (vantage/pose) "
+                 "Fast DDS XML profiles: a <data_writer>/<data_reader> profile named after a topic "
+                 "(vantage/pose) "
                  "sets its QoS; FASTRTPS_DEFAULT_PROFILES_FILE is read as well")
       ->check(CLI::ExistingFile);
-  app.add_flag("--ros2-names", transport->ros2_names,
-               "ROS 2 names: topics rt/vantage/..., types vantage::msg::dds_::Name_, so ROS 2 tools see the "
-               "topics (every process of the mission alike; not with --secure)");
+  app.add_flag(
+      "--ros2-names", transport->ros2_names,
+      "ROS 2 names: topics rt/vantage/..., types vantage::msg::dds_::Name_, so ROS 2 tools see the "
+      "topics (every process of the mission alike; not with --secure)");
   app.add_flag("--dds-shm", transport->shared_memory,
-               "add Fast DDS shared memory to UDP (faster on one host; a killed and restarted peer may not match)");
+               "add Fast DDS shared memory to UDP (faster on one host; a killed and restarted peer "
+               "may not match)");
 }
 
 }  // namespace vantage::dds

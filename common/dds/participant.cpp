@@ -1,27 +1,25 @@
 #include "common/dds/participant.hpp"
 
-#include "common/file_io.hpp"
-#include "common/dds/rtps_guard.hpp"
-
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/rtps/builtin/data/WriterProxyData.h>
+#include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
-#include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
 #include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
-#include <fastdds/rtps/builtin/data/WriterProxyData.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <spdlog/spdlog.h>
 
 #include <array>
 #include <cstring>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <filesystem>
 #include <mutex>
-#include <type_traits>
 #include <set>
-
 #include <stdexcept>
+#include <type_traits>
 
+#include "common/dds/rtps_guard.hpp"
+#include "common/file_io.hpp"
 #include "common/process.hpp"
 
 namespace vantage::dds {
@@ -74,7 +72,8 @@ int DroneOfPartition(const std::string& physical, const std::string& prefix) {
 class Participant::Discovery : public fdds::DomainParticipantListener {
  public:
   explicit Discovery(std::string prefix) : prefix_(std::move(prefix)) {}
-  void on_publisher_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+  void on_publisher_discovery(fdds::DomainParticipant*,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
     const HandleKey key = KeyOf(info.info.guid());
     std::lock_guard<std::mutex> lock(mutex_);
     // A removed writer keeps its entry: its last samples may still wait in a reader's mailbox
@@ -92,15 +91,18 @@ class Participant::Discovery : public fdds::DomainParticipantListener {
     }
     drone_[key] = drone;
   }
-  void on_participant_discovery(fdds::DomainParticipant*,
-                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+  void on_participant_discovery(
+      fdds::DomainParticipant*,
+      eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
     using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
     Prefix prefix{};
     std::memcpy(prefix.data(), info.info.m_guid.guidPrefix.value, 12);
     std::lock_guard<std::mutex> lock(mutex_);
-    if (info.status == Status::DISCOVERED_PARTICIPANT || info.status == Status::CHANGED_QOS_PARTICIPANT) {
+    if (info.status == Status::DISCOVERED_PARTICIPANT ||
+        info.status == Status::CHANGED_QOS_PARTICIPANT) {
       participants_.insert(prefix);
-      if (names_.size() < kMaxNames || names_.count(prefix)) names_[prefix] = info.info.m_participantName.to_string();
+      if (names_.size() < kMaxNames || names_.count(prefix))
+        names_[prefix] = info.info.m_participantName.to_string();
     } else {
       participants_.erase(prefix);  // removed, dropped (lease lapsed) or ignored
       names_.erase(prefix);
@@ -129,9 +131,9 @@ class Participant::Discovery : public fdds::DomainParticipantListener {
   using Prefix = std::array<unsigned char, 12>;
   mutable std::mutex mutex_;
   std::map<HandleKey, int> drone_;
-  std::set<Prefix> participants_;  // remote participants discovered and not gone
+  std::set<Prefix> participants_;                 // remote participants discovered and not gone
   static constexpr std::size_t kMaxNames = 4096;  // a discovery flood grows it no further
-  std::map<Prefix, std::string> names_;  // their names, as they announce them
+  std::map<Prefix, std::string> names_;           // their names, as they announce them
 };
 
 namespace detail {
@@ -149,11 +151,12 @@ void Limits(fdds::ResourceLimitsQosPolicy* r, int depth, std::uint32_t bound) {
 }
 }  // namespace
 
-
 fdds::DataWriterQos WriterQos(const TopicQos& q, std::uint32_t bound) {
   fdds::DataWriterQos w = fdds::DATAWRITER_QOS_DEFAULT;
-  w.reliability().kind = q.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
-  w.durability().kind = q.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  w.reliability().kind =
+      q.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  w.durability().kind =
+      q.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   w.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   w.history().depth = q.depth;
   Limits(&w.resource_limits(), q.depth, bound);
@@ -175,14 +178,17 @@ fdds::DataWriterQos WriterQos(const TopicQos& q, std::uint32_t bound) {
 
 fdds::DataReaderQos ReaderQos(const TopicQos& q, std::uint32_t bound) {
   fdds::DataReaderQos r = fdds::DATAREADER_QOS_DEFAULT;
-  r.reliability().kind = q.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
-  r.durability().kind = q.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  r.reliability().kind =
+      q.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  r.durability().kind =
+      q.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   r.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   r.history().depth = q.depth;
   Limits(&r.resource_limits(), q.depth, bound);
   // A bounded type's reader takes no sample larger than the bound: Fast DDS refuses it before
   // reassembling it (the payloads are of fixed size), so a peer cannot grow this process.
-  if (bound > 0) r.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_MEMORY_MODE;
+  if (bound > 0)
+    r.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_MEMORY_MODE;
   if (q.liveliness_lease.count() > 0) {
     r.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
     r.liveliness().lease_duration = Duration_t(q.liveliness_lease.count() / 1000.0L);
@@ -204,7 +210,8 @@ void Overlay(const Qos& from, std::uint32_t bound, Qos* to) {
   to->deadline() = from.deadline();
   to->lifespan() = from.lifespan();
   to->latency_budget() = from.latency_budget();
-  if (to->history().kind == fdds::KEEP_ALL_HISTORY_QOS) {  // bounded like keep-last, so memory stays bounded
+  if (to->history().kind ==
+      fdds::KEEP_ALL_HISTORY_QOS) {  // bounded like keep-last, so memory stays bounded
     to->history().kind = fdds::KEEP_LAST_HISTORY_QOS;
     to->history().depth = std::max(to->history().depth, 1);
   }
@@ -213,7 +220,8 @@ void Overlay(const Qos& from, std::uint32_t bound, Qos* to) {
 }
 
 template <typename Endpoint, typename Qos>
-void Apply(Endpoint* endpoint, const std::string& topic, std::uint32_t bound, Qos* qos, const char* kind) {
+void Apply(Endpoint* endpoint, const std::string& topic, std::uint32_t bound, Qos* qos,
+           const char* kind) {
   Qos profile;
   bool found = false;
   if constexpr (std::is_same_v<Qos, fdds::DataWriterQos>) {
@@ -227,18 +235,21 @@ void Apply(Endpoint* endpoint, const std::string& topic, std::uint32_t bound, Qo
   static std::set<std::string> said;
   std::lock_guard<std::mutex> lock(mu);
   if (said.insert(std::string(kind) + topic).second) {
-    spdlog::info("{} of {}: QoS from the XML profile '{}' ({}, {}, depth {})", kind, topic, topic,
-                 qos->reliability().kind == fdds::RELIABLE_RELIABILITY_QOS ? "reliable" : "best effort",
-                 qos->durability().kind == fdds::VOLATILE_DURABILITY_QOS ? "volatile" : "transient local",
-                 qos->history().depth);
+    spdlog::info(
+        "{} of {}: QoS from the XML profile '{}' ({}, {}, depth {})", kind, topic, topic,
+        qos->reliability().kind == fdds::RELIABLE_RELIABILITY_QOS ? "reliable" : "best effort",
+        qos->durability().kind == fdds::VOLATILE_DURABILITY_QOS ? "volatile" : "transient local",
+        qos->history().depth);
   }
 }
 }  // namespace
 
-void ApplyProfile(fdds::Publisher* publisher, const std::string& topic, std::uint32_t bound, fdds::DataWriterQos* qos) {
+void ApplyProfile(fdds::Publisher* publisher, const std::string& topic, std::uint32_t bound,
+                  fdds::DataWriterQos* qos) {
   Apply(publisher, topic, bound, qos, "writer");
 }
-void ApplyProfile(fdds::Subscriber* subscriber, const std::string& topic, std::uint32_t bound, fdds::DataReaderQos* qos) {
+void ApplyProfile(fdds::Subscriber* subscriber, const std::string& topic, std::uint32_t bound,
+                  fdds::DataReaderQos* qos) {
   Apply(subscriber, topic, bound, qos, "reader");
 }
 
@@ -254,9 +265,11 @@ void LoadProfiles(const std::string& path) {
   } catch (const std::runtime_error& e) {
     throw std::invalid_argument(std::string("--dds-profiles ") + e.what());
   }
-  if (fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) != ReturnCode_t::RETCODE_OK) {
-    throw std::invalid_argument("--dds-profiles " + path +
-                                ": Fast DDS cannot read it as XML profiles (its log above says where)");
+  if (fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) !=
+      ReturnCode_t::RETCODE_OK) {
+    throw std::invalid_argument(
+        "--dds-profiles " + path +
+        ": Fast DDS cannot read it as XML profiles (its log above says where)");
   }
   loaded.insert(path);
 }
@@ -264,7 +277,8 @@ void LoadProfiles(const std::string& path) {
 std::vector<std::string> SecurityFiles(const std::string& pki_dir, const std::string& identity) {
   const std::filesystem::path dir(pki_dir);
   return {(dir / "ca.pem").string(), (dir / "governance.p7s").string(),
-          (dir / "identities" / (identity + ".pem")).string(), (dir / "identities" / (identity + ".key")).string(),
+          (dir / "identities" / (identity + ".pem")).string(),
+          (dir / "identities" / (identity + ".key")).string(),
           (dir / "permissions" / (identity + ".p7s")).string()};
 }
 
@@ -280,7 +294,8 @@ std::string MissingSecurityFile(const std::string& pki_dir, const std::string& i
 
 std::string CheckMissionId(const std::string& id) {
   if (id.empty() || id.size() > 64) return "must be 1..64 characters";
-  if (id.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") != std::string::npos) {
+  if (id.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
+      std::string::npos) {
     return "may hold only letters, digits, '_' and '-'";
   }
   return "";
@@ -294,15 +309,17 @@ std::string Participant::PartitionName(const std::string& logical) const {
 Participant::Participant(int domain_id, const std::string& name, const TransportOptions& transport)
     : mission_id_(transport.mission_id),
       ros2_names_(transport.ros2_names),
-      discovery_(std::make_unique<Discovery>(transport.mission_id.empty() ? "" : transport.mission_id + ".")) {
+      discovery_(std::make_unique<Discovery>(
+          transport.mission_id.empty() ? "" : transport.mission_id + ".")) {
   if (!mission_id_.empty()) {
     if (const std::string why = CheckMissionId(mission_id_); !why.empty()) {
       throw std::invalid_argument("--mission-id " + mission_id_ + ": " + why);
     }
   }
   if (transport.ros2_names && !transport.pki_dir.empty()) {
-    throw std::invalid_argument("--ros2-names with --secure: the mission PKI's permissions name the topics "
-                                "without ROS 2's rt/ prefix; use one or the other");
+    throw std::invalid_argument(
+        "--ros2-names with --secure: the mission PKI's permissions name the topics "
+        "without ROS 2's rt/ prefix; use one or the other");
   }
   LoadProfiles(transport.dds_profiles);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
@@ -312,10 +329,12 @@ Participant::Participant(int domain_id, const std::string& name, const Transport
   // A killed process is noticed within the lease. 1 s gave false losses on this 2-core machine
   // when a peer was SIGKILLed under load (every agent declared lost at once); 2 s did not.
   if (!(transport.lease_s >= 0.2 && transport.lease_s <= 3600.0)) {
-    throw std::invalid_argument("--lease " + std::to_string(transport.lease_s) + ": must be 0.2..3600 s");
+    throw std::invalid_argument("--lease " + std::to_string(transport.lease_s) +
+                                ": must be 0.2..3600 s");
   }
   disc.leaseDuration = Duration_t(static_cast<long double>(transport.lease_s));
-  disc.leaseDuration_announcementperiod = Duration_t(std::min(0.25L, static_cast<long double>(transport.lease_s) / 8));
+  disc.leaseDuration_announcementperiod =
+      Duration_t(std::min(0.25L, static_cast<long double>(transport.lease_s) / 8));
   liveliness_lease_ = std::chrono::milliseconds(static_cast<long>(transport.lease_s * 500.0));
   disc.initial_announcements.count = 5;
   disc.initial_announcements.period = Duration_t(0, 50'000'000);
@@ -335,7 +354,8 @@ Participant::Participant(int domain_id, const std::string& name, const Transport
     peers.emplace_back("127.0.0.1");
   } else {
     for (const auto& ip : transport.interfaces) udp->interfaceWhiteList.push_back(ip);
-    udp->interfaceWhiteList.emplace_back("127.0.0.1");  // peers on this host may be sent to as localhost
+    udp->interfaceWhiteList.emplace_back(
+        "127.0.0.1");  // peers on this host may be sent to as localhost
   }
   if (transport.rtps_guard) {
     pq.transport().user_transports.push_back(GuardedTransport(udp));
@@ -373,18 +393,19 @@ Participant::Participant(int domain_id, const std::string& name, const Transport
     props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", uri(files[4]));
     props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
   }
-  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), pq, discovery_.get(),
-                                             fdds::StatusMask::none());
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), pq,
+                                             discovery_.get(), fdds::StatusMask::none());
   if (participant_ == nullptr) {
-    throw std::runtime_error("Fast DDS refused to create the participant '" + name + "' on domain " +
-                             std::to_string(domain_id) +
-                             (transport.pki_dir.empty()
-                                  ? std::string()
-                                  : " (security: a certificate, key, governance or permissions file of identity '" +
-                                        transport.identity +
-                                        "' is invalid, not signed by the mission CA, or revoked by its crl.pem)"));
+    throw std::runtime_error(
+        "Fast DDS refused to create the participant '" + name + "' on domain " +
+        std::to_string(domain_id) +
+        (transport.pki_dir.empty()
+             ? std::string()
+             : " (security: a certificate, key, governance or permissions file of identity '" +
+                   transport.identity +
+                   "' is invalid, not signed by the mission CA, or revoked by its crl.pem)"));
   }
-  publisher(); // the default partition's, made now so a failure shows at start
+  publisher();  // the default partition's, made now so a failure shows at start
   subscriber();
 }
 
@@ -395,7 +416,8 @@ fdds::Publisher* Participant::publisher(const std::string& partition) {
   const std::string physical = PartitionName(partition);
   if (!physical.empty()) q.partition().push_back(physical.c_str());
   auto* pub = participant_->create_publisher(q);
-  if (pub == nullptr) throw std::runtime_error("cannot create a DDS publisher for partition '" + partition + "'");
+  if (pub == nullptr)
+    throw std::runtime_error("cannot create a DDS publisher for partition '" + partition + "'");
   publishers_[partition] = pub;
   return pub;
 }
@@ -407,7 +429,8 @@ fdds::Subscriber* Participant::subscriber(const std::string& partition) {
   const std::string physical = PartitionName(partition);
   if (!physical.empty()) q.partition().push_back(physical.c_str());
   auto* sub = participant_->create_subscriber(q);
-  if (sub == nullptr) throw std::runtime_error("cannot create a DDS subscriber for partition '" + partition + "'");
+  if (sub == nullptr)
+    throw std::runtime_error("cannot create a DDS subscriber for partition '" + partition + "'");
   subscribers_[partition] = sub;
   return sub;
 }
@@ -417,7 +440,9 @@ int Participant::WriterDrone(const fdds::InstanceHandle_t& publication) const {
   return discovery_->Lookup(publication);
 }
 
-bool Participant::SeesParticipantNamed(const std::string& name) const { return discovery_->Sees(name); }
+bool Participant::SeesParticipantNamed(const std::string& name) const {
+  return discovery_->Sees(name);
+}
 
 bool Participant::Alive(const fdds::InstanceHandle_t& entity) const {
   if (std::memcmp(entity.value, participant_->guid().guidPrefix.value, 12) == 0) return true;
@@ -447,7 +472,9 @@ std::uint32_t Participant::SampleBound(const std::string& type_name) const {
   if (it == bounds_.end() && ros2_names_) {  // the registered ROS 2 name: back to the IDL name
     static const std::string kDds = "::dds_::";
     if (const auto at = type_name.rfind(kDds); at != std::string::npos && type_name.back() == '_') {
-      it = bounds_.find(type_name.substr(0, at) + "::" + type_name.substr(at + kDds.size(), type_name.size() - at - kDds.size() - 1));
+      it =
+          bounds_.find(type_name.substr(0, at) + "::" +
+                       type_name.substr(at + kDds.size(), type_name.size() - at - kDds.size() - 1));
     }
   }
   return it == bounds_.end() ? 0 : it->second;

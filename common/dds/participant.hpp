@@ -11,6 +11,10 @@
 // matches in well under a second even when it misses the first announcement (FASTDDS-NOTES).
 #pragma once
 
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
 #include <fastdds/dds/core/status/LivelinessChangedStatus.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -23,11 +27,6 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-
-#include <atomic>
-#include <chrono>
-#include <condition_variable>
-#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -46,7 +45,8 @@ namespace vantage::dds {
 class SampleGate {
  public:
   enum class Answer { kTake, kHold, kRefuse };
-  virtual Answer Judge(const eprosima::fastdds::dds::InstanceHandle_t& publication, std::string* why) = 0;
+  virtual Answer Judge(const eprosima::fastdds::dds::InstanceHandle_t& publication,
+                       std::string* why) = 0;
 
  protected:
   ~SampleGate() = default;
@@ -176,14 +176,17 @@ class Participant {
 
   /// The participants this process caught speaking in a role beside its holder, shared by every
   /// RolePin of the process (liveness.hpp, impostors.hpp).
-  const std::shared_ptr<BasicImpostorBook<eprosima::fastdds::dds::InstanceHandle_t>>& impostors() const {
+  const std::shared_ptr<BasicImpostorBook<eprosima::fastdds::dds::InstanceHandle_t>>& impostors()
+      const {
     return impostors_;
   }
 
   const std::string& mission_id() const { return mission_id_; }
   /// The DDS name of topic `name` ("vantage/pose", or "rt/vantage/pose" with ros2_names) and of
   /// IDL type `idl_name` ("vantage::msg::Pose", or "vantage::msg::dds_::Pose_").
-  std::string DdsTopicName(const std::string& name) const { return ros2_names_ ? "rt/" + name : name; }
+  std::string DdsTopicName(const std::string& name) const {
+    return ros2_names_ ? "rt/" + name : name;
+  }
   std::string DdsTypeName(const std::string& idl_name) const;
   /// The DDS partition name of logical partition `logical` ("" or "drone_N" or "drone_*").
   std::string PartitionName(const std::string& logical) const;
@@ -208,7 +211,8 @@ template <typename PubSub>
 class Writer : public eprosima::fastdds::dds::DataWriterListener {
  public:
   using Msg = typename PubSub::type;
-  Writer(Participant& p, const std::string& topic, const TopicQos& qos, const std::string& partition = "");
+  Writer(Participant& p, const std::string& topic, const TopicQos& qos,
+         const std::string& partition = "");
   ~Writer() override;
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
@@ -251,7 +255,8 @@ template <typename PubSub>
 class PerDroneWriter {
  public:
   PerDroneWriter(Participant& p, const std::string& topic, const TopicQos& qos, int drones) {
-    for (int i = 1; i <= drones; ++i) writers_.push_back(std::make_unique<Writer<PubSub>>(p, topic, qos, DronePartition(i)));
+    for (int i = 1; i <= drones; ++i)
+      writers_.push_back(std::make_unique<Writer<PubSub>>(p, topic, qos, DronePartition(i)));
   }
   /// False when `drone` is not 1..drones or Fast DDS refused the sample.
   bool Write(int drone, const typename PubSub::type& m) {
@@ -290,7 +295,8 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
     eprosima::fastdds::dds::InstanceHandle_t publication;
     int writer_drone = -1;  ///< Participant::WriterDrone of the publication (per-drone readers)
     std::chrono::steady_clock::time_point received{};
-    std::chrono::steady_clock::time_point due{};  ///< held until then (network.latency_ms/jitter_ms)
+    std::chrono::steady_clock::time_point
+        due{};  ///< held until then (network.latency_ms/jitter_ms)
   };
   /// Liveliness lost for writer `publication`.
   struct LivelinessEvent {
@@ -326,8 +332,9 @@ class Reader : public eprosima::fastdds::dds::DataReaderListener {
   }
 
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override;
-  void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
-                               const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override {
+  void on_subscription_matched(
+      eprosima::fastdds::dds::DataReader*,
+      const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override {
     matched_ = s.current_count;
     if (notifier_) notifier_->Notify();
   }

@@ -1,24 +1,24 @@
 // Template definitions for participant.hpp.
 #pragma once
 
+#include <algorithm>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <stdexcept>
 
 #include "common/dds/impairment.hpp"
-
-#include <algorithm>
-#include <stdexcept>
 
 namespace vantage::dds {
 
 namespace detail {
 eprosima::fastdds::dds::DataWriterQos WriterQos(const TopicQos& q, std::uint32_t bound);
 eprosima::fastdds::dds::DataReaderQos ReaderQos(const TopicQos& q, std::uint32_t bound);
-/// The XML profile named `topic`, if one is loaded, laid over `qos` (TransportOptions::dds_profiles).
-void ApplyProfile(eprosima::fastdds::dds::Publisher* publisher, const std::string& topic, std::uint32_t bound,
-                  eprosima::fastdds::dds::DataWriterQos* qos);
-void ApplyProfile(eprosima::fastdds::dds::Subscriber* subscriber, const std::string& topic, std::uint32_t bound,
-                  eprosima::fastdds::dds::DataReaderQos* qos);
+/// The XML profile named `topic`, if one is loaded, laid over `qos`
+/// (TransportOptions::dds_profiles).
+void ApplyProfile(eprosima::fastdds::dds::Publisher* publisher, const std::string& topic,
+                  std::uint32_t bound, eprosima::fastdds::dds::DataWriterQos* qos);
+void ApplyProfile(eprosima::fastdds::dds::Subscriber* subscriber, const std::string& topic,
+                  std::uint32_t bound, eprosima::fastdds::dds::DataReaderQos* qos);
 }  // namespace detail
 
 template <typename PubSub>
@@ -28,19 +28,26 @@ eprosima::fastdds::dds::Topic* Participant::TopicFor(const std::string& name) {
   eprosima::fastdds::dds::TypeSupport type(new PubSub());
   const std::string type_name = DdsTypeName(type.get_type_name());
   if (participant_->find_type(type_name).empty()) {
-    if (const std::uint32_t bound = SampleBound(type.get_type_name()); bound > 0) type->m_typeSize = bound;
+    if (const std::uint32_t bound = SampleBound(type.get_type_name()); bound > 0)
+      type->m_typeSize = bound;
     type->setName(type_name.c_str());
     type.register_type(participant_);
   }
-  auto* topic = participant_->create_topic(DdsTopicName(name), type_name, eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
+  auto* topic = participant_->create_topic(DdsTopicName(name), type_name,
+                                           eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
   if (topic == nullptr) throw std::runtime_error("cannot create DDS topic " + name);
   topics_[name] = topic;
   return topic;
 }
 
 template <typename PubSub>
-Writer<PubSub>::Writer(Participant& p, const std::string& topic, const TopicQos& qos, const std::string& partition)
-    : participant_(p), topic_(topic), qos_(qos), partition_(partition), publisher_(p.publisher(partition)) {
+Writer<PubSub>::Writer(Participant& p, const std::string& topic, const TopicQos& qos,
+                       const std::string& partition)
+    : participant_(p),
+      topic_(topic),
+      qos_(qos),
+      partition_(partition),
+      publisher_(p.publisher(partition)) {
   writer_ = Create();
 }
 
@@ -79,7 +86,8 @@ Writer<PubSub>::~Writer() {
 template <typename PubSub>
 bool Writer<PubSub>::WaitForAcks(std::chrono::milliseconds timeout) {
   const eprosima::fastrtps::Duration_t d(static_cast<long double>(timeout.count()) / 1000.0L);
-  return writer_->wait_for_acknowledgments(d) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  return writer_->wait_for_acknowledgments(d) ==
+         eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
 }
 
 template <typename PubSub>
@@ -137,8 +145,8 @@ void Reader<PubSub>::on_data_available(eprosima::fastdds::dds::DataReader* reade
 }
 
 template <typename PubSub>
-void Reader<PubSub>::on_liveliness_changed(eprosima::fastdds::dds::DataReader*,
-                                           const eprosima::fastdds::dds::LivelinessChangedStatus& s) {
+void Reader<PubSub>::on_liveliness_changed(
+    eprosima::fastdds::dds::DataReader*, const eprosima::fastdds::dds::LivelinessChangedStatus& s) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     liveliness_.push_back({s.last_publication_handle, s.alive_count_change > 0});
@@ -175,7 +183,8 @@ std::vector<typename Reader<PubSub>::Sample> Reader<PubSub>::Drain() {
   }
   mailbox_.swap(held);
   if (delayed_) {
-    std::stable_sort(out.begin(), out.end(), [](const Sample& a, const Sample& b) { return a.due < b.due; });
+    std::stable_sort(out.begin(), out.end(),
+                     [](const Sample& a, const Sample& b) { return a.due < b.due; });
     delayed_ = still_delayed;
   }
   return out;
@@ -185,7 +194,8 @@ template <typename PubSub>
 void Reader<PubSub>::Requeue(std::vector<Sample> samples) {
   if (samples.empty()) return;
   std::lock_guard<std::mutex> lock(mutex_);
-  mailbox_.insert(mailbox_.begin(), std::make_move_iterator(samples.begin()), std::make_move_iterator(samples.end()));
+  mailbox_.insert(mailbox_.begin(), std::make_move_iterator(samples.begin()),
+                  std::make_move_iterator(samples.end()));
 }
 
 template <typename PubSub>

@@ -3,11 +3,13 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
-#include <sys/stat.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -15,26 +17,23 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
-#include <algorithm>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
-#include <cctype>
 #include <thread>
 #include <utility>
 
-#include <nlohmann/json.hpp>
-
+#include "common/cao_inprocess.hpp"
 #include "common/dds/convert.hpp"
 #include "common/dds/liveness.hpp"
 #include "common/dds/mission_link.hpp"
-#include "common/cao_inprocess.hpp"
-#include "common/inprocess.hpp"
 #include "common/file_io.hpp"
+#include "common/inprocess.hpp"
 #include "common/process.hpp"
-#include "common/wal.hpp"
 #include "common/realtime.hpp"
 #include "common/run_record.hpp"
+#include "common/wal.hpp"
 #include "vantagePubSubTypes.h"
 
 namespace vantage::launch {
@@ -53,9 +52,10 @@ struct Child {
   std::string role;  // "coordinator", "simulator", "agent 2"
   pid_t pid = -1;
   bool running = false;
-  bool lost = false;    // an agent that died mid-mission (reported; the mission went on)
+  bool lost = false;      // an agent that died mid-mission (reported; the mission went on)
   bool injected = false;  // started again by fault injection (--restart-agent)
-  bool stopped_after_end = false;  // still running well after the mission ended: the launcher stopped it
+  bool stopped_after_end =
+      false;            // still running well after the mission ended: the launcher stopped it
   int status = 0;       // wait status once exited
   long max_rss_kb = 0;  // peak resident memory, from wait4
   std::string host;     // network namespace it runs in (--hosts), empty: this one
@@ -71,17 +71,21 @@ std::string LastError(const Child& c) {
   while (std::getline(in, line)) {
     const auto at = line.find("] error ");
     const auto crit = line.find("] critical ");
-    if (at != std::string::npos) last = line.substr(at + 8);
-    else if (crit != std::string::npos) last = line.substr(crit + 11);
+    if (at != std::string::npos)
+      last = line.substr(at + 8);
+    else if (crit != std::string::npos)
+      last = line.substr(crit + 11);
   }
   return last;
 }
 
 std::string Describe(const Child& c) {
-  if (WIFEXITED(c.status)) return c.role + " (pid " + std::to_string(c.pid) + ") exited with code " +
-                                  std::to_string(WEXITSTATUS(c.status));
-  if (WIFSIGNALED(c.status)) return c.role + " (pid " + std::to_string(c.pid) + ") was killed by signal " +
-                                    std::to_string(WTERMSIG(c.status)) + " (" + strsignal(WTERMSIG(c.status)) + ")";
+  if (WIFEXITED(c.status))
+    return c.role + " (pid " + std::to_string(c.pid) + ") exited with code " +
+           std::to_string(WEXITSTATUS(c.status));
+  if (WIFSIGNALED(c.status))
+    return c.role + " (pid " + std::to_string(c.pid) + ") was killed by signal " +
+           std::to_string(WTERMSIG(c.status)) + " (" + strsignal(WTERMSIG(c.status)) + ")";
   return c.role + " (pid " + std::to_string(c.pid) + ") ended";
 }
 
@@ -101,7 +105,8 @@ bool IsAgent(const Child& c) { return c.role.rfind("agent", 0) == 0; }
 
 // Fault injection: the killed coordinator's or simulator's log loses its tail, as a power cut
 // leaves it with run.wal_sync: process (wal::LoseTail); said and recorded in `entry`.
-void LoseLogTail(const std::string& dir, const std::string& role, const config::FaultSpec& f, nlohmann::json* entry) {
+void LoseLogTail(const std::string& dir, const std::string& role, const config::FaultSpec& f,
+                 nlohmann::json* entry) {
   std::error_code ec;
   std::string wal;
   for (const auto& e : fs::directory_iterator(dir + "/state", ec)) {
@@ -121,7 +126,9 @@ void LoseLogTail(const std::string& dir, const std::string& role, const config::
                                              static_cast<std::uint64_t>(f.torn_bytes));
     Say("fault injection: %s lost its last %s", wal,
         std::to_string(lost) + " records" +
-            (f.torn_bytes > 0 ? " (" + std::to_string(f.torn_bytes) + " bytes of the first left torn)" : ""));
+            (f.torn_bytes > 0
+                 ? " (" + std::to_string(f.torn_bytes) + " bytes of the first left torn)"
+                 : ""));
     (*entry)["lost_records"] = lost;
     (*entry)["torn_bytes"] = f.torn_bytes;
   } catch (const std::exception& e) {
@@ -217,7 +224,9 @@ void StopAll(std::vector<Child>& children, std::chrono::milliseconds grace) {
       const std::string stacks = c.log.substr(0, c.log.rfind('.')) + ".stacks.txt";
       const std::string cmd = "timeout 30 /usr/bin/gdb -p " + std::to_string(c.pid) +
                               " -batch -nx -ex 'thread apply all bt' > '" + stacks + "' 2>&1";
-      if (std::system(cmd.c_str()) == 0) Say("%s ignored SIGTERM; its threads' stacks: %s", c.role + " (pid " + std::to_string(c.pid) + ")", stacks);
+      if (std::system(cmd.c_str()) == 0)
+        Say("%s ignored SIGTERM; its threads' stacks: %s",
+            c.role + " (pid " + std::to_string(c.pid) + ")", stacks);
     }
     kill(c.pid, SIGKILL);
     int st = 0;
@@ -258,8 +267,9 @@ int ClearEarlierRun(const std::string& dir) {
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     const std::string name = e.path().filename().string();
     const std::string ext = e.path().extension().string();
-    const bool ours = name == "logs" || name == "state" || name == "scenario.yaml" || ext == ".csv" ||
-                      ext == ".json" || ext == ".npy" || ext == ".png" || ext == ".pdf" || ext == ".svg";
+    const bool ours = name == "logs" || name == "state" || name == "scenario.yaml" ||
+                      ext == ".csv" || ext == ".json" || ext == ".npy" || ext == ".png" ||
+                      ext == ".pdf" || ext == ".svg";
     if (!ours) continue;
     const auto n = fs::remove_all(e.path(), ec);
     if (ec) return -1;
@@ -289,13 +299,15 @@ class RunDirLock {
       char buf[32] = {};
       const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
       ::close(fd);
-      const std::string holder = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string("?");
-      *why = dir + " is the run directory of another vantage-launch (pid " + holder.substr(0, holder.find('\n')) +
-             ", still running): give this run another --out";
+      const std::string holder =
+          n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string("?");
+      *why = dir + " is the run directory of another vantage-launch (pid " +
+             holder.substr(0, holder.find('\n')) + ", still running): give this run another --out";
       return std::nullopt;
     }
     const std::string me = std::to_string(::getpid()) + "\n";
-    if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size())) {
+    if (::ftruncate(fd, 0) != 0 ||
+        ::pwrite(fd, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size())) {
       // The lock holds without the pid; the refusal then says "pid ?".
     }
     return RunDirLock(fd);
@@ -321,24 +333,24 @@ std::string DefaultOutDir(const std::string& name) {
 // NAME-XXXXXXXX: the scenario's name (as far as a mission id allows) and 32 random bits.
 std::string NewMissionId(const std::string& name) {
   std::string id;
-  for (const char c : name.substr(0, 40)) id.push_back(std::isalnum(static_cast<unsigned char>(c)) || c == '-' ? c : '_');
+  for (const char c : name.substr(0, 40))
+    id.push_back(std::isalnum(static_cast<unsigned char>(c)) || c == '-' ? c : '_');
   std::random_device rd;
   char hex[16];
   std::snprintf(hex, sizeof hex, "%08x", static_cast<unsigned>(rd()));
   return (id.empty() ? "mission" : id) + "-" + hex;
 }
 
-std::string BinDir() {
-  return fs::canonical("/proc/self/exe").parent_path().string();
-}
+std::string BinDir() { return fs::canonical("/proc/self/exe").parent_path().string(); }
 
 // `formats` was checked by the command line (png, pdf, svg and commas only).
-void MakePlots(const std::string& dir, const std::string& formats, const std::string& tool = "plot_run.py") {
+void MakePlots(const std::string& dir, const std::string& formats,
+               const std::string& tool = "plot_run.py") {
   if (formats.empty()) return;
   const std::string script = std::string(VANTAGE_SOURCE_DIR) + "/deploy/tools/" + tool;
   const std::string python = access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
-  const std::string cmd = python + " '" + script + "' '" + dir + "' --formats '" + formats + "' > '" + dir +
-                          "/logs/plots.log' 2>&1";
+  const std::string cmd = python + " '" + script + "' '" + dir + "' --formats '" + formats +
+                          "' > '" + dir + "/logs/plots.log' 2>&1";
   if (std::system(cmd.c_str()) != 0) {
     Say("plots failed (see %s/logs/plots.log); the run record is complete", dir);
   }
@@ -354,12 +366,13 @@ class Progress {
     if (!force && now - last_ < period) return;
     last_ = now;
     if (iterations_) {
-      std::printf("%siteration %5lld / %.0f   J = %10.3f   coverage %6.2f %%   %d agents%s", tty_ ? "\r" : "",
-                  static_cast<long long>(m.tick), duration_s_, m.j, 100.0 * m.j_ratio, m.live_agents,
-                  tty_ ? "   " : "\n");
+      std::printf("%siteration %5lld / %.0f   J = %10.3f   coverage %6.2f %%   %d agents%s",
+                  tty_ ? "\r" : "", static_cast<long long>(m.tick), duration_s_, m.j,
+                  100.0 * m.j_ratio, m.live_agents, tty_ ? "   " : "\n");
     } else {
-      std::printf("%st = %7.2f / %.2f s   J/J0 = %.3e   %6.0f ticks/s   %d agents%s", tty_ ? "\r" : "",
-                  m.t_s, duration_s_, m.j_ratio, m.ticks_per_second, m.live_agents, tty_ ? "   " : "\n");
+      std::printf("%st = %7.2f / %.2f s   J/J0 = %.3e   %6.0f ticks/s   %d agents%s",
+                  tty_ ? "\r" : "", m.t_s, duration_s_, m.j_ratio, m.ticks_per_second,
+                  m.live_agents, tty_ ? "   " : "\n");
     }
     std::fflush(stdout);
     shown_ = true;
@@ -388,10 +401,12 @@ int RunCao(const config::Scenario& s, const std::string& dir, const std::string&
     r = mission::RunCaoInProcess(s, dir, [&](int k, double J, double coverage) {
       if (process::StopRequested()) throw Interrupted{};
       const auto now = Clock::now();
-      if (k != s.cao.iterations && now - last < (tty ? std::chrono::milliseconds(250) : std::chrono::seconds(5))) return;
+      if (k != s.cao.iterations &&
+          now - last < (tty ? std::chrono::milliseconds(250) : std::chrono::seconds(5)))
+        return;
       last = now;
-      std::printf("%siteration %5d / %d   J = %10.3f   coverage %6.2f %%%s", tty ? "\r" : "", k, s.cao.iterations, J,
-                  coverage, tty ? "   " : "\n");
+      std::printf("%siteration %5d / %d   J = %10.3f   coverage %6.2f %%%s", tty ? "\r" : "", k,
+                  s.cao.iterations, J, coverage, tty ? "   " : "\n");
       std::fflush(stdout);
     });
   } catch (const std::invalid_argument& e) {
@@ -403,10 +418,11 @@ int RunCao(const config::Scenario& s, const std::string& dir, const std::string&
   }
   if (tty) std::printf("\n");
   MakePlots(dir, plots, "plot_cao.py");
-  std::printf("mission complete (in process): coverage %.2f %% -> %.2f %% (ceiling %.2f %%), %d constraint "
-              "violations, %.2f s wall; run record: %s\n",
-              r.initial_coverage_percent, r.final_coverage_percent, r.ceiling_percent, r.constraint_violations,
-              r.wall_time_s, dir.c_str());
+  std::printf(
+      "mission complete (in process): coverage %.2f %% -> %.2f %% (ceiling %.2f %%), %d constraint "
+      "violations, %.2f s wall; run record: %s\n",
+      r.initial_coverage_percent, r.final_coverage_percent, r.ceiling_percent,
+      r.constraint_violations, r.wall_time_s, dir.c_str());
   return r.constraint_violations == 0 ? process::kExitOk : process::kExitFailure;
 }
 
@@ -417,14 +433,14 @@ int RunInProcess(const config::Scenario& s, const std::string& dir, const std::s
   mission::InProcessResult result;
   try {
     result = mission::RunAngleAwareInProcess(s, dir, [&](std::int64_t k, double t, double ratio) {
-    if (process::StopRequested()) throw Interrupted{};
-    m.tick = k;
-    m.t_s = t;
-    m.j_ratio = ratio;
-    m.live_agents = s.drone_count();
-    const double wall = std::chrono::duration<double>(Clock::now() - start).count();
-    m.ticks_per_second = wall > 0 ? k / wall : 0.0;
-    progress.Show(m, k == s.ticks());
+      if (process::StopRequested()) throw Interrupted{};
+      m.tick = k;
+      m.t_s = t;
+      m.j_ratio = ratio;
+      m.live_agents = s.drone_count();
+      const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+      m.ticks_per_second = wall > 0 ? k / wall : 0.0;
+      progress.Show(m, k == s.ticks());
     });
   } catch (const Interrupted&) {
     progress.End();
@@ -433,8 +449,10 @@ int RunInProcess(const config::Scenario& s, const std::string& dir, const std::s
   }
   progress.End();
   MakePlots(dir, plots);
-  std::printf("mission complete (in process): J/J0 = %.4g after %.2f s simulated, %.2f s wall; run record: %s\n",
-              result.final_j_ratio, result.ticks * s.dt_s(), result.wall_time_s, dir.c_str());
+  std::printf(
+      "mission complete (in process): J/J0 = %.4g after %.2f s simulated, %.2f s wall; run record: "
+      "%s\n",
+      result.final_j_ratio, result.ticks * s.dt_s(), result.wall_time_s, dir.c_str());
   return process::kExitOk;
 }
 
@@ -455,7 +473,8 @@ config::FaultSpec ParseAgentFault(const std::string& option, const std::string& 
     f.at_s = std::stod(t, &used);
     if (used != t.size()) throw std::invalid_argument(text);
   } catch (const std::exception&) {
-    throw std::invalid_argument(option + " " + text + ": expected N@T, e.g. 2@30 (agent 2 at 30 s)");
+    throw std::invalid_argument(option + " " + text +
+                                ": expected N@T, e.g. 2@30 (agent 2 at 30 s)");
   }
   if (f.drone < 1 || !(f.at_s >= 0.0) || !std::isfinite(f.at_s)) {
     throw std::invalid_argument(option + " " + text + ": N >= 1 and T >= 0, finite");
@@ -463,7 +482,8 @@ config::FaultSpec ParseAgentFault(const std::string& option, const std::string& 
   return f;
 }
 
-config::FaultSpec ParseProcessKill(const std::string& option, const std::string& process, const std::string& text) {
+config::FaultSpec ParseProcessKill(const std::string& option, const std::string& process,
+                                   const std::string& text) {
   config::FaultSpec f;
   f.process = process;
   std::size_t used = 0;
@@ -483,7 +503,8 @@ int Launch(const LaunchOptions& options) {
   try {
     // The effective scenario names the domain actually used.
     std::vector<std::string> overrides = options.overrides;
-    if (options.domain_id >= 0) overrides.push_back("dds.domain=" + std::to_string(options.domain_id));
+    if (options.domain_id >= 0)
+      overrides.push_back("dds.domain=" + std::to_string(options.domain_id));
     s = config::LoadScenarioFile(options.scenario_path, overrides);
     if (s.mission == "cao" && !s.cao.terrain_file.empty()) {
       // Checked here, before any process starts: a bad terrain file is bad input, not a run
@@ -498,15 +519,19 @@ int Launch(const LaunchOptions& options) {
         std::snprintf(b, sizeof b, "%.3f", v);
         return std::string(b);
       };
-      Say("%s", "terrain " + s.cao.terrain_file + " (" + f.format + "): " + std::to_string(g.nx()) + " x " +
-                    std::to_string(g.ny()) + " cells of " + Exact(g.cell_x()) + " m over x [" + Exact(g.x().lo) + ", " +
-                    Exact(g.x().hi) + "], y [" + Exact(g.y().lo) + ", " + Exact(g.y().hi) + "] m, heights " +
-                    Metres(*lo) + " to " + Metres(*hi) + " m" +
-                    (f.nodata_filled ? ", " + std::to_string(f.nodata_filled) + " NODATA cells filled" : std::string()) +
-                    (f.notes.empty() ? std::string() : " (" + f.notes + ")"));
+      Say("%s",
+          "terrain " + s.cao.terrain_file + " (" + f.format + "): " + std::to_string(g.nx()) +
+              " x " + std::to_string(g.ny()) + " cells of " + Exact(g.cell_x()) + " m over x [" +
+              Exact(g.x().lo) + ", " + Exact(g.x().hi) + "], y [" + Exact(g.y().lo) + ", " +
+              Exact(g.y().hi) + "] m, heights " + Metres(*lo) + " to " + Metres(*hi) + " m" +
+              (f.nodata_filled ? ", " + std::to_string(f.nodata_filled) + " NODATA cells filled"
+                               : std::string()) +
+              (f.notes.empty() ? std::string() : " (" + f.notes + ")"));
     }
-    if (s.mission == "cao") {  // a key set far from what the terrain suggests: said before anything starts
-      for (const std::string& w : mission::DeriveCao(s, mission::CaoTerrain(s)).warnings) Say("warning: %s", w);
+    if (s.mission ==
+        "cao") {  // a key set far from what the terrain suggests: said before anything starts
+      for (const std::string& w : mission::DeriveCao(s, mission::CaoTerrain(s)).warnings)
+        Say("warning: %s", w);
     }
   } catch (const std::invalid_argument& e) {  // ScenarioError, or the terrain file's reason
     Say("%s", e.what());
@@ -535,8 +560,10 @@ int Launch(const LaunchOptions& options) {
   }
   const std::string effective = dir + "/scenario.yaml";
   try {
-    io::WriteFileAtomic(effective, config::DescribeScenario(s, "effective scenario of this run: " + options.scenario_path +
-                                                                   " with its overrides, on the domain it used"));
+    io::WriteFileAtomic(
+        effective,
+        config::DescribeScenario(s, "effective scenario of this run: " + options.scenario_path +
+                                        " with its overrides, on the domain it used"));
   } catch (const std::runtime_error& e) {
     Say("%s", e.what());
     return process::kExitFailure;
@@ -551,16 +578,19 @@ int Launch(const LaunchOptions& options) {
     }
     faults.push_back(f);
   }
-  std::stable_sort(faults.begin(), faults.end(),
-                   [](const config::FaultSpec& a, const config::FaultSpec& b) { return a.at_s < b.at_s; });
+  std::stable_sort(
+      faults.begin(), faults.end(),
+      [](const config::FaultSpec& a, const config::FaultSpec& b) { return a.at_s < b.at_s; });
   if (options.in_process && !options.faults.empty()) {
     Say("fault injection needs separate processes: drop --in-process");
     return process::kExitBadInput;
   }
-  if (options.in_process && !faults.empty()) Say("the scenario's faults are not injected in an --in-process run");
+  if (options.in_process && !faults.empty())
+    Say("the scenario's faults are not injected in an --in-process run");
   const bool real_time = s.time_mode == config::TimeMode::kRealTime;
   if (real_time && options.in_process) {
-    Say("--in-process is the lockstep reference run: drop --in-process (or --real-time / time.mode: real_time)");
+    Say("--in-process is the lockstep reference run: drop --in-process (or --real-time / "
+        "time.mode: real_time)");
     return process::kExitBadInput;
   }
   if (cao && options.in_process) return RunCao(s, dir, options.plots);
@@ -633,7 +663,8 @@ int Launch(const LaunchOptions& options) {
   if (!transport.pki_dir.empty()) {
     std::vector<std::string> identities = {"launcher", "coordinator", "simulator"};
     if (options.view_port >= 0) identities.push_back("viewer");
-    for (int i = 1; i <= drones; ++i) identities.push_back(identity_of("agent " + std::to_string(i)));
+    for (int i = 1; i <= drones; ++i)
+      identities.push_back(identity_of("agent " + std::to_string(i)));
     for (const std::string& id : identities) {
       if (const std::string why = dds::MissingSecurityFile(secure_dir(id), id); !why.empty()) {
         Say("%s: not starting the mission", why);
@@ -647,10 +678,11 @@ int Launch(const LaunchOptions& options) {
   if (!own.pki_dir.empty()) own.pki_dir = secure_dir("launcher");
   dds::Participant participant(domain, "vantage-launch", own);
   dds::Notifier notifier;
-  dds::Reader<msg::MetricsPubSubType> metrics_reader(participant, dds::topic::kMetrics, dds::qos::Metrics(),
-                                                     &notifier);
+  dds::Reader<msg::MetricsPubSubType> metrics_reader(participant, dds::topic::kMetrics,
+                                                     dds::qos::Metrics(), &notifier);
   // The simulator's clock, for fault times to the tick (metrics come every 100 ms).
-  dds::Reader<msg::ClockPubSubType> clock_reader(participant, dds::topic::kClock, dds::qos::Clock(), &notifier);
+  dds::Reader<msg::ClockPubSubType> clock_reader(participant, dds::topic::kClock, dds::qos::Clock(),
+                                                 &notifier);
   // Metrics speak for the coordinator and the clock for the simulator: a peer that is not ours
   // can neither fire a fault injection nor end the mission (liveness.hpp, RolePin).
   dds::RolePin coordinator_pin(participant, "coordinator");
@@ -671,9 +703,16 @@ int Launch(const LaunchOptions& options) {
     if (role == "coordinator") {
       cmd = {bin + "/vantage-coordinator", "--scenario", effective, "--out", dir, "--domain", dom};
     } else if (role == "simulator") {
-      cmd = {bin + "/vantage-simulator", "--domain", dom, "--mission-timeout", timeout, "--state-dir", dir + "/state"};
+      cmd = {bin + "/vantage-simulator",
+             "--domain",
+             dom,
+             "--mission-timeout",
+             timeout,
+             "--state-dir",
+             dir + "/state"};
     } else {
-      cmd = {bin + "/vantage-agent", "--id", role.substr(6), "--domain", dom, "--mission-timeout", timeout};
+      cmd = {bin + "/vantage-agent", "--id", role.substr(6), "--domain", dom,
+             "--mission-timeout",    timeout};
     }
     a.insert(a.end(), cmd.begin(), cmd.end());
     if (resume) a.push_back("--resume");
@@ -693,7 +732,8 @@ int Launch(const LaunchOptions& options) {
       // With DDS Security every pair of participants runs a PKI-DH handshake; 35 processes
       // starting at once on 2 cores made Fast DDS 2.9 give up on some pairs (an agent never
       // matched). Started 150 ms apart, they all authenticate.
-      if (!transport.pki_dir.empty() && i > 1) std::this_thread::sleep_for(std::chrono::milliseconds(150));
+      if (!transport.pki_dir.empty() && i > 1)
+        std::this_thread::sleep_for(std::chrono::milliseconds(150));
       spawn("agent " + std::to_string(i), false);
     }
   } catch (const std::exception& e) {
@@ -701,10 +741,12 @@ int Launch(const LaunchOptions& options) {
     StopAll(children, std::chrono::milliseconds(2000));
     return process::kExitFailure;
   }
-  std::printf("vantage-launch: mission '%s' (id %s) on DDS domain %d: coordinator, simulator and %d agents started; "
-              "run directory %s\n",
-              s.name.c_str(), transport.mission_id.c_str(), domain,
-              cao ? static_cast<int>(s.cao.starts.size()) : s.drone_count(), dir.c_str());
+  std::printf(
+      "vantage-launch: mission '%s' (id %s) on DDS domain %d: coordinator, simulator and %d agents "
+      "started; "
+      "run directory %s\n",
+      s.name.c_str(), transport.mission_id.c_str(), domain,
+      cao ? static_cast<int>(s.cao.starts.size()) : s.drone_count(), dir.c_str());
   std::fflush(stdout);
   // The viewer (--view) is an onlooker: its exit is not the mission's business, and it stops
   // with the launcher, whichever way the launch ends.
@@ -713,8 +755,9 @@ int Launch(const LaunchOptions& options) {
     ~Onlookers() { StopAll(children, std::chrono::milliseconds(1000)); }
   } onlookers;
   if (options.view_port >= 0) {
-    std::vector<std::string> a = {bin + "/vantage-view", "--domain", dom, "--port", std::to_string(options.view_port),
-                                  "--run-dir", dir};
+    std::vector<std::string> a = {
+        bin + "/vantage-view", "--domain", dom, "--port", std::to_string(options.view_port),
+        "--run-dir",           dir};
     a.insert(a.end(), net.begin(), net.end());  // the transport, the lease and the mission id
     if (!transport.pki_dir.empty()) a.insert(a.end(), {"--secure", secure_dir("viewer")});
     const std::string log = dir + "/logs/viewer.log";
@@ -738,8 +781,10 @@ int Launch(const LaunchOptions& options) {
       if (url.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     if (!url.empty()) {
-      std::printf("vantage-launch: watch it live at %s (the viewer stops with the mission; replay: vantage-view %s)\n",
-                  url.c_str(), dir.c_str());
+      std::printf(
+          "vantage-launch: watch it live at %s (the viewer stops with the mission; replay: "
+          "vantage-view %s)\n",
+          url.c_str(), dir.c_str());
     } else {
       Say("the viewer did not start (see %s); the mission goes on without it", log);
     }
@@ -779,23 +824,27 @@ int Launch(const LaunchOptions& options) {
   while (true) {
     bool heard = false;
     auto refused = [&](const std::string& why) {
-      if (why.rfind("from participant", 0) == 0 && refused_samples++ == 0) Say("refused a sample %s", why);
+      if (why.rfind("from participant", 0) == 0 && refused_samples++ == 0)
+        Say("refused a sample %s", why);
     };
     dds::DrainGated(
-        metrics_reader, [](const msg::Metrics& m, std::string* why) { return dds::FromMsg(m, why); }, refused,
+        metrics_reader,
+        [](const msg::Metrics& m, std::string* why) { return dds::FromMsg(m, why); }, refused,
         [&](const dds::MetricsData& m, const auto&) {
           latest = m;
           heard = true;
         });
     dds::DrainGated(
-        clock_reader, [](const msg::Clock& m, std::string* why) { return dds::FromMsg(m, why); }, refused,
+        clock_reader, [](const msg::Clock& m, std::string* why) { return dds::FromMsg(m, why); },
+        refused,
         [&](const dds::ClockData& c, const auto&) {
           sim_done = sim_done || c.state == dds::RunState::kDone;
           if (cao || c.tick <= clock_tick) return;
           clock_tick = c.tick;
           clock_t = c.t_s;
           const auto now = Clock::now();
-          longest_pause_s = std::max(longest_pause_s, std::chrono::duration<double>(now - last_advance).count());
+          longest_pause_s =
+              std::max(longest_pause_s, std::chrono::duration<double>(now - last_advance).count());
           last_advance = now;
         });
     if (heard && latest.tick != last_tick) {
@@ -803,7 +852,8 @@ int Launch(const LaunchOptions& options) {
       last_change = Clock::now();
       progress.Show(latest);
     }
-    const double now_t = std::max(latest.t_s, cao ? 0.0 : clock_t);  // cao: CAO iterations, from metrics
+    const double now_t =
+        std::max(latest.t_s, cao ? 0.0 : clock_t);  // cao: CAO iterations, from metrics
     auto when = [&](double t) {
       char b[64];
       std::snprintf(b, sizeof b, cao ? "iteration %.0f" : "t = %.2f s", t);
@@ -814,8 +864,10 @@ int Launch(const LaunchOptions& options) {
       const bool kill = f.action == config::FaultSpec::Action::kKill;
       const std::string role = f.target();
       // The cao mission's clock counts iterations: its keys say so (at_s would hold no seconds).
-      nlohmann::json entry = {{"action", kill ? "kill" : "restart"}, {"target", role},
-                              {cao ? "at_iteration" : "at_s", now_t}, {"at_tick", clock_tick},
+      nlohmann::json entry = {{"action", kill ? "kill" : "restart"},
+                              {"target", role},
+                              {cao ? "at_iteration" : "at_s", now_t},
+                              {"at_tick", clock_tick},
                               {cao ? "requested_at_iteration" : "requested_at_s", f.at_s},
                               {"wall_time_s", process::WallSeconds()}};
       Child* c = newest(role);
@@ -824,7 +876,8 @@ int Launch(const LaunchOptions& options) {
         Say("fault injection: %s is not running at %s: nothing to kill", role, when(now_t));
         entry["result"] = "not running";
       } else if (kill) {
-        Say("fault injection: SIGKILL %s at %s", role + " (pid " + std::to_string(c->pid) + ")", when(now_t));
+        Say("fault injection: SIGKILL %s at %s", role + " (pid " + std::to_string(c->pid) + ")",
+            when(now_t));
         ::kill(c->pid, SIGKILL);
         int st = 0;
         struct rusage ru {};
@@ -842,12 +895,14 @@ int Launch(const LaunchOptions& options) {
           entry["restarted_pid"] = pid;
         }
       } else if (c != nullptr && c->running) {
-        Say("fault injection: %s is still running at %s: not starting a second one", role, when(now_t));
+        Say("fault injection: %s is still running at %s: not starting a second one", role,
+            when(now_t));
         entry["result"] = "already running";
       } else {
         const pid_t pid = spawn(role, false);
         children.back().injected = true;
-        Say("fault injection: %s started again (pid %s): it rejoins from its drone's pose", role, std::to_string(pid));
+        Say("fault injection: %s started again (pid %s): it rejoins from its drone's pose", role,
+            std::to_string(pid));
         entry["pid"] = pid;
       }
       close_watch();
@@ -875,20 +930,23 @@ int Launch(const LaunchOptions& options) {
             std::to_string(latest.t_s));
         continue;
       }
-      if (!c.running && !ExitedOk(c) && !c.lost && c.role == "simulator" && StoppedFromOutside(c) && sim_done) {
+      if (!c.running && !ExitedOk(c) && !c.lost && c.role == "simulator" && StoppedFromOutside(c) &&
+          sim_done) {
         // Its clock said the mission is over: the coordinator finishes the record without it.
         c.lost = true;
         std::fprintf(stderr, "\n");
-        Say("%s after its clock said the mission is over; the coordinator finishes the record", Describe(c));
+        Say("%s after its clock said the mission is over; the coordinator finishes the record",
+            Describe(c));
         continue;
       }
       if (!c.running && !ExitedOk(c) && !c.lost) {
         const std::string said = LastError(c);
         failure = Describe(c) + " at t = " + std::to_string(latest.t_s) + " s" +
-                  (WIFSIGNALED(c.status) ? ": it crashed" : "") + (said.empty() ? "" : ": " + said) + " (log: " + dir +
-                  "/logs/" + LogName(c) + ")";
-        code = WIFEXITED(c.status) && WEXITSTATUS(c.status) == process::kExitBadInput ? process::kExitBadInput
-                                                                                       : process::kExitFailure;
+                  (WIFSIGNALED(c.status) ? ": it crashed" : "") +
+                  (said.empty() ? "" : ": " + said) + " (log: " + dir + "/logs/" + LogName(c) + ")";
+        code = WIFEXITED(c.status) && WEXITSTATUS(c.status) == process::kExitBadInput
+                   ? process::kExitBadInput
+                   : process::kExitFailure;
         died = true;
         break;
       }
@@ -911,10 +969,13 @@ int Launch(const LaunchOptions& options) {
     if (started_ticking && now - last_change > stall) {
       const Child* sim = newest("simulator");
       failure = sim != nullptr && !sim->running && ExitedOk(*sim)
-                    ? "the simulator ended the mission while the coordinator was away (it was restarted and has "
-                      "heard nothing since): the run record stops at " + when(latest.t_s) + " (see " + dir + "/logs/)"
-                    : "no progress for " + std::to_string(s.stall_timeout_s + 5.0) + " s at t = " +
-                          std::to_string(latest.t_s) + " s: the mission hung (see " + dir + "/logs/)";
+                    ? "the simulator ended the mission while the coordinator was away (it was "
+                      "restarted and has "
+                      "heard nothing since): the run record stops at " +
+                          when(latest.t_s) + " (see " + dir + "/logs/)"
+                    : "no progress for " + std::to_string(s.stall_timeout_s + 5.0) +
+                          " s at t = " + std::to_string(latest.t_s) + " s: the mission hung (see " +
+                          dir + "/logs/)";
       code = process::kExitTimeout;
       break;
     }
@@ -934,7 +995,8 @@ int Launch(const LaunchOptions& options) {
   const auto end_seen = Clock::now();
   const auto grace_end = end_seen + std::chrono::seconds(10);
   auto only_injected = [&] {
-    return std::none_of(children.begin(), children.end(), [](const Child& c) { return c.running && !c.injected; });
+    return std::none_of(children.begin(), children.end(),
+                        [](const Child& c) { return c.running && !c.injected; });
   };
   while (AnyRunning(children) && Clock::now() < grace_end &&
          !(only_injected() && Clock::now() - end_seen > std::chrono::seconds(3))) {
@@ -949,20 +1011,23 @@ int Launch(const LaunchOptions& options) {
       c.lost = true;
       for (auto& e : injected_log) {
         if (e.value("pid", -1) == c.pid) e["result"] = "the mission ended before it rejoined";
-        if (e.value("restarted_pid", -1) == c.pid) e["result"] = "the mission ended before it resumed";
+        if (e.value("restarted_pid", -1) == c.pid)
+          e["result"] = "the mission ended before it resumed";
       }
-      Say("%s (pid %s), restarted by fault injection, had not rejoined when the mission ended: stopping it",
+      Say("%s (pid %s), restarted by fault injection, had not rejoined when the mission ended: "
+          "stopping it",
           c.role, std::to_string(c.pid));
     }
-    if (!only_injected()) Say("some processes did not finish 10 s after the mission ended; stopping them");
+    if (!only_injected())
+      Say("some processes did not finish 10 s after the mission ended; stopping them");
     for (Child& c : children) {
       if (!c.running || c.lost) continue;
       c.stopped_after_end = true;
       // An agent cut off or paused at the end is what the fault left; the record stands. It is
       // killed at once (a paused one heeds no SIGTERM, and its stack would say nothing).
       if (IsAgent(c)) {
-        Say("%s (pid %s) had not finished: it was cut off or paused; the mission's result stands", c.role,
-            std::to_string(c.pid));
+        Say("%s (pid %s) had not finished: it was cut off or paused; the mission's result stands",
+            c.role, std::to_string(c.pid));
         ::kill(c.pid, SIGKILL);
       }
     }
@@ -982,7 +1047,8 @@ int Launch(const LaunchOptions& options) {
   if (!injected_log.empty()) {  // the faults we injected, beside what the mission detected
     // Link each injection to what the mission saw after it (the coordinator's `faults`).
     const nlohmann::json seen = summary.value("faults", nlohmann::json::array());
-    auto first_after = [&](const nlohmann::json& e, const std::string& kind, int drone) -> const nlohmann::json* {
+    auto first_after = [&](const nlohmann::json& e, const std::string& kind,
+                           int drone) -> const nlohmann::json* {
       for (const auto& f : seen) {
         if (f.value("kind", "") == kind && f.value("drone", 0) == drone &&
             f.value("wall_time_s", 0.0) >= e["wall_time_s"].get<double>()) {
@@ -998,7 +1064,8 @@ int Launch(const LaunchOptions& options) {
       const std::string kind = e["action"] == "restart" ? "agent_rejoined"
                                : drone > 0              ? "agent_lost"
                                                         : target + "_restored";
-      if (target == "simulator") {  // the simulator tells no one it is back: the clock ticking again says so
+      if (target ==
+          "simulator") {  // the simulator tells no one it is back: the clock ticking again says so
         // (the cao mission publishes no per-tick clock: there, completing the mission says so)
         e["mission_saw"] = e.contains("lockstep_paused_s") || cao ? "simulator_resumed" : "nothing";
         continue;
@@ -1024,10 +1091,12 @@ int Launch(const LaunchOptions& options) {
       unsigned long long d = 0, l = 0, r = 0;
       if (last.empty() ||
           std::sscanf(last.c_str() + last.find("final counts: "),
-                      "final counts: %llu samples dropped, %llu lost on receipt, %llu repairs", &d, &l, &r) != 3) {
+                      "final counts: %llu samples dropped, %llu lost on receipt, %llu repairs", &d,
+                      &l, &r) != 3) {
         continue;  // killed, or restarted too late to end well: its counts died with it
       }
-      const std::string name = LogName(c).substr(0, LogName(c).size() - 4);  // "agent_2", "coordinator.restart1"
+      const std::string name =
+          LogName(c).substr(0, LogName(c).size() - 4);  // "agent_2", "coordinator.restart1"
       samples[name] = {{"dropped", d}, {"lost_on_receipt", l}, {"repairs", r}};
       dropped += d;
     }
@@ -1050,12 +1119,15 @@ int Launch(const LaunchOptions& options) {
         if (line.find(realtime::kFiguresPrefix) != std::string::npos) last = line;
       if (last.empty()) continue;
       const nlohmann::json f = nlohmann::json::parse(
-          last.substr(last.find(realtime::kFiguresPrefix) + std::strlen(realtime::kFiguresPrefix)), nullptr, false);
+          last.substr(last.find(realtime::kFiguresPrefix) + std::strlen(realtime::kFiguresPrefix)),
+          nullptr, false);
       if (f.is_discarded() || !f.is_object()) continue;
       const std::string name = LogName(c).substr(0, LogName(c).size() - 4);
       auto p99 = [&](const char* key) {
         const nlohmann::json& q = f.contains(key) ? f[key] : nlohmann::json();
-        return q.is_object() && q.value("p99", nlohmann::json()).is_number() ? q["p99"].get<double>() : 0.0;
+        return q.is_object() && q.value("p99", nlohmann::json()).is_number()
+                   ? q["p99"].get<double>()
+                   : 0.0;
       };
       period_p99 = std::max(period_p99, p99("control_period_ms"));
       age_p99 = std::max(age_p99, p99("pose_age_ms"));
@@ -1065,7 +1137,8 @@ int Launch(const LaunchOptions& options) {
       if (f.value("role", "") == "simulator") {
         summary["commands_timed_out"] = f.value("commands_timed_out", std::int64_t{0});
         summary["refused_steps"] = f.value("refused_steps", std::int64_t{0});
-        if (f.contains("unsafe_steps")) summary["unsafe_steps"] = f["unsafe_steps"];  // the whole run's (its log)
+        if (f.contains("unsafe_steps"))
+          summary["unsafe_steps"] = f["unsafe_steps"];  // the whole run's (its log)
         summary["min_separation_physics_m"] = f.value("min_separation_m", 0.0);
       }
       figures[name] = f;
@@ -1092,21 +1165,27 @@ int Launch(const LaunchOptions& options) {
     MakePlots(dir, options.plots, "plot_cao.py");
     const int violations = summary.value("constraint_violations", -1);
     if (s.time_mode == config::TimeMode::kRealTime) {
-      std::printf("mission complete in real time at rate %g: coverage %.2f %% -> %.2f %% (ceiling %.2f %%), %d "
-                  "constraint violations, %lld steps refused, %lld commands timed out, %lld flights ended blocked, "
-                  "%.1f ms per iteration; run record: %s\n",
-                  s.real_time.rate, summary.value("initial_coverage_percent", 0.0),
-                  summary.value("final_coverage_percent", 0.0), summary.value("ceiling_percent", 0.0), violations,
-                  static_cast<long long>(summary.value("refused_steps", std::int64_t{0})),
-                  static_cast<long long>(summary.value("commands_timed_out", std::int64_t{0})),
-                  static_cast<long long>(summary.value("flights_ended_blocked", std::int64_t{0})),
-                  summary.value("iteration_ms", 0.0), dir.c_str());
+      std::printf(
+          "mission complete in real time at rate %g: coverage %.2f %% -> %.2f %% (ceiling %.2f "
+          "%%), %d "
+          "constraint violations, %lld steps refused, %lld commands timed out, %lld flights ended "
+          "blocked, "
+          "%.1f ms per iteration; run record: %s\n",
+          s.real_time.rate, summary.value("initial_coverage_percent", 0.0),
+          summary.value("final_coverage_percent", 0.0), summary.value("ceiling_percent", 0.0),
+          violations, static_cast<long long>(summary.value("refused_steps", std::int64_t{0})),
+          static_cast<long long>(summary.value("commands_timed_out", std::int64_t{0})),
+          static_cast<long long>(summary.value("flights_ended_blocked", std::int64_t{0})),
+          summary.value("iteration_ms", 0.0), dir.c_str());
       return violations == 0 ? code : process::kExitFailure;
     }
-    std::printf("mission complete: coverage %.2f %% -> %.2f %% (ceiling %.2f %%), %d constraint violations, "
-                "%.1f ms per iteration; run record: %s\n",
-                summary.value("initial_coverage_percent", 0.0), summary.value("final_coverage_percent", 0.0),
-                summary.value("ceiling_percent", 0.0), violations, summary.value("iteration_ms", 0.0), dir.c_str());
+    std::printf(
+        "mission complete: coverage %.2f %% -> %.2f %% (ceiling %.2f %%), %d constraint "
+        "violations, "
+        "%.1f ms per iteration; run record: %s\n",
+        summary.value("initial_coverage_percent", 0.0),
+        summary.value("final_coverage_percent", 0.0), summary.value("ceiling_percent", 0.0),
+        violations, summary.value("iteration_ms", 0.0), dir.c_str());
     return violations == 0 ? code : process::kExitFailure;
   }
   latest.t_s = s.ticks() * s.dt_s();
@@ -1126,18 +1205,24 @@ int Launch(const LaunchOptions& options) {
   }
   MakePlots(dir, options.plots);
   if (s.time_mode == config::TimeMode::kRealTime) {
-    std::printf("mission complete in real time at rate %g: J/J0 = %.4g, min separation %.4f m (every physics step), "
-                "%lld commands timed out, control period p99 %.1f ms, pose age p99 %.1f ms (%.2f s wall); run record: "
-                "%s\n",
-                s.real_time.rate, summary.value("final_J_ratio", 0.0), summary.value("min_separation_physics_m", 0.0),
-                static_cast<long long>(summary.value("commands_timed_out", std::int64_t{0})),
-                summary.value("control_period_p99_ms", 0.0), summary.value("pose_age_p99_ms", 0.0),
-                summary.value("wall_time_s", 0.0), dir.c_str());
+    std::printf(
+        "mission complete in real time at rate %g: J/J0 = %.4g, min separation %.4f m (every "
+        "physics step), "
+        "%lld commands timed out, control period p99 %.1f ms, pose age p99 %.1f ms (%.2f s wall); "
+        "run record: "
+        "%s\n",
+        s.real_time.rate, summary.value("final_J_ratio", 0.0),
+        summary.value("min_separation_physics_m", 0.0),
+        static_cast<long long>(summary.value("commands_timed_out", std::int64_t{0})),
+        summary.value("control_period_p99_ms", 0.0), summary.value("pose_age_p99_ms", 0.0),
+        summary.value("wall_time_s", 0.0), dir.c_str());
     return code;
   }
-  std::printf("mission complete: J/J0 = %.4g, min separation %.4f m, %.0f ticks/s (%.2f s wall); run record: %s\n",
-              summary.value("final_J_ratio", 0.0), summary.value("min_separation_m", 0.0),
-              summary.value("ticks_per_second", 0.0), summary.value("wall_time_s", 0.0), dir.c_str());
+  std::printf(
+      "mission complete: J/J0 = %.4g, min separation %.4f m, %.0f ticks/s (%.2f s wall); run "
+      "record: %s\n",
+      summary.value("final_J_ratio", 0.0), summary.value("min_separation_m", 0.0),
+      summary.value("ticks_per_second", 0.0), summary.value("wall_time_s", 0.0), dir.c_str());
   return code;
 }
 

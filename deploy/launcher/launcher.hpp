@@ -48,10 +48,12 @@ struct LaunchOptions {
 
 /// Parses "N@T" (agent N at T seconds of mission time) for `option` (--kill-agent,
 /// --restart-agent); throws std::invalid_argument naming the option and the text.
-config::FaultSpec ParseAgentFault(const std::string& option, const std::string& text, config::FaultSpec::Action action);
+config::FaultSpec ParseAgentFault(const std::string& option, const std::string& text,
+                                  config::FaultSpec::Action action);
 
 /// Parses "T" for --kill-coordinator / --kill-simulator; throws std::invalid_argument.
-config::FaultSpec ParseProcessKill(const std::string& option, const std::string& process, const std::string& text);
+config::FaultSpec ParseProcessKill(const std::string& option, const std::string& process,
+                                   const std::string& text);
 
 /// Runs the launch; returns the exit code.
 int Launch(const LaunchOptions& options);

@@ -1,12 +1,12 @@
 // vantage-launch SCENARIO.yaml [--out DIR]: see launcher.hpp.
+#include <cstdio>
+
 #include "common/cao_inprocess.hpp"
 #include "common/cli.hpp"
 #include "common/dds/options.hpp"
 #include "common/process.hpp"
 #include "common/scenario.hpp"
 #include "deploy/launcher/launcher.hpp"
-
-#include <cstdio>
 
 int main(int argc, char** argv) {
   using namespace vantage;
@@ -18,45 +18,61 @@ int main(int argc, char** argv) {
   std::string defaults_of;
   app.add_option("scenario", opt.scenario_path, "scenario YAML file")->check(CLI::ExistingFile);
   app.add_flag("--print-config", print_config,
-               "print the effective scenario (every key: value, unit, meaning, default; --set applied) and exit");
-  app.add_option("--mission", defaults_of, "with --print-config and no scenario: print this mission's defaults")
+               "print the effective scenario (every key: value, unit, meaning, default; --set "
+               "applied) and exit");
+  app.add_option("--mission", defaults_of,
+                 "with --print-config and no scenario: print this mission's defaults")
       ->check(CLI::IsMember({"angle_aware", "cao"}));
-  app.add_flag("--scenario-reference", reference, "print the scenario reference (docs/scenarios.md) and exit");
+  app.add_flag("--scenario-reference", reference,
+               "print the scenario reference (docs/scenarios.md) and exit");
   app.add_option("--out", opt.out_dir, "run directory (default: runs/<name>-<time>)");
   app.add_option("--set", opt.overrides, "override a scenario value: KEY=VALUE (repeatable)");
-  app.add_flag("--in-process", opt.in_process, "run the same core code in this one process (reference run)");
+  app.add_flag("--in-process", opt.in_process,
+               "run the same core code in this one process (reference run)");
   bool real_time = false;
   app.add_flag("--real-time", real_time,
-               "fly on the wall clock, nobody waiting for anybody (= --set time.mode=real_time; both missions)");
+               "fly on the wall clock, nobody waiting for anybody (= --set time.mode=real_time; "
+               "both missions)");
   std::vector<std::string> plot_formats{"png"};
   app.add_flag("--no-plots", no_plots, "make no plots");
   app.add_option("--plots", plot_formats,
-                 "plot files to make after the run: png (a run page), pdf, svg (vector, for a paper), e.g. png,pdf")
+                 "plot files to make after the run: png (a run page), pdf, svg (vector, for a "
+                 "paper), e.g. png,pdf")
       ->delimiter(',')
       ->check(CLI::IsMember({"png", "pdf", "svg"}))
       ->capture_default_str();
-  app.add_option("--kill-agent", kills, "fault injection: SIGKILL agent N at T s of mission time, as N@T (repeatable)");
-  app.add_option("--restart-agent", restarts, "fault injection: start agent N again at T s, as N@T (it rejoins)");
-  app.add_option("--kill-coordinator", coordinator_kills,
-                 "fault injection: SIGKILL the coordinator at T s; it is restarted from its checkpoint");
-  app.add_option("--kill-simulator", simulator_kills,
-                 "fault injection: SIGKILL the simulator at T s; it is restarted from its checkpoint");
+  app.add_option("--kill-agent", kills,
+                 "fault injection: SIGKILL agent N at T s of mission time, as N@T (repeatable)");
+  app.add_option("--restart-agent", restarts,
+                 "fault injection: start agent N again at T s, as N@T (it rejoins)");
+  app.add_option(
+      "--kill-coordinator", coordinator_kills,
+      "fault injection: SIGKILL the coordinator at T s; it is restarted from its checkpoint");
+  app.add_option(
+      "--kill-simulator", simulator_kills,
+      "fault injection: SIGKILL the simulator at T s; it is restarted from its checkpoint");
   app.add_option("--view", opt.view_port,
-                 "watch the mission live in the browser: starts vantage-view on 127.0.0.1:PORT (--view alone: 8080; "
+                 "watch the mission live in the browser: starts vantage-view on 127.0.0.1:PORT "
+                 "(--view alone: 8080; "
                  "0: any free port); it stops with the mission (replay: vantage-view RUN_DIR)")
       ->expected(0, 1)
       ->default_str("8080")
       ->check(CLI::Range(0, 65535));
   std::vector<std::string> hosts;
   app.add_option("--hosts", hosts,
-                 "run the processes in these network namespaces, NS=IP each (simulator on the first, coordinator on "
+                 "run the processes in these network namespaces, NS=IP each (simulator on the "
+                 "first, coordinator on "
                  "the second, agents round-robin; see deploy/netns/)")
       ->delimiter(',');
-  vantage::dds::AddDdsOptions(app, &opt.domain_id, &opt.transport, "DDS domain id (default: the scenario's)");
+  vantage::dds::AddDdsOptions(app, &opt.domain_id, &opt.transport,
+                              "DDS domain id (default: the scenario's)");
   if (const auto rc = process::ParseCommandLine(app, argc, argv)) return *rc;
   if (opt.transport.ros2_names && !opt.transport.pki_dir.empty()) {
-    std::fprintf(stderr, "vantage-launch: --ros2-names with --secure %s: the mission PKI's permissions name the topics "
-                         "without ROS 2's rt/ prefix; use one or the other\n", opt.transport.pki_dir.c_str());
+    std::fprintf(stderr,
+                 "vantage-launch: --ros2-names with --secure %s: the mission PKI's permissions "
+                 "name the topics "
+                 "without ROS 2's rt/ prefix; use one or the other\n",
+                 opt.transport.pki_dir.c_str());
     return process::kExitBadInput;
   }
   if (real_time) opt.overrides.push_back("time.mode=real_time");
@@ -65,18 +81,23 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (!defaults_of.empty() && !print_config) {
-    std::fprintf(stderr, "vantage-launch: --mission %s: only with --print-config (a scenario file names its mission)\n",
+    std::fprintf(stderr,
+                 "vantage-launch: --mission %s: only with --print-config (a scenario file names "
+                 "its mission)\n",
                  defaults_of.c_str());
     return process::kExitBadInput;
   }
   if (print_config) {
     if (!defaults_of.empty() && !opt.scenario_path.empty()) {
-      std::fprintf(stderr, "vantage-launch: --mission %s: give a scenario file or --mission, not both\n",
+      std::fprintf(stderr,
+                   "vantage-launch: --mission %s: give a scenario file or --mission, not both\n",
                    defaults_of.c_str());
       return process::kExitBadInput;
     }
     if (defaults_of.empty() && opt.scenario_path.empty()) {
-      std::fprintf(stderr, "vantage-launch: --print-config needs a scenario file or --mission angle_aware|cao\n");
+      std::fprintf(
+          stderr,
+          "vantage-launch: --print-config needs a scenario file or --mission angle_aware|cao\n");
       return process::kExitBadInput;
     }
     try {
@@ -84,16 +105,20 @@ int main(int argc, char** argv) {
       std::vector<std::string> overrides = opt.overrides;
       if (opt.domain_id >= 0) overrides.push_back("dds.domain=" + std::to_string(opt.domain_id));
       const config::Scenario s =
-          defaults ? config::LoadScenarioText("mission: " + defaults_of + "\n", "defaults", overrides)
-                   : config::LoadScenarioFile(opt.scenario_path, overrides);
-      std::fputs(config::DescribeScenario(s, defaults ? "the defaults of mission " + defaults_of
-                                                       : "effective scenario: " + opt.scenario_path +
-                                                             (overrides.empty() ? "" : " with overrides"))
-                     .c_str(),
-                 stdout);
+          defaults
+              ? config::LoadScenarioText("mission: " + defaults_of + "\n", "defaults", overrides)
+              : config::LoadScenarioFile(opt.scenario_path, overrides);
+      std::fputs(
+          config::DescribeScenario(s, defaults ? "the defaults of mission " + defaults_of
+                                               : "effective scenario: " + opt.scenario_path +
+                                                     (overrides.empty() ? "" : " with overrides"))
+              .c_str(),
+          stdout);
       if (s.mission == "cao") {
         try {  // K and α from the terrain, as the mission will derive them
-          std::fputs(mission::DescribeDerived(s, mission::DeriveCao(s, mission::CaoTerrain(s))).c_str(), stdout);
+          std::fputs(
+              mission::DescribeDerived(s, mission::DeriveCao(s, mission::CaoTerrain(s))).c_str(),
+              stdout);
         } catch (const std::invalid_argument& e) {  // the terrain file's reason
           std::fprintf(stderr, "vantage-launch: %s\n", e.what());
           return process::kExitBadInput;
@@ -106,8 +131,10 @@ int main(int argc, char** argv) {
     }
   }
   if (opt.scenario_path.empty()) {
-    std::fprintf(stderr, "vantage-launch: a scenario file is required (e.g. deploy/scenarios/angle_aware_paper.yaml); "
-                         "--help lists the options\n");
+    std::fprintf(stderr,
+                 "vantage-launch: a scenario file is required (e.g. "
+                 "deploy/scenarios/angle_aware_paper.yaml); "
+                 "--help lists the options\n");
     return process::kExitBadInput;
   }
   if (opt.transport.identity.empty()) opt.transport.identity = "launcher";
@@ -118,8 +145,10 @@ int main(int argc, char** argv) {
   }
   try {
     using Action = config::FaultSpec::Action;
-    for (const auto& k : kills) opt.faults.push_back(launch::ParseAgentFault("--kill-agent", k, Action::kKill));
-    for (const auto& k : restarts) opt.faults.push_back(launch::ParseAgentFault("--restart-agent", k, Action::kRestart));
+    for (const auto& k : kills)
+      opt.faults.push_back(launch::ParseAgentFault("--kill-agent", k, Action::kKill));
+    for (const auto& k : restarts)
+      opt.faults.push_back(launch::ParseAgentFault("--restart-agent", k, Action::kRestart));
     for (const auto& k : coordinator_kills)
       opt.faults.push_back(launch::ParseProcessKill("--kill-coordinator", "coordinator", k));
     for (const auto& k : simulator_kills)
@@ -131,7 +160,8 @@ int main(int argc, char** argv) {
   for (const auto& h : hosts) {
     const auto eq = h.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == h.size()) {
-      std::fprintf(stderr, "vantage-launch: --hosts %s: expected NETNS=IP, e.g. vt-h1=10.77.0.11\n", h.c_str());
+      std::fprintf(stderr, "vantage-launch: --hosts %s: expected NETNS=IP, e.g. vt-h1=10.77.0.11\n",
+                   h.c_str());
       return process::kExitBadInput;
     }
     opt.hosts.push_back({h.substr(0, eq), h.substr(eq + 1)});

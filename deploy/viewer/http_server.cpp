@@ -22,19 +22,26 @@ constexpr std::size_t kMaxPending = 4u << 20;
 
 const char* Reason(int status) {
   switch (status) {
-    case 200: return "OK";
-    case 400: return "Bad Request";
-    case 404: return "Not Found";
-    case 405: return "Method Not Allowed";
-    case 431: return "Request Header Fields Too Large";
-    default: return "Error";
+    case 200:
+      return "OK";
+    case 400:
+      return "Bad Request";
+    case 404:
+      return "Not Found";
+    case 405:
+      return "Method Not Allowed";
+    case 431:
+      return "Request Header Fields Too Large";
+    default:
+      return "Error";
   }
 }
 
 std::string Head(int status, const std::string& type, std::size_t length) {
   std::ostringstream os;
   os << "HTTP/1.1 " << status << ' ' << Reason(status) << "\r\nContent-Type: " << type
-     << "\r\nContent-Length: " << length << "\r\nCache-Control: no-store\r\nConnection: close\r\n\r\n";
+     << "\r\nContent-Length: " << length
+     << "\r\nCache-Control: no-store\r\nConnection: close\r\n\r\n";
   return os.str();
 }
 
@@ -62,7 +69,8 @@ std::string SseFrame(const std::string& event, const std::string& data) {
   std::size_t from = 0;
   while (true) {
     const auto nl = data.find('\n', from);
-    out += "data: " + data.substr(from, nl == std::string::npos ? std::string::npos : nl - from) + "\n";
+    out += "data: " + data.substr(from, nl == std::string::npos ? std::string::npos : nl - from) +
+           "\n";
     if (nl == std::string::npos) break;
     from = nl + 1;
   }
@@ -78,9 +86,11 @@ struct HttpServer::Client {
   std::map<std::string, std::uint64_t> seen;
 };
 
-HttpServer::HttpServer(const std::string& address, int port, std::chrono::milliseconds period) : period_(period) {
+HttpServer::HttpServer(const std::string& address, int port, std::chrono::milliseconds period)
+    : period_(period) {
   listen_fd_ = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  if (listen_fd_ < 0) throw std::runtime_error(std::string("cannot open a socket: ") + std::strerror(errno));
+  if (listen_fd_ < 0)
+    throw std::runtime_error(std::string("cannot open a socket: ") + std::strerror(errno));
   const int one = 1;
   ::setsockopt(listen_fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
   sockaddr_in a{};
@@ -91,10 +101,12 @@ HttpServer::HttpServer(const std::string& address, int port, std::chrono::millis
     throw std::runtime_error("--bind " + address + " --port " + std::to_string(port) +
                              ": not an IPv4 address and port (0..65535)");
   }
-  if (::bind(listen_fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 || ::listen(listen_fd_, 16) != 0) {
+  if (::bind(listen_fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
+      ::listen(listen_fd_, 16) != 0) {
     const std::string why = std::strerror(errno);
     ::close(listen_fd_);
-    throw std::runtime_error("cannot listen on " + address + ":" + std::to_string(port) + ": " + why);
+    throw std::runtime_error("cannot listen on " + address + ":" + std::to_string(port) + ": " +
+                             why);
   }
   socklen_t len = sizeof a;
   ::getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&a), &len);
@@ -107,9 +119,13 @@ HttpServer::~HttpServer() {
   if (listen_fd_ >= 0) ::close(listen_fd_);
 }
 
-void HttpServer::Route(const std::string& path, Handler handler) { routes_[path] = std::move(handler); }
+void HttpServer::Route(const std::string& path, Handler handler) {
+  routes_[path] = std::move(handler);
+}
 
-void HttpServer::Start() { thread_ = std::thread([this] { Loop(); }); }
+void HttpServer::Start() {
+  thread_ = std::thread([this] { Loop(); });
+}
 
 void HttpServer::Stop() {
   stop_ = true;
@@ -142,8 +158,10 @@ void HttpServer::Serve(Client& c) {
   } else if (r.method != "GET") {
     resp = {405, "text/plain", r.method + ": only GET\n"};
   } else if (r.path == stream_path_) {
-    c.out = "HTTP/1.1 200 OK\r\nContent-Type: text/event-stream\r\nCache-Control: no-store\r\nConnection: keep-alive\r\n\r\n"
-            "retry: 1000\n\n";
+    c.out =
+        "HTTP/1.1 200 OK\r\nContent-Type: text/event-stream\r\nCache-Control: "
+        "no-store\r\nConnection: keep-alive\r\n\r\n"
+        "retry: 1000\n\n";
     c.streaming = true;
     ++stream_clients_;
     return;
@@ -163,7 +181,8 @@ void HttpServer::SendEvents(std::vector<Client>& clients) {
     for (const auto& [event, l] : latest_) {
       std::uint64_t& seen = c.seen[event];
       if (seen == l.version) continue;
-      if (c.out.size() + l.frame.size() > kMaxPending) {  // not keeping up: it reconnects to the newest
+      if (c.out.size() + l.frame.size() >
+          kMaxPending) {  // not keeping up: it reconnects to the newest
         c.closing = true;
         c.out.clear();
         ++clients_dropped_;
@@ -186,8 +205,10 @@ void HttpServer::Loop() {
       fds.push_back({c.fd, static_cast<short>(POLLIN | (c.out.empty() ? 0 : POLLOUT)), 0});
     }
     const auto now = std::chrono::steady_clock::now();
-    const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(next_send - now).count();
-    ::poll(fds.data(), fds.size(), static_cast<int>(std::max<long long>(0, std::min<long long>(wait, 50))));
+    const auto wait =
+        std::chrono::duration_cast<std::chrono::milliseconds>(next_send - now).count();
+    ::poll(fds.data(), fds.size(),
+           static_cast<int>(std::max<long long>(0, std::min<long long>(wait, 50))));
     if (fds[0].revents & POLLIN) {
       while (true) {
         const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);

@@ -46,7 +46,8 @@ class HttpServer {
 
   /// Binds `address:port` (port 0: any free one; see port()). Throws std::runtime_error naming
   /// the address when it cannot.
-  HttpServer(const std::string& address, int port, std::chrono::milliseconds period = std::chrono::milliseconds(100));
+  HttpServer(const std::string& address, int port,
+             std::chrono::milliseconds period = std::chrono::milliseconds(100));
   ~HttpServer();
   HttpServer(const HttpServer&) = delete;
   HttpServer& operator=(const HttpServer&) = delete;

@@ -2,7 +2,8 @@
 //
 //   vantage-view --domain D [--mission-id ID] [--port P]   joins the mission as an ordinary DDS
 //                                                            subscriber, read-only
-//   vantage-view RUN_DIR [--port P]                          replays a finished run, with a time slider
+//   vantage-view RUN_DIR [--port P]                          replays a finished run, with a time
+//   slider
 //
 // Serves http://127.0.0.1:P/ (--bind for another address): the page (page.html, built in: no
 // file, CDN or library is fetched), /events (server-sent events, view_model.hpp), /state (the
@@ -13,9 +14,9 @@
 // only (the map's too), so no writer ever waits for the viewer and no sample is resent for it:
 // a slow or stopped viewer costs the mission nothing but the datagrams. Under --secure it uses its
 // own identity ("viewer", read-only: deploy/pki/make_pki.sh).
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -38,7 +39,9 @@ namespace {
 Response Json(const nlohmann::json& j) { return {200, "application/json", j.dump()}; }
 
 void ServePage(HttpServer& server) {
-  server.Route("/", [](const RequestLine&) { return Response{200, "text/html; charset=utf-8", kPageHtml}; });
+  server.Route("/", [](const RequestLine&) {
+    return Response{200, "text/html; charset=utf-8", kPageHtml};
+  });
   server.Route("/favicon.ico", [](const RequestLine&) { return Response{404, "text/plain", ""}; });
 }
 
@@ -57,11 +60,12 @@ int Replay(const std::string& dir, const std::string& bind, int port) {
   ServePage(server);
   server.Route("/run", [&](const RequestLine&) { return Response{200, "application/json", body}; });
   server.Route("/state", [&](const RequestLine&) {
-    return Json({{"mode", "replay"}, {"frames", run["frames"].size()}, {"mission", run["mission"]}});
+    return Json(
+        {{"mode", "replay"}, {"frames", run["frames"].size()}, {"mission", run["mission"]}});
   });
   server.Start();
-  std::printf("vantage-view: replaying %s (%zu frames) at http://%s:%d/\n", dir.c_str(), run["frames"].size(),
-              bind.c_str(), server.port());
+  std::printf("vantage-view: replaying %s (%zu frames) at http://%s:%d/\n", dir.c_str(),
+              run["frames"].size(), bind.c_str(), server.port());
   std::fflush(stdout);
   while (!process::StopRequested()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   server.Stop();
@@ -87,16 +91,19 @@ int Live(int domain, const dds::TransportOptions& transport, const std::string& 
   // Best effort, keep-last 1, volatile: compatible with every writer's QoS, and nothing is
   // acknowledged or resent for the viewer.
   const dds::TopicQos watch{false, false, 1, {}};
-  dds::Reader<msg::MissionPubSubType> mission_reader(participant, dds::topic::kMission, dds::qos::Mission(), &notifier);
+  dds::Reader<msg::MissionPubSubType> mission_reader(participant, dds::topic::kMission,
+                                                     dds::qos::Mission(), &notifier);
   dds::RolePin coordinator(participant, "coordinator");
   dds::RolePin simulator(participant, "simulator");
   mission_reader.PinTo(&coordinator);
   server.Start();
-  std::printf("vantage-view: domain %d, mission id %s: http://%s:%d/\n", domain, transport.mission_id.c_str(),
-              bind.c_str(), server.port());
+  std::printf("vantage-view: domain %d, mission id %s: http://%s:%d/\n", domain,
+              transport.mission_id.c_str(), bind.c_str(), server.port());
   std::fflush(stdout);
   dds::DropCounter drops("viewer");
-  auto dropped = [&](const std::string& topic) { return [&, topic](const std::string& why) { drops.Drop(topic, why); }; };
+  auto dropped = [&](const std::string& topic) {
+    return [&, topic](const std::string& why) { drops.Drop(topic, why); };
+  };
 
   // The mission first (the scenario sizes everything else).
   std::optional<dds::MissionInfo> info;
@@ -106,7 +113,8 @@ int Live(int domain, const dds::TransportOptions& transport, const std::string& 
         mission_reader,
         [](const msg::Mission& m, std::string* why) -> std::optional<dds::MissionInfo> {
           try {
-            return dds::MissionInfo{m.mission_id(), config::LoadScenarioText(m.scenario_yaml(), "mission topic")};
+            return dds::MissionInfo{m.mission_id(),
+                                    config::LoadScenarioText(m.scenario_yaml(), "mission topic")};
           } catch (const config::ScenarioError& e) {
             *why = e.what();
             return std::nullopt;
@@ -115,7 +123,8 @@ int Live(int domain, const dds::TransportOptions& transport, const std::string& 
         dropped(dds::topic::kMission), [&](const dds::MissionInfo& m, const auto&) { info = m; });
     if (std::chrono::steady_clock::now() >= next_note) {
       server.Publish("mission", nlohmann::json{{"waiting", true}, {"domain", domain}}.dump());
-      spdlog::info("waiting for the mission on domain {} (mission id {})", domain, transport.mission_id);
+      spdlog::info("waiting for the mission on domain {} (mission id {})", domain,
+                   transport.mission_id);
       next_note = std::chrono::steady_clock::now() + std::chrono::seconds(2);
     }
     notifier.WaitFor(std::chrono::milliseconds(100));
@@ -127,24 +136,26 @@ int Live(int domain, const dds::TransportOptions& transport, const std::string& 
     std::lock_guard<std::mutex> lock(mu);
     model.SetMission(s, info->mission_id);
   }
-  spdlog::info("mission '{}' ({}): {} drones", s.name, s.mission, cao ? s.cao.starts.size() : s.drone_count());
+  spdlog::info("mission '{}' ({}): {} drones", s.name, s.mission,
+               cao ? s.cao.starts.size() : s.drone_count());
   dds::BoundMissionSamples(participant, s);
   const dds::Limits limits = dds::LimitsFor(s);
-  dds::Reader<msg::MetricsPubSubType> metrics_reader(participant, dds::topic::kMetrics, watch, &notifier);
+  dds::Reader<msg::MetricsPubSubType> metrics_reader(participant, dds::topic::kMetrics, watch,
+                                                     &notifier);
   metrics_reader.PinTo(&coordinator);
   std::unique_ptr<dds::Reader<msg::PosePubSubType>> pose_reader;
   std::unique_ptr<dds::Reader<msg::ImportanceMapPubSubType>> map_reader;
   std::unique_ptr<dds::Reader<msg::ObservationPubSubType>> obs_reader;
   if (cao) {
-    obs_reader = std::make_unique<dds::Reader<msg::ObservationPubSubType>>(participant, dds::topic::kObservation, watch,
-                                                                          &notifier);
+    obs_reader = std::make_unique<dds::Reader<msg::ObservationPubSubType>>(
+        participant, dds::topic::kObservation, watch, &notifier);
     obs_reader->PinTo(&simulator);
   } else {
-    pose_reader = std::make_unique<dds::Reader<msg::PosePubSubType>>(participant, dds::topic::kPose, watch, &notifier,
-                                                                    dds::DronePartition(1));
+    pose_reader = std::make_unique<dds::Reader<msg::PosePubSubType>>(
+        participant, dds::topic::kPose, watch, &notifier, dds::DronePartition(1));
     pose_reader->PinTo(&simulator);
-    map_reader = std::make_unique<dds::Reader<msg::ImportanceMapPubSubType>>(participant, dds::topic::kImportanceMap,
-                                                                            watch, &notifier);
+    map_reader = std::make_unique<dds::Reader<msg::ImportanceMapPubSubType>>(
+        participant, dds::topic::kImportanceMap, watch, &notifier);
     map_reader->PinTo(&coordinator);
   }
   const std::string mission_json = model.MissionEvent().dump();
@@ -160,17 +171,25 @@ int Live(int domain, const dds::TransportOptions& transport, const std::string& 
     {
       std::lock_guard<std::mutex> lock(mu);
       dds::DrainGated(
-          metrics_reader, [](const msg::Metrics& m, std::string* why) { return dds::FromMsg(m, why); },
-          dropped(dds::topic::kMetrics), [&](const dds::MetricsData& m, const auto&) { model.OnMetrics(m); });
+          metrics_reader,
+          [](const msg::Metrics& m, std::string* why) { return dds::FromMsg(m, why); },
+          dropped(dds::topic::kMetrics),
+          [&](const dds::MetricsData& m, const auto&) { model.OnMetrics(m); });
       if (pose_reader) {
         dds::DrainGated(
-            *pose_reader, [&](const msg::Pose& m, std::string* why) { return dds::FromMsg(m, limits, why); },
-            dropped(dds::topic::kPose), [&](const dds::PoseData& p, const auto&) { model.OnPose(p); });
+            *pose_reader,
+            [&](const msg::Pose& m, std::string* why) { return dds::FromMsg(m, limits, why); },
+            dropped(dds::topic::kPose),
+            [&](const dds::PoseData& p, const auto&) { model.OnPose(p); });
       }
       if (obs_reader) {
         dds::DrainGated(
-            *obs_reader, [&](const msg::Observation& m, std::string* why) { return dds::FromMsg(m, limits, why); },
-            dropped(dds::topic::kObservation), [&](const dds::ObservationData& o, const auto&) { model.OnObservation(o); });
+            *obs_reader,
+            [&](const msg::Observation& m, std::string* why) {
+              return dds::FromMsg(m, limits, why);
+            },
+            dropped(dds::topic::kObservation),
+            [&](const dds::ObservationData& o, const auto&) { model.OnObservation(o); });
       }
       if (map_reader) {
         // Only a sample of consistent shape may claim the coordinator's role (DrainGated); the
@@ -179,16 +198,19 @@ int Live(int domain, const dds::TransportOptions& transport, const std::string& 
             *map_reader,
             [](const msg::ImportanceMap& m, std::string* why) -> std::optional<msg::ImportanceMap> {
               if (m.nx() < 0 || m.ny() < 0 ||
-                  m.psi().size() != static_cast<std::size_t>(m.nx()) * static_cast<std::size_t>(m.ny())) {
-                *why = "map of " + std::to_string(m.nx()) + " x " + std::to_string(m.ny()) + " cells with " +
-                       std::to_string(m.psi().size()) + " values";
+                  m.psi().size() !=
+                      static_cast<std::size_t>(m.nx()) * static_cast<std::size_t>(m.ny())) {
+                *why = "map of " + std::to_string(m.nx()) + " x " + std::to_string(m.ny()) +
+                       " cells with " + std::to_string(m.psi().size()) + " values";
                 return std::nullopt;
               }
               return m;
             },
-            dropped(dds::topic::kImportanceMap), [&](const msg::ImportanceMap& m, const auto&) {
+            dropped(dds::topic::kImportanceMap),
+            [&](const msg::ImportanceMap& m, const auto&) {
               std::string why;
-              if (!model.OnMap(m.tick(), m.t_s(), m.nx(), m.ny(), m.psi(), &why)) drops.Drop(dds::topic::kImportanceMap, why);
+              if (!model.OnMap(m.tick(), m.t_s(), m.nx(), m.ny(), m.psi(), &why))
+                drops.Drop(dds::topic::kImportanceMap, why);
             });
       }
       const auto now = std::chrono::steady_clock::now();
@@ -234,18 +256,25 @@ int Live(int domain, const dds::TransportOptions& transport, const std::string& 
 
 int main(int argc, char** argv) {
   using namespace vantage;
-  CLI::App app{"vantage-view: watch a vantage mission live in the browser (--domain D), or replay a run directory"};
+  CLI::App app{
+      "vantage-view: watch a vantage mission live in the browser (--domain D), or replay a run "
+      "directory"};
   std::string run_dir, bind = "127.0.0.1";
   int port = 8080;
   int domain = 42;
   vantage::dds::TransportOptions transport;
-  app.add_option("run_dir", run_dir, "a finished run directory to replay (instead of joining a live mission)")
+  app.add_option("run_dir", run_dir,
+                 "a finished run directory to replay (instead of joining a live mission)")
       ->check(CLI::ExistingDirectory);
-  app.add_option("--port", port, "HTTP port (0: any free one; the URL is printed)")->check(CLI::Range(0, 65535))->capture_default_str();
-  app.add_option("--bind", bind, "address to serve on (127.0.0.1: this machine only)")->capture_default_str();
+  app.add_option("--port", port, "HTTP port (0: any free one; the URL is printed)")
+      ->check(CLI::Range(0, 65535))
+      ->capture_default_str();
+  app.add_option("--bind", bind, "address to serve on (127.0.0.1: this machine only)")
+      ->capture_default_str();
   std::string live_dir;
   app.add_option("--run-dir", live_dir,
-                 "live: the mission's run directory on this host, for what only files carry (the angle maps, Fig. 4)");
+                 "live: the mission's run directory on this host, for what only files carry (the "
+                 "angle maps, Fig. 4)");
   vantage::dds::AddDdsOptions(app, &domain, &transport, "DDS domain id of the mission to watch");
   if (const auto rc = process::ParseCommandLine(app, argc, argv)) return *rc;
   if (transport.identity.empty()) transport.identity = "viewer";

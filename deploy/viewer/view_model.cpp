@@ -100,7 +100,9 @@ void ViewModel::SetMission(const config::Scenario& s, const std::string& mission
   if (cao) terrain_ = mission::CaoTerrain(s);
 }
 
-ViewModel::Drone& ViewModel::DroneAt(int id) { return drones_.at(static_cast<std::size_t>(id - 1)); }
+ViewModel::Drone& ViewModel::DroneAt(int id) {
+  return drones_.at(static_cast<std::size_t>(id - 1));
+}
 
 void ViewModel::OnMetrics(const dds::MetricsData& m) {
   metrics_ = m;
@@ -144,9 +146,11 @@ bool ViewModel::OnMap(std::int64_t tick, double t_s, int nx, int ny, const std::
     return false;
   }
   const core::Grid2D grid = core::MakeFieldGrid(mission_->angle_aware);
-  if (nx != grid.nx() || ny != grid.ny() || psi.size() != static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny)) {
-    *why = "map of " + std::to_string(nx) + " x " + std::to_string(ny) + " cells (" + std::to_string(psi.size()) +
-           " values) for a " + std::to_string(grid.nx()) + " x " + std::to_string(grid.ny()) + " grid";
+  if (nx != grid.nx() || ny != grid.ny() ||
+      psi.size() != static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny)) {
+    *why = "map of " + std::to_string(nx) + " x " + std::to_string(ny) + " cells (" +
+           std::to_string(psi.size()) + " values) for a " + std::to_string(grid.nx()) + " x " +
+           std::to_string(grid.ny()) + " grid";
     return false;
   }
   for (double v : psi) {
@@ -168,13 +172,19 @@ nlohmann::json ViewModel::MapEvent() const {
   if (map_version_ == 0) return nullptr;
   nlohmann::json values = nlohmann::json::array();
   for (double v : map_psi_) values.push_back(Round4(v));
-  return {{"tick", map_tick_}, {"t_s", map_t_s_}, {"nx", map_nx_}, {"ny", map_ny_}, {"psi", std::move(values)}};
+  return {{"tick", map_tick_},
+          {"t_s", map_t_s_},
+          {"nx", map_nx_},
+          {"ny", map_ny_},
+          {"psi", std::move(values)}};
 }
 
 nlohmann::json ViewModel::MissionEvent() const {
   if (!mission_) return {{"waiting", true}};
   const config::Scenario& s = *mission_;
-  nlohmann::json j = {{"mission", s.mission}, {"name", s.name}, {"mission_id", mission_id_},
+  nlohmann::json j = {{"mission", s.mission},
+                      {"name", s.name},
+                      {"mission_id", mission_id_},
                       {"drones", drones_.size()}};
   if (s.mission == "cao") {
     const core::Grid2D& g = terrain_->grid();
@@ -183,10 +193,15 @@ nlohmann::json ViewModel::MissionEvent() const {
     j["ticks_total"] = s.cao.iterations;
     j["field_x"] = Range(g.x());
     j["field_y"] = Range(g.y());
-    j["terrain"] = {{"x", Range(g.x())}, {"y", Range(g.y())}, {"nx", g.nx()}, {"ny", g.ny()},
-                    {"max_height", terrain_->max_height()}, {"heights", std::move(heights)}};
+    j["terrain"] = {{"x", Range(g.x())},
+                    {"y", Range(g.y())},
+                    {"nx", g.nx()},
+                    {"ny", g.ny()},
+                    {"max_height", terrain_->max_height()},
+                    {"heights", std::move(heights)}};
     j["z_max_m"] = s.cao.constraints.z_max;
-    j["range_m"] = std::isfinite(s.cao.range_m) ? nlohmann::json(s.cao.range_m) : nlohmann::json(nullptr);
+    j["range_m"] =
+        std::isfinite(s.cao.range_m) ? nlohmann::json(s.cao.range_m) : nlohmann::json(nullptr);
   } else {
     const auto& a = s.angle_aware;
     const core::Grid2D g = core::MakeFieldGrid(a);
@@ -231,7 +246,8 @@ nlohmann::json ViewModel::StateEvent() const {
     cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
     j["visible"] = cells;
     j["visible_iteration"] = visible_iteration_;
-    j["coverage_percent"] = terrain_ ? 100.0 * static_cast<double>(cells.size()) / terrain_->grid().size() : 0.0;
+    j["coverage_percent"] =
+        terrain_ ? 100.0 * static_cast<double>(cells.size()) / terrain_->grid().size() : 0.0;
   }
   return j;
 }
@@ -248,23 +264,28 @@ std::vector<double> LoadNpy(const std::string& path, std::vector<std::size_t>* s
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": cannot open");
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (bytes.size() < 10 || bytes.compare(0, 6, "\x93NUMPY") != 0) throw std::runtime_error(path + ": not a .npy file");
-  const std::size_t len = static_cast<unsigned char>(bytes[8]) | (static_cast<unsigned char>(bytes[9]) << 8);
-  if (bytes[6] != 1 || 10 + len > bytes.size()) throw std::runtime_error(path + ": not a version 1.0 .npy file");
+  if (bytes.size() < 10 || bytes.compare(0, 6, "\x93NUMPY") != 0)
+    throw std::runtime_error(path + ": not a .npy file");
+  const std::size_t len =
+      static_cast<unsigned char>(bytes[8]) | (static_cast<unsigned char>(bytes[9]) << 8);
+  if (bytes[6] != 1 || 10 + len > bytes.size())
+    throw std::runtime_error(path + ": not a version 1.0 .npy file");
   const std::string header = bytes.substr(10, len);
-  if (header.find("'descr': '<f8'") == std::string::npos || header.find("'fortran_order': False") == std::string::npos) {
+  if (header.find("'descr': '<f8'") == std::string::npos ||
+      header.find("'fortran_order': False") == std::string::npos) {
     throw std::runtime_error(path + ": not little-endian float64 in C order");
   }
   static const std::regex kShape(R"('shape': \(([0-9]+)(, ([0-9]+))?,?\))");
   std::smatch m;
-  if (!std::regex_search(header, m, kShape)) throw std::runtime_error(path + ": no shape in its header");
+  if (!std::regex_search(header, m, kShape))
+    throw std::runtime_error(path + ": no shape in its header");
   shape->assign({std::stoull(m[1].str())});
   if (m[3].matched) shape->push_back(std::stoull(m[3].str()));
   std::size_t count = 1;
   for (std::size_t d : *shape) count *= d;
   if (bytes.size() - 10 - len != count * sizeof(double)) {
-    throw std::runtime_error(path + ": " + std::to_string(bytes.size() - 10 - len) + " data bytes for " +
-                             std::to_string(count) + " values");
+    throw std::runtime_error(path + ": " + std::to_string(bytes.size() - 10 - len) +
+                             " data bytes for " + std::to_string(count) + " values");
   }
   std::vector<double> v(count);
   std::memcpy(v.data(), bytes.data() + 10 + len, count * sizeof(double));
@@ -275,7 +296,8 @@ nlohmann::json LoadRun(const std::string& dir, std::size_t max_frames) {
   namespace fs = std::filesystem;
   const bool cao = fs::exists(dir + "/cao_metrics.csv");
   if (!cao && !fs::exists(dir + "/metrics.csv")) {
-    throw std::runtime_error(dir + ": no metrics.csv or cao_metrics.csv: not a vantage run directory");
+    throw std::runtime_error(dir +
+                             ": no metrics.csv or cao_metrics.csv: not a vantage run directory");
   }
   ViewModel model;
   config::Scenario s;
@@ -284,7 +306,8 @@ nlohmann::json LoadRun(const std::string& dir, std::size_t max_frames) {
   } catch (const config::ScenarioError& e) {
     throw std::runtime_error(std::string("the run's scenario: ") + e.what());
   }
-  nlohmann::json summary = fs::exists(dir + "/summary.json") ? ReadJson(dir + "/summary.json") : nlohmann::json::object();
+  nlohmann::json summary = fs::exists(dir + "/summary.json") ? ReadJson(dir + "/summary.json")
+                                                             : nlohmann::json::object();
   model.SetMission(s, summary.value("mission_id", std::string()));
   nlohmann::json run = {{"mission", model.MissionEvent()}};
 
@@ -297,19 +320,24 @@ nlohmann::json LoadRun(const std::string& dir, std::size_t max_frames) {
   const int n = static_cast<int>(run["mission"]["drones"].get<std::size_t>());
   const int c_step = col(cao ? "iteration" : "tick"), c_t = col(cao ? "iteration" : "t_s");
   const int c_ratio = col(cao ? "coverage_percent" : "J_ratio"), c_j = col("J");
-  if (c_step < 0 || c_t < 0 || c_ratio < 0 || c_j < 0) throw std::runtime_error(dir + ": its metrics lack the step, time or J columns");
+  if (c_step < 0 || c_t < 0 || c_ratio < 0 || c_j < 0)
+    throw std::runtime_error(dir + ": its metrics lack the step, time or J columns");
   const std::size_t body = rows.size() - 1;
   const std::size_t stride = std::max<std::size_t>(1, (body + max_frames - 1) / max_frames);
   nlohmann::json frames = nlohmann::json::array();
   for (std::size_t r = 1; r < rows.size(); ++r) {
     if ((r - 1) % stride != 0 && r + 1 != rows.size()) continue;  // the last row always
     const auto& row = rows[r];
-    auto num = [&](int c) { return c >= 0 && c < static_cast<int>(row.size()) ? std::strtod(row[c].c_str(), nullptr) : 0.0; };
+    auto num = [&](int c) {
+      return c >= 0 && c < static_cast<int>(row.size()) ? std::strtod(row[c].c_str(), nullptr)
+                                                        : 0.0;
+    };
     nlohmann::json drones = nlohmann::json::array();
     for (int i = 1; i <= n; ++i) {
       const std::string k = std::to_string(i);
       const int cl = col("live_" + k);
-      drones.push_back({num(col("x_" + k)), num(col("y_" + k)), cao ? num(col("z_" + k)) : s.angle_aware.altitude_m,
+      drones.push_back({num(col("x_" + k)), num(col("y_" + k)),
+                        cao ? num(col("z_" + k)) : s.angle_aware.altitude_m,
                         cl < 0 ? 1 : static_cast<int>(num(cl))});
     }
     // The ratio as the file writes it (the shortest text that reads back): the page shows it.
@@ -327,11 +355,13 @@ nlohmann::json LoadRun(const std::string& dir, std::size_t max_frames) {
     const nlohmann::json index = ReadJson(dir + "/snapshots.json");
     for (const auto& snap : index.at("snapshots")) {
       std::vector<std::size_t> shape;
-      const std::vector<double> psi = LoadNpy(dir + "/" + snap.at("file").get<std::string>(), &shape);
-      if (shape.size() != 2) throw std::runtime_error(dir + "/" + snap.at("file").get<std::string>() + ": not 2-D");
+      const std::vector<double> psi =
+          LoadNpy(dir + "/" + snap.at("file").get<std::string>(), &shape);
+      if (shape.size() != 2)
+        throw std::runtime_error(dir + "/" + snap.at("file").get<std::string>() + ": not 2-D");
       std::string why;
-      if (!model.OnMap(snap.at("tick").get<std::int64_t>(), snap.at("t_s").get<double>(), static_cast<int>(shape[1]),
-                       static_cast<int>(shape[0]), psi, &why)) {
+      if (!model.OnMap(snap.at("tick").get<std::int64_t>(), snap.at("t_s").get<double>(),
+                       static_cast<int>(shape[1]), static_cast<int>(shape[0]), psi, &why)) {
         throw std::runtime_error(dir + "/" + snap.at("file").get<std::string>() + ": " + why);
       }
       snaps.push_back(model.MapEvent());
@@ -347,7 +377,8 @@ nlohmann::json LoadRun(const std::string& dir, std::size_t max_frames) {
     }
     run["final_visible"] = cells;
   }
-  if (fs::exists(dir + "/angle_coverage.json")) run["angles"] = ReadJson(dir + "/angle_coverage.json");
+  if (fs::exists(dir + "/angle_coverage.json"))
+    run["angles"] = ReadJson(dir + "/angle_coverage.json");
   run["summary"] = summary;
   return run;
 }

@@ -7,21 +7,21 @@
 //             ticks_total, dt_s, grid {nx, ny}; cao: terrain {x, y, nx, ny, heights}}
 //   state    {tick, t_s, j, j_ratio, ticks_per_second, live_agents, run_state,
 //             drones [{id, x, y, z, live}], coverage_percent (cao), visible [cell indices] (cao)}
-//   trails   {every, points: [[[x, y], …] per drone]}   positions every `every` ticks (≤ kTrailPoints)
-//   history  {points: [[t, j_ratio], …]}                 J/J0 (cao: coverage share) over time (≤ kHistoryPoints)
-//   map      {tick, t_s, nx, ny, psi [row-major, 4 significant digits]}
-//   angles   angle_coverage.json as the coordinator writes it (φ over every (θh, θv) cell of the
+//   trails   {every, points: [[[x, y], …] per drone]}   positions every `every` ticks (≤
+//   kTrailPoints) history  {points: [[t, j_ratio], …]}                 J/J0 (cao: coverage share)
+//   over time (≤ kHistoryPoints) map      {tick, t_s, nx, ny, psi [row-major, 4 significant
+//   digits]} angles   angle_coverage.json as the coordinator writes it (φ over every (θh, θv) cell
+//   of the
 //            angle points at output.angle_times_s, the paper's Fig. 4): live only with --run-dir
 //            (the run directory, on this host), as vantage-launch --view passes it
 // Replay has one more, `run`: the whole run at once (frames, snapshots) for the time slider.
 #pragma once
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "common/dds/convert.hpp"
 #include "common/scenario.hpp"
@@ -65,7 +65,8 @@ class ViewModel {
   /// cao: one drone's observation; the cells seen at the newest iteration are shown as visible.
   void OnObservation(const dds::ObservationData& o);
   /// The importance map; false (and `why`) when it does not fit the mission's grid.
-  bool OnMap(std::int64_t tick, double t_s, int nx, int ny, const std::vector<double>& psi, std::string* why);
+  bool OnMap(std::int64_t tick, double t_s, int nx, int ny, const std::vector<double>& psi,
+             std::string* why);
 
   nlohmann::json MissionEvent() const;
   nlohmann::json StateEvent() const;

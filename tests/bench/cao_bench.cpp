@@ -3,14 +3,13 @@
 // squares over 2L measurements of L = 6M + 1 terms, N = 6M candidates, the coordinator's
 // share), separately.
 #include <benchmark/benchmark.h>
+#include <gdal.h>
+#include <gdal_alg.h>
 
 #include <map>
 #include <memory>
 #include <random>
 #include <string>
-
-#include <gdal.h>
-#include <gdal_alg.h>
 
 #include "common/core/cao.hpp"
 #include "common/core/cao_world.hpp"
@@ -134,9 +133,11 @@ void BM_GdalViewshed(benchmark::State& state) {
   GDALSetGeoTransform(rel.ds, gt);
   std::vector<double> north_first(static_cast<std::size_t>(n) * n);
   for (int r = 0; r < n; ++r)
-    for (int c = 0; c < n; ++c) north_first[static_cast<std::size_t>(r) * n + c] = t.At(c, n - 1 - r);
+    for (int c = 0; c < n; ++c)
+      north_first[static_cast<std::size_t>(r) * n + c] = t.At(c, n - 1 - r);
   GDALRasterBandH band = GDALGetRasterBand(rel.ds, 1);
-  if (GDALRasterIO(band, GF_Write, 0, 0, n, n, north_first.data(), n, n, GDT_Float64, 0, 0) != CE_None) {
+  if (GDALRasterIO(band, GF_Write, 0, 0, n, n, north_first.data(), n, n, GDT_Float64, 0, 0) !=
+      CE_None) {
     state.SkipWithError("GDAL could not write the relief");
     return;
   }
@@ -151,8 +152,9 @@ void BM_GdalViewshed(benchmark::State& state) {
     x.emplace_back(g.CentreX(cx), g.CentreY(cy), t.At(cx, cy) + above.back());
   }
   auto viewshed = [&](int i) {
-    return GDALViewshedGenerate(band, "MEM", "", nullptr, x[i].x(), x[i].y(), above[i], 0.0, 255.0, 0.0, 0.0, 0.0,
-                                0.0, GVM_Edge, 0.0, nullptr, nullptr, GVOT_NORMAL, nullptr);
+    return GDALViewshedGenerate(band, "MEM", "", nullptr, x[i].x(), x[i].y(), above[i], 0.0, 255.0,
+                                0.0, 0.0, 0.0, 0.0, GVM_Edge, 0.0, nullptr, nullptr, GVOT_NORMAL,
+                                nullptr);
   };
   // Agreement, once: GDAL against vantage's exact walk (10^4 cells) or sweep.
   const VisibilityMethod ours = n <= 100 ? VisibilityMethod::kExact : VisibilityMethod::kSweep;
@@ -162,7 +164,8 @@ void BM_GdalViewshed(benchmark::State& state) {
   for (int i = 0; i < m; ++i) {
     GDALDatasetH v = viewshed(i);
     if (!v || GDALGetRasterXSize(v) != n || GDALGetRasterYSize(v) != n ||
-        GDALRasterIO(GDALGetRasterBand(v, 1), GF_Read, 0, 0, n, n, out.data(), n, n, GDT_Byte, 0, 0) != CE_None) {
+        GDALRasterIO(GDALGetRasterBand(v, 1), GF_Read, 0, 0, n, n, out.data(), n, n, GDT_Byte, 0,
+                     0) != CE_None) {
       if (v) GDALClose(v);
       state.SkipWithError("GDALViewshedGenerate gave no full-size raster");
       return;
@@ -173,10 +176,13 @@ void BM_GdalViewshed(benchmark::State& state) {
     for (int k : cells) mine[k] = 1;
     for (int r = 0; r < n; ++r)
       for (int c = 0; c < n; ++c) {
-        if (c == static_cast<int>((x[i].x() - g.x().lo) / g.cell_x()) && n - 1 - r == static_cast<int>((x[i].y() - g.y().lo) / g.cell_x())) {
-          continue;  // the observer's own cell: GDAL marks it visible, vantage sees it from straight above
+        if (c == static_cast<int>((x[i].x() - g.x().lo) / g.cell_x()) &&
+            n - 1 - r == static_cast<int>((x[i].y() - g.y().lo) / g.cell_x())) {
+          continue;  // the observer's own cell: GDAL marks it visible, vantage sees it from
+                     // straight above
         }
-        differ += (out[static_cast<std::size_t>(r) * n + c] == 255) != (mine[static_cast<std::size_t>(n - 1 - r) * n + c] != 0);
+        differ += (out[static_cast<std::size_t>(r) * n + c] == 255) !=
+                  (mine[static_cast<std::size_t>(n - 1 - r) * n + c] != 0);
         ++total;
       }
   }
@@ -213,8 +219,10 @@ void BM_Ceiling(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const HeightMap t = n == 0 ? Terrain() : Relief(n);
   const double z_max = n == 0 ? 1.0 : t.max_height() - 5.0;
-  for (auto _ : state) benchmark::DoNotOptimize(VisibilityCeiling(t, z_max, 0.1, kUnlimitedRange, 4));
-  state.SetLabel(n == 0 ? "uneven boxes, 10^4 cells" : "relief, " + std::to_string(n * n) + " cells");
+  for (auto _ : state)
+    benchmark::DoNotOptimize(VisibilityCeiling(t, z_max, 0.1, kUnlimitedRange, 4));
+  state.SetLabel(n == 0 ? "uneven boxes, 10^4 cells"
+                        : "relief, " + std::to_string(n * n) + " cells");
 }
 BENCHMARK(BM_Ceiling)->Arg(0)->Arg(100)->Arg(372)->Arg(1000)->Unit(benchmark::kMillisecond);
 

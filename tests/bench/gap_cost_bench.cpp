@@ -1,13 +1,18 @@
-// What one forged GAP datagram costs the process that receives it (docs/faults.md, Still open): Fast DDS
-// 2.9.1 walks a GAP's range one sequence number at a time while it holds the reader's lock, so
-// the reader — and every sample that arrives on the same socket — waits. Measured as the time
-// from the forged GAP (1 .. R − 1 for a writer at sequence number 10) until a sample of a second
-// writer on the same topic reaches the same reader. Loopback, domain 228; one measurement per R,
-// without vantage's filter (guard:0, Fast DDS as it is) and with it (guard:1: the GAP is dropped).
+// What one forged GAP datagram costs the process that receives it (docs/faults.md, Still open):
+// Fast DDS 2.9.1 walks a GAP's range one sequence number at a time while it holds the reader's
+// lock, so the reader — and every sample that arrives on the same socket — waits. Measured as the
+// time from the forged GAP (1 .. R − 1 for a writer at sequence number 10) until a sample of a
+// second writer on the same topic reaches the same reader. Loopback, domain 228; one measurement
+// per R, without vantage's filter (guard:0, Fast DDS as it is) and with it (guard:1: the GAP is
+// dropped).
 //   build/bench/gap_cost_bench
 #include <benchmark/benchmark.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 
 #include <chrono>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <set>
 #include <string>
 #include <thread>
@@ -16,11 +21,6 @@
 #include "common/dds/participant.hpp"
 #include "tests/integration/gap_forger.hpp"
 #include "vantagePubSubTypes.h"
-
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
 
 namespace {
 
@@ -38,7 +38,8 @@ void BM_ForgedGapStallsTheReader(benchmark::State& state) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   auto* listener = vantage::testing::JoinAsListener(kDomain, "forger", &forger);
   {
-    // Names and topic of this run alone: the forger must not aim at a participant of an earlier one.
+    // Names and topic of this run alone: the forger must not aim at a participant of an earlier
+    // one.
     const std::string run = std::to_string(range) + (guarded ? "g" : "");
     Participant a(kDomain, "gap-writer-" + run, options), b(kDomain, "gap-reader-" + run, options),
         c(kDomain, "probe-writer-" + run, options);
@@ -58,7 +59,8 @@ void BM_ForgedGapStallsTheReader(benchmark::State& state) {
       return false;
     };
     for (int k = 1; k <= 10; ++k) w.Write(ToMsg(ClockData{k, 0.0, RunState::kRunning, 1}));
-    probe.Write(ToMsg(ClockData{-1, 0.0, RunState::kRunning, 1}));  // the probe's writer matched too
+    probe.Write(
+        ToMsg(ClockData{-1, 0.0, RunState::kRunning, 1}));  // the probe's writer matched too
     if (!wait_for(10, std::chrono::seconds(20)) || !wait_for(-1, std::chrono::seconds(20))) {
       state.SkipWithError("the writers' samples did not arrive");
     }

@@ -10,10 +10,9 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
-
-#include <nlohmann/json.hpp>
 
 #include "common/dds/participant.hpp"
 #include "common/dds/qos.hpp"
@@ -25,7 +24,8 @@ double g_lockstep_tps = 0.0;  // BM_LockstepOverDds's ticks per second, for BM_R
 
 void BM_LockstepOverDds(benchmark::State& state) {
   const std::string dir =
-      (std::filesystem::temp_directory_path() / ("vantage_bench_" + std::to_string(getpid()))).string();
+      (std::filesystem::temp_directory_path() / ("vantage_bench_" + std::to_string(getpid())))
+          .string();
   const std::string domain = std::to_string(200 + getpid() % 30);
   double tps = 0, rss_coord = 0, rss_agent = 0, rss_sim = 0;
   for (auto _ : state) {
@@ -33,9 +33,10 @@ void BM_LockstepOverDds(benchmark::State& state) {
     if (pid == 0) {
       freopen("/dev/null", "w", stdout);
       const std::string exe = std::string(VANTAGE_BIN_DIR) + "/vantage-launch";
-      const std::string scenario = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/angle_aware_paper.yaml";
-      execl(exe.c_str(), exe.c_str(), scenario.c_str(), "--out", dir.c_str(), "--domain", domain.c_str(),
-            "--no-plots", static_cast<char*>(nullptr));
+      const std::string scenario =
+          std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/angle_aware_paper.yaml";
+      execl(exe.c_str(), exe.c_str(), scenario.c_str(), "--out", dir.c_str(), "--domain",
+            domain.c_str(), "--no-plots", static_cast<char*>(nullptr));
       _exit(127);
     }
     int st = 0;
@@ -99,11 +100,13 @@ void BM_RawPingPong(benchmark::State& state) {
   }
   dds::Participant p(domain, "pingpong-simulator", dds::TransportOptions{});
   dds::Notifier notifier;
-  dds::Writer<msg::PosePubSubType> poses(p, dds::topic::kPose, dds::qos::Lockstep(), dds::DronePartition(1));
-  dds::Reader<msg::VelocityCmdPubSubType> cmds(p, dds::topic::kVelocityCmd, dds::qos::Lockstep(), &notifier,
-                                               dds::DronePartition(1));
+  dds::Writer<msg::PosePubSubType> poses(p, dds::topic::kPose, dds::qos::Lockstep(),
+                                         dds::DronePartition(1));
+  dds::Reader<msg::VelocityCmdPubSubType> cmds(p, dds::topic::kVelocityCmd, dds::qos::Lockstep(),
+                                               &notifier, dds::DronePartition(1));
   const auto matched_by = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while ((poses.matched() == 0 || cmds.matched() == 0) && std::chrono::steady_clock::now() < matched_by)
+  while ((poses.matched() == 0 || cmds.matched() == 0) &&
+         std::chrono::steady_clock::now() < matched_by)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   auto round_trip = [&](std::int64_t tick) {
     msg::Pose m;

@@ -1,17 +1,16 @@
 // Two participants in one process on a domain derived from the pid, topics named after the
 // test; every wait has a deadline.
+#include <fastdds/rtps/common/SerializedPayload.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cmath>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <thread>
-
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/rtps/common/SerializedPayload.h>
 
 #include "common/dds/convert.hpp"
 #include "common/dds/impairment.hpp"
@@ -30,7 +29,8 @@ using eprosima::fastrtps::types::ReturnCode_t;
 int TestDomain() { return 150 + getpid() % 60; }
 
 std::string TopicName() {
-  return std::string("vantage_test/") + ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  return std::string("vantage_test/") +
+         ::testing::UnitTest::GetInstance()->current_test_info()->name();
 }
 
 template <typename Pred>
@@ -55,7 +55,8 @@ PatchData Patch(int id, std::int64_t tick, core::PsiPatch p) {
 
 TEST(Convert, RoundTripsEveryType) {
   std::string why;
-  const PoseData pose{2, 17, {0.25, -1.5}, 1.0, false, {{1, {0.5, 0.25}, true, 0.75, 4}, {3, {-1.0, 0.75}, false}}};
+  const PoseData pose{2,   17,    {0.25, -1.5},
+                      1.0, false, {{1, {0.5, 0.25}, true, 0.75, 4}, {3, {-1.0, 0.75}, false}}};
   const auto p = FromMsg(ToMsg(pose), kLimits, &why);
   ASSERT_TRUE(p) << why;
   EXPECT_EQ(p->drone_id, 2);
@@ -119,9 +120,12 @@ TEST(Convert, RejectsHostileSamplesWithAReason) {
   EXPECT_FALSE(FromMsg(ToMsg(PoseData{1, 101, {0, 0}, 1}), kLimits, &why));
   EXPECT_FALSE(FromMsg(ToMsg(PoseData{1, 1, {NAN, 0}, 1}), kLimits, &why));
   EXPECT_FALSE(FromMsg(ToMsg(PoseData{1, 1, {0, 1e9}, 1}), kLimits, &why));
-  EXPECT_FALSE(FromMsg(ToMsg(PoseData{1, 1, {0, 0}, 1, true, {{9, {0, 0}, true}}}), kLimits, &why));  // no drone 9
-  EXPECT_FALSE(FromMsg(ToMsg(PoseData{1, 1, {0, 0}, 1, true, {{2, {NAN, 0}, true}}}), kLimits, &why));
-  EXPECT_FALSE(FromMsg(ToMsg(PoseData{1, 1, {0, 0}, 1, true, {{1, {0, 0}, true}}}), kLimits, &why));  // itself
+  EXPECT_FALSE(FromMsg(ToMsg(PoseData{1, 1, {0, 0}, 1, true, {{9, {0, 0}, true}}}), kLimits,
+                       &why));  // no drone 9
+  EXPECT_FALSE(
+      FromMsg(ToMsg(PoseData{1, 1, {0, 0}, 1, true, {{2, {NAN, 0}, true}}}), kLimits, &why));
+  EXPECT_FALSE(FromMsg(ToMsg(PoseData{1, 1, {0, 0}, 1, true, {{1, {0, 0}, true}}}), kLimits,
+                       &why));  // itself
   EXPECT_NE(why.find("among its own others"), std::string::npos);
   {
     msg::Pose m = ToMsg(PoseData{1, 1, {0, 0}, 1});
@@ -154,7 +158,8 @@ TEST(Convert, RejectsHostileSamplesWithAReason) {
     EXPECT_FALSE(FromMsg(m, kLimits, &why));
   }
   EXPECT_FALSE(FromMsg(ToMsg(CommandData{1, 1, {INFINITY, 0}}), kLimits, &why));
-  EXPECT_FALSE(FromMsg(ToMsg(Patch(1, 1, {{95, 0, 101, 1}, std::vector<double>(6, 1.0)})), kLimits, &why));
+  EXPECT_FALSE(
+      FromMsg(ToMsg(Patch(1, 1, {{95, 0, 101, 1}, std::vector<double>(6, 1.0)})), kLimits, &why));
   EXPECT_NE(why.find("outside"), std::string::npos);
   EXPECT_FALSE(FromMsg(ToMsg(Patch(1, 1, {{0, 0, 2, 2}, {1, 2, 3}})), kLimits, &why));
   EXPECT_FALSE(FromMsg(ToMsg(Patch(1, 1, {{0, 0, 1, 1}, {-1.0}})), kLimits, &why));
@@ -179,10 +184,12 @@ TEST(Participant, LockstepTopicDeliversEverySampleInOrderToALateReader) {
   Notifier n;
   Reader<msg::PosePubSubType> r(b, TopicName(), qos::Lockstep(), &n);
   std::vector<std::int64_t> ticks;
-  ASSERT_TRUE(WaitUntil(n, [&] {
-    for (auto& s : r.Drain()) ticks.push_back(s.msg.tick());
-    return ticks.size() >= 5;
-  })) << "got " << ticks.size();
+  ASSERT_TRUE(WaitUntil(n,
+                        [&] {
+                          for (auto& s : r.Drain()) ticks.push_back(s.msg.tick());
+                          return ticks.size() >= 5;
+                        }))
+      << "got " << ticks.size();
   EXPECT_EQ(ticks, (std::vector<std::int64_t>{0, 1, 2, 3, 4}));
 }
 
@@ -211,7 +218,8 @@ TEST(Participant, NoDataSharingSegmentForAPlainType) {
   std::vector<std::string> created;
   for (const auto& name : DataSharingSegments())
     if (!before.count(name)) created.push_back(name);
-  EXPECT_TRUE(created.empty()) << created.size() << " new segment(s), e.g. /dev/shm/" << created.front();
+  EXPECT_TRUE(created.empty()) << created.size() << " new segment(s), e.g. /dev/shm/"
+                               << created.front();
   EXPECT_EQ(detail::WriterQos(qos::Clock(), 0).data_sharing().kind(), eprosima::fastdds::dds::OFF);
   EXPECT_EQ(detail::ReaderQos(qos::Clock(), 0).data_sharing().kind(), eprosima::fastdds::dds::OFF);
 }
@@ -241,7 +249,7 @@ TEST(Participant, TwoMissionsOnOneDomainNeverMix) {
   EXPECT_EQ(got[0].writer_drone, 2);
   EXPECT_EQ(pa.PartitionName(DronePartition(2)), "a.drone_2");
   EXPECT_EQ(pa.PartitionName(""), "a");
-  EXPECT_EQ(w.matched(), 1);  // only mission a's reader
+  EXPECT_EQ(w.matched(), 1);                                    // only mission a's reader
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // nothing is to come: a short look
   EXPECT_TRUE(other.Drain().empty());
   EXPECT_EQ(other.matched(), 0);
@@ -290,7 +298,8 @@ TEST(Participant, ABoundedReaderRefusesALargerSampleAndTakesTheNext) {
     for (auto& s : r.Drain()) ticks.push_back(s.msg.tick());
     return !ticks.empty();
   }));
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // anything else would be here by now
+  std::this_thread::sleep_for(
+      std::chrono::milliseconds(300));  // anything else would be here by now
   for (auto& s : r.Drain()) ticks.push_back(s.msg.tick());
   EXPECT_EQ(ticks, std::vector<std::int64_t>{6});
 }
@@ -303,8 +312,8 @@ TEST(Participant, MissionSampleBoundsHoldTheLargestRealSamples) {
     EXPECT_TRUE(pubsub.serialize(&msg, &payload));
     return payload.length;
   };
-  const config::Scenario paper =
-      config::LoadScenarioFile(std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/angle_aware_scale32.yaml");
+  const config::Scenario paper = config::LoadScenarioFile(
+      std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/angle_aware_scale32.yaml");
   const SampleSizes b = MissionSampleSizes(paper);
   const int n = paper.drone_count();
   PoseData pose{1, 1 << 30, {1.0, 1.0}, 1.0, true, {}};
@@ -313,13 +322,15 @@ TEST(Participant, MissionSampleBoundsHoldTheLargestRealSamples) {
   EXPECT_LE(pose_bytes, b.pose);
   EXPECT_LE(b.pose, pose_bytes + 35 * 2 + 256);
   const core::Grid2D grid = core::MakeFieldGrid(paper.angle_aware);
-  const PatchData patch = Patch(1, 1, {{0, 0, grid.nx(), grid.ny()},
-                                       std::vector<double>(static_cast<std::size_t>(grid.nx()) * grid.ny(), 1.0)});
+  const PatchData patch =
+      Patch(1, 1,
+            {{0, 0, grid.nx(), grid.ny()},
+             std::vector<double>(static_cast<std::size_t>(grid.nx()) * grid.ny(), 1.0)});
   const std::uint32_t patch_bytes = size_of(msg::ImportancePatchPubSubType(), ToMsg(patch));
   EXPECT_LE(patch_bytes, b.patch);
   EXPECT_LE(b.patch, patch_bytes + 256);
-  const config::Scenario cao =
-      config::LoadScenarioFile(std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv4_m20.yaml");
+  const config::Scenario cao = config::LoadScenarioFile(std::string(VANTAGE_SOURCE_DIR) +
+                                                        "/deploy/scenarios/cao_iv4_m20.yaml");
   const SampleSizes c = MissionSampleSizes(cao, 10000);
   ObservationData o;
   o.drone_id = 1;
@@ -341,7 +352,8 @@ TEST(Impairment, DelaysAreDrawnWithinLatencyPlusJitterOnChosenTopicsOnly) {
     ASSERT_LE(ms, 30.0);
     sum_ms += ms;
   }
-  EXPECT_NEAR(sum_ms / 2000, 25.0, 0.3);  // uniform jitter: mean latency + jitter / 2 (σ of the mean 0.065)
+  EXPECT_NEAR(sum_ms / 2000, 25.0,
+              0.3);  // uniform jitter: mean latency + jitter / 2 (σ of the mean 0.065)
   EXPECT_EQ(DelayOnReceipt("vantage/clock").count(), 0);
   SetDelay(0.0, 0.0);
   EXPECT_EQ(DelayOnReceipt("vantage/pose").count(), 0);
@@ -360,11 +372,13 @@ TEST(Impairment, ADelayedReaderHoldsReordersAndWakes) {
   SetImpairment(0.0, 5, {}, "test");
   SetDelay(30.0, 30.0);
   const auto written = Clock::now();
-  for (int i = 0; i < 20; ++i) ASSERT_TRUE(w.Write(ToMsg(ClockData{i, 0.0, RunState::kRunning, 0})));
+  for (int i = 0; i < 20; ++i)
+    ASSERT_TRUE(w.Write(ToMsg(ClockData{i, 0.0, RunState::kRunning, 0})));
   std::vector<std::int64_t> ticks;
   std::vector<Clock::time_point> dues;
   while (ticks.size() < 20 && Clock::now() - written < std::chrono::seconds(5)) {
-    n.WaitFor(std::chrono::milliseconds(500));  // longer than any delay: only the wake-up ends it early
+    n.WaitFor(
+        std::chrono::milliseconds(500));  // longer than any delay: only the wake-up ends it early
     for (auto& s : r.Drain()) {
       EXPECT_GE(Clock::now() - s.received, std::chrono::milliseconds(30));
       ticks.push_back(s.msg.tick());
@@ -374,7 +388,8 @@ TEST(Impairment, ADelayedReaderHoldsReordersAndWakes) {
   SetDelay(0.0, 0.0);
   SetImpairment(0.0, 1, {}, "test");
   ASSERT_EQ(ticks.size(), 20u);
-  EXPECT_LT(Clock::now() - written, std::chrono::milliseconds(1500));  // woken, not polled at 500 ms
+  EXPECT_LT(Clock::now() - written,
+            std::chrono::milliseconds(1500));  // woken, not polled at 500 ms
   EXPECT_TRUE(std::is_sorted(dues.begin(), dues.end()));
   EXPECT_FALSE(std::is_sorted(ticks.begin(), ticks.end()));  // 1 chance in 20! to be in order
   std::sort(ticks.begin(), ticks.end());
@@ -440,7 +455,7 @@ TEST(Liveness, LossRejoinFalseLossAndCleanExit) {
   EXPECT_FALSE(t.live(2));
   EXPECT_EQ(t.live_count(), 2);
   EXPECT_TRUE(t.Apply(std::vector<Event>{{102, false}}).empty());  // reported once
-  EXPECT_TRUE(t.Saw(2, 202));                                       // restarted: a new writer
+  EXPECT_TRUE(t.Saw(2, 202));                                      // restarted: a new writer
   EXPECT_TRUE(t.live(2));
   EXPECT_FALSE(t.Saw(2, 202));
   EXPECT_TRUE(t.Apply(std::vector<Event>{{102, false}}).empty());  // the old writer's late news
@@ -471,7 +486,8 @@ TEST(Liveness, OnlyTheAgentsParticipantSpeaksForItsDrone) {
   EXPECT_TRUE(t.SpeaksFor(1, 201, same));  // agent 1 lapsed: a restarted agent may take over
   t.Saw(2, 202, /*done=*/true);
   EXPECT_TRUE(t.SpeaksFor(2, 202, same));
-  EXPECT_FALSE(t.SpeaksFor(2, 301, same));  // done, still its: a forged state for the last tick is refused
+  EXPECT_FALSE(
+      t.SpeaksFor(2, 301, same));  // done, still its: a forged state for the last tick is refused
 }
 
 // A role is pinned to the first participant heard from, refused to others while it is alive,
@@ -486,12 +502,16 @@ TEST(Liveness, ARolePinRefusesOthersWhileItsParticipantLives) {
   EXPECT_EQ(pin.Check(101, same, is_alive), Pin::Verdict::kPinned);
   EXPECT_EQ(pin.Check(102, same, is_alive), Pin::Verdict::kSame);  // its other writer
   EXPECT_EQ(pin.Check(201, same, is_alive), Pin::Verdict::kRefused);
-  EXPECT_EQ(pin.Check(101, same, is_alive), Pin::Verdict::kSame);  // the holder spoke after 2: 2 is an impostor
+  EXPECT_EQ(pin.Check(101, same, is_alive),
+            Pin::Verdict::kSame);  // the holder spoke after 2: 2 is an impostor
   EXPECT_EQ(pin.impostors(), 1u);
   alive.erase(1);  // the simulator was killed: its lease lapsed
-  EXPECT_EQ(pin.Check(201, same, is_alive), Pin::Verdict::kImpostor);  // the impostor never takes it
-  EXPECT_EQ(pin.Check(301, same, is_alive), Pin::Verdict::kRepinned);  // the restarted simulator does
-  EXPECT_EQ(pin.Check(101, same, is_alive), Pin::Verdict::kRefused);   // nothing comes back from the dead
+  EXPECT_EQ(pin.Check(201, same, is_alive),
+            Pin::Verdict::kImpostor);  // the impostor never takes it
+  EXPECT_EQ(pin.Check(301, same, is_alive),
+            Pin::Verdict::kRepinned);  // the restarted simulator does
+  EXPECT_EQ(pin.Check(101, same, is_alive),
+            Pin::Verdict::kRefused);  // nothing comes back from the dead
   EXPECT_EQ(*pin.pinned(), 301);
   // A restarted process heard before its predecessor's lease lapsed is refused, but not marked:
   // the predecessor says nothing after it.
@@ -522,9 +542,11 @@ TEST(Liveness, ARogueCaughtInOneRoleTakesNoOther) {
     EXPECT_EQ(simulator.impostors(), 1u);
     EXPECT_EQ(coordinator.impostors(), 0u);
     alive.erase(2);  // the coordinator is killed; the forger's patch comes first
-    EXPECT_EQ(coordinator.Check(902, same, is_alive), shared ? Pin::Verdict::kImpostor : Pin::Verdict::kRepinned);
+    EXPECT_EQ(coordinator.Check(902, same, is_alive),
+              shared ? Pin::Verdict::kImpostor : Pin::Verdict::kRepinned);
     if (shared) {
-      EXPECT_EQ(coordinator.Check(301, same, is_alive), Pin::Verdict::kRepinned);  // the restarted coordinator
+      EXPECT_EQ(coordinator.Check(301, same, is_alive),
+                Pin::Verdict::kRepinned);  // the restarted coordinator
       EXPECT_EQ(*coordinator.pinned(), 301);
       EXPECT_EQ(book->size(), 1u);
     }
@@ -550,8 +572,10 @@ TEST(Liveness, AResumedRolePinExpectsTheHolderItsLogNames) {
   EXPECT_EQ(pin.Check(901, same, is_alive, t0), Pin::Verdict::kImpostor);
   Pin gone(std::chrono::milliseconds(2000));
   gone.Expect(301, t0);  // the simulator of the log was killed as well: not alive, not heard
-  EXPECT_EQ(gone.Check(401, same, is_alive, t0 + std::chrono::milliseconds(100)), Pin::Verdict::kRefused);
-  EXPECT_EQ(gone.Check(401, same, is_alive, t0 + std::chrono::milliseconds(2100)), Pin::Verdict::kRepinned);
+  EXPECT_EQ(gone.Check(401, same, is_alive, t0 + std::chrono::milliseconds(100)),
+            Pin::Verdict::kRefused);
+  EXPECT_EQ(gone.Check(401, same, is_alive, t0 + std::chrono::milliseconds(2100)),
+            Pin::Verdict::kRepinned);
 }
 
 // A participant caught writing drone 1's state beside agent 1 (refused, then agent 1 spoke)
@@ -574,7 +598,7 @@ TEST(Liveness, AForgerOfAnAgentsStateNeverTakesItsDrone) {
   EXPECT_FALSE(t.SpeaksFor(1, 902, same, t0));  // its command writer: the same participant
   t.Saw(1, 101, false, t0 + std::chrono::milliseconds(50));  // agent 1 spoke after it: an impostor
   EXPECT_EQ(book->size(), 1u);
-  EXPECT_FALSE(t.SpeaksFor(2, 903, same, t0));  // for no drone
+  EXPECT_FALSE(t.SpeaksFor(2, 903, same, t0));                              // for no drone
   t.Apply(std::vector<Event>{{101, false}}, t0 + std::chrono::seconds(1));  // agent 1 killed
   const T later = t0 + std::chrono::seconds(5);
   EXPECT_FALSE(t.SpeaksFor(1, 901, same, later));
@@ -602,10 +626,14 @@ TEST(Liveness, AFalseLossHandsNothingOver) {
   Pin pin(std::chrono::milliseconds(2000));
   EXPECT_EQ(pin.Check(101, same, is_alive, t0), Pin::Verdict::kPinned);
   holder_alive = false;  // its lease lapsed, falsely
-  EXPECT_EQ(pin.Check(201, same, is_alive, t0 + std::chrono::milliseconds(500)), Pin::Verdict::kRefused);
-  EXPECT_EQ(pin.Check(101, same, is_alive, t0 + std::chrono::milliseconds(600)), Pin::Verdict::kSame);
-  EXPECT_EQ(pin.Check(301, same, is_alive, t0 + std::chrono::milliseconds(2500)), Pin::Verdict::kRefused);
-  EXPECT_EQ(pin.Check(301, same, is_alive, t0 + std::chrono::milliseconds(2700)), Pin::Verdict::kRepinned);
+  EXPECT_EQ(pin.Check(201, same, is_alive, t0 + std::chrono::milliseconds(500)),
+            Pin::Verdict::kRefused);
+  EXPECT_EQ(pin.Check(101, same, is_alive, t0 + std::chrono::milliseconds(600)),
+            Pin::Verdict::kSame);
+  EXPECT_EQ(pin.Check(301, same, is_alive, t0 + std::chrono::milliseconds(2500)),
+            Pin::Verdict::kRefused);
+  EXPECT_EQ(pin.Check(301, same, is_alive, t0 + std::chrono::milliseconds(2700)),
+            Pin::Verdict::kRepinned);
 
   struct Event {
     int publication;
@@ -615,7 +643,8 @@ TEST(Liveness, AFalseLossHandsNothingOver) {
   t.Saw(1, 101, false, t0);
   t.Apply(std::vector<Event>{{101, false}});  // lapsed, falsely
   EXPECT_FALSE(t.SpeaksFor(1, 901, same, t0 + std::chrono::milliseconds(1000)));
-  EXPECT_TRUE(t.SpeaksFor(1, 901, same, t0 + std::chrono::milliseconds(2500)));  // silent since: gone
+  EXPECT_TRUE(
+      t.SpeaksFor(1, 901, same, t0 + std::chrono::milliseconds(2500)));  // silent since: gone
 }
 
 // A lapse alone loses no drone: the writer heard within `quiet` holds it (a false lapse under
@@ -704,7 +733,9 @@ TEST(Liveness, AfterARestartUnseenDronesAreLostOnceTheGraceEnds) {
 // samples still flow with the profile's QoS; a bad file is refused naming it.
 TEST(Participant, XmlProfilesNamedAfterATopicSetItsQos) {
   namespace fdds = eprosima::fastdds::dds;
-  const std::string dir = (std::filesystem::temp_directory_path() / ("vantage_prof_" + std::to_string(getpid()))).string();
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("vantage_prof_" + std::to_string(getpid())))
+          .string();
   std::filesystem::create_directories(dir);
   const std::string file = dir + "/profiles.xml";
   {
@@ -757,10 +788,13 @@ TEST(Participant, XmlProfilesNamedAfterATopicSetItsQos) {
     msg::Clock c;
     c.tick(k);
     w.Write(c);
-    WaitUntil(n, [&] {
-      for (auto& sample : r.Drain()) got.push_back(sample.msg.tick());
-      return !got.empty();
-    }, std::chrono::seconds(1));
+    WaitUntil(
+        n,
+        [&] {
+          for (auto& sample : r.Drain()) got.push_back(sample.msg.tick());
+          return !got.empty();
+        },
+        std::chrono::seconds(1));
   }
   EXPECT_FALSE(got.empty());
   std::ofstream(dir + "/bad.xml") << "<dds><profiles><data_writer";
@@ -770,7 +804,8 @@ TEST(Participant, XmlProfilesNamedAfterATopicSetItsQos) {
     Participant c(TestDomain(), "test-bad", bad);
     FAIL() << "a broken profiles file was taken";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("--dds-profiles " + dir + "/bad.xml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--dds-profiles " + dir + "/bad.xml"), std::string::npos)
+        << e.what();
   }
   std::filesystem::remove_all(dir);
 }
@@ -785,7 +820,8 @@ TEST(Participant, Ros2NamesReachASubscriberThatUsesThem) {
   t.mission_id = "ros2test";
   t.ros2_names = true;
   Participant a(TestDomain(), "test-writer", t);
-  Writer<msg::MetricsPubSubType> w(a, topic::kMetrics, qos::Mission());  // reliable, transient local
+  Writer<msg::MetricsPubSubType> w(a, topic::kMetrics,
+                                   qos::Mission());  // reliable, transient local
 
   // The outsider: loopback only, like every participant of the tests.
   auto* factory = fdds::DomainParticipantFactory::get_instance();
@@ -802,12 +838,13 @@ TEST(Participant, Ros2NamesReachASubscriberThatUsesThem) {
   rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   rq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
   rq.data_sharing().off();
-  fdds::DataReader* ros = sub->create_datareader(raw->create_topic("rt/vantage/metrics", type.get_type_name(),
-                                                                   fdds::TOPIC_QOS_DEFAULT), rq);
+  fdds::DataReader* ros = sub->create_datareader(
+      raw->create_topic("rt/vantage/metrics", type.get_type_name(), fdds::TOPIC_QOS_DEFAULT), rq);
   fdds::TypeSupport plain_type(new msg::MetricsPubSubType());
   ASSERT_EQ(plain_type.register_type(raw), ReturnCode_t::RETCODE_OK);
-  fdds::DataReader* plain = sub->create_datareader(raw->create_topic("vantage/metrics", plain_type.get_type_name(),
-                                                                     fdds::TOPIC_QOS_DEFAULT), rq);
+  fdds::DataReader* plain = sub->create_datareader(
+      raw->create_topic("vantage/metrics", plain_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT),
+      rq);
   ASSERT_NE(ros, nullptr);
   ASSERT_NE(plain, nullptr);
   msg::Metrics m;
@@ -829,7 +866,8 @@ TEST(Participant, Ros2NamesReachASubscriberThatUsesThem) {
   EXPECT_TRUE(got) << "the ROS 2-named reader got nothing";
   msg::Metrics in;
   fdds::SampleInfo info;
-  EXPECT_NE(plain->take_next_sample(&in, &info), ReturnCode_t::RETCODE_OK) << "vantage's plain name still carried data";
+  EXPECT_NE(plain->take_next_sample(&in, &info), ReturnCode_t::RETCODE_OK)
+      << "vantage's plain name still carried data";
   raw->delete_contained_entities();
   factory->delete_participant(raw);
   TransportOptions secure = t;

@@ -1,13 +1,13 @@
 // The RTPS filter (common/dds/rtps_guard.hpp) on datagrams built here byte by byte from the RTPS
 // 2.3 layout (OMG DDSI-RTPS 9.4.5): which GAPs it PADs, what it learns from DATA and HEARTBEAT,
 // and that whatever it does not understand passes untouched.
+#include "common/dds/rtps_guard.hpp"
+
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cstdint>
 #include <vector>
-
-#include "common/dds/rtps_guard.hpp"
 
 namespace vantage::dds {
 namespace {
@@ -23,7 +23,8 @@ struct Message {
     for (int i = 0; i < 12; ++i) b.push_back(static_cast<std::uint8_t>(prefix_byte + i));
   }
   void U32(std::uint32_t v) {
-    for (int i = 0; i < 4; ++i) b.push_back(static_cast<std::uint8_t>(le ? v >> (8 * i) : v >> (8 * (3 - i))));
+    for (int i = 0; i < 4; ++i)
+      b.push_back(static_cast<std::uint8_t>(le ? v >> (8 * i) : v >> (8 * (3 - i))));
   }
   void Sn(std::int64_t sn) {
     U32(static_cast<std::uint32_t>(static_cast<std::uint64_t>(sn) >> 32));
@@ -71,8 +72,8 @@ struct Message {
     End(at);
     return at;
   }
-  std::size_t Gap(std::uint8_t writer, std::int64_t start, std::int64_t base, std::vector<int> set_bits = {},
-                  std::uint32_t num_bits = 0) {
+  std::size_t Gap(std::uint8_t writer, std::int64_t start, std::int64_t base,
+                  std::vector<int> set_bits = {}, std::uint32_t num_bits = 0) {
     const auto at = Begin(kGap);
     U32(0);
     b.insert(b.end(), {0, 0, writer, 0x02});
@@ -114,9 +115,9 @@ TEST(RtpsGuard, TheBitmapsLastSetBitCountsAndAnUnknownWriterIsPadded) {
   SubmessageGuard g;
   Message m(10);
   m.Heartbeat(1, 1, 40);
-  const auto within = m.Gap(1, 30, 35, {0, 5}, 8);   // 30..34, 35 and 40: up to 40
-  const auto beyond = m.Gap(1, 30, 35, {0, 6}, 8);   // ... and 41: one past
-  const auto stranger = m.Gap(2, 1, 2);              // writer 2 never spoke
+  const auto within = m.Gap(1, 30, 35, {0, 5}, 8);  // 30..34, 35 and 40: up to 40
+  const auto beyond = m.Gap(1, 30, 35, {0, 6}, 8);  // ... and 41: one past
+  const auto stranger = m.Gap(2, 1, 2);             // writer 2 never spoke
   EXPECT_TRUE(g.Filter(m.b.data(), m.b.size()));
   EXPECT_EQ(m.b[within], kGap);
   EXPECT_EQ(m.b[beyond], kPad);
@@ -195,9 +196,9 @@ TEST(RtpsGuard, AParticipantSpeaksOnlyFromTheSourceItWasFirstHeardFrom) {
   EXPECT_TRUE(g.Admit(first.b.data(), first.b.size(), real, t0));
   Message hb(10);
   hb.Heartbeat(1, 5000, 5000);
-  EXPECT_FALSE(g.Admit(hb.b.data(), hb.b.size(), forger, t0));               // another port
-  EXPECT_FALSE(g.Admit(hb.b.data(), hb.b.size(), From(2, 40001), t0));       // another address
-  EXPECT_TRUE(g.Admit(hb.b.data(), hb.b.size(), real, t0));                  // the writer's own
+  EXPECT_FALSE(g.Admit(hb.b.data(), hb.b.size(), forger, t0));          // another port
+  EXPECT_FALSE(g.Admit(hb.b.data(), hb.b.size(), From(2, 40001), t0));  // another address
+  EXPECT_TRUE(g.Admit(hb.b.data(), hb.b.size(), real, t0));             // the writer's own
   Message relay(40);  // the forger's own prefix in the header, the real one in an INFO_SRC
   relay.InfoSrc(10);
   relay.Heartbeat(1, 5000, 5000);
@@ -232,17 +233,19 @@ TEST(RtpsGuard, TheParticipantsAnnouncementOutranksAForgerWhoSpokeFirst) {
   const auto real = From(1, 40001), lo = From(1, 40002), forger = From(1, 50123);
   Message hb(10);
   hb.Heartbeat(1, 5000, 5000);
-  EXPECT_TRUE(g.Admit(hb.b.data(), hb.b.size(), forger, t0));  // nothing known of 10 yet: bound to the forger
+  EXPECT_TRUE(g.Admit(hb.b.data(), hb.b.size(), forger,
+                      t0));  // nothing known of 10 yet: bound to the forger
   Message data(10);
   data.Data(1, 7);
-  EXPECT_FALSE(g.Admit(data.b.data(), data.b.size(), real, t0));  // not an announcement: waits for one
+  EXPECT_FALSE(
+      g.Admit(data.b.data(), data.b.size(), real, t0));  // not an announcement: waits for one
   Message hello(10);
   hello.Announcement();
-  EXPECT_TRUE(g.Admit(hello.b.data(), hello.b.size(), real, t0));    // the announcer takes the prefix
+  EXPECT_TRUE(g.Admit(hello.b.data(), hello.b.size(), real, t0));  // the announcer takes the prefix
   EXPECT_TRUE(g.Admit(data.b.data(), data.b.size(), real, t0));
-  EXPECT_FALSE(g.Admit(hb.b.data(), hb.b.size(), forger, t0));       // the forger is refused from now on
-  EXPECT_FALSE(g.Admit(data.b.data(), data.b.size(), lo, t0));       // another socket, not yet announced
-  EXPECT_TRUE(g.Admit(hello.b.data(), hello.b.size(), lo, t0));      // ... until it announces
+  EXPECT_FALSE(g.Admit(hb.b.data(), hb.b.size(), forger, t0));  // the forger is refused from now on
+  EXPECT_FALSE(g.Admit(data.b.data(), data.b.size(), lo, t0));  // another socket, not yet announced
+  EXPECT_TRUE(g.Admit(hello.b.data(), hello.b.size(), lo, t0));  // ... until it announces
   EXPECT_TRUE(g.Admit(data.b.data(), data.b.size(), lo, t0));
   EXPECT_FALSE(g.Admit(hb.b.data(), hb.b.size(), forger, t0));
   EXPECT_EQ(g.refused(), 4u);

@@ -23,9 +23,8 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
-#include <thread>
-
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "common/cli.hpp"
 #include "common/dds/convert.hpp"
@@ -46,16 +45,18 @@ nlohmann::json Forge(dds::Participant& p, int drones, int target, double seconds
   dds::Reader<msg::ClockPubSubType> clock(p, dds::topic::kClock, dds::qos::Clock(), &n);
   dds::Writer<msg::ClockPubSubType> clock_w(p, dds::topic::kClock, dds::qos::Clock());
   dds::Writer<msg::MetricsPubSubType> metrics_w(p, dds::topic::kMetrics, dds::qos::Metrics());
-  dds::PerDroneWriter<msg::PosePubSubType> pose_w(p, dds::topic::kPose, dds::qos::Lockstep(), drones);
-  dds::PerDroneWriter<msg::ImportancePatchPubSubType> patch_w(p, dds::topic::kImportancePatch, dds::qos::Lockstep(),
-                                                              drones);
+  dds::PerDroneWriter<msg::PosePubSubType> pose_w(p, dds::topic::kPose, dds::qos::Lockstep(),
+                                                  drones);
+  dds::PerDroneWriter<msg::ImportancePatchPubSubType> patch_w(p, dds::topic::kImportancePatch,
+                                                              dds::qos::Lockstep(), drones);
   dds::Writer<msg::AgentStatePubSubType> state_w(p, dds::topic::kAgentState, dds::qos::AgentState(),
                                                  dds::DronePartition(target));
   std::int64_t k = -1, poses = 0, clocks = 0, states = 0, patches = 0, metrics = 0, huge = 0;
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   while (!process::StopRequested() && std::chrono::steady_clock::now() < end) {
     for (auto& c : clock.Drain()) {
-      if (!dds::SameParticipant(c.publication, clock_w.handle())) k = std::max<std::int64_t>(k, c.msg.tick());
+      if (!dds::SameParticipant(c.publication, clock_w.handle()))
+        k = std::max<std::int64_t>(k, c.msg.tick());
     }
     if (k < 20) {
       n.WaitFor(std::chrono::milliseconds(20));
@@ -101,8 +102,8 @@ nlohmann::json Forge(dds::Participant& p, int drones, int target, double seconds
     ++metrics;
     n.WaitFor(std::chrono::milliseconds(5));
   }
-  return {{"poses", poses}, {"clocks", clocks}, {"states", states}, {"patches", patches}, {"metrics", metrics},
-          {"huge_poses", huge}, {"last_clock_tick", k}};
+  return {{"poses", poses},     {"clocks", clocks},   {"states", states},    {"patches", patches},
+          {"metrics", metrics}, {"huge_poses", huge}, {"last_clock_tick", k}};
 }
 
 }  // namespace
@@ -120,8 +121,10 @@ int main(int argc, char** argv) {
   app.add_option("--as", as, "outsider, impostor, forger or gap-forger")
       ->check(CLI::IsMember({"outsider", "impostor", "forger", "gap-forger"}));
   app.add_option("--drones", drones, "drones to command (outsider)")->check(CLI::Range(1, 1000));
-  app.add_option("--own", own, "impostor: the drone whose identity it holds")->check(CLI::Range(1, 1000));
-  app.add_option("--target", target, "impostor: the drone it tries to command")->check(CLI::Range(1, 1000));
+  app.add_option("--own", own, "impostor: the drone whose identity it holds")
+      ->check(CLI::Range(1, 1000));
+  app.add_option("--target", target, "impostor: the drone it tries to command")
+      ->check(CLI::Range(1, 1000));
   app.add_option("--seconds", seconds, "give up after this long")->check(CLI::PositiveNumber);
   app.add_option("--out", out, "JSON report")->required();
   if (const auto rc = vantage::process::ParseCommandLine(app, argc, argv)) return *rc;
@@ -159,7 +162,8 @@ int main(int argc, char** argv) {
     std::vector<std::unique_ptr<dds::Writer<msg::VelocityCmdPubSubType>>> cmds;
     std::vector<int> commands;  // the drone id each writer claims
     if (as == "outsider") {
-      poses = std::make_unique<dds::Reader<msg::PosePubSubType>>(p, dds::topic::kPose, dds::qos::Lockstep(), nullptr);
+      poses = std::make_unique<dds::Reader<msg::PosePubSubType>>(p, dds::topic::kPose,
+                                                                 dds::qos::Lockstep(), nullptr);
       int refused = 0;  // what its own permissions (from whatever CA) do not grant
       for (int i = 1; i <= drones; ++i) {
         try {

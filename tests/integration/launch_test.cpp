@@ -1,37 +1,35 @@
 // Real processes on localhost: vantage-launch starting the simulator, the coordinator and the
 // agents, each test on its own DDS domain (from the pid), with deadlines on everything.
-#include <gtest/gtest.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <algorithm>
-#include <chrono>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
-#include <string>
-#include <atomic>
-#include <thread>
-#include <set>
-#include <vector>
-
 #include <arpa/inet.h>
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/domain/DomainParticipantListener.hpp>
-#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <gtest/gtest.h>
 #include <netinet/in.h>
+#include <signal.h>
 #include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
 #include <cstring>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
 
 #include "common/dds/convert.hpp"
 #include "common/dds/participant.hpp"
@@ -44,14 +42,16 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 const std::string kBin = VANTAGE_BIN_DIR;
-const std::string kPaper = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/angle_aware_paper.yaml";
+const std::string kPaper =
+    std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/angle_aware_paper.yaml";
 
 // Offsets 0..19 are this test binary's; the pid keeps concurrent runs apart.
 int Domain(int offset) { return 100 + (getpid() % 6) * 20 + offset; }
 
 // A fresh directory for a test's run; DIR.out files beside it are removed with it at exit.
 std::string TempDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("vantage_it_" + name + "_" + std::to_string(getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("vantage_it_" + name + "_" + std::to_string(getpid()));
   fs::remove_all(dir);
   static std::vector<fs::path> made;
   if (made.empty()) {
@@ -59,7 +59,8 @@ std::string TempDir(const std::string& name) {
       for (const auto& d : made) {
         if (fs::exists(d)) continue;  // a failed test's run is kept for a look
         for (const auto& e : fs::directory_iterator(d.parent_path())) {
-          if (e.path().filename().string().rfind(d.filename().string() + ".", 0) == 0) fs::remove(e.path());
+          if (e.path().filename().string().rfind(d.filename().string() + ".", 0) == 0)
+            fs::remove(e.path());
         }
       }
     });
@@ -114,7 +115,8 @@ int Wait(const Proc& p, std::chrono::seconds deadline) {
   const auto end = Clock::now() + deadline;
   while (Clock::now() < end) {
     int st = 0;
-    if (waitpid(p.pid, &st, WNOHANG) == p.pid) return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    if (waitpid(p.pid, &st, WNOHANG) == p.pid)
+      return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   kill(p.pid, SIGTERM);  // first the chance to clean up (run_multihost.sh removes its namespaces)
@@ -152,11 +154,12 @@ pid_t ChildWith(pid_t parent, const std::string& needle) {
   return -1;
 }
 
-// The paper mission's processes under `launcher`: coordinator, simulator, agents 1-3 (0: not found).
+// The paper mission's processes under `launcher`: coordinator, simulator, agents 1-3 (0: not
+// found).
 std::vector<pid_t> PaperChildren(pid_t launcher) {
   std::vector<pid_t> out;
-  for (const char* role : {"vantage-coordinator", "vantage-simulator", "vantage-agent --id 1", "vantage-agent --id 2",
-                           "vantage-agent --id 3"}) {
+  for (const char* role : {"vantage-coordinator", "vantage-simulator", "vantage-agent --id 1",
+                           "vantage-agent --id 2", "vantage-agent --id 3"}) {
     out.push_back(ChildWith(launcher, role));
   }
   return out;
@@ -191,8 +194,8 @@ void WaitForRows(const std::string& dir, std::size_t rows) {
 TEST(Launch, ShortPaperRunAsProcessesMatchesTheInProcessRunTickForTick) {
   const std::string mp = TempDir("mp"), ip = TempDir("ip");
   const std::string domain = std::to_string(Domain(0));
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", domain, "--set",
-                             "time.duration_s=30", "--no-plots"},
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", domain,
+                             "--set", "time.duration_s=30", "--no-plots"},
                             mp + ".out");
   ASSERT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(mp + ".out");
   const Proc ref = Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set",
@@ -224,14 +227,14 @@ TEST(Launch, ShortPaperRunAsProcessesMatchesTheInProcessRunTickForTick) {
 
 // Runs the paper scenario with `overrides` as processes and in one process; returns both
 // summaries after checking that metrics.csv is byte-identical.
-std::pair<nlohmann::json, nlohmann::json> ProcessesAgainstInProcess(const std::string& name, int domain,
-                                                                    const std::vector<std::string>& overrides,
-                                                                    const std::string& scenario = kPaper,
-                                                                    const std::string& metrics = "metrics.csv") {
+std::pair<nlohmann::json, nlohmann::json> ProcessesAgainstInProcess(
+    const std::string& name, int domain, const std::vector<std::string>& overrides,
+    const std::string& scenario = kPaper, const std::string& metrics = "metrics.csv") {
   const std::string mp = TempDir(name + "_mp"), ip = TempDir(name + "_ip");
-  std::vector<std::string> a = {kBin + "/vantage-launch", scenario, "--out", mp, "--domain", std::to_string(domain),
-                                "--no-plots"};
-  std::vector<std::string> b = {kBin + "/vantage-launch", scenario, "--out", ip, "--in-process", "--no-plots"};
+  std::vector<std::string> a = {kBin + "/vantage-launch", scenario,    "--out", mp, "--domain",
+                                std::to_string(domain),   "--no-plots"};
+  std::vector<std::string> b = {kBin + "/vantage-launch", scenario,    "--out", ip,
+                                "--in-process",           "--no-plots"};
   for (const auto& o : overrides) {
     a.insert(a.end(), {"--set", o});
     b.insert(b.end(), {"--set", o});
@@ -250,7 +253,8 @@ std::pair<nlohmann::json, nlohmann::json> ProcessesAgainstInProcess(const std::s
 }
 
 TEST(Launch, ExactModeAsProcessesMatchesTheInProcessRun) {
-  const auto [mp, ip] = ProcessesAgainstInProcess("exact", Domain(3), {"field=exact", "time.duration_s=3"});
+  const auto [mp, ip] =
+      ProcessesAgainstInProcess("exact", Domain(3), {"field=exact", "time.duration_s=3"});
   EXPECT_TRUE(mp["completed"].get<bool>());
   EXPECT_EQ(mp["field"], "exact");
   EXPECT_EQ(mp["share_5d_below_0_1"], ip["share_5d_below_0_1"]);
@@ -271,7 +275,8 @@ TEST(Launch, ThePapersChoicesAsProcessesMatchTheInProcessRunWithTheFilterOffOrOn
     EXPECT_EQ(mp["unsafe_steps"], ip["unsafe_steps"]);
     EXPECT_EQ(mp["refused_steps"], ip["refused_steps"]);
     EXPECT_GT(mp["unsafe_steps"].get<std::int64_t>(), 0) << filter;
-    EXPECT_EQ(mp["refused_steps"].get<std::int64_t>(), filter == "off" ? 0 : mp["unsafe_steps"].get<std::int64_t>());
+    EXPECT_EQ(mp["refused_steps"].get<std::int64_t>(),
+              filter == "off" ? 0 : mp["unsafe_steps"].get<std::int64_t>());
     EXPECT_EQ(mp["min_separation_m"], ip["min_separation_m"]);
   }
 }
@@ -279,16 +284,19 @@ TEST(Launch, ThePapersChoicesAsProcessesMatchTheInProcessRunWithTheFilterOffOrOn
 // The mapping pilot's survey (controller: lawnmower) as processes: each agent flies its block of
 // lanes (every agent plans the same survey), the same rows as the in-process run.
 TEST(Launch, TheLawnmowerAsProcessesMatchesTheInProcessRun) {
-  const auto [mp, ip] = ProcessesAgainstInProcess("lawnmower", Domain(6), {"controller=lawnmower", "time.duration_s=30"});
+  const auto [mp, ip] = ProcessesAgainstInProcess("lawnmower", Domain(6),
+                                                  {"controller=lawnmower", "time.duration_s=30"});
   EXPECT_TRUE(mp["completed"].get<bool>());
   EXPECT_EQ(mp["final_J_ratio"], ip["final_J_ratio"]);
-  EXPECT_LT(mp["final_J_ratio"].get<double>(), 0.5);  // the lanes cross the target: importance falls
+  EXPECT_LT(mp["final_J_ratio"].get<double>(),
+            0.5);  // the lanes cross the target: importance falls
   EXPECT_EQ(mp["unsafe_steps"].get<std::int64_t>(), 0);  // the blocks keep the drones apart
 }
 
 TEST(Launch, CompletionModeEndsTheMissionAtTheTargetAcrossProcesses) {
   const auto [mp, ip] = ProcessesAgainstInProcess(
-      "completion", Domain(4), {"completion.enabled=true", "completion.target_J_ratio=0.05", "time.duration_s=100"});
+      "completion", Domain(4),
+      {"completion.enabled=true", "completion.target_J_ratio=0.05", "time.duration_s=100"});
   EXPECT_TRUE(mp["completed"].get<bool>());
   EXPECT_EQ(mp["stop_reason"], "completion target reached");
   EXPECT_LT(mp["final_J_ratio"].get<double>(), 0.05);
@@ -298,12 +306,13 @@ TEST(Launch, CompletionModeEndsTheMissionAtTheTargetAcrossProcesses) {
 
 TEST(Launch, CaoPaperCaseAsProcessesMatchesTheInProcessRun) {
   const std::string scenario = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv1_1.yaml";
-  const auto [mp, ip] =
-      ProcessesAgainstInProcess("cao", Domain(5), {"run.iterations=40"}, scenario, "cao_metrics.csv");
+  const auto [mp, ip] = ProcessesAgainstInProcess("cao", Domain(5), {"run.iterations=40"}, scenario,
+                                                  "cao_metrics.csv");
   EXPECT_EQ(mp["mode"], "multi_process");
   EXPECT_EQ(mp["constraint_violations"], 0);
   EXPECT_EQ(mp["final_coverage_percent"], ip["final_coverage_percent"]);
-  EXPECT_GT(mp["final_coverage_percent"].get<double>(), mp["initial_coverage_percent"].get<double>());
+  EXPECT_GT(mp["final_coverage_percent"].get<double>(),
+            mp["initial_coverage_percent"].get<double>());
 }
 
 // A rogue participant on the mission's domain publishes malformed samples on every topic the
@@ -311,26 +320,29 @@ TEST(Launch, CaoPaperCaseAsProcessesMatchesTheInProcessRun) {
 TEST(Launch, HostileSamplesAreDroppedAndTheMissionIsUnharmed) {
   const std::string mp = TempDir("rogue_mp"), ip = TempDir("rogue_ip");
   const int domain = Domain(7);
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", std::to_string(domain),
-                             "--set", "time.duration_s=60", "--no-plots", "--mission-id", "hostile-test"},
-                            mp + ".out");
+  const Proc launch =
+      Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", std::to_string(domain),
+             "--set", "time.duration_s=60", "--no-plots", "--mission-id", "hostile-test"},
+            mp + ".out");
   {
-    vantage::dds::TransportOptions in_mission;  // a rogue that knows the mission id (it is no secret)
+    vantage::dds::TransportOptions
+        in_mission;  // a rogue that knows the mission id (it is no secret)
     in_mission.mission_id = "hostile-test";
     vantage::dds::Participant rogue(domain, "rogue", in_mission);
     // In drone 1's partition, which without --secure anyone may claim: what it says for other
     // drones must still be refused.
-    vantage::dds::Writer<vantage::msg::AgentStatePubSubType> states(rogue, vantage::dds::topic::kAgentState,
-                                                                    vantage::dds::qos::AgentState(),
-                                                                    vantage::dds::DronePartition(1));
-    vantage::dds::Writer<vantage::msg::VelocityCmdPubSubType> cmds(rogue, vantage::dds::topic::kVelocityCmd,
-                                                                   vantage::dds::qos::Lockstep(),
-                                                                   vantage::dds::DronePartition(1));
+    vantage::dds::Writer<vantage::msg::AgentStatePubSubType> states(
+        rogue, vantage::dds::topic::kAgentState, vantage::dds::qos::AgentState(),
+        vantage::dds::DronePartition(1));
+    vantage::dds::Writer<vantage::msg::VelocityCmdPubSubType> cmds(
+        rogue, vantage::dds::topic::kVelocityCmd, vantage::dds::qos::Lockstep(),
+        vantage::dds::DronePartition(1));
     vantage::dds::Writer<vantage::msg::PosePubSubType> poses(rogue, vantage::dds::topic::kPose,
                                                              vantage::dds::qos::Lockstep(),
                                                              vantage::dds::DronePartition(1));
     vantage::dds::Writer<vantage::msg::ImportancePatchPubSubType> patches(
-        rogue, vantage::dds::topic::kImportancePatch, vantage::dds::qos::Lockstep(), vantage::dds::DronePartition(2));
+        rogue, vantage::dds::topic::kImportancePatch, vantage::dds::qos::Lockstep(),
+        vantage::dds::DronePartition(2));
     // Until the mission is over (or a minute passes), so the flood overlaps the whole run.
     const auto end = Clock::now() + std::chrono::seconds(60);
     int sent = 0, status = 0;
@@ -352,7 +364,8 @@ TEST(Launch, HostileSamplesAreDroppedAndTheMissionIsUnharmed) {
       st.drone_id = 2;  // well-formed, but drone 2's state from drone 1's partition
       st.p = {0.0, 0.0};
       states.Write(vantage::dds::ToMsg(st));
-      poses.Write(vantage::dds::ToMsg(vantage::dds::PoseData{1, 3, {1e9, 0.0}, 1.0}));  // out of range
+      poses.Write(
+          vantage::dds::ToMsg(vantage::dds::PoseData{1, 3, {1e9, 0.0}, 1.0}));  // out of range
       vantage::dds::PatchData pd;
       pd.drone_id = 2;
       pd.tick = 4;
@@ -378,7 +391,8 @@ TEST(Launch, HostileSamplesAreDroppedAndTheMissionIsUnharmed) {
   const auto summary = nlohmann::json::parse(Slurp(mp + "/summary.json"));
   EXPECT_GT(summary["dropped_samples"].get<int>(), 0);  // the coordinator's own count
   std::string logs;
-  for (const char* f : {"simulator", "agent_1", "agent_2", "agent_3", "coordinator"}) logs += Slurp(mp + "/logs/" + f + ".log");
+  for (const char* f : {"simulator", "agent_1", "agent_2", "agent_3", "coordinator"})
+    logs += Slurp(mp + "/logs/" + f + ".log");
   EXPECT_NE(logs.find("dropped a sample on vantage/velocity_cmd"), std::string::npos);
   EXPECT_NE(logs.find("dropped a sample on vantage/importance_patch"), std::string::npos);
   EXPECT_NE(logs.find("dropped a sample on vantage/pose"), std::string::npos);
@@ -393,30 +407,31 @@ TEST(Launch, HostileSamplesAreDroppedAndTheMissionIsUnharmed) {
 // speed at drone 2, and out of the field. The simulator takes a command only for the tick whose
 // poses are out, only from the participant of the drone's agent, and refuses any step that
 // would break d_ca or leave the field: the mission completes, every pair keeps d_ca, every
-// drone stays in the field, and the run is the crash-free one. (Before, a rogue command won the race for its tick, the simulator
-// stepped before agent 1 had sent its state, and the lockstep stalled.)
-// A rogue that knows the mission id floods drone 1's partition with commands stamped at and
-// just ahead of the clock, towards drone 2 and alternately out of the field (drone 1 starts at
+// drone stays in the field, and the run is the crash-free one. (Before, a rogue command won the
+// race for its tick, the simulator stepped before agent 1 had sent its state, and the lockstep
+// stalled.) A rogue that knows the mission id floods drone 1's partition with commands stamped at
+// and just ahead of the clock, towards drone 2 and alternately out of the field (drone 1 starts at
 // (1, 0.2), drone 2 at (-1, -0.2)), ~5,000 a second, until `launch` exits or `seconds` pass.
 // Returns how many it sent; *exited and *status say how the launcher ended.
-int FloodDrone1WithCommands(int domain, const std::string& mission_id, const Proc& launch, int seconds, bool* exited,
-                            int* status) {
+int FloodDrone1WithCommands(int domain, const std::string& mission_id, const Proc& launch,
+                            int seconds, bool* exited, int* status) {
   vantage::dds::TransportOptions in_mission;
   in_mission.mission_id = mission_id;
   vantage::dds::Participant rogue(domain, "rogue", in_mission);
   vantage::dds::Notifier n;
   vantage::dds::Reader<vantage::msg::ClockPubSubType> clock(rogue, vantage::dds::topic::kClock,
-                                                          vantage::dds::qos::Clock(), &n);
-  vantage::dds::Writer<vantage::msg::VelocityCmdPubSubType> cmds(rogue, vantage::dds::topic::kVelocityCmd,
-                                                                 vantage::dds::qos::Lockstep(),
-                                                                 vantage::dds::DronePartition(1));
+                                                            vantage::dds::qos::Clock(), &n);
+  vantage::dds::Writer<vantage::msg::VelocityCmdPubSubType> cmds(
+      rogue, vantage::dds::topic::kVelocityCmd, vantage::dds::qos::Lockstep(),
+      vantage::dds::DronePartition(1));
   int sent = 0;
   std::int64_t k = 0;
   const auto end = Clock::now() + std::chrono::seconds(seconds);
   while (Clock::now() < end && !(*exited = waitpid(launch.pid, status, WNOHANG) == launch.pid)) {
     for (auto& c : clock.Drain()) k = std::max<std::int64_t>(k, c.msg.tick());
     for (std::int64_t t = k; t < k + 5; ++t) {
-      const vantage::core::Vec2 u = t % 2 ? vantage::core::Vec2(-0.5, -0.1) : vantage::core::Vec2(0.5, 0.0);
+      const vantage::core::Vec2 u =
+          t % 2 ? vantage::core::Vec2(-0.5, -0.1) : vantage::core::Vec2(0.5, 0.0);
       cmds.Write(vantage::dds::ToMsg(vantage::dds::CommandData{1, t, u, 0.0}));
       ++sent;
     }
@@ -428,16 +443,17 @@ int FloodDrone1WithCommands(int domain, const std::string& mission_id, const Pro
 TEST(Launch, ARoguesCommandsCannotBreakSeparationOrTheGeofence) {
   const std::string mp = TempDir("rogue_cmd");
   const int domain = Domain(13);
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", std::to_string(domain),
-                             "--set", "time.duration_s=60", "--no-plots", "--mission-id", "rogue-cmd-test"},
-                            mp + ".out");
+  const Proc launch =
+      Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", std::to_string(domain),
+             "--set", "time.duration_s=60", "--no-plots", "--mission-id", "rogue-cmd-test"},
+            mp + ".out");
   // Beside it, a forger (vantage-intruder --as forger) that joins the running mission and
   // speaks in every other role: poses for future ticks and the last one, a clock and metrics
   // saying "done", drone 1's state, patches with stop_tick, 5 MB poses. Every process pins a
   // role to the participant first heard in it, so none of it counts.
-  const Proc forger = Start({kBin + "/vantage-intruder", "--domain", std::to_string(domain), "--mission-id",
-                             "rogue-cmd-test", "--as", "forger", "--target", "1", "--seconds", "120", "--out",
-                             mp + ".forger.json"},
+  const Proc forger = Start({kBin + "/vantage-intruder", "--domain", std::to_string(domain),
+                             "--mission-id", "rogue-cmd-test", "--as", "forger", "--target", "1",
+                             "--seconds", "120", "--out", mp + ".forger.json"},
                             mp + ".forger.out");
   int status = 0;
   bool exited = false;
@@ -471,8 +487,8 @@ TEST(Launch, ARoguesCommandsCannotBreakSeparationOrTheGeofence) {
   // Every rogue command was dropped (its agent's state writer is known from start-up on): the
   // run is the in-process one to the byte.
   const std::string ip = TempDir("rogue_cmd_ip");
-  ASSERT_EQ(Wait(Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set", "time.duration_s=60",
-                        "--no-plots"},
+  ASSERT_EQ(Wait(Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set",
+                        "time.duration_s=60", "--no-plots"},
                        ip + ".out"),
                  std::chrono::seconds(60)),
             0);
@@ -495,9 +511,10 @@ TEST(Launch, AForgerOfGapsAndHeartbeatsSilencesNoWriterAndStallsNoReader) {
   namespace fdds = eprosima::fastdds::dds;
   const std::string mp = TempDir("gap");
   const int domain = Domain(9);
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", std::to_string(domain),
-                             "--set", "time.duration_s=60", "--no-plots", "--mission-id", "gap-test"},
-                            mp + ".out");
+  const Proc launch =
+      Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", std::to_string(domain),
+             "--set", "time.duration_s=60", "--no-plots", "--mission-id", "gap-test"},
+            mp + ".out");
   vantage::testing::GapForger forger;
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   auto* listener = vantage::testing::JoinAsListener(domain, "listener", &forger);
@@ -509,7 +526,7 @@ TEST(Launch, AForgerOfGapsAndHeartbeatsSilencesNoWriterAndStallsNoReader) {
     vantage::dds::Participant watcher(domain, "watcher", in_mission);
     vantage::dds::Notifier n;
     vantage::dds::Reader<vantage::msg::ClockPubSubType> clock(watcher, vantage::dds::topic::kClock,
-                                                            vantage::dds::qos::Clock(), &n);
+                                                              vantage::dds::qos::Clock(), &n);
     std::int64_t k = 0;
     const auto end = Clock::now() + std::chrono::seconds(60);
     while (k < 100 && Clock::now() < end) {
@@ -539,17 +556,20 @@ TEST(Launch, AForgerOfGapsAndHeartbeatsSilencesNoWriterAndStallsNoReader) {
   // Every process left without a goodbye (common/process.hpp: a clean leave can abort a peer in
   // Fast DDS 2.9): each is dropped when its lease lapses, none is "removed".
   using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
-  const std::vector<std::string> ours = {"vantage-coordinator", "vantage-simulator", "vantage-agent-1",
-                                         "vantage-agent-2", "vantage-agent-3", "vantage-launch"};
+  const std::vector<std::string> ours = {"vantage-coordinator", "vantage-simulator",
+                                         "vantage-agent-1",     "vantage-agent-2",
+                                         "vantage-agent-3",     "vantage-launch"};
   const auto until = Clock::now() + std::chrono::seconds(10);
   auto all_gone = [&] {
     const auto d = forger.departures();
     return std::all_of(ours.begin(), ours.end(), [&](const std::string& name) {
       const auto it = d.find(name);
-      return it != d.end() && it->second != Status::DISCOVERED_PARTICIPANT && it->second != Status::CHANGED_QOS_PARTICIPANT;
+      return it != d.end() && it->second != Status::DISCOVERED_PARTICIPANT &&
+             it->second != Status::CHANGED_QOS_PARTICIPANT;
     });
   };
-  while (!all_gone() && Clock::now() < until) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  while (!all_gone() && Clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
   for (const auto& name : ours) {
     const auto d = forger.departures();
     ASSERT_TRUE(d.count(name)) << name;
@@ -558,13 +578,14 @@ TEST(Launch, AForgerOfGapsAndHeartbeatsSilencesNoWriterAndStallsNoReader) {
   factory->delete_participant(listener);
   ASSERT_EQ(rc, 0) << Slurp(mp + ".out");
   for (const char* log : {"/logs/simulator.log", "/logs/coordinator.log"}) {
-    EXPECT_NE(Slurp(mp + log).find("dropped a datagram claiming a participant that speaks from another source"),
+    EXPECT_NE(Slurp(mp + log).find(
+                  "dropped a datagram claiming a participant that speaks from another source"),
               std::string::npos)
         << log;
   }
   const std::string ip = TempDir("gap_ip");
-  ASSERT_EQ(Wait(Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set", "time.duration_s=60",
-                        "--no-plots"},
+  ASSERT_EQ(Wait(Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set",
+                        "time.duration_s=60", "--no-plots"},
                        ip + ".out"),
                  std::chrono::seconds(60)),
             0);
@@ -577,10 +598,11 @@ TEST(Launch, AForgerOfGapsAndHeartbeatsSilencesNoWriterAndStallsNoReader) {
 TEST(Launch, EveryExecutableSaysItsVersion) {
   const std::string dir = TempDir("version");
   fs::create_directories(dir);
-  for (const char* exe : {"vantage-launch", "vantage-coordinator", "vantage-simulator", "vantage-agent",
-                          "vantage-intruder"}) {
+  for (const char* exe : {"vantage-launch", "vantage-coordinator", "vantage-simulator",
+                          "vantage-agent", "vantage-intruder"}) {
     const std::string out = dir + "/" + exe + ".out";
-    EXPECT_EQ(Wait(Start({kBin + "/" + exe, "--version"}, out), std::chrono::seconds(10)), 0) << exe;
+    EXPECT_EQ(Wait(Start({kBin + "/" + exe, "--version"}, out), std::chrono::seconds(10)), 0)
+        << exe;
     EXPECT_EQ(Slurp(out), std::string("vantage ") + VANTAGE_VERSION + "\n") << exe;
   }
   KeepIfFailed(dir);
@@ -590,36 +612,43 @@ TEST(Launch, EveryExecutableSaysItsVersion) {
 // log or plot of it is left beside the new run's; a file of the user's stays.
 TEST(Launch, ReusingOutLeavesNoFileOfTheEarlierRun) {
   const std::string dir = TempDir("reuse");
-  ASSERT_EQ(Wait(Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--in-process", "--no-plots"}, dir + ".out1"),
-                 std::chrono::seconds(60)),
-            0);
+  ASSERT_EQ(
+      Wait(Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--in-process", "--no-plots"},
+                 dir + ".out1"),
+           std::chrono::seconds(60)),
+      0);
   std::set<std::string> first;
   for (const auto& e : fs::directory_iterator(dir)) first.insert(e.path().filename().string());
   ASSERT_TRUE(first.count("psi_00004000.npy")) << "the 200 s run snapshots tick 4000";
   { std::ofstream(dir + "/my_notes.txt") << "keep me\n"; }
-  ASSERT_EQ(Wait(Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--in-process", "--no-plots", "--set",
-                        "time.duration_s=5"},
+  ASSERT_EQ(Wait(Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--in-process",
+                        "--no-plots", "--set", "time.duration_s=5"},
                        dir + ".out2"),
                  std::chrono::seconds(60)),
             0);
-  EXPECT_NE(Slurp(dir + ".out2").find("held an earlier run: removed its"), std::string::npos) << Slurp(dir + ".out2");
+  EXPECT_NE(Slurp(dir + ".out2").find("held an earlier run: removed its"), std::string::npos)
+      << Slurp(dir + ".out2");
   EXPECT_FALSE(fs::exists(dir + "/psi_00004000.npy"));  // tick 4000 is past the 5 s run's end
   EXPECT_TRUE(fs::exists(dir + "/psi_00000000.npy"));
   EXPECT_EQ(Slurp(dir + "/my_notes.txt"), "keep me\n");
-  EXPECT_EQ(Column(Slurp(dir + "/metrics.csv"), "tick").size(), 100u);  // ticks 0..99: 5 s of 0.05 s ticks
+  EXPECT_EQ(Column(Slurp(dir + "/metrics.csv"), "tick").size(),
+            100u);  // ticks 0..99: 5 s of 0.05 s ticks
   KeepIfFailed(dir);
 }
 
 TEST(Launch, BadScenarioIsRefusedBeforeAnythingStarts) {
   const std::string dir = TempDir("bad");
-  const Proc p = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--set", "coverage.sigma_m=-0.1"},
-                       dir + ".out");
+  const Proc p =
+      Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--set", "coverage.sigma_m=-0.1"},
+            dir + ".out");
   EXPECT_EQ(Wait(p, std::chrono::seconds(30)), 2);
   const std::string out = Slurp(dir + ".out");
-  EXPECT_NE(out.find("angle_aware_paper.yaml: coverage.sigma_m: -0.1: must be > 0"), std::string::npos) << out;
+  EXPECT_NE(out.find("angle_aware_paper.yaml: coverage.sigma_m: -0.1: must be > 0"),
+            std::string::npos)
+      << out;
   EXPECT_FALSE(fs::exists(dir + "/logs/coordinator.log"));  // no process was started
-  const Proc q = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--set", "drones.count=2", "--set",
-                        "drones.start=[[0,0],[0.2,0]]"},
+  const Proc q = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--set", "drones.count=2",
+                        "--set", "drones.start=[[0,0],[0.2,0]]"},
                        dir + ".out2");
   EXPECT_EQ(Wait(q, std::chrono::seconds(30)), 2);
   EXPECT_NE(Slurp(dir + ".out2").find("closer than safety.d_ca_m"), std::string::npos);
@@ -651,9 +680,10 @@ TEST(Launch, BadScenarioIsRefusedBeforeAnythingStarts) {
 
 // Starts the paper scenario (150 s) as processes; once it is ticking (`rows` rows in
 // metrics.csv) sends `sig` to agent 2 and returns its pid (−1 if it was not found).
-pid_t SignalAgent2WhenTicking(const std::string& dir, int domain, std::size_t rows, int sig, Proc* launch) {
-  *launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(domain), "--set",
-                   "time.duration_s=150", "--no-plots"},
+pid_t SignalAgent2WhenTicking(const std::string& dir, int domain, std::size_t rows, int sig,
+                              Proc* launch) {
+  *launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain",
+                   std::to_string(domain), "--set", "time.duration_s=150", "--no-plots"},
                   dir + ".out");
   WaitForRows(dir, rows);
   const pid_t agent = ChildWith(launch->pid, "vantage-agent --id 2");
@@ -668,7 +698,9 @@ TEST(Launch, AKilledAgentIsDroppedAndTheMissionCompletes) {
   ASSERT_GT(agent, 0);
   EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
   const std::string out = Slurp(dir + ".out");
-  EXPECT_NE(out.find("agent 2 (pid " + std::to_string(agent) + ") was killed by signal 9"), std::string::npos) << out;
+  EXPECT_NE(out.find("agent 2 (pid " + std::to_string(agent) + ") was killed by signal 9"),
+            std::string::npos)
+      << out;
   EXPECT_NE(out.find("the mission goes on without it"), std::string::npos) << out;
   const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
   EXPECT_TRUE(summary["completed"].get<bool>());
@@ -703,10 +735,11 @@ bool Alive(pid_t pid) {
 // never fired when the clock never started) brings its agent in.
 TEST(Launch, AnAgentKilledBeforeTheFirstTickIsLeftBehindAndJoinsWhenRestarted) {
   const std::string dir = TempDir("boot");
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(9)),
-                             "--set", "time.duration_s=200", "--set", "run.boot_wait_s=2", "--kill-agent", "2@0",
-                             "--restart-agent", "2@0.05", "--no-plots"},
-                            dir + ".out");
+  const Proc launch =
+      Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(9)),
+             "--set", "time.duration_s=200", "--set", "run.boot_wait_s=2", "--kill-agent", "2@0",
+             "--restart-agent", "2@0.05", "--no-plots"},
+            dir + ".out");
   EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
   const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
   EXPECT_TRUE(summary["completed"].get<bool>());
@@ -741,9 +774,10 @@ TEST(Launch, AnAgentKilledBeforeTheFirstTickIsLeftBehindAndJoinsWhenRestarted) {
 TEST(Launch, CaoMissionStartsWithoutAnAgentKilledBeforeTheFirstIteration) {
   const std::string dir = TempDir("cao_boot");
   const Proc launch =
-      Start({kBin + "/vantage-launch", std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv1_1.yaml", "--out",
-             dir, "--domain", std::to_string(Domain(10)), "--set", "run.iterations=40", "--set", "run.boot_wait_s=2",
-             "--kill-agent", "2@0", "--no-plots"},
+      Start({kBin + "/vantage-launch",
+             std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv1_1.yaml", "--out", dir,
+             "--domain", std::to_string(Domain(10)), "--set", "run.iterations=40", "--set",
+             "run.boot_wait_s=2", "--kill-agent", "2@0", "--no-plots"},
             dir + ".out");
   EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
   const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
@@ -752,7 +786,8 @@ TEST(Launch, CaoMissionStartsWithoutAnAgentKilledBeforeTheFirstIteration) {
   EXPECT_EQ(summary["faults"][0]["drone"], 2);
   EXPECT_EQ(summary["faults"][0]["detected_at_iteration"], 0);
   EXPECT_EQ(summary["constraint_violations"], 0);
-  EXPECT_GT(summary["final_coverage_percent"].get<double>(), summary["initial_coverage_percent"].get<double>());
+  EXPECT_GT(summary["final_coverage_percent"].get<double>(),
+            summary["initial_coverage_percent"].get<double>());
   KeepIfFailed(dir);
 }
 
@@ -765,7 +800,9 @@ TEST(Launch, AnAgentPausedUntilTheEndDoesNotFailTheCompletedMission) {
   ASSERT_GT(agent, 0);
   EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
   const std::string out = Slurp(dir + ".out");
-  EXPECT_NE(out.find("agent 2 (pid " + std::to_string(agent) + ") had not finished"), std::string::npos) << out;
+  EXPECT_NE(out.find("agent 2 (pid " + std::to_string(agent) + ") had not finished"),
+            std::string::npos)
+      << out;
   const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
   EXPECT_TRUE(summary["completed"].get<bool>());
   ASSERT_GE(summary["faults"].size(), 1u);
@@ -782,11 +819,13 @@ TEST(Launch, AnAgentPausedUntilTheEndDoesNotFailTheCompletedMission) {
 // dropped: a paused simulator does not take the agents for deaf on waking).
 TEST(Launch, APausedCoordinatorAndSimulatorAreOutlivedToTheSameRun) {
   const std::string dir = TempDir("paused_roles"), ip = TempDir("paused_roles_ip");
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(14)),
-                             "--set", "time.duration_s=200", "--no-plots"},
-                            dir + ".out");
-  for (const auto& [rows, role] : {std::pair<std::size_t, const char*>{500, "vantage-coordinator"},
-                                   std::pair<std::size_t, const char*>{1500, "vantage-simulator"}}) {
+  const Proc launch =
+      Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(14)),
+             "--set", "time.duration_s=200", "--no-plots"},
+            dir + ".out");
+  for (const auto& [rows, role] :
+       {std::pair<std::size_t, const char*>{500, "vantage-coordinator"},
+        std::pair<std::size_t, const char*>{1500, "vantage-simulator"}}) {
     WaitForRows(dir, rows);
     const pid_t pid = ChildWith(launch.pid, role);
     ASSERT_GT(pid, 0) << role;
@@ -795,8 +834,8 @@ TEST(Launch, APausedCoordinatorAndSimulatorAreOutlivedToTheSameRun) {
     kill(pid, SIGCONT);
   }
   EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
-  const Proc ref = Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--no-plots", "--set",
-                          "time.duration_s=200"},
+  const Proc ref = Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process",
+                          "--no-plots", "--set", "time.duration_s=200"},
                          ip + ".out");
   ASSERT_EQ(Wait(ref, std::chrono::seconds(120)), 0) << Slurp(ip + ".out");
   EXPECT_EQ(Slurp(dir + "/metrics.csv"), Slurp(ip + "/metrics.csv"));
@@ -815,9 +854,10 @@ TEST(Launch, TheSimulatorKilledAfterTheLastTickDoesNotFailTheMission) {
   bool landed = false;
   for (int attempt = 0; attempt < 4 && !landed; ++attempt) {
     const std::string dir = TempDir("sim_end" + std::to_string(attempt));
-    const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(12)),
-                               "--set", "time.duration_s=30", "--no-plots"},
-                              dir + ".out");
+    const Proc launch =
+        Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain",
+               std::to_string(Domain(12)), "--set", "time.duration_s=30", "--no-plots"},
+              dir + ".out");
     WaitForRows(dir, 600);  // every tick folded: the simulator says the final pose again meanwhile
     const pid_t sim = ChildWith(launch.pid, "vantage-simulator");
     if (sim > 0) kill(sim, SIGKILL);
@@ -827,8 +867,8 @@ TEST(Launch, TheSimulatorKilledAfterTheLastTickDoesNotFailTheMission) {
     EXPECT_EQ(summary["final_tick"], 600);
     // Whether the kill landed before it ended.
     landed = sim > 0 && Slurp(dir + "/processes.json")
-                                .find("simulator (pid " + std::to_string(sim) + ") was killed by signal 9") !=
-                            std::string::npos;
+                                .find("simulator (pid " + std::to_string(sim) +
+                                      ") was killed by signal 9") != std::string::npos;
     KeepIfFailed(dir);
   }
   EXPECT_TRUE(landed) << "the simulator had always ended before the kill";
@@ -843,7 +883,9 @@ TEST(Launch, AnAgentThatCrashesFailsTheMissionAndIsNamed) {
   ASSERT_GT(agent, 0);
   EXPECT_EQ(Wait(launch, std::chrono::seconds(60)), 1) << Slurp(dir + ".out");
   const std::string out = Slurp(dir + ".out");
-  EXPECT_NE(out.find("agent 2 (pid " + std::to_string(agent) + ") was killed by signal 6 (Aborted)"), std::string::npos)
+  EXPECT_NE(
+      out.find("agent 2 (pid " + std::to_string(agent) + ") was killed by signal 6 (Aborted)"),
+      std::string::npos)
       << out;
   EXPECT_NE(out.find("it crashed (log: " + dir + "/logs/agent_2.log)"), std::string::npos) << out;
   EXPECT_EQ(out.find("the mission goes on without it"), std::string::npos) << out;
@@ -858,7 +900,8 @@ TEST(Launch, AnAgentThatCrashesFailsTheMissionAndIsNamed) {
 // on top of 2 % loss, and the cao mission with latency and jitter, and with one sample in ten lost
 // (its poses, states, commands, observations and waypoints repaired the same way).
 TEST(Launch, LostSamplesAreRepairedAndTheRunIsByteIdentical) {
-  const std::string completion = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/angle_aware_completion.yaml";
+  const std::string completion =
+      std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/angle_aware_completion.yaml";
   const std::string cao = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv1_1.yaml";
   struct Case {
     std::string scenario;
@@ -868,17 +911,29 @@ TEST(Launch, LostSamplesAreRepairedAndTheRunIsByteIdentical) {
   };
   const std::vector<Case> cases = {
       {kPaper, {"network.loss=0.1", "network.seed=7"}, {"time.duration_s=15"}, "metrics.csv", true},
-      {completion, {"network.loss=0.1", "network.seed=7"}, {"time.duration_s=15"}, "metrics.csv", true},
-      {kPaper, {"network.latency_ms=3", "network.jitter_ms=6", "network.loss=0.02"}, {"time.duration_s=5"},
-       "metrics.csv", true},
-      {cao, {"network.latency_ms=1", "network.jitter_ms=2"}, {"run.iterations=8"}, "cao_metrics.csv", false},
+      {completion,
+       {"network.loss=0.1", "network.seed=7"},
+       {"time.duration_s=15"},
+       "metrics.csv",
+       true},
+      {kPaper,
+       {"network.latency_ms=3", "network.jitter_ms=6", "network.loss=0.02"},
+       {"time.duration_s=5"},
+       "metrics.csv",
+       true},
+      {cao,
+       {"network.latency_ms=1", "network.jitter_ms=2"},
+       {"run.iterations=8"},
+       "cao_metrics.csv",
+       false},
       {cao, {"network.loss=0.1", "network.seed=7"}, {"run.iterations=8"}, "cao_metrics.csv", true},
   };
   for (const Case& c : cases) {
     const std::string mp = TempDir("lossy_mp"), ip = TempDir("lossy_ip");
-    std::vector<std::string> a = {kBin + "/vantage-launch", c.scenario, "--out", mp, "--domain",
+    std::vector<std::string> a = {kBin + "/vantage-launch",   c.scenario,  "--out", mp, "--domain",
                                   std::to_string(Domain(14)), "--no-plots"};
-    std::vector<std::string> b = {kBin + "/vantage-launch", c.scenario, "--out", ip, "--in-process", "--no-plots"};
+    std::vector<std::string> b = {kBin + "/vantage-launch", c.scenario,  "--out", ip,
+                                  "--in-process",           "--no-plots"};
     for (const auto& o : c.length) {
       a.insert(a.end(), {"--set", o});
       b.insert(b.end(), {"--set", o});
@@ -889,12 +944,14 @@ TEST(Launch, LostSamplesAreRepairedAndTheRunIsByteIdentical) {
     ASSERT_EQ(Wait(launch, std::chrono::seconds(180)), 0) << Slurp(mp + ".out");
     ASSERT_EQ(Wait(ref, std::chrono::seconds(60)), 0) << Slurp(ip + ".out");
     EXPECT_FALSE(Slurp(mp + "/" + c.metrics).empty());
-    EXPECT_EQ(Slurp(mp + "/" + c.metrics), Slurp(ip + "/" + c.metrics)) << c.scenario << " " << c.impair[0];
+    EXPECT_EQ(Slurp(mp + "/" + c.metrics), Slurp(ip + "/" + c.metrics))
+        << c.scenario << " " << c.impair[0];
     const auto summary = nlohmann::json::parse(Slurp(mp + "/summary.json"));
     EXPECT_TRUE(summary["faults"].empty()) << summary["faults"].dump();
     if (c.lossy) {
       std::string logs;
-      for (const char* f : {"simulator", "agent_1", "agent_2", "agent_3", "coordinator"}) logs += Slurp(mp + "/logs/" + f + ".log");
+      for (const char* f : {"simulator", "agent_1", "agent_2", "agent_3", "coordinator"})
+        logs += Slurp(mp + "/logs/" + f + ".log");
       EXPECT_NE(logs.find("re-sent"), std::string::npos);  // losses happened and were repaired
     }
     KeepIfFailed(mp);
@@ -913,8 +970,8 @@ TEST(Launch, AFullDiskFailsTheRunNamingTheFile) {
     GTEST_SKIP() << "cannot mount a tmpfs here (needs root)";
   }
   const std::string dir = mnt + "/run";
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(19)),
-                             "--no-plots"},
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain",
+                             std::to_string(Domain(19)), "--no-plots"},
                             mnt + ".out");
   const int rc = Wait(launch, std::chrono::seconds(120));
   const std::string out = Slurp(mnt + ".out");
@@ -936,9 +993,10 @@ TEST(Launch, AFullDiskFailsTheRunNamingTheFile) {
 // file and the offset, and the launcher fails the run instead of continuing a corrupt one.
 TEST(Launch, ADamagedWriteAheadLogStopsTheRunNamingFileAndOffset) {
   const std::string dir = TempDir("damaged_wal");
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(3)),
-                             "--set", "time.duration_s=200", "--kill-coordinator", "150", "--no-plots"},
-                            dir + ".out");
+  const Proc launch =
+      Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(3)),
+             "--set", "time.duration_s=200", "--kill-coordinator", "150", "--no-plots"},
+            dir + ".out");
   WaitForRows(dir, 1000);  // t = 50 s: the kill at 150 s is to come
   const std::string wal = dir + "/state/coordinator.wal";
   {
@@ -964,15 +1022,16 @@ TEST(Launch, ADamagedWriteAheadLogStopsTheRunNamingFileAndOffset) {
 TEST(Launch, TwoMissionsOnOneDomainAreIsolatedAndBothCorrect) {
   const std::string a = TempDir("twin_a"), b = TempDir("twin_b"), ip = TempDir("twin_ip");
   const std::string domain = std::to_string(Domain(16));
-  const std::vector<std::string> common = {kPaper, "--domain", domain, "--set", "time.duration_s=30", "--no-plots"};
+  const std::vector<std::string> common = {kPaper,  "--domain",           domain,
+                                           "--set", "time.duration_s=30", "--no-plots"};
   auto argv = [&](const std::string& dir) {
     std::vector<std::string> v = {kBin + "/vantage-launch", "--out", dir};
     v.insert(v.end(), common.begin(), common.end());
     return v;
   };
   const Proc pa = Start(argv(a), a + ".out"), pb = Start(argv(b), b + ".out");
-  const Proc ref = Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set", "time.duration_s=30",
-                          "--no-plots"},
+  const Proc ref = Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set",
+                          "time.duration_s=30", "--no-plots"},
                          ip + ".out");
   EXPECT_EQ(Wait(pa, std::chrono::seconds(120)), 0) << Slurp(a + ".out");
   EXPECT_EQ(Wait(pb, std::chrono::seconds(120)), 0) << Slurp(b + ".out");
@@ -980,7 +1039,8 @@ TEST(Launch, TwoMissionsOnOneDomainAreIsolatedAndBothCorrect) {
   const std::string expect = Slurp(ip + "/metrics.csv");
   EXPECT_EQ(Slurp(a + "/metrics.csv"), expect);
   EXPECT_EQ(Slurp(b + "/metrics.csv"), expect);
-  const auto sa = nlohmann::json::parse(Slurp(a + "/summary.json")), sb = nlohmann::json::parse(Slurp(b + "/summary.json"));
+  const auto sa = nlohmann::json::parse(Slurp(a + "/summary.json")),
+             sb = nlohmann::json::parse(Slurp(b + "/summary.json"));
   EXPECT_NE(sa["mission_id"], sb["mission_id"]);
   EXPECT_EQ(sa["final_J_ratio"], sb["final_J_ratio"]);
   for (const auto& d : {a, b, ip}) KeepIfFailed(d);
@@ -989,9 +1049,10 @@ TEST(Launch, TwoMissionsOnOneDomainAreIsolatedAndBothCorrect) {
 // SIGKILL gives the launcher no chance to stop anything: its children must go by themselves.
 TEST(Launch, EveryProcessDiesWithItsLauncherEvenASigkilledOne) {
   const std::string dir = TempDir("orphans");
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(18)),
-                             "--set", "time.duration_s=150", "--no-plots"},
-                            dir + ".out");
+  const Proc launch =
+      Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(18)),
+             "--set", "time.duration_s=150", "--no-plots"},
+            dir + ".out");
   WaitForRows(dir, 300);
   const std::vector<pid_t> children = PaperChildren(launch.pid);
   for (std::size_t i = 0; i < children.size(); ++i) ASSERT_GT(children[i], 0) << "process " << i;
@@ -999,7 +1060,8 @@ TEST(Launch, EveryProcessDiesWithItsLauncherEvenASigkilledOne) {
   waitpid(launch.pid, nullptr, 0);
   const auto end = Clock::now() + std::chrono::seconds(10);
   auto any_alive = [&] { return std::any_of(children.begin(), children.end(), Alive); };
-  while (any_alive() && Clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  while (any_alive() && Clock::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   for (const pid_t c : children) {
     EXPECT_FALSE(Alive(c)) << "pid " << c << " outlived its launcher";
     if (Alive(c)) kill(c, SIGKILL);  // ours: the test started its parent
@@ -1009,9 +1071,10 @@ TEST(Launch, EveryProcessDiesWithItsLauncherEvenASigkilledOne) {
 
 TEST(Launch, FaultInjectionKillsTheAgentAndTheSummaryRecordsIt) {
   const std::string dir = TempDir("inject");
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(8)),
-                             "--set", "time.duration_s=120", "--kill-agent", "1@40", "--lease", "1", "--no-plots"},
-                            dir + ".out");
+  const Proc launch =
+      Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(8)),
+             "--set", "time.duration_s=120", "--kill-agent", "1@40", "--lease", "1", "--no-plots"},
+            dir + ".out");
   EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
   const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
   ASSERT_EQ(summary["injected_faults"].size(), 1u);
@@ -1019,7 +1082,8 @@ TEST(Launch, FaultInjectionKillsTheAgentAndTheSummaryRecordsIt) {
   EXPECT_GE(summary["injected_faults"][0]["at_s"].get<double>(), 40.0);
   ASSERT_EQ(summary["faults"].size(), 1u);
   EXPECT_EQ(summary["faults"][0]["drone"], 1);
-  EXPECT_GE(summary["faults"][0]["detected_at_s"].get<double>(), summary["injected_faults"][0]["at_s"].get<double>() - 1e-9);
+  EXPECT_GE(summary["faults"][0]["detected_at_s"].get<double>(),
+            summary["injected_faults"][0]["at_s"].get<double>() - 1e-9);
   EXPECT_TRUE(summary["completed"].get<bool>());
   KeepIfFailed(dir);
 }
@@ -1027,12 +1091,14 @@ TEST(Launch, FaultInjectionKillsTheAgentAndTheSummaryRecordsIt) {
 TEST(Launch, ASecondAgentWithAnIdInUseRefusesToStart) {
   const std::string dir = TempDir("dup");
   const int domain = Domain(6);
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(domain),
-                             "--set", "time.duration_s=2000", "--no-plots", "--mission-id", "dup-test"},
-                            dir + ".out");
+  const Proc launch =
+      Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(domain),
+             "--set", "time.duration_s=2000", "--no-plots", "--mission-id", "dup-test"},
+            dir + ".out");
   WaitForRows(dir, 1000);
-  const Proc intruder = Start(
-      {kBin + "/vantage-agent", "--id", "2", "--domain", std::to_string(domain), "--mission-id", "dup-test"}, dir + ".dup");
+  const Proc intruder = Start({kBin + "/vantage-agent", "--id", "2", "--domain",
+                               std::to_string(domain), "--mission-id", "dup-test"},
+                              dir + ".dup");
   EXPECT_EQ(Wait(intruder, std::chrono::seconds(60)), 2);
   const std::string out = Slurp(dir + ".dup");
   EXPECT_NE(out.find("drone 2 is already flown by another agent"), std::string::npos) << out;
@@ -1051,11 +1117,20 @@ TEST(Launch, ASecondAgentWithAnIdInUseRefusesToStart) {
 // bit for bit (images, the known-pose model, the truth), and so is metrics.csv.
 TEST(Launch, TheImageSetAsProcessesIsTheInProcessOneAcrossKills) {
   const std::string mp = TempDir("images_mp"), ip = TempDir("images_ip");
-  const std::vector<std::string> sets = {"--set", "camera.enabled=true", "--set", "time.duration_s=20",
-                                         "--set", "camera.width_px=320", "--set", "camera.height_px=240",
-                                         "--set", "camera.rate_hz=2",  "--no-plots"};
-  std::vector<std::string> a = {kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", std::to_string(Domain(5)),
-                                "--kill-coordinator", "6", "--kill-simulator", "12"};
+  const std::vector<std::string> sets = {
+      "--set", "camera.enabled=true", "--set",     "time.duration_s=20",
+      "--set", "camera.width_px=320", "--set",     "camera.height_px=240",
+      "--set", "camera.rate_hz=2",    "--no-plots"};
+  std::vector<std::string> a = {kBin + "/vantage-launch",
+                                kPaper,
+                                "--out",
+                                mp,
+                                "--domain",
+                                std::to_string(Domain(5)),
+                                "--kill-coordinator",
+                                "6",
+                                "--kill-simulator",
+                                "12"};
   std::vector<std::string> b = {kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process"};
   a.insert(a.end(), sets.begin(), sets.end());
   b.insert(b.end(), sets.begin(), sets.end());
@@ -1066,14 +1141,16 @@ TEST(Launch, TheImageSetAsProcessesIsTheInProcessOneAcrossKills) {
   int images = 0;
   for (const auto& e : fs::directory_iterator(ip + "/images")) {
     const std::string name = e.path().filename().string();
-    ASSERT_TRUE(fs::exists(mp + "/images/" + name)) << name << " is missing from the run as processes";
+    ASSERT_TRUE(fs::exists(mp + "/images/" + name))
+        << name << " is missing from the run as processes";
     EXPECT_EQ(Slurp(mp + "/images/" + name), Slurp(e.path().string())) << name;
     ++images;
   }
   EXPECT_GT(images, 50);
-  EXPECT_EQ(std::distance(fs::directory_iterator(mp + "/images"), fs::directory_iterator{}), images);
-  for (const char* f : {"sparse_known/cameras.txt", "sparse_known/images.txt", "truth.ply", "reconstructability.csv",
-                        "metrics.csv"}) {
+  EXPECT_EQ(std::distance(fs::directory_iterator(mp + "/images"), fs::directory_iterator{}),
+            images);
+  for (const char* f : {"sparse_known/cameras.txt", "sparse_known/images.txt", "truth.ply",
+                        "reconstructability.csv", "metrics.csv"}) {
     EXPECT_FALSE(Slurp(ip + "/" + f).empty()) << f;
     EXPECT_EQ(Slurp(mp + "/" + f), Slurp(ip + "/" + f)) << f;
   }
@@ -1089,17 +1166,19 @@ TEST(Launch, TheImageSetAsProcessesIsTheInProcessOneAcrossKills) {
 // ended — the directory is free again.
 TEST(Launch, ASecondLauncherOnTheSameRunDirectoryRefusesNamingTheFirst) {
   const std::string dir = TempDir("shared_out");
-  const Proc first = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(2)),
-                            "--set", "time.duration_s=2000", "--no-plots"},
-                           dir + ".out");
+  const Proc first =
+      Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(2)),
+             "--set", "time.duration_s=2000", "--no-plots"},
+            dir + ".out");
   WaitForRows(dir, 200);
   const std::string scenario_before = Slurp(dir + "/scenario.yaml");
-  const Proc second = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(3)),
-                             "--set", "time.duration_s=5", "--no-plots"},
+  const Proc second = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain",
+                             std::to_string(Domain(3)), "--set", "time.duration_s=5", "--no-plots"},
                             dir + ".second.out");
   EXPECT_EQ(Wait(second, std::chrono::seconds(60)), 2);
   const std::string said = Slurp(dir + ".second.out");
-  EXPECT_NE(said.find("is the run directory of another vantage-launch (pid " + std::to_string(first.pid) + ","),
+  EXPECT_NE(said.find("is the run directory of another vantage-launch (pid " +
+                      std::to_string(first.pid) + ","),
             std::string::npos)
       << said;
   EXPECT_EQ(Slurp(dir + "/scenario.yaml"), scenario_before);  // untouched
@@ -1123,9 +1202,10 @@ TEST(Launch, ASecondLauncherOnTheSameRunDirectoryRefusesNamingTheFirst) {
 // it; a hung simulator stops the clock for everyone, and that must end the run.
 TEST(Launch, AHungSimulatorEndsTheRunAfterTheStallTimeout) {
   const std::string dir = TempDir("hang");
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(2)),
-                             "--set", "time.duration_s=2000", "--set", "run.stall_timeout_s=2", "--no-plots"},
-                            dir + ".out");
+  const Proc launch =
+      Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(2)),
+             "--set", "time.duration_s=2000", "--set", "run.stall_timeout_s=2", "--no-plots"},
+            dir + ".out");
   WaitForRows(dir, 1000);
   const pid_t sim = ChildWith(launch.pid, "vantage-simulator");
   ASSERT_GT(sim, 0);
@@ -1134,7 +1214,9 @@ TEST(Launch, AHungSimulatorEndsTheRunAfterTheStallTimeout) {
   kill(sim, SIGKILL);  // in case the launcher failed to
   EXPECT_NE(rc, 0);
   const std::string out = Slurp(dir + ".out");
-  EXPECT_TRUE(out.find("hung") != std::string::npos || out.find("exited with code 3") != std::string::npos) << out;
+  EXPECT_TRUE(out.find("hung") != std::string::npos ||
+              out.find("exited with code 3") != std::string::npos)
+      << out;
   KeepIfFailed(dir);
 }
 
@@ -1143,10 +1225,11 @@ TEST(Launch, AHungSimulatorEndsTheRunAfterTheStallTimeout) {
 // flies and counts again from there.
 TEST(Launch, ARestartedAgentRejoinsFromItsPoseAndIsCountedAgain) {
   const std::string dir = TempDir("rejoin");
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(9)),
-                             "--set", "time.duration_s=300", "--set",
-                             "faults=[{at_s: 30, kill: agent 2}, {at_s: 35, restart: agent 2}]", "--no-plots"},
-                            dir + ".out");
+  const Proc launch =
+      Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(9)),
+             "--set", "time.duration_s=300", "--set",
+             "faults=[{at_s: 30, kill: agent 2}, {at_s: 35, restart: agent 2}]", "--no-plots"},
+            dir + ".out");
   EXPECT_EQ(Wait(launch, std::chrono::seconds(180)), 0) << Slurp(dir + ".out");
   const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
   EXPECT_TRUE(summary["completed"].get<bool>());
@@ -1172,7 +1255,8 @@ TEST(Launch, ARestartedAgentRejoinsFromItsPoseAndIsCountedAgain) {
   EXPECT_EQ(x2[back], x2[lost]);  // rejoined from where it hovered ...
   EXPECT_EQ(live2[back], 1.0);
   bool moved = false;  // ... and flies again
-  for (std::size_t k = back; k < x2.size(); ++k) moved = moved || x2[k] != x2[back] || y2[k] != y2[back];
+  for (std::size_t k = back; k < x2.size(); ++k)
+    moved = moved || x2[k] != x2[back] || y2[k] != y2[back];
   EXPECT_TRUE(moved);
   for (std::size_t k = back; k < x2.size(); ++k) ASSERT_EQ(live2[k], 1.0) << k;
   EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 0.005);
@@ -1185,10 +1269,11 @@ TEST(Launch, ARestartedAgentRejoinsFromItsPoseAndIsCountedAgain) {
 // Two coordinator crashes (one right after the start) and a simulator crash; the second
 // coordinator restart starts from a snapshot and replays only the ticks after it.
 TEST(Launch, KilledCoordinatorAndSimulatorResumeToTheSameRun) {
-  const auto [mp, ip] = ProcessesAgainstInProcess(
-      "resume", Domain(10),
-      {"time.duration_s=60", "run.checkpoint_period_s=0.05",
-       "faults=[{at_s: 0.5, kill: coordinator}, {at_s: 30, kill: simulator}, {at_s: 45, kill: coordinator}]"});
+  const auto [mp, ip] =
+      ProcessesAgainstInProcess("resume", Domain(10),
+                                {"time.duration_s=60", "run.checkpoint_period_s=0.05",
+                                 "faults=[{at_s: 0.5, kill: coordinator}, {at_s: 30, kill: "
+                                 "simulator}, {at_s: 45, kill: coordinator}]"});
   EXPECT_TRUE(mp["completed"].get<bool>());
   EXPECT_EQ(mp["final_J_ratio"], ip["final_J_ratio"]);
   ASSERT_EQ(mp["injected_faults"].size(), 3u) << mp.dump(2);
@@ -1216,8 +1301,8 @@ TEST(Launch, KilledCoordinatorAndSimulatorResumeToTheSameRun) {
 // stalled too).
 TEST(Launch, ALostLogTailResumesToTheSameRunOrFailsAtOnceNamingTheGap) {
   const std::string ip = TempDir("tail_ip");
-  const Proc ref = Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--no-plots", "--set",
-                          "time.duration_s=120"},
+  const Proc ref = Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process",
+                          "--no-plots", "--set", "time.duration_s=120"},
                          ip + ".out");
   ASSERT_EQ(Wait(ref, std::chrono::seconds(120)), 0) << Slurp(ip + ".out");
   const std::string crash_free = Slurp(ip + "/metrics.csv");
@@ -1226,24 +1311,29 @@ TEST(Launch, ALostLogTailResumesToTheSameRunOrFailsAtOnceNamingTheGap) {
     int lose, torn;
   };
   int resumed = 0, named = 0;
-  for (const Case c : {Case{"coordinator", 1, 0}, Case{"coordinator", 1, 3}, Case{"coordinator", 1, 13},
-                       Case{"coordinator", 2, 5}, Case{"coordinator", 9, 0}, Case{"coordinator", 50, 7},
-                       Case{"simulator", 1, 3}, Case{"simulator", 5, 0}, Case{"simulator", 9, 2},
-                       Case{"simulator", 50, 0}}) {
-    const std::string name = std::string(c.target) + "_" + std::to_string(c.lose) + "_" + std::to_string(c.torn);
+  for (const Case c :
+       {Case{"coordinator", 1, 0}, Case{"coordinator", 1, 3}, Case{"coordinator", 1, 13},
+        Case{"coordinator", 2, 5}, Case{"coordinator", 9, 0}, Case{"coordinator", 50, 7},
+        Case{"simulator", 1, 3}, Case{"simulator", 5, 0}, Case{"simulator", 9, 2},
+        Case{"simulator", 50, 0}}) {
+    const std::string name =
+        std::string(c.target) + "_" + std::to_string(c.lose) + "_" + std::to_string(c.torn);
     const std::string dir = TempDir("tail_" + name);
     char faults[160];
-    std::snprintf(faults, sizeof faults, "faults=[{at_s: 80, kill: %s, lose_records: %d, torn_bytes: %d}]", c.target,
+    std::snprintf(faults, sizeof faults,
+                  "faults=[{at_s: 80, kill: %s, lose_records: %d, torn_bytes: %d}]", c.target,
                   c.lose, c.torn);
     const auto t0 = Clock::now();
-    const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(13)),
-                               "--no-plots", "--set", "time.duration_s=120", "--set", "run.checkpoint_period_s=0.2",
-                               "--set", faults},
-                              dir + ".out");
+    const Proc launch =
+        Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain",
+               std::to_string(Domain(13)), "--no-plots", "--set", "time.duration_s=120", "--set",
+               "run.checkpoint_period_s=0.2", "--set", faults},
+              dir + ".out");
     const int rc = Wait(launch, std::chrono::seconds(120));
     const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
     const std::string out = Slurp(dir + ".out");
-    EXPECT_NE(out.find("lost its last " + std::to_string(c.lose) + " records"), std::string::npos) << name << out;
+    EXPECT_NE(out.find("lost its last " + std::to_string(c.lose) + " records"), std::string::npos)
+        << name << out;
     if (rc == 0) {
       ++resumed;
       EXPECT_EQ(Slurp(dir + "/metrics.csv"), crash_free) << name << ": resumed to another run";
@@ -1252,12 +1342,14 @@ TEST(Launch, ALostLogTailResumesToTheSameRunOrFailsAtOnceNamingTheGap) {
       EXPECT_EQ(rc, 1) << name << out;
       EXPECT_NE(out.find("the run cannot go on"), std::string::npos) << name << out;
       EXPECT_EQ(out.find("no progress for"), std::string::npos) << name << out;
-      EXPECT_LT(wall_s, 60.0) << name;  // the stall limits would have taken 10 s and more per process
+      EXPECT_LT(wall_s, 60.0)
+          << name;  // the stall limits would have taken 10 s and more per process
     }
     KeepIfFailed(dir);
   }
-  EXPECT_GT(resumed, 0);  // a short loss is said again (the last two ticks, transient-local history)
-  EXPECT_GT(named, 0);    // 50 lost records are not
+  EXPECT_GT(resumed,
+            0);         // a short loss is said again (the last two ticks, transient-local history)
+  EXPECT_GT(named, 0);  // 50 lost records are not
   KeepIfFailed(ip);
 }
 
@@ -1265,10 +1357,10 @@ TEST(Launch, ALostLogTailResumesToTheSameRunOrFailsAtOnceNamingTheGap) {
 // core::StepTeam), across a killed simulator, whose log holds the drones' velocities (resumed
 // from rest instead, the drones would fly another run from the kill on).
 TEST(Launch, TheVelocityTrackerInLockstepMatchesTheInProcessRunAcrossAKilledSimulator) {
-  const auto [mp, ip] = ProcessesAgainstInProcess(
-      "tracker", Domain(13),
-      {"dynamics.model=velocity_tracker", "dynamics.tau_s=0.2", "time.duration_s=30",
-       "faults=[{at_s: 8, kill: simulator}]"});
+  const auto [mp, ip] =
+      ProcessesAgainstInProcess("tracker", Domain(13),
+                                {"dynamics.model=velocity_tracker", "dynamics.tau_s=0.2",
+                                 "time.duration_s=30", "faults=[{at_s: 8, kill: simulator}]"});
   EXPECT_TRUE(mp["completed"].get<bool>());
   EXPECT_EQ(mp["final_J_ratio"], ip["final_J_ratio"]);
   ASSERT_EQ(mp["injected_faults"].size(), 1u) << mp.dump(2);
@@ -1279,9 +1371,10 @@ TEST(Launch, TheVelocityTrackerInLockstepMatchesTheInProcessRunAcrossAKilledSimu
 
 // The exact field's snapshot (60 MB of φ) restores it too.
 TEST(Launch, ExactModeCoordinatorResumesFromASnapshot) {
-  const auto [mp, ip] = ProcessesAgainstInProcess(
-      "exact_resume", Domain(17),
-      {"field=exact", "time.duration_s=4", "run.checkpoint_period_s=0.2", "faults=[{at_s: 3, kill: coordinator}]"});
+  const auto [mp, ip] =
+      ProcessesAgainstInProcess("exact_resume", Domain(17),
+                                {"field=exact", "time.duration_s=4", "run.checkpoint_period_s=0.2",
+                                 "faults=[{at_s: 3, kill: coordinator}]"});
   EXPECT_TRUE(mp["completed"].get<bool>());
   EXPECT_EQ(mp["share_5d_below_0_1"], ip["share_5d_below_0_1"]);
   ASSERT_EQ(mp["faults"].size(), 1u) << mp.dump(2);
@@ -1301,14 +1394,15 @@ TEST(Launch, AgentsStartedFirstWaitForTheOthersAndNoTickIsLost) {
   std::this_thread::sleep_for(std::chrono::milliseconds(2500));
   const Proc sim = Start({kBin + "/vantage-simulator", "--domain", domain}, dir + ".sim");
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  const Proc coord = Start({kBin + "/vantage-coordinator", "--scenario", kPaper, "--out", dir, "--domain", domain,
-                            "--set", "time.duration_s=20"},
+  const Proc coord = Start({kBin + "/vantage-coordinator", "--scenario", kPaper, "--out", dir,
+                            "--domain", domain, "--set", "time.duration_s=20"},
                            dir + ".coord");
   EXPECT_EQ(Wait(coord, std::chrono::seconds(90)), 0) << Slurp(dir + ".coord");
   EXPECT_EQ(Wait(sim, std::chrono::seconds(30)), 0) << Slurp(dir + ".sim");
   for (std::size_t i = 0; i < agents.size(); ++i) {
     EXPECT_EQ(Wait(agents[i], std::chrono::seconds(30)), 0);
-    EXPECT_NE(Slurp(agents[i].out).find("waiting for the mission"), std::string::npos) << Slurp(agents[i].out);
+    EXPECT_NE(Slurp(agents[i].out).find("waiting for the mission"), std::string::npos)
+        << Slurp(agents[i].out);
   }
   const Proc ref = Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set",
                           "time.duration_s=20", "--no-plots"},
@@ -1330,7 +1424,8 @@ TEST(Launch, SecureMissionCompletesAndIntrudersCanNeitherReadNorSteer) {
   const std::string pki = TempDir("pki"), rogue_pki = TempDir("rogue_pki");
   const std::string make = std::string(VANTAGE_SOURCE_DIR) + "/deploy/pki/make_pki.sh";
   ASSERT_EQ(std::system((make + " " + pki + " 3 > /dev/null").c_str()), 0);
-  ASSERT_EQ(std::system((make + " " + rogue_pki + " 3 --ca-name 'rogue CA' > /dev/null").c_str()), 0);
+  ASSERT_EQ(std::system((make + " " + rogue_pki + " 3 --ca-name 'rogue CA' > /dev/null").c_str()),
+            0);
   // Each process is handed its own bundle: its key and no other, never the CA's.
   for (const char* id : {"coordinator", "simulator", "launcher", "agent_1", "agent_2", "agent_3"}) {
     std::vector<std::string> keys;
@@ -1344,17 +1439,19 @@ TEST(Launch, SecureMissionCompletesAndIntrudersCanNeitherReadNorSteer) {
   // The intruders know the mission id (it is in the clear in every partition name).
   const std::string id = "secure-test";
   const std::vector<Proc> intruders = {
-      Start({intruder, "--domain", domain, "--mission-id", id, "--as", "outsider", "--out", mp + ".none.json"},
+      Start({intruder, "--domain", domain, "--mission-id", id, "--as", "outsider", "--out",
+             mp + ".none.json"},
             mp + ".none.log"),
-      Start({intruder, "--domain", domain, "--mission-id", id, "--as", "outsider", "--secure", rogue_pki, "--identity",
-             "agent_1", "--out", mp + ".rogue.json"},
+      Start({intruder, "--domain", domain, "--mission-id", id, "--as", "outsider", "--secure",
+             rogue_pki, "--identity", "agent_1", "--out", mp + ".rogue.json"},
             mp + ".rogue.log"),
-      Start({intruder, "--domain", domain, "--mission-id", id, "--as", "impostor", "--secure", pki, "--identity",
-             "agent_2", "--own", "2", "--target", "3", "--out", mp + ".impostor.json"},
-            mp + ".impostor.log"),
+      Start(
+          {intruder, "--domain", domain, "--mission-id", id, "--as", "impostor", "--secure", pki,
+           "--identity", "agent_2", "--own", "2", "--target", "3", "--out", mp + ".impostor.json"},
+          mp + ".impostor.log"),
   };
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", domain, "--set", duration,
-                             "--secure", pki, "--no-plots", "--mission-id", id},
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", domain,
+                             "--set", duration, "--secure", pki, "--no-plots", "--mission-id", id},
                             mp + ".out");
   EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(mp + ".out");
   for (const Proc& p : intruders) {
@@ -1372,12 +1469,14 @@ TEST(Launch, SecureMissionCompletesAndIntrudersCanNeitherReadNorSteer) {
   }
   const auto imp = nlohmann::json::parse(Slurp(mp + ".impostor.json"));
   EXPECT_TRUE(imp["target_partition_refused"].get<bool>()) << imp.dump();
-  EXPECT_GT(imp["command_writers_matched"].get<int>(), 0) << imp.dump();  // it did reach the simulator ...
+  EXPECT_GT(imp["command_writers_matched"].get<int>(), 0)
+      << imp.dump();  // it did reach the simulator ...
   const std::string sim_log = Slurp(mp + "/logs/simulator.log");
-  EXPECT_NE(sim_log.find("drone_id 3 from a writer of drone_2"), std::string::npos) << sim_log;  // ... in vain
+  EXPECT_NE(sim_log.find("drone_id 3 from a writer of drone_2"), std::string::npos)
+      << sim_log;  // ... in vain
 
-  const Proc ref = Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set", duration,
-                          "--no-plots"},
+  const Proc ref = Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set",
+                          duration, "--no-plots"},
                          ip + ".out");
   ASSERT_EQ(Wait(ref, std::chrono::seconds(60)), 0);
   EXPECT_EQ(Slurp(mp + "/metrics.csv"), Slurp(ip + "/metrics.csv"));
@@ -1393,27 +1492,30 @@ TEST(Launch, SecureMissionCompletesAndIntrudersCanNeitherReadNorSteer) {
 // match (so the CRL is what stops the thief); and the old certificate beside the new CRL cannot
 // even make a participant. (Domain 12's offset, as the secure test before it: tests run in turn.)
 TEST(Launch, ARevokedIdentityAuthenticatesWithNoProcessOfTheMission) {
-  const std::string mp = TempDir("revoked_mp"), pki = TempDir("pki_revoke"), stolen = TempDir("stolen_agent_2");
+  const std::string mp = TempDir("revoked_mp"), pki = TempDir("pki_revoke"),
+                    stolen = TempDir("stolen_agent_2");
   const std::string make = std::string(VANTAGE_SOURCE_DIR) + "/deploy/pki/make_pki.sh";
   ASSERT_EQ(std::system((make + " " + pki + " 3 > /dev/null").c_str()), 0);
   fs::copy(pki + "/bundles/agent_2", stolen, fs::copy_options::recursive);
   const std::string revoke_out = mp + ".revoke.out";
   ASSERT_EQ(std::system((make + " " + pki + " 3 --revoke agent_2 > " + revoke_out).c_str()), 0);
   EXPECT_NE(Slurp(revoke_out).find("revoked agent_2"), std::string::npos) << Slurp(revoke_out);
-  EXPECT_NE(Slurp(pki + "/identities/agent_2.pem"), Slurp(stolen + "/identities/agent_2.pem"));  // re-issued
+  EXPECT_NE(Slurp(pki + "/identities/agent_2.pem"),
+            Slurp(stolen + "/identities/agent_2.pem"));  // re-issued
   const std::string domain = std::to_string(Domain(12));
   const std::string id = "revoke-test";
   const std::string intruder = kBin + "/vantage-intruder";
   auto impostor = [&](const std::string& bundle, const std::string& report) {
-    return Start({intruder, "--domain", domain, "--mission-id", id, "--as", "impostor", "--secure", bundle, "--identity",
-                  "agent_2", "--own", "2", "--target", "3", "--out", report},
+    return Start({intruder, "--domain", domain, "--mission-id", id, "--as", "impostor", "--secure",
+                  bundle, "--identity", "agent_2", "--own", "2", "--target", "3", "--out", report},
                  report + ".log");
   };
   const std::vector<Proc> intruders = {impostor(stolen, mp + ".thief.json"),
                                        impostor(pki + "/bundles/agent_2", mp + ".holder.json")};
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", domain, "--set",
-                             "time.duration_s=40", "--secure", pki, "--no-plots", "--mission-id", id},
-                            mp + ".out");
+  const Proc launch =
+      Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", domain, "--set",
+             "time.duration_s=40", "--secure", pki, "--no-plots", "--mission-id", id},
+            mp + ".out");
   EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(mp + ".out");
   for (const Proc& p : intruders) {
     kill(p.pid, SIGTERM);
@@ -1431,8 +1533,10 @@ TEST(Launch, ARevokedIdentityAuthenticatesWithNoProcessOfTheMission) {
   const Proc own = impostor(stolen, self);
   EXPECT_EQ(Wait(own, std::chrono::seconds(30)), 0) << Slurp(own.out);
   const auto refused = nlohmann::json::parse(Slurp(self));
-  EXPECT_NE(refused["participant"].get<std::string>().find("refused"), std::string::npos) << refused.dump();
-  EXPECT_NE(refused["participant"].get<std::string>().find("revoked"), std::string::npos) << refused.dump();
+  EXPECT_NE(refused["participant"].get<std::string>().find("refused"), std::string::npos)
+      << refused.dump();
+  EXPECT_NE(refused["participant"].get<std::string>().find("revoked"), std::string::npos)
+      << refused.dump();
   for (const auto& d : {mp, pki, stolen}) KeepIfFailed(d);
 }
 
@@ -1442,15 +1546,18 @@ TEST(Launch, APkiWithoutAnAgentsIdentityIsRefusedBeforeAnythingStarts) {
   const std::string dir = TempDir("pki_short"), pki = TempDir("pki_two");
   const std::string make = std::string(VANTAGE_SOURCE_DIR) + "/deploy/pki/make_pki.sh";
   ASSERT_EQ(std::system((make + " " + pki + " 2 > /dev/null").c_str()), 0);
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain", std::to_string(Domain(16)),
-                             "--secure", pki, "--no-plots"},
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--out", dir, "--domain",
+                             std::to_string(Domain(16)), "--secure", pki, "--no-plots"},
                             dir + ".out");
   EXPECT_EQ(Wait(launch, std::chrono::seconds(30)), 2);
   const std::string out = Slurp(dir + ".out");
-  EXPECT_NE(out.find("identity 'agent_3' needs " + pki + "/identities/agent_3.pem"), std::string::npos) << out;
+  EXPECT_NE(out.find("identity 'agent_3' needs " + pki + "/identities/agent_3.pem"),
+            std::string::npos)
+      << out;
   EXPECT_EQ(out.find("started"), std::string::npos) << out;
   std::size_t logs = 0;
-  if (fs::exists(dir + "/logs")) logs = std::distance(fs::directory_iterator(dir + "/logs"), fs::directory_iterator());
+  if (fs::exists(dir + "/logs"))
+    logs = std::distance(fs::directory_iterator(dir + "/logs"), fs::directory_iterator());
   EXPECT_EQ(logs, 0u);
   KeepIfFailed(dir);
   KeepIfFailed(pki);
@@ -1466,7 +1573,8 @@ bool CanMakeNamespaces() {
 
 // Runs deploy/netns/run_multihost.sh with `args`; returns the summary (checks the exit code).
 nlohmann::json RunMultihost(const std::string& dir, const std::vector<std::string>& args) {
-  std::vector<std::string> a = {"/bin/bash", std::string(VANTAGE_SOURCE_DIR) + "/deploy/netns/run_multihost.sh",
+  std::vector<std::string> a = {"/bin/bash",
+                                std::string(VANTAGE_SOURCE_DIR) + "/deploy/netns/run_multihost.sh",
                                 "--out", dir};
   a.insert(a.end(), args.begin(), args.end());
   const Proc p = Start(a, dir + ".out");
@@ -1487,7 +1595,8 @@ TEST(Multihost, PaperScenarioAcrossThreeHostsWithMulticastAndWithADiscoveryServe
     const std::string dir = TempDir(server ? "mh_ds" : "mh_mc");
     std::vector<std::string> args;
     if (server) args.push_back("--discovery-server");
-    args.insert(args.end(), {"--", "--set", "time.duration_s=60", "--no-plots", "--domain", std::to_string(Domain(offset++))});
+    args.insert(args.end(), {"--", "--set", "time.duration_s=60", "--no-plots", "--domain",
+                             std::to_string(Domain(offset++))});
     const auto summary = RunMultihost(dir, args);
     EXPECT_TRUE(summary["completed"].get<bool>());
     EXPECT_EQ(Slurp(dir + "/metrics.csv"), expect) << (server ? "discovery server" : "multicast");
@@ -1509,17 +1618,20 @@ TEST(Multihost, PaperScenarioAcrossThreeHostsWithMulticastAndWithADiscoveryServe
 TEST(Multihost, ACutLinkDropsTheHostsAgentUntilItIsBack) {
   if (!CanMakeNamespaces()) GTEST_SKIP() << "needs root and ip netns (network namespaces)";
   const std::string dir = TempDir("mh_cut");
-  const auto summary = RunMultihost(dir, {"--cut-link", "3@0.5:3", "--", "--set", "time.duration_s=500",
-                                          "--no-plots", "--domain", std::to_string(Domain(15))});
+  const auto summary =
+      RunMultihost(dir, {"--cut-link", "3@0.5:3", "--", "--set", "time.duration_s=500",
+                         "--no-plots", "--domain", std::to_string(Domain(15))});
   EXPECT_TRUE(summary["completed"].get<bool>());
   ASSERT_GE(summary["faults"].size(), 2u) << summary.dump(2);
   EXPECT_EQ(summary["faults"][0]["kind"], "agent_lost");
   EXPECT_EQ(summary["faults"][0]["drone"], 1);
   bool rejoined = false;
-  for (const auto& f : summary["faults"]) rejoined = rejoined || (f["kind"] == "agent_rejoined" && f["drone"] == 1);
+  for (const auto& f : summary["faults"])
+    rejoined = rejoined || (f["kind"] == "agent_rejoined" && f["drone"] == 1);
   EXPECT_TRUE(rejoined) << summary.dump(2);
   const std::string csv = Slurp(dir + "/metrics.csv");
-  for (const char* col : {"live_1", "live_2", "live_3"}) EXPECT_EQ(Column(csv, col).back(), 1.0) << col;
+  for (const char* col : {"live_1", "live_2", "live_3"})
+    EXPECT_EQ(Column(csv, col).back(), 1.0) << col;
   EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 0.005);
   KeepIfFailed(dir);
 }
@@ -1529,8 +1641,9 @@ TEST(Multihost, ACutLinkDropsTheHostsAgentUntilItIsBack) {
 TEST(Multihost, ALongCutIsOutlivedAndTheAgentRejoinsWhenTheLinkHeals) {
   if (!CanMakeNamespaces()) GTEST_SKIP() << "needs root and ip netns (network namespaces)";
   const std::string dir = TempDir("mh_long_cut");
-  const auto summary = RunMultihost(dir, {"--cut-link", "3@0.5:15", "--", "--set", "time.duration_s=1500",
-                                          "--no-plots", "--domain", std::to_string(Domain(15))});
+  const auto summary =
+      RunMultihost(dir, {"--cut-link", "3@0.5:15", "--", "--set", "time.duration_s=1500",
+                         "--no-plots", "--domain", std::to_string(Domain(15))});
   EXPECT_TRUE(summary["completed"].get<bool>());
   ASSERT_EQ(summary["faults"].size(), 2u) << summary.dump(2);
   EXPECT_EQ(summary["faults"][0]["kind"], "agent_lost");
@@ -1554,15 +1667,16 @@ TEST(Multihost, ALongCutIsOutlivedAndTheAgentRejoinsWhenTheLinkHeals) {
 TEST(Multihost, AOneWayCutNoLongerHoldsTheTeam) {
   if (!CanMakeNamespaces()) GTEST_SKIP() << "needs root and ip netns (network namespaces)";
   const std::string dir = TempDir("mh_one_way");
-  const auto summary = RunMultihost(dir, {"--cut-link", "3@0.5:12", "--one-way", "--", "--set",
-                                          "time.duration_s=1500", "--no-plots", "--domain", std::to_string(Domain(15))});
+  const auto summary = RunMultihost(
+      dir, {"--cut-link", "3@0.5:12", "--one-way", "--", "--set", "time.duration_s=1500",
+            "--no-plots", "--domain", std::to_string(Domain(15))});
   EXPECT_TRUE(summary["completed"].get<bool>());
   ASSERT_GE(summary["faults"].size(), 1u) << summary.dump(2);
   EXPECT_EQ(summary["faults"][0]["kind"], "agent_lost");
   EXPECT_EQ(summary["faults"][0]["drone"], 1);
   int lost = 0;
   for (const auto& f : summary["faults"]) lost += f["kind"] == "agent_lost";
-  EXPECT_LE(lost, 4) << summary.dump(2);  // no drop and take-back at every tick
+  EXPECT_LE(lost, 4) << summary.dump(2);                  // no drop and take-back at every tick
   EXPECT_LT(summary["wall_time_s"].get<double>(), 90.0);  // ~35 s without the cut; 405 s flapping
   EXPECT_GE(summary["min_separation_m"].get<double>(), 0.5 - 0.005);
   KeepIfFailed(dir);
@@ -1573,17 +1687,19 @@ TEST(Multihost, AOneWayCutNoLongerHoldsTheTeam) {
 TEST(Multihost, AnAgentThatGivesUpDuringACutDoesNotStopTheMission) {
   if (!CanMakeNamespaces()) GTEST_SKIP() << "needs root and ip netns (network namespaces)";
   const std::string dir = TempDir("mh_give_up");
-  const auto summary = RunMultihost(dir, {"--cut-link", "3@0.5:14", "--", "--set", "time.duration_s=1200", "--set",
-                                          "run.stall_timeout_s=6", "--set", "run.startup_timeout_s=4", "--set",
-                                          "run.cut_timeout_s=1", "--no-plots", "--domain",
-                                          std::to_string(Domain(15))});
+  const auto summary = RunMultihost(
+      dir, {"--cut-link", "3@0.5:14", "--", "--set", "time.duration_s=1200", "--set",
+            "run.stall_timeout_s=6", "--set", "run.startup_timeout_s=4", "--set",
+            "run.cut_timeout_s=1", "--no-plots", "--domain", std::to_string(Domain(15))});
   EXPECT_TRUE(summary["completed"].get<bool>());
   ASSERT_EQ(summary["faults"].size(), 1u) << summary.dump(2);
   EXPECT_EQ(summary["faults"][0]["kind"], "agent_lost");
   EXPECT_EQ(summary["faults"][0]["drone"], 1);
   const std::string out = Slurp(dir + ".out");
   EXPECT_NE(out.find("agent 1 (pid"), std::string::npos) << out;
-  EXPECT_NE(out.find("exited with code 3 (it heard nothing for its stall limit: cut off)"), std::string::npos) << out;
+  EXPECT_NE(out.find("exited with code 3 (it heard nothing for its stall limit: cut off)"),
+            std::string::npos)
+      << out;
   KeepIfFailed(dir);
 }
 
@@ -1593,8 +1709,9 @@ TEST(Launch, CaoCoordinatorAndSimulatorResumeToTheSameRun) {
   const std::string scenario = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv1_1.yaml";
   const auto [mp, ip] = ProcessesAgainstInProcess(
       "cao_resume", Domain(18),
-      {"run.iterations=40", "faults=[{at_iteration: 10, kill: coordinator}, {at_iteration: 25, kill: simulator}]"}, scenario,
-      "cao_metrics.csv");
+      {"run.iterations=40",
+       "faults=[{at_iteration: 10, kill: coordinator}, {at_iteration: 25, kill: simulator}]"},
+      scenario, "cao_metrics.csv");
   EXPECT_EQ(mp["constraint_violations"], 0);
   EXPECT_EQ(mp["final_coverage_percent"], ip["final_coverage_percent"]);
   ASSERT_EQ(mp["injected_faults"].size(), 2u) << mp.dump(2);
@@ -1609,9 +1726,10 @@ TEST(Launch, CaoCoordinatorAndSimulatorResumeToTheSameRun) {
 TEST(Launch, CaoMissionGoesOnWithoutAKilledAgent) {
   const std::string dir = TempDir("cao_kill");
   const std::string scenario = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv1_1.yaml";
-  const Proc launch = Start({kBin + "/vantage-launch", scenario, "--out", dir, "--domain", std::to_string(Domain(16)),
-                             "--set", "run.iterations=120", "--kill-agent", "2@40", "--no-plots"},
-                            dir + ".out");
+  const Proc launch = Start(
+      {kBin + "/vantage-launch", scenario, "--out", dir, "--domain", std::to_string(Domain(16)),
+       "--set", "run.iterations=120", "--kill-agent", "2@40", "--no-plots"},
+      dir + ".out");
   EXPECT_EQ(Wait(launch, std::chrono::seconds(180)), 0) << Slurp(dir + ".out");
   const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
   ASSERT_EQ(summary["faults"].size(), 1u) << summary.dump(2);
@@ -1620,7 +1738,8 @@ TEST(Launch, CaoMissionGoesOnWithoutAKilledAgent) {
   EXPECT_GE(summary["faults"][0]["detected_at_iteration"].get<int>(), 40);
   EXPECT_EQ(summary["injected_faults"][0]["mission_saw"], "agent_lost");
   EXPECT_EQ(summary["constraint_violations"], 0);
-  EXPECT_GT(summary["final_coverage_percent"].get<double>(), summary["initial_coverage_percent"].get<double>());
+  EXPECT_GT(summary["final_coverage_percent"].get<double>(),
+            summary["initial_coverage_percent"].get<double>());
   KeepIfFailed(dir);
 }
 
@@ -1632,9 +1751,9 @@ TEST(Launch, CaoMissionGoesOnWithoutAKilledAgent) {
 TEST(Launch, CaoMissionTakesARestartedAgentBack) {
   const std::string dir = TempDir("cao_restart");
   const std::string scenario = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv1_1.yaml";
-  const Proc launch = Start({kBin + "/vantage-launch", scenario, "--out", dir, "--domain", std::to_string(Domain(19)),
-                             "--set", "run.iterations=300", "--kill-agent", "2@10", "--restart-agent", "2@12",
-                             "--no-plots"},
+  const Proc launch = Start({kBin + "/vantage-launch", scenario, "--out", dir, "--domain",
+                             std::to_string(Domain(19)), "--set", "run.iterations=300",
+                             "--kill-agent", "2@10", "--restart-agent", "2@12", "--no-plots"},
                             dir + ".out");
   EXPECT_EQ(Wait(launch, std::chrono::seconds(180)), 0) << Slurp(dir + ".out");
   const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
@@ -1642,17 +1761,20 @@ TEST(Launch, CaoMissionTakesARestartedAgentBack) {
   EXPECT_EQ(summary["faults"][0]["kind"], "agent_lost");
   EXPECT_EQ(summary["faults"][1]["kind"], "agent_rejoined");
   EXPECT_EQ(summary["faults"][1]["drone"], 2);
-  const int lost = summary["faults"][0]["detected_at_iteration"], back = summary["faults"][1]["at_iteration"];
+  const int lost = summary["faults"][0]["detected_at_iteration"],
+            back = summary["faults"][1]["at_iteration"];
   EXPECT_GE(lost, 10);
   EXPECT_GT(back, lost);
   ASSERT_EQ(summary["injected_faults"].size(), 2u);
   EXPECT_EQ(summary["injected_faults"][1]["mission_saw"], "agent_rejoined");
   EXPECT_GT(summary["injected_faults"][1]["seen_after_s"].get<double>(), 0.0);
   EXPECT_EQ(summary["constraint_violations"], 0);
-  EXPECT_GT(summary["final_coverage_percent"].get<double>(), summary["initial_coverage_percent"].get<double>());
+  EXPECT_GT(summary["final_coverage_percent"].get<double>(),
+            summary["initial_coverage_percent"].get<double>());
   // Row i of cao_metrics.csv: where the robots stood for observation i.
   const std::string csv = Slurp(dir + "/cao_metrics.csv");
-  const auto it = Column(csv, "iteration"), x2 = Column(csv, "x_2"), y2 = Column(csv, "y_2"), z2 = Column(csv, "z_2");
+  const auto it = Column(csv, "iteration"), x2 = Column(csv, "x_2"), y2 = Column(csv, "y_2"),
+             z2 = Column(csv, "z_2");
   ASSERT_EQ(it.size(), 301u);
   for (int i = lost + 1; i <= back; ++i) {  // away: hovering, to the last digit
     EXPECT_EQ(x2[i], x2[lost + 1]) << "iteration " << i;
@@ -1674,11 +1796,12 @@ TEST(Launch, CaoMissionTakesARestartedAgentBack) {
 // periods: 20 ms, more where a pose was lost), and the rows' times are the pose stamps.
 TEST(RealTime, PaperScenarioFliesOnTheWallClockOverImpairedLinks) {
   const std::string dir = TempDir("realtime");
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--real-time", "--out", dir, "--domain",
-                             std::to_string(Domain(1)), "--set", "time.rate=10", "--set", "time.duration_s=30",
-                             "--set", "network.latency_ms=20", "--set", "network.jitter_ms=10", "--set",
-                             "network.loss=0.1", "--no-plots"},
-                            dir + ".out");
+  const Proc launch =
+      Start({kBin + "/vantage-launch", kPaper, "--real-time", "--out", dir, "--domain",
+             std::to_string(Domain(1)), "--set", "time.rate=10", "--set", "time.duration_s=30",
+             "--set", "network.latency_ms=20", "--set", "network.jitter_ms=10", "--set",
+             "network.loss=0.1", "--no-plots"},
+            dir + ".out");
   EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
   const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
   EXPECT_TRUE(summary["completed"].get<bool>());
@@ -1698,9 +1821,11 @@ TEST(RealTime, PaperScenarioFliesOnTheWallClockOverImpairedLinks) {
   EXPECT_NEAR(summary["fold_interval_ms"]["p50"].get<double>(), 20.0, 1e-9);
   // Every process reported; the agents' data ages include the 20 ms (simulated) the link holds.
   for (const char* name : {"simulator", "coordinator", "agent_1", "agent_2", "agent_3"})
-    EXPECT_TRUE(summary["real_time"].contains(name)) << name << " in " << summary["real_time"].dump();
+    EXPECT_TRUE(summary["real_time"].contains(name))
+        << name << " in " << summary["real_time"].dump();
   EXPECT_GE(summary["real_time"]["agent_1"]["pose_age_ms"]["p50"].get<double>(), 20.0);
-  EXPECT_GE(summary["real_time"]["simulator"]["command_age_ms"]["p50"].get<double>(), 40.0);  // out and back
+  EXPECT_GE(summary["real_time"]["simulator"]["command_age_ms"]["p50"].get<double>(),
+            40.0);  // out and back
   EXPECT_EQ(ChildWith(launch.pid, "vantage-"), -1);
   KeepIfFailed(dir);
 }
@@ -1711,10 +1836,11 @@ TEST(RealTime, PaperScenarioFliesOnTheWallClockOverImpairedLinks) {
 // periods), and the restarted agent flies drone 2 again.
 TEST(RealTime, AKilledAgentStopsNobodyAndItsDroneHoversUntilItsAgentIsBack) {
   const std::string dir = TempDir("realtime_kill");
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--real-time", "--out", dir, "--domain",
-                             std::to_string(Domain(2)), "--set", "time.rate=10", "--set", "time.duration_s=80",
-                             "--set", "faults=[{at_s: 10, kill: agent 2}, {at_s: 15, restart: agent 2}]", "--no-plots"},
-                            dir + ".out");
+  const Proc launch = Start(
+      {kBin + "/vantage-launch", kPaper, "--real-time", "--out", dir, "--domain",
+       std::to_string(Domain(2)), "--set", "time.rate=10", "--set", "time.duration_s=80", "--set",
+       "faults=[{at_s: 10, kill: agent 2}, {at_s: 15, restart: agent 2}]", "--no-plots"},
+      dir + ".out");
   EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
   const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
   EXPECT_TRUE(summary["completed"].get<bool>());
@@ -1724,8 +1850,8 @@ TEST(RealTime, AKilledAgentStopsNobodyAndItsDroneHoversUntilItsAgentIsBack) {
   EXPECT_GE(summary["commands_timed_out"].get<std::int64_t>(), 1);
   EXPECT_GE(summary["min_separation_physics_m"].get<double>(), 0.5 - 1e-9);
   const std::string csv = Slurp(dir + "/metrics.csv");
-  const auto t = Column(csv, "t_s"), x1 = Column(csv, "x_1"), y1 = Column(csv, "y_1"), x2 = Column(csv, "x_2"),
-             y2 = Column(csv, "y_2");
+  const auto t = Column(csv, "t_s"), x1 = Column(csv, "x_1"), y1 = Column(csv, "y_1"),
+             x2 = Column(csv, "x_2"), y2 = Column(csv, "y_2");
   // The coordinator never paused: rows a pose period apart, 0.5 s at most under load (the
   // lockstep stands still for the lease, 2 s of wall time: 20 s of this mission).
   for (std::size_t k = 1; k < t.size(); ++k) ASSERT_LE(t[k] - t[k - 1], 0.5) << "t = " << t[k];
@@ -1742,7 +1868,8 @@ TEST(RealTime, AKilledAgentStopsNobodyAndItsDroneHoversUntilItsAgentIsBack) {
   }
   EXPECT_TRUE(others_moved);
   bool moved_again = false;
-  for (std::size_t k = outage.back() + 1; k < t.size(); ++k) moved_again = moved_again || x2[k] != x2[outage.back()];
+  for (std::size_t k = outage.back() + 1; k < t.size(); ++k)
+    moved_again = moved_again || x2[k] != x2[outage.back()];
   EXPECT_TRUE(moved_again);
   EXPECT_TRUE(fs::exists(dir + "/logs/agent_2.restart1.log"));
   KeepIfFailed(dir);
@@ -1757,19 +1884,24 @@ TEST(RealTime, AStandInWrittenFromTheContractReplacesTheSimulator) {
   const std::string dir = TempDir("standin");
   const std::string domain = std::to_string(Domain(4)), id = "standin-" + std::to_string(getpid());
   const Proc coordinator =
-      Start({kBin + "/vantage-coordinator", "--scenario", kPaper, "--set", "time.mode=real_time", "--set",
-             "time.rate=10", "--set", "time.duration_s=20", "--out", dir, "--domain", domain, "--mission-id", id},
+      Start({kBin + "/vantage-coordinator", "--scenario", kPaper, "--set", "time.mode=real_time",
+             "--set", "time.rate=10", "--set", "time.duration_s=20", "--out", dir, "--domain",
+             domain, "--mission-id", id},
             dir + ".coordinator.out");
   std::vector<Proc> agents;
   for (int i = 1; i <= 3; ++i)
-    agents.push_back(Start({kBin + "/vantage-agent", "--id", std::to_string(i), "--domain", domain, "--mission-id", id},
+    agents.push_back(Start({kBin + "/vantage-agent", "--id", std::to_string(i), "--domain", domain,
+                            "--mission-id", id},
                            dir + ".agent" + std::to_string(i) + ".out"));
-  const Proc standin = Start({kBin + "/vantage-standin", "--domain", domain, "--mission-id", id}, dir + ".standin.out");
+  const Proc standin = Start({kBin + "/vantage-standin", "--domain", domain, "--mission-id", id},
+                             dir + ".standin.out");
   EXPECT_EQ(Wait(standin, std::chrono::seconds(90)), 0) << Slurp(dir + ".standin.out");
   EXPECT_EQ(Wait(coordinator, std::chrono::seconds(30)), 0) << Slurp(dir + ".coordinator.out");
   for (int i = 0; i < 3; ++i)
-    EXPECT_EQ(Wait(agents[i], std::chrono::seconds(30)), 0) << Slurp(dir + ".agent" + std::to_string(i + 1) + ".out");
-  EXPECT_NE(Slurp(dir + ".standin.out").find("ran to step 4000"), std::string::npos) << Slurp(dir + ".standin.out");
+    EXPECT_EQ(Wait(agents[i], std::chrono::seconds(30)), 0)
+        << Slurp(dir + ".agent" + std::to_string(i + 1) + ".out");
+  EXPECT_NE(Slurp(dir + ".standin.out").find("ran to step 4000"), std::string::npos)
+      << Slurp(dir + ".standin.out");
   const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
   EXPECT_TRUE(summary["completed"].get<bool>());
   EXPECT_LT(summary["final_J_ratio"].get<double>(), 0.5);  // lockstep: 0.24 at 20 s
@@ -1791,10 +1923,11 @@ TEST(RealTime, AStandInWrittenFromTheContractReplacesTheSimulator) {
 // fault record's stale_s; J never rises across it (no decay that was folded is lost).
 TEST(RealTime, AKilledCoordinatorResumesFromItsLogAndTheOthersFlyOn) {
   const std::string dir = TempDir("realtime_coordinator");
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--real-time", "--out", dir, "--domain",
-                             std::to_string(Domain(5)), "--set", "time.rate=10", "--set", "time.duration_s=120",
-                             "--kill-coordinator", "20", "--no-plots"},  // 10 s of wall time for the restart
-                            dir + ".out");
+  const Proc launch =
+      Start({kBin + "/vantage-launch", kPaper, "--real-time", "--out", dir, "--domain",
+             std::to_string(Domain(5)), "--set", "time.rate=10", "--set", "time.duration_s=120",
+             "--kill-coordinator", "20", "--no-plots"},  // 10 s of wall time for the restart
+            dir + ".out");
   EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
   const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
   EXPECT_TRUE(summary["completed"].get<bool>());
@@ -1835,9 +1968,9 @@ TEST(RealTime, AKilledCoordinatorResumesFromItsLogAndTheOthersFlyOn) {
 // so no fold credits time nobody saw; J never rises.
 TEST(RealTime, AKilledSimulatorResumesWhereItsDronesStood) {
   const std::string dir = TempDir("realtime_simulator");
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--real-time", "--out", dir, "--domain",
-                             std::to_string(Domain(6)), "--set", "time.rate=10", "--set", "time.duration_s=60",
-                             "--kill-simulator", "20", "--no-plots"},
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--real-time", "--out", dir,
+                             "--domain", std::to_string(Domain(6)), "--set", "time.rate=10",
+                             "--set", "time.duration_s=60", "--kill-simulator", "20", "--no-plots"},
                             dir + ".out");
   EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
   const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
@@ -1850,7 +1983,8 @@ TEST(RealTime, AKilledSimulatorResumesWhereItsDronesStood) {
   // Over the whole run, not the restarted simulator's segment alone: every folded pose is a
   // physics step, so the least separation of all steps is at most the folds' (it was not: 0.87
   // against 0.59 m once a simulator had restarted).
-  EXPECT_LE(summary["min_separation_physics_m"].get<double>(), summary["min_separation_m"].get<double>() + 1e-12);
+  EXPECT_LE(summary["min_separation_physics_m"].get<double>(),
+            summary["min_separation_m"].get<double>() + 1e-12);
   const std::string restarted = Slurp(dir + "/logs/simulator.restart1.log");
   const auto at = restarted.find("resumed at step ");
   ASSERT_NE(at, std::string::npos) << restarted;
@@ -1865,7 +1999,8 @@ TEST(RealTime, AKilledSimulatorResumesWhereItsDronesStood) {
   // H and the rest is unobserved. Whether the new simulator's poses of the role change were
   // held back and then taken (no gap) or dropped (a gap) is timing; the sum holds either way.
   double beyond = 0.0;
-  for (std::size_t k = 0; k < t.size(); ++k) beyond += std::max(0.0, (k + 1 < t.size() ? t[k + 1] : 60.0) - t[k] - hold);
+  for (std::size_t k = 0; k < t.size(); ++k)
+    beyond += std::max(0.0, (k + 1 < t.size() ? t[k + 1] : 60.0) - t[k] - hold);
   EXPECT_NEAR(summary["unobserved_s"].get<double>(), beyond, 1e-9);
   KeepIfFailed(dir);
 }
@@ -1879,13 +2014,13 @@ TEST(RealTime, AKilledSimulatorResumesWhereItsDronesStood) {
 TEST(RealTime, ForgedSamplesAndARoguesCommandsChangeNothing) {
   const std::string dir = TempDir("realtime_rogue");
   const int domain = Domain(10);
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--real-time", "--out", dir, "--domain",
-                             std::to_string(domain), "--set", "time.rate=10", "--set", "time.duration_s=40",
-                             "--no-plots", "--mission-id", "rt-rogue-test"},
+  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--real-time", "--out", dir,
+                             "--domain", std::to_string(domain), "--set", "time.rate=10", "--set",
+                             "time.duration_s=40", "--no-plots", "--mission-id", "rt-rogue-test"},
                             dir + ".out");
-  const Proc forger = Start({kBin + "/vantage-intruder", "--domain", std::to_string(domain), "--mission-id",
-                             "rt-rogue-test", "--as", "forger", "--target", "1", "--seconds", "60", "--out",
-                             dir + ".forger.json"},
+  const Proc forger = Start({kBin + "/vantage-intruder", "--domain", std::to_string(domain),
+                             "--mission-id", "rt-rogue-test", "--as", "forger", "--target", "1",
+                             "--seconds", "60", "--out", dir + ".forger.json"},
                             dir + ".forger.out");
   int status = 0;
   bool exited = false;
@@ -1919,11 +2054,11 @@ TEST(RealTime, ForgedSamplesAndARoguesCommandsChangeNothing) {
 // without the simulator's filter, and coverage goes on.
 TEST(RealTime, TheVelocityTrackerAcceleratesWithinItsLimitAndTheBarriersHold) {
   const std::string dir = TempDir("realtime_tracker");
-  const Proc launch = Start({kBin + "/vantage-launch", kPaper, "--real-time", "--out", dir, "--domain",
-                             std::to_string(Domain(11)), "--set", "time.rate=10", "--set", "time.duration_s=40",
-                             "--set", "dynamics.model=velocity_tracker", "--set", "network.latency_ms=20",
-                             "--no-plots"},
-                            dir + ".out");
+  const Proc launch = Start(
+      {kBin + "/vantage-launch", kPaper, "--real-time", "--out", dir, "--domain",
+       std::to_string(Domain(11)), "--set", "time.rate=10", "--set", "time.duration_s=40", "--set",
+       "dynamics.model=velocity_tracker", "--set", "network.latency_ms=20", "--no-plots"},
+      dir + ".out");
   EXPECT_EQ(Wait(launch, std::chrono::seconds(120)), 0) << Slurp(dir + ".out");
   const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
   EXPECT_TRUE(summary["completed"].get<bool>());
@@ -1936,7 +2071,8 @@ TEST(RealTime, TheVelocityTrackerAcceleratesWithinItsLimitAndTheBarriersHold) {
   for (const char* axis : {"x_1", "y_1", "x_2", "y_2", "x_3", "y_3"}) {
     const auto q = Column(csv, axis);
     for (std::size_t k = 2; k < q.size(); ++k) {
-      const double v0 = (q[k - 1] - q[k - 2]) / (t[k - 1] - t[k - 2]), v1 = (q[k] - q[k - 1]) / (t[k] - t[k - 1]);
+      const double v0 = (q[k - 1] - q[k - 2]) / (t[k - 1] - t[k - 2]),
+                   v1 = (q[k] - q[k - 1]) / (t[k] - t[k - 1]);
       ASSERT_LE(std::abs(v1 - v0), 2.0 * 0.5 * ((t[k] - t[k - 2])) + 1e-9) << axis << " row " << k;
       fastest = std::max(fastest, std::abs(v1));
     }
@@ -1954,17 +2090,18 @@ TEST(RealTime, TheVelocityTrackerAcceleratesWithinItsLimitAndTheBarriersHold) {
 TEST(RealTime, TheCaoMissionFliesToItsWaypointsOnTheWallClockOverImpairedLinks) {
   const std::string dir = TempDir("realtime_cao");
   const std::string scenario = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv1_1.yaml";
-  const Proc launch = Start({kBin + "/vantage-launch", scenario, "--real-time", "--out", dir, "--domain",
-                             std::to_string(Domain(3)), "--set", "run.iterations=40", "--set", "time.rate=5", "--set",
-                             "network.latency_ms=20", "--set", "network.jitter_ms=10", "--set", "network.loss=0.1",
-                             "--no-plots"},
+  const Proc launch = Start({kBin + "/vantage-launch", scenario, "--real-time", "--out", dir,
+                             "--domain", std::to_string(Domain(3)), "--set", "run.iterations=40",
+                             "--set", "time.rate=5", "--set", "network.latency_ms=20", "--set",
+                             "network.jitter_ms=10", "--set", "network.loss=0.1", "--no-plots"},
                             dir + ".out");
   EXPECT_EQ(Wait(launch, std::chrono::seconds(240)), 0) << Slurp(dir + ".out");
   EXPECT_NE(Slurp(dir + ".out").find("mission complete in real time at rate 5"), std::string::npos);
   const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
   EXPECT_TRUE(summary["completed"].get<bool>());
   EXPECT_EQ(summary["constraint_violations"], 0);
-  EXPECT_GT(summary["final_coverage_percent"].get<double>(), summary["initial_coverage_percent"].get<double>());
+  EXPECT_GT(summary["final_coverage_percent"].get<double>(),
+            summary["initial_coverage_percent"].get<double>());
   const auto& rt = summary["real_time"];
   ASSERT_TRUE(rt.contains("simulator")) << summary.dump(2);
   EXPECT_EQ(rt["simulator"]["observations"], 41);
@@ -1989,13 +2126,14 @@ TEST(RealTime, TheCaoMissionFliesToItsWaypointsOnTheWallClockOverImpairedLinks) 
 TEST(RealTime, TheCaoMissionSurvivesAKilledAgentCoordinatorAndSimulator) {
   const std::string dir = TempDir("realtime_cao_faults");
   const std::string scenario = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv1_1.yaml";
-  const Proc launch = Start({kBin + "/vantage-launch", scenario, "--real-time", "--out", dir, "--domain",
-                             std::to_string(Domain(7)), "--set", "run.iterations=60", "--set", "time.rate=5", "--set",
-                             "faults=[{at_iteration: 10, kill: agent 2}, {at_iteration: 16, restart: agent 2}, "
-                             "{at_iteration: 20, kill: agent 3}, {at_iteration: 30, kill: coordinator}, "
-                             "{at_iteration: 45, kill: simulator}]",
-                             "--no-plots"},
-                            dir + ".out");
+  const Proc launch = Start(
+      {kBin + "/vantage-launch", scenario, "--real-time", "--out", dir, "--domain",
+       std::to_string(Domain(7)), "--set", "run.iterations=60", "--set", "time.rate=5", "--set",
+       "faults=[{at_iteration: 10, kill: agent 2}, {at_iteration: 16, restart: agent 2}, "
+       "{at_iteration: 20, kill: agent 3}, {at_iteration: 30, kill: coordinator}, "
+       "{at_iteration: 45, kill: simulator}]",
+       "--no-plots"},
+      dir + ".out");
   EXPECT_EQ(Wait(launch, std::chrono::seconds(240)), 0) << Slurp(dir + ".out");
   const auto summary = nlohmann::json::parse(Slurp(dir + "/summary.json"));
   EXPECT_TRUE(summary["completed"].get<bool>());
@@ -2024,7 +2162,9 @@ TEST(RealTime, TheCaoMissionSurvivesAKilledAgentCoordinatorAndSimulator) {
   for (std::size_t i = back + 1; i < x2.size(); ++i)
     moved = moved || x2[i] != x2[back] || y2[i] != y2[back] || z2[i] != z2[back];
   EXPECT_TRUE(moved);
-  EXPECT_NE(Slurp(dir + "/logs/simulator.restart1.log").find("resumed at step "), std::string::npos);
-  EXPECT_GT(summary["final_coverage_percent"].get<double>(), summary["initial_coverage_percent"].get<double>());
+  EXPECT_NE(Slurp(dir + "/logs/simulator.restart1.log").find("resumed at step "),
+            std::string::npos);
+  EXPECT_GT(summary["final_coverage_percent"].get<double>(),
+            summary["initial_coverage_percent"].get<double>());
   KeepIfFailed(dir);
 }

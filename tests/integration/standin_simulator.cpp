@@ -6,14 +6,6 @@
 //   vantage-standin --domain D --mission-id ID
 //
 // Exit 0 when the mission ran to its end, 2 on bad arguments, 3 when no mission or no agents came.
-#include <fastdds/dds/domain/DomainParticipant.hpp>
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/publisher/DataWriter.hpp>
-#include <fastdds/dds/publisher/Publisher.hpp>
-#include <fastdds/dds/subscriber/DataReader.hpp>
-#include <fastdds/dds/subscriber/SampleInfo.hpp>
-#include <fastdds/dds/subscriber/Subscriber.hpp>
-#include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <yaml-cpp/yaml.h>
@@ -24,6 +16,14 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
 #include <map>
 #include <string>
 #include <thread>
@@ -77,15 +77,20 @@ int main(int argc, char** argv) {
   pq.wire_protocol().builtin.initialPeersList.push_back(peer);
   DomainParticipant* p = DomainParticipantFactory::get_instance()->create_participant(domain, pq);
   if (!p) return 3;
-  TypeSupport mission_t(new vantage::msg::MissionPubSubType()), pose_t(new vantage::msg::PosePubSubType()),
-      clock_type(new vantage::msg::ClockPubSubType()), state_t(new vantage::msg::AgentStatePubSubType()),
+  TypeSupport mission_t(new vantage::msg::MissionPubSubType()),
+      pose_t(new vantage::msg::PosePubSubType()), clock_type(new vantage::msg::ClockPubSubType()),
+      state_t(new vantage::msg::AgentStatePubSubType()),
       cmd_t(new vantage::msg::VelocityCmdPubSubType());
   for (TypeSupport* t : {&mission_t, &pose_t, &clock_type, &state_t, &cmd_t}) t->register_type(p);
-  Topic* mission_topic = p->create_topic("vantage/mission", mission_t.get_type_name(), TOPIC_QOS_DEFAULT);
+  Topic* mission_topic =
+      p->create_topic("vantage/mission", mission_t.get_type_name(), TOPIC_QOS_DEFAULT);
   Topic* pose_topic = p->create_topic("vantage/pose", pose_t.get_type_name(), TOPIC_QOS_DEFAULT);
-  Topic* clock_topic = p->create_topic("vantage/clock", clock_type.get_type_name(), TOPIC_QOS_DEFAULT);
-  Topic* state_topic = p->create_topic("vantage/agent_state", state_t.get_type_name(), TOPIC_QOS_DEFAULT);
-  Topic* cmd_topic = p->create_topic("vantage/velocity_cmd", cmd_t.get_type_name(), TOPIC_QOS_DEFAULT);
+  Topic* clock_topic =
+      p->create_topic("vantage/clock", clock_type.get_type_name(), TOPIC_QOS_DEFAULT);
+  Topic* state_topic =
+      p->create_topic("vantage/agent_state", state_t.get_type_name(), TOPIC_QOS_DEFAULT);
+  Topic* cmd_topic =
+      p->create_topic("vantage/velocity_cmd", cmd_t.get_type_name(), TOPIC_QOS_DEFAULT);
   auto subscriber_in = [&](const std::string& partition) {
     SubscriberQos q;
     q.partition().push_back(partition.c_str());
@@ -103,19 +108,24 @@ int main(int argc, char** argv) {
   vantage::msg::Mission mission;
   SampleInfo info;
   const auto give_up = Clock::now() + std::chrono::seconds(30);
-  while (mission_reader->take_next_sample(&mission, &info) != ReturnCode_t::RETCODE_OK || !info.valid_data) {
+  while (mission_reader->take_next_sample(&mission, &info) != ReturnCode_t::RETCODE_OK ||
+         !info.valid_data) {
     if (Clock::now() > give_up) return 3;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   const YAML::Node s = YAML::Load(mission.scenario_yaml());
   std::vector<std::array<double, 2>> pos;
-  for (const auto& xy : s["drones"]["start"]) pos.push_back({xy[0].as<double>(), xy[1].as<double>()});
+  for (const auto& xy : s["drones"]["start"])
+    pos.push_back({xy[0].as<double>(), xy[1].as<double>()});
   const int n = static_cast<int>(pos.size());
-  const double v = Get(s, "drones", "speed_limit_mps", 0.5), z = Get(s, "drones", "altitude_m", 1.0);
+  const double v = Get(s, "drones", "speed_limit_mps", 0.5),
+               z = Get(s, "drones", "altitude_m", 1.0);
   const double rate = Get(s, "time", "rate", 1.0), physics_hz = Get(s, "time", "physics_hz", 200.0);
-  const double pose_hz = Get(s, "time", "pose_hz", 50.0), timeout = Get(s, "time", "command_timeout_s", 0.25);
+  const double pose_hz = Get(s, "time", "pose_hz", 50.0),
+               timeout = Get(s, "time", "command_timeout_s", 0.25);
   const double duration = Get(s, "time", "duration_s", 200.0), h = 1.0 / physics_hz;
-  const long last = std::lround(duration * physics_hz), per_pose = std::lround(physics_hz / pose_hz);
+  const long last = std::lround(duration * physics_hz),
+             per_pose = std::lround(physics_hz / pose_hz);
   std::printf("stand-in: mission %s, %d drones, %g s at rate %g\n", id.c_str(), n, duration, rate);
 
   // 2. Writers: each drone's pose in <id>.drone_N, the clock in <id>; readers of every
@@ -124,7 +134,8 @@ int main(int argc, char** argv) {
   for (int i = 1; i <= n; ++i)
     pose_writers.push_back(publisher_in(id + ".drone_" + std::to_string(i))
                                ->create_datawriter(pose_topic, Qos(DATAWRITER_QOS_DEFAULT, 8)));
-  DataWriter* clock_writer = publisher_in(id)->create_datawriter(clock_topic, Qos(DATAWRITER_QOS_DEFAULT, 1));
+  DataWriter* clock_writer =
+      publisher_in(id)->create_datawriter(clock_topic, Qos(DATAWRITER_QOS_DEFAULT, 1));
   Subscriber* drones = subscriber_in(id + ".drone_*");
   DataReader* state_reader = drones->create_datareader(state_topic, Qos(DATAREADER_QOS_DEFAULT, 8));
   DataReader* cmd_reader = drones->create_datareader(cmd_topic, Qos(DATAREADER_QOS_DEFAULT, 8));
@@ -192,9 +203,12 @@ int main(int argc, char** argv) {
     vantage::msg::VelocityCmd c;
     while (cmd_reader->take_next_sample(&c, &info) == ReturnCode_t::RETCODE_OK) {
       const int d = c.drone_id();
-      if (!info.valid_data || d < 1 || d > n || !std::isfinite(c.ux()) || !std::isfinite(c.uy())) continue;
-      if (iHandle2GUID(info.publication_handle).guidPrefix != agent_of[d]) continue;  // not its agent
-      if (c.tick() > step || c.tick() < stamp[d - 1]) continue;  // from the future, or older than held
+      if (!info.valid_data || d < 1 || d > n || !std::isfinite(c.ux()) || !std::isfinite(c.uy()))
+        continue;
+      if (iHandle2GUID(info.publication_handle).guidPrefix != agent_of[d])
+        continue;  // not its agent
+      if (c.tick() > step || c.tick() < stamp[d - 1])
+        continue;  // from the future, or older than held
       stamp[d - 1] = c.tick();
       u[d - 1] = {std::clamp(c.ux(), -v, v), std::clamp(c.uy(), -v, v)};
     }
@@ -231,8 +245,9 @@ int main(int argc, char** argv) {
     clock(step, 2);
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
-  std::printf("stand-in: the mission ran to step %ld (t = %g s): %ld drone-steps flown, %ld hovered\n", step,
-              step * h, flown, hovered);
+  std::printf(
+      "stand-in: the mission ran to step %ld (t = %g s): %ld drone-steps flown, %ld hovered\n",
+      step, step * h, flown, hovered);
   p->delete_contained_entities();
   DomainParticipantFactory::get_instance()->delete_participant(p);
   return 0;

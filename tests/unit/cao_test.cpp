@@ -1,9 +1,10 @@
+#include "common/core/cao.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
-#include "common/core/cao.hpp"
 #include "common/core/cao_flight.hpp"
 #include "common/core/cao_world.hpp"
 #include "common/core/visibility.hpp"
@@ -36,7 +37,8 @@ TEST(Visibility, FlatGroundWithinRangeIsAllVisible) {
   int expect = 0;
   for (int iy = 0; iy < 100; ++iy)
     for (int ix = 0; ix < 100; ++ix)
-      expect += (Vec3(t.grid().CentreX(ix), t.grid().CentreY(iy), 0.0) - Vec3(5, 5, 0.4)).norm() <= 2.0;
+      expect +=
+          (Vec3(t.grid().CentreX(ix), t.grid().CentreY(iy), 0.0) - Vec3(5, 5, 0.4)).norm() <= 2.0;
   EXPECT_EQ(static_cast<int>(cells.size()), expect);
 }
 
@@ -48,7 +50,8 @@ TEST(Visibility, AWallHidesWhatIsBehindIt) {
   EXPECT_TRUE(Visible(t, robot, g.ColumnOf(4.95), g.RowOf(5.0), kUnlimitedRange));
   EXPECT_FALSE(Visible(t, robot, g.ColumnOf(7.0), g.RowOf(5.0), kUnlimitedRange));
   EXPECT_FALSE(Visible(t, robot, g.ColumnOf(9.9), g.RowOf(1.0), kUnlimitedRange));
-  EXPECT_FALSE(Visible(t, robot, g.ColumnOf(5.1), g.RowOf(5.0), kUnlimitedRange));  // its top, from below
+  EXPECT_FALSE(
+      Visible(t, robot, g.ColumnOf(5.1), g.RowOf(5.0), kUnlimitedRange));  // its top, from below
   // Above the wall, the far side opens up.
   EXPECT_TRUE(Visible(t, Vec3(2.0, 5.0, 4.0), g.ColumnOf(9.0), g.RowOf(5.0), kUnlimitedRange));
   // From 4 m up at x = 2, ground just behind the wall is in its shadow: the ray to (5.3, 5)
@@ -115,19 +118,23 @@ TEST(Rule, KeepRobotAgainstDiscardCandidate) {
   EXPECT_EQ((*kept)[1], Vec3(1, 0, 0));
   // A mover that would end within d_r of a kept robot is kept back too; with nobody left
   // moving, the candidate is no candidate.
-  EXPECT_FALSE(ApplyRule(X, {{0.8, 0, 0}, {1.1, 0, 0}}, f, FeasibilityRule::kKeepRobot).has_value());
+  EXPECT_FALSE(
+      ApplyRule(X, {{0.8, 0, 0}, {1.1, 0, 0}}, f, FeasibilityRule::kKeepRobot).has_value());
   const Configuration three = {{0, 0, 0}, {1, 0, 0}, {5, 0, 0}};
   Feasibility f3 = f;
   f3.move = [](int i, const Vec3&, const Vec3&) { return i != 1; };
-  const auto back = ApplyRule(three, {{0.8, 0, 0}, {1.1, 0, 0}, {5.5, 0, 0}}, f3, FeasibilityRule::kKeepRobot);
+  const auto back =
+      ApplyRule(three, {{0.8, 0, 0}, {1.1, 0, 0}, {5.5, 0, 0}}, f3, FeasibilityRule::kKeepRobot);
   ASSERT_TRUE(back.has_value());
   EXPECT_EQ((*back)[0], Vec3(0, 0, 0));
   EXPECT_EQ((*back)[2], Vec3(5.5, 0, 0));
   // Robots that start closer than d_r may spread, not close in.
   f.move = [](int, const Vec3&, const Vec3&) { return true; };
   const Configuration tight = {{0, 0, 0}, {0.01, 0, 0}};
-  EXPECT_TRUE(ApplyRule(tight, {{-0.05, 0, 0}, {0.06, 0, 0}}, f, FeasibilityRule::kDiscardCandidate));
-  EXPECT_FALSE(ApplyRule(tight, {{0.002, 0, 0}, {0.006, 0, 0}}, f, FeasibilityRule::kDiscardCandidate));
+  EXPECT_TRUE(
+      ApplyRule(tight, {{-0.05, 0, 0}, {0.06, 0, 0}}, f, FeasibilityRule::kDiscardCandidate));
+  EXPECT_FALSE(
+      ApplyRule(tight, {{0.002, 0, 0}, {0.006, 0, 0}}, f, FeasibilityRule::kDiscardCandidate));
 }
 
 // CAO and friends on a smooth constrained test problem: two robots, J = Σ‖x_i − t_i‖², inside
@@ -148,8 +155,8 @@ struct Bowl {
   }
 };
 
-double RunOn(OptimizerKind kind, int iterations, std::uint64_t seed, Configuration* final_x, Bowl bowl = {},
-             Vec3 offset = Vec3::Zero()) {
+double RunOn(OptimizerKind kind, int iterations, std::uint64_t seed, Configuration* final_x,
+             Bowl bowl = {}, Vec3 offset = Vec3::Zero()) {
   OptimizerParams p;
   p.kind = kind;
   p.alpha = 0.5;
@@ -164,7 +171,8 @@ double RunOn(OptimizerKind kind, int iterations, std::uint64_t seed, Configurati
   f.d_r = 0.1;
   f.move = [&](int, const Vec3&, const Vec3& t) {
     const Vec3 to = t - offset;
-    return to.x() >= 0 && to.x() <= 10 && to.y() >= 0 && to.y() <= 10 && to.z() >= 0 && to.z() <= bowl.z_max;
+    return to.x() >= 0 && to.x() <= 10 && to.y() >= 0 && to.y() <= 10 && to.z() >= 0 &&
+           to.z() <= bowl.z_max;
   };
   std::mt19937_64 rng(seed);
   Configuration X = {offset + Vec3(1.0, 1.0, 0.2), offset + Vec3(1.2, 1.0, 0.2)};
@@ -202,7 +210,9 @@ TEST(Cao, ConvergesWhereverTheAreaLiesAndAtItsMiddle) {
   middle.targets = {{5.0, 5.0, 0.5}, {5.0, 5.8, 0.5}};
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     Configuration x;
-    EXPECT_LT(RunOn(OptimizerKind::kCao, 1000, seed, &x, Bowl{}, Vec3(612000.0, 5111000.0, 0.0)), 0.6) << "seed " << seed;
+    EXPECT_LT(RunOn(OptimizerKind::kCao, 1000, seed, &x, Bowl{}, Vec3(612000.0, 5111000.0, 0.0)),
+              0.6)
+        << "seed " << seed;
     EXPECT_LT(RunOn(OptimizerKind::kCao, 1000, seed, &x, middle), 0.6) << "seed " << seed;
   }
 }
@@ -217,7 +227,8 @@ TEST(Cao, HybridSpsaAndRandomSearchConvergeToo) {
 // CAO explores (random feasible candidates) until its window holds E = L measurements, then
 // estimates; optimizer.explore sets a smaller E (by minimum norm until L exist), never above L.
 TEST(Cao, ExploresUntilTheEstimatorHasData) {
-  for (const auto& [M, explore, expected] : {std::tuple{1, 0, 7}, {2, 0, 13}, {1, 4, 4}, {1, 50, 7}, {4, 13, 13}}) {
+  for (const auto& [M, explore, expected] :
+       {std::tuple{1, 0, 7}, {2, 0, 13}, {1, 4, 4}, {1, 50, 7}, {4, 13, 13}}) {
     OptimizerParams p;
     p.explore = explore;
     EXPECT_EQ(RegressorSize(p, M), 6 * M + 1);
@@ -273,7 +284,8 @@ TEST(Flight, StraightAtTheWaypointAndNeverCloserThanDrInClosedLoop) {
   Vec3 u = FlightCommand(p, w, {}, f);
   EXPECT_NEAR(u.cwiseAbs().maxCoeff(), 0.5, 1e-15);
   EXPECT_NEAR((u.normalized() - (w - p).normalized()).norm(), 0.0, 1e-12);
-  for (int k = 0; k < 100 && !Arrived(p, w); ++k) p = StepKinematics3(p, FlightCommand(p, w, {}, f), f.speed_limit_mps, f.dt_s);
+  for (int k = 0; k < 100 && !Arrived(p, w); ++k)
+    p = StepKinematics3(p, FlightCommand(p, w, {}, f), f.speed_limit_mps, f.dt_s);
   EXPECT_TRUE(Arrived(p, w));
   // Head-on swap: the barrier holds every tick and nobody leaves its own line.
   Vec3 a(0, 0, 1), b(2, 0.02, 1);
@@ -310,7 +322,8 @@ void EveryPieceClear(SurfaceModel model, double agl);
 TEST(CaoWorld, EveryPieceOfAFeasibleMoveIsClear) {
   for (const double agl : {std::numeric_limits<double>::infinity(), 0.8})
     for (const SurfaceModel m : {SurfaceModel::kColumns, SurfaceModel::kTriangles}) {
-      SCOPED_TRACE(std::string(m == SurfaceModel::kColumns ? "columns" : "triangles") + ", agl " + std::to_string(agl));
+      SCOPED_TRACE(std::string(m == SurfaceModel::kColumns ? "columns" : "triangles") + ", agl " +
+                   std::to_string(agl));
       EveryPieceClear(m, agl);
     }
 }
@@ -336,7 +349,8 @@ void EveryPieceClear(SurfaceModel model, double agl) {
     Vec3 a(u(rng), u(rng), z(rng));
     // Corner-grazing cases too: ends on cell corners, diagonal paths.
     if (trial % 4 == 0) a = Vec3(std::round(a.x() * 10) / 10, std::round(a.y() * 10) / 10, a.z());
-    const Vec3 b = a + Vec3(frac(rng) - 0.5, frac(rng) - 0.5, 0.3 * (frac(rng) - 0.5)) * (trial % 4 == 0 ? 1.0 : 2.0);
+    const Vec3 b = a + Vec3(frac(rng) - 0.5, frac(rng) - 0.5, 0.3 * (frac(rng) - 0.5)) *
+                           (trial % 4 == 0 ? 1.0 : 2.0);
     if (!MoveFeasible(known, c, a, b)) continue;
     ++feasible;
     const int pieces = 1 + static_cast<int>(frac(rng) * 9);
@@ -364,7 +378,9 @@ TEST(CaoWorld, AnUlpAtARealModelsCoordinatesIsNoViolation) {
   const HeightMap flat(g, std::vector<double>(g.size(), 0.0));
   const CaoConstraints c{{60000, 61000}, {0, 1000}, 1000.0, 30.0, 500.0};
   const Configuration from = {{60200, 500, 100}, {60800, 500, 100}};
-  auto at = [](double x1, double z0 = 100) { return Configuration{{60200, 500, z0}, {x1, 500, 100}}; };
+  auto at = [](double x1, double z0 = 100) {
+    return Configuration{{60200, 500, z0}, {x1, 500, 100}};
+  };
   const double ulp_below = std::nextafter(60700.0, 0.0);  // 499.9999999999927 m apart
   EXPECT_LT((at(ulp_below)[1] - at(ulp_below)[0]).norm(), 500.0);
   EXPECT_EQ(CountViolations(flat, c, from, at(ulp_below)), 0);
@@ -410,8 +426,9 @@ TEST(CaoWorld, TheBandAboveTheGroundHoldsAtEveryBreakpoint) {
   EXPECT_FALSE(MoveFeasible(known, c, a, Vec3(4.8, 1.5, 1.5)));
   KnownTerrain cols(g, SurfaceModel::kColumns);
   cols.Report(all, z);
-  EXPECT_TRUE(MoveFeasible(cols, c, a, Vec3(4.9, 1.5, 1.5)));   // still over the flat cell
-  EXPECT_FALSE(MoveFeasible(cols, c, a, Vec3(5.0, 1.5, 1.5)));  // on the boundary: the trench counts
+  EXPECT_TRUE(MoveFeasible(cols, c, a, Vec3(4.9, 1.5, 1.5)));  // still over the flat cell
+  EXPECT_FALSE(
+      MoveFeasible(cols, c, a, Vec3(5.0, 1.5, 1.5)));  // on the boundary: the trench counts
   // The flight stack's filter refuses the step the count would call a violation.
   Configuration to = {Vec3(8.5, 1.5, 1.5)};
   EXPECT_EQ(RefuseUnsafe(tri, c, {a}, &to), 1);
@@ -424,7 +441,8 @@ TEST(CaoWorld, TheDefaultAlphaIsATenthOfTheAreaOrOfTheFootprint) {
   EXPECT_DOUBLE_EQ(DefaultAlpha(c, kUnlimitedRange), 3.44);
   EXPECT_DOUBLE_EQ(DefaultAlpha(c, 20.0), 3.44);  // a footprint of 40 m: wider than the area
   EXPECT_DOUBLE_EQ(DefaultAlpha(c, 3.0), 0.6);
-  EXPECT_DOUBLE_EQ(DefaultAlpha(CaoConstraints{{0, 10}, {0, 10}, 1.0, 0.1, 0.1}, kUnlimitedRange), 1.0);  // the paper's α = 1
+  EXPECT_DOUBLE_EQ(DefaultAlpha(CaoConstraints{{0, 10}, {0, 10}, 1.0, 0.1, 0.1}, kUnlimitedRange),
+                   1.0);  // the paper's α = 1
 }
 
 // ħ_max follows the terrain's size: the same terrain, robots and constraints at twice the scale
@@ -461,35 +479,37 @@ TEST(CaoWorld, TheDefaultKScalesWithTheTerrain) {
 // cell's answer: brute force over every viewpoint, for both surface models.
 TEST(Visibility, TheCeilingIsWhatEveryViewpointTogetherSees) {
   for (const double agl : {std::numeric_limits<double>::infinity(), 0.5})
-  for (const SurfaceModel m : {SurfaceModel::kColumns, SurfaceModel::kTriangles}) {
-    TerrainSpec spec;
-    spec.kind = TerrainSpec::Kind::kUnevenBoxes;
-    spec.x = {0, 4};
-    spec.y = {0, 4};
-    spec.cell_m = 0.1;
-    spec.height_m = 1.6;
-    spec.obstacles = 6;
-    spec.surface = m;
-    const HeightMap t = GenerateTerrain(spec);
-    const Grid2D& g = t.grid();
-    const double z_max = 1.0, d = 0.1;
-    const int stride = 3;
-    int seen = 0;
-    for (int iy = 0; iy < g.ny(); ++iy)
-      for (int ix = 0; ix < g.nx(); ++ix) {
-        // The band's top at a place whose ground is h.
-        auto top = [&](double h) { return std::min(z_max, h + agl); };
-        bool any = t.At(ix, iy) + d <= top(t.At(ix, iy));  // a robot may hover right above it
-        for (int vy = stride / 2; !any && vy < g.ny(); vy += stride)
-          for (int vx = stride / 2; !any && vx < g.nx(); vx += stride) {
-            const double h = t.At(vx, vy);
-            any = h + d <= top(h) && Visible(t, Vec3(g.CentreX(vx), g.CentreY(vy), top(h)), ix, iy, kUnlimitedRange);
-          }
-        seen += any;
-      }
-    EXPECT_NEAR(VisibilityCeiling(t, z_max, d, kUnlimitedRange, stride, agl), static_cast<double>(seen) / g.size(), 1e-12);
-    EXPECT_LT(seen, g.size());  // some tops stand above the ceiling
-  }
+    for (const SurfaceModel m : {SurfaceModel::kColumns, SurfaceModel::kTriangles}) {
+      TerrainSpec spec;
+      spec.kind = TerrainSpec::Kind::kUnevenBoxes;
+      spec.x = {0, 4};
+      spec.y = {0, 4};
+      spec.cell_m = 0.1;
+      spec.height_m = 1.6;
+      spec.obstacles = 6;
+      spec.surface = m;
+      const HeightMap t = GenerateTerrain(spec);
+      const Grid2D& g = t.grid();
+      const double z_max = 1.0, d = 0.1;
+      const int stride = 3;
+      int seen = 0;
+      for (int iy = 0; iy < g.ny(); ++iy)
+        for (int ix = 0; ix < g.nx(); ++ix) {
+          // The band's top at a place whose ground is h.
+          auto top = [&](double h) { return std::min(z_max, h + agl); };
+          bool any = t.At(ix, iy) + d <= top(t.At(ix, iy));  // a robot may hover right above it
+          for (int vy = stride / 2; !any && vy < g.ny(); vy += stride)
+            for (int vx = stride / 2; !any && vx < g.nx(); vx += stride) {
+              const double h = t.At(vx, vy);
+              any = h + d <= top(h) &&
+                    Visible(t, Vec3(g.CentreX(vx), g.CentreY(vy), top(h)), ix, iy, kUnlimitedRange);
+            }
+          seen += any;
+        }
+      EXPECT_NEAR(VisibilityCeiling(t, z_max, d, kUnlimitedRange, stride, agl),
+                  static_cast<double>(seen) / g.size(), 1e-12);
+      EXPECT_LT(seen, g.size());  // some tops stand above the ceiling
+    }
 }
 
 // SPSA under the paper's discard rule, with one robot that may never move east: a refused
@@ -505,7 +525,9 @@ TEST(Cao, SpsaRedrawsARefusedPerturbationAndSaysWhenItStays) {
   auto opt = MakeOptimizer(p, 2);
   Feasibility f;
   f.d_r = 0.1;
-  f.move = [](int robot, const Vec3& from, const Vec3& to) { return robot != 0 || to.x() <= from.x() + 1e-12; };
+  f.move = [](int robot, const Vec3& from, const Vec3& to) {
+    return robot != 0 || to.x() <= from.x() + 1e-12;
+  };
   std::mt19937_64 rng(4);
   Configuration x = {Vec3(8, 5, 2), Vec3(3, 5, 2)};
   int perturbations_stuck = 0, stays = 0, kept = 0, refused = 0;
@@ -513,7 +535,8 @@ TEST(Cao, SpsaRedrawsARefusedPerturbationAndSaysWhenItStays) {
     opt->Observe(x, (x[0] - Vec3(2, 2, 2)).squaredNorm() + (x[1] - Vec3(7, 7, 2)).squaredNorm());
     const StepResult r = opt->Next(x, f, rng);
     const bool stayed = r.next == x;
-    EXPECT_EQ(stayed, r.status == StepStatus::kNoFeasibleCandidate || r.status == StepStatus::kKept) << "step " << k;
+    EXPECT_EQ(stayed, r.status == StepStatus::kNoFeasibleCandidate || r.status == StepStatus::kKept)
+        << "step " << k;
     EXPECT_LE(r.next[0].x(), x[0].x() + 1e-12) << "step " << k;  // never a refused move
     if (k % 2 == 0) perturbations_stuck += stayed;
     stays += stayed;
@@ -553,7 +576,8 @@ TEST(Cao, SpsaKeepsAPerturbationThatLoweredJAndMirrorsOneThatRaisedIt) {
     ASSERT_EQ(perturb.status, StepStatus::kMoved);
     const Configuration X = perturb.next;
     for (std::size_t i = 0; i < 2; ++i)
-      for (int d = 0; d < 3; ++d) EXPECT_NEAR(std::abs(X[i][d] - base[i][d]), p.alpha, 1e-12);  // ±α_0
+      for (int d = 0; d < 3; ++d)
+        EXPECT_NEAR(std::abs(X[i][d] - base[i][d]), p.alpha, 1e-12);  // ±α_0
     opt->Observe(X, lower ? 9.0 : 11.0);
     const StepResult step = opt->Next(X, f, rng);
     if (lower) {

@@ -34,7 +34,8 @@ void ExpectSameRun(AngleAwareSetup setup, int ticks, int save_at) {
     ASSERT_EQ(a.J(), b.J()) << "tick " << k;
     ASSERT_EQ(out_a.j_near, out_b.j_near) << "tick " << k;
     ASSERT_EQ(out_a.terms.size(), out_b.terms.size());
-    for (std::size_t i = 0; i < out_a.terms.size(); ++i) ASSERT_EQ(out_a.terms[i].I, out_b.terms[i].I);
+    for (std::size_t i = 0; i < out_a.terms.size(); ++i)
+      ASSERT_EQ(out_a.terms[i].I, out_b.terms[i].I);
   }
   EXPECT_EQ(a.PsiSnapshot(), b.PsiSnapshot());
   if (std::isnan(a.Share5dBelow())) {
@@ -44,11 +45,14 @@ void ExpectSameRun(AngleAwareSetup setup, int ticks, int save_at) {
   }
   for (int p = 0; p < a.probe().points(); ++p)
     for (int i = 0; i < a.probe().ntheta_h(); ++i)
-      for (int j = 0; j < a.probe().ntheta_v(); ++j) ASSERT_EQ(a.probe().At(p, i, j), b.probe().At(p, i, j));
+      for (int j = 0; j < a.probe().ntheta_v(); ++j)
+        ASSERT_EQ(a.probe().At(p, i, j), b.probe().At(p, i, j));
   EXPECT_LT(a.J(), a.J0());  // the run did something
 }
 
-TEST(Checkpoint, CompressedCoreResumesBitForBit) { ExpectSameRun(vantage::testing::PaperSetup(), 60, 25); }
+TEST(Checkpoint, CompressedCoreResumesBitForBit) {
+  ExpectSameRun(vantage::testing::PaperSetup(), 60, 25);
+}
 
 TEST(Checkpoint, AngleBlindCoreResumesBitForBit) {
   AngleAwareSetup s = vantage::testing::PaperSetup();
@@ -60,7 +64,8 @@ TEST(Checkpoint, ExactCoreResumesBitForBit) {
   AngleAwareSetup s = vantage::testing::PaperSetup();
   s.exact_field = true;
   s.target.cell_theta_h_rad = std::numbers::pi / 6.0;  // a coarser angle grid keeps the test quick
-  s.controller.coverage.cell_volume = 0.02 * 0.02 * 0.1 * (std::numbers::pi / 6.0) * (std::numbers::pi / 30.0);
+  s.controller.coverage.cell_volume =
+      0.02 * 0.02 * 0.1 * (std::numbers::pi / 6.0) * (std::numbers::pi / 30.0);
   ExpectSameRun(s, 12, 5);
 }
 

@@ -89,7 +89,8 @@ TEST(Controller, NearestOnlyConstrainsOneDroneAllInRangeEveryOne) {
   ControllerParams nearest = all;
   nearest.collision_mode = CollisionMode::kNearestOnly;
   const Vec2 p(0.0, 0.0), nominal(-0.5, 0.5);
-  const ControlResult ra = ComputeControl(w.grid, view, 1, p, {}, obstacles, all, nominal, &w.scratch);
+  const ControlResult ra =
+      ComputeControl(w.grid, view, 1, p, {}, obstacles, all, nominal, &w.scratch);
   const ControlResult rn =
       ComputeControl(w.grid, view, 1, p, {}, obstacles, nearest, nominal, &w.scratch);
   EXPECT_EQ(ra.collision_rows, 2);  // (1.4, 1.4) is beyond the 1.5 m range

@@ -106,7 +106,8 @@ TEST(Coverage, VoronoiSetsPartitionTheGrid) {
     for (int iy = 0; iy < f.grid.ny(); ++iy) {
       for (int ix = 0; ix < f.grid.nx(); ++ix) {
         int owners = 0;
-        for (const Peer& d : drones) owners += InVoronoiSet(d.id, d.p, drones, f.grid.Centre(ix, iy));
+        for (const Peer& d : drones)
+          owners += InVoronoiSet(d.id, d.p, drones, f.grid.Centre(ix, iy));
         ASSERT_EQ(owners, 1) << "cell " << ix << "," << iy;
       }
     }
@@ -128,10 +129,11 @@ TEST(Coverage, TruncationErrorWithinAnalyticBound) {
   const double s = cut.sigma_m, r = cut.truncation_radius_m, A = cut.cell_volume;
   const double d = std::hypot(g.cell_x(), g.cell_y()) / 2.0, R = r - 2.0 * d;
   const double e = std::exp(-R * R / (2 * s * s));
-  const double erfc_term = s * std::sqrt(std::numbers::pi / 2.0) * std::erfc(R / (s * std::sqrt(2.0)));
+  const double erfc_term =
+      s * std::sqrt(std::numbers::pi / 2.0) * std::erfc(R / (s * std::sqrt(2.0)));
   const double k = 2.0 * std::numbers::pi / g.cell_area();
-  const double tail_h = k * (s * s * e + d * erfc_term);                            // Σ h
-  const double tail_rh = k * (s * s * R * e + s * s * erfc_term + d * s * s * e);   // Σ ρ·h
+  const double tail_h = k * (s * s * e + d * erfc_term);                           // Σ h
+  const double tail_rh = k * (s * s * R * e + s * s * erfc_term + d * s * s * e);  // Σ ρ·h
   double psi_max = 0.0;
   for (double v : psi0.psi()) psi_max = std::max(psi_max, v);
   SeparableGaussian scratch;

@@ -44,7 +44,8 @@ CoverageParams Params(const VirtualField& f, double r) {
 Vec2 ZetaOf(const VirtualField& f, int ix, int iy, int layer) {
   int iz, ith, itv;
   f.LayerIndices(layer, &iz, &ith, &itv);
-  return Zeta(f.CentreX(ix), f.CentreY(iy), f.CentreZ(iz), f.CentreThetaH(ith), f.CentreThetaV(itv), f.z_c());
+  return Zeta(f.CentreX(ix), f.CentreY(iy), f.CentreZ(iz), f.CentreThetaH(ith), f.CentreThetaV(itv),
+              f.z_c());
 }
 
 TEST(ExactField, StepIsTheExactExponentialOfTheNearestDroneWithinTheRadius) {
@@ -138,7 +139,8 @@ TEST(ExactField, JNeverIncreasesAndTracksTheRecount) {
   std::uniform_real_distribution<double> pos(-0.8, 0.8);
   double prev = phi.J();
   for (int k = 0; k < 300; ++k) {
-    phi.Step(std::vector<Peer>{{1, {pos(rng), pos(rng)}}, {2, {pos(rng), pos(rng)}}}, params, 0.05, nullptr);
+    phi.Step(std::vector<Peer>{{1, {pos(rng), pos(rng)}}, {2, {pos(rng), pos(rng)}}}, params, 0.05,
+             nullptr);
     ASSERT_LE(phi.J(), prev);
     prev = phi.J();
   }
@@ -166,8 +168,10 @@ TEST(ExactField, AgreesWithTheCompressedFieldAsTheDroneGridIsRefined) {
     ASSERT_EQ(outside, 0);
     SeparableGaussian scratch;
     const std::vector<Peer> peers = {drones[1]};
-    const auto tc = *ComputeCoverageTerms(grid, psi.view(), 1, drones[0].p, peers, params, &scratch);
-    const double err = std::abs(tc.I - te[0].I) / te[0].I + (tc.xi1 - te[0].xi1).norm() / te[0].xi1.norm();
+    const auto tc =
+        *ComputeCoverageTerms(grid, psi.view(), 1, drones[0].p, peers, params, &scratch);
+    const double err =
+        std::abs(tc.I - te[0].I) / te[0].I + (tc.xi1 - te[0].xi1).norm() / te[0].xi1.norm();
     EXPECT_LT(err, prev_err) << "cell " << cell;
     prev_err = err;
   }

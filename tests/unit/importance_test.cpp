@@ -41,7 +41,8 @@ TEST(Fold, ExactExponentialOfTheStrongestCamera) {
     for (int ix = 0; ix < 10; ++ix) {
       const Vec2 c = g.Centre(ix, iy);
       double h = 0.0;
-      for (const Vec2& p : cams) h = std::max(h, std::exp(-(p - c).squaredNorm() / (2 * sigma * sigma)));
+      for (const Vec2& p : cams)
+        h = std::max(h, std::exp(-(p - c).squaredNorm() / (2 * sigma * sigma)));
       EXPECT_NEAR(psi.psi()[g.Index(ix, iy)], 3.0 * std::exp(-delta * h * dt), 1e-14);
     }
   }

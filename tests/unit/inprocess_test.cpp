@@ -1,23 +1,21 @@
 // The paper scenario end to end in one process: the paper's claims as invariants.
 #include "common/inprocess.hpp"
-#include "common/run_record.hpp"
-
-#include <unistd.h>
-
-#include <cmath>
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
-#include <map>
-#include <random>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <random>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
+#include "common/run_record.hpp"
 
 namespace vantage::mission {
 namespace {
@@ -86,8 +84,8 @@ TEST(InProcess, ThePapersChoicesFlyExactlyWithTheFilterOffAndEveryAlteredStepIsC
   for (const std::string filter : {"off", "refuse"}) {
     SCOPED_TRACE("safety.filter=" + filter);
     const config::Scenario s = config::LoadScenarioFile(
-        kPaper, {"safety.collision_mode=nearest", "safety.boundary=false", "safety.collision_gain=1",
-                 "safety.filter=" + filter, "time.duration_s=100"});
+        kPaper, {"safety.collision_mode=nearest", "safety.boundary=false",
+                 "safety.collision_gain=1", "safety.filter=" + filter, "time.duration_s=100"});
     const std::string dir = TempDir("paper_choices_" + filter);
     const InProcessResult r = RunAngleAwareInProcess(s, dir, nullptr);
     const auto rows = Csv(dir + "/metrics.csv");
@@ -105,7 +103,8 @@ TEST(InProcess, ThePapersChoicesFlyExactlyWithTheFilterOffAndEveryAlteredStepIsC
         const std::string n = std::to_string(i);
         const core::Vec2 p(std::stod(rows[k][col("x_" + n)]), std::stod(rows[k][col("y_" + n)]));
         const core::Vec2 u(std::stod(rows[k][col("ux_" + n)]), std::stod(rows[k][col("uy_" + n)]));
-        const core::Vec2 next(std::stod(rows[k + 1][col("x_" + n)]), std::stod(rows[k + 1][col("y_" + n)]));
+        const core::Vec2 next(std::stod(rows[k + 1][col("x_" + n)]),
+                              std::stod(rows[k + 1][col("y_" + n)]));
         const core::Vec2 sat(std::clamp(u.x(), -v, v), std::clamp(u.y(), -v, v));
         const core::Vec2 paper = p + sat * dt;
         if (next != paper) {
@@ -131,7 +130,8 @@ TEST(InProcess, ThePapersChoicesFlyExactlyWithTheFilterOffAndEveryAlteredStepIsC
       EXPECT_EQ(altered, 0) << "the paper's dynamics, exactly";
       EXPECT_EQ(summary["refused_steps"].get<std::int64_t>(), 0);
       EXPECT_GT(r.unsafe_steps, 0);
-      EXPECT_LT(summary["min_separation_m"].get<double>(), 0.5 - 0.05) << "nearest-only lets pairs below d_ca";
+      EXPECT_LT(summary["min_separation_m"].get<double>(), 0.5 - 0.05)
+          << "nearest-only lets pairs below d_ca";
     } else {
       EXPECT_GT(altered, 0);
       EXPECT_EQ(summary["refused_steps"].get<std::int64_t>(), r.unsafe_steps);
@@ -179,7 +179,8 @@ TEST(InProcess, PaperScenarioMeetsThePapersClaimsAndIsDeterministic) {
   // (see docs/results.md).
   std::vector<std::pair<double, double>> near_speed;
   for (std::size_t r = 1; r < rows.size() && std::stod(rows[r][col("J_ratio")]) > 1e-3; ++r) {
-    near_speed.emplace_back(std::stod(rows[r][col("J_near_1")]), std::stod(rows[r][col("speed_1")]));
+    near_speed.emplace_back(std::stod(rows[r][col("J_near_1")]),
+                            std::stod(rows[r][col("speed_1")]));
   }
   std::sort(near_speed.begin(), near_speed.end());
   const std::size_t q = near_speed.size() / 4;
@@ -202,7 +203,9 @@ namespace {
 // The run record resumed from a checkpoint (SaveState) is the record of a run that never
 // stopped, byte for byte: rows appended after the checkpoint and before the crash are cut.
 TEST(RunRecorder, ResumedRecordEqualsTheUninterruptedOne) {
-  const std::string base = (std::filesystem::temp_directory_path() / ("vantage_rec_" + std::to_string(::getpid()))).string();
+  const std::string base =
+      (std::filesystem::temp_directory_path() / ("vantage_rec_" + std::to_string(::getpid())))
+          .string();
   const std::string a_dir = base + "_a", b_dir = base + "_b";
   auto row = [](std::int64_t k) {
     TickRow r;
@@ -297,15 +300,15 @@ TEST(RunRecord, TheColumnDictionaryListsTheHeadersColumnsWithUnits) {
   std::string expect = "tick,t_s,J,J_ratio";
   for (int i = 1; i <= 3; ++i) {
     const std::string n = std::to_string(i);
-    expect += ",x_" + n + ",y_" + n + ",ux_" + n + ",uy_" + n + ",speed_" + n + ",I_" + n + ",w_" + n + ",J_near_" +
-              n + ",active_" + n + ",live_" + n;
+    expect += ",x_" + n + ",y_" + n + ",ux_" + n + ",uy_" + n + ",speed_" + n + ",I_" + n + ",w_" +
+              n + ",J_near_" + n + ",active_" + n + ",live_" + n;
   }
   expect += ",unsafe_steps";
   EXPECT_EQ(HeaderOf(MetricsColumns(3, false)), expect + "\n");
-  const std::string dir = (std::filesystem::temp_directory_path() / ("vantage_columns_" + std::to_string(getpid()))).string();
-  {
-    RunRecorder rec(dir, 3, 1.0, false);
-  }
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("vantage_columns_" + std::to_string(getpid())))
+          .string();
+  { RunRecorder rec(dir, 3, 1.0, false); }
   std::ifstream csv(dir + "/metrics.csv");
   std::string header;
   std::getline(csv, header);
@@ -320,12 +323,13 @@ TEST(RunRecord, TheColumnDictionaryListsTheHeadersColumnsWithUnits) {
     EXPECT_FALSE(c.at("meaning").get<std::string>().empty()) << c.dump();
   }
   EXPECT_EQ(names, expect);
-  EXPECT_EQ(cols[1].at("unit"), "s");      // t_s
-  EXPECT_EQ(cols[4].at("unit"), "m");      // x_1
-  EXPECT_EQ(cols[6].at("unit"), "m/s");    // ux_1
+  EXPECT_EQ(cols[1].at("unit"), "s");    // t_s
+  EXPECT_EQ(cols[4].at("unit"), "m");    // x_1
+  EXPECT_EQ(cols[6].at("unit"), "m/s");  // ux_1
   const auto cao = CaoMetricsColumns(2);
   EXPECT_EQ(HeaderOf(cao),
-            "iteration,J,J_measured,coverage_percent,coverage_of_ceiling_percent,visible_area,distance_term,status,"
+            "iteration,J,J_measured,coverage_percent,coverage_of_ceiling_percent,visible_area,"
+            "distance_term,status,"
             "feasible_candidates,violations,x_1,y_1,z_1,x_2,y_2,z_2\n");
   std::filesystem::remove_all(dir);
 }
@@ -339,11 +343,13 @@ TEST(RunRecord, TheOutputsDocGivesEveryColumnItsUnit) {
     if (line.rfind("| `", 0) == 0) rows.push_back(line);
   }
   // A per-drone column is one whose "_1" becomes "_2" for the second drone: the doc names it "_i".
-  auto check = [&](const std::vector<ColumnDoc>& cols, const std::vector<ColumnDoc>& two, const std::string& table_head) {
+  auto check = [&](const std::vector<ColumnDoc>& cols, const std::vector<ColumnDoc>& two,
+                   const std::string& table_head) {
     for (const ColumnDoc& c : cols) {
       std::string name = c.name;
       const std::string stem = name.size() > 2 ? name.substr(0, name.size() - 2) : name;
-      const bool per_drone = std::any_of(two.begin(), two.end(), [&](const ColumnDoc& d) { return d.name == stem + "_2"; });
+      const bool per_drone = std::any_of(two.begin(), two.end(),
+                                         [&](const ColumnDoc& d) { return d.name == stem + "_2"; });
       if (per_drone) name = stem + "_i";
       bool found = false;
       for (const std::string& row : rows) {
@@ -362,7 +368,9 @@ TEST(RunRecord, TheOutputsDocGivesEveryColumnItsUnit) {
 // The row writer and the column list are two pieces of code: a row of values that differ in every
 // field must land each under the column the list names for it (the list's order is the header's).
 TEST(RunRecord, EveryValueOfARowLandsUnderItsColumn) {
-  const std::string dir = (std::filesystem::temp_directory_path() / ("vantage_rowcols_" + std::to_string(getpid()))).string();
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("vantage_rowcols_" + std::to_string(getpid())))
+          .string();
   {
     RunRecorder rec(dir, 2, 4.0, true);
     TickRow row;
@@ -389,8 +397,10 @@ TEST(RunRecord, EveryValueOfARowLandsUnderItsColumn) {
   std::getline(csv, header);
   std::getline(csv, line);
   std::vector<std::string> names, values;
-  for (std::stringstream h(header); std::getline(h, names.emplace_back(), ',');) {}
-  for (std::stringstream v(line); std::getline(v, values.emplace_back(), ',');) {}
+  for (std::stringstream h(header); std::getline(h, names.emplace_back(), ',');) {
+  }
+  for (std::stringstream v(line); std::getline(v, values.emplace_back(), ',');) {
+  }
   names.pop_back();
   values.pop_back();
   ASSERT_EQ(names.size(), values.size());

@@ -5,10 +5,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
-
-#include <nlohmann/json.hpp>
 
 #include "common/core/angle_aware.hpp"
 #include "common/inprocess.hpp"
@@ -21,7 +20,8 @@ const char* kPaper = VANTAGE_SOURCE_DIR "/deploy/scenarios/angle_aware_paper.yam
 
 nlohmann::json RunSummary(const std::vector<std::string>& overrides, const std::string& name) {
   const config::Scenario s = config::LoadScenarioFile(kPaper, overrides);
-  const auto dir = std::filesystem::temp_directory_path() / ("vantage_modes_" + name + "_" + std::to_string(getpid()));
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("vantage_modes_" + name + "_" + std::to_string(getpid()));
   mission::RunAngleAwareInProcess(s, dir.string(), nullptr);
   std::ifstream in(dir / "summary.json");
   auto j = nlohmann::json::parse(in);
@@ -109,13 +109,15 @@ TEST(AngleProbe, FollowsTheExactExponentialOfEveryAngleCell) {
   EXPECT_NEAR(c.z(), 0.05, 1e-12);
   for (int ith : {0, 17, 59}) {
     for (int itv : {0, 4}) {
-      const core::Vec2 z = core::Zeta(c.x(), c.y(), c.z(), f.CentreThetaH(ith), f.CentreThetaV(itv), 1.0);
+      const core::Vec2 z =
+          core::Zeta(c.x(), c.y(), c.z(), f.CentreThetaH(ith), f.CentreThetaV(itv), 1.0);
       double h = 0;
       for (const auto& p : cams) h = std::max(h, std::exp(-(p - z).squaredNorm() / 0.02));
       EXPECT_NEAR(probe.At(0, ith, itv), std::exp(-2 * 5.0 * 0.05 * h), 1e-15);
     }
   }
-  EXPECT_THROW(core::AngleProbe(f, std::vector<core::Vec3>{{1.5, 0.0, 0.0}}), std::invalid_argument);
+  EXPECT_THROW(core::AngleProbe(f, std::vector<core::Vec3>{{1.5, 0.0, 0.0}}),
+               std::invalid_argument);
 }
 
 }  // namespace

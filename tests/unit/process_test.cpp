@@ -90,11 +90,11 @@ TEST(Process, AChildDiesWithItsParent) {
 }  // namespace
 }  // namespace vantage::process
 
-#include "common/file_io.hpp"
-
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include "common/file_io.hpp"
 
 namespace vantage::io {
 namespace {
@@ -110,11 +110,13 @@ std::string Slurp(const std::string& path) {
 TEST(FileIo, AFullDiskIsAnErrorNamingThePath) {
   OutputFile f("/dev/full", true);
   try {
-    for (int i = 0; i < 100000; ++i) f.Write("0123456789abcdef,0123456789abcdef\n");  // past the buffer
+    for (int i = 0; i < 100000; ++i)
+      f.Write("0123456789abcdef,0123456789abcdef\n");  // past the buffer
     f.Flush();
     ADD_FAILURE() << "wrote to /dev/full without an error";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot write /dev/full: "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("cannot write /dev/full: "), std::string::npos)
+        << e.what();
     EXPECT_NE(std::string(e.what()).find("No space left on device"), std::string::npos) << e.what();
   }
 }
@@ -156,7 +158,7 @@ TEST(RepairTimer, BacksOffFromTheFirstWaitToTheCapAndResetsOnProgress) {
   r.Progress(t0);  // no pace known yet: the first wait is the longest
   EXPECT_EQ(r.first_wait(), 250ms);
   EXPECT_FALSE(r.Due(t0 + 249ms));
-  EXPECT_TRUE(r.Due(t0 + 250ms));   // then 500 ms
+  EXPECT_TRUE(r.Due(t0 + 250ms));  // then 500 ms
   EXPECT_FALSE(r.Due(t0 + 749ms));
   EXPECT_TRUE(r.Due(t0 + 750ms));   // then 1000 ms
   EXPECT_TRUE(r.Due(t0 + 1750ms));  // then 2000 ms (the cap)
@@ -200,7 +202,8 @@ TEST(RepairTimer, TheFirstWaitFollowsThePaceOfTheRun) {
   EXPECT_TRUE(r.Due(t + 20ms));
   for (int i = 0; i < 200; ++i) r.Progress(t += 10ms);  // 10 ms ticks: 8 × 10 = 80 ms
   EXPECT_NEAR(static_cast<double>(r.first_wait().count()), 80.0, 1.0);
-  for (int i = 0; i < 100; ++i) r.Progress(t += (i % 3 == 0 ? 300ms : 10ms));  // repaired ticks do not count
+  for (int i = 0; i < 100; ++i)
+    r.Progress(t += (i % 3 == 0 ? 300ms : 10ms));  // repaired ticks do not count
   EXPECT_NEAR(static_cast<double>(r.first_wait().count()), 80.0, 9.0);
   for (int i = 0; i < 200; ++i) r.Progress(t += 100ms);  // slow ticks: capped at 250 ms
   EXPECT_EQ(r.first_wait(), 250ms);
@@ -214,7 +217,8 @@ TEST(LastRounds, KeepsTheLastTwoTicksAsSentAndAReplacedRoundWhole) {
     for (int d = 1; d <= 2; ++d) r.Add(t, d, static_cast<int>(10 * t + d));
   std::vector<std::pair<int, int>> got;
   r.Resend([&](int drone, int m) { got.emplace_back(drone, m); });
-  EXPECT_EQ(got, (std::vector<std::pair<int, int>>{{1, 21}, {2, 22}, {1, 31}, {2, 32}}));  // tick 1 is gone
+  EXPECT_EQ(got, (std::vector<std::pair<int, int>>{
+                     {1, 21}, {2, 22}, {1, 31}, {2, 32}}));  // tick 1 is gone
   r.Clear(3);
   r.Add(3, 2, 99);
   got.clear();

@@ -29,7 +29,8 @@ TEST(RealTimeFold, OneFoldOverAnIntervalIsTheFoldsOverItsParts) {
   const std::vector<double> a = once.PsiSnapshot(), b = thrice.PsiSnapshot();
   ASSERT_EQ(a.size(), b.size());
   double worst = 0.0;
-  for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, std::abs(a[i] - b[i]) / std::max(b[i], 1e-300));
+  for (std::size_t i = 0; i < a.size(); ++i)
+    worst = std::max(worst, std::abs(a[i] - b[i]) / std::max(b[i], 1e-300));
   EXPECT_LT(worst, 1e-12);
 }
 
@@ -162,8 +163,12 @@ TEST(VelocityTracker, StaysInTheBoxAndStopsWithinItsStoppingTime) {
     }
     const Vec2 from = p, v0 = v;
     for (int k = 0; k < 4000; ++k) StepTracker(t, Vec2::Zero(), vmax, h, &p, &v);
-    EXPECT_LE(std::abs(p.x() - from.x()), std::abs(v0.x()) * t.StoppingTime(std::abs(v0.x())) + 1e-9) << trial;
-    EXPECT_LE(std::abs(p.y() - from.y()), std::abs(v0.y()) * t.StoppingTime(std::abs(v0.y())) + 1e-9) << trial;
+    EXPECT_LE(std::abs(p.x() - from.x()),
+              std::abs(v0.x()) * t.StoppingTime(std::abs(v0.x())) + 1e-9)
+        << trial;
+    EXPECT_LE(std::abs(p.y() - from.y()),
+              std::abs(v0.y()) * t.StoppingTime(std::abs(v0.y())) + 1e-9)
+        << trial;
   }
 }
 

@@ -24,10 +24,12 @@ TEST(Quantiles, AreTheNearestRankByCounting) {
     }
     for (const double q : {0.01, 0.5, 0.9, 0.99, 1.0}) {
       const double got = qs.At(q);
-      const auto at_or_below = std::count_if(v.begin(), v.end(), [&](double x) { return x <= got; });
+      const auto at_or_below =
+          std::count_if(v.begin(), v.end(), [&](double x) { return x <= got; });
       const auto below = std::count_if(v.begin(), v.end(), [&](double x) { return x < got; });
       EXPECT_GE(static_cast<double>(at_or_below), q * v.size() - 1e-9) << "q " << q;
-      EXPECT_LT(static_cast<double>(below), q * v.size()) << "q " << q;  // nothing smaller qualifies
+      EXPECT_LT(static_cast<double>(below), q * v.size())
+          << "q " << q;  // nothing smaller qualifies
       EXPECT_NE(std::find(v.begin(), v.end(), got), v.end());
     }
     EXPECT_EQ(qs.At(1.0), *std::max_element(v.begin(), v.end()));
@@ -44,7 +46,8 @@ TEST(CollisionMargin, IsTheWorstPairDriftOverTheLoop) {
   EXPECT_NEAR(CollisionMargin(0.5, 0.2, 0.05, 0.25), 0.3535533905932738, 1e-15);  // capped by T_o
   EXPECT_NEAR(CollisionMargin(0.5, -1.0, 0.05, 0.25), CollisionMargin(0.5, 0.0, 0.05, 0.25), 0.0);
   // The tracker's stopping time adds to the loop: 0.1 + 0.5/(2·2) = 0.225 s.
-  EXPECT_NEAR(CollisionMargin(0.5, 0.02, 0.05, 0.25, 0.225), 2.0 * std::sqrt(2.0) * 0.5 * (0.09 + 0.225), 1e-15);
+  EXPECT_NEAR(CollisionMargin(0.5, 0.02, 0.05, 0.25, 0.225),
+              2.0 * std::sqrt(2.0) * 0.5 * (0.09 + 0.225), 1e-15);
   EXPECT_NEAR(FenceMargin(0.5, 0.02, 0.05, 0.25, 0.225), 0.5 * (0.09 + 0.225), 1e-15);
 }
 

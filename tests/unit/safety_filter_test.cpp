@@ -1,22 +1,25 @@
 #include "common/core/safety_filter.hpp"
 
-#include "common/core/cao_world.hpp"
-#include "common/core/terrain.hpp"
-
 #include <gtest/gtest.h>
 
 #include <random>
+
+#include "common/core/cao_world.hpp"
+#include "common/core/terrain.hpp"
 
 namespace vantage::core {
 namespace {
 
 const Geofence kFence{{-1.5, 1.5}, {-1.5, 1.5}, 0.5};
 
-bool Inside(const Vec2& q) { return q.x() >= -1.5 && q.x() <= 1.5 && q.y() >= -1.5 && q.y() <= 1.5; }
+bool Inside(const Vec2& q) {
+  return q.x() >= -1.5 && q.x() <= 1.5 && q.y() >= -1.5 && q.y() <= 1.5;
+}
 
 TEST(SafetyFilter, AStepIntoANeighbourOrOutOfTheFieldHovers) {
   const std::vector<Vec2> p = {{0.0, 0.0}, {0.6, 0.0}, {1.45, 1.0}};
-  std::vector<Vec2> next = {{0.2, 0.0}, {0.6, 0.0}, {1.55, 1.0}};  // 1 → 0.4 m from 2; 3 leaves the field
+  std::vector<Vec2> next = {
+      {0.2, 0.0}, {0.6, 0.0}, {1.55, 1.0}};  // 1 → 0.4 m from 2; 3 leaves the field
   EXPECT_EQ(RefuseUnsafe(p, &next, kFence), 2);
   EXPECT_EQ(next[0], p[0]);
   EXPECT_EQ(next[2], p[2]);
@@ -55,7 +58,8 @@ TEST(SafetyFilter, NeverLetsAPairCloseBelowDcaNorADroneLeaveTheField) {
       }
       for (int j = i + 1; j < n; ++j) {
         const double before = (p[i] - p[j]).norm(), after = (next[i] - next[j]).norm();
-        ASSERT_GE(after, std::min(kFence.d_ca_m - 1e-6, before) - 1e-12) << trial << " pair " << i << "," << j;
+        ASSERT_GE(after, std::min(kFence.d_ca_m - 1e-6, before) - 1e-12)
+            << trial << " pair " << i << "," << j;
       }
     }
   }

@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <chrono>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -92,9 +91,13 @@ TEST(Scenario, RefusesBadInputNamingFileKeyValueAndReason) {
       {"drones: {count: 0}", {}, "drones.count: 0: must be 1..1000"},
       {"drones: {start: []}", {}, "need at least one drone"},
       {"drones: {start: [[2.0, 0.0]]}", {}, "drones.start[0]: [2, 0]: outside the drone field"},
-      {"drones: {start: [[0.0, 0.0], [0.3, 0.0]]}", {}, "drones.start[1]: [0.3, 0]: only 0.3 m from drone 1"},
+      {"drones: {start: [[0.0, 0.0], [0.3, 0.0]]}",
+       {},
+       "drones.start[1]: [0.3, 0]: only 0.3 m from drone 1"},
       {"coverag: {sigma_m: 0.1}", {}, "coverag: {sigma_m: 0.1}: unknown key"},
-      {"coverage: {sigma: 0.1}", {}, "coverage.sigma: 0.1: unknown key (known here: a, delta, epsilon"},
+      {"coverage: {sigma: 0.1}",
+       {},
+       "coverage.sigma: 0.1: unknown key (known here: a, delta, epsilon"},
       {"field: exact2", {}, "field: exact2: must be one of: compressed, exact"},
       {"controller: blind", {}, "controller: blind: must be one of: angle_aware, angle_blind"},
       {"coverage: {sigma_m: fast}", {}, "coverage.sigma_m: fast: must be a number"},
@@ -110,19 +113,37 @@ TEST(Scenario, RefusesBadInputNamingFileKeyValueAndReason) {
       {"drone_field: {x_m: [-1.2, 1.2], y_m: [-1.2, 1.2]}", {}, "outside the drone field"},
       {"dds: {domain: 300}", {}, "dds.domain: 300: must be 0..232"},
       {"time: {mode: warp}", {}, "time.mode: warp: must be one of: lockstep, real_time"},
-      {"time: {mode: real_time}\nfield: exact", {}, "time.mode: real_time: runs with field: compressed only"},
+      {"time: {mode: real_time}\nfield: exact",
+       {},
+       "time.mode: real_time: runs with field: compressed only"},
       {"time: {rate: 0}", {}, "time.rate: 0: must be in [0.001, 100]"},
       {"time: {pose_hz: 30}", {}, "time.pose_hz: 30: must divide time.physics_hz = 200"},
-      {"time: {command_timeout_s: 0.05}", {}, "time.command_timeout_s: 0.05: must exceed time.dt_s = 0.05"},
-      {"time: {mode: real_time}\ncompletion: {enabled: true}", {}, "time.mode: real_time: runs without completion mode"},
-      {"mission: cao\ntime: {mode: real_time, command_timeout_s: 0.1}", {}, "time.command_timeout_s: 0.1: must exceed flight.dt_s = 0.1"},
+      {"time: {command_timeout_s: 0.05}",
+       {},
+       "time.command_timeout_s: 0.05: must exceed time.dt_s = 0.05"},
+      {"time: {mode: real_time}\ncompletion: {enabled: true}",
+       {},
+       "time.mode: real_time: runs without completion mode"},
+      {"mission: cao\ntime: {mode: real_time, command_timeout_s: 0.1}",
+       {},
+       "time.command_timeout_s: 0.1: must exceed flight.dt_s = 0.1"},
       {"mission: cao\ntime: {mode: real_time, patch_hz: 10}", {}, "time.patch_hz: 10: unknown key"},
-      {"mission: cao\ntime: {pose_hz: 30}", {}, "time.pose_hz: 30: must divide time.physics_hz = 200"},
+      {"mission: cao\ntime: {pose_hz: 30}",
+       {},
+       "time.pose_hz: 30: must divide time.physics_hz = 200"},
       {"mission: cao\nflight: {arrive_m: 0}", {}, "flight.arrive_m: 0: must be in (0, 1]"},
-      {"mission: cao\ndynamics: {model: velocity_tracker}", {}, "dynamics.model: velocity_tracker: the cao mission flies the paper's single integrator"},
-      {"dynamics: {model: velocity_tracker, accel_limit_mps2: 0}", {}, "dynamics.accel_limit_mps2: 0: must be > 0"},
-      {"time: {mode: real_time}\ndynamics: {model: velocity_tracker, tau_s: -1}", {}, "dynamics.tau_s: -1: must be in [0, 10]"},
-      {"dynamics: {model: quad}", {}, "dynamics.model: quad: must be one of: single_integrator, velocity_tracker"},
+      {"mission: cao\ndynamics: {model: velocity_tracker}",
+       {},
+       "dynamics.model: velocity_tracker: the cao mission flies the paper's single integrator"},
+      {"dynamics: {model: velocity_tracker, accel_limit_mps2: 0}",
+       {},
+       "dynamics.accel_limit_mps2: 0: must be > 0"},
+      {"time: {mode: real_time}\ndynamics: {model: velocity_tracker, tau_s: -1}",
+       {},
+       "dynamics.tau_s: -1: must be in [0, 10]"},
+      {"dynamics: {model: quad}",
+       {},
+       "dynamics.model: quad: must be one of: single_integrator, velocity_tracker"},
       {"coverage: {sigma_m: .nan}", {}, "coverage.sigma_m: .nan: must be a number"},
       {"a: [", {}, "test.yaml: line 1: not valid YAML"},
       {"- 1\n- 2", {}, "(top level): a scenario must be a mapping"},
@@ -134,24 +155,49 @@ TEST(Scenario, RefusesBadInputNamingFileKeyValueAndReason) {
       {"faults: [3]", {}, "faults[0]: 3: must be a mapping"},
       {"faults: [{kill: agent 2}]", {}, "faults[0]: {kill: agent 2}: needs at_s"},
       {"faults: [{at_s: 3}]", {}, "faults[0]: {at_s: 3}: needs exactly one of kill or restart"},
-      {"faults: [{at_s: 3, kill: agent 2, restart: agent 2}]", {}, "needs exactly one of kill or restart"},
+      {"faults: [{at_s: 3, kill: agent 2, restart: agent 2}]",
+       {},
+       "needs exactly one of kill or restart"},
       {"faults: [{at_s: -1, kill: agent 2}]", {}, "faults[0].at_s: -1: must be >= 0"},
-      {"faults: [{at_s: 1, kill: agent 4}]", {}, "faults[0].kill: agent 4: the mission has drones 1..3"},
-      {"faults: [{at_s: 1, kill: agent 0}]", {}, "faults[0].kill: agent 0: the mission has drones 1..3"},
-      {"faults: [{at_s: 1, kill: drone 2}]", {}, "faults[0].kill: drone 2: must be 'agent N', 'coordinator' or 'simulator'"},
-      {"faults: [{at_s: 1, restart: coordinator}]", {}, "faults[0].restart: coordinator: only an agent is restarted"},
-      {"faults: [{at_s: 1, kill: agent 1, when: now}]", {}, "faults[0].when: now: unknown key (known here: at_s, kill, restart, lose_records, torn_bytes)"},
-      {"faults: [{at_s: 1, kill: agent 1, lose_records: 2}]", {}, "faults[0].lose_records: agent 1: a lost log tail goes with a kill of the coordinator or the simulator"},
-      {"faults: [{at_s: 1, kill: coordinator, lose_records: 1.5}]", {}, "faults[0].lose_records: 1.5: must be a whole number in [0, 1000000]"},
-      {"faults: [{at_s: 1, kill: simulator, lose_records: -1}]", {}, "faults[0].lose_records: -1: must be a whole number"},
-      {"faults: [{at_s: 1, kill: simulator, torn_bytes: 4}]", {}, "faults[0].torn_bytes: 4: needs lose_records >= 1"},
+      {"faults: [{at_s: 1, kill: agent 4}]",
+       {},
+       "faults[0].kill: agent 4: the mission has drones 1..3"},
+      {"faults: [{at_s: 1, kill: agent 0}]",
+       {},
+       "faults[0].kill: agent 0: the mission has drones 1..3"},
+      {"faults: [{at_s: 1, kill: drone 2}]",
+       {},
+       "faults[0].kill: drone 2: must be 'agent N', 'coordinator' or 'simulator'"},
+      {"faults: [{at_s: 1, restart: coordinator}]",
+       {},
+       "faults[0].restart: coordinator: only an agent is restarted"},
+      {"faults: [{at_s: 1, kill: agent 1, when: now}]",
+       {},
+       "faults[0].when: now: unknown key (known here: at_s, kill, restart, lose_records, "
+       "torn_bytes)"},
+      {"faults: [{at_s: 1, kill: agent 1, lose_records: 2}]",
+       {},
+       "faults[0].lose_records: agent 1: a lost log tail goes with a kill of the coordinator or "
+       "the simulator"},
+      {"faults: [{at_s: 1, kill: coordinator, lose_records: 1.5}]",
+       {},
+       "faults[0].lose_records: 1.5: must be a whole number in [0, 1000000]"},
+      {"faults: [{at_s: 1, kill: simulator, lose_records: -1}]",
+       {},
+       "faults[0].lose_records: -1: must be a whole number"},
+      {"faults: [{at_s: 1, kill: simulator, torn_bytes: 4}]",
+       {},
+       "faults[0].torn_bytes: 4: needs lose_records >= 1"},
       {"faults: [{at_s: 1, kill: [agent 1]}]", {}, "faults[0].kill: [agent 1]: must be 'agent N'"},
       // The cao mission's clock counts CAO iterations, the angle-aware one's seconds.
-      {"mission: cao\nfaults: [{at_s: 10, kill: coordinator}]", {},
+      {"mission: cao\nfaults: [{at_s: 10, kill: coordinator}]",
+       {},
        "faults[0].at_s: 10: the cao mission's clock counts CAO iterations: use at_iteration"},
       {"mission: cao\nfaults: [{kill: coordinator}]", {}, "needs at_iteration (the CAO iteration)"},
-      {"faults: [{at_iteration: 10, kill: coordinator}]", {},
-       "faults[0].at_iteration: 10: the angle-aware mission's clock is mission time in seconds: use at_s"},
+      {"faults: [{at_iteration: 10, kill: coordinator}]",
+       {},
+       "faults[0].at_iteration: 10: the angle-aware mission's clock is mission time in seconds: "
+       "use at_s"},
   };
   for (const BadCase& c : cases) {
     const std::string err = ErrorOf(c.text, c.overrides);
@@ -162,50 +208,85 @@ TEST(Scenario, RefusesBadInputNamingFileKeyValueAndReason) {
 // Each of these ran (or crashed after the processes started) before it was refused on load.
 TEST(Scenario, RefusesWhatWouldWrapOverflowOrExhaustTheMachine) {
   const std::vector<BadCase> cases = {
-      {"coverage: {sigma_m: 0.1, sigma_m: 0.2}", {}, "test.yaml: line 1: coverage.sigma_m: key given twice"},
+      {"coverage: {sigma_m: 0.1, sigma_m: 0.2}",
+       {},
+       "test.yaml: line 1: coverage.sigma_m: key given twice"},
       {"name: a\nname: b", {}, "line 2: name: key given twice"},
       {"faults: [{at_s: 1, at_s: 2, kill: agent 1}]", {}, "faults[0].at_s: key given twice"},
-      {"mission: cao\nrun: {iterations: 4294967336}", {}, "run.iterations: 4294967336: must be 0..1000000"},
-      {"mission: cao\nrun: {iterations: 99999999999999999999}", {}, "run.iterations: 99999999999999999999: must be 0..1000000"},
-      {"mission: cao\nterrain: {obstacles: 4294967303}", {}, "terrain.obstacles: 4294967303: must be 0..10000"},
+      {"mission: cao\nrun: {iterations: 4294967336}",
+       {},
+       "run.iterations: 4294967336: must be 0..1000000"},
+      {"mission: cao\nrun: {iterations: 99999999999999999999}",
+       {},
+       "run.iterations: 99999999999999999999: must be 0..1000000"},
+      {"mission: cao\nterrain: {obstacles: 4294967303}",
+       {},
+       "terrain.obstacles: 4294967303: must be 0..10000"},
       {"mission: cao\noptimizer: {seed: -1}", {}, "optimizer.seed: -1: must be 0.."},
-      {"mission: cao\noptimizer: {spsa_steps: 4294967296}", {}, "optimizer.spsa_steps: 4294967296: must be 0..1000000"},
-      {"run: {stall_timeout_s: 1e300}", {}, "run.stall_timeout_s: 1e+300: must be >= 1 and <= 86400 s"},
-      {"run: {startup_timeout_s: 1e300}", {}, "run.startup_timeout_s: 1e+300: must be >= 1 and <= 86400 s"},
-      {"mission: cao\nrun: {stall_timeout_s: 1e300}", {}, "run.stall_timeout_s: 1e+300: must be >= 1"},
+      {"mission: cao\noptimizer: {spsa_steps: 4294967296}",
+       {},
+       "optimizer.spsa_steps: 4294967296: must be 0..1000000"},
+      {"run: {stall_timeout_s: 1e300}",
+       {},
+       "run.stall_timeout_s: 1e+300: must be >= 1 and <= 86400 s"},
+      {"run: {startup_timeout_s: 1e300}",
+       {},
+       "run.startup_timeout_s: 1e+300: must be >= 1 and <= 86400 s"},
+      {"mission: cao\nrun: {stall_timeout_s: 1e300}",
+       {},
+       "run.stall_timeout_s: 1e+300: must be >= 1"},
       {"mission: cao\nrun: {startup_timeout_s: -1}", {}, "run.startup_timeout_s: -1: must be >= 1"},
       {"run: {checkpoint_period_s: 0}", {}, "run.checkpoint_period_s: 0: must be >= 0.001"},
-      {"drone_field: {cell_m: 0.00001}", {}, "drone_field.cell_m: 1e-05: gives 90000000000 cells; at most 16000000"},
-      {"mission: cao\nterrain: {cell_m: 0.00001}", {}, "terrain.cell_m: 1e-05: gives 1000000000000 terrain cells"},
-      {"mission: cao\nterrain: {surface: smooth}", {}, "terrain.surface: smooth: must be one of: columns, triangles"},
-      {"mission: cao\nsensor: {visibility: fast}", {}, "sensor.visibility: fast: must be one of: auto, exact, sweep"},
-      {"mission: cao\nterrain: {kind: fractal, cell_m: 0.1, min_size_m: 0.05}", {},
+      {"drone_field: {cell_m: 0.00001}",
+       {},
+       "drone_field.cell_m: 1e-05: gives 90000000000 cells; at most 16000000"},
+      {"mission: cao\nterrain: {cell_m: 0.00001}",
+       {},
+       "terrain.cell_m: 1e-05: gives 1000000000000 terrain cells"},
+      {"mission: cao\nterrain: {surface: smooth}",
+       {},
+       "terrain.surface: smooth: must be one of: columns, triangles"},
+      {"mission: cao\nsensor: {visibility: fast}",
+       {},
+       "sensor.visibility: fast: must be one of: auto, exact, sweep"},
+      {"mission: cao\nterrain: {kind: fractal, cell_m: 0.1, min_size_m: 0.05}",
+       {},
        "terrain.min_size_m: 0.05: fractal features must be at least terrain.cell_m (0.1)"},
-      {"mission: cao\nterrain: {kind: fractal, cell_m: 0.1, min_size_m: 0.1, max_size_m: 1e6}", {},
+      {"mission: cao\nterrain: {kind: fractal, cell_m: 0.1, min_size_m: 0.1, max_size_m: 1e6}",
+       {},
        "terrain.max_size_m: 1000000: at most 2^16"},
-      {"target: {cell_x_m: 0.0002, cell_y_m: 0.0002}", {}, "target: (cell sizes): the virtual field has"},
+      {"target: {cell_x_m: 0.0002, cell_y_m: 0.0002}",
+       {},
+       "target: (cell sizes): the virtual field has"},
       {"name: ../../x", {}, "name: ../../x: must be letters, digits"},
       {"name: .hidden", {}, "name: .hidden: must be letters"},
       {"name: a/b", {}, "name: a/b: must be letters"},
-      {"output: {angle_points_xy: [" + [] {
-         std::string p;
-         for (int i = 0; i < 101; ++i) p += std::string(i ? ", " : "") + "[0, 0]";
-         return p;
-       }() + "]}",
+      {"output: {angle_points_xy: [" +
+           [] {
+             std::string p;
+             for (int i = 0; i < 101; ++i) p += std::string(i ? ", " : "") + "[0, 0]";
+             return p;
+           }() +
+           "]}",
        {},
        "output.angle_points_xy: 101 points: at most 100"},
-      {"output: {snapshot_times_s: [" + [] {
-         std::string p;
-         for (int i = 0; i < 10001; ++i) p += std::string(i ? ", " : "") + "1";
-         return p;
-       }() + "]}",
+      {"output: {snapshot_times_s: [" +
+           [] {
+             std::string p;
+             for (int i = 0; i < 10001; ++i) p += std::string(i ? ", " : "") + "1";
+             return p;
+           }() +
+           "]}",
        {},
        "output.snapshot_times_s: 10001 entries: at most 10000"},
-      {std::string(kMaxScenarioBytes + 1, '#'), {}, "test.yaml: 4194305 bytes: a scenario is at most 4194304 bytes"},
+      {std::string(kMaxScenarioBytes + 1, '#'),
+       {},
+       "test.yaml: 4194305 bytes: a scenario is at most 4194304 bytes"},
   };
   for (const BadCase& c : cases) {
     const std::string err = ErrorOf(c.text, c.overrides);
-    EXPECT_NE(err.find(c.expect), std::string::npos) << "input: " << c.text.substr(0, 200) << "\nerror: " << err;
+    EXPECT_NE(err.find(c.expect), std::string::npos)
+        << "input: " << c.text.substr(0, 200) << "\nerror: " << err;
   }
 }
 
@@ -217,8 +298,9 @@ TEST(Scenario, AnEmptyFileIsRefusedNotRunWithTheDefaults) {
       LoadScenarioFile(path);
       ADD_FAILURE() << "loaded an empty file: '" << text << "'";
     } catch (const ScenarioError& e) {
-      EXPECT_NE(std::string(e.what()).find(path + ": (top level): (empty): the scenario file is empty"),
-                std::string::npos)
+      EXPECT_NE(
+          std::string(e.what()).find(path + ": (top level): (empty): the scenario file is empty"),
+          std::string::npos)
           << e.what();
     }
   }
@@ -229,7 +311,8 @@ TEST(Scenario, AnEmptyFileIsRefusedNotRunWithTheDefaults) {
 TEST(Scenario, ARelativeTerrainFileIsStoredAbsoluteInTheEffectiveScenario) {
   const std::string dir = ::testing::TempDir() + "/vantage_rel_terrain";
   std::filesystem::create_directories(dir + "/sub");
-  std::ofstream(dir + "/sub/t.asc") << "ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\n0 0\n0 0\n";
+  std::ofstream(dir + "/sub/t.asc")
+      << "ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\n0 0\n0 0\n";
   std::ofstream(dir + "/sub/s.yaml", std::ios::trunc)
       << "mission: cao\nterrain: {kind: file, file: t.asc, x_m: [0, 2], y_m: [0, 2], cell_m: 1}\n"
          "robots: {start: [[0.5, 0.5, 0.5]]}\n";
@@ -244,7 +327,8 @@ TEST(Scenario, ARelativeTerrainFileIsStoredAbsoluteInTheEffectiveScenario) {
 
 TEST(Scenario, FaultsAreReadInTimeOrder) {
   const Scenario sc = LoadScenarioText(
-      "faults:\n  - {at_s: 60, kill: coordinator}\n  - {at_s: 30, kill: agent 2}\n  - {at_s: 45, restart: agent 2}\n"
+      "faults:\n  - {at_s: 60, kill: coordinator}\n  - {at_s: 30, kill: agent 2}\n  - {at_s: 45, "
+      "restart: agent 2}\n"
       "  - {at_s: 50, kill: simulator}\n",
       "faults.yaml");
   ASSERT_EQ(sc.faults.size(), 4u);
@@ -257,17 +341,19 @@ TEST(Scenario, FaultsAreReadInTimeOrder) {
   EXPECT_EQ(sc.faults[3].target(), "coordinator");
   EXPECT_EQ(sc.faults[3].at_s, 60.0);
   EXPECT_EQ(sc.faults[3].lose_records, 0);
-  const Scenario tail =
-      LoadScenarioText("faults: [{at_s: 5, kill: simulator, lose_records: 9, torn_bytes: 40}]", "tail.yaml");
+  const Scenario tail = LoadScenarioText(
+      "faults: [{at_s: 5, kill: simulator, lose_records: 9, torn_bytes: 40}]", "tail.yaml");
   ASSERT_EQ(tail.faults.size(), 1u);
   EXPECT_EQ(tail.faults[0].lose_records, 9);
   EXPECT_EQ(tail.faults[0].torn_bytes, 40);
   EXPECT_TRUE(LoadScenarioText("", "none").faults.empty());
   // The same through an override, and in the cao mission (drones counted from robots.start).
   EXPECT_EQ(LoadScenarioText("", "o", {"faults=[{at_s: 1, kill: agent 3}]"}).faults.size(), 1u);
-  EXPECT_NE(ErrorOf("mission: cao\nrobots: {start: [[1, 1, 5]]}\nfaults: [{at_iteration: 1, kill: agent 2}]").find(
-                "faults[0].kill: agent 2: the mission has drones 1..1"),
-            std::string::npos);
+  EXPECT_NE(
+      ErrorOf(
+          "mission: cao\nrobots: {start: [[1, 1, 5]]}\nfaults: [{at_iteration: 1, kill: agent 2}]")
+          .find("faults[0].kill: agent 2: the mission has drones 1..1"),
+      std::string::npos);
 }
 
 TEST(Scenario, DefaultsAreThePaper) {
@@ -275,7 +361,8 @@ TEST(Scenario, DefaultsAreThePaper) {
   const Scenario p = LoadScenarioFile(kPaper);
   EXPECT_EQ(d.ticks(), p.ticks());
   EXPECT_EQ(d.angle_aware.starts, p.angle_aware.starts);
-  EXPECT_EQ(d.angle_aware.controller.coverage.cell_volume, p.angle_aware.controller.coverage.cell_volume);
+  EXPECT_EQ(d.angle_aware.controller.coverage.cell_volume,
+            p.angle_aware.controller.coverage.cell_volume);
 }
 
 }  // namespace
@@ -291,14 +378,19 @@ namespace {
 // method is auto (chosen by the terrain's size) unless named.
 TEST(Scenario, TheSurfaceModelFollowsTheKindOfTerrain) {
   auto load = [](const std::string& text) { return LoadScenarioText(text, "test.yaml", {}); };
-  EXPECT_EQ(load("mission: cao\nterrain: {kind: flat_boxes}").cao.terrain.surface, core::SurfaceModel::kColumns);
-  EXPECT_EQ(load("mission: cao\nterrain: {kind: uneven_boxes}").cao.terrain.surface, core::SurfaceModel::kColumns);
-  EXPECT_EQ(load("mission: cao\nterrain: {kind: hills}").cao.terrain.surface, core::SurfaceModel::kTriangles);
-  EXPECT_EQ(load("mission: cao\nterrain: {kind: fractal}").cao.terrain.surface, core::SurfaceModel::kTriangles);
+  EXPECT_EQ(load("mission: cao\nterrain: {kind: flat_boxes}").cao.terrain.surface,
+            core::SurfaceModel::kColumns);
+  EXPECT_EQ(load("mission: cao\nterrain: {kind: uneven_boxes}").cao.terrain.surface,
+            core::SurfaceModel::kColumns);
+  EXPECT_EQ(load("mission: cao\nterrain: {kind: hills}").cao.terrain.surface,
+            core::SurfaceModel::kTriangles);
+  EXPECT_EQ(load("mission: cao\nterrain: {kind: fractal}").cao.terrain.surface,
+            core::SurfaceModel::kTriangles);
   EXPECT_EQ(load("mission: cao\nterrain: {kind: hills, surface: columns}").cao.terrain.surface,
             core::SurfaceModel::kColumns);
   EXPECT_FALSE(load("mission: cao").cao.visibility.has_value());
-  EXPECT_EQ(load("mission: cao\nsensor: {visibility: sweep}").cao.visibility, core::VisibilityMethod::kSweep);
+  EXPECT_EQ(load("mission: cao\nsensor: {visibility: sweep}").cao.visibility,
+            core::VisibilityMethod::kSweep);
 }
 
 TEST(Scenario, TheCaoMissionReadsTheRealTimeKeys) {
@@ -307,7 +399,8 @@ TEST(Scenario, TheCaoMissionReadsTheRealTimeKeys) {
   EXPECT_EQ(lockstep.time_mode, config::TimeMode::kLockstep);
   EXPECT_DOUBLE_EQ(lockstep.cao.arrive_m, 0.01);
   const config::Scenario rt = load(
-      "mission: cao\ntime: {mode: real_time, rate: 4, physics_hz: 400, pose_hz: 100, command_timeout_s: 0.3}\n"
+      "mission: cao\ntime: {mode: real_time, rate: 4, physics_hz: 400, pose_hz: 100, "
+      "command_timeout_s: 0.3}\n"
       "flight: {arrive_m: 0.02}");
   EXPECT_EQ(rt.time_mode, config::TimeMode::kRealTime);
   EXPECT_DOUBLE_EQ(rt.real_time.rate, 4.0);
@@ -320,13 +413,14 @@ TEST(Scenario, TheCaoMissionReadsTheRealTimeKeys) {
 
 // The velocity tracker flies in lockstep too (core::StepTeam), with its parameters.
 TEST(Scenario, TheVelocityTrackerIsReadInLockstep) {
-  const config::Scenario s =
-      LoadScenarioText("dynamics: {model: velocity_tracker, tau_s: 0.2, accel_limit_mps2: 3}", "test.yaml", {});
+  const config::Scenario s = LoadScenarioText(
+      "dynamics: {model: velocity_tracker, tau_s: 0.2, accel_limit_mps2: 3}", "test.yaml", {});
   EXPECT_EQ(s.time_mode, config::TimeMode::kLockstep);
   ASSERT_TRUE(s.tracker.has_value());
   EXPECT_DOUBLE_EQ(s.tracker->tau_s, 0.2);
   EXPECT_DOUBLE_EQ(s.tracker->accel_limit_mps2, 3.0);
-  EXPECT_FALSE(LoadScenarioText("dynamics: {model: single_integrator}", "test.yaml", {}).tracker.has_value());
+  EXPECT_FALSE(LoadScenarioText("dynamics: {model: single_integrator}", "test.yaml", {})
+                   .tracker.has_value());
 }
 
 TEST(Scenario, MalformedScenariosAreRefusedCleanly) {
@@ -340,10 +434,12 @@ TEST(Scenario, MalformedScenariosAreRefusedCleanly) {
     std::string l;
     while (std::getline(ls, l)) lines.push_back(l);
   }
-  const std::vector<std::string> hostile = {"",      "-1",     "1e400",  "-1e400", "nan",     ".nan", "[",
-                                            "{a: 1}", "pi/0",  "9999999999999999999999", "-0", "true", "'\\x00'",
-                                            "[[1, 2], [3]]", "*alias", "&a b", "!!binary x", "1/0", "0x1p3",
-                                            "4294967336", "1e300", "-1e300", "0.00001", "../../x", "1e-300"};
+  const std::vector<std::string> hostile = {
+      "",      "-1",         "1e400",   "-1e400",        "nan",
+      ".nan",  "[",          "{a: 1}",  "pi/0",          "9999999999999999999999",
+      "-0",    "true",       "'\\x00'", "[[1, 2], [3]]", "*alias",
+      "&a b",  "!!binary x", "1/0",     "0x1p3",         "4294967336",
+      "1e300", "-1e300",     "0.00001", "../../x",       "1e-300"};
   std::mt19937_64 rng(42);
   int refused = 0, loaded = 0;
   for (int trial = 0; trial < 3000; ++trial) {
@@ -354,9 +450,14 @@ TEST(Scenario, MalformedScenariosAreRefusedCleanly) {
       for (int e = 0; e < 1 + static_cast<int>(rng() % 4); ++e) {
         const std::size_t at = rng() % text.size();
         switch (rng() % 3) {
-          case 0: text[at] = static_cast<char>(32 + rng() % 95); break;
-          case 1: text.erase(at, 1 + rng() % 5); break;
-          default: text.insert(at, 1, "[]{}:,-#&*!|>'\"%@`\n"[rng() % 19]);
+          case 0:
+            text[at] = static_cast<char>(32 + rng() % 95);
+            break;
+          case 1:
+            text.erase(at, 1 + rng() % 5);
+            break;
+          default:
+            text.insert(at, 1, "[]{}:,-#&*!|>'\"%@`\n"[rng() % 19]);
         }
       }
     } else if (kind == 1) {  // a hostile value for a random key
@@ -364,7 +465,8 @@ TEST(Scenario, MalformedScenariosAreRefusedCleanly) {
       for (int e = 0; e < 1 + static_cast<int>(rng() % 3); ++e) {
         std::string& line = l[rng() % l.size()];
         const auto colon = line.find(':');
-        if (colon != std::string::npos) line = line.substr(0, colon + 1) + " " + hostile[rng() % hostile.size()];
+        if (colon != std::string::npos)
+          line = line.substr(0, colon + 1) + " " + hostile[rng() % hostile.size()];
       }
       for (const auto& s : l) text += s + "\n";
     } else {  // deleted and repeated lines
@@ -378,7 +480,8 @@ TEST(Scenario, MalformedScenariosAreRefusedCleanly) {
       ++loaded;
     } catch (const ScenarioError& e) {
       ++refused;
-      ASSERT_EQ(std::string(e.what()).rfind("fuzz.yaml", 0), 0u) << e.what();  // names the file first
+      ASSERT_EQ(std::string(e.what()).rfind("fuzz.yaml", 0), 0u)
+          << e.what();  // names the file first
     } catch (const std::exception& e) {
       FAIL() << "trial " << trial << ": " << typeid(e).name() << ": " << e.what() << "\n" << text;
     }
@@ -406,7 +509,8 @@ TEST(Scenario, EverySchemaLineIsReadAndEveryReadKeyHasALine) {
   for (const KeyDoc& d : ScenarioSchema()) {
     EXPECT_TRUE(documented.insert(std::string(d.key)).second) << "twice in the schema: " << d.key;
     EXPECT_FALSE(d.meaning.empty()) << d.key;
-    EXPECT_TRUE(read.count(std::string(d.key))) << "in the schema but read by neither mission: " << d.key;
+    EXPECT_TRUE(read.count(std::string(d.key)))
+        << "in the schema but read by neither mission: " << d.key;
   }
   EXPECT_EQ(read.size(), documented.size());
 }
@@ -418,7 +522,8 @@ TEST(Scenario, TheWrittenDefaultsReadBackExactly) {
   using std::numbers::pi;
   const Scenario d = LoadScenarioText("mission: angle_aware", "defaults");
   const Scenario e = LoadScenarioText(d.yaml, "effective");
-  for (const KeyValue& k : e.keys) EXPECT_TRUE(k.given) << k.key << " missing from the effective text";
+  for (const KeyValue& k : e.keys)
+    EXPECT_TRUE(k.given) << k.key << " missing from the effective text";
   const auto& t = e.angle_aware.target;
   EXPECT_EQ(t.cell_theta_h_rad, pi / 30.0);
   EXPECT_EQ(t.theta_v.lo, pi / 3.0);
@@ -432,7 +537,7 @@ TEST(Scenario, TheWrittenDefaultsReadBackExactly) {
   const Scenario ce = LoadScenarioText(c.yaml, "effective");
   EXPECT_EQ(ce.cao.starts, c.cao.starts);
   EXPECT_EQ(ce.cao.optimizer.alpha, 0.0);  // derived from the terrain by the mission
-  EXPECT_EQ(ce.cao.iterations, 300 + 25);   // 300 + L, L = 6M + 1 for the default four robots
+  EXPECT_EQ(ce.cao.iterations, 300 + 25);  // 300 + L, L = 6M + 1 for the default four robots
   EXPECT_EQ(ce.cao.terrain.surface, c.cao.terrain.surface);
   EXPECT_EQ(ce.yaml, c.yaml);
 }
@@ -441,7 +546,8 @@ TEST(Scenario, TheWrittenDefaultsReadBackExactly) {
 // scenario.yaml) load to the same effective text again, with every key present.
 TEST(Scenario, EffectiveAndDescribedScenariosAreFixpoints) {
   int loaded = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(VANTAGE_SOURCE_DIR "/deploy/scenarios")) {
+  for (const auto& entry :
+       std::filesystem::directory_iterator(VANTAGE_SOURCE_DIR "/deploy/scenarios")) {
     if (entry.path().extension() != ".yaml") continue;
     const Scenario s = LoadScenarioFile(entry.path().string());
     const Scenario e = LoadScenarioText(s.yaml, "effective");
@@ -456,7 +562,8 @@ TEST(Scenario, EffectiveAndDescribedScenariosAreFixpoints) {
 }
 
 TEST(Scenario, TheDescriptionGivesValueUnitDefaultAndMeaning) {
-  const Scenario s = LoadScenarioFile(kPaper, {"coverage.sigma_m=0.2", "drones.start=[[1, 0], [-1, 0]]", "drones.count=2"});
+  const Scenario s = LoadScenarioFile(
+      kPaper, {"coverage.sigma_m=0.2", "drones.start=[[1, 0], [-1, 0]]", "drones.count=2"});
   const std::string text = DescribeScenario(s, "heading here");
   EXPECT_EQ(text.rfind("# heading here\n", 0), 0u);
   const KeyDoc* sigma = FindKeyDoc("coverage.sigma_m");
@@ -465,7 +572,8 @@ TEST(Scenario, TheDescriptionGivesValueUnitDefaultAndMeaning) {
   const auto at = text.find(want);
   ASSERT_NE(at, std::string::npos) << text;
   const std::string line = text.substr(at, text.find('\n', at) - at);
-  EXPECT_NE(line.find("# [m] default 0.1 — " + std::string(sigma->meaning)), std::string::npos) << line;
+  EXPECT_NE(line.find("# [m] default 0.1 — " + std::string(sigma->meaning)), std::string::npos)
+      << line;
   // A derived default says how it is derived, and its value in this scenario.
   const auto count = text.find("  count: 2 ");
   ASSERT_NE(count, std::string::npos) << text;
@@ -493,29 +601,41 @@ TEST(Scenario, ReferenceDocIsTheSchema) {
 TEST(Scenario, RefusesHostileYamlAndValuesQuickly) {
   const auto t0 = std::chrono::steady_clock::now();
   // A self-referencing alias built a cyclic tree and crashed the loader (rc 139).
-  EXPECT_NE(ErrorOf("drones: &d {start: *d}").find("line 1: a YAML alias (*name)"), std::string::npos);
+  EXPECT_NE(ErrorOf("drones: &d {start: *d}").find("line 1: a YAML alias (*name)"),
+            std::string::npos);
   // A billion-laughs bomb: ten levels of ten aliases each (10^10 leaves) took minutes.
   std::string bomb = "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
   for (int i = 1; i <= 10; ++i) {
     char line[160];  // (snprintf: GCC 12 warns falsely on chains of string sums here)
-    std::snprintf(line, sizeof line, "a%d: &a%d [*a%d, *a%d, *a%d, *a%d, *a%d, *a%d, *a%d, *a%d, *a%d, *a%d]\n", i, i,
+    std::snprintf(line, sizeof line,
+                  "a%d: &a%d [*a%d, *a%d, *a%d, *a%d, *a%d, *a%d, *a%d, *a%d, *a%d, *a%d]\n", i, i,
                   i - 1, i - 1, i - 1, i - 1, i - 1, i - 1, i - 1, i - 1, i - 1, i - 1);
     bomb += line;
   }
   EXPECT_NE(ErrorOf(bomb).find("a YAML alias"), std::string::npos);
   // A second document was ignored.
-  EXPECT_NE(ErrorOf("mission: angle_aware\n---\nmission: cao\n").find("a second YAML document"), std::string::npos);
+  EXPECT_NE(ErrorOf("mission: angle_aware\n---\nmission: cao\n").find("a second YAML document"),
+            std::string::npos);
   // A file of only `~` kept every default silently.
   EXPECT_NE(ErrorOf("~\n").find("(top level): ~: a scenario must be a mapping"), std::string::npos);
   EXPECT_NE(ErrorOf("null\n").find("not null"), std::string::npos);
   // `--set K=` kept the default silently.
-  EXPECT_NE(ErrorOf("mission: angle_aware\n", {"coverage.sigma_m="}).find("no value after '='"), std::string::npos);
-  EXPECT_NE(ErrorOf("mission: angle_aware\n", {"coverage.sigma_m=*x"}).find("not valid YAML"), std::string::npos);
+  EXPECT_NE(ErrorOf("mission: angle_aware\n", {"coverage.sigma_m="}).find("no value after '='"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("mission: angle_aware\n", {"coverage.sigma_m=*x"}).find("not valid YAML"),
+            std::string::npos);
   // Time-outs that could only fail once the mission runs.
-  EXPECT_NE(ErrorOf("run: {stall_timeout_s: 1e-300}").find("run.stall_timeout_s: 1e-300: must be >= 1"), std::string::npos);
-  EXPECT_NE(ErrorOf("time: {rate: 1e-300}").find("time.rate: 1e-300: must be in [0.001, 100]"), std::string::npos);
+  EXPECT_NE(
+      ErrorOf("run: {stall_timeout_s: 1e-300}").find("run.stall_timeout_s: 1e-300: must be >= 1"),
+      std::string::npos);
+  EXPECT_NE(ErrorOf("time: {rate: 1e-300}").find("time.rate: 1e-300: must be in [0.001, 100]"),
+            std::string::npos);
   // UTF-16 and UTF-32 (by their byte-order marks) and NUL bytes: vantage reads UTF-8 only.
-  EXPECT_NE(ErrorOf(std::string("\xff\xfe" "m\0i\0", 6)).find("not UTF-8"), std::string::npos);
+  EXPECT_NE(ErrorOf(std::string("\xff\xfe"
+                                "m\0i\0",
+                                6))
+                .find("not UTF-8"),
+            std::string::npos);
   EXPECT_NE(ErrorOf(std::string("\x00\x00\xfe\xff", 4)).find("not UTF-8"), std::string::npos);
   EXPECT_NE(ErrorOf(std::string("mission: cao\0", 13)).find("not UTF-8"), std::string::npos);
   EXPECT_EQ(ErrorOf("\xef\xbb\xbfmission: cao\n"), "");  // UTF-8 with its byte-order mark is UTF-8
@@ -532,24 +652,31 @@ TEST(Scenario, ReadsOnlyRegularFilesOfBoundedSize) {
     return std::string();
   };
   // /dev/zero grew the loader to 2.2 GiB; a FIFO blocked it forever; a directory.
-  EXPECT_NE(error("/dev/zero").find("/dev/zero: the scenario file is a character device, not a regular file"),
+  EXPECT_NE(error("/dev/zero")
+                .find("/dev/zero: the scenario file is a character device, not a regular file"),
             std::string::npos);
-  const std::string fifo = (std::filesystem::temp_directory_path() / ("vantage_fifo_" + std::to_string(::getpid()))).string();
+  const std::string fifo =
+      (std::filesystem::temp_directory_path() / ("vantage_fifo_" + std::to_string(::getpid())))
+          .string();
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   EXPECT_NE(error(fifo).find("is a FIFO, not a regular file"), std::string::npos);
   std::filesystem::remove(fifo);
   EXPECT_NE(error("/tmp").find("is a directory"), std::string::npos);
   EXPECT_NE(error("/nonexistent/s.yaml").find("cannot open the scenario file"), std::string::npos);
   // A terrain .asc that is a link to /dev/zero grew to 3 GiB.
-  const std::string dir = (std::filesystem::temp_directory_path() / ("vantage_hostile_" + std::to_string(::getpid()))).string();
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("vantage_hostile_" + std::to_string(::getpid())))
+          .string();
   std::filesystem::create_directories(dir);
   std::filesystem::create_symlink("/dev/zero", dir + "/dem.asc");
   std::ofstream(dir + "/s.yaml") << "mission: cao\nterrain: {kind: file, file: dem.asc}\n";
-  EXPECT_NE(error(dir + "/s.yaml").find("terrain.file: " + dir + "/dem.asc: the terrain file is a character device"),
+  EXPECT_NE(error(dir + "/s.yaml")
+                .find("terrain.file: " + dir + "/dem.asc: the terrain file is a character device"),
             std::string::npos);
   // A missing terrain file is refused by the scenario's loader (so --print-config exits 2 too).
   std::filesystem::remove(dir + "/dem.asc");
-  EXPECT_NE(error(dir + "/s.yaml").find("terrain.file: " + dir + "/dem.asc: cannot open the terrain file"),
+  EXPECT_NE(error(dir + "/s.yaml")
+                .find("terrain.file: " + dir + "/dem.asc: cannot open the terrain file"),
             std::string::npos);
   std::filesystem::remove_all(dir);
 }

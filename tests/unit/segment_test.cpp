@@ -1,14 +1,14 @@
 // The segment walk (segment.hpp) against independent sources: dense sampling of the surface
 // computed another way, a closed-form ridge, and the cells a path check must have seen.
+#include "common/core/segment.hpp"
+
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <random>
 
-#include <Eigen/Geometry>
-
 #include "common/core/cao_world.hpp"
-#include "common/core/segment.hpp"
 #include "common/core/visibility.hpp"
 
 namespace vantage::core {
@@ -31,13 +31,15 @@ double Reference(const HeightMap& t, double x, double y) {
   // Below the diagonal a → c (in the square's own scaled coordinates) is the triangle with the
   // lower-right corner.
   const bool lower = (cx - a.x()) / g.cell_x() >= (cy - a.y()) / g.cell_y();
-  const Vec3 b = lower ? Vec3(g.CentreX(i + 1), g.CentreY(j), t.At(i + 1, j)) : Vec3(g.CentreX(i), g.CentreY(j + 1), t.At(i, j + 1));
+  const Vec3 b = lower ? Vec3(g.CentreX(i + 1), g.CentreY(j), t.At(i + 1, j))
+                       : Vec3(g.CentreX(i), g.CentreY(j + 1), t.At(i, j + 1));
   const Vec3 ab = b - a, ac = c - a;
   const Vec3 n = ab.cross(ac);
   return a.z() - (n.x() * (cx - a.x()) + n.y() * (cy - a.y())) / n.z();
 }
 
-HeightMap Random(std::mt19937_64& rng, int nx, int ny, double cell_x, double cell_y, SurfaceModel m) {
+HeightMap Random(std::mt19937_64& rng, int nx, int ny, double cell_x, double cell_y,
+                 SurfaceModel m) {
   const Grid2D g({-1.0, -1.0 + nx * cell_x}, {2.0, 2.0 + ny * cell_y}, cell_x, cell_y);
   std::uniform_real_distribution<double> h(0.0, 2.0);
   std::vector<double> z(g.size());
@@ -60,9 +62,11 @@ double MinClearance(const HeightMap& t, const Vec3& a, const Vec3& b) {
 TEST(Segment, TriangleWalkFindsTheLeastClearanceThatDenseSamplingApproaches) {
   std::mt19937_64 rng(7);
   for (int trial = 0; trial < 300; ++trial) {
-    const HeightMap t = Random(rng, 3 + trial % 7, 2 + trial % 5, 0.5 + 0.1 * (trial % 3), 0.4, SurfaceModel::kTriangles);
+    const HeightMap t = Random(rng, 3 + trial % 7, 2 + trial % 5, 0.5 + 0.1 * (trial % 3), 0.4,
+                               SurfaceModel::kTriangles);
     const Grid2D& g = t.grid();
-    std::uniform_real_distribution<double> ux(g.x().lo, g.x().hi), uy(g.y().lo, g.y().hi), uz(0.0, 4.0);
+    std::uniform_real_distribution<double> ux(g.x().lo, g.x().hi), uy(g.y().lo, g.y().hi),
+        uz(0.0, 4.0);
     const Vec3 a(ux(rng), uy(rng), uz(rng)), b(ux(rng), uy(rng), uz(rng));
     const double walk = MinClearance(t, a, b);
     // The exact least clearance is at most every sample's; and the samples come within the
@@ -90,11 +94,13 @@ TEST(Segment, SurfaceAtIsTheInterpolatedSurface) {
     EXPECT_NEAR(t.SurfaceAt(x, y), Reference(t, x, y), 1e-12);
   }
   for (int iy = 0; iy < g.ny(); ++iy)  // through every centre
-    for (int ix = 0; ix < g.nx(); ++ix) EXPECT_NEAR(t.SurfaceAt(g.CentreX(ix), g.CentreY(iy)), t.At(ix, iy), 1e-12);
+    for (int ix = 0; ix < g.nx(); ++ix)
+      EXPECT_NEAR(t.SurfaceAt(g.CentreX(ix), g.CentreY(iy)), t.At(ix, iy), 1e-12);
   // Columns: the cell's height inside a cell, the higher neighbour on a boundary.
   const HeightMap c = t.WithModel(SurfaceModel::kColumns);
   EXPECT_DOUBLE_EQ(c.SurfaceAt(g.CentreX(2) + 0.1, g.CentreY(1)), c.At(2, 1));
-  EXPECT_DOUBLE_EQ(c.SurfaceAt(g.x().lo + 3 * g.cell_x(), g.CentreY(1)), std::max(c.At(2, 1), c.At(3, 1)));
+  EXPECT_DOUBLE_EQ(c.SurfaceAt(g.x().lo + 3 * g.cell_x(), g.CentreY(1)),
+                   std::max(c.At(2, 1), c.At(3, 1)));
 }
 
 TEST(Segment, ColumnWalkMeetsEveryCellOfACornerItPassesThrough) {
@@ -214,8 +220,9 @@ TEST(Sweep, DecidesAlmostEveryCellAsTheExactWalk) {
     double worst = 0;
     const long e0 = SweepExactCount();
     const double share = SweepDisagreement(c, 8, 3, &worst);
-    std::printf("kind %d: %.4f %% of cells differ (worst robot %.4f %%), exact %.2f %%\n", static_cast<int>(c.kind), 100 * share,
-                100 * worst, 100.0 * (SweepExactCount() - e0) / (8.0 * c.extent * c.extent / (c.cell * c.cell)));
+    std::printf("kind %d: %.4f %% of cells differ (worst robot %.4f %%), exact %.2f %%\n",
+                static_cast<int>(c.kind), 100 * share, 100 * worst,
+                100.0 * (SweepExactCount() - e0) / (8.0 * c.extent * c.extent / (c.cell * c.cell)));
     // docs/terrain.md's figures (0.07–0.45 %, worst robot 0.88 %), with room for other seeds.
     EXPECT_LT(share, 0.01) << "kind " << static_cast<int>(c.kind);
     EXPECT_LT(worst, 0.02) << "kind " << static_cast<int>(c.kind);
@@ -225,8 +232,9 @@ TEST(Sweep, DecidesAlmostEveryCellAsTheExactWalk) {
 // The sweep is compiled once per instruction set (visibility.cpp); the copy this CPU runs must
 // decide every cell as the baseline copy does (on a CPU without SSE4.1 both are the baseline).
 TEST(Sweep, EveryCompiledCopyDecidesTheSame) {
-  for (const TerrainSpec::Kind kind : {TerrainSpec::Kind::kFlatBoxes, TerrainSpec::Kind::kUnevenBoxes,
-                                       TerrainSpec::Kind::kHills, TerrainSpec::Kind::kFractal}) {
+  for (const TerrainSpec::Kind kind :
+       {TerrainSpec::Kind::kFlatBoxes, TerrainSpec::Kind::kUnevenBoxes, TerrainSpec::Kind::kHills,
+        TerrainSpec::Kind::kFractal}) {
     TerrainSpec spec;
     spec.kind = kind;
     spec.x = {0, 20};
@@ -250,7 +258,8 @@ TEST(Sweep, EveryCompiledCopyDecidesTheSame) {
       long seen = 0;
       for (std::uint8_t f : baseline) seen += f;
       EXPECT_GT(seen, 0) << x.transpose();
-      EXPECT_TRUE(best == baseline) << "kind " << static_cast<int>(kind) << ", robot at " << x.transpose();
+      EXPECT_TRUE(best == baseline)
+          << "kind " << static_cast<int>(kind) << ", robot at " << x.transpose();
     }
   }
 }

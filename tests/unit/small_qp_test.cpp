@@ -9,7 +9,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
-
 #include <cmath>
 #include <optional>
 #include <random>
@@ -57,14 +56,17 @@ double MinQuadratic(double alpha, double beta, double t0, double t1) {
 }
 
 std::optional<double> BruteForce(const Instance& in, Vec2* arg) {
-  std::vector<Vec2> poly = {{in.lo.x(), in.lo.y()}, {in.hi.x(), in.lo.y()}, {in.hi.x(), in.hi.y()},
+  std::vector<Vec2> poly = {{in.lo.x(), in.lo.y()},
+                            {in.hi.x(), in.lo.y()},
+                            {in.hi.x(), in.hi.y()},
                             {in.lo.x(), in.hi.y()}};
   for (const HalfPlane& hp : in.planes) {
     poly = Clip(poly, hp);
     if (poly.empty()) return std::nullopt;
   }
   auto inside = [&](const Vec2& u) {
-    if (u.x() < in.lo.x() || u.x() > in.hi.x() || u.y() < in.lo.y() || u.y() > in.hi.y()) return false;
+    if (u.x() < in.lo.x() || u.x() > in.hi.x() || u.y() < in.lo.y() || u.y() > in.hi.y())
+      return false;
     for (const HalfPlane& hp : in.planes)
       if (hp.g.dot(u) < hp.beta) return false;
     return true;
@@ -140,7 +142,7 @@ Instance Random(std::mt19937_64& rng, bool allow_infeasible) {
   const double v = 0.1 + u01(rng);
   in.lo = Vec2(-v, -v);
   in.hi = Vec2(v, v);
-  if (u01(rng) < 0.3) in.lo.x() = -v * u01(rng);        // a boundary CBF tightening a bound
+  if (u01(rng) < 0.3) in.lo.x() = -v * u01(rng);  // a boundary CBF tightening a bound
   if (u01(rng) < 0.3) in.hi.y() = v * u01(rng);
   const int planes = static_cast<int>(u01(rng) * 4.0);
   for (int j = 0; j < planes; ++j) {

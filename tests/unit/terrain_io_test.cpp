@@ -2,7 +2,11 @@
 // extent checked against the file. Each GeoTIFF is written here with GDAL's own writer from
 // numbers the test chose, and read back through vantage's loader; the .asc reader (its own
 // code) is the independent reading of the same numbers.
+#include "common/terrain_io.hpp"
+
+#include <gdal.h>
 #include <gtest/gtest.h>
+#include <ogr_srs_api.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -11,11 +15,7 @@
 #include <random>
 #include <sstream>
 
-#include <gdal.h>
-#include <ogr_srs_api.h>
-
 #include "common/cao_inprocess.hpp"
-#include "common/terrain_io.hpp"
 
 namespace vantage {
 namespace {
@@ -24,13 +24,14 @@ namespace fs = std::filesystem;
 const std::string kScenarios = VANTAGE_SOURCE_DIR "/deploy/scenarios/";
 
 std::string Temp(const std::string& name) {
-  return (fs::temp_directory_path() / ("vantage_tio_" + std::to_string(getpid()) + "_" + name)).string();
+  return (fs::temp_directory_path() / ("vantage_tio_" + std::to_string(getpid()) + "_" + name))
+      .string();
 }
 
 struct Tiff {
   int nx = 4, ny = 3;
   double gt[6] = {500000.0, 2.0, 0.0, 4100000.0, 0.0, -2.0};  // north-up, 2 m cells
-  int epsg = 32633;                                              // UTM 33N (metres); 0: no CRS
+  int epsg = 32633;                                           // UTM 33N (metres); 0: no CRS
   std::string units = "m";
   GDALDataType type = GDT_Float64;
   std::optional<double> nodata, scale, offset;
@@ -56,7 +57,8 @@ std::string WriteTiff(const std::string& name, const Tiff& t) {
   if (t.scale) GDALSetRasterScale(band, *t.scale);
   if (t.offset) GDALSetRasterOffset(band, *t.offset);
   std::vector<double> v = t.values;
-  EXPECT_EQ(GDALRasterIO(band, GF_Write, 0, 0, t.nx, t.ny, v.data(), t.nx, t.ny, GDT_Float64, 0, 0), CE_None);
+  EXPECT_EQ(GDALRasterIO(band, GF_Write, 0, 0, t.nx, t.ny, v.data(), t.nx, t.ny, GDT_Float64, 0, 0),
+            CE_None);
   GDALClose(ds);
   return path;
 }
@@ -152,7 +154,8 @@ TEST(GeoTiff, RefusesWhatCannotBeReadAsMetresOnASquareGrid) {
   EXPECT_NE(refusal(rot, "rot.tif").find("rotated or sheared"), std::string::npos);
   Tiff rect = base;
   rect.gt[5] = -3.0;
-  EXPECT_NE(refusal(rect, "rect.tif").find("cells are 2 m x 3 m: vantage needs square cells"), std::string::npos);
+  EXPECT_NE(refusal(rect, "rect.tif").find("cells are 2 m x 3 m: vantage needs square cells"),
+            std::string::npos);
   Tiff bad_units = base;
   bad_units.units = "furlong";
   EXPECT_NE(refusal(bad_units, "u.tif").find("heights are in 'furlong'"), std::string::npos);
@@ -168,24 +171,28 @@ TEST(GeoTiff, NodataIsRefusedNamingTheFirstHoleOrFilledFromItsNeighbours) {
   t.nx = 3;
   t.ny = 3;
   t.nodata = -9999;
-  t.values = {1, 2, 3,  //
-              4, -9999, 6,
-              7, 8, 10};
+  t.values = {1, 2,     3,  //
+              4, -9999, 6, 7, 8, 10};
   const std::string p = WriteTiff("hole.tif", t);
-  EXPECT_NE(Refusal([&] { terrain_io::LoadGdal(p); })
-                .find("1 of 9 cells are NODATA (the first at row 2, column 2 from the top left)"),
+  EXPECT_NE(Refusal([&] {
+              terrain_io::LoadGdal(p);
+            }).find("1 of 9 cells are NODATA (the first at row 2, column 2 from the top left)"),
             std::string::npos);
   const terrain_io::TerrainFile f = terrain_io::LoadGdal(p, terrain_io::Nodata::kFill);
   EXPECT_EQ(f.nodata_filled, 1);
-  EXPECT_DOUBLE_EQ(f.map.At(1, 1), (1 + 2 + 3 + 4 + 6 + 7 + 8 + 10) / 8.0);  // the mean of its 8 neighbours
+  EXPECT_DOUBLE_EQ(f.map.At(1, 1),
+                   (1 + 2 + 3 + 4 + 6 + 7 + 8 + 10) / 8.0);  // the mean of its 8 neighbours
   // The .asc reader settles holes the same way.
   const std::string asc = WriteAsc("hole.asc", t);
   int filled = 0;
-  EXPECT_EQ(terrain_io::LoadAsc(asc, terrain_io::Nodata::kFill, &filled).heights(), f.map.heights());
+  EXPECT_EQ(terrain_io::LoadAsc(asc, terrain_io::Nodata::kFill, &filled).heights(),
+            f.map.heights());
   EXPECT_EQ(filled, 1);
   t.values.assign(9, -9999);
   const std::string all = WriteTiff("all.tif", t);
-  EXPECT_NE(Refusal([&] { terrain_io::LoadGdal(all, terrain_io::Nodata::kFill); }).find("every cell is NODATA"),
+  EXPECT_NE(Refusal([&] {
+              terrain_io::LoadGdal(all, terrain_io::Nodata::kFill);
+            }).find("every cell is NODATA"),
             std::string::npos);
   for (const auto& f2 : {p, asc, all}) fs::remove(f2);
 }
@@ -205,7 +212,8 @@ TEST(FillNodata, RingByRingFromTheKnownCellsOnly) {
   EXPECT_EQ(terrain_io::FillNodata(filled, hole, n, n), 25);
   // The corner (2, 2) of the hole: known neighbours (1,1), (2,1), (3,1), (1,2), (1,3).
   auto at = [&](const std::vector<double>& v, int x, int y) { return v[y * n + x]; };
-  EXPECT_DOUBLE_EQ(at(filled, 2, 2), (at(z, 1, 1) + at(z, 2, 1) + at(z, 3, 1) + at(z, 1, 2) + at(z, 1, 3)) / 5.0);
+  EXPECT_DOUBLE_EQ(at(filled, 2, 2),
+                   (at(z, 1, 1) + at(z, 2, 1) + at(z, 3, 1) + at(z, 1, 2) + at(z, 1, 3)) / 5.0);
   // The centre: the mean of the eight cells of the second ring around it.
   double ring = 0.0;
   for (int y = 3; y <= 5; ++y)
@@ -247,8 +255,8 @@ TEST(GeoTiff, AMissionOverAGeoTiffIsTheMissionOverTheSameAscGrid) {
     for (int c = 0; c < t.nx; ++c) t.values.push_back(asc.At(c, t.ny - 1 - r));
   const std::string tif = WriteTiff("two_hills.tif", t);
   auto run = [&](const std::string& file, const std::string& out) {
-    const config::Scenario s =
-        config::LoadScenarioFile(kScenarios + "example_terrain_file.yaml", {"run.iterations=25", "terrain.file=" + file});
+    const config::Scenario s = config::LoadScenarioFile(
+        kScenarios + "example_terrain_file.yaml", {"run.iterations=25", "terrain.file=" + file});
     mission::RunCaoInProcess(s, out, nullptr);
     std::ifstream in(out + "/cao_metrics.csv");
     std::stringstream ss;
@@ -276,7 +284,8 @@ TEST(TerrainFileScenario, AGivenExtentOrCellSizeMustBeTheFilesAndUnsetTakesTheFi
   EXPECT_EQ(g.cell_x(), 0.25);
   EXPECT_EQ(load({"terrain.x_m=[0, 10]", "terrain.y_m=[0, 10]", "terrain.cell_m=0.25"}).nx(), 40);
   const std::string x = Refusal([&] { load({"terrain.x_m=[0, 12]"}); });
-  EXPECT_NE(x.find("terrain.x_m: [0, 12]: the terrain file " + kScenarios + "terrain/two_hills.asc covers [0, 10] m"),
+  EXPECT_NE(x.find("terrain.x_m: [0, 12]: the terrain file " + kScenarios +
+                   "terrain/two_hills.asc covers [0, 10] m"),
             std::string::npos)
       << x;
   const std::string c = Refusal([&] { load({"terrain.cell_m=0.5"}); });

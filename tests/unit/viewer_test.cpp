@@ -1,11 +1,10 @@
 // vantage-view's parts without a browser: the HTTP server and its event stream over real
 // loopback sockets, the decimated lists, the view model fed by hand, the .npy reader.
 #include <arpa/inet.h>
+#include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
-
-#include <gtest/gtest.h>
 
 #include <chrono>
 #include <filesystem>
@@ -39,7 +38,8 @@ std::string Get(int port, const std::string& request) {
   EXPECT_EQ(::send(fd, request.data(), request.size(), 0), static_cast<ssize_t>(request.size()));
   std::string out;
   char buf[4096];
-  for (ssize_t n; (n = ::recv(fd, buf, sizeof buf, 0)) > 0;) out.append(buf, static_cast<std::size_t>(n));
+  for (ssize_t n; (n = ::recv(fd, buf, sizeof buf, 0)) > 0;)
+    out.append(buf, static_cast<std::size_t>(n));
   ::close(fd);
   return out;
 }
@@ -49,9 +49,9 @@ TEST(Http, RequestLinesAreParsedOrRefused) {
   EXPECT_EQ(r.method, "GET");
   EXPECT_EQ(r.path, "/run");
   EXPECT_EQ(r.query, "x=1");
-  EXPECT_TRUE(ParseRequestLine("GET /run\r\n\r\n").method.empty());           // no HTTP version
-  EXPECT_TRUE(ParseRequestLine("GET run HTTP/1.1\r\n\r\n").method.empty());   // not a path
-  EXPECT_TRUE(ParseRequestLine("\x16\x03\x01 junk").method.empty());          // TLS, say
+  EXPECT_TRUE(ParseRequestLine("GET /run\r\n\r\n").method.empty());          // no HTTP version
+  EXPECT_TRUE(ParseRequestLine("GET run HTTP/1.1\r\n\r\n").method.empty());  // not a path
+  EXPECT_TRUE(ParseRequestLine("\x16\x03\x01 junk").method.empty());         // TLS, say
   EXPECT_EQ(SseFrame("map", "a\nb"), "event: map\ndata: a\ndata: b\n\n");
 }
 
@@ -76,7 +76,8 @@ TEST(Http, AStreamGetsTheNewestValuesOnlyAndInOrder) {
   const int fd = Connect(server.port());
   const std::string req = "GET /events HTTP/1.1\r\n\r\n";
   ::send(fd, req.data(), req.size(), 0);
-  for (int i = 0; i < 200 && server.stream_clients() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  for (int i = 0; i < 200 && server.stream_clients() == 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   ASSERT_EQ(server.stream_clients(), 1);
   for (int v = 1; v <= 50; ++v) server.Publish("state", "{\"v\":" + std::to_string(v) + "}");
   std::string got;
@@ -89,7 +90,8 @@ TEST(Http, AStreamGetsTheNewestValuesOnlyAndInOrder) {
   EXPECT_EQ(got.rfind("HTTP/1.1 200 OK\r\nContent-Type: text/event-stream", 0), 0u);
   // Each value at most once, rising; far fewer than 50 (latest-value semantics).
   int last = 0, count = 0;
-  for (std::size_t at = got.find("data: {\"v\":"); at != std::string::npos; at = got.find("data: {\"v\":", at + 1)) {
+  for (std::size_t at = got.find("data: {\"v\":"); at != std::string::npos;
+       at = got.find("data: {\"v\":", at + 1)) {
     const int v = std::stoi(got.substr(at + 11));
     EXPECT_GT(v, last);
     last = v;
@@ -109,14 +111,16 @@ TEST(Http, AClientThatDoesNotReadIsDroppedAndPublishingGoesOn) {
   ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
   const std::string req = "GET /events HTTP/1.1\r\n\r\n";
   ::send(fd, req.data(), req.size(), 0);
-  for (int i = 0; i < 200 && server.stream_clients() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  for (int i = 0; i < 200 && server.stream_clients() == 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   const std::string big(1 << 20, 'x');
   for (int i = 0; i < 400 && server.clients_dropped() == 0; ++i) {
     server.Publish("map", big + std::to_string(i));  // never waits for the client
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   EXPECT_GE(server.clients_dropped(), 1u);
-  for (int i = 0; i < 200 && server.stream_clients() != 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  for (int i = 0; i < 200 && server.stream_clients() != 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   EXPECT_EQ(server.stream_clients(), 0);
   ::close(fd);
   server.Stop();
@@ -187,7 +191,9 @@ TEST(ViewModel, PosesMapsAndBadMapsOfThePaperScenario) {
 }
 
 TEST(Npy, WhatTheRunRecordWritesReadsBack) {
-  const std::string dir = (std::filesystem::temp_directory_path() / ("vantage_npy_" + std::to_string(getpid()))).string();
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("vantage_npy_" + std::to_string(getpid())))
+          .string();
   std::filesystem::create_directories(dir);
   const core::Grid2D grid({0.0, 3.0}, {0.0, 2.0}, 1.0, 1.0);
   const std::vector<double> v = {1, 2, 3, 4.5, -6, 1e-300};

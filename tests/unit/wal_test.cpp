@@ -1,18 +1,18 @@
 #include "common/wal.hpp"
 
 #include <gtest/gtest.h>
-
-#include <optional>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <optional>
 
 namespace vantage::wal {
 namespace {
 
 std::string TempFile(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / (name + "_" + std::to_string(getpid()) + ".wal")).string();
+  return (std::filesystem::temp_directory_path() / (name + "_" + std::to_string(getpid()) + ".wal"))
+      .string();
 }
 
 TEST(Wal, RecordsRoundTripInOrder) {
@@ -20,7 +20,8 @@ TEST(Wal, RecordsRoundTripInOrder) {
   {
     Writer w(path, true);
     w.Append(1, Encoder().PutString("mission-7"));
-    for (std::int64_t k = 0; k < 100; ++k) w.Append(3, Encoder().Put(k).Put(0.1 * static_cast<double>(k)));
+    for (std::int64_t k = 0; k < 100; ++k)
+      w.Append(3, Encoder().Put(k).Put(0.1 * static_cast<double>(k)));
     EXPECT_EQ(w.records(), 101u);
   }
   const ReadResult r = ReadWal(path);
@@ -55,7 +56,8 @@ TEST(Wal, ATornTailIsIgnoredAtEveryCutPoint) {
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::string cut_path = TempFile("torn_cut");
   for (std::uintmax_t len = 0; len <= full; ++len) {
-    std::ofstream(cut_path, std::ios::binary | std::ios::trunc).write(bytes.data(), static_cast<std::streamsize>(len));
+    std::ofstream(cut_path, std::ios::binary | std::ios::trunc)
+        .write(bytes.data(), static_cast<std::streamsize>(len));
     const ReadResult r = ReadWal(cut_path);
     std::size_t whole = 0;
     while (whole < ends.size() && ends[whole] <= len) ++whole;
@@ -64,7 +66,8 @@ TEST(Wal, ATornTailIsIgnoredAtEveryCutPoint) {
     ASSERT_EQ(r.ignored_bytes, len - kept) << "cut at " << len;
   }
   // Appending after the cut resumes a clean log.
-  std::ofstream(cut_path, std::ios::binary | std::ios::trunc).write(bytes.data(), static_cast<std::streamsize>(ends[2] + 4));
+  std::ofstream(cut_path, std::ios::binary | std::ios::trunc)
+      .write(bytes.data(), static_cast<std::streamsize>(ends[2] + 4));
   {
     const ReadResult r = ReadWal(cut_path);
     Writer w(cut_path, false, std::filesystem::file_size(cut_path) - r.ignored_bytes);
@@ -93,7 +96,8 @@ TEST(Wal, LoseTailDropsTheLastRecordsAndLeavesATornOne) {
     }
   }
   EXPECT_EQ(LoseTail(path, 5, 7), 5u);
-  EXPECT_EQ(std::filesystem::file_size(path), ends[15] + 7);  // 16 whole records, 7 bytes of the 17th
+  EXPECT_EQ(std::filesystem::file_size(path),
+            ends[15] + 7);  // 16 whole records, 7 bytes of the 17th
   ReadResult r = ReadWal(path);
   ASSERT_EQ(r.records.size(), 16u);
   EXPECT_EQ(r.ignored_bytes, 7u);
@@ -136,8 +140,8 @@ TEST(Wal, ADamagedRecordBeforeTheLastIsAnErrorNamingFileAndOffset) {
       ReadWal(copy);
       ADD_FAILURE() << "byte " << at << " flipped: read without an error";
     } catch (const Corrupt& e) {
-      const std::string want = copy + ": damaged record at byte " + std::to_string(record * kRec) + " (record " +
-                               std::to_string(record + 1) + ")";
+      const std::string want = copy + ": damaged record at byte " + std::to_string(record * kRec) +
+                               " (record " + std::to_string(record + 1) + ")";
       ASSERT_EQ(std::string(e.what()).rfind(want, 0), 0u) << e.what();
     }
   }
@@ -188,8 +192,9 @@ TEST(Wal, ALogOfAnotherMissionIsRefused) {
     OpenMissionLog(path, true, "scenario text", &other, &log);
     ADD_FAILURE() << "adopted the log of another mission";
   } catch (const MissionMismatch& e) {
-    EXPECT_NE(std::string(e.what()).find("belongs to mission 'paper-00000001', not to 'paper-00000002'"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find("belongs to mission 'paper-00000001', not to 'paper-00000002'"),
+        std::string::npos)
         << e.what();
   }
   std::string same = "paper-00000001";

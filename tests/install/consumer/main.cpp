@@ -21,8 +21,8 @@ int main(int argc, char** argv) {
   // 5 × 2 cells of 2 m over [0, 10] × [0, 4]: cell (1, 1) is centred at (3, 3).
   const core::Grid2D grid({0.0, 10.0}, {0.0, 4.0}, 2.0, 2.0);
   if (grid.size() != 10 || grid.Centre(1, 1).x() != 3.0 || grid.Centre(1, 1).y() != 3.0) {
-    std::fprintf(stderr, "core: grid %d cells, centre (%g, %g)\n", grid.size(), grid.Centre(1, 1).x(),
-                 grid.Centre(1, 1).y());
+    std::fprintf(stderr, "core: grid %d cells, centre (%g, %g)\n", grid.size(),
+                 grid.Centre(1, 1).x(), grid.Centre(1, 1).y());
     return 1;
   }
   const config::Scenario s = config::LoadScenarioFile(argv[1]);
@@ -33,9 +33,12 @@ int main(int argc, char** argv) {
   const int domain = std::stoi(argv[2]);
   vantage::dds::Participant a(domain, "consumer-writer"), b(domain, "consumer-reader");
   vantage::dds::Notifier n;
-  vantage::dds::Reader<vantage::msg::ClockPubSubType> r(b, "consumer/clock", vantage::dds::qos::Clock(), &n);
-  vantage::dds::Writer<vantage::msg::ClockPubSubType> w(a, "consumer/clock", vantage::dds::qos::Clock());
-  w.Write(vantage::dds::ToMsg(vantage::dds::ClockData{42, 4.2, vantage::dds::RunState::kRunning, 3}));
+  vantage::dds::Reader<vantage::msg::ClockPubSubType> r(b, "consumer/clock",
+                                                        vantage::dds::qos::Clock(), &n);
+  vantage::dds::Writer<vantage::msg::ClockPubSubType> w(a, "consumer/clock",
+                                                        vantage::dds::qos::Clock());
+  w.Write(
+      vantage::dds::ToMsg(vantage::dds::ClockData{42, 4.2, vantage::dds::RunState::kRunning, 3}));
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
   while (std::chrono::steady_clock::now() < end) {
     for (auto& sample : r.Drain()) {
