@@ -1,6 +1,7 @@
 #include "deploy/launcher/launcher.hpp"
 
 #include <fcntl.h>
+#include <fmt/core.h>
 #include <signal.h>
 #include <sys/file.h>
 #include <sys/resource.h>
@@ -42,10 +43,11 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-void Say(const char* fmt, const std::string& a = "", const std::string& b = "") {
-  std::fprintf(stderr, "vantage-launch: ");
-  std::fprintf(stderr, fmt, a.c_str(), b.c_str());
-  std::fprintf(stderr, "\n");
+// The launcher's voice on stderr: "vantage-launch: " and one line, formatted by fmt (the
+// format is checked against the arguments at compile time).
+template <typename... Args>
+void Say(fmt::format_string<Args...> format, Args&&... args) {
+  fmt::print(stderr, "vantage-launch: {}\n", fmt::format(format, std::forward<Args>(args)...));
 }
 
 struct Child {
@@ -117,14 +119,14 @@ void LoseLogTail(const std::string& dir, const std::string& role, const config::
     }
   }
   if (wal.empty()) {
-    Say("fault injection: %s has no log in %s/state yet: no tail to lose", role, dir);
+    Say("fault injection: {} has no log in {}/state yet: no tail to lose", role, dir);
     (*entry)["lost_records"] = 0;
     return;
   }
   try {
     const std::uint64_t lost = wal::LoseTail(wal, static_cast<std::uint64_t>(f.lose_records),
                                              static_cast<std::uint64_t>(f.torn_bytes));
-    Say("fault injection: %s lost its last %s", wal,
+    Say("fault injection: {} lost its last {}", wal,
         std::to_string(lost) + " records" +
             (f.torn_bytes > 0
                  ? " (" + std::to_string(f.torn_bytes) + " bytes of the first left torn)"
@@ -132,7 +134,7 @@ void LoseLogTail(const std::string& dir, const std::string& role, const config::
     (*entry)["lost_records"] = lost;
     (*entry)["torn_bytes"] = f.torn_bytes;
   } catch (const std::exception& e) {
-    Say("fault injection: %s", e.what());
+    Say("fault injection: {}", e.what());
     (*entry)["lost_records"] = 0;
   }
 }
@@ -225,7 +227,7 @@ void StopAll(std::vector<Child>& children, std::chrono::milliseconds grace) {
       const std::string cmd = "timeout 30 /usr/bin/gdb -p " + std::to_string(c.pid) +
                               " -batch -nx -ex 'thread apply all bt' > '" + stacks + "' 2>&1";
       if (std::system(cmd.c_str()) == 0)
-        Say("%s ignored SIGTERM; its threads' stacks: %s",
+        Say("{} ignored SIGTERM; its threads' stacks: {}",
             c.role + " (pid " + std::to_string(c.pid) + ")", stacks);
     }
     kill(c.pid, SIGKILL);
@@ -352,7 +354,7 @@ void MakePlots(const std::string& dir, const std::string& formats,
   const std::string cmd = python + " '" + script + "' '" + dir + "' --formats '" + formats +
                           "' > '" + dir + "/logs/plots.log' 2>&1";
   if (std::system(cmd.c_str()) != 0) {
-    Say("plots failed (see %s/logs/plots.log); the run record is complete", dir);
+    Say("plots failed (see {}/logs/plots.log); the run record is complete", dir);
   }
 }
 
@@ -410,10 +412,10 @@ int RunCao(const config::Scenario& s, const std::string& dir, const std::string&
       std::fflush(stdout);
     });
   } catch (const std::invalid_argument& e) {
-    Say("%s", e.what());
+    Say("{}", e.what());
     return process::kExitBadInput;
   } catch (const Interrupted&) {
-    Say("interrupted at the user's request; the run record so far is in %s", dir);
+    Say("interrupted at the user's request; the run record so far is in {}", dir);
     return process::kExitStopped;
   }
   if (tty) std::printf("\n");
@@ -444,7 +446,7 @@ int RunInProcess(const config::Scenario& s, const std::string& dir, const std::s
     });
   } catch (const Interrupted&) {
     progress.End();
-    Say("interrupted at the user's request; the run record so far is in %s", dir);
+    Say("interrupted at the user's request; the run record so far is in {}", dir);
     return process::kExitStopped;
   }
   progress.End();
@@ -506,7 +508,7 @@ int Launch(const LaunchOptions& options) {
     if (options.domain_id >= 0)
       overrides.push_back("dds.domain=" + std::to_string(options.domain_id));
     s = config::LoadScenarioFile(options.scenario_path, overrides);
-    if (s.mission == "cao" && !s.cao.terrain_file.empty()) {
+    if (s.mission == config::Mission::kCao && !s.cao.terrain_file.empty()) {
       // Checked here, before any process starts: a bad terrain file is bad input, not a run
       // that fails after its processes came up.
       const terrain_io::TerrainFile f = mission::CaoTerrainFile(s);
@@ -519,7 +521,7 @@ int Launch(const LaunchOptions& options) {
         std::snprintf(b, sizeof b, "%.3f", v);
         return std::string(b);
       };
-      Say("%s",
+      Say("{}",
           "terrain " + s.cao.terrain_file + " (" + f.format + "): " + std::to_string(g.nx()) +
               " x " + std::to_string(g.ny()) + " cells of " + Exact(g.cell_x()) + " m over x [" +
               Exact(g.x().lo) + ", " + Exact(g.x().hi) + "], y [" + Exact(g.y().lo) + ", " +
@@ -528,34 +530,34 @@ int Launch(const LaunchOptions& options) {
                                : std::string()) +
               (f.notes.empty() ? std::string() : " (" + f.notes + ")"));
     }
-    if (s.mission ==
-        "cao") {  // a key set far from what the terrain suggests: said before anything starts
+    // A key set far from what the terrain suggests: said before anything starts.
+    if (s.mission == config::Mission::kCao) {
       for (const std::string& w : mission::DeriveCao(s, mission::CaoTerrain(s)).warnings)
-        Say("warning: %s", w);
+        Say("warning: {}", w);
     }
   } catch (const std::invalid_argument& e) {  // ScenarioError, or the terrain file's reason
-    Say("%s", e.what());
+    Say("{}", e.what());
     return process::kExitBadInput;
   }
   const std::string dir = options.out_dir.empty() ? DefaultOutDir(s.name) : options.out_dir;
   std::string locked_by;
   const std::optional<RunDirLock> lock = RunDirLock::Take(dir, &locked_by);
   if (!lock) {
-    Say("%s", locked_by);
+    Say("{}", locked_by);
     return process::kExitBadInput;
   }
   std::error_code ec;
   // An --out of an earlier run: what vantage wrote there goes first, so no file of that run
   // (a psi snapshot, an agent's log, a plot) is left beside this one's.
   if (const int removed = ClearEarlierRun(dir); removed > 0) {
-    Say("%s held an earlier run: removed its %s files first", dir, std::to_string(removed));
+    Say("{} held an earlier run: removed its {} files first", dir, std::to_string(removed));
   } else if (removed < 0) {
-    Say("cannot clear the earlier run in %s", dir);
+    Say("cannot clear the earlier run in {}", dir);
     return process::kExitBadInput;
   }
   fs::create_directories(dir + "/logs", ec);
   if (ec) {
-    Say("cannot create the run directory %s: %s", dir, ec.message());
+    Say("cannot create the run directory {}: {}", dir, ec.message());
     return process::kExitBadInput;
   }
   const std::string effective = dir + "/scenario.yaml";
@@ -565,15 +567,15 @@ int Launch(const LaunchOptions& options) {
         config::DescribeScenario(s, "effective scenario of this run: " + options.scenario_path +
                                         " with its overrides, on the domain it used"));
   } catch (const std::runtime_error& e) {
-    Say("%s", e.what());
+    Say("{}", e.what());
     return process::kExitFailure;
   }
-  const bool cao = s.mission == "cao";
+  const bool cao = s.mission == config::Mission::kCao;
   const int drones = cao ? static_cast<int>(s.cao.starts.size()) : s.drone_count();
   std::vector<config::FaultSpec> faults = s.faults;
   for (const config::FaultSpec& f : options.faults) {
     if (f.process == "agent" && f.drone > drones) {
-      Say("fault injection: %s: the mission has drones 1..%s", f.target(), std::to_string(drones));
+      Say("fault injection: {}: the mission has drones 1..{}", f.target(), std::to_string(drones));
       return process::kExitBadInput;
     }
     faults.push_back(f);
@@ -602,7 +604,7 @@ int Launch(const LaunchOptions& options) {
   const std::string bin = BinDir();
   for (const char* exe : {"vantage-coordinator", "vantage-simulator", "vantage-agent"}) {
     if (access((bin + "/" + exe).c_str(), X_OK) != 0) {
-      Say("cannot find %s next to vantage-launch in %s", exe, bin);
+      Say("cannot find {} next to vantage-launch in {}", exe, bin);
       return process::kExitFailure;
     }
   }
@@ -667,7 +669,7 @@ int Launch(const LaunchOptions& options) {
       identities.push_back(identity_of("agent " + std::to_string(i)));
     for (const std::string& id : identities) {
       if (const std::string why = dds::MissingSecurityFile(secure_dir(id), id); !why.empty()) {
-        Say("%s: not starting the mission", why);
+        Say("{}: not starting the mission", why);
         return process::kExitBadInput;
       }
     }
@@ -737,7 +739,7 @@ int Launch(const LaunchOptions& options) {
       spawn("agent " + std::to_string(i), false);
     }
   } catch (const std::exception& e) {
-    Say("%s", e.what());
+    Say("{}", e.what());
     StopAll(children, std::chrono::milliseconds(2000));
     return process::kExitFailure;
   }
@@ -766,7 +768,7 @@ int Launch(const LaunchOptions& options) {
       // Niced: on a machine the mission keeps busy, the viewer takes what the mission leaves.
       setpriority(PRIO_PROCESS, static_cast<id_t>(onlookers.children.back().pid), 10);
     } catch (const std::exception& e) {
-      Say("%s; the mission goes on without a viewer", e.what());
+      Say("{}; the mission goes on without a viewer", e.what());
     }
     // Its first line names the URL (the port may have been chosen by the system). Niced on a
     // machine the mission and its builds keep busy, the viewer may take seconds to say it: 10 s.
@@ -786,7 +788,7 @@ int Launch(const LaunchOptions& options) {
           "vantage-view %s)\n",
           url.c_str(), dir.c_str());
     } else {
-      Say("the viewer did not start (see %s); the mission goes on without it", log);
+      Say("the viewer did not start (see {}); the mission goes on without it", log);
     }
     std::fflush(stdout);
   }
@@ -825,7 +827,7 @@ int Launch(const LaunchOptions& options) {
     bool heard = false;
     auto refused = [&](const std::string& why) {
       if (why.rfind("from participant", 0) == 0 && refused_samples++ == 0)
-        Say("refused a sample %s", why);
+        Say("refused a sample {}", why);
     };
     dds::DrainGated(
         metrics_reader,
@@ -873,10 +875,10 @@ int Launch(const LaunchOptions& options) {
       Child* c = newest(role);
       std::fprintf(stderr, "\n");
       if (kill && (c == nullptr || !c->running)) {
-        Say("fault injection: %s is not running at %s: nothing to kill", role, when(now_t));
+        Say("fault injection: {} is not running at {}: nothing to kill", role, when(now_t));
         entry["result"] = "not running";
       } else if (kill) {
-        Say("fault injection: SIGKILL %s at %s", role + " (pid " + std::to_string(c->pid) + ")",
+        Say("fault injection: SIGKILL {} at {}", role + " (pid " + std::to_string(c->pid) + ")",
             when(now_t));
         ::kill(c->pid, SIGKILL);
         int st = 0;
@@ -891,17 +893,17 @@ int Launch(const LaunchOptions& options) {
         if (f.process != "agent") {  // the supervisor brings it back at once, from its checkpoint
           const pid_t pid = spawn(role, true);
           children.back().injected = true;  // a restart at the very end may find the mission over
-          Say("%s restarted (pid %s) with --resume", role, std::to_string(pid));
+          Say("{} restarted (pid {}) with --resume", role, std::to_string(pid));
           entry["restarted_pid"] = pid;
         }
       } else if (c != nullptr && c->running) {
-        Say("fault injection: %s is still running at %s: not starting a second one", role,
+        Say("fault injection: {} is still running at {}: not starting a second one", role,
             when(now_t));
         entry["result"] = "already running";
       } else {
         const pid_t pid = spawn(role, false);
         children.back().injected = true;
-        Say("fault injection: %s started again (pid %s): it rejoins from its drone's pose", role,
+        Say("fault injection: {} started again (pid {}): it rejoins from its drone's pose", role,
             std::to_string(pid));
         entry["pid"] = pid;
       }
@@ -925,7 +927,7 @@ int Launch(const LaunchOptions& options) {
         // The team goes on without it: its drone hovers, the others drop it from the partition.
         c.lost = true;
         std::fprintf(stderr, "\n");
-        Say("%s at t = %s s; the mission goes on without it",
+        Say("{} at t = {} s; the mission goes on without it",
             Describe(c) + (GaveUp(c) ? " (it heard nothing for its stall limit: cut off)" : ""),
             std::to_string(latest.t_s));
         continue;
@@ -935,7 +937,7 @@ int Launch(const LaunchOptions& options) {
         // Its clock said the mission is over: the coordinator finishes the record without it.
         c.lost = true;
         std::fprintf(stderr, "\n");
-        Say("%s after its clock said the mission is over; the coordinator finishes the record",
+        Say("{} after its clock said the mission is over; the coordinator finishes the record",
             Describe(c));
         continue;
       }
@@ -984,11 +986,11 @@ int Launch(const LaunchOptions& options) {
 
   if (!complete) {
     progress.End();
-    Say("%s; stopping the mission", failure);
+    Say("{}; stopping the mission", failure);
     StopAll(children, std::chrono::milliseconds(3000));
     WriteProcesses(dir, children);
     for (const Child& c : children)
-      if (!ExitedOk(c)) Say("  %s", Describe(c));
+      if (!ExitedOk(c)) Say("  {}", Describe(c));
     return code;
   }
   // The coordinator has written the summary; the others finish on their own within seconds.
@@ -1014,7 +1016,7 @@ int Launch(const LaunchOptions& options) {
         if (e.value("restarted_pid", -1) == c.pid)
           e["result"] = "the mission ended before it resumed";
       }
-      Say("%s (pid %s), restarted by fault injection, had not rejoined when the mission ended: "
+      Say("{} (pid {}), restarted by fault injection, had not rejoined when the mission ended: "
           "stopping it",
           c.role, std::to_string(c.pid));
     }
@@ -1026,7 +1028,7 @@ int Launch(const LaunchOptions& options) {
       // An agent cut off or paused at the end is what the fault left; the record stands. It is
       // killed at once (a paused one heeds no SIGTERM, and its stack would say nothing).
       if (IsAgent(c)) {
-        Say("%s (pid %s) had not finished: it was cut off or paused; the mission's result stands",
+        Say("{} (pid {}) had not finished: it was cut off or paused; the mission's result stands",
             c.role, std::to_string(c.pid));
         ::kill(c.pid, SIGKILL);
       }
@@ -1040,7 +1042,7 @@ int Launch(const LaunchOptions& options) {
     summary = nlohmann::json::parse(in);
   } catch (const std::exception& e) {
     progress.End();
-    Say("the coordinator ended without a readable summary.json: %s", e.what());
+    Say("the coordinator ended without a readable summary.json: {}", e.what());
     return process::kExitFailure;
   }
   close_watch();
@@ -1158,7 +1160,7 @@ int Launch(const LaunchOptions& options) {
     progress.End();
     for (const Child& c : children) {
       if (!ExitedOk(c) && !EndedWell(c, sim_done)) {
-        Say("%s after the mission ended", Describe(c));
+        Say("{} after the mission ended", Describe(c));
         code = process::kExitFailure;
       }
     }
@@ -1195,12 +1197,12 @@ int Launch(const LaunchOptions& options) {
   progress.End();
   for (const Child& c : children) {
     if (!ExitedOk(c) && !EndedWell(c, sim_done)) {
-      Say("%s after the mission ended", Describe(c));
+      Say("{} after the mission ended", Describe(c));
       code = process::kExitFailure;
     }
   }
   if (!summary.value("completed", false)) {
-    Say("the mission did not complete: %s", summary.value("stop_reason", std::string("unknown")));
+    Say("the mission did not complete: {}", summary.value("stop_reason", std::string("unknown")));
     return process::kExitFailure;
   }
   MakePlots(dir, options.plots);
