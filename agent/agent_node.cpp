@@ -311,7 +311,8 @@ int AgentNode::Run() {
   // the drone is already flown.
   dds::Reader<msg::AgentStatePubSubType> state_reader(participant, dds::topic::kAgentState,
                                                       dds::qos::AgentState(), &notifier, mine);
-  const bool cao = s.mission == "cao", real_time = s.time_mode == config::TimeMode::kRealTime;
+  const bool cao = s.mission == config::Mission::kCao,
+             real_time = s.time_mode == config::TimeMode::kRealTime;
   const int n = cao ? static_cast<int>(s.cao.starts.size()) : s.drone_count();
   if (id < 1 || id > n) {
     spdlog::error("--id {}: mission '{}' has drones 1..{}", id, s.name, n);

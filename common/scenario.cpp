@@ -21,6 +21,8 @@
 #include "common/terrain_io.hpp"
 
 namespace vantage::config {
+
+const char* ToString(Mission m) { return m == Mission::kCao ? "cao" : "angle_aware"; }
 namespace {
 
 std::string Show(const YAML::Node& node) {
@@ -889,8 +891,10 @@ Scenario BuildAngleAware(Reader& r, const std::string& source) {
            "must be letters, digits, '.', '_' or '-', starting with a letter or digit, at most " +
                std::to_string(kMaxNameLength) + " characters (it names the run directory)");
   }
-  s.mission = r.String("mission", "angle_aware", {"angle_aware", "cao"});
-  if (s.mission == "cao") {
+  s.mission = r.String("mission", "angle_aware", {"angle_aware", "cao"}) == "cao"
+                  ? Mission::kCao
+                  : Mission::kAngleAware;
+  if (s.mission == Mission::kCao) {
     return BuildCao(r, std::move(s));
   }
   s.angle_aware.exact_field = r.String("field", "compressed", {"compressed", "exact"}) == "exact";
@@ -1372,7 +1376,7 @@ Scenario LoadScenarioFile(const std::string& path, const std::vector<std::string
   // The terrain file, on the host that launches (a process reading the mission topic on another
   // host may have none): a regular file of bounded size, or the launch is refused now — not
   // once five processes have started (--print-config too).
-  if (s.mission == "cao" && !s.cao.terrain_file.empty()) {
+  if (s.mission == config::Mission::kCao && !s.cao.terrain_file.empty()) {
     try {
       io::RequireRegularFile(s.cao.terrain_file, 1ull << 30, "the terrain file");
     } catch (const std::runtime_error& e) {

@@ -59,6 +59,12 @@ class ScenarioError : public std::invalid_argument {
 
 enum class TimeMode { kLockstep, kRealTime };
 
+/// `mission`: the angle-aware coverage of Shimizu et al. 2022, or CAO over unknown terrain
+/// (Renzaglia et al. 2012).
+enum class Mission { kAngleAware, kCao };
+/// "angle_aware" or "cao", as a scenario spells it.
+const char* ToString(Mission m);
+
 /// One key of the schema: its unit ("" for counts, names and choices) and meaning. `default_note`
 /// says how a derived default is derived ("len(drones.start)"); empty when it is a plain value.
 struct KeyDoc {
@@ -185,7 +191,7 @@ struct Scenario {
   std::string source;  ///< file path, or where the text came from
   std::string yaml;    ///< the effective text (overrides applied): what `mission` carries
   std::string name;
-  std::string mission = "angle_aware";
+  Mission mission = Mission::kAngleAware;
   int domain_id = 42;
   TimeMode time_mode = TimeMode::kLockstep;
   RealTimeSpec real_time;  ///< read in both modes, used in real time

@@ -770,7 +770,7 @@ int CoordinatorNode::Run() {
     spdlog::error("{}", e.what());
     return process::kExitBadInput;
   }
-  if (s.mission == "cao") return RunCaoCoordinator(options_, s);
+  if (s.mission == config::Mission::kCao) return RunCaoCoordinator(options_, s);
   if (s.time_mode == config::TimeMode::kRealTime) return RunRealTimeCoordinator(options_, s);
   if (s.angle_aware.exact_field) {
     const std::int64_t cells =

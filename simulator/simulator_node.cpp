@@ -560,11 +560,11 @@ int SimulatorNode::Run() {
   // Drone i's pose goes out in partition drone_i: it reaches agent i (and the coordinator) only.
   dds::PerDroneWriter<msg::PosePubSubType> pose_writer(
       participant, dds::topic::kPose, dds::qos::Lockstep(),
-      s.mission == "cao" ? static_cast<int>(s.cao.starts.size()) : s.drone_count());
+      s.mission == config::Mission::kCao ? static_cast<int>(s.cao.starts.size()) : s.drone_count());
   // What every role gets (links.hpp).
   const SimulatorLinks io{participant,  notifier, clock_writer,       pose_writer,    cmd_reader,
                           state_reader, *mission, options_.state_dir, options_.resume};
-  if (s.mission == "cao") {
+  if (s.mission == config::Mission::kCao) {
     if (options_.resume && options_.state_dir.empty()) {
       spdlog::error("--resume needs --state-dir (where the simulator's log is)");
       return process::kExitBadInput;

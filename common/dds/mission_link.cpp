@@ -77,7 +77,7 @@ std::optional<std::int64_t> IdAlreadyFlown(Reader<msg::AgentStatePubSubType>& re
 
 Limits LimitsFor(const config::Scenario& s) {
   Limits lim;
-  if (s.mission == "cao") {
+  if (s.mission == config::Mission::kCao) {
     lim.drones = static_cast<int>(s.cao.starts.size());
     lim.max_tick = std::int64_t{1}
                    << 50;  // ticks and iterations: bounded by the run, not known ahead
@@ -136,11 +136,12 @@ SampleSizes MissionSampleSizes(const config::Scenario& s, std::int64_t terrain_c
         std::min<std::int64_t>(bytes, std::numeric_limits<std::uint32_t>::max()));
   };
   SampleSizes out;
-  const std::int64_t drones =
-      s.mission == "cao" ? static_cast<std::int64_t>(s.cao.starts.size()) : s.drone_count();
+  const std::int64_t drones = s.mission == config::Mission::kCao
+                                  ? static_cast<std::int64_t>(s.cao.starts.size())
+                                  : s.drone_count();
   // Pose: own fields, then per other drone an id (2), x, y, z (8 each), member (1), heading (8).
   out.pose = fit(kFixed + drones * (2 + 8 + 8 + 8 + 1 + 8));
-  if (s.mission == "cao") {
+  if (s.mission == config::Mission::kCao) {
     std::int64_t cells = terrain_cells;
     if (cells <= 0) {
       cells = s.cao.terrain_file.empty()

@@ -114,7 +114,7 @@ int main(int argc, char** argv) {
                                                      (overrides.empty() ? "" : " with overrides"))
               .c_str(),
           stdout);
-      if (s.mission == "cao") {
+      if (s.mission == config::Mission::kCao) {
         try {  // K and α from the terrain, as the mission will derive them
           std::fputs(
               mission::DescribeDerived(s, mission::DeriveCao(s, mission::CaoTerrain(s))).c_str(),

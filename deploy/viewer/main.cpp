@@ -131,12 +131,12 @@ int Live(int domain, const dds::TransportOptions& transport, const std::string& 
   }
   if (!info) return process::kExitStopped;
   const config::Scenario& s = info->scenario;
-  const bool cao = s.mission == "cao";
+  const bool cao = s.mission == config::Mission::kCao;
   {
     std::lock_guard<std::mutex> lock(mu);
     model.SetMission(s, info->mission_id);
   }
-  spdlog::info("mission '{}' ({}): {} drones", s.name, s.mission,
+  spdlog::info("mission '{}' ({}): {} drones", s.name, config::ToString(s.mission),
                cao ? s.cao.starts.size() : s.drone_count());
   dds::BoundMissionSamples(participant, s);
   const dds::Limits limits = dds::LimitsFor(s);

@@ -80,7 +80,7 @@ std::vector<std::vector<double>> Decimated::points() const {
 void ViewModel::SetMission(const config::Scenario& s, const std::string& mission_id) {
   mission_ = s;
   mission_id_ = mission_id;
-  const bool cao = s.mission == "cao";
+  const bool cao = s.mission == config::Mission::kCao;
   const int n = cao ? static_cast<int>(s.cao.starts.size()) : s.drone_count();
   drones_.clear();
   trails_.assign(static_cast<std::size_t>(n), Decimated(kTrailPoints));
@@ -141,7 +141,7 @@ void ViewModel::OnObservation(const dds::ObservationData& o) {
 
 bool ViewModel::OnMap(std::int64_t tick, double t_s, int nx, int ny, const std::vector<double>& psi,
                       std::string* why) {
-  if (!mission_ || mission_->mission != "angle_aware") {
+  if (!mission_ || mission_->mission != config::Mission::kAngleAware) {
     *why = "no angle-aware mission";
     return false;
   }
@@ -182,11 +182,11 @@ nlohmann::json ViewModel::MapEvent() const {
 nlohmann::json ViewModel::MissionEvent() const {
   if (!mission_) return {{"waiting", true}};
   const config::Scenario& s = *mission_;
-  nlohmann::json j = {{"mission", s.mission},
+  nlohmann::json j = {{"mission", config::ToString(s.mission)},
                       {"name", s.name},
                       {"mission_id", mission_id_},
                       {"drones", drones_.size()}};
-  if (s.mission == "cao") {
+  if (s.mission == config::Mission::kCao) {
     const core::Grid2D& g = terrain_->grid();
     nlohmann::json heights = nlohmann::json::array();
     for (double h : terrain_->heights()) heights.push_back(Round4(h));
@@ -239,7 +239,7 @@ nlohmann::json ViewModel::StateEvent() const {
     static const char* kStates[] = {"waiting", "running", "done", "aborted"};
     j["run_state"] = kStates[static_cast<int>(metrics_.state) & 3];
   }
-  if (mission_ && mission_->mission == "cao") {
+  if (mission_ && mission_->mission == config::Mission::kCao) {
     std::vector<int> cells;
     for (const auto& v : visible_) cells.insert(cells.end(), v.begin(), v.end());
     std::sort(cells.begin(), cells.end());
