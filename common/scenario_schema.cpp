@@ -85,7 +85,10 @@ constexpr KeyDoc kSchema[] = {
      ""},
     {"completion.worth_fraction", "",
      "completion mode: a cell is worth visiting above this share of the target level", ""},
-    {"output.snapshot_times_s", "s", "mission times at which ψ maps are written (psi_TICK.npy and snapshots.json in the run directory)", ""},
+    {"output.snapshot_times_s", "s",
+     "mission times at which ψ maps are written (psi_TICK.npy and snapshots.json in the run "
+     "directory)",
+     ""},
     {"output.angle_points_xy", "m",
      "[x, y] target points whose φ over (θh, θv) is recorded (Fig. 4)", ""},
     {"output.angle_points_z", "m", "z of each angle point (empty: 0 for all)", ""},
