@@ -126,12 +126,11 @@ CaoDerived DeriveCao(const config::Scenario& s, const core::HeightMap& truth) {
   const int M = static_cast<int>(c.starts.size());
   CaoDerived d;
   d.hbar_max = core::HbarMax(truth, cons, M);
-  d.K_suggested = 10.0 * d.hbar_max;
+  d.K_suggested = core::kKPerHbarMax * d.hbar_max;
   d.K = c.K > 0 ? c.K : d.K_suggested;
   d.alpha_suggested = core::DefaultAlpha(cons, c.range_m);
-  const double side = std::min(cons.x.length(), cons.y.length());
-  d.alpha_from_range = std::isfinite(c.range_m) && 2.0 * c.range_m < side;
-  d.alpha_basis_m = d.alpha_from_range ? 2.0 * c.range_m : side;
+  d.alpha_basis_m = core::AlphaBasis(cons, c.range_m);
+  d.alpha_from_range = d.alpha_basis_m < std::min(cons.x.length(), cons.y.length());
   d.alpha = c.optimizer.alpha > 0 ? c.optimizer.alpha : d.alpha_suggested;
   d.regressor = core::RegressorSize(c.optimizer, M);
   d.explore = core::ExplorationIterations(c.optimizer, M);

@@ -83,12 +83,16 @@ double HbarMax(const HeightMap& truth, const CaoConstraints& c, int robots) {
 }
 
 double DefaultK(const HeightMap& truth, const CaoConstraints& c, int robots) {
-  return 10.0 * HbarMax(truth, c, robots);
+  return kKPerHbarMax * HbarMax(truth, c, robots);
+}
+
+double AlphaBasis(const CaoConstraints& c, double range_m) {
+  const double side = std::min(c.x.length(), c.y.length());
+  return std::isfinite(range_m) ? std::min(side, 2.0 * range_m) : side;
 }
 
 double DefaultAlpha(const CaoConstraints& c, double range_m) {
-  const double side = std::min(c.x.length(), c.y.length());
-  return 0.1 * (std::isfinite(range_m) ? std::min(side, 2.0 * range_m) : side);
+  return 0.1 * AlphaBasis(c, range_m);
 }
 
 namespace {

@@ -72,6 +72,8 @@ double HbarMax(const HeightMap& truth, const CaoConstraints& c, int robots);
 /// The default K: 10·ħ_max, the paper's K ∈ [10, 50]·ħ_max (its Fig. 1 found [3, 50]·ħ_max to
 /// work). cost.K overrides it (the paper's scenarios set their K = 30).
 double DefaultK(const HeightMap& truth, const CaoConstraints& c, int robots);
+/// DefaultK's factor: K = kKPerHbarMax·ħ_max.
+inline constexpr double kKPerHbarMax = 10.0;
 
 /// The default α of (3.12): 0.1 × the area's shorter side, or 0.2 × range_m if that is smaller
 /// (a limited sensor: the footprint's diameter stands for the area). The paper tried α = 0.3,
@@ -80,6 +82,9 @@ double DefaultK(const HeightMap& truth, const CaoConstraints& c, int robots);
 /// 14.3 % coverage in 400 iterations; 0.1 × the side, 3,000 m, to 91.7 %). docs/terrain.md
 /// has the sweep that chose the factor.
 double DefaultAlpha(const CaoConstraints& c, double range_m);
+
+/// What DefaultAlpha is 0.1 of: the area's shorter side, or 2·range_m if that is smaller.
+double AlphaBasis(const CaoConstraints& c, double range_m);
 
 /// Robot move from `from` to `to`, judged from reported terrain only: `to` inside the area
 /// and at most z_max; at every breakpoint of the straight path over the surface model

@@ -500,6 +500,33 @@ config::FaultSpec ParseProcessKill(const std::string& option, const std::string&
   return f;
 }
 
+namespace {
+
+// The scenario's terrain file, read and checked against the starts, with a line saying what was
+// read (the launcher's, before anything starts).
+core::HeightMap CheckedTerrainFile(const config::Scenario& s) {
+  terrain_io::TerrainFile f = mission::CaoTerrainFile(s);
+  mission::CheckStarts(s, f.map);
+  const core::Grid2D& g = f.map.grid();
+  const auto [lo, hi] = std::minmax_element(f.map.heights().begin(), f.map.heights().end());
+  using record::Exact;
+  auto Metres = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3f", v);
+    return std::string(b);
+  };
+  Say("{}", "terrain " + s.cao.terrain_file + " (" + f.format + "): " + std::to_string(g.nx()) +
+                " x " + std::to_string(g.ny()) + " cells of " + Exact(g.cell_x()) + " m over x [" +
+                Exact(g.x().lo) + ", " + Exact(g.x().hi) + "], y [" + Exact(g.y().lo) + ", " +
+                Exact(g.y().hi) + "] m, heights " + Metres(*lo) + " to " + Metres(*hi) + " m" +
+                (f.nodata_filled ? ", " + std::to_string(f.nodata_filled) + " NODATA cells filled"
+                                 : std::string()) +
+                (f.notes.empty() ? std::string() : " (" + f.notes + ")"));
+  return std::move(f.map);
+}
+
+}  // namespace
+
 int Launch(const LaunchOptions& options) {
   config::Scenario s;
   try {
@@ -508,32 +535,13 @@ int Launch(const LaunchOptions& options) {
     if (options.domain_id >= 0)
       overrides.push_back("dds.domain=" + std::to_string(options.domain_id));
     s = config::LoadScenarioFile(options.scenario_path, overrides);
-    if (s.mission == config::Mission::kCao && !s.cao.terrain_file.empty()) {
-      // Checked here, before any process starts: a bad terrain file is bad input, not a run
-      // that fails after its processes came up.
-      const terrain_io::TerrainFile f = mission::CaoTerrainFile(s);
-      mission::CheckStarts(s, f.map);
-      const core::Grid2D& g = f.map.grid();
-      const auto [lo, hi] = std::minmax_element(f.map.heights().begin(), f.map.heights().end());
-      using record::Exact;
-      auto Metres = [](double v) {
-        char b[32];
-        std::snprintf(b, sizeof b, "%.3f", v);
-        return std::string(b);
-      };
-      Say("{}",
-          "terrain " + s.cao.terrain_file + " (" + f.format + "): " + std::to_string(g.nx()) +
-              " x " + std::to_string(g.ny()) + " cells of " + Exact(g.cell_x()) + " m over x [" +
-              Exact(g.x().lo) + ", " + Exact(g.x().hi) + "], y [" + Exact(g.y().lo) + ", " +
-              Exact(g.y().hi) + "] m, heights " + Metres(*lo) + " to " + Metres(*hi) + " m" +
-              (f.nodata_filled ? ", " + std::to_string(f.nodata_filled) + " NODATA cells filled"
-                               : std::string()) +
-              (f.notes.empty() ? std::string() : " (" + f.notes + ")"));
-    }
-    // A key set far from what the terrain suggests: said before anything starts.
     if (s.mission == config::Mission::kCao) {
-      for (const std::string& w : mission::DeriveCao(s, mission::CaoTerrain(s)).warnings)
-        Say("warning: {}", w);
+      // Loaded once, before any process starts: a bad terrain file is bad input, not a run that
+      // fails after its processes came up; and a key set far from what the terrain suggests
+      // is said now.
+      const core::HeightMap truth =
+          s.cao.terrain_file.empty() ? mission::CaoTerrain(s) : CheckedTerrainFile(s);
+      for (const std::string& w : mission::DeriveCao(s, truth).warnings) Say("warning: {}", w);
     }
   } catch (const std::invalid_argument& e) {  // ScenarioError, or the terrain file's reason
     Say("{}", e.what());
