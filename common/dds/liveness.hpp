@@ -16,6 +16,14 @@
 // from the lockstep (which changed the run), and a killed one is lost within quiet of its last
 // sample.
 //
+// Silence is evidence only while this process listens. A process stopped (SIGSTOP, a laptop lid,
+// a VM migrated) or starved hears nothing, and on waking Fast DDS reports every lease it could
+// not renew as lapsed, before the samples queued meanwhile are read: every agent looked lost at
+// once (the coordinator paused 12 s once counted no live agent for two ticks). So a call of
+// Apply that comes more than kOwnPause after the previous one forgives the gap: each writer
+// counts as heard that much later (never later than now). A real loss during the pause is found
+// a quiet after the wake-up instead of at once.
+//
 // Being live is not being in the lockstep: the simulator decides, per tick, whose command it
 // waits for (`Pose::member`), and the other processes follow it (see agent_node.cpp).
 #pragma once
@@ -115,6 +123,11 @@ class BasicLivenessTracker {
   template <typename Event>
   std::vector<int> Apply(const std::vector<Event>& events,
                          Time now = std::chrono::steady_clock::now()) {
+    if (last_apply_ && now - *last_apply_ > kOwnPause) {  // this process was not listening
+      const auto gap = now - *last_apply_;
+      for (Writer& w : writers_) w.heard = std::min(w.heard + gap, now);
+    }
+    last_apply_ = now;
     for (const Event& e : events) {
       for (Writer& w : writers_) {
         if (!(w.handle == e.publication) || w.done) continue;
@@ -207,9 +220,13 @@ class BasicLivenessTracker {
     bool confirmed;  // false: only expected (Expect), not heard since the restart
   };
   static constexpr std::size_t kMaxSuspects = 256;
+  /// A turn of the caller's loop (20 ms, a tick's work) never takes this long unless the process
+  /// was stopped or starved; longer gaps between calls of Apply are forgiven.
+  static constexpr std::chrono::milliseconds kOwnPause{500};
   int drones_;
   std::chrono::milliseconds quiet_;
   bool unseen_lost_ = false;
+  std::optional<Time> last_apply_;  // when Apply was last called
   std::vector<char>
       reported_live_;  // per drone (1-based): live when Apply / MarkUnseenLost last told
   std::vector<Writer> writers_;

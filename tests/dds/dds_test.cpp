@@ -469,6 +469,48 @@ TEST(Liveness, LossRejoinFalseLossAndCleanExit) {
   EXPECT_TRUE(t.Apply(std::vector<Event>{{999, false}}).empty());  // unknown writer: ignored
 }
 
+// A lapse is a loss once the writer has been silent the quiet, while this process listens; the
+// time this process itself was stopped (a call of Apply long after the last) is no silence of
+// theirs. Hand-timed: quiet 4 s, turns every 100 ms, one pause of 12 s.
+TEST(Liveness, ThisProcesssOwnPauseIsNoSilenceOfTheAgents) {
+  struct Event {
+    int publication;
+    bool alive;
+  };
+  using std::chrono::milliseconds;
+  const auto t0 = std::chrono::steady_clock::time_point{} + std::chrono::hours(1);
+  const std::vector<Event> none;
+  for (const bool paused : {false, true}) {
+    SCOPED_TRACE(paused ? "stopped 12 s" : "listening");
+    BasicLivenessTracker<int> t(2, milliseconds(4000));
+    t.Saw(1, 101, false, t0);
+    t.Saw(2, 102, false, t0);
+    auto now = t0;
+    if (paused) {
+      EXPECT_TRUE(t.Apply(none, now).empty());
+      now += milliseconds(12000);  // SIGSTOP ... SIGCONT: every lease lapsed meanwhile
+      EXPECT_TRUE(t.Apply(std::vector<Event>{{101, false}, {102, false}}, now).empty());
+      EXPECT_TRUE(t.live(1, now) && t.live(2, now));
+    } else {
+      EXPECT_TRUE(t.Apply(std::vector<Event>{{101, false}, {102, false}}, now).empty());
+    }
+    // From here on 100 ms turns: agent 2 is lost 4 s after it was last heard, counting only the
+    // time this process listened (t0 while listening; the wake-up when paused).
+    const auto heard2 = paused ? t0 + milliseconds(12000) : t0;
+    std::vector<int> lost;
+    auto lost_at = now;
+    for (int turn = 1; turn <= 60 && lost.empty(); ++turn) {
+      now += milliseconds(100);
+      t.Saw(1, 101, false, now);  // agent 1 keeps speaking
+      lost = t.Apply(none, now);
+      lost_at = now;
+    }
+    EXPECT_EQ(lost, std::vector<int>{2});
+    EXPECT_EQ(lost_at, heard2 + milliseconds(4000));
+    EXPECT_TRUE(t.live(1, now));
+  }
+}
+
 // Only a live agent's participant speaks for its drone, also once the agent said it is done.
 TEST(Liveness, OnlyTheAgentsParticipantSpeaksForItsDrone) {
   struct Event {
@@ -665,6 +707,9 @@ TEST(Liveness, ALapsedWriterHeardWithinTheQuietStaysLive) {
   EXPECT_TRUE(t.Apply(std::vector<Event>{{101, false}}, at(1000)).empty());  // lapsed, falsely
   EXPECT_TRUE(t.live(1, at(1500)));
   EXPECT_FALSE(t.Saw(1, 101, false, at(1800)));  // a repeat: still its, never reported lost
+  // The caller's turns, every 100 ms (a longer gap would be this process's own pause, forgiven).
+  for (int ms = 1100; ms < 3700; ms += 100)
+    EXPECT_TRUE(t.Apply(std::vector<Event>{}, at(ms)).empty()) << ms;
   EXPECT_TRUE(t.Apply(std::vector<Event>{}, at(3700)).empty());
   EXPECT_TRUE(t.live(1, at(3700)));
   EXPECT_EQ(t.Apply(std::vector<Event>{}, at(3800)), std::vector<int>{1});  // 2 s silent: lost
