@@ -14,21 +14,8 @@
 namespace vantage::process {
 namespace {
 std::atomic<bool> g_stop{false};
-std::atomic<int> g_safe_exit{-1};  // >= 0 once MarkResultsSafe was called
 std::atomic<bool> g_no_goodbye{false};
 extern "C" void OnSignal(int) { g_stop.store(true); }
-extern "C" void OnAbort(int) {
-  const int code = g_safe_exit.load();
-  if (code >= 0) {
-    static const char kMsg[] =
-        "vantage: aborted while shutting down (inside Fast DDS), after the results were safe on "
-        "disk: exiting normally\n";
-    (void)!write(STDERR_FILENO, kMsg, sizeof kMsg - 1);
-    _exit(code);
-  }
-  signal(SIGABRT, SIG_DFL);  // a real failure: die of SIGABRT as before
-  raise(SIGABRT);
-}
 }  // namespace
 
 void SetupLogging(const std::string& name) {
@@ -46,15 +33,6 @@ void InstallStopHandler() {
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
-  struct sigaction ab {};
-  ab.sa_handler = OnAbort;
-  sigemptyset(&ab.sa_mask);
-  sigaction(SIGABRT, &ab, nullptr);
-}
-
-void MarkResultsSafe(int exit_code) {
-  spdlog::default_logger()->flush();
-  g_safe_exit.store(exit_code);
 }
 
 void LeaveWithoutGoodbye() { g_no_goodbye.store(true); }

@@ -15,16 +15,13 @@ inline constexpr int kExitStopped = 4;   ///< stopped by a signal before the mis
 /// spdlog to stderr with the process name in every line; levels from SPDLOG_LEVEL.
 void SetupLogging(const std::string& name);
 
-/// Installs SIGINT/SIGTERM handlers that set the stop flag (and SIGPIPE ignored), and a SIGABRT
-/// handler that lets an abort after MarkResultsSafe end the process with the code given there.
+/// Installs SIGINT/SIGTERM handlers that set the stop flag (and SIGPIPE ignored). SIGABRT keeps
+/// its default: an abort is a crash whenever it comes, also after the run record is complete, so
+/// the launcher names it and the mission's exit status is a failure. (An abort after the results
+/// were on disk used to exit 0; what it hid, Fast DDS 2.9 asserting in PDP while a peer leaves
+/// cleanly, vantage's processes no longer cause: see LeaveWithoutGoodbye.)
 void InstallStopHandler();
 bool StopRequested();
-
-/// Says that this process's results are on disk (or, for a process without results, that the
-/// mission it served has ended): an abort from here on is Fast DDS tearing down (Debian builds
-/// it with assertions on, and 2.9 can assert in PDP while peers leave), not a lost result, so
-/// the process exits with `exit_code` and says why on stderr instead of dying of SIGABRT.
-void MarkResultsSafe(int exit_code = kExitOk);
 
 /// Leaving the DDS domain without a goodbye. Fast DDS 2.9 can abort another process on the
 /// domain when a participant leaves cleanly: the peer's removal of it races the lease timer of
@@ -42,8 +39,8 @@ bool LeavingWithoutGoodbye();
 /// (Fast DDS's factory would delete the kept participants, announcing their removal).
 [[noreturn]] void ExitNow(int code);
 
-/// Builds the node, runs it and, when the run succeeded, marks the results safe; then ends the
-/// process with Run()'s exit code, leaving the domain without a goodbye (see above).
+/// Builds the node and runs it; then ends the process with Run()'s exit code, leaving the domain
+/// without a goodbye (see above).
 template <typename Node, typename Options>
 [[noreturn]] void RunNode(const Options& options) {
   LeaveWithoutGoodbye();
@@ -52,7 +49,6 @@ template <typename Node, typename Options>
     Node node(options);
     rc = node.Run();
   }
-  if (rc == kExitOk) MarkResultsSafe(rc);
   ExitNow(rc);
 }
 

@@ -261,7 +261,6 @@ class CaoLockstepCoordinator {
       extra["rate"] = s_.real_time.rate;
     }
     core_.Finish(extra);
-    process::MarkResultsSafe();  // the run record is complete on disk
     return false;
   }
 

@@ -563,7 +563,6 @@ class LockstepCoordinator {
          {"reconstructable_share", capture_ ? capture_->reconstructable() : 0.0}});
     PublishMetrics(ticks, completed ? dds::RunState::kDone : dds::RunState::kAborted,
                    loop_s > 0 ? ticks / loop_s : 0.0);
-    if (completed) process::MarkResultsSafe();  // the run record is complete on disk
   }
 
   // --- the write-ahead log, the snapshot, the replay ---

@@ -384,7 +384,6 @@ class RealTimeCoordinator {
          {"dropped_samples", drops_.total()},
          {"faults", faults_}});
     PublishMetrics(completed ? dds::RunState::kDone : dds::RunState::kAborted);
-    if (completed) process::MarkResultsSafe();
   }
 
   // --- the write-ahead log and the replay ---

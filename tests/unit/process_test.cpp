@@ -26,25 +26,34 @@ int InChild(Body body) {
   return st;
 }
 
-TEST(Process, AnAbortBeforeTheResultsAreSafeStaysAnAbort) {
+TEST(Process, AnAbortStaysAnAbort) {
   const int st = InChild([] { std::abort(); });
   ASSERT_TRUE(WIFSIGNALED(st));
   EXPECT_EQ(WTERMSIG(st), SIGABRT);
 }
 
-TEST(Process, AnAbortAfterTheResultsAreSafeExitsWithTheGivenCode) {
-  const int ok = InChild([] {
-    MarkResultsSafe();
-    std::abort();
-  });
-  ASSERT_TRUE(WIFEXITED(ok));
-  EXPECT_EQ(WEXITSTATUS(ok), kExitOk);
-  const int three = InChild([] {
-    MarkResultsSafe(kExitTimeout);
-    std::abort();
-  });
-  ASSERT_TRUE(WIFEXITED(three));
-  EXPECT_EQ(WEXITSTATUS(three), kExitTimeout);
+// A crash never reads as success: a node that completes its work and then aborts (Fast DDS
+// asserting while the process winds down) dies of SIGABRT under RunNode, so the launcher names
+// the crash. Before, an abort after the coordinator's run record was complete exited 0.
+TEST(Process, ANodeThatAbortsAfterItsWorkIsDoneDiesOfTheAbort) {
+  struct Node {
+    explicit Node(int) {}
+    int Run() {
+      std::fprintf(stderr, "results written\n");
+      std::abort();
+    }
+  };
+  const int st = InChild([] { RunNode<Node>(0); });
+  ASSERT_TRUE(WIFSIGNALED(st)) << (WIFEXITED(st) ? WEXITSTATUS(st) : -1);
+  EXPECT_EQ(WTERMSIG(st), SIGABRT);
+  struct Done {
+    explicit Done(int) {}
+    ~Done() { std::abort(); }  // the abort in the node's teardown
+    int Run() { return kExitOk; }
+  };
+  const int torn = InChild([] { RunNode<Done>(0); });
+  ASSERT_TRUE(WIFSIGNALED(torn));
+  EXPECT_EQ(WTERMSIG(torn), SIGABRT);
 }
 
 TEST(Process, AChildDiesWithItsParent) {
