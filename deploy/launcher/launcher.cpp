@@ -180,13 +180,29 @@ Child Spawn(const std::string& role, const std::vector<std::string>& argv, const
     }
     const int devnull = ::open("/dev/null", O_RDONLY);
     if (devnull >= 0) dup2(devnull, STDIN_FILENO);
-    execv(args[0], args.data());
+    execvp(args[0], args.data());  // a path, or a name looked up in PATH
     std::fprintf(stderr, "cannot execute %s: %s\n", args[0], strerror(errno));
     _exit(127);
   }
   c.pid = pid;
   c.running = true;
   return c;
+}
+
+// Runs a helper program (plots, gdb, fastdds) to its end, its output into `log`. No shell: each
+// argument is passed as it is, so a run directory with a quote or a space in its name is one
+// argument (a shell command line broke the plot step on `--out "it's"`). True if it exited 0.
+bool RunTool(const std::vector<std::string>& argv, const std::string& log) {
+  try {
+    const Child c = Spawn(argv.front(), argv, log);
+    int st = 0;
+    while (waitpid(c.pid, &st, 0) < 0) {
+      if (errno != EINTR) return false;
+    }
+    return WIFEXITED(st) && WEXITSTATUS(st) == 0;
+  } catch (const std::exception&) {  // fork failed
+    return false;
+  }
 }
 
 void Reap(std::vector<Child>& children) {
@@ -224,9 +240,9 @@ void StopAll(std::vector<Child>& children, std::chrono::milliseconds grace) {
     // kill. With gdb installed, every thread's stack goes beside its log (NAME.stacks.txt).
     if (access("/usr/bin/gdb", X_OK) == 0 && !c.log.empty()) {
       const std::string stacks = c.log.substr(0, c.log.rfind('.')) + ".stacks.txt";
-      const std::string cmd = "timeout 30 /usr/bin/gdb -p " + std::to_string(c.pid) +
-                              " -batch -nx -ex 'thread apply all bt' > '" + stacks + "' 2>&1";
-      if (std::system(cmd.c_str()) == 0)
+      if (RunTool({"timeout", "30", "/usr/bin/gdb", "-p", std::to_string(c.pid), "-batch", "-nx",
+                   "-ex", "thread apply all bt"},
+                  stacks))
         Say("{} ignored SIGTERM; its threads' stacks: {}",
             c.role + " (pid " + std::to_string(c.pid) + ")", stacks);
     }
@@ -241,7 +257,7 @@ void StopAll(std::vector<Child>& children, std::chrono::milliseconds grace) {
   }
   if (killed && access("/usr/bin/fastdds", X_OK) == 0) {
     // Killed processes leave Fast DDS shared-memory files; remove the ones no one holds.
-    if (std::system("/usr/bin/fastdds shm clean > /dev/null 2>&1") != 0) {
+    if (!RunTool({"/usr/bin/fastdds", "shm", "clean"}, "/dev/null")) {
       Say("could not clean Fast DDS shared-memory files");
     }
   }
@@ -351,9 +367,7 @@ void MakePlots(const std::string& dir, const std::string& formats,
   if (formats.empty()) return;
   const std::string script = std::string(VANTAGE_SOURCE_DIR) + "/deploy/tools/" + tool;
   const std::string python = access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
-  const std::string cmd = python + " '" + script + "' '" + dir + "' --formats '" + formats +
-                          "' > '" + dir + "/logs/plots.log' 2>&1";
-  if (std::system(cmd.c_str()) != 0) {
+  if (!RunTool({python, script, dir, "--formats", formats}, dir + "/logs/plots.log")) {
     Say("plots failed (see {}/logs/plots.log); the run record is complete", dir);
   }
 }

@@ -205,6 +205,17 @@ class Commands(unittest.TestCase):
         for png in ("compare_angles_t5.png", "compare_share_5d.png", "compare_J.png"):
             self.assertGreater(os.path.getsize(os.path.join(ROOT, "runs", "comparison", png)), 10000, png)
 
+    def test_the_launchers_plots_of_a_run_dir_with_a_quote_and_a_space(self):
+        # The launcher's own plot step (no --no-plots): the run directory is one argument to the
+        # plot tool, whatever its name holds (it was a shell command line, which a quote broke).
+        out = os.path.join(self.tmp, "it's a \"run\" $HOME")
+        r = run([os.path.join(BUILD, "bin", "vantage-launch"), "deploy/scenarios/angle_aware_paper.yaml", "--out", out,
+                 "--in-process", "--plots", "png", "--set", "time.duration_s=4", "--set",
+                 "output.snapshot_times_s=[0,4]", "--set", "output.angle_times_s=[2]"])
+        self.ok(r, "vantage-launch with plots")
+        self.assertNotIn("plots failed", r.stdout + r.stderr)
+        self.assertGreaterEqual(len(glob.glob(os.path.join(glob.escape(out), "*.png"))), 3, os.listdir(out))
+
     def test_plot_and_describe(self):
         out = os.path.join(self.tmp, "plotted")
         self.ok(run([os.path.join(BUILD, "bin", "vantage-launch"), "deploy/scenarios/angle_aware_paper.yaml", "--out",
