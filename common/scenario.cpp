@@ -821,6 +821,23 @@ Scenario BuildCao(Reader& r, Scenario s) {
 }
 
 // camera.* and scene.*: the drones' cameras and what they photograph (CameraSpec).
+// A snapshot or an angle record is taken at the end of a tick, so its time is a whole number of
+// ticks (a time past the end is the last tick's: a default list may outrun a short mission).
+// 0.013 with ticks of 0.05 s is refused, not moved to 0: the user meant another time.
+void RequireTickTimes(Reader& r, const std::string& key, const std::vector<double>& times,
+                      double dt_s) {
+  for (double ts : times) {
+    if (!(ts >= 0.0)) r.Fail(key, Fmt(ts), "times must be >= 0");
+    const double k = std::round(ts / dt_s);
+    if (std::abs(k * dt_s - ts) > 1e-9 * std::max(ts, dt_s)) {
+      r.Fail(key, Fmt(ts),
+             "must be a whole number of steps of time.dt_s = " + Fmt(dt_s) + " (the nearest are " +
+                 Fmt(std::floor(ts / dt_s) * dt_s) + " and " + Fmt(std::ceil(ts / dt_s) * dt_s) +
+                 ")");
+    }
+  }
+}
+
 CameraSpec ReadCamera(Reader& r, double dt_s) {
   CameraSpec c;
   c.enabled = r.Bool("camera.enabled", false);
@@ -1045,12 +1062,15 @@ Scenario BuildAngleAware(Reader& r, const std::string& source) {
 
   s.snapshot_times_s =
       r.NumberList("output.snapshot_times_s", {0.0, 10.0, 25.0, 50.0, 100.0, 200.0});
-  for (double ts : s.snapshot_times_s) {
-    if (!(ts >= 0.0)) r.Fail("output.snapshot_times_s", Fmt(ts), "times must be >= 0");
-  }
+  RequireTickTimes(r, "output.snapshot_times_s", s.snapshot_times_s, a.dt_s);
   for (const core::Vec2& xy :
        r.PointList("output.angle_points_xy", {{-0.5, -0.2}, {0.0, 0.0}, {0.7, 0.7}})) {
-    s.angle_points.push_back({xy.x(), xy.y(), 0.0});
+    if (!(xy.x() >= t.x.lo && xy.x() <= t.x.hi && xy.y() >= t.y.lo && xy.y() <= t.y.hi)) {
+      r.Fail("output.angle_points_xy", "[" + Fmt(xy.x()) + ", " + Fmt(xy.y()) + "]",
+             "must lie in the target's x and y (target.x_m [" + Fmt(t.x.lo) + ", " + Fmt(t.x.hi) +
+                 "], target.y_m [" + Fmt(t.y.lo) + ", " + Fmt(t.y.hi) + "])");
+    }
+    s.angle_points.push_back({xy.x(), xy.y(), t.z.lo});
   }
   if (s.angle_points.size() > kMaxAnglePoints) {
     r.Fail("output.angle_points_xy", std::to_string(s.angle_points.size()) + " points",
@@ -1061,11 +1081,15 @@ Scenario BuildAngleAware(Reader& r, const std::string& source) {
     r.Fail("output.angle_points_z", std::to_string(pz.size()) + " values",
            "needs one height per point of output.angle_points_xy");
   }
-  for (std::size_t i = 0; i < pz.size(); ++i) s.angle_points[i].z() = pz[i];
-  s.angle_times_s = r.NumberList("output.angle_times_s", {40.0});
-  for (double ts : s.angle_times_s) {
-    if (!(ts >= 0.0)) r.Fail("output.angle_times_s", Fmt(ts), "times must be >= 0");
+  for (std::size_t i = 0; i < pz.size(); ++i) {
+    if (!(pz[i] >= t.z.lo && pz[i] <= t.z.hi)) {
+      r.Fail("output.angle_points_z", Fmt(pz[i]),
+             "must lie in the target's z (target.z_m [" + Fmt(t.z.lo) + ", " + Fmt(t.z.hi) + "])");
+    }
+    s.angle_points[i].z() = pz[i];
   }
+  s.angle_times_s = r.NumberList("output.angle_times_s", {40.0});
+  RequireTickTimes(r, "output.angle_times_s", s.angle_times_s, a.dt_s);
   s.camera = ReadCamera(r, a.dt_s);
   if (s.camera.enabled && s.time_mode == TimeMode::kRealTime) {
     r.Fail("camera.enabled", "true", "runs in lockstep only so far (time.mode: lockstep)");

@@ -87,12 +87,16 @@ constexpr KeyDoc kSchema[] = {
      "completion mode: a cell is worth visiting above this share of the target level", ""},
     {"output.snapshot_times_s", "s",
      "mission times at which ψ maps are written (psi_TICK.npy and snapshots.json in the run "
-     "directory)",
+     "directory); whole ticks of time.dt_s, a time past the end is the last tick",
      ""},
     {"output.angle_points_xy", "m",
-     "[x, y] target points whose φ over (θh, θv) is recorded (Fig. 4)", ""},
-    {"output.angle_points_z", "m", "z of each angle point (empty: 0 for all)", ""},
-    {"output.angle_times_s", "s", "mission times at which the angle maps are recorded", ""},
+     "[x, y] target points whose φ over (θh, θv) is recorded (Fig. 4); inside target.x_m, "
+     "target.y_m",
+     ""},
+    {"output.angle_points_z", "m",
+     "z of each angle point, inside target.z_m (empty: target.z_m's low end for all)", ""},
+    {"output.angle_times_s", "s",
+     "mission times at which the angle maps are recorded; whole ticks of time.dt_s", ""},
     {"output.map_period_s", "s", "importance_map publication period, in simulated time", ""},
     {"survey.side_overlap", "",
      "lawnmower: the share of a camera footprint (at the target's floor) that neighbouring lanes "

@@ -54,7 +54,9 @@ inline void AddDdsOptions(CLI::App& app, int* domain_id, TransportOptions* trans
                  "Fast DDS XML profiles: a <data_writer>/<data_reader> profile named after a topic "
                  "(vantage/pose) "
                  "sets its QoS; FASTRTPS_DEFAULT_PROFILES_FILE is read as well")
-      ->check(CLI::ExistingFile);
+      // Read at once: a file Fast DDS refuses is a bad command line (exit 2) in every process,
+      // also a launcher that runs the mission in one process and would not read it otherwise.
+      ->check(CLI::Validator([](std::string& v) { return TryLoadProfiles(v); }, "FILE"));
   app.add_flag(
       "--ros2-names", transport->ros2_names,
       "ROS 2 names: topics rt/vantage/..., types vantage::msg::dds_::Name_, so ROS 2 tools see the "

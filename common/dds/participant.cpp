@@ -255,23 +255,28 @@ void ApplyProfile(fdds::Subscriber* subscriber, const std::string& topic, std::u
 
 }  // namespace detail
 
-void LoadProfiles(const std::string& path) {
+std::string TryLoadProfiles(const std::string& path) {
   static std::mutex mu;
   static std::set<std::string> loaded;
   std::lock_guard<std::mutex> lock(mu);
-  if (path.empty() || loaded.count(path)) return;
+  if (path.empty() || loaded.count(path)) return "";
   try {
     io::RequireRegularFile(path, 16u << 20, "the XML profiles file");
   } catch (const std::runtime_error& e) {
-    throw std::invalid_argument(std::string("--dds-profiles ") + e.what());
+    return e.what();
   }
   if (fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) !=
       ReturnCode_t::RETCODE_OK) {
-    throw std::invalid_argument(
-        "--dds-profiles " + path +
-        ": Fast DDS cannot read it as XML profiles (its log above says where)");
+    return path + ": Fast DDS cannot read it as XML profiles (its log above says where)";
   }
   loaded.insert(path);
+  return "";
+}
+
+void LoadProfiles(const std::string& path) {
+  if (const std::string why = TryLoadProfiles(path); !why.empty()) {
+    throw std::invalid_argument("--dds-profiles " + why);
+  }
 }
 
 std::vector<std::string> SecurityFiles(const std::string& pki_dir, const std::string& identity) {

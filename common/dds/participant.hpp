@@ -94,6 +94,8 @@ struct TransportOptions {
 /// Loads Fast DDS XML profiles from `path` once per process (empty: nothing). Throws
 /// std::invalid_argument naming the file when it is missing or Fast DDS refuses it.
 void LoadProfiles(const std::string& path);
+/// The same, for a command line's check: "" when loaded, else why not ("PATH: reason").
+std::string TryLoadProfiles(const std::string& path);
 
 /// "vantage::msg::Pose" → "vantage::msg::dds_::Pose_", the name ROS 2 gives the type of message
 /// vantage/msg/Pose (unchanged when it has no "::").

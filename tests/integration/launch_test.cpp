@@ -656,7 +656,14 @@ TEST(Launch, BadScenarioIsRefusedBeforeAnythingStarts) {
   EXPECT_EQ(Wait(r, std::chrono::seconds(30)), 2);
   // Faults that cannot be injected: a drone the mission lacks (in either mission), a bad T.
   const std::string cao = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv1_1.yaml";
+  // XML profiles Fast DDS refuses: refused at once, also in one process (which would not read
+  // them otherwise) and by a process started by hand.
+  const std::string xml = dir + ".broken.xml";
+  { std::ofstream(xml) << "<dds><profiles><data_writer"; }
+  const std::string xml_why = "--dds-profiles: " + xml + ": Fast DDS cannot read it";
   const std::vector<std::pair<std::vector<std::string>, std::string>> bad = {
+      {{kPaper, "--dds-profiles", xml}, xml_why},
+      {{kPaper, "--in-process", "--dds-profiles", xml}, xml_why},
       {{kPaper, "--kill-agent", "7@10"}, "agent 7: the mission has drones 1..3"},
       {{kPaper, "--kill-agent", "2"}, "--kill-agent 2: expected N@T"},
       {{kPaper, "--kill-coordinator", "soon"}, "--kill-coordinator soon: expected T"},
@@ -675,6 +682,11 @@ TEST(Launch, BadScenarioIsRefusedBeforeAnythingStarts) {
     EXPECT_NE(Slurp(log).find(expect), std::string::npos) << Slurp(log);
   }
   EXPECT_FALSE(fs::exists(dir + "/logs/coordinator.log"));
+  const std::string agent_log = dir + ".agent";
+  EXPECT_EQ(Wait(Start({kBin + "/vantage-agent", "--id", "1", "--dds-profiles", xml}, agent_log),
+                 std::chrono::seconds(30)),
+            2);
+  EXPECT_NE(Slurp(agent_log).find(xml_why), std::string::npos) << Slurp(agent_log);
   KeepIfFailed(dir);
 }
 

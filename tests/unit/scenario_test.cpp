@@ -279,6 +279,22 @@ TEST(Scenario, RefusesWhatWouldWrapOverflowOrExhaustTheMachine) {
            "]}",
        {},
        "output.snapshot_times_s: 10001 entries: at most 10000"},
+      // A Fig. 4 point outside the target has no φ to record; a snapshot between ticks would
+      // be moved to one (0.013 s to 0 s: not the time asked for).
+      {"output: {angle_points_xy: [[5, 5]]}",
+       {},
+       "output.angle_points_xy: [5, 5]: must lie in the target's x and y (target.x_m [-1, 1], "
+       "target.y_m [-1, 1])"},
+      {"output: {angle_points_xy: [[0, 0]], angle_points_z: [0.7]}",
+       {},
+       "output.angle_points_z: 0.7: must lie in the target's z (target.z_m [0, 0.5])"},
+      {"output: {snapshot_times_s: [0, 0.013]}",
+       {},
+       "output.snapshot_times_s: 0.013: must be a whole number of steps of time.dt_s = 0.05 "
+       "(the nearest are 0 and 0.05)"},
+      {"output: {angle_times_s: [40.01]}",
+       {},
+       "output.angle_times_s: 40.01: must be a whole number of steps of time.dt_s = 0.05"},
       {std::string(kMaxScenarioBytes + 1, '#'),
        {},
        "test.yaml: 4194305 bytes: a scenario is at most 4194304 bytes"},
@@ -288,6 +304,19 @@ TEST(Scenario, RefusesWhatWouldWrapOverflowOrExhaustTheMachine) {
     EXPECT_NE(err.find(c.expect), std::string::npos)
         << "input: " << c.text.substr(0, 200) << "\nerror: " << err;
   }
+}
+
+// Times on the tick grid are taken however the division rounds (0.3 / 0.1 is 2.9999999999999996),
+// past the end too; the default angle points sit on the target's floor, wherever that is.
+TEST(Scenario, TimesOnTheTickGridAndDefaultAnglePointsOnTheTargetsFloor) {
+  const Scenario s = LoadScenarioText(
+      "time: {dt_s: 0.1, duration_s: 10}\n"
+      "target: {z_m: [0.2, 0.6]}\n"
+      "output: {snapshot_times_s: [0.3, 0.7, 2.9, 1000], angle_times_s: [0.1]}\n",
+      "test.yaml");
+  EXPECT_EQ(s.snapshot_times_s, (std::vector<double>{0.3, 0.7, 2.9, 1000.0}));
+  ASSERT_EQ(s.angle_points.size(), 3u);
+  for (const auto& p : s.angle_points) EXPECT_EQ(p.z(), 0.2);
 }
 
 TEST(Scenario, AnEmptyFileIsRefusedNotRunWithTheDefaults) {
