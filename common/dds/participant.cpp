@@ -363,7 +363,13 @@ Participant::Participant(int domain_id, const std::string& name, const Transport
         "127.0.0.1");  // peers on this host may be sent to as localhost
   }
   if (transport.rtps_guard) {
-    pq.transport().user_transports.push_back(GuardedTransport(udp));
+    // Under RTPS protection (make_pki.sh --protect full) the guard refuses clear submessages of
+    // the entities it always wraps (rtps_guard.hpp). A missing governance is named below.
+    const std::string governance =
+        transport.pki_dir.empty() ? "" : SecurityFiles(transport.pki_dir, transport.identity)[1];
+    const bool rtps_protected = !governance.empty() && std::filesystem::exists(governance) &&
+                                GovernanceProtectsRtps(governance);
+    pq.transport().user_transports.push_back(GuardedTransport(udp, rtps_protected));
   } else {
     pq.transport().user_transports.push_back(udp);
   }

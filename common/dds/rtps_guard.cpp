@@ -6,19 +6,56 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <limits>
+#include <stdexcept>
 
 namespace vantage::dds {
 
 namespace {
 
 // RTPS 2.x submessage ids (OMG DDSI-RTPS, 9.4.5.1.1).
-constexpr std::uint8_t kPad = 0x01, kHeartbeat = 0x07, kGap = 0x08, kInfoTs = 0x09, kInfoSrc = 0x0c,
-                       kData = 0x15, kDataFrag = 0x16;
+constexpr std::uint8_t kPad = 0x01, kAckNack = 0x06, kHeartbeat = 0x07, kGap = 0x08, kInfoTs = 0x09,
+                       kInfoSrc = 0x0c, kNackFrag = 0x12, kHeartbeatFrag = 0x13, kData = 0x15,
+                       kDataFrag = 0x16, kSrtpsPrefix = 0x33;
 constexpr std::size_t kHeader = 20;  // "RTPS", version, vendor, GUID prefix
 // ENTITYID_SPDP_BUILTIN_RTPSParticipant_WRITER: the writer of a participant's announcement.
 constexpr std::uint8_t kSpdpWriter[4] = {0x00, 0x01, 0x00, 0xc2};
+
+// Under RTPS protection, the entities a real participant still speaks for in clear: the SPDP
+// writer and reader (announcements) and the stateless ones (the authentication handshake).
+bool ClearUnderRtpsProtection(const std::uint8_t* entity) {
+  // The SPDP writer and reader, the stateless (ParticipantStatelessMessage) writer and reader.
+  static constexpr std::uint8_t kClear[4][4] = {{0x00, 0x01, 0x00, 0xc2},
+                                                {0x00, 0x01, 0x00, 0xc7},
+                                                {0x00, 0x02, 0x01, 0xc3},
+                                                {0x00, 0x02, 0x01, 0xc4}};
+  for (const auto& e : kClear)
+    if (std::memcmp(entity, e, 4) == 0) return true;
+  return false;
+}
+
+// Whether a clear submessage speaks for an entity that RTPS protection always wraps: its
+// sender's (a DATA's, HEARTBEAT's or GAP's writer, an ACKNACK's reader).
+bool ProtectedEntity(std::uint8_t id, const std::uint8_t* b, std::size_t len) {
+  switch (id) {
+    case kData:
+    case kDataFrag:
+      return len >= 12 && !ClearUnderRtpsProtection(b + 8);
+    case kHeartbeat:
+    case kGap:
+    case kHeartbeatFrag:
+      return len >= 8 && !ClearUnderRtpsProtection(b + 4);
+    case kAckNack:
+    case kNackFrag:
+      return len >= 8 && !ClearUnderRtpsProtection(b);
+    default:
+      return false;  // INFO_*, PAD, SEC_*: no entity of their own (Fast DDS checks SEC_*)
+  }
+}
 
 std::uint32_t U32(const std::uint8_t* p, bool le) {
   return le ? (std::uint32_t{p[0]} | std::uint32_t{p[1]} << 8 | std::uint32_t{p[2]} << 16 |
@@ -54,6 +91,13 @@ void ForEachSubmessage(const std::uint8_t* d, std::size_t size, Fn&& fn) {
   }
 }
 
+// FNV-1a, 64 bits: whether two announcements are the same bytes.
+std::uint64_t Fnv1a(const std::uint8_t* p, std::size_t n) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 0x100000001b3ull;
+  return h | 1;  // never 0: 0 is "no announcement"
+}
+
 // The first 8 bytes and the `tail` bytes after them of a key, mixed.
 std::size_t HashKey(const std::uint8_t* k, std::size_t tail) {
   std::uint64_t a = 0, b = 0;
@@ -73,9 +117,20 @@ std::size_t SubmessageGuard::PrefixHash::operator()(const Prefix& k) const noexc
   return HashKey(k.data(), 4);
 }
 
-bool SubmessageGuard::Admit(const std::uint8_t* d, std::size_t size, const Source& from,
-                            std::chrono::steady_clock::time_point now) {
-  if (size < kHeader || std::memcmp(d, "RTPS", 4) != 0) return true;
+SubmessageGuard::Refusal SubmessageGuard::Judge(const std::uint8_t* d, std::size_t size,
+                                                const Source& from, Clock::time_point now) {
+  if (size < kHeader || std::memcmp(d, "RTPS", 4) != 0) return Refusal::kNone;
+  if (rtps_protected_ && size > kHeader && d[kHeader] != kSrtpsPrefix) {
+    bool clear_protected = false;
+    ForEachSubmessage(
+        d, size, [&](std::size_t, std::uint8_t id, bool, const std::uint8_t* b, std::size_t len) {
+          clear_protected = clear_protected || ProtectedEntity(id, b, len);
+        });
+    if (clear_protected) {
+      ++refused_;
+      return Refusal::kClearUnderProtection;
+    }
+  }
   // The prefixes the datagram speaks for: its header's, then every INFO_SRC's; and whether it
   // carries the header's participant announcing itself (a DATA of its SPDP writer).
   thread_local std::vector<Prefix> claimed;
@@ -84,6 +139,7 @@ bool SubmessageGuard::Admit(const std::uint8_t* d, std::size_t size, const Sourc
   std::memcpy(header.data(), d + 8, 12);
   claimed.push_back(header);
   bool announces = false, as_header = true;
+  std::uint64_t content = 0;  // the announcement's bytes, hashed
   ForEachSubmessage(
       d, size, [&](std::size_t, std::uint8_t id, bool, const std::uint8_t* b, std::size_t len) {
         if (id == kInfoSrc && len >= 20) {
@@ -94,67 +150,125 @@ bool SubmessageGuard::Admit(const std::uint8_t* d, std::size_t size, const Sourc
         } else if ((id == kData || id == kDataFrag) && len >= 12 && as_header &&
                    std::memcmp(b + 8, kSpdpWriter, 4) == 0) {
           announces = true;
+          content = Fnv1a(b, len);
         }
       });
   std::lock_guard<std::mutex> lock(mutex_);
   for (const Prefix& p : claimed) {
     const bool announcing = announces && p == header;
+    const std::uint64_t said = announcing ? content : 0;
     const auto it = sources_.find(p);
     if (it == sources_.end()) {
-      if (p == header && sources_.size() < kMaxParticipants)
-        sources_.emplace(p, Bound{{from}, announcing, now});
+      if (p != header) continue;
+      if (sources_.size() >= kMaxParticipants) EvictUnannounced();
+      if (sources_.size() < kMaxParticipants) {
+        sources_.emplace(p, Bound{{from}, announcing, now, said, {}});
+        if (!announcing) unannounced_.push_back(p);
+      }
       continue;
     }
     Bound& b = it->second;
-    if (std::find(b.allowed.begin(), b.allowed.end(), from) != b.allowed.end()) {
-      b.heard = now;
+    if (const auto at = std::find(b.allowed.begin(), b.allowed.end(), from);
+        at != b.allowed.end()) {
+      if (at != b.allowed.begin() && now - b.heard >= kRebindAfter) {
+        // Another socket of a participant whose first has gone quiet: a replayer keeping a dead
+        // participant alive (Fast DDS renews a participant's lease on each copy of its
+        // announcement), not the participant.
+        ++refused_;
+        return Refusal::kOtherSource;
+      }
+      if (at == b.allowed.begin()) b.heard = now;
       b.announced = b.announced || announcing;
+      if (announcing) b.announcement = said;
       continue;
     }
-    if (now - b.heard >= kRebindAfter) {
-      b = Bound{
-          {from}, announcing, now};  // silent that long: a participant restarted with the prefix
+    const bool barred = std::find(b.barred.begin(), b.barred.end(), from) != b.barred.end();
+    if (now - b.heard >= kRebindAfter && !barred) {
+      // silent that long: a participant restarted with the prefix (not a socket that was
+      // another of this participant's: that one may be a replayer)
+      std::vector<Source> former(b.allowed.begin() + 1, b.allowed.end());
+      former.insert(former.end(), b.barred.begin(), b.barred.end());
+      if (former.size() > kMaxSources) former.resize(kMaxSources);
+      b = Bound{{from}, announcing, now, said, std::move(former)};
     } else if (announcing && !b.announced) {
-      b = Bound{
-          {from}, true, now};  // the first source never announced the participant: this one does
-    } else if (announcing && b.allowed.size() < kMaxSources) {
-      b.allowed.push_back(
-          from);  // another socket of the participant (another interface), or a replay
-      b.heard = now;
+      // the first source never announced the participant: this one does
+      b = Bound{{from}, true, now, said, std::move(b.barred)};
+    } else if (announcing && !barred && said == b.announcement && b.allowed.size() < kMaxSources) {
+      // the participant's announcement to the byte from another socket: another interface of
+      // it, or a replay
+      b.allowed.push_back(from);
     } else {
       ++refused_;
-      return false;
+      return Refusal::kOtherSource;
     }
   }
+  return Refusal::kNone;
+}
+
+void SubmessageGuard::EvictUnannounced() {
+  while (!unannounced_.empty()) {
+    const Prefix p = unannounced_.front();
+    unannounced_.pop_front();
+    const auto it = sources_.find(p);
+    if (it != sources_.end() && !it->second.announced) {
+      sources_.erase(it);
+      return;
+    }
+  }
+}
+
+SubmessageGuard::Writer* SubmessageGuard::Saw(const WriterKey& w, std::int64_t sn,
+                                              Clock::time_point now, Writer* alone) {
+  auto it = writers_.find(w);
+  if (it == writers_.end()) {
+    const Writer first{std::clamp<std::int64_t>(sn, 0, kMaxAdvance), now};  // a rise from 0
+    if (writers_.size() >= kMaxWriters && now - last_sweep_ >= std::chrono::seconds(1)) {
+      last_sweep_ = now;
+      std::erase_if(writers_, [&](const auto& e) { return now - e.second.heard >= kForgetAfter; });
+    }
+    if (writers_.size() >= kMaxWriters) {  // no room: judged by this datagram alone
+      *alone = first;
+      return nullptr;
+    }
+    return &writers_.emplace(w, first).first->second;
+  }
+  Writer& r = it->second;
+  r.highest = std::max(r.highest, std::min(sn, r.highest + kMaxAdvance));
+  r.heard = now;
+  return &r;
+}
+
+bool SubmessageGuard::TakeGapWalk(std::int64_t walk, Clock::time_point now) {
+  const double dt = std::chrono::duration<double>(now - gap_walk_at_).count();
+  gap_walk_at_ = now;
+  if (dt > 0) gap_walk_ = std::min(kGapWalkBurst, gap_walk_ + dt * kGapWalkRate);
+  if (static_cast<double>(walk) > gap_walk_) return false;
+  gap_walk_ -= static_cast<double>(walk);
   return true;
 }
 
-void SubmessageGuard::Saw(const WriterKey& w, std::int64_t sn) {
-  auto it = highest_.find(w);
-  if (it == highest_.end()) {
-    if (highest_.size() >= kMaxWriters) highest_.clear();
-    highest_.emplace(w, sn);
-    return;
-  }
-  it->second = std::max(it->second, std::min(sn, it->second + kMaxAdvance));
-}
-
-std::vector<std::size_t> SubmessageGuard::Inspect(const std::uint8_t* d, std::size_t size) {
+std::vector<std::size_t> SubmessageGuard::Inspect(const std::uint8_t* d, std::size_t size,
+                                                  Clock::time_point now) {
   std::vector<std::size_t> pad;
   if (size < kHeader || std::memcmp(d, "RTPS", 4) != 0) return pad;
-  struct Gap {
+  struct Check {
     std::size_t offset;
     WriterKey writer;
-    std::int64_t last;  // the last sequence number it declares irrelevant
+    bool gap;
+    std::int64_t first;  // GAP: gapStart; HEARTBEAT: firstSN
+    std::int64_t last;   // GAP: the last number it declares irrelevant; HEARTBEAT: lastSN
+    std::int64_t walk;   // GAP: the numbers Fast DDS walks for it
   };
   struct Seen {
     WriterKey writer;
     std::int64_t sn;
+    Writer* entry = nullptr;  // after counting: the writer's entry (null: `alone`)
+    Writer alone{};
   };
   // Scratch kept per receive thread: this runs for every datagram, and allocates nothing once warm.
-  thread_local std::vector<Gap> gaps;
+  thread_local std::vector<Check> checks;
   thread_local std::vector<Seen> seen;
-  gaps.clear();
+  checks.clear();
   seen.clear();
   WriterKey source{};
   std::memcpy(source.data(), d + 8, 12);
@@ -175,25 +289,31 @@ std::vector<std::size_t> SubmessageGuard::Inspect(const std::uint8_t* d, std::si
             if (len >= 20) seen.push_back({key(b + 8), Sn(b + 12, le)});
             break;
           case kHeartbeat:
-            if (len >= 28) seen.push_back({key(b + 4), Sn(b + 16, le)});
+            if (len >= 28) {
+              const std::int64_t first = Sn(b + 8, le), last = Sn(b + 16, le);
+              seen.push_back({key(b + 4), last});
+              checks.push_back({pos, key(b + 4), false, first, last, 0});
+            }
             break;
           case kGap:
             if (len >= 28) {
-              const std::int64_t base = Sn(b + 16, le);
+              const std::int64_t start = Sn(b + 8, le), base = Sn(b + 16, le);
               const std::uint32_t bits = U32(b + 24, le);
-              std::int64_t last = base - 1;
+              std::int64_t last = base - 1, walk = base > start ? base - start : 0;
               if (bits > 256 || len < 28 + 4 * ((bits + 31) / 32)) {
                 last =
                     std::numeric_limits<std::int64_t>::max();  // malformed set: claims everything
               } else {
+                bool found = false;
                 for (std::uint32_t i = bits; i-- > 0;) {
                   if ((U32(b + 28 + 4 * (i / 32), le) >> (31 - i % 32)) & 1u) {
-                    last = base + i;
-                    break;
+                    if (!found) last = base + i;
+                    found = true;
+                    ++walk;
                   }
                 }
               }
-              gaps.push_back({pos, key(b + 4), last});
+              checks.push_back({pos, key(b + 4), true, start, last, walk});
             }
             break;
           default:
@@ -201,12 +321,33 @@ std::vector<std::size_t> SubmessageGuard::Inspect(const std::uint8_t* d, std::si
                     // ours
         }
       });
-  if (seen.empty() && gaps.empty()) return pad;
+  if (checks.empty() && seen.empty()) return pad;
+  // The datagram's largest number per writer, counted once (a real writer's HEARTBEAT may follow
+  // its GAP): the rise is bounded per datagram, however many submessages it holds.
+  std::sort(seen.begin(), seen.end(), [](const Seen& a, const Seen& b) {
+    return a.writer != b.writer ? a.writer < b.writer : a.sn > b.sn;
+  });
   std::lock_guard<std::mutex> lock(mutex_);
-  for (const Seen& s : seen) Saw(s.writer, s.sn);  // a real writer's HEARTBEAT may follow its GAP
-  for (const Gap& g : gaps) {
-    const auto it = highest_.find(g.writer);
-    if (it == highest_.end() || g.last > it->second) pad.push_back(g.offset);
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    if (i > 0 && seen[i].writer == seen[i - 1].writer) continue;
+    Seen& out = seen[n++];
+    out = seen[i];
+    out.entry = Saw(out.writer, out.sn, now, &out.alone);
+  }
+  seen.resize(n);
+  for (const Check& c : checks) {
+    Writer* w = nullptr;  // null: never heard
+    const auto s = std::lower_bound(seen.begin(), seen.end(), c.writer,
+                                    [](const Seen& a, const WriterKey& k) { return a.writer < k; });
+    if (s != seen.end() && s->writer == c.writer) {
+      w = s->entry != nullptr ? s->entry : &s->alone;
+    } else if (const auto it = writers_.find(c.writer); it != writers_.end()) {
+      w = &it->second;
+    }
+    const bool bad = c.gap ? (w == nullptr || c.last > w->highest || !TakeGapWalk(c.walk, now))
+                           : (c.first < 1 || c.first > c.last + 1 || c.first - 1 > w->highest);
+    if (bad) pad.push_back(c.offset);
   }
   padded_ += pad.size();
   return pad;
@@ -216,8 +357,8 @@ void SubmessageGuard::Pad(std::uint8_t* data, const std::vector<std::size_t>& of
   for (std::size_t offset : offsets) data[offset] = kPad;
 }
 
-bool SubmessageGuard::Filter(std::uint8_t* data, std::size_t size) {
-  const auto pad = Inspect(data, size);
+bool SubmessageGuard::Filter(std::uint8_t* data, std::size_t size, Clock::time_point now) {
+  const auto pad = Inspect(data, size, now);
   Pad(data, pad);
   return !pad.empty();
 }
@@ -227,14 +368,16 @@ namespace {
 namespace rtps = eprosima::fastdds::rtps;
 
 struct GuardDescriptor final : public rtps::ChainingTransportDescriptor {
-  explicit GuardDescriptor(std::shared_ptr<rtps::TransportDescriptorInterface> low)
-      : ChainingTransportDescriptor(std::move(low)) {}
+  GuardDescriptor(std::shared_ptr<rtps::TransportDescriptorInterface> low, bool is_protected)
+      : ChainingTransportDescriptor(std::move(low)), rtps_protected(is_protected) {}
   rtps::TransportInterface* create_transport() const override;
+  bool rtps_protected;
 };
 
 class GuardTransport final : public rtps::ChainingTransport {
  public:
-  explicit GuardTransport(const GuardDescriptor& d) : ChainingTransport(d), descriptor_(d) {}
+  explicit GuardTransport(const GuardDescriptor& d)
+      : ChainingTransport(d), descriptor_(d), guard_(d.rtps_protected) {}
 
   rtps::TransportDescriptorInterface* get_configuration() override { return &descriptor_; }
 
@@ -253,20 +396,16 @@ class GuardTransport final : public rtps::ChainingTransport {
     SubmessageGuard::Source from;
     std::memcpy(from.address.data(), remote.address, 16);
     from.port = remote.port;
-    if (!guard_.Admit(buffer, size, from)) {
+    if (const auto why = guard_.Judge(buffer, size, from); why != SubmessageGuard::Refusal::kNone) {
       // At most one line a second (a forger may send thousands); the first refusal is logged,
       // since the last log starts at the clock's epoch.
       const std::uint64_t n = guard_.refused();
-      constexpr auto kSecond =
-          std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::seconds(1))
-              .count();
-      const auto now = std::chrono::steady_clock::now().time_since_epoch().count();
-      auto last = last_refusal_log_.load();
-      if (now - last >= kSecond && last_refusal_log_.compare_exchange_strong(last, now)) {
-        spdlog::warn(
-            "dropped a datagram claiming a participant that speaks from another source ({} so far; "
-            "common/dds/rtps_guard.hpp)",
-            n);
+      if (Once(last_refusal_log_)) {
+        spdlog::warn("dropped a datagram {} ({} so far; common/dds/rtps_guard.hpp)",
+                     why == SubmessageGuard::Refusal::kOtherSource
+                         ? "claiming a participant that speaks from another source"
+                         : "with a clear submessage of an entity RTPS protection wraps (a forgery)",
+                     n);
       }
       return;
     }
@@ -279,18 +418,30 @@ class GuardTransport final : public rtps::ChainingTransport {
     copy.assign(buffer, buffer + size);
     SubmessageGuard::Pad(copy.data(), pad);
     const std::uint64_t n = guard_.padded();
-    if (n == pad.size() || n / 100 != (n - pad.size()) / 100) {
+    if (Once(last_pad_log_)) {
       spdlog::warn(
-          "dropped a GAP beyond what its writer has sent ({} so far; common/dds/rtps_guard.hpp)",
+          "dropped a GAP or HEARTBEAT that claimed beyond what its writer has sent or walked "
+          "over the budget ({} so far; common/dds/rtps_guard.hpp)",
           n);
     }
     next->OnDataReceived(copy.data(), size, local, remote);
   }
 
  private:
+  // True at most once a second per clock (a forger may send thousands of datagrams a second);
+  // the first call is true, since the clock starts at the epoch.
+  static bool Once(std::atomic<std::chrono::steady_clock::rep>& last_log) {
+    constexpr auto kSecond =
+        std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::seconds(1))
+            .count();
+    const auto now = std::chrono::steady_clock::now().time_since_epoch().count();
+    auto last = last_log.load();
+    return now - last >= kSecond && last_log.compare_exchange_strong(last, now);
+  }
+
   GuardDescriptor descriptor_;
   SubmessageGuard guard_;
-  std::atomic<std::chrono::steady_clock::rep> last_refusal_log_{0};
+  std::atomic<std::chrono::steady_clock::rep> last_refusal_log_{0}, last_pad_log_{0};
 };
 
 rtps::TransportInterface* GuardDescriptor::create_transport() const {
@@ -300,8 +451,26 @@ rtps::TransportInterface* GuardDescriptor::create_transport() const {
 }  // namespace
 
 std::shared_ptr<rtps::TransportDescriptorInterface> GuardedTransport(
-    std::shared_ptr<rtps::TransportDescriptorInterface> low) {
-  return std::make_shared<GuardDescriptor>(std::move(low));
+    std::shared_ptr<rtps::TransportDescriptorInterface> low, bool rtps_protected) {
+  return std::make_shared<GuardDescriptor>(std::move(low), rtps_protected);
+}
+
+bool GovernanceProtectsRtps(const std::string& governance_path) {
+  std::ifstream in(governance_path, std::ios::binary);
+  if (!in) throw std::runtime_error(governance_path + ": cannot read the governance");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string open = "<rtps_protection_kind>", close = "</rtps_protection_kind>";
+  bool any = false;
+  for (std::size_t at = text.find(open); at != std::string::npos; at = text.find(open, at)) {
+    at += open.size();
+    const std::size_t end = text.find(close, at);
+    if (end == std::string::npos) return false;
+    std::string kind = text.substr(at, end - at);
+    std::erase_if(kind, [](char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; });
+    if (kind != "SIGN" && kind != "ENCRYPT") return false;
+    any = true;
+  }
+  return any;
 }
 
 }  // namespace vantage::dds

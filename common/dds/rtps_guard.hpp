@@ -16,14 +16,45 @@
 // and a GAP whose last sequence number (gapList.base − 1, or the last bit of its set) lies beyond
 // it is PADded. A GAP of a writer never seen is PADded too: the writer sends it again after the
 // reader's next ACKNACK, by which time its HEARTBEAT has come. A forger can still raise a writer's
-// highest by forging a HEARTBEAT or a DATA of its own, so the rise per submessage is bounded:
-// at most kMaxAdvance beyond the highest already known (a real writer that wrote more than that
-// while this host heard nothing of it, a cut link, is caught up with by its next submessages: a
-// DATA passes untouched whatever its number; only the GAP waits). A forged HEARTBEAT+GAP pair can
-// so make a reader skip at most kMaxAdvance samples (which the repair then renews around) and
-// costs it at most ~kMaxAdvance × 2.3 µs, instead of an unbounded time. The first submessage of
-// a writer sets its highest to whatever it says (a forger who outruns the writer's first
-// HEARTBEAT, a window of milliseconds after matching, is not caught).
+// highest by forging a HEARTBEAT or a DATA of its own, so the rise per *datagram* is bounded: its
+// submessages' largest number counts once, at most kMaxAdvance beyond the highest already known;
+// a writer first heard counts from 0 (a real writer that wrote more than that while this host
+// heard nothing of it, a late joiner or a cut link, is caught up with by its next datagrams: a
+// DATA passes untouched whatever its number; only the GAP and the HEARTBEAT below wait).
+//
+// The walks. What a forged GAP or HEARTBEAT costs is the walk it starts in Fast DDS 2.9.1, under
+// the reader's lock. A GAP is walked one sequence number at a time from gapStart to its last
+// (StatefulReader::processGapMsg, ~2.3 µs each, tests/bench/gap_cost_bench), *whatever the
+// reader had already*: a GAP 1..N over numbers the writer did use costs N × 2.3 µs each time it
+// is sent. A HEARTBEAT moves the reader's low mark to firstSN − 1 and NotifyChanges then steps
+// its last-notified number up to it one by one (a HEARTBEAT firstSN = lastSN = 10⁹ held readers
+// for seconds). So:
+//   - a HEARTBEAT whose firstSN − 1 lies beyond its writer's highest (after the datagram's own
+//     numbers are counted, bounded as above), or whose firstSN is 0 or exceeds lastSN + 1, is
+//     PADded. So a reader is moved no further than the highest, which rises by kMaxAdvance per
+//     datagram at most: whatever a forger makes a reader step, it has paid for with a datagram
+//     per kMaxAdvance numbers (~30 µs of stepping each), and a firstSN of 10⁹ out of the blue is
+//     dropped. A late joiner to a writer far along waits for a few of its datagrams (a DATA or a
+//     HEARTBEAT each, 10 Hz at least) until the highest has caught up;
+//   - the GAPs of one guard may walk kGapWalkRate numbers a second, kGapWalkBurst at once; a GAP
+//     beyond that budget is PADded (≤ 38 ms of walking per second in all). A real writer's GAPs
+//     are small in vantage (samples that left a keep-last history); a big one that is PADded is
+//     not missed: the writer's HEARTBEAT moves the reader past those numbers at once, cheaply.
+// A forger the guard admits can so make a reader skip at most kMaxAdvance of its writer's samples
+// per datagram (which the repair renews around: common/repair.hpp), and no sequence of datagrams
+// holds a reader for longer than the budget. The writers table is bounded (kMaxWriters): when full,
+// writers not heard for kForgetAfter are forgotten (at most one sweep a second), and a writer
+// that finds no room is judged by its datagram alone (a flood of invented writers cannot evict
+// the real ones).
+//
+// Clear submessages under RTPS protection (governance rtps_protection_kind SIGN or ENCRYPT,
+// `make_pki.sh --protect full`; the guard is told so): every message of a real participant then
+// starts with SRTPS_PREFIX, except the participant's announcement and the authentication
+// handshake (the SPDP and stateless builtin endpoints). Fast DDS 2.9.1 still reads a clear
+// message (SecurityManager::decode_rtps_message: "not protected", processed as it is), so a
+// clear DATA, DATA_FRAG, HEARTBEAT, GAP, ACKNACK, NACK_FRAG or HEARTBEAT_FRAG of any other entity,
+// all forged, makes the guard refuse the datagram whole (as Fast DDS 2.10.3+ ignores clear
+// submessages on protected entities).
 //
 // Who may speak for a participant. A forger needs no credentials to claim a participant's GUID
 // prefix in an RTPS header: the prefixes are in the clear discovery data. It can then say, from
@@ -42,20 +73,29 @@
 //     the participant and this datagram is its announcement (a forger that spoke first, to a
 //     process that joined after the participant, is outranked by the participant's own
 //     announcement, which follows within 0.25 s); passes and is added (up to kMaxSources) if it
-//     is an announcement and the bound sources announced too (another interface of the
-//     participant — or a forger replaying the announcement: then the forger is heard as before
-//     this rule, and only the GAP bound and the renewal stand against it); is refused whole
-//     otherwise, before Fast DDS reads it.
+//     is the participant's last announcement from a bound source, to the byte (another
+//     interface of the participant sends the very same datagram — or a forger replaying it:
+//     then the forger is heard, and the bounds below and the renewal stand against it); is
+//     refused whole otherwise, before Fast DDS reads it. An announcement *forged* in the
+//     participant's name (other bytes: a sequence number of its own, an empty parameter list)
+//     is refused: Fast DDS would have taken its sequence number for the participant's and
+//     dropped the participant's real announcements as old (a forged SPDP DATA with sequence
+//     number 1 for a restarted simulator kept its agents from ever discovering it).
 //   - A binding silent for kRebindAfter (a live participant announces itself every 0.25 s at
-//     most) goes to the next source heard: a participant restarted with a fixed prefix.
+//     most) goes to the next source heard: a participant restarted with a fixed prefix; but
+//     not to a socket that was taken for another of the participant's, and such a socket is
+//     refused once the first has been silent that long. A replayer of a dead participant's
+//     announcements kept it alive (Fast DDS renews a participant's lease on every copy), so a
+//     restarted simulator was never taken for the simulator: now the dead one's lease lapses.
 // So a forger of GAPs, HEARTBEATs or DATA from a socket of its own is refused, whenever it
 // starts, unless it forges the IP source (raw sockets, root) or replays the announcements.
-// Bounded: kMaxParticipants prefixes; beyond it new ones pass unbound (as before this rule).
+// Bounded: kMaxParticipants prefixes; when full, the oldest bound without an announcement is
+// given up for a new one (34,000 datagrams with fresh prefixes filled it, and later forgeries
+// passed unbound); when every one has announced, new ones pass unbound.
 //
 // What is not parsed is passed untouched: a datagram that is not RTPS, submessages of the
-// security plugins (SEC_*, SRTPS_*: with --protect full every real submessage is inside them, so
-// every clear GAP, all forged, is PADded), lengths that run past the datagram (Fast DDS refuses
-// those itself).
+// security plugins (SEC_*, SRTPS_*: Fast DDS checks them itself), lengths that run past the
+// datagram (Fast DDS refuses those itself).
 #pragma once
 
 #include <array>
@@ -63,8 +103,10 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <mutex>
+#include <string>
 #include <unordered_map>
 #include <vector>
 
@@ -76,20 +118,28 @@ namespace vantage::dds {
 
 class SubmessageGuard {
  public:
-  /// Largest rise of a writer's highest sequence number that one submessage may cause.
+  using Clock = std::chrono::steady_clock;
+  /// Largest rise of a writer's highest sequence number that one datagram may cause.
   static constexpr std::int64_t kMaxAdvance = 1 << 14;
-  /// Writers remembered; beyond it the table starts again (a flood of invented GUIDs costs
-  /// only the delay of some real GAPs until their writers speak again).
+  /// Writers remembered. When the table is full, writers silent for kForgetAfter are forgotten.
   static constexpr std::size_t kMaxWriters = 1 << 16;
+  static constexpr std::chrono::seconds kForgetAfter{30};
+  /// Sequence numbers the GAPs of this guard may make Fast DDS walk: per second, and at once.
+  static constexpr double kGapWalkRate = 1 << 14;
+  static constexpr double kGapWalkBurst = 1 << 15;
 
-  /// Reads the datagram, learns from it, and returns the byte offsets of the GAP submessages
-  /// to turn into PADs (empty: pass it on as it is).
-  std::vector<std::size_t> Inspect(const std::uint8_t* data, std::size_t size);
+  /// `rtps_protected`: the domain's governance protects every RTPS message (see above).
+  explicit SubmessageGuard(bool rtps_protected = false) : rtps_protected_(rtps_protected) {}
+
+  /// Reads the datagram, learns from it, and returns the byte offsets of the GAP and HEARTBEAT
+  /// submessages to turn into PADs (empty: pass it on as it is).
+  std::vector<std::size_t> Inspect(const std::uint8_t* data, std::size_t size,
+                                   Clock::time_point now = Clock::now());
   /// Inspect, and PAD the offending submessages in place; true when anything was changed.
-  bool Filter(std::uint8_t* data, std::size_t size);
+  bool Filter(std::uint8_t* data, std::size_t size, Clock::time_point now = Clock::now());
   /// Turns the submessages at `offsets` (from Inspect) into PADs.
   static void Pad(std::uint8_t* data, const std::vector<std::size_t>& offsets);
-  /// GAP submessages PADded so far.
+  /// GAP and HEARTBEAT submessages PADded so far.
   std::uint64_t padded() const { return padded_.load(); }
 
   /// Where a datagram came from (Fast DDS's Locator_t: address, IPv4 in its last 4 bytes; port).
@@ -106,9 +156,16 @@ class SubmessageGuard {
   static constexpr std::size_t kMaxSources = 4;
   /// Whether the datagram may pass: every participant it claims to speak for (its header's GUID
   /// prefix, each INFO_SRC's) speaks from `from`, or is bound to no source yet. The header's
-  /// prefix, first seen, is bound to `from`. Not RTPS: passes.
+  /// prefix, first seen, is bound to `from`. Under RTPS protection, a clear message with a
+  /// submessage of an entity that is always protected is refused. Not RTPS: passes.
   bool Admit(const std::uint8_t* data, std::size_t size, const Source& from,
-             std::chrono::steady_clock::time_point now = std::chrono::steady_clock::now());
+             Clock::time_point now = Clock::now()) {
+    return Judge(data, size, from, now) == Refusal::kNone;
+  }
+  /// Admit, saying why a datagram is refused.
+  enum class Refusal { kNone, kOtherSource, kClearUnderProtection };
+  Refusal Judge(const std::uint8_t* data, std::size_t size, const Source& from,
+                Clock::time_point now = Clock::now());
   /// Datagrams Admit refused so far.
   std::uint64_t refused() const { return refused_.load(); }
 
@@ -117,30 +174,54 @@ class SubmessageGuard {
   struct KeyHash {
     std::size_t operator()(const WriterKey& k) const noexcept;
   };
-  void Saw(const WriterKey& w, std::int64_t sn);  // under mutex_
+  struct Writer {
+    std::int64_t highest = 0;  // the highest number it is taken to have used
+    Clock::time_point heard;
+  };
+  // Counts `sn` for writer `w` (bounded, see above); returns the writer's entry, or null when
+  // the table has no room (then `*alone` holds what this datagram alone says). Under mutex_.
+  Writer* Saw(const WriterKey& w, std::int64_t sn, Clock::time_point now, Writer* alone);
+  // Takes `walk` numbers from the GAP budget if it holds them. Under mutex_.
+  bool TakeGapWalk(std::int64_t walk, Clock::time_point now);
 
   using Prefix = std::array<std::uint8_t, 12>;
   struct PrefixHash {
     std::size_t operator()(const Prefix& k) const noexcept;
   };
 
+  const bool rtps_protected_;
   std::mutex mutex_;
-  std::unordered_map<WriterKey, std::int64_t, KeyHash> highest_;
+  std::unordered_map<WriterKey, Writer, KeyHash> writers_;  // under mutex_
+  Clock::time_point last_sweep_{};
+  double gap_walk_ = kGapWalkBurst;  // the GAP budget left, refilled at kGapWalkRate
+  Clock::time_point gap_walk_at_{};
   struct Bound {
-    std::vector<Source> allowed;  // the sockets the participant speaks from
+    std::vector<Source> allowed;  // the sockets the participant speaks from, its first first
     bool announced = false;       // one of them sent the participant's announcement
-    std::chrono::steady_clock::time_point heard;
+    std::chrono::steady_clock::time_point heard;  // when its first socket last spoke
+    std::uint64_t announcement = 0;               // its last announcement's bytes, hashed (0: none)
+    std::vector<Source> barred;  // sockets that were others of its: they may not take it over
   };
   std::unordered_map<Prefix, Bound, PrefixHash> sources_;  // under mutex_
+  // Prefixes bound without an announcement, oldest first: the ones a full table gives up (a
+  // flood of invented prefixes cannot push out a participant that has announced itself).
+  std::deque<Prefix> unannounced_;  // under mutex_
+  void EvictUnannounced();          // under mutex_
   std::atomic<std::uint64_t> padded_{0};
   std::atomic<std::uint64_t> refused_{0};
 };
 
 /// `low` (the UDP transport) wrapped in a Fast DDS ChainingTransport that runs every received
 /// datagram through a SubmessageGuard of its own (Admit, then Inspect) and sends untouched. It
-/// logs the first PADded GAP and then every 100th, and the first datagram refused and then at
-/// most one line a second.
+/// logs the first PADded submessage and the first datagram refused, and then at most one line
+/// a second of each, with the count so far.
 std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface> GuardedTransport(
-    std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface> low);
+    std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface> low,
+    bool rtps_protected = false);
+
+/// Whether a DDS Security governance document (the signed governance.p7s, its XML in clear)
+/// protects every RTPS message: it names rtps_protection_kind, and every one it names is SIGN or
+/// ENCRYPT (make_pki.sh --protect full). Throws std::runtime_error when it cannot be read.
+bool GovernanceProtectsRtps(const std::string& governance_path);
 
 }  // namespace vantage::dds

@@ -12,7 +12,9 @@ metrics saying "done", a drone's state, patches with stop_tick, 5 MB poses); and
 one schedule in five of either mission has an RTPS forger from the start (vantage-intruder --as
 gap-forger: no participant of the mission, it reads GUIDs and ports from the clear discovery data
 and forges, every 20 ms from a plain UDP socket, a GAP for 1..10^6 and a HEARTBEAT at 5,000 for
-every writer of every vantage process, restarted and renewed ones as they appear); and, each
+every writer of every vantage process, restarted and renewed ones as they appear; half of them
+first hear every participant's announcement on an unused initial peer's port and replay it from
+that socket, so the guard admits them, and send HEARTBEATs at 10^9 instead); and, each
 drawn apart in one schedule in five, an agent killed before the first tick (with or without a
 restart), an agent paused for 3-12 s (longer than the lease: dropped, taken back, or still
 paused at the end), and a killed coordinator or simulator whose log loses its last 1-50 records
@@ -106,6 +108,11 @@ def draw(seed):
     sched["rogue"] = rogue_rng.choice(["outsider", "forger"]) if rogue_rng.random() < 0.2 else False
     # The RTPS forger: a stream of its own too (common/dds/rtps_guard.hpp refuses its datagrams).
     sched["gap_forger"] = random.Random(seed * 104729 + 5).random() < 0.2
+    # Half of them first replay (forge) every participant's announcement from their socket, which
+    # the guard then admits as another of that participant's (it cannot tell): their HEARTBEATs
+    # say 10^9 and must be dropped by the HEARTBEAT bound, their GAPs by the GAP bounds.
+    if sched["gap_forger"]:
+        sched["gap_forger"] = "replaying" if random.Random(seed * 104729 + 6).random() < 0.5 else "plain"
     # Issue 28's kinds, each from a stream of its own: an agent killed before the first tick
     # (the team starts without it after run.boot_wait_s; a restart lets it join), an agent
     # paused for longer than the lease (dropped, taken back when it goes on, or still paused when
@@ -254,8 +261,9 @@ def run(sched, work, domain, cache, deadline_s=180):
                                   "--out", out + ".rogue.json"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     gap_forger = None
     if sched.get("gap_forger"):
+        replay = ["--replay"] if sched["gap_forger"] == "replaying" else []
         gap_forger = subprocess.Popen([os.path.join(BIN, "vantage-intruder"), "--domain", str(domain), "--as", "gap-forger",
-                                       "--seconds", str(deadline_s), "--out", out + ".gap.json"],
+                                       *replay, "--seconds", str(deadline_s), "--out", out + ".gap.json"],
                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     start = time.monotonic()
     metrics = os.path.join(out, "metrics.csv" if sched["mission"] == "angle_aware" else "cao_metrics.csv")
@@ -385,7 +393,7 @@ def describe(s):
     if s["rogue"]:
         parts.append("rogue " + s["rogue"])
     if s.get("gap_forger"):
-        parts.append("RTPS forger")
+        parts.append("RTPS forger" + (" replaying announcements" if s["gap_forger"] == "replaying" else ""))
     if s.get("shared_out"):
         parts.append("second launcher on the run directory")
     return ", ".join(parts)

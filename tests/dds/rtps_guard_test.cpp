@@ -7,6 +7,9 @@
 
 #include <chrono>
 #include <cstdint>
+#include <fstream>
+#include <random>
+#include <string>
 #include <vector>
 
 namespace vantage::dds {
@@ -41,11 +44,11 @@ struct Message {
     b[at + 2] = static_cast<std::uint8_t>(le ? len : len >> 8);
     b[at + 3] = static_cast<std::uint8_t>(le ? len >> 8 : len);
   }
-  std::size_t Data(std::uint8_t writer, std::int64_t sn) {
+  std::size_t Data(std::uint8_t writer, std::int64_t sn, std::uint8_t kind = 0x02) {
     const auto at = Begin(kData, 0x04);
     b.insert(b.end(), {0, 0, 0, 16});  // extraFlags, octetsToInlineQos
     U32(0);                            // readerId
-    b.insert(b.end(), {0, 0, writer, 0x02});
+    b.insert(b.end(), {0, 0, writer, kind});
     Sn(sn);
     U32(0x00010000);  // a serialized payload's header
     End(at);
@@ -252,6 +255,352 @@ TEST(RtpsGuard, TheParticipantsAnnouncementOutranksAForgerWhoSpokeFirst) {
   // A replayed announcement is taken for another socket: what the rule cannot tell (the header).
   EXPECT_TRUE(g.Admit(hello.b.data(), hello.b.size(), forger, t0));
   EXPECT_TRUE(g.Admit(hb.b.data(), hb.b.size(), forger, t0));
+}
+
+using Clock = std::chrono::steady_clock;
+
+// A HEARTBEAT moves a reader's low mark to firstSN − 1, and Fast DDS 2.9.1 steps up to it one
+// number at a time: firstSN = lastSN = 10⁹ held readers for seconds. It may say no more than its
+// writer is known to have used, a known one that rises by kMaxAdvance per datagram at most.
+TEST(RtpsGuard, AHeartbeatMayNotMoveAReaderPastWhatItsWriterUsed) {
+  const std::int64_t kM = SubmessageGuard::kMaxAdvance;
+  struct Case {
+    std::int64_t first, last;
+    bool padded;
+  };
+  // Each on a writer whose DATA 100 was heard: its own lastSN lifts the highest to at most
+  // 100 + kMaxAdvance.
+  const std::vector<Case> cases = {
+      {1, 100, false},                 // nothing lost
+      {101, 100, false},               // an empty history after 100
+      {50, 200, false},                // lastSN 200: highest 200
+      {100 + kM + 1, 100000, false},   // as far as one datagram may lift it
+      {100 + kM + 2, 100000, true},    // one past
+      {1000000000, 1000000000, true},  // the forgery
+      {0, 5, true},                    // firstSN 0 does not exist
+      {50, 47, true},                  // firstSN > lastSN + 1: malformed
+  };
+  for (const Case& c : cases) {
+    SubmessageGuard g;
+    Message data(10);
+    data.Data(1, 100);
+    g.Filter(data.b.data(), data.b.size());
+    Message m(10);
+    const auto at = m.Heartbeat(1, c.first, c.last);
+    EXPECT_EQ(g.Filter(m.b.data(), m.b.size()), c.padded) << c.first << ".." << c.last;
+    EXPECT_EQ(m.b[at], c.padded ? kPad : kHeartbeat) << c.first << ".." << c.last;
+  }
+  // A writer never heard counts from 0.
+  SubmessageGuard g;
+  Message fresh(10), far(10);
+  const auto f = fresh.Heartbeat(2, kM + 1, 200000);
+  const auto r = far.Heartbeat(3, 1000000000, 1000000000);
+  g.Filter(fresh.b.data(), fresh.b.size());
+  g.Filter(far.b.data(), far.b.size());
+  EXPECT_EQ(fresh.b[f], kHeartbeat);
+  EXPECT_EQ(far.b[r], kPad);
+  // A late joiner to a real writer at 10⁵ (keep-last 1: firstSN = lastSN) gets its HEARTBEAT
+  // once the writer's datagrams have lifted the highest there: ⌈10⁵ / kMaxAdvance⌉ of them.
+  SubmessageGuard late;
+  int datagrams = 0;
+  for (bool passed = false; !passed && datagrams < 100; ++datagrams) {
+    Message m(10, /*little=*/datagrams % 2 == 0);  // big endian read alike
+    const auto at = m.Heartbeat(1, 100000, 100000);
+    late.Filter(m.b.data(), m.b.size());
+    passed = m.b[at] == kHeartbeat;
+  }
+  EXPECT_EQ(datagrams, (100000 + kM - 1) / kM);
+}
+
+// 200 HEARTBEATs in one datagram, each 2¹⁴ beyond the last, raise the writer's highest by 2¹⁴ in
+// all, not 200 × 2¹⁴: the GAP behind them is PADded.
+TEST(RtpsGuard, ADatagramRaisesAWritersHighestByTheBoundHoweverManySubmessagesItHolds) {
+  SubmessageGuard g;
+  Message data(10);
+  data.Data(1, 100);
+  g.Filter(data.b.data(), data.b.size());
+  Message forged(10);
+  std::int64_t claimed = 100;
+  for (int i = 0; i < 200; ++i) {
+    claimed += SubmessageGuard::kMaxAdvance;
+    forged.Heartbeat(1, 1, claimed);
+  }
+  const auto gap = forged.Gap(1, claimed - 10, claimed + 1);
+  EXPECT_TRUE(g.Filter(forged.b.data(), forged.b.size()));
+  EXPECT_EQ(forged.b[gap], kPad);
+  const std::int64_t high = 100 + SubmessageGuard::kMaxAdvance;
+  Message at(10), past(10);
+  const auto a = at.Gap(1, high - 10, high + 1);
+  const auto p = past.Gap(1, high - 10, high + 2);
+  EXPECT_FALSE(g.Filter(at.b.data(), at.b.size()));
+  EXPECT_TRUE(g.Filter(past.b.data(), past.b.size()));
+  EXPECT_EQ(at.b[a], kGap);
+  EXPECT_EQ(past.b[p], kPad);
+}
+
+// Fast DDS walks every number of a GAP, used or not (2.3 µs each): GAP 1..N of a writer that did
+// send N samples, sent again and again, held a reader N × 2.3 µs each time. Over any schedule,
+// what the GAPs that pass make it walk stays within kGapWalkBurst + kGapWalkRate × elapsed.
+TEST(RtpsGuard, TheGapsThatPassWalkNoMoreThanTheBudgetOverAnySchedule) {
+  const Clock::time_point t0 = Clock::now();
+  for (std::uint32_t seed = 1; seed <= 20; ++seed) {
+    SubmessageGuard g;
+    std::mt19937 rng(seed);
+    Clock::time_point t = t0;
+    for (int i = 0; i < 10; ++i) {  // the writer at 10⁶, reached in bounded steps
+      Message d(10);
+      d.Data(1, 1000000);
+      g.Filter(d.b.data(), d.b.size(), t);
+    }
+    Message d(10);
+    for (int k = 0; k < 60; ++k) d.Data(static_cast<std::uint8_t>(2 + k), 0);  // other writers
+    g.Filter(d.b.data(), d.b.size(), t);
+    double walked = 0.0;
+    std::uniform_int_distribution<int> span_log(0, 18), gap_ms(0, 400), per_datagram(1, 5);
+    for (int i = 0; i < 300; ++i) {
+      t += std::chrono::milliseconds(gap_ms(rng));
+      Message m(10);
+      std::vector<std::pair<std::size_t, std::int64_t>> sent;
+      for (int j = per_datagram(rng); j > 0; --j) {
+        const std::int64_t span = std::int64_t{1} << span_log(rng);
+        const std::int64_t start = 1 + static_cast<std::int64_t>(rng() % 100000);
+        sent.push_back({m.Gap(1, start, start + span), span});
+      }
+      g.Filter(m.b.data(), m.b.size(), t);
+      for (const auto& [at, span] : sent)
+        if (m.b[at] == kGap) walked += static_cast<double>(span);
+      const double elapsed = std::chrono::duration<double>(t - t0).count();
+      ASSERT_LE(walked, SubmessageGuard::kGapWalkBurst + SubmessageGuard::kGapWalkRate * elapsed)
+          << "seed " << seed << " datagram " << i;
+    }
+    EXPECT_GT(walked, SubmessageGuard::kGapWalkBurst) << seed;  // and the budget is used
+  }
+  // A GAP wider than the burst never passes; the writer's HEARTBEAT moves the reader instead.
+  SubmessageGuard g;
+  for (int i = 0; i < 5; ++i) {
+    Message d(10);
+    d.Data(1, 70000);
+    g.Filter(d.b.data(), d.b.size(), t0);
+  }
+  Message wide(10);
+  const auto w = wide.Gap(1, 1, 65000);
+  g.Filter(wide.b.data(), wide.b.size(), t0 + std::chrono::hours(1));
+  EXPECT_EQ(wide.b[w], kPad);
+  Message hb(10);
+  const auto h = hb.Heartbeat(1, 65000, 70000);
+  EXPECT_FALSE(g.Filter(hb.b.data(), hb.b.size(), t0 + std::chrono::hours(1)));
+  EXPECT_EQ(hb.b[h], kHeartbeat);
+}
+
+// A flood of invented writers fills the table but evicts no writer heard within kForgetAfter;
+// a writer that finds no room is judged by its datagram alone; once the flood's writers have
+// been silent kForgetAfter, there is room again.
+TEST(RtpsGuard, AFloodOfInventedWritersEvictsNoRealOne) {
+  const Clock::time_point t0 = Clock::now();
+  SubmessageGuard g;
+  auto raise = [&](std::uint8_t prefix, std::uint8_t writer, std::int64_t to, Clock::time_point t) {
+    for (std::int64_t at = 0; at < to; at += SubmessageGuard::kMaxAdvance) {
+      Message d(prefix);
+      d.Data(writer, to);
+      g.Filter(d.b.data(), d.b.size(), t);
+    }
+  };
+  raise(200, 1, 100000, t0);  // the real writer, at 10⁵
+  auto gap_passes = [&](std::uint8_t prefix, std::uint8_t writer, std::int64_t last,
+                        Clock::time_point t) {
+    Message m(prefix);
+    const auto at = m.Gap(writer, last, last + 1);
+    g.Filter(m.b.data(), m.b.size(), t);
+    return m.b[at] == kGap;
+  };
+  const auto t1 = t0 + std::chrono::seconds(10);
+  for (int p = 0; p < 256; ++p) {  // 256 × 256 invented writers (kind 0x03): the table is full
+    Message m(static_cast<std::uint8_t>(p));
+    for (int w = 0; w < 256; ++w) m.Data(static_cast<std::uint8_t>(w), 5, 0x03);
+    g.Filter(m.b.data(), m.b.size(), t1);
+  }
+  EXPECT_TRUE(gap_passes(200, 1, 100000, t1));  // the real writer is still known at 10⁵
+  // A new writer now: its own datagram's numbers count, but nothing is kept of them.
+  Message late(201);
+  late.Data(9, 50);
+  const auto first_gap = late.Gap(9, 40, 51);
+  g.Filter(late.b.data(), late.b.size(), t1);
+  EXPECT_EQ(late.b[first_gap], kGap);
+  EXPECT_FALSE(gap_passes(201, 9, 50, t1));
+  // The flood silent for kForgetAfter: the sweep makes room, and the new writer is kept.
+  const auto t2 = t1 + SubmessageGuard::kForgetAfter;
+  raise(201, 9, 50, t2);
+  EXPECT_TRUE(gap_passes(201, 9, 50, t2 + std::chrono::seconds(1)));
+}
+
+// Under RTPS protection a real participant wraps every message in SRTPS_PREFIX … SRTPS_POSTFIX
+// but its announcement and its authentication handshake; a clear HEARTBEAT, GAP, DATA or ACKNACK
+// of any other entity is a forgery, refused whole. Without it they pass as before.
+TEST(RtpsGuard, UnderRtpsProtectionAClearSubmessageOfAProtectedEntityIsRefused) {
+  const auto from = [] {
+    SubmessageGuard::Source s;
+    s.address[12] = 127;
+    s.address[15] = 1;
+    s.port = 40001;
+    return s;
+  }();
+  const Clock::time_point t0{};
+  SubmessageGuard plain, full(/*rtps_protected=*/true);
+  Message hello(10);
+  hello.Announcement();
+  Message handshake(10);  // a DATA of the stateless writer (0x000201c3)
+  {
+    const auto at = handshake.Begin(kData, 0x04);
+    handshake.b.insert(handshake.b.end(), {0, 0, 0, 16});
+    handshake.b.insert(handshake.b.end(), {0x00, 0x02, 0x01, 0xc4});
+    handshake.b.insert(handshake.b.end(), {0x00, 0x02, 0x01, 0xc3});
+    handshake.Sn(1);
+    handshake.U32(0x00010000);
+    handshake.End(at);
+  }
+  Message wrapped(10);  // SRTPS_PREFIX first: Fast DDS decodes and verifies it
+  {
+    const auto at = wrapped.Begin(0x33);
+    wrapped.U32(0x01020304);
+    wrapped.End(at);
+    wrapped.Heartbeat(1, 1, 5);  // as if inside (opaque to the guard)
+  }
+  Message hb(10), gap(10), data(10), acknack(10);
+  hb.Heartbeat(1, 5000, 5000);
+  gap.Gap(1, 1, 5000);
+  data.Data(1, 7);
+  {
+    const auto at = acknack.Begin(0x06);
+    acknack.b.insert(acknack.b.end(), {0, 0, 1, 0x07});  // a user reader
+    acknack.b.insert(acknack.b.end(), {0, 0, 1, 0x02});
+    acknack.Sn(1);
+    acknack.U32(0);
+    acknack.U32(1);
+    acknack.End(at);
+  }
+  Message info_then_hb(10);  // INFO_SRC naming the same participant, then the clear HEARTBEAT
+  info_then_hb.InfoSrc(10);
+  info_then_hb.Heartbeat(1, 5000, 5000);
+  for (Message* m : {&hello, &handshake, &wrapped}) {
+    EXPECT_TRUE(full.Admit(m->b.data(), m->b.size(), from, t0));
+    EXPECT_TRUE(plain.Admit(m->b.data(), m->b.size(), from, t0));
+  }
+  for (Message* m : {&hb, &gap, &data, &acknack, &info_then_hb}) {
+    EXPECT_FALSE(full.Admit(m->b.data(), m->b.size(), from, t0));
+    EXPECT_TRUE(plain.Admit(m->b.data(), m->b.size(), from, t0));
+  }
+  EXPECT_EQ(full.refused(), 5u);
+  EXPECT_EQ(plain.refused(), 0u);
+}
+
+// The guard's mode comes from the governance Fast DDS enforces: make_pki.sh writes one domain
+// rule; --protect full names rtps_protection_kind ENCRYPT, the default NONE.
+TEST(RtpsGuard, TheGovernanceSaysWhetherEveryRtpsMessageIsProtected) {
+  const std::string dir = ::testing::TempDir();
+  auto with = [&](const std::string& name, const std::string& body) {
+    const std::string path = dir + "/" + name;
+    std::ofstream(path) << "MIME-Version: 1.0\n\n<dds><domain_access_rules><domain_rule>" << body
+                        << "</domain_rule></domain_access_rules></dds>\n";
+    return GovernanceProtectsRtps(path);
+  };
+  EXPECT_TRUE(with("full.p7s", "<rtps_protection_kind>ENCRYPT</rtps_protection_kind>"));
+  EXPECT_TRUE(with("sign.p7s", "<rtps_protection_kind> SIGN </rtps_protection_kind>"));
+  EXPECT_FALSE(with("data.p7s", "<rtps_protection_kind>NONE</rtps_protection_kind>"));
+  EXPECT_FALSE(with("none.p7s", "<data_protection_kind>ENCRYPT</data_protection_kind>"));
+  EXPECT_FALSE(
+      with("mixed.p7s",
+           "<rtps_protection_kind>ENCRYPT</rtps_protection_kind></domain_rule><domain_rule>"
+           "<rtps_protection_kind>NONE</rtps_protection_kind>"));
+  EXPECT_THROW(GovernanceProtectsRtps(dir + "/missing.p7s"), std::runtime_error);
+}
+
+// An announcement forged in a participant's name (other bytes than its own: here another
+// sequence number, then an empty parameter list) from another socket is refused, and the
+// participant keeps its binding; its own announcement to the byte, replayed, is admitted (a
+// second interface sends just that). Fast DDS would have taken the forged sequence number for
+// the participant's and dropped its real announcements as old.
+TEST(RtpsGuard, AnAnnouncementForgedInAParticipantsNameIsRefused) {
+  const Clock::time_point t0{};
+  SubmessageGuard g;
+  const auto real = From(1, 40001), forger = From(1, 50123);
+  Message hello(10);
+  hello.Announcement();
+  ASSERT_TRUE(g.Admit(hello.b.data(), hello.b.size(), real, t0));
+  Message forged(10);  // the same, but sequence number 7 and a PL_CDR_BE header
+  {
+    const auto at = forged.Begin(kData, 0x04);
+    forged.b.insert(forged.b.end(), {0, 0, 0, 16});
+    forged.U32(0);
+    forged.b.insert(forged.b.end(), {0x00, 0x01, 0x00, 0xc2});
+    forged.Sn(7);
+    forged.U32(0x00020000);
+    forged.End(at);
+  }
+  Message hb(10);
+  hb.Heartbeat(1, 5000, 5000);
+  EXPECT_FALSE(g.Admit(forged.b.data(), forged.b.size(), forger, t0));
+  EXPECT_FALSE(g.Admit(hb.b.data(), hb.b.size(), forger, t0));  // not taken for another socket
+  EXPECT_TRUE(g.Admit(hb.b.data(), hb.b.size(), real, t0));
+  EXPECT_TRUE(g.Admit(hello.b.data(), hello.b.size(), forger, t0));  // the very bytes: admitted
+  EXPECT_TRUE(g.Admit(hb.b.data(), hb.b.size(), forger, t0));
+  // The participant announces anew (its data changed): from then on only those bytes count.
+  EXPECT_TRUE(g.Admit(forged.b.data(), forged.b.size(), real, t0));
+  EXPECT_FALSE(g.Admit(hello.b.data(), hello.b.size(), From(1, 50999), t0));
+  EXPECT_EQ(g.refused(), 3u);
+}
+
+// A replayer of a participant's announcements is taken for another socket of it while the
+// participant's own socket speaks; once that has been silent kRebindAfter (the participant is
+// dead), the replayer is refused and may not take the prefix over: Fast DDS renews a
+// participant's lease on every copy of its announcement, and a replayed dead simulator kept a
+// restarted one from being taken for the simulator. A participant restarted with the prefix,
+// from a new socket, still takes it.
+TEST(RtpsGuard, AReplayerKeepsNoDeadParticipantAlive) {
+  const Clock::time_point t0{};
+  SubmessageGuard g;
+  const auto real = From(1, 40001), replayer = From(1, 50123), reborn = From(1, 40777);
+  Message hello(10);
+  hello.Announcement();
+  ASSERT_TRUE(g.Admit(hello.b.data(), hello.b.size(), real, t0));
+  EXPECT_TRUE(g.Admit(hello.b.data(), hello.b.size(), replayer, t0));
+  const auto t1 = t0 + SubmessageGuard::kRebindAfter - std::chrono::milliseconds(1);
+  EXPECT_TRUE(g.Admit(hello.b.data(), hello.b.size(), replayer, t1));  // the real one is alive
+  const auto dead = t0 + SubmessageGuard::kRebindAfter;  // the real one has said nothing since t0
+  EXPECT_FALSE(g.Admit(hello.b.data(), hello.b.size(), replayer, dead));
+  EXPECT_FALSE(g.Admit(hello.b.data(), hello.b.size(), replayer, dead + std::chrono::seconds(60)));
+  EXPECT_TRUE(g.Admit(hello.b.data(), hello.b.size(), reborn, dead + std::chrono::seconds(61)));
+  EXPECT_FALSE(g.Admit(hello.b.data(), hello.b.size(), replayer, dead + std::chrono::seconds(61)));
+}
+
+// A flood of datagrams with fresh prefixes fills the prefix table; a full table gives up the
+// oldest prefix bound without an announcement, so participants that announced keep their
+// binding and a participant that comes after the flood is bound too: forgers of either are
+// refused. (Before, a full table let every later prefix pass unbound.)
+TEST(RtpsGuard, AFloodOfInventedParticipantsUnbindsNoRealOne) {
+  const Clock::time_point t0{};
+  SubmessageGuard g;
+  const auto real = From(1, 40001), forger = From(1, 50123);
+  Message hello(10);
+  hello.Announcement();
+  ASSERT_TRUE(g.Admit(hello.b.data(), hello.b.size(), real, t0));
+  for (std::uint32_t i = 0; i < SubmessageGuard::kMaxParticipants + 5000; ++i) {
+    Message junk(0);
+    for (int k = 0; k < 4; ++k)
+      junk.b[8 + static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(i >> (8 * k));
+    junk.b[12] = 0xee;  // apart from every prefix Message(n) makes
+    junk.Data(1, 1);
+    ASSERT_TRUE(g.Admit(junk.b.data(), junk.b.size(), forger, t0));
+  }
+  Message hb(10);
+  hb.Heartbeat(1, 5000, 5000);
+  EXPECT_FALSE(g.Admit(hb.b.data(), hb.b.size(), forger, t0));
+  Message late_hello(60);
+  late_hello.Announcement();
+  EXPECT_TRUE(g.Admit(late_hello.b.data(), late_hello.b.size(), From(1, 40002), t0));
+  Message late_hb(60);
+  late_hb.Heartbeat(1, 5000, 5000);
+  EXPECT_FALSE(g.Admit(late_hb.b.data(), late_hb.b.size(), forger, t0));
+  EXPECT_TRUE(g.Admit(late_hb.b.data(), late_hb.b.size(), From(1, 40002), t0));
 }
 
 TEST(RtpsGuard, WhatIsNotUnderstoodPassesUntouched) {

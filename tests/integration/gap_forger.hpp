@@ -11,7 +11,9 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <cstring>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -22,6 +24,7 @@
 #include <mutex>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "tests/loopback_participant.hpp"
@@ -32,6 +35,48 @@ namespace vantage::testing {
 // locators are in the clear discovery data, which this passive participant only listens to.
 class GapForger : public eprosima::fastdds::dds::DomainParticipantListener {
  public:
+  // One socket for every forgery: they all come from one source, as an attacker's would.
+  GapForger() : sock_(socket(AF_INET, SOCK_DGRAM, 0)) {}
+  ~GapForger() override {
+    listening_ = false;
+    if (listener_.joinable()) listener_.join();
+    if (capture_ >= 0) close(capture_);
+    close(sock_);
+  }
+  /// Binds 127.0.0.1 at the metatraffic port of participant id `pid` on `domain` (RTPS's
+  /// well-known ports: 7400 + 250 × domain + 10 + 2 × pid), one that no participant of the
+  /// test uses but that every participant announces itself to (its initial peers), and keeps
+  /// each participant's last announcement datagram, as heard: what any unprivileged user on
+  /// the host can do. False when the port cannot be bound.
+  bool Capture(int domain, int pid = 63) {
+    capture_ = socket(AF_INET, SOCK_DGRAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(static_cast<std::uint16_t>(7400 + 250 * domain + 10 + 2 * pid));
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    if (bind(capture_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) return false;
+    timeval tv{0, 100000};
+    setsockopt(capture_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    listening_ = true;
+    listener_ = std::thread([this] {
+      std::vector<unsigned char> buf(65536);
+      while (listening_) {
+        const ssize_t n = recv(capture_, buf.data(), buf.size(), 0);
+        static constexpr unsigned char kSpdpWriter[4] = {0x00, 0x01, 0x00, 0xc2};
+        if (n < 20 || std::memcmp(buf.data(), "RTPS", 4) != 0 ||
+            std::search(buf.begin(), buf.begin() + n, kSpdpWriter, kSpdpWriter + 4) ==
+                buf.begin() + n)
+          continue;  // not an announcement
+        Prefix p;
+        std::memcpy(p.data(), buf.data() + 8, 12);
+        std::lock_guard<std::mutex> lock(mutex_);
+        heard_[p].assign(buf.begin(), buf.begin() + n);
+      }
+    });
+    return true;
+  }
+  GapForger(const GapForger&) = delete;
+  GapForger& operator=(const GapForger&) = delete;
   using Prefix = std::array<unsigned char, 12>;
   struct Endpoint {
     Prefix prefix;
@@ -83,9 +128,10 @@ class GapForger : public eprosima::fastdds::dds::DomainParticipantListener {
   }
   /// Forges, for every writer of every participant whose name starts with `prefix`, a GAP for
   /// 1 .. gap_base − 1 and a HEARTBEAT at `heartbeat_first` to every other such participant (the
-  /// campaign's RTPS forger: vantage-intruder --as gap-forger). Returns the datagrams sent.
+  /// campaign's RTPS forger: vantage-intruder --as gap-forger), after the participant's
+  /// announcement when `announce`. Returns the datagrams sent.
   int ForgeForEveryone(const std::string& prefix, std::uint32_t gap_base,
-                       std::uint32_t heartbeat_first) {
+                       std::uint32_t heartbeat_first, bool announce = false) {
     std::set<std::string> names, topics;
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -97,8 +143,46 @@ class GapForger : public eprosima::fastdds::dds::DomainParticipantListener {
     for (const std::string& from : names) {
       std::set<std::string> to = names;
       to.erase(from);
+      if (announce) sent += Announce(from, to);
       sent += Forge(from, topics, to, gap_base);
       sent += ForgeHeartbeat(from, topics, to, heartbeat_first);
+    }
+    return sent;
+  }
+  /// Adds `n` guessed writers of the participant named `from` under the topic name `topic`:
+  /// user entity ids 1..n of both kinds (0x02 no key, 0x03 keyed; Fast DDS numbers its entities
+  /// in order). What a forger does when discovery is encrypted (--secure) and it cannot read the
+  /// writers' GUIDs. Returns the writers added (0 while `from` is not yet discovered).
+  int Guess(const std::string& from, int n, const std::string& topic) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    int added = 0;
+    for (const auto& [prefix, name] : names_) {
+      if (name != from) continue;
+      for (int k = 1; k <= n; ++k) {
+        for (unsigned char kind : {0x02, 0x03}) {
+          writers_.push_back(
+              {prefix,
+               {static_cast<unsigned char>(k >> 16), static_cast<unsigned char>(k >> 8),
+                static_cast<unsigned char>(k), kind},
+               topic});
+          ++added;
+        }
+      }
+    }
+    return added;
+  }
+  /// Replays, to every participant named in `to`, the last announcement of `from` heard by
+  /// Capture, as it was, from this forger's socket: the guard then takes the socket for another
+  /// of `from`'s (rtps_guard.hpp: it cannot tell a replay from a second interface); Fast DDS
+  /// takes the copy for the duplicate it is. Returns the datagrams sent (0 before one is heard).
+  int Announce(const std::string& from, const std::set<std::string>& to) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    int sent = 0;
+    for (const auto& [prefix, name] : names_) {
+      const auto heard = heard_.find(prefix);
+      if (name != from || heard == heard_.end()) continue;
+      for (const auto& [dst, dst_name] : names_)
+        if (to.count(dst_name)) sent += SendTo(heard->second, ports_[dst]);
     }
     return sent;
   }
@@ -122,11 +206,22 @@ class GapForger : public eprosima::fastdds::dds::DomainParticipantListener {
  private:
   // One datagram per (writer of `from` on `topics`, port of a participant named in `to`): the
   // RTPS header claiming the writer's participant, INFO_DST, then the submessage `build` makes.
+  int SendTo(const std::vector<unsigned char>& m, const std::vector<std::uint16_t>& ports) {
+    int sent = 0;
+    for (std::uint16_t port : ports) {
+      sockaddr_in a{};
+      a.sin_family = AF_INET;
+      a.sin_port = htons(port);
+      a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+      sent += sendto(sock_, m.data(), m.size(), 0, reinterpret_cast<sockaddr*>(&a), sizeof a) ==
+              static_cast<ssize_t>(m.size());
+    }
+    return sent;
+  }
   template <typename Build>
   int Send(const std::string& from, const std::set<std::string>& topics,
            const std::set<std::string>& to, Build&& build) {
     std::lock_guard<std::mutex> lock(mutex_);
-    const int sock = socket(AF_INET, SOCK_DGRAM, 0);
     int sent = 0;
     for (const Endpoint& w : writers_) {
       if (names_[w.prefix] != from || !topics.count(w.topic)) continue;
@@ -140,20 +235,17 @@ class GapForger : public eprosima::fastdds::dds::DomainParticipantListener {
           for (int b = 0; b < 4; ++b) m.push_back(static_cast<unsigned char>(v >> (8 * b)));
         };
         build(m, u32)(w.entity);
-        for (std::uint16_t port : ports_[prefix]) {
-          sockaddr_in a{};
-          a.sin_family = AF_INET;
-          a.sin_port = htons(port);
-          a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-          sent += sendto(sock, m.data(), m.size(), 0, reinterpret_cast<sockaddr*>(&a), sizeof a) ==
-                  static_cast<ssize_t>(m.size());
-        }
+        sent += SendTo(m, ports_[prefix]);
       }
     }
-    close(sock);
     return sent;
   }
 
+  const int sock_;
+  int capture_ = -1;
+  std::atomic<bool> listening_{false};
+  std::thread listener_;
+  std::map<Prefix, std::vector<unsigned char>> heard_;  // each participant's last announcement
   std::mutex mutex_;
   std::map<Prefix, std::string> names_;
   std::map<Prefix, std::vector<std::uint16_t>> ports_;

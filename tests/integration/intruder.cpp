@@ -125,6 +125,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1000));
   app.add_option("--target", target, "impostor: the drone it tries to command")
       ->check(CLI::Range(1, 1000));
+  bool replay = false;
+  app.add_flag("--replay", replay,
+               "gap-forger: hear the participants' announcements on an unused initial peer's port "
+               "and replay them from the forger's socket first (then HEARTBEATs at 10^9)");
   app.add_option("--seconds", seconds, "give up after this long")->check(CLI::PositiveNumber);
   app.add_option("--out", out, "JSON report")->required();
   if (const auto rc = vantage::process::ParseCommandLine(app, argc, argv)) return *rc;
@@ -133,6 +137,11 @@ int main(int argc, char** argv) {
   nlohmann::json report = {{"as", as}};
   if (as == "gap-forger") {
     vantage::testing::GapForger forger;
+    if (replay && !forger.Capture(domain)) {
+      report["participant"] = "refused: cannot bind an initial peer's port to hear announcements";
+      std::ofstream(out) << report.dump(2) << '\n';
+      return 0;
+    }
     auto* listener = vantage::testing::JoinAsListener(domain, "listener", &forger);
     if (listener == nullptr) {
       report["participant"] = "refused";
@@ -142,7 +151,7 @@ int main(int argc, char** argv) {
     std::int64_t datagrams = 0;
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
     while (!vantage::process::StopRequested() && std::chrono::steady_clock::now() < end) {
-      datagrams += forger.ForgeForEveryone("vantage-", 1000000, 5000);
+      datagrams += forger.ForgeForEveryone("vantage-", 1000000, replay ? 1000000000 : 5000, replay);
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     report["participant"] = "listener";

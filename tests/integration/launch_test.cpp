@@ -497,6 +497,24 @@ TEST(Launch, ARoguesCommandsCannotBreakSeparationOrTheGeofence) {
   KeepIfFailed(ip);
 }
 
+// The mission `mission_id` on `domain` as its clock says: the first tick ≥ `tick` heard within
+// 60 s (less if it never got there).
+std::int64_t MissionTickReached(int domain, const std::string& mission_id, std::int64_t tick) {
+  vantage::dds::TransportOptions in_mission;
+  in_mission.mission_id = mission_id;
+  vantage::dds::Participant watcher(domain, "watcher", in_mission);
+  vantage::dds::Notifier n;
+  vantage::dds::Reader<vantage::msg::ClockPubSubType> clock(watcher, vantage::dds::topic::kClock,
+                                                            vantage::dds::qos::Clock(), &n);
+  std::int64_t k = 0;
+  const auto end = Clock::now() + std::chrono::seconds(60);
+  while (k < tick && Clock::now() < end) {
+    for (auto& c : clock.Drain()) k = std::max<std::int64_t>(k, c.msg.tick());
+    n.WaitFor(std::chrono::milliseconds(1));
+  }
+  return k;
+}
+
 // Forged for agent 2's writers, to the simulator and the coordinator, every 20 ms from tick 100
 // to the end, for every writer of agent 2's the listener knows (renewed ones included): a GAP for
 // sequence numbers 1..10⁶ and a HEARTBEAT claiming the writers are at 5,000 with the largest
@@ -520,21 +538,7 @@ TEST(Launch, AForgerOfGapsAndHeartbeatsSilencesNoWriterAndStallsNoReader) {
   auto* listener = vantage::testing::JoinAsListener(domain, "listener", &forger);
   ASSERT_NE(listener, nullptr);
   // Wait for the mission to run (its clock past tick 100), then forge once.
-  {
-    vantage::dds::TransportOptions in_mission;
-    in_mission.mission_id = "gap-test";
-    vantage::dds::Participant watcher(domain, "watcher", in_mission);
-    vantage::dds::Notifier n;
-    vantage::dds::Reader<vantage::msg::ClockPubSubType> clock(watcher, vantage::dds::topic::kClock,
-                                                              vantage::dds::qos::Clock(), &n);
-    std::int64_t k = 0;
-    const auto end = Clock::now() + std::chrono::seconds(60);
-    while (k < 100 && Clock::now() < end) {
-      for (auto& c : clock.Drain()) k = std::max<std::int64_t>(k, c.msg.tick());
-      n.WaitFor(std::chrono::milliseconds(1));
-    }
-    ASSERT_GE(k, 100) << Slurp(mp + ".out");
-  }
+  ASSERT_GE(MissionTickReached(domain, "gap-test", 100), 100) << Slurp(mp + ".out");
   const std::set<std::string> topics = {"vantage/agent_state", "vantage/velocity_cmd"};
   const std::set<std::string> victims = {"vantage-simulator", "vantage-coordinator"};
   // The listener may not have learned agent 2's writers yet (discovery under load, CI run 34):
@@ -592,6 +596,121 @@ TEST(Launch, AForgerOfGapsAndHeartbeatsSilencesNoWriterAndStallsNoReader) {
   EXPECT_EQ(Slurp(mp + "/metrics.csv"), Slurp(ip + "/metrics.csv"));
   KeepIfFailed(mp);
   KeepIfFailed(ip);
+}
+
+// The unprivileged forger: it binds an initial peer's port nobody uses, hears agent 2's
+// announcement there and replays it, as it was, from its own socket (the guard then takes that
+// socket for another of agent 2's: rtps_guard.hpp cannot tell a replay from a second
+// interface), and from then on sends, every 20 ms, a HEARTBEAT firstSN = lastSN = 10⁹ and a GAP
+// 1..10⁶ for each of agent 2's writers to the simulator and the coordinator.
+// Before the guard bounded HEARTBEATs and the GAPs' walk, the first of them held the readers
+// for seconds (Fast DDS 2.9.1 steps a reader's last-notified number up to firstSN − 1 one at a
+// time) and the mission stalled. Now they are PADded, and the run is the in-process one to the
+// byte.
+TEST(Launch, AnAdmittedForgerOfHeartbeatsAndGapsHoldsNoReader) {
+  namespace fdds = eprosima::fastdds::dds;
+  const std::string mp = TempDir("hb");
+  const int domain = Domain(13);
+  const std::string duration = "time.duration_s=100";
+  const Proc launch =
+      Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", std::to_string(domain),
+             "--set", duration, "--no-plots", "--mission-id", "hb-test"},
+            mp + ".out");
+  vantage::testing::GapForger forger;
+  ASSERT_TRUE(forger.Capture(domain));
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  auto* listener = vantage::testing::JoinAsListener(domain, "listener", &forger);
+  ASSERT_NE(listener, nullptr);
+  ASSERT_GE(MissionTickReached(domain, "hb-test", 100), 100) << Slurp(mp + ".out");
+  const std::set<std::string> topics = {"vantage/agent_state", "vantage/velocity_cmd",
+                                        "vantage/pose"};
+  const std::set<std::string> victims = {"vantage-simulator", "vantage-coordinator"};
+  std::atomic<bool> over{false};
+  std::atomic<int> announced{0}, forged{0};
+  std::thread forging([&] {
+    while (!over) {
+      announced += forger.Announce("vantage-agent-2", victims);
+      forged += forger.ForgeHeartbeat("vantage-agent-2", topics, victims, 1000000000);
+      forged += forger.Forge("vantage-agent-2", topics, victims, 1000000);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  });
+  const int rc = Wait(launch, std::chrono::seconds(120));
+  over = true;
+  forging.join();
+  factory->delete_participant(listener);
+  EXPECT_GT(announced.load(), 20);  // every 20 ms over ~2–5 s of flight
+  EXPECT_GT(forged.load(), 20);
+  ASSERT_EQ(rc, 0) << Slurp(mp + ".out");
+  for (const char* log : {"/logs/simulator.log", "/logs/coordinator.log"}) {
+    EXPECT_NE(Slurp(mp + log).find("dropped a GAP or HEARTBEAT that claimed beyond"),
+              std::string::npos)
+        << log;
+  }
+  const std::string ip = TempDir("hb_ip");
+  ASSERT_EQ(Wait(Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set",
+                        duration, "--no-plots"},
+                       ip + ".out"),
+                 std::chrono::seconds(60)),
+            0);
+  EXPECT_EQ(Slurp(mp + "/metrics.csv"), Slurp(ip + "/metrics.csv"));
+  KeepIfFailed(mp);
+  KeepIfFailed(ip);
+}
+
+// The same forger against a mission under RTPS protection (make_pki.sh --protect full): its
+// discovery is encrypted, so the forger guesses agent 2's writers (user entity ids 1..24); every
+// real message is wrapped (SRTPS), so the guard refuses each clear HEARTBEAT and GAP of those
+// entities whole, before Fast DDS 2.9.1 would have read it (Fast DDS 2.10.3+ ignores them
+// itself). The protected mission runs on, the in-process one to the byte.
+TEST(Launch, UnderRtpsProtectionEveryClearForgeryIsRefused) {
+  namespace fdds = eprosima::fastdds::dds;
+  const std::string mp = TempDir("full"), pki = TempDir("pki_full");
+  const std::string make = std::string(VANTAGE_SOURCE_DIR) + "/deploy/pki/make_pki.sh";
+  ASSERT_EQ(std::system((make + " " + pki + " 3 --protect full > /dev/null").c_str()), 0);
+  const int domain = Domain(14);
+  const std::string duration = "time.duration_s=40";
+  const Proc launch =
+      Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", std::to_string(domain),
+             "--set", duration, "--no-plots", "--secure", pki, "--mission-id", "full-test"},
+            mp + ".out");
+  vantage::testing::GapForger forger;
+  ASSERT_TRUE(forger.Capture(domain));
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  auto* listener = vantage::testing::JoinAsListener(domain, "listener", &forger);
+  ASSERT_NE(listener, nullptr);
+  const std::set<std::string> victims = {"vantage-simulator", "vantage-coordinator"};
+  std::atomic<bool> over{false};
+  std::atomic<int> forged{0};
+  std::thread forging([&] {
+    bool guessed = false;
+    while (!over) {
+      if (!guessed) guessed = forger.Guess("vantage-agent-2", 24, "guessed") > 0;
+      forger.Announce("vantage-agent-2", victims);
+      forged += forger.ForgeHeartbeat("vantage-agent-2", {"guessed"}, victims, 1000000000);
+      forged += forger.Forge("vantage-agent-2", {"guessed"}, victims, 1000000);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  });
+  const int rc = Wait(launch, std::chrono::seconds(120));
+  over = true;
+  forging.join();
+  factory->delete_participant(listener);
+  EXPECT_GT(forged.load(), 100);
+  ASSERT_EQ(rc, 0) << Slurp(mp + ".out");
+  for (const char* log : {"/logs/simulator.log", "/logs/coordinator.log"}) {
+    EXPECT_NE(Slurp(mp + log).find("with a clear submessage of an entity RTPS protection wraps"),
+              std::string::npos)
+        << log;
+  }
+  const std::string ip = TempDir("full_ip");
+  ASSERT_EQ(Wait(Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set",
+                        duration, "--no-plots"},
+                       ip + ".out"),
+                 std::chrono::seconds(60)),
+            0);
+  EXPECT_EQ(Slurp(mp + "/metrics.csv"), Slurp(ip + "/metrics.csv"));
+  for (const auto& d : {mp, ip, pki}) KeepIfFailed(d);
 }
 
 // --version on every executable: the project's version (CMakeLists.txt), exit 0.
