@@ -514,6 +514,15 @@ TEST(RtpsGuard, TheGovernanceSaysWhetherEveryRtpsMessageIsProtected) {
   EXPECT_THROW(GovernanceProtectsRtps(dir + "/missing.p7s"), std::runtime_error);
 }
 
+// Participant `prefix`'s announcement, heard by `g` from `from` first.
+Message Announced(SubmessageGuard* g, std::uint8_t prefix, const SubmessageGuard::Source& from,
+                  Clock::time_point t) {
+  Message hello(prefix);
+  hello.Announcement();
+  EXPECT_TRUE(g->Admit(hello.b.data(), hello.b.size(), from, t));
+  return hello;
+}
+
 // An announcement forged in a participant's name (other bytes than its own: here another
 // sequence number, then an empty parameter list) from another socket is refused, and the
 // participant keeps its binding; its own announcement to the byte, replayed, is admitted (a
@@ -523,9 +532,7 @@ TEST(RtpsGuard, AnAnnouncementForgedInAParticipantsNameIsRefused) {
   const Clock::time_point t0{};
   SubmessageGuard g;
   const auto real = From(1, 40001), forger = From(1, 50123);
-  Message hello(10);
-  hello.Announcement();
-  ASSERT_TRUE(g.Admit(hello.b.data(), hello.b.size(), real, t0));
+  const Message hello = Announced(&g, 10, real, t0);
   Message forged(10);  // the same, but sequence number 7 and a PL_CDR_BE header
   {
     const auto at = forged.Begin(kData, 0x04);
@@ -580,9 +587,7 @@ TEST(RtpsGuard, AFloodOfInventedParticipantsUnbindsNoRealOne) {
   const Clock::time_point t0{};
   SubmessageGuard g;
   const auto real = From(1, 40001), forger = From(1, 50123);
-  Message hello(10);
-  hello.Announcement();
-  ASSERT_TRUE(g.Admit(hello.b.data(), hello.b.size(), real, t0));
+  const Message hello = Announced(&g, 10, real, t0);
   for (std::uint32_t i = 0; i < SubmessageGuard::kMaxParticipants + 5000; ++i) {
     Message junk(0);
     for (int k = 0; k < 4; ++k)

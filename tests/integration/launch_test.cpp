@@ -22,6 +22,7 @@
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -515,6 +516,41 @@ std::int64_t MissionTickReached(int domain, const std::string& mission_id, std::
   return k;
 }
 
+// Both the simulator's and the coordinator's logs in run directory `mp` say `text`.
+void ExpectTheSimulatorAndCoordinatorLog(const std::string& mp, const std::string& text) {
+  for (const char* log : {"/logs/simulator.log", "/logs/coordinator.log"}) {
+    EXPECT_NE(Slurp(mp + log).find(text), std::string::npos) << log << ": no \"" << text << '"';
+  }
+}
+
+// Calls `forge` every 20 ms until `launch` ends (120 s at most); returns its exit code.
+int ForgeUntilItEnds(const Proc& launch, const std::function<void()>& forge) {
+  std::atomic<bool> over{false};
+  std::thread forging([&] {
+    while (!over) {
+      forge();
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  });
+  const int rc = Wait(launch, std::chrono::seconds(120));
+  over = true;
+  forging.join();
+  return rc;
+}
+
+// The in-process run of the paper scenario with `duration` (a --set), beside `mp`: its
+// metrics.csv must be mp's to the byte.
+void ExpectTheInProcessRun(const std::string& mp, const std::string& duration) {
+  const std::string ip = mp + "_ip";
+  ASSERT_EQ(Wait(Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set",
+                        duration, "--no-plots"},
+                       ip + ".out"),
+                 std::chrono::seconds(60)),
+            0);
+  EXPECT_EQ(Slurp(mp + "/metrics.csv"), Slurp(ip + "/metrics.csv"));
+  KeepIfFailed(ip);
+}
+
 // Forged for agent 2's writers, to the simulator and the coordinator, every 20 ms from tick 100
 // to the end, for every writer of agent 2's the listener knows (renewed ones included): a GAP for
 // sequence numbers 1..10⁶ and a HEARTBEAT claiming the writers are at 5,000 with the largest
@@ -543,20 +579,13 @@ TEST(Launch, AForgerOfGapsAndHeartbeatsSilencesNoWriterAndStallsNoReader) {
   const std::set<std::string> victims = {"vantage-simulator", "vantage-coordinator"};
   // The listener may not have learned agent 2's writers yet (discovery under load, CI run 34):
   // a forge that finds no writer sends nothing, and the loop goes on until the mission ends.
-  std::atomic<bool> over{false};
-  std::atomic<int> gaps{0}, heartbeats{0};
-  std::thread forging([&] {
-    while (!over) {
-      gaps += forger.Forge("vantage-agent-2", topics, victims, 1000000);
-      heartbeats += forger.ForgeHeartbeat("vantage-agent-2", topics, victims, 5000);
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
+  int gaps = 0, heartbeats = 0;
+  const int rc = ForgeUntilItEnds(launch, [&] {
+    gaps += forger.Forge("vantage-agent-2", topics, victims, 1000000);
+    heartbeats += forger.ForgeHeartbeat("vantage-agent-2", topics, victims, 5000);
   });
-  const int rc = Wait(launch, std::chrono::seconds(120));
-  over = true;
-  forging.join();
-  EXPECT_GT(gaps.load(), 100);
-  EXPECT_GT(heartbeats.load(), 100);
+  EXPECT_GT(gaps, 100);
+  EXPECT_GT(heartbeats, 100);
   // Every process left without a goodbye (common/process.hpp: a clean leave can abort a peer in
   // Fast DDS 2.9): each is dropped when its lease lapses, none is "removed".
   using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
@@ -581,21 +610,10 @@ TEST(Launch, AForgerOfGapsAndHeartbeatsSilencesNoWriterAndStallsNoReader) {
   }
   factory->delete_participant(listener);
   ASSERT_EQ(rc, 0) << Slurp(mp + ".out");
-  for (const char* log : {"/logs/simulator.log", "/logs/coordinator.log"}) {
-    EXPECT_NE(Slurp(mp + log).find(
-                  "dropped a datagram claiming a participant that speaks from another source"),
-              std::string::npos)
-        << log;
-  }
-  const std::string ip = TempDir("gap_ip");
-  ASSERT_EQ(Wait(Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set",
-                        "time.duration_s=60", "--no-plots"},
-                       ip + ".out"),
-                 std::chrono::seconds(60)),
-            0);
-  EXPECT_EQ(Slurp(mp + "/metrics.csv"), Slurp(ip + "/metrics.csv"));
+  ExpectTheSimulatorAndCoordinatorLog(
+      mp, "dropped a datagram claiming a participant that speaks from another source");
+  ExpectTheInProcessRun(mp, "time.duration_s=60");
   KeepIfFailed(mp);
-  KeepIfFailed(ip);
 }
 
 // The unprivileged forger: it binds an initial peer's port nobody uses, hears agent 2's
@@ -625,37 +643,19 @@ TEST(Launch, AnAdmittedForgerOfHeartbeatsAndGapsHoldsNoReader) {
   const std::set<std::string> topics = {"vantage/agent_state", "vantage/velocity_cmd",
                                         "vantage/pose"};
   const std::set<std::string> victims = {"vantage-simulator", "vantage-coordinator"};
-  std::atomic<bool> over{false};
-  std::atomic<int> announced{0}, forged{0};
-  std::thread forging([&] {
-    while (!over) {
-      announced += forger.Announce("vantage-agent-2", victims);
-      forged += forger.ForgeHeartbeat("vantage-agent-2", topics, victims, 1000000000);
-      forged += forger.Forge("vantage-agent-2", topics, victims, 1000000);
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
+  int announced = 0, forged = 0;
+  const int rc = ForgeUntilItEnds(launch, [&] {
+    announced += forger.Announce("vantage-agent-2", victims);
+    forged += forger.ForgeHeartbeat("vantage-agent-2", topics, victims, 1000000000);
+    forged += forger.Forge("vantage-agent-2", topics, victims, 1000000);
   });
-  const int rc = Wait(launch, std::chrono::seconds(120));
-  over = true;
-  forging.join();
   factory->delete_participant(listener);
-  EXPECT_GT(announced.load(), 20);  // every 20 ms over ~2–5 s of flight
-  EXPECT_GT(forged.load(), 20);
+  EXPECT_GT(announced, 20);  // every 20 ms over ~2–5 s of flight
+  EXPECT_GT(forged, 20);
   ASSERT_EQ(rc, 0) << Slurp(mp + ".out");
-  for (const char* log : {"/logs/simulator.log", "/logs/coordinator.log"}) {
-    EXPECT_NE(Slurp(mp + log).find("dropped a GAP or HEARTBEAT that claimed beyond"),
-              std::string::npos)
-        << log;
-  }
-  const std::string ip = TempDir("hb_ip");
-  ASSERT_EQ(Wait(Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set",
-                        duration, "--no-plots"},
-                       ip + ".out"),
-                 std::chrono::seconds(60)),
-            0);
-  EXPECT_EQ(Slurp(mp + "/metrics.csv"), Slurp(ip + "/metrics.csv"));
+  ExpectTheSimulatorAndCoordinatorLog(mp, "dropped a GAP or HEARTBEAT that claimed beyond");
+  ExpectTheInProcessRun(mp, duration);
   KeepIfFailed(mp);
-  KeepIfFailed(ip);
 }
 
 // The same forger against a mission under RTPS protection (make_pki.sh --protect full): its
@@ -680,37 +680,21 @@ TEST(Launch, UnderRtpsProtectionEveryClearForgeryIsRefused) {
   auto* listener = vantage::testing::JoinAsListener(domain, "listener", &forger);
   ASSERT_NE(listener, nullptr);
   const std::set<std::string> victims = {"vantage-simulator", "vantage-coordinator"};
-  std::atomic<bool> over{false};
-  std::atomic<int> forged{0};
-  std::thread forging([&] {
-    bool guessed = false;
-    while (!over) {
-      if (!guessed) guessed = forger.Guess("vantage-agent-2", 24, "guessed") > 0;
-      forger.Announce("vantage-agent-2", victims);
-      forged += forger.ForgeHeartbeat("vantage-agent-2", {"guessed"}, victims, 1000000000);
-      forged += forger.Forge("vantage-agent-2", {"guessed"}, victims, 1000000);
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
+  int forged = 0;
+  bool guessed = false;
+  const int rc = ForgeUntilItEnds(launch, [&] {
+    if (!guessed) guessed = forger.Guess("vantage-agent-2", 24, "guessed") > 0;
+    forger.Announce("vantage-agent-2", victims);
+    forged += forger.ForgeHeartbeat("vantage-agent-2", {"guessed"}, victims, 1000000000);
+    forged += forger.Forge("vantage-agent-2", {"guessed"}, victims, 1000000);
   });
-  const int rc = Wait(launch, std::chrono::seconds(120));
-  over = true;
-  forging.join();
   factory->delete_participant(listener);
-  EXPECT_GT(forged.load(), 100);
+  EXPECT_GT(forged, 100);
   ASSERT_EQ(rc, 0) << Slurp(mp + ".out");
-  for (const char* log : {"/logs/simulator.log", "/logs/coordinator.log"}) {
-    EXPECT_NE(Slurp(mp + log).find("with a clear submessage of an entity RTPS protection wraps"),
-              std::string::npos)
-        << log;
-  }
-  const std::string ip = TempDir("full_ip");
-  ASSERT_EQ(Wait(Start({kBin + "/vantage-launch", kPaper, "--out", ip, "--in-process", "--set",
-                        duration, "--no-plots"},
-                       ip + ".out"),
-                 std::chrono::seconds(60)),
-            0);
-  EXPECT_EQ(Slurp(mp + "/metrics.csv"), Slurp(ip + "/metrics.csv"));
-  for (const auto& d : {mp, ip, pki}) KeepIfFailed(d);
+  ExpectTheSimulatorAndCoordinatorLog(mp,
+                                      "with a clear submessage of an entity RTPS protection wraps");
+  ExpectTheInProcessRun(mp, duration);
+  for (const auto& d : {mp, pki}) KeepIfFailed(d);
 }
 
 // --version on every executable: the project's version (CMakeLists.txt), exit 0.
