@@ -87,6 +87,11 @@
 //     refused once the first has been silent that long. A replayer of a dead participant's
 //     announcements kept it alive (Fast DDS renews a participant's lease on every copy), so a
 //     restarted simulator was never taken for the simulator: now the dead one's lease lapses.
+//     What this cannot tell: which socket is the participant's own. A process that hears the
+//     replayer's copy before the participant's own datagram (one started after the participant
+//     while a replayer is about) takes the replayer for the first, so there the dead participant
+//     still lives on, and a replayer that is first and then falls silent leaves that process
+//     deaf to the participant. Only --protect full ends both (the handshake binds the identity).
 // So a forger of GAPs, HEARTBEATs or DATA from a socket of its own is refused, whenever it
 // starts, unless it forges the IP source (raw sockets, root) or replays the announcements.
 // Bounded: kMaxParticipants prefixes; when full, the oldest bound without an announcement is
