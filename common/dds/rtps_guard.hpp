@@ -91,7 +91,8 @@
 //     replayer's copy before the participant's own datagram (one started after the participant
 //     while a replayer is about) takes the replayer for the first, so there the dead participant
 //     still lives on, and a replayer that is first and then falls silent leaves that process
-//     deaf to the participant. Only --protect full ends both (the handshake binds the identity).
+//     deaf to the participant. DDS Security does not end it either: announcements stay clear
+//     and unauthenticated under every protection kind, and Fast DDS renews the lease on them.
 // So a forger of GAPs, HEARTBEATs or DATA from a socket of its own is refused, whenever it
 // starts, unless it forges the IP source (raw sockets, root) or replays the announcements.
 // Bounded: kMaxParticipants prefixes; when full, the oldest bound without an announcement is
