@@ -150,6 +150,27 @@ class CaoLockstepCoordinator {
     for (const msg::Waypoint& w : sent_wp_) wp_writer_.Write(w);
   }
 
+  // A resumed coordinator whose log lost its tail (a power cut with run.wal_sync: process): the
+  // agents head for the waypoints of an iteration two or more past the one the optimiser goes on
+  // at. (Without a loss they head at most for that one: its waypoints are published only after
+  // the iteration before is in the log.) The observations of the iterations between were said
+  // before the crash and are not said again (the simulator repeats only its newest), so the run
+  // cannot go on: it fails naming them rather than stalling (issue 28; the angle-aware
+  // coordinator's Idle is the same rule).
+  std::optional<int> Idle(std::chrono::duration<double> idle) {
+    if (!resume_ || idle < std::chrono::seconds(5)) return std::nullopt;
+    std::int64_t ahead = -1;
+    for (const auto& [drone, heading] : headed_)
+      if (alive_.live(drone)) ahead = std::max(ahead, heading);
+    if (ahead < next_ + 2) return std::nullopt;
+    spdlog::error(
+        "resumed at iteration {}, but the agents head for iteration {}: the observations of "
+        "iterations {}..{} went with the tail of {} (a power cut with run.wal_sync: process loses "
+        "it; run.wal_sync: power keeps it) and are not said again: the run cannot go on",
+        next_, ahead, next_, ahead - 1, wal_path_);
+    return process::kExitFailure;
+  }
+
   std::chrono::duration<double> StallLimit() const {
     return std::chrono::duration<double>(3 * (s_.stall_timeout_s + s_.startup_timeout_s));
   }

@@ -1408,6 +1408,30 @@ TEST(Launch, KilledCoordinatorAndSimulatorResumeToTheSameRun) {
   EXPECT_LT(second["replayed_ticks"].get<int>(), at);
 }
 
+// The cao mission's coordinator killed at iteration 29 with its last 9 records lost (campaign
+// seed 108): the agents head for waypoints the resumed optimiser is 9 iterations short of, whose
+// observations are not said again. It stalled until the launcher's no-progress limit; now the
+// coordinator fails within seconds, naming the lost iterations.
+TEST(Launch, ACaoCoordinatorThatLostItsLogTailFailsAtOnceNamingTheGap) {
+  const std::string dir = TempDir("cao_tail");
+  const std::string cao = std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/cao_iv1_1.yaml";
+  const auto t0 = Clock::now();
+  const Proc launch =
+      Start({kBin + "/vantage-launch", cao, "--out", dir, "--domain", std::to_string(Domain(13)),
+             "--no-plots", "--set", "run.iterations=40", "--set",
+             "faults=[{at_iteration: 29, kill: coordinator, lose_records: 9}]"},
+            dir + ".out");
+  const int rc = Wait(launch, std::chrono::seconds(120));
+  const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  const std::string out = Slurp(dir + ".out");
+  EXPECT_NE(out.find("lost its last 9 records"), std::string::npos) << out;
+  EXPECT_EQ(rc, 1) << out;
+  EXPECT_NE(out.find("the run cannot go on"), std::string::npos) << out;
+  EXPECT_EQ(out.find("no progress for"), std::string::npos) << out;
+  EXPECT_LT(wall_s, 60.0);  // the no-progress limit alone is 65 s
+  KeepIfFailed(dir);
+}
+
 // A power cut with run.wal_sync: process: the killed coordinator's or simulator's log loses its
 // last records, one of them left torn (the fault's lose_records, torn_bytes; wal::LoseTail).
 // Each case either resumes to the crash-free run, to the byte, or fails at once naming the
