@@ -120,17 +120,6 @@ std::size_t SubmessageGuard::PrefixHash::operator()(const Prefix& k) const noexc
 SubmessageGuard::Refusal SubmessageGuard::Judge(const std::uint8_t* d, std::size_t size,
                                                 const Source& from, Clock::time_point now) {
   if (size < kHeader || std::memcmp(d, "RTPS", 4) != 0) return Refusal::kNone;
-  if (rtps_protected_ && size > kHeader && d[kHeader] != kSrtpsPrefix) {
-    bool clear_protected = false;
-    ForEachSubmessage(
-        d, size, [&](std::size_t, std::uint8_t id, bool, const std::uint8_t* b, std::size_t len) {
-          clear_protected = clear_protected || ProtectedEntity(id, b, len);
-        });
-    if (clear_protected) {
-      ++refused_;
-      return Refusal::kClearUnderProtection;
-    }
-  }
   // The prefixes the datagram speaks for: its header's, then every INFO_SRC's; and whether it
   // carries the header's participant announcing itself (a DATA of its SPDP writer).
   thread_local std::vector<Prefix> claimed;
@@ -140,8 +129,13 @@ SubmessageGuard::Refusal SubmessageGuard::Judge(const std::uint8_t* d, std::size
   claimed.push_back(header);
   bool announces = false, as_header = true;
   std::uint64_t content = 0;  // the announcement's bytes, hashed
+  // Under RTPS protection a real message starts with SRTPS_PREFIX: a clear one may hold only
+  // what a participant says in clear.
+  const bool clear = rtps_protected_ && size > kHeader && d[kHeader] != kSrtpsPrefix;
+  bool clear_protected = false;
   ForEachSubmessage(
       d, size, [&](std::size_t, std::uint8_t id, bool, const std::uint8_t* b, std::size_t len) {
+        clear_protected = clear_protected || (clear && ProtectedEntity(id, b, len));
         if (id == kInfoSrc && len >= 20) {
           Prefix p;
           std::memcpy(p.data(), b + 8, 12);
@@ -153,6 +147,10 @@ SubmessageGuard::Refusal SubmessageGuard::Judge(const std::uint8_t* d, std::size
           content = Fnv1a(b, len);
         }
       });
+  if (clear_protected) {
+    ++refused_;
+    return Refusal::kClearUnderProtection;
+  }
   std::lock_guard<std::mutex> lock(mutex_);
   for (const Prefix& p : claimed) {
     const bool announcing = announces && p == header;
@@ -217,25 +215,22 @@ void SubmessageGuard::EvictUnannounced() {
   }
 }
 
-SubmessageGuard::Writer* SubmessageGuard::Saw(const WriterKey& w, std::int64_t sn,
-                                              Clock::time_point now, Writer* alone) {
+std::int64_t SubmessageGuard::Saw(const WriterKey& w, std::int64_t sn, Clock::time_point now) {
   auto it = writers_.find(w);
   if (it == writers_.end()) {
-    const Writer first{std::clamp<std::int64_t>(sn, 0, kMaxAdvance), now};  // a rise from 0
+    const std::int64_t first = std::clamp<std::int64_t>(sn, 0, kMaxAdvance);  // a rise from 0
     if (writers_.size() >= kMaxWriters && now - last_sweep_ >= std::chrono::seconds(1)) {
       last_sweep_ = now;
       std::erase_if(writers_, [&](const auto& e) { return now - e.second.heard >= kForgetAfter; });
     }
-    if (writers_.size() >= kMaxWriters) {  // no room: judged by this datagram alone
-      *alone = first;
-      return nullptr;
-    }
-    return &writers_.emplace(w, first).first->second;
+    // No room: judged by this datagram alone.
+    if (writers_.size() < kMaxWriters) writers_.emplace(w, Writer{first, now});
+    return first;
   }
   Writer& r = it->second;
   r.highest = std::max(r.highest, std::min(sn, r.highest + kMaxAdvance));
   r.heard = now;
-  return &r;
+  return r.highest;
 }
 
 bool SubmessageGuard::TakeGapWalk(std::int64_t walk, Clock::time_point now) {
@@ -261,9 +256,7 @@ std::vector<std::size_t> SubmessageGuard::Inspect(const std::uint8_t* d, std::si
   };
   struct Seen {
     WriterKey writer;
-    std::int64_t sn;
-    Writer* entry = nullptr;  // after counting: the writer's entry (null: `alone`)
-    Writer alone{};
+    std::int64_t sn;  // after counting: the writer's highest
   };
   // Scratch kept per receive thread: this runs for every datagram, and allocates nothing once warm.
   thread_local std::vector<Check> checks;
@@ -331,22 +324,20 @@ std::vector<std::size_t> SubmessageGuard::Inspect(const std::uint8_t* d, std::si
   std::size_t n = 0;
   for (std::size_t i = 0; i < seen.size(); ++i) {
     if (i > 0 && seen[i].writer == seen[i - 1].writer) continue;
-    Seen& out = seen[n++];
-    out = seen[i];
-    out.entry = Saw(out.writer, out.sn, now, &out.alone);
+    seen[n++] = {seen[i].writer, Saw(seen[i].writer, seen[i].sn, now)};
   }
   seen.resize(n);
   for (const Check& c : checks) {
-    Writer* w = nullptr;  // null: never heard
+    std::int64_t high = -1;  // -1: never heard
     const auto s = std::lower_bound(seen.begin(), seen.end(), c.writer,
                                     [](const Seen& a, const WriterKey& k) { return a.writer < k; });
     if (s != seen.end() && s->writer == c.writer) {
-      w = s->entry != nullptr ? s->entry : &s->alone;
+      high = s->sn;
     } else if (const auto it = writers_.find(c.writer); it != writers_.end()) {
-      w = &it->second;
+      high = it->second.highest;
     }
-    const bool bad = c.gap ? (w == nullptr || c.last > w->highest || !TakeGapWalk(c.walk, now))
-                           : (c.first < 1 || c.first > c.last + 1 || c.first - 1 > w->highest);
+    const bool bad = c.gap ? (high < 0 || c.last > high || !TakeGapWalk(c.walk, now))
+                           : (c.first < 1 || c.first > c.last + 1 || c.first - 1 > high);
     if (bad) pad.push_back(c.offset);
   }
   padded_ += pad.size();

@@ -184,9 +184,9 @@ class SubmessageGuard {
     std::int64_t highest = 0;  // the highest number it is taken to have used
     Clock::time_point heard;
   };
-  // Counts `sn` for writer `w` (bounded, see above); returns the writer's entry, or null when
-  // the table has no room (then `*alone` holds what this datagram alone says). Under mutex_.
-  Writer* Saw(const WriterKey& w, std::int64_t sn, Clock::time_point now, Writer* alone);
+  // Counts `sn` for writer `w` (bounded, see above); returns the writer's highest (what this
+  // datagram alone says when the table has no room for it). Under mutex_.
+  std::int64_t Saw(const WriterKey& w, std::int64_t sn, Clock::time_point now);
   // Takes `walk` numbers from the GAP budget if it holds them. Under mutex_.
   bool TakeGapWalk(std::int64_t walk, Clock::time_point now);
 

@@ -414,29 +414,44 @@ TEST(Launch, HostileSamplesAreDroppedAndTheMissionIsUnharmed) {
 // and just ahead of the clock, towards drone 2 and alternately out of the field (drone 1 starts at
 // (1, 0.2), drone 2 at (-1, -0.2)), ~5,000 a second, until `launch` exits or `seconds` pass.
 // Returns how many it sent; *exited and *status say how the launcher ended.
+// A participant named `name` in mission `mission_id` on `domain`, hearing the mission's clock.
+struct MissionClock {
+  static vantage::dds::TransportOptions InMission(const std::string& mission_id) {
+    vantage::dds::TransportOptions t;
+    t.mission_id = mission_id;
+    return t;
+  }
+  MissionClock(int domain, const std::string& mission_id, const std::string& name)
+      : participant(domain, name, InMission(mission_id)),
+        clock(participant, vantage::dds::topic::kClock, vantage::dds::qos::Clock(), &notifier) {}
+  // The newest tick heard so far.
+  std::int64_t Newest() {
+    for (auto& c : clock.Drain()) tick = std::max<std::int64_t>(tick, c.msg.tick());
+    return tick;
+  }
+  vantage::dds::Participant participant;
+  vantage::dds::Notifier notifier;
+  vantage::dds::Reader<vantage::msg::ClockPubSubType> clock;
+  std::int64_t tick = 0;
+};
+
 int FloodDrone1WithCommands(int domain, const std::string& mission_id, const Proc& launch,
                             int seconds, bool* exited, int* status) {
-  vantage::dds::TransportOptions in_mission;
-  in_mission.mission_id = mission_id;
-  vantage::dds::Participant rogue(domain, "rogue", in_mission);
-  vantage::dds::Notifier n;
-  vantage::dds::Reader<vantage::msg::ClockPubSubType> clock(rogue, vantage::dds::topic::kClock,
-                                                            vantage::dds::qos::Clock(), &n);
+  MissionClock rogue(domain, mission_id, "rogue");
   vantage::dds::Writer<vantage::msg::VelocityCmdPubSubType> cmds(
-      rogue, vantage::dds::topic::kVelocityCmd, vantage::dds::qos::Lockstep(),
+      rogue.participant, vantage::dds::topic::kVelocityCmd, vantage::dds::qos::Lockstep(),
       vantage::dds::DronePartition(1));
   int sent = 0;
-  std::int64_t k = 0;
   const auto end = Clock::now() + std::chrono::seconds(seconds);
   while (Clock::now() < end && !(*exited = waitpid(launch.pid, status, WNOHANG) == launch.pid)) {
-    for (auto& c : clock.Drain()) k = std::max<std::int64_t>(k, c.msg.tick());
+    const std::int64_t k = rogue.Newest();
     for (std::int64_t t = k; t < k + 5; ++t) {
       const vantage::core::Vec2 u =
           t % 2 ? vantage::core::Vec2(-0.5, -0.1) : vantage::core::Vec2(0.5, 0.0);
       cmds.Write(vantage::dds::ToMsg(vantage::dds::CommandData{1, t, u, 0.0}));
       ++sent;
     }
-    n.WaitFor(std::chrono::milliseconds(1));
+    rogue.notifier.WaitFor(std::chrono::milliseconds(1));
   }
   return sent;
 }
@@ -501,19 +516,11 @@ TEST(Launch, ARoguesCommandsCannotBreakSeparationOrTheGeofence) {
 // The mission `mission_id` on `domain` as its clock says: the first tick ≥ `tick` heard within
 // 60 s (less if it never got there).
 std::int64_t MissionTickReached(int domain, const std::string& mission_id, std::int64_t tick) {
-  vantage::dds::TransportOptions in_mission;
-  in_mission.mission_id = mission_id;
-  vantage::dds::Participant watcher(domain, "watcher", in_mission);
-  vantage::dds::Notifier n;
-  vantage::dds::Reader<vantage::msg::ClockPubSubType> clock(watcher, vantage::dds::topic::kClock,
-                                                            vantage::dds::qos::Clock(), &n);
-  std::int64_t k = 0;
+  MissionClock watcher(domain, mission_id, "watcher");
   const auto end = Clock::now() + std::chrono::seconds(60);
-  while (k < tick && Clock::now() < end) {
-    for (auto& c : clock.Drain()) k = std::max<std::int64_t>(k, c.msg.tick());
-    n.WaitFor(std::chrono::milliseconds(1));
-  }
-  return k;
+  while (watcher.Newest() < tick && Clock::now() < end)
+    watcher.notifier.WaitFor(std::chrono::milliseconds(1));
+  return watcher.tick;
 }
 
 // Both the simulator's and the coordinator's logs in run directory `mp` say `text`.
