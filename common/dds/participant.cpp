@@ -330,6 +330,8 @@ Participant::Participant(int domain_id, const std::string& name, const Transport
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos pq = fdds::PARTICIPANT_QOS_DEFAULT;
   pq.name(name);
+  // The mission said in the announcement: other missions' guards refuse it (rtps_guard.hpp).
+  if (!transport.mission_id.empty()) pq.user_data().data_vec(MissionMark(transport.mission_id));
   auto& disc = pq.wire_protocol().builtin.discovery_config;
   // A killed process is noticed within the lease. 1 s gave false losses on this 2-core machine
   // when a peer was SIGKILLed under load (every agent declared lost at once); 2 s did not.
@@ -369,7 +371,8 @@ Participant::Participant(int domain_id, const std::string& name, const Transport
         transport.pki_dir.empty() ? "" : SecurityFiles(transport.pki_dir, transport.identity)[1];
     const bool rtps_protected = !governance.empty() && std::filesystem::exists(governance) &&
                                 GovernanceProtectsRtps(governance);
-    pq.transport().user_transports.push_back(GuardedTransport(udp, rtps_protected));
+    pq.transport().user_transports.push_back(
+        GuardedTransport(udp, rtps_protected, transport.mission_id));
   } else {
     pq.transport().user_transports.push_back(udp);
   }

@@ -107,7 +107,70 @@ std::size_t HashKey(const std::uint8_t* k, std::size_t tail) {
                                   (b + 0x7F4A7C159E3779B9ull + (a << 6)));
 }
 
+constexpr char kMissionMark[] = "vantage-mission:";
+constexpr std::uint16_t kPidSentinel = 0x0001, kPidUserData = 0x002c;
+
+// Calls fn(pid, value, length) for each parameter of the ParameterList p[0, size) (le: its
+// endianness) until the sentinel; false when it runs past its end (then it cannot be read).
+template <typename Fn>
+bool ForEachParameter(const std::uint8_t* p, std::size_t size, bool le, Fn&& fn) {
+  for (std::size_t pos = 0; pos + 4 <= size;) {
+    const std::uint16_t pid = U16(p + pos, le), len = U16(p + pos + 2, le);
+    if (pid == kPidSentinel) return true;
+    if (pos + 4 + len > size) return false;
+    fn(pid, p + pos + 4, len);
+    pos += 4 + ((len + 3u) & ~3u);
+  }
+  return false;
+}
+
 }  // namespace
+
+std::vector<std::uint8_t> MissionMark(const std::string& mission_id) {
+  const std::string mark = kMissionMark + mission_id;
+  return std::vector<std::uint8_t>(mark.begin(), mark.end());
+}
+
+std::string AnnouncedMission(const std::uint8_t* b, std::size_t len, std::uint8_t flags) {
+  // DATA: extraFlags, octetsToInlineQos, readerId, writerId, writerSN, [inline QoS], payload
+  constexpr std::uint8_t kInlineQos = 0x02, kPayload = 0x04;
+  const bool le = (flags & 0x01) != 0;
+  if (len < 4 || (flags & kPayload) == 0) return "";
+  std::size_t at = 4 + std::size_t{U16(b + 2, le)};
+  if (flags & kInlineQos) {
+    // skip it: parameters in the submessage's endianness, up to and including the sentinel
+    std::size_t q = at;
+    bool ended = false;
+    while (q + 4 <= len) {
+      const std::uint16_t pid = U16(b + q, le), plen = U16(b + q + 2, le);
+      q += 4 + ((plen + 3u) & ~3u);
+      if (pid == kPidSentinel) {
+        ended = true;
+        break;
+      }
+    }
+    if (!ended || q > len) return "";
+    at = q;
+  }
+  if (at + 4 > len) return "";
+  // the serialized payload: PL_CDR_BE (0x0002) or PL_CDR_LE (0x0003), big-endian, then options
+  const std::uint16_t scheme = static_cast<std::uint16_t>(b[at] << 8 | b[at + 1]);
+  if (scheme != 0x0002 && scheme != 0x0003) return "";
+  const bool ple = scheme == 0x0003;
+  std::string mission;
+  ForEachParameter(
+      b + at + 4, len - at - 4, ple,
+      [&](std::uint16_t pid, const std::uint8_t* v, std::uint16_t vlen) {
+        if (pid != kPidUserData || vlen < 4) return;
+        const std::uint32_t n = U32(v, ple);
+        constexpr std::size_t kMarkSize = sizeof(kMissionMark) - 1;
+        if (n > vlen - 4u || n <= kMarkSize || std::memcmp(v + 4, kMissionMark, kMarkSize) != 0) {
+          return;
+        }
+        mission.assign(reinterpret_cast<const char*>(v + 4 + kMarkSize), n - kMarkSize);
+      });
+  return mission;
+}
 
 std::size_t SubmessageGuard::KeyHash::operator()(const WriterKey& k) const noexcept {
   return HashKey(k.data(), 8);
@@ -132,9 +195,9 @@ SubmessageGuard::Refusal SubmessageGuard::Judge(const std::uint8_t* d, std::size
   // Under RTPS protection a real message starts with SRTPS_PREFIX: a clear one may hold only
   // what a participant says in clear.
   const bool clear = rtps_protected_ && size > kHeader && d[kHeader] != kSrtpsPrefix;
-  bool clear_protected = false;
+  bool clear_protected = false, other_mission = false;
   ForEachSubmessage(
-      d, size, [&](std::size_t, std::uint8_t id, bool, const std::uint8_t* b, std::size_t len) {
+      d, size, [&](std::size_t pos, std::uint8_t id, bool, const std::uint8_t* b, std::size_t len) {
         clear_protected = clear_protected || (clear && ProtectedEntity(id, b, len));
         if (id == kInfoSrc && len >= 20) {
           Prefix p;
@@ -145,11 +208,19 @@ SubmessageGuard::Refusal SubmessageGuard::Judge(const std::uint8_t* d, std::size
                    std::memcmp(b + 8, kSpdpWriter, 4) == 0) {
           announces = true;
           content = Fnv1a(b, len);
+          if (!mission_.empty() && id == kData) {
+            const std::string said = AnnouncedMission(b, len, d[pos + 1]);
+            other_mission = other_mission || (!said.empty() && said != mission_);
+          }
         }
       });
   if (clear_protected) {
     ++refused_;
     return Refusal::kClearUnderProtection;
+  }
+  if (other_mission) {  // before any binding: the datagram is not taken in at all
+    ++foreign_;
+    return Refusal::kOtherMission;
   }
   std::lock_guard<std::mutex> lock(mutex_);
   for (const Prefix& p : claimed) {
@@ -359,16 +430,20 @@ namespace {
 namespace rtps = eprosima::fastdds::rtps;
 
 struct GuardDescriptor final : public rtps::ChainingTransportDescriptor {
-  GuardDescriptor(std::shared_ptr<rtps::TransportDescriptorInterface> low, bool is_protected)
-      : ChainingTransportDescriptor(std::move(low)), rtps_protected(is_protected) {}
+  GuardDescriptor(std::shared_ptr<rtps::TransportDescriptorInterface> low, bool is_protected,
+                  std::string mission_id)
+      : ChainingTransportDescriptor(std::move(low)),
+        rtps_protected(is_protected),
+        mission(std::move(mission_id)) {}
   rtps::TransportInterface* create_transport() const override;
   bool rtps_protected;
+  std::string mission;
 };
 
 class GuardTransport final : public rtps::ChainingTransport {
  public:
   explicit GuardTransport(const GuardDescriptor& d)
-      : ChainingTransport(d), descriptor_(d), guard_(d.rtps_protected) {}
+      : ChainingTransport(d), descriptor_(d), guard_(d.rtps_protected, d.mission) {}
 
   rtps::TransportDescriptorInterface* get_configuration() override { return &descriptor_; }
 
@@ -387,7 +462,18 @@ class GuardTransport final : public rtps::ChainingTransport {
     SubmessageGuard::Source from;
     std::memcpy(from.address.data(), remote.address, 16);
     from.port = remote.port;
-    if (const auto why = guard_.Judge(buffer, size, from); why != SubmessageGuard::Refusal::kNone) {
+    const auto why = guard_.Judge(buffer, size, from);
+    if (why == SubmessageGuard::Refusal::kOtherMission) {
+      // Another mission on the domain: no attack, said once.
+      if (!said_foreign_.exchange(true)) {
+        spdlog::info(
+            "participants of another mission announce themselves on this domain: ignored "
+            "(this process discovers only mission '{}''s; common/dds/rtps_guard.hpp)",
+            descriptor_.mission);
+      }
+      return;
+    }
+    if (why != SubmessageGuard::Refusal::kNone) {
       // At most one line a second (a forger may send thousands); the first refusal is logged,
       // since the last log starts at the clock's epoch.
       const std::uint64_t n = guard_.refused();
@@ -433,6 +519,7 @@ class GuardTransport final : public rtps::ChainingTransport {
   GuardDescriptor descriptor_;
   SubmessageGuard guard_;
   std::atomic<std::chrono::steady_clock::rep> last_refusal_log_{0}, last_pad_log_{0};
+  std::atomic<bool> said_foreign_{false};
 };
 
 rtps::TransportInterface* GuardDescriptor::create_transport() const {
@@ -442,8 +529,9 @@ rtps::TransportInterface* GuardDescriptor::create_transport() const {
 }  // namespace
 
 std::shared_ptr<rtps::TransportDescriptorInterface> GuardedTransport(
-    std::shared_ptr<rtps::TransportDescriptorInterface> low, bool rtps_protected) {
-  return std::make_shared<GuardDescriptor>(std::move(low), rtps_protected);
+    std::shared_ptr<rtps::TransportDescriptorInterface> low, bool rtps_protected,
+    const std::string& mission) {
+  return std::make_shared<GuardDescriptor>(std::move(low), rtps_protected, mission);
 }
 
 bool GovernanceProtectsRtps(const std::string& governance_path) {

@@ -99,6 +99,17 @@
 // given up for a new one (34,000 datagrams with fresh prefixes filled it, and later forgeries
 // passed unbound); when every one has announced, new ones pass unbound.
 //
+// Participants of other missions. Every vantage participant of a mission says its mission id in
+// its announcement's user data ("vantage-mission:ID", MissionMark); a guard told the mission
+// refuses the announcements of participants that say another one, before Fast DDS reads them.
+// Fast DDS so never discovers them: no endpoint exchange, no liveliness traffic, no matching, no
+// proxy. Partitions already kept two missions' samples apart, but every participant of a domain
+// still discovered every other and exchanged every endpoint with it: two 32-drone missions on one
+// domain (70 participants, 2 cores) both stalled in discovery (one at t = 1.8 s, the other never
+// started; 2026-12-25). An announcement with no mark (a ROS 2 tool, a participant written from
+// the docs alone, a forger) passes as before: this is isolation, not authentication (the mark is
+// in the clear, and anyone can copy it).
+//
 // What is not parsed is passed untouched: a datagram that is not RTPS, submessages of the
 // security plugins (SEC_*, SRTPS_*: Fast DDS checks them itself), lengths that run past the
 // datagram (Fast DDS refuses those itself).
@@ -114,6 +125,7 @@
 #include <mutex>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 namespace eprosima::fastdds::rtps {
@@ -135,7 +147,10 @@ class SubmessageGuard {
   static constexpr double kGapWalkBurst = 1 << 15;
 
   /// `rtps_protected`: the domain's governance protects every RTPS message (see above).
-  explicit SubmessageGuard(bool rtps_protected = false) : rtps_protected_(rtps_protected) {}
+  /// `mission`: this participant's mission id; announcements that name another are refused
+  /// (empty: none is).
+  explicit SubmessageGuard(bool rtps_protected = false, std::string mission = "")
+      : rtps_protected_(rtps_protected), mission_(std::move(mission)) {}
 
   /// Reads the datagram, learns from it, and returns the byte offsets of the GAP and HEARTBEAT
   /// submessages to turn into PADs (empty: pass it on as it is).
@@ -169,11 +184,13 @@ class SubmessageGuard {
     return Judge(data, size, from, now) == Refusal::kNone;
   }
   /// Admit, saying why a datagram is refused.
-  enum class Refusal { kNone, kOtherSource, kClearUnderProtection };
+  enum class Refusal { kNone, kOtherSource, kClearUnderProtection, kOtherMission };
   Refusal Judge(const std::uint8_t* data, std::size_t size, const Source& from,
                 Clock::time_point now = Clock::now());
-  /// Datagrams Admit refused so far.
+  /// Datagrams Admit refused so far (kOtherMission not counted: that is no attack).
   std::uint64_t refused() const { return refused_.load(); }
+  /// Announcements of participants of other missions refused so far.
+  std::uint64_t foreign() const { return foreign_.load(); }
 
  private:
   using WriterKey = std::array<std::uint8_t, 16>;  // GUID prefix + entity id
@@ -196,6 +213,7 @@ class SubmessageGuard {
   };
 
   const bool rtps_protected_;
+  const std::string mission_;
   std::mutex mutex_;
   std::unordered_map<WriterKey, Writer, KeyHash> writers_;  // under mutex_
   Clock::time_point last_sweep_{};
@@ -215,15 +233,24 @@ class SubmessageGuard {
   void EvictUnannounced();          // under mutex_
   std::atomic<std::uint64_t> padded_{0};
   std::atomic<std::uint64_t> refused_{0};
+  std::atomic<std::uint64_t> foreign_{0};
 };
 
+/// The user data by which a participant of mission `mission_id` says so in its announcement
+/// ("vantage-mission:" and the id); the guard of a participant of another mission refuses it.
+std::vector<std::uint8_t> MissionMark(const std::string& mission_id);
+/// The mission an announcement (the body of a DATA submessage of an SPDP writer, `flags` its
+/// submessage flags) says it belongs to by MissionMark; empty when it says none or cannot be read.
+std::string AnnouncedMission(const std::uint8_t* body, std::size_t len, std::uint8_t flags);
+
 /// `low` (the UDP transport) wrapped in a Fast DDS ChainingTransport that runs every received
-/// datagram through a SubmessageGuard of its own (Admit, then Inspect) and sends untouched. It
+/// datagram through a SubmessageGuard of its own (Admit, then Inspect; `mission` as the guard's)
+/// and sends untouched. It
 /// logs the first PADded submessage and the first datagram refused, and then at most one line
 /// a second of each, with the count so far.
 std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface> GuardedTransport(
     std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface> low,
-    bool rtps_protected = false);
+    bool rtps_protected = false, const std::string& mission = "");
 
 /// Whether a DDS Security governance document (the signed governance.p7s, its XML in clear)
 /// protects every RTPS message: it names rtps_protection_kind, and every one it names is SIGN or

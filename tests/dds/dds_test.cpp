@@ -253,6 +253,20 @@ TEST(Participant, TwoMissionsOnOneDomainNeverMix) {
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // nothing is to come: a short look
   EXPECT_TRUE(other.Drain().empty());
   EXPECT_EQ(other.matched(), 0);
+  // Nor do they discover each other (rtps_guard.hpp: a guard refuses the announcements of other
+  // missions), while a participant that says no mission (a ROS 2 tool, say) sees and is seen by
+  // both.
+  Participant plain(TestDomain(), "no-mission");
+  ASSERT_TRUE(WaitUntil(n, [&] {
+    return pa.SeesParticipantNamed("mission-a-reader") && pa.SeesParticipantNamed("no-mission") &&
+           pb.SeesParticipantNamed("no-mission") && plain.SeesParticipantNamed("mission-a") &&
+           plain.SeesParticipantNamed("mission-b");
+  }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));  // a few announcements more
+  EXPECT_FALSE(pa.SeesParticipantNamed("mission-b"));
+  EXPECT_FALSE(pa2.SeesParticipantNamed("mission-b"));
+  EXPECT_FALSE(pb.SeesParticipantNamed("mission-a"));
+  EXPECT_FALSE(pb.SeesParticipantNamed("mission-a-reader"));
   EXPECT_NE(CheckMissionId("a.b"), "");
   EXPECT_NE(CheckMissionId("a*"), "");
   EXPECT_NE(CheckMissionId(""), "");

@@ -65,6 +65,46 @@ struct Message {
     End(at);
     return at;
   }
+  // An announcement whose parameter list holds `user_data` (PID_USER_DATA, 0x002c) after a
+  // participant GUID (PID_PARTICIPANT_GUID, 0x0050), as Fast DDS lays it out; `inline_qos` puts
+  // an inline QoS list (a PID_STATUS_INFO, 0x0071) before the payload, `payload_le` picks
+  // PL_CDR_LE or PL_CDR_BE.
+  std::size_t Announcement(const std::string& user_data, bool inline_qos = false,
+                           bool payload_le = true) {
+    const auto at = Begin(kData, static_cast<std::uint8_t>(0x04 | (inline_qos ? 0x02 : 0)));
+    U16(0, le);   // extraFlags
+    U16(16, le);  // octetsToInlineQos
+    U32(0);
+    b.insert(b.end(), {0x00, 0x01, 0x00, 0xc2});
+    Sn(1);
+    if (inline_qos) {
+      Pid(0x0071, 4, le);
+      U32(0);
+      Pid(0x0001, 0, le);
+    }
+    b.insert(b.end(), {0x00, static_cast<std::uint8_t>(payload_le ? 0x03 : 0x02), 0, 0});
+    Pid(0x0050, 16, payload_le);
+    for (int i = 0; i < 16; ++i) b.push_back(static_cast<std::uint8_t>(i));
+    const auto n = static_cast<std::uint32_t>(user_data.size());
+    Pid(0x002c, static_cast<std::uint16_t>(4 + ((n + 3) & ~3u)), payload_le);
+    const bool keep = le;
+    le = payload_le;
+    U32(n);
+    le = keep;
+    b.insert(b.end(), user_data.begin(), user_data.end());
+    while (b.size() % 4 != 0) b.push_back(0);
+    Pid(0x0001, 0, payload_le);
+    End(at);
+    return at;
+  }
+  void U16(std::uint16_t v, bool little) {
+    b.push_back(static_cast<std::uint8_t>(little ? v : v >> 8));
+    b.push_back(static_cast<std::uint8_t>(little ? v >> 8 : v));
+  }
+  void Pid(std::uint16_t pid, std::uint16_t len, bool little) {
+    U16(pid, little);
+    U16(len, little);
+  }
   std::size_t Heartbeat(std::uint8_t writer, std::int64_t first, std::int64_t last) {
     const auto at = Begin(kHeartbeat);
     U32(0);
@@ -606,6 +646,82 @@ TEST(RtpsGuard, AFloodOfInventedParticipantsUnbindsNoRealOne) {
   late_hb.Heartbeat(1, 5000, 5000);
   EXPECT_FALSE(g.Admit(late_hb.b.data(), late_hb.b.size(), forger, t0));
   EXPECT_TRUE(g.Admit(late_hb.b.data(), late_hb.b.size(), From(1, 40002), t0));
+}
+
+std::string Mark(const std::string& mission) {
+  const std::vector<std::uint8_t> m = MissionMark(mission);
+  return std::string(m.begin(), m.end());
+}
+
+// A participant of another mission (its announcement's user data names another id) is refused
+// before anything is learnt from it, whatever the endianness or inline QoS: Fast DDS never
+// discovers it. One that names this mission, names none, or carries other user data passes, and
+// a guard told no mission refuses none.
+TEST(RtpsGuard, AnAnnouncementOfAnotherMissionIsRefusedBeforeAnythingIsLearnt) {
+  const Clock::time_point t0{};
+  const std::string ours = Mark("alpha"), theirs = Mark("beta-2");
+  EXPECT_EQ(ours, "vantage-mission:alpha");
+  for (const bool le : {true, false}) {
+    for (const bool inline_qos : {false, true}) {
+      for (const bool payload_le : {true, false}) {
+        SCOPED_TRACE(::testing::Message()
+                     << "le " << le << " inline " << inline_qos << " payload_le " << payload_le);
+        SubmessageGuard g(false, "alpha");
+        Message other(10, le);
+        const auto at = other.Announcement(theirs, inline_qos, payload_le);
+        EXPECT_EQ(
+            AnnouncedMission(other.b.data() + at + 4, other.b.size() - at - 4, other.b[at + 1]),
+            "beta-2");
+        EXPECT_EQ(g.Judge(other.b.data(), other.b.size(), From(1, 40001), t0),
+                  SubmessageGuard::Refusal::kOtherMission);
+        EXPECT_EQ(g.foreign(), 1u);
+        EXPECT_EQ(g.refused(), 0u);  // no attack
+        // Nothing was bound: a participant of this mission with that prefix, from another
+        // socket, is taken (had the refused one bound it, this would be another source's).
+        Message mine(10, le);
+        mine.Announcement(ours, inline_qos, payload_le);
+        EXPECT_EQ(g.Judge(mine.b.data(), mine.b.size(), From(1, 40002), t0),
+                  SubmessageGuard::Refusal::kNone);
+        Message unmarked(20, le), stranger(30, le);
+        unmarked.Announcement();
+        stranger.Announcement("ros2 node data", inline_qos, payload_le);
+        EXPECT_TRUE(g.Admit(unmarked.b.data(), unmarked.b.size(), From(1, 40003), t0));
+        EXPECT_TRUE(g.Admit(stranger.b.data(), stranger.b.size(), From(1, 40004), t0));
+        SubmessageGuard open;
+        EXPECT_TRUE(open.Admit(other.b.data(), other.b.size(), From(1, 40001), t0));
+      }
+    }
+  }
+}
+
+// However an announcement is cut or its bytes bent, reading its mission stays inside it, and
+// the guard either takes it or refuses it as another mission's (seeded; the truncations cover
+// every length, the flips one byte at a time).
+TEST(RtpsGuard, AMangledAnnouncementIsReadWithinItsBounds) {
+  const std::string theirs = Mark("beta");
+  Message whole(10);
+  const auto at = whole.Announcement(theirs, true);
+  std::mt19937 rng(7);
+  for (std::size_t cut = at; cut <= whole.b.size(); ++cut) {
+    Bytes part(whole.b.begin(), whole.b.begin() + static_cast<std::ptrdiff_t>(cut));
+    SubmessageGuard g(false, "alpha");
+    const auto why = g.Judge(part.data(), part.size(), From(1, 40001));
+    EXPECT_TRUE(why == SubmessageGuard::Refusal::kNone ||
+                why == SubmessageGuard::Refusal::kOtherMission)
+        << cut;
+  }
+  for (int trial = 0; trial < 4000; ++trial) {
+    Bytes bent = whole.b;
+    const std::size_t i = at + 4 + rng() % (bent.size() - at - 4);
+    bent[i] = static_cast<std::uint8_t>(rng());
+    const std::string said =
+        AnnouncedMission(bent.data() + at + 4, bent.size() - at - 4, bent[at + 1]);
+    EXPECT_LE(said.size(), theirs.size()) << trial;  // never more than the datagram holds
+    SubmessageGuard g(false, "alpha");
+    const auto why = g.Judge(bent.data(), bent.size(), From(1, 40001));
+    EXPECT_TRUE(why == SubmessageGuard::Refusal::kNone ||
+                why == SubmessageGuard::Refusal::kOtherMission);
+  }
 }
 
 TEST(RtpsGuard, WhatIsNotUnderstoodPassesUntouched) {

@@ -1165,6 +1165,16 @@ TEST(Launch, TwoMissionsOnOneDomainAreIsolatedAndBothCorrect) {
              sb = nlohmann::json::parse(Slurp(b + "/summary.json"));
   EXPECT_NE(sa["mission_id"], sb["mission_id"]);
   EXPECT_EQ(sa["final_J_ratio"], sb["final_J_ratio"]);
+  // Nor do their processes discover each other: each heard the other's announcements and
+  // ignored them (common/dds/rtps_guard.hpp).
+  for (const auto& d : {a, b}) {
+    for (const char* role : {"coordinator", "simulator", "agent_1"}) {
+      EXPECT_NE(Slurp(d + "/logs/" + role + ".log")
+                    .find("participants of another mission announce themselves on this domain"),
+                std::string::npos)
+          << d << " " << role;
+    }
+  }
   for (const auto& d : {a, b, ip}) KeepIfFailed(d);
 }
 
