@@ -340,8 +340,14 @@ Participant::Participant(int domain_id, const std::string& name, const Transport
                                 ": must be 0.2..3600 s");
   }
   disc.leaseDuration = Duration_t(static_cast<long double>(transport.lease_s));
+  // Announcements every quarter lease, at most 1 s: a lease lapses only after four are missed,
+  // and any datagram of a participant renews its lease besides (Fast DDS asserts it on every
+  // message), so only pairs that say nothing else to each other live on them. Every
+  // participant hears every other's, so they cost N² a second: at 32 drones every 0.25 s (the
+  // earlier choice, lease / 8) they were a fifth of all datagrams, and the mission ran
+  // 33-59 ticks/s against 46-63 with 0.5 s (five alternated runs each, docs/speed.md).
   disc.leaseDuration_announcementperiod =
-      Duration_t(std::min(0.25L, static_cast<long double>(transport.lease_s) / 8));
+      Duration_t(std::min(1.0L, static_cast<long double>(transport.lease_s) / 4));
   liveliness_lease_ = std::chrono::milliseconds(static_cast<long>(transport.lease_s * 500.0));
   disc.initial_announcements.count = 5;
   disc.initial_announcements.period = Duration_t(0, 50'000'000);

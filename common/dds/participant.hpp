@@ -7,8 +7,9 @@
 // onto any other network. `interfaces` and `peers` open it up for missions across hosts; the
 // environment variable ROS_DISCOVERY_SERVER switches Fast DDS to a discovery server as usual.
 //
-// Discovery: participant announcements every 0.25 s and a 2 s participant lease, so a joiner
-// matches in well under a second even when it misses the first announcement (FASTDDS-NOTES).
+// Discovery: a 2 s participant lease and announcements every quarter of it (0.5 s; five at 50 ms
+// when a participant starts, and at once to every newcomer), so a joiner matches in well under a
+// second even when it misses the first announcement (FASTDDS-NOTES).
 #pragma once
 
 #include <atomic>

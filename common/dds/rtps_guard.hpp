@@ -72,7 +72,7 @@
 //   - from another source: passes and takes the binding if the bound sources never announced
 //     the participant and this datagram is its announcement (a forger that spoke first, to a
 //     process that joined after the participant, is outranked by the participant's own
-//     announcement, which follows within 0.25 s); passes and is added (up to kMaxSources) if it
+//     announcement, which follows within 0.5 s); passes and is added (up to kMaxSources) if it
 //     is the participant's last announcement from a bound source, to the byte (another
 //     interface of the participant sends the very same datagram — or a forger replaying it:
 //     then the forger is heard, and the bounds below and the renewal stand against it); is
@@ -81,7 +81,7 @@
 //     is refused: Fast DDS would have taken its sequence number for the participant's and
 //     dropped the participant's real announcements as old (a forged SPDP DATA with sequence
 //     number 1 for a restarted simulator kept its agents from ever discovering it).
-//   - A binding silent for kRebindAfter (a live participant announces itself every 0.25 s at
+//   - A binding silent for kRebindAfter (a live participant announces itself every 0.5 s at
 //     most) goes to the next source heard: a participant restarted with a fixed prefix; but
 //     not to a socket that was taken for another of the participant's, and such a socket is
 //     refused once the first has been silent that long. A replayer of a dead participant's
