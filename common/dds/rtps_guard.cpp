@@ -180,6 +180,42 @@ std::size_t SubmessageGuard::PrefixHash::operator()(const Prefix& k) const noexc
   return HashKey(k.data(), 4);
 }
 
+std::size_t SubmessageGuard::SourceHash::operator()(const Source& s) const noexcept {
+  return HashKey(s.address.data(), 8) ^ (std::size_t{s.port} * 0x9E3779B97F4A7C15ull);
+}
+
+bool SubmessageGuard::SourceMayBind(const Source& from, Clock::time_point now) {
+  auto speaks = [&](const Source& src, const Prefix& p) {
+    const auto it = sources_.find(p);
+    return it != sources_.end() && !it->second.allowed.empty() &&
+           it->second.allowed.front() == src && now - it->second.heard < kRebindAfter;
+  };
+  auto mine = spoken_by_.find(from);
+  if (mine == spoken_by_.end()) {
+    if (spoken_by_.size() >= kMaxParticipants &&
+        now - last_source_sweep_ >= std::chrono::seconds(1)) {
+      last_source_sweep_ = now;  // at most once a second: a sweep walks the whole table
+      for (auto e = spoken_by_.begin(); e != spoken_by_.end();) {
+        std::erase_if(e->second, [&](const Prefix& p) { return !speaks(e->first, p); });
+        e = e->second.empty() ? spoken_by_.erase(e) : std::next(e);
+      }
+    }
+    // A full table counts no new source: its prefixes are bounded by the prefix table alone.
+    return true;
+  }
+  std::erase_if(mine->second, [&](const Prefix& p) { return !speaks(from, p); });
+  return mine->second.size() < kMaxPrefixesPerSource;
+}
+
+void SubmessageGuard::SpeaksFor(const Source& from, const Prefix& p) {
+  if (auto it = spoken_by_.find(from); it != spoken_by_.end()) {
+    if (std::find(it->second.begin(), it->second.end(), p) == it->second.end())
+      it->second.push_back(p);
+  } else if (spoken_by_.size() < kMaxParticipants) {
+    spoken_by_.emplace(from, std::vector<Prefix>{p});
+  }
+}
+
 SubmessageGuard::Refusal SubmessageGuard::Judge(const std::uint8_t* d, std::size_t size,
                                                 const Source& from, Clock::time_point now) {
   if (size < kHeader || std::memcmp(d, "RTPS", 4) != 0) return Refusal::kNone;
@@ -229,9 +265,14 @@ SubmessageGuard::Refusal SubmessageGuard::Judge(const std::uint8_t* d, std::size
     const auto it = sources_.find(p);
     if (it == sources_.end()) {
       if (p != header) continue;
+      if (!SourceMayBind(from, now)) {
+        ++refused_;
+        return Refusal::kSourceSpeaksForMany;
+      }
       if (sources_.size() >= kMaxParticipants) EvictUnannounced();
       if (sources_.size() < kMaxParticipants) {
         sources_.emplace(p, Bound{{from}, announcing, now, said, {}});
+        SpeaksFor(from, p);
         if (!announcing) unannounced_.push_back(p);
       }
       continue;
@@ -246,7 +287,10 @@ SubmessageGuard::Refusal SubmessageGuard::Judge(const std::uint8_t* d, std::size
         ++refused_;
         return Refusal::kOtherSource;
       }
-      if (at == b.allowed.begin()) b.heard = now;
+      if (at == b.allowed.begin()) {
+        if (now - b.heard >= kRebindAfter) SpeaksFor(from, p);  // it speaks for it again
+        b.heard = now;
+      }
       b.announced = b.announced || announcing;
       if (announcing) b.announcement = said;
       continue;
@@ -481,6 +525,9 @@ class GuardTransport final : public rtps::ChainingTransport {
         spdlog::warn("dropped a datagram {} ({} so far; common/dds/rtps_guard.hpp)",
                      why == SubmessageGuard::Refusal::kOtherSource
                          ? "claiming a participant that speaks from another source"
+                     : why == SubmessageGuard::Refusal::kSourceSpeaksForMany
+                         ? "from a socket that already speaks for other live participants (a "
+                           "flood of invented ones)"
                          : "with a clear submessage of an entity RTPS protection wraps (a forgery)",
                      n);
       }

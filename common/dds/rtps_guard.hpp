@@ -95,6 +95,16 @@
 //     and unauthenticated under every protection kind, and Fast DDS renews the lease on them.
 // So a forger of GAPs, HEARTBEATs or DATA from a socket of its own is refused, whenever it
 // starts, unless it forges the IP source (raw sockets, root) or replays the announcements.
+// One socket, one participant: a Fast DDS participant owns its sockets and speaks for itself
+// alone, so a source that already speaks for kMaxPrefixesPerSource live participants (heard from
+// it within kRebindAfter) binds no new one, and its datagram is refused: a flood of invented
+// participants from one socket (a copied announcement with fresh prefixes, each of which Fast
+// DDS would take for a participant: proxies, endpoint exchange, leases) gets four through, and
+// four more each kRebindAfter it lets them fall silent. A participant restarted on a reused port
+// still binds (its predecessor goes quiet); a discovery server (not used here) would relay its
+// clients under its own prefix. Many sockets still make many participants: the prefix table's
+// bound below is what holds then, and the table of sources is bounded alike (full, it counts
+// no new source).
 // Bounded: kMaxParticipants prefixes; when full, the oldest bound without an announcement is
 // given up for a new one (34,000 datagrams with fresh prefixes filled it, and later forgeries
 // passed unbound); when every one has announced, new ones pass unbound.
@@ -175,6 +185,8 @@ class SubmessageGuard {
   static constexpr std::chrono::seconds kRebindAfter{5};
   /// Sources one participant may announce itself from (one per interface it sends on).
   static constexpr std::size_t kMaxSources = 4;
+  /// Live participants one source may speak for (one; a few for a restart on a reused port).
+  static constexpr std::size_t kMaxPrefixesPerSource = 4;
   /// Whether the datagram may pass: every participant it claims to speak for (its header's GUID
   /// prefix, each INFO_SRC's) speaks from `from`, or is bound to no source yet. The header's
   /// prefix, first seen, is bound to `from`. Under RTPS protection, a clear message with a
@@ -184,7 +196,13 @@ class SubmessageGuard {
     return Judge(data, size, from, now) == Refusal::kNone;
   }
   /// Admit, saying why a datagram is refused.
-  enum class Refusal { kNone, kOtherSource, kClearUnderProtection, kOtherMission };
+  enum class Refusal {
+    kNone,
+    kOtherSource,
+    kClearUnderProtection,
+    kOtherMission,
+    kSourceSpeaksForMany
+  };
   Refusal Judge(const std::uint8_t* data, std::size_t size, const Source& from,
                 Clock::time_point now = Clock::now());
   /// Datagrams Admit refused so far (kOtherMission not counted: that is no attack).
@@ -211,6 +229,9 @@ class SubmessageGuard {
   struct PrefixHash {
     std::size_t operator()(const Prefix& k) const noexcept;
   };
+  struct SourceHash {
+    std::size_t operator()(const Source& s) const noexcept;
+  };
 
   const bool rtps_protected_;
   const std::string mission_;
@@ -231,6 +252,15 @@ class SubmessageGuard {
   // flood of invented prefixes cannot push out a participant that has announced itself).
   std::deque<Prefix> unannounced_;  // under mutex_
   void EvictUnannounced();          // under mutex_
+  // The prefixes each source was bound to first, to count the live ones (under mutex_): a
+  // source's list is pruned when it binds anew; the table holds kMaxParticipants sources and is
+  // swept (at most once a second) when a new source finds it full.
+  std::unordered_map<Source, std::vector<Prefix>, SourceHash> spoken_by_;
+  Clock::time_point last_source_sweep_{};
+  // Whether `from` may bind one more prefix; prunes what it no longer speaks for. Under mutex_.
+  bool SourceMayBind(const Source& from, Clock::time_point now);
+  // Records that `from` was the first to speak for `p`. Under mutex_.
+  void SpeaksFor(const Source& from, const Prefix& p);
   std::atomic<std::uint64_t> padded_{0};
   std::atomic<std::uint64_t> refused_{0};
   std::atomic<std::uint64_t> foreign_{0};

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdint>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -619,22 +620,38 @@ TEST(RtpsGuard, AReplayerKeepsNoDeadParticipantAlive) {
   EXPECT_FALSE(g.Admit(hello.b.data(), hello.b.size(), replayer, dead + std::chrono::seconds(61)));
 }
 
-// A flood of datagrams with fresh prefixes fills the prefix table; a full table gives up the
-// oldest prefix bound without an announcement, so participants that announced keep their
-// binding and a participant that comes after the flood is bound too: forgers of either are
-// refused. (Before, a full table let every later prefix pass unbound.)
+// A source numbered `i` (10.x.y.z:50123), apart from every From(n, port).
+SubmessageGuard::Source Numbered(std::uint32_t i) {
+  SubmessageGuard::Source s;
+  s.address[12] = 10;
+  for (int k = 0; k < 3; ++k) s.address[13 + k] = static_cast<std::uint8_t>(i >> (8 * k));
+  s.port = 50123;
+  return s;
+}
+
+// A datagram whose header names invented participant `i` (apart from every Message(n) prefix).
+Message Invented(std::uint32_t i) {
+  Message junk(0);
+  for (int k = 0; k < 4; ++k)
+    junk.b[8 + static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(i >> (8 * k));
+  junk.b[12] = 0xee;
+  junk.Data(1, 1);
+  return junk;
+}
+
+// A flood of datagrams with fresh prefixes, each from a socket of its own (a source speaks for a
+// few at most: below), fills the prefix table and the table of sources; a full prefix table
+// gives up the oldest prefix bound without an announcement, so participants that announced keep
+// their binding and a participant that comes after the flood is bound too: forgers of either
+// are refused. (Before, a full table let every later prefix pass unbound.)
 TEST(RtpsGuard, AFloodOfInventedParticipantsUnbindsNoRealOne) {
   const Clock::time_point t0{};
   SubmessageGuard g;
   const auto real = From(1, 40001), forger = From(1, 50123);
   const Message hello = Announced(&g, 10, real, t0);
   for (std::uint32_t i = 0; i < SubmessageGuard::kMaxParticipants + 5000; ++i) {
-    Message junk(0);
-    for (int k = 0; k < 4; ++k)
-      junk.b[8 + static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(i >> (8 * k));
-    junk.b[12] = 0xee;  // apart from every prefix Message(n) makes
-    junk.Data(1, 1);
-    ASSERT_TRUE(g.Admit(junk.b.data(), junk.b.size(), forger, t0));
+    const Message junk = Invented(i);
+    ASSERT_TRUE(g.Admit(junk.b.data(), junk.b.size(), Numbered(i), t0)) << i;
   }
   Message hb(10);
   hb.Heartbeat(1, 5000, 5000);
@@ -646,6 +663,86 @@ TEST(RtpsGuard, AFloodOfInventedParticipantsUnbindsNoRealOne) {
   late_hb.Heartbeat(1, 5000, 5000);
   EXPECT_FALSE(g.Admit(late_hb.b.data(), late_hb.b.size(), forger, t0));
   EXPECT_TRUE(g.Admit(late_hb.b.data(), late_hb.b.size(), From(1, 40002), t0));
+}
+
+// A socket speaks for one participant (a Fast DDS participant owns its sockets), a few while a
+// restarted one reuses its predecessor's port: one that speaks for kMaxPrefixesPerSource live
+// ones binds no more, so a flood of invented participants from one socket gets that many
+// through. They stay bound while the socket speaks for them; silent kRebindAfter they no longer
+// count, and a participant restarted on the port binds at once.
+TEST(RtpsGuard, ASocketSpeaksForAFewLiveParticipantsAtMost) {
+  using std::chrono::seconds;
+  const Clock::time_point t0{};
+  SubmessageGuard g;
+  const auto forger = From(1, 50123), real = From(1, 40001);
+  constexpr auto kMax = SubmessageGuard::kMaxPrefixesPerSource;
+  for (std::uint32_t i = 0; i < kMax; ++i) {
+    const Message m = Invented(i);
+    EXPECT_EQ(g.Judge(m.b.data(), m.b.size(), forger, t0), SubmessageGuard::Refusal::kNone) << i;
+  }
+  for (std::uint32_t i = kMax; i < 10000; ++i) {
+    const Message m = Invented(i);
+    ASSERT_EQ(g.Judge(m.b.data(), m.b.size(), forger, t0),
+              SubmessageGuard::Refusal::kSourceSpeaksForMany)
+        << i;
+  }
+  EXPECT_EQ(g.refused(), 10000u - kMax);
+  Announced(&g, 10, real, t0);  // another socket binds
+  // The refused ones were never bound: their prefixes are anyone's.
+  const Message late = Invented(kMax);
+  EXPECT_TRUE(g.Admit(late.b.data(), late.b.size(), Numbered(7), t0));
+  // Kept alive by their socket, the four still count ...
+  for (std::uint32_t i = 0; i < kMax; ++i) {
+    const Message m = Invented(i);
+    EXPECT_TRUE(g.Admit(m.b.data(), m.b.size(), forger, t0 + seconds(3)));
+  }
+  const Message next = Invented(20000);
+  EXPECT_FALSE(g.Admit(next.b.data(), next.b.size(), forger, t0 + seconds(3) + seconds(4)));
+  // ... silent kRebindAfter they do not: the socket may bind again (a restart on its port).
+  const auto silent = t0 + seconds(3) + SubmessageGuard::kRebindAfter;
+  Message reborn(60);
+  reborn.Announcement();
+  EXPECT_TRUE(g.Admit(reborn.b.data(), reborn.b.size(), forger, silent));
+  Message reborn_hb(60);
+  reborn_hb.Heartbeat(1, 5, 5);
+  EXPECT_FALSE(g.Admit(reborn_hb.b.data(), reborn_hb.b.size(), real, silent));  // bound to it
+}
+
+// A seeded campaign against a brute-force count: sockets each inventing participants of their
+// own, speaking again for some, silent for random spans. A datagram naming a participant not
+// yet bound is refused exactly when its socket has kMaxPrefixesPerSource others it was first to
+// speak for and was heard for within kRebindAfter (counted here from the admitted history).
+TEST(RtpsGuard, ASourcesLiveParticipantsAreCountedExactlyOverAnySchedule) {
+  using std::chrono::milliseconds;
+  for (std::uint32_t seed = 1; seed <= 40; ++seed) {
+    SCOPED_TRACE(::testing::Message() << "seed " << seed);
+    std::mt19937 rng(seed);
+    SubmessageGuard g;
+    constexpr std::uint32_t kSources = 5, kPerSource = 12;
+    // Last admitted time of each (source, participant); participants are the source's own.
+    std::vector<std::vector<std::optional<Clock::time_point>>> heard(
+        kSources, std::vector<std::optional<Clock::time_point>>(kPerSource));
+    Clock::time_point now{};
+    for (int step = 0; step < 3000; ++step) {
+      now += milliseconds(std::uniform_int_distribution<int>(0, 9)(rng) == 0 ? 3000 : 40);
+      const auto s = std::uniform_int_distribution<std::uint32_t>(0, kSources - 1)(rng);
+      const auto p = std::uniform_int_distribution<std::uint32_t>(0, kPerSource - 1)(rng);
+      const Message m = Invented(s * kPerSource + p);
+      const auto why = g.Judge(m.b.data(), m.b.size(), Numbered(s), now);
+      if (heard[s][p]) {  // bound to this source: always its own
+        ASSERT_EQ(why, SubmessageGuard::Refusal::kNone) << "step " << step;
+        heard[s][p] = now;
+        continue;
+      }
+      std::size_t live = 0;
+      for (const auto& t : heard[s]) live += t && now - *t < SubmessageGuard::kRebindAfter;
+      ASSERT_EQ(why, live < SubmessageGuard::kMaxPrefixesPerSource
+                         ? SubmessageGuard::Refusal::kNone
+                         : SubmessageGuard::Refusal::kSourceSpeaksForMany)
+          << "step " << step << " live " << live;
+      if (why == SubmessageGuard::Refusal::kNone) heard[s][p] = now;
+    }
+  }
 }
 
 std::string Mark(const std::string& mission) {

@@ -186,6 +186,38 @@ class GapForger : public eprosima::fastdds::dds::DomainParticipantListener {
     }
     return sent;
   }
+  /// Announces `count` invented participants (numbered from `first`) to every participant whose
+  /// name starts with `to_prefix`, at its metatraffic port (its user port − 1, RTPS's
+  /// well-known layout), from this forger's one socket: each a copy of the last announcement
+  /// Capture heard, its GUID prefix replaced wherever it stands, so every one is a well-formed
+  /// participant of the mission that Fast DDS would take in (a proxy, endpoint exchange, a
+  /// lease). Returns the datagrams sent (0 before an announcement is heard).
+  int FloodParticipants(const std::string& to_prefix, std::uint32_t first, std::uint32_t count) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (heard_.empty()) return 0;
+    auto copied = heard_.begin();  // one of the named participants', if one is heard
+    for (auto it = heard_.begin(); it != heard_.end(); ++it)
+      if (names_[it->first].rfind(to_prefix, 0) == 0) copied = it;
+    const auto& [real, announcement] = *copied;
+    std::vector<std::uint16_t> ports;
+    for (const auto& [prefix, name] : names_) {
+      if (name.rfind(to_prefix, 0) != 0) continue;
+      for (std::uint16_t port : ports_[prefix])
+        ports.push_back(static_cast<std::uint16_t>(port - 1));
+    }
+    int sent = 0;
+    std::vector<unsigned char> m;
+    for (std::uint32_t i = first; i < first + count; ++i) {
+      Prefix fake = {0x01, 0x0f, 0xfa, 0xce};  // apart from Fast DDS's (vendor, host, pid)
+      for (int k = 0; k < 4; ++k) fake[4 + k] = static_cast<unsigned char>(i >> (8 * k));
+      m = announcement;
+      for (auto at = m.begin();
+           (at = std::search(at, m.end(), real.begin(), real.end())) != m.end();)
+        at = std::copy(fake.begin(), fake.end(), at);
+      sent += SendTo(m, ports);
+    }
+    return sent;
+  }
   /// Sends a HEARTBEAT claiming that every writer of `from` on `topics` holds only sequence
   /// number `first` (firstSN = lastSN = first, the largest count): the readers take every earlier
   /// one for lost and skip what the writer sends below it. Returns the number of datagrams sent.

@@ -17,7 +17,14 @@
 //                   forges for every writer of every vantage process (renewed and restarted
 //                   ones as they are discovered) a GAP for 1..10⁶ and a HEARTBEAT at 5,000 to
 //                   every other vantage process (common/dds/rtps_guard.hpp, docs/faults.md).
+//   --as participant-flood
+//                   no participant of the mission: hears a vantage process's announcement on an
+//                   unused initial peer's port and, from one plain UDP socket, announces
+//                   --participants invented participants (copies of it under fresh GUID
+//                   prefixes) to every vantage process, --rounds times a second apart, the same
+//                   ones each round (a discovery flood: docs/security.md).
 #include <signal.h>
+#include <spdlog/spdlog.h>
 
 #include <chrono>
 #include <cstdio>
@@ -118,8 +125,13 @@ int main(int argc, char** argv) {
   std::string as = "outsider", out;
   dds::TransportOptions transport;
   dds::AddDdsOptions(app, &domain, &transport);
-  app.add_option("--as", as, "outsider, impostor, forger or gap-forger")
-      ->check(CLI::IsMember({"outsider", "impostor", "forger", "gap-forger"}));
+  app.add_option("--as", as, "outsider, impostor, forger, gap-forger or participant-flood")
+      ->check(CLI::IsMember({"outsider", "impostor", "forger", "gap-forger", "participant-flood"}));
+  int participants = 10000, rounds = 3;
+  app.add_option("--participants", participants, "participant-flood: invented participants")
+      ->check(CLI::Range(1, 1000000));
+  app.add_option("--rounds", rounds, "participant-flood: rounds, a second apart")
+      ->check(CLI::Range(1, 100000));
   app.add_option("--drones", drones, "drones to command (outsider)")->check(CLI::Range(1, 1000));
   app.add_option("--own", own, "impostor: the drone whose identity it holds")
       ->check(CLI::Range(1, 1000));
@@ -135,6 +147,40 @@ int main(int argc, char** argv) {
   vantage::process::SetupLogging("intruder");
   vantage::process::InstallStopHandler();
   nlohmann::json report = {{"as", as}};
+  if (as == "participant-flood") {
+    vantage::testing::GapForger forger;
+    if (!forger.Capture(domain)) {
+      report["participant"] = "refused: cannot bind an initial peer's port to hear announcements";
+      std::ofstream(out) << report.dump(2) << '\n';
+      return 0;
+    }
+    auto* listener = vantage::testing::JoinAsListener(domain, "listener", &forger);
+    if (listener == nullptr) {
+      report["participant"] = "refused";
+      std::ofstream(out) << report.dump(2) << '\n';
+      return 0;
+    }
+    std::int64_t datagrams = 0;
+    int done = 0;
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (!vantage::process::StopRequested() && std::chrono::steady_clock::now() < end &&
+           done < rounds) {
+      const int sent =
+          forger.FloodParticipants("vantage-", 0, static_cast<std::uint32_t>(participants));
+      if (sent > 0) {
+        datagrams += sent;
+        ++done;
+        spdlog::info("round {}: {} invented participants announced ({} datagrams)", done,
+                     participants, sent);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(sent > 0 ? 1000 : 100));
+    }
+    report["participant"] = "listener";
+    report["rounds"] = done;
+    report["flood_datagrams"] = datagrams;
+    { std::ofstream(out) << report.dump(2) << '\n'; }
+    vantage::process::ExitNow(0);  // no goodbye: a clean leave can abort a peer (process.hpp)
+  }
   if (as == "gap-forger") {
     vantage::testing::GapForger forger;
     if (replay && !forger.Capture(domain)) {

@@ -665,6 +665,40 @@ TEST(Launch, AnAdmittedForgerOfHeartbeatsAndGapsHoldsNoReader) {
   KeepIfFailed(mp);
 }
 
+// A discovery flood from one socket, as an unprivileged user can send it: the forger hears a
+// vantage process's announcement on an initial peer's port nobody uses and announces 10⁴
+// invented participants (copies of it under fresh GUID prefixes, well-formed and of this
+// mission) to every vantage process, three rounds a second apart. Fast DDS 2.9.1 takes each for
+// a participant (a proxy, endpoint exchange, a lease): 2,000 of them stopped a plain mission,
+// 500 slowed one 2.7×. The guard binds four live participants to a socket at most and refuses
+// the rest whole, and the run is the in-process one to the byte.
+TEST(Launch, AFloodOfInventedParticipantsFromOneSocketLeavesTheRunAsItWas) {
+  const std::string mp = TempDir("flood");
+  const int domain = Domain(13);
+  const std::string duration = "time.duration_s=300";
+  // The flood first: it hears the mission's first announcements and floods from the start.
+  const Proc flood = Start(
+      {kBin + "/vantage-intruder", "--domain", std::to_string(domain), "--as", "participant-flood",
+       "--participants", "10000", "--rounds", "3", "--seconds", "120", "--out", mp + ".flood.json"},
+      mp + ".flood.out");
+  const Proc launch =
+      Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", std::to_string(domain),
+             "--set", duration, "--no-plots", "--mission-id", "flood-test"},
+            mp + ".out");
+  const int rc = Wait(launch, std::chrono::seconds(120));
+  kill(flood.pid, SIGTERM);
+  ASSERT_EQ(Wait(flood, std::chrono::seconds(30)), 0) << Slurp(mp + ".flood.out");
+  const auto report = nlohmann::json::parse(Slurp(mp + ".flood.json"));
+  EXPECT_GE(report["rounds"].get<int>(), 1) << report;
+  // Each round to every process discovered by then (the first may find only a few).
+  EXPECT_GE(report["flood_datagrams"].get<int>(), 10000 * report["rounds"].get<int>());
+  ASSERT_EQ(rc, 0) << Slurp(mp + ".out");
+  ExpectTheSimulatorAndCoordinatorLog(
+      mp, "dropped a datagram from a socket that already speaks for other live participants");
+  ExpectTheInProcessRun(mp, duration);
+  KeepIfFailed(mp);
+}
+
 // The same forger against a mission under RTPS protection (make_pki.sh --protect full): its
 // discovery is encrypted, so the forger guesses agent 2's writers (user entity ids 1..24); every
 // real message is wrapped (SRTPS), so the guard refuses each clear HEARTBEAT and GAP of those
