@@ -673,30 +673,49 @@ TEST(Launch, AnAdmittedForgerOfHeartbeatsAndGapsHoldsNoReader) {
 // 500 slowed one 2.7×. The guard binds four live participants to a socket at most and refuses
 // the rest whole, and the run is the in-process one to the byte.
 TEST(Launch, AFloodOfInventedParticipantsFromOneSocketLeavesTheRunAsItWas) {
-  const std::string mp = TempDir("flood");
-  const int domain = Domain(13);
-  const std::string duration = "time.duration_s=300";
-  // The flood first: it hears the mission's first announcements and floods from the start.
-  const Proc flood = Start(
-      {kBin + "/vantage-intruder", "--domain", std::to_string(domain), "--as", "participant-flood",
-       "--participants", "10000", "--rounds", "3", "--seconds", "120", "--out", mp + ".flood.json"},
-      mp + ".flood.out");
-  const Proc launch =
-      Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", std::to_string(domain),
-             "--set", duration, "--no-plots", "--mission-id", "flood-test"},
-            mp + ".out");
-  const int rc = Wait(launch, std::chrono::seconds(120));
-  kill(flood.pid, SIGTERM);
-  ASSERT_EQ(Wait(flood, std::chrono::seconds(30)), 0) << Slurp(mp + ".flood.out");
-  const auto report = nlohmann::json::parse(Slurp(mp + ".flood.json"));
-  EXPECT_GE(report["rounds"].get<int>(), 1) << report;
-  // Each round to every process discovered by then (the first may find only a few).
-  EXPECT_GE(report["flood_datagrams"].get<int>(), 10000 * report["rounds"].get<int>());
-  ASSERT_EQ(rc, 0) << Slurp(mp + ".out");
-  ExpectTheSimulatorAndCoordinatorLog(
-      mp, "dropped a datagram from a socket that already speaks for other live participants");
-  ExpectTheInProcessRun(mp, duration);
-  KeepIfFailed(mp);
+  // Plain, and --secure: announcements are heard before any handshake, and under --secure the
+  // same flood had every agent declared lost at tick 0 (docs/faults.md).
+  const std::string pki = TempDir("pki_flood");
+  const std::string make = std::string(VANTAGE_SOURCE_DIR) + "/deploy/pki/make_pki.sh";
+  ASSERT_EQ(std::system((make + " " + pki + " 3 > /dev/null").c_str()), 0);
+  for (const bool secure : {false, true}) {
+    SCOPED_TRACE(secure ? "--secure" : "plain");
+    const std::string mp = TempDir(secure ? "flood_secure" : "flood");
+    const int domain = Domain(13);
+    const std::string duration = "time.duration_s=300";
+    // The flood first: it hears the mission's first announcements and floods from the start.
+    const Proc flood = Start({kBin + "/vantage-intruder", "--domain", std::to_string(domain),
+                              "--as", "participant-flood", "--participants", "10000", "--rounds",
+                              "3", "--seconds", "120", "--out", mp + ".flood.json"},
+                             mp + ".flood.out");
+    std::vector<std::string> args = {kBin + "/vantage-launch",
+                                     kPaper,
+                                     "--out",
+                                     mp,
+                                     "--domain",
+                                     std::to_string(domain),
+                                     "--set",
+                                     duration,
+                                     "--no-plots",
+                                     "--mission-id",
+                                     "flood-test"};
+    if (secure) args.insert(args.end(), {"--secure", pki});
+    const Proc launch = Start(args, mp + ".out");
+    const int rc = Wait(launch, std::chrono::seconds(120));
+    kill(flood.pid, SIGTERM);
+    ASSERT_EQ(Wait(flood, std::chrono::seconds(30)), 0) << Slurp(mp + ".flood.out");
+    const auto report = nlohmann::json::parse(Slurp(mp + ".flood.json"));
+    EXPECT_GE(report["rounds"].get<int>(), 1) << report;
+    // Each round to every process discovered by then (the first may find only a few).
+    EXPECT_GE(report["flood_datagrams"].get<int>(), 10000 * report["rounds"].get<int>());
+    ASSERT_EQ(rc, 0) << Slurp(mp + ".out");
+    EXPECT_TRUE(nlohmann::json::parse(Slurp(mp + "/summary.json")).at("faults").empty())
+        << Slurp(mp + "/summary.json");
+    ExpectTheSimulatorAndCoordinatorLog(
+        mp, "dropped a datagram from a socket that already speaks for other live participants");
+    ExpectTheInProcessRun(mp, duration);
+    KeepIfFailed(mp);
+  }
 }
 
 // The same forger against a mission under RTPS protection (make_pki.sh --protect full): its
