@@ -14,7 +14,9 @@ gap-forger: no participant of the mission, it reads GUIDs and ports from the cle
 and forges, every 20 ms from a plain UDP socket, a GAP for 1..10^6 and a HEARTBEAT at 5,000 for
 every writer of every vantage process, restarted and renewed ones as they appear; half of them
 first hear every participant's announcement on an unused initial peer's port and replay it from
-that socket, so the guard admits them, and send HEARTBEATs at 10^9 instead); and, each
+that socket, so the guard admits them, and send HEARTBEATs at 10^9 instead); and, drawn apart
+in one schedule in seven or so, a discovery flood (vantage-intruder --as participant-flood: 10^4
+invented participants announced from one socket, ten rounds); and, each
 drawn apart in one schedule in five, an agent killed before the first tick (with or without a
 restart), an agent paused for 3-12 s (longer than the lease: dropped, taken back, or still
 paused at the end), and a killed coordinator or simulator whose log loses its last 1-50 records
@@ -113,6 +115,10 @@ def draw(seed):
     # say 10^9 and must be dropped by the HEARTBEAT bound, their GAPs by the GAP bounds.
     if sched["gap_forger"]:
         sched["gap_forger"] = "replaying" if random.Random(seed * 104729 + 6).random() < 0.5 else "plain"
+    # A discovery flood (a stream of its own): from one socket, 10^4 participants invented from
+    # a copy of a process's announcement, ten rounds a second apart (the guard binds four live
+    # ones to a socket and drops the rest: docs/faults.md).
+    sched["participant_flood"] = random.Random(seed * 104729 + 7).random() < 0.15
     # Issue 28's kinds, each from a stream of its own: an agent killed before the first tick
     # (the team starts without it after run.boot_wait_s; a restart lets it join), an agent
     # paused for longer than the lease (dropped, taken back when it goes on, or still paused when
@@ -265,6 +271,12 @@ def run(sched, work, domain, cache, deadline_s=180):
         gap_forger = subprocess.Popen([os.path.join(BIN, "vantage-intruder"), "--domain", str(domain), "--as", "gap-forger",
                                        *replay, "--seconds", str(deadline_s), "--out", out + ".gap.json"],
                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    flood = None
+    if sched.get("participant_flood"):  # it hears on initial peer 62, the replaying forger on 63
+        flood = subprocess.Popen([os.path.join(BIN, "vantage-intruder"), "--domain", str(domain), "--as",
+                                  "participant-flood", "--capture-pid", "62", "--participants", "10000",
+                                  "--rounds", "10", "--seconds", str(deadline_s), "--out", out + ".flood.json"],
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     start = time.monotonic()
     metrics = os.path.join(out, "metrics.csv" if sched["mission"] == "angle_aware" else "cao_metrics.csv")
     pauses = sorted(sched["pauses"], key=lambda p: p["after_s"])
@@ -295,7 +307,8 @@ def run(sched, work, domain, cache, deadline_s=180):
             violations.append("hang: the launcher did not end within %d s" % deadline_s)
             p.kill()
             p.wait()
-    for intruder, report in ((rogue, out + ".rogue.json"), (gap_forger, out + ".gap.json")):
+    for intruder, report in ((rogue, out + ".rogue.json"), (gap_forger, out + ".gap.json"),
+                             (flood, out + ".flood.json")):
         if intruder is None:
             continue
         intruder.terminate()
@@ -394,6 +407,8 @@ def describe(s):
         parts.append("rogue " + s["rogue"])
     if s.get("gap_forger"):
         parts.append("RTPS forger" + (" replaying announcements" if s["gap_forger"] == "replaying" else ""))
+    if s.get("participant_flood"):
+        parts.append("discovery flood")
     if s.get("shared_out"):
         parts.append("second launcher on the run directory")
     return ", ".join(parts)

@@ -19,6 +19,8 @@ namespace {
 constexpr std::size_t kMaxHead = 8192;
 // Bytes a stream client may have pending before it is dropped (it reconnects to the newest state).
 constexpr std::size_t kMaxPending = 4u << 20;
+// The kernel's send buffer of a client socket (loopback autotuning would let it reach 4 MiB).
+constexpr int kSendBuffer = 256 << 10;
 
 const char* Reason(int status) {
   switch (status) {
@@ -176,18 +178,25 @@ void HttpServer::Serve(Client& c) {
 
 void HttpServer::SendEvents(std::vector<Client>& clients) {
   std::lock_guard<std::mutex> lock(mu_);
+  std::size_t total = 0;
+  for (const Client& c : clients) total += c.out.size();
   for (Client& c : clients) {
     if (!c.streaming || c.closing) continue;
+    const bool behind = !c.out.empty();  // what it was sent last time is not all out yet
     for (const auto& [event, l] : latest_) {
       std::uint64_t& seen = c.seen[event];
       if (seen == l.version) continue;
-      if (c.out.size() + l.frame.size() >
-          kMaxPending) {  // not keeping up: it reconnects to the newest
+      // Not keeping up (its own backlog too long, or behind while all backlogs together are
+      // over kMaxPendingTotal): dropped, and it reconnects to the newest state.
+      if (c.out.size() + l.frame.size() > kMaxPending ||
+          (behind && total + l.frame.size() > kMaxPendingTotal)) {
+        total -= c.out.size();
         c.closing = true;
         c.out.clear();
         ++clients_dropped_;
         break;
       }
+      total += l.frame.size();
       c.out += l.frame;
       seen = l.version;
       ++events_sent_;
@@ -213,6 +222,20 @@ void HttpServer::Loop() {
       while (true) {
         const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
         if (fd < 0) break;
+        if (clients.size() >= kMaxClients) {  // answered at once, never kept
+          static const std::string kBusy = [] {
+            const std::string body =
+                "the viewer serves " + std::to_string(kMaxClients) + " clients at most\n";
+            return "HTTP/1.1 503 Service Unavailable\r\nContent-Type: text/plain\r\n"
+                   "Content-Length: " +
+                   std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n" + body;
+          }();
+          (void)::send(fd, kBusy.data(), kBusy.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+          ::close(fd);
+          ++clients_refused_;
+          continue;
+        }
+        ::setsockopt(fd, SOL_SOCKET, SO_SNDBUF, &kSendBuffer, sizeof kSendBuffer);
         Client c;
         c.fd = fd;
         clients.push_back(std::move(c));
@@ -251,6 +274,9 @@ void HttpServer::Loop() {
         }
       }
     }
+    std::size_t pending = 0;
+    for (const Client& c : clients) pending += c.out.size();
+    pending_bytes_ = pending;
     for (auto it = clients.begin(); it != clients.end();) {
       if (it->closing && it->out.empty()) {
         if (it->streaming) --stream_clients_;

@@ -8,6 +8,11 @@
 // that does not keep up (its socket buffer full for a whole event) is dropped, and it reconnects
 // (EventSource does that by itself) to the newest state. Requests are read up to 8 KiB of
 // headers; anything else than GET of a known path is answered 404 / 405 and closed.
+// Bounded whatever the clients do: kMaxClients connections (one more is answered 503 and
+// closed), each stream client's backlog at most 4 MiB, all backlogs together kMaxPendingTotal
+// (a client still behind when they are over it is dropped; one keeping up gets its next frames
+// regardless), and each socket's kernel send buffer 256 KiB. 100 stalled clients held 421 MB
+// before these caps.
 #pragma once
 
 #include <atomic>
@@ -43,6 +48,10 @@ std::string SseFrame(const std::string& event, const std::string& data);
 class HttpServer {
  public:
   using Handler = std::function<Response(const RequestLine&)>;
+  /// Connections served at once.
+  static constexpr std::size_t kMaxClients = 64;
+  /// Bytes pending for all clients together before a client that is behind is dropped.
+  static constexpr std::size_t kMaxPendingTotal = 32u << 20;
 
   /// Binds `address:port` (port 0: any free one; see port()). Throws std::runtime_error naming
   /// the address when it cannot.
@@ -67,6 +76,10 @@ class HttpServer {
   std::uint64_t events_sent() const { return events_sent_.load(); }
   std::uint64_t clients_dropped() const { return clients_dropped_.load(); }
   int stream_clients() const { return stream_clients_.load(); }
+  /// Connections answered 503 because kMaxClients were open.
+  std::uint64_t clients_refused() const { return clients_refused_.load(); }
+  /// Bytes pending for all clients, as of the server's last pass.
+  std::size_t pending_bytes() const { return pending_bytes_.load(); }
 
  private:
   struct Client;
@@ -89,6 +102,8 @@ class HttpServer {
   std::atomic<std::uint64_t> events_sent_{0};
   std::atomic<std::uint64_t> clients_dropped_{0};
   std::atomic<int> stream_clients_{0};
+  std::atomic<std::uint64_t> clients_refused_{0};
+  std::atomic<std::size_t> pending_bytes_{0};
   std::thread thread_;
 };
 

@@ -127,7 +127,11 @@ int main(int argc, char** argv) {
   dds::AddDdsOptions(app, &domain, &transport);
   app.add_option("--as", as, "outsider, impostor, forger, gap-forger or participant-flood")
       ->check(CLI::IsMember({"outsider", "impostor", "forger", "gap-forger", "participant-flood"}));
-  int participants = 10000, rounds = 3;
+  int participants = 10000, rounds = 3, capture_pid = 63;
+  app.add_option("--capture-pid", capture_pid,
+                 "gap-forger --replay, participant-flood: hear announcements on the initial peer "
+                 "port of this participant id (7400 + 250 domain + 10 + 2 id), one nobody uses")
+      ->check(CLI::Range(0, 119));
   app.add_option("--participants", participants, "participant-flood: invented participants")
       ->check(CLI::Range(1, 1000000));
   app.add_option("--rounds", rounds, "participant-flood: rounds, a second apart")
@@ -149,7 +153,7 @@ int main(int argc, char** argv) {
   nlohmann::json report = {{"as", as}};
   if (as == "participant-flood") {
     vantage::testing::GapForger forger;
-    if (!forger.Capture(domain)) {
+    if (!forger.Capture(domain, capture_pid)) {
       report["participant"] = "refused: cannot bind an initial peer's port to hear announcements";
       std::ofstream(out) << report.dump(2) << '\n';
       return 0;
@@ -183,7 +187,7 @@ int main(int argc, char** argv) {
   }
   if (as == "gap-forger") {
     vantage::testing::GapForger forger;
-    if (replay && !forger.Capture(domain)) {
+    if (replay && !forger.Capture(domain, capture_pid)) {
       report["participant"] = "refused: cannot bind an initial peer's port to hear announcements";
       std::ofstream(out) << report.dump(2) << '\n';
       return 0;

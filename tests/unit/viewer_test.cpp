@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -123,6 +124,55 @@ TEST(Http, AClientThatDoesNotReadIsDroppedAndPublishingGoesOn) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   EXPECT_EQ(server.stream_clients(), 0);
   ::close(fd);
+  server.Stop();
+}
+
+// Clients that connect and never read cost a bounded total: kMaxClients of them are served and
+// one more is answered 503 at once; while big frames are published, the backlogs of all of them
+// together stay within kMaxPendingTotal and a frame per client (one that is behind is dropped
+// first), the stalled ones are dropped, and once they are gone a new client is served.
+TEST(Http, StalledClientsAreCappedInNumberAndInMemory) {
+  HttpServer server("127.0.0.1", 0, std::chrono::milliseconds(5));
+  server.Start();
+  std::vector<int> stalled;
+  const std::string req = "GET /events HTTP/1.1\r\n\r\n";
+  for (std::size_t i = 0; i < HttpServer::kMaxClients; ++i) {
+    const int fd = Connect(server.port());
+    const int small = 4096;
+    ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
+    ::send(fd, req.data(), req.size(), 0);
+    stalled.push_back(fd);
+  }
+  for (int i = 0; i < 400 && server.stream_clients() < static_cast<int>(HttpServer::kMaxClients);
+       ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_EQ(server.stream_clients(), static_cast<int>(HttpServer::kMaxClients));
+  const std::string busy = Get(server.port(), req);  // one more: refused, not kept
+  EXPECT_EQ(busy.rfind("HTTP/1.1 503", 0), 0u) << busy;
+  EXPECT_NE(busy.find(std::to_string(HttpServer::kMaxClients) + " clients at most"),
+            std::string::npos)
+      << busy;
+  EXPECT_EQ(server.clients_refused(), 1u);
+  const std::size_t frame = (1u << 20) + 64;  // a 1 MiB map and its SSE framing
+  std::size_t most = 0;
+  for (int i = 0; i < 300; ++i) {
+    server.Publish("map", std::string(1 << 20, 'x') + std::to_string(i));
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    most = std::max(most, server.pending_bytes());
+  }
+  std::printf("most pending for %zu stalled clients: %.1f MiB\n", HttpServer::kMaxClients,
+              static_cast<double>(most) / (1 << 20));
+  // Without the total bound, 64 stalled clients held up to 4 MiB each (158 MiB seen).
+  EXPECT_LE(most, HttpServer::kMaxPendingTotal + HttpServer::kMaxClients * frame);
+  EXPECT_GT(most, 0u);
+  EXPECT_GE(server.clients_dropped(), HttpServer::kMaxClients / 2);
+  for (int fd : stalled) ::close(fd);
+  for (int i = 0; i < 400 && server.stream_clients() != 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_EQ(server.stream_clients(), 0);
+  EXPECT_EQ(server.clients_refused(), 1u);
+  const std::string again = Get(server.port(), "GET /nothing HTTP/1.1\r\n\r\n");
+  EXPECT_EQ(again.rfind("HTTP/1.1 404", 0), 0u) << again;  // served again
   server.Stop();
 }
 
