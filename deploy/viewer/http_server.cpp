@@ -230,9 +230,13 @@ void HttpServer::Loop() {
                    "Content-Length: " +
                    std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n" + body;
           }();
+          ++clients_refused_;  // before the answer: whoever reads it sees the count
           (void)::send(fd, kBusy.data(), kBusy.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+          // Its request, read (8 KiB at most): closing on unread data would reset the answer.
+          char sink[2048];
+          for (int k = 0; k < 4 && ::recv(fd, sink, sizeof sink, MSG_DONTWAIT) > 0; ++k) {
+          }
           ::close(fd);
-          ++clients_refused_;
           continue;
         }
         ::setsockopt(fd, SOL_SOCKET, SO_SNDBUF, &kSendBuffer, sizeof kSendBuffer);

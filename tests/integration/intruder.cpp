@@ -113,6 +113,27 @@ nlohmann::json Forge(dds::Participant& p, int drones, int target, double seconds
           {"metrics", metrics}, {"huge_poses", huge}, {"last_clock_tick", k}};
 }
 
+// The raw forgers (gap-forger, participant-flood): no participant of the mission, a passive
+// listener that learns GUIDs and ports, and, when `capture_pid` >= 0, the announcements heard on
+// that initial peer's port; then `attack(forger, report)`, the report written to `out`.
+template <typename Attack>
+int RawForger(int domain, int capture_pid, const std::string& out, nlohmann::json& report,
+              Attack&& attack) {
+  testing::GapForger forger;
+  auto refused = [&](const char* why) {
+    report["participant"] = why;
+    std::ofstream(out) << report.dump(2) << '\n';
+    return 0;
+  };
+  if (capture_pid >= 0 && !forger.Capture(domain, capture_pid))
+    return refused("refused: cannot bind an initial peer's port to hear announcements");
+  if (testing::JoinAsListener(domain, "listener", &forger) == nullptr) return refused("refused");
+  attack(forger, report);
+  report["participant"] = "listener";
+  { std::ofstream(out) << report.dump(2) << '\n'; }
+  process::ExitNow(0);  // no goodbye: a clean leave can abort a peer (process.hpp)
+}
+
 }  // namespace
 }  // namespace vantage
 
@@ -152,62 +173,39 @@ int main(int argc, char** argv) {
   vantage::process::InstallStopHandler();
   nlohmann::json report = {{"as", as}};
   if (as == "participant-flood") {
-    vantage::testing::GapForger forger;
-    if (!forger.Capture(domain, capture_pid)) {
-      report["participant"] = "refused: cannot bind an initial peer's port to hear announcements";
-      std::ofstream(out) << report.dump(2) << '\n';
-      return 0;
-    }
-    auto* listener = vantage::testing::JoinAsListener(domain, "listener", &forger);
-    if (listener == nullptr) {
-      report["participant"] = "refused";
-      std::ofstream(out) << report.dump(2) << '\n';
-      return 0;
-    }
-    std::int64_t datagrams = 0;
-    int done = 0;
-    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-    while (!vantage::process::StopRequested() && std::chrono::steady_clock::now() < end &&
-           done < rounds) {
-      const int sent =
-          forger.FloodParticipants("vantage-", 0, static_cast<std::uint32_t>(participants));
-      if (sent > 0) {
-        datagrams += sent;
-        ++done;
-        spdlog::info("round {}: {} invented participants announced ({} datagrams)", done,
-                     participants, sent);
+    return vantage::RawForger(domain, capture_pid, out, report, [&](auto& forger, auto& r) {
+      std::int64_t datagrams = 0;
+      int done = 0;
+      const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+      while (!vantage::process::StopRequested() && std::chrono::steady_clock::now() < end &&
+             done < rounds) {
+        const int sent =
+            forger.FloodParticipants("vantage-", 0, static_cast<std::uint32_t>(participants));
+        if (sent > 0) {
+          datagrams += sent;
+          ++done;
+          spdlog::info("round {}: {} invented participants announced ({} datagrams)", done,
+                       participants, sent);
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(sent > 0 ? 1000 : 100));
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(sent > 0 ? 1000 : 100));
-    }
-    report["participant"] = "listener";
-    report["rounds"] = done;
-    report["flood_datagrams"] = datagrams;
-    { std::ofstream(out) << report.dump(2) << '\n'; }
-    vantage::process::ExitNow(0);  // no goodbye: a clean leave can abort a peer (process.hpp)
+      r["rounds"] = done;
+      r["flood_datagrams"] = datagrams;
+    });
   }
   if (as == "gap-forger") {
-    vantage::testing::GapForger forger;
-    if (replay && !forger.Capture(domain, capture_pid)) {
-      report["participant"] = "refused: cannot bind an initial peer's port to hear announcements";
-      std::ofstream(out) << report.dump(2) << '\n';
-      return 0;
-    }
-    auto* listener = vantage::testing::JoinAsListener(domain, "listener", &forger);
-    if (listener == nullptr) {
-      report["participant"] = "refused";
-      std::ofstream(out) << report.dump(2) << '\n';
-      return 0;
-    }
-    std::int64_t datagrams = 0;
-    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-    while (!vantage::process::StopRequested() && std::chrono::steady_clock::now() < end) {
-      datagrams += forger.ForgeForEveryone("vantage-", 1000000, replay ? 1000000000 : 5000, replay);
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    report["participant"] = "listener";
-    report["forged_datagrams"] = datagrams;
-    { std::ofstream(out) << report.dump(2) << '\n'; }
-    vantage::process::ExitNow(0);  // no goodbye: a clean leave can abort a peer (process.hpp)
+    return vantage::RawForger(
+        domain, replay ? capture_pid : -1, out, report, [&](auto& forger, auto& r) {
+          std::int64_t datagrams = 0;
+          const auto end =
+              std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+          while (!vantage::process::StopRequested() && std::chrono::steady_clock::now() < end) {
+            datagrams +=
+                forger.ForgeForEveryone("vantage-", 1000000, replay ? 1000000000 : 5000, replay);
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+          }
+          r["forged_datagrams"] = datagrams;
+        });
   }
   try {
     dds::Participant p(domain, "intruder", transport);
