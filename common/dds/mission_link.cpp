@@ -32,8 +32,14 @@ std::optional<MissionInfo> WaitForMission(Participant& participant,
     }
     const auto now = std::chrono::steady_clock::now();
     if (now >= deadline) {
-      spdlog::error("no mission received within {} s: is vantage-coordinator running on domain {}?",
-                    timeout.count() / 1000.0, domain_id);
+      if (participant.unreachable_note().empty()) {
+        spdlog::error(
+            "no mission received within {} s: is vantage-coordinator running on domain {}?",
+            timeout.count() / 1000.0, domain_id);
+      } else {
+        spdlog::error("no mission received within {} s on domain {}: {}", timeout.count() / 1000.0,
+                      domain_id, participant.unreachable_note());
+      }
       return std::nullopt;
     }
     if (now >= next_note) {

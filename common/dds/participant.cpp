@@ -358,7 +358,7 @@ Participant::Participant(int domain_id, const std::string& name, const Transport
   }
   auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
   // Enough ports probed per initial peer for a few dozen participants on one host.
-  udp->maxInitialPeersRange = 64;
+  udp->maxInitialPeersRange = kProbedParticipantIds;
   udp->sendBufferSize = 1 << 22;
   udp->receiveBufferSize = 1 << 22;
   std::vector<std::string> peers = transport.peers;
@@ -370,6 +370,7 @@ Participant::Participant(int domain_id, const std::string& name, const Transport
     udp->interfaceWhiteList.emplace_back(
         "127.0.0.1");  // peers on this host may be sent to as localhost
   }
+  std::shared_ptr<ReceivePorts> receive_ports;  // what the guarded transport could bind
   if (transport.rtps_guard) {
     // Under RTPS protection (make_pki.sh --protect full) the guard refuses clear submessages of
     // the entities it always wraps (rtps_guard.hpp). A missing governance is named below.
@@ -377,8 +378,9 @@ Participant::Participant(int domain_id, const std::string& name, const Transport
         transport.pki_dir.empty() ? "" : SecurityFiles(transport.pki_dir, transport.identity)[1];
     const bool rtps_protected = !governance.empty() && std::filesystem::exists(governance) &&
                                 GovernanceProtectsRtps(governance);
+    receive_ports = std::make_shared<ReceivePorts>();
     pq.transport().user_transports.push_back(
-        GuardedTransport(udp, rtps_protected, transport.mission_id));
+        GuardedTransport(udp, rtps_protected, transport.mission_id, receive_ports));
   } else {
     pq.transport().user_transports.push_back(udp);
   }
@@ -424,6 +426,10 @@ Participant::Participant(int domain_id, const std::string& name, const Transport
              : " (security: a certificate, key, governance or permissions file of identity '" +
                    transport.identity +
                    "' is invalid, not signed by the mission CA, or revoked by its crl.pem)"));
+  }
+  if (receive_ports) {
+    unreachable_note_ = UnreachableNote(domain_id, receive_ports->tried());
+    if (!unreachable_note_.empty()) spdlog::warn("{}", unreachable_note_);
   }
   publisher();  // the default partition's, made now so a failure shows at start
   subscriber();

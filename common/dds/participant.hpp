@@ -185,6 +185,9 @@ class Participant {
   }
 
   const std::string& mission_id() const { return mission_id_; }
+  /// Why peers may not find this participant (its discovery port lies beyond the ports they
+  /// probe, those being held: rtps_guard.hpp's UnreachableNote), or empty. Logged at start.
+  const std::string& unreachable_note() const { return unreachable_note_; }
   /// The DDS name of topic `name` ("vantage/pose", or "rt/vantage/pose" with ros2_names) and of
   /// IDL type `idl_name` ("vantage::msg::Pose", or "vantage::msg::dds_::Pose_").
   std::string DdsTopicName(const std::string& name) const {
@@ -196,6 +199,7 @@ class Participant {
 
  private:
   std::string mission_id_;
+  std::string unreachable_note_;
   bool ros2_names_ = false;
   class Discovery;
   std::unique_ptr<Discovery> discovery_;

@@ -3,6 +3,7 @@
 #include <fastdds/rtps/transport/ChainingTransport.h>
 #include <fastdds/rtps/transport/ChainingTransportDescriptor.h>
 #include <fastdds/rtps/transport/TransportReceiverInterface.h>
+#include <fastrtps/utils/IPLocator.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -475,13 +476,15 @@ namespace rtps = eprosima::fastdds::rtps;
 
 struct GuardDescriptor final : public rtps::ChainingTransportDescriptor {
   GuardDescriptor(std::shared_ptr<rtps::TransportDescriptorInterface> low, bool is_protected,
-                  std::string mission_id)
+                  std::string mission_id, std::shared_ptr<ReceivePorts> receive_ports)
       : ChainingTransportDescriptor(std::move(low)),
         rtps_protected(is_protected),
-        mission(std::move(mission_id)) {}
+        mission(std::move(mission_id)),
+        ports(std::move(receive_ports)) {}
   rtps::TransportInterface* create_transport() const override;
   bool rtps_protected;
   std::string mission;
+  std::shared_ptr<ReceivePorts> ports;
 };
 
 class GuardTransport final : public rtps::ChainingTransport {
@@ -490,6 +493,15 @@ class GuardTransport final : public rtps::ChainingTransport {
       : ChainingTransport(d), descriptor_(d), guard_(d.rtps_protected, d.mission) {}
 
   rtps::TransportDescriptorInterface* get_configuration() override { return &descriptor_; }
+
+  bool OpenInputChannel(const eprosima::fastrtps::rtps::Locator_t& loc,
+                        rtps::TransportReceiverInterface* receiver,
+                        std::uint32_t max_message_size) override {
+    const bool bound = ChainingTransport::OpenInputChannel(loc, receiver, max_message_size);
+    if (descriptor_.ports && !eprosima::fastrtps::rtps::IPLocator::isMulticast(loc))
+      descriptor_.ports->Add(loc.port, bound);
+    return bound;
+  }
 
   bool send(eprosima::fastrtps::rtps::SenderResource* low,
             const eprosima::fastrtps::rtps::octet* buffer, std::uint32_t size,
@@ -575,10 +587,53 @@ rtps::TransportInterface* GuardDescriptor::create_transport() const {
 
 }  // namespace
 
+void ReceivePorts::Add(std::uint32_t port, bool bound) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  tried_.emplace_back(port, bound);
+}
+
+std::vector<std::pair<std::uint32_t, bool>> ReceivePorts::tried() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return tried_;
+}
+
+std::string UnreachableNote(int domain, const std::vector<std::pair<std::uint32_t, bool>>& tried) {
+  // RTPS's well-known ports (DDSI-RTPS 9.6.1.1): PB = 7400, DG = 250, PG = 2, d1 = 10.
+  const std::int64_t first = 7400 + 250 * static_cast<std::int64_t>(domain) + 10;
+  const std::int64_t last = first + 2 * (kProbedParticipantIds - 1);
+  auto metatraffic = [&](std::uint32_t port) {
+    return port >= first && (port - first) % 2 == 0 && port < first + 250 - 10;
+  };
+  std::int64_t bound = -1;
+  std::vector<std::uint32_t> held;
+  for (const auto& [port, ok] : tried) {
+    if (!metatraffic(port)) continue;
+    if (!ok && port <= last) held.push_back(port);
+    if (ok && bound < 0) bound = port;
+  }
+  if (bound < 0 || bound <= last) return "";
+  std::string list;
+  for (std::size_t i = 0; i < held.size(); ++i) {
+    if (i == 3 && held.size() > 5) {
+      list += ", … " + std::to_string(held.size() - 4) + " more …, " + std::to_string(held.back());
+      break;
+    }
+    list += (i ? ", " : "") + std::to_string(held[i]);
+  }
+  return "this process receives discovery on UDP port " + std::to_string(bound) + ", beyond the " +
+         std::to_string(kProbedParticipantIds) + " ports peers probe on domain " +
+         std::to_string(domain) + " (" + std::to_string(first) + ".." + std::to_string(last) +
+         ", every second one): UDP port" + (held.size() == 1 ? " " : "s ") + list +
+         (held.size() == 1 ? " was" : " were") +
+         " held (by other participants, or by another program), so a peer that has not heard "
+         "from this process cannot find it";
+}
+
 std::shared_ptr<rtps::TransportDescriptorInterface> GuardedTransport(
     std::shared_ptr<rtps::TransportDescriptorInterface> low, bool rtps_protected,
-    const std::string& mission) {
-  return std::make_shared<GuardDescriptor>(std::move(low), rtps_protected, mission);
+    const std::string& mission, std::shared_ptr<ReceivePorts> ports) {
+  return std::make_shared<GuardDescriptor>(std::move(low), rtps_protected, mission,
+                                           std::move(ports));
 }
 
 bool GovernanceProtectsRtps(const std::string& governance_path) {

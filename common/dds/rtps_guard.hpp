@@ -273,14 +273,40 @@ std::vector<std::uint8_t> MissionMark(const std::string& mission_id);
 /// submessage flags) says it belongs to by MissionMark; empty when it says none or cannot be read.
 std::string AnnouncedMission(const std::uint8_t* body, std::size_t len, std::uint8_t flags);
 
+/// The unicast UDP ports a guarded transport was asked to receive on, in order, each with whether
+/// it could bind it. Fast DDS 2.9 numbers participants per process from 0, so processes on one
+/// host ask for the same well-known ports and each moves on to the next participant id's port
+/// (+2) until one is free: a held port is routine, not an error.
+class ReceivePorts {
+ public:
+  void Add(std::uint32_t port, bool bound);
+  std::vector<std::pair<std::uint32_t, bool>> tried() const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<std::pair<std::uint32_t, bool>> tried_;
+};
+
+/// Participant ids whose well-known ports a participant probes for its initial peers (the UDP
+/// transport's maxInitialPeersRange, participant.cpp).
+inline constexpr int kProbedParticipantIds = 64;
+
+/// Why peers may not find a participant on `domain` that asked for `tried` ports: empty when the
+/// metatraffic unicast port it bound (7400 + 250 domain + 10 + 2 id) has an id below
+/// kProbedParticipantIds, else a sentence naming the port it bound, the range peers probe and
+/// the ports of that range it found held (by other participants, or by another program: an
+/// unprivileged user who binds them all hides every process that starts after).
+std::string UnreachableNote(int domain, const std::vector<std::pair<std::uint32_t, bool>>& tried);
+
 /// `low` (the UDP transport) wrapped in a Fast DDS ChainingTransport that runs every received
 /// datagram through a SubmessageGuard of its own (Admit, then Inspect; `mission` as the guard's)
-/// and sends untouched. It
+/// and sends untouched; the unicast ports it opens (or cannot) go to `ports` when given. It
 /// logs the first PADded submessage and the first datagram refused, and then at most one line
 /// a second of each, with the count so far.
 std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface> GuardedTransport(
     std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface> low,
-    bool rtps_protected = false, const std::string& mission = "");
+    bool rtps_protected = false, const std::string& mission = "",
+    std::shared_ptr<ReceivePorts> ports = nullptr);
 
 /// Whether a DDS Security governance document (the signed governance.p7s, its XML in clear)
 /// protects every RTPS message: it names rtps_protection_kind, and every one it names is SIGN or

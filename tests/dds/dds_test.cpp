@@ -1,7 +1,12 @@
 // Two participants in one process on a domain derived from the pid, topics named after the
 // test; every wait has a deadline.
+#include <arpa/inet.h>
 #include <fastdds/rtps/common/SerializedPayload.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -10,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "common/dds/convert.hpp"
@@ -17,6 +23,7 @@
 #include "common/dds/liveness.hpp"
 #include "common/dds/mission_link.hpp"
 #include "common/dds/participant.hpp"
+#include "common/dds/rtps_guard.hpp"
 #include "tests/loopback_participant.hpp"
 #include "vantagePubSubTypes.h"
 
@@ -271,6 +278,49 @@ TEST(Participant, TwoMissionsOnOneDomainNeverMix) {
   EXPECT_NE(CheckMissionId("a*"), "");
   EXPECT_NE(CheckMissionId(""), "");
   EXPECT_EQ(CheckMissionId("paper-0f3a_2"), "");
+}
+
+// Another program (any user may) holding all 64 discovery ports peers probe on the domain: Fast
+// DDS moves the participant's port past them, where no peer looks, and the mission would wait
+// for a coordinator that cannot find it. The participant names the port it bound, the range and
+// the held ports at start, and WaitForMission's time-out says so instead of "is the coordinator
+// running?". With the ports free the note is empty.
+TEST(Participant, DiscoveryPortsHeldByAnotherProgramAreNamed) {
+  const int domain = TestDomain();
+  const int first = 7400 + 250 * domain + 10;  // RTPS's well-known ports, participant id 0
+  std::vector<int> held;
+  for (int k = 0; k < kProbedParticipantIds; ++k) {
+    const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(static_cast<std::uint16_t>(first + 2 * k));
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0) << first + 2 * k;
+    held.push_back(fd);
+  }
+  std::ostringstream log;
+  auto sink = std::make_shared<spdlog::sinks::ostream_sink_mt>(log);
+  spdlog::default_logger()->sinks().push_back(sink);
+  {
+    Participant hidden(domain, "hidden");
+    const std::string& note = hidden.unreachable_note();
+    EXPECT_NE(note.find("receives discovery on UDP port " +
+                        std::to_string(first + 2 * kProbedParticipantIds)),
+              std::string::npos)
+        << note;
+    EXPECT_NE(note.find(std::to_string(first) + ".." + std::to_string(first + 126)),
+              std::string::npos)
+        << note;
+    EXPECT_FALSE(WaitForMission(hidden, std::chrono::milliseconds(300), "test", domain));
+  }
+  spdlog::default_logger()->sinks().pop_back();
+  for (int fd : held) ::close(fd);
+  EXPECT_NE(log.str().find("no mission received within 0.3 s on domain " + std::to_string(domain) +
+                           ": this process receives discovery on UDP port"),
+            std::string::npos)
+      << log.str();
+  Participant visible(domain, "visible");
+  EXPECT_EQ(visible.unreachable_note(), "");
 }
 
 TEST(Participant, LargePatchArrivesIntact) {

@@ -745,6 +745,30 @@ TEST(RtpsGuard, ASourcesLiveParticipantsAreCountedExactlyOverAnySchedule) {
   }
 }
 
+// Domain 5's discovery ports (7400 + 250·5 + 10 + 2 id) are 8660, 8662, …; peers probe ids
+// 0..63, 8660..8786. A participant that bound one of them is found; one pushed past them (every
+// one held) gets a note naming its port, the range and the held ones.
+TEST(RtpsGuard, AParticipantPushedPastTheProbedPortsIsNamed) {
+  EXPECT_EQ(UnreachableNote(5, {{8660, true}, {8661, true}}), "");
+  EXPECT_EQ(UnreachableNote(5, {{8660, false}, {8661, true}, {8662, true}}), "");  // id 1
+  EXPECT_EQ(UnreachableNote(5, {{8786, true}}), "");                               // id 63
+  EXPECT_EQ(UnreachableNote(5, {}), "");  // nothing bound: nothing to say
+  std::vector<std::pair<std::uint32_t, bool>> tried;
+  for (std::uint32_t k = 0; k < 64; ++k) tried.emplace_back(8660 + 2 * k, false);
+  tried.emplace_back(8788, true);
+  tried.emplace_back(8789, true);  // its user traffic port: not a discovery port
+  const std::string note = UnreachableNote(5, tried);
+  EXPECT_NE(note.find("UDP port 8788, beyond the 64 ports peers probe on domain 5 (8660..8786"),
+            std::string::npos)
+      << note;
+  EXPECT_NE(note.find("8660, 8662, 8664, … 60 more …, 8786 were held"), std::string::npos) << note;
+  // Only one held, past which the next free one lies outside: the port another mission's
+  // participants fill up to id 63 and one program holds the last.
+  std::vector<std::pair<std::uint32_t, bool>> one = {{8786, false}, {8788, true}};
+  EXPECT_NE(UnreachableNote(5, one).find("UDP port 8786 was held"), std::string::npos)
+      << UnreachableNote(5, one);
+}
+
 std::string Mark(const std::string& mission) {
   const std::vector<std::uint8_t> m = MissionMark(mission);
   return std::string(m.begin(), m.end());
