@@ -80,10 +80,10 @@ class LockstepAgent {
                     [&](const dds::TermsData& d) {
                       if (d.drone_id == io_.id && d.tick >= k_) terms_[d.tick] = d.terms;
                     });
-    // Our own partition: a state for this drone from another participant is a second process
-    // flying it (started at the same moment, so IdAlreadyFlown missed it, or holding this
-    // agent's identity). Two agents for one drone would both command it: stop.
-    if (dds::SecondFlyer(io_.state_reader, io_.state_writer.handle(), io_.limits, io_.id))
+    // Our own partition: a state for this drone from another participant, in the agent's first
+    // second, is a second process started at the same moment (IdAlreadyFlown missed it): stop;
+    // later it is taken by no one, and ignored (mission_link.hpp).
+    if (io_.second_flyer.Stop(io_.state_reader, io_.state_writer.handle(), io_.limits))
       return process::kExitBadInput;
     return std::nullopt;
   }
@@ -346,8 +346,9 @@ int AgentNode::Run() {
         id, options_.domain_id, *tick);
     return process::kExitBadInput;
   }
+  dds::SecondFlyerWatch second_flyer(id);
   const AgentLinks io{id,         participant, notifier, pose_reader, state_reader, state_writer,
-                      cmd_writer, end,         s,        limits,      drops};
+                      cmd_writer, end,         s,        limits,      drops,        second_flyer};
   if (cao) return real_time ? RunRealTimeCaoAgent(io, *wp_reader) : RunCaoAgent(io, *wp_reader);
   if (real_time) return RunRealTimeAgent(io, *patch_reader);
   LockstepAgent agent(io, *patch_reader, *terms_reader);

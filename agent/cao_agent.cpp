@@ -57,7 +57,7 @@ class CaoLockstepAgent {
                     [&](const dds::WaypointData& d) {
                       if (d.drone_id == io_.id && (!wp_ || d.iteration > wp_->iteration)) wp_ = d;
                     });
-    if (dds::SecondFlyer(io_.state_reader, io_.state_writer.handle(), io_.limits, io_.id))
+    if (io_.second_flyer.Stop(io_.state_reader, io_.state_writer.handle(), io_.limits))
       return process::kExitBadInput;  // agent_node.cpp
     return std::nullopt;
   }

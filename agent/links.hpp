@@ -23,6 +23,7 @@ struct AgentLinks {
   const config::Scenario& s;
   const dds::Limits& limits;
   dds::DropCounter& drops;
+  dds::SecondFlyerWatch& second_flyer;  ///< another process flying the drone (mission_link.hpp)
 };
 
 }  // namespace vantage::agent

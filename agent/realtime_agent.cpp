@@ -61,7 +61,7 @@ class RealTimeAgent {
                       if (d.drone_id == io_.id && (!patch_ || d.tick > patch_->tick))
                         patch_ = std::move(d);
                     });
-    if (dds::SecondFlyer(io_.state_reader, io_.state_writer.handle(), io_.limits, io_.id))
+    if (io_.second_flyer.Stop(io_.state_reader, io_.state_writer.handle(), io_.limits))
       return process::kExitBadInput;
     if (const auto e = io_.end.Poll()) {
       nlohmann::json figures = {{"role", "agent"},

@@ -74,7 +74,7 @@ class RealTimeCaoAgent {
                         ++flights_;
                       }
                     });
-    if (dds::SecondFlyer(io_.state_reader, io_.state_writer.handle(), io_.limits, io_.id))
+    if (io_.second_flyer.Stop(io_.state_reader, io_.state_writer.handle(), io_.limits))
       return process::kExitBadInput;
     if (const auto e = io_.end.Poll()) {
       nlohmann::json figures = {{"role", "agent"},

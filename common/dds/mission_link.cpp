@@ -108,22 +108,31 @@ Limits LimitsFor(const config::Scenario& s) {
   return lim;
 }
 
-bool SecondFlyer(Reader<msg::AgentStatePubSubType>& reader,
-                 const eprosima::fastdds::dds::InstanceHandle_t& own, const Limits& limits,
-                 int id) {
+bool SecondFlyerWatch::Stop(Reader<msg::AgentStatePubSubType>& reader,
+                            const eprosima::fastdds::dds::InstanceHandle_t& own,
+                            const Limits& limits, Clock::time_point now) {
   for (auto& sample : reader.Drain()) {
     std::string why;
     const auto st = FromMsg(sample.msg, limits, &why);
-    if (!st || st->drone_id != id || st->status == AgentStatus::kDone ||
+    if (!st || st->drone_id != id_ || st->status == AgentStatus::kDone ||
         SameParticipant(sample.publication, own)) {
       continue;
     }
-    spdlog::error(
-        "drone {} is also flown by participant {} (its state for tick {} arrived): a second "
-        "process "
-        "holds this drone; stopping",
-        id, ParticipantOf(sample.publication), st->tick);
-    return true;
+    const std::string who = ParticipantOf(sample.publication);
+    if (now < until_) {
+      spdlog::error(
+          "drone {} is also flown by participant {} (its state for tick {} arrived): a second "
+          "process holds this drone; stopping",
+          id_, who, st->tick);
+      return true;
+    }
+    if (ignored_.insert(who).second) {
+      spdlog::warn(
+          "a state for drone {} (tick {}) from participant {}, not this agent: ignored; this "
+          "agent flies the drone, and the simulator and the coordinator take its role from the "
+          "participant they heard first in it",
+          id_, st->tick, who);
+    }
   }
   return false;
 }

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <optional>
+#include <set>
 #include <string>
 
 #include "common/dds/convert.hpp"
@@ -210,11 +211,34 @@ std::optional<std::int64_t> IdAlreadyFlown(Reader<msg::AgentStatePubSubType>& re
                                            Notifier& notifier, const Limits& limits, int id,
                                            std::chrono::milliseconds listen);
 
-/// Drains an agent's own-partition `agent_state` reader: true (and the error logged) when a
-/// state of drone `id` that is not done came from a participant other than `own`'s (the
-/// agent's state writer): another process flies this drone.
-bool SecondFlyer(Reader<msg::AgentStatePubSubType>& reader,
-                 const eprosima::fastdds::dds::InstanceHandle_t& own, const Limits& limits, int id);
+/// Watches an agent's own-partition `agent_state` reader for another process flying drone `id`.
+/// In the first `window` after the watch is made (the agent's start, after IdAlreadyFlown), a
+/// state of drone `id` that is not done from a participant other than the agent's is a second
+/// agent started at the same moment (IdAlreadyFlown missed it): Stop logs it and says stop.
+/// After the window this agent has flown, and the simulator and the coordinator took the first
+/// participant heard in the drone's role, so a state from another one is taken by no one (a
+/// forgery, in plain mode anyone may write the drone's partition, or a late twin): it is logged
+/// once per participant and ignored. Before, one forged "running" state for drone 2 made agent 2
+/// quit and the mission fail (issue 26).
+class SecondFlyerWatch {
+ public:
+  using Clock = std::chrono::steady_clock;
+  explicit SecondFlyerWatch(int id, std::chrono::milliseconds window = std::chrono::seconds(1),
+                            Clock::time_point start = Clock::now())
+      : id_(id), until_(start + window) {}
+  /// Drains `reader`; true (the error logged) when this agent must stop. `own`: the agent's
+  /// state writer.
+  bool Stop(Reader<msg::AgentStatePubSubType>& reader,
+            const eprosima::fastdds::dds::InstanceHandle_t& own, const Limits& limits,
+            Clock::time_point now = Clock::now());
+  /// Participants whose states for the drone were ignored after the window.
+  const std::set<std::string>& ignored() const { return ignored_; }
+
+ private:
+  int id_;
+  Clock::time_point until_;
+  std::set<std::string> ignored_;
+};
 
 /// The end of the mission as the simulator's clock says it (done or aborted), for an agent that
 /// waits for a pose that will not come: restarted after the end, or out of the lockstep when it

@@ -323,6 +323,53 @@ TEST(Participant, DiscoveryPortsHeldByAnotherProgramAreNamed) {
   EXPECT_EQ(visible.unreachable_note(), "");
 }
 
+// An agent's watch for a second flyer of its drone: in its first second a running state of the
+// drone from another participant stops it (a twin started at the same moment); after that the
+// agent has flown and the others took it for the drone's role, so such a state (one forged
+// "running" state made agent 2 quit before) is ignored, once logged per participant. Done
+// states, other drones' and the agent's own never count.
+TEST(Participant, ASecondFlyerStopsAnAgentOnlyInItsFirstSecond) {
+  Participant agent(TestDomain(), "agent-2"), other(TestDomain(), "other");
+  Notifier n;
+  Reader<msg::AgentStatePubSubType> reader(agent, TopicName(), qos::AgentState(), &n,
+                                           DronePartition(2));
+  Writer<msg::AgentStatePubSubType> own(agent, TopicName(), qos::AgentState(), DronePartition(2));
+  Writer<msg::AgentStatePubSubType> forger(other, TopicName(), qos::AgentState(),
+                                           DronePartition(2));
+  ASSERT_TRUE(WaitUntil(n, [&] { return own.matched() > 0 && forger.matched() > 0; }));
+  const auto now = std::chrono::steady_clock::now();
+  SecondFlyerWatch flown(2, std::chrono::seconds(1), now - std::chrono::seconds(2)),
+      starting(2, std::chrono::seconds(1), now);
+  auto state = [](int drone, std::int64_t tick, AgentStatus status) {
+    AgentStateData st;
+    st.drone_id = drone;
+    st.tick = tick;
+    st.status = status;
+    return ToMsg(st);
+  };
+  own.Write(state(2, 7, AgentStatus::kRunning));
+  forger.Write(state(2, 7, AgentStatus::kDone));
+  forger.Write(state(3, 7, AgentStatus::kRunning));
+  forger.Write(state(2, 8, AgentStatus::kRunning));  // the forgery
+  // Read by the watch of an agent that has flown: ignored, its writer named once.
+  ASSERT_TRUE(WaitUntil(n, [&] {
+    EXPECT_FALSE(flown.Stop(reader, own.handle(), kLimits, now));
+    return !flown.ignored().empty();
+  }));
+  EXPECT_EQ(flown.ignored().size(), 1u);
+  // In an agent's first second the same state stops it; the others do not.
+  own.Write(state(2, 1, AgentStatus::kRunning));
+  forger.Write(state(2, 1, AgentStatus::kDone));
+  forger.Write(state(3, 1, AgentStatus::kRunning));
+  bool stopped = false;
+  WaitUntil(
+      n, [&] { return stopped = starting.Stop(reader, own.handle(), kLimits, now); },
+      std::chrono::seconds(1));
+  EXPECT_FALSE(stopped);
+  forger.Write(state(2, 2, AgentStatus::kRunning));
+  EXPECT_TRUE(WaitUntil(n, [&] { return starting.Stop(reader, own.handle(), kLimits, now); }));
+}
+
 TEST(Participant, LargePatchArrivesIntact) {
   Participant a(TestDomain(), "test-writer"), b(TestDomain(), "test-reader");
   Notifier n;

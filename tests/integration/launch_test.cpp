@@ -558,6 +558,51 @@ void ExpectTheInProcessRun(const std::string& mp, const std::string& duration) {
   KeepIfFailed(ip);
 }
 
+// Plain mode, where anyone may write drone 2's partition: a rogue that knows the mission id
+// says, from tick 1,500 on (agent 2 has flown for seconds), that drone 2 is running, with the
+// clock's tick, every 5 ms. Agent 2 took one such state for a second process flying its drone
+// and quit, and the run failed; now it logs the participant once and flies on (the simulator
+// and the coordinator took the drone's role from agent 2, heard first), and the run is the
+// in-process one to the byte.
+TEST(Launch, AForgedRunningStateEvictsNoAgent) {
+  const std::string mp = TempDir("second_flyer");
+  const int domain = Domain(13);
+  const std::string duration = "time.duration_s=300";
+  const Proc launch =
+      Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", std::to_string(domain),
+             "--set", duration, "--no-plots", "--mission-id", "flyer-test"},
+            mp + ".out");
+  MissionClock rogue(domain, "flyer-test", "rogue");
+  vantage::dds::Writer<vantage::msg::AgentStatePubSubType> states(
+      rogue.participant, vantage::dds::topic::kAgentState, vantage::dds::qos::AgentState(),
+      vantage::dds::DronePartition(2));
+  int sent = 0, status = 0;
+  bool exited = false;
+  const auto end = Clock::now() + std::chrono::seconds(120);
+  while (Clock::now() < end && !(exited = waitpid(launch.pid, &status, WNOHANG) == launch.pid)) {
+    const std::int64_t k = rogue.Newest();
+    if (k >= 1500) {
+      vantage::dds::AgentStateData st;
+      st.drone_id = 2;
+      st.tick = k;
+      st.status = vantage::dds::AgentStatus::kRunning;
+      states.Write(vantage::dds::ToMsg(st));
+      ++sent;
+    }
+    rogue.notifier.WaitFor(std::chrono::milliseconds(5));
+  }
+  if (!exited) {
+    kill(launch.pid, SIGKILL);
+    waitpid(launch.pid, nullptr, 0);
+  }
+  EXPECT_GT(sent, 10);
+  ASSERT_TRUE(exited && WIFEXITED(status) && WEXITSTATUS(status) == 0) << Slurp(mp + ".out");
+  EXPECT_NE(Slurp(mp + "/logs/agent_2.log").find("a state for drone 2"), std::string::npos);
+  EXPECT_TRUE(nlohmann::json::parse(Slurp(mp + "/summary.json")).at("faults").empty());
+  ExpectTheInProcessRun(mp, duration);
+  KeepIfFailed(mp);
+}
+
 // Forged for agent 2's writers, to the simulator and the coordinator, every 20 ms from tick 100
 // to the end, for every writer of agent 2's the listener knows (renewed ones included): a GAP for
 // sequence numbers 1..10⁶ and a HEARTBEAT claiming the writers are at 5,000 with the largest
