@@ -328,14 +328,18 @@ TEST(Participant, DiscoveryPortsHeldByAnotherProgramAreNamed) {
 // agent has flown and the others took it for the drone's role, so such a state (one forged
 // "running" state made agent 2 quit before) is ignored, once logged per participant. Done
 // states, other drones' and the agent's own never count.
+// The writers have no liveliness lease: two participants of one process, made together, whose
+// automatic liveliness assertions fire at once, can deadlock Fast DDS 2.9.1 (each WLP event
+// thread holds its participant's mutex and delivers intraprocess to the other's WLP listener;
+// seen here once in five runs, the ABBA of Fast-DDS PR #3115), and the watch needs none.
 TEST(Participant, ASecondFlyerStopsAnAgentOnlyInItsFirstSecond) {
   Participant agent(TestDomain(), "agent-2"), other(TestDomain(), "other");
   Notifier n;
-  Reader<msg::AgentStatePubSubType> reader(agent, TopicName(), qos::AgentState(), &n,
-                                           DronePartition(2));
-  Writer<msg::AgentStatePubSubType> own(agent, TopicName(), qos::AgentState(), DronePartition(2));
-  Writer<msg::AgentStatePubSubType> forger(other, TopicName(), qos::AgentState(),
-                                           DronePartition(2));
+  TopicQos q = qos::AgentState();
+  q.liveliness_lease = std::chrono::milliseconds(0);
+  Reader<msg::AgentStatePubSubType> reader(agent, TopicName(), q, &n, DronePartition(2));
+  Writer<msg::AgentStatePubSubType> own(agent, TopicName(), q, DronePartition(2));
+  Writer<msg::AgentStatePubSubType> forger(other, TopicName(), q, DronePartition(2));
   ASSERT_TRUE(WaitUntil(n, [&] { return own.matched() > 0 && forger.matched() > 0; }));
   const auto now = std::chrono::steady_clock::now();
   SecondFlyerWatch flown(2, std::chrono::seconds(1), now - std::chrono::seconds(2)),
