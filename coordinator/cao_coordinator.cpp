@@ -126,10 +126,14 @@ class CaoLockstepCoordinator {
   // Whether a live agent (not done) has not headed for the waypoints of sent_iteration_ yet.
   bool Lagging() const {
     for (int i = 1; i <= n_; ++i) {
-      // A robot out of the lockstep (its last observation said so) has no agent to head anywhere,
-      // whether or not this coordinator ever saw that agent (a restart after it died).
-      if (finished_.count(i) || !alive_.live(i) || frozen_.count(i - 1)) continue;
+      if (finished_.count(i) || !alive_.live(i)) continue;
+      // A robot out of the lockstep (its last observation said so) whose agent has said nothing
+      // to this coordinator has no agent to head anywhere (a restart after it died). One whose
+      // agent is heard (restarted, and taken back by the simulator, so the next observation
+      // waits for it) lags like any other: the waypoints it got on joining may have been lost,
+      // and without the repeat nothing moved again (real-time campaign seed 4 hung so).
       const auto h = headed_.find(i);
+      if (frozen_.count(i - 1) && h == headed_.end()) continue;
       if (h == headed_.end() || h->second < sent_iteration_) return true;
     }
     return false;
