@@ -3,9 +3,14 @@
 
   fig2_psi_maps       psi over the drone field at the snapshot times on a log colour scale, with
                       the drone field and the target box outlined, each drone's view circle
-                      (radius 2 sigma, the J_near radius) and its path so far (the paper's Fig. 2)
-  fig3a_J             J(t) and J/J0 (log scale) over time (Fig. 3a)
-  fig3b_speed_jnear   ||u_i|| against J_near of drone i over time, a panel per drone (Fig. 3b)
+                      (radius 2 sigma, the J_near radius) and its path so far (the paper's Fig. 2);
+                      a drone out of the lockstep at that time (live_i 0: its agent lost) is a
+                      grey cross named "lost", without a view circle (its camera does not count)
+  fig3a_J             J(t) and J/J0 (log scale) over time (Fig. 3a), the times a drone was lost
+                      shaded grey and marked with its id
+  fig3b_speed_jnear   ||u_i|| against J_near of drone i over time, a panel per drone (Fig. 3b);
+                      while drone i was lost neither is drawn (it hovers, its controller gives no
+                      command) and the span is shaded
   trajectories        every drone's path over the field, coloured by time
   fig4_angles_t<T>    phi over every (theta_h, theta_v) cell of the angle points at time T, in
                       degrees (the paper's Fig. 4), from angle_coverage.json
@@ -75,6 +80,8 @@ def fig2(run_dir, run, sigma, formats):
     vmax = max(float(s.psi.max()) for s in snaps) or 1.0
     norm = LogNorm(vmin=vmax * 1e-6, vmax=vmax)  # six decades: J/J0 of the paper's run ends near 10⁻⁵
     t, m = run.metrics["t_s"], run.metrics
+    live = [run.live(i) for i in range(1, len(snaps[0].positions) + 1)]
+    drawn = set()  # the key's entries so far (each once, whichever map has it first)
     for ax in axes.flat:
         ax.set_visible(False)
     im = None
@@ -84,13 +91,22 @@ def fig2(run_dir, run, sigma, formats):
         im = ax.imshow(psi, origin="lower", extent=(x0, x1, y0, y1), cmap="viridis", norm=norm,
                        interpolation="nearest")
         upto = t <= snap.t_s + 1e-9
+        row = max(0, int(np.count_nonzero(upto)) - 1)  # the snapshot's own row (its tick)
         for i, p in enumerate(snap.positions, start=1):
             if f"x_{i}" in m and upto.any():
                 ax.plot(m[f"x_{i}"][upto], m[f"y_{i}"][upto], color="w", lw=0.5, alpha=0.55,
                         label="path" if (k == 0 and i == 1) else None)
-            ax.add_patch(plt.Circle((p[0], p[1]), 2 * sigma, color="r", fill=False, lw=1.2,
-                                    label="view circle (2σ)" if (k == 0 and i == 1) else None))
-            ax.plot(p[0], p[1], "r.", ms=4)
+            if live[i - 1][row]:
+                ax.add_patch(plt.Circle((p[0], p[1]), 2 * sigma, color="r", fill=False, lw=1.2,
+                                        label=None if "view" in drawn else "view circle (2σ)"))
+                ax.plot(p[0], p[1], "r.", ms=4)
+                drawn.add("view")
+            else:  # out of the lockstep: it hovers and its camera does not count (no view circle)
+                ax.plot(p[0], p[1], "x", color="0.8", ms=7, mew=1.6, gid=f"lost_drone_{i}_t{snap.t_s:g}",
+                        label=None if "lost" in drawn else "lost drone (hovers; not counted)")
+                ax.annotate(f"{i} lost", (p[0], p[1]), xytext=(4, 4), textcoords="offset points",
+                            fontsize=7, color="0.9")
+                drawn.add("lost")
         outlines(ax, run, legend=k == 0)
         ax.set_title(f"t = {snap.t_s:g} s")
         if k % cols:
@@ -100,10 +116,31 @@ def fig2(run_dir, run, sigma, formats):
     fig.colorbar(im, ax=axes, shrink=0.85, label="importance ψ (log scale)")
     # The key in a strip under the maps (grey face: the target's outline is white).
     fig.get_layout_engine().set(rect=(0.0, 0.07, 1.0, 0.93))
-    handles, labels = axes.flat[0].get_legend_handles_labels()
+    handles, labels = [], []
+    for ax in axes.flat:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            if lab not in labels:
+                handles.append(h)
+                labels.append(lab)
     fig.legend(handles, labels, loc="lower center", ncol=len(labels), frameon=True, facecolor="0.55", framealpha=1.0)
     fig.suptitle("Importance ψ over the drone field (cf. Fig. 2)")
     save(fig, run_dir, "fig2_psi_maps", formats)
+
+
+def lost_bands(ax, run, t, only=None):
+    """Shades the times a drone was out of the lockstep (its live_i column 0: the agent lost, the
+    drone hovering), each band named in the SVG as lost_<i>_<from>; returns the key's handle
+    ([] when no drone was lost)."""
+    handles = []
+    for i in [only] if only else range(1, run.drones + 1):
+        for t0, t1 in run.lost_spans(i, t):
+            h = ax.axvspan(t0, t1, color="0.6", alpha=0.3, lw=0, gid=f"lost_{i}_{t0:g}",
+                           label="drone lost (hovers; not counted)" if only else "a drone lost (hovers)")
+            if not only:
+                ax.annotate(str(i), (t0, 1.0), xycoords=("data", "axes fraction"), xytext=(2, -10),
+                            textcoords="offset points", fontsize=7, color="0.3")
+            handles = [h]
+    return handles
 
 
 def fig3(run_dir, run, formats):
@@ -117,7 +154,8 @@ def fig3(run_dir, run, formats):
     ax2 = ax.twinx()
     b = ax2.semilogy(t, np.maximum(ratio, 1e-12), "C2--", lw=1, label="J / J0 (log scale)")
     ax2.set_ylabel("J / J0", color="C2")
-    ax.legend(a + b, [h.get_label() for h in a + b], loc="upper right")
+    c = lost_bands(ax, run, t)
+    ax.legend(a + b + c, [h.get_label() for h in a + b + c], loc="upper right")
     ax.set_title("Objective J(t) (cf. Fig. 3a)")
     save(fig, run_dir, "fig3a_J", formats)
 
@@ -130,21 +168,29 @@ def fig3(run_dir, run, formats):
         ax.set_visible(False)
     jn = run.units.get("J_near_1", "")
     jn_label = f"J_near [{jn}]" if jn else "J_near"
+    lost_key = []
     for i, ax in enumerate(axes.flat[:n], start=1):
-        a = ax.plot(t, m[f"speed_{i}"], color="C0", lw=0.8, label="‖u_i‖, the drone's speed [m/s]")
+        live = run.live(i)  # a lost drone hovers: no command of its controller, so no speed drawn
+        a = ax.plot(t, np.where(live, m[f"speed_{i}"], np.nan), color="C0", lw=0.8,
+                    label="‖u_i‖, the drone's speed [m/s]")
         ax.set_ylabel("‖u‖ [m/s]", color="C0")
         ax2 = ax.twinx()
-        b = ax2.plot(t, m[f"J_near_{i}"], color="C1", lw=1.2, label=f"{jn_label}, the importance within 2σ of it")
+        b = ax2.plot(t, np.where(live, m[f"J_near_{i}"], np.nan), color="C1", lw=1.2,
+                     label=f"{jn_label}, the importance within 2σ of it")
         ax2.set_ylabel(jn_label, color="C1")
-        ax.set_title(f"drone {i}")
+        c = lost_bands(ax, run, t, only=i)
+        ax.set_title(f"drone {i}" + (" (lost for a while)" if c else ""))
+        lost_key = c or lost_key
     for c in range(min(cols, n)):  # the lowest panel of each column carries the time axis
         low = axes[(n - 1 - c) // cols, c]
         low.xaxis.set_tick_params(labelbottom=True)
         low.set_xlabel("t [s]")
-    # One key for every panel, in a strip under them.
-    strip = 0.35 / (2.3 * rows + 0.6)  # inches of the key over the figure height
+    # One key for every panel, in a strip under them (two entries a line).
+    key = a + b + lost_key
+    lines = (len(key) + 1) // 2
+    strip = (0.15 + 0.2 * lines) / (2.3 * rows + 0.6)  # inches of the key over the figure height
     fig.get_layout_engine().set(rect=(0.0, strip, 1.0, 1.0 - strip))
-    fig.legend(a + b, [h.get_label() for h in a + b], loc="lower center", ncol=2, frameon=False)
+    fig.legend(key, [h.get_label() for h in key], loc="lower center", ncol=2, frameon=False)
     fig.suptitle("Speed and J_near of each drone (cf. Fig. 3b)")
     save(fig, run_dir, "fig3b_speed_jnear", formats)
 

@@ -12,6 +12,9 @@
     run.snapshots             # [Snapshot(tick, t_s, psi (ny, nx) array, positions (n, 2))], field_x/y
     run.scenario_text         # the run's scenario.yaml ("" when absent)
     run.setting("target.theta_v_rad", [0, 1])  # a key of it, numbers read ("pi/3" too), else the default
+    run.live(2)               # bool array: drone 2 in the lockstep at each row (live_2; all True without it)
+    run.lost_spans(2)         # [(t_from, t_to)]: the rows' times where drone 2 was lost, each span to
+                              # the time of the next live row (or of the last row)
 
 Runs written before columns.json existed load too: a column whose every value reads as a number
 is a float array, any other a str array, and units are then unknown ("").
@@ -125,6 +128,30 @@ class Run:
             except ValueError:
                 out[name] = np.array(values, dtype=str)
         return out
+
+    def live(self, i):
+        """Whether drone i was in the lockstep at each row: its live_i column (1/0); every row True
+        when the run has no such column (runs written before it existed)."""
+        c = self.metrics.get(f"live_{i}")
+        rows = len(next(iter(self.metrics.values())))
+        return np.ones(rows, dtype=bool) if c is None else np.asarray(c, dtype=float) > 0.5
+
+    def lost_spans(self, i, steps=None):
+        """The spans of `steps` (default the t_s column; cao: iteration) where drone i was lost, as
+        [(from, to)]: from the first lost row's step to the next live row's step, or to the last
+        row's step when it stayed lost."""
+        if steps is None:
+            steps = self.metrics["iteration" if self.kind == "cao" else "t_s"]
+        live, spans, start = self.live(i), [], None
+        for k, alive in enumerate(live):
+            if not alive and start is None:
+                start = k
+            elif alive and start is not None:
+                spans.append((float(steps[start]), float(steps[k])))
+                start = None
+        if start is not None:
+            spans.append((float(steps[start]), float(steps[-1])))
+        return spans
 
     def setting(self, key, default):
         """The run's scenario value at a dotted key ("coverage.sigma_m"), numbers (and lists of

@@ -97,7 +97,35 @@ void ViewModel::SetMission(const config::Scenario& s, const std::string& mission
     drones_.push_back(d);
   }
   visible_.assign(static_cast<std::size_t>(n), {});
-  if (cao) terrain_ = mission::CaoTerrain(s);
+  marks_.clear();
+  psi_max_ = 0.0;
+  if (cao) {
+    terrain_ = mission::CaoTerrain(s);
+  } else {
+    try {  // the field the coordinator starts from (core::MakeInitialImportance), once
+      const core::CompressedImportance psi0 = core::MakeInitialImportance(s.angle_aware);
+      for (double v : psi0.psi()) psi_max_ = std::max(psi_max_, v);
+    } catch (const std::invalid_argument&) {
+      // a target seen from outside the field: no coordinator runs it; the page then scales by
+      // the largest map it has had
+    }
+  }
+}
+
+void ViewModel::SetLive(Drone& d, bool member, double t) {
+  if (d.live != member || (!d.seen && !member)) {
+    marks_.push_back({d.id, !member, t});
+    if (marks_.size() > kMaxMarks) marks_.erase(marks_.begin());
+  }
+  d.live = member;
+  d.seen = true;
+}
+
+nlohmann::json MarksJson(const std::vector<Mark>& marks) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const Mark& m : marks)
+    out.push_back({{"drone", m.drone}, {"kind", m.lost ? "lost" : "rejoined"}, {"t", m.t}});
+  return out;
 }
 
 ViewModel::Drone& ViewModel::DroneAt(int id) {
@@ -116,10 +144,16 @@ void ViewModel::OnMetrics(const dds::MetricsData& m) {
 void ViewModel::OnPose(const dds::PoseData& p) {
   if (!mission_ || p.tick < pose_tick_) return;
   pose_tick_ = p.tick;
+  // The chart's axis: seconds (cao: the iteration the coordinator last said; a pose is a flight
+  // tick).
+  const bool cao = mission_->mission == config::Mission::kCao;
+  const double t = cao ? (has_metrics_ ? metrics_.t_s : 0.0)
+                       : static_cast<double>(p.tick) * mission_->angle_aware.dt_s;
   auto place = [&](int id, const core::Vec2& xy, double z, bool member) {
     if (id < 1 || id > static_cast<int>(drones_.size())) return;
     Drone& d = DroneAt(id);
-    d.x = xy.x(), d.y = xy.y(), d.z = z, d.live = member, d.seen = true;
+    d.x = xy.x(), d.y = xy.y(), d.z = z;
+    SetLive(d, member, t);
     trails_[static_cast<std::size_t>(id - 1)].Add(p.tick, {xy.x(), xy.y()});
   };
   place(p.drone_id, p.p, p.z, p.member);
@@ -135,7 +169,8 @@ void ViewModel::OnObservation(const dds::ObservationData& o) {
   }
   visible_[static_cast<std::size_t>(o.drone_id - 1)] = o.cells;
   Drone& d = DroneAt(o.drone_id);
-  d.x = o.p.x(), d.y = o.p.y(), d.z = o.p.z(), d.live = o.member, d.seen = true;
+  d.x = o.p.x(), d.y = o.p.y(), d.z = o.p.z();
+  SetLive(d, o.member, static_cast<double>(o.iteration));
   trails_[static_cast<std::size_t>(o.drone_id - 1)].Add(o.iteration, {o.p.x(), o.p.y()});
 }
 
@@ -189,7 +224,11 @@ nlohmann::json ViewModel::MissionEvent() const {
   if (s.mission == config::Mission::kCao) {
     const core::Grid2D& g = terrain_->grid();
     nlohmann::json heights = nlohmann::json::array();
-    for (double h : terrain_->heights()) heights.push_back(Round4(h));
+    double lowest = terrain_->heights().empty() ? 0.0 : terrain_->heights()[0];
+    for (double h : terrain_->heights()) {
+      heights.push_back(Round4(h));
+      lowest = std::min(lowest, h);
+    }
     j["ticks_total"] = s.cao.iterations;
     j["field_x"] = Range(g.x());
     j["field_y"] = Range(g.y());
@@ -197,6 +236,7 @@ nlohmann::json ViewModel::MissionEvent() const {
                     {"y", Range(g.y())},
                     {"nx", g.nx()},
                     {"ny", g.ny()},
+                    {"min_height", lowest},
                     {"max_height", terrain_->max_height()},
                     {"heights", std::move(heights)}};
     j["z_max_m"] = s.cao.constraints.z_max;
@@ -217,6 +257,7 @@ nlohmann::json ViewModel::MissionEvent() const {
     j["theta_h"] = Range(a.target.theta_h);
     j["theta_v"] = Range(a.target.theta_v);
     j["grid"] = {{"nx", g.nx()}, {"ny", g.ny()}};
+    if (psi_max_ > 0.0) j["psi_max"] = psi_max_;
   }
   return j;
 }
@@ -258,7 +299,9 @@ nlohmann::json ViewModel::TrailsEvent() const {
   return {{"points", std::move(points)}};
 }
 
-nlohmann::json ViewModel::HistoryEvent() const { return {{"points", history_.points()}}; }
+nlohmann::json ViewModel::HistoryEvent() const {
+  return {{"points", history_.points()}, {"marks", MarksJson(marks_)}};
+}
 
 std::vector<double> LoadNpy(const std::string& path, std::vector<std::size_t>* shape) {
   std::ifstream in(path, std::ios::binary);
@@ -322,6 +365,25 @@ nlohmann::json LoadRun(const std::string& dir, std::size_t max_frames) {
   const int c_ratio = col(cao ? "coverage_percent" : "J_ratio"), c_j = col("J");
   if (c_step < 0 || c_t < 0 || c_ratio < 0 || c_j < 0)
     throw std::runtime_error(dir + ": its metrics lack the step, time or J columns");
+  // The marks from every row (not only the frames kept): drone i's live_i going 1 → 0 or 0 → 1,
+  // or 0 in the first row (it never booted); row r is the step from t_r.
+  std::vector<Mark> marks;
+  for (int i = 1; i <= n; ++i) {
+    const int cl = col("live_" + std::to_string(i));
+    if (cl < 0) continue;
+    bool live = true;
+    for (std::size_t r = 1; r < rows.size(); ++r) {
+      if (cl >= static_cast<int>(rows[r].size())) continue;
+      const bool now = std::strtod(rows[r][cl].c_str(), nullptr) > 0.5;
+      if (now != live) {
+        marks.push_back({i, !now, std::strtod(rows[r][c_t].c_str(), nullptr)});
+        live = now;
+      }
+    }
+  }
+  std::stable_sort(marks.begin(), marks.end(),
+                   [](const Mark& a, const Mark& b) { return a.t < b.t; });
+  run["marks"] = MarksJson(marks);
   const std::size_t body = rows.size() - 1;
   const std::size_t stride = std::max<std::size_t>(1, (body + max_frames - 1) / max_frames);
   nlohmann::json frames = nlohmann::json::array();

@@ -4,17 +4,23 @@
 //
 // Events (each the newest value; the page redraws from them):
 //   mission  {mission, name, mission_id, drones, field_x, field_y, target_x, target_y, sigma_m,
-//             ticks_total, dt_s, grid {nx, ny}; cao: terrain {x, y, nx, ny, heights}}
+//             ticks_total, dt_s, grid {nx, ny}, psi_max (ψ's initial maximum: ψ never grows, so
+//             the page's colour scale is the same whenever it opens); cao: terrain {x, y, nx, ny,
+//             heights, min_height, max_height}}
 //   state    {tick, t_s, j, j_ratio, ticks_per_second, live_agents, run_state,
 //             drones [{id, x, y, z, live}], coverage_percent (cao), visible [cell indices] (cao)}
-//   trails   {every, points: [[[x, y], …] per drone]}   positions every `every` ticks (≤
-//   kTrailPoints) history  {points: [[t, j_ratio], …]}                 J/J0 (cao: coverage share)
-//   over time (≤ kHistoryPoints) map      {tick, t_s, nx, ny, psi [row-major, 4 significant
-//   digits]} angles   angle_coverage.json as the coordinator writes it (φ over every (θh, θv) cell
-//   of the
+//   trails   {every, points: [[[x, y], …] per drone]}: positions every `every` ticks (≤
+//            kTrailPoints)
+//   history  {points: [[t, j_ratio], …], marks: [{drone, kind, t}, …]}: J/J0 (cao: the coverage
+//            share) over time (≤ kHistoryPoints), and each time a drone left the lockstep (kind
+//            "lost") or came back ("rejoined"), t on the chart's axis (s; cao: the iteration),
+//            the newest kMaxMarks
+//   map      {tick, t_s, nx, ny, psi [row-major, 4 significant digits]}
+//   angles   angle_coverage.json as the coordinator writes it (φ over every (θh, θv) cell of the
 //            angle points at output.angle_times_s, the paper's Fig. 4): live only with --run-dir
 //            (the run directory, on this host), as vantage-launch --view passes it
-// Replay has one more, `run`: the whole run at once (frames, snapshots) for the time slider.
+// Replay has one more, `run`: the whole run at once (frames, snapshots, marks from every row's
+// live_i) for the time slider.
 #pragma once
 
 #include <cstdint>
@@ -30,6 +36,16 @@ namespace vantage::view {
 
 inline constexpr std::size_t kTrailPoints = 600;     ///< per drone, in the trails event
 inline constexpr std::size_t kHistoryPoints = 1200;  ///< in the history event
+inline constexpr std::size_t kMaxMarks = 256;        ///< lost/rejoined marks kept (the newest)
+
+/// A drone leaving the lockstep ("lost") or coming back ("rejoined") at `t` on the chart's axis.
+struct Mark {
+  int drone = 0;
+  bool lost = true;
+  double t = 0.0;
+};
+/// The marks as the history event and the replay document carry them.
+nlohmann::json MarksJson(const std::vector<Mark>& marks);
 
 /// A list of points at steps 0, every, 2·every, … that keeps at most `cap` of them by doubling
 /// `every` when full (every other point goes), plus the newest point: a long mission is shown
@@ -76,6 +92,7 @@ class ViewModel {
   /// mission time (40 a second at 800 ticks/s), a browser needs a few.
   nlohmann::json MapEvent() const;
   std::uint64_t map_version() const { return map_version_; }
+  const std::vector<Mark>& marks() const { return marks_; }
 
  private:
   struct Drone {
@@ -85,6 +102,9 @@ class ViewModel {
     bool seen = false;
   };
   Drone& DroneAt(int id);
+  /// Drone d's lockstep membership as a sample says it at `t`; a change (or a drone first seen
+  /// out of it) is a mark.
+  void SetLive(Drone& d, bool member, double t);
 
   std::optional<config::Scenario> mission_;
   std::string mission_id_;
@@ -104,6 +124,8 @@ class ViewModel {
   int map_nx_ = 0, map_ny_ = 0;
   std::vector<double> map_psi_;
   std::uint64_t map_version_ = 0;
+  double psi_max_ = 0.0;  ///< ψ's initial maximum (0: unknown)
+  std::vector<Mark> marks_;
 };
 
 /// A number with 4 significant digits (the map's ψ; the page draws a log scale).

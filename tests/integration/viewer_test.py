@@ -15,13 +15,16 @@ it shows from the DOM, against the run's own files.
 Screenshots of each page are kept in ARTEFACT_DIR (viewer_*.png). Exit 77 (skipped) when no
 chromium is installed. Usage: viewer_test.py BIN_DIR SOURCE_DIR ARTEFACT_DIR DOMAIN
 """
+import ast
 import base64
 import csv
 import json
+import math
 import os
 import re
 import shutil
 import signal
+import struct
 import subprocess
 import sys
 import tempfile
@@ -41,6 +44,9 @@ READ_PAGE = """(() => {
   return { tick: d("tick").dataset.value, ratio: d("j-ratio").dataset.value, drones: d("drone-count").dataset.value,
            live: d("drone-count").dataset.live, status: d("status").textContent,
            angles: d("angles-box").hidden ? "" : d("angles-title").textContent,
+           marks: d("chart").dataset.marks || "", mapnote: d("map-note").textContent,
+           snapshot: d("map-note").dataset.snapshot || "", top: d("bar").dataset.top || "",
+           range: d("bar").dataset.range || "",
            states: [...d("drones").tBodies[0].rows].map((r) => r.cells[4].textContent) };
 })()"""
 
@@ -160,6 +166,31 @@ def stop(proc):
             proc.wait()
 
 
+def npy_values(path):
+    """The float64 values of a version 1.0 .npy file, read here without numpy."""
+    with open(path, "rb") as f:
+        data = f.read()
+    assert data[:6] == b"\x93NUMPY" and data[6] == 1, path
+    length = struct.unpack("<H", data[8:10])[0]
+    header = ast.literal_eval(data[10:10 + length].decode("latin1"))
+    assert header["descr"] == "<f8" and not header["fortran_order"], header
+    body = data[10 + length:]
+    return struct.unpack(f"<{len(body) // 8}d", body)
+
+
+def psi_top(run):
+    """The decade above ψ's initial maximum: the coordinator's snapshot of tick 0."""
+    with open(os.path.join(run, "snapshots.json")) as f:
+        first = json.load(f)["snapshots"][0]
+    assert first["tick"] == 0, first
+    return str(math.ceil(math.log10(max(npy_values(os.path.join(run, first["file"]))))))
+
+
+def marks(page):
+    """The chart's lost/rejoined marks as [(kind, drone, t)]."""
+    return [(k, int(d), float(t)) for k, d, t in (m.split(" ") for m in page["marks"].split(";") if m)]
+
+
 @unittest.skipIf(CHROMIUM is None, "no chromium")
 class Viewer(unittest.TestCase):
     def setUp(self):
@@ -188,6 +219,14 @@ class Viewer(unittest.TestCase):
             self.assertEqual(s["ratio"], rows[-1]["J_ratio"])  # the CSV's own text
             self.assertEqual(int(s["drones"]), drones)
             self.assertEqual(s["states"], ["live"] * drones)
+            self.assertEqual(s["top"], psi_top(run))
+            self.assertEqual(s["marks"], "")  # nobody was lost
+            with open(os.path.join(run, "snapshots.json")) as f:
+                snaps = [x["t_s"] for x in json.load(f)["snapshots"]]
+            end = float(rows[-1]["t_s"])  # the last row's step starts at 44.95 s: the map of 45 s is after it
+            last = max(t for t in snaps if t <= end)
+            self.assertEqual(float(s["snapshot"]), last)
+            self.assertEqual(s["mapnote"], f"ψ: the snapshot of t = {last:.2f} s, the newest at or before t = {end:.2f} s.")
             # Fig. 4 of the angle time the run reached (output.angle_times_s: 40 s).
             with open(os.path.join(run, "angle_coverage.json")) as f:
                 angles = json.load(f)
@@ -199,6 +238,10 @@ class Viewer(unittest.TestCase):
             s = self.browser.wait_for(lambda s: s["tick"] == "250")
             self.assertEqual(s["ratio"], rows[250]["J_ratio"])
             self.assertEqual(s["angles"], "")  # t = 12.5 s: before the angle time
+            # The map shown is the newest snapshot before t = 12.5 s, and the page says so.
+            before = max(t for t in snaps if t <= 12.5)
+            self.assertEqual(float(s["snapshot"]), before)
+            self.assertIn(f"the snapshot of t = {before:.2f} s, the newest at or before t = 12.50 s", s["mapnote"])
         finally:
             stop(view)
 
@@ -250,6 +293,17 @@ class Viewer(unittest.TestCase):
         self.assertGreater(min(int(s["tick"]) for s in lost), 160)
         self.assertTrue(all(s["live"] == "2" for s in seen if int(s["tick"]) > max(int(x["tick"]) for x in lost)))
         self.assertTrue(shot)
+        # The chart marks drone 2's loss once, where the run record has it: the first row without
+        # it, give or take the few ticks between the coordinator's row and the simulator's pose
+        # that the page reads (a best-effort stream: it may skip a pose), and the page's colour
+        # scale is ψ's initial maximum's, though it opened after tick 0.
+        first_lost = min(float(r["t_s"]) for r in rows.values() if r["live_2"] == "0")
+        lost_marks = [m for m in marks(seen[-1]) if m[:2] == ("lost", 2)]
+        self.assertEqual(len(lost_marks), 1, seen[-1]["marks"])
+        self.assertGreaterEqual(lost_marks[0][2], first_lost - 0.1)
+        self.assertLessEqual(lost_marks[0][2], first_lost + 0.5)
+        self.assertFalse([m for m in marks(seen[-1]) if m[1] != 2], seen[-1]["marks"])
+        self.assertEqual({s["top"] for s in seen}, {psi_top(run)})
         # The angle maps (Fig. 4, written by the coordinator at t = 40 s) appear once written, not before.
         self.assertTrue(any(s["angles"].startswith("φ over every viewing angle at t = 40 s") for s in seen),
                         "the page never showed the angle maps of t = 40 s")
@@ -283,9 +337,12 @@ class Viewer(unittest.TestCase):
         rows = {r["iteration"]: r for r in rows_of(os.path.join(run, "cao_metrics.csv"))}
         self.assertGreaterEqual(len({s["tick"] for s in seen}), 3)
         robots = len([k for k in next(iter(rows.values())) if re.fullmatch(r"x_\d+", k)])
+        heights = npy_values(os.path.join(run, "terrain.npy"))
         for s in seen:
             self.assertAlmostEqual(100 * float(s["ratio"]), float(rows[s["tick"]]["coverage_percent"]), delta=1e-9)
             self.assertEqual(int(s["drones"]), robots)
+            # The shading runs from the lowest ground to the highest.
+            self.assertEqual([float(v) for v in s["range"].split(" ")], [min(heights), max(heights)])
 
 
 if __name__ == "__main__":

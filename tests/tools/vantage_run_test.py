@@ -18,6 +18,11 @@ def write(path, text):
         f.write(text)
 
 
+def read(path):
+    with open(path) as f:
+        return f.read()
+
+
 class VantageRunTest(unittest.TestCase):
     def setUp(self):
         self.tmp = tempfile.TemporaryDirectory()
@@ -125,6 +130,37 @@ class PlotRunTest(unittest.TestCase):
                 with open(os.path.join(self.d, f"{stem}.{fmt}"), "rb") as f:
                     self.assertEqual(f.read(len(magic)), magic, f"{stem}.{fmt}")
         self.assertFalse(os.path.exists(os.path.join(self.d, "share_5d.png")))  # not an exact-field run
+
+    def test_a_lost_drone_is_drawn_as_lost(self):
+        # Drone 2 out of the lockstep at ticks 2 and 3 (t = 0.1, 0.15), back at tick 4 (t = 0.2).
+        path = os.path.join(self.d, "metrics.csv")
+        with open(path) as f:
+            lines = f.read().splitlines()
+        for k in (2, 3):
+            cells = lines[1 + k].split(",")
+            cells[-1] = "0"
+            lines[1 + k] = ",".join(cells)
+        write(path, "\n".join(lines) + "\n")
+        index = json.loads(read(os.path.join(self.d, "snapshots.json")))
+        index["snapshots"].insert(1, {"tick": 2, "t_s": 0.1, "file": "psi_0.npy", "positions": [[0.2, 0], [-0.2, 0.5]]})
+        write(os.path.join(self.d, "snapshots.json"), json.dumps(index))
+        run = vantage_run.load(self.d)
+        self.assertEqual(run.live(2).tolist(), [True, True, False, False, True])
+        self.assertEqual(run.live(1).tolist(), [True] * 5)
+        self.assertEqual(run.lost_spans(2), [(0.1, 0.2)])
+        self.assertEqual(run.lost_spans(1), [])
+        r = self.plot("--formats", "svg")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        fig2 = read(os.path.join(self.d, "fig2_psi_maps.svg"))
+        self.assertIn('id="lost_drone_2_t0.1"', fig2)  # at the snapshot of its lost tick only
+        self.assertNotIn('id="lost_drone_2_t0"', fig2)
+        self.assertNotIn('id="lost_drone_2_t0.2"', fig2)
+        self.assertNotIn('id="lost_drone_1_', fig2)
+        self.assertIn("lost drone", fig2)
+        fig3b = read(os.path.join(self.d, "fig3b_speed_jnear.svg"))
+        self.assertIn('id="lost_2_0.1"', fig3b)
+        self.assertNotIn('id="lost_1_', fig3b)
+        self.assertIn('id="lost_2_0.1"', read(os.path.join(self.d, "fig3a_J.svg")))
 
     def test_png_alone_by_default_and_bad_formats_refused(self):
         r = self.plot()

@@ -12,6 +12,9 @@
 #include <fstream>
 #include <thread>
 
+#include "common/cao_inprocess.hpp"
+#include "common/core/angle_aware.hpp"
+#include "common/core/virtual_field.hpp"
 #include "common/run_record.hpp"
 #include "common/scenario.hpp"
 #include "deploy/viewer/http_server.hpp"
@@ -238,6 +241,87 @@ TEST(ViewModel, PosesMapsAndBadMapsOfThePaperScenario) {
   ASSERT_TRUE(m.OnMap(7, 0.35, 100, 100, psi, &why)) << why;
   EXPECT_EQ(m.MapEvent()["psi"][0], 1235.0);
   EXPECT_EQ(m.MapEvent()["psi"][3], 0.0001235);
+}
+
+TEST(ViewModel, MarksAreTheChangesOfADronesLockstepMembership) {
+  ViewModel m;
+  m.SetMission(config::LoadScenarioFile(kPaper), "test-1");  // dt = 0.05 s
+  auto pose = [&](std::int64_t tick, bool two, bool three) {
+    dds::PoseData p;
+    p.drone_id = 1;
+    p.tick = tick;
+    p.others = {{2, {-1.0, 0.0}, two, 1.0, -1}, {3, {0.0, 1.0}, three, 1.0, -1}};
+    m.OnPose(p);
+  };
+  pose(0, true, false);  // drone 3 never booted: lost from the start
+  pose(7, false, false);
+  pose(8, false, false);  // still lost: no second mark
+  pose(20, true, false);
+  pose(21, true, true);
+  const nlohmann::json want = {{{"drone", 3}, {"kind", "lost"}, {"t", 0.0}},
+                               {{"drone", 2}, {"kind", "lost"}, {"t", 7 * 0.05}},
+                               {{"drone", 2}, {"kind", "rejoined"}, {"t", 20 * 0.05}},
+                               {{"drone", 3}, {"kind", "rejoined"}, {"t", 21 * 0.05}}};
+  EXPECT_EQ(m.HistoryEvent()["marks"], want);
+  // A drone that flaps keeps the newest kMaxMarks only.
+  for (std::int64_t k = 22; k < 22 + 2 * static_cast<std::int64_t>(kMaxMarks); ++k)
+    pose(k, k % 2 == 1, true);
+  const nlohmann::json marks = m.HistoryEvent()["marks"];
+  ASSERT_EQ(marks.size(), kMaxMarks);
+  const std::int64_t last = 22 + 2 * static_cast<std::int64_t>(kMaxMarks) - 1;
+  EXPECT_EQ(marks.back()["t"], static_cast<double>(last) * 0.05);
+  EXPECT_EQ(marks.back()["kind"], "rejoined");
+}
+
+TEST(ViewModel, TheColourScalesAreTheFieldsAndTheTerrainsWholeRange) {
+  // The sea floor of the topobathy model lies below 0: its shading starts there.
+  const config::Scenario cao =
+      config::LoadScenarioFile(VANTAGE_SOURCE_DIR "/deploy/scenarios/cao_topobathy_m10.yaml");
+  ViewModel m;
+  m.SetMission(cao, "");
+  const nlohmann::json terrain = m.MissionEvent()["terrain"];
+  const core::HeightMap h = mission::CaoTerrain(cao);
+  const double lowest = *std::min_element(h.heights().begin(), h.heights().end());
+  EXPECT_LT(lowest, 0.0);
+  EXPECT_EQ(terrain["min_height"], lowest);
+  EXPECT_EQ(terrain["max_height"], h.max_height());
+  // ψ's initial maximum: ψ_0 counts, per field cell, the virtual cells seen from it (φ = 1 each:
+  // all of them, none from outside), and ψ never grows, so no later map exceeds it.
+  const config::Scenario paper = config::LoadScenarioFile(kPaper);
+  ViewModel a;
+  a.SetMission(paper, "");
+  const double top = a.MissionEvent()["psi_max"];
+  const core::CompressedImportance psi0 = core::MakeInitialImportance(paper.angle_aware);
+  double sum = 0.0;
+  for (double v : psi0.psi()) sum += v;
+  const core::VirtualField field(paper.angle_aware.target, paper.angle_aware.altitude_m);
+  EXPECT_EQ(sum, static_cast<double>(field.size()));
+  EXPECT_GT(top, sum / static_cast<double>(psi0.psi().size()));  // a peak, above the mean
+  EXPECT_EQ(top, *std::max_element(psi0.psi().begin(), psi0.psi().end()));
+}
+
+TEST(ViewModel, AReplaysMarksComeFromEveryRow) {
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("vantage_marks_" + std::to_string(getpid())))
+          .string();
+  std::filesystem::create_directories(dir);
+  std::filesystem::copy_file(kPaper, dir + "/scenario.yaml");
+  std::ofstream csv(dir + "/metrics.csv");
+  csv << "tick,t_s,J,J_ratio,x_1,y_1,live_1,x_2,y_2,live_2,x_3,y_3,live_3\n";
+  for (int k = 0; k < 10; ++k) {  // drone 2 out at ticks 3-5, drone 3 at the last tick
+    csv << k << "," << 0.05 * k << ",1,1,0,0,1,0,0," << (k >= 3 && k <= 5 ? 0 : 1) << ",0,0,"
+        << (k == 9 ? 0 : 1) << "\n";
+  }
+  csv.close();
+  // Two frames asked for: a stride of 5 keeps rows 0 and 5 and the last; the marks come from
+  // every row, at the times the file holds ("0.15": ostream's 6 digits).
+  const nlohmann::json run = LoadRun(dir, 2);
+  EXPECT_EQ(run["frames"].size(), 3u);
+  const nlohmann::json want = {{{"drone", 2}, {"kind", "lost"}, {"t", 0.15}},
+                               {{"drone", 2}, {"kind", "rejoined"}, {"t", 0.3}},
+                               {{"drone", 3}, {"kind", "lost"}, {"t", 0.45}}};
+  EXPECT_EQ(run["marks"], want);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Npy, WhatTheRunRecordWritesReadsBack) {
