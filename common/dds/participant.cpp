@@ -8,12 +8,16 @@
 #include <fastrtps/utils/IPLocator.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <array>
 #include <cstring>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <mutex>
+#include <regex>
 #include <set>
 #include <stdexcept>
 #include <type_traits>
@@ -255,6 +259,34 @@ void ApplyProfile(fdds::Subscriber* subscriber, const std::string& topic, std::u
 
 }  // namespace detail
 
+std::string ProfileNamesProblem(const std::string& xml) {
+  static const std::regex kComment(R"(<!--[\s\S]*?-->)");
+  static const std::regex kProfile(
+      R"re(<\s*(data_writer|data_reader|publisher|subscriber|participant|topic)\b[^>]*?\bprofile_name\s*=\s*("([^"]*)"|'([^']*)'))re");
+  const std::string text = std::regex_replace(xml, kComment, " ");
+  std::string topics;
+  for (const std::string& t : topic::kAll) topics += (topics.empty() ? "" : ", ") + t;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), kProfile);
+       it != std::sregex_iterator(); ++it) {
+    const std::string kind = (*it)[1].str();
+    const std::string name = (*it)[3].matched ? (*it)[3].str() : (*it)[4].str();
+    if (kind == "participant" || kind == "topic") {
+      return "<" + kind + " profile_name=\"" + name + "\">: vantage does not apply " + kind +
+             " profiles (it sets discovery, transports and security itself); it reads "
+             "<data_writer> and <data_reader> profiles named after a topic";
+    }
+    if (std::find(topic::kAll.begin(), topic::kAll.end(), name) != topic::kAll.end()) continue;
+    std::string hint;
+    for (const std::string& t : topic::kAll) {
+      if (t == "vantage/" + name || t == "vantage/" + name.substr(name.rfind('/') + 1))
+        hint = " (did you mean " + t + "?)";
+    }
+    return "<" + kind + " profile_name=\"" + name + "\">: names no vantage topic" + hint +
+           "; a topic's profile is named after it: " + topics;
+  }
+  return "";
+}
+
 std::string TryLoadProfiles(const std::string& path) {
   static std::mutex mu;
   static std::set<std::string> loaded;
@@ -264,6 +296,11 @@ std::string TryLoadProfiles(const std::string& path) {
     io::RequireRegularFile(path, 16u << 20, "the XML profiles file");
   } catch (const std::runtime_error& e) {
     return e.what();
+  }
+  {
+    std::ifstream in(path, std::ios::binary);
+    const std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (const std::string why = ProfileNamesProblem(xml); !why.empty()) return path + ": " + why;
   }
   if (fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) !=
       ReturnCode_t::RETCODE_OK) {

@@ -97,6 +97,13 @@ struct TransportOptions {
 void LoadProfiles(const std::string& path);
 /// The same, for a command line's check: "" when loaded, else why not ("PATH: reason").
 std::string TryLoadProfiles(const std::string& path);
+/// What vantage would not take from the XML profiles text `xml` (comments left out), "" when
+/// nothing: a <data_writer>/<data_reader> profile (or Fast DDS's older names for them,
+/// <publisher>/<subscriber>) named after no topic of topic::kAll ("pose" for vantage/pose), and a
+/// <participant> or <topic> profile, which vantage never applies (it sets discovery, transports
+/// and security itself). Each is named with the profile's name; otherwise it would be ignored
+/// without a word.
+std::string ProfileNamesProblem(const std::string& xml);
 
 /// "vantage::msg::Pose" → "vantage::msg::dds_::Pose_", the name ROS 2 gives the type of message
 /// vantage/msg/Pose (unchanged when it has no "::").

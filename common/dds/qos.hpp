@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <string>
+#include <vector>
 
 namespace vantage::dds {
 
@@ -57,6 +58,10 @@ inline const std::string kWaypoint = "vantage/waypoint";
 inline const std::string kImportanceMap = "vantage/importance_map";
 inline const std::string kMetrics = "vantage/metrics";
 inline const std::string kImage = "vantage/image";
+/// Every topic above (an XML profile is named after one of them: ProfileNamesProblem).
+inline const std::vector<std::string> kAll = {
+    kMission,       kClock,       kPose,     kAgentState,    kVelocityCmd, kImportancePatch,
+    kCoverageTerms, kObservation, kWaypoint, kImportanceMap, kMetrics,     kImage};
 }  // namespace topic
 
 }  // namespace vantage::dds

@@ -903,7 +903,7 @@ TEST(Participant, XmlProfilesNamedAfterATopicSetItsQos) {
     out << R"(<?xml version="1.0" encoding="UTF-8" ?>
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
-    <data_writer profile_name="vantage_test/profiled">
+    <data_writer profile_name="vantage/clock">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>5</depth></historyQos></topic>
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
@@ -911,7 +911,7 @@ TEST(Participant, XmlProfilesNamedAfterATopicSetItsQos) {
         <data_sharing><kind>AUTOMATIC</kind></data_sharing>
       </qos>
     </data_writer>
-    <data_reader profile_name="vantage_test/profiled">
+    <data_reader profile_name="vantage/clock">
       <topic><historyQos><kind>KEEP_ALL</kind></historyQos></topic>
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
@@ -926,8 +926,8 @@ TEST(Participant, XmlProfilesNamedAfterATopicSetItsQos) {
   t.dds_profiles = file;
   Participant a(TestDomain(), "test-writer", t), b(TestDomain(), "test-reader", t);
   Notifier n;
-  Writer<msg::ClockPubSubType> w(a, "vantage_test/profiled", qos::Lockstep());
-  Reader<msg::ClockPubSubType> r(b, "vantage_test/profiled", qos::Lockstep(), &n);
+  Writer<msg::ClockPubSubType> w(a, topic::kClock, qos::Lockstep());
+  Reader<msg::ClockPubSubType> r(b, topic::kClock, qos::Lockstep(), &n);
   Writer<msg::ClockPubSubType> plain(a, "vantage_test/plain", qos::Lockstep());
   const fdds::DataWriterQos wq = w.qos();
   EXPECT_EQ(wq.reliability().kind, fdds::BEST_EFFORT_RELIABILITY_QOS);
@@ -967,7 +967,54 @@ TEST(Participant, XmlProfilesNamedAfterATopicSetItsQos) {
     EXPECT_NE(std::string(e.what()).find("--dds-profiles " + dir + "/bad.xml"), std::string::npos)
         << e.what();
   }
+  // A profile vantage would not apply is refused, named, instead of being ignored.
+  std::ofstream(dir + "/unprefixed.xml")
+      << R"(<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"><profiles>
+<data_writer profile_name="pose"><qos><reliability><kind>RELIABLE</kind></reliability></qos>
+</data_writer></profiles></dds>)";
+  TransportOptions unprefixed;
+  unprefixed.dds_profiles = dir + "/unprefixed.xml";
+  try {
+    Participant c(TestDomain(), "test-unprefixed", unprefixed);
+    FAIL() << "a profile named after no topic was taken";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(
+                  dir + "/unprefixed.xml: <data_writer profile_name=\"pose\">: names no vantage "
+                        "topic (did you mean vantage/pose?)"),
+              std::string::npos)
+        << e.what();
+  }
   std::filesystem::remove_all(dir);
+}
+
+TEST(Participant, XmlProfilesVantageWouldNotApplyAreNamed) {
+  auto problem = [](const std::string& body) {
+    return ProfileNamesProblem("<dds><profiles>" + body + "</profiles></dds>");
+  };
+  EXPECT_EQ(problem(R"(<data_writer profile_name="vantage/pose"/>)"
+                    R"(<data_reader  profile_name = 'vantage/metrics' is_default_profile="false"/>)"
+                    R"(<!-- <data_writer profile_name="old"/> -->)"
+                    R"(<transport_descriptors/>)"),
+            "");
+  for (const std::string& t : topic::kAll) {
+    EXPECT_EQ(problem("<subscriber profile_name=\"" + t + "\"/>"), "") << t;
+  }
+  EXPECT_NE(problem(R"(<data_reader profile_name="metrics"/>)")
+                .find("<data_reader profile_name=\"metrics\">: names no vantage topic (did you "
+                      "mean vantage/metrics?); a topic's profile is named after it: "
+                      "vantage/mission, vantage/clock"),
+            std::string::npos);
+  EXPECT_NE(problem(R"(<publisher profile_name="rt/vantage/pose"/>)")
+                .find("(did you mean vantage/pose?)"),
+            std::string::npos);
+  const std::string none = problem(R"(<data_writer profile_name="vantage/nothing"/>)");
+  EXPECT_NE(none.find("names no vantage topic;"), std::string::npos) << none;
+  EXPECT_NE(problem(R"(<participant profile_name="mine"><rtps/></participant>)")
+                .find("<participant profile_name=\"mine\">: vantage does not apply participant "
+                      "profiles"),
+            std::string::npos);
+  EXPECT_NE(problem(R"(<topic profile_name="t"/>)").find("does not apply topic profiles"),
+            std::string::npos);
 }
 
 // --ros2-names: a subscriber that is not vantage's - plain Fast DDS, knowing only the ROS 2 names

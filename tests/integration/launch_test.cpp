@@ -869,9 +869,25 @@ TEST(Launch, BadScenarioIsRefusedBeforeAnythingStarts) {
   const std::string xml = dir + ".broken.xml";
   { std::ofstream(xml) << "<dds><profiles><data_writer"; }
   const std::string xml_why = "--dds-profiles: " + xml + ": Fast DDS cannot read it";
+  // A profile vantage would not apply (named without the topic's prefix, or a participant's).
+  const std::string unprefixed = dir + ".unprefixed.xml";
+  {
+    std::ofstream(unprefixed)
+        << R"(<dds><profiles><data_writer profile_name="pose"/></profiles></dds>)";
+  }
+  const std::string participant_xml = dir + ".participant.xml";
+  {
+    std::ofstream(participant_xml)
+        << R"(<dds><profiles><participant profile_name="p"/></profiles></dds>)";
+  }
   const std::vector<std::pair<std::vector<std::string>, std::string>> bad = {
       {{kPaper, "--dds-profiles", xml}, xml_why},
       {{kPaper, "--in-process", "--dds-profiles", xml}, xml_why},
+      {{kPaper, "--dds-profiles", unprefixed},
+       unprefixed + ": <data_writer profile_name=\"pose\">: names no vantage topic (did you mean "
+                    "vantage/pose?)"},
+      {{kPaper, "--in-process", "--dds-profiles", participant_xml},
+       "<participant profile_name=\"p\">: vantage does not apply participant profiles"},
       {{kPaper, "--kill-agent", "7@10"}, "agent 7: the mission has drones 1..3"},
       {{kPaper, "--kill-agent", "2"}, "--kill-agent 2: expected N@T"},
       {{kPaper, "--kill-coordinator", "soon"}, "--kill-coordinator soon: expected T"},
