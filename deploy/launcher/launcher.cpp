@@ -159,7 +159,8 @@ bool EndedWell(const Child& c, bool sim_done) {
          (c.role == "simulator" && StoppedFromOutside(c) && sim_done);
 }
 
-Child Spawn(const std::string& role, const std::vector<std::string>& argv, const std::string& log) {
+Child Spawn(const std::string& role, const std::vector<std::string>& argv, const std::string& log,
+            bool append = false) {
   Child c;
   c.role = role;
   c.log = log;
@@ -172,7 +173,7 @@ Child Spawn(const std::string& role, const std::vector<std::string>& argv, const
   if (pid == 0) {
     // A mission never outlives its launcher, however the launcher dies (SIGKILL included).
     process::DieWithParent(launcher);
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | (append ? O_APPEND : O_TRUNC), 0644);
     if (fd >= 0) {
       dup2(fd, STDOUT_FILENO);
       dup2(fd, STDERR_FILENO);
@@ -194,7 +195,7 @@ Child Spawn(const std::string& role, const std::vector<std::string>& argv, const
 // argument (a shell command line broke the plot step on `--out "it's"`). True if it exited 0.
 bool RunTool(const std::vector<std::string>& argv, const std::string& log) {
   try {
-    const Child c = Spawn(argv.front(), argv, log);
+    const Child c = Spawn(argv.front(), argv, log, /*append=*/true);
     int st = 0;
     while (waitpid(c.pid, &st, 0) < 0) {
       if (errno != EINTR) return false;
@@ -361,12 +362,22 @@ std::string NewMissionId(const std::string& name) {
 
 std::string BinDir() { return fs::canonical("/proc/self/exe").parent_path().string(); }
 
+// A plot tool: the installed copy beside this binary (PREFIX/bin/../share/vantage/tools), else
+// the source tree's (a build tree's binary).
+std::string ToolPath(const std::string& tool) {
+  const fs::path installed =
+      fs::path(BinDir()).parent_path() / "share" / "vantage" / "tools" / tool;
+  if (fs::exists(installed)) return installed.string();
+  return std::string(VANTAGE_SOURCE_DIR) + "/deploy/tools/" + tool;
+}
+
 // `formats` was checked by the command line (png, pdf, svg and commas only).
 void MakePlots(const std::string& dir, const std::string& formats,
                const std::string& tool = "plot_run.py") {
   if (formats.empty()) return;
-  const std::string script = std::string(VANTAGE_SOURCE_DIR) + "/deploy/tools/" + tool;
+  const std::string script = ToolPath(tool);
   const std::string python = access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
+  std::ofstream(dir + "/logs/plots.log") << "vantage-launch: " << python << " " << script << "\n";
   if (!RunTool({python, script, dir, "--formats", formats}, dir + "/logs/plots.log")) {
     Say("plots failed (see {}/logs/plots.log); the run record is complete", dir);
   }
