@@ -10,6 +10,9 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <mutex>
+
+#include "common/file_io.hpp"
 
 namespace vantage::process {
 namespace {
@@ -53,6 +56,28 @@ bool StopRequested() { return g_stop.load(); }
 
 double WallSeconds() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+namespace {
+std::mutex g_results_mu;
+std::string g_results_file;
+nlohmann::json g_results = nlohmann::json::object();
+}  // namespace
+
+void SetResultsFile(const std::string& path) {
+  std::lock_guard<std::mutex> lock(g_results_mu);
+  g_results_file = path;
+}
+
+void Report(const std::string& key, nlohmann::json value) {
+  std::lock_guard<std::mutex> lock(g_results_mu);
+  if (g_results_file.empty()) return;
+  g_results[key] = std::move(value);
+  try {
+    io::WriteFileAtomic(g_results_file, g_results.dump() + "\n");
+  } catch (const std::exception& e) {
+    spdlog::warn("results not written: {}", e.what());
+  }
 }
 
 }  // namespace vantage::process

@@ -1,6 +1,7 @@
 // Process plumbing shared by the executables: logging set-up and a SIGINT/SIGTERM stop flag.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 
 namespace vantage::process {
@@ -60,5 +61,15 @@ void DieWithParent(int parent);
 /// Wall-clock time in seconds since the Unix epoch: comparable across processes on a host
 /// (fault records: when a fault was injected, detected, recovered).
 double WallSeconds();
+
+/// The file this process writes its results to (--results FILE; vantage-launch passes
+/// logs/NAME.results.json and reads it back for summary.json), instead of a log line that a
+/// reader would have to scrape. Empty (the default): none is written.
+void SetResultsFile(const std::string& path);
+/// Sets `key` of the results (a JSON object) to `value` and writes the whole
+/// object to the results file at once (atomically: a reader sees the previous or the new one);
+/// nothing when no file is set. A write that fails is logged, not thrown: the results are a
+/// report, the run's own record is elsewhere.
+void Report(const std::string& key, nlohmann::json value);
 
 }  // namespace vantage::process

@@ -47,6 +47,8 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
+#include "common/process.hpp"
+
 namespace vantage::realtime {
 
 using Clock = std::chrono::steady_clock;
@@ -130,12 +132,14 @@ class Quantiles {
   bool sorted_ = true;
 };
 
-/// The prefix of the line each real-time process logs at its end, with a JSON object after it;
-/// vantage-launch gathers them into summary.json (`real_time`).
+/// The prefix of the line each real-time process logs at its end, with a JSON object after it
+/// (for a reader of the log); the same object is the `real_time` entry of the process's results
+/// file (process::Report), which vantage-launch gathers into summary.json (`real_time`).
 inline constexpr const char* kFiguresPrefix = "real-time figures: ";
 
 inline void LogFigures(const nlohmann::json& figures) {
   spdlog::info("{}{}", kFiguresPrefix, figures.dump());
+  process::Report("real_time", figures);
 }
 
 }  // namespace vantage::realtime

@@ -194,6 +194,9 @@ void BoundMissionSamples(Participant& participant, const config::Scenario& s,
 void LogFinalCounts(const DropCounter& drops, std::uint64_t repairs) {
   spdlog::info("final counts: {} samples dropped, {} lost on receipt, {} repairs", drops.total(),
                ImpairedDrops(), repairs);
+  process::Report(
+      "counts",
+      {{"dropped", drops.total()}, {"lost_on_receipt", ImpairedDrops()}, {"repairs", repairs}});
 }
 
 }  // namespace vantage::dds

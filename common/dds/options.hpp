@@ -6,6 +6,7 @@
 #include <string>
 
 #include "common/dds/participant.hpp"
+#include "common/process.hpp"
 
 namespace vantage::dds {
 
@@ -37,6 +38,11 @@ inline void AddDdsOptions(CLI::App& app, int* domain_id, TransportOptions* trans
             return "";
           },
           "SECONDS in [0.2, 3600]"));
+  app.add_option_function<std::string>(
+         "--results", [](const std::string& path) { process::SetResultsFile(path); },
+         "write this process's final counts (and real-time figures) to this JSON file as well "
+         "as to its log (vantage-launch passes logs/NAME.results.json and reads it back)")
+      ->type_name("FILE");
   if (transport->mission_id.empty()) transport->mission_id = "vantage";
   app.add_option("--mission-id", transport->mission_id,
                  "the mission's id: it prefixes every DDS partition, so two missions on one domain "

@@ -756,6 +756,7 @@ int Launch(const LaunchOptions& options) {
       a.insert(a.end(), {"--secure", secure_dir(identity_of(role))});
     }
     if (host != nullptr) a.insert(a.end(), {"--dds-interface", host->ip});
+    a.insert(a.end(), {"--results", dir + "/logs/" + log + ".results.json"});
     children.push_back(Spawn(role, a, dir + "/logs/" + log + ".log"));
     if (host != nullptr) children.back().host = host->netns;
     return children.back().pid;
@@ -1114,50 +1115,45 @@ int Launch(const LaunchOptions& options) {
     }
     summary["injected_faults"] = injected_log;
   }
-  // Every process's counts (its log's last "final counts:" line): dropped_samples is their sum.
+  // Every process's results file (process::Report, written at its end: a process killed or
+  // restarted too late to end well has none): dropped_samples is the sum of their counts, and in
+  // real time their figures.
+  std::map<std::string, nlohmann::json> results;  // "agent_2", "coordinator.restart1"
+  for (const Child& c : children) {
+    const std::string name = LogName(c).substr(0, LogName(c).size() - 4);
+    const std::string path = dir + "/logs/" + name + ".results.json";
+    if (!fs::exists(path)) continue;
+    try {
+      std::ifstream in(path);
+      const nlohmann::json r = nlohmann::json::parse(in);
+      if (r.is_object()) results[name] = r;
+    } catch (const std::exception& e) {
+      Say("{}: {}; its counts are left out", path, e.what());
+    }
+  }
   {
     nlohmann::json samples = nlohmann::json::object();
     std::uint64_t dropped = 0;
-    for (const Child& c : children) {
-      std::ifstream in(c.log);
-      std::string line, last;
-      while (std::getline(in, line))
-        if (line.find("final counts: ") != std::string::npos) last = line;
-      unsigned long long d = 0, l = 0, r = 0;
-      if (last.empty() ||
-          std::sscanf(last.c_str() + last.find("final counts: "),
-                      "final counts: %llu samples dropped, %llu lost on receipt, %llu repairs", &d,
-                      &l, &r) != 3) {
-        continue;  // killed, or restarted too late to end well: its counts died with it
-      }
-      const std::string name =
-          LogName(c).substr(0, LogName(c).size() - 4);  // "agent_2", "coordinator.restart1"
-      samples[name] = {{"dropped", d}, {"lost_on_receipt", l}, {"repairs", r}};
-      dropped += d;
+    for (const auto& [name, r] : results) {
+      const nlohmann::json counts = r.value("counts", nlohmann::json());
+      if (!counts.is_object()) continue;
+      samples[name] = counts;
+      dropped += counts.value("dropped", std::uint64_t{0});
     }
     if (!samples.empty()) {
       summary["samples"] = samples;
       summary["dropped_samples"] = dropped;
     }
   }
-  // Real time: every process's figures (its log's last "real-time figures: {...}" line), and
-  // the headline ones at the top: the worst agent's p99s, the simulator's time-outs, and every
-  // process's deadline misses.
+  // Real time: every process's figures, and the headline ones at the top: the worst agent's
+  // p99s, the simulator's time-outs, and every process's deadline misses.
   if (s.time_mode == config::TimeMode::kRealTime) {
     nlohmann::json figures = nlohmann::json::object();
     double period_p99 = 0.0, age_p99 = 0.0, patch_age_p99 = 0.0;
     std::int64_t misses = 0, blocked = 0;
-    for (const Child& c : children) {
-      std::ifstream in(c.log);
-      std::string line, last;
-      while (std::getline(in, line))
-        if (line.find(realtime::kFiguresPrefix) != std::string::npos) last = line;
-      if (last.empty()) continue;
-      const nlohmann::json f = nlohmann::json::parse(
-          last.substr(last.find(realtime::kFiguresPrefix) + std::strlen(realtime::kFiguresPrefix)),
-          nullptr, false);
-      if (f.is_discarded() || !f.is_object()) continue;
-      const std::string name = LogName(c).substr(0, LogName(c).size() - 4);
+    for (const auto& [name, r] : results) {
+      const nlohmann::json f = r.value("real_time", nlohmann::json());
+      if (!f.is_object()) continue;
       auto p99 = [&](const char* key) {
         const nlohmann::json& q = f.contains(key) ? f[key] : nlohmann::json();
         return q.is_object() && q.value("p99", nlohmann::json()).is_number()

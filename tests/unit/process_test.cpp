@@ -130,6 +130,29 @@ TEST(FileIo, AFullDiskIsAnErrorNamingThePath) {
   }
 }
 
+// The results file (--results): every key reported so far, whole after each report; nothing
+// without a file; a file that cannot be written is no crash.
+TEST(Process, ResultsAreWrittenWholeAfterEachReport) {
+  const std::string dir = ::testing::TempDir() + "/vantage_results_" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  const std::string file = dir + "/agent_2.results.json";
+  process::Report("counts", {{"dropped", 9}});  // no file set yet: nothing written
+  EXPECT_FALSE(std::filesystem::exists(file));
+  process::SetResultsFile(file);
+  process::Report("counts", {{"dropped", 3}, {"lost_on_receipt", 1}, {"repairs", 7}});
+  EXPECT_EQ(
+      nlohmann::json::parse(Slurp(file)),
+      nlohmann::json::parse(R"({"counts": {"dropped": 3, "lost_on_receipt": 1, "repairs": 7}})"));
+  process::Report("real_time", {{"role", "agent"}});
+  process::Report("counts", {{"dropped", 4}});  // a key reported again is replaced
+  EXPECT_EQ(nlohmann::json::parse(Slurp(file)),
+            nlohmann::json::parse(R"({"counts": {"dropped": 4}, "real_time": {"role": "agent"}})"));
+  process::SetResultsFile(dir + "/no/such/dir/x.json");
+  EXPECT_NO_THROW(process::Report("counts", {{"dropped", 5}}));
+  process::SetResultsFile("");
+  std::filesystem::remove_all(dir);
+}
+
 TEST(FileIo, AtomicWriteReplacesWholeOrNotAtAll) {
   const std::string dir = ::testing::TempDir() + "/vantage_file_io";
   std::filesystem::create_directories(dir);
