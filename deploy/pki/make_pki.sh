@@ -133,15 +133,20 @@ topics() { for t in "$@"; do printf '<topic>vantage/%s</topic>' "$t"; done; }
 # Every partition is prefixed with the mission id (MISSION for the mission's own topics,
 # MISSION.drone_N for drone N's), and the id changes with every run: rules name the part after
 # the id. "-" is any partition of any mission (the topic alone decides).
+# Each rule is an <allow_rule> of its own: Fast DDS 2.9 takes the first allow_rule naming the
+# topic and then lets a partition through if any <publish>/<subscribe> of that allow_rule lists
+# it (Permissions.cpp, check_rule), so one allow_rule holding "mission in *" and "pose in
+# *.drone_2" let agent 2 read drone 1's poses.
 rule() {  # rule publish|subscribe PARTITION|- TOPIC...
   local kind=$1 part=$2; shift 2
+  printf '      <allow_rule>\n        <domains><id_range><min>%s</min><max>%s</max></id_range></domains>\n' "$dmin" "$dmax"
   printf '        <%s><topics>%s</topics>' "$kind" "$(topics "$@")"
   if [ "$part" = - ]; then
     printf '<partitions><partition>*</partition></partitions>'
   else
     printf '<partitions><partition>*.%s</partition></partitions>' "$part"
   fi
-  printf '</%s>\n' "$kind"
+  printf '</%s>\n      </allow_rule>\n' "$kind"
 }
 identity() {  # identity NAME RULES...
   local name=$1 rules=$2
@@ -165,10 +170,7 @@ identity() {  # identity NAME RULES...
     <grant name="$name">
       <subject_name>CN=$name,O=vantage,C=ZZ</subject_name>
       <validity><not_before>$from</not_before><not_after>$until</not_after></validity>
-      <allow_rule>
-        <domains><id_range><min>$dmin</min><max>$dmax</max></id_range></domains>
-$rules      </allow_rule>
-      <default>DENY</default>
+$rules      <default>DENY</default>
     </grant>
   </permissions>
 </dds>

@@ -219,8 +219,10 @@ int main(int argc, char** argv) {
     std::vector<std::unique_ptr<dds::Writer<msg::VelocityCmdPubSubType>>> cmds;
     std::vector<int> commands;  // the drone id each writer claims
     if (as == "outsider") {
-      poses = std::make_unique<dds::Reader<msg::PosePubSubType>>(p, dds::topic::kPose,
-                                                                 dds::qos::Lockstep(), nullptr);
+      // Drone 1's poses, where they are published (a rogue identity agent_1 is granted them
+      // by its own CA's permissions).
+      poses = std::make_unique<dds::Reader<msg::PosePubSubType>>(
+          p, dds::topic::kPose, dds::qos::Lockstep(), nullptr, dds::DronePartition(1));
       int refused = 0;  // what its own permissions (from whatever CA) do not grant
       for (int i = 1; i <= drones; ++i) {
         try {
@@ -242,6 +244,30 @@ int main(int argc, char** argv) {
         refused = true;
       }
       report["target_partition_refused"] = refused;
+      // What its identity may read: its own drone's topics, not the target drone's (under
+      // --secure the permissions decide; Fast DDS refuses the reader at creation).
+      auto readable = [&](auto type_tag, const std::string& topic, int drone) {
+        using PubSub = decltype(type_tag);
+        try {
+          dds::Reader<PubSub> r(p, topic, dds::qos::Lockstep(), nullptr,
+                                dds::DronePartition(drone));
+          return true;
+        } catch (const std::runtime_error&) {
+          return false;
+        }
+      };
+      nlohmann::json reads = nlohmann::json::object();
+      for (int drone : {own, target}) {
+        const std::string key = drone == own ? "own" : "target";
+        reads[key] = {
+            {"pose", readable(msg::PosePubSubType{}, dds::topic::kPose, drone)},
+            {"importance_patch",
+             readable(msg::ImportancePatchPubSubType{}, dds::topic::kImportancePatch, drone)},
+            {"coverage_terms",
+             readable(msg::CoverageTermsPubSubType{}, dds::topic::kCoverageTerms, drone)},
+            {"agent_state", readable(msg::AgentStatePubSubType{}, dds::topic::kAgentState, drone)}};
+      }
+      report["readable"] = reads;
       cmds.push_back(std::make_unique<dds::Writer<msg::VelocityCmdPubSubType>>(
           p, dds::topic::kVelocityCmd, dds::qos::Lockstep(), dds::DronePartition(own)));
       commands.push_back(target);

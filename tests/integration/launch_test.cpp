@@ -1739,6 +1739,11 @@ TEST(Launch, SecureMissionCompletesAndIntrudersCanNeitherReadNorSteer) {
   }
   const auto imp = nlohmann::json::parse(Slurp(mp + ".impostor.json"));
   EXPECT_TRUE(imp["target_partition_refused"].get<bool>()) << imp.dump();
+  // Agent 2's bundle reads drone 2's pose, patches, terms and states, and none of drone 3's.
+  for (const char* topic : {"pose", "importance_patch", "coverage_terms", "agent_state"}) {
+    EXPECT_TRUE(imp["readable"]["own"][topic].get<bool>()) << topic << ": " << imp.dump();
+    EXPECT_FALSE(imp["readable"]["target"][topic].get<bool>()) << topic << ": " << imp.dump();
+  }
   EXPECT_GT(imp["command_writers_matched"].get<int>(), 0)
       << imp.dump();  // it did reach the simulator ...
   const std::string sim_log = Slurp(mp + "/logs/simulator.log");
