@@ -104,6 +104,14 @@ class BasicLivenessTracker {
     return !was && is;
   }
 
+  /// Whether a writer of `publication`'s participant was seen (or expected) for drone `id`.
+  template <typename SameP>
+  bool HeardFrom(int id, const Handle& publication, SameP&& same_participant) const {
+    return std::any_of(writers_.begin(), writers_.end(), [&](const Writer& w) {
+      return w.drone == id && same_participant(w.handle, publication);
+    });
+  }
+
   /// Whether `publication` was seen (or expected) already.
   bool Knows(const Handle& publication) const {
     return std::any_of(writers_.begin(), writers_.end(),

@@ -107,21 +107,34 @@ void DrainValid(Reader<PubSub>& reader, const Limits& limits, DropCounter& drops
 /// DrainValidFrom for `agent_state`: a state of drone N speaks for it only from the participant
 /// of a live state writer of N that `alive` knows (LivenessTracker::SpeaksFor), so a peer that
 /// also writes drone N's state is not taken for N's agent once the agent was seen; a restarted
-/// agent is taken once the old one's writer has lapsed.
+/// agent is taken once the old one's writer has lapsed. A 'done' from a participant never heard
+/// for drone N is dropped (an agent says ready first): otherwise a peer's 'done' written before
+/// the agent started would be taken for the agent's.
 template <typename Fn>
 void DrainAgentStates(Reader<msg::AgentStatePubSubType>& reader, const Limits& limits,
                       DropCounter& drops, const LivenessTracker& alive, Fn&& fn) {
-  DrainValidFrom(reader, limits, drops, topic::kAgentState,
-                 [&](const AgentStateData& st, const auto& publication) {
-                   if (!alive.SpeaksFor(st.drone_id, publication, SameParticipant)) {
-                     drops.Drop(topic::kAgentState, "drone " + std::to_string(st.drone_id) +
-                                                        "'s state from participant " +
-                                                        ParticipantOf(publication) +
-                                                        ", not its agent's");
-                     return;
-                   }
-                   fn(st, publication);
-                 });
+  DrainValidFrom(
+      reader, limits, drops, topic::kAgentState,
+      [&](const AgentStateData& st, const auto& publication) {
+        // An agent's first state is ready (or running, heard late); never done, which
+        // is its last: a 'done' written before the agent (an insider's) pins no one.
+        if (st.status == AgentStatus::kDone &&
+            !alive.HeardFrom(st.drone_id, publication, SameParticipant)) {
+          drops.Drop(topic::kAgentState,
+                     "drone " + std::to_string(st.drone_id) + "'s state 'done' from participant " +
+                         ParticipantOf(publication) +
+                         ", which never said it flies the drone: an agent's first "
+                         "state is never 'done'");
+          return;
+        }
+        if (!alive.SpeaksFor(st.drone_id, publication, SameParticipant)) {
+          drops.Drop(topic::kAgentState, "drone " + std::to_string(st.drone_id) +
+                                             "'s state from participant " +
+                                             ParticipantOf(publication) + ", not its agent's");
+          return;
+        }
+        fn(st, publication);
+      });
 }
 
 /// Takes a state of drone `id` from `publication` into `alive` (LivenessTracker::Saw, whose

@@ -603,6 +603,57 @@ TEST(Launch, AForgedRunningStateEvictsNoAgent) {
   KeepIfFailed(mp);
 }
 
+// An insider (plain mode: anyone may write drone 2's partition; under --secure an agent_2
+// bundle before its revocation) says drone 2 is done before the mission starts and goes on
+// saying it every 5 ms: the simulator and the coordinator took it for drone 2's agent (the real
+// one, whose duplicate check skips 'done', never noticed) and the mission failed naming no one.
+// An agent's first state is ready, never done: the insider's are dropped, named, and the run is
+// the in-process one to the byte.
+TEST(Launch, AnInsidersDoneFromBeforeTheLaunchPinsNoOne) {
+  const std::string mp = TempDir("done_insider");
+  const int domain = Domain(14);
+  const std::string duration = "time.duration_s=100";
+  MissionClock rogue(domain, "done-test", "rogue");
+  vantage::dds::Writer<vantage::msg::AgentStatePubSubType> states(
+      rogue.participant, vantage::dds::topic::kAgentState, vantage::dds::qos::AgentState(),
+      vantage::dds::DronePartition(2));
+  auto say_done = [&] {
+    vantage::dds::AgentStateData st;
+    st.drone_id = 2;
+    st.tick = 1999;  // the mission's last
+    st.status = vantage::dds::AgentStatus::kDone;
+    st.p = {-1.0, -0.2};
+    states.Write(vantage::dds::ToMsg(st));
+  };
+  say_done();  // before anything of the mission runs (transient local: it is kept for them)
+  const Proc launch =
+      Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", std::to_string(domain),
+             "--set", duration, "--no-plots", "--mission-id", "done-test"},
+            mp + ".out");
+  int sent = 1, status = 0;
+  bool exited = false;
+  const auto end = Clock::now() + std::chrono::seconds(120);
+  while (Clock::now() < end && !(exited = waitpid(launch.pid, &status, WNOHANG) == launch.pid)) {
+    say_done();
+    ++sent;
+    rogue.notifier.WaitFor(std::chrono::milliseconds(5));
+  }
+  if (!exited) {
+    kill(launch.pid, SIGKILL);
+    waitpid(launch.pid, nullptr, 0);
+  }
+  EXPECT_GT(sent, 10);
+  ASSERT_TRUE(exited && WIFEXITED(status) && WEXITSTATUS(status) == 0) << Slurp(mp + ".out");
+  for (const char* log : {"simulator", "coordinator"}) {
+    EXPECT_NE(Slurp(mp + "/logs/" + log + ".log").find("an agent's first state is never 'done'"),
+              std::string::npos)
+        << log;
+  }
+  EXPECT_TRUE(nlohmann::json::parse(Slurp(mp + "/summary.json")).at("faults").empty());
+  ExpectTheInProcessRun(mp, duration);
+  KeepIfFailed(mp);
+}
+
 // Forged for agent 2's writers, to the simulator and the coordinator, every 20 ms from tick 100
 // to the end, for every writer of agent 2's the listener knows (renewed ones included): a GAP for
 // sequence numbers 1..10⁶ and a HEARTBEAT claiming the writers are at 5,000 with the largest
