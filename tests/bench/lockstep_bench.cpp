@@ -16,6 +16,7 @@
 
 #include "common/dds/participant.hpp"
 #include "common/dds/qos.hpp"
+#include "tests/test_domains.hpp"
 #include "vantagePubSubTypes.h"
 
 namespace {
@@ -26,7 +27,7 @@ void BM_LockstepOverDds(benchmark::State& state) {
   const std::string dir =
       (std::filesystem::temp_directory_path() / ("vantage_bench_" + std::to_string(getpid())))
           .string();
-  const std::string domain = std::to_string(200 + getpid() % 30);
+  const std::string domain = std::to_string(vantage::test_domains::ReservedDomainBlock(100, 20, 6));
   double tps = 0, rss_coord = 0, rss_agent = 0, rss_sim = 0;
   for (auto _ : state) {
     const pid_t pid = fork();
@@ -75,7 +76,7 @@ BENCHMARK(BM_LockstepOverDds)->Iterations(3)->Unit(benchmark::kSecond)->UseRealT
 void BM_RawPingPong(benchmark::State& state) {
   namespace dds = vantage::dds;
   namespace msg = vantage::msg;
-  const int domain = 200 + (getpid() + 7) % 30;
+  const int domain = vantage::test_domains::ReservedDomainBlock(100, 20, 6) + 1;
   const int rounds = static_cast<int>(state.range(0));
   const pid_t child = fork();
   if (child == 0) {  // the agent's side: answer each pose with a command of its tick

@@ -6,6 +6,7 @@
 #include <netinet/in.h>
 #include <spdlog/sinks/ostream_sink.h>
 #include <spdlog/spdlog.h>
+#include <sys/file.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -25,6 +26,7 @@
 #include "common/dds/participant.hpp"
 #include "common/dds/rtps_guard.hpp"
 #include "tests/loopback_participant.hpp"
+#include "tests/test_domains.hpp"
 #include "vantagePubSubTypes.h"
 
 namespace vantage::dds {
@@ -33,7 +35,43 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using eprosima::fastrtps::types::ReturnCode_t;
 
-int TestDomain() { return 150 + getpid() % 60; }
+// A domain this process holds (tests/test_domains.hpp): no other test process uses it meanwhile.
+int TestDomain() { return vantage::test_domains::ReservedDomainBlock(220, 1, 4); }
+
+// A block another process holds is passed over (that process: a Python flock on the block this
+// one would start at); with every block held, the block is shared; asked twice, the same block.
+TEST(TestDomains, ABlockAnotherProcessHoldsIsPassedOver) {
+  const std::string dir = std::filesystem::temp_directory_path().string();
+  const int first = 900, size = 10, blocks = 2;
+  const int start = getpid() % blocks;
+  const std::string held = dir + "/vantage-test-domains-" + std::to_string(first) + "-" +
+                           std::to_string(size) + "-" + std::to_string(start) + ".lock";
+  const std::string all = dir + "/vantage-test-domains-950-1-0.lock";
+  const std::string cmd =
+      "/usr/bin/python3 -c \"import fcntl, sys, time\n"
+      "fs = [open(p, 'a') for p in sys.argv[1:]]\n"
+      "[fcntl.flock(f, fcntl.LOCK_EX) for f in fs]\n"
+      "print('held', flush=True)\n"
+      "sys.stdin.read()\" " +
+      held + " " + all;
+  FILE* holder = popen(cmd.c_str(), "w");
+  ASSERT_NE(holder, nullptr);
+  // popen gives us its stdin only: wait until the locks are taken by trying them ourselves.
+  const auto deadline = Clock::now() + std::chrono::seconds(10);
+  for (;;) {
+    const int fd = ::open(held.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    const bool free = ::flock(fd, LOCK_EX | LOCK_NB) == 0;
+    ::close(fd);  // (closing drops a lock we took)
+    if (!free) break;
+    ASSERT_LT(Clock::now(), deadline) << "the holder never took " << held;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const int mine = vantage::test_domains::ReservedDomainBlock(first, size, blocks);
+  EXPECT_EQ(mine, first + (1 - start) * size);
+  EXPECT_EQ(vantage::test_domains::ReservedDomainBlock(first, size, blocks), mine);
+  EXPECT_EQ(vantage::test_domains::ReservedDomainBlock(950, 1, 1), 950);  // all held: shared
+  pclose(holder);
+}
 
 std::string TopicName() {
   return std::string("vantage_test/") +

@@ -1,10 +1,25 @@
-# 340 s on a quiet day (the real-time cases took it from 300 s); this machine's shared vCPUs
-# run up to 1.8× slower at times, hence the room.
-vantage_add_test(launch_integration_test
-  SOURCES launch_test.cpp
-  DEPS vantage::dds nlohmann_json::nlohmann_json
-  LABELS integration
-  TIMEOUT 900)
+# The mission as processes: one test binary, run as five CTest entries by theme, so that a
+# failure's entry says what broke and ctest -j runs them side by side (each process holds a block
+# of domains of its own: tests/test_domains.hpp). The filters partition the binary's cases: a
+# case added that no theme names runs in launch_runs. 340 s in all on a quiet day; this machine's
+# shared vCPUs run up to 1.8x slower at times, hence the room.
+add_executable(launch_integration_test launch_test.cpp)
+target_compile_options(launch_integration_test PRIVATE ${VANTAGE_WARNINGS})
+target_link_libraries(launch_integration_test PRIVATE vantage::dds nlohmann_json::nlohmann_json
+                      GTest::gtest GTest::gtest_main)
+set_target_properties(launch_integration_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+set(VANTAGE_LAUNCH_SECURITY "Launch.Hostile*:Launch.*Rogue*:Launch.AForged*:Launch.*Forger*:Launch.*Flood*:Launch.UnderRtps*:Launch.Secure*:Launch.ARevoked*:Launch.APki*:Launch.AnInsiders*:Launch.TwoMissions*:Launch.ASecondAgent*:Launch.ASecondLauncher*")
+set(VANTAGE_LAUNCH_FAULTS "Launch.*Kill*:Launch.*Restart*:Launch.*Resume*:Launch.*Paused*:Launch.*Crash*:Launch.LostSamples*:Launch.AHung*:Launch.ADamaged*:Launch.AFullDisk*:Launch.*Dies*:Launch.*LogTail*:Launch.CaoMissionGoesOn*:Launch.CaoMissionTakes*:Launch.CaoMissionStarts*:Launch.TheSimulatorKilled*:Launch.AnAgentPaused*:Launch.FaultInjection*")
+add_test(NAME launch_runs COMMAND launch_integration_test "--gtest_filter=Launch.*-${VANTAGE_LAUNCH_SECURITY}:${VANTAGE_LAUNCH_FAULTS}")
+set_tests_properties(launch_runs PROPERTIES LABELS integration TIMEOUT 300)
+add_test(NAME launch_security COMMAND launch_integration_test "--gtest_filter=${VANTAGE_LAUNCH_SECURITY}")
+set_tests_properties(launch_security PROPERTIES LABELS integration TIMEOUT 450)
+add_test(NAME launch_faults COMMAND launch_integration_test "--gtest_filter=${VANTAGE_LAUNCH_FAULTS}")
+set_tests_properties(launch_faults PROPERTIES LABELS integration TIMEOUT 700)
+add_test(NAME launch_multihost COMMAND launch_integration_test --gtest_filter=Multihost.*)
+set_tests_properties(launch_multihost PROPERTIES LABELS integration TIMEOUT 300)
+add_test(NAME launch_realtime COMMAND launch_integration_test --gtest_filter=RealTime.*)
+set_tests_properties(launch_realtime PROPERTIES LABELS integration TIMEOUT 450)
 target_compile_definitions(launch_integration_test PRIVATE
   VANTAGE_BIN_DIR="${PROJECT_BINARY_DIR}/bin" VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(launch_integration_test vantage-launch vantage-simulator vantage-coordinator vantage-agent)

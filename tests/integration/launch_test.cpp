@@ -35,6 +35,7 @@
 #include "common/dds/convert.hpp"
 #include "common/dds/participant.hpp"
 #include "tests/integration/gap_forger.hpp"
+#include "tests/test_domains.hpp"
 #include "vantagePubSubTypes.h"
 
 namespace {
@@ -46,8 +47,9 @@ const std::string kBin = VANTAGE_BIN_DIR;
 const std::string kPaper =
     std::string(VANTAGE_SOURCE_DIR) + "/deploy/scenarios/angle_aware_paper.yaml";
 
-// Offsets 0..19 are this test binary's; the pid keeps concurrent runs apart.
-int Domain(int offset) { return 100 + (getpid() % 6) * 20 + offset; }
+// Offsets 0..19 of a block of 20 domains this process holds (tests/test_domains.hpp): no other
+// test process on the machine uses them while it runs.
+int Domain(int offset) { return vantage::test_domains::ReservedDomainBlock(100, 20, 6) + offset; }
 
 // A fresh directory for a test's run; DIR.out files beside it are removed with it at exit.
 std::string TempDir(const std::string& name) {

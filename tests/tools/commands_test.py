@@ -69,8 +69,14 @@ def ctest_sources():
         with open(cm) as f:
             text = f.read()
         folder = os.path.dirname(cm)
+        # A test binary built with add_executable and run by add_test(... COMMAND binary ...)
+        # (launch_integration_test's five entries): its sources are the entry's.
+        binaries = {m.group(1): m.group(2) for m in re.finditer(r"add_executable\((\w+) ([^)]*)\)", text)}
         for m in re.finditer(r"(?:vantage_add_test\(|add_test\(NAME )(\w+)(.*?)\n\S", text + "\nx", re.S):
             name, body = m.group(1), m.group(2)
+            command = re.search(r"COMMAND (\w+)", body)
+            if command and command.group(1) in binaries:
+                body += " " + binaries[command.group(1)]
             files = re.findall(r"([\w./{}$-]+\.(?:cpp|py|sh))", body)
             blob = body
             for rel in files:
@@ -104,11 +110,11 @@ RUNS = {
     "deploy/tools/compare_maps.py": ("ctest", "reconstruct_test", "compare_maps.py"),
     "tests/tools/reconstruct_test.py": ("ctest", "reconstruct_test", "reconstruct_test.py"),
     "deploy/tools/scale_report.py": ("here", "test_every_tool_says_how_to_use_it"),
-    "deploy/pki/make_pki.sh": ("ctest", "launch_integration_test", "make_pki.sh"),
-    "deploy/netns/run_multihost.sh": ("ctest", "launch_integration_test", "run_multihost.sh"),
-    "deploy/netns/hosts.sh": ("ctest", "launch_integration_test", "run_multihost.sh"),
+    "deploy/pki/make_pki.sh": ("ctest", "launch_security", "make_pki.sh"),
+    "deploy/netns/run_multihost.sh": ("ctest", "launch_multihost", "run_multihost.sh"),
+    "deploy/netns/hosts.sh": ("ctest", "launch_multihost", "run_multihost.sh"),
     "build/bin/vantage-view": ("ctest", "viewer_browser_test", "vantage-view"),
-    "build/bin/vantage-intruder": ("ctest", "launch_integration_test", "vantage-intruder"),
+    "build/bin/vantage-intruder": ("ctest", "launch_security", "vantage-intruder"),
     "build/bench/core_bench": ("ctest", "core_bench_smoke", "core_bench"),
     "build/bench/cao_bench": ("ctest", "cao_bench_smoke", "cao_bench"),
     "build/bench/lockstep_bench": ("here", "test_benches"),
@@ -116,11 +122,11 @@ RUNS = {
     "python3 tests/bench/viewer_cost.py": ("here", "test_every_tool_says_how_to_use_it"),
     "vantage-launch": ("here", "test_launch_forms"),  # the installed name of build/bin/vantage-launch
     "vantage-view": ("ctest", "viewer_browser_test", "vantage-view"),
-    "vantage-intruder": ("ctest", "launch_integration_test", "vantage-intruder"),
-    "vantage-standin": ("ctest", "launch_integration_test", "vantage-standin"),
-    "vantage-coordinator": ("ctest", "launch_integration_test", "vantage-coordinator"),
-    "vantage-simulator": ("ctest", "launch_integration_test", "vantage-simulator"),
-    "vantage-agent": ("ctest", "launch_integration_test", "vantage-agent"),
+    "vantage-intruder": ("ctest", "launch_security", "vantage-intruder"),
+    "vantage-standin": ("ctest", "launch_realtime", "vantage-standin"),
+    "vantage-coordinator": ("ctest", "launch_runs", "vantage-coordinator"),
+    "vantage-simulator": ("ctest", "launch_runs", "vantage-simulator"),
+    "vantage-agent": ("ctest", "launch_runs", "vantage-agent"),
     "vantage-launch:": None,  # the start of what vantage-launch prints, not a command
     "cmake --install": ("ctest", "install_package_test", "cmake --install"),
     "ctest": ("here", "test_unit_label"),
@@ -302,7 +308,7 @@ class Commands(unittest.TestCase):
         passed = re.search(r"100% tests passed, 0 tests failed out of (\d+)", r.stdout)
         self.assertIsNotNone(passed, r.stdout[-1500:])
         self.assertGreaterEqual(int(passed.group(1)), 5)
-        self.assertNotIn("launch_integration_test", r.stdout)
+        self.assertNotIn("launch_", r.stdout)
 
     def test_every_tool_says_how_to_use_it(self):
         tools = sorted(glob.glob(os.path.join(ROOT, "deploy", "tools", "*.py")))
