@@ -17,7 +17,7 @@ set_tests_properties(docs_test PROPERTIES LABELS unit TIMEOUT 60)
 # python3 there that is not Debian's is what a user's tools meet), and checks that every other
 # shown program has a CTest test that runs it. Domains 190 and 191.
 add_test(NAME docs_commands_test
-  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/commands_test.py ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} 190)
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/commands_test.py ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} auto)
 set_tests_properties(docs_commands_test PROPERTIES LABELS integration TIMEOUT 900)
 # vantage-reconstruct on a small scene (a short paper run with cameras through COLMAP, scored
 # with asserted bounds) and its refusals; skipped (77) without colmap.

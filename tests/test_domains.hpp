@@ -11,6 +11,8 @@
 // The ranges in use (keep them apart; one range, one block size):
 //   100..219  launch_integration_test and lockstep_bench: 6 blocks of 20
 //   220..223  dds_test: 4 blocks of 1
+//   4..99     the Python tests and the fault campaign: 24 blocks of 4
+//             (deploy/tools/vantage_python.py, reserved_domains; install_test.sh alike)
 #pragma once
 
 #include <fcntl.h>

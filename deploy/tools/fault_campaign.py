@@ -45,7 +45,7 @@ separation is the one at every physics step (min_separation_physics_m); a second
 the domain must complete, correct by those invariants.
 
 Usage:
-  deploy/tools/fault_campaign.py [--seeds N] [--first S] [--out DIR] [--domain D] [--keep]
+  deploy/tools/fault_campaign.py [--seeds N] [--first S] [--out DIR] [--domain D|auto] [--keep]
                                  [--real-time [--rate R]]
 Prints one line per schedule and a summary; writes DIR/campaign.json. Exit 1 when any invariant
 was violated. Needs a build (build/bin).
@@ -54,6 +54,7 @@ import argparse
 import json
 import os
 import random
+import re
 import shutil
 import signal
 import subprocess
@@ -419,7 +420,9 @@ def main():
     ap.add_argument("--seeds", type=int, default=20, help="schedules to run (default 20)")
     ap.add_argument("--first", type=int, default=1, help="first seed (default 1)")
     ap.add_argument("--out", default="runs/fault_campaign", help="work directory (default runs/fault_campaign)")
-    ap.add_argument("--domain", type=int, default=180, help="DDS domain of the runs (default 180; 0..232)")
+    ap.add_argument("--domain", default="auto",
+                    help="DDS domain of the runs (0..232), or auto (the default): a block no other "
+                         "campaign or test on this machine holds meanwhile (vantage_python.reserved_domains)")
     ap.add_argument("--keep", action="store_true", help="keep the run directories of passing schedules")
     ap.add_argument("--real-time", action="store_true", help="fly every schedule in real time (time.mode: real_time)")
     ap.add_argument("--rate", type=float, default=5.0, help="with --real-time: time.rate (default 5)")
@@ -428,8 +431,16 @@ def main():
         sys.exit("fault_campaign: --rate must be in (0, 100]")
     if not os.access(LAUNCH, os.X_OK):
         sys.exit(f"fault_campaign: {LAUNCH} not found: build vantage first (deploy/build.sh)")
-    if not 0 <= args.domain <= 232 or args.seeds < 1:
-        sys.exit("fault_campaign: --domain must be 0..232 and --seeds >= 1")
+    if args.domain == "auto":
+        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+        from vantage_python import reserved_domains
+        args.domain = reserved_domains()
+    elif re.fullmatch(r"[0-9]{1,3}", args.domain) and 0 <= int(args.domain) <= 232:
+        args.domain = int(args.domain)
+    else:
+        sys.exit(f"fault_campaign: --domain {args.domain}: must be 0..232 or auto")
+    if args.seeds < 1:
+        sys.exit("fault_campaign: --seeds must be >= 1")
     os.makedirs(args.out, exist_ok=True)
     cache, results, failed = {}, [], 0
     t0 = time.monotonic()

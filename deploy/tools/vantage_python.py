@@ -14,12 +14,43 @@ start (dot) and end (triangle) marked and numbered; returns what a colour bar ne
 
 run_dir_and_formats(argv, tool): RUN_DIR [--formats png,pdf,svg] of a plotting tool (exit 2 naming a
 bad argument); save(fig, run_dir, stem, formats) writes one figure in each format and closes it.
+
+reserved_domains(): the first of DOMAIN_BLOCK (4) DDS domain ids that no other process using it (the
+suite's Python tests, a campaign with --domain auto) holds while this one runs: block k of 4..99
+is held by an flock on $TMPDIR/vantage-test-domains-4-4-K.lock for the life of the process (the C++
+tests' blocks are 100..223: tests/test_domains.hpp). With every block held, the pid's block is
+shared, and it says so on stderr.
 """
 import os
 import subprocess
 import sys
 
 SYSTEM_PYTHON = "/usr/bin/python3"
+DOMAIN_FIRST, DOMAIN_BLOCK, DOMAIN_BLOCKS = 4, 4, 24
+_held = {}
+
+
+def reserved_domains():
+    if "block" in _held:
+        return _held["block"]
+    import fcntl
+    import tempfile
+    start = os.getpid() % DOMAIN_BLOCKS
+    for i in range(DOMAIN_BLOCKS):
+        k = (start + i) % DOMAIN_BLOCKS
+        path = os.path.join(tempfile.gettempdir(), f"vantage-test-domains-{DOMAIN_FIRST}-{DOMAIN_BLOCK}-{k}.lock")
+        f = open(path, "a")  # not inherited by the programs it starts (PEP 446)
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            f.close()
+            continue
+        _held["file"], _held["block"] = f, DOMAIN_FIRST + k * DOMAIN_BLOCK
+        return _held["block"]
+    print(f"test domains: all {DOMAIN_BLOCKS} blocks of {DOMAIN_BLOCK} from {DOMAIN_FIRST} are held; "
+          f"sharing block {start}", file=sys.stderr)
+    _held["block"] = DOMAIN_FIRST + start * DOMAIN_BLOCK
+    return _held["block"]
 
 
 def usage_or_help(doc, nargs, most=None):

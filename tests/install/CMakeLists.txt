@@ -1,7 +1,7 @@
-# The installed CMake package, used as a user would (cmake/VantageInstall.cmake). Domain 227,
-# which no other suite uses (unit and dds tests take 150-209, the integration tests 100-219).
+# The installed CMake package, used as a user would (cmake/VantageInstall.cmake), on a domain of a
+# block no other test holds meanwhile (auto: tests/test_domains.hpp says the ranges).
 add_test(NAME install_package_test
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} 227)
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} auto)
 set_tests_properties(install_package_test PROPERTIES LABELS install TIMEOUT 600)
 
 # The core builds for 64-bit ARM (skipped, exit 77, without Debian's aarch64 cross compiler).

@@ -1,9 +1,17 @@
 #!/usr/bin/env bash
 # cmake --install into a fresh prefix, then a user's project (consumer/) configured, built and
 # run against it with find_package(vantage): the exported package is complete and usable.
-#   install_test.sh BUILD_DIR DOMAIN
+#   install_test.sh BUILD_DIR DOMAIN|auto
 set -euo pipefail
-build=${1:?BUILD_DIR} domain=${2:?DOMAIN}
+build=${1:?BUILD_DIR} domain=${2:?DOMAIN or auto}
+if [ "$domain" = auto ]; then  # a domain of a block no other test holds (vantage_python.reserved_domains)
+  for k in $(seq 0 23); do
+    exec 9>"${TMPDIR:-/tmp}/vantage-test-domains-4-4-$k.lock"
+    if flock -n 9; then domain=$((4 + 4 * k)); break; fi
+    exec 9>&-
+  done
+  [ "$domain" != auto ] || domain=4
+fi
 here=$(cd "$(dirname "$0")" && pwd)
 work=$(mktemp -d "${TMPDIR:-/tmp}/vantage_install_XXXXXX")
 trap 'rm -rf "$work"' EXIT

@@ -39,7 +39,7 @@ add_dependencies(launch_integration_test vantage-standin)
 # missions), every invariant checked. The docs/faults.md gives the command for a long one.
 add_test(NAME fault_campaign_short
   COMMAND python3 ${PROJECT_SOURCE_DIR}/deploy/tools/fault_campaign.py --seeds 8 --first 5
-          --out ${PROJECT_BINARY_DIR}/fault_campaign --domain 225)
+          --out ${PROJECT_BINARY_DIR}/fault_campaign --domain auto)
 set_tests_properties(fault_campaign_short PROPERTIES LABELS integration TIMEOUT 900)
 # The same in real time (--real-time, rate 5): seeds 3-5, a cao mission with three agents killed
 # (one restarted) beside an outsider rogue, a lossy cao mission, and an angle-aware one whose
@@ -47,13 +47,14 @@ set_tests_properties(fault_campaign_short PROPERTIES LABELS integration TIMEOUT 
 # link.
 add_test(NAME fault_campaign_short_realtime
   COMMAND python3 ${PROJECT_SOURCE_DIR}/deploy/tools/fault_campaign.py --real-time --seeds 3 --first 3
-          --out ${PROJECT_BINARY_DIR}/fault_campaign_realtime --domain 224)
+          --out ${PROJECT_BINARY_DIR}/fault_campaign_realtime --domain auto)
 set_tests_properties(fault_campaign_short_realtime PROPERTIES LABELS integration TIMEOUT 600)
 
 # vantage-view in headless Chromium (Debian's chromium, DevTools over a pipe): a replay, a live
 # mission with an agent killed, the terrain mission; screenshots go to build/viewer_artefacts.
-# Domains 229 and 230; skipped (77) without chromium.
+# Two domains of a block no other test holds (vantage_python.reserved_domains); skipped (77)
+# without chromium.
 add_test(NAME viewer_browser_test
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.py ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
-          ${PROJECT_BINARY_DIR}/viewer_artefacts 229)
+          ${PROJECT_BINARY_DIR}/viewer_artefacts auto)
 set_tests_properties(viewer_browser_test PROPERTIES LABELS integration TIMEOUT 600 SKIP_RETURN_CODE 77)

@@ -13,7 +13,7 @@ it shows from the DOM, against the run's own files.
   cao      the terrain mission live: the coverage shown is cao_metrics.csv's at that iteration
 
 Screenshots of each page are kept in ARTEFACT_DIR (viewer_*.png). Exit 77 (skipped) when no
-chromium is installed. Usage: viewer_test.py BIN_DIR SOURCE_DIR ARTEFACT_DIR DOMAIN
+chromium is installed. Usage: viewer_test.py BIN_DIR SOURCE_DIR ARTEFACT_DIR DOMAIN|auto
 """
 import ast
 import base64
@@ -34,7 +34,12 @@ import unittest
 if len(sys.argv) < 5:
     print(__doc__, file=sys.stderr)
     sys.exit(2)
-BIN, SRC, ARTEFACTS, DOMAIN = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4])
+BIN, SRC, ARTEFACTS, DOMAIN = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4]
+if DOMAIN == "auto":  # DOMAIN and DOMAIN + 1 from a block no other test holds meanwhile
+    sys.path.insert(0, os.path.join(SRC, "deploy", "tools"))
+    from vantage_python import reserved_domains  # noqa: E402
+    DOMAIN = reserved_domains()
+DOMAIN = int(DOMAIN)
 del sys.argv[1:5]
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 PAPER = os.path.join(SRC, "deploy", "scenarios", "angle_aware_paper.yaml")

@@ -13,7 +13,7 @@ vantage-launch). Each program must appear in RUNS below, which says where it run
     test spells it), so the entry cannot outlive the test.
 A command shown in the docs that no entry covers fails the test, naming the document.
 
-Usage: commands_test.py BUILD_DIR SOURCE_DIR DOMAIN   (DOMAIN and DOMAIN + 1 are used)
+Usage: commands_test.py BUILD_DIR SOURCE_DIR DOMAIN|auto   (DOMAIN and DOMAIN + 1 are used)
 """
 import glob
 import json
@@ -27,7 +27,12 @@ import unittest
 
 BUILD, ROOT, DOMAIN = (None, None, None)
 if __name__ == "__main__" and len(sys.argv) >= 4:
-    BUILD, ROOT, DOMAIN = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2]), int(sys.argv[3])
+    BUILD, ROOT, DOMAIN = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2]), sys.argv[3]
+    if DOMAIN == "auto":  # DOMAIN and DOMAIN + 1 from a block no other test holds meanwhile
+        sys.path.insert(0, os.path.join(ROOT, "deploy", "tools"))
+        from vantage_python import reserved_domains
+        DOMAIN = reserved_domains()
+    DOMAIN = int(DOMAIN)
     del sys.argv[1:4]
 
 PROGRAM = re.compile(r"^(build/(bin|bench)/[\w.-]+|deploy/[\w./-]+\.(sh|py)|python3 tests/[\w./-]+|tests/[\w./-]+\.(sh|py)"

@@ -172,5 +172,39 @@ class PlotRunTest(unittest.TestCase):
         self.assertIn("--formats png,gif: each must be one of png, pdf, svg", r.stderr)
 
 
+class ReservedDomainsTest(unittest.TestCase):
+    """vantage_python.reserved_domains: a block another process holds is passed over."""
+
+    def test_a_held_block_is_passed_over(self):
+        import vantage_python
+        held = subprocess.run(["/usr/bin/python3", "-c", "import sys; sys.path.insert(0, sys.argv[1]);"
+                               "import vantage_python as v; print(v.reserved_domains())",
+                               os.path.dirname(vantage_python.__file__)], capture_output=True, text=True)
+        self.assertEqual(held.returncode, 0, held.stderr)
+        first = int(held.stdout)  # that process is gone: its block is free again
+        self.assertEqual((first - 4) % 4, 0)
+        self.assertTrue(4 <= first <= 96, first)
+        # A holder of every block but one: this process gets the one left.
+        script = ("import fcntl, sys, tempfile, os\n"
+                  "fs = []\n"
+                  "for k in range(24):\n"
+                  "    if k == int(sys.argv[1]): continue\n"
+                  "    f = open(os.path.join(tempfile.gettempdir(), f'vantage-test-domains-4-4-{k}.lock'), 'a')\n"
+                  "    fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB); fs.append(f)\n"
+                  "print('held', flush=True); sys.stdin.read()\n")
+        free = 17
+        holder = subprocess.Popen(["/usr/bin/python3", "-c", script, str(free)], stdin=subprocess.PIPE,
+                                  stdout=subprocess.PIPE, text=True)
+        try:
+            self.assertEqual(holder.stdout.readline().strip(), "held")
+            vantage_python._held.clear()
+            self.assertEqual(vantage_python.reserved_domains(), 4 + 4 * free)
+            self.assertEqual(vantage_python.reserved_domains(), 4 + 4 * free)  # asked again: the same
+        finally:
+            holder.stdin.close()
+            holder.wait()
+            vantage_python._held.clear()
+
+
 if __name__ == "__main__":
     unittest.main()
