@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -13,14 +14,9 @@
 namespace vantage::wal {
 
 std::uint32_t Checksum(std::uint8_t type, const unsigned char* data, std::size_t size) {
-  std::uint32_t h = 2166136261u;
-  auto mix = [&](unsigned char c) {
-    h ^= c;
-    h *= 16777619u;
-  };
-  mix(type);
-  for (std::size_t i = 0; i < size; ++i) mix(data[i]);
-  return h;
+  uLong crc = crc32(0L, &type, 1);
+  if (size > 0) crc = crc32(crc, data, static_cast<uInt>(size));
+  return static_cast<std::uint32_t>(crc);
 }
 
 namespace {
@@ -42,6 +38,26 @@ ReadResult ReadWal(const std::string& path) {
   if (!in) throw std::runtime_error("cannot open the write-ahead log " + path);
   const std::vector<unsigned char> all((std::istreambuf_iterator<char>(in)),
                                        std::istreambuf_iterator<char>());
+  // Another format's log (another vantage version wrote it) is no torn tail: say so. (Only when
+  // no record of this format follows: a damaged first record of this format is damage.)
+  auto has_own_record = [&] {
+    for (const unsigned char* hit = all.data();
+         (hit = static_cast<const unsigned char*>(memmem(
+              hit, static_cast<std::size_t>(all.data() + all.size() - hit), kMagic, 4))) != nullptr;
+         ++hit) {
+      if (WholeRecordAt(all, static_cast<std::size_t>(hit - all.data()))) return true;
+    }
+    return false;
+  };
+  if (all.size() >= 4 && all[0] == 'V' && all[1] == 'W' &&
+      std::memcmp(all.data(), kMagic, 4) != 0 &&
+      ((all[2] == 'A' && all[3] == 'L') || all[2] == 'L') && !has_own_record()) {
+    const int format = all[2] == 'A' ? 1 : static_cast<int>(all[3]);
+    throw std::runtime_error(path + ": a write-ahead log of format " + std::to_string(format) +
+                             " (another vantage version wrote it); this build reads format " +
+                             std::to_string(static_cast<int>(kFormat)) +
+                             ": resume it with the build that wrote it, or start the run afresh");
+  }
   ReadResult r;
   std::size_t at = 0;
   while (at < all.size()) {

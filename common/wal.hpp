@@ -1,14 +1,18 @@
 // A write-ahead log: an append-only file of checksummed records, for the coordinator and the
 // simulator to survive being killed (DESIGN.md, Faults).
 //
-// Record on disk: the magic "VWAL", u32 payload length, u32 FNV-1a checksum of (type, payload),
-// u8 type, payload (little-endian, as this host writes it: the log is read back by the same
-// build on the same machine). A record is written with one write(2), so a process killed at
-// any moment leaves the file with whole records and at most one torn record at the end.
-// ReadWal accepts exactly that: a bad record with no whole record after it is a torn tail
-// (reported in ignored_bytes and cut on resume); a bad record with a whole record after it
-// (found by its magic) is damage to the file, and ReadWal throws Corrupt naming the file and
-// the byte offset rather than silently dropping the rest of the log.
+// Record on disk: the magic "VWL" and the format version (one byte, kFormat), u32 payload
+// length, u32 CRC-32 (zlib's) of (type, payload), u8 type, payload (little-endian, as this host
+// writes it: the log is read back by a build of the same format on the same machine). A log of
+// another format (format 1: the magic "VWAL" and an FNV-1a checksum) is refused by name, never
+// read as a torn tail. The payload codec stays this header's memcpy of trivially copyable
+// values: the records are read back only by this program on this host, so Fast CDR's
+// portability buys nothing here, and the format byte says when the layout changes. A record is
+// written with one write(2), so a process killed at any moment leaves the file with whole records
+// and at most one torn record at the end. ReadWal accepts exactly that: a bad record with no whole
+// record after it is a torn tail (reported in ignored_bytes and cut on resume); a bad record with a
+// whole record after it (found by its magic) is damage to the file, and ReadWal throws Corrupt
+// naming the file and the byte offset rather than silently dropping the rest of the log.
 // Durability: records survive the process once write returns (the kernel's page cache). With
 // `sync` (scenario run.wal_sync: power) each Append is also fdatasync'ed before it returns, so
 // it survives a power cut too — ~150 µs a record on this machine's disk, hence not the default.
@@ -110,8 +114,10 @@ struct ReadResult {
   std::uint64_t ignored_bytes = 0;  ///< a torn or corrupt tail
 };
 
+/// The record layout's version, the magic's last byte.
+inline constexpr char kFormat = 2;
 /// Marks the start of every record.
-inline constexpr char kMagic[4] = {'V', 'W', 'A', 'L'};
+inline constexpr char kMagic[4] = {'V', 'W', 'L', kFormat};
 
 /// A log damaged before its last record.
 class Corrupt : public std::runtime_error {
@@ -171,7 +177,7 @@ ReadResult OpenMissionLog(const std::string& path, bool resume, const std::strin
 std::uint64_t LoseTail(const std::string& path, std::uint64_t records,
                        std::uint64_t torn_bytes = 0);
 
-/// FNV-1a over the type byte and the payload.
+/// CRC-32 (zlib's crc32) over the type byte and the payload.
 std::uint32_t Checksum(std::uint8_t type, const unsigned char* data, std::size_t size);
 
 }  // namespace vantage::wal

@@ -27,3 +27,11 @@ add_executable(gap_cost_bench gap_cost_bench.cpp)
 target_link_libraries(gap_cost_bench PRIVATE vantage::dds benchmark::benchmark)
 target_compile_options(gap_cost_bench PRIVATE ${VANTAGE_WARNINGS})
 set_target_properties(gap_cost_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+# The write-ahead log's checksum (CRC-32, and the FNV-1a of format 1 beside it) and one Append.
+add_executable(wal_bench wal_bench.cpp)
+target_link_libraries(wal_bench PRIVATE vantage::support benchmark::benchmark)
+target_compile_options(wal_bench PRIVATE ${VANTAGE_WARNINGS})
+set_target_properties(wal_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+add_test(NAME wal_bench_smoke COMMAND wal_bench --benchmark_min_time=0.01)
+set_tests_properties(wal_bench_smoke PROPERTIES LABELS bench TIMEOUT 120)

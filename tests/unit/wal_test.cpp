@@ -219,12 +219,38 @@ TEST(Wal, ResumingWithoutALogStartsAfresh) {
   std::filesystem::remove(path);
 }
 
-TEST(Wal, ChecksumIsFnv1a) {
-  // FNV-1a of the single byte 'a' (0x61) is 0xe40c292c (the published test vector).
-  EXPECT_EQ(Checksum('a', nullptr, 0), 0xe40c292cu);
+TEST(Wal, ChecksumIsCrc32) {
+  // CRC-32 (ISO-HDLC, zlib's) of "a" and "ab", and the standard check value of "123456789"
+  // (Python's zlib.crc32 gives the same three).
+  EXPECT_EQ(Checksum('a', nullptr, 0), 0xe8b7be43u);
   const unsigned char b[] = {'b'};
-  // "ab": 0x4d2505ca.
-  EXPECT_EQ(Checksum('a', b, 1), 0x4d2505cau);
+  EXPECT_EQ(Checksum('a', b, 1), 0x9e83486du);
+  const unsigned char rest[] = {'2', '3', '4', '5', '6', '7', '8', '9'};
+  EXPECT_EQ(Checksum('1', rest, sizeof rest), 0xcbf43926u);
+}
+
+// A log of another format (format 1: "VWAL" and FNV-1a; or a later one) is refused by name,
+// not taken for a torn tail (which would resume from nothing).
+TEST(Wal, ALogOfAnotherFormatIsRefusedByName) {
+  const std::string path = ::testing::TempDir() + "/vantage_wal_format.wal";
+  for (const std::string& head :
+       {std::string("VWAL\x05\0\0\0", 8), std::string("VWL\x03\x05\0\0\0", 8)}) {
+    { std::ofstream(path, std::ios::binary) << head << "abcdefghijklmnop"; }
+    try {
+      ReadWal(path);
+      ADD_FAILURE() << "read a log of another format";
+    } catch (const Corrupt&) {
+      ADD_FAILURE() << "called it damaged";
+    } catch (const std::runtime_error& e) {
+      const std::string want = head[2] == 'A' ? "format 1" : "format 3";
+      EXPECT_NE(std::string(e.what()).find(path + ": a write-ahead log of " + want),
+                std::string::npos)
+          << e.what();
+      EXPECT_NE(std::string(e.what()).find("this build reads format 2"), std::string::npos)
+          << e.what();
+    }
+  }
+  std::filesystem::remove(path);
 }
 
 }  // namespace
