@@ -186,6 +186,17 @@ std::vector<double> Column(const std::string& csv, const std::string& name) {
   return out;
 }
 
+// Waits (up to `limit`) until the file at `path` holds `text`; whether it does.
+bool WaitForText(const std::string& path, const std::string& text,
+                 std::chrono::seconds limit = std::chrono::seconds(30)) {
+  const auto end = Clock::now() + limit;
+  while (Slurp(path).find(text) == std::string::npos) {
+    if (Clock::now() >= end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return true;
+}
+
 // Waits (up to a minute) until the run's metrics.csv holds `rows` rows: the mission is ticking.
 void WaitForRows(const std::string& dir, std::size_t rows) {
   const auto end = Clock::now() + std::chrono::seconds(60);
@@ -1403,8 +1414,8 @@ TEST(Launch, ASecondAgentWithAnIdInUseRefusesToStart) {
   EXPECT_NE(out.find("drone 2 is already flown by another agent"), std::string::npos) << out;
   // The mission went on unharmed: still ticking, then stopped by us.
   const std::size_t rows = Column(Slurp(dir + "/metrics.csv"), "J").size();
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  EXPECT_GT(Column(Slurp(dir + "/metrics.csv"), "J").size(), rows);
+  WaitForRows(dir, rows + 100);
+  EXPECT_GE(Column(Slurp(dir + "/metrics.csv"), "J").size(), rows + 100);
   kill(launch.pid, SIGTERM);
   EXPECT_EQ(Wait(launch, std::chrono::seconds(60)), 4);
   KeepIfFailed(dir);
@@ -1714,9 +1725,11 @@ TEST(Launch, AgentsStartedFirstWaitForTheOthersAndNoTickIsLost) {
     agents.push_back(Start({kBin + "/vantage-agent", "--id", std::to_string(i), "--domain", domain},
                            dir + ".agent" + std::to_string(i)));
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  // Each in turn waits for the mission before the next one starts (its log says so).
+  for (const Proc& a : agents)
+    ASSERT_TRUE(WaitForText(a.out, "waiting for the mission")) << Slurp(a.out);
   const Proc sim = Start({kBin + "/vantage-simulator", "--domain", domain}, dir + ".sim");
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  ASSERT_TRUE(WaitForText(dir + ".sim", "waiting for the mission")) << Slurp(dir + ".sim");
   const Proc coord = Start({kBin + "/vantage-coordinator", "--scenario", kPaper, "--out", dir,
                             "--domain", domain, "--set", "time.duration_s=20"},
                            dir + ".coord");

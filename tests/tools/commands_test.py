@@ -122,6 +122,7 @@ RUNS = {
     "build/bin/vantage-intruder": ("ctest", "launch_security", "vantage-intruder"),
     "build/bench/core_bench": ("ctest", "core_bench_smoke", "core_bench"),
     "build/bench/cao_bench": ("ctest", "cao_bench_smoke", "cao_bench"),
+    "build/bench/wal_bench": ("ctest", "wal_bench_smoke", "wal_bench"),
     "build/bench/lockstep_bench": ("here", "test_benches"),
     "build/bench/gap_cost_bench": ("here", "test_benches"),
     "python3 tests/bench/viewer_cost.py": ("here", "test_every_tool_says_how_to_use_it"),

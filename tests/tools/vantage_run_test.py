@@ -184,15 +184,34 @@ class ReservedDomainsTest(unittest.TestCase):
         first = int(held.stdout)  # that process is gone: its block is free again
         self.assertEqual((first - 4) % 4, 0)
         self.assertTrue(4 <= first <= 96, first)
-        # A holder of every block but one: this process gets the one left.
+        # A holder of every block but one that is free now (blocks other tests hold, as a
+        # docs_commands_test that runs this suite does, stay theirs): this process gets that one.
+        import fcntl
+        import tempfile
+
+        def lock_path(k):
+            return os.path.join(tempfile.gettempdir(), f"vantage-test-domains-4-4-{k}.lock")
+
+        free = None
+        for k in range(24):
+            with open(lock_path(k), "a") as f:
+                try:
+                    fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                    free = k
+                    break
+                except OSError:
+                    continue
+        self.assertIsNotNone(free, "every block is held by other processes")
         script = ("import fcntl, sys, tempfile, os\n"
                   "fs = []\n"
                   "for k in range(24):\n"
                   "    if k == int(sys.argv[1]): continue\n"
                   "    f = open(os.path.join(tempfile.gettempdir(), f'vantage-test-domains-4-4-{k}.lock'), 'a')\n"
-                  "    fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB); fs.append(f)\n"
+                  "    try:\n"
+                  "        fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB); fs.append(f)\n"
+                  "    except OSError:\n"
+                  "        f.close()\n"
                   "print('held', flush=True); sys.stdin.read()\n")
-        free = 17
         holder = subprocess.Popen(["/usr/bin/python3", "-c", script, str(free)], stdin=subprocess.PIPE,
                                   stdout=subprocess.PIPE, text=True)
         try:
@@ -203,6 +222,7 @@ class ReservedDomainsTest(unittest.TestCase):
         finally:
             holder.stdin.close()
             holder.wait()
+            holder.stdout.close()
             vantage_python._held.clear()
 
 
