@@ -37,30 +37,30 @@ class LockstepAgent {
       : io_(io),
         patch_reader_(patch_reader),
         terms_reader_(terms_reader),
-        s_(io.s),
-        core_(s_.angle_aware, io.id),
-        K_(s_.ticks()),
-        use_terms_(s_.angle_aware.exact_field && !s_.angle_aware.angle_blind),
+        scenario_(io.s),
+        core_(scenario_.angle_aware, io.id),
+        ticks_(scenario_.ticks()),
+        use_terms_(scenario_.angle_aware.exact_field && !scenario_.angle_aware.angle_blind),
         repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
                 io.participant.liveliness_lease()) {  // heard within the quiet (repair.hpp)
-    if (s_.tracker) {  // the velocity tracker's margins (core::LockstepMargins)
-      const core::BarrierMargins m =
-          core::LockstepMargins(s_.tracker, s_.angle_aware.controller.speed_limit_mps);
+    if (scenario_.tracker) {  // the velocity tracker's margins (core::LockstepMargins)
+      const core::BarrierMargins m = core::LockstepMargins(
+          scenario_.tracker, scenario_.angle_aware.controller.speed_limit_mps);
       core_.set_delay_margins(m.collision_m, m.fence_m);
     }
-    if (s_.angle_aware.survey)
-      survey_.emplace(core::PlanSurvey(mission::SurveySpecOf(s_))[io.id - 1]);
+    if (scenario_.angle_aware.survey)
+      survey_.emplace(core::PlanSurvey(mission::SurveySpecOf(scenario_))[io.id - 1]);
     state_.drone_id = io.id;
     state_.tick = -1;
     state_.status = dds::AgentStatus::kReady;
-    state_.p = s_.angle_aware.starts[io.id - 1];
+    state_.p = scenario_.angle_aware.starts[io.id - 1];
     last_state_ = dds::ToMsg(state_);
   }
 
   int Run() {
     io_.state_writer.Write(last_state_);
-    spdlog::info("mission '{}': drone {} of {} ready at ({}, {})", s_.name, io_.id,
-                 s_.drone_count(), state_.p.x(), state_.p.y());
+    spdlog::info("mission '{}': drone {} of {} ready at ({}, {})", scenario_.name, io_.id,
+                 scenario_.drone_count(), state_.p.x(), state_.p.y());
     return lockstep::Drive(*this, io_.notifier, repair_);
   }
 
@@ -70,15 +70,15 @@ class LockstepAgent {
     // Poses and patches of the other drones are not ours (see the header): skip them.
     dds::DrainValid(io_.pose_reader, io_.limits, io_.drops, dds::topic::kPose,
                     [&](const dds::PoseData& d) {
-                      if (d.drone_id == io_.id && d.tick >= k_) poses_[d.tick] = d;
+                      if (d.drone_id == io_.id && d.tick >= tick_) poses_[d.tick] = d;
                     });
     dds::DrainValid(patch_reader_, io_.limits, io_.drops, dds::topic::kImportancePatch,
                     [&](dds::PatchData& d) {
-                      if (d.drone_id == io_.id && d.tick >= k_) patches_[d.tick] = std::move(d);
+                      if (d.drone_id == io_.id && d.tick >= tick_) patches_[d.tick] = std::move(d);
                     });
     dds::DrainValid(terms_reader_, io_.limits, io_.drops, dds::topic::kCoverageTerms,
                     [&](const dds::TermsData& d) {
-                      if (d.drone_id == io_.id && d.tick >= k_) terms_[d.tick] = d.terms;
+                      if (d.drone_id == io_.id && d.tick >= tick_) terms_[d.tick] = d.terms;
                     });
     // Our own partition: a state for this drone from another participant, in the agent's first
     // second, is a second process started at the same moment (IdAlreadyFlown missed it): stop;
@@ -94,25 +94,26 @@ class LockstepAgent {
     if (!published_state_) progressed |= PublishState();
     // The last tick: our final state is repeated (repairs) until the coordinator's final patch
     // (stop_tick = K) says it arrived, or the simulator's clock says the mission is over.
-    if (published_state_ && k_ == K_) {
-      const auto fin = patches_.find(K_);
-      if (fin != patches_.end() && fin->second.stop_tick == K_) {
-        spdlog::info("mission complete at tick {}", k_);
+    if (published_state_ && tick_ == ticks_) {
+      const auto fin = patches_.find(ticks_);
+      if (fin != patches_.end() && fin->second.stop_tick == ticks_) {
+        spdlog::info("mission complete at tick {}", tick_);
         return lockstep::Turn::kEnded;
       }
     }
     // Step 2: our patch (or the terms) for k is here → u_k.
-    if (published_state_ && k_ < K_) {
-      const auto patch = patches_.find(k_);
-      const auto term = terms_.find(k_);
+    if (published_state_ && tick_ < ticks_) {
+      const auto patch = patches_.find(tick_);
+      const auto term = terms_.find(tick_);
       if (use_terms_ ? term != terms_.end() : patch != patches_.end()) {
         // Completion: the mission ends here. Only in completion mode: a stop_tick from anyone
         // else (a peer that is not ours) is not obeyed.
-        if (!use_terms_ && s_.angle_aware.completion.enabled && patch->second.stop_tick == k_) {
+        if (!use_terms_ && scenario_.angle_aware.completion.enabled &&
+            patch->second.stop_tick == tick_) {
           state_.status = dds::AgentStatus::kDone;
           io_.state_writer.Write(dds::ToMsg(state_));
           io_.state_writer.WaitForAcks(std::chrono::milliseconds(3000));
-          spdlog::info("completion target reached: mission ends at tick {}", k_);
+          spdlog::info("completion target reached: mission ends at tick {}", tick_);
           return lockstep::Turn::kEnded;
         }
         Command(use_terms_ ? nullptr : &patch->second, use_terms_ ? &term->second : nullptr);
@@ -124,15 +125,15 @@ class LockstepAgent {
 
   // Our last states or command may be lost: say them again.
   void Repair(const lockstep::RepairTimer& repair) {
-    if (repair.count() % 20 == 1 || k_ == K_) {
+    if (repair.count() % 20 == 1 || tick_ == ticks_) {
       spdlog::info(
-          "tick {}: waiting for {}: re-sent the last state(s) and command ({} repairs so far)", k_,
-          Awaited(), repair.count());
+          "tick {}: waiting for {}: re-sent the last state(s) and command ({} repairs so far)",
+          tick_, Awaited(), repair.count());
     }
     if (repair.RenewDue() && io_.state_writer.Renew() && io_.cmd_writer.Renew()) {
       spdlog::warn(
           "tick {}: {} repairs without progress: renewed this agent's writers (common/repair.hpp)",
-          k_, repair.count());
+          tick_, repair.count());
     }
     if (previous_state_) io_.state_writer.Write(*previous_state_);
     io_.state_writer.Write(last_state_);
@@ -142,7 +143,7 @@ class LockstepAgent {
     // hears them again, ready at that tick, and the simulator takes it back
     // (simulator_node.cpp); the coordinator folds no ready state.
     if (const auto newest = poses_.rbegin();
-        newest != poses_.rend() && newest->first > k_ && !newest->second.member) {
+        newest != poses_.rend() && newest->first > tick_ && !newest->second.member) {
       dds::AgentStateData hello = state_;
       hello.tick = newest->first;
       hello.status = dds::AgentStatus::kReady;
@@ -153,22 +154,23 @@ class LockstepAgent {
 
   // The simulator's clock may say the mission is over while this agent waits (mission_end.hpp).
   std::optional<int> Idle(std::chrono::duration<double> idle) {
-    if (const auto e = io_.end.Poll(); e && idle > kEndGrace) return EndedWithout(*e, k_);
+    if (const auto e = io_.end.Poll(); e && idle > kEndGrace) return EndedWithout(*e, tick_);
     const auto now = Clock::now();
     if (now > next_note_ && idle > std::chrono::seconds(2)) {
-      spdlog::info("tick {}: waiting for {}", k_, Awaited());
+      spdlog::info("tick {}: waiting for {}", tick_, Awaited());
       next_note_ = now + std::chrono::seconds(2);
     }
     return std::nullopt;
   }
 
   std::chrono::duration<double> StallLimit() const {
-    return std::chrono::duration<double>(s_.AgentGiveUp());  // run.cut_timeout_s: a cut is outlived
+    return std::chrono::duration<double>(
+        scenario_.AgentGiveUp());  // run.cut_timeout_s: a cut is outlived
   }
 
   int Stalled(std::chrono::duration<double> idle) {
-    spdlog::error("tick {}: nothing arrived for {} s (waiting for {}): stopping", k_, idle.count(),
-                  Awaited());
+    spdlog::error("tick {}: nothing arrived for {} s (waiting for {}): stopping", tick_,
+                  idle.count(), Awaited());
     return process::kExitTimeout;
   }
 
@@ -186,26 +188,26 @@ class LockstepAgent {
   bool Rejoin() {
     const auto last =
         std::find_if(poses_.rbegin(), poses_.rend(), [](const auto& e) { return e.second.member; });
-    if (last == poses_.rend() || last->first <= k_) return false;
+    if (last == poses_.rend() || last->first <= tick_) return false;
     const std::int64_t t = last->first;
     spdlog::info(
-        "tick {}: the simulator takes this drone into the lockstep at tick {}: joining there", k_,
-        t);
-    k_ = t;
+        "tick {}: the simulator takes this drone into the lockstep at tick {}: joining there",
+        tick_, t);
+    tick_ = t;
     published_state_ = false;
-    poses_.erase(poses_.begin(), poses_.lower_bound(k_));
-    patches_.erase(patches_.begin(), patches_.lower_bound(k_));
-    terms_.erase(terms_.begin(), terms_.lower_bound(k_));
+    poses_.erase(poses_.begin(), poses_.lower_bound(tick_));
+    patches_.erase(patches_.begin(), patches_.lower_bound(tick_));
+    terms_.erase(terms_.begin(), terms_.lower_bound(tick_));
     return true;
   }
 
   // Our pose of tick k, in the lockstep: our state of tick k goes out.
   bool PublishState() {
-    const auto pit = poses_.find(k_);
+    const auto pit = poses_.find(tick_);
     if (pit == poses_.end() || !pit->second.member) return false;
-    state_.tick = k_;
+    state_.tick = tick_;
     state_.p = pit->second.p;
-    state_.status = k_ == K_ ? dds::AgentStatus::kDone : dds::AgentStatus::kRunning;
+    state_.status = tick_ == ticks_ ? dds::AgentStatus::kDone : dds::AgentStatus::kRunning;
     previous_state_ = last_state_;
     last_state_ = dds::ToMsg(state_);
     io_.state_writer.Write(last_state_);
@@ -218,13 +220,14 @@ class LockstepAgent {
   void Command(const dds::PatchData* patch, const core::CoverageTerms* terms) {
     peers_.clear();
     obstacles_.clear();
-    for (const dds::PoseData::Other& o : poses_.at(k_).others) {
+    for (const dds::PoseData::Other& o : poses_.at(tick_).others) {
       if (o.member) peers_.push_back({o.id, o.p});
       obstacles_.push_back(o.p);
     }
     core::ControlResult r;
     if (survey_) {  // controller: lawnmower: the lane, no QP (core/survey.hpp)
-      r.u = survey_->Command(state_.p, s_.angle_aware.controller.speed_limit_mps, s_.dt_s());
+      r.u = survey_->Command(state_.p, scenario_.angle_aware.controller.speed_limit_mps,
+                             scenario_.dt_s());
     } else {
       r = terms != nullptr
               ? core_.StepWithTerms(state_.p, obstacles_, *terms)
@@ -232,15 +235,15 @@ class LockstepAgent {
     }
     if (r.patch_missing)
       spdlog::warn("tick {}: the importance patch does not cover this drone's window: hovering",
-                   k_);
-    last_cmd_ = dds::ToMsg(dds::CommandData{io_.id, k_, r.u});
+                   tick_);
+    last_cmd_ = dds::ToMsg(dds::CommandData{io_.id, tick_, r.u});
     io_.cmd_writer.Write(*last_cmd_);
-    SetDiagnostics(&state_, k_, r);
+    SetDiagnostics(&state_, tick_, r);
     // Forget what tick k needed.
-    poses_.erase(poses_.begin(), poses_.upper_bound(k_));
-    patches_.erase(patches_.begin(), patches_.upper_bound(k_));
-    terms_.erase(terms_.begin(), terms_.upper_bound(k_));
-    ++k_;
+    poses_.erase(poses_.begin(), poses_.upper_bound(tick_));
+    patches_.erase(patches_.begin(), patches_.upper_bound(tick_));
+    terms_.erase(terms_.begin(), terms_.upper_bound(tick_));
+    ++tick_;
     published_state_ = false;
   }
 
@@ -251,16 +254,16 @@ class LockstepAgent {
   const AgentLinks io_;
   dds::Reader<msg::ImportancePatchPubSubType>& patch_reader_;
   dds::Reader<msg::CoverageTermsPubSubType>& terms_reader_;
-  const config::Scenario& s_;
+  const config::Scenario& scenario_;
   core::AngleAwareAgentCore core_;
-  const std::int64_t K_;
+  const std::int64_t ticks_;
   const bool use_terms_;
   // controller: lawnmower: this drone's block of lanes (every agent plans the same survey).
   std::optional<core::SurveyFlight> survey_;
   lockstep::RepairTimer repair_;
   Clock::time_point next_note_ = Clock::now() + std::chrono::seconds(2);
   // The tick: k, whether its state went out, our state.
-  std::int64_t k_ = 0;
+  std::int64_t tick_ = 0;
   bool published_state_ = false;
   dds::AgentStateData state_;
   // What a repair says again (common/repair.hpp): the last state and command, as they were sent.

@@ -28,21 +28,22 @@ class CaoLockstepAgent {
   CaoLockstepAgent(const AgentLinks& io, dds::Reader<msg::WaypointPubSubType>& wp_reader)
       : io_(io),
         wp_reader_(wp_reader),
-        s_(io.s),
-        c_(s_.cao),
-        p_(c_.starts[io.id - 1]),
+        scenario_(io.s),
+        cao_(scenario_.cao),
+        p_(cao_.starts[io.id - 1]),
         repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
                 io.participant.liveliness_lease()) {
     state_.drone_id = io.id;
     state_.tick = -1;
     state_.status = dds::AgentStatus::kReady;
-    state_.p = c_.starts[io.id - 1].head<2>();
-    state_.z = c_.starts[io.id - 1].z();
+    state_.p = cao_.starts[io.id - 1].head<2>();
+    state_.z = cao_.starts[io.id - 1].z();
   }
 
   int Run() {
     io_.state_writer.Write(dds::ToMsg(state_));
-    spdlog::info("cao mission '{}': drone {} of {} ready", s_.name, io_.id, c_.starts.size());
+    spdlog::info("cao mission '{}': drone {} of {} ready", scenario_.name, io_.id,
+                 cao_.starts.size());
     return lockstep::Drive(*this, io_.notifier, repair_);
   }
 
@@ -51,7 +52,7 @@ class CaoLockstepAgent {
   std::optional<int> Drain() {
     dds::DrainValid(io_.pose_reader, io_.limits, io_.drops, dds::topic::kPose,
                     [&](const dds::PoseData& d) {
-                      if (d.drone_id == io_.id && d.tick >= k_) poses_[d.tick] = d;
+                      if (d.drone_id == io_.id && d.tick >= tick_) poses_[d.tick] = d;
                     });
     dds::DrainValid(wp_reader_, io_.limits, io_.drops, dds::topic::kWaypoint,
                     [&](const dds::WaypointData& d) {
@@ -64,7 +65,7 @@ class CaoLockstepAgent {
 
   lockstep::Turn TryTick() {
     Rejoin();
-    const auto pit = poses_.find(k_);
+    const auto pit = poses_.find(tick_);
     if (pit == poses_.end() || !pit->second.member) return lockstep::Turn::kWaiting;
     return Step(pit->second) ? lockstep::Turn::kTicked : lockstep::Turn::kEnded;
   }
@@ -75,28 +76,29 @@ class CaoLockstepAgent {
       spdlog::info(
           "tick {}: waiting for the simulator's pose: re-sent the last state and command ({} "
           "repairs so far)",
-          k_, repair.count());
+          tick_, repair.count());
     }
     Resend(repair);
   }
 
   // The simulator's clock may say the mission is over while this agent waits (mission_end.hpp).
   std::optional<int> Idle(std::chrono::duration<double> idle) {
-    if (const auto e = io_.end.Poll(); e && idle > kEndGrace) return EndedWithout(*e, k_);
+    if (const auto e = io_.end.Poll(); e && idle > kEndGrace) return EndedWithout(*e, tick_);
     const auto now = Clock::now();
     if (now > next_note_ && idle > std::chrono::seconds(2)) {
-      spdlog::info("tick {}: waiting for the simulator's pose", k_);
+      spdlog::info("tick {}: waiting for the simulator's pose", tick_);
       next_note_ = now + std::chrono::seconds(2);
     }
     return std::nullopt;
   }
 
   std::chrono::duration<double> StallLimit() const {
-    return std::chrono::duration<double>(s_.AgentGiveUp());  // run.cut_timeout_s: a cut is outlived
+    return std::chrono::duration<double>(
+        scenario_.AgentGiveUp());  // run.cut_timeout_s: a cut is outlived
   }
 
   int Stalled(std::chrono::duration<double>) {
-    spdlog::error("tick {}: nothing arrived for a long time: stopping", k_);
+    spdlog::error("tick {}: nothing arrived for a long time: stopping", tick_);
     return process::kExitTimeout;
   }
 
@@ -123,13 +125,13 @@ class CaoLockstepAgent {
   void Rejoin() {
     const auto last =
         std::find_if(poses_.rbegin(), poses_.rend(), [](const auto& e) { return e.second.member; });
-    if (last == poses_.rend() || last->first <= k_) return;
+    if (last == poses_.rend() || last->first <= tick_) return;
     spdlog::info(
-        "tick {}: the simulator takes this drone into the lockstep at tick {}: joining there", k_,
-        last->first);
-    k_ = last->first;
+        "tick {}: the simulator takes this drone into the lockstep at tick {}: joining there",
+        tick_, last->first);
+    tick_ = last->first;
     heading_before_ = -1;  // we reported nothing for the tick before: hover this one
-    poses_.erase(poses_.begin(), poses_.lower_bound(k_));
+    poses_.erase(poses_.begin(), poses_.lower_bound(tick_));
   }
 
   // Tick k from our pose: the state (where we are, what we head for, what we reached), then the
@@ -138,9 +140,9 @@ class CaoLockstepAgent {
     p_ = core::Vec3(pose.p.x(), pose.p.y(), pose.z);
     if (wp_ && wp_->iteration > state_.heading_to) flight_ticks_ = 0;  // a new waypoint
     const bool arrived =
-        wp_ && (core::Arrived(p_, wp_->p) || flight_ticks_ >= c_.max_ticks_per_iteration);
+        wp_ && (core::Arrived(p_, wp_->p) || flight_ticks_ >= cao_.max_ticks_per_iteration);
     if (arrived) reached_ = wp_->iteration;
-    state_.tick = k_;
+    state_.tick = tick_;
     state_.p = p_.head<2>();
     state_.z = p_.z();
     state_.heading_to = wp_ ? wp_->iteration : -1;
@@ -148,7 +150,7 @@ class CaoLockstepAgent {
     state_.status = arrived && wp_->final ? dds::AgentStatus::kDone : dds::AgentStatus::kRunning;
     io_.state_writer.Write(dds::ToMsg(state_));
     if (state_.status == dds::AgentStatus::kDone) {
-      spdlog::info("final waypoint reached at tick {}", k_);
+      spdlog::info("final waypoint reached at tick {}", tick_);
       return false;
     }
     // Every drone is avoided; the flight starts when the whole lockstep headed here at k-1.
@@ -159,21 +161,21 @@ class CaoLockstepAgent {
       if (o.member) together = together && o.heading_to == state_.heading_to;
       if (auto [it, fresh] = in_lockstep_.try_emplace(o.id, o.member);
           !fresh && it->second != o.member) {
-        spdlog::info("tick {}: drone {} {} the lockstep", k_, o.id,
+        spdlog::info("tick {}: drone {} {} the lockstep", tick_, o.id,
                      o.member ? "is back in" : "has left");
         it->second = o.member;
       }
     }
     core::Vec3 u = core::Vec3::Zero();
     if (together && reached_ < wp_->iteration) {
-      u = core::FlightCommand(p_, wp_->p, positions_, c_.flight);
+      u = core::FlightCommand(p_, wp_->p, positions_, cao_.flight);
       ++flight_ticks_;
     }
-    last_cmd_ = dds::ToMsg(dds::CommandData{io_.id, k_, u.head<2>(), u.z()});
+    last_cmd_ = dds::ToMsg(dds::CommandData{io_.id, tick_, u.head<2>(), u.z()});
     io_.cmd_writer.Write(*last_cmd_);
     heading_before_ = state_.heading_to;
-    poses_.erase(poses_.begin(), poses_.upper_bound(k_));
-    ++k_;
+    poses_.erase(poses_.begin(), poses_.upper_bound(tick_));
+    ++tick_;
     return true;
   }
 
@@ -183,7 +185,7 @@ class CaoLockstepAgent {
     if (repair.RenewDue() && io_.state_writer.Renew() && io_.cmd_writer.Renew()) {
       spdlog::warn(
           "tick {}: {} repairs without progress: renewed this agent's writers (common/repair.hpp)",
-          k_, repair.count());
+          tick_, repair.count());
     }
     io_.state_writer.Write(dds::ToMsg(state_));
     if (last_cmd_) io_.cmd_writer.Write(*last_cmd_);
@@ -191,11 +193,11 @@ class CaoLockstepAgent {
 
   const AgentLinks io_;
   dds::Reader<msg::WaypointPubSubType>& wp_reader_;
-  const config::Scenario& s_;
-  const config::CaoSetup& c_;
+  const config::Scenario& scenario_;
+  const config::CaoSetup& cao_;
   // The tick: k, our state and position, the flight towards the waypoint.
   dds::AgentStateData state_;
-  std::int64_t k_ = 0, reached_ = -1, flight_ticks_ = 0;
+  std::int64_t tick_ = 0, reached_ = -1, flight_ticks_ = 0;
   std::int64_t heading_before_ = -1;  // the iteration this drone headed for at tick k-1 (-1: none)
   std::map<int, bool> in_lockstep_;   // the others' membership at the last tick, for the log
   core::Vec3 p_;

@@ -28,19 +28,20 @@ class RealTimeAgent {
   RealTimeAgent(const AgentLinks& io, dds::Reader<msg::ImportancePatchPubSubType>& patch_reader)
       : io_(io),
         patch_reader_(patch_reader),
-        s_(io.s),
-        rt_(s_.real_time),
-        dt_(s_.dt_s()),
-        h_(1.0 / rt_.physics_hz),
-        v_(s_.angle_aware.controller.speed_limit_mps),
-        lag_(s_.tracker ? s_.tracker->StoppingTime(v_) : 0.0),  // the dynamics' own (realtime.hpp)
-        core_(s_.angle_aware, io.id),
+        scenario_(io.s),
+        rt_(scenario_.real_time),
+        dt_(scenario_.dt_s()),
+        step_s_(1.0 / rt_.physics_hz),
+        v_(scenario_.angle_aware.controller.speed_limit_mps),
+        lag_(scenario_.tracker ? scenario_.tracker->StoppingTime(v_)
+                               : 0.0),  // the dynamics' own (realtime.hpp)
+        core_(scenario_.angle_aware, io.id),
         timer_(dt_, rt_.rate),
-        watch_(s_.AgentGiveUp()) {
+        watch_(scenario_.AgentGiveUp()) {
     state_.drone_id = io.id;
     state_.tick = -1;
     state_.status = dds::AgentStatus::kReady;
-    state_.p = s_.angle_aware.starts[io.id - 1];
+    state_.p = scenario_.angle_aware.starts[io.id - 1];
   }
 
   int Run() {
@@ -48,7 +49,7 @@ class RealTimeAgent {
     spdlog::info(
         "mission '{}' in real time: drone {} ready at ({}, {}), control period {} s ({} s of wall "
         "time)",
-        s_.name, io_.id, state_.p.x(), state_.p.y(), dt_, dt_ / rt_.rate);
+        scenario_.name, io_.id, state_.p.x(), state_.p.y(), dt_, dt_ / rt_.rate);
     return realtime::Drive(*this, io_.notifier);
   }
 
@@ -85,7 +86,7 @@ class RealTimeAgent {
       return realtime::Turn::kGoingOn;
     }
     const double a_pose = timer_.Sim(now - newest_.received);
-    const double a_patch = (newest_.pose->tick - patch_->tick) * h_ + a_pose;
+    const double a_patch = (newest_.pose->tick - patch_->tick) * step_s_ + a_pose;
     pose_age_.Add(a_pose);
     patch_age_.Add(a_patch);
     core_.set_delay_margins(realtime::CollisionMargin(v_, a_pose, dt_, rt_.command_timeout_s, lag_),
@@ -119,9 +120,9 @@ class RealTimeAgent {
  private:
   const AgentLinks io_;
   dds::Reader<msg::ImportancePatchPubSubType>& patch_reader_;
-  const config::Scenario& s_;
+  const config::Scenario& scenario_;
   const config::RealTimeSpec& rt_;
-  const double dt_, h_, v_, lag_;
+  const double dt_, step_s_, v_, lag_;
   core::AngleAwareAgentCore core_;
   realtime_loop::ControlTimer timer_;
   realtime_loop::SimulatorWatch watch_;

@@ -34,20 +34,20 @@ class RealTimeCaoAgent {
   RealTimeCaoAgent(const AgentLinks& io, dds::Reader<msg::WaypointPubSubType>& wp_reader)
       : io_(io),
         wp_reader_(wp_reader),
-        s_(io.s),
-        c_(s_.cao),
-        rt_(s_.real_time),
-        dt_(c_.flight.dt_s),
-        v_(c_.flight.speed_limit_mps),
-        max_flight_s_(c_.max_ticks_per_iteration * dt_),
+        scenario_(io.s),
+        cao_(scenario_.cao),
+        rt_(scenario_.real_time),
+        dt_(cao_.flight.dt_s),
+        v_(cao_.flight.speed_limit_mps),
+        max_flight_s_(cao_.max_ticks_per_iteration * dt_),
         blocked_s_(kBlockedPeriods * dt_),
         timer_(dt_, rt_.rate),
-        watch_(s_.AgentGiveUp()) {
+        watch_(scenario_.AgentGiveUp()) {
     state_.drone_id = io.id;
     state_.tick = -1;
     state_.status = dds::AgentStatus::kReady;
-    state_.p = c_.starts[io.id - 1].head<2>();
-    state_.z = c_.starts[io.id - 1].z();
+    state_.p = cao_.starts[io.id - 1].head<2>();
+    state_.z = cao_.starts[io.id - 1].z();
   }
 
   int Run() {
@@ -55,7 +55,7 @@ class RealTimeCaoAgent {
     spdlog::info(
         "cao mission '{}' in real time: robot {} of {} ready, control period {} s ({} s of wall "
         "time)",
-        s_.name, io_.id, c_.starts.size(), dt_, dt_ / rt_.rate);
+        scenario_.name, io_.id, cao_.starts.size(), dt_, dt_ / rt_.rate);
     started_ = Clock::now();
     return realtime::Drive(*this, io_.notifier);
   }
@@ -133,11 +133,11 @@ class RealTimeCaoAgent {
   // progress of arrive_m for kBlockedPeriods, the collision barrier holding the robot).
   core::Vec3 Fly(const core::Vec3& p, double age, double t) {
     const double gap = (p - wp_->p).norm();
-    if (gap < best_gap_ - c_.arrive_m) {
+    if (gap < best_gap_ - cao_.arrive_m) {
       best_gap_ = gap;
       progress_at_ = t;
     }
-    const bool there = gap <= c_.arrive_m;
+    const bool there = gap <= cao_.arrive_m;
     const bool late = t - flight_started_ >= max_flight_s_;
     const bool blocked = t - progress_at_ >= blocked_s_;
     if (there || late || blocked) {
@@ -156,15 +156,15 @@ class RealTimeCaoAgent {
     others_.clear();
     for (const dds::PoseData::Other& o : newest_.pose->others)
       others_.emplace_back(o.p.x(), o.p.y(), o.z);
-    core::FlightParams f = c_.flight;
+    core::FlightParams f = cao_.flight;
     f.d_r += realtime::CollisionMargin3D(v_, age, dt_, rt_.command_timeout_s);
     return core::FlightCommand(p, wp_->p, others_, f);
   }
 
   const AgentLinks io_;
   dds::Reader<msg::WaypointPubSubType>& wp_reader_;
-  const config::Scenario& s_;
-  const config::CaoSetup& c_;
+  const config::Scenario& scenario_;
+  const config::CaoSetup& cao_;
   const config::RealTimeSpec& rt_;
   const double dt_, v_, max_flight_s_, blocked_s_;
   realtime_loop::ControlTimer timer_;

@@ -28,19 +28,19 @@ class BootBarrier {
   /// n agents (1..n); the time-out counts from `start`.
   BootBarrier(int n, std::chrono::duration<double> startup_timeout,
               std::chrono::duration<double> boot_wait, Clock::time_point start)
-      : n_(n),
+      : drones_(n),
         deadline_(start + std::chrono::duration_cast<Clock::duration>(startup_timeout)),
         boot_wait_(std::chrono::duration_cast<Clock::duration>(boot_wait)) {}
 
   /// Agent `id` announced itself at `now`; false for an id out of 1..n (ignored).
   bool Ready(int id, Clock::time_point now) {
-    if (id < 1 || id > n_) return false;
+    if (id < 1 || id > drones_) return false;
     if (ready_.insert(id).second) last_new_ = now;
     return true;
   }
 
   Decision Decide(Clock::time_point now) const {
-    if (static_cast<int>(ready_.size()) == n_) return Decision::kEveryone;
+    if (static_cast<int>(ready_.size()) == drones_) return Decision::kEveryone;
     if (!ready_.empty() && now - last_new_ > boot_wait_) return Decision::kWithoutMissing;
     if (now > deadline_) return ready_.empty() ? Decision::kTimedOut : Decision::kWithoutMissing;
     return Decision::kWait;
@@ -50,7 +50,7 @@ class BootBarrier {
   /// The agents not ready, in order.
   std::set<int> missing() const {
     std::set<int> m;
-    for (int i = 1; i <= n_; ++i)
+    for (int i = 1; i <= drones_; ++i)
       if (!ready_.count(i)) m.insert(i);
     return m;
   }
@@ -62,7 +62,7 @@ class BootBarrier {
   }
 
  private:
-  int n_;
+  int drones_;
   Clock::time_point deadline_;
   Clock::duration boot_wait_;
   Clock::time_point last_new_{};

@@ -11,7 +11,7 @@ core::Scene MakeScene(const config::Scenario& s) {
 }  // namespace
 
 CameraRig::CameraRig(const config::Scenario& s)
-    : s_(s),
+    : scenario_(s),
       scene_(MakeScene(s)),
       camera_(
           core::PinholeCamera::FromFov(s.camera.width_px, s.camera.height_px, s.camera.hfov_rad)),
@@ -30,11 +30,11 @@ std::vector<Shot> CameraRig::Shoot(std::int64_t tick, const std::vector<core::Ve
     Shot shot;
     shot.drone = drone;
     shot.tick = tick;
-    shot.t_s = static_cast<double>(tick) * s_.dt_s();
-    shot.pose = core::MountedPose(s_.camera.mount, s_.camera.pitch_rad, positions[i],
-                                  s_.angle_aware.altitude_m, target_centre_);
-    shot.image =
-        core::TakeImage(scene_, camera_, shot.pose, options_, s_.camera.scene_seed, drone, tick);
+    shot.t_s = static_cast<double>(tick) * scenario_.dt_s();
+    shot.pose = core::MountedPose(scenario_.camera.mount, scenario_.camera.pitch_rad, positions[i],
+                                  scenario_.angle_aware.altitude_m, target_centre_);
+    shot.image = core::TakeImage(scene_, camera_, shot.pose, options_, scenario_.camera.scene_seed,
+                                 drone, tick);
     shots.push_back(std::move(shot));
   }
   return shots;

@@ -37,7 +37,7 @@ class CameraRig {
   static constexpr double kTruthSpacingM = 0.005;
 
  private:
-  const config::Scenario& s_;
+  const config::Scenario& scenario_;
   core::Scene scene_;
   core::PinholeCamera camera_;
   core::CaptureSchedule schedule_;

@@ -196,7 +196,7 @@ std::string DescribeDerived(const config::Scenario& s, const CaoDerived& d) {
 }
 
 CaoCoordinatorCore::CaoCoordinatorCore(const config::Scenario& s, const core::HeightMap& truth)
-    : s_(s),
+    : scenario_(s),
       grid_(truth.grid()),
       known_(truth.grid(), s.cao.terrain.surface),
       rng_(s.cao.optimizer.seed * 7919 + 17),
@@ -251,19 +251,19 @@ std::optional<core::Configuration> CaoCoordinatorCore::Iterate(const core::Confi
   visible_.clear();
   for (int cell = 0; cell < grid_.size(); ++cell)
     if (mask_[cell]) visible_.push_back(cell);
-  const config::CaoSetup& c = s_.cao;
+  const config::CaoSetup& c = scenario_.cao;
   const core::MeasuredCost cost = core::ComputeMeasuredCost(known_, visible_, X, derived_.K);
   const double measured = cost.J + (c.noise_std > 0 ? c.noise_std * noise_(noise_rng_) : 0.0);
   const double coverage = 100.0 * static_cast<double>(visible_.size()) / grid_.size();
-  if (k_ == 0) initial_coverage_ = coverage;
+  if (iteration_ == 0) initial_coverage_ = coverage;
   final_coverage_ = coverage;
   last_j_ = cost.J;
   violations_ = violations;
-  *row = Row{k_,      cost.J,      measured,  coverage, cost.visible_area, cost.distance_term,
-             status_, candidates_, violations};
+  *row = Row{iteration_,         cost.J,  measured,    coverage,  cost.visible_area,
+             cost.distance_term, status_, candidates_, violations};
   last_x_ = X;
-  if (k_ == c.iterations) return std::nullopt;
-  ++k_;
+  if (iteration_ == c.iterations) return std::nullopt;
+  ++iteration_;
   optimizer_->Observe(X, measured);
   const core::StepResult step = optimizer_->Next(X, feasible_, rng_);
   status_ = core::ToString(step.status);

@@ -108,7 +108,7 @@ class CaoCoordinatorCore {
   double last_j() const { return last_j_; }
   double initial_coverage() const { return initial_coverage_; }
   double final_coverage() const { return final_coverage_; }
-  std::int64_t iteration() const { return k_; }
+  std::int64_t iteration() const { return iteration_; }
   std::int64_t violations() const { return violations_; }
   std::int64_t stuck_steps() const { return stuck_; }
   std::int64_t kept_steps() const { return kept_; }
@@ -118,10 +118,10 @@ class CaoCoordinatorCore {
   /// see it.
   const std::vector<double>& owner() const { return owner_; }
   const core::Configuration& last_x() const { return last_x_; }
-  const config::Scenario& scenario() const { return s_; }
+  const config::Scenario& scenario() const { return scenario_; }
 
  private:
-  config::Scenario s_;
+  config::Scenario scenario_;
   core::Grid2D grid_;
   CaoDerived derived_;
   core::CaoConstraints cons_;
@@ -135,7 +135,7 @@ class CaoCoordinatorCore {
   std::vector<std::uint8_t> mask_;
   std::vector<int> visible_;
   core::Configuration last_x_;
-  std::int64_t k_ = 0, stuck_ = 0, kept_ = 0, violations_ = 0;
+  std::int64_t iteration_ = 0, stuck_ = 0, kept_ = 0, violations_ = 0;
   std::string status_ = "start";
   int candidates_ = 0;
   double initial_coverage_ = 0, final_coverage_ = 0, last_j_ = 0;

@@ -42,13 +42,14 @@ class CaoLockstepCoordinator {
   CaoLockstepCoordinator(const CoordinatorOptions& options, const config::Scenario& s,
                          const core::HeightMap& truth)
       : options_(options),
-        s_(s),
-        c_(s.cao),
+        scenario_(s),
+        cao_(s.cao),
         grid_(truth.grid()),
-        n_(static_cast<int>(c_.starts.size())),
+        drones_(static_cast<int>(cao_.starts.size())),
         domain_(options.domain_id >= 0 ? options.domain_id : s.domain_id),
-        ceiling_(core::VisibilityCeiling(truth, c_.constraints.z_max, c_.constraints.d, c_.range_m,
-                                         c_.ceiling_stride, c_.constraints.agl_max)),
+        ceiling_(core::VisibilityCeiling(truth, cao_.constraints.z_max, cao_.constraints.d,
+                                         cao_.range_m, cao_.ceiling_stride,
+                                         cao_.constraints.agl_max)),
         core_(s, truth, options.out_dir, ceiling_),
         participant_(domain_, "vantage-coordinator", options.transport),
         bounded_((dds::BoundMissionSamples(participant_, s,
@@ -63,7 +64,7 @@ class CaoLockstepCoordinator {
         // simulator sees to it), and each observation says whether the robot is in the lockstep.
         state_reader_(participant_, dds::topic::kAgentState, dds::qos::AgentState(), &notifier_,
                       dds::kAllDrones),
-        alive_(participant_, n_, 2 * participant_.liveliness_lease()),  // quiet: the lease
+        alive_(participant_, drones_, 2 * participant_.liveliness_lease()),  // quiet: the lease
         limits_(CaoLimits(s, grid_)),
         drops_("coordinator"),
         repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
@@ -74,21 +75,21 @@ class CaoLockstepCoordinator {
     // time)
     dds::ApplyNetwork(s.network, "coordinator",
                       s.time_mode == config::TimeMode::kRealTime ? s.real_time.rate : 1.0);
-    metrics_.ticks_total = c_.iterations;
-    metrics_.live_agents = n_;
+    metrics_.ticks_total = cao_.iterations;
+    metrics_.live_agents = drones_;
   }
 
   int Run() {
     if (const auto failed = OpenLog()) return *failed;
     msg::Mission m;
     m.mission_id(mission_id_);
-    m.scenario_yaml(s_.yaml);
-    m.scenario_name(s_.name);
+    m.scenario_yaml(scenario_.yaml);
+    m.scenario_name(scenario_.name);
     mission_writer_.Write(m);
     spdlog::info("domain {}: cao mission '{}' published: {} drones, {} iterations, {}", domain_,
-                 s_.name, n_, c_.iterations, core::ToString(c_.optimizer.kind));
+                 scenario_.name, drones_, cao_.iterations, core::ToString(cao_.optimizer.kind));
     if (!resume_) {
-      PublishWaypoints(0, c_.starts, false);
+      PublishWaypoints(0, cao_.starts, false);
     } else if (const auto code = Resume()) {
       return *code;
     }
@@ -117,7 +118,7 @@ class CaoLockstepCoordinator {
 
   lockstep::Turn TryTick() {
     const auto it = obs_.find(next_);
-    if (it == obs_.end() || static_cast<int>(it->second.size()) != n_)
+    if (it == obs_.end() || static_cast<int>(it->second.size()) != drones_)
       return lockstep::Turn::kWaiting;
     if (!first_) first_ = Clock::now();
     return Iteration(it->second) ? lockstep::Turn::kTicked : lockstep::Turn::kEnded;
@@ -125,7 +126,7 @@ class CaoLockstepCoordinator {
 
   // Whether a live agent (not done) has not headed for the waypoints of sent_iteration_ yet.
   bool Lagging() const {
-    for (int i = 1; i <= n_; ++i) {
+    for (int i = 1; i <= drones_; ++i) {
       if (finished_.count(i) || !alive_.live(i)) continue;
       // A robot out of the lockstep (its last observation said so) whose agent has said nothing
       // to this coordinator has no agent to head anywhere (a restart after it died). One whose
@@ -176,7 +177,8 @@ class CaoLockstepCoordinator {
   }
 
   std::chrono::duration<double> StallLimit() const {
-    return std::chrono::duration<double>(3 * (s_.stall_timeout_s + s_.startup_timeout_s));
+    return std::chrono::duration<double>(3 *
+                                         (scenario_.stall_timeout_s + scenario_.startup_timeout_s));
   }
 
   int Stalled(std::chrono::duration<double>) {
@@ -220,11 +222,11 @@ class CaoLockstepCoordinator {
   // simulator's member flag, so the optimiser and the simulator agree), then the log, the
   // optimiser, the metrics and the waypoints. False when the mission has ended.
   bool Iteration(std::map<int, dds::ObservationData>& at) {
-    core::Configuration X(n_);
-    std::vector<mission::CaoCoordinator::Report> reports(n_);
+    core::Configuration X(drones_);
+    std::vector<mission::CaoCoordinator::Report> reports(drones_);
     std::int64_t violations = 0;
     metrics_.live_agents = 0;
-    for (int i = 0; i < n_; ++i) {
+    for (int i = 0; i < drones_; ++i) {
       const dds::ObservationData& o = at[i + 1];
       metrics_.live_agents += o.member;
       if (o.member == !frozen_.count(i)) continue;
@@ -248,7 +250,7 @@ class CaoLockstepCoordinator {
       }
       Freeze(i, !o.member);
     }
-    for (int i = 0; i < n_; ++i) {
+    for (int i = 0; i < drones_; ++i) {
       dds::ObservationData& o = at[i + 1];
       X[i] = o.p;
       reports[i].cells = std::move(o.cells);
@@ -281,9 +283,9 @@ class CaoLockstepCoordinator {
         {"startup_s", std::chrono::duration<double>(*first_ - started_).count()},
         {"dropped_samples", drops_.total()},
         {"faults", faults_}};
-    if (s_.time_mode == config::TimeMode::kRealTime) {
+    if (scenario_.time_mode == config::TimeMode::kRealTime) {
       extra["time_mode"] = "real_time";
-      extra["rate"] = s_.real_time.rate;
+      extra["rate"] = scenario_.real_time.rate;
     }
     core_.Finish(extra);
     return false;
@@ -308,7 +310,7 @@ class CaoLockstepCoordinator {
   // has not headed for them yet (a waypoint lost on its way).
   void PublishWaypoints(std::int64_t iteration, const core::Configuration& X, bool final) {
     sent_wp_.clear();
-    for (int i = 0; i < n_; ++i) {
+    for (int i = 0; i < drones_; ++i) {
       sent_wp_.push_back(dds::ToMsg(dds::WaypointData{i + 1, iteration, X[i], final}));
       wp_writer_.Write(sent_wp_.back());
     }
@@ -351,8 +353,8 @@ class CaoLockstepCoordinator {
                                const std::vector<mission::CaoCoordinator::Report>& reports,
                                std::int64_t violations) const {
     wal::Encoder e;
-    e.Put(next_).Put(static_cast<std::int32_t>(n_)).Put(violations);
-    for (int i = 0; i < n_; ++i) {
+    e.Put(next_).Put(static_cast<std::int32_t>(drones_)).Put(violations);
+    for (int i = 0; i < drones_; ++i) {
       e.Put(X[i].x())
           .Put(X[i].y())
           .Put(X[i].z())
@@ -370,8 +372,8 @@ class CaoLockstepCoordinator {
     mission_id_ = options_.transport.mission_id;  // as in the angle-aware coordinator
     try {
       std::filesystem::create_directories(options_.out_dir + "/state");
-      replay_ = wal::OpenMissionLog(wal_path_, options_.resume, s_.yaml, &mission_id_, &log_,
-                                    s_.wal_sync);
+      replay_ = wal::OpenMissionLog(wal_path_, options_.resume, scenario_.yaml, &mission_id_, &log_,
+                                    scenario_.wal_sync);
     } catch (const std::exception& e) {
       spdlog::error("cao coordinator write-ahead log: {}", e.what());
       return options_.resume ? process::kExitBadInput : process::kExitFailure;
@@ -388,7 +390,7 @@ class CaoLockstepCoordinator {
   // when the log is damaged or the mission had ended.
   std::optional<int> Resume() {
     const auto t0 = Clock::now();
-    std::optional<core::Configuration> step = c_.starts;
+    std::optional<core::Configuration> step = cao_.starts;
     for (std::size_t r = 1; r < replay_.records.size(); ++r) {
       wal::Decoder d(replay_.records[r].payload);
       const std::uint8_t type = replay_.records[r].type;
@@ -401,15 +403,15 @@ class CaoLockstepCoordinator {
         dds::ExpectHolder(d, simulator_);
       } else if (type == kWalIteration) {
         const auto it_no = d.Get<std::int64_t>();
-        if (it_no != next_ || d.Get<std::int32_t>() != n_) {
+        if (it_no != next_ || d.Get<std::int32_t>() != drones_) {
           spdlog::error("--resume: {} record {} is for iteration {}, expected {}", wal_path_, r,
                         it_no, next_);
           return process::kExitFailure;
         }
         const auto violations = d.Get<std::int64_t>();
-        core::Configuration X(n_);
-        std::vector<mission::CaoCoordinator::Report> reports(n_);
-        for (int i = 0; i < n_; ++i) {
+        core::Configuration X(drones_);
+        std::vector<mission::CaoCoordinator::Report> reports(drones_);
+        for (int i = 0; i < drones_; ++i) {
           X[i].x() = d.Get<double>();
           X[i].y() = d.Get<double>();
           X[i].z() = d.Get<double>();
@@ -437,16 +439,16 @@ class CaoLockstepCoordinator {
                  {"replayed_iterations", next_},
                  {"replay_s", replay_s},
                  {"action", "optimiser and run record rebuilt from the write-ahead log"}});
-    PublishWaypoints(next_, *step, next_ > c_.iterations);
+    PublishWaypoints(next_, *step, next_ > cao_.iterations);
     return std::nullopt;
   }
 
   const Clock::time_point started_ = Clock::now();
   const CoordinatorOptions& options_;
-  const config::Scenario& s_;
-  const config::CaoSetup& c_;
+  const config::Scenario& scenario_;
+  const config::CaoSetup& cao_;
   const core::Grid2D grid_;
-  const int n_;
+  const int drones_;
   const int domain_;
   const double ceiling_;
   mission::CaoCoordinator core_;

@@ -39,10 +39,10 @@ class LockstepCoordinator {
  public:
   LockstepCoordinator(const CoordinatorOptions& options, const config::Scenario& s)
       : options_(options),
-        s_(s),
+        scenario_(s),
         domain_(options.domain_id >= 0 ? options.domain_id : s.domain_id),
-        n_(s.drone_count()),
-        K_(s.ticks()),
+        drones_(s.drone_count()),
+        ticks_(s.ticks()),
         dt_(s.dt_s()),
         core_(s.angle_aware, s.angle_points),
         snapshots_(mission::SnapshotTicks(s)),
@@ -53,8 +53,8 @@ class LockstepCoordinator {
         simulator_(participant_, "simulator"),
         mission_writer_(participant_, dds::topic::kMission, dds::qos::Mission()),
         // Drone i's patch (or terms) goes out in partition drone_i: to agent i only.
-        patch_writer_(participant_, dds::topic::kImportancePatch, dds::qos::Lockstep(), n_),
-        terms_writer_(participant_, dds::topic::kCoverageTerms, dds::qos::Lockstep(), n_),
+        patch_writer_(participant_, dds::topic::kImportancePatch, dds::qos::Lockstep(), drones_),
+        terms_writer_(participant_, dds::topic::kCoverageTerms, dds::qos::Lockstep(), drones_),
         map_writer_(participant_, dds::topic::kImportanceMap, dds::qos::ImportanceMap()),
         metrics_writer_(participant_, dds::topic::kMetrics, dds::qos::Metrics()),
         state_reader_(participant_, dds::topic::kAgentState, dds::qos::AgentState(), &notifier_,
@@ -67,25 +67,26 @@ class LockstepCoordinator {
                      dds::DronePartition(1)),
         limits_(dds::LimitsFor(s)),
         drops_("coordinator"),
-        alive_(participant_, n_, 2 * participant_.liveliness_lease()),  // quiet: the lease
+        alive_(participant_, drones_, 2 * participant_.liveliness_lease()),  // quiet: the lease
         checkpoint_(options.out_dir + "/state/coordinator.snap"),
         repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
                 participant_.liveliness_lease()) {  // heard within the quiet (repair.hpp)
     pose_reader_.PinTo(&simulator_);
     dds::ApplyNetwork(s.network, "coordinator");
-    fold_.stop_tick = K_;
-    fold_.pending.drones.resize(n_);
+    fold_.stop_tick = ticks_;
+    fold_.pending.drones.resize(drones_);
     fold_.last_p = s.angle_aware.starts;
-    fold_.counted.assign(static_cast<std::size_t>(n_), true);
-    metrics_.ticks_total = K_;
-    metrics_.live_agents = n_;
+    fold_.counted.assign(static_cast<std::size_t>(drones_), true);
+    metrics_.ticks_total = ticks_;
+    metrics_.live_agents = drones_;
   }
 
   int Run() {
     if (const auto failed = OpenLog()) return *failed;
-    if (s_.camera.enabled) {
+    if (scenario_.camera.enabled) {
       try {
-        capture_.emplace(participant_, &notifier_, &simulator_, s_, options_.out_dir, resume_);
+        capture_.emplace(participant_, &notifier_, &simulator_, scenario_, options_.out_dir,
+                         resume_);
       } catch (const std::exception& e) {
         spdlog::error("image set: {}", e.what());
         return process::kExitFailure;
@@ -95,7 +96,7 @@ class LockstepCoordinator {
     if (resume_) {
       if (const auto code = Resume()) return *code;
     } else {
-      if (!core_.sends_terms()) PublishPatches(0, s_.angle_aware.starts);  // p_{−1} := p_0
+      if (!core_.sends_terms()) PublishPatches(0, scenario_.angle_aware.starts);  // p_{−1} := p_0
       if (maps_) PublishMap(0);
       PublishMetrics(0, dds::RunState::kWaiting, 0.0);
     }
@@ -159,7 +160,8 @@ class LockstepCoordinator {
       fold_max_s_ = std::max(fold_max_s_, took);
       ++folds_;
       if (ended) return lockstep::Turn::kEnded;
-      if (Clock::now() - last_snapshot_ > std::chrono::duration<double>(s_.checkpoint_period_s)) {
+      if (Clock::now() - last_snapshot_ >
+          std::chrono::duration<double>(scenario_.checkpoint_period_s)) {
         WriteSnapshot();
         last_snapshot_ = Clock::now();
       }
@@ -215,8 +217,9 @@ class LockstepCoordinator {
   }
 
   std::chrono::duration<double> StallLimit() const {
-    return std::chrono::duration<double>(
-        fold_.first_tick_wall > 0 ? s_.stall_timeout_s : s_.startup_timeout_s + s_.stall_timeout_s);
+    return std::chrono::duration<double>(fold_.first_tick_wall > 0 ? scenario_.stall_timeout_s
+                                                                   : scenario_.startup_timeout_s +
+                                                                         scenario_.stall_timeout_s);
   }
 
   int Stalled(std::chrono::duration<double> idle) {
@@ -263,11 +266,11 @@ class LockstepCoordinator {
         fold_.first_tick_wall = process::WallSeconds();
         log_->Append(kWalStart, wal::Encoder().Put(fold_.first_tick_wall));
       }
-      log_->Append(kWalTick, EncodeTick(k, n_, in));
+      log_->Append(kWalTick, EncodeTick(k, drones_, in));
     }
-    std::vector<core::Vec2> p(n_);
-    std::vector<bool> has(n_);
-    for (int i = 0; i < n_; ++i) {
+    std::vector<core::Vec2> p(drones_);
+    std::vector<bool> has(drones_);
+    for (int i = 0; i < drones_; ++i) {
       has[i] = in.at.count(i + 1) > 0;
       // A lost agent's drone hovers where the simulator holds it.
       fold_.last_p[i] = has[i] ? in.at[i + 1].p : in.hover.at(i + 1);
@@ -330,16 +333,16 @@ class LockstepCoordinator {
     row.share_5d = core_.Share5dBelow();
     row.unsafe_steps = in.unsafe_steps;
     fold_.live.clear();  // only live agents' cameras count
-    for (int i = 0; i < n_; ++i)
+    for (int i = 0; i < drones_; ++i)
       if (has[i]) fold_.live.push_back({i + 1, p[i]});
     core_.Tick(fold_.live, &fold_.out);
-    for (int i = 0, l = 0; i < n_; ++i) {
+    for (int i = 0, l = 0; i < drones_; ++i) {
       row.drones[i] = record::DroneRow{};
       row.drones[i].p = p[i];
       row.drones[i].live = has[i];
       if (has[i]) row.drones[i].j_near = fold_.out.j_near[l++];
     }
-    if (core_.Complete() && fold_.stop_tick == K_) fold_.stop_tick = k + 1;
+    if (core_.Complete() && fold_.stop_tick == ticks_) fold_.stop_tick = k + 1;
     fold_.next = k + 1;
     if (replaying_) return false;
     PublishFold(k, p);
@@ -350,7 +353,7 @@ class LockstepCoordinator {
   // Row k − 1 gets the diagnostics of step k − 1 from the states of tick k.
   void CompleteRow(TickInputs& in, const std::vector<bool>& has) {
     const std::int64_t k = fold_.next;
-    for (int i = 0; i < n_; ++i) {
+    for (int i = 0; i < drones_; ++i) {
       record::DroneRow& d = fold_.pending.drones[i];
       if (!has[i]) {
         d.live = false;
@@ -374,13 +377,13 @@ class LockstepCoordinator {
   void End(const std::vector<core::Vec2>& p, std::int64_t unsafe_steps) {
     const std::int64_t k = fold_.next;
     recorder_->Finish(k, k * dt_, core_.J(), p, unsafe_steps);
-    if (s_.angle_aware.exact_field) recorder_->FinalShare(core_.Share5dBelow());
+    if (scenario_.angle_aware.exact_field) recorder_->FinalShare(core_.Share5dBelow());
     if (capture_) {
       images_missing_ = static_cast<std::int64_t>(capture_->Finish(
-          notifier_, limits_, drops_, std::chrono::duration<double>(s_.stall_timeout_s)));
+          notifier_, limits_, drops_, std::chrono::duration<double>(scenario_.stall_timeout_s)));
     }
-    if (maps_) PublishMap(K_);
-    Finish(true, k < K_ ? "completion target reached" : "mission complete");
+    if (maps_) PublishMap(ticks_);
+    Finish(true, k < ticks_ ? "completion target reached" : "mission complete");
     PublishPatches(k, p, true);
     metrics_writer_.WaitForAcks(std::chrono::milliseconds(200));
     patch_writer_.WaitForAcks(std::chrono::milliseconds(1000));
@@ -426,21 +429,21 @@ class LockstepCoordinator {
   std::optional<TickInputs> Complete() {
     const auto pose = poses_.find(fold_.next);
     if (pose == poses_.end()) return std::nullopt;
-    for (int i = 1; i <= n_; ++i)
+    for (int i = 1; i <= drones_; ++i)
       if (!HasState(i) && !Hovering(i)) return std::nullopt;
     TickInputs in;
     in.unsafe_steps = pose->second.unsafe_steps;
     const auto it = states_.find(fold_.next);
     if (it != states_.end())
       in.at = std::move(it->second);  // the tick's entry goes once it is folded
-    for (int i = 1; i <= n_; ++i)
+    for (int i = 1; i <= drones_; ++i)
       if (!in.at.count(i)) in.hover[i] = *Hovering(i);
     return in;
   }
   // " 1 3": the drones tick next still waits for.
   std::string Missing() const {
     std::string ids;
-    for (int i = 1; i <= n_; ++i)
+    for (int i = 1; i <= drones_; ++i)
       if (!HasState(i) && !Hovering(i)) ids.append(" ").append(std::to_string(i));
     return ids;
   }
@@ -450,25 +453,25 @@ class LockstepCoordinator {
   void PublishMission() {
     msg::Mission m;
     m.mission_id(mission_id_);
-    m.scenario_yaml(s_.yaml);
-    m.scenario_name(s_.name);
+    m.scenario_yaml(scenario_.yaml);
+    m.scenario_name(scenario_.name);
     mission_writer_.Write(m);
     spdlog::info("domain {}: mission '{}' published: {} drones, {} ticks, J0 = {:.6g}", domain_,
-                 s_.name, n_, K_, core_.J0());
+                 scenario_.name, drones_, ticks_, core_.J0());
   }
   // `final`: the mission ends at `tick` (stop_tick = tick): what tells each agent its last state
   // arrived, so that it may leave (until then it repeats that state, common/repair.hpp).
   void PublishPatches(std::int64_t tick, const std::vector<core::Vec2>& centres,
                       bool final = false) {
-    std::vector<core::Peer> known(n_);
-    for (int i = 0; i < n_; ++i) known[i] = {i + 1, centres[i]};
+    std::vector<core::Peer> known(drones_);
+    for (int i = 0; i < drones_; ++i) known[i] = {i + 1, centres[i]};
     if (final) sent_patches_.Clear(tick);  // the final word replaces the tick's patches
-    for (int i = 0; i < n_; ++i) {
+    for (int i = 0; i < drones_; ++i) {
       // The final patch carries no importance (an agent at the last tick computes nothing):
       // empty, so it is the same in exact mode, where there is no ψ to cut.
       dds::PatchData d{i + 1, tick, final ? core::PsiPatch{} : core_.PatchAround(centres[i]),
                        final ? std::nullopt : core_.CompletionTarget(i + 1, known),
-                       final ? tick : (fold_.stop_tick < K_ ? fold_.stop_tick : -1)};
+                       final ? tick : (fold_.stop_tick < ticks_ ? fold_.stop_tick : -1)};
       msg::ImportancePatch out = dds::ToMsg(d);
       sent_patches_.Add(tick, i + 1, out);
       if (!patch_writer_.Write(i + 1, out)) {
@@ -540,13 +543,13 @@ class LockstepCoordinator {
     const std::int64_t ticks = fold_.next;
     recorder_->WriteSummary(
         {{"mode", "multi_process"},
-         {"scenario", s_.name},
-         {"field", s_.angle_aware.exact_field ? "exact" : "compressed"},
-         {"controller", s_.angle_aware.angle_blind ? "angle_blind" : "angle_aware"},
+         {"scenario", scenario_.name},
+         {"field", scenario_.angle_aware.exact_field ? "exact" : "compressed"},
+         {"controller", scenario_.angle_aware.angle_blind ? "angle_blind" : "angle_aware"},
          {"mission_id", mission_id_},
-         {"drones", n_},
+         {"drones", drones_},
          {"ticks", ticks},
-         {"completion", s_.angle_aware.completion.enabled},
+         {"completion", scenario_.angle_aware.completion.enabled},
          {"dt_s", dt_},
          {"completed", completed},
          {"stop_reason", reason},
@@ -577,15 +580,15 @@ class LockstepCoordinator {
     mission_id_ = options_.transport.mission_id;
     try {
       std::filesystem::create_directories(state_dir);
-      replay_ = wal::OpenMissionLog(wal_path_, options_.resume, s_.yaml, &mission_id_, &log_,
-                                    s_.wal_sync);
+      replay_ = wal::OpenMissionLog(wal_path_, options_.resume, scenario_.yaml, &mission_id_, &log_,
+                                    scenario_.wal_sync);
       resume_ = !replay_.records.empty();
       if (options_.resume && !resume_)
         spdlog::warn("--resume: no write-ahead log {} yet: starting afresh", wal_path_);
       if (!resume_) {
         std::filesystem::remove(checkpoint_.path());
-        recorder_.emplace(options_.out_dir, n_, core_.J0(), s_.angle_aware.exact_field);
-        recorder_->SetSafetyFilter(s_.angle_aware.safety_filter);
+        recorder_.emplace(options_.out_dir, drones_, core_.J0(), scenario_.angle_aware.exact_field);
+        recorder_->SetSafetyFilter(scenario_.angle_aware.safety_filter);
       }
     } catch (const wal::MissionMismatch& e) {
       spdlog::error("--resume: {} (scenario {})", e.what(), options_.scenario_path);
@@ -611,19 +614,19 @@ class LockstepCoordinator {
   // Loads the snapshot; false (and a warning) when there is none fit to use.
   bool ReadSnapshot() {
     try {
-      std::optional<Snapshot> snap = checkpoint_.Read(mission_id_, n_);
+      std::optional<Snapshot> snap = checkpoint_.Read(mission_id_, drones_);
       if (!snap) return false;
       core_.RestoreState(std::move(snap->core));  // first: nothing else is changed if it fails
-      recorder_.emplace(options_.out_dir, n_, core_.J0(), s_.angle_aware.exact_field,
+      recorder_.emplace(options_.out_dir, drones_, core_.J0(), scenario_.angle_aware.exact_field,
                         snap->recorder);
-      recorder_->SetSafetyFilter(s_.angle_aware.safety_filter);
+      recorder_->SetSafetyFilter(scenario_.angle_aware.safety_filter);
       fold_ = std::move(snap->fold);
       if (capture_ && !fold_.camera_last.empty()) capture_->Restore(fold_.camera_last);
       return true;
     } catch (const std::exception& e) {
       spdlog::warn("--resume: not using the snapshot {} ({}): replaying the whole log",
                    checkpoint_.path(), e.what());
-      core_ = core::AngleAwareCoordinatorCore(s_.angle_aware, s_.angle_points);
+      core_ = core::AngleAwareCoordinatorCore(scenario_.angle_aware, scenario_.angle_points);
       return false;
     }
   }
@@ -634,8 +637,8 @@ class LockstepCoordinator {
     const auto t0 = Clock::now();
     const bool from_snapshot = ReadSnapshot();
     if (!from_snapshot) {
-      recorder_.emplace(options_.out_dir, n_, core_.J0(), s_.angle_aware.exact_field);
-      recorder_->SetSafetyFilter(s_.angle_aware.safety_filter);
+      recorder_.emplace(options_.out_dir, drones_, core_.J0(), scenario_.angle_aware.exact_field);
+      recorder_->SetSafetyFilter(scenario_.angle_aware.safety_filter);
     }
     const std::int64_t from = fold_.next;
     replaying_ = true;
@@ -655,12 +658,12 @@ class LockstepCoordinator {
       } else if (rec.type == kWalTick) {
         const auto k = d.Get<std::int64_t>();
         if (k < from) continue;  // in the snapshot already
-        if (k != fold_.next || d.Get<std::int32_t>() != n_) {
+        if (k != fold_.next || d.Get<std::int32_t>() != drones_) {
           spdlog::error("--resume: {} record {} is for tick {}, expected {}", wal_path_, r, k,
                         fold_.next);
           return process::kExitFailure;
         }
-        TickInputs in = DecodeTick(d, k, n_);
+        TickInputs in = DecodeTick(d, k, drones_);
         ++ticks;
         if (Fold(in)) return process::kExitOk;  // it had ended: the summary is written again
       }
@@ -684,7 +687,7 @@ class LockstepCoordinator {
     replay_ = {};
     // What the agents may not have received before the crash: the outputs of the last fold.
     if (fold_.next == 0) {
-      if (!core_.sends_terms()) PublishPatches(0, s_.angle_aware.starts);
+      if (!core_.sends_terms()) PublishPatches(0, scenario_.angle_aware.starts);
     } else {
       PublishFold(fold_.next - 1, fold_.last_p);
     }
@@ -698,16 +701,17 @@ class LockstepCoordinator {
   // The mission.
   const Clock::time_point started_ = Clock::now();
   const CoordinatorOptions& options_;
-  const config::Scenario& s_;
+  const config::Scenario& scenario_;
   const int domain_;
-  const int n_;
-  const std::int64_t K_;
+  const int drones_;
+  const std::int64_t ticks_;
   const double dt_;
   core::AngleAwareCoordinatorCore core_;
   std::optional<record::RunRecorder> recorder_;  // made in OpenLog (fresh) or Resume
   const std::set<std::int64_t> snapshots_, angle_ticks_;
   const std::int64_t map_every_;
-  const bool maps_ = !s_.angle_aware.exact_field;  // exact φ takes 30 ms to compress into a map
+  const bool maps_ =
+      !scenario_.angle_aware.exact_field;  // exact φ takes 30 ms to compress into a map
   // DDS.
   dds::Participant participant_;
   const bool bounded_;  // dds::BoundMissionSamples, before any reader is made
@@ -723,7 +727,7 @@ class LockstepCoordinator {
   const dds::Limits limits_;
   dds::DropCounter drops_;
   dds::LivenessTracker alive_;
-  int live_agents_ = n_;
+  int live_agents_ = drones_;
   // The fold.
   FoldState fold_;
   bool replaying_ = false;

@@ -40,11 +40,11 @@ class RealTimeCoordinator {
  public:
   RealTimeCoordinator(const CoordinatorOptions& options, const config::Scenario& s)
       : options_(options),
-        s_(s),
+        scenario_(s),
         rt_(s.real_time),
         domain_(options.domain_id >= 0 ? options.domain_id : s.domain_id),
-        n_(s.drone_count()),
-        h_(1.0 / rt_.physics_hz),
+        drones_(s.drone_count()),
+        step_s_(1.0 / rt_.physics_hz),
         v_(s.angle_aware.controller.speed_limit_mps),
         last_step_(std::llround(static_cast<double>(s.ticks()) * s.dt_s() * rt_.physics_hz)),
         core_(s.angle_aware, s.angle_points),
@@ -58,8 +58,8 @@ class RealTimeCoordinator {
         hold_max_s_(std::max(1.0 / rt_.pose_hz, s.angle_aware.controller.coverage.sigma_m /
                                                     (2.0 * std::sqrt(2.0) * v_))),
         p_(s.angle_aware.starts),
-        member_(static_cast<std::size_t>(n_), true),
-        diag_(static_cast<std::size_t>(n_)),
+        member_(static_cast<std::size_t>(drones_), true),
+        diag_(static_cast<std::size_t>(drones_)),
         snapshot_at_(Sorted(s.snapshot_times_s)),
         angle_at_(Sorted(s.angle_times_s)),
         patch_period_(std::chrono::duration_cast<Clock::duration>(
@@ -69,11 +69,11 @@ class RealTimeCoordinator {
     if (const auto failed = OpenLog()) return *failed;
     participant_.emplace(domain_, "vantage-coordinator", options_.transport);
     dds::Participant& participant = *participant_;
-    dds::BoundMissionSamples(participant, s_);
+    dds::BoundMissionSamples(participant, scenario_);
     simulator_.emplace(participant, "simulator");
     dds::LogRoleHolder(*simulator_, log_, kWalSimulator);  // a resumed coordinator expects it
     mission_writer_.emplace(participant, dds::topic::kMission, dds::qos::Mission());
-    patch_writer_.emplace(participant, dds::topic::kImportancePatch, dds::qos::Lockstep(), n_);
+    patch_writer_.emplace(participant, dds::topic::kImportancePatch, dds::qos::Lockstep(), drones_);
     map_writer_.emplace(participant, dds::topic::kImportanceMap, dds::qos::ImportanceMap());
     metrics_writer_.emplace(participant, dds::topic::kMetrics, dds::qos::Metrics());
     state_reader_.emplace(participant, dds::topic::kAgentState, dds::qos::AgentState(), &notifier_,
@@ -81,16 +81,16 @@ class RealTimeCoordinator {
     pose_reader_.emplace(participant, dds::topic::kPose, dds::qos::Lockstep(), &notifier_,
                          dds::DronePartition(1));
     pose_reader_->PinTo(&*simulator_);
-    dds::ApplyNetwork(s_.network, "coordinator", rt_.rate);
-    alive_.emplace(participant, n_, 2 * participant.liveliness_lease());
+    dds::ApplyNetwork(scenario_.network, "coordinator", rt_.rate);
+    alive_.emplace(participant, drones_, 2 * participant.liveliness_lease());
     msg::Mission m;
     m.mission_id(mission_id_);
-    m.scenario_yaml(s_.yaml);
-    m.scenario_name(s_.name);
+    m.scenario_yaml(scenario_.yaml);
+    m.scenario_name(scenario_.name);
     mission_writer_->Write(m);
     spdlog::info(
         "domain {}: mission '{}' published, in real time at rate {}: {} drones, {} s, J0 = {:.6g}",
-        domain_, s_.name, rt_.rate, n_, last_step_ * h_, core_.J0());
+        domain_, scenario_.name, rt_.rate, drones_, last_step_ * step_s_, core_.J0());
     if (resume_) {
       if (const auto failed = Resume()) return *failed;
     }
@@ -117,14 +117,14 @@ class RealTimeCoordinator {
                               spdlog::info("agent {} is back at step {}", st.drone_id, held_->tick);
                               RecordFault({{"kind", "agent_rejoined"},
                                            {"drone", st.drone_id},
-                                           {"at_s", held_->tick * h_},
+                                           {"at_s", held_->tick * step_s_},
                                            {"action", "its camera counts again from its pose"}});
                             }
                             if (st.diag_tick >= diag_[st.drone_id - 1].diag_tick)
                               diag_[st.drone_id - 1] = st;
                           });
     for (int d : alive_->Apply(state_reader_->DrainLiveliness())) {
-      const double at = held_ ? held_->tick * h_ : 0.0;
+      const double at = held_ ? held_->tick * step_s_ : 0.0;
       spdlog::warn(
           "agent {} lost (liveliness lapsed) at t = {} s: its drone hovers, its camera stops "
           "counting",
@@ -153,12 +153,13 @@ class RealTimeCoordinator {
       PublishMetrics(held_ ? dds::RunState::kRunning : dds::RunState::kWaiting);
       next_metrics_ = now + std::chrono::milliseconds(100);
     }
-    const auto limit = std::chrono::duration<double>(
-        held_ ? s_.stall_timeout_s : s_.startup_timeout_s + s_.stall_timeout_s);
+    const auto limit = std::chrono::duration<double>(held_ ? scenario_.stall_timeout_s
+                                                           : scenario_.startup_timeout_s +
+                                                                 scenario_.stall_timeout_s);
     if (now - last_pose_ > limit) {
       spdlog::error("no pose from the simulator for {} s: stopping",
                     std::chrono::duration<double>(now - last_pose_).count());
-      Finish(false, held_ ? "no pose after t = " + std::to_string(held_->tick * h_) + " s"
+      Finish(false, held_ ? "no pose after t = " + std::to_string(held_->tick * step_s_) + " s"
                           : "no pose at all");
       exit_code_ = process::kExitTimeout;
       return realtime::Turn::kEnded;
@@ -185,8 +186,8 @@ class RealTimeCoordinator {
         "mission complete at t = {} s: J/J0 = {:.4g}, min separation {:.4f} m, {} poses folded ({} "
         "late); "
         "run record in {}",
-        held_->tick * h_, core_.J() / core_.J0(), recorder_->min_separation(), folds_, late_poses_,
-        options_.out_dir);
+        held_->tick * step_s_, core_.J() / core_.J0(), recorder_->min_separation(), folds_,
+        late_poses_, options_.out_dir);
     realtime::LogFigures({{"role", "coordinator"},
                           {"poses_folded", folds_},
                           {"late_poses", late_poses_},
@@ -216,15 +217,15 @@ class RealTimeCoordinator {
       FoldTo(d.tick);
     } else if (resumed_after_) {
       if (d.tick <= *resumed_after_) return;  // folded before the crash already
-      const double stale = (d.tick - *resumed_after_) * h_;
+      const double stale = (d.tick - *resumed_after_) * step_s_;
       spdlog::warn(
           "resumed: the first pose is stamped t = {} s; the field was stale for {} s (not folded: "
           "nobody "
           "observed it)",
-          d.tick * h_, stale);
+          d.tick * step_s_, stale);
       RecordFault({{"kind", "coordinator_restored"},
                    {"drone", 0},
-                   {"at_s", d.tick * h_},
+                   {"at_s", d.tick * step_s_},
                    {"stale_s", stale},
                    {"replayed_folds", folds_},
                    {"action",
@@ -235,7 +236,7 @@ class RealTimeCoordinator {
     p_[0] = d.p;
     member_[0] = d.member;
     for (const dds::PoseData::Other& o : d.others) {
-      if (o.id < 1 || o.id > n_) continue;
+      if (o.id < 1 || o.id > drones_) continue;
       p_[o.id - 1] = o.p;
       member_[o.id - 1] = o.member;
     }
@@ -248,13 +249,13 @@ class RealTimeCoordinator {
       spdlog::info("agent {} joined at step {}", *it, d.tick);
       RecordFault({{"kind", "agent_rejoined"},
                    {"drone", *it},
-                   {"at_s", d.tick * h_},
+                   {"at_s", d.tick * step_s_},
                    {"action", "its camera counts from its pose"}});
       it = left_behind_.erase(it);
     }
     if (d.tick == 0 && !resumed_after_ &&
         !replaying_) {  // the simulator started without them (startup.hpp)
-      for (int i = 0; i < n_; ++i) {
+      for (int i = 0; i < drones_; ++i) {
         if (member_[i]) continue;
         left_behind_.insert(i + 1);
         spdlog::warn(
@@ -277,12 +278,12 @@ class RealTimeCoordinator {
     const std::int64_t at = held_->tick;
     if (!replaying_)
       log_->Append(kWalFold, EncodeFold(at, to));  // write-ahead: before anything depends on it
-    const double t = at * h_, gap = (to - at) * h_, interval = std::min(gap, hold_max_s_);
+    const double t = at * step_s_, gap = (to - at) * step_s_, interval = std::min(gap, hold_max_s_);
     unobserved_s_ += gap - interval;
-    for (; next_snapshot_ < snapshot_at_.size() && snapshot_at_[next_snapshot_] < to * h_;
+    for (; next_snapshot_ < snapshot_at_.size() && snapshot_at_[next_snapshot_] < to * step_s_;
          ++next_snapshot_)
       recorder_->Snapshot(at, t, core_.grid(), core_.PsiSnapshot(), p_);
-    for (; next_angle_ < angle_at_.size() && angle_at_[next_angle_] < to * h_; ++next_angle_)
+    for (; next_angle_ < angle_at_.size() && angle_at_[next_angle_] < to * step_s_; ++next_angle_)
       recorder_->AngleRecord(t, core_.probe());
     record::TickRow row;
     row.tick = at;
@@ -290,12 +291,12 @@ class RealTimeCoordinator {
     row.j = core_.J();
     row.share_5d = core_.Share5dBelow();
     row.unsafe_steps = held_->unsafe_steps;
-    row.drones.resize(n_);
+    row.drones.resize(drones_);
     live_.clear();
-    for (int i = 0; i < n_; ++i)
+    for (int i = 0; i < drones_; ++i)
       if (member_[i]) live_.push_back({i + 1, p_[i]});
     core_.Tick(live_, &out_, interval);
-    for (int i = 0, l = 0; i < n_; ++i) {
+    for (int i = 0, l = 0; i < drones_; ++i) {
       record::DroneRow& d = row.drones[i];
       d.p = p_[i];
       d.live = member_[i];
@@ -311,7 +312,7 @@ class RealTimeCoordinator {
     ++folds_;
     if (t >= next_map_t_) {
       if (!replaying_) PublishMap(to);
-      next_map_t_ += s_.map_period_s;
+      next_map_t_ += scenario_.map_period_s;
     }
   }
 
@@ -319,7 +320,7 @@ class RealTimeCoordinator {
 
   void PublishPatches() {
     const std::int64_t stamp = held_ ? held_->tick : 0;
-    for (int i = 0; i < n_; ++i) {
+    for (int i = 0; i < drones_; ++i) {
       const dds::PatchData d{i + 1, stamp, core_.PatchAround(p_[i], extra_m_), std::nullopt, -1};
       patch_writer_->Write(i + 1, dds::ToMsg(d));
     }
@@ -328,7 +329,7 @@ class RealTimeCoordinator {
   void PublishMap(std::int64_t step) {
     msg::ImportanceMap mm;
     mm.tick(step);
-    mm.t_s(step * h_);
+    mm.t_s(step * step_s_);
     mm.nx(core_.grid().nx());
     mm.ny(core_.grid().ny());
     mm.psi(core_.PsiSnapshot());
@@ -338,7 +339,7 @@ class RealTimeCoordinator {
     metrics_.ticks_total = last_step_;
     metrics_.tick =
         held_ ? held_->tick : resumed_after_.value_or(0);  // a restart: where the field is
-    metrics_.t_s = metrics_.tick * h_;
+    metrics_.t_s = metrics_.tick * step_s_;
     metrics_.live_agents = alive_->live_count();
     metrics_.j = core_.J();
     metrics_.j_ratio = core_.J() / core_.J0();
@@ -356,18 +357,18 @@ class RealTimeCoordinator {
   void Finish(bool completed, const std::string& reason) {
     const double wall_s = std::chrono::duration<double>(Clock::now() - started_).count();
     const std::int64_t at = held_ ? held_->tick : 0;
-    recorder_->Finish(at, at * h_, core_.J(), p_, held_ ? held_->unsafe_steps : 0);
+    recorder_->Finish(at, at * step_s_, core_.J(), p_, held_ ? held_->unsafe_steps : 0);
     recorder_->WriteSummary(
         {{"mode", "multi_process"},
          {"time_mode", "real_time"},
          {"rate", rt_.rate},
-         {"scenario", s_.name},
+         {"scenario", scenario_.name},
          {"field", "compressed"},
-         {"controller", s_.angle_aware.angle_blind ? "angle_blind" : "angle_aware"},
+         {"controller", scenario_.angle_aware.angle_blind ? "angle_blind" : "angle_aware"},
          {"mission_id", mission_id_},
-         {"drones", n_},
+         {"drones", drones_},
          {"ticks", folds_},
-         {"dt_s", s_.dt_s()},
+         {"dt_s", scenario_.dt_s()},
          {"physics_hz", rt_.physics_hz},
          {"pose_hz", rt_.pose_hz},
          {"patch_hz", rt_.patch_hz},
@@ -399,10 +400,10 @@ class RealTimeCoordinator {
     mission_id_ = options_.transport.mission_id;
     try {
       std::filesystem::create_directories(options_.out_dir + "/state");
-      replay_ = wal::OpenMissionLog(wal_path_, options_.resume, s_.yaml, &mission_id_, &log_,
-                                    s_.wal_sync);
-      recorder_.emplace(options_.out_dir, n_, core_.J0(), false);
-      recorder_->SetSafetyFilter(s_.angle_aware.safety_filter);
+      replay_ = wal::OpenMissionLog(wal_path_, options_.resume, scenario_.yaml, &mission_id_, &log_,
+                                    scenario_.wal_sync);
+      recorder_.emplace(options_.out_dir, drones_, core_.J0(), false);
+      recorder_->SetSafetyFilter(scenario_.angle_aware.safety_filter);
     } catch (const wal::MissionMismatch& e) {
       spdlog::error("--resume: {} (scenario {})", e.what(), options_.scenario_path);
       return process::kExitBadInput;
@@ -418,8 +419,8 @@ class RealTimeCoordinator {
 
   wal::Encoder EncodeFold(std::int64_t at, std::int64_t to) const {
     wal::Encoder e;
-    e.Put(at).Put(to).Put(static_cast<std::int32_t>(n_));
-    for (int i = 0; i < n_; ++i) {
+    e.Put(at).Put(to).Put(static_cast<std::int32_t>(drones_));
+    for (int i = 0; i < drones_; ++i) {
       const dds::AgentStateData& d = diag_[i];
       e.Put(static_cast<std::uint8_t>(member_[i]))
           .Put(p_[i].x())
@@ -452,12 +453,12 @@ class RealTimeCoordinator {
         dds::PoseData at_pose;
         at_pose.tick = d.Get<std::int64_t>();
         const auto to = d.Get<std::int64_t>();
-        if (d.Get<std::int32_t>() != n_ || to <= at_pose.tick ||
+        if (d.Get<std::int32_t>() != drones_ || to <= at_pose.tick ||
             (resumed_after_ && at_pose.tick < *resumed_after_)) {
           throw std::runtime_error("record " + std::to_string(r) +
                                    " does not follow the one before it");
         }
-        for (int i = 0; i < n_; ++i) {
+        for (int i = 0; i < drones_; ++i) {
           member_[i] = d.Get<std::uint8_t>() != 0;
           p_[i].x() = d.Get<double>();
           p_[i].y() = d.Get<double>();
@@ -482,17 +483,17 @@ class RealTimeCoordinator {
     for (auto& d : diag_) d = dds::AgentStateData{};
     spdlog::info("resumed from {}: {} folds replayed in {:.3f} s; the field is at t = {} s",
                  wal_path_, folds_, std::chrono::duration<double>(Clock::now() - t0).count(),
-                 resumed_after_.value_or(0) * h_);
+                 resumed_after_.value_or(0) * step_s_);
     return std::nullopt;
   }
 
   const Clock::time_point started_ = Clock::now();
   const CoordinatorOptions& options_;
-  const config::Scenario& s_;
+  const config::Scenario& scenario_;
   const config::RealTimeSpec& rt_;
   const int domain_;
-  const int n_;
-  const double h_, v_;
+  const int drones_;
+  const double step_s_, v_;
   const std::int64_t last_step_;
   core::AngleAwareCoordinatorCore core_;
   const double extra_m_, hold_max_s_;
@@ -506,7 +507,7 @@ class RealTimeCoordinator {
   std::optional<dds::Writer<msg::MetricsPubSubType>> metrics_writer_;
   std::optional<dds::Reader<msg::AgentStatePubSubType>> state_reader_;
   std::optional<dds::Reader<msg::PosePubSubType>> pose_reader_;
-  const dds::Limits limits_ = dds::LimitsFor(s_);
+  const dds::Limits limits_ = dds::LimitsFor(scenario_);
   dds::DropCounter drops_{"coordinator"};
   std::optional<dds::LivenessTracker> alive_;
   // The fold: the newest pose folded up to (drone 1's: every drone's position and liveness).

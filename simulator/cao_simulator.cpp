@@ -34,29 +34,29 @@ class CaoLockstepSimulator {
  public:
   explicit CaoLockstepSimulator(const SimulatorLinks& io)
       : io_(io),
-        s_(io.mission.scenario),
-        c_(s_.cao),
-        truth_(mission::CaoTerrain(s_)),
-        visibility_(mission::VisibilityFor(c_, truth_.grid().size())),
-        cons_(mission::CaoConstraintsFor(c_, truth_.grid())),
-        n_(static_cast<int>(c_.starts.size())),
-        limits_(dds::LimitsFor(s_)),
+        scenario_(io.mission.scenario),
+        cao_(scenario_.cao),
+        truth_(mission::CaoTerrain(scenario_)),
+        visibility_(mission::VisibilityFor(cao_, truth_.grid().size())),
+        cons_(mission::CaoConstraintsFor(cao_, truth_.grid())),
+        drones_(static_cast<int>(cao_.starts.size())),
+        limits_(dds::LimitsFor(scenario_)),
         drops_("simulator"),
         obs_writer_(io.participant, dds::topic::kObservation, dds::qos::Lockstep()),
-        p_(c_.starts),
-        member_(static_cast<std::size_t>(n_) + 1, true),
-        heading_(static_cast<std::size_t>(n_) + 1, -1),
+        p_(cao_.starts),
+        member_(static_cast<std::size_t>(drones_) + 1, true),
+        heading_(static_cast<std::size_t>(drones_) + 1, -1),
         // As in the angle-aware simulator: each agent's state writer is known from start-up on
         // (and logged, kAgentRecord, so a resumed simulator expects it), and only its
         // participant may command the drone.
-        alive_(io.participant, n_, 2 * io.participant.liveliness_lease()),  // quiet: the lease
-        all_lost_(s_.stall_timeout_s),
+        alive_(io.participant, drones_, 2 * io.participant.liveliness_lease()),  // quiet: the lease
+        all_lost_(scenario_.stall_timeout_s),
         repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
                 io.participant.liveliness_lease()),
         obs_repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
                     io.participant.liveliness_lease()) {
-    dds::ApplyNetwork(s_.network, "simulator");  // network.latency_ms, jitter_ms
-    spdlog::info("cao mission '{}': {} drones over a {}x{} terrain", s_.name, n_,
+    dds::ApplyNetwork(scenario_.network, "simulator");  // network.latency_ms, jitter_ms
+    spdlog::info("cao mission '{}': {} drones over a {}x{} terrain", scenario_.name, drones_,
                  truth_.grid().nx(), truth_.grid().ny());
   }
 
@@ -72,7 +72,7 @@ class CaoLockstepSimulator {
                           [&](const dds::AgentStateData& st, const auto& publication) {
                             Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone);
                             if (st.status == dds::AgentStatus::kDone) done_.insert(st.drone_id);
-                            if (st.tick >= k_) states_[st.tick][st.drone_id] = st;
+                            if (st.tick >= tick_) states_[st.tick][st.drone_id] = st;
                             auto [h, fresh] = headed_.try_emplace(st.drone_id, st.heading_to);
                             if (!fresh) h->second = std::max(h->second, st.heading_to);
                           });
@@ -89,12 +89,12 @@ class CaoLockstepSimulator {
       if (done_.count(d) || lost_.count(d)) continue;
       lost_.insert(d);
       spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its drone hovers where it is", d,
-                   k_);
+                   tick_);
     }
     // Back: a restarted agent (a new publication) or a writer whose liveliness returned.
     for (auto it = lost_.begin(); it != lost_.end();) {
       if (alive_.heard_live(*it) && !done_.count(*it)) {
-        spdlog::info("agent {} is back: its drone rejoins the lockstep at tick {}", *it, k_ + 1);
+        spdlog::info("agent {} is back: its drone rejoins the lockstep at tick {}", *it, tick_ + 1);
         it = lost_.erase(it);
       } else {
         ++it;
@@ -102,16 +102,17 @@ class CaoLockstepSimulator {
     }
     // Drones that reached their final waypoint hover there for good; the others may get theirs
     // a tick later, so the mission ends when every drone is done, each at its own tick.
-    settled_ = static_cast<int>(done_.size() + lost_.size()) == n_;
+    settled_ = static_cast<int>(done_.size() + lost_.size()) == drones_;
     if (!(settled_ && !done_.empty()) &&
-        all_lost_.Expired(settled_, "tick " + std::to_string(k_), next_obs_)) {
-      PublishClock(k_, dds::RunState::kAborted);
+        all_lost_.Expired(settled_, "tick " + std::to_string(tick_), next_obs_)) {
+      PublishClock(tick_, dds::RunState::kAborted);
       return process::kExitFailure;
     }
-    dds::DrainCommands(io_.cmd_reader, limits_, drops_, alive_, k_, [&](const dds::CommandData& d) {
-      cmds_[d.tick][d.drone_id] =
-          core::Vec3(d.u.x(), d.u.y(), d.uz);  // as in the angle-aware simulator
-    });
+    dds::DrainCommands(io_.cmd_reader, limits_, drops_, alive_, tick_,
+                       [&](const dds::CommandData& d) {
+                         cmds_[d.tick][d.drone_id] =
+                             core::Vec3(d.u.x(), d.u.y(), d.uz);  // as in the angle-aware simulator
+                       });
     return std::nullopt;
   }
 
@@ -121,8 +122,8 @@ class CaoLockstepSimulator {
       return done_.empty() ? lockstep::Turn::kWaiting : lockstep::Turn::kEnded;
     }
     int flying = 0;
-    for (int i = 1; i <= n_; ++i) flying += WaitedFor(i);
-    const auto st = states_.find(k_);
+    for (int i = 1; i <= drones_; ++i) flying += WaitedFor(i);
+    const auto st = states_.find(tick_);
     int have_states = 0;
     bool arrived = true;
     if (st != states_.end()) {
@@ -141,7 +142,7 @@ class CaoLockstepSimulator {
       Observations();
       observed = true;
     }
-    const auto cm = cmds_.find(k_);
+    const auto cm = cmds_.find(tick_);
     int have_cmds = 0;
     if (cm != cmds_.end())
       for (const auto& [id, u] : cm->second) have_cmds += WaitedFor(id);
@@ -161,10 +162,10 @@ class CaoLockstepSimulator {
       spdlog::info(
           "tick {}: no complete set of states and commands yet: re-sent the poses ({} repairs so "
           "far)",
-          k_, repair.count());
+          tick_, repair.count());
     }
-    PublishPoses(k_);
-    PublishClock(k_, dds::RunState::kRunning);
+    PublishPoses(tick_);
+    PublishClock(tick_, dds::RunState::kRunning);
   }
 
   // The observations of an iteration are said again while a drone of the lockstep has not yet
@@ -173,7 +174,7 @@ class CaoLockstepSimulator {
   std::optional<int> Idle(std::chrono::duration<double>) {
     if (settled_ || obs_pending_ < 0) return std::nullopt;
     bool all_headed = true;
-    for (int i = 1; i <= n_ && all_headed; ++i) {
+    for (int i = 1; i <= drones_ && all_headed; ++i) {
       const auto h = headed_.find(i);
       all_headed = !WaitedFor(i) || (h != headed_.end() && h->second > obs_pending_);
     }
@@ -197,34 +198,34 @@ class CaoLockstepSimulator {
   // every agent is lost, the watch over the team decides (AllLostWatch).
   std::chrono::duration<double> StallLimit() const {
     if (settled_) return std::chrono::duration<double>::max();
-    return std::chrono::duration<double>(s_.stall_timeout_s + s_.startup_timeout_s);
+    return std::chrono::duration<double>(scenario_.stall_timeout_s + scenario_.startup_timeout_s);
   }
 
   int Stalled(std::chrono::duration<double>) {
     std::string missing;
-    const auto st = states_.find(k_);
-    const auto cm = cmds_.find(k_);
-    for (int i = 1; i <= n_; ++i) {
+    const auto st = states_.find(tick_);
+    const auto cm = cmds_.find(tick_);
+    for (int i = 1; i <= drones_; ++i) {
       if (!WaitedFor(i)) continue;
       const bool has_state = st != states_.end() && st->second.count(i);
       const bool has_cmd = cm != cmds_.end() && cm->second.count(i);
       if (!has_state || !has_cmd)
         missing += " " + std::to_string(i) + (has_state ? "(command)" : "(state)");
     }
-    spdlog::error("tick {}: no progress for {} s, waiting for drone(s){}: stopping", k_,
-                  s_.stall_timeout_s + s_.startup_timeout_s, missing);
-    PublishClock(k_, dds::RunState::kAborted);
+    spdlog::error("tick {}: no progress for {} s, waiting for drone(s){}: stopping", tick_,
+                  scenario_.stall_timeout_s + scenario_.startup_timeout_s, missing);
+    PublishClock(tick_, dds::RunState::kAborted);
     return process::kExitTimeout;
   }
 
   int Stopped() { return process::kExitStopped; }
 
   int Ended() {
-    PublishClock(k_, dds::RunState::kDone);
+    PublishClock(tick_, dds::RunState::kDone);
     obs_writer_.WaitForAcks(std::chrono::milliseconds(3000));
     io_.pose_writer.WaitForAcks(std::chrono::milliseconds(3000));
-    spdlog::info("cao mission complete at tick {}: {} observations, {} constraint violations", k_,
-                 next_obs_, violations_);
+    spdlog::info("cao mission complete at tick {}: {} observations, {} constraint violations",
+                 tick_, next_obs_, violations_);
     dds::LogFinalCounts(drops_, repair_.count() + obs_repair_.count());
     return process::kExitOk;
   }
@@ -238,9 +239,9 @@ class CaoLockstepSimulator {
   // Every robot's sensor reports what it sees from where it stands (observation next_obs).
   void Observations() {
     sent_obs_.clear();
-    for (int i = 0; i < n_; ++i) {
+    for (int i = 0; i < drones_; ++i) {
       sent_obs_.push_back(
-          dds::ToMsg(Observe(truth_, p_[i], i + 1, c_.range_m, visibility_, next_obs_, k_,
+          dds::ToMsg(Observe(truth_, p_[i], i + 1, cao_.range_m, visibility_, next_obs_, tick_,
                              violations_, WaitedFor(i + 1), &cells_)));
       obs_writer_.Write(sent_obs_.back());
     }
@@ -255,12 +256,12 @@ class CaoLockstepSimulator {
   // Tick k: every flying drone steps by its command (a drone not waited for hovers), checked
   // against the truth; the headings relayed in pose k + 1 and the lockstep set of k + 1.
   void Step(StateMap::iterator st, CommandMap::iterator cm) {
-    core::Configuration after(n_);
-    for (int i = 0; i < n_; ++i) {
+    core::Configuration after(drones_);
+    for (int i = 0; i < drones_; ++i) {
       const bool hover = !WaitedFor(i + 1) || !cm->second.count(i + 1);
       after[i] = hover ? p_[i]
-                       : core::StepKinematics3(p_[i], cm->second[i + 1], c_.flight.speed_limit_mps,
-                                               c_.flight.dt_s);
+                       : core::StepKinematics3(p_[i], cm->second[i + 1],
+                                               cao_.flight.speed_limit_mps, cao_.flight.dt_s);
     }
     // The flight stack's last line of defence (core::RefuseUnsafe): our agents' steps never
     // trip it, a rogue's that would break a constraint become hovers.
@@ -270,27 +271,27 @@ class CaoLockstepSimulator {
         spdlog::warn(
             "tick {}: refused {} step(s) that would break a constraint ({} so far): those robots "
             "hover",
-            k_, refused, refused_steps_);
+            tick_, refused, refused_steps_);
       }
     }
     violations_ += core::CountViolations(truth_, cons_, p_, after);
     p_ = after;
-    for (int i = 1; i <= n_; ++i) {
+    for (int i = 1; i <= drones_; ++i) {
       heading_[i] = WaitedFor(i) ? st->second.at(i).heading_to : -1;
       member_[i] = !done_.count(i) && !lost_.count(i);
     }
     if (st != states_.end()) states_.erase(states_.begin(), std::next(st));
     if (cm != cmds_.end()) cmds_.erase(cmds_.begin(), std::next(cm));
-    ++k_;
+    ++tick_;
     Checkpoint();
-    PublishPoses(k_);
-    if (k_ % 50 == 0) PublishClock(k_, dds::RunState::kRunning);
+    PublishPoses(tick_);
+    if (tick_ % 50 == 0) PublishClock(tick_, dds::RunState::kRunning);
   }
 
   // --- the outbox ---
 
   void PublishClock(std::int64_t k, dds::RunState st) {
-    io_.clock_writer.Write(dds::ToMsg(dds::ClockData{k, k * c_.flight.dt_s, st, n_}));
+    io_.clock_writer.Write(dds::ToMsg(dds::ClockData{k, k * cao_.flight.dt_s, st, drones_}));
   }
   // member: the lockstep set of tick k, fixed when the tick's poses go out (Pose::member): the
   // drones whose state and command the step waits for. heading: what each member reported
@@ -299,13 +300,13 @@ class CaoLockstepSimulator {
   void PublishPoses(std::int64_t tick) {
     dds::PoseData d;
     d.tick = tick;
-    for (int i = 0; i < n_; ++i) {
+    for (int i = 0; i < drones_; ++i) {
       d.drone_id = i + 1;
       d.p = p_[i].head<2>();
       d.z = p_[i].z();
       d.member = member_[i + 1];
       d.others.clear();
-      for (int j = 0; j < n_; ++j)
+      for (int j = 0; j < drones_; ++j)
         if (j != i)
           d.others.push_back({j + 1, p_[j].head<2>(), member_[j + 1], p_[j].z(), heading_[j + 1]});
       io_.pose_writer.Write(i + 1, dds::ToMsg(d));
@@ -315,7 +316,7 @@ class CaoLockstepSimulator {
   void RenewIfStuck(const lockstep::RepairTimer& r) {
     if (r.RenewDue() && io_.pose_writer.Renew() && io_.clock_writer.Renew() &&
         obs_writer_.Renew()) {
-      spdlog::warn("tick {}: {} repairs without progress: renewed the simulator's writers", k_,
+      spdlog::warn("tick {}: {} repairs without progress: renewed the simulator's writers", tick_,
                    r.count());
     }
   }
@@ -333,7 +334,7 @@ class CaoLockstepSimulator {
     const std::vector<std::int32_t> d(done_.begin(), done_.end()), l(lost_.begin(), lost_.end());
     const std::vector<std::uint8_t> m(member_.begin(), member_.end());
     log_->Append(kTickRecord, wal::Encoder()
-                                  .Put(k_)
+                                  .Put(tick_)
                                   .Put(next_obs_)
                                   .Put(violations_)
                                   .PutVector(Flatten(p_))
@@ -351,10 +352,10 @@ class CaoLockstepSimulator {
       const int opened = OpenStateLog(
           io_.state_dir, io_.resume, io_.mission, &log_, &resumed,
           [&](wal::Decoder& d) {
-            k_ = d.Get<std::int64_t>();
+            tick_ = d.Get<std::int64_t>();
             next_obs_ = d.Get<std::int64_t>();
             violations_ = d.Get<std::int64_t>();
-            p_ = Unflatten(d.GetVector<double>(), n_);
+            p_ = Unflatten(d.GetVector<double>(), drones_);
             done_.clear();
             lost_.clear();
             for (int id : d.GetVector<std::int32_t>()) done_.insert(id);
@@ -368,11 +369,11 @@ class CaoLockstepSimulator {
           },
           &alive_);
       if (opened != process::kExitOk) return opened;
-      if (resumed) spdlog::info("resuming at tick {}, {} observations sent", k_, next_obs_);
+      if (resumed) spdlog::info("resuming at tick {}, {} observations sent", tick_, next_obs_);
     }
     if (!resumed) {  // start-up barrier (startup.hpp): the agents left behind are lost from tick 0
       const StartUp up = StartTeam(
-          io_.state_reader, io_.notifier, limits_, drops_, alive_, n_, s_,
+          io_.state_reader, io_.notifier, limits_, drops_, alive_, drones_, scenario_,
           [&](const dds::AgentStateData& st, const auto& publication) {
             Saw(st.drone_id, publication, false);
           },
@@ -381,8 +382,8 @@ class CaoLockstepSimulator {
       for (int d : up.missing) lost_.insert(d);
     }
     if (!resumed) Checkpoint();
-    PublishPoses(k_);
-    PublishClock(k_, dds::RunState::kRunning);
+    PublishPoses(tick_);
+    PublishClock(tick_, dds::RunState::kRunning);
     in_grace_ =
         resumed;  // a restarted simulator learns who is alive afresh (as in the angle-aware one)
     grace_end_ = Clock::now() + std::chrono::seconds(5);
@@ -390,19 +391,19 @@ class CaoLockstepSimulator {
   }
 
   const SimulatorLinks io_;
-  const config::Scenario& s_;
-  const config::CaoSetup& c_;
+  const config::Scenario& scenario_;
+  const config::CaoSetup& cao_;
   const core::HeightMap truth_;
   const core::VisibilityMethod visibility_;
   const core::CaoConstraints cons_;
-  const int n_;
+  const int drones_;
   const dds::Limits limits_;
   dds::DropCounter drops_;
   dds::Writer<msg::ObservationPubSubType> obs_writer_;
   // The state: positions, tick, observations sent, violations, who is done or lost, the
   // lockstep set and the relayed headings.
   core::Configuration p_;
-  std::int64_t k_ = 0, next_obs_ = 0, violations_ = 0, refused_steps_ = 0;
+  std::int64_t tick_ = 0, next_obs_ = 0, violations_ = 0, refused_steps_ = 0;
   std::set<int> done_;  // reached the final waypoint: hovers there for good
   std::set<int>
       lost_;  // its agent is lost (liveliness lapsed): hovers where it is, until it is back

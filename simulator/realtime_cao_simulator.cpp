@@ -43,33 +43,34 @@ class RealTimeCaoSimulator {
  public:
   explicit RealTimeCaoSimulator(const SimulatorLinks& io)
       : io_(io),
-        s_(io.mission.scenario),
-        c_(s_.cao),
-        rt_(s_.real_time),
-        truth_(mission::CaoTerrain(s_)),
-        visibility_(mission::VisibilityFor(c_, truth_.grid().size())),
-        cons_(mission::CaoConstraintsFor(c_, truth_.grid())),
-        n_(static_cast<int>(c_.starts.size())),
-        h_(1.0 / rt_.physics_hz),
-        limits_(dds::LimitsFor(s_)),
+        scenario_(io.mission.scenario),
+        cao_(scenario_.cao),
+        rt_(scenario_.real_time),
+        truth_(mission::CaoTerrain(scenario_)),
+        visibility_(mission::VisibilityFor(cao_, truth_.grid().size())),
+        cons_(mission::CaoConstraintsFor(cao_, truth_.grid())),
+        drones_(static_cast<int>(cao_.starts.size())),
+        step_s_(1.0 / rt_.physics_hz),
+        limits_(dds::LimitsFor(scenario_)),
         drops_("simulator"),
         obs_writer_(io.participant, dds::topic::kObservation, dds::qos::Lockstep()),
-        alive_(io.participant, n_, 2 * io.participant.liveliness_lease()),
-        p_(c_.starts),
-        said_(static_cast<std::size_t>(n_) + 1),
-        commands_(n_, static_cast<std::int64_t>(std::floor(rt_.command_timeout_s * rt_.physics_hz)),
-                  h_),
-        last_round_(static_cast<std::size_t>(n_)),
+        alive_(io.participant, drones_, 2 * io.participant.liveliness_lease()),
+        p_(cao_.starts),
+        said_(static_cast<std::size_t>(drones_) + 1),
+        commands_(drones_,
+                  static_cast<std::int64_t>(std::floor(rt_.command_timeout_s * rt_.physics_hz)),
+                  step_s_),
+        last_round_(static_cast<std::size_t>(drones_)),
         obs_repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
                     io.participant.liveliness_lease()),
-        all_lost_(s_.stall_timeout_s) {
-    dds::ApplyNetwork(s_.network, "simulator", rt_.rate);
+        all_lost_(scenario_.stall_timeout_s) {
+    dds::ApplyNetwork(scenario_.network, "simulator", rt_.rate);
     spdlog::info(
         "cao mission '{}' ({}) in real time at rate {}: {} robots over a {}x{} terrain, physics at "
         "{} Hz, "
         "poses at {} Hz, commands time out after {} s",
-        s_.name, io_.mission.mission_id, rt_.rate, n_, truth_.grid().nx(), truth_.grid().ny(),
-        rt_.physics_hz, rt_.pose_hz, rt_.command_timeout_s);
+        scenario_.name, io_.mission.mission_id, rt_.rate, drones_, truth_.grid().nx(),
+        truth_.grid().ny(), rt_.physics_hz, rt_.pose_hz, rt_.command_timeout_s);
   }
 
   int Run() {
@@ -77,8 +78,8 @@ class RealTimeCaoSimulator {
     if (const auto code = Start(&resumed)) return *code;
     min_sep_ =
         std::min(min_sep_, MinSeparation(p_));  // a resumed one: the whole run's, from its log
-    last_obs_t_ = step_ * h_;
-    clock_.emplace(rt_.rate, h_, rt_.steps_per_pose(), step_);
+    last_obs_t_ = step_ * step_s_;
+    clock_.emplace(rt_.rate, step_s_, rt_.steps_per_pose(), step_);
     PublishPoses(step_);
     PublishClock(step_, dds::RunState::kRunning);
     if (resumed && obs_pending_ >= 0)
@@ -132,11 +133,11 @@ class RealTimeCaoSimulator {
     if (TeamArrived() &&
         done_.empty()) {  // the team stands on waypoint next_obs: the sensors report
       obs_p_ = p_;
-      obs_member_.assign(static_cast<std::size_t>(n_), 0);
-      for (int i = 0; i < n_; ++i) obs_member_[i] = alive_.live(i + 1) && !done_.count(i + 1);
+      obs_member_.assign(static_cast<std::size_t>(drones_), 0);
+      for (int i = 0; i < drones_; ++i) obs_member_[i] = alive_.live(i + 1) && !done_.count(i + 1);
       obs_pending_ = next_obs_;
-      arrival_s_.Add(step_ * h_ - last_obs_t_);
-      last_obs_t_ = step_ * h_;
+      arrival_s_.Add(step_ * step_s_ - last_obs_t_);
+      last_obs_t_ = step_ * step_s_;
       ++next_obs_;
       SendObservations(obs_pending_);
       obs_repair_.Progress(Clock::now());
@@ -169,7 +170,7 @@ class RealTimeCaoSimulator {
         "cao mission complete at step {} (t = {} s): {} observations, {} constraint violations, {} "
         "commands "
         "timed out, {} steps refused as unsafe, min separation {:.4f} m",
-        step_, step_ * h_, next_obs_, violations_, commands_.timed_out(), refused_, min_sep_);
+        step_, step_ * step_s_, next_obs_, violations_, commands_.timed_out(), refused_, min_sep_);
     nlohmann::json figures = {{"role", "simulator"},
                               {"physics_steps", step_},
                               {"observations", next_obs_},
@@ -189,9 +190,9 @@ class RealTimeCaoSimulator {
 
   void PhysicsStep() {
     core::Configuration next(p_.size());
-    for (int i = 0; i < n_; ++i) {  // a robot done hovers for good
+    for (int i = 0; i < drones_; ++i) {  // a robot done hovers for good
       next[i] = core::StepKinematics3(p_[i], commands_.Flown(i, step_, !done_.count(i + 1)),
-                                      c_.flight.speed_limit_mps, h_);
+                                      cao_.flight.speed_limit_mps, step_s_);
     }
     refused_ += core::RefuseUnsafe(truth_, cons_, p_, &next);
     violations_ += core::CountViolations(truth_, cons_, p_, next);
@@ -203,13 +204,13 @@ class RealTimeCaoSimulator {
   // Every robot done or lost (`with_done`: and one done at least).
   bool Settled(bool with_done) const {
     int settled = 0;
-    for (int i = 1; i <= n_; ++i) settled += done_.count(i) || !alive_.live(i);
-    return settled == n_ && (!with_done || !done_.empty());
+    for (int i = 1; i <= drones_; ++i) settled += done_.count(i) || !alive_.live(i);
+    return settled == drones_ && (!with_done || !done_.empty());
   }
   // Every robot whose agent is live and not done says it stands on waypoint next_obs.
   bool TeamArrived() const {
     int flying = 0;
-    for (int i = 1; i <= n_; ++i) {
+    for (int i = 1; i <= drones_; ++i) {
       if (done_.count(i) || !alive_.live(i)) continue;
       ++flying;
       if (said_[i].at_iteration < next_obs_) return false;
@@ -230,19 +231,19 @@ class RealTimeCaoSimulator {
 
   void PublishClock(std::int64_t step, dds::RunState state) {
     io_.clock_writer.Write(dds::ToMsg(
-        dds::ClockData{step, static_cast<double>(step) * h_, state, alive_.live_count()}));
+        dds::ClockData{step, static_cast<double>(step) * step_s_, state, alive_.live_count()}));
   }
   void PublishPoses(std::int64_t at) {
     Checkpoint(at);
     dds::PoseData d;
     d.tick = at;
-    for (int i = 0; i < n_; ++i) {
+    for (int i = 0; i < drones_; ++i) {
       d.drone_id = i + 1;
       d.p = p_[i].head<2>();
       d.z = p_[i].z();
       d.member = alive_.live(i + 1);
       d.others.clear();
-      for (int j = 0; j < n_; ++j)
+      for (int j = 0; j < drones_; ++j)
         if (j != i)
           d.others.push_back(
               {j + 1, p_[j].head<2>(), alive_.live(j + 1), p_[j].z(), said_[j + 1].heading_to});
@@ -251,9 +252,9 @@ class RealTimeCaoSimulator {
     }
   }
   void SendObservations(std::int64_t iteration) {
-    for (int i = 0; i < n_; ++i) {
+    for (int i = 0; i < drones_; ++i) {
       obs_writer_.Write(
-          dds::ToMsg(Observe(truth_, obs_p_[i], i + 1, c_.range_m, visibility_, iteration, step_,
+          dds::ToMsg(Observe(truth_, obs_p_[i], i + 1, cao_.range_m, visibility_, iteration, step_,
                              violations_, obs_member_[i] != 0, &cells_)));
     }
   }
@@ -261,7 +262,7 @@ class RealTimeCaoSimulator {
   void RepairObservations() {
     if (obs_pending_ < 0) return;
     bool all_headed = true;
-    for (int i = 1; i <= n_ && all_headed; ++i)
+    for (int i = 1; i <= drones_ && all_headed; ++i)
       all_headed = done_.count(i) || !alive_.live(i) || said_[i].heading_to > obs_pending_;
     if (all_headed) {
       obs_pending_ = -1;
@@ -300,11 +301,11 @@ class RealTimeCaoSimulator {
             step_ = d.Get<std::int64_t>();
             next_obs_ = d.Get<std::int64_t>();
             violations_ = d.Get<std::int64_t>();
-            p_ = Unflatten(d.GetVector<double>(), n_);
+            p_ = Unflatten(d.GetVector<double>(), drones_);
             done_.clear();
             for (int id : d.GetVector<std::int32_t>()) done_.insert(id);
             obs_pending_ = d.Get<std::int64_t>();
-            obs_p_ = obs_pending_ >= 0 ? Unflatten(d.GetVector<double>(), n_) : obs_p_;
+            obs_p_ = obs_pending_ >= 0 ? Unflatten(d.GetVector<double>(), drones_) : obs_p_;
             obs_member_ = d.GetVector<std::uint8_t>();
             min_sep_ = d.Get<double>();
             refused_ = d.Get<std::int64_t>();
@@ -319,12 +320,12 @@ class RealTimeCaoSimulator {
       spdlog::info(
           "resumed at step {} (t = {} s), {} observations sent: the robots held their positions "
           "meanwhile",
-          step_, step_ * h_, next_obs_);
+          step_, step_ * step_s_, next_obs_);
       return std::nullopt;
     }
     PublishClock(0, dds::RunState::kWaiting);
     const StartUp up = StartTeam(
-        io_.state_reader, io_.notifier, limits_, drops_, alive_, n_, s_,
+        io_.state_reader, io_.notifier, limits_, drops_, alive_, drones_, scenario_,
         [&](const dds::AgentStateData& st, const auto& publication) {
           Saw(st.drone_id, publication, false);
         },
@@ -334,14 +335,14 @@ class RealTimeCaoSimulator {
   }
 
   const SimulatorLinks io_;
-  const config::Scenario& s_;
-  const config::CaoSetup& c_;
+  const config::Scenario& scenario_;
+  const config::CaoSetup& cao_;
   const config::RealTimeSpec& rt_;
   const core::HeightMap truth_;
   const core::VisibilityMethod visibility_;
   const core::CaoConstraints cons_;
-  const int n_;
-  const double h_;
+  const int drones_;
+  const double step_s_;
   const dds::Limits limits_;
   dds::DropCounter drops_;
   dds::Writer<msg::ObservationPubSubType> obs_writer_;

@@ -28,7 +28,7 @@ template <typename Vec>
 class CommandMailbox {
  public:
   CommandMailbox(int drones, std::int64_t timeout_steps, double h)
-      : held_(static_cast<std::size_t>(drones)), timeout_steps_(timeout_steps), h_(h) {}
+      : held_(static_cast<std::size_t>(drones)), timeout_steps_(timeout_steps), step_s_(h) {}
 
   /// Takes every valid command: only from the drone's agent (`alive`), never stamped ahead of the
   /// clock (`step`), the newest stamp wins (a link that reorders may bring an older one after
@@ -58,7 +58,7 @@ class CommandMailbox {
                           }
                           hd.u = to_vec(c);
                           hd.stamp = c.tick;
-                          age_.Add((step - c.tick) * h_);
+                          age_.Add((step - c.tick) * step_s_);
                           if (step - c.tick > timeout_steps_) ++expired_;  // too old to fly already
                         });
   }
@@ -71,7 +71,7 @@ class CommandMailbox {
     if (!fresh && c.flown) {
       ++timed_out_;
       spdlog::warn("drone {}: its command of step {} is {} s old at step {}: braking to a hover",
-                   i + 1, c.stamp, (step - c.stamp) * h_, step);
+                   i + 1, c.stamp, (step - c.stamp) * step_s_, step);
     }
     c.flown = fresh;
     if (!fresh) ++steps_hovered_;
@@ -99,7 +99,7 @@ class CommandMailbox {
   };
   std::vector<Held> held_;
   std::int64_t timeout_steps_;
-  double h_;
+  double step_s_;
   std::int64_t timed_out_ = 0, expired_ = 0, stale_ = 0, steps_hovered_ = 0;
   realtime::Quantiles age_;  // at arrival, simulated seconds
 };
@@ -111,7 +111,7 @@ class PhysicsClock {
   PhysicsClock(double rate, double h, int steps_per_pose, std::int64_t start_step)
       : clock_(rate, Clock::now() - std::chrono::duration_cast<Clock::duration>(
                                         std::chrono::duration<double>(start_step * h / rate))),
-        h_(h),
+        step_s_(h),
         per_pose_(steps_per_pose) {}
 
   /// Runs every physics step due by now (up to `last_step`), `physics()` each advancing *step by
@@ -121,12 +121,12 @@ class PhysicsClock {
   void CatchUp(std::int64_t* step, std::int64_t last_step, Physics&& physics, Round&& round) {
     const auto now = Clock::now();
     const std::int64_t due =
-        std::min(last_step, static_cast<std::int64_t>(std::floor(clock_.Now(now) / h_)));
+        std::min(last_step, static_cast<std::int64_t>(std::floor(clock_.Now(now) / step_s_)));
     while (*step < due) {
-      lateness_.Add(clock_.Now(now) - (*step + 1) * h_);  // ≥ 0
+      lateness_.Add(clock_.Now(now) - (*step + 1) * step_s_);  // ≥ 0
       physics();
       if (*step % per_pose_ == 0 || *step == last_step) {
-        if (clock_.Now(Clock::now()) - *step * h_ > per_pose_ * h_) ++deadline_misses_;
+        if (clock_.Now(Clock::now()) - *step * step_s_ > per_pose_ * step_s_) ++deadline_misses_;
         round();
       }
     }
@@ -134,7 +134,7 @@ class PhysicsClock {
 
   /// Waits for the next step's wall time, or for a sample, 20 ms at most.
   void WaitForNext(dds::Notifier& notifier, std::int64_t step) const {
-    const auto wake = clock_.WallAt((step + 1) * h_);
+    const auto wake = clock_.WallAt((step + 1) * step_s_);
     notifier.WaitFor(
         std::chrono::duration_cast<std::chrono::microseconds>(std::clamp<Clock::duration>(
             wake - Clock::now(), Clock::duration::zero(), std::chrono::milliseconds(20))));
@@ -148,7 +148,7 @@ class PhysicsClock {
 
  private:
   realtime::SimClock clock_;
-  double h_;
+  double step_s_;
   int per_pose_;
   std::int64_t deadline_misses_ = 0;
   realtime::Quantiles lateness_;  // wall lateness of each physics step, simulated seconds

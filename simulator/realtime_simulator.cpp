@@ -31,29 +31,31 @@ class RealTimeSimulator {
  public:
   explicit RealTimeSimulator(const SimulatorLinks& io)
       : io_(io),
-        s_(io.mission.scenario),
-        rt_(s_.real_time),
-        n_(s_.drone_count()),
-        h_(1.0 / rt_.physics_hz),
-        last_step_(std::llround(static_cast<double>(s_.ticks()) * s_.dt_s() * rt_.physics_hz)),
-        v_(s_.angle_aware.controller.speed_limit_mps),
-        z_(s_.angle_aware.altitude_m),
-        limits_(dds::LimitsFor(s_)),
+        scenario_(io.mission.scenario),
+        rt_(scenario_.real_time),
+        drones_(scenario_.drone_count()),
+        step_s_(1.0 / rt_.physics_hz),
+        last_step_(std::llround(static_cast<double>(scenario_.ticks()) * scenario_.dt_s() *
+                                rt_.physics_hz)),
+        v_(scenario_.angle_aware.controller.speed_limit_mps),
+        z_(scenario_.angle_aware.altitude_m),
+        limits_(dds::LimitsFor(scenario_)),
         drops_("simulator"),
-        alive_(io.participant, n_, 2 * io.participant.liveliness_lease()),
-        p_(s_.angle_aware.starts),
-        vel_(static_cast<std::size_t>(n_), core::Vec2::Zero()),
-        commands_(n_, static_cast<std::int64_t>(std::floor(rt_.command_timeout_s * rt_.physics_hz)),
-                  h_),
-        last_round_(static_cast<std::size_t>(n_)),
-        fence_(core::FenceOf(s_.angle_aware)) {
-    dds::ApplyNetwork(s_.network, "simulator", rt_.rate);
+        alive_(io.participant, drones_, 2 * io.participant.liveliness_lease()),
+        p_(scenario_.angle_aware.starts),
+        vel_(static_cast<std::size_t>(drones_), core::Vec2::Zero()),
+        commands_(drones_,
+                  static_cast<std::int64_t>(std::floor(rt_.command_timeout_s * rt_.physics_hz)),
+                  step_s_),
+        last_round_(static_cast<std::size_t>(drones_)),
+        fence_(core::FenceOf(scenario_.angle_aware)) {
+    dds::ApplyNetwork(scenario_.network, "simulator", rt_.rate);
     spdlog::info(
         "mission '{}' ({}) in real time at rate {}: {} drones, {} s of physics at {} Hz, poses at "
         "{} Hz, "
         "commands time out after {} s",
-        s_.name, io_.mission.mission_id, rt_.rate, n_, last_step_ * h_, rt_.physics_hz, rt_.pose_hz,
-        rt_.command_timeout_s);
+        scenario_.name, io_.mission.mission_id, rt_.rate, drones_, last_step_ * step_s_,
+        rt_.physics_hz, rt_.pose_hz, rt_.command_timeout_s);
   }
 
   int Run() {
@@ -61,7 +63,7 @@ class RealTimeSimulator {
     min_sep_ =
         std::min(min_sep_, MinSeparation(p_));  // a resumed one: the whole run's, from its log
     // The clock reads step·h now (0 at the start, the logged round's step on --resume).
-    clock_.emplace(rt_.rate, h_, rt_.steps_per_pose(), step_);
+    clock_.emplace(rt_.rate, step_s_, rt_.steps_per_pose(), step_);
     PublishPoses(step_);
     PublishClock(step_, dds::RunState::kRunning);
     if (step_ >= last_step_) return Ended();  // resumed after the last step: only the end is left
@@ -117,9 +119,9 @@ class RealTimeSimulator {
         "mission complete at step {} (t = {} s): {} commands timed out, {} too old on arrival, {} "
         "pose rounds "
         "late, {} steps unsafe ({} at the fence; {}), min separation {:.4f} m",
-        step_, step_ * h_, commands_.timed_out(), commands_.expired(), clock_->deadline_misses(),
-        unsafe_, unsafe_at_fence_, fence_.enforce ? "refused" : "flown: safety.filter is off",
-        min_sep_);
+        step_, step_ * step_s_, commands_.timed_out(), commands_.expired(),
+        clock_->deadline_misses(), unsafe_, unsafe_at_fence_,
+        fence_.enforce ? "refused" : "flown: safety.filter is off", min_sep_);
     nlohmann::json figures = {{"role", "simulator"},
                               {"physics_steps", step_},
                               {"unsafe_steps", unsafe_},
@@ -137,20 +139,20 @@ class RealTimeSimulator {
   // One physics step: each drone flies its command while it is fresh, the filter, the step.
   void PhysicsStep() {
     std::vector<core::Vec2> next(p_.size());
-    for (int i = 0; i < n_; ++i) {
+    for (int i = 0; i < drones_; ++i) {
       const core::Vec2 u = commands_.Flown(i, step_);
-      if (s_.tracker) {
+      if (scenario_.tracker) {
         next[i] = p_[i];
-        core::StepTracker(*s_.tracker, u, v_, h_, &next[i], &vel_[i]);
+        core::StepTracker(*scenario_.tracker, u, v_, step_s_, &next[i], &vel_[i]);
       } else {
-        next[i] = core::StepKinematics(p_[i], u, v_, h_);
+        next[i] = core::StepKinematics(p_[i], u, v_, step_s_);
       }
     }
     int at_fence = 0;
     unsafe_ += core::RefuseUnsafe(p_, &next, fence_, &at_fence);
     unsafe_at_fence_ += at_fence;
     if (fence_.enforce) {
-      for (int i = 0; i < n_; ++i)
+      for (int i = 0; i < drones_; ++i)
         if (next[i] == p_[i]) vel_[i] = core::Vec2::Zero();  // held by the filter: a hard stop
     }
     p_ = std::move(next);
@@ -160,7 +162,7 @@ class RealTimeSimulator {
 
   void PublishClock(std::int64_t step, dds::RunState state) {
     io_.clock_writer.Write(dds::ToMsg(
-        dds::ClockData{step, static_cast<double>(step) * h_, state, alive_.live_count()}));
+        dds::ClockData{step, static_cast<double>(step) * step_s_, state, alive_.live_count()}));
   }
   void PublishPoses(std::int64_t at) {
     Checkpoint(at);
@@ -168,12 +170,12 @@ class RealTimeSimulator {
     d.tick = at;
     d.z = z_;
     d.unsafe_steps = unsafe_;
-    for (int i = 0; i < n_; ++i) {
+    for (int i = 0; i < drones_; ++i) {
       d.drone_id = i + 1;
       d.p = p_[i];
       d.member = alive_.live(i + 1);
       d.others.clear();
-      for (int j = 0; j < n_; ++j)
+      for (int j = 0; j < drones_; ++j)
         if (j != i) d.others.push_back({j + 1, p_[j], alive_.live(j + 1), z_});
       last_round_[i] = dds::ToMsg(d);
       io_.pose_writer.Write(i + 1, last_round_[i]);
@@ -191,8 +193,8 @@ class RealTimeSimulator {
   void Checkpoint(std::int64_t at) {
     if (!log_) return;
     wal::Encoder e;
-    e.Put(at).Put(static_cast<std::int32_t>(n_));
-    for (int i = 0; i < n_; ++i) e.Put(p_[i].x()).Put(p_[i].y());
+    e.Put(at).Put(static_cast<std::int32_t>(drones_));
+    for (int i = 0; i < drones_; ++i) e.Put(p_[i].x()).Put(p_[i].y());
     e.Put(unsafe_).Put(unsafe_at_fence_).Put(min_sep_);
     log_->Append(kTickRecord, e);
   }
@@ -205,9 +207,9 @@ class RealTimeSimulator {
           io_.state_dir, io_.resume, io_.mission, &log_, &resumed,
           [&](wal::Decoder& d) {
             step_ = d.Get<std::int64_t>();
-            if (d.Get<std::int32_t>() != n_)
+            if (d.Get<std::int32_t>() != drones_)
               throw std::runtime_error("a round record has the wrong number of drones");
-            for (int i = 0; i < n_; ++i) {
+            for (int i = 0; i < drones_; ++i) {
               p_[i].x() = d.Get<double>();
               p_[i].y() = d.Get<double>();
             }
@@ -223,12 +225,12 @@ class RealTimeSimulator {
     }
     if (resumed) {
       spdlog::info("resumed at step {} (t = {} s): the drones held their positions meanwhile",
-                   step_, step_ * h_);
+                   step_, step_ * step_s_);
       return std::nullopt;
     }
     PublishClock(0, dds::RunState::kWaiting);
     const StartUp up = StartTeam(
-        io_.state_reader, io_.notifier, limits_, drops_, alive_, n_, s_,
+        io_.state_reader, io_.notifier, limits_, drops_, alive_, drones_, scenario_,
         [&](const dds::AgentStateData& st, const auto& publication) {
           Saw(st.drone_id, publication);
         },
@@ -238,10 +240,10 @@ class RealTimeSimulator {
   }
 
   const SimulatorLinks io_;
-  const config::Scenario& s_;
+  const config::Scenario& scenario_;
   const config::RealTimeSpec& rt_;
-  const int n_;
-  const double h_;
+  const int drones_;
+  const double step_s_;
   const std::int64_t last_step_;
   const double v_, z_;
   const dds::Limits limits_;

@@ -39,35 +39,35 @@ class LockstepSimulator {
  public:
   explicit LockstepSimulator(const SimulatorLinks& io)
       : io_(io),
-        s_(io.mission.scenario),
-        n_(s_.drone_count()),
-        K_(s_.ticks()),
-        dt_(s_.dt_s()),
-        z_(s_.angle_aware.altitude_m),
-        limits_(dds::LimitsFor(s_)),
+        scenario_(io.mission.scenario),
+        drones_(scenario_.drone_count()),
+        ticks_(scenario_.ticks()),
+        dt_(scenario_.dt_s()),
+        z_(scenario_.angle_aware.altitude_m),
+        limits_(dds::LimitsFor(scenario_)),
         drops_("simulator"),
-        p_(s_.angle_aware.starts),
-        vel_(static_cast<std::size_t>(n_), core::Vec2::Zero()),
-        member_(static_cast<std::size_t>(n_) + 1, true),
+        p_(scenario_.angle_aware.starts),
+        vel_(static_cast<std::size_t>(drones_), core::Vec2::Zero()),
+        member_(static_cast<std::size_t>(drones_) + 1, true),
         // An agent's state writer is known from its first sample on: only its participant may
         // command the drone (a command of another is dropped), from tick 0 on. The log keeps it
         // (kAgentRecord), so a resumed simulator expects the same writers.
-        alive_(io.participant, n_, 2 * io.participant.liveliness_lease()),  // quiet: the lease
-        fence_(core::FenceOf(s_.angle_aware)),
+        alive_(io.participant, drones_, 2 * io.participant.liveliness_lease()),  // quiet: the lease
+        fence_(core::FenceOf(scenario_.angle_aware)),
         repair_(std::chrono::milliseconds(20), std::chrono::milliseconds(250),
                 io.participant.liveliness_lease()) {  // heard within the quiet (repair.hpp)
-    dds::ApplyNetwork(s_.network, "simulator");
-    if (s_.camera.enabled) {
-      cameras_.emplace(s_);
+    dds::ApplyNetwork(scenario_.network, "simulator");
+    if (scenario_.camera.enabled) {
+      cameras_.emplace(scenario_);
       image_writer_.emplace(io.participant, dds::topic::kImage, dds::qos::Images());
     }
-    spdlog::info("mission '{}' ({}): {} drones, {} ticks of {} s", s_.name, io_.mission.mission_id,
-                 n_, K_, dt_);
+    spdlog::info("mission '{}' ({}): {} drones, {} ticks of {} s", scenario_.name,
+                 io_.mission.mission_id, drones_, ticks_, dt_);
   }
 
   int Run() {
     if (const auto code = Start()) return *code;
-    if (k_ >= K_) return Ended();  // resumed after the last step: only the end is left
+    if (tick_ >= ticks_) return Ended();  // resumed after the last step: only the end is left
     return lockstep::Drive(*this, io_.notifier, repair_);
   }
 
@@ -75,10 +75,10 @@ class LockstepSimulator {
 
   void Drain() {
     dds::DrainCommands(
-        io_.cmd_reader, limits_, drops_, alive_, k_,
+        io_.cmd_reader, limits_, drops_, alive_, tick_,
         [&](const dds::CommandData& c) { commands_[c.tick][c.drone_id] = c.u; },
         [&](int drone) {
-          if (drone >= 1 && drone <= n_ && deaf_[drone]) commanded_[drone] = true;
+          if (drone >= 1 && drone <= drones_ && deaf_[drone]) commanded_[drone] = true;
         });
     // Completion mode: the agents end the mission at tick k by reporting done instead of a command.
     dds::DrainAgentStates(
@@ -86,7 +86,7 @@ class LockstepSimulator {
         [&](const dds::AgentStateData& st, const auto& publication) {
           if (Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone)) {
             spdlog::info("agent {} is back: its drone rejoins the lockstep at tick {}", st.drone_id,
-                         k_ + 1);
+                         tick_ + 1);
           }
           auto& heard = heard_tick_[st.drone_id];
           heard = std::max(heard, st.tick);
@@ -101,23 +101,23 @@ class LockstepSimulator {
             spdlog::info(
                 "agent {} hears the poses again (its state for tick {}): its drone rejoins "
                 "the lockstep at tick {}",
-                st.drone_id, heard, k_ + 1);
+                st.drone_id, heard, tick_ + 1);
           }
           // Only completion mode ends a mission by the agents' word.
-          if (completion_ && st.status == dds::AgentStatus::kDone && st.tick == k_) {
+          if (completion_ && st.status == dds::AgentStatus::kDone && st.tick == tick_) {
             done_.insert(st.drone_id);
           }
         });
     // An agent whose liveliness lapses (killed) is dropped from the lockstep: its drone hovers.
     for (int d : alive_.Apply(io_.state_reader.DrainLiveliness())) {
       spdlog::warn("agent {} lost (liveliness lapsed) at tick {}: its drone hovers from here on", d,
-                   k_);
+                   tick_);
     }
     if (in_grace_ && Clock::now() > grace_end_) {
       in_grace_ = false;
       for (int d : alive_.MarkUnseenLost())
         spdlog::warn("agent {} not heard since the restart: lost, its drone hovers from tick {} on",
-                     d, k_);
+                     d, tick_);
     }
   }
 
@@ -125,12 +125,12 @@ class LockstepSimulator {
     DropDeaf();
     // Completion mode ends when every drone the step waits for has reported done.
     bool all_done = !done_.empty();
-    for (int i = 1; i <= n_ && all_done; ++i) all_done = !WaitedFor(i) || done_.count(i);
+    for (int i = 1; i <= drones_ && all_done; ++i) all_done = !WaitedFor(i) || done_.count(i);
     if (all_done) return lockstep::Turn::kEnded;
-    for (int i = 1; i <= n_; ++i)
+    for (int i = 1; i <= drones_; ++i)
       if (WaitedFor(i) && !HasCommand(i)) return lockstep::Turn::kWaiting;
     Step();
-    return k_ == K_ ? lockstep::Turn::kEnded : lockstep::Turn::kTicked;
+    return tick_ == ticks_ ? lockstep::Turn::kEnded : lockstep::Turn::kTicked;
   }
 
   // A pose or a command of this tick may be lost: say it again.
@@ -138,11 +138,11 @@ class LockstepSimulator {
     RenewIfStuck(repair);
     if (repair.count() % 20 == 1) {
       spdlog::info(
-          "tick {}: no complete set of commands yet: re-sent the poses ({} repairs so far)", k_,
+          "tick {}: no complete set of commands yet: re-sent the poses ({} repairs so far)", tick_,
           repair.count());
     }
     ResendPoses();
-    PublishClock(k_, dds::RunState::kRunning);
+    PublishClock(tick_, dds::RunState::kRunning);
   }
 
   // A resumed simulator whose log lost its tail (a power cut with run.wal_sync: process): an
@@ -153,40 +153,41 @@ class LockstepSimulator {
   std::optional<int> Idle(std::chrono::duration<double> idle) {
     if (!resumed_ || idle < std::chrono::seconds(5)) return std::nullopt;
     const std::int64_t newest = *std::max_element(heard_tick_.begin(), heard_tick_.end());
-    if (newest <= k_) return std::nullopt;
+    if (newest <= tick_) return std::nullopt;
     spdlog::error(
         "resumed at tick {}, but an agent is at tick {}: the log's records of ticks {}..{} were "
         "lost (a "
         "power cut with run.wal_sync: process loses them; run.wal_sync: power keeps them) and the "
         "commands "
         "of tick {} are not said again: the run cannot go on",
-        k_, newest, k_ + 1, newest, k_);
-    PublishClock(k_, dds::RunState::kAborted);
+        tick_, newest, tick_ + 1, newest, tick_);
+    PublishClock(tick_, dds::RunState::kAborted);
     return process::kExitFailure;
   }
 
   std::chrono::duration<double> StallLimit() const {
-    return std::chrono::duration<double>(s_.stall_timeout_s);
+    return std::chrono::duration<double>(scenario_.stall_timeout_s);
   }
 
   int Stalled(std::chrono::duration<double>) {
     std::string missing;
-    for (int i = 1; i <= n_; ++i)
+    for (int i = 1; i <= drones_; ++i)
       if (WaitedFor(i) && !HasCommand(i)) missing.append(" ").append(std::to_string(i));
-    spdlog::error("no command from drone(s){} for tick {} within {} s: stopping", missing, k_,
-                  s_.stall_timeout_s);
-    PublishClock(k_, dds::RunState::kAborted);
+    spdlog::error("no command from drone(s){} for tick {} within {} s: stopping", missing, tick_,
+                  scenario_.stall_timeout_s);
+    PublishClock(tick_, dds::RunState::kAborted);
     return process::kExitTimeout;
   }
 
   int Stopped() {
-    PublishClock(k_, dds::RunState::kAborted);
+    PublishClock(tick_, dds::RunState::kAborted);
     return process::kExitStopped;
   }
 
   int Ended() {
-    if (k_ < K_) PublishClock(k_, dds::RunState::kDone);  // completion mode: the agents' word
-    if (k_ == K_) {
+    if (tick_ < ticks_)
+      PublishClock(tick_, dds::RunState::kDone);  // completion mode: the agents' word
+    if (tick_ == ticks_) {
       FinalPoseToAgents();
       FinalPoseToCoordinator();
     }
@@ -195,10 +196,11 @@ class LockstepSimulator {
     io_.pose_writer.WaitForAcks(std::chrono::milliseconds(3000));
     if (image_writer_)
       image_writer_->WaitForAcks(
-          std::chrono::milliseconds(static_cast<int>(1000 * s_.stall_timeout_s)));
+          std::chrono::milliseconds(static_cast<int>(1000 * scenario_.stall_timeout_s)));
     io_.clock_writer.WaitForAcks(std::chrono::milliseconds(1000));
     spdlog::info(
-        "mission complete at tick {} (t = {} s); {} steps unsafe ({})", k_, k_ * dt_, unsafe_steps_,
+        "mission complete at tick {} (t = {} s); {} steps unsafe ({})", tick_, tick_ * dt_,
+        unsafe_steps_,
         fence_.enforce ? "refused: the drone hovered" : "flown as commanded: safety.filter is off");
     dds::LogFinalCounts(drops_, repair_.count());
     return process::kExitOk;
@@ -211,40 +213,40 @@ class LockstepSimulator {
   // dynamics and the safety filter (core::StepTeam); the lockstep set of k + 1; logged, then
   // published.
   void Step() {
-    std::vector<core::Vec2> u(n_, core::Vec2::Zero());
-    const auto it = commands_.find(k_);
+    std::vector<core::Vec2> u(drones_, core::Vec2::Zero());
+    const auto it = commands_.find(tick_);
     if (it != commands_.end()) {
       for (const auto& [drone, cmd] : it->second)
-        if (drone >= 1 && drone <= n_) u[drone - 1] = cmd;
+        if (drone >= 1 && drone <= drones_) u[drone - 1] = cmd;
     }
-    unsafe_steps_ += core::StepTeam(&p_, &vel_, u, s_.angle_aware.controller.speed_limit_mps, dt_,
-                                    s_.tracker, fence_);
-    commands_.erase(commands_.begin(), commands_.upper_bound(k_));
+    unsafe_steps_ += core::StepTeam(&p_, &vel_, u, scenario_.angle_aware.controller.speed_limit_mps,
+                                    dt_, scenario_.tracker, fence_);
+    commands_.erase(commands_.begin(), commands_.upper_bound(tick_));
     // A drone out of the lockstep comes back only on evidence (a restarted agent seen), not
     // because a restarted simulator has not heard of it yet.
-    for (int i = 1; i <= n_; ++i)
+    for (int i = 1; i <= drones_; ++i)
       member_[i] = alive_.live(i) && !deaf_[i] && (member_[i] || alive_.heard_live(i));
-    ++k_;
+    ++tick_;
     first_command_.reset();
-    Checkpoint(k_);
-    PublishPoses(k_, p_, member_, unsafe_steps_);
-    PublishClock(k_, k_ == K_ ? dds::RunState::kDone : dds::RunState::kRunning);
+    Checkpoint(tick_);
+    PublishPoses(tick_, p_, member_, unsafe_steps_);
+    PublishClock(tick_, tick_ == ticks_ ? dds::RunState::kDone : dds::RunState::kRunning);
     Shoot();
   }
 
-  // camera.enabled: the images due at tick k_, from p_k (mission::CameraRig, the in-process
+  // camera.enabled: the images due at tick tick_, from p_k (mission::CameraRig, the in-process
   // run's own). The round before must have been acknowledged first (bounded by the stall
   // time-out), so that the keep-last history never overwrites an image the coordinator has not
   // taken; a coordinator that is down holds nothing up (no reader to wait for).
   void Shoot() {
     if (!cameras_) return;
-    std::vector<mission::Shot> shots = cameras_->Shoot(k_, p_);
+    std::vector<mission::Shot> shots = cameras_->Shoot(tick_, p_);
     if (shots.empty()) return;
     if (!image_writer_->WaitForAcks(
-            std::chrono::milliseconds(static_cast<int>(1000 * s_.stall_timeout_s)))) {
+            std::chrono::milliseconds(static_cast<int>(1000 * scenario_.stall_timeout_s)))) {
       spdlog::warn(
-          "tick {}: the last images are still not acknowledged after {} s: writing the next", k_,
-          s_.stall_timeout_s);
+          "tick {}: the last images are still not acknowledged after {} s: writing the next", tick_,
+          scenario_.stall_timeout_s);
     }
     for (mission::Shot& shot : shots) {
       dds::ImageData d;
@@ -281,7 +283,7 @@ class LockstepSimulator {
     if (now - last_turn_ > std::chrono::seconds(1)) first_command_.reset();
     last_turn_ = now;
     bool someone = false;
-    for (int i = 1; i <= n_ && !someone; ++i) someone = WaitedFor(i) && HasCommand(i);
+    for (int i = 1; i <= drones_ && !someone; ++i) someone = WaitedFor(i) && HasCommand(i);
     // A coordinator paused or cut off mid-round (its lease lapsed here) may have sent some
     // patches and not the others: the agents without theirs are not deaf, it is.
     if (!someone || !io_.participant.SeesParticipantNamed("vantage-coordinator")) {
@@ -290,10 +292,10 @@ class LockstepSimulator {
     }
     if (!first_command_) first_command_ = now;
     if (now - *first_command_ < deaf_limit_) return;
-    for (int i = 1; i <= n_; ++i) {
+    for (int i = 1; i <= drones_; ++i) {
       if (!WaitedFor(i) || HasCommand(i)) continue;
       deaf_[i] = true;
-      deaf_since_[i] = k_;
+      deaf_since_[i] = tick_;
       commanded_[i] = false;
       deaf_until_[i] = now + deaf_limit_ * (1 << std::min(deaf_drops_[i]++, 6));
       spdlog::warn(
@@ -301,11 +303,11 @@ class LockstepSimulator {
           "state "
           "is for tick {}): it hears nothing (a one-way cut?); dropped, its drone hovers until it "
           "hears again",
-          i, k_, std::chrono::duration<double>(now - *first_command_).count(), heard_tick_[i]);
+          i, tick_, std::chrono::duration<double>(now - *first_command_).count(), heard_tick_[i]);
     }
   }
   bool HasCommand(int i) const {
-    const auto it = commands_.find(k_);
+    const auto it = commands_.find(tick_);
     return it != commands_.end() && it->second.count(i);
   }
   // Takes a state of drone `id` from `publication`; a writer not seen before goes into the log.
@@ -316,7 +318,8 @@ class LockstepSimulator {
   // --- the outbox ---
 
   void PublishClock(std::int64_t k, dds::RunState state) {
-    io_.clock_writer.Write(dds::ToMsg(dds::ClockData{k, static_cast<double>(k) * dt_, state, n_}));
+    io_.clock_writer.Write(
+        dds::ToMsg(dds::ClockData{k, static_cast<double>(k) * dt_, state, drones_}));
   }
   // The poses of the last two ticks, as sent: a repair says both again (the coordinator may
   // still fold the older tick while the agents wait for the newer one's commands).
@@ -327,12 +330,12 @@ class LockstepSimulator {
     d.unsafe_steps = unsafe;
     d.z = z_;
     sent_.Clear(tick);
-    for (int i = 0; i < n_; ++i) {
+    for (int i = 0; i < drones_; ++i) {
       d.drone_id = i + 1;
       d.p = at[i];
       d.member = in[i + 1];
       d.others.clear();
-      for (int j = 0; j < n_; ++j)
+      for (int j = 0; j < drones_; ++j)
         if (j != i) d.others.push_back({j + 1, at[j], in[j + 1], z_});
       const msg::Pose pose = dds::ToMsg(d);
       sent_.Add(tick, i + 1, pose);
@@ -347,7 +350,7 @@ class LockstepSimulator {
   // After Due(): a forged GAP may have silenced a writer (repair.hpp).
   void RenewIfStuck(const lockstep::RepairTimer& repair) {
     if (repair.RenewDue() && io_.pose_writer.Renew() && io_.clock_writer.Renew()) {
-      spdlog::warn("tick {}: {} repairs without progress: renewed the simulator's writers", k_,
+      spdlog::warn("tick {}: {} repairs without progress: renewed the simulator's writers", tick_,
                    repair.count());
     }
   }
@@ -360,10 +363,10 @@ class LockstepSimulator {
   void Checkpoint(std::int64_t tick) {
     if (!log_) return;
     wal::Encoder e;
-    e.Put(tick).Put(static_cast<std::int32_t>(n_));
-    for (int i = 0; i < n_; ++i) {
+    e.Put(tick).Put(static_cast<std::int32_t>(drones_));
+    for (int i = 0; i < drones_; ++i) {
       e.Put(p_[i].x()).Put(p_[i].y()).Put(static_cast<std::uint8_t>(member_[i + 1]));
-      if (s_.tracker) e.Put(vel_[i].x()).Put(vel_[i].y());
+      if (scenario_.tracker) e.Put(vel_[i].x()).Put(vel_[i].y());
     }
     e.Put(unsafe_steps_);
     if (cameras_) {  // the camera schedule before tick's images (a resumed simulator takes them
@@ -395,24 +398,24 @@ class LockstepSimulator {
             if (resumed) {
               prev_p = p_;
               prev_member = member_;
-              prev_k = k_;
+              prev_k = tick_;
               prev_unsafe = unsafe_steps_;
             }
-            k_ = d.Get<std::int64_t>();
-            if (d.Get<std::int32_t>() != n_)
+            tick_ = d.Get<std::int64_t>();
+            if (d.Get<std::int32_t>() != drones_)
               throw std::runtime_error("a tick record has the wrong number of drones");
-            for (int i = 0; i < n_; ++i) {
+            for (int i = 0; i < drones_; ++i) {
               p_[i].x() = d.Get<double>();
               p_[i].y() = d.Get<double>();
               member_[i + 1] = d.Get<std::uint8_t>() != 0;
-              if (s_.tracker) {
+              if (scenario_.tracker) {
                 vel_[i].x() = d.Get<double>();
                 vel_[i].y() = d.Get<double>();
               }
             }
             unsafe_steps_ = d.Get<std::int64_t>();
             if (cameras_) {
-              std::vector<std::optional<core::Vec2>> last(static_cast<std::size_t>(n_));
+              std::vector<std::optional<core::Vec2>> last(static_cast<std::size_t>(drones_));
               for (auto& q : last) {
                 const bool has = d.Get<std::uint8_t>() != 0;
                 const double x = d.Get<double>(), y = d.Get<double>();
@@ -423,13 +426,13 @@ class LockstepSimulator {
           },
           &alive_);
       if (opened != process::kExitOk) return opened;
-      if (resumed) spdlog::info("resuming at tick {}", k_);
+      if (resumed) spdlog::info("resuming at tick {}", tick_);
       resumed_ = resumed;
     }
-    PublishClock(k_, dds::RunState::kWaiting);
+    PublishClock(tick_, dds::RunState::kWaiting);
     if (!resumed) {  // start-up barrier: every agent has the mission and announced itself
       const StartUp up = StartTeam(
-          io_.state_reader, io_.notifier, limits_, drops_, alive_, n_, s_,
+          io_.state_reader, io_.notifier, limits_, drops_, alive_, drones_, scenario_,
           [&](const dds::AgentStateData& st, const auto& publication) {
             Saw(st.drone_id, publication, false);
           },
@@ -438,9 +441,9 @@ class LockstepSimulator {
       for (int d : up.missing) member_[d] = false;  // out of the lockstep until heard (Step)
       Checkpoint(0);
     }
-    if (resumed && prev_k == k_ - 1) PublishPoses(prev_k, prev_p, prev_member, prev_unsafe);
-    PublishPoses(k_, p_, member_, unsafe_steps_);
-    PublishClock(k_, dds::RunState::kRunning);
+    if (resumed && prev_k == tick_ - 1) PublishPoses(prev_k, prev_p, prev_member, prev_unsafe);
+    PublishPoses(tick_, p_, member_, unsafe_steps_);
+    PublishClock(tick_, dds::RunState::kRunning);
     Shoot();  // tick 0's images, or a resumed tick's again (the coordinator keeps each once)
     first_command_.reset();
     // A restarted simulator learns who is alive afresh: an agent not heard within the grace
@@ -457,17 +460,18 @@ class LockstepSimulator {
   void FinalPoseToAgents() {
     std::set<int> answered;
     repair_.Progress(Clock::now());
-    const auto end_by = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                           std::chrono::duration<double>(s_.stall_timeout_s));
+    const auto end_by =
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                           std::chrono::duration<double>(scenario_.stall_timeout_s));
     while (Clock::now() < end_by && !process::StopRequested()) {
       dds::DrainAgentStates(io_.state_reader, limits_, drops_, alive_,
                             [&](const dds::AgentStateData& st, const auto& publication) {
                               Saw(st.drone_id, publication, st.status == dds::AgentStatus::kDone);
-                              if (st.tick == k_) answered.insert(st.drone_id);
+                              if (st.tick == tick_) answered.insert(st.drone_id);
                             });
       alive_.Apply(io_.state_reader.DrainLiveliness());
       bool all = true;
-      for (int i = 1; i <= n_ && all; ++i) all = !WaitedFor(i) || answered.count(i);
+      for (int i = 1; i <= drones_ && all; ++i) all = !WaitedFor(i) || answered.count(i);
       if (all) break;
       if (repair_.Due(Clock::now())) {
         RenewIfStuck(repair_);
@@ -493,9 +497,9 @@ class LockstepSimulator {
   }
 
   const SimulatorLinks io_;
-  const config::Scenario& s_;
-  const int n_;
-  const std::int64_t K_;
+  const config::Scenario& scenario_;
+  const int drones_;
+  const std::int64_t ticks_;
   const double dt_, z_;
   const dds::Limits limits_;
   dds::DropCounter drops_;
@@ -503,7 +507,7 @@ class LockstepSimulator {
   std::vector<core::Vec2> p_;
   std::vector<core::Vec2> vel_;
   std::vector<bool> member_;
-  std::int64_t k_ = 0;
+  std::int64_t tick_ = 0;
   std::optional<wal::Writer> log_;
   dds::LivenessTracker alive_;
   bool in_grace_ = false;
@@ -511,15 +515,15 @@ class LockstepSimulator {
   // Deaf agents (DropDeaf): the newest state tick heard of each drone, which ones are out for
   // it and since which tick; when the tick began; how long a tick waits for a deaf one.
   std::vector<std::int64_t> heard_tick_ =
-      std::vector<std::int64_t>(static_cast<std::size_t>(n_) + 1, -1);
-  std::vector<bool> deaf_ = std::vector<bool>(static_cast<std::size_t>(n_) + 1, false);
+      std::vector<std::int64_t>(static_cast<std::size_t>(drones_) + 1, -1);
+  std::vector<bool> deaf_ = std::vector<bool>(static_cast<std::size_t>(drones_) + 1, false);
   std::vector<std::int64_t> deaf_since_ =
-      std::vector<std::int64_t>(static_cast<std::size_t>(n_) + 1, 0);
+      std::vector<std::int64_t>(static_cast<std::size_t>(drones_) + 1, 0);
   std::vector<bool> commanded_ =
-      std::vector<bool>(static_cast<std::size_t>(n_) + 1, false);  // since its drop
-  std::vector<int> deaf_drops_ = std::vector<int>(static_cast<std::size_t>(n_) + 1, 0);
+      std::vector<bool>(static_cast<std::size_t>(drones_) + 1, false);  // since its drop
+  std::vector<int> deaf_drops_ = std::vector<int>(static_cast<std::size_t>(drones_) + 1, 0);
   std::vector<Clock::time_point> deaf_until_ =
-      std::vector<Clock::time_point>(static_cast<std::size_t>(n_) + 1);
+      std::vector<Clock::time_point>(static_cast<std::size_t>(drones_) + 1);
   std::optional<Clock::time_point> first_command_;  // of the tick, by a drone waited for
   Clock::time_point last_turn_ = Clock::now();
   const Clock::duration deaf_limit_ =
@@ -528,7 +532,7 @@ class LockstepSimulator {
   Clock::time_point grace_end_ = Clock::now();
   // The mailbox: tick → drone → u; the drones done (completion mode).
   std::map<std::int64_t, std::map<int, core::Vec2>> commands_;
-  const bool completion_ = s_.angle_aware.completion.enabled;
+  const bool completion_ = scenario_.angle_aware.completion.enabled;
   std::set<int> done_;
   lockstep::LastRounds<msg::Pose> sent_;
   const core::Geofence fence_;
