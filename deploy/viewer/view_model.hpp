@@ -141,7 +141,11 @@ nlohmann::json LoadRun(const std::string& dir, std::size_t max_frames = 4000);
 nlohmann::json ReadJson(const std::string& path);
 
 /// A little-endian float64 .npy file of one or two dimensions (what the run record writes):
-/// its shape and values. Throws std::runtime_error naming the file otherwise.
+/// its shape and values. Throws std::runtime_error naming the file otherwise. Hand-written: the
+/// one Debian library with a reader (xtensor 0.24's xnpy.hpp, libxtensor-dev + xtl-dev: 1.9 MB
+/// of template headers, cnpy is not packaged) would bring an array library into the viewer for
+/// 30 lines; the record writes one layout only (version 1.0, '<f8', C order), which is all this
+/// reads, and the tests hold it to what numpy writes (Npy.*, the plot tools' reads).
 std::vector<double> LoadNpy(const std::string& path, std::vector<std::size_t>* shape);
 
 }  // namespace vantage::view
