@@ -4,7 +4,7 @@
 // Why not Debian's cpp-httplib (libcpp-httplib-dev 0.11.4), measured: it serves each connection
 // on a thread of a fixed pool (max(8, cores - 1): 8 here), and an event stream (a chunked
 // content provider) holds its thread for as long as the page is open. A probe serving one SSE
-// stream to 12 pages that read it (a 40-line program against the Debian package, 2025-12-25):
+// stream to 12 pages that read it (a 40-line program against the Debian package, 2026-12-25):
 // 8 streams opened and 4 pages got nothing for as long as those 8 stayed. A pool as large as
 // the clients would be 64 threads, each blocked in a write on a stalled client for its write
 // time-out, with no bound on what a slow client holds. One poll loop with per-client and total
