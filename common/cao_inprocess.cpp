@@ -392,7 +392,15 @@ CaoRunResult RunCaoInProcess(const config::Scenario& s, const std::string& out_d
     }
     vis_ms += Ms(Clock::now() - t0);
     const auto next = coordinator.Iterate(X, reports, violations);
-    if (progress) progress(k, coordinator.last_j(), coordinator.final_coverage());
+    if (progress && !progress(k, coordinator.last_j(), coordinator.final_coverage())) {
+      CaoRunResult stopped;  // the record so far, as a killed run leaves it: no summary
+      stopped.iterations = k;
+      stopped.initial_coverage_percent = coordinator.initial_coverage();
+      stopped.final_coverage_percent = coordinator.final_coverage();
+      stopped.constraint_violations = static_cast<int>(violations);
+      stopped.stopped = true;
+      return stopped;
+    }
     if (!next) break;
     // The agents' share: fly there, tick by tick; every tick is checked against the truth.
     const auto t2 = Clock::now();

@@ -181,9 +181,12 @@ struct CaoRunResult {
   double ceiling_percent = 0.0;
   int constraint_violations = 0;
   double wall_time_s = 0.0;
+  /// The progress callback said stop: the record holds the iterations so far, no summary.
+  bool stopped = false;
 };
 
-using CaoProgressFn = std::function<void(int iteration, double J, double coverage_percent)>;
+/// Called after every iteration; false stops the run there.
+using CaoProgressFn = std::function<bool(int iteration, double J, double coverage_percent)>;
 
 CaoRunResult RunCaoInProcess(const config::Scenario& s, const std::string& out_dir,
                              const CaoProgressFn& progress);

@@ -137,7 +137,16 @@ InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::str
     prev = p;
     unsafe +=
         core::StepTeam(&p, &vel, u, setup.controller.speed_limit_mps, setup.dt_s, s.tracker, fence);
-    if (progress) progress(k + 1, (k + 1) * setup.dt_s, coordinator.J() / coordinator.J0());
+    if (progress && !progress(k + 1, (k + 1) * setup.dt_s, coordinator.J() / coordinator.J0())) {
+      InProcessResult stopped;  // the record so far, as a killed run leaves it: no summary
+      stopped.ticks = k + 1;
+      stopped.wall_time_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+      stopped.final_j_ratio = coordinator.J() / coordinator.J0();
+      stopped.unsafe_steps = unsafe;
+      stopped.stopped = true;
+      return stopped;
+    }
     if (coordinator.Complete() && end_tick == setup.ticks) end_tick = k + 1;
   }
   const double t_end = static_cast<double>(end_tick) * setup.dt_s;

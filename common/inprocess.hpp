@@ -25,12 +25,16 @@ struct InProcessResult {
   /// Steps the simulator's safety filter found unsafe (core::StepTeam): refused, or flown with
   /// safety.filter off; 0 while the barriers hold.
   std::int64_t unsafe_steps = 0;
+  /// The progress callback said stop (a user's Ctrl-C): the run record holds the rows up to
+  /// `ticks` and no summary.json.
+  bool stopped = false;
 };
 
-using ProgressFn = std::function<void(std::int64_t tick, double t_s, double j_ratio)>;
+/// Called after every tick; false stops the run there.
+using ProgressFn = std::function<bool(std::int64_t tick, double t_s, double j_ratio)>;
 
-/// Runs the scenario to the end, writing the run directory `out_dir`. Throws
-/// std::runtime_error when the directory cannot be written.
+/// Runs the scenario to the end (or until `progress` says stop), writing the run directory
+/// `out_dir`. Throws std::runtime_error when the directory cannot be written.
 InProcessResult RunAngleAwareInProcess(const config::Scenario& s, const std::string& out_dir,
                                        const ProgressFn& progress);
 

@@ -417,29 +417,29 @@ class Progress {
   Clock::time_point last_{};
 };
 
-// Thrown from a progress callback when SIGINT/SIGTERM arrives during an in-process run.
-struct Interrupted {};
-
 int RunCao(const config::Scenario& s, const std::string& dir, const std::string& plots) {
   const bool tty = isatty(STDOUT_FILENO);
   auto last = Clock::now() - std::chrono::seconds(10);
   mission::CaoRunResult r;
   try {
     r = mission::RunCaoInProcess(s, dir, [&](int k, double J, double coverage) {
-      if (process::StopRequested()) throw Interrupted{};
+      if (process::StopRequested()) return false;  // SIGINT/SIGTERM: stop here
       const auto now = Clock::now();
       if (k != s.cao.iterations &&
           now - last < (tty ? std::chrono::milliseconds(250) : std::chrono::seconds(5)))
-        return;
+        return true;
       last = now;
       std::printf("%siteration %5d / %d   J = %10.3f   coverage %6.2f %%%s", tty ? "\r" : "", k,
                   s.cao.iterations, J, coverage, tty ? "   " : "\n");
       std::fflush(stdout);
+      return true;
     });
   } catch (const std::invalid_argument& e) {
     Say("{}", e.what());
     return process::kExitBadInput;
-  } catch (const Interrupted&) {
+  }
+  if (r.stopped) {
+    if (tty) std::printf("\n");
     Say("interrupted at the user's request; the run record so far is in {}", dir);
     return process::kExitStopped;
   }
@@ -457,24 +457,23 @@ int RunInProcess(const config::Scenario& s, const std::string& dir, const std::s
   Progress progress(s.ticks() * s.dt_s());
   dds::MetricsData m;
   const auto start = Clock::now();
-  mission::InProcessResult result;
-  try {
-    result = mission::RunAngleAwareInProcess(s, dir, [&](std::int64_t k, double t, double ratio) {
-      if (process::StopRequested()) throw Interrupted{};
-      m.tick = k;
-      m.t_s = t;
-      m.j_ratio = ratio;
-      m.live_agents = s.drone_count();
-      const double wall = std::chrono::duration<double>(Clock::now() - start).count();
-      m.ticks_per_second = wall > 0 ? k / wall : 0.0;
-      progress.Show(m, k == s.ticks());
-    });
-  } catch (const Interrupted&) {
-    progress.End();
+  const mission::InProcessResult result =
+      mission::RunAngleAwareInProcess(s, dir, [&](std::int64_t k, double t, double ratio) {
+        if (process::StopRequested()) return false;  // SIGINT/SIGTERM: stop here
+        m.tick = k;
+        m.t_s = t;
+        m.j_ratio = ratio;
+        m.live_agents = s.drone_count();
+        const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+        m.ticks_per_second = wall > 0 ? k / wall : 0.0;
+        progress.Show(m, k == s.ticks());
+        return true;
+      });
+  progress.End();
+  if (result.stopped) {
     Say("interrupted at the user's request; the run record so far is in {}", dir);
     return process::kExitStopped;
   }
-  progress.End();
   MakePlots(dir, plots);
   std::printf(
       "mission complete (in process): J/J0 = %.4g after %.2f s simulated, %.2f s wall; run record: "

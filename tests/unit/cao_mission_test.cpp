@@ -252,6 +252,25 @@ TEST(CaoMission, PaperCaseRaisesCoverageWithoutAViolationAndIsDeterministic) {
 // [h + d, h + 0.9] of the true surface under it (read back from cao_metrics.csv), the run
 // counts no violation, and a start above the band is refused before anything flies (the
 // ceiling under a band: Visibility.TheCeilingIsWhatEveryViewpointTogetherSees).
+// A progress callback that says stop ends the terrain run after that iteration: no summary.
+TEST(CaoMission, AProgressThatSaysStopEndsTheRunThere) {
+  const config::Scenario s =
+      config::LoadScenarioFile(VANTAGE_SOURCE_DIR "/deploy/scenarios/cao_iv1_1.yaml");
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("vantage_cao_stop_" + std::to_string(getpid())))
+          .string();
+  int calls = 0;
+  const auto r = mission::RunCaoInProcess(s, dir, [&](int k, double, double) {
+    ++calls;
+    return k < 3;
+  });
+  EXPECT_TRUE(r.stopped);
+  EXPECT_EQ(r.iterations, 3);
+  EXPECT_EQ(calls, 4);  // iterations 0, 1, 2 and 3
+  EXPECT_FALSE(std::filesystem::exists(dir + "/summary.json"));
+  std::filesystem::remove_all(dir);
+}
+
 TEST(CaoMission, TheAltitudeBandAboveTheGroundHoldsInFlight) {
   const std::vector<std::string> sets = {
       "run.iterations=60", "constraints.z_max_above_ground_m=0.9",

@@ -55,6 +55,25 @@ std::string TempDir(const std::string& name) {
 // alone — the simulator's filter never has to refuse a step — and still covers the target.
 // Without the margin (LockstepMargins returning 0) the lagging drones overrun the barrier and
 // the filter refuses steps. The single integrator needs no filter either.
+// A progress callback that says stop (the launcher's, on Ctrl-C) ends the run after that tick:
+// the rows so far, no summary (as a killed run leaves it), and the result says so.
+TEST(InProcess, AProgressThatSaysStopEndsTheRunThere) {
+  const config::Scenario s = config::LoadScenarioFile(kPaper);
+  const std::string dir = TempDir("stopped");
+  std::int64_t calls = 0;
+  const InProcessResult r = RunAngleAwareInProcess(s, dir, [&](std::int64_t k, double, double) {
+    ++calls;
+    return k < 10;  // the tenth tick's callback says stop
+  });
+  EXPECT_TRUE(r.stopped);
+  EXPECT_EQ(r.ticks, 10);
+  EXPECT_EQ(calls, 10);
+  const std::string csv = Slurp(dir + "/metrics.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 10);  // the header and ticks 0..9
+  EXPECT_FALSE(std::filesystem::exists(dir + "/summary.json"));
+  std::filesystem::remove_all(dir);
+}
+
 TEST(InProcess, TheVelocityTrackerKeepsDcaWithTheLagsMarginAlone) {
   const std::vector<std::vector<std::string>> cases = {
       {"dynamics.model=velocity_tracker", "dynamics.tau_s=0.1", "dynamics.accel_limit_mps2=2"},
