@@ -573,7 +573,7 @@ void ExpectTheInProcessRun(const std::string& mp, const std::string& duration) {
 
 // Plain mode, where anyone may write drone 2's partition: a rogue that knows the mission id
 // says, from tick 1,500 on (agent 2 has flown for seconds), that drone 2 is running, with the
-// clock's tick, every 5 ms. Agent 2 took one such state for a second process flying its drone
+// clock's tick, every 20 ms. Agent 2 took one such state for a second process flying its drone
 // and quit, and the run failed; now it logs the participant once and flies on (the simulator
 // and the coordinator took the drone's role from agent 2, heard first), and the run is the
 // in-process one to the byte.
@@ -589,27 +589,19 @@ TEST(Launch, AForgedRunningStateEvictsNoAgent) {
   vantage::dds::Writer<vantage::msg::AgentStatePubSubType> states(
       rogue.participant, vantage::dds::topic::kAgentState, vantage::dds::qos::AgentState(),
       vantage::dds::DronePartition(2));
-  int sent = 0, status = 0;
-  bool exited = false;
-  const auto end = Clock::now() + std::chrono::seconds(120);
-  while (Clock::now() < end && !(exited = waitpid(launch.pid, &status, WNOHANG) == launch.pid)) {
+  int sent = 0;
+  const int rc = ForgeUntilItEnds(launch, [&] {
     const std::int64_t k = rogue.Newest();
-    if (k >= 1500) {
-      vantage::dds::AgentStateData st;
-      st.drone_id = 2;
-      st.tick = k;
-      st.status = vantage::dds::AgentStatus::kRunning;
-      states.Write(vantage::dds::ToMsg(st));
-      ++sent;
-    }
-    rogue.notifier.WaitFor(std::chrono::milliseconds(5));
-  }
-  if (!exited) {
-    kill(launch.pid, SIGKILL);
-    waitpid(launch.pid, nullptr, 0);
-  }
+    if (k < 1500) return;
+    vantage::dds::AgentStateData st;
+    st.drone_id = 2;
+    st.tick = k;
+    st.status = vantage::dds::AgentStatus::kRunning;
+    states.Write(vantage::dds::ToMsg(st));
+    ++sent;
+  });
   EXPECT_GT(sent, 10);
-  ASSERT_TRUE(exited && WIFEXITED(status) && WEXITSTATUS(status) == 0) << Slurp(mp + ".out");
+  ASSERT_EQ(rc, 0) << Slurp(mp + ".out");
   EXPECT_NE(Slurp(mp + "/logs/agent_2.log").find("a state for drone 2"), std::string::npos);
   EXPECT_TRUE(nlohmann::json::parse(Slurp(mp + "/summary.json")).at("faults").empty());
   ExpectTheInProcessRun(mp, duration);
@@ -618,8 +610,9 @@ TEST(Launch, AForgedRunningStateEvictsNoAgent) {
 
 // An insider (plain mode: anyone may write drone 2's partition; under --secure an agent_2
 // bundle before its revocation) says drone 2 is done before the mission starts and goes on
-// saying it every 5 ms: the simulator and the coordinator took it for drone 2's agent (the real
-// one, whose duplicate check skips 'done', never noticed) and the mission failed naming no one.
+// saying it every 20 ms: the simulator and the coordinator took it for drone 2's agent (the
+// real one, whose duplicate check skips 'done', never noticed) and the mission failed naming
+// no one.
 // An agent's first state is ready, never done: the insider's are dropped, named, and the run is
 // the in-process one to the byte.
 TEST(Launch, AnInsidersDoneFromBeforeTheLaunchPinsNoOne) {
@@ -643,20 +636,13 @@ TEST(Launch, AnInsidersDoneFromBeforeTheLaunchPinsNoOne) {
       Start({kBin + "/vantage-launch", kPaper, "--out", mp, "--domain", std::to_string(domain),
              "--set", duration, "--no-plots", "--mission-id", "done-test"},
             mp + ".out");
-  int sent = 1, status = 0;
-  bool exited = false;
-  const auto end = Clock::now() + std::chrono::seconds(120);
-  while (Clock::now() < end && !(exited = waitpid(launch.pid, &status, WNOHANG) == launch.pid)) {
+  int sent = 1;
+  const int rc = ForgeUntilItEnds(launch, [&] {
     say_done();
     ++sent;
-    rogue.notifier.WaitFor(std::chrono::milliseconds(5));
-  }
-  if (!exited) {
-    kill(launch.pid, SIGKILL);
-    waitpid(launch.pid, nullptr, 0);
-  }
+  });
   EXPECT_GT(sent, 10);
-  ASSERT_TRUE(exited && WIFEXITED(status) && WEXITSTATUS(status) == 0) << Slurp(mp + ".out");
+  ASSERT_EQ(rc, 0) << Slurp(mp + ".out");
   for (const char* log : {"simulator", "coordinator"}) {
     EXPECT_NE(Slurp(mp + "/logs/" + log + ".log").find("an agent's first state is never 'done'"),
               std::string::npos)
