@@ -16,7 +16,8 @@ every writer of every vantage process, restarted and renewed ones as they appear
 first hear every participant's announcement on an unused initial peer's port and replay it from
 that socket, so the guard admits them, and send HEARTBEATs at 10^9 instead); and, drawn apart
 in one schedule in seven or so, a discovery flood (vantage-intruder --as participant-flood: 10^4
-invented participants announced from one socket, ten rounds); and, each
+invented participants announced from one socket, ten rounds); in one in ten, an insider who
+says a drone is done from before the mission starts (vantage-intruder --as done-insider); and, each
 drawn apart in one schedule in five, an agent killed before the first tick (with or without a
 restart), an agent paused for 3-12 s (longer than the lease: dropped, taken back, or still
 paused at the end), and a killed coordinator or simulator whose log loses its last 1-50 records
@@ -120,6 +121,11 @@ def draw(seed):
     # a copy of a process's announcement, ten rounds a second apart (the guard binds four live
     # ones to a socket and drops the rest: docs/faults.md).
     sched["participant_flood"] = random.Random(seed * 104729 + 7).random() < 0.15
+    # An insider who says a drone is done before the mission starts (vantage-intruder --as
+    # done-insider: plain mode, anyone may write a drone's partition), a stream of its own: the
+    # agent's first state is ready, so no process takes the insider for the drone's agent.
+    insider = random.Random(seed * 104729 + 8)
+    sched["done_insider"] = insider.randint(1, agents) if insider.random() < 0.1 else 0
     # Issue 28's kinds, each from a stream of its own: an agent killed before the first tick
     # (the team starts without it after run.boot_wait_s; a restart lets it join), an agent
     # paused for longer than the lease (dropped, taken back when it goes on, or still paused when
@@ -252,6 +258,12 @@ def run(sched, work, domain, cache, deadline_s=180):
     shutil.rmtree(out, ignore_errors=True)
     violations = []
     log = open(out + ".out", "w")
+    insider = None
+    if sched.get("done_insider"):  # before the mission: its 'done' is there when the agents start
+        insider = subprocess.Popen([os.path.join(BIN, "vantage-intruder"), "--domain", str(domain), "--mission-id", mid,
+                                    "--as", "done-insider", "--own", str(sched["done_insider"]),
+                                    "--seconds", str(deadline_s), "--out", out + ".insider.json"],
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     procs = [subprocess.Popen(launch_args(sched, out, domain, mid), stdout=log, stderr=subprocess.STDOUT)]
     twin_out = None
     if sched["twin"]:
@@ -309,7 +321,7 @@ def run(sched, work, domain, cache, deadline_s=180):
             p.kill()
             p.wait()
     for intruder, report in ((rogue, out + ".rogue.json"), (gap_forger, out + ".gap.json"),
-                             (flood, out + ".flood.json")):
+                             (flood, out + ".flood.json"), (insider, out + ".insider.json")):
         if intruder is None:
             continue
         intruder.terminate()
@@ -410,6 +422,8 @@ def describe(s):
         parts.append("RTPS forger" + (" replaying announcements" if s["gap_forger"] == "replaying" else ""))
     if s.get("participant_flood"):
         parts.append("discovery flood")
+    if s.get("done_insider"):
+        parts.append(f"insider says drone {s['done_insider']} is done")
     if s.get("shared_out"):
         parts.append("second launcher on the run directory")
     return ", ".join(parts)

@@ -17,6 +17,11 @@
 //                   forges for every writer of every vantage process (renewed and restarted
 //                   ones as they are discovered) a GAP for 1..10⁶ and a HEARTBEAT at 5,000 to
 //                   every other vantage process (common/dds/rtps_guard.hpp, docs/faults.md).
+//   --as done-insider
+//                   plain mode (or an agent's bundle under --secure), with the mission id:
+//                   says drone --own is done (tick 10⁹) from before the mission starts and every
+//                   20 ms after, kept for late joiners by the topic's transient-local durability
+//                   (an agent's first state is ready, never done: dds::DrainAgentStates).
 //   --as participant-flood
 //                   no participant of the mission: hears a vantage process's announcement on an
 //                   unused initial peer's port and, from one plain UDP socket, announces
@@ -146,8 +151,10 @@ int main(int argc, char** argv) {
   std::string as = "outsider", out;
   dds::TransportOptions transport;
   dds::AddDdsOptions(app, &domain, &transport);
-  app.add_option("--as", as, "outsider, impostor, forger, gap-forger or participant-flood")
-      ->check(CLI::IsMember({"outsider", "impostor", "forger", "gap-forger", "participant-flood"}));
+  app.add_option("--as", as,
+                 "outsider, impostor, forger, gap-forger, participant-flood or done-insider")
+      ->check(CLI::IsMember(
+          {"outsider", "impostor", "forger", "gap-forger", "participant-flood", "done-insider"}));
   int participants = 10000, rounds = 3, capture_pid = 63;
   app.add_option("--capture-pid", capture_pid,
                  "gap-forger --replay, participant-flood: hear announcements on the initial peer "
@@ -158,7 +165,9 @@ int main(int argc, char** argv) {
   app.add_option("--rounds", rounds, "participant-flood: rounds, a second apart")
       ->check(CLI::Range(1, 100000));
   app.add_option("--drones", drones, "drones to command (outsider)")->check(CLI::Range(1, 1000));
-  app.add_option("--own", own, "impostor: the drone whose identity it holds")
+  app.add_option("--own", own,
+                 "impostor: the drone whose identity it holds; done-insider: the drone it says is "
+                 "done")
       ->check(CLI::Range(1, 1000));
   app.add_option("--target", target, "impostor: the drone it tries to command")
       ->check(CLI::Range(1, 1000));
@@ -209,6 +218,25 @@ int main(int argc, char** argv) {
   }
   try {
     dds::Participant p(domain, "intruder", transport);
+    if (as == "done-insider") {
+      dds::Writer<msg::AgentStatePubSubType> states(
+          p, dds::topic::kAgentState, dds::qos::AgentState(), dds::DronePartition(own));
+      dds::AgentStateData st;
+      st.drone_id = own;
+      st.tick = 1000000000;
+      st.status = dds::AgentStatus::kDone;
+      std::int64_t sent = 0;
+      const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+      while (!vantage::process::StopRequested() && std::chrono::steady_clock::now() < end) {
+        states.Write(dds::ToMsg(st));
+        ++sent;
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      report["participant"] = "created";
+      report["done_states_sent"] = sent;
+      std::ofstream(out) << report.dump(2) << '\n';
+      return 0;
+    }
     if (as == "forger") {
       report["forged"] = vantage::Forge(p, drones, target, seconds);
       report["participant"] = "created";
