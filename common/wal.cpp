@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 
 namespace vantage::wal {
 
@@ -31,6 +32,20 @@ bool WholeRecordAt(const std::vector<unsigned char>& all, std::size_t at) {
   if (all.size() - at - kHeader < len) return false;
   return Checksum(all[at + 12], all.data() + at + kHeader, len) == sum;
 }
+
+// Where the first whole record at or after `from` starts (found by its magic), if any.
+std::optional<std::size_t> NextWholeRecord(const std::vector<unsigned char>& all,
+                                           std::size_t from) {
+  const unsigned char* end = all.data() + all.size();
+  for (const unsigned char* hit = all.data() + std::min(from, all.size());
+       (hit = static_cast<const unsigned char*>(
+            memmem(hit, static_cast<std::size_t>(end - hit), kMagic, 4))) != nullptr;
+       ++hit) {
+    const auto offset = static_cast<std::size_t>(hit - all.data());
+    if (WholeRecordAt(all, offset)) return offset;
+  }
+  return std::nullopt;
+}
 }  // namespace
 
 ReadResult ReadWal(const std::string& path) {
@@ -40,18 +55,9 @@ ReadResult ReadWal(const std::string& path) {
                                        std::istreambuf_iterator<char>());
   // Another format's log (another vantage version wrote it) is no torn tail: say so. (Only when
   // no record of this format follows: a damaged first record of this format is damage.)
-  auto has_own_record = [&] {
-    for (const unsigned char* hit = all.data();
-         (hit = static_cast<const unsigned char*>(memmem(
-              hit, static_cast<std::size_t>(all.data() + all.size() - hit), kMagic, 4))) != nullptr;
-         ++hit) {
-      if (WholeRecordAt(all, static_cast<std::size_t>(hit - all.data()))) return true;
-    }
-    return false;
-  };
   if (all.size() >= 4 && all[0] == 'V' && all[1] == 'W' &&
       std::memcmp(all.data(), kMagic, 4) != 0 &&
-      ((all[2] == 'A' && all[3] == 'L') || all[2] == 'L') && !has_own_record()) {
+      ((all[2] == 'A' && all[3] == 'L') || all[2] == 'L') && !NextWholeRecord(all, 0)) {
     const int format = all[2] == 'A' ? 1 : static_cast<int>(all[3]);
     throw std::runtime_error(path + ": a write-ahead log of format " + std::to_string(format) +
                              " (another vantage version wrote it); this build reads format " +
@@ -71,21 +77,13 @@ ReadResult ReadWal(const std::string& path) {
     }
     // A bad record. A process killed mid-append leaves a prefix of its last record, with
     // nothing after it; whole records after the damage mean the file itself was damaged.
-    const unsigned char* from = all.data() + at + 1;
-    const unsigned char* end = all.data() + all.size();
-    for (const unsigned char* hit = from;
-         (hit = static_cast<const unsigned char*>(
-              memmem(hit, static_cast<std::size_t>(end - hit), kMagic, 4))) != nullptr;
-         ++hit) {
-      const auto offset = static_cast<std::size_t>(hit - all.data());
-      if (WholeRecordAt(all, offset)) {
-        throw Corrupt(path + ": damaged record at byte " + std::to_string(at) + " (record " +
-                      std::to_string(r.records.size() + 1) +
-                      ") with whole records after it (the next at byte " + std::to_string(offset) +
-                      " of " + std::to_string(all.size()) +
-                      "): the log cannot be trusted past byte " + std::to_string(at) +
-                      "; not resuming from it");
-      }
+    if (const auto next = NextWholeRecord(all, at + 1)) {
+      throw Corrupt(path + ": damaged record at byte " + std::to_string(at) + " (record " +
+                    std::to_string(r.records.size() + 1) +
+                    ") with whole records after it (the next at byte " + std::to_string(*next) +
+                    " of " + std::to_string(all.size()) +
+                    "): the log cannot be trusted past byte " + std::to_string(at) +
+                    "; not resuming from it");
     }
     break;  // a torn tail
   }
