@@ -43,6 +43,7 @@ double HeightMap::SurfaceAt(double x, double y) const {
   return ground;
 }
 
+double HeightMap::min_height() const { return *std::min_element(z_.begin(), z_.end()); }
 double HeightMap::max_height() const { return *std::max_element(z_.begin(), z_.end()); }
 
 namespace {

@@ -36,6 +36,7 @@ class HeightMap {
   /// The model's surface at (x, y): HeightAt for columns (the highest cell on a boundary), the
   /// interpolated height for triangles; NaN outside the grid.
   double SurfaceAt(double x, double y) const;
+  double min_height() const;
   double max_height() const;
   const std::vector<double>& heights() const { return z_; }
 

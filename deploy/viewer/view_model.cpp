@@ -144,11 +144,9 @@ void ViewModel::OnMetrics(const dds::MetricsData& m) {
 void ViewModel::OnPose(const dds::PoseData& p) {
   if (!mission_ || p.tick < pose_tick_) return;
   pose_tick_ = p.tick;
-  // The chart's axis: seconds (cao: the iteration the coordinator last said; a pose is a flight
-  // tick).
-  const bool cao = mission_->mission == config::Mission::kCao;
-  const double t = cao ? (has_metrics_ ? metrics_.t_s : 0.0)
-                       : static_cast<double>(p.tick) * mission_->angle_aware.dt_s;
+  // The chart's axis, in seconds (poses are the angle-aware mission's: the cao robots come as
+  // observations, OnObservation).
+  const double t = static_cast<double>(p.tick) * mission_->angle_aware.dt_s;
   auto place = [&](int id, const core::Vec2& xy, double z, bool member) {
     if (id < 1 || id > static_cast<int>(drones_.size())) return;
     Drone& d = DroneAt(id);
@@ -224,11 +222,7 @@ nlohmann::json ViewModel::MissionEvent() const {
   if (s.mission == config::Mission::kCao) {
     const core::Grid2D& g = terrain_->grid();
     nlohmann::json heights = nlohmann::json::array();
-    double lowest = terrain_->heights().empty() ? 0.0 : terrain_->heights()[0];
-    for (double h : terrain_->heights()) {
-      heights.push_back(Round4(h));
-      lowest = std::min(lowest, h);
-    }
+    for (double h : terrain_->heights()) heights.push_back(Round4(h));
     j["ticks_total"] = s.cao.iterations;
     j["field_x"] = Range(g.x());
     j["field_y"] = Range(g.y());
@@ -236,7 +230,7 @@ nlohmann::json ViewModel::MissionEvent() const {
                     {"y", Range(g.y())},
                     {"nx", g.nx()},
                     {"ny", g.ny()},
-                    {"min_height", lowest},
+                    {"min_height", terrain_->min_height()},
                     {"max_height", terrain_->max_height()},
                     {"heights", std::move(heights)}};
     j["z_max_m"] = s.cao.constraints.z_max;
@@ -365,24 +359,22 @@ nlohmann::json LoadRun(const std::string& dir, std::size_t max_frames) {
   const int c_ratio = col(cao ? "coverage_percent" : "J_ratio"), c_j = col("J");
   if (c_step < 0 || c_t < 0 || c_ratio < 0 || c_j < 0)
     throw std::runtime_error(dir + ": its metrics lack the step, time or J columns");
-  // The marks from every row (not only the frames kept): drone i's live_i going 1 → 0 or 0 → 1,
-  // or 0 in the first row (it never booted); row r is the step from t_r.
+  // The marks from every row (not only the frames kept), in time order: drone i's live_i going
+  // 1 → 0 or 0 → 1, or 0 in the first row (it never booted); row r is the step from t_r.
   std::vector<Mark> marks;
-  for (int i = 1; i <= n; ++i) {
-    const int cl = col("live_" + std::to_string(i));
-    if (cl < 0) continue;
-    bool live = true;
-    for (std::size_t r = 1; r < rows.size(); ++r) {
-      if (cl >= static_cast<int>(rows[r].size())) continue;
+  std::vector<int> live_col(static_cast<std::size_t>(n) + 1);
+  std::vector<bool> live(static_cast<std::size_t>(n) + 1, true);
+  for (int i = 1; i <= n; ++i) live_col[i] = col("live_" + std::to_string(i));
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    for (int i = 1; i <= n; ++i) {
+      const int cl = live_col[i];
+      if (cl < 0 || cl >= static_cast<int>(rows[r].size())) continue;
       const bool now = std::strtod(rows[r][cl].c_str(), nullptr) > 0.5;
-      if (now != live) {
-        marks.push_back({i, !now, std::strtod(rows[r][c_t].c_str(), nullptr)});
-        live = now;
-      }
+      if (now == live[i]) continue;
+      marks.push_back({i, !now, std::strtod(rows[r][c_t].c_str(), nullptr)});
+      live[i] = now;
     }
   }
-  std::stable_sort(marks.begin(), marks.end(),
-                   [](const Mark& a, const Mark& b) { return a.t < b.t; });
   run["marks"] = MarksJson(marks);
   const std::size_t body = rows.size() - 1;
   const std::size_t stride = std::max<std::size_t>(1, (body + max_frames - 1) / max_frames);
