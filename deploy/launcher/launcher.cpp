@@ -66,6 +66,12 @@ struct Child {
 
 std::string LogName(const Child& c) { return fs::path(c.log).filename().string(); }
 
+// The results file (--results, process::Report) of the process whose log is `log`:
+// logs/agent_2.restart1.log → logs/agent_2.restart1.results.json.
+std::string ResultsFile(const std::string& log) {
+  return fs::path(log).replace_extension(".results.json").string();
+}
+
 // The last error or critical line of a child's log (what it said before it failed), or "".
 std::string LastError(const Child& c) {
   std::ifstream in(c.log);
@@ -755,8 +761,9 @@ int Launch(const LaunchOptions& options) {
       a.insert(a.end(), {"--secure", secure_dir(identity_of(role))});
     }
     if (host != nullptr) a.insert(a.end(), {"--dds-interface", host->ip});
-    a.insert(a.end(), {"--results", dir + "/logs/" + log + ".results.json"});
-    children.push_back(Spawn(role, a, dir + "/logs/" + log + ".log"));
+    const std::string log_path = dir + "/logs/" + log + ".log";
+    a.insert(a.end(), {"--results", ResultsFile(log_path)});
+    children.push_back(Spawn(role, a, log_path));
     if (host != nullptr) children.back().host = host->netns;
     return children.back().pid;
   };
@@ -1120,7 +1127,7 @@ int Launch(const LaunchOptions& options) {
   std::map<std::string, nlohmann::json> results;  // "agent_2", "coordinator.restart1"
   for (const Child& c : children) {
     const std::string name = LogName(c).substr(0, LogName(c).size() - 4);
-    const std::string path = dir + "/logs/" + name + ".results.json";
+    const std::string path = ResultsFile(c.log);
     if (!fs::exists(path)) continue;
     try {
       std::ifstream in(path);
